@@ -1,0 +1,34 @@
+"""Readers of lab files, in the style of pvlib's iotools.
+
+Each reader is ``read_x(path) -> (DataFrame, metadata)`` with a ``parse_x(fileobj)`` beside it;
+columns are renamed to one glossary (``time_s``, ``extension_mm``, ``load_n``, ``strain``,
+``capacitance_f``, ``dissipation``, ...) and values converted to SI where the glossary says so.
+Submodules are imported when a reader is first used.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_READERS = {
+    "bluehill": ["read_bluehill", "parse_bluehill"],
+    "lcr": ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense"],
+    "frames": ["read_frames", "read_frame_times", "parse_frame_times"],
+    "manifest": ["read_manifest", "parse_manifest"],
+    "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],
+}
+_WHERE = {name: module for module, names in _READERS.items() for name in names}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        module = importlib.import_module(f"stretchcap.io.{_WHERE[name]}")
+        return getattr(module, name)
+    raise AttributeError(f"module 'stretchcap.io' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__
