@@ -60,7 +60,7 @@ def parse_coefficients(text: str | None, name: str) -> list[float] | None:
 def emit(columns: dict[str, Any], fmt: str, extra: dict[str, Any] | None = None) -> None:
     """Print equal-length columns as a table, CSV, or one JSON object (with ``extra`` keys)."""
     if fmt == "json":
-        obj = dict(extra or {})
+        obj = {k: _jsonable(v) for k, v in (extra or {}).items() if k != "title"}
         obj.update({k: _jsonable(v) for k, v in columns.items()})
         click.echo(json.dumps(obj))
         return
@@ -112,20 +112,418 @@ def cli() -> None:
 # ---------------------------------------------------------------------------------------------
 # predict and strain (capacitance models)
 
+_MODEL_PARAMS = {
+    "isotropic": (),
+    "linear-elastic": ("nu_w", "nu_t"),
+    "hyperelastic": ("nu_w", "nu_t"),
+    "hyperelastic-incompressible": ("nu_w",),
+    "empirical": ("nu_w", "nu_t"),
+    "empirical-incompressible": ("nu_w", "incompressible_sum"),
+}
+
+
+def model_options(func: Any) -> Any:
+    """The model options shared by ``predict`` and ``strain`` (DESIGN.md)."""
+    opts = [
+        click.option("--model", "model", default=None, help="Model name (see `stretchcap predict --help`)."),
+        click.option("--c0-pf", type=float, default=None, help="Capacitance at rest [pF]."),
+        click.option("--length-mm", type=float, default=None, help="Gauge length [mm]."),
+        click.option("--width-mm", type=float, default=None, help="Electrode width [mm]."),
+        click.option("--thickness-mm", type=float, default=None, help="Dielectric thickness [mm]."),
+        click.option("--eps-r", type=float, default=None, help="Relative permittivity [-]."),
+        click.option("--fringe", is_flag=True, help="Palmer's fringe-field factor on C0 (an upper bound)."),
+        click.option("--nu-w", default=None, help="ν_w coefficients A[,B,..] (constant first)."),
+        click.option("--nu-t", default=None, help="ν_t coefficients A[,B,..] (constant first)."),
+        click.option("--incompressible-sum", type=float, default=None, help="K = ν_w + ν_t (default 0.94)."),
+        click.option("--transition-mm", type=float, default=None, help="Transition length at each end [mm]."),
+        click.option("--transition-factor", type=float, default=None, help="Transition strain / gauge strain (0.5)."),
+    ]
+    for opt in reversed(opts):
+        func = opt(func)
+    return func
+
+
+def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
+    """(model name, C0 [F], model parameters in SI) from the shared model options."""
+    from stretchcap.capacitance import MODELS
+    from stretchcap.geometry import SensorGeometry, palmer_fringe_factor
+
+    model = o["model"]
+    if model is None:
+        raise StretchcapError(f"--model is required; valid names: {', '.join(MODELS)}")
+    if model not in MODELS:
+        raise StretchcapError(f"invalid model selection {model!r}; valid names: {', '.join(MODELS)}")
+    dims = [o[k] for k in ("length_mm", "width_mm", "thickness_mm", "eps_r")]
+    if o["c0_pf"] is not None:
+        if o["width_mm"] is not None or o["thickness_mm"] is not None or o["eps_r"] is not None:
+            raise StretchcapError("give either --c0-pf or the geometry (--length-mm ... --eps-r), not both")
+        if not (np.isfinite(o["c0_pf"]) and o["c0_pf"] > 0):
+            raise StretchcapError(f"--c0-pf {o['c0_pf']!r}: must be a positive number of pF")
+        if o["fringe"]:
+            raise StretchcapError("--fringe needs the geometry, not --c0-pf")
+        c0 = o["c0_pf"] * 1e-12
+    elif all(d is not None for d in dims):
+        lt = 0.0 if o["transition_mm"] is None else o["transition_mm"]
+        geo = SensorGeometry.from_mm(
+            o["length_mm"], o["width_mm"], o["thickness_mm"], o["eps_r"], transition_length_mm=lt
+        )
+        c0 = geo.c0
+        if o["fringe"]:
+            c0 *= palmer_fringe_factor(geo.stretchable_length, geo.width, geo.thickness)
+    else:
+        raise StretchcapError(
+            "give --c0-pf, or all of --length-mm --width-mm --thickness-mm --eps-r"
+        )
+    names = {"nu_w": "--nu-w", "nu_t": "--nu-t", "incompressible_sum": "--incompressible-sum"}
+    wanted = _MODEL_PARAMS.get(model, ("nu_w", "nu_t"))
+    params: dict[str, Any] = {}
+    for key, flag in names.items():
+        value = o[key]
+        if value is None:
+            if key in wanted and key != "incompressible_sum":
+                raise StretchcapError(f"model {model!r} needs {flag}")
+            continue
+        if key not in wanted:
+            raise StretchcapError(f"{flag} is not a parameter of model {model!r}")
+        params[key] = value if key == "incompressible_sum" else parse_coefficients(value, flag)
+    if o["transition_mm"] is not None:
+        if o["length_mm"] is None:
+            raise StretchcapError("--transition-mm needs --length-mm (the gauge length)")
+        params["length"] = o["length_mm"] * 1e-3
+        params["transition_length"] = o["transition_mm"] * 1e-3
+        if o["transition_factor"] is not None:
+            params["transition_factor"] = o["transition_factor"]
+    elif o["transition_factor"] is not None:
+        raise StretchcapError("--transition-factor needs --transition-mm")
+    return model, c0, params
+
+
+_MODEL_OPTION_KEYS = (
+    "model", "c0_pf", "length_mm", "width_mm", "thickness_mm", "eps_r", "fringe",
+    "nu_w", "nu_t", "incompressible_sum", "transition_mm", "transition_factor",
+)  # fmt: skip
+
+
+@cli.command()
+@model_options
+@click.option("--strain", "strain_grid", default="0:1.5:0.1", show_default=True, help="START:STOP:STEP (fraction).")
+@FORMAT
+def predict(strain_grid: str, fmt: str, **o: Any) -> None:
+    """Capacitance of a sensor against strain by one of the paper's models."""
+    from stretchcap import capacitance
+
+    model, c0, params = model_from_options(o)
+    strain = parse_grid(strain_grid)
+    c = capacitance.predict(strain, model, c0=c0, **params)
+    gf = capacitance.gauge_factor(strain, c, c0)
+    at_zero = strain == 0
+    if np.any(at_zero):  # the limit of (ΔC/C0)/ε at ε = 0 is the local slope
+        gf[at_zero] = capacitance.local_gauge_factor(strain[at_zero], model, c0=c0, **params)
+    emit(
+        {"strain": strain, "capacitance_pf": c * 1e12, "gauge_factor": gf},
+        fmt,
+        {"model": model, "c0_pf": c0 * 1e12, "title": f"{model}: C0 = {c0 * 1e12:.4g} pF"},
+    )
+
+
+@cli.command()
+@model_options
+@click.option("--capacitance-pf", "capacitance_pf", multiple=True, type=float, help="Reading(s) [pF]; more may follow.")
+@click.option("--model-file", type=click.Path(dir_okay=False), default=None, help="A calibrated model (JSON).")
+@click.argument("rest", nargs=-1)
+@FORMAT
+def strain(capacitance_pf: tuple[float, ...], model_file: str | None, rest: tuple[str, ...], fmt: str, **o: Any) -> None:
+    """Strain read from capacitance readings through a model (the inverse of predict)."""
+    from stretchcap import capacitance
+
+    if model_file is not None:
+        if capacitance_pf and rest:
+            raise StretchcapError("give readings either with --capacitance-pf or as READINGS.csv, not both")
+        if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
+            raise StretchcapError("--model-file carries the model: drop the model options")
+        from stretchcap.export import strain_from_model_file
+
+        columns, extra = strain_from_model_file(model_file, rest[0] if rest else None, capacitance_pf)
+        emit(columns, fmt, extra)
+        return
+    values = list(capacitance_pf)
+    for item in rest:
+        try:
+            values.append(float(item))
+        except ValueError:
+            raise StretchcapError(f"{item!r} is not a capacitance in pF") from None
+    if not values:
+        raise StretchcapError("give --capacitance-pf V [V ...] or --model-file M.json [READINGS.csv]")
+    model, c0, params = model_from_options(o)
+    c = np.array(values) * 1e-12
+    eps = capacitance.strain_from_capacitance(c, model, errors="nan", c0=c0, **params)
+    flags = np.where(np.isnan(eps), "out-of-range", "")
+    emit(
+        {"capacitance_pf": c * 1e12, "strain": eps, "flags": flags},
+        fmt,
+        {"model": model, "c0_pf": c0 * 1e12, "range": capacitance.invertible_range(model, **params)},
+    )
+
 # ---------------------------------------------------------------------------------------------
 # demo
+
+
+def print_paper_comparison(max_strain: float = 1.5, step: float = 0.1) -> None:
+    """Figure 2a of the paper from its reported ratios: C/C0 of each model, errors at the end."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from stretchcap import capacitance
+    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+    models = capacitance.paper_model_set(PAPER_NU_W, PAPER_NU_T)
+    strain = parse_grid(f"0:{max_strain}:{step}")
+    console = Console()
+    table = Table("strain %", *models, title="C/C0 by model, the paper's ratios (Figure 2a)")
+    columns = {}
+    for name, params in models.items():
+        try:
+            columns[name] = capacitance.predict(strain, name, c0=1.0, **params)
+        except StretchcapError:  # Eq 4 past its pole: evaluate point by point
+            columns[name] = np.array([_or_nan(capacitance.predict, e, name, params) for e in strain])
+    for i, e in enumerate(strain):
+        table.add_row(f"{100 * e:.0f}", *(_cell(float(columns[n][i])) for n in models))
+    console.print(table)
+    ref = float(columns["empirical"][-1])
+    errors = capacitance.model_errors(max_strain, ref, 1.0, models)
+    err = Table("model", "C error", "strain read", title=f"error at {100 * max_strain:.0f} % vs the empirical model")
+    for name, e in errors.items():
+        err.add_row(name, f"{100 * e['capacitance_error']:+.1f} %", f"{100 * e['strain_error']:+.1f} %")
+    console.print(err)
+
+
+def _or_nan(func: Any, e: float, name: str, params: dict[str, Any]) -> float:
+    try:
+        return float(func(e, name, c0=1.0, **params))
+    except StretchcapError:
+        return float("nan")
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder.")
+def demo(out: str | None) -> None:
+    """Run the paper's comparison of capacitance models (Figure 2a)."""
+    print_paper_comparison()
 
 # ---------------------------------------------------------------------------------------------
 # measure (imaging)
 
+
+@cli.command("measure")
+@click.argument("kind", type=click.Choice(["width", "thickness"]))
+@click.argument("frames", nargs=-1, required=True)
+@click.option("--px-per-mm", type=float, required=True, help="Camera scale [px/mm].")
+@click.option("--roi-mm", type=float, default=40.0, show_default=True, help="Region length [mm].")
+@click.option(
+    "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
+)
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="CSV file (stdout).")
+@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
+def measure_cmd(
+    kind: str,
+    frames: tuple[str, ...],
+    px_per_mm: float,
+    roi_mm: float,
+    axis: str,
+    out: str | None,
+    workers: int,
+) -> None:
+    """Width or thickness [mm] of the sample in each FRAME (files or folders of PNG/TIFF).
+
+    A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
+    Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
+    """
+    import os
+    import tempfile
+
+    from stretchcap.imaging import measure_frames
+
+    for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
+        if not (np.isfinite(value) and value > 0):
+            raise StretchcapError(f"{name} {value}: must be a finite number > 0")
+    if workers < 1:
+        raise StretchcapError(f"--workers {workers}: must be >= 1")
+    table = measure_frames(
+        frames,
+        kind=kind,
+        px_per_mm=px_per_mm,
+        roi_mm=roi_mm,
+        axis=axis,
+        workers=workers,
+        progress=sys.stderr.isatty(),
+    )
+    text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+    if out is None:
+        click.echo(text, nl=False)
+        return
+    folder = os.path.dirname(os.path.abspath(out))
+    fd, tmp = tempfile.mkstemp(prefix=".measure-", suffix=".csv", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, out)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
 # ---------------------------------------------------------------------------------------------
 # simulate (virtual lab)
+
+
+@cli.command("simulate")
+@click.argument("out", type=click.Path(file_okay=False))
+@click.option(
+    "--design",
+    "designs",
+    multiple=True,
+    metavar="NAME",
+    help="A design of the paper (repeatable); all six when omitted.",
+)
+@click.option(
+    "--samples",
+    type=int,
+    default=None,
+    help="Samples per design [default: the paper's 6, 4 for prediction-only designs].",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of every random draw.")
+@click.option(
+    "--frame-scale",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Scale of the frames' size and resolution.",
+)
+@click.option("--workers", type=int, default=None, help="Worker processes [default: one per CPU].")
+@FORMAT
+def simulate_cmd(
+    out: str,
+    designs: tuple[str, ...],
+    samples: int | None,
+    seed: int,
+    frame_scale: float,
+    workers: int | None,
+    fmt: str,
+) -> None:
+    """Write a virtual campaign to OUT: experiment.toml, lab files per sample, and truth/."""
+    from stretchcap.simulate import simulate_campaign
+
+    path = simulate_campaign(
+        out,
+        designs=designs or None,
+        samples=samples,
+        seed=seed,
+        frame_scale=frame_scale,
+        workers=workers,
+    )
+    truth = json.loads((path / "truth" / "campaign.json").read_text(encoding="utf-8"))
+    rows = truth["samples"].values()
+    columns = {
+        "sample": list(truth["samples"]),
+        "design": [r["design"] for r in rows],
+        "view": [r["view"] or "" for r in rows],
+        "l0_mm": [round(r["l0_mm"], 2) for r in rows],
+        "c0_pf": [round(r["c0_pf"], 3) for r in rows],
+    }
+    extra = {"title": f"virtual campaign in {path}", "out": str(path), "seed": seed}
+    emit(columns, fmt, extra)
+
 
 # ---------------------------------------------------------------------------------------------
 # analyze, calibrate, export
 
 # ---------------------------------------------------------------------------------------------
 # fit-material and laminate (mechanics)
+
+
+def _read_material_data(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(strain, nominal stress [Pa], lateral strain or None) from a CSV or an SRMD file."""
+    import pandas as pd
+
+    from stretchcap.errors import InputFileError
+    from stretchcap.io import read_srmd
+
+    with open(path, "rb") as f:
+        head = f.read(9)
+    if head.startswith(b"PARAMETER"):
+        data, _ = read_srmd(path)
+        return data["strain"].to_numpy(), data["stress_pa"].to_numpy(), None
+    data = pd.read_csv(path)
+    for col in ("strain", "stress_mpa"):
+        if col not in data.columns:
+            raise InputFileError(path, f"needs a column {col!r} (has {list(data.columns)})", line=1)
+    lateral = data["lateral_strain"].to_numpy(float) if "lateral_strain" in data else None
+    return data["strain"].to_numpy(float), data["stress_mpa"].to_numpy(float) * 1e6, lateral
+
+
+def _field_units(params: dict[str, float]) -> dict[str, float]:
+    """Moduli (mu…, C…) from [Pa] to [MPa] with a ``_mpa`` suffix; others unchanged."""
+    return {
+        (f"{k.lower()}_mpa" if k[0] in "mC" else k): (v / 1e6 if k[0] in "mC" else v)
+        for k, v in params.items()
+    }
+
+
+@cli.command("fit-material")
+@click.argument("data", type=click.Path(exists=True, dir_okay=False))
+@click.option(
+    "--model",
+    required=True,
+    help="neo-hookean, mooney-rivlin, yeoh, ogden1..ogden3; compressible-neo-hookean, "
+    "hyperfoam (need a lateral_strain column), blatz-ko.",
+)
+@FORMAT
+def fit_material_cmd(data: str, model: str, fmt: str) -> None:
+    """Fit a hyperelastic model to uniaxial DATA (CSV: strain, stress_mpa[, lateral_strain]; or SRMD)."""
+    from stretchcap.materials import fit
+
+    strain, stress, lateral = _read_material_data(data)
+    _, result = fit(model, strain, stress, lateral)
+    obj = result.to_dict()
+    obj["parameters"] = _field_units(result.parameters)
+    obj["stderr"] = _field_units(result.stderr)
+    if fmt == "json":
+        click.echo(json.dumps({k: _jsonable(v) for k, v in obj.items()}))
+        return
+    names = list(obj["parameters"])
+    emit(
+        {
+            "parameter": names,
+            "value": [obj["parameters"][n] for n in names],
+            "stderr": [obj["stderr"][n] for n in names],
+        },
+        fmt,
+        {"title": f"{model}: median relative error {result.median_relative_error:.3g}, "
+         f"stable {result.stable} (checked to stretch {result.stability_checked_to:.3g})"},
+    )
+
+
+@cli.command("laminate")
+@click.argument("stack_file", metavar="STACK.toml", type=click.Path(exists=True, dir_okay=False))
+@click.option("--strain", "grid", default="0:1.5:0.05", show_default=True,
+              help="START:STOP:STEP engineering strain (fraction), STOP included.")
+@FORMAT
+def laminate_cmd(stack_file: str, grid: str, fmt: str) -> None:
+    """Poisson's ratios and C/C0 of a bonded layer stack under uniaxial stretch."""
+    from stretchcap.laminate import Stack, solve
+
+    result = solve(Stack.from_toml(stack_file), parse_grid(grid))
+    emit(
+        {
+            "strain": result.strain,
+            "stretch_width": result.stretch_width,
+            "nu_w": result.nu_w,
+            "nu_t": result.nu_t,
+            "capacitance_ratio": result.capacitance_ratio,
+        },
+        fmt,
+        {"title": f"laminate {stack_file} (Hencky ratios; nu_t of the dielectric)"} if fmt == "table" else None,
+    )
 
 # ---------------------------------------------------------------------------------------------
 # entry point

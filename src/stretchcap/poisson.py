@@ -1,0 +1,397 @@
+r"""Poisson's ratios: Cauchy (Eq 2) and Hencky (Eq 3), and their fits against strain.
+
+The paper defines, for an axial strain :math:`\varepsilon_L` and a lateral strain
+:math:`\varepsilon_w` (or :math:`\varepsilon_t` in thickness),
+
+.. math::
+    \nu_w = -\varepsilon_w / \varepsilon_L                          \qquad (2)
+
+    \nu_w = -\ln(1 + \varepsilon_w) / \ln(1 + \varepsilon_L)         \qquad (3)
+
+Eq 2 is the linear-elastic (Cauchy) ratio, Eq 3 the hyperelastic (Hencky) one. Both are
+secant definitions: ν(ε) relates the total lateral strain to the total axial strain, so
+substituting a measured ν(ε) into the capacitance models is exact.
+
+The paper reports for its standard sensor's dielectric (Hencky): ν_w rising from 0.30 at
+0 % to 0.39 at 150 % strain, ν_t falling from 0.62 to 0.56, both linear
+(:data:`PAPER_NU_W`, :data:`PAPER_NU_T`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+
+from stretchcap._arrays import as_float_array, check_strain, like
+from stretchcap.errors import StretchcapError
+
+__all__ = [
+    "cauchy",
+    "hencky",
+    "lateral_strain",
+    "lateral_stretch",
+    "ratio_series",
+    "PoissonCurve",
+    "as_curve",
+    "average_samples",
+    "PAPER_NU_W",
+    "PAPER_NU_T",
+]
+
+Definition = Literal["hencky", "cauchy"]
+_DEFINITIONS = ("hencky", "cauchy")
+
+
+def _check_definition(definition: str) -> None:
+    if definition not in _DEFINITIONS:
+        raise StretchcapError(f"definition = {definition!r}: expected one of {_DEFINITIONS}")
+
+
+def cauchy(axial_strain: Any, lateral_strain: Any) -> Any:
+    """Linear-elastic Poisson's ratio, Eq 2: ν = −ε_lateral / ε_axial.
+
+    Parameters
+    ----------
+    axial_strain, lateral_strain : numeric
+        Engineering strains [-]. Zero axial strain gives NaN (the ratio is 0/0 there).
+    """
+    ea = check_strain(axial_strain, "axial_strain")
+    el = check_strain(lateral_strain, "lateral_strain")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nu = np.where(ea != 0, -el / np.where(ea != 0, ea, 1.0), np.nan)
+    return like(nu, axial_strain)
+
+
+def hencky(axial_strain: Any, lateral_strain: Any) -> Any:
+    """Hyperelastic (Hencky) Poisson's ratio, Eq 3: ν = −ln(1+ε_lateral) / ln(1+ε_axial).
+
+    Parameters
+    ----------
+    axial_strain, lateral_strain : numeric
+        Engineering strains [-]. Zero axial strain gives NaN.
+    """
+    ea = check_strain(axial_strain, "axial_strain")
+    el = check_strain(lateral_strain, "lateral_strain")
+    la = np.log1p(ea)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nu = np.where(la != 0, -np.log1p(el) / np.where(la != 0, la, 1.0), np.nan)
+    return like(nu, axial_strain)
+
+
+def lateral_strain(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:
+    """Lateral strain from a Poisson's ratio and the axial strain (Eq 2 or 3 inverted).
+
+    Hencky: ε_lat = (1 + ε)^(−ν) − 1; Cauchy: ε_lat = −ν ε.
+
+    Parameters
+    ----------
+    nu : numeric
+        Poisson's ratio [-] (same shape as ``axial_strain`` or scalar).
+    axial_strain : numeric
+        Engineering axial strain [-].
+    definition : {"hencky", "cauchy"}
+
+    Raises
+    ------
+    StretchcapError
+        Where the lateral dimension would not be positive (Cauchy with ν ε ≥ 1).
+    """
+    _check_definition(definition)
+    ea = check_strain(axial_strain, "axial_strain")
+    n = as_float_array(nu, "nu")
+    if definition == "hencky":
+        el = np.expm1(-n * np.log1p(ea))
+    else:
+        el = -n * ea
+        if np.any(el <= -1):
+            i = int(np.flatnonzero(np.broadcast_to(el <= -1, el.shape).ravel())[0])
+            raise StretchcapError(
+                f"nu = {np.broadcast_to(n, el.shape).ravel()[i]!r} at strain "
+                f"{np.broadcast_to(ea, el.shape).ravel()[i]!r}: the lateral dimension would be "
+                "non-positive (Cauchy definition, nu * strain >= 1)"
+            )
+    return like(el, axial_strain)
+
+
+def lateral_stretch(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:
+    """Lateral stretch λ = 1 + ε_lat from ν and the axial strain (see :func:`lateral_strain`)."""
+    el = lateral_strain(nu, axial_strain, definition)
+    return like(1.0 + np.asarray(el), axial_strain)
+
+
+def ratio_series(
+    length: Any,
+    lateral: Any,
+    definition: Definition = "hencky",
+    length0: float | None = None,
+    lateral0: float | None = None,
+) -> Any:
+    """Poisson's ratio series from measured dimension series.
+
+    Parameters
+    ----------
+    length : array_like
+        Axial length (or the axial strain's reference-independent proxy, e.g. the
+        clamp distance) at each measurement [m].
+    lateral : array_like
+        Width or thickness at the same instants [m].
+    definition : {"hencky", "cauchy"}
+    length0, lateral0 : float, optional
+        Dimensions at rest; the first elements when omitted.
+
+    Returns
+    -------
+    array_like
+        ν at each instant; NaN where the axial strain is zero.
+    """
+    _check_definition(definition)
+    L = as_float_array(length, "length")
+    W = as_float_array(lateral, "lateral")
+    if L.shape != W.shape:
+        raise StretchcapError(f"length has shape {L.shape} but lateral has shape {W.shape}")
+    if L.size == 0:
+        raise StretchcapError("length and lateral are empty")
+    L0 = float(L.ravel()[0]) if length0 is None else float(length0)
+    W0 = float(W.ravel()[0]) if lateral0 is None else float(lateral0)
+    if not (L0 > 0 and W0 > 0):
+        raise StretchcapError(
+            f"reference dimensions must be positive (length0={L0}, lateral0={W0})"
+        )
+    ea, el = L / L0 - 1.0, W / W0 - 1.0
+    nu = hencky(ea, el) if definition == "hencky" else cauchy(ea, el)
+    return like(nu, length)
+
+
+@dataclass(frozen=True)
+class PoissonCurve:
+    """A Poisson's ratio as a polynomial of engineering strain, ν(ε) = Σ c_i ε^i.
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        Polynomial coefficients, constant first (``(0.30, 0.06)`` is 0.30 + 0.06 ε).
+    covariance : ndarray, optional
+        Covariance of the coefficients (from a fit).
+    definition : {"hencky", "cauchy"}
+        Which definition the ratio follows.
+    strain_range : (float, float), optional
+        Strain range of the data the curve was fitted to.
+    n : int
+        Number of points (or samples) behind the fit; 0 for a curve given by hand.
+    """
+
+    coefficients: tuple[float, ...]
+    covariance: np.ndarray | None = field(default=None, compare=False, repr=False)
+    definition: Definition = "hencky"
+    strain_range: tuple[float, float] | None = None
+    n: int = 0
+
+    def __post_init__(self) -> None:
+        coefs = tuple(float(c) for c in np.atleast_1d(self.coefficients))
+        if not coefs or not all(np.isfinite(coefs)):
+            raise StretchcapError(f"coefficients = {self.coefficients!r} must be finite numbers")
+        object.__setattr__(self, "coefficients", coefs)
+        _check_definition(self.definition)
+
+    # construction -------------------------------------------------------------------------
+    @classmethod
+    def constant(cls, nu: float, definition: Definition = "hencky") -> PoissonCurve:
+        """A strain-independent ratio."""
+        return cls((float(nu),), definition=definition)
+
+    @classmethod
+    def through(
+        cls,
+        point_a: tuple[float, float],
+        point_b: tuple[float, float],
+        definition: Definition = "hencky",
+    ) -> PoissonCurve:
+        """The straight line through two (strain, ν) points."""
+        (e1, n1), (e2, n2) = point_a, point_b
+        if e1 == e2:
+            raise StretchcapError(f"points {point_a} and {point_b} have the same strain")
+        slope = (n2 - n1) / (e2 - e1)
+        return cls(
+            (n1 - slope * e1, slope), definition=definition, strain_range=(min(e1, e2), max(e1, e2))
+        )
+
+    @classmethod
+    def fit(
+        cls,
+        strain: Any,
+        nu: Any,
+        degree: int = 1,
+        weights: Any = None,
+        definition: Definition = "hencky",
+    ) -> PoissonCurve:
+        """Least-squares polynomial fit of measured (strain, ν) samples.
+
+        ``degree`` 0 is a constant, 1 the paper's linear fit. NaN pairs are dropped (ν is
+        0/0 at zero strain). The coefficients' covariance is the usual
+        s²(XᵀWX)⁻¹ with s² the residual variance (see :mod:`stretchcap.stats`).
+        """
+        from stretchcap.stats import fit_polynomial
+
+        x = as_float_array(strain, "strain").ravel()
+        y = as_float_array(nu, "nu").ravel()
+        if x.shape != y.shape:
+            raise StretchcapError(f"strain has {x.size} values but nu has {y.size}")
+        w = None if weights is None else as_float_array(weights, "weights").ravel()
+        ok = (
+            np.isfinite(x)
+            & np.isfinite(y)
+            & (np.ones_like(x, bool) if w is None else np.isfinite(w))
+        )
+        if int(ok.sum()) < degree + 2:
+            raise StretchcapError(
+                f"a degree-{degree} fit of nu needs at least {degree + 2} finite points, got {int(ok.sum())}"
+            )
+        res = fit_polynomial(x[ok], y[ok], degree, weights=None if w is None else w[ok])
+        return cls(
+            tuple(res.coefficients),
+            covariance=res.covariance,
+            definition=definition,
+            strain_range=(float(x[ok].min()), float(x[ok].max())),
+            n=int(ok.sum()),
+        )
+
+    # evaluation ---------------------------------------------------------------------------
+    @property
+    def is_constant(self) -> bool:
+        """True when ν does not depend on strain."""
+        return all(c == 0 for c in self.coefficients[1:])
+
+    @property
+    def stderr(self) -> tuple[float, ...] | None:
+        """Standard errors of the coefficients, when the curve comes from a fit."""
+        if self.covariance is None:
+            return None
+        return tuple(float(s) for s in np.sqrt(np.diag(self.covariance)))
+
+    def __call__(self, strain: Any) -> Any:
+        """ν at engineering strain ``strain`` [-]."""
+        e = as_float_array(strain, "strain")
+        return like(np.polynomial.polynomial.polyval(e, self.coefficients), strain)
+
+    def derivative(self, strain: Any) -> Any:
+        """dν/dε at ``strain``."""
+        e = as_float_array(strain, "strain")
+        d = (
+            np.polynomial.polynomial.polyder(self.coefficients)
+            if len(self.coefficients) > 1
+            else [0.0]
+        )
+        return like(np.polynomial.polynomial.polyval(e, d), strain)
+
+    def standard_error(self, strain: Any) -> Any:
+        """Standard error of the fitted mean ν at ``strain`` (0 for a curve given by hand)."""
+        e = as_float_array(strain, "strain")
+        if self.covariance is None:
+            return like(np.zeros_like(e), strain)
+        X = np.vander(np.ravel(e), len(self.coefficients), increasing=True)
+        var = np.einsum("ij,jk,ik->i", X, self.covariance, X)
+        return like(np.sqrt(np.clip(var, 0, None)).reshape(e.shape), strain)
+
+    def with_coefficients(self, coefficients: Sequence[float]) -> PoissonCurve:
+        """A copy with other coefficients (for bootstrap draws); no covariance."""
+        return PoissonCurve(
+            tuple(coefficients), definition=self.definition, strain_range=self.strain_range
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        return {
+            "coefficients": list(self.coefficients),
+            "stderr": None if self.stderr is None else list(self.stderr),
+            "covariance": None if self.covariance is None else np.asarray(self.covariance).tolist(),
+            "definition": self.definition,
+            "strain_range": None if self.strain_range is None else list(self.strain_range),
+            "n": self.n,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PoissonCurve:
+        """Inverse of :meth:`to_dict`."""
+        try:
+            cov = data.get("covariance")
+            rng = data.get("strain_range")
+            return cls(
+                tuple(data["coefficients"]),
+                covariance=None if cov is None else np.asarray(cov, float),
+                definition=data.get("definition", "hencky"),
+                strain_range=None if rng is None else (float(rng[0]), float(rng[1])),
+                n=int(data.get("n", 0)),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise StretchcapError(f"not a Poisson curve: {data!r} ({exc})") from None
+
+
+NuLike = PoissonCurve | float | Sequence[float] | Callable[[Any], Any]
+
+
+def as_curve(nu: NuLike, name: str = "nu") -> PoissonCurve | Callable[[Any], Any]:
+    """Accept a PoissonCurve, a number, polynomial coefficients or a callable ν(ε)."""
+    if isinstance(nu, PoissonCurve) or callable(nu):
+        return nu
+    try:
+        coefs = tuple(float(c) for c in np.atleast_1d(np.asarray(nu, dtype=float)))
+    except (TypeError, ValueError):
+        raise StretchcapError(
+            f"{name} = {nu!r}: expected a number, coefficients or a PoissonCurve"
+        ) from None
+    return PoissonCurve(coefs)
+
+
+def average_samples(samples: Sequence[tuple[Any, Any]], grid: Any) -> pd.DataFrame:
+    """Average n samples' ν(ε) on a common strain grid.
+
+    Each sample's (strain, ν) series is interpolated linearly onto ``grid`` (no
+    extrapolation: NaN outside a sample's own strain range), then the mean, the sample
+    standard deviation (ddof = 1) and the number of samples contributing are taken at
+    each grid strain.
+
+    Parameters
+    ----------
+    samples : sequence of (strain, nu) pairs of arrays
+    grid : array_like
+        Strains to average on [-].
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``strain, mean, std, n``.
+    """
+    g = as_float_array(grid, "grid").ravel()
+    if not samples:
+        raise StretchcapError("no samples to average")
+    rows = []
+    for i, (strain, nu) in enumerate(samples):
+        x = as_float_array(strain, f"samples[{i}].strain").ravel()
+        y = as_float_array(nu, f"samples[{i}].nu").ravel()
+        ok = np.isfinite(x) & np.isfinite(y)
+        x, y = x[ok], y[ok]
+        if x.size < 2:
+            rows.append(np.full(g.shape, np.nan))
+            continue
+        order = np.argsort(x)
+        x, y = x[order], y[order]
+        rows.append(np.interp(g, x, y, left=np.nan, right=np.nan))
+    stack = np.vstack(rows)
+    n = np.sum(np.isfinite(stack), axis=0)
+    with warnings.catch_warnings():  # all-NaN columns are expected where no sample reaches
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(stack, axis=0)
+        std = np.where(n > 1, np.nanstd(stack, axis=0, ddof=1), np.nan)
+    return pd.DataFrame({"strain": g, "mean": mean, "std": std, "n": n})
+
+
+PAPER_NU_W = PoissonCurve.through((0.0, 0.30), (1.5, 0.39))
+"""Hencky ν_w of the standard sensor's dielectric reported by the paper: 0.30 → 0.39, linear."""
+
+PAPER_NU_T = PoissonCurve.through((0.0, 0.62), (1.5, 0.56))
+"""Hencky ν_t of the standard sensor's dielectric reported by the paper: 0.62 → 0.56, linear."""

@@ -1,0 +1,229 @@
+"""Least-squares fits with confidence and prediction bands, and the bootstrap.
+
+:func:`fit_polynomial` fits y = Σ_k b_k x^k (constant first, as the CLI's ``--nu-w A,B``)
+by (weighted) linear least squares and returns a :class:`LinearFit` ("linear" in its
+coefficients), whose bands use Student's t with n − p degrees of freedom:
+
+.. math::
+
+    \\hat y(x) \\pm t_{(1+\\ell)/2,\\,n-p} \\sqrt{v(x)^T \\Sigma\\, v(x)}          (S1)
+
+    \\hat y(x) \\pm t_{(1+\\ell)/2,\\,n-p} \\sqrt{v(x)^T \\Sigma\\, v(x) + s^2}      (S2)
+
+(S1) is the confidence band of the mean response, (S2) the prediction band of one new
+observation (of unit weight), with v(x) = (1, x, ..., x^d), Σ the coefficient covariance
+s² (VᵀWV)⁻¹ and s² the weighted residual variance. Reference: N. R. Draper and H. Smith,
+*Applied Regression Analysis*, 3rd ed., Wiley (1998), ch. 3, doi:10.1002/9781118625590.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.stats
+
+from stretchcap.errors import StretchcapError
+
+__all__ = ["LinearFit", "fit_polynomial", "BootstrapResult", "bootstrap"]
+
+
+@dataclass(frozen=True)
+class LinearFit:
+    """A least-squares polynomial fit and its uncertainty.
+
+    Attributes
+    ----------
+    coefficients : numpy.ndarray
+        b_0 ... b_d, constant first.
+    covariance : numpy.ndarray
+        Coefficient covariance Σ, scaled by the residual variance.
+    residual_variance : float
+        s², the weighted residual sum of squares over ``dof``.
+    dof : int
+        Degrees of freedom n − (d + 1).
+    n : int
+        Number of points fitted.
+    """
+
+    coefficients: np.ndarray
+    covariance: np.ndarray
+    residual_variance: float
+    dof: int
+    n: int
+
+    @property
+    def degree(self) -> int:
+        """Polynomial degree d."""
+        return self.coefficients.size - 1
+
+    @property
+    def standard_errors(self) -> np.ndarray:
+        """Standard errors of the coefficients (square roots of Σ's diagonal)."""
+        return np.sqrt(np.diag(self.covariance))
+
+    @property
+    def intercept(self) -> float:
+        """b_0, the value at x = 0."""
+        return float(self.coefficients[0])
+
+    @property
+    def slope(self) -> float:
+        """b_1, the slope at x = 0 (NaN for a constant fit)."""
+        return float(self.coefficients[1]) if self.degree >= 1 else float("nan")
+
+    def _design(self, x: np.ndarray) -> np.ndarray:
+        return np.vander(np.ravel(x), self.degree + 1, increasing=True)
+
+    def predict(self, x):
+        """Fitted value at ``x`` (scalar, ndarray or Series in, the same out)."""
+        return _like(x, self._design(np.asarray(x, dtype=float)) @ self.coefficients)
+
+    def _half_width(self, x, level: float, extra: float):
+        if not 0 < level < 1:
+            raise StretchcapError(f"level {level!r}: must be between 0 and 1")
+        v = self._design(np.asarray(x, dtype=float))
+        var = np.einsum("ij,jk,ik->i", v, self.covariance, v) + extra
+        t = scipy.stats.t.ppf(0.5 + level / 2, self.dof)
+        return t * np.sqrt(var)
+
+    def confidence_band(self, x, level: float = 0.95):
+        """Lower and upper bound of the mean response at ``x``, Eq (S1)."""
+        return self._band(x, level, 0.0)
+
+    def prediction_band(self, x, level: float = 0.95):
+        """Lower and upper bound for one new observation at ``x``, Eq (S2)."""
+        return self._band(x, level, self.residual_variance)
+
+    def _band(self, x, level: float, extra: float):
+        y = np.asarray(self.predict(np.asarray(x, dtype=float)), dtype=float).ravel()
+        h = self._half_width(x, level, extra)
+        return _like(x, y - h), _like(x, y + h)
+
+
+def _like(x, values: np.ndarray):
+    """Return ``values`` as the type of ``x``: scalar, ndarray (same shape) or Series."""
+    import pandas as pd
+
+    if isinstance(x, pd.Series):
+        return pd.Series(values, index=x.index, name=x.name)
+    if np.ndim(x) == 0:
+        return float(values.ravel()[0])
+    return values.reshape(np.shape(x))
+
+
+def fit_polynomial(x, y, degree: int = 1, weights=None) -> LinearFit:
+    """Fit a polynomial of ``degree`` to (x, y) by (weighted) least squares.
+
+    Parameters
+    ----------
+    x, y : array-like
+        The points; non-finite pairs are refused.
+    degree : int, default 1
+        Polynomial degree d (1: a straight line).
+    weights : array-like, optional
+        Relative weights w_i (inverse variances, up to a common factor); default all 1.
+        The covariance is scaled by the weighted residual variance, so only ratios matter.
+
+    Returns
+    -------
+    LinearFit
+
+    Raises
+    ------
+    StretchcapError
+        Mismatched lengths, non-finite values, non-positive weights, or fewer than d + 2
+        points (no degree of freedom left for the uncertainty).
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float).ravel()
+    if not x.shape == y.shape == w.shape:
+        raise StretchcapError(f"x, y, weights: lengths {x.size}, {y.size}, {w.size} differ")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(w))):
+        raise StretchcapError("x, y, weights: non-finite values (drop them before fitting)")
+    if np.any(w <= 0):
+        raise StretchcapError("weights must be > 0")
+    p = int(degree) + 1
+    if degree < 0 or x.size < p + 1:
+        raise StretchcapError(f"degree {degree}: needs at least {p + 1} points, got {x.size}")
+    sw = np.sqrt(w)
+    v = np.vander(x, p, increasing=True)
+    coef, *_ = np.linalg.lstsq(v * sw[:, None], y * sw, rcond=None)
+    resid = (y - v @ coef) * sw
+    dof = x.size - p
+    s2 = float(resid @ resid / dof)
+    _, r = np.linalg.qr(v * sw[:, None])
+    if np.linalg.matrix_rank(r) < p:
+        raise StretchcapError(f"degree {degree}: x has too few distinct values for the fit")
+    r_inv = np.linalg.inv(r)
+    cov = s2 * (r_inv @ r_inv.T)
+    return LinearFit(coef, cov, s2, dof, x.size)
+
+
+@dataclass(frozen=True)
+class BootstrapResult:
+    """Percentile bootstrap: the statistic on the data, its interval, its resamples."""
+
+    estimate: np.ndarray | float
+    low: np.ndarray | float
+    high: np.ndarray | float
+    standard_error: np.ndarray | float
+    distribution: np.ndarray
+
+
+def bootstrap(
+    samples,
+    statistic: Callable[[np.ndarray], float | np.ndarray],
+    n_resamples: int = 9999,
+    rng: np.random.Generator | int | None = None,
+    level: float = 0.95,
+) -> BootstrapResult:
+    """Percentile bootstrap interval of ``statistic`` over independent units.
+
+    The units are the rows (first axis) of ``samples``: a 1-D array of values, or a 2-D
+    array with one row per sample (say, a ν(ε) curve per specimen on a common strain grid).
+    Rows are drawn with replacement, ``statistic`` is applied to each resample (it may
+    return a scalar or an array, e.g. a mean curve), and the interval is the
+    (1 ∓ level)/2 percentiles of the resampled statistics (scipy's ``method="percentile"``).
+
+    Parameters
+    ----------
+    samples : array-like
+        Units along the first axis.
+    statistic : callable
+        ``statistic(resampled_samples) -> scalar or ndarray``.
+    n_resamples : int, default 9999
+    rng : numpy.random.Generator or int, optional
+        Generator (or seed for ``np.random.default_rng``).
+    level : float, default 0.95
+        Confidence level of the interval.
+
+    Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
+    Hall (1993), ch. 13, doi:10.1201/9780429246593.
+    """
+    data = np.asarray(samples, dtype=float)
+    if data.ndim == 0 or data.shape[0] < 2:
+        raise StretchcapError("bootstrap: need at least 2 samples")
+    if not 0 < level < 1:
+        raise StretchcapError(f"level {level!r}: must be between 0 and 1")
+    gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    index = np.arange(data.shape[0])
+    result = scipy.stats.bootstrap(
+        (index,),
+        lambda i: np.asarray(statistic(data[i.astype(int)]), dtype=float),
+        n_resamples=n_resamples,
+        confidence_level=level,
+        method="percentile",
+        vectorized=False,
+        rng=gen,
+    )
+    estimate = np.asarray(statistic(data), dtype=float)
+    out = [estimate, result.confidence_interval.low, result.confidence_interval.high,
+           result.standard_error]
+    scalar = estimate.ndim == 0
+    return BootstrapResult(
+        *(float(v) if scalar else np.asarray(v) for v in out),
+        distribution=np.asarray(result.bootstrap_distribution),
+    )

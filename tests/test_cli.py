@@ -1,0 +1,127 @@
+"""The command line, called through main(argv): predict, strain and the shared conventions."""
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from stretchcap import capacitance as cap
+from stretchcap.cli import main, parse_grid
+from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_grid_includes_stop():
+    assert parse_grid("0:1.5:0.05").size == 31  # DESIGN.md: STOP is included
+    assert_allclose(parse_grid("0:1.5:0.5"), [0, 0.5, 1.0, 1.5])
+
+
+def test_predict_json_contract(capsys):
+    code, out, err = run(
+        capsys, "predict", "--model", "empirical", "--c0-pf", "50", "--nu-w", "0.30,0.06",
+        "--nu-t", "0.62,-0.04", "--strain", "0:1.5:0.5", "--format", "json",
+    )  # fmt: skip
+    assert code == 0, err
+    obj = json.loads(out)
+    assert set(obj) == {"model", "c0_pf", "strain", "capacitance_pf", "gauge_factor"}
+    assert obj["model"] == "empirical" and obj["c0_pf"] == 50
+    expected = cap.predict(
+        np.array(obj["strain"]), "empirical", c0=50e-12, nu_w=PAPER_NU_W, nu_t=PAPER_NU_T
+    )
+    assert_allclose(obj["capacitance_pf"], expected * 1e12, rtol=1e-12)
+    assert obj["gauge_factor"][0] == pytest.approx(1.32)  # slope at 0: 1 - 0.30 + 0.62
+
+
+def test_predict_from_geometry_csv(capsys):
+    code, out, _ = run(
+        capsys, "predict", "--model", "isotropic", "--length-mm", "100", "--width-mm", "10",
+        "--thickness-mm", "0.6", "--eps-r", "3", "--strain", "0:1:0.5", "--format", "csv",
+    )  # fmt: skip
+    assert code == 0
+    lines = out.strip().splitlines()
+    assert lines[0] == "strain,capacitance_pf,gauge_factor" and len(lines) == 4
+    assert float(lines[1].split(",")[1]) == pytest.approx(44.2709, rel=1e-5)  # Eq 1 by hand
+
+
+def test_strain_inverts_predict(capsys):
+    code, out, _ = run(
+        capsys, "strain", "--model", "hyperelastic", "--c0-pf", "50", "--nu-w", "0.3", "--nu-t", "0.6",
+        "--capacitance-pf", "60", "80", "120", "--format", "json",
+    )  # fmt: skip
+    assert code == 0
+    obj = json.loads(out)
+    assert_allclose(obj["strain"], (np.array([60, 80, 120]) / 50) ** (1 / 1.3) - 1, rtol=1e-12)
+    assert obj["flags"] == ["", "", ""]
+
+
+def test_strain_out_of_range_is_flagged(capsys):
+    code, out, _ = run(
+        capsys, "strain", "--model", "empirical", "--c0-pf", "50", "--nu-w", "0.5,0.3", "--nu-t", "0.5",
+        "--capacitance-pf", "1000", "--format", "json",
+    )  # fmt: skip
+    assert code == 0
+    obj = json.loads(out)
+    assert obj["strain"] == [None] and obj["flags"] == ["out-of-range"]
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["predict", "--model", "nope", "--c0-pf", "50"], "valid names: isotropic"),
+        (["predict", "--model", "isotropic"], "--c0-pf"),
+        (["predict", "--model", "isotropic", "--c0-pf", "-5"], "--c0-pf"),
+        (["predict", "--model", "hyperelastic", "--c0-pf", "50", "--nu-w", "0.3"], "--nu-t"),
+        (
+            [
+                "predict",
+                "--model",
+                "hyperelastic",
+                "--c0-pf",
+                "50",
+                "--nu-w",
+                "0.3,0.1",
+                "--nu-t",
+                "0.6",
+            ],
+            "constant",
+        ),
+        (["predict", "--model", "isotropic", "--c0-pf", "50", "--nu-w", "0.3"], "not a parameter"),
+        (["predict", "--model", "isotropic", "--c0-pf", "50", "--strain", "0:-1:0.1"], "--strain"),
+        (
+            [
+                "predict",
+                "--model",
+                "linear-elastic",
+                "--c0-pf",
+                "50",
+                "--nu-w",
+                "0.3",
+                "--nu-t",
+                "0.62",
+                "--strain",
+                "0:2:0.5",
+            ],
+            "domain",
+        ),
+        (["predict", "--model", "isotropic", "--c0-pf", "abc"], "abc"),
+        (["strain", "--model", "isotropic", "--c0-pf", "50"], "--capacitance-pf"),
+        (["predict", "--bogus-option"], "bogus"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, match):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert err.startswith("stretchcap: error: ") and err.count("\n") == 1, err
+    assert "Traceback" not in err
+    assert match in err
+
+
+def test_help_exits_zero(capsys):
+    code, out, _ = run(capsys, "predict", "--help")
+    assert code == 0 and "--nu-w" in out

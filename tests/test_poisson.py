@@ -1,0 +1,114 @@
+"""Tests of stretchcap.poisson: Eqs 2 and 3 of the paper, their inverses and the fits."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from numpy.testing import assert_allclose
+
+from stretchcap import poisson
+from stretchcap.errors import StretchcapError
+from stretchcap.poisson import PoissonCurve
+
+
+def test_incompressible_hencky_is_one_half():
+    # an incompressible isotropic material: w = w0 (1+ε)^(-1/2) exactly, so Eq 3 gives 0.5
+    e = np.array([0.1, 0.5, 1.5])
+    lateral = (1 + e) ** -0.5 - 1
+    assert_allclose(poisson.hencky(e, lateral), 0.5, rtol=1e-12)
+
+
+def test_cauchy_of_incompressible_falls_with_strain():
+    # Figure 1c of the paper: for silicone the Cauchy ratio falls strongly while Hencky stays 0.5;
+    # at 150 %: (1 - 2.5^-0.5)/1.5 = 0.2450 (exact arithmetic)
+    lateral = 2.5**-0.5 - 1
+    assert_allclose(poisson.cauchy(1.5, lateral), (1 - 2.5**-0.5) / 1.5, rtol=1e-12)
+    assert poisson.cauchy(1.5, lateral) < 0.25 < poisson.cauchy(0.01, 1.01**-0.5 - 1)
+
+
+@pytest.mark.parametrize("definition", ["hencky", "cauchy"])
+def test_lateral_strain_inverts_the_ratio(definition):
+    e = np.linspace(0.05, 1.5, 30)
+    nu = 0.3 + 0.06 * e
+    lat = poisson.lateral_strain(nu, e, definition)
+    back = poisson.hencky(e, lat) if definition == "hencky" else poisson.cauchy(e, lat)
+    assert_allclose(back, nu, rtol=1e-12)
+
+
+def test_zero_strain_gives_nan_not_an_error():
+    assert np.isnan(poisson.hencky(0.0, 0.0))
+    assert np.isnan(poisson.cauchy(0.0, 0.0))
+
+
+def test_type_in_is_type_out():
+    s = pd.Series([0.1, 0.2], index=["a", "b"])
+    out = poisson.hencky(s, -0.03 * s)
+    assert isinstance(out, pd.Series) and list(out.index) == ["a", "b"]
+    assert isinstance(poisson.hencky(0.1, -0.03), float)
+    assert isinstance(poisson.hencky(np.array([0.1]), np.array([-0.03])), np.ndarray)
+
+
+def test_cauchy_lateral_dimension_must_stay_positive():
+    with pytest.raises(StretchcapError, match="non-positive"):
+        poisson.lateral_strain(0.7, 1.5, "cauchy")
+
+
+@pytest.mark.parametrize("bad", [-1.0, -2.0, np.nan])
+def test_bad_strain_is_refused_with_its_value(bad):
+    with pytest.raises(StretchcapError, match="axial_strain"):
+        poisson.hencky(bad, 0.0)
+
+
+def test_ratio_series_from_dimensions():
+    L = 0.1 * np.array([1.0, 1.5, 2.0, 2.5])
+    w = 0.01 * (L / 0.1) ** -0.35
+    nu = poisson.ratio_series(L, w)
+    assert np.isnan(nu[0])
+    assert_allclose(nu[1:], 0.35, rtol=1e-12)
+
+
+def test_fit_recovers_a_line_with_standard_errors():
+    rng = np.random.default_rng(1)
+    e = np.linspace(0.05, 1.5, 31)
+    nu = 0.30 + 0.06 * e + rng.normal(0, 0.003, e.size)
+    curve = PoissonCurve.fit(e, nu, degree=1)
+    se = curve.stderr
+    # the fitted coefficients lie within 4 standard errors of the truth
+    assert abs(curve.coefficients[0] - 0.30) < 4 * se[0]
+    assert abs(curve.coefficients[1] - 0.06) < 4 * se[1]
+    assert curve.strain_range == (0.05, 1.5) and curve.n == 31
+    assert 0 < curve.standard_error(0.75) < 0.003
+
+
+def test_fit_drops_nan_and_needs_points():
+    curve = PoissonCurve.fit([0, 0.5, 1.0, 1.5], [np.nan, 0.33, 0.36, 0.39])
+    assert_allclose(curve.coefficients, [0.30, 0.06], atol=1e-12)
+    with pytest.raises(StretchcapError, match="at least 3"):
+        PoissonCurve.fit([0, 0.5], [np.nan, 0.3])
+
+
+def test_paper_curves():
+    # the paper's reported ratios (Results): ν_w 0.30 → 0.39, ν_t 0.62 → 0.56 over 0–150 %
+    assert_allclose(poisson.PAPER_NU_W([0, 1.5]), [0.30, 0.39], atol=1e-12)
+    assert_allclose(poisson.PAPER_NU_T([0, 1.5]), [0.62, 0.56], atol=1e-12)
+    # ν_w + ν_t ≈ 0.94 "in this case" (Results): 0.92–0.95 over the range
+    total = poisson.PAPER_NU_W(np.linspace(0, 1.5, 7)) + poisson.PAPER_NU_T(np.linspace(0, 1.5, 7))
+    assert np.all(np.abs(total - 0.94) < 0.025)
+
+
+def test_curve_round_trips_through_dict():
+    curve = PoissonCurve.fit([0.1, 0.5, 1.0, 1.5], [0.31, 0.33, 0.36, 0.39])
+    again = PoissonCurve.from_dict(curve.to_dict())
+    assert again.coefficients == curve.coefficients
+    assert_allclose(again.covariance, curve.covariance)
+
+
+def test_average_samples_on_a_grid():
+    grid = np.linspace(0, 1.5, 4)
+    a = (np.array([0, 1.5]), np.array([0.30, 0.39]))
+    b = (np.array([0, 1.0]), np.array([0.32, 0.38]))
+    df = poisson.average_samples([a, b], grid)
+    assert list(df.columns) == ["strain", "mean", "std", "n"]
+    assert list(df["n"]) == [2, 2, 2, 1]
+    assert_allclose(df["mean"][0], 0.31)
+    assert_allclose(df["std"][0], np.std([0.30, 0.32], ddof=1))
+    assert np.isnan(df["std"].iloc[-1])
