@@ -20,6 +20,7 @@ PAPER = cap.paper_model_set(PAPER_NU_W, PAPER_NU_T)
 
 # every registered model with the paper's parameters, plus the transition-corrected variant
 CASES = {name: {"c0": C0, **params} for name, params in PAPER.items()}
+CASES["effective-exponent"] = {"c0": C0, "exponent": [1.32, -0.1]}  # = the paper's ratios
 CASES["empirical+transition"] = {
     "c0": C0, **PAPER["empirical"], "length": 0.025, "transition_length": 0.005,
 }  # fmt: skip

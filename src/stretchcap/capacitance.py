@@ -43,6 +43,7 @@ __all__ = [
     "hyperelastic_incompressible",
     "empirical",
     "empirical_incompressible",
+    "effective_exponent",
     "transition_area",
     "predict",
     "strain_from_capacitance",
@@ -370,6 +371,24 @@ def empirical_incompressible(
     return _evaluate(_Power(_exponent(nu_w, None, k)), strain, c0, "empirical-incompressible")
 
 
+def effective_exponent(strain: Any, c0: float, exponent: NuLike) -> Any:
+    """Eq 5 written with its effective exponent: C = C0 (1+ε)^n(ε), n(ε) = 1 − ν_w(ε) + ν_t(ε).
+
+    For a sensor characterised by capacitance alone (``stretchcap calibrate``): the data
+    determine n(ε), not ν_w and ν_t separately.
+
+    Parameters
+    ----------
+    strain : numeric
+        Engineering strain [-].
+    c0 : float
+        Capacitance at rest [F].
+    exponent : PoissonCurve, float, coefficients or callable
+        n(ε) [-], polynomial coefficients constant first.
+    """
+    return _evaluate(_lr_exponent(exponent), strain, c0, "effective-exponent")
+
+
 # ---------------------------------------------------------------------------------------------
 # registry and dispatch
 
@@ -414,6 +433,11 @@ def _lr_empirical_inc(
     return _Power(_exponent(nu_w, None, float(incompressible_sum)))
 
 
+def _lr_exponent(exponent: NuLike) -> _LogRatio:
+    n = as_curve(exponent, "exponent")
+    return _Power(n.coefficients if isinstance(n, PoissonCurve) else n)
+
+
 MODELS: dict[str, ModelSpec] = {}
 """The registered models by name (the names of DESIGN.md)."""
 
@@ -442,6 +466,7 @@ for _spec in (
         False,
         _lr_empirical_inc,
     ),
+    ModelSpec("effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", False, _lr_exponent),
 ):
     register_model(_spec)
 

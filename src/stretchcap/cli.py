@@ -305,10 +305,47 @@ def _or_nan(func: Any, e: float, name: str, params: dict[str, Any]) -> float:
 
 
 @cli.command()
-@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder.")
-def demo(out: str | None) -> None:
-    """Run the paper's comparison of capacitance models (Figure 2a)."""
-    print_paper_comparison()
+@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder [./stretchcap-demo].")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the virtual campaign.")
+@click.option("--workers", type=int, default=2, show_default=True, help="Processes for the samples.")
+@click.option("--force", is_flag=True, help="Replace an existing output folder.")
+def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
+    """Simulate the paper's campaign with the virtual lab, analyze it and print the summary."""
+    import time
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from stretchcap.analysis import analyze as run_analysis
+    from stretchcap.analysis import truth_check
+    from stretchcap.simulate import simulate_campaign
+
+    console = Console()
+    root = Path(out or "stretchcap-demo")
+    if root.exists() and not force:
+        raise StretchcapError(f"{root}: exists; use --force to replace it")
+    t0 = time.perf_counter()
+    campaign = root / "campaign"
+    if campaign.exists():
+        import shutil
+
+        shutil.rmtree(campaign)
+    root.mkdir(parents=True, exist_ok=True)
+    simulate_campaign(campaign, seed=seed, progress=sys.stderr.isatty())
+    t1 = time.perf_counter()
+    result = run_analysis(campaign, root / "results", workers=workers, force=True,
+                          progress=sys.stderr.isatty())  # fmt: skip
+    t2 = time.perf_counter()
+    print_design_summary(result, console)
+    check = truth_check(result, campaign)
+    console.print(
+        f"standard design at {100 * check['strain']:.0f} %: empirical model "
+        f"{_pct_cell(check['empirical_error'])}, isotropic {_pct_cell(check['isotropic_error'])} "
+        "against the virtual lab's true capacitance (truth/ is read only for this check)"
+    )
+    console.print(f"simulated in {t1 - t0:.1f} s, analyzed in {t2 - t1:.1f} s")
+    click.echo(f"report: {result.out / 'report.html'}")
+
 
 # ---------------------------------------------------------------------------------------------
 # measure (imaging)
@@ -435,7 +472,187 @@ def simulate_cmd(
 
 
 # ---------------------------------------------------------------------------------------------
-# analyze, calibrate, export
+# analyze
+
+
+def print_design_summary(result: Any, console: Any = None) -> None:
+    """The per-design summary of an analysis: n, ν fits, gauge factor, model errors at max."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from stretchcap.analysis import iter_design_table
+
+    console = console or Console()
+    rows = list(iter_design_table(result))
+    table = Table("design", "n", "ν_w (Hencky)", "ν_t (Hencky)", "ν from", "gauge factor", "max ε %",
+                  title="Per design")  # fmt: skip
+    for r in rows:
+        table.add_row(r["design"], str(r["n"]), r["nu_w"], r["nu_t"], r["source"],
+                      f"{r['gauge_factor']:.3f}", f"{100 * r['max_strain']:.0f}")  # fmt: skip
+    console.print(table)
+    errs = Table("design", "model", "C error at max", "strain read at max",
+                 title="Each model against the measured capacitance's fit")  # fmt: skip
+    for r in rows:
+        for name, e in r["models"].items():
+            errs.add_row(r["design"], name, _pct_cell(e["capacitance_error_at_max"]),
+                         _pct_cell(e["strain_error_at_max"]))  # fmt: skip
+    console.print(errs)
+
+
+def _pct_cell(v: Any) -> str:
+    return "n/a" if v is None or not np.isfinite(v) else f"{100 * v:+.1f} %"
+
+
+@cli.command()
+@click.argument("experiment", metavar="EXPERIMENT", type=click.Path())
+@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder [EXPERIMENT/results].")
+@click.option("--workers", type=int, default=1, show_default=True, help="Processes for the samples.")
+@click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
+@click.option("--force", is_flag=True, help="Replace an existing output folder.")
+@FORMAT
+def analyze(experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str) -> None:
+    """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
+    from pathlib import Path
+
+    from stretchcap.analysis import analyze as run_analysis
+
+    root = Path(experiment)
+    out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
+    result = run_analysis(
+        experiment, out_dir, workers=workers, scheduler=scheduler, force=force,
+        progress=sys.stderr.isatty(),
+    )  # fmt: skip
+    if fmt == "json":
+        from stretchcap.analysis import _jsonable
+
+        click.echo(json.dumps(_jsonable({**result.results, "out": str(result.out)})))
+        return
+    print_design_summary(result)
+    for sid, why in result.results["excluded_samples"].items():
+        click.echo(f"left out {sid}: {why}", err=True)
+    click.echo(f"report: {result.out / 'report.html'}")
+
+# ---------------------------------------------------------------------------------------------
+# calibrate and export
+
+
+def _command_line() -> str:
+    """The running command with its parameters, for a model's provenance."""
+    ctx = click.get_current_context()
+    words = [ctx.command_path]
+    for param in ctx.command.params:
+        value = ctx.params.get(param.name)
+        if value is None or value is False:
+            continue
+        if isinstance(param, click.Argument):
+            words.append(str(value))
+        else:
+            words.append(param.opts[0] if value is True else f"{param.opts[0]} {value}")
+    return " ".join(words)
+
+
+def _refuse_overwrite(out: str | None, force: bool) -> None:
+    import os
+
+    if out is not None and os.path.exists(out) and not force:
+        raise StretchcapError(f"{out} exists: give --force to overwrite it")
+
+
+@cli.command("calibrate")
+@click.argument("data", metavar="DATA.csv", type=click.Path(exists=True, dir_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="Model file to write (JSON).")
+@click.option("--degree", type=int, default=1, show_default=True, help="Degree of the exponent n(ε).")
+@click.option("--length-mm", "length0_mm", type=float, default=None,
+              help="Rest length L0 [mm] for length data [default: the smallest length].")
+@click.option("--c0-pf", type=float, default=None, help="Capacitance at rest [pF] [default: fitted].")
+@click.option("--design", default=None, help="Design name [default: DATA's file name].")
+@click.option("--bootstrap", "n_boot", type=int, default=200, show_default=True,
+              help="Bootstrap refits for the band (over trials when DATA has them).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the bootstrap.")
+@click.option("--force", is_flag=True, help="Overwrite an existing --out.")
+@FORMAT
+def calibrate_cmd(
+    data: str,
+    out: str | None,
+    degree: int,
+    length0_mm: float | None,
+    c0_pf: float | None,
+    design: str | None,
+    n_boot: int,
+    seed: int,
+    force: bool,
+    fmt: str,
+) -> None:
+    """Fit C = C0 (1+ε)^n(ε) (Eq 5) to capacitance against strain or length → a model file.
+
+    DATA: CSV with strain (fraction) or length_mm, capacitance_pf, and optionally trial;
+    or a StretchSense bench table.
+    """
+    from pathlib import Path
+
+    from stretchcap.export import calibrate, read_calibration_data
+
+    _refuse_overwrite(out, force)
+    readings = read_calibration_data(data, None if length0_mm is None else length0_mm * 1e-3)
+    model = calibrate(
+        readings.strain,
+        readings.capacitance,
+        degree=degree,
+        c0=None if c0_pf is None else c0_pf * 1e-12,
+        groups=readings.groups,
+        n_boot=n_boot,
+        seed=seed,
+        design=design or Path(data).stem,
+        geometry=None if readings.length0 is None else {"length": readings.length0},
+        inputs=[data],
+        command=_command_line(),
+    )
+    if out is not None:
+        model.to_json(out)
+    curve = model.parameters["exponent"]
+    if fmt == "json":
+        click.echo(json.dumps({**model.to_dict(), "out": out}))
+        return
+    lo, hi = model.strain_range
+    emit(
+        {
+            "parameter": ["c0_pf", *(f"n{k}" for k in range(len(curve.coefficients)))],
+            "value": [model.c0 * 1e12, *curve.coefficients],
+            "stderr": [float("nan"), *(curve.stderr or ())],
+        },
+        fmt,
+        {"title": f"{model.design}: n(ε) = Σ n_k ε^k, calibrated {100 * lo:.3g} to {100 * hi:.3g} % "
+         f"strain, {len(model.draws or ())} bootstrap draws" + (f"; written to {out}" if out else "")},
+    )
+
+
+@cli.command("export")
+@click.argument("model_file", metavar="M.json", type=click.Path(exists=True, dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["c", "json", "csv"]), default="c", show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="File to write [default: stdout].")
+@click.option("--points", type=int, default=None, help="Table knots [default: enough for 1e-5 strain].")
+@click.option("--name", default=None, help="Prefix of the C names [default: stretchcap_<design>].")
+@click.option("--force", is_flag=True, help="Overwrite an existing --out.")
+def export_cmd(model_file: str, fmt: str, out: str | None, points: int | None, name: str | None, force: bool) -> None:
+    """Write a model file as a C header (lookup table + routine), normalised JSON, or the table as CSV."""
+    from stretchcap import export
+
+    _refuse_overwrite(out, force)
+    if fmt == "json" and points is not None:
+        raise StretchcapError("--points applies to --format c or csv")
+    if fmt != "c" and name is not None:
+        raise StretchcapError("--name applies to --format c")
+    model = export.CalibratedModel.from_json(model_file)
+    if fmt == "c":
+        text = export.export_c_header(model, n_points=points, name=name)
+    elif fmt == "csv":
+        text = export.export_csv(model, n_points=points)
+    else:
+        text = json.dumps(model.to_dict(), indent=2) + "\n"
+    if out is None:
+        click.echo(text, nl=False)
+    else:
+        export.write_text_atomic(out, text)
 
 # ---------------------------------------------------------------------------------------------
 # fit-material and laminate (mechanics)
@@ -498,15 +715,22 @@ def fit_material_cmd(data: str, model: str, fmt: str) -> None:
             "stderr": [obj["stderr"][n] for n in names],
         },
         fmt,
-        {"title": f"{model}: median relative error {result.median_relative_error:.3g}, "
-         f"stable {result.stable} (checked to stretch {result.stability_checked_to:.3g})"},
+        {
+            "title": f"{model}: median relative error {result.median_relative_error:.3g}, "
+            f"stable {result.stable} (checked to stretch {result.stability_checked_to:.3g})"
+        },
     )
 
 
 @cli.command("laminate")
 @click.argument("stack_file", metavar="STACK.toml", type=click.Path(exists=True, dir_okay=False))
-@click.option("--strain", "grid", default="0:1.5:0.05", show_default=True,
-              help="START:STOP:STEP engineering strain (fraction), STOP included.")
+@click.option(
+    "--strain",
+    "grid",
+    default="0:1.5:0.05",
+    show_default=True,
+    help="START:STOP:STEP engineering strain (fraction), STOP included.",
+)
 @FORMAT
 def laminate_cmd(stack_file: str, grid: str, fmt: str) -> None:
     """Poisson's ratios and C/C0 of a bonded layer stack under uniaxial stretch."""
@@ -522,8 +746,11 @@ def laminate_cmd(stack_file: str, grid: str, fmt: str) -> None:
             "capacitance_ratio": result.capacitance_ratio,
         },
         fmt,
-        {"title": f"laminate {stack_file} (Hencky ratios; nu_t of the dielectric)"} if fmt == "table" else None,
+        {"title": f"laminate {stack_file} (Hencky ratios; nu_t of the dielectric)"}
+        if fmt == "table"
+        else None,
     )
+
 
 # ---------------------------------------------------------------------------------------------
 # entry point

@@ -22,9 +22,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 import scipy.stats
+from numpy.typing import ArrayLike
 
 from stretchcap.errors import StretchcapError
+
+#: A scalar, ndarray or Series; functions return the type they are given.
+Numeric = float | np.ndarray | pd.Series
 
 __all__ = ["LinearFit", "fit_polynomial", "BootstrapResult", "bootstrap"]
 
@@ -76,11 +81,11 @@ class LinearFit:
     def _design(self, x: np.ndarray) -> np.ndarray:
         return np.vander(np.ravel(x), self.degree + 1, increasing=True)
 
-    def predict(self, x):
+    def predict(self, x: Numeric) -> Numeric:
         """Fitted value at ``x`` (scalar, ndarray or Series in, the same out)."""
         return _like(x, self._design(np.asarray(x, dtype=float)) @ self.coefficients)
 
-    def _half_width(self, x, level: float, extra: float):
+    def _half_width(self, x: Numeric, level: float, extra: float) -> np.ndarray:
         if not 0 < level < 1:
             raise StretchcapError(f"level {level!r}: must be between 0 and 1")
         v = self._design(np.asarray(x, dtype=float))
@@ -88,24 +93,22 @@ class LinearFit:
         t = scipy.stats.t.ppf(0.5 + level / 2, self.dof)
         return t * np.sqrt(var)
 
-    def confidence_band(self, x, level: float = 0.95):
+    def confidence_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
         """Lower and upper bound of the mean response at ``x``, Eq (S1)."""
         return self._band(x, level, 0.0)
 
-    def prediction_band(self, x, level: float = 0.95):
+    def prediction_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
         """Lower and upper bound for one new observation at ``x``, Eq (S2)."""
         return self._band(x, level, self.residual_variance)
 
-    def _band(self, x, level: float, extra: float):
+    def _band(self, x: Numeric, level: float, extra: float) -> tuple[Numeric, Numeric]:
         y = np.asarray(self.predict(np.asarray(x, dtype=float)), dtype=float).ravel()
         h = self._half_width(x, level, extra)
         return _like(x, y - h), _like(x, y + h)
 
 
-def _like(x, values: np.ndarray):
+def _like(x: Numeric, values: np.ndarray) -> Numeric:
     """Return ``values`` as the type of ``x``: scalar, ndarray (same shape) or Series."""
-    import pandas as pd
-
     if isinstance(x, pd.Series):
         return pd.Series(values, index=x.index, name=x.name)
     if np.ndim(x) == 0:
@@ -113,7 +116,9 @@ def _like(x, values: np.ndarray):
     return values.reshape(np.shape(x))
 
 
-def fit_polynomial(x, y, degree: int = 1, weights=None) -> LinearFit:
+def fit_polynomial(
+    x: ArrayLike, y: ArrayLike, degree: int = 1, weights: ArrayLike | None = None
+) -> LinearFit:
     """Fit a polynomial of ``degree`` to (x, y) by (weighted) least squares.
 
     Parameters
@@ -174,7 +179,7 @@ class BootstrapResult:
 
 
 def bootstrap(
-    samples,
+    samples: ArrayLike,
     statistic: Callable[[np.ndarray], float | np.ndarray],
     n_resamples: int = 9999,
     rng: np.random.Generator | int | None = None,
@@ -220,8 +225,12 @@ def bootstrap(
         rng=gen,
     )
     estimate = np.asarray(statistic(data), dtype=float)
-    out = [estimate, result.confidence_interval.low, result.confidence_interval.high,
-           result.standard_error]
+    out = [
+        estimate,
+        result.confidence_interval.low,
+        result.confidence_interval.high,
+        result.standard_error,
+    ]
     scalar = estimate.ndim == 0
     return BootstrapResult(
         *(float(v) if scalar else np.asarray(v) for v in out),

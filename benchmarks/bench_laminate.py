@@ -1,0 +1,93 @@
+"""Benchmark of the laminate model and its finite-element validation.
+
+Prints: the time of a 31-point laminate curve (0-150 %) against a baseline measured in the
+same run (scipy.optimize.minimize of the stack energy point by point), and, when FElupe is
+installed, the FE strip's time as a ratio to the laminate's with the agreement and the
+free-edge differences for the standard (10 mm) and half-width (5 mm) designs.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.optimize import minimize
+
+from stretchcap.laminate import solve, standard_stack
+from stretchcap.materials import CompressibleNeoHooke
+
+
+def _timed(fun, repeat: int = 1):
+    t = time.perf_counter()
+    for _ in range(repeat):
+        out = fun()
+    return out, (time.perf_counter() - t) / repeat
+
+
+def _baseline(stack, strain):
+    """Point-by-point energy minimisation with scipy (the obvious way)."""
+    out = []
+    for e in strain:
+        ll = 1 + e
+
+        def energy(x, ll=ll):
+            lw, lts = x[0], x[1:]
+            return sum(
+                layer.thickness * layer.material.energy(ll, lw, lt) / stack.thickness / 1e5
+                for layer, lt in zip(stack.layers, lts, strict=True)
+            )
+
+        x0 = np.full(1 + len(stack.layers), ll**-0.3)
+        out.append(minimize(energy, x0, method="BFGS", options={"gtol": 1e-10}).x[0])
+    return np.array(out)
+
+
+def main() -> None:
+    stack = standard_stack()
+    strain = np.linspace(0, 1.5, 31)
+    result, t_lam = _timed(lambda: solve(stack, strain), repeat=20)
+    lw_base, t_base = _timed(lambda: _baseline(stack, strain))
+    print(
+        f"laminate 31-point curve: {t_lam * 1e3:.2f} ms; baseline scipy minimize per point "
+        f"{t_base * 1e3:.1f} ms; speed-up x{t_base / t_lam:.0f}; "
+        f"max |dλ_w| {np.max(np.abs(lw_base - result.stretch_width)):.1e}"
+    )
+    try:
+        from stretchcap.fem import fem_strip
+    except ImportError:  # pragma: no cover
+        print("felupe not installed: FE part skipped")
+        return
+    e = CompressibleNeoHooke.from_poisson(0.3e6, 0.25)
+    fe_stack = stack.with_layer_material(0, e).with_layer_material(2, e)
+    steps = [0.5, 1.0, 1.5]
+    for label, length, width, mesh in [
+        ("standard 100x10 mm", 100e-3, 10e-3, (16, 12, 2)),
+        ("half-width 100x5 mm", 100e-3, 5e-3, (16, 12, 2)),
+        ("short 20x10 mm (L/w = 2)", 20e-3, 10e-3, (8, 12, 2)),
+    ]:
+        fe, t_fe = _timed(
+            lambda length=length, width=width, mesh=mesh: fem_strip(
+                fe_stack, length, width, steps, *mesh
+            )
+        )
+        lam = solve(fe_stack, fe.local_strain)
+        lam_nominal = solve(fe_stack, steps)
+        print(
+            f"{label}: FE {t_fe:.2f} s ({fe.n_cells} cells) = x{t_fe / t_lam:.0f} the laminate; "
+            f"mid-length strain {fe.local_strain[-1]:.4f} at 1.5 applied"
+        )
+        print(
+            f"  centre vs laminate at 150 %: dν_w {fe.nu_w_centre[-1] - lam.nu_w[-1]:+.1e}, "
+            f"dν_t {fe.nu_t_centre[-1] - lam.nu_t[-1]:+.1e}; width-average ν_w vs laminate at the "
+            f"applied strain {fe.nu_w[-1] - lam_nominal.nu_w[-1]:+.4f}"
+        )
+        for k, s in enumerate(steps):
+            print(
+                f"  {s:.1f}: ν_w avg {fe.nu_w[k]:.4f} top {fe.nu_w_top[k]:.4f}; "
+                f"ν_t avg {fe.nu_t[k]:.4f} side face {fe.nu_t_face[k]:.4f} "
+                f"(avg − face {fe.nu_t[k] - fe.nu_t_face[k]:+.4f})"
+            )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,289 @@
+"""Helpers shared by the readers: getting bytes, guessing encodings, units, numbers.
+
+Not public API. Every function here raises :class:`~stretchcap.errors.InputFileError`
+(naming the file and, where known, the line) for input it cannot make sense of.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import unicodedata
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError
+
+Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
+
+# Factors to SI, per kind of quantity. Keys are lower-case unit spellings as instruments write
+# them (Bluehill writes "(sec)", Imada "N,mm").
+UNITS: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "sec": 1.0, "secs": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0, "hr": 3600.0},
+    "length": {
+        "m": 1.0,
+        "mm": 1e-3,
+        "cm": 1e-2,
+        "um": 1e-6,
+        "µm": 1e-6,
+        "μm": 1e-6,
+        "in": 0.0254,
+        "inch": 0.0254,
+        "inches": 0.0254,
+    },
+    "force": {
+        "n": 1.0,
+        "kn": 1e3,
+        "mn": 1e-3,
+        "lbf": 4.4482216152605,
+        "kgf": 9.80665,
+        "gf": 9.80665e-3,
+    },
+    "strain": {"": 1.0, "mm/mm": 1.0, "in/in": 1.0, "m/m": 1.0, "%": 1e-2, "-": 1.0},
+    "stress": {
+        "pa": 1.0,
+        "kpa": 1e3,
+        "mpa": 1e6,
+        "gpa": 1e9,
+        "n/mm^2": 1e6,
+        "n/mm²": 1e6,
+        "n/mm2": 1e6,
+        "psi": 6894.757293168,
+        "ksi": 6894757.293168,
+    },
+    "count": {"": 1.0, "-": 1.0},
+    "capacitance": {"f": 1.0, "pf": 1e-12, "nf": 1e-9, "uf": 1e-6, "µf": 1e-6},
+}
+
+
+def si_factor(kind: str, unit: str, where: str, path: object, line: int | None = None) -> float:
+    """Factor that converts a value in ``unit`` to SI for a quantity of ``kind``.
+
+    Refuses, naming ``where`` (a column), a unit that is not one of ``kind``.
+    """
+    key = unit.strip().strip("()[]").strip().lower()
+    table = UNITS[kind]
+    if key not in table:
+        known = ", ".join(sorted(k for k in table if k)) or "none"
+        raise InputFileError(
+            path, f"{where}: unit {unit!r} is not a {kind} unit (expected one of {known})", line
+        )
+    return table[key]
+
+
+def name_of(source: Source) -> str:
+    """A name for messages: the path, or ``<stream>``/``<text>``."""
+    if isinstance(source, str | os.PathLike) and not _looks_like_text(source):
+        return str(source)
+    return getattr(source, "name", "<text>" if isinstance(source, str | bytes) else "<stream>")
+
+
+def _looks_like_text(source: Any) -> bool:
+    return isinstance(source, str) and ("\n" in source or "\r" in source)
+
+
+def read_bytes(source: Source) -> tuple[bytes, str]:
+    """The raw bytes of a path, an open file, or a text/bytes literal, and a name for messages.
+
+    A ``str`` holding a line break is taken as the file's text; other strings are paths.
+    """
+    name = name_of(source)
+    if isinstance(source, bytes):
+        return source, name
+    if _looks_like_text(source):
+        return str(source).encode("utf-8"), name
+    if isinstance(source, str | os.PathLike):
+        try:
+            return Path(source).read_bytes(), name
+        except OSError as exc:
+            raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
+    data = source.read()
+    return (data.encode("utf-8") if isinstance(data, str) else bytes(data)), name
+
+
+def detect_encoding(data: bytes) -> str:
+    """Guess the text encoding of an instrument file.
+
+    UTF-8 (with or without BOM) when it decodes; otherwise the first of GBK, cp1250 and
+    latin-1 whose decoding of the non-ASCII bytes reads most like letters. GBK is only a
+    candidate when every run of bytes >= 0x80 has even length, as double-byte text has.
+    """
+    if data.startswith(b"\xef\xbb\xbf"):
+        return "utf-8-sig"
+    head = data[:65536]
+    try:
+        head.decode("utf-8")
+        return "utf-8"
+    except UnicodeDecodeError as exc:
+        if exc.start >= len(head) - 3 and len(data) > len(head):
+            return "utf-8"  # a multi-byte character cut by the sample's end
+    runs = [len(m) for m in re.findall(rb"[\x80-\xff]+", head)]
+    candidates = (["gbk"] if all(r % 2 == 0 for r in runs) else []) + ["cp1250", "latin-1"]
+    best, best_score = "latin-1", -np.inf
+    for enc in candidates:
+        try:
+            text = head.decode(enc)
+        except UnicodeDecodeError:
+            continue
+        score = _letter_score(text)
+        if score > best_score:
+            best, best_score = enc, score
+    return best
+
+
+def _letter_score(text: str) -> float:
+    """Fraction of non-ASCII bytes that decode into letters (CJK counts for its 2 bytes)."""
+    covered = total = 0
+    for ch in text:
+        if ord(ch) < 128:
+            continue
+        width = 2 if ord(ch) >= 0x2E80 else 1
+        total += width
+        if unicodedata.category(ch).startswith("L") or ch in "°µ²³":
+            covered += width
+    return covered / total if total else 0.0
+
+
+def decode(data: bytes, name: str, encoding: str | None = None) -> tuple[str, str]:
+    """Decode ``data`` with ``encoding`` (detected when None); refuse binary garbage."""
+    enc = encoding or detect_encoding(data)
+    try:
+        text = data.decode(enc)
+    except (UnicodeDecodeError, LookupError) as exc:
+        line = data[: getattr(exc, "start", 0)].count(b"\n") + 1
+        raise InputFileError(name, f"not {enc} text: {exc}", line) from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise InputFileError(name, "binary content (a NUL byte): not a text file", line)
+    return text, enc
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def to_number(text: str, decimal: str = ".", thousands: str | None = None) -> float | None:
+    """A float for a number written with the given decimal and thousands marks, else None."""
+    s = text.strip().strip('"').strip()
+    if thousands:
+        s = re.sub(rf"(?<=\d){re.escape(thousands)}(?=\d{{3}}(\D|$))", "", s)
+    if decimal != ".":
+        s = s.replace(decimal, ".")
+    return float(s) if _NUMBER.match(s) else None
+
+
+def numeric_body(
+    source: bytes,
+    name: str,
+    *,
+    first_line: int,
+    names: list[str],
+    encoding: str,
+    **read_csv_kwargs: Any,
+) -> pd.DataFrame:
+    """Parse a numeric table with pandas' C parser; refuse non-numeric cells by line.
+
+    ``first_line`` is the 1-based line in the file of the first row of ``source``.
+    """
+    try:
+        df = pd.read_csv(
+            io.BytesIO(source),
+            header=None,
+            names=names,
+            encoding=encoding,
+            engine="c",
+            skip_blank_lines=True,
+            **read_csv_kwargs,
+        )
+    except pd.errors.EmptyDataError:
+        raise InputFileError(name, "no data rows", first_line) from None
+    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
+        msg = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+        m = re.search(r"line (\d+)", msg)
+        line = first_line + int(m.group(1)) - 1 if m else None
+        msg = re.sub(r"(Error tokenizing data\. C error: )|( in line \d+)", "", msg)
+        raise InputFileError(name, f"unreadable table: {msg}", line) from None
+    if df.empty:
+        raise InputFileError(name, "no data rows", first_line)
+    text_columns = set(read_csv_kwargs.get("converters") or {})
+    for col in df.columns:
+        if col not in text_columns and df[col].dtype.kind not in "fiub":
+            bad = _first_non_numeric(df[col])
+            raise InputFileError(
+                name,
+                f"column {col!r}: {df[col].iloc[bad]!r} is not a number",
+                _file_line(source, bad, first_line),
+            )
+    return df
+
+
+def _first_non_numeric(col: pd.Series) -> int:
+    as_num = pd.to_numeric(col, errors="coerce")
+    bad = np.flatnonzero(as_num.isna().to_numpy() & col.notna().to_numpy())
+    return int(bad[0]) if bad.size else 0
+
+
+def _file_line(source: bytes, row: int, first_line: int) -> int:
+    """1-based file line of data row ``row``, counting the non-blank lines of ``source``."""
+    count = -1
+    for i, raw in enumerate(source.splitlines()):
+        if raw.strip():
+            count += 1
+        if count == row:
+            return first_line + i
+    return first_line + row
+
+
+def check_times(
+    times: np.ndarray,
+    name: str,
+    first_line: int,
+    column: str = "time_s",
+    allow_duplicates: bool = False,
+    rows: Iterable[int] | None = None,
+) -> None:
+    """Refuse missing, decreasing (or, unless allowed, repeated) time stamps, naming the line.
+
+    ``rows`` maps each value to its file line offset from ``first_line`` (default: consecutive).
+    """
+    t = np.asarray(times, dtype=float)
+    lines = np.arange(t.size) if rows is None else np.asarray(list(rows))
+    nan = np.flatnonzero(~np.isfinite(t))
+    if nan.size:
+        raise InputFileError(
+            name, f"{column}: missing or non-finite time", int(first_line + lines[nan[0]])
+        )
+    step = np.diff(t)
+    bad = np.flatnonzero(step < 0 if allow_duplicates else step <= 0)
+    if bad.size:
+        i = bad[0] + 1
+        what = "goes back" if step[bad[0]] < 0 else "repeats"
+        raise InputFileError(
+            name, f"{column}: time {what} ({t[i - 1]:g} then {t[i]:g})", int(first_line + lines[i])
+        )
+
+
+def rename_map(columns: Iterable[str], glossary: Mapping[str, Iterable[str]]) -> dict[str, str]:
+    """Map file column names to glossary names by keyword (first glossary entry that matches).
+
+    A second column that maps to a name already taken gets ``_2``, ``_3``, ... appended;
+    columns that match nothing become their lower-case, underscore-joined name.
+    """
+    out: dict[str, str] = {}
+    taken: set[str] = set()
+    for col in columns:
+        low = col.strip().lower()
+        target = next(
+            (g for g, words in glossary.items() if any(w in low for w in words)),
+            re.sub(r"\W+", "_", low).strip("_") or "column",
+        )
+        base, k = target, 2
+        while target in taken:
+            target, k = f"{base}_{k}", k + 1
+        taken.add(target)
+        out[col] = target
+    return out

@@ -1,0 +1,293 @@
+"""Instron Bluehill raw-data CSV (``Specimen_RawData_*.csv``), Bluehill 2/3 and Universal.
+
+A file is an optional *results block* (``name,value[,unit]`` lines), a header row of column
+names (in the language of the Bluehill installation), an optional unit row (``(s),(mm),(N)``)
+and the data. Delimiter ``,`` or ``;``, decimal point or comma, quoted or bare numbers with
+thousands separators, and the encodings utf-8, utf-8-sig, cp1250, latin-1 and GBK are
+detected.
+
+Columns are renamed to the glossary, whose names carry the SI unit the values are given in:
+
+========================  ====================================================  ==========
+glossary                  file names (any of these words, any case)             unit
+========================  ====================================================  ==========
+``time_s``                Time, Czas, Godzina, 时间, Zeit                         s
+``extension_m``           Extension, Displacement, Przemieszczenie, 位移, Weg     m
+``load_n``                Load, Force, Obciążenie, Siła, 载荷, Kraft              N
+``strain``                Strain, Odkształcenie, 应变, Dehnung                    fraction
+``stress_pa``             Stress, Naprężenie, 应力, Spannung                      Pa
+``cycle``                 Cycle, Cykl, 循环                                       count
+========================  ====================================================  ==========
+
+A strain in % becomes a fraction. A second column with the same meaning gets ``_2``; columns
+that match no entry keep their (lower-cased) name and their values unconverted. Signs are
+kept as written (a compression test's "compressive strain" stays positive in compression).
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError
+from stretchcap.io._common import (
+    Source,
+    check_times,
+    decode,
+    detect_encoding,
+    numeric_body,
+    read_bytes,
+    rename_map,
+    si_factor,
+    to_number,
+)
+
+__all__ = ["read_bluehill", "parse_bluehill", "GLOSSARY", "DEFAULT_UNITS"]
+
+GLOSSARY: dict[str, tuple[str, ...]] = {
+    # strain and stress first: the Chinese "压缩应变 (位移)" names its displacement basis
+    "strain": ("strain", "odkształcenie", "应变", "dehnung"),
+    "stress_pa": ("stress", "naprężenie", "应力", "spannung"),
+    "time_s": ("time", "czas", "godzina", "时间", "zeit"),
+    "extension_m": (
+        "extension",
+        "displacement",
+        "przemieszczenie",
+        "wydłużenie",
+        "位移",
+        "weg",
+        "position",
+    ),
+    "load_n": ("load", "force", "obciążenie", "siła", "载荷", "负荷", "kraft"),
+    "cycle": ("cycle", "cykl", "循环"),
+}
+KIND = {
+    "time_s": "time",
+    "extension_m": "length",
+    "load_n": "force",
+    "strain": "strain",
+    "stress_pa": "stress",
+    "cycle": "count",
+}
+#: Units assumed where a file has no unit row and the caller gives none (Bluehill's defaults).
+DEFAULT_UNITS = {
+    "time_s": "s",
+    "extension_m": "mm",
+    "load_n": "N",
+    "strain": "%",
+    "stress_pa": "MPa",
+    "cycle": "",
+}
+_HEAD_LINES = 300
+_UNIT_CELL = re.compile(r"^\s*\(.*\)\s*$")
+
+
+def read_bluehill(
+    path: Source, units: Mapping[str, str] | None = None, encoding: str | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a Bluehill raw-data CSV file.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``Specimen_RawData_*.csv`` file.
+    units : mapping, optional
+        Units of the columns, by glossary or file column name (``{"extension_m": "in"}``),
+        used where the file has no unit row. Without either, Bluehill's defaults
+        (:data:`DEFAULT_UNITS`) are assumed and a warning says so.
+    encoding : str, optional
+        The text encoding; detected when not given.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        One row per sample, glossary columns in SI (see the module docstring).
+    metadata : dict
+        ``results`` (the results block, numbers as floats, IDs such as ``"009"`` as text,
+        a name without value as None), ``result_units``, ``columns`` (glossary → file
+        name), ``units`` (glossary → unit as written or assumed), ``encoding``,
+        ``delimiter``, ``decimal``, ``header_line`` (1-based), ``duplicate_times``.
+
+    Raises
+    ------
+    InputFileError
+        Empty or binary files, no header, a non-numeric cell, a unit that does not fit its
+        column, a time that goes back, no time or extension column: the file, line and cause.
+    """
+    return parse_bluehill(path, units=units, encoding=encoding)
+
+
+def parse_bluehill(
+    source: Source, units: Mapping[str, str] | None = None, encoding: str | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Parse Bluehill raw data from a path, an open (binary or text) file or the text itself.
+
+    See :func:`read_bluehill` for parameters and returns.
+    """
+    data, name = read_bytes(source)
+    if not data.strip():
+        raise InputFileError(name, "empty file")
+    enc = encoding or detect_encoding(data)
+    raw_lines = data.split(b"\n", _HEAD_LINES)[:_HEAD_LINES]
+    head, _ = decode(b"\n".join(raw_lines), name, enc)
+    lines = head.split("\n")
+    sep = _delimiter(lines[:60])
+    rows = [_fields(line, sep) for line in lines]
+    decimal = "," if sep != "," and re.search(r"(^|[;\t\"])-?\d+,\d+", head, re.M) else "."
+    thousands = _thousands(head, decimal)
+    header = _header_row(rows, decimal, thousands, name)
+    names = [c.strip() or f"column_{j + 1}" for j, c in enumerate(rows[header])]
+    while names and names[-1].startswith("column_") and not rows[header][-1].strip():
+        names.pop()
+    has_units = header + 1 < len(rows) and _is_unit_row(rows[header + 1])
+    first = header + (2 if has_units else 1)
+    offset = sum(len(raw) + 1 for raw in raw_lines[:first])
+    df = numeric_body(
+        data[offset:],
+        name,
+        first_line=first + 1,
+        names=names,
+        encoding=enc,
+        sep=sep,
+        decimal=decimal,
+        thousands=thousands,
+        quotechar='"',
+        index_col=False,
+    )
+    mapping = rename_map(names, GLOSSARY)
+    df = df.rename(columns=mapping)
+    file_units = (
+        [c.strip().strip("()") for c in rows[header + 1]] + [""] * len(names) if has_units else None
+    )
+    written = _units(names, mapping, file_units, units, name, header + 2)
+    for col, unit in written.items():
+        if col in KIND:
+            df[col] = df[col] * si_factor(KIND[col], unit, col, name, header + 2)
+    for needed in ("time_s", "extension_m"):
+        if needed not in df:
+            raise InputFileError(
+                name, f"no {needed.split('_')[0]} column (columns: {', '.join(names)})", header + 1
+            )
+    time = df["time_s"].to_numpy()
+    check_times(time, name, first + 1, allow_duplicates=True)
+    results, result_units = _results(rows[:header], decimal, thousands)
+    metadata = {
+        "source": name,
+        "results": results,
+        "result_units": result_units,
+        "columns": {v: k for k, v in mapping.items()},
+        "units": written,
+        "encoding": enc,
+        "delimiter": sep,
+        "decimal": decimal,
+        "thousands": thousands,
+        "header_line": header + 1,
+        "duplicate_times": int(np.count_nonzero(np.diff(time) == 0)),
+    }
+    return df, metadata
+
+
+def _delimiter(lines: list[str]) -> str:
+    """The delimiter that occurs most often outside quotes."""
+    bare = re.sub(r'"[^"\n]*"', "", "\n".join(lines))
+    return max((";", ",", "\t"), key=bare.count)
+
+
+def _fields(line: str, sep: str) -> list[str]:
+    try:
+        return next(csv.reader([line.rstrip("\r")], delimiter=sep), [])
+    except csv.Error:  # a stray carriage return or NUL inside the line
+        return line.rstrip("\r").split(sep)
+
+
+def _thousands(head: str, decimal: str) -> str | None:
+    if decimal == ".":
+        return ","
+    return "." if re.search(r"\d\.\d{3},\d", head) else None
+
+
+def _is_unit_row(fields: list[str]) -> bool:
+    cells = [f for f in fields if f.strip()]
+    return bool(cells) and all(_UNIT_CELL.match(f) for f in cells)
+
+
+def _is_numeric_row(fields: list[str], decimal: str, thousands: str | None) -> bool:
+    cells = [f for f in fields if f.strip()]
+    return len(cells) >= 2 and all(to_number(f, decimal, thousands) is not None for f in cells)
+
+
+def _header_row(rows: list[list[str]], decimal: str, thousands: str | None, name: str) -> int:
+    """Index of the column-name row: non-numeric names followed by units or numbers."""
+    for i in range(len(rows) - 1):
+        cells = [f for f in rows[i] if f.strip()]
+        if len(cells) < 2 or any(to_number(f, decimal, thousands) is not None for f in cells):
+            continue
+        if _is_unit_row(rows[i + 1]) or _is_numeric_row(rows[i + 1], decimal, thousands):
+            return i
+    raise InputFileError(name, "no header row of column names followed by units or data")
+
+
+def _units(
+    names: list[str],
+    mapping: dict[str, str],
+    file_units: list[str] | None,
+    given: Mapping[str, str] | None,
+    name: str,
+    unit_line: int,
+) -> dict[str, str]:
+    """Unit of each column: the unit row, else ``given``, else the default (with a warning)."""
+    given = dict(given or {})
+    out: dict[str, str] = {}
+    assumed = []
+    for j, col in enumerate(names):
+        target = mapping[col]
+        option = given.get(target, given.get(col))
+        if file_units is not None:
+            unit = file_units[j]
+            if option is not None and option.strip().lower() != unit.strip().lower():
+                raise InputFileError(
+                    name,
+                    f"{target}: the unit row says {unit!r}, units= says {option!r}",
+                    unit_line,
+                )
+        elif option is not None:
+            unit = option
+        else:
+            unit = DEFAULT_UNITS.get(target, "")
+            if target in KIND:
+                assumed.append(f"{target} [{unit}]")
+        out[target] = unit
+    if assumed:
+        warnings.warn(
+            f"{name}: no unit row and no units= given; assuming Bluehill defaults "
+            + ", ".join(assumed),
+            stacklevel=3,
+        )
+    return out
+
+
+def _results(
+    rows: list[list[str]], decimal: str, thousands: str | None
+) -> tuple[dict[str, Any], dict[str, str]]:
+    """The results block: name → number (or text, or None), name → unit."""
+    values: dict[str, Any] = {}
+    units: dict[str, str] = {}
+    for fields in rows:
+        if not fields or not fields[0].strip():
+            continue
+        key = fields[0].strip()
+        if len(fields) == 1:
+            values[key] = None
+            continue
+        text = fields[1].strip()
+        number = None if re.match(r"^0\d", text) else to_number(text, decimal, thousands)
+        values[key] = text if number is None else number
+        if len(fields) > 2 and fields[2].strip():
+            units[key] = fields[2].strip()
+    return values, units

@@ -1,0 +1,318 @@
+"""Camera frames (PNG/TIFF, 8 or 16 bit) streamed lazily, and frame-time files.
+
+Frame-time layouts (detected):
+
+``csv``
+    The virtual lab's ``frame,time_s`` with a header: the frame's file name and the host
+    time [s].
+``labview``
+    A TAB-separated file without header, ``number<TAB>YYYYMMDD-HHMMSS.mmm<TAB>elapsed``, as
+    the LabVIEW capture of the Imada set writes it (``_image_times.txt``): ``frame`` is the
+    1-based frame number, matched to the last number in each file name (``Cam_00012.png``
+    ↔ 12); ``time_s`` is the elapsed column; ``timestamp`` the wall clock (no time zone).
+    The file may list more times than there are frames.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
+from typing import Any, NamedTuple, overload
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import Source, check_times, decode, read_bytes
+
+__all__ = ["read_frames", "read_frame_times", "parse_frame_times", "Frame", "FrameSequence"]
+
+IMAGE_SUFFIXES = (".png", ".tif", ".tiff")
+_LABVIEW = re.compile(r"^\s*(\d+)\t(\d{8}-\d{6}(?:\.\d+)?)\t(\S+)\s*$")
+
+
+class Frame(NamedTuple):
+    """One decoded frame: file name, time [s] (NaN when unknown), 2-D gray image."""
+
+    name: str
+    time_s: float
+    image: np.ndarray
+
+
+def natural_key(text: str) -> list[Any]:
+    """Sort key that orders ``frame_2`` before ``frame_10``."""
+    return [int(p) if p.isdigit() else p.lower() for p in re.split(r"(\d+)", text)]
+
+
+def read_image(path: str | os.PathLike) -> np.ndarray:
+    """Decode one image to a 2-D gray array, keeping its bit depth (uint8 or uint16).
+
+    OpenCV decodes (``IMREAD_UNCHANGED``, so 16-bit stays 16-bit); palette images, which
+    OpenCV expands to BGR, and colour images become gray. Files OpenCV cannot decode are
+    tried with Pillow (palette TIFFs and the like), converted with ``convert("L")`` for
+    palette images so that intensities, not palette indices, come back.
+    """
+    path = Path(path)
+    try:
+        buffer = np.fromfile(path, dtype=np.uint8)
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read frame: {exc.strerror or exc}") from None
+    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
+    if image is None:
+        image = _pillow(path)
+    return _gray(image)
+
+
+def _gray(image: np.ndarray) -> np.ndarray:
+    if image.ndim == 2:
+        return image
+    if image.shape[2] == 1:
+        return image[..., 0]
+    bgr = image[..., :3]
+    if np.array_equal(bgr[..., 0], bgr[..., 1]) and np.array_equal(bgr[..., 0], bgr[..., 2]):
+        return np.ascontiguousarray(bgr[..., 0])
+    return cv2.cvtColor(np.ascontiguousarray(bgr), cv2.COLOR_BGR2GRAY)
+
+
+def _pillow(path: Path) -> np.ndarray:
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as im:
+            if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
+                im = im.convert("L")
+            return np.asarray(im)
+    except (UnidentifiedImageError, OSError, ValueError) as exc:
+        raise InputFileError(path, f"not a readable image: {exc}") from None
+
+
+class FrameSequence(Sequence[Frame]):
+    """Frames decoded one at a time when indexed or iterated; nothing is cached.
+
+    Attributes
+    ----------
+    paths : list of Path
+        The image files, in order.
+    times_s : numpy.ndarray
+        Time of each frame [s], NaN where none was given.
+    unmatched_times : pandas.DataFrame
+        Rows of the frame-time table that match no image (e.g. 153 times for 144 frames).
+    """
+
+    def __init__(
+        self,
+        paths: Sequence[Path],
+        times_s: np.ndarray,
+        unmatched_times: pd.DataFrame | None = None,
+    ) -> None:
+        self.paths = list(paths)
+        self.times_s = np.asarray(times_s, dtype=float)
+        self.unmatched_times = unmatched_times if unmatched_times is not None else pd.DataFrame()
+
+    def __len__(self) -> int:
+        return len(self.paths)
+
+    @overload
+    def __getitem__(self, index: int) -> Frame: ...
+    @overload
+    def __getitem__(self, index: slice) -> FrameSequence: ...
+    def __getitem__(self, index: int | slice) -> Frame | FrameSequence:
+        if isinstance(index, slice):
+            return FrameSequence(self.paths[index], self.times_s[index], self.unmatched_times)
+        path = self.paths[index]
+        return Frame(path.name, float(self.times_s[index]), read_image(path))
+
+    def __iter__(self) -> Iterator[Frame]:
+        for i in range(len(self)):
+            yield self[i]
+
+    @property
+    def names(self) -> list[str]:
+        """File names of the frames."""
+        return [p.name for p in self.paths]
+
+    def table(self) -> pd.DataFrame:
+        """``frame`` (file name) and ``time_s`` of every frame, without decoding any."""
+        return pd.DataFrame({"frame": self.names, "time_s": self.times_s})
+
+
+def read_frames(
+    folder_or_paths: str | os.PathLike | Iterable[str | os.PathLike],
+    times: pd.DataFrame | str | os.PathLike | Sequence[float] | None = None,
+) -> FrameSequence:
+    """A lazy sequence of the frames in a folder (or a list of files), with their times.
+
+    Parameters
+    ----------
+    folder_or_paths : path-like or iterable of path-like
+        A folder (its PNG/TIFF files, in natural order: ``frame_2`` before ``frame_10``),
+        or image files in the order given.
+    times : DataFrame, path-like or sequence of float, optional
+        Frame times [s]: a table with ``frame`` and ``time_s`` (as :func:`read_frame_times`
+        returns; frame names match file names with or without suffix, frame numbers match
+        the last number in the file name), a frame-time file, or one time per frame.
+
+    Returns
+    -------
+    FrameSequence
+        Indexing or iterating yields :class:`Frame` ``(name, time_s, image)``, decoded on
+        demand, so memory does not grow with the number of frames.
+
+    Raises
+    ------
+    InputFileError
+        No images in the folder, a frame with no time in the table, a time count that
+        differs from the frame count.
+    """
+    paths = _frame_paths(folder_or_paths)
+    if times is None:
+        return FrameSequence(paths, np.full(len(paths), np.nan))
+    if isinstance(times, str | os.PathLike):
+        times, _ = read_frame_times(times)
+    if not isinstance(times, pd.DataFrame):
+        values = np.asarray(times, dtype=float)
+        if values.shape != (len(paths),):
+            raise StretchcapError(f"times: {values.size} values for {len(paths)} frames")
+        return FrameSequence(paths, values)
+    return _match_times(paths, times)
+
+
+def _frame_paths(source: str | os.PathLike | Iterable[str | os.PathLike]) -> list[Path]:
+    if isinstance(source, str | os.PathLike):
+        folder = Path(source)
+        if not folder.is_dir():
+            raise InputFileError(folder, "not a folder of frames")
+        paths = sorted(
+            (p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES),
+            key=lambda p: natural_key(p.name),
+        )
+        if not paths:
+            raise InputFileError(folder, f"no frames ({', '.join(IMAGE_SUFFIXES)}) in folder")
+        return paths
+    paths = [Path(p) for p in source]
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise InputFileError(missing[0], f"frame file(s) not found: {', '.join(missing)}")
+    return paths
+
+
+def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
+    if not {"frame", "time_s"} <= set(times.columns):
+        raise StretchcapError(f"times: need columns frame and time_s, got {list(times.columns)}")
+    by_number = pd.api.types.is_integer_dtype(times["frame"])
+    if by_number:
+        keys = [_last_number(p) for p in paths]
+        lookup = dict(zip(times["frame"].astype(int), times["time_s"], strict=True))
+    else:
+        keys = [p.name for p in paths]
+        lookup = {}
+        for frame, t in zip(times["frame"].astype(str), times["time_s"], strict=True):
+            lookup[frame] = lookup[Path(frame).stem] = t
+        keys = [p.name if p.name in lookup else p.stem for p in paths]
+    missing = [p.name for p, k in zip(paths, keys, strict=True) if k not in lookup]
+    if missing:
+        raise InputFileError(
+            paths[0].parent,
+            f"no time for frame(s) {', '.join(missing[:5])}"
+            + (f" and {len(missing) - 5} more" if len(missing) > 5 else ""),
+        )
+    used = set(keys)
+    unmatched = times[~times["frame"].map(lambda f: f in used or Path(str(f)).stem in used)]
+    return FrameSequence(paths, np.array([lookup[k] for k in keys], dtype=float), unmatched)
+
+
+def _last_number(path: Path) -> int | None:
+    numbers = re.findall(r"\d+", path.stem)
+    return int(numbers[-1]) if numbers else None
+
+
+def read_frame_times(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a frame-time file (``frame,time_s`` CSV or the LabVIEW TAB file).
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``frame`` (file name, or 1-based number for LabVIEW files), ``time_s`` [s], and for
+        LabVIEW files ``timestamp`` (wall clock, naive datetime).
+    metadata : dict
+        ``source``, ``layout`` (``"csv"`` or ``"labview"``), ``n_frames``.
+
+    Raises
+    ------
+    InputFileError
+        Empty files, unreadable lines, missing columns, times that go back or repeat,
+        a frame listed twice: the file, the line and the cause.
+    """
+    return parse_frame_times(path)
+
+
+def parse_frame_times(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Parse a frame-time file from a path, open file or text. See :func:`read_frame_times`."""
+    data, name = read_bytes(source)
+    text, _ = decode(data, name)
+    lines = text.splitlines()
+    numbered = [(i + 1, ln) for i, ln in enumerate(lines) if ln.strip()]
+    if not numbered:
+        raise InputFileError(name, "empty file")
+    if _LABVIEW.match(numbered[0][1]):
+        df, layout = _labview(numbered, name), "labview"
+    else:
+        df, layout = _csv_times(numbered, name), "csv"
+    rows = [n for n, _ in numbered[(0 if layout == "labview" else 1) :]]
+    check_times(df["time_s"].to_numpy(), name, 0, rows=rows)
+    dup = df["frame"].duplicated().to_numpy()
+    if dup.any():
+        i = int(np.flatnonzero(dup)[0])
+        raise InputFileError(name, f"frame {df['frame'].iloc[i]!r} listed twice", rows[i])
+    return df, {"source": name, "layout": layout, "n_frames": len(df)}
+
+
+def _labview(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
+    frames, stamps, times = [], [], []
+    for lineno, line in numbered:
+        m = _LABVIEW.match(line)
+        elapsed = _float(m.group(3)) if m else None
+        if m is None or elapsed is None:
+            raise InputFileError(
+                name, "expected number<TAB>YYYYMMDD-HHMMSS.mmm<TAB>elapsed seconds", lineno
+            )
+        frames.append(int(m.group(1)))
+        stamps.append(m.group(2))
+        times.append(elapsed)
+    timestamp = pd.to_datetime(pd.Series(stamps), format="%Y%m%d-%H%M%S.%f", errors="coerce")
+    if timestamp.isna().any():
+        i = int(np.flatnonzero(timestamp.isna().to_numpy())[0])
+        raise InputFileError(name, f"bad time stamp {stamps[i]!r}", numbered[i][0])
+    return pd.DataFrame({"frame": frames, "time_s": times, "timestamp": timestamp})
+
+
+def _csv_times(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
+    header = [c.strip().lower() for c in numbered[0][1].split(",")]
+    if header[:2] != ["frame", "time_s"]:
+        raise InputFileError(
+            name,
+            f"expected a header frame,time_s (or a LabVIEW TAB file), got {header}",
+            numbered[0][0],
+        )
+    frames, times = [], []
+    for lineno, line in numbered[1:]:
+        cells = line.split(",")
+        t = _float(cells[1]) if len(cells) >= 2 else None
+        if t is None or not cells[0].strip():
+            raise InputFileError(name, "expected frame,time_s (a name and a number)", lineno)
+        frames.append(cells[0].strip())
+        times.append(t)
+    if not frames:
+        raise InputFileError(name, "no frame times", numbered[0][0])
+    return pd.DataFrame({"frame": frames, "time_s": times})
+
+
+def _float(text: str) -> float | None:
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if np.isfinite(value) else None

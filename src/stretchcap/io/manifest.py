@@ -1,0 +1,322 @@
+"""The campaign manifest ``experiment.toml`` (schema in ``docs/manifest.md``).
+
+Loaded with :mod:`tomllib` into typed dataclasses, lengths converted from mm to m and
+paths resolved against the folder that holds the manifest. Validation refuses, each by
+name: unknown keys, missing fields, wrong types, non-positive lengths, a ``view`` other than
+``width``/``thickness``, a sample naming a design that does not exist, duplicate sample ids,
+frames without frame times, and every file a sample names that is not there (all of them
+in one error).
+
+Defaults (ours, as in DESIGN.md, where a design leaves them out): ``electrode_thickness_mm``
+0.2, ``tab_length_mm`` 15, ``transition_length_mm`` 5, ``measure_poisson`` true.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from stretchcap.errors import InputFileError
+from stretchcap.io._common import Source, decode, read_bytes
+
+__all__ = ["read_manifest", "parse_manifest", "Campaign", "Design", "Sample", "SCHEMA_VERSION"]
+
+SCHEMA_VERSION = 1
+MM = 1e-3
+
+# key → (type, required, default); lengths in mm become SI fields without the suffix.
+_TOP = {
+    "schema_version": (int, True, None),
+    "name": (str, True, None),
+    "camera": (dict, False, None),
+    "designs": (dict, True, None),
+    "samples": (list, True, None),
+}
+_CAMERA = {"px_per_mm": (float, True, None)}
+_DESIGN = {
+    "length_mm": (float, True, None),
+    "width_mm": (float, True, None),
+    "thickness_mm": (float, True, None),
+    "electrode_thickness_mm": (float, False, 0.2),
+    "eps_r": (float, True, None),
+    "tab_length_mm": (float, False, 15.0),
+    "transition_length_mm": (float, False, 5.0),
+    "measure_poisson": (bool, False, True),
+}
+_SAMPLE = {
+    "id": (str, True, None),
+    "design": (str, True, None),
+    "view": (str, True, None),
+    "l0_mm": (float, True, None),
+    "tensile": (str, True, None),
+    "lcr": (str, True, None),
+    "frames": (str, False, None),
+    "frame_times": (str, False, None),
+    "px_per_mm": (float, False, None),
+    "clock_offset_s": (float, False, None),
+}
+_NON_NEGATIVE = {"electrode_thickness_mm", "tab_length_mm", "transition_length_mm"}
+_POSITIVE = {"length_mm", "width_mm", "thickness_mm", "eps_r", "l0_mm", "px_per_mm"}
+VIEWS = ("width", "thickness")
+
+
+@dataclass(frozen=True)
+class Design:
+    """A sensor design; lengths in [m]."""
+
+    name: str
+    length: float
+    width: float
+    thickness: float
+    electrode_thickness: float
+    eps_r: float
+    tab_length: float
+    transition_length: float
+    measure_poisson: bool
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One tested sample: its files (absolute paths), L0 [m] and calibration.
+
+    ``px_per_mm`` is the sample's own or the campaign camera's (None when neither is given);
+    ``clock_offset_s`` is the host-clock time at tensile time 0 [s], None when sync must
+    estimate it.
+    """
+
+    id: str
+    design: str
+    view: str
+    l0: float
+    tensile: Path
+    lcr: Path
+    frames: Path | None
+    frame_times: Path | None
+    px_per_mm: float | None
+    clock_offset_s: float | None
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A campaign: the folder that holds ``experiment.toml``, its designs and samples."""
+
+    root: Path
+    name: str
+    camera_px_per_mm: float | None
+    designs: dict[str, Design]
+    samples: list[Sample]
+    schema_version: int = SCHEMA_VERSION
+
+    def samples_of(self, design: str) -> list[Sample]:
+        """The samples of one design, in manifest order."""
+        return [s for s in self.samples if s.design == design]
+
+
+def read_manifest(path: str | os.PathLike) -> tuple[Campaign, dict[str, Any]]:
+    """Read and validate ``experiment.toml`` (or the folder that holds it).
+
+    Returns
+    -------
+    campaign : Campaign
+        Designs and samples in SI, paths resolved against the manifest's folder.
+    metadata : dict
+        ``source`` (the manifest path), ``schema_version``.
+
+    Raises
+    ------
+    InputFileError
+        TOML syntax (with its line), and every validation failure listed in the module
+        docstring, naming the field (``samples[2].l0_mm``) or the missing files.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "experiment.toml"
+    return parse_manifest(path, root=path.parent)
+
+
+def parse_manifest(
+    source: Source, root: str | os.PathLike | None = None, check_files: bool = True
+) -> tuple[Campaign, dict[str, Any]]:
+    """Parse a manifest from a path, an open file or its text.
+
+    Parameters
+    ----------
+    source : path-like, file or str
+        The manifest.
+    root : path-like, optional
+        Folder the sample paths are relative to (default: the manifest's folder for a path,
+        the current directory otherwise).
+    check_files : bool, default True
+        Refuse samples whose files are missing.
+    """
+    data, name = read_bytes(source)
+    text, _ = decode(data, name)
+    if root is None:
+        is_path = isinstance(source, str | os.PathLike) and name == str(source)
+        root = Path(source).parent if is_path else Path.cwd()
+    root = Path(root).resolve()
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"line (\d+)", str(exc))
+        raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
+    top = _fields(doc, _TOP, "", name, _line_of(text))
+    if top["schema_version"] != SCHEMA_VERSION:
+        raise InputFileError(
+            name, f"schema_version {top['schema_version']} not supported (expected 1)"
+        )
+    camera = (
+        _fields(top["camera"], _CAMERA, "camera.", name, _line_of(text))
+        if top["camera"] is not None
+        else {"px_per_mm": None}
+    )
+    designs = {key: _design(key, value, name, text) for key, value in top["designs"].items()}
+    if not designs:
+        raise InputFileError(name, "designs: no design defined")
+    samples = [
+        _sample(i, value, designs, camera["px_per_mm"], root, name, text)
+        for i, value in enumerate(top["samples"])
+    ]
+    if not samples:
+        raise InputFileError(name, "samples: no sample listed")
+    ids = [s.id for s in samples]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    if dup:
+        raise InputFileError(name, f"samples: duplicate id(s) {', '.join(dup)}")
+    if check_files:
+        _check_files(samples, root, name)
+    campaign = Campaign(root, top["name"], camera["px_per_mm"], designs, samples)
+    return campaign, {"source": name, "schema_version": top["schema_version"]}
+
+
+def _line_of(text: str):
+    """A function giving the first line where ``key =`` appears, or None.
+
+    Used for unknown keys (typos, unlikely to repeat); values of keys that every sample has
+    are named by their path (``samples[2].l0_mm``) instead.
+    """
+    lines = text.splitlines()
+
+    def find(key: str) -> int | None:
+        pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+        return next((i + 1 for i, ln in enumerate(lines) if pattern.match(ln)), None)
+
+    return find
+
+
+def _fields(
+    table: Any, spec: dict[str, tuple[type, bool, Any]], where: str, name: str, line_of: Any
+) -> dict[str, Any]:
+    """Check a TOML table against ``spec``: unknown keys, missing fields, types, signs."""
+    if not isinstance(table, dict):
+        raise InputFileError(name, f"{where.rstrip('.')}: expected a table")
+    unknown = sorted(set(table) - set(spec))
+    if unknown:
+        raise InputFileError(
+            name,
+            f"unknown key(s) {', '.join(where + k for k in unknown)} (allowed: {', '.join(spec)})",
+            line_of(unknown[0]),
+        )
+    missing = [where + k for k, (_, required, _) in spec.items() if required and k not in table]
+    if missing:
+        raise InputFileError(name, f"missing field(s) {', '.join(missing)}")
+    out = {}
+    for key, (kind, _, default) in spec.items():
+        value = table.get(key, default)
+        if key in table:
+            value = _typed(value, kind, where + key, name)
+            if key in _POSITIVE and not value > 0:
+                raise InputFileError(name, f"{where}{key} = {value!r}: must be > 0")
+            if key in _NON_NEGATIVE and not value >= 0:
+                raise InputFileError(name, f"{where}{key} = {value!r}: must be >= 0")
+        out[key] = value
+    return out
+
+
+def _typed(value: Any, kind: type, field: str, name: str) -> Any:
+    ok = (
+        isinstance(value, int | float) and not isinstance(value, bool)
+        if kind is float
+        else isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
+    )
+    if not ok:
+        raise InputFileError(name, f"{field} = {value!r}: expected {kind.__name__}")
+    return float(value) if kind is float else value
+
+
+def _design(key: str, table: Any, name: str, text: str) -> Design:
+    f = _fields(table, _DESIGN, f"designs.{key}.", name, _line_of(text))
+    return Design(
+        name=key,
+        length=f["length_mm"] * MM,
+        width=f["width_mm"] * MM,
+        thickness=f["thickness_mm"] * MM,
+        electrode_thickness=f["electrode_thickness_mm"] * MM,
+        eps_r=f["eps_r"],
+        tab_length=f["tab_length_mm"] * MM,
+        transition_length=f["transition_length_mm"] * MM,
+        measure_poisson=f["measure_poisson"],
+    )
+
+
+def _sample(
+    index: int,
+    table: Any,
+    designs: dict[str, Design],
+    camera_px_per_mm: float | None,
+    root: Path,
+    name: str,
+    text: str,
+) -> Sample:
+    where = f"samples[{index}]."
+    f = _fields(table, _SAMPLE, where, name, _line_of(text))
+    if f["view"] not in VIEWS:
+        raise InputFileError(name, f"{where}view = {f['view']!r}: expected 'width' or 'thickness'")
+    if f["design"] not in designs:
+        raise InputFileError(
+            name,
+            f"{where}design = {f['design']!r}: no such design (defined: {', '.join(designs)})",
+        )
+    if (f["frames"] is None) != (f["frame_times"] is None):
+        raise InputFileError(name, f"{where[:-1]} ({f['id']}): frames and frame_times go together")
+
+    def resolve(key: str) -> Path | None:
+        return None if f[key] is None else (root / f[key]).resolve()
+
+    return Sample(
+        id=f["id"],
+        design=f["design"],
+        view=f["view"],
+        l0=f["l0_mm"] * MM,
+        tensile=resolve("tensile"),
+        lcr=resolve("lcr"),
+        frames=resolve("frames"),
+        frame_times=resolve("frame_times"),
+        px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
+        clock_offset_s=f["clock_offset_s"],
+    )
+
+
+def _check_files(samples: list[Sample], root: Path, name: str) -> None:
+    missing = []
+    for s in samples:
+        for key in ("tensile", "lcr", "frames", "frame_times"):
+            path = getattr(s, key)
+            if path is None:
+                continue
+            exists = path.is_dir() if key == "frames" else path.is_file()
+            if not exists:
+                missing.append(f"{s.id}.{key}: {_relative(path, root)}")
+    if missing:
+        raise InputFileError(name, f"{len(missing)} missing file(s): " + "; ".join(missing))
+
+
+def _relative(path: Path, root: Path) -> str:
+    try:
+        return str(path.relative_to(root))
+    except ValueError:
+        return str(path)

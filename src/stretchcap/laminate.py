@@ -1,0 +1,709 @@
+r"""A bonded stack of hyperelastic layers under uniaxial stretch with free faces.
+
+Every layer :math:`i` (reference thickness :math:`H_i`) shares the axial stretch
+:math:`\lambda_L` and the width stretch :math:`\lambda_w`; its thickness stretch
+:math:`\lambda_{t,i}` is free. The stack's strain energy per unit reference length and width
+
+.. math:: \Pi(\lambda_w, \lambda_{t,1}, \dots) = \sum_i H_i\,W_i(\lambda_L, \lambda_w, \lambda_{t,i})
+   :label: stack-energy
+
+is stationary (minimal):
+
+.. math:: \frac{\partial W_i}{\partial\lambda_{t,i}} = 0 \;\; (\sigma_{t,i} = 0),\qquad
+   \sum_i H_i \frac{\partial \hat W_i}{\partial\lambda_w} = 0
+   \;\;\Longleftrightarrow\;\; \sum_i t_i\,\sigma_{w,i} = 0
+   :label: stack-equilibrium
+
+with current thicknesses :math:`t_i = H_i\lambda_{t,i}`. An incompressible layer has
+:math:`\lambda_{t,i} = 1/(\lambda_L\lambda_w)` and enters through its reduced energy
+:math:`\hat W_i(\lambda_L, \lambda_w) = W_i(\lambda_L, \lambda_w, 1/(\lambda_L\lambda_w))`.
+The system is solved by a Newton method vectorised over the strain points (the arrow-shaped
+Hessian is eliminated layer by layer), with continuation from the previous strain for points
+that fail. Results: the stack's width ratio :math:`\nu_w`, the dielectric's thickness ratio
+:math:`\nu_t` (Hencky :math:`-\ln\lambda/\ln\lambda_L` and Cauchy
+:math:`-(\lambda-1)/(\lambda_L-1)`), the capacitance ratio
+
+.. math:: C/C_0 = \lambda_L\lambda_w / \lambda_{t,\mathrm{d}}
+   :label: laminate-capacitance
+
+(parallel plate, Eq 1 of the paper, with the dielectric's own thickness stretch), and the
+axial force per unit reference width :math:`F/W_0 = \sum_i H_i P_{L,i}`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
+from stretchcap.materials import (
+    CompressibleNeoHooke,
+    Hyperfoam,
+    Material,
+    material_from_dict,
+    secant_modulus,
+)
+
+__all__ = [
+    "Layer",
+    "Stack",
+    "LaminateResult",
+    "solve",
+    "laminate_capacitance",
+    "standard_stack",
+    "IdentificationResult",
+    "identify_electrode",
+    "gauge_factor_map",
+    "plot_gauge_factor_map",
+    "free_edge_correction",
+]
+
+MM = 1e-3
+MPA = 1e6
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One layer of a stack.
+
+    Attributes
+    ----------
+    name : str
+    thickness : float
+        Reference thickness H [m], > 0.
+    material : Material
+    dielectric : bool
+        True for the layer whose thickness sets the capacitance.
+    """
+
+    name: str
+    thickness: float
+    material: Material
+    dielectric: bool = False
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.thickness) and self.thickness > 0):
+            raise StretchcapError(
+                f"layer {self.name!r}: thickness must be > 0 (got {self.thickness * 1e3:g} mm)"
+            )
+
+
+@dataclass(frozen=True)
+class Stack:
+    """A bonded stack of layers, bottom to top, exactly one of them the dielectric."""
+
+    layers: tuple[Layer, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "layers", tuple(self.layers))
+        if not self.layers:
+            raise StretchcapError("stack has no layers")
+        n_d = sum(layer.dielectric for layer in self.layers)
+        if n_d != 1:
+            names = [layer.name for layer in self.layers if layer.dielectric]
+            raise StretchcapError(
+                "stack needs exactly one layer marked dielectric = true "
+                f"(got {n_d}: {names or 'none'})"
+            )
+
+    @property
+    def dielectric_index(self) -> int:
+        return next(i for i, layer in enumerate(self.layers) if layer.dielectric)
+
+    @property
+    def dielectric(self) -> Layer:
+        return self.layers[self.dielectric_index]
+
+    @property
+    def thickness(self) -> float:
+        """Total reference thickness [m]."""
+        return float(sum(layer.thickness for layer in self.layers))
+
+    def with_dielectric_thickness(self, thickness: float) -> Stack:
+        """The same stack with the dielectric's reference thickness set to ``thickness`` [m]."""
+        layers = list(self.layers)
+        layers[self.dielectric_index] = dataclasses.replace(self.dielectric, thickness=thickness)
+        return Stack(tuple(layers))
+
+    def with_layer_material(self, index: int, material: Material) -> Stack:
+        layers = list(self.layers)
+        layers[index] = dataclasses.replace(layers[index], material=material)
+        return Stack(tuple(layers))
+
+    @classmethod
+    def from_dict(cls, spec: dict[str, Any], where: str = "stack") -> Stack:
+        """Build from DESIGN.md's STACK.toml structure: ``{"layer": [{...}, ...]}``.
+
+        Each layer: ``name``, ``thickness_mm``, ``material`` and its parameters in [MPa]
+        (see :func:`stretchcap.materials.material_from_dict`), ``dielectric = true`` on one.
+        """
+        layers = spec.get("layer")
+        if not isinstance(layers, list) or not layers:
+            raise StretchcapError(f"{where}: no [[layer]] tables")
+        built = []
+        for k, entry in enumerate(layers):
+            name = str(entry.get("name", f"layer {k + 1}"))
+            here = f"{where}: layer {name!r}"
+            if "thickness_mm" not in entry:
+                raise StretchcapError(f"{here}: needs thickness_mm")
+            try:
+                thickness = float(entry["thickness_mm"]) * MM
+            except (TypeError, ValueError):
+                raise StretchcapError(
+                    f"{here}: thickness_mm {entry['thickness_mm']!r} is not a number"
+                ) from None
+            material = material_from_dict(entry, where=here)
+            try:
+                built.append(Layer(name, thickness, material, bool(entry.get("dielectric", False))))
+            except StretchcapError as exc:
+                raise StretchcapError(f"{where}: {exc}") from None
+        try:
+            return cls(tuple(built))
+        except StretchcapError as exc:
+            raise StretchcapError(f"{where}: {exc}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | PathLike) -> Stack:
+        """Read a STACK.toml file (DESIGN.md)."""
+        path = Path(path)
+        try:
+            spec = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise InputFileError(path, f"not valid TOML: {exc}") from None
+        return cls.from_dict(spec, where=str(path))
+
+
+def standard_stack(
+    dielectric_thickness: float = 0.6 * MM, electrode_thickness: float = 0.2 * MM
+) -> Stack:
+    """The paper's standard sensor as a stack (DESIGN.md defaults).
+
+    Electrodes: EIG–silicone as a one-term hyperfoam (α = 2, ν = 0.25) with μ such that the
+    secant modulus over 10 % is 0.8 MPa; dielectric: compressible neo-Hookean with ν = 0.47
+    and a secant modulus of 0.2 MPa over 10 %. μ is found by solving for the secant modulus,
+    not set by hand.
+    """
+    electrode = _material_for_secant(lambda mu: Hyperfoam(mu, 2.0, 0.25), 0.8 * MPA)
+    dielectric = _material_for_secant(
+        lambda mu: CompressibleNeoHooke.from_poisson(mu, 0.47), 0.2 * MPA
+    )
+    return Stack(
+        (
+            Layer("bottom electrode", electrode_thickness, electrode),
+            Layer("dielectric", dielectric_thickness, dielectric, dielectric=True),
+            Layer("top electrode", electrode_thickness, electrode),
+        )
+    )
+
+
+def _material_for_secant(build, target: float, strain: float = 0.1) -> Material:
+    """The material ``build(mu)`` whose secant modulus over ``strain`` is ``target`` [Pa]."""
+    from scipy.optimize import brentq
+
+    mu = brentq(lambda m: secant_modulus(build(m), strain) - target, target / 20, target)
+    return build(mu)
+
+
+# --------------------------------------------------------------------------------------------
+# the solve
+
+
+@dataclass(frozen=True)
+class LaminateResult:
+    """The stack's response at each strain.
+
+    Attributes
+    ----------
+    strain : ndarray
+        Engineering axial strain ε [-].
+    stretch_width : ndarray
+        λ_w [-].
+    stretch_thickness : ndarray
+        λ_t of every layer, shape (n_layers, n_points) [-].
+    nu_w, nu_t : ndarray
+        Hencky ratios −ln λ_w/ln λ_L (stack) and −ln λ_t,d/ln λ_L (dielectric) [-]; at ε = 0
+        their small-strain limits.
+    nu_w_cauchy, nu_t_cauchy : ndarray
+        Cauchy ratios −(λ − 1)/ε [-].
+    capacitance_ratio : ndarray
+        C/C0, Eq :eq:`laminate-capacitance` [-].
+    force_per_width : ndarray
+        Axial force per unit reference width F/W0 [N/m].
+    nominal_stress : ndarray
+        F/(W0 ΣH), the stack's stress-strain curve [Pa].
+    layer_names : tuple of str
+    """
+
+    strain: np.ndarray
+    stretch_width: np.ndarray
+    stretch_thickness: np.ndarray
+    nu_w: np.ndarray
+    nu_t: np.ndarray
+    nu_w_cauchy: np.ndarray
+    nu_t_cauchy: np.ndarray
+    capacitance_ratio: np.ndarray
+    force_per_width: np.ndarray
+    nominal_stress: np.ndarray
+    layer_names: tuple[str, ...]
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per strain point."""
+        cols = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("stretch_thickness", "layer_names")
+        }
+        for name, lt in zip(self.layer_names, self.stretch_thickness, strict=True):
+            cols[f"stretch_thickness[{name}]"] = lt
+        return pd.DataFrame(cols)
+
+
+_H = 1e-6  # relative step of the finite-difference second derivatives
+
+
+def _reduced_width_gradient(mat: Material, ll, lw, lt=None):
+    """∂Ŵ/∂λ_w at the given λ_t (compressible) or λ_t = 1/(λ_L λ_w) (incompressible)."""
+    if mat.incompressible:
+        lt = 1 / (ll * lw)
+        g = mat.gradient(ll, lw, lt)
+        return g[1] - lt / lw * g[2]
+    return mat.gradient(ll, lw, lt)[1]
+
+
+def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: float = 1e-12):
+    """Vectorised Newton on Eq :eq:`stack-equilibrium`; returns λ_w, λ_t, converged mask."""
+    layers = stack.layers
+    h_ref = np.array([layer.thickness for layer in layers])[:, None] / stack.thickness
+    mu_ref = max(layer.material.shear_modulus for layer in layers)
+    lw, lt = lw.copy(), lt.copy()
+    done = np.zeros(ll.shape, dtype=bool)
+    for _ in range(50):
+        g_w = np.zeros_like(ll)
+        k_ww = np.zeros_like(ll)
+        schur_r = np.zeros_like(ll)
+        schur_k = np.zeros_like(ll)
+        cols = []
+        for i, layer in enumerate(layers):
+            m, hi = layer.material, h_ref[i]
+            dw = _H * lw
+            if m.incompressible:
+                lt[i] = 1 / (ll * lw)
+                gw = _reduced_width_gradient(m, ll, lw)
+                kww = (
+                    _reduced_width_gradient(m, ll, lw + dw)
+                    - _reduced_width_gradient(m, ll, lw - dw)
+                ) / (2 * dw)
+                g_w += hi * gw / mu_ref
+                k_ww += hi * kww / mu_ref
+                cols.append(None)
+                continue
+            dt = _H * lt[i]
+            g = m.gradient(ll, lw, lt[i]) / mu_ref
+            gp_w = m.gradient(ll, lw + dw, lt[i]) / mu_ref
+            gm_w = m.gradient(ll, lw - dw, lt[i]) / mu_ref
+            gp_t = m.gradient(ll, lw, lt[i] + dt) / mu_ref
+            gm_t = m.gradient(ll, lw, lt[i] - dt) / mu_ref
+            k22 = (gp_w[1] - gm_w[1]) / (2 * dw)
+            k23 = (gp_t[1] - gm_t[1]) / (2 * dt)
+            k33 = (gp_t[2] - gm_t[2]) / (2 * dt)
+            g_w += hi * g[1]
+            k_ww += hi * k22
+            # eliminate dλ_t,i = −(g3 + k23 dλ_w)/k33 (the layer's own row, divided by H_i)
+            schur_r += hi * k23 * g[2] / k33
+            schur_k += hi * k23**2 / k33
+            cols.append((g[2], k23, k33))
+        d_w = -(g_w - schur_r) / (k_ww - schur_k)
+        steps = [np.abs(d_w / lw)]
+        d_t = []
+        for i, c in enumerate(cols):
+            if c is None:
+                d_t.append(None)
+                continue
+            g3, k23, k33 = c
+            d_t.append(-(g3 + k23 * d_w) / k33)
+            steps.append(np.abs(d_t[-1] / lt[i]))
+        rel = np.max(np.stack(steps), axis=0)
+        damp = np.where(np.isfinite(rel), np.minimum(1.0, 0.2 / np.maximum(rel, 1e-300)), 0.0)
+        lw = lw + damp * np.nan_to_num(d_w)
+        for i, d in enumerate(d_t):
+            if d is not None:
+                lt[i] = lt[i] + damp * np.nan_to_num(d)
+        done = np.isfinite(rel) & (rel < tol)
+        if done.all():
+            break
+    for i, layer in enumerate(layers):
+        if layer.material.incompressible:
+            lt[i] = 1 / (ll * lw)
+    ok = done & (lw > 0) & np.all(lt > 0, axis=0)
+    return lw, lt, ok
+
+
+def _initial_guess(stack: Stack, ll: np.ndarray):
+    """λ_w and λ_t from small-strain ν: λ^(−ν̄) with a stiffness-weighted ν̄ for the width."""
+    weights = np.array([layer.thickness * layer.material.shear_modulus for layer in stack.layers])
+    nus = np.array([layer.material.poisson for layer in stack.layers])
+    nu_bar = float(np.dot(weights, nus) / weights.sum())
+    lw = ll ** (-nu_bar)
+    lt = np.stack([ll ** (-(2 * nu - nu_bar) if nu < 0.5 else -(1 - nu_bar)) for nu in nus])
+    lt = np.clip(lt, 1e-3, None)
+    return lw, lt
+
+
+def _continue(stack: Stack, ll_from, lw, lt, ll_to, substeps: int = 8):
+    """Walk from a converged point to ``ll_to`` in substeps (scalar continuation)."""
+    for s in np.linspace(ll_from, ll_to, substeps + 1)[1:]:
+        lw_n, lt_n, ok = _newton(stack, np.array([s]), lw, lt)
+        if not ok[0]:
+            return None
+        lw, lt = lw_n, lt_n
+    return lw, lt
+
+
+def solve(stack: Stack, strain: Any) -> LaminateResult:
+    """Solve the stack under uniaxial stretch with free faces at each strain.
+
+    Parameters
+    ----------
+    stack : Stack
+    strain : array_like
+        Engineering axial strain ε [-], > −1.
+
+    Returns
+    -------
+    LaminateResult
+
+    Raises
+    ------
+    ConvergenceError
+        When a point does not converge, naming the strain.
+    """
+    eps = np.atleast_1d(np.asarray(strain, dtype=float)).ravel()
+    if np.any(~np.isfinite(eps)) or np.any(eps <= -1):
+        raise StretchcapError(f"strain must be finite and > -1 (got min {np.min(eps)})")
+    tiny = 1e-6  # ratios at ε = 0 are their small-strain limits, evaluated at this strain
+    ll = 1 + np.concatenate([eps, [tiny]])
+    lw0, lt0 = _initial_guess(stack, ll)
+    lw, lt, ok = _newton(stack, ll, lw0, lt0)
+    order = np.argsort(np.abs(ll - 1))
+    for k in order:
+        if ok[k]:
+            continue
+        near = [j for j in order if ok[j] and abs(ll[j] - 1) <= abs(ll[k] - 1)]
+        start = (1.0, np.ones(1), np.ones((len(stack.layers), 1)))
+        if near:
+            j = near[-1]
+            start = (ll[j], lw[j : j + 1], lt[:, j : j + 1])
+        walked = _continue(stack, start[0], start[1], start[2], ll[k])
+        if walked is None:
+            raise ConvergenceError(f"laminate solve did not converge at strain {ll[k] - 1:.6g}")
+        lw[k], lt[:, k] = walked[0][0], walked[1][:, 0]
+        ok[k] = True
+    return _result(stack, ll, lw, lt)
+
+
+def _ratios(lam, ll, tiny_index):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hencky = -np.log(lam) / np.log(ll)
+        cauchy = -(lam - 1) / (ll - 1)
+    at_zero = np.abs(ll - 1) < 1e-12
+    hencky[at_zero] = hencky[tiny_index]
+    cauchy[at_zero] = cauchy[tiny_index]
+    return hencky[:tiny_index], cauchy[:tiny_index]
+
+
+def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
+    d = stack.dielectric_index
+    last = ll.size - 1
+    nu_w, nu_w_c = _ratios(lw, ll, last)
+    nu_t, nu_t_c = _ratios(lt[d], ll, last)
+    force = np.zeros_like(ll)
+    for i, layer in enumerate(stack.layers):
+        g = layer.material.gradient(ll, lw, lt[i])
+        force += layer.thickness * (g[0] - lt[i] / ll * g[2])
+    n = last
+    return LaminateResult(
+        strain=ll[:n] - 1,
+        stretch_width=lw[:n],
+        stretch_thickness=lt[:, :n],
+        nu_w=nu_w,
+        nu_t=nu_t,
+        nu_w_cauchy=nu_w_c,
+        nu_t_cauchy=nu_t_c,
+        capacitance_ratio=(ll * lw / lt[d])[:n],
+        force_per_width=force[:n],
+        nominal_stress=force[:n] / stack.thickness,
+        layer_names=tuple(layer.name for layer in stack.layers),
+    )
+
+
+def _like(template: Any, values: np.ndarray) -> Any:
+    """Return ``values`` as the type of ``template`` (scalar, ndarray or Series)."""
+    if isinstance(template, pd.Series):
+        return pd.Series(values, index=template.index, name=template.name)
+    if np.ndim(template) == 0:
+        return float(values.reshape(-1)[0])
+    return values.reshape(np.shape(template))
+
+
+def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
+    """Capacitance of a stack-modelled sensor, C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`).
+
+    Parameters
+    ----------
+    strain : numeric
+        Engineering strain [-]; scalar, ndarray or Series (the type is returned).
+    c0 : float
+        Capacitance at zero strain [F].
+    stack : Stack
+
+    Returns
+    -------
+    numeric
+        C [F].
+    """
+    result = solve(stack, np.asarray(strain, dtype=float).ravel())
+    return _like(strain, c0 * result.capacitance_ratio)
+
+
+# --------------------------------------------------------------------------------------------
+# identification of electrode parameters from a measured ν_w(ε)
+
+
+@dataclass(frozen=True)
+class IdentificationResult:
+    """Result of :func:`identify_electrode`.
+
+    Attributes
+    ----------
+    parameters, stderr : dict
+        Fitted electrode parameters (moduli [Pa]) and standard errors from the Jacobian.
+    rms_error : float
+        RMS of ν_w,model − ν_w,measured [-].
+    success : bool
+    """
+
+    parameters: dict[str, Any]
+    stderr: dict[str, float]
+    rms_error: float
+    success: bool
+
+
+_BOUNDS = {"mu": (1e3, 1e9), "poisson": (-0.9, 0.499), "alpha": (-20.0, 20.0), "bulk": (1e3, 1e12)}
+
+
+def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Material:
+    """``material`` with parameters ``names`` set to ``x``; a name ``mu[1]`` sets one term."""
+    params = {k: (list(v) if isinstance(v, tuple) else v) for k, v in material.parameters.items()}
+    for name, value in zip(names, x, strict=True):
+        base, _, idx = name.partition("[")
+        if isinstance(params[base], list):
+            if idx:
+                params[base][int(idx.rstrip("]"))] = float(value)
+            else:
+                params[base] = [float(value)] * len(params[base])
+        else:
+            params[base] = float(value)
+    return type(material)(**params)
+
+
+def identify_electrode(
+    strain: Any,
+    nu_w_measured: Any,
+    stack: Stack,
+    params: Sequence[str] = ("mu", "poisson"),
+) -> tuple[Stack, IdentificationResult]:
+    """Fit the electrode (every non-dielectric layer) parameters to a measured stack ν_w(ε).
+
+    Parameters
+    ----------
+    strain : array_like
+        Engineering strain [-] of the measurements (> 0).
+    nu_w_measured : array_like
+        The stack's Hencky width ratio at those strains [-].
+    stack : Stack
+        Starting stack; all non-dielectric layers must share one material.
+    params : sequence of str
+        Parameter names of that material (``mu``, ``alpha``, ``poisson``, ``bulk``; ``mu[1]``
+        for one term of a multi-term model).
+
+    Returns
+    -------
+    stack : Stack
+        The stack with the fitted electrodes.
+    result : IdentificationResult
+    """
+    eps = np.asarray(strain, dtype=float).ravel()
+    nu = np.asarray(nu_w_measured, dtype=float).ravel()
+    if eps.size != nu.size:
+        raise StretchcapError(f"nu_w_measured: {nu.size} values for {eps.size} strains")
+    if eps.size < len(params):
+        raise StretchcapError(
+            f"strain: {eps.size} points are too few to identify {len(params)} parameters"
+        )
+    electrodes = [i for i, layer in enumerate(stack.layers) if not layer.dielectric]
+    material = stack.layers[electrodes[0]].material
+    if any(stack.layers[i].material != material for i in electrodes):
+        raise StretchcapError("identify_electrode: the electrode layers differ in material")
+    known = material.parameters
+    for name in params:
+        if name.partition("[")[0] not in known:
+            raise StretchcapError(
+                f"identify_electrode: {material.name} has no parameter {name!r}; "
+                f"valid: {', '.join(known)}"
+            )
+    x0 = np.array(
+        [
+            np.atleast_1d(known[n.partition("[")[0]])[int(n.partition("[")[2].rstrip("]") or 0)]
+            for n in params
+        ],
+        dtype=float,
+    )
+    lower = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[0] for n in params])
+    upper = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[1] for n in params])
+
+    def build(x):
+        mat = _with_params(material, params, x)
+        out = stack
+        for i in electrodes:
+            out = out.with_layer_material(i, mat)
+        return out
+
+    def residuals(x):
+        try:
+            return solve(build(x), eps).nu_w - nu
+        except StretchcapError:
+            return np.full(eps.size, 1.0)
+
+    sol = least_squares(
+        residuals, np.clip(x0, lower, upper), bounds=(lower, upper), x_scale=np.abs(x0) + 1e-3
+    )
+    dof = max(eps.size - len(params), 1)
+    cov = np.linalg.pinv(sol.jac.T @ sol.jac) * (2 * sol.cost / dof)
+    fitted = build(sol.x)
+    return fitted, IdentificationResult(
+        parameters=dict(zip(params, map(float, sol.x), strict=True)),
+        stderr=dict(zip(params, map(float, np.sqrt(np.clip(np.diag(cov), 0, None))), strict=True)),
+        rms_error=float(np.sqrt(np.mean(sol.fun**2))),
+        success=bool(sol.success),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# design exploration
+
+
+def gauge_factor_map(
+    electrode_nu: Any,
+    stiffness_ratio: Any,
+    thickness_ratio: Any,
+    strain: float = 1.0,
+    dielectric: Material | None = None,
+    alpha: float = 2.0,
+) -> np.ndarray:
+    """Gauge factor (ΔC/C0)/ε of a symmetric three-layer sensor over its design space.
+
+    Electrodes: one-term hyperfoam (Eq :eq:`hyperfoam` of :mod:`stretchcap.materials`) with
+    Poisson's ratio ``electrode_nu`` and shear modulus ``stiffness_ratio`` × the dielectric's;
+    each electrode is ``thickness_ratio`` × the dielectric's thickness. Isotropic
+    incompressible sensors have a gauge factor of at most 1; above 1 only through the Poisson
+    mismatch of the layers.
+
+    Parameters
+    ----------
+    electrode_nu, stiffness_ratio, thickness_ratio : array_like
+        Broadcast together [-].
+    strain : float
+        Engineering strain at which the gauge factor is taken [-].
+    dielectric : Material, optional
+        Default: the standard stack's dielectric (compressible neo-Hookean, ν = 0.47).
+    alpha : float
+        Electrode hyperfoam exponent [-].
+
+    Returns
+    -------
+    ndarray
+        Gauge factor [-], the broadcast shape of the inputs.
+    """
+    base = standard_stack()
+    dielectric = dielectric or base.dielectric.material
+    nu, ks, ts = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (electrode_nu, stiffness_ratio, thickness_ratio))
+    )
+    out = np.empty(nu.shape)
+    h_d = base.dielectric.thickness
+    for idx in np.ndindex(nu.shape):
+        electrode = Hyperfoam(ks[idx] * dielectric.shear_modulus, alpha, nu[idx])
+        stack = Stack(
+            (
+                Layer("bottom electrode", ts[idx] * h_d, electrode),
+                Layer("dielectric", h_d, dielectric, dielectric=True),
+                Layer("top electrode", ts[idx] * h_d, electrode),
+            )
+        )
+        out[idx] = (solve(stack, [strain]).capacitance_ratio[0] - 1) / strain
+    return out
+
+
+def plot_gauge_factor_map(
+    electrode_nu: Sequence[float] = (0.0, 0.25, 0.4),
+    stiffness_ratio: Any = None,
+    thickness_ratio: Any = None,
+    strain: float = 1.0,
+):
+    """Figure: gauge factor over stiffness and thickness ratio, one panel per electrode ν.
+
+    The contour GF = 1 marks the limit of an isotropic incompressible sensor. Our figure, not
+    one of the paper's.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    ks = np.geomspace(0.3, 30, 13) if stiffness_ratio is None else np.asarray(stiffness_ratio)
+    ts = np.geomspace(0.05, 1.0, 11) if thickness_ratio is None else np.asarray(thickness_ratio)
+    fig, axes = plt.subplots(
+        1, len(electrode_nu), figsize=(4 * len(electrode_nu), 3.6), squeeze=False
+    )
+    for ax, nu in zip(axes[0], electrode_nu, strict=True):
+        gf = gauge_factor_map(nu, ks[None, :], ts[:, None], strain)
+        cs = ax.contourf(ks, ts, gf, levels=12, cmap="viridis")
+        ax.contour(ks, ts, gf, levels=[1.0], colors="w", linewidths=1.5)
+        ax.set(xscale="log", yscale="log", title=f"electrode ν = {nu:g}")
+        ax.set_xlabel("electrode / dielectric shear modulus")
+        ax.set_ylabel("electrode / dielectric thickness")
+        fig.colorbar(cs, ax=ax, label=f"gauge factor at ε = {strain:g}")
+    fig.suptitle("Laminate model: gauge factor (white: GF = 1)")
+    fig.tight_layout()
+    return fig
+
+
+def free_edge_correction(measured: Any, correction: Any) -> Any:
+    """Effective (width-averaged) ratio from one measured at the free side face.
+
+    Parameters
+    ----------
+    measured : numeric
+        A Poisson's ratio measured at the free side face (e.g. ν_t from a side-view camera)
+        [-]; scalar, ndarray or Series.
+    correction : numeric
+        ν_average − ν_face for the design at the same strains, from :func:`stretchcap.fem.
+        free_edge_difference` [-].
+
+    Returns
+    -------
+    numeric
+        ν_effective = ν_measured + correction, the type of ``measured``.
+    """
+    values = np.asarray(measured, dtype=float) + np.asarray(correction, dtype=float)
+    return _like(measured, np.asarray(values))

@@ -1,0 +1,259 @@
+"""From the meter's reading to the capacitance of the stretchable area.
+
+Three corrections, in the order a measurement needs them:
+
+1. the electrode-resistance artifact: the meter reports the parallel-model Cp, which sags
+   when the electrodes' resistance rises at large strain; the series RC model gives
+   C_s = C_p (1 + D²) (Eq M2), or from a logged Rp (Eq M3);
+2. the stationary tabs: their capacitance is removed by area, Eq (M1);
+3. the paper's own remedy for the artifact: fit the linear part (to 100 % strain) and
+   extrapolate (:func:`linear_capacitance_fit`), with :func:`detect_sag` to find where
+   the raw data leave the line.
+
+References
+----------
+.. [1] Keysight Technologies, *Impedance Measurement Handbook*, 6th ed. (2016),
+   publication 5950-3000, section 1 (series and parallel equivalent circuits, D = 1/Q).
+.. [2] The paper in ``shared/paper``: Rijkers et al., "Nonlinear Poisson's ratio for
+   modeling hyperelastic capacitive sensors", Experimental Section (tab subtraction) and
+   Section 2 (linear fit to 100 %, extrapolated to 150 %).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+
+from stretchcap.errors import StretchcapError
+from stretchcap.stats import LinearFit, Numeric, fit_polynomial
+
+__all__ = [
+    "subtract_tabs",
+    "series_capacitance",
+    "series_capacitance_from_rp",
+    "CapacitanceFit",
+    "linear_capacitance_fit",
+    "SagResult",
+    "detect_sag",
+]
+
+
+def _like(template: Numeric, values: ArrayLike) -> Numeric:
+    """Return ``values`` as the type of ``template`` (scalar, ndarray or Series)."""
+    if isinstance(template, pd.Series):
+        return pd.Series(np.asarray(values, dtype=float), index=template.index, name=template.name)
+    if np.ndim(template) == 0:
+        return float(values)
+    return np.asarray(values, dtype=float)
+
+
+def subtract_tabs(
+    c_total: Numeric,
+    tab_area: float,
+    active_area: float,
+    c_total_at_rest: float | None = None,
+) -> Numeric:
+    """Capacitance of the stretchable area: the measured total minus the stationary tabs.
+
+    .. math::
+
+        C_\\mathrm{active} = C_\\mathrm{total} - C_\\mathrm{total}(0)
+            \\frac{A_\\mathrm{tab}}{A_\\mathrm{tab} + A_\\mathrm{active}}      (M1)
+
+    The tabs do not strain, so their share of the capacitance at rest, by area, stays the
+    same throughout the test (paper [2], Experimental Section).
+
+    Parameters
+    ----------
+    c_total : numeric
+        Measured capacitance [F] (scalar, ndarray or Series).
+    tab_area : float
+        Electrode overlap area of the tabs, both ends together [m^2].
+    active_area : float
+        Electrode overlap area of the stretchable part at rest [m^2].
+    c_total_at_rest : float, optional
+        C_total(0) [F]; default the first value of ``c_total`` (which then must be an array
+        or Series recorded from rest).
+
+    Returns
+    -------
+    numeric
+        C_active [F], the type of ``c_total``.
+    """
+    if not (tab_area >= 0 and active_area > 0):
+        raise StretchcapError(
+            f"tab_area {tab_area!r} must be >= 0 and active_area {active_area!r} > 0 [m^2]"
+        )
+    c = np.asarray(c_total, dtype=float)
+    if c_total_at_rest is None:
+        if c.ndim == 0:
+            raise StretchcapError("c_total_at_rest: needed when c_total is a single value")
+        c_total_at_rest = c.ravel()[0]
+    return _like(c_total, c - float(c_total_at_rest) * tab_area / (tab_area + active_area))
+
+
+def series_capacitance(cp: Numeric, d: Numeric) -> Numeric:
+    """Series-model capacitance from the parallel-model Cp and dissipation factor D.
+
+    .. math::
+
+        C_s = C_p \\left(1 + D^2\\right),\\qquad D = \\frac{1}{\\omega C_p R_p}
+            = \\omega C_s R_s                                                   (M2)
+
+    the exact conversion between the parallel (Cp‖Rp) and series (Cs–Rs) equivalent
+    circuits of one impedance at one frequency ([1], section 1). For a sensor whose
+    electrodes add series resistance, C_s is the capacitance the geometry sets and C_p the
+    sagging reading.
+
+    Parameters
+    ----------
+    cp : numeric
+        Parallel-model capacitance [F].
+    d : numeric
+        Dissipation factor [-].
+
+    Returns
+    -------
+    numeric
+        C_s [F], the type of ``cp``.
+    """
+    return _like(cp, np.asarray(cp, dtype=float) * (1.0 + np.asarray(d, dtype=float) ** 2))
+
+
+def series_capacitance_from_rp(cp: Numeric, rp: Numeric, frequency: float) -> Numeric:
+    """Series-model capacitance from Cp and Rp (the E4980A's Cp-Rp function).
+
+    .. math::
+
+        D = \\frac{1}{2\\pi f C_p R_p},\\qquad C_s = C_p (1 + D^2)             (M3)
+
+    Parameters
+    ----------
+    cp : numeric
+        Parallel-model capacitance [F].
+    rp : numeric
+        Parallel-model resistance [Ω].
+    frequency : float
+        Excitation frequency f [Hz] (the paper: 400 Hz).
+    """
+    if not frequency > 0:
+        raise StretchcapError(f"frequency {frequency!r}: must be > 0 [Hz]")
+    d = 1.0 / (2.0 * np.pi * frequency * np.asarray(cp, dtype=float) * np.asarray(rp, dtype=float))
+    return series_capacitance(cp, d)
+
+
+@dataclass(frozen=True)
+class CapacitanceFit:
+    """A straight line C(ε) = C0 + S ε fitted over ``fit_range`` and its uncertainty.
+
+    ``predict``, ``confidence_band`` (95 % of the mean line by default) and
+    ``prediction_band`` work at any strain, also outside the fitted range (extrapolation:
+    the band widens as it should).
+    """
+
+    fit: LinearFit
+    fit_range: tuple[float, float]
+    n_points: int
+
+    @property
+    def c0(self) -> float:
+        """Intercept C0 [F]."""
+        return self.fit.intercept
+
+    @property
+    def slope(self) -> float:
+        """dC/dε [F per unit strain]."""
+        return self.fit.slope
+
+    @property
+    def gauge_factor(self) -> float:
+        """(ΔC/C0)/ε = S / C0 [-]."""
+        return self.slope / self.c0
+
+    def predict(self, strain: Numeric) -> Numeric:
+        """C at ``strain`` [F]."""
+        return self.fit.predict(strain)
+
+    def confidence_band(self, strain: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
+        """(lower, upper) of the mean line at ``strain`` [F]."""
+        return self.fit.confidence_band(strain, level)
+
+    def prediction_band(self, strain: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
+        """(lower, upper) for one new reading at ``strain`` [F]."""
+        return self.fit.prediction_band(strain, level)
+
+
+def linear_capacitance_fit(
+    strain: ArrayLike, c: ArrayLike, fit_range: tuple[float, float] = (0.0, 1.0)
+) -> CapacitanceFit:
+    """Fit C against strain over ``fit_range`` (the paper: 0–100 %, then extrapolate).
+
+    Parameters
+    ----------
+    strain : array-like
+        Engineering strain [-] (fraction).
+    c : array-like
+        Capacitance [F].
+    fit_range : (float, float), default (0, 1)
+        Strain interval [-] whose points are fitted (both ends included). Non-finite pairs
+        are left out.
+
+    Returns
+    -------
+    CapacitanceFit
+    """
+    lo, hi = (float(v) for v in fit_range)
+    if not hi > lo:
+        raise StretchcapError(f"fit_range {fit_range!r}: need low < high")
+    e = np.asarray(strain, dtype=float).ravel()
+    y = np.asarray(c, dtype=float).ravel()
+    if e.shape != y.shape:
+        raise StretchcapError(f"strain and c: lengths {e.size} and {y.size} differ")
+    use = np.isfinite(e) & np.isfinite(y) & (e >= lo) & (e <= hi)
+    if use.sum() < 3:
+        raise StretchcapError(
+            f"fit_range {fit_range!r}: {int(use.sum())} finite points inside, need at least 3"
+        )
+    return CapacitanceFit(fit_polynomial(e[use], y[use], 1), (lo, hi), int(use.sum()))
+
+
+@dataclass(frozen=True)
+class SagResult:
+    """Where the raw capacitance falls below the linear fit.
+
+    ``onset_strain`` is the first strain above the fitted range from which ``min_points``
+    consecutive readings lie below the lower prediction band (NaN when none); ``below`` marks
+    every reading below it.
+    """
+
+    onset_strain: float
+    below: np.ndarray
+
+
+def detect_sag(
+    strain: ArrayLike, c: ArrayLike, fit: CapacitanceFit, level: float = 0.99, min_points: int = 5
+) -> SagResult:
+    """Find the strain above which the raw Cp sags below the extrapolated linear fit.
+
+    Parameters
+    ----------
+    strain, c : array-like
+        Strain [-] and raw capacitance [F], ordered by strain (a loading ramp).
+    fit : CapacitanceFit
+        The line fitted to the linear part (:func:`linear_capacitance_fit`).
+    level : float, default 0.99
+        Level of the prediction band a reading must fall below.
+    min_points : int, default 5
+        Consecutive readings needed, so that one noisy point does not count.
+    """
+    e = np.asarray(strain, dtype=float).ravel()
+    y = np.asarray(c, dtype=float).ravel()
+    lower, _ = fit.prediction_band(e, level)
+    below = np.isfinite(y) & (y < lower)
+    run = np.convolve(below.astype(int), np.ones(min_points, dtype=int), "valid") == min_points
+    start = np.flatnonzero(run & (e[: run.size] > fit.fit_range[1]))
+    onset = float(e[start[0]]) if start.size else float("nan")
+    return SagResult(onset, below)

@@ -1,0 +1,731 @@
+"""Figures that recreate the paper's Figures 1c-3b for a campaign, and a self-contained report.
+
+Each ``figure_*`` function draws one of the paper's figures from the analysis outputs of a
+campaign (``results.json`` as a dict and the tidy tables ``poisson.csv``, the mean ν table,
+``capacitance.csv`` and ``models.csv`` as DataFrames, see ``docs/report.md``) and returns a
+:class:`matplotlib.figure.Figure` built without pyplot, so no global state is touched.
+Titles say which paper figure is recreated and for which campaign.
+
+Units: the tables hold engineering strain as a fraction (1.5 = 150 %) and capacitance in
+pF; the axes show strain in % and capacitance in pF. A design or curve that the campaign
+lacks leaves its panel saying so instead of failing.
+
+:func:`write_figures` writes every figure as PNG and SVG; :func:`write_report` writes one
+HTML file with the figures embedded as base64 PNG, inline CSS and no external resources,
+with the per-design summary, the excluded samples and the analysis settings.
+
+Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
+sensors" (the paper in ``shared/paper``), Figures 1-3.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import math
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from stretchcap.errors import StretchcapError
+
+__all__ = [
+    "figure_1c",
+    "figure_1d",
+    "figure_1e",
+    "figure_2a",
+    "figure_2b",
+    "figure_2cde",
+    "figure_3a",
+    "figure_3b",
+    "FIGURES",
+    "CAPTIONS",
+    "make_figures",
+    "write_figures",
+    "write_report",
+    "STANDARD",
+]
+
+STANDARD = "standard"
+"""Name of the reference design (the paper's "standard" sensor)."""
+
+PNG_DPI = 120
+INCOMPRESSIBLE_NU = 0.5  # ν = 0.5, the incompressibility line of Figures 1d and 1e
+
+FIGURE_2A_MODELS = (
+    "isotropic",
+    "linear-elastic",
+    "hyperelastic",
+    "hyperelastic-incompressible",
+    "empirical",
+)
+EMPIRICAL_MODELS = ("empirical", "empirical-incompressible")
+MEASURED = "measured fit"
+STANDARD_NU = "empirical (standard ν)"
+
+# fixed colours so that a model looks the same in every figure (matplotlib's tab10)
+_COLORS = {
+    "isotropic": "tab:red",
+    "linear-elastic": "tab:orange",
+    "hyperelastic": "tab:purple",
+    "hyperelastic-incompressible": "tab:brown",
+    "empirical": "tab:green",
+    "empirical-incompressible": "tab:olive",
+    STANDARD_NU: "tab:green",
+    "empirical (transition-corrected)": "tab:pink",
+    "empirical (thickness-extrapolated ν)": "tab:cyan",
+    "laminate": "tab:gray",
+}
+_MEASURED_COLOR = "tab:blue"
+_BAND_ALPHA = 0.2
+_PANEL = (6.4, 4.6)  # inches of a one-panel figure
+
+_NU = {"w": r"$\nu_\mathrm{w}$", "t": r"$\nu_\mathrm{t}$"}
+_STRAIN_LABEL = r"strain $\varepsilon_\mathrm{L}$ [%]"
+_C_LABEL = "capacitance C [pF]"
+
+
+# ---------------------------------------------------------------------------------------------
+# small helpers
+
+
+def _campaign(results: Mapping[str, Any]) -> str:
+    return str(results.get("campaign") or "(unnamed)")
+
+
+def _new_figure(paper_figure: str, results: Mapping[str, Any], ncols: int = 1) -> Figure:
+    fig = Figure(figsize=(_PANEL[0] * (0.75 if ncols > 1 else 1) * ncols, _PANEL[1]))
+    fig.set_layout_engine("constrained")
+    fig.suptitle(
+        f"Recreates Figure {paper_figure} of the paper for campaign {_campaign(results)}",
+        fontsize=11,
+    )
+    fig.subplots(1, ncols, squeeze=False)
+    return fig
+
+
+def _rows(table: pd.DataFrame | None, **match: Any) -> pd.DataFrame:
+    """Rows of ``table`` whose columns equal ``match`` (empty when the table or a column lacks)."""
+    if table is None or table.empty or not set(match) <= set(table.columns):
+        return pd.DataFrame()
+    keep = np.ones(len(table), bool)
+    for col, value in match.items():
+        keep &= (table[col] == value).to_numpy()
+    return table[keep].sort_values("strain") if "strain" in table.columns else table[keep]
+
+
+def _pct(strain: Any) -> np.ndarray:
+    return 100.0 * np.asarray(strain, float)
+
+
+def _say_missing(ax: Axes, what: str) -> None:
+    ax.text(0.5, 0.5, f"{what}\nnot in this campaign", transform=ax.transAxes, ha="center",
+            va="center", fontsize=10, color="0.3")  # fmt: skip
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _note_missing(ax: Axes, names: Iterable[str]) -> None:
+    names = list(names)
+    if names:
+        ax.text(0.98, 0.02, "not in this campaign: " + ", ".join(names), transform=ax.transAxes,
+                ha="right", va="bottom", fontsize=7, color="0.4")  # fmt: skip
+
+
+def _band(ax: Axes, x: Any, lower: Any, upper: Any, color: str, label: str | None) -> None:
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    ok = np.isfinite(lo) & np.isfinite(hi)
+    if ok.any():
+        ax.fill_between(_pct(np.asarray(x, float)[ok]), lo[ok], hi[ok], color=color,
+                        alpha=_BAND_ALPHA, linewidth=0, label=label)  # fmt: skip
+
+
+def _incompressibility_line(ax: Axes) -> None:
+    ax.axhline(INCOMPRESSIBLE_NU, color="black", linestyle=":", linewidth=1.2,
+               label=r"incompressible, $\nu$ = 0.5")  # fmt: skip
+
+
+def _design(results: Mapping[str, Any], design: str) -> Mapping[str, Any] | None:
+    return (results.get("designs") or {}).get(design)
+
+
+def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
+    """The design's linear Hencky fit of ν_<direction> as a PoissonCurve, or None."""
+    from stretchcap.poisson import PoissonCurve
+
+    info = _design(results, design) or {}
+    fit = ((info.get("poisson") or {}).get(f"nu_{direction}") or {}).get("hencky")
+    if not fit or not fit.get("coefficients"):
+        return None
+    try:
+        return PoissonCurve.from_dict(fit)
+    except StretchcapError:
+        return None
+
+
+# ---------------------------------------------------------------------------------------------
+# Poisson's ratio figures (1c, 1d, 1e)
+
+
+def _mean_curve(
+    ax: Axes,
+    poisson_mean: pd.DataFrame | None,
+    design: str,
+    direction: str,
+    definition: str,
+    color: str,
+    label: str,
+    band: bool = True,
+    **style: Any,
+) -> bool:
+    """Draw mean ν (± std band); False when the table has no such rows."""
+    m = _rows(poisson_mean, design=design, direction=direction, definition=definition)
+    if m.empty:
+        return False
+    ax.plot(_pct(m["strain"]), m["mean"], color=color, label=label, **style)
+    if band:
+        mean, std = m["mean"].to_numpy(float), m["std"].to_numpy(float)
+        _band(ax, m["strain"], mean - std, mean + std, color, None)
+    return True
+
+
+def _frames(ax: Axes, poisson: pd.DataFrame | None, design: str, direction: str, column: str,
+            color: str) -> None:  # fmt: skip
+    """Every sample's per-frame ratios as faint points (frames with flags left out)."""
+    f = _rows(poisson, design=design, direction=direction)
+    if f.empty or column not in f.columns:
+        return
+    if "flags" in f.columns:
+        f = f[f["flags"].fillna("").astype(str).str.strip() == ""]
+    ax.plot(_pct(f["strain"]), f[column], linestyle="none", marker=".", markersize=3,
+            color=color, alpha=0.35)  # fmt: skip
+
+
+def _nu_axes(ax: Axes) -> None:
+    ax.set_xlabel(_STRAIN_LABEL)
+    ax.set_ylabel(r"Poisson's ratio $\nu$ [-]")
+    ax.grid(alpha=0.3)
+
+
+def figure_1c(
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None,
+    poisson_mean: pd.DataFrame | None,
+    design: str = STANDARD,
+) -> Figure:
+    """Figure 1c: the linear-elastic (Cauchy, Eq 2) and hyperelastic (Hencky, Eq 3) ν_w.
+
+    The paper shows silicone alone; here the campaign's ``design`` (the standard sensor's
+    dielectric) is shown, mean ± std over its width samples, with every frame as a point.
+    """
+    fig = _new_figure("1c", results)
+    ax = fig.axes[0]
+    drawn = False
+    for definition, color, name in (("cauchy", "tab:orange", "Cauchy (Eq 2)"),
+                                    ("hencky", "tab:blue", "Hencky (Eq 3)")):  # fmt: skip
+        _frames(ax, poisson, design, "w", f"nu_{definition}", color)
+        drawn |= _mean_curve(ax, poisson_mean, design, "w", definition, color,
+                             f"{name}, mean ± std")  # fmt: skip
+    if not drawn:
+        _say_missing(ax, f"width samples of design {design!r}")
+        return fig
+    ax.set_title(f"{_NU['w']} by definition, design {design} (paper: silicone)", fontsize=10)
+    _nu_axes(ax)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def figure_1d(
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None,
+    poisson_mean: pd.DataFrame | None,
+    design: str = STANDARD,
+) -> Figure:
+    """Figure 1d: Hencky ν_w and ν_t of the standard design's dielectric, mean ± std.
+
+    The paper's panel also shows the layers tested alone (EIG-silicone, silicone); a
+    campaign holds sensors only. The incompressibility line ν = 0.5 is dotted.
+    """
+    fig = _new_figure("1d", results)
+    ax = fig.axes[0]
+    drawn = False
+    for direction, color in (("w", "tab:blue"), ("t", "tab:red")):
+        _frames(ax, poisson, design, direction, "nu_hencky", color)
+        drawn |= _mean_curve(ax, poisson_mean, design, direction, "hencky", color,
+                             f"{_NU[direction]}, mean ± std")  # fmt: skip
+    if not drawn:
+        _say_missing(ax, f"Poisson's ratios of design {design!r}")
+        return fig
+    _incompressibility_line(ax)
+    ax.set_title(f"Hencky ratios of the sensor dielectric, design {design}", fontsize=10)
+    _nu_axes(ax)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _measured_designs(results: Mapping[str, Any], poisson_mean: pd.DataFrame | None) -> list[str]:
+    """Designs with mean ν rows, the standard design first, then in results' order."""
+    have = set() if poisson_mean is None or poisson_mean.empty else set(poisson_mean["design"])
+    order = [STANDARD, *(d for d in (results.get("designs") or {}) if d != STANDARD)]
+    return [d for d in order if d in have] + sorted(have - set(order))
+
+
+def figure_1e(
+    results: Mapping[str, Any],
+    poisson_mean: pd.DataFrame | None,
+) -> Figure:
+    """Figure 1e: every measured design's mean Hencky ν_w and ν_t with its linear fit.
+
+    Means are markers (std left out for clarity, as in the paper); the linear fits are the
+    analysis' fits in ``results``; ν = 0.5 dotted.
+    """
+    fig = _new_figure("1e", results)
+    ax = fig.axes[0]
+    designs = _measured_designs(results, poisson_mean)
+    if not designs:
+        _say_missing(ax, "Poisson's ratio measurements")
+        return fig
+    colors = [f"C{i}" for i in range(10)]
+    for i, design in enumerate(designs):
+        color = colors[i % len(colors)]
+        for direction, marker in (("w", "o"), ("t", "^")):
+            m = _rows(poisson_mean, design=design, direction=direction, definition="hencky")
+            if m.empty:
+                continue
+            ax.plot(_pct(m["strain"]), m["mean"], linestyle="none", marker=marker,
+                    markersize=4, color=color, label=f"{design} {_NU[direction]}")  # fmt: skip
+            curve = _fit_curve(results, design, direction)
+            if curve is not None:
+                x = np.linspace(float(m["strain"].min()), float(m["strain"].max()), 50)
+                ax.plot(_pct(x), curve(x), color=color, linewidth=1)
+    _incompressibility_line(ax)
+    ax.set_title("mean Hencky ratios (markers) and linear fits (lines)", fontsize=10)
+    _nu_axes(ax)
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# capacitance figures (2a, 2b, 2c-e, 3a, 3b)
+
+
+def _capacitance_panel(
+    ax: Axes,
+    design: str,
+    curves: Iterable[str],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+) -> None:
+    """Measured samples, the measured linear fit with its 95 % band, and ``curves``."""
+    ax.set_title(design, fontsize=10)
+    measured = _rows(capacitance, design=design)
+    fit = _rows(models, design=design, curve=MEASURED)
+    if measured.empty and fit.empty:
+        _say_missing(ax, f"design {design!r}")
+        return
+    for i, (_, s) in enumerate(measured.groupby("sample", sort=True)):
+        ax.plot(_pct(s["strain"]), s["c_active_pf"], color="0.6", linewidth=0.6,
+                label="measured samples" if i == 0 else None)  # fmt: skip
+    if not fit.empty:
+        ax.plot(_pct(fit["strain"]), fit["capacitance_pf"], color=_MEASURED_COLOR, linewidth=2,
+                label="measured, linear fit (to 100 %)")  # fmt: skip
+        _band(ax, fit["strain"], fit["lower_pf"], fit["upper_pf"], _MEASURED_COLOR,
+              "95 % confidence band of the fit")  # fmt: skip
+    missing = []
+    for name in curves:
+        c = _rows(models, design=design, curve=name)
+        if c.empty:
+            missing.append(name)
+            continue
+        color = _COLORS.get(name, "black")
+        ax.plot(_pct(c["strain"]), c["capacitance_pf"], color=color, linestyle="--", label=name)
+        _band(ax, c["strain"], c["lower_pf"], c["upper_pf"], color, None)
+    _note_missing(ax, missing)
+    _limit_to_measured(ax, measured, fit)
+    ax.set_xlabel(_STRAIN_LABEL)
+    ax.set_ylabel(_C_LABEL)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+
+
+def _limit_to_measured(ax: Axes, measured: pd.DataFrame, fit: pd.DataFrame) -> None:
+    """Scale C to the measurements (+/-25 %), so that a model near a pole (Eq 4) leaves the
+    plot, as in the paper, instead of flattening every other curve."""
+    values = [np.asarray(t[c], float) for t, c in ((measured, "c_active_pf"),
+              (fit, "upper_pf"), (fit, "lower_pf"), (fit, "capacitance_pf")) if c in t]  # fmt: skip
+    values = np.concatenate(values) if values else np.array([])
+    values = values[np.isfinite(values)]
+    if values.size:
+        lo, hi = float(values.min()), float(values.max())
+        ax.set_ylim(lo - 0.25 * (hi - lo), hi + 0.25 * (hi - lo))
+
+
+def _capacitance_figure(
+    paper_figure: str,
+    results: Mapping[str, Any],
+    panels: Iterable[tuple[str, Iterable[str]]],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+) -> Figure:
+    panels = list(panels)
+    fig = _new_figure(paper_figure, results, ncols=len(panels))
+    for ax, (design, curves) in zip(fig.axes, panels, strict=True):
+        _capacitance_panel(ax, design, curves, capacitance, models)
+    if len(panels) > 1:  # panel letters as the paper's: 2c, 2d, 2e
+        for ax, letter in zip(fig.axes, "cdefgh", strict=False):
+            ax.set_title(f"{letter}) {ax.get_title()}", fontsize=10)
+    return fig
+
+
+def figure_2a(
+    results: Mapping[str, Any],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+    design: str = STANDARD,
+) -> Figure:
+    """Figure 2a: the standard design's measured fit (95 % band) against Eqs 4-6 and empirical."""
+    return _capacitance_figure("2a", results, [(design, FIGURE_2A_MODELS)], capacitance, models)
+
+
+def figure_2b(
+    results: Mapping[str, Any],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+    design: str = STANDARD,
+) -> Figure:
+    """Figure 2b: the empirical models (measured ν_t, or ν_t = K − ν_w) against the fit."""
+    return _capacitance_figure("2b", results, [(design, EMPIRICAL_MODELS)], capacitance, models)
+
+
+def figure_2cde(
+    results: Mapping[str, Any],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+    designs: tuple[str, str, str] = ("half-length", "half-width", "double-thickness"),
+) -> Figure:
+    """Figures 2c-e: the empirical models for the half-length, half-width, double-thickness."""
+    return _capacitance_figure(
+        "2c–e", results, [(d, EMPIRICAL_MODELS) for d in designs], capacitance, models
+    )
+
+
+def figure_3a(
+    results: Mapping[str, Any],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+    design: str = "quarter-length-half-width",
+) -> Figure:
+    """Figure 3a: a prediction from the standard ν, without and with the transition correction."""
+    curves = (STANDARD_NU, "empirical (transition-corrected)")
+    return _capacitance_figure("3a", results, [(design, curves)], capacitance, models)
+
+
+def figure_3b(
+    results: Mapping[str, Any],
+    capacitance: pd.DataFrame | None,
+    models: pd.DataFrame | None,
+    design: str = "half-thickness",
+) -> Figure:
+    """Figure 3b: a prediction from the standard ν and from ν extrapolated to the thickness."""
+    curves = (STANDARD_NU, "empirical (thickness-extrapolated ν)", "laminate")
+    return _capacitance_figure("3b", results, [(design, curves)], capacitance, models)
+
+
+# ---------------------------------------------------------------------------------------------
+# all figures
+
+FIGURES: Mapping[str, Callable[..., Figure]] = {
+    "figure_1c": lambda r, p, pm, c, m: figure_1c(r, p, pm),
+    "figure_1d": lambda r, p, pm, c, m: figure_1d(r, p, pm),
+    "figure_1e": lambda r, p, pm, c, m: figure_1e(r, pm),
+    "figure_2a": lambda r, p, pm, c, m: figure_2a(r, c, m),
+    "figure_2b": lambda r, p, pm, c, m: figure_2b(r, c, m),
+    "figure_2cde": lambda r, p, pm, c, m: figure_2cde(r, c, m),
+    "figure_3a": lambda r, p, pm, c, m: figure_3a(r, c, m),
+    "figure_3b": lambda r, p, pm, c, m: figure_3b(r, c, m),
+}
+"""Figure name → drawing function of (results, poisson, poisson_mean, capacitance, models)."""
+
+CAPTIONS: Mapping[str, str] = {
+    "figure_1c": "Poisson's ratio in width of the standard design's dielectric by the linear-"
+    "elastic (Cauchy, Eq 2) and the hyperelastic (Hencky, Eq 3) definition, mean ± one standard "
+    "deviation over the width samples (shaded), every frame as a dot. The paper's Figure 1c "
+    "shows silicone alone; a campaign holds sensors, so the standard sensor is shown.",
+    "figure_1d": "Hencky ν_w and ν_t of the standard design's dielectric as part of the sensor, "
+    "mean ± one standard deviation (shaded), frames as dots; the incompressibility ν = 0.5 is "
+    "the black dotted line. The paper also shows the layers tested alone, which a sensor "
+    "campaign does not hold.",
+    "figure_1e": "Mean Hencky ν_w (circles) and ν_t (triangles) of every design measured, with "
+    "the analysis' linear fits (lines); standard deviations left out for clarity as in the "
+    "paper (see Figure 1d and the poisson table); ν = 0.5 dotted.",
+    "figure_2a": "Capacitance of the standard design: the samples (grey), the linear fit of the "
+    "measured capacitance to 100 % extrapolated to the largest strain (blue) with its 95 % "
+    "confidence band (light blue), and the models: isotropic (Eq 6), linear-elastic (Eq 4), "
+    "hyperelastic with constant ν at 5 % and its incompressible form (Eq 5), and the empirical "
+    "model (Eq 5 with the fitted ν(ε)); model bands are bootstrap 95 % bands where computed.",
+    "figure_2b": "The empirical models of the standard design: ν_w and ν_t both from their "
+    "linear fits, and ν_t = K − ν_w(ε) (near incompressibility), against the measured fit and "
+    "its 95 % band.",
+    "figure_2cde": "The empirical models against the measured capacitance of the half-length "
+    "(c), half-width (d) and double-thickness (e) designs, each from its own fitted ν; measured "
+    "fit with its 95 % band.",
+    "figure_3a": "Prediction without Poisson's ratio measurements for the quarter-length, "
+    "half-width design: from the standard design's ν, and with the transition-area correction "
+    "(transition strain 0.5 × gauge strain), against the measured fit and its 95 % band.",
+    "figure_3b": "Prediction without Poisson's ratio measurements for the half-thickness design: "
+    "from the standard design's ν, and from ν extrapolated to its dielectric thickness (and "
+    "the laminate model where the campaign has it), against the measured fit and its 95 % band.",
+}
+"""Figure name → caption text (without the campaign, which the report adds)."""
+
+
+def make_figures(
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    capacitance: pd.DataFrame | None = None,
+    models: pd.DataFrame | None = None,
+) -> dict[str, Figure]:
+    """Every figure of :data:`FIGURES`, drawn from the campaign's results and tables."""
+    return {
+        name: draw(results, poisson, poisson_mean, capacitance, models)
+        for name, draw in FIGURES.items()
+    }
+
+
+def write_figures(
+    figures_dir: str | Path,
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    capacitance: pd.DataFrame | None = None,
+    models: pd.DataFrame | None = None,
+) -> dict[str, tuple[Path, Path]]:
+    """Write every figure as ``<name>.png`` (120 dpi) and ``<name>.svg`` into ``figures_dir``.
+
+    Returns
+    -------
+    dict
+        Figure name → (PNG path, SVG path).
+    """
+    out = Path(figures_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for name, fig in make_figures(results, poisson, poisson_mean, capacitance, models).items():
+        png, svg = out / f"{name}.png", out / f"{name}.svg"
+        fig.savefig(png, dpi=PNG_DPI)
+        fig.savefig(svg)
+        paths[name] = (png, svg)
+    return paths
+
+
+# ---------------------------------------------------------------------------------------------
+# report.html
+
+_CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;max-width:70em;margin:2em auto;
+padding:0 1em;color:#222;line-height:1.4}
+h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;
+margin-top:2em}
+table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
+th,td{border:1px solid #ccc;padding:.25em .6em;text-align:left;vertical-align:top}
+th{background:#f0f3f7}td.num{text-align:right;font-variant-numeric:tabular-nums}
+figure{margin:1.5em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}
+figcaption{font-size:.9em;color:#444;max-width:60em}.meta{color:#555}code{font-size:.9em}
+"""
+
+
+def _e(value: Any) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _number(value: Any, fmt: str = "{:.3g}") -> str:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return "—"
+    return fmt.format(v) if math.isfinite(v) else "—"
+
+
+def _percent(value: Any) -> str:
+    return _number(None if value is None else 100.0 * float(value), "{:+.1f} %")
+
+
+def _strain_pct(value: Any) -> str:
+    return _number(None if value is None else 100.0 * float(value), "{:.0f} %")
+
+
+def _fit_text(fit: Mapping[str, Any] | None) -> str:
+    """Linear fit a + b ε as 'a ± sa + (b ± sb) ε' (ε a fraction)."""
+    if not fit or not fit.get("coefficients"):
+        return "—"
+    coefs = list(fit["coefficients"])
+    errs = list(fit.get("stderr") or [None] * len(coefs))
+    terms = []
+    for k, (c, s) in enumerate(zip(coefs, errs + [None] * (len(coefs) - len(errs)), strict=False)):
+        text = _number(c, "{:.3f}") + ("" if s is None else " ± " + _number(s, "{:.3f}"))
+        terms.append(text if k == 0 else f"({text}) ε" + ("" if k == 1 else f"^{k}"))
+    return " + ".join(terms)
+
+
+def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) -> str:
+    """HTML table; each cell is (already escaped text, is_number)."""
+    head = "".join(f"<th>{_e(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f'<td class="num">{t}</td>' if n else f"<td>{t}</td>" for t, n in r)
+        + "</tr>"
+        for r in rows
+    )  # fmt: skip
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _summary_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
+    rows = []
+    for name, d in designs.items():
+        p = d.get("poisson") or {}
+        fits = [((p.get(key) or {}).get("hencky")) for key in ("nu_w", "nu_t", "sum")]
+        rows.append(
+            [(_e(name), False), (_e(d.get("n_samples", "—")), True), (_e(p.get("source", "—")), False),
+             (_number(d.get("c0_pf"), "{:.2f}"), True), (_strain_pct(d.get("max_strain")), True),
+             (_number(d.get("gauge_factor"), "{:.3f}"), True)]
+            + [(_e(_fit_text(f)), False) for f in fits]
+        )  # fmt: skip
+    header = ["design", "n", "ν source", "C0 [pF]", "max strain", "gauge factor",
+              "ν_w (Hencky)", "ν_t (Hencky)", "ν_w + ν_t"]  # fmt: skip
+    return _table(header, rows)
+
+
+def _model_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
+    rows = [
+        [(_e(name), False), (_e(model), False),
+         (_percent(err.get("capacitance_error_at_max")), True),
+         (_percent(err.get("strain_error_at_max")), True)]
+        for name, d in designs.items()
+        for model, err in (d.get("models") or {}).items()
+    ]  # fmt: skip
+    if not rows:
+        return "<p>No model was evaluated.</p>"
+    header = ["design", "model", "capacitance error at max strain",
+              "error of the strain read at max strain"]  # fmt: skip
+    return _table(header, rows)
+
+
+def _excluded_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
+    rows = [
+        [(_e(name), False), (_e(sample), False), (_e(reason), False)]
+        for name, d in designs.items()
+        for sample, reason in (d.get("excluded") or {}).items()
+    ]
+    if not rows:
+        return "<p>No sample was excluded.</p>"
+    return _table(["design", "sample", "reason"], rows)
+
+
+def _flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
+    if isinstance(value, Mapping) and value:
+        return [kv for k, v in value.items() for kv in _flatten(v, f"{prefix}{k}.")]
+    return [(prefix.rstrip("."), value)]
+
+
+def _settings_table(settings: Mapping[str, Any] | None) -> str:
+    if not settings:
+        return "<p>No settings recorded.</p>"
+    rows = [
+        [(f"<code>{_e(k)}</code>", False), (f"<code>{_e(json.dumps(v, default=str))}</code>", False)]
+        for k, v in _flatten(settings)
+    ]  # fmt: skip
+    return _table(["setting", "value"], rows)
+
+
+def _png_bytes(figure: Figure | Path | str | tuple[Any, ...]) -> bytes:
+    if isinstance(figure, Figure):
+        buf = io.BytesIO()
+        figure.savefig(buf, format="png", dpi=PNG_DPI)
+        return buf.getvalue()
+    path = Path(figure[0] if isinstance(figure, tuple) else figure)
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise StretchcapError(f"figure {path}: cannot read it ({exc.strerror})") from None
+
+
+def _figure_html(name: str, figure: Any, campaign: str) -> str:
+    data = base64.b64encode(_png_bytes(figure)).decode("ascii")
+    paper = name.removeprefix("figure_").replace("cde", "c–e")
+    caption = f"Recreates Figure {paper} of the paper for campaign {campaign}. "
+    caption += CAPTIONS.get(name, "")
+    return (
+        f'<figure id="{_e(name)}"><img src="data:image/png;base64,{data}" '
+        f'alt="{_e(caption)}"><figcaption>{_e(caption)}</figcaption></figure>'
+    )
+
+
+def write_report(
+    path: str | Path,
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    capacitance: pd.DataFrame | None = None,
+    models: pd.DataFrame | None = None,
+    figures: Mapping[str, Figure | Path | str | tuple[Any, ...]] | None = None,
+) -> Path:
+    """Write ``report.html``: one self-contained file with figures, tables and settings.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The HTML file to write.
+    results : dict
+        The campaign's results (the ``results.json`` schema).
+    poisson, poisson_mean, capacitance, models : pandas.DataFrame, optional
+        The tidy tables; used to draw the figures when ``figures`` is not given.
+    figures : mapping, optional
+        Figure name → Figure, PNG path, or (PNG, SVG) paths as :func:`write_figures` returns;
+        drawn from the tables when omitted.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    if figures is None:
+        figures = make_figures(results, poisson, poisson_mean, capacitance, models)
+    campaign = _campaign(results)
+    designs = results.get("designs") or {}
+    meta = (
+        f"stretchcap {_e(results.get('stretchcap_version', '?'))} · results schema "
+        f"{_e(results.get('schema_version', '?'))} · strain errors are of the strain a "
+        "controller would read through the model, relative to the measured fit's strain"
+    )
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>stretchcap report: {_e(campaign)}</title><style>{_CSS}</style></head><body>",
+        f"<h1>stretchcap report: campaign {_e(campaign)}</h1>",
+        f'<p class="meta">{meta}</p>',
+        "<h2>Summary per design</h2>",
+        "<p>Hencky Poisson's ratios as linear fits ν(ε) = a + b ε (ε strain as a fraction), "
+        "± the coefficients' standard errors.</p>",
+        _summary_table(designs),
+        "<h2>Models at the largest strain</h2>",
+        "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
+        _model_table(designs),
+        "<h2>Excluded samples</h2>",
+        _excluded_table(designs),
+        "<h2>Figures</h2>",
+        *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
+        "<h2>Settings used</h2>",
+        _settings_table(results.get("settings")),
+        "</body></html>",
+    ]
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(parts), encoding="utf-8")
+    return out

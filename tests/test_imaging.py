@@ -1,0 +1,329 @@
+"""Tests of stretchcap.imaging: sub-pixel width and thickness gauges.
+
+The frames are drawn by the small renderer below, written for these tests and independent of
+``stretchcap.simulate``: every boundary is a Gaussian-blurred step, evaluated exactly with erf
+at 4 × 4 points per pixel (the pixel's area integral), times an uneven illumination, plus
+Gaussian noise, quantised to 8 or 16 bit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from scipy.ndimage import gaussian_filter1d
+from scipy.special import erf
+
+from stretchcap.cli import main
+from stretchcap.errors import StretchcapError
+from stretchcap.imaging import (
+    ThicknessTracker,
+    frame_paths,
+    measure_frames,
+    measure_thickness,
+    measure_width,
+    read_gray,
+)
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+SS = (np.arange(4) + 0.5) / 4 - 0.5  # supersampling offsets inside a pixel [px]
+
+
+def render(
+    bounds,
+    levels,
+    shape=(500, 240),
+    sigma=1.5,
+    tilt_deg=0.0,
+    noise=2.0,
+    light=0.2,
+    bits=8,
+    seed=0,
+    texture=None,
+):
+    """A frame whose intensity steps from levels[k] to levels[k+1] at bounds[k](v) [px].
+
+    u is the coordinate across the strip (columns, tilted by ``tilt_deg``), v along it (rows,
+    from the frame's centre). ``texture(v)`` multiplies the level between bounds[1] and
+    bounds[2] (the dielectric) when given. Light: 1 + light·(x/m − ½) + ½·light·(y/n − ½).
+    """
+    n, m = shape
+    y, x = np.mgrid[0:n, 0:m].astype(float)
+    t = np.radians(tilt_deg)
+    acc = np.zeros(shape)
+    for dy in SS:
+        for dx in SS:
+            u = (x + dx) * np.cos(t) - (y + dy - 0.5 * (n - 1)) * np.sin(t)
+            v = (y + dy - 0.5 * (n - 1)) * np.cos(t) + (x + dx) * np.sin(t)
+            steps = [0.5 * (1 + erf((u - b(v)) / (np.sqrt(2) * sigma))) for b in bounds]
+            value = np.full(shape, float(levels[0]))
+            for k, step in enumerate(steps):
+                value += (levels[k + 1] - levels[k]) * step
+            if texture is not None:
+                value += (texture(v) - 1.0) * levels[2] * steps[1] * (1 - steps[2])
+            acc += value
+    acc /= SS.size**2
+    illum = 1 + light * (x / m - 0.5) + 0.5 * light * (y / n - 0.5)
+    rng = np.random.default_rng(seed)
+    full = 2**bits - 1
+    img = (acc * illum + rng.normal(0.0, noise, shape)) * full / 255.0
+    return np.clip(np.rint(img), 0, full).astype(np.uint8 if bits == 8 else np.uint16)
+
+
+def strip(width, centre=120.0, dark=True, **kw):
+    """A strip ``width`` px wide centred at ``centre`` px (at the frame's middle row)."""
+    levels = (200, 50, 200) if dark else (40, 210, 40)
+    half = 0.5 * width
+    return render([lambda v: centre - half, lambda v: centre + half], levels, **kw)
+
+
+def cases(n, seed):
+    rng = np.random.default_rng(seed)
+    for i in range(n):
+        yield dict(
+            width=rng.uniform(40, 160),
+            centre=120 + rng.uniform(-8, 8),
+            dark=bool(i % 2),
+            sigma=rng.uniform(1.0, 2.0),
+            tilt_deg=rng.uniform(-2.0, 2.0),
+            noise=rng.uniform(1.0, 4.0),
+            light=rng.uniform(0.0, 0.3),
+            seed=i,
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# accuracy on rendered frames
+
+
+@pytest.mark.parametrize("method", ["centroid", "erf"])
+def test_width_accuracy(method):
+    errors, tilts = [], []
+    for case in cases(16, seed=4):
+        image = strip(**case)
+        r = measure_width(image, px_per_mm=10.0, roi_mm=40.0, method=method)
+        assert r.flags == () and r.rows_used == 400
+        assert r.polarity == ("dark" if case["dark"] else "light")
+        errors.append(r.value_mm * 10.0 - case["width"])
+        tilts.append(r.tilt_deg - case["tilt_deg"])
+    errors = np.array(errors)
+    # targets of issue 4: RMS <= 0.05 px, max <= 0.15 px
+    assert np.sqrt(np.mean(errors**2)) <= 0.05
+    assert np.abs(errors).max() <= 0.15
+    # tilt from the centre-line fit over 400 rows: 0.05° is 0.35 px of drift end to end
+    assert np.abs(tilts).max() < 0.05
+
+
+def test_width_horizontal_16bit_and_colour():
+    case = dict(width=83.27, tilt_deg=-1.3, sigma=1.7, noise=3.0, seed=9)
+    image = strip(**case, bits=16)
+    r = measure_width(image.T.copy(), px_per_mm=10.0, axis="horizontal")
+    assert r.value_mm * 10 == pytest.approx(83.27, abs=0.15)  # max error target of issue 4
+    bgr = cv2.cvtColor(strip(**case), cv2.COLOR_GRAY2BGR)
+    assert measure_width(bgr, 10.0).value_mm * 10 == pytest.approx(83.27, abs=0.15)
+
+
+def side_view(thickness, electrode=18.0, centre=120.0, **kw):
+    """Light dielectric between dark electrodes, on a light background (side view)."""
+    half = 0.5 * thickness
+    bounds = [
+        lambda v: centre - half - electrode,
+        lambda v: centre - half,
+        lambda v: centre + half,
+        lambda v: centre + half + electrode,
+    ]
+    return render(bounds, (190, 30, 220, 30, 190), **kw)
+
+
+def test_thickness_accuracy():
+    errors = []
+    for case in cases(12, seed=7):
+        case.pop("dark")
+        t = case.pop("width") * 0.5
+        r = measure_thickness(side_view(t, **case), px_per_mm=10.0, roi_mm=40.0)
+        assert r.flags == ()
+        errors.append(r.value_mm * 10.0 - t)
+    errors = np.array(errors)
+    assert np.sqrt(np.mean(errors**2)) <= 0.05  # issue 4 target
+    assert np.abs(errors).max() <= 0.15
+
+
+# ---------------------------------------------------------------------------------------------
+# tracking the same material
+
+
+def _series(grip_moves: bool):
+    """Side views of a sample stretched by λ: material point X sits at v = v_fix + λ (X − X_fix).
+
+    The dielectric's thickness varies along the material, t(X) = 40 + 6 sin(2π X / 300) px,
+    and thins as t/√λ; a smooth random texture rides on it. Returns frames, λs, and the true
+    mean thickness of the material first centred in the frame over 200 px.
+    """
+    rng = np.random.default_rng(3)
+    grid = np.arange(-2000, 2000)
+    smooth = gaussian_filter1d(rng.normal(size=grid.size), 3.0)
+    tex = 1 + 0.1 * smooth / smooth.std()  # ±10 % brightness texture along the material
+
+    def thick(X):
+        return 40.0 + 6.0 * np.sin(2 * np.pi * X / 300.0)
+
+    frames, truth = [], []
+    stretches = [1.0, 1.03, 1.07, 1.12, 1.18, 1.25]
+    for i, lam in enumerate(stretches):
+        fix = -250.0 if not grip_moves else -250.0 + 15.0 * i  # the lower grip, px from centre
+
+        def material(v, lam=lam, fix=fix):
+            return fix + (v - fix) / lam
+
+        def lo(v, lam=lam, material=material):
+            return 120.0 - 0.5 * thick(material(v)) / np.sqrt(lam)
+
+        def hi(v, lam=lam, material=material):
+            return 120.0 + 0.5 * thick(material(v)) / np.sqrt(lam)
+
+        bounds = [lambda v, lo=lo: lo(v) - 18.0, lo, hi, lambda v, hi=hi: hi(v) + 18.0]
+
+        def texture(v, material=material):
+            return np.interp(material(v), grid, tex)
+
+        image = render(bounds, (190, 30, 220, 30, 190), shape=(600, 240), sigma=1.4, seed=i,
+                       texture=texture, light=0.1)  # fmt: skip
+        frames.append(image)
+        X = np.linspace(-100, 100, 801)  # the tracked material, frame-0 coordinates
+        truth.append(np.mean(thick(X) / np.sqrt(lam)))
+    return frames, stretches, truth
+
+
+@pytest.mark.parametrize("grip_moves", [False, True])
+@pytest.mark.parametrize("given_stretch", [True, False])
+def test_tracker_follows_material(grip_moves, given_stretch):
+    frames, stretches, truth = _series(grip_moves)
+    tracker = ThicknessTracker(px_per_mm=10.0, roi_mm=20.0)
+    for image, lam, t in zip(frames, stretches, truth, strict=True):
+        r = tracker.update(image, lam if given_stretch else None)
+        # the same material: 0.15 px (issue 4's max error) plus 0.1 px for tracking error of
+        # ~1 px on a thickness slope of ≤ 0.13 px/px
+        assert r.value_mm * 10 == pytest.approx(t, abs=0.25)
+    # a fixed region instead would read the wrong material by the last frame
+    fixed = measure_thickness(frames[-1], 10.0, roi_mm=20.0)
+    assert abs(fixed.value_mm * 10 - truth[-1]) > 0.5
+
+
+# ---------------------------------------------------------------------------------------------
+# flags instead of exceptions
+
+
+def test_flags():
+    base = dict(width=80.0, sigma=1.5, noise=2.0, seed=1)
+    assert measure_width(None, 10.0).flags == ("unreadable",)
+    assert measure_width(np.full((500, 240), 128, np.uint8), 10.0).flags == ("blank",)
+    assert "saturated" in measure_width(np.full((500, 240), 255, np.uint8), 10.0).flags
+    noise = np.random.default_rng(0).normal(128, 3, (500, 240)).clip(0, 255).astype(np.uint8)
+    assert measure_width(noise, 10.0).flags == ("no-strip",)
+    leaving = strip(width=200, centre=200, **{k: v for k, v in base.items() if k != "width"})
+    assert "touches-border" in measure_width(leaving, 10.0).flags
+    tilted = measure_width(strip(tilt_deg=4.0, **base), 10.0, max_tilt_deg=3.0)
+    assert "tilt-above-limit" in tilted.flags and tilted.tilt_deg == pytest.approx(4, abs=0.05)
+    long = measure_width(strip(**base), 10.0, roi_mm=80.0)
+    assert "roi-longer-than-strip" in long.flags and long.rows_used == 500
+    faint = strip(**base) // 16 + 100  # a step of 9 levels: below 5 % of 255
+    assert "low-contrast" in measure_width(faint, 10.0).flags
+    blot = strip(**base)
+    blot[200:230, 70:90] = 50  # a dark blot on the left edge over 30 rows
+    r = measure_width(blot, 10.0)
+    assert "outliers-rejected" in r.flags and r.rows_used <= 380
+    assert r.value_mm * 10 == pytest.approx(80.0, abs=0.15)
+
+
+def test_bad_options():
+    with pytest.raises(StretchcapError, match="px_per_mm"):
+        measure_width(strip(80.0), -1.0)
+    with pytest.raises(StretchcapError, match="axis"):
+        measure_width(strip(80.0), 10.0, axis="diagonal")
+    with pytest.raises(StretchcapError, match="no such file"):
+        frame_paths(["/nonexistent/frame.png"])
+
+
+# ---------------------------------------------------------------------------------------------
+# many frames and the CLI
+
+
+@pytest.fixture()
+def frame_dir(tmp_path):
+    widths = [90.0, 88.5, 87.2]
+    for i, w in enumerate(widths):
+        cv2.imwrite(str(tmp_path / f"f_{i * 5}.png"), strip(w, tilt_deg=0.5, seed=i))
+    data = (tmp_path / "f_5.png").read_bytes()
+    (tmp_path / "f_20.png").write_bytes(data[: len(data) // 2])  # truncated
+    (tmp_path / "f_30.tif").write_text("not an image")
+    return tmp_path, widths
+
+
+def test_measure_frames(frame_dir):
+    folder, widths = frame_dir
+    one = measure_frames([folder], "width", px_per_mm=10.0, workers=1)
+    two = measure_frames([folder], "width", px_per_mm=10.0, workers=2)
+    assert list(one.columns) == ["frame", "width_mm", "width_std_mm", "rows_used", "flags"]
+    assert list(one.frame) == ["f_0.png", "f_5.png", "f_10.png", "f_20.png", "f_30.tif"]
+    np.testing.assert_allclose(one.width_mm[:3] * 10, widths, atol=0.15)  # issue 4 max error
+    assert list(one.flags) == ["", "", "", "unreadable", "unreadable"]
+    assert one.equals(two)
+    thick = measure_frames([folder], "thickness", px_per_mm=10.0, roi_mm=30.0, workers=2)
+    assert list(thick.columns)[1:3] == ["thickness_mm", "thickness_std_mm"]
+
+
+def test_cli_measure(frame_dir, tmp_path, capsys):
+    folder, widths = frame_dir
+    out = tmp_path / "w.csv"
+    assert main(["measure", "width", str(folder / "f_0.png"), "--px-per-mm", "10",
+                 "--out", str(out), "--workers", "1"]) == 0  # fmt: skip
+    lines = out.read_text().splitlines()
+    assert lines[0] == "frame,width_mm,width_std_mm,rows_used,flags"
+    assert float(lines[1].split(",")[1]) == pytest.approx(widths[0] / 10, abs=0.015)
+    assert main(["measure", "width", str(folder), "--px-per-mm", "10", "--workers", "1"]) == 0
+    assert capsys.readouterr().out.count("\n") == 6
+    assert main(["measure", "width", str(tmp_path / "missing.png"), "--px-per-mm", "10"]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert main(["measure", "width", str(folder), "--px-per-mm", "0"]) == 2
+    assert main(["measure", "thickness", str(folder), "--px-per-mm", "10", "--workers", "0"]) == 2
+
+
+# ---------------------------------------------------------------------------------------------
+# real frames
+
+
+def _real(folder: str, pattern: str) -> list[Path]:
+    path = DATA / folder
+    files = sorted(path.glob(pattern))
+    if not files:
+        pytest.skip(f"reference data ../shared/data/{folder}/{pattern} not present "
+                    "(see shared/data/README.md)")  # fmt: skip
+    return files
+
+
+def test_mudic_frames():
+    """The speckled dog-bone (SOURCE.md: gauge ≈ 230–236 px wide in ut_151, neck in ut_236)."""
+    files = _real("mudic_frames", "ut_*.tif")
+    # scale: 1 px/mm, i.e. results in px; the region is rows 300–1700 of the gauge section
+    widths = [measure_width(read_gray(p), 1.0, roi_mm=1400.0).value_mm for p in files]
+    assert all(np.isfinite(widths))
+    assert 228 <= widths[0] <= 240  # SOURCE.md's estimate, ±4 px for its threshold choice
+    assert np.all(np.diff(widths) < 0)  # shrinks as the specimen is stretched
+
+
+def test_imada_frames():
+    """A bright printed-polymer specimen on black, length horizontal (SOURCE.md)."""
+    files = _real("imada_ut/img_png", "Cam_*.png")
+    # the gauge section: columns 380–580 (the taper ends near x ≈ 300); 1 px/mm → px
+    results = [measure_width(read_gray(p), 1.0, 200.0, axis="horizontal", roi_centre_px=480.0)
+               for p in files]  # fmt: skip
+    widths = np.array([r.value_mm for r in results[:143]])
+    assert np.all(np.isfinite(widths)) and all(r.polarity == "light" for r in results[:143])
+    assert 75 <= np.median(widths[:20]) <= 83  # SOURCE.md: "about 75–83 px tall"
+    # smooth in time: frame-to-frame changes below 1.5 % of the width (the 4-bit frames and
+    # ~3 px row scatter give about 0.4 px of noise on the mean of ~130 rows)
+    assert np.abs(np.diff(widths[:142])).max() < 0.015 * widths[0]
+    assert np.median(widths[-20:]) < np.median(widths[:20]) - 2.0  # shrinks before fracture
+    assert results[143].flags != ()  # frame 144: the fracture

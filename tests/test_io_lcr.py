@@ -1,0 +1,162 @@
+"""Tests of the E4980A and StretchSense readers.
+
+The E4980A fixtures are written here, in the formats of the Keysight E4980A/AL User's Guide
+(``:FETCh:IMPedance?`` ASCII records ``<A>,<B>,<STATUS>[,<BIN>]``, SN.NNNNNESNN numbers,
+overflow 9.9E37) and of a polling script (``time_s,cp_f,d``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io import parse_e4980, parse_stretchsense, read_e4980, read_stretchsense
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+FETCH = """\
++5.01234E-11,+1.23456E-03,+0
++5.01301E-11,+1.23501E-03,+0
++9.90000E+37,+9.90000E+37,+3
++5.01400E-11,+1.23612E-03,+4
++9.90000E+37,+1.20000E-03,+0
+-1.00000E+00,-1.00000E+00,-1
++5.01502E-11,+1.23700E-03,+0
+"""
+
+USB_WITH_BIN = """\
++5.01234E-11,+1.00000E+07,+0,+1
++5.02234E-11,+1.00100E+07,+0,+2
+
++5.03234E-11,+1.00200E+07,+1,+0
+"""
+
+HOST = "time_s,cp_f,d\n12.000,5.0123e-11,0.00123\n12.051,5.0130e-11,0.00124\n12.099,5.0141e-11,0.00125\n"
+
+
+def test_fetch_records_flags():
+    df, md = parse_e4980(FETCH)
+    assert md["layout"] == "records" and md["function"] == "CPD" and md["circuit"] == "parallel"
+    assert list(df.columns) == ["capacitance_f", "dissipation", "status", "flag"]
+    assert df["flag"].tolist() == [
+        "",
+        "",
+        "source-overload",
+        "alc-unregulated",
+        "overflow",
+        "no-data",
+        "",
+    ]
+    assert df["capacitance_f"].isna().tolist() == [False, False, True, True, True, True, False]
+    assert md["n_flagged"] == 4
+    assert_allclose(df["capacitance_f"].iloc[0], 5.01234e-11)
+
+
+def test_usb_records_with_bin_and_function():
+    df, md = parse_e4980(USB_WITH_BIN, function="cprp")
+    assert md["function"] == "CPRP" and "resistance_ohm" in df and "bin" in df
+    assert len(df) == 3 and df["flag"].iloc[2] == "bridge-unbalanced"
+    _, md = parse_e4980(USB_WITH_BIN, function="CSD")
+    assert md["circuit"] == "series"
+
+
+def test_unknown_function():
+    with pytest.raises(StretchcapError, match="invalid function selection 'XYZ'"):
+        parse_e4980(FETCH, function="xyz")
+
+
+def test_host_csv(tmp_path):
+    path = tmp_path / "lcr.csv"
+    path.write_text(HOST)
+    df, md = read_e4980(path)
+    assert (
+        md["layout"] == "host-csv" and md["function"] == "CPD" and md["time_origin"] == "host clock"
+    )
+    assert list(df.columns) == ["time_s", "capacitance_f", "dissipation"]
+    assert_allclose(df["time_s"], [12.0, 12.051, 12.099])
+
+
+def test_host_csv_iso_timestamps_and_picofarads():
+    text = (
+        "timestamp,cs_pf,d,status\n"
+        "2024-03-01T10:00:00.000+01:00,50.10,0.0012,0\n"
+        "2024-03-01T10:00:00.050+01:00,50.20,0.0013,3\n"
+    )
+    df, md = parse_e4980(text)
+    assert md["function"] == "CSD" and md["time_origin"] == "posix"
+    assert_allclose(np.diff(df["time_s"]), [0.05], atol=1e-6)  # float64 POSIX s: ~0.2 µs steps
+    assert_allclose(df["time_s"].iloc[0], 1709283600.0)  # 09:00 UTC
+    assert_allclose(df["capacitance_f"].iloc[0], 50.1e-12)
+    assert df["flag"].tolist() == ["", "source-overload"]
+
+
+@pytest.mark.parametrize(
+    ("text", "match", "line"),
+    [
+        ("", "empty file", None),
+        ("\n\n", "empty file", None),
+        ("time_s,cp_f,d\n", "no data rows", 2),
+        ("time_s,cp_f,d\n0,1e-11,0.1\n0,1e-11,0.1\n", "time repeats", 3),
+        ("time_s,cp_f,d\n1,1e-11,0.1\n0.5,1e-11,0.1\n", "time goes back", 3),
+        ("time_s,cp_f,d\n0,1e-11,0.1\n1,abc,0.1\n", "'abc' is not a number", 3),
+        ("time_s,cp_f,x\n0,1e-11,0.1\n", r"unknown column\(s\) \['x'\]", 1),
+        ("cp_f,d\n1e-11,0.1\n", "no time column", 1),
+        ("time_s,cp_f\n0,1e-11\n", "not an E4980A function pair", 1),
+        ("+5.0E-11,+1.0E-03\n", "without STATUS", 1),
+        ("+5.0E-11,+1.0E-03,+7\n", "unknown STATUS 7", 1),
+        ("timestamp,cp_f,d\nyesterday,1e-11,0.1\n", "not ISO 8601", 2),
+    ],
+)
+def test_bad_e4980(text, match, line):
+    with pytest.raises(InputFileError, match=match) as exc:
+        parse_e4980(text if text else b"")
+    if line is not None:
+        assert exc.value.line == line
+
+
+def test_truncated_host_csv_is_nan_not_crash():
+    df, _ = parse_e4980(HOST + "12.150,5.01")
+    assert len(df) == 4 and np.isnan(df["dissipation"].iloc[-1])
+
+
+def _stretchsense() -> Path:
+    path = DATA / "stretchsense" / "StretchTesting.csv"
+    if not path.exists():
+        pytest.skip(
+            "reference data ../shared/data/stretchsense/StretchTesting.csv not present "
+            "(see shared/data/README.md)"
+        )
+    return path
+
+
+def test_stretchsense_tidy():
+    df, md = read_stretchsense(_stretchsense())
+    assert md["n_trials"] == 20 and md["columns"] == ["test-IN-DE", "mm", "pf", "mm", "pf"]
+    assert len(df) == 160 and set(df["direction"]) == {"loading", "unloading"}
+    assert_allclose(df["length_m"].agg(["min", "max"]), [10.0e-3, 16.0e-3])
+    assert_allclose(df["capacitance_f"].agg(["min", "max"]), [220.3e-12, 333.0e-12])
+    # SOURCE.md: OLS over all 160 pairs ≈ 18.12 pF/mm, intercept ≈ 40.3 pF
+    slope, intercept = np.polyfit(df["length_m"] * 1e3, df["capacitance_f"] * 1e12, 1)
+    assert_allclose(slope, 18.12, atol=0.01)
+    assert_allclose(intercept, 40.3, atol=0.1)
+    first = df[(df.trial == "T1") & (df.direction == "loading") & (df.step == 0)]
+    assert_allclose(first["capacitance_f"], [220.7e-12])
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("", "empty file"),
+        ("a,b,c\n1,2,3\n", "expected 5 columns"),
+        ("test-IN-DE,mm,pf,mm,pf\n", "no data rows"),
+        ("test-IN-DE,mm,pf,mm,pf\nT1,10,x,10,220\n", "non-numeric"),
+        ("test-IN-DE,mm,N,mm,pf\nT1,10,220,10,220\n", "not a capacitance unit"),
+    ],
+)
+def test_bad_stretchsense(text, match):
+    with pytest.raises(InputFileError, match=match):
+        parse_stretchsense(text if text else b"")

@@ -1,0 +1,158 @@
+"""Tests of the campaign manifest loader against the schema in docs/manifest.md."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from numpy.testing import assert_allclose
+
+from stretchcap.errors import InputFileError
+from stretchcap.io import parse_manifest, read_manifest
+from stretchcap.io.manifest import Campaign, Design, Sample
+
+# the example of docs/manifest.md, with a second, frame-less sample
+MANIFEST = """\
+schema_version = 1
+name = "paper campaign (virtual)"
+
+[camera]
+px_per_mm = 12.0
+
+[designs.standard]
+length_mm = 100.0
+width_mm = 10.0
+thickness_mm = 0.60
+electrode_thickness_mm = 0.20
+eps_r = 3.39
+tab_length_mm = 15.0
+transition_length_mm = 5.0
+measure_poisson = true
+
+[[samples]]
+id = "standard-1"
+design = "standard"
+view = "width"
+l0_mm = 110.0
+tensile = "standard-1/tensile.csv"
+lcr = "standard-1/lcr.csv"
+frames = "standard-1/frames"
+frame_times = "standard-1/frame_times.csv"
+px_per_mm = 11.5
+clock_offset_s = 12.5
+
+[[samples]]
+id = "standard-2"
+design = "standard"
+view = "thickness"
+l0_mm = 111.0
+tensile = "standard-2/tensile.csv"
+lcr = "standard-2/lcr.csv"
+"""
+
+
+def _campaign(root: Path, text: str = MANIFEST, make_files: bool = True) -> Path:
+    if make_files:
+        for sample in ("standard-1", "standard-2"):
+            (root / sample).mkdir(exist_ok=True)
+            for name in ("tensile.csv", "lcr.csv", "frame_times.csv"):
+                (root / sample / name).write_text("x\n")
+        (root / "standard-1" / "frames").mkdir(exist_ok=True)
+    (root / "experiment.toml").write_text(text)
+    return root / "experiment.toml"
+
+
+def test_docs_example(tmp_path):
+    campaign, md = read_manifest(_campaign(tmp_path))
+    assert isinstance(campaign, Campaign) and md["schema_version"] == 1
+    assert campaign.root == tmp_path.resolve() and campaign.camera_px_per_mm == 12.0
+    d = campaign.designs["standard"]
+    assert isinstance(d, Design)
+    assert_allclose(
+        [d.length, d.width, d.thickness, d.electrode_thickness, d.tab_length, d.transition_length],
+        [0.1, 0.01, 0.6e-3, 0.2e-3, 0.015, 0.005],
+    )
+    s1, s2 = campaign.samples
+    assert isinstance(s1, Sample) and s1.view == "width" and s1.clock_offset_s == 12.5
+    assert_allclose(s1.l0, 0.110)
+    assert s1.px_per_mm == 11.5 and s2.px_per_mm == 12.0  # sample override, else camera
+    assert s1.tensile == (tmp_path / "standard-1" / "tensile.csv").resolve()
+    assert s2.frames is None and s2.clock_offset_s is None
+    assert campaign.samples_of("standard") == [s1, s2]
+    same, _ = read_manifest(tmp_path)  # the folder works too
+    assert same == campaign
+
+
+def test_defaults_for_optional_design_fields(tmp_path):
+    text = MANIFEST.replace("electrode_thickness_mm = 0.20\n", "").replace(
+        "measure_poisson = true\n", ""
+    )
+    campaign, _ = read_manifest(_campaign(tmp_path, text))
+    assert_allclose(campaign.designs["standard"].electrode_thickness, 0.2e-3)
+    assert campaign.designs["standard"].measure_poisson is True
+
+
+def test_every_missing_file_named_at_once(tmp_path):
+    path = _campaign(tmp_path, make_files=False)
+    with pytest.raises(InputFileError) as exc:
+        read_manifest(path)
+    msg = str(exc.value)
+    assert "6 missing file(s)" in msg
+    for part in (
+        "standard-1.tensile: standard-1/tensile.csv",
+        "standard-1.frames: standard-1/frames",
+        "standard-2.lcr: standard-2/lcr.csv",
+    ):
+        assert part in msg
+    campaign, _ = parse_manifest(MANIFEST, root=tmp_path, check_files=False)
+    assert len(campaign.samples) == 2
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        (
+            'view = "width"',
+            'view = "side"',
+            r"samples\[0\]\.view = 'side': expected 'width' or 'thickness'",
+        ),
+        (
+            'design = "standard"\nview = "thickness"',
+            'design = "nope"\nview = "thickness"',
+            r"samples\[1\]\.design = 'nope': no such design",
+        ),
+        ("l0_mm = 111.0", "l0_mm = -1.0", r"samples\[1\]\.l0_mm = -1.0: must be > 0"),
+        ("width_mm = 10.0", "width_mm = 0", r"designs\.standard\.width_mm = 0.0: must be > 0"),
+        ("eps_r = 3.39", 'eps_r = "high"', r"designs\.standard\.eps_r = 'high': expected float"),
+        ("l0_mm = 110.0", "l0_mm = 110.0\nl0_mn = 3", r"unknown key\(s\) samples\[0\]\.l0_mn"),
+        ("px_per_mm = 12.0", "px_per_mm = 12.0\nfocus = 1", r"unknown key\(s\) camera\.focus"),
+        ("eps_r = 3.39\n", "", r"missing field\(s\) designs\.standard\.eps_r"),
+        ('lcr = "standard-2/lcr.csv"\n', "", r"missing field\(s\) samples\[1\]\.lcr"),
+        ("schema_version = 1", "schema_version = 2", "schema_version 2 not supported"),
+        ('id = "standard-2"', 'id = "standard-1"', r"duplicate id\(s\) standard-1"),
+        ('frames = "standard-1/frames"\n', "", "frames and frame_times go together"),
+        ("measure_poisson = true", "measure_poisson = 1", r"measure_poisson = 1: expected bool"),
+    ],
+)
+def test_validation(tmp_path, old, new, match):
+    assert old in MANIFEST
+    with pytest.raises(InputFileError, match=match):
+        read_manifest(_campaign(tmp_path, MANIFEST.replace(old, new, 1)))
+
+
+def test_unknown_key_line_named(tmp_path):
+    text = MANIFEST.replace("eps_r = 3.39", "eps_r = 3.39\nepsr = 3.0")
+    with pytest.raises(InputFileError) as exc:
+        read_manifest(_campaign(tmp_path, text))
+    assert exc.value.line == 13
+
+
+def test_toml_syntax_error_has_line(tmp_path):
+    with pytest.raises(InputFileError, match="TOML syntax") as exc:
+        read_manifest(_campaign(tmp_path, MANIFEST.replace("name = ", "name == ")))
+    assert exc.value.line == 2
+
+
+def test_missing_manifest(tmp_path):
+    with pytest.raises(InputFileError, match="experiment.toml: cannot read"):
+        read_manifest(tmp_path)

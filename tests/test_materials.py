@@ -1,0 +1,232 @@
+"""Tests of stretchcap.materials: strain-energy models, uniaxial response, fits."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stretchcap.cli import main
+from stretchcap.errors import StretchcapError
+from stretchcap.io import read_srmd, read_treloar
+from stretchcap.materials import (
+    MODELS,
+    BlatzKo,
+    CompressibleNeoHooke,
+    Hyperfoam,
+    MooneyRivlin,
+    NeoHooke,
+    Ogden,
+    Yeoh,
+    check_stability,
+    fit,
+    material_from_dict,
+    secant_modulus,
+    uniaxial,
+)
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+EXAMPLES = [
+    NeoHooke(0.1e6),
+    MooneyRivlin(0.08e6, 0.02e6),
+    Yeoh(0.05e6, -1e3, 50.0),
+    Ogden([0.618e6, 0.00118e6, -0.00981e6], [1.3, 5.0, -2.0]),
+    CompressibleNeoHooke.from_poisson(0.1e6, 0.4),
+    Hyperfoam([0.2e6, 0.01e6], [2.0, 6.0], [0.25, 0.4]),
+    BlatzKo(0.1e6),
+]
+
+
+def _data(folder: str, name: str) -> Path:
+    path = DATA / folder / name
+    if not path.exists():
+        pytest.skip(
+            f"reference data ../shared/data/{folder}/{name} not present (see shared/data/README.md)"
+        )
+    return path
+
+
+@pytest.mark.parametrize("material", EXAMPLES, ids=lambda m: m.name)
+def test_gradient_is_derivative_of_energy(material):
+    rng = np.random.default_rng(1)
+    lam = rng.uniform(0.6, 2.5, size=(3, 20))
+    g = material.gradient(*lam)
+    h = 1e-6
+    for i in range(3):
+        up, dn = lam.copy(), lam.copy()
+        up[i] += h
+        dn[i] -= h
+        fd = (material.energy(*up) - material.energy(*dn)) / (2 * h)
+        # central difference: error O(h^2) ~ 1e-12 relative, rounding ~1e-10 relative
+        np.testing.assert_allclose(g[i], fd, rtol=1e-6, atol=1e-6 * material.shear_modulus)
+
+
+@pytest.mark.parametrize("material", EXAMPLES, ids=lambda m: m.name)
+def test_small_strain_young_modulus(material):
+    # linear elasticity: E = 2 mu0 (1 + nu0); the secant at 1e-5 strain matches to O(strain)
+    expected = 2 * material.shear_modulus * (1 + material.poisson)
+    assert secant_modulus(material, 1e-5) == pytest.approx(expected, rel=1e-3)
+
+
+@pytest.mark.parametrize("material", EXAMPLES, ids=lambda m: m.name)
+def test_uniaxial_lateral_faces_are_stress_free(material):
+    r = uniaxial(material, np.linspace(-0.3, 3.0, 12))
+    if material.incompressible:
+        np.testing.assert_allclose(r.lateral_stretch, r.stretch**-0.5, rtol=1e-14)
+    else:
+        g = material.gradient(r.stretch, r.lateral_stretch, r.lateral_stretch)
+        np.testing.assert_allclose(g[1] / material.shear_modulus, 0, atol=1e-9)
+    np.testing.assert_allclose(
+        r.true_stress, r.nominal_stress * r.stretch / (r.stretch * r.lateral_stretch**2)
+    )
+
+
+@pytest.mark.parametrize("nu", [0.0, 0.25, 0.47])
+def test_hyperfoam_lateral_stretch_is_exact_power(nu):
+    # Storåkers (1986): uniaxial lateral stretch lambda^(-nu) exactly
+    lam = np.linspace(1.05, 3.0, 9)
+    r = uniaxial(Hyperfoam(0.3e6, 2.0, nu), lam - 1)
+    np.testing.assert_allclose(r.lateral_stretch, lam**-nu, rtol=1e-12)
+
+
+def test_blatz_ko_lateral_stretch_quarter_power():
+    lam = np.linspace(1.1, 4.0, 7)
+    np.testing.assert_allclose(
+        uniaxial(BlatzKo(1e5), lam - 1).lateral_stretch, lam**-0.25, rtol=1e-12
+    )
+
+
+def test_uniaxial_preserves_shape():
+    assert uniaxial(NeoHooke(1e5), 0.5).nominal_stress.shape == ()
+    assert uniaxial(NeoHooke(1e5), np.zeros((2, 3))).nominal_stress.shape == (2, 3)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: NeoHooke(-1.0),
+        lambda: CompressibleNeoHooke.from_poisson(1e5, 0.5),
+        lambda: Hyperfoam(1e5, 2.0, 0.55),
+        lambda: Ogden([1e5], [0.0]),
+        lambda: Yeoh(0.0),
+    ],
+)
+def test_bad_parameters_raise(make):
+    with pytest.raises(StretchcapError):
+        make()
+
+
+def test_material_from_dict_field_units():
+    m = material_from_dict({"material": "hyperfoam", "mu_mpa": 0.32, "alpha": 2.0, "poisson": 0.25})
+    assert m.mu == (0.32e6,) and m.poisson == pytest.approx(0.25)
+    with pytest.raises(StretchcapError, match="Poisson.*0.5"):
+        material_from_dict({"material": "compressible-neo-hookean", "mu_mpa": 0.1, "poisson": 0.5})
+    with pytest.raises(StretchcapError, match="invalid material"):
+        material_from_dict({"material": "rubber"})
+
+
+def _treloar_uniaxial():
+    data, _ = read_treloar(_data("treloar1944", "Treloar.txt"))
+    uni = data[data["mode"] == "uniaxial"]
+    return uni["stretch"].to_numpy(), uni["stress_pa"].to_numpy()
+
+
+def _median_relative_error(model, stress):
+    nz = stress > 0
+    return np.median(np.abs(model[nz] - stress[nz]) / stress[nz])
+
+
+def test_ogden_1972_parameters_reproduce_treloar():
+    # Ogden (1972) doi:10.1098/rspa.1972.0026: mu = 0.618, 0.00118, -0.00981 MPa;
+    # alpha = 1.3, 5.0, -2.0 fit Treloar's uniaxial curve at about 3 % median (issue 6: <= 4 %)
+    lam, stress = _treloar_uniaxial()
+    ogden = Ogden([0.618e6, 0.00118e6, -0.00981e6], [1.3, 5.0, -2.0])
+    assert _median_relative_error(uniaxial(ogden, lam - 1).nominal_stress, stress) <= 0.04
+
+
+def test_fitted_three_term_ogden_reproduces_treloar():
+    lam, stress = _treloar_uniaxial()
+    material, result = fit("ogden3", lam - 1, stress)
+    assert result.median_relative_error <= 0.05  # issue 6 acceptance
+    assert result.median_relative_error == pytest.approx(
+        _median_relative_error(uniaxial(material, lam - 1).nominal_stress, stress)
+    )
+    assert set(result.stderr) == set(MODELS["ogden3"].names)
+    assert result.stable  # Drucker-stable to twice Treloar's largest stretch
+
+
+@pytest.mark.parametrize("name", ["Dragon Skin 10 MEDIUM.csv", "Ecoflex 00-30.csv"])
+@pytest.mark.parametrize("model", ["yeoh", "ogden2"])
+def test_fit_srmd_silicones_with_stability_verdict(name, model):
+    data, _ = read_srmd(_data("srmd", name))
+    material, result = fit(model, data["strain"], data["stress_pa"])
+    # both models follow these pull-to-failure curves to within 10 % median (our check)
+    assert result.median_relative_error < 0.10
+    assert isinstance(result.stable, bool)
+    assert result.stability_checked_to == pytest.approx(2 * (1 + data["strain"].max()))
+    stable, limit = check_stability(material, result.stability_checked_to)
+    assert (stable, limit) == (result.stable, result.stability_limit)
+
+
+def test_fit_with_lateral_strain_identifies_poisson():
+    truth = Hyperfoam(0.3e6, 3.0, 0.3)
+    eps = np.linspace(0.02, 1.5, 30)
+    r = uniaxial(truth, eps)
+    rng = np.random.default_rng(7)
+    stress = r.nominal_stress * (1 + 0.005 * rng.standard_normal(eps.size))
+    lateral = r.lateral_strain + 5e-4 * rng.standard_normal(eps.size)
+    _, result = fit("hyperfoam", eps, stress, lateral)
+    # 0.5 % stress and 5e-4 lateral noise: parameters within 4 standard errors of the truth
+    for name, value in {"mu": 0.3e6, "alpha": 3.0, "poisson": 0.3}.items():
+        assert abs(result.parameters[name] - value) < 4 * result.stderr[name]
+    assert result.parameters["poisson"] == pytest.approx(0.3, abs=0.01)
+
+
+def test_fit_refuses_bad_data():
+    eps = np.linspace(0, 1, 10)
+    with pytest.raises(StretchcapError, match="too few"):
+        fit("ogden3", eps[:5], eps[:5])
+    with pytest.raises(StretchcapError, match="'strain' must increase.*row 3"):
+        fit("neo-hookean", [0, 0.1, 0.2, 0.15, 0.3], [0, 1, 2, 3, 4])
+    with pytest.raises(StretchcapError, match="lateral"):
+        fit("hyperfoam", eps, eps)
+    with pytest.raises(StretchcapError, match="invalid model"):
+        fit("rubber", eps, eps)
+
+
+def test_cli_fit_material_json(tmp_path, capsys):
+    eps = np.linspace(0, 1.0, 21)
+    stress = uniaxial(NeoHooke(0.1e6), eps).nominal_stress / 1e6
+    path = tmp_path / "data.csv"
+    path.write_text(
+        "strain,stress_mpa\n" + "\n".join(f"{e},{s}" for e, s in zip(eps, stress, strict=True))
+    )
+    assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["model"] == "neo-hookean"
+    assert out["parameters"]["mu_mpa"] == pytest.approx(0.1, rel=1e-6)
+    assert out["stable"] is True and out["median_relative_error"] < 1e-6
+
+
+def test_cli_fit_material_srmd_and_errors(tmp_path, capsys):
+    assert (
+        main(
+            [
+                "fit-material",
+                str(_data("srmd", "Ecoflex 00-30.csv")),
+                "--model",
+                "yeoh",
+                "--format",
+                "json",
+            ]
+        )
+        == 0
+    )
+    assert "median_relative_error" in json.loads(capsys.readouterr().out)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("strain,stress_mpa\n0,0\n0.2,0.1\n0.1,0.2\n0.3,0.3\n")
+    assert main(["fit-material", str(bad), "--model", "neo-hookean"]) == 2
+    assert "strain" in capsys.readouterr().err

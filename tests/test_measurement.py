@@ -1,0 +1,104 @@
+"""Tests of stretchcap.measurement: tab subtraction, series RC conversion, the linear fit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from numpy.testing import assert_allclose
+
+from stretchcap.errors import StretchcapError
+from stretchcap.measurement import (
+    detect_sag,
+    linear_capacitance_fit,
+    series_capacitance,
+    series_capacitance_from_rp,
+    subtract_tabs,
+)
+
+# the standard sensor of DESIGN.md: 100 × 10 mm active, two 15 mm tabs of 10 mm width
+ACTIVE = 0.100 * 0.010
+TABS = 2 * 0.015 * 0.010
+
+
+@pytest.mark.parametrize("kind", [float, np.asarray, pd.Series])
+def test_subtract_tabs_types_and_eq_m1(kind):
+    c = kind([65e-12, 80e-12]) if kind is not float else 65e-12
+    at_rest = 65e-12
+    out = subtract_tabs(c, TABS, ACTIVE, c_total_at_rest=at_rest)
+    share = at_rest * TABS / (TABS + ACTIVE)  # Eq (M1): 15 pF of 65 pF sit in the tabs
+    assert_allclose(share, 15e-12)
+    assert_allclose(np.asarray(out), np.asarray(c) - 15e-12)
+    assert type(out) is (
+        float if kind is float else (pd.Series if kind is pd.Series else np.ndarray)
+    )
+
+
+def test_subtract_tabs_defaults_to_first_value_and_errors():
+    out = subtract_tabs(np.array([65e-12, 90e-12]), TABS, ACTIVE)
+    assert_allclose(out, [50e-12, 75e-12])
+    with pytest.raises(StretchcapError, match="c_total_at_rest"):
+        subtract_tabs(65e-12, TABS, ACTIVE)
+    with pytest.raises(StretchcapError, match="active_area"):
+        subtract_tabs(65e-12, TABS, 0.0, 65e-12)
+
+
+def test_series_capacitance_is_the_exact_rc_conversion():
+    # a series R–C: Z = R + 1/(jωC); the meter's parallel model reads Cp = -Im(Y)/ω,
+    # D = Re(Y)/(-Im(Y)) (Impedance Measurement Handbook, sec. 1) — build Y and convert back
+    f, cs, rs = 400.0, 50e-12, 2e6
+    w = 2 * np.pi * f
+    y = 1 / (rs + 1 / (1j * w * cs))
+    cp = y.imag / w
+    d = y.real / y.imag
+    rp = 1 / y.real
+    assert cp < cs  # the sag: Cp reads low when Rs is large
+    assert_allclose(series_capacitance(cp, d), cs, rtol=1e-12)
+    assert_allclose(series_capacitance_from_rp(cp, rp, f), cs, rtol=1e-12)
+    s = series_capacitance(pd.Series([cp]), pd.Series([d]))
+    assert isinstance(s, pd.Series)
+    with pytest.raises(StretchcapError, match="frequency"):
+        series_capacitance_from_rp(cp, rp, 0.0)
+
+
+def _ramp(seed: int):
+    rng = np.random.default_rng(seed)
+    strain = np.linspace(0, 1.5, 301)
+    c = 50e-12 * (1 + 0.9 * strain) + rng.normal(0, 0.1e-12, strain.size)
+    sag = c * (1 - 0.1 * np.clip(strain - 1.0, 0, None) ** 2 / 0.25)  # 10 % low at 150 %
+    return strain, c, sag
+
+
+def test_linear_fit_extrapolated_band():
+    strain, _, sag = _ramp(1)
+    fit = linear_capacitance_fit(strain, sag, fit_range=(0.0, 1.0))
+    assert fit.n_points == 201 and fit.fit_range == (0.0, 1.0)
+    # truth 50 pF and 0.9 gauge factor; noise 0.1 pF over 201 points: C0 within ~0.05 pF
+    assert_allclose(fit.c0, 50e-12, atol=0.05e-12)
+    assert_allclose(fit.gauge_factor, 0.9, atol=0.005)
+    lo, hi = fit.confidence_band(1.5)
+    assert lo < 50e-12 * (1 + 0.9 * 1.5) < hi  # the extrapolated band holds the true line
+    plo, phi = fit.prediction_band(1.5)
+    assert plo < lo and phi > hi
+
+
+def test_detect_sag():
+    strain, clean, sag = _ramp(2)
+    fit = linear_capacitance_fit(strain, sag)
+    found = detect_sag(strain, sag, fit)
+    # 0.1·((ε−1)/0.5)² of 50·(1+0.9ε) pF exceeds the ≈ 0.26 pF 99 % band from ε ≈ 1.04 on
+    assert 1.0 < found.onset_strain < 1.15
+    assert np.isnan(detect_sag(strain, clean, linear_capacitance_fit(strain, clean)).onset_strain)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"fit_range": (1.0, 0.5)}, "need low < high"),
+        ({"fit_range": (2.0, 3.0)}, "0 finite points"),
+    ],
+)
+def test_linear_fit_errors(kwargs, match):
+    strain, c, _ = _ramp(3)
+    with pytest.raises(StretchcapError, match=match):
+        linear_capacitance_fit(strain, c, **kwargs)

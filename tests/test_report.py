@@ -1,0 +1,358 @@
+"""Tests of stretchcap.report: the paper's Figures 1c-3b for a campaign and report.html.
+
+The campaign is synthetic, built here in the shapes the analysis writes (results.json,
+poisson.csv, the mean ν table, capacitance.csv, models.csv): ratios from the paper's own
+lines (ν_w 0.30 → 0.39, ν_t 0.62 → 0.56) and capacitance from stretchcap.capacitance.
+Figures draw the tables' values unchanged (strain × 100 for %), so they are compared exactly
+(rtol 1e-12, floating-point round-off).
+"""
+
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
+from numpy.testing import assert_allclose
+
+from stretchcap import capacitance as cap
+from stretchcap import poisson as po
+from stretchcap import report
+from stretchcap.errors import StretchcapError
+from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, PoissonCurve
+
+CAMPAIGN = "virtual <lab> & co"  # markup in the name: the report must escape it
+MEASURED = ("standard", "half-length", "half-width", "double-thickness")
+PREDICTED = {
+    "quarter-length-half-width": ("empirical (standard ν)", "empirical (transition-corrected)"),
+    "half-thickness": ("empirical (standard ν)", "empirical (thickness-extrapolated ν)"),
+}
+C0_PF = {"standard": 50.0, "half-length": 25.0, "half-width": 25.0, "double-thickness": 27.0,
+         "quarter-length-half-width": 6.0, "half-thickness": 80.0}  # fmt: skip
+FRAME_STRAIN = np.arange(1, 31) * 0.05  # a frame every 5 % to 150 %, as the paper
+LCR_STRAIN = np.linspace(0.0, 1.5, 151)
+N_SAMPLES = 3
+
+
+def _poisson_frames(rng):
+    rows = []
+    for design in MEASURED:
+        for direction, curve, d0 in (("w", PAPER_NU_W, 10.0), ("t", PAPER_NU_T, 0.6)):
+            for k in range(N_SAMPLES):
+                nu = curve(FRAME_STRAIN) + rng.normal(0, 0.01, FRAME_STRAIN.size)
+                lateral = po.lateral_strain(nu, FRAME_STRAIN, "hencky")
+                rows.append(pd.DataFrame({
+                    "design": design, "sample": f"{design}-{direction}{k}",
+                    "direction": direction, "frame": [f"frame_{i:04d}.png" for i in range(30)],
+                    "strain": FRAME_STRAIN, "nu_hencky": nu,
+                    "nu_cauchy": po.cauchy(FRAME_STRAIN, lateral),
+                    "dimension_mm": d0 * (1 + lateral), "flags": "",
+                }))  # fmt: skip
+    frames = pd.concat(rows, ignore_index=True)
+    frames.loc[5, "flags"] = "no strip"
+    return frames
+
+
+def _poisson_mean(frames):
+    parts = []
+    for (design, direction), g in frames.groupby(["design", "direction"]):
+        for definition in ("hencky", "cauchy"):
+            samples = [(s["strain"], s[f"nu_{definition}"]) for _, s in g.groupby("sample")]
+            m = po.average_samples(samples, FRAME_STRAIN)
+            parts.append(m.assign(design=design, direction=direction, definition=definition))
+    return pd.concat(parts, ignore_index=True)
+
+
+def _curve(design, name, params, c0, eps):
+    if name == "empirical (transition-corrected)":
+        return cap.transition_area(eps, c0, 0.025, 0.005, **params)
+    model = "empirical" if name.startswith("empirical (") else name
+    return cap.predict(eps, model, c0=c0, **params)
+
+
+def _campaign(seed=1):
+    rng = np.random.default_rng(seed)
+    frames = _poisson_frames(rng)
+    params = cap.paper_model_set(PAPER_NU_W, PAPER_NU_T)
+    caps, models, designs = [], [], {}
+    curves = {d: tuple(params) for d in MEASURED} | PREDICTED
+    for design, names in curves.items():
+        c0 = C0_PF[design] * 1e-12
+        truth = cap.predict(LCR_STRAIN, "empirical", c0=c0, **params["empirical"]) * 1e12
+        for k in range(N_SAMPLES):
+            c = truth * (1 + rng.normal(0, 0.005, LCR_STRAIN.size))
+            caps.append(pd.DataFrame({"design": design, "sample": f"{design}-c{k}",
+                                      "strain": LCR_STRAIN, "c_raw_pf": c + 3.0,
+                                      "c_active_pf": c}))  # fmt: skip
+        fit = np.polynomial.polynomial.Polynomial.fit(LCR_STRAIN[:101], truth[:101], 1)(LCR_STRAIN)
+        models.append(pd.DataFrame({"design": design, "curve": "measured fit",
+                                    "strain": LCR_STRAIN, "capacitance_pf": fit,
+                                    "lower_pf": fit * 0.98, "upper_pf": fit * 1.02}))  # fmt: skip
+        for name in names:
+            c = _curve(design, name, params.get(name, params["empirical"]), c0, LCR_STRAIN) * 1e12
+            band = 0.01 if name.startswith("empirical") else np.nan
+            models.append(pd.DataFrame({"design": design, "curve": name, "strain": LCR_STRAIN,
+                                        "capacitance_pf": c, "lower_pf": c * (1 - band),
+                                        "upper_pf": c * (1 + band)}))  # fmt: skip
+        errors = cap.model_errors(1.5, fit[-1] * 1e-12, c0, params)
+        designs[design] = {
+            "n_samples": 2 * N_SAMPLES, "measure_poisson": design in MEASURED,
+            "c0_pf": C0_PF[design], "max_strain": 1.5, "gauge_factor": (fit[-1] / fit[0] - 1) / 1.5,
+            "poisson": _poisson_fits(frames, design),
+            "models": {m: {"capacitance_error_at_max": e["capacitance_error"],
+                           "strain_error_at_max": e["strain_error"]} for m, e in errors.items()},
+            "excluded": {f"{design}-x": "sample <x>: logs do not overlap in time"}
+            if design == "half-width" else {},
+        }  # fmt: skip
+    results = {"schema_version": 1, "stretchcap_version": "0.1.0", "campaign": CAMPAIGN,
+               "settings": {"grid": {"step": 0.05}, "constant_nu_strain": 0.05},
+               "designs": designs}  # fmt: skip
+    tables = (frames, _poisson_mean(frames), pd.concat(caps), pd.concat(models))
+    return results, *tables
+
+
+def _poisson_fits(frames, design):
+    if design not in MEASURED:
+        return {"source": "from standard"}
+    out = {"source": "measured"}
+    for direction in ("w", "t"):
+        f = frames[(frames.design == design) & (frames.direction == direction)]
+        out[f"nu_{direction}"] = {
+            d: PoissonCurve.fit(f["strain"], f[f"nu_{d}"], definition=d).to_dict()
+            for d in ("hencky", "cauchy")
+        }
+    return out
+
+
+@pytest.fixture(scope="module")
+def campaign():
+    return _campaign()
+
+
+@pytest.fixture(scope="module")
+def figures(campaign):
+    return report.make_figures(*campaign)
+
+
+def _texts(fig):
+    return [t.get_text() for ax in fig.axes for t in ax.texts]
+
+
+def _legend(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def _line(ax, label):
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label() == label]
+    return line
+
+
+# --- every figure --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(report.FIGURES))
+def test_figure_titles_say_which_paper_figure_and_campaign(figures, name):
+    fig = figures[name]
+    assert isinstance(fig, Figure)
+    paper = name.removeprefix("figure_").replace("cde", "c–e")
+    assert fig.get_suptitle() == f"Recreates Figure {paper} of the paper for campaign {CAMPAIGN}"
+    for ax in fig.axes:
+        assert ax.get_lines(), f"{name}: an empty panel"
+        assert ax.get_xlabel().endswith("[%]")
+        assert ax.get_ylabel().endswith("[pF]" if name[7] in "23" else "[-]")
+    notes = [t for t in _texts(fig) if "not in this campaign" in t]
+    assert notes == (["not in this campaign: laminate"] if name == "figure_3b" else [])
+
+
+@pytest.mark.parametrize("name", list(report.FIGURES))
+@pytest.mark.parametrize("empty", [None, "empty"])
+def test_figures_of_an_empty_campaign_say_so(name, empty):
+    table = None if empty is None else pd.DataFrame()
+    fig = report.FIGURES[name]({"designs": {}}, table, table, table, table)
+    assert fig.get_suptitle().endswith("campaign (unnamed)")
+    assert all(any("not in this campaign" in t.get_text() for t in ax.texts) for ax in fig.axes)
+
+
+def test_caption_for_every_figure():
+    assert set(report.CAPTIONS) == set(report.FIGURES)
+
+
+# --- Poisson's ratio figures ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["figure_1d", "figure_1e"])
+def test_incompressibility_line_is_dotted_at_one_half(figures, name):
+    ax = figures[name].axes[0]
+    dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    assert len(dotted) == 1
+    assert_allclose(dotted[0].get_ydata(), 0.5, rtol=0)  # the paper's ν = 0.5 line
+
+
+def test_1c_draws_both_definitions_of_the_standard_design(campaign, figures):
+    _, _, mean, _, _ = campaign
+    ax = figures["figure_1c"].axes[0]
+    for definition, label in (("cauchy", "Cauchy (Eq 2), mean ± std"),
+                              ("hencky", "Hencky (Eq 3), mean ± std")):  # fmt: skip
+        m = mean[(mean.design == "standard") & (mean.direction == "w")
+                 & (mean.definition == definition)]  # fmt: skip
+        line = _line(ax, label)
+        assert_allclose(line.get_xdata(), 100 * m["strain"], rtol=1e-12)
+        assert_allclose(line.get_ydata(), m["mean"], rtol=1e-12)
+    assert "silicone" in ax.get_title() and "silicone" in report.CAPTIONS["figure_1c"]
+    assert len([c for c in ax.collections if isinstance(c, PolyCollection)]) == 2  # std bands
+
+
+def test_1c_leaves_flagged_frames_out(campaign, figures):
+    frames = campaign[1]
+    ax = figures["figure_1c"].axes[0]
+    dots = [ln for ln in ax.get_lines() if ln.get_marker() == "."]
+    n_width = int(((frames.design == "standard") & (frames.direction == "w")).sum())
+    assert sorted(len(d.get_xdata()) for d in dots) == [n_width - 1, n_width - 1]  # row 5
+
+
+def test_1e_shows_every_measured_design_with_its_linear_fit(campaign, figures):
+    results = campaign[0]
+    ax = figures["figure_1e"].axes[0]
+    labels = _legend(ax)
+    for design in MEASURED:
+        assert (
+            f"{design} $\\nu_\\mathrm{{w}}$" in labels
+            and f"{design} $\\nu_\\mathrm{{t}}$" in labels
+        )
+    fits = [ln for ln in ax.get_lines() if ln.get_linestyle() == "-" and ln.get_marker() == "None"]
+    assert len(fits) == 2 * len(MEASURED)
+    coef = results["designs"]["standard"]["poisson"]["nu_w"]["hencky"]["coefficients"]
+    x = fits[0].get_xdata() / 100
+    assert_allclose(fits[0].get_ydata(), coef[0] + coef[1] * x, rtol=1e-12)
+
+
+# --- capacitance figures --------------------------------------------------------------------
+
+
+def test_2a_measured_fit_with_band_and_every_model(campaign, figures):
+    models = campaign[4]
+    ax = figures["figure_2a"].axes[0]
+    fit = models[(models.design == "standard") & (models.curve == "measured fit")]
+    line = _line(ax, "measured, linear fit (to 100 %)")
+    assert_allclose(line.get_xdata(), 100 * fit["strain"], rtol=1e-12)
+    assert_allclose(line.get_ydata(), fit["capacitance_pf"], rtol=1e-12)
+    labels = _legend(ax)
+    assert "95 % confidence band of the fit" in labels
+    assert set(report.FIGURE_2A_MODELS) <= set(labels)
+    # the measured band plus the empirical model's band; the NaN bands draw nothing
+    assert len([c for c in ax.collections if isinstance(c, PolyCollection)]) == 2
+
+
+def test_2b_shows_the_empirical_variants(figures):
+    assert {"empirical", "empirical-incompressible"} <= set(_legend(figures["figure_2b"].axes[0]))
+
+
+def test_2cde_has_one_panel_per_design(figures):
+    axes = figures["figure_2cde"].axes
+    assert [ax.get_title() for ax in axes] == [
+        "c) half-length",
+        "d) half-width",
+        "e) double-thickness",
+    ]
+
+
+@pytest.mark.parametrize("name,design", [("figure_3a", "quarter-length-half-width"),
+                                         ("figure_3b", "half-thickness")])  # fmt: skip
+def test_predictions_show_their_curves(figures, name, design):
+    ax = figures[name].axes[0]
+    assert ax.get_title() == design
+    assert set(PREDICTED[design]) <= set(_legend(ax))
+
+
+def test_missing_curve_is_noted(figures):
+    assert "not in this campaign: laminate" in _texts(figures["figure_3b"])  # no laminate here
+
+
+def test_missing_design_leaves_its_panel_saying_so(campaign):
+    results, *tables = campaign
+    tables = [t[t.design != "half-width"] for t in tables]
+    fig = report.figure_2cde(results, tables[2], tables[3])
+    assert [bool(ax.texts) for ax in fig.axes] == [False, True, False]
+    assert "design 'half-width'\nnot in this campaign" in _texts(fig)
+
+
+# --- files ------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def written(campaign, tmp_path_factory):
+    out = tmp_path_factory.mktemp("out")
+    paths = report.write_figures(out / "figures", *campaign)
+    html = report.write_report(out / "report.html", campaign[0], figures=paths)
+    return paths, html
+
+
+def test_write_figures_writes_png_and_svg(written):
+    paths, _ = written
+    assert set(paths) == set(report.FIGURES)
+    for png, svg in paths.values():
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert "<svg" in svg.read_text()[:2000]
+
+
+def test_report_is_self_contained_and_escaped(written):
+    _, path = written
+    text = path.read_text(encoding="utf-8")
+    assert len(re.findall(r"<img ", text)) == len(report.FIGURES)
+    sources = re.findall(r'(?:src|href)="([^"]*)"', text)
+    assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
+    assert "<link" not in text and "<script" not in text and "@import" not in text
+    assert "virtual &lt;lab&gt; &amp; co" in text and CAMPAIGN not in text
+    assert "sample &lt;x&gt;: logs do not overlap in time" in text
+    assert "<code>grid.step</code>" in text and "constant_nu_strain" in text
+
+
+def test_report_tables_hold_fits_and_model_errors(campaign, written):
+    text = written[1].read_text(encoding="utf-8")
+    std = campaign[0]["designs"]["standard"]
+    a, b = std["poisson"]["nu_w"]["hencky"]["coefficients"]
+    sa, sb = std["poisson"]["nu_w"]["hencky"]["stderr"]
+    assert f"{a:.3f} ± {sa:.3f} + ({b:.3f} ± {sb:.3f}) ε" in text
+    iso = std["models"]["isotropic"]
+    row = (f"<td>standard</td><td>isotropic</td><td class=\"num\">"
+           f"{100 * iso['capacitance_error_at_max']:+.1f} %</td>")  # fmt: skip
+    assert row in text
+    assert iso["capacitance_error_at_max"] < -0.1  # the paper: "almost 15 %" low at 150 %
+
+
+def test_report_draws_figures_when_not_given(campaign, tmp_path):
+    results = {**campaign[0], "designs": {}, "settings": {}}
+    path = report.write_report(tmp_path / "r.html", results, *campaign[1:])
+    text = path.read_text(encoding="utf-8")
+    assert text.count("data:image/png;base64,") == len(report.FIGURES)
+    assert "No sample was excluded." in text and "No settings recorded." in text
+
+
+def test_report_refuses_a_missing_figure_file(tmp_path):
+    with pytest.raises(StretchcapError, match="nope.png"):
+        report.write_report(tmp_path / "r.html", {}, figures={"figure_1c": tmp_path / "nope.png"})
+
+
+CHECK_IMAGES = """<script>
+window.addEventListener("load", () => {
+  const imgs = Array.from(document.images);
+  const ok = imgs.filter((i) => i.complete && i.naturalWidth > 0).length;
+  document.body.setAttribute("data-images", imgs.length + ":" + ok);
+});
+</script></body>"""
+
+
+@pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
+def test_report_figures_display_in_headless_chromium(written, tmp_path):
+    page = tmp_path / "check.html"  # the report plus a script that counts decoded images
+    page.write_text(written[1].read_text(encoding="utf-8").replace("</body>", CHECK_IMAGES))
+    cmd = [shutil.which("chromium"), "--headless", "--no-sandbox", "--disable-gpu",
+           "--disable-background-networking", "--no-first-run",
+           f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000",
+           "--dump-dom", page.as_uri()]  # fmt: skip
+    dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True).stdout
+    n = len(report.FIGURES)
+    assert f'data-images="{n}:{n}"' in dom

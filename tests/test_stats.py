@@ -1,0 +1,110 @@
+"""Tests of stretchcap.stats: fits against scipy, band coverage by simulation, bootstrap."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+import scipy.stats
+from numpy.testing import assert_allclose
+
+from stretchcap.errors import StretchcapError
+from stretchcap.stats import bootstrap, fit_polynomial
+
+
+def _line(seed: int, n: int = 25):
+    rng = np.random.default_rng(seed)
+    x = np.linspace(0.0, 1.0, n)
+    return x, 2.0 + 3.0 * x + rng.normal(0.0, 0.1, n)
+
+
+def test_line_matches_scipy_linregress():
+    x, y = _line(1)
+    fit = fit_polynomial(x, y, 1)
+    ref = scipy.stats.linregress(x, y)
+    # the same estimator: agreement to rounding
+    assert_allclose(fit.coefficients, [ref.intercept, ref.slope], rtol=1e-12)
+    assert_allclose(fit.standard_errors, [ref.intercept_stderr, ref.stderr], rtol=1e-10)
+    assert fit.dof == 23 and fit.degree == 1
+
+
+def test_quadratic_matches_numpy_polyfit_cov():
+    x, y = _line(2)
+    y = y + 0.5 * x**2
+    fit = fit_polynomial(x, y, 2)
+    coef, cov = np.polyfit(x, y, 2, cov=True)  # highest power first
+    assert_allclose(fit.coefficients, coef[::-1], rtol=1e-10)
+    assert_allclose(fit.covariance, cov[::-1, ::-1], rtol=1e-8)
+
+
+def test_weights_equal_repeats():
+    x, y = _line(3, n=10)
+    w = np.arange(1, 11)
+    fit = fit_polynomial(x, y, 1, weights=w)
+    rep = fit_polynomial(np.repeat(x, w), np.repeat(y, w), 1)
+    assert_allclose(fit.coefficients, rep.coefficients, rtol=1e-10)  # same normal equations
+
+
+@pytest.mark.parametrize("kind", ["confidence_band", "prediction_band"])
+def test_band_coverage(kind):
+    # fraction of simulated data sets whose 95 % band holds the truth (mean line, or one new
+    # observation) at x = 1.5 (extrapolated); 400 runs: binomial σ ≈ 1.1 %, tolerance 3.5 %
+    rng = np.random.default_rng(11)
+    hits = 0
+    for _ in range(400):
+        x = np.linspace(0.0, 1.0, 15)
+        y = 1.0 + 2.0 * x + rng.normal(0.0, 0.2, x.size)
+        lo, hi = getattr(fit_polynomial(x, y, 1), kind)(1.5)
+        truth = 4.0 + (rng.normal(0.0, 0.2) if kind == "prediction_band" else 0.0)
+        hits += lo <= truth <= hi
+    assert abs(hits / 400 - 0.95) < 0.035
+
+
+def test_band_grows_with_extrapolation_and_types():
+    fit = fit_polynomial(*_line(4), 1)
+    w = [np.subtract(*fit.confidence_band(x)[::-1]) for x in (0.5, 1.0, 1.5)]
+    assert w[0] < w[1] < w[2]
+    assert isinstance(fit.predict(0.5), float)
+    assert isinstance(fit.predict(np.array([0.5, 1.0])), np.ndarray)
+    s = pd.Series([0.5, 1.0], index=[10, 20])
+    lo, hi = fit.prediction_band(s)
+    assert isinstance(lo, pd.Series) and list(lo.index) == [10, 20] and (hi > lo).all()
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (([0, 1], [0, 1], 1), "needs at least 3 points"),
+        (([0, 1, 2], [0, 1], 1), "lengths 3, 2, 3 differ"),
+        (([0, 1, np.nan], [0, 1, 2], 1), "non-finite"),
+        (([1, 1, 1, 1], [0, 1, 2, 3], 1), "too few distinct"),
+    ],
+)
+def test_fit_errors(args, match):
+    with pytest.raises(StretchcapError, match=match):
+        fit_polynomial(*args)
+    with pytest.raises(StretchcapError, match="weights must be > 0"):
+        fit_polynomial([0, 1, 2], [0, 1, 2], 1, weights=[1, 0, 1])
+
+
+def test_bootstrap_mean_interval():
+    rng = np.random.default_rng(5)
+    data = rng.normal(10.0, 2.0, 200)
+    res = bootstrap(data, np.mean, n_resamples=2000, rng=np.random.default_rng(6))
+    # the bootstrap SE of the mean ≈ s/√n within ~5 % for n = 200 (Efron & Tibshirani, ch. 5)
+    assert_allclose(res.standard_error, data.std(ddof=1) / np.sqrt(200), rtol=0.08)
+    t = scipy.stats.t.interval(0.95, 199, data.mean(), data.std(ddof=1) / np.sqrt(200))
+    assert_allclose([res.low, res.high], t, atol=0.1)  # percentile vs t interval, ~0.3 SE
+    assert res.estimate == data.mean() and res.distribution.shape == (2000,)
+
+
+def test_bootstrap_rows_and_vector_statistic():
+    rng = np.random.default_rng(8)
+    curves = 0.3 + 0.06 * np.linspace(0, 1.5, 7) + rng.normal(0, 0.01, (6, 7))  # 6 samples
+    res = bootstrap(curves, lambda c: c.mean(axis=0), n_resamples=500, rng=9)
+    assert res.estimate.shape == (7,) and np.all(res.low <= res.estimate)
+    assert np.all(res.estimate <= res.high)
+    again = bootstrap(curves, lambda c: c.mean(axis=0), n_resamples=500, rng=9)
+    assert_allclose(again.low, res.low)  # deterministic for a seed
+    with pytest.raises(StretchcapError, match="at least 2 samples"):
+        bootstrap([1.0], np.mean)
