@@ -13,6 +13,7 @@ from numpy.testing import assert_allclose
 
 from stretchcap import capacitance as cap
 from stretchcap.errors import ModelDomainError, StretchcapError
+from stretchcap.laminate import solve, standard_stack
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, PoissonCurve
 
 C0 = 50e-12
@@ -21,6 +22,7 @@ PAPER = cap.paper_model_set(PAPER_NU_W, PAPER_NU_T)
 # every registered model with the paper's parameters, plus the transition-corrected variant
 CASES = {name: {"c0": C0, **params} for name, params in PAPER.items()}
 CASES["effective-exponent"] = {"c0": C0, "exponent": [1.32, -0.1]}  # = the paper's ratios
+CASES["laminate"] = {"c0": C0, "stack": standard_stack()}
 CASES["empirical+transition"] = {
     "c0": C0, **PAPER["empirical"], "length": 0.025, "transition_length": 0.005,
 }  # fmt: skip
@@ -238,3 +240,9 @@ def test_local_gauge_factor_matches_finite_difference():
         - cap.predict(e - h, "empirical", **CASES["empirical"])
     ) / (2 * h * C0)
     assert_allclose(cap.local_gauge_factor(e, "empirical", **CASES["empirical"]), fd, rtol=1e-7)
+
+
+def test_laminate_model_is_the_stack_solution():
+    stack = standard_stack()
+    e = np.array([0.0, 0.5, 1.5])
+    assert_allclose(cap.predict(e, "laminate", c0=C0, stack=stack), C0 * solve(stack, e).capacitance_ratio, rtol=1e-14)

@@ -106,10 +106,15 @@ def _campaign(seed=1):
                            "strain_error_at_max": e["strain_error"]} for m, e in errors.items()},
             "excluded": {f"{design}-x": "sample <x>: logs do not overlap in time"}
             if design == "half-width" else {},
+            "notes": {f"{design}-w1": ["2 of 30 frames flagged and left out"]}
+            if design == "standard" else {},
         }  # fmt: skip
     results = {"schema_version": 1, "stretchcap_version": "0.1.0", "campaign": CAMPAIGN,
                "settings": {"grid": {"step": 0.05}, "constant_nu_strain": 0.05},
-               "designs": designs}  # fmt: skip
+               "designs": designs,
+               "excluded_samples": {"half-width-x": "listed under its design too",
+                                    "lone-1": "its design has fewer than 2 samples"},
+               "design_errors": {"broken": "every sample was left out"}}  # fmt: skip
     tables = (frames, _poisson_mean(frames), pd.concat(caps), pd.concat(models))
     return results, *tables
 
@@ -240,7 +245,7 @@ def test_2a_measured_fit_with_band_and_every_model(campaign, figures):
     assert_allclose(line.get_xdata(), 100 * fit["strain"], rtol=1e-12)
     assert_allclose(line.get_ydata(), fit["capacitance_pf"], rtol=1e-12)
     labels = _legend(ax)
-    assert "95 % confidence band of the fit" in labels
+    assert {"95 % confidence band of the fit", "models' 95 % bands (bootstrap)"} <= set(labels)
     assert set(report.FIGURE_2A_MODELS) <= set(labels)
     # the measured band plus the empirical model's band; the NaN bands draw nothing
     assert len([c for c in ax.collections if isinstance(c, PolyCollection)]) == 2
@@ -310,6 +315,14 @@ def test_report_is_self_contained_and_escaped(written):
     assert "<code>grid.step</code>" in text and "constant_nu_strain" in text
 
 
+def test_report_lists_everything_left_out_once(written):
+    text = written[1].read_text(encoding="utf-8")
+    assert "listed under its design too" not in text  # half-width-x: its design's reason wins
+    assert "<td>—</td><td>lone-1</td><td>its design has fewer than 2 samples</td>" in text
+    assert "<td>broken</td><td>(the whole design)</td><td>every sample was left out</td>" in text
+    assert "<td>standard-w1</td><td>2 of 30 frames flagged and left out</td>" in text
+
+
 def test_report_tables_hold_fits_and_model_errors(campaign, written):
     text = written[1].read_text(encoding="utf-8")
     std = campaign[0]["designs"]["standard"]
@@ -324,7 +337,7 @@ def test_report_tables_hold_fits_and_model_errors(campaign, written):
 
 
 def test_report_draws_figures_when_not_given(campaign, tmp_path):
-    results = {**campaign[0], "designs": {}, "settings": {}}
+    results = {"campaign": CAMPAIGN, "designs": {}, "settings": {}}
     path = report.write_report(tmp_path / "r.html", results, *campaign[1:])
     text = path.read_text(encoding="utf-8")
     assert text.count("data:image/png;base64,") == len(report.FIGURES)

@@ -562,6 +562,10 @@ def summarize_design(
                 "nu_w": w_x,
                 "nu_t": t_x,
             }
+        stack = _laminate_stack(reference, design)
+        if stack is not None:
+            model_params["laminate"] = {"model": "laminate", "stack": stack[0]}
+            poisson["laminate_electrode"] = stack[1]
         boot_name = "empirical (standard ν)"
         boot_params = model_params[boot_name]
 
@@ -708,6 +712,32 @@ def _run_samples(
     return [r for r in results if r is not None]
 
 
+def _laminate_stack(reference: dict[str, Any], design: Any) -> tuple[Any, dict[str, Any]] | None:
+    """The layer-stack model of a prediction-only design.
+
+    The standard stack of :mod:`stretchcap.laminate` with the reference design's layer
+    thicknesses; the electrodes' ν and strain stiffening (hyperfoam ν and α) identified from
+    the reference's measured mean ν_w(ε); then the design's own dielectric thickness.
+    """
+    from stretchcap import laminate
+
+    points = reference.get("nu_w_points")
+    if points is None or len(points[0]) < 3:
+        return None
+    base = laminate.standard_stack(reference["thickness"], reference["electrode_thickness"])
+    try:
+        fitted, ident = laminate.identify_electrode(*points, base, params=("poisson", "alpha"))
+    except StretchcapError:
+        return None
+    info = {
+        "parameters": ident.parameters,
+        "stderr": ident.stderr,
+        "rms_error": ident.rms_error,
+        "identified_on": reference["name"],
+    }
+    return fitted.with_dielectric_thickness(design.thickness), info
+
+
 def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, Any] | None:
     measured = [
         (campaign.designs[n].thickness, campaign.designs[n].electrode_thickness, s)
@@ -720,9 +750,13 @@ def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, 
     if summaries.get(name) is None or summaries[name].results["poisson"].get("source") != "measured":
         name = next(n for n, s in summaries.items() if s.results["poisson"].get("source") == "measured")
     std = summaries[name]
+    mean = std.poisson_mean
+    mean = mean[(mean.direction == "w") & (mean.definition == "hencky") & mean["mean"].notna()]
     return {
         "name": name,
+        "nu_w_points": (mean["strain"].to_numpy(float), mean["mean"].to_numpy(float)),
         "thickness": campaign.designs[name].thickness,
+        "electrode_thickness": campaign.designs[name].electrode_thickness,
         "nu_w": std.model_params["empirical"]["nu_w"],
         "nu_t": std.model_params["empirical"]["nu_t"],
         "measured": [
@@ -988,23 +1022,23 @@ def _write_models(result: CampaignResult, campaign: Any, folder: Path) -> None:
         model.to_json(folder / f"model-{name}.json")
 
 
+def _fit_text(poisson: dict[str, Any], key: str) -> str:
+    curve = poisson.get(key, {}).get("hencky")
+    if not curve:
+        return "-"
+    a, b = (list(curve["coefficients"]) + [0.0])[:2]
+    return f"{a:.3f}{b:+.3f}ε"
+
+
 def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
     """Rows of the per-design summary the CLI prints."""
     for name, d in result.results["designs"].items():
         p = d["poisson"]
-
-        def fit_text(key: str) -> str:
-            curve = p.get(key, {}).get("hencky")
-            if not curve:
-                return "-"
-            a, b = (curve["coefficients"] + [0.0])[:2]
-            return f"{a:.3f}{b:+.3f}ε"
-
         yield {
             "design": name,
             "n": d["n_samples"],
-            "nu_w": fit_text("nu_w"),
-            "nu_t": fit_text("nu_t"),
+            "nu_w": _fit_text(p, "nu_w"),
+            "nu_t": _fit_text(p, "nu_t"),
             "source": p.get("source", ""),
             "gauge_factor": d["gauge_factor"],
             "max_strain": d["max_strain"],

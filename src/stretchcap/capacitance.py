@@ -44,6 +44,7 @@ __all__ = [
     "empirical",
     "empirical_incompressible",
     "effective_exponent",
+    "laminate",
     "transition_area",
     "predict",
     "strain_from_capacitance",
@@ -75,6 +76,10 @@ class _LogRatio:
 
     domain: tuple[float, float] = (-1.0, np.inf)
 
+    def key(self) -> tuple | None:
+        """A hashable identity of the function (None: not cacheable)."""
+        return None
+
     def g(self, eps: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
@@ -95,6 +100,9 @@ class _Power(_LogRatio):
 
     def __init__(self, exponent: tuple[float, ...] | Callable[[np.ndarray], np.ndarray]) -> None:
         self.exponent = exponent
+
+    def key(self) -> tuple | None:
+        return None if callable(self.exponent) else ("power", self.exponent)
 
     def _n(self, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if callable(self.exponent):
@@ -146,6 +154,9 @@ class _LinearElastic(_LogRatio):
                 lo = max(lo, 1.0 / c)
         self.domain = (lo, hi)
 
+    def key(self) -> tuple | None:
+        return ("linear-elastic", self.a, self.b)
+
     def g(self, eps: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.log1p(eps) + np.log1p(-self.a * eps) - np.log1p(-self.b * eps)
@@ -183,6 +194,10 @@ class _Segments(_LogRatio):
         lo, hi = inner.domain
         self.domain = (max(-1.0, lo / self.scale), hi / self.scale)
 
+    def key(self) -> tuple | None:
+        inner = self.inner.key()
+        return None if inner is None else ("segments", inner, self.share, self.factor)
+
     def _parts(self, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         eg = self.scale * eps
         et = self.factor * eg
@@ -198,6 +213,43 @@ class _Segments(_LogRatio):
         da = a * self.inner.dg(eg) * self.scale
         db = b * self.inner.dg(et) * self.scale * self.factor
         return (da + db) / (a + b)
+
+
+class _Laminate(_LogRatio):
+    """C/C0 of a bonded layer stack (:mod:`stretchcap.laminate`), solved at each strain.
+
+    The stack model is solved for strains in (−0.5, 4) (ours: where the default materials'
+    solutions are well behaved); the derivative is a central difference (h = 1e-6), which
+    is accurate to ~1e-9 and only steers the inversion's Newton step.
+    """
+
+    domain = (-0.5, 4.0)
+
+    def __init__(self, stack: Any) -> None:
+        from stretchcap.laminate import Stack
+
+        if not isinstance(stack, Stack):
+            raise StretchcapError(f"stack = {stack!r}: expected a stretchcap.laminate.Stack")
+        self.stack = stack
+
+    def key(self) -> tuple | None:
+        try:
+            return ("laminate", hash(self.stack), self.stack)
+        except TypeError:
+            return None
+
+    def g(self, eps: np.ndarray) -> np.ndarray:
+        from stretchcap.laminate import solve
+
+        flat = np.ravel(eps)
+        order = np.argsort(flat)  # the solver continues from one strain to the next
+        out = np.empty_like(flat, dtype=float)
+        out[order] = np.log(solve(self.stack, flat[order]).capacitance_ratio)
+        return out.reshape(np.shape(eps))
+
+    def dg(self, eps: np.ndarray) -> np.ndarray:
+        h = 1e-6
+        return (self.g(eps + h) - self.g(eps - h)) / (2 * h)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -389,6 +441,25 @@ def effective_exponent(strain: Any, c0: float, exponent: NuLike) -> Any:
     return _evaluate(_lr_exponent(exponent), strain, c0, "effective-exponent")
 
 
+def laminate(strain: Any, c0: float, stack: Any) -> Any:
+    """A sensor modelled as a bonded layer stack: C = C0 λ_L λ_w / λ_t (dielectric).
+
+    The stack's width stretch and the dielectric's thickness stretch come from the layers'
+    own materials (:func:`stretchcap.laminate.solve`), not from measured ratios: the
+    physics-based version of the paper's empirical model.
+
+    Parameters
+    ----------
+    strain : numeric
+        Engineering strain [-], −0.5 < ε < 4.
+    c0 : float
+        Capacitance at rest [F].
+    stack : stretchcap.laminate.Stack
+        The layers, bottom to top, one marked dielectric.
+    """
+    return _evaluate(_Laminate(stack), strain, c0, "laminate")
+
+
 # ---------------------------------------------------------------------------------------------
 # registry and dispatch
 
@@ -467,6 +538,7 @@ for _spec in (
         _lr_empirical_inc,
     ),
     ModelSpec("effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", False, _lr_exponent),
+    ModelSpec("laminate", laminate, "layer-stack mechanics", False, _Laminate),
 ):
     register_model(_spec)
 
@@ -639,7 +711,24 @@ class _Branch:
         return float(self.eps[0]), float(self.eps[-1])
 
 
+_BRANCHES: dict[tuple, _Branch] = {}
+_BRANCH_CACHE_SIZE = 64
+
+
 def _branch(lr: _LogRatio) -> _Branch:
+    """The tabulated branch of a model, cached by the model's identity."""
+    key = lr.key()
+    if key is not None and key in _BRANCHES:
+        return _BRANCHES[key]
+    branch = _tabulate(lr)
+    if key is not None:
+        if len(_BRANCHES) >= _BRANCH_CACHE_SIZE:
+            _BRANCHES.pop(next(iter(_BRANCHES)))
+        _BRANCHES[key] = branch
+    return branch
+
+
+def _tabulate(lr: _LogRatio) -> _Branch:
     lo, hi = lr.domain
     e_lo = max(_TABLE_STRAIN[0], lo)
     e_hi = min(_TABLE_STRAIN[1], hi)

@@ -236,22 +236,24 @@ def strain(capacitance_pf: tuple[float, ...], model_file: str | None, rest: tupl
     """Strain read from capacitance readings through a model (the inverse of predict)."""
     from stretchcap import capacitance
 
-    if model_file is not None:
-        if capacitance_pf and rest:
-            raise StretchcapError("give readings either with --capacitance-pf or as READINGS.csv, not both")
-        if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
-            raise StretchcapError("--model-file carries the model: drop the model options")
-        from stretchcap.export import strain_from_model_file
-
-        columns, extra = strain_from_model_file(model_file, rest[0] if rest else None, capacitance_pf)
-        emit(columns, fmt, extra)
-        return
-    values = list(capacitance_pf)
+    values, files = list(capacitance_pf), []
     for item in rest:
         try:
             values.append(float(item))
         except ValueError:
-            raise StretchcapError(f"{item!r} is not a capacitance in pF") from None
+            files.append(item)
+    if model_file is not None:
+        if len(files) > 1 or (files and values):
+            raise StretchcapError("give readings either as values or as one READINGS.csv, not both")
+        if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
+            raise StretchcapError("--model-file carries the model: drop the model options")
+        from stretchcap.export import strain_from_model_file
+
+        columns, extra = strain_from_model_file(model_file, files[0] if files else None, values)
+        emit(columns, fmt, extra)
+        return
+    if files:
+        raise StretchcapError(f"{files[0]!r} is not a capacitance in pF (a READINGS.csv needs --model-file)")
     if not values:
         raise StretchcapError("give --capacitance-pf V [V ...] or --model-file M.json [READINGS.csv]")
     model, c0, params = model_from_options(o)
@@ -560,14 +562,31 @@ def _refuse_overwrite(out: str | None, force: bool) -> None:
 
 @cli.command("calibrate")
 @click.argument("data", metavar="DATA.csv", type=click.Path(exists=True, dir_okay=False))
-@click.option("--out", type=click.Path(dir_okay=False), default=None, help="Model file to write (JSON).")
-@click.option("--degree", type=int, default=1, show_default=True, help="Degree of the exponent n(ε).")
-@click.option("--length-mm", "length0_mm", type=float, default=None,
-              help="Rest length L0 [mm] for length data [default: the smallest length].")
-@click.option("--c0-pf", type=float, default=None, help="Capacitance at rest [pF] [default: fitted].")
+@click.option(
+    "--out", type=click.Path(dir_okay=False), default=None, help="Model file to write (JSON)."
+)
+@click.option(
+    "--degree", type=int, default=1, show_default=True, help="Degree of the exponent n(ε)."
+)
+@click.option(
+    "--length-mm",
+    "length0_mm",
+    type=float,
+    default=None,
+    help="Rest length L0 [mm] for length data [default: the smallest length].",
+)
+@click.option(
+    "--c0-pf", type=float, default=None, help="Capacitance at rest [pF] [default: fitted]."
+)
 @click.option("--design", default=None, help="Design name [default: DATA's file name].")
-@click.option("--bootstrap", "n_boot", type=int, default=200, show_default=True,
-              help="Bootstrap refits for the band (over trials when DATA has them).")
+@click.option(
+    "--bootstrap",
+    "n_boot",
+    type=int,
+    default=200,
+    show_default=True,
+    help="Bootstrap refits for the band (over trials when DATA has them).",
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the bootstrap.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
 @FORMAT
@@ -621,19 +640,30 @@ def calibrate_cmd(
             "stderr": [float("nan"), *(curve.stderr or ())],
         },
         fmt,
-        {"title": f"{model.design}: n(ε) = Σ n_k ε^k, calibrated {100 * lo:.3g} to {100 * hi:.3g} % "
-         f"strain, {len(model.draws or ())} bootstrap draws" + (f"; written to {out}" if out else "")},
+        {
+            "title": f"{model.design}: n(ε) = Σ n_k ε^k, calibrated {100 * lo:.3g} to {100 * hi:.3g} % "
+            f"strain, {len(model.draws or ())} bootstrap draws"
+            + (f"; written to {out}" if out else "")
+        },
     )
 
 
 @cli.command("export")
 @click.argument("model_file", metavar="M.json", type=click.Path(exists=True, dir_okay=False))
-@click.option("--format", "fmt", type=click.Choice(["c", "json", "csv"]), default="c", show_default=True)
-@click.option("--out", type=click.Path(dir_okay=False), default=None, help="File to write [default: stdout].")
-@click.option("--points", type=int, default=None, help="Table knots [default: enough for 1e-5 strain].")
+@click.option(
+    "--format", "fmt", type=click.Choice(["c", "json", "csv"]), default="c", show_default=True
+)
+@click.option(
+    "--out", type=click.Path(dir_okay=False), default=None, help="File to write [default: stdout]."
+)
+@click.option(
+    "--points", type=int, default=None, help="Table knots [default: enough for 1e-5 strain]."
+)
 @click.option("--name", default=None, help="Prefix of the C names [default: stretchcap_<design>].")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
-def export_cmd(model_file: str, fmt: str, out: str | None, points: int | None, name: str | None, force: bool) -> None:
+def export_cmd(
+    model_file: str, fmt: str, out: str | None, points: int | None, name: str | None, force: bool
+) -> None:
     """Write a model file as a C header (lookup table + routine), normalised JSON, or the table as CSV."""
     from stretchcap import export
 
@@ -653,6 +683,7 @@ def export_cmd(model_file: str, fmt: str, out: str | None, points: int | None, n
         click.echo(text, nl=False)
     else:
         export.write_text_atomic(out, text)
+
 
 # ---------------------------------------------------------------------------------------------
 # fit-material and laminate (mechanics)

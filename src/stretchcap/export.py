@@ -45,13 +45,20 @@ from stretchcap.poisson import PoissonCurve
 
 __all__ = [
     "SCHEMA_VERSION",
+    "FLAG_OUTSIDE",
+    "FLAG_OUT_OF_RANGE",
     "CalibratedModel",
     "StrainReading",
+    "file_sha256",
     "strain_from_model_file",
+    "read_readings",
+    "LookupTable",
     "lookup_table",
+    "c_identifier",
     "export_c_header",
     "export_csv",
     "calibrate",
+    "CalibrationData",
     "read_calibration_data",
     "write_text_atomic",
 ]
@@ -281,8 +288,10 @@ class CalibratedModel:
             "c0_pf": self.c0 * 1e12,
             "geometry": None
             if self.geometry is None
-            else {_file_key(k, _DIMENSIONLESS_GEOMETRY): _to_file(k, v, _DIMENSIONLESS_GEOMETRY)
-                  for k, v in self.geometry.items()},
+            else {
+                _file_key(k, _DIMENSIONLESS_GEOMETRY): _to_file(k, v, _DIMENSIONLESS_GEOMETRY)
+                for k, v in self.geometry.items()
+            },
             "parameters": {_param_key(k): _param_to_file(k, v) for k, v in self.parameters.items()},
             "valid_strain_range": {"min": self.strain_range[0], "max": self.strain_range[1]},
             "draws": None if self.draws is None else [_draw_to_file(d) for d in self.draws],
@@ -303,10 +312,7 @@ class CalibratedModel:
     @classmethod
     def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
         """Read a model file, validating its schema (docs/model-file.md)."""
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except UnicodeDecodeError as exc:
-            raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
+        text = _read_text(path, "utf-8")
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
@@ -419,7 +425,10 @@ def _model_from_dict(data: Any, source: str) -> CalibratedModel:
             raise bad(key, "missing (a stretchcap model file needs " + ", ".join(_REQUIRED) + ")")
     version = data["schema_version"]
     if version != SCHEMA_VERSION:
-        raise bad("schema_version", f"{version!r} is not a version this stretchcap reads ({SCHEMA_VERSION})")
+        raise bad(
+            "schema_version",
+            f"{version!r} is not a version this stretchcap reads ({SCHEMA_VERSION})",
+        )
     rng = data["valid_strain_range"]
     if not isinstance(rng, dict) or not {"min", "max"} <= set(rng):
         raise bad("valid_strain_range", f"{rng!r}: expected {{'min': ..., 'max': ...}}")
@@ -458,8 +467,10 @@ def _model_from_dict(data: Any, source: str) -> CalibratedModel:
             model=data["model"],
             c0=_number(data["c0_pf"], "c0_pf", bad) * 1e-12,
             parameters=parameters,
-            strain_range=(_number(rng["min"], "valid_strain_range.min", bad),
-                          _number(rng["max"], "valid_strain_range.max", bad)),
+            strain_range=(
+                _number(rng["min"], "valid_strain_range.min", bad),
+                _number(rng["max"], "valid_strain_range.max", bad),
+            ),
             geometry=geometry,
             draws=draws,
             provenance=provenance,
@@ -590,15 +601,13 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
 
 def _read_csv(path: str | os.PathLike) -> pd.DataFrame:
     """A CSV with a header (or a headerless column of numbers); refuses an empty one."""
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
+    text = _read_text(path, "utf-8-sig")
     first = text.lstrip().split("\n", 1)[0]
     headerless = bool(first) and all(_is_number(c) for c in first.split(","))
     try:
-        table = pd.read_csv(io.StringIO(text), header=None if headerless else 0, dtype=str,
-                            skip_blank_lines=True)
+        table = pd.read_csv(
+            io.StringIO(text), header=None if headerless else 0, dtype=str, skip_blank_lines=True
+        )
     except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
         raise InputFileError(path, f"not a CSV table: {exc}") from None
     if headerless:
@@ -608,6 +617,16 @@ def _read_csv(path: str | os.PathLike) -> pd.DataFrame:
     table.columns = [str(c).strip() for c in table.columns]
     table.attrs["first_data_line"] = 1 if headerless else 2
     return table
+
+
+def _read_text(path: str | os.PathLike, encoding: str) -> str:
+    """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError."""
+    try:
+        return Path(path).read_text(encoding=encoding)
+    except UnicodeDecodeError as exc:
+        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
 
 
 def _is_number(text: str) -> bool:
@@ -628,7 +647,8 @@ def _numeric(table: pd.DataFrame, col: str, path: str | os.PathLike) -> np.ndarr
         cell = raw.iloc[i]
         what = "an empty cell" if pd.isna(cell) or not cell.strip() else f"{cell.strip()!r}"
         raise InputFileError(
-            path, f"column {col!r}: {what} is not a finite number",
+            path,
+            f"column {col!r}: {what} is not a finite number",
             line=i + table.attrs["first_data_line"],
         )
     return values
@@ -694,7 +714,9 @@ def lookup_table(
     return table
 
 
-def _table(model: CalibratedModel, c_lo: float, c_hi: float, n: int, per_interval: int) -> LookupTable:
+def _table(
+    model: CalibratedModel, c_lo: float, c_hi: float, n: int, per_interval: int
+) -> LookupTable:
     from scipy.interpolate import PchipInterpolator
 
     c = np.exp(np.linspace(np.log(c_lo), np.log(c_hi), n)) * 1e12
@@ -710,7 +732,9 @@ def _table(model: CalibratedModel, c_lo: float, c_hi: float, n: int, per_interva
     return LookupTable(c, eps, interp.derivative()(c), error, check.size)
 
 
-def export_csv(model: CalibratedModel, path: str | os.PathLike | None = None, **table_options: Any) -> str:
+def export_csv(
+    model: CalibratedModel, path: str | os.PathLike | None = None, **table_options: Any
+) -> str:
     """The lookup table as CSV ``capacitance_pf,strain,slope_per_pf`` (written to ``path`` if given)."""
     t = lookup_table(model, **table_options)
     text = pd.DataFrame(
@@ -973,14 +997,19 @@ def calibrate(
     cov = s2 * np.linalg.pinv(X.T @ X)
     k = int(fit_c0)
     exponent = PoissonCurve(
-        tuple(coef[k:]), covariance=cov[k:, k:], strain_range=(float(eps.min()), float(eps.max())),
+        tuple(coef[k:]),
+        covariance=cov[k:, k:],
+        strain_range=(float(eps.min()), float(eps.max())),
         n=int(eps.size),
     )
     c0_fit = float(np.exp(coef[0])) if fit_c0 else float(c0)
     rng = np.random.default_rng(seed)
     boot = _bootstrap(X, y, coef, resid, groups, n_boot, rng)
     draws = [
-        {"exponent": tuple(float(v) for v in b[k:]), **({"c0": float(np.exp(b[0]))} if fit_c0 else {})}
+        {
+            "exponent": tuple(float(v) for v in b[k:]),
+            **({"c0": float(np.exp(b[0]))} if fit_c0 else {}),
+        }
         for b in boot
     ]
     return CalibratedModel.from_fit(
@@ -1060,8 +1089,7 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         Rest length L0 [m] for length data, strain = L/L0 − 1; the smallest length in the
         file when omitted.
     """
-    with open(path, "rb") as fh:
-        first = fh.readline().decode("utf-8", "replace").strip().lower().split(",")
+    first = _read_text(path, "utf-8-sig").split("\n", 1)[0].strip().lower().split(",")
     if len(first) == 5 and [h.strip() for h in first[1:3]] == ["mm", "pf"]:
         from stretchcap.io import read_stretchsense
 
@@ -1087,6 +1115,8 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
             raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
         lengths = _numeric(table, "length_mm", path) * 1e-3
     if np.any(lengths <= 0):
-        raise InputFileError(path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0")
+        raise InputFileError(
+            path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
+        )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
     return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path))

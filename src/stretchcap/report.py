@@ -338,7 +338,7 @@ def _capacitance_panel(
                 label="measured, linear fit (to 100 %)")  # fmt: skip
         _band(ax, fit["strain"], fit["lower_pf"], fit["upper_pf"], _MEASURED_COLOR,
               "95 % confidence band of the fit")  # fmt: skip
-    missing = []
+    missing, labelled = [], False
     for name in curves:
         c = _rows(models, design=design, curve=name)
         if c.empty:
@@ -346,7 +346,10 @@ def _capacitance_panel(
             continue
         color = _COLORS.get(name, "black")
         ax.plot(_pct(c["strain"]), c["capacitance_pf"], color=color, linestyle="--", label=name)
-        _band(ax, c["strain"], c["lower_pf"], c["upper_pf"], color, None)
+        banded = np.isfinite(c["lower_pf"].to_numpy(float)).any()
+        _band(ax, c["strain"], c["lower_pf"], c["upper_pf"], color,
+              None if not banded or labelled else "models' 95 % bands (bootstrap)")  # fmt: skip
+        labelled |= banded
     _note_missing(ax, missing)
     _limit_to_measured(ax, measured, fit)
     ax.set_xlabel(_STRAIN_LABEL)
@@ -521,6 +524,7 @@ def write_figures(
     for name, fig in make_figures(results, poisson, poisson_mean, capacitance, models).items():
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         fig.savefig(png, dpi=PNG_DPI)
+        fig.set_layout_engine("none")  # keep the layout the PNG computed: half the time
         fig.savefig(svg)
         paths[name] = (png, svg)
     return paths
@@ -567,9 +571,10 @@ def _fit_text(fit: Mapping[str, Any] | None) -> str:
     if not fit or not fit.get("coefficients"):
         return "—"
     coefs = list(fit["coefficients"])
-    errs = list(fit.get("stderr") or [None] * len(coefs))
+    errs = list(fit.get("stderr") or [])
+    errs += [None] * (len(coefs) - len(errs))
     terms = []
-    for k, (c, s) in enumerate(zip(coefs, errs + [None] * (len(coefs) - len(errs)), strict=False)):
+    for k, (c, s) in enumerate(zip(coefs, errs, strict=False)):
         text = _number(c, "{:.3f}") + ("" if s is None else " ± " + _number(s, "{:.3f}"))
         terms.append(text if k == 0 else f"({text}) ε" + ("" if k == 1 else f"^{k}"))
     return " + ".join(terms)
@@ -617,15 +622,35 @@ def _model_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
     return _table(header, rows)
 
 
-def _excluded_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
-    rows = [
-        [(_e(name), False), (_e(sample), False), (_e(reason), False)]
+def _excluded_table(results: Mapping[str, Any]) -> str:
+    """Samples left out (per design, then any others the results name) and designs left out."""
+    designs = results.get("designs") or {}
+    listed = {
+        (name, str(sample)): reason
         for name, d in designs.items()
         for sample, reason in (d.get("excluded") or {}).items()
-    ]
-    if not rows:
+    }
+    named = {sample for _, sample in listed}
+    for sample, reason in (results.get("excluded_samples") or {}).items():
+        if str(sample) not in named:
+            listed[("—", str(sample))] = reason
+    for name, reason in (results.get("design_errors") or {}).items():
+        listed[(str(name), "(the whole design)")] = reason
+    if not listed:
         return "<p>No sample was excluded.</p>"
+    rows = [[(_e(d), False), (_e(s), False), (_e(r), False)] for (d, s), r in listed.items()]
     return _table(["design", "sample", "reason"], rows)
+
+
+def _notes_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
+    """Per-sample notes of the analysis (frames flagged and left out, ...), when it made any."""
+    rows = [
+        [(_e(name), False), (_e(sample), False), (_e(note), False)]
+        for name, d in designs.items()
+        for sample, notes in (d.get("notes") or {}).items()
+        for note in ([notes] if isinstance(notes, str) else notes)
+    ]
+    return "" if not rows else "<h3>Notes</h3>" + _table(["design", "sample", "note"], rows)
 
 
 def _flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
@@ -718,7 +743,8 @@ def write_report(
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
         "<h2>Excluded samples</h2>",
-        _excluded_table(designs),
+        _excluded_table(results),
+        _notes_table(designs),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
         "<h2>Settings used</h2>",

@@ -1,0 +1,211 @@
+"""calibrate(): the effective exponent of Eq 5 from capacitance against strain, and its CLI."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from stretchcap import capacitance as cap
+from stretchcap.cli import main
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.export import CalibratedModel, calibrate, read_calibration_data
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+STRETCHSENSE = DATA / "stretchsense" / "StretchTesting.csv"
+
+C0 = 50e-12
+N_TRUE = (1.32, -0.06)  # n(ε) = 1 − ν_w + ν_t of the paper's ratios: 1.32 − 0.10 ε (ours: −0.06)
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def synthetic(noise=0.0, trials=4, seed=3):
+    """Readings of an effective-exponent sensor at 0…150 %, ``trials`` passes, relative noise."""
+    rng = np.random.default_rng(seed)
+    eps = np.tile(np.linspace(0, 1.5, 16), trials)
+    c = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE)
+    c = c * np.exp(rng.normal(0, noise, eps.size))
+    return eps, c, np.repeat(np.arange(trials), 16)
+
+
+def test_exact_data_recovers_the_exponent():
+    eps, c, _ = synthetic()
+    model = calibrate(eps, c, n_boot=0)
+    assert model.model == "effective-exponent" and model.draws is None
+    assert model.c0 == pytest.approx(C0, rel=1e-12)  # noise-free: least squares is exact
+    assert_allclose(model.parameters["exponent"].coefficients, N_TRUE, atol=1e-12)
+    assert model.strain_range == (0.0, 1.5)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(-0.5, 0.5), min_size=1, max_size=3),
+    st.floats(0.5, 2.0),
+    st.floats(1e-12, 1e-9),
+)
+def test_noise_free_fit_is_exact(tail, n0, c0):
+    coefs = (n0, *(0.2 * t for t in tail))
+    eps = np.linspace(0, 1.0, 12)
+    c = cap.predict(eps, "effective-exponent", c0=c0, exponent=coefs)
+    model = calibrate(eps, c, degree=len(coefs) - 1, n_boot=0)
+    # least squares on noise-free data: exact to rounding (condition number of the design)
+    assert_allclose(model.parameters["exponent"].coefficients, coefs, atol=1e-8)
+    assert model.c0 == pytest.approx(c0, rel=1e-9)
+
+
+def test_given_c0_and_degree():
+    eps, c, _ = synthetic()
+    model = calibrate(eps, c, degree=2, c0=C0, n_boot=0)
+    assert model.c0 == C0
+    assert_allclose(model.parameters["exponent"].coefficients, (*N_TRUE, 0.0), atol=1e-12)
+
+
+def test_noisy_fit_within_its_standard_errors():
+    eps, c, groups = synthetic(noise=0.005)
+    model = calibrate(eps, c, groups=groups, n_boot=100, seed=1)
+    curve = model.parameters["exponent"]
+    # a least-squares estimate lies within 4 standard errors of the truth (p ≈ 6e-5 each)
+    assert np.all(np.abs(np.subtract(curve.coefficients, N_TRUE)) < 4 * np.array(curve.stderr))
+    assert len(model.draws) == 100 and {"exponent", "c0"} == set(model.draws[0])
+    r = model.strain(cap.predict(1.2, "effective-exponent", c0=C0, exponent=N_TRUE))
+    assert r.lower < 1.2 < r.upper and r.flags == ""
+
+
+def test_bootstrap_is_seeded_and_by_residuals_without_groups():
+    eps, c, _ = synthetic(noise=0.005, trials=1)
+    a = calibrate(eps, c, n_boot=20, seed=5)
+    b = calibrate(eps, c, n_boot=20, seed=5)
+    assert a.draws == b.draws and len(a.draws) == 20
+    spread = np.std([d["exponent"][0] for d in a.draws])
+    # the residual bootstrap's spread estimates the coefficient's standard error (20 draws: ±40 %)
+    assert spread == pytest.approx(a.parameters["exponent"].stderr[0], rel=0.5)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"strain": [0, 0.5], "capacitance": [1e-11]}, "2 values but capacitance has 1"),
+        (
+            {"strain": [0, 0.5, 1, 1.5], "capacitance": [1e-11, -1, 2e-11, 3e-11]},
+            r"capacitance\[1\]",
+        ),
+        ({"strain": [0, -1.5, 1, 1.5], "capacitance": [1e-11] * 4}, r"strain\[1\]"),
+        ({"strain": [0, 0.5, 0.5, 0.5], "capacitance": [1e-11, 2e-11, 2e-11, 2e-11]}, "distinct"),
+        ({"strain": [0, 0.5, 1, 1.5], "capacitance": [1e-11] * 4, "degree": -1}, "degree"),
+    ],
+)
+def test_bad_input(kwargs, match):
+    with pytest.raises(StretchcapError, match=match):
+        calibrate(**kwargs)
+
+
+# --- files --------------------------------------------------------------------------------
+
+
+def test_read_strain_and_length_csv(tmp_path):
+    f = tmp_path / "a.csv"
+    f.write_text("trial,strain,capacitance_pf\nA,0,50\nA,0.5,80\nB,0,51\n")
+    d = read_calibration_data(f)
+    assert_allclose(d.strain, [0, 0.5, 0]) and d.length0 is None
+    assert_allclose(d.capacitance, [50e-12, 80e-12, 51e-12])
+    assert list(d.groups) == ["A", "A", "B"]
+    f.write_text("length_mm,capacitance_pf\n20,50\n30,80\n")
+    assert_allclose(read_calibration_data(f).strain, [0, 0.5])  # L0: the smallest length
+    d = read_calibration_data(f, length0=0.025)
+    assert_allclose(d.strain, [-0.2, 0.2]) and d.length0 == 0.025 and d.groups is None
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("strain,c\n0,1\n", r"line 1: needs a column capacitance_pf"),
+        ("length,capacitance_pf\n0,1\n", r"line 1: needs a column strain or length_mm"),
+        ("strain,capacitance_pf\n0,1\nx,2\n", r"line 3: column 'strain': 'x'"),
+        ("length_mm,capacitance_pf\n0,1\n1,2\n", "must be > 0"),
+    ],
+)
+def test_read_bad_csv(tmp_path, text, match):
+    f = tmp_path / "bad.csv"
+    f.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        read_calibration_data(f)
+
+
+def test_cli_calibrate(capsys, tmp_path):
+    eps, c, groups = synthetic(noise=0.002)
+    data = tmp_path / "sensor.csv"
+    data.write_text("trial,strain,capacitance_pf\n" + "".join(
+        f"{g},{float(e)!r},{float(v) * 1e12!r}\n" for g, e, v in zip(groups, eps, c, strict=True)))  # fmt: skip
+    out = tmp_path / "model.json"
+    code, stdout, err = run(
+        capsys, "calibrate", data, "--out", out, "--bootstrap", "30", "--format", "json"
+    )
+    assert code == 0, err
+    obj = json.loads(stdout)
+    assert (
+        obj["model"] == "effective-exponent"
+        and obj["design"] == "sensor"
+        and obj["out"] == str(out)
+    )
+    model = CalibratedModel.from_json(out)
+    assert model.provenance["command"].startswith("stretchcap calibrate ")
+    assert model.provenance["inputs"][0]["path"] == str(data) and len(model.draws) == 30
+    code, _, err = run(capsys, "calibrate", data, "--out", out)
+    assert code == 2 and "--force" in err and err.count("\n") == 1
+    code, stdout, err = run(capsys, "calibrate", data, "--out", out, "--force", "--format", "csv")
+    assert code == 0 and stdout.startswith("parameter,value,stderr\nc0_pf,")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("strain,capacitance_pf\n0,50\n0.1,oops\n")
+    code, _, err = run(capsys, "calibrate", bad)
+    assert code == 2 and "bad.csv, line 3" in err
+
+
+# --- the real StretchSense log ------------------------------------------------------------------
+
+
+def _strain_errors(model_name, params, c0, strain, capacitance):
+    read = cap.strain_from_capacitance(capacitance, model_name, errors="nan", c0=c0, **params)
+    err = read - strain
+    return float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))
+
+
+def test_stretchsense_half_and_half(capsys):
+    if not STRETCHSENSE.exists():
+        pytest.skip(
+            "reference data ../shared/data/stretchsense/StretchTesting.csv not present (see shared/data/README.md)"
+        )
+    d = read_calibration_data(STRETCHSENSE)
+    trials = sorted(set(d.groups), key=lambda t: int(t[1:]))
+    first = np.isin(d.groups, trials[: len(trials) // 2])  # calibrate on T1–T10, check on T11–T20
+    model = calibrate(d.strain[first], d.capacitance[first], groups=d.groups[first], seed=0)
+    test_eps, test_c = d.strain[~first], d.capacitance[~first]
+    calibrated = _strain_errors(model.model, model.parameters, model.c0, test_eps, test_c)
+    # the isotropic model (Eq 6) with its own least-squares C0 over the same calibration half
+    c0_iso = float(np.exp(np.mean(np.log(d.capacitance[first]) - np.log1p(d.strain[first]))))
+    isotropic = _strain_errors("isotropic", {}, c0_iso, test_eps, test_c)
+    isotropic_same_c0 = _strain_errors("isotropic", {}, model.c0, test_eps, test_c)
+    band = model.strain(test_c)
+    covered = float(np.mean((band.lower <= test_eps) & (test_eps <= band.upper)))
+    n = model.parameters["exponent"]
+    with capsys.disabled():
+        print(
+            f"\nStretchSense (L0 = {d.length0 * 1e3:g} mm, strain 0–{100 * d.strain.max():.0f} %), "
+            f"calibrated on {trials[0]}–{trials[len(trials) // 2 - 1]}, checked on the other "
+            f"{(~first).sum()} readings:\n"
+            f"  calibrated n(ε) = {n.coefficients[0]:.4f} {n.coefficients[1]:+.4f} ε, C0 = {model.c0 * 1e12:.2f} pF: "
+            f"strain error RMS {calibrated[0]:.4f}, max {calibrated[1]:.4f}\n"
+            f"  isotropic, C0 = {c0_iso * 1e12:.2f} pF (its own fit): RMS {isotropic[0]:.4f}, max {isotropic[1]:.4f}\n"
+            f"  isotropic, C0 = {model.c0 * 1e12:.2f} pF (the calibrated C0): RMS {isotropic_same_c0[0]:.4f}, "
+            f"max {isotropic_same_c0[1]:.4f}\n"
+            f"  readings inside the 95 % band of the calibrated model: {100 * covered:.0f} %"
+        )
+    assert calibrated[0] < isotropic[0] and calibrated[1] < isotropic[1]
+    assert calibrated[0] < isotropic_same_c0[0]
