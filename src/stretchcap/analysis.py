@@ -37,6 +37,7 @@ import shutil
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -144,6 +145,25 @@ class SampleResult:
     @property
     def ok(self) -> bool:
         return self.error is None
+
+    @cached_property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The columns the design statistics use, as arrays (finite ν only), computed once."""
+        out: dict[str, np.ndarray] = {}
+        if self.frames is not None:
+            strain = self.frames["strain"].to_numpy(float)
+            for column in ("nu_hencky", "nu_cauchy"):
+                nu = self.frames[column].to_numpy(float)
+                ok = np.isfinite(nu)
+                out[column] = np.stack([strain[ok], nu[ok]])
+        if self.capacitance is not None:
+            out["capacitance"] = np.stack(
+                [
+                    self.capacitance["strain"].to_numpy(float),
+                    self.capacitance["c_active_pf"].to_numpy(float) * 1e-12,
+                ]
+            )
+        return out
 
 
 def _design_geometry(design: Any) -> SensorGeometry:
@@ -292,15 +312,11 @@ def _frame_ratios(
 
 
 def _pooled(results: Sequence[SampleResult], view: str, column: str) -> tuple[np.ndarray, np.ndarray]:
-    xs, ys = [], []
-    for r in results:
-        if r.view == view and r.frames is not None:
-            ok = np.isfinite(r.frames[column].to_numpy(float))
-            xs.append(r.frames["strain"].to_numpy(float)[ok])
-            ys.append(r.frames[column].to_numpy(float)[ok])
-    if not xs:
+    parts = [r.arrays[column] for r in results if r.view == view and column in r.arrays]
+    if not parts:
         return np.empty(0), np.empty(0)
-    return np.concatenate(xs), np.concatenate(ys)
+    both = np.concatenate(parts, axis=1)
+    return both[0], both[1]
 
 
 def _fit_nu(results: Sequence[SampleResult], view: str, definition: str) -> PoissonCurve | None:
@@ -312,9 +328,8 @@ def _fit_nu(results: Sequence[SampleResult], view: str, definition: str) -> Pois
 
 
 def _pooled_capacitance(results: Sequence[SampleResult]) -> tuple[np.ndarray, np.ndarray]:
-    x = np.concatenate([r.capacitance["strain"].to_numpy(float) for r in results])
-    y = np.concatenate([r.capacitance["c_active_pf"].to_numpy(float) for r in results]) * 1e-12
-    return x, y
+    both = np.concatenate([r.arrays["capacitance"] for r in results], axis=1)
+    return both[0], both[1]
 
 
 def rule_of_mixtures(
@@ -418,8 +433,8 @@ def _safe_predict(strain: np.ndarray, c0: float, params: dict[str, Any]) -> np.n
     p = dict(params)
     model = p.pop("model")
     out = np.full(strain.shape, np.nan)
-    lr = capacitance.invertible_range(model, **p)
-    inside = (strain > lr["strain_min"]) & (strain < lr["strain_max"])
+    lo, hi = capacitance.strain_domain(model, **p)
+    inside = (strain > lo) & (strain < hi)
     out[inside] = capacitance.predict(strain[inside], model, c0=c0, **p)
     return out
 
@@ -431,6 +446,8 @@ def _bootstrap(
     settings: AnalysisSettings,
 ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """95 % percentile band of the empirical C(ε) over samples resampled with replacement."""
+    from stretchcap.measurement import linear_capacitance_fit
+
     rng = np.random.default_rng(settings.seed)
     curves, draws = [], []
     n = len(results)
@@ -441,8 +458,6 @@ def _bootstrap(
             continue
         x, y = _pooled_capacitance(pick)
         try:
-            from stretchcap.measurement import linear_capacitance_fit
-
             c0 = linear_capacitance_fit(x, y, settings.fit_range).c0
             curves.append(_safe_predict(strain, c0, params))
         except StretchcapError:

@@ -49,6 +49,7 @@ __all__ = [
     "predict",
     "strain_from_capacitance",
     "invertible_range",
+    "strain_domain",
     "gauge_factor",
     "local_gauge_factor",
     "MODELS",
@@ -830,6 +831,13 @@ def _invert(lr: _LogRatio, y: np.ndarray, branch: _Branch) -> np.ndarray:
             eps[bad] = np.nan
         out[start : start + _CHUNK] = eps
     return out.reshape(y.shape)
+
+
+def strain_domain(model: str = "empirical", **params: Any) -> tuple[float, float]:
+    """Open interval of strain where a model is defined (Eq 4: below its pole), cheaply."""
+    params = dict(params)
+    params.pop("c0", None)
+    return _build(model, params).domain
 
 
 def invertible_range(model: str = "empirical", **params: Any) -> dict[str, float]:
