@@ -6,6 +6,7 @@ Both read the same file in the same run; the figure is the ratio of the best of
 
 from __future__ import annotations
 
+import csv
 import tempfile
 import time
 from pathlib import Path
@@ -24,8 +25,12 @@ HEADER = (
 SKIP = 4  # results block and its blank line; then header, unit row
 
 
-def write_log(path: Path) -> None:
-    """A Bluehill-style log: stretch-and-return cycles with noise, 100 Hz."""
+def write_log(path: Path, quoted: bool = False) -> None:
+    """A Bluehill-style log: stretch-and-return cycles with noise, 100 Hz.
+
+    ``quoted``: every value in double quotes, as Bluehill's English exports (and the
+    virtual lab) write them.
+    """
     rng = np.random.default_rng(0)
     t = np.arange(ROWS) / 100.0
     ext = 165.0 * np.abs(((t / 66.0) % 2.0) - 1.0)
@@ -33,7 +38,14 @@ def write_log(path: Path) -> None:
     body = pd.DataFrame({"t": t, "e": ext, "f": load})
     with path.open("w", newline="") as fh:
         fh.write(HEADER)
-        body.to_csv(fh, header=False, index=False, float_format="%.5f", lineterminator="\r\n")
+        body.to_csv(
+            fh,
+            header=False,
+            index=False,
+            float_format="%.5f",
+            lineterminator="\r\n",
+            quoting=csv.QUOTE_ALL if quoted else csv.QUOTE_MINIMAL,
+        )
 
 
 def _best(fn) -> float:
@@ -46,19 +58,24 @@ def _best(fn) -> float:
 
 
 def main() -> dict[str, float]:
+    figures = {}
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "Specimen_RawData_1.csv"
-        write_log(path)
-        baseline = _best(lambda: pd.read_csv(path, skiprows=[*range(SKIP), SKIP + 1]))
-        ours = _best(lambda: read_bluehill(path))
-        df, _ = read_bluehill(path)
-        assert len(df) == ROWS
-    ratio = ours / baseline
-    print(
-        f"bench_io: read_bluehill {ours * 1e3:.0f} ms vs pandas.read_csv {baseline * 1e3:.0f} ms "
-        f"for {ROWS} rows: ratio {ratio:.2f} (goal <= 2)"
-    )
-    return {"read_bluehill_s": ours, "pandas_read_csv_s": baseline, "ratio": ratio}
+        for quoted in (False, True):
+            label = "quoted" if quoted else "bare"
+            path = Path(tmp) / f"Specimen_RawData_{label}.csv"
+            write_log(path, quoted)
+            baseline = _best(lambda p=path: pd.read_csv(p, skiprows=[*range(SKIP), SKIP + 1]))
+            ours = _best(lambda p=path: read_bluehill(p))
+            df, _ = read_bluehill(path)
+            assert len(df) == ROWS
+            ratio = ours / baseline
+            print(
+                f"bench_io ({label} numbers): read_bluehill {ours * 1e3:.0f} ms vs "
+                f"pandas.read_csv {baseline * 1e3:.0f} ms for {ROWS} rows: ratio {ratio:.2f} "
+                "(goal <= 2)"
+            )
+            figures[f"ratio_{label}"] = ratio
+    return figures
 
 
 if __name__ == "__main__":

@@ -40,7 +40,9 @@ def test_tab_subtraction():
     c_total = np.array([60e-12, 90e-12])
     active = geometry.subtract_tab_capacitance(c_total, tab_area=3e-4, active_area=1.1e-3)
     assert_allclose(active, c_total - 60e-12 * 3 / 14)
-    assert isinstance(geometry.subtract_tab_capacitance(60e-12, 3e-4, 1.1e-3), float)
+    assert isinstance(geometry.subtract_tab_capacitance(60e-12, 3e-4, 1.1e-3, 60e-12), float)
+    with pytest.raises(StretchcapError, match="c_total_at_rest"):
+        geometry.subtract_tab_capacitance(60e-12, 3e-4, 1.1e-3)
 
 
 @pytest.mark.parametrize("field", ["length", "width", "thickness", "eps_r"])

@@ -64,6 +64,14 @@ def test_usb_records_with_bin_and_function():
     assert md["circuit"] == "series"
 
 
+def test_usb_records_with_title_line():
+    df, md = parse_e4980("Data A,Data B,Status,BIN No.\n" + USB_WITH_BIN, function="CPRP")
+    assert md["layout"] == "records" and len(df) == 3
+    with pytest.raises(InputFileError, match="unknown STATUS 9") as exc:
+        parse_e4980("Data A,Data B,Status\n+5.0E-11,+1.0E-03,+0\n+5.0E-11,+1.0E-03,+9\n")
+    assert exc.value.line == 3
+
+
 def test_unknown_function():
     with pytest.raises(StretchcapError, match="invalid function selection 'XYZ'"):
         parse_e4980(FETCH, function="xyz")

@@ -55,15 +55,18 @@ def check_positive(value: Any, name: str) -> float:
     return v
 
 
-def like(result: np.ndarray, template: Any) -> Any:
-    """Return ``result`` in the kind of ``template``: float, ndarray or pandas Series."""
+def like(result: Any, template: Any) -> Any:
+    """Return ``result`` in the kind of ``template``: float, ndarray (its shape) or Series."""
+    values = np.asarray(result, dtype=float)
     if _is_series(template):
         import pandas as pd
 
-        return pd.Series(np.asarray(result), index=template.index, name=template.name)
-    if np.ndim(template) == 0 and np.ndim(result) == 0:
-        return float(result)
-    return np.asarray(result)
+        return pd.Series(values.ravel(), index=template.index, name=template.name)
+    if np.ndim(template) == 0 and values.size == 1:
+        return float(values.ravel()[0])
+    if values.size == np.size(template):
+        return values.reshape(np.shape(template))
+    return values
 
 
 def _is_series(obj: Any) -> bool:

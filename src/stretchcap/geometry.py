@@ -236,9 +236,12 @@ def subtract_tab_capacitance(
     tab_area, active_area : float
         Electrode overlap of the tabs and of the stretchable area at rest [m^2].
     c_total_at_rest : float, optional
-        Measured capacitance at zero strain [F]; the first value of ``c_total`` when omitted.
+        Measured capacitance at zero strain [F]; the first value of ``c_total`` when omitted
+        (which then must be a series recorded from rest).
     """
     c = as_float_array(c_total, "c_total")
+    if c_total_at_rest is None and c.ndim == 0:
+        raise StretchcapError("c_total_at_rest: needed when c_total is a single value")
     rest = float(np.ravel(c)[0]) if c_total_at_rest is None else float(c_total_at_rest)
     check_positive(rest, "c_total_at_rest")
     return like(c - rest * tab_fraction(tab_area, active_area), c_total)

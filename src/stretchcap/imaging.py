@@ -510,16 +510,10 @@ def _combine(
     width = edges[:, 1] - edges[:, 0]
     centre = edges.mean(axis=1)
     good = np.isfinite(width) & (width > 0)
-    for _ in range(3):  # reject rows far from the line fit (centre) and the median (width)
+    for _ in range(3):  # reject rows whose edges leave their running median along the length
         if good.sum() < 3:
             break
-        coef = np.polyfit(rows[good], centre[good], 1)
-        resid_c = centre - np.polyval(coef, rows)
-        resid_w = width - np.median(width[good])
-        keep = good.copy()
-        for r in (resid_c, resid_w):
-            mad = _MAD * np.median(np.abs(r[good] - np.median(r[good])))
-            keep &= np.abs(r - np.median(r[good])) <= max(5.0 * mad, 0.5)
+        keep = good & _near_trend(edges[:, 0], good) & _near_trend(edges[:, 1], good)
         if keep.sum() == good.sum():
             break
         good = keep
@@ -545,6 +539,19 @@ def _combine(
         pol,
         contrast,
     )
+
+
+def _near_trend(values: np.ndarray, good: np.ndarray, size: int = 61) -> np.ndarray:
+    """Rows within max(5 MAD, 0.5 px) of the running median (``size`` rows) of ``values``.
+
+    A running median keeps a neck or a taper (slow change along the length) and drops
+    speckles and blots shorter than half the window."""
+    rows = np.arange(values.size)
+    filled = np.interp(rows, rows[good], values[good])
+    resid = values - median_filter(filled, size=min(size, values.size), mode="nearest")
+    mad = _MAD * np.median(np.abs(resid[good]))
+    with np.errstate(invalid="ignore"):
+        return np.abs(resid) <= max(5.0 * mad, 0.5)
 
 
 def _rescale(
@@ -805,8 +812,14 @@ def _width_rows(
         return
     import multiprocessing as mp
 
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    with mp.get_context(method).Pool(workers, initializer=_worker_init) as pool:
+    # never fork a process whose OpenCV/BLAS threads may hold locks: a fresh forkserver
+    # (with this module preloaded, so workers start fast) or spawn
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["stretchcap.imaging"])
+    else:
+        ctx = mp.get_context("spawn")
+    with ctx.Pool(workers, initializer=_worker_init) as pool:
         yield from pool.imap(_width_task, tasks, chunksize=1)
 
 

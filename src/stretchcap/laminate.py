@@ -44,6 +44,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from stretchcap._arrays import like
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
     CompressibleNeoHooke,
@@ -445,13 +446,6 @@ def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
     )
 
 
-def _like(template: Any, values: np.ndarray) -> Any:
-    """Return ``values`` as the type of ``template`` (scalar, ndarray or Series)."""
-    if isinstance(template, pd.Series):
-        return pd.Series(values, index=template.index, name=template.name)
-    if np.ndim(template) == 0:
-        return float(values.reshape(-1)[0])
-    return values.reshape(np.shape(template))
 
 
 def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
@@ -471,7 +465,7 @@ def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
         C [F].
     """
     result = solve(stack, np.asarray(strain, dtype=float).ravel())
-    return _like(strain, c0 * result.capacitance_ratio)
+    return like(c0 * result.capacitance_ratio, strain)
 
 
 # --------------------------------------------------------------------------------------------
@@ -706,4 +700,4 @@ def free_edge_correction(measured: Any, correction: Any) -> Any:
         ν_effective = ν_measured + correction, the type of ``measured``.
     """
     values = np.asarray(measured, dtype=float) + np.asarray(correction, dtype=float)
-    return _like(measured, np.asarray(values))
+    return like(np.asarray(values), measured)

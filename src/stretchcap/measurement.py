@@ -24,9 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike
 
+from stretchcap._arrays import like
 from stretchcap.errors import StretchcapError
 from stretchcap.stats import LinearFit, Numeric, fit_polynomial
 
@@ -41,13 +41,6 @@ __all__ = [
 ]
 
 
-def _like(template: Numeric, values: ArrayLike) -> Numeric:
-    """Return ``values`` as the type of ``template`` (scalar, ndarray or Series)."""
-    if isinstance(template, pd.Series):
-        return pd.Series(np.asarray(values, dtype=float), index=template.index, name=template.name)
-    if np.ndim(template) == 0:
-        return float(values)
-    return np.asarray(values, dtype=float)
 
 
 def subtract_tabs(
@@ -83,16 +76,9 @@ def subtract_tabs(
     numeric
         C_active [F], the type of ``c_total``.
     """
-    if not (tab_area >= 0 and active_area > 0):
-        raise StretchcapError(
-            f"tab_area {tab_area!r} must be >= 0 and active_area {active_area!r} > 0 [m^2]"
-        )
-    c = np.asarray(c_total, dtype=float)
-    if c_total_at_rest is None:
-        if c.ndim == 0:
-            raise StretchcapError("c_total_at_rest: needed when c_total is a single value")
-        c_total_at_rest = c.ravel()[0]
-    return _like(c_total, c - float(c_total_at_rest) * tab_area / (tab_area + active_area))
+    from stretchcap.geometry import subtract_tab_capacitance
+
+    return subtract_tab_capacitance(c_total, tab_area, active_area, c_total_at_rest)
 
 
 def series_capacitance(cp: Numeric, d: Numeric) -> Numeric:
@@ -120,7 +106,7 @@ def series_capacitance(cp: Numeric, d: Numeric) -> Numeric:
     numeric
         C_s [F], the type of ``cp``.
     """
-    return _like(cp, np.asarray(cp, dtype=float) * (1.0 + np.asarray(d, dtype=float) ** 2))
+    return like(np.asarray(cp, dtype=float) * (1.0 + np.asarray(d, dtype=float) ** 2), cp)
 
 
 def series_capacitance_from_rp(cp: Numeric, rp: Numeric, frequency: float) -> Numeric:

@@ -26,6 +26,7 @@ import pandas as pd
 import scipy.stats
 from numpy.typing import ArrayLike
 
+from stretchcap._arrays import like
 from stretchcap.errors import StretchcapError
 
 #: A scalar, ndarray or Series; functions return the type they are given.
@@ -83,7 +84,7 @@ class LinearFit:
 
     def predict(self, x: Numeric) -> Numeric:
         """Fitted value at ``x`` (scalar, ndarray or Series in, the same out)."""
-        return _like(x, self._design(np.asarray(x, dtype=float)) @ self.coefficients)
+        return like(self._design(np.asarray(x, dtype=float)) @ self.coefficients, x)
 
     def _half_width(self, x: Numeric, level: float, extra: float) -> np.ndarray:
         if not 0 < level < 1:
@@ -104,16 +105,9 @@ class LinearFit:
     def _band(self, x: Numeric, level: float, extra: float) -> tuple[Numeric, Numeric]:
         y = np.asarray(self.predict(np.asarray(x, dtype=float)), dtype=float).ravel()
         h = self._half_width(x, level, extra)
-        return _like(x, y - h), _like(x, y + h)
+        return like(y - h, x), like(y + h, x)
 
 
-def _like(x: Numeric, values: np.ndarray) -> Numeric:
-    """Return ``values`` as the type of ``x``: scalar, ndarray (same shape) or Series."""
-    if isinstance(x, pd.Series):
-        return pd.Series(values, index=x.index, name=x.name)
-    if np.ndim(x) == 0:
-        return float(values.ravel()[0])
-    return values.reshape(np.shape(x))
 
 
 def fit_polynomial(

@@ -1,8 +1,9 @@
 """Readers of lab files, in the style of pvlib's iotools.
 
 Each reader is ``read_x(path) -> (DataFrame, metadata)`` with a ``parse_x(fileobj)`` beside it;
-columns are renamed to one glossary (``time_s``, ``extension_mm``, ``load_n``, ``strain``,
-``capacitance_f``, ``dissipation``, ...) and values converted to SI where the glossary says so.
+columns are renamed to one glossary whose names carry the SI unit (``time_s``,
+``extension_m``, ``load_n``, ``strain`` as a fraction, ``stress_pa``, ``capacitance_f``,
+``dissipation``, ``resistance_ohm``, ...), values converted on the way in.
 Submodules are imported when a reader is first used.
 """
 
@@ -17,6 +18,7 @@ _READERS = {
     "frames": ["read_frames", "read_frame_times", "parse_frame_times"],
     "manifest": ["read_manifest", "parse_manifest"],
     "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],
+    "imada": ["read_imada", "parse_imada"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}
 

@@ -5,7 +5,9 @@ E4980A layouts (detected from the first line):
 ``records``
     The meter's own measurement-result format, one result a line,
     ``<DATA A>,<DATA B>,<STATUS>[,<BIN No.>]`` as returned by ``:FETCh:IMPedance?`` and as
-    written to USB memory (no time stamps; the row index is the sample number). The meter
+    written to USB memory (no time stamps; the row index is the sample number), with or
+    without a title line naming the fields (``Data A,Data B,Status,BIN No.``). Line numbers
+    in errors count non-blank lines from the first record. The meter
     does not say which function pair A and B are: give ``function=`` (default ``"CPD"``).
     STATUS (E4980A User's Guide, ``:FETCh?``): 0 normal, −1 no data in the buffer,
     +1 analog bridge unbalanced, +2 A/D converter not working, +3 signal source overloaded,
@@ -127,12 +129,16 @@ def parse_e4980(
         raise InputFileError(name, "empty file")
     cells = lines[first].split(",")
     if all(to_number(c) is not None for c in cells if c.strip()):
-        return _records(text, name, first, function.upper())
+        return _records(text, name, function.upper(), first_line=1)
+    names = [c.strip().strip('"').lower() for c in cells]
+    if "status" in names and not {"time_s", "time", "timestamp"} & set(names):
+        body = "\n".join(lines[first + 1 :])  # a titled record file: Data A,Data B,Status[,BIN]
+        return _records(body, name, function.upper(), first_line=first + 2)
     return _host_csv(text, name, first, cells)
 
 
 def _records(
-    text: str, name: str, first: int, function: str
+    text: str, name: str, function: str, first_line: int
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     if function not in FUNCTIONS:
         raise StretchcapError(
@@ -142,7 +148,7 @@ def _records(
     df = numeric_body(
         text.encode("utf-8"),
         name,
-        first_line=1,
+        first_line=first_line,
         names=["a", "b", "status", "bin"],
         encoding="utf-8",
         sep=",",
@@ -150,11 +156,13 @@ def _records(
     )
     if df["status"].isna().any():
         row = int(np.flatnonzero(df["status"].isna().to_numpy())[0])
-        raise InputFileError(name, "record without STATUS field (need A,B,STATUS)", first + row + 1)
+        raise InputFileError(
+            name, "record without STATUS field (need A,B,STATUS)", first_line + row
+        )
     status = df["status"].to_numpy()
     if not np.all(np.isin(status, [0, *STATUS_FLAGS])):
         row = int(np.flatnonzero(~np.isin(status, [0, *STATUS_FLAGS]))[0])
-        raise InputFileError(name, f"unknown STATUS {status[row]:g}", first + row + 1)
+        raise InputFileError(name, f"unknown STATUS {status[row]:g}", first_line + row)
     out = pd.DataFrame({a_name: df["a"], b_name: df["b"]})
     out["status"] = status.astype(int)
     if df["bin"].notna().any():

@@ -1,0 +1,112 @@
+"""Benchmark: `stretchcap measure width` as a whole command against decoding alone.
+
+Frames of the paper's camera size (2448 × 2048 px) are written once (a few distinct frames,
+linked under many names); then, in the same run and each in a fresh subprocess:
+
+- a script that only decodes the frames with ``cv2.imread`` (the baseline), and
+- ``stretchcap.cli.main(["measure", "width", FOLDER, ...])`` with 1 and 2 workers,
+
+for 100 8-bit PNG and 100 16-bit TIFF frames; and the peak resident memory
+(``ru_maxrss`` of the largest process) of the command over 1000 frames. Goals (issue 4):
+command ≤ 1.5 × the decode time, peak memory ≤ 300 MB.
+
+Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_MEMORY]``.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+SHAPE = (2048, 2448)  # rows × columns: the paper's camera
+PX_PER_MM = 12.0
+DISTINCT = 4
+
+DECODE = """
+import sys, cv2
+from pathlib import Path
+for p in sorted(Path(sys.argv[1]).iterdir()):
+    cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+"""
+MEASURE = """
+import sys
+from stretchcap.cli import main
+sys.exit(main(["measure", "width", sys.argv[1], "--px-per-mm", "{px}", "--workers", sys.argv[2],
+               "--out", sys.argv[3]]))
+"""
+
+
+def frame(seed: int, bits: int) -> np.ndarray:
+    """A dark strip ≈ 10 mm wide, tilted 0.5°, blurred, with noise and uneven light."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0 : SHAPE[0], 0 : SHAPE[1]].astype(np.float32)
+    centre = SHAPE[1] / 2 + (y - SHAPE[0] / 2) * np.tan(np.radians(0.5))
+    half = 0.5 * (10.0 - 0.1 * seed) * PX_PER_MM
+    d = np.abs(x - centre) - half
+    level = 60 + 140 / (1 + np.exp(-d / 1.0)) * (1 + 0.1 * x / SHAPE[1])
+    level += rng.normal(0, 2, SHAPE).astype(np.float32)
+    scale = (2**bits - 1) / 255
+    return np.clip(level * scale, 0, 2**bits - 1).astype(np.uint8 if bits == 8 else np.uint16)
+
+
+def folder(root: Path, name: str, suffix: str, bits: int, n: int) -> Path:
+    out = root / name
+    out.mkdir()
+    sources = []
+    for k in range(DISTINCT):
+        src = root / f"src_{name}_{k}{suffix}"
+        cv2.imwrite(str(src), frame(k, bits))
+        sources.append(src)
+    for i in range(n):
+        (out / f"frame_{i:05d}{suffix}").symlink_to(sources[i % DISTINCT])
+    return out
+
+
+def run(code: str, *args: str) -> tuple[float, float]:
+    """Wall time [s] of a fresh interpreter running ``code``, and the peak RSS [MB] of the
+    largest process it started (ru_maxrss of the children, Linux reports kB)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code, *args], check=True)
+    wall = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return wall, max(peak, before) / 1024.0
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = sys.argv[1:] if argv is None else argv
+    n = int(args[0]) if args else 100
+    n_mem = int(args[1]) if len(args) > 1 else 1000
+    measure = MEASURE.format(px=PX_PER_MM)
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        csv = str(root / "out.csv")
+        print(f"bench_imaging: {n} frames of {SHAPE[1]} × {SHAPE[0]} px, cpus={os.cpu_count()}")
+        for label, suffix, bits in (("8-bit PNG", ".png", 8), ("16-bit TIFF", ".tif", 16)):
+            path = str(folder(root, suffix[1:], suffix, bits, n))
+            decode, _ = run(DECODE, path)
+            print(f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s)")
+            for workers in ("1", "2"):
+                wall, _ = run(measure, path, workers, csv)
+                print(
+                    f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
+                    f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
+                )
+        many = str(folder(root, "many", ".png", 8, n_mem))
+        wall, peak = run(measure, many, "2", csv)
+        print(
+            f"  {n_mem} PNG frames, workers=2: {wall:.1f} s, peak RSS of the largest process "
+            f"{peak:.0f} MB (goal ≤ 300 MB)"
+        )
+
+
+if __name__ == "__main__":
+    main()
