@@ -32,7 +32,9 @@ def main() -> None:
             times[workers] = time.perf_counter() - t
     print(f"{len(frames)} frames; decoding them all once: {decode:.2f} s")
     for workers, seconds in times.items():
-        print(f"analyze, {workers} worker(s): {seconds:.2f} s (decoding {100 * decode / seconds:.0f} %)")
+        print(
+            f"analyze, {workers} worker(s): {seconds:.2f} s (decoding {100 * decode / seconds:.0f} %)"
+        )
     print(f"speed-up with 2 workers: {times[1] / times[2]:.2f}x")
 
 

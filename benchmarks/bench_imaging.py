@@ -15,8 +15,8 @@ Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_MEMORY]``.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -57,14 +57,17 @@ def frame(seed: int, bits: int) -> np.ndarray:
     return np.clip(level * scale, 0, 2**bits - 1).astype(np.uint8 if bits == 8 else np.uint16)
 
 
+def write_frame(path: str, seed: int, bits: int) -> None:
+    cv2.imwrite(path, frame(seed, bits))
+
+
 def folder(root: Path, name: str, suffix: str, bits: int, n: int) -> Path:
     out = root / name
     out.mkdir()
-    sources = []
-    for k in range(DISTINCT):
-        src = root / f"src_{name}_{k}{suffix}"
-        cv2.imwrite(str(src), frame(k, bits))
-        sources.append(src)
+    sources = [root / f"src_{name}_{k}{suffix}" for k in range(DISTINCT)]
+    # rendered in a spawned process: a forked child inherits this process's peak RSS
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        pool.starmap(write_frame, [(str(src), k, bits) for k, src in enumerate(sources)])
     for i in range(n):
         (out / f"frame_{i:05d}{suffix}").symlink_to(sources[i % DISTINCT])
     return out
@@ -72,13 +75,15 @@ def folder(root: Path, name: str, suffix: str, bits: int, n: int) -> Path:
 
 def run(code: str, *args: str) -> tuple[float, float]:
     """Wall time [s] of a fresh interpreter running ``code``, and the peak RSS [MB] of the
-    largest process it started (ru_maxrss of the children, Linux reports kB)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    largest process among it and its children (``os.wait4``; Linux reports kB)."""
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code, *args], check=True)
+    proc = subprocess.Popen([sys.executable, "-c", code, *args])
+    _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return wall, max(peak, before) / 1024.0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise RuntimeError(f"benchmark subprocess failed with exit code {proc.returncode}")
+    return wall, usage.ru_maxrss / 1024.0
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -92,13 +97,15 @@ def main(argv: list[str] | None = None) -> None:
         print(f"bench_imaging: {n} frames of {SHAPE[1]} × {SHAPE[0]} px, cpus={os.cpu_count()}")
         for label, suffix, bits in (("8-bit PNG", ".png", 8), ("16-bit TIFF", ".tif", 16)):
             path = str(folder(root, suffix[1:], suffix, bits, n))
-            decode, _ = run(DECODE, path)
-            print(f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s)")
+            decode, peak = run(DECODE, path)
+            print(
+                f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s), {peak:.0f} MB"
+            )
             for workers in ("1", "2"):
-                wall, _ = run(measure, path, workers, csv)
+                wall, peak = run(measure, path, workers, csv)
                 print(
                     f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
-                    f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
+                    f" = {wall / decode:.2f} × decode (goal ≤ 1.5), {peak:.0f} MB"
                 )
         many = str(folder(root, "many", ".png", 8, n_mem))
         wall, peak = run(measure, many, "2", csv)

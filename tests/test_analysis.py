@@ -17,7 +17,9 @@ from stretchcap.simulate import simulate_campaign
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     root = tmp_path_factory.mktemp("campaign") / "lab"
-    simulate_campaign(root, designs=["standard", "double-thickness", "half-thickness"], samples=2, seed=3)
+    simulate_campaign(
+        root, designs=["standard", "double-thickness", "half-thickness"], samples=2, seed=3
+    )
     return root
 
 
@@ -46,7 +48,13 @@ def test_results_json_contract(analyzed):
     assert {"nu_w", "nu_t"} <= set(std["poisson"])
     assert std["gauge_factor"] > 1  # the paper: > 1 for every design
     assert std["max_strain"] == pytest.approx(1.5, abs=0.02)
-    for model in ("isotropic", "linear-elastic", "hyperelastic", "empirical", "empirical-incompressible"):
+    for model in (
+        "isotropic",
+        "linear-elastic",
+        "hyperelastic",
+        "empirical",
+        "empirical-incompressible",
+    ):
         assert {"capacitance_error_at_max", "strain_error_at_max"} <= set(std["models"][model])
     # the isotropic model is far low at 150 %, the empirical model close (paper, Figure 2a)
     assert std["models"]["isotropic"]["capacitance_error_at_max"] < -0.10
@@ -59,7 +67,9 @@ def test_results_json_contract(analyzed):
 def test_ratios_recovered_from_frames(analyzed):
     # the virtual lab's truth: ν_w = 0.30 → 0.39, ν_t = 0.62 → 0.56 at gauge strain; the
     # analysis measures against nominal strain (as the paper), which reads ν_w slightly high
-    nu_w = PoissonCurve.from_dict(analyzed.results["designs"]["standard"]["poisson"]["nu_w"]["hencky"])
+    nu_w = PoissonCurve.from_dict(
+        analyzed.results["designs"]["standard"]["poisson"]["nu_w"]["hencky"]
+    )
     assert nu_w(0.05) == pytest.approx(0.30, abs=0.03)
     assert nu_w(1.5) == pytest.approx(0.39, abs=0.03)
     assert nu_w(1.5) > nu_w(0.05)  # strain dependent, rising as the paper found
@@ -81,7 +91,11 @@ def test_existing_output_needs_force_and_cache_is_reused(analyzed, campaign):
     before = {p.name for p in (analyzed.out / "cache").iterdir()}
     again = analysis.analyze(campaign, analyzed.out, force=True)
     assert {p.name for p in (again.out / "cache").iterdir()} == before
-    assert again.results["designs"]["standard"]["models"] == analyzed.results["designs"]["standard"]["models"]
+    same = [
+        json.dumps(r.results["designs"]["standard"]["models"], sort_keys=True)
+        for r in (again, analyzed)
+    ]
+    assert same[0] == same[1]  # (as text: NaN, where Eq 4 is past its pole, is not == NaN)
 
 
 def test_bad_sample_is_left_out_and_named(campaign, tmp_path):
@@ -92,6 +106,8 @@ def test_bad_sample_is_left_out_and_named(campaign, tmp_path):
     assert "standard-1" in res["excluded_samples"]
     assert res["designs"]["standard"]["n_samples"] == 1
     assert "standard-1" in res["designs"]["standard"]["excluded"]
+    # its only width-view sample is gone: ν_w comes from near incompressibility
+    assert "no width view" in res["designs"]["standard"]["poisson"]["source"]
 
 
 def test_nothing_usable_is_exit_2(campaign, tmp_path, capsys):
@@ -125,6 +141,8 @@ def test_rule_of_mixtures_interpolates_in_volume_fraction():
 
 def test_dask_local_cluster(campaign, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         res = analysis.analyze(campaign, scheduler=cluster.scheduler_address).results
     assert res["designs"]["standard"]["n_samples"] == 2

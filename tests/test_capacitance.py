@@ -245,4 +245,8 @@ def test_local_gauge_factor_matches_finite_difference():
 def test_laminate_model_is_the_stack_solution():
     stack = standard_stack()
     e = np.array([0.0, 0.5, 1.5])
-    assert_allclose(cap.predict(e, "laminate", c0=C0, stack=stack), C0 * solve(stack, e).capacitance_ratio, rtol=1e-14)
+    assert_allclose(
+        cap.predict(e, "laminate", c0=C0, stack=stack),
+        C0 * solve(stack, e).capacitance_ratio,
+        rtol=1e-14,
+    )

@@ -84,7 +84,8 @@ class AnalysisSettings:
     width_roi_mm : float
         Length of the region the width is averaged over (the paper: 40–45 mm).
     thickness_roi_mm : float
-        Length of the tracked region in side views (ours: 4 mm).
+        Length of the tracked region in side views (ours: 2 mm, a quarter of the virtual
+        lab's 8 mm view, so that the material stays in view from one frame to the next).
     transition_threshold : float
         Share of the stretchable length above which the transition correction is applied
         (the paper: "more than 10 %").
@@ -109,7 +110,7 @@ class AnalysisSettings:
     min_nu_strain: float = 0.025
     grid_step: float = 0.05
     width_roi_mm: float = 40.0
-    thickness_roi_mm: float = 4.0
+    thickness_roi_mm: float = 2.0
     transition_threshold: float = 0.10
     transition_factor: float = capacitance.DEFAULT_TRANSITION_FACTOR
     incompressible_sum: float | None = None
@@ -277,7 +278,10 @@ def _frame_ratios(
     result.decode_s = time.perf_counter() - t
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
-    good = (flags == "") & np.isfinite(value) & np.isfinite(strain)
+    serious = np.array(
+        [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
+    )
+    good = ~serious & np.isfinite(value) & np.isfinite(strain)
     if not good.any():
         raise StretchcapError(
             f"sample {sample.id}: the gauge found no {sample.view} in any frame "
@@ -311,7 +315,9 @@ def _frame_ratios(
 # per design
 
 
-def _pooled(results: Sequence[SampleResult], view: str, column: str) -> tuple[np.ndarray, np.ndarray]:
+def _pooled(
+    results: Sequence[SampleResult], view: str, column: str
+) -> tuple[np.ndarray, np.ndarray]:
     parts = [r.arrays[column] for r in results if r.view == view and column in r.arrays]
     if not parts:
         return np.empty(0), np.empty(0)
@@ -362,6 +368,23 @@ def rule_of_mixtures(
     coefs = np.array([np.pad(c.coefficients, (0, m - len(c.coefficients))) for *_, c in measured])
     out = [np.polyval(np.polyfit(phi, coefs[:, k], 1), target) for k in range(m)]
     return PoissonCurve(tuple(out), definition=measured[0][2].definition)
+
+
+def _both_ratios(
+    nu_w: PoissonCurve | None, nu_t: PoissonCurve | None, k: float
+) -> tuple[PoissonCurve, PoissonCurve, str | None]:
+    """ν_w and ν_t, the missing one (no sample of that view) from ν_w + ν_t = K (the paper's
+    near incompressibility of the dielectric, Figure 2b)."""
+    if nu_w is not None and nu_t is not None:
+        return nu_w, nu_t, None
+    known = nu_w if nu_w is not None else nu_t
+    assert known is not None
+    other = PoissonCurve(
+        (k - known.coefficients[0], *(-c for c in known.coefficients[1:])), definition="hencky"
+    )
+    if nu_w is None:
+        return other, known, f"ν_w = {k:g} − ν_t: no width view"
+    return known, other, f"ν_t = {k:g} − ν_w: no thickness view"
 
 
 @dataclass
@@ -511,19 +534,27 @@ def summarize_design(
                 "at_constant_strain": float(h(settings.constant_nu_strain)),
                 "n_samples": sum(1 for r in results if r.view == view and r.frames is not None),
             }
-    measured_nu = bool(design.measure_poisson and "nu_w" in fits and "nu_t" in fits)
+    k_default = settings.incompressible_sum
+    if k_default is None:
+        k_default = capacitance.DEFAULT_INCOMPRESSIBLE_SUM
+    measured_nu = bool(design.measure_poisson and ("nu_w" in fits or "nu_t" in fits))
     model_params: dict[str, dict[str, Any]] = {}
     bootstrap_builder: Callable[[Sequence[SampleResult]], dict[str, Any] | None]
     if measured_nu:
-        nu_w, nu_t = fits["nu_w"]["hencky"], fits["nu_t"]["hencky"]
-        total = PoissonCurve(
-            tuple(np.add(nu_w.coefficients, nu_t.coefficients)), definition="hencky"
+        nu_w, nu_t, derived = _both_ratios(
+            fits.get("nu_w", {}).get("hencky"), fits.get("nu_t", {}).get("hencky"), k_default
         )
-        poisson["sum"] = {"hencky": total.to_dict()}
-        poisson["source"] = "measured"
-        k = settings.incompressible_sum
-        if k is None:
-            k = float(np.mean(total(np.linspace(0.0, max_strain, 31))))
+        poisson["source"] = "measured" if derived is None else f"measured ({derived})"
+        if derived is None:
+            total = PoissonCurve(
+                tuple(np.add(nu_w.coefficients, nu_t.coefficients)), definition="hencky"
+            )
+            poisson["sum"] = {"hencky": total.to_dict()}
+            k = settings.incompressible_sum
+            if k is None:
+                k = float(np.mean(total(np.linspace(0.0, max_strain, 31))))
+        else:
+            k = k_default
         poisson["incompressible_sum"] = k
         for model, params in capacitance.paper_model_set(
             nu_w, nu_t, k, settings.constant_nu_strain
@@ -532,8 +563,11 @@ def summarize_design(
 
         def bootstrap_builder(pick: Sequence[SampleResult]) -> dict[str, Any] | None:
             w, t = _fit_nu(pick, "width", "hencky"), _fit_nu(pick, "thickness", "hencky")
-            if w is None or t is None:
-                return None
+            if (w is None) != (fits.get("nu_w") is None) or (t is None) != (
+                fits.get("nu_t") is None
+            ):
+                return None  # a resample without a view the design has
+            w, t, _ = _both_ratios(w, t, k_default)
             return {"model": "empirical", "nu_w": w, "nu_t": t}
 
         boot_name = "empirical"
@@ -566,10 +600,14 @@ def summarize_design(
         thicknesses = {round(t, 9) for t, *_ in measured}
         if len(thicknesses) >= 2 and abs(design.thickness / reference["thickness"] - 1) > 0.05:
             w_x = rule_of_mixtures(
-                design.thickness, design.electrode_thickness, [(t, te, w) for t, te, w, _ in measured]
+                design.thickness,
+                design.electrode_thickness,
+                [(t, te, w) for t, te, w, _ in measured],
             )
             t_x = rule_of_mixtures(
-                design.thickness, design.electrode_thickness, [(t, te, tt) for t, te, _, tt in measured]
+                design.thickness,
+                design.electrode_thickness,
+                [(t, te, tt) for t, te, _, tt in measured],
             )
             poisson["thickness_extrapolated"] = {"nu_w": w_x.to_dict(), "nu_t": t_x.to_dict()}
             model_params["empirical (thickness-extrapolated ν)"] = {
@@ -655,9 +693,7 @@ def _hash_inputs(sample: Any, settings: AnalysisSettings) -> str:
     h = hashlib.sha256()
     h.update(__version__.encode())
     h.update(json.dumps(settings.to_dict(), sort_keys=True, default=str).encode())
-    h.update(
-        repr((sample.id, sample.design, sample.view, sample.l0, sample.px_per_mm)).encode()
-    )
+    h.update(repr((sample.id, sample.design, sample.view, sample.l0, sample.px_per_mm)).encode())
     h.update(repr(sample.clock_offset_s).encode())
     for path in _sample_files(sample):
         h.update(path.name.encode())
@@ -762,8 +798,13 @@ def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, 
     if not measured:
         return None
     name = "standard" if "standard" in summaries else next(iter(summaries))
-    if summaries.get(name) is None or summaries[name].results["poisson"].get("source") != "measured":
-        name = next(n for n, s in summaries.items() if s.results["poisson"].get("source") == "measured")
+    if (
+        summaries.get(name) is None
+        or summaries[name].results["poisson"].get("source") != "measured"
+    ):
+        name = next(
+            n for n, s in summaries.items() if s.results["poisson"].get("source") == "measured"
+        )
     std = summaries[name]
     mean = std.poisson_mean
     mean = mean[(mean.direction == "w") & (mean.definition == "hencky") & mean["mean"].notna()]
@@ -907,7 +948,11 @@ def _collect(
         cap_rows.append(df)
     cols_p = ["design", "sample", "direction", "frame", "strain", "nu_hencky", "nu_cauchy",
               "dimension_mm", "flags"]  # fmt: skip
-    poisson = pd.concat(poisson_rows, ignore_index=True)[cols_p] if poisson_rows else pd.DataFrame(columns=cols_p)
+    poisson = (
+        pd.concat(poisson_rows, ignore_index=True)[cols_p]
+        if poisson_rows
+        else pd.DataFrame(columns=cols_p)
+    )
     cap = pd.concat(cap_rows, ignore_index=True)
     results = {
         "schema_version": SCHEMA_VERSION,
@@ -1061,7 +1106,9 @@ def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
         }
 
 
-def truth_check(result: CampaignResult, campaign_folder: str | os.PathLike, design: str = "standard") -> dict[str, float]:
+def truth_check(
+    result: CampaignResult, campaign_folder: str | os.PathLike, design: str = "standard"
+) -> dict[str, float]:
     """Compare a design's predictions at its largest strain with a virtual campaign's truth.
 
     Reads ``truth/<sample>.csv`` of a campaign written by :mod:`stretchcap.simulate` (the

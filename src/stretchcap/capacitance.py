@@ -538,7 +538,9 @@ for _spec in (
         False,
         _lr_empirical_inc,
     ),
-    ModelSpec("effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", False, _lr_exponent),
+    ModelSpec(
+        "effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", False, _lr_exponent
+    ),
     ModelSpec("laminate", laminate, "layer-stack mechanics", False, _Laminate),
 ):
     register_model(_spec)

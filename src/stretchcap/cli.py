@@ -99,7 +99,11 @@ def _jsonable(v: Any) -> Any:
 
 
 FORMAT = click.option(
-    "--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json", "csv"]),
+    default="table",
+    show_default=True,
 )
 
 
@@ -125,18 +129,31 @@ _MODEL_PARAMS = {
 def model_options(func: Any) -> Any:
     """The model options shared by ``predict`` and ``strain`` (DESIGN.md)."""
     opts = [
-        click.option("--model", "model", default=None, help="Model name (see `stretchcap predict --help`)."),
+        click.option(
+            "--model", "model", default=None, help="Model name (see `stretchcap predict --help`)."
+        ),
         click.option("--c0-pf", type=float, default=None, help="Capacitance at rest [pF]."),
         click.option("--length-mm", type=float, default=None, help="Gauge length [mm]."),
         click.option("--width-mm", type=float, default=None, help="Electrode width [mm]."),
         click.option("--thickness-mm", type=float, default=None, help="Dielectric thickness [mm]."),
         click.option("--eps-r", type=float, default=None, help="Relative permittivity [-]."),
-        click.option("--fringe", is_flag=True, help="Palmer's fringe-field factor on C0 (an upper bound)."),
+        click.option(
+            "--fringe", is_flag=True, help="Palmer's fringe-field factor on C0 (an upper bound)."
+        ),
         click.option("--nu-w", default=None, help="ν_w coefficients A[,B,..] (constant first)."),
         click.option("--nu-t", default=None, help="ν_t coefficients A[,B,..] (constant first)."),
-        click.option("--incompressible-sum", type=float, default=None, help="K = ν_w + ν_t (default 0.94)."),
-        click.option("--transition-mm", type=float, default=None, help="Transition length at each end [mm]."),
-        click.option("--transition-factor", type=float, default=None, help="Transition strain / gauge strain (0.5)."),
+        click.option(
+            "--incompressible-sum", type=float, default=None, help="K = ν_w + ν_t (default 0.94)."
+        ),
+        click.option(
+            "--transition-mm", type=float, default=None, help="Transition length at each end [mm]."
+        ),
+        click.option(
+            "--transition-factor",
+            type=float,
+            default=None,
+            help="Transition strain / gauge strain (0.5).",
+        ),
     ]
     for opt in reversed(opts):
         func = opt(func)
@@ -152,11 +169,15 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     if model is None:
         raise StretchcapError(f"--model is required; valid names: {', '.join(MODELS)}")
     if model not in MODELS:
-        raise StretchcapError(f"invalid model selection {model!r}; valid names: {', '.join(MODELS)}")
+        raise StretchcapError(
+            f"invalid model selection {model!r}; valid names: {', '.join(MODELS)}"
+        )
     dims = [o[k] for k in ("length_mm", "width_mm", "thickness_mm", "eps_r")]
     if o["c0_pf"] is not None:
         if o["width_mm"] is not None or o["thickness_mm"] is not None or o["eps_r"] is not None:
-            raise StretchcapError("give either --c0-pf or the geometry (--length-mm ... --eps-r), not both")
+            raise StretchcapError(
+                "give either --c0-pf or the geometry (--length-mm ... --eps-r), not both"
+            )
         if not (np.isfinite(o["c0_pf"]) and o["c0_pf"] > 0):
             raise StretchcapError(f"--c0-pf {o['c0_pf']!r}: must be a positive number of pF")
         if o["fringe"]:
@@ -206,7 +227,13 @@ _MODEL_OPTION_KEYS = (
 
 @cli.command()
 @model_options
-@click.option("--strain", "strain_grid", default="0:1.5:0.1", show_default=True, help="START:STOP:STEP (fraction).")
+@click.option(
+    "--strain",
+    "strain_grid",
+    default="0:1.5:0.1",
+    show_default=True,
+    help="START:STOP:STEP (fraction).",
+)
 @FORMAT
 def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     """Capacitance of a sensor against strain by one of the paper's models."""
@@ -228,11 +255,25 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
 
 @cli.command()
 @model_options
-@click.option("--capacitance-pf", "capacitance_pf", multiple=True, type=float, help="Reading(s) [pF]; more may follow.")
-@click.option("--model-file", type=click.Path(dir_okay=False), default=None, help="A calibrated model (JSON).")
+@click.option(
+    "--capacitance-pf",
+    "capacitance_pf",
+    multiple=True,
+    type=float,
+    help="Reading(s) [pF]; more may follow.",
+)
+@click.option(
+    "--model-file", type=click.Path(dir_okay=False), default=None, help="A calibrated model (JSON)."
+)
 @click.argument("rest", nargs=-1)
 @FORMAT
-def strain(capacitance_pf: tuple[float, ...], model_file: str | None, rest: tuple[str, ...], fmt: str, **o: Any) -> None:
+def strain(
+    capacitance_pf: tuple[float, ...],
+    model_file: str | None,
+    rest: tuple[str, ...],
+    fmt: str,
+    **o: Any,
+) -> None:
     """Strain read from capacitance readings through a model (the inverse of predict)."""
     from stretchcap import capacitance
 
@@ -253,9 +294,13 @@ def strain(capacitance_pf: tuple[float, ...], model_file: str | None, rest: tupl
         emit(columns, fmt, extra)
         return
     if files:
-        raise StretchcapError(f"{files[0]!r} is not a capacitance in pF (a READINGS.csv needs --model-file)")
+        raise StretchcapError(
+            f"{files[0]!r} is not a capacitance in pF (a READINGS.csv needs --model-file)"
+        )
     if not values:
-        raise StretchcapError("give --capacitance-pf V [V ...] or --model-file M.json [READINGS.csv]")
+        raise StretchcapError(
+            "give --capacitance-pf V [V ...] or --model-file M.json [READINGS.csv]"
+        )
     model, c0, params = model_from_options(o)
     c = np.array(values) * 1e-12
     eps = capacitance.strain_from_capacitance(c, model, errors="nan", c0=c0, **params)
@@ -263,8 +308,13 @@ def strain(capacitance_pf: tuple[float, ...], model_file: str | None, rest: tupl
     emit(
         {"capacitance_pf": c * 1e12, "strain": eps, "flags": flags},
         fmt,
-        {"model": model, "c0_pf": c0 * 1e12, "range": capacitance.invertible_range(model, **params)},
+        {
+            "model": model,
+            "c0_pf": c0 * 1e12,
+            "range": capacitance.invertible_range(model, **params),
+        },
     )
+
 
 # ---------------------------------------------------------------------------------------------
 # demo
@@ -287,15 +337,24 @@ def print_paper_comparison(max_strain: float = 1.5, step: float = 0.1) -> None:
         try:
             columns[name] = capacitance.predict(strain, name, c0=1.0, **params)
         except StretchcapError:  # Eq 4 past its pole: evaluate point by point
-            columns[name] = np.array([_or_nan(capacitance.predict, e, name, params) for e in strain])
+            columns[name] = np.array(
+                [_or_nan(capacitance.predict, e, name, params) for e in strain]
+            )
     for i, e in enumerate(strain):
         table.add_row(f"{100 * e:.0f}", *(_cell(float(columns[n][i])) for n in models))
     console.print(table)
     ref = float(columns["empirical"][-1])
     errors = capacitance.model_errors(max_strain, ref, 1.0, models)
-    err = Table("model", "C error", "strain read", title=f"error at {100 * max_strain:.0f} % vs the empirical model")
+    err = Table(
+        "model",
+        "C error",
+        "strain read",
+        title=f"error at {100 * max_strain:.0f} % vs the empirical model",
+    )
     for name, e in errors.items():
-        err.add_row(name, f"{100 * e['capacitance_error']:+.1f} %", f"{100 * e['strain_error']:+.1f} %")
+        err.add_row(
+            name, f"{100 * e['capacitance_error']:+.1f} %", f"{100 * e['strain_error']:+.1f} %"
+        )
     console.print(err)
 
 
@@ -307,9 +366,18 @@ def _or_nan(func: Any, e: float, name: str, params: dict[str, Any]) -> float:
 
 
 @cli.command()
-@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder [./stretchcap-demo].")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the virtual campaign.")
-@click.option("--workers", type=int, default=2, show_default=True, help="Processes for the samples.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder [./stretchcap-demo].",
+)
+@click.option(
+    "--seed", type=int, default=0, show_default=True, help="Seed of the virtual campaign."
+)
+@click.option(
+    "--workers", type=int, default=2, show_default=True, help="Processes for the samples."
+)
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
 def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     """Simulate the paper's campaign with the virtual lab, analyze it and print the summary."""
@@ -411,6 +479,7 @@ def measure_cmd(
             os.unlink(tmp)
         raise
 
+
 # ---------------------------------------------------------------------------------------------
 # simulate (virtual lab)
 
@@ -507,12 +576,21 @@ def _pct_cell(v: Any) -> str:
 
 @cli.command()
 @click.argument("experiment", metavar="EXPERIMENT", type=click.Path())
-@click.option("--out", type=click.Path(file_okay=False), default=None, help="Output folder [EXPERIMENT/results].")
-@click.option("--workers", type=int, default=1, show_default=True, help="Processes for the samples.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder [EXPERIMENT/results].",
+)
+@click.option(
+    "--workers", type=int, default=1, show_default=True, help="Processes for the samples."
+)
 @click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
 @FORMAT
-def analyze(experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str) -> None:
+def analyze(
+    experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str
+) -> None:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
     from pathlib import Path
 
@@ -533,6 +611,7 @@ def analyze(experiment: str, out: str | None, workers: int, scheduler: str | Non
     for sid, why in result.results["excluded_samples"].items():
         click.echo(f"left out {sid}: {why}", err=True)
     click.echo(f"report: {result.out / 'report.html'}")
+
 
 # ---------------------------------------------------------------------------------------------
 # calibrate and export

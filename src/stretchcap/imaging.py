@@ -32,7 +32,7 @@ import os
 import re
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import cv2
@@ -45,6 +45,7 @@ from stretchcap.errors import InputFileError, StretchcapError
 
 __all__ = [
     "FLAGS",
+    "INFORMATIONAL_FLAGS",
     "GaugeResult",
     "ThicknessTracker",
     "edge_centroid",
@@ -67,7 +68,11 @@ FLAGS = {
     "outliers-rejected": "some rows were rejected as outliers (speckle, dirt, a defect)",
     "tilt-above-limit": "the strip's tilt exceeds max_tilt_deg",
     "roi-longer-than-strip": "the region is longer than the frame or than the visible strip",
+    "track-lost": "the tracked material was not found again in this frame",
 }
+
+INFORMATIONAL_FLAGS = frozenset({"outliers-rejected"})
+"""Flags that report what the gauge did but leave the value usable."""
 
 _AXES = ("vertical", "horizontal")
 _POLARITIES = ("auto", "dark", "light")
@@ -632,24 +637,36 @@ def measure_thickness(
 class ThicknessTracker:
     """Thickness of the same piece of material over a series of side-view frames.
 
-    The first frame fixes the region (``roi_mm`` long, centred, or ``centre_px``). In each
-    later frame the previous frame's patch (the region's rows, the dielectric's columns with
-    a margin of electrode) is stretched along the length by the axial stretch between the
-    two frames and found again by normalised cross-correlation (``cv2.matchTemplate``,
-    ``TM_CCOEFF_NORMED``) with a sub-pixel parabolic peak; the region moves and grows with
-    the material whether one grip or both move. Without a stretch the ratio is searched over
-    ``scales``. The sample needs some texture or thickness variation along its length.
+    The paper found the thickness "by tracking the thickness change of a specified area over
+    two subsequent images". The tracker does exactly that, and chains the changes:
+
+    1. in each frame an anchor region (``roi_mm`` long, centred, or at ``centre_px``) is
+       measured and its patch (the region's rows, the dielectric's columns with a margin of
+       electrode) kept;
+    2. in the next frame that patch, stretched along the length by the axial stretch between
+       the two frames, is found again by normalised cross-correlation
+       (``cv2.matchTemplate``, ``TM_CCOEFF_NORMED``, sub-pixel parabolic peak) and measured:
+       the ratio of the two is the thickness stretch of that material between the frames;
+    3. the reported thickness is the first anchor's thickness times the product of the
+       ratios, so it follows one material's thickness even when the material moves through
+       and out of the view (a fixed camera and a moving grip), and does not mix in the
+       variation of thickness along the sample.
+
+    A frame whose patch is not found, or whose measurement fails, is flagged and skipped; the
+    next frame is tracked from the last good anchor. Without a stretch the ratio between
+    frames is searched over ``scales``. The sample needs some texture or thickness variation
+    along its length.
 
     Parameters
     ----------
     px_per_mm : float
         Scale [px/mm].
     roi_mm : float
-        Length of the tracked region in the first frame [mm].
+        Length of the anchor region [mm].
     axis : {"vertical", "horizontal"}
         Direction of the sample's length in the frame.
     centre_px : float, optional
-        Centre of the region along the length in the first frame [px].
+        Centre of the anchor region along the length [px]; the frame's centre by default.
     scales : sequence of float
         Candidate stretch ratios between consecutive frames when no stretch is given [-].
     """
@@ -671,6 +688,9 @@ class ThicknessTracker:
         self._patch: np.ndarray | None = None
         self._cols = (0, 0)
         self._stretch: float | None = None
+        self._anchor_mm = float("nan")  # the anchor's thickness in its frame
+        self._chain = float("nan")  # thickness of the first material, chained [mm]
+        self._shift = 0.0  # how far the material moved along the length last time [px]
 
     def update(self, image: np.ndarray | None, axial_stretch: float | None = None) -> GaugeResult:
         """Measure the next frame.
@@ -678,7 +698,7 @@ class ThicknessTracker:
         Parameters
         ----------
         image : ndarray or None
-            Gray side-view frame (None: "unreadable"; the region is kept for the next one).
+            Gray side-view frame (None: "unreadable"; the anchor is kept for the next one).
         axial_stretch : float, optional
             Axial stretch λ = 1 + ε of the sample at this frame, relative to any fixed
             reference (only ratios between frames are used) [-].
@@ -686,35 +706,71 @@ class ThicknessTracker:
         Returns
         -------
         GaugeResult
-            Thickness [mm] of the tracked material; ``region_px`` is where it is now.
+            Chained thickness [mm] of the first frame's material; ``region_px`` is where the
+            tracked patch is in this frame.
         """
         gray = None if image is None else read_array(image)
         if gray is None:
             return _failed(["unreadable"], self.region or (np.nan, np.nan))
         frame = _orient(gray, self.axis)
-        if self._patch is not None:
-            ratio = None
-            if axial_stretch is not None and self._stretch is not None:
-                ratio = float(axial_stretch) / self._stretch
-            self.region = self._locate(frame, ratio)
-        result = measure_thickness(
-            gray,
-            self.px_per_mm,
-            self.roi_mm,
-            self.axis,
-            region=self.region,
+        if self._patch is None:
+            anchor = self._anchor(gray, frame, axial_stretch)
+            if np.isfinite(anchor.value_mm):
+                self._chain = anchor.value_mm
+            return anchor
+        ratio = None
+        if axial_stretch is not None and self._stretch is not None:
+            ratio = float(axial_stretch) / self._stretch
+        start, stop = self._locate(frame, ratio)
+        lo, hi = max(start, 0.0), min(stop, float(frame.shape[0]))
+        if hi - lo < 0.3 * (stop - start):
+            return _failed(["track-lost"], (start, stop))
+        tracked = measure_thickness(gray, self.px_per_mm, self.roi_mm, self.axis, region=(lo, hi))
+        if not np.isfinite(tracked.value_mm) or set(tracked.flags) - INFORMATIONAL_FLAGS:
+            return tracked if tracked.flags else _failed(["track-lost"], (start, stop))
+        change = tracked.value_mm / self._anchor_mm
+        self._shift = 0.5 * (start + stop) - 0.5 * sum(self.region)
+        anchor = self._anchor(gray, frame, axial_stretch)
+        if not np.isfinite(anchor.value_mm):
+            return anchor
+        self._chain *= change
+        return replace(
+            tracked,
+            value_mm=self._chain,
+            std_mm=tracked.std_mm * self._chain / tracked.value_mm,
         )
-        if self.region is None:
-            self.region = result.region_px
-        if np.isfinite(result.value_mm):
-            centre = np.nanmedian(result.centre_px)
-            half = 0.5 * result.value_mm * self.px_per_mm + 2 * WINDOW_PX
-            self._cols = (max(int(centre - half), 0), min(int(centre + half) + 1, frame.shape[1]))
+
+    def _anchor(
+        self, gray: np.ndarray, frame: np.ndarray, axial_stretch: float | None
+    ) -> GaugeResult:
+        """Measure the anchor region of this frame and keep its patch for the next one."""
+        result = measure_thickness(
+            gray, self.px_per_mm, self.roi_mm, self.axis, region=self._anchor_region(frame)
+        )
+        if not np.isfinite(result.value_mm):
+            return result
+        self.region = result.region_px
+        self._anchor_mm = result.value_mm
+        centre = np.nanmedian(result.centre_px)
+        half = 0.5 * result.value_mm * self.px_per_mm + 2 * WINDOW_PX
+        self._cols = (max(int(centre - half), 0), min(int(centre + half) + 1, frame.shape[1]))
         r0, r1 = (int(round(v)) for v in self.region)
         if self._cols[1] > self._cols[0] and r1 - r0 > 8:
             self._patch = frame[max(r0, 0) : r1, self._cols[0] : self._cols[1]].astype(np.float32)
         self._stretch = None if axial_stretch is None else float(axial_stretch)
         return result
+
+    def _anchor_region(self, frame: np.ndarray) -> tuple[float, float] | None:
+        """The anchor: at ``centre_px`` or the frame's centre, moved against the material's
+        last motion by half of it, so that the material stays in view in the next frame."""
+        length = frame.shape[0]
+        half = 0.5 * self.roi_mm * self.px_per_mm
+        centre = 0.5 * (length - 1) if self.centre_px is None else float(self.centre_px)
+        centre -= 0.5 * self._shift
+        centre = min(max(centre, half), length - half)
+        if self.centre_px is None and self._shift == 0.0:
+            return None
+        return (centre - half, centre + half)
 
     def _locate(self, frame: np.ndarray, ratio: float | None) -> tuple[float, float]:
         """Where the previous patch, stretched by ``ratio``, is in ``frame``: (start, stop)."""
@@ -722,14 +778,14 @@ class ThicknessTracker:
         c0, c1 = self._cols
         pad = 2 * WINDOW_PX
         lo, hi = max(c0 - pad, 0), min(c1 + pad, frame.shape[1])
-        band = frame[:, lo:hi].astype(np.float32)
+        band = _texture_only(frame[:, lo:hi].astype(np.float32))
         best = (-np.inf, 0.0, 1.0)
         for q in [ratio] if ratio is not None else self.scales:
             h = int(round(patch.shape[0] * q))
             if h < 8 or h > band.shape[0] or patch.shape[1] > band.shape[1]:
                 continue
             templ = cv2.resize(patch, (patch.shape[1], h), interpolation=cv2.INTER_LINEAR)
-            score = cv2.matchTemplate(band, templ, cv2.TM_CCOEFF_NORMED)
+            score = cv2.matchTemplate(band, _texture_only(templ), cv2.TM_CCOEFF_NORMED)
             line = score[:, score.max(axis=0).argmax()]
             y = int(line.argmax())
             if line[y] > best[0]:
@@ -738,6 +794,17 @@ class ThicknessTracker:
         r0, r1 = self.region
         start = top + (r0 - round(r0)) * q
         return (start, start + (r1 - r0) * q)
+
+
+def _texture_only(image: np.ndarray) -> np.ndarray:
+    """The image less its mean along the length (per column).
+
+    A side view is nearly the same on every row (two parallel edges); what tells one piece
+    of material from another is its texture and its small thickness variation. Matching
+    what is left after removing the column means keeps the edges from dominating the
+    correlation, which would otherwise be almost flat along the length.
+    """
+    return image - image.mean(axis=0, keepdims=True)
 
 
 def _parabolic_peak(values: np.ndarray, i: int) -> float:

@@ -446,8 +446,6 @@ def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
     )
 
 
-
-
 def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
     """Capacitance of a stack-modelled sensor, C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`).
 

@@ -41,8 +41,6 @@ __all__ = [
 ]
 
 
-
-
 def subtract_tabs(
     c_total: Numeric,
     tab_area: float,

@@ -108,8 +108,6 @@ class LinearFit:
         return like(y - h, x), like(y + h, x)
 
 
-
-
 def fit_polynomial(
     x: ArrayLike, y: ArrayLike, degree: int = 1, weights: ArrayLike | None = None
 ) -> LinearFit:
