@@ -190,3 +190,46 @@ def test_imada_frames_and_force_on_one_clock():
     band = (slice(112, 195), slice(265, 310))  # SOURCE.md: rows ≈ 112–195, gap x ≈ 265–310
     before, after = frames[142].image[band].mean(), frames[143].image[band].mean()
     assert after < 0.5 * before
+
+
+# --- end to end: the virtual lab's files, read and synchronized ---------------------------------
+
+
+@pytest.fixture(scope="module")
+def virtual_campaign(tmp_path_factory):
+    from stretchcap.simulate import simulate_campaign
+
+    root = tmp_path_factory.mktemp("lab") / "lab"
+    simulate_campaign(root, designs=["standard"], samples=4, seed=11)
+    return root
+
+
+def test_simulate_read_sync_recovers_offset_and_capacitance(virtual_campaign):
+    """simulate → read → sync: the true clock offset within its uncertainty (4σ, or 20 ms,
+    the LCR's reading interval is 50 ms) and the true capacitance within the noise."""
+    import json
+
+    from stretchcap.io import read_bluehill, read_e4980, read_manifest
+    from stretchcap.measurement import series_capacitance
+
+    campaign, _ = read_manifest(virtual_campaign)
+    truth = json.loads((virtual_campaign / "truth" / "campaign.json").read_text())
+    for sample in campaign.samples:
+        true = truth["samples"][sample.id]
+        tensile, _ = read_bluehill(sample.tensile)
+        lcr, _ = read_e4980(sample.lcr)
+        synced = align(tensile, lcr, l0_m=sample.l0)
+        err = synced.offset_s - true["clock_offset_s"]
+        assert abs(err) <= max(4 * synced.offset_std_s, 0.020), (sample.id, err)
+        # capacitance: the series-corrected total minus the tabs against the truth file's
+        # active capacitance at the same LCR readings, below the sag (strain < 100 %)
+        rows = pd.read_csv(virtual_campaign / "truth" / f"{sample.id}.csv")
+        rows = rows[rows["kind"] == "lcr"].reset_index(drop=True)
+        rec = synced.lcr.merge(rows, left_on="host_time_s", right_on="time_s", suffixes=("", "_t"))
+        use = rec["nominal_strain"].between(0.0, 1.0)
+        cs = series_capacitance(rec["capacitance_f"], rec["dissipation"])[use] * 1e12
+        active = cs - true["tab_capacitance_pf"]
+        resid = active - rec["capacitance_pf"][use]
+        # the virtual meter's noise: 0.02 pF ⊕ 0.05 % of ~50-120 pF ≈ 0.07 pF rms
+        assert abs(resid.mean()) < 0.05
+        assert resid.std() < 0.12
