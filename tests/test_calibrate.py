@@ -1,7 +1,6 @@
 """calibrate(): the effective exponent of Eq 5 from capacitance against strain, and its CLI."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,13 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap import capacitance as cap
 from stretchcap.cli import main
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.export import CalibratedModel, calibrate, read_calibration_data
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-STRETCHSENSE = DATA / "stretchsense" / "StretchTesting.csv"
 
 C0 = 50e-12
 N_TRUE = (1.32, -0.06)  # n(ε) = 1 − ν_w + ν_t of the paper's ratios: 1.32 − 0.10 ε (ours: −0.06)
@@ -178,11 +175,7 @@ def _strain_errors(model_name, params, c0, strain, capacitance):
 
 
 def test_stretchsense_half_and_half(capsys):
-    if not STRETCHSENSE.exists():
-        pytest.skip(
-            "reference data ../shared/data/stretchsense/StretchTesting.csv not present (see shared/data/README.md)"
-        )
-    d = read_calibration_data(STRETCHSENSE)
+    d = read_calibration_data(shared_data("stretchsense", "StretchTesting.csv"))
     trials = sorted(set(d.groups), key=lambda t: int(t[1:]))
     first = np.isin(d.groups, trials[: len(trials) // 2])  # calibrate on T1–T10, check on T11–T20
     model = calibrate(d.strain[first], d.capacitance[first], groups=d.groups[first], seed=0)

@@ -4,26 +4,14 @@ from __future__ import annotations
 
 import io
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap.errors import InputFileError
 from stretchcap.io import parse_bluehill, read_bluehill
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-def _data(folder: str, name: str) -> Path:
-    path = DATA / folder / name
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/{folder}/{name} not present (see shared/data/README.md)"
-        )
-    return path
-
 
 # rows, time span, max load, extra checks: shared/data/bluehill/SOURCE.md
 FIXTURES = [
@@ -39,7 +27,7 @@ FIXTURES = [
 
 @pytest.mark.parametrize(("name", "rows", "t_end", "max_load", "encoding", "sep"), FIXTURES)
 def test_fixture_shape_and_ranges(name, rows, t_end, max_load, encoding, sep):
-    df, md = read_bluehill(_data("bluehill", name))
+    df, md = read_bluehill(shared_data("bluehill", name))
     assert len(df) == rows
     assert md["encoding"] == encoding and md["delimiter"] == sep
     assert {"time_s", "extension_m", "load_n"} <= set(df.columns)
@@ -51,7 +39,7 @@ def test_fixture_shape_and_ranges(name, rows, t_end, max_load, encoding, sep):
 
 
 def test_as627_units_and_results():
-    df, md = read_bluehill(_data("bluehill", "en-as627.csv"))
+    df, md = read_bluehill(shared_data("bluehill", "en-as627.csv"))
     assert md["units"]["time_s"] == "sec"  # the file writes (sec)
     assert md["results"]["Material"] == "7075 Aluminum"
     assert md["results"]["Maximum Load"] == 22840.0 and md["result_units"]["Maximum Load"] == "N"
@@ -62,7 +50,7 @@ def test_as627_units_and_results():
 
 
 def test_pymechtest_percent_thousands_and_ids():
-    df, md = read_bluehill(_data("bluehill", "en-pymechtest-tens-yield-1.csv"))
+    df, md = read_bluehill(shared_data("bluehill", "en-pymechtest-tens-yield-1.csv"))
     assert md["results"]["Specimen ID"] == "009"  # leading zeros kept as text
     assert md["results"]["Modulus (Automatic Young's)"] == 178383.19763  # thousands separator
     # metadata stress equals the column maximum to 4 decimals (SOURCE.md)
@@ -70,12 +58,12 @@ def test_pymechtest_percent_thousands_and_ids():
         df["stress_pa"].max(), md["results"]["Tensile stress at Tensile strength"] * 1e6, atol=1e2
     )
     assert_allclose(df["strain"].max(), 1.5715e-2, rtol=1e-9)  # % → fraction
-    _, md2 = read_bluehill(_data("bluehill", "en-pymechtest-no-ids-1.csv"))
+    _, md2 = read_bluehill(shared_data("bluehill", "en-pymechtest-no-ids-1.csv"))
     assert md2["results"]["Specimen ID"] is None  # line is just "Specimen ID"
 
 
 def test_polish_decimal_comma_and_localized_names():
-    df, md = read_bluehill(_data("bluehill", "pl-rychlowski.csv"))
+    df, md = read_bluehill(shared_data("bluehill", "pl-rychlowski.csv"))
     assert md["decimal"] == ","
     assert md["columns"]["time_s"] == "Godzina" and md["columns"]["load_n"] == "Obciążenie"
     assert md["results"]["Właściwości próbki : Szerokość"] == 6.66
@@ -86,7 +74,7 @@ def test_polish_decimal_comma_and_localized_names():
 
 
 def test_chinese_gbk_cycles_percent():
-    df, md = read_bluehill(_data("bluehill", "zh-qiu-cyclic.csv"))
+    df, md = read_bluehill(shared_data("bluehill", "zh-qiu-cyclic.csv"))
     assert md["results"] == {} and md["header_line"] == 1
     assert list(df.columns) == ["time_s", "extension_m", "load_n", "strain", "stress_pa", "cycle"]
     assert_allclose(df["strain"].max(), 0.50, atol=1e-3)  # 50 % in the file
@@ -95,7 +83,7 @@ def test_chinese_gbk_cycles_percent():
 
 
 def test_parse_accepts_streams_and_text():
-    path = _data("bluehill", "en-as627.csv")
+    path = shared_data("bluehill", "en-as627.csv")
     a, _ = read_bluehill(path)
     b, _ = parse_bluehill(io.BytesIO(path.read_bytes()))
     c, _ = parse_bluehill(path.read_text())

@@ -10,23 +10,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_frame_times, read_frame_times, read_frames
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-def _data(folder: str, name: str) -> Path:
-    path = DATA / folder / name
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/{folder}/{name} not present (see shared/data/README.md)"
-        )
-    return path
-
 
 def test_imada_frame_times_labview():
-    df, md = read_frame_times(_data("imada_ut", "img_png/_image_times.txt"))
+    df, md = read_frame_times(shared_data("imada_ut", "img_png/_image_times.txt"))
     assert md["layout"] == "labview" and len(df) == 153  # SOURCE.md: 153 rows
     assert df["frame"].iloc[0] == 1 and df["frame"].iloc[-1] == 153
     assert_allclose(df["time_s"].iloc[[0, 143, 152]], [-9.886074e-2, 16.322, 17.207], atol=1e-3)
@@ -34,8 +24,8 @@ def test_imada_frame_times_labview():
 
 
 def test_imada_frames_palette_png_matched_by_number():
-    times, _ = read_frame_times(_data("imada_ut", "img_png/_image_times.txt"))
-    frames = read_frames(_data("imada_ut", "img_png"), times)
+    times, _ = read_frame_times(shared_data("imada_ut", "img_png/_image_times.txt"))
+    frames = read_frames(shared_data("imada_ut", "img_png"), times)
     assert len(frames) == 144 and len(frames.unmatched_times) == 9  # rows 145-153 have no PNG
     first = frames[0]
     assert first.name == "Cam_00001.png" and first.image.shape == (280, 600)
@@ -47,7 +37,7 @@ def test_imada_frames_palette_png_matched_by_number():
 
 
 def test_mudic_palette_tiff_gray():
-    frames = read_frames(_data("mudic_frames", "ut_151.tif").parent)
+    frames = read_frames(shared_data("mudic_frames", "ut_151.tif").parent)
     assert frames.names[0] == "ut_151.tif" and np.isnan(frames[0].time_s)
     img = frames[0].image
     assert img.shape == (2050, 871) and img.dtype == np.uint8

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import os
 import warnings
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from _shared import DATA
 from stretchcap.errors import StretchcapError
 from stretchcap.io import (
     parse_bluehill,
@@ -21,7 +21,6 @@ from stretchcap.io import (
 )
 from stretchcap.io.imada import parse_imada
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 HEAD_LINES = 80  # the large fixtures are cut to their first lines to keep the test fast
 
 INLINE = {

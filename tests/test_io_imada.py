@@ -7,20 +7,15 @@ from pathlib import Path
 import pytest
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap.errors import InputFileError
 from stretchcap.io.imada import parse_imada, read_imada
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 LOG = "data_tensile/1mm_100 overlap infill.csv"
 
 
 def _log() -> Path:
-    path = DATA / "imada_ut" / LOG
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/imada_ut/{LOG} not present (see shared/data/README.md)"
-        )
-    return path
+    return shared_data("imada_ut", LOG)
 
 
 def test_imada_log():

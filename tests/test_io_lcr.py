@@ -13,10 +13,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_e4980, parse_stretchsense, read_e4980, read_stretchsense
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 FETCH = """\
 +5.01234E-11,+1.23456E-03,+0
@@ -132,13 +131,7 @@ def test_truncated_host_csv_is_nan_not_crash():
 
 
 def _stretchsense() -> Path:
-    path = DATA / "stretchsense" / "StretchTesting.csv"
-    if not path.exists():
-        pytest.skip(
-            "reference data ../shared/data/stretchsense/StretchTesting.csv not present "
-            "(see shared/data/README.md)"
-        )
-    return path
+    return shared_data("stretchsense", "StretchTesting.csv")
 
 
 def test_stretchsense_tidy():

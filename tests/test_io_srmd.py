@@ -3,24 +3,13 @@
 from __future__ import annotations
 
 import io
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _shared import shared_data
 from stretchcap.errors import InputFileError
 from stretchcap.io import parse_srmd, parse_treloar, read_srmd, read_treloar
-
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-def _data(folder: str, name: str) -> Path:
-    path = DATA / folder / name
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/{folder}/{name} not present (see shared/data/README.md)"
-        )
-    return path
 
 
 @pytest.mark.parametrize(
@@ -32,7 +21,7 @@ def _data(folder: str, name: str) -> Path:
     ],
 )
 def test_read_srmd(name, rows, material, max_strain):
-    data, meta = read_srmd(_data("srmd", name))
+    data, meta = read_srmd(shared_data("srmd", name))
     assert len(data) == rows
     assert meta["material"] == material
     assert meta["Specimen Width (mm)"] == "6"
@@ -45,14 +34,14 @@ def test_read_srmd(name, rows, material, max_strain):
 
 
 def test_srmd_broken_time_column_flagged():
-    _, meta = read_srmd(_data("srmd", "Ecoflex 00-30.csv"))
+    _, meta = read_srmd(shared_data("srmd", "Ecoflex 00-30.csv"))
     assert meta["time_monotonic"] is False  # SOURCE.md quirk: time jumps back after 40.9 s
-    _, meta = read_srmd(_data("srmd", "Dragon Skin 10 MEDIUM.csv"))
+    _, meta = read_srmd(shared_data("srmd", "Dragon Skin 10 MEDIUM.csv"))
     assert meta["time_monotonic"] is True
 
 
 def test_read_treloar():
-    data, meta = read_treloar(_data("treloar1944", "Treloar.txt"))
+    data, meta = read_treloar(shared_data("treloar1944", "Treloar.txt"))
     # SOURCE.md: 25 uniaxial, 14 pure-shear, 17 equibiaxial rows; first row (1, 0)
     assert meta["n_points"] == {"uniaxial": 25, "pure-shear": 14, "equibiaxial": 17}
     uni = data[data["mode"] == "uniaxial"]

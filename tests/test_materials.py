@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _shared import shared_data
 from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_srmd, read_treloar
@@ -27,8 +27,6 @@ from stretchcap.materials import (
     uniaxial,
 )
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
 EXAMPLES = [
     NeoHooke(0.1e6),
     MooneyRivlin(0.08e6, 0.02e6),
@@ -38,15 +36,6 @@ EXAMPLES = [
     Hyperfoam([0.2e6, 0.01e6], [2.0, 6.0], [0.25, 0.4]),
     BlatzKo(0.1e6),
 ]
-
-
-def _data(folder: str, name: str) -> Path:
-    path = DATA / folder / name
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/{folder}/{name} not present (see shared/data/README.md)"
-        )
-    return path
 
 
 @pytest.mark.parametrize("material", EXAMPLES, ids=lambda m: m.name)
@@ -129,7 +118,7 @@ def test_material_from_dict_field_units():
 
 
 def _treloar_uniaxial():
-    data, _ = read_treloar(_data("treloar1944", "Treloar.txt"))
+    data, _ = read_treloar(shared_data("treloar1944", "Treloar.txt"))
     uni = data[data["mode"] == "uniaxial"]
     return uni["stretch"].to_numpy(), uni["stress_pa"].to_numpy()
 
@@ -161,7 +150,7 @@ def test_fitted_three_term_ogden_reproduces_treloar():
 @pytest.mark.parametrize("name", ["Dragon Skin 10 MEDIUM.csv", "Ecoflex 00-30.csv"])
 @pytest.mark.parametrize("model", ["yeoh", "ogden2"])
 def test_fit_srmd_silicones_with_stability_verdict(name, model):
-    data, _ = read_srmd(_data("srmd", name))
+    data, _ = read_srmd(shared_data("srmd", name))
     material, result = fit(model, data["strain"], data["stress_pa"])
     # both models follow these pull-to-failure curves to within 10 % median (our check)
     assert result.median_relative_error < 0.10
@@ -185,7 +174,7 @@ def test_fit_with_lateral_strain_identifies_poisson():
     assert result.parameters["poisson"] == pytest.approx(0.3, abs=0.01)
 
 
-def test_fit_refuses_bad_data():
+def test_fit_refuses_badshared_data():
     eps = np.linspace(0, 1, 10)
     with pytest.raises(StretchcapError, match="too few"):
         fit("ogden3", eps[:5], eps[:5])
@@ -216,7 +205,7 @@ def test_cli_fit_material_srmd_and_errors(tmp_path, capsys):
         main(
             [
                 "fit-material",
-                str(_data("srmd", "Ecoflex 00-30.csv")),
+                str(shared_data("srmd", "Ecoflex 00-30.csv")),
                 "--model",
                 "yeoh",
                 "--format",

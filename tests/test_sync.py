@@ -9,12 +9,12 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
+from _shared import shared_data
 from stretchcap.errors import StretchcapError
 from stretchcap.io import parse_bluehill, parse_e4980, read_frame_times, read_frames
 from stretchcap.io.imada import read_imada
 from stretchcap.sync import align, estimate_offset, fracture_time, offset_from_event
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 L0 = 0.110  # m, the docs/manifest.md example
 RATE = 0.005  # m/s, the paper's 5 mm/s
 
@@ -163,12 +163,7 @@ def test_offset_from_event():
 
 
 def _imada(name: str) -> Path:
-    path = DATA / "imada_ut" / name
-    if not path.exists():
-        pytest.skip(
-            f"reference data ../shared/data/imada_ut/{name} not present (see shared/data/README.md)"
-        )
-    return path
+    return shared_data("imada_ut", name)
 
 
 def test_imada_frames_and_force_on_one_clock():
