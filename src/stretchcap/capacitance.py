@@ -312,6 +312,47 @@ def _evaluate(log_ratio: _LogRatio, strain: Any, c0: float, model: str) -> Any:
 
 
 # ---------------------------------------------------------------------------------------------
+# each model reduced to ln(C/C0): shared by its public function, predict and the inverse
+
+
+def _lr_isotropic() -> _LogRatio:
+    return _Power((1.0,))
+
+
+def _lr_linear(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
+    return _LinearElastic(
+        _constant_nu(nu_w, "nu_w", "linear-elastic"), _constant_nu(nu_t, "nu_t", "linear-elastic")
+    )
+
+
+def _lr_hyper(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
+    a, b = _constant_nu(nu_w, "nu_w", "hyperelastic"), _constant_nu(nu_t, "nu_t", "hyperelastic")
+    return _Power((1.0 - a + b,))
+
+
+def _lr_hyper_inc(nu_w: NuLike) -> _LogRatio:
+    return _Power((2.0 * (1.0 - _constant_nu(nu_w, "nu_w", "hyperelastic-incompressible")),))
+
+
+def _lr_empirical(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
+    return _Power(_exponent(nu_w, nu_t, None))
+
+
+def _lr_empirical_inc(
+    nu_w: NuLike, incompressible_sum: float = DEFAULT_INCOMPRESSIBLE_SUM
+) -> _LogRatio:
+    k = float(incompressible_sum)
+    if not np.isfinite(k):
+        raise StretchcapError(f"incompressible_sum = {incompressible_sum!r} must be finite")
+    return _Power(_exponent(nu_w, None, k))
+
+
+def _lr_exponent(exponent: NuLike) -> _LogRatio:
+    n = as_curve(exponent, "exponent")
+    return _Power(n.coefficients if isinstance(n, PoissonCurve) else n)
+
+
+# ---------------------------------------------------------------------------------------------
 # the models
 
 
@@ -330,7 +371,7 @@ def isotropic(strain: Any, c0: float) -> Any:
     numeric
         Capacitance [F], of the kind of ``strain``.
     """
-    return _evaluate(_Power((1.0,)), strain, c0, "isotropic")
+    return _evaluate(_lr_isotropic(), strain, c0, "isotropic")
 
 
 def linear_elastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
@@ -346,9 +387,7 @@ def linear_elastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
     nu_w, nu_t : float
         Constant Poisson's ratios in width and thickness [-] (the paper: values at 5 %).
     """
-    a = _constant_nu(nu_w, "nu_w", "linear-elastic")
-    b = _constant_nu(nu_t, "nu_t", "linear-elastic")
-    return _evaluate(_LinearElastic(a, b), strain, c0, "linear-elastic")
+    return _evaluate(_lr_linear(nu_w, nu_t), strain, c0, "linear-elastic")
 
 
 def hyperelastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
@@ -363,9 +402,7 @@ def hyperelastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
     nu_w, nu_t : float
         Constant Hencky Poisson's ratios in width and thickness [-].
     """
-    a = _constant_nu(nu_w, "nu_w", "hyperelastic")
-    b = _constant_nu(nu_t, "nu_t", "hyperelastic")
-    return _evaluate(_Power((1.0 - a + b,)), strain, c0, "hyperelastic")
+    return _evaluate(_lr_hyper(nu_w, nu_t), strain, c0, "hyperelastic")
 
 
 def hyperelastic_incompressible(strain: Any, c0: float, nu_w: float) -> Any:
@@ -382,8 +419,7 @@ def hyperelastic_incompressible(strain: Any, c0: float, nu_w: float) -> Any:
     nu_w : float
         Constant Hencky Poisson's ratio in width [-].
     """
-    a = _constant_nu(nu_w, "nu_w", "hyperelastic-incompressible")
-    return _evaluate(_Power((2.0 * (1.0 - a),)), strain, c0, "hyperelastic-incompressible")
+    return _evaluate(_lr_hyper_inc(nu_w), strain, c0, "hyperelastic-incompressible")
 
 
 def empirical(strain: Any, c0: float, nu_w: NuLike, nu_t: NuLike) -> Any:
@@ -399,7 +435,7 @@ def empirical(strain: Any, c0: float, nu_w: NuLike, nu_t: NuLike) -> Any:
         Hencky Poisson's ratios in width and thickness as functions of strain [-];
         coefficients are constant first (``(0.30, 0.06)`` is 0.30 + 0.06 ε).
     """
-    return _evaluate(_Power(_exponent(nu_w, nu_t, None)), strain, c0, "empirical")
+    return _evaluate(_lr_empirical(nu_w, nu_t), strain, c0, "empirical")
 
 
 def empirical_incompressible(
@@ -418,10 +454,8 @@ def empirical_incompressible(
     incompressible_sum : float
         K = ν_w + ν_t [-]; the paper measured 0.94 (1 is an incompressible dielectric).
     """
-    k = float(incompressible_sum)
-    if not np.isfinite(k):
-        raise StretchcapError(f"incompressible_sum = {incompressible_sum!r} must be finite")
-    return _evaluate(_Power(_exponent(nu_w, None, k)), strain, c0, "empirical-incompressible")
+    lr = _lr_empirical_inc(nu_w, incompressible_sum)
+    return _evaluate(lr, strain, c0, "empirical-incompressible")
 
 
 def effective_exponent(strain: Any, c0: float, exponent: NuLike) -> Any:
@@ -474,40 +508,6 @@ class ModelSpec:
     equation: str
     constant_nu: bool
     log_ratio: Callable[..., _LogRatio]
-
-
-def _lr_isotropic() -> _LogRatio:
-    return _Power((1.0,))
-
-
-def _lr_linear(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
-    return _LinearElastic(
-        _constant_nu(nu_w, "nu_w", "linear-elastic"), _constant_nu(nu_t, "nu_t", "linear-elastic")
-    )
-
-
-def _lr_hyper(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
-    a, b = _constant_nu(nu_w, "nu_w", "hyperelastic"), _constant_nu(nu_t, "nu_t", "hyperelastic")
-    return _Power((1.0 - a + b,))
-
-
-def _lr_hyper_inc(nu_w: NuLike) -> _LogRatio:
-    return _Power((2.0 * (1.0 - _constant_nu(nu_w, "nu_w", "hyperelastic-incompressible")),))
-
-
-def _lr_empirical(nu_w: NuLike, nu_t: NuLike) -> _LogRatio:
-    return _Power(_exponent(nu_w, nu_t, None))
-
-
-def _lr_empirical_inc(
-    nu_w: NuLike, incompressible_sum: float = DEFAULT_INCOMPRESSIBLE_SUM
-) -> _LogRatio:
-    return _Power(_exponent(nu_w, None, float(incompressible_sum)))
-
-
-def _lr_exponent(exponent: NuLike) -> _LogRatio:
-    n = as_curve(exponent, "exponent")
-    return _Power(n.coefficients if isinstance(n, PoissonCurve) else n)
 
 
 MODELS: dict[str, ModelSpec] = {}
