@@ -156,3 +156,30 @@ def test_toml_syntax_error_has_line(tmp_path):
 def test_missing_manifest(tmp_path):
     with pytest.raises(InputFileError, match="experiment.toml: cannot read"):
         read_manifest(tmp_path)
+
+
+def test_view_is_needed_only_with_frames(tmp_path):
+    # a prediction-only sample (capacitance alone) has no view; one with frames must say it
+    base = """
+schema_version = 1
+name = "prediction only"
+
+[designs.d]
+length_mm = 100.0
+width_mm = 10.0
+thickness_mm = 0.6
+eps_r = 3.0
+
+[[samples]]
+id = "s1"
+design = "d"
+l0_mm = 110.0
+tensile = "t.csv"
+lcr = "l.csv"
+"""
+    campaign, _ = parse_manifest(base, root=tmp_path, check_files=False)
+    assert campaign.samples[0].view is None
+    with pytest.raises(InputFileError, match="view: needed with frames"):
+        parse_manifest(
+            base + 'frames = "f"\nframe_times = "f.csv"\n', root=tmp_path, check_files=False
+        )

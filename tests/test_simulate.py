@@ -35,8 +35,8 @@ DESIGN_FIELDS = {
     "transition_length_mm",
     "measure_poisson",
 }
-SAMPLE_FIELDS = {"id", "design", "view", "l0_mm", "tensile", "lcr"}
-FRAME_FIELDS = {"frames", "frame_times", "px_per_mm"}
+SAMPLE_FIELDS = {"id", "design", "l0_mm", "tensile", "lcr"}
+FRAME_FIELDS = {"view", "frames", "frame_times", "px_per_mm"}  # only samples with frames
 
 
 @pytest.fixture(scope="module")

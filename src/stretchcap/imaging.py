@@ -78,6 +78,7 @@ _AXES = ("vertical", "horizontal")
 _POLARITIES = ("auto", "dark", "light")
 WINDOW_PX = 7  # half width of the per-row edge window [px]; holds ±3σ of a σ = 2 px blur
 _BAND_ROWS = 16  # rows averaged for the coarse edge search [px]
+_PERSIST_PX = 3  # px a half-level crossing must stay inside the strip to count
 _MAD = 1.4826  # MAD → standard deviation for normal data
 
 
@@ -317,22 +318,58 @@ def _strip_pair(profile: np.ndarray, polarity: str) -> tuple[int, int, str, floa
     return best
 
 
-def _band_edges(block: np.ndarray, coarse: float, sign: float, reach: int) -> np.ndarray:
-    """Per-row coarse edge: gradient extremum in bands of rows, median-filtered across bands,
-    interpolated to rows."""
+def _band_edges(
+    block: np.ndarray, coarse: float, sign: float, side: int, level: float, reach: int
+) -> np.ndarray:
+    """Per-row coarse edge: the strip's outermost crossing of ``level`` in bands of rows.
+
+    Each band (``_BAND_ROWS`` rows averaged, smoothed σ = 1 px across) is searched within
+    ``reach`` px of ``coarse``, walking from the background side (``side`` +1: the left
+    edge, towards larger columns; −1: the right edge), for the first pixel where the profile
+    crosses ``level`` into the strip (``sign`` +1: a light strip) and stays inside for
+    ``_PERSIST_PX`` px; linear interpolation gives the crossing. The strongest gradient in
+    the band is the fallback where no crossing is found. Band positions are median-filtered
+    across 5 bands and interpolated to rows.
+
+    The silhouette's edge, not the strongest gradient: a bevel or a ridge inside the strip
+    (a bright rim, a shadow line) can have a steeper gradient than the strip's own edge.
+    """
     n, m = block.shape
     nb = max(n // _BAND_ROWS, 1)
     rows = n // nb
     bands = block[: nb * rows].reshape(nb, rows, m).mean(axis=1)
     lo, hi = max(int(coarse) - reach, 1), min(int(coarse) + reach + 1, m - 1)
-    g = sign * np.gradient(gaussian_filter1d(bands[:, lo - 1 : hi + 1], 1.5, axis=1), axis=1)
-    g = g[:, 1:-1]
-    peak = np.argmax(g, axis=1)
-    pos = lo + peak.astype(float)
+    smooth = gaussian_filter1d(bands[:, lo - 1 : hi + 1], 1.0, axis=1)[:, ::side]
+    inside = sign * (smooth - level) > 0
+    entered = ~inside[:, :-_PERSIST_PX]
+    for k in range(1, _PERSIST_PX + 1):
+        entered &= inside[:, k : inside.shape[1] - _PERSIST_PX + k]
+    found = entered.any(axis=1)
+    i = np.argmax(entered, axis=1)  # the last pixel outside, in the searched order
+    a, b = np.take_along_axis(smooth, np.c_[i, i + 1], axis=1).T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cross = i + np.clip((level - a) / (b - a), 0.0, 1.0)
+    grad = sign * np.gradient(smooth, axis=1)
+    cross = np.where(found, cross, np.argmax(grad, axis=1).astype(float))
+    span = smooth.shape[1] - 1
+    pos = lo - 1 + (cross if side > 0 else span - cross)
     if nb >= 5:
         pos = median_filter(pos, size=5, mode="nearest")
     centres = (np.arange(nb) + 0.5) * rows - 0.5
     return np.interp(np.arange(n), centres, pos)
+
+
+def _half_levels(
+    profile: np.ndarray, left: int, right: int, sign: float, gap: int, reach: int
+) -> tuple[float, float]:
+    """Half-maximum levels of the two edges in the mean profile: halfway between the strip's
+    median level and the background's extreme (darkest for a light strip, ``sign`` +1)
+    within ``reach`` px outside each edge (the adjacent background: an electrode in a side
+    view, not the light beyond it)."""
+    inner = profile[left + gap : right - gap + 1] if right - left > 2 * gap else profile[left:right]
+    strip = float(np.median(inner)) if inner.size else 0.5 * (profile[left] + profile[right])
+    outer = [profile[max(left - reach, 0) : left + 1], profile[right : right + reach + 1]]
+    return tuple(0.5 * (strip + sign * float(np.min(sign * o))) for o in outer)
 
 
 def _step_height(profile: np.ndarray, left: int, right: int, gap: int) -> float:
@@ -492,8 +529,12 @@ def _measure_block(
     outside_cols = np.r_[0 : max(left - reach, 0), min(right + reach, m) : m]
     noise = _noise(block[::4][:, outside_cols] if outside_cols.size >= 8 else block[::4])
     sign = 1.0 if pol == "light" else -1.0
+    half = _half_levels(profile, left, right, sign, gap, reach)
     coarse = np.column_stack(
-        [_band_edges(block, left, sign, reach), _band_edges(block, right, -sign, reach)]
+        [
+            _band_edges(block, left, sign, 1, half[0], reach),
+            _band_edges(block, right, sign, -1, half[1], reach),
+        ]
     )
     if coarse.min() < gap or coarse.max() > m - 1 - gap:
         return _failed(flags + ["touches-border"])

@@ -735,8 +735,6 @@ def _run_sample(sample: _Sample, folder: Path) -> dict[str, Any]:
     entry: dict[str, Any] = {
         "id": sample.id,
         "design": sample.design,
-        # the manifest requires a view; a sample without frames (prediction-only) says "width"
-        "view": sample.view or "width",
         "l0_mm": round(g.stretchable_length * 1e3, 1),
         "tensile": f"{sample.id}/tensile.csv",
         "lcr": f"{sample.id}/lcr.csv",
@@ -753,6 +751,7 @@ def _run_sample(sample: _Sample, folder: Path) -> dict[str, Any]:
             {"time_s": ".3f"},
         )
         entry.update(
+            view=sample.view,
             frames=f"{sample.id}/frames",
             frame_times=f"{sample.id}/frame_times.csv",
             px_per_mm=round(_camera(sample)[0] * 1e-3, 6),

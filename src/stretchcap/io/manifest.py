@@ -50,7 +50,7 @@ _DESIGN = {
 _SAMPLE = {
     "id": (str, True, None),
     "design": (str, True, None),
-    "view": (str, True, None),
+    "view": (str, False, None),
     "l0_mm": (float, True, None),
     "tensile": (str, True, None),
     "lcr": (str, True, None),
@@ -90,7 +90,7 @@ class Sample:
 
     id: str
     design: str
-    view: str
+    view: str | None
     l0: float
     tensile: Path
     lcr: Path
@@ -274,7 +274,9 @@ def _sample(
 ) -> Sample:
     where = f"samples[{index}]."
     f = _fields(table, _SAMPLE, where, name, _line_of(text))
-    if f["view"] not in VIEWS:
+    if f["view"] is None and f["frames"] is not None:
+        raise InputFileError(name, f"{where}view: needed with frames ('width' or 'thickness')")
+    if f["view"] is not None and f["view"] not in VIEWS:
         raise InputFileError(name, f"{where}view = {f['view']!r}: expected 'width' or 'thickness'")
     if f["design"] not in designs:
         raise InputFileError(
