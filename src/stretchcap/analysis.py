@@ -205,10 +205,11 @@ def _process(sample: Any, design: Any, settings: AnalysisSettings, result: Sampl
 
     from stretchcap import io, measurement, sync
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # a reader's unit warnings go to the notes below
+    with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
+        warnings.simplefilter("always")  # units, say) go into the sample's notes
         tensile, _ = io.read_bluehill(sample.tensile)
         lcr, lcr_meta = io.read_e4980(sample.lcr)
+    result.notes.extend(str(w.message) for w in caught)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
         frame_times, _ = io.read_frame_times(sample.frame_times)

@@ -1,20 +1,48 @@
-"""Finite-element validation of the laminate model with FElupe (the optional extra ``fem``).
+r"""Finite-element validation of the laminate model with FElupe (the optional extra ``fem``).
 
 :func:`fem_strip` models a strip of a thickness-symmetric stack in 3D: one eighth of it
 (symmetry planes x = 0 at mid-length, y = 0 at mid-width, z = 0 at the dielectric's
-mid-plane), trilinear hexahedra on a grid graded toward the free side face and the grip,
-the end x = L/2 held by a grip (axial displacement prescribed, lateral displacements zero).
+mid-plane), trilinear hexahedra, the end x = L/2 held by a grip (axial displacement
+prescribed, lateral displacements zero). With ``length=None`` the strip is infinitely long
+and only its mid-length cross-section is modelled: a slice one cell long in generalized
+plane strain (uniform axial stretch, cross-section free), the limit of a long strip far from
+its grips.
+
+Mesh (graded, so that refining by 2 keeps the grading; :func:`_graded`):
+
+- across the half width, ``n_width`` cells in geometric progression, the one at the free
+  side face ``width_grading`` times narrower than the one at the centre line;
+- through the thickness, ``n_layer`` cells in each half-dielectric and each electrode,
+  graded by ``layer_grading`` toward every dielectric–electrode interface (where the free
+  face meets the interface the stress is singular);
+- along the half length, ``n_length`` cells, the one at the grip ``length_grading`` times
+  longer than the one at mid-length.
+
 The dielectric uses FElupe's three-field nearly-incompressible solid
 (``SolidBodyNearlyIncompressible``, which does not lock); electrodes are displacement-based.
 Materials map one to one: :class:`~stretchcap.materials.CompressibleNeoHooke` →
 ``felupe.NeoHooke(mu, bulk)``; :class:`~stretchcap.materials.Hyperfoam` → FElupe's
-``storakers`` (needs the optional ``tensortrax`` package); :class:`~stretchcap.materials.NeoHooke` → nearly incompressible
-with κ = 5000 μ.
+``storakers`` (Eq :eq:`hyperfoam`, needs the optional ``tensortrax`` package);
+:class:`~stretchcap.materials.NeoHooke` → nearly incompressible with κ = 5000 μ.
 
-Measured at mid-length (x = 0): the strip's width (side-face displacement averaged through
-the thickness), the width at the top surface (what a top-view camera sees), the dielectric's
+Measured at mid-length (x = 0), from nodal displacements (exact integrals of the trilinear
+field), with the axial stretch λ_L there (:eq:`fem-local-stretch`):
+
+.. math:: \lambda_w = \frac{1}{H}\int_0^H \Big(1 + \frac{u_y(W/2, z)}{W/2}\Big)\,dz,\qquad
+   \lambda_{w,\mathrm{top}} = 1 + \frac{u_y(W/2, H)}{W/2}
+   :label: fem-width
+
+.. math:: \lambda_t(y) = 1 + \frac{u_z(y, H_d/2)}{H_d/2},\qquad
+   \bar\lambda_t = \frac{2}{W}\int_0^{W/2}\lambda_t(y)\,dy,\qquad
+   \lambda_{t,\mathrm{face}} = \lambda_t(W/2)
+   :label: fem-thickness
+
+with H the half-stack thickness, H_d the dielectric's thickness and W the width (reference
+coordinates): the strip's width averaged through the thickness (the cross-section's area
+over its thickness), the top surface's width (what a top-view camera sees), the dielectric's
 thickness averaged over the width (what sets the capacitance) and at the free side face
-(what a side-view camera sees). FElupe is GPL-3.0 and is imported inside the functions.
+(the distance between the two interfaces there: what a side-view camera sees). The centre
+values use the cell at y = 0. FElupe is GPL-3.0 and is imported inside the functions.
 """
 
 from __future__ import annotations
@@ -23,37 +51,55 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from stretchcap.errors import ConvergenceError, StretchcapError
 from stretchcap.laminate import Stack
 from stretchcap.materials import CompressibleNeoHooke, Hyperfoam, Material, NeoHooke
 
-__all__ = ["FemStripResult", "fem_strip", "free_edge_difference"]
+__all__ = [
+    "FemStripResult",
+    "fem_strip",
+    "free_edge_difference",
+    "edge_layer_width",
+    "richardson",
+    "convergence_study",
+    "DEFAULT_MESH",
+]
+
+#: Mesh of :func:`free_edge_difference`: the middle mesh of the convergence study in
+#: docs/mechanics.md, within ≈ 1e-3 of the extrapolated free-edge differences.
+DEFAULT_MESH: dict[str, float] = {"n_width": 32, "n_layer": 8}
 
 
 @dataclass(frozen=True)
 class FemStripResult:
-    """Hencky ratios at mid-length of a strip; all arrays over ``strain``.
+    """Hencky ratios −ln λ / ln λ_L at mid-length of a strip; arrays over ``strain``.
 
     Attributes
     ----------
     strain : ndarray
         Applied engineering strain of the strip's length (grip to grip) [-].
     local_strain : ndarray
-        Axial engineering strain at mid-length (above ``strain``: the grips hold the ends'
-        lateral contraction, so the middle strains more); the ratios use this one [-].
+        Axial engineering strain at mid-length (above ``strain`` for a finite strip: the
+        grips hold the ends' lateral contraction, so the middle strains more); the ratios
+        use this one [-].
     nu_w : ndarray
-        From the strip's width (side face, averaged through the thickness) [-].
+        From the strip's width averaged through the thickness, Eq :eq:`fem-width` [-].
     nu_w_top : ndarray
         From the width of the top surface [-].
     nu_w_centre : ndarray
-        From the local width strain at the centre line (y = 0) [-].
+        From the local width strain at the centre line (y = 0, z = 0) [-].
     nu_t : ndarray
-        Dielectric, from its thickness averaged over the width [-].
+        Dielectric, from its thickness averaged over the width, Eq :eq:`fem-thickness` [-].
     nu_t_face : ndarray
         Dielectric, from its thickness at the free side face [-].
     nu_t_centre : ndarray
         Dielectric, at the centre line [-].
+    y : ndarray
+        Reference distance of the interface nodes from the centre line [m].
+    nu_t_profile : ndarray
+        Dielectric's ν_t(y), shape (len(strain), len(y)) [-].
     n_cells : int
     """
 
@@ -65,6 +111,8 @@ class FemStripResult:
     nu_t: np.ndarray
     nu_t_face: np.ndarray
     nu_t_centre: np.ndarray
+    y: np.ndarray
+    nu_t_profile: np.ndarray
     n_cells: int
 
 
@@ -97,9 +145,22 @@ def _umat(material: Material, fem: Any, dielectric: bool):
 
 
 def _graded(length: float, n: int, ratio: float) -> np.ndarray:
-    """n cells on [0, length], sizes growing geometrically by ``ratio`` toward ``length``."""
-    sizes = ratio ** (np.arange(n) / max(n - 1, 1) * -1.0)
+    """n + 1 nodes on [0, length]; cell sizes geometric, the last ``ratio`` × the first."""
+    sizes = ratio ** (np.arange(n) / max(n - 1, 1))
     return np.concatenate([[0.0], np.cumsum(sizes) / sizes.sum() * length])
+
+
+def _thickness_nodes(stack: Stack, n_layer: int, grading: float) -> tuple[np.ndarray, np.ndarray]:
+    """z nodes of the half stack (fine at each interface) and the layer bounds."""
+    d = stack.dielectric_index
+    upper = stack.layers[d + 1 :]
+    bounds = np.cumsum([0.0, stack.layers[d].thickness / 2] + [u.thickness for u in upper])
+    half_d = bounds[1] - _graded(bounds[1], n_layer, grading)[::-1]  # fine at the interface
+    parts = [half_d]
+    for k, (a, b) in enumerate(zip(bounds[1:-1], bounds[2:], strict=True)):
+        ratio = grading if k == len(upper) - 1 else 1.0  # the outer layer: fine inside only
+        parts.append(a + _graded(b - a, n_layer, ratio))
+    return np.unique(np.concatenate(parts)), bounds
 
 
 def _solve_step(fem: Any, field: Any, items: list, bounds: dict, move: float, strain: float):
@@ -120,18 +181,46 @@ def _solve_step(fem: Any, field: Any, items: list, bounds: dict, move: float, st
     field.link(res.x)
 
 
-def _ratio(lam: np.ndarray, ll: np.ndarray) -> np.ndarray:
-    return -np.log(lam) / np.log(ll)
+def _ratio(lam: Any, ll: Any) -> np.ndarray:
+    return -np.log(np.asarray(lam)) / np.log(np.asarray(ll))
+
+
+def _check_symmetric(stack: Stack) -> None:
+    layers, d = stack.layers, stack.dielectric_index
+    if [(u.thickness, u.material) for u in layers[d + 1 :]] != [
+        (b.thickness, b.material) for b in reversed(layers[:d])
+    ]:
+        raise StretchcapError("fem_strip: the stack must be symmetric about the dielectric")
+
+
+def _bodies(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray) -> list:
+    """One FElupe solid per half-layer (dielectric first), on the shared mesh points."""
+    d = stack.dielectric_index
+    cz = mesh.points[mesh.cells].mean(axis=1)[:, 2]
+    layer_of_cell = np.searchsorted(bounds_z, cz) - 1  # 0 = dielectric half, 1.. upward
+    items = []
+    for k, layer in enumerate(stack.layers[d:]):
+        sub = fem.Mesh(mesh.points, mesh.cells[layer_of_cell == k], mesh.cell_type)
+        sub_field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(sub), dim=3)])
+        umat, bulk = _umat(layer.material, fem, dielectric=k == 0)
+        if bulk is None:
+            items.append(fem.SolidBody(umat, sub_field))
+        else:
+            items.append(fem.SolidBodyNearlyIncompressible(umat, sub_field, bulk=bulk))
+    return items
 
 
 def fem_strip(
     stack: Stack,
-    length: float,
+    length: float | None,
     width: float,
     strain: Any,
     n_length: int = 12,
-    n_width: int = 8,
-    n_layer: int = 2,
+    n_width: int = 16,
+    n_layer: int = 4,
+    width_grading: float = 20.0,
+    layer_grading: float = 3.0,
+    length_grading: float = 4.0,
     max_step: float = 0.5,
 ) -> FemStripResult:
     """Stretch a strip of ``stack`` in 3D with FElupe; ratios at mid-length.
@@ -141,15 +230,22 @@ def fem_strip(
     stack : Stack
         Must be symmetric about the dielectric's mid-plane (e.g. electrode, dielectric,
         electrode with equal electrodes).
-    length, width : float
-        Grip-to-grip length L and width w [m].
+    length : float or None
+        Grip-to-grip length L [m]; None for an infinitely long strip (the mid-length
+        cross-section as a generalized-plane-strain slice, no grips).
+    width : float
+        Width W [m].
     strain : array_like
         Increasing engineering strains > 0 at which results are taken [-]; each is a load
         step continued from the previous one.
     n_length, n_width : int
-        Cells along the half length and the half width.
+        Cells along the half length (ignored for ``length=None``) and the half width.
     n_layer : int
-        Cells through each half-layer.
+        Cells through each half-dielectric and each electrode.
+    width_grading, layer_grading, length_grading : float
+        Size ratios of the largest to the smallest cell across the width (smallest at the
+        free face), through each layer (smallest at the interfaces) and along the length
+        (smallest at mid-length) [-].
     max_step : float
         Largest strain increment of a load step [-].
 
@@ -162,100 +258,193 @@ def fem_strip(
     eps = np.asarray(strain, dtype=float).ravel()
     if eps.size == 0 or np.any(eps <= 0) or np.any(np.diff(eps) <= 0):
         raise StretchcapError(f"fem_strip: strain must increase and be > 0 (got {eps})")
-    layers = stack.layers
-    d = stack.dielectric_index
-    upper = layers[d + 1 :]
-    if [(u.thickness, u.material) for u in upper] != [
-        (b.thickness, b.material) for b in reversed(layers[:d])
-    ]:
-        raise StretchcapError("fem_strip: the stack must be symmetric about the dielectric")
-    # z: half the dielectric, then the layers above it
-    bounds_z = np.cumsum([0.0, layers[d].thickness / 2] + [u.thickness for u in upper])
-    z = np.unique(
-        np.concatenate(
-            [
-                np.linspace(a, b, n_layer + 1)
-                for a, b in zip(bounds_z[:-1], bounds_z[1:], strict=True)
-            ]
-        )
-    )
-    x = length / 2 - _graded(length / 2, n_length, 6.0)[::-1]  # fine toward the grip
-    y = _graded(width / 2, n_width, 1 / 5.0)  # fine toward the free side face
-    mesh = fem.Grid(np.sort(x), y, z)
-    cz = mesh.points[mesh.cells].mean(axis=1)[:, 2]
-    layer_of_cell = np.searchsorted(bounds_z, cz) - 1  # 0 = dielectric half, 1.. upward
-    region = fem.RegionHexahedron(mesh)
-    field = fem.FieldContainer([fem.Field(region, dim=3)])
-    items = []
-    for k, layer in enumerate([layers[d], *upper]):
-        sub = fem.Mesh(mesh.points, mesh.cells[layer_of_cell == k], mesh.cell_type)
-        sub_field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(sub), dim=3)])
-        umat, bulk = _umat(layer.material, fem, dielectric=k == 0)
-        if bulk is None:
-            items.append(fem.SolidBody(umat, sub_field))
-        else:
-            items.append(fem.SolidBodyNearlyIncompressible(umat, sub_field, bulk=bulk))
+    if length is not None and not length > 0 or not width > 0:
+        raise StretchcapError(f"fem_strip: length and width must be > 0 (got {length}, {width})")
+    _check_symmetric(stack)
+    z, bounds_z = _thickness_nodes(stack, n_layer, layer_grading)
+    y = width / 2 - _graded(width / 2, n_width, width_grading)[::-1]  # fine at the free face
+    if length is None:
+        x = np.array([0.0, bounds_z[-1]])
+    else:
+        x = _graded(length / 2, n_length, length_grading)  # fine at mid-length
+    mesh = fem.Grid(x, y, z)
+    field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(mesh), dim=3)])
+    items = _bodies(fem, stack, mesh, bounds_z)
     f = field[0]
-    half = length / 2
+    end = x[-1]
     bounds = {
         "sym-x": fem.Boundary(f, fx=0.0, skip=(0, 1, 1)),
         "sym-y": fem.Boundary(f, fy=0.0, skip=(1, 0, 1)),
         "sym-z": fem.Boundary(f, fz=0.0, skip=(1, 1, 0)),
-        "grip": fem.Boundary(f, fx=half, skip=(1, 0, 0)),
-        "move": fem.Boundary(f, fx=half, skip=(0, 1, 1)),
+        "move": fem.Boundary(f, fx=end, skip=(0, 1, 1)),
     }
+    if length is not None:
+        bounds["grip"] = fem.Boundary(f, fx=end, skip=(1, 0, 0))
+    tol = 1e-3 * min(np.diff(x).min(), np.diff(y).min(), np.diff(z).min())
     pts = mesh.points
-    mid = np.isclose(pts[:, 0], 0.0)
-    face = mid & np.isclose(pts[:, 1], width / 2)
-    top = mid & np.isclose(pts[:, 2], z[-1])
-    interface = mid & np.isclose(pts[:, 2], bounds_z[1])
-    centre = mid & np.isclose(pts[:, 1], 0.0)
-    xs = np.sort(x)
-    next_x = np.isclose(pts[:, 0], xs[1])
-    out = {k: [] for k in ("l", "w", "w_top", "w_c", "t", "t_face", "t_c")}
+
+    def at(axis: int, value: float) -> np.ndarray:
+        return np.abs(pts[:, axis] - value) < tol
+
+    mid = at(0, 0.0)
+    face = mid & at(1, y[-1])
+    face_z = np.argsort(pts[face, 2])
+    top_corner = face & at(2, z[-1])
+    interface = mid & at(2, bounds_z[1])
+    interface_y = np.argsort(pts[interface, 1])
+    next_x = at(0, x[1])
+    centre = mid & at(1, 0.0) & at(2, 0.0)
+    centre_next = mid & at(1, y[1]) & at(2, 0.0)
+    out: dict[str, list] = {k: [] for k in ("l", "w", "w_top", "w_c", "t")}
     previous = 0.0
     for e in eps:
         for sub in np.linspace(previous, e, int(np.ceil((e - previous) / max_step)) + 1)[1:]:
-            _solve_step(fem, field, items, bounds, sub * half, sub)
+            _solve_step(fem, field, items, bounds, sub * end, sub)
         previous = e
         u = field[0].values
-        out["l"].append(1 + u[next_x, 0].mean() / xs[1])
-        fz = np.argsort(pts[face, 2])
-        out["w"].append(1 + np.trapezoid(u[face, 1][fz], pts[face, 2][fz]) / (z[-1] * width / 2))
-        out["w_top"].append(1 + u[top & np.isclose(pts[:, 1], width / 2), 1][0] / (width / 2))
-        cy = centre & np.isclose(pts[:, 2], 0.0)
-        y1 = mid & np.isclose(pts[:, 1], y[1]) & np.isclose(pts[:, 2], 0.0)
-        out["w_c"].append(1 + u[y1, 1][0] / y[1] - u[cy, 1][0] / y[1])
-        iy = np.argsort(pts[interface, 1])
-        lt = 1 + u[interface, 2][iy] / bounds_z[1]
-        out["t"].append(np.trapezoid(lt, pts[interface, 1][iy]) / (width / 2))
-        out["t_face"].append(lt[-1])
-        out["t_c"].append(lt[0])
+        out["l"].append(1 + u[next_x, 0].mean() / x[1])
+        out["w"].append(
+            1 + np.trapezoid(u[face, 1][face_z], pts[face, 2][face_z]) / (z[-1] * y[-1])
+        )
+        out["w_top"].append(1 + u[top_corner, 1][0] / y[-1])
+        out["w_c"].append(1 + (u[centre_next, 1][0] - u[centre, 1][0]) / y[1])
+        out["t"].append(1 + u[interface, 2][interface_y] / bounds_z[1])
     ll = np.array(out["l"])
+    lt = np.array(out["t"])
+    y_nodes = pts[interface, 1][interface_y]
+    profile = _ratio(lt, ll[:, None])
     return FemStripResult(
         strain=eps,
         local_strain=ll - 1,
-        nu_w=_ratio(np.array(out["w"]), ll),
-        nu_w_top=_ratio(np.array(out["w_top"]), ll),
-        nu_w_centre=_ratio(np.array(out["w_c"]), ll),
-        nu_t=_ratio(np.array(out["t"]), ll),
-        nu_t_face=_ratio(np.array(out["t_face"]), ll),
-        nu_t_centre=_ratio(np.array(out["t_c"]), ll),
+        nu_w=_ratio(out["w"], ll),
+        nu_w_top=_ratio(out["w_top"], ll),
+        nu_w_centre=_ratio(out["w_c"], ll),
+        nu_t=_ratio(np.trapezoid(lt, y_nodes, axis=1) / y[-1], ll),
+        nu_t_face=profile[:, -1],
+        nu_t_centre=profile[:, 0],
+        y=y_nodes,
+        nu_t_profile=profile,
         n_cells=int(mesh.ncells),
     )
 
 
+def edge_layer_width(result: FemStripResult, fraction: float = 0.1) -> np.ndarray:
+    """Width of the free-edge layer of the dielectric's ν_t, per strain [m].
+
+    The largest distance from the free face at which |ν_t(y) − ν_t,centre| still exceeds
+    ``fraction`` × |ν_t,face − ν_t,centre| (linear interpolation between nodes).
+    """
+    d = np.abs(result.nu_t_profile - result.nu_t_centre[:, None])
+    limit = fraction * d[:, -1:]
+    dist = result.y[-1] - result.y
+    out = np.empty(len(d))
+    for k, (dk, lim) in enumerate(zip(d, limit[:, 0], strict=True)):
+        inner = np.flatnonzero(dk > lim)[0]  # first node from the centre above the limit
+        if inner == 0:
+            out[k] = dist[0]
+            continue
+        a, b = dk[inner - 1], dk[inner]
+        out[k] = np.interp(lim, [a, b], [dist[inner - 1], dist[inner]])
+    return out
+
+
 def free_edge_difference(
-    stack: Stack, length: float, width: float, strain: Any, **mesh: int
+    stack: Stack, length: float | None, width: float, strain: Any, **mesh: Any
 ) -> dict[str, np.ndarray]:
     """Width-averaged minus free-face ratios of a strip, the correction to side-view data.
+
+    Parameters
+    ----------
+    stack, length, width, strain
+        As :func:`fem_strip` (``length=None``: a long strip's mid-length cross-section).
+    **mesh
+        Mesh keywords of :func:`fem_strip`; default :data:`DEFAULT_MESH`, converged to
+        ≈ 1e-3 (docs/mechanics.md).
 
     Returns
     -------
     dict
-        ``nu_t`` = ν_t(average) − ν_t(side face) and ``nu_w`` = ν_w(through-thickness
+        ``nu_t`` = ν_t(width average) − ν_t(side face) and ``nu_w`` = ν_w(through-thickness
         average) − ν_w(top surface) [-], over ``strain``; add to a measured ratio with
         :func:`stretchcap.laminate.free_edge_correction`.
     """
-    r = fem_strip(stack, length, width, strain, **mesh)
+    r = fem_strip(stack, length, width, strain, **{**DEFAULT_MESH, **mesh})
     return {"strain": r.strain, "nu_t": r.nu_t - r.nu_t_face, "nu_w": r.nu_w - r.nu_w_top}
+
+
+def richardson(
+    coarse: Any, medium: Any, fine: Any, factor: float = 2.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Richardson extrapolation from three successively refined meshes.
+
+    Observed order :math:`p = \ln(|f_1 - f_2| / |f_2 - f_3|)/\ln r` and
+
+    .. math:: f_\infty = f_3 + \frac{f_3 - f_2}{r^p - 1},\qquad
+       e = 1.25\,\frac{|f_3 - f_2|}{r^p - 1}
+       :label: richardson
+
+    (the grid convergence index of P. J. Roache, J. Fluids Eng. 116 (1994) 405,
+    doi:10.1115/1.2910291). Where the three values do not converge monotonically, or
+    p < 0.5, the fine value is kept and the error is max(|f_3 − f_2|, |f_2 − f_1|).
+
+    Returns
+    -------
+    extrapolated, error, order : ndarray
+    """
+    f1, f2, f3 = (np.asarray(v, dtype=float) for v in (coarse, medium, fine))
+    d12, d23 = f1 - f2, f2 - f3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.log(np.abs(d12) / np.abs(d23)) / np.log(factor)
+    ok = (d12 * d23 > 0) & (p >= 0.5) & np.isfinite(p)
+    p_ok = np.where(ok, p, 1.0)
+    ext = np.where(ok, f3 + (f3 - f2) / (factor**p_ok - 1), f3)
+    err = np.where(ok, 1.25 * np.abs(f3 - f2) / (factor**p_ok - 1), np.maximum(abs(d23), abs(d12)))
+    return ext, err, np.where(ok, p, np.nan)
+
+
+def convergence_study(
+    stack: Stack,
+    width: float,
+    strain: Any = (0.5, 1.0, 1.5),
+    length: float | None = None,
+    n_width: int = 8,
+    n_layer: int = 2,
+    levels: int = 3,
+    **mesh: Any,
+) -> pd.DataFrame:
+    """Mesh convergence of the free-edge differences: ``levels`` meshes, each twice as fine.
+
+    Mesh k has ``n_width`` × 2^k and ``n_layer`` × 2^k cells (and, for a finite strip,
+    ``n_length`` × 2^k) with the same gradings; the last three are extrapolated with
+    :func:`richardson`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per strain: for ``q`` in ``dnu_t`` (ν_t average − face), ``dnu_w`` (ν_w
+        average − top) and ``edge_mm`` (:func:`edge_layer_width` [mm]) the value on every
+        mesh (``q[k]``), the extrapolated value ``q``, its error estimate ``q_err`` and the
+        observed order ``q_order``; also the fine mesh's centre-line ``nu_t_centre``.
+    """
+    eps = np.asarray(strain, dtype=float).ravel()
+    base = dict(mesh)
+    rows: dict[str, Any] = {"strain": eps}
+    values: dict[str, list] = {"dnu_t": [], "dnu_w": [], "edge_mm": []}
+    for k in range(levels):
+        scale = 2**k
+        m = {**base, "n_width": n_width * scale, "n_layer": n_layer * scale}
+        if length is not None:
+            m["n_length"] = base.get("n_length", 12) * scale
+        r = fem_strip(stack, length, width, eps, **m)
+        for q, v in (
+            ("dnu_t", r.nu_t - r.nu_t_face),
+            ("dnu_w", r.nu_w - r.nu_w_top),
+            ("edge_mm", edge_layer_width(r) * 1e3),
+        ):
+            values[q].append(v)
+            rows[f"{q}[{k}]"] = v
+    rows["nu_t_centre"] = r.nu_t_centre
+    for q, v in values.items():
+        ext, err, order = richardson(*v[-3:])
+        rows[q], rows[f"{q}_err"], rows[f"{q}_order"] = ext, err, order
+    return pd.DataFrame(rows)
