@@ -2,8 +2,9 @@
 
 Prints: the time of a 31-point laminate curve (0-150 %) against a baseline measured in the
 same run (scipy.optimize.minimize of the stack energy point by point), and, when FElupe is
-installed, the FE strip's time as a ratio to the laminate's with the agreement and the
-free-edge differences for the standard (10 mm) and half-width (5 mm) designs.
+installed, the FE times as ratios to the laminate's: a 3D strip (L/w = 10 and 2) with its
+centre-line agreement, and ``free_edge_difference`` at its default (converged) mesh for the
+standard (10 mm) and half-width (5 mm) designs.
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import numpy as np
 from scipy.optimize import minimize
 
 from stretchcap.laminate import solve, standard_stack
-from stretchcap.materials import CompressibleNeoHooke
 
 
 def _timed(fun, repeat: int = 1):
@@ -53,40 +53,37 @@ def main() -> None:
         f"max |dλ_w| {np.max(np.abs(lw_base - result.stretch_width)):.1e}"
     )
     try:
-        from stretchcap.fem import fem_strip
+        from stretchcap.fem import fem_strip, free_edge_difference
     except ImportError:  # pragma: no cover
         print("felupe not installed: FE part skipped")
         return
-    e = CompressibleNeoHooke.from_poisson(0.3e6, 0.25)
-    fe_stack = stack.with_layer_material(0, e).with_layer_material(2, e)
     steps = [0.5, 1.0, 1.5]
     for label, length, width, mesh in [
-        ("standard 100x10 mm", 100e-3, 10e-3, (16, 12, 2)),
-        ("half-width 100x5 mm", 100e-3, 5e-3, (16, 12, 2)),
-        ("short 20x10 mm (L/w = 2)", 20e-3, 10e-3, (8, 12, 2)),
+        ("standard 100x10 mm, 3D strip", 100e-3, 10e-3, {"n_width": 8, "n_layer": 2}),
+        ("short 20x10 mm (L/w = 2), 3D strip", 20e-3, 10e-3, {"n_width": 8, "n_layer": 2}),
     ]:
         fe, t_fe = _timed(
             lambda length=length, width=width, mesh=mesh: fem_strip(
-                fe_stack, length, width, steps, *mesh
+                stack, length, width, steps, **mesh
             )
         )
-        lam = solve(fe_stack, fe.local_strain)
-        lam_nominal = solve(fe_stack, steps)
+        lam = solve(stack, fe.local_strain)
         print(
-            f"{label}: FE {t_fe:.2f} s ({fe.n_cells} cells) = x{t_fe / t_lam:.0f} the laminate; "
-            f"mid-length strain {fe.local_strain[-1]:.4f} at 1.5 applied"
+            f"{label}: FE {t_fe:.2f} s ({fe.n_cells} cells) = x{t_fe / t_lam:.0f} the laminate "
+            f"curve; mid-length strain {fe.local_strain[-1]:.4f} at 1.5 applied; centre vs "
+            f"laminate at 150 %: dν_w {fe.nu_w_centre[-1] - lam.nu_w[-1]:+.1e}, "
+            f"dν_t {fe.nu_t_centre[-1] - lam.nu_t[-1]:+.1e}"
         )
+    for label, width in [("standard 10 mm", 10e-3), ("half-width 5 mm", 5e-3)]:
+        diff, t_fe = _timed(lambda width=width: free_edge_difference(stack, None, width, steps))
         print(
-            f"  centre vs laminate at 150 %: dν_w {fe.nu_w_centre[-1] - lam.nu_w[-1]:+.1e}, "
-            f"dν_t {fe.nu_t_centre[-1] - lam.nu_t[-1]:+.1e}; width-average ν_w vs laminate at the "
-            f"applied strain {fe.nu_w[-1] - lam_nominal.nu_w[-1]:+.4f}"
+            f"free edge, {label} (long strip, default mesh): {t_fe:.2f} s = "
+            f"x{t_fe / t_lam:.0f} the laminate curve; ν_t avg − face "
+            + " ".join(f"{v:+.4f}" for v in diff["nu_t"])
+            + "; ν_w avg − top "
+            + " ".join(f"{v:+.4f}" for v in diff["nu_w"])
+            + " at 50/100/150 %"
         )
-        for k, s in enumerate(steps):
-            print(
-                f"  {s:.1f}: ν_w avg {fe.nu_w[k]:.4f} top {fe.nu_w_top[k]:.4f}; "
-                f"ν_t avg {fe.nu_t[k]:.4f} side face {fe.nu_t_face[k]:.4f} "
-                f"(avg − face {fe.nu_t[k] - fe.nu_t_face[k]:+.4f})"
-            )
 
 
 if __name__ == "__main__":

@@ -11,7 +11,16 @@ from stretchcap.materials import CompressibleNeoHooke
 
 pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
 
-from stretchcap.fem import fem_strip  # noqa: E402
+from stretchcap.fem import (  # noqa: E402
+    edge_layer_width,
+    fem_strip,
+    free_edge_difference,
+    richardson,
+)
+
+STRAINS = [0.5, 1.0, 1.5]
+# a moderate cross-section; along the length the default (24 cells, short at the grip)
+COARSE = {"n_width": 8, "n_layer": 2}
 
 
 def _nh_stack():
@@ -22,30 +31,74 @@ def _nh_stack():
 
 @pytest.fixture(scope="module")
 def long_strip():
-    return fem_strip(
-        _nh_stack(), 100e-3, 10e-3, [0.5, 1.0, 1.5], n_length=16, n_width=12, n_layer=2
+    return fem_strip(standard_stack(), 100e-3, 10e-3, STRAINS, **COARSE)
+
+
+@pytest.mark.parametrize("stack", [standard_stack, _nh_stack], ids=["hyperfoam", "neo-Hooke"])
+def test_long_strip_centre_matches_laminate(stack, long_strip):
+    r = (
+        long_strip
+        if stack is standard_stack
+        else fem_strip(stack(), 100e-3, 10e-3, STRAINS, **COARSE)
     )
-
-
-def test_long_strip_centre_matches_laminate(long_strip):
-    r = long_strip
-    lam = solve(_nh_stack(), r.local_strain)
-    # issue 6: agreement within 0.002 up to 150 % for L/w >= 10 (measured here: ~1e-4)
+    lam = solve(stack(), r.local_strain)
+    # issue 6: agreement within 0.002 up to 150 % for L/w >= 10 (measured: <= 7e-4)
     np.testing.assert_allclose(r.nu_w_centre, lam.nu_w, atol=2e-3)
     np.testing.assert_allclose(r.nu_t_centre, lam.nu_t, atol=2e-3)
 
 
-def test_free_edge_effect(long_strip):
+def test_long_strip_mid_length_is_the_slice(long_strip):
+    # L/w = 10: the grips' effect has decayed at mid-length, so the 3D strip gives the
+    # generalized-plane-strain slice's free-edge differences (measured: <= 1.3e-4)
+    s = fem_strip(standard_stack(), None, 10e-3, STRAINS, **COARSE)
     r = long_strip
-    # the side face thins less than the width average; the top surface narrows less
-    assert np.all(r.nu_t_face[1:] < r.nu_t[1:])
-    assert np.all(r.nu_w_top < r.nu_w)
+    np.testing.assert_allclose(r.nu_t - r.nu_t_face, s.nu_t - s.nu_t_face, atol=5e-4)
+    np.testing.assert_allclose(r.nu_w - r.nu_w_top, s.nu_w - s.nu_w_top, atol=5e-4)
+    np.testing.assert_allclose(s.local_strain, STRAINS, rtol=1e-9)
 
 
 def test_short_strip_departs(long_strip):
-    short = fem_strip(_nh_stack(), 20e-3, 10e-3, [1.5], n_length=8, n_width=12, n_layer=2)
-    # grips hold the lateral contraction: a short strip strains more in the middle
-    assert short.local_strain[0] > long_strip.local_strain[-1]
+    stack = standard_stack()
+    short = fem_strip(stack, 20e-3, 10e-3, STRAINS, n_length=12, **COARSE)
+    # grips hold the lateral contraction: a short strip (L/w = 2) strains more in the
+    # middle, and even at that strain its centre-line ν_t leaves the laminate's by more than
+    # the 0.002 a long strip keeps (measured: 0.0035-0.0039 at 50-150 %)
+    assert np.all(short.local_strain > long_strip.local_strain)
+    lam = solve(stack, short.local_strain)
+    assert np.all(np.abs(short.nu_t_centre - lam.nu_t) > 2e-3)
+
+
+# Converged values and error estimates from convergence_study (docs/mechanics.md, FE
+# section: standard stack, slice, meshes (16, 4), (32, 8), (64, 16), at 150 %).
+CONVERGED = {
+    10e-3: {"nu_t": (-0.03933, 0.00107), "nu_w": (0.009401, 0.000041)},
+    5e-3: {"nu_t": (-0.04787, 0.00049), "nu_w": (0.018794, 0.000057)},
+}
+
+
+@pytest.mark.parametrize("width", [10e-3, 5e-3])
+def test_free_edge_difference_default_is_converged(width):
+    diff = free_edge_difference(standard_stack(), None, width, [1.5])
+    for key, (value, err) in CONVERGED[width].items():
+        assert diff[key][0] == pytest.approx(value, abs=err)
+
+
+def test_richardson_recovers_order_and_limit():
+    h = np.array([1.0, 0.5, 0.25])
+    f = 2.0 + 0.3 * h**1.5
+    ext, err, order = richardson(*f)
+    assert order == pytest.approx(1.5, rel=1e-9)
+    assert ext == pytest.approx(2.0, abs=1e-12)
+    assert err == pytest.approx(1.25 * abs(f[2] - 2.0), rel=1e-9)
+    # oscillating: no order, the fine value and the larger step as the error
+    ext, err, order = richardson(1.0, 1.1, 1.05)
+    assert np.isnan(order) and ext == 1.05 and err == pytest.approx(0.1)
+
+
+def test_edge_layer_width(long_strip):
+    edge = edge_layer_width(long_strip)
+    # the edge layer is about a millimetre (docs: 0.90-0.96 mm converged), within the strip
+    assert np.all((edge > 0.3e-3) & (edge < 2e-3))
 
 
 def test_fem_refuses_asymmetric_stack():
@@ -53,3 +106,5 @@ def test_fem_refuses_asymmetric_stack():
     st = st.with_layer_material(0, CompressibleNeoHooke.from_poisson(0.3e6, 0.25))
     with pytest.raises(StretchcapError, match="symmetric"):
         fem_strip(st, 100e-3, 10e-3, [0.5])
+    with pytest.raises(StretchcapError, match="increase"):
+        fem_strip(standard_stack(), None, 10e-3, [1.0, 0.5])

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.ndimage import gaussian_filter1d, median_filter
 from scipy.special import erf
@@ -215,6 +216,27 @@ def test_tracker_follows_material(grip_moves, given_stretch):
 # flags instead of exceptions
 
 
+def test_width_bevel_with_groove():
+    """The silhouette's edge, not the strongest gradient: each edge a ramp of two half steps
+    4 px apart (a bevel, 50 % point at its centre by symmetry) with a dark groove 11–15 px
+    inside whose gradient is steeper than the ramp's (as on the imada frames' ridges)."""
+    errors = []
+    for case in cases(8, seed=5):
+        w, c = case.pop("width"), case.pop("centre")
+        e0, e1 = c - 0.5 * w, c + 0.5 * w
+        bounds = [e0 - 2, e0 + 2, e0 + 11, e0 + 15, e1 - 15, e1 - 11, e1 - 2, e1 + 2]
+        levels = (10, 95, 180, 30, 180, 30, 180, 95, 10)
+        case.pop("dark")
+        image = render([lambda v, b=b: b for b in bounds], levels, **case)
+        r = measure_width(image, 10.0, 40.0)
+        assert r.polarity == "light" and r.rows_used == 400
+        errors.append(r.value_mm * 10 - w)
+    errors = np.array(errors)
+    # targets of issue 4: RMS <= 0.05 px, max <= 0.15 px (locking on the grooves: -30 px)
+    assert np.sqrt(np.mean(errors**2)) <= 0.05
+    assert np.abs(errors).max() <= 0.15
+
+
 def test_flags():
     base = dict(width=80.0, sigma=1.5, noise=2.0, seed=1)
     assert measure_width(None, 10.0).flags == ("unreadable",)
@@ -290,6 +312,52 @@ def test_cli_measure(frame_dir, tmp_path, capsys):
     assert main(["measure", "thickness", str(folder), "--px-per-mm", "10", "--workers", "0"]) == 2
 
 
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    from stretchcap.simulate import simulate_campaign
+
+    # the virtual lab: standard-1 is a width view (10 px/mm), standard-2 a thickness view
+    return simulate_campaign(tmp_path_factory.mktemp("lab") / "c", ["standard"], 2, seed=1)
+
+
+def test_cli_measure_scale_from_manifest(campaign, tmp_path, capsys):
+    out, ref = tmp_path / "m.csv", tmp_path / "r.csv"
+    args = ["measure", "width", "--workers", "1", "--out"]
+    assert main([*args, str(out), "--experiment", str(campaign), "--sample", "standard-1"]) == 0
+    frames = str(campaign / "standard-1" / "frames")
+    assert main([*args, str(ref), frames, "--px-per-mm", "10"]) == 0  # the manifest's scale
+    assert out.read_text() == ref.read_text()
+    got = pd.read_csv(out, keep_default_na=False)
+    truth = pd.read_csv(campaign / "truth" / "standard-1.csv").query("kind == 'frame'")
+    assert list(got.frame) == list(truth.frame) and set(got["flags"]) == {""}
+    # 0.15 px at 10 px/mm: issue 4's max error (the other view's 60 px/mm would be 6 × off)
+    np.testing.assert_allclose(got.width_mm, truth.width_mm, atol=0.015)
+    one = str(campaign / "standard-1" / "frames" / "frame_0003.png")
+    assert main(["measure", "width", one, "--experiment", str(campaign / "experiment.toml"),
+                 "--sample", "standard-1", "--workers", "1"]) == 0  # fmt: skip
+    assert capsys.readouterr().out.count("\n") == 2
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["F.png", "--px-per-mm", "10", "--experiment", "C", "--sample", "standard-1"], "not both"),
+        (["F.png"], "--px-per-mm F or --experiment"),
+        (["--px-per-mm", "10"], "no FRAME"),
+        (["--experiment", "C"], "go together"),
+        (["--experiment", "C", "--sample", "standard-9"], "samples: standard-1, standard-2"),
+        (["--experiment", "C", "--sample", "standard-2"], "thickness view"),
+        (["--experiment", "C/missing.toml", "--sample", "standard-1"], "missing.toml"),
+    ],
+)
+def test_cli_measure_scale_errors(campaign, capsys, args, message):
+    argv = ["measure", "width", *(a.replace("C", str(campaign)) if a.startswith("C") else a
+                                  for a in args)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stretchcap: error:") and message in err
+
+
 # ---------------------------------------------------------------------------------------------
 # real frames
 
@@ -322,12 +390,13 @@ def test_imada_frames():
     widths = np.array([r.value_mm for r in results[:143]])
     assert np.all(np.isfinite(widths)) and all(r.polarity == "light" for r in results[:143])
     assert 75 <= np.median(widths[:20]) <= 83  # SOURCE.md: "about 75–83 px tall"
-    # smooth in time. The upper edge is a ~12 px ramp (a bevel) and the frames hold 11 gray
-    # levels, so on some frames the edge window locks on a ridge: typical frame-to-frame
-    # change below 1 % of the width, no frame more than 7 % off its 5-frame running median
-    # (measured: median 0.3 %, worst 5.7 %, frame 28)
-    change = np.abs(np.diff(widths)) / widths[0]
-    assert np.median(change) < 0.01
-    assert np.abs(widths - median_filter(widths, 5, mode="nearest")).max() < 0.07 * widths[0]
-    assert np.median(widths[-20:]) < np.median(widths[:20]) - 2.0  # shrinks before fracture
+    assert min(r.rows_used for r in results[:143]) >= 100  # half the region's 200 rows
+    # smooth in time: a one-level change (17 of ≈ 180 levels) along the ≈ 12 px bevel of the
+    # upper edge moves that edge by ≈ 12 × 17 / 180 ≈ 1.1 px, 1.4 % of the width; no frame may
+    # be off its 5-frame running median by more than that (measured: 0.29 %, frame 117)
+    assert np.abs(widths / median_filter(widths, 5, mode="nearest") - 1).max() < 0.015
+    assert np.median(np.abs(np.diff(widths))) / widths[0] < 0.01  # measured 0.09 %
+    # shrinks as it is stretched: frames 124–143 (necking before the break) more than 5 %
+    # below frames 1–20 (measured 73.8 vs 79.4 px, 7.0 %)
+    assert np.median(widths[-20:]) < 0.95 * np.median(widths[:20])
     assert results[143].flags != ()  # frame 144: the fracture

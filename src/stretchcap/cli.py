@@ -421,10 +421,59 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
 # measure (imaging)
 
 
+def _measure_scale(
+    kind: str,
+    frames: tuple[str, ...],
+    px_per_mm: float | None,
+    experiment: str | None,
+    sample: str | None,
+) -> tuple[float, tuple[str, ...]]:
+    """The scale [px/mm] and the frames to measure: ``--px-per-mm`` and FRAME..., or the
+    calibration (and, without FRAME, the frames folder) of ``--sample`` in ``--experiment``."""
+    if (px_per_mm is None) == (experiment is None):
+        raise StretchcapError(
+            "the scale: give either --px-per-mm F or --experiment EXPERIMENT.toml --sample ID"
+            + (", not both" if px_per_mm is not None else "")
+        )
+    if (experiment is None) != (sample is None):
+        raise StretchcapError("--experiment and --sample go together (whose calibration?)")
+    if experiment is None:
+        if not frames:
+            raise StretchcapError("no FRAME given (or --experiment ... --sample ID for its frames)")
+        return px_per_mm, frames
+    from stretchcap.io import read_manifest
+
+    campaign, _ = read_manifest(experiment)
+    found = {s.id: s for s in campaign.samples}
+    if sample not in found:
+        raise StretchcapError(
+            f"--sample {sample!r}: not in {campaign.root / 'experiment.toml'}"
+            f" (samples: {', '.join(found) or 'none'})"
+        )
+    chosen = found[sample]
+    if chosen.view is not None and chosen.view != kind:
+        raise StretchcapError(
+            f"--sample {sample}: its frames are a {chosen.view} view, not {kind}"
+            f" (stretchcap measure {chosen.view})"
+        )
+    if chosen.px_per_mm is None:
+        raise StretchcapError(f"--sample {sample}: the manifest gives no px_per_mm ([camera])")
+    if not frames and chosen.frames is None:
+        raise StretchcapError(f"--sample {sample}: no FRAME given and the manifest names none")
+    return chosen.px_per_mm, frames or (str(chosen.frames),)
+
+
 @cli.command("measure")
 @click.argument("kind", type=click.Choice(["width", "thickness"]))
-@click.argument("frames", nargs=-1, required=True)
-@click.option("--px-per-mm", type=float, required=True, help="Camera scale [px/mm].")
+@click.argument("frames", nargs=-1)
+@click.option("--px-per-mm", type=float, default=None, help="Camera scale [px/mm].")
+@click.option(
+    "--experiment",
+    type=click.Path(),
+    default=None,
+    help="experiment.toml (or its folder): the scale from --sample's calibration.",
+)
+@click.option("--sample", default=None, help="Sample ID in --experiment (its frames by default).")
 @click.option("--roi-mm", type=float, default=40.0, show_default=True, help="Region length [mm].")
 @click.option(
     "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
@@ -434,7 +483,9 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
 def measure_cmd(
     kind: str,
     frames: tuple[str, ...],
-    px_per_mm: float,
+    px_per_mm: float | None,
+    experiment: str | None,
+    sample: str | None,
     roi_mm: float,
     axis: str,
     out: str | None,
@@ -442,6 +493,8 @@ def measure_cmd(
 ) -> None:
     """Width or thickness [mm] of the sample in each FRAME (files or folders of PNG/TIFF).
 
+    The scale comes from --px-per-mm, or from the manifest: --experiment EXPERIMENT.toml
+    --sample ID takes that sample's px_per_mm and, when no FRAME is given, its frames.
     A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
     Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
     """
@@ -450,6 +503,7 @@ def measure_cmd(
 
     from stretchcap.imaging import measure_frames
 
+    px_per_mm, frames = _measure_scale(kind, frames, px_per_mm, experiment, sample)
     for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
         if not (np.isfinite(value) and value > 0):
             raise StretchcapError(f"{name} {value}: must be a finite number > 0")

@@ -15,8 +15,10 @@ Mesh (graded, so that refining by 2 keeps the grading; :func:`_graded`):
 - through the thickness, ``n_layer`` cells in each half-dielectric and each electrode,
   graded by ``layer_grading`` toward every dielectric–electrode interface (where the free
   face meets the interface the stress is singular);
-- along the half length, ``n_length`` cells, the one at the grip ``length_grading`` times
-  longer than the one at mid-length.
+- along the half length, ``n_length`` cells, the one at mid-length ``length_grading`` times
+  longer than the one at the grip. The field is uniform along a long strip's middle, but
+  the grip, which holds the ends' lateral contraction, needs short cells: coarse cells there
+  (long, thin hexahedra) stiffen the end region and change the mid-length strain by ~1 %.
 
 The dielectric uses FElupe's three-field nearly-incompressible solid
 (``SolidBodyNearlyIncompressible``, which does not lock); electrodes are displacement-based.
@@ -67,9 +69,9 @@ __all__ = [
     "DEFAULT_MESH",
 ]
 
-#: Mesh of :func:`free_edge_difference`: the middle mesh of the convergence study in
+#: Mesh of :func:`free_edge_difference`: the finest mesh of the convergence study in
 #: docs/mechanics.md, within ≈ 1e-3 of the extrapolated free-edge differences.
-DEFAULT_MESH: dict[str, float] = {"n_width": 32, "n_layer": 8}
+DEFAULT_MESH: dict[str, int] = {"n_width": 64, "n_layer": 16}
 
 
 @dataclass(frozen=True)
@@ -215,7 +217,7 @@ def fem_strip(
     length: float | None,
     width: float,
     strain: Any,
-    n_length: int = 12,
+    n_length: int = 24,
     n_width: int = 16,
     n_layer: int = 4,
     width_grading: float = 20.0,
@@ -245,7 +247,7 @@ def fem_strip(
     width_grading, layer_grading, length_grading : float
         Size ratios of the largest to the smallest cell across the width (smallest at the
         free face), through each layer (smallest at the interfaces) and along the length
-        (smallest at mid-length) [-].
+        (smallest at the grip) [-].
     max_step : float
         Largest strain increment of a load step [-].
 
@@ -266,7 +268,7 @@ def fem_strip(
     if length is None:
         x = np.array([0.0, bounds_z[-1]])
     else:
-        x = _graded(length / 2, n_length, length_grading)  # fine at mid-length
+        x = length / 2 - _graded(length / 2, n_length, length_grading)[::-1]  # fine at the grip
     mesh = fem.Grid(x, y, z)
     field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(mesh), dim=3)])
     items = _bodies(fem, stack, mesh, bounds_z)
@@ -332,10 +334,12 @@ def edge_layer_width(result: FemStripResult, fraction: float = 0.1) -> np.ndarra
     """Width of the free-edge layer of the dielectric's ν_t, per strain [m].
 
     The largest distance from the free face at which |ν_t(y) − ν_t,centre| still exceeds
-    ``fraction`` × |ν_t,face − ν_t,centre| (linear interpolation between nodes).
+    ``fraction`` × its largest value over the width (linear interpolation between nodes).
+    The largest departure, not the face's, sets the scale: ν_t(y) dips below the centre's
+    a few tenths of a millimetre from the face and rises above it at the face itself.
     """
     d = np.abs(result.nu_t_profile - result.nu_t_centre[:, None])
-    limit = fraction * d[:, -1:]
+    limit = fraction * d.max(axis=1, keepdims=True)
     dist = result.y[-1] - result.y
     out = np.empty(len(d))
     for k, (dk, lim) in enumerate(zip(d, limit[:, 0], strict=True)):
@@ -356,7 +360,9 @@ def free_edge_difference(
     Parameters
     ----------
     stack, length, width, strain
-        As :func:`fem_strip` (``length=None``: a long strip's mid-length cross-section).
+        As :func:`fem_strip`. ``length=None`` (a long strip's mid-length cross-section, the
+        slice; right for L/w >= 10) takes ≈ 2 s per strain step; a finite length runs the 3D
+        strip with ``n_length`` = 24 times as many cells.
     **mesh
         Mesh keywords of :func:`fem_strip`; default :data:`DEFAULT_MESH`, converged to
         ≈ 1e-3 (docs/mechanics.md).
@@ -434,7 +440,7 @@ def convergence_study(
         scale = 2**k
         m = {**base, "n_width": n_width * scale, "n_layer": n_layer * scale}
         if length is not None:
-            m["n_length"] = base.get("n_length", 12) * scale
+            m["n_length"] = base.get("n_length", 24) * scale
         r = fem_strip(stack, length, width, eps, **m)
         for q, v in (
             ("dnu_t", r.nu_t - r.nu_t_face),
