@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/stretchcap demo
+	$(BIN)/stretchcap demo --out stretchcap-demo --force
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
