@@ -146,3 +146,38 @@ def test_dask_local_cluster(campaign, tmp_path):
     ) as cluster:
         res = analysis.analyze(campaign, scheduler=cluster.scheduler_address).results
     assert res["designs"]["standard"]["n_samples"] == 2
+
+
+def test_cache_key_follows_the_design(campaign, tmp_path):
+    # a changed design (here its tabs) must not reuse per-sample results made for the old one
+    lab = tmp_path / "lab"
+    shutil.copytree(campaign, lab)
+    out = tmp_path / "out"
+    first = analysis.analyze(lab, out)
+    toml = lab / "experiment.toml"
+    toml.write_text(toml.read_text().replace("tab_length_mm = 15.0", "tab_length_mm = 30.0"))
+    again = analysis.analyze(lab, out, force=True)
+    fresh = analysis.analyze(lab)
+    c0 = [r.results["designs"]["standard"]["c0_pf"] for r in (first, again, fresh)]
+    assert c0[1] == pytest.approx(c0[2], rel=1e-12) and c0[1] < c0[0]
+
+
+def test_cp_rp_logs_are_rc_corrected_like_cp_d(campaign, tmp_path):
+    # the same readings written as Cp-Rp (Rp = 1/(ω Cp D) at the paper's 400 Hz) give the
+    # same corrected capacitance as the Cp-D log, to 0.1 %: the clock-offset estimate uses
+    # Cp(1 + D²) where D is logged and Cp otherwise, so the two offsets differ by a few ms
+    lab = tmp_path / "lab"
+    shutil.copytree(campaign, lab)
+    for d in lab.iterdir():
+        log = d / "lcr.csv"
+        if log.exists():
+            df = pd.read_csv(log)
+            rp = 1.0 / (2 * np.pi * 400.0 * df["cp_f"] * df["d"])
+            pd.DataFrame({"time_s": df["time_s"], "cp_f": df["cp_f"], "rp_ohm": rp}).to_csv(
+                log, index=False
+            )
+    res = analysis.analyze(lab).results["designs"]["standard"]
+    ref = analysis.analyze(campaign).results["designs"]["standard"]
+    assert res["capacitance_fit"]["at_max_pf"] == pytest.approx(
+        ref["capacitance_fit"]["at_max_pf"], rel=1e-3
+    )

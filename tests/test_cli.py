@@ -125,3 +125,30 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, match):
 def test_help_exits_zero(capsys):
     code, out, _ = run(capsys, "predict", "--help")
     assert code == 0 and "--nu-w" in out
+
+
+def test_every_registered_model_is_usable_from_the_cli(capsys):
+    # effective-exponent takes --exponent, laminate --stack (examples/stack-standard.toml)
+    from pathlib import Path
+
+    from stretchcap.laminate import Stack
+
+    stack = Path(__file__).resolve().parents[1] / "examples" / "stack-standard.toml"
+    code, out, err = run(
+        capsys, "predict", "--model", "laminate", "--c0-pf", "50", "--stack", str(stack),
+        "--strain", "0:1.5:0.5", "--format", "json",
+    )  # fmt: skip
+    assert code == 0, err
+    expected = cap.predict(
+        np.array([0, 0.5, 1, 1.5]), "laminate", c0=50e-12, stack=Stack.from_toml(stack)
+    )
+    assert_allclose(json.loads(out)["capacitance_pf"], expected * 1e12, rtol=1e-12)
+    code, out, err = run(
+        capsys, "strain", "--model", "effective-exponent", "--c0-pf", "50", "--exponent", "1.32,-0.1",
+        "--capacitance-pf", "80", "--format", "json",
+    )  # fmt: skip
+    assert code == 0, err
+    e = json.loads(out)["strain"][0]
+    assert cap.predict(e, "effective-exponent", c0=50e-12, exponent=[1.32, -0.1]) == pytest.approx(
+        80e-12
+    )

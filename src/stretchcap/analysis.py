@@ -45,6 +45,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import __version__, capacitance
+from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.poisson import PoissonCurve, average_samples, cauchy, hencky
@@ -102,7 +103,11 @@ class AnalysisSettings:
     seed : int
         Seed of the bootstrap.
     rc_correction : bool
-        Correct Cp with the series RC model C_s = C_p (1 + D²) where D is logged.
+        Correct Cp with the series RC model, C_s = C_p (1 + D²) where D is logged or its Rp
+        equivalent where Rp is.
+    lcr_frequency_hz : float
+        Excitation frequency of Cp-Rp logs, for the Rp form of the correction (the paper:
+        400 Hz).
     """
 
     fit_range: tuple[float, float] = (0.0, 1.0)
@@ -118,6 +123,7 @@ class AnalysisSettings:
     bootstrap: int = 200
     seed: int = 0
     rc_correction: bool = True
+    lcr_frequency_hz: float = 400.0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -225,9 +231,7 @@ def _process(sample: Any, design: Any, settings: AnalysisSettings, result: Sampl
     if load.sum() < 10:
         raise StretchcapError(f"sample {sample.id}: fewer than 10 LCR readings while loading")
     cp = rec["capacitance_f"].to_numpy(float)
-    c_series = cp
-    if settings.rc_correction and "dissipation" in rec and lcr_meta.get("function", "CPD") == "CPD":
-        c_series = measurement.series_capacitance(cp, rec["dissipation"].to_numpy(float))
+    c_series = _series_capacitance(rec, lcr_meta.get("function", "CPD"), settings, result)
     rest = load & (strain < settings.rest_strain) & np.isfinite(c_series)
     if not rest.any():
         raise StretchcapError(
@@ -250,6 +254,27 @@ def _process(sample: Any, design: Any, settings: AnalysisSettings, result: Sampl
 
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result)
+
+
+def _series_capacitance(
+    rec: pd.DataFrame, function: str, settings: AnalysisSettings, result: SampleResult
+) -> np.ndarray:
+    """The series-model capacitance of the LCR readings (the electrode-resistance artifact
+    corrected): Cs = Cp (1 + D²) for Cp-D logs, the Rp equivalent for Cp-Rp logs at the
+    excitation frequency, Cs as read for series-mode logs; a note where it cannot be done."""
+    from stretchcap import measurement
+
+    c = rec["capacitance_f"].to_numpy(float)
+    function = function.upper()
+    if not settings.rc_correction or function.startswith("CS"):
+        return c
+    if "dissipation" in rec:
+        return np.asarray(measurement.series_capacitance(c, rec["dissipation"].to_numpy(float)))
+    if "resistance_ohm" in rec and function == "CPRP":
+        rp = rec["resistance_ohm"].to_numpy(float)
+        return np.asarray(measurement.series_capacitance_from_rp(c, rp, settings.lcr_frequency_hz))
+    result.notes.append(f"{function} log without D or Rp: Cp used without the RC correction")
+    return c
 
 
 def _frame_ratios(
@@ -690,10 +715,14 @@ class CampaignResult:
     out: Path | None = None
 
 
-def _hash_inputs(sample: Any, settings: AnalysisSettings) -> str:
+def _hash_inputs(sample: Any, design: Any, settings: AnalysisSettings) -> str:
+    """SHA-256 of everything a sample's result depends on: the stretchcap version, the
+    settings, the sample's manifest entry, its design (geometry, tabs, transitions) and the
+    bytes of every input file."""
     h = hashlib.sha256()
     h.update(__version__.encode())
     h.update(json.dumps(settings.to_dict(), sort_keys=True, default=str).encode())
+    h.update(json.dumps(asdict(design), sort_keys=True, default=str).encode())
     h.update(repr((sample.id, sample.design, sample.view, sample.l0, sample.px_per_mm)).encode())
     h.update(repr(sample.clock_offset_s).encode())
     for path in _sample_files(sample):
@@ -873,7 +902,7 @@ def analyze(
     cache_dir = None if out_path is None else out_path / "cache"
     jobs, hashes, cached = [], {}, {}
     for s in campaign.samples:
-        hashes[s.id] = _hash_inputs(s, settings)
+        hashes[s.id] = _hash_inputs(s, campaign.designs[s.design], settings)
         entry = None if cache_dir is None else cache_dir / f"{hashes[s.id]}.pkl"
         if entry is not None and entry.is_file():
             try:
@@ -977,18 +1006,6 @@ def _collect(
     )
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    return obj
-
-
 def _write(
     result: CampaignResult,
     out: Path,
@@ -1006,7 +1023,7 @@ def _write(
         (tmp / "cache").mkdir()
         for sid, h in hashes.items():
             (tmp / "cache" / f"{h}.pkl").write_bytes(pickle.dumps(by_id[sid]))
-        (tmp / "results.json").write_text(json.dumps(_jsonable(result.results), indent=2))
+        (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
         result.poisson.to_csv(tmp / "poisson.csv", index=False)
         result.poisson_mean.to_csv(tmp / "poisson_mean.csv", index=False)
         result.capacitance.to_csv(tmp / "capacitance.csv", index=False)

@@ -17,6 +17,7 @@ import click
 import numpy as np
 
 from stretchcap import __version__
+from stretchcap._output import jsonable, write_text_atomic
 from stretchcap.errors import StretchcapError
 
 # ---------------------------------------------------------------------------------------------
@@ -60,8 +61,8 @@ def parse_coefficients(text: str | None, name: str) -> list[float] | None:
 def emit(columns: dict[str, Any], fmt: str, extra: dict[str, Any] | None = None) -> None:
     """Print equal-length columns as a table, CSV, or one JSON object (with ``extra`` keys)."""
     if fmt == "json":
-        obj = {k: _jsonable(v) for k, v in (extra or {}).items() if k != "title"}
-        obj.update({k: _jsonable(v) for k, v in columns.items()})
+        obj = {k: jsonable(v) for k, v in (extra or {}).items() if k != "title"}
+        obj.update({k: jsonable(v) for k, v in columns.items()})
         click.echo(json.dumps(obj))
         return
     names = list(columns)
@@ -84,18 +85,6 @@ def _cell(v: Any) -> str:
     if isinstance(v, float):
         return "" if not np.isfinite(v) else f"{v:.6g}"
     return str(v)
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, np.ndarray):
-        v = v.tolist()
-    if isinstance(v, float) and not np.isfinite(v):
-        return None
-    if isinstance(v, list):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, np.generic):
-        return _jsonable(v.item())
-    return v
 
 
 FORMAT = click.option(
@@ -123,6 +112,8 @@ _MODEL_PARAMS = {
     "hyperelastic-incompressible": ("nu_w",),
     "empirical": ("nu_w", "nu_t"),
     "empirical-incompressible": ("nu_w", "incompressible_sum"),
+    "effective-exponent": ("exponent",),
+    "laminate": ("stack",),
 }
 
 
@@ -142,6 +133,12 @@ def model_options(func: Any) -> Any:
         ),
         click.option("--nu-w", default=None, help="ν_w coefficients A[,B,..] (constant first)."),
         click.option("--nu-t", default=None, help="ν_t coefficients A[,B,..] (constant first)."),
+        click.option(
+            "--exponent", default=None, help="n(ε) coefficients A[,B,..] (effective-exponent)."
+        ),
+        click.option(
+            "--stack", default=None, type=click.Path(dir_okay=False), help="STACK.toml (laminate)."
+        ),
         click.option(
             "--incompressible-sum", type=float, default=None, help="K = ν_w + ν_t (default 0.94)."
         ),
@@ -168,9 +165,9 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     model = o["model"]
     if model is None:
         raise StretchcapError(f"--model is required; valid names: {', '.join(MODELS)}")
-    if model not in MODELS:
+    if model not in MODELS or model not in _MODEL_PARAMS:
         raise StretchcapError(
-            f"invalid model selection {model!r}; valid names: {', '.join(MODELS)}"
+            f"invalid model selection {model!r}; valid names: {', '.join(_MODEL_PARAMS)}"
         )
     dims = [o[k] for k in ("length_mm", "width_mm", "thickness_mm", "eps_r")]
     if o["c0_pf"] is not None:
@@ -195,8 +192,14 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
         raise StretchcapError(
             "give --c0-pf, or all of --length-mm --width-mm --thickness-mm --eps-r"
         )
-    names = {"nu_w": "--nu-w", "nu_t": "--nu-t", "incompressible_sum": "--incompressible-sum"}
-    wanted = _MODEL_PARAMS.get(model, ("nu_w", "nu_t"))
+    names = {
+        "nu_w": "--nu-w",
+        "nu_t": "--nu-t",
+        "incompressible_sum": "--incompressible-sum",
+        "exponent": "--exponent",
+        "stack": "--stack",
+    }
+    wanted = _MODEL_PARAMS[model]
     params: dict[str, Any] = {}
     for key, flag in names.items():
         value = o[key]
@@ -206,7 +209,14 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
             continue
         if key not in wanted:
             raise StretchcapError(f"{flag} is not a parameter of model {model!r}")
-        params[key] = value if key == "incompressible_sum" else parse_coefficients(value, flag)
+        if key == "stack":
+            from stretchcap.laminate import Stack
+
+            params[key] = Stack.from_toml(value)
+        elif key == "incompressible_sum":
+            params[key] = value
+        else:
+            params[key] = parse_coefficients(value, flag)
     if o["transition_mm"] is not None:
         if o["length_mm"] is None:
             raise StretchcapError("--transition-mm needs --length-mm (the gauge length)")
@@ -221,7 +231,8 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
 
 _MODEL_OPTION_KEYS = (
     "model", "c0_pf", "length_mm", "width_mm", "thickness_mm", "eps_r", "fringe",
-    "nu_w", "nu_t", "incompressible_sum", "transition_mm", "transition_factor",
+    "nu_w", "nu_t", "exponent", "stack", "incompressible_sum", "transition_mm",
+    "transition_factor",
 )  # fmt: skip
 
 
@@ -498,8 +509,6 @@ def measure_cmd(
     A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
     Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
     """
-    import os
-    import tempfile
 
     from stretchcap.imaging import measure_frames
 
@@ -522,16 +531,7 @@ def measure_cmd(
     if out is None:
         click.echo(text, nl=False)
         return
-    folder = os.path.dirname(os.path.abspath(out))
-    fd, tmp = tempfile.mkstemp(prefix=".measure-", suffix=".csv", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text_atomic(out, text)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -657,9 +657,7 @@ def analyze(
         progress=sys.stderr.isatty(),
     )  # fmt: skip
     if fmt == "json":
-        from stretchcap.analysis import _jsonable
-
-        click.echo(json.dumps(_jsonable({**result.results, "out": str(result.out)})))
+        click.echo(json.dumps(jsonable({**result.results, "out": str(result.out)})))
         return
     print_design_summary(result)
     for sid, why in result.results["excluded_samples"].items():
@@ -815,31 +813,11 @@ def export_cmd(
     if out is None:
         click.echo(text, nl=False)
     else:
-        export.write_text_atomic(out, text)
+        write_text_atomic(out, text)
 
 
 # ---------------------------------------------------------------------------------------------
 # fit-material and laminate (mechanics)
-
-
-def _read_material_data(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """(strain, nominal stress [Pa], lateral strain or None) from a CSV or an SRMD file."""
-    import pandas as pd
-
-    from stretchcap.errors import InputFileError
-    from stretchcap.io import read_srmd
-
-    with open(path, "rb") as f:
-        head = f.read(9)
-    if head.startswith(b"PARAMETER"):
-        data, _ = read_srmd(path)
-        return data["strain"].to_numpy(), data["stress_pa"].to_numpy(), None
-    data = pd.read_csv(path)
-    for col in ("strain", "stress_mpa"):
-        if col not in data.columns:
-            raise InputFileError(path, f"needs a column {col!r} (has {list(data.columns)})", line=1)
-    lateral = data["lateral_strain"].to_numpy(float) if "lateral_strain" in data else None
-    return data["strain"].to_numpy(float), data["stress_mpa"].to_numpy(float) * 1e6, lateral
 
 
 def _field_units(params: dict[str, float]) -> dict[str, float]:
@@ -861,15 +839,20 @@ def _field_units(params: dict[str, float]) -> dict[str, float]:
 @FORMAT
 def fit_material_cmd(data: str, model: str, fmt: str) -> None:
     """Fit a hyperelastic model to uniaxial DATA (CSV: strain, stress_mpa[, lateral_strain]; or SRMD)."""
+    from stretchcap.io import read_uniaxial
     from stretchcap.materials import fit
 
-    strain, stress, lateral = _read_material_data(data)
-    _, result = fit(model, strain, stress, lateral)
+    table, _ = read_uniaxial(data)
+    lateral = table["lateral_strain"].to_numpy() if "lateral_strain" in table else None
+    try:
+        _, result = fit(model, table["strain"].to_numpy(), table["stress_pa"].to_numpy(), lateral)
+    except StretchcapError as exc:
+        raise StretchcapError(f"{data}: {exc}") from None
     obj = result.to_dict()
     obj["parameters"] = _field_units(result.parameters)
     obj["stderr"] = _field_units(result.stderr)
     if fmt == "json":
-        click.echo(json.dumps({k: _jsonable(v) for k, v in obj.items()}))
+        click.echo(json.dumps({k: jsonable(v) for k, v in obj.items()}))
         return
     names = list(obj["parameters"])
     emit(
@@ -882,6 +865,7 @@ def fit_material_cmd(data: str, model: str, fmt: str) -> None:
         {
             "title": f"{model}: median relative error {result.median_relative_error:.3g}, "
             f"stable {result.stable} (checked to stretch {result.stability_checked_to:.3g})"
+            + ("" if result.success else "; the fit did NOT converge")
         },
     )
 

@@ -29,7 +29,6 @@ import json
 import math
 import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -40,6 +39,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap._arrays import as_float_array, check_positive, like
+from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.poisson import PoissonCurve
 
@@ -888,20 +888,6 @@ static inline double {name}_strain_from_capacitance(double c_pf)
 
 #endif /* {guard} */
 """
-
-
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 # ---------------------------------------------------------------------------------------------

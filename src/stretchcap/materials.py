@@ -822,6 +822,20 @@ def _validate_series(name: str, values: Any, n: int | None = None) -> np.ndarray
     return arr
 
 
+def _standard_errors(jac: np.ndarray, s2: float, active: np.ndarray) -> np.ndarray:
+    """Standard errors s √diag((JᵀJ)⁻¹); NaN for parameters at a bound and for all of
+    them where JᵀJ is rank deficient (a parameter the data do not identify), instead of
+    the tiny numbers a pseudo-inverse would give there."""
+    free = active == 0
+    err = np.full(jac.shape[1], np.nan)
+    j = jac[:, free]
+    if j.shape[1] == 0 or np.linalg.matrix_rank(j) < j.shape[1]:
+        return err
+    cov = np.linalg.inv(j.T @ j) * s2
+    err[free] = np.sqrt(np.clip(np.diag(cov), 0, None))
+    return err
+
+
 def fit(
     model: str,
     strain: Any,
@@ -918,11 +932,7 @@ def fit(
     rel = np.abs(resp.nominal_stress[nz] - p[nz]) / np.abs(p[nz])
     dof = max(sol.fun.size - n_par, 1)
     s2 = 2 * sol.cost / dof
-    try:
-        cov = np.linalg.pinv(sol.jac.T @ sol.jac) * s2
-        err = np.sqrt(np.clip(np.diag(cov), 0, None))
-    except np.linalg.LinAlgError:  # pragma: no cover - pinv rarely fails
-        err = np.full(n_par, np.nan)
+    err = _standard_errors(sol.jac, s2, sol.active_mask)
     check_to = stability_factor * float(1 + eps.max())
     stable, limit = check_stability(material, check_to)
     lat_rms = None if lat is None else float(np.sqrt(np.mean((resp.lateral_strain - lat) ** 2)))

@@ -17,7 +17,7 @@ _READERS = {
     "lcr": ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense"],
     "frames": ["read_frames", "read_frame_times", "parse_frame_times"],
     "manifest": ["read_manifest", "parse_manifest"],
-    "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],
+    "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar", "read_uniaxial"],
     "imada": ["read_imada", "parse_imada"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}
