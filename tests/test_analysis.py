@@ -73,6 +73,13 @@ def test_ratios_recovered_from_frames(analyzed):
     assert nu_w(0.05) == pytest.approx(0.30, abs=0.03)
     assert nu_w(1.5) == pytest.approx(0.39, abs=0.03)
     assert nu_w(1.5) > nu_w(0.05)  # strain dependent, rising as the paper found
+    nu_t = PoissonCurve.from_dict(
+        analyzed.results["designs"]["standard"]["poisson"]["nu_t"]["hencky"]
+    )
+    # one thickness-view sample here (36 px thick at 60 px/mm, the tracker's frame-to-frame
+    # noise about 1 %): the truth 0.59 at 75 % within 0.05, and falling as the paper found
+    assert nu_t(0.75) == pytest.approx(0.59, abs=0.05)
+    assert nu_t(1.5) < nu_t(0.05)
 
 
 def test_tidy_tables(analyzed):

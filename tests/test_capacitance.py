@@ -47,6 +47,17 @@ def test_isotropic_underestimates_c_at_150_by_almost_15_percent():
     assert 0.25 <= err["isotropic"]["strain_error"] <= 0.32
 
 
+def test_incompressible_hyperelastic_underestimates_strain():
+    # Results, Figure 2a: "the incompressible hyperelastic model with constant [ν] underestimates
+    # the strain by about 30%". From the paper's reported ratios (ν_w(5 %) = 0.303, the
+    # empirical model as the reference) Eq 5's right side gives −22.8 %; the paper's "about
+    # 30 %" is read against its measured fit, which its rounded ratios do not reproduce
+    # exactly. The bound (−32 % to −20 %) checks the direction and the size, not that digit.
+    err = cap.model_errors(1.5, cap.predict(1.5, "empirical", **CASES["empirical"]), C0, PAPER)
+    assert -0.32 <= err["hyperelastic-incompressible"]["strain_error"] <= -0.20
+    assert err["hyperelastic-incompressible"]["capacitance_error"] > 0.15
+
+
 def test_linear_elastic_overestimates_at_large_strain_and_agrees_at_small():
     # Results: "performs similarly to the other models up to about 30% strain" then overestimates
     e = np.array([0.1, 0.3, 1.5])

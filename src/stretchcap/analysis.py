@@ -660,6 +660,11 @@ def summarize_design(
         curves.append(_curve_rows(name, curve_name, strain, c, lo, hi))
     if boot_name not in model_params:
         draws = []
+    if measured_nu:  # the fits' stderr treat frames as independent; resampling samples does not
+        for key in ("nu_w", "nu_t"):
+            if key in fits and draws and poisson[key]["n_samples"] >= 2:
+                coefs = np.array([d[key].coefficients for d in draws])
+                poisson[key]["bootstrap_stderr"] = coefs.std(axis=0, ddof=1).tolist()
 
     grid = np.round(np.arange(settings.grid_step, max_strain + 1e-9, settings.grid_step), 10)
     summary = {
@@ -1137,15 +1142,12 @@ def truth_check(
     s = result.summaries[design]
     root = Path(campaign_folder)
     strain = s.max_strain
-    true_c, true_c0 = [], []
+    true_c = []
     for sid in s.results["samples"]:
         t = pd.read_csv(root / "truth" / f"{sid}.csv")
-        t = t[t["kind"] == "lcr"].sort_values("nominal_strain")
-        t = t[np.isfinite(t["nominal_strain"])]
-        rising = t["nominal_strain"].to_numpy() <= t["nominal_strain"].max()
-        e, c = t["nominal_strain"].to_numpy()[rising], t["capacitance_pf"].to_numpy()[rising]
-        true_c.append(np.interp(strain, e, c))
-        true_c0.append(np.interp(0.0, e, c))
+        t = t[(t["kind"] == "lcr") & np.isfinite(t["nominal_strain"])]
+        t = t.sort_values("nominal_strain")  # the virtual test only loads
+        true_c.append(np.interp(strain, t["nominal_strain"], t["capacitance_pf"]))
     truth = float(np.mean(true_c)) * 1e-12
     emp = float(_safe_predict(np.array([strain]), s.c0, s.model_params["empirical"])[0])
     iso = float(_safe_predict(np.array([strain]), s.c0, s.model_params["isotropic"])[0])

@@ -179,6 +179,11 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
             raise StretchcapError(f"--c0-pf {o['c0_pf']!r}: must be a positive number of pF")
         if o["fringe"]:
             raise StretchcapError("--fringe needs the geometry, not --c0-pf")
+        if o["length_mm"] is not None and o["transition_mm"] is None:
+            raise StretchcapError(
+                "--length-mm with --c0-pf is used only by the transition correction: "
+                "add --transition-mm, or give the whole geometry instead of --c0-pf"
+            )
         c0 = o["c0_pf"] * 1e-12
     elif all(d is not None for d in dims):
         lt = 0.0 if o["transition_mm"] is None else o["transition_mm"]

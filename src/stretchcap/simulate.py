@@ -1032,7 +1032,9 @@ def _run_all(
 
     Samples whose ``truth_ratios`` cannot be pickled (a lambda, say) are written here.
     """
-    n = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    if workers is not None and int(workers) < 1:
+        raise StretchcapError(f"workers = {workers!r}: must be at least 1")
+    n = (os.cpu_count() or 1) if workers is None else int(workers)
     try:
         pickle.dumps(plan)
     except (pickle.PicklingError, AttributeError, TypeError):
