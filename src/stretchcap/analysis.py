@@ -405,9 +405,7 @@ def _both_ratios(
         return nu_w, nu_t, None
     known = nu_w if nu_w is not None else nu_t
     assert known is not None
-    other = PoissonCurve(
-        (k - known.coefficients[0], *(-c for c in known.coefficients[1:])), definition="hencky"
-    )
+    other = known.complement(k)
     if nu_w is None:
         return other, known, f"ν_w = {k:g} − ν_t: no width view"
     return known, other, f"ν_t = {k:g} − ν_w: no thickness view"
@@ -1105,23 +1103,17 @@ def _write_models(result: CampaignResult, campaign: Any, folder: Path) -> None:
         model.to_json(folder / f"model-{name}.json")
 
 
-def _fit_text(poisson: dict[str, Any], key: str) -> str:
-    curve = poisson.get(key, {}).get("hencky")
-    if not curve:
-        return "-"
-    a, b = (list(curve["coefficients"]) + [0.0])[:2]
-    return f"{a:.3f}{b:+.3f}ε"
-
-
 def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
     """Rows of the per-design summary the CLI prints."""
+    from stretchcap.report import fit_text
+
     for name, d in result.results["designs"].items():
         p = d["poisson"]
         yield {
             "design": name,
             "n": d["n_samples"],
-            "nu_w": _fit_text(p, "nu_w"),
-            "nu_t": _fit_text(p, "nu_t"),
+            "nu_w": fit_text(p.get("nu_w", {}).get("hencky"), with_stderr=False),
+            "nu_t": fit_text(p.get("nu_t", {}).get("hencky"), with_stderr=False),
             "source": p.get("source", ""),
             "gauge_factor": d["gauge_factor"],
             "max_strain": d["max_strain"],

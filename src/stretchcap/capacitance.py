@@ -280,12 +280,7 @@ def _exponent(
     w = as_curve(nu_w, "nu_w")
     t = None if nu_t is None else as_curve(nu_t, "nu_t")
     if isinstance(w, PoissonCurve) and (t is None or isinstance(t, PoissonCurve)):
-        if t is None:
-            tc = np.concatenate(
-                [[incompressible_sum - w.coefficients[0]], -np.asarray(w.coefficients[1:])]
-            )
-        else:
-            tc = np.asarray(t.coefficients)
+        tc = np.asarray((w.complement(incompressible_sum) if t is None else t).coefficients)
         m = max(len(w.coefficients), len(tc))
         wc = np.pad(np.asarray(w.coefficients), (0, m - len(w.coefficients)))
         tc = np.pad(tc, (0, m - len(tc)))

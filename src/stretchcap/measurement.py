@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike
 
 from stretchcap._arrays import like
 from stretchcap.errors import StretchcapError
+from stretchcap.geometry import subtract_tab_capacitance
 from stretchcap.stats import LinearFit, Numeric, fit_polynomial
 
 __all__ = [
@@ -41,42 +42,10 @@ __all__ = [
 ]
 
 
-def subtract_tabs(
-    c_total: Numeric,
-    tab_area: float,
-    active_area: float,
-    c_total_at_rest: float | None = None,
-) -> Numeric:
-    """Capacitance of the stretchable area: the measured total minus the stationary tabs.
-
-    .. math::
-
-        C_\\mathrm{active} = C_\\mathrm{total} - C_\\mathrm{total}(0)
-            \\frac{A_\\mathrm{tab}}{A_\\mathrm{tab} + A_\\mathrm{active}}      (M1)
-
-    The tabs do not strain, so their share of the capacitance at rest, by area, stays the
-    same throughout the test (paper [2], Experimental Section).
-
-    Parameters
-    ----------
-    c_total : numeric
-        Measured capacitance [F] (scalar, ndarray or Series).
-    tab_area : float
-        Electrode overlap area of the tabs, both ends together [m^2].
-    active_area : float
-        Electrode overlap area of the stretchable part at rest [m^2].
-    c_total_at_rest : float, optional
-        C_total(0) [F]; default the first value of ``c_total`` (which then must be an array
-        or Series recorded from rest).
-
-    Returns
-    -------
-    numeric
-        C_active [F], the type of ``c_total``.
-    """
-    from stretchcap.geometry import subtract_tab_capacitance
-
-    return subtract_tab_capacitance(c_total, tab_area, active_area, c_total_at_rest)
+subtract_tabs = subtract_tab_capacitance
+"""The tab subtraction of the paper's Experimental Section, Eq (M1):
+C_active = C_total − C_total(0) A_tab/(A_tab + A_active); see
+:func:`stretchcap.geometry.subtract_tab_capacitance`, which this is."""
 
 
 def series_capacitance(cp: Numeric, d: Numeric) -> Numeric:

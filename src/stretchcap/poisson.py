@@ -297,6 +297,18 @@ class PoissonCurve:
         var = np.einsum("ij,jk,ik->i", X, self.covariance, X)
         return like(np.sqrt(np.clip(var, 0, None)).reshape(e.shape), strain)
 
+    def complement(self, total: float) -> PoissonCurve:
+        """The ratio in the other direction from a fixed sum: K − ν(ε) (the paper's near
+        incompressibility, ν_w + ν_t = K; K = 1 for an incompressible material)."""
+        k = float(total)
+        if not np.isfinite(k):
+            raise StretchcapError(f"total = {total!r} must be finite")
+        return PoissonCurve(
+            (k - self.coefficients[0], *(-c for c in self.coefficients[1:])),
+            definition=self.definition,
+            strain_range=self.strain_range,
+        )
+
     def with_coefficients(self, coefficients: Sequence[float]) -> PoissonCurve:
         """A copy with other coefficients (for bootstrap draws); no covariance."""
         return PoissonCurve(

@@ -566,12 +566,12 @@ def _strain_pct(value: Any) -> str:
     return _number(None if value is None else 100.0 * float(value), "{:.0f} %")
 
 
-def _fit_text(fit: Mapping[str, Any] | None) -> str:
-    """Linear fit a + b ε as 'a ± sa + (b ± sb) ε' (ε a fraction)."""
+def fit_text(fit: Mapping[str, Any] | None, with_stderr: bool = True) -> str:
+    """A fitted ν(ε) curve (its dict) as 'a ± sa + (b ± sb) ε' (ε a fraction); '—' if none."""
     if not fit or not fit.get("coefficients"):
         return "—"
     coefs = list(fit["coefficients"])
-    errs = list(fit.get("stderr") or [])
+    errs = list(fit.get("stderr") or []) if with_stderr else []
     errs += [None] * (len(coefs) - len(errs))
     terms = []
     for k, (c, s) in enumerate(zip(coefs, errs, strict=False)):
@@ -600,7 +600,7 @@ def _summary_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
             [(_e(name), False), (_e(d.get("n_samples", "—")), True), (_e(p.get("source", "—")), False),
              (_number(d.get("c0_pf"), "{:.2f}"), True), (_strain_pct(d.get("max_strain")), True),
              (_number(d.get("gauge_factor"), "{:.3f}"), True)]
-            + [(_e(_fit_text(f)), False) for f in fits]
+            + [(_e(fit_text(f)), False) for f in fits]
         )  # fmt: skip
     header = ["design", "n", "ν source", "C0 [pF]", "max strain", "gauge factor",
               "ν_w (Hencky)", "ν_t (Hencky)", "ν_w + ν_t"]  # fmt: skip
