@@ -39,7 +39,7 @@ def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     if not step > 0 or stop < start or not all(np.isfinite(values)):
         raise StretchcapError(f"{name} {text!r}: need STOP >= START and STEP > 0")
     n = int(np.floor((stop - start) / step + 1e-9)) + 1
-    grid = start + step * np.arange(n)
+    grid = np.round(start + step * np.arange(n), 12)  # 0.1 * 3 is 0.3, not 0.30000000000000004
     if abs(grid[-1] - stop) > 1e-9 * max(1.0, abs(stop)):
         grid = np.append(grid, stop)
     return grid
