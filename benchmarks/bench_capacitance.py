@@ -7,26 +7,17 @@ Goal (issue 2): >= 1e7 samples/s and >= 1000x the per-sample root finder.
 from __future__ import annotations
 
 import os
-import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core
 
 import numpy as np  # noqa: E402
 from scipy.optimize import brentq  # noqa: E402
 
+from _timing import best_of  # noqa: E402
 from stretchcap import capacitance as cap  # noqa: E402
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W  # noqa: E402
 
 PARAMS = {"c0": 50e-12, "nu_w": PAPER_NU_W, "nu_t": PAPER_NU_T}
-
-
-def _best(func, repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main() -> None:
@@ -35,7 +26,7 @@ def main() -> None:
     strain = rng.uniform(0.0, 1.5, n)  # the paper's range
     c = cap.predict(strain, "empirical", **PARAMS)
 
-    t_vec = _best(lambda: cap.strain_from_capacitance(c, "empirical", **PARAMS))
+    t_vec = best_of(lambda: cap.strain_from_capacitance(c, "empirical", **PARAMS))
     err = np.max(np.abs(cap.strain_from_capacitance(c, "empirical", **PARAMS) - strain))
 
     m = 2000
@@ -60,8 +51,8 @@ def main() -> None:
             )
 
     rate_vec = n / t_vec
-    rate_brent = m / _best(per_sample, repeat=1)
-    rate_lib = 200 / _best(per_sample_library, repeat=1)
+    rate_brent = m / best_of(per_sample, repeat=1)
+    rate_lib = 200 / best_of(per_sample_library, repeat=1)
     print(f"vectorised: {rate_vec:.3g} samples/s (max |error| {err:.2g} in strain; goal >= 1e7)")
     print(f"brentq per sample on stretchcap.capacitance.empirical: {rate_lib:.3g} samples/s")
     print(f"  ratio: {rate_vec / rate_lib:.0f}x (goal >= 1000x)")

@@ -14,13 +14,13 @@ import os
 import shutil
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core
 
 import numpy as np  # noqa: E402
 
+from _timing import best_of  # noqa: E402
 from stretchcap import capacitance as cap  # noqa: E402
 from stretchcap.export import calibrate, export_c_header  # noqa: E402
 
@@ -45,15 +45,6 @@ int main(int argc, char **argv) {
     return 0;
 }
 """
-
-
-def _best(func, repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def _c_seconds_per_reading(model, lo_pf: float, hi_pf: float, n: int) -> float | None:
@@ -83,15 +74,15 @@ def main() -> None:
     c = c * np.exp(rng.normal(0, 0.003, eps.size))
     groups = np.repeat(np.arange(6), 16)
 
-    t_fit = _best(lambda: calibrate(eps, c, groups=groups, n_boot=0))
-    t_boot = _best(lambda: calibrate(eps, c, groups=groups, n_boot=200), repeat=1)
+    t_fit = best_of(lambda: calibrate(eps, c, groups=groups, n_boot=0))
+    t_boot = best_of(lambda: calibrate(eps, c, groups=groups, n_boot=200), repeat=1)
     model = calibrate(eps, c, groups=groups, n_boot=200)
     print(f"calibrate, 96 readings: fit {1e3 * t_fit:.2f} ms; with 200 bootstrap refits "
           f"{1e3 * t_boot:.1f} ms = {t_boot / t_fit:.0f}x the fit")  # fmt: skip
 
     readings = model.predict(rng.uniform(0, 1.5, 10_000))
-    t_exact = _best(lambda: model.exact_strain(readings))
-    t_band = _best(lambda: model.strain(readings), repeat=1)
+    t_exact = best_of(lambda: model.exact_strain(readings))
+    t_band = best_of(lambda: model.strain(readings), repeat=1)
     print(f"strain of 10^4 readings: exact inverse {1e6 * t_exact / readings.size:.3f} µs/reading; "
           f"with the 95 % band (200 draws) {1e6 * t_band / readings.size:.1f} µs/reading = "
           f"{t_band / t_exact:.0f}x")  # fmt: skip
@@ -99,7 +90,7 @@ def main() -> None:
     n = 10_000_000
     lo_pf, hi_pf = (float(v) * 1e12 for v in model.predict(np.array(model.strain_range)))
     grid = np.linspace(lo_pf, hi_pf, n, endpoint=False) * 1e-12
-    t_py = _best(lambda: model.exact_strain(grid)) / n
+    t_py = best_of(lambda: model.exact_strain(grid)) / n
     t_c = _c_seconds_per_reading(model, lo_pf, hi_pf, n)
     if t_c is None:
         print("C header: no C compiler (cc or gcc) here; not measured")

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import csv
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from _timing import best_of
 from stretchcap.io import read_bluehill
 
 ROWS = 360_000  # 1 h at 100 Hz
@@ -48,15 +48,6 @@ def write_log(path: Path, quoted: bool = False) -> None:
         )
 
 
-def _best(fn) -> float:
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def main() -> dict[str, float]:
     figures = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -64,8 +55,10 @@ def main() -> dict[str, float]:
             label = "quoted" if quoted else "bare"
             path = Path(tmp) / f"Specimen_RawData_{label}.csv"
             write_log(path, quoted)
-            baseline = _best(lambda p=path: pd.read_csv(p, skiprows=[*range(SKIP), SKIP + 1]))
-            ours = _best(lambda p=path: read_bluehill(p))
+            baseline = best_of(
+                lambda p=path: pd.read_csv(p, skiprows=[*range(SKIP), SKIP + 1]), REPEATS
+            )
+            ours = best_of(lambda p=path: read_bluehill(p), REPEATS)
             df, _ = read_bluehill(path)
             assert len(df) == ROWS
             ratio = ours / baseline

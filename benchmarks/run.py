@@ -16,6 +16,7 @@ from pathlib import Path
 def main(argv: list[str] | None = None) -> int:
     wanted = set(sys.argv[1:] if argv is None else argv)
     here = Path(__file__).resolve().parent
+    sys.path.insert(0, str(here))  # the scripts share benchmarks/_timing.py
     for path in sorted(here.glob("bench_*.py")):
         name = path.stem.removeprefix("bench_")
         if wanted and name not in wanted:
