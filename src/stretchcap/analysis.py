@@ -147,7 +147,6 @@ class SampleResult:
     max_strain: float = float("nan")
     notes: list[str] = field(default_factory=list)
     error: str | None = None
-    decode_s: float = 0.0
 
     @property
     def ok(self) -> bool:
@@ -280,8 +279,6 @@ def _series_capacitance(
 def _frame_ratios(
     sample: Any, frames: pd.DataFrame, settings: AnalysisSettings, result: SampleResult
 ) -> pd.DataFrame:
-    import time
-
     from stretchcap import imaging
 
     if sample.px_per_mm is None:
@@ -292,7 +289,6 @@ def _frame_ratios(
     strain = strain[load]
     paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
     roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
-    t = time.perf_counter()
     gauged = imaging.measure_frames(
         paths,
         kind=sample.view,
@@ -301,7 +297,6 @@ def _frame_ratios(
         workers=1,
         stretches=1.0 + strain if sample.view == "thickness" else None,
     )
-    result.decode_s = time.perf_counter() - t
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
     serious = np.array(

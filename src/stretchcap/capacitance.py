@@ -501,7 +501,6 @@ class ModelSpec:
     name: str
     function: Callable[..., Any]
     equation: str
-    constant_nu: bool
     log_ratio: Callable[..., _LogRatio]
 
 
@@ -515,28 +514,24 @@ def register_model(spec: ModelSpec) -> None:
 
 
 for _spec in (
-    ModelSpec("isotropic", isotropic, "Eq 6", True, _lr_isotropic),
-    ModelSpec("linear-elastic", linear_elastic, "Eq 4", True, _lr_linear),
-    ModelSpec("hyperelastic", hyperelastic, "Eq 5", True, _lr_hyper),
+    ModelSpec("isotropic", isotropic, "Eq 6", _lr_isotropic),
+    ModelSpec("linear-elastic", linear_elastic, "Eq 4", _lr_linear),
+    ModelSpec("hyperelastic", hyperelastic, "Eq 5", _lr_hyper),
     ModelSpec(
         "hyperelastic-incompressible",
         hyperelastic_incompressible,
         "Eq 5 (right side)",
-        True,
         _lr_hyper_inc,
     ),
-    ModelSpec("empirical", empirical, "Eq 5 with ν(ε)", False, _lr_empirical),
+    ModelSpec("empirical", empirical, "Eq 5 with ν(ε)", _lr_empirical),
     ModelSpec(
         "empirical-incompressible",
         empirical_incompressible,
         "Eq 5 with ν_t = K − ν_w(ε)",
-        False,
         _lr_empirical_inc,
     ),
-    ModelSpec(
-        "effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", False, _lr_exponent
-    ),
-    ModelSpec("laminate", laminate, "layer-stack mechanics", False, _Laminate),
+    ModelSpec("effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", _lr_exponent),
+    ModelSpec("laminate", laminate, "layer-stack mechanics", _Laminate),
 ):
     register_model(_spec)
 

@@ -8,6 +8,7 @@ into one line ``stretchcap: error: ...`` on stderr and exit code 2.
 
 from __future__ import annotations
 
+import inspect
 import json
 import sys
 from collections.abc import Sequence
@@ -105,17 +106,6 @@ def cli() -> None:
 # ---------------------------------------------------------------------------------------------
 # predict and strain (capacitance models)
 
-_MODEL_PARAMS = {
-    "isotropic": (),
-    "linear-elastic": ("nu_w", "nu_t"),
-    "hyperelastic": ("nu_w", "nu_t"),
-    "hyperelastic-incompressible": ("nu_w",),
-    "empirical": ("nu_w", "nu_t"),
-    "empirical-incompressible": ("nu_w", "incompressible_sum"),
-    "effective-exponent": ("exponent",),
-    "laminate": ("stack",),
-}
-
 
 def model_options(func: Any) -> Any:
     """The model options shared by ``predict`` and ``strain`` (DESIGN.md)."""
@@ -165,9 +155,9 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     model = o["model"]
     if model is None:
         raise StretchcapError(f"--model is required; valid names: {', '.join(MODELS)}")
-    if model not in MODELS or model not in _MODEL_PARAMS:
+    if model not in MODELS:
         raise StretchcapError(
-            f"invalid model selection {model!r}; valid names: {', '.join(_MODEL_PARAMS)}"
+            f"invalid model selection {model!r}; valid names: {', '.join(MODELS)}"
         )
     dims = [o[k] for k in ("length_mm", "width_mm", "thickness_mm", "eps_r")]
     if o["c0_pf"] is not None:
@@ -204,12 +194,14 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
         "exponent": "--exponent",
         "stack": "--stack",
     }
-    wanted = _MODEL_PARAMS[model]
+    # the model's parameters, and which of them have defaults, from its registered builder
+    signature = inspect.signature(MODELS[model].log_ratio).parameters
+    wanted = set(signature)
     params: dict[str, Any] = {}
     for key, flag in names.items():
         value = o[key]
         if value is None:
-            if key in wanted and key != "incompressible_sum":
+            if key in wanted and signature[key].default is inspect.Parameter.empty:
                 raise StretchcapError(f"model {model!r} needs {flag}")
             continue
         if key not in wanted:
@@ -334,51 +326,6 @@ def strain(
 
 # ---------------------------------------------------------------------------------------------
 # demo
-
-
-def print_paper_comparison(max_strain: float = 1.5, step: float = 0.1) -> None:
-    """Figure 2a of the paper from its reported ratios: C/C0 of each model, errors at the end."""
-    from rich.console import Console
-    from rich.table import Table
-
-    from stretchcap import capacitance
-    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
-
-    models = capacitance.paper_model_set(PAPER_NU_W, PAPER_NU_T)
-    strain = parse_grid(f"0:{max_strain}:{step}")
-    console = Console()
-    table = Table("strain %", *models, title="C/C0 by model, the paper's ratios (Figure 2a)")
-    columns = {}
-    for name, params in models.items():
-        try:
-            columns[name] = capacitance.predict(strain, name, c0=1.0, **params)
-        except StretchcapError:  # Eq 4 past its pole: evaluate point by point
-            columns[name] = np.array(
-                [_or_nan(capacitance.predict, e, name, params) for e in strain]
-            )
-    for i, e in enumerate(strain):
-        table.add_row(f"{100 * e:.0f}", *(_cell(float(columns[n][i])) for n in models))
-    console.print(table)
-    ref = float(columns["empirical"][-1])
-    errors = capacitance.model_errors(max_strain, ref, 1.0, models)
-    err = Table(
-        "model",
-        "C error",
-        "strain read",
-        title=f"error at {100 * max_strain:.0f} % vs the empirical model",
-    )
-    for name, e in errors.items():
-        err.add_row(
-            name, f"{100 * e['capacitance_error']:+.1f} %", f"{100 * e['strain_error']:+.1f} %"
-        )
-    console.print(err)
-
-
-def _or_nan(func: Any, e: float, name: str, params: dict[str, Any]) -> float:
-    try:
-        return float(func(e, name, c0=1.0, **params))
-    except StretchcapError:
-        return float("nan")
 
 
 @cli.command()
