@@ -353,3 +353,29 @@ def test_progress(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
         "simulated half-thickness-1",
         "simulated half-thickness-2",
     ]
+
+
+def test_truth_generator_agrees_with_the_transition_model():
+    # two independent implementations of the same physics: the virtual lab's segment sum
+    # from stretched dimensions (Eq 1 per segment) and capacitance.transition_area (Eq 5 per
+    # segment) at the nominal strain that conserves the extension; to rounding
+    from stretchcap import capacitance
+    from stretchcap.geometry import SensorGeometry
+    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+    from stretchcap.simulate import gauge_strain
+
+    geo = SensorGeometry(0.025, 0.005, 0.0006, 3.08)
+    extension = np.linspace(0.0, 1.5 * geo.stretchable_length, 16)
+    eg = gauge_strain(extension, geo)
+    truth = active_capacitance(geo, PAPER_NU_W, PAPER_NU_T, eg)
+    nominal = extension / geo.stretchable_length
+    model = capacitance.transition_area(
+        nominal,
+        geo.c0,
+        geo.length,
+        geo.transition_length,
+        "empirical",
+        nu_w=PAPER_NU_W,
+        nu_t=PAPER_NU_T,
+    )
+    np.testing.assert_allclose(model, truth, rtol=1e-12)
