@@ -523,8 +523,10 @@ def summarize_design(
 ) -> DesignSummary:
     """Aggregate a design's samples (see the module docstring).
 
-    ``reference`` carries the ratios of measured designs for prediction-only ones:
-    ``{"standard": (thickness, electrode_thickness, nu_w, nu_t) , "measured": [...]}``.
+    ``reference`` (from :func:`_reference`) carries, for prediction-only designs, the
+    reference design's ``name``, ``nu_w`` and ``nu_t`` curves, ``thickness``, the
+    ``measured`` designs' (thickness, electrode thickness, ν_w, ν_t) for the rule of
+    mixtures, and its identified ``laminate`` stack (or None).
     """
     from stretchcap.measurement import linear_capacitance_fit
 
@@ -634,10 +636,13 @@ def summarize_design(
                 "nu_w": w_x,
                 "nu_t": t_x,
             }
-        stack = _laminate_stack(reference, design)
-        if stack is not None:
-            model_params["laminate"] = {"model": "laminate", "stack": stack[0]}
-            poisson["laminate_electrode"] = stack[1]
+        if reference.get("laminate") is not None:
+            stack, info = reference["laminate"]
+            model_params["laminate"] = {
+                "model": "laminate",
+                "stack": stack.with_dielectric_thickness(design.thickness),
+            }
+            poisson["laminate_electrode"] = info
         boot_name = "empirical (standard ν)"
         boot_params = model_params[boot_name]
 
@@ -791,30 +796,31 @@ def _run_samples(
     return [r for r in results if r is not None]
 
 
-def _laminate_stack(reference: dict[str, Any], design: Any) -> tuple[Any, dict[str, Any]] | None:
-    """The layer-stack model of a prediction-only design.
+def _identified_stack(
+    name: str, strain: np.ndarray, nu_w: np.ndarray, thickness: float, electrode: float
+) -> tuple[Any, dict[str, Any]] | None:
+    """The layer-stack model of the reference design, for the prediction-only ones.
 
     The standard stack of :mod:`stretchcap.laminate` with the reference design's layer
-    thicknesses; the electrodes' ν and strain stiffening (hyperfoam ν and α) identified from
-    the reference's measured mean ν_w(ε); then the design's own dielectric thickness.
+    thicknesses, the electrodes' ν and strain stiffening (hyperfoam ν and α) identified from
+    its measured mean ν_w(ε). A design then takes its own dielectric thickness.
     """
     from stretchcap import laminate
 
-    points = reference.get("nu_w_points")
-    if points is None or len(points[0]) < 3:
+    if strain.size < 3:
         return None
-    base = laminate.standard_stack(reference["thickness"], reference["electrode_thickness"])
+    base = laminate.standard_stack(thickness, electrode)
     try:
-        fitted, ident = laminate.identify_electrode(*points, base, params=("poisson", "alpha"))
+        fitted, ident = laminate.identify_electrode(strain, nu_w, base, params=("poisson", "alpha"))
     except StretchcapError:
         return None
     info = {
         "parameters": ident.parameters,
         "stderr": ident.stderr,
         "rms_error": ident.rms_error,
-        "identified_on": reference["name"],
+        "identified_on": name,
     }
-    return fitted.with_dielectric_thickness(design.thickness), info
+    return fitted, info
 
 
 def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, Any] | None:
@@ -836,11 +842,15 @@ def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, 
     std = summaries[name]
     mean = std.poisson_mean
     mean = mean[(mean.direction == "w") & (mean.definition == "hencky") & mean["mean"].notna()]
+    thickness = campaign.designs[name].thickness
+    electrode = campaign.designs[name].electrode_thickness
     return {
         "name": name,
-        "nu_w_points": (mean["strain"].to_numpy(float), mean["mean"].to_numpy(float)),
-        "thickness": campaign.designs[name].thickness,
-        "electrode_thickness": campaign.designs[name].electrode_thickness,
+        "laminate": _identified_stack(
+            name, mean["strain"].to_numpy(float), mean["mean"].to_numpy(float), thickness, electrode
+        ),
+        "thickness": thickness,
+        "electrode_thickness": electrode,
         "nu_w": std.model_params["empirical"]["nu_w"],
         "nu_t": std.model_params["empirical"]["nu_t"],
         "measured": [
@@ -848,6 +858,9 @@ def _reference(campaign: Any, summaries: dict[str, DesignSummary]) -> dict[str, 
             for t, te, s in measured
         ],
     }
+
+
+_NOT_YET = object()
 
 
 def analyze(
@@ -922,6 +935,7 @@ def analyze(
     summaries: dict[str, DesignSummary] = {}
     order = sorted(campaign.designs, key=lambda n: not campaign.designs[n].measure_poisson)
     design_errors: dict[str, str] = {}
+    reference: Any = _NOT_YET
     for name in order:
         design = campaign.designs[name]
         rs = [r for r in usable if r.design == name]
@@ -930,14 +944,11 @@ def analyze(
             if ex:
                 design_errors[name] = "every sample was left out"
             continue
+        if not design.measure_poisson and reference is _NOT_YET:
+            reference = _reference(campaign, summaries)  # once, after every measured design
         try:
             summaries[name] = summarize_design(
-                name,
-                design,
-                rs,
-                settings,
-                None if design.measure_poisson else _reference(campaign, summaries),
-                ex,
+                name, design, rs, settings, None if design.measure_poisson else reference, ex
             )
         except StretchcapError as exc:
             design_errors[name] = str(exc)
