@@ -44,7 +44,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stretchcap import __version__, capacitance
+from stretchcap import __version__, capacitance, paper
+from stretchcap._hashing import file_sha256
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
@@ -110,20 +111,20 @@ class AnalysisSettings:
         400 Hz).
     """
 
-    fit_range: tuple[float, float] = (0.0, 1.0)
-    constant_nu_strain: float = capacitance.CONSTANT_NU_STRAIN
-    min_nu_strain: float = 0.025
-    grid_step: float = 0.05
-    width_roi_mm: float = 40.0
-    thickness_roi_mm: float = 2.0
-    transition_threshold: float = 0.10
-    transition_factor: float = capacitance.DEFAULT_TRANSITION_FACTOR
+    fit_range: tuple[float, float] = paper.FIT_RANGE
+    constant_nu_strain: float = paper.CONSTANT_NU_STRAIN
+    min_nu_strain: float = paper.MIN_NU_STRAIN
+    grid_step: float = paper.GRID_STEP
+    width_roi_mm: float = paper.WIDTH_ROI * 1e3
+    thickness_roi_mm: float = paper.THICKNESS_ROI * 1e3
+    transition_threshold: float = paper.TRANSITION_THRESHOLD
+    transition_factor: float = paper.TRANSITION_FACTOR
     incompressible_sum: float | None = None
-    rest_strain: float = 0.002
-    bootstrap: int = 200
-    seed: int = 0
+    rest_strain: float = paper.REST_STRAIN
+    bootstrap: int = paper.BOOTSTRAP_DRAWS
+    seed: int = paper.SEED
     rc_correction: bool = True
-    lcr_frequency_hz: float = 400.0
+    lcr_frequency_hz: float = paper.LCR_FREQUENCY
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -730,7 +731,7 @@ def _hash_inputs(sample: Any, design: Any, settings: AnalysisSettings) -> str:
     h.update(repr(sample.clock_offset_s).encode())
     for path in _sample_files(sample):
         h.update(path.name.encode())
-        h.update(_file_hash(path).encode())
+        h.update(file_sha256(path).encode())
     return h.hexdigest()
 
 
@@ -741,14 +742,6 @@ def _sample_files(sample: Any) -> list[Path]:
     if sample.frames is not None and Path(sample.frames).is_dir():
         files.extend(sorted(p for p in Path(sample.frames).iterdir() if p.is_file()))
     return files
-
-
-def _file_hash(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def _run_samples(

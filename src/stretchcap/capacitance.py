@@ -32,6 +32,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_finite, check_positive, check_strain, like
 from stretchcap.errors import ModelDomainError, StretchcapError
 from stretchcap.poisson import NuLike, PoissonCurve, as_curve
@@ -61,10 +62,10 @@ __all__ = [
     "model_errors",
 ]
 
-DEFAULT_INCOMPRESSIBLE_SUM = 0.94
+DEFAULT_INCOMPRESSIBLE_SUM = paper.INCOMPRESSIBLE_SUM
 """ν_w + ν_t of the paper's sensor dielectric ("ν_w + ν_t ≈ 0.94")."""
 
-DEFAULT_TRANSITION_FACTOR = 0.5
+DEFAULT_TRANSITION_FACTOR = paper.TRANSITION_FACTOR
 """Strain of the transition area as a share of the gauge strain (the paper: 0.5)."""
 
 
@@ -906,7 +907,7 @@ def strain_from_capacitance(
 # ---------------------------------------------------------------------------------------------
 # comparing the models (Figure 2a of the paper)
 
-CONSTANT_NU_STRAIN = 0.05
+CONSTANT_NU_STRAIN = paper.CONSTANT_NU_STRAIN
 """Strain whose measured ν the paper's constant-ν models use (5 %)."""
 
 

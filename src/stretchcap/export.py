@@ -23,7 +23,6 @@ doi:10.1137/0717021), found by binary search.
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 import io
 import json
 import math
@@ -39,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap._arrays import as_float_array, check_positive, like
+from stretchcap._hashing import file_sha256
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.poisson import PoissonCurve
@@ -318,15 +318,6 @@ class CalibratedModel:
         except json.JSONDecodeError as exc:
             raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
         return _model_from_dict(data, str(path))
-
-
-def file_sha256(path: str | os.PathLike) -> str:
-    """SHA-256 of a file's bytes, as hex."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def _inverse(capacitance: Any, model: str, c0: float, params: Mapping[str, Any]) -> np.ndarray:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from scipy.constants import epsilon_0
 
+from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
 from stretchcap.errors import StretchcapError
 
@@ -131,9 +132,9 @@ class SensorGeometry:
     width: float
     thickness: float
     eps_r: float
-    tab_length: float = 0.015
-    transition_length: float = 0.005
-    electrode_thickness: float = 0.0002
+    tab_length: float = paper.TAB_LENGTH
+    transition_length: float = paper.TRANSITION_LENGTH
+    electrode_thickness: float = paper.ELECTRODE_THICKNESS
     tab_width: float | None = None
 
     def __post_init__(self) -> None:

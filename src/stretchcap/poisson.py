@@ -27,6 +27,7 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_strain, like
 from stretchcap.errors import StretchcapError
 
@@ -402,8 +403,8 @@ def average_samples(samples: Sequence[tuple[Any, Any]], grid: Any) -> pd.DataFra
     return pd.DataFrame({"strain": g, "mean": mean, "std": std, "n": n})
 
 
-PAPER_NU_W = PoissonCurve.through((0.0, 0.30), (1.5, 0.39))
+PAPER_NU_W = PoissonCurve.through(*paper.NU_W_POINTS)
 """Hencky ν_w of the standard sensor's dielectric reported by the paper: 0.30 → 0.39, linear."""
 
-PAPER_NU_T = PoissonCurve.through((0.0, 0.62), (1.5, 0.56))
+PAPER_NU_T = PoissonCurve.through(*paper.NU_T_POINTS)
 """Hencky ν_t of the standard sensor's dielectric reported by the paper: 0.62 → 0.56, linear."""

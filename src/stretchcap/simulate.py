@@ -107,6 +107,7 @@ import cv2
 import numpy as np
 from scipy.special import ndtr
 
+from stretchcap import paper
 from stretchcap._arrays import check_positive
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry, parallel_plate
@@ -129,20 +130,25 @@ __all__ = [
 Ratio = Callable[[Any], Any]
 RatioSource = Mapping[str, tuple[Ratio, Ratio]] | Callable[[str], tuple[Ratio, Ratio]]
 
-TRANSITION_STRAIN_FACTOR = 0.5
+TRANSITION_STRAIN_FACTOR = paper.TRANSITION_FACTOR
 """Strain of the transition areas as a share of the gauge strain (paper, Figure 3 text)."""
 
-STANDARD_C0 = 50e-12
+STANDARD_C0 = paper.STANDARD_C0
 """Active capacitance of the standard sensor at rest [F] (paper: C0 ≈ 50 pF)."""
 
-SENSOR_SECANT_MODULUS = 0.3e6
+SENSOR_SECANT_MODULUS = paper.SENSOR_SECANT_MODULUS
 """Secant modulus of the sensor over 10 % strain [Pa] (paper: ≈ 0.3 MPa)."""
 
-ELECTRODE_NU = 0.25
+ELECTRODE_NU = paper.ELECTRODE_NU
 """Hencky Poisson's ratio of the EIG–silicone electrodes (paper, Figure 1d: ≈ 0.25)."""
 
 ELECTRODE = MappingProxyType(
-    {"sheet_resistance": 220.0, "strain_exponent": 3.5, "tan_delta": 0.002, "frequency": 400.0}
+    {
+        "sheet_resistance": 220.0,
+        "strain_exponent": 3.5,
+        "tan_delta": 0.002,
+        "frequency": paper.LCR_FREQUENCY,
+    }
 )
 """Electrodes and meter (ours, except the paper's 400 Hz): R_□ [Ω/sq], a [-], tan δ [-], f [Hz]."""
 
@@ -156,8 +162,8 @@ VIEWS = MappingProxyType(
 
 TENSILE_RATE = 50.0  # Bluehill sampling [Hz]
 LCR_INTERVAL = 0.05  # host polling period [s]
-FRAME_STEP = 0.05  # nominal strain between frames [-]
-MAX_STRAIN = 1.5  # nominal strain at the end of the pull [-]
+FRAME_STEP = paper.FRAME_STEP  # nominal strain between frames [-]
+MAX_STRAIN = paper.MAX_STRAIN  # nominal strain at the end of the pull [-]
 HOLD = 2.0  # hold before and after the pull [s]
 GREY = {"white": 215.0, "black": 35.0, "grey": 118.0, "speckle": 7.0, "noise": 2.0}
 BLUR_PX = 1.2  # optics [px]
@@ -184,7 +190,7 @@ class Design:
     length: float
     width: float
     thickness: float
-    speed: float = 5e-3
+    speed: float = paper.SPEED
     measure_poisson: bool = True
     n_samples: int = 6
 
@@ -193,20 +199,24 @@ class Design:
         return SensorGeometry(self.length, self.width, self.thickness, eps_r)
 
 
+_L, _W, _T = paper.STANDARD_LENGTH, paper.STANDARD_WIDTH, paper.STANDARD_THICKNESS
+
 DESIGNS: Mapping[str, Design] = MappingProxyType(
     {
         d.name: d
         for d in (
-            Design("standard", 0.100, 0.010, 0.60e-3),
-            Design("half-length", 0.050, 0.010, 0.60e-3, speed=2.5e-3),
-            Design("half-width", 0.100, 0.005, 0.60e-3),
-            Design("double-thickness", 0.100, 0.010, 1.10e-3),
-            Design("half-thickness", 0.100, 0.010, 0.36e-3, measure_poisson=False, n_samples=4),
+            Design("standard", _L, _W, _T),
+            Design("half-length", _L / 2, _W, _T, speed=paper.HALF_LENGTH_SPEED),
+            Design("half-width", _L, _W / 2, _T),
+            Design("double-thickness", _L, _W, paper.DOUBLE_THICKNESS),
+            Design(
+                "half-thickness", _L, _W, paper.HALF_THICKNESS, measure_poisson=False, n_samples=4
+            ),
             Design(
                 "quarter-length-half-width",
-                0.025,
-                0.005,
-                0.60e-3,
+                _L / 4,
+                _W / 2,
+                _T,
                 measure_poisson=False,
                 n_samples=4,
             ),
