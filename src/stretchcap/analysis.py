@@ -33,8 +33,6 @@ import hashlib
 import json
 import os
 import pickle
-import shutil
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
@@ -49,6 +47,7 @@ from stretchcap._hashing import file_sha256
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
+from stretchcap.pipeline.outputs import atomic_folder
 from stretchcap.poisson import PoissonCurve, average_samples, cauchy, hencky
 
 __all__ = [
@@ -1019,9 +1018,7 @@ def _write(
     from stretchcap import report
 
     out = out.resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with atomic_folder(out, replace=force) as tmp:
         (tmp / "cache").mkdir()
         for sid, h in hashes.items():
             (tmp / "cache" / f"{h}.pkl").write_bytes(pickle.dumps(by_id[sid]))
@@ -1048,20 +1045,6 @@ def _write(
             result.models,
             figures,
         )
-        if out.exists():
-            if not force:
-                raise StretchcapError(f"{out}: exists; use --force to replace it")
-            old = out.with_name(f".{out.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     result.out = out
 
 

@@ -93,8 +93,6 @@ from __future__ import annotations
 import json
 import os
 import pickle
-import shutil
-import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -111,6 +109,7 @@ from stretchcap import paper
 from stretchcap._arrays import check_positive
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry, parallel_plate
+from stretchcap.pipeline.outputs import atomic_folder
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, PoissonCurve, lateral_stretch
 
 __all__ = [
@@ -1015,9 +1014,7 @@ def simulate_campaign(
             f"{out}: exists and is not an empty folder; refusing to write into it"
         )
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with atomic_folder(out) as tmp:
         (tmp / "truth").mkdir()
         results = _run_all(plan, tmp, workers, progress)
         (tmp / "experiment.toml").write_text(
@@ -1027,11 +1024,6 @@ def simulate_campaign(
         (tmp / "truth" / "campaign.json").write_text(
             json.dumps(record, indent=1) + "\n", encoding="utf-8"
         )
-        tmp.chmod(0o755)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out
 
 
