@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-lowest lint bench clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -22,8 +22,22 @@ lint: $(STAMP)
 test: lint
 	$(BIN)/python -m pytest -q
 
+# The wheel, installed with the lowest versions pyproject.toml allows (uv's lowest-direct
+# resolution) into a fresh venv, runs the suite and the command: proves the floors and the
+# pip route. CI runs it after `make test`.
+LOWEST := .venv-lowest
+test-lowest:
+	rm -rf $(LOWEST)
+	$(PYTHON) -m venv $(LOWEST)
+	$(LOWEST)/bin/python -m pip install --quiet uv
+	$(LOWEST)/bin/python -m pip wheel --quiet --no-deps --wheel-dir $(LOWEST)/dist .
+	$(LOWEST)/bin/python -m uv pip install --quiet --python $(LOWEST)/bin/python \
+		--resolution lowest-direct "$$(ls $(LOWEST)/dist/stretchcap-*.whl)[test,fem,dask]"
+	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
+	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) $(LOWEST) build dist src/*.egg-info .pytest_cache .ruff_cache .hypothesis

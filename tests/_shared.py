@@ -18,6 +18,7 @@ def shared_data(folder: str, name: str = "") -> Path:
     if not path.exists():
         where = f"{folder}/{name}" if name else folder
         pytest.skip(
-            f"reference data ../shared/data/{where} not present (see shared/data/README.md)"
+            f"reference data {where} not present: the tests read it from ../shared/data "
+            "beside the clone (tests/_shared.py)"
         )
     return path
