@@ -1,4 +1,6 @@
-"""Tests of the virtual lab, :mod:`stretchcap.simulate`, and ``stretchcap simulate``."""
+"""Tests of a virtual campaign written end to end (:mod:`stretchcap.virtual_lab`: campaign,
+writers, render, truth), its deprecated path :mod:`stretchcap.simulate`, and
+``stretchcap simulate``."""
 
 from __future__ import annotations
 
@@ -15,14 +17,7 @@ from numpy.testing import assert_allclose
 from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.poisson import PoissonCurve
-from stretchcap.simulate import (
-    DESIGNS,
-    active_capacitance,
-    campaign_eps_r,
-    cp_d_reading,
-    paper_ratios,
-    simulate_campaign,
-)
+from stretchcap.virtual_lab import SimulationProgress, campaign_eps_r, simulate_campaign
 
 # every field docs/manifest.md lists
 DESIGN_FIELDS = {
@@ -146,15 +141,6 @@ def test_host_clock(campaign: Path) -> None:
 # physics
 
 
-def test_standard_c0_is_50_pf() -> None:
-    geometry = DESIGNS["standard"].geometry(campaign_eps_r())
-    assert geometry.c0 == pytest.approx(
-        50e-12, rel=1e-12
-    )  # DESIGN.md: C0 ≈ 50 pF, by choice of ε_r
-    nu_w, nu_t = paper_ratios("standard")
-    assert active_capacitance(geometry, nu_w, nu_t, 0.0) == pytest.approx(geometry.c0, rel=1e-12)
-
-
 def test_truth_capacitance_at_rest(campaign: Path) -> None:
     s = record(campaign)["samples"]["standard-1"]
     truth = truth_of(campaign, "standard-1")
@@ -172,13 +158,6 @@ def test_truth_ratios_follow_the_paper(campaign: Path) -> None:
     assert_allclose(frames["nu_t"], 0.62 - 0.04 * e + s["nu_t_offset"], atol=1e-9)
     # width follows Eq 3 with that ratio
     assert_allclose(frames["width_mm"], s["width_mm"] * (1 + e) ** -frames["nu_w"], rtol=1e-9)
-
-
-def test_cp_d_is_the_series_circuit_seen_in_parallel() -> None:
-    cs = np.array([50e-12, 150e-12])
-    cp, d = cp_d_reading(cs, np.array([1e3, 5e5]), tan_delta=0.002, frequency=400.0)
-    assert_allclose(cp * (1 + d**2), cs, rtol=1e-14)  # C_s = C_p (1 + D²), exact
-    assert_allclose(d, 0.002 + 2 * np.pi * 400.0 * np.array([1e3, 5e5]) * cs)
 
 
 def test_raw_cp_sags_only_at_high_strain(campaign: Path) -> None:
@@ -348,34 +327,53 @@ def test_bad_truth_ratios(tmp_path: Path) -> None:
 
 
 def test_progress(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    simulate_campaign(tmp_path / "x", designs=["half-thickness"], samples=2, progress=True)
+    with pytest.warns(DeprecationWarning, match="progress=True"):  # the bool: one more release
+        simulate_campaign(tmp_path / "x", designs=["half-thickness"], samples=2, progress=True)
     assert capsys.readouterr().err.splitlines() == [
         "simulated half-thickness-1",
         "simulated half-thickness-2",
     ]
 
 
-def test_truth_generator_agrees_with_the_transition_model():
-    # two independent implementations of the same physics: the virtual lab's segment sum
-    # from stretched dimensions (Eq 1 per segment) and capacitance.transition_area (Eq 5 per
-    # segment) at the nominal strain that conserves the extension; to rounding
-    from stretchcap import capacitance
-    from stretchcap.geometry import SensorGeometry
-    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
-    from stretchcap.simulate import gauge_strain
-
-    geo = SensorGeometry(0.025, 0.005, 0.0006, 3.08)
-    extension = np.linspace(0.0, 1.5 * geo.stretchable_length, 16)
-    eg = gauge_strain(extension, geo)
-    truth = active_capacitance(geo, PAPER_NU_W, PAPER_NU_T, eg)
-    nominal = extension / geo.stretchable_length
-    model = capacitance.transition_area(
-        nominal,
-        geo.c0,
-        geo.length,
-        geo.transition_length,
-        "empirical",
-        nu_w=PAPER_NU_W,
-        nu_t=PAPER_NU_T,
+@pytest.mark.parametrize("workers", [1, 2])
+def test_progress_callback(
+    tmp_path: Path, workers: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    events: list[SimulationProgress] = []
+    simulate_campaign(
+        tmp_path / "x",
+        designs=["half-thickness"],
+        samples=2,
+        progress=events.append,
+        workers=workers,
     )
-    np.testing.assert_allclose(model, truth, rtol=1e-12)
+    assert events == [
+        SimulationProgress(1, 2, "half-thickness-1"),
+        SimulationProgress(2, 2, "half-thickness-2"),
+    ]
+    assert capsys.readouterr().err == ""  # the library prints nothing itself
+
+
+def test_progress_refuses_a_non_callable(tmp_path: Path) -> None:
+    with pytest.raises(StretchcapError, match="progress = 'yes'"):
+        simulate_campaign(tmp_path / "x", designs=["half-thickness"], samples=1, progress="yes")
+    assert not (tmp_path / "x").exists()
+
+
+def test_old_path_re_exports_the_same_objects() -> None:
+    import stretchcap.simulate as old
+    import stretchcap.virtual_lab as new
+
+    assert old.__all__ and all(getattr(old, n) is getattr(new, n) for n in old.__all__)
+
+
+def test_no_command_line_library_imported() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, stretchcap.virtual_lab, stretchcap.simulate; "
+        "print(sorted(m for m in ('click', 'rich') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,310 @@
+"""The virtual lab's campaign: plan every sample, write each one, then the manifest and truth.
+
+:func:`simulate_campaign` draws every sample first (:func:`_plan`), so that a bad argument
+is refused before anything is written; then writes each sample's lab files and truth
+(:func:`_run_sample`), in a process pool when asked, into a temporary folder that becomes
+the campaign folder only when everything is written
+(:func:`stretchcap.pipeline.outputs.atomic_folder`). Progress reaches the caller through a
+callback (:class:`SimulationProgress`); this module prints nothing itself.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import sys
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stretchcap._arrays import check_positive
+from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.outputs import atomic_folder
+from stretchcap.virtual_lab.physics import (
+    DESIGNS,
+    Pull,
+    Ratio,
+    Sample,
+    campaign_eps_r,
+    draw_sample,
+    frame_tensile_times,
+    host_time,
+    lcr_log,
+    lcr_times,
+    paper_ratios,
+    tensile_log,
+    tensile_time,
+    true_state,
+)
+from stretchcap.virtual_lab.render import camera
+from stretchcap.virtual_lab.truth import campaign_record, sample_record, write_truth
+from stretchcap.virtual_lab.writers import manifest_text, write_bluehill, write_csv, write_frames
+
+__all__ = ["RatioSource", "SimulationProgress", "ProgressCallback", "simulate_campaign"]
+
+RatioSource = Mapping[str, tuple[Ratio, Ratio]] | Callable[[str], tuple[Ratio, Ratio]]
+
+
+@dataclass(frozen=True)
+class SimulationProgress:
+    """One sample of a campaign written, as reported to the ``progress`` callback.
+
+    Parameters
+    ----------
+    done : int
+        Samples written so far, this one included (1 … ``total``).
+    total : int
+        Samples in the campaign.
+    sample_id : str
+        The sample just written (``"standard-1"``).
+    """
+
+    done: int
+    total: int
+    sample_id: str
+
+
+ProgressCallback = Callable[[SimulationProgress], None]
+"""A callable taking one :class:`SimulationProgress`; its return value is ignored."""
+
+
+def _run_sample(sample: Sample, folder: Path) -> dict[str, Any]:
+    """Write one sample's lab files and truth; return its manifest entry and truth record."""
+    rng = np.random.default_rng(sample.lab_seed)
+    g = sample.geometry
+    pull = Pull(g.stretchable_length, sample.speed)
+    (folder / sample.id).mkdir()
+    log = tensile_log(sample, pull, rng)
+    write_bluehill(folder / sample.id / "tensile.csv", sample, pull, log)
+
+    t_lcr = lcr_times(sample, pull, rng)
+    lcr_state = true_state(sample, pull, tensile_time(sample, t_lcr))
+    lcr = lcr_log(sample, lcr_state, rng)
+    write_csv(
+        folder / sample.id / "lcr.csv",
+        {"time_s": t_lcr, "cp_f": lcr["cp"], "d": lcr["d"]},
+        {"time_s": ".3f", "cp_f": ".6e", "d": ".6f"},
+    )
+    entry: dict[str, Any] = {
+        "id": sample.id,
+        "design": sample.design,
+        "l0_mm": round(g.stretchable_length * 1e3, 1),
+        "tensile": f"{sample.id}/tensile.csv",
+        "lcr": f"{sample.id}/lcr.csv",
+    }
+    truth = [("lcr", [""] * t_lcr.size, t_lcr, lcr_state, np.full(t_lcr.size, np.nan))]
+    if sample.view is not None:
+        t_frames = frame_tensile_times(pull, rng)
+        frame_state = true_state(sample, pull, t_frames)
+        names, imaged = write_frames(sample, folder / sample.id / "frames", frame_state, rng)
+        t_host = host_time(sample, t_frames)
+        write_csv(
+            folder / sample.id / "frame_times.csv",
+            {"frame": names, "time_s": t_host},
+            {"time_s": ".3f"},
+        )
+        entry.update(
+            view=sample.view,
+            frames=f"{sample.id}/frames",
+            frame_times=f"{sample.id}/frame_times.csv",
+            px_per_mm=round(camera(sample)[0] * 1e-3, 6),
+        )
+        truth.insert(0, ("frame", names, t_host, frame_state, imaged))
+    write_truth(folder / "truth" / f"{sample.id}.csv", truth)
+    return {"entry": entry, "truth": sample_record(sample, pull)}
+
+
+def _ratio_source(truth_ratios: RatioSource | None) -> Callable[[str], tuple[Ratio, Ratio]]:
+    """``truth_ratios`` as a function of the design name, the paper's trends where not given."""
+    if truth_ratios is None:
+        return paper_ratios
+    if isinstance(truth_ratios, Mapping):
+
+        def lookup(name: str) -> tuple[Ratio, Ratio]:
+            return truth_ratios[name] if name in truth_ratios else paper_ratios(name)
+
+        return lookup
+    if callable(truth_ratios):
+        return truth_ratios
+    raise StretchcapError(f"truth_ratios = {truth_ratios!r}: expected a mapping or a callable")
+
+
+def _plan(
+    designs: Sequence[str] | None,
+    samples: int | None,
+    seed: int,
+    frame_scale: float,
+    truth_ratios: RatioSource | None,
+) -> list[Sample]:
+    """Check the arguments and draw every sample of the campaign, in the order written."""
+    names = list(DESIGNS) if designs is None else list(dict.fromkeys(designs))
+    unknown = [n for n in names if n not in DESIGNS]
+    if unknown or not names:
+        raise StretchcapError(
+            f"unknown design {', '.join(map(repr, unknown)) or '(none given)'}; valid: {', '.join(DESIGNS)}"
+        )
+    if samples is not None and (
+        isinstance(samples, bool) or int(samples) != samples or samples < 1
+    ):
+        raise StretchcapError(f"samples = {samples!r} must be a positive whole number")
+    check_positive(frame_scale, "frame_scale")
+    ratios = _ratio_source(truth_ratios)
+    eps_r = campaign_eps_r()
+    plan = []
+    for name in names:
+        design, pair = DESIGNS[name], _check_pair(ratios(name), name)
+        n = design.n_samples if samples is None else int(samples)
+        for i in range(1, n + 1):
+            view = ("width" if i % 2 else "thickness") if design.measure_poisson else None
+            index = list(DESIGNS).index(name)  # a sample's draws do not depend on the others
+            plan.append(draw_sample(design, i, view, pair, eps_r, seed, index, frame_scale))
+    return plan
+
+
+def _check_pair(pair: Any, design: str) -> tuple[Ratio, Ratio]:
+    """Refuse truth ratios that are not a pair of callables ν(ε)."""
+    if not (isinstance(pair, tuple | list) and len(pair) == 2 and all(map(callable, pair))):
+        raise StretchcapError(
+            f"truth_ratios for {design!r} = {pair!r}: expected a pair (nu_w, nu_t) of callables"
+        )
+    return tuple(pair)
+
+
+def simulate_campaign(
+    out: str | os.PathLike,
+    designs: Sequence[str] | None = None,
+    samples: int | None = None,
+    seed: int = 0,
+    frame_scale: float = 1.0,
+    truth_ratios: RatioSource | None = None,
+    progress: ProgressCallback | bool | None = None,
+    workers: int | None = None,
+) -> Path:
+    """Simulate a test campaign and write it to the folder ``out``.
+
+    Parameters
+    ----------
+    out : path-like
+        Folder to create; an existing one must be empty. The campaign is written into a
+        temporary folder beside it and renamed at the end, so an interrupted run leaves
+        nothing half-written.
+    designs : sequence of str, optional
+        Names from :data:`DESIGNS`; all six when omitted.
+    samples : int, optional
+        Samples per design; the paper's 6 (4 for prediction-only designs) when omitted.
+    seed : int
+        Seed of every random draw; the same seed writes the same bytes.
+    frame_scale : float
+        Scale of the frames' pixel size and count against :data:`VIEWS` [-].
+    truth_ratios : mapping or callable, optional
+        True Hencky (ν_w, ν_t) of each design as callables of strain, by design name
+        (``{"standard": (nu_w, nu_t)}``) or as ``f(design) -> (nu_w, nu_t)``; the paper's
+        trends (:func:`paper_ratios`) for the designs not given.
+    progress : callable, optional
+        Called as ``progress(event)`` with a :class:`SimulationProgress` each time a sample
+        is written, in the order of the plan (designs as given, samples by number). A bool
+        is deprecated (kept for one release): ``True`` prints ``simulated <sample>`` on
+        stderr per sample, ``False`` reports nothing.
+    workers : int, optional
+        Processes writing samples in parallel; ``None`` for one per CPU. The output does
+        not depend on it: every sample draws from its own seed.
+
+    Returns
+    -------
+    pathlib.Path
+        The campaign folder (holding ``experiment.toml``).
+
+    Raises
+    ------
+    StretchcapError
+        An unknown design, a bad sample count or scale, a ``progress`` that is not
+        callable, or a non-empty ``out``.
+    """
+    out = Path(out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise StretchcapError(
+            f"{out}: exists and is not an empty folder; refusing to write into it"
+        )
+    report = _progress_callback(progress)
+    plan = _plan(designs, samples, seed, frame_scale, truth_ratios)
+    with atomic_folder(out) as tmp:
+        (tmp / "truth").mkdir()
+        results = _run_all(plan, tmp, workers, report)
+        (tmp / "experiment.toml").write_text(
+            manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
+        )
+        record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
+        (tmp / "truth" / "campaign.json").write_text(
+            json.dumps(record, indent=1) + "\n", encoding="utf-8"
+        )
+    return out
+
+
+def _run_all(
+    plan: Sequence[Sample],
+    folder: Path,
+    workers: int | None,
+    report: ProgressCallback | None,
+) -> list[dict]:
+    """Write every sample, in a process pool when more than one worker is asked for.
+
+    Samples whose ``truth_ratios`` cannot be pickled (a lambda, say) are written here.
+    ``report`` is called once per sample, in the plan's order, when it is written.
+    """
+    if workers is not None and int(workers) < 1:
+        raise StretchcapError(f"workers = {workers!r}: must be at least 1")
+    n = (os.cpu_count() or 1) if workers is None else int(workers)
+    try:
+        pickle.dumps(plan)
+    except (pickle.PicklingError, AttributeError, TypeError):
+        n = 1
+    results: list[dict] = []
+
+    def collect(sample: Sample, result: dict) -> None:
+        results.append(result)
+        if report is not None:
+            report(SimulationProgress(len(results), len(plan), sample.id))
+
+    if n == 1 or len(plan) == 1:
+        for s in plan:
+            collect(s, _run_sample(s, folder))
+        return results
+    with ProcessPoolExecutor(max_workers=min(n, len(plan))) as pool:
+        futures = [pool.submit(_run_sample, s, folder) for s in plan]
+        for s, f in zip(plan, futures, strict=True):
+            collect(s, f.result())
+    return results
+
+
+def _progress_callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
+    """The callback for ``simulate_campaign(progress=...)``; a bool is the old interface.
+
+    ``True`` (deprecated, kept for one release) prints ``simulated <sample>`` on stderr per
+    sample; ``False`` and ``None`` report nothing.
+    """
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        warnings.warn(
+            "simulate_campaign(progress=True) is deprecated: pass a callable taking a "
+            "SimulationProgress; kept for one release",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return _print_progress
+    if callable(progress):
+        return progress
+    raise StretchcapError(
+        f"progress = {progress!r}: expected a callable taking a SimulationProgress, or None"
+    )
+
+
+def _print_progress(event: SimulationProgress) -> None:
+    """One plain line on stderr per sample written."""
+    print(f"simulated {event.sample_id}", file=sys.stderr, flush=True)
