@@ -14,7 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from stretchcap.simulate import VIEWS, simulate_campaign
+from stretchcap.virtual_lab import VIEWS, simulate_campaign
 
 DESIGNS = ["standard", "half-length", "half-width", "double-thickness"]
 
