@@ -36,9 +36,10 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypedDict, cast, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from stretchcap import paper
 from stretchcap.geometry import SensorGeometry, parallel_plate
@@ -56,6 +57,7 @@ __all__ = [
     "active_capacitance",
     "cp_d_reading",
     "Ratio",
+    "View",
     "Sample",
     "Pull",
     "draw_sample",
@@ -94,7 +96,16 @@ ELECTRODE = MappingProxyType(
 )
 """Electrodes and meter (ours, except the paper's 400 Hz): R_□ [Ω/sq], a [-], tan δ [-], f [Hz]."""
 
-VIEWS = MappingProxyType(
+
+class View(TypedDict):
+    """A camera view: scale [px/mm], (width, height) [px], largest off-centre shift [mm]."""
+
+    px_per_mm: float
+    size: tuple[int, int]
+    offset_mm: float
+
+
+VIEWS: Mapping[str, View] = MappingProxyType(
     {
         "width": {"px_per_mm": 10.0, "size": (320, 560), "offset_mm": 1.5},
         "thickness": {"px_per_mm": 60.0, "size": (240, 480), "offset_mm": 0.3},
@@ -303,10 +314,8 @@ class Sample:
 
     def ratios(self) -> tuple[Ratio, Ratio]:
         """The sample's true (ν_w, ν_t): the design's curves shifted by its own offsets."""
-        return tuple(
-            offset_ratio(f, d)
-            for f, d in zip(self.base_ratios, (self.nu_w_offset, self.nu_t_offset), strict=True)
-        )
+        nu_w, nu_t = self.base_ratios
+        return offset_ratio(nu_w, self.nu_w_offset), offset_ratio(nu_t, self.nu_t_offset)
 
     @property
     def speed(self) -> float:
@@ -314,6 +323,10 @@ class Sample:
         return DESIGNS[self.design].speed
 
 
+@overload
+def offset_ratio(ratio: PoissonCurve, delta: float) -> PoissonCurve: ...
+@overload
+def offset_ratio(ratio: Ratio, delta: float) -> Ratio: ...
 def offset_ratio(ratio: Ratio, delta: float) -> Ratio:
     """A ratio ν(ε) shifted by ``delta`` [-]; a :class:`PoissonCurve` stays one."""
     if isinstance(ratio, PoissonCurve):
@@ -368,7 +381,7 @@ def draw_sample(
         (amp, rng.uniform(*period), rng.uniform(0.0, 2.0 * np.pi))
         for amp, period in ((0.02, (0.03, 0.06)), (0.01, (0.003, 0.008)))
     )
-    view_cfg = VIEWS[view] if view else {"offset_mm": 0.0}
+    largest_offset = VIEWS[view]["offset_mm"] if view else 0.0  # [mm]
     return Sample(
         id=f"{design.name}-{number}",
         design=design.name,
@@ -382,7 +395,7 @@ def draw_sample(
         sheet_resistance=ELECTRODE["sheet_resistance"] * (1.0 + rng.normal(0.0, 0.1)),
         shear_modulus=_neo_hookean_mu(SENSOR_SECANT_MODULUS) * (1.0 + rng.normal(0.0, 0.05)),
         tilt=np.deg2rad(rng.uniform(-1.0, 1.0)),
-        offset=rng.uniform(-1.0, 1.0) * view_cfg["offset_mm"] * 1e-3,
+        offset=rng.uniform(-1.0, 1.0) * largest_offset * 1e-3,
         light=(rng.uniform(-0.08, 0.08), rng.uniform(-0.08, 0.08), rng.uniform(0.05, 0.15)),
         thickness_waves=waves,
         frame_scale=frame_scale,
@@ -399,9 +412,8 @@ def thickness_profile(sample: Sample, z: np.ndarray) -> np.ndarray:
     """
 
     def raw(zz: np.ndarray) -> np.ndarray:
-        return 1.0 + sum(
-            a * np.sin(2.0 * np.pi * zz / p + ph) for a, p, ph in sample.thickness_waves
-        )
+        waves = sum(a * np.sin(2.0 * np.pi * zz / p + ph) for a, p, ph in sample.thickness_waves)
+        return 1.0 + cast(np.ndarray, waves)
 
     g = sample.geometry
     grid = np.linspace(-g.transition_length, g.length + g.transition_length, 4001)
@@ -437,7 +449,7 @@ class Pull:
         """Duration of the whole test, both holds included [s]."""
         return 2.0 * HOLD + self.pull_time
 
-    def extension(self, t: np.ndarray) -> np.ndarray:
+    def extension(self, t: npt.ArrayLike) -> np.ndarray:
         """Grip extension [m] at tensile-clock times ``t`` [s]."""
         return self.speed * np.clip(np.asarray(t) - HOLD, 0.0, self.pull_time)
 
@@ -464,12 +476,12 @@ def true_state(sample: Sample, pull: Pull, t_tensile: np.ndarray) -> dict[str, n
     }
 
 
-def host_time(sample: Sample, t_tensile: np.ndarray) -> np.ndarray:
+def host_time(sample: Sample, t_tensile: npt.ArrayLike) -> np.ndarray:
     """Host-clock time [s] of tensile-clock times ``t_tensile`` [s] (offset and drift)."""
     return sample.clock_offset + np.asarray(t_tensile) * (1.0 + sample.clock_drift)
 
 
-def tensile_time(sample: Sample, t_host: np.ndarray) -> np.ndarray:
+def tensile_time(sample: Sample, t_host: npt.ArrayLike) -> np.ndarray:
     """Tensile-clock time [s] of host-clock times ``t_host`` [s]; inverse of :func:`host_time`."""
     return (np.asarray(t_host) - sample.clock_offset) / (1.0 + sample.clock_drift)
 

@@ -9,11 +9,13 @@ Every boundary is a Gaussian-blurred straight edge, evaluated analytically (:fun
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import cv2
 import numpy as np
 from scipy.special import ndtr
 
+from stretchcap.errors import StretchcapError
 from stretchcap.virtual_lab.physics import (
     MAX_STRAIN,
     TRANSITION_STRAIN_FACTOR,
@@ -31,10 +33,12 @@ BLUR_PX = 1.2  # optics [px]
 
 def camera(sample: Sample) -> tuple[float, int, int]:
     """Scale [px/m] and image size (width, height) [px] of the sample's view."""
+    if sample.view is None:
+        raise StretchcapError(f"sample {sample.id} has no camera view")
     cfg = VIEWS[sample.view]
     ppm = cfg["px_per_mm"] * 1e3 * sample.frame_scale
-    w, h = cfg["size"]
-    h = min(h / (cfg["px_per_mm"] * 1e3), 0.9 * sample.geometry.length) * ppm
+    w, h_px = cfg["size"]
+    h = min(h_px / (cfg["px_per_mm"] * 1e3), 0.9 * sample.geometry.length) * ppm
     return ppm, max(16, int(round(w * sample.frame_scale))), max(16, int(round(h)))
 
 
@@ -86,7 +90,7 @@ class Renderer:
         xn, yn = 2.0 * ii / (self.w - 1) - 1.0, 2.0 * jj / (self.h - 1) - 1.0
         self.light = (1.0 + gx * xn + gy * yn - vig * (xn**2 + yn**2) / 2.0).astype(np.float32)
 
-    def material_height(self, eg: float, v: np.ndarray) -> np.ndarray:
+    def material_height(self, eg: float, v: Any) -> Any:
         """Rest height above the gauge's lower end of the material at lab height v [m]."""
         g = self.sample.geometry
         low = g.transition_length * (1.0 + TRANSITION_STRAIN_FACTOR * eg)

@@ -55,7 +55,9 @@ def write_bluehill(path: Path, sample: Sample, pull: Pull, log: Mapping[str, np.
     path.write_bytes(("\r\n".join(meta) + "\r\n" + body + "\r\n").encode("ascii"))
 
 
-def write_csv(path: Path, columns: Mapping[str, Sequence[Any]], formats: Mapping[str, str]) -> None:
+def write_csv(
+    path: Path, columns: Mapping[str, Sequence[Any] | np.ndarray], formats: Mapping[str, str]
+) -> None:
     """A plain comma-separated file, one format per column, LF line ends."""
     names = list(columns)
     lines = [",".join(names)]
