@@ -261,3 +261,107 @@ def test_laminate_model_is_the_stack_solution():
         C0 * solve(stack, e).capacitance_ratio,
         rtol=1e-14,
     )
+
+
+# --- the registry: declared parameters, one public way in ---------------------------------------
+
+
+@pytest.mark.parametrize("name", sorted(cap.MODELS))
+def test_parameter_table_matches_the_model_function(name):
+    # register_model checks this at import; here the table is also what predict() refuses by
+    import inspect
+
+    spec = cap.MODELS[name]
+    signature = list(inspect.signature(spec.function).parameters.values())[2:]
+    assert [p.name for p in signature] == list(spec.parameter_names)
+    for p, row in zip(signature, spec.parameters, strict=True):
+        assert row.required == (p.default is inspect.Parameter.empty)
+        assert row.required or row.default == p.default
+        assert row.unit and row.description and row.kind in ("constant", "curve", "stack")
+
+
+def test_predict_names_a_missing_or_unknown_parameter():
+    with pytest.raises(StretchcapError, match="'linear-elastic' needs nu_t"):
+        cap.predict(0.5, "linear-elastic", c0=C0, nu_w=0.3)
+    with pytest.raises(StretchcapError, match="no parameter 'nu_t'.*nu_w, incompressible_sum"):
+        cap.predict(0.5, "empirical-incompressible", c0=C0, nu_w=0.3, nu_t=0.6)
+
+
+def _power(strain, c0, n, k=0.0):
+    return c0 * (1 + strain) ** (n + k * strain)
+
+
+_POWER_TABLE = (
+    cap.ModelParameter("n", "-", "exponent of (1 + ε) at rest"),
+    cap.ModelParameter("k", "-", "slope of the exponent", default=0.0),
+)
+
+
+@pytest.fixture
+def power_model():
+    spec = cap.register_model("test-power", _power, _POWER_TABLE, equation="ours")
+    try:
+        yield spec
+    finally:
+        cap.MODELS.pop("test-power")
+
+
+def test_a_registered_model_is_predicted_and_inverted(power_model):
+    assert cap.MODELS["test-power"] is power_model
+    e = np.linspace(-0.3, 2.0, 24)
+    c = cap.predict(e, "test-power", c0=C0, n=1.3, k=0.02)
+    assert_allclose(c, _power(e, C0, 1.3, 0.02), rtol=1e-15)
+    # the inverse of a function-only model: numerical derivative, same exactness
+    assert (
+        np.max(np.abs(cap.strain_from_capacitance(c, "test-power", c0=C0, n=1.3, k=0.02) - e))
+        <= 1e-10
+    )
+    # same closed form as the built-in constant-exponent model, to rounding (1e-13)
+    assert_allclose(
+        c, cap.predict(e, "effective-exponent", c0=C0, exponent=[1.3, 0.02]), rtol=1e-13
+    )
+    tc = cap.transition_area(1.0, C0, 0.025, 0.005, "test-power", n=1.3)
+    assert tc == pytest.approx(
+        cap.transition_area(1.0, C0, 0.025, 0.005, "hyperelastic", nu_w=0.0, nu_t=0.3), rel=1e-13
+    )
+    with pytest.raises(StretchcapError, match="'test-power' needs n"):
+        cap.predict(0.5, "test-power", c0=C0)
+
+
+def test_register_model_refuses_an_existing_name(power_model):
+    with pytest.raises(StretchcapError, match="'test-power' is already registered"):
+        cap.register_model("test-power", _power, _POWER_TABLE)
+    with pytest.raises(ValueError, match="'empirical' is already registered"):
+        cap.register_model("empirical", _power, _POWER_TABLE)
+    assert cap.MODELS["empirical"].function is cap.empirical
+
+
+@pytest.mark.parametrize(
+    "table, match",
+    [
+        (_POWER_TABLE[:1], r"takes \(n, k=0.0\) after strain, c0.*declares \(n\)"),
+        ((_POWER_TABLE[0], cap.ModelParameter("k", "-", "slope", default=1.0)), "k=1.0"),
+        ((cap.ModelParameter("c0", "F", "at rest"),), "'c0' is reserved"),
+        ((_POWER_TABLE[0], _POWER_TABLE[0]), "parameter 'n' twice"),
+    ],
+)
+def test_register_model_refuses_a_table_that_does_not_match(table, match):
+    with pytest.raises(StretchcapError, match=match):
+        cap.register_model("test-bad", _power, table)
+    assert "test-bad" not in cap.MODELS
+
+
+def test_import_is_light():
+    # a script that only predicts starts fast: no pandas, SciPy, OpenCV or matplotlib
+    import subprocess
+    import sys
+
+    heavy = ("pandas", "scipy", "cv2", "matplotlib")
+    code = (
+        "import sys, stretchcap.capacitance; "
+        f"print(','.join(m for m in {heavy!r} if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert out.strip() == ""

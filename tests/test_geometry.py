@@ -51,3 +51,10 @@ def test_geometry_refuses_non_positive(field):
     kwargs[field] = 0.0
     with pytest.raises(StretchcapError, match=field):
         SensorGeometry(**kwargs)
+
+
+def test_epsilon_0_is_scipys_codata_value_to_the_last_digit():
+    # written out (CODATA 2022) so that importing the geometry does not load SciPy
+    from scipy.constants import epsilon_0
+
+    assert geometry.EPSILON_0 == epsilon_0 == 8.8541878188e-12

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.constants import epsilon_0
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
@@ -31,8 +30,10 @@ __all__ = [
     "subtract_tab_capacitance",
 ]
 
-EPSILON_0: float = epsilon_0
-"""Vacuum permittivity [F/m] (CODATA, from scipy.constants)."""
+EPSILON_0: float = 8.8541878188e-12
+"""Vacuum permittivity [F/m]: the CODATA 2022 recommended value 8.8541878188(14)e-12 F/m
+(NIST, https://physics.nist.gov/constants), equal to ``scipy.constants.epsilon_0`` to the
+last digit (tested); written out so that importing the geometry does not load SciPy."""
 
 
 def parallel_plate(eps_r: Any, length: Any, width: Any, thickness: Any) -> Any:
@@ -154,9 +155,9 @@ class SensorGeometry:
         width_mm: float,
         thickness_mm: float,
         eps_r: float,
-        tab_length_mm: float = 15.0,
-        transition_length_mm: float = 5.0,
-        electrode_thickness_mm: float = 0.2,
+        tab_length_mm: float = paper.TAB_LENGTH * 1e3,
+        transition_length_mm: float = paper.TRANSITION_LENGTH * 1e3,
+        electrode_thickness_mm: float = paper.ELECTRODE_THICKNESS * 1e3,
     ) -> SensorGeometry:
         """Build from millimetres, the field's unit."""
         return cls(

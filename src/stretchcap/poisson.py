@@ -22,14 +22,16 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import pandas as pd
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_strain, like
 from stretchcap.errors import StretchcapError
+
+if TYPE_CHECKING:  # pandas is imported where a DataFrame is built: importing ν stays light
+    import pandas as pd
 
 __all__ = [
     "cauchy",
@@ -379,6 +381,8 @@ def average_samples(samples: Sequence[tuple[Any, Any]], grid: Any) -> pd.DataFra
     pandas.DataFrame
         Columns ``strain, mean, std, n``.
     """
+    import pandas as pd
+
     g = as_float_array(grid, "grid").ravel()
     if not samples:
         raise StretchcapError("no samples to average")

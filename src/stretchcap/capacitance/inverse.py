@@ -1,0 +1,240 @@
+"""The inverse of every capacitance model: strain from capacitance, vectorised and exact.
+
+A monotone table of ln(C/C0) over the model's branch through ε = 0 gives a first guess,
+refined by Newton steps (closed forms for the constant-exponent models and Eq 4); the result
+is exact to better than 1e-10 in strain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from stretchcap._arrays import as_float_array, check_finite, check_positive, like
+from stretchcap.capacitance._ratios import _LogRatio
+from stretchcap.capacitance.registry import _build
+from stretchcap.errors import ModelDomainError, StretchcapError
+
+__all__ = ["strain_from_capacitance", "invertible_range", "strain_domain"]
+
+_TABLE_SIZE = 8193
+_TABLE_STRAIN = (-0.9, 9.0)  # strains the inversion table spans (ours): −90 % to 900 %
+
+
+@dataclass(frozen=True)
+class _Branch:
+    """The monotone branch of ln(C/C0) that contains ε = 0, tabulated for inversion.
+
+    ``eps`` and ``g`` sample the branch uniformly in ln(1+ε); ``inverse`` holds ε at
+    ``_TABLE_SIZE`` values of g spaced uniformly from ``g[0]`` to ``g[-1]``, so a lookup is
+    an index computation instead of a binary search.
+    """
+
+    eps: np.ndarray
+    g: np.ndarray
+    inverse: np.ndarray
+
+    @property
+    def strain_range(self) -> tuple[float, float]:
+        return float(self.eps[0]), float(self.eps[-1])
+
+
+_BRANCHES: dict[tuple, _Branch] = {}
+_BRANCH_CACHE_SIZE = 64
+
+
+def _branch(lr: _LogRatio) -> _Branch:
+    """The tabulated branch of a model, cached by the model's identity."""
+    key = lr.key()
+    if key is not None and key in _BRANCHES:
+        return _BRANCHES[key]
+    branch = _tabulate(lr)
+    if key is not None:
+        if len(_BRANCHES) >= _BRANCH_CACHE_SIZE:
+            _BRANCHES.pop(next(iter(_BRANCHES)))
+        _BRANCHES[key] = branch
+    return branch
+
+
+def _tabulate(lr: _LogRatio) -> _Branch:
+    lo, hi = lr.domain
+    e_lo = max(_TABLE_STRAIN[0], lo)
+    e_hi = min(_TABLE_STRAIN[1], hi)
+    # uniform in ln(1+ε), 0 on the grid, stopping just inside an open domain bound
+    x_lo = np.log1p(e_lo) if e_lo > lo else np.log1p(e_lo) + 1e-12
+    x_hi = np.log1p(e_hi) if e_hi < hi else np.log1p(e_hi) - 1e-9 * max(1.0, abs(np.log1p(e_hi)))
+    half = _TABLE_SIZE // 2
+    x = np.concatenate(
+        [np.linspace(x_lo, 0.0, half, endpoint=False), np.linspace(0.0, x_hi, half + 1)]
+    )
+    eps = np.expm1(x)
+    with np.errstate(all="ignore"):
+        g = np.asarray(lr.g(eps), float)
+    i0 = half
+    ok = np.isfinite(g)
+    rising = np.diff(g) > 0
+    hi_i = i0
+    while hi_i + 1 < g.size and ok[hi_i + 1] and rising[hi_i]:
+        hi_i += 1
+    lo_i = i0
+    while lo_i - 1 >= 0 and ok[lo_i - 1] and rising[lo_i - 1]:
+        lo_i -= 1
+    if hi_i == i0 and lo_i == i0:
+        raise ModelDomainError(
+            "the model's capacitance does not increase with strain at 0: cannot invert"
+        )
+    eps, g = eps[lo_i : hi_i + 1], g[lo_i : hi_i + 1]
+    y = np.linspace(g[0], g[-1], _TABLE_SIZE)
+    inv = np.interp(y, g, eps)
+    for _ in range(3):  # polish the table itself with Newton steps, kept inside the branch
+        gv, dg = lr.g_dg(inv)
+        inv = np.clip(inv - (gv - y) / dg, eps[0], eps[-1])
+    inv[0], inv[-1] = eps[0], eps[-1]
+    return _Branch(eps, g, inv)
+
+
+_CHUNK = 1 << 14  # values per block: keeps the Newton step's temporaries in cache
+
+
+def _bracketed(
+    lr: _LogRatio, y: np.ndarray, lo: np.ndarray, hi: np.ndarray, eps: np.ndarray
+) -> np.ndarray:
+    """Newton safeguarded by bisection inside the table's bracket [lo, hi] (g increasing)."""
+    lo, hi = lo.copy(), hi.copy()
+    eps = np.clip(eps, lo, hi)
+    for _ in range(100):
+        g, dg = lr.g_dg(eps)
+        above = g > y
+        hi = np.where(above, eps, hi)
+        lo = np.where(above, lo, eps)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = eps - (g - y) / dg
+        inside = (step > lo) & (step < hi)
+        new = np.where(inside, step, 0.5 * (lo + hi))
+        if np.all(np.abs(new - eps) <= 1e-15 * np.maximum(1.0, np.abs(eps))):
+            return new
+        eps = new
+    return eps
+
+
+def _invert(lr: _LogRatio, y: np.ndarray, branch: _Branch) -> np.ndarray:
+    """Strain with ln(C/C0) = y on the branch (NaN outside, and for NaN).
+
+    A linear lookup in the inverse table (8193 points) comes within ~1e-6 of the root
+    where the branch is well conditioned, and one Newton step brings it below 1e-12
+    (quadratic convergence); the few values whose first step was large (near a maximum
+    of C(ε), where the inverse is steep) are finished by a bracketed Newton-bisection. The tests check
+    1e-10 over the whole branch.
+    """
+    flat = y.ravel()
+    out = np.empty_like(flat)
+    e_lo, e_hi = branch.strain_range
+    g0, g1 = float(branch.g[0]), float(branch.g[-1])
+    top = _TABLE_SIZE - 1
+    scale = top / (g1 - g0)
+    inv = branch.inverse
+    for start in range(0, flat.size, _CHUNK):
+        yc = flat[start : start + _CHUNK]
+        yv = np.clip(yc, g0, g1)  # NaN stays NaN
+        eps = lr.closed_inverse(yv, e_lo, e_hi)
+        if eps is None:
+            t = (yv - g0) * scale
+            np.nan_to_num(t, copy=False, nan=0.0)
+            i = np.minimum(t.astype(np.intp), top - 1)
+            t -= i
+            e0 = inv[i]
+            eps = e0 + t * (inv[i + 1] - e0)
+            g, dg = lr.g_dg(eps)
+            g -= yv
+            g /= dg
+            eps -= g
+            np.clip(eps, e_lo, e_hi, out=eps)
+            slow = np.flatnonzero(np.abs(g) > 2e-6)
+            if slow.size:
+                j = i[slow]
+                eps[slow] = _bracketed(lr, yv[slow], inv[j], inv[j + 1], eps[slow])
+        bad = ~((yc >= g0) & (yc <= g1))
+        if bad.any():
+            eps[bad] = np.nan
+        out[start : start + _CHUNK] = eps
+    return out.reshape(y.shape)
+
+
+def strain_domain(model: str = "empirical", **params: Any) -> tuple[float, float]:
+    """Open interval of strain where a model is defined (Eq 4: below its pole), cheaply."""
+    params = dict(params)
+    params.pop("c0", None)
+    return _build(model, params).domain
+
+
+def invertible_range(model: str = "empirical", **params: Any) -> dict[str, float]:
+    """Range of C/C0 (and strain) over which a model can be inverted: its monotone branch
+    through ε = 0, within the strains −90 % … 900 % and the model's own domain."""
+    params = dict(params)
+    params.pop("c0", None)
+    b = _branch(_build(model, params))
+    return {
+        "strain_min": b.strain_range[0],
+        "strain_max": b.strain_range[1],
+        "ratio_min": float(np.exp(b.g[0])),
+        "ratio_max": float(np.exp(b.g[-1])),
+    }
+
+
+def strain_from_capacitance(
+    capacitance: Any,
+    model: str = "empirical",
+    errors: Literal["raise", "nan"] = "raise",
+    **params: Any,
+) -> Any:
+    """Strain that gives ``capacitance`` under a model: the inverse of :func:`predict`.
+
+    Vectorised: a monotone table of ln(C/C0) over the model's branch through ε = 0 gives a
+    first guess, refined by two Newton steps (closed forms for the constant-exponent models);
+    the result is exact to better than 1e-10 in strain.
+
+    Parameters
+    ----------
+    capacitance : numeric
+        Capacitance [F].
+    model : str
+        A registered model name.
+    errors : {"raise", "nan"}
+        What to do with a capacitance the model's monotone branch does not reach (past the
+        pole of Eq 4, beyond a maximum, non-positive): raise :class:`ModelDomainError`
+        naming it, or return NaN there (see :func:`invertible_range` for the flag).
+    **params
+        ``c0`` [F] and the model's parameters, as for :func:`predict`.
+
+    Returns
+    -------
+    numeric
+        Engineering strain [-], of the kind of ``capacitance``.
+    """
+    if errors not in ("raise", "nan"):
+        raise StretchcapError(f"errors = {errors!r}: expected 'raise' or 'nan'")
+    params = dict(params)
+    if "c0" not in params:
+        raise StretchcapError(f"model {model!r} needs c0, the capacitance at rest")
+    c0 = check_positive(params.pop("c0"), "c0")
+    c = as_float_array(capacitance, "capacitance")
+    if errors == "raise":
+        check_finite(c, "capacitance")
+    lr = _build(model, params)
+    branch = _branch(lr)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = np.log(c / c0)
+    eps = _invert(lr, y, branch)
+    if errors == "raise":
+        bad = np.isnan(eps)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad.ravel())[0])
+            lo, hi = np.exp(branch.g[0]), np.exp(branch.g[-1])
+            raise ModelDomainError(
+                f"capacitance[{i}] = {float(c.ravel()[i])!r} F (C/C0 = {c.ravel()[i] / c0:.6g}) is outside "
+                f"what model {model!r} gives on its monotone range: C/C0 from {lo:.6g} to {hi:.6g} "
+                f"(strain {branch.strain_range[0]:.6g} to {branch.strain_range[1]:.6g})"
+            )
+    return like(eps, capacitance)
