@@ -8,7 +8,6 @@ into one line ``stretchcap: error: ...`` on stderr and exit code 2.
 
 from __future__ import annotations
 
-import inspect
 import json
 import sys
 from collections.abc import Sequence
@@ -194,17 +193,16 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
         "exponent": "--exponent",
         "stack": "--stack",
     }
-    # the model's parameters, and which of them have defaults, from its registered builder
-    signature = inspect.signature(MODELS[model].log_ratio).parameters
-    wanted = set(signature)
+    # the model's parameters, and which of them it needs, from its parameter table
+    table = {p.name: p for p in MODELS[model].parameters}
     params: dict[str, Any] = {}
     for key, flag in names.items():
         value = o[key]
         if value is None:
-            if key in wanted and signature[key].default is inspect.Parameter.empty:
+            if key in table and table[key].required:
                 raise StretchcapError(f"model {model!r} needs {flag}")
             continue
-        if key not in wanted:
+        if key not in table:
             raise StretchcapError(f"{flag} is not a parameter of model {model!r}")
         if key == "stack":
             from stretchcap.laminate import Stack

@@ -38,12 +38,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from scipy.optimize import least_squares
 
+from stretchcap import capacitance as _capacitance
+from stretchcap import paper
 from stretchcap._arrays import like
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
@@ -53,6 +54,9 @@ from stretchcap.materials import (
     material_from_dict,
     secant_modulus,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "Layer",
@@ -69,7 +73,6 @@ __all__ = [
 ]
 
 MM = 1e-3
-MPA = 1e6
 
 
 @dataclass(frozen=True)
@@ -184,7 +187,8 @@ class Stack:
 
 
 def standard_stack(
-    dielectric_thickness: float = 0.6 * MM, electrode_thickness: float = 0.2 * MM
+    dielectric_thickness: float = paper.STANDARD_THICKNESS,
+    electrode_thickness: float = paper.ELECTRODE_THICKNESS,
 ) -> Stack:
     """The paper's standard sensor as a stack (DESIGN.md defaults).
 
@@ -193,9 +197,12 @@ def standard_stack(
     and a secant modulus of 0.2 MPa over 10 %. μ is found by solving for the secant modulus,
     not set by hand.
     """
-    electrode = _material_for_secant(lambda mu: Hyperfoam(mu, 2.0, 0.25), 0.8 * MPA)
+    electrode = _material_for_secant(
+        lambda mu: Hyperfoam(mu, 2.0, paper.ELECTRODE_NU), paper.ELECTRODE_SECANT_MODULUS
+    )
     dielectric = _material_for_secant(
-        lambda mu: CompressibleNeoHooke.from_poisson(mu, 0.47), 0.2 * MPA
+        lambda mu: CompressibleNeoHooke.from_poisson(mu, paper.SILICONE_NU),
+        paper.SILICONE_SECANT_MODULUS,
     )
     return Stack(
         (
@@ -258,6 +265,8 @@ class LaminateResult:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per strain point."""
+        import pandas as pd
+
         cols = {
             f.name: getattr(self, f.name)
             for f in dataclasses.fields(self)
@@ -447,23 +456,13 @@ def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
 
 
 def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
-    """Capacitance of a stack-modelled sensor, C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`).
+    """Deprecated: moved to :func:`stretchcap.capacitance.laminate`; kept for one release.
 
-    Parameters
-    ----------
-    strain : numeric
-        Engineering strain [-]; scalar, ndarray or Series (the type is returned).
-    c0 : float
-        Capacitance at zero strain [F].
-    stack : Stack
-
-    Returns
-    -------
-    numeric
-        C [F].
+    C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`) [F], of the type of ``strain``;
+    the one laminate capacitance is :func:`stretchcap.capacitance.laminate` (registered as
+    the model ``"laminate"``), which this calls.
     """
-    result = solve(stack, np.asarray(strain, dtype=float).ravel())
-    return like(c0 * result.capacitance_ratio, strain)
+    return _capacitance.laminate(strain, c0, stack)
 
 
 # --------------------------------------------------------------------------------------------
