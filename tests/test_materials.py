@@ -219,3 +219,77 @@ def test_cli_fit_material_srmd_and_errors(tmp_path, capsys):
     bad.write_text("strain,stress_mpa\n0,0\n0.2,0.1\n0.1,0.2\n0.3,0.3\n")
     assert main(["fit-material", str(bad), "--model", "neo-hookean"]) == 2
     assert "strain" in capsys.readouterr().err
+
+
+# --- the one registry: parameters with name, file key, unit and bounds --------------------------
+
+
+def test_fit_models_take_their_parameters_from_the_material_declarations():
+    from stretchcap.materials import MATERIALS
+
+    for name, spec in MODELS.items():
+        declared = MATERIALS[spec.material]
+        for p in spec.parameters:
+            base = declared.parameter(p.name.rsplit("_", 1)[0]) or declared.parameter(p.name)
+            assert base is not None, (name, p.name)
+            assert (p.bounds, p.unit) == (base.bounds, base.unit)
+        assert spec.lower == tuple(p.bounds[0] for p in spec.parameters)
+
+
+@pytest.mark.parametrize(
+    "model, expected",
+    [
+        ("neo-hookean", {"mu_mpa": 0.1}),
+        ("mooney-rivlin", {"c10_mpa": 0.1, "c01_mpa": 0.02}),
+        ("yeoh", {"c10_mpa": 0.1, "c20_mpa": 0.02, "c30_mpa": 0.003}),
+        ("ogden2", {"mu_1_mpa": 0.1, "mu_2_mpa": 0.02, "alpha_1": 2.0, "alpha_2": -2.0}),
+        ("compressible-neo-hookean", {"mu_mpa": 0.1, "poisson": 0.3}),
+        ("hyperfoam", {"mu_mpa": 0.1, "alpha": 2.0, "poisson": 0.3}),
+        ("blatz-ko", {"mu_mpa": 0.1}),
+    ],
+)
+def test_field_units_reads_keys_and_units_from_the_registry(model, expected):
+    from stretchcap.materials import field_units
+
+    si = {
+        p.name: v * (1e6 if p.unit == "Pa" else 1.0)
+        for p, v in zip(MODELS[model].parameters, expected.values(), strict=True)
+    }
+    out = field_units(model, si)
+    assert list(out) == list(expected)
+    assert out == pytest.approx(expected, rel=1e-15)
+
+
+def test_material_from_dict_reads_every_declared_key():
+    from stretchcap.materials import MATERIALS
+
+    values = {"poisson": 0.3, "alpha": 2.0}
+    for name, spec in MATERIALS.items():
+        for parameters in (spec.parameters, spec.alternative):
+            if not parameters:
+                continue
+            entry = {"material": name}
+            for p in parameters:
+                v = values.get(p.name, 0.1)
+                entry[p.key] = [v] if p.terms else v
+            m = material_from_dict(entry)
+            assert isinstance(m, spec.cls)
+            for p in parameters:
+                if p.name in m.parameters:  # compressible neo-Hookean stores bulk, not ν
+                    got = np.atleast_1d(m.parameters[p.name])[0]
+                    assert got == pytest.approx(p.to_si(values.get(p.name, 0.1)), rel=1e-15)
+
+
+def test_cli_fit_material_prints_registry_keys(tmp_path, capsys):
+    eps = np.linspace(0, 1.0, 21)
+    stress = uniaxial(MooneyRivlin(0.08e6, 0.02e6), eps).nominal_stress / 1e6
+    path = tmp_path / "data.csv"
+    path.write_text(
+        "strain,stress_mpa\n" + "\n".join(f"{e},{s}" for e, s in zip(eps, stress, strict=True))
+    )
+    assert main(["fit-material", str(path), "--model", "mooney-rivlin", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert list(out["parameters"]) == ["c10_mpa", "c01_mpa"] == list(out["stderr"])
+    assert out["parameters"]["c10_mpa"] + out["parameters"]["c01_mpa"] == pytest.approx(
+        0.1, rel=1e-6
+    )

@@ -770,14 +770,6 @@ def export_cmd(
 # fit-material and laminate (mechanics)
 
 
-def _field_units(params: dict[str, float]) -> dict[str, float]:
-    """Moduli (mu…, C…) from [Pa] to [MPa] with a ``_mpa`` suffix; others unchanged."""
-    return {
-        (f"{k.lower()}_mpa" if k[0] in "mC" else k): (v / 1e6 if k[0] in "mC" else v)
-        for k, v in params.items()
-    }
-
-
 @cli.command("fit-material")
 @click.argument("data", type=click.Path(exists=True, dir_okay=False))
 @click.option(
@@ -790,7 +782,7 @@ def _field_units(params: dict[str, float]) -> dict[str, float]:
 def fit_material_cmd(data: str, model: str, fmt: str) -> None:
     """Fit a hyperelastic model to uniaxial DATA (CSV: strain, stress_mpa[, lateral_strain]; or SRMD)."""
     from stretchcap.io import read_uniaxial
-    from stretchcap.materials import fit
+    from stretchcap.materials import field_units, fit
 
     table, _ = read_uniaxial(data)
     lateral = table["lateral_strain"].to_numpy() if "lateral_strain" in table else None
@@ -799,8 +791,8 @@ def fit_material_cmd(data: str, model: str, fmt: str) -> None:
     except StretchcapError as exc:
         raise StretchcapError(f"{data}: {exc}") from None
     obj = result.to_dict()
-    obj["parameters"] = _field_units(result.parameters)
-    obj["stderr"] = _field_units(result.stderr)
+    obj["parameters"] = field_units(model, result.parameters)  # keys and units: the registry's
+    obj["stderr"] = field_units(model, result.stderr)
     if fmt == "json":
         click.echo(json.dumps({k: jsonable(v) for k, v in obj.items()}))
         return

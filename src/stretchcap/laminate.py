@@ -48,6 +48,7 @@ from stretchcap import paper
 from stretchcap._arrays import like
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
+    MATERIALS,
     CompressibleNeoHooke,
     Hyperfoam,
     Material,
@@ -488,7 +489,16 @@ class IdentificationResult:
     success: bool
 
 
-_BOUNDS = {"mu": (1e3, 1e9), "poisson": (-0.9, 0.499), "alpha": (-20.0, 20.0), "bulk": (1e3, 1e12)}
+def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of parameters ``names`` (``mu[1]``: its term), as declared in
+    :data:`stretchcap.materials.MATERIALS` (``identify_bounds``); unbounded where none is."""
+    spec = MATERIALS.get(material.name)
+    bounds = []
+    for name in names:
+        declared = None if spec is None else spec.parameter(name.partition("[")[0])
+        found = None if declared is None else declared.identify_bounds
+        bounds.append((-np.inf, np.inf) if found is None else found)
+    return np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds])
 
 
 def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Material:
@@ -558,8 +568,7 @@ def identify_electrode(
         ],
         dtype=float,
     )
-    lower = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[0] for n in params])
-    upper = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[1] for n in params])
+    lower, upper = _identify_bounds(material, params)
 
     def build(x):
         mat = _with_params(material, params, x)

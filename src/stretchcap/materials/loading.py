@@ -1,0 +1,189 @@
+"""Homogeneous loading with a free third direction: uniaxial, equibiaxial, pure shear.
+
+The uniaxial response (Eq :eq:`nominal-free` of :mod:`stretchcap.materials`), the secant
+modulus the paper quotes and Drucker stability.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from stretchcap.errors import ConvergenceError, StretchcapError
+from stretchcap.materials.models import Material
+
+__all__ = ["loading_mode", "UniaxialResponse", "uniaxial", "secant_modulus", "check_stability"]
+
+
+def _mode_stretches(mode: str, lam: np.ndarray, x: np.ndarray):
+    if mode == "uniaxial":
+        return lam, x, x
+    if mode == "equibiaxial":
+        return lam, lam, x
+    if mode == "pure-shear":
+        return lam, np.ones_like(lam), x
+    raise StretchcapError(
+        f"invalid loading mode {mode!r}; valid: uniaxial, equibiaxial, pure-shear"
+    )
+
+
+_INCOMPRESSIBLE_FREE = {"uniaxial": -0.5, "equibiaxial": -2.0, "pure-shear": -1.0}
+
+
+def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
+    """Stretch of the free direction (σ3 = 0) in a loading mode, vectorised [-]."""
+    if material.incompressible:
+        return lam ** _INCOMPRESSIBLE_FREE[mode]
+    nu = material.poisson
+    guess = {"uniaxial": nu, "equibiaxial": 2 * nu / (1 - nu), "pure-shear": nu / (1 - nu)}
+
+    def residual(y):
+        return _residual_at(material, mode, lam, y)
+
+    y = -guess[mode] * np.log(lam)
+    h = 1e-7
+    for _ in range(60):
+        r = residual(y)
+        dr = (residual(y + h) - residual(y - h)) / (2 * h)
+        step = np.clip(-r / np.where(dr > 0, dr, np.nan), -0.5, 0.5)
+        y = y + np.nan_to_num(step)
+        if np.all(np.abs(step) < 1e-13):
+            break
+    bad = ~(np.abs(residual(y)) < 1e-9)
+    for i in np.flatnonzero(bad):  # robust fallback: bracketed root per point
+        li = lam.flat[i]
+
+        def g(yy, li=li):
+            return float(_residual_at(material, mode, li, yy))
+
+        try:
+            y.flat[i] = brentq(g, -12.0, 12.0, xtol=1e-14)
+        except ValueError:
+            raise ConvergenceError(
+                f"{material.name}: no free lateral stretch found in {mode} at stretch {li:.6g}"
+            ) from None
+    return np.exp(y)
+
+
+def _residual_at(material: Material, mode: str, lam: float, y: float) -> float:
+    """Normalised free-direction stress ∂W/∂λ3 / μ0 at stretch ``lam`` and ln λ3 = ``y``."""
+    lam = np.asarray(lam, dtype=float)
+    return material.gradient(*_mode_stretches(mode, lam, np.exp(np.asarray(y))))[2] / (
+        material.shear_modulus
+    )
+
+
+def loading_mode(material: Material, mode: str, stretch: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Free stretch and nominal stress P1 (Eq :eq:`nominal-free`) in a homogeneous mode.
+
+    Parameters
+    ----------
+    material : Material
+    mode : {"uniaxial", "equibiaxial", "pure-shear"}
+        λ = (λ, x, x), (λ, λ, x) or (λ, 1, x), the third direction stress-free.
+    stretch : array_like
+        λ [-], > 0.
+
+    Returns
+    -------
+    free_stretch, nominal_stress : ndarray
+        x [-] and P1 [Pa].
+    """
+    lam = np.asarray(stretch, dtype=float)
+    if np.any(~(lam > 0)):
+        raise StretchcapError(f"stretch must be > 0 (got min {np.min(lam)})")
+    x = _free_stretch(material, mode, lam)
+    l1, l2, l3 = _mode_stretches(mode, lam, x)
+    g = material.gradient(l1, l2, l3)
+    return x, g[0] - l3 / l1 * g[2]
+
+
+@dataclass(frozen=True)
+class UniaxialResponse:
+    """Uniaxial tension with free lateral faces.
+
+    Attributes
+    ----------
+    strain : ndarray
+        Engineering strain ε = λ − 1 [-].
+    stretch, lateral_stretch : ndarray
+        λ and λ2 = λ3 [-].
+    nominal_stress, true_stress : ndarray
+        P = F/A0 and σ = F/A [Pa].
+    """
+
+    strain: np.ndarray
+    stretch: np.ndarray
+    lateral_stretch: np.ndarray
+    nominal_stress: np.ndarray
+    true_stress: np.ndarray
+
+    @property
+    def lateral_strain(self) -> np.ndarray:
+        """Engineering lateral strain λ2 − 1 [-]."""
+        return self.lateral_stretch - 1
+
+
+def uniaxial(material: Material, strain: Any) -> UniaxialResponse:
+    """Uniaxial tension (or compression) with free lateral faces.
+
+    Parameters
+    ----------
+    material : Material
+    strain : array_like
+        Engineering strain ε [-], > −1.
+
+    Returns
+    -------
+    UniaxialResponse
+        Incompressible: λ2 = λ3 = λ^(−1/2); compressible: λ2 = λ3 solves ∂W/∂λ2 = 0.
+    """
+    eps = np.asarray(strain, dtype=float)
+    lam = 1 + eps
+    x, p = loading_mode(material, "uniaxial", lam)
+    return UniaxialResponse(eps, lam, x, p, p * lam / (lam * x * x))
+
+
+def secant_modulus(material: Material, strain: float = 0.1) -> float:
+    """Secant modulus of the nominal uniaxial stress over ``strain``, P(ε)/ε [Pa].
+
+    The paper quotes it over 10 % strain.
+    """
+    return float(uniaxial(material, strain).nominal_stress / strain)
+
+
+def check_stability(material: Material, max_stretch: float, n: int = 200) -> tuple[bool, float]:
+    """Drucker stability: dP1/dλ > 0 in uniaxial, equibiaxial and pure-shear tension.
+
+    Checked on a grid from λ = 1 to ``max_stretch`` in each mode, and in uniaxial
+    compression to λ = 1/√max_stretch (the uniaxial counterpart of equibiaxial tension).
+
+    Returns
+    -------
+    stable : bool
+        True when every mode stiffens monotonically up to ``max_stretch``.
+    limit : float
+        The largest uniaxial-equivalent stretch up to which it is stable [-]
+        (``max_stretch`` when stable).
+    """
+    tension = np.linspace(1.0, max_stretch, n)
+    limit = float(max_stretch)
+    for mode, lam in [
+        ("uniaxial", tension),
+        ("pure-shear", tension),
+        ("equibiaxial", tension),
+        ("uniaxial", np.linspace(1.0, 1 / np.sqrt(max_stretch), n)),
+    ]:
+        try:
+            _, p = loading_mode(material, mode, lam)
+        except ConvergenceError:
+            return False, float(lam[0])
+        dp = np.diff(p) / np.diff(lam)
+        bad = np.flatnonzero(~(dp > 0))
+        if bad.size:
+            at = lam[bad[0]]
+            limit = min(limit, float(at if at >= 1 else 1 / at**2))
+    return limit >= max_stretch, limit
