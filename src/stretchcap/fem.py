@@ -212,6 +212,23 @@ def _bodies(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray) -> list:
     return items
 
 
+def _strip_model(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray, gripped: bool):
+    """Field, solid bodies and boundaries of the eighth strip (grip held when ``gripped``)."""
+    field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(mesh), dim=3)])
+    items = _bodies(fem, stack, mesh, bounds_z)
+    f = field[0]
+    end = mesh.points[:, 0].max()
+    bounds = {
+        "sym-x": fem.Boundary(f, fx=0.0, skip=(0, 1, 1)),
+        "sym-y": fem.Boundary(f, fy=0.0, skip=(1, 0, 1)),
+        "sym-z": fem.Boundary(f, fz=0.0, skip=(1, 1, 0)),
+        "move": fem.Boundary(f, fx=end, skip=(0, 1, 1)),
+    }
+    if gripped:
+        bounds["grip"] = fem.Boundary(f, fx=end, skip=(1, 0, 0))
+    return field, items, bounds
+
+
 def fem_strip(
     stack: Stack,
     length: float | None,
@@ -270,18 +287,8 @@ def fem_strip(
     else:
         x = length / 2 - _graded(length / 2, n_length, length_grading)[::-1]  # fine at the grip
     mesh = fem.Grid(x, y, z)
-    field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(mesh), dim=3)])
-    items = _bodies(fem, stack, mesh, bounds_z)
-    f = field[0]
+    field, items, bounds = _strip_model(fem, stack, mesh, bounds_z, gripped=length is not None)
     end = x[-1]
-    bounds = {
-        "sym-x": fem.Boundary(f, fx=0.0, skip=(0, 1, 1)),
-        "sym-y": fem.Boundary(f, fy=0.0, skip=(1, 0, 1)),
-        "sym-z": fem.Boundary(f, fz=0.0, skip=(1, 1, 0)),
-        "move": fem.Boundary(f, fx=end, skip=(0, 1, 1)),
-    }
-    if length is not None:
-        bounds["grip"] = fem.Boundary(f, fx=end, skip=(1, 0, 0))
     tol = 1e-3 * min(np.diff(x).min(), np.diff(y).min(), np.diff(z).min())
     pts = mesh.points
 
