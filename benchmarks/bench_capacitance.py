@@ -1,12 +1,16 @@
 """strain_from_capacitance for the empirical model: samples per second on one core,
-against scipy.optimize.brentq per sample in the same run.
+against scipy.optimize.brentq per sample in the same run; and the start-up cost of
+``import stretchcap.capacitance`` in a fresh interpreter, against numpy's alone.
 
-Goal (issue 2): >= 1e7 samples/s and >= 1000x the per-sample root finder.
+Goals: (issue 2) >= 1e7 samples/s and >= 1000x the per-sample root finder; (issue 9) the
+import loads neither pandas, SciPy, OpenCV nor matplotlib, so it costs little beyond numpy.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core
 
@@ -58,6 +62,19 @@ def main() -> None:
     print(f"  ratio: {rate_vec / rate_lib:.0f}x (goal >= 1000x)")
     print(f"brentq per sample on Eq 5 inlined as plain floats: {rate_brent:.3g} samples/s")
     print(f"  ratio: {rate_vec / rate_brent:.0f}x")
+    import_time()
+
+
+def import_time() -> None:
+    """Best-of-5 wall time of a fresh interpreter importing the module, against numpy alone."""
+
+    def fresh(statement: str) -> float:
+        return best_of(lambda: subprocess.run([sys.executable, "-c", statement], check=True), 5)
+
+    t_numpy = fresh("import numpy")
+    t_cap = fresh("import stretchcap.capacitance")
+    print(f"import stretchcap.capacitance: {t_cap * 1e3:.0f} ms in a fresh interpreter")
+    print(f"  python + numpy alone: {t_numpy * 1e3:.0f} ms (ratio {t_cap / t_numpy:.2f}x)")
 
 
 if __name__ == "__main__":
