@@ -289,21 +289,10 @@ def fem_strip(
     mesh = fem.Grid(x, y, z)
     field, items, bounds = _strip_model(fem, stack, mesh, bounds_z, gripped=length is not None)
     end = x[-1]
-    tol = 1e-3 * min(np.diff(x).min(), np.diff(y).min(), np.diff(z).min())
     pts = mesh.points
-
-    def at(axis: int, value: float) -> np.ndarray:
-        return np.abs(pts[:, axis] - value) < tol
-
-    mid = at(0, 0.0)
-    face = mid & at(1, y[-1])
-    face_z = np.argsort(pts[face, 2])
-    top_corner = face & at(2, z[-1])
-    interface = mid & at(2, bounds_z[1])
-    interface_y = np.argsort(pts[interface, 1])
-    next_x = at(0, x[1])
-    centre = mid & at(1, 0.0) & at(2, 0.0)
-    centre_next = mid & at(1, y[1]) & at(2, 0.0)
+    face, face_z, top_corner, interface, interface_y, next_x, centre, centre_next = _probes(
+        pts, x, y, z, bounds_z
+    )
     out: dict[str, list] = {k: [] for k in ("l", "w", "w_top", "w_c", "t")}
     previous = 0.0
     for e in eps:
@@ -318,9 +307,38 @@ def fem_strip(
         out["w_top"].append(1 + u[top_corner, 1][0] / y[-1])
         out["w_c"].append(1 + (u[centre_next, 1][0] - u[centre, 1][0]) / y[1])
         out["t"].append(1 + u[interface, 2][interface_y] / bounds_z[1])
+    return _strip_result(eps, out, pts[interface, 1][interface_y], y[-1], int(mesh.ncells))
+
+
+def _probes(pts: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, bounds_z: np.ndarray):
+    """Node masks (and orders) at mid-length where Eqs :eq:`fem-width`, :eq:`fem-thickness`
+    and :eq:`fem-local-stretch` read the displacements."""
+    tol = 1e-3 * min(np.diff(x).min(), np.diff(y).min(), np.diff(z).min())
+
+    def at(axis: int, value: float) -> np.ndarray:
+        return np.abs(pts[:, axis] - value) < tol
+
+    mid = at(0, 0.0)
+    face = mid & at(1, y[-1])
+    interface = mid & at(2, bounds_z[1])
+    return (
+        face,
+        np.argsort(pts[face, 2]),
+        face & at(2, z[-1]),
+        interface,
+        np.argsort(pts[interface, 1]),
+        at(0, x[1]),
+        mid & at(1, 0.0) & at(2, 0.0),
+        mid & at(1, y[1]) & at(2, 0.0),
+    )
+
+
+def _strip_result(
+    eps: np.ndarray, out: dict[str, list], y_nodes: np.ndarray, half_width: float, n_cells: int
+) -> FemStripResult:
+    """Hencky ratios from the stretches read at each strain."""
     ll = np.array(out["l"])
     lt = np.array(out["t"])
-    y_nodes = pts[interface, 1][interface_y]
     profile = _ratio(lt, ll[:, None])
     return FemStripResult(
         strain=eps,
@@ -328,12 +346,12 @@ def fem_strip(
         nu_w=_ratio(out["w"], ll),
         nu_w_top=_ratio(out["w_top"], ll),
         nu_w_centre=_ratio(out["w_c"], ll),
-        nu_t=_ratio(np.trapezoid(lt, y_nodes, axis=1) / y[-1], ll),
+        nu_t=_ratio(np.trapezoid(lt, y_nodes, axis=1) / half_width, ll),
         nu_t_face=profile[:, -1],
         nu_t_centre=profile[:, 0],
         y=y_nodes,
         nu_t_profile=profile,
-        n_cells=int(mesh.ncells),
+        n_cells=n_cells,
     )
 
 
