@@ -211,3 +211,13 @@ def test_cli_laminate_bad_stack(tmp_path, capsys):
     assert main(["laminate", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("stretchcap: error:") and "'x'" in err
+
+
+def test_laminate_capacitance_is_the_one_capacitance_laminate():
+    # deprecated alias (kept for one release): the same numbers, bit for bit
+    from stretchcap import capacitance
+
+    st, e = standard_stack(), np.array([0.0, 0.3, 1.2])
+    np.testing.assert_array_equal(
+        laminate_capacitance(e, 50e-12, st), capacitance.laminate(e, 50e-12, st)
+    )
