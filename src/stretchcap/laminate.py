@@ -38,21 +38,26 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from scipy.optimize import least_squares
 
+from stretchcap import capacitance as _capacitance
+from stretchcap import paper
 from stretchcap._arrays import like
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
+    MATERIALS,
     CompressibleNeoHooke,
     Hyperfoam,
     Material,
     material_from_dict,
     secant_modulus,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "Layer",
@@ -69,7 +74,6 @@ __all__ = [
 ]
 
 MM = 1e-3
-MPA = 1e6
 
 
 @dataclass(frozen=True)
@@ -184,7 +188,8 @@ class Stack:
 
 
 def standard_stack(
-    dielectric_thickness: float = 0.6 * MM, electrode_thickness: float = 0.2 * MM
+    dielectric_thickness: float = paper.STANDARD_THICKNESS,
+    electrode_thickness: float = paper.ELECTRODE_THICKNESS,
 ) -> Stack:
     """The paper's standard sensor as a stack (DESIGN.md defaults).
 
@@ -193,9 +198,12 @@ def standard_stack(
     and a secant modulus of 0.2 MPa over 10 %. μ is found by solving for the secant modulus,
     not set by hand.
     """
-    electrode = _material_for_secant(lambda mu: Hyperfoam(mu, 2.0, 0.25), 0.8 * MPA)
+    electrode = _material_for_secant(
+        lambda mu: Hyperfoam(mu, 2.0, paper.ELECTRODE_NU), paper.ELECTRODE_SECANT_MODULUS
+    )
     dielectric = _material_for_secant(
-        lambda mu: CompressibleNeoHooke.from_poisson(mu, 0.47), 0.2 * MPA
+        lambda mu: CompressibleNeoHooke.from_poisson(mu, paper.SILICONE_NU),
+        paper.SILICONE_SECANT_MODULUS,
     )
     return Stack(
         (
@@ -258,6 +266,8 @@ class LaminateResult:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per strain point."""
+        import pandas as pd
+
         cols = {
             f.name: getattr(self, f.name)
             for f in dataclasses.fields(self)
@@ -447,23 +457,13 @@ def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
 
 
 def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
-    """Capacitance of a stack-modelled sensor, C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`).
+    """Deprecated: moved to :func:`stretchcap.capacitance.laminate`; kept for one release.
 
-    Parameters
-    ----------
-    strain : numeric
-        Engineering strain [-]; scalar, ndarray or Series (the type is returned).
-    c0 : float
-        Capacitance at zero strain [F].
-    stack : Stack
-
-    Returns
-    -------
-    numeric
-        C [F].
+    C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`) [F], of the type of ``strain``;
+    the one laminate capacitance is :func:`stretchcap.capacitance.laminate` (registered as
+    the model ``"laminate"``), which this calls.
     """
-    result = solve(stack, np.asarray(strain, dtype=float).ravel())
-    return like(c0 * result.capacitance_ratio, strain)
+    return _capacitance.laminate(strain, c0, stack)
 
 
 # --------------------------------------------------------------------------------------------
@@ -489,7 +489,16 @@ class IdentificationResult:
     success: bool
 
 
-_BOUNDS = {"mu": (1e3, 1e9), "poisson": (-0.9, 0.499), "alpha": (-20.0, 20.0), "bulk": (1e3, 1e12)}
+def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of parameters ``names`` (``mu[1]``: its term), as declared in
+    :data:`stretchcap.materials.MATERIALS` (``identify_bounds``); unbounded where none is."""
+    spec = MATERIALS.get(material.name)
+    bounds = []
+    for name in names:
+        declared = None if spec is None else spec.parameter(name.partition("[")[0])
+        found = None if declared is None else declared.identify_bounds
+        bounds.append((-np.inf, np.inf) if found is None else found)
+    return np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds])
 
 
 def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Material:
@@ -559,8 +568,7 @@ def identify_electrode(
         ],
         dtype=float,
     )
-    lower = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[0] for n in params])
-    upper = np.array([_BOUNDS.get(n.partition("[")[0], (-np.inf, np.inf))[1] for n in params])
+    lower, upper = _identify_bounds(material, params)
 
     def build(x):
         mat = _with_params(material, params, x)
