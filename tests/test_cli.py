@@ -1,11 +1,16 @@
 """The command line, called through main(argv): predict, strain and the shared conventions."""
 
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import stretchcap
 from stretchcap import capacitance as cap
 from stretchcap.cli import main, parse_grid
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
@@ -129,8 +134,6 @@ def test_help_exits_zero(capsys):
 
 def test_every_registered_model_is_usable_from_the_cli(capsys):
     # effective-exponent takes --exponent, laminate --stack (examples/stack-standard.toml)
-    from pathlib import Path
-
     from stretchcap.laminate import Stack
 
     stack = Path(__file__).resolve().parents[1] / "examples" / "stack-standard.toml"
@@ -152,3 +155,22 @@ def test_every_registered_model_is_usable_from_the_cli(capsys):
     assert cap.predict(e, "effective-exponent", c0=50e-12, exponent=[1.32, -0.1]) == pytest.approx(
         80e-12
     )
+
+
+@pytest.mark.parametrize("module", ["stretchcap", "stretchcap.cli"])
+def test_python_dash_m_runs_the_command_line(module):
+    # `python -m stretchcap` is the console script; its exit codes are main()'s
+    src = str(Path(stretchcap.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
+    ok = subprocess.run(
+        [sys.executable, "-m", module, "predict", "--model", "isotropic", "--c0-pf", "50",
+         "--strain", "0:1:0.5", "--format", "json"],
+        capture_output=True, text=True, env=env, timeout=120,
+    )  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["c0_pf"] == 50
+    bad = subprocess.run(
+        [sys.executable, "-m", module, "predict", "--model", "nope", "--c0-pf", "50"],
+        capture_output=True, text=True, env=env, timeout=120,
+    )  # fmt: skip
+    assert bad.returncode == 2 and bad.stderr.startswith("stretchcap: error: ")

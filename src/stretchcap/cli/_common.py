@@ -1,0 +1,122 @@
+"""What every command shares: the group, ``--format``, grids, numbers, output formatting.
+
+The commands register themselves on :func:`cli`, the group, when the package imports
+their modules; :func:`stretchcap.cli.main` runs it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+import click
+import numpy as np
+
+from stretchcap import __version__
+from stretchcap._output import jsonable
+from stretchcap.errors import StretchcapError
+
+
+def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
+    """Parse ``START:STOP:STEP`` (STOP included) into an array; a single number is one point."""
+    parts = text.split(":")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise StretchcapError(f"{name} {text!r}: expected START:STOP:STEP of numbers") from None
+    if len(values) == 1:
+        return np.array(values)
+    if len(values) != 3:
+        raise StretchcapError(f"{name} {text!r}: expected START:STOP:STEP")
+    start, stop, step = values
+    if not step > 0 or stop < start or not all(np.isfinite(values)):
+        raise StretchcapError(f"{name} {text!r}: need STOP >= START and STEP > 0")
+    n = int(np.floor((stop - start) / step + 1e-9)) + 1
+    grid = np.round(start + step * np.arange(n), 12)  # 0.1 * 3 is 0.3, not 0.30000000000000004
+    if abs(grid[-1] - stop) > 1e-9 * max(1.0, abs(stop)):
+        grid = np.append(grid, stop)
+    return grid
+
+
+def parse_coefficients(text: str | None, name: str) -> list[float] | None:
+    """Parse ``A[,B,...]`` polynomial coefficients (constant first)."""
+    if text is None:
+        return None
+    try:
+        coefs = [float(p) for p in text.split(",") if p.strip() != ""]
+    except ValueError:
+        raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers") from None
+    if not coefs or not all(np.isfinite(coefs)):
+        raise StretchcapError(f"{name} {text!r}: expected finite comma-separated numbers")
+    return coefs
+
+
+def emit(columns: dict[str, Any], fmt: str, extra: dict[str, Any] | None = None) -> None:
+    """Print equal-length columns as a table, CSV, or one JSON object (with ``extra`` keys)."""
+    if fmt == "json":
+        obj = {k: jsonable(v) for k, v in (extra or {}).items() if k != "title"}
+        obj.update({k: jsonable(v) for k, v in columns.items()})
+        click.echo(json.dumps(obj))
+        return
+    names = list(columns)
+    rows = zip(*(np.asarray(columns[n]).tolist() for n in names), strict=True)
+    if fmt == "csv":
+        click.echo(",".join(names))
+        for row in rows:
+            click.echo(",".join(_cell(v) for v in row))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(*names, title=(extra or {}).get("title"))
+    for row in rows:
+        table.add_row(*(_cell(v) for v in row))
+    Console().print(table)
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, float):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+FORMAT = click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json", "csv"]),
+    default="table",
+    show_default=True,
+)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="stretchcap")
+def cli() -> None:
+    """stretchcap: Poisson's ratios and capacitance models of stretchable capacitive sensors."""
+
+
+def pct_cell(v: Any) -> str:
+    """A relative error as a signed percentage cell; ``n/a`` when missing or not finite."""
+    return "n/a" if v is None or not np.isfinite(v) else f"{100 * v:+.1f} %"
+
+
+def command_line() -> str:
+    """The running command with its parameters, for a model's provenance."""
+    ctx = click.get_current_context()
+    words = [ctx.command_path]
+    for param in ctx.command.params:
+        value = ctx.params.get(param.name)
+        if value is None or value is False:
+            continue
+        if isinstance(param, click.Argument):
+            words.append(str(value))
+        else:
+            words.append(param.opts[0] if value is True else f"{param.opts[0]} {value}")
+    return " ".join(words)
+
+
+def refuse_overwrite(out: str | None, force: bool) -> None:
+    """Refuse to replace an existing output file unless ``--force`` was given."""
+    if out is not None and os.path.exists(out) and not force:
+        raise StretchcapError(f"{out} exists: give --force to overwrite it")

@@ -1,0 +1,311 @@
+"""Lab and campaign commands: ``measure``, ``simulate``, ``analyze`` and ``demo``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Any
+
+import click
+import numpy as np
+
+from stretchcap import paper
+from stretchcap._output import jsonable, write_text_atomic
+from stretchcap.cli._common import FORMAT, cli, emit, pct_cell
+from stretchcap.errors import StretchcapError
+
+# ---------------------------------------------------------------------------------------------
+# demo
+
+
+@cli.command()
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder [./stretchcap-demo].",
+)
+@click.option(
+    "--seed", type=int, default=paper.SEED, show_default=True, help="Seed of the virtual campaign."
+)
+@click.option(
+    "--workers", type=int, default=2, show_default=True, help="Processes for the samples."
+)
+@click.option("--force", is_flag=True, help="Replace an existing output folder.")
+def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
+    """Simulate the paper's campaign with the virtual lab, analyze it and print the summary."""
+    import time
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from stretchcap.analysis import analyze as run_analysis
+    from stretchcap.analysis import truth_check
+    from stretchcap.simulate import simulate_campaign
+
+    console = Console()
+    root = Path(out or "stretchcap-demo")
+    if root.exists() and not force:
+        raise StretchcapError(f"{root}: exists; use --force to replace it")
+    t0 = time.perf_counter()
+    campaign = root / "campaign"
+    if campaign.exists():
+        import shutil
+
+        shutil.rmtree(campaign)
+    root.mkdir(parents=True, exist_ok=True)
+    simulate_campaign(campaign, seed=seed, progress=sys.stderr.isatty())
+    t1 = time.perf_counter()
+    result = run_analysis(campaign, root / "results", workers=workers, force=True,
+                          progress=sys.stderr.isatty())  # fmt: skip
+    t2 = time.perf_counter()
+    print_design_summary(result, console)
+    check = truth_check(result, campaign)
+    console.print(
+        f"standard design at {100 * check['strain']:.0f} %: empirical model "
+        f"{pct_cell(check['empirical_error'])}, isotropic {pct_cell(check['isotropic_error'])} "
+        "against the virtual lab's true capacitance (truth/ is read only for this check)"
+    )
+    console.print(f"simulated in {t1 - t0:.1f} s, analyzed in {t2 - t1:.1f} s")
+    click.echo(f"report: {result.out / 'report.html'}")
+
+
+# ---------------------------------------------------------------------------------------------
+# measure (imaging)
+
+
+def _measure_scale(
+    kind: str,
+    frames: tuple[str, ...],
+    px_per_mm: float | None,
+    experiment: str | None,
+    sample: str | None,
+) -> tuple[float, tuple[str, ...]]:
+    """The scale [px/mm] and the frames to measure: ``--px-per-mm`` and FRAME..., or the
+    calibration (and, without FRAME, the frames folder) of ``--sample`` in ``--experiment``."""
+    if (px_per_mm is None) == (experiment is None):
+        raise StretchcapError(
+            "the scale: give either --px-per-mm F or --experiment EXPERIMENT.toml --sample ID"
+            + (", not both" if px_per_mm is not None else "")
+        )
+    if (experiment is None) != (sample is None):
+        raise StretchcapError("--experiment and --sample go together (whose calibration?)")
+    if experiment is None:
+        if not frames:
+            raise StretchcapError("no FRAME given (or --experiment ... --sample ID for its frames)")
+        return px_per_mm, frames
+    from stretchcap.io import read_manifest
+
+    campaign, _ = read_manifest(experiment)
+    found = {s.id: s for s in campaign.samples}
+    if sample not in found:
+        raise StretchcapError(
+            f"--sample {sample!r}: not in {campaign.root / 'experiment.toml'}"
+            f" (samples: {', '.join(found) or 'none'})"
+        )
+    chosen = found[sample]
+    if chosen.view is not None and chosen.view != kind:
+        raise StretchcapError(
+            f"--sample {sample}: its frames are a {chosen.view} view, not {kind}"
+            f" (stretchcap measure {chosen.view})"
+        )
+    if chosen.px_per_mm is None:
+        raise StretchcapError(f"--sample {sample}: the manifest gives no px_per_mm ([camera])")
+    if not frames and chosen.frames is None:
+        raise StretchcapError(f"--sample {sample}: no FRAME given and the manifest names none")
+    return chosen.px_per_mm, frames or (str(chosen.frames),)
+
+
+@cli.command("measure")
+@click.argument("kind", type=click.Choice(["width", "thickness"]))
+@click.argument("frames", nargs=-1)
+@click.option("--px-per-mm", type=float, default=None, help="Camera scale [px/mm].")
+@click.option(
+    "--experiment",
+    type=click.Path(),
+    default=None,
+    help="experiment.toml (or its folder): the scale from --sample's calibration.",
+)
+@click.option("--sample", default=None, help="Sample ID in --experiment (its frames by default).")
+@click.option(
+    "--roi-mm",
+    type=float,
+    default=paper.WIDTH_ROI * 1e3,
+    show_default=True,
+    help="Region length [mm].",
+)
+@click.option(
+    "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
+)
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="CSV file (stdout).")
+@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
+def measure_cmd(
+    kind: str,
+    frames: tuple[str, ...],
+    px_per_mm: float | None,
+    experiment: str | None,
+    sample: str | None,
+    roi_mm: float,
+    axis: str,
+    out: str | None,
+    workers: int,
+) -> None:
+    """Width or thickness [mm] of the sample in each FRAME (files or folders of PNG/TIFF).
+
+    The scale comes from --px-per-mm, or from the manifest: --experiment EXPERIMENT.toml
+    --sample ID takes that sample's px_per_mm and, when no FRAME is given, its frames.
+    A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
+    Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
+    """
+
+    from stretchcap.imaging import measure_frames
+
+    px_per_mm, frames = _measure_scale(kind, frames, px_per_mm, experiment, sample)
+    for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
+        if not (np.isfinite(value) and value > 0):
+            raise StretchcapError(f"{name} {value}: must be a finite number > 0")
+    if workers < 1:
+        raise StretchcapError(f"--workers {workers}: must be >= 1")
+    table = measure_frames(
+        frames,
+        kind=kind,
+        px_per_mm=px_per_mm,
+        roi_mm=roi_mm,
+        axis=axis,
+        workers=workers,
+        progress=sys.stderr.isatty(),
+    )
+    text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+    if out is None:
+        click.echo(text, nl=False)
+        return
+    write_text_atomic(out, text)
+
+
+# ---------------------------------------------------------------------------------------------
+# simulate (virtual lab)
+
+
+@cli.command("simulate")
+@click.argument("out", type=click.Path(file_okay=False))
+@click.option(
+    "--design",
+    "designs",
+    multiple=True,
+    metavar="NAME",
+    help="A design of the paper (repeatable); all six when omitted.",
+)
+@click.option(
+    "--samples",
+    type=int,
+    default=None,
+    help="Samples per design [default: the paper's 6, 4 for prediction-only designs].",
+)
+@click.option(
+    "--seed", type=int, default=paper.SEED, show_default=True, help="Seed of every random draw."
+)
+@click.option(
+    "--frame-scale",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Scale of the frames' size and resolution.",
+)
+@click.option("--workers", type=int, default=None, help="Worker processes [default: one per CPU].")
+@FORMAT
+def simulate_cmd(
+    out: str,
+    designs: tuple[str, ...],
+    samples: int | None,
+    seed: int,
+    frame_scale: float,
+    workers: int | None,
+    fmt: str,
+) -> None:
+    """Write a virtual campaign to OUT: experiment.toml, lab files per sample, and truth/."""
+    from stretchcap.simulate import simulate_campaign
+
+    path = simulate_campaign(
+        out,
+        designs=designs or None,
+        samples=samples,
+        seed=seed,
+        frame_scale=frame_scale,
+        workers=workers,
+    )
+    truth = json.loads((path / "truth" / "campaign.json").read_text(encoding="utf-8"))
+    rows = truth["samples"].values()
+    columns = {
+        "sample": list(truth["samples"]),
+        "design": [r["design"] for r in rows],
+        "view": [r["view"] or "" for r in rows],
+        "l0_mm": [round(r["l0_mm"], 2) for r in rows],
+        "c0_pf": [round(r["c0_pf"], 3) for r in rows],
+    }
+    extra = {"title": f"virtual campaign in {path}", "out": str(path), "seed": seed}
+    emit(columns, fmt, extra)
+
+
+# ---------------------------------------------------------------------------------------------
+# analyze
+
+
+def print_design_summary(result: Any, console: Any = None) -> None:
+    """The per-design summary of an analysis: n, ν fits, gauge factor, model errors at max."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from stretchcap.analysis import iter_design_table
+
+    console = console or Console()
+    rows = list(iter_design_table(result))
+    table = Table("design", "n", "ν_w (Hencky)", "ν_t (Hencky)", "ν from", "gauge factor", "max ε %",
+                  title="Per design")  # fmt: skip
+    for r in rows:
+        table.add_row(r["design"], str(r["n"]), r["nu_w"], r["nu_t"], r["source"],
+                      f"{r['gauge_factor']:.3f}", f"{100 * r['max_strain']:.0f}")  # fmt: skip
+    console.print(table)
+    errs = Table("design", "model", "C error at max", "strain read at max",
+                 title="Each model against the measured capacitance's fit")  # fmt: skip
+    for r in rows:
+        for name, e in r["models"].items():
+            errs.add_row(r["design"], name, pct_cell(e["capacitance_error_at_max"]),
+                         pct_cell(e["strain_error_at_max"]))  # fmt: skip
+    console.print(errs)
+
+
+@cli.command()
+@click.argument("experiment", metavar="EXPERIMENT", type=click.Path())
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder [EXPERIMENT/results].",
+)
+@click.option(
+    "--workers", type=int, default=1, show_default=True, help="Processes for the samples."
+)
+@click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
+@click.option("--force", is_flag=True, help="Replace an existing output folder.")
+@FORMAT
+def analyze(
+    experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str
+) -> None:
+    """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
+    from pathlib import Path
+
+    from stretchcap.analysis import analyze as run_analysis
+
+    root = Path(experiment)
+    out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
+    result = run_analysis(
+        experiment, out_dir, workers=workers, scheduler=scheduler, force=force,
+        progress=sys.stderr.isatty(),
+    )  # fmt: skip
+    if fmt == "json":
+        click.echo(json.dumps(jsonable({**result.results, "out": str(result.out)})))
+        return
+    print_design_summary(result)
+    for sid, why in result.results["excluded_samples"].items():
+        click.echo(f"left out {sid}: {why}", err=True)
+    click.echo(f"report: {result.out / 'report.html'}")
