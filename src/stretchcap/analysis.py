@@ -225,6 +225,7 @@ def _process(sample: Any, design: Any, settings: AnalysisSettings, result: Sampl
 
     # capacitance: series RC correction, then the stationary tabs
     rec = synced.lcr
+    assert rec is not None  # align() was given the LCR record
     strain = rec["strain"].to_numpy(float)
     load = _loading(strain)
     if load.sum() < 10:
@@ -388,7 +389,7 @@ def rule_of_mixtures(
     m = max(len(c.coefficients) for *_, c in measured)
     coefs = np.array([np.pad(c.coefficients, (0, m - len(c.coefficients))) for *_, c in measured])
     out = [np.polyval(np.polyfit(phi, coefs[:, k], 1), target) for k in range(m)]
-    return PoissonCurve(tuple(out), definition=measured[0][2].definition)
+    return PoissonCurve(tuple(float(v) for v in out), definition=measured[0][2].definition)
 
 
 def _both_ratios(
@@ -537,10 +538,10 @@ def summarize_design(
     strain = np.round(np.arange(0.0, max_strain + 1e-9, 0.01), 10)
     if strain[-1] < max_strain:
         strain = np.append(strain, max_strain)
-    c_fit = fit.predict(strain)
+    c_fit = np.asarray(fit.predict(strain))  # ndarray in, ndarray out
     band = fit.confidence_band(strain)
     curves = [_curve_rows(name, "measured fit", strain, c_fit, *band)]
-    c_ref = float(fit.predict(max_strain))
+    c_ref = float(np.asarray(fit.predict(max_strain)))
 
     poisson: dict[str, Any] = {}
     fits: dict[str, dict[str, PoissonCurve]] = {}
@@ -651,11 +652,11 @@ def summarize_design(
 
     models_out = _errors(max_strain, c_ref, c0, model_params)
     for curve_name, params in model_params.items():
-        c = _safe_predict(strain, c0, params)
+        c_model = _safe_predict(strain, c0, params)
         lo = hi = None
         if curve_name == boot_name:
             lo, hi, draws = _bootstrap(results, bootstrap_builder, strain, settings)
-        curves.append(_curve_rows(name, curve_name, strain, c, lo, hi))
+        curves.append(_curve_rows(name, curve_name, strain, c_model, lo, hi))
     if boot_name not in model_params:
         draws = []
     if measured_nu:  # the fits' stderr treat frames as independent; resampling samples does not
@@ -678,7 +679,9 @@ def summarize_design(
             "fit_range": list(settings.fit_range),
             "n_points": fit.n_points,
             "at_max_pf": c_ref * 1e12,
-            "band_at_max_pf": [float(b) * 1e12 for b in fit.confidence_band(max_strain)],
+            "band_at_max_pf": [
+                float(np.asarray(b)) * 1e12 for b in fit.confidence_band(max_strain)
+            ],
         },
         "poisson": poisson,
         "models": models_out,
@@ -758,7 +761,8 @@ def _run_samples(
         task = bar.add_task("samples", total=len(args))
         if scheduler is not None:
             try:
-                from distributed import Client, as_completed
+                from distributed import Client
+                from distributed import as_completed as dask_as_completed
             except ImportError:
                 raise StretchcapError(
                     "--scheduler needs the dask extra: pip install 'stretchcap[dask]'"
@@ -770,7 +774,7 @@ def _run_samples(
             with client:
                 futures = [client.submit(process_sample, *a, pure=False) for a in args]
                 index = {f.key: i for i, f in enumerate(futures)}
-                for fut in as_completed(futures):
+                for fut in dask_as_completed(futures):
                     results[index[fut.key]] = fut.result()
                     bar.advance(task)
         elif workers > 1 and len(args) > 1:
@@ -973,6 +977,7 @@ def _collect(
             df.insert(0, "sample", r.id)
             df.insert(0, "design", r.design)
             poisson_rows.append(df)
+        assert r.capacitance is not None  # every sample that is ok has its capacitance
         df = r.capacitance.copy()
         df.insert(0, "sample", r.id)
         df.insert(0, "design", r.design)

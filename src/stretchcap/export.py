@@ -199,12 +199,13 @@ class CalibratedModel:
             "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "command": command,
         }
+        lo, hi = strain_range
         return cls(
             design,
             model,
             c0,
             {k: _as_parameter(k, v) for k, v in params.items()},
-            tuple(strain_range),
+            (lo, hi),
             geometry=geometry,
             draws=None if draws is None else tuple(draws),
             provenance=provenance,
@@ -262,7 +263,7 @@ class CalibratedModel:
                 out.append((c0, {**self.parameters, **d}))
             return out
         curves = {
-            k: v
+            k: (v.coefficients, v.covariance)
             for k, v in self.parameters.items()
             if isinstance(v, PoissonCurve) and v.covariance is not None
         }
@@ -270,8 +271,8 @@ class CalibratedModel:
             return []
         rng = np.random.default_rng(_BAND_SEED)
         samples = {
-            k: rng.multivariate_normal(v.coefficients, v.covariance, size=_BAND_DRAWS)
-            for k, v in curves.items()
+            k: rng.multivariate_normal(mean, cov, size=_BAND_DRAWS)
+            for k, (mean, cov) in curves.items()
         }
         return [
             (self.c0, {**self.parameters, **{k: tuple(s[i]) for k, s in samples.items()}})
@@ -337,7 +338,7 @@ class _quiet_nan:
         self._w.__enter__()
         warnings.simplefilter("ignore", RuntimeWarning)
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, *exc: Any) -> None:
         self._w.__exit__(*exc)
 
 
@@ -979,7 +980,7 @@ def calibrate(
         strain_range=(float(eps.min()), float(eps.max())),
         n=int(eps.size),
     )
-    c0_fit = float(np.exp(coef[0])) if fit_c0 else float(c0)
+    c0_fit = float(np.exp(coef[0])) if c0 is None else float(c0)
     rng = np.random.default_rng(seed)
     boot = _bootstrap(X, y, coef, resid, groups, n_boot, rng)
     draws = [

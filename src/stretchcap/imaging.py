@@ -172,7 +172,7 @@ def _read_pillow(path: str | os.PathLike) -> np.ndarray | None:
     try:
         with Image.open(path) as im:
             if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
-                im = im.convert("L")
+                return np.asarray(im.convert("L"))
             return np.asarray(im)
     except (OSError, UnidentifiedImageError, ValueError, SyntaxError):
         return None
@@ -369,7 +369,8 @@ def _half_levels(
     inner = profile[left + gap : right - gap + 1] if right - left > 2 * gap else profile[left:right]
     strip = float(np.median(inner)) if inner.size else 0.5 * (profile[left] + profile[right])
     outer = [profile[max(left - reach, 0) : left + 1], profile[right : right + reach + 1]]
-    return tuple(0.5 * (strip + sign * float(np.min(sign * o))) for o in outer)
+    lo, hi = (0.5 * (strip + sign * float(np.min(sign * o))) for o in outer)
+    return lo, hi
 
 
 def _step_height(profile: np.ndarray, left: int, right: int, gap: int) -> float:
@@ -770,6 +771,7 @@ class ThicknessTracker:
         if not np.isfinite(tracked.value_mm) or set(tracked.flags) - INFORMATIONAL_FLAGS:
             return tracked if tracked.flags else _failed(["track-lost"], (start, stop))
         change = tracked.value_mm / self._anchor_mm
+        assert self.region is not None  # set with the patch, by the first frame
         self._shift = 0.5 * (start + stop) - 0.5 * sum(self.region)
         anchor = self._anchor(gray, frame, axial_stretch)
         if not np.isfinite(anchor.value_mm):
@@ -815,7 +817,8 @@ class ThicknessTracker:
 
     def _locate(self, frame: np.ndarray, ratio: float | None) -> tuple[float, float]:
         """Where the previous patch, stretched by ``ratio``, is in ``frame``: (start, stop)."""
-        patch = self._patch
+        patch, region = self._patch, self.region
+        assert patch is not None and region is not None  # set by the first frame
         c0, c1 = self._cols
         pad = 2 * WINDOW_PX
         lo, hi = max(c0 - pad, 0), min(c1 + pad, frame.shape[1])
@@ -832,7 +835,7 @@ class ThicknessTracker:
             if line[y] > best[0]:
                 best = (float(line[y]), y + _parabolic_peak(line, y), h / patch.shape[0])
         _, top, q = best
-        r0, r1 = self.region
+        r0, r1 = region
         start = top + (r0 - round(r0)) * q
         return (start, start + (r1 - r0) * q)
 
@@ -919,9 +922,11 @@ def _width_rows(
         yield from map(_width_task, tasks)
         return
     import multiprocessing as mp
+    from multiprocessing.context import BaseContext
 
     # never fork a process whose OpenCV/BLAS threads may hold locks: a fresh forkserver
     # (with this module preloaded, so workers start fast) or spawn
+    ctx: BaseContext
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(["stretchcap.imaging"])
@@ -943,12 +948,11 @@ def _thickness_rows(
     tracker = ThicknessTracker(px_per_mm, roi_mm, axis)
     depth = 2 * workers
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        pending = [pool.submit(read_gray, p) for p in paths[:depth]]
+        pending = {i: pool.submit(read_gray, p) for i, p in enumerate(paths[:depth])}
         for i, path in enumerate(paths):
-            image = pending[i].result()
-            pending[i] = None  # free the frame once used
+            image = pending.pop(i).result()  # the frame is freed once used
             if i + depth < len(paths):
-                pending.append(pool.submit(read_gray, paths[i + depth]))
+                pending[i + depth] = pool.submit(read_gray, paths[i + depth])
             stretch = None if stretches is None else float(stretches[i])
             yield _row(path, tracker.update(image, stretch))
 

@@ -98,7 +98,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, overload
 
 import click
 import cv2
@@ -151,7 +151,7 @@ ELECTRODE = MappingProxyType(
 )
 """Electrodes and meter (ours, except the paper's 400 Hz): R_□ [Ω/sq], a [-], tan δ [-], f [Hz]."""
 
-VIEWS = MappingProxyType(
+VIEWS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
     {
         "width": {"px_per_mm": 10.0, "size": (320, 560), "offset_mm": 1.5},
         "thickness": {"px_per_mm": 60.0, "size": (240, 480), "offset_mm": 0.3},
@@ -362,10 +362,8 @@ class _Sample:
 
     def ratios(self) -> tuple[Ratio, Ratio]:
         """The sample's true (ν_w, ν_t): the design's curves shifted by its own offsets."""
-        return tuple(
-            _offset_ratio(f, d)
-            for f, d in zip(self.base_ratios, (self.nu_w_offset, self.nu_t_offset), strict=True)
-        )
+        (nu_w, nu_t), deltas = self.base_ratios, (self.nu_w_offset, self.nu_t_offset)
+        return _offset_ratio(nu_w, deltas[0]), _offset_ratio(nu_t, deltas[1])
 
     @property
     def speed(self) -> float:
@@ -373,6 +371,10 @@ class _Sample:
         return DESIGNS[self.design].speed
 
 
+@overload
+def _offset_ratio(ratio: PoissonCurve, delta: float) -> PoissonCurve: ...
+@overload
+def _offset_ratio(ratio: Ratio, delta: float) -> Ratio: ...
 def _offset_ratio(ratio: Ratio, delta: float) -> Ratio:
     if isinstance(ratio, PoissonCurve):
         return ratio.with_coefficients((ratio.coefficients[0] + delta, *ratio.coefficients[1:]))
@@ -438,8 +440,8 @@ def _thickness_profile(sample: _Sample, z: np.ndarray) -> np.ndarray:
     """
 
     def raw(zz: np.ndarray) -> np.ndarray:
-        return 1.0 + sum(
-            a * np.sin(2.0 * np.pi * zz / p + ph) for a, p, ph in sample.thickness_waves
+        return np.asarray(
+            1.0 + sum(a * np.sin(2.0 * np.pi * zz / p + ph) for a, p, ph in sample.thickness_waves)
         )
 
     g = sample.geometry
@@ -492,7 +494,7 @@ def _state(sample: _Sample, test: _Test, t_tensile: np.ndarray) -> dict[str, np.
     }
 
 
-def _host_time(sample: _Sample, t_tensile: np.ndarray) -> np.ndarray:
+def _host_time(sample: _Sample, t_tensile: float | np.ndarray) -> np.ndarray:
     return sample.clock_offset + np.asarray(t_tensile) * (1.0 + sample.clock_drift)
 
 
@@ -555,6 +557,8 @@ def _frame_tensile_times(test: _Test, rng: np.random.Generator) -> np.ndarray:
 
 def _camera(sample: _Sample) -> tuple[float, int, int]:
     """Scale [px/m] and image size (width, height) [px] of the sample's view."""
+    if sample.view is None:
+        raise ValueError(f"{sample.id}: a sample without a view has no camera")
     cfg = VIEWS[sample.view]
     ppm = cfg["px_per_mm"] * 1e3 * sample.frame_scale
     w, h = cfg["size"]
@@ -590,7 +594,10 @@ class _Renderer:
         self.zc = g.transition_length + g.length / 2.0  # camera centre above the lower tab [m]
         half_h, margin = self.h / 2.0 / self.ppm, 10.0 / self.ppm
         eg_max = float(gauge_strain(MAX_STRAIN * g.stretchable_length, g))
-        self.z_lo = min(self.material_height(eg_max, -half_h), g.length / 2.0 - half_h) - margin
+        self.z_lo = (
+            min(float(self.material_height(eg_max, np.asarray(-half_h))), g.length / 2.0 - half_h)
+            - margin
+        )
         self.z_hi = g.length / 2.0 + half_h + margin
         across = (
             g.width if sample.view == "width" else g.thickness * 1.1 + 2 * g.electrode_thickness
@@ -684,7 +691,7 @@ def _write_bluehill(
 
 
 def _write_csv(
-    path: Path, columns: Mapping[str, Sequence[Any]], formats: Mapping[str, str]
+    path: Path, columns: Mapping[str, Sequence[Any] | np.ndarray], formats: Mapping[str, str]
 ) -> None:
     """A plain comma-separated file, one format per column, LF line ends."""
     names = list(columns)
