@@ -280,8 +280,9 @@ def _exponent(
     """Exponent n(ε) = 1 − ν_w(ε) + ν_t(ε), with ν_t = K − ν_w when ``incompressible_sum`` is K."""
     w = as_curve(nu_w, "nu_w")
     t = None if nu_t is None else as_curve(nu_t, "nu_t")
+    k = 0.0 if incompressible_sum is None else incompressible_sum  # used only without nu_t
     if isinstance(w, PoissonCurve) and (t is None or isinstance(t, PoissonCurve)):
-        tc = np.asarray((w.complement(incompressible_sum) if t is None else t).coefficients)
+        tc = np.asarray((w.complement(k) if t is None else t).coefficients)
         m = max(len(w.coefficients), len(tc))
         wc = np.pad(np.asarray(w.coefficients), (0, m - len(w.coefficients)))
         tc = np.pad(tc, (0, m - len(tc)))
@@ -289,7 +290,7 @@ def _exponent(
         n[0] += 1.0
         return tuple(float(v) for v in n)
     if t is None:
-        return lambda e: 1.0 + incompressible_sum - 2.0 * np.asarray(w(e), float)
+        return lambda e: 1.0 + k - 2.0 * np.asarray(w(e), float)
     return lambda e: 1.0 - np.asarray(w(e), float) + np.asarray(t(e), float)
 
 
@@ -514,7 +515,7 @@ def register_model(spec: ModelSpec) -> None:
     MODELS[spec.name] = spec
 
 
-for _spec in (
+for _builtin in (
     ModelSpec("isotropic", isotropic, "Eq 6", _lr_isotropic),
     ModelSpec("linear-elastic", linear_elastic, "Eq 4", _lr_linear),
     ModelSpec("hyperelastic", hyperelastic, "Eq 5", _lr_hyper),
@@ -534,7 +535,7 @@ for _spec in (
     ModelSpec("effective-exponent", effective_exponent, "Eq 5 as C0 (1+ε)^n(ε)", _lr_exponent),
     ModelSpec("laminate", laminate, "layer-stack mechanics", _Laminate),
 ):
-    register_model(_spec)
+    register_model(_builtin)
 
 _TRANSITION_KEYS = ("length", "transition_length", "transition_factor")
 

@@ -292,7 +292,7 @@ def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: f
         k_ww = np.zeros_like(ll)
         schur_r = np.zeros_like(ll)
         schur_k = np.zeros_like(ll)
-        cols = []
+        cols: list[tuple[Any, Any, Any] | None] = []
         for i, layer in enumerate(layers):
             m, hi = layer.material, h_ref[i]
             dw = _H * lw
@@ -324,7 +324,7 @@ def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: f
             cols.append((g[2], k23, k33))
         d_w = -(g_w - schur_r) / (k_ww - schur_k)
         steps = [np.abs(d_w / lw)]
-        d_t = []
+        d_t: list[Any] = []
         for i, c in enumerate(cols):
             if c is None:
                 d_t.append(None)
@@ -636,9 +636,9 @@ def gauge_factor_map(
         electrode = Hyperfoam(ks[idx] * dielectric.shear_modulus, alpha, nu[idx])
         stack = Stack(
             (
-                Layer("bottom electrode", ts[idx] * h_d, electrode),
+                Layer("bottom electrode", float(ts[idx] * h_d), electrode),
                 Layer("dielectric", h_d, dielectric, dielectric=True),
-                Layer("top electrode", ts[idx] * h_d, electrode),
+                Layer("top electrode", float(ts[idx] * h_d), electrode),
             )
         )
         out[idx] = (solve(stack, [strain]).capacitance_ratio[0] - 1) / strain

@@ -506,7 +506,7 @@ def material_from_dict(spec: dict[str, Any], where: str = "material") -> Materia
     unknown = set(spec) - set(keys) - {"material", "name", "thickness_mm", "dielectric"}
     if unknown:
         raise StretchcapError(f"{where}: unknown keys {sorted(unknown)} for material {kind!r}")
-    kwargs = {}
+    kwargs: dict[str, Any] = {}
     for key, arg in keys.items():
         if key not in spec:
             if cls is Yeoh and key != "c10_mpa":
@@ -579,7 +579,7 @@ def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
     return np.exp(y)
 
 
-def _residual_at(material: Material, mode: str, lam: float, y: float) -> float:
+def _residual_at(material: Material, mode: str, lam: float | np.ndarray, y: float) -> float:
     """Normalised free-direction stress ∂W/∂λ3 / μ0 at stretch ``lam`` and ln λ3 = ``y``."""
     lam = np.asarray(lam, dtype=float)
     return material.gradient(*_mode_stretches(mode, lam, np.exp(np.asarray(y))))[2] / (
@@ -722,7 +722,7 @@ def _ogden_spec(n: int) -> _ModelSpec:
 
     return _ModelSpec(
         tuple(f"mu_{p + 1}" for p in range(n)) + tuple(f"alpha_{p + 1}" for p in range(n)),
-        lambda x: Ogden(x[:n], x[n:]),
+        lambda x: Ogden(tuple(x[:n]), tuple(x[n:])),
         guess,
         (-np.inf,) * n + (-30.0,) * n,
         (np.inf,) * n + (30.0,) * n,

@@ -224,7 +224,5 @@ def bootstrap(
         result.standard_error,
     ]
     scalar = estimate.ndim == 0
-    return BootstrapResult(
-        *(float(v) if scalar else np.asarray(v) for v in out),
-        distribution=np.asarray(result.bootstrap_distribution),
-    )
+    est, low, high, se = (float(v) if scalar else np.asarray(v) for v in out)
+    return BootstrapResult(est, low, high, se, np.asarray(result.bootstrap_distribution))

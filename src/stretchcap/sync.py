@@ -125,9 +125,9 @@ def _series(df: pd.DataFrame, column: str, what: str) -> tuple[np.ndarray, np.nd
     for col in ("time_s", column):
         if col not in df:
             raise StretchcapError(f"{what}: no {col!r} column (has {', '.join(map(str, df))})")
-    pair = df[["time_s", column]].astype(float)
-    pair = pair[np.isfinite(pair).all(axis=1)]
-    pair = pair.groupby("time_s", sort=True)[column].mean()
+    table = df[["time_s", column]].astype(float)
+    table = table[np.isfinite(table.to_numpy()).all(axis=1)]
+    pair = table.groupby("time_s", sort=True)[column].mean()
     if pair.size < 3:
         raise StretchcapError(f"{what}: fewer than 3 finite {column} readings")
     return pair.index.to_numpy(dtype=float), pair.to_numpy(dtype=float)

@@ -83,7 +83,7 @@ def _pillow(path: Path) -> np.ndarray:
     try:
         with Image.open(path) as im:
             if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
-                im = im.convert("L")
+                return np.asarray(im.convert("L"))
             return np.asarray(im)
     except (UnidentifiedImageError, OSError, ValueError) as exc:
         raise InputFileError(path, f"not a readable image: {exc}") from None
@@ -203,6 +203,8 @@ def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
     if not {"frame", "time_s"} <= set(times.columns):
         raise StretchcapError(f"times: need columns frame and time_s, got {list(times.columns)}")
     by_number = pd.api.types.is_integer_dtype(times["frame"])
+    keys: list[Any]  # frame numbers, or file names and stems
+    lookup: dict[Any, float]
     if by_number:
         keys = [_last_number(p) for p in paths]
         lookup = dict(zip(times["frame"].astype(int), times["time_s"], strict=True))

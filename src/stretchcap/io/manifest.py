@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import re
 import tomllib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -156,8 +157,10 @@ def parse_manifest(
     data, name = read_bytes(source)
     text, _ = decode(data, name)
     if root is None:
-        is_path = isinstance(source, str | os.PathLike) and name == str(source)
-        root = Path(source).parent if is_path else Path.cwd()
+        if isinstance(source, str | os.PathLike) and name == str(source):
+            root = Path(source).parent
+        else:
+            root = Path.cwd()
     root = Path(root).resolve()
     try:
         doc = tomllib.loads(text)
@@ -193,7 +196,7 @@ def parse_manifest(
     return campaign, {"source": name, "schema_version": top["schema_version"]}
 
 
-def _line_of(text: str):
+def _line_of(text: str) -> Callable[[str], int | None]:
     """A function giving the first line where ``key =`` appears, or None.
 
     Used for unknown keys (typos, unlikely to repeat); values of keys that every sample has
@@ -209,7 +212,7 @@ def _line_of(text: str):
 
 
 def _fields(
-    table: Any, spec: dict[str, tuple[type, bool, Any]], where: str, name: str, line_of: Any
+    table: Any, spec: Mapping[str, tuple[type, bool, Any]], where: str, name: str, line_of: Any
 ) -> dict[str, Any]:
     """Check a TOML table against ``spec``: unknown keys, missing fields, types, signs."""
     if not isinstance(table, dict):
@@ -294,8 +297,8 @@ def _sample(
         design=f["design"],
         view=f["view"],
         l0=f["l0_mm"] * MM,
-        tensile=resolve("tensile"),
-        lcr=resolve("lcr"),
+        tensile=(root / f["tensile"]).resolve(),  # required: never None
+        lcr=(root / f["lcr"]).resolve(),
         frames=resolve("frames"),
         frame_times=resolve("frame_times"),
         px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,

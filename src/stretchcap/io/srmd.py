@@ -89,8 +89,8 @@ def parse_srmd(fileobj: IO[str] | IO[bytes], name: str = "<srmd>") -> tuple[pd.D
     data = data[list(_SRMD_COLUMNS)].apply(pd.to_numeric, errors="coerce")
     bad = data.isna().any(axis=1).to_numpy()
     if bad.any():
-        row = int(np.argmax(bad))
-        raise InputFileError(name, "non-numeric value", line=header_line + 1 + row)
+        first = int(np.argmax(bad))
+        raise InputFileError(name, "non-numeric value", line=header_line + 1 + first)
     data = data.rename(columns={k: v[0] for k, v in _SRMD_COLUMNS.items()})
     for _, (col, scale) in _SRMD_COLUMNS.items():
         data[col] = data[col] * scale
