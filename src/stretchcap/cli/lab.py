@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 import click
@@ -16,6 +17,13 @@ from stretchcap.errors import StretchcapError
 
 # ---------------------------------------------------------------------------------------------
 # demo
+
+
+def echo_report(out: Path | None) -> None:
+    """The last line of ``analyze`` and ``demo``: where the report is."""
+    if out is None:  # analyze() always writes its folder: a result without one is a bug
+        raise StretchcapError("the analysis returned no output folder")
+    click.echo(f"report: {out / 'report.html'}")
 
 
 @cli.command()
@@ -35,7 +43,6 @@ from stretchcap.errors import StretchcapError
 def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     """Simulate the paper's campaign with the virtual lab, analyze it and print the summary."""
     import time
-    from pathlib import Path
 
     from rich.console import Console
 
@@ -67,7 +74,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
         "against the virtual lab's true capacitance (truth/ is read only for this check)"
     )
     console.print(f"simulated in {t1 - t0:.1f} s, analyzed in {t2 - t1:.1f} s")
-    click.echo(f"report: {result.out / 'report.html'}")
+    echo_report(result.out)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -90,7 +97,7 @@ def _measure_scale(
         )
     if (experiment is None) != (sample is None):
         raise StretchcapError("--experiment and --sample go together (whose calibration?)")
-    if experiment is None:
+    if px_per_mm is not None:  # and so no --experiment
         if not frames:
             raise StretchcapError("no FRAME given (or --experiment ... --sample ID for its frames)")
         return px_per_mm, frames
@@ -292,8 +299,6 @@ def analyze(
     experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str
 ) -> None:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
-    from pathlib import Path
-
     from stretchcap.analysis import analyze as run_analysis
 
     root = Path(experiment)
@@ -308,4 +313,4 @@ def analyze(
     print_design_summary(result)
     for sid, why in result.results["excluded_samples"].items():
         click.echo(f"left out {sid}: {why}", err=True)
-    click.echo(f"report: {result.out / 'report.html'}")
+    echo_report(result.out)
