@@ -66,7 +66,7 @@ class Import:
         return f"{self.source} (line {self.line}) imports {self.target}"
 
 
-def _module_names(root: Path) -> dict[str, Path]:
+def module_files(root: Path) -> dict[str, Path]:
     """Dotted module name → file, for every ``.py`` under the package folder ``root``."""
     names = {}
     for path in sorted(root.rglob("*.py")):
@@ -99,7 +99,7 @@ def _walk(node: ast.AST, module_level: bool = True):
 
 def collect(root: Path) -> list[Import]:
     """Every import in the package folder ``root`` (its name is the package's name)."""
-    modules = _module_names(root)
+    modules = module_files(root)
     found = []
     for name, path in modules.items():
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
@@ -189,7 +189,7 @@ def cycles(
 def unclassified(root: Path) -> list[str]:
     """Modules of the package that belong to no layer."""
     layers = PHYSICS | LAB | WORKFLOW
-    return sorted({top(n, root.name) for n in _module_names(root)} - layers)
+    return sorted({top(n, root.name) for n in module_files(root)} - layers)
 
 
 # ---------------------------------------------------------------------------------------------
