@@ -244,8 +244,9 @@ def _exponent(
     """Exponent n(ε) = 1 − ν_w(ε) + ν_t(ε), with ν_t = K − ν_w when ``incompressible_sum`` is K."""
     w = as_curve(nu_w, "nu_w")
     t = None if nu_t is None else as_curve(nu_t, "nu_t")
+    k = 0.0 if incompressible_sum is None else incompressible_sum  # used only without nu_t
     if isinstance(w, PoissonCurve) and (t is None or isinstance(t, PoissonCurve)):
-        tc = np.asarray((w.complement(incompressible_sum) if t is None else t).coefficients)
+        tc: np.ndarray = np.asarray((w.complement(k) if t is None else t).coefficients, float)
         m = max(len(w.coefficients), len(tc))
         wc = np.pad(np.asarray(w.coefficients), (0, m - len(w.coefficients)))
         tc = np.pad(tc, (0, m - len(tc)))
@@ -253,7 +254,7 @@ def _exponent(
         n[0] += 1.0
         return tuple(float(v) for v in n)
     if t is None:
-        return lambda e: 1.0 + incompressible_sum - 2.0 * np.asarray(w(e), float)
+        return lambda e: 1.0 + k - 2.0 * np.asarray(w(e), float)
     return lambda e: 1.0 - np.asarray(w(e), float) + np.asarray(t(e), float)
 
 

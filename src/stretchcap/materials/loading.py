@@ -68,7 +68,9 @@ def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
     return np.exp(y)
 
 
-def _residual_at(material: Material, mode: str, lam: float, y: float) -> float:
+def _residual_at(
+    material: Material, mode: str, lam: float | np.ndarray, y: float | np.ndarray
+) -> float:
     """Normalised free-direction stress ∂W/∂λ3 / μ0 at stretch ``lam`` and ln λ3 = ``y``."""
     lam = np.asarray(lam, dtype=float)
     return material.gradient(*_mode_stretches(mode, lam, np.exp(np.asarray(y))))[2] / (

@@ -178,6 +178,8 @@ class MaterialSpec:
 def _compressible_neo_hooke(mu: float, poisson: float | None = None, bulk: float | None = None):
     if poisson is not None:
         return CompressibleNeoHooke.from_poisson(mu, poisson)
+    if bulk is None:
+        raise StretchcapError("compressible-neo-hookean: give poisson or bulk")
     return CompressibleNeoHooke(mu, bulk)
 
 
