@@ -15,6 +15,9 @@ substituting a measured ν(ε) into the capacitance models is exact.
 The paper reports for its standard sensor's dielectric (Hencky): ν_w rising from 0.30 at
 0 % to 0.39 at 150 % strain, ν_t falling from 0.62 to 0.56, both linear
 (:data:`PAPER_NU_W`, :data:`PAPER_NU_T`).
+
+:func:`rule_of_mixtures` carries measured ν(ε) to another dielectric thickness by the layers'
+volume fractions (the paper's Figure 3b).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ __all__ = [
     "PoissonCurve",
     "as_curve",
     "average_samples",
+    "rule_of_mixtures",
     "PAPER_NU_W",
     "PAPER_NU_T",
 ]
@@ -401,6 +405,48 @@ def average_samples(samples: Sequence[tuple[Any, Any]], grid: Any) -> pd.DataFra
         mean = np.nanmean(stack, axis=0)
         std = np.where(n > 1, np.nanstd(stack, axis=0, ddof=1), np.nan)
     return pd.DataFrame({"strain": g, "mean": mean, "std": std, "n": n})
+
+
+def rule_of_mixtures(
+    thickness: float,
+    electrode_thickness: float,
+    measured: Sequence[tuple[float, float, PoissonCurve]],
+) -> PoissonCurve:
+    """ν(ε) of a sensor of another dielectric thickness by the rule of mixtures.
+
+    The rule of mixtures ν = ν_1 φ_1 + ν_2 φ_2 (the paper, refs 31-33) is linear in the
+    dielectric's volume fraction φ = t/(t + 2 t_e) (the layers share length and width). With
+    two or more measured thicknesses, each coefficient of the ν(ε) polynomial is fitted
+    linearly in φ and evaluated at the new φ: interpolation between the measured
+    thicknesses, extrapolation outside them. With one, that design's curve is returned.
+
+    Parameters
+    ----------
+    thickness, electrode_thickness : float
+        Dielectric and electrode thickness of the design to predict [m].
+    measured : sequence of (thickness, electrode_thickness, PoissonCurve)
+        Designs with measured ratios: their dielectric and electrode thickness [m] and ν(ε).
+
+    Returns
+    -------
+    PoissonCurve
+        In the definition of the first measured curve.
+
+    Raises
+    ------
+    StretchcapError
+        ``measured`` is empty.
+    """
+    if not measured:
+        raise StretchcapError("rule_of_mixtures: no measured design to extrapolate from")
+    phi = [t / (t + 2 * te) for t, te, _ in measured]
+    target = thickness / (thickness + 2 * electrode_thickness)
+    if len(set(np.round(phi, 6))) < 2:
+        return measured[0][2]
+    m = max(len(c.coefficients) for *_, c in measured)
+    coefs = np.array([np.pad(c.coefficients, (0, m - len(c.coefficients))) for *_, c in measured])
+    out = [np.polyval(np.polyfit(phi, coefs[:, k], 1), target) for k in range(m)]
+    return PoissonCurve(tuple(out), definition=measured[0][2].definition)
 
 
 PAPER_NU_W = PoissonCurve.through(*paper.NU_W_POINTS)

@@ -24,7 +24,6 @@ import base64
 import html
 import io
 import json
-import math
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -35,6 +34,17 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.results import (
+    EMPIRICAL,
+    ISOTROPIC,
+    LAMINATE,
+    MEASURED_FIT,
+    STANDARD,
+    STANDARD_NU,
+    THICKNESS_EXTRAPOLATED,
+    TRANSITION_CORRECTED,
+)
+from stretchcap.pipeline.table import fit_text, number_text
 
 __all__ = [
     "figure_1c",
@@ -53,35 +63,30 @@ __all__ = [
     "STANDARD",
 ]
 
-STANDARD = "standard"
-"""Name of the reference design (the paper's "standard" sensor)."""
-
 PNG_DPI = 120
 INCOMPRESSIBLE_NU = 0.5  # ν = 0.5, the incompressibility line of Figures 1d and 1e
 
 FIGURE_2A_MODELS = (
-    "isotropic",
+    ISOTROPIC,
     "linear-elastic",
     "hyperelastic",
     "hyperelastic-incompressible",
-    "empirical",
+    EMPIRICAL,
 )
-EMPIRICAL_MODELS = ("empirical", "empirical-incompressible")
-MEASURED = "measured fit"
-STANDARD_NU = "empirical (standard ν)"
+EMPIRICAL_MODELS = (EMPIRICAL, "empirical-incompressible")
 
 # fixed colours so that a model looks the same in every figure (matplotlib's tab10)
 _COLORS = {
-    "isotropic": "tab:red",
+    ISOTROPIC: "tab:red",
     "linear-elastic": "tab:orange",
     "hyperelastic": "tab:purple",
     "hyperelastic-incompressible": "tab:brown",
-    "empirical": "tab:green",
+    EMPIRICAL: "tab:green",
     "empirical-incompressible": "tab:olive",
     STANDARD_NU: "tab:green",
-    "empirical (transition-corrected)": "tab:pink",
-    "empirical (thickness-extrapolated ν)": "tab:cyan",
-    "laminate": "tab:gray",
+    TRANSITION_CORRECTED: "tab:pink",
+    THICKNESS_EXTRAPOLATED: "tab:cyan",
+    LAMINATE: "tab:gray",
 }
 _MEASURED_COLOR = "tab:blue"
 _BAND_ALPHA = 0.2
@@ -326,7 +331,7 @@ def _capacitance_panel(
     """Measured samples, the measured linear fit with its 95 % band, and ``curves``."""
     ax.set_title(design, fontsize=10)
     measured = _rows(capacitance, design=design)
-    fit = _rows(models, design=design, curve=MEASURED)
+    fit = _rows(models, design=design, curve=MEASURED_FIT)
     if measured.empty and fit.empty:
         _say_missing(ax, f"design {design!r}")
         return
@@ -426,7 +431,7 @@ def figure_3a(
     design: str = "quarter-length-half-width",
 ) -> Figure:
     """Figure 3a: a prediction from the standard ν, without and with the transition correction."""
-    curves = (STANDARD_NU, "empirical (transition-corrected)")
+    curves = (STANDARD_NU, TRANSITION_CORRECTED)
     return _capacitance_figure("3a", results, [(design, curves)], capacitance, models)
 
 
@@ -437,7 +442,7 @@ def figure_3b(
     design: str = "half-thickness",
 ) -> Figure:
     """Figure 3b: a prediction from the standard ν and from ν extrapolated to the thickness."""
-    curves = (STANDARD_NU, "empirical (thickness-extrapolated ν)", "laminate")
+    curves = (STANDARD_NU, THICKNESS_EXTRAPOLATED, LAMINATE)
     return _capacitance_figure("3b", results, [(design, curves)], capacitance, models)
 
 
@@ -550,34 +555,12 @@ def _e(value: Any) -> str:
     return html.escape(str(value), quote=True)
 
 
-def _number(value: Any, fmt: str = "{:.3g}") -> str:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return "—"
-    return fmt.format(v) if math.isfinite(v) else "—"
-
-
 def _percent(value: Any) -> str:
-    return _number(None if value is None else 100.0 * float(value), "{:+.1f} %")
+    return number_text(None if value is None else 100.0 * float(value), "{:+.1f} %")
 
 
 def _strain_pct(value: Any) -> str:
-    return _number(None if value is None else 100.0 * float(value), "{:.0f} %")
-
-
-def fit_text(fit: Mapping[str, Any] | None, with_stderr: bool = True) -> str:
-    """A fitted ν(ε) curve (its dict) as 'a ± sa + (b ± sb) ε' (ε a fraction); '—' if none."""
-    if not fit or not fit.get("coefficients"):
-        return "—"
-    coefs = list(fit["coefficients"])
-    errs = list(fit.get("stderr") or []) if with_stderr else []
-    errs += [None] * (len(coefs) - len(errs))
-    terms = []
-    for k, (c, s) in enumerate(zip(coefs, errs, strict=False)):
-        text = _number(c, "{:.3f}") + ("" if s is None else " ± " + _number(s, "{:.3f}"))
-        terms.append(text if k == 0 else f"({text}) ε" + ("" if k == 1 else f"^{k}"))
-    return " + ".join(terms)
+    return number_text(None if value is None else 100.0 * float(value), "{:.0f} %")
 
 
 def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) -> str:
@@ -596,10 +579,11 @@ def _summary_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
     for name, d in designs.items():
         p = d.get("poisson") or {}
         fits = [((p.get(key) or {}).get("hencky")) for key in ("nu_w", "nu_t", "sum")]
+        source = p.get("source_text", p.get("source", "—"))  # schema 1 held the text in source
         rows.append(
-            [(_e(name), False), (_e(d.get("n_samples", "—")), True), (_e(p.get("source", "—")), False),
-             (_number(d.get("c0_pf"), "{:.2f}"), True), (_strain_pct(d.get("max_strain")), True),
-             (_number(d.get("gauge_factor"), "{:.3f}"), True)]
+            [(_e(name), False), (_e(d.get("n_samples", "—")), True), (_e(source), False),
+             (number_text(d.get("c0_pf"), "{:.2f}"), True), (_strain_pct(d.get("max_strain")), True),
+             (number_text(d.get("gauge_factor"), "{:.3f}"), True)]
             + [(_e(fit_text(f)), False) for f in fits]
         )  # fmt: skip
     header = ["design", "n", "ν source", "C0 [pF]", "max strain", "gauge factor",

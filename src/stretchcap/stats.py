@@ -18,8 +18,10 @@ s² (VᵀWV)⁻¹ and s² the weighted residual variance. Reference: N. R. Drape
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -171,11 +173,14 @@ class BootstrapResult:
 
 
 def bootstrap(
-    samples: ArrayLike,
-    statistic: Callable[[np.ndarray], float | np.ndarray],
+    samples: ArrayLike | Sequence[Any],
+    statistic: Callable[[Any], float | np.ndarray | None],
     n_resamples: int = 9999,
     rng: np.random.Generator | int | None = None,
     level: float = 0.95,
+    *,
+    method: Literal["scipy", "sequential"] = "scipy",
+    estimate: ArrayLike | None = None,
 ) -> BootstrapResult:
     """Percentile bootstrap interval of ``statistic`` over independent units.
 
@@ -187,19 +192,40 @@ def bootstrap(
 
     Parameters
     ----------
-    samples : array-like
-        Units along the first axis.
+    samples : array-like or sequence
+        Units along the first axis; with ``method="sequential"`` any sequence (objects
+        such as one sample's records, or groups of rows).
     statistic : callable
-        ``statistic(resampled_samples) -> scalar or ndarray``.
+        ``statistic(resampled_samples) -> scalar or ndarray``. With
+        ``method="sequential"`` it may return None to drop that resample (a refit that
+        fails, a resample lacking something the data has).
     n_resamples : int, default 9999
     rng : numpy.random.Generator or int, optional
         Generator (or seed for ``np.random.default_rng``).
     level : float, default 0.95
         Confidence level of the interval.
+    method : {"scipy", "sequential"}, default "scipy"
+        ``"scipy"``: :func:`scipy.stats.bootstrap` draws the resamples (numeric units, at
+        least 2). ``"sequential"``: one resample at a time, each the indices
+        ``rng.integers(0, n, n)`` drawn in order, so a seed gives the same resamples
+        whatever the statistic costs; the statistic sees the units picked (a list, or rows
+        of an ndarray); the interval is the NaN-ignoring percentiles of the kept resamples,
+        ``distribution`` their statistics stacked
+        (one row per kept resample; empty when none was kept), and a single unit is
+        accepted (every resample is that unit).
+    estimate : array-like, optional
+        ``method="sequential"`` only: the statistic on the whole data when the caller
+        already has it (saves one evaluation); computed when omitted.
 
     Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
     Hall (1993), ch. 13, doi:10.1201/9780429246593.
     """
+    if method == "sequential":
+        return _sequential_bootstrap(samples, statistic, n_resamples, rng, level, estimate)
+    if method != "scipy":
+        raise StretchcapError(f"method {method!r}: expected 'scipy' or 'sequential'")
+    if estimate is not None:
+        raise StretchcapError("estimate: only for method='sequential'")
     data = np.asarray(samples, dtype=float)
     if data.ndim == 0 or data.shape[0] < 2:
         raise StretchcapError("bootstrap: need at least 2 samples")
@@ -228,3 +254,48 @@ def bootstrap(
         *(float(v) if scalar else np.asarray(v) for v in out),
         distribution=np.asarray(result.bootstrap_distribution),
     )
+
+
+def _sequential_bootstrap(
+    samples: ArrayLike | Sequence[Any],
+    statistic: Callable[[Any], float | np.ndarray | None],
+    n_resamples: int,
+    rng: np.random.Generator | int | None,
+    level: float,
+    estimate: ArrayLike | None,
+) -> BootstrapResult:
+    """``bootstrap(..., method="sequential")``: one resample drawn and evaluated at a time."""
+    n = len(samples)  # type: ignore[arg-type]
+    if n < 1:
+        raise StretchcapError("bootstrap: need at least 1 sample")
+    if not 0 < level < 1:
+        raise StretchcapError(f"level {level!r}: must be between 0 and 1")
+    gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    kept = []
+    for _ in range(int(n_resamples)):
+        index = gen.integers(0, n, n)
+        if isinstance(samples, np.ndarray):
+            pick: Any = samples[index]
+        else:
+            pick = [samples[i] for i in index]  # type: ignore[index]
+        value = statistic(pick)
+        if value is not None:
+            kept.append(np.asarray(value, dtype=float))
+    full = statistic(samples) if estimate is None else estimate
+    if full is None:  # the whole data gives no statistic: NaN of the resamples' shape
+        full = np.full(np.shape(kept[0]) if kept else (), np.nan)
+    est = np.asarray(full, dtype=float)
+    if not kept:
+        nan = np.full(est.shape, np.nan)
+        return BootstrapResult(est, nan, nan, nan, np.empty((0, *est.shape)))
+    dist = np.stack(kept)
+    # the percentiles (1 ∓ level)/2 in %, rounded so that 0.95 gives exactly 2.5 and 97.5
+    tails = [round(50.0 * (1.0 - level), 12), round(50.0 * (1.0 + level), 12)]
+    low, high = np.nanpercentile(dist, tails, axis=0)
+    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns, one kept resample
+        se = np.nanstd(dist, axis=0, ddof=1)
+    out = [est, low, high, se]
+    if est.ndim == 0:
+        return BootstrapResult(*(float(v) for v in out), distribution=dist)
+    return BootstrapResult(*(np.asarray(v) for v in out), distribution=dist)

@@ -1,22 +1,39 @@
-"""Folders written atomically: a result folder is either complete on disk or absent.
+"""What the pipeline writes: folders written atomically, and a campaign's output folder.
 
-The analysis and the virtual lab both build their output in a temporary sibling folder and
-move it into place only when everything is written; an existing folder is replaced only
-when asked, and stays in place until its replacement is complete.
+:func:`atomic_folder` is the one atomic folder writer: the analysis and the virtual lab both
+build their output in a temporary sibling folder and move it into place only when
+everything is written; an existing folder is replaced only when asked, and stays in place
+until its replacement is complete.
+
+:func:`write_campaign` writes an analysis: ``results.json``, the tidy CSVs, one calibrated
+model per design, the figures and ``report.html`` (:mod:`stretchcap.report`), and the
+per-sample cache. The pipeline's records are SI; the files keep the field's units (pF, mm)
+in their column names, converted here (:func:`file_tables`).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import pandas as pd
+
+from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
+from stretchcap.pipeline.runner import write_cache
+from stretchcap.pipeline.sample import design_geometry
 
-__all__ = ["atomic_folder"]
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Campaign
+
+__all__ = ["atomic_folder", "file_tables", "write_campaign"]
 
 
 @contextmanager
@@ -47,7 +64,7 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
             os.replace(tmp, out)
         elif out.exists():
             if not replace:
-                raise StretchcapError(f"{out}: exists; use --force to replace it")
+                raise StretchcapError(f"{out}: exists; pass replace=True (--force) to replace it")
             old = out.with_name(f".{out.name}.old")
             if old.exists():
                 shutil.rmtree(old)
@@ -59,3 +76,106 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+# ---------------------------------------------------------------------------------------------
+# a campaign's output folder
+
+_FILE_UNITS = {  # SI column of the records → (column of the files, factor)
+    "dimension_m": ("dimension_mm", 1e3),
+    "c_raw_f": ("c_raw_pf", 1e12),
+    "c_active_f": ("c_active_pf", 1e12),
+    "capacitance_f": ("capacitance_pf", 1e12),
+    "lower_f": ("lower_pf", 1e12),
+    "upper_f": ("upper_pf", 1e12),
+}
+
+
+def _in_file_units(table: pd.DataFrame) -> pd.DataFrame:
+    """A copy of a record table with its SI columns in the files' units (same order)."""
+    out = table.copy()
+    for column, (_, factor) in _FILE_UNITS.items():
+        if column in out.columns:
+            out[column] = out[column].to_numpy(float) * factor
+    return out.rename(columns={c: n for c, (n, _) in _FILE_UNITS.items()})
+
+
+def file_tables(result: CampaignResult) -> dict[str, pd.DataFrame]:
+    """The tidy tables as the files hold them (pF, mm; ``docs/report.md``): ``poisson``,
+    ``poisson_mean``, ``capacitance`` and ``models``, the order :mod:`stretchcap.report`
+    takes them in."""
+    return {
+        "poisson": _in_file_units(result.poisson),
+        "poisson_mean": result.poisson_mean,
+        "capacitance": _in_file_units(result.capacitance),
+        "models": _in_file_units(result.models),
+    }
+
+
+def write_campaign(
+    result: CampaignResult, out: Path, campaign: Campaign, hashes: dict[str, str], force: bool
+) -> None:
+    """Write the analysis into ``out`` atomically and set ``result.out``.
+
+    Parameters
+    ----------
+    result : CampaignResult
+    out : path
+        The output folder.
+    campaign : stretchcap.io.manifest.Campaign
+        The manifest (designs' geometry, the samples' input files for the models).
+    hashes : dict
+        Sample id → cache key (:func:`stretchcap.pipeline.runner.hash_inputs`).
+    force : bool
+        Replace an existing ``out``.
+    """
+    from stretchcap import report  # matplotlib, only when writing
+
+    out = out.resolve()
+    tables = file_tables(result)
+    with atomic_folder(out, replace=force) as tmp:
+        write_cache(tmp / "cache", hashes, {r.id: r for r in result.samples})
+        (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
+        for name, table in tables.items():
+            table.to_csv(tmp / f"{name}.csv", index=False)
+        _write_models(result, campaign, tmp)
+        figures = report.write_figures(tmp / "figures", result.results, *tables.values())
+        report.write_report(tmp / "report.html", result.results, *tables.values(), figures)
+    result.out = out
+
+
+def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> None:
+    """``model-<design>.json``: each design's empirical model with its bootstrap draws."""
+    from stretchcap.export import CalibratedModel
+
+    for name, s in result.summaries.items():
+        params = s.model_params.get(EMPIRICAL) or s.model_params.get(STANDARD_NU)
+        if params is None:
+            continue
+        p = {k: v for k, v in params.items() if k != "model"}
+        geo = design_geometry(campaign.designs[name])
+        inputs = [  # the logs behind the fit; results.json hashes every input, frames too
+            path
+            for sample in campaign.samples
+            if sample.id in s.results["samples"]
+            for path in (sample.tensile, sample.lcr)
+        ]
+        model = CalibratedModel.from_fit(
+            name,
+            params["model"],
+            s.c0,
+            p,
+            (0.0, s.max_strain),
+            geometry={
+                "length": geo.length,
+                "width": geo.width,
+                "thickness": geo.thickness,
+                "eps_r": geo.eps_r,
+                "tab_length": geo.tab_length,
+                "transition_length": geo.transition_length,
+                "electrode_thickness": geo.electrode_thickness,
+            },
+            draws=s.draws or None,
+            inputs=inputs,
+        )
+        model.to_json(folder / f"model-{name}.json")

@@ -1,0 +1,313 @@
+"""From a campaign folder to the paper's results: :func:`analyze`, the entry of the pipeline.
+
+:func:`analyze` runs the pipeline of DESIGN.md on a campaign described by
+``experiment.toml`` (see ``docs/manifest.md``): every sample (:mod:`.sample`, run by
+:mod:`.runner` in a process pool or on a Dask cluster, cached by its inputs' hashes), then
+every design (:mod:`.design`): the measured designs first, then the prediction-only designs
+from the reference design (:class:`~stretchcap.pipeline.design.Reference`: the standard
+design where its ratios were measured, else the first measured one), and writes the result
+(:mod:`.outputs`).
+
+:func:`truth_check` compares a design's predictions with a virtual campaign's truth.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import __version__, laminate
+from stretchcap.errors import StretchcapError
+from stretchcap.io import read_manifest
+from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
+from stretchcap.pipeline.outputs import write_campaign
+from stretchcap.pipeline.results import (
+    EMPIRICAL,
+    ISOTROPIC,
+    SCHEMA_VERSION,
+    STANDARD,
+    VIEW_DIRECTION,
+    AnalysisSettings,
+    CampaignResult,
+    DesignRole,
+    DesignSummary,
+    SampleResult,
+)
+from stretchcap.pipeline.runner import ProgressCallback, process_campaign, progress_callback
+
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Campaign
+
+__all__ = ["analyze", "truth_check"]
+
+_MIN_STACK_POINTS = 3  # mean ν_w points below which no layer stack is identified
+_POISSON_COLUMNS = ["design", "sample", "direction", "frame", "strain", "nu_hencky",
+                    "nu_cauchy", "dimension_m", "flags"]  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# the reference design
+
+
+def _identified_stack(
+    name: str, strain: np.ndarray, nu_w: np.ndarray, thickness: float, electrode: float
+) -> tuple[Any, dict[str, Any]] | None:
+    """The layer-stack model of the reference design, for the prediction-only ones.
+
+    The standard stack of :mod:`stretchcap.laminate` with the reference design's layer
+    thicknesses, the electrodes' ν and strain stiffening (hyperfoam ν and α) identified from
+    its measured mean ν_w(ε). A design then takes its own dielectric thickness.
+    """
+    if strain.size < _MIN_STACK_POINTS:
+        return None
+    base = laminate.standard_stack(thickness, electrode)
+    try:
+        fitted, ident = laminate.identify_electrode(strain, nu_w, base, params=("poisson", "alpha"))
+    except StretchcapError:
+        return None
+    info = {
+        "parameters": ident.parameters,
+        "stderr": ident.stderr,
+        "rms_error": ident.rms_error,
+        "identified_on": name,
+    }
+    return fitted, info
+
+
+def _reference(campaign: Campaign, summaries: dict[str, DesignSummary]) -> Reference | None:
+    """The reference of the prediction-only designs, chosen by the designs' typed ratio
+    source (a design with one direction from the sum is measured too); marks its role."""
+    measured = [n for n, s in summaries.items() if s.source is not None and s.source.is_measured]
+    if not measured:
+        return None
+    name = STANDARD if STANDARD in measured else measured[0]
+    std = summaries[name]
+    std.role = DesignRole.REFERENCE
+    mean = std.poisson_mean
+    mean = mean[(mean.direction == "w") & (mean.definition == "hencky") & mean["mean"].notna()]
+    design = campaign.designs[name]
+    stack = _identified_stack(
+        name,
+        mean["strain"].to_numpy(float),
+        mean["mean"].to_numpy(float),
+        design.thickness,
+        design.electrode_thickness,
+    )
+    return Reference(
+        name=name,
+        nu_w=std.model_params[EMPIRICAL]["nu_w"],
+        nu_t=std.model_params[EMPIRICAL]["nu_t"],
+        thickness=design.thickness,
+        electrode_thickness=design.electrode_thickness,
+        measured=[
+            (
+                campaign.designs[n].thickness,
+                campaign.designs[n].electrode_thickness,
+                summaries[n].model_params[EMPIRICAL]["nu_w"],
+                summaries[n].model_params[EMPIRICAL]["nu_t"],
+            )
+            for n in measured
+        ],
+        laminate=stack,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# analyze
+
+
+def _summarize(
+    campaign: Campaign, samples: Sequence[SampleResult], settings: AnalysisSettings
+) -> tuple[dict[str, DesignSummary], dict[str, str]]:
+    """Every design's summary (measured designs first), and why a design has none."""
+    usable = [r for r in samples if r.ok]
+    summaries: dict[str, DesignSummary] = {}
+    design_errors: dict[str, str] = {}
+    order = sorted(campaign.designs, key=lambda n: not campaign.designs[n].measure_poisson)
+    reference: Reference | None = None
+    referenced = False
+    for name in order:
+        design = campaign.designs[name]
+        rs = [r for r in usable if r.design == name]
+        ex = {r.id: str(r.error) for r in samples if r.design == name and not r.ok}
+        if not rs:
+            if ex:
+                design_errors[name] = "every sample was left out"
+            continue
+        if not design.measure_poisson and not referenced:
+            reference = _reference(campaign, summaries)  # once, after every measured design
+            referenced = True
+        try:
+            summaries[name] = summarize_design(
+                name, design, rs, settings, None if design.measure_poisson else reference, ex
+            )
+        except StretchcapError as exc:
+            design_errors[name] = str(exc)
+    return summaries, design_errors
+
+
+def _tagged(table: pd.DataFrame, r: SampleResult, **columns: str) -> pd.DataFrame:
+    """A copy of one sample's table with ``design``, ``sample`` (and ``columns``) in front."""
+    df = table.copy()
+    for column, value in reversed(list(columns.items())):
+        df.insert(0, column, value)
+    df.insert(0, "sample", r.id)
+    df.insert(0, "design", r.design)
+    return df
+
+
+def _collect(
+    campaign: Campaign,
+    settings: AnalysisSettings,
+    samples: list[SampleResult],
+    summaries: dict[str, DesignSummary],
+    design_errors: dict[str, str],
+    hashes: dict[str, str],
+) -> CampaignResult:
+    """The campaign's tidy tables (SI) and its ``results.json``."""
+    usable = [r for r in samples if r.ok]
+    frames = [
+        _tagged(r.frames, r, direction=VIEW_DIRECTION[str(r.view)])
+        for r in usable
+        if r.frames is not None
+    ]
+    poisson = (
+        pd.concat(frames, ignore_index=True)[_POISSON_COLUMNS]
+        if frames
+        else pd.DataFrame(columns=_POISSON_COLUMNS)
+    )
+    cap = pd.concat(
+        [_tagged(r.capacitance, r) for r in usable if r.capacitance is not None], ignore_index=True
+    )
+    results = {
+        "schema_version": SCHEMA_VERSION,
+        "stretchcap_version": __version__,
+        "campaign": campaign.name,
+        "experiment": str(campaign.root),
+        "settings": settings.to_dict(),
+        "designs": {n: s.results for n, s in summaries.items()},
+        "excluded_samples": {r.id: r.error for r in samples if not r.ok},
+        "design_errors": design_errors,
+        "input_hashes": hashes,
+    }
+    return CampaignResult(
+        results,
+        poisson,
+        pd.concat([s.poisson_mean for s in summaries.values()], ignore_index=True),
+        cap,
+        pd.concat([s.curves for s in summaries.values()], ignore_index=True),
+        summaries,
+        samples,
+    )
+
+
+def analyze(
+    experiment: str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    force: bool = False,
+    progress: ProgressCallback | bool | None = None,
+    settings: AnalysisSettings | None = None,
+) -> CampaignResult:
+    """Analyze a campaign and, with ``out``, write its results there.
+
+    Parameters
+    ----------
+    experiment : path-like
+        ``experiment.toml`` or the folder that holds it.
+    out : path-like, optional
+        Output folder; written to a temporary folder beside it and moved into place, so an
+        interrupted run leaves nothing half-written. An existing folder is replaced only
+        with ``force``; per-sample results in its ``cache/`` whose inputs are unchanged
+        (SHA-256 of every input file and the settings) are reused.
+    workers : int
+        Processes for the samples (1: in this process).
+    scheduler : str, optional
+        Address of a Dask distributed scheduler to run the samples on instead.
+    force : bool
+        Replace an existing output folder.
+    progress : callable, optional
+        Called with a :class:`~stretchcap.pipeline.runner.SampleProgress` as each sample is
+        processed. A bool is deprecated (kept for one release): ``True`` prints
+        ``analyzed <sample>`` on stderr per sample.
+    settings : AnalysisSettings, optional
+
+    Returns
+    -------
+    CampaignResult
+        SI records, and ``results`` (``results.json``).
+
+    Raises
+    ------
+    StretchcapError
+        ``workers`` below 1, a manifest that cannot be read, an output folder that exists
+        without ``force``, or nothing usable left (every sample or every design failed).
+    """
+    settings = settings or AnalysisSettings()
+    report = progress_callback(progress)
+    if workers < 1:
+        raise StretchcapError(f"workers = {workers}: must be at least 1")
+    out_path = None if out is None else Path(out)
+    if out_path is not None and out_path.exists() and not force:
+        raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
+    campaign, _ = read_manifest(experiment)
+    cache_dir = None if out_path is None else out_path / "cache"
+    samples, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
+    if not any(r.ok for r in samples):
+        reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
+        raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
+    summaries, design_errors = _summarize(campaign, samples, settings)
+    if not summaries:
+        raise StretchcapError(f"no design could be analyzed: {design_errors}")
+    result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
+    if out_path is not None:
+        write_campaign(result, out_path, campaign, hashes, force)
+    return result
+
+
+# ---------------------------------------------------------------------------------------------
+# the virtual lab's truth
+
+
+def truth_check(
+    result: CampaignResult, campaign_folder: str | os.PathLike, design: str = STANDARD
+) -> dict[str, float]:
+    """Compare a design's predictions at its largest strain with a virtual campaign's truth.
+
+    Reads ``truth/<sample>.csv`` of a campaign written by the virtual lab (the analysis
+    itself never does): the mean over the design's samples of the true active capacitance
+    at the largest strain, against the empirical and isotropic models with the analysis' C0
+    and ratios.
+
+    Returns
+    -------
+    dict
+        ``strain`` [-], ``true_capacitance_pf`` [pF], and the relative errors
+        ``empirical_error``, ``isotropic_error`` [-].
+    """
+    s = result.summaries[design]
+    root = Path(campaign_folder)
+    strain = s.max_strain
+    true_c = []
+    for sid in s.results["samples"]:
+        t = pd.read_csv(root / "truth" / f"{sid}.csv")
+        t = t[(t["kind"] == "lcr") & np.isfinite(t["nominal_strain"])]
+        t = t.sort_values("nominal_strain")  # the virtual test only loads
+        true_c.append(np.interp(strain, t["nominal_strain"], t["capacitance_pf"]))
+    truth = float(np.mean(true_c)) * 1e-12
+    at = np.array([strain])
+    emp = float(predict_within_domain(at, s.c0, s.model_params[EMPIRICAL])[0])
+    iso = float(predict_within_domain(at, s.c0, s.model_params[ISOTROPIC])[0])
+    return {
+        "strain": strain,
+        "true_capacitance_pf": truth * 1e12,
+        "empirical_error": emp / truth - 1.0,
+        "isotropic_error": iso / truth - 1.0,
+    }

@@ -1,0 +1,529 @@
+"""A design's summary: its samples pooled into ratios, models, errors and bands.
+
+:func:`summarize_design` gives, for one design, mean ± std of ν over the samples on a common
+strain grid, linear fits of ν with their standard errors, the incompressibility sum
+ν_w + ν_t, the linear fit of the measured C to 100 % with its 95 % band extrapolated to the
+largest strain (the paper's Figure 2a), every model of the paper evaluated against that fit
+with its errors at the largest strain in capacitance and in the strain it would report, the
+gauge factor, and a bootstrap over samples (:func:`stretchcap.stats.bootstrap`) for the 95 %
+band of the empirical model.
+
+A prediction-only design takes the reference design's ratios (:class:`Reference`); with the
+transition-area correction where the transitions take more than 10 % of the stretchable
+length; with ν extrapolated to the design's dielectric thickness by the rule of mixtures
+over layer volume fractions (:func:`stretchcap.poisson.rule_of_mixtures`, the paper's
+Figure 3); and with the layer-stack model identified on the reference design.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import capacitance, paper
+from stretchcap.errors import StretchcapError
+from stretchcap.measurement import CapacitanceFit, linear_capacitance_fit
+from stretchcap.pipeline.results import (
+    EMPIRICAL,
+    ISOTROPIC,
+    LAMINATE,
+    MEASURED_FIT,
+    STANDARD_NU,
+    THICKNESS_EXTRAPOLATED,
+    TRANSITION_CORRECTED,
+    VIEW_DIRECTION,
+    AnalysisSettings,
+    DesignRole,
+    DesignSummary,
+    RatioSource,
+    SampleResult,
+)
+from stretchcap.pipeline.sample import design_geometry
+from stretchcap.poisson import PoissonCurve, average_samples, rule_of_mixtures
+from stretchcap.stats import bootstrap
+
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Design
+
+__all__ = ["Reference", "summarize_design", "predict_within_domain"]
+
+_CURVE_STEP = 0.01  # strain step of the curves' grid [-] (ours: 1 %)
+_SUM_POINTS = 31  # points on 0 … max strain over which ν_w + ν_t is averaged into K
+_SAME_THICKNESS = 0.05  # relative thickness difference below which ν is not extrapolated
+_MIN_BAND_DRAWS = 10  # bootstrap draws kept below which a band is not given
+_GRID_TOL = 1e-9  # strain tolerance of the grids' last point [-]
+
+Params = dict[str, Any]
+"""A capacitance model and its parameters: ``{"model": name, **parameters}``."""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What the prediction-only designs take from the reference design.
+
+    Attributes
+    ----------
+    name : str
+        The reference design.
+    nu_w, nu_t : PoissonCurve
+        Its Hencky ratios (linear fits).
+    thickness, electrode_thickness : float
+        Its dielectric and electrode thickness [m].
+    measured : list of (float, float, PoissonCurve, PoissonCurve)
+        Every measured design's (thickness [m], electrode thickness [m], ν_w, ν_t), for the
+        rule of mixtures.
+    laminate : (LayerStack, dict) or None
+        The layer stack identified on the reference's mean ν_w(ε) and the identification's
+        record (``parameters``, ``stderr``, ``rms_error``, ``identified_on``); None when it
+        could not be identified.
+    """
+
+    name: str
+    nu_w: PoissonCurve
+    nu_t: PoissonCurve
+    thickness: float
+    electrode_thickness: float
+    measured: list[tuple[float, float, PoissonCurve, PoissonCurve]] = field(default_factory=list)
+    laminate: tuple[Any, dict[str, Any]] | None = None
+
+
+@dataclass
+class _Ratios:
+    """A design's ratios as the summary uses them."""
+
+    source: RatioSource
+    model_params: dict[str, Params]  # curve name → model
+    banded: str  # the curve that gets the bootstrap band
+    resample: Callable[[Sequence[SampleResult]], Params | None]  # the banded model of a resample
+
+
+# ---------------------------------------------------------------------------------------------
+# pooling and fitting
+
+
+def _pooled(
+    results: Sequence[SampleResult], view: str, column: str
+) -> tuple[np.ndarray, np.ndarray]:
+    parts = [r.arrays[column] for r in results if r.view == view and column in r.arrays]
+    if not parts:
+        return np.empty(0), np.empty(0)
+    both = np.concatenate(parts, axis=1)
+    return both[0], both[1]
+
+
+def _fit_nu(results: Sequence[SampleResult], view: str, definition: str) -> PoissonCurve | None:
+    column = "nu_hencky" if definition == "hencky" else "nu_cauchy"
+    x, y = _pooled(results, view, column)
+    if x.size < 3:
+        return None
+    return PoissonCurve.fit(x, y, degree=1, definition=definition)  # type: ignore[arg-type]
+
+
+def _pooled_capacitance(results: Sequence[SampleResult]) -> tuple[np.ndarray, np.ndarray]:
+    both = np.concatenate([r.arrays["capacitance"] for r in results], axis=1)
+    return both[0], both[1]
+
+
+def _both_ratios(
+    nu_w: PoissonCurve | None, nu_t: PoissonCurve | None, k: float
+) -> tuple[PoissonCurve, PoissonCurve, str | None]:
+    """ν_w and ν_t, the missing one (no sample of that view) from ν_w + ν_t = K (the paper's
+    near incompressibility of the dielectric, Figure 2b); the third value names the one
+    derived (``"nu_w"``, ``"nu_t"``) or is None."""
+    if nu_w is not None and nu_t is not None:
+        return nu_w, nu_t, None
+    known = nu_w if nu_w is not None else nu_t
+    assert known is not None
+    other = known.complement(k)
+    if nu_w is None:
+        return other, known, "nu_w"
+    return known, other, "nu_t"
+
+
+def _ratio_fits(
+    results: Sequence[SampleResult], settings: AnalysisSettings
+) -> tuple[dict[str, Any], dict[str, dict[str, PoissonCurve]]]:
+    """The linear fits of ν_w and ν_t (Hencky and Cauchy) of the views the samples have."""
+    poisson: dict[str, Any] = {}
+    fits: dict[str, dict[str, PoissonCurve]] = {}
+    for view, d in VIEW_DIRECTION.items():
+        key = f"nu_{d}"
+        h, c = _fit_nu(results, view, "hencky"), _fit_nu(results, view, "cauchy")
+        if h is not None and c is not None:
+            fits[key] = {"hencky": h, "cauchy": c}
+            poisson[key] = {
+                "hencky": h.to_dict(),
+                "cauchy": c.to_dict(),
+                "at_constant_strain": float(h(settings.constant_nu_strain)),
+                "n_samples": sum(1 for r in results if r.view == view and r.frames is not None),
+            }
+    return poisson, fits
+
+
+def _mean_table(design: str, results: Sequence[SampleResult], grid: np.ndarray) -> pd.DataFrame:
+    rows = []
+    for view, d in VIEW_DIRECTION.items():
+        for definition, column in (("hencky", "nu_hencky"), ("cauchy", "nu_cauchy")):
+            series = [
+                (r.frames["strain"].to_numpy(float), r.frames[column].to_numpy(float))
+                for r in results
+                if r.view == view and r.frames is not None
+            ]
+            if not series:
+                continue
+            df = average_samples(series, grid)
+            df.insert(0, "definition", definition)
+            df.insert(0, "direction", d)
+            df.insert(0, "design", design)
+            rows.append(df)
+    cols = ["design", "direction", "definition", "strain", "mean", "std", "n"]
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=cols)
+
+
+# ---------------------------------------------------------------------------------------------
+# the ratios of a measured and of a prediction-only design
+
+
+def _default_sum(settings: AnalysisSettings) -> float:
+    """K where it is not measured: the settings' or the paper's 0.94."""
+    k = settings.incompressible_sum
+    return paper.INCOMPRESSIBLE_SUM if k is None else k
+
+
+def _measured_ratios(
+    poisson: dict[str, Any],
+    fits: dict[str, dict[str, PoissonCurve]],
+    settings: AnalysisSettings,
+    max_strain: float,
+) -> _Ratios:
+    """The design's own ratios, a missing direction from the sum, and the paper's models;
+    ``poisson`` (the design's ``poisson`` entry of results.json) is filled in place."""
+    k_default = _default_sum(settings)
+    nu_w, nu_t, derived = _both_ratios(
+        fits.get("nu_w", {}).get("hencky"), fits.get("nu_t", {}).get("hencky"), k_default
+    )
+    if derived is None:
+        source = RatioSource.measured()
+        poisson.update(source=source.value, source_text=source.text)
+        total = PoissonCurve(
+            tuple(np.add(nu_w.coefficients, nu_t.coefficients)), definition="hencky"
+        )
+        poisson["sum"] = {"hencky": total.to_dict()}
+        k = settings.incompressible_sum
+        if k is None:
+            k = float(np.mean(total(np.linspace(0.0, max_strain, _SUM_POINTS))))
+    else:
+        source = RatioSource.complement(derived, k_default)
+        poisson.update(source=source.value, source_text=source.text)
+        k = k_default
+    poisson["incompressible_sum"] = k
+    model_params = {
+        model: {"model": model, **params}
+        for model, params in capacitance.paper_model_set(
+            nu_w, nu_t, k, settings.constant_nu_strain
+        ).items()
+    }
+    has_w, has_t = "nu_w" in fits, "nu_t" in fits
+
+    def resample(pick: Sequence[SampleResult]) -> Params | None:
+        w, t = _fit_nu(pick, "width", "hencky"), _fit_nu(pick, "thickness", "hencky")
+        if (w is not None) != has_w or (t is not None) != has_t:
+            return None  # a resample without a view the design has
+        w, t, _ = _both_ratios(w, t, k_default)
+        return {"model": EMPIRICAL, "nu_w": w, "nu_t": t}
+
+    return _Ratios(source, model_params, EMPIRICAL, resample)
+
+
+def _predicted_ratios(
+    name: str,
+    design: Design,
+    poisson: dict[str, Any],
+    reference: Reference | None,
+    settings: AnalysisSettings,
+) -> _Ratios:
+    """The reference design's ratios, corrected for transitions and thickness where needed;
+    ``poisson`` is filled in place."""
+    if reference is None:
+        raise StretchcapError(
+            f"design {name!r}: no measured ratios and no measured design to predict from"
+        )
+    nu_w, nu_t = reference.nu_w, reference.nu_t
+    source = RatioSource.from_design(reference.name)
+    poisson.update(source=source.value, source_text=source.text)
+    poisson["nu_w"] = {"hencky": nu_w.to_dict()}
+    poisson["nu_t"] = {"hencky": nu_t.to_dict()}
+    model_params: dict[str, Params] = {
+        ISOTROPIC: {"model": ISOTROPIC},
+        STANDARD_NU: {"model": EMPIRICAL, "nu_w": nu_w, "nu_t": nu_t},
+    }
+    if design_geometry(design).transition_fraction > settings.transition_threshold:
+        model_params[TRANSITION_CORRECTED] = {
+            "model": EMPIRICAL,
+            "nu_w": nu_w,
+            "nu_t": nu_t,
+            "length": design.length,
+            "transition_length": design.transition_length,
+            "transition_factor": settings.transition_factor,
+        }
+    extrapolated = _thickness_extrapolated(design, reference)
+    if extrapolated is not None:
+        w_x, t_x = extrapolated
+        poisson["thickness_extrapolated"] = {"nu_w": w_x.to_dict(), "nu_t": t_x.to_dict()}
+        model_params[THICKNESS_EXTRAPOLATED] = {"model": EMPIRICAL, "nu_w": w_x, "nu_t": t_x}
+    if reference.laminate is not None:
+        stack, info = reference.laminate
+        model_params[LAMINATE] = {
+            "model": LAMINATE,
+            "stack": stack.with_dielectric_thickness(design.thickness),
+        }
+        poisson["laminate_electrode"] = info
+    banded = model_params[STANDARD_NU]
+    return _Ratios(source, model_params, STANDARD_NU, lambda pick: banded)
+
+
+def _thickness_extrapolated(
+    design: Design, reference: Reference
+) -> tuple[PoissonCurve, PoissonCurve] | None:
+    """ν_w, ν_t at the design's thickness by the rule of mixtures, where two or more measured
+    thicknesses exist and the design's differs from the reference's by more than 5 %."""
+    measured = reference.measured
+    thicknesses = {round(t, 9) for t, *_ in measured}
+    if len(thicknesses) < 2 or abs(design.thickness / reference.thickness - 1) <= _SAME_THICKNESS:
+        return None
+    w_x = rule_of_mixtures(
+        design.thickness, design.electrode_thickness, [(t, te, w) for t, te, w, _ in measured]
+    )
+    t_x = rule_of_mixtures(
+        design.thickness, design.electrode_thickness, [(t, te, tt) for t, te, _, tt in measured]
+    )
+    return w_x, t_x
+
+
+# ---------------------------------------------------------------------------------------------
+# models, curves and the bootstrap band
+
+
+def predict_within_domain(strain: np.ndarray, c0: float, params: Params) -> np.ndarray:
+    """C(ε) of a model [F], NaN outside its strain domain (past a pole, say)."""
+    p = dict(params)
+    model = p.pop("model")
+    out = np.full(strain.shape, np.nan)
+    lo, hi = capacitance.strain_domain(model, **p)
+    inside = (strain > lo) & (strain < hi)
+    out[inside] = capacitance.predict(strain[inside], model, c0=c0, **p)
+    return out
+
+
+def _errors(
+    max_strain: float, c_ref: float, c0: float, params: dict[str, Params]
+) -> dict[str, dict[str, float]]:
+    out = {}
+    for name, p in params.items():
+        p = dict(p)
+        model = p.pop("model")
+        err = capacitance.model_errors(max_strain, c_ref, c0, {model: p})[model]
+        out[name] = {
+            "capacitance_error_at_max": err["capacitance_error"],
+            "strain_error_at_max": err["strain_error"],
+        }
+    return out
+
+
+def _curve_rows(
+    design: str, name: str, strain: np.ndarray, c: Any, lo: Any = None, hi: Any = None
+) -> pd.DataFrame:
+    """One curve on the strain grid [F]; NaN bounds where it has no band."""
+    nan = np.full(strain.shape, np.nan)
+    return pd.DataFrame(
+        {
+            "design": design,
+            "curve": name,
+            "strain": strain,
+            "capacitance_f": np.asarray(c),
+            "lower_f": nan if lo is None else np.asarray(lo),
+            "upper_f": nan if hi is None else np.asarray(hi),
+        }
+    )
+
+
+def _band(
+    results: Sequence[SampleResult],
+    ratios: _Ratios,
+    strain: np.ndarray,
+    estimate: np.ndarray,
+    settings: AnalysisSettings,
+) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """95 % percentile band of the banded model's C(ε) over samples resampled with
+    replacement (each resample refits ν and C0), and the parameters of every kept draw."""
+    draws: list[dict[str, Any]] = []
+
+    def statistic(pick: Sequence[SampleResult]) -> np.ndarray | None:
+        params = ratios.resample(pick)
+        if params is None:
+            return None
+        x, y = _pooled_capacitance(pick)
+        try:
+            c0 = linear_capacitance_fit(x, y, settings.fit_range).c0
+            curve = predict_within_domain(strain, c0, params)
+        except StretchcapError:
+            return None
+        draws.append({"c0": c0, **{k: v for k, v in params.items() if k != "model"}})
+        return curve
+
+    boot = bootstrap(
+        list(results),
+        statistic,
+        settings.bootstrap,
+        rng=settings.seed,
+        method="sequential",
+        estimate=estimate,
+    )
+    if boot.distribution.shape[0] < _MIN_BAND_DRAWS:
+        nan = np.full(strain.shape, np.nan)
+        return nan, nan, draws
+    return np.asarray(boot.low), np.asarray(boot.high), draws
+
+
+def _model_curves(
+    name: str,
+    ratios: _Ratios,
+    results: Sequence[SampleResult],
+    strain: np.ndarray,
+    c0: float,
+    settings: AnalysisSettings,
+) -> tuple[list[pd.DataFrame], list[dict[str, Any]]]:
+    """Every model's curve, the banded one with its bootstrap band, and the band's draws."""
+    curves, draws = [], []
+    for curve_name, params in ratios.model_params.items():
+        c = predict_within_domain(strain, c0, params)
+        lo = hi = None
+        if curve_name == ratios.banded:
+            lo, hi, draws = _band(results, ratios, strain, c, settings)
+        curves.append(_curve_rows(name, curve_name, strain, c, lo, hi))
+    return curves, draws
+
+
+def _bootstrap_stderr(
+    poisson: dict[str, Any], fits: dict[str, dict[str, PoissonCurve]], draws: list[dict[str, Any]]
+) -> None:
+    """The ν fits' coefficient spread over the draws (the fits' own stderr treat frames as
+    independent; resampling samples does not)."""
+    for key in ("nu_w", "nu_t"):
+        if key in fits and draws and poisson[key]["n_samples"] >= 2:
+            coefs = np.array([d[key].coefficients for d in draws])
+            poisson[key]["bootstrap_stderr"] = coefs.std(axis=0, ddof=1).tolist()
+
+
+# ---------------------------------------------------------------------------------------------
+# the summary
+
+
+def _strain_grid(max_strain: float) -> np.ndarray:
+    """0 … max strain in steps of 1 %, the largest strain itself included."""
+    strain = np.round(np.arange(0.0, max_strain + _GRID_TOL, _CURVE_STEP), 10)
+    if strain[-1] < max_strain:
+        strain = np.append(strain, max_strain)
+    return strain
+
+
+def _summary_record(
+    results: Sequence[SampleResult],
+    design: Design,
+    fit: CapacitanceFit,
+    max_strain: float,
+    poisson: dict[str, Any],
+    models: dict[str, dict[str, float]],
+    settings: AnalysisSettings,
+    excluded: dict[str, str] | None,
+) -> dict[str, Any]:
+    """The design's entry of ``results.json`` (pF where its keys say so)."""
+    c_ref = float(fit.predict(max_strain))
+    summary = {
+        "n_samples": len(results),
+        "samples": [r.id for r in results],
+        "measure_poisson": bool(design.measure_poisson),
+        "c0_pf": fit.c0 * 1e12,
+        "max_strain": max_strain,
+        "gauge_factor": fit.gauge_factor,
+        "capacitance_fit": {
+            "intercept_pf": fit.c0 * 1e12,
+            "slope_pf": fit.slope * 1e12,
+            "fit_range": list(settings.fit_range),
+            "n_points": fit.n_points,
+            "at_max_pf": c_ref * 1e12,
+            "band_at_max_pf": [float(b) * 1e12 for b in fit.confidence_band(max_strain)],
+        },
+        "poisson": poisson,
+        "models": models,
+        "excluded": dict(excluded or {}),
+        "notes": {r.id: r.notes for r in results if r.notes},
+        "clock_offsets_s": {r.id: [r.offset_s, r.offset_std_s] for r in results},
+    }
+    if len(results) < 2:
+        summary["warning"] = "fewer than 2 usable samples: no spread, no bootstrap band"
+    return summary
+
+
+def summarize_design(
+    name: str,
+    design: Design,
+    results: Sequence[SampleResult],
+    settings: AnalysisSettings,
+    reference: Reference | None = None,
+    excluded: dict[str, str] | None = None,
+) -> DesignSummary:
+    """Aggregate a design's usable samples (see the module docstring).
+
+    Parameters
+    ----------
+    name : str
+    design : stretchcap.io.manifest.Design
+    results : sequence of SampleResult
+        The design's usable samples.
+    settings : AnalysisSettings
+    reference : Reference, optional
+        For a prediction-only design (or one whose samples measured no ratio): the design
+        its ratios come from.
+    excluded : dict, optional
+        The design's samples left out, id → reason (recorded in the summary).
+
+    Raises
+    ------
+    StretchcapError
+        No ratio measured and no reference, or too few readings for the capacitance fit.
+    """
+    x, y = _pooled_capacitance(results)
+    fit = linear_capacitance_fit(x, y, settings.fit_range)
+    max_strain = float(np.median([r.max_strain for r in results]))
+    strain = _strain_grid(max_strain)
+    curves = [
+        _curve_rows(name, MEASURED_FIT, strain, fit.predict(strain), *fit.confidence_band(strain))
+    ]
+    poisson, fits = _ratio_fits(results, settings)
+    if design.measure_poisson and fits:
+        ratios = _measured_ratios(poisson, fits, settings, max_strain)
+    else:
+        ratios = _predicted_ratios(name, design, poisson, reference, settings)
+    c_ref = float(fit.predict(max_strain))
+    models = _errors(max_strain, c_ref, fit.c0, ratios.model_params)
+    model_curves, draws = _model_curves(name, ratios, results, strain, fit.c0, settings)
+    if ratios.source.is_measured:
+        _bootstrap_stderr(poisson, fits, draws)
+    grid = np.round(np.arange(settings.grid_step, max_strain + _GRID_TOL, settings.grid_step), 10)
+    return DesignSummary(
+        name,
+        _summary_record(results, design, fit, max_strain, poisson, models, settings, excluded),
+        _mean_table(name, results, grid),
+        pd.concat(curves + model_curves, ignore_index=True),
+        ratios.model_params,
+        fit.c0,
+        max_strain,
+        draws,
+        source=ratios.source,
+        role=DesignRole.MEASURED if ratios.source.is_measured else DesignRole.PREDICTED,
+    )

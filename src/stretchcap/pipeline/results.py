@@ -1,0 +1,411 @@
+"""The pipeline's records and its typed decisions, imported by every step and by the report.
+
+The records (:class:`SampleResult`, :class:`DesignSummary`, :class:`CampaignResult`) hold SI
+values (strain as a fraction, m, F, s); the field's units (mm, pF) appear only where the
+pipeline writes files (:mod:`stretchcap.pipeline.outputs`) and in the ``results`` mapping,
+which *is* ``results.json`` and keeps its keys and units (``docs/results.md``).
+
+The decisions that steer the pipeline are typed, never parsed back from display text: where
+a design's ratios come from (:class:`RatioSource`), what part a design plays
+(:class:`DesignRole`), and the names of the curves the pipeline draws and the report picks
+(``MEASURED_FIT``, ``STANDARD_NU``, ...).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from enum import StrEnum
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import paper
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "RECORD_VERSION",
+    "VIEW_DIRECTION",
+    "STANDARD",
+    "SourceKind",
+    "RatioSource",
+    "DesignRole",
+    "MEASURED_FIT",
+    "ISOTROPIC",
+    "EMPIRICAL",
+    "STANDARD_NU",
+    "TRANSITION_CORRECTED",
+    "THICKNESS_EXTRAPOLATED",
+    "LAMINATE",
+    "AnalysisSettings",
+    "SampleResult",
+    "DesignSummary",
+    "CampaignResult",
+]
+
+SCHEMA_VERSION = 2
+"""Version of the ``results.json`` schema (``docs/results.md``). 2: ``poisson.source`` is a
+machine value (:attr:`RatioSource.value`) with its display text in ``poisson.source_text``;
+version 1 held the display text in ``source``."""
+
+RECORD_VERSION = 2
+"""Layout of :class:`SampleResult` (2: SI columns); a cached record of another layout is
+recomputed."""
+
+VIEW_DIRECTION = {"width": "w", "thickness": "t"}
+"""Camera view → the direction of the ratio it measures (ν_w, ν_t)."""
+
+STANDARD = "standard"
+"""Name of the paper's standard sensor design: the reference of the prediction-only designs
+when its ratios were measured, and the design the report's single-design figures show."""
+
+# ---------------------------------------------------------------------------------------------
+# curve names (the ``curve`` column of models.csv; the report picks curves by these)
+
+MEASURED_FIT = "measured fit"
+"""The linear fit of the measured capacitance with its 95 % band (the paper's Figure 2a)."""
+
+ISOTROPIC = "isotropic"
+"""The isotropic model (Eq 6); also a key of :func:`stretchcap.capacitance.paper_model_set`."""
+
+EMPIRICAL = "empirical"
+"""The empirical model (Eq 5 with the design's fitted ν(ε)); bootstrap band of measured designs."""
+
+STANDARD_NU = "empirical (standard ν)"
+"""A prediction-only design's empirical model with the reference design's ν(ε)."""
+
+TRANSITION_CORRECTED = "empirical (transition-corrected)"
+""":data:`STANDARD_NU` with the transition-area correction (the paper's Figure 3a)."""
+
+THICKNESS_EXTRAPOLATED = "empirical (thickness-extrapolated ν)"
+"""The empirical model with ν by the rule of mixtures at the design's thickness (Figure 3b)."""
+
+LAMINATE = "laminate"
+"""The layer-stack model identified on the reference design (:mod:`stretchcap.laminate`)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# decisions
+
+
+class SourceKind(StrEnum):
+    """Where a design's Poisson's ratios come from."""
+
+    MEASURED = "measured"
+    """Both directions fitted to the design's own frames."""
+    COMPLEMENT = "complement"
+    """One direction fitted to the design's frames, the other K − ν (no view of it)."""
+    FROM = "from"
+    """Taken from another design (the reference); the design measured none."""
+
+
+_DERIVED_TEXT = {
+    "nu_w": ("ν_w", "ν_t", "width"),
+    "nu_t": ("ν_t", "ν_w", "thickness"),
+}
+
+
+@dataclass(frozen=True)
+class RatioSource:
+    """The source of a design's ratios: a machine :attr:`value` and its display :attr:`text`.
+
+    Parameters
+    ----------
+    kind : SourceKind
+    design : str, optional
+        The design the ratios were taken from (``kind`` FROM).
+    derived : {"nu_w", "nu_t"}, optional
+        The direction that came from the sum (``kind`` COMPLEMENT).
+    incompressible_sum : float, optional
+        K of that sum ν_w + ν_t [-] (``kind`` COMPLEMENT).
+    """
+
+    kind: SourceKind
+    design: str | None = None
+    derived: str | None = None
+    incompressible_sum: float | None = None
+
+    @classmethod
+    def measured(cls) -> RatioSource:
+        """Both directions measured."""
+        return cls(SourceKind.MEASURED)
+
+    @classmethod
+    def complement(cls, derived: str, incompressible_sum: float) -> RatioSource:
+        """``derived`` (``"nu_w"`` or ``"nu_t"``) = K − the measured one."""
+        if derived not in _DERIVED_TEXT:
+            raise ValueError(f"derived {derived!r}: expected 'nu_w' or 'nu_t'")
+        return cls(SourceKind.COMPLEMENT, derived=derived, incompressible_sum=incompressible_sum)
+
+    @classmethod
+    def from_design(cls, design: str) -> RatioSource:
+        """Taken from ``design``."""
+        return cls(SourceKind.FROM, design=design)
+
+    @property
+    def is_measured(self) -> bool:
+        """The design's own frames gave its ratios (at least one direction)."""
+        return self.kind in (SourceKind.MEASURED, SourceKind.COMPLEMENT)
+
+    @property
+    def value(self) -> str:
+        """The stable machine value of ``results.json``: ``"measured"``, ``"complement"`` or
+        ``"from:<design>"``."""
+        if self.kind is SourceKind.FROM:
+            return f"{SourceKind.FROM}:{self.design}"
+        return str(self.kind)
+
+    @property
+    def text(self) -> str:
+        """Display text, as the CLI and the report print it."""
+        if self.kind is SourceKind.FROM:
+            return f"from {self.design}"
+        if self.kind is SourceKind.COMPLEMENT:
+            derived, measured, view = _DERIVED_TEXT[str(self.derived)]
+            k = self.incompressible_sum
+            return f"measured ({derived} = {k:g} − {measured}: no {view} view)"
+        return "measured"
+
+
+class DesignRole(StrEnum):
+    """The part a design plays in a campaign."""
+
+    MEASURED = "measured"
+    """Its ratios come from its own frames."""
+    PREDICTED = "predicted"
+    """Prediction-only: no ratio measurement, its ratios come from the reference design."""
+    REFERENCE = "reference"
+    """The measured design the prediction-only designs take their ratios from."""
+
+
+# ---------------------------------------------------------------------------------------------
+# settings
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """Settings of the analysis. The paper's choices are marked; the rest are ours.
+
+    The defaults come from :mod:`stretchcap.paper`. The two region lengths are in mm, as in
+    ``results.json``'s ``settings`` and the cache key; :attr:`width_roi` and
+    :attr:`thickness_roi` give them in m.
+
+    Attributes
+    ----------
+    fit_range : (float, float)
+        Strain range of the linear fit of the measured C [-] (the paper: 0–100 %).
+    constant_nu_strain : float
+        Strain whose ν the constant-ν models use [-] (the paper: 5 %).
+    min_nu_strain : float
+        Frames below this strain give no ν [-] (ours: 2.5 %; ν is 0/0 at rest and the
+        gauge's noise dominates below it).
+    grid_step : float
+        Step of the common strain grid of the sample means [-] (ours: 5 %, the paper's frame
+        step).
+    width_roi_mm : float
+        Length of the region the width is averaged over [mm] (the paper: 40–45 mm).
+    thickness_roi_mm : float
+        Length of the tracked region in side views [mm] (ours: 2 mm, a quarter of the
+        virtual lab's 8 mm view, so that the material stays in view from frame to frame).
+    transition_threshold : float
+        Share of the stretchable length above which the transition correction is applied
+        [-] (the paper: "more than 10 %").
+    transition_factor : float
+        Transition strain over gauge strain [-] (the paper: 0.5).
+    incompressible_sum : float or None
+        K of ``empirical-incompressible`` [-]; None takes the design's measured mean
+        ν_w + ν_t, or the paper's 0.94 where it has only one direction.
+    rest_strain : float
+        Readings below this strain count as "at rest" for C_total(0) and the reference
+        dimension [-] (ours: 0.2 %).
+    bootstrap : int
+        Bootstrap resamples over samples for the 95 % bands (ours: 200).
+    seed : int
+        Seed of the bootstrap.
+    rc_correction : bool
+        Correct Cp with the series RC model, C_s = C_p (1 + D²) where D is logged or its Rp
+        equivalent where Rp is.
+    lcr_frequency_hz : float
+        Excitation frequency of Cp-Rp logs, for the Rp form of the correction [Hz] (the
+        paper: 400 Hz).
+    """
+
+    fit_range: tuple[float, float] = paper.FIT_RANGE
+    constant_nu_strain: float = paper.CONSTANT_NU_STRAIN
+    min_nu_strain: float = paper.MIN_NU_STRAIN
+    grid_step: float = paper.GRID_STEP
+    width_roi_mm: float = paper.WIDTH_ROI * 1e3
+    thickness_roi_mm: float = paper.THICKNESS_ROI * 1e3
+    transition_threshold: float = paper.TRANSITION_THRESHOLD
+    transition_factor: float = paper.TRANSITION_FACTOR
+    incompressible_sum: float | None = None
+    rest_strain: float = paper.REST_STRAIN
+    bootstrap: int = paper.BOOTSTRAP_DRAWS
+    seed: int = paper.SEED
+    rc_correction: bool = True
+    lcr_frequency_hz: float = paper.LCR_FREQUENCY
+
+    @property
+    def width_roi(self) -> float:
+        """:attr:`width_roi_mm` [m]."""
+        return self.width_roi_mm * 1e-3
+
+    @property
+    def thickness_roi(self) -> float:
+        """:attr:`thickness_roi_mm` [m]."""
+        return self.thickness_roi_mm * 1e-3
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings as plain values (``results.json``'s ``settings``, the cache key)."""
+        return asdict(self)
+
+
+# ---------------------------------------------------------------------------------------------
+# records
+
+
+@dataclass
+class SampleResult:
+    """What one sample gives: per-frame ratios and the corrected capacitance, or why not.
+
+    Attributes
+    ----------
+    id, design : str
+        The sample and its design.
+    view : str or None
+        Its camera view (``"width"`` or ``"thickness"``; None without frames).
+    frames : pandas.DataFrame or None
+        One row per frame while loading: ``frame``, ``strain`` [-], ``dimension_m`` (the
+        gauged width or thickness [m]), ``nu_hencky``, ``nu_cauchy`` [-] (NaN where the
+        frame gives none) and ``flags``.
+    capacitance : pandas.DataFrame or None
+        One row per LCR reading while loading: ``time_s`` [s], ``strain`` [-], ``c_raw_f``
+        (Cp as logged [F]) and ``c_active_f`` (series-RC and tab corrected [F]).
+    offset_s, offset_std_s : float
+        Clock offset of the LCR log against the tensile log and its uncertainty [s].
+    max_strain : float
+        Largest strain of the corrected capacitance record [-].
+    notes : list of str
+        What the reading and gauging noted (assumed units, frames left out, ...).
+    error : str or None
+        Why the sample is left out; None when it is usable.
+    record_version : int
+        :data:`RECORD_VERSION` of the code that made it (the cache checks it).
+    """
+
+    id: str
+    design: str
+    view: str | None
+    frames: pd.DataFrame | None = None
+    capacitance: pd.DataFrame | None = None
+    offset_s: float = float("nan")
+    offset_std_s: float = float("nan")
+    max_strain: float = float("nan")
+    notes: list[str] = field(default_factory=list)
+    error: str | None = None
+    record_version: int = RECORD_VERSION
+
+    @property
+    def ok(self) -> bool:
+        """The sample is usable (no ``error``)."""
+        return self.error is None
+
+    @cached_property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The columns the design statistics use, as (strain, value) rows (finite ν only):
+        ``nu_hencky``, ``nu_cauchy`` [-] and ``capacitance`` [F], computed once."""
+        out: dict[str, np.ndarray] = {}
+        if self.frames is not None:
+            strain = self.frames["strain"].to_numpy(float)
+            for column in ("nu_hencky", "nu_cauchy"):
+                nu = self.frames[column].to_numpy(float)
+                ok = np.isfinite(nu)
+                out[column] = np.stack([strain[ok], nu[ok]])
+        if self.capacitance is not None:
+            out["capacitance"] = np.stack(
+                [
+                    self.capacitance["strain"].to_numpy(float),
+                    self.capacitance["c_active_f"].to_numpy(float),
+                ]
+            )
+        return out
+
+
+@dataclass
+class DesignSummary:
+    """Everything the outputs need for one design.
+
+    Attributes
+    ----------
+    name : str
+    results : dict
+        The design's entry of ``results.json`` (its keys and units: pF, fractions).
+    poisson_mean : pandas.DataFrame
+        Mean ± std of ν over the samples on the common grid: ``design``, ``direction``,
+        ``definition``, ``strain``, ``mean``, ``std``, ``n``.
+    curves : pandas.DataFrame
+        Every curve on the design's strain grid: ``design``, ``curve``, ``strain`` [-],
+        ``capacitance_f``, ``lower_f``, ``upper_f`` [F] (NaN where there is no band).
+    model_params : dict
+        Curve name → the capacitance model and its parameters (``{"model": ..., ...}``).
+    c0 : float
+        Active capacitance at rest from the measured fit [F].
+    max_strain : float
+        Median over the samples of their largest strain [-].
+    draws : list of dict
+        The bootstrap draws of the banded model's parameters (``c0`` [F], ``nu_w``,
+        ``nu_t``); empty without a band.
+    source : RatioSource or None
+        Where the design's ratios come from.
+    role : DesignRole
+        The part the design plays (set to REFERENCE on the design the predictions use).
+    """
+
+    name: str
+    results: dict[str, Any]
+    poisson_mean: pd.DataFrame
+    curves: pd.DataFrame
+    model_params: dict[str, dict[str, Any]]
+    c0: float
+    max_strain: float
+    draws: list[dict[str, Any]]
+    source: RatioSource | None = None
+    role: DesignRole = DesignRole.MEASURED
+
+
+@dataclass
+class CampaignResult:
+    """The analysis of a campaign.
+
+    Attributes
+    ----------
+    results : dict
+        ``results.json`` (its keys and units).
+    poisson : pandas.DataFrame
+        Every usable frame: ``design``, ``sample``, ``direction``, ``frame``, ``strain``,
+        ``nu_hencky``, ``nu_cauchy``, ``dimension_m`` [m], ``flags``.
+    poisson_mean : pandas.DataFrame
+        The designs' mean ν tables (:attr:`DesignSummary.poisson_mean`).
+    capacitance : pandas.DataFrame
+        Every usable LCR reading: ``design``, ``sample``, ``time_s``, ``strain``,
+        ``c_raw_f``, ``c_active_f`` [F].
+    models : pandas.DataFrame
+        The designs' curves (:attr:`DesignSummary.curves`, in F).
+    summaries : dict
+        Design name → :class:`DesignSummary`.
+    samples : list of SampleResult
+        Every sample of the manifest, in its order (the left-out ones with ``error``).
+    out : pathlib.Path or None
+        The output folder, once written.
+    """
+
+    results: dict[str, Any]
+    poisson: pd.DataFrame
+    poisson_mean: pd.DataFrame
+    capacitance: pd.DataFrame
+    models: pd.DataFrame
+    summaries: dict[str, DesignSummary]
+    samples: list[SampleResult]
+    out: Path | None = None

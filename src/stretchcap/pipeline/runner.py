@@ -1,0 +1,263 @@
+"""Running the samples: in this process, a process pool or on a Dask cluster; the cache.
+
+Each sample's result depends on the stretchcap version, the settings, its manifest entry,
+its design and the bytes of its input files; :func:`hash_inputs` hashes all of them
+(:func:`stretchcap._hashing.file_sha256` for the files) into the key of the sample's entry
+``cache/<key>.pkl`` in the output folder, so a re-run recomputes only what changed.
+Progress reaches the caller through a callback (:class:`SampleProgress`); the runner draws
+nothing itself.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import pickle
+import sys
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from stretchcap import __version__
+from stretchcap._hashing import file_sha256
+from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.results import RECORD_VERSION, AnalysisSettings, SampleResult
+from stretchcap.pipeline.sample import process_sample
+
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Campaign, Design, Sample
+
+__all__ = [
+    "SampleProgress",
+    "ProgressCallback",
+    "hash_inputs",
+    "sample_files",
+    "progress_callback",
+    "run_samples",
+    "process_campaign",
+    "write_cache",
+]
+
+_CONNECT_TIMEOUT = "10s"  # how long to wait for a Dask scheduler
+
+
+@dataclass(frozen=True)
+class SampleProgress:
+    """One sample processed, as reported to the ``progress`` callback.
+
+    Parameters
+    ----------
+    done : int
+        Samples processed so far in this run, this one included (1 … ``total``).
+    total : int
+        Samples this run processes (those not taken from the cache).
+    sample_id : str
+        The sample just processed.
+    """
+
+    done: int
+    total: int
+    sample_id: str
+
+
+ProgressCallback = Callable[[SampleProgress], None]
+"""A callable taking one :class:`SampleProgress`; its return value is ignored."""
+
+
+def progress_callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
+    """The callback for ``analyze(progress=...)``; a bool is the old interface.
+
+    ``True`` (deprecated, kept for one release) prints ``analyzed <sample>`` on stderr per
+    sample; ``False`` and ``None`` report nothing.
+
+    Raises
+    ------
+    StretchcapError
+        ``progress`` is neither a bool, None nor callable.
+    """
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        warnings.warn(
+            "analyze(progress=True) is deprecated: pass a callable taking a SampleProgress; "
+            "kept for one release",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return _print_progress
+    if callable(progress):
+        return progress
+    raise StretchcapError(
+        f"progress = {progress!r}: expected a callable taking a SampleProgress, or None"
+    )
+
+
+def _print_progress(event: SampleProgress) -> None:
+    """One plain line on stderr per sample processed."""
+    print(f"analyzed {event.sample_id}", file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# hashing and the cache
+
+
+def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> str:
+    """SHA-256 of everything a sample's result depends on: the stretchcap version, the
+    settings, the sample's manifest entry, its design (geometry, tabs, transitions) and the
+    bytes of every input file."""
+    h = hashlib.sha256()
+    h.update(__version__.encode())
+    h.update(json.dumps(settings.to_dict(), sort_keys=True, default=str).encode())
+    h.update(json.dumps(asdict(design), sort_keys=True, default=str).encode())
+    h.update(repr((sample.id, sample.design, sample.view, sample.l0, sample.px_per_mm)).encode())
+    h.update(repr(sample.clock_offset_s).encode())
+    for path in sample_files(sample):
+        h.update(path.name.encode())
+        h.update(file_sha256(path).encode())
+    return h.hexdigest()
+
+
+def sample_files(sample: Sample) -> list[Path]:
+    """Every input file of a sample: the tensile and LCR logs, frame times, the frames."""
+    files = [Path(sample.tensile), Path(sample.lcr)]
+    if sample.frame_times is not None:
+        files.append(Path(sample.frame_times))
+    if sample.frames is not None and Path(sample.frames).is_dir():
+        files.extend(sorted(p for p in Path(sample.frames).iterdir() if p.is_file()))
+    return files
+
+
+def _cached(entry: Path) -> SampleResult | None:
+    """The cached result in ``entry``, or None when it is missing, unreadable or made by a
+    record layout other than :data:`RECORD_VERSION`."""
+    if not entry.is_file():
+        return None
+    try:
+        result = pickle.loads(entry.read_bytes())
+    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError):
+        return None
+    if not isinstance(result, SampleResult) or vars(result).get("record_version") != (
+        RECORD_VERSION
+    ):
+        return None
+    return result
+
+
+def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, SampleResult]) -> None:
+    """Write each sample's result as ``folder/<key>.pkl`` (``folder`` is created)."""
+    folder.mkdir()
+    for sid, key in hashes.items():
+        (folder / f"{key}.pkl").write_bytes(pickle.dumps(by_id[sid]))
+
+
+# ---------------------------------------------------------------------------------------------
+# execution
+
+
+def _on_dask(
+    args: list[tuple[Sample, Design, AnalysisSettings]],
+    scheduler: str,
+    done: Callable[[int, SampleResult], None],
+) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise StretchcapError(
+            "scheduler: needs the dask extra: pip install 'stretchcap[dask]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=_CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise StretchcapError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
+    with client:
+        futures = [client.submit(process_sample, *a, pure=False) for a in args]
+        index = {f.key: i for i, f in enumerate(futures)}
+        for fut in as_completed(futures):
+            done(index[fut.key], fut.result())
+
+
+def _in_pool(
+    args: list[tuple[Sample, Design, AnalysisSettings]],
+    workers: int,
+    done: Callable[[int, SampleResult], None],
+) -> None:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
+        for fut in as_completed(futs):
+            done(futs[fut], fut.result())
+
+
+def run_samples(
+    jobs: list[tuple[Sample, Design]],
+    settings: AnalysisSettings,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: ProgressCallback | None = None,
+) -> list[SampleResult]:
+    """Process ``jobs`` (sample, design) and return their results in the order given.
+
+    Parameters
+    ----------
+    jobs : list of (Sample, Design)
+    settings : AnalysisSettings
+    workers : int
+        Processes (1: in this process).
+    scheduler : str, optional
+        Address of a Dask distributed scheduler to run them on instead.
+    progress : callable, optional
+        Called with a :class:`SampleProgress` as each sample is done (in completion order).
+    """
+    args = [(s, d, settings) for s, d in jobs]
+    results: list[SampleResult | None] = [None] * len(args)
+    count = 0
+
+    def done(i: int, result: SampleResult) -> None:
+        nonlocal count
+        results[i] = result
+        count += 1
+        if progress is not None:
+            progress(SampleProgress(count, len(args), result.id))
+
+    if scheduler is not None:
+        _on_dask(args, scheduler, done)
+    elif workers > 1 and len(args) > 1:
+        _in_pool(args, workers, done)
+    else:
+        for i, a in enumerate(args):
+            done(i, process_sample(*a))
+    return [r for r in results if r is not None]
+
+
+def process_campaign(
+    campaign: Campaign,
+    settings: AnalysisSettings,
+    cache_dir: Path | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: ProgressCallback | None = None,
+) -> tuple[list[SampleResult], dict[str, str]]:
+    """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
+
+    Returns
+    -------
+    samples : list of SampleResult
+        In the manifest's order.
+    hashes : dict
+        Sample id → its :func:`hash_inputs` key.
+    """
+    jobs, hashes, cached = [], {}, {}
+    for s in campaign.samples:
+        design = campaign.designs[s.design]
+        hashes[s.id] = hash_inputs(s, design, settings)
+        hit = None if cache_dir is None else _cached(cache_dir / f"{hashes[s.id]}.pkl")
+        if hit is not None:
+            cached[s.id] = hit
+        else:
+            jobs.append((s, design))
+    fresh = run_samples(jobs, settings, workers, scheduler, progress)
+    by_id = {**cached, **{r.id: r for r in fresh}}
+    return [by_id[s.id] for s in campaign.samples], hashes

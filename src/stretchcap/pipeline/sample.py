@@ -1,0 +1,220 @@
+"""One sample's lab files to its result: reading, one time base, corrected C, gauged ν.
+
+:func:`process_sample` reads the three instruments' files, puts them on one time base
+(:mod:`stretchcap.sync`), corrects the capacitance (series RC from the dissipation factor or
+Rp, then the stationary tabs, :mod:`stretchcap.measurement`), gauges the width or thickness
+on every frame (:mod:`stretchcap.imaging`) and turns it into ν(ε) in Hencky (Eq 3) and
+Cauchy (Eq 2) form. Only the loading part of a record is used (start to peak strain).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import imaging, io, measurement, sync
+from stretchcap.errors import StretchcapError
+from stretchcap.geometry import SensorGeometry
+from stretchcap.pipeline.results import AnalysisSettings, SampleResult
+from stretchcap.poisson import cauchy, hencky
+
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Design, Sample
+
+__all__ = ["process_sample", "design_geometry"]
+
+_MIN_LOADING_READINGS = 10  # LCR readings while loading below which a sample is refused
+_MIN_REST_STRAIN_FRAMES = 0.01  # frames below max(rest strain, 1 %) give the reference size
+
+
+def design_geometry(design: Design) -> SensorGeometry:
+    """The sensor geometry of a manifest design (SI)."""
+    return SensorGeometry(
+        design.length,
+        design.width,
+        design.thickness,
+        design.eps_r,
+        design.tab_length,
+        design.transition_length,
+        design.electrode_thickness,
+    )
+
+
+def _loading(strain: np.ndarray) -> np.ndarray:
+    """Mask of the loading part of a record: from the start to the peak strain."""
+    finite = np.isfinite(strain)
+    if not finite.any():
+        return finite
+    peak = int(np.nanargmax(np.where(finite, strain, -np.inf)))
+    mask = finite.copy()
+    mask[peak + 1 :] = False
+    return mask
+
+
+def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -> SampleResult:
+    """Analyze one sample; a bad sample comes back with ``error`` set, never raises.
+
+    Parameters
+    ----------
+    sample : stretchcap.io.manifest.Sample
+        The sample's manifest entry (its files, view, rest length, scale).
+    design : stretchcap.io.manifest.Design
+        Its design (geometry for the tab subtraction).
+    settings : AnalysisSettings
+
+    Returns
+    -------
+    SampleResult
+        SI records; ``error`` says why the sample is left out, if it is.
+    """
+    result = SampleResult(sample.id, sample.design, sample.view)
+    try:
+        _process(sample, design, settings, result)
+    except (StretchcapError, OSError) as exc:
+        result.error = str(exc)
+    return result
+
+
+def _process(
+    sample: Sample, design: Design, settings: AnalysisSettings, result: SampleResult
+) -> None:
+    with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
+        warnings.simplefilter("always")  # units, say) go into the sample's notes
+        tensile, _ = io.read_bluehill(sample.tensile)
+        lcr, lcr_meta = io.read_e4980(sample.lcr)
+    result.notes.extend(str(w.message) for w in caught)
+    frame_times = None
+    if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
+        frame_times, _ = io.read_frame_times(sample.frame_times)
+    synced = sync.align(
+        tensile, lcr, frame_times, l0_m=sample.l0, clock_offset_s=sample.clock_offset_s
+    )
+    result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
+    _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
+    if frame_times is not None and synced.frames is not None:
+        result.frames = _frame_ratios(sample, synced.frames, settings, result)
+
+
+def _corrected_capacitance(
+    sample: Sample,
+    design: Design,
+    rec: pd.DataFrame,
+    lcr_meta: dict[str, Any],
+    settings: AnalysisSettings,
+    result: SampleResult,
+) -> None:
+    """The loading readings' capacitance: series RC correction, then the stationary tabs."""
+    strain = rec["strain"].to_numpy(float)
+    load = _loading(strain)
+    if load.sum() < _MIN_LOADING_READINGS:
+        raise StretchcapError(
+            f"sample {sample.id}: fewer than {_MIN_LOADING_READINGS} LCR readings while loading"
+        )
+    cp = rec["capacitance_f"].to_numpy(float)
+    c_series = _series_capacitance(rec, lcr_meta.get("function", "CPD"), settings, result)
+    rest = load & (strain < settings.rest_strain) & np.isfinite(c_series)
+    if not rest.any():
+        raise StretchcapError(
+            f"sample {sample.id}: no LCR reading at rest (strain < {settings.rest_strain:g})"
+        )
+    geo = design_geometry(design)
+    c_active = measurement.subtract_tabs(
+        c_series, geo.tab_area, geo.active_area, c_total_at_rest=float(np.median(c_series[rest]))
+    )
+    keep = load & np.isfinite(c_active)
+    result.capacitance = pd.DataFrame(
+        {
+            "time_s": rec["time_s"].to_numpy(float)[keep],
+            "strain": strain[keep],
+            "c_raw_f": cp[keep],
+            "c_active_f": np.asarray(c_active)[keep],
+        }
+    )
+    result.max_strain = float(np.max(strain[keep]))
+
+
+def _series_capacitance(
+    rec: pd.DataFrame, function: str, settings: AnalysisSettings, result: SampleResult
+) -> np.ndarray:
+    """The series-model capacitance of the LCR readings (the electrode-resistance artifact
+    corrected): Cs = Cp (1 + D²) for Cp-D logs, the Rp equivalent for Cp-Rp logs at the
+    excitation frequency, Cs as read for series-mode logs; a note where it cannot be done."""
+    c = rec["capacitance_f"].to_numpy(float)
+    function = function.upper()
+    if not settings.rc_correction or function.startswith("CS"):
+        return c
+    if "dissipation" in rec:
+        return np.asarray(measurement.series_capacitance(c, rec["dissipation"].to_numpy(float)))
+    if "resistance_ohm" in rec and function == "CPRP":
+        rp = rec["resistance_ohm"].to_numpy(float)
+        return np.asarray(measurement.series_capacitance_from_rp(c, rp, settings.lcr_frequency_hz))
+    result.notes.append(f"{function} log without D or Rp: Cp used without the RC correction")
+    return c
+
+
+def _gauge(
+    sample: Sample, frames: pd.DataFrame, strain: np.ndarray, settings: AnalysisSettings
+) -> tuple[np.ndarray, np.ndarray]:
+    """The gauged width or thickness of every frame [mm, as the gauge gives it] and its flags."""
+    assert sample.frames is not None  # only samples with frames are gauged
+    paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
+    roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
+    gauged = imaging.measure_frames(
+        paths,
+        kind=sample.view,
+        px_per_mm=sample.px_per_mm,
+        roi_mm=roi,
+        workers=1,
+        stretches=1.0 + strain if sample.view == "thickness" else None,
+    )
+    value = gauged[f"{sample.view}_mm"].to_numpy(float)
+    flags = gauged["flags"].fillna("").astype(str).to_numpy()
+    return value, flags
+
+
+def _frame_ratios(
+    sample: Sample, frames: pd.DataFrame, settings: AnalysisSettings, result: SampleResult
+) -> pd.DataFrame:
+    """Per-frame ν of the loading frames, against the median dimension of the rest frames."""
+    if sample.px_per_mm is None:
+        raise StretchcapError(f"sample {sample.id}: no px_per_mm (sample or [camera])")
+    strain = frames["strain"].to_numpy(float)
+    load = _loading(strain)
+    frames = frames[load]
+    strain = strain[load]
+    value, flags = _gauge(sample, frames, strain, settings)
+    serious = np.array(
+        [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
+    )
+    good = ~serious & np.isfinite(value) & np.isfinite(strain)
+    if not good.any():
+        raise StretchcapError(
+            f"sample {sample.id}: the gauge found no {sample.view} in any frame "
+            f"(first flag: {flags[0] or 'none'})"
+        )
+    if (~good).any():
+        result.notes.append(f"{int((~good).sum())} of {good.size} frames flagged and left out")
+    at_rest = good & (np.abs(strain) < max(settings.rest_strain, _MIN_REST_STRAIN_FRAMES))
+    if not at_rest.any():
+        raise StretchcapError(f"sample {sample.id}: no usable frame at rest for the reference")
+    ref = float(np.median(value[at_rest]))
+    lateral = value / ref - 1.0
+    usable = good & (strain >= settings.min_nu_strain)
+    nu_h = np.full(strain.shape, np.nan)
+    nu_c = np.full(strain.shape, np.nan)
+    nu_h[usable] = hencky(strain[usable], lateral[usable])
+    nu_c[usable] = cauchy(strain[usable], lateral[usable])
+    return pd.DataFrame(
+        {
+            "frame": frames["frame"].astype(str).to_numpy(),
+            "strain": strain,
+            "dimension_m": value * 1e-3,
+            "nu_hencky": nu_h,
+            "nu_cauchy": nu_c,
+            "flags": flags,
+        }
+    )
