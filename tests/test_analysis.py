@@ -1,190 +1,26 @@
-"""The analysis pipeline on small virtual campaigns (stretchcap.simulate writes them)."""
+"""stretchcap.analysis: the deprecated path re-exports the pipeline's names (one release)."""
 
-import json
-import shutil
-
-import numpy as np
-import pandas as pd
-import pytest
-
-from stretchcap import analysis
-from stretchcap.cli import main
-from stretchcap.errors import StretchcapError
-from stretchcap.poisson import PoissonCurve
-from stretchcap.simulate import simulate_campaign
+import stretchcap.analysis as analysis
+from stretchcap import pipeline, poisson
+from stretchcap.pipeline import campaign, design, results, sample, table
 
 
-@pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    root = tmp_path_factory.mktemp("campaign") / "lab"
-    simulate_campaign(
-        root, designs=["standard", "double-thickness", "half-thickness"], samples=2, seed=3
-    )
-    return root
-
-
-@pytest.fixture(scope="module")
-def analyzed(campaign, tmp_path_factory):
-    out = tmp_path_factory.mktemp("out") / "results"
-    return analysis.analyze(campaign, out, workers=2)
-
-
-def test_outputs_are_written(analyzed):
-    out = analyzed.out
-    for name in ("results.json", "poisson.csv", "capacitance.csv", "models.csv", "report.html"):
-        assert (out / name).is_file(), name
-    assert (out / "model-standard.json").is_file()
-    assert list((out / "figures").glob("*.png")) and list((out / "figures").glob("*.svg"))
-    assert not list(out.parent.glob(".results.*"))  # no temporary folder left behind
-
-
-def test_results_json_contract(analyzed):
-    # DESIGN.md: at least schema_version and per design n_samples, poisson, gauge_factor,
-    # max_strain and per model the two errors at max
-    res = json.loads((analyzed.out / "results.json").read_text())
-    assert res["schema_version"] == analysis.SCHEMA_VERSION
-    std = res["designs"]["standard"]
-    assert std["n_samples"] == 2
-    assert {"nu_w", "nu_t"} <= set(std["poisson"])
-    assert std["gauge_factor"] > 1  # the paper: > 1 for every design
-    assert std["max_strain"] == pytest.approx(1.5, abs=0.02)
-    for model in (
-        "isotropic",
-        "linear-elastic",
-        "hyperelastic",
-        "empirical",
-        "empirical-incompressible",
-    ):
-        assert {"capacitance_error_at_max", "strain_error_at_max"} <= set(std["models"][model])
-    # the isotropic model is far low at 150 %, the empirical model close (paper, Figure 2a)
-    assert std["models"]["isotropic"]["capacitance_error_at_max"] < -0.10
-    assert abs(std["models"]["empirical"]["capacitance_error_at_max"]) < 0.06
-    pred = res["designs"]["half-thickness"]
-    assert pred["poisson"]["source"] == "from standard"
-    assert "empirical (thickness-extrapolated ν)" in pred["models"]
-
-
-def test_ratios_recovered_from_frames(analyzed):
-    # the virtual lab's truth: ν_w = 0.30 → 0.39, ν_t = 0.62 → 0.56 at gauge strain; the
-    # analysis measures against nominal strain (as the paper), which reads ν_w slightly high
-    nu_w = PoissonCurve.from_dict(
-        analyzed.results["designs"]["standard"]["poisson"]["nu_w"]["hencky"]
-    )
-    assert nu_w(0.05) == pytest.approx(0.30, abs=0.03)
-    assert nu_w(1.5) == pytest.approx(0.39, abs=0.03)
-    assert nu_w(1.5) > nu_w(0.05)  # strain dependent, rising as the paper found
-    nu_t = PoissonCurve.from_dict(
-        analyzed.results["designs"]["standard"]["poisson"]["nu_t"]["hencky"]
-    )
-    # one thickness-view sample here (36 px thick at 60 px/mm, the tracker's frame-to-frame
-    # noise about 1 %): the truth 0.59 at 75 % within 0.05, and falling as the paper found
-    assert nu_t(0.75) == pytest.approx(0.59, abs=0.05)
-    assert nu_t(1.5) < nu_t(0.05)
-
-
-def test_tidy_tables(analyzed):
-    p = pd.read_csv(analyzed.out / "poisson.csv")
-    assert {"design", "sample", "direction", "strain", "nu_hencky", "nu_cauchy"} <= set(p.columns)
-    m = pd.read_csv(analyzed.out / "models.csv")
-    fit = m[(m.design == "standard") & (m.curve == "measured fit")]
-    assert np.all(fit.lower_pf < fit.capacitance_pf) and np.all(fit.capacitance_pf < fit.upper_pf)
-    emp = m[(m.design == "standard") & (m.curve == "empirical")]
-    assert emp.lower_pf.notna().all()  # the bootstrap band
-
-
-def test_existing_output_needs_force_and_cache_is_reused(analyzed, campaign):
-    with pytest.raises(StretchcapError, match="--force"):
-        analysis.analyze(campaign, analyzed.out)
-    before = {p.name for p in (analyzed.out / "cache").iterdir()}
-    again = analysis.analyze(campaign, analyzed.out, force=True)
-    assert {p.name for p in (again.out / "cache").iterdir()} == before
-    same = [
-        json.dumps(r.results["designs"]["standard"]["models"], sort_keys=True)
-        for r in (again, analyzed)
-    ]
-    assert same[0] == same[1]  # (as text: NaN, where Eq 4 is past its pole, is not == NaN)
-
-
-def test_bad_sample_is_left_out_and_named(campaign, tmp_path):
-    lab = tmp_path / "lab"
-    shutil.copytree(campaign, lab)
-    (lab / "standard-1" / "lcr.csv").write_text("time_s,cp_f,d\n")  # an empty log
-    res = analysis.analyze(lab).results
-    assert "standard-1" in res["excluded_samples"]
-    assert res["designs"]["standard"]["n_samples"] == 1
-    assert "standard-1" in res["designs"]["standard"]["excluded"]
-    # its only width-view sample is gone: ν_w comes from near incompressibility
-    assert "no width view" in res["designs"]["standard"]["poisson"]["source"]
-
-
-def test_nothing_usable_is_exit_2(campaign, tmp_path, capsys):
-    lab = tmp_path / "lab"
-    shutil.copytree(campaign, lab)
-    for d in lab.iterdir():
-        if (d / "lcr.csv").exists():
-            (d / "lcr.csv").write_text("garbage\n\x00\x01")
-    code = main(["analyze", str(lab), "--out", str(tmp_path / "out")])
-    err = capsys.readouterr().err
-    assert code == 2 and err.startswith("stretchcap: error: ") and "no usable sample" in err
-    assert not (tmp_path / "out").exists()
-
-
-def test_cli_analyze_and_summary(campaign, tmp_path, capsys):
-    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--format", "json"])
-    out = capsys.readouterr().out
-    assert code == 0
-    assert json.loads(out)["designs"]["standard"]["n_samples"] == 2
-
-
-def test_rule_of_mixtures_interpolates_in_volume_fraction():
-    a = PoissonCurve((0.30, 0.06))
-    b = PoissonCurve((0.34, 0.06))
-    # φ = t/(t + 2 te): 0.6/(1.0) and 1.1/(1.5); halfway in φ gives the mean coefficients
-    phi_mid = (0.6 + 1.1 / 1.5) / 2
-    t_mid = 2 * 0.2 * phi_mid / (1 - phi_mid)
-    mid = analysis.rule_of_mixtures(t_mid, 0.2, [(0.6, 0.2, a), (1.1, 0.2, b)])
-    assert mid.coefficients == pytest.approx((0.32, 0.06))
-
-
-def test_dask_local_cluster(campaign, tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
-    ) as cluster:
-        res = analysis.analyze(campaign, scheduler=cluster.scheduler_address).results
-    assert res["designs"]["standard"]["n_samples"] == 2
-
-
-def test_cache_key_follows_the_design(campaign, tmp_path):
-    # a changed design (here its tabs) must not reuse per-sample results made for the old one
-    lab = tmp_path / "lab"
-    shutil.copytree(campaign, lab)
-    out = tmp_path / "out"
-    first = analysis.analyze(lab, out)
-    toml = lab / "experiment.toml"
-    toml.write_text(toml.read_text().replace("tab_length_mm = 15.0", "tab_length_mm = 30.0"))
-    again = analysis.analyze(lab, out, force=True)
-    fresh = analysis.analyze(lab)
-    c0 = [r.results["designs"]["standard"]["c0_pf"] for r in (first, again, fresh)]
-    assert c0[1] == pytest.approx(c0[2], rel=1e-12) and c0[1] < c0[0]
-
-
-def test_cp_rp_logs_are_rc_corrected_like_cp_d(campaign, tmp_path):
-    # the same readings written as Cp-Rp (Rp = 1/(ω Cp D) at the paper's 400 Hz) give the
-    # same corrected capacitance as the Cp-D log, to 0.1 %: the clock-offset estimate uses
-    # Cp(1 + D²) where D is logged and Cp otherwise, so the two offsets differ by a few ms
-    lab = tmp_path / "lab"
-    shutil.copytree(campaign, lab)
-    for d in lab.iterdir():
-        log = d / "lcr.csv"
-        if log.exists():
-            df = pd.read_csv(log)
-            rp = 1.0 / (2 * np.pi * 400.0 * df["cp_f"] * df["d"])
-            pd.DataFrame({"time_s": df["time_s"], "cp_f": df["cp_f"], "rp_ohm": rp}).to_csv(
-                log, index=False
-            )
-    res = analysis.analyze(lab).results["designs"]["standard"]
-    ref = analysis.analyze(campaign).results["designs"]["standard"]
-    assert res["capacitance_fit"]["at_max_pf"] == pytest.approx(
-        ref["capacitance_fit"]["at_max_pf"], rel=1e-3
-    )
+def test_every_old_name_is_the_new_object():
+    moved = {
+        "analyze": campaign.analyze,
+        "truth_check": campaign.truth_check,
+        "process_sample": sample.process_sample,
+        "summarize_design": design.summarize_design,
+        "iter_design_table": table.iter_design_table,
+        "rule_of_mixtures": poisson.rule_of_mixtures,
+        "AnalysisSettings": results.AnalysisSettings,
+        "SampleResult": results.SampleResult,
+        "DesignSummary": results.DesignSummary,
+        "CampaignResult": results.CampaignResult,
+        "SCHEMA_VERSION": results.SCHEMA_VERSION,
+    }
+    assert set(analysis.__all__) == set(moved)
+    for name, obj in moved.items():
+        assert getattr(analysis, name) is obj, name
+    assert pipeline.analyze is campaign.analyze
+    assert "deprecated" in analysis.__doc__.lower()

@@ -3,14 +3,14 @@
 Issue 5's acceptance: on the demo campaign the empirical model predicts C at 150 % within
 2 % of the virtual lab's truth while the isotropic one is off by more than 10 %, because
 the analysis recovers the ratios from the frames (it never reads truth/; only this check
-does, through analysis.truth_check).
+does, through pipeline.truth_check).
 """
 
 import json
 
 import pytest
 
-from stretchcap import analysis
+from stretchcap import pipeline
 from stretchcap.cli import main
 
 
@@ -38,8 +38,8 @@ def test_demo_writes_the_report_and_models(demo, capsys):
 
 def test_empirical_within_2_percent_of_truth_isotropic_off_by_more_than_10(demo):
     campaign = demo / "campaign"
-    result = analysis.analyze(campaign)  # the same analysis, in memory
-    check = analysis.truth_check(result, campaign)
+    result = pipeline.analyze(campaign)  # the same analysis, in memory
+    check = pipeline.truth_check(result, campaign)
     assert check["strain"] == pytest.approx(1.5, abs=0.01)
     assert abs(check["empirical_error"]) <= 0.02
     assert check["isotropic_error"] < -0.10

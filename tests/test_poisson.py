@@ -112,3 +112,20 @@ def test_average_samples_on_a_grid():
     assert_allclose(df["mean"][0], 0.31)
     assert_allclose(df["std"][0], np.std([0.30, 0.32], ddof=1))
     assert np.isnan(df["std"].iloc[-1])
+
+
+def test_rule_of_mixtures_interpolates_in_volume_fraction():
+    a = PoissonCurve((0.30, 0.06))
+    b = PoissonCurve((0.34, 0.06))
+    # φ = t/(t + 2 te): 0.6/(1.0) and 1.1/(1.5); halfway in φ gives the mean coefficients
+    phi_mid = (0.6 + 1.1 / 1.5) / 2
+    t_mid = 2 * 0.2 * phi_mid / (1 - phi_mid)
+    mid = poisson.rule_of_mixtures(t_mid, 0.2, [(0.6, 0.2, a), (1.1, 0.2, b)])
+    assert mid.coefficients == pytest.approx((0.32, 0.06))
+
+
+def test_rule_of_mixtures_with_one_thickness_returns_that_curve_and_refuses_none():
+    a = PoissonCurve((0.30, 0.06))
+    assert poisson.rule_of_mixtures(0.36, 0.2, [(0.6, 0.2, a), (0.6, 0.2, a)]) is a
+    with pytest.raises(StretchcapError, match="no measured design"):
+        poisson.rule_of_mixtures(0.36, 0.2, [])

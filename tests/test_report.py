@@ -344,6 +344,22 @@ def test_report_draws_figures_when_not_given(campaign, tmp_path):
     assert "No sample was excluded." in text and "No settings recorded." in text
 
 
+@pytest.mark.parametrize(
+    ("poisson", "shown"),
+    [
+        ({"source": "from:standard", "source_text": "from standard"}, "from standard"),
+        ({"source": "complement", "source_text": "measured (ν_w = 0.94 − ν_t: no width view)"},
+         "measured (ν_w = 0.94 − ν_t: no width view)"),
+        ({"source": "from standard"}, "from standard"),  # schema 1: the text in source
+    ],
+)  # fmt: skip
+def test_summary_shows_the_sources_display_text(tmp_path, poisson, shown):
+    results = {"schema_version": 2, "designs": {"d": {"n_samples": 1, "poisson": poisson}}}
+    text = report.write_report(tmp_path / "r.html", results, figures={}).read_text("utf-8")
+    assert f"<td>{shown}</td>" in text
+    assert "from:standard" not in text
+
+
 def test_report_refuses_a_missing_figure_file(tmp_path):
     with pytest.raises(StretchcapError, match="nope.png"):
         report.write_report(tmp_path / "r.html", {}, figures={"figure_1c": tmp_path / "nope.png"})
