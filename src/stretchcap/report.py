@@ -366,9 +366,9 @@ def _capacitance_panel(
 def _limit_to_measured(ax: Axes, measured: pd.DataFrame, fit: pd.DataFrame) -> None:
     """Scale C to the measurements (+/-25 %), so that a model near a pole (Eq 4) leaves the
     plot, as in the paper, instead of flattening every other curve."""
-    values = [np.asarray(t[c], float) for t, c in ((measured, "c_active_pf"),
-              (fit, "upper_pf"), (fit, "lower_pf"), (fit, "capacitance_pf")) if c in t]  # fmt: skip
-    values = np.concatenate(values) if values else np.array([])
+    parts = [np.asarray(t[c], float) for t, c in ((measured, "c_active_pf"),
+             (fit, "upper_pf"), (fit, "lower_pf"), (fit, "capacitance_pf")) if c in t]  # fmt: skip
+    values = np.concatenate(parts) if parts else np.array([])
     values = values[np.isfinite(values)]
     if values.size:
         lo, hi = float(values.min()), float(values.max())

@@ -205,17 +205,13 @@ def bootstrap(
     level : float, default 0.95
         Confidence level of the interval.
     method : {"scipy", "sequential"}, default "scipy"
-        ``"scipy"``: :func:`scipy.stats.bootstrap` draws the resamples (numeric units, at
-        least 2). ``"sequential"``: one resample at a time, each the indices
-        ``rng.integers(0, n, n)`` drawn in order, so a seed gives the same resamples
-        whatever the statistic costs; the statistic sees the units picked (a list, or rows
-        of an ndarray); the interval is the NaN-ignoring percentiles of the kept resamples,
-        ``distribution`` their statistics stacked
-        (one row per kept resample; empty when none was kept), and a single unit is
-        accepted (every resample is that unit).
+        ``"scipy"``: :func:`scipy.stats.bootstrap` draws (numeric units, at least 2).
+        ``"sequential"``: one resample at a time, the indices ``rng.integers(0, n, n)``
+        drawn in order (one unit is accepted); the statistic gets the units picked (a list,
+        or rows of an ndarray); NaN-ignoring percentiles of the kept resamples, whose
+        statistics ``distribution`` stacks (one row each; empty when none was kept).
     estimate : array-like, optional
-        ``method="sequential"`` only: the statistic on the whole data when the caller
-        already has it (saves one evaluation); computed when omitted.
+        ``"sequential"`` only: the statistic on the whole data, when the caller has it.
 
     Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
     Hall (1993), ch. 13, doi:10.1201/9780429246593.
@@ -286,16 +282,16 @@ def _sequential_bootstrap(
         full = np.full(np.shape(kept[0]) if kept else (), np.nan)
     est = np.asarray(full, dtype=float)
     if not kept:
-        nan = np.full(est.shape, np.nan)
-        return BootstrapResult(est, nan, nan, nan, np.empty((0, *est.shape)))
-    dist = np.stack(kept)
-    # the percentiles (1 ∓ level)/2 in %, rounded so that 0.95 gives exactly 2.5 and 97.5
-    tails = [round(50.0 * (1.0 - level), 12), round(50.0 * (1.0 + level), 12)]
-    low, high = np.nanpercentile(dist, tails, axis=0)
-    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
-        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns, one kept resample
-        se = np.nanstd(dist, axis=0, ddof=1)
-    out = [est, low, high, se]
+        dist = np.empty((0, *est.shape))
+        low = high = se = np.full(est.shape, np.nan)
+    else:
+        dist = np.stack(kept)
+        # the percentiles (1 ∓ level)/2 in %, rounded so that 0.95 gives exactly 2.5, 97.5
+        tails = [round(50.0 * (1.0 - level), 12), round(50.0 * (1.0 + level), 12)]
+        low, high = np.nanpercentile(dist, tails, axis=0)
+        with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns, one resample
+            se = np.nanstd(dist, axis=0, ddof=1)
     if est.ndim == 0:
-        return BootstrapResult(*(float(v) for v in out), distribution=dist)
-    return BootstrapResult(*(np.asarray(v) for v in out), distribution=dist)
+        return BootstrapResult(float(est), float(low), float(high), float(se), dist)
+    return BootstrapResult(est, np.asarray(low), np.asarray(high), np.asarray(se), dist)

@@ -398,7 +398,8 @@ def _model_curves(
     settings: AnalysisSettings,
 ) -> tuple[list[pd.DataFrame], list[dict[str, Any]]]:
     """Every model's curve, the banded one with its bootstrap band, and the band's draws."""
-    curves, draws = [], []
+    curves: list[pd.DataFrame] = []
+    draws: list[dict[str, Any]] = []
     for curve_name, params in ratios.model_params.items():
         c = predict_within_domain(strain, c0, params)
         lo = hi = None
@@ -436,13 +437,14 @@ def _summary_record(
     design: Design,
     fit: CapacitanceFit,
     max_strain: float,
+    c_ref: float,
     poisson: dict[str, Any],
     models: dict[str, dict[str, float]],
     settings: AnalysisSettings,
     excluded: dict[str, str] | None,
 ) -> dict[str, Any]:
-    """The design's entry of ``results.json`` (pF where its keys say so)."""
-    c_ref = float(fit.predict(max_strain))
+    """The design's entry of ``results.json`` (pF where its keys say so); ``c_ref`` is the
+    measured fit at ``max_strain`` [F]."""
     summary = {
         "n_samples": len(results),
         "samples": [r.id for r in results],
@@ -517,7 +519,9 @@ def summarize_design(
     grid = np.round(np.arange(settings.grid_step, max_strain + _GRID_TOL, settings.grid_step), 10)
     return DesignSummary(
         name,
-        _summary_record(results, design, fit, max_strain, poisson, models, settings, excluded),
+        _summary_record(
+            results, design, fit, max_strain, c_ref, poisson, models, settings, excluded
+        ),
         _mean_table(name, results, grid),
         pd.concat(curves + model_curves, ignore_index=True),
         ratios.model_params,

@@ -139,8 +139,10 @@ def write_campaign(
         for name, table in tables.items():
             table.to_csv(tmp / f"{name}.csv", index=False)
         _write_models(result, campaign, tmp)
-        figures = report.write_figures(tmp / "figures", result.results, *tables.values())
-        report.write_report(tmp / "report.html", result.results, *tables.values(), figures)
+        t = tables
+        four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
+        figures = report.write_figures(tmp / "figures", result.results, *four)
+        report.write_report(tmp / "report.html", result.results, *four, figures)
     result.out = out
 
 

@@ -94,6 +94,7 @@ def _process(
         tensile, lcr, frame_times, l0_m=sample.l0, clock_offset_s=sample.clock_offset_s
     )
     result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
+    assert synced.lcr is not None  # sync.align returns the LCR record it was given
     _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result)
@@ -157,19 +158,23 @@ def _series_capacitance(
 
 
 def _gauge(
-    sample: Sample, frames: pd.DataFrame, strain: np.ndarray, settings: AnalysisSettings
+    sample: Sample,
+    px_per_mm: float,
+    frames: pd.DataFrame,
+    strain: np.ndarray,
+    settings: AnalysisSettings,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The gauged width or thickness of every frame [mm, as the gauge gives it] and its flags."""
-    assert sample.frames is not None  # only samples with frames are gauged
+    assert sample.frames is not None and sample.view is not None  # the manifest ensures both
     paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
     roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
     gauged = imaging.measure_frames(
         paths,
         kind=sample.view,
-        px_per_mm=sample.px_per_mm,
+        px_per_mm=px_per_mm,
         roi_mm=roi,
         workers=1,
-        stretches=1.0 + strain if sample.view == "thickness" else None,
+        stretches=(1.0 + strain).tolist() if sample.view == "thickness" else None,
     )
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
@@ -186,7 +191,7 @@ def _frame_ratios(
     load = _loading(strain)
     frames = frames[load]
     strain = strain[load]
-    value, flags = _gauge(sample, frames, strain, settings)
+    value, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
     serious = np.array(
         [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
     )
