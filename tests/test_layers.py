@@ -45,7 +45,6 @@ ENTRY = {"cli", "__main__"}
 # Violations on this branch today, each fixed by a branch being merged; the lead empties this
 # after the merge. The test fails when an entry here is no longer a violation, so it only shrinks.
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
-    ("stretchcap.analysis", "rich"): "pipeline branch: progress through a callback",
     ("stretchcap.imaging", "rich"): "lab branch: gauges report progress through a callback",
 }
 

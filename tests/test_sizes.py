@@ -24,13 +24,10 @@ MAX_FUNCTION_LINES = 80
 # empties these after the merge. The test fails when an entry is no longer over the limit
 # or has grown, so the lists only shrink.
 KNOWN_LARGE_MODULES: dict[str, int] = {
-    "stretchcap.analysis": 874,  # → pipeline/
     "stretchcap.export": 757,  # → calibration, io/model_file, io/readings, export
     "stretchcap.imaging": 611,  # decoding → io/frames
 }
 KNOWN_LONG_FUNCTIONS: dict[str, int] = {
-    "stretchcap.analysis:summarize_design": 187,
-    "stretchcap.analysis:analyze": 96,
     "stretchcap.export:calibrate": 103,
     "stretchcap.sync:estimate_offset": 86,
     "stretchcap.sync:align": 83,

@@ -46,8 +46,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
 
     from rich.console import Console
 
-    from stretchcap.analysis import analyze as run_analysis
-    from stretchcap.analysis import truth_check
+    from stretchcap.pipeline import truth_check
 
     console = Console()
     root = Path(out or "stretchcap-demo")
@@ -62,8 +61,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     root.mkdir(parents=True, exist_ok=True)
     _simulate(campaign, seed=seed)
     t1 = time.perf_counter()
-    result = run_analysis(campaign, root / "results", workers=workers, force=True,
-                          progress=sys.stderr.isatty())  # fmt: skip
+    result = _analyze(campaign, root / "results", workers=workers, force=True)
     t2 = time.perf_counter()
     print_design_summary(result, console)
     check = truth_check(result, campaign)
@@ -192,6 +190,19 @@ def measure_cmd(
 # simulate (virtual lab)
 
 
+def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
+    """The pipeline with a progress bar fed by its per-sample events."""
+    from stretchcap.pipeline import analyze
+
+    with progress_bar("analyzing") as update:
+        return analyze(
+            experiment,
+            out,
+            progress=lambda e: update(e.done, e.total, f"analyzed {e.sample_id}"),
+            **options,
+        )
+
+
 def _simulate(out: Any, **options: Any) -> Path:
     """The virtual lab with a progress bar fed by its per-sample events."""
     from stretchcap.virtual_lab import simulate_campaign
@@ -306,14 +317,9 @@ def analyze(
     experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str
 ) -> None:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
-    from stretchcap.analysis import analyze as run_analysis
-
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
-    result = run_analysis(
-        experiment, out_dir, workers=workers, scheduler=scheduler, force=force,
-        progress=sys.stderr.isatty(),
-    )  # fmt: skip
+    result = _analyze(experiment, out_dir, workers=workers, scheduler=scheduler, force=force)
     if fmt == "json":
         click.echo(json.dumps(jsonable({**result.results, "out": str(result.out)})))
         return
