@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-lowest lint bench clean
+.PHONY: demo test test-lowest lint bench clean docs
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,14 @@ test-lowest:
 		--resolution lowest-direct "$$(ls $(LOWEST)/dist/stretchcap-*.whl)[test,fem,dask]"
 	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
 	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore
+
+# The site (docs/conf.py) into build/site; KaTeX's style sheet and fonts from the npm registry,
+# the version sphinxcontrib-katex bundles; the gallery reuses one demo run in build/docs-demo.
+docs: $(STAMP)
+	@command -v npm >/dev/null || { echo "make docs: npm is needed to fetch KaTeX (math); install Node.js" >&2; exit 1; }
+	test -f build/katex/node_modules/katex/package.json || npm install --prefix build/katex --no-save --no-audit --no-fund \
+		katex@$$($(BIN)/python -c "import sphinxcontrib.katex as k; print(k.katex_version)")
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs build/site
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -1,0 +1,291 @@
+"""Sphinx configuration of the stretchcap documentation (``make docs`` → ``build/site``).
+
+Three things are made at build time, none of them committed:
+
+- ``api/`` and ``commands/``: one page per module of :data:`API_MODULES` (autodoc) and one
+  page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
+  itself in git;
+- the gallery's figures: ``stretchcap demo --out build/docs-demo`` is run once and reused
+  while its ``results/figures/`` exists (``make docs-clean`` or deleting the folder redraws);
+- KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
+  KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+from docutils import nodes
+from sphinx.errors import ConfigError
+from sphinx.util.logging import WarningStreamHandler, get_node_location
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+BUILD = ROOT / "build"
+sys.path.insert(0, str(ROOT / "src"))
+
+import sphinxcontrib.katex  # noqa: E402
+
+import stretchcap  # noqa: E402
+from stretchcap.cli import cli  # noqa: E402
+
+project = "stretchcap"
+author = "the stretchcap authors"
+release = version = stretchcap.__version__
+copyright = "stretchcap authors"
+
+extensions = [
+    "myst_parser",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.napoleon",
+    "sphinx.ext.intersphinx",
+    "sphinxcontrib.katex",
+    "sphinx_click",
+]
+source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+exclude_patterns = ["_build"]
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
+myst_heading_anchors = 3
+# the existing format pages start at level 2 below their title now and then; a word of a free-
+# text parameter type ("sequence of (strain, nu) pairs") may name several attributes
+suppress_warnings = ["myst.header", "ref.python"]
+
+html_theme = "furo"
+html_title = f"stretchcap {release}"
+html_static_path: list[str] = []
+
+# numpydoc docstrings with Sphinx roles (:func:, :data:, :math:, .. math:: with labels)
+napoleon_google_docstring = False
+napoleon_numpy_docstring = True
+napoleon_use_rtype = False
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_member_order = "bysource"
+autodoc_typehints = "description"
+autodoc_preserve_defaults = True
+nitpicky = False
+intersphinx_mapping: dict[str, tuple[str, str | None]] = {}  # offline: no inventories
+
+# ---------------------------------------------------------------------------------------------
+# API reference: one page per module. The lead adds the modules being moved after merging:
+# API_MODULES gains "pipeline" and "calibration" (physics/lab/workflow as below).
+
+API_MODULES = {
+    "Physics": [
+        "paper",
+        "poisson",
+        "geometry",
+        "capacitance",
+        "materials",
+        "laminate",
+        "fem",
+        "stats",
+    ],
+    "Lab files and frames": ["io", "measurement", "sync", "imaging"],
+    "Workflow": ["virtual_lab"],
+    # TODO(lead, after merging pipeline/ and calibration.py): add "pipeline" to "Workflow"
+    # and "calibration" to "Lab files and frames".
+}
+IO_SUBMODULES = ["bluehill", "lcr", "frames", "manifest", "srmd", "imada"]
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")
+
+
+def _generated_folder(name: str) -> Path:
+    folder = DOCS / name
+    folder.mkdir(exist_ok=True)
+    _write_if_changed(folder / ".gitignore", "# written by docs/conf.py at every build\n*\n")
+    return folder
+
+
+def _api_pages() -> None:
+    folder = _generated_folder("api")
+    toc = []
+    for group, modules in API_MODULES.items():
+        toc.append(f"\n```{{toctree}}\n:caption: {group}\n:maxdepth: 1\n\n")
+        toc.extend(f"{m}\n" for m in modules)
+        toc.append("```\n")
+        for m in modules:
+            body = f"# `stretchcap.{m}`\n\n```{{eval-rst}}\n.. automodule:: stretchcap.{m}\n"
+            if m == "io":
+                body += "   :no-members:\n"
+                for sub in IO_SUBMODULES:
+                    body += f"\n.. automodule:: stretchcap.io.{sub}\n"
+            body += "```\n"
+            _write_if_changed(folder / f"{m}.md", body)
+    index = (
+        "# API reference\n\nGenerated from the numpydoc docstrings. Inside the library every "
+        "quantity is SI (m, F, Pa, s) and strain is a fraction (1.5 = 150 %).\n" + "".join(toc)
+    )
+    _write_if_changed(folder / "index.md", index)
+
+
+# sphinx-click documents `module:attribute`; the commands of the group are not attributes of
+# stretchcap.cli (and the module becomes a package), so they are offered by name here.
+_COMMANDS = types.ModuleType("_stretchcap_commands")
+for _name, _command in cli.commands.items():
+    setattr(_COMMANDS, _name, _command)
+sys.modules[_COMMANDS.__name__] = _COMMANDS
+
+
+def _command_pages() -> None:
+    folder = _generated_folder("commands")
+    names = sorted(cli.commands)
+    for name in names:
+        # in eval-rst: sphinx-click writes reStructuredText for the nested parser
+        page = (
+            f"```{{eval-rst}}\n.. click:: _stretchcap_commands:{name}\n"
+            f"   :prog: stretchcap {name}\n   :nested: full\n```\n"
+        )
+        _write_if_changed(folder / f"{name}.md", page)
+    index = (
+        "# Commands\n\nOne page per command of `stretchcap`, generated from the commands' "
+        "`--help`. Every command exits 0 on success and 2 on bad input with one line "
+        "`stretchcap: error: …` on stderr; `--format json` prints one JSON object.\n\n"
+        "```{toctree}\n:maxdepth: 1\n\n" + "".join(f"{n}\n" for n in names) + "```\n"
+    )
+    _write_if_changed(folder / "index.md", index)
+
+
+# ---------------------------------------------------------------------------------------------
+# gallery: the report's figures of one cached demo run
+
+DEMO = BUILD / "docs-demo"
+FIGURES = DEMO / "results" / "figures"
+
+
+def _demo_figures() -> None:
+    if (FIGURES / "figure_3b.png").exists():
+        return
+    print(f"docs: running `stretchcap demo --out {DEMO}` once for the gallery", flush=True)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), *sys.path[1:]]))
+    run = subprocess.run(
+        [sys.executable, "-c", "from stretchcap.cli import cli; cli()", "demo", "--out",
+         str(DEMO), "--force"],
+        env=env, capture_output=True, text=True,
+    )  # fmt: skip
+    if run.returncode != 0:
+        raise ConfigError(f"`stretchcap demo` failed for the gallery:\n{run.stderr}")
+
+
+def _gallery_page() -> str:
+    from stretchcap import report
+
+    results = json.loads((DEMO / "results" / "results.json").read_text(encoding="utf-8"))
+    out = []
+    for name in report.FIGURES:
+        label = name.removeprefix("figure_")
+        rel = os.path.relpath(FIGURES / f"{name}.png", DOCS)
+        out.append(
+            f"## Figure {label}\n\n```{{figure}} {rel}\n:alt: Figure {label}\n:width: 100%\n\n"
+            f"{report.CAPTIONS[name]}\n```\n"
+        )
+    return (
+        f"\n*Campaign: {results.get('campaign', 'virtual')}, stretchcap "
+        f"{results.get('stretchcap_version', release)}.*\n\n" + "\n".join(out)
+    )
+
+
+def _fill_gallery(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event signature)
+    if docname == "gallery":
+        source[0] = source[0].replace("<!-- figures -->", _gallery_page())
+
+
+# ---------------------------------------------------------------------------------------------
+# KaTeX from the npm registry: sphinxcontrib-katex ships KaTeX's JavaScript; its style sheet
+# and fonts come from the same KaTeX version, installed by `make docs`.
+
+KATEX_VERSION = sphinxcontrib.katex.katex_version
+KATEX_DIST = BUILD / "katex" / "node_modules" / "katex" / "dist"
+
+
+def _katex_static() -> Path:
+    package = KATEX_DIST.parent / "package.json"
+    if not package.exists():
+        raise ConfigError(
+            f"KaTeX {KATEX_VERSION} is missing from {KATEX_DIST.parent}: run `make docs` (it "
+            f"needs npm: `npm install --prefix build/katex katex@{KATEX_VERSION}`)"
+        )
+    found = json.loads(package.read_text(encoding="utf-8"))["version"]
+    if found != KATEX_VERSION:
+        raise ConfigError(
+            f"{KATEX_DIST.parent} holds KaTeX {found}, sphinxcontrib-katex bundles "
+            f"{KATEX_VERSION}: delete build/katex and run `make docs` again"
+        )
+    static = BUILD / "katex" / "static"  # the style sheet with fonts/ beside it, as it expects
+    static.mkdir(exist_ok=True)
+    shutil.copy2(KATEX_DIST / "katex.min.css", static)
+    shutil.copytree(KATEX_DIST / "fonts", static / "fonts", dirs_exist_ok=True)
+    return static
+
+
+# ---------------------------------------------------------------------------------------------
+# Docstring errors in src/ found by this build, to be fixed there by the modules' owners (the
+# docs branch does not edit src/). Each is reported as a note, not a warning; every other
+# warning fails the build. Remove an entry when its docstring is fixed.
+
+KNOWN_DOCSTRING_ISSUES = [
+    # (object whose docstring it is, start of the message)
+    ("stretchcap.capacitance", "Malformed table"),  # first column 1 character too narrow
+    ("stretchcap.fem.edge_layer_width", "Undefined substitution"),  # |x| read as |substitution|
+    ("stretchcap.fem.richardson", "Undefined substitution"),  # (write :math:`|x|` or ``|x|``)
+    ("stretchcap.materials.FitResult", "Undefined substitution"),
+    ("stretchcap.sync.estimate_offset", "Undefined substitution"),
+    ("stretchcap.fem", "equation not found"),  # :eq:`fem-local-stretch` has no .. math:: :label:
+    ("stretchcap.materials.NeoHooke", "equation not found"),  # :eq:`nh` has no label either
+]
+
+
+class _KnownDocstringIssues(logging.Filter):
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: list[str] = []
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        where = getattr(record, "location", None)
+        if isinstance(where, nodes.Node):
+            where = get_node_location(where)
+        where, message = str(where or ""), record.getMessage()
+        for obj, start in KNOWN_DOCSTRING_ISSUES:
+            if where.endswith(f"docstring of {obj}") or f"docstring of {obj}:" in where:
+                if message.startswith(start):
+                    self.seen.append(f"{where}: {message.splitlines()[0]}")
+                    return False
+        return True
+
+
+_known = _KnownDocstringIssues()
+
+
+def _report_known(app, exception) -> None:  # noqa: ANN001
+    if _known.seen:
+        print(
+            f"docs: {len(_known.seen)} known docstring issues in src/ (docs/conf.py "
+            "KNOWN_DOCSTRING_ISSUES):\n  " + "\n  ".join(_known.seen),
+            file=sys.stderr,
+        )
+
+
+katex_css_path = "katex.min.css"
+katex_options = "{throwOnError: true}"
+
+
+def setup(app) -> None:  # noqa: ANN001
+    _api_pages()
+    _command_pages()
+    _demo_figures()
+    app.config.html_static_path.append(str(_katex_static()))
+    app.connect("source-read", _fill_gallery)
+    for handler in logging.getLogger("sphinx").handlers:
+        if isinstance(handler, WarningStreamHandler):
+            handler.filters.insert(0, _known)  # before the filter that counts warnings
+    app.connect("build-finished", _report_known)
