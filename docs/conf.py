@@ -6,7 +6,7 @@ Three things are made at build time, none of them committed:
   page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
   itself in git;
 - the gallery's figures: ``stretchcap demo --out build/docs-demo`` is run once and reused
-  while its ``results/figures/`` exists (``make docs-clean`` or deleting the folder redraws);
+  while its ``results/figures/`` exists (delete the folder to redraw);
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline.
 """

@@ -1,0 +1,73 @@
+"""The documentation site builds with warnings as errors (what ``make docs`` runs).
+
+Needs the docs extra (Sphinx and friends, part of the test extra) and KaTeX from npm in
+build/katex (``make docs`` installs it; this test does too when npm is on the PATH). The
+gallery's demo run in build/docs-demo is made once and reused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+KATEX = ROOT / "build" / "katex"
+
+pytest.importorskip("sphinx", reason="the docs need the docs extra: pip install -e '.[docs]'")
+katex_ext = pytest.importorskip(
+    "sphinxcontrib.katex", reason="the docs need the docs extra: pip install -e '.[docs]'"
+)
+for _module in ("myst_parser", "furo", "sphinx_click"):
+    pytest.importorskip(_module, reason="the docs need the docs extra: pip install -e '.[docs]'")
+
+
+def _katex() -> None:
+    if (KATEX / "node_modules" / "katex" / "package.json").exists():
+        return
+    npm = shutil.which("npm")
+    if npm is None:
+        pytest.skip("the docs need npm for KaTeX (math); `make docs` says the same")
+    subprocess.run(
+        [npm, "install", "--prefix", str(KATEX), "--no-save", "--no-audit", "--no-fund",
+         f"katex@{katex_ext.katex_version}"],
+        check=True, capture_output=True,
+    )  # fmt: skip
+
+
+@pytest.mark.slow
+def test_site_builds_strict(tmp_path):
+    _katex()
+    site = tmp_path / "site"
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "src"), os.environ.get("PYTHONPATH")])),
+    )
+    run = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-E", "-W", "--keep-going", "-q", "-b", "html",
+         "-d", str(tmp_path / "doctrees"), str(ROOT / "docs"), str(site)],
+        cwd=ROOT, env=env, capture_output=True, text=True,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    # every page the issue asks for, a page per command, the gallery's figures, local KaTeX
+    from stretchcap.cli import cli
+
+    for page in ("getting-started", "lab-files", "models", "gallery", "manifest", "results",
+                 "model-file", "architecture", "api/paper", "api/capacitance", "api/virtual_lab"):  # fmt: skip
+        assert (site / f"{page}.html").exists(), page
+    for name in cli.commands:
+        assert (site / "commands" / f"{name}.html").exists(), name
+    gallery = (site / "gallery.html").read_text(encoding="utf-8")
+    assert gallery.count('src="_images/figure_') == 8
+    assert (site / "_static" / "katex.min.css").exists()
+    assert (site / "_static" / "fonts" / "KaTeX_Main-Regular.woff2").exists()
+    index = (site / "index.html").read_text(encoding="utf-8")
+    assert "cdn.jsdelivr" not in index and "https://" not in index.split("<body")[0]
+    paper = (site / "api" / "paper.html").read_text(encoding="utf-8")
+    assert "INCOMPRESSIBLE_SUM" in paper and "NU_W_POINTS" in paper
+    assert json.loads((ROOT / "build" / "docs-demo" / "results" / "results.json").read_text())
