@@ -45,7 +45,6 @@ extensions = [
     "myst_parser",
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
-    "sphinx.ext.intersphinx",
     "sphinxcontrib.katex",
     "sphinx_click",
 ]
@@ -69,8 +68,6 @@ autodoc_default_options = {"members": True, "show-inheritance": True}
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_preserve_defaults = True
-nitpicky = False
-intersphinx_mapping: dict[str, tuple[str, str | None]] = {}  # offline: no inventories
 
 # ---------------------------------------------------------------------------------------------
 # API reference: one page per module. The lead adds the modules being moved after merging:
