@@ -17,7 +17,8 @@ _READERS = {
     "lcr": ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense"],
     "frames": ["read_frames", "read_frame_times", "parse_frame_times"],
     "manifest": ["read_manifest", "parse_manifest"],
-    "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar", "read_uniaxial"],
+    "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],
+    "readings": ["read_readings", "read_uniaxial"],
     "imada": ["read_imada", "parse_imada"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}

@@ -287,3 +287,70 @@ def rename_map(columns: Iterable[str], glossary: Mapping[str, Iterable[str]]) ->
         taken.add(target)
         out[col] = target
     return out
+
+
+def read_text(path: str | os.PathLike, encoding: str = "utf-8") -> str:
+    """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError."""
+    try:
+        return Path(path).read_text(encoding=encoding)
+    except UnicodeDecodeError as exc:
+        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
+    """A small CSV as text cells, with a header (or a headerless column of numbers).
+
+    Column names are stripped; a headerless file's columns are ``column 1``, ``column 2``,
+    ...; ``attrs["first_data_line"]`` is the file line of the first row. Refuses an empty
+    table. Cells stay text: :func:`numeric_column` turns a column into numbers.
+    """
+    text = read_text(path, "utf-8-sig")
+    first = text.lstrip().split("\n", 1)[0]
+    headerless = bool(first) and all(_is_number(c) for c in first.split(","))
+    try:
+        table = pd.read_csv(
+            io.StringIO(text), header=None if headerless else 0, dtype=str, skip_blank_lines=True
+        )
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise InputFileError(path, f"not a CSV table: {exc}") from None
+    if headerless:
+        table.columns = [f"column {i + 1}" for i in range(table.shape[1])]
+    if table.empty:
+        raise InputFileError(path, "no data rows", line=2)
+    table.columns = [str(c).strip() for c in table.columns]
+    table.attrs["first_data_line"] = 1 if headerless else 2
+    return table
+
+
+def numeric_column(
+    table: pd.DataFrame, col: str, path: str | os.PathLike, blank_is_nan: bool = False
+) -> np.ndarray:
+    """A column of :func:`read_csv_table` as floats.
+
+    A non-numeric or infinite cell (and a blank one unless ``blank_is_nan``) raises
+    InputFileError naming its line and value.
+    """
+    raw = table[col]
+    values = pd.to_numeric(raw.str.strip(), errors="coerce").to_numpy(float)
+    blank = raw.isna().to_numpy() | (raw.str.strip() == "").to_numpy()
+    bad = ~np.isfinite(values) & ~(blank & blank_is_nan)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        cell = raw.iloc[i]
+        what = "an empty cell" if pd.isna(cell) or not cell.strip() else f"{cell.strip()!r}"
+        raise InputFileError(
+            path,
+            f"column {col!r}: {what} is not a finite number",
+            line=i + table.attrs["first_data_line"],
+        )
+    return values

@@ -25,7 +25,7 @@ import pandas as pd
 
 from stretchcap.errors import InputFileError
 
-__all__ = ["read_uniaxial", "read_srmd", "parse_srmd", "read_treloar", "parse_treloar"]
+__all__ = ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"]
 
 MPA = 1e6
 
@@ -146,51 +146,3 @@ def read_treloar(path: str | PathLike) -> tuple[pd.DataFrame, dict]:
         data, metadata = parse_treloar(f, name=str(path))
     metadata["path"] = str(path)
     return data, metadata
-
-
-def read_uniaxial(path: str | PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Uniaxial test data for ``stretchcap fit-material``: an SRMD file or a plain CSV.
-
-    The CSV has columns ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and
-    optionally ``lateral_strain``; an SRMD tensile file is detected by its first line.
-
-    Returns
-    -------
-    data : pandas.DataFrame
-        ``strain``, ``stress_pa`` and, where given, ``lateral_strain``.
-    metadata : dict
-        ``source``: "srmd" or "csv" (plus the SRMD metadata).
-    """
-    raw = Path(path).read_bytes()
-    if raw.startswith(b"PARAMETER"):
-        data, meta = read_srmd(path)
-        return data[["strain", "stress_pa"]].copy(), {**meta, "source": "srmd"}
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text (byte {exc.start})") from None
-    try:
-        table = pd.read_csv(io.StringIO(text), dtype=str, skipinitialspace=True)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise InputFileError(path, f"not a CSV table ({str(exc).strip()})") from None
-    table.columns = [str(c).strip() for c in table.columns]
-    wanted = ["strain", "stress_mpa"] + (["lateral_strain"] if "lateral_strain" in table else [])
-    for col in wanted[:2]:
-        if col not in table.columns:
-            raise InputFileError(
-                path, f"needs a column {col!r} (has {list(table.columns)})", line=1
-            )
-    out = {}
-    for col in wanted:
-        values = pd.to_numeric(table[col].str.strip(), errors="coerce")
-        bad = values.isna() & table[col].notna() & (table[col].str.strip() != "")
-        if bad.any():
-            i = int(np.flatnonzero(bad.to_numpy())[0])
-            raise InputFileError(
-                path, f"column {col!r}: {table[col].iloc[i]!r} is not a number", line=i + 2
-            )
-        out[col] = values.to_numpy(float)
-    data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * 1e6})
-    if "lateral_strain" in out:
-        data["lateral_strain"] = out["lateral_strain"]
-    return data, {"source": "csv"}

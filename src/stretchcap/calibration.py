@@ -1,0 +1,626 @@
+r"""The calibrated sensor model: strain read from capacitance with a band, and calibration.
+
+A :class:`CalibratedModel` is everything a controller needs to turn a capacitance reading
+into strain: a registered capacitance model of :mod:`stretchcap.capacitance` with its C0
+and parameters, the strain range the data covered, bootstrap draws of the parameters for
+the uncertainty of a reading, and where it came from. ``stretchcap analyze`` writes one per
+design (``model-<design>.json``); :func:`calibrate` makes one from capacitance against
+strain alone, fitting the effective exponent of Eq 5,
+
+.. math:: \ln(C/C_0) = n(\varepsilon)\,\ln(1+\varepsilon), \qquad
+          n(\varepsilon) = 1 - \nu_w(\varepsilon) + \nu_t(\varepsilon)            (5')
+
+The objects here are SI (F, m). The model file (schema version 1, ``docs/model-file.md``)
+is read and written by :mod:`stretchcap.io.model_file` as plain data, which
+:meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
+(pF, mm).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import paper
+from stretchcap._arrays import as_float_array, check_positive, like
+from stretchcap._hashing import file_sha256
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io import model_file
+from stretchcap.io._common import numeric_column, read_csv_table, read_text
+from stretchcap.io.model_file import SCHEMA_VERSION
+from stretchcap.io.readings import read_readings
+from stretchcap.poisson import PoissonCurve
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "FLAG_OUTSIDE",
+    "FLAG_OUT_OF_RANGE",
+    "CalibratedModel",
+    "StrainReading",
+    "strain_from_model_file",
+    "calibrate",
+    "CalibrationData",
+    "read_calibration_data",
+]
+
+FLAG_OUTSIDE = "outside-calibrated-range"
+"""Flag of a reading whose strain lies outside the strains the calibration data covered."""
+
+FLAG_OUT_OF_RANGE = "out-of-range"
+"""Flag of a reading no strain of the model gives (its strain is NaN)."""
+
+# ---------------------------------------------------------------------------------------------
+# the model
+
+
+@dataclass(frozen=True)
+class StrainReading:
+    """Strain read from capacitance, with its 95 % band and flags.
+
+    Attributes
+    ----------
+    strain, lower, upper : numeric
+        Strain [-] and the bounds of its band, of the kind of the capacitance given.
+    flags : str or numpy.ndarray of str
+        ``""`` for a good reading, else :data:`FLAG_OUTSIDE` or :data:`FLAG_OUT_OF_RANGE`.
+    """
+
+    strain: Any
+    lower: Any
+    upper: Any
+    flags: Any
+
+
+@dataclass(frozen=True)
+class CalibratedModel:
+    """A calibrated capacitance model of one sensor design (schema version 1).
+
+    Parameters
+    ----------
+    design : str
+        Name of the sensor design.
+    model : str
+        A model name of :data:`stretchcap.capacitance.MODELS`.
+    c0 : float
+        Capacitance at rest [F].
+    parameters : dict
+        The model's parameters as :func:`stretchcap.capacitance.predict` takes them:
+        :class:`~stretchcap.poisson.PoissonCurve` for ``nu_w``, ``nu_t`` or ``exponent``,
+        floats for the others (``length`` and ``transition_length`` in [m]).
+    strain_range : (float, float)
+        Smallest and largest strain of the calibration data [-].
+    geometry : dict, optional
+        The sensor at rest: lengths in [m] (``length``, ``width``, ``thickness``, ...) and
+        ``eps_r`` [-]; any subset.
+    draws : tuple of dict, optional
+        Bootstrap draws of the parameters: each a dict of the parameters that vary
+        (coefficient sequences for the curves, floats otherwise), optionally with ``c0``
+        [F]; the others are taken from ``parameters``.
+    provenance : dict
+        ``inputs`` (list of ``{"path", "sha256"}``), ``stretchcap_version``, ``created``
+        (ISO 8601, UTC) and ``command``.
+    schema_version : int
+        :data:`SCHEMA_VERSION`.
+    """
+
+    design: str
+    model: str
+    c0: float
+    parameters: Mapping[str, Any]
+    strain_range: tuple[float, float]
+    geometry: Mapping[str, float] | None = None
+    draws: tuple[Mapping[str, Any], ...] | None = None
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+    schema_version: int = SCHEMA_VERSION
+
+    def __post_init__(self) -> None:
+        from stretchcap.capacitance import MODELS
+
+        if self.schema_version != SCHEMA_VERSION:
+            raise StretchcapError(
+                f"schema_version = {self.schema_version!r}: this stretchcap reads version {SCHEMA_VERSION}"
+            )
+        if not isinstance(self.design, str) or not self.design:
+            raise StretchcapError(f"design = {self.design!r}: expected a non-empty name")
+        if self.model not in MODELS:
+            raise StretchcapError(
+                f"invalid model selection {self.model!r}; valid names: {', '.join(MODELS)}"
+            )
+        object.__setattr__(self, "c0", check_positive(self.c0, "c0"))
+        lo, hi = (float(v) for v in self.strain_range)
+        if not (np.isfinite(lo) and np.isfinite(hi) and -1 < lo <= hi):
+            raise StretchcapError(
+                f"strain_range = {tuple(self.strain_range)!r}: expected finite (min, max), -1 < min <= max"
+            )
+        object.__setattr__(self, "strain_range", (lo, hi))
+        object.__setattr__(self, "parameters", dict(self.parameters))
+        if self.geometry is not None:
+            geo = {str(k): check_positive(v, f"geometry.{k}") for k, v in self.geometry.items()}
+            object.__setattr__(self, "geometry", geo)
+        if self.draws is not None:
+            object.__setattr__(self, "draws", tuple(dict(d) for d in self.draws))
+        object.__setattr__(self, "provenance", dict(self.provenance))
+        self.predict(np.array([lo, hi]))  # refuses parameters the model does not take
+
+    # construction -------------------------------------------------------------------------
+    @classmethod
+    def from_fit(
+        cls,
+        design: str,
+        model: str,
+        c0: float,
+        params: Mapping[str, Any],
+        strain_range: tuple[float, float],
+        geometry: Mapping[str, float] | None = None,
+        draws: Sequence[Mapping[str, Any]] | None = None,
+        inputs: Iterable[str | os.PathLike] = (),
+        command: str | None = None,
+    ) -> CalibratedModel:
+        """A model from a fit, with its provenance filled in (input hashes, version, time).
+
+        Parameters are those of the class; ``params`` may give curves as PoissonCurve or
+        coefficients. ``inputs`` are the files the fit read (hashed with SHA-256);
+        ``command`` the command line that made it.
+        """
+        from stretchcap import __version__
+
+        provenance = {
+            "inputs": [{"path": str(p), "sha256": file_sha256(p)} for p in inputs],
+            "stretchcap_version": __version__,
+            "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            "command": command,
+        }
+        return cls(
+            design,
+            model,
+            c0,
+            {k: _as_parameter(k, v) for k, v in params.items()},
+            tuple(strain_range),
+            geometry=geometry,
+            draws=None if draws is None else tuple(draws),
+            provenance=provenance,
+        )
+
+    # evaluation ---------------------------------------------------------------------------
+    def predict(self, strain: Any) -> Any:
+        """Capacitance [F] at engineering strain ``strain`` [-], of the kind of ``strain``."""
+        from stretchcap.capacitance import predict
+
+        return predict(strain, self.model, c0=self.c0, **self.parameters)
+
+    def exact_strain(self, capacitance: Any) -> Any:
+        """Strain [-] at ``capacitance`` [F] by the model itself, NaN where none gives it."""
+        return _inverse(capacitance, self.model, self.c0, self.parameters)
+
+    def strain(self, capacitance: Any, level: float = 0.95) -> StrainReading:
+        """Strain read from ``capacitance`` [F], with its band and flags.
+
+        The band holds the central ``level`` share of the strains the parameter draws read
+        from the same capacitance: the bootstrap draws where the model has them, else
+        draws of the curves' coefficients from their covariance (seeded, so a reading is
+        reproducible). A model without either gives a band of zero width.
+        """
+        if not 0 < level < 1:
+            raise StretchcapError(f"level = {level!r}: must be between 0 and 1")
+        c = as_float_array(capacitance, "capacitance")
+        eps = self.exact_strain(c)
+        runs = [_inverse(c, self.model, c0, p) for c0, p in self._band_parameters]
+        if runs:
+            stack = np.stack(runs)
+            with np.errstate(invalid="ignore"), _quiet_nan():
+                lower, upper = np.nanpercentile(stack, [50 * (1 - level), 50 * (1 + level)], axis=0)
+        else:
+            lower, upper = eps.copy(), eps.copy()
+        lo, hi = self.strain_range
+        flags = np.where(
+            np.isnan(eps), FLAG_OUT_OF_RANGE, np.where((eps < lo) | (eps > hi), FLAG_OUTSIDE, "")
+        )
+        return StrainReading(
+            like(eps, capacitance),
+            like(lower, capacitance),
+            like(upper, capacitance),
+            str(flags) if np.ndim(capacitance) == 0 else flags,
+        )
+
+    @cached_property
+    def _band_parameters(self) -> list[tuple[float, dict[str, Any]]]:
+        """(C0, parameters) of each draw behind the band."""
+        if self.draws:
+            out = []
+            for d in self.draws:
+                d = dict(d)
+                c0 = float(d.pop("c0", self.c0))
+                out.append((c0, {**self.parameters, **d}))
+            return out
+        curves = {
+            k: v
+            for k, v in self.parameters.items()
+            if isinstance(v, PoissonCurve) and v.covariance is not None
+        }
+        if not curves:
+            return []
+        rng = np.random.default_rng(paper.SEED)
+        samples = {
+            k: rng.multivariate_normal(v.coefficients, v.covariance, size=paper.BOOTSTRAP_DRAWS)
+            for k, v in curves.items()
+        }
+        return [
+            (self.c0, {**self.parameters, **{k: tuple(s[i]) for k, s in samples.items()}})
+            for i in range(paper.BOOTSTRAP_DRAWS)
+        ]
+
+    # the file (its schema: stretchcap.io.model_file) --------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The model as the JSON object of schema version 1 (field units: pF, mm)."""
+        record = {
+            "schema_version": self.schema_version,
+            "design": self.design,
+            "model": self.model,
+            "c0": self.c0,
+            "geometry": self.geometry,
+            "parameters": self.parameters,
+            "strain_range": self.strain_range,
+            "draws": self.draws,
+            "provenance": self.provenance,
+        }
+        return model_file.to_file_dict(record)
+
+    def to_json(self, path: str | os.PathLike) -> Path:
+        """Write the model to ``path`` atomically (a temporary file, then a rename)."""
+        return model_file.write_model_file(path, self.to_dict())
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<model>") -> CalibratedModel:
+        """Inverse of :meth:`to_dict`; a bad object raises :class:`InputFileError` naming ``source`` and the key."""
+        record = model_file.from_file_dict(data, source)
+        try:
+            return cls(**record)
+        except InputFileError:
+            raise
+        except StretchcapError as exc:
+            raise model_file.key_error(source, "model", str(exc)) from None
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
+        """Read a model file, validating its schema (docs/model-file.md)."""
+        return cls.from_dict(model_file.read_model_file(path), str(path))
+
+
+def _inverse(capacitance: Any, model: str, c0: float, params: Mapping[str, Any]) -> np.ndarray:
+    from stretchcap.capacitance import strain_from_capacitance
+
+    c = as_float_array(capacitance, "capacitance")
+    return np.asarray(strain_from_capacitance(c, model, errors="nan", c0=c0, **params), float)
+
+
+class _quiet_nan:
+    """Silence numpy's 'All-NaN slice' warning where a reading is outside every draw."""
+
+    def __enter__(self) -> None:
+        import warnings
+
+        self._w = warnings.catch_warnings()
+        self._w.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+
+    def __exit__(self, *exc: object) -> None:
+        self._w.__exit__(*exc)
+
+
+def _as_parameter(key: str, value: Any) -> Any:
+    """A model parameter: PoissonCurve as given, a sequence → PoissonCurve, a number → float."""
+    if isinstance(value, PoissonCurve) or callable(value):
+        return value
+    if np.ndim(value) == 0:
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            raise StretchcapError(f"parameter {key} = {value!r} is not a number") from None
+    return PoissonCurve(tuple(value))
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+# readings through a model file (`stretchcap strain --model-file`)
+
+
+def strain_from_model_file(
+    model_file: str | os.PathLike,
+    readings_csv: str | os.PathLike | None = None,
+    values_pf: Sequence[float] = (),
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Strain with its band and flags for readings through a model file.
+
+    Parameters
+    ----------
+    model_file : path
+        A model file (docs/model-file.md).
+    readings_csv : path, optional
+        READINGS.csv: a column ``capacitance_pf`` (or ``capacitance_f``, or its only
+        numeric column, in pF), optionally ``time_s``, passed through.
+    values_pf : sequence of float
+        Readings [pF], used when there is no CSV.
+
+    Returns
+    -------
+    columns : dict
+        ``time_s`` (when the CSV has it), ``capacitance_pf``, ``strain``, ``strain_lower``,
+        ``strain_upper``, ``flags``.
+    extra : dict
+        ``design``, ``model``, ``c0_pf``, ``valid_strain_range``, ``model_file``, ``title``.
+    """
+    model = CalibratedModel.from_json(model_file)
+    columns: dict[str, Any] = {}
+    if readings_csv is not None:
+        time_s, c = read_readings(readings_csv)
+        if time_s is not None:
+            columns["time_s"] = time_s
+    else:
+        if not values_pf:
+            raise StretchcapError("give readings: READINGS.csv or --capacitance-pf V [V ...]")
+        c = np.asarray(values_pf, float) * 1e-12
+    reading = model.strain(c)
+    columns.update(
+        capacitance_pf=c * 1e12,
+        strain=reading.strain,
+        strain_lower=reading.lower,
+        strain_upper=reading.upper,
+        flags=reading.flags,
+    )
+    lo, hi = model.strain_range
+    extra = {
+        "design": model.design,
+        "model": model.model,
+        "c0_pf": model.c0 * 1e12,
+        "valid_strain_range": [lo, hi],
+        "model_file": str(model_file),
+        "title": f"{model.design} ({model.model}); calibrated {100 * lo:.3g} to {100 * hi:.3g} % strain, "
+        "95 % band",
+    }
+    return columns, extra
+
+
+
+# calibration from capacitance against strain (`stretchcap calibrate`)
+
+
+def _exponent_design(strain: np.ndarray, degree: int, fit_c0: bool) -> np.ndarray:
+    """Columns of Eq 5' linear in its unknowns: [1,] ln(1+ε)·ε^k for k = 0..degree."""
+    x = np.log1p(strain)
+    cols = [x * strain**k for k in range(degree + 1)]
+    return np.column_stack(([np.ones_like(x)] if fit_c0 else []) + cols)
+
+
+def _least_squares(X: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Least-squares coefficients of X b = y (y may hold one column per right-hand side)."""
+    return np.linalg.lstsq(X, y, rcond=None)[0]
+
+
+def calibrate(
+    strain: Any,
+    capacitance: Any,
+    degree: int = 1,
+    c0: float | None = None,
+    groups: Any = None,
+    n_boot: int = paper.BOOTSTRAP_DRAWS,
+    seed: int | None = paper.SEED,
+    design: str = "calibrated",
+    geometry: Mapping[str, float] | None = None,
+    inputs: Iterable[str | os.PathLike] = (),
+    command: str | None = None,
+) -> CalibratedModel:
+    r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
+
+    Least squares on Eq 5', ln C = ln C0 + n(ε) ln(1+ε) with n(ε) = Σ_k a_k ε^k, which is
+    linear in (ln C0, a_0 … a_d); with ``c0`` given, on ln(C/C0) = n(ε) ln(1+ε). The
+    residual is in ln C, i.e. relative. The band of a reading comes from ``n_boot``
+    bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
+    else over the residuals.
+
+    Parameters
+    ----------
+    strain : array_like
+        Engineering strain of each reading [-].
+    capacitance : array_like
+        Capacitance of each reading [F].
+    degree : int
+        Degree d of the polynomial n(ε) (0: a constant exponent, the hyperelastic model).
+    c0 : float, optional
+        Capacitance at rest [F]; fitted when omitted.
+    groups : array_like, optional
+        A label per reading (trial, sample) for the bootstrap over groups.
+    n_boot : int
+        Bootstrap refits (0: none; the band then comes from the coefficients' covariance).
+    seed : int, optional
+        Seed of the bootstrap's ``np.random.default_rng``.
+    design, geometry, inputs, command
+        As for :meth:`CalibratedModel.from_fit`.
+
+    Returns
+    -------
+    CalibratedModel
+        Model ``effective-exponent`` with parameter ``exponent`` (a PoissonCurve of n(ε)
+        with its covariance) and C0, valid over the data's strain range.
+    """
+    eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
+    fit_c0 = c0 is None
+    y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))
+    X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
+    k = int(fit_c0)
+    c0_fit = float(np.exp(coef[0])) if fit_c0 else float(c0)
+    rng = np.random.default_rng(seed)
+    boot = _bootstrap(X, y, coef, resid, groups, n_boot, rng)
+    draws = [
+        {
+            "exponent": tuple(float(v) for v in b[k:]),
+            **({"c0": float(np.exp(b[0]))} if fit_c0 else {}),
+        }
+        for b in boot
+    ]
+    return CalibratedModel.from_fit(
+        design,
+        "effective-exponent",
+        c0_fit,
+        {"exponent": exponent},
+        (float(eps.min()), float(eps.max())),
+        geometry=geometry,
+        draws=draws or None,
+        inputs=inputs,
+        command=command,
+    )
+
+
+def _fit_exponent(
+    eps: np.ndarray, y: np.ndarray, degree: int, fit_c0: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, PoissonCurve]:
+    """Least squares on Eq 5': (design matrix, coefficients, residuals, n(ε) with covariance).
+
+    ``y`` is ln C (``fit_c0``: the first coefficient is ln C0) or ln(C/C0).
+    """
+    X = _exponent_design(eps, degree, fit_c0)
+    p = X.shape[1]
+    if eps.size < p + 1 or np.linalg.matrix_rank(X) < p:
+        raise StretchcapError(
+            f"a degree-{degree} exponent{' and C0' if fit_c0 else ''} needs at least {p + 1} "
+            f"readings at {p - int(fit_c0) + 1} or more distinct nonzero strains "
+            f"(got {eps.size} readings, {np.unique(eps[eps != 0]).size} distinct nonzero strains)"
+        )
+    coef = _least_squares(X, y)
+    resid = y - X @ coef
+    s2 = float(resid @ resid) / (eps.size - p)
+    cov = s2 * np.linalg.pinv(X.T @ X)
+    k = int(fit_c0)
+    exponent = PoissonCurve(
+        tuple(coef[k:]),
+        covariance=cov[k:, k:],
+        strain_range=(float(eps.min()), float(eps.max())),
+        n=int(eps.size),
+    )
+    return X, coef, resid, exponent
+
+
+def _checked_readings(
+    strain: Any, capacitance: Any, degree: int, n_boot: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """(strain, capacitance, degree) of :func:`calibrate`, refused where out of range."""
+    eps = as_float_array(strain, "strain").ravel()
+    c = as_float_array(capacitance, "capacitance").ravel()
+    if eps.shape != c.shape:
+        raise StretchcapError(f"strain has {eps.size} values but capacitance has {c.size}")
+    for name, v, ok in (("strain", eps, eps > -1), ("capacitance", c, c > 0)):
+        bad = ~(np.isfinite(v) & ok)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            limit = "> -1" if name == "strain" else "> 0"
+            raise StretchcapError(f"{name}[{i}] = {v[i]!r}: must be finite and {limit}")
+    if int(degree) != degree or degree < 0:
+        raise StretchcapError(f"degree = {degree!r}: must be a whole number >= 0")
+    if n_boot < 0:
+        raise StretchcapError(f"n_boot = {n_boot!r}: must be >= 0")
+    return eps, c, int(degree)
+
+
+def _bootstrap(
+    X: np.ndarray,
+    y: np.ndarray,
+    coef: np.ndarray,
+    resid: np.ndarray,
+    groups: Any,
+    n_boot: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Refitted coefficients, one row per resample: over groups if there are 2+, else residuals.
+
+    Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
+    Hall (1993), ch. 9 (regression: resampling cases or residuals), doi:10.1201/9780429246593.
+    """
+    if n_boot == 0:
+        return np.empty((0, coef.size))
+    labels = None if groups is None else pd.factorize(np.asarray(groups).ravel())[0]
+    if labels is not None and labels.size != y.size:
+        raise StretchcapError(f"groups has {labels.size} labels for {y.size} readings")
+    if labels is None or labels.max() < 1:
+        fitted = X @ coef
+        ystar = fitted[:, None] + resid[rng.integers(0, y.size, size=(y.size, n_boot))]
+        return _least_squares(X, ystar).T
+    members = [np.flatnonzero(labels == g) for g in range(labels.max() + 1)]
+    out = []
+    for _ in range(n_boot):
+        rows = np.concatenate([members[g] for g in rng.integers(0, len(members), len(members))])
+        out.append(_least_squares(X[rows], y[rows]))
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class CalibrationData:
+    """Readings of capacitance against strain read from a file (SI).
+
+    ``groups`` labels each reading's trial (None when the file has none); ``length0`` is
+    the rest length [m] strain was computed from when the file gave lengths.
+    """
+
+    strain: np.ndarray
+    capacitance: np.ndarray
+    groups: np.ndarray | None
+    length0: float | None
+    source: str
+
+
+_GROUP_COLUMNS = ("trial", "group", "sample")
+
+
+def read_calibration_data(path: str | os.PathLike, length0: float | None = None) -> CalibrationData:
+    """Readings for :func:`calibrate` from a CSV or a StretchSense bench table.
+
+    A CSV has a column ``strain`` (fraction) or ``length_mm``, and ``capacitance_pf`` (or
+    ``capacitance_f``); a column ``trial`` (or ``group``, ``sample``) labels the trials for
+    the bootstrap. A StretchSense table (:func:`stretchcap.io.read_stretchsense`) gives
+    length and capacitance per trial.
+
+    Parameters
+    ----------
+    path : path
+    length0 : float, optional
+        Rest length L0 [m] for length data, strain = L/L0 − 1; the smallest length in the
+        file when omitted.
+    """
+    first = read_text(path, "utf-8-sig").split("\n", 1)[0].strip().lower().split(",")
+    if len(first) == 5 and [h.strip() for h in first[1:3]] == ["mm", "pf"]:
+        from stretchcap.io import read_stretchsense
+
+        data, _ = read_stretchsense(path)
+        lengths, c = data["length_m"].to_numpy(float), data["capacitance_f"].to_numpy(float)
+        groups: np.ndarray | None = data["trial"].to_numpy()
+    else:
+        table = read_csv_table(path)
+        names = list(table.columns)
+        if "capacitance_pf" in names:
+            c = numeric_column(table, "capacitance_pf", path) * 1e-12
+        elif "capacitance_f" in names:
+            c = numeric_column(table, "capacitance_f", path)
+        else:
+            raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
+        group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
+        groups = None if group_col is None else table[group_col].str.strip().to_numpy()
+        if "strain" in names:
+            if length0 is not None:
+                raise InputFileError(path, "has strain: a rest length applies to length data only")
+            return CalibrationData(numeric_column(table, "strain", path), c, groups, None, str(path))
+        if "length_mm" not in names:
+            raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
+        lengths = numeric_column(table, "length_mm", path) * 1e-3
+    if np.any(lengths <= 0):
+        raise InputFileError(
+            path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
+        )
+    l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
+    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path))

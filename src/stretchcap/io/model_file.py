@@ -1,0 +1,280 @@
+"""The model file's schema: a calibrated model as plain data ↔ its JSON file.
+
+A model file (``model-<design>.json``, schema version 1, ``docs/model-file.md``) speaks
+the field's units (pF, mm); the record this module hands out and takes back is SI (F, m),
+plain data that :class:`stretchcap.calibration.CalibratedModel` turns into its object
+(this module does not import it: the object depends on the file format, not the other way).
+
+A *record* is a dict with the keys
+
+``schema_version`` (int), ``design`` (str), ``model`` (str), ``c0`` [F],
+``parameters`` (name → float, or :class:`~stretchcap.poisson.PoissonCurve` for curves;
+``length`` and ``transition_length`` in [m]), ``strain_range`` ((min, max) [-]),
+``geometry`` (name → float: lengths [m], ``eps_r`` [-]; or None), ``draws`` (tuple of
+dicts of the parameters that vary, with ``c0`` [F] optionally; or None) and
+``provenance`` (dict).
+
+:func:`to_file_dict` and :func:`from_file_dict` convert a record to and from the file's
+JSON object (units at the edge, the schema validated with the file and key named);
+:func:`write_model_file` and :func:`read_model_file` write and read that object.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stretchcap._output import write_text_atomic
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import read_text
+from stretchcap.poisson import PoissonCurve
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "REQUIRED_KEYS",
+    "key_error",
+    "to_file_dict",
+    "from_file_dict",
+    "write_model_file",
+    "read_model_file",
+]
+
+SCHEMA_VERSION = 1
+"""Version of the model-file schema this stretchcap writes and reads (docs/model-file.md)."""
+
+REQUIRED_KEYS = ("schema_version", "design", "model", "c0_pf", "parameters", "valid_strain_range")
+"""Keys every model file has."""
+
+LENGTH_PARAMETERS = ("length", "transition_length")  # model parameters in [m] (file: _mm)
+DIMENSIONLESS_GEOMETRY = ("eps_r",)  # every other geometry key is a length [m] (file: _mm)
+_PF = 1e12  # [pF] per F
+_F_PER_PF = 1e-12
+_MM = 1e3  # [mm] per m
+_M_PER_MM = 1e-3
+
+Bad = Callable[[str, str], InputFileError]
+
+
+def key_error(source: str, key: str, why: str) -> InputFileError:
+    """The error of a bad model file: the file (``source``), the key and why."""
+    return InputFileError(source, f"key {key!r}: {why}")
+
+
+# ---------------------------------------------------------------------------------------------
+# writing
+
+
+def to_file_dict(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The JSON object of schema version 1 (field units: pF, mm) of an SI record."""
+    geometry = record.get("geometry")
+    draws = record.get("draws")
+    lo, hi = record["strain_range"]
+    return {
+        "schema_version": record["schema_version"],
+        "design": record["design"],
+        "model": record["model"],
+        "c0_pf": record["c0"] * _PF,
+        "geometry": None
+        if geometry is None
+        else {
+            _file_key(k, DIMENSIONLESS_GEOMETRY): _to_file(k, v, DIMENSIONLESS_GEOMETRY)
+            for k, v in geometry.items()
+        },
+        "parameters": {
+            _param_key(k): _param_to_file(k, v) for k, v in record["parameters"].items()
+        },
+        "valid_strain_range": {"min": lo, "max": hi},
+        "draws": None if draws is None else [_draw_to_file(d) for d in draws],
+        "provenance": dict(record.get("provenance") or {}),
+    }
+
+
+def write_model_file(path: str | os.PathLike, data: Mapping[str, Any]) -> Path:
+    """Write the JSON object ``data`` (:func:`to_file_dict`) to ``path`` atomically.
+
+    Refuses NaN and infinities, which JSON cannot spell.
+    """
+    path = Path(path)
+    write_text_atomic(path, json.dumps(_finite(data), indent=2) + "\n")
+    return path
+
+
+def _file_key(key: str, dimensionless: Sequence[str]) -> str:
+    return key if key in dimensionless else f"{key}_mm"
+
+
+def _to_file(key: str, value: float, dimensionless: Sequence[str]) -> float:
+    return value if key in dimensionless else value * _MM
+
+
+def _param_key(key: str) -> str:
+    return f"{key}_mm" if key in LENGTH_PARAMETERS else key
+
+
+def _param_to_file(key: str, value: Any) -> Any:
+    if isinstance(value, PoissonCurve):
+        return value.to_dict()
+    if callable(value):
+        raise StretchcapError(f"parameter {key}: a function cannot be written to a model file")
+    return _to_file(key, float(value), () if key in LENGTH_PARAMETERS else (key,))
+
+
+def _draw_to_file(draw: Mapping[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in draw.items():
+        if k == "c0":
+            out["c0_pf"] = float(v) * _PF
+        elif isinstance(v, PoissonCurve):
+            out[k] = list(v.coefficients)
+        elif np.ndim(v) > 0:
+            out[k] = [float(x) for x in v]
+        else:
+            out[_param_key(k)] = _param_to_file(k, v)
+    return out
+
+
+def _finite(obj: Any) -> Any:
+    """Refuse NaN/inf on the way out: JSON has no spelling for them."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        raise StretchcapError(f"value {obj!r} cannot be written to a model file")
+    return obj
+
+
+# ---------------------------------------------------------------------------------------------
+# reading
+
+
+def read_model_file(path: str | os.PathLike) -> Any:
+    """The JSON value in a model file (:func:`from_file_dict` validates it)."""
+    text = read_text(path, "utf-8")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
+
+
+def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
+    """The SI record of a model file's JSON object, the schema checked.
+
+    Raises
+    ------
+    InputFileError
+        Naming ``source`` and the key: not an object, a missing key, an unknown
+        ``schema_version``, a value that is not a finite number, a bad curve.
+    """
+
+    def bad(key: str, why: str) -> InputFileError:
+        return key_error(source, key, why)
+
+    if not isinstance(data, dict):
+        raise InputFileError(source, f"expected a JSON object, found {type(data).__name__}")
+    for key in REQUIRED_KEYS:
+        if key not in data:
+            raise bad(key, "missing (a stretchcap model file needs " + ", ".join(REQUIRED_KEYS) + ")")
+    version = data["schema_version"]
+    if version != SCHEMA_VERSION:
+        raise bad(
+            "schema_version",
+            f"{version!r} is not a version this stretchcap reads ({SCHEMA_VERSION})",
+        )
+    rng = data["valid_strain_range"]
+    if not isinstance(rng, dict) or not {"min", "max"} <= set(rng):
+        raise bad("valid_strain_range", f"{rng!r}: expected {{'min': ..., 'max': ...}}")
+    parameters = _parameters_from_file(_section(data["parameters"], "parameters", bad), bad)
+    geometry = None
+    if data.get("geometry") is not None:
+        geometry = _geometry_from_file(_section(data["geometry"], "geometry", bad), bad)
+    draws = None
+    if data.get("draws") is not None:
+        if not isinstance(data["draws"], list):
+            raise bad("draws", "expected a list of parameter objects or null")
+        draws = tuple(_draw_from_file(d, f"draws[{i}]", bad) for i, d in enumerate(data["draws"]))
+    provenance = data.get("provenance") or {}
+    if not isinstance(provenance, dict):
+        raise bad("provenance", "expected an object")
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "design": data["design"],
+        "model": data["model"],
+        "c0": _number(data["c0_pf"], "c0_pf", bad) * _F_PER_PF,
+        "parameters": parameters,
+        "strain_range": (
+            _number(rng["min"], "valid_strain_range.min", bad),
+            _number(rng["max"], "valid_strain_range.max", bad),
+        ),
+        "geometry": geometry,
+        "draws": draws,
+        "provenance": provenance,
+    }
+
+
+def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]:
+    parameters: dict[str, Any] = {}
+    for k, v in params.items():
+        name = k[:-3] if k.endswith("_mm") and k[:-3] in LENGTH_PARAMETERS else k
+        where = f"parameters.{k}"
+        if isinstance(v, dict):
+            parameters[name] = _wrap(lambda v=v: PoissonCurve.from_dict(v), where, bad)
+        else:
+            value = _number(v, where, bad)
+            parameters[name] = value * _M_PER_MM if name != k else value
+    return parameters
+
+
+def _geometry_from_file(section: Mapping[str, Any], bad: Bad) -> dict[str, float]:
+    geometry = {}
+    for k, v in section.items():
+        value = _number(v, f"geometry.{k}", bad)
+        if k in DIMENSIONLESS_GEOMETRY:
+            geometry[k] = value
+        elif k.endswith("_mm"):
+            geometry[k[:-3]] = value * _M_PER_MM
+        else:
+            raise bad(f"geometry.{k}", "lengths are written KEY_mm (or eps_r)")
+    return geometry
+
+
+def _section(value: Any, key: str, bad: Bad) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise bad(key, f"expected an object, found {value!r}")
+    return value
+
+
+def _number(value: Any, key: str, bad: Bad) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise bad(key, f"{value!r} is not a finite number")
+    return float(value)
+
+
+def _wrap(make: Callable[[], Any], key: str, bad: Bad) -> Any:
+    """Call ``make()``, turning a StretchcapError into one naming the file and key."""
+    try:
+        return make()
+    except StretchcapError as exc:
+        raise bad(key, str(exc)) from None
+
+
+def _draw_from_file(d: Any, where: str, bad: Bad) -> dict[str, Any]:
+    if not isinstance(d, dict):
+        raise bad(where, "expected an object of parameters")
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if k == "c0_pf":
+            out["c0"] = _number(v, f"{where}.{k}", bad) * _F_PER_PF
+        elif isinstance(v, list):
+            out[k] = tuple(_number(x, f"{where}.{k}", bad) for x in v)
+        elif k.endswith("_mm") and k[:-3] in LENGTH_PARAMETERS:
+            out[k[:-3]] = _number(v, f"{where}.{k}", bad) * _M_PER_MM
+        else:
+            out[k] = _number(v, f"{where}.{k}", bad)
+    return out

@@ -1,0 +1,99 @@
+"""Readers of small numeric CSVs: capacitance readings and uniaxial tests.
+
+* :func:`read_readings` reads READINGS.csv for ``stretchcap strain --model-file``: a column
+  ``capacitance_pf`` (or ``capacitance_f``, or its only numeric column, in pF), optionally
+  ``time_s``.
+* :func:`read_uniaxial` reads uniaxial test data for ``stretchcap fit-material``: a CSV with
+  ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and optionally
+  ``lateral_strain``, or an SRMD tensile file (:func:`stretchcap.io.read_srmd`).
+
+Both read through the one parser of small CSV tables in :mod:`stretchcap.io._common`
+(:func:`~stretchcap.io._common.read_csv_table`, :func:`~stretchcap.io._common.numeric_column`),
+which names the file, the line and the cell of anything that is not a number. Values
+leave in SI (F, Pa).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError
+from stretchcap.io._common import numeric_column, read_csv_table
+from stretchcap.io.srmd import MPA, read_srmd
+
+__all__ = ["read_readings", "read_uniaxial"]
+
+def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarray]:
+    """Capacitance readings from READINGS.csv.
+
+    Parameters
+    ----------
+    path : path
+        A CSV with a column ``capacitance_pf`` [pF] or ``capacitance_f`` [F], or a single
+        column besides ``time_s`` (taken as pF; a headerless column of numbers too), and
+        optionally ``time_s`` [s].
+
+    Returns
+    -------
+    time_s : numpy.ndarray or None
+        Time of each reading [s], None when the file has no ``time_s``.
+    capacitance : numpy.ndarray
+        Capacitance of each reading [F].
+    """
+    table = read_csv_table(path)
+    names = list(table.columns)
+    if "capacitance_pf" in names:
+        col, factor = "capacitance_pf", 1e-12
+    elif "capacitance_f" in names:
+        col, factor = "capacitance_f", 1.0
+    else:
+        others = [n for n in names if n != "time_s"]
+        if len(others) != 1:
+            raise InputFileError(
+                path, f"needs a column capacitance_pf or capacitance_f (has {names})", line=1
+            )
+        col, factor = others[0], 1e-12
+    c = numeric_column(table, col, path) * factor
+    time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
+    return time_s, c
+
+
+def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Uniaxial test data for ``stretchcap fit-material``: an SRMD file or a plain CSV.
+
+    The CSV has columns ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and
+    optionally ``lateral_strain``; blank cells are read as NaN. An SRMD tensile file is
+    detected by its first line.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``strain`` [-], ``stress_pa`` [Pa] and, where given, ``lateral_strain`` [-].
+    metadata : dict
+        ``source``: "srmd" or "csv" (plus the SRMD metadata).
+    """
+    try:
+        with open(path, "rb") as fh:
+            srmd = fh.read(9) == b"PARAMETER"
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+    if srmd:
+        data, meta = read_srmd(Path(path))
+        return data[["strain", "stress_pa"]].copy(), {**meta, "source": "srmd"}
+    table = read_csv_table(path)
+    wanted = ["strain", "stress_mpa"] + (["lateral_strain"] if "lateral_strain" in table else [])
+    for col in wanted[:2]:
+        if col not in table.columns:
+            raise InputFileError(
+                path, f"needs a column {col!r} (has {list(table.columns)})", line=1
+            )
+    out = {col: numeric_column(table, col, path, blank_is_nan=True) for col in wanted}
+    data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * MPA})
+    if "lateral_strain" in out:
+        data["lateral_strain"] = out["lateral_strain"]
+    return data, {"source": "csv"}
