@@ -38,6 +38,7 @@ from stretchcap.io._common import numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import SCHEMA_VERSION
 from stretchcap.io.readings import read_readings
 from stretchcap.poisson import PoissonCurve
+from stretchcap.stats import bootstrap
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -540,6 +541,12 @@ def _bootstrap(
 ) -> np.ndarray:
     """Refitted coefficients, one row per resample: over groups if there are 2+, else residuals.
 
+    Over groups, the groups are the units of :func:`stretchcap.stats.bootstrap` (the one
+    bootstrap) and each resample is refitted on the rows of the groups drawn. Over
+    residuals, the residuals of the fit are drawn as an (n, n_boot) index table, one column
+    per resample, and all resamples are refitted in one least-squares call (the layout
+    fixes which residuals a seed draws; ``stats.bootstrap`` draws one row per resample).
+
     Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
     Hall (1993), ch. 9 (regression: resampling cases or residuals), doi:10.1201/9780429246593.
     """
@@ -553,11 +560,13 @@ def _bootstrap(
         ystar = fitted[:, None] + resid[rng.integers(0, y.size, size=(y.size, n_boot))]
         return _least_squares(X, ystar).T
     members = [np.flatnonzero(labels == g) for g in range(labels.max() + 1)]
-    out = []
-    for _ in range(n_boot):
-        rows = np.concatenate([members[g] for g in rng.integers(0, len(members), len(members))])
-        out.append(_least_squares(X[rows], y[rows]))
-    return np.array(out)
+
+    def refit(drawn: np.ndarray) -> np.ndarray:
+        rows = np.concatenate([members[int(g)] for g in drawn])
+        return _least_squares(X[rows], y[rows])
+
+    result = bootstrap(np.arange(len(members)), refit, n_resamples=n_boot, rng=rng)
+    return np.asarray(result.distribution).T
 
 
 @dataclass(frozen=True)
