@@ -390,7 +390,7 @@ def strain_from_model_file(
     return columns, extra
 
 
-
+# ---------------------------------------------------------------------------------------------
 # calibration from capacitance against strain (`stretchcap calibrate`)
 
 
@@ -623,7 +623,9 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         if "strain" in names:
             if length0 is not None:
                 raise InputFileError(path, "has strain: a rest length applies to length data only")
-            return CalibrationData(numeric_column(table, "strain", path), c, groups, None, str(path))
+            return CalibrationData(
+                numeric_column(table, "strain", path), c, groups, None, str(path)
+            )
         if "length_mm" not in names:
             raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
         lengths = numeric_column(table, "length_mm", path) * 1e-3

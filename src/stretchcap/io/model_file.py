@@ -180,7 +180,9 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
         raise InputFileError(source, f"expected a JSON object, found {type(data).__name__}")
     for key in REQUIRED_KEYS:
         if key not in data:
-            raise bad(key, "missing (a stretchcap model file needs " + ", ".join(REQUIRED_KEYS) + ")")
+            raise bad(
+                key, "missing (a stretchcap model file needs " + ", ".join(REQUIRED_KEYS) + ")"
+            )
     version = data["schema_version"]
     if version != SCHEMA_VERSION:
         raise bad(

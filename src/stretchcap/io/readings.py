@@ -28,6 +28,7 @@ from stretchcap.io.srmd import MPA, read_srmd
 
 __all__ = ["read_readings", "read_uniaxial"]
 
+
 def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarray]:
     """Capacitance readings from READINGS.csv.
 
