@@ -22,7 +22,8 @@ import numpy as np  # noqa: E402
 
 from _timing import best_of  # noqa: E402
 from stretchcap import capacitance as cap  # noqa: E402
-from stretchcap.export import calibrate, export_c_header  # noqa: E402
+from stretchcap.calibration import calibrate  # noqa: E402
+from stretchcap.export import export_c_header  # noqa: E402
 
 C0 = 50e-12
 N_TRUE = (1.32, -0.06)

@@ -33,7 +33,7 @@ from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
 from stretchcap._hashing import file_sha256
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io import model_file
+from stretchcap.io import model_file as schema
 from stretchcap.io._common import numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import SCHEMA_VERSION
 from stretchcap.io.readings import read_readings
@@ -272,27 +272,27 @@ class CalibratedModel:
             "draws": self.draws,
             "provenance": self.provenance,
         }
-        return model_file.to_file_dict(record)
+        return schema.to_file_dict(record)
 
     def to_json(self, path: str | os.PathLike) -> Path:
         """Write the model to ``path`` atomically (a temporary file, then a rename)."""
-        return model_file.write_model_file(path, self.to_dict())
+        return schema.write_model_file(path, self.to_dict())
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "<model>") -> CalibratedModel:
         """Inverse of :meth:`to_dict`; a bad object raises :class:`InputFileError` naming ``source`` and the key."""
-        record = model_file.from_file_dict(data, source)
+        record = schema.from_file_dict(data, source)
         try:
             return cls(**record)
         except InputFileError:
             raise
         except StretchcapError as exc:
-            raise model_file.key_error(source, "model", str(exc)) from None
+            raise schema.key_error(source, "model", str(exc)) from None
 
     @classmethod
     def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
         """Read a model file, validating its schema (docs/model-file.md)."""
-        return cls.from_dict(model_file.read_model_file(path), str(path))
+        return cls.from_dict(schema.read_model_file(path), str(path))
 
 
 def _inverse(capacitance: Any, model: str, c0: float, params: Mapping[str, Any]) -> np.ndarray:
@@ -329,8 +329,6 @@ def _as_parameter(key: str, value: Any) -> Any:
 
 
 # ---------------------------------------------------------------------------------------------
-
-
 # readings through a model file (`stretchcap strain --model-file`)
 
 

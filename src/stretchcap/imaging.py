@@ -24,16 +24,21 @@ noise are in ``docs/imaging.md``.
 Functions never raise for a bad frame: they return a :class:`GaugeResult` whose ``flags``
 say what is wrong (:data:`FLAGS`) and whose value is NaN where no measurement is possible.
 Pixel sizes enter as ``px_per_mm`` and leave as mm, the field's units for frames.
+
+Frames are decoded by :mod:`stretchcap.io.frames` (the one decoder and folder scan), which
+also shapes the results as the table of ``stretchcap measure``; :func:`measure_frames`
+reports its progress through a callback. ``read_gray``, ``read_array`` and ``frame_paths``
+are re-exported here (deprecated: moved to :mod:`stretchcap.io.frames`; kept for one
+release).
 """
 
 from __future__ import annotations
 
 import os
-import re
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -41,21 +46,35 @@ import pandas as pd
 from scipy.ndimage import gaussian_filter1d, median_filter
 from scipy.special import erf
 
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import StretchcapError
+from stretchcap.io.frames import (
+    GaugeRow,
+    frame_paths,
+    gauge_row,
+    gauge_table,
+    read_array,
+    read_gray,
+)
 
 __all__ = [
     "FLAGS",
     "INFORMATIONAL_FLAGS",
     "GaugeResult",
     "ThicknessTracker",
+    "ProgressCallback",
     "edge_centroid",
     "edge_erf",
-    "frame_paths",
     "measure_frames",
     "measure_thickness",
     "measure_width",
+    # deprecated: moved to stretchcap.io.frames; kept for one release
+    "frame_paths",
+    "read_array",
     "read_gray",
 ]
+
+ProgressCallback = Callable[[int, int], None]
+"""``progress(done, total)``: frames gauged so far and in all."""
 
 #: Every flag a result may carry, and what it means.
 FLAGS = {
@@ -128,54 +147,6 @@ class GaugeResult:
 
 def _failed(flags: Iterable[str], region: tuple[float, float] = (np.nan, np.nan)) -> GaugeResult:
     return GaugeResult(np.nan, np.nan, 0, tuple(dict.fromkeys(flags)), region_px=region)
-
-
-# ---------------------------------------------------------------------------------------------
-# decoding
-
-
-def read_gray(path: str | os.PathLike) -> np.ndarray | None:
-    """Decode a frame to one gray channel, keeping its bit depth; None if it cannot be read.
-
-    OpenCV first (``cv2.IMREAD_UNCHANGED``: 8 and 16 bit, palette PNG/TIFF expanded), Pillow
-    as the fallback for what OpenCV refuses.
-
-    Parameters
-    ----------
-    path : str or path-like
-        PNG, TIFF or any format OpenCV or Pillow decodes.
-
-    Returns
-    -------
-    ndarray or None
-        2-D uint8/uint16/float array, or None for a truncated or non-image file.
-    """
-    image = cv2.imread(os.fspath(path), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        image = _read_pillow(path)
-    if image is None or image.ndim not in (2, 3) or image.size == 0:
-        return None
-    if image.ndim == 3:
-        codes = {3: cv2.COLOR_BGR2GRAY, 4: cv2.COLOR_BGRA2GRAY}
-        if image.shape[2] == 1:
-            image = image[..., 0]
-        elif image.shape[2] in codes:
-            image = cv2.cvtColor(image, codes[image.shape[2]])
-        else:
-            return None
-    return image
-
-
-def _read_pillow(path: str | os.PathLike) -> np.ndarray | None:
-    from PIL import Image, UnidentifiedImageError
-
-    try:
-        with Image.open(path) as im:
-            if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
-                im = im.convert("L")
-            return np.asarray(im)
-    except (OSError, UnidentifiedImageError, ValueError, SyntaxError):
-        return None
 
 
 def _full_scale(image: np.ndarray) -> float:
@@ -493,17 +464,6 @@ def measure_width(
     block = raw.astype(np.float32)
     result = _measure_block(block, polarity, max_tilt_deg, method, full, flags)
     return _rescale(result, px_per_mm, (start, stop), offset)
-
-
-def read_array(image: np.ndarray) -> np.ndarray | None:
-    """A 2-D gray view of ``image`` (BGR/BGRA converted); None if it is not an image array."""
-    image = np.asarray(image)
-    if image.ndim == 3 and image.shape[2] in (3, 4):
-        code = cv2.COLOR_BGR2GRAY if image.shape[2] == 3 else cv2.COLOR_BGRA2GRAY
-        image = cv2.cvtColor(image, code)
-    if image.ndim != 2 or image.size == 0 or image.dtype.kind not in "uif":
-        return None
-    return image
 
 
 def _measure_block(
@@ -861,50 +821,10 @@ def _parabolic_peak(values: np.ndarray, i: int) -> float:
 # many frames
 
 
-_IMAGE_SUFFIXES = (".png", ".tif", ".tiff")
-
-
-def _natural_key(path: Path) -> list[object]:
-    return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", path.name)]
-
-
-def frame_paths(items: Iterable[str | os.PathLike]) -> list[Path]:
-    """Expand frame arguments: files as given, folders to their PNG/TIFF files in natural order.
-
-    Raises
-    ------
-    InputFileError
-        For a path that does not exist, or a folder without frames.
-    """
-    out: list[Path] = []
-    for item in items:
-        path = Path(item)
-        if path.is_dir():
-            found = [p for p in path.iterdir() if p.suffix.lower() in _IMAGE_SUFFIXES]
-            if not found:
-                raise InputFileError(path, "folder holds no PNG or TIFF frames")
-            out.extend(sorted(found, key=_natural_key))
-        elif path.exists():
-            out.append(path)
-        else:
-            raise InputFileError(path, "no such file")
-    return out
-
-
 def _width_task(args: tuple[str, float, float, str]) -> tuple[str, float, float, int, str]:
     path, px_per_mm, roi_mm, axis = args
     result = measure_width(read_gray(path), px_per_mm, roi_mm=roi_mm, axis=axis)
-    return _row(path, result)
-
-
-def _row(path: str, result: GaugeResult) -> tuple[str, float, float, int, str]:
-    return (
-        Path(path).name,
-        result.value_mm,
-        result.std_mm,
-        result.rows_used,
-        ";".join(result.flags),
-    )
+    return gauge_row(path, result)
 
 
 def _worker_init() -> None:
@@ -950,7 +870,7 @@ def _thickness_rows(
             if i + depth < len(paths):
                 pending.append(pool.submit(read_gray, paths[i + depth]))
             stretch = None if stretches is None else float(stretches[i])
-            yield _row(path, tracker.update(image, stretch))
+            yield gauge_row(path, tracker.update(image, stretch))
 
 
 def measure_frames(
@@ -960,7 +880,7 @@ def measure_frames(
     roi_mm: float = 40.0,
     axis: str = "vertical",
     workers: int = 2,
-    progress: bool = False,
+    progress: ProgressCallback | bool | None = None,
     stretches: Sequence[float] | None = None,
 ) -> pd.DataFrame:
     """Gauge a series of frames, streaming them (memory does not grow with their number).
@@ -980,8 +900,10 @@ def measure_frames(
         Direction of the sample's length in the frames.
     workers : int
         Processes (width) or decoding threads (thickness); 1 runs in this process.
-    progress : bool
-        Show a Rich progress bar on stderr.
+    progress : callable, optional
+        ``progress(done, total)``, called with 0 before the first frame and after each
+        frame (the CLI draws its bar from it). A bool is accepted for one release: False is
+        no callback; True (deprecated: pass a callback) warns and draws nothing.
     stretches : sequence of float, optional
         Axial stretch λ of the sample at each frame (thickness tracking) [-].
 
@@ -1010,19 +932,28 @@ def measure_frames(
         rows = _width_rows(files, px_per_mm, roi_mm, axis, workers)
     else:
         rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
-    columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags"]
-    return pd.DataFrame(list(_with_progress(rows, len(files), progress)), columns=columns)
+    return gauge_table(kind, _reporting(rows, len(files), _callback(progress)))
 
 
-def _with_progress(rows: Iterator, total: int, show: bool) -> Iterator:
-    if not show:
+def _callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
+    """The progress callback of :func:`measure_frames` (a bool: the old flag, deprecated)."""
+    if progress is True:
+        warnings.warn(
+            "measure_frames(progress=True) is deprecated: pass a callback progress(done, total)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    return None if isinstance(progress, bool) else progress
+
+
+def _reporting(
+    rows: Iterator[GaugeRow], total: int, progress: ProgressCallback | None
+) -> Iterator[GaugeRow]:
+    """The rows, calling ``progress(done, total)`` before the first and after each."""
+    if progress is None:
         yield from rows
         return
-    from rich.console import Console
-    from rich.progress import Progress
-
-    with Progress(console=Console(stderr=True), transient=True) as bar:
-        task = bar.add_task("frames", total=total)
-        for row in rows:
-            bar.advance(task)
-            yield row
+    progress(0, total)
+    for done, row in enumerate(rows, start=1):
+        yield row
+        progress(done, total)

@@ -15,10 +15,18 @@ from typing import Any
 _READERS = {
     "bluehill": ["read_bluehill", "parse_bluehill"],
     "lcr": ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense"],
-    "frames": ["read_frames", "read_frame_times", "parse_frame_times"],
+    "frames": [
+        "read_frames",
+        "read_frame_times",
+        "parse_frame_times",
+        "read_image",
+        "read_gray",
+        "frame_paths",
+    ],
     "manifest": ["read_manifest", "parse_manifest"],
     "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],
     "readings": ["read_readings", "read_uniaxial"],
+    "model_file": ["read_model_file", "write_model_file"],
     "imada": ["read_imada", "parse_imada"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}

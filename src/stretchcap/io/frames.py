@@ -1,4 +1,12 @@
-"""Camera frames (PNG/TIFF, 8 or 16 bit) streamed lazily, and frame-time files.
+"""Camera frames: the one image decoder, the one folder scan, frame sequences, frame times.
+
+* :func:`read_image` decodes a PNG/TIFF (8 or 16 bit, gray, palette or colour) to a 2-D
+  gray array (:func:`read_gray`: None instead of an error, for the gauges);
+  :func:`read_array` turns an in-memory image into gray the same way.
+* :func:`scan_folder` lists a folder's frames in natural order; :func:`frame_paths`
+  expands a list of files and folders.
+* :func:`read_frames` streams a folder's frames lazily with their times.
+* :func:`gauge_table` shapes gauge results as the table ``stretchcap measure`` writes.
 
 Frame-time layouts (detected):
 
@@ -19,7 +27,7 @@ import os
 import re
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple, overload
+from typing import Any, NamedTuple, Protocol, overload
 
 import cv2
 import numpy as np
@@ -28,7 +36,22 @@ import pandas as pd
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, read_bytes
 
-__all__ = ["read_frames", "read_frame_times", "parse_frame_times", "Frame", "FrameSequence"]
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "Frame",
+    "FrameSequence",
+    "frame_paths",
+    "gauge_row",
+    "gauge_table",
+    "natural_key",
+    "parse_frame_times",
+    "read_array",
+    "read_frame_times",
+    "read_frames",
+    "read_gray",
+    "read_image",
+    "scan_folder",
+]
 
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff")
 _LABVIEW = re.compile(r"^\s*(\d+)\t(\d{8}-\d{6}(?:\.\d+)?)\t(\S+)\s*$")
@@ -47,13 +70,22 @@ def natural_key(text: str) -> list[Any]:
     return [int(p) if p.isdigit() else p.lower() for p in re.split(r"(\d+)", text)]
 
 
+# ---------------------------------------------------------------------------------------------
+# the one image decoder
+
+
 def read_image(path: str | os.PathLike) -> np.ndarray:
     """Decode one image to a 2-D gray array, keeping its bit depth (uint8 or uint16).
 
-    OpenCV decodes (``IMREAD_UNCHANGED``, so 16-bit stays 16-bit); palette images, which
-    OpenCV expands to BGR, and colour images become gray. Files OpenCV cannot decode are
-    tried with Pillow (palette TIFFs and the like), converted with ``convert("L")`` for
-    palette images so that intensities, not palette indices, come back.
+    OpenCV decodes (``IMREAD_UNCHANGED``, so 16-bit stays 16-bit; palette PNG/TIFF
+    expanded); colour images become gray (:func:`read_array`). Files OpenCV cannot decode
+    are tried with Pillow (palette TIFFs and the like), converted with ``convert("L")`` for
+    palette and colour images so that intensities, not palette indices, come back.
+
+    Raises
+    ------
+    InputFileError
+        A file that cannot be read or decoded as a gray or colour image.
     """
     path = Path(path)
     try:
@@ -62,22 +94,41 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
         raise InputFileError(path, f"cannot read frame: {exc.strerror or exc}") from None
     image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:
-        image = _pillow(path)
-    return _gray(image)
+        image = _read_pillow(path)
+    gray = read_array(image)
+    if gray is None:
+        raise InputFileError(path, f"not a readable image: shape {image.shape}, {image.dtype}")
+    return gray
 
 
-def _gray(image: np.ndarray) -> np.ndarray:
-    if image.ndim == 2:
-        return image
-    if image.shape[2] == 1:
-        return image[..., 0]
-    bgr = image[..., :3]
-    if np.array_equal(bgr[..., 0], bgr[..., 1]) and np.array_equal(bgr[..., 0], bgr[..., 2]):
-        return np.ascontiguousarray(bgr[..., 0])
-    return cv2.cvtColor(np.ascontiguousarray(bgr), cv2.COLOR_BGR2GRAY)
+def read_gray(path: str | os.PathLike) -> np.ndarray | None:
+    """:func:`read_image`, or None for a file that cannot be read (truncated, not an image).
+
+    The gauges take None as an "unreadable" frame and flag it instead of raising.
+    """
+    try:
+        return read_image(path)
+    except InputFileError:
+        return None
 
 
-def _pillow(path: Path) -> np.ndarray:
+def read_array(image: np.ndarray) -> np.ndarray | None:
+    """A 2-D gray view of ``image`` (one channel taken, BGR/BGRA converted).
+
+    None if it is not an image array (not 2-D after conversion, empty, not numeric).
+    """
+    image = np.asarray(image)
+    if image.ndim == 3 and image.shape[2] == 1:
+        image = image[..., 0]
+    elif image.ndim == 3 and image.shape[2] in (3, 4):
+        code = cv2.COLOR_BGR2GRAY if image.shape[2] == 3 else cv2.COLOR_BGRA2GRAY
+        image = cv2.cvtColor(image, code)
+    if image.ndim != 2 or image.size == 0 or image.dtype.kind not in "uif":
+        return None
+    return image
+
+
+def _read_pillow(path: Path) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
     try:
@@ -85,8 +136,83 @@ def _pillow(path: Path) -> np.ndarray:
             if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
                 im = im.convert("L")
             return np.asarray(im)
-    except (UnidentifiedImageError, OSError, ValueError) as exc:
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise InputFileError(path, f"not a readable image: {exc}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# the one folder scan
+
+
+def scan_folder(folder: str | os.PathLike) -> list[Path]:
+    """The frames of a folder: its PNG/TIFF files in natural order (``frame_2`` first).
+
+    Raises
+    ------
+    InputFileError
+        Not a folder, or a folder without frames.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputFileError(folder, "not a folder of frames")
+    paths = sorted(
+        (p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES),
+        key=lambda p: natural_key(p.name),
+    )
+    if not paths:
+        raise InputFileError(folder, f"no frames ({', '.join(IMAGE_SUFFIXES)}) in folder")
+    return paths
+
+
+def frame_paths(items: Iterable[str | os.PathLike]) -> list[Path]:
+    """Expand frame arguments: files as given, folders to their frames (:func:`scan_folder`).
+
+    Raises
+    ------
+    InputFileError
+        For a path that does not exist, or a folder without frames.
+    """
+    out: list[Path] = []
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            out.extend(scan_folder(path))
+        elif path.exists():
+            out.append(path)
+        else:
+            raise InputFileError(path, "frame not found (no such file)")
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# gauge results as a table (the CSV of `stretchcap measure`)
+
+
+class _Gauged(Protocol):
+    value_mm: float
+    std_mm: float
+    rows_used: int
+    flags: tuple[str, ...]
+
+
+GaugeRow = tuple[str, float, float, int, str]
+
+
+def gauge_row(path: str | os.PathLike, result: _Gauged) -> GaugeRow:
+    """One frame's row: file name, value [mm], its row spread [mm], rows used, flags (";")."""
+    return (
+        Path(path).name,
+        result.value_mm,
+        result.std_mm,
+        result.rows_used,
+        ";".join(result.flags),
+    )
+
+
+def gauge_table(kind: str, rows: Iterable[GaugeRow]) -> pd.DataFrame:
+    """Rows of :func:`gauge_row` as the table ``frame, KIND_mm, KIND_std_mm, rows_used, flags``."""
+    columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags"]
+    return pd.DataFrame(list(rows), columns=columns)
 
 
 class FrameSequence(Sequence[Frame]):
@@ -167,7 +293,10 @@ def read_frames(
         No images in the folder, a frame with no time in the table, a time count that
         differs from the frame count.
     """
-    paths = _frame_paths(folder_or_paths)
+    if isinstance(folder_or_paths, str | os.PathLike):
+        paths = scan_folder(folder_or_paths)
+    else:
+        paths = frame_paths(folder_or_paths)
     if times is None:
         return FrameSequence(paths, np.full(len(paths), np.nan))
     if isinstance(times, str | os.PathLike):
@@ -178,25 +307,6 @@ def read_frames(
             raise StretchcapError(f"times: {values.size} values for {len(paths)} frames")
         return FrameSequence(paths, values)
     return _match_times(paths, times)
-
-
-def _frame_paths(source: str | os.PathLike | Iterable[str | os.PathLike]) -> list[Path]:
-    if isinstance(source, str | os.PathLike):
-        folder = Path(source)
-        if not folder.is_dir():
-            raise InputFileError(folder, "not a folder of frames")
-        paths = sorted(
-            (p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES),
-            key=lambda p: natural_key(p.name),
-        )
-        if not paths:
-            raise InputFileError(folder, f"no frames ({', '.join(IMAGE_SUFFIXES)}) in folder")
-        return paths
-    paths = [Path(p) for p in source]
-    missing = [str(p) for p in paths if not p.is_file()]
-    if missing:
-        raise InputFileError(missing[0], f"frame file(s) not found: {', '.join(missing)}")
-    return paths
 
 
 def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
