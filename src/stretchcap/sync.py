@@ -243,6 +243,24 @@ def estimate_offset(
         )
     tc, yc = _series(lcr_df, signal, "LCR record")
     tau0, peak, dt = _coarse_offset(te, xe, tc, yc, max_offset_s, min_overlap)
+    return _refined_offset(te, xe, tc, yc, tau0, peak, dt, fit_drift)
+
+
+def _refined_offset(
+    te: np.ndarray,
+    xe: np.ndarray,
+    tc: np.ndarray,
+    yc: np.ndarray,
+    tau0: float,
+    peak: float,
+    dt: float,
+    fit_drift: bool,
+) -> OffsetEstimate:
+    """Least-squares refinement of the coarse offset ``tau0`` [s] (and the drift), Eq (T1).
+
+    The standard errors are inflated by (1 + r1)/(1 − r1) for the lag-1 autocorrelation
+    r1 of the residuals.
+    """
     margin = 10 * dt
     inside = (tc - tau0 > te[0] + margin) & (tc - tau0 < te[-1] - margin)
     if inside.sum() < 10:
@@ -368,43 +386,74 @@ def align(
         offset = estimate_offset(tensile_df, lcr_df, **estimate_kwargs)
     te, xe = _series(tensile_df, "extension_m", "tensile record")
     load = _series(tensile_df, "load_n", "tensile record") if "load_n" in tensile_df else None
-
-    def mechanics(t_tensile: np.ndarray) -> dict[str, np.ndarray]:
-        inside = (t_tensile >= te[0]) & (t_tensile <= te[-1])
-        ext = np.where(inside, np.interp(t_tensile, te, xe), np.nan)
-        out = {"extension_m": ext, "strain": ext / l0_m}
-        if load is not None:
-            out["load_n"] = np.where(inside, np.interp(t_tensile, *load), np.nan)
-        return out
-
-    lcr = None
-    if lcr_df is not None:
-        host = lcr_df["time_s"].to_numpy(dtype=float)
-        tt = offset.to_tensile(host)
-        inside = (tt >= te[0]) & (tt <= te[-1])
-        if not inside.any():
-            raise StretchcapError(_no_overlap("LCR log", host, tt, te))
-        lcr = pd.DataFrame({"time_s": tt[inside], "host_time_s": host[inside]})
-        for key, values in mechanics(tt[inside]).items():
-            lcr[key] = values
-        for col in lcr_df.columns.drop("time_s"):
-            lcr[col] = lcr_df[col].to_numpy()[inside]
+    record = _TensileRecord(te, xe, load, float(l0_m))
+    lcr = None if lcr_df is None else _lcr_on_tensile(lcr_df, offset, record)
     frames = None
     if frame_times_df is not None:
-        host = frame_times_df["time_s"].to_numpy(dtype=float)
-        tt = offset.to_tensile(host)
-        if not np.any((tt >= te[0]) & (tt <= te[-1])):
-            raise StretchcapError(_no_overlap("frames", host, tt, te))
-        frames = pd.DataFrame(
-            {"frame": frame_times_df["frame"].to_numpy(), "time_s": tt, "host_time_s": host}
-        )
-        for key, values in mechanics(tt).items():
-            frames[key] = values
-        if lcr_df is not None:
-            for col in lcr_df.columns.drop("time_s"):
-                if pd.api.types.is_numeric_dtype(lcr_df[col]) and col != "status":
-                    frames[col] = _interp_inside(host, *_series(lcr_df, col, "LCR record"))
+        frames = _frames_on_tensile(frame_times_df, lcr_df, offset, record)
     return SyncedTest(lcr, frames, offset, float(l0_m))
+
+
+@dataclass(frozen=True)
+class _TensileRecord:
+    """The tensile record :func:`align` interpolates: time [s], extension [m], load, L0 [m]."""
+
+    te: np.ndarray
+    xe: np.ndarray
+    load: tuple[np.ndarray, np.ndarray] | None
+    l0_m: float
+
+    def mechanics(self, t_tensile: np.ndarray) -> dict[str, np.ndarray]:
+        """Extension, strain (Eq T2) and load at tensile times, NaN outside the record."""
+        te, xe = self.te, self.xe
+        inside = (t_tensile >= te[0]) & (t_tensile <= te[-1])
+        ext = np.where(inside, np.interp(t_tensile, te, xe), np.nan)
+        out = {"extension_m": ext, "strain": ext / self.l0_m}
+        if self.load is not None:
+            out["load_n"] = np.where(inside, np.interp(t_tensile, *self.load), np.nan)
+        return out
+
+
+def _lcr_on_tensile(
+    lcr_df: pd.DataFrame, offset: OffsetEstimate, record: _TensileRecord
+) -> pd.DataFrame:
+    """The LCR readings inside the tensile record, on its clock, with the mechanics."""
+    te = record.te
+    host = lcr_df["time_s"].to_numpy(dtype=float)
+    tt = offset.to_tensile(host)
+    inside = (tt >= te[0]) & (tt <= te[-1])
+    if not inside.any():
+        raise StretchcapError(_no_overlap("LCR log", host, tt, te))
+    lcr = pd.DataFrame({"time_s": tt[inside], "host_time_s": host[inside]})
+    for key, values in record.mechanics(tt[inside]).items():
+        lcr[key] = values
+    for col in lcr_df.columns.drop("time_s"):
+        lcr[col] = lcr_df[col].to_numpy()[inside]
+    return lcr
+
+
+def _frames_on_tensile(
+    frame_times_df: pd.DataFrame,
+    lcr_df: pd.DataFrame | None,
+    offset: OffsetEstimate,
+    record: _TensileRecord,
+) -> pd.DataFrame:
+    """Every frame on the tensile clock, with the mechanics and the LCR signals at it."""
+    te = record.te
+    host = frame_times_df["time_s"].to_numpy(dtype=float)
+    tt = offset.to_tensile(host)
+    if not np.any((tt >= te[0]) & (tt <= te[-1])):
+        raise StretchcapError(_no_overlap("frames", host, tt, te))
+    frames = pd.DataFrame(
+        {"frame": frame_times_df["frame"].to_numpy(), "time_s": tt, "host_time_s": host}
+    )
+    for key, values in record.mechanics(tt).items():
+        frames[key] = values
+    if lcr_df is not None:
+        for col in lcr_df.columns.drop("time_s"):
+            if pd.api.types.is_numeric_dtype(lcr_df[col]) and col != "status":
+                frames[col] = _interp_inside(host, *_series(lcr_df, col, "LCR record"))
+    return frames
 
 
 def _interp_inside(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
