@@ -21,12 +21,11 @@ from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.imaging import (
     ThicknessTracker,
-    frame_paths,
     measure_frames,
     measure_thickness,
     measure_width,
-    read_gray,
 )
+from stretchcap.io.frames import frame_paths, read_gray
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 SS = (np.arange(4) + 0.5) / 4 - 0.5  # supersampling offsets inside a pixel [px]
@@ -294,6 +293,28 @@ def test_measure_frames(frame_dir):
     assert one.equals(two)
     thick = measure_frames([folder], "thickness", px_per_mm=10.0, roi_mm=30.0, workers=2)
     assert list(thick.columns)[1:3] == ["thickness_mm", "thickness_std_mm"]
+
+
+def test_measure_frames_reports_progress(frame_dir):
+    folder, _ = frame_dir
+    calls = []
+
+    def progress(done, total):
+        calls.append((done, total))
+
+    table = measure_frames([folder], "width", px_per_mm=10.0, workers=1, progress=progress)
+    assert calls == [(i, 5) for i in range(6)] and len(table) == 5
+    with pytest.warns(DeprecationWarning, match="callback"):
+        measure_frames([folder / "f_0.png"], "width", px_per_mm=10.0, workers=1, progress=True)
+
+
+def test_moved_decoding_names_still_importable_from_imaging():
+    """Deprecated re-exports, kept for one release (CHANGELOG)."""
+    from stretchcap import imaging
+    from stretchcap.io import frames
+
+    for name in ("read_gray", "read_array", "frame_paths"):
+        assert getattr(imaging, name) is getattr(frames, name), name
 
 
 def test_cli_measure(frame_dir, tmp_path, capsys):

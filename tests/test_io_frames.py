@@ -1,4 +1,5 @@
-"""Tests of the frame reader and the frame-time files (real: ../shared/data/imada_ut, mudic_frames)."""
+"""Tests of the frame decoder, folder scan and reader, the frame-time files and the gauge table
+(real: ../shared/data/imada_ut, mudic_frames)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,15 @@ from numpy.testing import assert_allclose
 from _shared import shared_data
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_frame_times, read_frame_times, read_frames
+from stretchcap.io.frames import (
+    frame_paths,
+    gauge_row,
+    gauge_table,
+    read_array,
+    read_gray,
+    read_image,
+    scan_folder,
+)
 
 
 def test_imada_frame_times_labview():
@@ -130,3 +140,58 @@ def test_bad_frame_times(text, match, line):
         parse_frame_times(text if text else b"")
     if line is not None:
         assert exc.value.line == line
+
+
+# ---------------------------------------------------------------------------------------------
+# the one decoder and the one folder scan
+
+
+def test_one_decoder_for_reader_and_gauges(tmp_path):
+    gray16 = (np.arange(40 * 30, dtype=np.uint16).reshape(40, 30) * 50).astype(np.uint16)
+    colour = np.dstack([gray16 // 256, gray16 // 300, gray16 // 400]).astype(np.uint8)
+    cv2.imwrite(str(tmp_path / "a16.png"), gray16)
+    cv2.imwrite(str(tmp_path / "b_colour.png"), colour)
+    (tmp_path / "c_broken.png").write_bytes(b"\x89PNG garbage")
+    image = read_image(tmp_path / "a16.png")
+    assert image.dtype == np.uint16 and np.array_equal(image, gray16)  # 16 bit kept
+    assert np.array_equal(read_gray(tmp_path / "a16.png"), image)
+    assert np.array_equal(read_image(tmp_path / "b_colour.png"), read_array(colour))
+    assert np.array_equal(read_array(colour), cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY))
+    assert np.array_equal(read_array(gray16[..., None]), gray16)
+    assert read_array(np.empty((0, 3))) is None and read_array(np.array(["a"])) is None
+    assert read_gray(tmp_path / "c_broken.png") is None  # the gauges flag it "unreadable"
+    with pytest.raises(InputFileError, match="not a readable image"):
+        read_image(tmp_path / "c_broken.png")
+    frames = read_frames(tmp_path)
+    assert np.array_equal(frames[frames.names.index("a16.png")].image, image)
+
+
+def test_one_folder_scan(tmp_path):
+    for name in ("f_10.png", "f_2.TIF", "f_1.tiff", "notes.txt"):
+        (tmp_path / name).write_bytes(b"")
+    (tmp_path / "sub").mkdir()
+    names = ["f_1.tiff", "f_2.TIF", "f_10.png"]  # natural order, any case of the suffix
+    assert [p.name for p in scan_folder(tmp_path)] == names
+    assert read_frames(tmp_path).names == names
+    extra = tmp_path / "sub" / "x.png"
+    extra.write_bytes(b"")
+    assert [p.name for p in frame_paths([extra, tmp_path])] == ["x.png", *names]
+    with pytest.raises(InputFileError, match="no frames"):
+        frame_paths([tmp_path / "sub", _empty(tmp_path / "sub")])
+    with pytest.raises(InputFileError, match="not a folder"):
+        scan_folder(extra)
+
+
+def test_gauge_table():
+    class Result:
+        value_mm, std_mm, rows_used, flags = 1.5, 0.01, 40, ("blank", "saturated")
+
+    table = gauge_table("thickness", [gauge_row("/x/f_1.png", Result())])
+    assert list(table.columns) == [
+        "frame",
+        "thickness_mm",
+        "thickness_std_mm",
+        "rows_used",
+        "flags",
+    ]
+    assert table.iloc[0].tolist() == ["f_1.png", 1.5, 0.01, 40, "blank;saturated"]

@@ -1,18 +1,29 @@
-"""calibrate(): the effective exponent of Eq 5 from capacitance against strain, and its CLI."""
+"""The calibrated model: construction, readings with a band, strain --model-file; calibrate()."""
 
+import hashlib
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from _calibrated import NU_T, NU_W, empirical, exponent
 from _shared import shared_data
 from stretchcap import capacitance as cap
+from stretchcap.calibration import (
+    FLAG_OUT_OF_RANGE,
+    FLAG_OUTSIDE,
+    SCHEMA_VERSION,
+    CalibratedModel,
+    calibrate,
+    read_calibration_data,
+    strain_from_model_file,
+)
 from stretchcap.cli import main
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.export import CalibratedModel, calibrate, read_calibration_data
 
 C0 = 50e-12
 N_TRUE = (1.32, -0.06)  # n(ε) = 1 − ν_w + ν_t of the paper's ratios: 1.32 − 0.10 ε (ours: −0.06)
@@ -22,6 +33,172 @@ def run(capsys, *argv):
     code = main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return code, out, err
+
+
+@pytest.fixture
+def empirical_model(tmp_path):
+    return empirical(tmp_path)
+
+
+@pytest.fixture
+def exponent_model():
+    return exponent()
+
+
+# --- the model ------------------------------------------------------------------------------
+
+
+def test_from_fit_fills_provenance(empirical_model, tmp_path):
+    prov = empirical_model.provenance
+    expected = hashlib.sha256((tmp_path / "campaign.csv").read_bytes()).hexdigest()
+    assert prov["inputs"] == [{"path": str(tmp_path / "campaign.csv"), "sha256": expected}]
+    assert prov["stretchcap_version"] and prov["created"].endswith("+00:00")
+    assert prov["command"] == "stretchcap analyze campaign"
+    assert empirical_model.schema_version == SCHEMA_VERSION == 1
+
+
+def test_constructor_refuses_parameters_the_model_lacks():
+    with pytest.raises(StretchcapError, match="exponent"):
+        CalibratedModel.from_fit("x", "isotropic", C0, {"exponent": (1.0,)}, (0, 1))
+    with pytest.raises(StretchcapError, match="c0"):
+        CalibratedModel.from_fit("x", "isotropic", 0.0, {}, (0, 1))
+
+
+# --- readings ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", [float, np.array, pd.Series])
+def test_strain_returns_the_kind_given(exponent_model, kind):
+    eps = [0.1, 0.7, 1.4]
+    c = exponent_model.predict(np.array(eps))
+    given = float(c[1]) if kind is float else kind(c)
+    r = exponent_model.strain(given)
+    assert type(r.strain) is type(given) and type(r.lower) is type(given)
+    # strain_from_capacitance is exact to 1e-10 in strain (its docstring; tested there)
+    assert_allclose(np.asarray(r.strain), eps[1] if kind is float else eps, atol=1e-10)
+    assert np.all(np.asarray(r.lower) < np.asarray(r.strain))
+    assert np.all(np.asarray(r.strain) < np.asarray(r.upper))
+
+
+def test_flags(exponent_model):
+    c = np.array([exponent_model.predict(0.5), exponent_model.predict(1.6), 1e-15, np.nan])
+    r = exponent_model.strain(c)
+    assert list(r.flags) == ["", FLAG_OUTSIDE, FLAG_OUT_OF_RANGE, FLAG_OUT_OF_RANGE]
+    assert np.isnan(r.strain[2]) and np.isnan(r.upper[3])
+    assert exponent_model.strain(float(c[0])).flags == ""
+
+
+def test_band_from_draws_matches_their_spread(exponent_model):
+    c = exponent_model.predict(1.0)
+    r = exponent_model.strain(c)
+    strains = [
+        cap.strain_from_capacitance(c, "effective-exponent", c0=d["c0"], exponent=d["exponent"])
+        for d in exponent_model.draws
+    ]
+    assert (r.lower, r.upper) == pytest.approx(
+        tuple(np.percentile(strains, [2.5, 97.5])), rel=1e-12
+    )
+
+
+def test_band_from_covariance_is_seeded(empirical_model):
+    c = empirical_model.predict(1.5)
+    a, b = empirical_model.strain(c), CalibratedModel.from_dict(empirical_model.to_dict()).strain(c)
+    assert (a.lower, a.upper) == (b.lower, b.upper)
+    assert a.lower < 1.5 < a.upper
+    # the strain error a ν error gives (Eq 5): δε ≈ (1+ε) ln(1+ε) δn / n_eff;
+    # δn from the stated covariance at 150 % is sqrt(2·(1e-4 + 4e-5·1.5²)) ≈ 0.019
+    dn = np.sqrt(2 * (1e-4 + 4e-5 * 1.5**2))
+    n_eff = (
+        cap.local_gauge_factor(1.5, "empirical", nu_w=NU_W, nu_t=NU_T)
+        * 2.5
+        / cap.predict(1.5, "empirical", c0=1.0, nu_w=NU_W, nu_t=NU_T)
+    )
+    expected = 1.96 * 2.5 * np.log(2.5) * dn / n_eff
+    assert (a.upper - a.lower) / 2 == pytest.approx(expected, rel=0.25)  # 200 draws: ~10 % noise
+
+
+def test_band_is_zero_without_uncertainty():
+    model = CalibratedModel.from_fit("x", "isotropic", C0, {}, (0, 1))
+    r = model.strain(np.array([60e-12]))
+    assert r.lower == r.strain == r.upper == pytest.approx(0.2)
+
+
+# --- strain --model-file --------------------------------------------------------------------
+
+
+@pytest.fixture
+def model_file(exponent_model, tmp_path):
+    return exponent_model.to_json(tmp_path / "model-half-length.json")
+
+
+@pytest.mark.parametrize(
+    "text, factor",
+    [
+        ("time_s,capacitance_pf\n{0},{p0}\n{1},{p1}\n", 1.0),
+        ("time_s,capacitance_f\n{0},{f0}\n{1},{f1}\n", 1.0),
+        ("time_s,reading\n{0},{p0}\n{1},{p1}\n", 1.0),
+    ],
+)
+def test_strain_from_model_file_columns(exponent_model, model_file, tmp_path, text, factor):
+    c = exponent_model.predict(np.array([0.2, 0.9]))
+    readings = tmp_path / "r.csv"
+    readings.write_text(text.format(0.0, 0.5, p0=c[0] * 1e12, p1=c[1] * 1e12, f0=c[0], f1=c[1]))
+    columns, extra = strain_from_model_file(model_file, readings)
+    assert list(columns) == [
+        "time_s",
+        "capacitance_pf",
+        "strain",
+        "strain_lower",
+        "strain_upper",
+        "flags",
+    ]
+    assert_allclose(columns["time_s"], [0.0, 0.5])
+    assert_allclose(columns["strain"], [0.2, 0.9], atol=1e-10)  # exact inverse (see above)
+    assert extra["design"] == "half-length" and extra["valid_strain_range"] == [0.0, 1.5]
+
+
+def test_strain_from_model_file_headerless_and_values(exponent_model, model_file, tmp_path):
+    readings = tmp_path / "r.csv"
+    readings.write_text("50\n75\n")
+    columns, _ = strain_from_model_file(model_file, readings)
+    assert list(columns) == ["capacitance_pf", "strain", "strain_lower", "strain_upper", "flags"]
+    assert_allclose(columns["capacitance_pf"], [50, 75])
+    columns2, _ = strain_from_model_file(model_file, values_pf=(50.0, 75.0))
+    assert_allclose(columns2["strain"], columns["strain"])
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("capacitance_pf\n50\nabc\n", r"r.csv, line 3: column 'capacitance_pf': 'abc'"),
+        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty cell"),
+        ("time_s,a,b\n0,50,1\n", r"r.csv, line 1: needs a column capacitance_pf"),
+        ("capacitance_pf\n", r"r.csv, line 2: no data rows"),
+        ("", r"r.csv: not a CSV table"),
+    ],
+)
+def test_strain_from_model_file_bad_readings(model_file, tmp_path, text, match):
+    readings = tmp_path / "r.csv"
+    readings.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        strain_from_model_file(model_file, readings)
+
+
+def test_cli_strain_model_file(capsys, exponent_model, model_file, tmp_path):
+    readings = tmp_path / "r.csv"
+    c = exponent_model.predict(np.array([0.5, 2.0])) * 1e12
+    readings.write_text(f"capacitance_pf\n{c[0]}\n{c[1]}\n")
+    code, out, err = run(capsys, "strain", "--model-file", model_file, readings, "--format", "json")
+    assert code == 0, err
+    obj = json.loads(out)
+    assert_allclose(obj["strain"], [0.5, 2.0], atol=1e-10)
+    assert obj["flags"] == ["", FLAG_OUTSIDE]
+    assert obj["strain_lower"][0] < 0.5 < obj["strain_upper"][0]
+    code, out, err = run(capsys, "strain", "--model-file", tmp_path / "r.csv")
+    assert code == 2 and err.startswith("stretchcap: error: ") and err.count("\n") == 1
+
+
+# --- calibrate() ----------------------------------------------------------------------------
 
 
 def synthetic(noise=0.0, trials=4, seed=3):

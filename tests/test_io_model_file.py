@@ -1,0 +1,120 @@
+"""The model file: JSON round trip in field units, atomic writes, the schema refused by key."""
+
+import json
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from _calibrated import NU_T, NU_W, assert_same, empirical, exponent, write_json
+from stretchcap import capacitance as cap
+from stretchcap.calibration import CalibratedModel
+from stretchcap.errors import InputFileError
+from stretchcap.io import model_file
+
+
+@pytest.fixture
+def empirical_model(tmp_path):
+    return empirical(tmp_path)
+
+
+@pytest.fixture
+def exponent_model():
+    return exponent()
+
+
+@pytest.mark.parametrize("fixture", ["empirical_model", "exponent_model"])
+def test_json_round_trip(fixture, request, tmp_path):
+    model = request.getfixturevalue(fixture)
+    path = model.to_json(tmp_path / "model.json")
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temp left
+    back = CalibratedModel.from_json(path)
+    eps = np.linspace(0, 1.5, 7)
+    assert_allclose(back.predict(eps), model.predict(eps), rtol=1e-14)  # JSON keeps 17 digits
+    assert_same(back.to_dict(), model.to_dict())  # pF ↔ F scaling: equal to the last bits
+    assert back.geometry == model.geometry and back.strain_range == model.strain_range
+
+
+def test_file_speaks_field_units(empirical_model, tmp_path):
+    obj = json.loads(empirical_model.to_json(tmp_path / "m.json").read_text())
+    assert obj["c0_pf"] == pytest.approx(50.0)
+    assert obj["geometry"] == pytest.approx(
+        {"length_mm": 100, "width_mm": 10, "thickness_mm": 0.6, "eps_r": 3.4}
+    )
+    assert obj["parameters"]["nu_w"]["coefficients"] == pytest.approx([0.30, 0.06])
+    assert obj["valid_strain_range"] == {"min": 0.0, "max": 1.5}
+
+
+def test_transition_parameters_round_trip(tmp_path):
+    params = {"nu_w": NU_W, "nu_t": NU_T, "length": 0.025, "transition_length": 0.005}
+    model = CalibratedModel.from_fit("quarter", "empirical", 10e-12, params, (0.0, 1.5))
+    obj = model.to_dict()
+    assert obj["parameters"]["length_mm"] == pytest.approx(25.0)
+    back = CalibratedModel.from_json(model.to_json(tmp_path / "q.json"))
+    expected = cap.transition_area(1.5, 10e-12, 0.025, 0.005, nu_w=NU_W, nu_t=NU_T)
+    assert back.predict(1.5) == pytest.approx(expected, rel=1e-12)
+
+
+def test_to_json_replaces_existing(exponent_model, tmp_path):
+    path = tmp_path / "m.json"
+    path.write_text("old")
+    exponent_model.to_json(path)
+    assert json.loads(path.read_text())["design"] == "half-length"
+
+
+@pytest.mark.parametrize(
+    "change, key",
+    [
+        ({"schema_version": 2}, "schema_version"),
+        ({"c0_pf": -1}, "c0"),
+        ({"c0_pf": "50"}, "c0_pf"),
+        ({"model": "magic"}, "magic"),
+        ({"valid_strain_range": [0, 1]}, "valid_strain_range"),
+        ({"valid_strain_range": {"min": 1, "max": 0}}, "strain_range"),
+        ({"parameters": {"nu_w": {"coefficients": ["x"]}}}, "parameters.nu_w"),
+        ({"parameters": {"nu_w": [0.3]}}, "parameters.nu_w"),
+        ({"geometry": {"width": 0.01}}, "geometry.width"),
+        ({"draws": [{"exponent": ["a"]}]}, "draws[0].exponent"),
+    ],
+)
+def test_from_json_refuses_bad_values(exponent_model, tmp_path, change, key):
+    obj = {**exponent_model.to_dict(), **change}
+    path = write_json(tmp_path, obj)
+    with pytest.raises(InputFileError, match=re.escape(key)) as info:
+        CalibratedModel.from_json(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "key", ["schema_version", "c0_pf", "model", "parameters", "valid_strain_range"]
+)
+def test_from_json_names_a_missing_key(exponent_model, tmp_path, key):
+    obj = exponent_model.to_dict()
+    del obj[key]
+    with pytest.raises(InputFileError, match=f"key '{key}': missing"):
+        CalibratedModel.from_json(write_json(tmp_path, obj))
+
+
+def test_from_json_not_json(tmp_path):
+    with pytest.raises(InputFileError, match=r"bad.json, line 2: not JSON"):
+        CalibratedModel.from_json(write_json(tmp_path, '{\n "a": }'))
+    with pytest.raises(InputFileError, match="expected a JSON object"):
+        CalibratedModel.from_json(write_json(tmp_path, "[1, 2]"))
+
+
+def test_plain_data_round_trip(exponent_model):
+    """The schema alone: a file's object → SI record → the same object (no CalibratedModel)."""
+    obj = exponent_model.to_dict()
+    record = model_file.from_file_dict(obj, "m.json")
+    assert record["c0"] == pytest.approx(exponent_model.c0, rel=4e-16)  # pF → F: last bits
+    assert len(record["draws"]) == len(exponent_model.draws) == 50
+    assert_same(model_file.to_file_dict(record), obj)
+
+
+def test_model_file_does_not_import_calibration():
+    code = "import sys, stretchcap.io.model_file; print('stretchcap.calibration' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -1,0 +1,79 @@
+"""Readers of small numeric CSVs: capacitance readings and uniaxial tests (io/readings)."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from _shared import shared_data
+from stretchcap.errors import InputFileError
+from stretchcap.io import read_readings, read_srmd, read_uniaxial
+
+
+@pytest.mark.parametrize(
+    "text, time_s, capacitance",
+    [
+        ("time_s,capacitance_pf\n0,50\n0.5,75\n", [0.0, 0.5], [50e-12, 75e-12]),
+        ("capacitance_f\n5e-11\n7.5e-11\n", None, [50e-12, 75e-12]),
+        ("time_s,reading\n0,50\n0.5,75\n", [0.0, 0.5], [50e-12, 75e-12]),  # the one column: pF
+        ("50\n75\n", None, [50e-12, 75e-12]),  # headerless
+    ],
+)
+def test_read_readings(tmp_path, text, time_s, capacitance):
+    path = tmp_path / "r.csv"
+    path.write_text(text)
+    t, c = read_readings(path)
+    assert_allclose(c, capacitance, rtol=1e-15)  # pF → F: one rounding
+    if time_s is None:
+        assert t is None
+    else:
+        assert_allclose(t, time_s)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("capacitance_pf\n50\nabc\n", r"r.csv, line 3: column 'capacitance_pf': 'abc'"),
+        ("capacitance_pf\n50\ninf\n", r"r.csv, line 3: .*'inf' is not a finite number"),
+        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty cell"),
+        ("time_s,a,b\n0,50,1\n", r"r.csv, line 1: needs a column capacitance_pf"),
+        ("capacitance_pf\n", r"r.csv, line 2: no data rows"),
+        ("", r"r.csv: not a CSV table"),
+    ],
+)
+def test_read_readings_refuses(tmp_path, text, match):
+    path = tmp_path / "r.csv"
+    path.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        read_readings(path)
+
+
+def test_read_uniaxial_csv(tmp_path):
+    path = tmp_path / "u.csv"
+    path.write_text("strain, stress_mpa,lateral_strain\n0,0,0\n0.1, 0.02,-0.03\n0.2,0.05,\n")
+    data, meta = read_uniaxial(path)
+    assert meta == {"source": "csv"}
+    assert list(data.columns) == ["strain", "stress_pa", "lateral_strain"]
+    assert_allclose(data["stress_pa"], [0.0, 0.02e6, 0.05e6], rtol=1e-15)  # MPa → Pa
+    assert np.isnan(data["lateral_strain"].iloc[2])  # a blank cell is NaN, not an error
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("strain,stress\n0,0\n", r"u.csv, line 1: needs a column 'stress_mpa'"),
+        ("strain,stress_mpa\n0,0\n0.1,x\n", r"u.csv, line 3: column 'stress_mpa': 'x'"),
+    ],
+)
+def test_read_uniaxial_refuses(tmp_path, text, match):
+    path = tmp_path / "u.csv"
+    path.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        read_uniaxial(path)
+
+
+def test_read_uniaxial_srmd():
+    path = shared_data("srmd", "Ecoflex 00-30.csv")
+    data, meta = read_uniaxial(path)
+    full, _ = read_srmd(path)
+    assert meta["source"] == "srmd" and list(data.columns) == ["strain", "stress_pa"]
+    assert data.equals(full[["strain", "stress_pa"]])
