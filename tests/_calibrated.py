@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from stretchcap.calibration import CalibratedModel
+from stretchcap.cli import main
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, PoissonCurve
 
 C0 = 50e-12  # the paper's standard sensor: C0 ≈ 50 pF
@@ -43,6 +44,13 @@ def exponent():
     return CalibratedModel.from_fit(
         "half-length", "effective-exponent", C0, {"exponent": (1.32, -0.1)}, (0.0, 1.5), draws=draws
     )
+
+
+def run(capsys, *argv):
+    """``stretchcap ARGV`` through ``main``: (exit code, stdout, stderr)."""
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
 
 
 def assert_same(a, b, where="model"):

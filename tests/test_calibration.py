@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from _calibrated import NU_T, NU_W, empirical, exponent
+from _calibrated import NU_T, NU_W, empirical, exponent, run
 from _shared import shared_data
 from stretchcap import capacitance as cap
 from stretchcap.calibration import (
@@ -22,17 +22,10 @@ from stretchcap.calibration import (
     read_calibration_data,
     strain_from_model_file,
 )
-from stretchcap.cli import main
 from stretchcap.errors import InputFileError, StretchcapError
 
 C0 = 50e-12
 N_TRUE = (1.32, -0.06)  # n(ε) = 1 − ν_w + ν_t of the paper's ratios: 1.32 − 0.10 ε (ours: −0.06)
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture

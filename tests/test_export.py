@@ -8,16 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from _calibrated import assert_same, empirical, exponent, write_json
-from stretchcap.cli import main
+from _calibrated import assert_same, empirical, exponent, run, write_json
 from stretchcap.errors import StretchcapError
 from stretchcap.export import export_c_header, lookup_table
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture
