@@ -455,7 +455,7 @@ def calibrate(
     y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))
     X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
     k = int(fit_c0)
-    c0_fit = float(np.exp(coef[0])) if fit_c0 else float(c0)
+    c0_fit = float(np.exp(coef[0])) if c0 is None else float(c0)
     rng = np.random.default_rng(seed)
     boot = _bootstrap(X, y, coef, resid, groups, n_boot, rng)
     draws = [

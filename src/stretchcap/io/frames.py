@@ -134,7 +134,7 @@ def _read_pillow(path: Path) -> np.ndarray:
     try:
         with Image.open(path) as im:
             if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
-                im = im.convert("L")
+                return np.asarray(im.convert("L"))
             return np.asarray(im)
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise InputFileError(path, f"not a readable image: {exc}") from None
@@ -189,10 +189,16 @@ def frame_paths(items: Iterable[str | os.PathLike]) -> list[Path]:
 
 
 class _Gauged(Protocol):
-    value_mm: float
-    std_mm: float
-    rows_used: int
-    flags: tuple[str, ...]
+    """What a gauge result gives its row (:class:`stretchcap.imaging.GaugeResult`)."""
+
+    @property
+    def value_mm(self) -> float: ...
+    @property
+    def std_mm(self) -> float: ...
+    @property
+    def rows_used(self) -> int: ...
+    @property
+    def flags(self) -> tuple[str, ...]: ...
 
 
 GaugeRow = tuple[str, float, float, int, str]

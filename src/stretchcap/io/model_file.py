@@ -25,6 +25,7 @@ import json
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -226,7 +227,7 @@ def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]
         name = k[:-3] if k.endswith("_mm") and k[:-3] in LENGTH_PARAMETERS else k
         where = f"parameters.{k}"
         if isinstance(v, dict):
-            parameters[name] = _wrap(lambda v=v: PoissonCurve.from_dict(v), where, bad)
+            parameters[name] = _wrap(partial(PoissonCurve.from_dict, v), where, bad)
         else:
             value = _number(v, where, bad)
             parameters[name] = value * _M_PER_MM if name != k else value
