@@ -13,8 +13,8 @@ from pathlib import Path
 
 import cv2
 
-from stretchcap.analysis import analyze
-from stretchcap.simulate import simulate_campaign
+from stretchcap.pipeline import analyze
+from stretchcap.virtual_lab import simulate_campaign
 
 
 def main() -> None:

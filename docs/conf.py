@@ -70,8 +70,7 @@ autodoc_typehints = "description"
 autodoc_preserve_defaults = True
 
 # ---------------------------------------------------------------------------------------------
-# API reference: one page per module. The lead adds the modules being moved after merging:
-# API_MODULES gains "pipeline" and "calibration" (physics/lab/workflow as below).
+# API reference: one page per module, grouped by the layers of docs/architecture.md.
 
 API_MODULES = {
     "Physics": [
@@ -84,12 +83,10 @@ API_MODULES = {
         "fem",
         "stats",
     ],
-    "Lab files and frames": ["io", "measurement", "sync", "imaging"],
-    "Workflow": ["virtual_lab"],
-    # TODO(lead, after merging pipeline/ and calibration.py): add "pipeline" to "Workflow"
-    # and "calibration" to "Lab files and frames".
+    "Lab files and frames": ["io", "measurement", "sync", "imaging", "calibration"],
+    "Workflow": ["pipeline", "virtual_lab", "export", "report"],
 }
-IO_SUBMODULES = ["bluehill", "lcr", "frames", "manifest", "srmd", "imada"]
+IO_SUBMODULES = ["bluehill", "lcr", "frames", "manifest", "srmd", "imada", "readings", "model_file"]
 
 
 def _write_if_changed(path: Path, text: str) -> None:
@@ -230,15 +227,8 @@ def _katex_static() -> Path:
 # docs branch does not edit src/). Each is reported as a note, not a warning; every other
 # warning fails the build. Remove an entry when its docstring is fixed.
 
-KNOWN_DOCSTRING_ISSUES = [
-    # (object whose docstring it is, start of the message)
-    ("stretchcap.capacitance", "Malformed table"),  # first column 1 character too narrow
-    ("stretchcap.fem.edge_layer_width", "Undefined substitution"),  # |x| read as |substitution|
-    ("stretchcap.fem.richardson", "Undefined substitution"),  # (write :math:`|x|` or ``|x|``)
-    ("stretchcap.materials.FitResult", "Undefined substitution"),
-    ("stretchcap.sync.estimate_offset", "Undefined substitution"),
-    ("stretchcap.fem", "equation not found"),  # :eq:`fem-local-stretch` has no .. math:: :label:
-    ("stretchcap.materials.NeoHooke", "equation not found"),  # :eq:`nh` has no label either
+KNOWN_DOCSTRING_ISSUES: list[tuple[str, str]] = [
+    # (object whose docstring it is, start of the message): none today
 ]
 
 

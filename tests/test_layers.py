@@ -42,11 +42,9 @@ WORKFLOW = {"pipeline", "virtual_lab", "export", "report", "cli", "acquire", "da
 UI = {"click", "rich"}  # only the entry point talks to the terminal
 ENTRY = {"cli", "__main__"}
 
-# Violations on this branch today, each fixed by a branch being merged; the lead empties this
-# after the merge. The test fails when an entry here is no longer a violation, so it only shrinks.
-KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
-    ("stretchcap.imaging", "rich"): "lab branch: gauges report progress through a callback",
-}
+# Known violations of the rule, each with its reason (none today). The test fails when an entry
+# here is no longer a violation, so the list only shrinks.
+KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {}
 
 
 @dataclass(frozen=True)

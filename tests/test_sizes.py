@@ -20,18 +20,10 @@ SRC = Path(stretchcap.__file__).resolve().parent
 MAX_MODULE_LOC = 600
 MAX_FUNCTION_LINES = 80
 
-# Over the limits on this branch today, each being split by a branch in flight; the lead
-# empties these after the merge. The test fails when an entry is no longer over the limit
-# or has grown, so the lists only shrink.
-KNOWN_LARGE_MODULES: dict[str, int] = {
-    "stretchcap.export": 757,  # → calibration, io/model_file, io/readings, export
-    "stretchcap.imaging": 611,  # decoding → io/frames
-}
-KNOWN_LONG_FUNCTIONS: dict[str, int] = {
-    "stretchcap.export:calibrate": 103,
-    "stretchcap.sync:estimate_offset": 86,
-    "stretchcap.sync:align": 83,
-}
+# Exceptions to the limits, each with its size (none today). The test fails when an entry is
+# no longer over the limit or has grown, so the lists only shrink.
+KNOWN_LARGE_MODULES: dict[str, int] = {}
+KNOWN_LONG_FUNCTIONS: dict[str, int] = {}
 
 _NOT_CODE = {tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT,
              tokenize.ENDMARKER, tokenize.ENCODING}  # fmt: skip

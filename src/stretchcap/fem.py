@@ -39,6 +39,12 @@ field), with the axial stretch λ_L there (:eq:`fem-local-stretch`):
    \lambda_{t,\mathrm{face}} = \lambda_t(W/2)
    :label: fem-thickness
 
+.. math:: \lambda_L = 1 + \frac{\langle u_x(x_1)\rangle}{x_1}
+   :label: fem-local-stretch
+
+where x_1 is the first node plane beyond mid-length and ⟨·⟩ the mean over its nodes
+(u_x = 0 at x = 0 by symmetry);
+
 with H the half-stack thickness, H_d the dielectric's thickness and W the width (reference
 coordinates): the strip's width averaged through the thickness (the cross-section's area
 over its thickness), the top surface's width (what a top-view camera sees), the dielectric's
@@ -358,7 +364,7 @@ def _strip_result(
 def edge_layer_width(result: FemStripResult, fraction: float = 0.1) -> np.ndarray:
     """Width of the free-edge layer of the dielectric's ν_t, per strain [m].
 
-    The largest distance from the free face at which |ν_t(y) − ν_t,centre| still exceeds
+    The largest distance from the free face at which ``|ν_t(y) − ν_t,centre|`` still exceeds
     ``fraction`` × its largest value over the width (linear interpolation between nodes).
     The largest departure, not the face's, sets the scale: ν_t(y) dips below the centre's
     a few tenths of a millimetre from the face and rises above it at the face itself.
@@ -416,7 +422,7 @@ def richardson(
 
     (the grid convergence index of P. J. Roache, J. Fluids Eng. 116 (1994) 405,
     doi:10.1115/1.2910291). Where the three values do not converge monotonically, or
-    p < 0.5, the fine value is kept and the error is max(|f_3 − f_2|, |f_2 − f_1|).
+    p < 0.5, the fine value is kept and the error is ``max(|f_3 − f_2|, |f_2 − f_1|)``.
 
     Returns
     -------

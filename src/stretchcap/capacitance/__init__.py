@@ -3,16 +3,16 @@ r"""Capacitance models of a stretchable parallel-plate sensor (Eqs 4-6 of the pa
 Every model gives the capacitance of the stretchable area at engineering strain ε from its
 value at rest C0 and the sensor's Poisson's ratios in width (ν_w) and thickness (ν_t):
 
-=============================  ===================================================  ========
-model name                     capacitance                                           source
-=============================  ===================================================  ========
-``isotropic``                  C0 (1 + ε)                                            Eq 6
-``linear-elastic``             C0 (1 + ε)(1 − ν_w ε) / (1 − ν_t ε)                   Eq 4
-``hyperelastic``               C0 (1 + ε)^(1 − ν_w + ν_t), constant ν                Eq 5
-``hyperelastic-incompressible`` C0 (1 + ε)^(2 (1 − ν_w)), ν_t = 1 − ν_w              Eq 5
-``empirical``                  C0 (1 + ε)^(1 − ν_w(ε) + ν_t(ε))                      Eq 5
-``empirical-incompressible``   C0 (1 + ε)^(1 − ν_w(ε) + K − ν_w(ε)), K = 0.94        Eq 5
-=============================  ===================================================  ========
+===============================  ==============================================  ======
+model name                       capacitance                                     source
+===============================  ==============================================  ======
+``isotropic``                    C0 (1 + ε)                                      Eq 6
+``linear-elastic``               C0 (1 + ε)(1 − ν_w ε) / (1 − ν_t ε)             Eq 4
+``hyperelastic``                 C0 (1 + ε)^(1 − ν_w + ν_t), constant ν          Eq 5
+``hyperelastic-incompressible``  C0 (1 + ε)^(2 (1 − ν_w)), ν_t = 1 − ν_w         Eq 5
+``empirical``                    C0 (1 + ε)^(1 − ν_w(ε) + ν_t(ε))                Eq 5
+``empirical-incompressible``     C0 (1 + ε)^(1 − ν_w(ε) + K − ν_w(ε)), K = 0.94  Eq 5
+===============================  ==============================================  ======
 
 With Hencky ratios (Eq 3) the width is w0 (1+ε)^(−ν_w) and the thickness t0 (1+ε)^(−ν_t),
 so Eq 1 gives Eq 5; because Eq 3 is a secant definition, a strain-dependent ν(ε) enters the

@@ -63,7 +63,7 @@ def calibrate_cmd(
     """
     from pathlib import Path
 
-    from stretchcap.export import calibrate, read_calibration_data
+    from stretchcap.calibration import calibrate, read_calibration_data
 
     refuse_overwrite(out, force)
     readings = read_calibration_data(data, None if length0_mm is None else length0_mm * 1e-3)

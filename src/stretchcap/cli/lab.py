@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -170,15 +169,16 @@ def measure_cmd(
             raise StretchcapError(f"{name} {value}: must be a finite number > 0")
     if workers < 1:
         raise StretchcapError(f"--workers {workers}: must be >= 1")
-    table = measure_frames(
-        frames,
-        kind=kind,
-        px_per_mm=px_per_mm,
-        roi_mm=roi_mm,
-        axis=axis,
-        workers=workers,
-        progress=sys.stderr.isatty(),
-    )
+    with progress_bar(f"measuring {kind}") as update:
+        table = measure_frames(
+            frames,
+            kind=kind,
+            px_per_mm=px_per_mm,
+            roi_mm=roi_mm,
+            axis=axis,
+            workers=workers,
+            progress=lambda done, total: update(done, total),
+        )
     text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     if out is None:
         click.echo(text, nl=False)
@@ -280,7 +280,7 @@ def print_design_summary(result: Any, console: Any = None) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from stretchcap.analysis import iter_design_table
+    from stretchcap.pipeline import iter_design_table
 
     console = console or Console()
     rows = list(iter_design_table(result))

@@ -207,7 +207,7 @@ def strain(
             raise StretchcapError("give readings either as values or as one READINGS.csv, not both")
         if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
             raise StretchcapError("--model-file carries the model: drop the model options")
-        from stretchcap.export import strain_from_model_file
+        from stretchcap.calibration import strain_from_model_file
 
         columns, extra = strain_from_model_file(model_file, files[0] if files else None, values)
         emit(columns, fmt, extra)

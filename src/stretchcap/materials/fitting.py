@@ -28,7 +28,7 @@ class FitResult:
     parameters, stderr : dict
         Fitted values and standard errors from the Jacobian (moduli [Pa]).
     median_relative_error : float
-        Median of |P_fit − P| / |P| over the points with P ≠ 0 [-].
+        Median of ``|P_fit − P| / |P|`` over the points with P ≠ 0 [-].
     max_relative_error : float
     lateral_rms : float or None
         RMS error of the lateral strain when lateral strains were fitted [-].

@@ -83,7 +83,7 @@ def _invariant_gradient(w1: Any, w2: Any, l1: Any, l2: Any, l3: Any) -> np.ndarr
 
 @dataclass(frozen=True)
 class NeoHooke(Material):
-    r"""Incompressible neo-Hookean solid, :math:`W = \frac{\mu}{2}(I_1 - 3)` (:eq:`nh`).
+    r"""Incompressible neo-Hookean solid, :math:`W = \frac{\mu}{2}(I_1 - 3)`.
 
     Parameters
     ----------

@@ -148,7 +148,7 @@ def write_campaign(
 
 def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> None:
     """``model-<design>.json``: each design's empirical model with its bootstrap draws."""
-    from stretchcap.export import CalibratedModel
+    from stretchcap.calibration import CalibratedModel
 
     for name, s in result.summaries.items():
         params = s.model_params.get(EMPIRICAL) or s.model_params.get(STANDARD_NU)
