@@ -344,7 +344,7 @@ def _strain_errors(model_name, params, c0, strain, capacitance):
     return float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))
 
 
-def test_stretchsense_half_and_half(capsys):
+def test_stretchsense_half_and_half(record_property):
     d = read_calibration_data(shared_data("stretchsense", "StretchTesting.csv"))
     trials = sorted(set(d.groups), key=lambda t: int(t[1:]))
     first = np.isin(d.groups, trials[: len(trials) // 2])  # calibrate on T1–T10, check on T11–T20
@@ -358,17 +358,11 @@ def test_stretchsense_half_and_half(capsys):
     band = model.strain(test_c)
     covered = float(np.mean((band.lower <= test_eps) & (test_eps <= band.upper)))
     n = model.parameters["exponent"]
-    with capsys.disabled():
-        print(
-            f"\nStretchSense (L0 = {d.length0 * 1e3:g} mm, strain 0–{100 * d.strain.max():.0f} %), "
-            f"calibrated on {trials[0]}–{trials[len(trials) // 2 - 1]}, checked on the other "
-            f"{(~first).sum()} readings:\n"
-            f"  calibrated n(ε) = {n.coefficients[0]:.4f} {n.coefficients[1]:+.4f} ε, C0 = {model.c0 * 1e12:.2f} pF: "
-            f"strain error RMS {calibrated[0]:.4f}, max {calibrated[1]:.4f}\n"
-            f"  isotropic, C0 = {c0_iso * 1e12:.2f} pF (its own fit): RMS {isotropic[0]:.4f}, max {isotropic[1]:.4f}\n"
-            f"  isotropic, C0 = {model.c0 * 1e12:.2f} pF (the calibrated C0): RMS {isotropic_same_c0[0]:.4f}, "
-            f"max {isotropic_same_c0[1]:.4f}\n"
-            f"  readings inside the 95 % band of the calibrated model: {100 * covered:.0f} %"
-        )
+    # the figures this test checks, kept in the report (pytest --junitxml), never printed
+    record_property("calibrated_exponent", list(n.coefficients))
+    record_property("strain_error_rms_max_calibrated", calibrated)
+    record_property("strain_error_rms_max_isotropic_own_c0", isotropic)
+    record_property("strain_error_rms_max_isotropic_calibrated_c0", isotropic_same_c0)
+    record_property("share_inside_95_band", covered)
     assert calibrated[0] < isotropic[0] and calibrated[1] < isotropic[1]
     assert calibrated[0] < isotropic_same_c0[0]
