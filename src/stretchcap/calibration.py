@@ -366,7 +366,7 @@ def strain_from_model_file(
             columns["time_s"] = time_s
     else:
         if not values_pf:
-            raise StretchcapError("give readings: READINGS.csv or --capacitance-pf V [V ...]")
+            raise StretchcapError("strain_from_model_file: give readings_csv or values_pf")
         c = np.asarray(values_pf, float) * 1e-12
     reading = model.strain(c)
     columns.update(

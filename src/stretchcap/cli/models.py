@@ -205,6 +205,8 @@ def strain(
     if model_file is not None:
         if len(files) > 1 or (files and values):
             raise StretchcapError("give readings either as values or as one READINGS.csv, not both")
+        if not files and not values:
+            raise StretchcapError("give readings: READINGS.csv or --capacitance-pf V [V ...]")
         if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
             raise StretchcapError("--model-file carries the model: drop the model options")
         from stretchcap.calibration import strain_from_model_file
