@@ -31,6 +31,7 @@ test-lowest:
 	rm -rf $(LOWEST)
 	$(PYTHON) -m venv $(LOWEST)
 	$(LOWEST)/bin/python -m pip install --quiet uv
+	rm -rf build/lib build/bdist.*  # setuptools would pack stale modules left there
 	$(LOWEST)/bin/python -m pip wheel --quiet --no-deps --wheel-dir $(LOWEST)/dist .
 	$(LOWEST)/bin/python -m uv pip install --quiet --python $(LOWEST)/bin/python \
 		--resolution lowest-direct "$$(ls $(LOWEST)/dist/stretchcap-*.whl)[test,fem,dask]"
