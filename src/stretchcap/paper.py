@@ -134,3 +134,19 @@ BOOTSTRAP_DRAWS = 200
 
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# sensor design (stretchcap.design, issue 17): our choices
+
+DESIGN_LENGTH_STEP = 1e-3
+"""Step of the gauge-length grid the design search walks [m] (ours: 1 mm, a cutter's step)."""
+
+DESIGN_WIDTH_STEP = 0.25e-3
+"""Step of the width grid the design search walks [m] (ours: 0.25 mm)."""
+
+DESIGN_STRAIN_POINTS = 31
+"""Strain points from 0 to the working strain at which a candidate's C(ε) is predicted and
+its linearity judged (ours: 31, every 5 % up to 150 %)."""
+
+DESIGN_NEAREST = 5
+"""Nearest candidates listed when no design meets the requirements (ours)."""

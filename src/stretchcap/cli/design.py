@@ -1,0 +1,218 @@
+"""``stretchcap design``: requirements in, the Pareto front of sensor dimensions out."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import click
+
+from stretchcap.cli._common import FORMAT, cli, emit
+from stretchcap.errors import StretchcapError
+
+MM, PF = 1e-3, 1e-12
+
+_COLUMNS = (
+    "length_mm",
+    "width_mm",
+    "thickness_mm",
+    "electrode_thickness_mm",
+    "active_area_mm2",
+    "c0_pf",
+    "gauge_factor",
+    "sensitivity_pf",
+    "strain_error_linear",
+)
+
+
+def _range(text: str, name: str, scale: float) -> tuple[float, float]:
+    parts = text.split(":")
+    try:
+        values = [float(p) * scale for p in parts]
+    except ValueError:
+        raise StretchcapError(f"{name} {text!r}: expected LOW:HIGH (or one number)") from None
+    if len(values) == 1:
+        values = values * 2
+    if len(values) != 2 or not values[0] <= values[1]:
+        raise StretchcapError(f"{name} {text!r}: expected LOW:HIGH with LOW <= HIGH")
+    return values[0], values[1]
+
+
+def _list(text: str, name: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(p) * MM for p in text.split(",") if p.strip())
+    except ValueError:
+        raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers [mm]") from None
+    if not values:
+        raise StretchcapError(f"{name} {text!r}: no value given")
+    return values
+
+
+def _stack_toml(stack: Any) -> str:
+    """STACK.toml text (DESIGN.md) of ``stack``: keys and units from the materials registry."""
+    from stretchcap.materials import MATERIALS
+
+    lines = []
+    for layer in stack.layers:
+        spec = MATERIALS[layer.material.name]
+        lines += ["[[layer]]", f"name = {json.dumps(layer.name)}"]
+        lines.append(f"thickness_mm = {layer.thickness / MM!r}")
+        lines.append(f"material = {json.dumps(layer.material.name)}")
+        for key, value in layer.material.parameters.items():
+            declared = spec.parameter(key)
+            if declared is None:
+                raise StretchcapError(f"layer {layer.name!r}: parameter {key!r} has no file key")
+            if isinstance(value, tuple):
+                converted = [declared.to_file(v) for v in value]
+                text = repr(converted[0]) if len(converted) == 1 else repr(converted)
+            else:
+                text = repr(declared.to_file(value))
+            lines.append(f"{declared.key} = {text}")
+        if layer.dielectric:
+            lines.append("dielectric = true")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _design_block(name: str, cand: Any, requirements: dict[str, Any]) -> str:
+    """A ``[designs.NAME]`` table for ``experiment.toml``, its prediction as comments."""
+    from stretchcap.virtual_lab.writers import toml_document
+
+    table = {
+        "length_mm": cand.length / MM,
+        "width_mm": cand.width / MM,
+        "thickness_mm": cand.thickness / MM,
+        "electrode_thickness_mm": cand.electrode_thickness / MM,
+        "eps_r": cand.eps_r,
+        "tab_length_mm": cand.tab_length / MM,
+        "transition_length_mm": cand.transition_length / MM,
+        "measure_poisson": True,
+    }
+    comments = [
+        "# designed by stretchcap design; predicted (not measured):",
+        f"#   c0_pf = {cand.c0 / PF:.4g}, gauge_factor = {cand.gauge_factor:.4g} "
+        f"at {requirements['sensitivity_strain']:g} strain, "
+        f"sensitivity_pf = {cand.sensitivity / PF:.4g} per unit strain, "
+        f"strain_error_linear = {cand.strain_error_linear:.4g} of full scale",
+        f"#   C(eps) [pF] at eps = {', '.join(f'{e:g}' for e in cand.strain[::5])}: "
+        + ", ".join(f"{c / PF:.4g}" for c in cand.capacitance[::5]),
+    ]
+    body = toml_document([(f"[designs.{name}]", table)], {}).lstrip("\n")
+    return "\n".join(comments) + "\n" + body
+
+
+def _write_out(out: str, name: str, cand: Any, stack: Any, result: Any) -> None:
+    from stretchcap._output import jsonable, write_text_atomic
+    from stretchcap.laminate import standard_stack
+
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    base = stack if stack is not None else standard_stack()
+    picked = _restack(base, cand.thickness, cand.electrode_thickness)
+    reqs = result.requirements.to_dict()
+    write_text_atomic(folder / "design.toml", _design_block(name, cand, reqs))
+    write_text_atomic(folder / "STACK.toml", _stack_toml(picked))
+    write_text_atomic(
+        folder / "design.json",
+        json.dumps(jsonable({"requirements": reqs, "design": name, **cand.to_dict()}), indent=1),
+    )
+
+
+def _restack(stack: Any, thickness: float, electrode: float) -> Any:
+    from stretchcap.laminate import Layer, Stack
+
+    return Stack(
+        tuple(
+            Layer(
+                layer.name, thickness if layer.dielectric else electrode, layer.material,
+                layer.dielectric,
+            )  # fmt: skip
+            for layer in stack.layers
+        )
+    )
+
+
+def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str, Any]) -> None:
+    if fmt == "json":
+        click.echo(
+            json.dumps(
+                {
+                    "requirements": reqs,
+                    **{k: v for k, v in extra.items() if k != "title"},
+                    "candidates": [c.to_dict() for c in cands],
+                },
+                allow_nan=False,
+            )
+        )
+        return
+    rows = [c.to_dict() for c in cands]
+    columns: dict[str, Any] = {"rank": list(range(1, len(rows) + 1))}
+    columns.update({k: [r[k] for r in rows] for k in _COLUMNS})
+    if any(r["violations"] for r in rows):
+        columns["violations"] = ["; ".join(r["violations"]) for r in rows]
+    emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None)
+
+
+@cli.command("design")
+@click.option("--c0-pf", "c0", help="Allowed C0 [pF], LOW:HIGH.")
+@click.option("--max-strain", type=float, default=1.5, show_default=True, help="Full scale [-].")
+@click.option("--length-mm", "length", default="20:120", show_default=True, help="LOW:HIGH.")
+@click.option("--width-mm", "width", default="3:15", show_default=True, help="LOW:HIGH.")
+@click.option("--thickness-mm", "thickness", default="0.36,0.6,1.1", show_default=True)
+@click.option("--electrode-thickness-mm", "electrode", default="0.2", show_default=True)
+@click.option("--min-sensitivity-pf", "min_s", type=float, help="ΔC per unit strain [pF].")
+@click.option("--min-gauge-factor", "min_gf", type=float)
+@click.option("--max-linearity-error", "max_lin", type=float, help="Fraction of full scale.")
+@click.option("--eps-r", type=float, help="Default: the paper's standard sensor at 50 pF.")
+@click.option("--no-fringe", is_flag=True, help="Leave out Palmer's fringe factor.")
+@click.option("--stack", "stack_file", type=click.Path(dir_okay=False), help="STACK.toml.")
+@click.option("--pick", type=int, default=1, show_default=True, help="Candidate to write.")
+@click.option("--name", default="designed", show_default=True, help="Design name for --out.")
+@click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
+@click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
+@click.option("--serve", is_flag=True, help="Interactive page (not built yet).")
+@FORMAT
+def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
+               eps_r, no_fringe, stack_file, pick, name, out, limit, serve, fmt) -> None:  # fmt: skip
+    """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
+    from stretchcap.design import InfeasibleDesign, Requirements, design
+    from stretchcap.laminate import Stack
+
+    if serve:
+        raise StretchcapError("--serve: the interactive page is not built yet (issue 17 item 3)")
+    if c0 is None:
+        raise StretchcapError("--c0-pf LOW:HIGH is required")
+    req = Requirements(
+        c0_range=_range(c0, "--c0-pf", PF),
+        max_strain=max_strain,
+        length_range=_range(length, "--length-mm", MM),
+        width_range=_range(width, "--width-mm", MM),
+        thicknesses=_list(thickness, "--thickness-mm"),
+        electrode_thicknesses=_list(electrode, "--electrode-thickness-mm"),
+        min_sensitivity=None if min_s is None else min_s * PF,
+        min_gauge_factor=min_gf,
+        max_linearity_error=max_lin,
+        eps_r=eps_r,
+        fringe=not no_fringe,
+    )
+    stack = Stack.from_toml(stack_file) if stack_file else None
+    source = "laminate" if stack is not None else "empirical (the paper's ratios)"
+    reqs = {**req.to_dict(), "ratios": source}
+    try:
+        result = design(req, stack)
+    except InfeasibleDesign as exc:
+        _emit_candidates(exc.nearest, fmt, reqs, {"feasible": False, "title": "nearest"})
+        raise
+    cands = result.candidates
+    if not 1 <= pick <= len(cands):
+        raise StretchcapError(f"--pick {pick}: the front has {len(cands)} candidates")
+    shown = cands if limit <= 0 or fmt != "table" else cands[:limit]
+    title = (
+        f"Pareto front: {len(cands)} of {result.n_feasible} feasible "
+        f"({result.n_geometries} geometries; ratios: {source})"
+    )
+    extra = {"n_geometries": result.n_geometries, "n_feasible": result.n_feasible}
+    _emit_candidates(shown, fmt, reqs, {**extra, "title": title})
+    if out:
+        _write_out(out, name, cands[pick - 1], stack, result)
