@@ -82,6 +82,7 @@ API_MODULES = {
         "laminate",
         "fem",
         "stats",
+        "design",
     ],
     "Lab files and frames": ["io", "measurement", "sync", "imaging", "calibration"],
     "Workflow": ["pipeline", "virtual_lab", "export", "report"],

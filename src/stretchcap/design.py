@@ -79,6 +79,8 @@ __all__ = [
     "stack_ratios",
     "predict_candidate",
     "plot_tradeoff",
+    "tradeoff",
+    "pareto_mask",
 ]
 
 RatioPair = tuple[NuLike, NuLike]
@@ -166,9 +168,7 @@ class Requirements:
     def __post_init__(self) -> None:
         lo, hi = self.c0_range
         if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
-            raise StretchcapError(
-                f"c0 range {lo * 1e12:g}:{hi * 1e12:g} pF: need 0 <= low <= high"
-            )
+            raise StretchcapError(f"c0 range {lo * 1e12:g}:{hi * 1e12:g} pF: need 0 <= low <= high")
         if not (np.isfinite(self.max_strain) and 0 < self.max_strain < 4):
             raise StretchcapError(f"max strain {self.max_strain!r} must be in (0, 4)")
         for name in ("thicknesses", "electrode_thicknesses"):
@@ -205,7 +205,9 @@ class Requirements:
             "width_mm": [v * mm for v in self.width_range],
             "thickness_mm": [v * mm for v in self.thicknesses],
             "electrode_thickness_mm": [v * mm for v in self.electrode_thicknesses],
-            "min_sensitivity_pf": None if self.min_sensitivity is None else self.min_sensitivity * pf,
+            "min_sensitivity_pf": None
+            if self.min_sensitivity is None
+            else self.min_sensitivity * pf,
             "min_gauge_factor": self.min_gauge_factor,
             "max_linearity_error": self.max_linearity_error,
             "eps_r": self.permittivity,
@@ -622,7 +624,9 @@ def tradeoff(
     out = {}
     for t in requirements.thicknesses:
         for te in requirements.electrode_thicknesses:
-            c = predict_candidate(requirements, paper.STANDARD_LENGTH, paper.STANDARD_WIDTH, t, te, ratios)
+            c = predict_candidate(
+                requirements, paper.STANDARD_LENGTH, paper.STANDARD_WIDTH, t, te, ratios
+            )
             out[(t, te)] = (c.gauge_factor, c.strain_error_linear)
     return out
 
@@ -636,10 +640,16 @@ def plot_tradeoff(requirements: Requirements, ratios: RatioSource = None):
     """
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    for (t, te), (gf, lin) in tradeoff(requirements, ratios).items():
-        ax.plot(100 * lin, gf, "o")
-        ax.annotate(f"t {t * 1e3:g} / e {te * 1e3:g} mm", (100 * lin, gf), fontsize=7)
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    trade = tradeoff(requirements, ratios)
+    for te in requirements.electrode_thicknesses:
+        pts = sorted((t, v) for (t, e), v in trade.items() if e == te)
+        lin = [100 * v[1] for _, v in pts]
+        gf = [v[0] for _, v in pts]
+        ax.plot(lin, gf, "o-", label=f"electrodes {te * 1e3:g} mm")
+        for (t, _), x, y in zip(pts, lin, gf, strict=True):
+            ax.annotate(f"{t * 1e3:g}", (x, y), textcoords="offset points", xytext=(4, -9))
+    ax.legend(title="labels: dielectric [mm]", fontsize=8)
     ax.set_xlabel("strain error of a linear readout [% of full scale]")
     ax.set_ylabel(f"gauge factor at ε = {requirements.strain_for_sensitivity:g}")
     ax.set_title("Sensitivity against linearity (laminate model)")

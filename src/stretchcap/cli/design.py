@@ -125,7 +125,9 @@ def _restack(stack: Any, thickness: float, electrode: float) -> Any:
     return Stack(
         tuple(
             Layer(
-                layer.name, thickness if layer.dielectric else electrode, layer.material,
+                layer.name,
+                thickness if layer.dielectric else electrode,
+                layer.material,
                 layer.dielectric,
             )  # fmt: skip
             for layer in stack.layers
