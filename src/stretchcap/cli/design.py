@@ -156,6 +156,23 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
     emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None)
 
 
+def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None:
+    from stretchcap.design import page
+
+    if snapshot:
+        page.snapshot(snapshot, req)
+        click.echo(f"wrote {snapshot}", err=True)
+    if serve:
+
+        def ready(server: Any) -> None:
+            click.echo(f"serving http://127.0.0.1:{server.port}/ (Ctrl-C stops)", err=True)
+
+        try:
+            page.serve(req, port, ready)
+        except KeyboardInterrupt:
+            pass
+
+
 @cli.command("design")
 @click.option("--c0-pf", "c0", help="Allowed C0 [pF], LOW:HIGH.")
 @click.option("--max-strain", type=float, default=1.5, show_default=True, help="Full scale [-].")
@@ -173,16 +190,19 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
 @click.option("--name", default="designed", show_default=True, help="Design name for --out.")
 @click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
 @click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
-@click.option("--serve", is_flag=True, help="Interactive page (not built yet).")
+@click.option("--serve", is_flag=True, help="Serve the interactive page on 127.0.0.1.")
+@click.option("--port", type=int, help="Port for --serve (default: a free one).")
+@click.option("--snapshot", type=click.Path(dir_okay=False), help="Save the page as HTML.")
 @FORMAT
 def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
-               eps_r, no_fringe, stack_file, pick, name, out, limit, serve, fmt) -> None:  # fmt: skip
+               eps_r, no_fringe, stack_file, pick, name, out, limit, serve, port, snapshot,
+               fmt) -> None:  # fmt: skip
     """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
     from stretchcap.design import InfeasibleDesign, Requirements, design
     from stretchcap.laminate import Stack
 
-    if serve:
-        raise StretchcapError("--serve: the interactive page is not built yet (issue 17 item 3)")
+    if c0 is None and (serve or snapshot):
+        c0 = "40:60"  # the page draws the requirements; these are only its default band
     if c0 is None:
         raise StretchcapError("--c0-pf LOW:HIGH is required")
     req = Requirements(
@@ -198,6 +218,9 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
         eps_r=eps_r,
         fringe=not no_fringe,
     )
+    if serve or snapshot:
+        _page(req, serve, port, snapshot)
+        return
     stack = Stack.from_toml(stack_file) if stack_file else None
     source = "laminate" if stack is not None else "empirical (the paper's ratios)"
     reqs = {**req.to_dict(), "ratios": source}
