@@ -134,3 +134,22 @@ BOOTSTRAP_DRAWS = 200
 
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# validity (issue 12): fits, gauge uncertainty (ours)
+
+FIT_STARTS = 24
+"""Starts of a multi-start fit of a model with more than two parameters (ours: 24; the
+first is the registry's guess, the others random, reproducible from the seed)."""
+
+FIT_STRESS_FLOOR = 0.05
+"""Floor of the relative stress residual, a fraction of the mode's largest stress (ours: 5 %)."""
+
+FIT_START_ALPHA = 10.0
+"""Random Ogden/hyperfoam starts draw α_p from [−10, 10] (ours)."""
+
+FIT_START_MODULUS = 5.0
+"""Random starts draw moduli from ±5 × the small-strain estimate of μ0 (ours)."""
+
+FIT_AT_BOUND_RTOL = 1e-6
+"""A fitted parameter within this fraction of its range from a bound is "at a bound" (ours)."""

@@ -28,7 +28,9 @@ Uniaxial tension with free lateral faces (:func:`uniaxial`) has
 :math:`\lambda_2 = \lambda_3 = \lambda^{-1/2}` when incompressible; otherwise the lateral
 stretch solves :math:`\partial W/\partial\lambda_2 = 0` (by isotropy both lateral stretches
 are equal). :func:`fit` fits any registered model (:data:`MODELS`) to uniaxial data,
-optionally with measured lateral strains, and checks Drucker stability.
+optionally with measured lateral strains; :func:`fit_modes` fits uniaxial, equibiaxial and
+pure-shear data jointly (multi-start for models of more than two parameters); both check
+Drucker stability in every mode (:func:`stability_by_mode`).
 
 One registry (:mod:`~stretchcap.materials.registry`) declares every parameter once, with its
 name, file key, unit and bounds (:class:`Parameter`): :data:`MATERIALS` (the models by the
@@ -43,12 +45,14 @@ uniaxial response, stability) and :mod:`~stretchcap.materials.fitting`.
 
 from __future__ import annotations
 
-from stretchcap.materials.fitting import FitResult, fit
+from stretchcap.materials.fitting import FIT_FLAGS, FitResult, fit, fit_modes
 from stretchcap.materials.loading import (
+    MODES,
     UniaxialResponse,
     check_stability,
     loading_mode,
     secant_modulus,
+    stability_by_mode,
     uniaxial,
 )
 from stretchcap.materials.models import (
@@ -96,4 +100,8 @@ __all__ = [
     "check_stability",
     "FitResult",
     "fit",
+    "fit_modes",
+    "FIT_FLAGS",
+    "MODES",
+    "stability_by_mode",
 ]

@@ -1,62 +1,107 @@
-"""Fitting a strain-energy model to uniaxial data (optionally with lateral strains)."""
+"""Fitting a strain-energy model to one or several loading modes (optionally with lateral
+strains): multi-start least squares, flags for parameters on a bound and failed fits."""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
 
+from stretchcap import paper
 from stretchcap.errors import StretchcapError
-from stretchcap.materials.loading import check_stability, uniaxial
+from stretchcap.materials.loading import MODES, loading_mode, stability_by_mode
 from stretchcap.materials.models import Material
 from stretchcap.materials.registry import MODELS, FitModel
 
-__all__ = ["FitResult", "fit"]
+__all__ = ["FitResult", "fit", "fit_modes", "FIT_FLAGS"]
+
+FIT_FLAGS = {
+    "parameter-at-bound": "a fitted parameter ended on (or within 1e-6 of the range of) a bound",
+    "not-converged": "the best least-squares run stopped without meeting its tolerances",
+}
+"""The flags a :class:`FitResult` may carry, with what each means."""
 
 
 @dataclass(frozen=True)
 class FitResult:
-    """Result of :func:`fit`.
+    """Result of :func:`fit` and :func:`fit_modes`.
 
     Attributes
     ----------
     model : str
+    modes : list of str
+        The fitted loading modes.
     parameters, stderr : dict
         Fitted values and standard errors from the Jacobian (moduli [Pa]).
-    median_relative_error : float
-        Median of ``|P_fit − P| / |P|`` over the points with P ≠ 0 [-].
+    median_relative_error : float or dict
+        Median of ``|P_fit − P| / |P|`` over the points with P ≠ 0 [-]: a number for one
+        mode, mode → number for several.
+    median_relative_error_by_mode : dict
+        Mode → median relative error [-], always a mapping.
     max_relative_error : float
+        Largest relative error over every fitted point [-].
     lateral_rms : float or None
         RMS error of the lateral strain when lateral strains were fitted [-].
     stable : bool
-        Drucker-stable up to ``stability_checked_to`` (2× the largest fitted stretch).
+        Drucker-stable in uniaxial, equibiaxial and pure-shear tension (and uniaxial
+        compression) up to ``stability_checked_to``.
     stability_limit : float
         Largest stretch up to which every checked mode is stable [-].
+    stability_by_mode : dict
+        Mode → the largest stretch up to which that mode is stable [-].
     stability_checked_to : float
+        ``stability_factor`` × the largest fitted stretch [-].
     n_points : int
+    cost : float
+        Half the sum of squared (weighted, relative) residuals of the best start.
+    starts : int
+        Least-squares starts tried (the first from the registry's guess or ``p0``).
+    seed : int
+        Seed of the random starts.
+    flags : list of str
+        Keys of :data:`FIT_FLAGS` that apply (``parameter-at-bound``, ``not-converged``).
     success : bool
     message : str
     """
 
     model: str
+    modes: list[str]
     parameters: dict[str, float]
     stderr: dict[str, float]
-    median_relative_error: float
+    median_relative_error: float | dict[str, float]
+    median_relative_error_by_mode: dict[str, float]
     max_relative_error: float
     lateral_rms: float | None
     stable: bool
     stability_limit: float
+    stability_by_mode: dict[str, float]
     stability_checked_to: float
     n_points: int
+    cost: float
+    starts: int
+    seed: int
+    flags: list[str]
     success: bool
     message: str
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class _Block:
+    """One loading mode's data: stretch λ, nominal stress P [Pa], lateral strain, weight."""
+
+    mode: str
+    stretch: np.ndarray
+    stress: np.ndarray
+    lateral: np.ndarray | None
+    weight: float
 
 
 def _validate_series(name: str, values: Any, n: int | None = None) -> np.ndarray:
@@ -91,13 +136,12 @@ def fit(
     *,
     p0: Sequence[float] | None = None,
     stability_factor: float = 2.0,
+    starts: int | None = None,
+    seed: int = paper.SEED,
 ) -> tuple[Material, FitResult]:
     """Fit a hyperelastic model to uniaxial nominal stress, optionally with lateral strains.
 
-    Least squares (``scipy.optimize.least_squares``, trust-region reflective with bounds) on
-    the relative stress error with a floor of 5 % of the largest stress, so that the small-
-    strain points count as much as the large ones; measured lateral strains (which identify
-    the compressibility) enter as a second block of residuals scaled by their own range.
+    The uniaxial case of :func:`fit_modes`; see there for the method.
 
     Parameters
     ----------
@@ -112,9 +156,14 @@ def fit(
     lateral_strain : array_like, optional
         Engineering lateral strain λ2 − 1 [-] at the same points.
     p0 : sequence of float, optional
-        Initial parameters in the order of ``MODELS[model].names``.
+        Initial parameters in the order of ``MODELS[model].names`` (the first start).
     stability_factor : float
         Drucker stability is checked up to this times the largest fitted stretch.
+    starts : int, optional
+        Least-squares starts; default :data:`~stretchcap.paper.FIT_STARTS` for models with
+        more than two parameters, else 1.
+    seed : int
+        Seed of the random starts.
 
     Returns
     -------
@@ -122,121 +171,273 @@ def fit(
         The fitted model.
     result : FitResult
     """
+    eps = _validate_series("strain", strain)
+    data = {"uniaxial": (1 + eps, stress, lateral_strain)}
+    return fit_modes(
+        model, data, p0=p0, stability_factor=stability_factor, starts=starts, seed=seed
+    )
+
+
+def fit_modes(
+    model: str,
+    data: Mapping[str, Sequence[Any]],
+    *,
+    weights: Mapping[str, float] | None = None,
+    p0: Sequence[float] | None = None,
+    stability_factor: float = 2.0,
+    starts: int | None = None,
+    seed: int = paper.SEED,
+) -> tuple[Material, FitResult]:
+    """Fit a hyperelastic model jointly to uniaxial, equibiaxial and pure-shear data.
+
+    Least squares (``scipy.optimize.least_squares``, trust-region reflective with bounds) on
+    the relative stress error with a floor of :data:`~stretchcap.paper.FIT_STRESS_FLOOR` of
+    each mode's largest stress, so that the small-strain points count as much as the large
+    ones; each mode's block is scaled by √(weight / points) so that a mode's weight, not its
+    number of points, sets its share. Measured lateral strains (uniaxial only: they identify
+    the compressibility) enter as a further block scaled by their own range. Models with more
+    than two parameters are started ``starts`` times (the guess, then random starts drawn
+    with ``seed``: moduli within ±:data:`~stretchcap.paper.FIT_START_MODULUS` × the
+    small-strain μ0, α within ±:data:`~stretchcap.paper.FIT_START_ALPHA`) and the lowest
+    cost wins. A parameter ending on a bound, or a best run that did not converge, is
+    flagged (:data:`FIT_FLAGS`) and warned about (``UserWarning``).
+
+    Parameters
+    ----------
+    model : str
+        A key of :data:`MODELS`.
+    data : mapping
+        Mode (``uniaxial``, ``equibiaxial``, ``pure-shear``) → ``(stretch, stress)`` or
+        ``(stretch, stress, lateral_strain)``: stretch λ [-] strictly increasing, nominal
+        stress [Pa], lateral engineering strain [-] (uniaxial only; None for none).
+    weights : mapping, optional
+        Mode → weight (default 1 each).
+    p0, stability_factor, starts, seed
+        As in :func:`fit`.
+
+    Returns
+    -------
+    material : Material
+    result : FitResult
+    """
     if model not in MODELS:
         raise StretchcapError(f"invalid model selection {model!r}; valid: {', '.join(MODELS)}")
     spec = MODELS[model]
-    eps, p, lat = _fit_data(model, spec, strain, stress, lateral_strain)
-    scale = float(np.max(np.abs(p)))
-    x0, sx = _start(spec, eps, p, scale, p0)
-    lower, upper = np.array(spec.lower), np.array(spec.upper)
-    sol = least_squares(
-        _residuals(spec, eps, p, lat, scale),
-        np.clip(x0, lower, upper),
-        bounds=(lower, upper),
-        x_scale=sx,
-    )
-    return _fit_result(model, spec, sol, eps, p, lat, stability_factor)
+    blocks = _blocks(model, spec, data, weights or {})
+    n_starts = starts if starts is not None else (paper.FIT_STARTS if len(spec.names) > 2 else 1)
+    if n_starts < 1:
+        raise StretchcapError(f"starts must be >= 1 (got {n_starts})")
+    residuals = _residuals(spec, blocks)
+    mu0 = _mu0(blocks)
+    bounds = (spec.lower, spec.upper)
+
+    def solve(x0: np.ndarray, max_nfev: int | None) -> Any:
+        sx = np.where(np.abs(x0) > 0, np.abs(x0), 1.0)
+        return least_squares(residuals, x0, bounds=bounds, x_scale=sx, max_nfev=max_nfev)
+
+    # a short run from every start, then the three lowest polished to convergence
+    short = 40 * len(spec.names) if n_starts > 1 else None
+    runs = sorted((solve(x0, short) for x0 in _starts(spec, mu0, p0, n_starts, seed)), key=_cost)
+    polish = 300 * len(spec.names)
+    best = min((solve(r.x, polish) for r in runs[:3]) if n_starts > 1 else runs[:1], key=_cost)
+    return _fit_result(model, spec, best, blocks, stability_factor, n_starts, seed)
 
 
-def _fit_data(
-    model: str, spec: FitModel, strain: Any, stress: Any, lateral_strain: Any
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """The validated strain, stress and lateral strain of :func:`fit`, refused with the column."""
-    eps = _validate_series("strain", strain)
-    p = _validate_series("stress", stress, eps.size)
-    lat = (
-        None
-        if lateral_strain is None
-        else _validate_series("lateral_strain", lateral_strain, eps.size)
-    )
-    if spec.needs_lateral and lat is None:
+def _cost(sol: Any) -> float:
+    return float(sol.cost)
+
+
+def _blocks(
+    model: str, spec: FitModel, data: Mapping[str, Sequence[Any]], weights: Mapping[str, float]
+) -> list[_Block]:
+    """The validated blocks of :func:`fit_modes`, refused with the mode and column."""
+    if not data:
+        raise StretchcapError("no loading mode to fit")
+    unknown = (set(data) | set(weights)) - set(MODES)
+    if unknown:
+        raise StretchcapError(
+            f"invalid loading mode {sorted(unknown)[0]!r}; valid: {', '.join(MODES)}"
+        )
+    blocks = [
+        _block(model, spec, mode, v, float(weights.get(mode, 1.0))) for mode, v in data.items()
+    ]
+    n_points = sum(b.stretch.size for b in blocks)
+    n_par = len(spec.names)
+    if n_points < n_par + 1:
+        raise StretchcapError(
+            f"column 'strain': {n_points} points are too few to fit {n_par} parameters of {model!r}"
+        )
+    has_lateral = any(b.lateral is not None for b in blocks)
+    if spec.needs_lateral and not has_lateral:
         raise StretchcapError(
             f"model {model!r} has a Poisson's ratio that axial data cannot identify: "
             "give lateral strains"
         )
-    n_par = len(spec.names)
-    if eps.size < n_par + 1:
-        raise StretchcapError(
-            f"column 'strain': {eps.size} points are too few to fit {n_par} parameters of {model!r}"
-        )
-    steps = np.diff(eps)
+    return blocks
+
+
+def _block(model: str, spec: FitModel, mode: str, values: Sequence[Any], weight: float) -> _Block:
+    """One mode's validated data."""
+    if len(values) not in (2, 3):
+        raise StretchcapError(f"{mode}: give (stretch, stress) or (stretch, stress, lateral)")
+    lam = _validate_series(f"{mode} stretch", values[0])
+    p = _validate_series(f"{mode} stress", values[1], lam.size)
+    raw_lat = values[2] if len(values) == 3 else None
+    lat = None if raw_lat is None else _validate_series("lateral_strain", raw_lat, lam.size)
+    if lat is not None and mode != "uniaxial":
+        raise StretchcapError(f"{mode}: lateral strains are fitted in uniaxial tension only")
+    if lam.size == 0:
+        raise StretchcapError(f"{mode}: no data points")
+    steps = np.diff(lam)
     if np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise StretchcapError(
-            f"column 'strain' must increase strictly: row {i} has {eps[i]:.6g} after {eps[i - 1]:.6g}"
+            f"column 'strain' must increase strictly: {mode} row {i} has strain "
+            f"{lam[i] - 1:.6g} after {lam[i - 1] - 1:.6g}"
         )
-    if np.any(eps <= -1):
-        raise StretchcapError(f"column 'strain': value {eps.min():.6g} <= -1")
+    if np.any(lam <= 0):
+        raise StretchcapError(f"column 'strain': {mode} value {lam.min() - 1:.6g} <= -1")
     if not float(np.max(np.abs(p))) > 0:
-        raise StretchcapError("column 'stress': all values are zero")
-    return eps, p, lat
+        raise StretchcapError(f"column 'stress': all {mode} values are zero")
+    if not (np.isfinite(weight) and weight > 0):
+        raise StretchcapError(f"weight of {mode} must be > 0 (got {weight})")
+    return _Block(mode, lam, p, lat, weight)
 
 
-def _start(
-    spec: FitModel, eps: np.ndarray, p: np.ndarray, scale: float, p0: Sequence[float] | None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Initial parameters (from the small-strain slope: μ0 ≈ E/3) and their scales."""
+def _mu0(blocks: list[_Block]) -> float:
+    """Initial shear modulus from the small-strain slope of the first block (μ0 ≈ E/3) [Pa]."""
+    b = blocks[0]
+    eps, p = b.stretch - 1, b.stress
     small = eps > 0
+    scale = float(np.max(np.abs(p)))
     mu0 = float(np.median(p[small][:5] / eps[small][:5])) / 3 if small.any() else scale / 3
-    x0 = np.asarray(p0, dtype=float) if p0 is not None else spec.guess(abs(mu0) or scale)
-    sx = np.where(np.abs(x0) > 0, np.abs(x0), 1.0)
-    return x0, sx
+    return abs(mu0) or scale
 
 
-def _residuals(
-    spec: FitModel, eps: np.ndarray, p: np.ndarray, lat: np.ndarray | None, scale: float
-) -> Callable[[np.ndarray], np.ndarray]:
-    """Relative stress residuals (floor 5 % of the largest stress), then lateral strains."""
-    weight = 1 / (np.abs(p) + 0.05 * scale)
-    lat_scale = None if lat is None else max(float(np.max(np.abs(lat))), 1e-3)
+def _starts(
+    spec: FitModel, mu0: float, p0: Sequence[float] | None, n: int, seed: int
+) -> list[np.ndarray]:
+    """The first start (``p0`` or the guess) and ``n − 1`` random valid ones, clipped to bounds."""
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    first = np.asarray(p0, dtype=float) if p0 is not None else spec.guess(mu0)
+    out = [np.clip(first, lower, upper)]
+    rng = np.random.default_rng(seed)
+    tries = 0
+    while len(out) < n and tries < 100 * n:
+        tries += 1
+        x = np.array([_draw(rng, p, mu0) for p in spec.parameters])
+        x = np.clip(x, lower, upper)
+        try:
+            spec.build(x)
+        except StretchcapError:
+            continue
+        out.append(x)
+    return out
+
+
+def _draw(rng: np.random.Generator, parameter: Any, mu0: float) -> float:
+    """One random start value of a declared parameter."""
+    lo, hi = parameter.bounds
+    if parameter.unit == "Pa":
+        m = paper.FIT_START_MODULUS * mu0
+        return float(rng.uniform(max(lo, -m), min(hi, m)))
+    if parameter.name.startswith("alpha"):
+        a = paper.FIT_START_ALPHA
+        return float(rng.choice([-1, 1]) * rng.uniform(0.1, a))
+    return float(rng.uniform(max(lo, -0.5), min(hi, 0.45)))  # a Poisson's ratio
+
+
+def _block_residual(mat: Material, b: _Block) -> np.ndarray:
+    """Weighted relative stress residuals of one block, then its lateral strains."""
+    x, stress = loading_mode(mat, b.mode, b.stretch)
+    scale = float(np.max(np.abs(b.stress)))
+    share = np.sqrt(b.weight / b.stretch.size)
+    r = (stress - b.stress) / (np.abs(b.stress) + paper.FIT_STRESS_FLOOR * scale) * share
+    if b.lateral is not None:
+        lat_scale = max(float(np.max(np.abs(b.lateral))), 1e-3)
+        r = np.concatenate([r, (x - 1 - b.lateral) / lat_scale * share])
+    return r
+
+
+def _residuals(spec: FitModel, blocks: list[_Block]) -> Callable[[np.ndarray], np.ndarray]:
+    """Residuals of every block, stacked; a large constant where the model is undefined."""
+    size = sum(b.stretch.size * (1 if b.lateral is None else 2) for b in blocks)
 
     def residuals(x):
         try:
             mat = spec.build(x)
-            resp = uniaxial(mat, eps)
+            with np.errstate(all="ignore"):
+                r = np.concatenate([_block_residual(mat, b) for b in blocks])
         except StretchcapError:
-            return np.full(eps.size + (0 if lat is None else eps.size), 1e3)
-        r = (resp.nominal_stress - p) * weight
-        if lat is not None:
-            r = np.concatenate([r, (resp.lateral_strain - lat) / lat_scale])
+            return np.full(size, 1e3)
         return np.nan_to_num(r, nan=1e3, posinf=1e3, neginf=-1e3)
 
     return residuals
+
+
+def _flags(spec: FitModel, sol: Any) -> list[str]:
+    """The :data:`FIT_FLAGS` of a least-squares solution, each warned about."""
+    flags = []
+    lower, upper = np.array(spec.lower), np.array(spec.upper)
+    span = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
+    tol = paper.FIT_AT_BOUND_RTOL * span
+    at = (sol.active_mask != 0) | (np.abs(sol.x - lower) <= tol) | (np.abs(upper - sol.x) <= tol)
+    if np.any(at):
+        names = [n for n, a in zip(spec.names, at, strict=True) if a]
+        flags.append("parameter-at-bound")
+        warnings.warn(f"fit: parameter(s) {', '.join(names)} ended on a bound", stacklevel=4)
+    if sol.status <= 0:
+        flags.append("not-converged")
+        warnings.warn(f"fit did not converge: {sol.message}", stacklevel=4)
+    return flags
 
 
 def _fit_result(
     model: str,
     spec: FitModel,
     sol: Any,
-    eps: np.ndarray,
-    p: np.ndarray,
-    lat: np.ndarray | None,
+    blocks: list[_Block],
     stability_factor: float,
+    starts: int,
+    seed: int,
 ) -> tuple[Material, FitResult]:
-    """The fitted material and its :class:`FitResult` from the least-squares solution."""
-    n_par = len(spec.names)
+    """The fitted material and its :class:`FitResult` from the best least-squares solution."""
     material = spec.build(sol.x)
-    resp = uniaxial(material, eps)
-    nz = p != 0
-    rel = np.abs(resp.nominal_stress[nz] - p[nz]) / np.abs(p[nz])
-    dof = max(sol.fun.size - n_par, 1)
-    s2 = 2 * sol.cost / dof
-    err = _standard_errors(sol.jac, s2, sol.active_mask)
-    check_to = stability_factor * float(1 + eps.max())
-    stable, limit = check_stability(material, check_to)
-    lat_rms = None if lat is None else float(np.sqrt(np.mean((resp.lateral_strain - lat) ** 2)))
+    errors: dict[str, float] = {}
+    rel_all, lat_rms = [], None
+    for b in blocks:
+        x, stress = loading_mode(material, b.mode, b.stretch)
+        nz = b.stress != 0
+        rel = np.abs(stress[nz] - b.stress[nz]) / np.abs(b.stress[nz])
+        errors[b.mode] = float(np.median(rel))
+        rel_all.append(rel)
+        if b.lateral is not None:
+            lat_rms = float(np.sqrt(np.mean((x - 1 - b.lateral) ** 2)))
+    dof = max(sol.fun.size - len(spec.names), 1)
+    err = _standard_errors(sol.jac, 2 * sol.cost / dof, sol.active_mask)
+    check_to = stability_factor * max(float(b.stretch.max()) for b in blocks)
+    by_mode = stability_by_mode(material, check_to)
+    limit = min(by_mode.values())
+    flags = _flags(spec, sol)
     result = FitResult(
         model=model,
+        modes=[b.mode for b in blocks],
         parameters=dict(zip(spec.names, map(float, sol.x), strict=True)),
         stderr=dict(zip(spec.names, map(float, err), strict=True)),
-        median_relative_error=float(np.median(rel)),
-        max_relative_error=float(np.max(rel)),
+        median_relative_error=errors if len(errors) > 1 else next(iter(errors.values())),
+        median_relative_error_by_mode=errors,
+        max_relative_error=float(np.max(np.concatenate(rel_all))),
         lateral_rms=lat_rms,
-        stable=bool(stable),
+        stable=bool(limit >= check_to),
         stability_limit=float(limit),
+        stability_by_mode=by_mode,
         stability_checked_to=check_to,
-        n_points=int(eps.size),
-        success=bool(sol.success),
+        n_points=int(sum(b.stretch.size for b in blocks)),
+        cost=float(sol.cost),
+        starts=starts,
+        seed=seed,
+        flags=flags,
+        success=bool(sol.success) and "not-converged" not in flags,
         message=str(sol.message),
     )
     return material, result

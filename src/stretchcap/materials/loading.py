@@ -15,7 +15,18 @@ from scipy.optimize import brentq
 from stretchcap.errors import ConvergenceError, StretchcapError
 from stretchcap.materials.models import Material
 
-__all__ = ["loading_mode", "UniaxialResponse", "uniaxial", "secant_modulus", "check_stability"]
+MODES = ("uniaxial", "equibiaxial", "pure-shear")
+"""The homogeneous loading modes with a free third direction."""
+
+__all__ = [
+    "MODES",
+    "stability_by_mode",
+    "loading_mode",
+    "UniaxialResponse",
+    "uniaxial",
+    "secant_modulus",
+    "check_stability",
+]
 
 
 def _mode_stretches(mode: str, lam: np.ndarray, x: np.ndarray):
@@ -157,11 +168,44 @@ def secant_modulus(material: Material, strain: float = 0.1) -> float:
     return float(uniaxial(material, strain).nominal_stress / strain)
 
 
+def stability_by_mode(material: Material, max_stretch: float, n: int = 200) -> dict[str, float]:
+    """Drucker stability per mode: the largest stretch up to which dP1/dλ > 0.
+
+    Checked on a grid of ``n`` stretches from λ = 1 to ``max_stretch`` in uniaxial,
+    equibiaxial and pure-shear tension, and in uniaxial compression to λ = 1/√max_stretch
+    (the uniaxial counterpart of equibiaxial tension).
+
+    Returns
+    -------
+    dict
+        ``uniaxial``, ``equibiaxial``, ``pure-shear``, ``uniaxial-compression`` → the
+        largest stretch (compression: its equibiaxial-equivalent 1/λ²) up to which the mode
+        is stable [-]; ``max_stretch`` where it is stable throughout, 1 where it fails at once.
+    """
+    tension = np.linspace(1.0, max_stretch, n)
+    out: dict[str, float] = {}
+    for key, mode, lam in [
+        ("uniaxial", "uniaxial", tension),
+        ("equibiaxial", "equibiaxial", tension),
+        ("pure-shear", "pure-shear", tension),
+        ("uniaxial-compression", "uniaxial", np.linspace(1.0, 1 / np.sqrt(max_stretch), n)),
+    ]:
+        try:
+            _, p = loading_mode(material, mode, lam)
+        except ConvergenceError:
+            out[key] = 1.0
+            continue
+        dp = np.diff(p) / np.diff(lam)
+        bad = np.flatnonzero(~(dp > 0))
+        at = float(lam[bad[0]]) if bad.size else float(lam[-1])
+        out[key] = float(max_stretch) if not bad.size else (at if at >= 1 else 1 / at**2)
+    return out
+
+
 def check_stability(material: Material, max_stretch: float, n: int = 200) -> tuple[bool, float]:
     """Drucker stability: dP1/dλ > 0 in uniaxial, equibiaxial and pure-shear tension.
 
-    Checked on a grid from λ = 1 to ``max_stretch`` in each mode, and in uniaxial
-    compression to λ = 1/√max_stretch (the uniaxial counterpart of equibiaxial tension).
+    Checked as in :func:`stability_by_mode`.
 
     Returns
     -------
@@ -171,21 +215,5 @@ def check_stability(material: Material, max_stretch: float, n: int = 200) -> tup
         The largest uniaxial-equivalent stretch up to which it is stable [-]
         (``max_stretch`` when stable).
     """
-    tension = np.linspace(1.0, max_stretch, n)
-    limit = float(max_stretch)
-    for mode, lam in [
-        ("uniaxial", tension),
-        ("pure-shear", tension),
-        ("equibiaxial", tension),
-        ("uniaxial", np.linspace(1.0, 1 / np.sqrt(max_stretch), n)),
-    ]:
-        try:
-            _, p = loading_mode(material, mode, lam)
-        except ConvergenceError:
-            return False, float(lam[0])
-        dp = np.diff(p) / np.diff(lam)
-        bad = np.flatnonzero(~(dp > 0))
-        if bad.size:
-            at = lam[bad[0]]
-            limit = min(limit, float(at if at >= 1 else 1 / at**2))
+    limit = min(stability_by_mode(material, max_stretch, n).values())
     return limit >= max_stretch, limit
