@@ -19,16 +19,48 @@ from stretchcap.errors import StretchcapError
     help="neo-hookean, mooney-rivlin, yeoh, ogden1..ogden3; compressible-neo-hookean, "
     "hyperfoam (need a lateral_strain column), blatz-ko.",
 )
+@click.option(
+    "--modes",
+    default="uniaxial",
+    show_default=True,
+    help="Comma-separated loading modes fitted jointly: uniaxial, equibiaxial, pure-shear "
+    "(Treloar.txt has all three).",
+)
+@click.option(
+    "--starts",
+    type=int,
+    default=None,
+    help="Least-squares starts (default 24 for models of more than two parameters, else 1).",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option("--area-mm2", type=float, default=None, help="Bluehill log: cross-section [mm²].")
+@click.option(
+    "--gauge-length-mm", type=float, default=None, help="Bluehill log: gauge length [mm]."
+)
 @FORMAT
-def fit_material_cmd(data: str, model: str, fmt: str) -> None:
-    """Fit a hyperelastic model to uniaxial DATA (CSV: strain, stress_mpa[, lateral_strain]; or SRMD)."""
-    from stretchcap.io import read_uniaxial
-    from stretchcap.materials import field_units, fit
+def fit_material_cmd(
+    data: str,
+    model: str,
+    modes: str,
+    starts: int | None,
+    seed: int,
+    area_mm2: float | None,
+    gauge_length_mm: float | None,
+    fmt: str,
+) -> None:
+    """Fit a hyperelastic model to DATA: Treloar.txt, an SRMD file, a raw Bluehill log or a
+    CSV (strain, stress_mpa[, lateral_strain])."""
+    import warnings
 
-    table, _ = read_uniaxial(data)
-    lateral = table["lateral_strain"].to_numpy() if "lateral_strain" in table else None
+    from stretchcap.io import read_fit_data
+    from stretchcap.materials import field_units, fit_modes
+
+    wanted = [m.strip() for m in modes.split(",") if m.strip()]
+    table, _ = read_fit_data(data, wanted, area_mm2=area_mm2, gauge_length_mm=gauge_length_mm)
     try:
-        _, result = fit(model, table["strain"].to_numpy(), table["stress_pa"].to_numpy(), lateral)
+        with warnings.catch_warnings():  # the flags say it, once, in the output
+            warnings.simplefilter("ignore", UserWarning)
+            _, result = fit_modes(model, table, starts=starts, seed=seed)
     except StretchcapError as exc:
         raise StretchcapError(f"{data}: {exc}") from None
     obj = result.to_dict()
@@ -38,6 +70,7 @@ def fit_material_cmd(data: str, model: str, fmt: str) -> None:
         click.echo(json.dumps({k: jsonable(v) for k, v in obj.items()}))
         return
     names = list(obj["parameters"])
+    errors = ", ".join(f"{m} {e:.3g}" for m, e in result.median_relative_error_by_mode.items())
     emit(
         {
             "parameter": names,
@@ -46,9 +79,10 @@ def fit_material_cmd(data: str, model: str, fmt: str) -> None:
         },
         fmt,
         {
-            "title": f"{model}: median relative error {result.median_relative_error:.3g}, "
-            f"stable {result.stable} (checked to stretch {result.stability_checked_to:.3g})"
-            + ("" if result.success else "; the fit did NOT converge")
+            "title": f"{model}: median relative error {errors}, "
+            f"stable {result.stable} in every mode (checked to stretch "
+            f"{result.stability_checked_to:.3g})"
+            + (f"; flags: {', '.join(result.flags)}" if result.flags else "")
         },
     )
 

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from stretchcap import paper
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import ConvergenceError, StretchcapError
 from stretchcap.materials.loading import MODES, loading_mode, stability_by_mode
 from stretchcap.materials.models import Material
 from stretchcap.materials.registry import MODELS, FitModel
@@ -233,13 +233,20 @@ def fit_modes(
 
     def solve(x0: np.ndarray, max_nfev: int | None) -> Any:
         sx = np.where(np.abs(x0) > 0, np.abs(x0), 1.0)
-        return least_squares(residuals, x0, bounds=bounds, x_scale=sx, max_nfev=max_nfev)
+        sol = least_squares(residuals, x0, bounds=bounds, x_scale=sx, max_nfev=max_nfev)
+        try:
+            spec.build(sol.x)
+        except StretchcapError:  # it left the model's domain: never the answer
+            sol.cost = np.inf
+        return sol
 
     # a short run from every start, then the three lowest polished to convergence
     short = 40 * len(spec.names) if n_starts > 1 else None
     runs = sorted((solve(x0, short) for x0 in _starts(spec, mu0, p0, n_starts, seed)), key=_cost)
     polish = 300 * len(spec.names)
     best = min((solve(r.x, polish) for r in runs[:3]) if n_starts > 1 else runs[:1], key=_cost)
+    if not np.isfinite(best.cost):
+        raise ConvergenceError(f"{model}: no start ended inside the model's domain")
     return _fit_result(model, spec, best, blocks, stability_factor, n_starts, seed)
 
 

@@ -1,0 +1,175 @@
+"""Test data for ``stretchcap fit-material``, by loading mode, from any file it reads.
+
+:func:`read_fit_data` detects the file: Treloar's three-mode table (``Treloar.txt``), an
+SRMD tensile file, a raw Bluehill log or the plain strain/stress CSV of
+:func:`~stretchcap.io.readings.read_uniaxial`. A Bluehill log gives load and extension:
+the nominal stress is the load over the specimen's cross-section and the strain the
+extension over the gauge length, both from the file's results block (``Area``, or
+``Width`` × ``Thickness``, or a ``Diameter``; ``Length`` or ``Gage Length``) or given.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import si_factor
+
+__all__ = ["read_fit_data", "bluehill_uniaxial"]
+
+_GAUGE_KEYS = ("Gage Length", "Gauge Length", "Gage Length (Extensometer)", "Length")
+
+
+def _kind(path: str | os.PathLike) -> str:
+    """``treloar``, ``srmd``, ``csv`` or ``bluehill`` from the file's first line."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4096)
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+    first = head.split(b"\n", 1)[0].strip().lower()
+    if first.startswith(b"lambda_1\t"):
+        return "treloar"
+    if first.startswith(b"parameter"):
+        return "srmd"
+    names = [c.strip(b' "') for c in first.split(b",")]
+    return "csv" if b"strain" in names and b"stress_mpa" in names else "bluehill"
+
+
+def _result_length(meta: dict[str, Any], keys: Sequence[str], path: Any) -> float | None:
+    """A length of the results block (the first of ``keys`` given) [m], or None."""
+    results, units = meta.get("results", {}), meta.get("result_units", {})
+    for key in keys:
+        value = results.get(key)
+        if isinstance(value, float) and value > 0:
+            return value * si_factor("length", units.get(key, "mm"), key, path)
+    return None
+
+
+def _cross_section(meta: dict[str, Any], path: Any) -> float | None:
+    """The specimen's cross-section from the results block [m²], or None."""
+    results, units = meta.get("results", {}), meta.get("result_units", {})
+    area = results.get("Area")
+    if isinstance(area, float) and area > 0:
+        unit = units.get("Area", "mm^2").replace("^2", "").replace("²", "").replace("2", "")
+        return area * si_factor("length", unit, "Area", path) ** 2
+    width = _result_length(meta, ("Width",), path)
+    thickness = _result_length(meta, ("Thickness",), path)
+    if width and thickness:
+        return width * thickness
+    diameter = _result_length(meta, ("Diameter",), path)
+    return math.pi * diameter**2 / 4 if diameter else None
+
+
+def bluehill_uniaxial(
+    path: str | os.PathLike, area_mm2: float | None = None, gauge_length_mm: float | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Uniaxial strain and nominal stress from a raw Bluehill log's load and extension.
+
+    The loading branch only: the points up to the peak load at which the extension exceeds
+    every earlier one (a fit needs a strictly increasing strain).
+
+    Parameters
+    ----------
+    path : path-like
+    area_mm2 : float, optional
+        Cross-section [mm²]; overrides the file's.
+    gauge_length_mm : float, optional
+        Gauge length [mm]; overrides the file's.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``strain`` [-], ``stress_pa`` [Pa] (and ``file_stress_pa``, the file's own stress
+        column where it has one, at the same points).
+    metadata : dict
+        The Bluehill metadata plus ``area_m2``, ``gauge_length_m``, ``source``.
+    """
+    from stretchcap.io.bluehill import read_bluehill
+
+    table, meta = read_bluehill(path)
+    for what, value in (("--area-mm2", area_mm2), ("--gauge-length-mm", gauge_length_mm)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise StretchcapError(f"{path}: {what} must be > 0 (got {value})")
+    area = area_mm2 * 1e-6 if area_mm2 is not None else _cross_section(meta, path)
+    gauge = gauge_length_mm * 1e-3 if gauge_length_mm is not None else None
+    gauge = gauge or _result_length(meta, _GAUGE_KEYS, path)
+    if area is None:
+        raise InputFileError(path, "no cross-section (Area, Width × Thickness): give --area-mm2")
+    if gauge is None:
+        raise InputFileError(path, "no gauge length (Length, Gage Length): give --gauge-length-mm")
+    if "load_n" not in table:
+        raise InputFileError(path, "no load column", meta.get("header_line"))
+    load = table["load_n"].to_numpy()
+    ext = table["extension_m"].to_numpy()
+    peak = int(np.nanargmax(load)) + 1
+    keep = np.flatnonzero(ext[:peak] > np.maximum.accumulate(np.r_[-np.inf, ext[: peak - 1]]))
+    data = pd.DataFrame({"strain": ext[keep] / gauge, "stress_pa": load[keep] / area})
+    if "stress_pa" in table:
+        data["file_stress_pa"] = table["stress_pa"].to_numpy()[keep]
+    return data, {**meta, "area_m2": area, "gauge_length_m": gauge, "source": "bluehill"}
+
+
+def read_fit_data(
+    path: str | os.PathLike,
+    modes: Sequence[str] = ("uniaxial",),
+    *,
+    area_mm2: float | None = None,
+    gauge_length_mm: float | None = None,
+) -> tuple[dict[str, tuple[np.ndarray, ...]], dict[str, Any]]:
+    """The data of each loading mode asked for, from Treloar, SRMD, Bluehill or CSV.
+
+    Parameters
+    ----------
+    path : path-like
+    modes : sequence of str
+        ``uniaxial``, ``equibiaxial``, ``pure-shear``; every one must be in the file.
+    area_mm2, gauge_length_mm : float, optional
+        A Bluehill log's cross-section [mm²] and gauge length [mm] where it lacks them.
+
+    Returns
+    -------
+    data : dict
+        Mode → ``(stretch, stress_pa)`` or ``(stretch, stress_pa, lateral_strain)`` (a CSV
+        with a lateral strain column), as :func:`stretchcap.materials.fit_modes` takes them.
+    metadata : dict
+        ``source`` (``treloar``, ``srmd``, ``bluehill``, ``csv``) and the reader's metadata.
+    """
+    from stretchcap.materials.loading import MODES
+
+    bad = [m for m in modes if m not in MODES]
+    if bad or not modes:
+        raise StretchcapError(
+            f"invalid loading mode {(bad or [''])[0]!r}; valid: {', '.join(MODES)}"
+        )
+    kind = _kind(path)
+    found: dict[str, tuple[np.ndarray, ...]] = {}
+    if kind == "treloar":
+        from stretchcap.io.srmd import read_treloar
+
+        table, meta = read_treloar(path)
+        meta = {**meta, "source": "treloar"}
+        for mode, part in table.groupby("mode", sort=False):
+            found[str(mode)] = (part["stretch"].to_numpy(), part["stress_pa"].to_numpy())
+    else:
+        if kind == "bluehill":
+            table, meta = bluehill_uniaxial(path, area_mm2, gauge_length_mm)
+        else:
+            from stretchcap.io.readings import read_uniaxial
+
+            table, meta = read_uniaxial(path)
+        found["uniaxial"] = (1 + table["strain"].to_numpy(), table["stress_pa"].to_numpy())
+        if "lateral_strain" in table:
+            found["uniaxial"] += (table["lateral_strain"].to_numpy(),)
+    missing = [m for m in modes if m not in found]
+    if missing:
+        raise InputFileError(
+            path, f"no {missing[0]} data in this {kind} file (it has: {', '.join(found)})"
+        )
+    return {m: found[m] for m in modes}, meta
