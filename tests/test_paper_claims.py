@@ -1,0 +1,91 @@
+"""The paper's quantitative claims, one test per line of docs/paper-claims.md.
+
+The measured Poisson's ratios are the paper's published end points (stretchcap.paper:
+ν_w 0.30 → 0.39, ν_t 0.62 → 0.56 over 0–150 %), joined linearly; "truth" at 150 % is the
+empirical model of those curves, as in the paper's Figure 2a.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stretchcap import paper
+from stretchcap.capacitance import predict, strain_from_capacitance
+from stretchcap.capacitance.comparison import paper_model_set
+from stretchcap.poisson import PoissonCurve
+
+C0 = paper.STANDARD_C0
+EPS = paper.MAX_STRAIN
+
+
+def _curves():
+    """The published end points joined linearly (three points: the fit needs a residual)."""
+    e = np.array([0.0, EPS / 2, EPS])
+    (_, w0), (_, w1) = paper.NU_W_POINTS
+    (_, t0), (_, t1) = paper.NU_T_POINTS
+    w = PoissonCurve.fit(e, np.interp(e, [0, EPS], [w0, w1]), degree=1)
+    t = PoissonCurve.fit(e, np.interp(e, [0, EPS], [t0, t1]), degree=1)
+    return w, t
+
+
+def _models():
+    return paper_model_set(*_curves(), incompressible_sum=paper.INCOMPRESSIBLE_SUM)
+
+
+def _measured_c():
+    return float(predict(EPS, "empirical", c0=C0, **_models()["empirical"]))
+
+
+def _strain_read_by(model):
+    return float(strain_from_capacitance(_measured_c(), model, c0=C0, **_models()[model]))
+
+
+def test_claim_isotropic_underestimates_capacitance_by_almost_15_percent():
+    c_iso = float(predict(EPS, "isotropic", c0=C0))
+    err = c_iso / _measured_c() - 1
+    # paper, Figure 2a text: "underestimates the capacitance by almost 15 %" (ours: 13–15 %)
+    assert -0.15 <= err <= -0.13
+
+
+def test_claim_isotropic_overestimates_strain_by_about_30_percent():
+    err = _strain_read_by("isotropic") / EPS - 1
+    # paper: "overestimating the strain by about 30 %" (ours: within 25–32 %; gives 28 %)
+    assert 0.25 <= err <= 0.32
+
+
+def test_claim_incompressible_constant_nu_underestimates_strain_does_not_reproduce():
+    err = _strain_read_by("hyperelastic-incompressible") / EPS - 1
+    # paper: "underestimates the strain by about 30 %"; the published ratios give 20–23 %
+    assert -0.23 <= err <= -0.20
+
+
+def test_claim_linear_elastic_overestimates_capacitance_at_large_strain():
+    c_lin = float(predict(EPS, "linear-elastic", c0=C0, **_models()["linear-elastic"]))
+    # paper: the linear elastic model "overestimates the capacitance at large strains"
+    assert c_lin > _measured_c()
+
+
+def test_claim_linear_elastic_close_to_the_others_up_to_30_percent():
+    m = _models()
+    lin = float(predict(0.3, "linear-elastic", c0=C0, **m["linear-elastic"]))
+    emp = float(predict(0.3, "empirical", c0=C0, **m["empirical"]))
+    iso = float(predict(0.3, "isotropic", c0=C0))
+    # paper: it "performs similarly to the other models up to about 30 % strain"; ours: it
+    # is +3.4 % off the empirical model there, closer than the isotropic model (−7 %)
+    assert lin / emp - 1 == pytest.approx(0.034, abs=0.005)
+    assert abs(lin - emp) < abs(iso - emp)
+
+
+def test_claim_sum_of_ratios_is_about_0_94():
+    w, t = _curves()
+    total = np.asarray(w(np.array([0.0, EPS]))) + np.asarray(t(np.array([0.0, EPS])))
+    # paper: "ν_w + ν_t ≈ 0.94"; the published end points give 0.92 and 0.95 (±0.02)
+    np.testing.assert_allclose(total, paper.INCOMPRESSIBLE_SUM, atol=0.02)
+
+
+def test_claim_empirical_model_predicts_capacitance_at_150_percent():
+    # the empirical model is the one that matches (by construction here): C/C0 = λ^(1−ν_w+ν_t)
+    lam = 1 + EPS
+    expected = lam ** (1 - 0.39 + 0.56)
+    assert _measured_c() / C0 == pytest.approx(expected, rel=1e-9)
