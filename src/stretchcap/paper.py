@@ -134,3 +134,37 @@ BOOTSTRAP_DRAWS = 200
 
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# cyclic tests (stretchcap.cycles): our choices
+
+CYCLE_MIN_AMPLITUDE = 0.2
+"""A reversal counts as a turning point when it exceeds this fraction of the record's range
+(ours: 20 %; smaller wiggles, a pre-load and noise are not cycles)."""
+
+CYCLE_NOISE_TOLERANCE = 5.0
+"""Points within this many noise standard deviations of a turning point's level belong to
+the dwell, not to a branch (ours: 5 σ)."""
+
+CYCLE_REVERSAL = 0.02
+"""A branch whose strain reverses by more than this fraction of the cycle's amplitude (and
+10 noise σ) is not monotonic and is refused (ours: 2 %)."""
+
+CYCLE_MIN_BRANCH_POINTS = 3
+"""Fewest readings in a branch for its fits (ours: 3, a line and one degree of freedom)."""
+
+CYCLE_GRID_POINTS = 101
+"""Points of the common strain grid on which the branches are compared (ours)."""
+
+CYCLE_SETTLE_HYSTERESIS = 0.005
+"""A cycle has settled when its hysteresis is within this of the final cycles' [FS fraction]
+(ours: 0.5 % FS)."""
+
+CYCLE_SETTLE_GAUGE_FACTOR = 0.02
+"""... and its loading gauge factor within this fraction of theirs (ours: 2 %)."""
+
+CYCLE_RATE_STEP = 0.2
+"""Loading rates that differ by more than this fraction are distinct speeds (ours: 20 %)."""
+
+CYCLE_ONSET_WINDOW = 0.3
+"""The motion onset is fitted on the first rise up to this fraction of the first peak (ours)."""

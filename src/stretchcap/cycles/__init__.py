@@ -1,0 +1,44 @@
+"""Cyclic tests: cycles and branches, sensor metrics, strain read on both branches.
+
+- :mod:`~stretchcap.cycles.segment`: cycles and loading/unloading branches of a record;
+- :mod:`~stretchcap.cycles.metrics`: hysteresis, loop area, linearity, gauge factor per
+  branch, repeatability, C0 drift, stabilisation and rate dependence;
+- :mod:`~stretchcap.cycles.reading`: a calibrated model per branch with a branch chooser,
+  and the clock offset of a periodic test anchored at the onset of motion;
+- :mod:`~stretchcap.cycles.files`: one file (capacitance–strain, StretchSense, Bluehill) to
+  its cycle report.
+
+Definitions: ``docs/cycles.md``.
+"""
+
+from __future__ import annotations
+
+from stretchcap.cycles.files import CycleFile, read_cycle_file
+from stretchcap.cycles.metrics import CycleMetrics, CycleReport, analyze_cycles, cycle_metrics
+from stretchcap.cycles.reading import (
+    BranchModels,
+    anchored_offset,
+    calibrate_branches,
+    motion_onset,
+    stream_branches,
+)
+from stretchcap.cycles.segment import Cycle, Segmentation, from_branches, noise_level, segment
+
+__all__ = [
+    "BranchModels",
+    "Cycle",
+    "CycleFile",
+    "CycleMetrics",
+    "CycleReport",
+    "Segmentation",
+    "analyze_cycles",
+    "anchored_offset",
+    "calibrate_branches",
+    "cycle_metrics",
+    "from_branches",
+    "motion_onset",
+    "noise_level",
+    "read_cycle_file",
+    "segment",
+    "stream_branches",
+]
