@@ -111,11 +111,12 @@ def calibrate_branches(
     c = as_float_array(capacitance, "capacitance").ravel()
     d = np.asarray(direction).ravel()
     g = None if groups is None else np.asarray(groups).ravel()
+    for name in BRANCHES:
+        if not np.any(d == name):
+            raise StretchcapError(f"no {name} readings to calibrate the {name} branch on")
     models = {}
     for name in BRANCHES:
         keep = d == name
-        if not keep.any():
-            raise StretchcapError(f"no {name} readings to calibrate the {name} branch on")
         models[name] = calibrate(
             eps[keep],
             c[keep],

@@ -183,6 +183,9 @@ def segment(strain: ArrayLike, min_amplitude: float = paper.CYCLE_MIN_AMPLITUDE)
         rest = pre[np.abs(x[pre] - lo0) <= tol]
         cycles.append(Cycle(len(cycles), loading, unloading, rest))
         end_prev = stop
+    last = int(valleys[-1]) if valleys.size else 0
+    if not np.any(peaks > last) and np.ptp(x[last:]) > min_amplitude * span:
+        notes.append(f"an incomplete last cycle: the record ends inside it (from reading {last})")
     return Segmentation(cycles, peaks, valleys, sigma, notes)
 
 
