@@ -166,5 +166,29 @@ CYCLE_SETTLE_GAUGE_FACTOR = 0.02
 CYCLE_RATE_STEP = 0.2
 """Loading rates that differ by more than this fraction are distinct speeds (ours: 20 %)."""
 
-CYCLE_ONSET_WINDOW = 0.3
+CYCLE_ONSET_WINDOW = 0.1
 """The motion onset is fitted on the first rise up to this fraction of the first peak (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# the virtual lab's cyclic profile (stretchcap.virtual_lab.cyclic): our choices
+
+CYCLIC_CYCLES = 5
+"""Load–unload cycles of the virtual lab's cyclic profile at each speed (ours)."""
+
+CYCLIC_DWELL = 2.0
+"""Hold at each turning point of the cyclic profile [s] (ours)."""
+
+CYCLIC_TAU = 5.0
+"""Time constant of the standard linear solid through which the lateral Hencky strains relax
+toward −ν(ε) ln(1 + ε) [s] (ours; silicone elastomers relax over seconds)."""
+
+CYCLIC_DELAYED_SHARE = 0.3
+"""Share of the lateral Hencky strain that follows with delay τ (the rest is instantaneous)
+(ours: 30 %, about 1 % FS of capacitance hysteresis at 5 mm/s)."""
+
+MULLINS_MODULUS = 0.15
+"""Mullins-type softening: the shear modulus falls by this fraction × (largest strain so far /
+the profile's largest) (ours: 15 %, like the Bluehill cyclic test's first cycles)."""
+
+MULLINS_RESISTANCE = 0.3
+"""... and the electrodes' sheet resistance rises by this fraction × the same ratio (ours)."""

@@ -127,8 +127,14 @@ def calibrate_branches(
     return BranchModels(models["loading"], models["unloading"])
 
 
-def _hinge(t: np.ndarray, a: float, b: float, t0: float) -> np.ndarray:
-    return a + b * np.maximum(0.0, t - t0)
+def _hinge(t: np.ndarray, a: float, b: float, c: float, t0: float) -> np.ndarray:
+    u = np.maximum(0.0, t - t0)
+    return a + u * (b + c * u)
+
+
+def _hinge_design(t: np.ndarray, t0: float) -> np.ndarray:
+    u = np.maximum(0.0, t - t0)
+    return np.column_stack((np.ones_like(t), u, u * u))
 
 
 def motion_onset(
@@ -136,7 +142,8 @@ def motion_onset(
 ) -> tuple[float, float]:
     """Time [s] the record leaves its first dwell, and its standard error [s].
 
-    A hinge y = a + b max(0, t − t0) is fitted by least squares
+    A hinge y = a + b u + c u², u = max(0, t − t0) (the quadratic term takes up a curved
+    response such as C(ε) or a lagging one) is fitted by least squares
     (:func:`scipy.optimize.curve_fit`) to the readings from the start up to the first time
     the signal has covered ``window`` of its rise to the first peak; t0 is started from the
     best reading on a grid.
@@ -148,17 +155,17 @@ def motion_onset(
     lo = float(np.percentile(y[: p + 1], 5))
     reach = np.flatnonzero(y[: p + 1] >= lo + window * (y[p] - lo))
     end = int(reach[0]) if reach.size else p
-    if end < 4:
+    if end < 5:
         raise StretchcapError("the record starts moving at once: no dwell to anchor the clock")
     tw, yw = t[: end + 1], y[: end + 1]
     ssr = []
-    for t0 in tw[1:-1]:
-        x = np.column_stack((np.ones_like(tw), np.maximum(0.0, tw - t0)))
+    for t0 in tw[1:-2]:
+        x = _hinge_design(tw, t0)
         ssr.append(np.sum((yw - x @ np.linalg.lstsq(x, yw, rcond=None)[0]) ** 2))
     t0 = float(tw[1 + int(np.argmin(ssr))])
-    slope = (y[end] - lo) / max(tw[-1] - t0, np.finfo(float).tiny)
-    popt, pcov = scipy.optimize.curve_fit(_hinge, tw, yw, p0=(lo, slope, t0))
-    return float(popt[2]), float(np.sqrt(pcov[2, 2]))
+    a, b, c = np.linalg.lstsq(_hinge_design(tw, t0), yw, rcond=None)[0]
+    popt, pcov = scipy.optimize.curve_fit(_hinge, tw, yw, p0=(a, b, c, t0))
+    return float(popt[3]), float(np.sqrt(pcov[3, 3]))
 
 
 def anchored_offset(

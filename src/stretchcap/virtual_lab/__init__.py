@@ -68,6 +68,7 @@ from stretchcap.virtual_lab.campaign import (
     SimulationProgress,
     simulate_campaign,
 )
+from stretchcap.virtual_lab.cyclic import CyclicProfile
 from stretchcap.virtual_lab.physics import (
     DESIGNS,
     ELECTRODE,
@@ -96,4 +97,5 @@ __all__ = [
     "SimulationProgress",
     "ProgressCallback",
     "RatioSource",
+    "CyclicProfile",
 ]

@@ -26,6 +26,13 @@ import numpy as np
 from stretchcap._arrays import check_positive
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.outputs import atomic_folder
+from stretchcap.virtual_lab.cyclic import (
+    CyclicProfile,
+    CyclicPull,
+    cyclic_state,
+    cyclic_tensile_log,
+    true_cycle_metrics,
+)
 from stretchcap.virtual_lab.physics import (
     DESIGNS,
     Pull,
@@ -74,17 +81,25 @@ ProgressCallback = Callable[[SimulationProgress], None]
 """A callable taking one :class:`SimulationProgress`; its return value is ignored."""
 
 
-def _run_sample(sample: Sample, folder: Path) -> dict[str, Any]:
+def _run_sample(
+    sample: Sample, folder: Path, profile: CyclicProfile | None = None
+) -> dict[str, Any]:
     """Write one sample's lab files and truth; return its manifest entry and truth record."""
     rng = np.random.default_rng(sample.lab_seed)
     g = sample.geometry
-    pull = Pull(g.stretchable_length, sample.speed)
+    pull: Any
+    state_of: Callable[..., dict[str, np.ndarray]]
+    if profile is None:
+        pull, state_of = Pull(g.stretchable_length, sample.speed), true_state
+        log = tensile_log(sample, pull, rng)
+    else:
+        pull, state_of = CyclicPull(g.stretchable_length, sample.speed, profile), cyclic_state
+        log = cyclic_tensile_log(sample, pull, rng)
     (folder / sample.id).mkdir()
-    log = tensile_log(sample, pull, rng)
     write_bluehill(folder / sample.id / "tensile.csv", sample, pull, log)
 
     t_lcr = lcr_times(sample, pull, rng)
-    lcr_state = true_state(sample, pull, tensile_time(sample, t_lcr))
+    lcr_state = state_of(sample, pull, tensile_time(sample, t_lcr))
     lcr = lcr_log(sample, lcr_state, rng)
     write_csv(
         folder / sample.id / "lcr.csv",
@@ -101,7 +116,7 @@ def _run_sample(sample: Sample, folder: Path) -> dict[str, Any]:
     truth = [("lcr", [""] * t_lcr.size, t_lcr, lcr_state, np.full(t_lcr.size, np.nan))]
     if sample.view is not None:
         t_frames = frame_tensile_times(pull, rng)
-        frame_state = true_state(sample, pull, t_frames)
+        frame_state = state_of(sample, pull, t_frames)
         names, imaged = write_frames(sample, folder / sample.id / "frames", frame_state, rng)
         t_host = host_time(sample, t_frames)
         write_csv(
@@ -117,7 +132,10 @@ def _run_sample(sample: Sample, folder: Path) -> dict[str, Any]:
         )
         truth.insert(0, ("frame", names, t_host, frame_state, imaged))
     write_truth(folder / "truth" / f"{sample.id}.csv", truth)
-    return {"entry": entry, "truth": sample_record(sample, pull)}
+    record = sample_record(sample, pull)
+    if profile is not None:
+        record["cycles"] = true_cycle_metrics(sample, lcr_state)
+    return {"entry": entry, "truth": record}
 
 
 def _ratio_source(truth_ratios: RatioSource | None) -> Callable[[str], tuple[Ratio, Ratio]]:
@@ -185,6 +203,7 @@ def simulate_campaign(
     truth_ratios: RatioSource | None = None,
     progress: ProgressCallback | bool | None = None,
     workers: int | None = None,
+    profile: CyclicProfile | None = None,
 ) -> Path:
     """Simulate a test campaign and write it to the folder ``out``.
 
@@ -214,6 +233,11 @@ def simulate_campaign(
     workers : int, optional
         Processes writing samples in parallel; ``None`` for one per CPU. The output does
         not depend on it: every sample draws from its own seed.
+    profile : CyclicProfile, optional
+        Opt-in cyclic test (:mod:`stretchcap.virtual_lab.cyclic`): cycles at one or more
+        speeds with dwells, a viscoelastic lateral contraction and first-cycle damage; each
+        sample's truth gains ``cycles`` (the true per-cycle hysteresis, C0 and C0 drift) and
+        ``truth/campaign.json`` the profile. Omitted: the single pull, byte for byte as before.
 
     Returns
     -------
@@ -235,11 +259,13 @@ def simulate_campaign(
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios)
     with atomic_folder(out) as tmp:
         (tmp / "truth").mkdir()
-        results = _run_all(plan, tmp, workers, report)
+        results = _run_all(plan, tmp, workers, report, profile)
         (tmp / "experiment.toml").write_text(
             manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
         )
         record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
+        if profile is not None:
+            record["profile"] = {"kind": "cyclic", **profile.record()}
         (tmp / "truth" / "campaign.json").write_text(
             json.dumps(record, indent=1) + "\n", encoding="utf-8"
         )
@@ -251,6 +277,7 @@ def _run_all(
     folder: Path,
     workers: int | None,
     report: ProgressCallback | None,
+    profile: CyclicProfile | None = None,
 ) -> list[dict]:
     """Write every sample, in a process pool when more than one worker is asked for.
 
@@ -273,10 +300,10 @@ def _run_all(
 
     if n == 1 or len(plan) == 1:
         for s in plan:
-            collect(s, _run_sample(s, folder))
+            collect(s, _run_sample(s, folder, profile))
         return results
     with ProcessPoolExecutor(max_workers=min(n, len(plan))) as pool:
-        futures = [pool.submit(_run_sample, s, folder) for s in plan]
+        futures = [pool.submit(_run_sample, s, folder, profile) for s in plan]
         for s, f in zip(plan, futures, strict=True):
             collect(s, f.result())
     return results
