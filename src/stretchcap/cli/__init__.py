@@ -25,7 +25,7 @@ from collections.abc import Sequence
 
 import click
 
-from stretchcap.cli import calibration, cycles, lab, materials, models  # noqa: F401 (registers commands)
+from stretchcap.cli import calibration, cycles, datasheet, lab, materials, models  # noqa: F401
 from stretchcap.cli._common import cli, emit, parse_coefficients, parse_grid
 from stretchcap.cli.lab import print_design_summary
 from stretchcap.cli.models import model_from_options

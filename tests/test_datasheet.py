@@ -1,0 +1,66 @@
+"""``stretchcap datasheet``: one page per design, HTML and PDF, from a campaign or its results."""
+
+import json
+
+import pytest
+
+from stretchcap.cli import main
+from stretchcap.datasheet import sample_cycles, write_datasheets
+from stretchcap.io import read_manifest
+from stretchcap.virtual_lab import CyclicProfile, simulate_campaign
+
+
+@pytest.fixture(scope="module")
+def cyclic_lab(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ds") / "lab"
+    simulate_campaign(
+        out,
+        ["standard"],
+        samples=1,
+        seed=2,
+        frame_scale=0.3,
+        profile=CyclicProfile(cycles=2),
+        workers=1,
+    )
+    return out
+
+
+@pytest.mark.slow
+def test_datasheet_from_experiment_then_results(cyclic_lab, tmp_path, capsys):
+    code = main(["datasheet", str(cyclic_lab), "--out", str(tmp_path / "sheets")])
+    out, err = capsys.readouterr()
+    assert code == 0 and err == ""
+    html_page = tmp_path / "sheets" / "datasheet-standard.html"
+    pdf = tmp_path / "sheets" / "datasheet-standard.pdf"
+    assert out.split() == [str(html_page), str(pdf)]
+    assert pdf.read_bytes().startswith(b"%PDF")  # Matplotlib's PDF backend
+    text = html_page.read_text(encoding="utf-8")
+    for row in (
+        "hysteresis [% FS]",
+        "GF loading",
+        "working range",
+        "C0 drift",
+        "Calibration: model",
+    ):
+        assert row in text
+    # RESULTS: the analysis written under OUT/analysis, read back as results
+    results = tmp_path / "sheets" / "analysis"
+    assert json.loads((results / "results.json").read_text())["designs"]["standard"]
+    paths = write_datasheets(results, tmp_path / "again")
+    assert [p.name for p in paths] == ["datasheet-standard.html", "datasheet-standard.pdf"]
+    assert "hysteresis [% FS]" in paths[0].read_text(encoding="utf-8")
+
+
+def test_single_pull_has_no_cycle_metrics(tmp_path):
+    lab = simulate_campaign(
+        tmp_path / "lab", ["standard"], samples=1, seed=1, frame_scale=0.3, workers=1
+    )
+    campaign, _ = read_manifest(lab / "experiment.toml")
+    got = sample_cycles(campaign.samples[0])
+    assert got.report is None and "no complete cycle" in got.note  # never a made-up metric
+
+
+def test_neither_campaign_nor_results_is_exit_2(tmp_path, capsys):
+    code = main(["datasheet", str(tmp_path)])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.startswith("stretchcap: error: ") and "neither a campaign" in err
