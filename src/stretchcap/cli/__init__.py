@@ -25,7 +25,15 @@ from collections.abc import Sequence
 
 import click
 
-from stretchcap.cli import calibration, design, lab, materials, models  # noqa: F401 (registers commands)
+from stretchcap.cli import (  # noqa: F401 (each module registers its commands)
+    calibration,
+    cycles,
+    datasheet,
+    design,
+    lab,
+    materials,
+    models,
+)
 from stretchcap.cli._common import cli, emit, parse_coefficients, parse_grid
 from stretchcap.cli.lab import print_design_summary
 from stretchcap.cli.models import model_from_options
