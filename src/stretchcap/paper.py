@@ -134,3 +134,44 @@ BOOTSTRAP_DRAWS = 200
 
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# plausibility checks of a sample (ours; docs/exit-codes.md): a failed check is a note in the
+# sample's notes (``--strict`` excludes the sample for it) unless it says "refused"
+
+C0_FACTOR_RANGE: tuple[float, float] = (0.5, 2.0)
+"""Measured C0 at rest over the C0 the design's geometry predicts (Eq 1, tabs included):
+outside this range the sample is suspect (ours: a factor 2 covers ε_r, thickness and fringe
+uncertainty, and catches a geometry in the wrong unit or the wrong design)."""
+
+L0_FACTOR_RANGE: tuple[float, float] = (0.5, 2.0)
+"""The sample's L0 over its design's stretchable length (gauge and transitions): outside
+this range the sample is suspect (ours: catches L0 in metres or cm instead of mm)."""
+
+MAX_PLAUSIBLE_STRAIN = 10.0
+"""A largest strain above this (1000 %) is refused: extension over L0 cannot be that large for
+these sensors, so L0 or the extension is in the wrong unit (ours)."""
+
+LOG_END_FRACTION = 0.95
+"""An LCR log whose largest strain is below this share of the tensile test's largest strain
+ended before the test did: the sample is suspect (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# limits of the command line (ours): larger requests are refused with a clear error instead
+# of a hang or a memory blow-up
+
+MAX_GRID_POINTS = 1_000_000
+"""Most points of a strain grid (``--strain``, ``laminate --strain``, ``export --points``)."""
+
+MAX_BOOTSTRAP_DRAWS = 100_000
+"""Most bootstrap resamples of an analysis."""
+
+MAX_WORKERS_PER_CORE = 4
+"""``--workers`` at most this many times the machine's cores."""
+
+MAX_SIMULATED_SAMPLES = 1000
+"""Most samples per design of ``simulate --samples``."""
+
+FRAME_SCALE_RANGE: tuple[float, float] = (0.05, 4.0)
+"""Range of the virtual lab's ``--frame-scale`` (below, frames are a few pixels wide; above,
+one frame is hundreds of megapixels)."""

@@ -574,14 +574,19 @@ def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) ->
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _summary_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
+def _summary_table(
+    designs: Mapping[str, Mapping[str, Any]], manifest: Mapping[str, int] | None = None
+) -> str:
     rows = []
     for name, d in designs.items():
         p = d.get("poisson") or {}
         fits = [((p.get(key) or {}).get("hencky")) for key in ("nu_w", "nu_t", "sum")]
         source = p.get("source_text", p.get("source", "—"))  # schema 1 held the text in source
+        n = d.get("n_samples", "—")
+        named = (manifest or {}).get(name)
+        n_text = f"{n} of {named} (see excluded samples)" if named and named != n else n
         rows.append(
-            [(_e(name), False), (_e(d.get("n_samples", "—")), True), (_e(source), False),
+            [(_e(name), False), (_e(n_text), True), (_e(source), False),
              (number_text(d.get("c0_pf"), "{:.2f}"), True), (_strain_pct(d.get("max_strain")), True),
              (number_text(d.get("gauge_factor"), "{:.3f}"), True)]
             + [(_e(fit_text(f)), False) for f in fits]
@@ -626,12 +631,21 @@ def _excluded_table(results: Mapping[str, Any]) -> str:
     return _table(["design", "sample", "reason"], rows)
 
 
-def _notes_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
-    """Per-sample notes of the analysis (frames flagged and left out, ...), when it made any."""
+def _notes_table(
+    designs: Mapping[str, Mapping[str, Any]], samples: Mapping[str, Any] | None = None
+) -> str:
+    """Per-sample notes of the analysis (frames flagged and left out, failed plausibility
+    checks, ...), when it made any: from ``samples`` (schema 3, excluded samples too), else
+    from the designs' entries."""
+    if samples:
+        per = [(str(e.get("design", "—")), str(sid), e.get("notes") or [])
+               for sid, e in samples.items()]  # fmt: skip
+    else:
+        per = [(name, str(sample), notes) for name, d in designs.items()
+               for sample, notes in (d.get("notes") or {}).items()]  # fmt: skip
     rows = [
         [(_e(name), False), (_e(sample), False), (_e(note), False)]
-        for name, d in designs.items()
-        for sample, notes in (d.get("notes") or {}).items()
+        for name, sample, notes in per
         for note in ([notes] if isinstance(notes, str) else notes)
     ]
     return "" if not rows else "<h3>Notes</h3>" + _table(["design", "sample", "note"], rows)
@@ -719,16 +733,16 @@ def write_report(
         f"<title>stretchcap report: {_e(campaign)}</title><style>{_CSS}</style></head><body>",
         f"<h1>stretchcap report: campaign {_e(campaign)}</h1>",
         f'<p class="meta">{meta}</p>',
+        "<h2>Excluded samples</h2>",
+        _excluded_table(results),
+        _notes_table(designs, results.get("samples")),
         "<h2>Summary per design</h2>",
         "<p>Hencky Poisson's ratios as linear fits ν(ε) = a + b ε (ε strain as a fraction), "
         "± the coefficients' standard errors.</p>",
-        _summary_table(designs),
+        _summary_table(designs, results.get("manifest_samples")),
         "<h2>Models at the largest strain</h2>",
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
-        "<h2>Excluded samples</h2>",
-        _excluded_table(results),
-        _notes_table(designs),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
         "<h2>Settings used</h2>",

@@ -27,9 +27,10 @@ import click
 
 from stretchcap.cli import calibration, lab, materials, models  # noqa: F401 (registers commands)
 from stretchcap.cli._common import cli, emit, parse_coefficients, parse_grid
+from stretchcap.cli._failure import USER_ERRORS, internal_error_line, user_error_line
+from stretchcap.cli._signals import Interrupted, interruptible
 from stretchcap.cli.lab import print_design_summary
 from stretchcap.cli.models import model_from_options
-from stretchcap.errors import StretchcapError
 
 __all__ = [
     "cli",
@@ -43,23 +44,38 @@ __all__ = [
 ]
 
 
+def _out_option(args: Sequence[str]) -> str | None:
+    """The ``--out`` of the command line, where the traceback of an internal error goes."""
+    for i, a in enumerate(args):
+        if a == "--out" and i + 1 < len(args):
+            return args[i + 1]
+        if a.startswith("--out="):
+            return a.split("=", 1)[1]
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return its exit code (0 success, 2 bad input)."""
+    """Run the command line; return its exit code (``docs/exit-codes.md``): 0 success,
+    2 bad input or an excluded sample, 1 an internal error, 130/143 interrupted."""
     args = list(sys.argv[1:] if argv is None else argv)
     try:
-        rv = cli.main(args=args, prog_name="stretchcap", standalone_mode=False)
-    except StretchcapError as exc:
-        click.echo(f"stretchcap: error: {exc}", err=True)
-        return 2
+        with interruptible():
+            rv = cli.main(args=args, prog_name="stretchcap", standalone_mode=False)
+    except Interrupted as exc:
+        click.echo(f"stretchcap: error: interrupted ({exc.signal_name})", err=True)
+        return exc.exit_code
     except click.exceptions.Abort:
         click.echo("stretchcap: error: aborted", err=True)
-        return 1
+        return 130
     except click.ClickException as exc:
         click.echo(f"stretchcap: error: {exc.format_message()}", err=True)
         return 2
-    except OSError as exc:
-        click.echo(f"stretchcap: error: {exc}", err=True)
+    except USER_ERRORS as exc:
+        click.echo(user_error_line(exc), err=True)
         return 2
+    except Exception as exc:  # a bug: one line, the traceback in a log file
+        click.echo(internal_error_line(exc, _out_option(args)), err=True)
+        return 1
     return int(rv) if isinstance(rv, int) else 0
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from stretchcap import __version__
+from stretchcap import __version__, paper
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 
@@ -35,6 +35,11 @@ def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     start, stop, step = values
     if not step > 0 or stop < start or not all(np.isfinite(values)):
         raise StretchcapError(f"{name} {text!r}: need STOP >= START and STEP > 0")
+    count = (stop - start) / step + 1
+    if not count <= paper.MAX_GRID_POINTS:
+        raise StretchcapError(
+            f"{name} {text!r}: {count:.3g} points; at most {paper.MAX_GRID_POINTS:g} (a larger STEP)"
+        )
     n = int(np.floor((stop - start) / step + 1e-9)) + 1
     grid = np.round(start + step * np.arange(n), 12)  # 0.1 * 3 is 0.3, not 0.30000000000000004
     if abs(grid[-1] - stop) > 1e-9 * max(1.0, abs(stop)):
@@ -97,6 +102,25 @@ FORMAT = click.option(
 @click.version_option(__version__, prog_name="stretchcap")
 def cli() -> None:
     """stretchcap: Poisson's ratios and capacitance models of stretchable capacitive sensors."""
+
+
+def max_workers() -> int:
+    """The most ``--workers`` a command takes: :data:`stretchcap.paper.MAX_WORKERS_PER_CORE`
+    × the machine's cores."""
+    return paper.MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_workers(workers: int | None) -> None:
+    """Refuse ``--workers`` below 1 or above :func:`max_workers`."""
+    if workers is not None and not 1 <= workers <= max_workers():
+        raise StretchcapError(
+            f"--workers {workers}: must be between 1 and {max_workers()} "
+            f"({paper.MAX_WORKERS_PER_CORE} × {os.cpu_count() or 1} cores)"
+        )
+
+
+SEED = click.IntRange(min=0)
+"""The type of every ``--seed``: a non-negative integer."""
 
 
 def pct_cell(v: Any) -> str:

@@ -8,7 +8,7 @@ import click
 
 from stretchcap import paper
 from stretchcap._output import write_text_atomic
-from stretchcap.cli._common import FORMAT, cli, command_line, emit, refuse_overwrite
+from stretchcap.cli._common import FORMAT, SEED, cli, command_line, emit, refuse_overwrite
 from stretchcap.errors import StretchcapError
 
 
@@ -34,13 +34,13 @@ from stretchcap.errors import StretchcapError
 @click.option(
     "--bootstrap",
     "n_boot",
-    type=int,
+    type=click.IntRange(0, paper.MAX_BOOTSTRAP_DRAWS),
     default=paper.BOOTSTRAP_DRAWS,
     show_default=True,
     help="Bootstrap refits for the band (over trials when DATA has them).",
 )
 @click.option(
-    "--seed", type=int, default=paper.SEED, show_default=True, help="Seed of the bootstrap."
+    "--seed", type=SEED, default=paper.SEED, show_default=True, help="Seed of the bootstrap."
 )
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
 @FORMAT
@@ -111,7 +111,10 @@ def calibrate_cmd(
     "--out", type=click.Path(dir_okay=False), default=None, help="File to write [default: stdout]."
 )
 @click.option(
-    "--points", type=int, default=None, help="Table knots [default: enough for 1e-5 strain]."
+    "--points",
+    type=click.IntRange(max=paper.MAX_GRID_POINTS),
+    default=None,
+    help="Table knots [default: enough for 1e-5 strain].",
 )
 @click.option("--name", default=None, help="Prefix of the C names [default: stretchcap_<design>].")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")

@@ -12,7 +12,15 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap._output import jsonable, write_text_atomic
-from stretchcap.cli._common import FORMAT, cli, emit, pct_cell, progress_bar
+from stretchcap.cli._common import (
+    FORMAT,
+    SEED,
+    check_workers,
+    cli,
+    emit,
+    pct_cell,
+    progress_bar,
+)
 from stretchcap.errors import StretchcapError
 
 # ---------------------------------------------------------------------------------------------
@@ -34,13 +42,13 @@ def echo_report(out: Path | None) -> None:
     help="Output folder [./stretchcap-demo].",
 )
 @click.option(
-    "--seed", type=int, default=paper.SEED, show_default=True, help="Seed of the virtual campaign."
+    "--seed", type=SEED, default=paper.SEED, show_default=True, help="Seed of the virtual campaign."
 )
 @click.option(
     "--workers", type=int, default=2, show_default=True, help="Processes for the samples."
 )
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
-def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
+def demo(out: str | None, seed: int, workers: int, force: bool) -> int:
     """Simulate the paper's campaign with the virtual lab, analyze it and print the summary."""
     import time
 
@@ -49,6 +57,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     from stretchcap.pipeline import truth_check
 
     console = Console()
+    check_workers(workers)
     root = Path(out or "stretchcap-demo")
     if root.exists() and not force:
         raise StretchcapError(f"{root}: exists; use --force to replace it")
@@ -63,6 +72,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     t1 = time.perf_counter()
     result = _analyze(campaign, root / "results", workers=workers, force=True)
     t2 = time.perf_counter()
+    print_samples(result)
     print_design_summary(result, console)
     check = truth_check(result, campaign)
     console.print(
@@ -72,6 +82,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> None:
     )
     console.print(f"simulated in {t1 - t0:.1f} s, analyzed in {t2 - t1:.1f} s")
     echo_report(result.out)
+    return exit_code(result, allow_partial=False)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -168,8 +179,7 @@ def measure_cmd(
     for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
         if not (np.isfinite(value) and value > 0):
             raise StretchcapError(f"{name} {value}: must be a finite number > 0")
-    if workers < 1:
-        raise StretchcapError(f"--workers {workers}: must be >= 1")
+    check_workers(workers)
     table = measure_frames(
         frames,
         kind=kind,
@@ -224,16 +234,16 @@ def _simulate(out: Any, **options: Any) -> Path:
 )
 @click.option(
     "--samples",
-    type=int,
+    type=click.IntRange(1, paper.MAX_SIMULATED_SAMPLES),
     default=None,
     help="Samples per design [default: the paper's 6, 4 for prediction-only designs].",
 )
 @click.option(
-    "--seed", type=int, default=paper.SEED, show_default=True, help="Seed of every random draw."
+    "--seed", type=SEED, default=paper.SEED, show_default=True, help="Seed of every random draw."
 )
 @click.option(
     "--frame-scale",
-    type=float,
+    type=click.FloatRange(*paper.FRAME_SCALE_RANGE),
     default=1.0,
     show_default=True,
     help="Scale of the frames' size and resolution.",
@@ -250,6 +260,7 @@ def simulate_cmd(
     fmt: str,
 ) -> None:
     """Write a virtual campaign to OUT: experiment.toml, lab files per sample, and truth/."""
+    check_workers(workers)
     path = _simulate(
         out,
         designs=designs or None,
@@ -287,7 +298,7 @@ def print_design_summary(result: Any, console: Any = None) -> None:
     table = Table("design", "n", "ν_w (Hencky)", "ν_t (Hencky)", "ν from", "gauge factor", "max ε %",
                   title="Per design")  # fmt: skip
     for r in rows:
-        table.add_row(r["design"], str(r["n"]), r["nu_w"], r["nu_t"], r["source"],
+        table.add_row(r["design"], r.get("n_text", str(r["n"])), r["nu_w"], r["nu_t"], r["source"],
                       f"{r['gauge_factor']:.3f}", f"{100 * r['max_strain']:.0f}")  # fmt: skip
     console.print(table)
     errs = Table("design", "model", "C error at max", "strain read at max",
@@ -297,6 +308,39 @@ def print_design_summary(result: Any, console: Any = None) -> None:
             errs.add_row(r["design"], name, pct_cell(e["capacitance_error_at_max"]),
                          pct_cell(e["strain_error_at_max"]))  # fmt: skip
     console.print(errs)
+
+
+def print_samples(result: Any) -> None:
+    """On stderr, before the summary: every excluded sample with its reason, then every
+    sample's notes (failed plausibility checks marked ``suspect``)."""
+    samples = result.results.get("samples") or {}
+    for note in result.results.get("run_notes") or []:
+        click.echo(f"note: {note}", err=True)
+    for sid, entry in samples.items():
+        if entry.get("excluded") is not None:
+            click.echo(f"excluded {sid}: {entry['excluded']}", err=True)
+    for sid, entry in samples.items():
+        if entry.get("excluded") is not None:
+            continue
+        suspect = set(entry.get("suspect") or [])
+        for note in entry.get("notes") or []:
+            kind = "suspect" if note in suspect else "note"
+            click.echo(f"{kind} {sid}: {note}", err=True)
+
+
+def exit_code(result: Any, allow_partial: bool) -> int:
+    """The exit-code matrix (``docs/exit-codes.md``): 2 when a sample was excluded and
+    ``--allow-partial`` was not given (one line naming them), else 0."""
+    samples = result.results.get("samples") or {}
+    excluded = [sid for sid, e in samples.items() if e.get("excluded") is not None]
+    if excluded and not allow_partial:
+        click.echo(
+            f"stretchcap: error: {len(excluded)} sample(s) excluded ({', '.join(excluded)}; "
+            f"reasons above); results written to {result.out}; --allow-partial accepts them",
+            err=True,
+        )
+        return 2
+    return 0
 
 
 @cli.command()
@@ -312,18 +356,41 @@ def print_design_summary(result: Any, console: Any = None) -> None:
 )
 @click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
+@click.option(
+    "--strict", is_flag=True, help="Exclude every sample that fails a plausibility check."
+)
+@click.option(
+    "--allow-partial",
+    is_flag=True,
+    help="Exit 0 when samples were excluded (they are listed first).",
+)
 @FORMAT
 def analyze(
-    experiment: str, out: str | None, workers: int, scheduler: str | None, force: bool, fmt: str
-) -> None:
-    """Analyze a campaign folder: ratios, model comparison, predictions, report, models."""
+    experiment: str,
+    out: str | None,
+    workers: int,
+    scheduler: str | None,
+    force: bool,
+    strict: bool,
+    allow_partial: bool,
+    fmt: str,
+) -> int:
+    """Analyze a campaign folder: ratios, model comparison, predictions, report, models.
+
+    Exit codes (docs/exit-codes.md): 0 done (plausibility notes shown); 2 a sample was
+    excluded (every reason listed; the results are still written), unless --allow-partial;
+    --strict excludes the samples that fail a plausibility check.
+    """
+    check_workers(workers)
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
-    result = _analyze(experiment, out_dir, workers=workers, scheduler=scheduler, force=force)
+    result = _analyze(
+        experiment, out_dir, workers=workers, scheduler=scheduler, force=force, strict=strict
+    )
+    print_samples(result)
     if fmt == "json":
         click.echo(json.dumps(jsonable({**result.results, "out": str(result.out)})))
-        return
-    print_design_summary(result)
-    for sid, why in result.results["excluded_samples"].items():
-        click.echo(f"left out {sid}: {why}", err=True)
-    echo_report(result.out)
+    else:
+        print_design_summary(result)
+        echo_report(result.out)
+    return exit_code(result, allow_partial)

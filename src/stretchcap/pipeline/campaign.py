@@ -21,11 +21,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from stretchcap import __version__, laminate
+from stretchcap import __version__, laminate, paper
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_manifest
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
-from stretchcap.pipeline.outputs import write_campaign
+from stretchcap.pipeline.outputs import recover_leftovers, write_campaign
 from stretchcap.pipeline.results import (
     EMPIRICAL,
     ISOTROPIC,
@@ -151,6 +151,47 @@ def _summarize(
     return summaries, design_errors
 
 
+def _check_shared_files(campaign: Campaign, samples: Sequence[SampleResult]) -> None:
+    """Two samples naming the same input file: a note on both (a copy-paste slip)."""
+    by_id = {r.id: r for r in samples}
+    users: dict[Path, list[str]] = {}
+    for s in campaign.samples:
+        paths = [s.tensile, s.lcr, s.frame_times, s.frames]
+        for p in {Path(p).resolve() for p in paths if p is not None}:
+            users.setdefault(p, []).append(s.id)
+    for path, ids in users.items():
+        for sid in ids if len(ids) > 1 else []:
+            others = ", ".join(i for i in ids if i != sid)
+            note = f"{path.name} is also named by sample {others}"
+            r = by_id[sid]
+            if note not in r.suspect:
+                r.notes.append(note)
+                r.suspect.append(note)
+
+
+def _apply_strict(samples: Sequence[SampleResult]) -> None:
+    """``strict``: a sample with a failed plausibility check is excluded for it."""
+    for r in samples:
+        if r.ok and r.suspect:
+            r.error = "strict: " + "; ".join(r.suspect)
+
+
+def samples_table(campaign: Campaign, samples: Sequence[SampleResult]) -> dict[str, Any]:
+    """``results.json``'s ``samples``: every sample of the manifest with its notes, the
+    plausibility checks it failed and why it was excluded (None when it was not)."""
+    by_id = {r.id: r for r in samples}
+    table = {}
+    for s in campaign.samples:
+        r = by_id[s.id]
+        table[s.id] = {
+            "design": s.design,
+            "notes": list(r.notes),
+            "suspect": list(r.suspect),
+            "excluded": r.error,
+        }
+    return table
+
+
 def _tagged(table: pd.DataFrame, r: SampleResult, **columns: str) -> pd.DataFrame:
     """A copy of one sample's table with ``design``, ``sample`` (and ``columns``) in front."""
     df = table.copy()
@@ -191,6 +232,10 @@ def _collect(
         "experiment": str(campaign.root),
         "settings": settings.to_dict(),
         "designs": {n: s.results for n, s in summaries.items()},
+        "samples": samples_table(campaign, samples),
+        "manifest_samples": {
+            n: sum(1 for s in campaign.samples if s.design == n) for n in campaign.designs
+        },
         "excluded_samples": {r.id: r.error for r in samples if not r.ok},
         "design_errors": design_errors,
         "input_hashes": hashes,
@@ -215,6 +260,7 @@ def analyze(
     force: bool = False,
     progress: ProgressCallback | bool | None = None,
     settings: AnalysisSettings | None = None,
+    strict: bool = False,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its results there.
 
@@ -238,11 +284,17 @@ def analyze(
         processed. A bool is deprecated (kept for one release): ``True`` prints
         ``analyzed <sample>`` on stderr per sample.
     settings : AnalysisSettings, optional
+    strict : bool
+        Exclude every sample that failed a plausibility check (its ``suspect`` notes), as
+        ``--strict`` does; without it such a sample is used and its notes say why it is
+        suspect.
 
     Returns
     -------
     CampaignResult
-        SI records, and ``results`` (``results.json``).
+        SI records, and ``results`` (``results.json``), whose ``samples`` table gives each
+        sample's notes and why it was excluded. Excluded samples never raise: the caller
+        decides (the command line's exit codes, ``docs/exit-codes.md``).
 
     Raises
     ------
@@ -254,12 +306,20 @@ def analyze(
     report = progress_callback(progress)
     if workers < 1:
         raise StretchcapError(f"workers = {workers}: must be at least 1")
+    if not 0 <= settings.bootstrap <= paper.MAX_BOOTSTRAP_DRAWS:
+        raise StretchcapError(
+            f"bootstrap = {settings.bootstrap}: must be between 0 and {paper.MAX_BOOTSTRAP_DRAWS}"
+        )
     out_path = None if out is None else Path(out)
+    run_notes = [] if out_path is None else recover_leftovers(out_path)
     if out_path is not None and out_path.exists() and not force:
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
     campaign, _ = read_manifest(experiment)
     cache_dir = None if out_path is None else out_path / "cache"
     samples, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
+    _check_shared_files(campaign, samples)
+    if strict:
+        _apply_strict(samples)
     if not any(r.ok for r in samples):
         reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
         raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
@@ -267,6 +327,7 @@ def analyze(
     if not summaries:
         raise StretchcapError(f"no design could be analyzed: {design_errors}")
     result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
+    result.results["run_notes"] = run_notes
     if out_path is not None:
         write_campaign(result, out_path, campaign, hashes, force)
     return result

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -33,7 +34,7 @@ from stretchcap.pipeline.sample import design_geometry
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign
 
-__all__ = ["atomic_folder", "file_tables", "write_campaign"]
+__all__ = ["atomic_folder", "recover_leftovers", "file_tables", "write_campaign"]
 
 
 @contextmanager
@@ -56,26 +57,83 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
     """
     out = Path(out).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", dir=out.parent))
     try:
         yield tmp
         tmp.chmod(0o755)
-        if out.is_dir() and not any(out.iterdir()):
-            os.replace(tmp, out)
-        elif out.exists():
-            if not replace:
-                raise StretchcapError(f"{out}: exists; pass replace=True (--force) to replace it")
-            old = out.with_name(f".{out.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
+        with _signals_deferred():  # the swap is never cut between its two renames
+            _swap(tmp, out, replace)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _swap(tmp: Path, out: Path, replace: bool) -> None:
+    if out.is_dir() and not any(out.iterdir()):
+        os.replace(tmp, out)
+    elif out.exists():
+        if not replace:
+            raise StretchcapError(f"{out}: exists; pass replace=True (--force) to replace it")
+        old = out.with_name(f".{out.name}.old")
+        if old.exists():
+            shutil.rmtree(old)
+        out.rename(old)
+        tmp.rename(out)
+        shutil.rmtree(old)
+    else:
+        tmp.rename(out)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM held back (delivered on exit) where the platform allows it."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def recover_leftovers(out: str | os.PathLike) -> list[str]:
+    """Clean up what a crashed or killed run left beside ``out``; return a note per item.
+
+    ``.NAME.old`` (a replaced folder whose replacement did not land) is moved back to
+    ``out`` when ``out`` is missing, else removed; ``.NAME.<pid>.xxxx`` temporary folders
+    of runs no longer alive are removed (a live run's are left alone).
+    """
+    out = Path(out).resolve()
+    notes: list[str] = []
+    if not out.parent.is_dir():
+        return notes
+    old = out.with_name(f".{out.name}.old")
+    if old.is_dir():
+        if out.exists():
+            shutil.rmtree(old, ignore_errors=True)
+            notes.append(f"removed {old.name}, left by an interrupted run")
+        else:
+            old.rename(out)
+            notes.append(f"recovered {out.name} from {old.name}, left by an interrupted run")
+    for tmp in out.parent.glob(f".{out.name}.*"):
+        pid = tmp.name[len(out.name) + 2 :].split(".", 1)[0]
+        if tmp == old or not tmp.is_dir() or (pid.isdigit() and _pid_alive(int(pid))):
+            continue
+        shutil.rmtree(tmp, ignore_errors=True)
+        notes.append(f"removed {tmp.name}, the temporary folder of an interrupted run")
+    return notes
 
 
 # ---------------------------------------------------------------------------------------------

@@ -45,8 +45,11 @@ __all__ = [
     "CampaignResult",
 ]
 
-SCHEMA_VERSION = 2
-"""Version of the ``results.json`` schema (``docs/results.md``). 2: ``poisson.source`` is a
+SCHEMA_VERSION = 3
+"""Version of the ``results.json`` schema (``docs/results.md``). 3: a ``samples`` table
+(every sample's ``notes``, ``suspect`` checks and ``excluded`` reason) and
+``manifest_samples`` (samples per design in the manifest); ``excluded_samples`` is kept for
+one release. 2: ``poisson.source`` is a
 machine value (:attr:`RatioSource.value`) with its display text in ``poisson.source_text``;
 version 1 held the display text in ``source``."""
 
@@ -289,6 +292,10 @@ class SampleResult:
         Largest strain of the corrected capacitance record [-].
     notes : list of str
         What the reading and gauging noted (assumed units, frames left out, ...).
+    suspect : list of str
+        Plausibility checks the sample failed (C0 far from the geometry's, a log that ends
+        early, ...; ``docs/exit-codes.md``): also in ``notes``; ``strict`` excludes the
+        sample for them.
     error : str or None
         Why the sample is left out; None when it is usable.
     record_version : int
@@ -304,6 +311,7 @@ class SampleResult:
     offset_std_s: float = float("nan")
     max_strain: float = float("nan")
     notes: list[str] = field(default_factory=list)
+    suspect: list[str] = field(default_factory=list)
     error: str | None = None
     record_version: int = RECORD_VERSION
 

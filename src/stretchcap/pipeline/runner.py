@@ -3,7 +3,8 @@
 Each sample's result depends on the stretchcap version, the settings, its manifest entry,
 its design and the bytes of its input files; :func:`hash_inputs` hashes all of them
 (:func:`stretchcap._hashing.file_sha256` for the files) into the key of the sample's entry
-``cache/<key>.pkl`` in the output folder, so a re-run recomputes only what changed.
+``cache/<key>.json`` + ``.npz`` in the output folder (:mod:`.cache`: plain data, checked
+before use), so a re-run recomputes only what changed.
 Progress reaches the caller through a callback (:class:`SampleProgress`); the runner draws
 nothing itself.
 """
@@ -12,18 +13,18 @@ from __future__ import annotations
 
 import hashlib
 import json
-import pickle
 import sys
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from stretchcap import __version__
 from stretchcap._hashing import file_sha256
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.results import RECORD_VERSION, AnalysisSettings, SampleResult
+from stretchcap.pipeline.cache import read_entry, write_cache
+from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
 if TYPE_CHECKING:
@@ -129,29 +130,6 @@ def sample_files(sample: Sample) -> list[Path]:
     return files
 
 
-def _cached(entry: Path) -> SampleResult | None:
-    """The cached result in ``entry``, or None when it is missing, unreadable or made by a
-    record layout other than :data:`RECORD_VERSION`."""
-    if not entry.is_file():
-        return None
-    try:
-        result = pickle.loads(entry.read_bytes())
-    except (pickle.UnpicklingError, EOFError, AttributeError, ValueError):
-        return None
-    if not isinstance(result, SampleResult) or vars(result).get("record_version") != (
-        RECORD_VERSION
-    ):
-        return None
-    return result
-
-
-def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, SampleResult]) -> None:
-    """Write each sample's result as ``folder/<key>.pkl`` (``folder`` is created)."""
-    folder.mkdir()
-    for sid, key in hashes.items():
-        (folder / f"{key}.pkl").write_bytes(pickle.dumps(by_id[sid]))
-
-
 # ---------------------------------------------------------------------------------------------
 # execution
 
@@ -185,10 +163,38 @@ def _in_pool(
 ) -> None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    try:
         futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
         for fut in as_completed(futs):
             done(futs[fut], fut.result())
+    except BaseException:  # interrupted (or a worker died): stop the workers, leave no orphan
+        _terminate(pool)
+        raise
+    pool.shutdown()
+
+
+def _worker_signals() -> None:
+    """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
+    decides and terminates the workers) and let SIGTERM end the process."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _terminate(pool: Any) -> None:
+    """Terminate a process pool's workers now and wait for them to end."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+        if p.is_alive():
+            p.kill()
+            p.join(timeout=5)
 
 
 def run_samples(
@@ -249,15 +255,20 @@ def process_campaign(
     hashes : dict
         Sample id → its :func:`hash_inputs` key.
     """
-    jobs, hashes, cached = [], {}, {}
+    jobs, hashes, cached, cache_notes = [], {}, {}, {}
     for s in campaign.samples:
         design = campaign.designs[s.design]
         hashes[s.id] = hash_inputs(s, design, settings)
-        hit = None if cache_dir is None else _cached(cache_dir / f"{hashes[s.id]}.pkl")
+        hit, note = (None, None) if cache_dir is None else read_entry(cache_dir, hashes[s.id])
         if hit is not None:
             cached[s.id] = hit
         else:
             jobs.append((s, design))
+            if note is not None:
+                cache_notes[s.id] = note
     fresh = run_samples(jobs, settings, workers, scheduler, progress)
+    for r in fresh:
+        if r.id in cache_notes:
+            r.notes.append(cache_notes[r.id])
     by_id = {**cached, **{r.id: r for r in fresh}}
     return [by_id[s.id] for s in campaign.samples], hashes

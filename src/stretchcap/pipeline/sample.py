@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from stretchcap import imaging, io, measurement, sync
+from stretchcap import imaging, io, measurement, paper, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -29,6 +29,7 @@ __all__ = ["process_sample", "design_geometry"]
 
 _MIN_LOADING_READINGS = 10  # LCR readings while loading below which a sample is refused
 _MIN_REST_STRAIN_FRAMES = 0.01  # frames below max(rest strain, 1 %) give the reference size
+_IMAGE_SUFFIXES = {".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp"}
 
 
 def design_geometry(design: Design) -> SensorGeometry:
@@ -73,6 +74,8 @@ def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -
     """
     result = SampleResult(sample.id, sample.design, sample.view)
     try:
+        _refuse_geometry(sample, design)
+        _check_l0(sample, design, result)
         _process(sample, design, settings, result)
     except (StretchcapError, OSError) as exc:
         result.error = str(exc)
@@ -90,12 +93,14 @@ def _process(
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
         frame_times, _ = io.read_frame_times(sample.frame_times)
+        _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
         tensile, lcr, frame_times, l0_m=sample.l0, clock_offset_s=sample.clock_offset_s
     )
     result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
     assert synced.lcr is not None  # sync.align returns the LCR record it was given
     _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
+    _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result)
 
@@ -123,8 +128,10 @@ def _corrected_capacitance(
             f"sample {sample.id}: no LCR reading at rest (strain < {settings.rest_strain:g})"
         )
     geo = design_geometry(design)
+    c_rest = float(np.median(c_series[rest]))
+    _check_c0(sample, c_rest, geo.c0 + geo.tab_capacitance, result)
     c_active = measurement.subtract_tabs(
-        c_series, geo.tab_area, geo.active_area, c_total_at_rest=float(np.median(c_series[rest]))
+        c_series, geo.tab_area, geo.active_area, c_total_at_rest=c_rest
     )
     keep = load & np.isfinite(c_active)
     result.capacitance = pd.DataFrame(
@@ -136,6 +143,95 @@ def _corrected_capacitance(
         }
     )
     result.max_strain = float(np.max(strain[keep]))
+
+
+# ---------------------------------------------------------------------------------------------
+# plausibility (the thresholds are ours, in stretchcap.paper; docs/exit-codes.md)
+
+
+def _suspect(result: SampleResult, note: str) -> None:
+    """Record a failed plausibility check: in the notes, and in ``suspect`` for ``strict``."""
+    result.notes.append(note)
+    result.suspect.append(note)
+
+
+def _refuse_geometry(sample: Sample, design: Design) -> None:
+    """Refuse a design whose tab is longer than its gauge (the tab correction would remove
+    more than the gauge holds)."""
+    if design.tab_length > design.length:
+        raise StretchcapError(
+            f"sample {sample.id}: refused: design {design.name}'s tab length "
+            f"{design.tab_length * 1e3:g} mm is longer than its gauge {design.length * 1e3:g} mm"
+        )
+
+
+def _check_c0(sample: Sample, measured: float, predicted: float, result: SampleResult) -> None:
+    """C0 at rest against the C0 the geometry predicts (tabs included)."""
+    lo, hi = paper.C0_FACTOR_RANGE
+    factor = measured / predicted if predicted > 0 else float("inf")
+    if not lo <= factor <= hi:
+        _suspect(
+            result,
+            f"C0 at rest {measured * 1e12:.4g} pF is {factor:.3g} × the "
+            f"{predicted * 1e12:.4g} pF its design's geometry predicts (outside {lo:g}–{hi:g}): "
+            "wrong design, geometry or units?",
+        )
+
+
+def _check_log_end(sample: Sample, extension: np.ndarray, result: SampleResult) -> None:
+    """L0 against the extension at the largest strain; an LCR log that ends before the test."""
+    finite = extension[np.isfinite(extension)]
+    if finite.size == 0:
+        return
+    test_max = float(np.max(finite)) / sample.l0
+    if test_max > paper.MAX_PLAUSIBLE_STRAIN:
+        raise StretchcapError(
+            f"sample {sample.id}: refused: the largest extension {np.max(finite) * 1e3:.4g} mm "
+            f"over L0 {sample.l0 * 1e3:.4g} mm is a strain of {test_max:.3g} (above "
+            f"{paper.MAX_PLAUSIBLE_STRAIN:g}): L0 or the extension is in the wrong unit"
+        )
+    if np.isfinite(result.max_strain) and result.max_strain < paper.LOG_END_FRACTION * test_max:
+        _suspect(
+            result,
+            f"the LCR log ends at {100 * result.max_strain:.0f} % strain, before the test's "
+            f"largest strain {100 * test_max:.0f} %",
+        )
+
+
+def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
+    """L0 against the design's stretchable length (gauge and both transitions)."""
+    lo, hi = paper.L0_FACTOR_RANGE
+    length = design.length + 2 * design.transition_length
+    factor = sample.l0 / length
+    if not lo <= factor <= hi:
+        _suspect(
+            result,
+            f"L0 {sample.l0 * 1e3:.4g} mm is {factor:.3g} × its design's stretchable length "
+            f"{length * 1e3:.4g} mm (outside {lo:g}–{hi:g}): L0 in the wrong unit?",
+        )
+
+
+def _check_frames_listed(sample: Sample, frame_times: pd.DataFrame, result: SampleResult) -> None:
+    """Frames in the folder that the frame-time file does not list, and the reverse."""
+    assert sample.frames is not None
+    folder = Path(sample.frames)
+    if not folder.is_dir():
+        return
+    images = {p.name for p in folder.iterdir() if p.suffix.lower() in _IMAGE_SUFFIXES}
+    listed = {str(n) for n in frame_times["frame"]}
+    unlisted, missing = sorted(images - listed), sorted(listed - images)
+    if unlisted:
+        _suspect(
+            result,
+            f"{len(unlisted)} frame(s) absent from the frame-time file, not used "
+            f"(first: {unlisted[0]})",
+        )
+    if missing:
+        _suspect(
+            result,
+            f"{len(missing)} frame(s) of the frame-time file absent from the frames folder "
+            f"(first: {missing[0]})",
+        )
 
 
 def _series_capacitance(

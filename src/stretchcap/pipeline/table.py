@@ -47,13 +47,18 @@ def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
     :func:`fit_text` without standard errors), ``source`` (display text of the ratios'
     source), ``source_value`` (its machine value, as in ``results.json``),
     ``gauge_factor`` [-], ``max_strain`` [-] and ``models`` (model → its two errors at the
-    largest strain, fractions).
+    largest strain, fractions), ``n_manifest`` (samples the manifest names for the design)
+    and ``n_text`` (``n``, or ``"4 of 6"`` when samples were excluded).
     """
+    named = result.results.get("manifest_samples") or {}
     for name, d in result.results["designs"].items():
         p = d["poisson"]
+        n, n_manifest = d["n_samples"], named.get(name, d["n_samples"])
         yield {
             "design": name,
-            "n": d["n_samples"],
+            "n": n,
+            "n_manifest": n_manifest,
+            "n_text": str(n) if n == n_manifest else f"{n} of {n_manifest}",
             "nu_w": fit_text(p.get("nu_w", {}).get("hencky"), with_stderr=False),
             "nu_t": fit_text(p.get("nu_t", {}).get("hencky"), with_stderr=False),
             "source": p.get("source_text", p.get("source", "")),

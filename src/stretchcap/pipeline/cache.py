@@ -1,0 +1,162 @@
+"""The per-sample cache of an output folder: plain data only, checked before it is used.
+
+Each sample's result is stored as two files in ``OUT/cache/``, named by the key of its
+inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
+
+- ``<key>.json``: the scalars (offsets, largest strain), notes, error, the record layout
+  (:data:`~stretchcap.pipeline.results.RECORD_VERSION`), the stretchcap version, the key
+  itself, the column names of each table and the SHA-256 of the ``.npz`` file;
+- ``<key>.npz``: the tables' columns as plain numeric or fixed-width string arrays, read
+  with ``allow_pickle=False``.
+
+Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
+names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
+matches; otherwise the sample is recomputed with a note saying so
+(``cache entry <key> unreadable: recomputed (<why>)``). A ``.pkl`` entry (written by
+stretchcap before 0.x) is never read.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import __version__
+from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
+
+__all__ = ["read_entry", "write_cache", "CACHE_FORMAT"]
+
+CACHE_FORMAT = "stretchcap-cache-1"
+"""The ``format`` field of every entry's JSON; an entry with another one is foreign."""
+
+_TABLES = ("frames", "capacitance")
+_SCALARS = ("offset_s", "offset_std_s", "max_strain")
+
+
+class _Unusable(Exception):
+    """An entry that exists but cannot be used (the message says why)."""
+
+
+def _npz_bytes(result: SampleResult) -> tuple[bytes, dict[str, list[str] | None]]:
+    """The tables' columns as one ``.npz`` (no object arrays) and their column orders."""
+    arrays: dict[str, np.ndarray] = {}
+    columns: dict[str, list[str] | None] = {}
+    for name in _TABLES:
+        table: pd.DataFrame | None = getattr(result, name)
+        if table is None:
+            columns[name] = None
+            continue
+        columns[name] = [str(c) for c in table.columns]
+        for i, column in enumerate(table.columns):
+            values = table[column].to_numpy()
+            if values.dtype.kind not in "biuf":
+                values = values.astype(str)  # fixed-width unicode: loadable without pickle
+            arrays[f"{name}.{i}"] = values
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)  # type: ignore[arg-type]
+    return buf.getvalue(), columns
+
+
+def _entry_record(result: SampleResult, key: str, npz: bytes, columns: dict[str, Any]) -> dict:
+    return {
+        "format": CACHE_FORMAT,
+        "key": key,
+        "stretchcap_version": __version__,
+        "record_version": RECORD_VERSION,
+        "npz_sha256": hashlib.sha256(npz).hexdigest(),
+        "id": result.id,
+        "design": result.design,
+        "view": result.view,
+        "scalars": {k: _finite_or_none(getattr(result, k)) for k in _SCALARS},
+        "notes": list(result.notes),
+        "suspect": list(result.suspect),
+        "error": result.error,
+        "columns": columns,
+    }
+
+
+def _finite_or_none(v: float) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
+def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, SampleResult]) -> None:
+    """Write each sample's result as ``folder/<key>.json`` and ``.npz`` (``folder`` is
+    created). Notes the cache itself added (a bad entry recomputed) are not stored."""
+    folder.mkdir()
+    for sid, key in hashes.items():
+        result = by_id[sid]
+        npz, columns = _npz_bytes(result)
+        record = _entry_record(result, key, npz, columns)
+        record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
+        (folder / f"{key}.npz").write_bytes(npz)
+        (folder / f"{key}.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+
+
+def _check_record(record: Any, key: str) -> None:
+    if not isinstance(record, dict) or record.get("format") != CACHE_FORMAT:
+        raise _Unusable("not a stretchcap cache entry")
+    if record.get("key") != key:
+        raise _Unusable("made for other inputs")
+    if record.get("record_version") != RECORD_VERSION:
+        raise _Unusable(f"record layout {record.get('record_version')!r}, not {RECORD_VERSION}")
+    if record.get("stretchcap_version") != __version__:
+        raise _Unusable(f"made by stretchcap {record.get('stretchcap_version')!r}")
+
+
+def _tables(npz: bytes, columns: Mapping[str, Any]) -> dict[str, pd.DataFrame | None]:
+    out: dict[str, pd.DataFrame | None] = {}
+    with np.load(io.BytesIO(npz), allow_pickle=False) as data:
+        for name in _TABLES:
+            names = columns.get(name)
+            if names is None:
+                out[name] = None
+                continue
+            out[name] = pd.DataFrame({str(c): data[f"{name}.{i}"] for i, c in enumerate(names)})
+    return out
+
+
+def _load(folder: Path, key: str) -> SampleResult:
+    text = (folder / f"{key}.json").read_text(encoding="utf-8")
+    record = json.loads(text)
+    _check_record(record, key)
+    npz = (folder / f"{key}.npz").read_bytes()
+    if hashlib.sha256(npz).hexdigest() != record.get("npz_sha256"):
+        raise _Unusable("its data file does not match its SHA-256")
+    tables = _tables(npz, record.get("columns") or {})
+    scalars = record.get("scalars") or {}
+    result = SampleResult(
+        str(record["id"]),
+        str(record["design"]),
+        None if record.get("view") is None else str(record["view"]),
+        frames=tables["frames"],
+        capacitance=tables["capacitance"],
+        notes=[str(n) for n in record.get("notes") or []],
+        suspect=[str(n) for n in record.get("suspect") or []],
+        error=None if record.get("error") is None else str(record["error"]),
+    )
+    for k in _SCALARS:
+        v = scalars.get(k)
+        setattr(result, k, float("nan") if v is None else float(v))
+    return result
+
+
+def read_entry(folder: Path, key: str) -> tuple[SampleResult | None, str | None]:
+    """The cached result of ``key`` in ``folder``, or None and, where an entry exists but
+    cannot be used, the note to add to the recomputed sample."""
+    present = [p for p in (folder / f"{key}.json", folder / f"{key}.npz") if p.exists()]
+    if (folder / f"{key}.pkl").exists():
+        return None, f"cache entry {key[:12]}… unreadable: recomputed (a pickle, never read)"
+    if not present:
+        return None, None
+    try:
+        return _load(folder, key), None
+    except Exception as exc:  # any fault of a cache entry means: recompute
+        why = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
+        return None, f"cache entry {key[:12]}… unreadable: recomputed ({why})"
