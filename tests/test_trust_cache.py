@@ -11,7 +11,6 @@ import io
 import json
 import pickle
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
