@@ -1,0 +1,142 @@
+"""Issue 10, item 8: interrupted runs stop cleanly and leave the previous results intact.
+
+``python -m stretchcap analyze … --workers 2 --force`` is killed (SIGINT or SIGTERM) at
+several moments over a folder holding earlier results: it exits 130/143, no process it
+started is left, the earlier results are intact, and after the next run no temporary
+folder is left. Leftovers of a crash (``.NAME.<pid>.xxxx``, ``.NAME.old``) are removed or
+recovered by the next run, with a note.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+
+from _trust import make_small_campaign
+from stretchcap.pipeline import analyze
+from stretchcap.pipeline.outputs import recover_leftovers
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and /proc")
+
+
+@pytest.fixture(scope="module")
+def done(tmp_path_factory):
+    root = tmp_path_factory.mktemp("interrupt")
+    campaign = make_small_campaign(root)
+    out = root / "results"
+    analyze(campaign, out)
+    return campaign, out, (out / "results.json").read_text()
+
+
+def _marked(mark: str) -> list[int]:
+    """Processes whose environment holds ``mark`` (the run and every process it started)."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if mark.encode() in (proc / "environ").read_bytes():
+                pids.append(int(proc.name))
+        except OSError:
+            continue
+    return pids
+
+
+def _wait_for(condition, timeout: float = 30.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+MOMENTS = {
+    "early": lambda proc, mark, out: _wait_for(lambda: time.sleep(0.3) is None, 1),
+    "workers-running": lambda proc, mark, out: _wait_for(lambda: len(_marked(mark)) >= 3),
+    "writing": lambda proc, mark, out: _wait_for(
+        lambda: any(out.parent.glob(f".{out.name}.{proc.pid}.*")) or proc.poll() is not None
+    ),
+}
+
+
+@pytest.mark.parametrize(
+    ("moment", "signum"),
+    [
+        ("early", signal.SIGTERM),
+        ("workers-running", signal.SIGINT),
+        ("workers-running", signal.SIGTERM),
+        ("writing", signal.SIGINT),
+    ],  # fmt: skip
+)
+def test_a_killed_run_leaves_the_previous_results_and_no_process(done, moment, signum):
+    campaign, out, before = done
+    shutil.rmtree(out / "cache", ignore_errors=True)  # every sample is computed, in workers
+    mark = f"STRETCHCAP_TEST_RUN={uuid.uuid4()}"
+    env = {**os.environ, "PYTHONPATH": str(SRC), mark.split("=")[0]: mark.split("=")[1]}
+    cmd = [sys.executable, "-m", "stretchcap", "analyze", str(campaign), "--out", str(out),
+           "--workers", "2", "--force", "--format", "json"]  # fmt: skip
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        MOMENTS[moment](proc, mark, out)
+        finished = proc.poll() is not None
+        if not finished:
+            proc.send_signal(signum)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:  # pragma: no cover - only if the test fails
+            proc.kill()
+    if finished or proc.returncode == 0:  # it was done before the signal: a new result
+        pytest.skip(f"the run ended before the {moment} signal")
+    assert proc.returncode == 128 + signum, err
+    assert err.decode().strip().splitlines()[-1].startswith("stretchcap: error: interrupted")
+    assert _wait_for(lambda: not _marked(mark), 10), f"processes left: {_marked(mark)}"
+    assert (out / "results.json").read_text() == before, "the previous results changed"
+    assert not list(out.parent.glob(f".{out.name}.*")), "a temporary folder was left"
+
+
+def test_leftovers_of_a_crash_are_removed_with_a_note(tmp_path):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "results.json").write_text("{}")
+    dead = tmp_path / f".results.{2**22 + 12345}.abcd"  # a pid above pid_max: not alive
+    dead.mkdir()
+    live = tmp_path / f".results.{os.getpid()}.efgh"  # a live run's: left alone
+    live.mkdir()
+    old = tmp_path / ".results.old"
+    old.mkdir()
+    notes = recover_leftovers(out)
+    assert not dead.exists() and not old.exists() and live.exists()
+    assert any("removed .results.old" in n for n in notes)
+    assert any(dead.name in n for n in notes)
+
+
+def test_a_replaced_folder_lost_mid_swap_is_recovered(done, tmp_path):
+    campaign, out, before = done
+    copy = tmp_path / "results"
+    shutil.copytree(out, tmp_path / ".results.old")  # killed between its two renames
+    from stretchcap.errors import StretchcapError
+
+    with pytest.raises(StretchcapError, match="exists"):  # the old folder is back in place
+        analyze(campaign, copy)
+    assert (copy / "results.json").read_text() == before
+
+
+def test_recovered_folder_then_replaced(done, tmp_path):
+    campaign, out, before = done
+    copy = tmp_path / "results"
+    shutil.copytree(out, tmp_path / ".results.old")
+    result = analyze(campaign, copy, force=True)
+    assert any("recovered results" in n for n in result.results["run_notes"])
+    assert json.loads((copy / "results.json").read_text())["run_notes"]
+    assert not (tmp_path / ".results.old").exists()
