@@ -98,8 +98,11 @@ def test_a_killed_run_leaves_the_previous_results_and_no_process(done, moment, s
             proc.kill()
     if finished or proc.returncode == 0:  # it was done before the signal: a new result
         pytest.skip(f"the run ended before the {moment} signal")
-    assert proc.returncode == 128 + signum, err
-    assert err.decode().strip().splitlines()[-1].startswith("stretchcap: error: interrupted")
+    if moment == "early" and proc.returncode == -signum:
+        pass  # killed while Python was still importing, before a handler or anything started
+    else:
+        assert proc.returncode == 128 + signum, err
+        assert err.decode().strip().splitlines()[-1].startswith("stretchcap: error: interrupted")
     assert _wait_for(lambda: not _marked(mark), 10), f"processes left: {_marked(mark)}"
     assert (out / "results.json").read_text() == before, "the previous results changed"
     assert not list(out.parent.glob(f".{out.name}.*")), "a temporary folder was left"

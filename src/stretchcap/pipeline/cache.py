@@ -12,8 +12,8 @@ inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
 Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
 names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
 matches; otherwise the sample is recomputed with a note saying so
-(``cache entry <key> unreadable: recomputed (<why>)``). A ``.pkl`` entry (written by
-stretchcap before 0.x) is never read.
+(``cache entry <key> unreadable: recomputed (<why>)``). A ``.pkl`` entry (the cache of
+earlier versions) is never read: its sample is recomputed with that note.
 """
 
 from __future__ import annotations

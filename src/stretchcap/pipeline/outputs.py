@@ -16,7 +16,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -27,8 +26,9 @@ import pandas as pd
 
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.cache import write_cache
 from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
-from stretchcap.pipeline.runner import write_cache
+from stretchcap.pipeline.runner import signals_deferred
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:
@@ -61,7 +61,7 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
     try:
         yield tmp
         tmp.chmod(0o755)
-        with _signals_deferred():  # the swap is never cut between its two renames
+        with signals_deferred():  # the swap is never cut between its two renames
             _swap(tmp, out, replace)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -82,20 +82,6 @@ def _swap(tmp: Path, out: Path, replace: bool) -> None:
         shutil.rmtree(old)
     else:
         tmp.rename(out)
-
-
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM held back (delivered on exit) where the platform allows it."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _pid_alive(pid: int) -> bool:

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import signal
 import sys
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,10 +40,12 @@ __all__ = [
     "progress_callback",
     "run_samples",
     "process_campaign",
+    "signals_deferred",
     "write_cache",
 ]
 
 _CONNECT_TIMEOUT = "10s"  # how long to wait for a Dask scheduler
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 @dataclass(frozen=True)
@@ -165,7 +169,8 @@ def _in_pool(
 
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     try:
-        futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
+        with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
+            futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
         for fut in as_completed(futs):
             done(futs[fut], fut.result())
     except BaseException:  # interrupted (or a worker died): stop the workers, leave no orphan
@@ -174,13 +179,28 @@ def _in_pool(
     pool.shutdown()
 
 
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM held back within the block and delivered at its end (where the
+    platform allows it): around process spawns and the final swap of an output folder."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _worker_signals() -> None:
     """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
-    decides and terminates the workers) and let SIGTERM end the process."""
-    import signal
-
+    decides and terminates the workers), let SIGTERM end the process, then take the
+    signals the spawn held back."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
 
 
 def _terminate(pool: Any) -> None:
