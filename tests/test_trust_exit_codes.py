@@ -107,3 +107,24 @@ def test_cli_note_is_shown_and_exits_0(campaigns, tmp_path, capsys):
     assert code == 0
     assert "suspect standard-1: 1 frame(s) absent from the frame-time file" in captured.err
     assert json.loads(captured.out)["samples"]["standard-1"]["suspect"]
+
+
+def test_strict_and_campaign_notes_are_not_cached(campaigns, tmp_path):
+    """--strict's exclusion and the two-samples-one-file note depend on the flags and the
+    other samples: a later run that reuses the cache does not inherit them."""
+    out = tmp_path / "out"
+    strict = analyze(campaigns["note"], out, strict=True)
+    assert strict.results["samples"]["standard-1"]["excluded"].startswith("strict: ")
+    again = analyze(campaigns["note"], out, force=True)
+    assert again.results["samples"]["standard-1"]["excluded"] is None
+    assert again.results["samples"]["standard-1"]["suspect"]
+
+    dup = replace_in_manifest('tensile = "standard-2/', 'tensile = "standard-1/')
+    root = variant(campaigns["clean"], tmp_path / "dup", dup)
+    out2 = tmp_path / "out2"
+    first = analyze(root, out2)
+    assert any("also named by" in n for n in first.results["samples"]["standard-1"]["notes"])
+    replace_in_manifest('tensile = "standard-1/tensile.csv"\nlcr = "standard-2/',
+                        'tensile = "standard-2/tensile.csv"\nlcr = "standard-2/')(root)  # fmt: skip
+    fixed = analyze(root, out2, force=True)  # standard-1's inputs are unchanged: from cache
+    assert fixed.results["samples"]["standard-1"]["notes"] == []

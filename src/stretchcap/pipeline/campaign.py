@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -151,9 +152,15 @@ def _summarize(
     return summaries, design_errors
 
 
-def _check_shared_files(campaign: Campaign, samples: Sequence[SampleResult]) -> None:
-    """Two samples naming the same input file: a note on both (a copy-paste slip)."""
-    by_id = {r.id: r for r in samples}
+def _campaign_checks(
+    campaign: Campaign, samples: Sequence[SampleResult], strict: bool
+) -> list[SampleResult]:
+    """Copies of the samples with the campaign's own checks applied: two samples naming the
+    same input file (a note on both, a copy-paste slip) and, with ``strict``, a sample with
+    a failed plausibility check excluded for it. The originals, which the cache stores,
+    are left as they are: these depend on the other samples and on the flags."""
+    out = [replace(r, notes=list(r.notes), suspect=list(r.suspect)) for r in samples]
+    by_id = {r.id: r for r in out}
     users: dict[Path, list[str]] = {}
     for s in campaign.samples:
         paths = [s.tensile, s.lcr, s.frame_times, s.frames]
@@ -163,17 +170,12 @@ def _check_shared_files(campaign: Campaign, samples: Sequence[SampleResult]) -> 
         for sid in ids if len(ids) > 1 else []:
             others = ", ".join(i for i in ids if i != sid)
             note = f"{path.name} is also named by sample {others}"
-            r = by_id[sid]
-            if note not in r.suspect:
-                r.notes.append(note)
-                r.suspect.append(note)
-
-
-def _apply_strict(samples: Sequence[SampleResult]) -> None:
-    """``strict``: a sample with a failed plausibility check is excluded for it."""
-    for r in samples:
+            by_id[sid].notes.append(note)
+            by_id[sid].suspect.append(note)
+    for r in out if strict else []:
         if r.ok and r.suspect:
             r.error = "strict: " + "; ".join(r.suspect)
+    return out
 
 
 def samples_table(campaign: Campaign, samples: Sequence[SampleResult]) -> dict[str, Any]:
@@ -316,10 +318,8 @@ def analyze(
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
     campaign, _ = read_manifest(experiment)
     cache_dir = None if out_path is None else out_path / "cache"
-    samples, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
-    _check_shared_files(campaign, samples)
-    if strict:
-        _apply_strict(samples)
+    computed, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
+    samples = _campaign_checks(campaign, computed, strict)
     if not any(r.ok for r in samples):
         reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
         raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
@@ -329,7 +329,7 @@ def analyze(
     result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
     result.results["run_notes"] = run_notes
     if out_path is not None:
-        write_campaign(result, out_path, campaign, hashes, force)
+        write_campaign(result, out_path, campaign, hashes, force, cache_records=computed)
     return result
 
 

@@ -17,7 +17,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,7 +27,7 @@ import pandas as pd
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import write_cache
-from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
+from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, SampleResult
 from stretchcap.pipeline.runner import signals_deferred
 from stretchcap.pipeline.sample import design_geometry
 
@@ -157,7 +157,12 @@ def file_tables(result: CampaignResult) -> dict[str, pd.DataFrame]:
 
 
 def write_campaign(
-    result: CampaignResult, out: Path, campaign: Campaign, hashes: dict[str, str], force: bool
+    result: CampaignResult,
+    out: Path,
+    campaign: Campaign,
+    hashes: dict[str, str],
+    force: bool,
+    cache_records: Sequence[SampleResult] | None = None,
 ) -> None:
     """Write the analysis into ``out`` atomically and set ``result.out``.
 
@@ -172,13 +177,17 @@ def write_campaign(
         Sample id → cache key (:func:`stretchcap.pipeline.runner.hash_inputs`).
     force : bool
         Replace an existing ``out``.
+    cache_records : sequence of SampleResult, optional
+        The per-sample results to cache (as the runner made them, before the campaign's
+        own checks); ``result.samples`` when omitted.
     """
     from stretchcap import report  # matplotlib, only when writing
 
     out = out.resolve()
     tables = file_tables(result)
     with atomic_folder(out, replace=force) as tmp:
-        write_cache(tmp / "cache", hashes, {r.id: r for r in result.samples})
+        records = result.samples if cache_records is None else cache_records
+        write_cache(tmp / "cache", hashes, {r.id: r for r in records})
         (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
         for name, table in tables.items():
             table.to_csv(tmp / f"{name}.csv", index=False)
