@@ -17,7 +17,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -26,14 +26,15 @@ import pandas as pd
 
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
-from stretchcap.pipeline.runner import write_cache
+from stretchcap.pipeline.cache import write_cache
+from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, SampleResult
+from stretchcap.pipeline.runner import signals_deferred
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign
 
-__all__ = ["atomic_folder", "file_tables", "write_campaign"]
+__all__ = ["atomic_folder", "recover_leftovers", "file_tables", "write_campaign"]
 
 
 @contextmanager
@@ -56,26 +57,69 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
     """
     out = Path(out).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", dir=out.parent))
     try:
         yield tmp
         tmp.chmod(0o755)
-        if out.is_dir() and not any(out.iterdir()):
-            os.replace(tmp, out)
-        elif out.exists():
-            if not replace:
-                raise StretchcapError(f"{out}: exists; pass replace=True (--force) to replace it")
-            old = out.with_name(f".{out.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
+        with signals_deferred():  # the swap is never cut between its two renames
+            _swap(tmp, out, replace)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _swap(tmp: Path, out: Path, replace: bool) -> None:
+    if out.is_dir() and not any(out.iterdir()):
+        os.replace(tmp, out)
+    elif out.exists():
+        if not replace:
+            raise StretchcapError(f"{out}: exists; pass replace=True (--force) to replace it")
+        old = out.with_name(f".{out.name}.old")
+        if old.exists():
+            shutil.rmtree(old)
+        out.rename(old)
+        tmp.rename(out)
+        shutil.rmtree(old)
+    else:
+        tmp.rename(out)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def recover_leftovers(out: str | os.PathLike) -> list[str]:
+    """Clean up what a crashed or killed run left beside ``out``; return a note per item.
+
+    ``.NAME.old`` (a replaced folder whose replacement did not land) is moved back to
+    ``out`` when ``out`` is missing, else removed; ``.NAME.<pid>.xxxx`` temporary folders
+    of runs no longer alive are removed (a live run's are left alone).
+    """
+    out = Path(out).resolve()
+    notes: list[str] = []
+    if not out.parent.is_dir():
+        return notes
+    old = out.with_name(f".{out.name}.old")
+    if old.is_dir():
+        if out.exists():
+            shutil.rmtree(old, ignore_errors=True)
+            notes.append(f"removed {old.name}, left by an interrupted run")
+        else:
+            old.rename(out)
+            notes.append(f"recovered {out.name} from {old.name}, left by an interrupted run")
+    for tmp in out.parent.glob(f".{out.name}.*"):
+        pid = tmp.name[len(out.name) + 2 :].split(".", 1)[0]
+        if tmp == old or not tmp.is_dir() or (pid.isdigit() and _pid_alive(int(pid))):
+            continue
+        shutil.rmtree(tmp, ignore_errors=True)
+        notes.append(f"removed {tmp.name}, the temporary folder of an interrupted run")
+    return notes
 
 
 # ---------------------------------------------------------------------------------------------
@@ -113,7 +157,12 @@ def file_tables(result: CampaignResult) -> dict[str, pd.DataFrame]:
 
 
 def write_campaign(
-    result: CampaignResult, out: Path, campaign: Campaign, hashes: dict[str, str], force: bool
+    result: CampaignResult,
+    out: Path,
+    campaign: Campaign,
+    hashes: dict[str, str],
+    force: bool,
+    cache_records: Sequence[SampleResult] | None = None,
 ) -> None:
     """Write the analysis into ``out`` atomically and set ``result.out``.
 
@@ -128,13 +177,17 @@ def write_campaign(
         Sample id → cache key (:func:`stretchcap.pipeline.runner.hash_inputs`).
     force : bool
         Replace an existing ``out``.
+    cache_records : sequence of SampleResult, optional
+        The per-sample results to cache (as the runner made them, before the campaign's
+        own checks); ``result.samples`` when omitted.
     """
     from stretchcap import report  # matplotlib, only when writing
 
     out = out.resolve()
     tables = file_tables(result)
     with atomic_folder(out, replace=force) as tmp:
-        write_cache(tmp / "cache", hashes, {r.id: r for r in result.samples})
+        records = result.samples if cache_records is None else cache_records
+        write_cache(tmp / "cache", hashes, {r.id: r for r in records})
         (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
         for name, table in tables.items():
             table.to_csv(tmp / f"{name}.csv", index=False)
