@@ -125,9 +125,11 @@ def test_bad_e4980(text, match, line):
         assert exc.value.line == line
 
 
-def test_truncated_host_csv_is_nan_not_crash():
-    df, _ = parse_e4980(HOST + "12.150,5.01")
-    assert len(df) == 4 and np.isnan(df["dissipation"].iloc[-1])
+def test_truncated_last_row_is_dropped_and_counted():
+    # issue 10 item 9: a last row cut by an interrupted write is dropped, not read
+    with pytest.warns(UserWarning, match="cut short"):
+        df, md = parse_e4980(HOST + "12.150,5.01")
+    assert len(df) == 3 and md["masked"]["truncated"] == 1
 
 
 def _stretchsense() -> Path:

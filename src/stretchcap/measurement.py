@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from stretchcap import paper
 from stretchcap._arrays import like
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import subtract_tab_capacitance
@@ -39,6 +40,8 @@ __all__ = [
     "linear_capacitance_fit",
     "SagResult",
     "detect_sag",
+    "impossible_capacitance_steps",
+    "impossible_extension_steps",
 ]
 
 
@@ -210,3 +213,103 @@ def detect_sag(
     start = np.flatnonzero(run & (e[: run.size] > fit.fit_range[1]))
     onset = float(e[start[0]]) if start.size else float("nan")
     return SagResult(onset, below)
+
+
+def _median_deviation(
+    values: np.ndarray, times: np.ndarray, window: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Finite-reading mask, |value − running median|, the median and the window's half span.
+
+    Only finite (time, value) pairs take part; the others get deviation 0.
+    """
+    import scipy.ndimage
+
+    v = np.asarray(values, dtype=float)
+    t = np.asarray(times, dtype=float)
+    ok = np.isfinite(v) & np.isfinite(t)
+    dev = np.zeros(v.shape)
+    med = np.full(v.shape, np.nan)
+    span = np.zeros(v.shape)
+    idx = np.flatnonzero(ok)
+    if idx.size < window:
+        return ok, dev, med, span
+    vf, tf = v[idx], t[idx]
+    m = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
+    h = window // 2
+    k = np.arange(idx.size)
+    half = 0.5 * (tf[np.minimum(k + h, idx.size - 1)] - tf[np.maximum(k - h, 0)])
+    dev[idx], med[idx], span[idx] = np.abs(vf - m), m, half
+    return ok, dev, med, span
+
+
+def impossible_capacitance_steps(
+    capacitance: ArrayLike,
+    time: ArrayLike,
+    max_strain_rate: float,
+    *,
+    gauge_factor: float = paper.MAX_GAUGE_FACTOR,
+    margin: float = paper.STEP_MARGIN,
+    window: int = paper.SPIKE_WINDOW,
+) -> np.ndarray:
+    """Readings whose change no strain in the test could cause (spikes).
+
+    A reading is impossible when it leaves the running median of ``window`` readings by
+    more than a test can change C in the window's half span Δt:
+    |C − median| > |median| × ``gauge_factor`` × ``max_strain_rate`` × Δt × ``margin``.
+
+    Parameters
+    ----------
+    capacitance : array_like
+        Readings [F] (NaN readings are skipped).
+    time : array_like
+        Their times [s].
+    max_strain_rate : float
+        The test's largest strain rate [1/s] (readers that do not know it use
+        :data:`stretchcap.paper.READER_MAX_STRAIN_RATE`).
+    gauge_factor, margin : float
+        The largest gauge factor [-] and the margin [-] (:mod:`stretchcap.paper`).
+    window : int
+        Readings in the running median (odd).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        True where the reading is impossible.
+    """
+    if not max_strain_rate > 0:
+        raise StretchcapError(f"max_strain_rate {max_strain_rate!r}: must be > 0 [1/s]")
+    ok, dev, med, span = _median_deviation(np.asarray(capacitance), np.asarray(time), window)
+    limit = np.abs(med) * gauge_factor * max_strain_rate * span * margin
+    return ok & (dev > limit)
+
+
+def impossible_extension_steps(
+    extension: ArrayLike,
+    time: ArrayLike,
+    max_speed: float = paper.MAX_CROSSHEAD_SPEED,
+    *,
+    margin: float = paper.STEP_MARGIN,
+    window: int = paper.SPIKE_WINDOW,
+) -> np.ndarray:
+    """Extension samples whose jump the crosshead could not make.
+
+    |x − running median| > ``max_speed`` × Δt × ``margin``, Δt the window's half span [s].
+
+    Parameters
+    ----------
+    extension : array_like
+        Extension [m].
+    time : array_like
+        Its times [s].
+    max_speed : float
+        The largest crosshead speed [m/s].
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        True where the sample is impossible.
+    """
+    if not max_speed > 0:
+        raise StretchcapError(f"max_speed {max_speed!r}: must be > 0 [m/s]")
+    ok, dev, _, span = _median_deviation(np.asarray(extension), np.asarray(time), window)
+    return ok & (dev > max_speed * span * margin)

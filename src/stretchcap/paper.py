@@ -134,3 +134,52 @@ BOOTSTRAP_DRAWS = 200
 
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# trust: the limits single readings, names and input files are checked against (issue 10)
+
+MAX_GAUGE_FACTOR = 5.0
+"""Largest gauge factor (ΔC/C)/ε a reading may imply [-] (ours: the paper's sensors give
+1.37, an ideal parallel-plate sensor of an incompressible film gives 1; 5 leaves room for
+any capacitive strain sensor we know)."""
+
+READER_MAX_STRAIN_RATE = 10.0
+"""Strain rate a reader assumes when it does not know the test's [1/s] (ours: 1000 %/s,
+far above any tensile test of a soft sensor; the analysis uses the test's own rate)."""
+
+STEP_MARGIN = 3.0
+"""Margin on the largest change a test can cause between readings [-] (ours)."""
+
+SPIKE_WINDOW = 5
+"""Readings in the running median a reading is compared with (ours: two either side, so
+two readings in a row can be caught)."""
+
+MAX_CROSSHEAD_SPEED = 0.05
+"""Largest crosshead speed a Bluehill extension step may imply [m/s] (ours: 3000 mm/min,
+above the top speed of electromechanical frames such as the Instron 5900 series)."""
+
+MAX_EXTENSION = 2.0
+"""Largest |extension| a tensile frame can report [m] (ours: longer than any frame's
+travel); a sample beyond it is outside the test's range and masked."""
+
+SYNC_OUTLIER_SIGMAS = 10.0
+"""A reading further than this many robust standard deviations (1.4826 × MAD) from the
+running median is left out of the clock-offset fit (ours)."""
+
+SYNC_OUTLIER_FLOOR = 1e-3
+"""... and further than this fraction of the signal's range (ours: smaller deviations do
+not move the offset by a millisecond)."""
+
+MAX_IMAGE_PIXELS = 100_000_000
+"""Largest image a frame may be [pixels] (ours: 100 MP; the header is read before the
+decoder sees the file)."""
+
+MAX_MODEL_DRAWS = 10_000
+"""Largest number of bootstrap draws a model file may carry (ours)."""
+
+MAX_JSON_DEPTH = 64
+"""Deepest nesting of arrays and objects a model or results file may have (ours: the
+deepest written is 4)."""
+
+MAX_QUOTE = 120
+"""Characters of a file's line an error message quotes at most (ours)."""

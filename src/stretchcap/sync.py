@@ -22,9 +22,17 @@ the log has D (a sagging Cp is not a single-valued function of extension), in tw
    over (τ[, δ]) (the linear coefficients a_k projected out), P_k Legendre polynomials
    up to degree 7 in the extension scaled to [−1, 1]. Any smooth, single-valued C(ΔL)
    fits, such as a linear sensor whose Cp sags at large strain, so the offset is set by
-   the corners of the motion (start, stop, reversal), not by an assumed C(ε). Hysteresis
+   the corners of the motion (start, stop, reversal), not by an assumed C(ε).
+
+Before both steps, isolated outliers of either record (a reading far from its running
+median, :func:`_without_outliers`) are left out, so a single spike moves τ by far less
+than 10 ms. Hysteresis
    between loading and unloading (C lagging ΔL) is indistinguishable from a shift and
    biases τ; so does a C that falls steeply with strain.
+
+Before both steps, isolated outliers of either record (a reading far from its running
+median, :func:`_without_outliers`) are left out, so a single spike moves τ by far less
+than 10 ms.
 
 The uncertainty ``offset_std_s`` is the standard error of τ from that fit's Jacobian,
 scaled by the residual variance and inflated by (1 + r1)/(1 − r1), r1 the lag-1
@@ -48,6 +56,7 @@ import scipy.signal
 from numpy.polynomial import legendre
 from numpy.typing import ArrayLike
 
+from stretchcap import paper
 from stretchcap.errors import ConvergenceError, StretchcapError
 from stretchcap.measurement import series_capacitance
 
@@ -131,6 +140,24 @@ def _series(df: pd.DataFrame, column: str, what: str) -> tuple[np.ndarray, np.nd
     if pair.size < 3:
         raise StretchcapError(f"{what}: fewer than 3 finite {column} readings")
     return pair.index.to_numpy(dtype=float), pair.to_numpy(dtype=float)
+
+
+def _without_outliers(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The readings without isolated outliers (a Hampel filter), so one spike cannot move τ.
+
+    A reading is left out when it is further from the running median of
+    :data:`~stretchcap.paper.SPIKE_WINDOW` readings than both
+    :data:`~stretchcap.paper.SYNC_OUTLIER_SIGMAS` robust standard deviations of the noise
+    (1.4826 × the median |second difference| / √6) and :data:`~stretchcap.paper.SYNC_OUTLIER_FLOOR` of the signal's range.
+    """
+    if y.size < 4 * paper.SPIKE_WINDOW:
+        return t, y
+    dev = np.abs(y - scipy.ndimage.median_filter(y, size=paper.SPIKE_WINDOW, mode="nearest"))
+    # the noise from second differences (a ramp's median filter has no residual to measure)
+    sigma = 1.4826 * float(np.median(np.abs(np.diff(y, 2)))) / np.sqrt(6.0)
+    span = float(np.percentile(y, 99) - np.percentile(y, 1))
+    keep = dev <= max(paper.SYNC_OUTLIER_SIGMAS * sigma, paper.SYNC_OUTLIER_FLOOR * span)
+    return t[keep], y[keep]
 
 
 def _grid_signal(t: np.ndarray, y: np.ndarray, dt: float, window: int) -> tuple[float, np.ndarray]:
@@ -242,6 +269,8 @@ def estimate_offset(
             capacitance_f=series_capacitance(lcr_df["capacitance_f"], lcr_df["dissipation"])
         )
     tc, yc = _series(lcr_df, signal, "LCR record")
+    te, xe = _without_outliers(te, xe)
+    tc, yc = _without_outliers(tc, yc)
     tau0, peak, dt = _coarse_offset(te, xe, tc, yc, max_offset_s, min_overlap)
     return _refined_offset(te, xe, tc, yc, tau0, peak, dt, fit_drift)
 

@@ -10,6 +10,7 @@ import io
 import os
 import re
 import unicodedata
+import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import IO, Any
@@ -17,6 +18,7 @@ from typing import IO, Any
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap.errors import InputFileError
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
@@ -187,8 +189,10 @@ def numeric_body(
 ) -> pd.DataFrame:
     """Parse a numeric table with pandas' C parser; refuse non-numeric cells by line.
 
-    ``first_line`` is the 1-based line in the file of the first row of ``source``.
+    ``first_line`` is the 1-based line in the file of the first row of ``source``. A last
+    row cut short (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
     """
+    source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","))
     try:
         df = pd.read_csv(
             io.BytesIO(source),
@@ -209,6 +213,7 @@ def numeric_body(
         raise InputFileError(name, f"unreadable table: {msg}", line) from None
     if df.empty:
         raise InputFileError(name, "no data rows", first_line)
+    df.attrs["truncated"] = truncated
     text_columns = set(read_csv_kwargs.get("converters") or {})
     for col in df.columns:
         if col not in text_columns and df[col].dtype.kind not in "fiub":
@@ -354,3 +359,81 @@ def numeric_column(
             line=i + table.attrs["first_data_line"],
         )
     return values
+
+
+def quote(text: object, limit: int = paper.MAX_QUOTE) -> str:
+    """``repr`` of the first line of ``text``, cut to ``limit`` characters, for messages."""
+    lines = str(text).splitlines() or [""]
+    first = lines[0]
+    more = len(lines) > 1 or len(first) > limit
+    return repr(first[:limit] + ("…" if more else ""))
+
+
+_NUMERIC_BYTES = re.compile(rb'^[\s"+\-0-9.,eE]*$')
+_TRUNCATION_ROWS = 200  # complete rows the last row's field widths are compared with
+
+
+def drop_truncated_row(source: bytes, sep: str = ",") -> tuple[bytes, int]:
+    """``source`` without a last row cut short by an interrupted write, and 0 or 1.
+
+    A last row without its line ending is cut short when it has fewer fields than the rows
+    before it, or when its last field (where a write is cut) is shorter than every value of
+    that column in the last :data:`_TRUNCATION_ROWS` rows (``21.316,1`` where the column's
+    values have 12 characters). A row with its line ending, a row with a non-numeric field
+    (the parser names it), or a file of one row is kept.
+    """
+    body = source.rstrip(b" \t")
+    if not body or body.endswith((b"\n", b"\r")):
+        return source, 0
+    cut = body.rfind(b"\n")
+    if cut < 0:
+        return source, 0
+    before = [ln for ln in body[:cut].splitlines()[-_TRUNCATION_ROWS:] if ln.strip()]
+    if not before:
+        return source, 0
+    bsep = sep.encode() if len(sep) == 1 else b","
+    last = body[cut + 1 :].rstrip(b"\r").split(bsep)
+    if not all(_NUMERIC_BYTES.match(f) for f in last):
+        return source, 0  # not a cut number: the parser names the bad cell
+    rows = [ln.rstrip(b"\r").split(bsep) for ln in before]
+    width = max(len(r) for r in rows)
+    full = [r for r in rows if len(r) == width]
+    if len(last) < width:
+        return body[: cut + 1], 1
+    shortest = min(len(r[width - 1].strip()) for r in full)
+    if len(last[width - 1].strip()) < shortest:
+        return body[: cut + 1], 1
+    return source, 0
+
+
+MASK_KINDS = ("overflow", "status", "impossible", "spike", "missing", "truncated")
+"""What a reader counts in ``metadata["masked"]``: the meter's overflow 9.9E37, a non-zero
+STATUS, a physically impossible value, a change the test could not cause, a missing value,
+and a last row cut short."""
+
+_MASK_TEXT = {
+    "overflow": "overflow (9.9E37) readings",
+    "status": "readings with a non-zero STATUS",
+    "impossible": "physically impossible readings",
+    "spike": "readings changing faster than the test could",
+    "missing": "missing (NaN) readings",
+    "truncated": "last row cut short",
+}
+
+
+def masked_report(name: str, counts: Mapping[str, int]) -> tuple[dict[str, int], list[str]]:
+    """The reader's ``masked`` counts (every kind, 0 included) and one note per kind found.
+
+    Each note is also issued as a :class:`UserWarning` (the analysis copies a reader's
+    warnings into the sample's notes).
+    """
+    masked = {kind: int(counts.get(kind, 0)) for kind in MASK_KINDS}
+    notes = [
+        f"{name}: {n} {_MASK_TEXT[kind]} masked" if kind != "truncated" else
+        f"{name}: {_MASK_TEXT[kind]} dropped"
+        for kind, n in masked.items()
+        if n
+    ]
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=3)
+    return masked, notes

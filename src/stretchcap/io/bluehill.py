@@ -35,12 +35,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap.errors import InputFileError
 from stretchcap.io._common import (
     Source,
     check_times,
     decode,
     detect_encoding,
+    masked_report,
     numeric_body,
     read_bytes,
     rename_map,
@@ -176,9 +178,14 @@ def parse_bluehill(
             )
     time = df["time_s"].to_numpy()
     check_times(time, name, first + 1, allow_duplicates=True)
+    counts = _mask_extension(df)
+    counts["truncated"] = df.attrs.get("truncated", 0)
+    masked, notes = masked_report(name, counts)
     results, result_units = _results(rows[:header], decimal, thousands)
     metadata = {
         "source": name,
+        "masked": masked,
+        "notes": notes,
         "results": results,
         "result_units": result_units,
         "columns": {v: k for k, v in mapping.items()},
@@ -191,6 +198,25 @@ def parse_bluehill(
         "duplicate_times": int(np.count_nonzero(np.diff(time) == 0)),
     }
     return df, metadata
+
+
+def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
+    """Mask (NaN) extension samples outside any test's range (|x| above
+    :data:`stretchcap.paper.MAX_EXTENSION`) or whose jump the crosshead could not make
+    (:func:`stretchcap.measurement.impossible_extension_steps`); their counts."""
+    from stretchcap.measurement import impossible_extension_steps
+
+    x = df["extension_m"].to_numpy(dtype=float)
+    missing = np.isnan(x)
+    outside = np.isfinite(x) & (np.abs(x) > paper.MAX_EXTENSION) | np.isinf(x)
+    x = np.where(outside, np.nan, x)
+    spike = impossible_extension_steps(x, df["time_s"].to_numpy(dtype=float))
+    df["extension_m"] = np.where(spike, np.nan, x)
+    return {
+        "impossible": int(outside.sum()),
+        "spike": int(spike.sum()),
+        "missing": int(missing.sum()),
+    }
 
 
 def _delimiter(lines: list[str]) -> str:

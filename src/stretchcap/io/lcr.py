@@ -35,16 +35,19 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import (
     Source,
     check_times,
     decode,
+    masked_report,
     numeric_body,
     read_bytes,
     si_factor,
     to_number,
 )
+from stretchcap.measurement import impossible_capacitance_steps
 
 __all__ = ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense", "FUNCTIONS"]
 
@@ -167,20 +170,50 @@ def _records(
     out["status"] = status.astype(int)
     if df["bin"].notna().any():
         out["bin"] = df["bin"]
-    out = _apply_flags(out, [a_name, b_name])
-    return out, _metadata(name, "records", function, circuit, out, None)
+    out, counts = _apply_flags(out, [a_name, b_name], None)
+    counts["truncated"] = df.attrs.get("truncated", 0)
+    return out, _metadata(name, "records", function, circuit, out, None, counts)
 
 
-def _apply_flags(df: pd.DataFrame, values: list[str]) -> pd.DataFrame:
-    """NaN where the status is not 0 or a value is the overflow 9.9E37; ``flag`` says why."""
-    status = df["status"].to_numpy()
-    over = np.any(np.abs(df[values].to_numpy(dtype=float)) >= OVERFLOW * 0.999, axis=1)
+def _apply_flags(
+    df: pd.DataFrame, values: list[str], time: np.ndarray | None
+) -> tuple[pd.DataFrame, dict[str, int]]:
+    """Mask (NaN) readings that cannot be right; ``flag`` says why (``""`` when valid).
+
+    In order: a non-zero STATUS, the overflow 9.9E37 in any value, a capacitance that is not
+    > 0, and (with times) a capacitance change no test could cause
+    (:func:`stretchcap.measurement.impossible_capacitance_steps` at
+    :data:`stretchcap.paper.READER_MAX_STRAIN_RATE`). A value already NaN counts as missing.
+    Returns the data and the count of each.
+    """
+    status = df["status"].to_numpy() if "status" in df else np.zeros(len(df), dtype=int)
+    vals = df[values].to_numpy(dtype=float)
     flag = np.array([STATUS_FLAGS.get(int(s), "") for s in status], dtype=object)
-    flag[over & (status == 0)] = "overflow"
-    bad = (status != 0) | over
+    bad_status = status != 0
+    missing = ~bad_status & np.any(np.isnan(vals), axis=1)
+    over = ~bad_status & np.any(np.abs(vals) >= OVERFLOW * 0.999, axis=1)
+    flag[over] = "overflow"
+    cap = df["capacitance_f"].to_numpy(dtype=float)
+    impossible = ~bad_status & ~over & (cap <= 0)
+    flag[impossible] = "impossible"
+    bad = bad_status | over | impossible
+    spike = np.zeros(len(df), dtype=bool)
+    if time is not None:
+        cap_ok = np.where(bad, np.nan, cap)
+        spike = impossible_capacitance_steps(cap_ok, time, paper.READER_MAX_STRAIN_RATE)
+        flag[spike] = "spike"
+        bad |= spike
     df.loc[bad, values] = np.nan
-    df["flag"] = flag
-    return df
+    counts = {
+        "status": int(bad_status.sum()),
+        "overflow": int(over.sum()),
+        "impossible": int(impossible.sum()),
+        "spike": int(spike.sum()),
+        "missing": int(missing.sum()),
+    }
+    if "status" in df or bad.any():
+        df["flag"] = flag
+    return df, counts
 
 
 def _host_csv(
@@ -225,10 +258,13 @@ def _host_csv(
         )
     values = [c for c in out.columns if c != "time_s"]
     if "status" in cols:
-        out["status"] = df["status"].to_numpy(dtype=int)
-        out = _apply_flags(out, values)
+        code = df["status"].to_numpy(dtype=float)
+        out["status"] = np.where(np.isfinite(code), code, -1).astype(int)  # blank: no data
+    out, counts = _apply_flags(out, values, out["time_s"].to_numpy(float))
+    counts["truncated"] = df.attrs.get("truncated", 0)
     origin = "posix" if iso else "host clock"
-    return out, _metadata(name, "host-csv", function, FUNCTIONS[function][2], out, origin)
+    circuit = FUNCTIONS[function][2]
+    return out, _metadata(name, "host-csv", function, circuit, out, origin, counts)
 
 
 def _numeric_first_cell(body: bytes) -> bool:
@@ -250,10 +286,19 @@ def _iso_seconds(col: pd.Series, name: str, first_line: int) -> pd.Series:
 
 
 def _metadata(
-    name: str, layout: str, function: str, circuit: str, df: pd.DataFrame, origin: str | None
+    name: str,
+    layout: str,
+    function: str,
+    circuit: str,
+    df: pd.DataFrame,
+    origin: str | None,
+    counts: dict[str, int],
 ) -> dict[str, Any]:
     flagged = int((df["flag"] != "").sum()) if "flag" in df else 0
+    masked, notes = masked_report(name, counts)
     return {
+        "masked": masked,
+        "notes": notes,
         "source": name,
         "layout": layout,
         "function": function,
