@@ -35,8 +35,7 @@ def _inject(folder: Path, file: str, column: int, kind: str) -> None:
     """Rewrite one value (40 % into the data rows, while loading) of ``column``."""
     path = folder / SAMPLE / file
     lines = path.read_text().splitlines()
-    data = [i for i, ln in enumerate(lines) if ln[:1] in '"0123456789-' and "," in ln]
-    data = [i for i in data if len(lines[i].split(",")) > column]
+    data = [i for i, ln in enumerate(lines) if _number(ln.split(",")[column : column + 1])]
     row = data[int(0.4 * len(data))]
     cells = lines[row].split(",")
     quoted = cells[column].startswith('"')
@@ -45,6 +44,14 @@ def _inject(folder: Path, file: str, column: int, kind: str) -> None:
     cells[column] = f'"{new[kind]}"' if quoted else new[kind]
     lines[row] = ",".join(cells)
     path.write_text("\n".join(lines) + "\n")
+
+
+def _number(cells: list[str]) -> bool:
+    try:
+        float(cells[0].strip('"'))
+    except (IndexError, ValueError):
+        return False
+    return True
 
 
 def _check(clean, tmp_path, file, column, kind):

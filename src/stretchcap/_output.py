@@ -41,3 +41,13 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
+
+
+def safe_file_name(name: str, max_length: int = 100) -> str:
+    """``name`` as one file-name component: ASCII letters, digits and ``._-#+()`` kept, any
+    other character (a separator, a control character, a space, non-ASCII) ``_``; no
+    leading dot, at most ``max_length`` characters, never empty."""
+    import re
+
+    out = re.sub(r"[^A-Za-z0-9._\-#+()]", "_", name)[:max_length].lstrip(".")
+    return out or "_"

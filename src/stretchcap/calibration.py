@@ -34,7 +34,7 @@ from stretchcap._arrays import as_float_array, check_positive, like
 from stretchcap._hashing import file_sha256
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
-from stretchcap.io._common import numeric_column, read_csv_table, read_text
+from stretchcap.io._common import check_name, numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import SCHEMA_VERSION
 from stretchcap.io.readings import read_readings
 from stretchcap.poisson import PoissonCurve
@@ -451,6 +451,7 @@ def calibrate(
         Model ``effective-exponent`` with parameter ``exponent`` (a PoissonCurve of n(ε)
         with its covariance) and C0, valid over the data's strain range.
     """
+    check_name(design, "design")
     eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
     fit_c0 = c0 is None
     y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))

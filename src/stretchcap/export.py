@@ -153,8 +153,27 @@ def export_csv(
 
 
 def c_identifier(name: str) -> str:
-    """A C identifier from a design name (``half-length`` → ``stretchcap_half_length``)."""
-    return "stretchcap_" + re.sub(r"\W", "_", name.lower(), flags=re.ASCII)
+    """A C identifier from a design name (``half-length`` → ``stretchcap_half_length``).
+
+    Every character but ASCII letters, digits and ``_`` becomes ``_``.
+    """
+    return "stretchcap_" + re.sub(r"[^a-z0-9_]", "_", name.lower())
+
+
+def c_comment_text(text: str) -> str:
+    """``text`` made safe inside a C block comment and on one line.
+
+    Printable ASCII is kept, except ``*/`` and ``/*`` (split by a space) and ``?`` runs that
+    could form trigraphs (C99 translates ``??/`` before comments are seen); every other
+    character (a backslash, a line break, non-ASCII) is written as ``<U+XXXX>``.
+    """
+    out = "".join(
+        ch if " " <= ch <= "~" and ch not in "\\<" else f"<U+{ord(ch):04X}>" for ch in str(text)
+    )
+    out = out.replace("??", "?<U+003F>")
+    while "*/" in out or "/*" in out:
+        out = out.replace("*/", "* /").replace("/*", "/ *")
+    return out
 
 
 def export_c_header(
@@ -195,8 +214,8 @@ def export_c_header(
     lo, hi = model.strain_range
     text = _C_TEMPLATE.format(
         version=__version__,
-        design=model.design,
-        model=model.model,
+        design=c_comment_text(model.design),
+        model=c_comment_text(model.model),
         c0_pf=model.c0 * 1e12,
         n=n,
         c_lo=t.capacitance_pf[0],

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError
+from stretchcap.errors import InputFileError, StretchcapError
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
 
@@ -429,11 +429,39 @@ def masked_report(name: str, counts: Mapping[str, int]) -> tuple[dict[str, int],
     """
     masked = {kind: int(counts.get(kind, 0)) for kind in MASK_KINDS}
     notes = [
-        f"{name}: {n} {_MASK_TEXT[kind]} masked" if kind != "truncated" else
-        f"{name}: {_MASK_TEXT[kind]} dropped"
+        f"{name}: {n} {_MASK_TEXT[kind]} masked"
+        if kind != "truncated"
+        else f"{name}: {_MASK_TEXT[kind]} dropped"
         for kind, n in masked.items()
         if n
     ]
     for note in notes:
         warnings.warn(note, UserWarning, stacklevel=3)
     return masked, notes
+
+
+_NAME_PUNCTUATION = " ._-#+()"
+
+
+def check_name(value: object, where: str) -> str:
+    """A design or sample name, refused unless it is a plain label.
+
+    Allowed: letters (any script), digits, space and ``._-#+()``, as in ``13.01_seg9_#1``;
+    refused: anything else (path separators, control characters, quotes), ``..``, an empty
+    name and a leading or trailing space. ``where`` names the key in the message.
+    """
+    if not isinstance(value, str) or not value:
+        raise StretchcapError(f"{where} = {quote(value)}: a name must be a non-empty string")
+    bad = next((ch for ch in value if not (ch.isalnum() or ch in _NAME_PUNCTUATION)), None)
+    why = (
+        f"character {bad!r} is not allowed (letters, digits, space and {_NAME_PUNCTUATION.strip()})"
+        if bad is not None
+        else "'..' is not allowed"
+        if ".." in value
+        else "leading or trailing space"
+        if value != value.strip()
+        else None
+    )
+    if why is not None:
+        raise StretchcapError(f"{where} = {quote(value)}: {why}")
+    return value

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from stretchcap.errors import InputFileError
-from stretchcap.io._common import Source, decode, read_bytes
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import Source, check_name, decode, read_bytes
 
 __all__ = ["read_manifest", "parse_manifest", "Campaign", "Design", "Sample", "SCHEMA_VERSION"]
 
@@ -251,8 +251,18 @@ def _typed(value: Any, kind: type, field: str, name: str) -> Any:
     return float(value) if kind is float else value
 
 
+def _named(value: str, where: str, name: str, text: str) -> None:
+    """Refuse a design or sample name that is not a plain label (:func:`check_name`)."""
+    try:
+        check_name(value, where)
+    except StretchcapError as exc:
+        line = next((i + 1 for i, ln in enumerate(text.splitlines()) if value in ln), None)
+        raise InputFileError(name, str(exc), line) from None
+
+
 def _design(key: str, table: Any, name: str, text: str) -> Design:
     f = _fields(table, _DESIGN, f"designs.{key}.", name, _line_of(text))
+    _named(key, "designs", name, text)
     return Design(
         name=key,
         length=f["length_mm"] * MM,
@@ -277,6 +287,7 @@ def _sample(
 ) -> Sample:
     where = f"samples[{index}]."
     f = _fields(table, _SAMPLE, where, name, _line_of(text))
+    _named(f["id"], f"{where}id", name, text)
     if f["view"] is None and f["frames"] is not None:
         raise InputFileError(name, f"{where}view: needed with frames ('width' or 'thickness')")
     if f["view"] is not None and f["view"] not in VIEWS:
