@@ -181,7 +181,12 @@ class Stack:
         """Read a STACK.toml file (DESIGN.md)."""
         path = Path(path)
         try:
-            spec = tomllib.loads(path.read_text())
+            spec = tomllib.loads(path.read_bytes().decode("utf-8"))
+        except UnicodeDecodeError as exc:
+            line = path.read_bytes()[: exc.start].count(b"\n") + 1
+            raise InputFileError(path, f"not UTF-8 text ({exc.reason})", line) from None
+        except OSError as exc:
+            raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputFileError(path, f"not valid TOML: {exc}") from None
         return cls.from_dict(spec, where=str(path))

@@ -28,6 +28,7 @@ _READERS = {
     "readings": ["read_readings", "read_uniaxial"],
     "model_file": ["read_model_file", "write_model_file"],
     "imada": ["read_imada", "parse_imada"],
+    "results_file": ["read_results"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}
 

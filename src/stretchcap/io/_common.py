@@ -220,7 +220,7 @@ def numeric_body(
             bad = _first_non_numeric(df[col])
             raise InputFileError(
                 name,
-                f"column {col!r}: {df[col].iloc[bad]!r} is not a number",
+                f"column {col!r}: {quote(df[col].iloc[bad])} is not a number",
                 _file_line(source, bad, first_line),
             )
     return df
@@ -352,7 +352,7 @@ def numeric_column(
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         cell = raw.iloc[i]
-        what = "an empty cell" if pd.isna(cell) or not cell.strip() else f"{cell.strip()!r}"
+        what = "an empty cell" if pd.isna(cell) or not cell.strip() else quote(cell.strip())
         raise InputFileError(
             path,
             f"column {col!r}: {what} is not a finite number",
@@ -465,3 +465,60 @@ def check_name(value: object, where: str) -> str:
     if why is not None:
         raise StretchcapError(f"{where} = {quote(value)}: {why}")
     return value
+
+
+def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) -> Any:
+    """The JSON value of a UTF-8 file; a nesting deeper than ``max_depth`` is refused
+    (found by a scan that does not recurse) before the parser sees it."""
+    import json
+
+    text = read_text(path, "utf-8")
+    depth = _json_depth(text)
+    if depth > max_depth:
+        raise InputFileError(
+            path, f"nested {depth} deep (at most {max_depth}): not a file we wrote"
+        )
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
+    except RecursionError:  # pragma: no cover - the depth check comes first
+        raise InputFileError(path, "nested too deep") from None
+
+
+def _json_depth(text: str) -> int:
+    """Deepest nesting of ``[``/``{`` outside strings (strings' escapes honoured)."""
+    depth = deepest = 0
+    in_string = escaped = False
+    for ch in text:
+        if in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    return deepest
+
+
+def check_schema_version(version: Any, newest: int, source: object, what: str) -> int:
+    """``version`` as an integer 1 … ``newest``: a newer one (or not an integer) is refused,
+    naming the file; every older one is read."""
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise InputFileError(source, f"schema_version {quote(version)}: expected an integer")
+    if version > newest:
+        raise InputFileError(
+            source,
+            f"schema_version {version}: this {what} was written by a newer stretchcap "
+            f"(this one reads versions 1 to {newest}); upgrade stretchcap",
+        )
+    if version < 1:
+        raise InputFileError(source, f"schema_version {version}: expected 1 to {newest}")
+    return version

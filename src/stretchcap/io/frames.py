@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import Source, check_times, decode, read_bytes
+from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -82,16 +82,20 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
     are tried with Pillow (palette TIFFs and the like), converted with ``convert("L")`` for
     palette and colour images so that intensities, not palette indices, come back.
 
+    The size is read from the header first (Pillow reads only the header on open): an
+    image over :data:`stretchcap.paper.MAX_IMAGE_PIXELS` is refused and never decoded.
+
     Raises
     ------
     InputFileError
-        A file that cannot be read or decoded as a gray or colour image.
+        A file that cannot be read or decoded as a gray or colour image, or too large.
     """
     path = Path(path)
     try:
         buffer = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:
         raise InputFileError(path, f"cannot read frame: {exc.strerror or exc}") from None
+    _check_pixels(path, buffer)
     image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:
         image = _read_pillow(path)
@@ -126,6 +130,36 @@ def read_array(image: np.ndarray) -> np.ndarray | None:
     if image.ndim != 2 or image.size == 0 or image.dtype.kind not in "uif":
         return None
     return image
+
+
+def _check_pixels(path: Path, buffer: np.ndarray) -> None:
+    """Refuse an image whose header declares more than MAX_IMAGE_PIXELS (a decompression
+    bomb) before any decoder runs; a file Pillow cannot identify is left to the decoders."""
+    import io as _io
+    import warnings
+
+    from PIL import Image, UnidentifiedImageError
+
+    from stretchcap import paper
+
+    Image.MAX_IMAGE_PIXELS = paper.MAX_IMAGE_PIXELS
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(_io.BytesIO(buffer.tobytes())) as im:
+                size = im.size
+    except Image.DecompressionBombError:
+        raise InputFileError(
+            path, f"image larger than {paper.MAX_IMAGE_PIXELS / 1e6:g} MP: not decoded"
+        ) from None
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+        return
+    if size[0] * size[1] > paper.MAX_IMAGE_PIXELS:
+        raise InputFileError(
+            path,
+            f"image of {size[0]} × {size[1]} pixels, more than "
+            f"{paper.MAX_IMAGE_PIXELS / 1e6:g} MP: not decoded",
+        )
 
 
 def _read_pillow(path: Path) -> np.ndarray:
@@ -367,6 +401,16 @@ def read_frame_times(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
     return parse_frame_times(path)
 
 
+def _plain_file_name(frame: str) -> bool:
+    """A single path component that stays in its folder (not ``..``, no separator)."""
+    return (
+        bool(frame.strip())
+        and frame not in (".", "..")
+        and not any(sep in frame for sep in ("/", "\\", "\0"))
+        and not re.match(r"^[A-Za-z]:", frame)
+    )
+
+
 def parse_frame_times(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse a frame-time file from a path, open file or text. See :func:`read_frame_times`."""
     data, name = read_bytes(source)
@@ -381,6 +425,14 @@ def parse_frame_times(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
         df, layout = _csv_times(numbered, name), "csv"
     rows = [n for n, _ in numbered[(0 if layout == "labview" else 1) :]]
     check_times(df["time_s"].to_numpy(), name, 0, rows=rows)
+    for i, frame in enumerate(df["frame"].astype(str)):
+        if not _plain_file_name(frame):
+            raise InputFileError(
+                name,
+                f"frame {quote(frame)}: a frame is a file name in the frames folder "
+                "(no folder, no '..', no absolute path)",
+                rows[i],
+            )
     dup = df["frame"].duplicated().to_numpy()
     if dup.any():
         i = int(np.flatnonzero(dup)[0])

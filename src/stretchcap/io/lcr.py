@@ -43,6 +43,7 @@ from stretchcap.io._common import (
     decode,
     masked_report,
     numeric_body,
+    quote,
     read_bytes,
     si_factor,
     to_number,
@@ -277,7 +278,7 @@ def _iso_seconds(col: pd.Series, name: str, first_line: int) -> pd.Series:
     if stamps.isna().any():
         row = int(np.flatnonzero(stamps.isna().to_numpy())[0])
         raise InputFileError(
-            name, f"time stamp {col.iloc[row]!r} is not ISO 8601", first_line + row
+            name, f"time stamp {quote(col.iloc[row])} is not ISO 8601", first_line + row
         )
     if stamps.dt.tz is not None:
         stamps = stamps.dt.tz_convert("UTC").dt.tz_localize(None)

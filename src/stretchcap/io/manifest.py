@@ -117,8 +117,18 @@ class Campaign:
         return [s for s in self.samples if s.design == design]
 
 
-def read_manifest(path: str | os.PathLike) -> tuple[Campaign, dict[str, Any]]:
+def read_manifest(
+    path: str | os.PathLike, allow_outside: bool = False
+) -> tuple[Campaign, dict[str, Any]]:
     """Read and validate ``experiment.toml`` (or the folder that holds it).
+
+    Parameters
+    ----------
+    path : path-like
+        The manifest or its folder.
+    allow_outside : bool, default False
+        Accept sample paths that resolve outside the manifest's folder (``..``, absolute
+        paths, symlinks leading out); refused otherwise, naming the path.
 
     Returns
     -------
@@ -136,11 +146,14 @@ def read_manifest(path: str | os.PathLike) -> tuple[Campaign, dict[str, Any]]:
     path = Path(path)
     if path.is_dir():
         path = path / "experiment.toml"
-    return parse_manifest(path, root=path.parent)
+    return parse_manifest(path, root=path.parent, allow_outside=allow_outside)
 
 
 def parse_manifest(
-    source: Source, root: str | os.PathLike | None = None, check_files: bool = True
+    source: Source,
+    root: str | os.PathLike | None = None,
+    check_files: bool = True,
+    allow_outside: bool = False,
 ) -> tuple[Campaign, dict[str, Any]]:
     """Parse a manifest from a path, an open file or its text.
 
@@ -153,6 +166,8 @@ def parse_manifest(
         the current directory otherwise).
     check_files : bool, default True
         Refuse samples whose files are missing.
+    allow_outside : bool, default False
+        Accept sample paths that resolve (symlinks followed) outside ``root``.
     """
     data, name = read_bytes(source)
     text, _ = decode(data, name)
@@ -181,7 +196,11 @@ def parse_manifest(
     if not designs:
         raise InputFileError(name, "designs: no design defined")
     samples = [
-        _sample(i, value, designs, camera["px_per_mm"], root, name, text)
+        _inside(
+            _sample(i, value, designs, camera["px_per_mm"], root, name, text),
+            None if allow_outside else root,
+            name,
+        )
         for i, value in enumerate(top["samples"])
     ]
     if not samples:
@@ -315,6 +334,22 @@ def _sample(
         px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
         clock_offset_s=f["clock_offset_s"],
     )
+
+
+def _inside(sample: Sample, root: Path | None, name: str) -> Sample:
+    """``sample``, unless one of its paths resolves outside ``root`` (refused, named); any
+    path with ``root`` None."""
+    if root is None:
+        return sample
+    for key in ("tensile", "lcr", "frames", "frame_times"):
+        path = getattr(sample, key)
+        if path is not None and not path.is_relative_to(root):
+            raise InputFileError(
+                name,
+                f"{sample.id}.{key}: {path} is outside the campaign folder {root} (a '..', an "
+                "absolute path or a symlink leading out; allow it with allow_outside=True)",
+            )
+    return sample
 
 
 def _check_files(samples: list[Sample], root: Path, name: str) -> None:

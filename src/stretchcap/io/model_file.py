@@ -31,9 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import read_text
+from stretchcap.io._common import check_schema_version, load_json
 from stretchcap.poisson import PoissonCurve
 
 __all__ = [
@@ -156,12 +157,9 @@ def _finite(obj: Any) -> Any:
 
 
 def read_model_file(path: str | os.PathLike) -> Any:
-    """The JSON value in a model file (:func:`from_file_dict` validates it)."""
-    text = read_text(path, "utf-8")
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
+    """The JSON value in a model file (:func:`from_file_dict` validates it); nesting deeper
+    than :data:`stretchcap.paper.MAX_JSON_DEPTH` is refused before parsing."""
+    return load_json(path)
 
 
 def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
@@ -184,12 +182,7 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
             raise bad(
                 key, "missing (a stretchcap model file needs " + ", ".join(REQUIRED_KEYS) + ")"
             )
-    version = data["schema_version"]
-    if version != SCHEMA_VERSION:
-        raise bad(
-            "schema_version",
-            f"{version!r} is not a version this stretchcap reads ({SCHEMA_VERSION})",
-        )
+    check_schema_version(data["schema_version"], SCHEMA_VERSION, source, "model file")
     rng = data["valid_strain_range"]
     if not isinstance(rng, dict) or not {"min", "max"} <= set(rng):
         raise bad("valid_strain_range", f"{rng!r}: expected {{'min': ..., 'max': ...}}")
@@ -201,6 +194,8 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
     if data.get("draws") is not None:
         if not isinstance(data["draws"], list):
             raise bad("draws", "expected a list of parameter objects or null")
+        if len(data["draws"]) > paper.MAX_MODEL_DRAWS:
+            raise bad("draws", f"{len(data['draws'])} draws: at most {paper.MAX_MODEL_DRAWS}")
         draws = tuple(_draw_from_file(d, f"draws[{i}]", bad) for i, d in enumerate(data["draws"]))
     provenance = data.get("provenance") or {}
     if not isinstance(provenance, dict):
