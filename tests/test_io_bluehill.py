@@ -158,6 +158,7 @@ def test_binary_garbage_refused():
         parse_bluehill(rng.integers(0, 256, 4000, dtype=np.uint8).tobytes())
 
 
+@pytest.mark.filterwarnings("ignore:.*missing:UserWarning")
 def test_nan_runs_kept_in_values():
     df, _ = parse_bluehill("Time,Extension,Load\n(s),(mm),(N)\n0,0,0\n1,,\n2,,\n3,3,3\n")
     assert df["extension_m"].isna().sum() == 2 and np.isfinite(df["time_s"]).all()

@@ -34,6 +34,10 @@ USB_WITH_BIN = """\
 +5.03234E-11,+1.00200E+07,+1,+0
 """
 
+# readers issue each masked-reading note as a UserWarning (the analysis copies them into the
+# sample's notes); tests that are not about the notes leave them out of the report
+pytestmark = pytest.mark.filterwarnings("ignore:.*(masked|dropped):UserWarning")
+
 HOST = "time_s,cp_f,d\n12.000,5.0123e-11,0.00123\n12.051,5.0130e-11,0.00124\n12.099,5.0141e-11,0.00125\n"
 
 
@@ -163,3 +167,33 @@ def test_stretchsense_tidy():
 def test_bad_stretchsense(text, match):
     with pytest.raises(InputFileError, match=match):
         parse_stretchsense(text if text else b"")
+
+
+def _host_rows(n: int = 60) -> list[str]:
+    return [f"{0.05 * i:.3f},{(60 + 0.05 * i) * 1e-12:.6e},0.0021" for i in range(n)]
+
+
+@pytest.mark.parametrize(
+    ("value", "kind"),
+    [("9.9E37", "overflow"), ("-6.0e-11", "impossible"), ("0", "impossible"),
+     ("6.0e-10", "spike"), ("NaN", "missing")],
+)  # fmt: skip
+def test_host_csv_masks_and_counts_one_bad_reading(value, kind):
+    # issue 10 item 3: the overflow, C <= 0 and a step no test could cause (x10 in 50 ms at
+    # the reader's 1000 %/s, gauge factor 5, margin 3) are NaN, counted and noted
+    rows = _host_rows()
+    cells = rows[30].split(",")
+    cells[1] = value
+    rows[30] = ",".join(cells)
+    with pytest.warns(UserWarning, match="masked"):
+        df, md = parse_e4980("time_s,cp_f,d\n" + "\n".join(rows) + "\n")
+    assert np.isnan(df["capacitance_f"].iloc[30]) and df["capacitance_f"].notna().sum() == 59
+    assert md["masked"][kind] == 1 and sum(md["masked"].values()) == 1
+    assert len(md["notes"]) == 1 and str(md["masked"][kind]) in md["notes"][0]
+    if kind != "missing":
+        assert df["flag"].iloc[30] == kind
+
+
+def test_clean_host_csv_masks_nothing():
+    df, md = parse_e4980("time_s,cp_f,d\n" + "\n".join(_host_rows()) + "\n")
+    assert md["notes"] == [] and not any(md["masked"].values()) and "flag" not in df

@@ -218,7 +218,7 @@ def detect_sag(
 def _median_deviation(
     values: np.ndarray, times: np.ndarray, window: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Finite-reading mask, |value − running median|, the median and the window's half span.
+    """Finite-reading mask, abs(value − running median), the median and the window's half span.
 
     Only finite (time, value) pairs take part; the others get deviation 0.
     """
@@ -255,7 +255,8 @@ def impossible_capacitance_steps(
 
     A reading is impossible when it leaves the running median of ``window`` readings by
     more than a test can change C in the window's half span Δt:
-    |C − median| > |median| × ``gauge_factor`` × ``max_strain_rate`` × Δt × ``margin``.
+    abs(C − median) > abs(median) × ``gauge_factor`` × ``max_strain_rate`` × Δt ×
+    ``margin``.
 
     Parameters
     ----------
@@ -293,7 +294,7 @@ def impossible_extension_steps(
 ) -> np.ndarray:
     """Extension samples whose jump the crosshead could not make.
 
-    |x − running median| > ``max_speed`` × Δt × ``margin``, Δt the window's half span [s].
+    abs(x − running median) > ``max_speed`` × Δt × ``margin``, Δt the window's half span [s].
 
     Parameters
     ----------

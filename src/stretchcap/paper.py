@@ -143,9 +143,10 @@ MAX_GAUGE_FACTOR = 5.0
 1.37, an ideal parallel-plate sensor of an incompressible film gives 1; 5 leaves room for
 any capacitive strain sensor we know)."""
 
-READER_MAX_STRAIN_RATE = 10.0
-"""Strain rate a reader assumes when it does not know the test's [1/s] (ours: 1000 %/s,
-far above any tensile test of a soft sensor; the analysis uses the test's own rate)."""
+READER_MAX_STRAIN_RATE = 1.0
+"""Strain rate a reader assumes when it does not know the test's [1/s] (ours: 100 %/s, ten
+times the fastest tensile test of a soft sensor we know of; with the gauge factor and margin
+below a reading may leave its neighbours by 1.5 C per 0.1 s)."""
 
 STEP_MARGIN = 3.0
 """Margin on the largest change a test can cause between readings [-] (ours)."""
@@ -159,7 +160,7 @@ MAX_CROSSHEAD_SPEED = 0.05
 above the top speed of electromechanical frames such as the Instron 5900 series)."""
 
 MAX_EXTENSION = 2.0
-"""Largest |extension| a tensile frame can report [m] (ours: longer than any frame's
+"""Largest absolute extension a tensile frame can report [m] (ours: longer than any frame's
 travel); a sample beyond it is outside the test's range and masked."""
 
 SYNC_OUTLIER_SIGMAS = 10.0

@@ -22,16 +22,12 @@ the log has D (a sagging Cp is not a single-valued function of extension), in tw
    over (τ[, δ]) (the linear coefficients a_k projected out), P_k Legendre polynomials
    up to degree 7 in the extension scaled to [−1, 1]. Any smooth, single-valued C(ΔL)
    fits, such as a linear sensor whose Cp sags at large strain, so the offset is set by
-   the corners of the motion (start, stop, reversal), not by an assumed C(ε).
-
-Before both steps, isolated outliers of either record (a reading far from its running
-median, :func:`_without_outliers`) are left out, so a single spike moves τ by far less
-than 10 ms. Hysteresis
+   the corners of the motion (start, stop, reversal), not by an assumed C(ε). Hysteresis
    between loading and unloading (C lagging ΔL) is indistinguishable from a shift and
    biases τ; so does a C that falls steeply with strain.
 
 Before both steps, isolated outliers of either record (a reading far from its running
-median, :func:`_without_outliers`) are left out, so a single spike moves τ by far less
+median, ``_without_outliers``) are left out, so a single spike moves τ by far less
 than 10 ms.
 
 The uncertainty ``offset_std_s`` is the standard error of τ from that fit's Jacobian,

@@ -201,7 +201,7 @@ def parse_bluehill(
 
 
 def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
-    """Mask (NaN) extension samples outside any test's range (|x| above
+    """Mask (NaN) extension samples outside any test's range (absolute value above
     :data:`stretchcap.paper.MAX_EXTENSION`) or whose jump the crosshead could not make
     (:func:`stretchcap.measurement.impossible_extension_steps`); their counts."""
     from stretchcap.measurement import impossible_extension_steps
