@@ -29,6 +29,7 @@ _READERS = {
     "model_file": ["read_model_file", "write_model_file"],
     "imada": ["read_imada", "parse_imada"],
     "tensile": ["read_fit_data", "bluehill_uniaxial"],
+    "results_file": ["read_results"],
 }
 _WHERE = {name: module for module, names in _READERS.items() for name in names}
 

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from stretchcap.errors import InputFileError
-from stretchcap.io._common import Source, decode, read_bytes
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import Source, check_name, decode, read_bytes
 
 __all__ = ["read_manifest", "parse_manifest", "Campaign", "Design", "Sample", "SCHEMA_VERSION"]
 
@@ -117,8 +117,18 @@ class Campaign:
         return [s for s in self.samples if s.design == design]
 
 
-def read_manifest(path: str | os.PathLike) -> tuple[Campaign, dict[str, Any]]:
+def read_manifest(
+    path: str | os.PathLike, allow_outside: bool = False
+) -> tuple[Campaign, dict[str, Any]]:
     """Read and validate ``experiment.toml`` (or the folder that holds it).
+
+    Parameters
+    ----------
+    path : path-like
+        The manifest or its folder.
+    allow_outside : bool, default False
+        Accept sample paths that resolve outside the manifest's folder (``..``, absolute
+        paths, symlinks leading out); refused otherwise, naming the path.
 
     Returns
     -------
@@ -136,11 +146,14 @@ def read_manifest(path: str | os.PathLike) -> tuple[Campaign, dict[str, Any]]:
     path = Path(path)
     if path.is_dir():
         path = path / "experiment.toml"
-    return parse_manifest(path, root=path.parent)
+    return parse_manifest(path, root=path.parent, allow_outside=allow_outside)
 
 
 def parse_manifest(
-    source: Source, root: str | os.PathLike | None = None, check_files: bool = True
+    source: Source,
+    root: str | os.PathLike | None = None,
+    check_files: bool = True,
+    allow_outside: bool = False,
 ) -> tuple[Campaign, dict[str, Any]]:
     """Parse a manifest from a path, an open file or its text.
 
@@ -153,6 +166,8 @@ def parse_manifest(
         the current directory otherwise).
     check_files : bool, default True
         Refuse samples whose files are missing.
+    allow_outside : bool, default False
+        Accept sample paths that resolve (symlinks followed) outside ``root``.
     """
     data, name = read_bytes(source)
     text, _ = decode(data, name)
@@ -181,7 +196,11 @@ def parse_manifest(
     if not designs:
         raise InputFileError(name, "designs: no design defined")
     samples = [
-        _sample(i, value, designs, camera["px_per_mm"], root, name, text)
+        _inside(
+            _sample(i, value, designs, camera["px_per_mm"], root, name, text),
+            None if allow_outside else root,
+            name,
+        )
         for i, value in enumerate(top["samples"])
     ]
     if not samples:
@@ -251,8 +270,18 @@ def _typed(value: Any, kind: type, field: str, name: str) -> Any:
     return float(value) if kind is float else value
 
 
+def _named(value: str, where: str, name: str, text: str) -> None:
+    """Refuse a design or sample name that is not a plain label (:func:`check_name`)."""
+    try:
+        check_name(value, where)
+    except StretchcapError as exc:
+        line = next((i + 1 for i, ln in enumerate(text.splitlines()) if value in ln), None)
+        raise InputFileError(name, str(exc), line) from None
+
+
 def _design(key: str, table: Any, name: str, text: str) -> Design:
     f = _fields(table, _DESIGN, f"designs.{key}.", name, _line_of(text))
+    _named(key, "designs", name, text)
     return Design(
         name=key,
         length=f["length_mm"] * MM,
@@ -277,6 +306,7 @@ def _sample(
 ) -> Sample:
     where = f"samples[{index}]."
     f = _fields(table, _SAMPLE, where, name, _line_of(text))
+    _named(f["id"], f"{where}id", name, text)
     if f["view"] is None and f["frames"] is not None:
         raise InputFileError(name, f"{where}view: needed with frames ('width' or 'thickness')")
     if f["view"] is not None and f["view"] not in VIEWS:
@@ -304,6 +334,22 @@ def _sample(
         px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
         clock_offset_s=f["clock_offset_s"],
     )
+
+
+def _inside(sample: Sample, root: Path | None, name: str) -> Sample:
+    """``sample``, unless one of its paths resolves outside ``root`` (refused, named); any
+    path with ``root`` None."""
+    if root is None:
+        return sample
+    for key in ("tensile", "lcr", "frames", "frame_times"):
+        path = getattr(sample, key)
+        if path is not None and not path.is_relative_to(root):
+            raise InputFileError(
+                name,
+                f"{sample.id}.{key}: {path} is outside the campaign folder {root} (a '..', an "
+                "absolute path or a symlink leading out; allow it with allow_outside=True)",
+            )
+    return sample
 
 
 def _check_files(samples: list[Sample], root: Path, name: str) -> None:
