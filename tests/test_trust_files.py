@@ -225,3 +225,26 @@ def test_every_injection_into_a_host_log_is_masked_or_refused():
             assert np.all((c[np.isfinite(c)] > 50e-12) & (c[np.isfinite(c)] < 90e-12)), (col, bad)
             masked += 1
     assert clear + masked == 27
+
+
+def test_analyze_refuses_a_manifest_path_outside_unless_allowed(tmp_path):
+    """A sample file reached through ``..`` is refused, naming it; --allow-outside accepts it."""
+    from stretchcap.cli import main
+    from stretchcap.virtual_lab import simulate_campaign
+
+    campaign = simulate_campaign(
+        tmp_path / "c", designs=["standard"], samples=1, seed=3, frame_scale=0.5, workers=1
+    )
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    manifest = campaign / "experiment.toml"
+    text = manifest.read_text(encoding="utf-8")
+    first = campaign / "standard-1" / "lcr.csv"
+    (outside / first.name).write_bytes(first.read_bytes())
+    rel = f"standard-1/{first.name}"
+    assert rel in text
+    manifest.write_text(text.replace(rel, f"../elsewhere/{first.name}"), encoding="utf-8")
+    assert main(["analyze", str(campaign), "--out", str(tmp_path / "r")]) == 2
+    assert not (tmp_path / "r").exists()
+    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--allow-outside"])
+    assert code == 0

@@ -94,6 +94,7 @@ def _measure_scale(
     px_per_mm: float | None,
     experiment: str | None,
     sample: str | None,
+    allow_outside: bool = False,
 ) -> tuple[float, tuple[str, ...]]:
     """The scale [px/mm] and the frames to measure: ``--px-per-mm`` and FRAME..., or the
     calibration (and, without FRAME, the frames folder) of ``--sample`` in ``--experiment``."""
@@ -110,7 +111,7 @@ def _measure_scale(
         return px_per_mm, frames
     from stretchcap.io import read_manifest
 
-    campaign, _ = read_manifest(experiment)
+    campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     found = {s.id: s for s in campaign.samples}
     if sample not in found:
         raise StretchcapError(
@@ -142,6 +143,11 @@ def _measure_scale(
 )
 @click.option("--sample", default=None, help="Sample ID in --experiment (its frames by default).")
 @click.option(
+    "--allow-outside",
+    is_flag=True,
+    help="Accept manifest paths that lead outside the campaign folder.",
+)
+@click.option(
     "--roi-mm",
     type=float,
     default=paper.WIDTH_ROI * 1e3,
@@ -159,6 +165,7 @@ def measure_cmd(
     px_per_mm: float | None,
     experiment: str | None,
     sample: str | None,
+    allow_outside: bool,
     roi_mm: float,
     axis: str,
     out: str | None,
@@ -174,7 +181,7 @@ def measure_cmd(
 
     from stretchcap.imaging import measure_frames
 
-    px_per_mm, frames = _measure_scale(kind, frames, px_per_mm, experiment, sample)
+    px_per_mm, frames = _measure_scale(kind, frames, px_per_mm, experiment, sample, allow_outside)
     for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
         if not (np.isfinite(value) and value > 0):
             raise StretchcapError(f"{name} {value}: must be a finite number > 0")
@@ -392,6 +399,11 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     is_flag=True,
     help="Exit 0 when samples were excluded (they are listed first).",
 )
+@click.option(
+    "--allow-outside",
+    is_flag=True,
+    help="Accept manifest paths that lead outside the campaign folder.",
+)
 @FORMAT
 def analyze(
     experiment: str,
@@ -401,6 +413,7 @@ def analyze(
     force: bool,
     strict: bool,
     allow_partial: bool,
+    allow_outside: bool,
     fmt: str,
 ) -> int:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models.
@@ -413,7 +426,13 @@ def analyze(
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
     result = _analyze(
-        experiment, out_dir, workers=workers, scheduler=scheduler, force=force, strict=strict
+        experiment,
+        out_dir,
+        workers=workers,
+        scheduler=scheduler,
+        force=force,
+        strict=strict,
+        allow_outside=allow_outside,
     )
     print_samples(result)
     if fmt == "json":

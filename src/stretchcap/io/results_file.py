@@ -15,7 +15,7 @@ from stretchcap.io._common import check_schema_version, load_json
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "read_results"]
 
-RESULTS_SCHEMA_VERSION = 2
+RESULTS_SCHEMA_VERSION = 3
 """Newest ``results.json`` schema this stretchcap reads (every older one is read too)."""
 
 

@@ -263,6 +263,7 @@ def analyze(
     progress: ProgressCallback | bool | None = None,
     settings: AnalysisSettings | None = None,
     strict: bool = False,
+    allow_outside: bool = False,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its results there.
 
@@ -290,6 +291,9 @@ def analyze(
         Exclude every sample that failed a plausibility check (its ``suspect`` notes), as
         ``--strict`` does; without it such a sample is used and its notes say why it is
         suspect.
+    allow_outside : bool
+        Accept manifest paths that resolve outside the campaign folder (through ``..``, an
+        absolute path or a symlink); refused by default.
 
     Returns
     -------
@@ -316,7 +320,7 @@ def analyze(
     run_notes = [] if out_path is None else recover_leftovers(out_path)
     if out_path is not None and out_path.exists() and not force:
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
-    campaign, _ = read_manifest(experiment)
+    campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     cache_dir = None if out_path is None else out_path / "cache"
     computed, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
     samples = _campaign_checks(campaign, computed, strict)

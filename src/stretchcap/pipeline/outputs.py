@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import pandas as pd
 
-from stretchcap._output import jsonable
+from stretchcap._output import jsonable, safe_file_name
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import write_cache
 from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, SampleResult
@@ -233,4 +233,4 @@ def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> N
             draws=s.draws or None,
             inputs=inputs,
         )
-        model.to_json(folder / f"model-{name}.json")
+        model.to_json(folder / f"model-{safe_file_name(name)}.json")
