@@ -292,8 +292,7 @@ def analyze(
         ``--strict`` does; without it such a sample is used and its notes say why it is
         suspect.
     allow_outside : bool
-        Accept manifest paths that resolve outside the campaign folder (through ``..``, an
-        absolute path or a symlink); refused by default.
+        Accept manifest paths that resolve outside the campaign folder (refused by default).
 
     Returns
     -------
@@ -312,10 +311,8 @@ def analyze(
     report = progress_callback(progress)
     if workers < 1:
         raise StretchcapError(f"workers = {workers}: must be at least 1")
-    if not 0 <= settings.bootstrap <= paper.MAX_BOOTSTRAP_DRAWS:
-        raise StretchcapError(
-            f"bootstrap = {settings.bootstrap}: must be between 0 and {paper.MAX_BOOTSTRAP_DRAWS}"
-        )
+    if not 0 <= settings.bootstrap <= (most := paper.MAX_BOOTSTRAP_DRAWS):
+        raise StretchcapError(f"bootstrap = {settings.bootstrap}: must be between 0 and {most}")
     out_path = None if out is None else Path(out)
     run_notes = [] if out_path is None else recover_leftovers(out_path)
     if out_path is not None and out_path.exists() and not force:
