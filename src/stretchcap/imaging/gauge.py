@@ -1,80 +1,29 @@
-"""Sub-pixel width and thickness gauges for test frames.
+"""One frame's gauge: sub-pixel edges, width and thickness, and their uncertainty.
 
-A frame shows a strip (the sensor seen from the front: its width; or from the side: the
-white dielectric between two black electrodes, its thickness). Its length runs along
-``axis`` ("vertical": along the image rows' index, as in a tensile tester). On every image
-row of a region of interest (ROI) centred along the length, the two edges of the strip are
-located to a fraction of a pixel by fitting a blurred step, Eq. (1), to the row's profile.
-The row widths are corrected for the strip's tilt, Eq. (2), outlier rows are rejected and
-the rest averaged.
-
-.. math::
-
-    I(x) = a + b\\,\\Phi\\!\\left(\\frac{x - x_0}{\\sigma}\\right) + c\\,(x - x_c)
-    \\qquad (1)
-
-    w = (x_r - x_l)\\cos\\theta, \\qquad \\tan\\theta = \\frac{d x_m}{d y}
-    \\qquad (2)
-
-with :math:`\\Phi` the standard normal CDF (an erf), :math:`x_0` the edge (the 50 % point
-of the step), :math:`\\sigma` the blur, :math:`c` a linear background for uneven light,
-:math:`x_m = (x_l + x_r)/2` the centre line and :math:`\\theta` its tilt. Method, bias and
-noise are in ``docs/imaging.md``.
-
-Functions never raise for a bad frame: they return a :class:`GaugeResult` whose ``flags``
-say what is wrong (:data:`FLAGS`) and whose value is NaN where no measurement is possible.
-Pixel sizes enter as ``px_per_mm`` and leave as mm, the field's units for frames.
-
-Frames are decoded by :mod:`stretchcap.io.frames` (the one decoder and folder scan), which
-also shapes the results as the table of ``stretchcap measure``; :func:`measure_frames`
-reports its progress through a callback. ``read_gray``, ``read_array`` and ``frame_paths``
-are re-exported here (deprecated: moved to :mod:`stretchcap.io.frames`; kept for one
-release).
+Equations (1)–(3) and the method are in :mod:`stretchcap.imaging` and ``docs/imaging.md``.
 """
 
 from __future__ import annotations
 
-import os
-import warnings
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
-import pandas as pd
 from scipy.ndimage import gaussian_filter1d, median_filter
 from scipy.special import erf
 
 from stretchcap.errors import StretchcapError
-from stretchcap.io.frames import (
-    GaugeRow,
-    frame_paths,
-    gauge_row,
-    gauge_table,
-    read_array,
-    read_gray,
-)
+from stretchcap.io.frames import read_array
 
 __all__ = [
     "FLAGS",
     "INFORMATIONAL_FLAGS",
     "GaugeResult",
-    "ThicknessTracker",
-    "ProgressCallback",
     "edge_centroid",
     "edge_erf",
-    "measure_frames",
     "measure_thickness",
     "measure_width",
-    # deprecated: moved to stretchcap.io.frames; kept for one release
-    "frame_paths",
-    "read_array",
-    "read_gray",
 ]
-
-ProgressCallback = Callable[[int, int], None]
-"""``progress(done, total)``: frames gauged so far and in all."""
 
 #: Every flag a result may carry, and what it means.
 FLAGS = {
@@ -88,6 +37,8 @@ FLAGS = {
     "tilt-above-limit": "the strip's tilt exceeds max_tilt_deg",
     "roi-longer-than-strip": "the region is longer than the frame or than the visible strip",
     "track-lost": "the tracked material was not found again in this frame",
+    "edge-smeared": "the edges are much more blurred, or fit the blurred step much worse, "
+    "than in the rest of the sequence (a crack, a tear, motion): the value is not trusted",
 }
 
 INFORMATIONAL_FLAGS = frozenset({"outliers-rejected"})
@@ -634,330 +585,3 @@ def measure_thickness(
         method=method,
         search=search,
     )
-
-
-class ThicknessTracker:
-    """Thickness of the same piece of material over a series of side-view frames.
-
-    The paper found the thickness "by tracking the thickness change of a specified area over
-    two subsequent images". The tracker does exactly that, and chains the changes:
-
-    1. in each frame an anchor region (``roi_mm`` long, centred, or at ``centre_px``) is
-       measured and its patch (the region's rows, the dielectric's columns with a margin of
-       electrode) kept;
-    2. in the next frame that patch, stretched along the length by the axial stretch between
-       the two frames, is found again by normalised cross-correlation
-       (``cv2.matchTemplate``, ``TM_CCOEFF_NORMED``, sub-pixel parabolic peak) and measured:
-       the ratio of the two is the thickness stretch of that material between the frames;
-    3. the reported thickness is the first anchor's thickness times the product of the
-       ratios, so it follows one material's thickness even when the material moves through
-       and out of the view (a fixed camera and a moving grip), and does not mix in the
-       variation of thickness along the sample.
-
-    A frame whose patch is not found, or whose measurement fails, is flagged and skipped; the
-    next frame is tracked from the last good anchor. Without a stretch the ratio between
-    frames is searched over ``scales``. The sample needs some texture or thickness variation
-    along its length.
-
-    Parameters
-    ----------
-    px_per_mm : float
-        Scale [px/mm].
-    roi_mm : float
-        Length of the anchor region [mm].
-    axis : {"vertical", "horizontal"}
-        Direction of the sample's length in the frame.
-    centre_px : float, optional
-        Centre of the anchor region along the length [px]; the frame's centre by default.
-    scales : sequence of float
-        Candidate stretch ratios between consecutive frames when no stretch is given [-].
-    """
-
-    def __init__(
-        self,
-        px_per_mm: float,
-        roi_mm: float = 10.0,
-        axis: str = "vertical",
-        centre_px: float | None = None,
-        scales: Sequence[float] = tuple(np.round(np.arange(0.96, 1.1001, 0.005), 4)),
-    ) -> None:
-        _check_scale(px_per_mm, roi_mm)
-        _orient(np.empty((1, 1)), axis)
-        self.px_per_mm, self.roi_mm, self.axis = px_per_mm, roi_mm, axis
-        self.centre_px = centre_px
-        self.scales = np.asarray(scales, dtype=float)
-        self.region: tuple[float, float] | None = None
-        self._patch: np.ndarray | None = None
-        self._cols = (0, 0)
-        self._stretch: float | None = None
-        self._anchor_mm = float("nan")  # the anchor's thickness in its frame
-        self._chain = float("nan")  # thickness of the first material, chained [mm]
-        self._shift = 0.0  # how far the material moved along the length last time [px]
-
-    def update(self, image: np.ndarray | None, axial_stretch: float | None = None) -> GaugeResult:
-        """Measure the next frame.
-
-        Parameters
-        ----------
-        image : ndarray or None
-            Gray side-view frame (None: "unreadable"; the anchor is kept for the next one).
-        axial_stretch : float, optional
-            Axial stretch λ = 1 + ε of the sample at this frame, relative to any fixed
-            reference (only ratios between frames are used) [-].
-
-        Returns
-        -------
-        GaugeResult
-            Chained thickness [mm] of the first frame's material; ``region_px`` is where the
-            tracked patch is in this frame.
-        """
-        gray = None if image is None else read_array(image)
-        if gray is None:
-            return _failed(["unreadable"], self.region or (np.nan, np.nan))
-        frame = _orient(gray, self.axis)
-        if self._patch is None:
-            anchor = self._anchor(gray, frame, axial_stretch)
-            if np.isfinite(anchor.value_mm):
-                self._chain = anchor.value_mm
-            return anchor
-        ratio = None
-        if axial_stretch is not None and self._stretch is not None:
-            ratio = float(axial_stretch) / self._stretch
-        start, stop = self._locate(frame, ratio)
-        lo, hi = max(start, 0.0), min(stop, float(frame.shape[0]))
-        if hi - lo < 0.3 * (stop - start):
-            return _failed(["track-lost"], (start, stop))
-        tracked = measure_thickness(gray, self.px_per_mm, self.roi_mm, self.axis, region=(lo, hi))
-        if not np.isfinite(tracked.value_mm) or set(tracked.flags) - INFORMATIONAL_FLAGS:
-            return tracked if tracked.flags else _failed(["track-lost"], (start, stop))
-        change = tracked.value_mm / self._anchor_mm
-        assert self.region is not None  # set with the patch, by the first frame
-        self._shift = 0.5 * (start + stop) - 0.5 * sum(self.region)
-        anchor = self._anchor(gray, frame, axial_stretch)
-        if not np.isfinite(anchor.value_mm):
-            return anchor
-        self._chain *= change
-        return replace(
-            tracked,
-            value_mm=self._chain,
-            std_mm=tracked.std_mm * self._chain / tracked.value_mm,
-        )
-
-    def _anchor(
-        self, gray: np.ndarray, frame: np.ndarray, axial_stretch: float | None
-    ) -> GaugeResult:
-        """Measure the anchor region of this frame and keep its patch for the next one."""
-        result = measure_thickness(
-            gray, self.px_per_mm, self.roi_mm, self.axis, region=self._anchor_region(frame)
-        )
-        if not np.isfinite(result.value_mm):
-            return result
-        self.region = result.region_px
-        self._anchor_mm = result.value_mm
-        centre = np.nanmedian(result.centre_px)
-        half = 0.5 * result.value_mm * self.px_per_mm + 2 * WINDOW_PX
-        self._cols = (max(int(centre - half), 0), min(int(centre + half) + 1, frame.shape[1]))
-        r0, r1 = (int(round(v)) for v in self.region)
-        if self._cols[1] > self._cols[0] and r1 - r0 > 8:
-            self._patch = frame[max(r0, 0) : r1, self._cols[0] : self._cols[1]].astype(np.float32)
-        self._stretch = None if axial_stretch is None else float(axial_stretch)
-        return result
-
-    def _anchor_region(self, frame: np.ndarray) -> tuple[float, float] | None:
-        """The anchor: at ``centre_px`` or the frame's centre, moved against the material's
-        last motion by half of it, so that the material stays in view in the next frame."""
-        length = frame.shape[0]
-        half = 0.5 * self.roi_mm * self.px_per_mm
-        centre = 0.5 * (length - 1) if self.centre_px is None else float(self.centre_px)
-        centre -= 0.5 * self._shift
-        centre = min(max(centre, half), length - half)
-        if self.centre_px is None and self._shift == 0.0:
-            return None
-        return (centre - half, centre + half)
-
-    def _locate(self, frame: np.ndarray, ratio: float | None) -> tuple[float, float]:
-        """Where the previous patch, stretched by ``ratio``, is in ``frame``: (start, stop)."""
-        patch, region = self._patch, self.region
-        assert patch is not None and region is not None  # set by the first frame
-        c0, c1 = self._cols
-        pad = 2 * WINDOW_PX
-        lo, hi = max(c0 - pad, 0), min(c1 + pad, frame.shape[1])
-        band = _texture_only(frame[:, lo:hi].astype(np.float32))
-        best = (-np.inf, 0.0, 1.0)
-        for q in [ratio] if ratio is not None else self.scales:
-            h = int(round(patch.shape[0] * q))
-            if h < 8 or h > band.shape[0] or patch.shape[1] > band.shape[1]:
-                continue
-            templ = cv2.resize(patch, (patch.shape[1], h), interpolation=cv2.INTER_LINEAR)
-            score = cv2.matchTemplate(band, _texture_only(templ), cv2.TM_CCOEFF_NORMED)
-            line = score[:, score.max(axis=0).argmax()]
-            y = int(line.argmax())
-            if line[y] > best[0]:
-                best = (float(line[y]), y + _parabolic_peak(line, y), h / patch.shape[0])
-        _, top, q = best
-        r0, r1 = region
-        start = top + (r0 - round(r0)) * q
-        return (start, start + (r1 - r0) * q)
-
-
-def _texture_only(image: np.ndarray) -> np.ndarray:
-    """The image less its mean along the length (per column).
-
-    A side view is nearly the same on every row (two parallel edges); what tells one piece
-    of material from another is its texture and its small thickness variation. Matching
-    what is left after removing the column means keeps the edges from dominating the
-    correlation, which would otherwise be almost flat along the length.
-    """
-    return image - image.mean(axis=0, keepdims=True)
-
-
-def _parabolic_peak(values: np.ndarray, i: int) -> float:
-    """Sub-sample offset of a peak at index ``i`` by a parabola through its neighbours."""
-    if i <= 0 or i >= len(values) - 1:
-        return 0.0
-    a, b, c = values[i - 1], values[i], values[i + 1]
-    den = a - 2.0 * b + c
-    return float(0.5 * (a - c) / den) if den < 0 else 0.0
-
-
-# ---------------------------------------------------------------------------------------------
-# many frames
-
-
-def _width_task(args: tuple[str, float, float, str]) -> tuple[str, float, float, int, str]:
-    path, px_per_mm, roi_mm, axis = args
-    result = measure_width(read_gray(path), px_per_mm, roi_mm=roi_mm, axis=axis)
-    return gauge_row(path, result)
-
-
-def _worker_init() -> None:
-    cv2.setNumThreads(1)
-
-
-def _width_rows(
-    paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int
-) -> Iterator[tuple[str, float, float, int, str]]:
-    tasks = ((p, px_per_mm, roi_mm, axis) for p in paths)
-    if workers == 1:
-        yield from map(_width_task, tasks)
-        return
-    import multiprocessing as mp
-    from multiprocessing.context import BaseContext
-
-    # never fork a process whose OpenCV/BLAS threads may hold locks: a fresh forkserver
-    # (with this module preloaded, so workers start fast) or spawn
-    ctx: BaseContext
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["stretchcap.imaging"])
-    else:
-        ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, initializer=_worker_init) as pool:
-        yield from pool.imap(_width_task, tasks, chunksize=1)
-
-
-def _thickness_rows(
-    paths: list[str],
-    px_per_mm: float,
-    roi_mm: float,
-    axis: str,
-    workers: int,
-    stretches: Sequence[float] | None,
-) -> Iterator[tuple[str, float, float, int, str]]:
-    """Decode ahead in threads (at most 2 × workers frames in memory), track in order."""
-    tracker = ThicknessTracker(px_per_mm, roi_mm, axis)
-    depth = 2 * workers
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        pending = {i: pool.submit(read_gray, p) for i, p in enumerate(paths[:depth])}
-        for i, path in enumerate(paths):
-            image = pending.pop(i).result()  # the frame is freed once used
-            if i + depth < len(paths):
-                pending[i + depth] = pool.submit(read_gray, paths[i + depth])
-            stretch = None if stretches is None else float(stretches[i])
-            yield gauge_row(path, tracker.update(image, stretch))
-
-
-def measure_frames(
-    paths: Iterable[str | os.PathLike],
-    kind: str = "width",
-    px_per_mm: float = 1.0,
-    roi_mm: float = 40.0,
-    axis: str = "vertical",
-    workers: int = 2,
-    progress: ProgressCallback | bool | None = None,
-    stretches: Sequence[float] | None = None,
-) -> pd.DataFrame:
-    """Gauge a series of frames, streaming them (memory does not grow with their number).
-
-    Parameters
-    ----------
-    paths : iterable of path-like
-        Frame files (PNG, TIFF); folders are expanded by :func:`frame_paths`.
-    kind : {"width", "thickness"}
-        :func:`measure_width` per frame (in a pool of ``workers`` processes), or
-        :class:`ThicknessTracker` over the frames in order (decoding in ``workers`` threads).
-    px_per_mm : float
-        Scale [px/mm].
-    roi_mm : float
-        Length of the region along the sample [mm].
-    axis : {"vertical", "horizontal"}
-        Direction of the sample's length in the frames.
-    workers : int
-        Processes (width) or decoding threads (thickness); 1 runs in this process.
-    progress : callable, optional
-        ``progress(done, total)``, called with 0 before the first frame and after each
-        frame (the CLI draws its bar from it). A bool is accepted for one release: False is
-        no callback; True (deprecated: pass a callback) warns and draws nothing.
-    stretches : sequence of float, optional
-        Axial stretch λ of the sample at each frame (thickness tracking) [-].
-
-    Returns
-    -------
-    DataFrame
-        Columns ``frame, width_mm, width_std_mm, rows_used, flags`` (thickness:
-        ``thickness_mm, thickness_std_mm``); ``frame`` is the file name, ``flags`` joined by
-        ";" and empty when the frame is fine.
-
-    Raises
-    ------
-    StretchcapError
-        For a missing file, an option out of range or a stretch list of the wrong length.
-    """
-    if kind not in ("width", "thickness"):
-        raise StretchcapError(f"kind {kind!r}: expected width or thickness")
-    _check_scale(px_per_mm, roi_mm)
-    _orient(np.empty((1, 1)), axis)
-    if not (isinstance(workers, int | np.integer) and workers >= 1):
-        raise StretchcapError(f"workers = {workers!r}: must be an integer >= 1")
-    files = [str(p) for p in frame_paths(paths)]
-    if stretches is not None and len(stretches) != len(files):
-        raise StretchcapError(f"stretches: {len(stretches)} values for {len(files)} frames")
-    if kind == "width":
-        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers)
-    else:
-        rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
-    return gauge_table(kind, _reporting(rows, len(files), _callback(progress)))
-
-
-def _callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
-    """The progress callback of :func:`measure_frames` (a bool: the old flag, deprecated)."""
-    if progress is True:
-        warnings.warn(
-            "measure_frames(progress=True) is deprecated: pass a callback progress(done, total)",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-    return None if isinstance(progress, bool) else progress
-
-
-def _reporting(
-    rows: Iterator[GaugeRow], total: int, progress: ProgressCallback | None
-) -> Iterator[GaugeRow]:
-    """The rows, calling ``progress(done, total)`` before the first and after each."""
-    if progress is None:
-        yield from rows
-        return
-    progress(0, total)
-    for done, row in enumerate(rows, start=1):
-        yield row
-        progress(done, total)

@@ -1,0 +1,164 @@
+"""Many frames: :func:`measure_frames`, and the flags that need the whole sequence."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import StretchcapError
+from stretchcap.imaging.gauge import _check_scale, _orient, measure_width
+from stretchcap.imaging.tracker import ThicknessTracker
+from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
+
+__all__ = ["ProgressCallback", "measure_frames"]
+
+ProgressCallback = Callable[[int, int], None]
+"""``progress(done, total)``: frames gauged so far and in all."""
+
+# ---------------------------------------------------------------------------------------------
+# many frames
+
+
+def _width_task(args: tuple[str, float, float, str]) -> tuple[str, float, float, int, str]:
+    path, px_per_mm, roi_mm, axis = args
+    result = measure_width(read_gray(path), px_per_mm, roi_mm=roi_mm, axis=axis)
+    return gauge_row(path, result)
+
+
+def _worker_init() -> None:
+    cv2.setNumThreads(1)
+
+
+def _width_rows(
+    paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int
+) -> Iterator[tuple[str, float, float, int, str]]:
+    tasks = ((p, px_per_mm, roi_mm, axis) for p in paths)
+    if workers == 1:
+        yield from map(_width_task, tasks)
+        return
+    import multiprocessing as mp
+    from multiprocessing.context import BaseContext
+
+    # never fork a process whose OpenCV/BLAS threads may hold locks: a fresh forkserver
+    # (with this module preloaded, so workers start fast) or spawn
+    ctx: BaseContext
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["stretchcap.imaging.sequence"])
+    else:
+        ctx = mp.get_context("spawn")
+    with ctx.Pool(workers, initializer=_worker_init) as pool:
+        yield from pool.imap(_width_task, tasks, chunksize=1)
+
+
+def _thickness_rows(
+    paths: list[str],
+    px_per_mm: float,
+    roi_mm: float,
+    axis: str,
+    workers: int,
+    stretches: Sequence[float] | None,
+) -> Iterator[tuple[str, float, float, int, str]]:
+    """Decode ahead in threads (at most 2 × workers frames in memory), track in order."""
+    tracker = ThicknessTracker(px_per_mm, roi_mm, axis)
+    depth = 2 * workers
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        pending = {i: pool.submit(read_gray, p) for i, p in enumerate(paths[:depth])}
+        for i, path in enumerate(paths):
+            image = pending.pop(i).result()  # the frame is freed once used
+            if i + depth < len(paths):
+                pending[i + depth] = pool.submit(read_gray, paths[i + depth])
+            stretch = None if stretches is None else float(stretches[i])
+            yield gauge_row(path, tracker.update(image, stretch))
+
+
+def measure_frames(
+    paths: Iterable[str | os.PathLike],
+    kind: str = "width",
+    px_per_mm: float = 1.0,
+    roi_mm: float = 40.0,
+    axis: str = "vertical",
+    workers: int = 2,
+    progress: ProgressCallback | bool | None = None,
+    stretches: Sequence[float] | None = None,
+) -> pd.DataFrame:
+    """Gauge a series of frames, streaming them (memory does not grow with their number).
+
+    Parameters
+    ----------
+    paths : iterable of path-like
+        Frame files (PNG, TIFF); folders are expanded by :func:`frame_paths`.
+    kind : {"width", "thickness"}
+        :func:`measure_width` per frame (in a pool of ``workers`` processes), or
+        :class:`ThicknessTracker` over the frames in order (decoding in ``workers`` threads).
+    px_per_mm : float
+        Scale [px/mm].
+    roi_mm : float
+        Length of the region along the sample [mm].
+    axis : {"vertical", "horizontal"}
+        Direction of the sample's length in the frames.
+    workers : int
+        Processes (width) or decoding threads (thickness); 1 runs in this process.
+    progress : callable, optional
+        ``progress(done, total)``, called with 0 before the first frame and after each
+        frame (the CLI draws its bar from it). A bool is accepted for one release: False is
+        no callback; True (deprecated: pass a callback) warns and draws nothing.
+    stretches : sequence of float, optional
+        Axial stretch λ of the sample at each frame (thickness tracking) [-].
+
+    Returns
+    -------
+    DataFrame
+        Columns ``frame, width_mm, width_std_mm, rows_used, flags`` (thickness:
+        ``thickness_mm, thickness_std_mm``); ``frame`` is the file name, ``flags`` joined by
+        ";" and empty when the frame is fine.
+
+    Raises
+    ------
+    StretchcapError
+        For a missing file, an option out of range or a stretch list of the wrong length.
+    """
+    if kind not in ("width", "thickness"):
+        raise StretchcapError(f"kind {kind!r}: expected width or thickness")
+    _check_scale(px_per_mm, roi_mm)
+    _orient(np.empty((1, 1)), axis)
+    if not (isinstance(workers, int | np.integer) and workers >= 1):
+        raise StretchcapError(f"workers = {workers!r}: must be an integer >= 1")
+    files = [str(p) for p in frame_paths(paths)]
+    if stretches is not None and len(stretches) != len(files):
+        raise StretchcapError(f"stretches: {len(stretches)} values for {len(files)} frames")
+    if kind == "width":
+        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers)
+    else:
+        rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
+    return gauge_table(kind, _reporting(rows, len(files), _callback(progress)))
+
+
+def _callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
+    """The progress callback of :func:`measure_frames` (a bool: the old flag, deprecated)."""
+    if progress is True:
+        warnings.warn(
+            "measure_frames(progress=True) is deprecated: pass a callback progress(done, total)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    return None if isinstance(progress, bool) else progress
+
+
+def _reporting(
+    rows: Iterator[GaugeRow], total: int, progress: ProgressCallback | None
+) -> Iterator[GaugeRow]:
+    """The rows, calling ``progress(done, total)`` before the first and after each."""
+    if progress is None:
+        yield from rows
+        return
+    progress(0, total)
+    for done, row in enumerate(rows, start=1):
+        yield row
+        progress(done, total)
