@@ -184,7 +184,7 @@ def test_one_folder_scan(tmp_path):
 
 def test_gauge_table():
     class Result:
-        value_mm, std_mm, rows_used, flags = 1.5, 0.01, 40, ("blank", "saturated")
+        value_mm, std_mm, rows_used, flags, u_mm = 1.5, 0.01, 40, ("blank", "saturated"), 0.002
 
     table = gauge_table("thickness", [gauge_row("/x/f_1.png", Result())])
     assert list(table.columns) == [
@@ -193,5 +193,6 @@ def test_gauge_table():
         "thickness_std_mm",
         "rows_used",
         "flags",
+        "thickness_u_mm",  # appended: the columns before it keep their places (DESIGN.md)
     ]
-    assert table.iloc[0].tolist() == ["f_1.png", 1.5, 0.01, 40, "blank;saturated"]
+    assert table.iloc[0].tolist() == ["f_1.png", 1.5, 0.01, 40, "blank;saturated", 0.002]

@@ -169,3 +169,14 @@ FIT_START_MODULUS = 5.0
 
 FIT_AT_BOUND_RTOL = 1e-6
 """A fitted parameter within this fraction of its range from a bound is "at a bound" (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# gauge uncertainty (issue 12 item 3, ours)
+
+GAUGE_SMEAR_SCATTER_RATIO = 2.0
+"""A frame whose rows' width scatter exceeds this multiple of the sequence's median scatter is
+flagged "edge-smeared" (ours: on the Imada frames 1–142 the largest is 1.54 × the median,
+frame 143, cracked with a smeared edge, 2.42 ×)."""
+
+GAUGE_SMEAR_MIN_FRAMES = 5
+"""Measured frames a sequence needs before a frame is judged against its median (ours)."""

@@ -6,7 +6,7 @@ Equations (1)–(3) and the method are in :mod:`stretchcap.imaging` and ``docs/i
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
@@ -50,6 +50,7 @@ WINDOW_PX = 7  # half width of the per-row edge window [px]; holds ±3σ of a σ
 _BAND_ROWS = 16  # rows averaged for the coarse edge search [px]
 _PERSIST_PX = 3  # px a half-level crossing must stay inside the strip to count
 _MAD = 1.4826  # MAD → standard deviation for normal data
+_MAX_BLUR_PX = WINDOW_PX / 2  # a fit of Eq. (1) with more blur than this is not an edge [px]
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,15 @@ class GaugeResult:
         Step between strip and background, in the frame's intensity units.
     region_px : tuple of float
         (start, stop) of the region along the length [px].
+    u_mm : float
+        Standard uncertainty of ``value_mm`` [mm]: the row scatter's standard error (with
+        the rows' correlation along the length) and the RMS difference to the gauge's other
+        edge estimators (centroid, erf fit, half-level crossing), in quadrature (Eq. 4).
+    blur_px : float
+        Edge sharpness: the larger of the two edges' median fitted blur σ of Eq. (1) [px].
+    misfit : float
+        Profile residual: the larger of the two edges' median RMS residual of the fit of
+        Eq. (1), relative to the fitted step [-].
     """
 
     value_mm: float
@@ -94,6 +104,9 @@ class GaugeResult:
     polarity: str = ""
     contrast: float = float("nan")
     region_px: tuple[float, float] = (float("nan"), float("nan"))
+    u_mm: float = float("nan")
+    blur_px: float = float("nan")
+    misfit: float = float("nan")
 
 
 def _failed(flags: Iterable[str], region: tuple[float, float] = (np.nan, np.nan)) -> GaugeResult:
@@ -167,30 +180,30 @@ def edge_erf(
     step : ndarray, shape (n,)
         Fitted step height ``b`` (signed) [intensity].
     """
+    p, _, _ = _erf_fit(profiles, sign, iterations)
+    k = profiles.shape[1]
+    ok = (p[:, 2] > 0) & (p[:, 2] < k - 1)
+    return np.where(ok, p[:, 2], np.nan), p[:, 3], p[:, 1]
+
+
+def _erf_fit(
+    profiles: np.ndarray, sign: np.ndarray | float, iterations: int = 8
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gauss–Newton fit of Eq. (1) to every row.
+
+    Returns the parameters (n, 5) ``a, b, x0, σ, c``, the RMS residual of each row
+    [intensity] and the standard error of each row's ``x0`` from its residuals [px].
+    """
     n, k = profiles.shape
     x = np.arange(k, dtype=float)
-    xc = 0.5 * (k - 1)
     y = profiles.astype(float)
     x0 = edge_centroid(y, sign)
-    x0 = np.where(np.isfinite(x0), x0, xc)
+    x0 = np.where(np.isfinite(x0), x0, 0.5 * (k - 1))
     a = y[:, :2].mean(axis=1)
     b = y[:, -2:].mean(axis=1) - a
     p = np.column_stack([a, b, x0, np.full(n, 1.5), np.zeros(n)])
     for _ in range(iterations):
-        u = (x - p[:, 2:3]) / p[:, 3:4]
-        phi = np.exp(-0.5 * u * u) / np.sqrt(2.0 * np.pi)
-        cdf = 0.5 * (1.0 + erf(u / np.sqrt(2.0)))
-        model = p[:, :1] + p[:, 1:2] * cdf + p[:, 4:5] * (x - xc)
-        jac = np.stack(
-            [
-                np.ones_like(u),
-                cdf,
-                -p[:, 1:2] * phi / p[:, 3:4],
-                -p[:, 1:2] * phi * u / p[:, 3:4],
-                np.broadcast_to(x - xc, u.shape),
-            ],
-            axis=2,
-        )
+        model, jac = _erf_model(p, x)
         jtj = np.einsum("nki,nkj->nij", jac, jac) + 1e-9 * np.eye(5)
         jtr = np.einsum("nki,nk->ni", jac, y - model)
         try:
@@ -200,8 +213,34 @@ def edge_erf(
         p = p + np.nan_to_num(dp)
         p[:, 2] = p[:, 2].clip(-1.0, k)
         p[:, 3] = np.abs(p[:, 3]).clip(0.2, k)
-    ok = (p[:, 2] > 0) & (p[:, 2] < k - 1)
-    return np.where(ok, p[:, 2], np.nan), p[:, 3], p[:, 1]
+    model, jac = _erf_model(p, x)
+    rms = np.sqrt(np.mean((y - model) ** 2, axis=1))
+    jtj = np.einsum("nki,nkj->nij", jac, jac) + 1e-9 * np.eye(5)
+    try:
+        var_x0 = np.linalg.inv(jtj)[:, 2, 2]
+    except np.linalg.LinAlgError:
+        var_x0 = np.full(n, np.nan)
+    return p, rms, np.sqrt(np.abs(var_x0) * rms**2 * k / max(k - 5, 1))
+
+
+def _erf_model(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (1) on ``x`` for every row's parameters ``p`` (n, 5), and its Jacobian (n, k, 5)."""
+    xc = 0.5 * (x.size - 1)
+    u = (x - p[:, 2:3]) / p[:, 3:4]
+    phi = np.exp(-0.5 * u * u) / np.sqrt(2.0 * np.pi)
+    cdf = 0.5 * (1.0 + erf(u / np.sqrt(2.0)))
+    model = p[:, :1] + p[:, 1:2] * cdf + p[:, 4:5] * (x - xc)
+    jac = np.stack(
+        [
+            np.ones_like(u),
+            cdf,
+            -p[:, 1:2] * phi / p[:, 3:4],
+            -p[:, 1:2] * phi * u / p[:, 3:4],
+            np.broadcast_to(x - xc, u.shape),
+        ],
+        axis=2,
+    )
+    return model, jac
 
 
 _EDGE_METHODS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
@@ -450,13 +489,74 @@ def _measure_block(
     )
     if coarse.min() < gap or coarse.max() > m - 1 - gap:
         return _failed(flags + ["touches-border"])
-    edges = np.empty((n, 2))
-    for k, s in enumerate((sign, -sign)):
-        windows, first = _windows(block, coarse[:, k], WINDOW_PX)
-        edges[:, k] = first + _EDGE_METHODS[method](windows, np.full(n, s))
+    estimates, fit = _edge_estimates(block, coarse, sign)
     if contrast < max(10.0 * noise, 0.05 * full):
         flags.append("low-contrast")
-    return _combine(edges, max_tilt_deg, flags, pol, contrast)
+    result = _combine(estimates[method], max_tilt_deg, flags, pol, contrast)
+    u = _uncertainty(result, estimates, method, fit[2])
+    return replace(result, u_mm=u, blur_px=fit[0], misfit=fit[1])
+
+
+def _edge_estimates(
+    block: np.ndarray, coarse: np.ndarray, sign: float
+) -> tuple[dict[str, np.ndarray], tuple[float, float, float]]:
+    """Both edges on every row by each estimator the gauge offers, and the fits' quality.
+
+    Returns the (n, 2) edges [px] by ``centroid`` (Eq. 3), ``erf`` (Eq. 1) and ``half-level``
+    (the silhouette's half-level crossing of :func:`_band_edges`), and of the fits of Eq. (1):
+    the larger of the two edges' median blur σ [px], the larger of their median RMS residual
+    over the step [-], and the two edges' median standard errors of ``x0`` from the
+    residuals, in quadrature [px].
+    """
+    n = block.shape[0]
+    estimates = {"centroid": np.empty((n, 2)), "erf": np.empty((n, 2)), "half-level": coarse}
+    blur, misfit, se = [], [], []
+    for k, s in enumerate((sign, -sign)):
+        windows, first = _windows(block, coarse[:, k], WINDOW_PX)
+        signs = np.full(n, s)
+        estimates["centroid"][:, k] = first + edge_centroid(windows, signs)
+        p, rms, se_x0 = _erf_fit(windows, signs)
+        inside = (p[:, 2] > 0) & (p[:, 2] < windows.shape[1] - 1) & (p[:, 3] <= _MAX_BLUR_PX)
+        estimates["erf"][:, k] = first + np.where(inside, p[:, 2], np.nan)
+        if inside.any():
+            blur.append(float(np.median(p[inside, 3])))
+            misfit.append(float(np.median(rms[inside] / np.abs(p[inside, 1]).clip(1e-9))))
+            se.append(float(np.nanmedian(se_x0[inside])))
+    if len(blur) < 2:
+        return estimates, (float("nan"), float("nan"), float("nan"))
+    return estimates, (max(blur), max(misfit), float(np.hypot(se[0], se[1])))
+
+
+def _uncertainty(
+    result: GaugeResult, estimates: dict[str, np.ndarray], method: str, u_fit: float
+) -> float:
+    """Standard uncertainty of the mean width [px], Eq. (4).
+
+    .. math:: u^2 = \\frac{s^2}{n_\\mathrm{eff}} + u_\\mathrm{fit}^2
+              + \\frac{1}{M}\\sum_{j=1}^{M} (\\bar w_j - \\bar w)^2, \\qquad
+              n_\\mathrm{eff} = n\\,\\frac{1 - \\rho}{1 + \\rho} \\qquad (4)
+
+    with :math:`s` the row widths' standard deviation over the :math:`n` rows used,
+    :math:`\\rho \\in [0, 0.95]` their lag-1 correlation along the length (edges wander
+    over many rows, so neighbouring rows are not independent), :math:`u_\\mathrm{fit}` the
+    edges' standard errors of position from the residuals of Eq. (1) (a profile that is not a
+    blurred step, such as a bevel, leaves the same residual on every row, so this part does
+    not shrink with the number of rows), and :math:`\\bar w_j` the mean width on the same
+    rows by each of the :math:`M` other edge estimators.
+    """
+    good = np.isfinite(result.centre_px)
+    if good.sum() < 3:
+        return float("nan")
+    cos = np.cos(np.radians(result.tilt_deg))
+    widths = {k: (e[good, 1] - e[good, 0]) * cos for k, e in estimates.items()}
+    w = widths[method]
+    d = w - w.mean()
+    rho = float(np.clip(np.dot(d[1:], d[:-1]) / max(np.dot(d, d), 1e-30), 0.0, 0.95))
+    u_rows2 = result.std_mm**2 * (1.0 + rho) / ((1.0 - rho) * w.size)
+    others = [np.nanmean(v) - w.mean() for k, v in widths.items() if k != method]
+    others = [x for x in others if np.isfinite(x)]
+    u_method2 = float(np.mean(np.square(others))) if others else 0.0
+    return float(np.sqrt(u_rows2 + np.nan_to_num(u_fit) ** 2 + u_method2))
 
 
 def _combine(
@@ -529,6 +629,9 @@ def _rescale(
         result.polarity,
         result.contrast,
         (float(start), float(stop)),
+        result.u_mm / px_per_mm,
+        result.blur_px,
+        result.misfit,
     )
 
 

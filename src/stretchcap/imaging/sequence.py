@@ -16,7 +16,7 @@ from stretchcap.imaging.gauge import _check_scale, _orient, measure_width
 from stretchcap.imaging.tracker import ThicknessTracker
 from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
 
-__all__ = ["ProgressCallback", "measure_frames"]
+__all__ = ["ProgressCallback", "flag_smeared", "measure_frames"]
 
 ProgressCallback = Callable[[int, int], None]
 """``progress(done, total)``: frames gauged so far and in all."""
@@ -25,7 +25,7 @@ ProgressCallback = Callable[[int, int], None]
 # many frames
 
 
-def _width_task(args: tuple[str, float, float, str]) -> tuple[str, float, float, int, str]:
+def _width_task(args: tuple[str, float, float, str]) -> GaugeRow:
     path, px_per_mm, roi_mm, axis = args
     result = measure_width(read_gray(path), px_per_mm, roi_mm=roi_mm, axis=axis)
     return gauge_row(path, result)
@@ -37,7 +37,7 @@ def _worker_init() -> None:
 
 def _width_rows(
     paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int
-) -> Iterator[tuple[str, float, float, int, str]]:
+) -> Iterator[GaugeRow]:
     tasks = ((p, px_per_mm, roi_mm, axis) for p in paths)
     if workers == 1:
         yield from map(_width_task, tasks)
@@ -64,7 +64,7 @@ def _thickness_rows(
     axis: str,
     workers: int,
     stretches: Sequence[float] | None,
-) -> Iterator[tuple[str, float, float, int, str]]:
+) -> Iterator[GaugeRow]:
     """Decode ahead in threads (at most 2 × workers frames in memory), track in order."""
     tracker = ThicknessTracker(px_per_mm, roi_mm, axis)
     depth = 2 * workers
@@ -115,9 +115,11 @@ def measure_frames(
     Returns
     -------
     DataFrame
-        Columns ``frame, width_mm, width_std_mm, rows_used, flags`` (thickness:
-        ``thickness_mm, thickness_std_mm``); ``frame`` is the file name, ``flags`` joined by
-        ";" and empty when the frame is fine.
+        Columns ``frame, width_mm, width_std_mm, rows_used, flags, width_u_mm`` (thickness:
+        ``thickness_mm, thickness_std_mm, …, thickness_u_mm``); ``frame`` is the file name,
+        ``flags`` joined by ";" and empty when the frame is fine (:func:`flag_smeared` adds
+        "edge-smeared" from the whole sequence), ``*_u_mm`` the value's standard uncertainty
+        (:attr:`~stretchcap.imaging.GaugeResult.u_mm`).
 
     Raises
     ------
@@ -137,7 +139,33 @@ def measure_frames(
         rows = _width_rows(files, px_per_mm, roi_mm, axis, workers)
     else:
         rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
-    return gauge_table(kind, _reporting(rows, len(files), _callback(progress)))
+    return gauge_table(kind, flag_smeared(list(_reporting(rows, len(files), _callback(progress)))))
+
+
+def flag_smeared(rows: Sequence[GaugeRow]) -> list[GaugeRow]:
+    """Add "edge-smeared" to the frames whose edge profile is broken, judged in the sequence.
+
+    A frame's rows scatter about their mean width by ``std`` (a cracked, torn or smeared edge
+    wanders along the length); a frame whose scatter exceeds
+    :data:`~stretchcap.paper.GAUGE_SMEAR_SCATTER_RATIO` × the median scatter of the
+    sequence's measured frames is flagged (with at least
+    :data:`~stretchcap.paper.GAUGE_SMEAR_MIN_FRAMES` measured frames; fewer are not judged).
+    Its value is kept; the flag is not informational, so the pipeline leaves the frame out.
+    """
+    from stretchcap.paper import GAUGE_SMEAR_MIN_FRAMES, GAUGE_SMEAR_SCATTER_RATIO
+
+    scatter = np.array([r[2] for r in rows], dtype=float)
+    measured = np.isfinite(scatter) & np.isfinite([r[1] for r in rows])
+    if measured.sum() < GAUGE_SMEAR_MIN_FRAMES:
+        return list(rows)
+    limit = GAUGE_SMEAR_SCATTER_RATIO * float(np.median(scatter[measured]))
+    out = []
+    for row, s, ok in zip(rows, scatter, measured, strict=True):
+        if ok and s > limit:
+            flags = ";".join(filter(None, [row[4], "edge-smeared"]))
+            row = (*row[:4], flags, *row[5:])
+        out.append(row)
+    return out
 
 
 def _callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:

@@ -127,6 +127,7 @@ class ThicknessTracker:
             tracked,
             value_mm=self._chain,
             std_mm=tracked.std_mm * self._chain / tracked.value_mm,
+            u_mm=tracked.u_mm * self._chain / tracked.value_mm,
         )
 
     def _anchor(

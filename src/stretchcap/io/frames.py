@@ -199,25 +199,30 @@ class _Gauged(Protocol):
     def rows_used(self) -> int: ...
     @property
     def flags(self) -> tuple[str, ...]: ...
+    @property
+    def u_mm(self) -> float: ...
 
 
-GaugeRow = tuple[str, float, float, int, str]
+GaugeRow = tuple[str, float, float, int, str, float]
 
 
 def gauge_row(path: str | os.PathLike, result: _Gauged) -> GaugeRow:
-    """One frame's row: file name, value [mm], its row spread [mm], rows used, flags (";")."""
+    """One frame's row: file name, value [mm], its row spread [mm], rows used, flags (";"),
+    the value's standard uncertainty [mm]."""
     return (
         Path(path).name,
         result.value_mm,
         result.std_mm,
         result.rows_used,
         ";".join(result.flags),
+        result.u_mm,
     )
 
 
 def gauge_table(kind: str, rows: Iterable[GaugeRow]) -> pd.DataFrame:
-    """Rows of :func:`gauge_row` as the table ``frame, KIND_mm, KIND_std_mm, rows_used, flags``."""
-    columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags"]
+    """Rows of :func:`gauge_row` as the table
+    ``frame, KIND_mm, KIND_std_mm, rows_used, flags, KIND_u_mm``."""
+    columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags", f"{kind}_u_mm"]
     return pd.DataFrame(list(rows), columns=columns)
 
 
