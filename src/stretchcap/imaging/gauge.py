@@ -553,8 +553,11 @@ def _uncertainty(
     d = w - w.mean()
     rho = float(np.clip(np.dot(d[1:], d[:-1]) / max(np.dot(d, d), 1e-30), 0.0, 0.95))
     u_rows2 = result.std_mm**2 * (1.0 + rho) / ((1.0 - rho) * w.size)
-    others = [np.nanmean(v) - w.mean() for k, v in widths.items() if k != method]
-    others = [x for x in others if np.isfinite(x)]
+    others = [
+        float(np.mean(v[np.isfinite(v)])) - w.mean()
+        for k, v in widths.items()
+        if k != method and np.isfinite(v).any()
+    ]
     u_method2 = float(np.mean(np.square(others))) if others else 0.0
     return float(np.sqrt(u_rows2 + np.nan_to_num(u_fit) ** 2 + u_method2))
 
