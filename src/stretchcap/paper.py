@@ -329,3 +329,11 @@ frame 143, cracked with a smeared edge, 2.42 ×)."""
 
 GAUGE_SMEAR_MIN_FRAMES = 5
 """Measured frames a sequence needs before a frame is judged against its median (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# gauge speed (ours)
+
+GAUGE_ERF_ROWS = 64
+"""Rows on which the gauge fits the blurred-step model (Eq. 1 of ``imaging``) when that fit
+only serves the frame's uncertainty (ours: 64 evenly spaced rows; the medians of blur,
+residual and the estimator difference it feeds are stable well below that)."""

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
 from scipy.special import erf
 
+from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.io.frames import read_array
 
@@ -489,7 +490,7 @@ def _measure_block(
     )
     if coarse.min() < gap or coarse.max() > m - 1 - gap:
         return _failed(flags + ["touches-border"])
-    estimates, fit = _edge_estimates(block, coarse, sign)
+    estimates, fit = _edge_estimates(block, coarse, sign, all_rows=method == "erf")
     if contrast < max(10.0 * noise, 0.05 * full):
         flags.append("low-contrast")
     result = _combine(estimates[method], max_tilt_deg, flags, pol, contrast)
@@ -498,7 +499,7 @@ def _measure_block(
 
 
 def _edge_estimates(
-    block: np.ndarray, coarse: np.ndarray, sign: float
+    block: np.ndarray, coarse: np.ndarray, sign: float, all_rows: bool = True
 ) -> tuple[dict[str, np.ndarray], tuple[float, float, float]]:
     """Both edges on every row by each estimator the gauge offers, and the fits' quality.
 
@@ -506,18 +507,25 @@ def _edge_estimates(
     (the silhouette's half-level crossing of :func:`_band_edges`), and of the fits of Eq. (1):
     the larger of the two edges' median blur σ [px], the larger of their median RMS residual
     over the step [-], and the two edges' median standard errors of ``x0`` from the
-    residuals, in quadrature [px].
+    residuals, in quadrature [px]. Unless ``all_rows`` (the erf fit is the gauge's own
+    estimator), Eq. (1) is fitted on :data:`~stretchcap.paper.GAUGE_ERF_ROWS` evenly spaced
+    rows only: it then serves the uncertainty, whose medians need no more, and costs a
+    fraction of a fit on every row. The other rows' ``erf`` edges are NaN.
     """
     n = block.shape[0]
-    estimates = {"centroid": np.empty((n, 2)), "erf": np.empty((n, 2)), "half-level": coarse}
+    rows = np.arange(n)
+    if not all_rows and n > paper.GAUGE_ERF_ROWS:
+        rows = np.unique(np.linspace(0, n - 1, paper.GAUGE_ERF_ROWS).round().astype(int))
+    erf_edges = np.full((n, 2), np.nan)
+    estimates = {"centroid": np.empty((n, 2)), "erf": erf_edges, "half-level": coarse}
     blur, misfit, se = [], [], []
     for k, s in enumerate((sign, -sign)):
         windows, first = _windows(block, coarse[:, k], WINDOW_PX)
         signs = np.full(n, s)
         estimates["centroid"][:, k] = first + edge_centroid(windows, signs)
-        p, rms, se_x0 = _erf_fit(windows, signs)
+        p, rms, se_x0 = _erf_fit(windows[rows], signs[rows])
         inside = (p[:, 2] > 0) & (p[:, 2] < windows.shape[1] - 1) & (p[:, 3] <= _MAX_BLUR_PX)
-        estimates["erf"][:, k] = first + np.where(inside, p[:, 2], np.nan)
+        erf_edges[rows, k] = first[rows] + np.where(inside, p[:, 2], np.nan)
         if inside.any():
             blur.append(float(np.median(p[inside, 3])))
             misfit.append(float(np.median(rms[inside] / np.abs(p[inside, 1]).clip(1e-9))))
