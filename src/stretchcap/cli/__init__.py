@@ -27,9 +27,11 @@ import click
 
 from stretchcap.cli import (  # noqa: F401 (each module registers its commands)
     calibration,
+    check,
     cycles,
     datasheet,
     design,
+    init,
     lab,
     materials,
     models,

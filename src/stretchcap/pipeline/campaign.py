@@ -25,6 +25,7 @@ import pandas as pd
 from stretchcap import __version__, laminate, paper
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_manifest
+from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
 from stretchcap.pipeline.outputs import recover_leftovers, write_campaign
 from stretchcap.pipeline.results import (
@@ -161,17 +162,9 @@ def _campaign_checks(
     are left as they are: these depend on the other samples and on the flags."""
     out = [replace(r, notes=list(r.notes), suspect=list(r.suspect)) for r in samples]
     by_id = {r.id: r for r in out}
-    users: dict[Path, list[str]] = {}
-    for s in campaign.samples:
-        paths = [s.tensile, s.lcr, s.frame_times, s.frames]
-        for p in {Path(p).resolve() for p in paths if p is not None}:
-            users.setdefault(p, []).append(s.id)
-    for path, ids in users.items():
-        for sid in ids if len(ids) > 1 else []:
-            others = ", ".join(i for i in ids if i != sid)
-            note = f"{path.name} is also named by sample {others}"
-            by_id[sid].notes.append(note)
-            by_id[sid].suspect.append(note)
+    for sid, notes in shared_files(campaign).items():
+        by_id[sid].notes.extend(notes)
+        by_id[sid].suspect.extend(notes)
     for r in out if strict else []:
         if r.ok and r.suspect:
             r.error = "strict: " + "; ".join(r.suspect)

@@ -1,0 +1,82 @@
+"""``check``: the pre-flight of ``analyze`` (reads every file, decodes no frame, writes nothing)."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import click
+
+from stretchcap.cli._common import cli
+
+
+def _file_line(key: str, info: dict[str, Any]) -> str:
+    if "error" in info:
+        return f"  {key}: cannot be read: {info['error']}"
+    if key == "frames":
+        times = info["frame_times"]
+        listed = times.get("rows", "?") if "error" not in times else "unreadable frame times"
+        sizes = ", ".join(f"{n} × {k}" for k, n in (info.get("sizes") or {}).items())
+        return f"  frames: {info['files']} file(s), {listed} listed; headers: {sizes or 'none'}"
+    span = info.get("time_span_s")
+    how = ", ".join(
+        f"{k} {info[k]!r}" for k in ("layout", "function", "delimiter", "decimal") if k in info
+    )
+    units = info.get("units")
+    return (
+        f"  {key}: {info['rows']} rows, columns {', '.join(info['columns'])}"
+        + (f", units {units}" if units else "")
+        + (f", {how}" if how else "")
+        + (f", t {span[0]:.4g}–{span[1]:.4g} s" if span else "")
+    )
+
+
+def _print(report: dict[str, Any]) -> None:
+    for sid, s in report["samples"].items():
+        state = "EXCLUDED: " + s["excluded"] if s["excluded"] else "ok"
+        click.echo(f"{sid} ({s['design']}): {state}")
+        for key, info in s["files"].items():
+            click.echo(_file_line(key, info))
+        for d in s["defaults"]:
+            click.echo(f"  default: {d}")
+        suspect = set(s["suspect"])
+        for note in s["notes"]:
+            click.echo(f"  {'suspect' if note in suspect else 'note'}: {note}")
+    click.echo("only analyze can check: " + "; ".join(report["analyze_only"]))
+
+
+@cli.command("check")
+@click.argument("experiment", metavar="EXPERIMENT", type=click.Path())
+@click.option(
+    "--allow-outside",
+    is_flag=True,
+    help="Accept manifest paths that lead outside the campaign folder.",
+)
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+def check_cmd(experiment: str, allow_outside: bool, fmt: str) -> int:
+    """Pre-flight a campaign: what analyze will read, the defaults and the checks it fails.
+
+    Reads every file but decodes no frame and writes nothing. Exit 2 exactly when
+    `analyze EXPERIMENT` (no flags) would exit 2: a sample it would exclude, or a campaign
+    it would refuse (docs/exit-codes.md).
+    """
+    from stretchcap._output import jsonable
+    from stretchcap.pipeline.check import check_campaign
+
+    report = check_campaign(experiment, allow_outside=allow_outside).to_dict()
+    if fmt == "json":
+        click.echo(json.dumps(jsonable(report)))
+    else:
+        _print(report)
+    for sid, s in report["samples"].items():
+        if s["excluded"]:
+            click.echo(f"excluded {sid}: {s['excluded']}", err=True)
+    if report["would_fail"]:
+        reasons = report["problems"] + [
+            f"{sid} would be excluded" for sid, s in report["samples"].items() if s["excluded"]
+        ]
+        click.echo(f"stretchcap: error: analyze would exit 2: {'; '.join(reasons)}", err=True)
+        return 2
+    return 0

@@ -1,0 +1,221 @@
+"""The one writer of ``experiment.toml``: new manifests, designs and samples added or updated.
+
+Every command that writes or appends to a manifest goes through this module, so that the
+comments a user (or ``stretchcap init``) wrote stay where they are: the file is edited with
+`tomlkit <https://tomlkit.readthedocs.io>`_, which keeps comments and layout, and written
+atomically (:func:`stretchcap._output.write_text_atomic`), so a reader never sees half a
+manifest. What is written is read back with :func:`stretchcap.io.parse_manifest` (files not
+checked) before it replaces anything: a writer never leaves a manifest the reader refuses.
+
+A value may carry a comment: pass :class:`Entry` (``Entry(15.0, "default (ours)")``) instead of
+the bare value. A key whose value is None is written as a commented-out line (``# key = ?``)
+with its comment, for an optional setting the user may fill in.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from stretchcap._output import write_text_atomic
+from stretchcap.errors import StretchcapError
+
+__all__ = [
+    "Entry",
+    "new_manifest",
+    "write_manifest",
+    "set_design",
+    "set_sample",
+    "TODO",
+]
+
+#: The mark of a value the user must confirm (a placeholder or a guess).
+TODO = "TODO confirm"
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A manifest value with its trailing comment (None: the key is written commented out)."""
+
+    value: Any
+    comment: str = ""
+
+
+def _table(fields: Mapping[str, Any], tomlkit: Any) -> Any:
+    table = tomlkit.table()
+    for key, raw in fields.items():
+        entry = raw if isinstance(raw, Entry) else Entry(raw)
+        if entry.value is None:
+            text = f"{key} = ?" + (f"  # {entry.comment}" if entry.comment else "")
+            table.add(tomlkit.comment(text))
+            continue
+        item = tomlkit.item(entry.value)
+        if entry.comment:
+            item.comment(entry.comment)
+        table.add(key, item)
+    return table
+
+
+def _tomlkit() -> Any:
+    import tomlkit
+
+    return tomlkit
+
+
+def new_manifest(
+    name: str,
+    designs: Mapping[str, Mapping[str, Any]],
+    samples: Sequence[Mapping[str, Any]],
+    camera: Mapping[str, Any] | None = None,
+    header: Sequence[str] = (),
+    footer: Sequence[str] = (),
+) -> str:
+    """The text of a new manifest (schema of ``docs/manifest.md``).
+
+    Parameters
+    ----------
+    name : str
+        The campaign's name.
+    designs : mapping
+        Design name → its keys (``length_mm`` … in mm), values bare or :class:`Entry`.
+    samples : sequence of mapping
+        Each sample's keys (``id``, ``design``, ``view``, ``l0_mm`` [mm], the files).
+    camera : mapping, optional
+        The ``[camera]`` table (``px_per_mm``); an :class:`Entry` of None comments it out.
+    header, footer : sequence of str
+        Comment lines written at the top and at the end (without ``#``).
+
+    Returns
+    -------
+    str
+        The TOML text.
+    """
+    from stretchcap.io.manifest import SCHEMA_VERSION
+
+    tomlkit = _tomlkit()
+    doc = tomlkit.document()
+    for line in header:
+        doc.add(tomlkit.comment(line))
+    doc.add("schema_version", SCHEMA_VERSION)
+    doc.add("name", name)
+    if camera:
+        doc.add("camera", _table(camera, tomlkit))
+    design_tables = tomlkit.table(is_super_table=True)
+    for key, fields in designs.items():
+        design_tables.add(key, _table(fields, tomlkit))
+    doc.add("designs", design_tables)
+    array = tomlkit.aot()
+    for fields in samples:
+        array.append(_table(fields, tomlkit))
+    doc.add("samples", array)
+    for line in footer:
+        doc.add(tomlkit.comment(line))
+    return tomlkit.dumps(doc)
+
+
+def _checked(text: str, path: Path) -> str:
+    """``text`` when the manifest reader accepts it (files not checked), else the error."""
+    from stretchcap.io.manifest import parse_manifest
+
+    parse_manifest(text, root=path.parent, check_files=False, allow_outside=True)
+    return text
+
+
+def write_manifest(path: str | os.PathLike, text: str, force: bool = False) -> Path:
+    """Write a manifest's text atomically, after checking that the reader accepts it.
+
+    Parameters
+    ----------
+    path : path-like
+        ``experiment.toml`` or the folder to write it in.
+    text : str
+        The TOML (:func:`new_manifest`).
+    force : bool
+        Replace an existing manifest; refused otherwise.
+
+    Returns
+    -------
+    pathlib.Path
+        The manifest's path.
+
+    Raises
+    ------
+    StretchcapError
+        The manifest exists and ``force`` is False, or the reader refuses the text.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "experiment.toml"
+    if path.exists() and not force:
+        raise StretchcapError(f"{path}: exists; pass --force (force=True) to replace it")
+    write_text_atomic(path, _checked(text, path))
+    return path
+
+
+def _edit(path: str | os.PathLike) -> tuple[Path, Any, Any]:
+    path = Path(path)
+    if path.is_dir():
+        path = path / "experiment.toml"
+    tomlkit = _tomlkit()
+    try:
+        doc = tomlkit.parse(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise StretchcapError(f"{path}: cannot read the manifest: {exc.strerror or exc}") from None
+    except tomlkit.exceptions.ParseError as exc:
+        raise StretchcapError(f"{path}: TOML syntax: {exc}") from None
+    return path, doc, tomlkit
+
+
+def set_design(path: str | os.PathLike, name: str, fields: Mapping[str, Any]) -> Path:
+    """Add the design ``name`` to a manifest, or update the keys of an existing one.
+
+    Keys already in the design and not in ``fields`` keep their value and comment.
+
+    Returns
+    -------
+    pathlib.Path
+        The manifest's path.
+    """
+    path, doc, tomlkit = _edit(path)
+    designs = doc.setdefault("designs", tomlkit.table(is_super_table=True))
+    if name in designs:
+        for key, value in _table(fields, tomlkit).items():
+            designs[name][key] = value
+    else:
+        designs.add(name, _table(fields, tomlkit))
+    write_text_atomic(path, _checked(tomlkit.dumps(doc), path))
+    return path
+
+
+def set_sample(path: str | os.PathLike, fields: Mapping[str, Any]) -> Path:
+    """Append a sample to a manifest, or update the keys of the sample with its ``id``.
+
+    Returns
+    -------
+    pathlib.Path
+        The manifest's path.
+
+    Raises
+    ------
+    StretchcapError
+        ``fields`` has no ``id``, or the result is a manifest the reader refuses.
+    """
+    raw_id = fields.get("id")
+    sid = raw_id.value if isinstance(raw_id, Entry) else raw_id
+    if not isinstance(sid, str):
+        raise StretchcapError(f"set_sample: fields need an 'id' (got {sid!r})")
+    path, doc, tomlkit = _edit(path)
+    if "samples" not in doc:
+        doc.add("samples", tomlkit.aot())
+    samples = doc["samples"]
+    match = next((s for s in samples if s.get("id") == sid), None)
+    if match is None:
+        samples.append(_table(fields, tomlkit))
+    else:
+        for key, value in _table(fields, tomlkit).items():
+            match[key] = value
+    write_text_atomic(path, _checked(tomlkit.dumps(doc), path))
+    return path

@@ -1,0 +1,415 @@
+"""A folder of lab files sorted into samples: what ``stretchcap init`` finds.
+
+Each file is recognised **by its content**: the first of the readers of :mod:`stretchcap.io`
+that reads it names its kind (:func:`classify`): a Bluehill tensile log
+(:func:`~stretchcap.io.read_bluehill`), an LCR log (:func:`~stretchcap.io.read_e4980`) or a
+frame-time file (:func:`~stretchcap.io.read_frame_times`); a folder holding frames
+(:func:`stretchcap.io.frames.scan_folder`) is a frames folder. Nothing else is parsed here.
+
+Files are grouped into samples by name (:func:`scan_lab`): everything inside a sub-folder
+of the scanned folder belongs to the sample named after that sub-folder (a folder per
+sample); files directly in the scanned folder are grouped by the longest name prefix (cut
+at ``_``, ``-``, ``.`` or a space) they share with a file of another kind
+(``s1_tensile.csv``, ``s1_lcr.csv`` → sample ``s1``).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from stretchcap.errors import StretchcapError
+
+__all__ = [
+    "KINDS",
+    "DesignSpec",
+    "FileKind",
+    "FoundSample",
+    "LabFile",
+    "LabScan",
+    "classify",
+    "draft_manifest",
+    "scan_lab",
+]
+
+#: The kinds of lab file a sample names, in the manifest's key order.
+KINDS = ("tensile", "lcr", "frames", "frame_times")
+FileKind = str  # one of KINDS
+_SEPARATORS = re.compile(r"[_\-. ]+")
+_SKIPPED = {"experiment.toml"}
+
+
+@dataclass(frozen=True)
+class LabFile:
+    """One recognised file or frames folder, with the metadata of the reader that read it."""
+
+    path: Path
+    kind: FileKind
+    metadata: dict[str, Any]
+
+
+@dataclass
+class FoundSample:
+    """The files found for one sample; ``extra`` holds further files of a kind it has."""
+
+    id: str
+    files: dict[FileKind, LabFile] = field(default_factory=dict)
+    extra: list[LabFile] = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        """True when it has the two files every sample needs (tensile and LCR logs)."""
+        return "tensile" in self.files and "lcr" in self.files
+
+
+@dataclass
+class LabScan:
+    """What :func:`scan_lab` found: samples in natural order and the unrecognised paths."""
+
+    root: Path
+    samples: list[FoundSample]
+    unrecognised: list[Path]
+
+
+def _readers() -> list[tuple[FileKind, Callable[[Path], tuple[Any, dict[str, Any]]]]]:
+    from stretchcap import io
+
+    return [
+        ("tensile", io.read_bluehill),
+        ("lcr", io.read_e4980),
+        ("frame_times", io.read_frame_times),
+    ]
+
+
+def classify(path: str | os.PathLike) -> LabFile | None:
+    """The kind of one file or folder, told by reading it; None when no reader takes it.
+
+    Parameters
+    ----------
+    path : path-like
+        A file (tried with each reader in turn) or a folder (a frames folder when it holds
+        frames).
+
+    Returns
+    -------
+    LabFile or None
+        The kind and the reader's metadata (for a frames folder: ``n_frames``, ``first``).
+    """
+    from stretchcap.io.frames import scan_folder
+
+    path = Path(path)
+    if path.is_dir():
+        try:
+            frames = scan_folder(path)
+        except StretchcapError:
+            return None
+        return LabFile(path, "frames", {"n_frames": len(frames), "first": frames[0].name})
+    for kind, reader in _readers():
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a reader's notes matter once it is chosen
+                _, metadata = reader(path)
+        except (StretchcapError, OSError, UnicodeError):
+            continue
+        return LabFile(path, kind, metadata)
+    return None
+
+
+def _natural(text: str) -> list[Any]:
+    from stretchcap.io.frames import natural_key
+
+    return natural_key(text)
+
+
+def _walk(folder: Path, found: list[LabFile], unrecognised: list[Path]) -> None:
+    """Classify every entry below ``folder`` (hidden ones skipped); frames folders whole."""
+    for entry in sorted(folder.iterdir(), key=lambda p: _natural(p.name)):
+        if entry.name.startswith(".") or entry.name in _SKIPPED:
+            continue
+        item = classify(entry)
+        if item is not None:
+            found.append(item)
+        elif entry.is_dir():
+            _walk(entry, found, unrecognised)
+        else:
+            unrecognised.append(entry)
+
+
+def _tokens(name: str) -> list[str]:
+    return [t for t in _SEPARATORS.split(name) if t]
+
+
+def _prefix(name: str, n_tokens: int) -> str:
+    """The part of ``name`` up to the end of its ``n_tokens``-th token."""
+    seen = 0
+    for match in re.finditer(r"[^_\-. ]+", name):
+        seen += 1
+        if seen == n_tokens:
+            return name[: match.end()]
+    return name
+
+
+def _loose_key(item: LabFile, loose: list[LabFile]) -> str:
+    """The sample of a file in the scanned folder itself: the longest name prefix it shares
+    with a file of another kind (its whole stem when it shares none)."""
+    stem = item.path.stem if item.path.is_file() else item.path.name
+    mine = _tokens(stem)
+    best = 0
+    for other in loose:
+        if other.kind == item.kind:
+            continue
+        theirs = _tokens(other.path.stem if other.path.is_file() else other.path.name)
+        n = 0
+        while n < min(len(mine), len(theirs)) and mine[n] == theirs[n]:
+            n += 1
+        best = max(best, n)
+    return _prefix(stem, best) if best else stem
+
+
+def scan_lab(folder: str | os.PathLike) -> LabScan:
+    """Find the lab files below ``folder`` and group them into samples by name.
+
+    Parameters
+    ----------
+    folder : path-like
+        The campaign folder (a folder per sample, or every file in the folder itself).
+
+    Returns
+    -------
+    LabScan
+        The samples (in natural order of their ids; a sample's first file of each kind is
+        used, further ones are in ``extra``) and every file no reader recognised.
+
+    Raises
+    ------
+    StretchcapError
+        ``folder`` is not a folder.
+    """
+    root = Path(folder)
+    if not root.is_dir():
+        raise StretchcapError(f"{root}: not a folder")
+    found: list[LabFile] = []
+    unrecognised: list[Path] = []
+    _walk(root, found, unrecognised)
+    loose = [f for f in found if f.path.parent == root]
+    samples: dict[str, FoundSample] = {}
+    for item in found:
+        rel = item.path.relative_to(root)
+        key = _loose_key(item, loose) if len(rel.parts) == 1 else rel.parts[0]
+        sample = samples.setdefault(key, FoundSample(key))
+        if item.kind in sample.files:
+            sample.extra.append(item)
+        else:
+            sample.files[item.kind] = item
+    ordered = [samples[k] for k in sorted(samples, key=_natural)]
+    return LabScan(root, ordered, unrecognised)
+
+
+# ---------------------------------------------------------------------------------------------
+# the draft manifest of `stretchcap init`
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """A design given by the user: gauge length, width, dielectric thickness [mm], ε_r."""
+
+    length_mm: float
+    width_mm: float
+    thickness_mm: float
+    eps_r: float | None = None
+
+
+def _placeholder_eps_r(spec: DesignSpec) -> float:
+    """ε_r that gives the design the standard sensor's C0 (the paper's 50 pF) over its
+    stretchable length (gauge and both default transitions), a placeholder to confirm."""
+    from stretchcap import paper
+    from stretchcap.geometry import SensorGeometry
+
+    length = (spec.length_mm + 2 * paper.TRANSITION_LENGTH * 1e3) * 1e-3
+    return round(
+        SensorGeometry.eps_r_for(
+            paper.STANDARD_C0, length, spec.width_mm * 1e-3, spec.thickness_mm * 1e-3
+        ),
+        4,
+    )
+
+
+def _design_fields(spec: DesignSpec | None) -> dict[str, Any]:
+    """A design's keys: the given dimensions, or the paper's standard sensor marked TODO;
+    every optional key with its default (the reader's, :mod:`stretchcap.io.manifest`)."""
+    from stretchcap import paper
+    from stretchcap.io.manifest import _DESIGN
+    from stretchcap.io.manifest_writer import TODO, Entry
+
+    given = spec is not None
+    if spec is None:
+        spec = DesignSpec(
+            paper.STANDARD_LENGTH * 1e3, paper.STANDARD_WIDTH * 1e3, paper.STANDARD_THICKNESS * 1e3
+        )
+    mark = "as given" if given else f"{TODO}: placeholder, the paper's standard sensor"
+    eps = (
+        Entry(spec.eps_r, "as given")
+        if spec.eps_r is not None
+        else Entry(_placeholder_eps_r(spec), f"{TODO}: placeholder, gives the paper's C0 50 pF")
+    )
+    fields: dict[str, Any] = {
+        "length_mm": Entry(spec.length_mm, f"gauge length [mm], {mark}"),
+        "width_mm": Entry(spec.width_mm, f"electrode width [mm], {mark}"),
+        "thickness_mm": Entry(spec.thickness_mm, f"dielectric thickness [mm], {mark}"),
+        "eps_r": eps,
+    }
+    for key, (_, required, default) in _DESIGN.items():
+        if not required:
+            fields[key] = Entry(default, "default (ours; docs/manifest.md)")
+    return fields
+
+
+def _l0_guess(tensile: LabFile, design: dict[str, Any]) -> Any:
+    """L0 [mm]: the Bluehill log's ``Length`` in mm when it has one (a guess), else the
+    design's stretchable length (gauge and both transitions, a placeholder)."""
+    from stretchcap.io.manifest_writer import TODO, Entry
+
+    results = tensile.metadata.get("results") or {}
+    units = tensile.metadata.get("result_units") or {}
+    length = results.get("Length")
+    if isinstance(length, float) and units.get("Length") == "mm" and length > 0:
+        return Entry(length, f"{TODO}: the tensile log's Length; L0 after precycling [mm]")
+    gauge = design["length_mm"].value + 2 * design["transition_length_mm"].value
+    return Entry(gauge, f"{TODO}: placeholder, the design's stretchable length [mm]")
+
+
+def _sample_fields(
+    found: FoundSample,
+    root: Path,
+    design: tuple[str, bool],
+    design_fields: dict[str, Any],
+    view: str | None,
+    px_per_mm: float | None,
+) -> dict[str, Any]:
+    from stretchcap.io.manifest_writer import TODO, Entry
+
+    def rel(kind: str) -> str:
+        return found.files[kind].path.relative_to(root).as_posix()
+
+    fields: dict[str, Any] = {
+        "id": Entry(found.id, "from the file names"),
+        "design": Entry(design[0], "by name" if design[1] else f"{TODO}: guessed"),
+        "l0_mm": _l0_guess(found.files["tensile"], design_fields),
+        "tensile": Entry(rel("tensile"), "recognised as a Bluehill tensile log"),
+        "lcr": Entry(rel("lcr"), "recognised as an LCR log"),
+    }
+    if "frames" in found.files and "frame_times" in found.files:
+        n = found.files["frames"].metadata["n_frames"]
+        fields["view"] = (
+            Entry(view, "as given")
+            if view is not None
+            else Entry("width", f"{TODO}: 'width' or 'thickness', what the camera saw")
+        )
+        fields["frames"] = Entry(rel("frames"), f"a folder of {n} frames")
+        fields["frame_times"] = Entry(rel("frame_times"), "recognised as a frame-time file")
+        fields["px_per_mm"] = (
+            Entry(px_per_mm, "as given")
+            if px_per_mm is not None
+            else Entry(None, f"{TODO}: the camera scale [px/mm], or set [camera] px_per_mm")
+        )
+    fields["clock_offset_s"] = Entry(None, "optional: estimated by cross-correlation when absent")
+    return fields
+
+
+def _design_of(sample_id: str, designs: Sequence[str]) -> tuple[str, bool]:
+    """The design whose name the sample's id starts with (the longest), else the first; and
+    whether that is sure (a match, or the only design)."""
+    matches = [d for d in designs if sample_id.startswith(d)]
+    if matches:
+        return max(matches, key=len), True
+    return designs[0], len(designs) == 1
+
+
+def draft_manifest(
+    scan: LabScan,
+    designs: Mapping[str, DesignSpec] | None = None,
+    views: Mapping[str, str] | None = None,
+    px_per_mm: Mapping[str, float] | None = None,
+) -> str:
+    """The text of a commented ``experiment.toml`` for what :func:`scan_lab` found.
+
+    Every default is written out, every guess and placeholder marked ``TODO confirm``;
+    incomplete samples and unrecognised files are listed as comments at the end.
+
+    Parameters
+    ----------
+    scan : LabScan
+    designs : mapping, optional
+        Design name → :class:`DesignSpec` (dimensions in [mm]); without it one design
+        ``standard`` with the paper's standard sensor as placeholder.
+    views : mapping, optional
+        Sample id → ``"width"`` or ``"thickness"``.
+    px_per_mm : mapping, optional
+        Sample id → camera scale [px/mm].
+
+    Raises
+    ------
+    StretchcapError
+        No complete sample (a tensile and an LCR log) was found, or an option names a
+        sample that was not found.
+    """
+    from stretchcap.io.manifest_writer import TODO, new_manifest
+
+    views, px_per_mm = dict(views or {}), dict(px_per_mm or {})
+    complete = [s for s in scan.samples if s.complete]
+    ids = {s.id for s in complete}
+    for option, given in (("--view", views), ("--px-per-mm", px_per_mm)):
+        unknown = sorted(set(given) - ids)
+        if unknown:
+            raise StretchcapError(
+                f"{option} {unknown[0]}: no such sample found (found: {', '.join(sorted(ids))})"
+            )
+    if not complete:
+        raise StretchcapError(
+            f"{scan.root}: no sample with both a tensile log and an LCR log found"
+            + (f" ({len(scan.unrecognised)} unrecognised file(s))" if scan.unrecognised else "")
+        )
+    specs: dict[str, DesignSpec | None] = dict(designs) if designs else {"standard": None}
+    design_fields = {name: _design_fields(spec) for name, spec in specs.items()}
+    samples = []
+    for s in complete:
+        design = _design_of(s.id, list(specs))
+        if designs is None:
+            design = (design[0], False)
+        samples.append(
+            _sample_fields(
+                s,
+                scan.root,
+                design,
+                design_fields[design[0]],
+                views.get(s.id),
+                px_per_mm.get(s.id),
+            )
+        )
+    header = [
+        f"experiment.toml written by `stretchcap init` from the files in {scan.root.name}/.",
+        f"Values marked '{TODO}' are guesses or placeholders: check each one.",
+        "Keys and defaults: docs/manifest.md. Then run `stretchcap check` on this folder.",
+    ]
+    return new_manifest(scan.root.name, design_fields, samples, header=header, footer=_footer(scan))
+
+
+def _footer(scan: LabScan) -> list[str]:
+    lines = []
+    for s in scan.samples:
+        if not s.complete:
+            missing = [k for k in ("tensile", "lcr") if k not in s.files]
+            have = ", ".join(f.path.relative_to(scan.root).as_posix() for f in s.files.values())
+            lines.append(f"incomplete sample {s.id} (no {' and no '.join(missing)} log): {have}")
+        lines += [
+            f"also found for {s.id}, not used: {f.path.relative_to(scan.root).as_posix()} "
+            f"({f.kind})"
+            for f in s.extra
+        ]
+    lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}" for p in scan.unrecognised]
+    return ([""] if lines else []) + lines

@@ -1,0 +1,278 @@
+"""The pre-flight of ``stretchcap check``: what ``analyze`` will find, without decoding a frame.
+
+:func:`check_campaign` reads the manifest and, per sample, runs the pipeline's own sample
+step (:func:`~stretchcap.pipeline.sample.process_sample`) with the frames left out — the
+readers, the clock sync, the RC and tab corrections and every plausibility check that
+needs no frame run exactly as in ``analyze`` — then lists the frames, checks their headers
+and their times against the tensile record, and applies the campaign's own check
+(:func:`shared_files`, which ``analyze`` calls too). What only the gauge can tell (the
+frames' edges, flagged frames, the reference frames at rest) is listed in
+:data:`ANALYZE_ONLY`.
+
+A sample is *excluded* here only where ``analyze`` would exclude it too, so the command's
+exit code is that of ``analyze`` without flags (``docs/exit-codes.md``).
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+import warnings
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from stretchcap import io, sync
+from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.results import AnalysisSettings
+from stretchcap.pipeline.sample import _check_frames_listed, _loading, process_sample
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from stretchcap.io.manifest import Campaign, Design, Sample
+
+__all__ = ["ANALYZE_ONLY", "CampaignCheck", "SampleCheck", "check_campaign", "shared_files"]
+
+#: The checks only ``analyze`` can make: they need the frames decoded and gauged.
+ANALYZE_ONLY = (
+    "the width or thickness gauged on each frame, and the frames it flags (left out)",
+    "a sample whose frames were all flagged (refused)",
+    "a usable frame at rest for the reference dimension (refused without one)",
+    "frames listed in the frame-time file but missing from the folder: whether enough remain",
+)
+
+
+@dataclass
+class SampleCheck:
+    """What the pre-flight found for one sample.
+
+    ``files`` maps each manifest key (``tensile``, ``lcr``, ``frames``) to how its file
+    will be read; ``excluded`` is the reason ``analyze`` would exclude the sample, or None.
+    """
+
+    id: str
+    design: str
+    files: dict[str, dict[str, Any]] = field(default_factory=dict)
+    defaults: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    suspect: list[str] = field(default_factory=list)
+    excluded: str | None = None
+
+
+@dataclass
+class CampaignCheck:
+    """The pre-flight of a campaign: per sample, the settings, and the campaign's problems
+    (``problems``: what makes ``analyze`` fail as a whole)."""
+
+    experiment: Path
+    samples: dict[str, SampleCheck]
+    settings: dict[str, Any]
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def would_fail(self) -> bool:
+        """True when ``analyze`` without flags would exit 2 (a sample excluded, a problem)."""
+        return bool(self.problems) or any(s.excluded for s in self.samples.values())
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (``check --format json``)."""
+        return {
+            "experiment": str(self.experiment),
+            "would_fail": self.would_fail,
+            "problems": list(self.problems),
+            "samples": {
+                sid: {
+                    "design": s.design,
+                    "files": s.files,
+                    "defaults": s.defaults,
+                    "notes": s.notes,
+                    "suspect": s.suspect,
+                    "excluded": s.excluded,
+                }
+                for sid, s in self.samples.items()
+            },
+            "settings": self.settings,
+            "analyze_only": list(ANALYZE_ONLY),
+        }
+
+
+def shared_files(campaign: Campaign) -> dict[str, list[str]]:
+    """The campaign-level check: samples naming the same input file (a copy-paste slip).
+
+    Returns
+    -------
+    dict
+        Sample id → one note per shared file (``"X is also named by sample B"``); a failed
+        plausibility check on every sample involved.
+    """
+    users: dict[Path, list[str]] = {}
+    for s in campaign.samples:
+        paths = [s.tensile, s.lcr, s.frame_times, s.frames]
+        for p in {Path(p).resolve() for p in paths if p is not None}:
+            users.setdefault(p, []).append(s.id)
+    notes: dict[str, list[str]] = {}
+    for path, ids in users.items():
+        for sid in ids if len(ids) > 1 else []:
+            others = ", ".join(i for i in ids if i != sid)
+            notes.setdefault(sid, []).append(f"{path.name} is also named by sample {others}")
+    return notes
+
+
+def _span(df: pd.DataFrame) -> list[float] | None:
+    t = df["time_s"].to_numpy(float) if "time_s" in df else np.array([])
+    t = t[np.isfinite(t)]
+    return [float(t.min()), float(t.max())] if t.size else None
+
+
+def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
+    """A reader's table and a description of how it read the file (or why it could not)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # process_sample puts them into the notes
+            df, meta = reader(path)
+    except (StretchcapError, OSError) as exc:
+        return None, {"path": str(path), "error": str(exc)}
+    keys = ("layout", "function", "circuit", "time_origin", "delimiter", "decimal",
+            "header_line", "encoding", "units", "masked")  # fmt: skip
+    info = {"path": str(path), **{k: meta[k] for k in keys if k in meta}}
+    if isinstance(meta.get("columns"), dict):  # glossary name → the file's own
+        info["file_columns"] = meta["columns"]
+    info.update(columns=[str(c) for c in df.columns], rows=len(df), time_span_s=_span(df))
+    return df, info
+
+
+def _headers(folder: Path, names: list[str]) -> dict[str, Any]:
+    """Sizes and modes of the listed frames from their headers (Pillow reads only the
+    header on open; nothing is decoded)."""
+    from PIL import Image, UnidentifiedImageError
+
+    sizes: dict[str, int] = {}
+    unreadable = []
+    for name in names:
+        path = folder / name
+        if not path.is_file():
+            continue
+        try:
+            with Image.open(path) as im:
+                key = f"{im.size[0]}x{im.size[1]} {im.mode}"
+        except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+            unreadable.append(name)
+            continue
+        sizes[key] = sizes.get(key, 0) + 1
+    return {"sizes": sizes, "unreadable_headers": unreadable}
+
+
+def _check_frames(
+    sample: Sample, tensile: pd.DataFrame | None, check: SampleCheck, result: Any
+) -> None:
+    """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
+    the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
+    assert sample.frames is not None and sample.frame_times is not None
+    ft, info = _read(io.read_frame_times, sample.frame_times)
+    folder = Path(sample.frames)
+    images = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
+    check.files["frames"] = {"path": str(folder), "files": len(images), "frame_times": info}
+    if ft is None:
+        check.excluded = check.excluded or info["error"]
+        return
+    _check_frames_listed(sample, ft, result)  # the pipeline's own check, notes into result
+    check.files["frames"].update(_headers(folder, [str(f) for f in ft["frame"]]))
+    if sample.px_per_mm is None:
+        check.excluded = check.excluded or f"sample {sample.id}: no px_per_mm (sample or [camera])"
+    if tensile is None or not result.ok or not np.isfinite(result.offset_s):
+        return
+    try:  # the frames on the tensile clock, and the loading ones the gauge opens, as analyze
+        synced = sync.align(tensile, None, ft, l0_m=sample.l0, clock_offset_s=result.offset_s)
+        assert synced.frames is not None
+        load = _loading(synced.frames["strain"].to_numpy(float))
+        io.frame_paths([folder / str(name) for name in synced.frames["frame"][load]])
+    except StretchcapError as exc:
+        check.excluded = check.excluded or str(exc)
+
+
+def _defaults(raw: dict[str, Any], sample: Sample, index: int) -> list[str]:
+    """The defaults that apply to a sample: its design's keys left out, a camera scale from
+    ``[camera]``, a clock offset to be estimated."""
+    from stretchcap.io.manifest import _DESIGN
+
+    given = (raw.get("designs") or {}).get(sample.design) or {}
+    out = [
+        f"designs.{sample.design}.{key} = {default!r} (default)"
+        for key, (_, required, default) in _DESIGN.items()
+        if not required and key not in given
+    ]
+    mine = (raw.get("samples") or [{}] * (index + 1))[index]
+    if sample.px_per_mm is not None and "px_per_mm" not in mine:
+        out.append(f"px_per_mm = {sample.px_per_mm:g} from [camera]")
+    if sample.clock_offset_s is None:
+        out.append("clock_offset_s: estimated by cross-correlation (capacitance against extension)")
+    return out
+
+
+def _check_sample(
+    sample: Sample, design: Design, settings: AnalysisSettings, raw: dict[str, Any], index: int
+) -> SampleCheck:
+    check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
+    tensile, check.files["tensile"] = _read(io.read_bluehill, sample.tensile)
+    _, check.files["lcr"] = _read(io.read_e4980, sample.lcr)
+    result = process_sample(replace(sample, frames=None, frame_times=None), design, settings)
+    check.excluded = result.error
+    if sample.frames is not None and design.measure_poisson:
+        _check_frames(sample, tensile, check, result)
+    elif sample.frames is not None:
+        check.notes.append(f"design {design.name} has measure_poisson = false: frames not read")
+    check.notes[:0] = result.notes
+    check.suspect[:0] = result.suspect
+    return check
+
+
+def check_campaign(
+    experiment: str | os.PathLike,
+    settings: AnalysisSettings | None = None,
+    allow_outside: bool = False,
+) -> CampaignCheck:
+    """Check a campaign before ``analyze``: reads every file but decodes no frame, writes
+    nothing.
+
+    Parameters
+    ----------
+    experiment : path-like
+        ``experiment.toml`` or the folder that holds it.
+    settings : AnalysisSettings, optional
+        The settings ``analyze`` would use (its defaults when not given).
+    allow_outside : bool
+        As for :func:`~stretchcap.pipeline.analyze`.
+
+    Returns
+    -------
+    CampaignCheck
+        Per sample the files as read, the defaults, the notes and failed plausibility
+        checks, and whether ``analyze`` would exclude it.
+
+    Raises
+    ------
+    StretchcapError
+        A manifest that cannot be read (as ``analyze`` raises it).
+    """
+    settings = settings or AnalysisSettings()
+    campaign, meta = io.read_manifest(experiment, allow_outside=allow_outside)
+    raw = tomllib.loads(Path(meta["source"]).read_text(encoding="utf-8"))
+    checks = {
+        s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i)
+        for i, s in enumerate(campaign.samples)
+    }
+    for sid, notes in shared_files(campaign).items():
+        checks[sid].notes += notes
+        checks[sid].suspect += notes
+    out = CampaignCheck(campaign.root, checks, settings.to_dict())
+    results = campaign.root / "results"
+    if results.exists():
+        out.problems.append(
+            f"{results} exists: analyze without flags refuses to replace it (--force or --out)"
+        )
+    if checks and all(c.excluded for c in checks.values()):
+        out.problems.append(f"no usable sample in {campaign.root}")
+    return out
