@@ -1,0 +1,122 @@
+"""Issue 11, item 3: ``stretchcap check``, the pre-flight of ``analyze``.
+
+For a clean campaign and for each kind of problem (a missing file, a tab longer than the
+gauge, L0 in metres, two samples naming one file, a frame the frame-time file lists but
+the folder lacks, a frame the file does not list), ``check`` exits 2 exactly when
+``analyze`` without flags does: both commands are run on the same copy and compared.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from _trust import make_small_campaign, replace_in_manifest, variant
+from stretchcap import io
+from stretchcap.cli import main
+from stretchcap.pipeline.check import ANALYZE_ONLY, check_campaign
+
+
+def _remove(rel: str):
+    def edit(root: Path) -> None:
+        (root / rel).unlink()
+
+    return edit
+
+
+def _extra_frame(root: Path) -> None:
+    frames = root / "standard-1" / "frames"
+    (frames / "extra.png").write_bytes((frames / "frame_0000.png").read_bytes())
+
+
+VARIANTS = {
+    "clean": None,
+    "missing-file": _remove("standard-1/lcr.csv"),
+    "tab-longer-than-gauge": replace_in_manifest("tab_length_mm = 15.0", "tab_length_mm = 150.0"),
+    "l0-in-metres": replace_in_manifest("l0_mm = 112.9", "l0_mm = 0.1129"),
+    "same-file-twice": replace_in_manifest('lcr = "standard-2/', 'lcr = "standard-1/'),
+    "frame-listed-but-missing": _remove("standard-1/frames/frame_0005.png"),
+    "frame-not-listed": _extra_frame,
+}
+EXPECTED = {"clean": 0, "missing-file": 2, "tab-longer-than-gauge": 2, "l0-in-metres": 2,
+            "same-file-twice": 0, "frame-listed-but-missing": 2, "frame-not-listed": 0}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    return make_small_campaign(tmp_path_factory.mktemp("check"))
+
+
+def _tree(root: Path) -> dict[str, tuple[int, int]]:
+    return {
+        str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns) for p in root.rglob("*")
+    }
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_check_exits_2_exactly_when_analyze_does(campaign, tmp_path, capsys, name):
+    root = variant(campaign, tmp_path / "c", VARIANTS[name])
+    before = _tree(root)
+    code = main(["check", str(root)])
+    assert _tree(root) == before  # check writes nothing
+    check_err = capsys.readouterr().err
+    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out")])
+    analyze_err = capsys.readouterr().err
+    assert code == analyzed == EXPECTED[name], (check_err, analyze_err)
+    for line in analyze_err.splitlines():  # the samples analyze excludes, check names too
+        if line.startswith("excluded "):
+            assert line in check_err, (line, check_err)
+
+
+def test_the_json_report_describes_how_each_file_is_read(campaign, capsys):
+    assert main(["check", str(campaign), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["would_fail"] is False and report["analyze_only"] == list(ANALYZE_ONLY)
+    s = report["samples"]["standard-1"]
+    tensile, meta = io.read_bluehill(campaign / "standard-1" / "tensile.csv")
+    t = s["files"]["tensile"]
+    assert t["rows"] == len(tensile) and t["delimiter"] == meta["delimiter"] == ","
+    assert t["units"]["extension_m"] == "mm" and t["file_columns"]["extension_m"] == "Extension"
+    assert t["time_span_s"] == [tensile["time_s"].min(), tensile["time_s"].max()]
+    lcr, lcr_meta = io.read_e4980(campaign / "standard-1" / "lcr.csv")
+    assert s["files"]["lcr"]["rows"] == len(lcr) and s["files"]["lcr"]["function"] == "CPD"
+    frames = s["files"]["frames"]
+    n = len(list((campaign / "standard-1" / "frames").iterdir()))
+    assert frames["files"] == frames["frame_times"]["rows"] == n
+    assert sum(frames["sizes"].values()) == n and frames["unreadable_headers"] == []
+    assert any("clock_offset_s" in d for d in s["defaults"])
+    assert s["excluded"] is None and s["notes"] == []
+
+
+def test_check_decodes_no_frame(campaign, monkeypatch):
+    """No frame decoder is called: OpenCV's and the io layer's image readers both fail."""
+    import cv2
+
+    from stretchcap.io import frames
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a frame was decoded")
+
+    monkeypatch.setattr(cv2, "imdecode", refuse)
+    monkeypatch.setattr(cv2, "imread", refuse)
+    monkeypatch.setattr(frames, "read_image", refuse)
+    result = check_campaign(campaign)
+    assert not result.would_fail
+
+
+def test_defaults_left_out_are_listed(campaign, tmp_path):
+    root = variant(campaign, tmp_path / "c", replace_in_manifest("tab_length_mm = 15.0\n", ""))
+    sample = check_campaign(root).samples["standard-1"]
+    assert "designs.standard.tab_length_mm = 15.0 (default)" in sample.defaults
+
+
+def test_an_existing_results_folder_is_a_problem_as_for_analyze(campaign, tmp_path, capsys):
+    root = variant(campaign, tmp_path / "c")
+    os.mkdir(root / "results")
+    assert main(["check", str(root)]) == 2
+    assert "results" in capsys.readouterr().err
+    assert main(["analyze", str(root)]) == 2
+    capsys.readouterr()
