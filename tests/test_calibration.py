@@ -47,7 +47,7 @@ def test_from_fit_fills_provenance(empirical_model, tmp_path):
     assert prov["inputs"] == [{"path": str(tmp_path / "campaign.csv"), "sha256": expected}]
     assert prov["stretchcap_version"] and prov["created"].endswith("+00:00")
     assert prov["command"] == "stretchcap analyze campaign"
-    assert empirical_model.schema_version == SCHEMA_VERSION == 1
+    assert empirical_model.schema_version == SCHEMA_VERSION == 2
 
 
 def test_constructor_refuses_parameters_the_model_lacks():
@@ -143,6 +143,8 @@ def test_strain_from_model_file_columns(exponent_model, model_file, tmp_path, te
         "strain",
         "strain_lower",
         "strain_upper",
+        "prediction_lower",
+        "prediction_upper",
         "flags",
     ]
     assert_allclose(columns["time_s"], [0.0, 0.5])
@@ -154,7 +156,10 @@ def test_strain_from_model_file_headerless_and_values(exponent_model, model_file
     readings = tmp_path / "r.csv"
     readings.write_text("50\n75\n")
     columns, _ = strain_from_model_file(model_file, readings)
-    assert list(columns) == ["capacitance_pf", "strain", "strain_lower", "strain_upper", "flags"]
+    assert list(columns) == [
+        "capacitance_pf", "strain", "strain_lower", "strain_upper",
+        "prediction_lower", "prediction_upper", "flags",
+    ]  # fmt: skip
     assert_allclose(columns["capacitance_pf"], [50, 75])
     columns2, _ = strain_from_model_file(model_file, values_pf=(50.0, 75.0))
     assert_allclose(columns2["strain"], columns["strain"])
@@ -366,3 +371,184 @@ def test_stretchsense_half_and_half(record_property):
     record_property("share_inside_95_band", covered)
     assert calibrated[0] < isotropic[0] and calibrated[1] < isotropic[1]
     assert calibrated[0] < isotropic_same_c0[0]
+
+
+def _inside(reading, eps, prediction=True):
+    lo, hi = (
+        (reading.prediction_lower, reading.prediction_upper)
+        if prediction
+        else (reading.lower, reading.upper)
+    )
+    return float(np.mean((lo <= eps) & (eps <= hi)))
+
+
+@pytest.fixture(scope="module")
+def stretchsense_halves():
+    """StretchSense calibrated on T1–T10 (both branches, one curve and one per branch)."""
+    d = read_calibration_data(shared_data("stretchsense", "StretchTesting.csv"))
+    number = np.array([int(t[1:]) for t in d.groups])
+    first = number <= 10
+    model = calibrate(
+        d.strain[first], d.capacitance[first], groups=d.groups[first], seed=0,
+        direction=d.direction[first],
+    )  # fmt: skip
+    return d, number, first, model
+
+
+def test_stretchsense_prediction_interval(stretchsense_halves, record_property):
+    """The prediction interval of one reading, on T11–T20's 80 readings (both branches).
+
+    Measured (report): 95 % prediction interval 64 % of T11–T20 (curve band 14 %); 100 % of
+    T11–T14 (32 readings), 40 % of T15–T20 (48), 96 % of the calibration half's own 80.
+    The issue's goal (88–99 % of T11–T20) is NOT reached: from T15 the sensor drifts
+    (ln C about 0.01 below the T1–T10 curve at 16 mm, three times the calibration half's
+    scatter σ = 0.0030), which no scatter estimated from T1–T10 foresees.
+    """
+    d, number, first, model = stretchsense_halves
+    test = ~first
+    reading = model.strain(d.capacitance[test])
+    covered = _inside(reading, d.strain[test])
+    early = number[test] <= 14
+    covered_early = float(
+        np.mean(
+            (reading.prediction_lower[early] <= d.strain[test][early])
+            & (d.strain[test][early] <= reading.prediction_upper[early])
+        )
+    )
+    own = _inside(model.strain(d.capacitance[first]), d.strain[first])
+    record_property("share_of_T11_T20_inside_95_prediction", covered)
+    record_property("share_of_T11_T14_inside_95_prediction", covered_early)
+    record_property("share_of_T1_T10_inside_95_prediction", own)
+    record_property("residual_scatter", dict(model.residual_scatter))
+    assert test.sum() == 80 and model.residual_scatter["dof"] == 80 - 3
+    band = _inside(reading, d.strain[test], prediction=False)
+    assert covered > 4 * band  # 64 % vs 14 % (measured)
+    # in the calibration's own trials and before the drift, the interval holds its level:
+    # 88–99 % (the binomial spread of 80 readings is 2.4 %, of 32 readings 3.9 %)
+    assert 0.88 <= own <= 0.99
+    assert covered_early >= 0.88
+    assert 0.55 <= covered <= 0.75  # measured 0.64: the drift of T15–T20 (docstring)
+
+
+def test_stretchsense_branches_through_the_model_file(stretchsense_halves, tmp_path):
+    """Loading-only vs branch-aware reading through the model file (issue 14 item 3).
+
+    Measured on T11–T20's unloading readings: the loading model 1.49 % RMS strain error,
+    the unloading model 1.26 %, as stretchcap.cycles measured (tests/test_cycles_reading.py);
+    the top-level curve over both branches 1.37 %. Streams in time order (IN 10→16 mm then
+    DE): loading only 1.34 %, --branch auto 1.22 %.
+    """
+    d, number, first, model = stretchsense_halves
+    path = model.to_json(tmp_path / "m.json")
+    test = ~first
+    unload = test & (d.direction == "unloading")
+    values = tuple(d.capacitance[unload] * 1e12)
+    rms = {}
+    for branch in ("loading", "unloading", None):
+        cols, extra = strain_from_model_file(path, values_pf=values, branch=branch)
+        rms[branch] = float(np.sqrt(np.mean((cols["strain"] - d.strain[unload]) ** 2)))
+    assert extra["branch"] == "both" and extra["notes"] == []
+    # 1.49 % and 1.26 % (the cycles engineer's figures), to the digits they were given
+    assert rms["loading"] == pytest.approx(0.0149, abs=5e-5)
+    assert rms["unloading"] == pytest.approx(0.0126, abs=5e-5)
+    assert rms["unloading"] < rms[None] < rms["loading"]
+    errors = {"loading": [], "auto": []}
+    for t in range(11, 21):
+        rows = np.flatnonzero(number == t)
+        up = rows[d.direction[rows] == "loading"]
+        down = rows[d.direction[rows] == "unloading"][::-1]
+        stream = np.r_[up, down]
+        for branch in errors:
+            cols, _ = strain_from_model_file(
+                path, values_pf=tuple(d.capacitance[stream] * 1e12), branch=branch
+            )
+            errors[branch].append(cols["strain"] - d.strain[stream])
+        # the 16 mm reading of DE often equals IN's: either branch (the same reading)
+        assert list(cols["branch"][:4]) == ["loading"] * 4
+        assert list(cols["branch"][5:]) == ["unloading"] * 3
+    load, auto = (float(np.sqrt(np.mean(np.concatenate(e) ** 2))) for e in errors.values())
+    assert auto == pytest.approx(0.0122, abs=5e-5) and load == pytest.approx(0.0134, abs=5e-5)
+
+
+def test_prediction_interval_covers_new_readings():
+    """Readings with a known scatter: the 95 % interval holds 95 % of fresh ones.
+
+    σ = 0.01 in ln C about C0 (1+ε)^(1.32 − 0.06 ε); 2000 fresh readings, binomial spread
+    0.5 %: within 0.93–0.97. The half-width in ln C is Student's t (scipy) times
+    √(σ̂² + s_c²), checked at one reading to 1e-9.
+    """
+    import scipy.stats
+
+    rng = np.random.default_rng(3)
+    eps = np.tile(np.linspace(0, 1.5, 16), 10)
+    truth = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE)
+    model = calibrate(eps, truth * np.exp(rng.normal(0, 0.01, eps.size)), n_boot=100, seed=1)
+    assert model.residual_scatter["sigma"] == pytest.approx(0.01, rel=0.1)
+    new = rng.uniform(0.05, 1.45, 2000)
+    c = cap.predict(new, "effective-exponent", c0=C0, exponent=N_TRUE)
+    c = c * np.exp(rng.normal(0, 0.01, new.size))
+    assert 0.93 <= _inside(model.strain(c), new) <= 0.97
+    one = model.strain(c[:1])
+    e_hat = float(one.strain[0])
+    ln_draws = [np.log(m) for m in (
+        cap.predict(e_hat, model.model, c0=c0, **p) for c0, p in model._band_parameters
+    )]  # fmt: skip
+    h = scipy.stats.t.ppf(0.975, model.residual_scatter["dof"]) * np.sqrt(
+        model.residual_scatter["sigma"] ** 2 + np.var(ln_draws, ddof=1)
+    )
+    upper = model.exact_strain(c[:1] * np.exp(h))
+    assert float(one.prediction_upper[0]) == pytest.approx(float(upper[0]), abs=1e-9)
+
+
+def test_version_1_file_reads_without_prediction_interval(exponent_model, tmp_path):
+    obj = exponent_model.to_dict()
+    for key in ("residual_scatter", "branch", "branches"):
+        obj.pop(key)
+    obj["schema_version"] = 1
+    path = tmp_path / "v1.json"
+    path.write_text(json.dumps(obj))
+    cols, extra = strain_from_model_file(path, values_pf=(60.0, 80.0))
+    assert np.isnan(cols["prediction_lower"]).all() and np.isnan(cols["prediction_upper"]).all()
+    assert np.isfinite(cols["strain_lower"]).all()
+    assert extra["notes"] and "no prediction interval" in extra["notes"][0]
+    assert extra["branch"] is None
+    with pytest.raises(StretchcapError, match="has no branches"):
+        strain_from_model_file(path, values_pf=(60.0,), branch="auto")
+
+
+def test_calibrate_branches_and_directions():
+    eps = np.r_[np.linspace(0, 1, 6), np.linspace(1, 0, 6)[1:]]
+    c = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE)
+    c = c * np.where(np.arange(eps.size) > 5, 0.99, 1.0)  # unloading reads 1 % low
+    d = np.r_[["loading"] * 6, ["unloading"] * 5]
+    model = calibrate(eps, c, n_boot=0, direction=d)
+    assert model.branch == "both" and model.branches["unloading"].branch == "unloading"
+    assert model.for_branch("loading").exact_strain(c[3]) == pytest.approx(eps[3], abs=1e-9)
+    only = calibrate(eps[:6], c[:6], n_boot=0, direction=d[:6])
+    assert only.branch == "loading" and only.branches is None
+    with pytest.raises(StretchcapError, match=r"direction\[0\] = 'up'"):
+        calibrate(eps, c, n_boot=0, direction=["up"] * eps.size)
+    with pytest.raises(StretchcapError, match="branch = 'sideways'"):
+        model.for_branch("sideways")
+
+
+def test_read_calibration_data_finds_the_branches(tmp_path):
+    """A direction column, or cycles segmented per trial in file order (stretchcap.cycles)."""
+    eps = np.r_[np.linspace(0, 1, 11), np.linspace(1, 0, 11)[1:]]
+    c = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE) * 1e12
+    rows = [f"T{t},{e:.4f},{v:.5f}" for t in (1, 2) for e, v in zip(eps, c, strict=True)]
+    path = tmp_path / "cyc.csv"
+    path.write_text("trial,strain,capacitance_pf\n" + "\n".join(rows) + "\n")
+    d = read_calibration_data(path)
+    assert d.direction is not None
+    assert set(d.direction[eps.argmax() + 1 : eps.size]) == {"unloading"}
+    assert d.direction[1] == "loading"
+    ramp = tmp_path / "ramp.csv"
+    ramp.write_text("strain,capacitance_pf\n0,50\n0.5,70\n1,90\n1.5,110\n")
+    assert read_calibration_data(ramp).direction is None
+    told = tmp_path / "told.csv"
+    told.write_text("strain,capacitance_pf,direction\n0,50,loading\n1,90,unloading\n")
+    assert list(read_calibration_data(told).direction) == ["loading", "unloading"]
+    told.write_text("strain,capacitance_pf,direction\n0,50,up\n")
+    with pytest.raises(InputFileError, match=r"told.csv, line 2: direction 'up'"):
+        read_calibration_data(told)

@@ -10,7 +10,11 @@ strain alone, fitting the effective exponent of Eq 5,
 .. math:: \ln(C/C_0) = n(\varepsilon)\,\ln(1+\varepsilon), \qquad
           n(\varepsilon) = 1 - \nu_w(\varepsilon) + \nu_t(\varepsilon)            (5')
 
-The objects here are SI (F, m). The model file (schema version 1, ``docs/model-file.md``)
+A model also carries the residual scatter of the readings about its curve (in ln C), for
+the prediction interval of one reading, and may carry one model per branch (loading,
+unloading) of a hysteretic sensor.
+
+The objects here are SI (F, m). The model file (schema version 2, ``docs/model-file.md``)
 is read and written by :mod:`stretchcap.io.model_file` as plain data, which
 :meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
 (pF, mm).
@@ -28,6 +32,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import scipy.stats
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
@@ -35,13 +40,15 @@ from stretchcap._hashing import file_sha256
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io._common import check_name, numeric_column, read_csv_table, read_text
-from stretchcap.io.model_file import SCHEMA_VERSION
+from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
 from stretchcap.io.readings import read_readings
 from stretchcap.poisson import PoissonCurve
 from stretchcap.stats import bootstrap
 
 __all__ = [
     "SCHEMA_VERSION",
+    "BRANCHES",
+    "NOTE_NO_SCATTER",
     "FLAG_OUTSIDE",
     "FLAG_OUT_OF_RANGE",
     "CalibratedModel",
@@ -58,31 +65,43 @@ FLAG_OUTSIDE = "outside-calibrated-range"
 FLAG_OUT_OF_RANGE = "out-of-range"
 """Flag of a reading no strain of the model gives (its strain is NaN)."""
 
+NOTE_NO_SCATTER = (
+    "the model carries no residual scatter (a version-1 file, or a model not fitted to "
+    "readings): no prediction interval"
+)
+"""Note of a reading whose model cannot give a prediction interval (its bounds are NaN)."""
+
 # ---------------------------------------------------------------------------------------------
 # the model
 
 
 @dataclass(frozen=True)
 class StrainReading:
-    """Strain read from capacitance, with its 95 % band and flags.
+    """Strain read from capacitance, with its 95 % band, prediction interval and flags.
 
     Attributes
     ----------
     strain, lower, upper : numeric
-        Strain [-] and the bounds of its band, of the kind of the capacitance given.
+        Strain [-] and the bounds of the curve's confidence band (where the mean curve
+        lies), of the kind of the capacitance given.
     flags : str or numpy.ndarray of str
         ``""`` for a good reading, else :data:`FLAG_OUTSIDE` or :data:`FLAG_OUT_OF_RANGE`.
+    prediction_lower, prediction_upper : numeric
+        Bounds of the prediction interval of one reading [-] (the curve's uncertainty and
+        the readings' scatter about it); NaN where the model has no residual scatter.
     """
 
     strain: Any
     lower: Any
     upper: Any
     flags: Any
+    prediction_lower: Any = None
+    prediction_upper: Any = None
 
 
 @dataclass(frozen=True)
 class CalibratedModel:
-    """A calibrated capacitance model of one sensor design (schema version 1).
+    """A calibrated capacitance model of one sensor design (schema version 2).
 
     Parameters
     ----------
@@ -110,6 +129,16 @@ class CalibratedModel:
         (ISO 8601, UTC) and ``command``.
     schema_version : int
         :data:`SCHEMA_VERSION`.
+    residual_scatter : dict, optional
+        ``{"sigma", "dof"}``: the standard deviation [-] of the calibration readings' ln C
+        about the curve (their relative scatter) and its degrees of freedom; behind the
+        prediction interval of one reading. None: no prediction interval.
+    branch : str, optional
+        The readings the model was fitted to: ``"loading"``, ``"unloading"`` or ``"both"``
+        (one curve over both branches); None when not known.
+    branches : dict, optional
+        ``{"loading": CalibratedModel, "unloading": CalibratedModel}``, one model per
+        branch of a hysteretic sensor (:meth:`for_branch`); None when not calibrated.
     """
 
     design: str
@@ -121,6 +150,9 @@ class CalibratedModel:
     draws: tuple[Mapping[str, Any], ...] | None = None
     provenance: Mapping[str, Any] = field(default_factory=dict)
     schema_version: int = SCHEMA_VERSION
+    residual_scatter: Mapping[str, Any] | None = None
+    branch: str | None = None
+    branches: Mapping[str, CalibratedModel] | None = None
 
     def __post_init__(self) -> None:
         from stretchcap.capacitance import MODELS
@@ -149,7 +181,33 @@ class CalibratedModel:
         if self.draws is not None:
             object.__setattr__(self, "draws", tuple(dict(d) for d in self.draws))
         object.__setattr__(self, "provenance", dict(self.provenance))
+        self._check_extensions()
         self.predict(np.array([lo, hi]))  # refuses parameters the model does not take
+
+    def _check_extensions(self) -> None:
+        """Validate (and normalise) the keys of schema version 2."""
+        if self.residual_scatter is not None:
+            sigma = float(self.residual_scatter["sigma"])
+            dof = self.residual_scatter["dof"]
+            if not (np.isfinite(sigma) and sigma >= 0) or int(dof) != dof or dof < 1:
+                raise StretchcapError(
+                    f"residual_scatter = {dict(self.residual_scatter)!r}: expected sigma >= 0 "
+                    "and a whole number dof >= 1"
+                )
+            object.__setattr__(self, "residual_scatter", {"sigma": sigma, "dof": int(dof)})
+        if self.branch is not None and self.branch not in BRANCH_VALUES:
+            raise StretchcapError(
+                f"branch = {self.branch!r}: expected one of {', '.join(BRANCH_VALUES)} or None"
+            )
+        if self.branches is not None:
+            if set(self.branches) != set(BRANCHES):
+                raise StretchcapError(
+                    f"branches {sorted(self.branches)!r}: expected {', '.join(BRANCHES)}"
+                )
+            for name, sub in self.branches.items():
+                if not isinstance(sub, CalibratedModel) or sub.branches is not None:
+                    raise StretchcapError(f"branches.{name}: expected a model without branches")
+            object.__setattr__(self, "branches", {b: self.branches[b] for b in BRANCHES})
 
     # construction -------------------------------------------------------------------------
     @classmethod
@@ -164,6 +222,8 @@ class CalibratedModel:
         draws: Sequence[Mapping[str, Any]] | None = None,
         inputs: Iterable[str | os.PathLike] = (),
         command: str | None = None,
+        residual_scatter: Mapping[str, Any] | None = None,
+        branch: str | None = None,
     ) -> CalibratedModel:
         """A model from a fit, with its provenance filled in (input hashes, version, time).
 
@@ -189,7 +249,33 @@ class CalibratedModel:
             geometry=geometry,
             draws=None if draws is None else tuple(draws),
             provenance=provenance,
+            residual_scatter=residual_scatter,
+            branch=branch,
         )
+
+    def with_branches(self, loading: CalibratedModel, unloading: CalibratedModel) -> CalibratedModel:
+        """This model with one model per branch (their own branches and provenance dropped;
+        the file keeps this model's provenance)."""
+        import dataclasses
+
+        subs = {
+            name: dataclasses.replace(m, branch=name, branches=None, provenance={})
+            for name, m in (("loading", loading), ("unloading", unloading))
+        }
+        return dataclasses.replace(self, branches=subs)
+
+    def for_branch(self, branch: str | None) -> CalibratedModel:
+        """The model of ``branch`` (``"loading"`` or ``"unloading"``); None: this model."""
+        if branch is None:
+            return self
+        if branch not in BRANCHES:
+            raise StretchcapError(f"branch = {branch!r}: expected 'loading' or 'unloading'")
+        if self.branches is None:
+            raise StretchcapError(
+                f"model {self.design!r} has no branches: calibrate it on readings of both "
+                "the loading and the unloading branch"
+            )
+        return self.branches[branch]
 
     # evaluation ---------------------------------------------------------------------------
     def predict(self, strain: Any) -> Any:
@@ -205,10 +291,11 @@ class CalibratedModel:
     def strain(self, capacitance: Any, level: float = 0.95) -> StrainReading:
         """Strain read from ``capacitance`` [F], with its band and flags.
 
-        The band holds the central ``level`` share of the strains the parameter draws read
-        from the same capacitance: the bootstrap draws where the model has them, else
-        draws of the curves' coefficients from their covariance (seeded, so a reading is
-        reproducible). A model without either gives a band of zero width.
+        The confidence band holds the central ``level`` share of the strains the
+        parameter draws read from the same capacitance: the bootstrap draws where the model
+        has them, else draws of the curves' coefficients from their covariance (seeded, so
+        a reading is reproducible). A model without either gives a band of zero width.
+        The prediction interval is that of :meth:`prediction_interval`.
         """
         if not 0 < level < 1:
             raise StretchcapError(f"level = {level!r}: must be between 0 and 1")
@@ -221,6 +308,7 @@ class CalibratedModel:
                 lower, upper = np.nanpercentile(stack, [50 * (1 - level), 50 * (1 + level)], axis=0)
         else:
             lower, upper = eps.copy(), eps.copy()
+        p_lower, p_upper = self.prediction_interval(c, level, eps)
         lo, hi = self.strain_range
         flags = np.where(
             np.isnan(eps), FLAG_OUT_OF_RANGE, np.where((eps < lo) | (eps > hi), FLAG_OUTSIDE, "")
@@ -230,7 +318,53 @@ class CalibratedModel:
             like(lower, capacitance),
             like(upper, capacitance),
             str(flags) if np.ndim(capacitance) == 0 else flags,
+            like(p_lower, capacitance),
+            like(p_upper, capacitance),
         )
+
+    def prediction_interval(
+        self, capacitance: Any, level: float = 0.95, strain: Any = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        r"""Bounds [-] of the ``level`` prediction interval of the strain of one reading.
+
+        A reading is ln c = ln C(ε) + r, r the scatter of the readings about the curve
+        (``residual_scatter``: σ, ν degrees of freedom) plus the curve's own uncertainty,
+        whose variance s_c²(ε) is that of ln C(ε) over the band's parameter draws. Its
+        half-width in ln C is h = t_ν((1 + level)/2) √(σ² + s_c²(ε̂)) at the strain ε̂ read,
+        and the bounds are the strains the model reads from c e^{−h} and c e^{+h}
+        (Student's t: the prediction interval of a new observation of a regression, e.g.
+        N. R. Draper and H. Smith, *Applied Regression Analysis*, 3rd ed., Wiley (1998),
+        §3.1). NaN without a residual scatter, and where a bound leaves the model.
+
+        Parameters
+        ----------
+        capacitance : array_like
+            Readings [F].
+        level : float
+            Coverage of the interval (0 < level < 1).
+        strain : array_like, optional
+            The strains read from ``capacitance`` [-], when already computed.
+        """
+        c = as_float_array(capacitance, "capacitance")
+        eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
+        if self.residual_scatter is None:
+            nan = np.full(np.shape(c), np.nan)
+            return nan, nan.copy()
+        sigma, dof = self.residual_scatter["sigma"], self.residual_scatter["dof"]
+        var = np.full(np.shape(c), sigma**2)
+        if self._band_parameters:
+            from stretchcap.capacitance import predict
+
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ln_c = np.stack(
+                    [np.log(predict(eps, self.model, c0=c0, **p)) for c0, p in self._band_parameters]
+                )
+            var = var + np.var(ln_c, axis=0, ddof=1)
+        h = float(scipy.stats.t.ppf(0.5 * (1 + level), dof)) * np.sqrt(var)
+        a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
+        b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
+        unread = np.isnan(eps)
+        return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
 
     @cached_property
     def _band_parameters(self) -> list[tuple[float, dict[str, Any]]]:
@@ -261,8 +395,12 @@ class CalibratedModel:
 
     # the file (its schema: stretchcap.io.model_file) --------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The model as the JSON object of schema version 1 (field units: pF, mm)."""
-        record = {
+        """The model as the JSON object of schema version 2 (field units: pF, mm)."""
+        return schema.to_file_dict(self._record())
+
+    def _record(self) -> dict[str, Any]:
+        """The SI record of :mod:`stretchcap.io.model_file`."""
+        return {
             "schema_version": self.schema_version,
             "design": self.design,
             "model": self.model,
@@ -272,8 +410,12 @@ class CalibratedModel:
             "strain_range": self.strain_range,
             "draws": self.draws,
             "provenance": self.provenance,
+            "residual_scatter": self.residual_scatter,
+            "branch": self.branch,
+            "branches": None
+            if self.branches is None
+            else {k: m._record() for k, m in self.branches.items()},
         }
-        return schema.to_file_dict(record)
 
     def to_json(self, path: str | os.PathLike) -> Path:
         """Write the model to ``path`` atomically (a temporary file, then a rename)."""
@@ -283,12 +425,23 @@ class CalibratedModel:
     def from_dict(cls, data: Any, source: str = "<model>") -> CalibratedModel:
         """Inverse of :meth:`to_dict`; a bad object raises :class:`InputFileError` naming ``source`` and the key."""
         record = schema.from_file_dict(data, source)
+        subs = record.pop("branches")
+        branches = None
+        if subs is not None:
+            branches = {
+                name: cls._from_record(sub, source, f"branches.{name}.model")
+                for name, sub in subs.items()
+            }
+        return cls._from_record({**record, "branches": branches}, source, "model")
+
+    @classmethod
+    def _from_record(cls, record: dict[str, Any], source: str, key: str) -> CalibratedModel:
         try:
             return cls(**record)
         except InputFileError:
             raise
         except StretchcapError as exc:
-            raise schema.key_error(source, "model", str(exc)) from None
+            raise schema.key_error(source, key, str(exc)) from None
 
     @classmethod
     def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
@@ -337,8 +490,9 @@ def strain_from_model_file(
     model_file: str | os.PathLike,
     readings_csv: str | os.PathLike | None = None,
     values_pf: Sequence[float] = (),
+    branch: str | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Strain with its band and flags for readings through a model file.
+    """Strain with its band, prediction interval and flags for readings through a model file.
 
     Parameters
     ----------
@@ -349,14 +503,22 @@ def strain_from_model_file(
         numeric column, in pF), optionally ``time_s``, passed through.
     values_pf : sequence of float
         Readings [pF], used when there is no CSV.
+    branch : {None, "loading", "unloading", "auto"}
+        The model that reads: None, the file's own (top-level) model; a branch's model
+        (the file must carry branches); ``"auto"``, each reading's branch from the direction
+        of change across the readings in the order given
+        (:func:`stretchcap.cycles.stream_branches`, as ``BranchModels.read_stream``).
 
     Returns
     -------
     columns : dict
         ``time_s`` (when the CSV has it), ``capacitance_pf``, ``strain``, ``strain_lower``,
-        ``strain_upper``, ``flags``.
+        ``strain_upper`` (the curve's 95 % confidence band), ``prediction_lower``,
+        ``prediction_upper`` (one reading's 95 % prediction interval; NaN without a residual
+        scatter), ``branch`` (when ``branch`` is given), ``flags``.
     extra : dict
-        ``design``, ``model``, ``c0_pf``, ``valid_strain_range``, ``model_file``, ``title``.
+        ``design``, ``model``, ``c0_pf``, ``valid_strain_range``, ``model_file``, ``branch``
+        (what the file's model was fitted to), ``notes``, ``title``.
     """
     model = CalibratedModel.from_json(model_file)
     columns: dict[str, Any] = {}
@@ -368,25 +530,56 @@ def strain_from_model_file(
         if not values_pf:
             raise StretchcapError("strain_from_model_file: give readings_csv or values_pf")
         c = np.asarray(values_pf, float) * 1e-12
-    reading = model.strain(c)
+    if branch not in (None, "auto", *BRANCHES):
+        raise StretchcapError(f"branch = {branch!r}: expected loading, unloading or auto")
+    if branch == "auto":
+        from stretchcap.cycles import stream_branches
+
+        model.for_branch("loading")  # refuses a file without branches
+        labels = stream_branches(c)
+    else:
+        labels = np.full(np.shape(c), branch or "")
+    reading = _read_by_branch(model, c, labels)
     columns.update(
         capacitance_pf=c * 1e12,
         strain=reading.strain,
         strain_lower=reading.lower,
         strain_upper=reading.upper,
-        flags=reading.flags,
+        prediction_lower=reading.prediction_lower,
+        prediction_upper=reading.prediction_upper,
     )
+    if branch is not None:
+        columns["branch"] = labels
+    columns["flags"] = reading.flags
     lo, hi = model.strain_range
+    notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
     extra = {
         "design": model.design,
         "model": model.model,
         "c0_pf": model.c0 * 1e12,
         "valid_strain_range": [lo, hi],
         "model_file": str(model_file),
+        "branch": model.branch,
+        "notes": notes,
         "title": f"{model.design} ({model.model}); calibrated {100 * lo:.3g} to {100 * hi:.3g} % strain, "
-        "95 % band",
+        "95 % band of the curve (strain_lower/upper) and prediction interval of one reading "
+        "(prediction_lower/upper)" + "".join(f"; {n}" for n in notes),
     }
     return columns, extra
+
+
+def _read_by_branch(model: CalibratedModel, c: np.ndarray, labels: np.ndarray) -> StrainReading:
+    """Each reading read by the model of its label (``""``: the model itself)."""
+    keys = ("strain", "lower", "upper", "prediction_lower", "prediction_upper")
+    out = {k: np.full(c.shape, np.nan) for k in keys}
+    flags = np.full(c.shape, "", dtype=object)
+    for b in np.unique(labels):
+        rows = labels == b
+        reading = model.for_branch(str(b) or None).strain(c[rows])
+        for k in keys:
+            out[k][rows] = getattr(reading, k)
+        flags[rows] = reading.flags
+    return StrainReading(flags=flags.astype(str), **out)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -417,6 +610,7 @@ def calibrate(
     geometry: Mapping[str, float] | None = None,
     inputs: Iterable[str | os.PathLike] = (),
     command: str | None = None,
+    direction: Any = None,
 ) -> CalibratedModel:
     r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
 
@@ -424,7 +618,17 @@ def calibrate(
     linear in (ln C0, a_0 … a_d); with ``c0`` given, on ln(C/C0) = n(ε) ln(1+ε). The
     residual is in ln C, i.e. relative. The band of a reading comes from ``n_boot``
     bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
-    else over the residuals.
+    else over the residuals. The model's ``residual_scatter`` is the residuals' standard
+    deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients), behind the
+    prediction interval of one reading: it holds the readings' noise, the trials' drift
+    and, fitted over both branches, the hysteresis. On the StretchSense bench log the
+    scatter of ln C is the same at every strain (0.0028–0.0036 at each set length), so σ
+    is one number, not a function of strain.
+
+    With ``direction`` holding both ``"loading"`` and ``"unloading"`` readings, the model
+    is fitted to all of them (``branch="both"``) and carries one model per branch
+    (:func:`stretchcap.cycles.calibrate_branches`, the same options); with one branch only,
+    the model is that branch's.
 
     Parameters
     ----------
@@ -444,6 +648,8 @@ def calibrate(
         Seed of the bootstrap's ``np.random.default_rng``.
     design, geometry, inputs, command
         As for :meth:`CalibratedModel.from_fit`.
+    direction : array_like of str, optional
+        ``"loading"`` or ``"unloading"`` per reading (:mod:`stretchcap.cycles`).
 
     Returns
     -------
@@ -467,7 +673,9 @@ def calibrate(
         }
         for b in boot
     ]
-    return CalibratedModel.from_fit(
+    dof = eps.size - X.shape[1]
+    labels = None if direction is None else _directions(direction, eps.size)
+    model = CalibratedModel.from_fit(
         design,
         "effective-exponent",
         c0_fit,
@@ -477,7 +685,37 @@ def calibrate(
         draws=draws or None,
         inputs=inputs,
         command=command,
+        residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
+        branch=None if labels is None else _branch_of(labels),
     )
+    if labels is None or model.branch != "both":
+        return model
+    from stretchcap.cycles import calibrate_branches
+
+    both = calibrate_branches(
+        eps, c, labels, groups=groups, design=design, degree=degree, c0=c0, n_boot=n_boot,
+        seed=seed, geometry=geometry,
+    )  # fmt: skip
+    return model.with_branches(both.loading, both.unloading)
+
+
+def _directions(direction: Any, n: int) -> np.ndarray:
+    """The branch labels of :func:`calibrate`, checked."""
+    d = np.asarray(direction).ravel().astype(str)
+    if d.size != n:
+        raise StretchcapError(f"direction has {d.size} labels for {n} readings")
+    odd = ~np.isin(d, (*BRANCHES, ""))
+    if odd.any():
+        i = int(np.flatnonzero(odd)[0])
+        raise StretchcapError(
+            f"direction[{i}] = {str(d[i])!r}: expected 'loading', 'unloading' or '' (neither)"
+        )
+    return d
+
+
+def _branch_of(labels: np.ndarray) -> str:
+    present = [b for b in BRANCHES if np.any(labels == b)]
+    return present[0] if len(present) == 1 else "both"
 
 
 def _fit_exponent(
@@ -574,7 +812,9 @@ class CalibrationData:
     """Readings of capacitance against strain read from a file (SI).
 
     ``groups`` labels each reading's trial (None when the file has none); ``length0`` is
-    the rest length [m] strain was computed from when the file gave lengths.
+    the rest length [m] strain was computed from when the file gave lengths; ``direction``
+    the branch of each reading (``"loading"``, ``"unloading"``, ``""`` for neither), None
+    when the file holds one branch only.
     """
 
     strain: np.ndarray
@@ -582,6 +822,7 @@ class CalibrationData:
     groups: np.ndarray | None
     length0: float | None
     source: str
+    direction: np.ndarray | None = None
 
 
 _GROUP_COLUMNS = ("trial", "group", "sample")
@@ -594,6 +835,11 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
     ``capacitance_f``); a column ``trial`` (or ``group``, ``sample``) labels the trials for
     the bootstrap. A StretchSense table (:func:`stretchcap.io.read_stretchsense`) gives
     length and capacitance per trial.
+
+    The branches: a StretchSense table says them (IN, DE), a CSV in a column ``direction``
+    (``loading``/``unloading``); otherwise the readings are taken to be in time order and
+    each trial's strain record is segmented into cycles (:func:`stretchcap.cycles.segment`);
+    ``direction`` is None when no trial holds both a loading and an unloading branch.
 
     Parameters
     ----------
@@ -609,6 +855,7 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         data, _ = read_stretchsense(path)
         lengths, c = data["length_m"].to_numpy(float), data["capacitance_f"].to_numpy(float)
         groups: np.ndarray | None = data["trial"].to_numpy()
+        direction: np.ndarray | None = data["direction"].to_numpy(str)
     else:
         table = read_csv_table(path)
         names = list(table.columns)
@@ -620,18 +867,52 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
             raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
         group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
         groups = None if group_col is None else table[group_col].str.strip().to_numpy()
+        direction = None
+        if "direction" in names:
+            direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
+            odd = ~np.isin(direction, (*BRANCHES, ""))
+            if odd.any():
+                i = int(np.flatnonzero(odd)[0])
+                raise InputFileError(
+                    path, f"direction {str(direction[i])!r}: expected loading or unloading", line=i + 2
+                )
         if "strain" in names:
             if length0 is not None:
                 raise InputFileError(path, "has strain: a rest length applies to length data only")
-            return CalibrationData(
-                numeric_column(table, "strain", path), c, groups, None, str(path)
-            )
+            eps = numeric_column(table, "strain", path)
+            if direction is None:
+                direction = _segmented_directions(eps, groups)
+            return CalibrationData(eps, c, groups, None, str(path), direction)
         if "length_mm" not in names:
             raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
         lengths = numeric_column(table, "length_mm", path) * 1e-3
+        if direction is None:
+            direction = _segmented_directions(lengths, groups)
     if np.any(lengths <= 0):
         raise InputFileError(
             path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
         )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
-    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path))
+    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction)
+
+
+def _segmented_directions(record: np.ndarray, groups: np.ndarray | None) -> np.ndarray | None:
+    """Branch labels from segmenting each trial's strain (or length) record in file order;
+    None when no trial holds a complete cycle."""
+    from stretchcap.cycles import segment
+
+    labels = np.full(record.size, "", dtype=object)
+    trials = np.zeros(record.size, int) if groups is None else pd.factorize(groups)[0]
+    for g in np.unique(trials):
+        rows = np.flatnonzero(trials == g)
+        if rows.size < 4 or not np.all(np.isfinite(record[rows])):
+            continue
+        try:
+            cycles = segment(record[rows]).cycles
+        except StretchcapError:  # a record the segmentation refuses: one branch only
+            continue
+        for cycle in cycles:
+            labels[rows[cycle.loading]] = "loading"
+            labels[rows[cycle.unloading]] = "unloading"
+    out = labels.astype(str)
+    return out if np.isin(BRANCHES, out).all() else None

@@ -42,6 +42,11 @@ from stretchcap.errors import StretchcapError
 @click.option(
     "--seed", type=SEED, default=paper.SEED, show_default=True, help="Seed of the bootstrap."
 )
+@click.option(
+    "--no-branches",
+    is_flag=True,
+    help="One model only, even when DATA holds both the loading and the unloading branch.",
+)
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
 @FORMAT
 def calibrate_cmd(
@@ -53,13 +58,17 @@ def calibrate_cmd(
     design: str | None,
     n_boot: int,
     seed: int,
+    no_branches: bool,
     force: bool,
     fmt: str,
 ) -> None:
     """Fit C = C0 (1+ε)^n(ε) (Eq 5) to capacitance against strain or length → a model file.
 
-    DATA: CSV with strain (fraction) or length_mm, capacitance_pf, and optionally trial;
-    or a StretchSense bench table.
+    DATA: CSV with strain (fraction) or length_mm, capacitance_pf, and optionally trial
+    and direction (loading/unloading); or a StretchSense bench table. When DATA holds both
+    branches (its direction column, StretchSense's IN/DE, or cycles found in each trial's
+    record in file order), the model file also carries one model per branch
+    (strain --branch); the top-level model is fitted to all readings.
     """
     from pathlib import Path
 
@@ -79,6 +88,7 @@ def calibrate_cmd(
         geometry=None if readings.length0 is None else {"length": readings.length0},
         inputs=[data],
         command=command_line(),
+        direction=None if no_branches else readings.direction,
     )
     if out is not None:
         model.to_json(out)
@@ -97,6 +107,7 @@ def calibrate_cmd(
         {
             "title": f"{model.design}: n(ε) = Σ n_k ε^k, calibrated {100 * lo:.3g} to {100 * hi:.3g} % "
             f"strain, {len(model.draws or ())} bootstrap draws"
+            + ("; with loading and unloading branches" if model.branches else "")
             + (f"; written to {out}" if out else "")
         },
     )
@@ -117,9 +128,21 @@ def calibrate_cmd(
     help="Table knots [default: enough for 1e-5 strain].",
 )
 @click.option("--name", default=None, help="Prefix of the C names [default: stretchcap_<design>].")
+@click.option(
+    "--branch",
+    type=click.Choice(["loading", "unloading"]),
+    default=None,
+    help="Export that branch's model (the file must carry branches) [default: the file's model].",
+)
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
 def export_cmd(
-    model_file: str, fmt: str, out: str | None, points: int | None, name: str | None, force: bool
+    model_file: str,
+    fmt: str,
+    out: str | None,
+    points: int | None,
+    name: str | None,
+    branch: str | None,
+    force: bool,
 ) -> None:
     """Write a model file as a C header (lookup table + routine), normalised JSON, or the table as CSV."""
     from stretchcap import export
@@ -129,7 +152,7 @@ def export_cmd(
         raise StretchcapError("--points applies to --format c or csv")
     if fmt != "c" and name is not None:
         raise StretchcapError("--name applies to --format c")
-    model = export.CalibratedModel.from_json(model_file)
+    model = export.CalibratedModel.from_json(model_file).for_branch(branch)
     if fmt == "c":
         text = export.export_c_header(model, n_points=points, name=name)
     elif fmt == "csv":

@@ -184,16 +184,28 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
 @click.option(
     "--model-file", type=click.Path(dir_okay=False), default=None, help="A calibrated model (JSON)."
 )
+@click.option(
+    "--branch",
+    type=click.Choice(["loading", "unloading", "auto"]),
+    default=None,
+    help="With --model-file: read by that branch's model; auto: each reading's branch from "
+    "the direction of change across the readings [default: the file's model].",
+)
 @click.argument("rest", nargs=-1)
 @FORMAT
 def strain(
     capacitance_pf: tuple[float, ...],
     model_file: str | None,
+    branch: str | None,
     rest: tuple[str, ...],
     fmt: str,
     **o: Any,
 ) -> None:
-    """Strain read from capacitance readings through a model (the inverse of predict)."""
+    """Strain read from capacitance readings through a model (the inverse of predict).
+
+    With --model-file: strain_lower/upper is the curve's 95 % confidence band,
+    prediction_lower/upper one reading's 95 % prediction interval.
+    """
     from stretchcap import capacitance
 
     values, files = list(capacitance_pf), []
@@ -211,9 +223,13 @@ def strain(
             raise StretchcapError("--model-file carries the model: drop the model options")
         from stretchcap.calibration import strain_from_model_file
 
-        columns, extra = strain_from_model_file(model_file, files[0] if files else None, values)
+        columns, extra = strain_from_model_file(
+            model_file, files[0] if files else None, values, branch=branch
+        )
         emit(columns, fmt, extra)
         return
+    if branch is not None:
+        raise StretchcapError("--branch needs --model-file (a model file with branches)")
     if files:
         raise StretchcapError(
             f"{files[0]!r} is not a capacitance in pF (a READINGS.csv needs --model-file)"

@@ -1,6 +1,6 @@
 """The model file's schema: a calibrated model as plain data ↔ its JSON file.
 
-A model file (``model-<design>.json``, schema version 1, ``docs/model-file.md``) speaks
+A model file (``model-<design>.json``, schema version 2, ``docs/model-file.md``) speaks
 the field's units (pF, mm); the record this module hands out and takes back is SI (F, m),
 plain data that :class:`stretchcap.calibration.CalibratedModel` turns into its object
 (this module does not import it: the object depends on the file format, not the other way).
@@ -11,8 +11,13 @@ A *record* is a dict with the keys
 ``parameters`` (name → float, or :class:`~stretchcap.poisson.PoissonCurve` for curves;
 ``length`` and ``transition_length`` in [m]), ``strain_range`` ((min, max) [-]),
 ``geometry`` (name → float: lengths [m], ``eps_r`` [-]; or None), ``draws`` (tuple of
-dicts of the parameters that vary, with ``c0`` [F] optionally; or None) and
-``provenance`` (dict).
+dicts of the parameters that vary, with ``c0`` [F] optionally; or None),
+``provenance`` (dict), and since version 2 ``residual_scatter`` (``{"sigma", "dof"}``: the
+standard deviation of the readings' ln C about the curve [-] and its degrees of freedom; or
+None), ``branch`` (``"loading"``, ``"unloading"``, ``"both"`` or None: the readings the model
+was fitted to) and ``branches`` (``{"loading": record, "unloading": record}`` without
+``schema_version``, ``provenance`` and ``branches``; or None). A version-1 file reads with
+these None.
 
 :func:`to_file_dict` and :func:`from_file_dict` convert a record to and from the file's
 JSON object (units at the edge, the schema validated with the file and key named);
@@ -47,11 +52,24 @@ __all__ = [
     "read_model_file",
 ]
 
-SCHEMA_VERSION = 1
-"""Version of the model-file schema this stretchcap writes and reads (docs/model-file.md)."""
+SCHEMA_VERSION = 2
+"""Version of the model-file schema this stretchcap writes; it reads 1 to this one
+(docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``."""
 
 REQUIRED_KEYS = ("schema_version", "design", "model", "c0_pf", "parameters", "valid_strain_range")
 """Keys every model file has."""
+
+BRANCH_REQUIRED_KEYS = REQUIRED_KEYS[1:]
+"""Keys every object of ``branches`` has."""
+
+BRANCHES = ("loading", "unloading")
+"""Names of the branches a model file may carry."""
+
+BRANCH_VALUES = (*BRANCHES, "both")
+"""Values of ``branch``: the readings a model was fitted to (``both``: one curve over both)."""
+
+SCATTER_SPACE = "ln_c"
+"""The space of ``residual_scatter``: residuals of ln C about the curve (relative)."""
 
 LENGTH_PARAMETERS = ("length", "transition_length")  # model parameters in [m] (file: _mm)
 DIMENSIONLESS_GEOMETRY = ("eps_r",)  # every other geometry key is a length [m] (file: _mm)
@@ -73,12 +91,25 @@ def key_error(source: str, key: str, why: str) -> InputFileError:
 
 
 def to_file_dict(record: Mapping[str, Any]) -> dict[str, Any]:
-    """The JSON object of schema version 1 (field units: pF, mm) of an SI record."""
-    geometry = record.get("geometry")
-    draws = record.get("draws")
-    lo, hi = record["strain_range"]
+    """The JSON object of schema version 2 (field units: pF, mm) of an SI record."""
+    branches = record.get("branches")
     return {
         "schema_version": record["schema_version"],
+        **_core_to_file(record),
+        "provenance": dict(record.get("provenance") or {}),
+        "branches": None
+        if branches is None
+        else {name: _core_to_file(branches[name]) for name in BRANCHES},
+    }
+
+
+def _core_to_file(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The keys a model and each of its branches have, in field units."""
+    geometry = record.get("geometry")
+    draws = record.get("draws")
+    scatter = record.get("residual_scatter")
+    lo, hi = record["strain_range"]
+    return {
         "design": record["design"],
         "model": record["model"],
         "c0_pf": record["c0"] * _PF,
@@ -93,7 +124,14 @@ def to_file_dict(record: Mapping[str, Any]) -> dict[str, Any]:
         },
         "valid_strain_range": {"min": lo, "max": hi},
         "draws": None if draws is None else [_draw_to_file(d) for d in draws],
-        "provenance": dict(record.get("provenance") or {}),
+        "residual_scatter": None
+        if scatter is None
+        else {
+            "space": SCATTER_SPACE,
+            "sigma": float(scatter["sigma"]),
+            "dof": int(scatter["dof"]),
+        },
+        "branch": record.get("branch"),
     }
 
 
@@ -163,13 +201,14 @@ def read_model_file(path: str | os.PathLike) -> Any:
 
 
 def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
-    """The SI record of a model file's JSON object, the schema checked.
+    """The SI record of a model file's JSON object (any version 1 … :data:`SCHEMA_VERSION`),
+    the schema checked; the keys a version-1 file lacks are None.
 
     Raises
     ------
     InputFileError
         Naming ``source`` and the key: not an object, a missing key, an unknown
-        ``schema_version``, a value that is not a finite number, a bad curve.
+        ``schema_version``, a value that is not a finite number, a bad curve, a bad branch.
     """
 
     def bad(key: str, why: str) -> InputFileError:
@@ -177,12 +216,44 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
 
     if not isinstance(data, dict):
         raise InputFileError(source, f"expected a JSON object, found {type(data).__name__}")
-    for key in REQUIRED_KEYS:
-        if key not in data:
-            raise bad(
-                key, "missing (a stretchcap model file needs " + ", ".join(REQUIRED_KEYS) + ")"
-            )
+    _require(data, REQUIRED_KEYS, bad, "a stretchcap model file")
     check_schema_version(data["schema_version"], SCHEMA_VERSION, source, "model file")
+    provenance = data.get("provenance") or {}
+    if not isinstance(provenance, dict):
+        raise bad("provenance", "expected an object")
+    branches = None
+    if data.get("branches") is not None:
+        section = _section(data["branches"], "branches", bad)
+        missing = [b for b in BRANCHES if b not in section]
+        if missing:
+            raise bad("branches", f"missing {', '.join(missing)} (expected {', '.join(BRANCHES)})")
+        branches = {}
+        for name in BRANCHES:
+            where = f"branches.{name}"
+            sub = _section(section[name], where, bad)
+            branches[name] = _core_from_file(sub, _prefixed(bad, where + "."), where)
+    return {
+        "schema_version": SCHEMA_VERSION,
+        **_core_from_file(data, bad, "model file"),
+        "provenance": provenance,
+        "branches": branches,
+    }
+
+
+def _prefixed(bad: Bad, prefix: str) -> Bad:
+    return lambda key, why: bad(prefix + key, why)
+
+
+def _require(data: Mapping[str, Any], keys: Sequence[str], bad: Bad, what: str) -> None:
+    for key in keys:
+        if key not in data:
+            raise bad(key, f"missing ({what} needs " + ", ".join(keys) + ")")
+
+
+def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, Any]:
+    """The keys a model and each of its branches have, in SI, checked."""
+    if what != "model file":
+        _require(data, BRANCH_REQUIRED_KEYS, bad, "a branch")
     rng = data["valid_strain_range"]
     if not isinstance(rng, dict) or not {"min", "max"} <= set(rng):
         raise bad("valid_strain_range", f"{rng!r}: expected {{'min': ..., 'max': ...}}")
@@ -197,11 +268,10 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
         if len(data["draws"]) > paper.MAX_MODEL_DRAWS:
             raise bad("draws", f"{len(data['draws'])} draws: at most {paper.MAX_MODEL_DRAWS}")
         draws = tuple(_draw_from_file(d, f"draws[{i}]", bad) for i, d in enumerate(data["draws"]))
-    provenance = data.get("provenance") or {}
-    if not isinstance(provenance, dict):
-        raise bad("provenance", "expected an object")
+    branch = data.get("branch")
+    if branch is not None and branch not in BRANCH_VALUES:
+        raise bad("branch", f"{branch!r}: expected one of {', '.join(BRANCH_VALUES)} or null")
     return {
-        "schema_version": SCHEMA_VERSION,
         "design": data["design"],
         "model": data["model"],
         "c0": _number(data["c0_pf"], "c0_pf", bad) * _F_PER_PF,
@@ -212,8 +282,25 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
         ),
         "geometry": geometry,
         "draws": draws,
-        "provenance": provenance,
+        "residual_scatter": _scatter_from_file(data.get("residual_scatter"), bad),
+        "branch": branch,
     }
+
+
+def _scatter_from_file(value: Any, bad: Bad) -> dict[str, Any] | None:
+    if value is None:
+        return None
+    section = _section(value, "residual_scatter", bad)
+    _require(section, ("space", "sigma", "dof"), _prefixed(bad, "residual_scatter."), "residual_scatter")
+    if section["space"] != SCATTER_SPACE:
+        raise bad("residual_scatter.space", f"{section['space']!r}: expected {SCATTER_SPACE!r}")
+    sigma = _number(section["sigma"], "residual_scatter.sigma", bad)
+    dof = section["dof"]
+    if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:
+        raise bad("residual_scatter.dof", f"{dof!r}: expected an integer >= 1")
+    if sigma < 0:
+        raise bad("residual_scatter.sigma", f"{sigma!r}: must be >= 0")
+    return {"sigma": sigma, "dof": dof}
 
 
 def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]:
