@@ -430,6 +430,7 @@ def test_stretchsense_prediction_interval(stretchsense_halves, record_property):
     assert 0.55 <= covered <= 0.75  # measured 0.64: the drift of T15–T20 (docstring)
 
 
+@pytest.mark.slow  # about 25 s: 23 readings of the model file, 200 draws each
 def test_stretchsense_branches_through_the_model_file(stretchsense_halves, tmp_path):
     """Loading-only vs branch-aware reading through the model file (issue 14 item 3).
 

@@ -17,7 +17,7 @@ from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
 
 
 def run(capsys, *argv):
-    code = main(list(argv))
+    code = main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -183,3 +183,37 @@ def test_model_help_lists_every_registered_model(capsys):
     text = " ".join(capsys.readouterr().out.split())
     for name in MODELS:
         assert name in text.replace("effective- exponent", "effective-exponent")
+
+
+def test_strain_branch_and_prediction_through_calibrate(capsys, tmp_path):
+    """calibrate on StretchSense builds both branches; strain --branch reads by them."""
+    from _shared import shared_data
+
+    data = shared_data("stretchsense", "StretchTesting.csv")
+    model = tmp_path / "m.json"
+    code, _, err = run(capsys, "calibrate", data, "--out", model, "--bootstrap", "20")
+    assert code == 0, err
+    obj = json.loads(model.read_text())
+    assert obj["branch"] == "both" and set(obj["branches"]) == {"loading", "unloading"}
+    argv = ["strain", "--model-file", model, "--capacitance-pf", "222", "300", "330", "300"]
+    code, out, err = run(capsys, *argv, "--branch", "auto", "--format", "json")
+    assert code == 0, err
+    got = json.loads(out)
+    assert got["branch"] == ["loading", "loading", "loading", "unloading"]
+    for lo, mid, hi in zip(
+        got["prediction_lower"], got["strain"], got["prediction_upper"], strict=True
+    ):
+        assert lo < mid < hi
+    assert got["strain_lower"][1] > got["prediction_lower"][1]  # one reading's is wider
+    code, out, _ = run(capsys, *argv, "--format", "csv")
+    assert out.splitlines()[0] == (
+        "capacitance_pf,strain,strain_lower,strain_upper,prediction_lower,prediction_upper,flags"
+    )
+    code, _, _ = run(capsys, "calibrate", data, "--out", tmp_path / "one.json", "--no-branches")
+    assert code == 0 and json.loads((tmp_path / "one.json").read_text())["branches"] is None
+    code, _, err = run(capsys, "strain", "--model-file", tmp_path / "one.json",
+                       "--capacitance-pf", "250", "--branch", "loading")  # fmt: skip
+    assert code == 2 and "has no branches" in err and err.count("\n") == 1
+    code, _, err = run(capsys, "strain", "--model", "isotropic", "--c0-pf", "50",
+                       "--capacitance-pf", "60", "--branch", "auto")  # fmt: skip
+    assert code == 2 and "--branch needs --model-file" in err

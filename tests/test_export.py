@@ -116,3 +116,11 @@ def test_moved_names_still_importable_from_export():
     assert export.read_readings is readings.read_readings
     assert export.file_sha256 is _hashing.file_sha256
     assert export.write_text_atomic is _output.write_text_atomic
+
+
+def test_header_says_which_branch(exponent_model):
+    assert " * Branch: not recorded" in export_c_header(exponent_model)
+    import dataclasses
+
+    loading = dataclasses.replace(exponent_model, branch="loading")
+    assert " * Branch: the loading branch (strain rising) only." in export_c_header(loading)

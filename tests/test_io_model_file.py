@@ -68,7 +68,7 @@ def test_to_json_replaces_existing(exponent_model, tmp_path):
 @pytest.mark.parametrize(
     "change, key",
     [
-        ({"schema_version": 2}, "schema_version"),
+        ({"schema_version": 3}, "schema_version"),
         ({"c0_pf": -1}, "c0"),
         ({"c0_pf": "50"}, "c0_pf"),
         ({"model": "magic"}, "magic"),
@@ -118,3 +118,54 @@ def test_model_file_does_not_import_calibration():
     code = "import sys, stretchcap.io.model_file; print('stretchcap.calibration' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_scatter_and_branches_round_trip(exponent_model, tmp_path):
+    """Schema 2's keys: residual_scatter, branch, branches (each a model) survive the file."""
+    subs = [
+        CalibratedModel(f"{exponent_model.design}-{b}", exponent_model.model, c0,
+                        exponent_model.parameters, (0.0, 1.5),
+                        residual_scatter={"sigma": 0.004, "dof": 20})
+        for b, c0 in (("loading", 50e-12), ("unloading", 49e-12))
+    ]  # fmt: skip
+    import dataclasses
+
+    model = dataclasses.replace(
+        exponent_model, residual_scatter={"sigma": 0.005, "dof": 40}, branch="both"
+    ).with_branches(*subs)
+    back = CalibratedModel.from_json(model.to_json(tmp_path / "m.json"))
+    obj = json.loads((tmp_path / "m.json").read_text())
+    assert obj["schema_version"] == 2 and obj["residual_scatter"]["space"] == "ln_c"
+    assert back.residual_scatter == {"sigma": 0.005, "dof": 40} and back.branch == "both"
+    assert back.for_branch("unloading").c0 == pytest.approx(49e-12, rel=1e-15)
+    assert back.for_branch("loading").branch == "loading"
+    assert_same(back.to_dict(), model.to_dict())
+
+
+@pytest.mark.parametrize(
+    "change, key",
+    [
+        (
+            {"residual_scatter": {"space": "strain", "sigma": 0.1, "dof": 3}},
+            "residual_scatter.space",
+        ),
+        ({"residual_scatter": {"space": "ln_c", "sigma": -1, "dof": 3}}, "residual_scatter.sigma"),
+        ({"residual_scatter": {"space": "ln_c", "sigma": 0.1, "dof": 0}}, "residual_scatter.dof"),
+        ({"residual_scatter": {"sigma": 0.1, "dof": 3}}, "residual_scatter.space"),
+        ({"branch": "sideways"}, "branch"),
+        ({"branches": {"loading": {}}}, "branches"),
+        ({"branches": {"loading": {}, "unloading": {}}}, "branches.loading.design"),
+    ],
+)
+def test_schema_2_keys_refused_by_key(exponent_model, tmp_path, change, key):
+    path = write_json(tmp_path, {**exponent_model.to_dict(), **change})
+    with pytest.raises(InputFileError, match=re.escape(key)):
+        CalibratedModel.from_json(path)
+
+
+def test_version_1_file_reads(exponent_model, tmp_path):
+    obj = exponent_model.to_dict()
+    for key in ("residual_scatter", "branch", "branches"):
+        del obj[key]
+    back = CalibratedModel.from_json(write_json(tmp_path, {**obj, "schema_version": 1}))
+    assert back.schema_version == 2 and back.residual_scatter is None and back.branches is None

@@ -253,7 +253,9 @@ class CalibratedModel:
             branch=branch,
         )
 
-    def with_branches(self, loading: CalibratedModel, unloading: CalibratedModel) -> CalibratedModel:
+    def with_branches(
+        self, loading: CalibratedModel, unloading: CalibratedModel
+    ) -> CalibratedModel:
         """This model with one model per branch (their own branches and provenance dropped;
         the file keeps this model's provenance)."""
         import dataclasses
@@ -357,7 +359,10 @@ class CalibratedModel:
 
             with np.errstate(invalid="ignore", divide="ignore"):
                 ln_c = np.stack(
-                    [np.log(predict(eps, self.model, c0=c0, **p)) for c0, p in self._band_parameters]
+                    [
+                        np.log(predict(eps, self.model, c0=c0, **p))
+                        for c0, p in self._band_parameters
+                    ]
                 )
             var = var + np.var(ln_c, axis=0, ddof=1)
         h = float(scipy.stats.t.ppf(0.5 * (1 + level), dof)) * np.sqrt(var)
@@ -620,15 +625,12 @@ def calibrate(
     bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
     else over the residuals. The model's ``residual_scatter`` is the residuals' standard
     deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients), behind the
-    prediction interval of one reading: it holds the readings' noise, the trials' drift
-    and, fitted over both branches, the hysteresis. On the StretchSense bench log the
-    scatter of ln C is the same at every strain (0.0028–0.0036 at each set length), so σ
-    is one number, not a function of strain.
+    prediction interval of one reading (noise, the trials' drift, over both branches the
+    hysteresis); on the StretchSense log it is the same at every strain (0.0028–0.0036 at
+    each set length), so σ is one number, not a function of strain.
 
-    With ``direction`` holding both ``"loading"`` and ``"unloading"`` readings, the model
-    is fitted to all of them (``branch="both"``) and carries one model per branch
-    (:func:`stretchcap.cycles.calibrate_branches`, the same options); with one branch only,
-    the model is that branch's.
+    With ``direction`` holding both branches the model is fitted to all readings
+    (``branch="both"``) and carries one model per branch (the same options).
 
     Parameters
     ----------
@@ -649,7 +651,7 @@ def calibrate(
     design, geometry, inputs, command
         As for :meth:`CalibratedModel.from_fit`.
     direction : array_like of str, optional
-        ``"loading"`` or ``"unloading"`` per reading (:mod:`stretchcap.cycles`).
+        ``"loading"``, ``"unloading"`` or ``""`` per reading.
 
     Returns
     -------
@@ -662,45 +664,45 @@ def calibrate(
     fit_c0 = c0 is None
     y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))
     X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
-    k = int(fit_c0)
-    c0_fit = float(np.exp(coef[0])) if c0 is None else float(c0)
-    rng = np.random.default_rng(seed)
-    boot = _bootstrap(X, y, coef, resid, groups, n_boot, rng)
+    k, c0_fit = int(fit_c0), float(np.exp(coef[0])) if c0 is None else float(c0)
+    boot = _bootstrap(X, y, coef, resid, groups, n_boot, np.random.default_rng(seed))
     draws = [
-        {
-            "exponent": tuple(float(v) for v in b[k:]),
-            **({"c0": float(np.exp(b[0]))} if fit_c0 else {}),
-        }
+        {"exponent": tuple(float(v) for v in b[k:]), **({"c0": float(np.exp(b[0]))} if k else {})}
         for b in boot
     ]
-    dof = eps.size - X.shape[1]
-    labels = None if direction is None else _directions(direction, eps.size)
+    dof, labels = eps.size - X.shape[1], _directions(direction, eps.size)
     model = CalibratedModel.from_fit(
-        design,
-        "effective-exponent",
-        c0_fit,
-        {"exponent": exponent},
-        (float(eps.min()), float(eps.max())),
-        geometry=geometry,
-        draws=draws or None,
-        inputs=inputs,
-        command=command,
+        design, "effective-exponent", c0_fit, {"exponent": exponent},
+        (float(eps.min()), float(eps.max())), geometry=geometry, draws=draws or None,
+        inputs=inputs, command=command,
         residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
         branch=None if labels is None else _branch_of(labels),
-    )
+    )  # fmt: skip
     if labels is None or model.branch != "both":
         return model
+    opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry}
+    return _with_branches(model, eps, c, labels, groups, opts)
+
+
+def _with_branches(
+    model: CalibratedModel,
+    eps: np.ndarray,
+    c: np.ndarray,
+    labels: np.ndarray,
+    groups: Any,
+    options: dict[str, Any],
+) -> CalibratedModel:
+    """``model`` with one model per branch (:func:`stretchcap.cycles.calibrate_branches`)."""
     from stretchcap.cycles import calibrate_branches
 
-    both = calibrate_branches(
-        eps, c, labels, groups=groups, design=design, degree=degree, c0=c0, n_boot=n_boot,
-        seed=seed, geometry=geometry,
-    )  # fmt: skip
+    both = calibrate_branches(eps, c, labels, groups=groups, design=model.design, **options)
     return model.with_branches(both.loading, both.unloading)
 
 
-def _directions(direction: Any, n: int) -> np.ndarray:
-    """The branch labels of :func:`calibrate`, checked."""
+def _directions(direction: Any, n: int) -> np.ndarray | None:
+    """The branch labels of :func:`calibrate`, checked (None: none)."""
+    if direction is None:
+        return None
     d = np.asarray(direction).ravel().astype(str)
     if d.size != n:
         raise StretchcapError(f"direction has {d.size} labels for {n} readings")
@@ -874,7 +876,9 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
             if odd.any():
                 i = int(np.flatnonzero(odd)[0])
                 raise InputFileError(
-                    path, f"direction {str(direction[i])!r}: expected loading or unloading", line=i + 2
+                    path,
+                    f"direction {str(direction[i])!r}: expected loading or unloading",
+                    line=i + 2,
                 )
         if "strain" in names:
             if length0 is not None:

@@ -291,7 +291,9 @@ def _scatter_from_file(value: Any, bad: Bad) -> dict[str, Any] | None:
     if value is None:
         return None
     section = _section(value, "residual_scatter", bad)
-    _require(section, ("space", "sigma", "dof"), _prefixed(bad, "residual_scatter."), "residual_scatter")
+    _require(
+        section, ("space", "sigma", "dof"), _prefixed(bad, "residual_scatter."), "residual_scatter"
+    )
     if section["space"] != SCATTER_SPACE:
         raise bad("residual_scatter.space", f"{section['space']!r}: expected {SCATTER_SPACE!r}")
     sigma = _number(section["sigma"], "residual_scatter.sigma", bad)
