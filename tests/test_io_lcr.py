@@ -116,7 +116,7 @@ def test_host_csv_iso_timestamps_and_picofarads():
         ("time_s,cp_f,d\n0,1e-11,0.1\n1,abc,0.1\n", "'abc' is not a number", 3),
         ("time_s,cp_f,x\n0,1e-11,0.1\n", r"unknown column\(s\) \['x'\]", 1),
         ("cp_f,d\n1e-11,0.1\n", "no time column", 1),
-        ("time_s,cp_f\n0,1e-11\n", "not an E4980A function pair", 1),
+        ("time_s,cp_f,cs_f\n0,1e-11,1e-11\n", "2 capacitance columns", 1),
         ("+5.0E-11,+1.0E-03\n", "without STATUS", 1),
         ("+5.0E-11,+1.0E-03,+7\n", "unknown STATUS 7", 1),
         ("timestamp,cp_f,d\nyesterday,1e-11,0.1\n", "not ISO 8601", 2),

@@ -318,3 +318,15 @@ deepest written is 4)."""
 
 MAX_QUOTE = 120
 """Characters of a file's line an error message quotes at most (ours)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Real labs' LCR logs (issue 11, readers)
+
+LCR_UNITLESS_FARAD_BELOW = 1e-6
+"""A capacitance column without a unit whose median magnitude is below this is read in F
+(ours: a 1 µF strain sensor does not exist; the paper's sensors are about 5e-11 F)."""
+
+LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
+"""... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
+two bounds the unit cannot be told and the reader asks for it)."""

@@ -59,7 +59,17 @@ UNITS: dict[str, dict[str, float]] = {
         "ksi": 6894757.293168,
     },
     "count": {"": 1.0, "-": 1.0},
-    "capacitance": {"f": 1.0, "pf": 1e-12, "nf": 1e-9, "uf": 1e-6, "µf": 1e-6},
+    "capacitance": {"f": 1.0, "pf": 1e-12, "nf": 1e-9, "uf": 1e-6, "µf": 1e-6, "ff": 1e-15},
+    "resistance": {
+        "ohm": 1.0,
+        "ohms": 1.0,
+        "ω": 1.0,  # Ω, lower-cased
+        "kohm": 1e3,
+        "kω": 1e3,
+        "megohm": 1e6,  # not "MΩ": lower-cased it would read as mΩ
+    },
+    "conductance": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6},
+    "ratio": {"": 1.0, "-": 1.0},
 }
 
 

@@ -30,6 +30,8 @@ Glossary: ``capacitance_f`` [F], ``dissipation`` [-], ``quality`` [-], ``resista
 from __future__ import annotations
 
 import io
+import re
+import warnings
 from typing import Any
 
 import numpy as np
@@ -48,6 +50,7 @@ from stretchcap.io._common import (
     si_factor,
     to_number,
 )
+from stretchcap.io.lcr_columns import Column, Layout, LcrFormat, column_of, infer_layout, parse_spec
 from stretchcap.measurement import impossible_capacitance_steps
 
 __all__ = ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense", "FUNCTIONS"]
@@ -87,9 +90,13 @@ _HOST_COLUMNS: dict[str, tuple[str, str, float]] = {
 
 
 def read_e4980(
-    path: Source, function: str = "CPD", encoding: str | None = None
+    path: Source,
+    function: str = "CPD",
+    encoding: str | None = None,
+    fmt: LcrFormat | None = None,
+    interval_s: float | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Read a Keysight E4980A/AL log (record lines or a host-timestamped CSV).
+    """Read a Keysight E4980A/AL log (record lines or a table with a header).
 
     Parameters
     ----------
@@ -97,57 +104,97 @@ def read_e4980(
         The log file.
     function : str, default "CPD"
         The meter's function pair for record files, which do not name it (``"CPD"``,
-        ``"CSD"``, ``"CPRP"``, ``"CPQ"``, ``"CPG"``, ``"CSQ"``, ``"CSRS"``). A host CSV
-        names its columns, and its names win.
+        ``"CSD"``, ``"CPRP"``, ``"CPQ"``, ``"CPG"``, ``"CSQ"``, ``"CSRS"``); for a table, the
+        circuit of a capacitance column that does not say (``Capacitance``). A table names
+        its columns, and its names win.
     encoding : str, optional
         Text encoding (detected when not given).
+    fmt : LcrFormat, optional
+        The layout of the file (a manifest ``[formats.NAME]`` table) where it cannot be
+        inferred.
+    interval_s : float, optional
+        Time between readings [s] of a log without a time column (USB front-panel logs);
+        the readings are then timed from ``fmt.time_origin_s`` (default 0) on. Without it,
+        ``fmt.interval_s`` or an ``interval`` line in the file's preamble is used.
 
     Returns
     -------
     data : pandas.DataFrame
-        Glossary columns (module docstring), ``time_s`` [s] for host CSVs, ``status`` and
-        ``flag`` for record files (and host CSVs with a status column).
+        Glossary columns (module docstring), ``time_s`` [s] where the file has times or an
+        interval is known, ``status`` and ``flag`` for record files (and tables with a status
+        column).
     metadata : dict
         ``layout`` (``"records"`` or ``"host-csv"``), ``function``, ``circuit``,
-        ``n_flagged``, ``time_origin`` (``"host clock"``, ``"posix"`` for ISO stamps, or
-        None when the file has no times).
+        ``n_flagged``, ``time_origin`` (``"host clock"``, ``"posix"`` for wall-clock stamps,
+        ``"interval"`` for times from the sample interval, or None when the file has no
+        times), ``delimiter``, ``decimal``, ``header_line`` (1-based, None without names),
+        ``columns`` (file name → glossary name), ``units`` (glossary → unit, as written or
+        inferred), ``notes``.
 
     Raises
     ------
     InputFileError
         Empty or binary files, non-numeric values, unknown columns or functions, a time that
-        goes back or repeats: the file, the line and the cause.
+        goes back or repeats, a column that cannot be told: the file, the line (the header
+        line quoted) and the manifest key that would settle it.
     """
-    return parse_e4980(path, function=function, encoding=encoding)
+    return parse_e4980(path, function=function, encoding=encoding, fmt=fmt, interval_s=interval_s)
 
 
 def parse_e4980(
-    source: Source, function: str = "CPD", encoding: str | None = None
+    source: Source,
+    function: str = "CPD",
+    encoding: str | None = None,
+    fmt: LcrFormat | None = None,
+    interval_s: float | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse an E4980A log from a path, an open file or the text. See :func:`read_e4980`."""
     data, name = read_bytes(source)
-    text, enc = decode(data, name, encoding)
+    text, _ = decode(data, name, encoding)
     lines = text.splitlines()
-    first = next((i for i, line in enumerate(lines) if line.strip()), None)
-    if first is None:
+    if not any(line.strip() for line in lines):
         raise InputFileError(name, "empty file")
-    cells = lines[first].split(",")
-    if all(to_number(c) is not None for c in cells if c.strip()):
-        return _records(text, name, function.upper(), first_line=1)
-    names = [c.strip().strip('"').lower() for c in cells]
-    if "status" in names and not {"time_s", "time", "timestamp"} & set(names):
-        body = "\n".join(lines[first + 1 :])  # a titled record file: Data A,Data B,Status[,BIN]
-        return _records(body, name, function.upper(), first_line=first + 2)
-    return _host_csv(text, name, first, cells)
+    layout = infer_layout(lines, fmt, name)
+    interval = interval_s or (fmt.interval_s if fmt else None) or _file_interval(lines, layout)
+    origin = fmt.time_origin_s if fmt else 0.0
+    named = bool(fmt and isinstance(fmt.columns, list))
+    if not named and (layout.header is None or _titled_records(layout.names)):
+        body = "\n".join(lines[layout.first_data :])
+        return _records(body, name, function.upper(), layout, interval, origin)
+    columns = _table_columns(layout, fmt, function.upper(), name)
+    return _table(lines, name, layout, columns, interval, origin)
+
+
+def _titled_records(names: list[str]) -> bool:
+    """A record file with its title line (``Data A,Data B,Status[,BIN No.]``)."""
+    low = [n.lower().replace(" ", "") for n in names]
+    return len(low) >= 3 and low[:3] == ["dataa", "datab", "status"]
+
+
+_INTERVAL = re.compile(
+    r"interval\D{0,20}?([0-9]+(?:[.,][0-9]+)?(?:[eE][-+]?[0-9]+)?)\s*\(?(ms|s)?\b", re.I
+)
+
+
+def _file_interval(lines: list[str], layout: Layout) -> float | None:
+    """A sample interval stated in the preamble (``Interval: 50 ms``, ``interval_s,0.05``)."""
+    stop = layout.header if layout.header is not None else layout.first_data
+    for line in lines[:stop]:
+        m = _INTERVAL.search(line.replace("interval_s", "interval s"))
+        if m:
+            value = float(m.group(1).replace(",", "."))
+            return value * (1e-3 if (m.group(2) or "s").lower() == "ms" else 1.0)
+    return None
 
 
 def _records(
-    text: str, name: str, function: str, first_line: int
+    text: str, name: str, function: str, layout: Layout, interval: float | None, origin: float
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     if function not in FUNCTIONS:
         raise StretchcapError(
             f"invalid function selection {function!r}: expected one of {', '.join(FUNCTIONS)}"
         )
+    first_line = layout.first_data + 1
     a_name, b_name, circuit = FUNCTIONS[function]
     df = numeric_body(
         text.encode("utf-8"),
@@ -155,7 +202,8 @@ def _records(
         first_line=first_line,
         names=["a", "b", "status", "bin"],
         encoding="utf-8",
-        sep=",",
+        sep=layout.delimiter,
+        decimal=layout.decimal,
         index_col=False,
     )
     if df["status"].isna().any():
@@ -168,12 +216,18 @@ def _records(
         row = int(np.flatnonzero(~np.isin(status, [0, *STATUS_FLAGS]))[0])
         raise InputFileError(name, f"unknown STATUS {status[row]:g}", first_line + row)
     out = pd.DataFrame({a_name: df["a"], b_name: df["b"]})
+    time = None
+    if interval is not None:
+        time = origin + interval * np.arange(len(out))
+        out.insert(0, "time_s", time)
     out["status"] = status.astype(int)
     if df["bin"].notna().any():
         out["bin"] = df["bin"]
-    out, counts = _apply_flags(out, [a_name, b_name], None)
+    out, counts = _apply_flags(out, [a_name, b_name], time)
     counts["truncated"] = df.attrs.get("truncated", 0)
-    return out, _metadata(name, "records", function, circuit, out, None, counts)
+    meta = _metadata(name, "records", function, circuit, out, None, counts)
+    meta.update(_layout_meta(layout, {}, {}), time_origin="interval" if time is not None else None)
+    return out, meta
 
 
 def _apply_flags(
@@ -217,73 +271,194 @@ def _apply_flags(
     return df, counts
 
 
-def _host_csv(
-    text: str, name: str, first: int, header: list[str]
-) -> tuple[pd.DataFrame, dict[str, Any]]:
-    cols = [c.strip().lower() for c in header]
-    time_col = next((c for c in cols if c in ("time_s", "time", "timestamp")), None)
-    if time_col is None:
-        raise InputFileError(name, f"no time column (time_s or timestamp) in {cols}", first + 1)
-    unknown = [c for c in cols if c not in _HOST_COLUMNS and c not in (time_col, "status")]
+# table column meaning → (glossary, E4980A function letters)
+_GLOSSARY = {
+    "cp": ("capacitance_f", "CP"),
+    "cs": ("capacitance_f", "CS"),
+    "d": ("dissipation", "D"),
+    "q": ("quality", "Q"),
+    "g": ("conductance_s", "G"),
+    "rp": ("resistance_ohm", "RP"),
+    "rs": ("resistance_ohm", "RS"),
+}
+
+
+def _table_columns(
+    layout: Layout, fmt: LcrFormat | None, function: str, name: str
+) -> list[Column]:
+    """What each column of a table holds: the format's word, else the header's."""
+    line = (layout.header or 0) + 1
+    given = fmt.columns if fmt is not None else {}
+    if isinstance(given, list):
+        where = f"formats.{fmt.name}.columns" if fmt else "columns"
+        return [parse_spec(spec, where, name) for spec in given]
+    out: list[Column | None] = [
+        parse_spec(given[cell], f"formats.{fmt.name if fmt else ''}.columns", name)
+        if cell in given
+        else column_of(cell, name, line)
+        for cell in layout.names
+    ]
+    unknown = [cell.lower() for cell, c in zip(layout.names, out, strict=True) if c is None]
     if unknown:
-        raise InputFileError(
-            name,
-            f"unknown column(s) {unknown}: expected {sorted(_HOST_COLUMNS)} and a time",
-            first + 1,
-        )
-    body = "\n".join(text.splitlines()[first + 1 :]).encode("utf-8")
-    iso = time_col != "time_s" and not _numeric_first_cell(body)
+        raise _cannot_tell(name, layout, f"unknown column(s) {unknown}")
+    return _circuit([c for c in out if c is not None], layout, function, name)
+
+
+def _circuit(out: list[Column], layout: Layout, function: str, name: str) -> list[Column]:
+    """One capacitance column; ``Capacitance`` and ``R`` given the circuit of ``function``."""
+    caps = [c for c in out if c.meaning in ("cp", "cs", "c")]
+    if len(caps) != 1:
+        what = "no capacitance column" if not caps else f"{len(caps)} capacitance columns"
+        raise _cannot_tell(name, layout, what)
+    circuit = caps[0].meaning if caps[0].meaning != "c" else ("cs" if function[:2] == "CS" else "cp")
+    return [
+        Column(c.name, circuit, c.unit, c.factor)
+        if c.meaning == "c"
+        else Column(c.name, "r" + circuit[1], c.unit, c.factor)
+        if c.meaning == "r"
+        else c
+        for c in out
+    ]
+
+
+def _cannot_tell(name: str, layout: Layout, what: str, key: str = "lcr_format") -> InputFileError:
+    """The error for a log the reader cannot read alone: what was found and the key to set."""
+    line = (layout.header or 0) + 1
+    found = quote(layout.delimiter.join(layout.names)) if layout.names else "no header"
+    fix = (
+        "set the sample's lcr_interval_s [s] (or interval_s in its [formats.NAME] table)"
+        if key == "lcr_interval_s"
+        else "describe the file in a [formats.NAME] table of the manifest and set the "
+        'sample\'s lcr_format = "NAME"'
+    )
+    return InputFileError(name, f"{what} (header {found}): {fix} (docs/manifest.md)", line)
+
+
+def _table(
+    lines: list[str],
+    name: str,
+    layout: Layout,
+    columns: list[Column],
+    interval: float | None,
+    origin: float,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    first = layout.first_data
+    keys = [f"c{j}" for j in range(len(columns))]
+    times = [k for k, c in zip(keys, columns, strict=True) if c.meaning in ("time", "timestamp")]
+    body = "\n".join(lines[first:]).encode("utf-8")
+    clock = bool(times) and not _numeric_cell(lines[first], layout, keys.index(times[0]))
     df = numeric_body(
         body,
         name,
-        first_line=first + 2,
-        names=cols,
+        first_line=first + 1,
+        names=keys,
         encoding="utf-8",
-        sep=",",
+        sep=layout.delimiter,
+        decimal=layout.decimal,
         index_col=False,
-        converters={time_col: str} if iso else None,
+        converters={times[0]: str} if clock else None,
+        usecols=[k for k, c in zip(keys, columns, strict=True) if c.meaning != "ignore"],
     )
-    time = _iso_seconds(df[time_col], name, first + 2) if iso else df[time_col].astype(float)
-    check_times(time.to_numpy(), name, first + 2)
-    out = pd.DataFrame({"time_s": time.to_numpy()})
-    letters = []
-    for c in cols:
-        if c in _HOST_COLUMNS:
-            glossary, letter, factor = _HOST_COLUMNS[c]
-            out[glossary] = df[c].to_numpy(dtype=float) * factor
-            letters.append(letter)
-    function = "".join(letters)
-    if function not in FUNCTIONS:
-        raise InputFileError(
-            name, f"columns {cols} are not an E4980A function pair ({', '.join(FUNCTIONS)})", 1
+    out = pd.DataFrame(index=df.index)
+    units: dict[str, str] = {}
+    mapping: dict[str, str] = {}
+    time_origin: str | None
+    if times:
+        col = columns[keys.index(times[0])]
+        time = (
+            _clock_seconds(df[times[0]], name, first + 1)
+            if clock
+            else df[times[0]].to_numpy(float) * col.factor
         )
+        time_origin = "posix" if clock else "host clock"
+        mapping[col.name], units["time_s"] = "time_s", col.unit or ("clock" if clock else "s")
+    elif interval is not None:
+        time, time_origin = origin + interval * np.arange(len(df)), "interval"
+    else:
+        raise _cannot_tell(name, layout, "no time column and no sample interval", "lcr_interval_s")
+    check_times(np.asarray(time, float), name, first + 1)
+    out["time_s"] = np.asarray(time, float)
+    letters = ""
+    for key, col in zip(keys, columns, strict=True):
+        if col.meaning not in _GLOSSARY:
+            continue
+        glossary, letter = _GLOSSARY[col.meaning]
+        factor, unit = col.factor, col.unit
+        if glossary == "capacitance_f" and unit is None:
+            factor, unit = _capacitance_unit(df[key].to_numpy(float), col.name, name)
+        out[glossary] = df[key].to_numpy(float) * factor
+        mapping[col.name], units[glossary] = glossary, unit or ""
+        letters += letter
+    function = letters if letters in FUNCTIONS or len(letters) == 2 else letters[:2]
     values = [c for c in out.columns if c != "time_s"]
-    if "status" in cols:
-        code = df["status"].to_numpy(dtype=float)
+    status = [k for k, c in zip(keys, columns, strict=True) if c.meaning == "status"]
+    if status:
+        code = df[status[0]].to_numpy(dtype=float)
         out["status"] = np.where(np.isfinite(code), code, -1).astype(int)  # blank: no data
     out, counts = _apply_flags(out, values, out["time_s"].to_numpy(float))
     counts["truncated"] = df.attrs.get("truncated", 0)
-    origin = "posix" if iso else "host clock"
-    circuit = FUNCTIONS[function][2]
-    return out, _metadata(name, "host-csv", function, circuit, out, origin, counts)
+    circuit = "series" if function.startswith("CS") else "parallel"
+    meta = _metadata(name, "host-csv", function, circuit, out, time_origin, counts)
+    meta.update(_layout_meta(layout, mapping, units))
+    return out, meta
 
 
-def _numeric_first_cell(body: bytes) -> bool:
-    line = next((ln for ln in body.decode("utf-8").splitlines() if ln.strip()), "")
-    return to_number(line.split(",")[0]) is not None
+def _numeric_cell(line: str, layout: Layout, j: int) -> bool:
+    cells = line.split(layout.delimiter)
+    return j < len(cells) and to_number(cells[j], layout.decimal) is not None
 
 
-def _iso_seconds(col: pd.Series, name: str, first_line: int) -> pd.Series:
-    stamps = pd.to_datetime(col.str.strip(), errors="coerce", format="ISO8601")
+def _capacitance_unit(values: np.ndarray, column: str, name: str) -> tuple[float, str]:
+    """F or pF for a capacitance column without a unit, from the median magnitude."""
+    finite = np.abs(values[np.isfinite(values) & (values != 0)])
+    median = float(np.median(finite)) if finite.size else float("nan")
+    if median < paper.LCR_UNITLESS_FARAD_BELOW:
+        factor, unit = 1.0, "F"
+    elif median > paper.LCR_UNITLESS_PICOFARAD_ABOVE:
+        factor, unit = 1e-12, "pF"
+    else:
+        raise InputFileError(
+            name,
+            f"capacitance column {column!r} has no unit and its median {median:g} could be "
+            "F, nF or pF: give the unit in the header or in a [formats.NAME] table "
+            "(lcr_format)",
+        )
+    warnings.warn(
+        f"{name}: capacitance column {column!r} has no unit; read as {unit} from its "
+        f"magnitude (median {median:.4g})",
+        UserWarning,
+        stacklevel=4,
+    )
+    return factor, unit
+
+
+def _clock_seconds(col: pd.Series, name: str, first_line: int) -> np.ndarray:
+    """Wall-clock stamps (ISO 8601, or LabVIEW ``YYYYMMDD-HHMMSS.mmm``) as POSIX seconds."""
+    text = col.str.strip().str.strip('"')
+    stamps = pd.to_datetime(text, errors="coerce", format="ISO8601")
+    if stamps.isna().any():
+        stamps = pd.to_datetime(text, errors="coerce", format="%Y%m%d-%H%M%S.%f")
     if stamps.isna().any():
         row = int(np.flatnonzero(stamps.isna().to_numpy())[0])
         raise InputFileError(
-            name, f"time stamp {quote(col.iloc[row])} is not ISO 8601", first_line + row
+            name,
+            f"time stamp {quote(col.iloc[row])} is not ISO 8601 nor YYYYMMDD-HHMMSS.mmm",
+            first_line + row,
         )
     if stamps.dt.tz is not None:
         stamps = stamps.dt.tz_convert("UTC").dt.tz_localize(None)
     epoch = pd.Timestamp("1970-01-01")
-    return (stamps - epoch).dt.total_seconds()
+    return (stamps - epoch).dt.total_seconds().to_numpy(float)
+
+
+def _layout_meta(layout: Layout, mapping: dict[str, str], units: dict[str, str]) -> dict[str, Any]:
+    return {
+        "delimiter": layout.delimiter,
+        "decimal": layout.decimal,
+        "header_line": None if layout.header is None else layout.header + 1,
+        "columns": mapping,
+        "units": units,
+    }
 
 
 def _metadata(
