@@ -1,6 +1,7 @@
 """Camera frames: the one image decoder, the one folder scan, frame sequences, frame times.
 
-* :func:`read_image` decodes a PNG/TIFF (8 or 16 bit, gray, palette or colour) to a 2-D
+* :func:`read_image` decodes a PNG/TIFF (8 or 16 bit, gray, palette or colour), BMP or
+  JPEG, or frame ``k`` of a video (the path ``VIDEO/k``, :mod:`stretchcap.io.video`) to a 2-D
   gray array (:func:`read_gray`: None instead of an error, for the gauges);
   :func:`read_array` turns an in-memory image into gray the same way.
 * :func:`scan_folder` lists a folder's frames in natural order; :func:`frame_paths`
@@ -18,7 +19,10 @@ Frame-time layouts (detected):
     the LabVIEW capture of the Imada set writes it (``_image_times.txt``): ``frame`` is the
     1-based frame number, matched to the last number in each file name (``Cam_00012.png``
     ↔ 12); ``time_s`` is the elapsed column; ``timestamp`` the wall clock (no time zone).
-    The file may list more times than there are frames.
+    The file may list more times than there are frames. Given the frames (a folder or a
+    video), frame number ``k`` becomes the name of the k-th file in natural order (or the
+    video's frame ``k``), and times beyond the last frame are left out
+    (``metadata["unmatched"]``).
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
+from stretchcap.io.video import is_video, video_frame, video_info, video_member
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -53,7 +58,7 @@ __all__ = [
     "scan_folder",
 ]
 
-IMAGE_SUFFIXES = (".png", ".tif", ".tiff")
+IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg")
 _LABVIEW = re.compile(r"^\s*(\d+)\t(\d{8}-\d{6}(?:\.\d+)?)\t(\S+)\s*$")
 
 
@@ -91,6 +96,12 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
         A file that cannot be read or decoded as a gray or colour image, or too large.
     """
     path = Path(path)
+    member = video_member(path)
+    if member is not None:
+        frame = read_array(video_frame(*member))
+        if frame is None:
+            raise InputFileError(path, "not a readable video frame")
+        return frame
     try:
         buffer = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:
@@ -179,7 +190,8 @@ def _read_pillow(path: Path) -> np.ndarray:
 
 
 def scan_folder(folder: str | os.PathLike) -> list[Path]:
-    """The frames of a folder: its PNG/TIFF files in natural order (``frame_2`` first).
+    """The frames of a folder: its image files in natural order (``frame_2`` first); of a
+    video: its frames ``VIDEO/1`` ... ``VIDEO/N``.
 
     Raises
     ------
@@ -187,6 +199,9 @@ def scan_folder(folder: str | os.PathLike) -> list[Path]:
         Not a folder, or a folder without frames.
     """
     folder = Path(folder)
+    if is_video(folder):
+        count, _ = video_info(folder)
+        return [folder / str(k) for k in range(1, count + 1)]
     if not folder.is_dir():
         raise InputFileError(folder, "not a folder of frames")
     paths = sorted(
@@ -209,7 +224,7 @@ def frame_paths(items: Iterable[str | os.PathLike]) -> list[Path]:
     out: list[Path] = []
     for item in items:
         path = Path(item)
-        if path.is_dir():
+        if path.is_dir() or is_video(path):
             out.extend(scan_folder(path))
         elif path.exists():
             out.append(path)
@@ -337,6 +352,13 @@ def read_frames(
         paths = scan_folder(folder_or_paths)
     else:
         paths = frame_paths(folder_or_paths)
+    if (
+        times is None
+        and isinstance(folder_or_paths, str | os.PathLike)
+        and is_video(folder_or_paths)
+    ):
+        _, fps = video_info(folder_or_paths)  # the container's times: index over frame rate
+        return FrameSequence(paths, np.arange(len(paths)) / fps)
     if times is None:
         return FrameSequence(paths, np.full(len(paths), np.nan))
     if isinstance(times, str | os.PathLike):
@@ -381,8 +403,18 @@ def _last_number(path: Path) -> int | None:
     return int(numbers[-1]) if numbers else None
 
 
-def read_frame_times(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
+def read_frame_times(
+    path: Source, frames: str | os.PathLike | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read a frame-time file (``frame,time_s`` CSV or the LabVIEW TAB file).
+
+    Parameters
+    ----------
+    path : path-like
+        The frame-time file.
+    frames : path-like, optional
+        The frames' folder or video: LabVIEW frame numbers become the frames' names
+        (module docstring).
 
     Returns
     -------
@@ -390,7 +422,8 @@ def read_frame_times(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
         ``frame`` (file name, or 1-based number for LabVIEW files), ``time_s`` [s], and for
         LabVIEW files ``timestamp`` (wall clock, naive datetime).
     metadata : dict
-        ``source``, ``layout`` (``"csv"`` or ``"labview"``), ``n_frames``.
+        ``source``, ``layout`` (``"csv"`` or ``"labview"``), ``n_frames``, and with
+        ``frames`` for a LabVIEW file ``unmatched`` (times beyond the last frame, left out).
 
     Raises
     ------
@@ -398,7 +431,15 @@ def read_frame_times(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
         Empty files, unreadable lines, missing columns, times that go back or repeat,
         a frame listed twice: the file, the line and the cause.
     """
-    return parse_frame_times(path)
+    df, meta = parse_frame_times(path)
+    if frames is not None and meta["layout"] == "labview":
+        names = [p.name for p in scan_folder(frames)]
+        known = df["frame"].between(1, len(names))
+        meta["unmatched"] = int((~known).sum())
+        df = df[known].reset_index(drop=True)
+        df["frame"] = [names[k - 1] for k in df["frame"]]
+        meta["n_frames"] = len(df)
+    return df, meta
 
 
 def _plain_file_name(frame: str) -> bool:

@@ -283,9 +283,7 @@ _GLOSSARY = {
 }
 
 
-def _table_columns(
-    layout: Layout, fmt: LcrFormat | None, function: str, name: str
-) -> list[Column]:
+def _table_columns(layout: Layout, fmt: LcrFormat | None, function: str, name: str) -> list[Column]:
     """What each column of a table holds: the format's word, else the header's."""
     line = (layout.header or 0) + 1
     given = fmt.columns if fmt is not None else {}
@@ -310,7 +308,9 @@ def _circuit(out: list[Column], layout: Layout, function: str, name: str) -> lis
     if len(caps) != 1:
         what = "no capacitance column" if not caps else f"{len(caps)} capacitance columns"
         raise _cannot_tell(name, layout, what)
-    circuit = caps[0].meaning if caps[0].meaning != "c" else ("cs" if function[:2] == "CS" else "cp")
+    circuit = (
+        caps[0].meaning if caps[0].meaning != "c" else ("cs" if function[:2] == "CS" else "cp")
+    )
     return [
         Column(c.name, circuit, c.unit, c.factor)
         if c.meaning == "c"

@@ -91,7 +91,7 @@ class LcrFormat:
     interval_s: float | None = None
 
 
-_FORMAT_KEYS = {
+_FORMAT_KEYS: dict[str, type | tuple[type, ...]] = {
     "delimiter": str,
     "decimal": str,
     "header_line": int,
@@ -175,7 +175,9 @@ def column_of(name: str, source: object, line: int | None) -> Column | None:
     return Column(raw, meaning, unit, _factor(kind, unit, f"column {raw!r}", source, line))
 
 
-def _factor(kind: str, unit: str | None, where: str, source: object, line: int | None = None) -> float:
+def _factor(
+    kind: str, unit: str | None, where: str, source: object, line: int | None = None
+) -> float:
     if not kind or unit is None:
         return 1.0
     key = unit.strip().lower()
@@ -240,7 +242,7 @@ def infer_layout(lines: list[str], fmt: LcrFormat | None, source: object) -> Lay
     last = filled[-1]
     widths = [len(_cells(ln, sep)) for ln in filled[-5:]]
     width = max(set(widths), key=widths.count)  # the last row may be cut short
-    first = next(
+    found = next(
         (
             i
             for i, ln in enumerate(head)
@@ -250,15 +252,16 @@ def infer_layout(lines: list[str], fmt: LcrFormat | None, source: object) -> Lay
         ),
         None,
     )
-    if first is None and not _data_line(_cells(last, sep), decimal):
+    if found is None and not _data_line(_cells(last, sep), decimal):
         line = max(i for i, ln in enumerate(head) if ln.strip()) + 2
         raise InputFileError(source, "no data rows", line)
-    if first is None:
+    if found is None:
         raise InputFileError(
             source,
             f"no rows of numbers in the first {HEAD_LINES} lines (last read: {quote(last)}); "
             "describe the file in a [formats.NAME] table and set the sample's lcr_format",
         )
+    first = found
     before = next((i for i in range(first - 1, -1, -1) if lines[i].strip()), None)
     if before is not None and len(_cells(lines[before], sep)) == width:
         cells = _cells(lines[before], sep)

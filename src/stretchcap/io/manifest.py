@@ -23,6 +23,8 @@ from typing import Any
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, read_bytes
+from stretchcap.io.lcr_columns import LcrFormat, lcr_format
+from stretchcap.io.video import is_video
 
 __all__ = ["read_manifest", "parse_manifest", "Campaign", "Design", "Sample", "SCHEMA_VERSION"]
 
@@ -36,6 +38,7 @@ _TOP = {
     "camera": (dict, False, None),
     "designs": (dict, True, None),
     "samples": (list, True, None),
+    "formats": (dict, False, None),
 }
 _CAMERA = {"px_per_mm": (float, True, None)}
 _DESIGN = {
@@ -59,9 +62,19 @@ _SAMPLE = {
     "frame_times": (str, False, None),
     "px_per_mm": (float, False, None),
     "clock_offset_s": (float, False, None),
+    "lcr_interval_s": (float, False, None),
+    "lcr_format": (str, False, None),
 }
 _NON_NEGATIVE = {"electrode_thickness_mm", "tab_length_mm", "transition_length_mm"}
-_POSITIVE = {"length_mm", "width_mm", "thickness_mm", "eps_r", "l0_mm", "px_per_mm"}
+_POSITIVE = {
+    "length_mm",
+    "width_mm",
+    "thickness_mm",
+    "eps_r",
+    "l0_mm",
+    "px_per_mm",
+    "lcr_interval_s",
+}
 VIEWS = ("width", "thickness")
 
 
@@ -86,7 +99,8 @@ class Sample:
 
     ``px_per_mm`` is the sample's own or the campaign camera's (None when neither is given);
     ``clock_offset_s`` is the host-clock time at tensile time 0 [s], None when sync must
-    estimate it.
+    estimate it. ``lcr_interval_s`` [s] times an LCR log without a time column;
+    ``lcr_format`` is the ``[formats.NAME]`` table its ``lcr_format`` key names.
     """
 
     id: str
@@ -99,6 +113,8 @@ class Sample:
     frame_times: Path | None
     px_per_mm: float | None
     clock_offset_s: float | None
+    lcr_interval_s: float | None = None
+    lcr_format: LcrFormat | None = None
 
 
 @dataclass(frozen=True)
@@ -193,11 +209,12 @@ def parse_manifest(
         else {"px_per_mm": None}
     )
     designs = {key: _design(key, value, name, text) for key, value in top["designs"].items()}
+    formats = _formats(top["formats"], name, _line_of(text))
     if not designs:
         raise InputFileError(name, "designs: no design defined")
     samples = [
         _inside(
-            _sample(i, value, designs, camera["px_per_mm"], root, name, text),
+            _sample(i, value, designs, formats, camera["px_per_mm"], root, name, text),
             None if allow_outside else root,
             name,
         )
@@ -295,10 +312,22 @@ def _design(key: str, table: Any, name: str, text: str) -> Design:
     )
 
 
+def _formats(table: Any, name: str, line_of: Callable[[str], int | None]) -> dict[str, LcrFormat]:
+    """The ``[formats.NAME]`` tables (how to read a lab's LCR logs), each checked."""
+    out = {}
+    for key, value in (table or {}).items():
+        try:
+            out[key] = lcr_format(key, value)
+        except StretchcapError as exc:
+            raise InputFileError(name, str(exc), line_of(key)) from None
+    return out
+
+
 def _sample(
     index: int,
     table: Any,
     designs: dict[str, Design],
+    formats: dict[str, LcrFormat],
     camera_px_per_mm: float | None,
     root: Path,
     name: str,
@@ -315,6 +344,12 @@ def _sample(
         raise InputFileError(
             name,
             f"{where}design = {f['design']!r}: no such design (defined: {', '.join(designs)})",
+        )
+    if f["lcr_format"] is not None and f["lcr_format"] not in formats:
+        raise InputFileError(
+            name,
+            f"{where}lcr_format = {f['lcr_format']!r}: no [formats.{f['lcr_format']}] table "
+            f"(defined: {', '.join(formats) or 'none'})",
         )
     if (f["frames"] is None) != (f["frame_times"] is None):
         raise InputFileError(name, f"{where[:-1]} ({f['id']}): frames and frame_times go together")
@@ -333,6 +368,8 @@ def _sample(
         frame_times=resolve("frame_times"),
         px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
         clock_offset_s=f["clock_offset_s"],
+        lcr_interval_s=f["lcr_interval_s"],
+        lcr_format=None if f["lcr_format"] is None else formats[f["lcr_format"]],
     )
 
 
@@ -359,7 +396,7 @@ def _check_files(samples: list[Sample], root: Path, name: str) -> None:
             path = getattr(s, key)
             if path is None:
                 continue
-            exists = path.is_dir() if key == "frames" else path.is_file()
+            exists = (path.is_dir() or is_video(path)) if key == "frames" else path.is_file()
             if not exists:
                 missing.append(f"{s.id}.{key}: {_relative(path, root)}")
     if missing:

@@ -88,11 +88,13 @@ def _process(
     with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
         warnings.simplefilter("always")  # units, say) go into the sample's notes
         tensile, _ = io.read_bluehill(sample.tensile)
-        lcr, lcr_meta = io.read_e4980(sample.lcr)
+        lcr, lcr_meta = io.read_e4980(
+            sample.lcr, fmt=sample.lcr_format, interval_s=sample.lcr_interval_s
+        )
     result.notes.extend(str(w.message) for w in caught)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
-        frame_times, _ = io.read_frame_times(sample.frame_times)
+        frame_times, _ = io.read_frame_times(sample.frame_times, frames=sample.frames)
         _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
         tensile, lcr, frame_times, l0_m=sample.l0, clock_offset_s=sample.clock_offset_s
