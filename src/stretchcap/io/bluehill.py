@@ -19,7 +19,9 @@ glossary                  file names (any of these words, any case)             
 ``cycle``                 Cycle, Cykl, 循环                                       count
 ========================  ====================================================  ==========
 
-A strain in % becomes a fraction. A second column with the same meaning gets ``_2``; columns
+Units come from the unit row, else from the column name (``Extension (mm)``, ``Load [kN]``,
+``Time [ms]``), else from ``units=``, else Bluehill's defaults. A strain in % becomes a
+fraction. A second column with the same meaning gets ``_2``; columns
 that match no entry keep their (lower-cased) name and their values unconverted. Signs are
 kept as written (a compression test's "compressive strain" stays positive in compression).
 """
@@ -220,8 +222,13 @@ def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
 
 
 def _delimiter(lines: list[str]) -> str:
-    """The delimiter that occurs most often outside quotes."""
+    """TAB or ``;`` where each of the last lines read has one outside quotes (a ``,`` there
+    is a decimal comma), else the delimiter that occurs most often outside quotes."""
     bare = re.sub(r'"[^"\n]*"', "", "\n".join(lines))
+    last = [ln for ln in bare.split("\n") if ln.strip()][-5:]
+    for sep in ("\t", ";"):
+        if last and all(sep in ln for ln in last):
+            return sep
     return max((";", ",", "\t"), key=bare.count)
 
 
@@ -267,7 +274,8 @@ def _units(
     name: str,
     unit_line: int,
 ) -> dict[str, str]:
-    """Unit of each column: the unit row, else ``given``, else the default (with a warning)."""
+    """Unit of each column: the unit row, else the column name's, else ``given``, else the
+    default (with a warning)."""
     given = dict(given or {})
     out: dict[str, str] = {}
     assumed = []
@@ -282,6 +290,8 @@ def _units(
                     f"{target}: the unit row says {unit!r}, units= says {option!r}",
                     unit_line,
                 )
+        elif (stated := _header_unit(col)) is not None:
+            unit = stated
         elif option is not None:
             unit = option
         else:
@@ -296,6 +306,15 @@ def _units(
             stacklevel=3,
         )
     return out
+
+
+_HEADER_UNIT = re.compile(r"[\[(]([^\])]*)[\])]\s*$")
+
+
+def _header_unit(column: str) -> str | None:
+    """The unit a column name states (``Extension (mm)``, ``Load [kN]``), else None."""
+    m = _HEADER_UNIT.search(column)
+    return m.group(1).strip() if m else None
 
 
 def _results(

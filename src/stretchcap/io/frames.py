@@ -226,7 +226,7 @@ def frame_paths(items: Iterable[str | os.PathLike]) -> list[Path]:
         path = Path(item)
         if path.is_dir() or is_video(path):
             out.extend(scan_folder(path))
-        elif path.exists():
+        elif path.exists() or video_member(path) is not None:
             out.append(path)
         else:
             raise InputFileError(path, "frame not found (no such file)")
