@@ -158,11 +158,12 @@ def parse_e4980(
     interval = interval_s or (fmt.interval_s if fmt else None) or _file_interval(lines, layout)
     origin = fmt.time_origin_s if fmt else 0.0
     named = bool(fmt and isinstance(fmt.columns, list))
+    end = "\n" if text.endswith(("\n", "\r")) else ""  # a last line without one may be cut
     if not named and (layout.header is None or _titled_records(layout.names)):
-        body = "\n".join(lines[layout.first_data :])
+        body = "\n".join(lines[layout.first_data :]) + end
         return _records(body, name, function.upper(), layout, interval, origin)
     columns = _table_columns(layout, fmt, function.upper(), name)
-    return _table(lines, name, layout, columns, interval, origin)
+    return _table(lines, end, name, layout, columns, interval, origin)
 
 
 def _titled_records(names: list[str]) -> bool:
@@ -336,6 +337,7 @@ def _cannot_tell(name: str, layout: Layout, what: str, key: str = "lcr_format") 
 
 def _table(
     lines: list[str],
+    end: str,
     name: str,
     layout: Layout,
     columns: list[Column],
@@ -345,7 +347,7 @@ def _table(
     first = layout.first_data
     keys = [f"c{j}" for j in range(len(columns))]
     times = [k for k, c in zip(keys, columns, strict=True) if c.meaning in ("time", "timestamp")]
-    body = "\n".join(lines[first:]).encode("utf-8")
+    body = ("\n".join(lines[first:]) + end).encode("utf-8")
     clock = bool(times) and not _numeric_cell(lines[first], layout, keys.index(times[0]))
     df = numeric_body(
         body,

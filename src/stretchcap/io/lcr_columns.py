@@ -36,7 +36,10 @@ _QUANTITIES: dict[str, tuple[str, str]] = {
     **{w: ("rs", "resistance") for w in ("rs", "rser", "rseries", "esr")},
     **{w: ("r", "resistance") for w in ("r", "resistance")},
     **{w: ("status", "ratio") for w in ("status", "stat")},
-    **{w: ("time", "time") for w in ("time", "t", "elapsed", "elapsedtime", "reltime")},
+    **{
+        w: ("time", "time")
+        for w in ("time", "t", "elapsed", "elapsedtime", "reltime", "zeit", "czas")
+    },
     **{w: ("timestamp", "time") for w in ("timestamp", "datetime", "date", "clock")},
     **{
         w: ("ignore", "")
