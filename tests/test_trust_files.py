@@ -61,7 +61,7 @@ def test_results_older_versions_read(tmp_path, version):
 
 @pytest.mark.parametrize(
     ("version", "match"),
-    [(3, "newer stretchcap"), ("2", "integer"), (2.0, "integer"), (True, "integer"), (0, "1 to")],
+    [(4, "newer stretchcap"), ("2", "integer"), (2.0, "integer"), (True, "integer"), (0, "1 to")],
 )
 def test_results_bad_versions(tmp_path, version, match):
     path = tmp_path / "results.json"
