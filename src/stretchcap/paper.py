@@ -337,3 +337,16 @@ GAUGE_ERF_ROWS = 64
 """Rows on which the gauge fits the blurred-step model (Eq. 1 of ``imaging``) when that fit
 only serves the frame's uncertainty (ours: 64 evenly spaced rows; the medians of blur,
 residual and the estimator difference it feeds are stable well below that)."""
+
+# ---------------------------------------------------------------------------------------------
+
+# ---------------------------------------------------------------------------------------------
+# Real labs' LCR logs (issue 11, readers)
+
+LCR_UNITLESS_FARAD_BELOW = 1e-6
+"""A capacitance column without a unit whose median magnitude is below this is read in F
+(ours: a 1 µF strain sensor does not exist; the paper's sensors are about 5e-11 F)."""
+
+LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
+"""... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
+two bounds the unit cannot be told and the reader asks for it)."""
