@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -51,3 +52,15 @@ def safe_file_name(name: str, max_length: int = 100) -> str:
 
     out = re.sub(r"[^A-Za-z0-9._\-#+()]", "_", name)[:max_length].lstrip(".")
     return out or "_"
+
+
+def html_table(title: str, frame: Any, lines: Sequence[str] = ()) -> str:
+    """A notebook's view of a result: an escaped title, a few lines, the table as HTML.
+
+    ``frame`` is a :class:`pandas.DataFrame`; every string is escaped (names are data).
+    """
+    import html
+
+    head = f"<p><strong>{html.escape(title)}</strong></p>"
+    body = "".join(f"<p>{html.escape(line)}</p>" for line in lines)
+    return head + body + frame.to_html(float_format=lambda v: f"{v:.6g}", escape=True)

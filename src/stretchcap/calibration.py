@@ -286,6 +286,34 @@ class CalibratedModel:
 
         return predict(strain, self.model, c0=self.c0, **self.parameters)
 
+    def to_dataframe(self, points: int = 16) -> Any:
+        """The calibrated curve on ``points`` strains over its valid range, as a
+        :class:`pandas.DataFrame`: ``strain`` [-], ``capacitance_f`` [F] and the strain read
+        back with its band (``strain_lower``, ``strain_upper``) [-]."""
+        import pandas as pd
+
+        strain = np.linspace(*self.strain_range, points)
+        c = np.asarray(self.predict(strain), float)
+        reading = self.strain(c)
+        return pd.DataFrame(
+            {
+                "strain": strain,
+                "capacitance_f": c,
+                "strain_lower": reading.lower,
+                "strain_upper": reading.upper,
+            }
+        )
+
+    def _repr_html_(self) -> str:
+        from stretchcap._output import html_table
+
+        lo, hi = self.strain_range
+        lines = [
+            f"model {self.model}, C0 = {self.c0 * 1e12:.4g} pF, valid {lo:.3g} to {hi:.3g} strain",
+            f"branches: {', '.join(self.branches)}" if self.branches else "one branch",
+        ]
+        return html_table(f"calibrated model of {self.design}", self.to_dataframe(), lines)
+
     def exact_strain(self, capacitance: Any) -> Any:
         """Strain [-] at ``capacitance`` [F] by the model itself, NaN where none gives it."""
         return _inverse(capacitance, self.model, self.c0, self.parameters)

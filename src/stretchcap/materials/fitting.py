@@ -92,6 +92,31 @@ class FitResult:
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    def to_dataframe(self) -> Any:
+        """The fitted parameters as a :class:`pandas.DataFrame`: ``value`` and ``stderr``
+        in SI (moduli [Pa]), one row per parameter."""
+        import pandas as pd
+
+        names = list(self.parameters)
+        return pd.DataFrame(
+            {
+                "value": [self.parameters[k] for k in names],
+                "stderr": [self.stderr.get(k, float("nan")) for k in names],
+            },
+            index=pd.Index(names, name="parameter"),
+        )
+
+    def _repr_html_(self) -> str:
+        from stretchcap._output import html_table
+
+        error = self.median_relative_error
+        text = error if isinstance(error, dict) else {"": error}
+        lines = [
+            "median relative error: " + ", ".join(f"{k} {v:.2%}".strip() for k, v in text.items()),
+            f"stable: {self.stable}; flags: {', '.join(self.flags) or 'none'}",
+        ]
+        return html_table(f"{self.model} fit ({', '.join(self.modes)})", self.to_dataframe(), lines)
+
 
 @dataclass(frozen=True)
 class _Block:

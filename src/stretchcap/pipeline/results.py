@@ -417,3 +417,33 @@ class CampaignResult:
     summaries: dict[str, DesignSummary]
     samples: list[SampleResult]
     out: Path | None = None
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The per-design summary, one row per design (the CLI's table, as numbers).
+
+        Columns: ``n``, ``nu_w``, ``nu_t`` (the Hencky fits as text), ``source`` (the
+        ratios' machine value), ``gauge_factor``, ``max_strain``, and for each model
+        ``<model> C error`` and ``<model> strain error`` at the largest strain (fractions).
+        """
+        from stretchcap.pipeline.table import iter_design_table
+
+        rows = []
+        for r in iter_design_table(self):
+            row = {k: r[k] for k in ("design", "n", "nu_w", "nu_t", "gauge_factor", "max_strain")}
+            row["source"] = r["source_value"]
+            for model, e in r["models"].items():
+                row[f"{model} C error"] = e.get("capacitance_error_at_max")
+                row[f"{model} strain error"] = e.get("strain_error_at_max")
+            rows.append(row)
+        return pd.DataFrame(rows).set_index("design")
+
+    def _repr_html_(self) -> str:
+        from stretchcap._output import html_table
+
+        excluded = [s.id for s in self.samples if not s.ok]
+        lines = [f"{len(self.samples)} samples, {len(self.summaries)} designs"]
+        if excluded:
+            lines.append("excluded: " + ", ".join(excluded))
+        if self.out is not None:
+            lines.append(f"written to {self.out}")
+        return html_table("stretchcap analysis", self.to_dataframe(), lines)
