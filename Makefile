@@ -46,7 +46,7 @@ docs: $(STAMP)
 		katex@$$($(BIN)/python -c "import sphinxcontrib.katex as k; print(k.katex_version)")
 	$(BIN)/sphinx-build -E -W --keep-going -q -b html -d build/docs-doctrees docs build/site
 
-bench: $(STAMP)
+bench: $(STAMP)  # every benchmark to the end, one table of ratios; exit 1 if one failed
 	$(BIN)/python benchmarks/run.py
 
 clean:

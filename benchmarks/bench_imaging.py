@@ -7,7 +7,7 @@ linked under many names); then, in the same run and each in a fresh subprocess:
 - ``stretchcap.cli.main(["measure", "width", FOLDER, ...])`` with 1 and 2 workers,
 
 for 100 8-bit PNG and 100 16-bit TIFF frames; and the peak resident memory
-(``ru_maxrss`` of the largest process) of the command over 1000 frames. Goals (issue 4):
+(psutil samples of the sum over the command's process and all its workers) over 1000 frames. Goals (issue 4):
 command ≤ 1.5 × the decode time, peak memory ≤ 300 MB.
 
 Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_MEMORY]``.
@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from _harness import record, run_process
 
 SHAPE = (2048, 2448)  # rows × columns: the paper's camera
 PX_PER_MM = 12.0
@@ -74,16 +74,9 @@ def folder(root: Path, name: str, suffix: str, bits: int, n: int) -> Path:
 
 
 def run(code: str, *args: str) -> tuple[float, float]:
-    """Wall time [s] of a fresh interpreter running ``code``, and the peak RSS [MB] of the
-    largest process among it and its children (``os.wait4``; Linux reports kB)."""
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-c", code, *args])
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - t0
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        raise RuntimeError(f"benchmark subprocess failed with exit code {proc.returncode}")
-    return wall, usage.ru_maxrss / 1024.0
+    """Wall time [s] of a fresh interpreter running ``code``, and the peak resident memory
+    [MB] of its whole process tree (the command and its worker processes, summed)."""
+    return run_process([sys.executable, "-c", code, *args])
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -107,12 +100,14 @@ def main(argv: list[str] | None = None) -> None:
                     f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
                     f" = {wall / decode:.2f} × decode (goal ≤ 1.5), {peak:.0f} MB"
                 )
+                record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
         many = str(folder(root, "many", ".png", 8, n_mem))
         wall, peak = run(measure, many, "2", csv)
         print(
-            f"  {n_mem} PNG frames, workers=2: {wall:.1f} s, peak RSS of the largest process "
+            f"  {n_mem} PNG frames, workers=2: {wall:.1f} s, peak memory of the process tree "
             f"{peak:.0f} MB (goal ≤ 300 MB)"
         )
+        record(f"imaging: {n_mem} frames, tree memory / 300 MB", peak / 300.0, 1.0)
 
 
 if __name__ == "__main__":

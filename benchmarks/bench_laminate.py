@@ -14,6 +14,7 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
+from _harness import optional, record
 from stretchcap.laminate import solve, standard_stack
 
 
@@ -42,7 +43,8 @@ def _baseline(stack, strain):
     return np.array(out)
 
 
-def main() -> None:
+def _curve():
+    """The laminate curve against the point-by-point baseline; returns (stack, its time)."""
     stack = standard_stack()
     strain = np.linspace(0, 1.5, 31)
     result, t_lam = _timed(lambda: solve(stack, strain), repeat=20)
@@ -52,11 +54,23 @@ def main() -> None:
         f"{t_base * 1e3:.1f} ms; speed-up x{t_base / t_lam:.0f}; "
         f"max |dλ_w| {np.max(np.abs(lw_base - result.stretch_width)):.1e}"
     )
-    try:
-        from stretchcap.fem import fem_strip, free_edge_difference
-    except ImportError:  # pragma: no cover
-        print("felupe not installed: FE part skipped")
+    record("laminate: 31-point curve / scipy minimize", t_lam / t_base)
+    return stack, t_lam
+
+
+def quick() -> None:
+    """The laminate curve; the FE part only says whether it could run."""
+    _curve()
+    if optional("felupe", "laminate: FE validation") is not None:
+        print("   FE validation: not part of --quick")
+
+
+def main() -> None:
+    stack, t_lam = _curve()
+    if optional("felupe", "laminate: FE validation") is None:
         return
+    from stretchcap.fem import fem_strip, free_edge_difference
+
     steps = [0.5, 1.0, 1.5]
     for label, length, width, mesh in [
         ("standard 100x10 mm, 3D strip", 100e-3, 10e-3, {"n_width": 8, "n_layer": 2}),

@@ -27,7 +27,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
@@ -36,9 +35,7 @@ from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io._common import numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import SCHEMA_VERSION
-from stretchcap.io.readings import read_readings
 from stretchcap.poisson import PoissonCurve
-from stretchcap.stats import bootstrap
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -361,6 +358,8 @@ def strain_from_model_file(
     model = CalibratedModel.from_json(model_file)
     columns: dict[str, Any] = {}
     if readings_csv is not None:
+        from stretchcap.io.readings import read_readings  # pandas: only for a CSV
+
         time_s, c = read_readings(readings_csv)
         if time_s is not None:
             columns["time_s"] = time_s
@@ -551,6 +550,10 @@ def _bootstrap(
     """
     if n_boot == 0:
         return np.empty((0, coef.size))
+    import pandas as pd
+
+    from stretchcap.stats import bootstrap  # SciPy: only when calibrating
+
     labels = None if groups is None else pd.factorize(np.asarray(groups).ravel())[0]
     if labels is not None and labels.size != y.size:
         raise StretchcapError(f"groups has {labels.size} labels for {y.size} readings")

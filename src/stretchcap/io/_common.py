@@ -12,10 +12,12 @@ import re
 import unicodedata
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path stays light
+    import pandas as pd
 
 from stretchcap.errors import InputFileError
 
@@ -189,6 +191,8 @@ def numeric_body(
 
     ``first_line`` is the 1-based line in the file of the first row of ``source``.
     """
+    import pandas as pd
+
     try:
         df = pd.read_csv(
             io.BytesIO(source),
@@ -222,6 +226,8 @@ def numeric_body(
 
 
 def _first_non_numeric(col: pd.Series) -> int:
+    import pandas as pd
+
     as_num = pd.to_numeric(col, errors="coerce")
     bad = np.flatnonzero(as_num.isna().to_numpy() & col.notna().to_numpy())
     return int(bad[0]) if bad.size else 0
@@ -314,6 +320,8 @@ def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
     ...; ``attrs["first_data_line"]`` is the file line of the first row. Refuses an empty
     table. Cells stay text: :func:`numeric_column` turns a column into numbers.
     """
+    import pandas as pd
+
     text = read_text(path, "utf-8-sig")
     first = text.lstrip().split("\n", 1)[0]
     headerless = bool(first) and all(_is_number(c) for c in first.split(","))
@@ -340,6 +348,8 @@ def numeric_column(
     A non-numeric or infinite cell (and a blank one unless ``blank_is_nan``) raises
     InputFileError naming its line and value.
     """
+    import pandas as pd
+
     raw = table[col]
     values = pd.to_numeric(raw.str.strip(), errors="coerce").to_numpy(float)
     blank = raw.isna().to_numpy() | (raw.str.strip() == "").to_numpy()
