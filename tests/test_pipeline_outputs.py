@@ -1,5 +1,7 @@
 """stretchcap.pipeline.outputs: the atomic folder writer and the files' units."""
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -41,3 +43,33 @@ def test_file_tables_speak_pf_and_mm_in_the_same_column_order():
         pytest.approx([40.0, 39.0, 41.0], rel=1e-12)
     )
     assert "dimension_m" in result.poisson.columns  # the record itself stays SI
+
+
+def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
+    """Issue 13 item 2: an unchanged rerun (``--force`` into the same folder) takes every
+    figure from the earlier run's ``figures/.cache.json`` and never imports matplotlib
+    (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from stretchcap.pipeline import analyze
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=2, frame_scale=0.5)
+    out = tmp_path / "out"
+    analyze(lab, out)
+    before = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
+    code = (
+        "import sys, json\nfrom stretchcap.pipeline import analyze\n"
+        f"analyze({str(lab)!r}, {str(out)!r}, force=True)\n"
+        "print(json.dumps('matplotlib' in sys.modules))"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    proc = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    assert json.loads(proc.stdout) is False
+    after = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
+    assert after == before and ".cache.json" in after

@@ -24,16 +24,16 @@ import base64
 import html
 import io
 import json
+import shutil
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
 from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.figure_cache import FIGURE_CACHE, cached_keys, figure_key
 from stretchcap.pipeline.results import (
     EMPIRICAL,
     ISOTROPIC,
@@ -45,6 +45,10 @@ from stretchcap.pipeline.results import (
     TRANSITION_CORRECTED,
 )
 from stretchcap.pipeline.table import fit_text, number_text
+
+if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn: a cached rerun skips it
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = [
     "figure_1c",
@@ -106,6 +110,8 @@ def _campaign(results: Mapping[str, Any]) -> str:
 
 
 def _new_figure(paper_figure: str, results: Mapping[str, Any], ncols: int = 1) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(_PANEL[0] * (0.75 if ncols > 1 else 1) * ncols, _PANEL[1]))
     fig.set_layout_engine("constrained")
     fig.suptitle(
@@ -515,8 +521,19 @@ def write_figures(
     poisson_mean: pd.DataFrame | None = None,
     capacitance: pd.DataFrame | None = None,
     models: pd.DataFrame | None = None,
+    previous: str | Path | None = None,
 ) -> dict[str, tuple[Path, Path]]:
     """Write every figure as ``<name>.png`` (120 dpi) and ``<name>.svg`` into ``figures_dir``.
+
+    Parameters
+    ----------
+    figures_dir : path
+    results, poisson, poisson_mean, capacitance, models
+        What the figures show (:func:`make_figures`).
+    previous : path, optional
+        The figures folder of an earlier run: a figure whose :func:`figure_key` matches its
+        ``.cache.json`` entry is copied from there instead of drawn (matplotlib is then not
+        imported at all). ``figures_dir/.cache.json`` records the keys of this run.
 
     Returns
     -------
@@ -525,13 +542,26 @@ def write_figures(
     """
     out = Path(figures_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {}
-    for name, fig in make_figures(results, poisson, poisson_mean, capacitance, models).items():
+    old = None if previous is None else Path(previous)
+    cached = cached_keys(old)
+    tables = (poisson, poisson_mean, capacitance, models)
+    paths, keys = {}, {}
+    for name, draw in FIGURES.items():
+        keys[name] = figure_key(name, PNG_DPI, results, *tables)
         png, svg = out / f"{name}.png", out / f"{name}.svg"
+        paths[name] = (png, svg)
+        if old is not None and cached.get(name) == keys[name]:
+            try:
+                shutil.copyfile(old / png.name, png)
+                shutil.copyfile(old / svg.name, svg)
+                continue
+            except OSError:  # a file of the earlier run is gone: draw it again
+                pass
+        fig = draw(results, *tables)
         fig.savefig(png, dpi=PNG_DPI)
         fig.set_layout_engine("none")  # keep the layout the PNG computed: half the time
         fig.savefig(svg)
-        paths[name] = (png, svg)
+    (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
     return paths
 
 
@@ -668,7 +698,7 @@ def _settings_table(settings: Mapping[str, Any] | None) -> str:
 
 
 def _png_bytes(figure: Figure | Path | str | tuple[Any, ...]) -> bytes:
-    if isinstance(figure, Figure):
+    if hasattr(figure, "savefig"):  # a matplotlib Figure (not imported for a path)
         buf = io.BytesIO()
         figure.savefig(buf, format="png", dpi=PNG_DPI)
         return buf.getvalue()

@@ -181,7 +181,7 @@ def write_campaign(
         The per-sample results to cache (as the runner made them, before the campaign's
         own checks); ``result.samples`` when omitted.
     """
-    from stretchcap import report  # matplotlib, only when writing
+    from stretchcap import report  # matplotlib only for figures drawn (not cached)
 
     out = out.resolve()
     tables = file_tables(result)
@@ -194,7 +194,8 @@ def write_campaign(
         _write_models(result, campaign, tmp)
         t = tables
         four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
-        figures = report.write_figures(tmp / "figures", result.results, *four)
+        previous = out / "figures" if force and (out / "figures").is_dir() else None
+        figures = report.write_figures(tmp / "figures", result.results, *four, previous=previous)
         report.write_report(tmp / "report.html", result.results, *four, figures)
     result.out = out
 
