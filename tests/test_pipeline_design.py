@@ -49,3 +49,30 @@ def test_predict_within_domain_is_nan_past_a_pole():
     params = {"model": "linear-elastic", "nu_w": 0.3, "nu_t": 0.5}
     c = predict_within_domain(strain, 50e-12, params)
     assert c[0] == pytest.approx(50e-12, rel=1e-12) and np.isfinite(c[1]) and np.isnan(c[2])
+
+
+def test_summed_moments_fit_equals_pooled_fit_with_repeats():
+    """The bootstrap's per-sample moments (issue 13): the fit of a resample with repeated
+    samples equals numpy's polyfit and fit_polynomial of the pooled points, to 1e-10
+    relative (rounding), covariance included."""
+    import numpy as np
+
+    from stretchcap.stats import fit_moments, fit_polynomial, polynomial_moments
+
+    rng = np.random.default_rng(3)
+    samples = []
+    for k in range(4):
+        x = np.sort(rng.uniform(0, 1.5, 30 + k))
+        y = 0.3 + 0.06 * x + rng.normal(0, 0.01, x.size)
+        y[k] = np.nan  # dropped, as PoissonCurve.fit drops them
+        samples.append((x, y))
+    pick = [0, 2, 2, 3]
+    moments = [polynomial_moments(*samples[i], 1) for i in pick]
+    ok = [np.isfinite(samples[i][1]) for i in pick]
+    x = np.concatenate([samples[i][0][m] for i, m in zip(pick, ok, strict=True)])
+    y = np.concatenate([samples[i][1][m] for i, m in zip(pick, ok, strict=True)])
+    fit = fit_moments(moments)
+    np.testing.assert_allclose(fit.coefficients, np.polynomial.polynomial.polyfit(x, y, 1), 1e-10)
+    ref = fit_polynomial(x, y, 1)
+    np.testing.assert_allclose(fit.covariance, ref.covariance, rtol=1e-8)
+    assert (fit.n, fit.dof) == (ref.n, ref.dof)

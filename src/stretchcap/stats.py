@@ -34,7 +34,15 @@ from stretchcap.errors import StretchcapError
 #: A scalar, ndarray or Series; functions return the type they are given.
 Numeric = float | np.ndarray | pd.Series
 
-__all__ = ["LinearFit", "fit_polynomial", "BootstrapResult", "bootstrap"]
+__all__ = [
+    "LinearFit",
+    "fit_polynomial",
+    "Moments",
+    "polynomial_moments",
+    "fit_moments",
+    "BootstrapResult",
+    "bootstrap",
+]
 
 
 @dataclass(frozen=True)
@@ -159,6 +167,74 @@ def fit_polynomial(
     r_inv = np.linalg.inv(r)
     cov = s2 * (r_inv @ r_inv.T)
     return LinearFit(coef, cov, s2, dof, x.size)
+
+
+@dataclass(frozen=True)
+class Moments:
+    """Sufficient statistics of an unweighted least-squares polynomial fit of one point set.
+
+    The fit of several point sets pooled is the fit of their summed moments
+    (:func:`fit_moments`), so a bootstrap over samples refits a resample in O(samples)
+    instead of re-pooling every point (O(points)).
+
+    Attributes
+    ----------
+    vtv : numpy.ndarray
+        VᵀV, V the Vandermonde matrix (constant first), shape (d + 1, d + 1).
+    vty : numpy.ndarray
+        Vᵀy, shape (d + 1,).
+    yty : float
+        yᵀy.
+    n : int
+        Number of points.
+    x_min, x_max : float
+        Range of x (NaN for no points).
+    """
+
+    vtv: np.ndarray
+    vty: np.ndarray
+    yty: float
+    n: int
+    x_min: float
+    x_max: float
+
+
+def polynomial_moments(x: ArrayLike, y: ArrayLike, degree: int = 1) -> Moments:
+    """The :class:`Moments` of the finite (x, y) pairs for a fit of ``degree``."""
+    xs = np.asarray(x, dtype=float).ravel()
+    ys = np.asarray(y, dtype=float).ravel()
+    if xs.shape != ys.shape:
+        raise StretchcapError(f"x, y: lengths {xs.size}, {ys.size} differ")
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    xs, ys = xs[ok], ys[ok]
+    v = np.vander(xs, int(degree) + 1, increasing=True)
+    lo, hi = (float(xs.min()), float(xs.max())) if xs.size else (np.nan, np.nan)
+    return Moments(v.T @ v, v.T @ ys, float(ys @ ys), int(xs.size), lo, hi)
+
+
+def fit_moments(parts: Sequence[Moments]) -> LinearFit:
+    """The least-squares fit of the pooled points behind ``parts`` (repeats count again):
+    the same coefficients as :func:`fit_polynomial` of the pooled points (to rounding), the
+    covariance s²(VᵀV)⁻¹ from the summed moments.
+
+    Raises
+    ------
+    StretchcapError
+        Fewer than d + 2 points, or too few distinct x values.
+    """
+    vtv = np.sum([m.vtv for m in parts], axis=0)
+    vty = np.sum([m.vty for m in parts], axis=0)
+    yty = float(sum(m.yty for m in parts))
+    n = int(sum(m.n for m in parts))
+    p = vty.size
+    if n < p + 1:
+        raise StretchcapError(f"degree {p - 1}: needs at least {p + 1} points, got {n}")
+    if np.linalg.matrix_rank(vtv) < p:
+        raise StretchcapError(f"degree {p - 1}: x has too few distinct values for the fit")
+    coef = np.linalg.solve(vtv, vty)
+    dof = n - p
+    s2 = max(float(yty - 2.0 * coef @ vty + coef @ vtv @ coef), 0.0) / dof
+    return LinearFit(coef, s2 * np.linalg.inv(vtv), s2, dof, n)
 
 
 @dataclass(frozen=True)

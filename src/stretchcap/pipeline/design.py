@@ -44,7 +44,7 @@ from stretchcap.pipeline.results import (
 )
 from stretchcap.pipeline.sample import design_geometry
 from stretchcap.poisson import PoissonCurve, average_samples, rule_of_mixtures
-from stretchcap.stats import bootstrap
+from stretchcap.stats import Moments, bootstrap, fit_moments, polynomial_moments
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design
@@ -98,7 +98,7 @@ class _Ratios:
     source: RatioSource
     model_params: dict[str, Params]  # curve name → model
     banded: str  # the curve that gets the bootstrap band
-    resample: Callable[[Sequence[SampleResult]], Params | None]  # the banded model of a resample
+    resample: Callable[[Sequence[_SampleMoments]], Params | None]  # a resample's banded model
 
 
 # ---------------------------------------------------------------------------------------------
@@ -121,6 +121,53 @@ def _fit_nu(results: Sequence[SampleResult], view: str, definition: str) -> Pois
     if x.size < 3:
         return None
     return PoissonCurve.fit(x, y, degree=1, definition=definition)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class _SampleMoments:
+    """One sample as the bootstrap refits it: the least-squares moments of its Hencky ν
+    points (of its view) and of its capacitance points inside the fit range. A resample's
+    pooled fits are sums of these (O(samples) per draw; the fits equal re-pooling every
+    point to rounding)."""
+
+    view: str | None
+    nu: Moments | None
+    nu_points: int
+    capacitance: Moments
+
+
+def _sample_moments(r: SampleResult, fit_range: tuple[float, float]) -> _SampleMoments:
+    arrays = r.arrays
+    nu = arrays.get("nu_hencky")
+    x, c = arrays["capacitance"]
+    inside = (x >= fit_range[0]) & (x <= fit_range[1])
+    return _SampleMoments(
+        r.view,
+        None if nu is None else polynomial_moments(nu[0], nu[1], 1),
+        0 if nu is None else int(nu.shape[1]),
+        polynomial_moments(x[inside], c[inside], 1),
+    )
+
+
+def _resampled_nu(pick: Sequence[_SampleMoments], view: str) -> PoissonCurve | None:
+    """The Hencky ν fit of a resample's samples of ``view`` (as :func:`_fit_nu` pools)."""
+    parts = [m for m in pick if m.view == view and m.nu is not None]
+    if sum(m.nu_points for m in parts) < 3:
+        return None
+    moments = [m.nu for m in parts if m.nu is not None]
+    n = sum(m.n for m in moments)
+    if n < 3:
+        raise StretchcapError(f"a degree-1 fit of nu needs at least 3 finite points, got {n}")
+    fit = fit_moments(moments)
+    lo = min(m.x_min for m in moments if m.n)
+    hi = max(m.x_max for m in moments if m.n)
+    return PoissonCurve(
+        tuple(float(c) for c in fit.coefficients),
+        covariance=fit.covariance,
+        definition="hencky",
+        strain_range=(lo, hi),
+        n=n,
+    )
 
 
 def _pooled_capacitance(results: Sequence[SampleResult]) -> tuple[np.ndarray, np.ndarray]:
@@ -229,8 +276,8 @@ def _measured_ratios(
     }
     has_w, has_t = "nu_w" in fits, "nu_t" in fits
 
-    def resample(pick: Sequence[SampleResult]) -> Params | None:
-        w, t = _fit_nu(pick, "width", "hencky"), _fit_nu(pick, "thickness", "hencky")
+    def resample(pick: Sequence[_SampleMoments]) -> Params | None:
+        w, t = _resampled_nu(pick, "width"), _resampled_nu(pick, "thickness")
         if (w is not None) != has_w or (t is not None) != has_t:
             return None  # a resample without a view the design has
         w, t, _ = _both_ratios(w, t, k_default)
@@ -362,13 +409,12 @@ def _band(
     replacement (each resample refits ν and C0), and the parameters of every kept draw."""
     draws: list[dict[str, Any]] = []
 
-    def statistic(pick: Sequence[SampleResult]) -> np.ndarray | None:
+    def statistic(pick: Sequence[_SampleMoments]) -> np.ndarray | None:
         params = ratios.resample(pick)
         if params is None:
             return None
-        x, y = _pooled_capacitance(pick)
         try:
-            c0 = linear_capacitance_fit(x, y, settings.fit_range).c0
+            c0 = fit_moments([m.capacitance for m in pick]).intercept
             curve = predict_within_domain(strain, c0, params)
         except StretchcapError:
             return None
@@ -376,7 +422,7 @@ def _band(
         return curve
 
     boot = bootstrap(
-        list(results),
+        [_sample_moments(r, settings.fit_range) for r in results],
         statistic,
         settings.bootstrap,
         rng=settings.seed,
