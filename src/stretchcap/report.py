@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.figure_cache import FIGURE_CACHE, cached_keys, figure_key
+from stretchcap.pipeline.figure_cache import FIGURE_CACHE, cached_keys, figure_keys
 from stretchcap.pipeline.results import (
     EMPIRICAL,
     ISOTROPIC,
@@ -531,7 +531,7 @@ def write_figures(
     results, poisson, poisson_mean, capacitance, models
         What the figures show (:func:`make_figures`).
     previous : path, optional
-        The figures folder of an earlier run: a figure whose :func:`figure_key` matches its
+        The figures folder of an earlier run: a figure whose :func:`~stretchcap.pipeline.figure_cache.figure_keys` matches its
         ``.cache.json`` entry is copied from there instead of drawn (matplotlib is then not
         imported at all). ``figures_dir/.cache.json`` records the keys of this run.
 
@@ -545,9 +545,9 @@ def write_figures(
     old = None if previous is None else Path(previous)
     cached = cached_keys(old)
     tables = (poisson, poisson_mean, capacitance, models)
-    paths, keys = {}, {}
+    paths = {}
+    keys = figure_keys(FIGURES, PNG_DPI, results, *tables)
     for name, draw in FIGURES.items():
-        keys[name] = figure_key(name, PNG_DPI, results, *tables)
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
         if old is not None and cached.get(name) == keys[name]:

@@ -40,6 +40,7 @@ __all__ = [
     "Moments",
     "polynomial_moments",
     "fit_moments",
+    "fit_summed",
     "BootstrapResult",
     "bootstrap",
 ]
@@ -222,19 +223,31 @@ def fit_moments(parts: Sequence[Moments]) -> LinearFit:
     StretchcapError
         Fewer than d + 2 points, or too few distinct x values.
     """
-    vtv = np.sum([m.vtv for m in parts], axis=0)
-    vty = np.sum([m.vty for m in parts], axis=0)
-    yty = float(sum(m.yty for m in parts))
-    n = int(sum(m.n for m in parts))
+    return fit_summed(
+        np.sum([m.vtv for m in parts], axis=0),
+        np.sum([m.vty for m in parts], axis=0),
+        float(sum(m.yty for m in parts)),
+        int(sum(m.n for m in parts)),
+    )
+
+
+def fit_summed(vtv: np.ndarray, vty: np.ndarray, yty: float, n: int) -> LinearFit:
+    """:func:`fit_moments` of moments already summed (VᵀV, Vᵀy, yᵀy, number of points)."""
     p = vty.size
     if n < p + 1:
         raise StretchcapError(f"degree {p - 1}: needs at least {p + 1} points, got {n}")
-    if np.linalg.matrix_rank(vtv) < p:
+    scale = np.sqrt(np.diag(vtv))
+    # rank test on the scaled normal matrix: too few distinct x values make it singular
+    if not np.all(scale > 0) or np.linalg.det(vtv / np.outer(scale, scale)) < _SINGULAR:
         raise StretchcapError(f"degree {p - 1}: x has too few distinct values for the fit")
-    coef = np.linalg.solve(vtv, vty)
+    inv = np.linalg.inv(vtv)
+    coef = inv @ vty
     dof = n - p
     s2 = max(float(yty - 2.0 * coef @ vty + coef @ vtv @ coef), 0.0) / dof
-    return LinearFit(coef, s2 * np.linalg.inv(vtv), s2, dof, n)
+    return LinearFit(coef, s2 * inv, s2, dof, n)
+
+
+_SINGULAR = 1e-12  # ours: determinant of the scaled VᵀV below which x is degenerate
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ from stretchcap.pipeline.results import (
 )
 from stretchcap.pipeline.sample import design_geometry
 from stretchcap.poisson import PoissonCurve, average_samples, rule_of_mixtures
-from stretchcap.stats import Moments, bootstrap, fit_moments, polynomial_moments
+from stretchcap.stats import LinearFit, Moments, bootstrap, fit_summed, polynomial_moments
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design
@@ -98,7 +98,8 @@ class _Ratios:
     source: RatioSource
     model_params: dict[str, Params]  # curve name → model
     banded: str  # the curve that gets the bootstrap band
-    resample: Callable[[Sequence[_SampleMoments]], Params | None]  # a resample's banded model
+    # the banded model of a resample: (the design's samples, the indices drawn)
+    resample: Callable[[Sequence[SampleResult], np.ndarray], Params | None]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -123,49 +124,69 @@ def _fit_nu(results: Sequence[SampleResult], view: str, definition: str) -> Pois
     return PoissonCurve.fit(x, y, degree=1, definition=definition)  # type: ignore[arg-type]
 
 
-@dataclass(frozen=True)
-class _SampleMoments:
-    """One sample as the bootstrap refits it: the least-squares moments of its Hencky ν
-    points (of its view) and of its capacitance points inside the fit range. A resample's
-    pooled fits are sums of these (O(samples) per draw; the fits equal re-pooling every
-    point to rounding)."""
+class _MomentTable:
+    """Per-sample least-squares moments (:class:`~stretchcap.stats.Moments`) stacked, so a
+    bootstrap resample (an index array, repeats allowed) is refitted by summing rows:
+    O(samples) per draw instead of re-pooling every point; the fit equals the pooled one to
+    rounding. A sample without points has zero moments."""
 
-    view: str | None
-    nu: Moments | None
-    nu_points: int
-    capacitance: Moments
+    def __init__(self, parts: Sequence[Moments | None], raw: Sequence[int]) -> None:
+        ok = [m for m in parts if m is not None]
+        p = ok[0].vty.size if ok else 2
+        self.vtv = np.array([np.zeros((p, p)) if m is None else m.vtv for m in parts])
+        self.vty = np.array([np.zeros(p) if m is None else m.vty for m in parts])
+        self.yty = np.array([0.0 if m is None else m.yty for m in parts])
+        self.n = np.array([0 if m is None else m.n for m in parts], dtype=int)
+        self.raw = np.asarray(raw, dtype=int)  # points before dropping NaN
+        self.lo = np.array([np.inf if m is None or not m.n else m.x_min for m in parts])
+        self.hi = np.array([-np.inf if m is None or not m.n else m.x_max for m in parts])
+
+    def fit(self, index: np.ndarray) -> LinearFit:
+        """The fit of the samples ``index`` pooled (StretchcapError as fit_polynomial)."""
+        return fit_summed(
+            self.vtv[index].sum(axis=0),
+            self.vty[index].sum(axis=0),
+            float(self.yty[index].sum()),
+            int(self.n[index].sum()),
+        )
 
 
-def _sample_moments(r: SampleResult, fit_range: tuple[float, float]) -> _SampleMoments:
-    arrays = r.arrays
-    nu = arrays.get("nu_hencky")
-    x, c = arrays["capacitance"]
-    inside = (x >= fit_range[0]) & (x <= fit_range[1])
-    return _SampleMoments(
-        r.view,
-        None if nu is None else polynomial_moments(nu[0], nu[1], 1),
-        0 if nu is None else int(nu.shape[1]),
-        polynomial_moments(x[inside], c[inside], 1),
-    )
+def _nu_table(results: Sequence[SampleResult], view: str) -> _MomentTable:
+    """Hencky ν moments of each sample of ``view`` (zero for the others), as _fit_nu pools."""
+    parts: list[Moments | None] = []
+    raw = []
+    for r in results:
+        nu = r.arrays.get("nu_hencky") if r.view == view else None
+        parts.append(None if nu is None else polynomial_moments(nu[0], nu[1], 1))
+        raw.append(0 if nu is None else int(nu.shape[1]))
+    return _MomentTable(parts, raw)
 
 
-def _resampled_nu(pick: Sequence[_SampleMoments], view: str) -> PoissonCurve | None:
-    """The Hencky ν fit of a resample's samples of ``view`` (as :func:`_fit_nu` pools)."""
-    parts = [m for m in pick if m.view == view and m.nu is not None]
-    if sum(m.nu_points for m in parts) < 3:
+def _capacitance_table(
+    results: Sequence[SampleResult], fit_range: tuple[float, float]
+) -> _MomentTable:
+    """Capacitance moments of each sample inside ``fit_range`` (as linear_capacitance_fit)."""
+    parts: list[Moments | None] = []
+    for r in results:
+        x, c = r.arrays["capacitance"]
+        inside = (x >= fit_range[0]) & (x <= fit_range[1])
+        parts.append(polynomial_moments(x[inside], c[inside], 1))
+    return _MomentTable(parts, [m.n for m in parts if m is not None])
+
+
+def _resampled_nu(table: _MomentTable, index: np.ndarray) -> PoissonCurve | None:
+    """The Hencky ν fit of a resample (None where its samples hold fewer than 3 points)."""
+    if table.raw[index].sum() < 3:
         return None
-    moments = [m.nu for m in parts if m.nu is not None]
-    n = sum(m.n for m in moments)
+    n = int(table.n[index].sum())
     if n < 3:
         raise StretchcapError(f"a degree-1 fit of nu needs at least 3 finite points, got {n}")
-    fit = fit_moments(moments)
-    lo = min(m.x_min for m in moments if m.n)
-    hi = max(m.x_max for m in moments if m.n)
+    fit = table.fit(index)
     return PoissonCurve(
         tuple(float(c) for c in fit.coefficients),
         covariance=fit.covariance,
         definition="hencky",
-        strain_range=(lo, hi),
+        strain_range=(float(table.lo[index].min()), float(table.hi[index].max())),
         n=n,
     )
 
@@ -276,8 +297,14 @@ def _measured_ratios(
     }
     has_w, has_t = "nu_w" in fits, "nu_t" in fits
 
-    def resample(pick: Sequence[_SampleMoments]) -> Params | None:
-        w, t = _resampled_nu(pick, "width"), _resampled_nu(pick, "thickness")
+    tables: dict[int, tuple[_MomentTable, _MomentTable]] = {}
+
+    def resample(results: Sequence[SampleResult], index: np.ndarray) -> Params | None:
+        if id(results) not in tables:  # once per design: the samples' moments
+            tables.clear()
+            tables[id(results)] = (_nu_table(results, "width"), _nu_table(results, "thickness"))
+        width, thickness = tables[id(results)]
+        w, t = _resampled_nu(width, index), _resampled_nu(thickness, index)
         if (w is not None) != has_w or (t is not None) != has_t:
             return None  # a resample without a view the design has
         w, t, _ = _both_ratios(w, t, k_default)
@@ -330,7 +357,7 @@ def _predicted_ratios(
         }
         poisson["laminate_electrode"] = info
     banded = model_params[STANDARD_NU]
-    return _Ratios(source, model_params, STANDARD_NU, lambda pick: banded)
+    return _Ratios(source, model_params, STANDARD_NU, lambda results, index: banded)
 
 
 def _thickness_extrapolated(
@@ -409,12 +436,14 @@ def _band(
     replacement (each resample refits ν and C0), and the parameters of every kept draw."""
     draws: list[dict[str, Any]] = []
 
-    def statistic(pick: Sequence[_SampleMoments]) -> np.ndarray | None:
-        params = ratios.resample(pick)
+    cap = _capacitance_table(results, settings.fit_range)
+
+    def statistic(index: np.ndarray) -> np.ndarray | None:
+        params = ratios.resample(results, index)
         if params is None:
             return None
         try:
-            c0 = fit_moments([m.capacitance for m in pick]).intercept
+            c0 = cap.fit(index).intercept
             curve = predict_within_domain(strain, c0, params)
         except StretchcapError:
             return None
@@ -422,7 +451,7 @@ def _band(
         return curve
 
     boot = bootstrap(
-        [_sample_moments(r, settings.fit_range) for r in results],
+        np.arange(len(results)),  # resamples are index arrays into ``results``
         statistic,
         settings.bootstrap,
         rng=settings.seed,
