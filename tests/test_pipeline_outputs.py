@@ -47,8 +47,8 @@ def test_file_tables_speak_pf_and_mm_in_the_same_column_order():
 
 def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
     """Issue 13 item 2: an unchanged rerun (``--force`` into the same folder) takes every
-    figure from the earlier run's ``figures/.cache.json`` and never imports matplotlib
-    (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
+    figure from the earlier run's ``figures/.cache.json`` and imports neither matplotlib nor
+    scipy.stats (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
     import json
     import os
     import subprocess
@@ -64,12 +64,12 @@ def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
     code = (
         "import sys, json\nfrom stretchcap.pipeline import analyze\n"
         f"analyze({str(lab)!r}, {str(out)!r}, force=True)\n"
-        "print(json.dumps('matplotlib' in sys.modules))"
+        "print(json.dumps([m for m in ('matplotlib', 'scipy.stats') if m in sys.modules]))"
     )
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
     proc = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
-    assert json.loads(proc.stdout) is False
+    assert json.loads(proc.stdout) == []
     after = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
     assert after == before and ".cache.json" in after

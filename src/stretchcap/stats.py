@@ -25,7 +25,6 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-import scipy.stats
 from numpy.typing import ArrayLike
 
 from stretchcap._arrays import like
@@ -102,7 +101,9 @@ class LinearFit:
             raise StretchcapError(f"level {level!r}: must be between 0 and 1")
         v = self._design(np.asarray(x, dtype=float))
         var = np.einsum("ij,jk,ik->i", v, self.covariance, v) + extra
-        t = scipy.stats.t.ppf(0.5 + level / 2, self.dof)
+        from scipy.special import stdtrit  # the t quantile; scipy.stats is far heavier
+
+        t = stdtrit(self.dof, 0.5 + level / 2)
         return t * np.sqrt(var)
 
     def confidence_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
@@ -318,6 +319,8 @@ def bootstrap(
         raise StretchcapError(f"level {level!r}: must be between 0 and 1")
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     index = np.arange(data.shape[0])
+    import scipy.stats
+
     result = scipy.stats.bootstrap(
         (index,),
         lambda i: np.asarray(statistic(data[i.astype(int)]), dtype=float),

@@ -44,7 +44,6 @@ import numpy as np
 import pandas as pd
 import scipy.ndimage
 import scipy.optimize
-import scipy.signal
 from numpy.polynomial import legendre
 from numpy.typing import ArrayLike
 
@@ -153,6 +152,8 @@ def _coarse_offset(
     min_overlap: float,
 ) -> tuple[float, float, float]:
     """Offset from the cross-correlation peak of the derivatives; (τ, peak value, dt)."""
+    import scipy.signal  # it imports scipy.stats: only where samples are synchronised
+
     dt = min(np.median(np.diff(te)), np.median(np.diff(tc)))
     span = max(te[-1] - te[0], tc[-1] - tc[0])
     dt = max(dt, span / _MAX_GRID)
