@@ -26,6 +26,7 @@ import io
 import json
 import shutil
 from collections.abc import Callable, Iterable, Mapping
+from concurrent.futures import Executor, Future
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -514,6 +515,20 @@ def make_figures(
     }
 
 
+def _draw_to_files(
+    name: str,
+    results: Mapping[str, Any],
+    tables: tuple[pd.DataFrame | None, ...],
+    png: Path,
+    svg: Path,
+) -> None:
+    """Draw figure ``name`` and write its PNG (120 dpi) and SVG (in a worker, or here)."""
+    fig = FIGURES[name](results, *tables)
+    fig.savefig(png, dpi=PNG_DPI)
+    fig.set_layout_engine("none")  # keep the layout the PNG computed: half the time
+    fig.savefig(svg)
+
+
 def write_figures(
     figures_dir: str | Path,
     results: Mapping[str, Any],
@@ -522,6 +537,7 @@ def write_figures(
     capacitance: pd.DataFrame | None = None,
     models: pd.DataFrame | None = None,
     previous: str | Path | None = None,
+    pool: Executor | None = None,
 ) -> dict[str, tuple[Path, Path]]:
     """Write every figure as ``<name>.png`` (120 dpi) and ``<name>.svg`` into ``figures_dir``.
 
@@ -531,9 +547,12 @@ def write_figures(
     results, poisson, poisson_mean, capacitance, models
         What the figures show (:func:`make_figures`).
     previous : path, optional
-        The figures folder of an earlier run: a figure whose :func:`~stretchcap.pipeline.figure_cache.figure_keys` matches its
+        The figures folder of an earlier run: a figure whose key
+        (:func:`~stretchcap.pipeline.figure_cache.figure_keys`) matches its
         ``.cache.json`` entry is copied from there instead of drawn (matplotlib is then not
         imported at all). ``figures_dir/.cache.json`` records the keys of this run.
+    pool : Executor, optional
+        Worker processes to draw the figures in, in parallel (the analysis's pool).
 
     Returns
     -------
@@ -547,7 +566,8 @@ def write_figures(
     tables = (poisson, poisson_mean, capacitance, models)
     paths = {}
     keys = figure_keys(FIGURES, PNG_DPI, results, *tables)
-    for name, draw in FIGURES.items():
+    pending: list[Future[None]] = []
+    for name in FIGURES:
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
         if old is not None and cached.get(name) == keys[name]:
@@ -557,10 +577,15 @@ def write_figures(
                 continue
             except OSError:  # a file of the earlier run is gone: draw it again
                 pass
-        fig = draw(results, *tables)
-        fig.savefig(png, dpi=PNG_DPI)
-        fig.set_layout_engine("none")  # keep the layout the PNG computed: half the time
-        fig.savefig(svg)
+        if pool is None:
+            _draw_to_files(name, results, tables, png, svg)
+        else:
+            from stretchcap.pipeline.runner import signals_deferred
+
+            with signals_deferred():  # the pool may fork its workers now
+                pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
+    for future in pending:
+        future.result()  # a figure that failed raises here
     (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
     return paths
 

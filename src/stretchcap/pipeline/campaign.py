@@ -39,7 +39,12 @@ from stretchcap.pipeline.results import (
     DesignSummary,
     SampleResult,
 )
-from stretchcap.pipeline.runner import ProgressCallback, process_campaign, progress_callback
+from stretchcap.pipeline.runner import (
+    ProgressCallback,
+    process_campaign,
+    progress_callback,
+    worker_pool,
+)
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign
@@ -318,18 +323,23 @@ def analyze(
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
     campaign, _ = read_manifest(experiment)
     cache_dir = None if out_path is None else out_path / "cache"
-    computed, hashes = process_campaign(campaign, settings, cache_dir, workers, scheduler, report)
-    samples = _campaign_checks(campaign, computed, strict)
-    if not any(r.ok for r in samples):
-        reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
-        raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
-    summaries, design_errors = _summarize(campaign, samples, settings)
-    if not summaries:
-        raise StretchcapError(f"no design could be analyzed: {design_errors}")
-    result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
-    result.results["run_notes"] = run_notes
-    if out_path is not None:
-        write_campaign(result, out_path, campaign, hashes, force, cache_records=computed)
+    with worker_pool(workers if scheduler is None else 1) as pool:  # samples, then figures
+        computed, hashes = process_campaign(
+            campaign, settings, cache_dir, workers, scheduler, report, pool
+        )
+        samples = _campaign_checks(campaign, computed, strict)
+        if not any(r.ok for r in samples):
+            reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
+            raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
+        summaries, design_errors = _summarize(campaign, samples, settings)
+        if not summaries:
+            raise StretchcapError(f"no design could be analyzed: {design_errors}")
+        result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
+        result.results["run_notes"] = run_notes
+        if out_path is not None:
+            write_campaign(
+                result, out_path, campaign, hashes, force, cache_records=computed, pool=pool
+            )
     return result
 
 

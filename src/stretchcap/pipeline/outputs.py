@@ -18,6 +18,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Iterator, Sequence
+from concurrent.futures import Executor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -163,6 +164,7 @@ def write_campaign(
     hashes: dict[str, str],
     force: bool,
     cache_records: Sequence[SampleResult] | None = None,
+    pool: Executor | None = None,
 ) -> None:
     """Write the analysis into ``out`` atomically and set ``result.out``.
 
@@ -180,6 +182,8 @@ def write_campaign(
     cache_records : sequence of SampleResult, optional
         The per-sample results to cache (as the runner made them, before the campaign's
         own checks); ``result.samples`` when omitted.
+    pool : Executor, optional
+        The run's worker pool: the figures are drawn there, in parallel.
     """
     from stretchcap import report  # matplotlib only for figures drawn (not cached)
 
@@ -195,7 +199,9 @@ def write_campaign(
         t = tables
         four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
         previous = out / "figures" if force and (out / "figures").is_dir() else None
-        figures = report.write_figures(tmp / "figures", result.results, *four, previous=previous)
+        figures = report.write_figures(
+            tmp / "figures", result.results, *four, previous=previous, pool=pool
+        )
         report.write_report(tmp / "report.html", result.results, *four, figures)
     result.out = out
 

@@ -17,6 +17,7 @@ import signal
 import sys
 import warnings
 from collections.abc import Callable, Iterator
+from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -41,6 +42,7 @@ __all__ = [
     "run_samples",
     "process_campaign",
     "signals_deferred",
+    "worker_pool",
     "write_cache",
 ]
 
@@ -162,18 +164,31 @@ def _on_dask(
 
 def _in_pool(
     args: list[tuple[Sample, Design, AnalysisSettings]],
-    workers: int,
+    pool: Executor,
     done: Callable[[int, SampleResult], None],
 ) -> None:
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
+
+    with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
+        futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
+    for fut in as_completed(futs):
+        done(futs[fut], fut.result())
+
+
+@contextmanager
+def worker_pool(workers: int) -> Iterator[Executor | None]:
+    """A process pool of ``workers`` for the whole run (None for 1): the samples and then
+    the figures run in the same processes, which import the heavy modules once. On an
+    interrupt (or a worker that died) the workers are terminated, leaving no orphan."""
+    if workers <= 1:
+        yield None
+        return
+    from concurrent.futures import ProcessPoolExecutor
 
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     try:
-        with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
-            futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
-        for fut in as_completed(futs):
-            done(futs[fut], fut.result())
-    except BaseException:  # interrupted (or a worker died): stop the workers, leave no orphan
+        yield pool
+    except BaseException:
         _terminate(pool)
         raise
     pool.shutdown()
@@ -223,6 +238,7 @@ def run_samples(
     workers: int = 1,
     scheduler: str | None = None,
     progress: ProgressCallback | None = None,
+    pool: Executor | None = None,
 ) -> list[SampleResult]:
     """Process ``jobs`` (sample, design) and return their results in the order given.
 
@@ -236,6 +252,8 @@ def run_samples(
         Address of a Dask distributed scheduler to run them on instead.
     progress : callable, optional
         Called with a :class:`SampleProgress` as each sample is done (in completion order).
+    pool : Executor, optional
+        The run's :func:`worker_pool`; without one, ``workers`` > 1 makes a pool for the call.
     """
     args = [(s, d, settings) for s, d in jobs]
     results: list[SampleResult | None] = [None] * len(args)
@@ -250,8 +268,12 @@ def run_samples(
 
     if scheduler is not None:
         _on_dask(args, scheduler, done)
+    elif pool is not None and len(args) > 1:
+        _in_pool(args, pool, done)
     elif workers > 1 and len(args) > 1:
-        _in_pool(args, workers, done)
+        with worker_pool(workers) as own:
+            assert own is not None
+            _in_pool(args, own, done)
     else:
         for i, a in enumerate(args):
             done(i, process_sample(*a))
@@ -265,6 +287,7 @@ def process_campaign(
     workers: int = 1,
     scheduler: str | None = None,
     progress: ProgressCallback | None = None,
+    pool: Executor | None = None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
 
@@ -286,7 +309,7 @@ def process_campaign(
             jobs.append((s, design))
             if note is not None:
                 cache_notes[s.id] = note
-    fresh = run_samples(jobs, settings, workers, scheduler, progress)
+    fresh = run_samples(jobs, settings, workers, scheduler, progress, pool)
     for r in fresh:
         if r.id in cache_notes:
             r.notes.append(cache_notes[r.id])
