@@ -16,3 +16,32 @@ def test_progress_callback_forms(capsys):
     assert capsys.readouterr().err == "analyzed standard-1\n"
     with pytest.raises(StretchcapError, match="progress"):
         progress_callback("yes")
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
+    """Issue 13 item 7: a distributed.LocalCluster of 2 worker processes (1 thread each)
+    analyzes a campaign to the same results.json and tables as the local run."""
+    distributed = pytest.importorskip("distributed")
+    import json
+
+    import pandas as pd
+
+    from stretchcap.pipeline import analyze
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.5)
+    analyze(lab, tmp_path / "local", workers=1)
+    with distributed.LocalCluster(
+        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+    ) as cluster:
+        analyze(lab, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    local, dask = (
+        json.loads((tmp_path / d / "results.json").read_text()) for d in ("local", "dask")
+    )
+    assert dask == local
+    for name in ("poisson", "capacitance", "models"):
+        pd.testing.assert_frame_equal(
+            pd.read_csv(tmp_path / "dask" / f"{name}.csv"),
+            pd.read_csv(tmp_path / "local" / f"{name}.csv"),
+        )
