@@ -258,6 +258,24 @@ def _collect(
     )
 
 
+def _campaign_result(
+    campaign: Campaign,
+    settings: AnalysisSettings,
+    computed: list[SampleResult],
+    hashes: dict[str, str],
+    strict: bool,
+) -> CampaignResult:
+    """The campaign's checks, the design summaries and the collected result."""
+    samples = _campaign_checks(campaign, computed, strict)
+    if not any(r.ok for r in samples):
+        reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
+        raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
+    summaries, design_errors = _summarize(campaign, samples, settings)
+    if not summaries:
+        raise StretchcapError(f"no design could be analyzed: {design_errors}")
+    return _collect(campaign, settings, samples, summaries, design_errors, hashes)
+
+
 def analyze(
     experiment: str | os.PathLike,
     out: str | os.PathLike | None = None,
@@ -327,14 +345,7 @@ def analyze(
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, workers, scheduler, report, pool
         )
-        samples = _campaign_checks(campaign, computed, strict)
-        if not any(r.ok for r in samples):
-            reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
-            raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
-        summaries, design_errors = _summarize(campaign, samples, settings)
-        if not summaries:
-            raise StretchcapError(f"no design could be analyzed: {design_errors}")
-        result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
+        result = _campaign_result(campaign, settings, computed, hashes, strict)
         result.results["run_notes"] = run_notes
         if out_path is not None:
             write_campaign(
