@@ -16,7 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from stretchcap import __version__, paper
+from stretchcap import paper
 from stretchcap._output import jsonable
 from stretchcap.errors import StretchcapError
 
@@ -99,7 +99,7 @@ FORMAT = click.option(
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="stretchcap")
+@click.version_option(package_name="stretchcap", prog_name="stretchcap")
 def cli() -> None:
     """stretchcap: Poisson's ratios and capacitance models of stretchable capacitive sensors."""
 
