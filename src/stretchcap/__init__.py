@@ -28,4 +28,5 @@ def __getattr__(name: str) -> Any:
     globals()["__version__"] = value
     return value
 
+
 __all__ = ["StretchcapError", "__version__"]
