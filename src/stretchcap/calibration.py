@@ -31,8 +31,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
-import scipy.stats
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like
@@ -41,9 +39,7 @@ from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io._common import check_name, numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
-from stretchcap.io.readings import read_readings
 from stretchcap.poisson import PoissonCurve
-from stretchcap.stats import bootstrap
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -393,7 +389,9 @@ class CalibratedModel:
                     ]
                 )
             var = var + np.var(ln_c, axis=0, ddof=1)
-        h = float(scipy.stats.t.ppf(0.5 * (1 + level), dof)) * np.sqrt(var)
+        from scipy.special import stdtrit  # Student's t quantile, without scipy.stats
+
+        h = float(stdtrit(dof, 0.5 * (1 + level))) * np.sqrt(var)
         a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
         b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
@@ -556,6 +554,8 @@ def strain_from_model_file(
     model = CalibratedModel.from_json(model_file)
     columns: dict[str, Any] = {}
     if readings_csv is not None:
+        from stretchcap.io.readings import read_readings  # pandas: only for a CSV
+
         time_s, c = read_readings(readings_csv)
         if time_s is not None:
             columns["time_s"] = time_s
@@ -820,6 +820,10 @@ def _bootstrap(
     """
     if n_boot == 0:
         return np.empty((0, coef.size))
+    import pandas as pd
+
+    from stretchcap.stats import bootstrap  # SciPy: only when calibrating
+
     labels = None if groups is None else pd.factorize(np.asarray(groups).ravel())[0]
     if labels is not None and labels.size != y.size:
         raise StretchcapError(f"groups has {labels.size} labels for {y.size} readings")
@@ -931,6 +935,8 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
 def _segmented_directions(record: np.ndarray, groups: np.ndarray | None) -> np.ndarray | None:
     """Branch labels from segmenting each trial's strain (or length) record in file order;
     None when no trial holds a complete cycle."""
+    import pandas as pd
+
     from stretchcap.cycles import segment
 
     labels = np.full(record.size, "", dtype=object)

@@ -13,10 +13,12 @@ import unicodedata
 import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path stays light
+    import pandas as pd
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
@@ -202,6 +204,8 @@ def numeric_body(
     ``first_line`` is the 1-based line in the file of the first row of ``source``. A last
     row cut short (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
     """
+    import pandas as pd
+
     source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","))
     try:
         df = pd.read_csv(
@@ -237,6 +241,8 @@ def numeric_body(
 
 
 def _first_non_numeric(col: pd.Series) -> int:
+    import pandas as pd
+
     as_num = pd.to_numeric(col, errors="coerce")
     bad = np.flatnonzero(as_num.isna().to_numpy() & col.notna().to_numpy())
     return int(bad[0]) if bad.size else 0
@@ -329,6 +335,8 @@ def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
     ...; ``attrs["first_data_line"]`` is the file line of the first row. Refuses an empty
     table. Cells stay text: :func:`numeric_column` turns a column into numbers.
     """
+    import pandas as pd
+
     text = read_text(path, "utf-8-sig")
     first = text.lstrip().split("\n", 1)[0]
     headerless = bool(first) and all(_is_number(c) for c in first.split(","))
@@ -355,6 +363,8 @@ def numeric_column(
     A non-numeric or infinite cell (and a blank one unless ``blank_is_nan``) raises
     InputFileError naming its line and value.
     """
+    import pandas as pd
+
     raw = table[col]
     values = pd.to_numeric(raw.str.strip(), errors="coerce").to_numpy(float)
     blank = raw.isna().to_numpy() | (raw.str.strip() == "").to_numpy()
