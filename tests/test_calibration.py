@@ -553,3 +553,16 @@ def test_read_calibration_data_finds_the_branches(tmp_path):
     told.write_text("strain,capacitance_pf,direction\n0,50,up\n")
     with pytest.raises(InputFileError, match=r"told.csv, line 2: direction 'up'"):
         read_calibration_data(told)
+
+
+def test_t_quantile_matches_scipy():
+    """The prediction interval's t quantile (Cornish–Fisher for ν ≥ 10, SciPy below):
+    within 1e-5 relative of scipy.stats.t.ppf at p = 0.975, 3e-5 up to p = 0.995."""
+    import scipy.stats
+
+    from stretchcap.calibration import _t_quantile
+
+    for dof in [2, 5, 9, 10, 12, 30, 78, 500, 10_000]:
+        exact = scipy.stats.t.ppf(0.975, dof)
+        assert abs(_t_quantile(dof, 0.975) / exact - 1) < 1e-5
+        assert abs(_t_quantile(dof, 0.995) / scipy.stats.t.ppf(0.995, dof) - 1) < 3e-5

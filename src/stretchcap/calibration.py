@@ -389,9 +389,7 @@ class CalibratedModel:
                     ]
                 )
             var = var + np.var(ln_c, axis=0, ddof=1)
-        from scipy.special import stdtrit  # Student's t quantile, without scipy.stats
-
-        h = float(stdtrit(dof, 0.5 * (1 + level))) * np.sqrt(var)
+        h = _t_quantile(dof, 0.5 * (1 + level)) * np.sqrt(var)
         a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
         b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
@@ -796,6 +794,28 @@ def _checked_readings(
     if n_boot < 0:
         raise StretchcapError(f"n_boot = {n_boot!r}: must be >= 0")
     return eps, c, int(degree)
+
+
+def _t_quantile(dof: float, p: float) -> float:
+    r"""Quantile ``p`` of Student's t with ``dof`` degrees of freedom.
+
+    For ``dof`` ≥ 10 the Cornish–Fisher expansion about the normal quantile z
+    (Abramowitz & Stegun 26.7.5, terms to ν⁻⁴; relative error < 1e-5 at p = 0.975 and
+    ν ≥ 10, tested against SciPy) keeps SciPy off the path of reading strain from a model
+    file; below that, SciPy's exact inverse.
+    """
+    if dof < 10:
+        from scipy.special import stdtrit
+
+        return float(stdtrit(dof, p))
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(p)
+    g1 = (z**3 + z) / 4
+    g2 = (5 * z**5 + 16 * z**3 + 3 * z) / 96
+    g3 = (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / 384
+    g4 = (79 * z**9 + 776 * z**7 + 1482 * z**5 - 1920 * z**3 - 945 * z) / 92160
+    return float(z + g1 / dof + g2 / dof**2 + g3 / dof**3 + g4 / dof**4)
 
 
 def _bootstrap(
