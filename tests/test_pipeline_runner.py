@@ -45,3 +45,27 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
             pd.read_csv(tmp_path / "dask" / f"{name}.csv"),
             pd.read_csv(tmp_path / "local" / f"{name}.csv"),
         )
+
+
+def test_cache_key_follows_the_reading_format_and_interval(tmp_path):
+    """A sample's LCR interval or format changes its cache key; moving the folder does not."""
+    import dataclasses
+
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline.results import AnalysisSettings
+    from stretchcap.pipeline.runner import hash_inputs
+    from stretchcap.virtual_lab import simulate_campaign
+
+    campaign = simulate_campaign(
+        tmp_path / "c", designs=["half-thickness"], samples=1, seed=2, workers=1
+    )
+    manifest, _ = read_manifest(campaign)
+    sample, design = manifest.samples[0], manifest.designs["half-thickness"]
+    key = hash_inputs(sample, design, AnalysisSettings())
+    timed = dataclasses.replace(sample, lcr_interval_s=0.05)
+    assert hash_inputs(timed, design, AnalysisSettings()) != key
+    moved = simulate_campaign(
+        tmp_path / "elsewhere", designs=["half-thickness"], samples=1, seed=2, workers=1
+    )
+    again, _ = read_manifest(moved)
+    assert hash_inputs(again.samples[0], again.designs["half-thickness"], AnalysisSettings()) == key

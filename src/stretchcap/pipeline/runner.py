@@ -110,6 +110,9 @@ def _print_progress(event: SampleProgress) -> None:
 # hashing and the cache
 
 
+_PATH_KEYS = ("tensile", "lcr", "frames", "frame_times")
+
+
 def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> str:
     """SHA-256 of everything a sample's result depends on: the stretchcap version, the
     settings, the sample's manifest entry, its design (geometry, tabs, transitions) and the
@@ -118,8 +121,10 @@ def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> s
     h.update(__version__.encode())
     h.update(json.dumps(settings.to_dict(), sort_keys=True, default=str).encode())
     h.update(json.dumps(asdict(design), sort_keys=True, default=str).encode())
-    h.update(repr((sample.id, sample.design, sample.view, sample.l0, sample.px_per_mm)).encode())
-    h.update(repr(sample.clock_offset_s).encode())
+    # every key of the sample's manifest entry (the reading format and interval included)
+    # but its paths: the files enter by name and content below
+    entry = {k: v for k, v in asdict(sample).items() if k not in _PATH_KEYS}
+    h.update(json.dumps(entry, sort_keys=True, default=str).encode())
     for path in sample_files(sample):
         h.update(path.name.encode())
         h.update(file_sha256(path).encode())
