@@ -169,3 +169,26 @@ FIT_START_MODULUS = 5.0
 
 FIT_AT_BOUND_RTOL = 1e-6
 """A fitted parameter within this fraction of its range from a bound is "at a bound" (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# acquisition (issue 15): instruments, acquire, live (ours)
+
+LCR_FREQUENCY = 400.0
+"""Test frequency of the LCR meter [Hz] (paper: the E4980A at 400 Hz)."""
+
+LCR_MEASUREMENT_TIME = {("SHORT", 400.0): 0.0225, ("SHORT", 1000.0): 0.0130}
+"""Time per reading of the virtual E4980A with SHORT integration, averaging 1, by test
+frequency [s] (ours: assumed from the meter's data-sheet table of measurement times, which
+could not be checked here; at 400 Hz the integration spans whole periods of the signal).
+The virtual rig's meter sleeps this long per reading; a real meter sets its own pace."""
+
+FRAME_QUEUE = 64
+"""Frames the writer thread may hold before capture drops one (ours: 64, ≈ 320 MB of
+8-bit 2448 × 2048 frames)."""
+
+FRAME_INTERVAL = 1.0
+"""Frame period when no live tensile signal gives the strain [s] (ours)."""
+
+START_MARKER_WINDOW = 2.0
+"""Half-width of the window ± around the start marker's ``clock_offset_guess_s`` [s]
+(ours: a key press lags the crosshead's start by under 2 s)."""
