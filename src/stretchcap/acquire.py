@@ -204,7 +204,7 @@ class _Plan:
     camera: Camera | None
     tensile: TensileSignal | None
     clock: Clock
-    duration: float
+    duration: float  # the clock time at which it ends [s]
     l0_mm: float
     view: str | None
     px_per_mm: float | None
@@ -242,7 +242,8 @@ def _plan(sample: str, design: str, view: str | None, options: dict[str, Any]) -
         interval = None if step is not None else paper.FRAME_INTERVAL
     if clock is None:
         clock = getattr(lcr, "clock", None) or Clock()
-    return _Plan(lcr, camera, tensile, clock, float(duration), float(l0_mm), view, px,
+    end = float(duration) + (0.0 if options["duration_s"] is None else clock.now())
+    return _Plan(lcr, camera, tensile, clock, end, float(l0_mm), view, px,
                  interval, step)  # fmt: skip
 
 
@@ -424,7 +425,8 @@ def acquire(
     clock : Clock, optional
         The instruments' shared clock (the LCR driver's ``clock`` by default).
     duration_s : float, optional
-        Length of the acquisition on the clock [s]; the rig's test length by default.
+        Length of the acquisition from now, on the clock [s]; by default until the rig's
+        test ends.
     l0_mm, px_per_mm : float, optional
         L0 after precycling [mm] and the camera scale [px/mm] (the rig's by default).
     frame_interval_s, frame_strain_step : float, optional

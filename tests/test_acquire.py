@@ -1,0 +1,138 @@
+"""Acquisition with the virtual rig: analyze recovers the truth; interruptions keep the record.
+
+The truth is the virtual lab's (stretchcap.virtual_lab.physics: the same sample drawn again
+from its seed); the tolerances are the demo's (tests/test_demo.py, issue 5's acceptance):
+empirical C at 150 % within 2 % of the true active capacitance, isotropic off by > 10 %.
+"""
+
+import errno
+import tomllib
+
+import numpy as np
+import pytest
+
+from stretchcap import io, pipeline
+from stretchcap.acquire import acquire
+from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.design import predict_within_domain
+from stretchcap.virtual_lab.physics import active_capacitance, gauge_strain
+from stretchcap.virtual_lab.rig import VirtualRig
+
+SPEED = 40.0  # the rig's clock against real time: a 39 s test in about 1 s
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("acq") / "campaign"
+    results = [
+        # the manifest reader refuses keys it does not know yet (io/manifest.py): status off
+        acquire(out, f"standard-{i}", "standard", rig="virtual", speed_up=SPEED,
+                write_status=False)  # fmt: skip
+        for i in (1, 2)
+    ]
+    return out, results
+
+
+def test_two_virtual_samples_analyze_to_the_truth_within_the_demo_tolerances(campaign):
+    out, results = campaign
+    assert all(r.status == "complete" and r.dropped == 0 for r in results)
+    assert all(r.frames >= 25 for r in results)  # a frame every 5 % to 150 %: 31 planned
+    s = pipeline.analyze(out).summaries["standard"]
+    assert s.max_strain == pytest.approx(1.5, abs=0.01)
+    true_c = []
+    for i in (1, 2):
+        sample = VirtualRig("standard", i).sample  # the same draws: same design, number, seed
+        g = sample.geometry
+        eg = gauge_strain(s.max_strain * g.stretchable_length, g)
+        true_c.append(float(active_capacitance(g, *sample.ratios(), eg)))
+    truth = np.mean(true_c)
+    at = np.array([s.max_strain])
+    emp = float(predict_within_domain(at, s.c0, s.model_params["empirical"])[0])
+    iso = float(predict_within_domain(at, s.c0, s.model_params["isotropic"])[0])
+    assert abs(emp / truth - 1) <= 0.02
+    assert iso / truth - 1 < -0.10
+
+
+def test_the_lab_files_are_in_the_readers_formats(campaign):
+    out, _ = campaign
+    lcr, meta = io.read_e4980(out / "standard-1" / "lcr.csv")
+    assert meta["function"] == "CPD" and meta["n_flagged"] == 0
+    assert np.all(np.diff(lcr["time_s"]) > 0)
+    tensile, _ = io.read_bluehill(out / "standard-1" / "tensile.csv")
+    assert tensile["extension_m"].max() == pytest.approx(1.5 * 0.1123, rel=0.01)
+    times, _ = io.read_frame_times(out / "standard-1" / "frame_times.csv")
+    assert len(times) == len(list((out / "standard-1" / "frames").glob("*.png")))
+
+
+def test_appending_refuses_a_sample_already_there(campaign):
+    out, _ = campaign
+    with pytest.raises(StretchcapError, match="'standard-1' is already in the manifest"):
+        acquire(out, "standard-1", "standard", rig="virtual", speed_up=SPEED)
+
+
+def test_interrupted_acquisition_leaves_a_readable_incomplete_sample(tmp_path):
+    def stop_midway(event):
+        if event.strain > 0.5:
+            raise KeyboardInterrupt
+
+    r = acquire(tmp_path, "standard-1", "standard", rig="virtual", speed_up=SPEED,
+                events=stop_midway)  # fmt: skip
+    assert r.status == "incomplete" and r.readings > 0
+    text = (tmp_path / "experiment.toml").read_text()
+    entry = tomllib.loads(text)["samples"][0]
+    assert entry["status"] == "incomplete"
+    lcr, _ = io.read_e4980(tmp_path / "standard-1" / "lcr.csv")
+    assert len(lcr) == r.readings
+    tensile, _ = io.read_bluehill(tmp_path / "standard-1" / "tensile.csv")
+    assert 0.5 <= tensile["extension_m"].max() / (entry["l0_mm"] * 1e-3) < 0.7
+    times, _ = io.read_frame_times(tmp_path / "standard-1" / "frame_times.csv")
+    assert len(times) == r.frames > 0
+
+
+def test_a_completed_sample_is_marked_complete(tmp_path):
+    acquire(tmp_path, "half-length-1", "half-length", rig="virtual", speed_up=200,
+            duration_s=3.0)  # fmt: skip
+    entry = tomllib.loads((tmp_path / "experiment.toml").read_text())["samples"][0]
+    assert entry["status"] == "complete"
+
+
+def test_a_full_disk_names_the_file_and_keeps_what_was_recorded(tmp_path):
+    written = []
+
+    def full_disk(path, image):
+        if len(written) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        written.append(path)
+        path.write_bytes(b"")
+
+    with pytest.raises(StretchcapError, match=r"frame_0003\.png: No space left on device"):
+        acquire(tmp_path, "standard-1", "standard", rig="virtual", speed_up=SPEED,
+                frame_writer=full_disk)  # fmt: skip
+    entry = tomllib.loads((tmp_path / "experiment.toml").read_text())["samples"][0]
+    assert entry["status"] == "incomplete"
+    times, _ = io.read_frame_times(tmp_path / "standard-1" / "frame_times.csv")
+    assert list(times["frame"]) == [p.name for p in written]
+    lcr, _ = io.read_e4980(tmp_path / "standard-1" / "lcr.csv")
+    assert len(lcr) > 0
+
+
+def test_without_a_tensile_signal_the_start_marker_is_the_offset_prior(tmp_path):
+    rig = VirtualRig("standard", 1, speed_up=10)
+    calls = iter(range(10**6))
+    acquire(tmp_path, "standard-1", "standard", "width", lcr=rig.lcr, camera=rig.camera,
+            clock=rig.clock, duration_s=5.0, l0_mm=rig.l0_mm, frame_interval_s=1.0,
+            start_marker=lambda: next(calls) == 10)  # fmt: skip
+    entry = tomllib.loads((tmp_path / "experiment.toml").read_text())["samples"][0]
+    assert 0 < entry["clock_offset_guess_s"] < 5.0 and entry["clock_offset_window_s"] > 0
+    assert "clock_offset_s" not in entry
+    assert not (tmp_path / "standard-1" / "tensile.csv").exists()  # the Bluehill export, later
+    times, _ = io.read_frame_times(tmp_path / "standard-1" / "frame_times.csv")
+    assert len(times) in (5, 6)  # 0, 1, …, 5 s
+
+
+def test_bad_settings_are_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(StretchcapError, match="no LCR meter"):
+        acquire(tmp_path / "c", "s-1", "standard", duration_s=1.0, l0_mm=100.0)
+    with pytest.raises(StretchcapError, match="unknown design 'nope'"):
+        acquire(tmp_path / "c", "s-1", "nope", rig="virtual")
+    assert not (tmp_path / "c").exists()
