@@ -26,8 +26,9 @@ def campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("acq") / "campaign"
     results = [
         # the manifest reader refuses keys it does not know yet (io/manifest.py): status off
-        acquire(out, f"standard-{i}", "standard", rig="virtual", speed_up=SPEED,
-                write_status=False)  # fmt: skip
+        acquire(
+            out, f"standard-{i}", "standard", rig="virtual", speed_up=SPEED, write_status=False
+        )  # fmt: skip
         for i in (1, 2)
     ]
     return out, results

@@ -21,6 +21,8 @@ of ``docs/lab-files.md``:
   written atomically; an interruption (KeyboardInterrupt, a killed process, a full disk)
   leaves the sample incomplete with every row recorded so far.
 
+:func:`live` reads strain from each LCR reading through a calibrated model, as it comes.
+
 Progress reaches the caller through ``events`` (:class:`AcquisitionEvent`); this module
 prints nothing.
 """
@@ -32,8 +34,9 @@ import math
 import os
 import queue
 import threading
+import time
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -49,7 +52,15 @@ from stretchcap.virtual_lab.physics import DESIGNS, campaign_eps_r
 from stretchcap.virtual_lab.rig import VirtualRig, sample_number
 from stretchcap.virtual_lab.writers import design_table, toml_document
 
-__all__ = ["acquire", "AcquisitionEvent", "AcquisitionResult", "EventCallback", "LCR_COLUMNS"]
+__all__ = [
+    "acquire",
+    "live",
+    "AcquisitionEvent",
+    "AcquisitionResult",
+    "LiveReading",
+    "EventCallback",
+    "LCR_COLUMNS",
+]
 
 #: LCR function → the host-csv columns of its two values.
 LCR_COLUMNS = {"CPD": ("cp_f", "d"), "CSD": ("cs_f", "d"), "CPRP": ("cp_f", "rp_ohm")}
@@ -510,3 +521,63 @@ def _run(
                                     recorder.flagged, value, recorder.written,
                                     recorder.dropped, recorder.strain))  # fmt: skip
     return marker
+
+
+@dataclass(frozen=True)
+class LiveReading:
+    """One live strain reading (:func:`live`).
+
+    ``strain_lower``/``strain_upper`` are the model's confidence band
+    (:meth:`~stretchcap.calibration.CalibratedModel.strain`); ``prediction_lower`` and
+    ``prediction_upper`` are None until the model file carries prediction intervals (issue
+    12, item 2). ``latency_s`` is the real time from the reading's arrival to this record.
+    """
+
+    time_s: float
+    capacitance_pf: float | None
+    strain: float | None
+    strain_lower: float | None
+    strain_upper: float | None
+    prediction_lower: None
+    prediction_upper: None
+    flags: str
+    latency_s: float
+
+
+def live(
+    model: Any, lcr: LCRMeter, clock: Clock, duration_s: float | None = None,
+    count: int | None = None,
+) -> Iterator[LiveReading]:  # fmt: skip
+    """Strain from each reading of ``lcr`` through a calibrated model, as it comes.
+
+    Parameters
+    ----------
+    model : stretchcap.calibration.CalibratedModel
+    lcr : LCRMeter
+        A meter configured for CPD or CSD (its first value is the capacitance [F]).
+    clock : Clock
+        The meter's clock.
+    duration_s : float, optional
+        Stop after this long on the clock [s].
+    count : int, optional
+        Stop after this many readings; without either, run until interrupted.
+    """
+    end = None if duration_s is None else clock.now() + duration_s
+    n = 0
+    while (count is None or n < count) and (end is None or clock.now() < end):
+        r = lcr.read()
+        arrived = time.perf_counter()
+        n += 1
+        if not r.valid:
+            yield LiveReading(r.time_s, None, None, None, None, None, None,
+                              f"meter:{r.flag}", time.perf_counter() - arrived)  # fmt: skip
+            continue
+        s = model.strain(r.a)
+        yield LiveReading(r.time_s, r.a * 1e12, _num(s.strain), _num(s.lower), _num(s.upper),
+                          None, None, str(s.flags), time.perf_counter() - arrived)  # fmt: skip
+
+
+def _num(v: Any) -> float | None:
+    """A finite float, or None (JSON null) for NaN."""
+    f = float(v)
+    return f if math.isfinite(f) else None

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 
 import click
 
+from stretchcap.cli import acquire as _acquire  # noqa: F401 (registers acquire, live)
 from stretchcap.cli import calibration, design, lab, materials, models  # noqa: F401 (registers commands)
 from stretchcap.cli._common import cli, emit, parse_coefficients, parse_grid
 from stretchcap.cli.lab import print_design_summary

@@ -159,7 +159,9 @@ class E4980A:
         """
         function = function.upper()
         if function not in FUNCTIONS:
-            raise StretchcapError(f"{self.name}: function {function!r}; valid: {', '.join(FUNCTIONS)}")
+            raise StretchcapError(
+                f"{self.name}: function {function!r}; valid: {', '.join(FUNCTIONS)}"
+            )
         if integration.upper() not in INTEGRATION:
             raise StretchcapError(
                 f"{self.name}: integration {integration!r}; valid: {', '.join(INTEGRATION)}"

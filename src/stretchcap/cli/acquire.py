@@ -1,0 +1,232 @@
+"""``stretchcap acquire`` and ``stretchcap live``: run a test from stretchcap, read strain live.
+
+``acquire`` builds the instruments from the options (``--lcr`` a VISA resource, ``--camera``
+an OpenCV device index or path, ``--tensile serial:PORT`` or
+``daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V``, or ``--rig virtual``), calls
+:func:`stretchcap.acquire.acquire` and shows its events as a live Rich view on stderr
+(readings, flagged, frames, dropped, strain). ``live`` prints one CSV row or JSON line per
+reading and can send each JSON line as a UDP datagram to a host:port on this machine.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import click
+
+from stretchcap import paper
+from stretchcap.cli._common import cli
+from stretchcap.errors import StretchcapError
+
+
+def _meter(resource: str, backend: str, clock: Any, frequency: float) -> Any:
+    from stretchcap.instruments.scpi import E4980A
+
+    meter = E4980A(resource, clock, backend=backend)
+    meter.identify()
+    meter.configure(frequency=frequency)
+    return meter
+
+
+def _tensile(spec: str, clock: Any) -> Any:
+    """``serial:PORT[@BAUD]`` or ``daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V``."""
+    kind, _, rest = spec.partition(":")
+    if kind == "serial" and rest:
+        from stretchcap.instruments.serial_gauge import SerialGauge
+
+        port, _, baud = rest.partition("@")
+        return SerialGauge.open(port, clock, int(baud or 19200))
+    if kind == "daq":
+        from stretchcap.instruments.daq import DAQTensile
+
+        try:
+            channels, mm_v, n_v = rest.split(":")
+            ext, load = channels.split(",")
+            return DAQTensile.nidaqmx((ext, load), clock, float(mm_v), float(n_v))
+        except ValueError:
+            pass
+    raise StretchcapError(
+        f"--tensile {spec!r}: expected serial:PORT[@BAUD] or daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V"
+    )
+
+
+@contextmanager
+def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
+    """A Rich live table on stderr fed by acquisition events (only on a terminal)."""
+    from rich.console import Console
+    from rich.live import Live
+    from rich.table import Table
+
+    console = Console(stderr=True)
+    last = [0.0]
+
+    def table(e: Any) -> Table:
+        t = Table(title=f"acquiring {sample}", show_header=False)
+        cp = "—" if e.value_a != e.value_a else f"{e.value_a * 1e12:.3f} pF"
+        strain = "—" if e.strain != e.strain else f"{100 * e.strain:.1f} %"
+        for k, v in (("time", f"{e.time_s:.1f} / {e.duration_s:.1f} s"), ("reading", cp),
+                     ("readings", f"{e.readings} ({e.flagged} flagged)"),
+                     ("frames", f"{e.frames} ({e.dropped} dropped)"), ("strain", strain)):  # fmt: skip
+            t.add_row(k, v)
+        return t
+
+    if not sys.stderr.isatty():
+        yield lambda event: None
+        return
+    with Live(console=console, transient=True) as view:
+
+        def update(event: Any) -> None:
+            now = time.monotonic()
+            if now - last[0] > 0.1:
+                last[0] = now
+                view.update(table(event))
+
+        yield update
+
+
+@cli.command("acquire")
+@click.argument("campaign", type=click.Path(file_okay=False))
+@click.option("--sample", "sample_id", required=True, help="The new sample's id.")
+@click.option("--design", required=True, help="Design name (the manifest's or a virtual-lab one).")
+@click.option("--view", type=click.Choice(["width", "thickness"]), help="What the camera images.")
+@click.option("--lcr", "resource", help="VISA resource of the E4980A/AL or 4284A.")
+@click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
+@click.option("--frequency-hz", type=float, default=paper.LCR_FREQUENCY, show_default=True)
+@click.option("--camera", "camera_spec", help="OpenCV camera: device index or path.")
+@click.option(
+    "--tensile", "tensile_spec", help="serial:PORT[@BAUD] or daq:EXT,LOAD:MM_PER_V:N_PER_V."
+)
+@click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig instead of devices.")
+@click.option("--speed-up", type=float, default=1.0, show_default=True, help="Virtual clock speed.")
+@click.option("--duration-s", type=float, help="Length of the acquisition [s].")
+@click.option("--l0-mm", type=float, help="L0 after precycling [mm].")
+@click.option("--px-per-mm", type=float, help="Camera scale [px/mm].")
+@click.option("--frame-every-pct", type=float, help="A frame every this much strain [%].")
+@click.option("--frame-interval-s", type=float, help="A frame every this long [s].")
+@click.option("--seed", type=int, default=0, show_default=True, help="The virtual rig's seed.")
+def acquire_command(
+    campaign: str, sample_id: str, design: str, view: str | None, resource: str | None,
+    visa_backend: str, frequency_hz: float, camera_spec: str | None, tensile_spec: str | None,
+    rig: str | None, speed_up: float, duration_s: float | None, l0_mm: float | None,
+    px_per_mm: float | None, frame_every_pct: float | None, frame_interval_s: float | None,
+    seed: int,
+) -> None:  # fmt: skip
+    """Acquire one sample into CAMPAIGN (experiment.toml and the lab files analyze reads)."""
+    from stretchcap.acquire import acquire
+    from stretchcap.instruments import Clock
+
+    clock = Clock()
+    kwargs: dict[str, Any] = {}
+    if rig is None:
+        if resource is None:
+            raise StretchcapError("give --lcr RESOURCE or --rig virtual")
+        kwargs["lcr"] = _meter(resource, visa_backend, clock, frequency_hz)
+        if camera_spec is not None:
+            from stretchcap.instruments.camera import OpenCVCamera
+
+            spec: int | str = int(camera_spec) if camera_spec.isdigit() else camera_spec
+            kwargs["camera"] = OpenCVCamera(spec, clock)
+        if tensile_spec is not None:
+            kwargs["tensile"] = _tensile(tensile_spec, clock)
+        kwargs["clock"] = clock
+    step = None if frame_every_pct is None else frame_every_pct / 100.0
+    with _live_view(sample_id) as update:
+        result = acquire(
+            campaign, sample_id, design, view, rig=rig, speed_up=speed_up, seed=seed,
+            duration_s=duration_s, l0_mm=l0_mm, px_per_mm=px_per_mm,
+            frame_interval_s=frame_interval_s, frame_strain_step=step, events=update, **kwargs,
+        )  # fmt: skip
+    click.echo(
+        f"{result.sample_id}: {result.status}, {result.readings} readings "
+        f"({result.flagged} flagged), {result.frames} frames ({result.dropped} dropped) "
+        f"in {result.campaign}",
+        err=True,
+    )
+    if result.status != "complete":
+        raise click.exceptions.Exit(1)
+
+
+def _udp(target: str | None) -> Callable[[bytes], None]:
+    """A sender of datagrams to HOST:PORT on this machine (nothing without a target)."""
+    if target is None:
+        return lambda data: None
+    host, _, port = target.rpartition(":")
+    if host not in ("localhost", "127.0.0.1", "::1") or not port.isdigit():
+        raise StretchcapError(f"--udp {target!r}: expected localhost:PORT (this machine only)")
+    sock = socket.socket(socket.AF_INET6 if host == "::1" else socket.AF_INET, socket.SOCK_DGRAM)
+    address = (host, int(port))
+    return lambda data: sock.sendto(data, address) and None
+
+
+@cli.command("live")
+@click.option("--model-file", required=True, type=click.Path(dir_okay=False), help="Model file.")
+@click.option("--lcr", "resource", help="VISA resource of the meter.")
+@click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
+@click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig's meter.")
+@click.option("--speed-up", type=float, default=1.0, show_default=True, help="Virtual clock speed.")
+@click.option("--udp", help="Also send each JSON line to localhost:PORT.")
+@click.option(
+    "--format", "fmt", type=click.Choice(["csv", "json"]), default="csv", show_default=True
+)
+@click.option("--count", type=int, help="Stop after this many readings.")
+@click.option("--duration-s", type=float, help="Stop after this long [s].")
+def live_command(
+    model_file: str, resource: str | None, visa_backend: str, rig: str | None, speed_up: float,
+    udp: str | None, fmt: str, count: int | None, duration_s: float | None,
+) -> None:  # fmt: skip
+    """Strain from each LCR reading through a calibrated model, one line per reading.
+
+    prediction_lower/prediction_upper are null until model files carry prediction intervals
+    (issue 12, item 2); strain_lower/strain_upper are the model's 95 % confidence band.
+    latency_s is the time from the reading's arrival to its line.
+    """
+    from dataclasses import asdict
+
+    from stretchcap.acquire import live
+    from stretchcap.calibration import CalibratedModel
+    from stretchcap.instruments import Clock
+
+    model = CalibratedModel.from_json(model_file)
+    send = _udp(udp)
+    if rig is not None:
+        from stretchcap.virtual_lab.rig import VirtualRig
+
+        bench = VirtualRig(model.design if model.design in _designs() else "standard",
+                           speed_up=speed_up)  # fmt: skip
+        meter, clock = bench.lcr, bench.clock
+    elif resource is not None:
+        clock = Clock()
+        meter = _meter(resource, visa_backend, clock, paper.LCR_FREQUENCY)
+    else:
+        raise StretchcapError("give --lcr RESOURCE or --rig virtual")
+    names = list(_live_fields())
+    if fmt == "csv":
+        click.echo(",".join(names))
+    for r in live(model, meter, clock, duration_s, count):
+        record = asdict(r)
+        line = json.dumps(record)
+        send(line.encode())
+        if fmt == "json":
+            click.echo(line)
+        else:
+            click.echo(",".join("" if record[n] is None else str(record[n]) for n in names))
+
+
+def _designs() -> tuple[str, ...]:
+    from stretchcap.virtual_lab import DESIGNS
+
+    return tuple(DESIGNS)
+
+
+def _live_fields() -> tuple[str, ...]:
+    from dataclasses import fields
+
+    from stretchcap.acquire import LiveReading
+
+    return tuple(f.name for f in fields(LiveReading))

@@ -1,0 +1,94 @@
+"""``stretchcap acquire`` and ``stretchcap live`` on the virtual rig and a pyvisa-sim meter.
+
+Bad input (a meter that answers something else, no instrument, a camera that does not open)
+is one line ``stretchcap: error: …`` naming the device, exit 2.
+"""
+
+import json
+import socket
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from _calibrated import empirical
+from stretchcap.cli import main
+
+SIM = f"{Path(__file__).parent / 'data' / 'e4980a.yaml'}@sim"
+
+
+def test_acquire_with_the_virtual_rig_writes_a_complete_sample(tmp_path, capsys):
+    out = tmp_path / "lab"
+    args = ["acquire", str(out), "--sample", "standard-1", "--design", "standard",
+            "--rig", "virtual", "--speed-up", "200", "--duration-s", "4"]  # fmt: skip
+    assert main(args) == 0
+    assert "standard-1: complete" in capsys.readouterr().err
+    entry = tomllib.loads((out / "experiment.toml").read_text())["samples"][0]
+    assert entry["status"] == "complete" and entry["clock_offset_s"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("resource", "message"),
+    [
+        ("GPIB0::16::INSTR", "LCR meter GPIB0::16::INSTR: *IDN? answered 'KEITHLEY"),
+        ("GPIB0::3::INSTR", "LCR meter GPIB0::3::INSTR: no instrument answers"),
+    ],
+)
+def test_a_meter_that_is_not_there_or_not_a_meter(tmp_path, capsys, resource, message):
+    args = ["acquire", str(tmp_path / "lab"), "--sample", "s-1", "--design", "standard",
+            "--lcr", resource, "--visa-backend", SIM, "--duration-s", "1", "--l0-mm", "100"]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stretchcap: error: ") and message in err
+    assert err.count("\n") == 1
+
+
+def test_a_camera_that_does_not_open(tmp_path, capsys):
+    args = ["acquire", str(tmp_path / "lab"), "--sample", "s-1", "--design", "standard",
+            "--lcr", "USB0::0x2A8D::0x2F01::MY46618801::INSTR", "--visa-backend", SIM,
+            "--camera", str(tmp_path / "no-such-camera.avi"), "--view", "width",
+            "--duration-s", "1", "--l0-mm", "100"]  # fmt: skip
+    assert main(args) == 2
+    assert "camera " in capsys.readouterr().err
+
+
+def test_acquire_with_the_simulated_meter_and_no_tensile_signal(tmp_path, capsys):
+    out = tmp_path / "lab"
+    args = ["acquire", str(out), "--sample", "s-1", "--design", "standard",
+            "--lcr", "USB0::0x2A8D::0x2F01::MY46618801::INSTR", "--visa-backend", SIM,
+            "--duration-s", "0.2", "--l0-mm", "100"]  # fmt: skip
+    assert main(args) == 0
+    rows = (out / "s-1" / "lcr.csv").read_text().splitlines()
+    assert rows[0] == "time_s,cp_f,d,status" and rows[1].endswith(",5.012340e-11,1.234000e-02,0")
+    entry = tomllib.loads((out / "experiment.toml").read_text())["samples"][0]
+    assert entry["clock_offset_guess_s"] == 0.0  # the start marker: the acquisition's start
+
+
+def test_live_json_lines_and_udp(tmp_path, capsys):
+    model = empirical(tmp_path).to_json(tmp_path / "model.json")
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(5)
+    port = rx.getsockname()[1]
+    args = ["live", "--model-file", str(model), "--rig", "virtual", "--speed-up", "100",
+            "--count", "5", "--format", "json", "--udp", f"localhost:{port}"]  # fmt: skip
+    assert main(args) == 0
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert len(lines) == 5
+    for rec in lines:
+        assert {"strain", "prediction_lower", "prediction_upper", "flags"} <= set(rec)
+        assert rec["prediction_lower"] is None and rec["latency_s"] >= 0
+    datagrams = [json.loads(rx.recv(4096)) for _ in range(5)]
+    assert datagrams == lines
+    rx.close()
+
+
+def test_live_csv_and_bad_udp_target(tmp_path, capsys):
+    model = empirical(tmp_path).to_json(tmp_path / "model.json")
+    assert main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "2",
+                 "--speed-up", "100"]) == 0  # fmt: skip
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("time_s,capacitance_pf,strain,") and len(out) == 3
+    code = main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "1",
+                 "--udp", "example.com:9"])  # fmt: skip
+    assert code == 2 and "localhost:PORT" in capsys.readouterr().err
