@@ -419,31 +419,26 @@ def acquire(
     ----------
     campaign : path-like
         The campaign folder; created when missing, appended to when it has a manifest.
-    sample : str
-        The new sample's id (its folder's name); refused when already in the manifest.
-    design : str
-        The manifest's design, or one of the virtual lab's designs (added to the manifest).
+    sample, design : str
+        The new sample's id (refused when already in the manifest); the manifest's design
+        or one of the virtual lab's (added to the manifest).
     view : {"width", "thickness"}, optional
         What the camera images; needed with a camera (the virtual rig chooses its own).
     lcr, camera, tensile : optional
-        Instruments (:mod:`stretchcap.instruments` interfaces); ``lcr`` is required unless
-        ``rig`` gives one. Without ``tensile`` frames come every ``frame_interval_s`` and the
-        Bluehill export is added afterwards as ``<sample>/tensile.csv``.
-    rig : "virtual" or VirtualRig, optional
-        The virtual rig (:mod:`stretchcap.virtual_lab.rig`): instruments, clock, L0, length.
-    speed_up, seed : float, int
-        The virtual rig's clock speed [-] and campaign seed.
+        Instruments (:mod:`stretchcap.instruments`); ``lcr`` is required unless ``rig``
+        gives one. Without ``tensile`` the Bluehill export is added afterwards.
+    rig, speed_up, seed : optional
+        ``"virtual"`` (or a :class:`~stretchcap.virtual_lab.rig.VirtualRig`) for the
+        virtual rig's instruments, clock, L0 and test length; its clock speed [-] and seed.
     clock : Clock, optional
         The instruments' shared clock (the LCR driver's ``clock`` by default).
-    duration_s : float, optional
-        Length of the acquisition from now, on the clock [s]; by default until the rig's
-        test ends.
-    l0_mm, px_per_mm : float, optional
-        L0 after precycling [mm] and the camera scale [px/mm] (the rig's by default).
+    duration_s, l0_mm, px_per_mm : float, optional
+        Length from now [s] (by default until the rig's test ends), L0 after precycling
+        [mm], camera scale [px/mm] (the rig's by default).
     frame_interval_s, frame_strain_step : float, optional
-        A frame every period [s], or every step of the live nominal strain [-]
-        (default :data:`stretchcap.paper.FRAME_STEP` with a tensile signal, else a frame
-        every :data:`stretchcap.paper.FRAME_INTERVAL`).
+        A frame every period [s], or every step of the live nominal strain [-]; default
+        :data:`stretchcap.paper.FRAME_STEP` with a tensile signal, else
+        :data:`stretchcap.paper.FRAME_INTERVAL`.
     start_marker : callable, optional
         Polled after each reading without a tensile signal; its first True marks the start
         of the test (``clock_offset_guess_s``); the acquisition's start by default.
@@ -452,8 +447,7 @@ def acquire(
     frame_writer : callable, optional
         ``frame_writer(path, image)`` writes one frame (a PNG through OpenCV by default).
     write_status : bool
-        Write the sample's ``status``; False leaves the key out (for manifest readers that
-        do not know it yet).
+        Write the sample's ``status``; False leaves it out (for readers that refuse it).
 
     Returns
     -------
@@ -463,7 +457,7 @@ def acquire(
     Raises
     ------
     StretchcapError
-        Bad settings, a device that fails (named), a full disk (the file named); what was
+        Bad settings, a failing device (named), a full disk (the file named); what was
         recorded is kept and the sample stays ``incomplete``.
     """
     options = dict(lcr=lcr, camera=camera, tensile=tensile, rig=rig, speed_up=speed_up,
@@ -471,7 +465,21 @@ def acquire(
                    px_per_mm=px_per_mm, frame_interval_s=frame_interval_s,
                    frame_strain_step=frame_strain_step)  # fmt: skip
     plan = _plan(sample, design, view, options)
-    root = Path(campaign)
+    writer = frame_writer or _write_png
+    return _record(Path(campaign), sample, design, plan, start_marker, events, writer, write_status)
+
+
+def _record(
+    root: Path,
+    sample: str,
+    design: str,
+    plan: _Plan,
+    start_marker: Callable[[], bool] | None,
+    events: EventCallback | None,
+    writer: Callable[[Path, np.ndarray], None],
+    write_status: bool,
+) -> AcquisitionResult:
+    """Create the sample's files and manifest entry, run the capture loop, mark the status."""
     root.mkdir(parents=True, exist_ok=True)
     manifest = _Manifest(root, sample, design, write_status)
     folder = root / sample
@@ -482,7 +490,7 @@ def acquire(
     marker = None if plan.tensile is not None or start_marker is not None else 0.0
     entry = _entry(sample, design, plan, marker)
     manifest.write(entry, "incomplete")
-    recorder = _Recorder(folder, plan, frame_writer or _write_png)
+    recorder = _Recorder(folder, plan, writer)
     status = "incomplete"
     try:
         marker = _run(recorder, plan, sample, start_marker, marker, events)

@@ -161,7 +161,11 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
         raise StretchcapError(f"--udp {target!r}: expected localhost:PORT (this machine only)")
     sock = socket.socket(socket.AF_INET6 if host == "::1" else socket.AF_INET, socket.SOCK_DGRAM)
     address = (host, int(port))
-    return lambda data: sock.sendto(data, address) and None
+
+    def send(data: bytes) -> None:
+        sock.sendto(data, address)
+
+    return send
 
 
 @cli.command("live")

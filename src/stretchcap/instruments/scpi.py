@@ -109,9 +109,9 @@ class E4980A:
             self._inst: Any = rm.open_resource(resource)
         except (pyvisa.errors.Error, ValueError, OSError) as exc:
             raise StretchcapError(f"{self.name}: no instrument answers ({exc})") from None
-        self._inst.timeout = timeout_ms
-        self._inst.read_termination = "\n"
-        self._inst.write_termination = "\n"
+        inst: Any = self._inst
+        inst.timeout = timeout_ms
+        inst.read_termination = inst.write_termination = "\n"
         self._errors: tuple[type[BaseException], ...] = (pyvisa.errors.Error, OSError)
 
     def _query(self, command: str) -> str:
