@@ -46,6 +46,7 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap._output import write_text_atomic
+from stretchcap.calibration import FLAG_OUT_OF_RANGE
 from stretchcap.errors import StretchcapError
 from stretchcap.instruments.base import Camera, Clock, LCRMeter, TensileSignal
 from stretchcap.virtual_lab.physics import DESIGNS, campaign_eps_r
@@ -554,7 +555,7 @@ class LiveReading:
 
 def live(
     model: Any, lcr: LCRMeter, clock: Clock, duration_s: float | None = None,
-    count: int | None = None,
+    count: int | None = None, band: bool = True,
 ) -> Iterator[LiveReading]:  # fmt: skip
     """Strain from each reading of ``lcr`` through a calibrated model, as it comes.
 
@@ -569,6 +570,9 @@ def live(
         Stop after this long on the clock [s].
     count : int, optional
         Stop after this many readings; without either, run until interrupted.
+    band : bool
+        Compute the confidence band (the model's parameter draws: the costly part of a
+        reading, see ``benchmarks/bench_acquire.py``); without it the band is None.
     """
     end = None if duration_s is None else clock.now() + duration_s
     n = 0
@@ -580,9 +584,14 @@ def live(
             yield LiveReading(r.time_s, None, None, None, None, None, None,
                               f"meter:{r.flag}", time.perf_counter() - arrived)  # fmt: skip
             continue
-        s = model.strain(r.a)
-        yield LiveReading(r.time_s, r.a * 1e12, _num(s.strain), _num(s.lower), _num(s.upper),
-                          None, None, str(s.flags), time.perf_counter() - arrived)  # fmt: skip
+        if band:
+            s = model.strain(r.a)
+            eps, lower, upper, flags = _num(s.strain), _num(s.lower), _num(s.upper), str(s.flags)
+        else:
+            eps, lower, upper = _num(model.exact_strain(r.a)), None, None
+            flags = "" if eps is not None else FLAG_OUT_OF_RANGE
+        yield LiveReading(r.time_s, r.a * 1e12, eps, lower, upper, None, None, flags,
+                          time.perf_counter() - arrived)  # fmt: skip
 
 
 def _num(v: Any) -> float | None:

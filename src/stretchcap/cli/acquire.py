@@ -180,9 +180,11 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 )
 @click.option("--count", type=int, help="Stop after this many readings.")
 @click.option("--duration-s", type=float, help="Stop after this long [s].")
+@click.option("--band/--no-band", default=True, show_default=True,
+              help="The 95 % confidence band (costly per reading).")  # fmt: skip
 def live_command(
     model_file: str, resource: str | None, visa_backend: str, rig: str | None, speed_up: float,
-    udp: str | None, fmt: str, count: int | None, duration_s: float | None,
+    udp: str | None, fmt: str, count: int | None, duration_s: float | None, band: bool,
 ) -> None:  # fmt: skip
     """Strain from each LCR reading through a calibrated model, one line per reading.
 
@@ -212,7 +214,7 @@ def live_command(
     names = list(_live_fields())
     if fmt == "csv":
         click.echo(",".join(names))
-    for r in live(model, meter, clock, duration_s, count):
+    for r in live(model, meter, clock, duration_s, count, band):
         record = asdict(r)
         line = json.dumps(record)
         send(line.encode())
