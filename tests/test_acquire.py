@@ -19,6 +19,9 @@ from stretchcap.virtual_lab.physics import active_capacitance, gauge_strain
 from stretchcap.virtual_lab.rig import VirtualRig
 
 SPEED = 40.0  # the rig's clock against real time: a 39 s test in about 1 s
+# the analysed samples run slower, so that a loaded machine (the rig runs in real time)
+# still leaves the capture loop well ahead of the clock: 39 s of test in about 4 s
+ANALYSED_SPEED = 10.0
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +30,12 @@ def campaign(tmp_path_factory):
     results = [
         # the manifest reader refuses keys it does not know yet (io/manifest.py): status off
         acquire(
-            out, f"standard-{i}", "standard", rig="virtual", speed_up=SPEED, write_status=False
+            out,
+            f"standard-{i}",
+            "standard",
+            rig="virtual",
+            speed_up=ANALYSED_SPEED,
+            write_status=False,
         )  # fmt: skip
         for i in (1, 2)
     ]
