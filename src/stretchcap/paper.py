@@ -350,3 +350,26 @@ LCR_UNITLESS_FARAD_BELOW = 1e-6
 LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
 """... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
 two bounds the unit cannot be told and the reader asks for it)."""
+
+# ---------------------------------------------------------------------------------------------
+# acquisition (issue 15): instruments, acquire, live (ours)
+
+LCR_FREQUENCY = 400.0
+"""Test frequency of the LCR meter [Hz] (paper: the E4980A at 400 Hz)."""
+
+LCR_MEASUREMENT_TIME = {("SHORT", 400.0): 0.0225, ("SHORT", 1000.0): 0.0130}
+"""Time per reading of the virtual E4980A with SHORT integration, averaging 1, by test
+frequency [s] (ours: assumed from the meter's data-sheet table of measurement times, which
+could not be checked here; at 400 Hz the integration spans whole periods of the signal).
+The virtual rig's meter sleeps this long per reading; a real meter sets its own pace."""
+
+FRAME_QUEUE = 64
+"""Frames the writer thread may hold before capture drops one (ours: 64, ≈ 320 MB of
+8-bit 2448 × 2048 frames)."""
+
+FRAME_INTERVAL = 1.0
+"""Frame period when no live tensile signal gives the strain [s] (ours)."""
+
+START_MARKER_WINDOW = 2.0
+"""Half-width of the window ± around the start marker's ``clock_offset_guess_s`` [s]
+(ours: a key press lags the crosshead's start by under 2 s)."""

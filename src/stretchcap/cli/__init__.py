@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import click
 
 from stretchcap.cli import (  # noqa: F401 (each module registers its commands)
+    acquire,
     calibration,
     check,
     cycles,

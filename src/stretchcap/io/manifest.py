@@ -64,7 +64,11 @@ _SAMPLE = {
     "clock_offset_s": (float, False, None),
     "lcr_interval_s": (float, False, None),
     "lcr_format": (str, False, None),
+    "status": (str, False, None),
+    "clock_offset_guess_s": (float, False, None),
+    "clock_offset_window_s": (float, False, None),
 }
+STATUSES = ("complete", "incomplete")
 _NON_NEGATIVE = {"electrode_thickness_mm", "tab_length_mm", "transition_length_mm"}
 _POSITIVE = {
     "length_mm",
@@ -74,6 +78,7 @@ _POSITIVE = {
     "l0_mm",
     "px_per_mm",
     "lcr_interval_s",
+    "clock_offset_window_s",
 }
 VIEWS = ("width", "thickness")
 
@@ -101,6 +106,9 @@ class Sample:
     ``clock_offset_s`` is the host-clock time at tensile time 0 [s], None when sync must
     estimate it. ``lcr_interval_s`` [s] times an LCR log without a time column;
     ``lcr_format`` is the ``[formats.NAME]`` table its ``lcr_format`` key names.
+    ``status`` is ``"complete"``, or ``"incomplete"`` for an acquisition that was cut short
+    (what was recorded is kept); ``clock_offset_guess_s`` ± ``clock_offset_window_s`` [s]
+    is the start marker ``acquire`` writes when the tensile log comes later.
     """
 
     id: str
@@ -115,6 +123,9 @@ class Sample:
     clock_offset_s: float | None
     lcr_interval_s: float | None = None
     lcr_format: LcrFormat | None = None
+    status: str = "complete"
+    clock_offset_guess_s: float | None = None
+    clock_offset_window_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -351,6 +362,10 @@ def _sample(
             f"{where}lcr_format = {f['lcr_format']!r}: no [formats.{f['lcr_format']}] table "
             f"(defined: {', '.join(formats) or 'none'})",
         )
+    if f["status"] is not None and f["status"] not in STATUSES:
+        raise InputFileError(
+            name, f"{where}status = {f['status']!r}: expected 'complete' or 'incomplete'"
+        )
     if (f["frames"] is None) != (f["frame_times"] is None):
         raise InputFileError(name, f"{where[:-1]} ({f['id']}): frames and frame_times go together")
 
@@ -370,6 +385,9 @@ def _sample(
         clock_offset_s=f["clock_offset_s"],
         lcr_interval_s=f["lcr_interval_s"],
         lcr_format=None if f["lcr_format"] is None else formats[f["lcr_format"]],
+        status=f["status"] or "complete",
+        clock_offset_guess_s=f["clock_offset_guess_s"],
+        clock_offset_window_s=f["clock_offset_window_s"],
     )
 
 

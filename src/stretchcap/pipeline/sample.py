@@ -73,6 +73,8 @@ def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -
         SI records; ``error`` says why the sample is left out, if it is.
     """
     result = SampleResult(sample.id, sample.design, sample.view)
+    if sample.status == "incomplete":  # an acquisition cut short: what was recorded is used
+        result.notes.append("acquisition incomplete: analysed from what was recorded")
     try:
         _refuse_geometry(sample, design)
         _check_l0(sample, design, result)
