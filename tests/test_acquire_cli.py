@@ -92,3 +92,30 @@ def test_live_csv_and_bad_udp_target(tmp_path, capsys):
     code = main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "1",
                  "--udp", "example.com:9"])  # fmt: skip
     assert code == 2 and "localhost:PORT" in capsys.readouterr().err
+
+
+def test_live_reports_the_prediction_interval_of_a_calibrated_model(tmp_path, capsys):
+    """A model calibrated from readings carries their scatter: each live line has a 95 %
+    prediction interval around its strain, wider than the curve's confidence band."""
+    import numpy as np
+
+    from stretchcap import capacitance
+    from stretchcap.calibration import calibrate
+    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+    rng = np.random.default_rng(5)
+    strain = np.tile(np.linspace(0, 1.5, 31), 3)
+    c = capacitance.predict(strain, "empirical", c0=50e-12, nu_w=PAPER_NU_W, nu_t=PAPER_NU_T)
+    model = calibrate(strain, c * (1 + rng.normal(0, 2e-3, c.size)), n_boot=50, design="bench")
+    path = model.to_json(tmp_path / "model.json")
+    args = ["live", "--model-file", str(path), "--rig", "virtual", "--speed-up", "100",
+            "--count", "4", "--format", "json"]  # fmt: skip
+    assert main(args) == 0
+    records = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    read = [r for r in records if r["strain"] is not None]
+    assert len(records) == 4 and read  # the virtual rig's readings lie in the model's range
+    for rec in read:
+        assert rec["prediction_lower"] <= rec["strain"] <= rec["prediction_upper"]
+        assert rec["prediction_upper"] - rec["prediction_lower"] >= (
+            rec["strain_upper"] - rec["strain_lower"]
+        )

@@ -538,8 +538,9 @@ class LiveReading:
 
     ``strain_lower``/``strain_upper`` are the model's confidence band
     (:meth:`~stretchcap.calibration.CalibratedModel.strain`); ``prediction_lower`` and
-    ``prediction_upper`` are None until the model file carries prediction intervals (issue
-    12, item 2). ``latency_s`` is the real time from the reading's arrival to this record.
+    ``prediction_upper`` the 95 % prediction interval of the one reading (None for a model
+    file without a residual scatter, or without the band). ``latency_s`` is the real time
+    from the reading's arrival to this record.
     """
 
     time_s: float
@@ -547,8 +548,8 @@ class LiveReading:
     strain: float | None
     strain_lower: float | None
     strain_upper: float | None
-    prediction_lower: None
-    prediction_upper: None
+    prediction_lower: float | None
+    prediction_upper: float | None
     flags: str
     latency_s: float
 
@@ -584,17 +585,21 @@ def live(
             yield LiveReading(r.time_s, None, None, None, None, None, None,
                               f"meter:{r.flag}", time.perf_counter() - arrived)  # fmt: skip
             continue
+        p_lower = p_upper = None
         if band:
             s = model.strain(r.a)
             eps, lower, upper, flags = _num(s.strain), _num(s.lower), _num(s.upper), str(s.flags)
+            p_lower, p_upper = _num(s.prediction_lower), _num(s.prediction_upper)
         else:
             eps, lower, upper = _num(model.exact_strain(r.a)), None, None
             flags = "" if eps is not None else FLAG_OUT_OF_RANGE
-        yield LiveReading(r.time_s, r.a * 1e12, eps, lower, upper, None, None, flags,
+        yield LiveReading(r.time_s, r.a * 1e12, eps, lower, upper, p_lower, p_upper, flags,
                           time.perf_counter() - arrived)  # fmt: skip
 
 
 def _num(v: Any) -> float | None:
-    """A finite float, or None (JSON null) for NaN."""
+    """A finite float, or None (JSON null) for NaN or a missing value."""
+    if v is None:
+        return None
     f = float(v)
     return f if math.isfinite(f) else None

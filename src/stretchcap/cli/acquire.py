@@ -188,8 +188,8 @@ def live_command(
 ) -> None:  # fmt: skip
     """Strain from each LCR reading through a calibrated model, one line per reading.
 
-    prediction_lower/prediction_upper are null until model files carry prediction intervals
-    (issue 12, item 2); strain_lower/strain_upper are the model's 95 % confidence band.
+    prediction_lower/prediction_upper are one reading's 95 % prediction interval (null for a
+    model file without a residual scatter); strain_lower/strain_upper the curve's 95 % band.
     latency_s is the time from the reading's arrival to its line.
     """
     from dataclasses import asdict
