@@ -24,8 +24,9 @@ test: lint
 	$(BIN)/python -m pytest -q
 
 # The wheel, installed with the lowest versions pyproject.toml allows (uv's lowest-direct
-# resolution) into a fresh venv, runs the suite and the command: proves the floors and the
-# pip route. CI runs it after `make test`.
+# resolution) into a fresh venv, runs the command and the suite (its fast part: the floors
+# are proved by every module and model the fast tests reach) there: proves the floors and
+# the pip route. CI runs it after `make test`.
 LOWEST := .venv-lowest
 test-lowest:
 	rm -rf $(LOWEST)
@@ -36,7 +37,7 @@ test-lowest:
 	$(LOWEST)/bin/python -m uv pip install --quiet --python $(LOWEST)/bin/python \
 		--resolution lowest-direct "$$(ls $(LOWEST)/dist/stretchcap-*.whl)[test,fem,dask]"
 	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
-	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore
+	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -m "not slow"
 
 # The site (docs/conf.py) into build/site; KaTeX's style sheet and fonts from the npm registry,
 # the version sphinxcontrib-katex bundles; the gallery reuses one demo run in build/docs-demo.

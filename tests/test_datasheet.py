@@ -64,3 +64,17 @@ def test_neither_campaign_nor_results_is_exit_2(tmp_path, capsys):
     code = main(["datasheet", str(tmp_path)])
     _, err = capsys.readouterr()
     assert code == 2 and err.startswith("stretchcap: error: ") and "neither a campaign" in err
+
+
+@pytest.mark.slow
+def test_single_pull_campaign_gets_a_datasheet(tmp_path):
+    """A single-pull campaign (the README's) gets its sheet: the C–ε curve pairs readings on
+    one clock, and the metrics table says there is no cycle."""
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=1, seed=1,
+                            frame_scale=0.5, workers=1)  # fmt: skip
+    campaign, _ = read_manifest(lab)
+    one = sample_cycles(campaign.samples[0])
+    assert one.report is None and len(one.strain) == len(one.capacitance) > 0
+    paths = write_datasheets(lab, tmp_path / "sheet")
+    assert sorted(p.suffix for p in paths) == [".html", ".pdf"]
+    assert all(p.stat().st_size > 0 for p in paths)

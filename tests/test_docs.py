@@ -33,11 +33,14 @@ def _katex() -> None:
     npm = shutil.which("npm")
     if npm is None:
         pytest.skip("the docs need npm for KaTeX (math); `make docs` says the same")
-    subprocess.run(
-        [npm, "install", "--prefix", str(KATEX), "--no-save", "--no-audit", "--no-fund",
-         f"katex@{katex_ext.katex_version}"],
-        check=True, capture_output=True,
-    )  # fmt: skip
+    try:
+        subprocess.run(
+            [npm, "install", "--prefix", str(KATEX), "--no-save", "--no-audit", "--no-fund",
+             f"katex@{katex_ext.katex_version}"],
+            check=True, capture_output=True, timeout=300,
+        )  # fmt: skip
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired) as exc:
+        pytest.skip(f"npm could not fetch KaTeX from the registry ({type(exc).__name__})")
 
 
 @pytest.mark.slow

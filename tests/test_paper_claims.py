@@ -84,8 +84,11 @@ def test_claim_sum_of_ratios_is_about_0_94():
     np.testing.assert_allclose(total, paper.INCOMPRESSIBLE_SUM, atol=0.02)
 
 
-def test_claim_empirical_model_predicts_capacitance_at_150_percent():
-    # the empirical model is the one that matches (by construction here): C/C0 = λ^(1−ν_w+ν_t)
+def test_ledger_reference_curve_is_the_empirical_model_with_the_published_ratios():
+    """Not a claim check: the ledger's reference capacitance (the other claims are errors
+    against it) is Eq 5 with the published end-point ratios. That the empirical model matches
+    a measured capacitance is checked against a measured (virtual) campaign in
+    tests/test_demo.py (within 2 % at 150 %)."""
     lam = 1 + EPS
     expected = lam ** (1 - 0.39 + 0.56)
     assert _measured_c() / C0 == pytest.approx(expected, rel=1e-9)

@@ -69,3 +69,58 @@ def test_cache_key_follows_the_reading_format_and_interval(tmp_path):
     )
     again, _ = read_manifest(moved)
     assert hash_inputs(again.samples[0], again.designs["half-thickness"], AnalysisSettings()) == key
+
+
+def test_cache_key_follows_a_video_and_the_code(tmp_path, monkeypatch):
+    """A sample whose frames are a video file: the video's bytes are in its key; so is the
+    code (a result from other code is never served)."""
+    import dataclasses
+
+    from stretchcap import _hashing
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline.results import AnalysisSettings
+    from stretchcap.pipeline.runner import hash_inputs
+    from stretchcap.virtual_lab import simulate_campaign
+
+    campaign = simulate_campaign(
+        tmp_path / "c", designs=["half-thickness"], samples=1, seed=2, workers=1
+    )
+    manifest, _ = read_manifest(campaign)
+    design = manifest.designs["half-thickness"]
+    video = tmp_path / "run.avi"
+    video.write_bytes(b"one video")
+    sample = dataclasses.replace(manifest.samples[0], frames=video)
+    key = hash_inputs(sample, design, AnalysisSettings())
+    video.write_bytes(b"another video")
+    assert hash_inputs(sample, design, AnalysisSettings()) != key
+    changed = hash_inputs(sample, design, AnalysisSettings())
+    monkeypatch.setattr(_hashing, "code_sha256", lambda: "other code")
+    monkeypatch.setattr("stretchcap.pipeline.runner.code_sha256", lambda: "other code")
+    assert hash_inputs(sample, design, AnalysisSettings()) != changed
+
+
+def test_analyze_refuses_an_output_folder_that_holds_the_campaign(tmp_path, capsys):
+    """`analyze EXP --out EXP --force` would replace the raw data: refused, nothing lost."""
+    from stretchcap.cli import main
+    from stretchcap.virtual_lab import simulate_campaign
+
+    campaign = simulate_campaign(
+        tmp_path / "c", designs=["half-thickness"], samples=1, seed=2, workers=1
+    )
+    before = sorted(p.relative_to(campaign) for p in campaign.rglob("*"))
+    for out in (campaign, tmp_path, campaign / "half-thickness-1"):
+        assert main(["analyze", str(campaign), "--out", str(out), "--force"]) == 2
+        assert "holds the campaign's input" in capsys.readouterr().err
+    assert sorted(p.relative_to(campaign) for p in campaign.rglob("*")) == before
+
+
+def test_a_malformed_scheduler_address_is_one_clear_line(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    from stretchcap.cli import main
+    from stretchcap.virtual_lab import simulate_campaign
+
+    campaign = simulate_campaign(
+        tmp_path / "c", designs=["half-thickness"], samples=1, seed=2, workers=1
+    )
+    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--scheduler", "nope"])
+    assert code == 2 and "scheduler 'nope': cannot connect" in capsys.readouterr().err

@@ -254,3 +254,15 @@ def test_analyze_refuses_a_manifest_path_outside_unless_allowed(tmp_path):
     assert not (tmp_path / "r").exists()
     code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--allow-outside"])
     assert code == 0
+
+
+def test_atomic_writes_follow_the_umask(tmp_path):
+    """Files written atomically get the mode a plain write would (not mkstemp's 0600)."""
+    from stretchcap._output import write_text_atomic
+
+    old = os.umask(0o022)
+    try:
+        write_text_atomic(tmp_path / "model.json", "{}")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "model.json").stat().st_mode & 0o777 == 0o644

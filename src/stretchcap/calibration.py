@@ -37,7 +37,8 @@ from stretchcap._arrays import as_float_array, check_positive, like
 from stretchcap._hashing import file_sha256
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
-from stretchcap.io._common import check_name, numeric_column, read_csv_table, read_text
+from stretchcap.io._common import check_name
+from stretchcap.io.calibration_data import CalibrationData, read_calibration_data
 from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
 
@@ -528,15 +529,14 @@ def strain_from_model_file(
     model_file : path
         A model file (docs/model-file.md).
     readings_csv : path, optional
-        READINGS.csv: a column ``capacitance_pf`` (or ``capacitance_f``, or its only
-        numeric column, in pF), optionally ``time_s``, passed through.
+        READINGS.csv: ``capacitance_pf`` (or ``capacitance_f``, or its only numeric column,
+        in pF), optionally ``time_s``, passed through.
     values_pf : sequence of float
         Readings [pF], used when there is no CSV.
     branch : {None, "loading", "unloading", "auto"}
-        The model that reads: None, the file's own (top-level) model; a branch's model
-        (the file must carry branches); ``"auto"``, each reading's branch from the direction
-        of change across the readings in the order given
-        (:func:`stretchcap.cycles.stream_branches`, as ``BranchModels.read_stream``).
+        None: the file's top-level model; a branch's model (the file must carry branches);
+        ``"auto"``: each reading's branch from the direction of change across the readings
+        in the order given (:func:`stretchcap.cycles.stream_branches`).
 
     Returns
     -------
@@ -547,7 +547,7 @@ def strain_from_model_file(
         scatter), ``branch`` (when ``branch`` is given), ``flags``.
     extra : dict
         ``design``, ``model``, ``c0_pf``, ``valid_strain_range``, ``model_file``, ``branch``
-        (what the file's model was fitted to), ``notes``, ``title``.
+        (the file model's branch), ``notes``, ``title``.
     """
     model = CalibratedModel.from_json(model_file)
     columns: dict[str, Any] = {}
@@ -570,18 +570,13 @@ def strain_from_model_file(
         labels = stream_branches(c)
     else:
         labels = np.full(np.shape(c), branch or "")
-    reading = _read_by_branch(model, c, labels)
-    columns.update(
-        capacitance_pf=c * 1e12,
-        strain=reading.strain,
-        strain_lower=reading.lower,
-        strain_upper=reading.upper,
-        prediction_lower=reading.prediction_lower,
-        prediction_upper=reading.prediction_upper,
-    )
+    r = _read_by_branch(model, c, labels)
+    columns.update(capacitance_pf=c * 1e12, strain=r.strain, strain_lower=r.lower)
+    columns.update(strain_upper=r.upper, prediction_lower=r.prediction_lower)
+    columns.update(prediction_upper=r.prediction_upper)
     if branch is not None:
         columns["branch"] = labels
-    columns["flags"] = reading.flags
+    columns["flags"] = r.flags
     lo, hi = model.strain_range
     notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
     extra = {
@@ -772,6 +767,13 @@ def _fit_exponent(
         strain_range=(float(eps.min()), float(eps.max())),
         n=int(eps.size),
     )
+    lo, hi = float(eps.min()), float(eps.max())
+    grid = np.linspace(lo, hi, 64)
+    if not np.all(np.diff(np.asarray(exponent(grid)) * np.log1p(grid)) > 0):
+        raise StretchcapError(
+            f"the fitted capacitance does not rise with strain over {lo:.3g} to {hi:.3g}: "
+            "strain could not be read back from it (check the capacitance and strain columns)"
+        )
     return X, coef, resid, exponent
 
 
@@ -859,118 +861,3 @@ def _bootstrap(
 
     result = bootstrap(np.arange(len(members)), refit, n_resamples=n_boot, rng=rng)
     return np.asarray(result.distribution).T
-
-
-@dataclass(frozen=True)
-class CalibrationData:
-    """Readings of capacitance against strain read from a file (SI).
-
-    ``groups`` labels each reading's trial (None when the file has none); ``length0`` is
-    the rest length [m] strain was computed from when the file gave lengths; ``direction``
-    the branch of each reading (``"loading"``, ``"unloading"``, ``""`` for neither), None
-    when the file holds one branch only.
-    """
-
-    strain: np.ndarray
-    capacitance: np.ndarray
-    groups: np.ndarray | None
-    length0: float | None
-    source: str
-    direction: np.ndarray | None = None
-
-
-_GROUP_COLUMNS = ("trial", "group", "sample")
-
-
-def read_calibration_data(path: str | os.PathLike, length0: float | None = None) -> CalibrationData:
-    """Readings for :func:`calibrate` from a CSV or a StretchSense bench table.
-
-    A CSV has a column ``strain`` (fraction) or ``length_mm``, and ``capacitance_pf`` (or
-    ``capacitance_f``); a column ``trial`` (or ``group``, ``sample``) labels the trials for
-    the bootstrap. A StretchSense table (:func:`stretchcap.io.read_stretchsense`) gives
-    length and capacitance per trial.
-
-    The branches: a StretchSense table says them (IN, DE), a CSV in a column ``direction``
-    (``loading``/``unloading``); otherwise the readings are taken to be in time order and
-    each trial's strain record is segmented into cycles (:func:`stretchcap.cycles.segment`);
-    ``direction`` is None when no trial holds both a loading and an unloading branch.
-
-    Parameters
-    ----------
-    path : path
-    length0 : float, optional
-        Rest length L0 [m] for length data, strain = L/L0 − 1; the smallest length in the
-        file when omitted.
-    """
-    first = read_text(path, "utf-8-sig").split("\n", 1)[0].strip().lower().split(",")
-    if len(first) == 5 and [h.strip() for h in first[1:3]] == ["mm", "pf"]:
-        from stretchcap.io import read_stretchsense
-
-        data, _ = read_stretchsense(path)
-        lengths, c = data["length_m"].to_numpy(float), data["capacitance_f"].to_numpy(float)
-        groups: np.ndarray | None = data["trial"].to_numpy()
-        direction: np.ndarray | None = data["direction"].to_numpy(str)
-    else:
-        table = read_csv_table(path)
-        names = list(table.columns)
-        if "capacitance_pf" in names:
-            c = numeric_column(table, "capacitance_pf", path) * 1e-12
-        elif "capacitance_f" in names:
-            c = numeric_column(table, "capacitance_f", path)
-        else:
-            raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
-        group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
-        groups = None if group_col is None else table[group_col].str.strip().to_numpy()
-        direction = None
-        if "direction" in names:
-            direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
-            odd = ~np.isin(direction, (*BRANCHES, ""))
-            if odd.any():
-                i = int(np.flatnonzero(odd)[0])
-                raise InputFileError(
-                    path,
-                    f"direction {str(direction[i])!r}: expected loading or unloading",
-                    line=i + 2,
-                )
-        if "strain" in names:
-            if length0 is not None:
-                raise InputFileError(path, "has strain: a rest length applies to length data only")
-            eps = numeric_column(table, "strain", path)
-            if direction is None:
-                direction = _segmented_directions(eps, groups)
-            return CalibrationData(eps, c, groups, None, str(path), direction)
-        if "length_mm" not in names:
-            raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
-        lengths = numeric_column(table, "length_mm", path) * 1e-3
-        if direction is None:
-            direction = _segmented_directions(lengths, groups)
-    if np.any(lengths <= 0):
-        raise InputFileError(
-            path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
-        )
-    l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
-    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction)
-
-
-def _segmented_directions(record: np.ndarray, groups: np.ndarray | None) -> np.ndarray | None:
-    """Branch labels from segmenting each trial's strain (or length) record in file order;
-    None when no trial holds a complete cycle."""
-    import pandas as pd
-
-    from stretchcap.cycles import segment
-
-    labels = np.full(record.size, "", dtype=object)
-    trials = np.zeros(record.size, int) if groups is None else pd.factorize(groups)[0]
-    for g in np.unique(trials):
-        rows = np.flatnonzero(trials == g)
-        if rows.size < 4 or not np.all(np.isfinite(record[rows])):
-            continue
-        try:
-            cycles = segment(record[rows]).cycles
-        except StretchcapError:  # a record the segmentation refuses: one branch only
-            continue
-        for cycle in cycles:
-            labels[rows[cycle.loading]] = "loading"
-            labels[rows[cycle.unloading]] = "unloading"
-    out = labels.astype(str)
-    return out if np.isin(BRANCHES, out).all() else None

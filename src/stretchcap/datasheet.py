@@ -67,15 +67,16 @@ def sample_cycles(sample: Any) -> SampleCycles:
     t, x = tensile["time_s"].to_numpy(float), tensile["extension_m"].to_numpy(float)
     t_host = lcr["time_s"].to_numpy(float)
     strain = x / sample.l0
-    if not segment(strain).cycles:
-        return SampleCycles(sample.id, strain, c, None, "a single pull: no complete cycle")
     if sample.clock_offset_s is not None:
         tau = float(sample.clock_offset_s)
     else:
         tau = anchored_offset(t, x, t_host, c).offset_s
+    # the readings on the tensile clock: strain and capacitance pair up reading by reading
     inside = (t_host - tau >= t[0]) & (t_host - tau <= t[-1])
     eps = np.interp(t_host[inside] - tau, t, strain)
     cs = c[inside]
+    if not segment(strain).cycles:
+        return SampleCycles(sample.id, eps, cs, None, "a single pull: no complete cycle")
     report = analyze_cycles(eps, cs, segment(eps).cycles, time=t_host[inside])
     return SampleCycles(sample.id, eps, cs, report)
 

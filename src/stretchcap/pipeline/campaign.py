@@ -269,6 +269,22 @@ def _campaign_result(
     return _collect(campaign, settings, samples, summaries, design_errors, hashes)
 
 
+def _refuse_out_over_inputs(out: Path | None, campaign: Campaign) -> None:
+    """Refuse an output folder that holds the manifest or a sample's files: replacing it
+    (``force``) would delete the raw data."""
+    if out is None:
+        return
+    target = out.resolve()
+    inputs = [campaign.root / "experiment.toml"]
+    for s in campaign.samples:
+        inputs += [p for p in (s.tensile, s.lcr, s.frames, s.frame_times) if p is not None]
+    for path in inputs:
+        if Path(path).resolve().is_relative_to(target):
+            raise StretchcapError(
+                f"out = {out}: holds the campaign's input {path}; choose a folder of its own"
+            )
+
+
 def analyze(
     experiment: str | os.PathLike,
     out: str | os.PathLike | None = None,
@@ -334,6 +350,7 @@ def analyze(
     if out_path is not None and out_path.exists() and not force:
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
+    _refuse_out_over_inputs(out_path, campaign)
     cache_dir = None if out_path is None else out_path / "cache"
     with worker_pool(workers if scheduler is None else 1) as pool:  # samples, then figures
         computed, hashes = process_campaign(

@@ -14,6 +14,7 @@ from typing import Any
 import pandas as pd
 
 from stretchcap import __version__
+from stretchcap._hashing import code_sha256
 from stretchcap._output import jsonable
 
 __all__ = ["FIGURE_CACHE", "cached_keys", "figure_keys"]
@@ -27,7 +28,7 @@ def figure_keys(
 ) -> dict[str, str]:
     """SHA-256 per figure name of what the figures are drawn from: the results, the tidy
     tables (values, columns and index), the stretchcap version and the PNG resolution."""
-    h = hashlib.sha256(f"{__version__}\0{png_dpi}\0".encode())
+    h = hashlib.sha256(f"{__version__}\0{code_sha256()}\0{png_dpi}\0".encode())
     h.update(json.dumps(jsonable(results), sort_keys=True, default=str).encode())
     for table in tables:
         if table is None:

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from stretchcap import __version__
-from stretchcap._hashing import file_sha256
+from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import read_entry, write_cache
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -119,6 +119,7 @@ def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> s
     bytes of every input file."""
     h = hashlib.sha256()
     h.update(__version__.encode())
+    h.update(code_sha256().encode())
     h.update(json.dumps(settings.to_dict(), sort_keys=True, default=str).encode())
     h.update(json.dumps(asdict(design), sort_keys=True, default=str).encode())
     # every key of the sample's manifest entry (the reading format and interval included)
@@ -138,6 +139,8 @@ def sample_files(sample: Sample) -> list[Path]:
         files.append(Path(sample.frame_times))
     if sample.frames is not None and Path(sample.frames).is_dir():
         files.extend(sorted(p for p in Path(sample.frames).iterdir() if p.is_file()))
+    elif sample.frames is not None and Path(sample.frames).is_file():  # a video
+        files.append(Path(sample.frames))
     return files
 
 
@@ -158,7 +161,7 @@ def _on_dask(
         ) from None
     try:
         client = Client(scheduler, timeout=_CONNECT_TIMEOUT)
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address
         raise StretchcapError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
     with client:
         futures = [client.submit(process_sample, *a, pure=False) for a in args]
