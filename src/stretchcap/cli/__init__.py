@@ -21,6 +21,7 @@ registers itself with ``@cli.command()``.
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Sequence
 
 import click
@@ -70,8 +71,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     2 bad input or an excluded sample, 1 an internal error, 130/143 interrupted."""
     args = list(sys.argv[1:] if argv is None else argv)
     try:
-        with interruptible():
+        with interruptible(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")  # library warnings become notes, one line each
             rv = cli.main(args=args, prog_name="stretchcap", standalone_mode=False)
+        _echo_notes(caught)
     except Interrupted as exc:
         click.echo(f"stretchcap: error: interrupted ({exc.signal_name})", err=True)
         return exc.exit_code
@@ -88,6 +91,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         click.echo(internal_error_line(exc, _out_option(args)), err=True)
         return 1
     return int(rv) if isinstance(rv, int) else 0
+
+
+def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
+    """The library's warnings of a command that succeeded, as ``stretchcap: note: …`` lines
+    on stderr (each once; deprecations of our own API are for developers and not shown)."""
+    seen: set[str] = set()
+    for w in caught:
+        text = " ".join(str(w.message).split())
+        if issubclass(w.category, DeprecationWarning) or text in seen:
+            continue
+        seen.add(text)
+        click.echo(f"stretchcap: note: {text}", err=True)
 
 
 def entry() -> None:  # pragma: no cover - the console script
