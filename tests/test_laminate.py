@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from stretchcap import paper
 from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.laminate import (
@@ -22,6 +23,7 @@ from stretchcap.laminate import (
     standard_stack,
 )
 from stretchcap.materials import CompressibleNeoHooke, Hyperfoam, NeoHooke, secant_modulus, uniaxial
+from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "stack-standard.toml"
 STRAIN = np.linspace(0, 1.5, 31)
@@ -221,3 +223,88 @@ def test_laminate_capacitance_is_the_one_capacitance_laminate():
     np.testing.assert_array_equal(
         laminate_capacitance(e, 50e-12, st), capacitance.laminate(e, 50e-12, st)
     )
+
+
+# --------------------------------------------------------------------------------------------
+# issue 12 item 4: a laminate that explains the paper's ν_w(ε) and ν_t(ε)
+
+PAPER_EPS = np.linspace(0.05, 1.5, 12)
+
+
+@pytest.fixture(scope="module")
+def paper_identified():
+    """The standard stack with hyperfoam electrodes (μ, α, ν) and the dielectric's bulk modulus
+    identified from the paper's ν_w and ν_t (docs/mechanics.md)."""
+    return identify_electrode(
+        PAPER_EPS,
+        PAPER_NU_W(PAPER_EPS),
+        standard_stack(),
+        ("mu", "alpha", "poisson"),
+        nu_t_measured=PAPER_NU_T(PAPER_EPS),
+        dielectric_params=("bulk",),
+        starts=paper.IDENTIFY_STARTS,
+        seed=1,
+    )
+
+
+def test_incompressible_dielectric_forces_nu_t_one_minus_nu_w():
+    # λ_t = 1/(λ_L λ_w) exactly, so −ln λ_t/ln λ_L = 1 − ν_w (to rounding)
+    st = standard_stack().with_layer_material(1, NeoHooke(0.07e6))
+    r = solve(st, STRAIN[1:])
+    np.testing.assert_allclose(r.nu_t, 1 - r.nu_w, atol=1e-12)
+
+
+def test_identified_stack_reproduces_paper_trend(paper_identified):
+    fitted, result = paper_identified
+    r = solve(fitted, [0.0, 1.5])
+    # issue 12 item 4: the values at 0 and 150 % within ±0.02 of the paper's (0.30 → 0.39,
+    # 0.62 → 0.56; paper.NU_W_POINTS, NU_T_POINTS) and the sign of each slope
+    # (measured: 0.314 → 0.376, 0.633 → 0.547)
+    (_, w0), (_, w1) = paper.NU_W_POINTS
+    (_, t0), (_, t1) = paper.NU_T_POINTS
+    np.testing.assert_allclose(r.nu_w, [w0, w1], atol=0.02)
+    np.testing.assert_allclose(r.nu_t, [t0, t1], atol=0.02)
+    assert r.nu_w[1] > r.nu_w[0] and r.nu_t[1] < r.nu_t[0]
+    assert result.success and result.rms_error_w < 0.01 and result.rms_error_t < 0.01
+    assert set(result.parameters) == {"mu", "alpha", "poisson", "dielectric.bulk"}
+    # the stderr is in the parameter's own scale (not cut off by the Pa/ratio disparity)
+    assert 0 < result.stderr["mu"] < result.parameters["mu"]
+    assert 0 < result.stderr["dielectric.bulk"] < result.parameters["dielectric.bulk"]
+    # the dielectric's secant modulus stays the paper's 0.2 MPa (bulk changes it little)
+    assert secant_modulus(fitted.dielectric.material) == pytest.approx(0.2e6, rel=0.02)
+
+
+def test_double_thickness_prediction_matches_paper_statement(paper_identified):
+    fitted, _ = paper_identified
+    eps = [0.5, 1.0, 1.5]
+    std = solve(fitted, eps)
+    double = solve(fitted.with_dielectric_thickness(paper.DOUBLE_THICKNESS), eps)
+    # paper: the double-thickness sensor has slightly higher ν_w and lower ν_t than the standard
+    # (measured: ν_w +0.02 to +0.03, ν_t −0.02 to −0.03)
+    assert np.all(double.nu_w > std.nu_w) and np.all(double.nu_t < std.nu_t)
+    assert np.all(double.nu_w - std.nu_w < 0.05) and np.all(std.nu_t - double.nu_t < 0.05)
+
+
+def test_incompressible_dielectric_cannot_reach_paper_sum():
+    # ν_w + ν_t ≈ 0.92–0.95 in the paper; an incompressible dielectric gives exactly 1
+    st = standard_stack().with_layer_material(1, NeoHooke(0.07e6))
+    fitted, res = identify_electrode(
+        PAPER_EPS,
+        PAPER_NU_W(PAPER_EPS),
+        st,
+        ("mu", "alpha", "poisson"),
+        nu_t_measured=PAPER_NU_T(PAPER_EPS),
+    )
+    r = solve(fitted, PAPER_EPS)
+    np.testing.assert_allclose(r.nu_w + r.nu_t, 1.0, atol=1e-9)
+    assert res.rms_error > 0.02
+
+
+def test_identify_refuses_bad_input():
+    st = standard_stack()
+    with pytest.raises(StretchcapError, match="nu_t_measured: 3 values for 4 strains"):
+        identify_electrode([0.1, 0.5, 1, 1.5], [0.3] * 4, st, nu_t_measured=[0.6] * 3)
+    with pytest.raises(StretchcapError, match="dielectric .*has no parameter 'alpha'"):
+        identify_electrode([0.1, 0.5, 1], [0.3] * 3, st, dielectric_params=("alpha",))
+    with pytest.raises(StretchcapError, match="starts must be >= 1"):
+        identify_electrode([0.1, 0.5, 1], [0.3] * 3, st, starts=0)

@@ -482,16 +482,25 @@ class IdentificationResult:
     Attributes
     ----------
     parameters, stderr : dict
-        Fitted electrode parameters (moduli [Pa]) and standard errors from the Jacobian.
+        Fitted parameters (moduli [Pa]) and standard errors from the Jacobian; the dielectric's
+        are named ``dielectric.<name>``.
     rms_error : float
-        RMS of ν_w,model − ν_w,measured [-].
+        RMS of all residuals (ν_w, and ν_t where it was given) [-].
     success : bool
+    rms_error_w, rms_error_t : float
+        RMS of ν_w,model − ν_w,measured and of ν_t,model − ν_t,measured (NaN where ν_t was
+        not given) [-].
+    starts : int
+        Starting points tried (the first is the stack's own parameters).
     """
 
     parameters: dict[str, Any]
     stderr: dict[str, float]
     rms_error: float
     success: bool
+    rms_error_w: float = float("nan")
+    rms_error_t: float = float("nan")
+    starts: int = 1
 
 
 def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -508,6 +517,8 @@ def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarr
 
 def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Material:
     """``material`` with parameters ``names`` set to ``x``; a name ``mu[1]`` sets one term."""
+    if not names:
+        return material
     params = {k: (list(v) if isinstance(v, tuple) else v) for k, v in material.parameters.items()}
     for name, value in zip(names, x, strict=True):
         base, _, idx = name.partition("[")
@@ -521,13 +532,77 @@ def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Mat
     return type(material)(**params)
 
 
+def _start_values(material: Material, names: Sequence[str], what: str) -> np.ndarray:
+    """The current values of parameters ``names`` of ``material``; unknown names refused."""
+    known = material.parameters
+    for name in names:
+        if name.partition("[")[0] not in known:
+            raise StretchcapError(
+                f"identify_electrode: the {what} ({material.name}) has no parameter {name!r}; "
+                f"valid: {', '.join(known)}"
+            )
+    return np.array(
+        [
+            np.atleast_1d(known[n.partition("[")[0]])[int(n.partition("[")[2].rstrip("]") or 0)]
+            for n in names
+        ],
+        dtype=float,
+    )
+
+
+def _measured(strain: Any, nu_w: Any, nu_t: Any, n_params: int):
+    """The measured curves as arrays, their sizes checked (ν_t None: not fitted)."""
+    eps = np.asarray(strain, dtype=float).ravel()
+    curves = [np.asarray(nu_w, dtype=float).ravel()]
+    if nu_t is not None:
+        curves.append(np.asarray(nu_t, dtype=float).ravel())
+    for label, c in zip(("nu_w_measured", "nu_t_measured"), curves, strict=False):
+        if c.size != eps.size:
+            raise StretchcapError(f"{label}: {c.size} values for {eps.size} strains")
+    if eps.size * len(curves) < n_params:
+        raise StretchcapError(
+            f"strain: {eps.size} points are too few to identify {n_params} parameters"
+        )
+    return eps, curves
+
+
+def _starting_points(x0, lower, upper, starts: int, seed: int) -> list[np.ndarray]:
+    """``x0`` and ``starts − 1`` random points: moduli (> 0 lower bound) log-uniform within
+    :data:`~stretchcap.paper.IDENTIFY_START_DECADES` of ``x0``, the others uniform within the
+    bounds clipped to ± :data:`~stretchcap.paper.IDENTIFY_START_SPAN`."""
+    points = [np.clip(x0, lower, upper)]
+    dec, span = paper.IDENTIFY_START_DECADES, paper.IDENTIFY_START_SPAN
+    rng = np.random.default_rng(seed)
+    finite_lo, finite_hi = np.where(np.isfinite(lower), lower, -1.0), np.minimum(upper, 1e12)
+    for _ in range(starts - 1):
+        x = np.empty_like(x0)
+        for k, (v, lo, hi) in enumerate(zip(x0, finite_lo, finite_hi, strict=True)):
+            if lo > 0 and v > 0:
+                x[k] = v * 10 ** rng.uniform(-dec, dec)
+            else:
+                x[k] = rng.uniform(max(lo, -span), min(hi, span))
+        points.append(np.clip(x, lower, upper))
+    return points
+
+
 def identify_electrode(
     strain: Any,
     nu_w_measured: Any,
     stack: Stack,
     params: Sequence[str] = ("mu", "poisson"),
+    *,
+    nu_t_measured: Any = None,
+    dielectric_params: Sequence[str] = (),
+    starts: int = 1,
+    seed: int = 0,
 ) -> tuple[Stack, IdentificationResult]:
-    """Fit the electrode (every non-dielectric layer) parameters to a measured stack ν_w(ε).
+    """Fit the electrode (every non-dielectric layer) parameters to a measured stack ν_w(ε),
+    optionally with the dielectric's ν_t(ε) and some of the dielectric's own parameters.
+
+    An incompressible dielectric has ν_t = 1 − ν_w; to reach a measured ν_w + ν_t ≠ 1 the
+    dielectric must be compressible and its compressibility (``dielectric_params``, e.g.
+    ``("bulk",)`` of a compressible neo-Hookean or ``("poisson",)`` of a hyperfoam) may be
+    identified with the electrode.
 
     Parameters
     ----------
@@ -540,65 +615,85 @@ def identify_electrode(
     params : sequence of str
         Parameter names of that material (``mu``, ``alpha``, ``poisson``, ``bulk``; ``mu[1]``
         for one term of a multi-term model).
+    nu_t_measured : array_like, optional
+        The dielectric's Hencky thickness ratio at the same strains [-]; fitted with ν_w.
+    dielectric_params : sequence of str
+        Parameter names of the dielectric's material to fit too (reported as
+        ``dielectric.<name>``).
+    starts : int
+        Starting points: the stack's own parameters and ``starts − 1`` random ones
+        (reproducible from ``seed``); the lowest cost wins.
+    seed : int
 
     Returns
     -------
     stack : Stack
-        The stack with the fitted electrodes.
+        The stack with the fitted electrodes (and dielectric).
     result : IdentificationResult
     """
-    eps = np.asarray(strain, dtype=float).ravel()
-    nu = np.asarray(nu_w_measured, dtype=float).ravel()
-    if eps.size != nu.size:
-        raise StretchcapError(f"nu_w_measured: {nu.size} values for {eps.size} strains")
-    if eps.size < len(params):
-        raise StretchcapError(
-            f"strain: {eps.size} points are too few to identify {len(params)} parameters"
-        )
+    names = list(params) + [f"dielectric.{n}" for n in dielectric_params]
+    eps, curves = _measured(strain, nu_w_measured, nu_t_measured, len(names))
+    if starts < 1:
+        raise StretchcapError(f"identify_electrode: starts must be >= 1 (got {starts})")
     electrodes = [i for i, layer in enumerate(stack.layers) if not layer.dielectric]
-    material = stack.layers[electrodes[0]].material
+    d = stack.dielectric_index
+    material = stack.layers[electrodes[0]].material if electrodes else stack.dielectric.material
     if any(stack.layers[i].material != material for i in electrodes):
         raise StretchcapError("identify_electrode: the electrode layers differ in material")
-    known = material.parameters
-    for name in params:
-        if name.partition("[")[0] not in known:
-            raise StretchcapError(
-                f"identify_electrode: {material.name} has no parameter {name!r}; "
-                f"valid: {', '.join(known)}"
-            )
-    x0 = np.array(
+    diel = stack.dielectric.material
+    n_e = len(params)
+    x0 = np.concatenate(
         [
-            np.atleast_1d(known[n.partition("[")[0]])[int(n.partition("[")[2].rstrip("]") or 0)]
-            for n in params
-        ],
-        dtype=float,
+            _start_values(material, params, "electrode"),
+            _start_values(diel, dielectric_params, "dielectric"),
+        ]
     )
-    lower, upper = _identify_bounds(material, params)
+    lo_e, hi_e = _identify_bounds(material, params)
+    lo_d, hi_d = _identify_bounds(diel, dielectric_params)
+    lower, upper = np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
 
     def build(x):
-        mat = _with_params(material, params, x)
-        out = stack
+        mat = _with_params(material, params, x[:n_e])
+        out = stack.with_layer_material(d, _with_params(diel, dielectric_params, x[n_e:]))
         for i in electrodes:
             out = out.with_layer_material(i, mat)
         return out
 
     def residuals(x):
         try:
-            return solve(build(x), eps).nu_w - nu
+            r = solve(build(x), eps)
         except StretchcapError:
-            return np.full(eps.size, 1.0)
+            return np.full(eps.size * len(curves), 1.0)
+        return np.concatenate([m - c for m, c in zip((r.nu_w, r.nu_t), curves, strict=False)])
 
-    sol = least_squares(
-        residuals, np.clip(x0, lower, upper), bounds=(lower, upper), x_scale=np.abs(x0) + 1e-3
-    )
-    dof = max(eps.size - len(params), 1)
-    cov = np.linalg.pinv(sol.jac.T @ sol.jac) * (2 * sol.cost / dof)
-    fitted = build(sol.x)
-    return fitted, IdentificationResult(
-        parameters=dict(zip(params, map(float, sol.x), strict=True)),
-        stderr=dict(zip(params, map(float, np.sqrt(np.clip(np.diag(cov), 0, None))), strict=True)),
+    sol = None
+    for x_start in _starting_points(x0, lower, upper, starts, seed):
+        trial = least_squares(
+            residuals, x_start, bounds=(lower, upper), x_scale=np.abs(x_start) + 1e-3
+        )
+        if sol is None or trial.cost < sol.cost:
+            sol = trial
+    assert sol is not None
+    return build(sol.x), _identification(sol, names, eps.size, len(curves), starts)
+
+
+def _identification(sol, names, n_points: int, n_curves: int, starts: int):
+    """The :class:`IdentificationResult` of a ``least_squares`` solution."""
+    dof = max(n_points * n_curves - len(names), 1)
+    # in coordinates scaled by |x|: moduli [Pa] and ratios differ by 1e6 and an unscaled pinv
+    # would cut the moduli's columns off as numerically zero
+    scale = np.abs(sol.x) + 1e-12
+    js = sol.jac * scale
+    cov = scale[:, None] * np.linalg.pinv(js.T @ js) * scale[None, :] * (2 * sol.cost / dof)
+    parts = [sol.fun[k * n_points : (k + 1) * n_points] for k in range(n_curves)]
+    return IdentificationResult(
+        parameters=dict(zip(names, map(float, sol.x), strict=True)),
+        stderr=dict(zip(names, map(float, np.sqrt(np.clip(np.diag(cov), 0, None))), strict=True)),
         rms_error=float(np.sqrt(np.mean(sol.fun**2))),
         success=bool(sol.success),
+        rms_error_w=float(np.sqrt(np.mean(parts[0] ** 2))),
+        rms_error_t=float(np.sqrt(np.mean(parts[1] ** 2))) if n_curves > 1 else float("nan"),
+        starts=starts,
     )
 
 

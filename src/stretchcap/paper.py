@@ -350,3 +350,18 @@ LCR_UNITLESS_FARAD_BELOW = 1e-6
 LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
 """... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
 two bounds the unit cannot be told and the reader asks for it)."""
+
+# ---------------------------------------------------------------------------------------------
+# laminate identification from ν_w and ν_t (issue 12 item 4, ours)
+
+IDENTIFY_START_DECADES = 1.0
+"""Random starts of :func:`stretchcap.laminate.identify_electrode` draw a modulus
+log-uniformly within this many decades of the stack's own value (ours)."""
+
+IDENTIFY_START_SPAN = 20.0
+"""... and a dimensionless parameter uniformly within its declared bounds clipped to ± this
+(ours: the declared α bounds are ±30; |α| > 20 is not a rubber)."""
+
+IDENTIFY_STARTS = 4
+"""Starts used to identify the paper's standard stack in ``docs/mechanics.md`` and its tests
+(ours: 4 starts with seed 1 reach the lowest cost found with 16)."""
