@@ -108,3 +108,29 @@ def test_fem_refuses_asymmetric_stack():
         fem_strip(st, 100e-3, 10e-3, [0.5])
     with pytest.raises(StretchcapError, match="increase"):
         fem_strip(standard_stack(), None, 10e-3, [1.0, 0.5])
+
+
+@pytest.mark.slow
+def test_paper_identified_stack_centre_matches_laminate():
+    """Issue 12 item 4: the stack identified from the paper's ν_w and ν_t (strongly stiffening
+    hyperfoam electrodes, α ≈ 10) is confirmed by FE at the centre line within 0.002
+    (long strip, coarse slice mesh; measured: ≤ 6.6e-4, at 50 %)."""
+    from stretchcap import paper
+    from stretchcap.laminate import identify_electrode
+    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+    eps = np.linspace(0.05, 1.5, 12)
+    fitted, _ = identify_electrode(
+        eps,
+        PAPER_NU_W(eps),
+        standard_stack(),
+        ("mu", "alpha", "poisson"),
+        nu_t_measured=PAPER_NU_T(eps),
+        dielectric_params=("bulk",),
+        starts=paper.IDENTIFY_STARTS,
+        seed=1,
+    )
+    r = fem_strip(fitted, None, 10e-3, STRAINS, **COARSE)
+    lam = solve(fitted, r.local_strain)
+    np.testing.assert_allclose(r.nu_w_centre, lam.nu_w, atol=2e-3)
+    np.testing.assert_allclose(r.nu_t_centre, lam.nu_t, atol=2e-3)
