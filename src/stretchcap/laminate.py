@@ -585,6 +585,31 @@ def _starting_points(x0, lower, upper, starts: int, seed: int) -> list[np.ndarra
     return points
 
 
+def _parameter_space(material, params, dielectric, dielectric_params):
+    """Start values and bounds of the electrode's ``params`` then the dielectric's."""
+    x0 = np.concatenate(
+        [
+            _start_values(material, params, "electrode"),
+            _start_values(dielectric, dielectric_params, "dielectric"),
+        ]
+    )
+    lo_e, hi_e = _identify_bounds(material, params)
+    lo_d, hi_d = _identify_bounds(dielectric, dielectric_params)
+    return x0, np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
+
+
+def _best_fit(residuals, points, lower, upper):
+    """The ``least_squares`` solution of lowest cost over the starting ``points``."""
+    best = None
+    for x_start in points:
+        trial = least_squares(
+            residuals, x_start, bounds=(lower, upper), x_scale=np.abs(x_start) + 1e-3
+        )
+        if best is None or trial.cost < best.cost:
+            best = trial
+    return best
+
+
 def identify_electrode(
     strain: Any,
     nu_w_measured: Any,
@@ -642,15 +667,7 @@ def identify_electrode(
         raise StretchcapError("identify_electrode: the electrode layers differ in material")
     diel = stack.dielectric.material
     n_e = len(params)
-    x0 = np.concatenate(
-        [
-            _start_values(material, params, "electrode"),
-            _start_values(diel, dielectric_params, "dielectric"),
-        ]
-    )
-    lo_e, hi_e = _identify_bounds(material, params)
-    lo_d, hi_d = _identify_bounds(diel, dielectric_params)
-    lower, upper = np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
+    x0, lower, upper = _parameter_space(material, params, diel, dielectric_params)
 
     def build(x):
         mat = _with_params(material, params, x[:n_e])
@@ -666,14 +683,7 @@ def identify_electrode(
             return np.full(eps.size * len(curves), 1.0)
         return np.concatenate([m - c for m, c in zip((r.nu_w, r.nu_t), curves, strict=False)])
 
-    sol = None
-    for x_start in _starting_points(x0, lower, upper, starts, seed):
-        trial = least_squares(
-            residuals, x_start, bounds=(lower, upper), x_scale=np.abs(x_start) + 1e-3
-        )
-        if sol is None or trial.cost < sol.cost:
-            sol = trial
-    assert sol is not None
+    sol = _best_fit(residuals, _starting_points(x0, lower, upper, starts, seed), lower, upper)
     return build(sol.x), _identification(sol, names, eps.size, len(curves), starts)
 
 
