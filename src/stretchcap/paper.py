@@ -360,7 +360,7 @@ log-uniformly within this many decades of the stack's own value (ours)."""
 
 IDENTIFY_START_SPAN = 20.0
 """... and a dimensionless parameter uniformly within its declared bounds clipped to ± this
-(ours: the declared α bounds are ±30; |α| > 20 is not a rubber)."""
+(ours: the declared α bounds are ±30; an α beyond ±20 is not a rubber)."""
 
 IDENTIFY_STARTS = 4
 """Starts used to identify the paper's standard stack in ``docs/mechanics.md`` and its tests
