@@ -373,3 +373,18 @@ FRAME_INTERVAL = 1.0
 START_MARKER_WINDOW = 2.0
 """Half-width of the window ± around the start marker's ``clock_offset_guess_s`` [s]
 (ours: a key press lags the crosshead's start by under 2 s)."""
+
+# ---------------------------------------------------------------------------------------------
+# laminate identification from ν_w and ν_t (issue 12 item 4, ours)
+
+IDENTIFY_START_DECADES = 1.0
+"""Random starts of :func:`stretchcap.laminate.identify_electrode` draw a modulus
+log-uniformly within this many decades of the stack's own value (ours)."""
+
+IDENTIFY_START_SPAN = 20.0
+"""... and a dimensionless parameter uniformly within its declared bounds clipped to ± this
+(ours: the declared α bounds are ±30; an α beyond ±20 is not a rubber)."""
+
+IDENTIFY_STARTS = 4
+"""Starts used to identify the paper's standard stack in ``docs/mechanics.md`` and its tests
+(ours: 4 starts with seed 1 reach the lowest cost found with 16)."""
