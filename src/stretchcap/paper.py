@@ -350,3 +350,16 @@ LCR_UNITLESS_FARAD_BELOW = 1e-6
 LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
 """... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
 two bounds the unit cannot be told and the reader asks for it)."""
+
+# ---------------------------------------------------------------------------------------------
+# Cyclic tests in the analysis (issue 14, pipeline part; ours)
+
+CYCLE_ANALYSIS_MIN_CYCLES = 2
+"""Complete load–unload cycles from which ``analyze`` treats a test as cyclic (ours: one
+pull-and-return is a single pull, analysed as before; from two cycles on the clock offset is
+anchored at the first dwell, one cycle's loading branch feeds the fits, and the cycle
+metrics go into ``results.json``)."""
+
+CYCLE_FIT_DEFAULT = "settled"
+"""Which cycle feeds ``analyze``'s ν and C fits on a cyclic test (ours, issue 14: the first
+cycle after the metrics settle; the last cycle when they never do)."""

@@ -78,6 +78,7 @@ def _entry_record(result: SampleResult, key: str, npz: bytes, columns: dict[str,
         "notes": list(result.notes),
         "suspect": list(result.suspect),
         "error": result.error,
+        "cycles": result.cycles,
         "columns": columns,
     }
 
@@ -139,6 +140,7 @@ def _load(folder: Path, key: str) -> SampleResult:
         capacitance=tables["capacitance"],
         notes=[str(n) for n in record.get("notes") or []],
         suspect=[str(n) for n in record.get("suspect") or []],
+        cycles=record.get("cycles"),
         error=None if record.get("error") is None else str(record["error"]),
     )
     for k in _SCALARS:

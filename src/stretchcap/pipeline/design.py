@@ -27,6 +27,7 @@ import pandas as pd
 from stretchcap import capacitance, paper
 from stretchcap.errors import StretchcapError
 from stretchcap.measurement import CapacitanceFit, linear_capacitance_fit
+from stretchcap.pipeline.cycles import design_cycles
 from stretchcap.pipeline.results import (
     EMPIRICAL,
     ISOTROPIC,
@@ -542,6 +543,7 @@ def _summary_record(
         "excluded": dict(excluded or {}),
         "notes": {r.id: r.notes for r in results if r.notes},
         "clock_offsets_s": {r.id: [r.offset_s, r.offset_std_s] for r in results},
+        "cycles": design_cycles(list(results), settings),
     }
     if len(results) < 2:
         summary["warning"] = "fewer than 2 usable samples: no spread, no bootstrap band"

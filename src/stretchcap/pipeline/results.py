@@ -53,9 +53,9 @@ one release. 2: ``poisson.source`` is a
 machine value (:attr:`RatioSource.value`) with its display text in ``poisson.source_text``;
 version 1 held the display text in ``source``."""
 
-RECORD_VERSION = 2
-"""Layout of :class:`SampleResult` (2: SI columns); a cached record of another layout is
-recomputed."""
+RECORD_VERSION = 3
+"""Layout of :class:`SampleResult` (3: the ``cycles`` record; 2: SI columns); a cached
+record of another layout is recomputed."""
 
 VIEW_DIRECTION = {"width": "w", "thickness": "t"}
 """Camera view → the direction of the ratio it measures (ν_w, ν_t)."""
@@ -233,6 +233,10 @@ class AnalysisSettings:
     lcr_frequency_hz : float
         Excitation frequency of Cp-Rp logs, for the Rp form of the correction [Hz] (the
         paper: 400 Hz).
+    cycle : "settled" or int
+        On a cyclic test (``docs/cycles.md``), the cycle whose loading branch feeds the ν and
+        C fits: ``"settled"`` (the first cycle after the metrics settle; ours) or a cycle
+        number (0-based). Single-pull tests ignore it.
     """
 
     fit_range: tuple[float, float] = paper.FIT_RANGE
@@ -249,6 +253,7 @@ class AnalysisSettings:
     seed: int = paper.SEED
     rc_correction: bool = True
     lcr_frequency_hz: float = paper.LCR_FREQUENCY
+    cycle: int | str = paper.CYCLE_FIT_DEFAULT
 
     @property
     def width_roi(self) -> float:
@@ -296,6 +301,9 @@ class SampleResult:
         Plausibility checks the sample failed (C0 far from the geometry's, a log that ends
         early, ...; ``docs/exit-codes.md``): also in ``notes``; ``strict`` excludes the
         sample for them.
+    cycles : dict or None
+        A cyclic test's cycle record (SI, JSON values; :func:`stretchcap.pipeline.cycles.
+        cycle_record`, with ``fit_cycle`` and ``frames_cycle``); None for a single pull.
     error : str or None
         Why the sample is left out; None when it is usable.
     record_version : int
@@ -312,6 +320,7 @@ class SampleResult:
     max_strain: float = float("nan")
     notes: list[str] = field(default_factory=list)
     suspect: list[str] = field(default_factory=list)
+    cycles: dict[str, Any] | None = None
     error: str | None = None
     record_version: int = RECORD_VERSION
 

@@ -4,7 +4,9 @@
 (:mod:`stretchcap.sync`), corrects the capacitance (series RC from the dissipation factor or
 Rp, then the stationary tabs, :mod:`stretchcap.measurement`), gauges the width or thickness
 on every frame (:mod:`stretchcap.imaging`) and turns it into ν(ε) in Hencky (Eq 3) and
-Cauchy (Eq 2) form. Only the loading part of a record is used (start to peak strain).
+Cauchy (Eq 2) form. Only the loading part of a record is used: start to peak strain for a
+single pull; on a cyclic test one cycle's loading branch (:mod:`stretchcap.pipeline.cycles`),
+with the clock offset anchored at the first dwell and the cycle metrics in ``cycles``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,9 @@ import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
 from stretchcap.errors import StretchcapError
+from stretchcap.cycles import anchored_offset
 from stretchcap.geometry import SensorGeometry
+from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.poisson import cauchy, hencky
 
@@ -97,14 +101,53 @@ def _process(
         frame_times, _ = io.read_frame_times(sample.frame_times, frames=sample.frames)
         _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
-        tensile, lcr, frame_times, l0_m=sample.l0, clock_offset_s=sample.clock_offset_s
+        tensile,
+        lcr,
+        frame_times,
+        l0_m=sample.l0,
+        clock_offset_s=sample.clock_offset_s,
+        offset=_cyclic_offset(sample, tensile, lcr, result),
     )
     result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
     assert synced.lcr is not None  # sync.align returns the LCR record it was given
-    _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
+    windows = _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
     _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
     if frame_times is not None and synced.frames is not None:
-        result.frames = _frame_ratios(sample, synced.frames, settings, result)
+        result.frames = _frame_ratios(sample, synced.frames, settings, result, windows)
+
+
+def _cyclic_offset(
+    sample: Sample, tensile: pd.DataFrame, lcr: pd.DataFrame, result: SampleResult
+) -> sync.OffsetEstimate | None:
+    """On a cyclic test without a given offset, the offset anchored at the first dwell
+    (cross-correlation has a peak every period); None otherwise (:func:`sync.align` decides)."""
+    extension = tensile["extension_m"].to_numpy(float)
+    if sample.clock_offset_s is not None or cyclic_cycles(extension) is None:
+        return None
+    result.notes.append("a cyclic test: clock offset anchored at the onset of motion")
+    t = tensile["time_s"].to_numpy(float)
+    return anchored_offset(
+        t, extension, lcr["time_s"].to_numpy(float), lcr["capacitance_f"].to_numpy(float)
+    )
+
+
+def _fit_readings(
+    rec: pd.DataFrame, c_series: np.ndarray, settings: AnalysisSettings, result: SampleResult
+) -> tuple[np.ndarray, list[tuple[float, float]] | None]:
+    """The readings that feed the fits and, on a cyclic test, every cycle's loading window
+    [s]: start to peak strain for a single pull; the chosen cycle's loading branch and the
+    readings at rest before it for a cyclic test (whose cycle record goes to ``result``)."""
+    strain = rec["strain"].to_numpy(float)
+    cycles = cyclic_cycles(strain)
+    if cycles is None:
+        return _loading(strain), None
+    time = rec["time_s"].to_numpy(float)
+    result.cycles = cycle_record(strain, c_series, time, cycles)
+    chosen = choose_cycle(result.cycles, cycles, settings, result)
+    mask = np.zeros(strain.shape, dtype=bool)
+    mask[chosen.rest] = mask[chosen.loading] = True
+    windows = [(float(time[c.loading[0]]), float(time[c.loading[-1]])) for c in cycles]
+    return mask, windows
 
 
 def _corrected_capacitance(
@@ -114,16 +157,17 @@ def _corrected_capacitance(
     lcr_meta: dict[str, Any],
     settings: AnalysisSettings,
     result: SampleResult,
-) -> None:
-    """The loading readings' capacitance: series RC correction, then the stationary tabs."""
+) -> list[tuple[float, float]] | None:
+    """The loading readings' capacitance: series RC correction, then the stationary tabs.
+    Returns the cycles' loading windows of a cyclic test (:func:`_fit_readings`)."""
     strain = rec["strain"].to_numpy(float)
-    load = _loading(strain)
+    c_series = _series_capacitance(rec, lcr_meta.get("function", "CPD"), settings, result)
+    load, windows = _fit_readings(rec, c_series, settings, result)
     if load.sum() < _MIN_LOADING_READINGS:
         raise StretchcapError(
             f"sample {sample.id}: fewer than {_MIN_LOADING_READINGS} LCR readings while loading"
         )
     cp = rec["capacitance_f"].to_numpy(float)
-    c_series = _series_capacitance(rec, lcr_meta.get("function", "CPD"), settings, result)
     rest = load & (strain < settings.rest_strain) & np.isfinite(c_series)
     if not rest.any():
         raise StretchcapError(
@@ -145,6 +189,7 @@ def _corrected_capacitance(
         }
     )
     result.max_strain = float(np.max(strain[keep]))
+    return windows
 
 
 # ---------------------------------------------------------------------------------------------
@@ -279,14 +324,36 @@ def _gauge(
     return value, flags
 
 
+def _frame_mask(
+    frames: pd.DataFrame,
+    settings: AnalysisSettings,
+    result: SampleResult,
+    windows: list[tuple[float, float]] | None,
+) -> np.ndarray:
+    """The frames that give ν: start to peak strain for a single pull; on a cyclic test the
+    frames of one loading branch (:func:`stretchcap.pipeline.cycles.frame_window`) and those
+    at rest before it (the reference)."""
+    strain = frames["strain"].to_numpy(float)
+    if windows is None or result.cycles is None:
+        return _loading(strain)
+    t = frames["time_s"].to_numpy(float)
+    lo, hi = frame_window(result.cycles, windows, t)
+    at_rest = np.abs(strain) < max(settings.rest_strain, _MIN_REST_STRAIN_FRAMES)
+    return np.isfinite(strain) & (t <= hi) & ((t >= lo) | at_rest)
+
+
 def _frame_ratios(
-    sample: Sample, frames: pd.DataFrame, settings: AnalysisSettings, result: SampleResult
+    sample: Sample,
+    frames: pd.DataFrame,
+    settings: AnalysisSettings,
+    result: SampleResult,
+    windows: list[tuple[float, float]] | None = None,
 ) -> pd.DataFrame:
     """Per-frame ν of the loading frames, against the median dimension of the rest frames."""
     if sample.px_per_mm is None:
         raise StretchcapError(f"sample {sample.id}: no px_per_mm (sample or [camera])")
     strain = frames["strain"].to_numpy(float)
-    load = _loading(strain)
+    load = _frame_mask(frames, settings, result, windows)
     frames = frames[load]
     strain = strain[load]
     value, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
