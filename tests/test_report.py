@@ -385,3 +385,18 @@ def test_report_figures_display_in_headless_chromium(written, tmp_path):
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True).stdout
     n = len(report.FIGURES)
     assert f'data-images="{n}:{n}"' in dom
+
+
+def test_cycles_section_only_for_cyclic_designs():
+    """The report's cyclic-tests section (issue 14): one per design with more than one cycle,
+    none for single pulls (``"cycles": null``) or one-cycle tests."""
+    from stretchcap.report import cycles_section
+
+    metrics = {"hysteresis_fs": {"mean": 0.0142, "std": 0.0017, "n": 2}}
+    cyclic = {"cycles": {"metrics": metrics, "fit_cycle_setting": "settled",
+                         "samples": {"a-1": {"n_cycles": 3, "fit_cycle": 1}}}}  # fmt: skip
+    one = {"cycles": {"metrics": metrics, "samples": {"b-1": {"n_cycles": 1, "fit_cycle": 0}}}}
+    html = cycles_section({"a": cyclic, "b": one, "c": {"cycles": None}})
+    assert "design a" in html and "design b" not in html and "design c" not in html
+    assert "1.42 ± 0.17" in html  # 0.0142 ± 0.0017 as % FS
+    assert cycles_section({"c": {"cycles": None}}) == ""

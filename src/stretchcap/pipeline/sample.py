@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
-from stretchcap.errors import StretchcapError
 from stretchcap.cycles import anchored_offset
+from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
