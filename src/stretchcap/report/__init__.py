@@ -21,7 +21,6 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 from __future__ import annotations
 
 import base64
-import html
 import io
 import json
 import shutil
@@ -46,6 +45,8 @@ from stretchcap.pipeline.results import (
     TRANSITION_CORRECTED,
 )
 from stretchcap.pipeline.table import fit_text, number_text
+from stretchcap.report._html import _e, _table
+from stretchcap.report.cycles import cycles_section
 
 if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn: a cached rerun skips it
     from matplotlib.axes import Axes
@@ -607,27 +608,12 @@ figcaption{font-size:.9em;color:#444;max-width:60em}.meta{color:#555}code{font-s
 """
 
 
-def _e(value: Any) -> str:
-    return html.escape(str(value), quote=True)
-
-
 def _percent(value: Any) -> str:
     return number_text(None if value is None else 100.0 * float(value), "{:+.1f} %")
 
 
 def _strain_pct(value: Any) -> str:
     return number_text(None if value is None else 100.0 * float(value), "{:.0f} %")
-
-
-def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) -> str:
-    """HTML table; each cell is (already escaped text, is_number)."""
-    head = "".join(f"<th>{_e(h)}</th>" for h in header)
-    body = "".join(
-        "<tr>" + "".join(f'<td class="num">{t}</td>' if n else f"<td>{t}</td>" for t, n in r)
-        + "</tr>"
-        for r in rows
-    )  # fmt: skip
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def _summary_table(
@@ -705,47 +691,6 @@ def _notes_table(
         for note in ([notes] if isinstance(notes, str) else notes)
     ]
     return "" if not rows else "<h3>Notes</h3>" + _table(["design", "sample", "note"], rows)
-
-
-_CYCLE_ROWS = (
-    ("hysteresis [% FS]", "hysteresis_fs", 100.0),
-    ("loop area [pF]", "loop_area_pf", 1.0),
-    ("linearity, best fit [% FS]", "linearity_fs", 100.0),
-    ("gauge factor, loading", "gauge_factor_loading", 1.0),
-    ("gauge factor, unloading", "gauge_factor_unloading", 1.0),
-    ("C0 at the terminals [pF]", "c0_pf", 1.0),
-    ("C0 drift over the test [pF]", "c0_drift_pf", 1.0),
-    ("settled by cycle", "settled_by", 1.0),
-)
-
-
-def cycles_section(designs: Mapping[str, Mapping[str, Any]]) -> str:
-    """One section per design whose tests have more than one cycle: its cycle metrics as
-    mean ± standard deviation across samples (``results.json``'s ``"cycles"``, docs/cycles.md);
-    empty when no design has one."""
-    parts = []
-    for name, d in designs.items():
-        cyc = d.get("cycles")
-        if not cyc or not any(s.get("n_cycles", 0) > 1 for s in cyc["samples"].values()):
-            continue
-        rows = []
-        for label, key, scale in _CYCLE_ROWS:
-            m = cyc["metrics"].get(key) or {}
-            mean, std = m.get("mean"), m.get("std")
-            text = number_text(None if mean is None else scale * mean, "{:.4g}")
-            if std is not None:
-                text += " ± " + number_text(scale * std, "{:.2g}")
-            rows.append([(_e(label), False), (text, True), (_e(m.get("n", 0)), True)])
-        fit = {sid: s.get("fit_cycle") for sid, s in cyc["samples"].items()}
-        parts += [
-            f"<h3>Cyclic tests: design {_e(name)}</h3>",
-            f"<p>{_e(cyc.get('output', ''))}; the fits use cycle "
-            + _e(", ".join(f"{v} ({k})" for k, v in fit.items()))
-            + " (setting <code>cycle</code> = "
-            + f"{_e(json.dumps(cyc.get('fit_cycle_setting')))}).</p>",
-            _table(["metric", "mean ± sd across samples", "samples"], rows),
-        ]
-    return "" if not parts else "<h2>Cyclic tests</h2>" + "".join(parts)
 
 
 def _flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
