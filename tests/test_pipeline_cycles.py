@@ -93,3 +93,15 @@ def test_frames_of_the_chosen_cycle_feed_nu(campaign):
 def test_a_cycle_the_test_lacks_excludes_the_sample(campaign):
     with pytest.raises(StretchcapError, match="cycle 7 asked for the fits, but the test has 3"):
         analyze(campaign / "experiment.toml", settings=AnalysisSettings(cycle=7))
+
+
+def test_the_cache_keeps_the_cycles(campaign, tmp_path):
+    first = analyze(campaign / "experiment.toml", tmp_path / "out")
+    entries = [json.loads(p.read_text()) for p in (tmp_path / "out" / "cache").glob("*.json")]
+    assert len(entries) == 2 and all(e["cycles"]["n_cycles"] == 3 for e in entries)
+    again = analyze(campaign / "experiment.toml", tmp_path / "out", force=True)
+    assert (
+        first.results["designs"]["standard"]["cycles"]
+        == again.results["designs"]["standard"]["cycles"]
+    )
+    assert all(not any(n.startswith("cache entry") for n in s.notes) for s in again.samples)
