@@ -43,9 +43,9 @@ def test_cycle_metrics_recover_the_truth(campaign, truth, tmp_path):
     for sid, entry in cycles["samples"].items():
         true = truth["samples"][sid]["cycles"]
         assert entry["n_cycles"] == len(true["hysteresis_fs"]) == 3
-        # issue 14: hysteresis within 0.5 % FS (measured 0.02–0.1 % FS off, seed 3)
+        # issue 14: hysteresis within 0.5 % FS (measured 0.009–0.045 % FS off, seed 3)
         assert np.max(np.abs(np.subtract(entry["hysteresis_fs"], true["hysteresis_fs"]))) < 0.005
-        # issue 14: drift within 0.1 pF (measured ≈ 0.01 pF off; true 0.6–0.7 pF)
+        # issue 14: drift within 0.1 pF (measured 0.008–0.015 pF off; true 0.6–0.7 pF)
         assert abs(entry["c0_drift_pf"]["total"] - true["c0_drift_pf"]["total"]) < 0.1
     metrics = cycles["metrics"]
     true_h = [np.mean(truth["samples"][s]["cycles"]["hysteresis_fs"]) for s in cycles["samples"]]
