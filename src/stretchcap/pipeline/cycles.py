@@ -13,14 +13,16 @@ readings at rest before it) feeds the ν and C fits; see ``docs/cycles.md``.
 from __future__ import annotations
 
 from dataclasses import asdict
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from stretchcap import paper
-from stretchcap.cycles import Cycle, analyze_cycles, segment
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
+
+if TYPE_CHECKING:  # stretchcap.cycles (SciPy) is imported where a record is segmented: a
+    from stretchcap.cycles import Cycle  # cached rerun does not need it
 
 __all__ = ["cycle_record", "choose_cycle", "frame_window", "design_cycles", "METRICS"]
 
@@ -40,6 +42,8 @@ METRICS = (
 def cyclic_cycles(strain: np.ndarray) -> list[Cycle] | None:
     """The complete cycles of a record, or None when it is not a cyclic test (fewer than
     :data:`~stretchcap.paper.CYCLE_ANALYSIS_MIN_CYCLES`, or no segmentation)."""
+    from stretchcap.cycles import segment
+
     finite = strain[np.isfinite(strain)]
     if finite.size < 2 or finite.size != strain.size:
         return None
@@ -60,6 +64,8 @@ def cycle_record(
     StretchcapError
         No cycle whose metrics can be computed.
     """
+    from stretchcap.cycles import analyze_cycles
+
     report = analyze_cycles(strain, capacitance, cycles, time=time)
     per_cycle = []
     for m in report.cycles:

@@ -19,7 +19,6 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
-from stretchcap.cycles import anchored_offset
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
@@ -124,6 +123,8 @@ def _cyclic_offset(
     extension = tensile["extension_m"].to_numpy(float)
     if sample.clock_offset_s is not None or cyclic_cycles(extension) is None:
         return None
+    from stretchcap.cycles import anchored_offset
+
     result.notes.append("a cyclic test: clock offset anchored at the onset of motion")
     t = tensile["time_s"].to_numpy(float)
     return anchored_offset(
