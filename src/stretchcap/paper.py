@@ -388,3 +388,16 @@ IDENTIFY_START_SPAN = 20.0
 IDENTIFY_STARTS = 4
 """Starts used to identify the paper's standard stack in ``docs/mechanics.md`` and its tests
 (ours: 4 starts with seed 1 reach the lowest cost found with 16)."""
+
+# ---------------------------------------------------------------------------------------------
+# Cyclic tests in the analysis (issue 14, pipeline part; ours)
+
+CYCLE_ANALYSIS_MIN_CYCLES = 2
+"""Complete load–unload cycles from which ``analyze`` treats a test as cyclic (ours: one
+pull-and-return is a single pull, analysed as before; from two cycles on the clock offset is
+anchored at the first dwell, one cycle's loading branch feeds the fits, and the cycle
+metrics go into ``results.json``)."""
+
+CYCLE_FIT_DEFAULT = "settled"
+"""Which cycle feeds ``analyze``'s ν and C fits on a cyclic test (ours, issue 14: the first
+cycle after the metrics settle; the last cycle when they never do)."""

@@ -21,7 +21,6 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 from __future__ import annotations
 
 import base64
-import html
 import io
 import json
 import shutil
@@ -46,12 +45,15 @@ from stretchcap.pipeline.results import (
     TRANSITION_CORRECTED,
 )
 from stretchcap.pipeline.table import fit_text, number_text
+from stretchcap.report._html import _e, _table
+from stretchcap.report.cycles import cycles_section
 
 if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn: a cached rerun skips it
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = [
+    "cycles_section",
     "figure_1c",
     "figure_1d",
     "figure_1e",
@@ -606,27 +608,12 @@ figcaption{font-size:.9em;color:#444;max-width:60em}.meta{color:#555}code{font-s
 """
 
 
-def _e(value: Any) -> str:
-    return html.escape(str(value), quote=True)
-
-
 def _percent(value: Any) -> str:
     return number_text(None if value is None else 100.0 * float(value), "{:+.1f} %")
 
 
 def _strain_pct(value: Any) -> str:
     return number_text(None if value is None else 100.0 * float(value), "{:.0f} %")
-
-
-def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) -> str:
-    """HTML table; each cell is (already escaped text, is_number)."""
-    head = "".join(f"<th>{_e(h)}</th>" for h in header)
-    body = "".join(
-        "<tr>" + "".join(f'<td class="num">{t}</td>' if n else f"<td>{t}</td>" for t, n in r)
-        + "</tr>"
-        for r in rows
-    )  # fmt: skip
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def _summary_table(
@@ -798,6 +785,7 @@ def write_report(
         "<h2>Models at the largest strain</h2>",
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
+        cycles_section(designs),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
         "<h2>Settings used</h2>",
