@@ -75,34 +75,48 @@ def _stack_toml(stack: Any) -> str:
     return "\n".join(lines)
 
 
-def _design_block(name: str, cand: Any, requirements: dict[str, Any]) -> str:
-    """A ``[designs.NAME]`` table for ``experiment.toml``, its prediction as comments."""
-    from stretchcap.virtual_lab.writers import toml_document
+def _prediction(cand: Any, requirements: dict[str, Any], laminate: bool) -> dict[str, Any]:
+    """The candidate's prediction as the manifest's ``prediction`` table (field units)."""
+    out: dict[str, Any] = {
+        "c0_pf": cand.c0 / PF,
+        "gauge_factor": cand.gauge_factor,
+        "sensitivity_strain": requirements["sensitivity_strain"],
+        "strain_error_linear": cand.strain_error_linear,
+        "ratios": "laminate" if laminate else "paper",
+        "source": "stretchcap design",
+        "strain": [round(float(e), 6) for e in cand.strain],
+        "capacitance_pf": [round(float(c) / PF, 6) for c in cand.capacitance],
+    }
+    if laminate:
+        out["stack"] = "STACK.toml"
+    return out
+
+
+def _design_block(
+    name: str, cand: Any, requirements: dict[str, Any], laminate: bool, root: Path
+) -> str:
+    """A ``[designs.NAME]`` table for ``experiment.toml`` with its ``prediction`` table."""
+    from stretchcap.io.manifest_writer import design_block
 
     table = {
-        "length_mm": cand.length / MM,
-        "width_mm": cand.width / MM,
-        "thickness_mm": cand.thickness / MM,
-        "electrode_thickness_mm": cand.electrode_thickness / MM,
+        "length_mm": round(cand.length / MM, 6),
+        "width_mm": round(cand.width / MM, 6),
+        "thickness_mm": round(cand.thickness / MM, 6),
+        "electrode_thickness_mm": round(cand.electrode_thickness / MM, 6),
         "eps_r": cand.eps_r,
-        "tab_length_mm": cand.tab_length / MM,
-        "transition_length_mm": cand.transition_length / MM,
+        "tab_length_mm": round(cand.tab_length / MM, 6),
+        "transition_length_mm": round(cand.transition_length / MM, 6),
         "measure_poisson": True,
+        "prediction": _prediction(cand, requirements, laminate),
     }
-    comments = [
-        "# designed by stretchcap design; predicted (not measured):",
-        f"#   c0_pf = {cand.c0 / PF:.4g}, gauge_factor = {cand.gauge_factor:.4g} "
-        f"at {requirements['sensitivity_strain']:g} strain, "
-        f"sensitivity_pf = {cand.sensitivity / PF:.4g} per unit strain, "
-        f"strain_error_linear = {cand.strain_error_linear:.4g} of full scale",
-        f"#   C(eps) [pF] at eps = {', '.join(f'{e:g}' for e in cand.strain[::5])}: "
-        + ", ".join(f"{c / PF:.4g}" for c in cand.capacitance[::5]),
+    header = [
+        " designed by stretchcap design; the prediction below is not a measurement:",
+        " add it to an experiment with `stretchcap design ... --into experiment.toml`",
     ]
-    body = toml_document([(f"[designs.{name}]", table)], {}).lstrip("\n")
-    return "\n".join(comments) + "\n" + body
+    return design_block(name, table, header, root)
 
 
-def _write_out(out: str, name: str, cand: Any, stack: Any, result: Any) -> None:
+def _write_out(out: str, name: str, cand: Any, stack: Any, result: Any) -> Path:
     from stretchcap._output import jsonable, write_text_atomic
     from stretchcap.laminate import standard_stack
 
@@ -111,12 +125,16 @@ def _write_out(out: str, name: str, cand: Any, stack: Any, result: Any) -> None:
     base = stack if stack is not None else standard_stack()
     picked = _restack(base, cand.thickness, cand.electrode_thickness)
     reqs = result.requirements.to_dict()
-    write_text_atomic(folder / "design.toml", _design_block(name, cand, reqs))
     write_text_atomic(folder / "STACK.toml", _stack_toml(picked))
-    write_text_atomic(
-        folder / "design.json",
-        json.dumps(jsonable({"requirements": reqs, "design": name, **cand.to_dict()}), indent=1),
-    )
+    laminate = stack is not None
+    block = _design_block(name, cand, reqs, laminate, folder)
+    write_text_atomic(folder / "design.toml", block)
+    record = {"requirements": reqs, "design": name, **cand.to_dict()}
+    record.update(ratios="laminate" if laminate else "paper", source="stretchcap design")
+    if laminate:
+        record["stack"] = "STACK.toml"
+    write_text_atomic(folder / "design.json", json.dumps(jsonable(record), indent=1))
+    return folder / "design.toml"
 
 
 def _restack(stack: Any, thickness: float, electrode: float) -> Any:
@@ -189,14 +207,19 @@ def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None
 @click.option("--pick", type=int, default=1, show_default=True, help="Candidate to write.")
 @click.option("--name", default="designed", show_default=True, help="Design name for --out.")
 @click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
+@click.option(
+    "--into",
+    type=click.Path(dir_okay=False, exists=True),
+    help="Add the picked design (with its prediction) to this experiment.toml (needs --out).",
+)
 @click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
 @click.option("--serve", is_flag=True, help="Serve the interactive page on 127.0.0.1.")
 @click.option("--port", type=int, help="Port for --serve (default: a free one).")
 @click.option("--snapshot", type=click.Path(dir_okay=False), help="Save the page as HTML.")
 @FORMAT
 def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
-               eps_r, no_fringe, stack_file, pick, name, out, limit, serve, port, snapshot,
-               fmt) -> None:  # fmt: skip
+               eps_r, no_fringe, stack_file, pick, name, out, into, limit, serve, port,
+               snapshot, fmt) -> None:  # fmt: skip
     """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
     from stretchcap.design import InfeasibleDesign, Requirements, design
     from stretchcap.laminate import Stack
@@ -239,5 +262,12 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
     )
     extra = {"n_geometries": result.n_geometries, "n_feasible": result.n_feasible}
     _emit_candidates(shown, fmt, reqs, {**extra, "title": title})
+    if into and not out:
+        raise StretchcapError("--into needs --out (the folder of design.toml and STACK.toml)")
     if out:
-        _write_out(out, name, cands[pick - 1], stack, result)
+        block = _write_out(out, name, cands[pick - 1], stack, result)
+        if into:
+            from stretchcap.io.manifest_writer import add_designs
+
+            add_designs(into, block, [name])
+            click.echo(f"added design {name!r} to {into}", err=True)

@@ -237,7 +237,14 @@ def _simulate(out: Any, **options: Any) -> Path:
     "designs",
     multiple=True,
     metavar="NAME",
-    help="A design of the paper (repeatable); all six when omitted.",
+    help="A design of the paper, or of --from (repeatable); all of them when omitted.",
+)
+@click.option(
+    "--from",
+    "designs_from",
+    type=click.Path(exists=True),
+    default=None,
+    help="experiment.toml whose [designs.NAME] tables to simulate (samples not needed).",
 )
 @click.option(
     "--samples",
@@ -282,6 +289,7 @@ def _simulate(out: Any, **options: Any) -> Path:
 def simulate_cmd(
     out: str,
     designs: tuple[str, ...],
+    designs_from: str | None,
     samples: int | None,
     seed: int,
     frame_scale: float,
@@ -303,6 +311,7 @@ def simulate_cmd(
         frame_scale=frame_scale,
         workers=workers,
         profile=None if profile == "single" else CyclicProfile(cycles=n_cycles, dwell_s=dwell_s),
+        designs_from=designs_from,
     )
     truth = json.loads((path / "truth" / "campaign.json").read_text(encoding="utf-8"))
     rows = truth["samples"].values()
@@ -314,6 +323,11 @@ def simulate_cmd(
         "c0_pf": [round(r["c0_pf"], 3) for r in rows],
     }
     extra = {"title": f"virtual campaign in {path}", "out": str(path), "seed": seed}
+    if designs_from is not None:  # say where each design's true ratios came from
+        origin = {n: d["ratios"] for n, d in truth["designs"].items()}
+        extra["ratios"] = origin
+        extra["title"] += " (true ratios: " + "; ".join(f"{n}: {o}" for n, o in origin.items())
+        extra["title"] += ")"
     emit(columns, fmt, extra)
 
 

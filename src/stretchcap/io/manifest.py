@@ -9,27 +9,46 @@ in one error).
 
 Defaults (ours, as in DESIGN.md, where a design leaves them out): ``electrode_thickness_mm``
 0.2, ``tab_length_mm`` 15, ``transition_length_mm`` 5, ``measure_poisson`` true.
+
+A design may carry what was predicted for it before it was built (``stretchcap design``):
+a ``[designs.NAME.prediction]`` table, or a ``prediction_file`` key naming the
+``design.json`` that ``stretchcap design --out`` writes (not both). It is read into
+:attr:`Campaign.predictions` (:class:`Prediction`), apart from the design itself, so that the
+per-sample analysis (and its cache) does not depend on it.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import tomllib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, read_bytes
 from stretchcap.io.lcr_columns import LcrFormat, lcr_format
 from stretchcap.io.video import is_video
 
-__all__ = ["read_manifest", "parse_manifest", "Campaign", "Design", "Sample", "SCHEMA_VERSION"]
+__all__ = [
+    "read_manifest",
+    "parse_manifest",
+    "read_designs",
+    "Campaign",
+    "Design",
+    "Prediction",
+    "Sample",
+    "SCHEMA_VERSION",
+]
 
 SCHEMA_VERSION = 1
 MM = 1e-3
+PF = 1e-12
 
 # key → (type, required, default); lengths in mm become SI fields without the suffix.
 _TOP = {
@@ -50,6 +69,19 @@ _DESIGN = {
     "tab_length_mm": (float, False, 15.0),
     "transition_length_mm": (float, False, 5.0),
     "measure_poisson": (bool, False, True),
+    "prediction": (dict, False, None),
+    "prediction_file": (str, False, None),
+}
+_PREDICTION = {
+    "c0_pf": (float, True, None),
+    "gauge_factor": (float, True, None),
+    "strain": (list, True, None),
+    "capacitance_pf": (list, True, None),
+    "sensitivity_strain": (float, False, None),
+    "strain_error_linear": (float, False, None),
+    "ratios": (str, False, "paper"),
+    "stack": (str, False, None),
+    "source": (str, False, None),
 }
 _SAMPLE = {
     "id": (str, True, None),
@@ -74,6 +106,7 @@ _POSITIVE = {
     "l0_mm",
     "px_per_mm",
     "lcr_interval_s",
+    "c0_pf",
 }
 VIEWS = ("width", "thickness")
 
@@ -91,6 +124,42 @@ class Design:
     tab_length: float
     transition_length: float
     measure_poisson: bool
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """What was predicted for a design before it was built (``stretchcap design``), SI.
+
+    Attributes
+    ----------
+    c0 : float
+        Predicted active capacitance at rest [F].
+    gauge_factor : float
+        Predicted (C/C0 − 1)/ε at ``sensitivity_strain`` [-].
+    strain, capacitance : tuple of float
+        Predicted C(ε): strain [-] (increasing) and capacitance [F].
+    sensitivity_strain : float or None
+        The strain the gauge factor is taken at [-].
+    strain_error_linear : float or None
+        Predicted strain-reading error of a linear readout, fraction of full scale [-].
+    ratios : str
+        Where its Poisson's ratios came from: ``"laminate"`` (the layer stack ``stack``),
+        ``"measured"`` or ``"paper"`` (the paper's Figure 1d/e trends).
+    stack : pathlib.Path or None
+        The STACK.toml of a laminate prediction (absolute).
+    source : str or None
+        What made it (free text), or the ``prediction_file`` it was read from.
+    """
+
+    c0: float
+    gauge_factor: float
+    strain: tuple[float, ...]
+    capacitance: tuple[float, ...]
+    sensitivity_strain: float | None = None
+    strain_error_linear: float | None = None
+    ratios: str = "paper"
+    stack: Path | None = None
+    source: str | None = None
 
 
 @dataclass(frozen=True)
@@ -127,6 +196,7 @@ class Campaign:
     designs: dict[str, Design]
     samples: list[Sample]
     schema_version: int = SCHEMA_VERSION
+    predictions: dict[str, Prediction] = field(default_factory=dict)
 
     def samples_of(self, design: str) -> list[Sample]:
         """The samples of one design, in manifest order."""
@@ -208,7 +278,7 @@ def parse_manifest(
         if top["camera"] is not None
         else {"px_per_mm": None}
     )
-    designs = {key: _design(key, value, name, text) for key, value in top["designs"].items()}
+    designs, predictions = _designs(top["designs"], root, name, text)
     formats = _formats(top["formats"], name, _line_of(text))
     if not designs:
         raise InputFileError(name, "designs: no design defined")
@@ -228,7 +298,9 @@ def parse_manifest(
         raise InputFileError(name, f"samples: duplicate id(s) {', '.join(dup)}")
     if check_files:
         _check_files(samples, root, name)
-    campaign = Campaign(root, top["name"], camera["px_per_mm"], designs, samples)
+    campaign = Campaign(
+        root, top["name"], camera["px_per_mm"], designs, samples, predictions=predictions
+    )
     return campaign, {"source": name, "schema_version": top["schema_version"]}
 
 
@@ -294,6 +366,116 @@ def _named(value: str, where: str, name: str, text: str) -> None:
     except StretchcapError as exc:
         line = next((i + 1 for i, ln in enumerate(text.splitlines()) if value in ln), None)
         raise InputFileError(name, str(exc), line) from None
+
+
+def read_designs(
+    path: str | os.PathLike,
+) -> tuple[dict[str, Design], dict[str, Prediction]]:
+    """The designs of a manifest and their predictions, with or without samples.
+
+    For a campaign being planned (``stretchcap simulate --from``): only ``designs`` is read
+    and checked, as :func:`read_manifest` checks it; the samples, if any, are not.
+
+    Parameters
+    ----------
+    path : path-like
+        ``experiment.toml`` or the folder that holds it.
+
+    Returns
+    -------
+    designs : dict
+        Design name → :class:`Design` [m].
+    predictions : dict
+        Design name → :class:`Prediction`, for the designs that carry one.
+
+    Raises
+    ------
+    InputFileError
+        TOML syntax, no ``designs`` table or no design, and the design checks.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "experiment.toml"
+    data, name = read_bytes(path)
+    text, _ = decode(data, name)
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"line (\d+)", str(exc))
+        raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
+    if not isinstance(doc.get("designs"), dict) or not doc["designs"]:
+        raise InputFileError(name, "designs: no design defined")
+    return _designs(doc["designs"], path.parent.resolve(), name, text)
+
+
+def _designs(
+    tables: Mapping[str, Any], root: Path, name: str, text: str
+) -> tuple[dict[str, Design], dict[str, Prediction]]:
+    """Every ``[designs.NAME]`` table checked, and the predictions some of them carry."""
+    designs, predictions = {}, {}
+    for key, value in tables.items():
+        designs[key] = _design(key, value, name, text)
+        prediction = _prediction(key, value, root, name)
+        if prediction is not None:
+            predictions[key] = prediction
+    return designs, predictions
+
+
+def _prediction(key: str, table: Mapping[str, Any], root: Path, name: str) -> Prediction | None:
+    """A design's ``prediction`` table or ``prediction_file`` (design.json), checked."""
+    where = f"designs.{key}."
+    inline, file = table.get("prediction"), table.get("prediction_file")
+    if inline is not None and file is not None:
+        raise InputFileError(name, f"{where}prediction and {where}prediction_file: give one")
+    if inline is None and file is None:
+        return None
+    source = None
+    if file is not None:
+        path = (root / file).resolve()
+        try:
+            raw = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InputFileError(name, f"{where}prediction_file = {file!r}: {exc}") from None
+        if not isinstance(raw, dict):
+            raise InputFileError(name, f"{where}prediction_file = {file!r}: not a JSON object")
+        reqs = raw.get("requirements") or {}
+        inline = {k: raw[k] for k in _PREDICTION if k in raw}
+        if "sensitivity_strain" in reqs:
+            inline.setdefault("sensitivity_strain", reqs["sensitivity_strain"])
+        where, source = f"{file}: ", str(path)
+    f = _fields(inline, _PREDICTION, where + ("prediction." if file is None else ""), name,
+                lambda _: None)  # fmt: skip
+    strain, cap = (_numbers(f[k], where + k, name) for k in ("strain", "capacitance_pf"))
+    if len(strain) != len(cap) or len(strain) < 2 or any(np.diff(strain) <= 0):
+        raise InputFileError(
+            name, f"{where}strain and capacitance_pf: need equal lengths (≥ 2), strain increasing"
+        )
+    if f["ratios"] not in ("laminate", "measured", "paper"):
+        raise InputFileError(
+            name, f"{where}ratios = {f['ratios']!r}: expected 'laminate', 'measured' or 'paper'"
+        )
+    stack_root = root if file is None else (root / file).resolve().parent
+    return Prediction(
+        c0=f["c0_pf"] * PF,
+        gauge_factor=f["gauge_factor"],
+        strain=tuple(strain),
+        capacitance=tuple(c * PF for c in cap),
+        sensitivity_strain=f["sensitivity_strain"],
+        strain_error_linear=f["strain_error_linear"],
+        ratios=f["ratios"],
+        stack=None if f["stack"] is None else (stack_root / f["stack"]).resolve(),
+        source=" ".join(filter(None, (f["source"], source and f"({source})"))) or None,
+    )
+
+
+def _numbers(values: list, where: str, name: str) -> list[float]:
+    """A list of plain numbers, or the error naming the field."""
+    if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        raise InputFileError(name, f"{where}: expected a list of numbers")
+    out = [float(v) for v in values]
+    if not all(np.isfinite(out)):
+        raise InputFileError(name, f"{where}: not finite")
+    return out
 
 
 def _design(key: str, table: Any, name: str, text: str) -> Design:

@@ -7,6 +7,11 @@ atomically (:func:`stretchcap._output.write_text_atomic`), so a reader never see
 manifest. What is written is read back with :func:`stretchcap.io.parse_manifest` (files not
 checked) before it replaces anything: a writer never leaves a manifest the reader refuses.
 
+Designs travel between files as ``design.toml`` fragments (``stretchcap design --out``):
+:func:`design_block` writes one, its prediction as a ``[designs.NAME.prediction]``
+table, and :func:`add_designs` copies the designs of such a fragment (or of another
+manifest) into an experiment, the prediction's ``stack`` path re-rooted at the experiment.
+
 A value may carry a comment: pass :class:`Entry` (``Entry(15.0, "default (ours)")``) instead of
 the bare value. A key whose value is None is written as a commented-out line (``# key = ?``)
 with its comment, for an optional setting the user may fill in.
@@ -29,6 +34,8 @@ __all__ = [
     "write_manifest",
     "set_design",
     "set_sample",
+    "design_block",
+    "add_designs",
     "TODO",
 ]
 
@@ -169,10 +176,13 @@ def _edit(path: str | os.PathLike) -> tuple[Path, Any, Any]:
     return path, doc, tomlkit
 
 
-def set_design(path: str | os.PathLike, name: str, fields: Mapping[str, Any]) -> Path:
+def set_design(
+    path: str | os.PathLike, name: str, fields: Mapping[str, Any], remove: Sequence[str] = ()
+) -> Path:
     """Add the design ``name`` to a manifest, or update the keys of an existing one.
 
-    Keys already in the design and not in ``fields`` keep their value and comment.
+    Keys already in the design and not in ``fields`` keep their value and comment, except
+    those named in ``remove``, which are deleted.
 
     Returns
     -------
@@ -182,6 +192,9 @@ def set_design(path: str | os.PathLike, name: str, fields: Mapping[str, Any]) ->
     path, doc, tomlkit = _edit(path)
     designs = doc.setdefault("designs", tomlkit.table(is_super_table=True))
     if name in designs:
+        for key in remove:
+            if key in designs[name]:
+                del designs[name][key]
         for key, value in _table(fields, tomlkit).items():
             designs[name][key] = value
     else:
@@ -219,3 +232,112 @@ def set_sample(path: str | os.PathLike, fields: Mapping[str, Any]) -> Path:
             match[key] = value
     write_text_atomic(path, _checked(tomlkit.dumps(doc), path))
     return path
+
+
+def _checked_designs(text: str, root: Path, name: str) -> str:
+    """``text`` when its designs pass the manifest reader's design checks, else the error."""
+    import tomllib
+
+    from stretchcap.io.manifest import _designs
+
+    doc = tomllib.loads(text)
+    _designs(doc.get("designs") or {}, root, name, text)
+    return text
+
+
+def design_block(
+    name: str, fields: Mapping[str, Any], header: Sequence[str] = (), root: Path | None = None
+) -> str:
+    """The text of a ``design.toml`` fragment: one ``[designs.NAME]`` table.
+
+    Parameters
+    ----------
+    name : str
+        The design's name.
+    fields : mapping
+        Its keys (``length_mm`` … in mm, values bare or :class:`Entry`); a ``prediction``
+        mapping becomes the ``[designs.NAME.prediction]`` table (``docs/manifest.md``).
+    header : sequence of str
+        Comment lines at the top (without ``#``).
+    root : pathlib.Path, optional
+        Folder the fragment will be written in (where a prediction's ``stack`` path is
+        resolved for the check); the current directory when omitted.
+
+    Returns
+    -------
+    str
+        The TOML text, checked as the manifest reader checks a design.
+    """
+    tomlkit = _tomlkit()
+    doc = tomlkit.document()
+    for line in header:
+        doc.add(tomlkit.comment(line))
+    tables = tomlkit.table(is_super_table=True)
+    tables.add(name, _table(fields, tomlkit))
+    doc.add("designs", tables)
+    return _checked_designs(tomlkit.dumps(doc), Path(root or "."), f"designs.{name}")
+
+
+def add_designs(
+    path: str | os.PathLike, source: str | os.PathLike, names: Sequence[str] | None = None
+) -> Path:
+    """Copy designs (with their predictions) from ``source`` into the manifest ``path``.
+
+    ``source`` is a ``design.toml`` fragment (:func:`design_block`) or another manifest. A
+    prediction's ``stack`` and a ``prediction_file`` are re-rooted at ``path``'s folder, so
+    they still name the same files; a design already in ``path`` has its keys updated
+    (:func:`set_design`), the other of ``prediction``/``prediction_file`` removed.
+
+    Parameters
+    ----------
+    path : path-like
+        The experiment's ``experiment.toml`` (or its folder).
+    source : path-like
+        The file to copy from.
+    names : sequence of str, optional
+        The designs to copy; all of ``source``'s when omitted.
+
+    Returns
+    -------
+    pathlib.Path
+        The manifest's path.
+
+    Raises
+    ------
+    StretchcapError
+        ``source`` cannot be read or has no such design, or the result is refused.
+    """
+    import tomllib
+
+    source = Path(source)
+    try:
+        designs = tomllib.loads(source.read_text(encoding="utf-8")).get("designs") or {}
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise StretchcapError(f"{source}: cannot read designs: {exc}") from None
+    chosen = list(designs) if names is None else list(names)
+    missing = [n for n in chosen if n not in designs]
+    if missing or not chosen:
+        raise StretchcapError(
+            f"{source}: no design {', '.join(missing) or '(none)'} (has: {', '.join(designs)})"
+        )
+    target = Path(path)
+    target = target / "experiment.toml" if target.is_dir() else target
+    for n in chosen:
+        fields = _rerooted(dict(designs[n]), source.parent, target.parent)
+        other = {"prediction": "prediction_file", "prediction_file": "prediction"}
+        set_design(target, n, fields, [other[k] for k in other if k in fields])
+    return target
+
+
+def _rerooted(fields: dict[str, Any], old: Path, new: Path) -> dict[str, Any]:
+    """A design's fields with its relative file paths re-rooted from ``old`` to ``new``."""
+
+    def move(p: str) -> str:
+        return Path(os.path.relpath((old / p).resolve(), new.resolve())).as_posix()
+
+    if isinstance(fields.get("prediction_file"), str):
+        fields["prediction_file"] = move(fields["prediction_file"])
+    prediction = fields.get("prediction")
+    if isinstance(prediction, dict) and isinstance(prediction.get("stack"), str):
+        fields["prediction"] = {**prediction, "stack": move(prediction["stack"])}
+    return fields

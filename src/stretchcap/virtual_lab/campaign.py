@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap._arrays import check_positive
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.outputs import atomic_folder
@@ -35,6 +36,7 @@ from stretchcap.virtual_lab.cyclic import (
 )
 from stretchcap.virtual_lab.physics import (
     DESIGNS,
+    Design,
     Pull,
     Ratio,
     Sample,
@@ -53,7 +55,13 @@ from stretchcap.virtual_lab.render import camera
 from stretchcap.virtual_lab.truth import campaign_record, sample_record, write_truth
 from stretchcap.virtual_lab.writers import manifest_text, write_bluehill, write_csv, write_frames
 
-__all__ = ["RatioSource", "SimulationProgress", "ProgressCallback", "simulate_campaign"]
+__all__ = [
+    "RatioSource",
+    "SimulationProgress",
+    "ProgressCallback",
+    "simulate_campaign",
+    "manifest_designs",
+]
 
 RatioSource = Mapping[str, tuple[Ratio, Ratio]] | Callable[[str], tuple[Ratio, Ratio]]
 
@@ -159,13 +167,14 @@ def _plan(
     seed: int,
     frame_scale: float,
     truth_ratios: RatioSource | None,
+    specs: Mapping[str, Design] = DESIGNS,
 ) -> list[Sample]:
     """Check the arguments and draw every sample of the campaign, in the order written."""
-    names = list(DESIGNS) if designs is None else list(dict.fromkeys(designs))
-    unknown = [n for n in names if n not in DESIGNS]
+    names = list(specs) if designs is None else list(dict.fromkeys(designs))
+    unknown = [n for n in names if n not in specs]
     if unknown or not names:
         raise StretchcapError(
-            f"unknown design {', '.join(map(repr, unknown)) or '(none given)'}; valid: {', '.join(DESIGNS)}"
+            f"unknown design {', '.join(map(repr, unknown)) or '(none given)'}; valid: {', '.join(specs)}"
         )
     if samples is not None and (
         isinstance(samples, bool) or int(samples) != samples or samples < 1
@@ -176,12 +185,13 @@ def _plan(
     eps_r = campaign_eps_r()
     plan = []
     for name in names:
-        design, pair = DESIGNS[name], _check_pair(ratios(name), name)
+        design, pair = specs[name], _check_pair(ratios(name), name)
         n = design.n_samples if samples is None else int(samples)
+        e_r = eps_r if design.eps_r is None else design.eps_r
         for i in range(1, n + 1):
             view = ("width" if i % 2 else "thickness") if design.measure_poisson else None
-            index = list(DESIGNS).index(name)  # a sample's draws do not depend on the others
-            plan.append(draw_sample(design, i, view, pair, eps_r, seed, index, frame_scale))
+            index = list(specs).index(name)  # a sample's draws do not depend on the others
+            plan.append(draw_sample(design, i, view, pair, e_r, seed, index, frame_scale))
     return plan
 
 
@@ -204,6 +214,7 @@ def simulate_campaign(
     progress: ProgressCallback | bool | None = None,
     workers: int | None = None,
     profile: CyclicProfile | None = None,
+    designs_from: str | os.PathLike | None = None,
 ) -> Path:
     """Simulate a test campaign and write it to the folder ``out``.
 
@@ -238,6 +249,12 @@ def simulate_campaign(
         speeds with dwells, a viscoelastic lateral contraction and first-cycle damage; each
         sample's truth gains ``cycles`` (the true per-cycle hysteresis, C0 and C0 drift) and
         ``truth/campaign.json`` the profile. Omitted: the single pull, byte for byte as before.
+    designs_from : path-like, optional
+        An ``experiment.toml`` (samples not needed) whose ``[designs.NAME]`` tables give
+        the designs instead of :data:`DESIGNS` (``designs`` then names them), as
+        :func:`manifest_designs` reads them; the campaign's manifest carries their
+        predictions, and ``truth/campaign.json`` says, per design, where its true ratios came
+        from (``designs.NAME.ratios``).
 
     Returns
     -------
@@ -256,7 +273,11 @@ def simulate_campaign(
             f"{out}: exists and is not an empty folder; refusing to write into it"
         )
     report = _progress_callback(progress)
-    plan = _plan(designs, samples, seed, frame_scale, truth_ratios)
+    specs, origin = DESIGNS, dict.fromkeys(DESIGNS, _PAPER_RATIOS)
+    if designs_from is not None:
+        specs, ratios_of, origin = manifest_designs(designs_from)
+        truth_ratios = _merged(truth_ratios, ratios_of)
+    plan = _plan(designs, samples, seed, frame_scale, truth_ratios, specs)
     with atomic_folder(out) as tmp:
         (tmp / "truth").mkdir()
         results = _run_all(plan, tmp, workers, report, profile)
@@ -264,12 +285,100 @@ def simulate_campaign(
             manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
         )
         record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
+        if designs_from is not None:
+            _carry_predictions(tmp / "experiment.toml", designs_from, list(record["designs"]))
+            for name, entry in record["designs"].items():
+                entry["ratios"] = origin[name]
         if profile is not None:
             record["profile"] = {"kind": "cyclic", **profile.record()}
         (tmp / "truth" / "campaign.json").write_text(
             json.dumps(record, indent=1) + "\n", encoding="utf-8"
         )
     return out
+
+
+_PAPER_RATIOS = "paper (Figure 1d/e trends, virtual_lab.paper_ratios)"
+
+
+def manifest_designs(
+    path: str | os.PathLike,
+) -> tuple[dict[str, Design], dict[str, tuple[Ratio, Ratio]], dict[str, str]]:
+    """The designs of a manifest as the virtual lab's, with the true ratios it gives each.
+
+    Dimensions, ε_r, tabs and transitions come from the ``[designs.NAME]`` table; the test
+    (speed, samples) is the paper's design of that name's, else the standard test (6
+    samples, 4 for a design with ``measure_poisson = false``). The true Hencky ratios: the
+    laminate solve of the prediction's ``stack`` (STACK.toml) with the design's
+    thicknesses when it has one, otherwise the paper's trends (:func:`paper_ratios`).
+
+    Returns
+    -------
+    specs : dict
+        Name → :class:`~stretchcap.virtual_lab.physics.Design`.
+    ratios : dict
+        Name → (ν_w, ν_t) callables of strain.
+    origin : dict
+        Name → where its ratios came from, in words.
+    """
+    from stretchcap.io.manifest import read_designs
+
+    designs, predictions = read_designs(path)
+    specs, ratios, origin = {}, {}, {}
+    for name, d in designs.items():
+        paper_design = DESIGNS.get(name)
+        specs[name] = Design(
+            name,
+            d.length,
+            d.width,
+            d.thickness,
+            speed=paper_design.speed if paper_design else paper.SPEED,
+            measure_poisson=d.measure_poisson,
+            n_samples=paper_design.n_samples if paper_design else (6 if d.measure_poisson else 4),
+            electrode_thickness=d.electrode_thickness,
+            tab_length=d.tab_length,
+            transition_length=d.transition_length,
+            eps_r=d.eps_r,
+        )
+        stack = predictions[name].stack if name in predictions else None
+        if stack is not None:
+            ratios[name] = _laminate_ratios(stack, d.thickness, d.electrode_thickness)
+            origin[name] = f"laminate ({stack})"
+        else:
+            ratios[name], origin[name] = paper_ratios(name), _PAPER_RATIOS
+    return specs, ratios, origin
+
+
+def _laminate_ratios(stack_file: Path, thickness: float, electrode: float) -> tuple[Ratio, Ratio]:
+    """The laminate solve of a STACK.toml with the design's thicknesses, on 0 … 3 strain."""
+    from stretchcap.design import stack_ratios
+    from stretchcap.laminate import Stack
+
+    grid = np.linspace(0.0, 2.0 * paper.MAX_STRAIN, 61)  # gauge strain exceeds nominal
+    return stack_ratios(Stack.from_toml(stack_file), thickness, electrode, grid)
+
+
+def _merged(
+    given: RatioSource | None, manifest: Mapping[str, tuple[Ratio, Ratio]]
+) -> Callable[[str], tuple[Ratio, Ratio]]:
+    """The caller's ``truth_ratios`` where they name a design, the manifest's otherwise."""
+    if given is None:
+        return lambda name: manifest[name]
+    if isinstance(given, Mapping):
+        return lambda name: given[name] if name in given else manifest[name]
+    return _ratio_source(given)
+
+
+def _carry_predictions(manifest: Path, source: str | os.PathLike, names: Sequence[str]) -> None:
+    """Copy the predictions of the simulated designs from ``source`` into ``manifest``."""
+    from stretchcap.io.manifest import read_designs
+    from stretchcap.io.manifest_writer import add_designs
+
+    src = Path(source)
+    src = src / "experiment.toml" if src.is_dir() else src
+    _, predictions = read_designs(src)
+    carried = [n for n in names if n in predictions]
+    if carried:
+        add_designs(manifest, src, carried)
 
 
 def _run_all(

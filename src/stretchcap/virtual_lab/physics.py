@@ -135,6 +135,11 @@ class Design:
         False for a prediction-only design (capacitance only, no frames).
     n_samples : int
         Samples in the paper's campaign.
+    electrode_thickness, tab_length, transition_length : float, optional
+        Each electrode layer, the tab and the transition at each end [m]; the defaults of
+        :class:`SensorGeometry` when None (a design of a manifest states its own).
+    eps_r : float, optional
+        The design's relative permittivity [-]; the campaign's when None.
     """
 
     name: str
@@ -144,10 +149,19 @@ class Design:
     speed: float = paper.SPEED
     measure_poisson: bool = True
     n_samples: int = 6
+    electrode_thickness: float | None = None
+    tab_length: float | None = None
+    transition_length: float | None = None
+    eps_r: float | None = None
 
     def geometry(self, eps_r: float) -> SensorGeometry:
         """The design's nominal :class:`SensorGeometry` (ours: 15 mm tabs, 5 mm transitions)."""
-        return SensorGeometry(self.length, self.width, self.thickness, eps_r)
+        given = {
+            k: getattr(self, k)
+            for k in ("electrode_thickness", "tab_length", "transition_length")
+            if getattr(self, k) is not None
+        }
+        return SensorGeometry(self.length, self.width, self.thickness, eps_r, **given)
 
 
 _L, _W, _T = paper.STANDARD_LENGTH, paper.STANDARD_WIDTH, paper.STANDARD_THICKNESS
@@ -311,6 +325,7 @@ class Sample:
     frame_scale: float
     lab_seed: int
     base_ratios: tuple[Ratio, Ratio] = field(repr=False)
+    spec: Design | None = field(default=None, repr=False)
 
     def ratios(self) -> tuple[Ratio, Ratio]:
         """The sample's true (ν_w, ν_t): the design's curves shifted by its own offsets."""
@@ -318,9 +333,14 @@ class Sample:
         return offset_ratio(nu_w, self.nu_w_offset), offset_ratio(nu_t, self.nu_t_offset)
 
     @property
+    def design_spec(self) -> Design:
+        """The sample's design: the one it was drawn from, else the paper's of its name."""
+        return self.spec if self.spec is not None else DESIGNS[self.design]
+
+    @property
     def speed(self) -> float:
         """Crosshead speed of the design's test [m/s]."""
-        return DESIGNS[self.design].speed
+        return self.design_spec.speed
 
 
 @overload
@@ -401,6 +421,7 @@ def draw_sample(
         frame_scale=frame_scale,
         lab_seed=int(rng.integers(2**63)),
         base_ratios=ratios,
+        spec=design,
     )
 
 

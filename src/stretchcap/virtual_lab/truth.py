@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 
 from stretchcap.virtual_lab.physics import (
-    DESIGNS,
     ELECTRODE,
     ELECTRODE_NU,
     FRAME_STEP,
@@ -125,12 +124,15 @@ def campaign_record(
         "frame_step": FRAME_STEP,
         "max_strain": MAX_STRAIN,
         "designs": {
-            n: {
-                **design_table(DESIGNS[n], plan[0].geometry.eps_r),
-                "speed_mm_s": DESIGNS[n].speed * 1e3,
-                "c0_pf": DESIGNS[n].geometry(plan[0].geometry.eps_r).c0 * 1e12,
+            s.design: {
+                **design_table(s.design_spec, s.geometry.eps_r),
+                "speed_mm_s": s.speed * 1e3,
+                "c0_pf": s.design_spec.geometry(s.geometry.eps_r).c0 * 1e12,
             }
-            for n in dict.fromkeys(s.design for s in plan)
+            for s in (
+                next(s for s in plan if s.design == n)
+                for n in dict.fromkeys(s.design for s in plan)
+            )
         },
         "samples": {s.id: r for s, r in zip(plan, records, strict=True)},
     }

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from stretchcap.errors import StretchcapError
-from stretchcap.virtual_lab.physics import DESIGNS, VIEWS, Design, Pull, Sample
+from stretchcap.virtual_lab.physics import VIEWS, Design, Pull, Sample
 from stretchcap.virtual_lab.render import Renderer
 
 __all__ = [
@@ -42,8 +42,8 @@ def write_bluehill(path: Path, sample: Sample, pull: Pull, log: Mapping[str, np.
         "Specimen number (included),1",
         f'Specimen ID,"{sample.id}"',
         f"Length,{q(round(g.stretchable_length * 1e3, 1))},mm",
-        f"Width,{q(DESIGNS[sample.design].width * 1e3)},mm",
-        f"Thickness,{q((DESIGNS[sample.design].thickness + 2 * g.electrode_thickness) * 1e3)},mm",
+        f"Width,{q(sample.design_spec.width * 1e3)},mm",
+        f"Thickness,{q((sample.design_spec.thickness + 2 * g.electrode_thickness) * 1e3)},mm",
         f"Rate 1,{q(pull.speed * 1e3)},mm/s",
         f"Maximum Load,{q(float(np.max(log['load'])))},N",
         "",
@@ -149,12 +149,13 @@ def manifest_text(
     plan: Sequence[Sample], entries: Sequence[dict], seed: int, frame_scale: float
 ) -> str:
     """``experiment.toml`` of a campaign: camera, designs, and one ``[[samples]]`` per entry."""
-    eps_r = plan[0].geometry.eps_r
     tables: list[tuple[str, Mapping[str, Any]]] = [
         ("[camera]", {"px_per_mm": VIEWS["width"]["px_per_mm"] * frame_scale})
     ]
     for name in dict.fromkeys(s.design for s in plan):
-        tables.append((f"[designs.{name}]", design_table(DESIGNS[name], eps_r)))
+        first = next(s for s in plan if s.design == name)
+        spec, eps_r = first.design_spec, first.geometry.eps_r
+        tables.append((f"[designs.{name}]", design_table(spec, eps_r)))
     tables += [("[[samples]]", e) for e in entries]
     header = {"schema_version": 1, "name": f"stretchcap virtual campaign (seed {seed})"}
     return toml_document(tables, header)
