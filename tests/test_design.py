@@ -134,7 +134,7 @@ def test_cli_json_front_and_written_design(tmp_path, capsys):
     block = tomllib.loads((out / "design.toml").read_text())["designs"]["designed"]
     from stretchcap.io.manifest import _DESIGN  # the keys read_manifest accepts
 
-    assert set(block) == set(_DESIGN)
+    assert set(block) == set(_DESIGN) - {"prediction_file"}  # the prediction inline
     assert block["length_mm"] == pytest.approx(cand["length_mm"])
     stack = laminate.Stack.from_toml(out / "STACK.toml")
     assert stack.dielectric.thickness == pytest.approx(cand["thickness_mm"] * MM)

@@ -63,7 +63,6 @@ __all__ = [
     "FIGURES",
     "CAPTIONS",
     "make_figures",
-    "prediction_section",
     "write_figures",
     "write_report",
     "STANDARD",
@@ -746,65 +745,6 @@ def _figure_html(name: str, figure: Any, campaign: str) -> str:
     )
 
 
-def prediction_section(results: Mapping[str, Any]) -> str:
-    """The report's "Prediction against measurement" section: one per design with a prediction.
-
-    For every design whose ``results.json`` entry carries ``prediction`` (a design from
-    ``stretchcap design``, :func:`stretchcap.pipeline.campaign.prediction_check`): a figure
-    of the predicted C(ε), the same shape with the measured C0, and the samples' mean
-    measured C(ε), and a table of C0, gauge factor and C at the largest strain, predicted
-    against measured. Empty text when no design has a prediction.
-    """
-    from matplotlib.figure import Figure
-
-    designs = {n: d["prediction"] for n, d in (results.get("designs") or {}).items()
-               if d.get("prediction")}  # fmt: skip
-    if not designs:
-        return ""
-    parts = [
-        "<h2>Prediction against measurement</h2>",
-        "<p>Designs that carry a prediction (<code>stretchcap design</code>). The error at the "
-        "largest strain is the predicted C/C0 with the measured C0 against the samples' mean "
-        "measured C, as the demo checks the models; C0 compares the absolute values.</p>",
-    ]
-    rows = []
-    for name, p in designs.items():
-        curve = p.get("curve") or {}
-        fig = Figure(figsize=_PANEL)
-        fig.set_layout_engine("constrained")
-        ax = fig.subplots()
-        x = _pct(curve.get("strain", []))
-        ax.plot(x, curve.get("measured_pf", []), color="k", label="measured (mean of samples)")
-        ax.plot(x, curve.get("predicted_pf", []), "--", label="predicted")
-        ax.plot(x, curve.get("predicted_with_measured_c0_pf", []), ":",
-                label="predicted C/C0 × measured C0")  # fmt: skip
-        ax.set(xlabel=_STRAIN_LABEL, ylabel=_C_LABEL, title=f"{name}: ratios {p.get('ratios')}")
-        ax.legend(fontsize=8)
-        data = base64.b64encode(_png_bytes(fig)).decode("ascii")
-        caption = f"Predicted against measured C(ε) of design {name}."
-        parts.append(
-            f'<figure id="prediction-{_e(name)}"><img src="data:image/png;base64,{data}" '
-            f'alt="{_e(caption)}"><figcaption>{_e(caption)}</figcaption></figure>'
-        )
-        rows.append(
-            [(_e(name), False), (_e(p.get("ratios", "—")), False),
-             (number_text(p.get("c0_pf"), "{:.2f}"), True),
-             (number_text(p.get("measured_c0_pf"), "{:.2f}"), True),
-             (_percent(p.get("c0_error")), True),
-             (number_text(p.get("gauge_factor"), "{:.3f}"), True),
-             (number_text(p.get("measured_gauge_factor"), "{:.3f}"), True),
-             (_strain_pct(p.get("strain")), True),
-             (number_text(p.get("c_at_max_pf"), "{:.2f}"), True),
-             (number_text(p.get("measured_c_at_max_pf"), "{:.2f}"), True),
-             (_percent(p.get("error")), True)]
-        )  # fmt: skip
-    header = ["design", "ratios", "C0 predicted [pF]", "C0 measured [pF]", "C0 error",
-              "GF predicted", "GF measured", "largest strain", "C predicted [pF]",
-              "C measured [pF]", "error (measured C0)"]  # fmt: skip
-    parts.insert(2, _table(header, rows))
-    return "\n".join(parts)
-
-
 def write_report(
     path: str | Path,
     results: Mapping[str, Any],
@@ -833,6 +773,8 @@ def write_report(
     pathlib.Path
         The file written.
     """
+    from stretchcap.pipeline.prediction import prediction_section as _prediction_section
+
     if figures is None:
         figures = make_figures(results, poisson, poisson_mean, capacitance, models)
     campaign = _campaign(results)
@@ -858,7 +800,7 @@ def write_report(
         "<h2>Models at the largest strain</h2>",
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
-        prediction_section(results),
+        _prediction_section(results),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
         "<h2>Settings used</h2>",

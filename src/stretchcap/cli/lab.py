@@ -322,13 +322,13 @@ def simulate_cmd(
         "l0_mm": [round(r["l0_mm"], 2) for r in rows],
         "c0_pf": [round(r["c0_pf"], 3) for r in rows],
     }
-    extra = {"title": f"virtual campaign in {path}", "out": str(path), "seed": seed}
+    title = f"virtual campaign in {path}"
+    extra: dict[str, Any] = {"out": str(path), "seed": seed}
     if designs_from is not None:  # say where each design's true ratios came from
-        origin = {n: d["ratios"] for n, d in truth["designs"].items()}
-        extra["ratios"] = origin
-        extra["title"] += " (true ratios: " + "; ".join(f"{n}: {o}" for n, o in origin.items())
-        extra["title"] += ")"
-    emit(columns, fmt, extra)
+        extra["ratios"] = {n: d["ratios"] for n, d in truth["designs"].items()}
+        title += " (true ratios: " + "; ".join(f"{n}: {o}" for n, o in extra["ratios"].items())
+        title += ")"
+    emit(columns, fmt, {"title": title, **extra})
 
 
 # ---------------------------------------------------------------------------------------------

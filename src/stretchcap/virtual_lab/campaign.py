@@ -281,20 +281,34 @@ def simulate_campaign(
     with atomic_folder(out) as tmp:
         (tmp / "truth").mkdir()
         results = _run_all(plan, tmp, workers, report, profile)
-        (tmp / "experiment.toml").write_text(
-            manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
-        )
-        record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
-        if designs_from is not None:
-            _carry_predictions(tmp / "experiment.toml", designs_from, list(record["designs"]))
-            for name, entry in record["designs"].items():
-                entry["ratios"] = origin[name]
-        if profile is not None:
-            record["profile"] = {"kind": "cyclic", **profile.record()}
-        (tmp / "truth" / "campaign.json").write_text(
-            json.dumps(record, indent=1) + "\n", encoding="utf-8"
-        )
+        _write_campaign_files(tmp, plan, results, seed, frame_scale, profile, designs_from, origin)
     return out
+
+
+def _write_campaign_files(
+    tmp: Path,
+    plan: Sequence[Sample],
+    results: Sequence[dict],
+    seed: int,
+    frame_scale: float,
+    profile: CyclicProfile | None,
+    designs_from: str | os.PathLike | None,
+    origin: Mapping[str, str],
+) -> None:
+    """``experiment.toml`` (with the predictions of ``designs_from``) and ``truth/campaign.json``."""
+    (tmp / "experiment.toml").write_text(
+        manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
+    )
+    record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
+    if designs_from is not None:
+        _carry_predictions(tmp / "experiment.toml", designs_from, list(record["designs"]))
+        for name, entry in record["designs"].items():
+            entry["ratios"] = origin[name]
+    if profile is not None:
+        record["profile"] = {"kind": "cyclic", **profile.record()}
+    (tmp / "truth" / "campaign.json").write_text(
+        json.dumps(record, indent=1) + "\n", encoding="utf-8"
+    )
 
 
 _PAPER_RATIOS = "paper (Figure 1d/e trends, virtual_lab.paper_ratios)"
