@@ -57,7 +57,8 @@ instruments, and the lab's own choices above), :mod:`~stretchcap.virtual_lab.ren
 camera), :mod:`~stretchcap.virtual_lab.writers` (the lab files, in the formats
 :mod:`stretchcap.io` reads), :mod:`~stretchcap.virtual_lab.truth` (``truth/``) and
 :mod:`~stretchcap.virtual_lab.campaign` (:func:`simulate_campaign`: plan, write, report
-progress through a callback). The virtual lab imports no command-line library.
+progress through a callback; ``designs_from=`` a manifest simulates its designs, read by
+:func:`manifest_designs`). The virtual lab imports no command-line library.
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ from stretchcap.virtual_lab.campaign import (
     ProgressCallback,
     RatioSource,
     SimulationProgress,
+    manifest_designs,
     simulate_campaign,
 )
 from stretchcap.virtual_lab.cyclic import CyclicProfile
@@ -94,6 +96,7 @@ __all__ = [
     "active_capacitance",
     "cp_d_reading",
     "simulate_campaign",
+    "manifest_designs",
     "SimulationProgress",
     "ProgressCallback",
     "RatioSource",
