@@ -121,14 +121,14 @@ def prediction_section(results: Mapping[str, Any]) -> str:
     measured C(ε), and a table of C0, gauge factor and C at the largest strain, predicted
     against measured. Empty text when no design has a prediction.
     """
+    designs = {n: d["prediction"] for n, d in (results.get("designs") or {}).items()
+               if d.get("prediction")}  # fmt: skip
+    if not designs:
+        return ""  # and no matplotlib: a rerun that copies cached figures does without it
     from matplotlib.figure import Figure
 
     from stretchcap import report
 
-    designs = {n: d["prediction"] for n, d in (results.get("designs") or {}).items()
-               if d.get("prediction")}  # fmt: skip
-    if not designs:
-        return ""
     parts = [
         "<h2>Prediction against measurement</h2>",
         "<p>Designs that carry a prediction (<code>stretchcap design</code>). The error at the "
