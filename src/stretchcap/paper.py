@@ -350,3 +350,15 @@ LCR_UNITLESS_FARAD_BELOW = 1e-6
 LCR_UNITLESS_PICOFARAD_ABOVE = 0.1
 """... and above this, in pF (ours: 0.1 pF is below any sensor's capacitance; between the
 two bounds the unit cannot be told and the reader asks for it)."""
+
+# ---------------------------------------------------------------------------------------------
+# The design loop: a designed sensor in the virtual lab (issue 17)
+
+LOOP_RATIO_STRAIN_REACH = 2.0
+"""Largest strain of the laminate solve that gives a designed sensor's true ratios in the
+virtual lab, as a multiple of its largest nominal strain (ours: the gauge strain exceeds
+the nominal one, by L0 / (L_g + L_tr) ≈ 1.2 for the shortest gauge the design grid allows)."""
+
+LOOP_RATIO_POINTS = 61
+"""Points of that solve, linearly interpolated between (ours: every 5 % strain, as the
+prediction's own curve)."""

@@ -363,11 +363,12 @@ def manifest_designs(
 
 
 def _laminate_ratios(stack_file: Path, thickness: float, electrode: float) -> tuple[Ratio, Ratio]:
-    """The laminate solve of a STACK.toml with the design's thicknesses, on 0 … 3 strain."""
+    """The laminate solve of a STACK.toml with the design's thicknesses (grid: ``paper.py``)."""
     from stretchcap.design import stack_ratios
     from stretchcap.laminate import Stack
 
-    grid = np.linspace(0.0, 2.0 * paper.MAX_STRAIN, 61)  # gauge strain exceeds nominal
+    top = paper.LOOP_RATIO_STRAIN_REACH * paper.MAX_STRAIN  # gauge strain exceeds nominal
+    grid = np.linspace(0.0, top, paper.LOOP_RATIO_POINTS)
     return stack_ratios(Stack.from_toml(stack_file), thickness, electrode, grid)
 
 
