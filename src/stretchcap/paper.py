@@ -401,3 +401,15 @@ metrics go into ``results.json``)."""
 CYCLE_FIT_DEFAULT = "settled"
 """Which cycle feeds ``analyze``'s ν and C fits on a cyclic test (ours, issue 14: the first
 cycle after the metrics settle; the last cycle when they never do)."""
+
+# ---------------------------------------------------------------------------------------------
+# The design loop: a designed sensor in the virtual lab (issue 17)
+
+LOOP_RATIO_STRAIN_REACH = 2.0
+"""Largest strain of the laminate solve that gives a designed sensor's true ratios in the
+virtual lab, as a multiple of its largest nominal strain (ours: the gauge strain exceeds
+the nominal one, by L0 / (L_g + L_tr) ≈ 1.2 for the shortest gauge the design grid allows)."""
+
+LOOP_RATIO_POINTS = 61
+"""Points of that solve, linearly interpolated between (ours: every 5 % strain, as the
+prediction's own curve)."""

@@ -28,6 +28,7 @@ from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
 from stretchcap.pipeline.outputs import recover_leftovers, write_campaign
+from stretchcap.pipeline.prediction import prediction_check
 from stretchcap.pipeline.results import (
     EMPIRICAL,
     ISOTROPIC,
@@ -240,6 +241,12 @@ def _collect(
         "design_errors": design_errors,
         "input_hashes": hashes,
     }
+    for name, summary in summaries.items():
+        if name in campaign.predictions:
+            rows = cap[cap["design"] == name]
+            summary.results["prediction"] = prediction_check(
+                campaign.predictions[name], summary, rows
+            )
     return CampaignResult(
         results,
         poisson,

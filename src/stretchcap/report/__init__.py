@@ -760,6 +760,8 @@ def write_report(
     pathlib.Path
         The file written.
     """
+    from stretchcap.pipeline.prediction import prediction_section as _prediction_section
+
     if figures is None:
         figures = make_figures(results, poisson, poisson_mean, capacitance, models)
     campaign = _campaign(results)
@@ -786,6 +788,7 @@ def write_report(
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
         cycles_section(designs),
+        _prediction_section(results),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, campaign) for name, fig in figures.items()),
         "<h2>Settings used</h2>",
