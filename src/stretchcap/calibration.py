@@ -52,9 +52,9 @@ __all__ = [
     "StrainReading",
     "strain_from_model_file",
     "calibrate",
-    "CalibrationData",
-    "read_calibration_data",
 ]
+# CalibrationData and read_calibration_data (stretchcap.io.calibration_data) are imported
+# here too, for the callers of calibrate
 
 FLAG_OUTSIDE = "outside-calibrated-range"
 """Flag of a reading whose strain lies outside the strains the calibration data covered."""
