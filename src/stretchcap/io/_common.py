@@ -197,19 +197,23 @@ def numeric_body(
     first_line: int,
     names: list[str],
     encoding: str,
+    start: int = 0,
     **read_csv_kwargs: Any,
 ) -> pd.DataFrame:
     """Parse a numeric table with pandas' C parser; refuse non-numeric cells by line.
 
-    ``first_line`` is the 1-based line in the file of the first row of ``source``. A last
-    row cut short (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
+    The table is ``source[start:]`` (read in place, not copied); ``first_line`` is the
+    1-based line in the file of its first row. A last row cut short
+    (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
     """
     import pandas as pd
 
-    source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","))
+    source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","), start)
+    buffer = io.BytesIO(source)  # shares the bytes
+    buffer.seek(start)
     try:
         df = pd.read_csv(
-            io.BytesIO(source),
+            buffer,
             header=None,
             names=names,
             encoding=encoding,
@@ -235,7 +239,7 @@ def numeric_body(
             raise InputFileError(
                 name,
                 f"column {col!r}: {quote(df[col].iloc[bad])} is not a number",
-                _file_line(source, bad, first_line),
+                _file_line(source[start:], bad, first_line),
             )
     return df
 
@@ -393,36 +397,45 @@ _NUMERIC_BYTES = re.compile(rb'^[\s"+\-0-9.,eE]*$')
 _TRUNCATION_ROWS = 200  # complete rows the last row's field widths are compared with
 
 
-def drop_truncated_row(source: bytes, sep: str = ",") -> tuple[bytes, int]:
+def drop_truncated_row(source: bytes, sep: str = ",", start: int = 0) -> tuple[bytes, int]:
     """``source`` without a last row cut short by an interrupted write, and 0 or 1.
 
-    A last row without its line ending is cut short when it has fewer fields than the rows
+    The table is ``source[start:]``; only its last :data:`_TRUNCATION_ROWS` rows are read. A
+    last row without its line ending is cut short when it has fewer fields than the rows
     before it, or when its last field (where a write is cut) is shorter than every value of
     that column in the last :data:`_TRUNCATION_ROWS` rows (``21.316,1`` where the column's
     values have 12 characters). A row with its line ending, a row with a non-numeric field
     (the parser names it), or a file of one row is kept.
     """
-    body = source.rstrip(b" \t")
-    if not body or body.endswith((b"\n", b"\r")):
+    end = len(source)
+    while end > start and source[end - 1] in b" \t":
+        end -= 1
+    if end == start or source[end - 1] in b"\n\r":
         return source, 0
-    cut = body.rfind(b"\n")
+    cut = source.rfind(b"\n", start, end)
     if cut < 0:
         return source, 0
-    before = [ln for ln in body[:cut].splitlines()[-_TRUNCATION_ROWS:] if ln.strip()]
+    lo = cut
+    for _ in range(_TRUNCATION_ROWS):  # the start of the last rows before the cut one
+        lo = source.rfind(b"\n", start, lo)
+        if lo < 0:
+            break
+    tail = source[max(lo + 1, start) : cut].splitlines()[-_TRUNCATION_ROWS:]
+    before = [ln for ln in tail if ln.strip()]
     if not before:
         return source, 0
     bsep = sep.encode() if len(sep) == 1 else b","
-    last = body[cut + 1 :].rstrip(b"\r").split(bsep)
+    last = source[cut + 1 : end].rstrip(b"\r").split(bsep)
     if not all(_NUMERIC_BYTES.match(f) for f in last):
         return source, 0  # not a cut number: the parser names the bad cell
     rows = [ln.rstrip(b"\r").split(bsep) for ln in before]
     width = max(len(r) for r in rows)
     full = [r for r in rows if len(r) == width]
     if len(last) < width:
-        return body[: cut + 1], 1
+        return source[: cut + 1], 1
     shortest = min(len(r[width - 1].strip()) for r in full)
     if len(last[width - 1].strip()) < shortest:
-        return body[: cut + 1], 1
+        return source[: cut + 1], 1
     return source, 0
 
 

@@ -29,9 +29,11 @@ Glossary: ``capacitance_f`` [F], ``dissipation`` [-], ``quality`` [-], ``resista
 
 from __future__ import annotations
 
+import codecs
 import io
 import re
 import warnings
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -50,7 +52,15 @@ from stretchcap.io._common import (
     si_factor,
     to_number,
 )
-from stretchcap.io.lcr_columns import Column, Layout, LcrFormat, column_of, infer_layout, parse_spec
+from stretchcap.io.lcr_columns import (
+    HEAD_LINES,
+    Column,
+    Layout,
+    LcrFormat,
+    column_of,
+    infer_layout,
+    parse_spec,
+)
 from stretchcap.measurement import impossible_capacitance_steps
 
 __all__ = ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense", "FUNCTIONS"]
@@ -150,20 +160,83 @@ def parse_e4980(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse an E4980A log from a path, an open file or the text. See :func:`read_e4980`."""
     data, name = read_bytes(source)
-    text, _ = decode(data, name, encoding)
-    lines = text.splitlines()
-    if not any(line.strip() for line in lines):
-        raise InputFileError(name, "empty file")
+    header_line = fmt.header_line if fmt and fmt.header_line else 0
+    text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2)
     layout = infer_layout(lines, fmt, name)
     interval = interval_s or (fmt.interval_s if fmt else None) or _file_interval(lines, layout)
     origin = fmt.time_origin_s if fmt else 0.0
     named = bool(fmt and isinstance(fmt.columns, list))
-    end = "\n" if text.endswith(("\n", "\r")) else ""  # a last line without one may be cut
+    first = layout.first_data
+    body = _Body(text, starts[first] if first < len(lines) else len(text))  # the rest, unsplit
     if not named and (layout.header is None or _titled_records(layout.names)):
-        body = "\n".join(lines[layout.first_data :]) + end
         return _records(body, name, function.upper(), layout, interval, origin)
     columns = _table_columns(layout, fmt, function.upper(), name)
-    return _table(lines, end, name, layout, columns, interval, origin)
+    return _table(lines, body, name, layout, columns, interval, origin)
+
+
+# Line breaks of str.splitlines that pandas' parser does not know (it knows \n, \r\n).
+_ASCII_BREAKS = "\v\f\x1c\x1d\x1e"
+_OTHER_BREAKS = _ASCII_BREAKS + "\x85\u2028\u2029"
+_ASCII_SUPERSETS = {"ascii", "utf-8", "utf-8-sig", "iso8859-1", "cp1250", "cp1252", "gbk"}
+
+
+@dataclass(frozen=True)
+class _Body:
+    """The data rows: ``text[start:]``, ``text`` the file's bytes (ASCII) or its text."""
+
+    text: str | bytes
+    start: int
+
+    def source(self) -> tuple[bytes, int]:
+        """UTF-8 bytes and where the rows begin in them (ASCII bytes are not copied)."""
+        if isinstance(self.text, bytes):
+            return self.text, self.start
+        return self.text[self.start :].encode("utf-8"), 0
+
+
+def _head(
+    data: bytes, name: str, encoding: str | None, n: int
+) -> tuple[str | bytes, list[str], list[int]]:
+    """The first ``n`` lines of a log (``str.splitlines``) and where each begins: one pass
+    over the head only, the rest is left to the parser.
+
+    Returns the file as ASCII bytes (the common case: not decoded nor copied) or as text
+    (decoded; its line breaks made ``\n`` where it has breaks the parser would not see, or a
+    lone ``\r``), the lines (all of them in a shorter file) and their start offsets, with
+    the offset after the last line appended.
+    """
+    text: str | bytes = data
+    ascii_ok = encoding is None or codecs.lookup(encoding).name in _ASCII_SUPERSETS
+    odd = any(ch.encode() in data for ch in _ASCII_BREAKS)
+    if not ascii_ok or not data.isascii() or b"\x00" in data or odd or _lone_cr(data):
+        text, _ = decode(data, name, encoding)
+    if not text or text.isspace():
+        raise InputFileError(name, "empty file")
+    if isinstance(text, str) and (_lone_cr(text) or any(ch in text for ch in _OTHER_BREAKS)):
+        end = "\n" if text.endswith(("\n", "\r")) else ""  # a last line without one may be cut
+        text = "\n".join(text.splitlines()) + end
+    size = 8192
+    while True:
+        pieces = text[:size].splitlines(keepends=True)
+        if size >= len(text):
+            break
+        pieces.pop()  # may be cut (a \r\n split by the chunk's end too)
+        if len(pieces) >= n:
+            break
+        size *= 4
+    starts = [0]
+    for piece in pieces[:n]:
+        starts.append(starts[-1] + len(piece))
+    head = text[: starts[-1]]
+    lines = head.splitlines() if isinstance(head, str) else head.decode("ascii").splitlines()
+    return text, lines, starts
+
+
+def _lone_cr(text: str | bytes) -> bool:
+    """Whether a ``\r`` ends a line on its own (old Mac OS line ends)."""
+    if isinstance(text, bytes):
+        return b"\r" in text and text.count(b"\r") != text.count(b"\r\n")
+    return "\r" in text and text.count("\r") != text.count("\r\n")
 
 
 def _titled_records(names: list[str]) -> bool:
@@ -189,7 +262,7 @@ def _file_interval(lines: list[str], layout: Layout) -> float | None:
 
 
 def _records(
-    text: str, name: str, function: str, layout: Layout, interval: float | None, origin: float
+    body: _Body, name: str, function: str, layout: Layout, interval: float | None, origin: float
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     if function not in FUNCTIONS:
         raise StretchcapError(
@@ -197,9 +270,11 @@ def _records(
         )
     first_line = layout.first_data + 1
     a_name, b_name, circuit = FUNCTIONS[function]
+    source, start = body.source()
     df = numeric_body(
-        text.encode("utf-8"),
+        source,
         name,
+        start=start,
         first_line=first_line,
         names=["a", "b", "status", "bin"],
         encoding="utf-8",
@@ -244,7 +319,9 @@ def _apply_flags(
     """
     status = df["status"].to_numpy() if "status" in df else np.zeros(len(df), dtype=int)
     vals = df[values].to_numpy(dtype=float)
-    flag = np.array([STATUS_FLAGS.get(int(s), "") for s in status], dtype=object)
+    flag = np.full(len(df), "", dtype=object)
+    for code, why in STATUS_FLAGS.items():
+        flag[status == code] = why
     bad_status = status != 0
     missing = ~bad_status & np.any(np.isnan(vals), axis=1)
     over = ~bad_status & np.any(np.abs(vals) >= OVERFLOW * 0.999, axis=1)
@@ -337,7 +414,7 @@ def _cannot_tell(name: str, layout: Layout, what: str, key: str = "lcr_format") 
 
 def _table(
     lines: list[str],
-    end: str,
+    body: _Body,
     name: str,
     layout: Layout,
     columns: list[Column],
@@ -347,11 +424,12 @@ def _table(
     first = layout.first_data
     keys = [f"c{j}" for j in range(len(columns))]
     times = [k for k, c in zip(keys, columns, strict=True) if c.meaning in ("time", "timestamp")]
-    body = ("\n".join(lines[first:]) + end).encode("utf-8")
+    source, start = body.source()
     clock = bool(times) and not _numeric_cell(lines[first], layout, keys.index(times[0]))
     df = numeric_body(
-        body,
+        source,
         name,
+        start=start,
         first_line=first + 1,
         names=keys,
         encoding="utf-8",
