@@ -80,7 +80,7 @@ def run(code: str, *args: str) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = sys.argv[1:] if argv is None else argv
+    args = argv or []  # run.py calls main() with none
     n = int(args[0]) if args else 100
     n_mem = int(args[1]) if len(args) > 1 else 1000
     measure = MEASURE.format(px=PX_PER_MM)
@@ -111,4 +111,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -227,18 +227,25 @@ def _median_deviation(
     v = np.asarray(values, dtype=float)
     t = np.asarray(times, dtype=float)
     ok = np.isfinite(v) & np.isfinite(t)
-    dev = np.zeros(v.shape)
-    med = np.full(v.shape, np.nan)
-    span = np.zeros(v.shape)
-    idx = np.flatnonzero(ok)
-    if idx.size < window:
-        return ok, dev, med, span
-    vf, tf = v[idx], t[idx]
+    every = bool(ok.all())
+    idx = np.flatnonzero(ok) if not every else None
+    n = v.size if idx is None else idx.size
+    if n < window:
+        return ok, np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
+    vf, tf = (v, t) if idx is None else (v[idx], t[idx])  # all finite: no copies
     m = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
-    h = window // 2
-    k = np.arange(idx.size)
-    half = 0.5 * (tf[np.minimum(k + h, idx.size - 1)] - tf[np.maximum(k - h, 0)])
-    dev[idx], med[idx], span[idx] = np.abs(vf - m), m, half
+    h = window // 2  # half the span from h readings behind to h ahead, clamped at the ends
+    half = np.empty(n)
+    np.subtract(tf[2 * h :], tf[: n - 2 * h], out=half[h : n - h])
+    np.subtract(tf[h : 2 * h], tf[0], out=half[:h])
+    np.subtract(tf[-1], tf[n - 2 * h : n - h], out=half[n - h :])
+    half *= 0.5
+    deviation = np.subtract(vf, m)
+    np.abs(deviation, out=deviation)  # in place: no more copies of a long log than needed
+    if idx is None:
+        return ok, deviation, m, half
+    dev, med, span = np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
+    dev[idx], med[idx], span[idx] = deviation, m, half
     return ok, dev, med, span
 
 
@@ -280,7 +287,9 @@ def impossible_capacitance_steps(
     if not max_strain_rate > 0:
         raise StretchcapError(f"max_strain_rate {max_strain_rate!r}: must be > 0 [1/s]")
     ok, dev, med, span = _median_deviation(np.asarray(capacitance), np.asarray(time), window)
-    limit = np.abs(med) * gauge_factor * max_strain_rate * span * margin
+    limit = np.abs(med)  # × gauge_factor × max_strain_rate × span × margin, in place
+    for factor in (gauge_factor, max_strain_rate, span, margin):
+        limit *= factor
     return ok & (dev > limit)
 
 

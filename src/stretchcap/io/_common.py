@@ -276,14 +276,18 @@ def check_times(
     ``rows`` maps each value to its file line offset from ``first_line`` (default: consecutive).
     """
     t = np.asarray(times, dtype=float)
+    finite = np.isfinite(t)
+    step = np.diff(t)
+    wrong = step < 0 if allow_duplicates else step <= 0
+    if finite.all() and not wrong.any():  # the common case: nothing to name
+        return
     lines = np.arange(t.size) if rows is None else np.asarray(list(rows))
-    nan = np.flatnonzero(~np.isfinite(t))
+    nan = np.flatnonzero(~finite)
     if nan.size:
         raise InputFileError(
             name, f"{column}: missing or non-finite time", int(first_line + lines[nan[0]])
         )
-    step = np.diff(t)
-    bad = np.flatnonzero(step < 0 if allow_duplicates else step <= 0)
+    bad = np.flatnonzero(wrong)
     if bad.size:
         i = bad[0] + 1
         what = "goes back" if step[bad[0]] < 0 else "repeats"

@@ -160,8 +160,27 @@ def parse_e4980(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse an E4980A log from a path, an open file or the text. See :func:`read_e4980`."""
     data, name = read_bytes(source)
+    try:
+        return _parse(data, name, function, encoding, fmt, interval_s, exact=False)
+    except InputFileError:
+        if not any(ch in data for ch in _ASCII_BREAKS_BYTES):
+            raise
+    # a vertical tab, form feed or separator code in the rows: read as text, split as Python
+    return _parse(data, name, function, encoding, fmt, interval_s, exact=True)
+
+
+def _parse(
+    data: bytes,
+    name: str,
+    function: str,
+    encoding: str | None,
+    fmt: LcrFormat | None,
+    interval_s: float | None,
+    exact: bool,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """:func:`parse_e4980` of the bytes ``data``; ``exact``: see :func:`_head`."""
     header_line = fmt.header_line if fmt and fmt.header_line else 0
-    text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2)
+    text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2, exact)
     layout = infer_layout(lines, fmt, name)
     interval = interval_s or (fmt.interval_s if fmt else None) or _file_interval(lines, layout)
     origin = fmt.time_origin_s if fmt else 0.0
@@ -177,6 +196,7 @@ def parse_e4980(
 # Line breaks of str.splitlines that pandas' parser does not know (it knows \n, \r\n).
 _ASCII_BREAKS = "\v\f\x1c\x1d\x1e"
 _OTHER_BREAKS = _ASCII_BREAKS + "\x85\u2028\u2029"
+_ASCII_BREAKS_BYTES = [ch.encode() for ch in _ASCII_BREAKS]
 _ASCII_SUPERSETS = {"ascii", "utf-8", "utf-8-sig", "iso8859-1", "cp1250", "cp1252", "gbk"}
 
 
@@ -195,19 +215,21 @@ class _Body:
 
 
 def _head(
-    data: bytes, name: str, encoding: str | None, n: int
+    data: bytes, name: str, encoding: str | None, n: int, exact: bool = False
 ) -> tuple[str | bytes, list[str], list[int]]:
     """The first ``n`` lines of a log (``str.splitlines``) and where each begins: one pass
     over the head only, the rest is left to the parser.
 
     Returns the file as ASCII bytes (the common case: not decoded nor copied) or as text
-    (decoded; its line breaks made ``\n`` where it has breaks the parser would not see, or a
-    lone ``\r``), the lines (all of them in a shorter file) and their start offsets, with
-    the offset after the last line appended.
+    (decoded; its line breaks made ``\\n`` where it has breaks the parser would not see, or a
+    lone ``\\r``), the lines (all of them in a shorter file) and their start offsets, with
+    the offset after the last line appended. Bytes are only checked for such breaks in the
+    head unless ``exact`` (the rows' parser refuses them: :func:`parse_e4980` then reads
+    the file again, exactly).
     """
     text: str | bytes = data
     ascii_ok = encoding is None or codecs.lookup(encoding).name in _ASCII_SUPERSETS
-    odd = any(ch.encode() in data for ch in _ASCII_BREAKS)
+    odd = exact and any(ch in data for ch in _ASCII_BREAKS_BYTES)
     if not ascii_ok or not data.isascii() or b"\x00" in data or odd or _lone_cr(data):
         text, _ = decode(data, name, encoding)
     if not text or text.isspace():
@@ -228,12 +250,14 @@ def _head(
     for piece in pieces[:n]:
         starts.append(starts[-1] + len(piece))
     head = text[: starts[-1]]
+    if isinstance(head, bytes) and any(ch in head for ch in _ASCII_BREAKS_BYTES):
+        return _head(data, name, encoding, n, exact=True)
     lines = head.splitlines() if isinstance(head, str) else head.decode("ascii").splitlines()
     return text, lines, starts
 
 
 def _lone_cr(text: str | bytes) -> bool:
-    """Whether a ``\r`` ends a line on its own (old Mac OS line ends)."""
+    """Whether a ``\\r`` ends a line on its own (old Mac OS line ends)."""
     if isinstance(text, bytes):
         return b"\r" in text and text.count(b"\r") != text.count(b"\r\n")
     return "\r" in text and text.count("\r") != text.count("\r\n")
@@ -317,26 +341,24 @@ def _apply_flags(
     :data:`stretchcap.paper.READER_MAX_STRAIN_RATE`). A value already NaN counts as missing.
     Returns the data and the count of each.
     """
-    status = df["status"].to_numpy() if "status" in df else np.zeros(len(df), dtype=int)
-    vals = df[values].to_numpy(dtype=float)
-    flag = np.full(len(df), "", dtype=object)
-    for code, why in STATUS_FLAGS.items():
-        flag[status == code] = why
+    has_status = "status" in df
+    status = df["status"].to_numpy() if has_status else np.zeros(len(df), dtype=int)
     bad_status = status != 0
-    missing = ~bad_status & np.any(np.isnan(vals), axis=1)
-    over = ~bad_status & np.any(np.abs(vals) >= OVERFLOW * 0.999, axis=1)
-    flag[over] = "overflow"
+    nan, huge = np.zeros(len(df), dtype=bool), np.zeros(len(df), dtype=bool)
+    for column in values:  # column by column, in place: no table-wide copies
+        v = df[column].to_numpy(dtype=float)
+        nan |= np.isnan(v)
+        huge |= (v >= OVERFLOW * 0.999) | (v <= -OVERFLOW * 0.999)  # no abs() copy
+    ok_status = ~bad_status
+    missing, over = ok_status & nan, ok_status & huge
     cap = df["capacitance_f"].to_numpy(dtype=float)
-    impossible = ~bad_status & ~over & (cap <= 0)
-    flag[impossible] = "impossible"
+    impossible = ok_status & ~over & (cap <= 0)
     bad = bad_status | over | impossible
     spike = np.zeros(len(df), dtype=bool)
     if time is not None:
-        cap_ok = np.where(bad, np.nan, cap)
+        cap_ok = np.where(bad, np.nan, cap) if bad.any() else cap
         spike = impossible_capacitance_steps(cap_ok, time, paper.READER_MAX_STRAIN_RATE)
-        flag[spike] = "spike"
         bad |= spike
-    df.loc[bad, values] = np.nan
     counts = {
         "status": int(bad_status.sum()),
         "overflow": int(over.sum()),
@@ -344,8 +366,15 @@ def _apply_flags(
         "spike": int(spike.sum()),
         "missing": int(missing.sum()),
     }
-    if "status" in df or bad.any():
-        df["flag"] = flag
+    if not (has_status or bad.any()):
+        return df, counts  # nothing to mask, no flag column
+    df.loc[bad, values] = np.nan
+    flag = np.full(len(df), "", dtype=object)
+    for code, why in STATUS_FLAGS.items():
+        flag[status == code] = why
+    for mask, why in ((over, "overflow"), (impossible, "impossible"), (spike, "spike")):
+        flag[mask] = why
+    df["flag"] = flag
     return df, counts
 
 
@@ -448,7 +477,7 @@ def _table(
         time = (
             _clock_seconds(df[times[0]], name, first + 1)
             if clock
-            else df[times[0]].to_numpy(float) * col.factor
+            else _to_si(df[times[0]], col.factor)
         )
         time_origin = "posix" if clock else "host clock"
         mapping[col.name], units["time_s"] = "time_s", col.unit or ("clock" if clock else "s")
@@ -466,7 +495,7 @@ def _table(
         factor, unit = col.factor, col.unit
         if glossary == "capacitance_f" and unit is None:
             factor, unit = _capacitance_unit(df[key].to_numpy(float), col.name, name)
-        out[glossary] = df[key].to_numpy(float) * factor
+        out[glossary] = _to_si(df[key], factor)
         mapping[col.name], units[glossary] = glossary, unit or ""
         letters += letter
     function = letters if letters in FUNCTIONS or len(letters) == 2 else letters[:2]
@@ -481,6 +510,12 @@ def _table(
     meta = _metadata(name, "host-csv", function, circuit, out, time_origin, counts)
     meta.update(_layout_meta(layout, mapping, units))
     return out, meta
+
+
+def _to_si(values: pd.Series, factor: float) -> np.ndarray:
+    """A column's values times its factor to SI (no copy for a factor of 1)."""
+    a = values.to_numpy(float)
+    return a if factor == 1.0 else a * factor
 
 
 def _numeric_cell(line: str, layout: Layout, j: int) -> bool:
