@@ -7,8 +7,11 @@ linked under many names); then, in the same run and each in a fresh subprocess:
 - ``stretchcap.cli.main(["measure", "width", FOLDER, ...])`` with 1 and 2 workers,
 
 for 100 8-bit PNG and 100 16-bit TIFF frames; and the peak resident memory
-(psutil samples of the sum over the command's process and all its workers) over 1000 frames. Goals (issue 4):
-command ≤ 1.5 × the decode time, peak memory ≤ 300 MB.
+(psutil samples of the sum over the command's process and all its workers) over 1000 frames.
+Goals (issue 4): command ≤ 1.5 × the decode time, peak memory ≤ 300 MB. Issue 13 item 5:
+the command with 2 workers ≥ 1.8 × as fast as with 1, and gauging one frame
+(:func:`stretchcap.imaging.measure_width`, uncertainty included, in this process) ≤ 1.25 ×
+decoding it (``cv2.imread``), best of ``REPEATS`` each, timed in turn.
 
 Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_MEMORY]``.
 """
@@ -29,6 +32,7 @@ from _harness import record, run_process
 SHAPE = (2048, 2448)  # rows × columns: the paper's camera
 PX_PER_MM = 12.0
 DISTINCT = 4
+REPEATS = 7
 
 DECODE = """
 import sys, cv2
@@ -73,6 +77,26 @@ def folder(root: Path, name: str, suffix: str, bits: int, n: int) -> Path:
     return out
 
 
+def gauge_vs_decode(path: str) -> float:
+    """Best time of gauging a decoded frame over best time of decoding it, timed in turn."""
+    import time
+
+    from stretchcap.imaging import measure_width
+
+    image = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+    measure_width(image, PX_PER_MM)  # the first call imports SciPy's parts
+    best = {"decode": np.inf, "gauge": np.inf}
+    for _ in range(REPEATS):
+        for name, func in (
+            ("decode", lambda: cv2.imread(path, cv2.IMREAD_UNCHANGED)),
+            ("gauge", lambda: measure_width(image, PX_PER_MM)),
+        ):
+            t = time.perf_counter()
+            func()
+            best[name] = min(best[name], time.perf_counter() - t)
+    return best["gauge"] / best["decode"]
+
+
 def run(code: str, *args: str) -> tuple[float, float]:
     """Wall time [s] of a fresh interpreter running ``code``, and the peak resident memory
     [MB] of its whole process tree (the command and its worker processes, summed)."""
@@ -94,13 +118,21 @@ def main(argv: list[str] | None = None) -> None:
             print(
                 f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s), {peak:.0f} MB"
             )
+            walls = {}
             for workers in ("1", "2"):
                 wall, peak = run(measure, path, workers, csv)
+                walls[workers] = wall
                 print(
                     f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
                     f" = {wall / decode:.2f} × decode (goal ≤ 1.5), {peak:.0f} MB"
                 )
                 record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
+            speedup = walls["1"] / walls["2"]
+            print(f"    measure width, 2 workers against 1: {speedup:.2f} × (goal ≥ 1.8)")
+            record(f"imaging: measure {label} w=1 / w=2", speedup, 1.8, better="higher")
+            ratio = gauge_vs_decode(str(next(iter(sorted(Path(path).iterdir())))))
+            print(f"    gauging one frame: {ratio:.2f} × decoding it (goal ≤ 1.25)")
+            record(f"imaging: gauge {label} frame / decode", ratio, 1.25)
         many = str(folder(root, "many", ".png", 8, n_mem))
         wall, peak = run(measure, many, "2", csv)
         print(
