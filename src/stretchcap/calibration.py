@@ -38,7 +38,7 @@ from stretchcap._hashing import file_sha256
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io._common import check_name
-from stretchcap.io.calibration_data import CalibrationData, read_calibration_data
+from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
 from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
 
