@@ -150,3 +150,29 @@ def test_bad_settings_are_refused_before_anything_is_written(tmp_path):
     with pytest.raises(StretchcapError, match="unknown design 'nope'"):
         acquire(tmp_path / "c", "s-1", "nope", rig="virtual")
     assert not (tmp_path / "c").exists()
+
+
+def test_the_start_marker_bounds_the_clock_sync(tmp_path):
+    """A sample with acquire's start marker (clock_offset_guess_s ± window) and no offset:
+    the pipeline's coarse search starts inside the window and finds the true offset."""
+    import dataclasses
+    import json
+
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["half-thickness"], samples=1, seed=2,
+                            workers=1)  # fmt: skip
+    truth = json.loads((lab / "truth" / "campaign.json").read_text())["samples"]
+    true_offset = truth["half-thickness-1"]["clock_offset_s"]
+    campaign, _ = io.read_manifest(lab)
+    marked = dataclasses.replace(
+        campaign.samples[0], clock_offset_guess_s=true_offset + 0.4, clock_offset_window_s=1.0
+    )
+    design = campaign.designs["half-thickness"]
+    free = pipeline.process_sample(campaign.samples[0], design, AnalysisSettings())
+    result = pipeline.process_sample(marked, design, AnalysisSettings())
+    assert result.error is None
+    # inside the window the bounded search finds what the free one does (the truth, within
+    # the estimate's own 3 σ)
+    assert result.offset_s == pytest.approx(free.offset_s, abs=1e-3)
+    assert abs(result.offset_s - true_offset) < 3 * result.offset_std_s

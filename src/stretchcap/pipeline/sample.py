@@ -11,6 +11,7 @@ with the clock offset anchored at the first dwell and the cycle metrics in ``cyc
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -107,7 +108,7 @@ def _process(
         frame_times,
         l0_m=sample.l0,
         clock_offset_s=sample.clock_offset_s,
-        offset=_cyclic_offset(sample, tensile, lcr, result),
+        offset=_cyclic_offset(sample, tensile, lcr, result) or _marker_offset(sample, tensile, lcr),
     )
     result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
     assert synced.lcr is not None  # sync.align returns the LCR record it was given
@@ -115,6 +116,21 @@ def _process(
     _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result, windows)
+
+
+def _marker_offset(
+    sample: Sample, tensile: pd.DataFrame, lcr: pd.DataFrame
+) -> sync.OffsetEstimate | None:
+    """With ``acquire``'s start marker (``clock_offset_guess_s`` ± ``clock_offset_window_s``)
+    and no given offset: the cross-correlation's coarse search is held to that window (its
+    refinement is not bounded)."""
+    guess = sample.clock_offset_guess_s
+    if sample.clock_offset_s is not None or guess is None:
+        return None
+    window = sample.clock_offset_window_s or paper.START_MARKER_WINDOW
+    shifted = lcr.assign(time_s=lcr["time_s"] - guess)
+    found = sync.estimate_offset(tensile, shifted, max_offset_s=window)
+    return dataclasses.replace(found, offset_s=found.offset_s + guess, method="start marker")
 
 
 def _cyclic_offset(
