@@ -105,3 +105,12 @@ def test_the_cache_keeps_the_cycles(campaign, tmp_path):
         == again.results["designs"]["standard"]["cycles"]
     )
     assert all(not any(n.startswith("cache entry") for n in s.notes) for s in again.samples)
+
+
+def test_analyze_cycle_option_is_checked(tmp_path, capsys):
+    """`analyze --cycle` takes settled or a cycle number; anything else is one clear line."""
+    from stretchcap.cli import main
+
+    for bad in ("first", "-1"):
+        assert main(["analyze", str(tmp_path), "--cycle", bad]) == 2
+        assert "--cycle" in capsys.readouterr().err

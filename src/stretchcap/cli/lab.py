@@ -207,6 +207,19 @@ def measure_cmd(
 # simulate (virtual lab)
 
 
+def _cycle_choice(text: str) -> int | str:
+    """``--cycle``: ``settled`` or a cycle number (0 = the first)."""
+    if text == "settled":
+        return text
+    try:
+        n = int(text)
+    except ValueError:
+        raise StretchcapError(f"--cycle {text!r}: expected settled or a cycle number") from None
+    if n < 0:
+        raise StretchcapError(f"--cycle {n}: cycle numbers start at 0")
+    return n
+
+
 def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
     """The pipeline with a progress bar fed by its per-sample events."""
     from stretchcap.pipeline import analyze
@@ -418,6 +431,13 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     is_flag=True,
     help="Accept manifest paths that lead outside the campaign folder.",
 )
+@click.option(
+    "--cycle",
+    default=paper.CYCLE_FIT_DEFAULT,
+    show_default=True,
+    metavar="settled|N",
+    help="On a cyclic test, the cycle whose loading branch feeds the fits (0 = the first).",
+)
 @FORMAT
 def analyze(
     experiment: str,
@@ -428,6 +448,7 @@ def analyze(
     strict: bool,
     allow_partial: bool,
     allow_outside: bool,
+    cycle: str,
     fmt: str,
 ) -> int:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models.
@@ -439,6 +460,8 @@ def analyze(
     check_workers(workers)
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
+    from stretchcap.pipeline import AnalysisSettings
+
     result = _analyze(
         experiment,
         out_dir,
@@ -447,6 +470,7 @@ def analyze(
         force=force,
         strict=strict,
         allow_outside=allow_outside,
+        settings=AnalysisSettings(cycle=_cycle_choice(cycle)),
     )
     print_samples(result)
     if fmt == "json":
