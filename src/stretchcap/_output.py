@@ -72,3 +72,33 @@ def html_table(title: str, frame: Any, lines: Sequence[str] = ()) -> str:
     head = f"<p><strong>{html.escape(title)}</strong></p>"
     body = "".join(f"<p>{html.escape(line)}</p>" for line in lines)
     return head + body + frame.to_html(float_format=lambda v: f"{v:.6g}", escape=True)
+
+
+def progress_adapter(progress: Any, caller: str, event: str, verb: str) -> Any:
+    """The callback for ``caller(progress=...)`` of the library's long runs; a bool is the
+    old interface (deprecated, kept for one release): ``True`` prints ``<verb> <sample>`` on
+    stderr per event, ``False`` and ``None`` report nothing.
+
+    Raises
+    ------
+    StretchcapError
+        ``progress`` is neither a bool, None nor callable.
+    """
+    import sys
+    import warnings
+
+    from stretchcap.errors import StretchcapError
+
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        warnings.warn(
+            f"{caller}(progress=True) is deprecated: pass a callable taking a {event}; "
+            "kept for one release",
+            DeprecationWarning,
+            stacklevel=4,
+        )
+        return lambda e: print(f"{verb} {e.sample_id}", file=sys.stderr, flush=True)
+    if callable(progress):
+        return progress
+    raise StretchcapError(f"progress = {progress!r}: expected a callable taking a {event}, or None")

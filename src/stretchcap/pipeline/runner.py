@@ -14,8 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import signal
-import sys
-import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
@@ -25,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
+from stretchcap._output import progress_adapter
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import read_entry, write_cache
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -84,26 +83,7 @@ def progress_callback(progress: ProgressCallback | bool | None) -> ProgressCallb
     StretchcapError
         ``progress`` is neither a bool, None nor callable.
     """
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        warnings.warn(
-            "analyze(progress=True) is deprecated: pass a callable taking a SampleProgress; "
-            "kept for one release",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-        return _print_progress
-    if callable(progress):
-        return progress
-    raise StretchcapError(
-        f"progress = {progress!r}: expected a callable taking a SampleProgress, or None"
-    )
-
-
-def _print_progress(event: SampleProgress) -> None:
-    """One plain line on stderr per sample processed."""
-    print(f"analyzed {event.sample_id}", file=sys.stderr, flush=True)
+    return progress_adapter(progress, "analyze", "SampleProgress", "analyzed")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -13,8 +13,6 @@ from __future__ import annotations
 import json
 import os
 import pickle
-import sys
-import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -25,6 +23,7 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap._arrays import check_positive
+from stretchcap._output import progress_adapter
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.outputs import atomic_folder
 from stretchcap.virtual_lab.cyclic import (
@@ -439,23 +438,4 @@ def _progress_callback(progress: ProgressCallback | bool | None) -> ProgressCall
     ``True`` (deprecated, kept for one release) prints ``simulated <sample>`` on stderr per
     sample; ``False`` and ``None`` report nothing.
     """
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        warnings.warn(
-            "simulate_campaign(progress=True) is deprecated: pass a callable taking a "
-            "SimulationProgress; kept for one release",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-        return _print_progress
-    if callable(progress):
-        return progress
-    raise StretchcapError(
-        f"progress = {progress!r}: expected a callable taking a SimulationProgress, or None"
-    )
-
-
-def _print_progress(event: SimulationProgress) -> None:
-    """One plain line on stderr per sample written."""
-    print(f"simulated {event.sample_id}", file=sys.stderr, flush=True)
+    return progress_adapter(progress, "simulate_campaign", "SimulationProgress", "simulated")
