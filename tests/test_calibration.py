@@ -227,6 +227,12 @@ def test_noise_free_fit_is_exact(tail, n0, c0):
     coefs = (n0, *(0.2 * t for t in tail))
     eps = np.linspace(0, 1.0, 12)
     c = cap.predict(eps, "effective-exponent", c0=c0, exponent=coefs)
+    grid = np.linspace(0, 1.0, 64)
+    if not np.all(np.diff(np.polyval(coefs[::-1], grid) * np.log1p(grid)) > 0):
+        # a capacitance that falls somewhere: no strain could be read back, so it is refused
+        with pytest.raises(StretchcapError, match="does not rise with strain"):
+            calibrate(eps, c, degree=len(coefs) - 1, n_boot=0)
+        return
     model = calibrate(eps, c, degree=len(coefs) - 1, n_boot=0)
     # least squares on noise-free data: exact to rounding (condition number of the design)
     assert_allclose(model.parameters["exponent"].coefficients, coefs, atol=1e-8)
