@@ -36,6 +36,7 @@ from stretchcap.io.lcr_columns import LcrFormat, lcr_format
 from stretchcap.io.video import is_video
 
 __all__ = [
+    "manifest_path",
     "read_manifest",
     "parse_manifest",
     "read_designs",
@@ -214,6 +215,12 @@ class Campaign:
         return [s for s in self.samples if s.design == design]
 
 
+def manifest_path(path: str | os.PathLike) -> Path:
+    """``path`` itself, or the ``experiment.toml`` in it when it is a folder."""
+    path = Path(path)
+    return path / "experiment.toml" if path.is_dir() else path
+
+
 def read_manifest(
     path: str | os.PathLike, allow_outside: bool = False
 ) -> tuple[Campaign, dict[str, Any]]:
@@ -240,9 +247,7 @@ def read_manifest(
         TOML syntax (with its line), and every validation failure listed in the module
         docstring, naming the field (``samples[2].l0_mm``) or the missing files.
     """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "experiment.toml"
+    path = manifest_path(path)
     return parse_manifest(path, root=path.parent, allow_outside=allow_outside)
 
 
@@ -404,9 +409,7 @@ def read_designs(
     InputFileError
         TOML syntax, no ``designs`` table or no design, and the design checks.
     """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "experiment.toml"
+    path = manifest_path(path)
     data, name = read_bytes(path)
     text, _ = decode(data, name)
     try:

@@ -27,6 +27,7 @@ from typing import Any
 
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import StretchcapError
+from stretchcap.io.manifest import manifest_path
 
 __all__ = [
     "Entry",
@@ -153,9 +154,7 @@ def write_manifest(path: str | os.PathLike, text: str, force: bool = False) -> P
     StretchcapError
         The manifest exists and ``force`` is False, or the reader refuses the text.
     """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "experiment.toml"
+    path = manifest_path(path)
     if path.exists() and not force:
         raise StretchcapError(f"{path}: exists; pass --force (force=True) to replace it")
     write_text_atomic(path, _checked(text, path))
@@ -163,9 +162,7 @@ def write_manifest(path: str | os.PathLike, text: str, force: bool = False) -> P
 
 
 def _edit(path: str | os.PathLike) -> tuple[Path, Any, Any]:
-    path = Path(path)
-    if path.is_dir():
-        path = path / "experiment.toml"
+    path = manifest_path(path)
     tomlkit = _tomlkit()
     try:
         doc = tomlkit.parse(path.read_text(encoding="utf-8"))
@@ -320,8 +317,7 @@ def add_designs(
         raise StretchcapError(
             f"{source}: no design {', '.join(missing) or '(none)'} (has: {', '.join(designs)})"
         )
-    target = Path(path)
-    target = target / "experiment.toml" if target.is_dir() else target
+    target = manifest_path(path)
     for n in chosen:
         fields = _rerooted(dict(designs[n]), source.parent, target.parent)
         other = {"prediction": "prediction_file", "prediction_file": "prediction"}
