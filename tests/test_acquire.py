@@ -176,3 +176,8 @@ def test_the_start_marker_bounds_the_clock_sync(tmp_path):
     # the estimate's own 3 σ)
     assert result.offset_s == pytest.approx(free.offset_s, abs=1e-3)
     assert abs(result.offset_s - true_offset) < 3 * result.offset_std_s
+    # a marker whose window misses the true offset: the refinement stops on the window's edge
+    # and the sample is excluded with the reason (not synchronised to a wrong offset)
+    wrong = dataclasses.replace(marked, clock_offset_guess_s=true_offset + 2.0)
+    missed = pipeline.process_sample(wrong, design, AnalysisSettings())
+    assert missed.error is not None and "clock_offset_window_s" in missed.error

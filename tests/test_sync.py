@@ -88,6 +88,19 @@ def test_max_offset_restricts_search():
         estimate_offset(tensile, _lcr(tensile, 300.0, seed=1), max_offset_s=10.0)
 
 
+def test_max_offset_bounds_the_refinement_too():
+    """Inside the bound the refined offset is the free one; a bound just short of the true
+    offset (12.5 s) would put the refinement on its edge: refused, naming the window."""
+    tensile = _tensile()
+    lcr = _lcr(tensile, 12.5, seed=4)
+    free = estimate_offset(tensile, lcr)
+    bounded = estimate_offset(tensile, lcr, max_offset_s=13.0)
+    assert bounded.offset_s == pytest.approx(free.offset_s, abs=1e-6)
+    assert abs(bounded.offset_s - 12.5) < 3 * bounded.offset_std_s
+    with pytest.raises(StretchcapError, match=r"bound \|τ\| = 12 s .*clock_offset_window_s"):
+        estimate_offset(tensile, lcr, max_offset_s=12.0)
+
+
 def test_align_strain_and_frames_with_given_offset():
     tensile = _tensile()
     lcr = _lcr(tensile, 12.5, seed=2)

@@ -235,7 +235,10 @@ def estimate_offset(
     lcr_df : pandas.DataFrame
         ``time_s`` [s] (host clock) and ``signal`` (default ``capacitance_f`` [F]).
     max_offset_s : float, optional
-        Largest ``|τ|`` [s] to consider.
+        Largest ``|τ|`` [s] to consider: it bounds both the coarse search and the
+        least-squares refinement. A refined offset that ends on that bound is refused
+        (:class:`StretchcapError`): the records' best match lies outside the window, so the
+        window (a start marker's prior, for instance) and the records disagree.
     fit_drift : bool, default False
         Also fit the linear drift δ of Eq (T1).
     min_overlap : float, default 0.3
@@ -256,7 +259,8 @@ def estimate_offset(
     Raises
     ------
     StretchcapError
-        Missing columns, constant signals, records that cannot overlap.
+        Missing columns, constant signals, records that cannot overlap, an offset on the
+        ``max_offset_s`` bound.
     ConvergenceError
         The least-squares refinement failed.
     """
@@ -269,7 +273,7 @@ def estimate_offset(
     te, xe = _without_outliers(te, xe)
     tc, yc = _without_outliers(tc, yc)
     tau0, peak, dt = _coarse_offset(te, xe, tc, yc, max_offset_s, min_overlap)
-    return _refined_offset(te, xe, tc, yc, tau0, peak, dt, fit_drift)
+    return _refined_offset(te, xe, tc, yc, tau0, peak, dt, fit_drift, max_offset_s)
 
 
 def _refined_offset(
@@ -281,8 +285,10 @@ def _refined_offset(
     peak: float,
     dt: float,
     fit_drift: bool,
+    max_offset_s: float | None = None,
 ) -> OffsetEstimate:
-    """Least-squares refinement of the coarse offset ``tau0`` [s] (and the drift), Eq (T1).
+    """Least-squares refinement of the coarse offset ``tau0`` [s] (and the drift), Eq (T1),
+    held to ``|τ| ≤ max_offset_s`` where given.
 
     The standard errors are inflated by (1 + r1)/(1 − r1) for the lag-1 autocorrelation
     r1 of the residuals.
@@ -294,15 +300,27 @@ def _refined_offset(
     tci, yci = tc[inside], yc[inside]
     scale = np.std(yci) or 1.0
     theta0 = np.array([tau0, 0.0]) if fit_drift else np.array([tau0])
+    bound = np.inf if max_offset_s is None else float(max_offset_s)
     res = scipy.optimize.least_squares(
         _projected_residuals,
         theta0,
         args=(te, xe, tci, yci / scale),
         x_scale=np.array([dt, 1e-4])[: theta0.size],
         diff_step=np.array([dt * 1e-3 / max(abs(tau0), 1.0), 1e-6])[: theta0.size],
+        bounds=(
+            np.array([-bound, -np.inf])[: theta0.size],
+            np.array([bound, np.inf])[: theta0.size],
+        ),
     )
     if not res.success:
         raise ConvergenceError(f"offset refinement did not converge: {res.message}")
+    if np.isfinite(bound) and abs(res.x[0]) >= bound - 1e-3 * dt:
+        raise StretchcapError(
+            f"the clock offset's best match lies on the bound |τ| = {bound:g} s of the window "
+            "searched: the records' match lies outside it (for a start marker: "
+            "clock_offset_guess_s and the logs disagree; widen clock_offset_window_s or give "
+            "clock_offset_s)"
+        )
     r = res.fun
     dof = r.size - theta0.size - 3
     s2 = float(r @ r / dof)

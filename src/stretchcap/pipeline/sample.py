@@ -122,8 +122,8 @@ def _marker_offset(
     sample: Sample, tensile: pd.DataFrame, lcr: pd.DataFrame
 ) -> sync.OffsetEstimate | None:
     """With ``acquire``'s start marker (``clock_offset_guess_s`` ± ``clock_offset_window_s``)
-    and no given offset: the cross-correlation's coarse search is held to that window (its
-    refinement is not bounded)."""
+    and no given offset: the cross-correlation's search and its least-squares refinement are
+    held to that window (an offset on its edge excludes the sample: marker and logs disagree)."""
     guess = sample.clock_offset_guess_s
     if sample.clock_offset_s is not None or guess is None:
         return None
