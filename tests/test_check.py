@@ -71,6 +71,28 @@ def test_check_exits_2_exactly_when_analyze_does(campaign, tmp_path, capsys, nam
             assert line in check_err, (line, check_err)
 
 
+FLAGS = [["--strict"], ["--allow-partial"], ["--strict", "--allow-partial"]]
+
+
+@pytest.mark.parametrize("flags", FLAGS, ids=" ".join)
+@pytest.mark.parametrize("name", ["same-file-twice", "tab-longer-than-gauge"])
+def test_check_follows_analyze_flags(campaign, tmp_path, capsys, name, flags):
+    """The exit-code matrix's flags (docs/exit-codes.md): a note (two samples naming one
+    file) that --strict turns into exclusions, an exclusion that --allow-partial accepts."""
+    root = variant(campaign, tmp_path / "c", VARIANTS[name])
+    code = main(["check", str(root), *flags, "--format", "json"])
+    report = json.loads(capsys.readouterr().out)
+    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out"), *flags])
+    analyze_err = capsys.readouterr().err
+    assert code == analyzed == report["exit_code"], analyze_err
+    if len(report["excluded"]) == len(report["samples"]):  # none left: analyze refuses
+        assert code == 2 and "stretchcap: error:" in analyze_err
+        return
+    excluded = {ln.split(":")[0][len("excluded ") :] for ln in analyze_err.splitlines()
+                if ln.startswith("excluded ")}  # fmt: skip
+    assert set(report["excluded"]) == excluded
+
+
 def test_the_json_report_describes_how_each_file_is_read(campaign, capsys):
     assert main(["check", str(campaign), "--format", "json"]) == 0
     report = json.loads(capsys.readouterr().out)

@@ -53,30 +53,38 @@ def _print(report: dict[str, Any]) -> None:
     help="Accept manifest paths that lead outside the campaign folder.",
 )
 @click.option(
+    "--strict", is_flag=True, help="As analyze --strict: a failed plausibility check excludes."
+)
+@click.option(
+    "--allow-partial", is_flag=True, help="As analyze --allow-partial: exit 0 with exclusions."
+)
+@click.option(
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
-def check_cmd(experiment: str, allow_outside: bool, fmt: str) -> int:
+def check_cmd(
+    experiment: str, allow_outside: bool, strict: bool, allow_partial: bool, fmt: str
+) -> int:
     """Pre-flight a campaign: what analyze will read, the defaults and the checks it fails.
 
     Reads every file but decodes no frame and writes nothing. Exit 2 exactly when
-    `analyze EXPERIMENT` (no flags) would exit 2: a sample it would exclude, or a campaign
-    it would refuse (docs/exit-codes.md).
+    `analyze EXPERIMENT` with the same --strict/--allow-partial would exit 2: a sample it
+    would exclude, or a campaign it would refuse (docs/exit-codes.md).
     """
     from stretchcap._output import jsonable
     from stretchcap.pipeline.check import check_campaign
 
-    report = check_campaign(experiment, allow_outside=allow_outside).to_dict()
+    checked = check_campaign(experiment, allow_outside=allow_outside)
+    report = checked.to_dict()
+    excluded = checked.excluded(strict)
+    code = checked.exit_code(strict, allow_partial)
     if fmt == "json":
+        report.update(excluded=excluded, exit_code=code)
         click.echo(json.dumps(jsonable(report)))
     else:
         _print(report)
-    for sid, s in report["samples"].items():
-        if s["excluded"]:
-            click.echo(f"excluded {sid}: {s['excluded']}", err=True)
-    if report["would_fail"]:
-        reasons = report["problems"] + [
-            f"{sid} would be excluded" for sid, s in report["samples"].items() if s["excluded"]
-        ]
+    for sid, why in excluded.items():
+        click.echo(f"excluded {sid}: {why}", err=True)
+    if code:
+        reasons = report["problems"] + [f"{sid} would be excluded" for sid in excluded]
         click.echo(f"stretchcap: error: analyze would exit 2: {'; '.join(reasons)}", err=True)
-        return 2
-    return 0
+    return code

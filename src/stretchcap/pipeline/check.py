@@ -75,7 +75,25 @@ class CampaignCheck:
     @property
     def would_fail(self) -> bool:
         """True when ``analyze`` without flags would exit 2 (a sample excluded, a problem)."""
-        return bool(self.problems) or any(s.excluded for s in self.samples.values())
+        return self.exit_code() == 2
+
+    def excluded(self, strict: bool = False) -> dict[str, str]:
+        """The samples ``analyze`` would exclude, with the reason; ``strict`` adds those with
+        a failed plausibility check (``analyze --strict``)."""
+        out = {sid: s.excluded for sid, s in self.samples.items() if s.excluded}
+        for sid, s in self.samples.items() if strict else ():
+            if sid not in out and s.suspect:
+                out[sid] = "strict: " + "; ".join(s.suspect)
+        return out
+
+    def exit_code(self, strict: bool = False, allow_partial: bool = False) -> int:
+        """The exit code of ``analyze`` with these flags (``docs/exit-codes.md``): 2 for a
+        problem of the campaign or when no sample is left, in every column; 2 for an excluded
+        sample unless ``allow_partial``; else 0."""
+        excluded = self.excluded(strict)
+        if self.problems or (self.samples and len(excluded) == len(self.samples)):
+            return 2
+        return 2 if excluded and not allow_partial else 0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values (``check --format json``)."""
