@@ -266,3 +266,21 @@ def test_atomic_writes_follow_the_umask(tmp_path):
     finally:
         os.umask(old)
     assert (tmp_path / "model.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_an_interrupted_atomic_write_leaves_the_old_file(tmp_path, monkeypatch):
+    """A write that fails midway (a full disk) leaves the previous file whole and no
+    temporary file behind (the datasheet's HTML and PDF are written this way)."""
+    from stretchcap import _output
+
+    page = tmp_path / "datasheet-standard.pdf"
+    _output.write_bytes_atomic(page, b"old page")
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_output.os, "replace", full_disk)
+    with pytest.raises(OSError, match="No space"):
+        _output.write_bytes_atomic(page, b"new page, half")
+    assert page.read_bytes() == b"old page"
+    assert [p.name for p in tmp_path.iterdir()] == [page.name]

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap._output import write_bytes_atomic, write_text_atomic
 from stretchcap.cycles import CycleReport, analyze_cycles, anchored_offset, segment
 from stretchcap.errors import StretchcapError
 
@@ -234,13 +235,19 @@ def write_datasheets(
         model = json.loads(model_path.read_text(encoding="utf-8")) if model_path.exists() else None
         calibration = _calibration_text(model)
         fig = _figure(sheet, calibration)
-        pdf = out_dir / f"datasheet-{sheet.design}.pdf"
+        pdf, png = io.BytesIO(), io.BytesIO()
         fig.savefig(pdf, format="pdf")
-        png = io.BytesIO()
         fig.savefig(png, format="png", dpi=90)
-        page = out_dir / f"datasheet-{sheet.design}.html"
-        page.write_text(_html(sheet, calibration, png.getvalue()), encoding="utf-8")
-        written += [page, pdf]
+        pages = {  # each file complete or not there: written through a temporary file
+            out_dir / f"datasheet-{sheet.design}.html": _html(sheet, calibration, png.getvalue()),
+            out_dir / f"datasheet-{sheet.design}.pdf": pdf.getvalue(),
+        }
+        for path, content in pages.items():
+            if isinstance(content, str):
+                write_text_atomic(path, content)
+            else:
+                write_bytes_atomic(path, content)
+        written += list(pages)
     return written
 
 
