@@ -151,6 +151,18 @@ its linearity judged (ours: 31, every 5 % up to 150 %)."""
 DESIGN_NEAREST = 5
 """Nearest candidates listed when no design meets the requirements (ours)."""
 
+DESIGN_BAND_LEVEL = 0.95
+"""Level of the bands a design carries from measured ratios' bootstrap draws (ours: the 95 %
+of analyze's bootstrap bands)."""
+
+DESIGN_MIN_BAND_DRAWS = 10
+"""Fewest bootstrap draws of measured ratios that give a design a band (ours: as analyze,
+which gives no band below 10 kept draws)."""
+
+DESIGN_THICKNESS_RTOL = 1e-3
+"""Relative tolerance within which a thickness counts as the one measured ratios were measured
+at (ours: 1 µm in 1 mm, below any film applicator's step)."""
+
 # ---------------------------------------------------------------------------------------------
 # validity (issue 12): fits, gauge uncertainty (ours)
 

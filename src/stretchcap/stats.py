@@ -42,6 +42,7 @@ __all__ = [
     "fit_summed",
     "BootstrapResult",
     "bootstrap",
+    "percentile_band",
 ]
 
 
@@ -342,6 +343,23 @@ def bootstrap(
     return BootstrapResult(est, low, high, se, np.asarray(result.bootstrap_distribution))
 
 
+def percentile_band(
+    distribution: ArrayLike, level: float = 0.95, axis: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The (1 ∓ level)/2 percentiles of resampled statistics along ``axis``, NaN ignored.
+
+    The percentile interval of a bootstrap distribution (Efron and Tibshirani, ch. 13).
+    """
+    if not 0 < level < 1:
+        raise StretchcapError(f"level {level!r}: must be between 0 and 1")
+    # the percentiles in %, rounded so that 0.95 gives exactly 2.5, 97.5
+    tails = [round(50.0 * (1.0 - level), 12), round(50.0 * (1.0 + level), 12)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN slices give NaN
+        low, high = np.nanpercentile(np.asarray(distribution, dtype=float), tails, axis=axis)
+    return np.asarray(low), np.asarray(high)
+
+
 def _sequential_bootstrap(
     samples: ArrayLike | Sequence[Any],
     statistic: Callable[[Any], float | np.ndarray | None],
@@ -376,9 +394,7 @@ def _sequential_bootstrap(
         low = high = se = np.full(est.shape, np.nan)
     else:
         dist = np.stack(kept)
-        # the percentiles (1 ∓ level)/2 in %, rounded so that 0.95 gives exactly 2.5, 97.5
-        tails = [round(50.0 * (1.0 - level), 12), round(50.0 * (1.0 + level), 12)]
-        low, high = np.nanpercentile(dist, tails, axis=0)
+        low, high = percentile_band(dist, level)
         with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
             warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns, one resample
             se = np.nanstd(dist, axis=0, ddof=1)

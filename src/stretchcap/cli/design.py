@@ -12,6 +12,8 @@ from stretchcap.cli._common import FORMAT, cli, emit
 from stretchcap.errors import StretchcapError
 
 MM, PF = 1e-3, 1e-12
+DEFAULT_THICKNESS_MM = "0.36,0.6,1.1"  # the paper's three dielectric thicknesses
+DEFAULT_ELECTRODE_MM = "0.2"  # the paper's electrodes
 
 _COLUMNS = (
     "length_mm",
@@ -75,14 +77,16 @@ def _stack_toml(stack: Any) -> str:
     return "\n".join(lines)
 
 
-def _prediction(cand: Any, requirements: dict[str, Any], laminate: bool) -> dict[str, Any]:
-    """The candidate's prediction as the manifest's ``prediction`` table (field units)."""
+def _prediction(cand: Any, requirements: dict[str, Any], ratios: str) -> dict[str, Any]:
+    """The candidate's prediction as the manifest's ``prediction`` table (field units);
+    ``ratios`` is ``laminate``, ``measured`` or ``paper``."""
+    laminate = ratios == "laminate"
     out: dict[str, Any] = {
         "c0_pf": cand.c0 / PF,
         "gauge_factor": cand.gauge_factor,
         "sensitivity_strain": requirements["sensitivity_strain"],
         "strain_error_linear": cand.strain_error_linear,
-        "ratios": "laminate" if laminate else "paper",
+        "ratios": ratios,
         "source": "stretchcap design",
         "strain": [round(float(e), 6) for e in cand.strain],
         "capacitance_pf": [round(float(c) / PF, 6) for c in cand.capacitance],
@@ -93,7 +97,7 @@ def _prediction(cand: Any, requirements: dict[str, Any], laminate: bool) -> dict
 
 
 def _design_block(
-    name: str, cand: Any, requirements: dict[str, Any], laminate: bool, root: Path
+    name: str, cand: Any, requirements: dict[str, Any], ratios: str, root: Path
 ) -> str:
     """A ``[designs.NAME]`` table for ``experiment.toml`` with its ``prediction`` table."""
     from stretchcap.io.manifest_writer import design_block
@@ -107,7 +111,7 @@ def _design_block(
         "tab_length_mm": round(cand.tab_length / MM, 6),
         "transition_length_mm": round(cand.transition_length / MM, 6),
         "measure_poisson": True,
-        "prediction": _prediction(cand, requirements, laminate),
+        "prediction": _prediction(cand, requirements, ratios),
     }
     header = [
         " designed by stretchcap design; the prediction below is not a measurement:",
@@ -116,23 +120,29 @@ def _design_block(
     return design_block(name, table, header, root)
 
 
-def _write_out(out: str, name: str, cand: Any, stack: Any, result: Any) -> Path:
+def _write_out(out: str, name: str, cand: Any, source: Any, result: Any) -> Path:
+    """design.toml, design.json and (except from measured ratios) STACK.toml in ``out``."""
     from stretchcap._output import jsonable, write_text_atomic
-    from stretchcap.laminate import standard_stack
+    from stretchcap.design import MeasuredRatios
+    from stretchcap.laminate import Stack, standard_stack
 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    base = stack if stack is not None else standard_stack()
-    picked = _restack(base, cand.thickness, cand.electrode_thickness)
+    measured = isinstance(source, MeasuredRatios)
+    ratios = "measured" if measured else "laminate" if isinstance(source, Stack) else "paper"
     reqs = result.requirements.to_dict()
-    write_text_atomic(folder / "STACK.toml", _stack_toml(picked))
-    laminate = stack is not None
-    block = _design_block(name, cand, reqs, laminate, folder)
+    if not measured:  # measured ratios have no stack: the design they came from stands for it
+        base = source if isinstance(source, Stack) else standard_stack()
+        picked = _restack(base, cand.thickness, cand.electrode_thickness)
+        write_text_atomic(folder / "STACK.toml", _stack_toml(picked))
+    block = _design_block(name, cand, reqs, ratios, folder)
     write_text_atomic(folder / "design.toml", block)
     record = {"requirements": reqs, "design": name, **cand.to_dict()}
-    record.update(ratios="laminate" if laminate else "paper", source="stretchcap design")
-    if laminate:
+    record.update(ratios=ratios, source="stretchcap design", notes=list(result.notes))
+    if ratios == "laminate":
         record["stack"] = "STACK.toml"
+    if measured:
+        record["ratios_design"] = source.design
     write_text_atomic(folder / "design.json", json.dumps(jsonable(record), indent=1))
     return folder / "design.toml"
 
@@ -153,7 +163,29 @@ def _restack(stack: Any, thickness: float, electrode: float) -> Any:
     )
 
 
+_BANDED = ("c0_pf", "gauge_factor", "sensitivity_pf", "strain_error_linear")
+
+
+def _band_columns(rows: list[dict[str, Any]], columns: dict[str, Any], fmt: str) -> None:
+    """The bands of ``rows`` into ``columns``: ``value [lower, upper]`` in a table, two more
+    columns in CSV."""
+    for key in _BANDED:
+        if not any(f"{key}_lower" in r for r in rows):
+            continue
+        low = [r.get(f"{key}_lower", float("nan")) for r in rows]
+        high = [r.get(f"{key}_upper", float("nan")) for r in rows]
+        if fmt == "csv":
+            columns[f"{key}_lower"], columns[f"{key}_upper"] = low, high
+        else:
+            columns[key] = [
+                f"{r[key]:.3g} [{lo:.3g}, {hi:.3g}]"
+                for r, lo, hi in zip(rows, low, high, strict=True)
+            ]
+
+
 def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str, Any]) -> None:
+    for note in extra.get("notes", ()):
+        click.echo(f"stretchcap: note: {note}", err=True)
     if fmt == "json":
         click.echo(
             json.dumps(
@@ -169,6 +201,7 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
     rows = [c.to_dict() for c in cands]
     columns: dict[str, Any] = {"rank": list(range(1, len(rows) + 1))}
     columns.update({k: [r[k] for r in rows] for k in _COLUMNS})
+    _band_columns(rows, columns, fmt)
     if any(r["violations"] for r in rows):
         columns["violations"] = ["; ".join(r["violations"]) for r in rows]
     emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None)
@@ -191,19 +224,56 @@ def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None
             pass
 
 
+def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) -> tuple[Any, str]:
+    """The ratios the search uses (a Stack, MeasuredRatios or None) and their description."""
+    if stack_file and ratios_file:
+        raise StretchcapError("--stack and --ratios: give one source of the ratios")
+    if design is not None and ratios_file is None:
+        raise StretchcapError("--ratios-design needs --ratios RESULTS.json")
+    if page and ratios_file:
+        raise StretchcapError("--ratios: the page (--serve, --snapshot) uses the laminate model")
+    if stack_file:
+        from stretchcap.laminate import Stack
+
+        return Stack.from_toml(stack_file), "laminate"
+    if ratios_file:
+        from stretchcap.io.results_file import read_measured_ratios
+
+        m = read_measured_ratios(ratios_file, design)
+        return m, f"measured (design {m.design!r} of {Path(ratios_file).name})"
+    return None, "empirical (the paper's ratios)"
+
+
 @cli.command("design")
 @click.option("--c0-pf", "c0", help="Allowed C0 [pF], LOW:HIGH.")
 @click.option("--max-strain", type=float, default=1.5, show_default=True, help="Full scale [-].")
 @click.option("--length-mm", "length", default="20:120", show_default=True, help="LOW:HIGH.")
 @click.option("--width-mm", "width", default="3:15", show_default=True, help="LOW:HIGH.")
-@click.option("--thickness-mm", "thickness", default="0.36,0.6,1.1", show_default=True)
-@click.option("--electrode-thickness-mm", "electrode", default="0.2", show_default=True)
+@click.option(
+    "--thickness-mm",
+    "thickness",
+    help=f"Dielectric thicknesses [mm], A,B,... (default {DEFAULT_THICKNESS_MM}; with "
+    "--ratios the measured design's, the only one its ratios hold for).",
+)
+@click.option(
+    "--electrode-thickness-mm",
+    "electrode",
+    help=f"Electrode thicknesses [mm] (default {DEFAULT_ELECTRODE_MM}; with --ratios the "
+    "measured design's).",
+)
 @click.option("--min-sensitivity-pf", "min_s", type=float, help="ΔC per unit strain [pF].")
 @click.option("--min-gauge-factor", "min_gf", type=float)
 @click.option("--max-linearity-error", "max_lin", type=float, help="Fraction of full scale.")
 @click.option("--eps-r", type=float, help="Default: the paper's standard sensor at 50 pF.")
 @click.option("--no-fringe", is_flag=True, help="Leave out Palmer's fringe factor.")
 @click.option("--stack", "stack_file", type=click.Path(dir_okay=False), help="STACK.toml.")
+@click.option(
+    "--ratios",
+    "ratios_file",
+    type=click.Path(exists=True),
+    help="Measured ratios: an analysis' results.json (or its folder); bands from its draws.",
+)
+@click.option("--ratios-design", help="The design of --ratios (needed when it holds several).")
 @click.option("--pick", type=int, default=1, show_default=True, help="Candidate to write.")
 @click.option("--name", default="designed", show_default=True, help="Design name for --out.")
 @click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
@@ -218,23 +288,26 @@ def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None
 @click.option("--snapshot", type=click.Path(dir_okay=False), help="Save the page as HTML.")
 @FORMAT
 def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
-               eps_r, no_fringe, stack_file, pick, name, out, into, limit, serve, port,
-               snapshot, fmt) -> None:  # fmt: skip
+               eps_r, no_fringe, stack_file, ratios_file, ratios_design, pick, name, out, into,
+               limit, serve, port, snapshot, fmt) -> None:  # fmt: skip
     """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
     from stretchcap.design import InfeasibleDesign, Requirements, design
-    from stretchcap.laminate import Stack
 
     if c0 is None and (serve or snapshot):
         c0 = "40:60"  # the page draws the requirements; these are only its default band
     if c0 is None:
         raise StretchcapError("--c0-pf LOW:HIGH is required")
+    source, source_text = _ratio_source(stack_file, ratios_file, ratios_design, serve or snapshot)
+    if ratios_file is not None:
+        thickness = thickness or f"{source.thickness / MM:g}"
+        electrode = electrode or f"{source.electrode_thickness / MM:g}"
     req = Requirements(
         c0_range=_range(c0, "--c0-pf", PF),
         max_strain=max_strain,
         length_range=_range(length, "--length-mm", MM),
         width_range=_range(width, "--width-mm", MM),
-        thicknesses=_list(thickness, "--thickness-mm"),
-        electrode_thicknesses=_list(electrode, "--electrode-thickness-mm"),
+        thicknesses=_list(thickness or DEFAULT_THICKNESS_MM, "--thickness-mm"),
+        electrode_thicknesses=_list(electrode or DEFAULT_ELECTRODE_MM, "--electrode-thickness-mm"),
         min_sensitivity=None if min_s is None else min_s * PF,
         min_gauge_factor=min_gf,
         max_linearity_error=max_lin,
@@ -244,28 +317,32 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
     if serve or snapshot:
         _page(req, serve, port, snapshot)
         return
-    stack = Stack.from_toml(stack_file) if stack_file else None
-    source = "laminate" if stack is not None else "empirical (the paper's ratios)"
-    reqs = {**req.to_dict(), "ratios": source}
+    reqs = {**req.to_dict(), "ratios": source_text}
     try:
-        result = design(req, stack)
+        result = design(req, source)
     except InfeasibleDesign as exc:
-        _emit_candidates(exc.nearest, fmt, reqs, {"feasible": False, "title": "nearest"})
+        extra = {"feasible": False, "title": "nearest", "notes": list(exc.notes)}
+        _emit_candidates(exc.nearest, fmt, {**reqs, "eps_r": exc.nearest[0].eps_r}, extra)
         raise
+    reqs["eps_r"] = result.requirements.permittivity
     cands = result.candidates
     if not 1 <= pick <= len(cands):
         raise StretchcapError(f"--pick {pick}: the front has {len(cands)} candidates")
     shown = cands if limit <= 0 or fmt != "table" else cands[:limit]
     title = (
         f"Pareto front: {len(cands)} of {result.n_feasible} feasible "
-        f"({result.n_geometries} geometries; ratios: {source})"
+        f"({result.n_geometries} geometries; ratios: {source_text})"
     )
-    extra = {"n_geometries": result.n_geometries, "n_feasible": result.n_feasible}
+    extra = {
+        "n_geometries": result.n_geometries,
+        "n_feasible": result.n_feasible,
+        "notes": list(result.notes),
+    }
     _emit_candidates(shown, fmt, reqs, {**extra, "title": title})
     if into and not out:
         raise StretchcapError("--into needs --out (the folder of design.toml and STACK.toml)")
     if out:
-        block = _write_out(out, name, cands[pick - 1], stack, result)
+        block = _write_out(out, name, cands[pick - 1], source, result)
         if into:
             from stretchcap.io.manifest_writer import add_designs
 

@@ -64,15 +64,19 @@ from typing import Any
 import numpy as np
 
 from stretchcap import capacitance, paper
+from stretchcap.design.measured import MeasuredRatios, RatioDraw
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import EPSILON_0, palmer_fringe_factor
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, NuLike
+from stretchcap.stats import percentile_band
 
 __all__ = [
     "Requirements",
     "Candidate",
     "DesignResult",
     "InfeasibleDesign",
+    "MeasuredRatios",
+    "RatioDraw",
     "RatioSource",
     "design",
     "standard_eps_r",
@@ -85,8 +89,17 @@ __all__ = [
 
 RatioPair = tuple[NuLike, NuLike]
 RatioSource = Any
-"""A :class:`stretchcap.laminate.Stack`, a pair (ν_w, ν_t) of measured Hencky curves, or a
-callable ``f(thickness, electrode_thickness) -> (ν_w, ν_t)`` [m → -]."""
+"""A :class:`stretchcap.laminate.Stack`, :class:`MeasuredRatios` (a built design's measured
+curves with their bootstrap draws), a pair (ν_w, ν_t) of Hencky curves, or a callable
+``f(thickness, electrode_thickness) -> (ν_w, ν_t)`` [m → -]."""
+
+_BAND_KEYS = {  # Candidate.bands key → its JSON name and the factor to the field's unit
+    "c0": ("c0_pf", 1e12),
+    "gauge_factor": ("gauge_factor", 1.0),
+    "sensitivity": ("sensitivity_pf", 1e12),
+    "strain_error_linear": ("strain_error_linear", 1.0),
+    "capacitance": ("capacitance_pf", 1e12),
+}
 
 
 def standard_eps_r(fringe: bool = True) -> float:
@@ -243,6 +256,10 @@ class Candidate:
         The Hencky ratios behind it at ``strain`` [-].
     violations : tuple of str
         The requirements it breaks (empty on the front).
+    bands : dict
+        Where the ratios carry bootstrap draws (:class:`MeasuredRatios`): ``c0``,
+        ``gauge_factor``, ``sensitivity``, ``strain_error_linear`` → (lower, upper) and
+        ``capacitance`` → (lower, upper) arrays on ``strain``, SI; empty without a band.
     """
 
     length: float
@@ -261,6 +278,7 @@ class Candidate:
     nu_w: np.ndarray = field(repr=False)
     nu_t: np.ndarray = field(repr=False)
     violations: tuple[str, ...] = ()
+    bands: Mapping[str, tuple[Any, Any]] = field(default_factory=dict, repr=False)
 
     @property
     def active_area(self) -> float:
@@ -268,8 +286,8 @@ class Candidate:
         return (self.length + 2 * self.transition_length) * self.width
 
     def to_dict(self) -> dict[str, Any]:
-        """Field units: mm, pF, mm²; curves as lists."""
-        return {
+        """Field units: mm, pF, mm²; curves as lists; bands as ``<key>_lower``/``_upper``."""
+        out = {
             "length_mm": self.length * 1e3,
             "width_mm": self.width * 1e3,
             "thickness_mm": self.thickness * 1e3,
@@ -288,24 +306,34 @@ class Candidate:
             "nu_w": self.nu_w.tolist(),
             "nu_t": self.nu_t.tolist(),
         }
+        for key, (low, high) in self.bands.items():
+            name, scale = _BAND_KEYS[key]
+            for side, value in (("lower", low), ("upper", high)):
+                v = np.asarray(value, dtype=float) * scale
+                out[f"{name}_{side}"] = v.tolist() if v.ndim else float(v)
+        return out
 
 
 @dataclass(frozen=True)
 class DesignResult:
-    """The Pareto front (smallest area first) and what the search covered."""
+    """The Pareto front (smallest area first), what the search covered and notes on it."""
 
     requirements: Requirements
     candidates: tuple[Candidate, ...]
     n_geometries: int
     n_feasible: int
+    notes: tuple[str, ...] = ()
 
 
 class InfeasibleDesign(StretchcapError):
     """No geometry meets the requirements; ``nearest`` are the closest, with what each breaks."""
 
-    def __init__(self, message: str, nearest: Sequence[Candidate]) -> None:
+    def __init__(
+        self, message: str, nearest: Sequence[Candidate], notes: Sequence[str] = ()
+    ) -> None:
         super().__init__(message)
         self.nearest = tuple(nearest)
+        self.notes = tuple(notes)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -347,6 +375,13 @@ def _ratio_lookup(source: RatioSource, strain: np.ndarray) -> Callable[[float, f
         return lambda t, te: (PAPER_NU_W, PAPER_NU_T)
     if isinstance(source, Stack):
         return lambda t, te: stack_ratios(source, t, te, strain)
+    if isinstance(source, MeasuredRatios):
+
+        def measured(t: float, te: float) -> RatioPair:
+            source.check_thickness(t, te)
+            return source.pair
+
+        return measured
     if callable(source):
         return source
     if isinstance(source, Sequence) and len(source) == 2:
@@ -541,16 +576,84 @@ def _nu(nu: NuLike, strain: np.ndarray) -> np.ndarray:
     return np.asarray(as_curve(nu)(strain), dtype=float) * np.ones_like(strain)
 
 
+# ---------------------------------------------------------------------------------------------
+# measured ratios: their permittivity, notes and bands
+
+
+def _prepare(req: Requirements, ratios: RatioSource) -> tuple[Requirements, tuple[str, ...]]:
+    """The requirements with measured ratios' ε_r filled in (unless given), and the notes."""
+    if not isinstance(ratios, MeasuredRatios):
+        return req, ()
+    for t in req.thicknesses:
+        for te in req.electrode_thicknesses:
+            ratios.check_thickness(t, te)
+    notes = list(ratios.notes)
+    if req.eps_r is None:
+        req = replace(req, eps_r=ratios.eps_r(req.fringe))
+        notes.append(
+            f"eps_r {req.eps_r:.4g}: from the measured C0 {ratios.c0 * 1e12:.4g} pF of design "
+            f"{ratios.design!r} at its geometry"
+            + (" (with Palmer's fringe factor)" if req.fringe else "")
+        )
+    if req.max_strain > ratios.max_strain * (1 + 1e-3):
+        notes.append(
+            f"the ratios of design {ratios.design!r} were measured up to "
+            f"{ratios.max_strain:.3g}; extrapolated to the working strain {req.max_strain:g}"
+        )
+    if not ratios.banded:
+        notes.append(
+            f"no bands: design {ratios.design!r} comes with {len(ratios.draws)} bootstrap "
+            f"draws (a band needs {paper.DESIGN_MIN_BAND_DRAWS})"
+        )
+    return req, tuple(notes)
+
+
+def _with_bands(
+    req: Requirements, ratios: RatioSource, c0_measured: bool, cands: Sequence[Candidate]
+) -> list[Candidate]:
+    """``cands`` with the bands of measured ratios' bootstrap draws (the candidates' C0 scaled
+    by each draw's measured C0 where ε_r comes from it), or as they are."""
+    if not (isinstance(ratios, MeasuredRatios) and ratios.banded and cands):
+        return list(cands)
+    strain = cands[0].strain
+    i_s = int(np.argmin(np.abs(strain - req.strain_for_sensitivity)))
+    pairs = ratios.draw_pairs()
+    scale = ratios.c0_scale() if c0_measured else np.ones(len(pairs))
+    curves = {  # C/C0 of every draw, once per gauge length
+        length: np.array([_ratio_curve(req, length, p, strain) for p in pairs])
+        for length in sorted({c.length for c in cands})
+    }
+    level = paper.DESIGN_BAND_LEVEL
+    out = []
+    for c in cands:
+        r = curves[c.length]
+        c0 = c.c0 * scale
+        gf = (r[:, i_s] - 1.0) / strain[i_s]
+        stats = {
+            "c0": c0,
+            "gauge_factor": gf,
+            "sensitivity": gf * c0,
+            "strain_error_linear": _linearity(strain, r),
+            "capacitance": c0[:, None] * r,
+        }
+        if not c0_measured:
+            del stats["c0"]
+        out.append(replace(c, bands={k: percentile_band(v, level) for k, v in stats.items()}))
+    return out
+
+
 def design(requirements: Requirements, ratios: RatioSource = None) -> DesignResult:
     """The Pareto front of the geometries that meet ``requirements``.
 
     Parameters
     ----------
     requirements : Requirements
-    ratios : Stack, (ν_w, ν_t) or callable, optional
-        The stack (laminate model, solved once per thickness pair), measured Hencky curves
-        (the same for every thickness), or ``f(thickness, electrode_thickness) -> (ν_w, ν_t)``
-        [m → -]; the paper's standard-sensor lines when omitted.
+    ratios : Stack, MeasuredRatios, (ν_w, ν_t) or callable, optional
+        The stack (laminate model, solved once per thickness pair); a measured design's
+        ratios (only its thicknesses; its C0 sets ε_r unless given; its bootstrap draws give
+        the candidates bands); Hencky curves (the same for every thickness); or
+        ``f(thickness, electrode_thickness) -> (ν_w, ν_t)`` [m → -]. The paper's
+        standard-sensor lines when omitted.
 
     Returns
     -------
@@ -562,8 +665,11 @@ def design(requirements: Requirements, ratios: RatioSource = None) -> DesignResu
     InfeasibleDesign
         When no geometry meets the requirements: the message names the nearest candidates
         and what each breaks.
+    StretchcapError
+        Measured ratios and a thickness they were not measured at.
     """
-    req = requirements
+    req, notes = _prepare(requirements, ratios)
+    c0_measured = isinstance(ratios, MeasuredRatios) and requirements.eps_r is None
     tab, strain = _evaluate(req, ratios)
     short = _shortfalls(req, tab)
     total = np.sum(np.stack(list(short.values())), axis=0)
@@ -581,17 +687,20 @@ def design(requirements: Requirements, ratios: RatioSource = None) -> DesignResu
         )
         raise InfeasibleDesign(
             f"no design of the {total.size} geometries meets the requirements; nearest: {text}",
-            nearest,
+            _with_bands(req, ratios, c0_measured, nearest),
+            notes,
         )
     area = (tab.length + 2 * req.transition_length) * tab.width
     obj = np.column_stack([area, -tab.sensitivity, tab.linearity])[feasible]
     front = feasible[pareto_mask(obj)]
     front = front[np.lexsort((tab.linearity[front], -tab.sensitivity[front], area[front]))]
+    cands = [_candidate(req, tab, strain, int(i)) for i in front]
     return DesignResult(
         requirements=req,
-        candidates=tuple(_candidate(req, tab, strain, int(i)) for i in front),
+        candidates=tuple(_with_bands(req, ratios, c0_measured, cands)),
         n_geometries=int(total.size),
         n_feasible=int(feasible.size),
+        notes=notes,
     )
 
 
@@ -603,8 +712,17 @@ def predict_candidate(
     electrode_thickness: float | None = None,
     ratios: RatioSource = None,
 ) -> Candidate:
-    """The prediction for one geometry [m] under ``requirements`` (its bounds ignored)."""
-    te = paper.ELECTRODE_THICKNESS if electrode_thickness is None else electrode_thickness
+    """The prediction for one geometry [m] under ``requirements`` (its bounds ignored).
+
+    With :class:`MeasuredRatios` the electrode thickness defaults to the measured one, and
+    the candidate carries its bands.
+    """
+    if electrode_thickness is not None:
+        te = electrode_thickness
+    elif isinstance(ratios, MeasuredRatios):
+        te = ratios.electrode_thickness
+    else:
+        te = paper.ELECTRODE_THICKNESS
     one = replace(
         requirements,
         length_range=(length, length),
@@ -612,9 +730,12 @@ def predict_candidate(
         thicknesses=(thickness,),
         electrode_thicknesses=(te,),
     )
+    one, _ = _prepare(one, ratios)
     tab, strain = _evaluate(one, ratios)
     why = [_describe(n, one, tab, 0) for n, v in _shortfalls(one, tab).items() if v[0] > 0]
-    return _candidate(one, tab, strain, 0, why)
+    cand = _candidate(one, tab, strain, 0, why)
+    c0_measured = isinstance(ratios, MeasuredRatios) and requirements.eps_r is None
+    return _with_bands(one, ratios, c0_measured, [cand])[0]
 
 
 def tradeoff(
