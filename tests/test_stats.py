@@ -9,7 +9,7 @@ import scipy.stats
 from numpy.testing import assert_allclose
 
 from stretchcap.errors import StretchcapError
-from stretchcap.stats import bootstrap, fit_polynomial
+from stretchcap.stats import bootstrap, fit_polynomial, percentile_band
 
 
 def _line(seed: int, n: int = 25):
@@ -108,3 +108,21 @@ def test_bootstrap_rows_and_vector_statistic():
     assert_allclose(again.low, res.low)  # deterministic for a seed
     with pytest.raises(StretchcapError, match="at least 2 samples"):
         bootstrap([1.0], np.mean)
+
+
+def test_percentile_band_is_scipys_percentile_interval_of_the_distribution():
+    # scipy.stats.bootstrap(method="percentile") takes the (1 ∓ level)/2 percentiles of its
+    # bootstrap distribution: the same interval from that distribution
+    rng = np.random.default_rng(4)
+    res = scipy.stats.bootstrap(
+        (rng.normal(size=40),), np.mean, n_resamples=999, method="percentile", rng=rng
+    )
+    low, high = percentile_band(res.bootstrap_distribution, 0.95)
+    assert_allclose([low, high], [res.confidence_interval.low, res.confidence_interval.high])
+    # along an axis, NaN left out
+    dist = np.array([[0.0, 1.0], [1.0, np.nan], [2.0, 3.0]])
+    low, high = percentile_band(dist, 0.5)
+    assert_allclose(low, [0.5, 1.5])
+    assert_allclose(high, [1.5, 2.5])
+    with pytest.raises(StretchcapError, match="level"):
+        percentile_band(dist, 1.0)

@@ -101,6 +101,34 @@ def _notes(name: str, poisson: dict[str, Any], draws: int) -> tuple[list[str], b
     return notes, True
 
 
+def _model_file(path: Path, name: str) -> tuple[dict[str, float], list[Any]]:
+    """Geometry [m] and bootstrap draws of the ``model-<name>.json`` beside ``path``."""
+    from stretchcap._output import safe_file_name
+    from stretchcap.design.measured import RatioDraw
+    from stretchcap.io.model_file import from_file_dict, read_model_file
+    from stretchcap.poisson import PoissonCurve
+
+    model_path = path.parent / f"model-{safe_file_name(name)}.json"
+    if not model_path.is_file():
+        raise InputFileError(
+            model_path, "not found: analyze writes it beside results.json (the design's "
+            "geometry and bootstrap draws)",
+        )  # fmt: skip
+    record = from_file_dict(read_model_file(model_path), str(model_path))
+    if record["design"] != name:
+        raise InputFileError(model_path, f"design = {record['design']!r}: expected {name!r}")
+    geo = record.get("geometry") or {}
+    missing = [k for k in ("length", "width", "thickness") if k not in geo]
+    if missing:
+        raise InputFileError(model_path, f"geometry: no {', '.join(missing)}")
+    draws = [
+        RatioDraw(PoissonCurve(tuple(d["nu_w"])), PoissonCurve(tuple(d["nu_t"])), d.get("c0"))
+        for d in record.get("draws") or ()
+        if "nu_w" in d and "nu_t" in d
+    ]
+    return geo, draws
+
+
 def read_measured_ratios(path: str | os.PathLike, design: str | None = None) -> Any:
     """One design's measured ratios from an analysis, for :func:`stretchcap.design.design`.
 
@@ -122,11 +150,8 @@ def read_measured_ratios(path: str | os.PathLike, design: str | None = None) -> 
         Naming the file and key: not a results.json (or a newer schema), no such design,
         no measured Hencky curves, ratios taken from another design, no model file.
     """
-    from stretchcap._output import safe_file_name
-    from stretchcap.design.measured import MeasuredRatios, RatioDraw
+    from stretchcap.design.measured import MeasuredRatios
     from stretchcap.errors import StretchcapError
-    from stretchcap.io.model_file import from_file_dict, read_model_file
-    from stretchcap.poisson import PoissonCurve
 
     path = Path(path)
     if path.is_dir():
@@ -148,22 +173,7 @@ def read_measured_ratios(path: str | os.PathLike, design: str | None = None) -> 
             f"{source[5:]!r}, measured at that design's geometry; use {source[5:]!r}",
         )
     nu_w, nu_t = (_curve(poisson, key, where, path) for key in ("nu_w", "nu_t"))
-    model_path = path.parent / f"model-{safe_file_name(name)}.json"
-    if not model_path.is_file():
-        raise InputFileError(
-            model_path, "not found: analyze writes it beside results.json (the design's "
-            "geometry and bootstrap draws)",
-        )  # fmt: skip
-    record = from_file_dict(read_model_file(model_path), str(model_path))
-    geo = record.get("geometry") or {}
-    missing = [k for k in ("length", "width", "thickness") if k not in geo]
-    if missing:
-        raise InputFileError(model_path, f"geometry: no {', '.join(missing)}")
-    draws = [
-        RatioDraw(PoissonCurve(tuple(d["nu_w"])), PoissonCurve(tuple(d["nu_t"])), d.get("c0"))
-        for d in record.get("draws") or ()
-        if "nu_w" in d and "nu_t" in d
-    ]
+    geo, draws = _model_file(path, name)
     notes, banded = _notes(name, poisson, len(draws))
     if not banded:
         draws = []
