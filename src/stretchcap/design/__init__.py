@@ -33,6 +33,11 @@ an upper bound; applied at rest, as ``stretchcap predict --fringe`` does). So a 
 :math:`n_L \times n_w \times n_t \times n_e` geometries costs :math:`n_t n_e` laminate
 solves and :math:`n_L n_t n_e` evaluations of Eq 5.
 
+A built design's measured ratios (:class:`MeasuredRatios`, :mod:`stretchcap.design.measured`)
+hold only for the thicknesses they were measured at, set ε_r from the measured C0 unless it
+is given, and carry the analysis' bootstrap draws: every candidate then has bands
+(``Candidate.bands``), the percentiles of its prediction over the draws.
+
 The gauge factor is :math:`GF = (r(\varepsilon_s) - 1)/\varepsilon_s`; a linear readout
 calibrated at rest and at the working strain :math:`\varepsilon_m` reads
 :math:`\hat\varepsilon = \varepsilon_m (r - 1)/(r(\varepsilon_m) - 1)`, and its
