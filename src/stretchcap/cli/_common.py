@@ -60,8 +60,15 @@ def parse_coefficients(text: str | None, name: str) -> list[float] | None:
     return coefs
 
 
-def emit(columns: dict[str, Any], fmt: str, extra: dict[str, Any] | None = None) -> None:
-    """Print equal-length columns as a table, CSV, or one JSON object (with ``extra`` keys)."""
+def emit(
+    columns: dict[str, Any],
+    fmt: str,
+    extra: dict[str, Any] | None = None,
+    headers: dict[str, str] | None = None,
+) -> None:
+    """Print equal-length columns as a table, CSV, or one JSON object (with ``extra`` keys).
+
+    ``headers`` relabels columns in the table only (CSV and JSON keep the column names)."""
     if fmt == "json":
         obj = {k: jsonable(v) for k, v in (extra or {}).items() if k != "title"}
         obj.update({k: jsonable(v) for k, v in columns.items()})
@@ -77,10 +84,12 @@ def emit(columns: dict[str, Any], fmt: str, extra: dict[str, Any] | None = None)
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(*names, title=(extra or {}).get("title"))
+    labels = [(headers or {}).get(n, n) for n in names]
+    table = Table(*labels, title=(extra or {}).get("title"))
     for row in rows:
         table.add_row(*(_cell(v) for v in row))
-    Console().print(table)
+    # a terminal's own width; piped into a file, the table's natural width (up to 200)
+    Console(width=None if sys.stdout.isatty() else 200).print(table)
 
 
 def _cell(v: Any) -> str:

@@ -26,6 +26,17 @@ _COLUMNS = (
     "sensitivity_pf",
     "strain_error_linear",
 )
+_HEADERS = {  # the table's labels, short enough for 80 columns (CSV and JSON keep the keys)
+    "length_mm": "L\nmm",
+    "width_mm": "W\nmm",
+    "thickness_mm": "t\nmm",
+    "electrode_thickness_mm": "t_el\nmm",
+    "active_area_mm2": "area\nmm²",
+    "c0_pf": "C0\npF",
+    "gauge_factor": "GF",
+    "sensitivity_pf": "ΔC/ε\npF",
+    "strain_error_linear": "ε error\nlinear",
+}
 
 
 def _range(text: str, name: str, scale: float) -> tuple[float, float]:
@@ -167,7 +178,7 @@ _BANDED = ("c0_pf", "gauge_factor", "sensitivity_pf", "strain_error_linear")
 
 
 def _band_columns(rows: list[dict[str, Any]], columns: dict[str, Any], fmt: str) -> None:
-    """The bands of ``rows`` into ``columns``: ``value [lower, upper]`` in a table, two more
+    """The bands of ``rows`` into ``columns``: ``value`` over ``lower–upper`` in a table, two more
     columns in CSV."""
     for key in _BANDED:
         if not any(f"{key}_lower" in r for r in rows):
@@ -178,7 +189,7 @@ def _band_columns(rows: list[dict[str, Any]], columns: dict[str, Any], fmt: str)
             columns[f"{key}_lower"], columns[f"{key}_upper"] = low, high
         else:
             columns[key] = [
-                f"{r[key]:.3g} [{lo:.3g}, {hi:.3g}]"
+                f"{r[key]:.3g}\n{lo:.3g}–{hi:.3g}"
                 for r, lo, hi in zip(rows, low, high, strict=True)
             ]
 
@@ -204,7 +215,7 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
     _band_columns(rows, columns, fmt)
     if any(r["violations"] for r in rows):
         columns["violations"] = ["; ".join(r["violations"]) for r in rows]
-    emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None)
+    emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None, _HEADERS)
 
 
 def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None:
