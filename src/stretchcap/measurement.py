@@ -8,7 +8,8 @@ Three corrections, in the order a measurement needs them:
 2. the stationary tabs: their capacitance is removed by area, Eq (M1);
 3. the paper's own remedy for the artifact: fit the linear part (to 100 % strain) and
    extrapolate (:func:`linear_capacitance_fit`), with :func:`detect_sag` to find where
-   the raw data leave the line.
+   the raw data leave the line, and :func:`rc_nonlinearity_onset` to find where the
+   electrode resistance starts to bend the reading (the automatic fit range).
 
 References
 ----------
@@ -40,6 +41,8 @@ __all__ = [
     "linear_capacitance_fit",
     "SagResult",
     "detect_sag",
+    "RcOnset",
+    "rc_nonlinearity_onset",
     "impossible_capacitance_steps",
     "impossible_extension_steps",
 ]
@@ -213,6 +216,101 @@ def detect_sag(
     start = np.flatnonzero(run & (e[: run.size] > fit.fit_range[1]))
     onset = float(e[start[0]]) if start.size else float("nan")
     return SagResult(onset, below)
+
+
+@dataclass(frozen=True)
+class RcOnset:
+    """Where the electrode-resistance nonlinearity starts (:func:`rc_nonlinearity_onset`).
+
+    Attributes
+    ----------
+    onset_strain : float
+        The first strain of the run of readings beyond ``n_sigma`` × ``scatter``; NaN when
+        the nonlinearity never leaves it (the whole range is linear in this sense).
+    scatter : float
+        σ, the scatter of the RC-corrected C about its line over the low strains [F].
+    n_sigma : float
+        n of the criterion.
+    residual : numpy.ndarray
+        The RC part of the raw reading's departure from linearity at each reading [F], in
+        the order given (NaN where a reading is not finite).
+    """
+
+    onset_strain: float
+    scatter: float
+    n_sigma: float
+    residual: np.ndarray
+
+
+def rc_nonlinearity_onset(
+    strain: ArrayLike,
+    c_raw: ArrayLike,
+    c_series: ArrayLike,
+    n_sigma: float = paper.NONLINEARITY_SIGMA,
+    low_strain: float = paper.NONLINEARITY_LOW_STRAIN,
+    min_points: int = paper.NONLINEARITY_MIN_POINTS,
+) -> RcOnset:
+    """The first strain where the electrode resistance bends the reading beyond n σ.
+
+    The RC correction's size e(ε) = C_s − C_p is the part of the raw reading's departure
+    from a straight line that the electrode resistance causes (the geometry's own curvature
+    is common to C_s and C_p and cancels). Its residual from a line fitted over the low
+    strains (``strain <= low_strain``), r(ε) = e(ε) − (a + b ε), is compared with σ, the
+    scatter (standard deviation, 2 degrees of freedom for the line) of the RC-corrected C_s
+    about its own line over the same strains: the meter's noise and the timing's, as the
+    readings hold them. The onset is the first strain, readings ordered by strain, of a run
+    of ``min_points`` readings with r > n σ. A constant loss (tan δ) scales C, and a
+    constant (the tabs) shifts it: the line absorbs both, so C_s may be given with the tabs
+    subtracted.
+
+    Parameters
+    ----------
+    strain : array-like
+        Strain of each reading [-] (a loading ramp; any order).
+    c_raw, c_series : array-like
+        The meter's Cp [F] and its RC-corrected C_s (:func:`series_capacitance`) [F]; with
+        no correction (``c_series`` = ``c_raw``) there is no onset.
+    n_sigma : float
+        n [-] (:data:`stretchcap.paper.NONLINEARITY_SIGMA`).
+    low_strain : float
+        Upper end of the low strains [-] (:data:`~stretchcap.paper.NONLINEARITY_LOW_STRAIN`).
+    min_points : int
+        Readings in the run (:data:`~stretchcap.paper.NONLINEARITY_MIN_POINTS`).
+
+    Returns
+    -------
+    RcOnset
+
+    Raises
+    ------
+    StretchcapError
+        Mismatched lengths, n σ not > 0, or fewer than 3 finite readings at low strain.
+    """
+    e = np.asarray(strain, dtype=float).ravel()
+    raw = np.asarray(c_raw, dtype=float).ravel()
+    cs = np.asarray(c_series, dtype=float).ravel()
+    if not e.size == raw.size == cs.size:
+        raise StretchcapError(f"strain, c_raw, c_series: lengths {e.size}, {raw.size}, {cs.size}")
+    if not n_sigma > 0:
+        raise StretchcapError(f"n_sigma {n_sigma!r}: must be > 0")
+    ok = np.isfinite(e) & np.isfinite(raw) & np.isfinite(cs)
+    low = ok & (e <= low_strain)
+    if low.sum() < 3:
+        raise StretchcapError(
+            f"{int(low.sum())} finite readings up to {100 * low_strain:g} % strain: need at least "
+            "3 for the low-strain line of the fit range's onset"
+        )
+    line = np.polyval(np.polyfit(e[low], cs[low], 1), e[low])
+    scatter = float(np.std(cs[low] - line, ddof=2))
+    effect = cs - raw
+    residual = np.full(e.shape, np.nan)
+    residual[ok] = effect[ok] - np.polyval(np.polyfit(e[low], effect[low], 1), e[ok])
+    order = np.flatnonzero(ok)[np.argsort(e[ok], kind="stable")]
+    beyond = residual[order] > n_sigma * scatter
+    run = np.convolve(beyond.astype(int), np.ones(min_points, dtype=int), "valid") == min_points
+    start = np.flatnonzero(run)
+    onset = float(e[order[start[0]]]) if start.size else float("nan")
+    return RcOnset(onset, scatter, float(n_sigma), residual)
 
 
 def _median_deviation(

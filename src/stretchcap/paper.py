@@ -135,6 +135,22 @@ BOOTSTRAP_DRAWS = 200
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
 
+WIDTH_ROI_CENTRE = 0.0
+"""Centre of the width gauge's measuring window along the sample, from the frame's centre
+[m] (ours: 0, the frame's centre; the paper's camera looks at the gauge's centre)."""
+
+NONLINEARITY_SIGMA = 3.0
+"""n of the automatic fit range (``fit_range = "auto"``): the fit ends at the first strain
+where the electrode-resistance nonlinearity leaves n σ of the low-strain scatter (ours: 3)."""
+
+NONLINEARITY_LOW_STRAIN = 0.2
+"""Strain up to which the readings give the linear baseline and the scatter σ of the
+automatic fit range [-] (ours: 20 %, where no electrode of the paper's kind sags)."""
+
+NONLINEARITY_MIN_POINTS = 5
+"""Consecutive readings (by strain) beyond n σ that mark the onset of the nonlinearity, so
+that one noisy reading does not (ours: 5, as :func:`stretchcap.measurement.detect_sag`)."""
+
 # ---------------------------------------------------------------------------------------------
 # sensor design (stretchcap.design, issue 17): our choices
 

@@ -42,7 +42,20 @@ def _print(report: dict[str, Any]) -> None:
         suspect = set(s["suspect"])
         for note in s["notes"]:
             click.echo(f"  {'suspect' if note in suspect else 'note'}: {note}")
+    given = set(report["settings_set"])
+    for label, keys in (
+        ("settings from [analysis]", [k for k in report["settings"] if k in given]),
+        ("settings by default", [k for k in report["settings"] if k not in given]),
+    ):
+        if keys:
+            click.echo(f"{label}: " + ", ".join(_setting(k, report["settings"][k]) for k in keys))
     click.echo("only analyze can check: " + "; ".join(report["analyze_only"]))
+
+
+def _setting(key: str, value: Any) -> str:
+    if isinstance(value, list | tuple):
+        value = "[" + ", ".join(f"{v:g}" for v in value) + "]"
+    return f"{key} = {value}"
 
 
 @cli.command("check")

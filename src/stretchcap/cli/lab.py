@@ -20,6 +20,7 @@ from stretchcap.cli._common import (
     pct_cell,
     progress_bar,
 )
+from stretchcap.cli._settings import settings_options, settings_overrides
 from stretchcap.errors import StretchcapError
 
 # ---------------------------------------------------------------------------------------------
@@ -155,6 +156,14 @@ def _measure_scale(
     help="Region length [mm].",
 )
 @click.option(
+    "--roi-centre-mm",
+    type=float,
+    default=paper.WIDTH_ROI_CENTRE * 1e3,
+    show_default=True,
+    help="Centre of the region along the sample from the frame's centre [mm], + towards the "
+    "frame's bottom (vertical axis) or right (width only).",
+)
+@click.option(
     "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
 )
 @click.option("--out", type=click.Path(dir_okay=False), default=None, help="CSV file (stdout).")
@@ -167,6 +176,7 @@ def measure_cmd(
     sample: str | None,
     allow_outside: bool,
     roi_mm: float,
+    roi_centre_mm: float,
     axis: str,
     out: str | None,
     workers: int,
@@ -185,6 +195,11 @@ def measure_cmd(
     for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
         if not (np.isfinite(value) and value > 0):
             raise StretchcapError(f"{name} {value}: must be a finite number > 0")
+    if not np.isfinite(roi_centre_mm) or (kind == "thickness" and roi_centre_mm != 0):
+        raise StretchcapError(
+            f"--roi-centre-mm {roi_centre_mm}: a finite number, for measure width only (the "
+            "thickness tracker follows the material)"
+        )
     check_workers(workers)
     with progress_bar(f"measuring {kind}") as update:
         table = measure_frames(
@@ -194,6 +209,7 @@ def measure_cmd(
             roi_mm=roi_mm,
             axis=axis,
             workers=workers,
+            roi_centre_mm=roi_centre_mm,
             progress=lambda done, total: update(done, total),
         )
     text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
@@ -205,19 +221,6 @@ def measure_cmd(
 
 # ---------------------------------------------------------------------------------------------
 # simulate (virtual lab)
-
-
-def _cycle_choice(text: str) -> int | str:
-    """``--cycle``: ``settled`` or a cycle number (0 = the first)."""
-    if text == "settled":
-        return text
-    try:
-        n = int(text)
-    except ValueError:
-        raise StretchcapError(f"--cycle {text!r}: expected settled or a cycle number") from None
-    if n < 0:
-        raise StretchcapError(f"--cycle {n}: cycle numbers start at 0")
-    return n
 
 
 def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
@@ -431,13 +434,7 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     is_flag=True,
     help="Accept manifest paths that lead outside the campaign folder.",
 )
-@click.option(
-    "--cycle",
-    default=paper.CYCLE_FIT_DEFAULT,
-    show_default=True,
-    metavar="settled|N",
-    help="On a cyclic test, the cycle whose loading branch feeds the fits (0 = the first).",
-)
+@settings_options
 @FORMAT
 def analyze(
     experiment: str,
@@ -448,20 +445,22 @@ def analyze(
     strict: bool,
     allow_partial: bool,
     allow_outside: bool,
-    cycle: str,
     fmt: str,
+    **settings: Any,
 ) -> int:
     """Analyze a campaign folder: ratios, model comparison, predictions, report, models.
+
+    The settings options override the manifest's [analysis] table, which overrides the
+    defaults (docs/manifest.md); results.json's "settings" holds what applied.
 
     Exit codes (docs/exit-codes.md): 0 done (plausibility notes shown); 2 a sample was
     excluded (every reason listed; the results are still written), unless --allow-partial;
     --strict excludes the samples that fail a plausibility check.
     """
     check_workers(workers)
+    overrides = settings_overrides(settings)
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
-    from stretchcap.pipeline import AnalysisSettings
-
     result = _analyze(
         experiment,
         out_dir,
@@ -470,7 +469,7 @@ def analyze(
         force=force,
         strict=strict,
         allow_outside=allow_outside,
-        settings=AnalysisSettings(cycle=_cycle_choice(cycle)),
+        settings=overrides,
     )
     print_samples(result)
     if fmt == "json":

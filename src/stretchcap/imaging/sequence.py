@@ -25,9 +25,14 @@ ProgressCallback = Callable[[int, int], None]
 # many frames
 
 
-def _width_task(args: tuple[str, float, float, str]) -> GaugeRow:
-    path, px_per_mm, roi_mm, axis = args
-    result = measure_width(read_gray(path), px_per_mm, roi_mm=roi_mm, axis=axis)
+def _width_task(args: tuple[str, float, float, str, float]) -> GaugeRow:
+    path, px_per_mm, roi_mm, axis, centre_mm = args
+    image = read_gray(path)
+    centre = None  # the frame's centre
+    if centre_mm and image is not None:
+        length = image.shape[0 if axis == "vertical" else 1]
+        centre = 0.5 * (length - 1) + centre_mm * px_per_mm
+    result = measure_width(image, px_per_mm, roi_mm=roi_mm, axis=axis, roi_centre_px=centre)
     return gauge_row(path, result)
 
 
@@ -36,9 +41,9 @@ def _worker_init() -> None:
 
 
 def _width_rows(
-    paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int
+    paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int, centre_mm: float
 ) -> Iterator[GaugeRow]:
-    tasks = ((p, px_per_mm, roi_mm, axis) for p in paths)
+    tasks = ((p, px_per_mm, roi_mm, axis, centre_mm) for p in paths)
     if workers == 1:
         yield from map(_width_task, tasks)
         return
@@ -87,6 +92,7 @@ def measure_frames(
     workers: int = 2,
     progress: ProgressCallback | bool | None = None,
     stretches: Sequence[float] | None = None,
+    roi_centre_mm: float = 0.0,
 ) -> pd.DataFrame:
     """Gauge a series of frames, streaming them (memory does not grow with their number).
 
@@ -111,6 +117,10 @@ def measure_frames(
         no callback; True (deprecated: pass a callback) warns and draws nothing.
     stretches : sequence of float, optional
         Axial stretch λ of the sample at each frame (thickness tracking) [-].
+    roi_centre_mm : float, default 0
+        Centre of the width's region along the sample, from the frame's centre [mm]:
+        positive towards the frame's bottom (``axis`` vertical) or right (horizontal). The
+        thickness tracker follows the material and takes none (0 only).
 
     Returns
     -------
@@ -130,13 +140,18 @@ def measure_frames(
         raise StretchcapError(f"kind {kind!r}: expected width or thickness")
     _check_scale(px_per_mm, roi_mm)
     _orient(np.empty((1, 1)), axis)
+    if not np.isfinite(roi_centre_mm) or (kind == "thickness" and roi_centre_mm != 0):
+        raise StretchcapError(
+            f"roi_centre_mm = {roi_centre_mm!r}: a finite number, for the width only (the "
+            "thickness tracker follows the material)"
+        )
     if not (isinstance(workers, int | np.integer) and workers >= 1):
         raise StretchcapError(f"workers = {workers!r}: must be an integer >= 1")
     files = [str(p) for p in frame_paths(paths)]
     if stretches is not None and len(stretches) != len(files):
         raise StretchcapError(f"stretches: {len(stretches)} values for {len(files)} frames")
     if kind == "width":
-        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers)
+        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers, roi_centre_mm)
     else:
         rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
     return gauge_table(kind, flag_smeared(list(_reporting(rows, len(files), _callback(progress)))))

@@ -10,6 +10,10 @@ in one error).
 Defaults (ours, as in DESIGN.md, where a design leaves them out): ``electrode_thickness_mm``
 0.2, ``tab_length_mm`` 15, ``transition_length_mm`` 5, ``measure_poisson`` true.
 
+An ``[analysis]`` table sets the analysis' settings (:mod:`stretchcap.io.analysis_table`:
+the keys, their units and defaults); :attr:`Campaign.analysis` holds the keys it sets,
+checked, as plain values.
+
 A design may carry what was predicted for it before it was built (``stretchcap design``):
 a ``[designs.NAME.prediction]`` table, or a ``prediction_file`` key naming the
 ``design.json`` that ``stretchcap design --out`` writes (not both). It is read into
@@ -32,6 +36,7 @@ import numpy as np
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, read_bytes
+from stretchcap.io.analysis_table import read_analysis_table
 from stretchcap.io.lcr_columns import LcrFormat, lcr_format
 from stretchcap.io.video import is_video
 
@@ -59,6 +64,7 @@ _TOP = {
     "designs": (dict, True, None),
     "samples": (list, True, None),
     "formats": (dict, False, None),
+    "analysis": (dict, False, None),
 }
 _CAMERA = {"px_per_mm": (float, True, None)}
 _DESIGN = {
@@ -200,7 +206,11 @@ class Sample:
 
 @dataclass(frozen=True)
 class Campaign:
-    """A campaign: the folder that holds ``experiment.toml``, its designs and samples."""
+    """A campaign: the folder that holds ``experiment.toml``, its designs and samples.
+
+    ``analysis`` holds the keys its ``[analysis]`` table sets, checked and normalised
+    (:func:`stretchcap.io.analysis_table.analysis_value`); the defaults are not filled in.
+    """
 
     root: Path
     name: str
@@ -209,6 +219,7 @@ class Campaign:
     samples: list[Sample]
     schema_version: int = SCHEMA_VERSION
     predictions: dict[str, Prediction] = field(default_factory=dict)
+    analysis: dict[str, Any] = field(default_factory=dict)
 
     def samples_of(self, design: str) -> list[Sample]:
         """The samples of one design, in manifest order."""
@@ -296,6 +307,11 @@ def parse_manifest(
     )
     designs, predictions = _designs(top["designs"], root, name, text)
     formats = _formats(top["formats"], name, _line_of(text))
+    analysis = (
+        {}
+        if top["analysis"] is None
+        else read_analysis_table(top["analysis"], name, _line_of(text, "analysis"))
+    )
     if not designs:
         raise InputFileError(name, "designs: no design defined")
     samples = [
@@ -315,22 +331,32 @@ def parse_manifest(
     if check_files:
         _check_files(samples, root, name)
     campaign = Campaign(
-        root, top["name"], camera["px_per_mm"], designs, samples, predictions=predictions
+        root,
+        top["name"],
+        camera["px_per_mm"],
+        designs,
+        samples,
+        predictions=predictions,
+        analysis=analysis,
     )
     return campaign, {"source": name, "schema_version": top["schema_version"]}
 
 
-def _line_of(text: str) -> Callable[[str], int | None]:
-    """A function giving the first line where ``key =`` appears, or None.
+def _line_of(text: str, table: str | None = None) -> Callable[[str], int | None]:
+    """A function giving the first line where ``key =`` appears (after the ``[table]``
+    header when ``table`` is given), or None.
 
     Used for unknown keys (typos, unlikely to repeat); values of keys that every sample has
     are named by their path (``samples[2].l0_mm``) instead.
     """
     lines = text.splitlines()
+    header = re.compile(rf"^\s*\[\s*{re.escape(table)}\s*\]") if table else None
+    start = next((i for i, ln in enumerate(lines) if header.match(ln)), 0) if header else 0
 
     def find(key: str) -> int | None:
         pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
-        return next((i + 1 for i, ln in enumerate(lines) if pattern.match(ln)), None)
+        found = (i + 1 for i, ln in enumerate(lines) if i >= start and pattern.match(ln))
+        return next(found, None)
 
     return find
 

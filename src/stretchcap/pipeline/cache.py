@@ -3,7 +3,7 @@
 Each sample's result is stored as two files in ``OUT/cache/``, named by the key of its
 inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
 
-- ``<key>.json``: the scalars (offsets, largest strain), notes, error, the record layout
+- ``<key>.json``: the scalars (offsets, largest strain, the fit range's onset), notes, error, the record layout
   (:data:`~stretchcap.pipeline.results.RECORD_VERSION`), the stretchcap version, the key
   itself, the column names of each table and the SHA-256 of the ``.npz`` file;
 - ``<key>.npz``: the tables' columns as plain numeric or fixed-width string arrays, read
@@ -37,7 +37,7 @@ CACHE_FORMAT = "stretchcap-cache-1"
 """The ``format`` field of every entry's JSON; an entry with another one is foreign."""
 
 _TABLES = ("frames", "capacitance")
-_SCALARS = ("offset_s", "offset_std_s", "max_strain")
+_SCALARS = ("offset_s", "offset_std_s", "max_strain", "rc_onset_strain")
 
 
 class _Unusable(Exception):

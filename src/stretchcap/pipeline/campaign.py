@@ -14,7 +14,7 @@ design where its ratios were measured, else the first measured one), and writes 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from stretchcap import __version__, laminate, paper
+from stretchcap import __version__, laminate
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
@@ -177,19 +177,26 @@ def _campaign_checks(
     return out
 
 
-def samples_table(campaign: Campaign, samples: Sequence[SampleResult]) -> dict[str, Any]:
+def samples_table(
+    campaign: Campaign, samples: Sequence[SampleResult], auto_fit_range: bool = False
+) -> dict[str, Any]:
     """``results.json``'s ``samples``: every sample of the manifest with its notes, the
-    plausibility checks it failed and why it was excluded (None when it was not)."""
+    plausibility checks it failed and why it was excluded (None when it was not); with the
+    automatic fit range, its ``rc_onset_strain`` (None: never left n σ)."""
     by_id = {r.id: r for r in samples}
     table = {}
     for s in campaign.samples:
         r = by_id[s.id]
-        table[s.id] = {
+        entry: dict[str, Any] = {
             "design": s.design,
             "notes": list(r.notes),
             "suspect": list(r.suspect),
             "excluded": r.error,
         }
+        if auto_fit_range:
+            onset = r.rc_onset_strain
+            entry["rc_onset_strain"] = float(onset) if np.isfinite(onset) else None
+        table[s.id] = entry
     return table
 
 
@@ -233,7 +240,7 @@ def _collect(
         "experiment": str(campaign.root),
         "settings": settings.to_dict(),
         "designs": {n: s.results for n, s in summaries.items()},
-        "samples": samples_table(campaign, samples),
+        "samples": samples_table(campaign, samples, settings.auto_fit_range),
         "manifest_samples": {
             n: sum(1 for s in campaign.samples if s.design == n) for n in campaign.designs
         },
@@ -300,7 +307,7 @@ def analyze(
     scheduler: str | None = None,
     force: bool = False,
     progress: ProgressCallback | bool | None = None,
-    settings: AnalysisSettings | None = None,
+    settings: AnalysisSettings | Mapping[str, Any] | None = None,
     strict: bool = False,
     allow_outside: bool = False,
 ) -> CampaignResult:
@@ -325,7 +332,11 @@ def analyze(
         Called with a :class:`~stretchcap.pipeline.runner.SampleProgress` as each sample is
         processed. A bool is deprecated (kept for one release): ``True`` prints
         ``analyzed <sample>`` on stderr per sample.
-    settings : AnalysisSettings, optional
+    settings : AnalysisSettings or mapping, optional
+        The settings (``docs/manifest.md``, ``[analysis]``): None takes the manifest's
+        ``[analysis]`` table over the defaults; a mapping (``{"fit_range": "auto"}``, the
+        command line's options) goes on top of that table; an :class:`AnalysisSettings` is
+        used as it is, the table ignored. ``results.json``'s ``settings`` holds what applied.
     strict : bool
         Exclude every sample that failed a plausibility check (its ``suspect`` notes), as
         ``--strict`` does; without it such a sample is used and its notes say why it is
@@ -346,17 +357,17 @@ def analyze(
         ``workers`` below 1, a manifest that cannot be read, an output folder that exists
         without ``force``, or nothing usable left (every sample or every design failed).
     """
-    settings = settings or AnalysisSettings()
     report = progress_callback(progress)
     if workers < 1:
         raise StretchcapError(f"workers = {workers}: must be at least 1")
-    if not 0 <= settings.bootstrap <= (most := paper.MAX_BOOTSTRAP_DRAWS):
-        raise StretchcapError(f"bootstrap = {settings.bootstrap}: must be between 0 and {most}")
+    if not isinstance(settings, AnalysisSettings):
+        AnalysisSettings.layered(settings)  # refuse bad options before anything else
     out_path = None if out is None else Path(out)
     run_notes = [] if out_path is None else recover_leftovers(out_path)
     if out_path is not None and out_path.exists() and not force:
         raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
+    settings = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
     cache_dir = None if out_path is None else out_path / "cache"
     with worker_pool(workers if scheduler is None else 1) as pool:  # samples, then figures

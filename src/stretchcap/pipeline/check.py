@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import tomllib
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -64,12 +65,15 @@ class SampleCheck:
 
 @dataclass
 class CampaignCheck:
-    """The pre-flight of a campaign: per sample, the settings, and the campaign's problems
-    (``problems``: what makes ``analyze`` fail as a whole)."""
+    """The pre-flight of a campaign: per sample, the settings that will apply
+    (``settings_set``: the keys the manifest's ``[analysis]`` table sets, the others are
+    defaults), and the campaign's problems (``problems``: what makes ``analyze`` fail as a
+    whole)."""
 
     experiment: Path
     samples: dict[str, SampleCheck]
     settings: dict[str, Any]
+    settings_set: list[str] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
 
     @property
@@ -95,6 +99,7 @@ class CampaignCheck:
                 for sid, s in self.samples.items()
             },
             "settings": self.settings,
+            "settings_set": list(self.settings_set),
             "analyze_only": list(ANALYZE_ONLY),
         }
 
@@ -231,7 +236,7 @@ def _check_sample(
 
 def check_campaign(
     experiment: str | os.PathLike,
-    settings: AnalysisSettings | None = None,
+    settings: AnalysisSettings | Mapping[str, Any] | None = None,
     allow_outside: bool = False,
 ) -> CampaignCheck:
     """Check a campaign before ``analyze``: reads every file but decodes no frame, writes
@@ -241,8 +246,9 @@ def check_campaign(
     ----------
     experiment : path-like
         ``experiment.toml`` or the folder that holds it.
-    settings : AnalysisSettings, optional
-        The settings ``analyze`` would use (its defaults when not given).
+    settings : AnalysisSettings or mapping, optional
+        The settings ``analyze`` would be given (as for :func:`~stretchcap.pipeline.analyze`:
+        None takes the manifest's ``[analysis]`` table over the defaults).
     allow_outside : bool
         As for :func:`~stretchcap.pipeline.analyze`.
 
@@ -257,8 +263,8 @@ def check_campaign(
     StretchcapError
         A manifest that cannot be read (as ``analyze`` raises it).
     """
-    settings = settings or AnalysisSettings()
     campaign, meta = io.read_manifest(experiment, allow_outside=allow_outside)
+    settings = AnalysisSettings.resolve(campaign.analysis, settings)
     raw = tomllib.loads(Path(meta["source"]).read_text(encoding="utf-8"))
     checks = {
         s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i)
@@ -267,7 +273,7 @@ def check_campaign(
     for sid, notes in shared_files(campaign).items():
         checks[sid].notes += notes
         checks[sid].suspect += notes
-    out = CampaignCheck(campaign.root, checks, settings.to_dict())
+    out = CampaignCheck(campaign.root, checks, settings.to_dict(), sorted(campaign.analysis))
     results = campaign.root / "results"
     if results.exists():
         out.problems.append(

@@ -18,7 +18,7 @@ Figure 3); and with the layer-stack model identified on the reference design.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -437,7 +437,7 @@ def _band(
     replacement (each resample refits ν and C0), and the parameters of every kept draw."""
     draws: list[dict[str, Any]] = []
 
-    cap = _capacitance_table(results, settings.fit_range)
+    cap = _capacitance_table(results, settings.fit_bounds)
 
     def statistic(index: np.ndarray) -> np.ndarray | None:
         params = ratios.resample(results, index)
@@ -531,7 +531,7 @@ def _summary_record(
         "capacitance_fit": {
             "intercept_pf": fit.c0 * 1e12,
             "slope_pf": fit.slope * 1e12,
-            "fit_range": list(settings.fit_range),
+            "fit_range": list(settings.fit_bounds),
             "n_points": fit.n_points,
             "at_max_pf": c_ref * 1e12,
             "band_at_max_pf": [
@@ -548,6 +548,19 @@ def _summary_record(
     if len(results) < 2:
         summary["warning"] = "fewer than 2 usable samples: no spread, no bootstrap band"
     return summary
+
+
+def design_fit_range(
+    results: Sequence[SampleResult], settings: AnalysisSettings
+) -> tuple[float, float]:
+    """A design's capacitance fit range: the setting's, or with ``fit_range = "auto"`` from
+    0 to the lowest electrode-resistance onset of its samples (their whole range, to the
+    largest strain, where none has one)."""
+    if not settings.auto_fit_range:
+        return settings.fit_bounds
+    onsets = [r.rc_onset_strain for r in results if np.isfinite(r.rc_onset_strain)]
+    hi = min(onsets) if onsets else max(r.max_strain for r in results)
+    return paper.FIT_RANGE[0], float(hi)
 
 
 def summarize_design(
@@ -578,8 +591,10 @@ def summarize_design(
     StretchcapError
         No ratio measured and no reference, or too few readings for the capacitance fit.
     """
+    auto = settings.auto_fit_range
+    settings = replace(settings, fit_range=design_fit_range(results, settings))
     x, y = _pooled_capacitance(results)
-    fit = linear_capacitance_fit(x, y, settings.fit_range)
+    fit = linear_capacitance_fit(x, y, settings.fit_bounds)
     max_strain = float(np.median([r.max_strain for r in results]))
     strain = _strain_grid(max_strain)
     curves = [
@@ -596,11 +611,14 @@ def summarize_design(
     if ratios.source.is_measured:
         _bootstrap_stderr(poisson, fits, draws)
     grid = np.round(np.arange(settings.grid_step, max_strain + _GRID_TOL, settings.grid_step), 10)
+    record = _summary_record(
+        results, design, fit, max_strain, c_ref, poisson, models, settings, excluded
+    )
+    if auto:
+        record["capacitance_fit"]["fit_range_found"] = list(settings.fit_bounds)
     return DesignSummary(
         name,
-        _summary_record(
-            results, design, fit, max_strain, c_ref, poisson, models, settings, excluded
-        ),
+        record,
         _mean_table(name, results, grid),
         pd.concat(curves + model_curves, ignore_index=True),
         ratios.model_params,

@@ -13,6 +13,7 @@ a design's ratios come from (:class:`RatioSource`), what part a design plays
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from functools import cached_property
@@ -23,6 +24,8 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
+from stretchcap.errors import StretchcapError
+from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -53,9 +56,9 @@ one release. 2: ``poisson.source`` is a
 machine value (:attr:`RatioSource.value`) with its display text in ``poisson.source_text``;
 version 1 held the display text in ``source``."""
 
-RECORD_VERSION = 3
-"""Layout of :class:`SampleResult` (3: the ``cycles`` record; 2: SI columns); a cached
-record of another layout is recomputed."""
+RECORD_VERSION = 4
+"""Layout of :class:`SampleResult` (4: ``rc_onset_strain``; 3: the ``cycles`` record; 2: SI
+columns); a cached record of another layout is recomputed."""
 
 VIEW_DIRECTION = {"width": "w", "thickness": "t"}
 """Camera view → the direction of the ratio it measures (ν_w, ν_t)."""
@@ -191,14 +194,22 @@ class DesignRole(StrEnum):
 class AnalysisSettings:
     """Settings of the analysis. The paper's choices are marked; the rest are ours.
 
-    The defaults come from :mod:`stretchcap.paper`. The two region lengths are in mm, as in
-    ``results.json``'s ``settings`` and the cache key; :attr:`width_roi` and
-    :attr:`thickness_roi` give them in m.
+    The defaults come from :mod:`stretchcap.paper`; a campaign's ``[analysis]`` table and
+    the command line's options set them (:meth:`layered`, ``docs/manifest.md``). Every value
+    is checked as the manifest's are (:func:`stretchcap.io.analysis_table.analysis_value`).
+    The region lengths are in mm, as in ``results.json``'s ``settings`` and the cache key;
+    :attr:`width_roi` and :attr:`thickness_roi` give them in m.
 
     Attributes
     ----------
-    fit_range : (float, float)
-        Strain range of the linear fit of the measured C [-] (the paper: 0–100 %).
+    fit_range : (float, float) or "auto"
+        Strain range of the linear fit of the measured C [-] (the paper: 0–100 %); "auto"
+        fits from 0 to where the electrode-resistance nonlinearity starts
+        (:func:`stretchcap.measurement.rc_nonlinearity_onset`, per sample; a design takes
+        the lowest onset of its samples, its whole range where none has one).
+    nonlinearity_sigma : float
+        n of the automatic fit range: the nonlinearity starts where it leaves n σ of the
+        low-strain scatter (ours: 3).
     constant_nu_strain : float
         Strain whose ν the constant-ν models use [-] (the paper: 5 %).
     min_nu_strain : float
@@ -209,6 +220,9 @@ class AnalysisSettings:
         step).
     width_roi_mm : float
         Length of the region the width is averaged over [mm] (the paper: 40–45 mm).
+    width_roi_centre_mm : float
+        Centre of that region along the sample, from the frame's centre [mm]; positive
+        towards the frame's bottom (length vertical) or right (horizontal) (ours: 0).
     thickness_roi_mm : float
         Length of the tracked region in side views [mm] (ours: 2 mm, a quarter of the
         virtual lab's 8 mm view, so that the material stays in view from frame to frame).
@@ -239,11 +253,13 @@ class AnalysisSettings:
         number (0-based). Single-pull tests ignore it.
     """
 
-    fit_range: tuple[float, float] = paper.FIT_RANGE
+    fit_range: tuple[float, float] | str = paper.FIT_RANGE
+    nonlinearity_sigma: float = paper.NONLINEARITY_SIGMA
     constant_nu_strain: float = paper.CONSTANT_NU_STRAIN
     min_nu_strain: float = paper.MIN_NU_STRAIN
     grid_step: float = paper.GRID_STEP
     width_roi_mm: float = paper.WIDTH_ROI * 1e3
+    width_roi_centre_mm: float = paper.WIDTH_ROI_CENTRE * 1e3
     thickness_roi_mm: float = paper.THICKNESS_ROI * 1e3
     transition_threshold: float = paper.TRANSITION_THRESHOLD
     transition_factor: float = paper.TRANSITION_FACTOR
@@ -254,6 +270,51 @@ class AnalysisSettings:
     rc_correction: bool = True
     lcr_frequency_hz: float = paper.LCR_FREQUENCY
     cycle: int | str = paper.CYCLE_FIT_DEFAULT
+
+    def __post_init__(self) -> None:
+        for key in ANALYSIS_KEYS:  # checked as the manifest's values, normalised in place
+            object.__setattr__(self, key, analysis_value(key, getattr(self, key)))
+
+    @classmethod
+    def layered(cls, *layers: Mapping[str, Any] | None) -> AnalysisSettings:
+        """The defaults with each layer's values on top, in order (the manifest's
+        ``[analysis]`` table, then the command line's options); None values are not set.
+
+        Raises
+        ------
+        StretchcapError
+            An unknown key (with the known ones) or a bad value (``key = value: why``).
+        """
+        values: dict[str, Any] = {}
+        for layer in layers:
+            for key, value in (layer or {}).items():
+                if value is not None:
+                    values[key] = analysis_value(key, value)
+        return cls(**values)
+
+    @classmethod
+    def resolve(
+        cls, table: Mapping[str, Any], given: AnalysisSettings | Mapping[str, Any] | None = None
+    ) -> AnalysisSettings:
+        """The settings that apply to a campaign whose ``[analysis]`` table is ``table``:
+        ``given`` as it is when it is an :class:`AnalysisSettings`; else the defaults, the
+        table on top, and ``given`` (a mapping: the command line's options) on top of that."""
+        if isinstance(given, AnalysisSettings):
+            return given
+        return cls.layered(table, given)
+
+    @property
+    def auto_fit_range(self) -> bool:
+        """The fit range is detected per design (``fit_range = "auto"``)."""
+        return self.fit_range == "auto"
+
+    @property
+    def fit_bounds(self) -> tuple[float, float]:
+        """:attr:`fit_range` as (low, high); with ``"auto"`` the range is found per design
+        (:func:`stretchcap.pipeline.design.design_fit_range`), which this refuses."""
+        if isinstance(self.fit_range, str):
+            raise StretchcapError('fit_range "auto": found per design, not a setting\'s bounds')
+        return self.fit_range
 
     @property
     def width_roi(self) -> float:
@@ -295,6 +356,10 @@ class SampleResult:
         Clock offset of the LCR log against the tensile log and its uncertainty [s].
     max_strain : float
         Largest strain of the corrected capacitance record [-].
+    rc_onset_strain : float
+        With ``fit_range = "auto"``: where the electrode-resistance nonlinearity starts
+        (:func:`stretchcap.measurement.rc_nonlinearity_onset`) [-]; NaN where it never
+        leaves n σ, or without the automatic fit range.
     notes : list of str
         What the reading and gauging noted (assumed units, frames left out, ...).
     suspect : list of str
@@ -318,6 +383,7 @@ class SampleResult:
     offset_s: float = float("nan")
     offset_std_s: float = float("nan")
     max_strain: float = float("nan")
+    rc_onset_strain: float = float("nan")
     notes: list[str] = field(default_factory=list)
     suspect: list[str] = field(default_factory=list)
     cycles: dict[str, Any] | None = None

@@ -208,7 +208,32 @@ def _corrected_capacitance(
         }
     )
     result.max_strain = float(np.max(strain[keep]))
+    if settings.auto_fit_range:
+        _rc_onset(strain[keep], cp[keep], c_series[keep], settings, result)
     return windows
+
+
+def _rc_onset(
+    strain: np.ndarray,
+    cp: np.ndarray,
+    c_series: np.ndarray,
+    settings: AnalysisSettings,
+    result: SampleResult,
+) -> None:
+    """Where the electrode resistance starts to bend the reading (``fit_range = "auto"``)."""
+    if np.array_equal(cp, c_series, equal_nan=True):
+        result.notes.append(
+            "fit range auto: no RC correction for this log, so no electrode-resistance onset "
+            "can be seen; its whole range is taken as linear"
+        )
+        return
+    try:
+        found = measurement.rc_nonlinearity_onset(
+            strain, cp, c_series, n_sigma=settings.nonlinearity_sigma
+        )
+    except StretchcapError as exc:
+        raise StretchcapError(f"fit range auto: {exc}") from None
+    result.rc_onset_strain = found.onset_strain
 
 
 # ---------------------------------------------------------------------------------------------
@@ -337,6 +362,7 @@ def _gauge(
         roi_mm=roi,
         workers=1,
         stretches=(1.0 + strain).tolist() if sample.view == "thickness" else None,
+        roi_centre_mm=settings.width_roi_centre_mm if sample.view == "width" else 0.0,
     )
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
