@@ -183,3 +183,63 @@ lcr = "l.csv"
         parse_manifest(
             base + 'frames = "f"\nframe_times = "f.csv"\n', root=tmp_path, check_files=False
         )
+
+
+# ---------------------------------------------------------------------------------------------
+# [analysis]: the settings a lab can set (stretchcap.io.analysis_table)
+
+ANALYSIS = """
+[analysis]
+fit_range = "auto"
+nonlinearity_sigma = 4
+width_roi_mm = 30.0
+width_roi_centre_mm = -5
+bootstrap = 50
+cycle = 1
+"""
+
+
+def test_analysis_table_read_as_plain_values(tmp_path):
+    campaign, _ = read_manifest(_campaign(tmp_path, MANIFEST + ANALYSIS))
+    assert campaign.analysis == {
+        "fit_range": "auto",
+        "nonlinearity_sigma": 4.0,
+        "width_roi_mm": 30.0,
+        "width_roi_centre_mm": -5.0,
+        "bootstrap": 50,
+        "cycle": 1,
+    }
+    campaign, _ = read_manifest(_campaign(tmp_path, MANIFEST))
+    assert campaign.analysis == {}  # no table: nothing set, the defaults apply later
+    text = MANIFEST + '\n[analysis]\nfit_range = [0.0, 0.8]\n'
+    assert read_manifest(_campaign(tmp_path, text))[0].analysis == {"fit_range": (0.0, 0.8)}
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        ("bootstrap = 50", "boostrap = 50", r"unknown key\(s\) analysis\.boostrap \(allowed: "
+         r"fit_range, nonlinearity_sigma, constant_nu_strain, "),
+        ('fit_range = "auto"', "fit_range = [0.5, 0.2]",
+         r"analysis\.fit_range = \[0\.5, 0\.2\]: need 0 <= low < high"),
+        ('fit_range = "auto"', 'fit_range = "0:1"', r'analysis\.fit_range = "0:1": expected'),
+        ("bootstrap = 50", "bootstrap = -3", r"analysis\.bootstrap = -3: must be between 0"),
+        ("width_roi_mm = 30.0", 'width_roi_mm = "30"',
+         r'analysis\.width_roi_mm = "30": expected a number'),
+        ("cycle = 1", 'cycle = "last"', r'analysis\.cycle = "last": expected "settled" or'),
+    ],
+)  # fmt: skip
+def test_analysis_table_errors_name_file_line_key_and_value(tmp_path, old, new, match):
+    text = MANIFEST + ANALYSIS.replace(old, new)
+    with pytest.raises(InputFileError, match=match) as exc:
+        read_manifest(_campaign(tmp_path, text))
+    assert exc.value.path.endswith("experiment.toml")
+    assert exc.value.line == text.splitlines().index(new) + 1
+
+
+def test_analysis_key_line_is_found_in_its_table(tmp_path):
+    # a sample key of the same name earlier in the file does not take the line
+    text = MANIFEST + "\n[analysis]\nseed = -1\n"
+    with pytest.raises(InputFileError, match="analysis.seed = -1") as exc:
+        read_manifest(_campaign(tmp_path, text.replace("clock_offset_s = 12.5", "seed = 1")))
+    assert exc.value.line == len(text.splitlines())

@@ -11,6 +11,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.measurement import (
     detect_sag,
     linear_capacitance_fit,
+    rc_nonlinearity_onset,
     series_capacitance,
     series_capacitance_from_rp,
     subtract_tabs,
@@ -102,3 +103,59 @@ def test_linear_fit_errors(kwargs, match):
     strain, c, _ = _ramp(3)
     with pytest.raises(StretchcapError, match=match):
         linear_capacitance_fit(strain, c, **kwargs)
+
+
+# ---------------------------------------------------------------------------------------------
+# where the electrode resistance starts to bend the reading (fit_range = "auto")
+
+
+def _cp_d(resistance_per_unit: float, tan_delta: float = 0.002, seed: int = 0):
+    """A Cp-D log of a curved C_s(ε) (C ∝ λ^1.06, the geometry's own curvature) behind an
+    electrode resistance R(ε) = R0 exp(3.5 ε) (the series circuit: D = tan δ + ωRC_s,
+    Cp = C_s/(1 + D²), Keysight handbook [1] of stretchcap.measurement), with 0.03 pF noise."""
+    rng = np.random.default_rng(seed)
+    strain = np.linspace(0.0, 1.5, 3001)
+    cs = 60e-12 * (1.0 + strain) ** 1.06
+    d = tan_delta + 2 * np.pi * 400.0 * resistance_per_unit * np.exp(3.5 * strain) * cs
+    noise = 0.03e-12
+    cp = cs / (1.0 + d**2) + rng.normal(0.0, noise, strain.size)
+    return strain, cp, series_capacitance(cp, d), cs, d, noise
+
+
+def test_rc_onset_where_the_known_resistance_reaches_n_sigma():
+    strain, cp, corrected, cs, d, noise = _cp_d(2e3)
+    found = rc_nonlinearity_onset(strain, cp, corrected, n_sigma=3.0)
+    assert found.scatter == pytest.approx(noise, rel=0.1)  # the noise put in, ± 10 %
+    effect = cs * d**2 / (1.0 + d**2)  # C_s − C_p of the known resistance, noise-free
+    low = strain <= 0.2
+    line = np.polyval(np.polyfit(strain[low], effect[low], 1), strain)
+    expected = strain[np.argmax(effect - line > 3.0 * found.scatter)]
+    # C_s − C_p = Cp D² carries the meter's noise times D² only, so the run of five readings
+    # starts where the known resistance's residual crosses n σ, to within a few readings
+    assert 0.9 < expected < 1.2
+    assert found.onset_strain == pytest.approx(expected, abs=0.01)
+    higher = rc_nonlinearity_onset(strain, cp, corrected, n_sigma=6.0)
+    assert higher.onset_strain > found.onset_strain  # n stated, and it counts
+
+
+@pytest.mark.parametrize("tan_delta", [0.002, 0.05])
+def test_rc_onset_none_without_resistance_or_correction(tan_delta):
+    # zero resistance: a constant loss only scales C, the geometry's curvature cancels
+    strain, cp, corrected, *_ = _cp_d(0.0, tan_delta=tan_delta)
+    assert np.isnan(rc_nonlinearity_onset(strain, cp, corrected).onset_strain)
+    # a large resistance but no D to correct with: nothing to see
+    strain, cp, _, *_ = _cp_d(2e3, tan_delta=tan_delta)
+    assert np.isnan(rc_nonlinearity_onset(strain, cp, cp).onset_strain)
+
+
+def test_rc_onset_order_free_and_refusals():
+    strain, cp, corrected, *_ = _cp_d(2e3)
+    order = np.random.default_rng(1).permutation(strain.size)
+    shuffled = rc_nonlinearity_onset(strain[order], cp[order], corrected[order])
+    assert shuffled.onset_strain == rc_nonlinearity_onset(strain, cp, corrected).onset_strain
+    with pytest.raises(StretchcapError, match="lengths"):
+        rc_nonlinearity_onset(strain, cp[:-1], corrected)
+    with pytest.raises(StretchcapError, match="n_sigma"):
+        rc_nonlinearity_onset(strain, cp, corrected, n_sigma=0)
+    with pytest.raises(StretchcapError, match="need at least 3"):
+        rc_nonlinearity_onset(strain + 0.5, cp, corrected)

@@ -31,7 +31,8 @@ AUTO = "auto"
 
 @dataclass(frozen=True)
 class Setting:
-    """One key of ``[analysis]``: its default (None: not set), unit and meaning."""
+    """One key of ``[analysis]``: its default (None: not set), unit (as written: ``[mm]``,
+    ``strain [-]``) and meaning."""
 
     default: Any
     unit: str
@@ -43,44 +44,46 @@ ANALYSIS_KEYS: Mapping[str, Setting] = {
         list(paper.FIT_RANGE),
         "strain [-]",
         '[low, high] of the linear fit of C (paper: 0–100 %), or "auto": up to where the '
-        "electrode-resistance nonlinearity leaves nonlinearity_sigma σ of the low-strain scatter",
+        "electrode-resistance nonlinearity starts (docs/manifest.md)",
     ),
-    "nonlinearity_sigma": Setting(paper.NONLINEARITY_SIGMA, "-", 'n of fit_range = "auto" (ours)'),
+    "nonlinearity_sigma": Setting(
+        paper.NONLINEARITY_SIGMA, "[-]", 'n of fit_range = "auto" (ours)'
+    ),
     "constant_nu_strain": Setting(
         paper.CONSTANT_NU_STRAIN, "strain [-]", "strain whose ν the constant-ν models take (paper)"
     ),
     "min_nu_strain": Setting(paper.MIN_NU_STRAIN, "strain [-]", "frames below give no ν (ours)"),
     "grid_step": Setting(paper.GRID_STEP, "strain [-]", "step of the sample means' grid (ours)"),
     "width_roi_mm": Setting(
-        paper.WIDTH_ROI * 1e3, "mm", "length of the width gauge's measuring window (paper: 40–45)"
+        paper.WIDTH_ROI * 1e3, "[mm]", "length of the width gauge's measuring window (paper: 40–45)"
     ),
     "width_roi_centre_mm": Setting(
         paper.WIDTH_ROI_CENTRE * 1e3,
-        "mm",
+        "[mm]",
         "its centre along the sample from the frame's centre, + towards the frame's bottom "
         "(vertical axis) or right (horizontal) (ours)",
     ),
     "thickness_roi_mm": Setting(
-        paper.THICKNESS_ROI * 1e3, "mm", "length of the tracked region in side views (ours)"
+        paper.THICKNESS_ROI * 1e3, "[mm]", "length of the tracked region in side views (ours)"
     ),
     "transition_threshold": Setting(
-        paper.TRANSITION_THRESHOLD, "-", "transition share above which it is corrected (paper)"
+        paper.TRANSITION_THRESHOLD, "[-]", "transition share above which it is corrected (paper)"
     ),
     "transition_factor": Setting(
-        paper.TRANSITION_FACTOR, "-", "transition strain over gauge strain (paper)"
+        paper.TRANSITION_FACTOR, "[-]", "transition strain over gauge strain (paper)"
     ),
     "incompressible_sum": Setting(
-        None, "-", "K = ν_w + ν_t of empirical-incompressible; unset: measured, else 0.94"
+        None, "[-]", "K = ν_w + ν_t of empirical-incompressible; unset: measured, else 0.94"
     ),
     "rest_strain": Setting(paper.REST_STRAIN, "strain [-]", 'readings below are "at rest" (ours)'),
     "bootstrap": Setting(paper.BOOTSTRAP_DRAWS, "draws", "bootstrap resamples of the bands (ours)"),
-    "seed": Setting(paper.SEED, "-", "seed of the bootstrap (ours)"),
-    "rc_correction": Setting(True, "-", "series-RC correction of Cp from D or Rp (ours)"),
+    "seed": Setting(paper.SEED, "[-]", "seed of the bootstrap (ours)"),
+    "rc_correction": Setting(True, "[-]", "series-RC correction of Cp from D or Rp (ours)"),
     "lcr_frequency_hz": Setting(
-        paper.LCR_FREQUENCY, "Hz", "excitation frequency, for the Rp form of the correction"
+        paper.LCR_FREQUENCY, "[Hz]", "excitation frequency, for the Rp form of the correction"
     ),
     "cycle": Setting(
-        paper.CYCLE_FIT_DEFAULT, "-", 'cyclic tests: "settled" or the cycle number (0 = first)'
+        paper.CYCLE_FIT_DEFAULT, "[-]", 'cyclic tests: "settled" or the cycle number (0 = first)'
     ),
 }
 """Key → :class:`Setting`, in the order ``docs/manifest.md`` and ``init`` list them."""

@@ -14,7 +14,9 @@ manifest) into an experiment, the prediction's ``stack`` path re-rooted at the e
 
 A value may carry a comment: pass :class:`Entry` (``Entry(15.0, "default (ours)")``) instead of
 the bare value. A key whose value is None is written as a commented-out line (``# key = ?``)
-with its comment, for an optional setting the user may fill in.
+with its comment, for an optional setting the user may fill in; an :class:`Entry` with
+``commented=True`` is written commented out with its value (``# bootstrap = 200``), a default
+shown but not set.
 """
 
 from __future__ import annotations
@@ -46,18 +48,23 @@ TODO = "TODO confirm"
 
 @dataclass(frozen=True)
 class Entry:
-    """A manifest value with its trailing comment (None: the key is written commented out)."""
+    """A manifest value with its trailing comment (None: the key is written commented out;
+    ``commented``: written commented out with its value, a default shown but not set)."""
 
     value: Any
     comment: str = ""
+    commented: bool = False
 
 
-def _table(fields: Mapping[str, Any], tomlkit: Any) -> Any:
+def _table(fields: Mapping[str, Any], tomlkit: Any, intro: str = "") -> Any:
     table = tomlkit.table()
+    if intro:
+        table.add(tomlkit.comment(intro))
     for key, raw in fields.items():
         entry = raw if isinstance(raw, Entry) else Entry(raw)
-        if entry.value is None:
-            text = f"{key} = ?" + (f"  # {entry.comment}" if entry.comment else "")
+        if entry.value is None or entry.commented:
+            shown = "?" if entry.value is None else tomlkit.item(entry.value).as_string()
+            text = f"{key} = {shown}" + (f"  # {entry.comment}" if entry.comment else "")
             table.add(tomlkit.comment(text))
             continue
         item = tomlkit.item(entry.value)
@@ -80,6 +87,7 @@ def new_manifest(
     camera: Mapping[str, Any] | None = None,
     header: Sequence[str] = (),
     footer: Sequence[str] = (),
+    analysis: Mapping[str, Any] | None = None,
 ) -> str:
     """The text of a new manifest (schema of ``docs/manifest.md``).
 
@@ -95,6 +103,9 @@ def new_manifest(
         The ``[camera]`` table (``px_per_mm``); an :class:`Entry` of None comments it out.
     header, footer : sequence of str
         Comment lines written at the top and at the end (without ``#``).
+    analysis : mapping, optional
+        The ``[analysis]`` table (:mod:`stretchcap.io.analysis_table`), values bare or
+        :class:`Entry` (``commented=True`` shows a default without setting it).
 
     Returns
     -------
@@ -111,6 +122,9 @@ def new_manifest(
     doc.add("name", name)
     if camera:
         doc.add("camera", _table(camera, tomlkit))
+    if analysis:
+        intro = "every default, commented out: uncomment a key to set it (analyze's options override it)"
+        doc.add("analysis", _table(analysis, tomlkit, intro))
     design_tables = tomlkit.table(is_super_table=True)
     for key, fields in designs.items():
         design_tables.add(key, _table(fields, tomlkit))

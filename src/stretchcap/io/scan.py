@@ -396,7 +396,26 @@ def draft_manifest(
         f"Values marked '{TODO}' are guesses or placeholders: check each one.",
         "Keys and defaults: docs/manifest.md. Then run `stretchcap check` on this folder.",
     ]
-    return new_manifest(scan.root.name, design_fields, samples, header=header, footer=_footer(scan))
+    return new_manifest(
+        scan.root.name,
+        design_fields,
+        samples,
+        header=header,
+        footer=_footer(scan),
+        analysis=default_analysis(),
+    )
+
+
+def default_analysis() -> dict[str, Any]:
+    """The ``[analysis]`` table ``init`` writes: every key commented out with its default,
+    unit and meaning (uncomment one to set it; ``analyze``'s options override it)."""
+    from stretchcap.io.analysis_table import ANALYSIS_KEYS
+    from stretchcap.io.manifest_writer import Entry
+
+    return {
+        key: Entry(s.default, f"{s.unit}; {s.help}", commented=True)
+        for key, s in ANALYSIS_KEYS.items()
+    }
 
 
 def _footer(scan: LabScan) -> list[str]:
