@@ -76,3 +76,89 @@ def test_summed_moments_fit_equals_pooled_fit_with_repeats():
     ref = fit_polynomial(x, y, 1)
     np.testing.assert_allclose(fit.covariance, ref.covariance, rtol=1e-8)
     assert (fit.n, fit.dof) == (ref.n, ref.dof)
+
+
+# ---------------------------------------------------------------------------------------------
+# fit_range = "auto": the design's fit range ends where the electrode resistance bends C
+
+
+def _virtual_lab(root, sheet_resistance):
+    """A virtual campaign (2 standard samples) whose electrodes have the given sheet
+    resistance [Ω/sq] (the virtual lab's own is 220, ours); the truth keeps each reading's
+    series resistance."""
+    from types import MappingProxyType
+
+    from stretchcap.virtual_lab import physics, simulate_campaign
+
+    with pytest.MonkeyPatch.context() as mp:
+        electrode = {**physics.ELECTRODE, "sheet_resistance": sheet_resistance}
+        mp.setattr(physics, "ELECTRODE", MappingProxyType(electrode))
+        return simulate_campaign(root, designs=["standard"], samples=2, frame_scale=0.5, workers=1)
+
+
+def _true_onset(lab, sample_id, scatter, n_sigma):
+    """The strain where the RC effect of the virtual lab's known resistance (Eq S2 of
+    stretchcap.virtual_lab.physics: D = tan δ + ωR_sC_s, C_p = C_s/(1 + D²)) leaves
+    ``n_sigma`` × ``scatter`` of its line over the low strains; None where it never does."""
+    import json
+
+    import pandas as pd
+
+    from stretchcap import paper
+    from stretchcap.virtual_lab.physics import ELECTRODE
+
+    truth = json.loads((lab / "truth" / "campaign.json").read_text(encoding="utf-8"))
+    rows = pd.read_csv(lab / "truth" / f"{sample_id}.csv")
+    rows = rows[(rows["kind"] == "lcr") & np.isfinite(rows["nominal_strain"])]
+    rows = rows.iloc[: int(np.argmax(rows["nominal_strain"].to_numpy())) + 1]  # loading
+    strain = rows["nominal_strain"].to_numpy()
+    cs = (rows["capacitance_pf"].to_numpy() + truth["samples"][sample_id]["tab_capacitance_pf"])
+    cs = cs * 1e-12
+    omega = 2 * np.pi * ELECTRODE["frequency"]
+    d = ELECTRODE["tan_delta"] + omega * rows["series_resistance_ohm"].to_numpy() * cs
+    effect = cs * d**2 / (1.0 + d**2)
+    low = strain <= paper.NONLINEARITY_LOW_STRAIN
+    residual = effect - np.polyval(np.polyfit(strain[low], effect[low], 1), strain)
+    order = np.argsort(strain)
+    beyond = strain[order][residual[order] > n_sigma * scatter]
+    return float(beyond[0]) if beyond.size else None
+
+
+@pytest.mark.parametrize("n_sigma", [3.0, 8.0])
+def test_auto_fit_range_ends_where_the_known_resistance_reaches_n_sigma(tmp_path, n_sigma):
+    from stretchcap.measurement import rc_nonlinearity_onset
+    from stretchcap.pipeline import analyze
+
+    lab = _virtual_lab(tmp_path / "lab", 2200.0)  # 10 × the virtual lab's own electrodes
+    result = analyze(lab, settings={"fit_range": "auto", "nonlinearity_sigma": n_sigma})
+    onsets = []
+    for r in result.samples:
+        cap = r.capacitance  # the readings the pipeline fed the detector (tabs subtracted:
+        found = rc_nonlinearity_onset(  # a constant the low-strain line absorbs)
+            cap["strain"], cap["c_raw_f"], cap["c_active_f"], n_sigma=n_sigma
+        )
+        assert found.onset_strain == r.rc_onset_strain
+        expected = _true_onset(lab, r.id, found.scatter, n_sigma)
+        # measured strain (synced clocks, L0 from the manifest) against the true one: a
+        # sync error of ≈ 0.03 s at ≈ 0.09 /s moves the strain by ≈ 0.3 %; 1 % allowed
+        assert expected is not None and 0.3 < expected < 1.4
+        assert r.rc_onset_strain == pytest.approx(expected, abs=0.01)
+        assert result.results["samples"][r.id]["rc_onset_strain"] == r.rc_onset_strain
+        onsets.append(r.rc_onset_strain)
+    fit = result.results["designs"]["standard"]["capacitance_fit"]
+    assert fit["fit_range_found"] == fit["fit_range"] == [0.0, min(onsets)]
+    assert result.results["settings"]["fit_range"] == "auto"
+    assert result.results["settings"]["nonlinearity_sigma"] == n_sigma
+
+
+def test_auto_fit_range_is_the_whole_range_without_electrode_resistance(tmp_path):
+    from stretchcap.pipeline import analyze
+
+    lab = _virtual_lab(tmp_path / "lab", 0.0)
+    result = analyze(lab, settings={"fit_range": "auto"})
+    assert all(np.isnan(r.rc_onset_strain) for r in result.samples)
+    assert all(result.results["samples"][r.id]["rc_onset_strain"] is None for r in result.samples)
+    fit = result.results["designs"]["standard"]["capacitance_fit"]
+    assert fit["fit_range_found"] == [0.0, max(r.max_strain for r in result.samples)]
+    # every reading from 0 strain up (a few at rest read slightly below 0)
+    assert fit["n_points"] == sum(int((r.capacitance["strain"] >= 0).sum()) for r in result.samples)
