@@ -422,3 +422,27 @@ def test_imada_frames():
     # below frames 1–20 (measured 73.8 vs 79.4 px, 7.0 %)
     assert np.median(widths[-20:]) < 0.95 * np.median(widths[:20])
     assert results[143].flags != ()  # frame 144: the fracture
+
+
+def test_cli_measure_roi_centre_moves_the_window(tmp_path, capsys):
+    """``measure --roi-centre-mm``: the window's centre along the sample, from the frame's
+    centre (+ towards the bottom). A strip 8 mm wide in the frame's upper half and 10 mm in
+    its lower half, at 10 px/mm: a 10 mm window centred 10 mm below (above) the centre
+    gauges 10 (8) mm; the default straddles both."""
+    image = np.full((400, 200), 220.0)
+    image[:200, 60:140] = 30.0  # 80 px
+    image[200:, 50:150] = 30.0  # 100 px
+    path = tmp_path / "steps.png"
+    cv2.imwrite(str(path), gaussian_filter1d(image, 1.5, axis=1).astype(np.uint8))
+    widths = {}
+    for centre in ("10", "-10", "0"):
+        argv = ["measure", "width", str(path), "--px-per-mm", "10", "--roi-mm", "10",
+                "--roi-centre-mm", centre, "--workers", "1"]  # fmt: skip
+        assert main(argv) == 0
+        widths[centre] = float(capsys.readouterr().out.splitlines()[1].split(",")[1])
+    assert widths["10"] == pytest.approx(10.0, abs=0.02)
+    assert widths["-10"] == pytest.approx(8.0, abs=0.02)
+    assert 8.5 < widths["0"] < 9.5
+    argv = ["measure", "thickness", str(path), "--px-per-mm", "10", "--roi-centre-mm", "1"]
+    assert main(argv) == 2
+    assert "--roi-centre-mm 1.0: a finite number, for measure width only" in capsys.readouterr().err

@@ -110,6 +110,33 @@ def test_init_marks_guesses_shows_defaults_and_lists_unrecognised(campaign, tmp_
     parse_manifest(text, root=bare)  # the draft loads as it is
 
 
+def test_init_shows_every_analysis_default_commented_out(campaign, tmp_path, capsys):
+    from stretchcap.io.analysis_table import ANALYSIS_KEYS
+    from stretchcap.pipeline import AnalysisSettings
+
+    bare = _bare(campaign, tmp_path / "lab")
+    assert main(["init", str(bare)]) == 0
+    text = (bare / "experiment.toml").read_text(encoding="utf-8")
+    lines = text.splitlines()
+    assert "[analysis]" in lines
+    defaults = AnalysisSettings().to_dict()
+    for key in ANALYSIS_KEYS:  # each key shown with its default, not set
+        line = next(ln for ln in lines if ln.startswith(f"# {key} = "))
+        shown = line.split(" = ", 1)[1].split("  # ", 1)[0]
+        if defaults[key] is None:
+            assert shown == "?", line
+        else:
+            value = tomllib.loads(f"v = {shown}")["v"]
+            expected = list(defaults[key]) if isinstance(defaults[key], tuple) else defaults[key]
+            assert value == expected, line
+    drafted, _ = read_manifest(bare)
+    assert drafted.analysis == {}  # nothing set: the defaults apply
+    # uncommenting a line sets it
+    edited = text.replace("# bootstrap = 200", "bootstrap = 50", 1)
+    (bare / "experiment.toml").write_text(edited, encoding="utf-8")
+    assert read_manifest(bare)[0].analysis == {"bootstrap": 50}
+
+
 def test_init_never_overwrites_without_force(campaign, tmp_path, capsys):
     bare = _bare(campaign, tmp_path / "lab")
     (bare / "experiment.toml").write_text("# mine\n", encoding="utf-8")

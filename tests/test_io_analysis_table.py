@@ -51,7 +51,7 @@ def test_values_normalised(key, value, expected):
         ("fit_range", "full", r'fit_range = "full": expected \[low, high\]'),
         ("fit_range", [0, 1, 2], r"expected \[low, high\]"),
         ("constant_nu_strain", 0, "constant_nu_strain = 0: must be > 0"),
-        ("width_roi_mm", "40", "width_roi_mm = \"40\": expected a number"),
+        ("width_roi_mm", "40", 'width_roi_mm = "40": expected a number'),
         ("width_roi_centre_mm", float("inf"), "must be finite"),
         ("bootstrap", 2.5, "bootstrap = 2.5: expected an integer"),
         ("bootstrap", -1, "must be between 0 and 100000"),

@@ -211,7 +211,7 @@ def test_analysis_table_read_as_plain_values(tmp_path):
     }
     campaign, _ = read_manifest(_campaign(tmp_path, MANIFEST))
     assert campaign.analysis == {}  # no table: nothing set, the defaults apply later
-    text = MANIFEST + '\n[analysis]\nfit_range = [0.0, 0.8]\n'
+    text = MANIFEST + "\n[analysis]\nfit_range = [0.0, 0.8]\n"
     assert read_manifest(_campaign(tmp_path, text))[0].analysis == {"fit_range": (0.0, 0.8)}
 
 

@@ -112,7 +112,7 @@ def _true_onset(lab, sample_id, scatter, n_sigma):
     rows = rows[(rows["kind"] == "lcr") & np.isfinite(rows["nominal_strain"])]
     rows = rows.iloc[: int(np.argmax(rows["nominal_strain"].to_numpy())) + 1]  # loading
     strain = rows["nominal_strain"].to_numpy()
-    cs = (rows["capacitance_pf"].to_numpy() + truth["samples"][sample_id]["tab_capacitance_pf"])
+    cs = rows["capacitance_pf"].to_numpy() + truth["samples"][sample_id]["tab_capacitance_pf"]
     cs = cs * 1e-12
     omega = 2 * np.pi * ELECTRODE["frequency"]
     d = ELECTRODE["tan_delta"] + omega * rows["series_resistance_ohm"].to_numpy() * cs

@@ -54,3 +54,21 @@ def test_sample_arrays_are_si_and_finite_nu_only():
     assert r.ok
     np.testing.assert_array_equal(r.arrays["capacitance"], [[0.0, 0.5], [4e-11, 5e-11]])
     np.testing.assert_array_equal(r.arrays["nu_hencky"], [[0.5], [0.3]])
+
+
+def test_settings_layered_checked_and_resolved():
+    table = {"bootstrap": 5, "fit_range": [0, 0.5]}
+    got = AnalysisSettings.layered(table, {"bootstrap": 7, "seed": None})
+    assert (got.bootstrap, got.fit_range, got.seed) == (7, (0.0, 0.5), paper.SEED)
+    assert AnalysisSettings.resolve(table) == AnalysisSettings(bootstrap=5, fit_range=(0, 0.5))
+    given = AnalysisSettings(cycle=1)
+    assert AnalysisSettings.resolve(table, given) is given  # used as it is, the table ignored
+    with pytest.raises(ValueError, match="width_roi_mm = -1.0: must be > 0"):
+        AnalysisSettings(width_roi_mm=-1.0)
+    with pytest.raises(ValueError, match="unknown setting 'boot'"):
+        AnalysisSettings.layered({"boot": 1})
+    auto = AnalysisSettings(fit_range="auto")
+    assert auto.auto_fit_range and not AnalysisSettings().auto_fit_range
+    with pytest.raises(ValueError, match="found per design"):
+        auto.fit_bounds
+    assert AnalysisSettings().fit_bounds == paper.FIT_RANGE

@@ -55,6 +55,8 @@ def _print(report: dict[str, Any]) -> None:
 def _setting(key: str, value: Any) -> str:
     if isinstance(value, list | tuple):
         value = "[" + ", ".join(f"{v:g}" for v in value) + "]"
+    elif isinstance(value, float):
+        value = f"{value:g}"
     return f"{key} = {value}"
 
 

@@ -1,0 +1,101 @@
+"""``analyze``'s settings options (stretchcap.cli._settings) over the manifest's [analysis]
+table, over the defaults: what applied is written into results.json, and enters the cache
+key; ``check`` shows the settings that will apply."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+
+from stretchcap.cli import main
+from stretchcap.virtual_lab import simulate_campaign
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    root = tmp_path_factory.mktemp("settings") / "lab"
+    return simulate_campaign(root, designs=["standard"], samples=2, frame_scale=0.5, workers=1)
+
+
+def _with_analysis(lab, tmp_path, table):
+    """A copy of the campaign whose manifest ends with ``[analysis]`` ``table``."""
+    copy = tmp_path / "lab"
+    shutil.copytree(lab, copy)
+    manifest = copy / "experiment.toml"
+    manifest.write_text(manifest.read_text() + "\n[analysis]\n" + table, encoding="utf-8")
+    return copy
+
+
+def _results(out):
+    return json.loads((out / "results.json").read_text(encoding="utf-8"))
+
+
+def test_options_over_manifest_over_defaults_into_results(lab, tmp_path, capsys):
+    campaign = _with_analysis(lab, tmp_path, "bootstrap = 20\nconstant_nu_strain = 0.1\n")
+    out = tmp_path / "out"
+    argv = ["analyze", str(campaign), "--out", str(out), "--bootstrap", "10",
+            "--fit-range", "0:0.8", "--roi-mm", "30", "--roi-centre-mm", "2", "--seed", "3",
+            "--lcr-frequency-hz", "1000", "--nonlinearity-sigma", "4", "--cycle", "0"]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    settings = _results(out)["settings"]
+    assert settings["bootstrap"] == 10  # the command line over the manifest's 20
+    assert settings["constant_nu_strain"] == 0.1  # the manifest over the default 0.05
+    assert settings["min_nu_strain"] == 0.025  # the default
+    assert settings["fit_range"] == [0.0, 0.8]
+    assert (settings["width_roi_mm"], settings["width_roi_centre_mm"]) == (30.0, 2.0)
+    assert (settings["seed"], settings["lcr_frequency_hz"]) == (3, 1000.0)
+    assert (settings["nonlinearity_sigma"], settings["cycle"]) == (4.0, 0)
+    design = _results(out)["designs"]["standard"]
+    assert design["capacitance_fit"]["fit_range"] == [0.0, 0.8]
+    assert "fit_range_found" not in design["capacitance_fit"]  # only with auto
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("--bootstrap", "-1", "--bootstrap -1: must be between 0 and 100000"),
+        ("--fit-range", "1:0.5", "--fit-range 1:0.5: need 0 <= low < high"),
+        ("--fit-range", "all", "--fit-range 'all': expected LO:HI (strain, e.g. 0:1) or auto"),
+        ("--roi-mm", "0", "--roi-mm 0.0: must be > 0"),
+        ("--cycle", "last", '--cycle last: expected "settled" or a cycle number'),
+    ],
+)
+def test_bad_option_values_refused_by_name(lab, tmp_path, capsys, option, value, message):
+    assert main(["analyze", str(lab), "--out", str(tmp_path / "o"), option, value]) == 2
+    err = capsys.readouterr().err
+    assert f"stretchcap: error: {message}" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()  # refused before anything was written
+
+
+def test_manifest_setting_changes_the_cache_key(lab, tmp_path, capsys):
+    campaign = _with_analysis(lab, tmp_path, "")
+    out = tmp_path / "out"
+    assert main(["analyze", str(campaign), "--out", str(out)]) == 0
+    first = _results(out)
+    assert main(["analyze", str(campaign), "--out", str(out), "--force"]) == 0
+    assert _results(out)["input_hashes"] == first["input_hashes"]  # unchanged: cached
+    manifest = campaign / "experiment.toml"
+    manifest.write_text(manifest.read_text() + "width_roi_mm = 30.0\n", encoding="utf-8")
+    assert main(["analyze", str(campaign), "--out", str(out), "--force"]) == 0
+    second = _results(out)
+    assert second["settings"]["width_roi_mm"] == 30.0
+    for sid, key in second["input_hashes"].items():
+        assert key != first["input_hashes"][sid]  # a new key: the sample was recomputed
+        assert (out / "cache" / f"{key}.json").is_file()
+    nu = [r["designs"]["standard"]["poisson"]["nu_w"]["hencky"]["coefficients"]
+          for r in (first, second)]  # fmt: skip
+    assert nu[0] != nu[1]  # a 30 mm window gauges other rows
+
+
+def test_check_shows_the_settings_that_apply(lab, tmp_path, capsys):
+    campaign = _with_analysis(lab, tmp_path, 'fit_range = "auto"\nbootstrap = 50\n')
+    assert main(["check", str(campaign)]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "settings from [analysis]: fit_range = auto, bootstrap = 50" in out
+    assert "settings by default: nonlinearity_sigma = 3, constant_nu_strain = 0.05," in out
+    assert main(["check", str(campaign), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["settings_set"] == ["bootstrap", "fit_range"]
+    assert report["settings"]["fit_range"] == "auto" and report["settings"]["seed"] == 0
