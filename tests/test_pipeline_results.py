@@ -70,5 +70,5 @@ def test_settings_layered_checked_and_resolved():
     auto = AnalysisSettings(fit_range="auto")
     assert auto.auto_fit_range and not AnalysisSettings().auto_fit_range
     with pytest.raises(ValueError, match="found per design"):
-        auto.fit_bounds
+        _ = auto.fit_bounds
     assert AnalysisSettings().fit_bounds == paper.FIT_RANGE
