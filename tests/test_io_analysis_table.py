@@ -82,3 +82,29 @@ def test_table_keeps_only_what_it_sets():
     assert got == {"fit_range": (0.0, 0.8), "seed": 3}
     with pytest.raises(InputFileError, match="expected a table"):
         read_analysis_table([1], "x.toml", lambda key: None)
+
+
+def test_docs_list_every_key_of_every_table():
+    """docs/manifest.md's tables name every key the loader accepts (issue 11: defaults that
+    applied silently were undocumented)."""
+    from pathlib import Path
+
+    from stretchcap.io import manifest
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "manifest.md").read_text("utf-8")
+    rows = [ln for ln in text.splitlines() if ln.startswith("|")]
+    documented = " ".join(rows)
+    top = [k for k, (kind, _, _) in manifest._TOP.items() if kind not in (dict, list)]
+    tables = (
+        top,
+        manifest._CAMERA,
+        manifest._DESIGN,
+        manifest._PREDICTION,
+        manifest._SAMPLE,
+        ANALYSIS_KEYS,
+    )  # fmt: skip (the sub-tables have sections of their own)
+    missing = [key for table in tables for key in table if f"`{key}`" not in documented]
+    assert not missing
+    analysis_rows = [ln for ln in rows if ln.startswith("| `")]
+    for key in ANALYSIS_KEYS:  # one row each in the [analysis] table
+        assert sum(ln.startswith(f"| `{key}` |") for ln in analysis_rows) == 1, key
