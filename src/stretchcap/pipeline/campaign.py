@@ -333,10 +333,8 @@ def analyze(
         processed. A bool is deprecated (kept for one release): ``True`` prints
         ``analyzed <sample>`` on stderr per sample.
     settings : AnalysisSettings or mapping, optional
-        The settings (``docs/manifest.md``, ``[analysis]``): None takes the manifest's
-        ``[analysis]`` table over the defaults; a mapping (``{"fit_range": "auto"}``, the
-        command line's options) goes on top of that table; an :class:`AnalysisSettings` is
-        used as it is, the table ignored. ``results.json``'s ``settings`` holds what applied.
+        :meth:`AnalysisSettings.resolve`: a mapping (``{"fit_range": "auto"}``) on top of the
+        manifest's ``[analysis]`` table on top of the defaults; an AnalysisSettings as it is.
     strict : bool
         Exclude every sample that failed a plausibility check (its ``suspect`` notes), as
         ``--strict`` does; without it such a sample is used and its notes say why it is
