@@ -73,7 +73,10 @@ ANALYSIS_KEYS: Mapping[str, Setting] = {
         paper.TRANSITION_FACTOR, "[-]", "transition strain over gauge strain (paper)"
     ),
     "incompressible_sum": Setting(
-        None, "[-]", "K = ν_w + ν_t of empirical-incompressible; unset: measured, else 0.94"
+        None,
+        "[-]",
+        "K = ν_w + ν_t of empirical-incompressible; unset: measured, else "
+        f"{paper.INCOMPRESSIBLE_SUM:g}",
     ),
     "rest_strain": Setting(paper.REST_STRAIN, "strain [-]", 'readings below are "at rest" (ours)'),
     "bootstrap": Setting(paper.BOOTSTRAP_DRAWS, "draws", "bootstrap resamples of the bands (ours)"),
