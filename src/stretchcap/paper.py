@@ -382,8 +382,7 @@ two bounds the unit cannot be told and the reader asks for it)."""
 # ---------------------------------------------------------------------------------------------
 # acquisition (issue 15): instruments, acquire, live (ours)
 
-LCR_FREQUENCY = 400.0
-"""Test frequency of the LCR meter [Hz] (paper: the E4980A at 400 Hz)."""
+# LCR_FREQUENCY (above, the paper's 400 Hz) is also acquire's default test frequency.
 
 LCR_MEASUREMENT_TIME = {("SHORT", 400.0): 0.0225, ("SHORT", 1000.0): 0.0130}
 """Time per reading of the virtual E4980A with SHORT integration, averaging 1, by test
