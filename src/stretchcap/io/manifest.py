@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, read_bytes
 from stretchcap.io.analysis_table import read_analysis_table
@@ -67,14 +68,22 @@ _TOP = {
     "analysis": (dict, False, None),
 }
 _CAMERA = {"px_per_mm": (float, True, None)}
+
+
+def _MM(metres: float) -> float:  # noqa: N802 - a unit, as in the keys' "_mm"
+    """A default of :mod:`stretchcap.paper` [m] as the manifest's mm (rounded to 1 nm: the
+    values the manifest has always had, 0.2, 15 and 5)."""
+    return round(metres * 1e3, 6)
+
+
 _DESIGN = {
     "length_mm": (float, True, None),
     "width_mm": (float, True, None),
     "thickness_mm": (float, True, None),
-    "electrode_thickness_mm": (float, False, 0.2),
+    "electrode_thickness_mm": (float, False, _MM(paper.ELECTRODE_THICKNESS)),
     "eps_r": (float, True, None),
-    "tab_length_mm": (float, False, 15.0),
-    "transition_length_mm": (float, False, 5.0),
+    "tab_length_mm": (float, False, _MM(paper.TAB_LENGTH)),
+    "transition_length_mm": (float, False, _MM(paper.TRANSITION_LENGTH)),
     "measure_poisson": (bool, False, True),
     "prediction": (dict, False, None),
     "prediction_file": (str, False, None),
