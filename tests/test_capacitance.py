@@ -165,6 +165,33 @@ def test_monotone_where_valid_and_inverse_exact_on_a_dense_grid(case):
     assert np.max(np.abs(back - e)) <= 1e-10
 
 
+@pytest.mark.parametrize("case", sorted(set(CASES) - {"laminate"}))
+def test_strains_of_parameter_sets_match_one_inverse_each(case, monkeypatch):
+    """The band's inversion over many parameter sets (issue 13 item 3: no table per set)
+    gives the strains strain_from_capacitance gives set by set, NaN where it gives NaN: to
+    1e-9 relative (1e-12 absolute near ε = 0, the inverse's own accuracy being 1e-10),
+    whether the sets' tables are cached or not."""
+    from stretchcap.capacitance import inverse
+
+    params, model = CASES[case], _model(case)
+    sets = []
+    for k in range(4):
+        s = {n: v * (1 + 0.01 * k) if isinstance(v, float) else v for n, v in params.items()}
+        if isinstance(s.get("exponent"), list):
+            s["exponent"] = [s["exponent"][0] + 0.01 * k, *s["exponent"][1:]]
+        sets.append(s)
+    rng = cap.invertible_range(model, **params)
+    ratios = np.geomspace(rng["ratio_min"] / 1.2, rng["ratio_max"] * 1.2, 801)
+    c = np.r_[C0 * ratios, np.nan, 0.0]
+    one_each = np.stack([cap.strain_from_capacitance(c, model, errors="nan", **s) for s in sets])
+    assert np.isnan(one_each).any() and np.isfinite(one_each).sum() > 2000
+    for cache in ({}, dict(inverse._BRANCHES)):  # not tabulated; tabulated
+        monkeypatch.setattr(inverse, "_BRANCHES", cache)
+        together = cap.strains_of_parameter_sets(c, model, sets)
+        assert together.shape == (4, c.size)
+        assert_allclose(together, one_each, rtol=1e-9, atol=1e-12)  # NaN where NaN
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_type_in_is_type_out(case):
     params, model = CASES[case], _model(case)

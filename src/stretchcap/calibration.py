@@ -328,9 +328,11 @@ class CalibratedModel:
             raise StretchcapError(f"level = {level!r}: must be between 0 and 1")
         c = as_float_array(capacitance, "capacitance")
         eps = self.exact_strain(c)
-        runs = [_inverse(c, self.model, c0, p) for c0, p in self._band_parameters]
-        if runs:
-            stack = np.stack(runs)
+        if self._band_parameters:
+            from stretchcap.capacitance.inverse import strains_of_parameter_sets
+
+            sets = [{"c0": c0, **p} for c0, p in self._band_parameters]
+            stack = strains_of_parameter_sets(c, self.model, sets)
             with np.errstate(invalid="ignore"), _quiet_nan():
                 lower, upper = np.nanpercentile(stack, [50 * (1 - level), 50 * (1 + level)], axis=0)
         else:
@@ -599,7 +601,7 @@ def _read_by_branch(model: CalibratedModel, c: np.ndarray, labels: np.ndarray) -
     keys = ("strain", "lower", "upper", "prediction_lower", "prediction_upper")
     out = {k: np.full(c.shape, np.nan) for k in keys}
     flags = np.full(c.shape, "", dtype=object)
-    for b in np.unique(labels):
+    for b in dict.fromkeys(labels.tolist()):  # np.unique of strings imports numpy.ma
         rows = labels == b
         reading = model.for_branch(str(b) or None).strain(c[rows])
         for k in keys:

@@ -46,7 +46,12 @@ from stretchcap.capacitance.dispatch import (
     predict,
     transition_area,
 )
-from stretchcap.capacitance.inverse import invertible_range, strain_domain, strain_from_capacitance
+from stretchcap.capacitance.inverse import (
+    invertible_range,
+    strain_domain,
+    strain_from_capacitance,
+    strains_of_parameter_sets,
+)
 from stretchcap.capacitance.models import (
     DEFAULT_INCOMPRESSIBLE_SUM,
     effective_exponent,
@@ -79,6 +84,7 @@ __all__ = [
     "transition_area",
     "predict",
     "strain_from_capacitance",
+    "strains_of_parameter_sets",
     "invertible_range",
     "strain_domain",
     "gauge_factor",

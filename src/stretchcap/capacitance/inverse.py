@@ -7,6 +7,7 @@ is exact to better than 1e-10 in strain.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -17,7 +18,12 @@ from stretchcap.capacitance._ratios import _LogRatio
 from stretchcap.capacitance.registry import _build
 from stretchcap.errors import ModelDomainError, StretchcapError
 
-__all__ = ["strain_from_capacitance", "invertible_range", "strain_domain"]
+__all__ = [
+    "strain_from_capacitance",
+    "strains_of_parameter_sets",
+    "invertible_range",
+    "strain_domain",
+]
 
 _TABLE_SIZE = 8193
 _TABLE_STRAIN = (-0.9, 9.0)  # strains the inversion table spans (ours): −90 % to 900 %
@@ -58,7 +64,8 @@ def _branch(lr: _LogRatio) -> _Branch:
     return branch
 
 
-def _tabulate(lr: _LogRatio) -> _Branch:
+def _monotone_grid(lr: _LogRatio) -> tuple[np.ndarray, np.ndarray]:
+    """(ε, g) on the grid of the table (uniform in ln(1+ε)), over the branch through ε = 0."""
     lo, hi = lr.domain
     e_lo = max(_TABLE_STRAIN[0], lo)
     e_hi = min(_TABLE_STRAIN[1], hi)
@@ -75,17 +82,18 @@ def _tabulate(lr: _LogRatio) -> _Branch:
     i0 = half
     ok = np.isfinite(g)
     rising = np.diff(g) > 0
-    hi_i = i0
-    while hi_i + 1 < g.size and ok[hi_i + 1] and rising[hi_i]:
-        hi_i += 1
-    lo_i = i0
-    while lo_i - 1 >= 0 and ok[lo_i - 1] and rising[lo_i - 1]:
-        lo_i -= 1
+    # the run of finite, rising steps on each side of ε = 0
+    hi_i = i0 + _leading_true(ok[i0 + 1 :] & rising[i0:])
+    lo_i = i0 - _leading_true((ok[:i0] & rising[:i0])[::-1])
     if hi_i == i0 and lo_i == i0:
         raise ModelDomainError(
             "the model's capacitance does not increase with strain at 0: cannot invert"
         )
-    eps, g = eps[lo_i : hi_i + 1], g[lo_i : hi_i + 1]
+    return eps[lo_i : hi_i + 1], g[lo_i : hi_i + 1]
+
+
+def _tabulate(lr: _LogRatio) -> _Branch:
+    eps, g = _monotone_grid(lr)
     y = np.linspace(g[0], g[-1], _TABLE_SIZE)
     inv = np.interp(y, g, eps)
     for _ in range(3):  # polish the table itself with Newton steps, kept inside the branch
@@ -93,6 +101,11 @@ def _tabulate(lr: _LogRatio) -> _Branch:
         inv = np.clip(inv - (gv - y) / dg, eps[0], eps[-1])
     inv[0], inv[-1] = eps[0], eps[-1]
     return _Branch(eps, g, inv)
+
+
+def _leading_true(mask: np.ndarray) -> int:
+    """How many values at the start of ``mask`` are True."""
+    return int(mask.size if mask.all() else np.argmin(mask))
 
 
 _CHUNK = 1 << 14  # values per block: keeps the Newton step's temporaries in cache
@@ -116,6 +129,28 @@ def _bracketed(
         if np.all(np.abs(new - eps) <= 1e-15 * np.maximum(1.0, np.abs(eps))):
             return new
         eps = new
+    return eps
+
+
+def _finish(
+    lr: _LogRatio,
+    y: np.ndarray,
+    eps: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    strain_range: tuple[float, float],
+) -> np.ndarray:
+    """Roots of g(ε) = y from close guesses ``eps`` (changed in place) inside brackets
+    [lo, hi]: one Newton step, then a bracketed Newton-bisection for the values whose step
+    was large."""
+    g, dg = lr.g_dg(eps)
+    g -= y
+    g /= dg
+    eps -= g
+    np.clip(eps, *strain_range, out=eps)
+    slow = np.flatnonzero(np.abs(g) > 2e-6)
+    if slow.size:
+        eps[slow] = _bracketed(lr, y[slow], lo[slow], hi[slow], eps[slow])
     return eps
 
 
@@ -144,22 +179,72 @@ def _invert(lr: _LogRatio, y: np.ndarray, branch: _Branch) -> np.ndarray:
             np.nan_to_num(t, copy=False, nan=0.0)
             i = np.minimum(t.astype(np.intp), top - 1)
             t -= i
-            e0 = inv[i]
-            eps = e0 + t * (inv[i + 1] - e0)
-            g, dg = lr.g_dg(eps)
-            g -= yv
-            g /= dg
-            eps -= g
-            np.clip(eps, e_lo, e_hi, out=eps)
-            slow = np.flatnonzero(np.abs(g) > 2e-6)
-            if slow.size:
-                j = i[slow]
-                eps[slow] = _bracketed(lr, yv[slow], inv[j], inv[j + 1], eps[slow])
+            e0, e1 = inv[i], inv[i + 1]
+            eps = _finish(lr, yv, e0 + t * (e1 - e0), e0, e1, (e_lo, e_hi))
         bad = ~((yc >= g0) & (yc <= g1))
         if bad.any():
             eps[bad] = np.nan
         out[start : start + _CHUNK] = eps
     return out.reshape(y.shape)
+
+
+def strains_of_parameter_sets(
+    capacitance: Any, model: str, parameter_sets: Sequence[Mapping[str, Any]]
+) -> np.ndarray:
+    """Strain read from ``capacitance`` by each of several parameter sets of one model.
+
+    Row k is ``strain_from_capacitance(capacitance, model, errors="nan", **parameter_sets[k])``
+    (to the inverse's own accuracy, 1e-10 in strain): the band of a calibrated model reads
+    each reading through its 200 bootstrap draws. A set whose inverse table is not cached
+    is not tabulated: its monotone branch is found on the table's grid, and each reading is
+    bracketed between two grid points and solved there by Newton–bisection, which costs a
+    few readings' worth of work instead of an 8193-point table per set.
+
+    Parameters
+    ----------
+    capacitance : array_like
+        Capacitance [F].
+    model : str
+        A registered model name.
+    parameter_sets : sequence of dict
+        ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
+
+    Returns
+    -------
+    numpy.ndarray
+        Strain [-], shape ``(len(parameter_sets), *np.shape(capacitance))``; NaN where a
+        set's monotone branch does not reach the reading.
+    """
+    c = as_float_array(capacitance, "capacitance")
+    out = np.empty((len(parameter_sets), *np.shape(c)))
+    for k, params in enumerate(parameter_sets):
+        params = dict(params)
+        c0 = check_positive(params.pop("c0"), "c0")
+        lr = _build(model, params)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = np.log(c / c0)
+        key = lr.key()
+        if key is not None and key in _BRANCHES:
+            out[k] = _invert(lr, y, _BRANCHES[key])
+        else:
+            out[k] = _solve_on_grid(lr, y, *_monotone_grid(lr))
+    return out
+
+
+def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Strain with ln(C/C0) = y on the branch sampled by (ε, g) (NaN outside, and for NaN)."""
+    flat = y.ravel()
+    yv = np.clip(flat, g[0], g[-1])
+    closed = lr.closed_inverse(yv, float(eps[0]), float(eps[-1]))
+    if closed is not None:
+        root = closed
+    else:
+        finite = np.nan_to_num(yv, nan=float(g[0]))
+        j = np.clip(np.searchsorted(g, finite), 1, g.size - 1)
+        guess = np.interp(finite, g, eps)
+        root = _finish(lr, finite, guess, eps[j - 1], eps[j], (float(eps[0]), float(eps[-1])))
+    root = np.where((flat >= g[0]) & (flat <= g[-1]), root, np.nan)
+    return root.reshape(y.shape)
 
 
 def strain_domain(model: str = "empirical", **params: Any) -> tuple[float, float]:
