@@ -401,39 +401,87 @@ def stretchsense_halves():
     return d, number, first, model
 
 
-def test_stretchsense_prediction_interval(stretchsense_halves, record_property):
-    """The prediction interval of one reading, on T11–T20's 80 readings (both branches).
+def test_stretchsense_prediction_interval(stretchsense_halves, tmp_path, record_property):
+    """The prediction interval of one reading in a new trial, on T11–T20's 80 readings.
 
-    Measured (report): 95 % prediction interval 64 % of T11–T20 (curve band 14 %); 100 % of
-    T11–T14 (32 readings), 40 % of T15–T20 (48), 96 % of the calibration half's own 80.
-    The issue's goal (88–99 % of T11–T20) is NOT reached: from T15 the sensor drifts
-    (ln C about 0.01 below the T1–T10 curve at 16 mm, three times the calibration half's
-    scatter σ = 0.0030), which no scatter estimated from T1–T10 foresees.
+    Calibrated on T1–T10 (both branches), the model carries the scatter of the residuals of
+    ln C within a trial (σ_w = 0.0024) and between trials (τ = 0.0019, the spread of the
+    trials' offsets), σ = √(σ_w² + τ²) = 0.0030 with 36 degrees of freedom (Satterthwaite).
+    Measured (report): 95 % prediction interval 64 % of T11–T20 (51 of 80; curve band 14 %);
+    100 % of T11–T14 (32 readings), 40 % of T15–T20 (19 of 48); 94 % of the calibration
+    half's own 80. The issue's goal (88–99 % of T11–T20) is NOT reached, and no interval
+    estimated from T1–T10's scatter reaches it: from T15 the readings lie 0.006–0.011 below
+    the T1–T10 curve on average (0.010–0.014 at 16 mm), where T1–T10's offsets spread by
+    τ = 0.0019. What T1–T10 does show is a drift, −0.053 % of C per trial (± 0.015 %,
+    p = 0.007): the model carries it and the model file's reading notes it.
     """
     d, number, first, model = stretchsense_halves
     test = ~first
     reading = model.strain(d.capacitance[test])
     covered = _inside(reading, d.strain[test])
     early = number[test] <= 14
-    covered_early = float(
-        np.mean(
-            (reading.prediction_lower[early] <= d.strain[test][early])
-            & (d.strain[test][early] <= reading.prediction_upper[early])
-        )
+    inside = (reading.prediction_lower <= d.strain[test]) & (
+        d.strain[test] <= reading.prediction_upper
     )
     own = _inside(model.strain(d.capacitance[first]), d.strain[first])
+    ts = model.trial_scatter
     record_property("share_of_T11_T20_inside_95_prediction", covered)
-    record_property("share_of_T11_T14_inside_95_prediction", covered_early)
+    record_property("share_of_T11_T14_inside_95_prediction", float(np.mean(inside[early])))
+    record_property("share_of_T15_T20_inside_95_prediction", float(np.mean(inside[~early])))
     record_property("share_of_T1_T10_inside_95_prediction", own)
-    record_property("residual_scatter", dict(model.residual_scatter))
+    record_property("trial_scatter", ts)
     assert test.sum() == 80 and model.residual_scatter["dof"] == 80 - 3
+    assert ts["trials"] == 10 and ts["sigma_between"] > 0.5 * ts["sigma_within"]
+    sigma, dof = model.scatter_of_a_reading
+    assert sigma == pytest.approx(model.residual_scatter["sigma"], rel=0.02) and 20 < dof < 77
+    assert ts["drift"]["per_trial"] == pytest.approx(-5.3e-4, rel=0.02)  # measured
+    assert ts["drift"]["p_value"] < 0.01
     band = _inside(reading, d.strain[test], prediction=False)
     assert covered > 4 * band  # 64 % vs 14 % (measured)
     # in the calibration's own trials and before the drift, the interval holds its level:
     # 88–99 % (the binomial spread of 80 readings is 2.4 %, of 32 readings 3.9 %)
     assert 0.88 <= own <= 0.99
-    assert covered_early >= 0.88
-    assert 0.55 <= covered <= 0.75  # measured 0.64: the drift of T15–T20 (docstring)
+    assert np.mean(inside[early]) >= 0.88
+    assert 0.55 <= covered <= 0.75  # measured 0.64: T15–T20 beyond T1–T10's trials (docstring)
+    # the offsets of T15–T20's trials against the T1–T10 curve, beyond its trials' spread
+    resid = np.log(d.capacitance) - np.log(model.predict(d.strain))
+    late = [float(np.mean(resid[number == t])) for t in range(15, 21)]
+    assert max(late) < -3 * ts["sigma_between"]
+    _, extra = strain_from_model_file(model.to_json(tmp_path / "m.json"), values_pf=(260.0,))
+    assert any(
+        n.startswith("the calibration trials drift: ln C moves -0.0532 %") for n in extra["notes"]
+    )
+
+
+def test_prediction_interval_covers_readings_of_new_trials():
+    """Trials with their own offsets (τ = 0.01 in ln C, σ_w = 0.003 within a trial): over
+    20 calibrations on 8 trials each, the 95 % interval holds 95 % of the readings of 100 new
+    trials each (within 0.93–0.97: the spread of the mean of 20 coverages, each of 100
+    trials, is about 1 %); the residuals-only interval (t with n − p degrees of freedom)
+    holds fewer, as its degrees of freedom ignore that the scatter is mostly that of 8 trials."""
+    rng = np.random.default_rng(4)
+    eps = np.tile(np.linspace(0, 1.5, 8), 8)
+    trials = np.repeat(np.arange(8), 8)
+
+    def readings(strain, groups, n_groups):
+        offsets = rng.normal(0, 0.01, n_groups)[groups]
+        c = cap.predict(strain, "effective-exponent", c0=C0, exponent=N_TRUE)
+        return c * np.exp(offsets + rng.normal(0, 0.003, strain.size))
+
+    new_eps = rng.uniform(0.05, 1.45, 1000)
+    new_trials = np.repeat(np.arange(100), 10)
+    shares, residual_only = [], []
+    for _ in range(20):
+        model = calibrate(eps, readings(eps, trials, 8), groups=trials, n_boot=50, seed=1)
+        assert model.trial_scatter["trials"] == 8
+        c = readings(new_eps, new_trials, 100)
+        shares.append(_inside(model.strain(c), new_eps))
+        import dataclasses
+
+        plain = dataclasses.replace(model, trial_scatter=None)
+        residual_only.append(_inside(plain.strain(c), new_eps))
+    assert 0.93 <= np.mean(shares) <= 0.97
+    assert np.mean(residual_only) < np.mean(shares)
 
 
 @pytest.mark.slow  # about 25 s: 23 readings of the model file, 200 draws each
@@ -454,7 +502,9 @@ def test_stretchsense_branches_through_the_model_file(stretchsense_halves, tmp_p
     for branch in ("loading", "unloading", None):
         cols, extra = strain_from_model_file(path, values_pf=values, branch=branch)
         rms[branch] = float(np.sqrt(np.mean((cols["strain"] - d.strain[unload]) ** 2)))
-    assert extra["branch"] == "both" and extra["notes"] == []
+    assert extra["branch"] == "both" and [n[:29] for n in extra["notes"]] == [
+        "the calibration trials drift:"
+    ]  # T1–T10 drift (test_stretchsense_prediction_interval)
     # 1.49 % and 1.26 % (the cycles engineer's figures), to the digits they were given
     assert rms["loading"] == pytest.approx(0.0149, abs=5e-5)
     assert rms["unloading"] == pytest.approx(0.0126, abs=5e-5)

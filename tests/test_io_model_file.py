@@ -65,6 +65,32 @@ def test_to_json_replaces_existing(exponent_model, tmp_path):
     assert json.loads(path.read_text())["design"] == "half-length"
 
 
+TRIALS = {"space": "ln_c", "sigma_within": 0.0024, "sigma_between": 0.0019, "dof": 35.7,
+          "trials": 10, "drift": {"per_trial": -5.3e-4, "stderr": 1.5e-4, "p_value": 0.0074}}  # fmt: skip
+
+
+def test_trial_scatter_round_trips_and_an_older_file_reads_without_it(exponent_model, tmp_path):
+    """The optional key of schema 2: written, read back; a schema-2 file without it (an
+    older stretchcap's) reads with trial_scatter None and the interval of residual_scatter."""
+    import dataclasses
+
+    ts = {k: v for k, v in TRIALS.items() if k != "space"}
+    scatter = {"sigma": 0.003, "dof": 77}
+    model = dataclasses.replace(exponent_model, residual_scatter=scatter, trial_scatter=ts)
+    obj = json.loads(model.to_json(tmp_path / "m.json").read_text())
+    assert obj["schema_version"] == 2 and obj["trial_scatter"] == TRIALS
+    back = CalibratedModel.from_json(tmp_path / "m.json")
+    assert back.trial_scatter == ts and back.scatter_of_a_reading[1] == pytest.approx(35.7)
+    no_drift = dataclasses.replace(model, trial_scatter={**ts, "drift": None})
+    assert CalibratedModel.from_dict(no_drift.to_dict()).trial_scatter["drift"] is None
+    del obj["trial_scatter"]
+    older = CalibratedModel.from_json(write_json(tmp_path, obj))
+    assert older.trial_scatter is None and older.scatter_of_a_reading == (0.003, 77.0)
+    plain = dataclasses.replace(model, trial_scatter=None)
+    c = np.array([70e-12, 90e-12])
+    assert_allclose(older.prediction_interval(c), plain.prediction_interval(c), rtol=1e-15)
+
+
 @pytest.mark.parametrize(
     "change, key",
     [
@@ -152,6 +178,12 @@ def test_scatter_and_branches_round_trip(exponent_model, tmp_path):
         ({"residual_scatter": {"space": "ln_c", "sigma": -1, "dof": 3}}, "residual_scatter.sigma"),
         ({"residual_scatter": {"space": "ln_c", "sigma": 0.1, "dof": 0}}, "residual_scatter.dof"),
         ({"residual_scatter": {"sigma": 0.1, "dof": 3}}, "residual_scatter.space"),
+        ({"trial_scatter": {"space": "ln_c"}}, "trial_scatter.sigma_within"),
+        ({"trial_scatter": {**TRIALS, "dof": 0.5}}, "trial_scatter.dof"),
+        ({"trial_scatter": {**TRIALS, "trials": 2.5}}, "trial_scatter.trials"),
+        ({"trial_scatter": {**TRIALS, "sigma_between": "x"}}, "trial_scatter.sigma_between"),
+        ({"trial_scatter": {**TRIALS, "drift": {"per_trial": 1.0}}}, "trial_scatter.drift.stderr"),
+        ({"trial_scatter": {**TRIALS, "space": "strain"}}, "trial_scatter.space"),
         ({"branch": "sideways"}, "branch"),
         ({"branches": {"loading": {}}}, "branches"),
         ({"branches": {"loading": {}, "unloading": {}}}, "branches.loading.design"),

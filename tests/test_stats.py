@@ -9,7 +9,7 @@ import scipy.stats
 from numpy.testing import assert_allclose
 
 from stretchcap.errors import StretchcapError
-from stretchcap.stats import bootstrap, fit_polynomial
+from stretchcap.stats import bootstrap, fit_polynomial, group_scatter
 
 
 def _line(seed: int, n: int = 25):
@@ -108,3 +108,62 @@ def test_bootstrap_rows_and_vector_statistic():
     assert_allclose(again.low, res.low)  # deterministic for a seed
     with pytest.raises(StretchcapError, match="at least 2 samples"):
         bootstrap([1.0], np.mean)
+
+
+# --- scatter within and between groups -----------------------------------------------------------
+
+
+def _grouped(rng, tau, sigma, sizes, drift=0.0):
+    groups = np.repeat(np.arange(len(sizes)), sizes)
+    offsets = rng.normal(0, tau, len(sizes)) + drift * np.arange(len(sizes))
+    return offsets[groups] + rng.normal(0, sigma, groups.size), groups
+
+
+def test_group_scatter_recovers_known_components():
+    """Many groups: the ANOVA estimators land on the τ and σ_w drawn (tolerance: their
+    sampling spread at 400 groups is about 4 % for τ, 1 % for σ_w)."""
+    rng = np.random.default_rng(5)
+    sizes = rng.integers(3, 12, 400)  # unbalanced
+    v, g = _grouped(rng, 0.02, 0.01, sizes)
+    gs = group_scatter(v, g)
+    assert gs.groups == 400
+    assert gs.between == pytest.approx(0.02, rel=0.12)
+    assert gs.within == pytest.approx(0.01, rel=0.04)
+    assert gs.total == pytest.approx(np.hypot(gs.within, gs.between), rel=1e-15)
+    assert abs(gs.drift) < 3 * gs.drift_stderr  # no drift drawn
+    same = group_scatter(rng.normal(0, 0.01, 400), np.repeat(np.arange(40), 10))
+    assert same.between < 0.005 and same.within == pytest.approx(0.01, rel=0.1)
+
+
+def test_group_scatter_dof_is_satterthwaites():
+    """The degrees of freedom describe the spread of σ_w² + τ²: over 4000 data sets of
+    10 groups × 8 values, Var(σ̂²) ≈ 2 σ⁴/ν (Satterthwaite); within 15 % (the Monte Carlo
+    spread of a variance of 4000 draws is about 4 %, the approximation's own error larger)."""
+    rng = np.random.default_rng(11)
+    fits = [group_scatter(*_grouped(rng, 0.02, 0.01, [8] * 10)) for _ in range(4000)]
+    total2 = np.array([f.total**2 for f in fits])
+    dof = np.median([f.dof for f in fits])
+    implied = 2 * np.mean(total2) ** 2 / np.var(total2)
+    assert 1 < dof < 79 and implied == pytest.approx(dof, rel=0.15)
+
+
+def test_group_scatter_drift_is_linregress_of_the_means():
+    rng = np.random.default_rng(2)
+    v, g = _grouped(rng, 0.001, 0.003, [8] * 10, drift=-0.002)
+    gs = group_scatter(v, g)
+    means = pd.Series(v).groupby(g).mean().to_numpy()
+    ref = scipy.stats.linregress(np.arange(10), means)
+    assert gs.drift == pytest.approx(ref.slope, rel=1e-12) and gs.drift_p < 1e-4
+    assert gs.drift_stderr == pytest.approx(ref.stderr, rel=1e-12)
+    two = group_scatter(v[g < 2], g[g < 2])
+    assert np.isnan(two.drift) and np.isnan(two.drift_p)
+
+
+@pytest.mark.parametrize(
+    "values, groups",
+    [([1.0, 2.0, 3.0], [0, 0, 0]), ([1.0, 2.0], [0, 1]), ([1.0, 2.0, 3.0], [0, 2, 2]),
+     ([1.0, 2.0], [0.0, 1.0]), ([1.0, 2.0, 3.0], [0, 1])],
+)  # fmt: skip
+def test_group_scatter_refuses(values, groups):
+    with pytest.raises(StretchcapError, match="group_scatter"):
+        group_scatter(values, groups)

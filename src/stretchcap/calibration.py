@@ -136,6 +136,13 @@ class CalibratedModel:
     branches : dict, optional
         ``{"loading": CalibratedModel, "unloading": CalibratedModel}``, one model per
         branch of a hysteretic sensor (:meth:`for_branch`); None when not calibrated.
+    trial_scatter : dict, optional
+        The residuals' scatter within and between the calibration's trials (ln C [-],
+        :func:`stretchcap.stats.group_scatter`): ``sigma_within``, ``sigma_between``,
+        ``dof`` (of their sum of squares), ``trials`` and ``drift`` (``{"per_trial",
+        "stderr", "p_value"}``: the trend of the trials' offsets, per trial in file order;
+        None with fewer than 3 trials). With it, the prediction interval is that of a
+        reading in a new trial; None: of the calibration's own trials (``residual_scatter``).
     """
 
     design: str
@@ -150,6 +157,7 @@ class CalibratedModel:
     residual_scatter: Mapping[str, Any] | None = None
     branch: str | None = None
     branches: Mapping[str, CalibratedModel] | None = None
+    trial_scatter: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         from stretchcap.capacitance import MODELS
@@ -192,6 +200,9 @@ class CalibratedModel:
                     "and a whole number dof >= 1"
                 )
             object.__setattr__(self, "residual_scatter", {"sigma": sigma, "dof": int(dof)})
+        if self.trial_scatter is not None:
+            ts = {"space": schema.SCATTER_SPACE, **self.trial_scatter}
+            object.__setattr__(self, "trial_scatter", schema.trial_scatter_from_file(ts))
         if self.branch is not None and self.branch not in BRANCH_VALUES:
             raise StretchcapError(
                 f"branch = {self.branch!r}: expected one of {', '.join(BRANCH_VALUES)} or None"
@@ -221,6 +232,7 @@ class CalibratedModel:
         command: str | None = None,
         residual_scatter: Mapping[str, Any] | None = None,
         branch: str | None = None,
+        trial_scatter: Mapping[str, Any] | None = None,
     ) -> CalibratedModel:
         """A model from a fit, with its provenance filled in (input hashes, version, time).
 
@@ -248,6 +260,7 @@ class CalibratedModel:
             provenance=provenance,
             residual_scatter=residual_scatter,
             branch=branch,
+            trial_scatter=trial_scatter,
         )
 
     def with_branches(
@@ -357,8 +370,10 @@ class CalibratedModel:
         r"""Bounds [-] of the ``level`` prediction interval of the strain of one reading.
 
         A reading is ln c = ln C(ε) + r, r the scatter of the readings about the curve
-        (``residual_scatter``: σ, ν degrees of freedom) plus the curve's own uncertainty,
-        whose variance s_c²(ε) is that of ln C(ε) over the band's parameter draws. Its
+        plus the curve's own uncertainty, whose variance s_c²(ε) is that of ln C(ε) over
+        the band's parameter draws. The scatter σ², with ν degrees of freedom, is that of a
+        reading in a new trial, σ_w² + τ² (``trial_scatter``: within a trial and between
+        trials), where the model has it; else the residuals' (``residual_scatter``). The
         half-width in ln C is h = t_ν((1 + level)/2) √(σ² + s_c²(ε̂)) at the strain ε̂ read,
         and the bounds are the strains the model reads from c e^{−h} and c e^{+h}
         (Student's t: the prediction interval of a new observation of a regression, e.g.
@@ -376,10 +391,10 @@ class CalibratedModel:
         """
         c = as_float_array(capacitance, "capacitance")
         eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
-        if self.residual_scatter is None:
+        if self.residual_scatter is None and self.trial_scatter is None:
             nan = np.full(np.shape(c), np.nan)
             return nan, nan.copy()
-        sigma, dof = self.residual_scatter["sigma"], self.residual_scatter["dof"]
+        sigma, dof = self.scatter_of_a_reading
         var = np.full(np.shape(c), sigma**2)
         if self._band_parameters:
             from stretchcap.capacitance import predict
@@ -397,6 +412,31 @@ class CalibratedModel:
         b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
         return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
+
+    @property
+    def scatter_of_a_reading(self) -> tuple[float, float]:
+        """(σ [-], degrees of freedom) of one reading's ln C about the curve: in a new trial
+        (``trial_scatter``) where the model has it, else the residuals'."""
+        ts = self.trial_scatter
+        if ts is not None:
+            return float(np.hypot(ts["sigma_within"], ts["sigma_between"])), float(ts["dof"])
+        if self.residual_scatter is None:
+            raise StretchcapError(f"model {self.design!r} carries no residual scatter")
+        return self.residual_scatter["sigma"], float(self.residual_scatter["dof"])
+
+    def drift_note(self) -> str | None:
+        """A note when the calibration's trials drift (p < :data:`paper.DRIFT_P_VALUE`)."""
+        ts = self.trial_scatter
+        drift = None if ts is None else ts["drift"]
+        if ts is None or drift is None or not drift["p_value"] < paper.DRIFT_P_VALUE:
+            return None
+        return (
+            f"the calibration trials drift: ln C moves {100 * drift['per_trial']:+.3g} % per "
+            f"trial (± {100 * drift['stderr']:.2g} %, p = {drift['p_value']:.2g}, over "
+            f"{ts['trials']} trials in file order); the prediction interval "
+            "holds for trials like the calibration's, not for a sensor that keeps drifting "
+            "(recalibrate it)"
+        )
 
     @cached_property
     def _band_parameters(self) -> list[tuple[float, dict[str, Any]]]:
@@ -444,6 +484,7 @@ class CalibratedModel:
             "provenance": self.provenance,
             "residual_scatter": self.residual_scatter,
             "branch": self.branch,
+            "trial_scatter": self.trial_scatter,
             "branches": None
             if self.branches is None
             else {k: m._record() for k, m in self.branches.items()},
@@ -581,6 +622,8 @@ def strain_from_model_file(
     columns["flags"] = r.flags
     lo, hi = model.strain_range
     notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
+    drift = model.drift_note()
+    notes += [] if drift is None else [drift]
     extra = {
         "design": model.design,
         "model": model.model,
@@ -647,10 +690,10 @@ def calibrate(
     residual is in ln C, i.e. relative. The band of a reading comes from ``n_boot``
     bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
     else over the residuals. The model's ``residual_scatter`` is the residuals' standard
-    deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients), behind the
-    prediction interval of one reading (noise, the trials' drift, over both branches the
-    hysteresis); on the StretchSense log it is the same at every strain (0.0028–0.0036 at
-    each set length), so σ is one number, not a function of strain.
+    deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients); on the
+    StretchSense log it is the same at every strain (0.0028–0.0036 at each set length).
+    With 2+ ``groups`` it also carries ``trial_scatter`` (:func:`stretchcap.stats.group_scatter`),
+    behind the prediction interval of a reading in a new trial, and the trials' drift.
 
     With ``direction`` holding both branches the model is fitted to all readings
     (``branch="both"``) and carries one model per branch (the same options).
@@ -679,32 +722,60 @@ def calibrate(
     Returns
     -------
     CalibratedModel
-        Model ``effective-exponent`` with parameter ``exponent`` (a PoissonCurve of n(ε)
-        with its covariance) and C0, valid over the data's strain range.
+        Model ``effective-exponent``: ``exponent``, a PoissonCurve of n(ε) with its
+        covariance, and C0, valid over the data's strain range.
     """
     check_name(design, "design")
     eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
-    fit_c0 = c0 is None
+    fit_c0, labels = c0 is None, _group_codes(groups, eps.size)
     y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))
     X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
     k, c0_fit = int(fit_c0), float(np.exp(coef[0])) if c0 is None else float(c0)
-    boot = _bootstrap(X, y, coef, resid, groups, n_boot, np.random.default_rng(seed))
+    boot = _bootstrap(X, y, coef, resid, labels, n_boot, np.random.default_rng(seed))
     draws = [
         {"exponent": tuple(float(v) for v in b[k:]), **({"c0": float(np.exp(b[0]))} if k else {})}
         for b in boot
     ]
-    dof, labels = eps.size - X.shape[1], _directions(direction, eps.size)
+    dof, directions = eps.size - X.shape[1], _directions(direction, eps.size)
     model = CalibratedModel.from_fit(
         design, "effective-exponent", c0_fit, {"exponent": exponent},
         (float(eps.min()), float(eps.max())), geometry=geometry, draws=draws or None,
         inputs=inputs, command=command,
         residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
-        branch=None if labels is None else _branch_of(labels),
+        branch=None if directions is None else _branch_of(directions),
+        trial_scatter=_trial_scatter(resid, labels),
     )  # fmt: skip
-    if labels is None or model.branch != "both":
+    if directions is None or model.branch != "both":
         return model
     opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry}
-    return _with_branches(model, eps, c, labels, groups, opts)
+    return _with_branches(model, eps, c, directions, groups, opts)
+
+
+def _group_codes(groups: Any, n: int) -> np.ndarray | None:
+    """Each reading's group as 0 … G − 1 in the order the groups first appear (None: none)."""
+    if groups is None:
+        return None
+    import pandas as pd  # calibrating only
+
+    codes = pd.factorize(np.asarray(groups).ravel())[0]
+    if codes.size != n:
+        raise StretchcapError(f"groups has {codes.size} labels for {n} readings")
+    return codes
+
+
+def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, Any] | None:
+    """The model's ``trial_scatter`` from the fit's residuals (None: fewer than 2 groups,
+    or no group with two readings)."""
+    if labels is None or labels.max() < 1 or labels.max() + 1 >= resid.size:
+        return None
+    from stretchcap.stats import group_scatter
+
+    gs = group_scatter(resid, labels)
+    drift = None
+    if np.isfinite(gs.drift):
+        drift = {"per_trial": gs.drift, "stderr": gs.drift_stderr, "p_value": gs.drift_p}
+    return {"sigma_within": gs.within, "sigma_between": gs.between, "dof": gs.dof,
+            "trials": gs.groups, "drift": drift}  # fmt: skip
 
 
 def _with_branches(
@@ -827,7 +898,7 @@ def _bootstrap(
     y: np.ndarray,
     coef: np.ndarray,
     resid: np.ndarray,
-    groups: Any,
+    labels: np.ndarray | None,
     n_boot: int,
     rng: np.random.Generator,
 ) -> np.ndarray:
@@ -844,13 +915,8 @@ def _bootstrap(
     """
     if n_boot == 0:
         return np.empty((0, coef.size))
-    import pandas as pd
-
     from stretchcap.stats import bootstrap  # SciPy: only when calibrating
 
-    labels = None if groups is None else pd.factorize(np.asarray(groups).ravel())[0]
-    if labels is not None and labels.size != y.size:
-        raise StretchcapError(f"groups has {labels.size} labels for {y.size} readings")
     if labels is None or labels.max() < 1:
         fitted = X @ coef
         ystar = fitted[:, None] + resid[rng.integers(0, y.size, size=(y.size, n_boot))]

@@ -135,6 +135,10 @@ BOOTSTRAP_DRAWS = 200
 SEED = 0
 """Default seed of every random draw the analysis makes (ours)."""
 
+DRIFT_P_VALUE = 0.05
+"""A calibration's trials drift when the slope of their offsets has a p-value below this
+(ours: the usual 5 % two-sided test); ``strain --model-file`` then notes it."""
+
 # ---------------------------------------------------------------------------------------------
 # sensor design (stretchcap.design, issue 17): our choices
 

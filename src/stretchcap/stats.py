@@ -42,6 +42,8 @@ __all__ = [
     "fit_summed",
     "BootstrapResult",
     "bootstrap",
+    "GroupScatter",
+    "group_scatter",
 ]
 
 
@@ -385,3 +387,97 @@ def _sequential_bootstrap(
     if est.ndim == 0:
         return BootstrapResult(float(est), float(low), float(high), float(se), dist)
     return BootstrapResult(est, np.asarray(low), np.asarray(high), np.asarray(se), dist)
+
+
+# ---------------------------------------------------------------------------------------------
+# scatter within and between groups (trials) of residuals
+
+
+@dataclass(frozen=True)
+class GroupScatter:
+    """Scatter of values (residuals) within and between groups, and the groups' drift.
+
+    Attributes
+    ----------
+    within : float
+        σ_w, the standard deviation of a value about its group's mean [unit of the values].
+    between : float
+        τ, the standard deviation of the groups' own offsets (0 where the groups' means
+        scatter no more than their within-group scatter explains).
+    dof : float
+        Degrees of freedom of σ_w² + τ² (Satterthwaite's approximation).
+    groups : int
+        Number of groups.
+    drift, drift_stderr, drift_p : float
+        Slope of the groups' means against their order (per group), its standard error and
+        the two-sided p-value of a slope of zero (Student's t, groups − 2 degrees of
+        freedom); NaN with fewer than 3 groups.
+    """
+
+    within: float
+    between: float
+    dof: float
+    groups: int
+    drift: float
+    drift_stderr: float
+    drift_p: float
+
+    @property
+    def total(self) -> float:
+        """√(σ_w² + τ²): the scatter of one value of a new group about the common mean."""
+        return float(np.hypot(self.within, self.between))
+
+
+def group_scatter(values: ArrayLike, groups: ArrayLike) -> GroupScatter:
+    r"""One-way random-effects decomposition of ``values`` by ``groups``, and their drift.
+
+    The model is value = μ + u_g + e, with a group offset u_g ~ N(0, τ²) and a scatter
+    e ~ N(0, σ_w²) within a group. With the mean squares within (MSW, N − G degrees of
+    freedom) and between groups (MSB, G − 1), and n₀ = (N − Σ n_g²/N)/(G − 1) values per
+    group (the unbalanced form), the ANOVA estimators are σ_w² = MSW and
+    τ² = max(0, (MSB − MSW)/n₀). A value of a new group scatters by σ_w² + τ² about μ; as
+    MSB/n₀ + (1 − 1/n₀) MSW its degrees of freedom follow Satterthwaite's approximation
+    (N − G where τ² is 0). The drift is the least-squares slope of the groups' means
+    against their order, :func:`scipy.stats.linregress`.
+
+    Parameters
+    ----------
+    values : array_like
+        The values (e.g. residuals of a fit).
+    groups : array_like of int
+        Group of each value, 0 … G − 1 in the order the groups were taken (time).
+
+    References
+    ----------
+    S. R. Searle, G. Casella and C. E. McCulloch, *Variance Components*, Wiley (1992),
+    §3.5–3.6 (the unbalanced one-way ANOVA estimators), doi:10.1002/9780470316856;
+    F. E. Satterthwaite, Biometrics Bulletin 2, 110 (1946), doi:10.2307/3002019.
+    """
+    from scipy.stats import linregress
+
+    v = np.asarray(values, float).ravel()
+    g = np.asarray(groups).ravel()
+    if g.shape != v.shape or g.dtype.kind not in "iu" or (g.size and g.min() < 0):
+        raise StretchcapError("group_scatter: groups must be one integer >= 0 per value")
+    sizes = np.bincount(g)
+    if np.any(sizes == 0) or sizes.size < 2 or v.size <= sizes.size:
+        raise StretchcapError(
+            f"group_scatter: needs 2 or more groups (0 … G − 1, none empty) and more values "
+            f"than groups (got {sizes.size} groups, {v.size} values)"
+        )
+    n, k = v.size, sizes.size
+    means = np.bincount(g, weights=v) / sizes
+    msw = float(np.sum((v - means[g]) ** 2) / (n - k))
+    msb = float(np.sum(sizes * (means - v.mean()) ** 2) / (k - 1))
+    n0 = float(n - np.sum(sizes**2) / n) / (k - 1)
+    tau2 = max(0.0, (msb - msw) / n0)
+    if tau2 > 0:
+        a, b = msb / n0, msw * (1 - 1 / n0)
+        dof = float((a + b) ** 2 / (a**2 / (k - 1) + b**2 / (n - k)))
+    else:
+        dof = float(n - k)
+    drift = stderr = p = float("nan")
+    if k >= 3:
+        fit = linregress(np.arange(k, dtype=float), means)
+        drift, stderr, p = float(fit.slope), float(fit.stderr), float(fit.pvalue)
+    return GroupScatter(float(np.sqrt(msw)), float(np.sqrt(tau2)), float(dof), k, drift, stderr, p)

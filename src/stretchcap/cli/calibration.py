@@ -109,6 +109,7 @@ def calibrate_cmd(
             f"strain, {len(model.draws or ())} bootstrap draws"
             + ("; with loading and unloading branches" if model.branches else "")
             + (f"; written to {out}" if out else "")
+            + (f"; note: {note}" if (note := model.drift_note()) else "")
         },
     )
 

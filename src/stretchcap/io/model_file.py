@@ -14,8 +14,11 @@ A *record* is a dict with the keys
 dicts of the parameters that vary, with ``c0`` [F] optionally; or None),
 ``provenance`` (dict), and since version 2 ``residual_scatter`` (``{"sigma", "dof"}``: the
 standard deviation of the readings' ln C about the curve [-] and its degrees of freedom; or
-None), ``branch`` (``"loading"``, ``"unloading"``, ``"both"`` or None: the readings the model
-was fitted to) and ``branches`` (``{"loading": record, "unloading": record}`` without
+None), ``trial_scatter`` (``{"sigma_within", "sigma_between", "dof", "trials", "drift"}``:
+the residuals' scatter within and between the calibration's trials, ``drift`` a dict
+``{"per_trial", "stderr", "p_value"}`` or None; or None; optional in version 2, written by
+stretchcap 0.1 after issue 12), ``branch`` (``"loading"``, ``"unloading"``, ``"both"`` or
+None: the readings the model was fitted to) and ``branches`` (``{"loading": record, "unloading": record}`` without
 ``schema_version``, ``provenance`` and ``branches``; or None). A version-1 file reads with
 these None.
 
@@ -50,11 +53,13 @@ __all__ = [
     "from_file_dict",
     "write_model_file",
     "read_model_file",
+    "trial_scatter_from_file",
 ]
 
 SCHEMA_VERSION = 2
 """Version of the model-file schema this stretchcap writes; it reads 1 to this one
-(docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``."""
+(docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``, and later
+the optional ``trial_scatter`` (a file without it reads as before)."""
 
 REQUIRED_KEYS = ("schema_version", "design", "model", "c0_pf", "parameters", "valid_strain_range")
 """Keys every model file has."""
@@ -71,6 +76,10 @@ BRANCH_VALUES = (*BRANCHES, "both")
 SCATTER_SPACE = "ln_c"
 """The space of ``residual_scatter``: residuals of ln C about the curve (relative)."""
 
+DRIFT_KEYS = ("per_trial", "stderr", "p_value")
+"""Keys of ``trial_scatter.drift``: the slope of the trials' offsets in ln C per trial, its
+standard error and the p-value of no drift."""
+
 LENGTH_PARAMETERS = ("length", "transition_length")  # model parameters in [m] (file: _mm)
 DIMENSIONLESS_GEOMETRY = ("eps_r",)  # every other geometry key is a length [m] (file: _mm)
 _PF = 1e12  # [pF] per F
@@ -78,7 +87,7 @@ _F_PER_PF = 1e-12
 _MM = 1e3  # [mm] per m
 _M_PER_MM = 1e-3
 
-Bad = Callable[[str, str], InputFileError]
+Bad = Callable[[str, str], StretchcapError]
 
 
 def key_error(source: str, key: str, why: str) -> InputFileError:
@@ -132,6 +141,19 @@ def _core_to_file(record: Mapping[str, Any]) -> dict[str, Any]:
             "dof": int(scatter["dof"]),
         },
         "branch": record.get("branch"),
+        "trial_scatter": _trial_scatter_to_file(record.get("trial_scatter")),
+    }
+
+
+def _trial_scatter_to_file(ts: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    if ts is None:
+        return None
+    drift = ts["drift"]
+    return {
+        "space": SCATTER_SPACE,
+        **{k: float(ts[k]) for k in ("sigma_within", "sigma_between", "dof")},
+        "trials": int(ts["trials"]),
+        "drift": None if drift is None else {k: float(drift[k]) for k in DRIFT_KEYS},
     }
 
 
@@ -284,7 +306,39 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
         "draws": draws,
         "residual_scatter": _scatter_from_file(data.get("residual_scatter"), bad),
         "branch": branch,
+        "trial_scatter": trial_scatter_from_file(data.get("trial_scatter"), bad),
     }
+
+
+def _plain_error(key: str, why: str) -> StretchcapError:
+    return StretchcapError(f"{key}: {why}")
+
+
+def trial_scatter_from_file(value: Any, bad: Bad = _plain_error) -> dict[str, Any] | None:
+    """The record's ``trial_scatter`` of the file's object (or None), checked: the one check
+    of the key, which :class:`~stretchcap.calibration.CalibratedModel` applies too."""
+    if value is None:
+        return None
+    keys = ("space", "sigma_within", "sigma_between", "dof", "trials", "drift")
+    section = _section(value, "trial_scatter", bad)
+    at = _prefixed(bad, "trial_scatter.")
+    _require(section, keys, at, "trial_scatter")
+    if section["space"] != SCATTER_SPACE:
+        raise at("space", f"{section['space']!r}: expected {SCATTER_SPACE!r}")
+    out: dict[str, Any] = {}
+    for key, least in (("sigma_within", 0), ("sigma_between", 0), ("dof", 1), ("trials", 2)):
+        out[key] = _number(section[key], f"trial_scatter.{key}", bad)
+        if out[key] < least or (key == "trials" and out[key] != int(out[key])):
+            raise at(
+                key, f"{section[key]!r}: expected {'an integer ' * (key == 'trials')}>= {least}"
+            )
+    out["trials"] = int(out["trials"])
+    drift = section["drift"]
+    if drift is not None:
+        drift = _section(drift, "trial_scatter.drift", bad)
+        _require(drift, DRIFT_KEYS, _prefixed(at, "drift."), "trial_scatter.drift")
+        drift = {k: _number(drift[k], f"trial_scatter.drift.{k}", bad) for k in DRIFT_KEYS}
+    return {**out, "drift": drift}
 
 
 def _scatter_from_file(value: Any, bad: Bad) -> dict[str, Any] | None:
