@@ -129,3 +129,38 @@ def test_rule_of_mixtures_with_one_thickness_returns_that_curve_and_refuses_none
     assert poisson.rule_of_mixtures(0.36, 0.2, [(0.6, 0.2, a), (0.6, 0.2, a)]) is a
     with pytest.raises(StretchcapError, match="no measured design"):
         poisson.rule_of_mixtures(0.36, 0.2, [])
+
+
+# --- the gauge's uncertainty carried into ν --------------------------------------------------------
+
+
+@pytest.mark.parametrize("definition", ["hencky", "cauchy"])
+def test_ratio_uncertainty_matches_monte_carlo_and_finite_differences(definition):
+    """First-order u(ν) from u(w) and u(w₀) (issue 12 item 3), checked two ways on synthetic
+    widths: against central finite differences of ν itself (to 1e-6 relative, the
+    differences' truncation error), and against the standard deviation of ν over 200 000
+    draws of normal w and w₀ (to 1 %: the Monte Carlo spread is 0.16 %, the first-order
+    error at u/w ≤ 0.4 % far below that)."""
+    rng = np.random.default_rng(7)
+    strain = np.array([0.1, 0.5, 1.0, 1.5])
+    w0, u0 = 10.0, 0.02
+    w = w0 * poisson.lateral_stretch(0.32, strain, "hencky")
+    uw = np.array([0.01, 0.015, 0.02, 0.03])
+    u = poisson.ratio_uncertainty(strain, w, uw, w0, u0, definition)
+    nu = poisson.hencky if definition == "hencky" else poisson.cauchy
+
+    def ratio(width, ref):
+        return nu(strain, width / ref - 1.0)
+
+    h = 1e-6
+    d_w = (ratio(w + h, w0) - ratio(w - h, w0)) / (2 * h)
+    d_w0 = (ratio(w, w0 + h) - ratio(w, w0 - h)) / (2 * h)
+    assert_allclose(u, np.hypot(d_w * uw, d_w0 * u0), rtol=1e-6)
+    draws = 200_000
+    ws = w + uw * rng.standard_normal((draws, strain.size))
+    refs = w0 + u0 * rng.standard_normal((draws, 1))
+    assert_allclose(
+        u, np.std(nu(np.broadcast_to(strain, ws.shape), ws / refs - 1.0), axis=0), rtol=0.01
+    )
+    assert np.isnan(poisson.ratio_uncertainty(0.0, w0, 0.01, w0, u0, definition))
+    assert isinstance(poisson.ratio_uncertainty(0.5, 9.0, 0.01, w0, u0, definition), float)

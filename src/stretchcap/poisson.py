@@ -41,6 +41,7 @@ __all__ = [
     "hencky",
     "lateral_strain",
     "lateral_stretch",
+    "ratio_uncertainty",
     "ratio_series",
     "PoissonCurve",
     "as_curve",
@@ -88,6 +89,54 @@ def hencky(axial_strain: Any, lateral_strain: Any) -> Any:
     with np.errstate(divide="ignore", invalid="ignore"):
         nu = np.where(la != 0, -np.log1p(el) / np.where(la != 0, la, 1.0), np.nan)
     return like(nu, axial_strain)
+
+
+def ratio_uncertainty(
+    axial_strain: Any,
+    dimension: Any,
+    u_dimension: Any,
+    reference: float,
+    u_reference: float,
+    definition: Definition = "hencky",
+) -> Any:
+    r"""Standard uncertainty of ν from those of the gauged dimension and its reference.
+
+        First-order propagation (GUM, JCGM 100:2008 §5.1) through Eq 3 or Eq 2 of the lateral
+        strain w/w₀ − 1 of a dimension w against its reference w₀ (their errors independent),
+        the axial strain taken as exact:
+
+        .. math:: u(
+    u_H) = rac{\sqrt{(u_w/w)^2 + (u_{w_0}/w_0)^2}}{|\ln(1+arepsilon)|},
+                  \qquad
+                  u(
+    u_C) = rac{\sqrt{u_w^2 + (w\,u_{w_0}/w_0)^2}}{w_0\,|arepsilon|}
+
+        Parameters
+        ----------
+        axial_strain : numeric
+            Engineering strain [-]; zero gives NaN.
+        dimension, u_dimension : numeric
+            The dimension w and its standard uncertainty (any one length unit).
+        reference, u_reference : float
+            The reference w₀ (at rest) and its standard uncertainty (the same unit).
+        definition : {"hencky", "cauchy"}
+
+        Returns
+        -------
+        numeric
+            u(ν) [-], of the kind of ``axial_strain``.
+    """
+    _check_definition(definition)
+    ea = check_strain(axial_strain, "axial_strain")
+    w = as_float_array(dimension, "dimension")
+    uw = as_float_array(u_dimension, "u_dimension")
+    w0, u0 = float(reference), float(u_reference)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if definition == "hencky":
+            u = np.hypot(uw / w, u0 / w0) / np.abs(np.log1p(ea))
+        else:
+            u = np.hypot(uw, w * u0 / w0) / (w0 * np.abs(ea))
+    return like(np.where(ea != 0, u, np.nan), axial_strain)
 
 
 def lateral_strain(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:

@@ -55,7 +55,7 @@ __all__ = ["analyze", "truth_check"]
 
 _MIN_STACK_POINTS = 3  # mean ν_w points below which no layer stack is identified
 _POISSON_COLUMNS = ["design", "sample", "direction", "frame", "strain", "nu_hencky",
-                    "nu_cauchy", "dimension_m", "flags"]  # fmt: skip
+                    "nu_cauchy", "dimension_m", "flags", "nu_hencky_u", "nu_cauchy_u"]  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -179,9 +179,11 @@ def _campaign_checks(
 
 def samples_table(campaign: Campaign, samples: Sequence[SampleResult]) -> dict[str, Any]:
     """``results.json``'s ``samples``: every sample of the manifest with its notes, the
-    plausibility checks it failed and why it was excluded (None when it was not)."""
+    plausibility checks it failed and why it was excluded (None when it was not), and for a
+    sample with frames the median gauge uncertainty of its per-frame Hencky ν
+    (``nu_hencky_u_median``; None where no frame has one)."""
     by_id = {r.id: r for r in samples}
-    table = {}
+    table: dict[str, dict[str, Any]] = {}
     for s in campaign.samples:
         r = by_id[s.id]
         table[s.id] = {
@@ -190,6 +192,11 @@ def samples_table(campaign: Campaign, samples: Sequence[SampleResult]) -> dict[s
             "suspect": list(r.suspect),
             "excluded": r.error,
         }
+        if r.frames is not None and "nu_hencky_u" in r.frames:
+            u = r.frames["nu_hencky_u"].to_numpy(float)
+            table[s.id]["nu_hencky_u_median"] = (
+                float(np.nanmedian(u)) if np.isfinite(u).any() else None
+            )
     return table
 
 
@@ -219,7 +226,7 @@ def _collect(
         if r.frames is not None
     ]
     poisson = (
-        pd.concat(frames, ignore_index=True)[_POISSON_COLUMNS]
+        pd.concat(frames, ignore_index=True).reindex(columns=_POISSON_COLUMNS)
         if frames
         else pd.DataFrame(columns=_POISSON_COLUMNS)
     )

@@ -228,9 +228,37 @@ def _ratio_fits(
                 "hencky": h.to_dict(),
                 "cauchy": c.to_dict(),
                 "at_constant_strain": float(h(settings.constant_nu_strain)),
+                "gauge_u_median": _median_gauge_u(results, view, h),
                 "n_samples": sum(1 for r in results if r.view == view and r.frames is not None),
             }
     return poisson, fits
+
+
+def _gauge_u(
+    results: Sequence[SampleResult], view: str, column: str, grid: np.ndarray
+) -> np.ndarray:
+    """The gauge's standard uncertainty of the samples' mean ν at each ``grid`` strain:
+    √(Σ u_i²)/n = √(mean u²/n), each sample's per-frame u(ν) (``column`` + ``_u``) taken
+    at the strain (as :func:`average_samples` takes ν), the samples' gauge errors
+    independent. NaN where no sample has it."""
+    series = [
+        (r.frames["strain"].to_numpy(float), r.frames[f"{column}_u"].to_numpy(float) ** 2)
+        for r in results
+        if r.view == view and r.frames is not None and f"{column}_u" in r.frames
+    ]
+    if not series:
+        return np.full(np.shape(grid), np.nan)
+    mean_u2 = average_samples(series, grid)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(mean_u2["mean"].to_numpy(float) / mean_u2["n"].to_numpy(float))
+
+
+def _median_gauge_u(results: Sequence[SampleResult], view: str, fit: PoissonCurve) -> float | None:
+    """The median of :func:`_gauge_u` (Hencky) at 16 strains over the fit's strain range:
+    the gauge's share of the uncertainty of the design's mean ν (None: no gauge u)."""
+    lo, hi = fit.strain_range or (np.nan, np.nan)
+    u = _gauge_u(results, view, "nu_hencky", np.linspace(lo, hi, 16))
+    return float(np.nanmedian(u)) if np.isfinite(u).any() else None
 
 
 def _mean_table(design: str, results: Sequence[SampleResult], grid: np.ndarray) -> pd.DataFrame:
@@ -245,11 +273,12 @@ def _mean_table(design: str, results: Sequence[SampleResult], grid: np.ndarray) 
             if not series:
                 continue
             df = average_samples(series, grid)
+            df["gauge_u"] = _gauge_u(results, view, column, grid)
             df.insert(0, "definition", definition)
             df.insert(0, "direction", d)
             df.insert(0, "design", design)
             rows.append(df)
-    cols = ["design", "direction", "definition", "strain", "mean", "std", "n"]
+    cols = ["design", "direction", "definition", "strain", "mean", "std", "n", "gauge_u"]
     return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=cols)
 
 

@@ -287,7 +287,8 @@ class SampleResult:
     frames : pandas.DataFrame or None
         One row per frame while loading: ``frame``, ``strain`` [-], ``dimension_m`` (the
         gauged width or thickness [m]), ``nu_hencky``, ``nu_cauchy`` [-] (NaN where the
-        frame gives none) and ``flags``.
+        frame gives none), ``flags``, and ``nu_hencky_u``, ``nu_cauchy_u`` [-] (the gauge's
+        standard uncertainty of that ν).
     capacitance : pandas.DataFrame or None
         One row per LCR reading while loading: ``time_s`` [s], ``strain`` [-], ``c_raw_f``
         (Cp as logged [F]) and ``c_active_f`` (series-RC and tab corrected [F]).
@@ -402,7 +403,8 @@ class CampaignResult:
         ``results.json`` (its keys and units).
     poisson : pandas.DataFrame
         Every usable frame: ``design``, ``sample``, ``direction``, ``frame``, ``strain``,
-        ``nu_hencky``, ``nu_cauchy``, ``dimension_m`` [m], ``flags``.
+        ``nu_hencky``, ``nu_cauchy``, ``dimension_m`` [m], ``flags``, ``nu_hencky_u``,
+        ``nu_cauchy_u``.
     poisson_mean : pandas.DataFrame
         The designs' mean ν tables (:attr:`DesignSummary.poisson_mean`).
     capacitance : pandas.DataFrame

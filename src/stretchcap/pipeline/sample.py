@@ -24,7 +24,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
-from stretchcap.poisson import cauchy, hencky
+from stretchcap.poisson import cauchy, hencky, ratio_uncertainty
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
@@ -325,8 +325,9 @@ def _gauge(
     frames: pd.DataFrame,
     strain: np.ndarray,
     settings: AnalysisSettings,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The gauged width or thickness of every frame [mm, as the gauge gives it] and its flags."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The gauged width or thickness of every frame [mm, as the gauge gives it], its standard
+    uncertainty [mm] and its flags."""
     assert sample.frames is not None and sample.view is not None  # the manifest ensures both
     paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
     roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
@@ -339,8 +340,9 @@ def _gauge(
         stretches=(1.0 + strain).tolist() if sample.view == "thickness" else None,
     )
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
+    u = gauged[f"{sample.view}_u_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
-    return value, flags
+    return value, u, flags
 
 
 def _frame_mask(
@@ -368,14 +370,15 @@ def _frame_ratios(
     result: SampleResult,
     windows: list[tuple[float, float]] | None = None,
 ) -> pd.DataFrame:
-    """Per-frame ν of the loading frames, against the median dimension of the rest frames."""
+    """Per-frame ν of the loading frames, against the median dimension of the rest frames,
+    with its standard uncertainty from the gauge's (:func:`_ratio_uncertainties`)."""
     if sample.px_per_mm is None:
         raise StretchcapError(f"sample {sample.id}: no px_per_mm (sample or [camera])")
     strain = frames["strain"].to_numpy(float)
     load = _frame_mask(frames, settings, result, windows)
     frames = frames[load]
     strain = strain[load]
-    value, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
+    value, u, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
     serious = np.array(
         [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
     )
@@ -397,6 +400,7 @@ def _frame_ratios(
     nu_c = np.full(strain.shape, np.nan)
     nu_h[usable] = hencky(strain[usable], lateral[usable])
     nu_c[usable] = cauchy(strain[usable], lateral[usable])
+    u_h, u_c = _ratio_uncertainties(strain, value, u, ref, at_rest, usable)
     return pd.DataFrame(
         {
             "frame": frames["frame"].astype(str).to_numpy(),
@@ -404,6 +408,32 @@ def _frame_ratios(
             "dimension_m": value * 1e-3,
             "nu_hencky": nu_h,
             "nu_cauchy": nu_c,
+            "nu_hencky_u": u_h,
+            "nu_cauchy_u": u_c,
             "flags": flags,
         }
     )
+
+
+def _ratio_uncertainties(
+    strain: np.ndarray,
+    value: np.ndarray,
+    u: np.ndarray,
+    ref: float,
+    at_rest: np.ndarray,
+    usable: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """u(ν) (Hencky, Cauchy) of each usable frame from the gauge's u of its value and of the
+    reference, the median of the m rest frames: u(w₀) = √(π/2) · rms(u)/√m (the standard
+    error of a median of normal values, √(π/2) times that of their mean; Kendall & Stuart,
+    *The Advanced Theory of Statistics* vol. 1, §10.10); NaN elsewhere."""
+    m = int(at_rest.sum())
+    u_ref = float(np.sqrt(np.pi / 2 * np.nanmean(u[at_rest] ** 2) / m))
+    out = []
+    for definition in ("hencky", "cauchy"):
+        nu_u = np.full(strain.shape, np.nan)
+        nu_u[usable] = ratio_uncertainty(
+            strain[usable], value[usable], u[usable], ref, u_ref, definition
+        )
+        out.append(nu_u)
+    return out[0], out[1]
