@@ -182,14 +182,18 @@ def test_strains_of_parameter_sets_match_one_inverse_each(case, monkeypatch):
         sets.append(s)
     rng = cap.invertible_range(model, **params)
     ratios = np.geomspace(rng["ratio_min"] / 1.2, rng["ratio_max"] * 1.2, 801)
-    c = np.r_[C0 * ratios, np.nan, 0.0]
-    one_each = np.stack([cap.strain_from_capacitance(c, model, errors="nan", **s) for s in sets])
-    assert np.isnan(one_each).any() and np.isfinite(one_each).sum() > 2000
-    for cache in ({}, dict(inverse._BRANCHES)):  # not tabulated; tabulated
-        monkeypatch.setattr(inverse, "_BRANCHES", cache)
-        together = cap.strains_of_parameter_sets(c, model, sets)
-        assert together.shape == (4, c.size)
-        assert_allclose(together, one_each, rtol=1e-9, atol=1e-12)  # NaN where NaN
+    everywhere = np.r_[C0 * ratios, np.nan, 0.0]
+    near_rest = C0 * np.array([0.97, 1.0, 1.2, 1.5])  # the branch found only as far as needed
+    for c in (everywhere, near_rest):
+        one_each = np.stack(
+            [cap.strain_from_capacitance(c, model, errors="nan", **s) for s in sets]
+        )
+        assert np.isnan(one_each).any() == (c is everywhere)  # beyond the branch: NaN
+        for cache in ({}, dict(inverse._BRANCHES)):  # not tabulated; tabulated
+            monkeypatch.setattr(inverse, "_BRANCHES", cache)
+            together = cap.strains_of_parameter_sets(c, model, sets)
+            assert together.shape == (4, c.size)
+            assert_allclose(together, one_each, rtol=1e-9, atol=1e-12)  # NaN where NaN
 
 
 @pytest.mark.parametrize("case", sorted(CASES))

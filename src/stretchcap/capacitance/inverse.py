@@ -64,32 +64,51 @@ def _branch(lr: _LogRatio) -> _Branch:
     return branch
 
 
-def _monotone_grid(lr: _LogRatio) -> tuple[np.ndarray, np.ndarray]:
-    """(ε, g) on the grid of the table (uniform in ln(1+ε)), over the branch through ε = 0."""
-    lo, hi = lr.domain
+def _grid(domain: tuple[float, float]) -> np.ndarray:
+    """The strains of the table: uniform in ln(1+ε), 0 on the grid (index ``_TABLE_SIZE // 2``),
+    stopping just inside an open domain bound."""
+    lo, hi = domain
     e_lo = max(_TABLE_STRAIN[0], lo)
     e_hi = min(_TABLE_STRAIN[1], hi)
-    # uniform in ln(1+ε), 0 on the grid, stopping just inside an open domain bound
     x_lo = np.log1p(e_lo) if e_lo > lo else np.log1p(e_lo) + 1e-12
     x_hi = np.log1p(e_hi) if e_hi < hi else np.log1p(e_hi) - 1e-9 * max(1.0, abs(np.log1p(e_hi)))
     half = _TABLE_SIZE // 2
     x = np.concatenate(
         [np.linspace(x_lo, 0.0, half, endpoint=False), np.linspace(0.0, x_hi, half + 1)]
     )
-    eps = np.expm1(x)
-    with np.errstate(all="ignore"):
-        g = np.asarray(lr.g(eps), float)
-    i0 = half
-    ok = np.isfinite(g)
-    rising = np.diff(g) > 0
-    # the run of finite, rising steps on each side of ε = 0
-    hi_i = i0 + _leading_true(ok[i0 + 1 :] & rising[i0:])
-    lo_i = i0 - _leading_true((ok[:i0] & rising[:i0])[::-1])
-    if hi_i == i0 and lo_i == i0:
+    return np.expm1(x)
+
+
+def _monotone_grid(
+    lr: _LogRatio, reach: tuple[float, float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(ε, g) on the grid of the table over the branch through ε = 0: all of it, or with
+    ``reach`` = (y_min, y_max) only as far out on each side as g first gets past y_min and
+    y_max (or the branch ends) — the same branch for every y in that range, for less work."""
+    eps = _grid(lr.domain)
+    i0 = _TABLE_SIZE // 2
+    lo = _outward(lr, eps[i0::-1], -1, None if reach is None else reach[0])
+    hi = _outward(lr, eps[i0:], 1, None if reach is None else reach[1])
+    if lo.size == 1 and hi.size == 1:
         raise ModelDomainError(
             "the model's capacitance does not increase with strain at 0: cannot invert"
         )
-    return eps[lo_i : hi_i + 1], g[lo_i : hi_i + 1]
+    return eps[i0 - lo.size + 1 : i0 + hi.size], np.concatenate([lo[::-1], hi[1:]])
+
+
+def _outward(lr: _LogRatio, eps: np.ndarray, sign: int, target: float | None) -> np.ndarray:
+    """g along ``eps`` (outward from ε = 0) over its run of finite values moving away from
+    g(0) (rising for ``sign`` 1, falling for −1); with ``target``, evaluated on doubling
+    prefixes and cut once the run gets past it."""
+    n = eps.size if target is None else min(eps.size, 257)
+    while True:
+        with np.errstate(all="ignore"):
+            g = np.asarray(lr.g(eps[:n]), float)
+        steps = np.isfinite(g[1:]) & (sign * np.diff(g) > 0)
+        run = _leading_true(steps)
+        if run < n - 1 or target is None or n == eps.size or sign * g[-1] >= sign * target:
+            return g[: run + 1]
+        n = min(eps.size, 2 * n - 1)
 
 
 def _tabulate(lr: _LogRatio) -> _Branch:
@@ -196,9 +215,10 @@ def strains_of_parameter_sets(
     Row k is ``strain_from_capacitance(capacitance, model, errors="nan", **parameter_sets[k])``
     (to the inverse's own accuracy, 1e-10 in strain): the band of a calibrated model reads
     each reading through its 200 bootstrap draws. A set whose inverse table is not cached
-    is not tabulated: its monotone branch is found on the table's grid, and each reading is
-    bracketed between two grid points and solved there by Newton–bisection, which costs a
-    few readings' worth of work instead of an 8193-point table per set.
+    is not tabulated: its monotone branch is found on the table's grid, only as far out as
+    the readings need, and each reading is bracketed between two grid points and solved
+    there by Newton–bisection, which costs a few readings' worth of work instead of an
+    8193-point table per set.
 
     Parameters
     ----------
@@ -223,11 +243,13 @@ def strains_of_parameter_sets(
         lr = _build(model, params)
         with np.errstate(divide="ignore", invalid="ignore"):
             y = np.log(c / c0)
+        finite = y[np.isfinite(y)]
+        reach = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
         key = lr.key()
         if key is not None and key in _BRANCHES:
             out[k] = _invert(lr, y, _BRANCHES[key])
         else:
-            out[k] = _solve_on_grid(lr, y, *_monotone_grid(lr))
+            out[k] = _solve_on_grid(lr, y, *_monotone_grid(lr, reach))
     return out
 
 
