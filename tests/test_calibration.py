@@ -110,6 +110,30 @@ def test_band_from_covariance_is_seeded(empirical_model):
     assert (a.upper - a.lower) / 2 == pytest.approx(expected, rel=0.25)  # 200 draws: ~10 % noise
 
 
+def test_band_is_the_percentiles_of_the_draws(exponent_model):
+    """The band's 2.5th and 97.5th percentiles (stretchcap._arrays.nan_percentiles, which
+    keeps numpy.ma off the reading path) are numpy's nanpercentile of the draws' strains,
+    to rounding; NaN draws (a reading outside a draw's branch) are left out as numpy does."""
+    from stretchcap._arrays import nan_percentiles
+
+    c = cap.predict(np.array([0.0, 0.3, 1.0, 1.5]), exponent_model.model, c0=exponent_model.c0,
+                    **exponent_model.parameters)  # fmt: skip
+    sets = [{"c0": c0, **p} for c0, p in exponent_model._band_parameters]
+    stack = cap.strains_of_parameter_sets(c, exponent_model.model, sets)
+    reading = exponent_model.strain(c)
+    expected = np.nanpercentile(stack, [2.5, 97.5], axis=0)
+    assert_allclose([reading.lower, reading.upper], expected, rtol=1e-14, atol=1e-16)
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=(37, 6))
+    values[rng.random(values.shape) < 0.3] = np.nan
+    values[:, 0] = np.nan  # a column without values
+    values[1:, 1] = np.nan  # one value
+    q = [0, 2.5, 50, 97.5, 100]
+    with pytest.warns(RuntimeWarning):  # numpy warns of the all-NaN column
+        expected = np.nanpercentile(values, q, axis=0)
+    assert_allclose(nan_percentiles(values, q), expected, rtol=1e-14, atol=1e-15)
+
+
 def test_band_is_zero_without_uncertainty():
     model = CalibratedModel.from_fit("x", "isotropic", C0, {}, (0, 1))
     r = model.strain(np.array([60e-12]))

@@ -72,3 +72,25 @@ def like(result: Any, template: Any) -> Any:
 def _is_series(obj: Any) -> bool:
     mod = type(obj).__module__
     return mod.startswith("pandas") and type(obj).__name__ == "Series"
+
+
+def nan_percentiles(values: np.ndarray, q: Any) -> np.ndarray:
+    """``np.nanpercentile(values, q, axis=0)`` (its default ``linear`` method), without the
+    import of ``numpy.ma`` that numpy's quantiles make on their first call (10–25 ms of the
+    start of ``stretchcap strain --model-file``, issue 13 item 3).
+
+    Percentile p of the n non-NaN values x₍₀₎ ≤ … ≤ x₍ₙ₋₁₎ of a column is
+    x₍ᵢ₎ + f (x₍ᵢ₊₁₎ − x₍ᵢ₎) with i + f = p (n − 1)/100 (Hyndman & Fan's type 7); NaN for a
+    column without values. Equal to numpy's to rounding (tests/test_calibration.py).
+    """
+    s = np.sort(np.asarray(values, float), axis=0)  # NaN sorts last
+    n = np.sum(~np.isnan(s), axis=0)
+    out = []
+    for p in np.atleast_1d(q):
+        h = np.maximum(n - 1, 0) * (float(p) / 100.0)
+        i = np.minimum(np.floor(h).astype(np.intp), np.maximum(n - 2, 0))
+        f = h - i
+        lo = np.take_along_axis(s, i[None], axis=0)[0]
+        hi = np.take_along_axis(s, np.minimum(i + 1, np.maximum(n - 1, 0))[None], axis=0)[0]
+        out.append(np.where(n > 0, lo + f * (hi - lo), np.nan))
+    return np.array(out)

@@ -33,8 +33,7 @@ from typing import Any
 import numpy as np
 
 from stretchcap import paper
-from stretchcap._arrays import as_float_array, check_positive, like
-from stretchcap._hashing import file_sha256
+from stretchcap._arrays import as_float_array, check_positive, like, nan_percentiles
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io._common import check_name
@@ -241,6 +240,7 @@ class CalibratedModel:
         ``command`` the command line that made it.
         """
         from stretchcap import __version__
+        from stretchcap._hashing import file_sha256  # hashlib: only when making a model
 
         provenance = {
             "inputs": [{"path": str(p), "sha256": file_sha256(p)} for p in inputs],
@@ -346,8 +346,7 @@ class CalibratedModel:
 
             sets = [{"c0": c0, **p} for c0, p in self._band_parameters]
             stack = strains_of_parameter_sets(c, self.model, sets)
-            with np.errstate(invalid="ignore"), _quiet_nan():
-                lower, upper = np.nanpercentile(stack, [50 * (1 - level), 50 * (1 + level)], axis=0)
+            lower, upper = nan_percentiles(stack, [50 * (1 - level), 50 * (1 + level)])
         else:
             lower, upper = eps.copy(), eps.copy()
         p_lower, p_upper = self.prediction_interval(c, level, eps)
@@ -527,20 +526,6 @@ def _inverse(capacitance: Any, model: str, c0: float, params: Mapping[str, Any])
 
     c = as_float_array(capacitance, "capacitance")
     return np.asarray(strain_from_capacitance(c, model, errors="nan", c0=c0, **params), float)
-
-
-class _quiet_nan:
-    """Silence numpy's 'All-NaN slice' warning where a reading is outside every draw."""
-
-    def __enter__(self) -> None:
-        import warnings
-
-        self._w = warnings.catch_warnings()
-        self._w.__enter__()
-        warnings.simplefilter("ignore", RuntimeWarning)
-
-    def __exit__(self, *exc: Any) -> None:
-        self._w.__exit__(*exc)
 
 
 def _as_parameter(key: str, value: Any) -> Any:

@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 
 from stretchcap._arrays import as_float_array, check_finite, check_positive, like
-from stretchcap.capacitance._ratios import _LogRatio
+from stretchcap.capacitance._ratios import _LogRatio, _Power
 from stretchcap.capacitance.registry import _build
 from stretchcap.errors import ModelDomainError, StretchcapError
 
@@ -236,21 +236,102 @@ def strains_of_parameter_sets(
         set's monotone branch does not reach the reading.
     """
     c = as_float_array(capacitance, "capacitance")
-    out = np.empty((len(parameter_sets), *np.shape(c)))
-    for k, params in enumerate(parameter_sets):
+    lrs, ys = [], []
+    for params in parameter_sets:
         params = dict(params)
         c0 = check_positive(params.pop("c0"), "c0")
-        lr = _build(model, params)
+        lrs.append(_build(model, params))
         with np.errstate(divide="ignore", invalid="ignore"):
-            y = np.log(c / c0)
-        finite = y[np.isfinite(y)]
+            ys.append(np.log(c / c0))
+    y = np.array(ys).reshape(len(lrs), *np.shape(c))
+    polys = [_polynomial(lr) for lr in lrs]
+    if len(lrs) > 1 and all(p is not None for p in polys):
+        coef = np.zeros((len(lrs), max(len(p or ()) for p in polys)))
+        for i, p in enumerate(polys):
+            coef[i, : len(p or ())] = p
+        return _power_strains(lrs, coef, y.reshape(len(lrs), -1)).reshape(y.shape)
+    out = np.empty_like(y)
+    for k, lr in enumerate(lrs):
+        finite = y[k][np.isfinite(y[k])]
         reach = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
         key = lr.key()
         if key is not None and key in _BRANCHES:
-            out[k] = _invert(lr, y, _BRANCHES[key])
+            out[k] = _invert(lr, y[k], _BRANCHES[key])
         else:
-            out[k] = _solve_on_grid(lr, y, *_monotone_grid(lr, reach))
+            out[k] = _solve_on_grid(lr, y[k], *_monotone_grid(lr, reach))
     return out
+
+
+def _polynomial(lr: _LogRatio) -> tuple[float, ...] | None:
+    """The exponent's coefficients of C/C0 = (1+ε)^n(ε), n a polynomial of degree 1 or more
+    (None: another kind of model)."""
+    if type(lr) is not _Power or callable(lr.exponent) or len(lr.exponent) < 2:
+        return None
+    return tuple(lr.exponent)
+
+
+def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial: the
+    branches found on the table's grid and the first Newton step taken for all sets at once
+    (y and ``coef``, the exponents' coefficients: one row per set); the few values whose
+    step was large are finished set by set."""
+    grid = _grid(lrs[0].domain)
+    i0 = _TABLE_SIZE // 2
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.nanmin(y, axis=1, initial=0.0), np.nanmax(y, axis=1, initial=0.0)
+    g_lo = _outward_rows(coef, grid[i0::-1], -1, lo)
+    g_hi = _outward_rows(coef, grid[i0:], 1, hi)
+    out = np.full(y.shape, np.nan)
+    lo_b, hi_b = np.empty(y.shape), np.empty(y.shape)
+    for i in range(len(lrs)):  # each set's bracket of each reading on its branch
+        eps = grid[i0 - g_lo[i].size + 1 : i0 + g_hi[i].size]
+        g = np.concatenate([g_lo[i][::-1], g_hi[i][1:]])
+        inside = (y[i] >= g[0]) & (y[i] <= g[-1])
+        j = np.clip(np.searchsorted(g, y[i]), 1, g.size - 1)
+        lo_b[i], hi_b[i] = eps[j - 1], eps[j]
+        out[i] = np.where(inside, np.interp(y[i], g, eps), np.nan)
+        if eps.size < 2:
+            raise ModelDomainError(
+                "the model's capacitance does not increase with strain at 0: cannot invert"
+            )
+    g, dg = _power_g_dg(coef, out)
+    with np.errstate(invalid="ignore"):
+        step = (g - y) / dg
+        out -= step
+        out = np.clip(out, lo_b, hi_b)
+        slow = np.argwhere(np.abs(step) > 2e-6)
+    for i, r in slow:
+        out[i, r] = _bracketed(lrs[i], y[i, r : r + 1], lo_b[i, r : r + 1], hi_b[i, r : r + 1],
+                               out[i, r : r + 1])[0]  # fmt: skip
+    return out
+
+
+def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """g = n(ε) ln(1+ε) and dg/dε with n(ε) = Σ coef[i, k] ε^k, row i of ``eps`` by set i."""
+    c = coef[:, :, None]  # set i's coefficient k: c[i, k], shape (1,) against eps[i]
+    n = np.broadcast_to(c[:, -1], eps.shape).copy()
+    dn = np.zeros_like(n)
+    for i in range(coef.shape[1] - 2, -1, -1):  # Horner for n and dn/dε together
+        dn = dn * eps + n
+        n = n * eps + c[:, i]
+    x = np.log1p(eps)
+    return n * x, dn * x + n / (1.0 + eps)
+
+
+def _outward_rows(
+    coef: np.ndarray, eps: np.ndarray, sign: int, target: np.ndarray
+) -> list[np.ndarray]:
+    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target."""
+    n = min(eps.size, 257)
+    while True:
+        with np.errstate(all="ignore"):
+            g = _power_g_dg(coef, np.broadcast_to(eps[:n], (coef.shape[0], n)))[0]
+        steps = np.isfinite(g[:, 1:]) & (sign * np.diff(g, axis=1) > 0)
+        run = np.where(steps.all(axis=1), n - 1, steps.argmin(axis=1))
+        done = (run < n - 1) | (sign * g[:, -1] >= sign * target)
+        if n == eps.size or done.all():
+            return [g[i, : run[i] + 1] for i in range(coef.shape[0])]
+        n = min(eps.size, 2 * n - 1)
 
 
 def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray) -> np.ndarray:
