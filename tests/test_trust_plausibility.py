@@ -88,7 +88,9 @@ def test_a_tab_longer_than_the_gauge_is_refused(campaign, tmp_path):
 def test_the_clean_campaign_has_no_note(campaign):
     result = analyze(campaign)
     for sid, entry in result.results["samples"].items():
+        u = entry.pop("nu_hencky_u_median")  # the gauge's u of its ν (issue 12 item 3)
         assert entry == {"design": "standard", "notes": [], "suspect": [], "excluded": None}, sid
+        assert 0 < u < 0.1, sid
     assert result.results["manifest_samples"] == {"standard": 2}
 
 
