@@ -151,6 +151,10 @@ NONLINEARITY_MIN_POINTS = 5
 """Consecutive readings (by strain) beyond n σ that mark the onset of the nonlinearity, so
 that one noisy reading does not (ours: 5, as :func:`stretchcap.measurement.detect_sag`)."""
 
+DRIFT_P_VALUE = 0.05
+"""A calibration's trials drift when the slope of their offsets has a p-value below this
+(ours: the usual 5 % two-sided test); ``strain --model-file`` then notes it."""
+
 # ---------------------------------------------------------------------------------------------
 # sensor design (stretchcap.design, issue 17): our choices
 

@@ -7,17 +7,23 @@ is exact to better than 1e-10 in strain.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from stretchcap._arrays import as_float_array, check_finite, check_positive, like
-from stretchcap.capacitance._ratios import _LogRatio
+from stretchcap.capacitance._ratios import _LogRatio, _Power
 from stretchcap.capacitance.registry import _build
 from stretchcap.errors import ModelDomainError, StretchcapError
 
-__all__ = ["strain_from_capacitance", "invertible_range", "strain_domain"]
+__all__ = [
+    "strain_from_capacitance",
+    "strains_of_parameter_sets",
+    "invertible_range",
+    "strain_domain",
+]
 
 _TABLE_SIZE = 8193
 _TABLE_STRAIN = (-0.9, 9.0)  # strains the inversion table spans (ours): −90 % to 900 %
@@ -58,34 +64,55 @@ def _branch(lr: _LogRatio) -> _Branch:
     return branch
 
 
-def _tabulate(lr: _LogRatio) -> _Branch:
-    lo, hi = lr.domain
+def _grid(domain: tuple[float, float]) -> np.ndarray:
+    """The strains of the table: uniform in ln(1+ε), 0 on the grid (index ``_TABLE_SIZE // 2``),
+    stopping just inside an open domain bound."""
+    lo, hi = domain
     e_lo = max(_TABLE_STRAIN[0], lo)
     e_hi = min(_TABLE_STRAIN[1], hi)
-    # uniform in ln(1+ε), 0 on the grid, stopping just inside an open domain bound
     x_lo = np.log1p(e_lo) if e_lo > lo else np.log1p(e_lo) + 1e-12
     x_hi = np.log1p(e_hi) if e_hi < hi else np.log1p(e_hi) - 1e-9 * max(1.0, abs(np.log1p(e_hi)))
     half = _TABLE_SIZE // 2
     x = np.concatenate(
         [np.linspace(x_lo, 0.0, half, endpoint=False), np.linspace(0.0, x_hi, half + 1)]
     )
-    eps = np.expm1(x)
-    with np.errstate(all="ignore"):
-        g = np.asarray(lr.g(eps), float)
-    i0 = half
-    ok = np.isfinite(g)
-    rising = np.diff(g) > 0
-    hi_i = i0
-    while hi_i + 1 < g.size and ok[hi_i + 1] and rising[hi_i]:
-        hi_i += 1
-    lo_i = i0
-    while lo_i - 1 >= 0 and ok[lo_i - 1] and rising[lo_i - 1]:
-        lo_i -= 1
-    if hi_i == i0 and lo_i == i0:
+    return np.expm1(x)
+
+
+def _monotone_grid(
+    lr: _LogRatio, reach: tuple[float, float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(ε, g) on the grid of the table over the branch through ε = 0: all of it, or with
+    ``reach`` = (y_min, y_max) only as far out on each side as g first gets past y_min and
+    y_max (or the branch ends) — the same branch for every y in that range, for less work."""
+    eps = _grid(lr.domain)
+    i0 = _TABLE_SIZE // 2
+    lo = _outward(lr, eps[i0::-1], -1, None if reach is None else reach[0])
+    hi = _outward(lr, eps[i0:], 1, None if reach is None else reach[1])
+    if lo.size == 1 and hi.size == 1:
         raise ModelDomainError(
             "the model's capacitance does not increase with strain at 0: cannot invert"
         )
-    eps, g = eps[lo_i : hi_i + 1], g[lo_i : hi_i + 1]
+    return eps[i0 - lo.size + 1 : i0 + hi.size], np.concatenate([lo[::-1], hi[1:]])
+
+
+def _outward(lr: _LogRatio, eps: np.ndarray, sign: int, target: float | None) -> np.ndarray:
+    """g along ``eps`` (outward from ε = 0) over its run of finite values moving away from
+    g(0) (rising for ``sign`` 1, falling for −1); with ``target``, evaluated on doubling
+    prefixes and cut once the run gets past it."""
+    n = eps.size if target is None else min(eps.size, 257)
+    while True:
+        with np.errstate(all="ignore"):
+            g = np.asarray(lr.g(eps[:n]), float)
+        steps = np.isfinite(g[1:]) & (sign * np.diff(g) > 0)
+        run = _leading_true(steps)
+        if run < n - 1 or target is None or n == eps.size or sign * g[-1] >= sign * target:
+            return g[: run + 1]
+        n = min(eps.size, 2 * n - 1)
+
+
+def _tabulate(lr: _LogRatio) -> _Branch:
+    eps, g = _monotone_grid(lr)
     y = np.linspace(g[0], g[-1], _TABLE_SIZE)
     inv = np.interp(y, g, eps)
     for _ in range(3):  # polish the table itself with Newton steps, kept inside the branch
@@ -93,6 +120,11 @@ def _tabulate(lr: _LogRatio) -> _Branch:
         inv = np.clip(inv - (gv - y) / dg, eps[0], eps[-1])
     inv[0], inv[-1] = eps[0], eps[-1]
     return _Branch(eps, g, inv)
+
+
+def _leading_true(mask: np.ndarray) -> int:
+    """How many values at the start of ``mask`` are True."""
+    return int(mask.size if mask.all() else np.argmin(mask))
 
 
 _CHUNK = 1 << 14  # values per block: keeps the Newton step's temporaries in cache
@@ -116,6 +148,28 @@ def _bracketed(
         if np.all(np.abs(new - eps) <= 1e-15 * np.maximum(1.0, np.abs(eps))):
             return new
         eps = new
+    return eps
+
+
+def _finish(
+    lr: _LogRatio,
+    y: np.ndarray,
+    eps: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    strain_range: tuple[float, float],
+) -> np.ndarray:
+    """Roots of g(ε) = y from close guesses ``eps`` (changed in place) inside brackets
+    [lo, hi]: one Newton step, then a bracketed Newton-bisection for the values whose step
+    was large."""
+    g, dg = lr.g_dg(eps)
+    g -= y
+    g /= dg
+    eps -= g
+    np.clip(eps, *strain_range, out=eps)
+    slow = np.flatnonzero(np.abs(g) > 2e-6)
+    if slow.size:
+        eps[slow] = _bracketed(lr, y[slow], lo[slow], hi[slow], eps[slow])
     return eps
 
 
@@ -144,22 +198,156 @@ def _invert(lr: _LogRatio, y: np.ndarray, branch: _Branch) -> np.ndarray:
             np.nan_to_num(t, copy=False, nan=0.0)
             i = np.minimum(t.astype(np.intp), top - 1)
             t -= i
-            e0 = inv[i]
-            eps = e0 + t * (inv[i + 1] - e0)
-            g, dg = lr.g_dg(eps)
-            g -= yv
-            g /= dg
-            eps -= g
-            np.clip(eps, e_lo, e_hi, out=eps)
-            slow = np.flatnonzero(np.abs(g) > 2e-6)
-            if slow.size:
-                j = i[slow]
-                eps[slow] = _bracketed(lr, yv[slow], inv[j], inv[j + 1], eps[slow])
+            e0, e1 = inv[i], inv[i + 1]
+            eps = _finish(lr, yv, e0 + t * (e1 - e0), e0, e1, (e_lo, e_hi))
         bad = ~((yc >= g0) & (yc <= g1))
         if bad.any():
             eps[bad] = np.nan
         out[start : start + _CHUNK] = eps
     return out.reshape(y.shape)
+
+
+def strains_of_parameter_sets(
+    capacitance: Any, model: str, parameter_sets: Sequence[Mapping[str, Any]]
+) -> np.ndarray:
+    """Strain read from ``capacitance`` by each of several parameter sets of one model.
+
+    Row k is ``strain_from_capacitance(capacitance, model, errors="nan", **parameter_sets[k])``
+    (to the inverse's own accuracy, 1e-10 in strain): the band of a calibrated model reads
+    each reading through its 200 bootstrap draws. A set whose inverse table is not cached
+    is not tabulated: its monotone branch is found on the table's grid, only as far out as
+    the readings need, and each reading is bracketed between two grid points and solved
+    there by Newton–bisection, which costs a few readings' worth of work instead of an
+    8193-point table per set.
+
+    Parameters
+    ----------
+    capacitance : array_like
+        Capacitance [F].
+    model : str
+        A registered model name.
+    parameter_sets : sequence of dict
+        ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
+
+    Returns
+    -------
+    numpy.ndarray
+        Strain [-], shape ``(len(parameter_sets), *np.shape(capacitance))``; NaN where a
+        set's monotone branch does not reach the reading.
+    """
+    c = as_float_array(capacitance, "capacitance")
+    lrs, ys = [], []
+    for params in parameter_sets:
+        params = dict(params)
+        c0 = check_positive(params.pop("c0"), "c0")
+        lrs.append(_build(model, params))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ys.append(np.log(c / c0))
+    y = np.array(ys).reshape(len(lrs), *np.shape(c))
+    polys = [_polynomial(lr) for lr in lrs]
+    if len(lrs) > 1 and all(p is not None for p in polys):
+        coef = np.zeros((len(lrs), max(len(p or ()) for p in polys)))
+        for i, p in enumerate(polys):
+            coef[i, : len(p or ())] = p
+        return _power_strains(lrs, coef, y.reshape(len(lrs), -1)).reshape(y.shape)
+    out = np.empty_like(y)
+    for k, lr in enumerate(lrs):
+        finite = y[k][np.isfinite(y[k])]
+        reach = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
+        key = lr.key()
+        if key is not None and key in _BRANCHES:
+            out[k] = _invert(lr, y[k], _BRANCHES[key])
+        else:
+            out[k] = _solve_on_grid(lr, y[k], *_monotone_grid(lr, reach))
+    return out
+
+
+def _polynomial(lr: _LogRatio) -> tuple[float, ...] | None:
+    """The exponent's coefficients of C/C0 = (1+ε)^n(ε), n a polynomial of degree 1 or more
+    (None: another kind of model)."""
+    if type(lr) is not _Power or callable(lr.exponent) or len(lr.exponent) < 2:
+        return None
+    return tuple(lr.exponent)
+
+
+def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial: the
+    branches found on the table's grid and the first Newton step taken for all sets at once
+    (y and ``coef``, the exponents' coefficients: one row per set); the few values whose
+    step was large are finished set by set."""
+    grid = _grid(lrs[0].domain)
+    i0 = _TABLE_SIZE // 2
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.nanmin(y, axis=1, initial=0.0), np.nanmax(y, axis=1, initial=0.0)
+    g_lo = _outward_rows(coef, grid[i0::-1], -1, lo)
+    g_hi = _outward_rows(coef, grid[i0:], 1, hi)
+    out = np.full(y.shape, np.nan)
+    lo_b, hi_b = np.empty(y.shape), np.empty(y.shape)
+    for i in range(len(lrs)):  # each set's bracket of each reading on its branch
+        eps = grid[i0 - g_lo[i].size + 1 : i0 + g_hi[i].size]
+        g = np.concatenate([g_lo[i][::-1], g_hi[i][1:]])
+        inside = (y[i] >= g[0]) & (y[i] <= g[-1])
+        j = np.clip(np.searchsorted(g, y[i]), 1, g.size - 1)
+        lo_b[i], hi_b[i] = eps[j - 1], eps[j]
+        out[i] = np.where(inside, np.interp(y[i], g, eps), np.nan)
+        if eps.size < 2:
+            raise ModelDomainError(
+                "the model's capacitance does not increase with strain at 0: cannot invert"
+            )
+    g, dg = _power_g_dg(coef, out)
+    with np.errstate(invalid="ignore"):
+        step = (g - y) / dg
+        out -= step
+        out = np.clip(out, lo_b, hi_b)
+        slow = np.argwhere(np.abs(step) > 2e-6)
+    for i, r in slow:
+        out[i, r] = _bracketed(lrs[i], y[i, r : r + 1], lo_b[i, r : r + 1], hi_b[i, r : r + 1],
+                               out[i, r : r + 1])[0]  # fmt: skip
+    return out
+
+
+def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """g = n(ε) ln(1+ε) and dg/dε with n(ε) = Σ coef[i, k] ε^k, row i of ``eps`` by set i."""
+    c = coef[:, :, None]  # set i's coefficient k: c[i, k], shape (1,) against eps[i]
+    n = np.broadcast_to(c[:, -1], eps.shape).copy()
+    dn = np.zeros_like(n)
+    for i in range(coef.shape[1] - 2, -1, -1):  # Horner for n and dn/dε together
+        dn = dn * eps + n
+        n = n * eps + c[:, i]
+    x = np.log1p(eps)
+    return n * x, dn * x + n / (1.0 + eps)
+
+
+def _outward_rows(
+    coef: np.ndarray, eps: np.ndarray, sign: int, target: np.ndarray
+) -> list[np.ndarray]:
+    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target."""
+    n = min(eps.size, 257)
+    while True:
+        with np.errstate(all="ignore"):
+            g = _power_g_dg(coef, np.broadcast_to(eps[:n], (coef.shape[0], n)))[0]
+        steps = np.isfinite(g[:, 1:]) & (sign * np.diff(g, axis=1) > 0)
+        run = np.where(steps.all(axis=1), n - 1, steps.argmin(axis=1))
+        done = (run < n - 1) | (sign * g[:, -1] >= sign * target)
+        if n == eps.size or done.all():
+            return [g[i, : run[i] + 1] for i in range(coef.shape[0])]
+        n = min(eps.size, 2 * n - 1)
+
+
+def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Strain with ln(C/C0) = y on the branch sampled by (ε, g) (NaN outside, and for NaN)."""
+    flat = y.ravel()
+    yv = np.clip(flat, g[0], g[-1])
+    closed = lr.closed_inverse(yv, float(eps[0]), float(eps[-1]))
+    if closed is not None:
+        root = closed
+    else:
+        finite = np.nan_to_num(yv, nan=float(g[0]))
+        j = np.clip(np.searchsorted(g, finite), 1, g.size - 1)
+        guess = np.interp(finite, g, eps)
+        root = _finish(lr, finite, guess, eps[j - 1], eps[j], (float(eps[0]), float(eps[-1])))
+    root = np.where((flat >= g[0]) & (flat <= g[-1]), root, np.nan)
+    return root.reshape(y.shape)
 
 
 def strain_domain(model: str = "empirical", **params: Any) -> tuple[float, float]:
