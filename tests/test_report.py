@@ -166,7 +166,11 @@ def test_figure_titles_say_which_paper_figure_and_campaign(figures, name):
     assert fig.get_suptitle() == f"Recreates Figure {paper} of the paper for campaign {CAMPAIGN}"
     for ax in fig.axes:
         assert ax.get_lines(), f"{name}: an empty panel"
-        assert ax.get_xlabel().endswith("[%]")
+        shared = ax.get_shared_x_axes().get_siblings(ax)  # 2a: the residual panel's label
+        assert any(a.get_xlabel().endswith("[%]") for a in shared)
+        if ax.get_ylabel().startswith("model − fit"):  # Figure 2a's residual panel
+            assert ax.get_ylabel().endswith("[%]")
+            continue
         assert ax.get_ylabel().endswith("[pF]" if name[7] in "23" else "[-]")
     notes = [t for t in _texts(fig) if "not in this campaign" in t]
     assert notes == (["not in this campaign: laminate"] if name == "figure_3b" else [])

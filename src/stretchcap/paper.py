@@ -413,3 +413,22 @@ the nominal one, by L0 / (L_g + L_tr) ≈ 1.2 for the shortest gauge the design 
 LOOP_RATIO_POINTS = 61
 """Points of that solve, linearly interpolated between (ours: every 5 % strain, as the
 prediction's own curve)."""
+
+# ---------------------------------------------------------------------------------------------
+# The report a reviewer can audit (issue 11 item 5; ours)
+
+REPORT_PNG_DPI = 200
+"""Resolution of every PNG figure of the report and the ``figures/`` folder [dpi] (ours,
+issue 11: print quality; the SVGs keep their text as text)."""
+
+REPORT_MIN_SAMPLES = 3
+"""Samples below which a ratio or a mean point is marked as resting on too few (ours,
+issue 11: with two samples a standard deviation is one difference)."""
+
+REPORT_OUTLIER_SIGMA = 3.0
+"""Robust standard deviations (1.4826 × the median absolute deviation of the residuals)
+beyond which a design's mean point is marked as far from the design's linear fit (ours)."""
+
+REPORT_RESIDUAL_GUIDE = 0.03
+"""The ±3 % guide of Figure 2a's residual panel [-] (ours, issue 11: a 3 % difference of a
+model from the measured fit must be visible)."""

@@ -7,7 +7,10 @@ inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
   (:data:`~stretchcap.pipeline.results.RECORD_VERSION`), the stretchcap version, the key
   itself, the column names of each table and the SHA-256 of the ``.npz`` file;
 - ``<key>.npz``: the tables' columns as plain numeric or fixed-width string arrays, read
-  with ``allow_pickle=False``.
+  with ``allow_pickle=False``;
+- ``<key>.<name>.png``: the report's per-sample figures the worker drew
+  (:mod:`stretchcap.report.samples`), each with its SHA-256 in the JSON, so that a sample
+  served from the cache is never drawn again.
 
 Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
 names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
@@ -33,8 +36,9 @@ from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
 
 __all__ = ["read_entry", "write_cache", "CACHE_FORMAT"]
 
-CACHE_FORMAT = "stretchcap-cache-1"
-"""The ``format`` field of every entry's JSON; an entry with another one is foreign."""
+CACHE_FORMAT = "stretchcap-cache-2"
+"""The ``format`` field of every entry's JSON; an entry with another one is foreign (2: the
+per-sample figures beside it)."""
 
 _TABLES = ("frames", "capacitance")
 _SCALARS = ("offset_s", "offset_std_s", "max_strain")
@@ -80,6 +84,7 @@ def _entry_record(result: SampleResult, key: str, npz: bytes, columns: dict[str,
         "error": result.error,
         "cycles": result.cycles,
         "columns": columns,
+        "figures": {n: hashlib.sha256(png).hexdigest() for n, png in result.figures.items()},
     }
 
 
@@ -97,6 +102,8 @@ def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, Sam
         record = _entry_record(result, key, npz, columns)
         record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
         (folder / f"{key}.npz").write_bytes(npz)
+        for name, png in result.figures.items():
+            (folder / f"{key}.{name}.png").write_bytes(png)
         (folder / f"{key}.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
 
 
@@ -131,6 +138,14 @@ def _load(folder: Path, key: str) -> SampleResult:
     if hashlib.sha256(npz).hexdigest() != record.get("npz_sha256"):
         raise _Unusable("its data file does not match its SHA-256")
     tables = _tables(npz, record.get("columns") or {})
+    figures = {}
+    for name, sha in (record.get("figures") or {}).items():
+        if not str(name).isalnum():  # a name is a part of a file name, never a path
+            raise _Unusable(f"figure name {name!r}")
+        png = (folder / f"{key}.{name}.png").read_bytes()
+        if hashlib.sha256(png).hexdigest() != sha:
+            raise _Unusable(f"its figure {name} does not match its SHA-256")
+        figures[str(name)] = png
     scalars = record.get("scalars") or {}
     result = SampleResult(
         str(record["id"]),
@@ -142,6 +157,7 @@ def _load(folder: Path, key: str) -> SampleResult:
         suspect=[str(n) for n in record.get("suspect") or []],
         cycles=record.get("cycles"),
         error=None if record.get("error") is None else str(record["error"]),
+        figures=figures,
     )
     for k in _SCALARS:
         v = scalars.get(k)

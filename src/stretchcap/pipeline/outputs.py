@@ -6,8 +6,9 @@ everything is written; an existing folder is replaced only when asked, and stays
 until its replacement is complete.
 
 :func:`write_campaign` writes an analysis: ``results.json``, the tidy CSVs, one calibrated
-model per design, the figures and ``report.html`` (:mod:`stretchcap.report`), and the
-per-sample cache. The pipeline's records are SI; the files keep the field's units (pF, mm)
+model per design, the figures (the per-sample ones in ``figures/samples/``) and
+``report.html`` (:mod:`stretchcap.report`), and the per-sample cache. The pipeline's
+records are SI; the files keep the field's units (pF, mm)
 in their column names, converted here (:func:`file_tables`).
 """
 
@@ -202,7 +203,11 @@ def write_campaign(
         figures = report.write_figures(
             tmp / "figures", result.results, *four, previous=previous, pool=pool
         )
-        report.write_report(tmp / "report.html", result.results, *four, figures)
+        samples = report.write_sample_figures(
+            tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
+            t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
+        )  # fmt: skip
+        report.write_report(tmp / "report.html", result.results, *four, figures, samples)
     result.out = out
 
 

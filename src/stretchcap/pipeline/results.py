@@ -306,6 +306,9 @@ class SampleResult:
         cycle_record`, with ``fit_cycle`` and ``frames_cycle``); None for a single pull.
     error : str or None
         Why the sample is left out; None when it is usable.
+    figures : dict
+        The report's per-sample figures drawn in the worker, name → PNG bytes
+        (:mod:`stretchcap.report.samples`; cached beside the record).
     record_version : int
         :data:`RECORD_VERSION` of the code that made it (the cache checks it).
     """
@@ -322,6 +325,7 @@ class SampleResult:
     suspect: list[str] = field(default_factory=list)
     cycles: dict[str, Any] | None = None
     error: str | None = None
+    figures: dict[str, bytes] = field(default_factory=dict, repr=False)
     record_version: int = RECORD_VERSION
 
     @property

@@ -28,6 +28,7 @@ from stretchcap.poisson import cauchy, hencky
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
+    from stretchcap.report.samples import SampleTrace
 
 __all__ = ["process_sample", "design_geometry"]
 
@@ -76,20 +77,39 @@ def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -
     SampleResult
         SI records; ``error`` says why the sample is left out, if it is.
     """
+    from stretchcap.report.samples import SampleTrace
+
     result = SampleResult(sample.id, sample.design, sample.view)
+    trace = SampleTrace()
     if sample.status == "incomplete":  # an acquisition cut short: what was recorded is used
         result.notes.append("acquisition incomplete: analysed from what was recorded")
     try:
         _refuse_geometry(sample, design)
         _check_l0(sample, design, result)
-        _process(sample, design, settings, result)
+        _process(sample, design, settings, result, trace)
     except (StretchcapError, OSError) as exc:
         result.error = str(exc)
+    _draw_figures(result, trace)
     return result
 
 
+def _draw_figures(result: SampleResult, trace: SampleTrace) -> None:
+    """The report's per-sample figures, drawn here in the worker and cached with the result
+    (:mod:`stretchcap.report.samples`); a figure that cannot be drawn becomes a note."""
+    from stretchcap.report.samples import draw_sample_figures
+
+    try:
+        result.figures = draw_sample_figures(trace, result.id)
+    except (StretchcapError, OSError, ValueError) as exc:
+        result.notes.append(f"the report's per-sample figures were not drawn ({exc})")
+
+
 def _process(
-    sample: Sample, design: Design, settings: AnalysisSettings, result: SampleResult
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    result: SampleResult,
+    trace: SampleTrace,
 ) -> None:
     with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
         warnings.simplefilter("always")  # units, say) go into the sample's notes
@@ -112,10 +132,15 @@ def _process(
     )
     result.offset_s, result.offset_std_s = synced.offset_s, synced.offset_std_s
     assert synced.lcr is not None  # sync.align returns the LCR record it was given
-    windows = _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result)
+    trace.tensile_time_s = tensile["time_s"].to_numpy(float)
+    trace.extension_m = tensile["extension_m"].to_numpy(float)
+    trace.lcr_time_s = synced.lcr["time_s"].to_numpy(float)
+    trace.capacitance_f = synced.lcr["capacitance_f"].to_numpy(float)
+    trace.offset_s, trace.offset_std_s = synced.offset_s, synced.offset_std_s
+    windows = _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result, trace)
     _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
     if frame_times is not None and synced.frames is not None:
-        result.frames = _frame_ratios(sample, synced.frames, settings, result, windows)
+        result.frames = _frame_ratios(sample, synced.frames, settings, result, windows, trace)
 
 
 def _marker_offset(
@@ -176,9 +201,11 @@ def _corrected_capacitance(
     lcr_meta: dict[str, Any],
     settings: AnalysisSettings,
     result: SampleResult,
+    trace: SampleTrace | None = None,
 ) -> list[tuple[float, float]] | None:
     """The loading readings' capacitance: series RC correction, then the stationary tabs.
-    Returns the cycles' loading windows of a cyclic test (:func:`_fit_readings`)."""
+    Returns the cycles' loading windows of a cyclic test (:func:`_fit_readings`); ``trace``
+    gets the correction's size C_s/C_p of the loading readings."""
     strain = rec["strain"].to_numpy(float)
     c_series = _series_capacitance(rec, lcr_meta.get("function", "CPD"), settings, result)
     load, windows = _fit_readings(rec, c_series, settings, result)
@@ -199,6 +226,8 @@ def _corrected_capacitance(
         c_series, geo.tab_area, geo.active_area, c_total_at_rest=c_rest
     )
     keep = load & np.isfinite(c_active)
+    if trace is not None:
+        trace.rc_strain, trace.cs_over_cp = strain[keep], c_series[keep] / cp[keep]
     result.capacitance = pd.DataFrame(
         {
             "time_s": rec["time_s"].to_numpy(float)[keep],
@@ -367,14 +396,22 @@ def _frame_ratios(
     settings: AnalysisSettings,
     result: SampleResult,
     windows: list[tuple[float, float]] | None = None,
+    trace: SampleTrace | None = None,
 ) -> pd.DataFrame:
-    """Per-frame ν of the loading frames, against the median dimension of the rest frames."""
+    """Per-frame ν of the loading frames, against the median dimension of the rest frames;
+    ``trace`` gets the frames, the scale and the measuring window the gauge used."""
     if sample.px_per_mm is None:
         raise StretchcapError(f"sample {sample.id}: no px_per_mm (sample or [camera])")
     strain = frames["strain"].to_numpy(float)
     load = _frame_mask(frames, settings, result, windows)
     frames = frames[load]
     strain = strain[load]
+    if trace is not None:
+        assert sample.frames is not None
+        roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
+        trace.frames = [(Path(sample.frames) / str(f), float(e))
+                        for f, e in zip(frames["frame"], strain, strict=True)]  # fmt: skip
+        trace.view, trace.px_per_mm, trace.roi_mm = sample.view, sample.px_per_mm, roi
     value, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
     serious = np.array(
         [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]

@@ -1,0 +1,197 @@
+"""Drawing helpers the report's figures share: styles, table selection, bands, files.
+
+matplotlib is imported inside the functions that draw, so that a rerun whose figures all
+come from the cache never imports it (issue 13).
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap import paper
+from stretchcap.errors import StretchcapError
+from stretchcap.pipeline.results import (
+    EMPIRICAL,
+    ISOTROPIC,
+    LAMINATE,
+    STANDARD_NU,
+    THICKNESS_EXTRAPOLATED,
+    TRANSITION_CORRECTED,
+)
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+PNG_DPI = paper.REPORT_PNG_DPI  # every PNG of the report and figures/ [dpi]
+INCOMPRESSIBLE_NU = 0.5  # ν = 0.5, the incompressibility line of Figures 1d and 1e
+
+FIGURE_2A_MODELS = (
+    ISOTROPIC,
+    "linear-elastic",
+    "hyperelastic",
+    "hyperelastic-incompressible",
+    EMPIRICAL,
+)
+EMPIRICAL_MODELS = (EMPIRICAL, "empirical-incompressible")
+
+# fixed colours so that a model looks the same in every figure (matplotlib's tab10)
+_COLORS = {
+    ISOTROPIC: "tab:red",
+    "linear-elastic": "tab:orange",
+    "hyperelastic": "tab:purple",
+    "hyperelastic-incompressible": "tab:brown",
+    EMPIRICAL: "tab:green",
+    "empirical-incompressible": "tab:olive",
+    STANDARD_NU: "tab:green",
+    TRANSITION_CORRECTED: "tab:pink",
+    THICKNESS_EXTRAPOLATED: "tab:cyan",
+    LAMINATE: "tab:gray",
+}
+_MEASURED_COLOR = "tab:blue"
+_BAND_ALPHA = 0.2
+_PANEL = (6.4, 4.6)  # inches of a one-panel figure
+
+_NU = {"w": r"$\nu_\mathrm{w}$", "t": r"$\nu_\mathrm{t}$"}
+_STRAIN_LABEL = r"strain $\varepsilon_\mathrm{L}$ [%]"
+_C_LABEL = "capacitance C [pF]"
+
+
+# ---------------------------------------------------------------------------------------------
+# small helpers
+
+
+def _campaign(results: Mapping[str, Any]) -> str:
+    return str(results.get("campaign") or "(unnamed)")
+
+
+def _new_figure(
+    paper_figure: str, results: Mapping[str, Any], ncols: int = 1, residual: bool = False
+) -> Figure:
+    """A figure titled after the paper's figure, ``ncols`` panels (and, with ``residual``, a
+    residual panel under each, a third of its height, sharing its strain axis)."""
+    from matplotlib.figure import Figure
+
+    height = _PANEL[1] * (1.35 if residual else 1)
+    fig = Figure(figsize=(_PANEL[0] * (0.75 if ncols > 1 else 1) * ncols, height))
+    fig.set_layout_engine("constrained")
+    fig.suptitle(
+        f"Recreates Figure {paper_figure} of the paper for campaign {_campaign(results)}",
+        fontsize=11,
+    )
+    if residual:
+        fig.subplots(2, ncols, squeeze=False, sharex="col", height_ratios=[3, 1])
+    else:
+        fig.subplots(1, ncols, squeeze=False)
+    return fig
+
+
+def _target(
+    ax: Axes | Iterable[Axes] | None,
+    paper_figure: str,
+    results: Mapping[str, Any],
+    ncols: int = 1,
+    residual: bool = False,
+) -> tuple[Figure, list[Axes]]:
+    """The figure and axes to draw on: the caller's ``ax`` (one or a sequence; its figure is
+    returned, so that a user can restyle or combine), else a new figure of its own."""
+    if ax is not None:
+        from matplotlib.axes import Axes
+
+        axes: list[Axes] = [ax] if isinstance(ax, Axes) else list(ax)
+        return axes[0].get_figure(root=True), axes  # type: ignore[return-value]
+    fig = _new_figure(paper_figure, results, ncols, residual)
+    return fig, list(fig.axes)
+
+
+def _rows(table: pd.DataFrame | None, **match: Any) -> pd.DataFrame:
+    """Rows of ``table`` whose columns equal ``match`` (empty when the table or a column lacks)."""
+    if table is None or table.empty or not set(match) <= set(table.columns):
+        return pd.DataFrame()
+    keep = np.ones(len(table), bool)
+    for col, value in match.items():
+        keep &= (table[col] == value).to_numpy()
+    return table[keep].sort_values("strain") if "strain" in table.columns else table[keep]
+
+
+def _pct(strain: Any) -> np.ndarray:
+    return 100.0 * np.asarray(strain, float)
+
+
+def _say_missing(ax: Axes, what: str) -> None:
+    ax.text(0.5, 0.5, f"{what}\nnot in this campaign", transform=ax.transAxes, ha="center",
+            va="center", fontsize=10, color="0.3")  # fmt: skip
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _note_missing(ax: Axes, names: Iterable[str]) -> None:
+    names = list(names)
+    if names:
+        ax.text(0.98, 0.02, "not in this campaign: " + ", ".join(names), transform=ax.transAxes,
+                ha="right", va="bottom", fontsize=7, color="0.4")  # fmt: skip
+
+
+def _band(ax: Axes, x: Any, lower: Any, upper: Any, color: str, label: str | None) -> None:
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    ok = np.isfinite(lo) & np.isfinite(hi)
+    if ok.any():
+        ax.fill_between(_pct(np.asarray(x, float)[ok]), lo[ok], hi[ok], color=color,
+                        alpha=_BAND_ALPHA, linewidth=0, label=label)  # fmt: skip
+
+
+def _incompressibility_line(ax: Axes) -> None:
+    ax.axhline(INCOMPRESSIBLE_NU, color="black", linestyle=":", linewidth=1.2,
+               label=r"incompressible, $\nu$ = 0.5")  # fmt: skip
+
+
+def _design(results: Mapping[str, Any], design: str) -> Mapping[str, Any] | None:
+    return (results.get("designs") or {}).get(design)
+
+
+def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
+    """The design's linear Hencky fit of ν_<direction> as a PoissonCurve, or None."""
+    from stretchcap.poisson import PoissonCurve
+
+    info = _design(results, design) or {}
+    fit = ((info.get("poisson") or {}).get(f"nu_{direction}") or {}).get("hencky")
+    if not fit or not fit.get("coefficients"):
+        return None
+    try:
+        return PoissonCurve.from_dict(fit)
+    except StretchcapError:
+        return None
+
+
+def png_bytes(fig: Figure) -> bytes:
+    """``fig`` as PNG at :data:`PNG_DPI`."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=PNG_DPI)
+    return buf.getvalue()
+
+
+def save_svg(fig: Figure, path: Path) -> None:
+    """``fig`` as SVG with its text kept as text (``svg.fonttype: none``), searchable and
+    editable, at the layout already computed (no second layout pass)."""
+    from matplotlib import rc_context
+
+    fig.set_layout_engine("none")  # keep the layout the PNG computed: half the time
+    with rc_context({"svg.fonttype": "none"}):
+        fig.savefig(path, format="svg")
+
+
+def _png_bytes(figure: Figure | Path | str | tuple[Any, ...]) -> bytes:
+    """PNG bytes of a Figure, or of the PNG file (or the (PNG, SVG) pair) of one."""
+    if hasattr(figure, "savefig"):  # a matplotlib Figure (not imported for a path)
+        return png_bytes(figure)  # type: ignore[arg-type]
+    path = Path(figure[0] if isinstance(figure, tuple) else figure)
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise StretchcapError(f"figure {path}: cannot read it ({exc.strerror})") from None

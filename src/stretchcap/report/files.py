@@ -1,0 +1,183 @@
+"""The report's figure files: every paper figure as PNG and SVG, drawn only when changed.
+
+:func:`write_figures` writes ``figures/<name>.png`` (:data:`PNG_DPI`) and ``.svg`` (text kept
+as text), copying a figure from the earlier run's folder when its key (what it shows) is the
+same, so that an unchanged rerun never imports matplotlib (issue 13).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor, Future
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from stretchcap._output import safe_file_name
+from stretchcap.pipeline.figure_cache import FIGURE_CACHE, cached_keys, figure_keys
+from stretchcap.pipeline.results import VIEW_DIRECTION
+from stretchcap.report._plot import PNG_DPI, _rows, png_bytes, save_svg
+from stretchcap.report.figures import FIGURES
+
+__all__ = ["SAMPLES_DIR", "write_figures", "write_sample_figures"]
+
+
+def _draw_to_files(
+    name: str,
+    results: Mapping[str, Any],
+    tables: tuple[pd.DataFrame | None, ...],
+    png: Path,
+    svg: Path,
+) -> None:
+    """Draw figure ``name`` and write its PNG (200 dpi) and SVG (text as text; in a worker,
+    or here)."""
+    fig = FIGURES[name](results, *tables)
+    png.write_bytes(png_bytes(fig))
+    save_svg(fig, svg)
+
+
+def write_figures(
+    figures_dir: str | Path,
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    capacitance: pd.DataFrame | None = None,
+    models: pd.DataFrame | None = None,
+    previous: str | Path | None = None,
+    pool: Executor | None = None,
+) -> dict[str, tuple[Path, Path]]:
+    """Write every figure as ``<name>.png`` (200 dpi) and ``<name>.svg`` into ``figures_dir``.
+
+    Parameters
+    ----------
+    figures_dir : path
+    results, poisson, poisson_mean, capacitance, models
+        What the figures show (:func:`make_figures`).
+    previous : path, optional
+        The figures folder of an earlier run: a figure whose key
+        (:func:`~stretchcap.pipeline.figure_cache.figure_keys`) matches its
+        ``.cache.json`` entry is copied from there instead of drawn (matplotlib is then not
+        imported at all). ``figures_dir/.cache.json`` records the keys of this run.
+    pool : Executor, optional
+        Worker processes to draw the figures in, in parallel (the analysis's pool).
+
+    Returns
+    -------
+    dict
+        Figure name → (PNG path, SVG path).
+    """
+    out = Path(figures_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    old = None if previous is None else Path(previous)
+    cached = cached_keys(old)
+    tables = (poisson, poisson_mean, capacitance, models)
+    paths = {}
+    keys = figure_keys(FIGURES, PNG_DPI, results, *tables)
+    pending: list[Future[None]] = []
+    for name in FIGURES:
+        png, svg = out / f"{name}.png", out / f"{name}.svg"
+        paths[name] = (png, svg)
+        if old is not None and cached.get(name) == keys[name]:
+            try:
+                shutil.copyfile(old / png.name, png)
+                shutil.copyfile(old / svg.name, svg)
+                continue
+            except OSError:  # a file of the earlier run is gone: draw it again
+                pass
+        if pool is None:
+            _draw_to_files(name, results, tables, png, svg)
+        else:
+            from stretchcap.pipeline.runner import signals_deferred
+
+            with signals_deferred():  # the pool may fork its workers now
+                pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
+    for future in pending:
+        future.result()  # a figure that failed raises here
+    (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
+    return paths
+
+
+SAMPLES_DIR = "samples"
+"""The per-sample figures' folder inside ``figures/``: ``<ID>-<name>.png``."""
+
+
+def _draw_sample_nu(
+    sample: str, direction: str, poisson: pd.DataFrame | None, mean: pd.DataFrame | None,
+    png: Path,
+) -> None:  # fmt: skip
+    from stretchcap.report.samples import sample_nu_figure
+
+    png.write_bytes(png_bytes(sample_nu_figure(sample, direction, poisson, mean)))
+
+
+def write_sample_figures(
+    folder: str | Path,
+    samples: Sequence[Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    previous: str | Path | None = None,
+    pool: Executor | None = None,
+) -> dict[str, dict[str, Path]]:
+    """Write each sample's figures as ``folder/<ID>-<name>.png``.
+
+    The worker's figures (``sync``, ``frames``, ``rc``; ``SampleResult.figures``, cached with
+    the sample) are written as they are; ``nu`` (the sample's ν against its design's mean,
+    which needs every sample) is drawn here, or copied from ``previous`` when its key (the
+    sample's and the design's rows) is unchanged, as :func:`write_figures` does.
+
+    Parameters
+    ----------
+    folder : path
+    samples : sequence of SampleResult
+    poisson, poisson_mean : pandas.DataFrame, optional
+        The campaign's tables (file units) for the ``nu`` figures.
+    previous : path, optional
+        The samples folder of an earlier run.
+    pool : Executor, optional
+        Worker processes to draw the ``nu`` figures in.
+
+    Returns
+    -------
+    dict
+        Sample id → figure name → PNG path.
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    old = None if previous is None else Path(previous)
+    cached, keys = cached_keys(old), {}
+    paths: dict[str, dict[str, Path]] = {}
+    pending: list[Future[None]] = []
+    for s in samples:
+        stem = safe_file_name(s.id)
+        paths[s.id] = {}
+        for name, png in s.figures.items():
+            paths[s.id][name] = out / f"{stem}-{name}.png"
+            paths[s.id][name].write_bytes(png)
+        rows = _rows(poisson, sample=s.id)
+        if rows.empty or s.view not in VIEW_DIRECTION:
+            continue
+        direction = VIEW_DIRECTION[s.view]
+        mean = _rows(poisson_mean, design=s.design, direction=direction, definition="hencky")
+        png = paths[s.id]["nu"] = out / f"{stem}-nu.png"
+        keys[png.name] = figure_keys([png.name], PNG_DPI, {"sample": s.id}, rows, mean)[png.name]
+        if old is not None and cached.get(png.name) == keys[png.name]:
+            try:
+                shutil.copyfile(old / png.name, png)
+                continue
+            except OSError:  # gone: draw it again
+                pass
+        args = (s.id, direction, rows, mean, png)
+        if pool is None:
+            _draw_sample_nu(*args)
+        else:
+            from stretchcap.pipeline.runner import signals_deferred
+
+            with signals_deferred():
+                pending.append(pool.submit(_draw_sample_nu, *args))
+    for future in pending:
+        future.result()
+    (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
+    return paths

@@ -1,0 +1,302 @@
+"""Per-sample figures of the report, so that a reviewer can audit each sample (issue 11).
+
+Each function draws one check of one sample and returns its
+:class:`matplotlib.figure.Figure`; given ``ax=`` (or ``fig=`` for the frames) it draws there
+and returns that figure, so that a user can restyle them:
+
+- :func:`figure_sync`: the clock-sync check, capacitance and extension on one time axis (the
+  tensile clock, after the offset), titled with the offset ± its standard uncertainty;
+- :func:`figure_frames`: the first, middle and last frame with the gauge's edges on every
+  measured row and its measuring window (the region along the length);
+- :func:`figure_rc`: the size of the series-RC correction against strain, C_s/C_p − 1 [%];
+- :func:`figure_sample_nu`: the sample's own Hencky ν against its design's mean ± std.
+
+The first three need the sample's raw records and frames, so they are drawn in the worker
+that analyses the sample (:func:`draw_sample_figures`) and cached with it as PNG bytes; the
+last needs the design's mean and is drawn with the report. matplotlib is imported inside.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.report._plot import _NU, _PANEL, _STRAIN_LABEL, _pct, _rows, png_bytes
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from stretchcap.imaging import GaugeResult
+
+__all__ = [
+    "SampleTrace",
+    "WORKER_FIGURES",
+    "draw_sample_figures",
+    "figure_frames",
+    "figure_rc",
+    "figure_sample_nu",
+    "figure_sync",
+]
+
+WORKER_FIGURES = ("sync", "frames", "rc")
+"""The per-sample figures drawn in the worker, in the order of the report's section."""
+
+_C_COLOR, _X_COLOR = "tab:blue", "tab:gray"
+
+
+def _figure(ax: Axes | None, size: tuple[float, float] = _PANEL) -> tuple[Figure, Axes]:
+    if ax is not None:
+        return ax.get_figure(root=True), ax  # type: ignore[return-value]
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+def figure_sync(
+    tensile_time_s: Any,
+    extension_m: Any,
+    lcr_time_s: Any,
+    capacitance_f: Any,
+    offset_s: float,
+    offset_std_s: float,
+    sample: str = "",
+    ax: Axes | None = None,
+) -> Figure:
+    """Clock-sync check: extension [mm] and capacitance [pF] against the tensile clock [s].
+
+    Parameters
+    ----------
+    tensile_time_s, extension_m : array-like
+        The tensile record [s], [m].
+    lcr_time_s, capacitance_f : array-like
+        The LCR readings on the tensile clock (after the offset) [s] and Cp [F].
+    offset_s, offset_std_s : float
+        The clock offset and its standard uncertainty [s], shown in the title.
+    sample : str
+        The sample's name for the title.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (the capacitance gets a twin axis); its figure is returned.
+    """
+    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.8))
+    ax.plot(tensile_time_s, 1e3 * np.asarray(extension_m, float), color=_X_COLOR,
+            label="extension (tensile log)")  # fmt: skip
+    ax.set_xlabel("time on the tensile clock [s]")
+    ax.set_ylabel("extension [mm]", color=_X_COLOR)
+    right = ax.twinx()
+    right.plot(lcr_time_s, 1e12 * np.asarray(capacitance_f, float), color=_C_COLOR,
+               linewidth=1, label="capacitance (LCR log, shifted)")  # fmt: skip
+    right.set_ylabel("capacitance Cp [pF]", color=_C_COLOR)
+    ax.set_title(f"clock sync{' of ' + sample if sample else ''}: LCR offset "
+                 f"{offset_s:.3f} ± {offset_std_s:.3f} s", fontsize=10)  # fmt: skip
+    ax.grid(alpha=0.3)
+    fig.legend(loc="lower right", fontsize=7)
+    return fig
+
+
+def figure_frames(
+    images: Sequence[np.ndarray],
+    gauges: Sequence[GaugeResult],
+    labels: Sequence[str],
+    fig: Figure | None = None,
+) -> Figure:
+    """Frames with the gauge's detected edges (red, every measured row) and its measuring
+    window (the region along the length, dashed yellow), one panel per frame.
+
+    Parameters
+    ----------
+    images : sequence of ndarray
+        Gray frames as the gauge read them (the length running vertically).
+    gauges : sequence of GaugeResult
+        The gauge's reading of each frame (``rows_px``, ``edges_px``, ``region_px``).
+    labels : sequence of str
+        Each panel's title (frame, strain, value).
+    fig : matplotlib.figure.Figure, optional
+        Draw into this figure (one subplot per frame is added); returned.
+    """
+    if fig is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(3.0 * max(len(images), 1), 4.2), layout="constrained")
+    axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]
+    for ax, image, gauge, label in zip(axes, images, gauges, labels, strict=False):
+        ax.imshow(image, cmap="gray", interpolation="nearest", aspect="auto")
+        rows, edges = np.asarray(gauge.rows_px, float), np.asarray(gauge.edges_px, float)
+        if rows.size and edges.size:
+            for side in range(edges.shape[1]):
+                ax.plot(edges[:, side], rows, color="red", linewidth=0.8,
+                        label="detected edges" if side == 0 else None)  # fmt: skip
+        for i, y in enumerate(gauge.region_px):
+            if np.isfinite(y):
+                ax.axhline(y, color="gold", linestyle="--", linewidth=1,
+                           label="measuring window" if i == 0 else None)  # fmt: skip
+        flags = ", ".join(gauge.flags)
+        ax.set_title(label + (f"\nflags: {flags}" if flags else ""), fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    if len(images):
+        axes[0].legend(fontsize=6, loc="upper left")
+    return fig
+
+
+def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = None) -> Figure:
+    """The series-RC correction's size against strain: C_s/C_p − 1 [%] (0 where no D or Rp
+    was logged or the correction is off)."""
+    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.7))
+    ratio = np.asarray(cs_over_cp, float)
+    ax.plot(_pct(strain), 100.0 * (ratio - 1.0), color="tab:purple", linewidth=1)
+    ax.set_xlabel(_STRAIN_LABEL)
+    ax.set_ylabel(r"$C_s/C_p - 1$ [%]")
+    ax.set_title(f"series-RC correction{' of ' + sample if sample else ''}", fontsize=10)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def figure_sample_nu(
+    frames: pd.DataFrame,
+    mean: pd.DataFrame | None,
+    direction: str,
+    sample: str = "",
+    ax: Axes | None = None,
+) -> Figure:
+    """The sample's Hencky ν per frame (points; flagged frames left out) against its design's
+    mean ± one standard deviation (line and band) over ``n`` samples.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The sample's rows of the poisson table (``strain``, ``nu_hencky``, ``flags``).
+    mean : pandas.DataFrame or None
+        The design's rows of the mean ν table of this direction and definition "hencky".
+    direction : {"w", "t"}
+    """
+    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.75))
+    if mean is not None and not mean.empty:
+        m = mean.sort_values("strain")
+        lo, hi = m["mean"] - m["std"].fillna(0.0), m["mean"] + m["std"].fillna(0.0)
+        n = int(m["n"].max()) if "n" in m else 0
+        ax.plot(_pct(m["strain"]), m["mean"], color="black", label=f"design mean (n = {n})")
+        ax.fill_between(_pct(m["strain"]), lo, hi, color="0.5", alpha=0.25, linewidth=0)
+    ok = frames
+    if "flags" in frames:
+        ok = frames[frames["flags"].fillna("").astype(str).str.strip() == ""]
+    ax.plot(_pct(ok["strain"]), ok["nu_hencky"], linestyle="none", marker="o", markersize=3,
+            color="tab:blue", label=f"{sample or 'this sample'}, per frame")  # fmt: skip
+    ax.set_xlabel(_STRAIN_LABEL)
+    ax.set_ylabel(f"Hencky {_NU.get(direction, 'ν')} [-]")
+    ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def sample_nu_figure(
+    sample: str, direction: str, poisson: pd.DataFrame | None, mean: pd.DataFrame | None
+) -> Figure:
+    """:func:`figure_sample_nu` of ``sample`` from the campaign's poisson and mean tables."""
+    rows = _rows(poisson, sample=sample)
+    design = str(rows["design"].iloc[0]) if not rows.empty else ""
+    m = _rows(mean, design=design, direction=direction, definition="hencky")
+    return figure_sample_nu(rows, m, direction, sample)
+
+
+# ---------------------------------------------------------------------------------------------
+# drawn in the worker
+
+
+@dataclass
+class SampleTrace:
+    """What a sample's worker figures need from its analysis (SI; filled as it goes).
+
+    Attributes
+    ----------
+    tensile_time_s, extension_m : ndarray or None
+        The tensile record [s], [m].
+    lcr_time_s, capacitance_f : ndarray or None
+        The LCR readings on the tensile clock [s] and Cp as logged [F].
+    offset_s, offset_std_s : float
+        The clock offset and its uncertainty [s].
+    rc_strain, cs_over_cp : ndarray or None
+        Strain [-] and C_s/C_p [-] of the loading readings.
+    frames : list of (path, strain)
+        The loading frames in order, with their strain [-].
+    view : str or None
+    px_per_mm, roi_mm : float
+        The gauge's scale [px/mm] and measuring window [mm].
+    """
+
+    tensile_time_s: np.ndarray | None = None
+    extension_m: np.ndarray | None = None
+    lcr_time_s: np.ndarray | None = None
+    capacitance_f: np.ndarray | None = None
+    offset_s: float = float("nan")
+    offset_std_s: float = float("nan")
+    rc_strain: np.ndarray | None = None
+    cs_over_cp: np.ndarray | None = None
+    frames: list[tuple[Path, float]] = field(default_factory=list)
+    view: str | None = None
+    px_per_mm: float = float("nan")
+    roi_mm: float = float("nan")
+
+
+def _three(frames: Sequence[Any]) -> list[Any]:
+    """The first, middle and last of ``frames`` (fewer when there are fewer)."""
+    picks = sorted({0, (len(frames) - 1) // 2, len(frames) - 1}) if frames else []
+    return [frames[i] for i in picks]
+
+
+def _frames_figure(trace: SampleTrace) -> Figure:
+    """Decode the first, middle and last frame only and gauge each again, as the analysis."""
+    from stretchcap import imaging
+    from stretchcap.io.frames import read_gray
+
+    images, gauges, labels = [], [], []
+    for path, strain in _three(trace.frames):
+        image = read_gray(path)
+        if image is None:
+            continue
+        if trace.view == "thickness":
+            gauge = imaging.measure_thickness(image, trace.px_per_mm, trace.roi_mm)
+        else:
+            gauge = imaging.measure_width(image, trace.px_per_mm, trace.roi_mm)
+        images.append(image)
+        gauges.append(gauge)
+        labels.append(f"{Path(path).name}, {100 * strain:.0f} %: {gauge.value_mm:.3f} mm")
+    return figure_frames(images, gauges, labels)
+
+
+def draw_sample_figures(trace: SampleTrace, sample: str) -> dict[str, bytes]:
+    """The worker figures (:data:`WORKER_FIGURES`) the trace has data for, as PNG bytes."""
+    out: dict[str, bytes] = {}
+    if trace.tensile_time_s is not None and trace.lcr_time_s is not None:
+        out["sync"] = png_bytes(figure_sync(trace.tensile_time_s, trace.extension_m,
+                                            trace.lcr_time_s, trace.capacitance_f,
+                                            trace.offset_s, trace.offset_std_s, sample))  # fmt: skip
+    if trace.frames and trace.view is not None:
+        out["frames"] = png_bytes(_frames_figure(trace))
+    if trace.rc_strain is not None and trace.cs_over_cp is not None:
+        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample))
+    return out
+
+
+def flagged_frames(poisson: pd.DataFrame | None, sample: str) -> list[tuple[str, str, str]]:
+    """The sample's flagged frames as (frame, strain text, why) from the poisson table, the
+    flags spelled out by the gauge's :data:`~stretchcap.imaging.FLAGS`."""
+    from stretchcap.imaging import FLAGS
+
+    rows = _rows(poisson, sample=sample)
+    if rows.empty or "flags" not in rows:
+        return []
+    out = []
+    for _, r in rows.iterrows():
+        keys = [k for k in str(r["flags"] if pd.notna(r["flags"]) else "").split(";") if k]
+        if keys:
+            why = "; ".join(f"{k}: {FLAGS.get(k, k)}" for k in keys)
+            out.append((str(r["frame"]), f"{100 * float(r['strain']):.1f} %", why))
+    return out
