@@ -47,8 +47,8 @@ def test_file_tables_speak_pf_and_mm_in_the_same_column_order():
 
 def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
     """Issue 13 item 2: an unchanged rerun (``--force`` into the same folder) takes every
-    figure from the earlier run's ``figures/.cache.json`` and imports neither matplotlib nor
-    scipy.stats (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
+    figure from the earlier run's ``figures/.cache.json`` (the per-sample ones from the cache
+    and ``figures/samples/.cache.json``) and imports neither matplotlib nor scipy.stats (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
     import json
     import os
     import subprocess
@@ -60,7 +60,13 @@ def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=2, frame_scale=0.5)
     out = tmp_path / "out"
     analyze(lab, out)
-    before = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
+
+    def files() -> dict[str, bytes]:  # with the per-sample figures (issue 11) in figures/samples
+        return {str(p.relative_to(out)): p.read_bytes()
+                for p in (out / "figures").rglob("*") if p.is_file()}  # fmt: skip
+
+    before = files()
+    assert any(name.startswith("figures/samples/") for name in before)
     code = (
         "import sys, json\nfrom stretchcap.pipeline import analyze\n"
         f"analyze({str(lab)!r}, {str(out)!r}, force=True)\n"
@@ -71,5 +77,5 @@ def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
     assert json.loads(proc.stdout) == []
-    after = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
-    assert after == before and ".cache.json" in after
+    after = files()
+    assert after == before and "figures/.cache.json" in after

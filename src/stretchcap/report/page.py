@@ -217,7 +217,10 @@ def samples_section(
     samples = results.get("samples") or {}
     if not samples:
         return ""
-    parts = ["<h2>Samples</h2>", "<p>One section per sample, for an audit of each step.</p>"]
+    parts = [
+        '<h2 id="samples">Per-sample checks</h2>',
+        "<p>One section per sample, to audit each step.</p>",
+    ]
     for sid, entry in samples.items():
         design = str(entry.get("design", "—"))
         anchor = "sample-" + safe_file_name(str(sid))

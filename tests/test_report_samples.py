@@ -1,0 +1,183 @@
+"""Tests of stretchcap.report.samples: the per-sample figures a reviewer audits (issue 11).
+
+The figure functions are checked on data built here (the gauge's own reading of a frame
+drawn here, arrays whose plotted values are known exactly); the worker path, the cache and
+the report's sections on a small virtual-lab campaign analysed here (2 samples).
+"""
+
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.figure import Figure
+from numpy.testing import assert_allclose
+
+from stretchcap import imaging
+from stretchcap.report import samples as rs
+
+PX_PER_MM = 10.0
+
+
+def _strip(width_px: int = 100, shape=(600, 300)) -> np.ndarray:
+    """A dark strip (its length vertical) on a light background, 8-bit."""
+    image = np.full(shape, 220, np.uint8)
+    left = (shape[1] - width_px) // 2
+    image[:, left : left + width_px] = 30
+    return image
+
+
+def test_sync_figure_on_the_callers_axes_shows_the_offset():
+    fig = Figure()
+    ax = fig.add_subplot()
+    t = np.linspace(0, 10, 50)
+    out = rs.figure_sync(t, 1e-3 * t, t, 50e-12 * (1 + 0.1 * t), 13.6714, 0.0061, "s-1", ax=ax)
+    assert out is fig
+    assert ax.get_title() == "clock sync of s-1: LCR offset 13.671 ± 0.006 s"
+    (ext,) = ax.get_lines()
+    assert_allclose(ext.get_ydata(), 1e3 * 1e-3 * t, rtol=1e-12)  # mm
+    twin = [a for a in fig.axes if a is not ax]
+    assert_allclose(twin[0].get_lines()[0].get_ydata(), 50 * (1 + 0.1 * t), rtol=1e-12)  # pF
+
+
+def test_frames_figure_draws_the_gauges_edges_and_window():
+    image = _strip()
+    gauge = imaging.measure_width(image, PX_PER_MM, roi_mm=40.0)
+    assert gauge.value_mm == pytest.approx(10.0, abs=0.05)  # 100 px at 10 px/mm
+    fig = rs.figure_frames([image, image], [gauge, gauge], ["a", "b"], fig=Figure())
+    assert len(fig.axes) == 2
+    ax = fig.axes[0]
+    edges = [ln for ln in ax.get_lines() if ln.get_color() == "red"]
+    assert len(edges) == 2
+    for side, line in enumerate(edges):  # every measured row, at the gauge's positions
+        assert_allclose(line.get_ydata(), gauge.rows_px, rtol=0, atol=0)
+        assert_allclose(line.get_xdata(), gauge.edges_px[:, side], rtol=0, atol=0)
+    window = [ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert_allclose(window, gauge.region_px)  # 40 mm = 400 px centred in 600 rows
+    assert gauge.region_px[1] - gauge.region_px[0] == pytest.approx(400, abs=1)
+
+
+def test_rc_figure_plots_the_corrections_size_in_percent():
+    fig = Figure()
+    ax = fig.add_subplot()
+    strain = np.linspace(0, 1.5, 20)
+    ratio = 1 + 0.02 * strain
+    assert rs.figure_rc(strain, ratio, "s-1", ax=ax) is fig
+    (line,) = ax.get_lines()
+    assert_allclose(line.get_xdata(), 100 * strain, rtol=1e-12)
+    assert_allclose(line.get_ydata(), 100 * 0.02 * strain, rtol=1e-9)
+
+
+def test_sample_nu_figure_leaves_flagged_frames_out_and_shows_the_mean():
+    frames = pd.DataFrame({"strain": [0.05, 0.1, 0.15], "nu_hencky": [0.3, 0.31, 0.9],
+                           "flags": ["", "", "no-strip"]})  # fmt: skip
+    mean = pd.DataFrame({"strain": [0.05, 0.1, 0.15], "mean": [0.3, 0.31, 0.32],
+                         "std": [0.01] * 3, "n": [4, 4, 3]})  # fmt: skip
+    fig = Figure()
+    ax = fig.add_subplot()
+    assert rs.figure_sample_nu(frames, mean, "w", "s-1", ax=ax) is fig
+    by_label = {ln.get_label(): ln for ln in ax.get_lines()}
+    assert_allclose(by_label["s-1, per frame"].get_ydata(), [0.3, 0.31])
+    assert "design mean (n = 4)" in by_label
+
+
+def test_an_empty_trace_draws_nothing():
+    assert rs.draw_sample_figures(rs.SampleTrace(), "s") == {}
+
+
+def test_flagged_frames_spell_out_the_gauges_flags():
+    poisson = pd.DataFrame({"sample": ["a", "a", "b"], "frame": ["f1", "f2", "f3"],
+                            "strain": [0.05, 0.1, 0.1],
+                            "flags": ["", "no-strip;tilt-above-limit", "blank"]})  # fmt: skip
+    ((frame, strain, why),) = rs.flagged_frames(poisson, "a")
+    assert (frame, strain) == ("f2", "10.0 %")
+    assert why.startswith("no-strip: " + imaging.FLAGS["no-strip"])
+    assert "tilt-above-limit: " in why
+
+
+# --- the worker, the cache and the report ------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def analysed(tmp_path_factory):
+    from stretchcap.pipeline import analyze
+    from stretchcap.virtual_lab import simulate_campaign
+
+    root = tmp_path_factory.mktemp("samples")
+    lab = simulate_campaign(root / "lab", designs=["standard"], samples=2, frame_scale=0.5)
+    out = root / "out"
+    result = analyze(lab, out)
+    return lab, out, result
+
+
+def test_worker_figures_are_cached_and_copied_into_the_output(analysed):
+    _, out, result = analysed
+    for r in result.samples:
+        assert set(r.figures) == set(rs.WORKER_FIGURES)
+        for name, png in r.figures.items():
+            assert (out / "figures" / "samples" / f"{r.id}-{name}.png").read_bytes() == png
+            assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (out / "figures" / "samples" / f"{r.id}-nu.png").is_file()
+    cached = sorted(p.suffixes[-2][1:] for p in (out / "cache").glob("*.png"))  # <key>.<name>.png
+    assert cached == sorted(list(rs.WORKER_FIGURES) * 2)
+
+
+def test_cached_rerun_does_not_draw_the_sample_figures(analysed, monkeypatch):
+    from stretchcap.pipeline import analyze
+
+    lab, out, _ = analysed
+    before = {p.name: p.read_bytes() for p in (out / "figures" / "samples").iterdir()}
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a sample served from the cache was drawn again")
+
+    monkeypatch.setattr(rs, "draw_sample_figures", refuse)
+    monkeypatch.setattr(rs, "figure_sample_nu", refuse)  # unchanged: copied, not drawn
+    again = analyze(lab, out, force=True)
+    assert all(r.figures for r in again.samples)
+    after = {p.name: p.read_bytes() for p in (out / "figures" / "samples").iterdir()}
+    assert after == before
+
+
+def test_report_has_a_section_per_sample(analysed):
+    _, out, result = analysed
+    text = (out / "report.html").read_text(encoding="utf-8")
+    for r in result.samples:
+        section = re.search(rf'<section class="sample" id="sample-{r.id}">(.*?)</section>', text)
+        assert section, r.id
+        body = section.group(1)
+        assert f"<h3>Sample {r.id} (design standard)</h3>" in body
+        assert f"clock offset of the LCR log: {r.offset_s:.3f} ± {r.offset_std_s:.3f} s" in body
+        assert body.count("data:image/png;base64,") == len(rs.WORKER_FIGURES) + 1  # + nu
+        assert "n = 1" in body
+
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+
+
+@pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
+def test_sample_sections_display_in_chromium(analysed):
+    """Issue 11 item 6: the per-sample sections display (headings, every image decoded)."""
+    sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright")
+    _, out, result = analysed
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path=CHROMIUM, args=["--headless", "--no-sandbox", "--disable-gpu"]
+        )
+        try:
+            page = browser.new_page()
+            page.goto((out / "report.html").as_uri())
+            page.wait_for_load_state("load")
+            for r in result.samples:
+                section = page.locator(f"section#sample-{r.id}")
+                assert section.locator("h3").inner_text() == f"Sample {r.id} (design standard)"
+                assert section.is_visible()
+                widths = section.locator("img").evaluate_all(
+                    "imgs => imgs.map(i => i.complete ? i.naturalWidth : 0)"
+                )
+                assert len(widths) == 4 and all(w > 0 for w in widths)
+            assert page.locator("h2#samples").inner_text() == "Per-sample checks"
+        finally:
+            browser.close()
