@@ -404,3 +404,124 @@ def test_cycles_section_only_for_cyclic_designs():
     assert "design a" in html and "design b" not in html and "design c" not in html
     assert "1.42 ± 0.17" in html  # 0.0142 ± 0.0017 as % FS
     assert cycles_section({"c": {"cycles": None}}) == ""
+
+
+# --- issue 11 item 5: a report a reviewer can audit ------------------------------------------
+
+
+def _user_axes(n):
+    fig = Figure()
+    return fig, list(fig.subplots(1, n, squeeze=False)[0])
+
+
+@pytest.mark.parametrize(
+    ("draw", "n_axes"),
+    [
+        (lambda r, p, pm, c, m, ax: report.figure_1c(r, p, pm, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_1d(r, p, pm, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_1e(r, pm, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_2a(r, c, m, ax=ax), 2),
+        (lambda r, p, pm, c, m, ax: report.figure_2a(r, c, m, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_2b(r, c, m, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_2cde(r, c, m, ax=ax), 3),
+        (lambda r, p, pm, c, m, ax: report.figure_3a(r, c, m, ax=ax[0]), 1),
+        (lambda r, p, pm, c, m, ax: report.figure_3b(r, c, m, ax=ax[0]), 1),
+    ],
+)
+def test_figures_draw_on_the_callers_axes_and_return_its_figure(campaign, draw, n_axes):
+    fig, axes = _user_axes(n_axes)
+    assert draw(*campaign, axes) is fig
+    assert len(fig.axes) == n_axes and all(ax.get_lines() for ax in fig.axes)
+    assert fig.get_suptitle() == ""  # the user's figure keeps its own title
+
+
+def test_2a_residual_panel_is_each_model_minus_the_fit_in_percent(campaign, figures):
+    _, _, _, _, models = campaign
+    main, residual = figures["figure_2a"].axes
+    assert residual.get_ylabel() == "model − fit [%]"
+    fit = models[(models.design == "standard") & (models.curve == "measured fit")]
+    iso = models[(models.design == "standard") & (models.curve == "isotropic")]
+    (line,) = [ln for ln in residual.get_lines() if ln.get_color() == "tab:red"]
+    expected = 100 * (iso["capacitance_pf"].to_numpy() / fit["capacitance_pf"].to_numpy() - 1)
+    assert_allclose(line.get_ydata(), expected, rtol=1e-12)
+    assert line.get_ydata()[-1] < -10  # the paper: "almost 15 %" low at 150 %
+    (guide,) = [p for p in residual.patches if p.get_label() == "±3 %"]
+    assert_allclose([guide.get_y(), guide.get_y() + guide.get_height()], [-3.0, 3.0])
+    assert residual.get_ylim()[1] > 3.0  # the guide is inside the panel
+
+
+def test_a_mean_from_two_samples_far_from_the_fit_is_marked():
+    """The issue's example: a ν_t of 0.82 from two samples at 5 %, against ν_t on the paper's
+    line 0.62 → 0.56 from four samples elsewhere, ± 0.005 alternately (so the robust σ is
+    1.4826 × 0.005 exactly and every other point lies at 0.67 σ)."""
+    from stretchcap.report.marks import point_marks
+
+    strain = FRAME_STRAIN
+    mean = PAPER_NU_T(strain) + 0.005 * (-1.0) ** np.arange(strain.size)
+    n = np.full(strain.size, 4)
+    mean[0], n[0] = 0.82, 2  # 5 %
+    table = pd.DataFrame({"design": "standard", "direction": "t", "definition": "hencky",
+                          "strain": strain, "mean": mean, "std": 0.01, "n": n})  # fmt: skip
+    marks = point_marks(table, PAPER_NU_T)
+    assert marks["few"].tolist() == [True] + [False] * (strain.size - 1)
+    assert marks["far"].tolist() == [True] + [False] * (strain.size - 1)
+    results = {"designs": {"standard": {"poisson": {"nu_t": {"hencky": PAPER_NU_T.to_dict()}}}}}
+    ax = report.figure_1e(results, table).axes[0]
+    crosses = [ln for ln in ax.get_lines() if ln.get_marker() == "x"]
+    assert len(crosses) == 1 and ln_points(crosses[0]) == [(5.0, 0.82)]
+    (hollow,) = [ln for ln in ax.get_lines() if ln.get_markerfacecolor() == "white"]
+    assert ln_points(hollow) == [(5.0, 0.82)]
+    (sound,) = [ln for ln in ax.get_lines() if ln.get_label() == "standard $\\nu_\\mathrm{t}$"]
+    assert len(sound.get_xdata()) == strain.size - 1
+
+
+def ln_points(line):
+    return [(round(float(x), 9), round(float(y), 9)) for x, y in line.get_xydata()]
+
+
+def test_captions_carry_the_number_of_samples(written):
+    text = written[1].read_text(encoding="utf-8")
+    captions = re.findall(r"<figcaption>(.*?)</figcaption>", text)
+    assert len(captions) == len(report.FIGURES)
+    assert all("Samples: " in c for c in captions)
+    assert "from 0" not in text  # these fits do not say how many samples: not shown
+    counts = report.sample_counts(
+        "figure_1d",
+        {"designs": {"standard": {"n_samples": 5, "poisson": {"nu_w": {"n_samples": 3},
+                                                               "nu_t": {"n_samples": 2}}}}},
+    )  # fmt: skip
+    assert counts == "Samples: standard: n = 5 (ν_w from 3, ν_t from 2)."
+    assert "Samples: standard: n = 6." in text  # Figure 2a
+    assert "Samples: half-length: n = 6; half-width: n = 6; double-thickness: n = 6." in text
+
+
+def test_badges_where_a_ratio_rests_on_fewer_than_three_samples(tmp_path):
+    fit = PoissonCurve.fit(FRAME_STRAIN, PAPER_NU_W(FRAME_STRAIN)).to_dict()
+    designs = {
+        "few": {"n_samples": 2, "poisson": {"nu_w": {"hencky": fit, "n_samples": 2}}},
+        "alone": {"n_samples": 1, "warning": "fewer than 2 usable samples: no spread, no "
+                  "bootstrap band", "poisson": {"nu_w": {"hencky": fit, "n_samples": 1}}},
+        "enough": {"n_samples": 4, "poisson": {"nu_w": {"hencky": fit, "n_samples": 4}}},
+    }  # fmt: skip
+    text = report.write_report(tmp_path / "r.html", {"designs": designs}, figures={}).read_text(
+        encoding="utf-8"
+    )
+    rows = {m[0]: m[1] for m in re.findall(r"<tr><td>(\w+)(.*?)</td>", text)}
+    assert "⚠ ν_w rests on 2 samples" in rows["few"]
+    assert "⚠ ν_w rests on 1 sample<" in rows["alone"] and "no bootstrap band" in rows["alone"]
+    assert "badge" not in rows["enough"]
+
+
+def test_png_at_200_dpi_and_svg_keeps_text_as_text(written):
+    import struct
+
+    paths, _ = written
+    for png, svg in paths.values():
+        data = png.read_bytes()
+        i = data.index(b"pHYs")  # pixels per metre, x and y, unit 1 = metre
+        ppm_x, ppm_y, unit = struct.unpack(">IIB", data[i + 4 : i + 13])
+        assert unit == 1 and ppm_x == ppm_y == round(200 / 0.0254)
+        text = svg.read_text(encoding="utf-8")
+        assert "<text" in text and "Recreates Figure" in text
+    width, height = struct.unpack(">II", paths["figure_1c"][0].read_bytes()[16:24])  # IHDR
+    assert (width, height) == (1280, 920)  # the 6.4 × 4.6 in panel at 200 dpi

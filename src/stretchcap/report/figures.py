@@ -466,9 +466,10 @@ def sample_counts(name: str, results: Mapping[str, Any]) -> str:
         text = f"{d}: n = {designs[d].get('n_samples', '?')}"
         if nu:
             p = designs[d].get("poisson") or {}
-            text += " (ν_w from {}, ν_t from {})".format(
-                *((p.get(k) or {}).get("n_samples", 0) for k in ("nu_w", "nu_t"))
-            )
+            counts = [f"{symbol} from {(p.get(key) or {})['n_samples']}"
+                      for key, symbol in (("nu_w", "ν_w"), ("nu_t", "ν_t"))
+                      if "n_samples" in (p.get(key) or {})]  # fmt: skip
+            text += f" ({', '.join(counts)})" if counts else ""
         parts.append(text)
     return "Samples: " + ("; ".join(parts) if parts else "none") + "."
 
