@@ -74,7 +74,7 @@ def test_sample_nu_figure_leaves_flagged_frames_out_and_shows_the_mean():
     frames = pd.DataFrame({"strain": [0.05, 0.1, 0.15], "nu_hencky": [0.3, 0.31, 0.9],
                            "flags": ["", "", "no-strip"]})  # fmt: skip
     mean = pd.DataFrame({"strain": [0.05, 0.1, 0.15], "mean": [0.3, 0.31, 0.32],
-                         "std": [0.01] * 3, "n": [4, 4, 3]})  # fmt: skip
+                         "std": [0.01, 0.01, None], "n": [4, 4, 1]})  # fmt: skip
     fig = Figure()
     ax = fig.add_subplot()
     assert rs.figure_sample_nu(frames, mean, "w", "s-1", ax=ax) is fig

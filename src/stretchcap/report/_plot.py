@@ -169,10 +169,11 @@ def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
         return None
 
 
-def png_bytes(fig: Figure) -> bytes:
-    """``fig`` as PNG at :data:`PNG_DPI`."""
+def png_bytes(fig: Figure, fast: bool = False) -> bytes:
+    """``fig`` as PNG at :data:`PNG_DPI`; ``fast``: zlib level 1 instead of 6 (the per-sample
+    figures, drawn for every sample: a third less time for a slightly larger file)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=PNG_DPI)
+    fig.savefig(buf, format="png", dpi=PNG_DPI, pil_kwargs={"compress_level": 1} if fast else None)
     return buf.getvalue()
 
 

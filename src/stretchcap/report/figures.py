@@ -460,7 +460,7 @@ def sample_counts(name: str, results: Mapping[str, Any]) -> str:
     designs = results.get("designs") or {}
     names = [d for d in (shown or designs) if d in designs]
     if nu and shown is None:
-        names = [d for d in names if (designs[d].get("poisson") or {}).get("nu_w")]
+        names = [d for d in names if designs[d].get("measure_poisson", True)]
     parts = []
     for d in names:
         text = f"{d}: n = {designs[d].get('n_samples', '?')}"

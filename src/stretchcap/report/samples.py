@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from stretchcap.report._plot import _NU, _PANEL, _STRAIN_LABEL, _pct, _rows, png_bytes
+from stretchcap.report._plot import _NU, _STRAIN_LABEL, _pct, _rows, png_bytes
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -48,14 +48,18 @@ WORKER_FIGURES = ("sync", "frames", "rc")
 """The per-sample figures drawn in the worker, in the order of the report's section."""
 
 _C_COLOR, _X_COLOR = "tab:blue", "tab:gray"
+_SMALL = (5.6, 3.2)  # inches of a per-sample panel: 1120 × 640 px at 200 dpi
 
 
-def _figure(ax: Axes | None, size: tuple[float, float] = _PANEL) -> tuple[Figure, Axes]:
+def _figure(ax: Axes | None, size: tuple[float, float] = _SMALL) -> tuple[Figure, Axes]:
+    """The caller's axes and their figure, or a new small figure with a fixed layout (a
+    constrained layout would take as long as the drawing, for every sample)."""
     if ax is not None:
         return ax.get_figure(root=True), ax  # type: ignore[return-value]
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=size, layout="constrained")
+    fig = Figure(figsize=size)
+    fig.subplots_adjust(left=0.13, right=0.87, bottom=0.16, top=0.9)
     return fig, fig.add_subplot()
 
 
@@ -84,7 +88,7 @@ def figure_sync(
     ax : matplotlib.axes.Axes, optional
         Draw here (the capacitance gets a twin axis); its figure is returned.
     """
-    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.8))
+    fig, ax = _figure(ax)
     ax.plot(tensile_time_s, 1e3 * np.asarray(extension_m, float), color=_X_COLOR,
             label="extension (tensile log)")  # fmt: skip
     ax.set_xlabel("time on the tensile clock [s]")
@@ -123,8 +127,9 @@ def figure_frames(
     if fig is None:
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(3.0 * max(len(images), 1), 4.2), layout="constrained")
-    axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]
+        fig = Figure(figsize=(2.4 * max(len(images), 1), 3.6))
+        fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.88, wspace=0.04)
+    axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # a fixed layout: faster
     for ax, image, gauge, label in zip(axes, images, gauges, labels, strict=False):
         ax.imshow(image, cmap="gray", interpolation="nearest", aspect="auto")
         rows, edges = np.asarray(gauge.rows_px, float), np.asarray(gauge.edges_px, float)
@@ -148,7 +153,7 @@ def figure_frames(
 def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = None) -> Figure:
     """The series-RC correction's size against strain: C_s/C_p − 1 [%] (0 where no D or Rp
     was logged or the correction is off)."""
-    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.7))
+    fig, ax = _figure(ax)
     ratio = np.asarray(cs_over_cp, float)
     ax.plot(_pct(strain), 100.0 * (ratio - 1.0), color="tab:purple", linewidth=1)
     ax.set_xlabel(_STRAIN_LABEL)
@@ -176,13 +181,15 @@ def figure_sample_nu(
         The design's rows of the mean ν table of this direction and definition "hencky".
     direction : {"w", "t"}
     """
-    fig, ax = _figure(ax, (_PANEL[0], _PANEL[1] * 0.75))
+    fig, ax = _figure(ax)
     if mean is not None and not mean.empty:
         m = mean.sort_values("strain")
-        lo, hi = m["mean"] - m["std"].fillna(0.0), m["mean"] + m["std"].fillna(0.0)
+        centre = pd.to_numeric(m["mean"], errors="coerce").to_numpy(float)
+        std = pd.to_numeric(m["std"], errors="coerce").fillna(0.0).to_numpy(float)  # n = 1
         n = int(m["n"].max()) if "n" in m else 0
-        ax.plot(_pct(m["strain"]), m["mean"], color="black", label=f"design mean (n = {n})")
-        ax.fill_between(_pct(m["strain"]), lo, hi, color="0.5", alpha=0.25, linewidth=0)
+        x = _pct(m["strain"])
+        ax.plot(x, centre, color="black", label=f"design mean (n = {n})")
+        ax.fill_between(x, centre - std, centre + std, color="0.5", alpha=0.25, linewidth=0)
     ok = frames
     if "flags" in frames:
         ok = frames[frames["flags"].fillna("").astype(str).str.strip() == ""]
@@ -277,11 +284,12 @@ def draw_sample_figures(trace: SampleTrace, sample: str) -> dict[str, bytes]:
     if trace.tensile_time_s is not None and trace.lcr_time_s is not None:
         out["sync"] = png_bytes(figure_sync(trace.tensile_time_s, trace.extension_m,
                                             trace.lcr_time_s, trace.capacitance_f,
-                                            trace.offset_s, trace.offset_std_s, sample))  # fmt: skip
+                                            trace.offset_s, trace.offset_std_s, sample),
+                               fast=True)  # fmt: skip
     if trace.frames and trace.view is not None:
-        out["frames"] = png_bytes(_frames_figure(trace))
+        out["frames"] = png_bytes(_frames_figure(trace), fast=True)
     if trace.rc_strain is not None and trace.cs_over_cp is not None:
-        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample))
+        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample), fast=True)
     return out
 
 
