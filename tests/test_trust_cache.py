@@ -80,12 +80,21 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
         entry.write_bytes(b"\xff\xfe\x00garbage")
     elif how == "missing-npz":
         data.unlink()
+    elif how == "figure-mismatch":  # a per-sample figure (issue 11) changed after it was cached
+        png = cache / f"{key}.sync.png"
+        png.write_bytes(png.read_bytes() + b"tampered")
+    elif how == "figure-path":  # a figure name that would leave the cache folder
+        record["figures"] = {"../../x": "0" * 64}
+        entry.write_text(json.dumps(record))
+    elif how == "missing-figure":
+        (cache / f"{key}.frames.png").unlink()
     else:  # pragma: no cover
         raise AssertionError(how)
 
 
 HOW = ["pickle", "pickle-as-npz", "object-array", "hash-mismatch", "truncated-json",
-       "foreign-json", "other-version", "other-record", "other-key", "binary", "missing-npz"]  # fmt: skip
+       "foreign-json", "other-version", "other-record", "other-key", "binary", "missing-npz",
+       "figure-mismatch", "figure-path", "missing-figure"]  # fmt: skip
 
 
 @pytest.mark.parametrize("how", HOW)
@@ -146,6 +155,7 @@ def test_a_good_entry_is_read_back_as_written(analyzed):
             assert list(a.columns) == list(b.columns)
             for c in a.columns:
                 assert np.array_equal(a[c].to_numpy().astype(str), b[c].to_numpy().astype(str))
+        assert hit.figures == r.figures and set(r.figures) == {"sync", "frames", "rc"}
 
 
 def test_no_file_is_unpickled_anywhere_in_the_package():

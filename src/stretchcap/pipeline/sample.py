@@ -348,6 +348,11 @@ def _series_capacitance(
     return c
 
 
+def _roi_mm(sample: Sample, settings: AnalysisSettings) -> float:
+    """The gauge's measuring window along the length for the sample's view [mm]."""
+    return settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
+
+
 def _gauge(
     sample: Sample,
     px_per_mm: float,
@@ -358,7 +363,7 @@ def _gauge(
     """The gauged width or thickness of every frame [mm, as the gauge gives it] and its flags."""
     assert sample.frames is not None and sample.view is not None  # the manifest ensures both
     paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
-    roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
+    roi = _roi_mm(sample, settings)
     gauged = imaging.measure_frames(
         paths,
         kind=sample.view,
@@ -408,10 +413,10 @@ def _frame_ratios(
     strain = strain[load]
     if trace is not None:
         assert sample.frames is not None
-        roi = settings.width_roi_mm if sample.view == "width" else settings.thickness_roi_mm
         trace.frames = [(Path(sample.frames) / str(f), float(e))
                         for f, e in zip(frames["frame"], strain, strict=True)]  # fmt: skip
-        trace.view, trace.px_per_mm, trace.roi_mm = sample.view, sample.px_per_mm, roi
+        trace.view, trace.px_per_mm = sample.view, sample.px_per_mm
+        trace.roi_mm = _roi_mm(sample, settings)
     value, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
     serious = np.array(
         [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
