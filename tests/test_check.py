@@ -107,6 +107,17 @@ def test_check_decodes_no_frame(campaign, monkeypatch):
     assert not result.would_fail
 
 
+def test_check_draws_no_report_figure(campaign, monkeypatch):
+    """The per-sample figures (issue 11) belong to ``analyze``'s report: ``check`` draws none."""
+    from stretchcap.report import samples
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("check drew a per-sample figure")
+
+    monkeypatch.setattr(samples, "draw_sample_figures", refuse)
+    assert not check_campaign(campaign).would_fail
+
+
 def test_defaults_left_out_are_listed(campaign, tmp_path):
     root = variant(campaign, tmp_path / "c", replace_in_manifest("tab_length_mm = 15.0\n", ""))
     sample = check_campaign(root).samples["standard-1"]

@@ -218,7 +218,9 @@ def _check_sample(
     check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
     tensile, check.files["tensile"] = _read(io.read_bluehill, sample.tensile)
     _, check.files["lcr"] = _read(io.read_e4980, sample.lcr)
-    result = process_sample(replace(sample, frames=None, frame_times=None), design, settings)
+    result = process_sample(
+        replace(sample, frames=None, frame_times=None), design, settings, figures=False
+    )
     check.excluded = result.error
     if sample.frames is not None and design.measure_poisson:
         _check_frames(sample, tensile, check, result)

@@ -61,7 +61,9 @@ def _loading(strain: np.ndarray) -> np.ndarray:
     return mask
 
 
-def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -> SampleResult:
+def process_sample(
+    sample: Sample, design: Design, settings: AnalysisSettings, *, figures: bool = True
+) -> SampleResult:
     """Analyze one sample; a bad sample comes back with ``error`` set, never raises.
 
     Parameters
@@ -71,6 +73,9 @@ def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -
     design : stretchcap.io.manifest.Design
         Its design (geometry for the tab subtraction).
     settings : AnalysisSettings
+    figures : bool
+        Draw the report's per-sample figures into ``result.figures`` (``check``, which makes
+        no report, passes False).
 
     Returns
     -------
@@ -89,7 +94,8 @@ def process_sample(sample: Sample, design: Design, settings: AnalysisSettings) -
         _process(sample, design, settings, result, trace)
     except (StretchcapError, OSError) as exc:
         result.error = str(exc)
-    _draw_figures(result, trace)
+    if figures:
+        _draw_figures(result, trace)
     return result
 
 
