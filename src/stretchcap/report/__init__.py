@@ -19,17 +19,7 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 """
 
 from stretchcap.pipeline.results import STANDARD
-from stretchcap.report._html import _e, _table
-from stretchcap.report._plot import (
-    _C_LABEL,
-    _PANEL,
-    _STRAIN_LABEL,
-    EMPIRICAL_MODELS,
-    FIGURE_2A_MODELS,
-    PNG_DPI,
-    _pct,
-    _png_bytes,
-)
+from stretchcap.report._plot import EMPIRICAL_MODELS, FIGURE_2A_MODELS, PNG_DPI
 from stretchcap.report.cycles import cycles_section
 from stretchcap.report.figures import (
     CAPTIONS,
@@ -46,7 +36,7 @@ from stretchcap.report.figures import (
     sample_counts,
 )
 from stretchcap.report.files import SAMPLES_DIR, write_figures, write_sample_figures
-from stretchcap.report.page import _percent, _strain_pct, write_report
+from stretchcap.report.page import write_report
 from stretchcap.report.samples import (
     figure_frames,
     figure_rc,
@@ -82,6 +72,7 @@ __all__ = [
     "STANDARD",
 ]
 
-# used by stretchcap.pipeline.prediction (the report's prediction section)
-_PRIVATE_SHARED = (_C_LABEL, _PANEL, _STRAIN_LABEL, _e, _pct, _percent, _png_bytes,
-                   _strain_pct, _table)  # fmt: skip
+# the helpers stretchcap.pipeline.prediction draws its section with, kept importable from here
+from stretchcap.report._html import _e, _table  # noqa: E402, F401
+from stretchcap.report._plot import _C_LABEL, _PANEL, _STRAIN_LABEL, _pct, _png_bytes  # noqa: E402, F401
+from stretchcap.report.page import _percent, _strain_pct  # noqa: E402, F401
