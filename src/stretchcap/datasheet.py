@@ -238,16 +238,11 @@ def write_datasheets(
         pdf, png = io.BytesIO(), io.BytesIO()
         fig.savefig(pdf, format="pdf")
         fig.savefig(png, format="png", dpi=90)
-        pages = {  # each file complete or not there: written through a temporary file
-            out_dir / f"datasheet-{sheet.design}.html": _html(sheet, calibration, png.getvalue()),
-            out_dir / f"datasheet-{sheet.design}.pdf": pdf.getvalue(),
-        }
-        for path, content in pages.items():
-            if isinstance(content, str):
-                write_text_atomic(path, content)
-            else:
-                write_bytes_atomic(path, content)
-        written += list(pages)
+        # each file complete or not there: written through a temporary file and a rename
+        page = out_dir / f"datasheet-{sheet.design}.html"
+        write_text_atomic(page, _html(sheet, calibration, png.getvalue()))
+        write_bytes_atomic(out_dir / f"datasheet-{sheet.design}.pdf", pdf.getvalue())
+        written += [page, out_dir / f"datasheet-{sheet.design}.pdf"]
     return written
 
 

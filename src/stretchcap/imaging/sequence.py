@@ -12,11 +12,11 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import StretchcapError
-from stretchcap.imaging.gauge import _check_scale, _orient, measure_width
+from stretchcap.imaging.gauge import GaugeResult, _check_scale, _orient, measure_width
 from stretchcap.imaging.tracker import ThicknessTracker
 from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
 
-__all__ = ["ProgressCallback", "flag_smeared", "measure_frames"]
+__all__ = ["ProgressCallback", "flag_smeared", "measure_frames", "width_in_window"]
 
 ProgressCallback = Callable[[int, int], None]
 """``progress(done, total)``: frames gauged so far and in all."""
@@ -25,15 +25,25 @@ ProgressCallback = Callable[[int, int], None]
 # many frames
 
 
-def _width_task(args: tuple[str, float, float, str, float]) -> GaugeRow:
-    path, px_per_mm, roi_mm, axis, centre_mm = args
-    image = read_gray(path)
+def width_in_window(
+    image: np.ndarray | None,
+    px_per_mm: float,
+    roi_mm: float,
+    axis: str = "vertical",
+    centre_mm: float = 0.0,
+) -> GaugeResult:
+    """:func:`measure_width` with its window ``centre_mm`` [mm] from the frame's centre along
+    the length (+ towards the bottom or right), as :func:`measure_frames` gauges a frame."""
     centre = None  # the frame's centre
     if centre_mm and image is not None:
         length = image.shape[0 if axis == "vertical" else 1]
         centre = 0.5 * (length - 1) + centre_mm * px_per_mm
-    result = measure_width(image, px_per_mm, roi_mm=roi_mm, axis=axis, roi_centre_px=centre)
-    return gauge_row(path, result)
+    return measure_width(image, px_per_mm, roi_mm=roi_mm, axis=axis, roi_centre_px=centre)
+
+
+def _width_task(args: tuple[str, float, float, str, float]) -> GaugeRow:
+    path, px_per_mm, roi_mm, axis, centre_mm = args
+    return gauge_row(path, width_in_window(read_gray(path), px_per_mm, roi_mm, axis, centre_mm))
 
 
 def _worker_init() -> None:
