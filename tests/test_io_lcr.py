@@ -10,10 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
 from _shared import shared_data
+from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_e4980, parse_stretchsense, read_e4980, read_stretchsense
 
@@ -197,3 +199,47 @@ def test_host_csv_masks_and_counts_one_bad_reading(value, kind):
 def test_clean_host_csv_masks_nothing():
     df, md = parse_e4980("time_s,cp_f,d\n" + "\n".join(_host_rows()) + "\n")
     assert md["notes"] == [] and not any(md["masked"].values()) and "flag" not in df
+
+
+@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+@pytest.mark.parametrize("layout", ["host-csv", "records"])
+def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout):
+    # a long log is mapped, not read into memory (paper.READER_MAP_BYTES): the same table,
+    # flags, counts and notes as the file read whole; overflow, STATUS, C <= 0, a spike,
+    # NaN and a last row cut short are all caught
+    if layout == "host-csv":
+        rows = [r + ",0" for r in _host_rows(400)]
+        for i, value in ((30, "9.9E37"), (60, "-6.0e-11"), (90, "6.0e-10"), (120, "NaN")):
+            cells = rows[i].split(",")
+            cells[1] = value
+            rows[i] = ",".join(cells)
+        rows[150] = rows[150][:-1] + "3"  # status: source overloaded
+        text = "time_s,cp_f,d,status" + newline + newline.join(rows) + newline + "20.000,6.0"
+    else:
+        text = FETCH.replace("\n", newline) * 50 + "+5.01234E-11,+1.2"
+    path = tmp_path / "lcr.csv"
+    path.write_bytes(text.encode())
+    results = []
+    for threshold in (1, 10**12):  # mapped, read
+        monkeypatch.setattr(paper, "READER_MAP_BYTES", threshold)
+        with pytest.warns(UserWarning):
+            results.append(read_e4980(path))
+    (mapped, mapped_meta), (read, read_meta) = results
+    pd.testing.assert_frame_equal(mapped, read)
+    assert mapped_meta == read_meta and mapped_meta["masked"]["truncated"] == 1
+    assert mapped_meta["masked"]["status"] > 0 and mapped_meta["masked"]["overflow"] > 0
+    if layout == "host-csv":
+        assert all(mapped_meta["masked"][k] == 1 for k in ("impossible", "spike", "missing"))
+
+
+def test_mapped_log_not_ascii_and_empty(tmp_path, monkeypatch):
+    # the mapped path decodes a log that is not ASCII and refuses an empty one, as the read one
+    monkeypatch.setattr(paper, "READER_MAP_BYTES", 1)
+    path = tmp_path / "lcr.csv"
+    path.write_bytes(("time_s,cp_pf,d\n" + "\n".join(
+        f"{0.05 * i:.3f},{60 + 0.05 * i:.3f},0.0021" for i in range(20)) + "\n# µ\n").encode("latin-1"))  # fmt: skip
+    with pytest.raises(InputFileError, match="not a number"):
+        read_e4980(path)
+    path.write_bytes(b" \n\n ")
+    with pytest.raises(InputFileError, match="empty file"):
+        read_e4980(path)

@@ -7,9 +7,12 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
+from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.measurement import (
     detect_sag,
+    impossible_capacitance_steps,
+    impossible_extension_steps,
     linear_capacitance_fit,
     series_capacitance,
     series_capacitance_from_rp,
@@ -102,3 +105,48 @@ def test_linear_fit_errors(kwargs, match):
     strain, c, _ = _ramp(3)
     with pytest.raises(StretchcapError, match=match):
         linear_capacitance_fit(strain, c, **kwargs)
+
+
+def _direct_steps(v, t, window, limit):
+    """The docstring's rule read literally: SciPy's running median over the finite readings,
+    abs(v − median) > limit(abs(median), half span), at every reading."""
+    import scipy.ndimage
+
+    out = np.zeros(v.size, dtype=bool)
+    idx = np.flatnonzero(np.isfinite(v) & np.isfinite(t))
+    if idx.size < window:
+        return out
+    vf, tf = v[idx], t[idx]
+    med = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
+    h = window // 2
+    lo, hi = (
+        np.clip(np.arange(idx.size) - h, 0, None),
+        np.clip(np.arange(idx.size) + h, None, idx.size - 1),
+    )
+    half = 0.5 * (tf[hi] - tf[lo])
+    out[idx] = np.abs(vf - med) > limit(np.abs(med), half)
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_impossible_steps_match_a_running_median_everywhere(seed):
+    # the readers only take the median where a reading could be far from it: the result is
+    # that of SciPy's median filter over the whole log, for smooth logs, noisy ones, NaN,
+    # repeated times, negative values and spikes of every size
+    rng = np.random.default_rng(seed)
+    GF, MARGIN = paper.MAX_GAUGE_FACTOR, paper.STEP_MARGIN  # noqa: N806
+    n = 3000
+    t = np.cumsum(rng.choice([0.0, 0.01, 0.02, 0.5], size=n, p=[0.02, 0.5, 0.46, 0.02]))
+    scale = [50e-12, 1e-3, -2.0][seed % 3]
+    v = scale * (1 + 0.3 * np.sin(t / 7)) + rng.normal(0, abs(scale) * 10.0 ** -(seed % 4 + 1), n)
+    hits = rng.integers(0, n, 40)
+    v[hits] *= rng.choice([10.0, 0.1, -1.0, 1.001], hits.size)
+    v[rng.random(n) < 0.03] = np.nan
+    for window in (3, 5, 7):
+        for rate in (0.01, 1.0):
+            got = impossible_capacitance_steps(v, t, rate, window=window)
+            want = _direct_steps(v, t, window, lambda m, s, r=rate: m * GF * r * s * MARGIN)
+            assert np.array_equal(got, want)
+        got = impossible_extension_steps(v, t, abs(scale), window=window)
+        want = _direct_steps(v, t, window, lambda m, s: abs(scale) * s * MARGIN)
+        assert np.array_equal(got, want)

@@ -21,6 +21,7 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -215,38 +216,60 @@ def detect_sag(
     return SagResult(onset, below)
 
 
-def _median_deviation(
-    values: np.ndarray, times: np.ndarray, window: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Finite-reading mask, abs(value − running median), the median and the window's half span.
+def _beyond_running_median(
+    values: np.ndarray,
+    times: np.ndarray,
+    window: int,
+    limit: Callable[[np.ndarray, np.ndarray], np.ndarray],
+) -> np.ndarray:
+    """Readings farther from the running median of ``window`` readings than
+    ``limit(abs(median), half_span)``, Δt the window's half span [s]; ``limit`` grows with
+    abs(median).
 
-    Only finite (time, value) pairs take part; the others get deviation 0.
+    Only finite (time, value) pairs take part (the window runs over them; at the ends it
+    repeats the end reading, as :func:`scipy.ndimage.median_filter` ``mode="nearest"``).
+    Most readings of a log cannot be that far: the median is one of the window's readings,
+    so abs(v − median) is at most R, the sum of abs(steps) inside the window, and
+    abs(median) ≥ abs(v) − R. Only readings with 2 R > ``limit(abs(v) − R, Δt)`` (the
+    factor 2 is room for rounding) get their median, exactly; a log where most do is
+    filtered whole.
     """
-    import scipy.ndimage
-
     v = np.asarray(values, dtype=float)
     t = np.asarray(times, dtype=float)
     ok = np.isfinite(v) & np.isfinite(t)
     every = bool(ok.all())
     idx = np.flatnonzero(ok) if not every else None
     n = v.size if idx is None else idx.size
-    if n < window:
-        return ok, np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
+    h = window // 2  # the window runs from h readings behind to h ahead, clamped at the ends
+    beyond = np.zeros(v.shape, dtype=bool)
+    if n < window or h == 0:
+        return beyond
     vf, tf = (v, t) if idx is None else (v[idx], t[idx])  # all finite: no copies
-    m = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
-    h = window // 2  # half the span from h readings behind to h ahead, clamped at the ends
     half = np.empty(n)
     np.subtract(tf[2 * h :], tf[: n - 2 * h], out=half[h : n - h])
     np.subtract(tf[h : 2 * h], tf[0], out=half[:h])
     np.subtract(tf[-1], tf[n - 2 * h : n - h], out=half[n - h :])
     half *= 0.5
-    deviation = np.subtract(vf, m)
-    np.abs(deviation, out=deviation)  # in place: no more copies of a long log than needed
-    if idx is None:
-        return ok, deviation, m, half
-    dev, med, span = np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
-    dev[idx], med[idx], span[idx] = deviation, m, half
-    return ok, dev, med, span
+    steps = np.diff(vf)
+    np.abs(steps, out=steps)
+    reach = np.convolve(steps, np.ones(2 * h))[h - 1 : h - 1 + n]  # R of each reading
+    floor = np.abs(vf)
+    floor -= reach  # below abs(median); where negative, the reading is looked at
+    bound = limit(floor, half)
+    reach *= 2.0
+    rows = np.flatnonzero(reach > bound)
+    del steps, floor, bound, reach
+    if rows.size > n // 8:  # a noisy log: one filter over it all
+        import scipy.ndimage
+
+        rows = np.arange(n)
+        med = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
+    else:
+        spans = np.clip(rows[:, None] + np.arange(-h, h + 1), 0, n - 1)
+        med = np.median(vf[spans], axis=1)  # an odd count: the middle reading, exactly
+    far = np.abs(vf[rows] - med) > limit(np.abs(med), half[rows])
+    beyond[rows[far] if idx is None else idx[rows[far]]] = True
+    return beyond
 
 
 def impossible_capacitance_steps(
@@ -286,11 +309,12 @@ def impossible_capacitance_steps(
     """
     if not max_strain_rate > 0:
         raise StretchcapError(f"max_strain_rate {max_strain_rate!r}: must be > 0 [1/s]")
-    ok, dev, med, span = _median_deviation(np.asarray(capacitance), np.asarray(time), window)
-    limit = np.abs(med)  # × gauge_factor × max_strain_rate × span × margin, in place
-    for factor in (gauge_factor, max_strain_rate, span, margin):
-        limit *= factor
-    return ok & (dev > limit)
+    return _beyond_running_median(
+        np.asarray(capacitance),
+        np.asarray(time),
+        window,
+        lambda median, span: median * gauge_factor * max_strain_rate * span * margin,
+    )
 
 
 def impossible_extension_steps(
@@ -321,5 +345,9 @@ def impossible_extension_steps(
     """
     if not max_speed > 0:
         raise StretchcapError(f"max_speed {max_speed!r}: must be > 0 [m/s]")
-    ok, dev, _, span = _median_deviation(np.asarray(extension), np.asarray(time), window)
-    return ok & (dev > max_speed * span * margin)
+    return _beyond_running_median(
+        np.asarray(extension),
+        np.asarray(time),
+        window,
+        lambda _median, span: max_speed * span * margin,
+    )

@@ -319,6 +319,11 @@ deepest written is 4)."""
 MAX_QUOTE = 120
 """Characters of a file's line an error message quotes at most (ours)."""
 
+READER_MAP_BYTES = 1 << 20
+"""Files from this size on [bytes] are mapped read-only by the readers that parse in place,
+not read into memory (ours: on this project's machine, reading a 28 MB log of 1e6 rows into
+memory costs about a quarter of its parse, mapping it a twentieth)."""
+
 # ---------------------------------------------------------------------------------------------
 # gauge uncertainty (issue 12 item 3, ours)
 

@@ -7,13 +7,15 @@ Not public API. Every function here raises :class:`~stretchcap.errors.InputFileE
 from __future__ import annotations
 
 import io
+import mmap
 import os
 import re
 import unicodedata
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -24,6 +26,7 @@ from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
+Buffer = bytes | mmap.mmap  # a file's bytes, read or mapped (:func:`file_bytes`)
 
 # Factors to SI, per kind of quantity. Keys are lower-case unit spellings as instruments write
 # them (Bluehill writes "(sec)", Imada "N,mm").
@@ -120,6 +123,32 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
     return (data.encode("utf-8") if isinstance(data, str) else bytes(data)), name
 
 
+@contextmanager
+def file_bytes(source: Source) -> Iterator[tuple[Buffer, str]]:
+    """:func:`read_bytes`, but a file of :data:`stretchcap.paper.READER_MAP_BYTES` or more is
+    mapped read-only (its pages are the page cache's, nothing is copied) for the ``with``
+    block.
+
+    A mapping has ``find``, ``rfind``, slicing (to bytes) and the buffer protocol, not the
+    other methods of bytes.
+    """
+    mapped = None
+    if isinstance(source, str | os.PathLike) and not _looks_like_text(source):
+        try:
+            with open(source, "rb") as fh:
+                if os.fstat(fh.fileno()).st_size >= paper.READER_MAP_BYTES:
+                    mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        except (OSError, ValueError):
+            mapped = None  # read_bytes names what is wrong
+    if mapped is None:
+        yield read_bytes(source)
+        return
+    try:
+        yield mapped, name_of(source)
+    finally:
+        mapped.close()
+
+
 def detect_encoding(data: bytes) -> str:
     """Guess the text encoding of an instrument file.
 
@@ -191,7 +220,7 @@ def to_number(text: str, decimal: str = ".", thousands: str | None = None) -> fl
 
 
 def numeric_body(
-    source: bytes,
+    source: Buffer,
     name: str,
     *,
     first_line: int,
@@ -202,14 +231,15 @@ def numeric_body(
 ) -> pd.DataFrame:
     """Parse a numeric table with pandas' C parser; refuse non-numeric cells by line.
 
-    The table is ``source[start:]`` (read in place, not copied); ``first_line`` is the
+    The table is ``source[start:]`` (bytes or a mapped file, read in place, not copied;
+    a mapping is left at its end); ``first_line`` is the
     1-based line in the file of its first row. A last row cut short
     (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
     """
     import pandas as pd
 
     source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","), start)
-    buffer = io.BytesIO(source)  # shares the bytes
+    buffer = io.BytesIO(source) if isinstance(source, bytes) else cast(IO[bytes], source)
     buffer.seek(start)
     try:
         df = pd.read_csv(
@@ -401,7 +431,7 @@ _NUMERIC_BYTES = re.compile(rb'^[\s"+\-0-9.,eE]*$')
 _TRUNCATION_ROWS = 200  # complete rows the last row's field widths are compared with
 
 
-def drop_truncated_row(source: bytes, sep: str = ",", start: int = 0) -> tuple[bytes, int]:
+def drop_truncated_row(source: Buffer, sep: str = ",", start: int = 0) -> tuple[Buffer, int]:
     """``source`` without a last row cut short by an interrupted write, and 0 or 1.
 
     The table is ``source[start:]``; only its last :data:`_TRUNCATION_ROWS` rows are read. A

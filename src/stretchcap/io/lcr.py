@@ -42,9 +42,11 @@ import pandas as pd
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import (
+    Buffer,
     Source,
     check_times,
     decode,
+    file_bytes,
     masked_report,
     numeric_body,
     quote,
@@ -159,18 +161,18 @@ def parse_e4980(
     interval_s: float | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse an E4980A log from a path, an open file or the text. See :func:`read_e4980`."""
-    data, name = read_bytes(source)
-    try:
-        return _parse(data, name, function, encoding, fmt, interval_s, exact=False)
-    except InputFileError:
-        if not any(ch in data for ch in _ASCII_BREAKS_BYTES):
-            raise
-    # a vertical tab, form feed or separator code in the rows: read as text, split as Python
-    return _parse(data, name, function, encoding, fmt, interval_s, exact=True)
+    with file_bytes(source) as (data, name):  # a long log is mapped, not read
+        try:
+            return _parse(data, name, function, encoding, fmt, interval_s, exact=False)
+        except InputFileError:
+            if not any(data.find(ch) >= 0 for ch in _ASCII_BREAKS_BYTES):
+                raise
+        # a vertical tab, form feed or separator code in the rows: read as text, split as Python
+        return _parse(data, name, function, encoding, fmt, interval_s, exact=True)
 
 
 def _parse(
-    data: bytes,
+    data: Buffer,
     name: str,
     function: str,
     encoding: str | None,
@@ -178,7 +180,8 @@ def _parse(
     interval_s: float | None,
     exact: bool,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """:func:`parse_e4980` of the bytes ``data``; ``exact``: see :func:`_head`."""
+    """:func:`parse_e4980` of the bytes (or mapped file) ``data``; ``exact``: see
+    :func:`_head`."""
     header_line = fmt.header_line if fmt and fmt.header_line else 0
     text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2, exact)
     layout = infer_layout(lines, fmt, name)
@@ -198,41 +201,46 @@ _ASCII_BREAKS = "\v\f\x1c\x1d\x1e"
 _OTHER_BREAKS = _ASCII_BREAKS + "\x85\u2028\u2029"
 _ASCII_BREAKS_BYTES = [ch.encode() for ch in _ASCII_BREAKS]
 _ASCII_SUPERSETS = {"ascii", "utf-8", "utf-8-sig", "iso8859-1", "cp1250", "cp1252", "gbk"}
+_LONE_CR_BYTES = re.compile(rb"\r(?!\n)")
+_LONE_CR = re.compile(r"\r(?!\n)")
+_NOT_SPACE_BYTES = re.compile(rb"\S")
 
 
 @dataclass(frozen=True)
 class _Body:
-    """The data rows: ``text[start:]``, ``text`` the file's bytes (ASCII) or its text."""
+    """The data rows: ``text[start:]``, ``text`` the file's bytes (ASCII, read or mapped)
+    or its text."""
 
-    text: str | bytes
+    text: str | Buffer
     start: int
 
-    def source(self) -> tuple[bytes, int]:
+    def source(self) -> tuple[Buffer, int]:
         """UTF-8 bytes and where the rows begin in them (ASCII bytes are not copied)."""
-        if isinstance(self.text, bytes):
+        if not isinstance(self.text, str):
             return self.text, self.start
         return self.text[self.start :].encode("utf-8"), 0
 
 
 def _head(
-    data: bytes, name: str, encoding: str | None, n: int, exact: bool = False
-) -> tuple[str | bytes, list[str], list[int]]:
+    data: Buffer, name: str, encoding: str | None, n: int, exact: bool = False
+) -> tuple[str | Buffer, list[str], list[int]]:
     """The first ``n`` lines of a log (``str.splitlines``) and where each begins: one pass
     over the head only, the rest is left to the parser.
 
-    Returns the file as ASCII bytes (the common case: not decoded nor copied) or as text
+    Returns the file as ASCII bytes or mapping (the common case: not decoded nor copied) or
+    as text
     (decoded; its line breaks made ``\\n`` where it has breaks the parser would not see, or a
     lone ``\\r``), the lines (all of them in a shorter file) and their start offsets, with
     the offset after the last line appended. Bytes are only checked for such breaks in the
     head unless ``exact`` (the rows' parser refuses them: :func:`parse_e4980` then reads
     the file again, exactly).
     """
-    text: str | bytes = data
+    text: str | Buffer = data
     ascii_ok = encoding is None or codecs.lookup(encoding).name in _ASCII_SUPERSETS
-    odd = exact and any(ch in data for ch in _ASCII_BREAKS_BYTES)
-    if not ascii_ok or not data.isascii() or b"\x00" in data or odd or _lone_cr(data):
-        text, _ = decode(data, name, encoding)
-    if not text or text.isspace():
+    odd = exact and any(data.find(ch) >= 0 for ch in _ASCII_BREAKS_BYTES)
+    if not ascii_ok or not _is_ascii(data) or data.find(b"\x00") >= 0 or odd or _lone_cr(data):
+        text, _ = decode(data if isinstance(data, bytes) else data[:], name, encoding)
+    if not text or (text.isspace() if isinstance(text, str) else not _NOT_SPACE_BYTES.search(text)):
         raise InputFileError(name, "empty file")
     if isinstance(text, str) and (_lone_cr(text) or any(ch in text for ch in _OTHER_BREAKS)):
         end = "\n" if text.endswith(("\n", "\r")) else ""  # a last line without one may be cut
@@ -256,11 +264,18 @@ def _head(
     return text, lines, starts
 
 
-def _lone_cr(text: str | bytes) -> bool:
+def _lone_cr(text: str | Buffer) -> bool:
     """Whether a ``\\r`` ends a line on its own (old Mac OS line ends)."""
-    if isinstance(text, bytes):
-        return b"\r" in text and text.count(b"\r") != text.count(b"\r\n")
-    return "\r" in text and text.count("\r") != text.count("\r\n")
+    if isinstance(text, str):
+        return "\r" in text and _LONE_CR.search(text) is not None
+    return text.find(b"\r") >= 0 and _LONE_CR_BYTES.search(text) is not None
+
+
+def _is_ascii(data: Buffer) -> bool:
+    """``bytes.isascii`` of bytes or a mapped file (through a NumPy view, not copied)."""
+    if isinstance(data, bytes):
+        return data.isascii()
+    return len(data) == 0 or int(np.frombuffer(data, dtype=np.uint8).max()) < 128
 
 
 def _titled_records(names: list[str]) -> bool:
@@ -342,19 +357,28 @@ def _apply_flags(
     Returns the data and the count of each.
     """
     has_status = "status" in df
-    status = df["status"].to_numpy() if has_status else np.zeros(len(df), dtype=int)
+    n = len(df)
+    status = df["status"].to_numpy() if has_status else np.zeros(n, dtype=int)
     bad_status = status != 0
-    nan, huge = np.zeros(len(df), dtype=bool), np.zeros(len(df), dtype=bool)
-    for column in values:  # column by column, in place: no table-wide copies
-        v = df[column].to_numpy(dtype=float)
-        nan |= np.isnan(v)
-        huge |= (v >= OVERFLOW * 0.999) | (v <= -OVERFLOW * 0.999)  # no abs() copy
-    ok_status = ~bad_status
-    missing, over = ok_status & nan, ok_status & huge
+    arrays = [df[column].to_numpy(dtype=float) for column in values]
     cap = df["capacitance_f"].to_numpy(dtype=float)
-    impossible = ok_status & ~over & (cap <= 0)
+    # one test per column for the common log where nothing is wrong: abs(v) < the overflow
+    # fails for NaN and overflow alike, cap > 0 fails for NaN and C <= 0
+    fine = cap > 0
+    for v in arrays:
+        fine &= np.abs(v) < OVERFLOW * 0.999
+    if fine.all():
+        none = np.zeros(n, dtype=bool)
+        missing, over, impossible = none, none, none
+    else:
+        nan, huge = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        for v in arrays:  # column by column, in place: no table-wide copies
+            nan |= np.isnan(v)
+            huge |= (v >= OVERFLOW * 0.999) | (v <= -OVERFLOW * 0.999)  # no abs() copy
+        missing, over = ~bad_status & nan, ~bad_status & huge
+        impossible = ~bad_status & ~over & (cap <= 0)
     bad = bad_status | over | impossible
-    spike = np.zeros(len(df), dtype=bool)
+    spike = np.zeros(n, dtype=bool)
     if time is not None:
         cap_ok = np.where(bad, np.nan, cap) if bad.any() else cap
         spike = impossible_capacitance_steps(cap_ok, time, paper.READER_MAX_STRAIN_RATE)
@@ -368,7 +392,8 @@ def _apply_flags(
     }
     if not (has_status or bad.any()):
         return df, counts  # nothing to mask, no flag column
-    df.loc[bad, values] = np.nan
+    for column, v in zip(values, arrays, strict=True):  # new columns: the parsed ones may be views
+        df[column] = np.where(bad, np.nan, v)
     flag = np.full(len(df), "", dtype=object)
     for code, why in STATUS_FLAGS.items():
         flag[status == code] = why
@@ -455,6 +480,7 @@ def _table(
     times = [k for k, c in zip(keys, columns, strict=True) if c.meaning in ("time", "timestamp")]
     source, start = body.source()
     clock = bool(times) and not _numeric_cell(lines[first], layout, keys.index(times[0]))
+    used = [k for k, c in zip(keys, columns, strict=True) if c.meaning != "ignore"]
     df = numeric_body(
         source,
         name,
@@ -466,9 +492,8 @@ def _table(
         decimal=layout.decimal,
         index_col=False,
         converters={times[0]: str} if clock else None,
-        usecols=[k for k, c in zip(keys, columns, strict=True) if c.meaning != "ignore"],
+        usecols=used if len(used) < len(keys) else None,  # usecols costs ≈ 1/3 of a parse
     )
-    out = pd.DataFrame(index=df.index)
     units: dict[str, str] = {}
     mapping: dict[str, str] = {}
     time_origin: str | None
@@ -486,7 +511,7 @@ def _table(
     else:
         raise _cannot_tell(name, layout, "no time column and no sample interval", "lcr_interval_s")
     check_times(np.asarray(time, float), name, first + 1)
-    out["time_s"] = np.asarray(time, float)
+    arrays = {"time_s": np.asarray(time, float)}  # the parsed columns, not copied
     letters = ""
     for key, col in zip(keys, columns, strict=True):
         if col.meaning not in _GLOSSARY:
@@ -495,16 +520,17 @@ def _table(
         factor, unit = col.factor, col.unit
         if glossary == "capacitance_f" and unit is None:
             factor, unit = _capacitance_unit(df[key].to_numpy(float), col.name, name)
-        out[glossary] = _to_si(df[key], factor)
+        arrays[glossary] = _to_si(df[key], factor)
         mapping[col.name], units[glossary] = glossary, unit or ""
         letters += letter
     function = letters if letters in FUNCTIONS or len(letters) == 2 else letters[:2]
-    values = [c for c in out.columns if c != "time_s"]
+    values = [c for c in arrays if c != "time_s"]
     status = [k for k, c in zip(keys, columns, strict=True) if c.meaning == "status"]
     if status:
         code = df[status[0]].to_numpy(dtype=float)
-        out["status"] = np.where(np.isfinite(code), code, -1).astype(int)  # blank: no data
-    out, counts = _apply_flags(out, values, out["time_s"].to_numpy(float))
+        arrays["status"] = np.where(np.isfinite(code), code, -1).astype(int)  # blank: no data
+    out = pd.DataFrame(arrays, index=df.index, copy=False)
+    out, counts = _apply_flags(out, values, arrays["time_s"])
     counts["truncated"] = df.attrs.get("truncated", 0)
     circuit = "series" if function.startswith("CS") else "parallel"
     meta = _metadata(name, "host-csv", function, circuit, out, time_origin, counts)
