@@ -6,9 +6,11 @@
   numbers, against ``pandas.read_csv`` skipping its results block and unit row (goal ≤ 1.5).
 
 The reader does more than the baseline (inference, masking, time checks), which is what the
-ratio prices. Each file is read once before timing (the reader's first call imports SciPy's
-running median; a campaign pays that once), then baseline and reader are timed in turn
-``REPEATS`` times, so both see the same load; the figure is the ratio of the best timings.
+ratio prices. Each file is read once before timing (a campaign pays the first call's imports
+once), then baseline and reader are timed in turn ``REPEATS`` times, so both see the same
+load; the figure is the ratio of the best wall times. Both are single-threaded, so the ratio
+of their best CPU times (process time, system time included) is printed and recorded next to
+it: on a machine busy with other work it is the steadier of the two.
 
 Run: ``python benchmarks/bench_io.py [E4980_ROWS]``.
 """
@@ -82,14 +84,25 @@ def write_e4980(path: Path, rows: int) -> None:
 
 
 def paired(baseline: Callable[[], object], ours: Callable[[], object]) -> tuple[float, float]:
-    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times."""
-    best = [np.inf, np.inf]
+    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times; the
+    best CPU times [s] are left in ``CPU`` (baseline, ours)."""
+    best, cpu = [np.inf, np.inf], [np.inf, np.inf]
     for _ in range(REPEATS):
         for k, func in enumerate((baseline, ours)):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             func()
             best[k] = min(best[k], time.perf_counter() - t)
+            cpu[k] = min(cpu[k], time.process_time() - c)
+    CPU[:] = cpu
     return best[0], best[1]
+
+
+CPU = [np.nan, np.nan]  # the last pair's best CPU times [s]: baseline, ours
+
+
+def _record_cpu(name: str) -> float:
+    """Record the last pair's CPU-time ratio (no goal of its own: the wall ratio has it)."""
+    return record(f"{name} (CPU time)", CPU[1] / CPU[0])
 
 
 def _quiet(func: Callable[[], object]) -> Callable[[], object]:
@@ -112,9 +125,11 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         assert len(df) == n and meta["layout"] == "host-csv"
         base, ours = paired(lambda: pd.read_csv(path), _quiet(lambda: read_e4980(path)))
         ratio = record(f"io: read_e4980 {n:.0e} rows / pandas.read_csv", ours / base, GOAL)
+        cpu = _record_cpu(f"io: read_e4980 {n:.0e} rows / pandas.read_csv")
         print(
             f"bench_io (E4980A host log): read_e4980 {ours * 1e3:.0f} ms vs pandas.read_csv "
-            f"{base * 1e3:.0f} ms for {n} rows: ratio {ratio:.2f} (goal <= {GOAL})"
+            f"{base * 1e3:.0f} ms for {n} rows: ratio {ratio:.2f} (goal <= {GOAL}); "
+            f"CPU time {CPU[1] * 1e3:.0f} vs {CPU[0] * 1e3:.0f} ms: ratio {cpu:.2f}"
         )
         figures["ratio_e4980"] = ratio
         for quoted in (False, True):
@@ -128,10 +143,11 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
                 _quiet(lambda p=path: read_bluehill(p)),
             )
             ratio = record(f"io: read_bluehill {label} / pandas.read_csv", ours / base, GOAL)
+            cpu = _record_cpu(f"io: read_bluehill {label} / pandas.read_csv")
             print(
                 f"bench_io ({label} numbers): read_bluehill {ours * 1e3:.0f} ms vs "
                 f"pandas.read_csv {base * 1e3:.0f} ms for {ROWS} rows: ratio {ratio:.2f} "
-                f"(goal <= {GOAL})"
+                f"(goal <= {GOAL}); CPU time ratio {cpu:.2f}"
             )
             figures[f"ratio_{label}"] = ratio
     return figures

@@ -21,7 +21,6 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -217,49 +216,53 @@ def detect_sag(
 
 
 def _beyond_running_median(
-    values: np.ndarray,
-    times: np.ndarray,
-    window: int,
-    limit: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    values: np.ndarray, times: np.ndarray, window: int, per_median: float, constant: float
 ) -> np.ndarray:
     """Readings farther from the running median of ``window`` readings than
-    ``limit(abs(median), half_span)``, Δt the window's half span [s]; ``limit`` grows with
-    abs(median).
+    (``per_median`` × abs(median) + ``constant``) × Δt, Δt the window's half span [s].
 
     Only finite (time, value) pairs take part (the window runs over them; at the ends it
     repeats the end reading, as :func:`scipy.ndimage.median_filter` ``mode="nearest"``).
     Most readings of a log cannot be that far: the median is one of the window's readings,
     so abs(v − median) is at most R, the sum of abs(steps) inside the window, and
-    abs(median) ≥ abs(v) − R. Only readings with 2 R > ``limit(abs(v) − R, Δt)`` (the
-    factor 2 is room for rounding) get their median, exactly; a log where most do is
-    filtered whole.
+    abs(median) ≥ abs(v) − R. Only readings with 2 R > (``per_median`` × (abs(v) − R) +
+    ``constant``) × Δt (the factor 2, and R taken a little long, are room for rounding) get
+    their median, exactly; a log where most do is filtered whole. One pass per operation,
+    three arrays of the log's length.
     """
     v = np.asarray(values, dtype=float)
     t = np.asarray(times, dtype=float)
-    ok = np.isfinite(v) & np.isfinite(t)
-    every = bool(ok.all())
-    idx = np.flatnonzero(ok) if not every else None
+    # a finite sum has no NaN or infinity in it (one that overflows is looked at element-wise)
+    with np.errstate(over="ignore", invalid="ignore"):
+        every = bool(np.isfinite(v.sum()) and np.isfinite(t.sum()))
+    idx = None if every else np.flatnonzero(np.isfinite(v) & np.isfinite(t))
     n = v.size if idx is None else idx.size
     h = window // 2  # the window runs from h readings behind to h ahead, clamped at the ends
     beyond = np.zeros(v.shape, dtype=bool)
     if n < window or h == 0:
         return beyond
     vf, tf = (v, t) if idx is None else (v[idx], t[idx])  # all finite: no copies
-    half = np.empty(n)
-    np.subtract(tf[2 * h :], tf[: n - 2 * h], out=half[h : n - h])
-    np.subtract(tf[h : 2 * h], tf[0], out=half[:h])
-    np.subtract(tf[-1], tf[n - 2 * h : n - h], out=half[n - h :])
+    half = _across(tf, h, np.empty(n))
     half *= 0.5
-    steps = np.diff(vf)
-    np.abs(steps, out=steps)
-    reach = np.convolve(steps, np.ones(2 * h))[h - 1 : h - 1 + n]  # R of each reading
-    floor = np.abs(vf)
-    floor -= reach  # below abs(median); where negative, the reading is looked at
-    bound = limit(floor, half)
-    reach *= 2.0
-    rows = np.flatnonzero(reach > bound)
-    del steps, floor, bound, reach
-    if rows.size > n // 8:  # a noisy log: one filter over it all
+    work = np.empty(n)  # the steps' running sum, then the bound
+    work[0] = 0.0
+    with np.errstate(over="ignore", invalid="ignore"):  # steps of 1e308: looked at below
+        np.subtract(vf[1:], vf[:-1], out=work[1:])
+        np.abs(work, out=work)
+        np.cumsum(work, out=work)
+    rows = None  # every reading looked at: where the steps overflow
+    if np.isfinite(work[-1]):
+        reach = _across(work, h, np.empty(n))  # R of each reading
+        reach += 4.0 * n * np.finfo(float).eps * work[-1]  # the running sum's rounding
+        np.abs(vf, out=work)
+        work -= reach  # below abs(median); where negative, the reading is looked at
+        work *= per_median
+        work += constant
+        work *= half
+        reach *= 2.0
+        rows = np.flatnonzero(reach > work)
+    del work
+    if rows is None or rows.size > n // 8:  # a noisy log: one filter over it all
         import scipy.ndimage
 
         rows = np.arange(n)
@@ -267,9 +270,18 @@ def _beyond_running_median(
     else:
         spans = np.clip(rows[:, None] + np.arange(-h, h + 1), 0, n - 1)
         med = np.median(vf[spans], axis=1)  # an odd count: the middle reading, exactly
-    far = np.abs(vf[rows] - med) > limit(np.abs(med), half[rows])
+    far = np.abs(vf[rows] - med) > (per_median * np.abs(med) + constant) * half[rows]
     beyond[rows[far] if idx is None else idx[rows[far]]] = True
     return beyond
+
+
+def _across(a: np.ndarray, h: int, out: np.ndarray) -> np.ndarray:
+    """``a[i + h] − a[i − h]`` for each i, the indices clamped to the array, into ``out``."""
+    n = a.size
+    np.subtract(a[2 * h :], a[: n - 2 * h], out=out[h : n - h])
+    np.subtract(a[h : 2 * h], a[0], out=out[:h])
+    np.subtract(a[-1], a[n - 2 * h : n - h], out=out[n - h :])
+    return out
 
 
 def impossible_capacitance_steps(
@@ -309,11 +321,9 @@ def impossible_capacitance_steps(
     """
     if not max_strain_rate > 0:
         raise StretchcapError(f"max_strain_rate {max_strain_rate!r}: must be > 0 [1/s]")
+    per_median = gauge_factor * max_strain_rate * margin
     return _beyond_running_median(
-        np.asarray(capacitance),
-        np.asarray(time),
-        window,
-        lambda median, span: median * gauge_factor * max_strain_rate * span * margin,
+        np.asarray(capacitance), np.asarray(time), window, per_median, 0.0
     )
 
 
@@ -346,8 +356,5 @@ def impossible_extension_steps(
     if not max_speed > 0:
         raise StretchcapError(f"max_speed {max_speed!r}: must be > 0 [m/s]")
     return _beyond_running_median(
-        np.asarray(extension),
-        np.asarray(time),
-        window,
-        lambda _median, span: max_speed * span * margin,
+        np.asarray(extension), np.asarray(time), window, 0.0, max_speed * margin
     )

@@ -362,19 +362,17 @@ def _apply_flags(
     bad_status = status != 0
     arrays = [df[column].to_numpy(dtype=float) for column in values]
     cap = df["capacitance_f"].to_numpy(dtype=float)
-    # one test per column for the common log where nothing is wrong: abs(v) < the overflow
-    # fails for NaN and overflow alike, cap > 0 fails for NaN and C <= 0
-    fine = cap > 0
-    for v in arrays:
-        fine &= np.abs(v) < OVERFLOW * 0.999
-    if fine.all():
+    # the common log, where nothing is wrong, in reductions: a NaN makes min and max NaN and
+    # fails every comparison, as an overflow fails the bounds and C <= 0 the minimum
+    limit = OVERFLOW * 0.999
+    if not n or (cap.min() > 0 and all(v.max() < limit and v.min() > -limit for v in arrays)):
         none = np.zeros(n, dtype=bool)
         missing, over, impossible = none, none, none
     else:
         nan, huge = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         for v in arrays:  # column by column, in place: no table-wide copies
             nan |= np.isnan(v)
-            huge |= (v >= OVERFLOW * 0.999) | (v <= -OVERFLOW * 0.999)  # no abs() copy
+            huge |= (v >= limit) | (v <= -limit)  # no abs() copy
         missing, over = ~bad_status & nan, ~bad_status & huge
         impossible = ~bad_status & ~over & (cap <= 0)
     bad = bad_status | over | impossible
