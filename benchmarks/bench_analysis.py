@@ -6,13 +6,20 @@
   (issue 13 item 1: ≥ 1.7× on 24 samples, ≥ 1.5× on the demo);
 - ``analyze --force`` into the same output with nothing changed against the fresh run of the
   demo campaign (item 2: ≤ 0.15×);
-- the share of frame decoding (every frame decoded once with OpenCV in this process).
+- the share of frame decoding (every frame decoded once with OpenCV in this process);
+- the serial fraction of each 2-worker run, which wall-clock pairs cannot show on a machine
+  busy with other work: the CPU time of this process (the client: manifest, hashing, the
+  design summaries, the outputs) over the CPU time of this process and its workers
+  (``getrusage`` ``RUSAGE_SELF`` and ``RUSAGE_CHILDREN``, the pool's processes being reaped
+  when ``analyze`` returns), and the speed-up it bounds (Amdahl):
+  S(N) ≤ 1 / (s + (1 − s) / N) for a serial fraction s on N workers.
 
 Run: ``python benchmarks/bench_analysis.py``.
 """
 
 from __future__ import annotations
 
+import resource
 import shutil
 import statistics
 import tempfile
@@ -27,21 +34,43 @@ PAIRS = 3
 DESIGNS_24 = ["standard", "half-length", "half-width", "double-thickness"]
 
 
-def _timed(campaign: Path, out: Path, workers: int) -> float:
+def _cpu() -> tuple[float, float]:
+    """CPU time [s] (user + system) of this process and of its reaped children."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime, kids.ru_utime + kids.ru_stime
+
+
+def _timed(campaign: Path, out: Path, workers: int) -> tuple[float, float]:
+    """Wall time [s] of a fresh run and its serial fraction (client CPU / all CPU)."""
     shutil.rmtree(out, ignore_errors=True)  # a fresh run: no cache
+    c0 = _cpu()
     t = time.perf_counter()
     analyze(campaign, out, workers=workers)
-    return time.perf_counter() - t
+    wall = time.perf_counter() - t
+    client, workers_cpu = (b - a for a, b in zip(c0, _cpu(), strict=True))
+    return wall, client / (client + workers_cpu) if workers > 1 else 1.0
 
 
-def _speed_up(label: str, campaign: Path, root: Path, pairs: int) -> None:
-    ratios = []
+def amdahl(serial: float, n: int) -> float:
+    """The largest speed-up on ``n`` workers of a job whose serial fraction is ``serial``."""
+    return 1.0 / (serial + (1.0 - serial) / n)
+
+
+def _speed_up(label: str, campaign: Path, root: Path, pairs: int) -> tuple[float, float]:
+    """Median wall ratio 1 worker / 2 workers over ``pairs`` pairs, and the median serial
+    fraction of the 2-worker runs."""
+    ratios, serials = [], []
     for _ in range(pairs):
-        one = _timed(campaign, root / "out1", 1)
-        two = _timed(campaign, root / "out2", 2)
+        one, _ = _timed(campaign, root / "out1", 1)
+        two, serial = _timed(campaign, root / "out2", 2)
         ratios.append(one / two)
-        print(f"   {label}: 1 worker {one:.2f} s, 2 workers {two:.2f} s: {one / two:.2f}x")
-    return statistics.median(ratios)
+        serials.append(serial)
+        print(
+            f"   {label}: 1 worker {one:.2f} s, 2 workers {two:.2f} s: {one / two:.2f}x; "
+            f"serial fraction {serial:.3f} (Amdahl bound {amdahl(serial, 2):.2f}x)"
+        )
+    return statistics.median(ratios), statistics.median(serials)
 
 
 def main() -> None:
@@ -57,7 +86,7 @@ def main() -> None:
             cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
         decode = time.perf_counter() - t
         analyze(demo, root / "warm-up", workers=1)  # one-time imports, untimed
-        fresh = _timed(demo, root / "rerun", 1)
+        fresh, _ = _timed(demo, root / "rerun", 1)
         t = time.perf_counter()
         analyze(demo, root / "rerun", workers=1, force=True)
         rerun = time.perf_counter() - t
@@ -65,10 +94,13 @@ def main() -> None:
         print(f"   demo: fresh {fresh:.2f} s, rerun from the cache {rerun:.2f} s")
         record("analysis: demo rerun (--force, unchanged) / fresh", rerun / fresh, 0.15)
         record("analysis: demo frame decoding / 1-worker analyze", decode / fresh)
-        r24 = _speed_up("24 samples", c24, root, PAIRS)
-        record("analysis: 24 samples, 1 worker / 2 workers (median)", r24, 1.7, "higher")
-        rdemo = _speed_up("demo", demo, root, PAIRS)
-        record("analysis: demo, 1 worker / 2 workers (median)", rdemo, 1.5, "higher")
+        for label, folder, goal in (("24 samples", c24, 1.7), ("demo", demo, 1.5)):
+            ratio, serial = _speed_up(label, folder, root, PAIRS)
+            record(f"analysis: {label}, 1 worker / 2 workers (median)", ratio, goal, "higher")
+            record(f"analysis: {label}, serial fraction of 2 workers (CPU)", serial)
+            record(
+                f"analysis: {label}, Amdahl bound of 2 workers", amdahl(serial, 2), goal, "higher"
+            )
 
 
 if __name__ == "__main__":

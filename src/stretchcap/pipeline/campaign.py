@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -49,7 +50,7 @@ from stretchcap.pipeline.runner import (
 )
 
 if TYPE_CHECKING:
-    from stretchcap.io.manifest import Campaign
+    from stretchcap.io.manifest import Campaign, Design
 
 __all__ = ["analyze", "truth_check"]
 
@@ -130,33 +131,58 @@ def _reference(campaign: Campaign, summaries: dict[str, DesignSummary]) -> Refer
 
 
 def _summarize(
-    campaign: Campaign, samples: Sequence[SampleResult], settings: AnalysisSettings
+    campaign: Campaign,
+    samples: Sequence[SampleResult],
+    settings: AnalysisSettings,
+    pool: Executor | None = None,
 ) -> tuple[dict[str, DesignSummary], dict[str, str]]:
-    """Every design's summary (measured designs first), and why a design has none."""
+    """Every design's summary (measured designs first), and why a design has none.
+
+    With a ``pool`` the measured designs are summarized in it side by side (each one's
+    bootstrap is seeded by the settings, so the result does not depend on where it ran),
+    then the prediction-only ones, which need the reference made from the measured ones.
+    """
     usable = [r for r in samples if r.ok]
     summaries: dict[str, DesignSummary] = {}
     design_errors: dict[str, str] = {}
-    order = sorted(campaign.designs, key=lambda n: not campaign.designs[n].measure_poisson)
-    reference: Reference | None = None
-    referenced = False
-    for name in order:
-        design = campaign.designs[name]
+    jobs: dict[str, tuple[list[SampleResult], dict[str, str]]] = {}
+    for name in sorted(campaign.designs, key=lambda n: not campaign.designs[n].measure_poisson):
         rs = [r for r in usable if r.design == name]
         ex = {r.id: str(r.error) for r in samples if r.design == name and not r.ok}
-        if not rs:
-            if ex:
-                design_errors[name] = "every sample was left out"
-            continue
-        if not design.measure_poisson and not referenced:
-            reference = _reference(campaign, summaries)  # once, after every measured design
-            referenced = True
-        try:
-            summaries[name] = summarize_design(
-                name, design, rs, settings, None if design.measure_poisson else reference, ex
-            )
-        except StretchcapError as exc:
-            design_errors[name] = str(exc)
+        if rs:
+            jobs[name] = (rs, ex)
+        elif ex:
+            design_errors[name] = "every sample was left out"
+    measured = [n for n in jobs if campaign.designs[n].measure_poisson]
+    predicted = [n for n in jobs if not campaign.designs[n].measure_poisson]
+    for names, referenced in ((measured, False), (predicted, True)):
+        reference = _reference(campaign, summaries) if referenced and names else None
+        args = [(n, campaign.designs[n], *jobs[n], settings, reference) for n in names]
+        if pool is not None and len(args) > 1:
+            done = list(pool.map(_summary_or_error, *zip(*args, strict=True)))
+        else:
+            done = [_summary_or_error(*a) for a in args]
+        for name, (summary, error) in zip(names, done, strict=True):
+            if summary is not None:
+                summaries[name] = summary
+            else:
+                design_errors[name] = str(error)
     return summaries, design_errors
+
+
+def _summary_or_error(
+    name: str,
+    design: Design,
+    rs: list[SampleResult],
+    ex: dict[str, str],
+    settings: AnalysisSettings,
+    reference: Reference | None,
+) -> tuple[DesignSummary | None, str | None]:
+    """:func:`summarize_design`, or why it could not be made (in a worker: plain data back)."""
+    try:
+        return summarize_design(name, design, rs, settings, reference, ex), None
+    except StretchcapError as exc:
+        return None, str(exc)
 
 
 def _campaign_checks(
@@ -264,13 +290,15 @@ def _campaign_result(
     computed: list[SampleResult],
     hashes: dict[str, str],
     strict: bool,
+    pool: Executor | None = None,
 ) -> CampaignResult:
-    """The campaign's checks, the design summaries and the collected result."""
+    """The campaign's checks, the design summaries (in ``pool`` where given) and the
+    collected result."""
     samples = _campaign_checks(campaign, computed, strict)
     if not any(r.ok for r in samples):
         reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
         raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
-    summaries, design_errors = _summarize(campaign, samples, settings)
+    summaries, design_errors = _summarize(campaign, samples, settings, pool)
     if not summaries:
         raise StretchcapError(f"no design could be analyzed: {design_errors}")
     return _collect(campaign, settings, samples, summaries, design_errors, hashes)
@@ -363,7 +391,7 @@ def analyze(
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, workers, scheduler, report, pool
         )
-        result = _campaign_result(campaign, settings, computed, hashes, strict)
+        result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
         result.results["run_notes"] = run_notes
         if out_path is not None:
             write_campaign(

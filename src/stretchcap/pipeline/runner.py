@@ -128,13 +128,11 @@ def sample_files(sample: Sample) -> list[Path]:
 # execution
 
 
-def _on_dask(
-    args: list[tuple[Sample, Design, AnalysisSettings]],
-    scheduler: str,
-    done: Callable[[int, SampleResult], None],
-) -> None:
+@contextmanager
+def _dask_client(scheduler: str) -> Iterator[Any]:
+    """A ``distributed.Client`` of the scheduler at ``scheduler`` for the block."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise StretchcapError(
             "scheduler: needs the dask extra: pip install 'stretchcap[dask]'"
@@ -144,10 +142,45 @@ def _on_dask(
     except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address
         raise StretchcapError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
     with client:
-        futures = [client.submit(process_sample, *a, pure=False) for a in args]
-        index = {f.key: i for i, f in enumerate(futures)}
-        for fut in as_completed(futures):
-            done(index[fut.key], fut.result())
+        yield client
+
+
+def _on_dask(
+    args: list[tuple[Sample, Design, AnalysisSettings]],
+    scheduler: str | Any,
+    done: Callable[[int, SampleResult], None],
+) -> None:
+    """Each sample on the cluster (``scheduler``: an address or a connected client). Only
+    the sample's manifest entry travels: the worker reads its files itself."""
+    if isinstance(scheduler, str):
+        with _dask_client(scheduler) as client:
+            _on_dask(args, client, done)
+        return
+    from distributed import as_completed
+
+    futures = [scheduler.submit(process_sample, *a, pure=False) for a in args]
+    index = {f.key: i for i, f in enumerate(futures)}
+    for fut in as_completed(futures):
+        done(index[fut.key], fut.result())
+
+
+def _hash_all(
+    pairs: list[tuple[Sample, Design]],
+    settings: AnalysisSettings,
+    client: Any = None,
+    pool: Executor | None = None,
+) -> list[str]:
+    """:func:`hash_inputs` of each (sample, design), where the samples run: on the Dask
+    ``client``'s workers, in the ``pool``, or here. Each reads the files its sample names."""
+    if not pairs:
+        return []
+    samples, designs = (list(x) for x in zip(*pairs, strict=True))
+    every = [settings] * len(pairs)
+    if client is not None:
+        return list(client.gather(client.map(hash_inputs, samples, designs, every, pure=False)))
+    if pool is not None and len(pairs) > 1:
+        return list(pool.map(hash_inputs, samples, designs, every))
+    return [hash_inputs(*a) for a in zip(samples, designs, every, strict=True)]
 
 
 def _in_pool(
@@ -224,7 +257,7 @@ def run_samples(
     jobs: list[tuple[Sample, Design]],
     settings: AnalysisSettings,
     workers: int = 1,
-    scheduler: str | None = None,
+    scheduler: str | Any = None,
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
 ) -> list[SampleResult]:
@@ -237,7 +270,8 @@ def run_samples(
     workers : int
         Processes (1: in this process).
     scheduler : str, optional
-        Address of a Dask distributed scheduler to run them on instead.
+        Address of a Dask distributed scheduler to run them on instead (or a connected
+        ``distributed.Client``).
     progress : callable, optional
         Called with a :class:`SampleProgress` as each sample is done (in completion order).
     pool : Executor, optional
@@ -279,6 +313,10 @@ def process_campaign(
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
 
+    The inputs are hashed where the samples run (the pool's or the cluster's workers, each
+    reading the files its sample names); the cache is looked up here, and only the samples
+    not found in it are processed.
+
     Returns
     -------
     samples : list of SampleResult
@@ -286,18 +324,35 @@ def process_campaign(
     hashes : dict
         Sample id → its :func:`hash_inputs` key.
     """
+    if scheduler is not None:
+        with _dask_client(scheduler) as client:
+            return _process_campaign(campaign, settings, cache_dir, workers, client, progress, None)
+    return _process_campaign(campaign, settings, cache_dir, workers, None, progress, pool)
+
+
+def _process_campaign(
+    campaign: Campaign,
+    settings: AnalysisSettings,
+    cache_dir: Path | None,
+    workers: int,
+    client: Any,
+    progress: ProgressCallback | None,
+    pool: Executor | None,
+) -> tuple[list[SampleResult], dict[str, str]]:
+    """:func:`process_campaign` on a connected Dask ``client``, a ``pool`` or here."""
+    pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
+    keys = _hash_all(pairs, settings, client, pool if workers > 1 else None)
     jobs, hashes, cached, cache_notes = [], {}, {}, {}
-    for s in campaign.samples:
-        design = campaign.designs[s.design]
-        hashes[s.id] = hash_inputs(s, design, settings)
-        hit, note = (None, None) if cache_dir is None else read_entry(cache_dir, hashes[s.id])
+    for (s, design), key in zip(pairs, keys, strict=True):
+        hashes[s.id] = key
+        hit, note = (None, None) if cache_dir is None else read_entry(cache_dir, key)
         if hit is not None:
             cached[s.id] = hit
         else:
             jobs.append((s, design))
             if note is not None:
                 cache_notes[s.id] = note
-    fresh = run_samples(jobs, settings, workers, scheduler, progress, pool)
+    fresh = run_samples(jobs, settings, workers, client, progress, pool)
     for r in fresh:
         if r.id in cache_notes:
             r.notes.append(cache_notes[r.id])
