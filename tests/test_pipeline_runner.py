@@ -124,3 +124,30 @@ def test_a_malformed_scheduler_address_is_one_clear_line(tmp_path, capsys):
     )
     code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--scheduler", "nope"])
     assert code == 2 and "scheduler 'nope': cannot connect" in capsys.readouterr().err
+
+
+def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_result(
+    tmp_path,
+):
+    """Issue 13 item 1: hashing in the workers (each reading its sample's files) and the
+    measured designs summarized side by side in the pool change nothing in the result."""
+    import json
+
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline import AnalysisSettings, analyze
+    from stretchcap.pipeline.runner import _hash_all, hash_inputs, worker_pool
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(
+        tmp_path / "lab", designs=["standard", "half-width"], samples=2, frame_scale=0.3, seed=4
+    )
+    campaign, _ = read_manifest(lab)
+    pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
+    settings = AnalysisSettings()
+    with worker_pool(2) as pool:
+        pooled = _hash_all(pairs, settings, pool=pool)
+    assert pooled == [hash_inputs(s, d, settings) for s, d in pairs]
+    one = analyze(lab, tmp_path / "one", workers=1).results
+    two = analyze(lab, tmp_path / "two", workers=2).results
+    assert json.dumps(two, sort_keys=True) == json.dumps(one, sort_keys=True)
+    assert two["input_hashes"] == dict(zip([s.id for s in campaign.samples], pooled, strict=True))
