@@ -201,7 +201,7 @@ def test_clean_host_csv_masks_nothing():
     assert md["notes"] == [] and not any(md["masked"].values()) and "flag" not in df
 
 
-@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+@pytest.mark.parametrize("newline", ["\n", "\r\n", "\f"])
 @pytest.mark.parametrize("layout", ["host-csv", "records"])
 def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout):
     # a long log is mapped, not read into memory (paper.READER_MAP_BYTES): the same table,

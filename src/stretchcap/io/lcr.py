@@ -227,11 +227,10 @@ def _head(
     """The first ``n`` lines of a log (``str.splitlines``) and where each begins: one pass
     over the head only, the rest is left to the parser.
 
-    Returns the file as ASCII bytes or mapping (the common case: not decoded nor copied) or
-    as text
-    (decoded; its line breaks made ``\\n`` where it has breaks the parser would not see, or a
-    lone ``\\r``), the lines (all of them in a shorter file) and their start offsets, with
-    the offset after the last line appended. Bytes are only checked for such breaks in the
+    Returns the file as ASCII bytes or mapping (the common case: not decoded nor copied)
+    or as text (decoded; its line breaks made ``\\n`` where it has breaks the parser would
+    not see, or a lone ``\\r``), the lines (all of them in a shorter file) and their start
+    offsets, with the offset after the last line appended. Bytes are only checked for such breaks in the
     head unless ``exact`` (the rows' parser refuses them: :func:`parse_e4980` then reads
     the file again, exactly).
     """
