@@ -8,9 +8,10 @@
 The reader does more than the baseline (inference, masking, time checks), which is what the
 ratio prices. Each file is read once before timing (a campaign pays the first call's imports
 once), then baseline and reader are timed in turn ``REPEATS`` times, so both see the same
-load; the figure is the ratio of the best wall times. Both are single-threaded, so the ratio
-of their best CPU times (process time, system time included) is printed and recorded next to
-it: on a machine busy with other work it is the steadier of the two.
+load; the figure is the ratio of the best wall times. Wall, not CPU: pandas reads a path in
+parallel (so does the E4980A reader, which hands pandas the path of a long ASCII log), so
+CPU time would not price what the user waits for. On a busy machine the second core the
+baseline counts on may be taken: measure on a quiet one.
 
 Run: ``python benchmarks/bench_io.py [E4980_ROWS]``.
 """
@@ -84,25 +85,14 @@ def write_e4980(path: Path, rows: int) -> None:
 
 
 def paired(baseline: Callable[[], object], ours: Callable[[], object]) -> tuple[float, float]:
-    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times; the
-    best CPU times [s] are left in ``CPU`` (baseline, ours)."""
-    best, cpu = [np.inf, np.inf], [np.inf, np.inf]
+    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times."""
+    best = [np.inf, np.inf]
     for _ in range(REPEATS):
         for k, func in enumerate((baseline, ours)):
-            t, c = time.perf_counter(), time.process_time()
+            t = time.perf_counter()
             func()
             best[k] = min(best[k], time.perf_counter() - t)
-            cpu[k] = min(cpu[k], time.process_time() - c)
-    CPU[:] = cpu
     return best[0], best[1]
-
-
-CPU = [np.nan, np.nan]  # the last pair's best CPU times [s]: baseline, ours
-
-
-def _record_cpu(name: str) -> float:
-    """Record the last pair's CPU-time ratio (no goal of its own: the wall ratio has it)."""
-    return record(f"{name} (CPU time)", CPU[1] / CPU[0])
 
 
 def _quiet(func: Callable[[], object]) -> Callable[[], object]:
@@ -125,11 +115,9 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         assert len(df) == n and meta["layout"] == "host-csv"
         base, ours = paired(lambda: pd.read_csv(path), _quiet(lambda: read_e4980(path)))
         ratio = record(f"io: read_e4980 {n:.0e} rows / pandas.read_csv", ours / base, GOAL)
-        cpu = _record_cpu(f"io: read_e4980 {n:.0e} rows / pandas.read_csv")
         print(
             f"bench_io (E4980A host log): read_e4980 {ours * 1e3:.0f} ms vs pandas.read_csv "
-            f"{base * 1e3:.0f} ms for {n} rows: ratio {ratio:.2f} (goal <= {GOAL}); "
-            f"CPU time {CPU[1] * 1e3:.0f} vs {CPU[0] * 1e3:.0f} ms: ratio {cpu:.2f}"
+            f"{base * 1e3:.0f} ms for {n} rows: ratio {ratio:.2f} (goal <= {GOAL})"
         )
         figures["ratio_e4980"] = ratio
         for quoted in (False, True):
@@ -143,11 +131,10 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
                 _quiet(lambda p=path: read_bluehill(p)),
             )
             ratio = record(f"io: read_bluehill {label} / pandas.read_csv", ours / base, GOAL)
-            cpu = _record_cpu(f"io: read_bluehill {label} / pandas.read_csv")
             print(
                 f"bench_io ({label} numbers): read_bluehill {ours * 1e3:.0f} ms vs "
                 f"pandas.read_csv {base * 1e3:.0f} ms for {ROWS} rows: ratio {ratio:.2f} "
-                f"(goal <= {GOAL}); CPU time ratio {cpu:.2f}"
+                f"(goal <= {GOAL})"
             )
             figures[f"ratio_{label}"] = ratio
     return figures

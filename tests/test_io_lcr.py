@@ -201,12 +201,14 @@ def test_clean_host_csv_masks_nothing():
     assert md["notes"] == [] and not any(md["masked"].values()) and "flag" not in df
 
 
+@pytest.mark.parametrize("cut", [True, False])
 @pytest.mark.parametrize("newline", ["\n", "\r\n", "\f"])
 @pytest.mark.parametrize("layout", ["host-csv", "records"])
-def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout):
-    # a long log is mapped, not read into memory (paper.READER_MAP_BYTES): the same table,
-    # flags, counts and notes as the file read whole; overflow, STATUS, C <= 0, a spike,
-    # NaN and a last row cut short are all caught
+def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout, cut):
+    # a long log is mapped, not read into memory (paper.READER_MAP_BYTES), and pandas reads
+    # its rows from the path where it can: the same table, flags, counts and notes as the
+    # file read whole; overflow, STATUS, C <= 0, a spike, NaN and a last row cut short are
+    # all caught
     if layout == "host-csv":
         rows = [r + ",0" for r in _host_rows(400)]
         for i, value in ((30, "9.9E37"), (60, "-6.0e-11"), (90, "6.0e-10"), (120, "NaN")):
@@ -214,9 +216,10 @@ def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout
             cells[1] = value
             rows[i] = ",".join(cells)
         rows[150] = rows[150][:-1] + "3"  # status: source overloaded
-        text = "time_s,cp_f,d,status" + newline + newline.join(rows) + newline + "20.000,6.0"
+        text = "# bench 1" + newline * 2 + "time_s,cp_f,d,status" + newline + newline.join(rows)
+        text += newline + ("20.000,6.0" if cut else "")
     else:
-        text = FETCH.replace("\n", newline) * 50 + "+5.01234E-11,+1.2"
+        text = FETCH.replace("\n", newline) * 50 + ("+5.01234E-11,+1.2" if cut else "")
     path = tmp_path / "lcr.csv"
     path.write_bytes(text.encode())
     results = []
@@ -226,7 +229,7 @@ def test_mapped_log_reads_as_the_read_one(tmp_path, monkeypatch, newline, layout
             results.append(read_e4980(path))
     (mapped, mapped_meta), (read, read_meta) = results
     pd.testing.assert_frame_equal(mapped, read)
-    assert mapped_meta == read_meta and mapped_meta["masked"]["truncated"] == 1
+    assert mapped_meta == read_meta and mapped_meta["masked"]["truncated"] == int(cut)
     assert mapped_meta["masked"]["status"] > 0 and mapped_meta["masked"]["overflow"] > 0
     if layout == "host-csv":
         assert all(mapped_meta["masked"][k] == 1 for k in ("impossible", "spike", "missing"))

@@ -242,6 +242,8 @@ def _beyond_running_median(
     if n < window or h == 0:
         return beyond
     vf, tf = (v, t) if idx is None else (v[idx], t[idx])  # all finite: no copies
+    if _none_can_be_far(vf, tf, h, per_median, constant):
+        return beyond
     half = _across(tf, h, np.empty(n))
     half *= 0.5
     work = np.empty(n)  # the steps' running sum, then the bound
@@ -273,6 +275,27 @@ def _beyond_running_median(
     far = np.abs(vf[rows] - med) > (per_median * np.abs(med) + constant) * half[rows]
     beyond[rows[far] if idx is None else idx[rows[far]]] = True
     return beyond
+
+
+def _none_can_be_far(
+    v: np.ndarray, t: np.ndarray, h: int, per_median: float, constant: float
+) -> bool:
+    """Whether the whole log passes at once (reductions only): no window's steps add up to
+    more than 2h × the largest step, abs(median) is at least the smallest abs(v) less that,
+    and Δt is at least h/2 × the smallest time step (a window spans h steps or more), so no
+    reading is beyond :func:`_beyond_running_median`'s bound when twice that sum is below
+    the smallest bound."""
+    if per_median < 0 or constant < 0:
+        return False
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.diff(v)
+        reach = 2 * h * max(float(steps.max()), -float(steps.min()))
+        del steps
+        low, high = float(v.min()), float(v.max())
+        smallest = 0.0 if low <= 0.0 <= high else min(abs(low), abs(high))
+        span = 0.5 * h * float(np.diff(t).min())
+        bound = (per_median * max(smallest - reach, 0.0) + constant) * max(span, 0.0)
+        return bool(4.0 * reach < bound)  # twice the sum against half the bound: rounding
 
 
 def _across(a: np.ndarray, h: int, out: np.ndarray) -> np.ndarray:

@@ -227,30 +227,39 @@ def numeric_body(
     names: list[str],
     encoding: str,
     start: int = 0,
+    path: str | os.PathLike | None = None,
     **read_csv_kwargs: Any,
 ) -> pd.DataFrame:
     """Parse a numeric table with pandas' C parser; refuse non-numeric cells by line.
 
     The table is ``source[start:]`` (bytes or a mapped file, read in place, not copied;
-    a mapping is left at its end); ``first_line`` is the
-    1-based line in the file of its first row. A last row cut short
-    (:func:`drop_truncated_row`) is dropped; ``attrs["truncated"]`` counts it.
+    a mapping is left at its end); ``first_line`` is the 1-based line in the file of its
+    first row. A last row cut short (:func:`drop_truncated_row`) is dropped;
+    ``attrs["truncated"]`` counts it. ``path``: the file ``source`` holds, byte for byte,
+    whose ``first_line − 1`` lines before the table hold no quote: pandas then reads the
+    rows from the path (its reader of a path parses in parallel), and anything else than a
+    clean numeric table whose first row is ``source``'s (an error, a cut last row, a
+    converter) is parsed from ``source`` instead, which names what is wrong.
     """
     import pandas as pd
 
     source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","), start)
-    buffer = io.BytesIO(source) if isinstance(source, bytes) else cast(IO[bytes], source)
-    buffer.seek(start)
+    df = None
+    if path is not None and not truncated and not read_csv_kwargs.get("converters"):
+        df = _parsed_from_path(path, source, start, first_line, names, encoding, read_csv_kwargs)
     try:
-        df = pd.read_csv(
-            buffer,
-            header=None,
-            names=names,
-            encoding=encoding,
-            engine="c",
-            skip_blank_lines=True,
-            **read_csv_kwargs,
-        )
+        if df is None:
+            buffer = io.BytesIO(source) if isinstance(source, bytes) else cast(IO[bytes], source)
+            buffer.seek(start)
+            df = pd.read_csv(
+                buffer,
+                header=None,
+                names=names,
+                encoding=encoding,
+                engine="c",
+                skip_blank_lines=True,
+                **read_csv_kwargs,
+            )
     except pd.errors.EmptyDataError:
         raise InputFileError(name, "no data rows", first_line) from None
     except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
@@ -271,6 +280,51 @@ def numeric_body(
                 f"column {col!r}: {quote(df[col].iloc[bad])} is not a number",
                 _file_line(source[start:], bad, first_line),
             )
+    return df
+
+
+def _parsed_from_path(
+    path: str | os.PathLike,
+    source: Buffer,
+    start: int,
+    first_line: int,
+    names: list[str],
+    encoding: str,
+    read_csv_kwargs: dict[str, Any],
+) -> pd.DataFrame | None:
+    """:func:`numeric_body`'s table read from ``path``, or None where it is not clean: a
+    parse error, a column that is not numeric, or a first row that is not the first
+    non-blank line of ``source[start:]``."""
+    import pandas as pd
+
+    try:
+        df = pd.read_csv(
+            path,
+            header=None,
+            names=names,
+            encoding=encoding,
+            engine="c",
+            skip_blank_lines=True,
+            skiprows=first_line - 1,
+            **read_csv_kwargs,
+        )
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError):
+        return None
+    if df.empty or any(df[c].dtype.kind not in "fiub" for c in df.columns):
+        return None
+    sep = str(read_csv_kwargs.get("sep") or ",")
+    decimal = str(read_csv_kwargs.get("decimal") or ".")
+    row = source[start : start + 65536].lstrip(b" \t\r\n").split(b"\n", 1)[0]
+    cells = [to_number(c, decimal) for c in row.decode("ascii", "replace").split(sep)]
+    used = read_csv_kwargs.get("usecols")
+    if used is not None:
+        cells = [c for n, c in zip(names, cells, strict=False) if n in used]
+    first = df.iloc[0].to_numpy(dtype=float)
+    if len(cells) < first.size:
+        cells += [None] * (first.size - len(cells))
+    want = np.array([np.nan if c is None else c for c in cells[: first.size]], dtype=float)
+    if not np.allclose(first, want, rtol=1e-12, atol=0.0, equal_nan=True):
+        return None
     return df
 
 
@@ -306,11 +360,14 @@ def check_times(
     ``rows`` maps each value to its file line offset from ``first_line`` (default: consecutive).
     """
     t = np.asarray(times, dtype=float)
-    finite = np.isfinite(t)
     step = np.diff(t)
+    with np.errstate(over="ignore", invalid="ignore"):  # the common case, in reductions
+        if np.isfinite(t.sum()) and (
+            not step.size or (step.min() >= 0 if allow_duplicates else step.min() > 0)
+        ):
+            return  # nothing to name: a finite sum has no NaN or infinity in it
+    finite = np.isfinite(t)
     wrong = step < 0 if allow_duplicates else step <= 0
-    if finite.all() and not wrong.any():  # the common case: nothing to name
-        return
     lines = np.arange(t.size) if rows is None else np.asarray(list(rows))
     nan = np.flatnonzero(~finite)
     if nan.size:

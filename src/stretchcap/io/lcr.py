@@ -31,10 +31,11 @@ from __future__ import annotations
 
 import codecs
 import io
+import os
 import re
 import warnings
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -162,8 +163,9 @@ def parse_e4980(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse an E4980A log from a path, an open file or the text. See :func:`read_e4980`."""
     with file_bytes(source) as (data, name):  # a long log is mapped, not read
+        path = None if isinstance(data, bytes) else cast(os.PathLike, source)
         try:
-            return _parse(data, name, function, encoding, fmt, interval_s, exact=False)
+            return _parse(data, name, function, encoding, fmt, interval_s, exact=False, path=path)
         except InputFileError:
             if not any(data.find(ch) >= 0 for ch in _ASCII_BREAKS_BYTES):
                 raise
@@ -179,9 +181,10 @@ def _parse(
     fmt: LcrFormat | None,
     interval_s: float | None,
     exact: bool,
+    path: os.PathLike | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """:func:`parse_e4980` of the bytes (or mapped file) ``data``; ``exact``: see
-    :func:`_head`."""
+    :func:`_head`; ``path``: the file ``data`` maps."""
     header_line = fmt.header_line if fmt and fmt.header_line else 0
     text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2, exact)
     layout = infer_layout(lines, fmt, name)
@@ -189,7 +192,10 @@ def _parse(
     origin = fmt.time_origin_s if fmt else 0.0
     named = bool(fmt and isinstance(fmt.columns, list))
     first = layout.first_data
-    body = _Body(text, starts[first] if first < len(lines) else len(text))  # the rest, unsplit
+    # the rest, unsplit; pandas may read it from the file itself where the file is the text
+    # (not decoded) and the lines before it hold no quote (pandas counts lines as Python)
+    same = path is not None and text is data and not any('"' in line for line in lines[:first])
+    body = _Body(text, starts[first] if first < len(lines) else len(text), path if same else None)
     if not named and (layout.header is None or _titled_records(layout.names)):
         return _records(body, name, function.upper(), layout, interval, origin)
     columns = _table_columns(layout, fmt, function.upper(), name)
@@ -213,6 +219,7 @@ class _Body:
 
     text: str | Buffer
     start: int
+    path: os.PathLike | None = None  # the file ``text`` maps, byte for byte
 
     def source(self) -> tuple[Buffer, int]:
         """UTF-8 bytes and where the rows begin in them (ASCII bytes are not copied)."""
@@ -313,6 +320,7 @@ def _records(
         source,
         name,
         start=start,
+        path=body.path,
         first_line=first_line,
         names=["a", "b", "status", "bin"],
         encoding="utf-8",
@@ -357,8 +365,8 @@ def _apply_flags(
     """
     has_status = "status" in df
     n = len(df)
-    status = df["status"].to_numpy() if has_status else np.zeros(n, dtype=int)
-    bad_status = status != 0
+    status = df["status"].to_numpy() if has_status else None
+    bad_status = status != 0 if status is not None else np.zeros(n, dtype=bool)
     arrays = [df[column].to_numpy(dtype=float) for column in values]
     cap = df["capacitance_f"].to_numpy(dtype=float)
     # the common log, where nothing is wrong, in reductions: a NaN makes min and max NaN and
@@ -392,7 +400,7 @@ def _apply_flags(
     for column, v in zip(values, arrays, strict=True):  # new columns: the parsed ones may be views
         df[column] = np.where(bad, np.nan, v)
     flag = np.full(len(df), "", dtype=object)
-    for code, why in STATUS_FLAGS.items():
+    for code, why in STATUS_FLAGS.items() if status is not None else ():
         flag[status == code] = why
     for mask, why in ((over, "overflow"), (impossible, "impossible"), (spike, "spike")):
         flag[mask] = why
@@ -482,6 +490,7 @@ def _table(
         source,
         name,
         start=start,
+        path=body.path,
         first_line=first + 1,
         names=keys,
         encoding="utf-8",
