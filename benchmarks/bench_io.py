@@ -6,9 +6,12 @@
   numbers, against ``pandas.read_csv`` skipping its results block and unit row (goal ≤ 1.5).
 
 The reader does more than the baseline (inference, masking, time checks), which is what the
-ratio prices. Each file is read once before timing (the reader's first call imports SciPy's
-running median; a campaign pays that once), then baseline and reader are timed in turn
-``REPEATS`` times, so both see the same load; the figure is the ratio of the best timings.
+ratio prices. Each file is read once before timing (a campaign pays the first call's imports
+once), then baseline and reader are timed in turn ``REPEATS`` times, so both see the same
+load; the figure is the ratio of the best wall times. Wall, not CPU: pandas reads a path in
+parallel (so does the E4980A reader, which hands pandas the path of a long ASCII log), so
+CPU time would not price what the user waits for. On a busy machine the second core the
+baseline counts on may be taken: measure on a quiet one.
 
 Run: ``python benchmarks/bench_io.py [E4980_ROWS]``.
 """

@@ -313,38 +313,96 @@ def rc_nonlinearity_onset(
     return RcOnset(onset, scatter, float(n_sigma), residual)
 
 
-def _median_deviation(
-    values: np.ndarray, times: np.ndarray, window: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Finite-reading mask, abs(value − running median), the median and the window's half span.
+def _beyond_running_median(
+    values: np.ndarray, times: np.ndarray, window: int, per_median: float, constant: float
+) -> np.ndarray:
+    """Readings farther from the running median of ``window`` readings than
+    (``per_median`` × abs(median) + ``constant``) × Δt, Δt the window's half span [s].
 
-    Only finite (time, value) pairs take part; the others get deviation 0.
+    Only finite (time, value) pairs take part (the window runs over them; at the ends it
+    repeats the end reading, as :func:`scipy.ndimage.median_filter` ``mode="nearest"``).
+    Most readings of a log cannot be that far: the median is one of the window's readings,
+    so abs(v − median) is at most R, the sum of abs(steps) inside the window, and
+    abs(median) ≥ abs(v) − R. Only readings with 2 R > (``per_median`` × (abs(v) − R) +
+    ``constant``) × Δt (the factor 2, and R taken a little long, are room for rounding) get
+    their median, exactly; a log where most do is filtered whole. One pass per operation,
+    three arrays of the log's length.
     """
-    import scipy.ndimage
-
     v = np.asarray(values, dtype=float)
     t = np.asarray(times, dtype=float)
-    ok = np.isfinite(v) & np.isfinite(t)
-    every = bool(ok.all())
-    idx = np.flatnonzero(ok) if not every else None
+    # a finite sum has no NaN or infinity in it (one that overflows is looked at element-wise)
+    with np.errstate(over="ignore", invalid="ignore"):
+        every = bool(np.isfinite(v.sum()) and np.isfinite(t.sum()))
+    idx = None if every else np.flatnonzero(np.isfinite(v) & np.isfinite(t))
     n = v.size if idx is None else idx.size
-    if n < window:
-        return ok, np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
+    h = window // 2  # the window runs from h readings behind to h ahead, clamped at the ends
+    beyond = np.zeros(v.shape, dtype=bool)
+    if n < window or h == 0:
+        return beyond
     vf, tf = (v, t) if idx is None else (v[idx], t[idx])  # all finite: no copies
-    m = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
-    h = window // 2  # half the span from h readings behind to h ahead, clamped at the ends
-    half = np.empty(n)
-    np.subtract(tf[2 * h :], tf[: n - 2 * h], out=half[h : n - h])
-    np.subtract(tf[h : 2 * h], tf[0], out=half[:h])
-    np.subtract(tf[-1], tf[n - 2 * h : n - h], out=half[n - h :])
+    if _none_can_be_far(vf, tf, h, per_median, constant):
+        return beyond
+    half = _across(tf, h, np.empty(n))
     half *= 0.5
-    deviation = np.subtract(vf, m)
-    np.abs(deviation, out=deviation)  # in place: no more copies of a long log than needed
-    if idx is None:
-        return ok, deviation, m, half
-    dev, med, span = np.zeros(v.shape), np.full(v.shape, np.nan), np.zeros(v.shape)
-    dev[idx], med[idx], span[idx] = deviation, m, half
-    return ok, dev, med, span
+    work = np.empty(n)  # the steps' running sum, then the bound
+    work[0] = 0.0
+    with np.errstate(over="ignore", invalid="ignore"):  # steps of 1e308: looked at below
+        np.subtract(vf[1:], vf[:-1], out=work[1:])
+        np.abs(work, out=work)
+        np.cumsum(work, out=work)
+    rows = None  # every reading looked at: where the steps overflow
+    if np.isfinite(work[-1]):
+        reach = _across(work, h, np.empty(n))  # R of each reading
+        reach += 4.0 * n * np.finfo(float).eps * work[-1]  # the running sum's rounding
+        np.abs(vf, out=work)
+        work -= reach  # below abs(median); where negative, the reading is looked at
+        work *= per_median
+        work += constant
+        work *= half
+        reach *= 2.0
+        rows = np.flatnonzero(reach > work)
+    del work
+    if rows is None or rows.size > n // 8:  # a noisy log: one filter over it all
+        import scipy.ndimage
+
+        rows = np.arange(n)
+        med = scipy.ndimage.median_filter(vf, size=window, mode="nearest")
+    else:
+        spans = np.clip(rows[:, None] + np.arange(-h, h + 1), 0, n - 1)
+        med = np.median(vf[spans], axis=1)  # an odd count: the middle reading, exactly
+    far = np.abs(vf[rows] - med) > (per_median * np.abs(med) + constant) * half[rows]
+    beyond[rows[far] if idx is None else idx[rows[far]]] = True
+    return beyond
+
+
+def _none_can_be_far(
+    v: np.ndarray, t: np.ndarray, h: int, per_median: float, constant: float
+) -> bool:
+    """Whether the whole log passes at once (reductions only): no window's steps add up to
+    more than 2h × the largest step, abs(median) is at least the smallest abs(v) less that,
+    and Δt is at least h/2 × the smallest time step (a window spans h steps or more), so no
+    reading is beyond :func:`_beyond_running_median`'s bound when twice that sum is below
+    the smallest bound."""
+    if per_median < 0 or constant < 0:
+        return False
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.diff(v)
+        reach = 2 * h * max(float(steps.max()), -float(steps.min()))
+        del steps
+        low, high = float(v.min()), float(v.max())
+        smallest = 0.0 if low <= 0.0 <= high else min(abs(low), abs(high))
+        span = 0.5 * h * float(np.diff(t).min())
+        bound = (per_median * max(smallest - reach, 0.0) + constant) * max(span, 0.0)
+        return bool(4.0 * reach < bound)  # twice the sum against half the bound: rounding
+
+
+def _across(a: np.ndarray, h: int, out: np.ndarray) -> np.ndarray:
+    """``a[i + h] − a[i − h]`` for each i, the indices clamped to the array, into ``out``."""
+    n = a.size
+    np.subtract(a[2 * h :], a[: n - 2 * h], out=out[h : n - h])
+    np.subtract(a[h : 2 * h], a[0], out=out[:h])
+    np.subtract(a[-1], a[n - 2 * h : n - h], out=out[n - h :])
+    return out
 
 
 def impossible_capacitance_steps(
@@ -384,11 +442,10 @@ def impossible_capacitance_steps(
     """
     if not max_strain_rate > 0:
         raise StretchcapError(f"max_strain_rate {max_strain_rate!r}: must be > 0 [1/s]")
-    ok, dev, med, span = _median_deviation(np.asarray(capacitance), np.asarray(time), window)
-    limit = np.abs(med)  # × gauge_factor × max_strain_rate × span × margin, in place
-    for factor in (gauge_factor, max_strain_rate, span, margin):
-        limit *= factor
-    return ok & (dev > limit)
+    per_median = gauge_factor * max_strain_rate * margin
+    return _beyond_running_median(
+        np.asarray(capacitance), np.asarray(time), window, per_median, 0.0
+    )
 
 
 def impossible_extension_steps(
@@ -419,5 +476,6 @@ def impossible_extension_steps(
     """
     if not max_speed > 0:
         raise StretchcapError(f"max_speed {max_speed!r}: must be > 0 [m/s]")
-    ok, dev, _, span = _median_deviation(np.asarray(extension), np.asarray(time), window)
-    return ok & (dev > max_speed * span * margin)
+    return _beyond_running_median(
+        np.asarray(extension), np.asarray(time), window, 0.0, max_speed * margin
+    )
