@@ -101,30 +101,28 @@ def ratio_uncertainty(
 ) -> Any:
     r"""Standard uncertainty of ν from those of the gauged dimension and its reference.
 
-        First-order propagation (GUM, JCGM 100:2008 §5.1) through Eq 3 or Eq 2 of the lateral
-        strain w/w₀ − 1 of a dimension w against its reference w₀ (their errors independent),
-        the axial strain taken as exact:
+    First-order propagation (GUM, JCGM 100:2008 §5.1) through Eq 3 or Eq 2 of the lateral
+    strain w/w₀ − 1 of a dimension w against its reference w₀ (their errors independent),
+    the axial strain taken as exact:
 
-        .. math:: u(
-    u_H) = rac{\sqrt{(u_w/w)^2 + (u_{w_0}/w_0)^2}}{|\ln(1+arepsilon)|},
-                  \qquad
-                  u(
-    u_C) = rac{\sqrt{u_w^2 + (w\,u_{w_0}/w_0)^2}}{w_0\,|arepsilon|}
+    .. math:: u(\nu_H) = \frac{\sqrt{(u_w/w)^2 + (u_{w_0}/w_0)^2}}{|\ln(1+\varepsilon)|},
+              \qquad
+              u(\nu_C) = \frac{\sqrt{u_w^2 + (w\,u_{w_0}/w_0)^2}}{w_0\,|\varepsilon|}
 
-        Parameters
-        ----------
-        axial_strain : numeric
-            Engineering strain [-]; zero gives NaN.
-        dimension, u_dimension : numeric
-            The dimension w and its standard uncertainty (any one length unit).
-        reference, u_reference : float
-            The reference w₀ (at rest) and its standard uncertainty (the same unit).
-        definition : {"hencky", "cauchy"}
+    Parameters
+    ----------
+    axial_strain : numeric
+        Engineering strain [-]; zero gives NaN.
+    dimension, u_dimension : numeric
+        The dimension w and its standard uncertainty (any one length unit).
+    reference, u_reference : float
+        The reference w₀ (at rest) and its standard uncertainty (the same unit).
+    definition : {"hencky", "cauchy"}
 
-        Returns
-        -------
-        numeric
-            u(ν) [-], of the kind of ``axial_strain``.
+    Returns
+    -------
+    numeric
+        u(ν) [-], of the kind of ``axial_strain``.
     """
     _check_definition(definition)
     ea = check_strain(axial_strain, "axial_strain")
