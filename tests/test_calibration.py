@@ -640,7 +640,7 @@ def test_t_quantile_matches_scipy():
     within 1e-5 relative of scipy.stats.t.ppf at p = 0.975, 3e-5 up to p = 0.995."""
     import scipy.stats
 
-    from stretchcap.calibration import _t_quantile
+    from stretchcap.calibration.model import _t_quantile
 
     for dof in [2, 5, 9, 10, 12, 30, 78, 500, 10_000]:
         exact = scipy.stats.t.ppf(0.975, dof)

@@ -1,0 +1,56 @@
+r"""The calibrated sensor model: strain read from capacitance with a band, and calibration.
+
+A :class:`CalibratedModel` is everything a controller needs to turn a capacitance reading
+into strain: a registered capacitance model of :mod:`stretchcap.capacitance` with its C0
+and parameters, the strain range the data covered, bootstrap draws of the parameters for
+the uncertainty of a reading, and where it came from. ``stretchcap analyze`` writes one per
+design (``model-<design>.json``); :func:`calibrate` makes one from capacitance against
+strain alone, fitting the effective exponent of Eq 5,
+
+.. math:: \ln(C/C_0) = n(\varepsilon)\,\ln(1+\varepsilon), \qquad
+          n(\varepsilon) = 1 - \nu_w(\varepsilon) + \nu_t(\varepsilon)            (5')
+
+A model also carries the residual scatter of the readings about its curve (in ln C), for
+the prediction interval of one reading, and may carry one model per branch (loading,
+unloading) of a hysteretic sensor.
+
+The package: :mod:`~stretchcap.calibration.model` (the model, its readings, its file),
+:mod:`~stretchcap.calibration.fit` (:func:`calibrate`) and
+:mod:`~stretchcap.calibration.reading` (readings through a model file).
+
+The objects here are SI (F, m). The model file (schema version 2, ``docs/model-file.md``)
+is read and written by :mod:`stretchcap.io.model_file` as plain data, which
+:meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
+(pF, mm).
+"""
+
+from __future__ import annotations
+
+from stretchcap.calibration.fit import calibrate
+from stretchcap.calibration.model import (
+    BRANCHES,
+    FLAG_DRIFT_EXTRAPOLATED,
+    FLAG_OUT_OF_RANGE,
+    FLAG_OUTSIDE,
+    NOTE_NO_SCATTER,
+    SCHEMA_VERSION,
+    CalibratedModel,
+    StrainReading,
+)
+from stretchcap.calibration.reading import strain_from_model_file
+from stretchcap.io.calibration_data import CalibrationData, read_calibration_data
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "BRANCHES",
+    "NOTE_NO_SCATTER",
+    "FLAG_OUTSIDE",
+    "FLAG_OUT_OF_RANGE",
+    "FLAG_DRIFT_EXTRAPOLATED",
+    "CalibratedModel",
+    "StrainReading",
+    "strain_from_model_file",
+    "calibrate",
+    "CalibrationData",
+    "read_calibration_data",
+]

@@ -1,0 +1,271 @@
+r"""Calibration from capacitance against strain (``stretchcap calibrate``): the effective
+exponent of Eq 5' by least squares, its bootstrap, the residuals' scatter within and between
+trials, and one model per branch."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from stretchcap import paper
+from stretchcap._arrays import as_float_array, check_positive
+from stretchcap.calibration.model import CalibratedModel
+from stretchcap.errors import StretchcapError
+from stretchcap.io._common import check_name
+from stretchcap.io.model_file import BRANCHES
+from stretchcap.poisson import PoissonCurve
+
+
+def _exponent_design(strain: np.ndarray, degree: int, fit_c0: bool) -> np.ndarray:
+    """Columns of Eq 5' linear in its unknowns: [1,] ln(1+ε)·ε^k for k = 0..degree."""
+    x = np.log1p(strain)
+    cols = [x * strain**k for k in range(degree + 1)]
+    return np.column_stack(([np.ones_like(x)] if fit_c0 else []) + cols)
+
+
+def _least_squares(X: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Least-squares coefficients of X b = y (y may hold one column per right-hand side)."""
+    return np.linalg.lstsq(X, y, rcond=None)[0]
+
+
+def calibrate(
+    strain: Any,
+    capacitance: Any,
+    degree: int = 1,
+    c0: float | None = None,
+    groups: Any = None,
+    n_boot: int = paper.BOOTSTRAP_DRAWS,
+    seed: int | None = paper.SEED,
+    design: str = "calibrated",
+    geometry: Mapping[str, float] | None = None,
+    inputs: Iterable[str | os.PathLike] = (),
+    command: str | None = None,
+    direction: Any = None,
+) -> CalibratedModel:
+    r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
+
+    Least squares on Eq 5', ln C = ln C0 + n(ε) ln(1+ε) with n(ε) = Σ_k a_k ε^k, which is
+    linear in (ln C0, a_0 … a_d); with ``c0`` given, on ln(C/C0) = n(ε) ln(1+ε). The
+    residual is in ln C, i.e. relative. The band of a reading comes from ``n_boot``
+    bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
+    else over the residuals. The model's ``residual_scatter`` is the residuals' standard
+    deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients); on the
+    StretchSense log it is the same at every strain (0.0028–0.0036 at each set length).
+    With 2+ ``groups`` it also carries ``trial_scatter`` (:func:`stretchcap.stats.group_scatter`),
+    behind the prediction interval of a reading in a new trial, and the trials' drift.
+
+    With ``direction`` holding both branches the model is fitted to all readings
+    (``branch="both"``) and carries one model per branch (the same options).
+
+    Parameters
+    ----------
+    strain : array_like
+        Engineering strain of each reading [-].
+    capacitance : array_like
+        Capacitance of each reading [F].
+    degree : int
+        Degree d of the polynomial n(ε) (0: a constant exponent, the hyperelastic model).
+    c0 : float, optional
+        Capacitance at rest [F]; fitted when omitted.
+    groups : array_like, optional
+        A label per reading (trial, sample) for the bootstrap over groups.
+    n_boot : int
+        Bootstrap refits (0: none; the band then comes from the coefficients' covariance).
+    seed : int, optional
+        Seed of the bootstrap's ``np.random.default_rng``.
+    design, geometry, inputs, command
+        As for :meth:`CalibratedModel.from_fit`.
+    direction : array_like of str, optional
+        ``"loading"``, ``"unloading"`` or ``""`` per reading.
+
+    Returns
+    -------
+    CalibratedModel
+        Model ``effective-exponent``: ``exponent``, a PoissonCurve of n(ε) with its
+        covariance, and C0, valid over the data's strain range.
+    """
+    check_name(design, "design")
+    eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
+    fit_c0, labels = c0 is None, _group_codes(groups, eps.size)
+    y = np.log(c) if fit_c0 else np.log(c / check_positive(c0, "c0"))
+    X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
+    k, c0_fit = int(fit_c0), float(np.exp(coef[0])) if c0 is None else float(c0)
+    boot = _bootstrap(X, y, coef, resid, labels, n_boot, np.random.default_rng(seed))
+    draws = [
+        {"exponent": tuple(float(v) for v in b[k:]), **({"c0": float(np.exp(b[0]))} if k else {})}
+        for b in boot
+    ]
+    dof, directions = eps.size - X.shape[1], _directions(direction, eps.size)
+    model = CalibratedModel.from_fit(
+        design, "effective-exponent", c0_fit, {"exponent": exponent},
+        (float(eps.min()), float(eps.max())), geometry=geometry, draws=draws or None,
+        inputs=inputs, command=command,
+        residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
+        branch=None if directions is None else _branch_of(directions),
+        trial_scatter=_trial_scatter(resid, labels),
+    )  # fmt: skip
+    if directions is None or model.branch != "both":
+        return model
+    opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry}
+    return _with_branches(model, eps, c, directions, groups, opts)
+
+
+def _group_codes(groups: Any, n: int) -> np.ndarray | None:
+    """Each reading's group as 0 … G − 1 in the order the groups first appear (None: none)."""
+    if groups is None:
+        return None
+    import pandas as pd  # calibrating only
+
+    codes = pd.factorize(np.asarray(groups).ravel())[0]
+    if codes.size != n:
+        raise StretchcapError(f"groups has {codes.size} labels for {n} readings")
+    return codes
+
+
+def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, Any] | None:
+    """The model's ``trial_scatter`` from the fit's residuals (None: fewer than 2 groups,
+    or no group with two readings)."""
+    if labels is None or labels.max() < 1 or labels.max() + 1 >= resid.size:
+        return None
+    from stretchcap.stats import group_scatter
+
+    gs = group_scatter(resid, labels)
+    drift = None
+    if np.isfinite(gs.drift):
+        drift = {"per_trial": gs.drift, "stderr": gs.drift_stderr, "p_value": gs.drift_p}
+    return {"sigma_within": gs.within, "sigma_between": gs.between, "dof": gs.dof,
+            "trials": gs.groups, "drift": drift}  # fmt: skip
+
+
+def _with_branches(
+    model: CalibratedModel,
+    eps: np.ndarray,
+    c: np.ndarray,
+    labels: np.ndarray,
+    groups: Any,
+    options: dict[str, Any],
+) -> CalibratedModel:
+    """``model`` with one model per branch (:func:`stretchcap.cycles.calibrate_branches`)."""
+    from stretchcap.cycles import calibrate_branches
+
+    both = calibrate_branches(eps, c, labels, groups=groups, design=model.design, **options)
+    return model.with_branches(both.loading, both.unloading)
+
+
+def _directions(direction: Any, n: int) -> np.ndarray | None:
+    """The branch labels of :func:`calibrate`, checked (None: none)."""
+    if direction is None:
+        return None
+    d = np.asarray(direction).ravel().astype(str)
+    if d.size != n:
+        raise StretchcapError(f"direction has {d.size} labels for {n} readings")
+    odd = ~np.isin(d, (*BRANCHES, ""))
+    if odd.any():
+        i = int(np.flatnonzero(odd)[0])
+        raise StretchcapError(
+            f"direction[{i}] = {str(d[i])!r}: expected 'loading', 'unloading' or '' (neither)"
+        )
+    return d
+
+
+def _branch_of(labels: np.ndarray) -> str:
+    present = [b for b in BRANCHES if np.any(labels == b)]
+    return present[0] if len(present) == 1 else "both"
+
+
+def _fit_exponent(
+    eps: np.ndarray, y: np.ndarray, degree: int, fit_c0: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, PoissonCurve]:
+    """Least squares on Eq 5': (design matrix, coefficients, residuals, n(ε) with covariance).
+
+    ``y`` is ln C (``fit_c0``: the first coefficient is ln C0) or ln(C/C0).
+    """
+    X = _exponent_design(eps, degree, fit_c0)
+    p = X.shape[1]
+    if eps.size < p + 1 or np.linalg.matrix_rank(X) < p:
+        raise StretchcapError(
+            f"a degree-{degree} exponent{' and C0' if fit_c0 else ''} needs at least {p + 1} "
+            f"readings at {p - int(fit_c0) + 1} or more distinct nonzero strains "
+            f"(got {eps.size} readings, {np.unique(eps[eps != 0]).size} distinct nonzero strains)"
+        )
+    coef = _least_squares(X, y)
+    resid = y - X @ coef
+    s2 = float(resid @ resid) / (eps.size - p)
+    cov = s2 * np.linalg.pinv(X.T @ X)
+    k = int(fit_c0)
+    exponent = PoissonCurve(
+        tuple(coef[k:]),
+        covariance=cov[k:, k:],
+        strain_range=(float(eps.min()), float(eps.max())),
+        n=int(eps.size),
+    )
+    lo, hi = float(eps.min()), float(eps.max())
+    grid = np.linspace(lo, hi, 64)
+    if not np.all(np.diff(np.asarray(exponent(grid)) * np.log1p(grid)) > 0):
+        raise StretchcapError(
+            f"the fitted capacitance does not rise with strain over {lo:.3g} to {hi:.3g}: "
+            "strain could not be read back from it (check the capacitance and strain columns)"
+        )
+    return X, coef, resid, exponent
+
+
+def _checked_readings(
+    strain: Any, capacitance: Any, degree: int, n_boot: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """(strain, capacitance, degree) of :func:`calibrate`, refused where out of range."""
+    eps = as_float_array(strain, "strain").ravel()
+    c = as_float_array(capacitance, "capacitance").ravel()
+    if eps.shape != c.shape:
+        raise StretchcapError(f"strain has {eps.size} values but capacitance has {c.size}")
+    for name, v, ok in (("strain", eps, eps > -1), ("capacitance", c, c > 0)):
+        bad = ~(np.isfinite(v) & ok)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            limit = "> -1" if name == "strain" else "> 0"
+            raise StretchcapError(f"{name}[{i}] = {v[i]!r}: must be finite and {limit}")
+    if int(degree) != degree or degree < 0:
+        raise StretchcapError(f"degree = {degree!r}: must be a whole number >= 0")
+    if n_boot < 0:
+        raise StretchcapError(f"n_boot = {n_boot!r}: must be >= 0")
+    return eps, c, int(degree)
+
+
+def _bootstrap(
+    X: np.ndarray,
+    y: np.ndarray,
+    coef: np.ndarray,
+    resid: np.ndarray,
+    labels: np.ndarray | None,
+    n_boot: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Refitted coefficients, one row per resample: over groups if there are 2+, else residuals.
+
+    Over groups, the groups are the units of :func:`stretchcap.stats.bootstrap` (the one
+    bootstrap) and each resample is refitted on the rows of the groups drawn. Over
+    residuals, the residuals of the fit are drawn as an (n, n_boot) index table, one column
+    per resample, and all resamples are refitted in one least-squares call (the layout
+    fixes which residuals a seed draws; ``stats.bootstrap`` draws one row per resample).
+
+    Reference: B. Efron and R. J. Tibshirani, *An Introduction to the Bootstrap*, Chapman &
+    Hall (1993), ch. 9 (regression: resampling cases or residuals), doi:10.1201/9780429246593.
+    """
+    if n_boot == 0:
+        return np.empty((0, coef.size))
+    from stretchcap.stats import bootstrap  # SciPy: only when calibrating
+
+    if labels is None or labels.max() < 1:
+        fitted = X @ coef
+        ystar = fitted[:, None] + resid[rng.integers(0, y.size, size=(y.size, n_boot))]
+        return _least_squares(X, ystar).T
+    members = [np.flatnonzero(labels == g) for g in range(labels.max() + 1)]
+
+    def refit(drawn: np.ndarray) -> np.ndarray:
+        rows = np.concatenate([members[int(g)] for g in drawn])
+        return _least_squares(X[rows], y[rows])
+
+    result = bootstrap(np.arange(len(members)), refit, n_resamples=n_boot, rng=rng)
+    return np.asarray(result.distribution).T

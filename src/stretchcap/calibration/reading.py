@@ -1,0 +1,123 @@
+"""Readings through a model file (``stretchcap strain --model-file``): strain with its band,
+prediction interval, flags and notes, by branch and at a trial."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from stretchcap.calibration.model import NOTE_NO_SCATTER, CalibratedModel, StrainReading
+from stretchcap.errors import StretchcapError
+from stretchcap.io.model_file import BRANCHES
+
+
+def strain_from_model_file(
+    model_file: str | os.PathLike,
+    readings_csv: str | os.PathLike | None = None,
+    values_pf: Sequence[float] = (),
+    branch: str | None = None,
+    trial: float | None = None,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Strain with its band, prediction interval and flags for readings through a model file.
+
+    Parameters
+    ----------
+    model_file : path
+        A model file (docs/model-file.md).
+    readings_csv : path, optional
+        READINGS.csv: ``capacitance_pf`` (or ``capacitance_f``, or its only numeric column,
+        in pF), optionally ``time_s``, passed through.
+    values_pf : sequence of float
+        Readings [pF], used when there is no CSV.
+    branch : {None, "loading", "unloading", "auto"}
+        None: the file's top-level model; a branch's model (the file must carry branches);
+        ``"auto"``: each reading's branch from the direction of change across the readings
+        in the order given (:func:`stretchcap.cycles.stream_branches`).
+    trial : float, optional
+        The readings' trial on the calibration's count (1 … K, K + 1 the next one:
+        :meth:`CalibratedModel.trial_drift`): read by the curve shifted by the drift to it,
+        the drift's extrapolation variance in the prediction interval.
+
+    Returns
+    -------
+    columns : dict
+        ``time_s`` (when the CSV has it), ``capacitance_pf``, ``strain``, ``strain_lower``,
+        ``strain_upper`` (the curve's 95 % confidence band), ``prediction_lower``,
+        ``prediction_upper`` (one reading's 95 % prediction interval; NaN without a residual
+        scatter), ``branch`` (when ``branch`` is given), ``flags``.
+    extra : dict
+        ``design``, ``model``, ``c0_pf``, ``valid_strain_range``, ``model_file``, ``branch``
+        (the file model's branch), ``trial`` (as given, or None), ``notes`` (the drift's
+        from the file's top-level model), ``title``.
+    """
+    model = CalibratedModel.from_json(model_file)
+    columns: dict[str, Any] = {}
+    if readings_csv is not None:
+        from stretchcap.io.readings import read_readings  # pandas: only for a CSV
+
+        time_s, c = read_readings(readings_csv)
+        if time_s is not None:
+            columns["time_s"] = time_s
+    else:
+        if not values_pf:
+            raise StretchcapError("strain_from_model_file: give readings_csv or values_pf")
+        c = np.asarray(values_pf, float) * 1e-12
+    if branch not in (None, "auto", *BRANCHES):
+        raise StretchcapError(f"branch = {branch!r}: expected loading, unloading or auto")
+    if branch == "auto":
+        from stretchcap.cycles import stream_branches
+
+        model.for_branch("loading")  # refuses a file without branches
+        labels = stream_branches(c)
+    else:
+        labels = np.full(np.shape(c), branch or "")
+    r = _read_by_branch(model, c, labels, trial)
+    columns.update(capacitance_pf=c * 1e12, strain=r.strain, strain_lower=r.lower)
+    columns.update(strain_upper=r.upper, prediction_lower=r.prediction_lower)
+    columns.update(prediction_upper=r.prediction_upper)
+    if branch is not None:
+        columns["branch"] = labels
+    columns["flags"] = r.flags
+    return columns, _extra(model, model_file, trial)
+
+
+def _extra(
+    model: CalibratedModel, model_file: str | os.PathLike, trial: float | None
+) -> dict[str, Any]:
+    """The ``extra`` of :func:`strain_from_model_file`: the model, its notes, a title."""
+    lo, hi = model.strain_range
+    notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
+    drift = model.drift_note(trial)
+    notes += [] if drift is None else [drift]
+    return {
+        "design": model.design,
+        "model": model.model,
+        "c0_pf": model.c0 * 1e12,
+        "valid_strain_range": [lo, hi],
+        "model_file": str(model_file),
+        "branch": model.branch,
+        "trial": trial,
+        "notes": notes,
+        "title": f"{model.design} ({model.model}); calibrated {100 * lo:.3g} to {100 * hi:.3g} % strain, "
+        "95 % band of the curve (strain_lower/upper) and prediction interval of one reading "
+        "(prediction_lower/upper)" + "".join(f"; {n}" for n in notes),
+    }
+
+
+def _read_by_branch(
+    model: CalibratedModel, c: np.ndarray, labels: np.ndarray, trial: float | None = None
+) -> StrainReading:
+    """Each reading read by the model of its label (``""``: the model itself)."""
+    keys = ("strain", "lower", "upper", "prediction_lower", "prediction_upper")
+    out = {k: np.full(c.shape, np.nan) for k in keys}
+    flags = np.full(c.shape, "", dtype=object)
+    for b in dict.fromkeys(labels.tolist()):  # np.unique of strings imports numpy.ma
+        rows = labels == b
+        reading = model.for_branch(str(b) or None).strain(c[rows], trial=trial)
+        for k in keys:
+            out[k][rows] = getattr(reading, k)
+        flags[rows] = reading.flags
+    return StrainReading(flags=flags.astype(str), **out)
