@@ -119,3 +119,35 @@ def test_live_reports_the_prediction_interval_of_a_calibrated_model(tmp_path, ca
         assert rec["prediction_upper"] - rec["prediction_lower"] >= (
             rec["strain_upper"] - rec["strain_lower"]
         )
+
+
+def test_live_at_a_trial_reads_by_the_drift(tmp_path, capsys):
+    """``live --trial N``: each line echoes N and is read at the trials' drift to N (the
+    strain of CalibratedModel.exact_strain at N, flagged drift-extrapolated beyond the
+    calibration's trials); --no-band keeps the shift."""
+    import numpy as np
+
+    from stretchcap import capacitance
+    from stretchcap.calibration import calibrate
+    from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+    rng = np.random.default_rng(6)
+    strain, trials = np.tile(np.linspace(0, 1.5, 16), 6), np.repeat(np.arange(1, 7), 16)
+    c = capacitance.predict(strain, "empirical", c0=50e-12, nu_w=PAPER_NU_W, nu_t=PAPER_NU_T)
+    c = c * np.exp(-0.002 * trials + rng.normal(0, 2e-3, c.size))
+    model = calibrate(strain, c, groups=trials, n_boot=20, design="bench")
+    path = model.to_json(tmp_path / "model.json")
+    for band in ("--band", "--no-band"):
+        args = ["live", "--model-file", str(path), "--rig", "virtual", "--speed-up", "100",
+                "--count", "3", "--format", "json", "--trial", "9", band]  # fmt: skip
+        assert main(args) == 0
+        records = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+        read = [r for r in records if r["strain"] is not None]
+        assert read and all(r["trial"] == 9 for r in records)
+        for rec in read:
+            at = model.exact_strain(rec["capacitance_pf"] * 1e-12, trial=9)
+            assert rec["strain"] == pytest.approx(float(at), rel=1e-9)
+            plain = float(model.exact_strain(rec["capacitance_pf"] * 1e-12))
+            assert abs(rec["strain"] - plain) > 1e-3  # the drift to trial 9 moves it
+            if band == "--band":
+                assert rec["flags"].endswith("drift-extrapolated")

@@ -646,3 +646,163 @@ def test_t_quantile_matches_scipy():
         exact = scipy.stats.t.ppf(0.975, dof)
         assert abs(_t_quantile(dof, 0.975) / exact - 1) < 1e-5
         assert abs(_t_quantile(dof, 0.995) / scipy.stats.t.ppf(0.995, dof) - 1) < 3e-5
+
+
+# --- the drift-aware prediction (issue 12 item 2, a reading's trial) ------------------------
+
+
+def test_stretchsense_drift_aware_prediction_interval(stretchsense_halves, record_property):
+    """Each of T11–T20's 80 readings read at its own trial (T11 is trial 11 of T1–T10's count).
+
+    Calibrated on T1–T10 (both branches, one curve): the drift −0.053 % of C per trial
+    (± 0.015 %) extrapolated to each trial shifts the curve by −0.29 % (T11) to −0.77 %
+    (T20) in ln C and widens the interval by its extrapolation u = 0.08–0.22 %. Measured
+    (report): the 95 % prediction interval holds 88.75 % of the 80 readings (71; T11–T13,
+    T18 and T20 all 8, T16 4 of 8, T19 6 of 8), inside the issue's goal of 88–99 % by one
+    reading: with a binomial spread of 2.4 % (80 readings) the goal is met, not with room to
+    spare. Without the trial it holds 64 % (test_stretchsense_prediction_interval). The
+    calibration's own 80 readings at their own trials: 97.5 %. Each branch read by its own
+    model at its trial (their drifts −0.057 and −0.049 % per trial): loading 37 of 40
+    (92.5 %), unloading 33 of 40 (82.5 %).
+    """
+    d, number, first, model = stretchsense_halves
+    test = ~first
+    reading = model.strain(d.capacitance[test], trial=number[test])
+    eps = d.strain[test]
+    inside = (reading.prediction_lower <= eps) & (eps <= reading.prediction_upper)
+    per_trial = {t: float(np.mean(inside[number[test] == t])) for t in range(11, 21)}
+    own = model.strain(d.capacitance[first], trial=number[first])
+    record_property("share_of_T11_T20_inside_drift_aware_95_prediction", float(inside.mean()))
+    record_property("share_per_trial_T11_T20", per_trial)
+    record_property("share_of_T1_T10_inside_at_own_trials", _inside(own, d.strain[first]))
+    branches = {}
+    for b in ("loading", "unloading"):
+        rows = test & (d.direction == b)
+        r = model.for_branch(b).strain(d.capacitance[rows], trial=number[rows])
+        branches[b] = int(
+            np.sum((r.prediction_lower <= d.strain[rows]) & (d.strain[rows] <= r.prediction_upper))
+        )
+    record_property("readings_of_40_inside_per_branch_model", branches)
+    assert branches == {"loading": 37, "unloading": 33}  # measured (docstring)
+    assert inside.sum() == 71  # measured: 88.75 %
+    assert 0.88 <= inside.mean() <= 0.99  # the issue's goal
+    assert 0.88 <= _inside(own, d.strain[first]) <= 0.99
+    assert all(f.endswith("drift-extrapolated") for f in reading.flags)
+    assert not any("drift" in f for f in own.flags)  # trials 1–10 are the calibration's
+    # the shift: the curve moved by drift × (N − 5.5) in ln C, N̄ = 5.5 the mean of 1 … 10
+    b = model.trial_scatter["drift"]["per_trial"]
+    c = d.capacitance[test]
+    assert_allclose(
+        model.exact_strain(c, trial=number[test]),
+        model.exact_strain(c * np.exp(-b * (number[test] - 5.5))),
+        rtol=1e-12,
+    )
+
+
+def _drifting_readings(rng, strain, trial, drift, tau=0.0012, sigma_w=0.0024):
+    """Readings of trials 1, 2, … with a linear drift of ln C per trial, a random offset per
+    trial (τ) and scatter within it (σ_w): StretchSense's sizes (test above)."""
+    numbers = np.unique(trial)
+    offsets = dict(zip(numbers.tolist(), rng.normal(0, tau, numbers.size), strict=True))
+    u = np.array([offsets[t] for t in trial.tolist()])
+    c = cap.predict(strain, "effective-exponent", c0=C0, exponent=N_TRUE)
+    return c * np.exp(drift * trial + u + rng.normal(0, sigma_w, strain.size))
+
+
+@pytest.mark.parametrize(("drift", "low", "high"), [(-5e-4, 0.95, 0.99), (0.0, 0.915, 0.985)])
+def test_drift_aware_interval_covers_new_trials(drift, low, high):
+    """A sensor whose ln C drifts linearly over its trials (−0.05 % per trial, StretchSense's
+    T1–T10, or none): 20 calibrations on trials 1–10 (8 readings each), each checked on 200
+    readings of trials 11–20 read at their trial.
+
+    Measured: with the drift, 97.7 % (standard error of the mean of 20 coverages 0.4 %);
+    the interval without the trial 66 %. Above 95 % because τ, the spread of the
+    calibration trials' offsets, also holds the drift's own spread over them,
+    b² (K² − 1)/12, which the shift has already taken out: conservative, not short. Without
+    a drift, 93.8 % (± 1.1 %), the same as without the trial (94.1 %): the tolerance is 3
+    standard errors about 95 %.
+    """
+    rng = np.random.default_rng(7)
+    eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
+    aware, plain = [], []
+    for _ in range(20):
+        model = calibrate(eps, _drifting_readings(rng, eps, trials, drift), groups=trials,
+                          n_boot=50, seed=1)  # fmt: skip
+        new_trials = np.repeat(np.arange(11, 21), 20)
+        new = rng.uniform(0.05, 1.45, new_trials.size)
+        c = _drifting_readings(rng, new, new_trials, drift)
+        aware.append(_inside(model.strain(c, trial=new_trials), new))
+        plain.append(_inside(model.strain(c), new))
+    assert low <= np.mean(aware) <= high
+    if drift:
+        assert np.mean(plain) < 0.8
+    else:
+        assert abs(np.mean(aware) - np.mean(plain)) < 0.02
+
+
+def test_trial_without_drift_changes_only_the_trends_variance():
+    """A model whose drift is exactly 0 (± its standard error): the trial moves no strain;
+    the interval's half-width in ln C is Student's t (scipy) with Satterthwaite's degrees of
+    freedom times √(σ_w² + τ² + (N − N̄)² s_b² + s_c²), checked at one reading to 1e-9."""
+    import dataclasses
+
+    import scipy.stats
+
+    rng = np.random.default_rng(8)
+    eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
+    model = calibrate(eps, _drifting_readings(rng, eps, trials, 0.0), groups=trials,
+                      n_boot=50, seed=1)  # fmt: skip
+    ts = dict(model.trial_scatter)
+    ts["drift"] = {**ts["drift"], "per_trial": 0.0}
+    flat = dataclasses.replace(model, trial_scatter=ts)
+    c = cap.predict(np.array([0.7]), "effective-exponent", c0=C0, exponent=N_TRUE)
+    at = flat.strain(c, trial=30)
+    assert_allclose(at.strain, flat.strain(c).strain, rtol=1e-15)
+    assert_allclose([at.lower, at.upper], [flat.strain(c).lower, flat.strain(c).upper])
+    assert at.flags[0] == "drift-extrapolated"
+    s2 = ts["sigma_within"] ** 2 + ts["sigma_between"] ** 2
+    v = ((30 - 5.5) * ts["drift"]["stderr"]) ** 2
+    dof = (s2 + v) ** 2 / (s2**2 / ts["dof"] + v**2 / 8)
+    ln_draws = [np.log(cap.predict(float(at.strain[0]), flat.model, c0=c0, **p))
+                for c0, p in flat._band_parameters]  # fmt: skip
+    h = scipy.stats.t.ppf(0.975, dof) * np.sqrt(s2 + v + np.var(ln_draws, ddof=1))
+    assert float(at.prediction_upper[0]) == pytest.approx(
+        float(flat.exact_strain(c * np.exp(h))[0]), abs=1e-9
+    )
+    assert float(at.prediction_lower[0]) == pytest.approx(
+        float(flat.exact_strain(c * np.exp(-h))[0]), abs=1e-9
+    )
+    inside = flat.strain(c, trial=5.5)  # at the calibration's mean trial: as without a trial
+    assert_allclose(inside.prediction_upper, flat.strain(c).prediction_upper, rtol=1e-12)
+    assert inside.flags[0] == ""
+
+
+def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_path):
+    """``strain --model-file M --capacitance-pf … --trial N``: the library's reading at N,
+    ``trial`` echoed, the flag and the note; a model without a drift (and a version-1 file)
+    reads as without the trial, with a note; --trial without a model file or not finite: exit 2."""
+    d, number, first, model = stretchsense_halves
+    path = model.to_json(tmp_path / "m.json")
+    code, out, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
+                         "--trial", 15, "--format", "json")  # fmt: skip
+    assert code == 0, err
+    obj = json.loads(out)
+    want = model.strain(np.array([260e-12]), trial=15)
+    assert obj["trial"] == 15 and obj["flags"] == ["drift-extrapolated"]
+    assert_allclose(obj["prediction_upper"], want.prediction_upper, rtol=1e-12)
+    assert_allclose(obj["strain"], want.strain, rtol=1e-12)
+    assert obj["notes"][0].startswith(
+        "read at trial 15 of the calibration's 1 … 10: ln C shifted by -0.505 %"
+    )
+    old = exponent_model.to_json(tmp_path / "old.json")  # no trial_scatter
+    cols, extra = strain_from_model_file(old, values_pf=(60.0, 80.0), trial=12)
+    base, _ = strain_from_model_file(old, values_pf=(60.0, 80.0))
+    for key in ("strain", "prediction_lower", "prediction_upper", "flags"):
+        np.testing.assert_array_equal(cols[key], base[key])
+    assert extra["trial"] == 12 and "carries no drift" in extra["notes"][-1]
+    code, _, err = run(capsys, "strain", "--model", "isotropic", "--c0-pf", 50,
+                       "--capacitance-pf", 60, "--trial", 3)  # fmt: skip
+    assert code == 2 and "--trial needs --model-file" in err
+    code, _, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
+                       "--trial", "nan")  # fmt: skip
+    assert code == 2 and err.startswith("stretchcap: error: trial = nan") and err.count("\n") == 1

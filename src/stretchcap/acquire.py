@@ -540,7 +540,8 @@ class LiveReading:
     (:meth:`~stretchcap.calibration.CalibratedModel.strain`); ``prediction_lower`` and
     ``prediction_upper`` the 95 % prediction interval of the one reading (None for a model
     file without a residual scatter, or without the band). ``latency_s`` is the real time
-    from the reading's arrival to this record.
+    from the reading's arrival to this record; ``trial`` the trial it was read at (None: no
+    drift applied).
     """
 
     time_s: float
@@ -552,11 +553,12 @@ class LiveReading:
     prediction_upper: float | None
     flags: str
     latency_s: float
+    trial: float | None = None
 
 
 def live(
     model: Any, lcr: LCRMeter, clock: Clock, duration_s: float | None = None,
-    count: int | None = None, band: bool = True,
+    count: int | None = None, band: bool = True, trial: float | None = None,
 ) -> Iterator[LiveReading]:  # fmt: skip
     """Strain from each reading of ``lcr`` through a calibrated model, as it comes.
 
@@ -574,6 +576,9 @@ def live(
     band : bool
         Compute the confidence band (the model's parameter draws: the costly part of a
         reading, see ``benchmarks/bench_acquire.py``); without it the band is None.
+    trial : float, optional
+        The readings' trial on the calibration's count: each is read at the trials' drift to
+        it (:meth:`~stretchcap.calibration.CalibratedModel.trial_drift`).
     """
     end = None if duration_s is None else clock.now() + duration_s
     n = 0
@@ -583,18 +588,18 @@ def live(
         n += 1
         if not r.valid:
             yield LiveReading(r.time_s, None, None, None, None, None, None,
-                              f"meter:{r.flag}", time.perf_counter() - arrived)  # fmt: skip
+                              f"meter:{r.flag}", time.perf_counter() - arrived, trial)  # fmt: skip
             continue
         p_lower = p_upper = None
         if band:
-            s = model.strain(r.a)
+            s = model.strain(r.a, trial=trial)
             eps, lower, upper, flags = _num(s.strain), _num(s.lower), _num(s.upper), str(s.flags)
             p_lower, p_upper = _num(s.prediction_lower), _num(s.prediction_upper)
         else:
-            eps, lower, upper = _num(model.exact_strain(r.a)), None, None
+            eps, lower, upper = _num(model.exact_strain(r.a, trial=trial)), None, None
             flags = "" if eps is not None else FLAG_OUT_OF_RANGE
         yield LiveReading(r.time_s, r.a * 1e12, eps, lower, upper, p_lower, p_upper, flags,
-                          time.perf_counter() - arrived)  # fmt: skip
+                          time.perf_counter() - arrived, trial)  # fmt: skip
 
 
 def _num(v: Any) -> float | None:

@@ -462,8 +462,8 @@ class CalibratedModel:
             return (
                 f"read at trial {trial:g} of the calibration's 1 … {k}: ln C shifted by "
                 f"{100 * float(shift):+.3g} % (drift {100 * drift['per_trial']:+.3g} ± "
-                f"{100 * drift['stderr']:.2g} % per trial, p = {drift['p_value']:.2g}), the "
-                f"prediction interval widened by its u = {100 * float(np.sqrt(v)):.2g} %"
+                f"{100 * drift['stderr']:.2g} % per trial, p = {drift['p_value']:.2g}); the "
+                f"prediction interval adds its extrapolation u = {100 * float(np.sqrt(v)):.2g} %"
                 + ("; extrapolated beyond the calibration's trials" * (not 1 <= trial <= k))
             )
         if ts is None or drift is None or not drift["p_value"] < paper.DRIFT_P_VALUE:

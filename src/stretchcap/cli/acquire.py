@@ -182,15 +182,19 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 @click.option("--duration-s", type=float, help="Stop after this long [s].")
 @click.option("--band/--no-band", default=True, show_default=True,
               help="The 95 % confidence band (costly per reading).")  # fmt: skip
+@click.option("--trial", type=float, help="The readings' trial on the calibration's count "
+              "(its trials 1..K, K+1 the next): strain at the trials' drift to it.")  # fmt: skip
 def live_command(
     model_file: str, resource: str | None, visa_backend: str, rig: str | None, speed_up: float,
     udp: str | None, fmt: str, count: int | None, duration_s: float | None, band: bool,
+    trial: float | None,
 ) -> None:  # fmt: skip
     """Strain from each LCR reading through a calibrated model, one line per reading.
 
     prediction_lower/prediction_upper are one reading's 95 % prediction interval (null for a
     model file without a residual scatter); strain_lower/strain_upper the curve's 95 % band.
-    latency_s is the time from the reading's arrival to its line.
+    latency_s is the time from the reading's arrival to its line. With --trial, each line is
+    read at that trial (docs/model-file.md) and echoes it.
     """
     from dataclasses import asdict
 
@@ -214,7 +218,7 @@ def live_command(
     names = list(_live_fields())
     if fmt == "csv":
         click.echo(",".join(names))
-    for r in live(model, meter, clock, duration_s, count, band):
+    for r in live(model, meter, clock, duration_s, count, band, trial):
         record = asdict(r)
         line = json.dumps(record)
         send(line.encode())

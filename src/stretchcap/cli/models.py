@@ -191,12 +191,20 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     help="With --model-file: read by that branch's model; auto: each reading's branch from "
     "the direction of change across the readings [default: the file's model].",
 )
+@click.option(
+    "--trial",
+    type=float,
+    default=None,
+    help="With --model-file: the readings' trial on the calibration's count (its trials "
+    "1..K in file order, K+1 the next): the curve shifted by the trials' drift to it.",
+)
 @click.argument("rest", nargs=-1)
 @FORMAT
 def strain(
     capacitance_pf: tuple[float, ...],
     model_file: str | None,
     branch: str | None,
+    trial: float | None,
     rest: tuple[str, ...],
     fmt: str,
     **o: Any,
@@ -204,7 +212,8 @@ def strain(
     """Strain read from capacitance readings through a model (the inverse of predict).
 
     With --model-file: strain_lower/upper is the curve's 95 % confidence band,
-    prediction_lower/upper one reading's 95 % prediction interval.
+    prediction_lower/upper one reading's 95 % prediction interval; with --trial, both at that
+    trial (docs/model-file.md).
     """
     from stretchcap import capacitance
 
@@ -224,12 +233,14 @@ def strain(
         from stretchcap.calibration import strain_from_model_file
 
         columns, extra = strain_from_model_file(
-            model_file, files[0] if files else None, values, branch=branch
+            model_file, files[0] if files else None, values, branch=branch, trial=trial
         )
         emit(columns, fmt, extra)
         return
     if branch is not None:
         raise StretchcapError("--branch needs --model-file (a model file with branches)")
+    if trial is not None:
+        raise StretchcapError("--trial needs --model-file (a model calibrated on trials)")
     if files:
         raise StretchcapError(
             f"{files[0]!r} is not a capacitance in pF (a READINGS.csv needs --model-file)"
