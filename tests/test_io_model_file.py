@@ -89,6 +89,13 @@ def test_trial_scatter_round_trips_and_an_older_file_reads_without_it(exponent_m
     plain = dataclasses.replace(model, trial_scatter=None)
     c = np.array([70e-12, 90e-12])
     assert_allclose(older.prediction_interval(c), plain.prediction_interval(c), rtol=1e-15)
+    # the drift a reading at a trial needs is in the key: (K + 1)/2 = 5.5 the mean trial
+    shift, v = back.trial_drift(20)
+    assert shift == pytest.approx(-5.3e-4 * 14.5) and v == pytest.approx((1.5e-4 * 14.5) ** 2)
+    for m in (older, CalibratedModel.from_dict(no_drift.to_dict())):  # no drift: no change
+        at, base = m.strain(c, trial=20), m.strain(c)
+        assert_allclose(at.prediction_upper, base.prediction_upper, rtol=1e-15)
+        assert list(at.flags) == list(base.flags)
 
 
 @pytest.mark.parametrize(
