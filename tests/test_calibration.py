@@ -806,3 +806,26 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     code, _, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
                        "--trial", "nan")  # fmt: skip
     assert code == 2 and err.startswith("stretchcap: error: trial = nan") and err.count("\n") == 1
+
+
+def test_strain_at_a_trial_starts_without_pandas_or_scipy(stretchsense_halves, tmp_path):
+    """``strain --model-file … --trial N`` keeps the light start (issue 13): the drift's
+    degrees of freedom stay above 10 at trial 20, so the t quantile is Cornish–Fisher's."""
+    import os
+    import subprocess
+    import sys
+
+    import stretchcap
+
+    path = stretchsense_halves[3].to_json(tmp_path / "m.json")
+    code = (
+        "import contextlib, io, sys\nfrom stretchcap.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n    rc = main(sys.argv[1:])\n"
+        "print(rc, [m for m in ('pandas', 'scipy') if m in sys.modules])"
+    )
+    src = os.path.dirname(os.path.dirname(stretchcap.__file__))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
+    argv = ["strain", "--model-file", str(path), "--capacitance-pf", "260", "--trial", "20"]
+    out = subprocess.run([sys.executable, "-c", code, *argv], env=env, capture_output=True,
+                         text=True, check=True).stdout  # fmt: skip
+    assert out.split() == ["0", "[]"]

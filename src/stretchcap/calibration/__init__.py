@@ -38,7 +38,7 @@ from stretchcap.calibration.model import (
     StrainReading,
 )
 from stretchcap.calibration.reading import strain_from_model_file
-from stretchcap.io.calibration_data import CalibrationData, read_calibration_data
+from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -51,6 +51,9 @@ __all__ = [
     "StrainReading",
     "strain_from_model_file",
     "calibrate",
-    "CalibrationData",
-    "read_calibration_data",
 ]
+# CalibrationData and read_calibration_data (stretchcap.io.calibration_data) are imported
+# here too, for the callers of calibrate
+
+# the classes' public home (API pages, pickles, reprs): the package, as before it was one
+CalibratedModel.__module__ = StrainReading.__module__ = __name__
