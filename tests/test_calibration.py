@@ -829,3 +829,28 @@ def test_strain_at_a_trial_starts_without_pandas_or_scipy(stretchsense_halves, t
     out = subprocess.run([sys.executable, "-c", code, *argv], env=env, capture_output=True,
                          text=True, check=True).stdout  # fmt: skip
     assert out.split() == ["0", "[]"]
+
+
+@pytest.mark.parametrize("trial", [None, 15.0])
+def test_reading_table_reads_as_the_model(stretchsense_halves, empirical_model, trial):
+    """``live``'s reading table: strain and flags from the model itself, the four bounds
+    interpolated within 1e-5 strain of :meth:`CalibratedModel.strain` (StretchSense's
+    bootstrap draws and trial drift; an analysis' model with covariance draws); readings
+    outside the grid's span read by the model directly."""
+    from stretchcap.calibration import ReadingTable
+
+    for model in (stretchsense_halves[3], empirical_model):
+        t = trial if model is stretchsense_halves[3] else None
+        table = ReadingTable(model, t)
+        lo, hi = model.strain_range
+        span = np.asarray(model.predict(np.array([lo, hi])), float)
+        if t is not None:
+            span = span * np.exp(model.trial_drift(t)[0])
+        c = np.random.default_rng(3).uniform(span[0], span[1], 60)
+        for ci in np.concatenate([c, span * [0.97, 1.03]]):
+            got, want = table.read(ci), model.strain(ci, trial=t)
+            assert got.strain == pytest.approx(float(want.strain), abs=1e-12)
+            assert got.flags == want.flags
+            for name in ("lower", "upper", "prediction_lower", "prediction_upper"):
+                a, b = float(getattr(got, name)), float(getattr(want, name))
+                assert (np.isnan(a) and np.isnan(b)) or abs(a - b) < 1e-5, (name, a, b)

@@ -574,12 +574,17 @@ def live(
     count : int, optional
         Stop after this many readings; without either, run until interrupted.
     band : bool
-        Compute the confidence band (the model's parameter draws: the costly part of a
-        reading, see ``benchmarks/bench_acquire.py``); without it the band is None.
+        Give the confidence band and the prediction interval, from a
+        :class:`~stretchcap.calibration.ReadingTable` built once at the start (the model's
+        parameter draws are the costly part, see ``benchmarks/bench_acquire.py``); without
+        it both are None.
     trial : float, optional
         The readings' trial on the calibration's count: each is read at the trials' drift to
         it (:meth:`~stretchcap.calibration.CalibratedModel.trial_drift`).
     """
+    from stretchcap.calibration import ReadingTable
+
+    table = ReadingTable(model, trial) if band else None  # the band at an interpolation's cost
     end = None if duration_s is None else clock.now() + duration_s
     n = 0
     while (count is None or n < count) and (end is None or clock.now() < end):
@@ -591,8 +596,8 @@ def live(
                               f"meter:{r.flag}", time.perf_counter() - arrived, trial)  # fmt: skip
             continue
         p_lower = p_upper = None
-        if band:
-            s = model.strain(r.a, trial=trial)
+        if table is not None:
+            s = table.read(r.a)
             eps, lower, upper, flags = _num(s.strain), _num(s.lower), _num(s.upper), str(s.flags)
             p_lower, p_upper = _num(s.prediction_lower), _num(s.prediction_upper)
         else:

@@ -37,7 +37,7 @@ from stretchcap.calibration.model import (
     CalibratedModel,
     StrainReading,
 )
-from stretchcap.calibration.reading import strain_from_model_file
+from stretchcap.calibration.reading import ReadingTable, strain_from_model_file
 from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
 
 __all__ = [
@@ -49,6 +49,7 @@ __all__ = [
     "FLAG_DRIFT_EXTRAPOLATED",
     "CalibratedModel",
     "StrainReading",
+    "ReadingTable",
     "strain_from_model_file",
     "calibrate",
 ]
@@ -56,4 +57,4 @@ __all__ = [
 # here too, for the callers of calibrate
 
 # the classes' public home (API pages, pickles, reprs): the package, as before it was one
-CalibratedModel.__module__ = StrainReading.__module__ = __name__
+CalibratedModel.__module__ = StrainReading.__module__ = ReadingTable.__module__ = __name__

@@ -329,15 +329,7 @@ class CalibratedModel:
         else:
             lower, upper = eps.copy(), eps.copy()
         p_lower, p_upper = self.prediction_interval(raw, level, eps, trial=trial)
-        lo, hi = self.strain_range
-        flags = np.where(
-            np.isnan(eps), FLAG_OUT_OF_RANGE, np.where((eps < lo) | (eps > hi), FLAG_OUTSIDE, "")
-        )
-        if trial is not None and self._drift is not None:
-            n = np.broadcast_to(as_float_array(trial, "trial"), np.shape(raw))
-            beyond = (n < 1) | (n > self._drift[1])
-            tail = np.where(beyond, np.where(flags == "", "", ";") + FLAG_DRIFT_EXTRAPOLATED, "")
-            flags = np.strings.add(flags, tail)
+        flags = self.flags(eps, trial)
         return StrainReading(
             like(eps, capacitance),
             like(lower, capacitance),
@@ -346,6 +338,22 @@ class CalibratedModel:
             like(p_lower, capacitance),
             like(p_upper, capacitance),
         )
+
+    def flags(self, strain: Any, trial: Any = None) -> np.ndarray:
+        """The flags of readings at ``strain`` [-] (NaN: none read) at ``trial``:
+        :data:`FLAG_OUT_OF_RANGE`, :data:`FLAG_OUTSIDE` the calibrated range, and
+        :data:`FLAG_DRIFT_EXTRAPOLATED` (joined by ``;``) beyond the calibration's trials."""
+        eps = np.asarray(strain, dtype=float)
+        lo, hi = self.strain_range
+        flags = np.where(
+            np.isnan(eps), FLAG_OUT_OF_RANGE, np.where((eps < lo) | (eps > hi), FLAG_OUTSIDE, "")
+        )
+        if trial is not None and self._drift is not None:
+            n = np.broadcast_to(as_float_array(trial, "trial"), np.shape(eps))
+            beyond = (n < 1) | (n > self._drift[1])
+            tail = np.where(beyond, np.where(flags == "", "", ";") + FLAG_DRIFT_EXTRAPOLATED, "")
+            flags = np.strings.add(flags, tail)
+        return flags
 
     def prediction_interval(
         self, capacitance: Any, level: float = 0.95, strain: Any = None, *, trial: Any = None

@@ -1,5 +1,6 @@
 """Readings through a model file (``stretchcap strain --model-file``): strain with its band,
-prediction interval, flags and notes, by branch and at a trial."""
+prediction interval, flags and notes, by branch and at a trial; and a reading table for a
+stream of readings (``stretchcap live``)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,45 @@ import numpy as np
 from stretchcap.calibration.model import NOTE_NO_SCATTER, CalibratedModel, StrainReading
 from stretchcap.errors import StretchcapError
 from stretchcap.io.model_file import BRANCHES
+
+
+class ReadingTable:
+    """:meth:`CalibratedModel.strain` of one reading at a time, at the cost of an
+    interpolation (``stretchcap live``: the band's parameter draws are the costly part).
+
+    Built once: the model's band and prediction interval at ``points`` capacitances spanning
+    its calibrated strain range (at ``trial``'s drift). A reading inside that span gets its
+    strain and flags from the model itself and the four bounds by linear interpolation in
+    capacitance (they are smooth in C: the error is below 1e-5 strain for the default grid,
+    ``tests/test_calibration.py``); a reading outside it, or a model whose curve does not
+    rise over the range, is read by :meth:`CalibratedModel.strain` directly.
+    """
+
+    def __init__(
+        self, model: CalibratedModel, trial: float | None = None, points: int = 4097
+    ) -> None:
+        self.model, self.trial = model, trial
+        lo, hi = model.strain_range
+        c = np.asarray(model.predict(np.linspace(lo, hi, points)), dtype=float)
+        if trial is not None:
+            c = c * np.exp(model.trial_drift(trial, c.shape)[0])
+        self._c: np.ndarray | None = None
+        if np.all(np.isfinite(c)) and np.all(np.diff(c) > 0):
+            r = model.strain(c, trial=trial)
+            self._c = c
+            self._bounds = [np.asarray(v, dtype=float) for v in (
+                r.lower, r.upper, r.prediction_lower, r.prediction_upper)]  # fmt: skip
+
+    def read(self, capacitance: float) -> StrainReading:
+        """The reading [F] as :meth:`CalibratedModel.strain` gives it (scalars)."""
+        c = float(capacitance)
+        if self._c is None or not self._c[0] <= c <= self._c[-1]:
+            return self.model.strain(c, trial=self.trial)
+        eps = float(self.model.exact_strain(c, trial=self.trial))
+        lower, upper, p_lower, p_upper = (float(np.interp(c, self._c, b)) for b in self._bounds)
+        return StrainReading(
+            eps, lower, upper, str(self.model.flags(eps, self.trial)), p_lower, p_upper
+        )
 
 
 def strain_from_model_file(
