@@ -854,3 +854,17 @@ def test_reading_table_reads_as_the_model(stretchsense_halves, empirical_model, 
             for name in ("lower", "upper", "prediction_lower", "prediction_upper"):
                 a, b = float(getattr(got, name)), float(getattr(want, name))
                 assert (np.isnan(a) and np.isnan(b)) or abs(a - b) < 1e-5, (name, a, b)
+
+
+def test_a_blank_trial_label_is_refused_naming_the_line(tmp_path, capsys):
+    """A trial cell left blank: the file and line named (was: a group_scatter error that
+    named neither), exit 2; in Python, a missing label is refused too."""
+    path = tmp_path / "r.csv"
+    path.write_text("strain,capacitance_pf,trial\n0,50,T1\n0.1,55,T1\n0.2,60,\n"
+                    "0,50,T2\n0.1,55.1,T2\n0.2,60.2,T2\n", encoding="utf-8")  # fmt: skip
+    code, _, err = run(capsys, "calibrate", path, "--out", tmp_path / "m.json")
+    assert code == 2 and "r.csv, line 4: trial is blank" in err
+    assert not (tmp_path / "m.json").exists()
+    eps = np.array([0.0, 0.1, 0.2, 0.0, 0.1, 0.2])
+    with pytest.raises(StretchcapError, match="reading 2 has no trial label"):
+        calibrate(eps, 50e-12 * (1 + eps), groups=["T1", "T1", None, "T2", "T2", "T2"])

@@ -27,6 +27,11 @@ def _remove(rel: str):
     return edit
 
 
+def _truncated_lcr(root: Path) -> None:  # a log cut after its first 39 readings
+    log = root / "standard-1" / "lcr.csv"
+    log.write_text("".join(log.read_text(encoding="utf-8").splitlines(True)[:45]), encoding="utf-8")
+
+
 def _extra_frame(root: Path) -> None:
     frames = root / "standard-1" / "frames"
     (frames / "extra.png").write_bytes((frames / "frame_0000.png").read_bytes())
@@ -40,9 +45,11 @@ VARIANTS = {
     "same-file-twice": replace_in_manifest('lcr = "standard-2/', 'lcr = "standard-1/'),
     "frame-listed-but-missing": _remove("standard-1/frames/frame_0005.png"),
     "frame-not-listed": _extra_frame,
+    "truncated-lcr": _truncated_lcr,
 }
 EXPECTED = {"clean": 0, "missing-file": 2, "tab-longer-than-gauge": 2, "l0-in-metres": 2,
-            "same-file-twice": 0, "frame-listed-but-missing": 2, "frame-not-listed": 0}  # fmt: skip
+            "same-file-twice": 0, "frame-listed-but-missing": 2, "frame-not-listed": 0,
+            "truncated-lcr": 2}  # fmt: skip
 
 
 @pytest.fixture(scope="module")

@@ -122,6 +122,9 @@ def _group_codes(groups: Any, n: int) -> np.ndarray | None:
     codes = pd.factorize(np.asarray(groups).ravel())[0]
     if codes.size != n:
         raise StretchcapError(f"groups has {codes.size} labels for {n} readings")
+    if (codes < 0).any():  # pandas codes a missing label (None, NaN) as −1
+        i = int(np.flatnonzero(codes < 0)[0])
+        raise StretchcapError(f"groups: reading {i} has no trial label (every reading needs one)")
     return codes
 
 

@@ -113,7 +113,10 @@ def _turning_points(x: np.ndarray, prominence: float) -> tuple[np.ndarray, np.nd
 
 
 def _check_monotonic(x: np.ndarray, idx: np.ndarray, sign: int, limit: float, what: str) -> None:
-    """Refuse a branch whose strain turns back by more than ``limit``."""
+    """Refuse a branch whose strain turns back by more than ``limit`` (an empty one has
+    nothing to refuse)."""
+    if idx.size == 0:
+        return
     v = sign * x[idx]
     back = np.maximum.accumulate(v) - v
     k = int(np.argmax(back))

@@ -81,6 +81,14 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
             raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
         group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
         groups = None if group_col is None else table[group_col].str.strip().to_numpy()
+        if groups is not None:
+            blank = np.flatnonzero(table[group_col].isna().to_numpy() | (groups == ""))
+            if blank.size:
+                raise InputFileError(
+                    path,
+                    f"{group_col} is blank: every reading needs its trial",
+                    line=int(blank[0]) + 2,
+                )
         direction = None
         if "direction" in names:
             direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
