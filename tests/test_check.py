@@ -92,6 +92,8 @@ def test_check_follows_analyze_flags(campaign, tmp_path, capsys, name, flags):
     analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out"), *flags])
     analyze_err = capsys.readouterr().err
     assert code == analyzed == report["exit_code"], analyze_err
+    assert report["would_fail"] == (code == 2)
+    assert {sid for sid, s in report["samples"].items() if s["excluded"]} == set(report["excluded"])
     if len(report["excluded"]) == len(report["samples"]):  # none left: analyze refuses
         assert code == 2 and "stretchcap: error:" in analyze_err
         return

@@ -88,12 +88,9 @@ def check_cmd(
     from stretchcap._output import jsonable
     from stretchcap.pipeline.check import check_campaign
 
-    checked = check_campaign(experiment, allow_outside=allow_outside)
-    report = checked.to_dict()
-    excluded = checked.excluded(strict)
-    code = checked.exit_code(strict, allow_partial)
+    report = check_campaign(experiment, allow_outside=allow_outside).to_dict(strict, allow_partial)
+    excluded, code = report["excluded"], report["exit_code"]
     if fmt == "json":
-        report.update(excluded=excluded, exit_code=code)
         click.echo(json.dumps(jsonable(report)))
     else:
         _print(report)

@@ -99,11 +99,17 @@ class CampaignCheck:
             return 2
         return 2 if excluded and not allow_partial else 0
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain values (``check --format json``)."""
+    def to_dict(self, strict: bool = False, allow_partial: bool = False) -> dict[str, Any]:
+        """Plain values (``check --format json``), for ``analyze`` with these flags:
+        ``would_fail`` and ``exit_code`` its exit, ``excluded`` (also per sample) the samples
+        it would exclude and why."""
+        excluded = self.excluded(strict)
+        code = self.exit_code(strict, allow_partial)
         return {
             "experiment": str(self.experiment),
-            "would_fail": self.would_fail,
+            "would_fail": code == 2,
+            "exit_code": code,
+            "excluded": excluded,
             "problems": list(self.problems),
             "samples": {
                 sid: {
@@ -112,7 +118,7 @@ class CampaignCheck:
                     "defaults": s.defaults,
                     "notes": s.notes,
                     "suspect": s.suspect,
-                    "excluded": s.excluded,
+                    "excluded": excluded.get(sid),
                 }
                 for sid, s in self.samples.items()
             },
