@@ -147,7 +147,9 @@ def _summarize(
     design_errors: dict[str, str] = {}
     jobs: dict[str, tuple[list[SampleResult], dict[str, str]]] = {}
     for name in sorted(campaign.designs, key=lambda n: not campaign.designs[n].measure_poisson):
-        rs = [r for r in usable if r.design == name]
+        # the report's per-sample figures stay here: a summary does not use them (and they
+        # would be pickled to the pool, ~0.2 MB a sample)
+        rs = [replace(r, figures={}) for r in usable if r.design == name]
         ex = {r.id: str(r.error) for r in samples if r.design == name and not r.ok}
         if rs:
             jobs[name] = (rs, ex)
