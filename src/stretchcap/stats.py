@@ -458,7 +458,7 @@ def group_scatter(values: ArrayLike, groups: ArrayLike) -> GroupScatter:
 
     For the residuals of a fit with p coefficients the degrees of freedom counted here
     leave out the p the fit used: σ_w comes out low and the dof high by about p/(N − G)
-    relatively (under 2 % for the StretchSense calibration, N ≈ 320, G = 10, p ≤ 4; more for
+    relatively (about 4 % for the StretchSense calibration, N = 80, G = 10, p = 3; more for
     a short calibration). We keep the textbook form of independent values.
 
     Parameters
