@@ -10,7 +10,9 @@ inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
   with ``allow_pickle=False``;
 - ``<key>.<name>.png``: the report's per-sample figures the worker drew
   (:mod:`stretchcap.report.samples`), each with its SHA-256 in the JSON, so that a sample
-  served from the cache is never drawn again.
+  served from the cache is never drawn again; each is read as a regular file without
+  following a symbolic link and must start with the PNG signature
+  (:func:`~stretchcap.pipeline.figure_cache.read_figure_file`).
 
 Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
 names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
@@ -32,6 +34,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import __version__
+from stretchcap.pipeline.figure_cache import UntrustedFile, read_figure_file
 from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
 
 __all__ = ["read_entry", "write_cache", "CACHE_FORMAT"]
@@ -142,10 +145,13 @@ def _load(folder: Path, key: str) -> SampleResult:
     for name, sha in (record.get("figures") or {}).items():
         if not str(name).isalnum():  # a name is a part of a file name, never a path
             raise _Unusable(f"figure name {name!r}")
-        png = (folder / f"{key}.{name}.png").read_bytes()
-        if hashlib.sha256(png).hexdigest() != sha:
-            raise _Unusable(f"its figure {name} does not match its SHA-256")
-        figures[str(name)] = png
+        path = folder / f"{key}.{name}.png"
+        try:  # a regular file (no link followed), its SHA-256 and the PNG signature
+            figures[str(name)] = read_figure_file(path, sha)
+        except OSError as exc:
+            raise _Unusable(f"its figure {name}: {exc.strerror or exc}") from None
+        except UntrustedFile as exc:
+            raise _Unusable(f"its figure {name} {str(exc).removeprefix(path.name + ' ')}") from None
     scalars = record.get("scalars") or {}
     result = SampleResult(
         str(record["id"]),

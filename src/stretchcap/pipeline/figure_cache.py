@@ -1,12 +1,24 @@
 """The figure cache of an output folder: each figure is drawn again only when what it shows
-changed (issue 13). ``figures/.cache.json`` maps a figure's name to :func:`figure_keys`; an
-unchanged rerun copies the earlier run's files instead of drawing (and never imports
-matplotlib)."""
+changed (issue 13), and a file of the earlier run is reused only when it is the one that run
+wrote.
+
+``figures/.cache.json`` (:data:`FIGURE_CACHE_FORMAT`) maps a figure's name to
+:func:`figure_keys` and, per file the figure wrote, its SHA-256 and size. An unchanged rerun
+takes the earlier run's bytes instead of drawing (and never imports matplotlib), but only
+through :func:`read_figure_file`: a regular file opened without following a symbolic link,
+whose bytes hash to the recorded SHA-256 and start as a PNG or SVG file does. A results
+folder received from someone else can therefore not slip a local file (a link to it) or
+other bytes into the new report; such a figure is drawn again with a note. A ``.cache.json``
+of earlier versions (no hashes) counts as no cache.
+"""
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
+import re
+import stat
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -14,13 +26,42 @@ from typing import Any
 import pandas as pd
 
 from stretchcap import __version__
-from stretchcap._hashing import code_sha256
+from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import jsonable
 
-__all__ = ["FIGURE_CACHE", "cached_keys", "figure_keys"]
+__all__ = [
+    "FIGURE_CACHE",
+    "FIGURE_CACHE_FORMAT",
+    "PNG_SIGNATURE",
+    "cached_figures",
+    "cache_record",
+    "figure_keys",
+    "read_figure_file",
+    "reuse_figure",
+    "UntrustedFile",
+]
 
 FIGURE_CACHE = ".cache.json"
-"""In a figures folder: figure name → the key of the data it was drawn from."""
+"""In a figures folder: figure name → the key of the data it was drawn from and its files'
+SHA-256."""
+
+FIGURE_CACHE_FORMAT = "stretchcap-figures-2"
+"""The ``format`` field of ``.cache.json`` (2: each file's SHA-256 and size; 1, a plain name →
+key map without hashes, is never trusted)."""
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+"""The first eight bytes of every PNG file (PNG specification, section 5.2)."""
+
+_SVG_START = re.compile(  # an XML declaration, comments and a doctype, then the svg element
+    rb"\A(?:\xef\xbb\xbf)?\s*(?:<\?xml[^>]*\?>\s*)?(?:<!--.*?-->\s*|<!DOCTYPE[^>]*>\s*)*<svg[\s>]",
+    re.S,
+)
+_NO_FOLLOW = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+"""Open flags: never through a symbolic link, never waiting on a FIFO put in a file's place."""
+
+
+class UntrustedFile(ValueError):
+    """A cached figure file that is not what the cache recorded (the message says why)."""
 
 
 def figure_keys(
@@ -40,12 +81,105 @@ def figure_keys(
     return {n: hashlib.sha256(f"{n}\0{common}".encode()).hexdigest() for n in names}
 
 
-def cached_keys(folder: Path | None) -> dict[str, str]:
-    """The figure cache of an earlier figures folder ({} when missing or unreadable)."""
-    if folder is None:
+def read_figure_file(path: Path, sha256: Any, size: Any = None) -> bytes:
+    """The bytes of a cached figure file, checked before anyone uses them.
+
+    Raises
+    ------
+    OSError
+        The file is missing or unreadable, or ``path`` is a symbolic link (``O_NOFOLLOW``).
+    UntrustedFile
+        Not a regular file, another size or SHA-256 than recorded, or, by its suffix, not the
+        start of a PNG (:data:`PNG_SIGNATURE`) or an SVG document, or an SVG with a script.
+    """
+    fd = os.open(path, _NO_FOLLOW)
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise UntrustedFile(f"{path.name} is not a regular file")
+        if size is not None and info.st_size != size:
+            raise UntrustedFile(f"{path.name} has {info.st_size} bytes, not {size}")
+        with os.fdopen(os.dup(fd), "rb") as f:
+            data = f.read()
+    finally:
+        os.close(fd)
+    if not isinstance(sha256, str) or hashlib.sha256(data).hexdigest() != sha256:
+        raise UntrustedFile(f"{path.name} does not match its SHA-256")
+    if path.suffix == ".png" and not data.startswith(PNG_SIGNATURE):
+        raise UntrustedFile(f"{path.name} is not a PNG file")
+    if path.suffix == ".svg" and (_SVG_START.match(data) is None or b"<script" in data.lower()):
+        raise UntrustedFile(f"{path.name} is not a plain SVG document")
+    return data
+
+
+def _is_real_folder(folder: Path) -> bool:
+    try:
+        return stat.S_ISDIR(folder.lstat().st_mode)
+    except OSError:
+        return False
+
+
+def cached_figures(folder: Path | None) -> dict[str, dict[str, Any]]:
+    """The figure cache of an earlier figures folder: name → ``{"key", "files"}`` ({} when
+    missing, unreadable, a symbolic link, or of an earlier format without hashes)."""
+    if folder is None or not _is_real_folder(folder):
         return {}
     try:
-        keys = json.loads((folder / FIGURE_CACHE).read_text(encoding="utf-8"))
+        fd = os.open(folder / FIGURE_CACHE, _NO_FOLLOW)
+        with os.fdopen(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                return {}
+            record = json.loads(f.read().decode("utf-8"))
     except (OSError, ValueError):
         return {}
-    return keys if isinstance(keys, dict) else {}
+    if not isinstance(record, dict) or record.get("format") != FIGURE_CACHE_FORMAT:
+        return {}
+    figures = record.get("figures")
+    if not isinstance(figures, dict):
+        return {}
+    return {str(n): e for n, e in figures.items() if isinstance(e, dict)}
+
+
+def reuse_figure(
+    old: Path | None, entry: Any, key: str, out: Mapping[str, Path]
+) -> tuple[bool, str | None]:
+    """Write a figure's files from the earlier run ``old`` into ``out`` (file name → new
+    path) when its cache ``entry`` has this ``key`` and every file checks
+    (:func:`read_figure_file`); nothing is written unless all do.
+
+    Returns
+    -------
+    (bool, str or None)
+        Whether the figure was reused, and, when a file with the right key was refused,
+        the note saying so.
+    """
+    if old is None or not isinstance(entry, dict) or entry.get("key") != key:
+        return False, None
+    files = entry.get("files")
+    if not isinstance(files, dict) or set(files) != set(out):
+        return False, None
+    data = {}
+    try:
+        for name in out:
+            meta = files[name] if isinstance(files[name], dict) else {}
+            data[name] = read_figure_file(old / name, meta.get("sha256"), meta.get("size"))
+    except FileNotFoundError:  # a file of the earlier run is gone: draw it again
+        return False, None
+    except (OSError, UntrustedFile) as exc:
+        why = str(exc) if isinstance(exc, UntrustedFile) else f"{name}: {exc.strerror or exc}"
+        return False, f"figure file {why}: not reused, drawn again"
+    for name, path in out.items():
+        path.write_bytes(data[name])
+    return True, None
+
+
+def cache_record(entries: Mapping[str, tuple[str, Iterable[Path]]]) -> str:
+    """The text of ``.cache.json``: per figure name its key and, per file it wrote (read
+    back now), the SHA-256 and size."""
+    figures = {}
+    for name, (key, paths) in entries.items():
+        files = {}
+        for p in paths:
+            files[p.name] = {"sha256": file_sha256(p), "size": p.stat().st_size}
+        figures[name] = {"key": key, "files": files}
+    return json.dumps({"format": FIGURE_CACHE_FORMAT, "figures": figures}, indent=1)

@@ -193,20 +193,25 @@ def write_campaign(
     with atomic_folder(out, replace=force) as tmp:
         records = result.samples if cache_records is None else cache_records
         write_cache(tmp / "cache", hashes, {r.id: r for r in records})
-        (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
         for name, table in tables.items():
             table.to_csv(tmp / f"{name}.csv", index=False)
         _write_models(result, campaign, tmp)
         t = tables
         four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
-        previous = out / "figures" if force and (out / "figures").is_dir() else None
+        old = out / "figures"  # a link there is not followed: no cached figures then
+        previous = old if force and old.is_dir() and not old.is_symlink() else None
+        notes: list[str] = []  # earlier figure files refused (drawn again)
         figures = report.write_figures(
-            tmp / "figures", result.results, *four, previous=previous, pool=pool
+            tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
         )
         samples = report.write_sample_figures(
             tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
             t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
+            notes=notes,
         )  # fmt: skip
+        if notes:  # after the figures' keys, which hash the results
+            result.results.setdefault("run_notes", []).extend(notes)
+        (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
         report.write_report(tmp / "report.html", result.results, *four, figures, samples)
     result.out = out
 

@@ -1,14 +1,14 @@
 """The report's figure files: every paper figure as PNG and SVG, drawn only when changed.
 
 :func:`write_figures` writes ``figures/<name>.png`` (:data:`PNG_DPI`) and ``.svg`` (text kept
-as text), copying a figure from the earlier run's folder when its key (what it shows) is the
-same, so that an unchanged rerun never imports matplotlib (issue 13).
+as text), taking a figure from the earlier run's folder when its key (what it shows) is the
+same and its files are the ones that run wrote (:func:`~stretchcap.pipeline.figure_cache.reuse_figure`:
+regular files, not links, with the recorded SHA-256), so that an unchanged rerun never
+imports matplotlib (issue 13).
 """
 
 from __future__ import annotations
 
-import json
-import shutil
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor, Future
 from pathlib import Path
@@ -17,7 +17,13 @@ from typing import Any
 import pandas as pd
 
 from stretchcap._output import safe_file_name
-from stretchcap.pipeline.figure_cache import FIGURE_CACHE, cached_keys, figure_keys
+from stretchcap.pipeline.figure_cache import (
+    FIGURE_CACHE,
+    cache_record,
+    cached_figures,
+    figure_keys,
+    reuse_figure,
+)
 from stretchcap.pipeline.results import VIEW_DIRECTION
 from stretchcap.report._plot import PNG_DPI, _rows, png_bytes, save_svg
 from stretchcap.report.figures import FIGURES
@@ -48,6 +54,7 @@ def write_figures(
     models: pd.DataFrame | None = None,
     previous: str | Path | None = None,
     pool: Executor | None = None,
+    notes: list[str] | None = None,
 ) -> dict[str, tuple[Path, Path]]:
     """Write every figure as ``<name>.png`` (200 dpi) and ``<name>.svg`` into ``figures_dir``.
 
@@ -59,10 +66,13 @@ def write_figures(
     previous : path, optional
         The figures folder of an earlier run: a figure whose key
         (:func:`~stretchcap.pipeline.figure_cache.figure_keys`) matches its
-        ``.cache.json`` entry is copied from there instead of drawn (matplotlib is then not
-        imported at all). ``figures_dir/.cache.json`` records the keys of this run.
+        ``.cache.json`` entry, and whose files check against the SHA-256 recorded there, is
+        taken from there instead of drawn (matplotlib is then not imported at all).
+        ``figures_dir/.cache.json`` records the keys and files' SHA-256 of this run.
     pool : Executor, optional
         Worker processes to draw the figures in, in parallel (the analysis's pool).
+    notes : list, optional
+        Gets a note per figure whose earlier files were refused (and drawn again).
 
     Returns
     -------
@@ -72,7 +82,7 @@ def write_figures(
     out = Path(figures_dir)
     out.mkdir(parents=True, exist_ok=True)
     old = None if previous is None else Path(previous)
-    cached = cached_keys(old)
+    cached = cached_figures(old)
     tables = (poisson, poisson_mean, capacitance, models)
     paths = {}
     keys = figure_keys(FIGURES, PNG_DPI, results, *tables)
@@ -80,13 +90,8 @@ def write_figures(
     for name in FIGURES:
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
-        if old is not None and cached.get(name) == keys[name]:
-            try:
-                shutil.copyfile(old / png.name, png)
-                shutil.copyfile(old / svg.name, svg)
-                continue
-            except OSError:  # a file of the earlier run is gone: draw it again
-                pass
+        if _reused(old, cached.get(name), keys[name], (png, svg), notes):
+            continue
         if pool is None:
             _draw_to_files(name, results, tables, png, svg)
         else:
@@ -96,8 +101,20 @@ def write_figures(
                 pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
     for future in pending:
         future.result()  # a figure that failed raises here
-    (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
+    record = cache_record({n: (keys[n], paths[n]) for n in FIGURES})
+    (out / FIGURE_CACHE).write_text(record, encoding="utf-8")
     return paths
+
+
+def _reused(
+    old: Path | None, entry: Any, key: str, files: Sequence[Path], notes: list[str] | None
+) -> bool:
+    """Whether a figure's ``files`` were taken from ``old`` (a refused file's note into
+    ``notes``)."""
+    reused, note = reuse_figure(old, entry, key, {p.name: p for p in files})
+    if note is not None and notes is not None:
+        notes.append(note)
+    return reused
 
 
 SAMPLES_DIR = "samples"
@@ -120,13 +137,15 @@ def write_sample_figures(
     poisson_mean: pd.DataFrame | None = None,
     previous: str | Path | None = None,
     pool: Executor | None = None,
+    notes: list[str] | None = None,
 ) -> dict[str, dict[str, Path]]:
     """Write each sample's figures as ``folder/<ID>-<name>.png``.
 
     The worker's figures (``sync``, ``frames``, ``rc``; ``SampleResult.figures``, cached with
     the sample) are written as they are; ``nu`` (the sample's ν against its design's mean,
-    which needs every sample) is drawn here, or copied from ``previous`` when its key (the
-    sample's and the design's rows) is unchanged, as :func:`write_figures` does.
+    which needs every sample) is drawn here, or taken from ``previous`` when its key (the
+    sample's and the design's rows) is unchanged and its file checks, as
+    :func:`write_figures` does.
 
     Parameters
     ----------
@@ -138,6 +157,8 @@ def write_sample_figures(
         The samples folder of an earlier run.
     pool : Executor, optional
         Worker processes to draw the ``nu`` figures in.
+    notes : list, optional
+        Gets a note per ``nu`` figure whose earlier file was refused (and drawn again).
 
     Returns
     -------
@@ -147,7 +168,7 @@ def write_sample_figures(
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     old = None if previous is None else Path(previous)
-    cached, keys = cached_keys(old), {}
+    cached, keys = cached_figures(old), {}
     paths: dict[str, dict[str, Path]] = {}
     pending: list[Future[None]] = []
     for s in samples:
@@ -163,12 +184,8 @@ def write_sample_figures(
         mean = _rows(poisson_mean, design=s.design, direction=direction, definition="hencky")
         png = paths[s.id]["nu"] = out / f"{stem}-nu.png"
         keys[png.name] = figure_keys([png.name], PNG_DPI, {"sample": s.id}, rows, mean)[png.name]
-        if old is not None and cached.get(png.name) == keys[png.name]:
-            try:
-                shutil.copyfile(old / png.name, png)
-                continue
-            except OSError:  # gone: draw it again
-                pass
+        if _reused(old, cached.get(png.name), keys[png.name], [png], notes):
+            continue
         args = (s.id, direction, rows, mean, png)
         if pool is None:
             _draw_sample_nu(*args)
@@ -179,5 +196,6 @@ def write_sample_figures(
                 pending.append(pool.submit(_draw_sample_nu, *args))
     for future in pending:
         future.result()
-    (out / FIGURE_CACHE).write_text(json.dumps(keys, indent=1), encoding="utf-8")
+    record = cache_record({n: (k, [out / n]) for n, k in keys.items()})
+    (out / FIGURE_CACHE).write_text(record, encoding="utf-8")
     return paths
