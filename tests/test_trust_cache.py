@@ -7,9 +7,13 @@ note and the result is the same as from scratch.
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import io
 import json
+import os
 import pickle
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -88,13 +92,27 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
         entry.write_text(json.dumps(record))
     elif how == "missing-figure":
         (cache / f"{key}.frames.png").unlink()
+    elif how in ("figure-link", "figure-not-png", "figure-folder"):  # recorded SHA-256 matches
+        png = cache / f"{key}.sync.png"
+        data = png.read_bytes() if how == "figure-link" else b"NOT A PNG"
+        png.unlink()
+        if how == "figure-folder":
+            png.mkdir()
+        else:
+            target = marker.with_name("outside.png") if how == "figure-link" else png
+            target.write_bytes(data)
+            if how == "figure-link":  # a valid PNG outside, its hash recorded: the link counts
+                png.symlink_to(target)
+            record["figures"]["sync"] = hashlib.sha256(data).hexdigest()
+            entry.write_text(json.dumps(record))
     else:  # pragma: no cover
         raise AssertionError(how)
 
 
 HOW = ["pickle", "pickle-as-npz", "object-array", "hash-mismatch", "truncated-json",
        "foreign-json", "other-version", "other-record", "other-key", "binary", "missing-npz",
-       "figure-mismatch", "figure-path", "missing-figure"]  # fmt: skip
+       "figure-mismatch", "figure-path", "missing-figure", "figure-link", "figure-not-png",
+       "figure-folder"]  # fmt: skip
 
 
 @pytest.mark.parametrize("how", HOW)
@@ -111,7 +129,7 @@ def test_a_bad_cache_entry_is_never_run_and_is_recomputed_with_a_note(analyzed, 
         assert not marker.exists(), "a cache entry ran code"
     finally:
         for p in cache.iterdir():
-            p.unlink()
+            p.rmdir() if p.is_dir() and not p.is_symlink() else p.unlink()
         for name, data in saved.items():
             (cache / name).write_bytes(data)
 
@@ -163,3 +181,136 @@ def test_no_file_is_unpickled_anywhere_in_the_package():
         text = path.read_text(encoding="utf-8")
         for bad in ("pickle.load", "pickle.loads", "allow_pickle=True", "pd.read_pickle"):
             assert bad not in text, f"{path}: {bad}"
+
+
+# ---------------------------------------------------------------------------------------------
+# the figure cache (figures/.cache.json): a file of the earlier run is reused only when it is
+# the regular file that run wrote, never through a link, never other bytes
+
+SECRET = b"a local file that must never reach a shared report\n" * 20
+PAPER, NU = "figures/figure_1e.png", "figures/samples/standard-1-nu.png"
+
+
+def _tamper_figure(copy: Path, how: str, outside: Path) -> tuple[str, bytes | None]:
+    """Break one figure file of ``copy`` (an output folder); the file and the bytes that must
+    not reach the new output (None: only the way the file is read is wrong)."""
+    target = NU if how.startswith("nu-") else PAPER
+    path = copy / target
+    original = path.read_bytes()
+    path.unlink()
+    if how in ("not-png", "nu-not-png"):  # the reviewer's case
+        path.write_bytes(b"NOT A PNG" + SECRET)
+        return target, path.read_bytes()
+    if how in ("link-outside", "nu-link-outside"):
+        outside.write_bytes(SECRET)
+        path.symlink_to(outside)
+        return target, SECRET
+    if how == "same-size-png":  # a PNG of the same size, other pixels: only the hash tells
+        other = bytearray(original)
+        other[len(other) // 2] ^= 0xFF
+        path.write_bytes(bytes(other))
+        return target, bytes(other)
+    if how == "folder":
+        path.mkdir()
+        (path / "x").write_bytes(SECRET)
+        return target, SECRET
+    if how == "fifo":  # would block a reader that opened it without O_NONBLOCK
+        os.mkfifo(path)
+        return target, None
+    if how == "svg-script":
+        svg = path.with_suffix(".svg")
+        text = svg.read_bytes().replace(b"</svg>", b"<script>alert(1)</script></svg>")
+        svg.write_bytes(text)
+        path.write_bytes(original)
+        _record_hashes(copy / "figures", svg)
+        return "figures/figure_1e.svg", text
+    raise AssertionError(how)  # pragma: no cover
+
+
+def _record_hashes(folder: Path, *files: Path) -> None:
+    """Record the files' present SHA-256 and size in ``folder/.cache.json`` (a forger's
+    edit: only the content checks can refuse them then)."""
+    record = json.loads((folder / ".cache.json").read_text())
+    for entry in record["figures"].values():
+        for f in files:
+            if f.name in entry["files"]:
+                data = f.read_bytes()
+                entry["files"][f.name] = {"sha256": hashlib.sha256(data).hexdigest(),
+                                          "size": len(data)}  # fmt: skip
+    (folder / ".cache.json").write_text(json.dumps(record))
+
+
+FIGURE_HOW = ["not-png", "nu-not-png", "link-outside", "nu-link-outside", "same-size-png",
+              "folder", "fifo", "svg-script"]  # fmt: skip
+
+
+@pytest.mark.parametrize("how", FIGURE_HOW)
+def test_a_tampered_figure_file_is_drawn_again_and_never_reaches_the_report(
+    analyzed, tmp_path, how
+):
+    campaign, out, _ = analyzed
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    outside = tmp_path / "outside.txt"
+    target, foreign = _tamper_figure(copy, how, outside)
+    again = analyze(campaign, copy, force=True)
+    new = copy / target
+    assert not new.is_symlink() and new.is_file()
+    data = new.read_bytes()
+    assert data != foreign and data.startswith(
+        b"\x89PNG\r\n\x1a\n" if target.endswith(".png") else b"<?xml"
+    )
+    if foreign is not None:
+        assert base64.b64encode(foreign) not in (copy / "report.html").read_bytes()
+        for p in copy.rglob("*"):  # nothing of it anywhere in the new output
+            assert p.is_symlink() is False
+            assert not p.is_file() or foreign not in p.read_bytes()
+    if how.endswith("link-outside"):
+        assert outside.read_bytes() == SECRET
+    notes = again.results["run_notes"]
+    assert len(notes) == 1 and "not reused, drawn again" in notes[0], notes
+    assert Path(target).name in notes[0]
+    assert json.loads((copy / "results.json").read_text())["run_notes"] == notes
+    # the fresh files are recorded: the next rerun reuses them silently
+    third = analyze(campaign, copy, force=True)
+    assert third.results["run_notes"] == [] and (copy / target).read_bytes() == data
+
+
+def test_a_figure_cache_without_hashes_counts_as_no_cache(analyzed, tmp_path):
+    """The ``.cache.json`` of the previous version (name → key, no SHA-256): nothing of the
+    earlier folder is reused, and that is no error and no note."""
+    campaign, out, _ = analyzed
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    for folder in (copy / "figures", copy / "figures" / "samples"):
+        record = json.loads((folder / ".cache.json").read_text())
+        old = {name: e["key"] for name, e in record["figures"].items()}
+        (folder / ".cache.json").write_text(json.dumps(old))
+    for name in (PAPER, NU):  # the old version would have copied these
+        (copy / name).write_bytes(b"NOT A PNG" + SECRET)
+    again = analyze(campaign, copy, force=True)
+    assert again.results["run_notes"] == []
+    for name in (PAPER, NU):
+        assert (copy / name).read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    assert base64.b64encode(b"NOT A PNG" + SECRET) not in (copy / "report.html").read_bytes()
+    record = json.loads((copy / "figures" / ".cache.json").read_text())
+    assert record["format"] == "stretchcap-figures-2"
+    assert set(record["figures"]["figure_1e"]["files"]) == {"figure_1e.png", "figure_1e.svg"}
+
+
+def test_a_linked_figures_folder_is_not_followed(analyzed, tmp_path):
+    """``figures/`` itself a link to a folder elsewhere (with a forged, matching cache): no
+    figure is taken from there."""
+    campaign, out, _ = analyzed
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    elsewhere = tmp_path / "elsewhere"
+    (copy / "figures").rename(elsewhere)
+    (copy / "figures").symlink_to(elsewhere)
+    (elsewhere / "figure_1e.png").write_bytes(b"\x89PNG\r\n\x1a\n" + SECRET)
+    _record_hashes(elsewhere, elsewhere / "figure_1e.png")
+    analyze(campaign, copy, force=True)
+    assert not (copy / "figures").is_symlink()
+    assert (
+        base64.b64encode(b"\x89PNG\r\n\x1a\n" + SECRET) not in (copy / "report.html").read_bytes()
+    )
