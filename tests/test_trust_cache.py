@@ -115,6 +115,11 @@ HOW = ["pickle", "pickle-as-npz", "object-array", "hash-mismatch", "truncated-js
        "figure-folder"]  # fmt: skip
 
 
+WHY = {"figure-link": "its figure sync is a symbolic link",  # what the note says, where asked
+       "figure-not-png": "its figure sync is not a PNG file",
+       "figure-folder": "its figure sync is not a regular file"}  # fmt: skip
+
+
 @pytest.mark.parametrize("how", HOW)
 def test_a_bad_cache_entry_is_never_run_and_is_recomputed_with_a_note(analyzed, tmp_path, how):
     campaign, out, first = analyzed
@@ -126,6 +131,7 @@ def test_a_bad_cache_entry_is_never_run_and_is_recomputed_with_a_note(analyzed, 
         _sabotage(cache, key, how, marker)
         hit, note = read_entry(cache, key)
         assert hit is None and note is not None and "unreadable: recomputed" in note
+        assert WHY.get(how, "") in note
         assert not marker.exists(), "a cache entry ran code"
     finally:
         for p in cache.iterdir():
@@ -267,6 +273,7 @@ def test_a_tampered_figure_file_is_drawn_again_and_never_reaches_the_report(
             assert not p.is_file() or foreign not in p.read_bytes()
     if how.endswith("link-outside"):
         assert outside.read_bytes() == SECRET
+        assert "is a symbolic link" in again.results["run_notes"][0]
     notes = again.results["run_notes"]
     assert len(notes) == 1 and "not reused, drawn again" in notes[0], notes
     assert Path(target).name in notes[0]

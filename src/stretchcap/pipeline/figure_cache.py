@@ -14,6 +14,7 @@ of earlier versions (no hashes) counts as no cache.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
@@ -87,12 +88,18 @@ def read_figure_file(path: Path, sha256: Any, size: Any = None) -> bytes:
     Raises
     ------
     OSError
-        The file is missing or unreadable, or ``path`` is a symbolic link (``O_NOFOLLOW``).
+        The file is missing or unreadable.
     UntrustedFile
-        Not a regular file, another size or SHA-256 than recorded, or, by its suffix, not the
-        start of a PNG (:data:`PNG_SIGNATURE`) or an SVG document, or an SVG with a script.
+        A symbolic link (opened with ``O_NOFOLLOW``), not a regular file, another size or
+        SHA-256 than recorded, or, by its suffix, not the start of a PNG
+        (:data:`PNG_SIGNATURE`) or an SVG document, or an SVG with a script.
     """
-    fd = os.open(path, _NO_FOLLOW)
+    try:
+        fd = os.open(path, _NO_FOLLOW)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EMLINK):  # O_NOFOLLOW met a link
+            raise UntrustedFile(f"{path.name} is a symbolic link") from None
+        raise
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
