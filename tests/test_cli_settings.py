@@ -4,9 +4,12 @@ key; ``check`` shows the settings that will apply."""
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from stretchcap.cli import main
@@ -99,3 +102,87 @@ def test_check_shows_the_settings_that_apply(lab, tmp_path, capsys):
     report = json.loads(capsys.readouterr().out)
     assert report["settings_set"] == ["bootstrap", "fit_range"]
     assert report["settings"]["fit_range"] == "auto" and report["settings"]["seed"] == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# measure's window (gauge_window): the same resolution as analyze's
+
+
+def _measure(tmp_path, name, *argv):
+    """``stretchcap measure ARGV --workers 1``'s CSV as text."""
+    out = tmp_path / f"{name}.csv"
+    assert main(["measure", *argv, "--workers", "1", "--out", str(out)]) == 0
+    return out.read_text(encoding="utf-8")
+
+
+def _scale_and_frames(campaign, sample_id):
+    from stretchcap.io import read_manifest
+
+    sample = {s.id: s for s in read_manifest(campaign)[0].samples}[sample_id]
+    return ["--px-per-mm", repr(sample.px_per_mm), str(sample.frames)]
+
+
+def test_measure_gauges_the_width_window_analyze_gauged(lab, tmp_path, capsys):
+    """With ``width_roi_centre_mm = -5`` (and a 30 mm window) in the manifest, ``measure
+    --experiment --sample`` gauges what ``analyze`` gauged: the per-frame widths of
+    ``poisson.csv``, and the same CSV as the window given on the command line."""
+    campaign = _with_analysis(lab, tmp_path, "width_roi_mm = 30.0\nwidth_roi_centre_mm = -5.0\n")
+    out = tmp_path / "out"
+    assert main(["analyze", str(campaign), "--out", str(out), "--bootstrap", "0"]) == 0
+    poisson = pd.read_csv(out / "poisson.csv").query("sample == 'standard-1'")
+    experiment = ["--experiment", str(campaign), "--sample", "standard-1"]
+    text = _measure(tmp_path, "manifest", "width", *experiment)
+    measured = pd.read_csv(io.StringIO(text)).set_index("frame")
+    assert len(poisson) >= 5  # the loading frames analyze kept
+    np.testing.assert_allclose(
+        poisson["dimension_mm"], measured.loc[poisson["frame"], "width_mm"], rtol=1e-5
+    )  # the CSV's 6 digits
+    scale = _scale_and_frames(campaign, "standard-1")
+    window = ["--roi-mm", "30", "--roi-centre-mm", "-5"]
+    assert text == _measure(tmp_path, "given", "width", *scale, *window)
+    assert text != _measure(tmp_path, "centred", "width", *scale, "--roi-mm", "30")
+    # the command line over the manifest
+    over = ["--roi-mm", "20", "--roi-centre-mm", "3"]
+    assert _measure(tmp_path, "over", "width", *experiment, *over) == _measure(
+        tmp_path, "over-given", "width", *scale, *over
+    )
+
+
+def test_measure_thickness_takes_thickness_roi_mm(lab, tmp_path, capsys):
+    """A thickness sample gauges ``thickness_roi_mm`` (default 2 mm, not the width's 40),
+    the manifest's or the command line's; the width's centre does not apply to it."""
+    experiment = ["--experiment", str(lab), "--sample", "standard-2"]
+    scale = _scale_and_frames(lab, "standard-2")
+    default = _measure(tmp_path, "default", "thickness", *experiment)
+    assert default == _measure(tmp_path, "two", "thickness", *scale, "--roi-mm", "2")
+    assert default == _measure(tmp_path, "plain", "thickness", *scale)  # no manifest: 2 too
+    campaign = _with_analysis(lab, tmp_path, "thickness_roi_mm = 3.0\nwidth_roi_centre_mm = -5\n")
+    experiment[1] = str(campaign)
+    three = _measure(tmp_path, "three", "thickness", *experiment)
+    assert three == _measure(tmp_path, "three-given", "thickness", *scale, "--roi-mm", "3")
+    assert three != default
+    over = _measure(tmp_path, "over", "thickness", *experiment, "--roi-mm", "1.5")
+    assert over == _measure(tmp_path, "over-given", "thickness", *scale, "--roi-mm", "1.5")
+
+
+@pytest.mark.parametrize(
+    ("kind", "option", "value", "message"),
+    [
+        ("width", "--roi-mm", "0", "--roi-mm 0.0: must be > 0"),
+        ("thickness", "--roi-mm", "-1", "--roi-mm -1.0: must be > 0"),
+        ("width", "--roi-centre-mm", "nan", "--roi-centre-mm nan: must be finite"),
+        ("thickness", "--roi-centre-mm", "1", "--roi-centre-mm 1.0: width only (the thickness"),
+    ],
+)
+def test_measure_bad_window_refused_as_analyze_refuses(lab, tmp_path, capsys, kind, option,
+                                                       value, message):  # fmt: skip
+    sample = {"width": "standard-1", "thickness": "standard-2"}[kind]
+    out = tmp_path / "m.csv"
+    argv = ["measure", kind, "--experiment", str(lab), "--sample", sample, "--out", str(out)]
+    assert main([*argv, option, value]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"stretchcap: error: {message}") and "Traceback" not in err
+    assert not out.exists()
+    if kind == "width":  # analyze words the same value the same way
+        assert main(["analyze", str(lab), "--out", str(tmp_path / "o"), option, value]) == 2
+        assert f"stretchcap: error: {message}" in capsys.readouterr().err

@@ -294,6 +294,10 @@ def test_measure_frames(frame_dir):
     assert one.equals(two)
     thick = measure_frames([folder], "thickness", px_per_mm=10.0, roi_mm=30.0, workers=2)
     assert list(thick.columns)[1:3] == ["thickness_mm", "thickness_std_mm"]
+    # the centre checked as the manifest's width_roi_centre_mm (io.analysis_table.roi_centre)
+    for kind, centre in (("width", float("inf")), ("thickness", 2.0)):
+        with pytest.raises(StretchcapError, match=f"width_roi_centre_mm = {centre}: "):
+            measure_frames([folder], kind, px_per_mm=10.0, workers=1, roi_centre_mm=centre)
 
 
 def test_measure_frames_reports_progress(frame_dir):
@@ -445,4 +449,4 @@ def test_cli_measure_roi_centre_moves_the_window(tmp_path, capsys):
     assert 8.5 < widths["0"] < 9.5
     argv = ["measure", "thickness", str(path), "--px-per-mm", "10", "--roi-centre-mm", "1"]
     assert main(argv) == 2
-    assert "--roi-centre-mm 1.0: a finite number, for measure width only" in capsys.readouterr().err
+    assert "--roi-centre-mm 1.0: width only (the thickness tracker" in capsys.readouterr().err

@@ -8,7 +8,12 @@ import pytest
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value, read_analysis_table
+from stretchcap.io.analysis_table import (
+    ANALYSIS_KEYS,
+    analysis_value,
+    read_analysis_table,
+    roi_centre,
+)
 from stretchcap.pipeline import AnalysisSettings
 
 
@@ -108,3 +113,13 @@ def test_docs_list_every_key_of_every_table():
     analysis_rows = [ln for ln in rows if ln.startswith("| `")]
     for key in ANALYSIS_KEYS:  # one row each in the [analysis] table
         assert sum(ln.startswith(f"| `{key}` |") for ln in analysis_rows) == 1, key
+
+
+def test_roi_centre_one_check_for_both_views():
+    """The window's centre: ``width_roi_centre_mm``'s check for a width view; a thickness view
+    takes 0 only (its tracker follows the material), in the same ``key = value: why`` form."""
+    assert roi_centre("width", -5) == -5.0 and roi_centre("thickness", 0) == 0.0
+    with pytest.raises(StretchcapError, match="width_roi_centre_mm = nan: must be finite"):
+        roi_centre("width", float("nan"))
+    with pytest.raises(StretchcapError, match="width_roi_centre_mm = 1.5: width only"):
+        roi_centre("thickness", 1.5)

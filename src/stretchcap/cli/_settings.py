@@ -1,4 +1,5 @@
-"""``analyze``'s settings options: each one a key of the manifest's ``[analysis]`` table.
+"""``analyze``'s settings options: each one a key of the manifest's ``[analysis]`` table;
+``measure``'s window (:func:`gauge_window`), resolved the same way.
 
 An option given on the command line goes on top of the manifest's table, which goes on top
 of the defaults (:meth:`stretchcap.pipeline.AnalysisSettings.layered`); an option left out
@@ -8,16 +9,22 @@ sets nothing, so the manifest's value (or the default) applies. ``results.json``
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import click
 
 from stretchcap.cli._common import SEED
 from stretchcap.errors import StretchcapError
-from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value
+from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value, roi_centre
 
-__all__ = ["OPTION_KEYS", "settings_options", "settings_overrides"]
+__all__ = [
+    "OPTION_KEYS",
+    "gauge_window",
+    "settings_options",
+    "settings_overrides",
+    "window_help",
+]
 
 #: Option name → the ``[analysis]`` key it sets.
 OPTION_KEYS = {
@@ -41,6 +48,14 @@ def _default(key: str) -> str:
     else:
         text = value if isinstance(value, str) else f"{value:g}"
     return f" [manifest, else {text}]"
+
+
+def window_help(key: str, *others: str) -> str:
+    """`` [manifest's [analysis], else DEFAULT]`` of ``measure``'s window options: ``key``'s
+    default for a width view, then those of ``others`` for a thickness view."""
+    texts = [f"{ANALYSIS_KEYS[k].default:g}" for k in (key, *others)]
+    text = f"{texts[0]} (width) or {texts[1]} (thickness)" if others else texts[0]
+    return f" [manifest's [analysis], else {text}]"
 
 
 _OPTIONS = (
@@ -148,8 +163,46 @@ def settings_overrides(options: dict[str, Any]) -> dict[str, Any]:
         flag = "--" + name.replace("_", "-")
         if name == "fit_range" and value is None:
             raise StretchcapError(f"{flag} {text!r}: expected LO:HI (strain, e.g. 0:1) or auto")
-        try:
-            out[key] = analysis_value(key, value)
-        except StretchcapError as exc:
-            raise StretchcapError(f"{flag} {text}: {str(exc).partition(': ')[2]}") from None
+        out[key] = _checked(flag, text, analysis_value, key, value)
     return out
+
+
+def _checked(flag: str, text: Any, check: Callable[..., Any], *args: Any) -> Any:
+    """``check(*args)``, its ``key = value: why`` worded as ``FLAG TEXT: why``."""
+    try:
+        return check(*args)
+    except StretchcapError as exc:
+        raise StretchcapError(f"{flag} {text}: {str(exc).partition(': ')[2]}") from None
+
+
+def gauge_window(
+    view: str,
+    roi_mm: float | None,
+    roi_centre_mm: float | None,
+    table: Mapping[str, Any] | None = None,
+) -> tuple[float, float]:
+    """``measure``'s window for ``view``: its length and its centre from the frame's
+    centre [mm], resolved as ``analyze`` resolves a sample's
+    (:meth:`stretchcap.pipeline.AnalysisSettings.resolve`): the options (None: left out)
+    over the manifest's ``[analysis]`` ``table`` (None: no manifest) over the defaults.
+    A width view takes ``width_roi_mm`` and ``width_roi_centre_mm``; a thickness view
+    ``thickness_roi_mm`` and no centre (:func:`stretchcap.io.analysis_table.roi_centre`).
+
+    Raises
+    ------
+    StretchcapError
+        A value the manifest would refuse too, naming the option.
+    """
+    from stretchcap.pipeline.results import AnalysisSettings
+
+    length_key = f"{view}_roi_mm"
+    given = {}
+    if roi_mm is not None:
+        given[length_key] = _checked("--roi-mm", roi_mm, analysis_value, length_key, roi_mm)
+    if roi_centre_mm is not None:
+        centre = _checked("--roi-centre-mm", roi_centre_mm, roi_centre, view, roi_centre_mm)
+        if view == "width":
+            given["width_roi_centre_mm"] = centre
+    settings = AnalysisSettings.resolve(table or {}, given)
+    centre = settings.width_roi_centre_mm if view == "width" else 0.0
+    return float(getattr(settings, length_key)), float(centre)

@@ -20,7 +20,12 @@ from stretchcap.cli._common import (
     pct_cell,
     progress_bar,
 )
-from stretchcap.cli._settings import settings_options, settings_overrides
+from stretchcap.cli._settings import (
+    gauge_window,
+    settings_options,
+    settings_overrides,
+    window_help,
+)
 from stretchcap.errors import StretchcapError
 
 # ---------------------------------------------------------------------------------------------
@@ -96,9 +101,10 @@ def _measure_scale(
     experiment: str | None,
     sample: str | None,
     allow_outside: bool = False,
-) -> tuple[float, tuple[str, ...]]:
-    """The scale [px/mm] and the frames to measure: ``--px-per-mm`` and FRAME..., or the
-    calibration (and, without FRAME, the frames folder) of ``--sample`` in ``--experiment``."""
+) -> tuple[float, tuple[str, ...], dict[str, Any] | None]:
+    """The scale [px/mm], the frames to measure and the manifest's ``[analysis]`` table:
+    ``--px-per-mm`` and FRAME... (no table), or the calibration (and, without FRAME, the
+    frames folder) of ``--sample`` in ``--experiment``, and its campaign's table."""
     if (px_per_mm is None) == (experiment is None):
         raise StretchcapError(
             "the scale: give either --px-per-mm F or --experiment EXPERIMENT.toml --sample ID"
@@ -109,7 +115,7 @@ def _measure_scale(
     if px_per_mm is not None:  # and so no --experiment
         if not frames:
             raise StretchcapError("no FRAME given (or --experiment ... --sample ID for its frames)")
-        return px_per_mm, frames
+        return px_per_mm, frames, None
     from stretchcap.io import read_manifest
 
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
@@ -129,7 +135,7 @@ def _measure_scale(
         raise StretchcapError(f"--sample {sample}: the manifest gives no px_per_mm ([camera])")
     if not frames and chosen.frames is None:
         raise StretchcapError(f"--sample {sample}: no FRAME given and the manifest names none")
-    return chosen.px_per_mm, frames or (str(chosen.frames),)
+    return chosen.px_per_mm, frames or (str(chosen.frames),), campaign.analysis
 
 
 @cli.command("measure")
@@ -151,17 +157,18 @@ def _measure_scale(
 @click.option(
     "--roi-mm",
     type=float,
-    default=paper.WIDTH_ROI * 1e3,
-    show_default=True,
-    help="Region length [mm].",
+    default=None,
+    help="Length of the measuring window along the sample [mm]; with --experiment, the "
+    "manifest's width_roi_mm or thickness_roi_mm, as analyze takes them."
+    + window_help("width_roi_mm", "thickness_roi_mm"),
 )
 @click.option(
     "--roi-centre-mm",
     type=float,
-    default=paper.WIDTH_ROI_CENTRE * 1e3,
-    show_default=True,
-    help="Centre of the region along the sample from the frame's centre [mm], + towards the "
-    "frame's bottom (vertical axis) or right (width only).",
+    default=None,
+    help="Its centre from the frame's centre [mm], + towards the frame's bottom (vertical "
+    "axis) or right; width only (the manifest's width_roi_centre_mm)."
+    + window_help("width_roi_centre_mm"),
 )
 @click.option(
     "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
@@ -175,8 +182,8 @@ def measure_cmd(
     experiment: str | None,
     sample: str | None,
     allow_outside: bool,
-    roi_mm: float,
-    roi_centre_mm: float,
+    roi_mm: float | None,
+    roi_centre_mm: float | None,
     axis: str,
     out: str | None,
     workers: int,
@@ -184,22 +191,21 @@ def measure_cmd(
     """Width or thickness [mm] of the sample in each FRAME (files or folders of PNG/TIFF).
 
     The scale comes from --px-per-mm, or from the manifest: --experiment EXPERIMENT.toml
-    --sample ID takes that sample's px_per_mm and, when no FRAME is given, its frames.
+    --sample ID takes that sample's px_per_mm and, when no FRAME is given, its frames,
+    and gauges the window analyze gauges for it (the manifest's [analysis] table under
+    --roi-mm and --roi-centre-mm).
     A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
     Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
     """
 
     from stretchcap.imaging import measure_frames
 
-    px_per_mm, frames = _measure_scale(kind, frames, px_per_mm, experiment, sample, allow_outside)
-    for name, value in (("--px-per-mm", px_per_mm), ("--roi-mm", roi_mm)):
-        if not (np.isfinite(value) and value > 0):
-            raise StretchcapError(f"{name} {value}: must be a finite number > 0")
-    if not np.isfinite(roi_centre_mm) or (kind == "thickness" and roi_centre_mm != 0):
-        raise StretchcapError(
-            f"--roi-centre-mm {roi_centre_mm}: a finite number, for measure width only (the "
-            "thickness tracker follows the material)"
-        )
+    px_per_mm, frames, analysis = _measure_scale(
+        kind, frames, px_per_mm, experiment, sample, allow_outside
+    )
+    if not (np.isfinite(px_per_mm) and px_per_mm > 0):
+        raise StretchcapError(f"--px-per-mm {px_per_mm}: must be a finite number > 0")
+    roi_mm, roi_centre_mm = gauge_window(kind, roi_mm, roi_centre_mm, analysis)
     check_workers(workers)
     with progress_bar(f"measuring {kind}") as update:
         table = measure_frames(

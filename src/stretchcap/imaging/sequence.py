@@ -14,6 +14,7 @@ import pandas as pd
 from stretchcap.errors import StretchcapError
 from stretchcap.imaging.gauge import GaugeResult, _check_scale, _orient, measure_width
 from stretchcap.imaging.tracker import ThicknessTracker
+from stretchcap.io.analysis_table import roi_centre
 from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
 
 __all__ = ["ProgressCallback", "flag_smeared", "measure_frames", "width_in_window"]
@@ -130,7 +131,9 @@ def measure_frames(
     roi_centre_mm : float, default 0
         Centre of the width's region along the sample, from the frame's centre [mm]:
         positive towards the frame's bottom (``axis`` vertical) or right (horizontal). The
-        thickness tracker follows the material and takes none (0 only).
+        thickness tracker follows the material and takes none (0 only); checked by
+        :func:`stretchcap.io.analysis_table.roi_centre`, as the manifest's
+        ``width_roi_centre_mm``.
 
     Returns
     -------
@@ -150,11 +153,7 @@ def measure_frames(
         raise StretchcapError(f"kind {kind!r}: expected width or thickness")
     _check_scale(px_per_mm, roi_mm)
     _orient(np.empty((1, 1)), axis)
-    if not np.isfinite(roi_centre_mm) or (kind == "thickness" and roi_centre_mm != 0):
-        raise StretchcapError(
-            f"roi_centre_mm = {roi_centre_mm!r}: a finite number, for the width only (the "
-            "thickness tracker follows the material)"
-        )
+    roi_centre_mm = roi_centre(kind, roi_centre_mm)
     if not (isinstance(workers, int | np.integer) and workers >= 1):
         raise StretchcapError(f"workers = {workers!r}: must be an integer >= 1")
     files = [str(p) for p in frame_paths(paths)]

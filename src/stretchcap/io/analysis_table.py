@@ -9,7 +9,9 @@ the defaults of :mod:`stretchcap.paper`.
 
 :func:`analysis_value` checks one value (type and range) and returns it normalised
 (``fit_range`` as a tuple or ``"auto"``); :func:`read_analysis_table` checks a whole table,
-refusing an unknown key with the list of the known ones.
+refusing an unknown key with the list of the known ones; :func:`roi_centre` checks the
+measuring window's centre for a view (``analyze``, ``measure`` and
+:func:`stretchcap.imaging.measure_frames` share it).
 """
 
 from __future__ import annotations
@@ -23,7 +25,14 @@ from typing import Any
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 
-__all__ = ["Setting", "ANALYSIS_KEYS", "AUTO", "analysis_value", "read_analysis_table"]
+__all__ = [
+    "Setting",
+    "ANALYSIS_KEYS",
+    "AUTO",
+    "analysis_value",
+    "read_analysis_table",
+    "roi_centre",
+]
 
 AUTO = "auto"
 """The ``fit_range`` value that asks for the automatic fit range."""
@@ -195,6 +204,25 @@ def analysis_value(key: str, value: Any) -> Any:
         return _CHECKS[key](value)
     except ValueError as exc:
         raise StretchcapError(f"{key} = {_shown(value)}: {exc}") from None
+
+
+def roi_centre(view: str, value: Any) -> float:
+    """The measuring window's centre [mm] for a ``"width"`` or ``"thickness"`` view, checked
+    as ``width_roi_centre_mm`` (:func:`analysis_value`); a thickness view takes 0 only, its
+    tracker following the material.
+
+    Raises
+    ------
+    StretchcapError
+        ``width_roi_centre_mm = value: why``.
+    """
+    centre = analysis_value("width_roi_centre_mm", value)
+    if view != "width" and centre != 0:
+        raise StretchcapError(
+            f"width_roi_centre_mm = {_shown(value)}: width only (the thickness tracker "
+            "follows the material)"
+        )
+    return float(centre)
 
 
 def _shown(value: Any) -> str:
