@@ -186,3 +186,19 @@ def test_measure_bad_window_refused_as_analyze_refuses(lab, tmp_path, capsys, ki
     if kind == "width":  # analyze words the same value the same way
         assert main(["analyze", str(lab), "--out", str(tmp_path / "o"), option, value]) == 2
         assert f"stretchcap: error: {message}" in capsys.readouterr().err
+
+
+def test_gauge_window_without_a_manifest_is_the_analysis_defaults():
+    """No manifest (None) and an empty ``[analysis]`` table resolve alike, to
+    ``AnalysisSettings``' defaults: 40 mm centred for width, 2 mm for thickness."""
+    from stretchcap.cli._settings import gauge_window
+    from stretchcap.pipeline import AnalysisSettings
+
+    s = AnalysisSettings()
+    for view, expected in (("width", (s.width_roi_mm, s.width_roi_centre_mm)),
+                           ("thickness", (s.thickness_roi_mm, 0.0))):  # fmt: skip
+        assert gauge_window(view, None, None) == gauge_window(view, None, None, {}) == expected
+    assert expected == (2.0, 0.0) and gauge_window("width", None, None) == (40.0, 0.0)
+    table = {"width_roi_centre_mm": -5.0, "thickness_roi_mm": 3.0}
+    assert gauge_window("thickness", None, 0.0, table) == (3.0, 0.0)
+    assert gauge_window("width", 25.0, None, table) == (25.0, -5.0)

@@ -184,7 +184,8 @@ def gauge_window(
     """``measure``'s window for ``view``: its length and its centre from the frame's
     centre [mm], resolved as ``analyze`` resolves a sample's
     (:meth:`stretchcap.pipeline.AnalysisSettings.resolve`): the options (None: left out)
-    over the manifest's ``[analysis]`` ``table`` (None: no manifest) over the defaults.
+    over the manifest's ``[analysis]`` ``table`` (None: no manifest, the defaults of
+    :data:`~stretchcap.io.analysis_table.ANALYSIS_KEYS` only) over the defaults.
     A width view takes ``width_roi_mm`` and ``width_roi_centre_mm``; a thickness view
     ``thickness_roi_mm`` and no centre (:func:`stretchcap.io.analysis_table.roi_centre`).
 
@@ -193,8 +194,6 @@ def gauge_window(
     StretchcapError
         A value the manifest would refuse too, naming the option.
     """
-    from stretchcap.pipeline.results import AnalysisSettings
-
     length_key = f"{view}_roi_mm"
     given = {}
     if roi_mm is not None:
@@ -203,6 +202,12 @@ def gauge_window(
         centre = _checked("--roi-centre-mm", roi_centre_mm, roi_centre, view, roi_centre_mm)
         if view == "width":
             given["width_roi_centre_mm"] = centre
-    settings = AnalysisSettings.resolve(table or {}, given)
-    centre = settings.width_roi_centre_mm if view == "width" else 0.0
-    return float(getattr(settings, length_key)), float(centre)
+    if table is None:  # no manifest: the defaults, which are AnalysisSettings' own
+        keys = (length_key, "width_roi_centre_mm")  # (tests/test_io_analysis_table.py)
+        values = {key: ANALYSIS_KEYS[key].default for key in keys} | given
+    else:  # the workflow's import costs ≈ 0.2 s a command: only with a manifest
+        from stretchcap.pipeline.results import AnalysisSettings
+
+        values = AnalysisSettings.resolve(table, given).to_dict()
+    centre = values["width_roi_centre_mm"] if view == "width" else 0.0
+    return float(values[length_key]), float(centre)
