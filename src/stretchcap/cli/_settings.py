@@ -205,7 +205,7 @@ def gauge_window(
     if table is None:  # no manifest: the defaults, which are AnalysisSettings' own
         keys = (length_key, "width_roi_centre_mm")  # (tests/test_io_analysis_table.py)
         values = {key: ANALYSIS_KEYS[key].default for key in keys} | given
-    else:  # the workflow's import costs ≈ 0.2 s a command: only with a manifest
+    else:  # the workflow's import costs ≈ 0.25 s a command: only with a manifest
         from stretchcap.pipeline.results import AnalysisSettings
 
         values = AnalysisSettings.resolve(table, given).to_dict()
