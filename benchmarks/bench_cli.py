@@ -4,11 +4,19 @@
 with ``--model-file``) should start in ≤ 2× a bare numpy import (issue 13 item 3): pandas,
 SciPy and matplotlib stay off their path. Best of ``REPEATS`` runs each, in the same run.
 
+Every process runs with its bytecode cached, as an installed package starts (pip compiles
+the modules at install; a checkout writes ``__pycache__`` on its first run): the runs get
+an environment without ``PYTHONDONTWRITEBYTECODE`` and with ``PYTHONPYCACHEPREFIX`` in a
+temporary folder, and the first (compiling) run of each command is one of the ``REPEATS``
+that ``best`` leaves out. Where bytecode is forbidden, every start recompiles every module
+and the figure would measure the compiler (numpy's own bytecode is in site-packages).
+
 Run: ``python benchmarks/bench_cli.py``.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -27,13 +35,20 @@ COMMANDS = {
 }
 
 
-def _best(args: list[str]) -> float:
+def _best(args: list[str], env: dict[str, str]) -> float:
     best = float("inf")
     for _ in range(REPEATS):
         t = time.perf_counter()
-        subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(args, check=True, stdout=subprocess.DEVNULL, env=env)
         best = min(best, time.perf_counter() - t)
     return best
+
+
+def _cached_bytecode_env(folder: Path) -> dict[str, str]:
+    """This environment, with bytecode written (to ``folder``) and read back."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(folder)
+    return env
 
 
 def _model_file(folder: Path) -> Path:
@@ -47,14 +62,15 @@ def _model_file(folder: Path) -> Path:
 
 
 def main() -> None:
-    numpy_s = _best([sys.executable, "-c", "import numpy"])
-    print(f"   python -c 'import numpy': {numpy_s * 1e3:.0f} ms")
     with tempfile.TemporaryDirectory() as tmp:
+        env = _cached_bytecode_env(Path(tmp) / "pycache")
+        numpy_s = _best([sys.executable, "-c", "import numpy"], env)
+        print(f"   python -c 'import numpy': {numpy_s * 1e3:.0f} ms")
         commands = dict(COMMANDS)
         model = _model_file(Path(tmp))
         commands["strain --model-file"] = ["strain", "--model-file", str(model), "80", "120"]
         for label, argv in commands.items():
-            seconds = _best([sys.executable, "-m", "stretchcap", *argv])
+            seconds = _best([sys.executable, "-m", "stretchcap", *argv], env)
             print(f"   stretchcap {label}: {seconds * 1e3:.0f} ms = {seconds / numpy_s:.2f}x")
             record(f"cli: {label} start / import numpy", seconds / numpy_s, 2.0)
 
