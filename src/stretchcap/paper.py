@@ -468,3 +468,12 @@ beyond which a design's mean point is marked as far from the design's linear fit
 REPORT_RESIDUAL_GUIDE = 0.03
 """The ±3 % guide of Figure 2a's residual panel [-] (ours, issue 11: a 3 % difference of a
 model from the measured fit must be visible)."""
+
+GAUGE_U_SUMMARY_POINTS = 16
+"""Strains, evenly over a design's fitted range, at which the gauge's uncertainty of its
+mean ν is taken for ``results.json``'s ``gauge_u_median`` (ours)."""
+
+READING_TABLE_POINTS = 4097
+"""Capacitances over a model's calibrated range at which ``live``'s reading table holds the
+band and prediction interval (:class:`stretchcap.calibration.ReadingTable`; ours: linear
+interpolation between them stays within 1e-5 strain of the model's own bounds)."""

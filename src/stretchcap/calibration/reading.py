@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap.calibration.model import NOTE_NO_SCATTER, CalibratedModel, StrainReading
 from stretchcap.errors import StretchcapError
 from stretchcap.io.model_file import BRANCHES
@@ -28,7 +29,10 @@ class ReadingTable:
     """
 
     def __init__(
-        self, model: CalibratedModel, trial: float | None = None, points: int = 4097
+        self,
+        model: CalibratedModel,
+        trial: float | None = None,
+        points: int = paper.READING_TABLE_POINTS,
     ) -> None:
         self.model, self.trial = model, trial
         lo, hi = model.strain_range

@@ -254,10 +254,11 @@ def _gauge_u(
 
 
 def _median_gauge_u(results: Sequence[SampleResult], view: str, fit: PoissonCurve) -> float | None:
-    """The median of :func:`_gauge_u` (Hencky) at 16 strains over the fit's strain range:
-    the gauge's share of the uncertainty of the design's mean ν (None: no gauge u)."""
+    """The median of :func:`_gauge_u` (Hencky) at
+    :data:`~stretchcap.paper.GAUGE_U_SUMMARY_POINTS` strains over the fit's strain range: the
+    gauge's share of the uncertainty of the design's mean ν (None: no gauge u)."""
     lo, hi = fit.strain_range or (np.nan, np.nan)
-    u = _gauge_u(results, view, "nu_hencky", np.linspace(lo, hi, 16))
+    u = _gauge_u(results, view, "nu_hencky", np.linspace(lo, hi, paper.GAUGE_U_SUMMARY_POINTS))
     return float(np.nanmedian(u)) if np.isfinite(u).any() else None
 
 
