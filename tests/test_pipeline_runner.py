@@ -45,6 +45,57 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
             pd.read_csv(tmp_path / "dask" / f"{name}.csv"),
             pd.read_csv(tmp_path / "local" / f"{name}.csv"),
         )
+    # the cache entries the cluster's workers wrote are the local run's, file for file
+    assert _cache_files(tmp_path / "dask") == _cache_files(tmp_path / "local")
+
+
+def _cache_files(out):
+    return {p.name: p.read_bytes() for p in sorted((out / "cache").iterdir())}
+
+
+@pytest.mark.slow
+def test_cache_entries_are_written_by_the_workers_that_ran_the_samples(tmp_path, monkeypatch):
+    """Issue 13 item 7: each sample's cache entry is written where it ran (the pool's
+    workers), into the run's staging folder; the client writes none. A rerun takes the
+    entries and writes the checked bytes into the new output folder."""
+    import os
+
+    from stretchcap.pipeline import analyze, runner
+    from stretchcap.pipeline.cache import write_entry
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.3)
+    writers = tmp_path / "writers"
+    writers.mkdir()
+    client = os.getpid()
+
+    def recording(folder, key, result):  # the pool's workers are forks: they run this too
+        assert folder.name == "cache" and folder.parent.name.startswith(".out.")
+        (writers / key).write_text(str(os.getpid()))
+        write_entry(folder, key, result)
+
+    monkeypatch.setattr(runner, "write_entry", recording)
+    first = analyze(lab, tmp_path / "out", workers=2)
+    keys = first.results["input_hashes"]
+    pids = {k: int((writers / k).read_text()) for k in keys.values()}
+    assert set(pids) == set(keys.values())
+    assert client not in pids.values()  # every entry written by a worker
+    before = _cache_files(tmp_path / "out")
+    assert {f"{k}.json" for k in keys.values()} <= set(before)
+    for f in writers.iterdir():
+        f.unlink()
+    second = analyze(lab, tmp_path / "out", workers=2, force=True)
+    assert not list(writers.iterdir())  # nothing recomputed, nothing written by a worker
+    assert second.results["input_hashes"] == keys
+    assert _cache_files(tmp_path / "out") == before  # the checked bytes, carried over
+
+
+def test_run_samples_needs_a_key_for_each_job_it_stores(tmp_path):
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import run_samples
+
+    with pytest.raises(StretchcapError, match="one key a job"):
+        run_samples([], AnalysisSettings(), keys=None, stage=tmp_path)
 
 
 def test_cache_key_follows_the_reading_format_and_interval(tmp_path):

@@ -64,8 +64,16 @@ def _wait_for(condition, timeout: float = 30.0) -> bool:
 MOMENTS = {
     "early": lambda proc, mark, out: _wait_for(lambda: time.sleep(0.3) is None, 1),
     "workers-running": lambda proc, mark, out: _wait_for(lambda: len(_marked(mark)) >= 3),
+    # the workers have written cache entries into the staging folder
+    "entries-written": lambda proc, mark, out: _wait_for(
+        lambda: (
+            any(out.parent.glob(f".{out.name}.{proc.pid}.*/cache/*.json"))
+            or proc.poll() is not None
+        )
+    ),
+    # the samples are done: the figures and tables are being written
     "writing": lambda proc, mark, out: _wait_for(
-        lambda: any(out.parent.glob(f".{out.name}.{proc.pid}.*")) or proc.poll() is not None
+        lambda: any(out.parent.glob(f".{out.name}.{proc.pid}.*/figures")) or proc.poll() is not None
     ),
 }
 
@@ -76,6 +84,7 @@ MOMENTS = {
         ("early", signal.SIGTERM),
         ("workers-running", signal.SIGINT),
         ("workers-running", signal.SIGTERM),
+        ("entries-written", signal.SIGTERM),
         ("writing", signal.SIGINT),
     ],  # fmt: skip
 )

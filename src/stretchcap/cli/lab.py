@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from concurrent.futures import Executor
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -138,6 +141,21 @@ def _measure_scale(
     return chosen.px_per_mm, frames or (str(chosen.frames),), campaign.analysis
 
 
+@contextmanager
+def gauging_workers(n: int) -> Iterator[Executor | None]:
+    """``n`` gauging processes started now (None for 0), ended when the block ends."""
+    if n < 1:
+        yield None
+        return
+    from stretchcap._processes import start_workers, terminate
+
+    pool = start_workers(n, "stretchcap.imaging.sequence:_worker_init")
+    try:
+        yield pool
+    finally:
+        terminate(pool)
+
+
 @cli.command("measure")
 @click.argument("kind", type=click.Choice(["width", "thickness"]))
 @click.argument("frames", nargs=-1)
@@ -197,27 +215,29 @@ def measure_cmd(
     A folder stands for all its PNG/TIFF files in natural order (frame_2 before frame_10).
     Writes CSV: frame,KIND_mm,KIND_std_mm,rows_used,flags.
     """
-
-    from stretchcap.imaging import measure_frames
-
-    px_per_mm, frames, analysis = _measure_scale(
-        kind, frames, px_per_mm, experiment, sample, allow_outside
-    )
-    if not (np.isfinite(px_per_mm) and px_per_mm > 0):
-        raise StretchcapError(f"--px-per-mm {px_per_mm}: must be a finite number > 0")
-    roi_mm, roi_centre_mm = gauge_window(kind, roi_mm, roi_centre_mm, analysis)
     check_workers(workers)
-    with progress_bar(f"measuring {kind}") as update:
-        table = measure_frames(
-            frames,
-            kind=kind,
-            px_per_mm=px_per_mm,
-            roi_mm=roi_mm,
-            axis=axis,
-            workers=workers,
-            roi_centre_mm=roi_centre_mm,
-            progress=lambda done, total: update(done, total),
+    # the other workers start first: they import OpenCV and SciPy while this process does
+    with gauging_workers(workers - 1 if kind == "width" else 0) as pool:
+        from stretchcap.imaging import measure_frames
+
+        px_per_mm, frames, analysis = _measure_scale(
+            kind, frames, px_per_mm, experiment, sample, allow_outside
         )
+        if not (np.isfinite(px_per_mm) and px_per_mm > 0):
+            raise StretchcapError(f"--px-per-mm {px_per_mm}: must be a finite number > 0")
+        roi_mm, roi_centre_mm = gauge_window(kind, roi_mm, roi_centre_mm, analysis)
+        with progress_bar(f"measuring {kind}") as update:
+            table = measure_frames(
+                frames,
+                kind=kind,
+                px_per_mm=px_per_mm,
+                roi_mm=roi_mm,
+                axis=axis,
+                workers=workers,
+                roi_centre_mm=roi_centre_mm,
+                progress=lambda done, total: update(done, total),
+                pool=pool,
+            )
     text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     if out is None:
         click.echo(text, nl=False)

@@ -34,20 +34,29 @@ uncertainty), :mod:`~stretchcap.imaging.tracker` (the same material over frames)
 :mod:`~stretchcap.imaging.sequence` (many frames, and the flags that need the sequence). ``read_gray``, ``read_array`` and ``frame_paths``
 are re-exported here (deprecated: moved to :mod:`stretchcap.io.frames`; kept for one
 release).
+
+The names are imported when first used (:func:`__getattr__`), so that a gauging worker
+imports the gauge alone (no pandas).
 """
 
-from stretchcap.imaging.gauge import (
-    FLAGS,
-    INFORMATIONAL_FLAGS,
-    GaugeResult,
-    edge_centroid,
-    edge_erf,
-    measure_thickness,
-    measure_width,
-)
-from stretchcap.imaging.sequence import ProgressCallback, measure_frames
-from stretchcap.imaging.tracker import ThicknessTracker
-from stretchcap.io.frames import frame_paths, read_array, read_gray
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from stretchcap.imaging.gauge import (
+        FLAGS,
+        INFORMATIONAL_FLAGS,
+        GaugeResult,
+        edge_centroid,
+        edge_erf,
+        measure_thickness,
+        measure_width,
+    )
+    from stretchcap.imaging.sequence import ProgressCallback, measure_frames
+    from stretchcap.imaging.tracker import ThicknessTracker
+    from stretchcap.io.frames import frame_paths, read_array, read_gray
 
 __all__ = [
     "FLAGS",
@@ -65,3 +74,28 @@ __all__ = [
     "read_array",
     "read_gray",
 ]
+
+_WHERE = {
+    **dict.fromkeys(
+        ["FLAGS", "INFORMATIONAL_FLAGS", "GaugeResult", "edge_centroid", "edge_erf",
+         "measure_thickness", "measure_width"],
+        "stretchcap.imaging.gauge",
+    ),
+    "ProgressCallback": "stretchcap.imaging.sequence",
+    "measure_frames": "stretchcap.imaging.sequence",
+    "ThicknessTracker": "stretchcap.imaging.tracker",
+    **dict.fromkeys(["frame_paths", "read_array", "read_gray"], "stretchcap.io.frames"),
+}  # fmt: skip
+_SUBMODULES = ("gauge", "sequence", "tracker")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    if name in _SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return [*__all__, *_SUBMODULES]

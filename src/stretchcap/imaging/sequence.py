@@ -5,12 +5,16 @@ from __future__ import annotations
 import os
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor, ThreadPoolExecutor
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
-import pandas as pd
 
+if TYPE_CHECKING:  # a gauging worker never imports pandas
+    import pandas as pd
+
+from stretchcap._processes import map_shared, start_workers, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.imaging.gauge import GaugeResult, _check_scale, _orient, measure_width
 from stretchcap.imaging.tracker import ThicknessTracker
@@ -48,29 +52,38 @@ def _width_task(args: tuple[str, float, float, str, float]) -> GaugeRow:
 
 
 def _worker_init() -> None:
+    """A gauging worker's set-up (:func:`stretchcap._processes.start_workers`): one OpenCV
+    thread, the worker being one of several processes."""
     cv2.setNumThreads(1)
 
 
+WORKER_INIT = f"{__name__}:_worker_init"
+"""The ``initializer`` of :func:`stretchcap._processes.start_workers` for gauging workers."""
+
+
 def _width_rows(
-    paths: list[str], px_per_mm: float, roi_mm: float, axis: str, workers: int, centre_mm: float
+    paths: list[str],
+    px_per_mm: float,
+    roi_mm: float,
+    axis: str,
+    workers: int,
+    centre_mm: float,
+    pool: Executor | None,
 ) -> Iterator[GaugeRow]:
-    tasks = ((p, px_per_mm, roi_mm, axis, centre_mm) for p in paths)
-    if workers == 1:
+    """Each frame's row in order: here, or here and in ``workers`` - 1 other processes (the
+    ``pool`` given, else started now and ended with the last frame)."""
+    tasks = [(p, px_per_mm, roi_mm, axis, centre_mm) for p in paths]
+    if workers == 1 or len(tasks) < 2:
         yield from map(_width_task, tasks)
         return
-    import multiprocessing as mp
-    from multiprocessing.context import BaseContext
-
-    # never fork a process whose OpenCV/BLAS threads may hold locks: a fresh forkserver
-    # (with this module preloaded, so workers start fast) or spawn
-    ctx: BaseContext
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["stretchcap.imaging.sequence"])
-    else:
-        ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, initializer=_worker_init) as pool:
-        yield from pool.imap(_width_task, tasks, chunksize=1)
+    own = pool is None
+    if pool is None:  # fresh interpreters: never a fork of this process's OpenCV/BLAS threads
+        pool = start_workers(workers - 1, WORKER_INIT)
+    try:
+        yield from map_shared(_width_task, tasks, pool, workers - 1)
+    finally:
+        if own:
+            terminate(pool)  # idle by now, or still starting on a short series
 
 
 def _thickness_rows(
@@ -104,6 +117,7 @@ def measure_frames(
     progress: ProgressCallback | bool | None = None,
     stretches: Sequence[float] | None = None,
     roi_centre_mm: float = 0.0,
+    pool: Executor | None = None,
 ) -> pd.DataFrame:
     """Gauge a series of frames, streaming them (memory does not grow with their number).
 
@@ -112,7 +126,8 @@ def measure_frames(
     paths : iterable of path-like
         Frame files (PNG, TIFF); folders are expanded by :func:`frame_paths`.
     kind : {"width", "thickness"}
-        :func:`measure_width` per frame (in a pool of ``workers`` processes), or
+        :func:`measure_width` per frame (in ``workers`` processes: this one and
+        ``workers`` - 1 others, sharing the frames), or
         :class:`ThicknessTracker` over the frames in order (decoding in ``workers`` threads).
     px_per_mm : float
         Scale [px/mm].
@@ -134,6 +149,11 @@ def measure_frames(
         thickness tracker follows the material and takes none (0 only); checked by
         :func:`stretchcap.io.analysis_table.roi_centre`, as the manifest's
         ``width_roi_centre_mm``.
+    pool : Executor, optional
+        Width with ``workers`` > 1: the ``workers`` - 1 processes that gauge beside this one,
+        started earlier by the caller (``stretchcap measure`` starts them before its own
+        imports, :func:`stretchcap._processes.start_workers` with :data:`WORKER_INIT`) and
+        left running; without it they are started here and ended at the last frame.
 
     Returns
     -------
@@ -160,7 +180,7 @@ def measure_frames(
     if stretches is not None and len(stretches) != len(files):
         raise StretchcapError(f"stretches: {len(stretches)} values for {len(files)} frames")
     if kind == "width":
-        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers, roi_centre_mm)
+        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers, roi_centre_mm, pool)
     else:
         rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
     return gauge_table(kind, flag_smeared(list(_reporting(rows, len(files), _callback(progress)))))

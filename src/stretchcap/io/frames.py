@@ -31,11 +31,13 @@ import os
 import re
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple, Protocol, overload
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, overload
 
 import cv2
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # pandas is imported where it is used: a gauging worker never needs it
+    import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
@@ -271,6 +273,8 @@ def gauge_row(path: str | os.PathLike, result: _Gauged) -> GaugeRow:
 def gauge_table(kind: str, rows: Iterable[GaugeRow]) -> pd.DataFrame:
     """Rows of :func:`gauge_row` as the table
     ``frame, KIND_mm, KIND_std_mm, rows_used, flags, KIND_u_mm``."""
+    import pandas as pd
+
     columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags", f"{kind}_u_mm"]
     return pd.DataFrame(list(rows), columns=columns)
 
@@ -294,6 +298,8 @@ class FrameSequence(Sequence[Frame]):
         times_s: np.ndarray,
         unmatched_times: pd.DataFrame | None = None,
     ) -> None:
+        import pandas as pd
+
         self.paths = list(paths)
         self.times_s = np.asarray(times_s, dtype=float)
         self.unmatched_times = unmatched_times if unmatched_times is not None else pd.DataFrame()
@@ -322,6 +328,8 @@ class FrameSequence(Sequence[Frame]):
 
     def table(self) -> pd.DataFrame:
         """``frame`` (file name) and ``time_s`` of every frame, without decoding any."""
+        import pandas as pd
+
         return pd.DataFrame({"frame": self.names, "time_s": self.times_s})
 
 
@@ -353,6 +361,8 @@ def read_frames(
         No images in the folder, a frame with no time in the table, a time count that
         differs from the frame count.
     """
+    import pandas as pd
+
     if isinstance(folder_or_paths, str | os.PathLike):
         paths = scan_folder(folder_or_paths)
     else:
@@ -377,6 +387,8 @@ def read_frames(
 
 
 def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
+    import pandas as pd
+
     if not {"frame", "time_s"} <= set(times.columns):
         raise StretchcapError(f"times: need columns frame and time_s, got {list(times.columns)}")
     by_number = pd.api.types.is_integer_dtype(times["frame"])
@@ -487,6 +499,8 @@ def parse_frame_times(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
 
 
 def _labview(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
+    import pandas as pd
+
     frames, stamps, times = [], [], []
     for lineno, line in numbered:
         m = _LABVIEW.match(line)
@@ -506,6 +520,8 @@ def _labview(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
 
 
 def _csv_times(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
+    import pandas as pd
+
     header = [c.strip().lower() for c in numbered[0][1].split(",")]
     if header[:2] != ["frame", "time_s"]:
         raise InputFileError(

@@ -14,6 +14,11 @@ inputs (:func:`stretchcap.pipeline.runner.hash_inputs`):
   following a symbolic link and must start with the PNG signature
   (:func:`~stretchcap.pipeline.figure_cache.read_figure_file`).
 
+An entry is written where its sample ran (:func:`write_entry`: a pool's or a Dask cluster's
+worker, into the run's staging folder, which becomes ``OUT/`` with the rest of the output);
+an entry reused from the earlier run is written there by the client from the bytes it
+checked (:func:`load_entry`, :func:`write_files`).
+
 Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
 names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
 matches; otherwise the sample is recomputed with a note saying so
@@ -37,7 +42,15 @@ from stretchcap import __version__
 from stretchcap.pipeline.figure_cache import UntrustedFile, read_figure_file
 from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
 
-__all__ = ["read_entry", "write_cache", "CACHE_FORMAT"]
+__all__ = [
+    "CACHE_FORMAT",
+    "entry_files",
+    "load_entry",
+    "read_entry",
+    "write_cache",
+    "write_entry",
+    "write_files",
+]
 
 CACHE_FORMAT = "stretchcap-cache-2"
 """The ``format`` field of every entry's JSON; an entry with another one is foreign (2: the
@@ -95,19 +108,39 @@ def _finite_or_none(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
 
+def entry_files(result: SampleResult, key: str) -> dict[str, bytes]:
+    """The files of ``result``'s entry under ``key``: file name → bytes, the JSON last.
+    Notes the cache itself added (a bad entry recomputed) are not stored."""
+    npz, columns = _npz_bytes(result)
+    record = _entry_record(result, key, npz, columns)
+    record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
+    files = {f"{key}.npz": npz}
+    files.update({f"{key}.{name}.png": png for name, png in result.figures.items()})
+    files[f"{key}.json"] = json.dumps(record, indent=1).encode("utf-8")
+    return files
+
+
+def write_files(folder: Path, files: Mapping[str, bytes]) -> None:
+    """Write an entry's files into ``folder``, which must exist (a worker whose run has
+    ended finds its folder gone and writes nothing), the JSON last: an entry whose JSON is
+    there is whole."""
+    for name, data in files.items():
+        with open(folder / name, "xb") as f:  # never over another entry's file
+            f.write(data)
+
+
+def write_entry(folder: Path, key: str, result: SampleResult) -> None:
+    """Write ``result`` as the entry ``key`` in the existing ``folder`` (where the sample
+    ran: a pool's or a Dask cluster's worker writes into the run's staging folder)."""
+    write_files(folder, entry_files(result, key))
+
+
 def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, SampleResult]) -> None:
     """Write each sample's result as ``folder/<key>.json`` and ``.npz`` (``folder`` is
-    created). Notes the cache itself added (a bad entry recomputed) are not stored."""
+    created)."""
     folder.mkdir()
     for sid, key in hashes.items():
-        result = by_id[sid]
-        npz, columns = _npz_bytes(result)
-        record = _entry_record(result, key, npz, columns)
-        record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
-        (folder / f"{key}.npz").write_bytes(npz)
-        for name, png in result.figures.items():
-            (folder / f"{key}.{name}.png").write_bytes(png)
-        (folder / f"{key}.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+        write_entry(folder, key, by_id[sid])
 
 
 def _check_record(record: Any, key: str) -> None:
@@ -133,9 +166,10 @@ def _tables(npz: bytes, columns: Mapping[str, Any]) -> dict[str, pd.DataFrame | 
     return out
 
 
-def _load(folder: Path, key: str) -> SampleResult:
-    text = (folder / f"{key}.json").read_text(encoding="utf-8")
-    record = json.loads(text)
+def _load(folder: Path, key: str) -> tuple[SampleResult, dict[str, bytes]]:
+    """The entry's result and the bytes of its files, as read and checked."""
+    raw = (folder / f"{key}.json").read_bytes()
+    record = json.loads(raw.decode("utf-8"))
     _check_record(record, key)
     npz = (folder / f"{key}.npz").read_bytes()
     if hashlib.sha256(npz).hexdigest() != record.get("npz_sha256"):
@@ -168,12 +202,18 @@ def _load(folder: Path, key: str) -> SampleResult:
     for k in _SCALARS:
         v = scalars.get(k)
         setattr(result, k, float("nan") if v is None else float(v))
-    return result
+    files = {f"{key}.npz": npz}
+    files.update({f"{key}.{name}.png": png for name, png in figures.items()})
+    files[f"{key}.json"] = raw
+    return result, files
 
 
-def read_entry(folder: Path, key: str) -> tuple[SampleResult | None, str | None]:
-    """The cached result of ``key`` in ``folder``, or None and, where an entry exists but
-    cannot be used, the note to add to the recomputed sample."""
+def load_entry(
+    folder: Path, key: str
+) -> tuple[tuple[SampleResult, dict[str, bytes]] | None, str | None]:
+    """The cached result of ``key`` in ``folder`` with the bytes of its files (as checked:
+    :func:`write_files` puts them in the next run's cache unread again), or None and, where
+    an entry exists but cannot be used, the note to add to the recomputed sample."""
     present = [p for p in (folder / f"{key}.json", folder / f"{key}.npz") if p.exists()]
     if (folder / f"{key}.pkl").exists():
         return None, f"cache entry {key[:12]}… unreadable: recomputed (a pickle, never read)"
@@ -184,3 +224,10 @@ def read_entry(folder: Path, key: str) -> tuple[SampleResult | None, str | None]
     except Exception as exc:  # any fault of a cache entry means: recompute
         why = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
         return None, f"cache entry {key[:12]}… unreadable: recomputed ({why})"
+
+
+def read_entry(folder: Path, key: str) -> tuple[SampleResult | None, str | None]:
+    """The cached result of ``key`` in ``folder``, or None and, where an entry exists but
+    cannot be used, the note to add to the recomputed sample (:func:`load_entry`)."""
+    entry, note = load_entry(folder, key)
+    return (None if entry is None else entry[0]), note

@@ -14,8 +14,9 @@ design where its ratios were measured, else the first measured one), and writes 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -28,7 +29,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
-from stretchcap.pipeline.outputs import recover_leftovers, write_campaign
+from stretchcap.pipeline.outputs import atomic_folder, recover_leftovers, write_outputs
 from stretchcap.pipeline.prediction import prediction_check
 from stretchcap.pipeline.results import (
     EMPIRICAL,
@@ -403,17 +404,35 @@ def analyze(
     settings = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
     cache_dir = None if out_path is None else out_path / "cache"
-    with worker_pool(workers if scheduler is None else 1) as pool:  # samples, then figures
+    # the staging folder first: the workers write each sample's cache entry there; it
+    # becomes out only once everything is written (and is removed if the run fails)
+    with (
+        _staging(out_path, force) as tmp,
+        worker_pool(workers if scheduler is None else 1) as pool,  # samples, then figures
+    ):
+        stage = None if tmp is None else tmp / "cache"
+        if stage is not None:
+            stage.mkdir()
         computed, hashes = process_campaign(
-            campaign, settings, cache_dir, workers, scheduler, report, pool
+            campaign, settings, cache_dir, workers, scheduler, report, pool, stage
         )
         result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
         result.results["run_notes"] = run_notes
-        if out_path is not None:
-            write_campaign(
-                result, out_path, campaign, hashes, force, cache_records=computed, pool=pool
-            )
+        if out_path is not None and tmp is not None:
+            write_outputs(result, tmp, out_path.resolve(), campaign, force, pool)
+    if out_path is not None:
+        result.out = out_path.resolve()
     return result
+
+
+@contextmanager
+def _staging(out: Path | None, force: bool) -> Iterator[Path | None]:
+    """:func:`~stretchcap.pipeline.outputs.atomic_folder` of ``out`` (None without one)."""
+    if out is None:
+        yield None
+        return
+    with atomic_folder(out, replace=force) as tmp:
+        yield tmp
 
 
 # ---------------------------------------------------------------------------------------------

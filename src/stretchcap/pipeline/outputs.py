@@ -5,9 +5,11 @@ build their output in a temporary sibling folder and move it into place only whe
 everything is written; an existing folder is replaced only when asked, and stays in place
 until its replacement is complete.
 
-:func:`write_campaign` writes an analysis: ``results.json``, the tidy CSVs, one calibrated
-model per design, the figures (the per-sample ones in ``figures/samples/``) and
-``report.html`` (:mod:`stretchcap.report`), and the per-sample cache. The pipeline's
+:func:`write_outputs` writes an analysis into the staging folder of its output folder:
+``results.json``, the tidy CSVs, one calibrated model per design, the figures (the
+per-sample ones in ``figures/samples/``) and ``report.html`` (:mod:`stretchcap.report`);
+the per-sample cache is already there, written by the workers
+(:func:`stretchcap.pipeline.runner.process_and_store`). The pipeline's
 records are SI; the files keep the field's units (pF, mm)
 in their column names, converted here (:func:`file_tables`).
 """
@@ -18,7 +20,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from pathlib import Path
@@ -28,15 +30,19 @@ import pandas as pd
 
 from stretchcap._output import jsonable, safe_file_name
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.cache import write_cache
-from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, SampleResult
+from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
 from stretchcap.pipeline.runner import signals_deferred
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign
 
-__all__ = ["atomic_folder", "recover_leftovers", "file_tables", "write_campaign"]
+__all__ = [
+    "atomic_folder",
+    "recover_leftovers",
+    "file_tables",
+    "write_outputs",
+]
 
 
 @contextmanager
@@ -158,62 +164,40 @@ def file_tables(result: CampaignResult) -> dict[str, pd.DataFrame]:
     }
 
 
-def write_campaign(
+def write_outputs(
     result: CampaignResult,
+    tmp: Path,
     out: Path,
     campaign: Campaign,
-    hashes: dict[str, str],
     force: bool,
-    cache_records: Sequence[SampleResult] | None = None,
     pool: Executor | None = None,
 ) -> None:
-    """Write the analysis into ``out`` atomically and set ``result.out``.
-
-    Parameters
-    ----------
-    result : CampaignResult
-    out : path
-        The output folder.
-    campaign : stretchcap.io.manifest.Campaign
-        The manifest (designs' geometry, the samples' input files for the models).
-    hashes : dict
-        Sample id → cache key (:func:`stretchcap.pipeline.runner.hash_inputs`).
-    force : bool
-        Replace an existing ``out``.
-    cache_records : sequence of SampleResult, optional
-        The per-sample results to cache (as the runner made them, before the campaign's
-        own checks); ``result.samples`` when omitted.
-    pool : Executor, optional
-        The run's worker pool: the figures are drawn there, in parallel.
-    """
+    """Write everything of the analysis but its cache into ``tmp``, the staging folder of
+    ``out`` (:func:`atomic_folder`): figures of ``out``'s earlier run (``force``) are
+    reused where what they show is unchanged."""
     from stretchcap import report  # matplotlib only for figures drawn (not cached)
 
-    out = out.resolve()
     tables = file_tables(result)
-    with atomic_folder(out, replace=force) as tmp:
-        records = result.samples if cache_records is None else cache_records
-        write_cache(tmp / "cache", hashes, {r.id: r for r in records})
-        for name, table in tables.items():
-            table.to_csv(tmp / f"{name}.csv", index=False)
-        _write_models(result, campaign, tmp)
-        t = tables
-        four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
-        old = out / "figures"  # a link there is not followed: no cached figures then
-        previous = old if force and old.is_dir() and not old.is_symlink() else None
-        notes: list[str] = []  # earlier figure files refused (drawn again)
-        figures = report.write_figures(
-            tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
-        )
-        samples = report.write_sample_figures(
-            tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
-            t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
-            notes=notes,
-        )  # fmt: skip
-        if notes:  # after the figures' keys, which hash the results
-            result.results.setdefault("run_notes", []).extend(notes)
-        (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
-        report.write_report(tmp / "report.html", result.results, *four, figures, samples)
-    result.out = out
+    for name, table in tables.items():
+        table.to_csv(tmp / f"{name}.csv", index=False)
+    _write_models(result, campaign, tmp)
+    t = tables
+    four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
+    old = out / "figures"  # a link there is not followed: no cached figures then
+    previous = old if force and old.is_dir() and not old.is_symlink() else None
+    notes: list[str] = []  # earlier figure files refused (drawn again)
+    figures = report.write_figures(
+        tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
+    )
+    samples = report.write_sample_figures(
+        tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
+        t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
+        notes=notes,
+    )  # fmt: skip
+    if notes:  # after the figures' keys, which hash the results
+        result.results.setdefault("run_notes", []).extend(notes)
+    (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
+    report.write_report(tmp / "report.html", result.results, *four, figures, samples)
 
 
 def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> None:

@@ -4,7 +4,8 @@ Each sample's result depends on the stretchcap version, the settings, its manife
 its design and the bytes of its input files; :func:`hash_inputs` hashes all of them
 (:func:`stretchcap._hashing.file_sha256` for the files) into the key of the sample's entry
 ``cache/<key>.json`` + ``.npz`` in the output folder (:mod:`.cache`: plain data, checked
-before use), so a re-run recomputes only what changed.
+before use), so a re-run recomputes only what changed. A sample's entry is written by the
+process that computed it (:func:`process_and_store`), into the run's staging folder.
 Progress reaches the caller through a callback (:class:`SampleProgress`); the runner draws
 nothing itself.
 """
@@ -24,8 +25,9 @@ from typing import TYPE_CHECKING, Any
 from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import progress_adapter
+from stretchcap._processes import STOP_SIGNALS, terminate, worker_signals
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.cache import read_entry, write_cache
+from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
@@ -39,6 +41,7 @@ __all__ = [
     "sample_files",
     "progress_callback",
     "run_samples",
+    "process_and_store",
     "process_campaign",
     "signals_deferred",
     "worker_pool",
@@ -46,7 +49,6 @@ __all__ = [
 ]
 
 _CONNECT_TIMEOUT = "10s"  # how long to wait for a Dask scheduler
-_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 @dataclass(frozen=True)
@@ -145,8 +147,23 @@ def _dask_client(scheduler: str) -> Iterator[Any]:
         yield client
 
 
+def process_and_store(
+    sample: Sample, design: Design, settings: AnalysisSettings, key: str, stage: Path | None
+) -> SampleResult:
+    """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
+    (the run's staging cache folder) here, where the sample ran; None: not written."""
+    result = process_sample(sample, design, settings)
+    if stage is not None:
+        write_entry(stage, key, result)
+    return result
+
+
+_Task = tuple["Sample", "Design", AnalysisSettings, str, "Path | None"]
+"""The arguments of :func:`process_and_store`."""
+
+
 def _on_dask(
-    args: list[tuple[Sample, Design, AnalysisSettings]],
+    args: list[_Task],
     scheduler: str | Any,
     done: Callable[[int, SampleResult], None],
 ) -> None:
@@ -158,7 +175,7 @@ def _on_dask(
         return
     from distributed import as_completed
 
-    futures = [scheduler.submit(process_sample, *a, pure=False) for a in args]
+    futures = [scheduler.submit(process_and_store, *a, pure=False) for a in args]
     index = {f.key: i for i, f in enumerate(futures)}
     for fut in as_completed(futures):
         done(index[fut.key], fut.result())
@@ -184,14 +201,14 @@ def _hash_all(
 
 
 def _in_pool(
-    args: list[tuple[Sample, Design, AnalysisSettings]],
+    args: list[_Task],
     pool: Executor,
     done: Callable[[int, SampleResult], None],
 ) -> None:
     from concurrent.futures import as_completed
 
     with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
-        futs = {pool.submit(process_sample, *a): i for i, a in enumerate(args)}
+        futs = {pool.submit(process_and_store, *a): i for i, a in enumerate(args)}
     for fut in as_completed(futs):
         done(futs[fut], fut.result())
 
@@ -206,11 +223,11 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
         return
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_signals)
     try:
         yield pool
     except BaseException:
-        _terminate(pool)
+        terminate(pool)
         raise
     pool.shutdown()
 
@@ -222,35 +239,11 @@ def signals_deferred() -> Iterator[None]:
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
     try:
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
-def _worker_signals() -> None:
-    """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
-    decides and terminates the workers), let SIGTERM end the process, then take the
-    signals the spawn held back."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
-
-
-def _terminate(pool: Any) -> None:
-    """Terminate a process pool's workers now and wait for them to end."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in processes:
-        if p.is_alive():
-            p.terminate()
-    for p in processes:
-        p.join(timeout=5)
-        if p.is_alive():
-            p.kill()
-            p.join(timeout=5)
 
 
 def run_samples(
@@ -260,6 +253,8 @@ def run_samples(
     scheduler: str | Any = None,
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
+    keys: list[str] | None = None,
+    stage: Path | None = None,
 ) -> list[SampleResult]:
     """Process ``jobs`` (sample, design) and return their results in the order given.
 
@@ -276,8 +271,16 @@ def run_samples(
         Called with a :class:`SampleProgress` as each sample is done (in completion order).
     pool : Executor, optional
         The run's :func:`worker_pool`; without one, ``workers`` > 1 makes a pool for the call.
+    keys : list of str, optional
+        Each job's :func:`hash_inputs` key, with ``stage``.
+    stage : path, optional
+        An existing folder (the run's staging cache folder) into which each sample's cache
+        entry is written where it ran (:func:`process_and_store`).
     """
-    args = [(s, d, settings) for s, d in jobs]
+    if stage is not None and (keys is None or len(keys) != len(jobs)):
+        raise StretchcapError("run_samples: stage needs one key a job")
+    names = keys if keys is not None else [""] * len(jobs)
+    args: list[_Task] = [(s, d, settings, k, stage) for (s, d), k in zip(jobs, names, strict=True)]
     results: list[SampleResult | None] = [None] * len(args)
     count = 0
 
@@ -298,7 +301,7 @@ def run_samples(
             _in_pool(args, own, done)
     else:
         for i, a in enumerate(args):
-            done(i, process_sample(*a))
+            done(i, process_and_store(*a))
     return [r for r in results if r is not None]
 
 
@@ -310,12 +313,15 @@ def process_campaign(
     scheduler: str | None = None,
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
+    stage: Path | None = None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
 
     The inputs are hashed where the samples run (the pool's or the cluster's workers, each
     reading the files its sample names); the cache is looked up here, and only the samples
-    not found in it are processed.
+    not found in it are processed. With ``stage`` (an existing folder: the run's staging
+    cache, which becomes ``OUT/cache``), every sample's entry is written there: by the worker
+    that processed it, or here from the checked bytes of the entry it was taken from.
 
     Returns
     -------
@@ -326,8 +332,10 @@ def process_campaign(
     """
     if scheduler is not None:
         with _dask_client(scheduler) as client:
-            return _process_campaign(campaign, settings, cache_dir, workers, client, progress, None)
-    return _process_campaign(campaign, settings, cache_dir, workers, None, progress, pool)
+            return _process_campaign(
+                campaign, settings, cache_dir, workers, client, progress, None, stage
+            )
+    return _process_campaign(campaign, settings, cache_dir, workers, None, progress, pool, stage)
 
 
 def _process_campaign(
@@ -338,21 +346,25 @@ def _process_campaign(
     client: Any,
     progress: ProgressCallback | None,
     pool: Executor | None,
+    stage: Path | None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """:func:`process_campaign` on a connected Dask ``client``, a ``pool`` or here."""
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
     keys = _hash_all(pairs, settings, client, pool if workers > 1 else None)
-    jobs, hashes, cached, cache_notes = [], {}, {}, {}
+    jobs, job_keys, hashes, cached, cache_notes = [], [], {}, {}, {}
     for (s, design), key in zip(pairs, keys, strict=True):
         hashes[s.id] = key
-        hit, note = (None, None) if cache_dir is None else read_entry(cache_dir, key)
+        hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
         if hit is not None:
-            cached[s.id] = hit
+            cached[s.id] = hit[0]
+            if stage is not None:
+                write_files(stage, hit[1])
         else:
             jobs.append((s, design))
+            job_keys.append(key)
             if note is not None:
                 cache_notes[s.id] = note
-    fresh = run_samples(jobs, settings, workers, client, progress, pool)
+    fresh = run_samples(jobs, settings, workers, client, progress, pool, job_keys, stage)
     for r in fresh:
         if r.id in cache_notes:
             r.notes.append(cache_notes[r.id])

@@ -1,0 +1,139 @@
+"""Worker processes: started early, shared with the caller, ended at once.
+
+- :func:`start_workers` starts fresh interpreters (the ``spawn`` method: safe whatever
+  threads this process already runs, and the same on every platform) that import what
+  their work needs while the caller goes on with its own imports; nothing waits for them.
+- :func:`map_shared` runs a function over items in order, in the pool's processes *and* in
+  this one: this process takes the next item whenever the pool holds enough, so ``n``
+  workers are this process and ``n - 1`` others, and the others' start-up costs no wall
+  time.
+- :func:`terminate` ends a pool's processes now (the work is done, an interrupt, a worker
+  that died), leaving no orphan; :func:`worker_signals` is the workers' signal set-up.
+
+Light on purpose: the standard library only, so that a command can start its workers before
+it imports NumPy, OpenCV or SciPy itself.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from typing import Any, TypeVar
+
+from stretchcap.errors import StretchcapError
+
+__all__ = ["map_shared", "start_workers", "terminate", "worker_signals"]
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+"""The signals that stop a run: a worker leaves them to its parent."""
+
+
+def worker_signals() -> None:
+    """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
+    decides and terminates the workers), let SIGTERM end the process, then take the signals
+    a parent held back while it started the worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+def _prepare(initializer: str) -> None:
+    """A started worker's set-up: :func:`worker_signals`, then ``module:function`` (imported
+    here, in the worker, never in the parent) called, or a module only imported."""
+    worker_signals()
+    module, _, function = initializer.partition(":")
+    if module:
+        loaded = importlib.import_module(module)
+        if function:
+            getattr(loaded, function)()
+
+
+def _ready() -> None:
+    """A task that does nothing: submitting it makes the pool start a process."""
+
+
+def start_workers(n: int, initializer: str = "") -> Executor:
+    """A pool of ``n`` fresh worker processes, started now, which run ``initializer``
+    (``"package.module:function"``, or a module to import) as they start.
+
+    Returns at once: the processes import while the caller works (a task submitted before
+    they are ready waits for them). End the pool with :func:`terminate` (or ``shutdown``).
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if n < 1:
+        raise StretchcapError(f"start_workers: n = {n}: must be at least 1")
+    pool = ProcessPoolExecutor(
+        max_workers=n,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_prepare,
+        initargs=(initializer,),
+    )
+    for _ in range(n):  # a spawning pool starts one process per task it cannot place
+        pool.submit(_ready)
+    return pool
+
+
+def terminate(pool: Any) -> None:
+    """End a process pool now: its queued tasks cancelled, its processes terminated (killed
+    after 5 s) and waited for."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+        if p.is_alive():
+            p.kill()
+            p.join(timeout=5)
+
+
+def map_shared(
+    func: Callable[[T], R], items: Iterable[T], pool: Executor, workers: int, ahead: int = 4
+) -> Iterator[R]:
+    """``func`` over ``items``, in their order, run by the ``workers`` processes of ``pool``
+    and by this process.
+
+    The pool holds at most ``ahead`` items a worker (running or queued, so that none waits
+    for this process to hand it the next) and, near the end, no more than its share of what
+    is left, so that its workers and this process finish together; this process runs the
+    next item itself whenever the pool holds enough. Results wait here until all before
+    them are done (they are kept, so keep them small). An exception of ``func``, in either
+    place, is raised here; a pool whose process died raises StretchcapError.
+    """
+    from concurrent.futures.process import BrokenProcessPool
+
+    todo = list(items)
+    done: dict[int, R] = {}
+    pending: dict[Future[R], int] = {}
+    taken = given = 0  # items started (here or in the pool); results yielded
+    try:
+        while given < len(todo):
+            left = len(todo) - taken + len(pending)
+            share = min(ahead * workers, -(-left * workers // (workers + 1)))
+            while taken < len(todo) and len(pending) < share:
+                pending[pool.submit(func, todo[taken])] = taken
+                taken += 1
+            for future in [f for f in pending if f.done()]:
+                done[pending.pop(future)] = future.result()
+            while given in done:
+                yield done.pop(given)
+                given += 1
+            if taken < len(todo):
+                done[taken] = func(todo[taken])
+                taken += 1
+            elif pending and given not in done:
+                wait(pending, return_when=FIRST_COMPLETED)
+    except BrokenProcessPool as exc:
+        raise StretchcapError(f"a worker process ended unexpectedly ({exc})") from None
+    finally:
+        for future in pending:
+            future.cancel()

@@ -1,0 +1,138 @@
+"""Worker processes shared with the caller (stretchcap._processes)."""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from stretchcap._processes import map_shared, start_workers, terminate
+from stretchcap.errors import StretchcapError
+
+
+def _where(x: int) -> tuple[int, int]:
+    time.sleep(0.002)
+    return x, threading.get_ident()
+
+
+def test_map_shared_keeps_the_order_and_shares_the_work():
+    with ThreadPoolExecutor(2) as pool:
+        out = list(map_shared(_where, range(200), pool, workers=2))
+    assert [x for x, _ in out] == list(range(200))
+    here = threading.get_ident()
+    mine = sum(1 for _, t in out if t == here)
+    assert 0 < mine < 200  # this thread took some, the pool the others
+    assert len({t for _, t in out}) == 3
+
+
+def test_map_shared_holds_no_more_than_its_share():
+    held = []
+
+    class Counting(ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+            future = super().submit(fn, *args, **kwargs)
+            held.append(future)
+            live = sum(1 for f in held if not f.done())
+            assert live <= 3 * 1, live
+            return future
+
+    with Counting(1) as pool:
+        out = list(map_shared(_where, range(50), pool, workers=1, ahead=3))
+    assert [x for x, _ in out] == list(range(50))
+    assert held  # the pool took part
+
+
+def test_map_shared_of_nothing_and_of_one():
+    with ThreadPoolExecutor(1) as pool:
+        assert list(map_shared(_where, [], pool, workers=1)) == []
+        assert [x for x, _ in map_shared(_where, [7], pool, workers=1)] == [7]
+
+
+def _fails_at_3(x: int) -> int:
+    if x == 3:
+        raise ValueError("three")
+    return x
+
+
+def test_map_shared_raises_what_the_function_raised():
+    with ThreadPoolExecutor(1) as pool, pytest.raises(ValueError, match="three"):
+        list(map_shared(_fails_at_3, range(10), pool, workers=1))
+
+
+def _in_worker() -> tuple[int, bool, bool, int]:
+    import signal
+
+    return (
+        os.getpid(),
+        "stretchcap.imaging.gauge" in sys.modules,
+        "pandas" in sys.modules,
+        int(signal.getsignal(signal.SIGINT) == signal.SIG_IGN),
+    )
+
+
+@pytest.mark.slow
+def test_start_workers_runs_its_initializer_in_a_fresh_process():
+    pool = start_workers(1, "stretchcap.imaging.sequence:_worker_init")
+    try:
+        pid, gauge, pandas, ignores_sigint = pool.submit(_in_worker).result(timeout=60)
+    finally:
+        terminate(pool)
+    assert pid != os.getpid()
+    assert gauge  # imported there, by the initializer
+    assert not pandas  # a gauging worker never needs pandas (memory, start-up)
+    assert ignores_sigint  # the parent decides on a Ctrl-C
+    processes = list(getattr(pool, "_processes", {}) or {})
+    assert not processes or all(not p.is_alive() for p in pool._processes.values())  # type: ignore[attr-defined]
+
+
+def _die_unless_in(item: tuple[int, int]) -> int:
+    parent, x = item
+    if os.getpid() != parent:
+        os._exit(3)
+    return x
+
+
+@pytest.mark.slow
+def test_a_worker_that_dies_is_an_error_not_a_hang():
+    pool = start_workers(1)
+    try:
+        with pytest.raises(StretchcapError, match="worker process ended unexpectedly"):
+            list(map_shared(_die_unless_in, [(os.getpid(), i) for i in range(20)], pool, 1))
+    finally:
+        terminate(pool)
+
+
+def test_start_workers_refuses_none():
+    with pytest.raises(StretchcapError, match="at least 1"):
+        start_workers(0)
+
+
+def test_the_measure_command_starts_gauging_workers_as_measure_frames_does(tmp_path, monkeypatch):
+    import cv2
+    import numpy as np
+
+    import stretchcap._processes as processes
+    from stretchcap.cli import main
+    from stretchcap.imaging import sequence
+
+    started = []
+
+    def start(n, initializer=""):
+        started.append((n, initializer))
+        return ThreadPoolExecutor(n)
+
+    monkeypatch.setattr(processes, "start_workers", start)
+    image = np.full((80, 120), 200, np.uint8)
+    image[:, 40:80] = 40
+    for i in range(4):
+        cv2.imwrite(str(tmp_path / f"f_{i}.png"), image)
+    out = tmp_path / "w.csv"
+    args = ["measure", "width", str(tmp_path), "--px-per-mm", "10", "--roi-mm", "4"]
+    assert main([*args, "--workers", "3", "--out", str(out)]) == 0
+    assert started == [(2, sequence.WORKER_INIT)]  # the workers measure_frames would start
+    assert main([*args, "--workers", "1", "--out", str(tmp_path / "one.csv")]) == 0
+    assert out.read_text() == (tmp_path / "one.csv").read_text()
