@@ -126,16 +126,24 @@ class TreeMemory:
             self._thread.join()
 
 
-def run_process(args: Sequence[str], env: dict[str, str] | None = None) -> tuple[float, float]:
-    """Wall time [s] of a command and the peak memory [MB] of its process tree (psutil)."""
+def run_process(
+    args: Sequence[str], env: dict[str, str] | None = None, memory: bool = True
+) -> tuple[float, float]:
+    """Wall time [s] of a command and the peak memory [MB] of its process tree (psutil;
+    NaN with ``memory=False``: a speed figure, which the sampling thread's own CPU time,
+    taken from a 2-core machine's second core, would distort)."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(list(args), env=env, stdout=subprocess.DEVNULL)
-    with TreeMemory(proc.pid) as mem:
-        code = proc.wait()
+    if memory:
+        with TreeMemory(proc.pid) as mem:
+            code = proc.wait()
+        peak = mem.peak_mb
+    else:
+        code, peak = proc.wait(), float("nan")
     wall = time.perf_counter() - t0
     if code != 0:
         raise RuntimeError(f"{' '.join(args[:3])} … failed with exit code {code}")
-    return wall, mem.peak_mb
+    return wall, peak
 
 
 def python(*args: str) -> list[str]:

@@ -7,8 +7,9 @@ linked under many names); then, in the same run and each in a fresh subprocess:
 - ``stretchcap.cli.main(["measure", "width", FOLDER, ...])`` with 1 and 2 workers,
 
 for 100 8-bit PNG and 100 16-bit TIFF frames; then the command with 1 and 2 workers over
-1000 PNG frames, with the peak resident memory (psutil samples of the sum over the
-command's process and all its workers).
+1000 PNG frames, and once more with 2 workers for the peak resident memory (psutil samples
+of the sum over the command's process and all its workers: a run of its own, as the
+sampling takes CPU time from the timed command).
 Goals (issue 4): command ≤ 1.5 × the decode time, peak memory ≤ 300 MB. Issue 13 item 5:
 the command with 2 workers ≥ 1.8 × as fast as with 1 over the 1000 frames, and gauging one
 frame (:func:`stretchcap.imaging.measure_width`, uncertainty included, in this process)
@@ -102,10 +103,11 @@ def gauge_vs_decode(path: str) -> float:
     return best["gauge"] / best["decode"]
 
 
-def run(code: str, *args: str) -> tuple[float, float]:
-    """Wall time [s] of a fresh interpreter running ``code``, and the peak resident memory
-    [MB] of its whole process tree (the command and its worker processes, summed)."""
-    return run_process([sys.executable, "-c", code, *args])
+def run(code: str, *args: str, memory: bool = False) -> tuple[float, float]:
+    """Wall time [s] of a fresh interpreter running ``code``, and with ``memory`` the peak
+    resident memory [MB] of its whole process tree (the command and its worker processes,
+    summed; a separate run: the sampling would slow the timed one)."""
+    return run_process([sys.executable, "-c", code, *args], memory=memory)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -119,17 +121,15 @@ def main(argv: list[str] | None = None) -> None:
         print(f"bench_imaging: {n} frames of {SHAPE[1]} × {SHAPE[0]} px, cpus={os.cpu_count()}")
         for label, suffix, bits in (("8-bit PNG", ".png", 8), ("16-bit TIFF", ".tif", 16)):
             path = str(folder(root, suffix[1:], suffix, bits, n))
-            decode, peak = run(DECODE, path)
-            print(
-                f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s), {peak:.0f} MB"
-            )
+            decode, _ = run(DECODE, path)
+            print(f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s)")
             walls = {}
             for workers in ("1", "2"):
-                wall, peak = run(measure, path, workers, csv)
+                wall, _ = run(measure, path, workers, csv)
                 walls[workers] = wall
                 print(
                     f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
-                    f" = {wall / decode:.2f} × decode (goal ≤ 1.5), {peak:.0f} MB"
+                    f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
                 )
                 record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
             once, _ = run(measure, str(next(iter(sorted(Path(path).iterdir())))), "1", csv)
@@ -145,11 +145,12 @@ def main(argv: list[str] | None = None) -> None:
             record(f"imaging: gauge {label} frame / decode", ratio, 1.25)
         many = str(folder(root, "many", ".png", 8, n_long))
         one, _ = run(measure, many, "1", csv)
-        two, peak = run(measure, many, "2", csv)
+        two, _ = run(measure, many, "2", csv)
+        _, peak = run(measure, many, "2", csv, memory=True)
         print(
             f"  {n_long} PNG frames: workers=1 {one:.1f} s, workers=2 {two:.1f} s: "
             f"{one / two:.2f} × (goal ≥ 1.8); peak memory of the process tree with 2 workers "
-            f"{peak:.0f} MB (goal ≤ 300 MB)"
+            f"{peak:.0f} MB (goal ≤ 300 MB, a run of its own)"
         )
         record(f"imaging: measure PNG w=1 / w=2, {n_long} frames", one / two, 1.8, better="higher")
         record(f"imaging: {n_long} frames, tree memory / 300 MB", peak / 300.0, 1.0)

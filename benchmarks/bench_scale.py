@@ -29,6 +29,7 @@ Run: ``python benchmarks/bench_scale.py [SAMPLES_PER_DESIGN]`` (default 26: 104 
 from __future__ import annotations
 
 import hashlib
+import importlib
 import resource
 import sys
 import tempfile
@@ -182,11 +183,19 @@ def main(argv: list[str] | None = None) -> None:
             return
         from stretchcap.pipeline import analyze
 
-        with distributed.LocalCluster(
-            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
-        ) as cluster:
+        with (
+            distributed.LocalCluster(
+                n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+            ) as cluster,
+            distributed.Client(cluster) as client,
+        ):
+            # a cluster's workers run for many jobs: stretchcap imported once, as
+            # `dask worker --preload stretchcap.pipeline.sample` would (the pool's workers
+            # are forks of a process that has imported it)
+            client.run(importlib.import_module, "stretchcap.pipeline.sample")
+            client.run(importlib.import_module, "stretchcap.report.files")
             t0 = time.perf_counter()
-            analyze(lab, root / "dask", scheduler=cluster.scheduler_address)
+            analyze(lab, root / "dask", scheduler=client)
             dask = time.perf_counter() - t0
     print(f"   LocalCluster of 2 {dask:.1f} s against the pool's {wall:.1f} s")
     record(f"scale: {n} samples, LocalCluster(2) / pool(2)", dask / wall, 1.2)

@@ -21,7 +21,8 @@ def test_progress_callback_forms(capsys):
 @pytest.mark.slow
 def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
     """Issue 13 item 7: a distributed.LocalCluster of 2 worker processes (1 thread each)
-    analyzes a campaign to the same results.json and tables as the local run."""
+    analyzes a campaign to the same results.json, tables and cache entries as the local
+    run, with the hashing, the samples and the figures on the cluster's workers."""
     distributed = pytest.importorskip("distributed")
     import json
 
@@ -32,10 +33,17 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
 
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.5)
     analyze(lab, tmp_path / "local", workers=1)
-    with distributed.LocalCluster(
-        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
-    ) as cluster:
-        analyze(lab, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+        distributed.get_task_stream(client) as stream,
+    ):
+        analyze(lab, tmp_path / "dask", scheduler=client)
+    ran = {str(task["key"]).split("-")[0] for task in stream.data}
+    # hashing, the samples (each writing its cache entry) and the figures ran on the cluster
+    assert {"hash_inputs", "process_and_store", "_draw_to_files", "_draw_sample_nu"} <= ran
     local, dask = (
         json.loads((tmp_path / d / "results.json").read_text()) for d in ("local", "dask")
     )

@@ -47,7 +47,7 @@ from stretchcap.pipeline.runner import (
     ProgressCallback,
     process_campaign,
     progress_callback,
-    worker_pool,
+    run_executor,
 )
 
 if TYPE_CHECKING:
@@ -340,7 +340,7 @@ def analyze(
     out: str | os.PathLike | None = None,
     *,
     workers: int = 1,
-    scheduler: str | None = None,
+    scheduler: str | Any = None,
     force: bool = False,
     progress: ProgressCallback | bool | None = None,
     settings: AnalysisSettings | Mapping[str, Any] | None = None,
@@ -360,8 +360,10 @@ def analyze(
         (SHA-256 of every input file and the settings) are reused.
     workers : int
         Processes for the samples (1: in this process).
-    scheduler : str, optional
-        Address of a Dask distributed scheduler to run the samples on instead.
+    scheduler : str or distributed.Client, optional
+        Address of a Dask distributed scheduler (or a connected client) to run the samples
+        on instead, and with them the designs' summaries and the figures; its workers
+        write into the output folder, so they share its file system with this process.
     force : bool
         Replace an existing output folder.
     progress : callable, optional
@@ -408,13 +410,13 @@ def analyze(
     # becomes out only once everything is written (and is removed if the run fails)
     with (
         _staging(out_path, force) as tmp,
-        worker_pool(workers if scheduler is None else 1) as pool,  # samples, then figures
+        run_executor(workers, scheduler) as (pool, client),  # samples, then figures
     ):
         stage = None if tmp is None else tmp / "cache"
         if stage is not None:
             stage.mkdir()
         computed, hashes = process_campaign(
-            campaign, settings, cache_dir, workers, scheduler, report, pool, stage
+            campaign, settings, cache_dir, workers, client, report, pool, stage
         )
         result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
         result.results["run_notes"] = run_notes

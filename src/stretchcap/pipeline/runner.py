@@ -40,6 +40,7 @@ __all__ = [
     "hash_inputs",
     "sample_files",
     "progress_callback",
+    "run_executor",
     "run_samples",
     "process_and_store",
     "process_campaign",
@@ -131,8 +132,12 @@ def sample_files(sample: Sample) -> list[Path]:
 
 
 @contextmanager
-def _dask_client(scheduler: str) -> Iterator[Any]:
-    """A ``distributed.Client`` of the scheduler at ``scheduler`` for the block."""
+def _dask_client(scheduler: str | Any) -> Iterator[Any]:
+    """A ``distributed.Client`` of the scheduler at ``scheduler`` for the block (a client
+    already connected is used as it is, and left open)."""
+    if not isinstance(scheduler, str):
+        yield scheduler
+        return
     try:
         from distributed import Client
     except ImportError:
@@ -233,6 +238,25 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
 
 
 @contextmanager
+def run_executor(
+    workers: int, scheduler: str | Any = None
+) -> Iterator[tuple[Executor | None, Any]]:
+    """The run's executor for everything but the samples (the designs' summaries, the
+    figures) and, with a ``scheduler``, its connected Dask client (else None).
+
+    Without a scheduler: :func:`worker_pool` (None for 1 worker). With one: the client's
+    ``concurrent.futures`` executor (``Client.get_executor``), so that the summaries and
+    figures run on the cluster's workers, as the samples do.
+    """
+    if scheduler is None:
+        with worker_pool(workers) as pool:
+            yield pool, None
+        return
+    with _dask_client(scheduler) as client:
+        yield client.get_executor(pure=False), client
+
+
+@contextmanager
 def signals_deferred() -> Iterator[None]:
     """SIGINT and SIGTERM held back within the block and delivered at its end (where the
     platform allows it): around process spawns and the final swap of an output folder."""
@@ -310,7 +334,7 @@ def process_campaign(
     settings: AnalysisSettings,
     cache_dir: Path | None = None,
     workers: int = 1,
-    scheduler: str | None = None,
+    scheduler: str | Any = None,
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
     stage: Path | None = None,
@@ -322,6 +346,7 @@ def process_campaign(
     not found in it are processed. With ``stage`` (an existing folder: the run's staging
     cache, which becomes ``OUT/cache``), every sample's entry is written there: by the worker
     that processed it, or here from the checked bytes of the entry it was taken from.
+    ``scheduler`` is a Dask scheduler's address or a connected ``distributed.Client``.
 
     Returns
     -------
