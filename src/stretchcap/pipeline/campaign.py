@@ -394,14 +394,8 @@ def analyze(
         without ``force``, or nothing usable left (every sample or every design failed).
     """
     report = progress_callback(progress)
-    if workers < 1:
-        raise StretchcapError(f"workers = {workers}: must be at least 1")
-    if not isinstance(settings, AnalysisSettings):
-        AnalysisSettings.layered(settings)  # refuse bad options before anything else
     out_path = None if out is None else Path(out)
-    run_notes = [] if out_path is None else recover_leftovers(out_path)
-    if out_path is not None and out_path.exists() and not force:
-        raise StretchcapError(f"{out_path}: exists; pass force=True (--force) to replace it")
+    run_notes = _refuse_bad_calls(workers, settings, out_path, force)
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     settings = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
@@ -409,12 +403,9 @@ def analyze(
     # the staging folder first: the workers write each sample's cache entry there; it
     # becomes out only once everything is written (and is removed if the run fails)
     with (
-        _staging(out_path, force) as tmp,
+        _staging(out_path, force) as (tmp, stage),
         run_executor(workers, scheduler) as (pool, client),  # samples, then figures
     ):
-        stage = None if tmp is None else tmp / "cache"
-        if stage is not None:
-            stage.mkdir()
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, workers, client, report, pool, stage
         )
@@ -422,19 +413,33 @@ def analyze(
         result.results["run_notes"] = run_notes
         if out_path is not None and tmp is not None:
             write_outputs(result, tmp, out_path.resolve(), campaign, force, pool)
-    if out_path is not None:
-        result.out = out_path.resolve()
+    result.out = None if out_path is None else out_path.resolve()
     return result
 
 
+def _refuse_bad_calls(workers: int, settings: Any, out: Path | None, force: bool) -> list[str]:
+    """Refuse bad options before anything is read; the notes of leftovers beside ``out``
+    cleaned up (:func:`recover_leftovers`)."""
+    if workers < 1:
+        raise StretchcapError(f"workers = {workers}: must be at least 1")
+    if not isinstance(settings, AnalysisSettings):
+        AnalysisSettings.layered(settings)
+    notes = [] if out is None else recover_leftovers(out)
+    if out is not None and out.exists() and not force:
+        raise StretchcapError(f"{out}: exists; pass force=True (--force) to replace it")
+    return notes
+
+
 @contextmanager
-def _staging(out: Path | None, force: bool) -> Iterator[Path | None]:
-    """:func:`~stretchcap.pipeline.outputs.atomic_folder` of ``out`` (None without one)."""
+def _staging(out: Path | None, force: bool) -> Iterator[tuple[Path | None, Path | None]]:
+    """:func:`~stretchcap.pipeline.outputs.atomic_folder` of ``out`` and its ``cache/``,
+    made (Nones without ``out``)."""
     if out is None:
-        yield None
+        yield None, None
         return
     with atomic_folder(out, replace=force) as tmp:
-        yield tmp
+        (tmp / "cache").mkdir()
+        yield tmp, tmp / "cache"
 
 
 # ---------------------------------------------------------------------------------------------
