@@ -43,7 +43,7 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
         analyze(lab, tmp_path / "dask", scheduler=client)
     ran = {str(task["key"]).split("-")[0] for task in stream.data}
     # hashing, the samples (each writing its cache entry) and the figures ran on the cluster
-    assert {"hash_inputs", "process_and_store", "_draw_to_files", "_draw_sample_nu"} <= ran
+    assert {"hashed_inputs", "process_and_store", "_draw_to_files", "_draw_sample_nu"} <= ran
     local, dask = (
         json.loads((tmp_path / d / "results.json").read_text()) for d in ("local", "dask")
     )
@@ -194,7 +194,7 @@ def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_
 
     from stretchcap.io import read_manifest
     from stretchcap.pipeline import AnalysisSettings, analyze
-    from stretchcap.pipeline.runner import _hash_all, hash_inputs, worker_pool
+    from stretchcap.pipeline.runner import _hash_all, hash_inputs, sample_files, worker_pool
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(
@@ -204,9 +204,35 @@ def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
     settings = AnalysisSettings()
     with worker_pool(2) as pool:
-        pooled = _hash_all(pairs, settings, pool=pool)
-    assert pooled == [hash_inputs(s, d, settings) for s, d in pairs]
+        pooled, sizes = zip(*_hash_all(pairs, settings, pool=pool), strict=True)
+    assert list(pooled) == [hash_inputs(s, d, settings) for s, d in pairs]
+    assert list(sizes) == [sum(f.stat().st_size for f in sample_files(s)) for s, _ in pairs]
     one = analyze(lab, tmp_path / "one", workers=1).results
     two = analyze(lab, tmp_path / "two", workers=2).results
     assert json.dumps(two, sort_keys=True) == json.dumps(one, sort_keys=True)
     assert two["input_hashes"] == dict(zip([s.id for s in campaign.samples], pooled, strict=True))
+
+
+def test_the_largest_samples_start_first_and_results_keep_the_manifest_order(tmp_path):
+    """Longest-processing-time-first: in a pool the samples are submitted by decreasing
+    input bytes; the results come back in the order of the jobs."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline import AnalysisSettings, runner
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.3)
+    campaign, _ = read_manifest(lab)
+    jobs = [(s, campaign.designs[s.design]) for s in campaign.samples]
+    submitted = []
+
+    class Recording(ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+            submitted.append(args[0].id)
+            return super().submit(fn, *args, **kwargs)
+
+    with Recording(1) as pool:
+        out = runner.run_samples(jobs, AnalysisSettings(), pool=pool, sizes=[5, 30, 10])
+    assert submitted == [jobs[1][0].id, jobs[2][0].id, jobs[0][0].id]
+    assert [r.id for r in out] == [s.id for s, _ in jobs]

@@ -177,27 +177,28 @@ def write_outputs(
     reused where what they show is unchanged."""
     from stretchcap import report  # matplotlib only for figures drawn (not cached)
 
-    tables = file_tables(result)
-    for name, table in tables.items():
-        table.to_csv(tmp / f"{name}.csv", index=False)
-    _write_models(result, campaign, tmp)
-    t = tables
+    t = file_tables(result)
     four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
     old = out / "figures"  # a link there is not followed: no cached figures then
     previous = old if force and old.is_dir() and not old.is_symlink() else None
     notes: list[str] = []  # earlier figure files refused (drawn again)
-    figures = report.write_figures(
+    # every figure submitted first: the tables and models are written while they are drawn
+    figures = report.start_figures(
         tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
     )
-    samples = report.write_sample_figures(
+    samples = report.start_sample_figures(
         tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
         t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
         notes=notes,
     )  # fmt: skip
+    for name, table in t.items():
+        table.to_csv(tmp / f"{name}.csv", index=False)
+    _write_models(result, campaign, tmp)
+    figure_paths, sample_paths = figures.done(), samples.done()
     if notes:  # after the figures' keys, which hash the results
         result.results.setdefault("run_notes", []).extend(notes)
     (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
-    report.write_report(tmp / "report.html", result.results, *four, figures, samples)
+    report.write_report(tmp / "report.html", result.results, *four, figure_paths, sample_paths)
 
 
 def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> None:

@@ -38,6 +38,7 @@ __all__ = [
     "SampleProgress",
     "ProgressCallback",
     "hash_inputs",
+    "hashed_inputs",
     "sample_files",
     "progress_callback",
     "run_executor",
@@ -171,19 +172,26 @@ def _on_dask(
     args: list[_Task],
     scheduler: str | Any,
     done: Callable[[int, SampleResult], None],
+    order: list[int],
 ) -> None:
     """Each sample on the cluster (``scheduler``: an address or a connected client). Only
     the sample's manifest entry travels: the worker reads its files itself."""
     if isinstance(scheduler, str):
         with _dask_client(scheduler) as client:
-            _on_dask(args, client, done)
+            _on_dask(args, client, done, order)
         return
     from distributed import as_completed
 
-    futures = [scheduler.submit(process_and_store, *a, pure=False) for a in args]
-    index = {f.key: i for i, f in enumerate(futures)}
+    futures = [scheduler.submit(process_and_store, *args[i], pure=False) for i in order]
+    index = {f.key: i for i, f in zip(order, futures, strict=True)}
     for fut in as_completed(futures):
         done(index[fut.key], fut.result())
+
+
+def hashed_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> tuple[str, int]:
+    """:func:`hash_inputs` and the bytes of the sample's input files (its cost's measure)."""
+    size = sum(p.stat().st_size for p in sample_files(sample))
+    return hash_inputs(sample, design, settings), size
 
 
 def _hash_all(
@@ -191,29 +199,31 @@ def _hash_all(
     settings: AnalysisSettings,
     client: Any = None,
     pool: Executor | None = None,
-) -> list[str]:
-    """:func:`hash_inputs` of each (sample, design), where the samples run: on the Dask
+) -> list[tuple[str, int]]:
+    """:func:`hashed_inputs` of each (sample, design), where the samples run: on the Dask
     ``client``'s workers, in the ``pool``, or here. Each reads the files its sample names."""
     if not pairs:
         return []
     samples, designs = (list(x) for x in zip(*pairs, strict=True))
     every = [settings] * len(pairs)
     if client is not None:
-        return list(client.gather(client.map(hash_inputs, samples, designs, every, pure=False)))
+        futures = client.map(hashed_inputs, samples, designs, every, pure=False)
+        return list(client.gather(futures))
     if pool is not None and len(pairs) > 1:
-        return list(pool.map(hash_inputs, samples, designs, every))
-    return [hash_inputs(*a) for a in zip(samples, designs, every, strict=True)]
+        return list(pool.map(hashed_inputs, samples, designs, every))
+    return [hashed_inputs(*a) for a in zip(samples, designs, every, strict=True)]
 
 
 def _in_pool(
     args: list[_Task],
     pool: Executor,
     done: Callable[[int, SampleResult], None],
+    order: list[int],
 ) -> None:
     from concurrent.futures import as_completed
 
     with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
-        futs = {pool.submit(process_and_store, *a): i for i, a in enumerate(args)}
+        futs = {pool.submit(process_and_store, *args[i]): i for i in order}
     for fut in as_completed(futs):
         done(futs[fut], fut.result())
 
@@ -279,6 +289,7 @@ def run_samples(
     pool: Executor | None = None,
     keys: list[str] | None = None,
     stage: Path | None = None,
+    sizes: list[int] | None = None,
 ) -> list[SampleResult]:
     """Process ``jobs`` (sample, design) and return their results in the order given.
 
@@ -300,6 +311,10 @@ def run_samples(
     stage : path, optional
         An existing folder (the run's staging cache folder) into which each sample's cache
         entry is written where it ran (:func:`process_and_store`).
+    sizes : list of int, optional
+        Each job's input bytes (:func:`hashed_inputs`): in a pool or on a cluster the
+        largest are started first, so that no long sample is left to run alone at the end
+        (longest-processing-time-first order).
     """
     if stage is not None and (keys is None or len(keys) != len(jobs)):
         raise StretchcapError("run_samples: stage needs one key a job")
@@ -315,14 +330,17 @@ def run_samples(
         if progress is not None:
             progress(SampleProgress(count, len(args), result.id))
 
+    order = list(range(len(args)))
+    if sizes is not None:
+        order.sort(key=lambda i: -sizes[i])  # stable: ties keep the manifest's order
     if scheduler is not None:
-        _on_dask(args, scheduler, done)
+        _on_dask(args, scheduler, done, order)
     elif pool is not None and len(args) > 1:
-        _in_pool(args, pool, done)
+        _in_pool(args, pool, done, order)
     elif workers > 1 and len(args) > 1:
         with worker_pool(workers) as own:
             assert own is not None
-            _in_pool(args, own, done)
+            _in_pool(args, own, done, order)
     else:
         for i, a in enumerate(args):
             done(i, process_and_store(*a))
@@ -375,9 +393,9 @@ def _process_campaign(
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """:func:`process_campaign` on a connected Dask ``client``, a ``pool`` or here."""
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
-    keys = _hash_all(pairs, settings, client, pool if workers > 1 else None)
-    jobs, job_keys, hashes, cached, cache_notes = [], [], {}, {}, {}
-    for (s, design), key in zip(pairs, keys, strict=True):
+    hashed = _hash_all(pairs, settings, client, pool if workers > 1 else None)
+    jobs, job_keys, job_sizes, hashes, cached, cache_notes = [], [], [], {}, {}, {}
+    for (s, design), (key, size) in zip(pairs, hashed, strict=True):
         hashes[s.id] = key
         hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
         if hit is not None:
@@ -387,9 +405,10 @@ def _process_campaign(
         else:
             jobs.append((s, design))
             job_keys.append(key)
+            job_sizes.append(size)
             if note is not None:
                 cache_notes[s.id] = note
-    fresh = run_samples(jobs, settings, workers, client, progress, pool, job_keys, stage)
+    fresh = run_samples(jobs, settings, workers, client, progress, pool, job_keys, stage, job_sizes)
     for r in fresh:
         if r.id in cache_notes:
             r.notes.append(cache_notes[r.id])

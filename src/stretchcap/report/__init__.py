@@ -35,7 +35,13 @@ from stretchcap.report.figures import (
     make_figures,
     sample_counts,
 )
-from stretchcap.report.files import SAMPLES_DIR, write_figures, write_sample_figures
+from stretchcap.report.files import (
+    SAMPLES_DIR,
+    start_figures,
+    start_sample_figures,
+    write_figures,
+    write_sample_figures,
+)
 from stretchcap.report.page import write_report
 from stretchcap.report.samples import (
     figure_frames,
@@ -66,6 +72,8 @@ __all__ = [
     "SAMPLES_DIR",
     "make_figures",
     "sample_counts",
+    "start_figures",
+    "start_sample_figures",
     "write_figures",
     "write_report",
     "write_sample_figures",

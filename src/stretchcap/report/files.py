@@ -9,10 +9,12 @@ imports matplotlib (issue 13).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import functools
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, Future
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, ParamSpec, TypeVar
 
 import pandas as pd
 
@@ -28,7 +30,35 @@ from stretchcap.pipeline.results import VIEW_DIRECTION
 from stretchcap.report._plot import PNG_DPI, _rows, png_bytes, save_svg
 from stretchcap.report.figures import FIGURES
 
-__all__ = ["SAMPLES_DIR", "write_figures", "write_sample_figures"]
+__all__ = [
+    "SAMPLES_DIR",
+    "Drawing",
+    "start_figures",
+    "start_sample_figures",
+    "write_figures",
+    "write_sample_figures",
+]
+
+P = TypeVar("P")
+A = ParamSpec("A")
+
+
+@dataclass
+class Drawing(Generic[P]):
+    """A folder's figures, some perhaps still being drawn in a pool: :meth:`done` waits for
+    them (a figure that failed raises there), then writes the folder's ``.cache.json``."""
+
+    paths: P
+    pending: list[Future[None]]
+    cache_file: Path
+    entries: Mapping[str, tuple[str, Sequence[Path]]]  # name → (key, its files): cache_record
+
+    def done(self) -> P:
+        """Every figure written (their files hashed into ``.cache.json``); their paths."""
+        for future in self.pending:
+            future.result()
+        self.cache_file.write_text(cache_record(self.entries), encoding="utf-8")
+        return self.paths
 
 
 def _draw_to_files(
@@ -45,7 +75,7 @@ def _draw_to_files(
     save_svg(fig, svg)
 
 
-def write_figures(
+def start_figures(
     figures_dir: str | Path,
     results: Mapping[str, Any],
     poisson: pd.DataFrame | None = None,
@@ -55,8 +85,9 @@ def write_figures(
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
-) -> dict[str, tuple[Path, Path]]:
-    """Write every figure as ``<name>.png`` (200 dpi) and ``<name>.svg`` into ``figures_dir``.
+) -> Drawing[dict[str, tuple[Path, Path]]]:
+    """Write every figure as ``<name>.png`` (200 dpi) and ``<name>.svg`` into ``figures_dir``:
+    drawn here, or submitted to ``pool`` and done when :meth:`Drawing.done` returns.
 
     Parameters
     ----------
@@ -76,8 +107,8 @@ def write_figures(
 
     Returns
     -------
-    dict
-        Figure name → (PNG path, SVG path).
+    Drawing
+        Whose :meth:`~Drawing.done` returns figure name → (PNG path, SVG path).
     """
     out = Path(figures_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -99,11 +130,8 @@ def write_figures(
 
             with signals_deferred():  # the pool may fork its workers now
                 pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
-    for future in pending:
-        future.result()  # a figure that failed raises here
-    record = cache_record({n: (keys[n], paths[n]) for n in FIGURES})
-    (out / FIGURE_CACHE).write_text(record, encoding="utf-8")
-    return paths
+    entries = {n: (keys[n], paths[n]) for n in FIGURES}
+    return Drawing(paths, pending, out / FIGURE_CACHE, entries)
 
 
 def _reused(
@@ -130,7 +158,7 @@ def _draw_sample_nu(
     png.write_bytes(png_bytes(sample_nu_figure(sample, direction, poisson, mean)))
 
 
-def write_sample_figures(
+def start_sample_figures(
     folder: str | Path,
     samples: Sequence[Any],
     poisson: pd.DataFrame | None = None,
@@ -138,8 +166,9 @@ def write_sample_figures(
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
-) -> dict[str, dict[str, Path]]:
-    """Write each sample's figures as ``folder/<ID>-<name>.png``.
+) -> Drawing[dict[str, dict[str, Path]]]:
+    """Write each sample's figures as ``folder/<ID>-<name>.png`` (the ``nu`` figures drawn
+    here, or in ``pool`` and done when :meth:`Drawing.done` returns).
 
     The worker's figures (``sync``, ``frames``, ``rc``; ``SampleResult.figures``, cached with
     the sample) are written as they are; ``nu`` (the sample's ν against its design's mean,
@@ -162,8 +191,8 @@ def write_sample_figures(
 
     Returns
     -------
-    dict
-        Sample id → figure name → PNG path.
+    Drawing
+        Whose :meth:`~Drawing.done` returns sample id → figure name → PNG path.
     """
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
@@ -194,8 +223,22 @@ def write_sample_figures(
 
             with signals_deferred():
                 pending.append(pool.submit(_draw_sample_nu, *args))
-    for future in pending:
-        future.result()
-    record = cache_record({n: (k, [out / n]) for n, k in keys.items()})
-    (out / FIGURE_CACHE).write_text(record, encoding="utf-8")
-    return paths
+    entries = {n: (k, [out / n]) for n, k in keys.items()}
+    return Drawing(paths, pending, out / FIGURE_CACHE, entries)
+
+
+def _waited(start: Callable[A, Drawing[P]]) -> Callable[A, P]:
+    """``start``, waited for: every figure written when it returns (its parameters)."""
+
+    @functools.wraps(start)
+    def write(*args: A.args, **kwargs: A.kwargs) -> P:
+        return start(*args, **kwargs).done()
+
+    write.__doc__ = f":func:`{start.__name__}`, waited for: the figures' paths, every file written."
+    return write
+
+
+write_figures = _waited(start_figures)
+write_figures.__name__ = write_figures.__qualname__ = "write_figures"
+write_sample_figures = _waited(start_sample_figures)
+write_sample_figures.__name__ = write_sample_figures.__qualname__ = "write_sample_figures"
