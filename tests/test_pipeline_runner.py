@@ -236,3 +236,48 @@ def test_the_largest_samples_start_first_and_results_keep_the_manifest_order(tmp
         out = runner.run_samples(jobs, AnalysisSettings(), pool=pool, sizes=[5, 30, 10])
     assert submitted == [jobs[1][0].id, jobs[2][0].id, jobs[0][0].id]
     assert [r.id for r in out] == [s.id for s, _ in jobs]
+
+
+@pytest.mark.slow
+def test_a_failed_run_on_dask_waits_for_its_running_samples_and_leaves_nothing(
+    tmp_path, monkeypatch
+):
+    """A sample that fails on the cluster fails the run; the samples not started are
+    cancelled, those running (which write into the staging folder) are waited for, and no
+    temporary folder is left, nor the output folder made."""
+    distributed = pytest.importorskip("distributed")
+    import threading
+    import time
+
+    from stretchcap.pipeline import analyze, runner
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=4, frame_scale=0.3)
+    real = runner.process_sample
+    ended: list[float] = []
+    lock = threading.Lock()
+
+    def flaky(sample, design, settings):  # the cluster's workers are threads here
+        if sample.id.endswith("-1"):
+            raise RuntimeError("a sample that crashed")
+        time.sleep(1.0)
+        result = real(sample, design, settings)
+        with lock:
+            ended.append(time.monotonic())
+        return result
+
+    monkeypatch.setattr(runner, "process_sample", flaky)
+    out = tmp_path / "out"
+    with (
+        distributed.LocalCluster(
+            n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        with pytest.raises(RuntimeError, match="crashed"):
+            analyze(lab, out, scheduler=client)
+        failed = time.monotonic()
+        time.sleep(1.5)  # anything still running would end (and write) now
+    assert ended and all(t <= failed for t in ended)  # the running samples were waited for
+    assert not out.exists()
+    assert not list(tmp_path.glob(".out.*"))

@@ -79,14 +79,89 @@ def test_start_workers_runs_its_initializer_in_a_fresh_process():
     pool = start_workers(1, "stretchcap.imaging.sequence:_worker_init")
     try:
         pid, gauge, pandas, ignores_sigint = pool.submit(_in_worker).result(timeout=60)
+        processes = list(pool._processes.values())  # type: ignore[attr-defined]
     finally:
         terminate(pool)
     assert pid != os.getpid()
     assert gauge  # imported there, by the initializer
     assert not pandas  # a gauging worker never needs pandas (memory, start-up)
     assert ignores_sigint  # the parent decides on a Ctrl-C
-    processes = list(getattr(pool, "_processes", {}) or {})
-    assert not processes or all(not p.is_alive() for p in pool._processes.values())  # type: ignore[attr-defined]
+    assert [p.pid for p in processes] == [pid]
+    assert not any(p.is_alive() for p in processes)  # terminate ended it
+
+
+_ORPHAN_SCRIPT = """
+import os, sys, time
+from stretchcap._processes import start_workers
+
+if __name__ == "__main__":
+    pool = start_workers(2)
+    pids = {pool.submit(os.getpid).result(timeout=60) for _ in range(20)}
+    print(" ".join(map(str, sorted(pids))), flush=True)
+    time.sleep(120)
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return not open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0] == "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads process states from /proc")
+def test_workers_end_when_their_parent_is_killed(tmp_path):
+    """A SIGKILL of the parent (the OOM killer, a CI timeout) leaves no worker behind: each
+    watches its parent's sentinel."""
+    import signal
+    import subprocess
+
+    script = tmp_path / "orphans.py"
+    script.write_text(_ORPHAN_SCRIPT)
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None
+        pids = [int(p) for p in proc.stdout.readline().split()]
+        assert pids and all(_alive(p) for p in pids)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(p) for p in pids), "a worker outlived its killed parent"
+    finally:
+        if proc.poll() is None:  # pragma: no cover - only if the test fails
+            proc.kill()
+
+
+@pytest.mark.slow
+def test_a_ctrl_c_while_measure_starts_its_workers_prints_no_traceback(tmp_path):
+    """SIGINT to the whole process group in the first half second of `measure --workers 3`
+    (the workers still importing): one error line (or a finished run), no traceback."""
+    import signal
+    import subprocess
+
+    import cv2
+    import numpy as np
+
+    image = np.full((200, 300), 200, np.uint8)
+    image[:, 100:200] = 40
+    for i in range(40):
+        cv2.imwrite(str(tmp_path / f"f_{i:02d}.png"), image)
+    cmd = [sys.executable, "-m", "stretchcap", "measure", "width", str(tmp_path),
+           "--px-per-mm", "10", "--roi-mm", "10", "--workers", "3",
+           "--out", str(tmp_path / "w.csv")]  # fmt: skip
+    for delay in (0.15, 0.25, 0.35, 0.45, 0.6):
+        proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        time.sleep(delay)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert "Traceback" not in err, (delay, err)
+        assert proc.returncode in (0, 130), (delay, proc.returncode, err)
+        if proc.returncode == 130:
+            assert err.strip().splitlines()[-1] == "stretchcap: error: interrupted (SIGINT)"
 
 
 def _die_unless_in(item: tuple[int, int]) -> int:
@@ -119,11 +194,16 @@ def test_the_measure_command_starts_gauging_workers_as_measure_frames_does(tmp_p
     from stretchcap.cli import main
     from stretchcap.imaging import sequence
 
-    started = []
+    started, used = [], []
+
+    class Recording(ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+            used.append(args[0][0])  # the frame's path
+            return super().submit(fn, *args, **kwargs)
 
     def start(n, initializer=""):
         started.append((n, initializer))
-        return ThreadPoolExecutor(n)
+        return Recording(n)
 
     monkeypatch.setattr(processes, "start_workers", start)
     image = np.full((80, 120), 200, np.uint8)
@@ -134,5 +214,6 @@ def test_the_measure_command_starts_gauging_workers_as_measure_frames_does(tmp_p
     args = ["measure", "width", str(tmp_path), "--px-per-mm", "10", "--roi-mm", "4"]
     assert main([*args, "--workers", "3", "--out", str(out)]) == 0
     assert started == [(2, sequence.WORKER_INIT)]  # the workers measure_frames would start
+    assert used  # and measure_frames gauged frames in them
     assert main([*args, "--workers", "1", "--out", str(tmp_path / "one.csv")]) == 0
     assert out.read_text() == (tmp_path / "one.csv").read_text()

@@ -321,3 +321,30 @@ def test_a_linked_figures_folder_is_not_followed(analyzed, tmp_path):
     assert (
         base64.b64encode(b"\x89PNG\r\n\x1a\n" + SECRET) not in (copy / "report.html").read_bytes()
     )
+
+
+def test_an_entry_written_twice_is_whole_and_the_same(tmp_path):
+    """A sample run twice (a Dask task retried after its worker was lost) writes its entry
+    again over the first, whole; no temporary file is left; the entry reads back."""
+    import pandas as pd
+
+    from stretchcap.pipeline.cache import entry_files, load_entry, write_entry
+    from stretchcap.pipeline.results import SampleResult
+
+    result = SampleResult(
+        "s-1", "standard", "width",
+        frames=pd.DataFrame({"frame": ["a.png"], "strain": [0.1], "flags": [""]}),
+        figures={"sync": b"\x89PNG\r\n\x1a\n" + b"0" * 40},
+    )  # fmt: skip
+    key = "ab" * 32
+    write_entry(tmp_path, key, result)
+    first = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    write_entry(tmp_path, key, result)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == first
+    assert set(first) == set(entry_files(result, key))  # no .part file left
+    entry, note = load_entry(tmp_path, key)
+    assert note is None and entry is not None
+    assert entry[0].figures == result.figures and entry[1] == first
+    with pytest.raises(FileNotFoundError):  # a staging folder gone: nothing is made
+        write_entry(tmp_path / "gone", key, result)
+    assert not (tmp_path / "gone").exists()

@@ -20,11 +20,12 @@ import importlib
 import signal
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 from stretchcap.errors import StretchcapError
 
-__all__ = ["map_shared", "start_workers", "terminate", "worker_signals"]
+__all__ = ["map_shared", "spawning", "start_workers", "terminate", "worker_signals"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -36,17 +37,41 @@ STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 def worker_signals() -> None:
     """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
     decides and terminates the workers), let SIGTERM end the process, then take the signals
-    a parent held back while it started the worker."""
+    a forking parent held back while it started the worker (the analysis pool's forks,
+    :func:`stretchcap.pipeline.runner.signals_deferred`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
 
+def _end_with_parent() -> None:
+    """End this worker when its parent ends, however it ended (killed with SIGKILL, say):
+    a thread waits on the parent's sentinel. Without it a spawned worker would wait for
+    work forever."""
+    import multiprocessing
+    import os
+    import threading
+    from multiprocessing.connection import wait as wait_for
+
+    parent = multiprocessing.parent_process()
+    if parent is None or parent.sentinel is None:
+        return
+    sentinel = parent.sentinel
+
+    def watch() -> None:
+        wait_for([sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stretchcap-parent-watch", daemon=True).start()
+
+
 def _prepare(initializer: str) -> None:
-    """A started worker's set-up: :func:`worker_signals`, then ``module:function`` (imported
-    here, in the worker, never in the parent) called, or a module only imported."""
+    """A started worker's set-up: :func:`worker_signals`, a watch on its parent, then
+    ``module:function`` (imported here, in the worker, never in the parent) called, or a
+    module only imported."""
     worker_signals()
+    _end_with_parent()
     module, _, function = initializer.partition(":")
     if module:
         loaded = importlib.import_module(module)
@@ -58,12 +83,40 @@ def _ready() -> None:
     """A task that does nothing: submitting it makes the pool start a process."""
 
 
+@contextmanager
+def spawning() -> Iterator[None]:
+    """Around starting fresh interpreters from the main thread: SIGINT ignored, so that a
+    new interpreter (which keeps an ignored signal through ``exec``) ignores a Ctrl-C from
+    its first instruction instead of printing a traceback while it imports; and held back
+    here meanwhile (blocked: a Ctrl-C then is delivered, not lost, once the handler is
+    back). Elsewhere (another thread) nothing changes."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    blocked = hasattr(signal, "pthread_sigmask")
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocked else None
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+        if old_mask is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+
+
 def start_workers(n: int, initializer: str = "") -> Executor:
     """A pool of ``n`` fresh worker processes, started now, which run ``initializer``
     (``"package.module:function"``, or a module to import) as they start.
 
     Returns at once: the processes import while the caller works (a task submitted before
-    they are ready waits for them). End the pool with :func:`terminate` (or ``shutdown``).
+    they are ready waits for them). End the pool with :func:`terminate` (or ``shutdown``);
+    a worker also ends when this process does, however it ends.
+
+    A fresh interpreter imports the caller's main module again (Python's ``spawn``), so a
+    script that starts workers must keep its own work under
+    ``if __name__ == "__main__":``.
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -76,8 +129,13 @@ def start_workers(n: int, initializer: str = "") -> Executor:
         initializer=_prepare,
         initargs=(initializer,),
     )
-    for _ in range(n):  # a spawning pool starts one process per task it cannot place
-        pool.submit(_ready)
+    try:
+        with spawning():
+            for _ in range(n):  # a spawning pool starts one process per task it cannot place
+                pool.submit(_ready)
+    except BaseException:  # a Ctrl-C held back while spawning arrives as the block ends
+        terminate(pool)
+        raise
     return pool
 
 
@@ -133,7 +191,11 @@ def map_shared(
             elif pending and given not in done:
                 wait(pending, return_when=FIRST_COMPLETED)
     except BrokenProcessPool as exc:
-        raise StretchcapError(f"a worker process ended unexpectedly ({exc})") from None
+        raise StretchcapError(
+            f"a worker process ended unexpectedly ({exc}); if it said a new process was "
+            "started before the current one finished its bootstrapping phase, put the "
+            'calling script\'s code under `if __name__ == "__main__":`'
+        ) from None
     finally:
         for future in pending:
             future.cancel()

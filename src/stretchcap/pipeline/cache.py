@@ -31,6 +31,8 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import os
+import uuid
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -121,12 +123,15 @@ def entry_files(result: SampleResult, key: str) -> dict[str, bytes]:
 
 
 def write_files(folder: Path, files: Mapping[str, bytes]) -> None:
-    """Write an entry's files into ``folder``, which must exist (a worker whose run has
-    ended finds its folder gone and writes nothing), the JSON last: an entry whose JSON is
-    there is whole."""
+    """Write an entry's files into ``folder``, which must exist (the run's staging folder:
+    a worker whose run has ended finds it gone and writes nothing), the JSON last, each to
+    a temporary name first and then renamed: an entry whose JSON is there is whole, and a
+    sample run twice (a Dask worker lost and its task retried) writes it twice, whole."""
     for name, data in files.items():
-        with open(folder / name, "xb") as f:  # never over another entry's file
+        part = folder / f".{name}.{os.getpid()}.{uuid.uuid4().hex}.part"
+        with open(part, "xb") as f:
             f.write(data)
+        os.replace(part, folder / name)
 
 
 def write_entry(folder: Path, key: str, result: SampleResult) -> None:

@@ -20,6 +20,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
@@ -72,8 +73,18 @@ def atomic_folder(out: str | os.PathLike, *, replace: bool = False) -> Iterator[
         with signals_deferred():  # the swap is never cut between its two renames
             _swap(tmp, out, replace)
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        _remove(tmp)
         raise
+
+
+def _remove(folder: Path, tries: int = 5) -> None:
+    """Remove ``folder`` and all in it, again if a file appeared meanwhile (a worker of the
+    failed run still writing there)."""
+    for _ in range(tries):
+        shutil.rmtree(folder, ignore_errors=True)
+        if not folder.exists():
+            return
+        time.sleep(0.1)
 
 
 def _swap(tmp: Path, out: Path, replace: bool) -> None:

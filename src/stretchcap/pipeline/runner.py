@@ -159,7 +159,7 @@ def process_and_store(
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
     (the run's staging cache folder) here, where the sample ran; None: not written."""
     result = process_sample(sample, design, settings)
-    if stage is not None:
+    if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         write_entry(stage, key, result)
     return result
 
@@ -184,8 +184,26 @@ def _on_dask(
 
     futures = [scheduler.submit(process_and_store, *args[i], pure=False) for i in order]
     index = {f.key: i for i, f in zip(order, futures, strict=True)}
-    for fut in as_completed(futures):
-        done(index[fut.key], fut.result())
+    try:
+        for fut in as_completed(futures):
+            done(index[fut.key], fut.result())
+    except BaseException:  # the samples not started are cancelled, the running waited for
+        _stop_on_cluster(scheduler, futures)
+        raise
+
+
+def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
+    """Cancel the ``futures`` not yet running on the cluster and wait (at most a minute)
+    for those running: a running task cannot be stopped, and it writes into the run's
+    staging folder, which the failed run then removes."""
+    from distributed import wait as wait_for
+
+    running = {key for keys in client.processing().values() for key in keys}
+    client.cancel([f for f in futures if f.key not in running])
+    try:
+        wait_for([f for f in futures if f.key in running], timeout=60)
+    except Exception:  # noqa: S110 - a timeout: nothing more to wait for
+        pass
 
 
 def hashed_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> tuple[str, int]:
@@ -263,7 +281,12 @@ def run_executor(
             yield pool, None
         return
     with _dask_client(scheduler) as client:
-        yield client.get_executor(pure=False), client
+        executor = client.get_executor(pure=False)
+        try:
+            yield executor, client
+        except BaseException:  # its summaries and figures (short) are let finish first
+            executor.shutdown(wait=True)
+            raise
 
 
 @contextmanager

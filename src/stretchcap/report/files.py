@@ -9,12 +9,11 @@ imports matplotlib (issue 13).
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Generic, ParamSpec, TypeVar
+from typing import Any, Generic, TypeVar
 
 import pandas as pd
 
@@ -40,7 +39,6 @@ __all__ = [
 ]
 
 P = TypeVar("P")
-A = ParamSpec("A")
 
 
 @dataclass
@@ -227,18 +225,35 @@ def start_sample_figures(
     return Drawing(paths, pending, out / FIGURE_CACHE, entries)
 
 
-def _waited(start: Callable[A, Drawing[P]]) -> Callable[A, P]:
-    """``start``, waited for: every figure written when it returns (its parameters)."""
+def write_figures(
+    figures_dir: str | Path,
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    capacitance: pd.DataFrame | None = None,
+    models: pd.DataFrame | None = None,
+    previous: str | Path | None = None,
+    pool: Executor | None = None,
+    notes: list[str] | None = None,
+) -> dict[str, tuple[Path, Path]]:
+    """:func:`start_figures` (the same parameters), waited for: every figure is written when
+    it returns. Figure name → (PNG path, SVG path)."""
+    return start_figures(
+        figures_dir, results, poisson, poisson_mean, capacitance, models, previous, pool, notes
+    ).done()
 
-    @functools.wraps(start)
-    def write(*args: A.args, **kwargs: A.kwargs) -> P:
-        return start(*args, **kwargs).done()
 
-    write.__doc__ = f":func:`{start.__name__}`, waited for: the figures' paths, every file written."
-    return write
-
-
-write_figures = _waited(start_figures)
-write_figures.__name__ = write_figures.__qualname__ = "write_figures"
-write_sample_figures = _waited(start_sample_figures)
-write_sample_figures.__name__ = write_sample_figures.__qualname__ = "write_sample_figures"
+def write_sample_figures(
+    folder: str | Path,
+    samples: Sequence[Any],
+    poisson: pd.DataFrame | None = None,
+    poisson_mean: pd.DataFrame | None = None,
+    previous: str | Path | None = None,
+    pool: Executor | None = None,
+    notes: list[str] | None = None,
+) -> dict[str, dict[str, Path]]:
+    """:func:`start_sample_figures` (the same parameters), waited for: every figure is
+    written when it returns. Sample id → figure name → PNG path."""
+    return start_sample_figures(
+        folder, samples, poisson, poisson_mean, previous, pool, notes
+    ).done()
