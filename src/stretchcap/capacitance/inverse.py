@@ -321,11 +321,15 @@ def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def _outward_rows(
     coef: np.ndarray, eps: np.ndarray, sign: int, target: np.ndarray
 ) -> list[np.ndarray]:
-    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target."""
-    n = min(eps.size, 257)
+    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target.
+    The grid is walked in doubling stretches, each point evaluated once."""
+    n, done_to = min(eps.size, 257), 0
+    g_all = np.empty((coef.shape[0], eps.size))
     while True:
         with np.errstate(all="ignore"):
-            g = _power_g_dg(coef, np.broadcast_to(eps[:n], (coef.shape[0], n)))[0]
+            part = np.broadcast_to(eps[done_to:n], (coef.shape[0], n - done_to))
+            g_all[:, done_to:n] = _power_g_dg(coef, part)[0]
+        g, done_to = g_all[:, :n], n
         steps = np.isfinite(g[:, 1:]) & (sign * np.diff(g, axis=1) > 0)
         run = np.where(steps.all(axis=1), n - 1, steps.argmin(axis=1))
         done = (run < n - 1) | (sign * g[:, -1] >= sign * target)
