@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterator
-from concurrent.futures import Executor
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 import numpy as np
@@ -30,6 +29,9 @@ from stretchcap.cli._settings import (
     window_help,
 )
 from stretchcap.errors import StretchcapError
+
+if TYPE_CHECKING:  # concurrent.futures (and logging) off every command's start
+    from concurrent.futures import Executor
 
 # ---------------------------------------------------------------------------------------------
 # demo
