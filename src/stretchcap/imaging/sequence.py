@@ -136,7 +136,10 @@ def measure_frames(
     axis : {"vertical", "horizontal"}
         Direction of the sample's length in the frames.
     workers : int
-        Processes (width) or decoding threads (thickness); 1 runs in this process.
+        Processes (width) or decoding threads (thickness); 1 runs in this process. The
+        other width processes are fresh interpreters, which import the calling script
+        again: a script that calls this with ``workers`` > 1 keeps its own work under
+        ``if __name__ == "__main__":``.
     progress : callable, optional
         ``progress(done, total)``, called with 0 before the first frame and after each
         frame (the CLI draws its bar from it). A bool is accepted for one release: False is
