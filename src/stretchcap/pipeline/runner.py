@@ -157,7 +157,8 @@ def process_and_store(
     sample: Sample, design: Design, settings: AnalysisSettings, key: str, stage: Path | None
 ) -> SampleResult:
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
-    (the run's staging cache folder) here, where the sample ran; None: not written."""
+    (the run's staging cache folder) here, where the sample ran (without ``stage``, or once
+    it is gone, nothing is written)."""
     result = process_sample(sample, design, settings)
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         write_entry(stage, key, result)
