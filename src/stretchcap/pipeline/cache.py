@@ -116,9 +116,16 @@ def entry_files(result: SampleResult, key: str) -> dict[str, bytes]:
     npz, columns = _npz_bytes(result)
     record = _entry_record(result, key, npz, columns)
     record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
+    return _entry_layout(key, npz, result.figures, json.dumps(record, indent=1).encode("utf-8"))
+
+
+def _entry_layout(
+    key: str, npz: bytes, figures: Mapping[str, bytes], record: bytes
+) -> dict[str, bytes]:
+    """An entry's files by name: the ``.npz``, the per-sample PNGs, the JSON last."""
     files = {f"{key}.npz": npz}
-    files.update({f"{key}.{name}.png": png for name, png in result.figures.items()})
-    files[f"{key}.json"] = json.dumps(record, indent=1).encode("utf-8")
+    files.update({f"{key}.{name}.png": png for name, png in figures.items()})
+    files[f"{key}.json"] = record
     return files
 
 
@@ -207,10 +214,7 @@ def _load(folder: Path, key: str) -> tuple[SampleResult, dict[str, bytes]]:
     for k in _SCALARS:
         v = scalars.get(k)
         setattr(result, k, float("nan") if v is None else float(v))
-    files = {f"{key}.npz": npz}
-    files.update({f"{key}.{name}.png": png for name, png in figures.items()})
-    files[f"{key}.json"] = raw
-    return result, files
+    return result, _entry_layout(key, npz, figures, raw)
 
 
 def load_entry(

@@ -101,6 +101,11 @@ def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> s
     """SHA-256 of everything a sample's result depends on: the stretchcap version, the
     settings, the sample's manifest entry, its design (geometry, tabs, transitions) and the
     bytes of every input file."""
+    return _hash(sample, design, settings, sample_files(sample))
+
+
+def _hash(sample: Sample, design: Design, settings: AnalysisSettings, files: list[Path]) -> str:
+    """:func:`hash_inputs` with the sample's input ``files`` already listed."""
     h = hashlib.sha256()
     h.update(__version__.encode())
     h.update(code_sha256().encode())
@@ -110,7 +115,7 @@ def hash_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> s
     # but its paths: the files enter by name and content below
     entry = {k: v for k, v in asdict(sample).items() if k not in _PATH_KEYS}
     h.update(json.dumps(entry, sort_keys=True, default=str).encode())
-    for path in sample_files(sample):
+    for path in files:
         h.update(path.name.encode())
         h.update(file_sha256(path).encode())
     return h.hexdigest()
@@ -209,8 +214,8 @@ def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
 
 def hashed_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> tuple[str, int]:
     """:func:`hash_inputs` and the bytes of the sample's input files (its cost's measure)."""
-    size = sum(p.stat().st_size for p in sample_files(sample))
-    return hash_inputs(sample, design, settings), size
+    files = sample_files(sample)  # a frames folder listed once
+    return _hash(sample, design, settings, files), sum(p.stat().st_size for p in files)
 
 
 def _hash_all(
