@@ -87,7 +87,9 @@ def test_start_workers_runs_its_initializer_in_a_fresh_process():
     assert not pandas  # a gauging worker never needs pandas (memory, start-up)
     assert ignores_sigint  # the parent decides on a Ctrl-C
     assert [p.pid for p in processes] == [pid]
-    assert not any(p.is_alive() for p in processes)  # terminate ended it
+    # terminate ended it: the process itself is gone (its Popen's bookkeeping may lag, the
+    # pool's own thread reaping it at the same time)
+    assert not _alive(pid)
 
 
 _ORPHAN_SCRIPT = """
@@ -103,11 +105,16 @@ if __name__ == "__main__":
 
 
 def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, dead but not reaped, does not)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    return not open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0] == "Z"
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:  # no /proc (not Linux), or gone meanwhile
+        return os.path.isdir("/proc") is False
 
 
 @pytest.mark.slow
@@ -146,9 +153,9 @@ def test_a_ctrl_c_while_measure_starts_its_workers_prints_no_traceback(tmp_path)
     import cv2
     import numpy as np
 
-    image = np.full((200, 300), 200, np.uint8)
-    image[:, 100:200] = 40
-    for i in range(40):
+    image = np.full((1000, 1500), 200, np.uint8)  # a run that outlasts the last signal
+    image[:, 500:1000] = 40
+    for i in range(150):
         cv2.imwrite(str(tmp_path / f"f_{i:02d}.png"), image)
     cmd = [sys.executable, "-m", "stretchcap", "measure", "width", str(tmp_path),
            "--px-per-mm", "10", "--roi-mm", "10", "--workers", "3",
