@@ -428,6 +428,18 @@ def test_imada_frames():
     assert results[143].flags != ()  # frame 144: the fracture
 
 
+@pytest.mark.slow
+def test_imada_frames_shared_between_processes_read_as_in_one():
+    """The real Imada series (144 camera frames) gauged by this process and two spawned
+    workers sharing the frames (issue 13 item 5) gives, row for row, the one-process table."""
+    files = _real("imada_ut/img_png", "Cam_*.png")
+    args = dict(kind="width", px_per_mm=1.0, roi_mm=200.0, axis="horizontal")
+    one = measure_frames(files, workers=1, **args)
+    three = measure_frames(files, workers=3, **args)
+    pd.testing.assert_frame_equal(three, one)
+    assert len(one) == len(files)
+
+
 def test_cli_measure_roi_centre_moves_the_window(tmp_path, capsys):
     """``measure --roi-centre-mm``: the window's centre along the sample, from the frame's
     centre (+ towards the bottom). A strip 8 mm wide in the frame's upper half and 10 mm in
