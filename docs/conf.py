@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT / "src"))
 import sphinxcontrib.katex  # noqa: E402
 
 import stretchcap  # noqa: E402
-from stretchcap.cli import cli  # noqa: E402
+from stretchcap.cli import all_commands  # noqa: E402
 
 project = "stretchcap"
 author = "the stretchcap authors"
@@ -125,16 +125,17 @@ def _api_pages() -> None:
 
 
 # sphinx-click documents `module:attribute`; the commands of the group are not attributes of
-# stretchcap.cli (and the module becomes a package), so they are offered by name here.
+# stretchcap.cli (and the module becomes a package), so they are offered by name here
+# (all_commands: every command's module imported; the group imports them when asked).
 _COMMANDS = types.ModuleType("_stretchcap_commands")
-for _name, _command in cli.commands.items():
+for _name, _command in all_commands().items():
     setattr(_COMMANDS, _name, _command)
 sys.modules[_COMMANDS.__name__] = _COMMANDS
 
 
 def _command_pages() -> None:
     folder = _generated_folder("commands")
-    names = sorted(cli.commands)
+    names = sorted(all_commands())
     for name in names:
         # in eval-rst: sphinx-click writes reStructuredText for the nested parser
         page = (

@@ -81,6 +81,32 @@ def test_flags(exponent_model):
     assert exponent_model.strain(float(c[0])).flags == ""
 
 
+def test_out_of_range_readings_are_flagged_with_a_prediction_interval(tmp_path, capsys):
+    """A model with draws and a residual scatter (a prediction interval) reads a reading
+    beyond its curve, a zero and a NaN as out-of-range rows with NaN bounds, and the
+    others as they read alone; the command exits 0 (it once stopped at the first such
+    reading with "strain[1] = nan is not a finite number")."""
+    from stretchcap.cli import main
+
+    rng = np.random.default_rng(3)
+    eps = np.linspace(0, 1.5, 31)
+    truth = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE)
+    model = calibrate(eps, truth * np.exp(rng.normal(0, 0.01, eps.size)), n_boot=50, seed=1)
+    assert model.residual_scatter is not None and model.draws
+    c = np.array([model.predict(0.5), 1e-15, np.nan, 1e-6, model.predict(1.0)])
+    r = model.strain(c)
+    assert list(r.flags) == ["", FLAG_OUT_OF_RANGE, FLAG_OUT_OF_RANGE, FLAG_OUT_OF_RANGE, ""]
+    for bound in (r.lower, r.upper, r.prediction_lower, r.prediction_upper):
+        assert np.isnan(bound[1:4]).all() and np.isfinite(bound[[0, 4]]).all()
+    alone = model.strain(c[[0, 4]])
+    assert_allclose(r.prediction_upper[[0, 4]], alone.prediction_upper, rtol=1e-14)
+    path = model.to_json(tmp_path / "m.json")
+    code = main(["strain", "--model-file", str(path), "--format", "json", "80", "1e-6"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)["flags"] == ["", FLAG_OUT_OF_RANGE]
+
+
 def test_band_from_draws_matches_their_spread(exponent_model):
     c = exponent_model.predict(1.0)
     r = exponent_model.strain(c)

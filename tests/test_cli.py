@@ -217,3 +217,65 @@ def test_strain_branch_and_prediction_through_calibrate(capsys, tmp_path):
     code, _, err = run(capsys, "strain", "--model", "isotropic", "--c0-pf", "50",
                        "--capacitance-pf", "60", "--branch", "auto")  # fmt: skip
     assert code == 2 and "--branch needs --model-file" in err
+
+
+# --- the group imports a command's module when the command is asked for ---------------------
+
+LOADED = """
+import contextlib, io, json, sys
+from stretchcap.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    rc = main(sys.argv[1:])
+print(json.dumps([rc, sorted(m for m in sys.modules if m.startswith("stretchcap.cli."))]))
+"""
+
+
+def test_command_modules_register_exactly_their_commands():
+    """COMMAND_MODULES names each command's module: importing every module of the package
+    registers exactly those commands, each from the module named (a fresh interpreter, so
+    that no module is imported before the check)."""
+    code = (
+        "import importlib, json\n"
+        "from stretchcap.cli._common import COMMAND_MODULES, cli\n"
+        "for m in sorted(set(COMMAND_MODULES.values())):\n"
+        "    importlib.import_module('stretchcap.cli.' + m)\n"
+        "print(json.dumps({n: c.callback.__module__ for n, c in cli.commands.items()}))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    from stretchcap.cli._common import COMMAND_MODULES
+
+    registered = json.loads(out.stdout)
+    assert registered == {n: f"stretchcap.cli.{m}" for n, m in COMMAND_MODULES.items()}
+
+
+@pytest.mark.parametrize(
+    ("argv", "modules"),
+    [
+        (["predict", "--model", "isotropic", "--c0-pf", "50", "--strain", "0"], ["models"]),
+        (["laminate", "--help"], ["materials"]),
+        (["--help"], None),  # every command's help line: every module
+    ],
+)
+def test_a_command_imports_only_its_own_module(argv, modules):
+    out = subprocess.run([sys.executable, "-c", LOADED, *argv], capture_output=True,
+                         text=True, check=True)  # fmt: skip
+    rc, loaded = json.loads(out.stdout)
+    from stretchcap.cli._common import COMMAND_MODULES
+
+    base = ["stretchcap.cli._common", "stretchcap.cli._failure", "stretchcap.cli._signals"]
+    every = sorted(f"stretchcap.cli.{m}" for m in set(COMMAND_MODULES.values()))
+    assert rc == 0
+    if modules is None:
+        assert set(every) <= set(loaded)
+    else:
+        assert [m for m in loaded if m not in base] == [f"stretchcap.cli.{m}" for m in modules]
+
+
+def test_help_lists_every_command_and_an_unknown_one_is_refused(capsys):
+    from stretchcap.cli import all_commands
+
+    code, out, _ = run(capsys, "--help")
+    assert code == 0
+    assert all(f"  {name} " in out for name in all_commands())
+    code, _, err = run(capsys, "predikt")
+    assert code == 2 and "No such command 'predikt'" in err

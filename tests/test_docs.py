@@ -58,12 +58,12 @@ def test_site_builds_strict(tmp_path):
     )  # fmt: skip
     assert run.returncode == 0, run.stderr
     # every page the issue asks for, a page per command, the gallery's figures, local KaTeX
-    from stretchcap.cli import cli
+    from stretchcap.cli import all_commands
 
     for page in ("getting-started", "lab-files", "models", "gallery", "manifest", "results",
                  "model-file", "architecture", "api/paper", "api/capacitance", "api/virtual_lab"):  # fmt: skip
         assert (site / f"{page}.html").exists(), page
-    for name in cli.commands:
+    for name in all_commands():
         assert (site / "commands" / f"{name}.html").exists(), name
     gallery = (site / "gallery.html").read_text(encoding="utf-8")
     assert gallery.count('src="_images/figure_') == 8

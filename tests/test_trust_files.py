@@ -12,11 +12,13 @@ import zlib
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_bluehill, parse_e4980, read_manifest, read_model_file, read_results
-from stretchcap.io._common import drop_truncated_row, quote
+from stretchcap.io._common import _json_depth, drop_truncated_row, quote
 from stretchcap.io.frames import parse_frame_times, read_gray, read_image
 from stretchcap.io.model_file import from_file_dict
 from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION
@@ -106,6 +108,33 @@ def test_deep_nesting_is_a_clear_error(tmp_path, reader):
     path.write_text("[" * 100_000 + "]" * 100_000)
     with pytest.raises(InputFileError, match="nested 100000 deep"):
         reader(path)
+
+
+def _depth_by_scanning(text: str) -> int:
+    """The nesting depth outside strings, character by character (the reference)."""
+    depth = deepest = 0
+    in_string = escaped = False
+    for ch in text:
+        if in_string:
+            escaped, in_string = (False, True) if escaped else (ch == "\\", ch != '"')
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    return deepest
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet='[]{}"\\ab,:\n\u00e9', max_size=60))
+def test_nesting_depth_skips_strings_as_a_scan_does(text):
+    """The depth check (strings cut out by a regular expression, brackets summed) gives the
+    character scan's depth on any text of brackets, quotes and escapes: brackets inside a
+    string, an escaped quote, an unterminated string."""
+    assert _json_depth(text) == _depth_by_scanning(text)
+    assert _json_depth(json.dumps({"a": [[text], {"b": text}]})) == 3
 
 
 def test_quote_is_one_line_cut():

@@ -22,23 +22,30 @@ The objects here are SI (F, m). The model file (schema version 2, ``docs/model-f
 is read and written by :mod:`stretchcap.io.model_file` as plain data, which
 :meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
 (pF, mm).
+
+The names below are imported from their modules on first use (PEP 562): reading a model
+file imports neither the fit nor the calibration-data reader.
 """
 
 from __future__ import annotations
 
-from stretchcap.calibration.fit import calibrate
-from stretchcap.calibration.model import (
-    BRANCHES,
-    FLAG_DRIFT_EXTRAPOLATED,
-    FLAG_OUT_OF_RANGE,
-    FLAG_OUTSIDE,
-    NOTE_NO_SCATTER,
-    SCHEMA_VERSION,
-    CalibratedModel,
-    StrainReading,
-)
-from stretchcap.calibration.reading import ReadingTable, strain_from_model_file
-from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from stretchcap.calibration.fit import calibrate
+    from stretchcap.calibration.model import (
+        BRANCHES,
+        FLAG_DRIFT_EXTRAPOLATED,
+        FLAG_OUT_OF_RANGE,
+        FLAG_OUTSIDE,
+        NOTE_NO_SCATTER,
+        SCHEMA_VERSION,
+        CalibratedModel,
+        StrainReading,
+    )
+    from stretchcap.calibration.reading import ReadingTable, strain_from_model_file
+    from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -53,8 +60,30 @@ __all__ = [
     "strain_from_model_file",
     "calibrate",
 ]
-# CalibrationData and read_calibration_data (stretchcap.io.calibration_data) are imported
-# here too, for the callers of calibrate
 
-# the classes' public home (API pages, pickles, reprs): the package, as before it was one
-CalibratedModel.__module__ = StrainReading.__module__ = ReadingTable.__module__ = __name__
+_WHERE = {
+    "calibrate": "stretchcap.calibration.fit",
+    **dict.fromkeys(
+        ["BRANCHES", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
+         "NOTE_NO_SCATTER", "SCHEMA_VERSION", "CalibratedModel", "StrainReading"],
+        "stretchcap.calibration.model",
+    ),
+    "ReadingTable": "stretchcap.calibration.reading",
+    "strain_from_model_file": "stretchcap.calibration.reading",
+    # for the callers of calibrate (their home is stretchcap.io.calibration_data)
+    "CalibrationData": "stretchcap.io.calibration_data",
+    "read_calibration_data": "stretchcap.io.calibration_data",
+}  # fmt: skip
+_SUBMODULES = ("fit", "model", "reading")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    if name in _SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__, *_SUBMODULES})

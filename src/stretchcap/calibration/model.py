@@ -9,8 +9,7 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +19,11 @@ from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
 from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from stretchcap.capacitance.sets import ParameterSets
 
 FLAG_OUTSIDE = "outside-calibrated-range"
 """Flag of a reading whose strain lies outside the strains the calibration data covered."""
@@ -320,11 +324,8 @@ class CalibratedModel:
         if trial is not None:
             c = raw * np.exp(-self.trial_drift(trial, np.shape(raw))[0])
         eps = self.exact_strain(c)
-        if self._band_parameters:
-            from stretchcap.capacitance.inverse import strains_of_parameter_sets
-
-            sets = [{"c0": c0, **p} for c0, p in self._band_parameters]
-            stack = strains_of_parameter_sets(c, self.model, sets)
+        if self._band is not None:
+            stack = self._band.strains(c)
             lower, upper = nan_percentiles(stack, [50 * (1 - level), 50 * (1 + level)])
         else:
             lower, upper = eps.copy(), eps.copy()
@@ -399,16 +400,9 @@ class CalibratedModel:
                 ratio = var**2 / (sigma**4 / dof + v**2 / (self._drift[1] - 2))
             nu = np.where(v > 0, ratio, dof)
         eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
-        if self._band_parameters:
-            from stretchcap.capacitance import predict
-
+        if self._band is not None:
             with np.errstate(invalid="ignore", divide="ignore"):
-                ln_c = np.stack(
-                    [
-                        np.log(predict(eps, self.model, c0=c0, **p))
-                        for c0, p in self._band_parameters
-                    ]
-                )
+                ln_c = np.log(self._band.predict(eps))  # NaN where no strain was read
             var = var + np.var(ln_c, axis=0, ddof=1)
         h = _t_quantile(nu, 0.5 * (1 + level)) * np.sqrt(var)
         a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
@@ -483,6 +477,15 @@ class CalibratedModel:
             "holds for trials like the calibration's, not for a sensor that keeps drifting "
             "(recalibrate it)"
         )
+
+    @cached_property
+    def _band(self) -> ParameterSets | None:
+        """The draws behind the band, built once for every reading (None: no draws)."""
+        if not self._band_parameters:
+            return None
+        from stretchcap.capacitance.sets import ParameterSets
+
+        return ParameterSets(self.model, [{"c0": c0, **p} for c0, p in self._band_parameters])
 
     @cached_property
     def _band_parameters(self) -> list[tuple[float, dict[str, Any]]]:
@@ -611,3 +614,7 @@ def _t_quantile(dof: Any, p: float) -> Any:
     g4 = (79 * z**9 + 776 * z**7 + 1482 * z**5 - 1920 * z**3 - 945 * z) / 92160
     q = z + g1 / dof + g2 / dof**2 + g3 / dof**3 + g4 / dof**4
     return q if np.ndim(q) else float(q)
+
+
+# the classes' public home (API pages, pickles, reprs): the package, as before it was one
+CalibratedModel.__module__ = StrainReading.__module__ = "stretchcap.calibration"

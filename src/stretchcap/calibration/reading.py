@@ -165,3 +165,6 @@ def _read_by_branch(
             out[k][rows] = getattr(reading, k)
         flags[rows] = reading.flags
     return StrainReading(flags=flags.astype(str), **out)
+
+
+ReadingTable.__module__ = "stretchcap.calibration"  # its public home, as the model's

@@ -71,6 +71,7 @@ from stretchcap.capacitance.registry import (
     ModelSpec,
     register_model,
 )
+from stretchcap.capacitance.sets import ParameterSets
 
 __all__ = [
     "isotropic",
@@ -85,6 +86,7 @@ __all__ = [
     "predict",
     "strain_from_capacitance",
     "strains_of_parameter_sets",
+    "ParameterSets",
     "invertible_range",
     "strain_domain",
     "gauge_factor",

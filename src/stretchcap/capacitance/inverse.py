@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 
 from stretchcap._arrays import as_float_array, check_finite, check_positive, like
-from stretchcap.capacitance._ratios import _LogRatio, _Power
+from stretchcap.capacitance._ratios import _LogRatio
 from stretchcap.capacitance.registry import _build
 from stretchcap.errors import ModelDomainError, StretchcapError
 
@@ -218,7 +218,10 @@ def strains_of_parameter_sets(
     is not tabulated: its monotone branch is found on the table's grid, only as far out as
     the readings need, and each reading is bracketed between two grid points and solved
     there by Newton–bisection, which costs a few readings' worth of work instead of an
-    8193-point table per set.
+    8193-point table per set. Sets of the effective exponent (C/C0 = (1+ε)^n(ε), n a
+    polynomial) are solved all together, with array operations over the sets.
+    :class:`~stretchcap.capacitance.sets.ParameterSets` keeps the built sets for more
+    readings.
 
     Parameters
     ----------
@@ -235,75 +238,87 @@ def strains_of_parameter_sets(
         Strain [-], shape ``(len(parameter_sets), *np.shape(capacitance))``; NaN where a
         set's monotone branch does not reach the reading.
     """
-    c = as_float_array(capacitance, "capacitance")
-    lrs, ys = [], []
-    for params in parameter_sets:
-        params = dict(params)
-        c0 = check_positive(params.pop("c0"), "c0")
-        lrs.append(_build(model, params))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ys.append(np.log(c / c0))
-    y = np.array(ys).reshape(len(lrs), *np.shape(c))
-    polys = [_polynomial(lr) for lr in lrs]
-    if len(lrs) > 1 and all(p is not None for p in polys):
-        coef = np.zeros((len(lrs), max(len(p or ()) for p in polys)))
-        for i, p in enumerate(polys):
-            coef[i, : len(p or ())] = p
-        return _power_strains(lrs, coef, y.reshape(len(lrs), -1)).reshape(y.shape)
-    out = np.empty_like(y)
-    for k, lr in enumerate(lrs):
-        finite = y[k][np.isfinite(y[k])]
-        reach = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
-        key = lr.key()
-        if key is not None and key in _BRANCHES:
-            out[k] = _invert(lr, y[k], _BRANCHES[key])
-        else:
-            out[k] = _solve_on_grid(lr, y[k], *_monotone_grid(lr, reach))
-    return out
+    from stretchcap.capacitance.sets import ParameterSets
+
+    return ParameterSets(model, parameter_sets).strains(capacitance)
 
 
-def _polynomial(lr: _LogRatio) -> tuple[float, ...] | None:
-    """The exponent's coefficients of C/C0 = (1+ε)^n(ε), n a polynomial of degree 1 or more
-    (None: another kind of model)."""
-    if type(lr) is not _Power or callable(lr.exponent) or len(lr.exponent) < 2:
-        return None
-    return tuple(lr.exponent)
+def _strains_of_one(lr: _LogRatio, y: np.ndarray) -> np.ndarray:
+    """Strain with ln(C/C0) = y on one set's branch: by its cached table where it has one,
+    else on the table's grid as far out as ``y`` reaches (NaN outside, and for NaN)."""
+    finite = y[np.isfinite(y)]
+    reach = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
+    key = lr.key()
+    if key is not None and key in _BRANCHES:
+        return _invert(lr, y, _BRANCHES[key])
+    return _solve_on_grid(lr, y, *_monotone_grid(lr, reach))
 
 
 def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial: the
-    branches found on the table's grid and the first Newton step taken for all sets at once
-    (y and ``coef``, the exponents' coefficients: one row per set); the few values whose
-    step was large are finished set by set."""
+    """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial, all
+    at once (``coef``: the exponents' coefficients, one row per set; ``y``: ln(C/C0), one row
+    per set): each set's branch found on the table's grid, each reading bracketed between
+    two grid points of its set's branch (a binary search of all rows together), a linear
+    guess and one Newton step for all; the few values whose step was large are finished
+    one by one."""
     grid = _grid(lrs[0].domain)
     i0 = _TABLE_SIZE // 2
     with np.errstate(invalid="ignore"):
         lo, hi = np.nanmin(y, axis=1, initial=0.0), np.nanmax(y, axis=1, initial=0.0)
-    g_lo = _outward_rows(coef, grid[i0::-1], -1, lo)
-    g_hi = _outward_rows(coef, grid[i0:], 1, hi)
-    out = np.full(y.shape, np.nan)
-    lo_b, hi_b = np.empty(y.shape), np.empty(y.shape)
-    for i in range(len(lrs)):  # each set's bracket of each reading on its branch
-        eps = grid[i0 - g_lo[i].size + 1 : i0 + g_hi[i].size]
-        g = np.concatenate([g_lo[i][::-1], g_hi[i][1:]])
-        inside = (y[i] >= g[0]) & (y[i] <= g[-1])
-        j = np.clip(np.searchsorted(g, y[i]), 1, g.size - 1)
-        lo_b[i], hi_b[i] = eps[j - 1], eps[j]
-        out[i] = np.where(inside, np.interp(y[i], g, eps), np.nan)
-        if eps.size < 2:
-            raise ModelDomainError(
-                "the model's capacitance does not increase with strain at 0: cannot invert"
-            )
-    g, dg = _power_g_dg(coef, out)
+    g_lo, run_lo = _outward_rows(coef, grid[i0::-1], -1, lo)
+    g_hi, run_hi = _outward_rows(coef, grid[i0:], 1, hi)
+    if np.any((run_lo == 0) & (run_hi == 0)):
+        raise ModelDomainError(
+            "the model's capacitance does not increase with strain at 0: cannot invert"
+        )
+    m = g_lo.shape[1] - 1  # g[:, m] is g(0) = 0: one increasing row over the grid's points
+    g = np.concatenate([g_lo[:, ::-1], g_hi[:, 1:]], axis=1)
+    eps = grid[i0 - m : i0 + g_hi.shape[1]]
+    first, last = m - run_lo, m + run_hi  # each set's branch: g[i, first[i] : last[i] + 1]
+    rows = np.arange(len(lrs))[:, None]
+    inside = (y >= g[rows, first[:, None]]) & (y <= g[rows, last[:, None]])
+    j = _rows_search(g, first, last, np.where(inside, y, 0.0))
+    e0, e1, g0, g1 = eps[j - 1], eps[j], g[rows, j - 1], g[rows, j]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        guess = e0 + (y - g0) / (g1 - g0) * (e1 - e0)
+    out = np.where(inside, np.clip(guess, e0, e1), np.nan)
+    gv, dg = _power_g_dg(coef, out)
     with np.errstate(invalid="ignore"):
-        step = (g - y) / dg
+        step = (gv - y) / dg
         out -= step
-        out = np.clip(out, lo_b, hi_b)
+        out = np.clip(out, e0, e1)
         slow = np.argwhere(np.abs(step) > 2e-6)
     for i, r in slow:
-        out[i, r] = _bracketed(lrs[i], y[i, r : r + 1], lo_b[i, r : r + 1], hi_b[i, r : r + 1],
+        out[i, r] = _bracketed(lrs[i], y[i, r : r + 1], e0[i, r : r + 1], e1[i, r : r + 1],
                                out[i, r : r + 1])[0]  # fmt: skip
     return out
+
+
+def _rows_search(g: np.ndarray, first: np.ndarray, last: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """For each value ``y[i, r]``, the index j of row i of ``g`` (increasing over
+    ``first[i] … last[i]``) with g[i, j − 1] < y ≤ g[i, j], clipped to first + 1 … last: a
+    binary search of every row at once (as :func:`numpy.searchsorted` row by row)."""
+    rows = np.arange(g.shape[0])[:, None]
+    lo = np.broadcast_to(first[:, None], y.shape).copy()  # g[lo] < y, or lo = first
+    hi = np.broadcast_to(np.maximum(last, first + 1)[:, None], y.shape).copy()  # y ≤ g[hi]
+    while True:
+        wide = hi - lo > 1
+        if not wide.any():
+            return hi
+        mid = (lo + hi) // 2
+        below = wide & (g[rows, mid] < y)
+        lo = np.where(below, mid, lo)
+        hi = np.where(wide & ~below, mid, hi)
+
+
+def _power_g(coef: np.ndarray, eps: np.ndarray, log1p_eps: np.ndarray) -> np.ndarray:
+    """g = n(ε) ln(1+ε) with n(ε) = Σ coef[i, k] ε^k, row i by set i, at the points ``eps``
+    (one row for all sets; ``log1p_eps`` their ln(1+ε)): one matrix product of the
+    coefficients with the powers of ε."""
+    powers = eps[None, :] ** np.arange(coef.shape[1])[:, None]
+    g = coef @ powers
+    g *= log1p_eps
+    return g
 
 
 def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -320,22 +335,36 @@ def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def _outward_rows(
     coef: np.ndarray, eps: np.ndarray, sign: int, target: np.ndarray
-) -> list[np.ndarray]:
-    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target.
-    The grid is walked in doubling stretches, each point evaluated once."""
-    n, done_to = min(eps.size, 257), 0
-    g_all = np.empty((coef.shape[0], eps.size))
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target:
+    g on the grid's points walked (one row per set, as far as the set that went furthest)
+    and, per set, the index of its run's last point.
+
+    The grid is walked in stretches, each point evaluated once (ln(1+ε) once for all
+    sets). The grid being uniform in ln(1+ε) and g = n(ε) ln(1+ε), a stretch goes as far
+    as the sets not yet past their targets need if g keeps the slope it has so far (10 %
+    more), and at least a quarter further: where the readings lie decides how much of the
+    grid is evaluated."""
+    size, rows = eps.size, coef.shape[0]
+    with np.errstate(all="ignore"):
+        x = np.log1p(eps)
+    n, done_to = min(size, 65), 0
+    g_all = np.empty((rows, 0))
     while True:
+        if n > g_all.shape[1]:
+            g_all = np.concatenate([g_all, np.empty((rows, n - g_all.shape[1]))], axis=1)
         with np.errstate(all="ignore"):
-            part = np.broadcast_to(eps[done_to:n], (coef.shape[0], n - done_to))
-            g_all[:, done_to:n] = _power_g_dg(coef, part)[0]
+            g_all[:, done_to:n] = _power_g(coef, eps[done_to:n], x[done_to:n])
         g, done_to = g_all[:, :n], n
         steps = np.isfinite(g[:, 1:]) & (sign * np.diff(g, axis=1) > 0)
         run = np.where(steps.all(axis=1), n - 1, steps.argmin(axis=1))
         done = (run < n - 1) | (sign * g[:, -1] >= sign * target)
-        if n == eps.size or done.all():
-            return [g[i, : run[i] + 1] for i in range(coef.shape[0])]
-        n = min(eps.size, 2 * n - 1)
+        if n == size or done.all():
+            return g, run
+        with np.errstate(all="ignore"):  # g(0) = 0: rows not done rose by sign·g[-1] > 0
+            need = (n - 1) * (sign * target[~done]) / (sign * g[~done, -1])
+        guess = float(np.nanmax(np.minimum(need, size))) * 1.1 + 16
+        n = min(size, max(n + n // 4, int(guess)))
 
 
 def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray) -> np.ndarray:

@@ -12,10 +12,14 @@ The package is the only place that imports click and rich. Its modules:
 - ``models``: ``predict`` and ``strain`` (the capacitance models and their options);
 - ``lab``: ``measure``, ``simulate``, ``analyze`` and ``demo``;
 - ``calibration``: ``calibrate`` and ``export``;
-- ``materials``: ``fit-material`` and ``laminate``.
+- ``materials``: ``fit-material`` and ``laminate``;
+- ``acquire`` (``acquire``, ``live``), ``check``, ``cycles``, ``datasheet``, ``design`` and
+  ``init``: one concern each.
 
-A new command goes in the module of its concern (or a new one imported below) and
-registers itself with ``@cli.command()``.
+A new command goes in the module of its concern (or a new one) and registers itself with
+``@cli.command()``; its name and module go in
+:data:`stretchcap.cli._common.COMMAND_MODULES`, where the group finds the module to import
+when the command is asked for: a command imports only its own module.
 """
 
 from __future__ import annotations
@@ -23,28 +27,28 @@ from __future__ import annotations
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import click
 
-from stretchcap.cli import (  # noqa: F401 (each module registers its commands)
-    acquire,
-    calibration,
-    check,
-    cycles,
-    datasheet,
-    design,
-    init,
-    lab,
-    materials,
-    models,
-)
-from stretchcap.cli._common import cli, emit, parse_coefficients, parse_grid
-from stretchcap.cli._failure import USER_ERRORS, internal_error_line, user_error_line
+from stretchcap.cli._common import all_commands, cli, emit, parse_coefficients, parse_grid
+from stretchcap.cli._failure import internal_error_line, is_user_error, user_error_line
 from stretchcap.cli._signals import Interrupted, interruptible
-from stretchcap.cli.lab import print_design_summary
-from stretchcap.cli.models import model_from_options
+
+_LAZY = {"print_design_summary": "lab", "model_from_options": "models"}
+
+
+def __getattr__(name: str) -> Any:
+    """The helpers of the command modules, imported on first use."""
+    if name not in _LAZY:
+        raise AttributeError(f"module 'stretchcap.cli' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f"stretchcap.cli.{_LAZY[name]}"), name)
+
 
 __all__ = [
+    "all_commands",
     "cli",
     "emit",
     "entry",
@@ -84,10 +88,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"stretchcap: error: {exc.format_message()}", err=True)
         return 2
-    except USER_ERRORS as exc:
-        click.echo(user_error_line(exc), err=True)
-        return 2
-    except Exception as exc:  # a bug: one line, the traceback in a log file
+    except Exception as exc:
+        if is_user_error(exc):
+            click.echo(user_error_line(exc), err=True)
+            return 2
+        # a bug: one line, the traceback in a log file
         click.echo(internal_error_line(exc, _out_option(args)), err=True)
         return 1
     return int(rv) if isinstance(rv, int) else 0

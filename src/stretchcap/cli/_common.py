@@ -1,12 +1,14 @@
 """What every command shares: the group, ``--format``, grids, numbers, output formatting.
 
-The commands register themselves on :func:`cli`, the group, when the package imports
-their modules; :func:`stretchcap.cli.main` runs it.
+The commands register themselves on :func:`cli`, the group, when their modules are
+imported; the group imports a command's module when the command is asked for
+(:data:`COMMAND_MODULES`), so a command pays for its own imports only.
+:func:`stretchcap.cli.main` runs it.
 """
 
 from __future__ import annotations
 
-import json
+import importlib
 import os
 import sys
 from collections.abc import Callable, Iterator
@@ -70,6 +72,8 @@ def emit(
 
     ``headers`` relabels columns in the table only (CSV and JSON keep the column names)."""
     if fmt == "json":
+        import json
+
         obj = {k: jsonable(v) for k, v in (extra or {}).items() if k != "title"}
         obj.update({k: jsonable(v) for k, v in columns.items()})
         click.echo(json.dumps(obj))
@@ -88,8 +92,13 @@ def emit(
     table = Table(*labels, title=(extra or {}).get("title"))
     for row in rows:
         table.add_row(*(_cell(v) for v in row))
-    # a terminal's own width; piped into a file, the table's natural width (up to 200)
-    Console(width=None if sys.stdout.isatty() else 200).print(table)
+    # a terminal's own width; piped into a file, the table's natural width (up to 200).
+    # Cells and titles are plain text: a "[x]" or ":name:" in a design's name is printed
+    # as it is (no markup, no emoji codes), and no highlighter runs over numbers.
+    console = Console(
+        width=None if sys.stdout.isatty() else 200, markup=False, emoji=False, highlight=False
+    )
+    console.print(table)
 
 
 def _cell(v: Any) -> str:
@@ -107,7 +116,48 @@ FORMAT = click.option(
 )
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+COMMAND_MODULES = {
+    "acquire": "acquire",
+    "live": "acquire",
+    "calibrate": "calibration",
+    "export": "calibration",
+    "check": "check",
+    "cycles": "cycles",
+    "datasheet": "datasheet",
+    "design": "design",
+    "init": "init",
+    "demo": "lab",
+    "measure": "lab",
+    "simulate": "lab",
+    "analyze": "lab",
+    "fit-material": "materials",
+    "laminate": "materials",
+    "predict": "models",
+    "strain": "models",
+}
+"""Each command's module in :mod:`stretchcap.cli` (``tests/test_cli.py`` checks that the
+modules register exactly these)."""
+
+
+class _LazyGroup(click.Group):
+    """A group whose commands' modules are imported when a command is looked up."""
+
+    def get_command(self, ctx: click.Context | None, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in COMMAND_MODULES:
+            importlib.import_module(f"stretchcap.cli.{COMMAND_MODULES[cmd_name]}")
+        return super().get_command(ctx, cmd_name)  # type: ignore[arg-type]
+
+    def list_commands(self, ctx: click.Context | None) -> list[str]:
+        return sorted(set(self.commands) | set(COMMAND_MODULES))
+
+
+def all_commands() -> dict[str, click.Command]:
+    """Every command of :func:`cli` by name (their modules imported)."""
+    found = {name: cli.get_command(None, name) for name in cli.list_commands(None)}
+    return {name: command for name, command in found.items() if command is not None}
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="stretchcap", prog_name="stretchcap")
 def cli() -> None:
     """stretchcap: Poisson's ratios and capacitance models of stretchable capacitive sensors."""

@@ -14,7 +14,6 @@ import unicodedata
 import warnings
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
-from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -116,7 +115,8 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
         return str(source).encode("utf-8"), name
     if isinstance(source, str | os.PathLike):
         try:
-            return Path(source).read_bytes(), name
+            with open(source, "rb") as fh:
+                return fh.read(), name
         except OSError as exc:
             raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
     data = source.read()
@@ -408,7 +408,8 @@ def rename_map(columns: Iterable[str], glossary: Mapping[str, Iterable[str]]) ->
 def read_text(path: str | os.PathLike, encoding: str = "utf-8") -> str:
     """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError."""
     try:
-        return Path(path).read_text(encoding=encoding)
+        with open(path, encoding=encoding) as fh:
+            return fh.read()
     except UnicodeDecodeError as exc:
         raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
     except OSError as exc:
@@ -610,26 +611,18 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         raise InputFileError(path, "nested too deep") from None
 
 
+_JSON_STRING = re.compile(r'"(?:[^"\\]|\\.)*"?', re.DOTALL)
+"""A JSON string with its escapes (an unterminated one runs to the end of the text)."""
+
+
 def _json_depth(text: str) -> int:
-    """Deepest nesting of ``[``/``{`` outside strings (strings' escapes honoured)."""
-    depth = deepest = 0
-    in_string = escaped = False
-    for ch in text:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            deepest = max(deepest, depth)
-        elif ch in "]}":
-            depth -= 1
-    return deepest
+    """Deepest nesting of ``[``/``{`` outside strings (strings' escapes honoured): the
+    strings cut out by one regular expression, the brackets counted by a cumulative sum."""
+    rest = np.frombuffer(_JSON_STRING.sub("", text).encode("utf-8", "replace"), np.uint8)
+    step = np.zeros(rest.shape, np.int32)
+    step[(rest == ord("[")) | (rest == ord("{"))] = 1
+    step[(rest == ord("]")) | (rest == ord("}"))] = -1
+    return int(np.cumsum(step).max(initial=0))
 
 
 def check_schema_version(version: Any, newest: int, source: object, what: str) -> int:

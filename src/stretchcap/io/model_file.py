@@ -34,8 +34,7 @@ import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -44,6 +43,9 @@ from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import check_schema_version, load_json
 from stretchcap.poisson import PoissonCurve
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -162,6 +164,8 @@ def write_model_file(path: str | os.PathLike, data: Mapping[str, Any]) -> Path:
 
     Refuses NaN and infinities, which JSON cannot spell.
     """
+    from pathlib import Path  # here: reading a model file does not import pathlib
+
     path = Path(path)
     write_text_atomic(path, json.dumps(_finite(data), indent=2) + "\n")
     return path

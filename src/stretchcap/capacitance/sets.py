@@ -1,0 +1,114 @@
+"""Many parameter sets of one model at once: the draws behind a calibrated model's band.
+
+A :class:`ParameterSets` is built once (each set's log ratio and C0; for the effective
+exponent of Eq 5, C/C0 = (1+ε)^n(ε) with n a polynomial, which every calibrated model is,
+the sets' coefficients as one matrix). It then predicts C(ε) and reads strain from
+capacitance for all its sets together: the band of a reading and its prediction interval
+cost a few array operations over the sets instead of one call of :func:`predict` or
+:func:`strain_from_capacitance` per draw (issue 13 item 3: ``stretchcap strain
+--model-file`` reads through 200 draws as it starts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from stretchcap._arrays import as_float_array, check_positive, check_strain
+from stretchcap.capacitance import inverse
+from stretchcap.capacitance._ratios import _Power
+from stretchcap.capacitance.registry import _build
+from stretchcap.errors import ModelDomainError, StretchcapError
+
+__all__ = ["ParameterSets"]
+
+
+class ParameterSets:
+    """Parameter sets of one registered model, each with its ``c0``, evaluated together.
+
+    Parameters
+    ----------
+    model : str
+        A registered model name.
+    parameter_sets : sequence of dict
+        ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
+    """
+
+    def __init__(self, model: str, parameter_sets: Sequence[Mapping[str, Any]]) -> None:
+        c0, lrs = [], []
+        for i, params in enumerate(parameter_sets):
+            params = dict(params)
+            if "c0" not in params:
+                raise StretchcapError(f"parameter set {i} of model {model!r} has no c0")
+            c0.append(check_positive(params.pop("c0"), "c0"))
+            lrs.append(_build(model, params))
+        self.model = model
+        self.c0 = np.array(c0, dtype=float)
+        self._lrs = lrs
+        self._coef = _exponent_matrix(lrs)
+
+    def __len__(self) -> int:
+        return len(self._lrs)
+
+    def predict(self, strain: Any) -> np.ndarray:
+        """Capacitance [F] at ``strain`` [-] by every set: shape ``(len(self), *shape)``.
+
+        Row k is ``predict(strain, model, **parameter_sets[k])`` (to rounding); a NaN strain
+        gives NaN (a reading no set read), a strain outside a set's domain raises
+        :class:`ModelDomainError` as :func:`predict` does.
+        """
+        eps = as_float_array(strain, "strain")
+        finite = eps[~np.isnan(eps)]
+        check_strain(finite)
+        for lr in self._lrs if self._coef is None else self._lrs[:1]:  # one domain: (−1, ∞)
+            lo, hi = lr.domain
+            outside = (finite <= lo) | (finite >= hi)
+            if np.any(outside):
+                raise ModelDomainError(
+                    f"strain = {float(finite[outside][0])!r} is outside the domain of model "
+                    f"{self.model!r}: {lo:.6g} < strain < {hi:.6g}"
+                )
+        flat = eps.reshape(1, -1)
+        if not len(self):
+            return np.empty((0, *eps.shape))
+        with np.errstate(invalid="ignore"):
+            if self._coef is not None:
+                g = inverse._power_g(self._coef, flat[0], np.log1p(flat[0]))
+            else:
+                g = np.stack([np.asarray(lr.g(flat[0]), float) for lr in self._lrs])
+        shape = (len(self), *eps.shape)
+        return (self.c0[:, None] * np.exp(g)).reshape(shape)
+
+    def strains(self, capacitance: Any) -> np.ndarray:
+        """Strain [-] read from ``capacitance`` [F] by every set: shape
+        ``(len(self), *shape)``; see :func:`~stretchcap.capacitance.strains_of_parameter_sets`."""
+        c = as_float_array(capacitance, "capacitance")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = np.log(c.reshape(1, -1) / self.c0[:, None])
+        if not len(self):
+            return np.empty((0, *c.shape))
+        if self._coef is not None and len(self) > 1:
+            out = inverse._power_strains(self._lrs, self._coef, y)
+        else:
+            out = np.stack(
+                [inverse._strains_of_one(lr, row) for lr, row in zip(self._lrs, y, strict=True)]
+            )
+        return out.reshape(len(self), *c.shape)
+
+
+def _exponent_matrix(lrs: Sequence[Any]) -> np.ndarray | None:
+    """The exponents' polynomial coefficients of sets of C/C0 = (1+ε)^n(ε), one row per set
+    (constant first, padded with zeros); None when a set is another kind of model."""
+    polys = []
+    for lr in lrs:
+        if type(lr) is not _Power or callable(lr.exponent):
+            return None
+        polys.append(tuple(lr.exponent))
+    if not polys:
+        return None
+    coef = np.zeros((len(polys), max(len(p) for p in polys)))
+    for i, p in enumerate(polys):
+        coef[i, : len(p)] = p
+    return coef
