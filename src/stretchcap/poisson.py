@@ -22,6 +22,7 @@ volume fractions (the paper's Figure 3b).
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -246,8 +247,9 @@ class PoissonCurve:
     n: int = 0
 
     def __post_init__(self) -> None:
-        coefs = tuple(float(c) for c in np.atleast_1d(self.coefficients))
-        if not coefs or not all(np.isfinite(coefs)):
+        raw = self.coefficients
+        coefs = _floats(raw) if isinstance(raw, tuple | list) else _floats(np.atleast_1d(raw))
+        if not coefs or not all(map(math.isfinite, coefs)):
             raise StretchcapError(f"coefficients = {self.coefficients!r} must be finite numbers")
         object.__setattr__(self, "coefficients", coefs)
         _check_definition(self.definition)
@@ -400,12 +402,22 @@ class PoissonCurve:
 NuLike = PoissonCurve | float | Sequence[float] | Callable[[Any], Any]
 
 
+def _floats(values: Any) -> tuple[float, ...]:
+    """A sequence of numbers as a tuple of floats."""
+    return tuple(float(c) for c in values)
+
+
 def as_curve(nu: NuLike, name: str = "nu") -> PoissonCurve | Callable[[Any], Any]:
     """Accept a PoissonCurve, a number, polynomial coefficients or a callable ν(ε)."""
     if isinstance(nu, PoissonCurve) or callable(nu):
         return nu
     try:
-        coefs = tuple(float(c) for c in np.atleast_1d(np.asarray(nu, dtype=float)))
+        if isinstance(nu, int | float):
+            coefs: tuple[float, ...] = (float(nu),)
+        elif isinstance(nu, tuple | list) and all(isinstance(c, int | float) for c in nu):
+            coefs = _floats(nu)  # the common case, without NumPy: a model's draws are many
+        else:
+            coefs = _floats(np.atleast_1d(np.asarray(nu, dtype=float)))
     except (TypeError, ValueError):
         raise StretchcapError(
             f"{name} = {nu!r}: expected a number, coefficients or a PoissonCurve"

@@ -7,7 +7,7 @@ is exact to better than 1e-10 in strain.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -262,24 +262,26 @@ def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) ->
     guess and one Newton step for all; the few values whose step was large are finished
     one by one."""
     grid = _grid(lrs[0].domain)
+    x = np.log1p(grid)
     i0 = _TABLE_SIZE // 2
     with np.errstate(invalid="ignore"):
         lo, hi = np.nanmin(y, axis=1, initial=0.0), np.nanmax(y, axis=1, initial=0.0)
-    g_lo, run_lo = _outward_rows(coef, grid[i0::-1], -1, lo)
-    g_hi, run_hi = _outward_rows(coef, grid[i0:], 1, hi)
+    run_lo = _outward_rows(coef, grid[i0::-1], x[i0::-1], -1, lo)
+    run_hi = _outward_rows(coef, grid[i0:], x[i0:], 1, hi)
     if np.any((run_lo == 0) & (run_hi == 0)):
         raise ModelDomainError(
             "the model's capacitance does not increase with strain at 0: cannot invert"
         )
-    m = g_lo.shape[1] - 1  # g[:, m] is g(0) = 0: one increasing row over the grid's points
-    g = np.concatenate([g_lo[:, ::-1], g_hi[:, 1:]], axis=1)
-    eps = grid[i0 - m : i0 + g_hi.shape[1]]
-    first, last = m - run_lo, m + run_hi  # each set's branch: g[i, first[i] : last[i] + 1]
+    first, last = i0 - run_lo, i0 + run_hi  # each set's branch: grid[first[i] : last[i] + 1]
     rows = np.arange(len(lrs))[:, None]
-    inside = (y >= g[rows, first[:, None]]) & (y <= g[rows, last[:, None]])
-    j = _rows_search(g, first, last, np.where(inside, y, 0.0))
-    e0, e1, g0, g1 = eps[j - 1], eps[j], g[rows, j - 1], g[rows, j]
-    with np.errstate(invalid="ignore", divide="ignore"):
+
+    def g_at(j: np.ndarray) -> np.ndarray:  # g of set i at grid point j[i, r]
+        return _power_g(coef, grid[j], x[j], rows)
+
+    with np.errstate(all="ignore"):
+        inside = (y >= g_at(first[:, None])) & (y <= g_at(last[:, None]))
+        j = _rows_search(g_at, first, last, np.where(inside, y, 0.0))
+        e0, e1, g0, g1 = grid[j - 1], grid[j], g_at(j - 1), g_at(j)
         guess = e0 + (y - g0) / (g1 - g0) * (e1 - e0)
     out = np.where(inside, np.clip(guess, e0, e1), np.nan)
     gv, dg = _power_g_dg(coef, out)
@@ -294,31 +296,38 @@ def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) ->
     return out
 
 
-def _rows_search(g: np.ndarray, first: np.ndarray, last: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """For each value ``y[i, r]``, the index j of row i of ``g`` (increasing over
-    ``first[i] … last[i]``) with g[i, j − 1] < y ≤ g[i, j], clipped to first + 1 … last: a
-    binary search of every row at once (as :func:`numpy.searchsorted` row by row)."""
-    rows = np.arange(g.shape[0])[:, None]
-    lo = np.broadcast_to(first[:, None], y.shape).copy()  # g[lo] < y, or lo = first
-    hi = np.broadcast_to(np.maximum(last, first + 1)[:, None], y.shape).copy()  # y ≤ g[hi]
+def _rows_search(
+    g_at: Callable[[np.ndarray], np.ndarray], first: np.ndarray, last: np.ndarray, y: np.ndarray
+) -> np.ndarray:
+    """For each value ``y[i, r]``, the grid index j with g_i(j − 1) < y ≤ g_i(j), clipped to
+    first[i] + 1 … last[i] (g_i increasing over first[i] … last[i]; ``g_at(j)`` gives g_i at
+    the indices j[i, r]): a binary search of every row at once (as
+    :func:`numpy.searchsorted` row by row)."""
+    lo = np.broadcast_to(first[:, None], y.shape).copy()  # g(lo) < y, or lo = first
+    hi = np.broadcast_to(np.maximum(last, first + 1)[:, None], y.shape).copy()  # y ≤ g(hi)
     while True:
         wide = hi - lo > 1
         if not wide.any():
             return hi
         mid = (lo + hi) // 2
-        below = wide & (g[rows, mid] < y)
+        below = wide & (g_at(mid) < y)
         lo = np.where(below, mid, lo)
         hi = np.where(wide & ~below, mid, hi)
 
 
-def _power_g(coef: np.ndarray, eps: np.ndarray, log1p_eps: np.ndarray) -> np.ndarray:
-    """g = n(ε) ln(1+ε) with n(ε) = Σ coef[i, k] ε^k, row i by set i, at the points ``eps``
-    (one row for all sets; ``log1p_eps`` their ln(1+ε)): one matrix product of the
-    coefficients with the powers of ε."""
-    powers = eps[None, :] ** np.arange(coef.shape[1])[:, None]
-    g = coef @ powers
-    g *= log1p_eps
-    return g
+def _power_g(
+    coef: np.ndarray, eps: np.ndarray, log1p_eps: np.ndarray, rows: Any = slice(None)
+) -> np.ndarray:
+    """g = n(ε) ln(1+ε) with n(ε) = Σ coef[i, k] ε^k (Horner) for the sets ``rows``: at
+    the points ``eps`` (one row for all those sets, or one row per set: ``rows`` a column
+    of set indices), ``log1p_eps`` their ln(1+ε)."""
+    c = coef[rows]
+    if c.ndim == 2:
+        c = c[:, None, :]  # set i's coefficient k: c[i, :, k], against a row of points
+    n = c[..., -1] * np.ones_like(eps)
+    for k in range(coef.shape[1] - 2, -1, -1):
+        n = n * eps + c[..., k]
+    return n * log1p_eps
 
 
 def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -333,38 +342,34 @@ def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return n * x, dn * x + n / (1.0 + eps)
 
 
-def _outward_rows(
-    coef: np.ndarray, eps: np.ndarray, sign: int, target: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_outward` for every set (row of ``coef``) at once, each cut past its target:
-    g on the grid's points walked (one row per set, as far as the set that went furthest)
-    and, per set, the index of its run's last point.
+_WALK_BLOCK = 64  # grid points per step of the walk: a block of all sets stays in cache
 
-    The grid is walked in stretches, each point evaluated once (ln(1+ε) once for all
-    sets). The grid being uniform in ln(1+ε) and g = n(ε) ln(1+ε), a stretch goes as far
-    as the sets not yet past their targets need if g keeps the slope it has so far (10 %
-    more), and at least a quarter further: where the readings lie decides how much of the
-    grid is evaluated."""
-    size, rows = eps.size, coef.shape[0]
-    with np.errstate(all="ignore"):
-        x = np.log1p(eps)
-    n, done_to = min(size, 65), 0
-    g_all = np.empty((rows, 0))
-    while True:
-        if n > g_all.shape[1]:
-            g_all = np.concatenate([g_all, np.empty((rows, n - g_all.shape[1]))], axis=1)
+
+def _outward_rows(
+    coef: np.ndarray, eps: np.ndarray, x: np.ndarray, sign: int, target: np.ndarray
+) -> np.ndarray:
+    """:func:`_outward` for every set (row of ``coef``) at once: the index along ``eps``
+    (``x`` its ln(1+ε)) of the last point of each set's run, each set walked until its
+    run ends or its g gets past its target.
+
+    The walk goes block by block of :data:`_WALK_BLOCK` points, each point evaluated once
+    for the sets still walking, and keeps no more than a block of g: the branch's values
+    are evaluated again where a reading needs them."""
+    size, sets = eps.size, coef.shape[0]
+    run = np.zeros(sets, dtype=np.intp)
+    walking = np.arange(sets)
+    last = np.zeros(sets)  # g at each walking set's last point: g(0) = 0
+    start = 1
+    while walking.size and start < size:
+        stop = min(size, start + _WALK_BLOCK)
         with np.errstate(all="ignore"):
-            g_all[:, done_to:n] = _power_g(coef, eps[done_to:n], x[done_to:n])
-        g, done_to = g_all[:, :n], n
-        steps = np.isfinite(g[:, 1:]) & (sign * np.diff(g, axis=1) > 0)
-        run = np.where(steps.all(axis=1), n - 1, steps.argmin(axis=1))
-        done = (run < n - 1) | (sign * g[:, -1] >= sign * target)
-        if n == size or done.all():
-            return g, run
-        with np.errstate(all="ignore"):  # g(0) = 0: rows not done rose by sign·g[-1] > 0
-            need = (n - 1) * (sign * target[~done]) / (sign * g[~done, -1])
-        guess = float(np.nanmax(np.minimum(need, size))) * 1.1 + 16
-        n = min(size, max(n + n // 4, int(guess)))
+            g = _power_g(coef, eps[start:stop], x[start:stop], walking)
+            rises = np.isfinite(g) & (sign * np.diff(g, axis=1, prepend=last[:, None]) > 0)
+        whole = rises.all(axis=1)
+        run[walking] = start - 1 + np.where(whole, stop - start, rises.argmin(axis=1))
+        keep = whole & (sign * g[:, -1] < sign * target[walking])
+        walking, last, start = walking[keep], g[keep, -1], stop
+    return run
 
 
 def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray) -> np.ndarray:
