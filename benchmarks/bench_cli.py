@@ -2,7 +2,10 @@
 
 ``stretchcap predict`` and ``stretchcap strain --capacitance-pf`` (with model options and
 with ``--model-file``) should start in ≤ 2× a bare numpy import (issue 13 item 3): pandas,
-SciPy and matplotlib stay off their path. Best of ``REPEATS`` runs each, in the same run.
+SciPy and matplotlib stay off their path. Each is run as the user runs it: the ``stretchcap``
+console script installed beside this interpreter (``python -m stretchcap`` where there is
+none). Best of ``REPEATS`` runs each, the commands taken in turn (round robin), so that a
+slow spell of the machine falls on every command alike and not on one of them.
 
 Every process runs with its bytecode cached, as an installed package starts (pip compiles
 the modules at install; a checkout writes ``__pycache__`` on its first run): the runs get
@@ -27,7 +30,7 @@ import numpy as np
 
 from _harness import record
 
-REPEATS = 7
+REPEATS = 15
 MODEL = ["--model", "empirical", "--c0-pf", "50", "--nu-w", "0.30,0.06", "--nu-t", "0.62,-0.04"]
 COMMANDS = {
     "predict": ["predict", *MODEL, "--strain", "0:1.5:0.1"],
@@ -35,13 +38,22 @@ COMMANDS = {
 }
 
 
-def _best(args: list[str], env: dict[str, str]) -> float:
-    best = float("inf")
+def _best_in_turn(commands: dict[str, list[str]], env: dict[str, str]) -> dict[str, float]:
+    """The best wall time of each command over ``REPEATS`` rounds, each round running every
+    command once, in turn."""
+    best = dict.fromkeys(commands, float("inf"))
     for _ in range(REPEATS):
-        t = time.perf_counter()
-        subprocess.run(args, check=True, stdout=subprocess.DEVNULL, env=env)
-        best = min(best, time.perf_counter() - t)
+        for label, args in commands.items():
+            t = time.perf_counter()
+            subprocess.run(args, check=True, stdout=subprocess.DEVNULL, env=env)
+            best[label] = min(best[label], time.perf_counter() - t)
     return best
+
+
+def _stretchcap() -> list[str]:
+    """The command a user types: the console script beside this interpreter."""
+    script = Path(sys.executable).with_name("stretchcap")
+    return [str(script)] if script.is_file() else [sys.executable, "-m", "stretchcap"]
 
 
 def _cached_bytecode_env(folder: Path) -> dict[str, str]:
@@ -64,13 +76,15 @@ def _model_file(folder: Path) -> Path:
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         env = _cached_bytecode_env(Path(tmp) / "pycache")
-        numpy_s = _best([sys.executable, "-c", "import numpy"], env)
-        print(f"   python -c 'import numpy': {numpy_s * 1e3:.0f} ms")
         commands = dict(COMMANDS)
         model = _model_file(Path(tmp))
         commands["strain --model-file"] = ["strain", "--model-file", str(model), "80", "120"]
-        for label, argv in commands.items():
-            seconds = _best([sys.executable, "-m", "stretchcap", *argv], env)
+        runs = {"numpy": [sys.executable, "-c", "import numpy"]}
+        runs.update({label: [*_stretchcap(), *argv] for label, argv in commands.items()})
+        best = _best_in_turn(runs, env)
+        numpy_s = best.pop("numpy")
+        print(f"   python -c 'import numpy': {numpy_s * 1e3:.0f} ms")
+        for label, seconds in best.items():
             print(f"   stretchcap {label}: {seconds * 1e3:.0f} ms = {seconds / numpy_s:.2f}x")
             record(f"cli: {label} start / import numpy", seconds / numpy_s, 2.0)
 

@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import parse_bluehill, parse_e4980, read_manifest, read_model_file, read_results
-from stretchcap.io._common import _json_depth, drop_truncated_row, quote
+from stretchcap.io._common import drop_truncated_row, quote
+from stretchcap.io._json import _json_depth
 from stretchcap.io.frames import parse_frame_times, read_gray, read_image
 from stretchcap.io.model_file import from_file_dict
 from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION

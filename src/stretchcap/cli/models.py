@@ -62,8 +62,6 @@ def model_options(func: Any) -> Any:
 
 def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     """(model name, C0 [F], model parameters in SI) from the shared model options."""
-    from stretchcap.geometry import SensorGeometry, palmer_fringe_factor
-
     model = o["model"]
     if model is None:
         raise StretchcapError(f"--model is required; valid names: {', '.join(MODELS)}")
@@ -88,6 +86,8 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
             )
         c0 = o["c0_pf"] * 1e-12
     elif all(d is not None for d in dims):
+        from stretchcap.geometry import SensorGeometry, palmer_fringe_factor
+
         lt = 0.0 if o["transition_mm"] is None else o["transition_mm"]
         geo = SensorGeometry.from_mm(
             o["length_mm"], o["width_mm"], o["thickness_mm"], o["eps_r"], transition_length_mm=lt

@@ -23,6 +23,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._text import quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
 Buffer = bytes | mmap.mmap  # a file's bytes, read or mapped (:func:`file_bytes`)
@@ -405,17 +406,6 @@ def rename_map(columns: Iterable[str], glossary: Mapping[str, Iterable[str]]) ->
     return out
 
 
-def read_text(path: str | os.PathLike, encoding: str = "utf-8") -> str:
-    """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError."""
-    try:
-        with open(path, encoding=encoding) as fh:
-            return fh.read()
-    except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
-
-
 def _is_number(text: str) -> bool:
     try:
         float(text)
@@ -475,14 +465,6 @@ def numeric_column(
             line=i + table.attrs["first_data_line"],
         )
     return values
-
-
-def quote(text: object, limit: int = paper.MAX_QUOTE) -> str:
-    """``repr`` of the first line of ``text``, cut to ``limit`` characters, for messages."""
-    lines = str(text).splitlines() or [""]
-    first = lines[0]
-    more = len(lines) > 1 or len(first) > limit
-    return repr(first[:limit] + ("…" if more else ""))
 
 
 _NUMERIC_BYTES = re.compile(rb'^[\s"+\-0-9.,eE]*$')
@@ -590,52 +572,3 @@ def check_name(value: object, where: str) -> str:
     if why is not None:
         raise StretchcapError(f"{where} = {quote(value)}: {why}")
     return value
-
-
-def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) -> Any:
-    """The JSON value of a UTF-8 file; a nesting deeper than ``max_depth`` is refused
-    (found by a scan that does not recurse) before the parser sees it."""
-    import json
-
-    text = read_text(path, "utf-8")
-    depth = _json_depth(text)
-    if depth > max_depth:
-        raise InputFileError(
-            path, f"nested {depth} deep (at most {max_depth}): not a file we wrote"
-        )
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
-    except RecursionError:  # pragma: no cover - the depth check comes first
-        raise InputFileError(path, "nested too deep") from None
-
-
-_JSON_STRING = re.compile(r'"(?:[^"\\]|\\.)*"?', re.DOTALL)
-"""A JSON string with its escapes (an unterminated one runs to the end of the text)."""
-
-
-def _json_depth(text: str) -> int:
-    """Deepest nesting of ``[``/``{`` outside strings (strings' escapes honoured): the
-    strings cut out by one regular expression, the brackets counted by a cumulative sum."""
-    rest = np.frombuffer(_JSON_STRING.sub("", text).encode("utf-8", "replace"), np.uint8)
-    step = np.zeros(rest.shape, np.int32)
-    step[(rest == ord("[")) | (rest == ord("{"))] = 1
-    step[(rest == ord("]")) | (rest == ord("}"))] = -1
-    return int(np.cumsum(step).max(initial=0))
-
-
-def check_schema_version(version: Any, newest: int, source: object, what: str) -> int:
-    """``version`` as an integer 1 … ``newest``: a newer one (or not an integer) is refused,
-    naming the file; every older one is read."""
-    if isinstance(version, bool) or not isinstance(version, int):
-        raise InputFileError(source, f"schema_version {quote(version)}: expected an integer")
-    if version > newest:
-        raise InputFileError(
-            source,
-            f"schema_version {version}: this {what} was written by a newer stretchcap "
-            f"(this one reads versions 1 to {newest}); upgrade stretchcap",
-        )
-    if version < 1:
-        raise InputFileError(source, f"schema_version {version}: expected 1 to {newest}")
-    return version

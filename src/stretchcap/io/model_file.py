@@ -41,7 +41,7 @@ import numpy as np
 from stretchcap import paper
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import check_schema_version, load_json
+from stretchcap.io._json import check_schema_version, load_json
 from stretchcap.poisson import PoissonCurve
 
 if TYPE_CHECKING:

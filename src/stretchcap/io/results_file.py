@@ -15,7 +15,7 @@ from typing import Any
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError
-from stretchcap.io._common import check_schema_version, load_json
+from stretchcap.io._json import check_schema_version, load_json
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "read_results", "read_measured_ratios"]
 
