@@ -7,6 +7,10 @@ console script installed beside this interpreter (``python -m stretchcap`` where
 none). Best of ``REPEATS`` runs each, the commands taken in turn (round robin), so that a
 slow spell of the machine falls on every command alike and not on one of them.
 
+Also run, and shown without a goal: the floor, a script that imports numpy and click and
+prints a Rich table of 16 rows (what the issue's budget counts as fitting), so that the
+figure says how much of the start is stretchcap's own.
+
 Every process runs with its bytecode cached, as an installed package starts (pip compiles
 the modules at install; a checkout writes ``__pycache__`` on its first run): the runs get
 an environment without ``PYTHONDONTWRITEBYTECODE`` and with ``PYTHONPYCACHEPREFIX`` in a
@@ -36,6 +40,24 @@ COMMANDS = {
     "predict": ["predict", *MODEL, "--strain", "0:1.5:0.1"],
     "strain (model options)": ["strain", *MODEL, "--capacitance-pf", "80", "120"],
 }
+
+
+FLOOR = """
+import click
+import numpy as np
+
+@click.command()
+def main():
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table("strain", "capacitance_pf")
+    for e in np.linspace(0, 1.5, 16).tolist():
+        table.add_row(f"{e:.6g}", f"{50 * (1 + e) ** 1.3:.6g}")
+    Console(width=200).print(table)
+
+main()
+"""
 
 
 def _best_in_turn(commands: dict[str, list[str]], env: dict[str, str]) -> dict[str, float]:
@@ -80,10 +102,13 @@ def main() -> None:
         model = _model_file(Path(tmp))
         commands["strain --model-file"] = ["strain", "--model-file", str(model), "80", "120"]
         runs = {"numpy": [sys.executable, "-c", "import numpy"]}
+        runs["floor"] = [sys.executable, "-c", FLOOR]
         runs.update({label: [*_stretchcap(), *argv] for label, argv in commands.items()})
         best = _best_in_turn(runs, env)
-        numpy_s = best.pop("numpy")
+        numpy_s, floor_s = best.pop("numpy"), best.pop("floor")
         print(f"   python -c 'import numpy': {numpy_s * 1e3:.0f} ms")
+        print(f"   numpy + click + a Rich table: {floor_s * 1e3:.0f} ms = {floor_s / numpy_s:.2f}x")
+        record("cli: numpy + click + Rich table (the floor) / import numpy", floor_s / numpy_s)
         for label, seconds in best.items():
             print(f"   stretchcap {label}: {seconds * 1e3:.0f} ms = {seconds / numpy_s:.2f}x")
             record(f"cli: {label} start / import numpy", seconds / numpy_s, 2.0)
