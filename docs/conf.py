@@ -13,6 +13,7 @@ Three things are made at build time, none of them committed:
 
 from __future__ import annotations
 
+import importlib
 import json
 import logging
 import os
@@ -68,6 +69,11 @@ autodoc_default_options = {"members": True, "show-inheritance": True}
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_preserve_defaults = True
+
+# Modules on the light commands' path import pathlib only for type checking (it costs their
+# start-up); autodoc evaluates their annotations, so it is given the name here.
+for _module in ("stretchcap.calibration.model", "stretchcap.io.model_file"):
+    vars(importlib.import_module(_module)).setdefault("Path", Path)
 
 # ---------------------------------------------------------------------------------------------
 # API reference: one page per module, grouped by the layers of docs/architecture.md.

@@ -85,7 +85,8 @@ def test_out_of_range_readings_are_flagged_with_a_prediction_interval(tmp_path, 
     """A model with draws and a residual scatter (a prediction interval) reads a reading
     beyond its curve, a zero and a NaN as out-of-range rows with NaN bounds, and the
     others as they read alone; the command exits 0 (it once stopped at the first such
-    reading with "strain[1] = nan is not a finite number")."""
+    reading with "strain[1] = nan is not a finite number", and live at the first reading
+    of an open sensor)."""
     from stretchcap.cli import main
 
     rng = np.random.default_rng(3)
@@ -100,6 +101,9 @@ def test_out_of_range_readings_are_flagged_with_a_prediction_interval(tmp_path, 
         assert np.isnan(bound[1:4]).all() and np.isfinite(bound[[0, 4]]).all()
     alone = model.strain(c[[0, 4]])
     assert_allclose(r.prediction_upper[[0, 4]], alone.prediction_upper, rtol=1e-14)
+    from stretchcap.calibration import ReadingTable  # live's reader: the same for one reading
+
+    assert ReadingTable(model).read(1e-15).flags == FLAG_OUT_OF_RANGE
     path = model.to_json(tmp_path / "m.json")
     code = main(["strain", "--model-file", str(path), "--format", "json", "80", "1e-6"])
     out, err = capsys.readouterr()

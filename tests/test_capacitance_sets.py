@@ -95,6 +95,8 @@ def test_predict_passes_nan_and_refuses_a_strain_outside_the_domain():
     assert np.isfinite(out[:, 0]).all() and np.isnan(out[:, 1]).all()
     with pytest.raises(StretchcapError, match="-1.5"):
         sets.predict(-1.5)
+    with pytest.raises(StretchcapError, match=r"strain\[1\] = inf"):  # its index in the input
+        sets.predict([np.nan, np.inf])
     eq4 = ParameterSets("linear-elastic", [{"c0": C0, "nu_w": 0.3, "nu_t": 0.6}])
     with pytest.raises(ModelDomainError, match="outside the domain"):
         eq4.predict(2.0)  # past the pole of Eq 4 at 1/ν_t
@@ -114,3 +116,41 @@ def test_strains_of_parameter_sets_is_parameter_sets():
     c = C0 * np.array([1.1, 1.9])
     assert_allclose(cap.strains_of_parameter_sets(c, "effective-exponent", sets),
                     ParameterSets("effective-exponent", sets).strains(c), rtol=0)  # fmt: skip
+
+
+def test_sets_of_different_degrees_are_read_together(monkeypatch):
+    """Draws of degree 0 to 3 mixed (their coefficients padded with zeros): each reads as
+    its own inverse, negative and zero capacitance included (NaN)."""
+    monkeypatch.setattr(inverse, "_BRANCHES", {})
+    sets = [s for degree in range(4) for s in _draws(degree, 10, 0.05, 10 + degree)]
+    c = C0 * np.r_[np.geomspace(0.1, 20.0, 101), -1.0, 0.0]
+    together = ParameterSets("effective-exponent", sets).strains(c)
+    assert_allclose(together, _one_by_one(c, "effective-exponent", sets), rtol=1e-9, atol=1e-12)
+    assert np.isnan(together[:, -2:]).all()
+
+
+def test_a_draw_that_falls_at_rest_is_refused():
+    """A draw whose capacitance falls with strain at rest (n(0) < 0) has no branch to read:
+    refused as strain_from_capacitance refuses it alone."""
+    sets = [{"c0": C0, "exponent": (1.3, 0.0)}, {"c0": C0, "exponent": (-0.2, 0.1)}]
+    with pytest.raises(ModelDomainError, match="does not increase with strain at 0"):
+        ParameterSets("effective-exponent", sets).strains(C0 * np.array([1.1]))
+    with pytest.raises(ModelDomainError, match="does not increase with strain at 0"):
+        cap.strain_from_capacitance(1.1 * C0, "effective-exponent", c0=C0, exponent=(-0.2, 0.1))
+
+
+def test_many_readings_are_read_in_blocks_of_bounded_memory():
+    """8000 readings through 200 draws: the result is every reading's own (a block at a
+    time), and the temporary memory stays a small multiple of the result's."""
+    import tracemalloc
+
+    sets = _draws(1, 200, 0.05, 20)
+    c = C0 * np.geomspace(0.8, 3.0, 8000)
+    tracemalloc.start()
+    together = ParameterSets("effective-exponent", sets).strains(c)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 3 * together.nbytes  # the result, ln(C/C0) of the same size, and blocks
+    few = np.r_[0, 4321, 7999]
+    assert_allclose(together[:, few], _one_by_one(c[few], "effective-exponent", sets),
+                    rtol=1e-9, atol=1e-12)  # fmt: skip

@@ -279,3 +279,21 @@ def test_help_lists_every_command_and_an_unknown_one_is_refused(capsys):
     assert all(f"  {name} " in out for name in all_commands())
     code, _, err = run(capsys, "predikt")
     assert code == 2 and "No such command 'predikt'" in err
+    unknown = subprocess.run([sys.executable, "-m", "stretchcap", "predic"], capture_output=True,
+                             text=True)  # fmt: skip
+    assert unknown.returncode == 2
+    import click
+
+    if hasattr(click.exceptions, "NoSuchCommand"):  # click 8.2 and newer suggest a name
+        assert "Did you mean 'predict'?" in unknown.stderr
+
+
+def test_tables_print_cells_and_titles_as_they_are(capsys):
+    """A name with brackets or colons is text, not Rich markup or an emoji code (a closing
+    tag such as "[/]" once stopped the command with Rich's markup error)."""
+    from stretchcap.cli import emit
+
+    names = ["[bold]A[/bold]", "[/]", ":smile:", "[red]x"]
+    emit({"design": names, "c0_pf": [1.0, 2.0, 3.0, 4.0]}, "table", {"title": "of [/] :x:"})
+    out = capsys.readouterr().out
+    assert all(name in out for name in names) and "of [/] :x:" in out

@@ -23,18 +23,19 @@ def as_float_array(value: Any, name: str) -> np.ndarray:
     return arr
 
 
-def check_finite(arr: np.ndarray, name: str) -> None:
-    """Refuse NaN or infinite entries, naming the first one."""
-    bad = ~np.isfinite(arr)
+def check_finite(arr: np.ndarray, name: str, allow_nan: bool = False) -> None:
+    """Refuse NaN (unless ``allow_nan``) or infinite entries, naming the first one."""
+    bad = np.isinf(arr) if allow_nan else ~np.isfinite(arr)
     if np.any(bad):
         idx = np.flatnonzero(bad.ravel())[0]
         raise StretchcapError(f"{name}[{idx}] = {float(arr.ravel()[idx])!r} is not a finite number")
 
 
-def check_strain(value: Any, name: str = "strain") -> np.ndarray:
-    """Engineering strain as an array: finite and greater than -1 (a positive length)."""
+def check_strain(value: Any, name: str = "strain", allow_nan: bool = False) -> np.ndarray:
+    """Engineering strain as an array: finite (or NaN, with ``allow_nan``: a reading no
+    model read) and greater than -1 (a positive length)."""
     arr = as_float_array(value, name)
-    check_finite(arr, name)
+    check_finite(arr, name, allow_nan)
     low = arr <= -1.0
     if np.any(low):
         idx = np.flatnonzero(low.ravel())[0]

@@ -514,6 +514,11 @@ class CalibratedModel:
             for i in range(paper.BOOTSTRAP_DRAWS)
         ]
 
+    def __getstate__(self) -> dict[str, Any]:
+        """The fields, for a pickle: the draws built for reading (``_band``,
+        ``_band_parameters``) are built again where the model is read."""
+        return {k: v for k, v in self.__dict__.items() if k not in ("_band", "_band_parameters")}
+
     # the file (its schema: stretchcap.io.model_file) --------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """The model as the JSON object of schema version 2 (field units: pF, mm)."""

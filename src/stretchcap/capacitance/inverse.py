@@ -220,7 +220,7 @@ def strains_of_parameter_sets(
     there by Newton–bisection, which costs a few readings' worth of work instead of an
     8193-point table per set. Sets of the effective exponent (C/C0 = (1+ε)^n(ε), n a
     polynomial) are solved all together, with array operations over the sets.
-    :class:`~stretchcap.capacitance.sets.ParameterSets` keeps the built sets for more
+    :class:`~stretchcap.capacitance.ParameterSets` keeps the built sets for more
     readings.
 
     Parameters
@@ -257,10 +257,10 @@ def _strains_of_one(lr: _LogRatio, y: np.ndarray) -> np.ndarray:
 def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) -> np.ndarray:
     """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial, all
     at once (``coef``: the exponents' coefficients, one row per set; ``y``: ln(C/C0), one row
-    per set): each set's branch found on the table's grid, each reading bracketed between
-    two grid points of its set's branch (a binary search of all rows together), a linear
-    guess and one Newton step for all; the few values whose step was large are finished
-    one by one."""
+    per set): each set's branch found on the table's grid, then, a block of readings at a
+    time (:data:`_CHUNK` values), each reading bracketed between two grid points of its
+    set's branch (a binary search of all rows together), a linear guess and one Newton step
+    for all; the few values whose step was large are finished one by one."""
     grid = _grid(lrs[0].domain)
     x = np.log1p(grid)
     i0 = _TABLE_SIZE // 2
@@ -273,6 +273,25 @@ def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) ->
             "the model's capacitance does not increase with strain at 0: cannot invert"
         )
     first, last = i0 - run_lo, i0 + run_hi  # each set's branch: grid[first[i] : last[i] + 1]
+    out = np.empty_like(y)
+    step = max(1, _CHUNK // len(lrs))
+    for start in range(0, y.shape[1], step):
+        block = slice(start, start + step)
+        out[:, block] = _power_block(lrs, coef, grid, x, first, last, y[:, block])
+    return out
+
+
+def _power_block(
+    lrs: Sequence[_LogRatio],
+    coef: np.ndarray,
+    grid: np.ndarray,
+    x: np.ndarray,
+    first: np.ndarray,
+    last: np.ndarray,
+    y: np.ndarray,
+) -> np.ndarray:
+    """:func:`_power_strains` for one block of readings ``y`` (one row per set), each set's
+    branch being ``grid[first[i] : last[i] + 1]`` (``x``: the grid's ln(1+ε))."""
     rows = np.arange(len(lrs))[:, None]
 
     def g_at(j: np.ndarray) -> np.ndarray:  # g of set i at grid point j[i, r]
@@ -283,9 +302,8 @@ def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) ->
         j = _rows_search(g_at, first, last, np.where(inside, y, 0.0))
         e0, e1, g0, g1 = grid[j - 1], grid[j], g_at(j - 1), g_at(j)
         guess = e0 + (y - g0) / (g1 - g0) * (e1 - e0)
-    out = np.where(inside, np.clip(guess, e0, e1), np.nan)
-    gv, dg = _power_g_dg(coef, out)
-    with np.errstate(invalid="ignore"):
+        out = np.where(inside, np.clip(guess, e0, e1), np.nan)
+        gv, dg = _power_g(coef, out, np.log1p(out), rows, derivative=True)
         step = (gv - y) / dg
         out -= step
         out = np.clip(out, e0, e1)
@@ -316,30 +334,26 @@ def _rows_search(
 
 
 def _power_g(
-    coef: np.ndarray, eps: np.ndarray, log1p_eps: np.ndarray, rows: Any = slice(None)
-) -> np.ndarray:
+    coef: np.ndarray,
+    eps: np.ndarray,
+    log1p_eps: np.ndarray,
+    rows: Any = slice(None),
+    derivative: bool = False,
+) -> Any:
     """g = n(ε) ln(1+ε) with n(ε) = Σ coef[i, k] ε^k (Horner) for the sets ``rows``: at
     the points ``eps`` (one row for all those sets, or one row per set: ``rows`` a column
-    of set indices), ``log1p_eps`` their ln(1+ε)."""
+    of set indices), ``log1p_eps`` their ln(1+ε); with ``derivative``, (g, dg/dε)."""
     c = coef[rows]
     if c.ndim == 2:
         c = c[:, None, :]  # set i's coefficient k: c[i, :, k], against a row of points
     n = c[..., -1] * np.ones_like(eps)
+    dn: Any = np.zeros_like(n) if derivative else None
     for k in range(coef.shape[1] - 2, -1, -1):
+        if derivative:  # Horner for n and dn/dε together
+            dn = dn * eps + n
         n = n * eps + c[..., k]
-    return n * log1p_eps
-
-
-def _power_g_dg(coef: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """g = n(ε) ln(1+ε) and dg/dε with n(ε) = Σ coef[i, k] ε^k, row i of ``eps`` by set i."""
-    c = coef[:, :, None]  # set i's coefficient k: c[i, k], shape (1,) against eps[i]
-    n = np.broadcast_to(c[:, -1], eps.shape).copy()
-    dn = np.zeros_like(n)
-    for i in range(coef.shape[1] - 2, -1, -1):  # Horner for n and dn/dε together
-        dn = dn * eps + n
-        n = n * eps + c[:, i]
-    x = np.log1p(eps)
-    return n * x, dn * x + n / (1.0 + eps)
+    g = n * log1p_eps
+    return (g, dn * log1p_eps + n / (1.0 + eps)) if derivative else g
 
 
 _WALK_BLOCK = 64  # grid points per step of the walk: a block of all sets stays in cache

@@ -297,6 +297,12 @@ def _build(model: str, params: dict[str, Any]) -> _LogRatio:
 def _evaluate(log_ratio: _LogRatio, strain: Any, c0: float, model: str) -> Any:
     c0 = check_positive(c0, "c0")
     eps = check_strain(strain)
+    _check_domain(log_ratio, eps, model)
+    return like(c0 * np.exp(log_ratio.g(eps)), strain)
+
+
+def _check_domain(log_ratio: _LogRatio, eps: np.ndarray, model: str) -> None:
+    """Refuse a strain outside the model's domain (a NaN passes), naming the first."""
     lo, hi = log_ratio.domain
     outside = (eps <= lo) | (eps >= hi)
     if np.any(outside):
@@ -305,4 +311,3 @@ def _evaluate(log_ratio: _LogRatio, strain: Any, c0: float, model: str) -> Any:
             f"strain = {float(eps.ravel()[i])!r} is outside the domain of model {model!r}: "
             f"{lo:.6g} < strain < {hi:.6g} (a dimension would be non-positive or C infinite)"
         )
-    return like(c0 * np.exp(log_ratio.g(eps)), strain)

@@ -19,8 +19,8 @@ import numpy as np
 from stretchcap._arrays import as_float_array, check_positive, check_strain
 from stretchcap.capacitance import inverse
 from stretchcap.capacitance._ratios import _Power
-from stretchcap.capacitance.registry import _build
-from stretchcap.errors import ModelDomainError, StretchcapError
+from stretchcap.capacitance.registry import _build, _check_domain
+from stretchcap.errors import StretchcapError
 
 __all__ = ["ParameterSets"]
 
@@ -59,17 +59,9 @@ class ParameterSets:
         gives NaN (a reading no set read), a strain outside a set's domain raises
         :class:`ModelDomainError` as :func:`predict` does.
         """
-        eps = as_float_array(strain, "strain")
-        finite = eps[~np.isnan(eps)]
-        check_strain(finite)
+        eps = check_strain(strain, allow_nan=True)
         for lr in self._lrs if self._coef is None else self._lrs[:1]:  # one domain: (−1, ∞)
-            lo, hi = lr.domain
-            outside = (finite <= lo) | (finite >= hi)
-            if np.any(outside):
-                raise ModelDomainError(
-                    f"strain = {float(finite[outside][0])!r} is outside the domain of model "
-                    f"{self.model!r}: {lo:.6g} < strain < {hi:.6g}"
-                )
+            _check_domain(lr, eps, self.model)
         flat = eps.reshape(1, -1)
         if not len(self):
             return np.empty((0, *eps.shape))

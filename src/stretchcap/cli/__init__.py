@@ -39,12 +39,23 @@ _LAZY = {"print_design_summary": "lab", "model_from_options": "models"}
 
 
 def __getattr__(name: str) -> Any:
-    """The helpers of the command modules, imported on first use."""
-    if name not in _LAZY:
-        raise AttributeError(f"module 'stretchcap.cli' has no attribute {name!r}")
+    """The helpers of the command modules and the modules themselves, imported on first
+    use."""
     import importlib
 
-    return getattr(importlib.import_module(f"stretchcap.cli.{_LAZY[name]}"), name)
+    from stretchcap.cli._common import COMMAND_MODULES
+
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    if name in COMMAND_MODULES.values():
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    from stretchcap.cli._common import COMMAND_MODULES
+
+    return sorted({*globals(), *__all__, *COMMAND_MODULES.values()})
 
 
 __all__ = [

@@ -150,6 +150,14 @@ class _LazyGroup(click.Group):
     def list_commands(self, ctx: click.Context | None) -> list[str]:
         return sorted(set(self.commands) | set(COMMAND_MODULES))
 
+    def resolve_command(
+        self, ctx: click.Context, args: list[str]
+    ) -> tuple[str | None, click.Command | None, list[str]]:
+        name = args[0] if args else ""
+        if name not in self.commands and name not in COMMAND_MODULES and name[:1] != "-":
+            all_commands()  # a name we do not know: click's "Did you mean …?" needs them all
+        return super().resolve_command(ctx, args)
+
 
 def all_commands() -> dict[str, click.Command]:
     """Every command of :func:`cli` by name (their modules imported)."""
