@@ -146,6 +146,16 @@ def run_process(
     return wall, peak
 
 
+def bytecode_env(folder: str | os.PathLike) -> dict[str, str]:
+    """This environment, with bytecode written (to ``folder``) and read back: a command run
+    as a process starts as an installed package does (pip compiles the modules at install),
+    not by compiling stretchcap's modules on every start where the environment forbids
+    bytecode (``PYTHONDONTWRITEBYTECODE``). The first run of a command writes it."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = os.fspath(folder)
+    return env
+
+
 def python(*args: str) -> list[str]:
     """A command line running this interpreter."""
     return [sys.executable, *args]

@@ -23,7 +23,6 @@ Run: ``python benchmarks/bench_cli.py``.
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import tempfile
@@ -32,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from _harness import record
+from _harness import bytecode_env, record
 
 REPEATS = 15
 MODEL = ["--model", "empirical", "--c0-pf", "50", "--nu-w", "0.30,0.06", "--nu-t", "0.62,-0.04"]
@@ -78,13 +77,6 @@ def _stretchcap() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "stretchcap"]
 
 
-def _cached_bytecode_env(folder: Path) -> dict[str, str]:
-    """This environment, with bytecode written (to ``folder``) and read back."""
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    env["PYTHONPYCACHEPREFIX"] = str(folder)
-    return env
-
-
 def _model_file(folder: Path) -> Path:
     """A calibrated model file (with bootstrap draws) from readings C0 (1 + ε)^1.3."""
     from stretchcap.calibration import calibrate
@@ -97,7 +89,7 @@ def _model_file(folder: Path) -> Path:
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        env = _cached_bytecode_env(Path(tmp) / "pycache")
+        env = bytecode_env(Path(tmp) / "pycache")
         commands = dict(COMMANDS)
         model = _model_file(Path(tmp))
         commands["strain --model-file"] = ["strain", "--model-file", str(model), "80", "120"]

@@ -19,6 +19,11 @@ Over 100 frames the two-worker ratio is printed and recorded without a goal: wha
 either kind pays once (the interpreter, the imports, the table; the command on one frame,
 timed here) weighs on a 4 s run, and the bound it leaves is printed beside it.
 
+Every process runs with its bytecode cached, as an installed package starts
+(:func:`_harness.bytecode_env`; the command is run once on one frame first, untimed, to
+write it): where the environment forbids bytecode, each start would compile stretchcap's
+modules again and the figures would count the compiler.
+
 Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_LONG]``.
 """
 
@@ -33,7 +38,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from _harness import record, run_process
+from _harness import bytecode_env, record, run_process
 
 SHAPE = (2048, 2448)  # rows × columns: the paper's camera
 PX_PER_MM = 12.0
@@ -103,11 +108,14 @@ def gauge_vs_decode(path: str) -> float:
     return best["gauge"] / best["decode"]
 
 
+ENV: dict[str, str] | None = None  # the processes' environment: bytecode_env, set by main
+
+
 def run(code: str, *args: str, memory: bool = False) -> tuple[float, float]:
     """Wall time [s] of a fresh interpreter running ``code``, and with ``memory`` the peak
     resident memory [MB] of its whole process tree (the command and its worker processes,
     summed; a separate run: the sampling would slow the timed one)."""
-    return run_process([sys.executable, "-c", code, *args], memory=memory)
+    return run_process([sys.executable, "-c", code, *args], env=ENV, memory=memory)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -115,12 +123,16 @@ def main(argv: list[str] | None = None) -> None:
     n = int(args[0]) if args else 100
     n_long = int(args[1]) if len(args) > 1 else 1000
     measure = MEASURE.format(px=PX_PER_MM)
+    global ENV
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         csv = str(root / "out.csv")
+        ENV = bytecode_env(root / "pycache")
         print(f"bench_imaging: {n} frames of {SHAPE[1]} × {SHAPE[0]} px, cpus={os.cpu_count()}")
         for label, suffix, bits in (("8-bit PNG", ".png", 8), ("16-bit TIFF", ".tif", 16)):
             path = str(folder(root, suffix[1:], suffix, bits, n))
+            first = str(next(iter(sorted(Path(path).iterdir()))))
+            run(measure, first, "2", csv)  # writes the bytecode of every module it imports
             decode, _ = run(DECODE, path)
             print(f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s)")
             walls = {}
@@ -132,7 +144,7 @@ def main(argv: list[str] | None = None) -> None:
                     f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
                 )
                 record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
-            once, _ = run(measure, str(next(iter(sorted(Path(path).iterdir())))), "1", csv)
+            once, _ = run(measure, first, "1", csv)
             speedup = walls["1"] / walls["2"]
             bound = walls["1"] / (once + (walls["1"] - once) / 2)
             print(
