@@ -3,7 +3,8 @@
 Three layers, each importing only from the ones before it:
 
 - physics (``paper, poisson, geometry, capacitance, materials, laminate, fem, stats, design``
-  and the base ``errors, _arrays, _output, _hashing, _processes``, the package's ``__init__``) imports
+  and the base ``errors, _arrays, _output, _hashing, _processes, _lazy``, the package's
+  ``__init__``) imports
   no lab or workflow module;
 - lab (``io, measurement, sync, imaging, calibration, cycles, instruments``) imports no
   workflow module;
@@ -33,7 +34,7 @@ import stretchcap
 
 SRC = Path(stretchcap.__file__).resolve().parent
 
-BASE = {"stretchcap", "errors", "_arrays", "_output", "_hashing", "_processes"}
+BASE = {"stretchcap", "errors", "_arrays", "_output", "_hashing", "_processes", "_lazy"}
 PHYSICS = {"paper", "poisson", "geometry", "capacitance", "materials", "laminate", "fem", "stats",
            "design"} | BASE  # fmt: skip
 LAB = {"io", "measurement", "sync", "imaging", "calibration", "cycles", "instruments"}

@@ -29,8 +29,9 @@ file imports neither the fit nor the calibration-data reader.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from stretchcap._lazy import attach
 
 if TYPE_CHECKING:
     from stretchcap.calibration.fit import calibrate
@@ -74,16 +75,4 @@ _WHERE = {
     "CalibrationData": "stretchcap.io.calibration_data",
     "read_calibration_data": "stretchcap.io.calibration_data",
 }  # fmt: skip
-_SUBMODULES = ("fit", "model", "reading")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        return getattr(importlib.import_module(_WHERE[name]), name)
-    if name in _SUBMODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__, *_SUBMODULES})
+__getattr__, __dir__ = attach(__name__, _WHERE, ("fit", "model", "reading"))

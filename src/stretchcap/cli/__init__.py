@@ -27,35 +27,26 @@ from __future__ import annotations
 import sys
 import warnings
 from collections.abc import Sequence
-from typing import Any
 
 import click
 
-from stretchcap.cli._common import all_commands, cli, emit, parse_coefficients, parse_grid
+from stretchcap._lazy import attach
+from stretchcap.cli._common import (
+    COMMAND_MODULES,
+    all_commands,
+    cli,
+    emit,
+    parse_coefficients,
+    parse_grid,
+)
 from stretchcap.cli._failure import internal_error_line, is_user_error, user_error_line
 from stretchcap.cli._signals import Interrupted, interruptible
 
-_LAZY = {"print_design_summary": "lab", "model_from_options": "models"}
-
-
-def __getattr__(name: str) -> Any:
-    """The helpers of the command modules and the modules themselves, imported on first
-    use."""
-    import importlib
-
-    from stretchcap.cli._common import COMMAND_MODULES
-
-    if name in _LAZY:
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    if name in COMMAND_MODULES.values():
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    from stretchcap.cli._common import COMMAND_MODULES
-
-    return sorted({*globals(), *__all__, *COMMAND_MODULES.values()})
+__getattr__, __dir__ = attach(
+    __name__,
+    {"print_design_summary": "stretchcap.cli.lab", "model_from_options": "stretchcap.cli.models"},
+    sorted(set(COMMAND_MODULES.values())),  # the command modules themselves
+)
 
 
 __all__ = [

@@ -41,8 +41,9 @@ imports the gauge alone (no pandas).
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from stretchcap._lazy import attach
 
 if TYPE_CHECKING:
     from stretchcap.imaging.gauge import (
@@ -86,16 +87,4 @@ _WHERE = {
     "ThicknessTracker": "stretchcap.imaging.tracker",
     **dict.fromkeys(["frame_paths", "read_array", "read_gray"], "stretchcap.io.frames"),
 }  # fmt: skip
-_SUBMODULES = ("gauge", "sequence", "tracker")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        return getattr(importlib.import_module(_WHERE[name]), name)
-    if name in _SUBMODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__, *_SUBMODULES})
+__getattr__, __dir__ = attach(__name__, _WHERE, ("gauge", "sequence", "tracker"))

@@ -9,8 +9,7 @@ Submodules are imported when a reader is first used.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from stretchcap._lazy import attach
 
 _READERS = {
     "bluehill": ["read_bluehill", "parse_bluehill"],
@@ -31,17 +30,8 @@ _READERS = {
     "tensile": ["read_fit_data", "bluehill_uniaxial"],
     "results_file": ["read_results"],
 }
-_WHERE = {name: module for module, names in _READERS.items() for name in names}
+_WHERE = {name: f"stretchcap.io.{module}" for module, names in _READERS.items() for name in names}
 
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str) -> Any:
-    if name in _WHERE:
-        module = importlib.import_module(f"stretchcap.io.{_WHERE[name]}")
-        return getattr(module, name)
-    raise AttributeError(f"module 'stretchcap.io' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = attach(__name__, _WHERE)
