@@ -524,4 +524,6 @@ def test_png_at_200_dpi_and_svg_keeps_text_as_text(written):
         text = svg.read_text(encoding="utf-8")
         assert "<text" in text and "Recreates Figure" in text
     width, height = struct.unpack(">II", paths["figure_1c"][0].read_bytes()[16:24])  # IHDR
-    assert (width, height) == (1280, 920)  # the 6.4 × 4.6 in panel at 200 dpi
+    # the 6.4 × 4.6 in panel at 200 dpi (matplotlib before 3.11.1 truncates 4.6 × 200, which
+    # is 919.99…, to 919 pixels)
+    assert width == 1280 and height in (919, 920)

@@ -223,11 +223,14 @@ def progress_bar(description: str, enabled: bool | None = None) -> Iterator[Call
     The library reports progress through callbacks and never draws: this is where the bar
     lives. Shown only when stderr is a terminal unless ``enabled`` says otherwise.
     """
+    show = sys.stderr.isatty() if enabled is None else enabled
+    if not show:  # no bar at all (a disabled one of Rich before 14.3 leaves an empty line)
+        yield lambda done, total, label="": None
+        return
     from rich.console import Console
     from rich.progress import Progress
 
-    show = sys.stderr.isatty() if enabled is None else enabled
-    with Progress(console=Console(stderr=True), transient=True, disable=not show) as bar:
+    with Progress(console=Console(stderr=True), transient=True) as bar:
         task = bar.add_task(description, total=None)
 
         def update(done: int, total: int | None, label: str = "") -> None:
