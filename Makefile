@@ -23,10 +23,14 @@ test: lint
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 
-# The wheel, installed with the lowest versions pyproject.toml allows (uv's lowest-direct
-# resolution) into a fresh venv, runs the command and the suite (its fast part: the floors
-# are proved by every module and model the fast tests reach) there: proves the floors and
-# the pip route. CI runs it after `make test`.
+# The wheel, installed into a fresh venv, runs the command and the suite's fast part there:
+# proves the pip route (the wheel holds every module and data file the suite needs). Its
+# dependencies are resolved by uv with lowest-direct, which lowers only the wheel itself (its
+# one direct requirement): they come out at their newest versions, so this does not prove
+# the floors. Installing the floors is `uv pip install --resolution lowest-direct -r
+# pyproject.toml --extra test --extra fem --extra dask`, then the wheel with --no-deps; the
+# fast suite passes there but for one test that fails one run in four (CHANGELOG, fifth
+# session). CI runs this after `make test`.
 LOWEST := .venv-lowest
 test-lowest:
 	rm -rf $(LOWEST)
