@@ -108,14 +108,11 @@ def gauge_vs_decode(path: str) -> float:
     return best["gauge"] / best["decode"]
 
 
-ENV: dict[str, str] | None = None  # the processes' environment: bytecode_env, set by main
-
-
-def run(code: str, *args: str, memory: bool = False) -> tuple[float, float]:
-    """Wall time [s] of a fresh interpreter running ``code``, and with ``memory`` the peak
-    resident memory [MB] of its whole process tree (the command and its worker processes,
-    summed; a separate run: the sampling would slow the timed one)."""
-    return run_process([sys.executable, "-c", code, *args], env=ENV, memory=memory)
+def run(code: str, *args: str, env: dict[str, str], memory: bool = False) -> tuple[float, float]:
+    """Wall time [s] of a fresh interpreter running ``code`` in ``env``, and with ``memory``
+    the peak resident memory [MB] of its whole process tree (the command and its worker
+    processes, summed; a separate run: the sampling would slow the timed one)."""
+    return run_process([sys.executable, "-c", code, *args], env=env, memory=memory)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -123,28 +120,27 @@ def main(argv: list[str] | None = None) -> None:
     n = int(args[0]) if args else 100
     n_long = int(args[1]) if len(args) > 1 else 1000
     measure = MEASURE.format(px=PX_PER_MM)
-    global ENV
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         csv = str(root / "out.csv")
-        ENV = bytecode_env(root / "pycache")
+        env = bytecode_env(root / "pycache")
         print(f"bench_imaging: {n} frames of {SHAPE[1]} × {SHAPE[0]} px, cpus={os.cpu_count()}")
         for label, suffix, bits in (("8-bit PNG", ".png", 8), ("16-bit TIFF", ".tif", 16)):
             path = str(folder(root, suffix[1:], suffix, bits, n))
             first = str(next(iter(sorted(Path(path).iterdir()))))
-            run(measure, first, "2", csv)  # writes the bytecode of every module it imports
-            decode, _ = run(DECODE, path)
+            run(measure, first, "2", csv, env=env)  # writes the bytecode of every module it imports
+            decode, _ = run(DECODE, path, env=env)
             print(f"  {label}: decode only {decode:.2f} s ({n / decode:.1f} frames/s)")
             walls = {}
             for workers in ("1", "2"):
-                wall, _ = run(measure, path, workers, csv)
+                wall, _ = run(measure, path, workers, csv, env=env)
                 walls[workers] = wall
                 print(
                     f"    measure width, workers={workers}: {wall:.2f} s ({n / wall:.1f} frames/s)"
                     f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
                 )
                 record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
-            once, _ = run(measure, first, "1", csv)
+            once, _ = run(measure, first, "1", csv, env=env)
             speedup = walls["1"] / walls["2"]
             bound = walls["1"] / (once + (walls["1"] - once) / 2)
             print(
@@ -156,9 +152,9 @@ def main(argv: list[str] | None = None) -> None:
             print(f"    gauging one frame: {ratio:.2f} × decoding it (goal ≤ 1.25)")
             record(f"imaging: gauge {label} frame / decode", ratio, 1.25)
         many = str(folder(root, "many", ".png", 8, n_long))
-        one, _ = run(measure, many, "1", csv)
-        two, _ = run(measure, many, "2", csv)
-        _, peak = run(measure, many, "2", csv, memory=True)
+        one, _ = run(measure, many, "1", csv, env=env)
+        two, _ = run(measure, many, "2", csv, env=env)
+        _, peak = run(measure, many, "2", csv, env=env, memory=True)
         print(
             f"  {n_long} PNG frames: workers=1 {one:.1f} s, workers=2 {two:.1f} s: "
             f"{one / two:.2f} × (goal ≥ 1.8); peak memory of the process tree with 2 workers "
