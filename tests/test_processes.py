@@ -92,6 +92,21 @@ def test_start_workers_runs_its_initializer_in_a_fresh_process():
     assert not _alive(pid)
 
 
+def test_terminate_leaves_nothing_for_the_exit_hook_to_race():
+    """After terminate the pool's manager thread has ended and closed its wake-up pipe, so
+    the interpreter's exit hook for process pools (which writes to every such pipe not
+    closed) cannot write to it as it closes: that race printed "Bad file descriptor"
+    after a Ctrl-C while `measure` started its workers."""
+    from concurrent.futures import process
+
+    pool = start_workers(2)  # terminated at once: the workers still starting
+    manager = pool._executor_manager_thread  # type: ignore[attr-defined]
+    wakeup = process._threads_wakeups[manager]  # type: ignore[attr-defined]
+    terminate(pool)
+    assert manager is not None and not manager.is_alive()
+    assert wakeup._closed
+
+
 _ORPHAN_SCRIPT = """
 import os, sys, time
 from stretchcap._processes import start_workers

@@ -141,8 +141,14 @@ def start_workers(n: int, initializer: str = "") -> Executor:
 
 def terminate(pool: Any) -> None:
     """End a process pool now: its queued tasks cancelled, its processes terminated (killed
-    after 5 s) and waited for."""
+    after 5 s) and waited for, and then its manager thread.
+
+    Waiting for the manager thread matters at exit: until it has closed its wake-up pipe,
+    the interpreter's exit hook for process pools may write to the pipe as the thread closes
+    it, and print a traceback (``OSError: [Errno 9] Bad file descriptor``) after the
+    command's own last line; a Ctrl-C while the workers start made that race likely."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets it
     pool.shutdown(wait=False, cancel_futures=True)
     for p in processes:
         if p.is_alive():
@@ -152,6 +158,8 @@ def terminate(pool: Any) -> None:
         if p.is_alive():
             p.kill()
             p.join(timeout=5)
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 def map_shared(
