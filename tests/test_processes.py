@@ -107,6 +107,26 @@ def test_terminate_leaves_nothing_for_the_exit_hook_to_race():
     assert wakeup._closed
 
 
+def test_terminate_ends_a_manager_left_waiting_for_a_half_sent_result():
+    """A worker terminated while it sent its result leaves part of a message in the results'
+    pipe: the pool's manager thread waited for the rest for ever, and the interpreter's exit
+    with it (an interrupted `analyze --workers 2` hung after its error line, one run in
+    five). Here the half message is written by hand: a header announcing 100 bytes."""
+    import struct
+
+    pool = start_workers(1)
+    assert pool.submit(os.getpid).result(timeout=60) != os.getpid()
+    manager = pool._executor_manager_thread  # type: ignore[attr-defined]
+    results = pool._result_queue  # type: ignore[attr-defined]
+    os.write(results._writer.fileno(), struct.pack("!i", 100))
+    try:
+        terminate(pool)
+        assert manager is not None and not manager.is_alive()
+    finally:
+        if manager is not None and manager.is_alive():  # pragma: no cover - the test failed
+            results._writer.close()  # else this test's own exit hangs
+
+
 _ORPHAN_SCRIPT = """
 import os, sys, time
 from stretchcap._processes import start_workers

@@ -143,12 +143,19 @@ def terminate(pool: Any) -> None:
     """End a process pool now: its queued tasks cancelled, its processes terminated (killed
     after 5 s) and waited for, and then its manager thread.
 
-    Waiting for the manager thread matters at exit: until it has closed its wake-up pipe,
-    the interpreter's exit hook for process pools may write to the pipe as the thread closes
-    it, and print a traceback (``OSError: [Errno 9] Bad file descriptor``) after the
-    command's own last line; a Ctrl-C while the workers start made that race likely."""
+    - A worker terminated while it sent a result leaves part of a message in the results'
+      pipe, and the manager thread would wait for the rest for ever (this process holds the
+      pipe's writing end too), and the interpreter's exit with it: once the workers are
+      gone, this process closes its writing end, so that the thread reads the end of the
+      pipe and stops.
+    - Waiting for the manager thread matters at exit: until it has closed its wake-up pipe,
+      the interpreter's exit hook for process pools may write to the pipe as the thread
+      closes it, and print a traceback (``OSError: [Errno 9] Bad file descriptor``) after
+      the command's own last line.
+    """
     processes = list((getattr(pool, "_processes", None) or {}).values())
-    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets it
+    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets them
+    results = getattr(pool, "_result_queue", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for p in processes:
         if p.is_alive():
@@ -158,6 +165,8 @@ def terminate(pool: Any) -> None:
         if p.is_alive():
             p.kill()
             p.join(timeout=5)
+    if results is not None:
+        results._writer.close()
     if manager is not None:
         manager.join(timeout=5)
 
