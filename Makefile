@@ -23,23 +23,25 @@ test: lint
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 
-# The wheel, installed into a fresh venv, runs the command and the suite's fast part there:
-# proves the pip route (the wheel holds every module and data file the suite needs). Its
-# dependencies are resolved by uv with lowest-direct, which lowers only the wheel itself (its
-# one direct requirement): they come out at their newest versions, so this does not prove
-# the floors. Installing the floors is `uv pip install --resolution lowest-direct -r
-# pyproject.toml --extra test --extra fem --extra dask`, then the wheel with --no-deps; the
-# fast suite passes there but for one test that fails one run in four (CHANGELOG, fifth
-# session). CI runs this after `make test`.
+# The declared floors: every requirement of pyproject.toml (the package's and its test, fem
+# and dask extras') at the lowest version it allows (uv's lowest-direct resolution; what they
+# need in turn at its newest), then the wheel itself, without dependencies, into a fresh venv.
+# `uv pip check` proves the wheel's own metadata is met there; then the command and the suite's
+# fast part run on the floors, off the wheel (the pip route: it holds every module and data
+# file the suite needs). CI runs this after `make test`.
 LOWEST := .venv-lowest
+UV := $(LOWEST)/bin/python -m uv pip install --quiet --python $(LOWEST)/bin/python
 test-lowest:
 	rm -rf $(LOWEST)
 	$(PYTHON) -m venv $(LOWEST)
 	$(LOWEST)/bin/python -m pip install --quiet uv
 	rm -rf build/lib build/bdist.*  # setuptools would pack stale modules left there
 	$(LOWEST)/bin/python -m pip wheel --quiet --no-deps --wheel-dir $(LOWEST)/dist .
-	$(LOWEST)/bin/python -m uv pip install --quiet --python $(LOWEST)/bin/python \
-		--resolution lowest-direct "$$(ls $(LOWEST)/dist/stretchcap-*.whl)[test,fem,dask]"
+	$(UV) --resolution lowest-direct -r pyproject.toml --extra test --extra fem --extra dask
+	$(UV) --no-deps "$$(ls $(LOWEST)/dist/stretchcap-*.whl)"
+	$(LOWEST)/bin/python -m uv pip check --python $(LOWEST)/bin/python
+	$(LOWEST)/bin/python -m uv pip list --python $(LOWEST)/bin/python \
+		| grep -iE '^(numpy|scipy|pandas|matplotlib|click|rich|opencv-python-headless|pillow|tomlkit|dask|felupe) '
 	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
 	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -m "not slow"
 

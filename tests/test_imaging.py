@@ -462,3 +462,23 @@ def test_cli_measure_roi_centre_moves_the_window(tmp_path, capsys):
     argv = ["measure", "thickness", str(path), "--px-per-mm", "10", "--roi-centre-mm", "1"]
     assert main(argv) == 2
     assert "--roi-centre-mm 1.0: width only (the thickness tracker" in capsys.readouterr().err
+
+
+def test_the_running_median_agrees_with_numpy_on_every_length():
+    """The gauge's running median (outlier rows, the silhouette's bands) against the median
+    of NumPy's sliding windows over the series padded with its end values, for every length
+    from 1 to 150 and the odd sizes the gauge uses. SciPy 1.15.0 and 1.15.1 gave wrong values
+    on many such series (scipy/scipy#22333, fixed by #22402 in 1.15.2): on them this fails,
+    and a frame's width uncertainty changed from run to run."""
+    from stretchcap.imaging.gauge import _running_median
+
+    rng = np.random.default_rng(7)
+    for n in range(1, 151):
+        values = rng.normal(size=n)
+        for size in (5, 61):
+            k = min(size, n)
+            if k % 2 == 0:  # an even window's centre is SciPy's convention; not compared
+                continue
+            padded = np.pad(values, k // 2, mode="edge")
+            expected = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1)
+            np.testing.assert_array_equal(_running_median(values, size), expected, f"n={n}")

@@ -316,7 +316,7 @@ def _band_edges(
     span = smooth.shape[1] - 1
     pos = lo - 1 + (cross if side > 0 else span - cross)
     if nb >= 5:
-        pos = median_filter(pos, size=5, mode="nearest")
+        pos = _running_median(pos, 5)
     centres = (np.arange(nb) + 0.5) * rows - 0.5
     return np.interp(np.arange(n), centres, pos)
 
@@ -610,6 +610,14 @@ def _combine(
     )
 
 
+def _running_median(values: np.ndarray, size: int) -> np.ndarray:
+    """The median of each value's ``size`` neighbours (fewer when the series is shorter), the
+    series extended with its end values: :func:`scipy.ndimage.median_filter`. Its 1-D path
+    read uninitialized memory in SciPy 1.15.0 and 1.15.1 (scipy/scipy#22333, fixed in 1.15.2):
+    wrong values that changed from run to run, hence the floor in ``pyproject.toml``."""
+    return median_filter(values, size=min(size, values.size), mode="nearest")
+
+
 def _near_trend(values: np.ndarray, good: np.ndarray, size: int = 61) -> np.ndarray:
     """Rows within max(5 MAD, 0.5 px) of the running median (``size`` rows) of ``values``.
 
@@ -617,7 +625,7 @@ def _near_trend(values: np.ndarray, good: np.ndarray, size: int = 61) -> np.ndar
     speckles and blots shorter than half the window."""
     rows = np.arange(values.size)
     filled = np.interp(rows, rows[good], values[good])
-    resid = values - median_filter(filled, size=min(size, values.size), mode="nearest")
+    resid = values - _running_median(filled, size)
     mad = _MAD * np.median(np.abs(resid[good]))
     with np.errstate(invalid="ignore"):
         return np.abs(resid) <= max(5.0 * mad, 0.5)
