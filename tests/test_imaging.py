@@ -467,9 +467,12 @@ def test_cli_measure_roi_centre_moves_the_window(tmp_path, capsys):
 def test_the_running_median_agrees_with_numpy_on_every_length():
     """The gauge's running median (outlier rows, the silhouette's bands) against the median
     of NumPy's sliding windows over the series padded with its end values, for every length
-    from 1 to 150 and the odd sizes the gauge uses. SciPy 1.15.0 and 1.15.1 gave wrong values
-    on many such series (scipy/scipy#22333, fixed by #22402 in 1.15.2): on them this fails,
-    and a frame's width uncertainty changed from run to run."""
+    from 1 to 150 and the sizes the gauge asks for (a series shorter than the window gets a
+    window of its own length, even or odd: an even window of k values spans k/2 before and
+    k/2 - 1 after, and takes the upper of its two middle values, SciPy's convention). SciPy
+    1.15.0 and 1.15.1 gave wrong values on many such series (scipy/scipy#22333, fixed by
+    #22402 in 1.15.2): on them this fails, and a frame's width uncertainty changed from run
+    to run."""
     from stretchcap.imaging.gauge import _running_median
 
     rng = np.random.default_rng(7)
@@ -477,8 +480,9 @@ def test_the_running_median_agrees_with_numpy_on_every_length():
         values = rng.normal(size=n)
         for size in (5, 61):
             k = min(size, n)
-            if k % 2 == 0:  # an even window's centre is SciPy's convention; not compared
-                continue
-            padded = np.pad(values, k // 2, mode="edge")
-            expected = np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1)
-            np.testing.assert_array_equal(_running_median(values, size), expected, f"n={n}")
+            padded = np.pad(values, (k // 2, (k - 1) // 2), mode="edge")
+            windows = np.lib.stride_tricks.sliding_window_view(padded, k)
+            expected = np.sort(windows, axis=1)[:, k // 2]
+            np.testing.assert_array_equal(
+                _running_median(values, size), expected, f"n={n}, size={size}"
+            )

@@ -127,6 +127,25 @@ def test_terminate_ends_a_manager_left_waiting_for_a_half_sent_result():
             results._writer.close()  # else this test's own exit hangs
 
 
+@pytest.mark.skipif(not hasattr(__import__("signal"), "pthread_sigmask"), reason="POSIX")
+def test_terminate_holds_a_second_signal_back_until_it_is_done(monkeypatch):
+    """A second Ctrl-C while a pool is terminated is delivered once it is: cut short, the
+    steps above were skipped for good (the pool forgets its queues as it shuts down)."""
+    import signal
+
+    import stretchcap._processes as processes
+
+    held = []
+    monkeypatch.setattr(
+        processes,
+        "_terminate",
+        lambda pool: held.append(signal.pthread_sigmask(signal.SIG_BLOCK, [])),
+    )
+    terminate(object())
+    assert {signal.SIGINT, signal.SIGTERM} <= held[0]
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])  # back after
+
+
 _ORPHAN_SCRIPT = """
 import os, sys, time
 from stretchcap._processes import start_workers

@@ -25,7 +25,14 @@ from typing import Any, TypeVar
 
 from stretchcap.errors import StretchcapError
 
-__all__ = ["map_shared", "spawning", "start_workers", "terminate", "worker_signals"]
+__all__ = [
+    "map_shared",
+    "signals_deferred",
+    "spawning",
+    "start_workers",
+    "terminate",
+    "worker_signals",
+]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -38,11 +45,26 @@ def worker_signals() -> None:
     """In a worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
     decides and terminates the workers), let SIGTERM end the process, then take the signals
     a forking parent held back while it started the worker (the analysis pool's forks,
-    :func:`stretchcap.pipeline.runner.signals_deferred`)."""
+    :func:`signals_deferred`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM held back within the block and delivered at its end (where the
+    platform allows it): around process forks, :func:`terminate`, and the final swap of an
+    output folder."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _end_with_parent() -> None:
@@ -148,11 +170,22 @@ def terminate(pool: Any) -> None:
       pipe's writing end too), and the interpreter's exit with it: once the workers are
       gone, this process closes its writing end, so that the thread reads the end of the
       pipe and stops.
+      (A process forked while this pool ran holds a copy of that end too; no command forks
+      while a spawned pool runs.)
     - Waiting for the manager thread matters at exit: until it has closed its wake-up pipe,
       the interpreter's exit hook for process pools may write to the pipe as the thread
       closes it, and print a traceback (``OSError: [Errno 9] Bad file descriptor``) after
       the command's own last line.
+
+    A second Ctrl-C or SIGTERM meanwhile waits for the end (:func:`signals_deferred`): cut
+    short, the steps above would be skipped, and a second call could not do them (the
+    pool forgets its processes and queues as it shuts down).
     """
+    with signals_deferred():
+        _terminate(pool)
+
+
+def _terminate(pool: Any) -> None:
     processes = list((getattr(pool, "_processes", None) or {}).values())
     manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets them
     results = getattr(pool, "_result_queue", None)

@@ -30,9 +30,9 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from stretchcap._output import jsonable, safe_file_name
+from stretchcap._processes import signals_deferred
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
-from stretchcap.pipeline.runner import signals_deferred
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
@@ -25,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import progress_adapter
-from stretchcap._processes import STOP_SIGNALS, terminate, worker_signals
+from stretchcap._processes import signals_deferred, terminate, worker_signals
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -293,20 +292,6 @@ def run_executor(
         except BaseException:  # its summaries and figures (short) are let finish first
             executor.shutdown(wait=True)
             raise
-
-
-@contextmanager
-def signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM held back within the block and delivered at its end (where the
-    platform allows it): around process spawns and the final swap of an output folder."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def run_samples(

@@ -124,7 +124,7 @@ def start_figures(
         if pool is None:
             _draw_to_files(name, results, tables, png, svg)
         else:
-            from stretchcap.pipeline.runner import signals_deferred
+            from stretchcap._processes import signals_deferred
 
             with signals_deferred():  # the pool may fork its workers now
                 pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
@@ -217,7 +217,7 @@ def start_sample_figures(
         if pool is None:
             _draw_sample_nu(*args)
         else:
-            from stretchcap.pipeline.runner import signals_deferred
+            from stretchcap._processes import signals_deferred
 
             with signals_deferred():
                 pending.append(pool.submit(_draw_sample_nu, *args))
