@@ -152,3 +152,34 @@ def test_recovered_folder_then_replaced(done, tmp_path):
     assert any("recovered results" in n for n in result.results["run_notes"])
     assert json.loads((copy / "results.json").read_text())["run_notes"]
     assert not (tmp_path / ".results.old").exists()
+
+
+@pytest.mark.parametrize("where", ["click", "stretchcap.cli._signals"])
+def test_a_ctrl_c_while_the_command_line_is_imported_is_one_line(where):
+    """A Ctrl-C that comes while ``stretchcap.cli`` is still being imported (a SIGINT in the
+    first tenth of a second: CI's `measure` interrupt test met it) ends like one during a
+    command: the one line and 130, no traceback. The import raises KeyboardInterrupt here as
+    Python's own SIGINT handler would."""
+    code = f"""
+import sys
+class Interrupt:
+    def find_spec(self, name, path=None, target=None):
+        if name == {where!r}:
+            raise KeyboardInterrupt
+sys.meta_path.insert(0, Interrupt())
+sys.argv = ["stretchcap", "--version"]
+from stretchcap.__main__ import run
+run()
+"""
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "stretchcap: error: interrupted (SIGINT)\n"
+
+
+def test_the_console_script_runs_the_command_line():
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    code = "import sys; sys.argv = ['stretchcap', '--version']; from stretchcap.__main__ import run; run()"
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("stretchcap, version ")

@@ -112,6 +112,8 @@ def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
         click.echo(f"stretchcap: note: {text}", err=True)
 
 
-def entry() -> None:  # pragma: no cover - the console script
-    """Console-script entry point."""
+def entry() -> None:  # pragma: no cover - exits
+    """``sys.exit(main())``. The console script is :func:`stretchcap.__main__.run`, which
+    also turns a Ctrl-C before ``main`` has its handlers (while this package is imported)
+    into the command's one line."""
     sys.exit(main())
