@@ -113,7 +113,8 @@ def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
 
 
 def entry() -> None:  # pragma: no cover - exits
-    """``sys.exit(main())``. The console script is :func:`stretchcap.__main__.run`, which
-    also turns a Ctrl-C before ``main`` has its handlers (while this package is imported)
-    into the command's one line."""
-    sys.exit(main())
+    """The console script's run, :func:`stretchcap.__main__.run` (the command line on
+    ``sys.argv``, then exit with its code), under its old name."""
+    from stretchcap.__main__ import run
+
+    run()

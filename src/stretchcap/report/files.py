@@ -18,6 +18,7 @@ from typing import Any, Generic, TypeVar
 import pandas as pd
 
 from stretchcap._output import safe_file_name
+from stretchcap._processes import signals_deferred
 from stretchcap.pipeline.figure_cache import (
     FIGURE_CACHE,
     cache_record,
@@ -124,8 +125,6 @@ def start_figures(
         if pool is None:
             _draw_to_files(name, results, tables, png, svg)
         else:
-            from stretchcap._processes import signals_deferred
-
             with signals_deferred():  # the pool may fork its workers now
                 pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
     entries = {n: (keys[n], paths[n]) for n in FIGURES}
@@ -217,8 +216,6 @@ def start_sample_figures(
         if pool is None:
             _draw_sample_nu(*args)
         else:
-            from stretchcap._processes import signals_deferred
-
             with signals_deferred():
                 pending.append(pool.submit(_draw_sample_nu, *args))
     entries = {n: (k, [out / n]) for n, k in keys.items()}
