@@ -183,3 +183,21 @@ def test_the_console_script_runs_the_command_line():
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("stretchcap, version ")
+
+
+def test_a_signal_inside_the_import_machinery_is_delivered_after_it():
+    """A SIGINT whose handler runs in importlib's own code (a module lock's callback, where
+    Python prints a raised exception and goes on: CI's `measure` interrupt test met it at
+    0.6 s) is not raised there but delivered again: here, outside ``interruptible``, to
+    Python's own handler, which raises KeyboardInterrupt (where Interrupted would mean it
+    was raised in the machinery)."""
+    import types
+
+    from stretchcap.cli._signals import _raise
+
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    frame = types.SimpleNamespace(f_code=compile("pass", "<frozen importlib._bootstrap>", "exec"))
+    with pytest.raises(KeyboardInterrupt):
+        _raise(signal.SIGINT, frame)  # type: ignore[arg-type]
+        for _ in range(1000):  # the signal is handled again at the next check
+            time.sleep(0.001)

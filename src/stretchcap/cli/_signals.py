@@ -37,7 +37,20 @@ class Interrupted(BaseException):  # noqa: N818 - a signal, not an error of the 
         return 128 + self.signum
 
 
+_IMPORT_MACHINERY = "<frozen importlib._bootstrap>"
+
+
 def _raise(signum: int, frame: FrameType | None) -> None:
+    """Raise :class:`Interrupted`, unless the signal came inside the import machinery's own
+    code: an exception raised there can land in a callback of a module lock, where Python
+    only prints it ("Exception ignored in …", with a traceback) and the command goes on.
+    There the signal is delivered again (``_thread.interrupt_main``), so that it raises
+    once this process runs code of its own again."""
+    if frame is not None and frame.f_code.co_filename == _IMPORT_MACHINERY:
+        import _thread
+
+        _thread.interrupt_main(signal.Signals(signum))
+        return
     raise Interrupted(signum)
 
 
