@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-lowest lint bench clean docs
+.PHONY: demo test test-slow test-lowest lint bench clean docs
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -19,9 +19,20 @@ lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 
+# The fast suite on every core, a test file per worker (--dist loadfile: no module fixture is
+# built twice; the session's shared campaigns are built once for all, tests/conftest.py), then
+# the timing-sensitive tests (signals, races, the browser) alone. `make test-slow` runs the
+# tests marked slow the same way; CI runs both, then the fast suite on the floors.
+PYTEST := $(BIN)/python -m pytest -q
+XDIST := -n auto --dist loadfile
 test: lint
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -q
+	$(PYTEST) $(XDIST) -m "not slow and not serial"
+	$(PYTEST) -p no:xdist -m "serial and not slow"
+
+test-slow: $(STAMP)
+	$(PYTEST) $(XDIST) -m "slow and not serial"
+	$(PYTEST) -p no:xdist -m "slow and serial"
 
 # The declared floors: every requirement of pyproject.toml (the package's and its test, fem
 # and dask extras') at the lowest version it allows (uv's lowest-direct resolution; what they
@@ -43,7 +54,8 @@ test-lowest:
 	$(LOWEST)/bin/python -m uv pip list --python $(LOWEST)/bin/python \
 		| grep -iE '^(numpy|scipy|pandas|matplotlib|click|rich|opencv-python-headless|pillow|tomlkit|dask|felupe) '
 	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
-	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -m "not slow"
+	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore $(XDIST) -m "not slow and not serial"
+	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -p no:xdist -m "serial and not slow"
 
 # The site (docs/conf.py) into build/site; KaTeX's style sheet and fonts from the npm registry,
 # the version sphinxcontrib-katex bundles; the gallery reuses one demo run in build/docs-demo.

@@ -6,7 +6,8 @@ Three things are made at build time, none of them committed:
   page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
   itself in git;
 - the gallery's figures: ``stretchcap demo --out build/docs-demo`` is run once and reused
-  while its ``results/figures/`` exists (delete the folder to redraw);
+  while its ``results/figures/`` exists (delete the folder to redraw); the environment
+  variable ``STRETCHCAP_DOCS_DEMO`` names another demo folder to use instead;
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline.
 """
@@ -161,7 +162,8 @@ def _command_pages() -> None:
 # ---------------------------------------------------------------------------------------------
 # gallery: the report's figures of one cached demo run
 
-DEMO = BUILD / "docs-demo"
+# STRETCHCAP_DOCS_DEMO names a demo run made elsewhere (the test suite's one demo per session)
+DEMO = Path(os.environ.get("STRETCHCAP_DOCS_DEMO") or BUILD / "docs-demo")
 FIGURES = DEMO / "results" / "figures"
 
 

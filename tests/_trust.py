@@ -1,8 +1,9 @@
-"""A small virtual campaign for the trust tests (issue 10), made once per test module.
+"""A small virtual campaign for the trust tests (issue 10), made once per test session.
 
-``small_campaign`` simulates the standard design with two samples (one width, one thickness
-view) at half the frames' size; :func:`variant` copies it and edits the copy (the manifest's
-text, files), so each test breaks one thing.
+:func:`make_small_campaign` simulates the standard design with two samples (one width, one
+thickness view) at half the frames' size; the session fixture ``small_campaign``
+(conftest.py) builds it once for every module. :func:`variant` copies it and edits the copy
+(the manifest's text, files), so each test breaks one thing.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from _trust import make_small_campaign, replace_in_manifest, variant
+from _trust import replace_in_manifest, variant
 from stretchcap import io
 from stretchcap.cli import main
 from stretchcap.pipeline.check import ANALYZE_ONLY, check_campaign
@@ -53,8 +53,8 @@ EXPECTED = {"clean": 0, "missing-file": 2, "tab-longer-than-gauge": 2, "l0-in-me
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    return make_small_campaign(tmp_path_factory.mktemp("check"))
+def campaign(small_campaign):
+    return small_campaign  # read-only (conftest.py); the tests edit copies
 
 
 def _tree(root: Path) -> dict[str, tuple[int, int]]:

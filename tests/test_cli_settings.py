@@ -13,13 +13,11 @@ import pandas as pd
 import pytest
 
 from stretchcap.cli import main
-from stretchcap.virtual_lab import simulate_campaign
 
 
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    root = tmp_path_factory.mktemp("settings") / "lab"
-    return simulate_campaign(root, designs=["standard"], samples=2, frame_scale=0.5, workers=1)
+def lab(small_campaign):
+    return small_campaign  # read-only: the tests copy it (_with_analysis)
 
 
 def _with_analysis(lab, tmp_path, table):
@@ -72,6 +70,7 @@ def test_bad_option_values_refused_by_name(lab, tmp_path, capsys, option, value,
     assert not (tmp_path / "o").exists()  # refused before anything was written
 
 
+@pytest.mark.slow
 def test_manifest_setting_changes_the_cache_key(lab, tmp_path, capsys):
     campaign = _with_analysis(lab, tmp_path, "")
     out = tmp_path / "out"
@@ -122,6 +121,7 @@ def _scale_and_frames(campaign, sample_id):
     return ["--px-per-mm", repr(sample.px_per_mm), str(sample.frames)]
 
 
+@pytest.mark.slow
 def test_measure_gauges_the_width_window_analyze_gauged(lab, tmp_path, capsys):
     """With ``width_roi_centre_mm = -5`` (and a 30 mm window) in the manifest, ``measure
     --experiment --sample`` gauges what ``analyze`` gauged: the per-frame widths of

@@ -3,26 +3,36 @@
 Issue 5's acceptance: on the demo campaign the empirical model predicts C at 150 % within
 2 % of the virtual lab's truth while the isotropic one is off by more than 10 %, because
 the analysis recovers the ratios from the frames (it never reads truth/; only this check
-does, through pipeline.truth_check).
+does, through pipeline.truth_check, whose line the command prints).
+
+The demo runs once per session (``demo_run`` in conftest.py, shared with the README and docs
+tests). Its numbers are compared with a golden file taken before the house-in-order issue
+moved code (``tests/data/demo_golden.json``): an issue that changes results on purpose
+refreshes it in the same commit and says why.
 """
 
 import json
+import math
+import re
+from pathlib import Path
 
 import pytest
 
-from stretchcap import pipeline
 from stretchcap.cli import main
+
+GOLDEN = Path(__file__).parent / "data" / "demo_golden.json"
+# results.json writes every float in full; across machines BLAS and libm may differ in the
+# last digits, so the golden numbers are compared to 1e-7 relative (1e-12 absolute)
+REL, ABS = 1e-7, 1e-12
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo") / "run"
-    code = main(["demo", "--out", str(out)])
-    assert code == 0
-    return out
+def demo(demo_run):
+    assert (demo_run / "exit_code").read_text() == "0", (demo_run / "stdout.txt").read_text()
+    return demo_run / "run"
 
 
-def test_demo_writes_the_report_and_models(demo, capsys):
+def test_demo_writes_the_report_and_models(demo):
     results = demo / "results"
     assert (results / "report.html").is_file()
     res = json.loads((results / "results.json").read_text())
@@ -34,17 +44,58 @@ def test_demo_writes_the_report_and_models(demo, capsys):
     assert res["designs"]["half-thickness"]["n_samples"] == 4
     for d in res["designs"].values():
         assert d["gauge_factor"] > 1  # the paper: larger than 1 for all sensor variations
+    for name in res["designs"]:
+        assert (results / f"model-{name}.json").is_file()
 
 
-def test_empirical_within_2_percent_of_truth_isotropic_off_by_more_than_10(demo):
-    campaign = demo / "campaign"
-    result = pipeline.analyze(campaign)  # the same analysis, in memory
-    check = pipeline.truth_check(result, campaign)
-    assert check["strain"] == pytest.approx(1.5, abs=0.01)
-    assert abs(check["empirical_error"]) <= 0.02
-    assert check["isotropic_error"] < -0.10
+def test_empirical_within_2_percent_of_truth_isotropic_off_by_more_than_10(demo_run):
+    text = " ".join((demo_run / "stdout.txt").read_text(encoding="utf-8").split())
+    found = re.search(
+        r"standard design at (\d+) %: empirical model ([+-]?[\d.]+) %, isotropic ([+-]?[\d.]+) %",
+        text,
+    )
+    assert found, text
+    strain, empirical, isotropic = (float(g) for g in found.groups())
+    assert strain == 150
+    assert abs(empirical) <= 2.0
+    assert isotropic < -10.0
+
+
+def _compare(want, got, where: str) -> list[str]:
+    if isinstance(want, dict):
+        if not isinstance(got, dict) or set(want) != set(got):
+            return [
+                f"{where}: keys {sorted(want)} != {sorted(got) if isinstance(got, dict) else got!r}"
+            ]
+        return [m for k in want for m in _compare(want[k], got[k], f"{where}.{k}")]
+    if isinstance(want, list):
+        if not isinstance(got, list) or len(want) != len(got):
+            return [f"{where}: {want!r} != {got!r}"]
+        return [
+            m
+            for i, (a, b) in enumerate(zip(want, got, strict=True))
+            for m in _compare(a, b, f"{where}[{i}]")
+        ]
+    if isinstance(want, float) and isinstance(got, int | float) and not isinstance(got, bool):
+        if (
+            math.isnan(want)
+            and math.isnan(got)
+            or math.isclose(want, got, rel_tol=REL, abs_tol=ABS)
+        ):
+            return []
+        return [f"{where}: {want!r} != {got!r}"]
+    return [] if want == got else [f"{where}: {want!r} != {got!r}"]
+
+
+def test_demo_numbers_match_the_golden_file(demo):
+    golden = json.loads(GOLDEN.read_text(encoding="utf-8"))
+    res = json.loads((demo / "results" / "results.json").read_text(encoding="utf-8"))
+    diffs = _compare(golden["designs"], res["designs"], "designs")
+    diffs += _compare(golden["samples"], res["samples"], "samples")
+    assert not diffs, f"{len(diffs)} differences, first: " + "; ".join(diffs[:5])
 
 
 def test_demo_refuses_an_existing_folder(demo, capsys):
     assert main(["demo", "--out", str(demo)]) == 2
-    assert "--force" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--force" in err

@@ -2,7 +2,8 @@
 
 Needs the docs extra (Sphinx and friends, part of the test extra) and KaTeX from npm in
 build/katex (``make docs`` installs it; this test does too when npm is on the PATH). The
-gallery's demo run in build/docs-demo is made once and reused.
+gallery uses the session's one demo run (``demo_run``, conftest.py) instead of a run of its
+own in build/docs-demo.
 """
 
 from __future__ import annotations
@@ -44,12 +45,13 @@ def _katex() -> None:
 
 
 @pytest.mark.slow
-def test_site_builds_strict(tmp_path):
+def test_site_builds_strict(tmp_path, demo_run):
     _katex()
     site = tmp_path / "site"
     env = dict(
         os.environ,
         PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "src"), os.environ.get("PYTHONPATH")])),
+        STRETCHCAP_DOCS_DEMO=str(demo_run / "run"),  # the session's one demo (conftest.py)
     )
     run = subprocess.run(
         [sys.executable, "-m", "sphinx", "-E", "-W", "--keep-going", "-q", "-b", "html",
@@ -73,4 +75,6 @@ def test_site_builds_strict(tmp_path):
     assert "cdn.jsdelivr" not in index and "https://" not in index.split("<body")[0]
     paper = (site / "api" / "paper.html").read_text(encoding="utf-8")
     assert "INCOMPRESSIBLE_SUM" in paper and "NU_W_POINTS" in paper
-    assert json.loads((ROOT / "build" / "docs-demo" / "results" / "results.json").read_text())
+    assert "figure_3b" in gallery and json.loads(
+        (demo_run / "run" / "results" / "results.json").read_text()
+    )

@@ -15,7 +15,6 @@ from pathlib import Path
 import pytest
 
 from _shared import shared_data
-from _trust import make_small_campaign
 from stretchcap.cli import main
 from stretchcap.io import parse_manifest, read_manifest
 from stretchcap.io.manifest_writer import Entry, set_design, set_sample
@@ -42,8 +41,8 @@ def test_real_labview_frame_times_frames_and_an_imada_log():
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    return make_small_campaign(tmp_path_factory.mktemp("init"))
+def campaign(small_campaign):
+    return small_campaign  # read-only (conftest.py); the tests edit copies
 
 
 def _bare(campaign: Path, dest: Path) -> Path:

@@ -136,6 +136,7 @@ def test_ogden_1972_parameters_reproduce_treloar():
     assert _median_relative_error(uniaxial(ogden, lam - 1).nominal_stress, stress) <= 0.04
 
 
+@pytest.mark.slow
 def test_fitted_three_term_ogden_reproduces_treloar():
     lam, stress = _treloar_uniaxial()
     material, result = fit("ogden3", lam - 1, stress)

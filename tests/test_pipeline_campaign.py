@@ -211,6 +211,7 @@ def test_dask_local_cluster(campaign, tmp_path):
     assert res["designs"]["standard"]["n_samples"] == 2
 
 
+@pytest.mark.slow
 def test_cache_key_follows_the_design(campaign, tmp_path):
     # a changed design (here its tabs) must not reuse per-sample results made for the old one
     lab = tmp_path / "lab"
@@ -225,6 +226,7 @@ def test_cache_key_follows_the_design(campaign, tmp_path):
     assert c0[1] == pytest.approx(c0[2], rel=1e-12) and c0[1] < c0[0]
 
 
+@pytest.mark.slow
 def test_cp_rp_logs_are_rc_corrected_like_cp_d(campaign, tmp_path):
     # the same readings written as Cp-Rp (Rp = 1/(ω Cp D) at the paper's 400 Hz) give the
     # same corrected capacitance as the Cp-D log, to 0.1 %: the clock-offset estimate uses

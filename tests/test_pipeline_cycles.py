@@ -95,6 +95,7 @@ def test_a_cycle_the_test_lacks_excludes_the_sample(campaign):
         analyze(campaign / "experiment.toml", settings=AnalysisSettings(cycle=7))
 
 
+@pytest.mark.slow
 def test_the_cache_keeps_the_cycles(campaign, tmp_path):
     first = analyze(campaign / "experiment.toml", tmp_path / "out")
     entries = [json.loads(p.read_text()) for p in (tmp_path / "out" / "cache").glob("*.json")]

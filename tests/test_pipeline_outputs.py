@@ -5,6 +5,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from conftest import copy_of
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.outputs import atomic_folder, file_tables
 from stretchcap.pipeline.results import CampaignResult
@@ -45,7 +46,9 @@ def test_file_tables_speak_pf_and_mm_in_the_same_column_order():
     assert "dimension_m" in result.poisson.columns  # the record itself stays SI
 
 
-def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
+def test_rerun_copies_cached_figures_without_matplotlib(
+    tmp_path: Path, small_campaign: Path, small_analysis: Path
+) -> None:
     """Issue 13 item 2: an unchanged rerun (``--force`` into the same folder) takes every
     figure from the earlier run's ``figures/.cache.json`` (the per-sample ones from the cache
     and ``figures/samples/.cache.json``) and imports neither matplotlib nor scipy.stats (checked through ``sys.modules`` in a fresh interpreter); the bytes are the same."""
@@ -54,12 +57,8 @@ def test_rerun_copies_cached_figures_without_matplotlib(tmp_path: Path) -> None:
     import subprocess
     import sys
 
-    from stretchcap.pipeline import analyze
-    from stretchcap.virtual_lab import simulate_campaign
-
-    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=2, frame_scale=0.5)
-    out = tmp_path / "out"
-    analyze(lab, out)
+    lab = small_campaign
+    out = copy_of(small_analysis, tmp_path / "out")
 
     def files() -> dict[str, bytes]:  # with the per-sample figures (issue 11) in figures/samples
         return {str(p.relative_to(out)): p.read_bytes()

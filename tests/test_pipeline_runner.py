@@ -185,6 +185,7 @@ def test_a_malformed_scheduler_address_is_one_clear_line(tmp_path, capsys):
     assert code == 2 and "scheduler 'nope': cannot connect" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_result(
     tmp_path,
 ):

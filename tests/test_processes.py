@@ -13,6 +13,8 @@ import pytest
 from stretchcap._processes import map_shared, start_workers, terminate
 from stretchcap.errors import StretchcapError
 
+pytestmark = pytest.mark.serial  # workers, signals and their timing: alone on the machine
+
 
 def _where(x: int) -> tuple[int, int]:
     time.sleep(0.002)

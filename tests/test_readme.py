@@ -28,8 +28,11 @@ def _console_commands() -> list[str]:
 
 
 @pytest.mark.slow
-def test_readme_commands_run_as_written(tmp_path, monkeypatch, capsys):
-    """Each README command runs in order in a fresh folder holding the shipped examples/."""
+def test_readme_commands_run_as_written(tmp_path, monkeypatch, capsys, demo_run):
+    """Each README command runs in order in a fresh folder holding the shipped examples/.
+
+    ``stretchcap demo`` is the session's one demo run (``demo_run``, conftest.py: the same
+    command, into a folder of its own), shared with the demo and docs tests."""
     from stretchcap.cli import main
 
     commands = _console_commands()
@@ -37,6 +40,9 @@ def test_readme_commands_run_as_written(tmp_path, monkeypatch, capsys):
     shutil.copytree(README.parent / "examples", tmp_path / "examples")
     monkeypatch.chdir(tmp_path)
     for command in commands:
+        if shlex.split(command) == ["stretchcap", "demo"]:
+            assert (demo_run / "exit_code").read_text() == "0"
+            continue
         code = main(shlex.split(command)[1:])
         out = capsys.readouterr()
         assert code in (0, None), f"{command!r} exited {code}: {out.err}"

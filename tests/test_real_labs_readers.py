@@ -23,7 +23,8 @@ import pytest
 from stretchcap.pipeline import analyze
 from stretchcap.virtual_lab import simulate_campaign
 
-pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
+# every test analyses a whole campaign rewritten into another lab's files: make test-slow
+pytestmark = [pytest.mark.filterwarnings("ignore::UserWarning"), pytest.mark.slow]
 SAMPLES = ("standard-1", "standard-2")
 LOSSLESS = 1e-6
 
@@ -271,7 +272,6 @@ def test_avi_video_lossless(clean, tmp_path):
     _assert_lossless(_run(campaign), clean[1])
 
 
-@pytest.mark.slow
 def test_avi_video_mjpeg(clean, tmp_path):
     # lossy: OpenCV's MJPEG writer moves the gray levels by about 1.6 on average, which moved
     # nu_w's intercept by 0.5 % here (measured); tolerance 1 % (ours), C0 as for JPEG

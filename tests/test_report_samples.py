@@ -101,15 +101,11 @@ def test_flagged_frames_spell_out_the_gauges_flags():
 
 
 @pytest.fixture(scope="module")
-def analysed(tmp_path_factory):
+def analysed(tmp_path_factory, small_campaign):
     from stretchcap.pipeline import analyze
-    from stretchcap.virtual_lab import simulate_campaign
 
-    root = tmp_path_factory.mktemp("samples")
-    lab = simulate_campaign(root / "lab", designs=["standard"], samples=2, frame_scale=0.5)
-    out = root / "out"
-    result = analyze(lab, out)
-    return lab, out, result
+    out = tmp_path_factory.mktemp("samples") / "out"
+    return small_campaign, out, analyze(small_campaign, out)  # its tests rerun into out
 
 
 def test_worker_figures_are_cached_and_copied_into_the_output(analysed):
@@ -157,6 +153,7 @@ def test_report_has_a_section_per_sample(analysed):
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 
+@pytest.mark.serial  # the browser
 @pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
 def test_sample_sections_display_in_chromium(analysed):
     """Issue 11 item 6: the per-sample sections display (headings, every image decoded)."""

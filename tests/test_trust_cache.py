@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from _trust import make_small_campaign
 from stretchcap.pipeline import analyze
 from stretchcap.pipeline.cache import read_entry
 
@@ -28,11 +27,10 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "stretchcap"
 
 
 @pytest.fixture(scope="module")
-def analyzed(tmp_path_factory):
+def analyzed(tmp_path_factory, small_campaign):
     root = tmp_path_factory.mktemp("cache")
-    campaign = make_small_campaign(root)
-    result = analyze(campaign, root / "out")
-    return campaign, root / "out", result
+    result = analyze(small_campaign, root / "out")  # this module's own: its tests edit cache/
+    return small_campaign, root / "out", result
 
 
 class _Boom:

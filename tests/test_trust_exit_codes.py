@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from _trust import make_small_campaign, replace_in_manifest, variant
+from _trust import replace_in_manifest, variant
 from stretchcap.cli import main
 from stretchcap.cli.lab import exit_code
 from stretchcap.pipeline import analyze
@@ -47,10 +47,9 @@ MATRIX = {
 
 
 @pytest.fixture(scope="module")
-def campaigns(tmp_path_factory):
+def campaigns(tmp_path_factory, small_campaign):
     root = tmp_path_factory.mktemp("exit")
-    base = make_small_campaign(root)
-    return {name: variant(base, root / name, edit) for name, edit in VARIANTS.items()}
+    return {name: variant(small_campaign, root / name, edit) for name, edit in VARIANTS.items()}
 
 
 @pytest.fixture(scope="module")
@@ -109,6 +108,7 @@ def test_cli_note_is_shown_and_exits_0(campaigns, tmp_path, capsys):
     assert json.loads(captured.out)["samples"]["standard-1"]["suspect"]
 
 
+@pytest.mark.slow
 def test_strict_and_campaign_notes_are_not_cached(campaigns, tmp_path):
     """--strict's exclusion and the two-samples-one-file note depend on the flags and the
     other samples: a later run that reuses the cache does not inherit them."""

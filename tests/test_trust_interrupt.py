@@ -21,21 +21,22 @@ from pathlib import Path
 
 import pytest
 
-from _trust import make_small_campaign
+from conftest import copy_of
 from stretchcap.pipeline import analyze
 from stretchcap.pipeline.outputs import recover_leftovers
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and /proc")
+pytestmark = [
+    pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and /proc"),
+    pytest.mark.serial,  # signals at moments of a run: alone on the machine
+]
 
 
 @pytest.fixture(scope="module")
-def done(tmp_path_factory):
-    root = tmp_path_factory.mktemp("interrupt")
-    campaign = make_small_campaign(root)
-    out = root / "results"
-    analyze(campaign, out)
-    return campaign, out, (out / "results.json").read_text()
+def done(tmp_path_factory, small_campaign, small_analysis):
+    """The shared campaign and a copy of its results, which the killed runs must leave."""
+    out = copy_of(small_analysis, tmp_path_factory.mktemp("interrupt") / "results")
+    return small_campaign, out, (out / "results.json").read_text()
 
 
 def _marked(mark: str) -> list[int]:

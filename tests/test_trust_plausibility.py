@@ -14,15 +14,15 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from _trust import make_small_campaign, replace_in_manifest, variant
+from _trust import replace_in_manifest, variant
 from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline import analyze
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    return make_small_campaign(tmp_path_factory.mktemp("plausible"))
+def campaign(small_campaign):
+    return small_campaign  # read-only (conftest.py); the tests edit copies
 
 
 def _truncate_lcr(root: Path) -> None:
