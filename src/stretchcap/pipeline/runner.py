@@ -162,8 +162,12 @@ def process_and_store(
 ) -> SampleResult:
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
     (the run's staging cache folder) here, where the sample ran (without ``stage``, or once
-    it is gone, nothing is written)."""
-    result = process_sample(sample, design, settings)
+    it is gone, nothing is written).
+
+    Without ``stage`` the run writes no output (an analysis in memory), so the report's
+    per-sample figures, which only the output folder and the cache hold, are not drawn:
+    a third of a small sample's time, and the numbers are the same."""
+    result = process_sample(sample, design, settings, figures=stage is not None)
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         write_entry(stage, key, result)
     return result
