@@ -1,13 +1,17 @@
-"""Writing results: files written atomically, and values made ready for JSON.
+"""Writing results: files written atomically, and values made ready for JSON and for text.
 
 Not public API; the modules that write (``cli``, ``analysis``, ``export``, ``imaging``'s
-command) share these so that a result is either complete on disk or absent.
+command) share these so that a result is either complete on disk or absent. The text of a
+number that may be missing (:func:`number_text`) and of a fitted curve (:func:`fit_text`)
+are here, below every layer, because a result's own table (a notebook's view) shows them
+as the report and the command line do.
 """
 
 from __future__ import annotations
 
+import math
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -56,6 +60,29 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
+
+
+def number_text(value: Any, fmt: str = "{:.3g}") -> str:
+    """``value`` formatted with ``fmt``; '—' for None, text or a non-finite number."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return "—"
+    return fmt.format(v) if math.isfinite(v) else "—"
+
+
+def fit_text(fit: Mapping[str, Any] | None, with_stderr: bool = True) -> str:
+    """A fitted ν(ε) curve (its dict) as 'a ± sa + (b ± sb) ε' (ε a fraction); '—' if none."""
+    if not fit or not fit.get("coefficients"):
+        return "—"
+    coefs = list(fit["coefficients"])
+    errs = list(fit.get("stderr") or []) if with_stderr else []
+    errs += [None] * (len(coefs) - len(errs))
+    terms = []
+    for k, (c, s) in enumerate(zip(coefs, errs, strict=False)):
+        text = number_text(c, "{:.3f}") + ("" if s is None else " ± " + number_text(s, "{:.3f}"))
+        terms.append(text if k == 0 else f"({text}) ε" + ("" if k == 1 else f"^{k}"))
+    return " + ".join(terms)
 
 
 def safe_file_name(name: str, max_length: int = 100) -> str:

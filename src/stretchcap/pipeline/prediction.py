@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from stretchcap._output import number_text
 from stretchcap.pipeline.results import MEASURED_FIT, DesignSummary
-from stretchcap.pipeline.table import number_text
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Prediction

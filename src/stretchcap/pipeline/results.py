@@ -13,7 +13,7 @@ a design's ratios come from (:class:`RatioSource`), what part a design plays
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from functools import cached_property
@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
+from stretchcap._output import fit_text
 from stretchcap.errors import StretchcapError
 from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value
 
@@ -499,6 +500,33 @@ class CampaignResult:
     samples: list[SampleResult]
     out: Path | None = None
 
+    def design_rows(self) -> Iterator[dict[str, Any]]:
+        """The per-design summary, one row per design, as data (what its tables show).
+
+        Each row: ``design``, ``n`` (samples), ``n_manifest`` (samples the manifest names
+        for the design), ``nu_w`` and ``nu_t`` (the Hencky fits, their dicts of
+        ``results.json``, or None), ``source`` (display text of the ratios' source),
+        ``source_value`` (its machine value, as in ``results.json``), ``gauge_factor`` [-],
+        ``max_strain`` [-] and ``models`` (model → its two errors at the largest strain,
+        fractions). The text tables (:func:`stretchcap.pipeline.table.iter_design_table`)
+        are made from these rows.
+        """
+        named = self.results.get("manifest_samples") or {}
+        for name, d in self.results["designs"].items():
+            p = d["poisson"]
+            yield {
+                "design": name,
+                "n": d["n_samples"],
+                "n_manifest": named.get(name, d["n_samples"]),
+                "nu_w": p.get("nu_w", {}).get("hencky"),
+                "nu_t": p.get("nu_t", {}).get("hencky"),
+                "source": p.get("source_text", p.get("source", "")),
+                "source_value": p.get("source", ""),
+                "gauge_factor": d["gauge_factor"],
+                "max_strain": d["max_strain"],
+                "models": d["models"],
+            }
+
     def to_dataframe(self) -> pd.DataFrame:
         """The per-design summary, one row per design (the CLI's table, as numbers).
 
@@ -506,11 +534,11 @@ class CampaignResult:
         ratios' machine value), ``gauge_factor``, ``max_strain``, and for each model
         ``<model> C error`` and ``<model> strain error`` at the largest strain (fractions).
         """
-        from stretchcap.pipeline.table import iter_design_table
-
         rows = []
-        for r in iter_design_table(self):
-            row = {k: r[k] for k in ("design", "n", "nu_w", "nu_t", "gauge_factor", "max_strain")}
+        for r in self.design_rows():
+            row = {"design": r["design"], "n": r["n"]}
+            row |= {k: fit_text(r[k], with_stderr=False) for k in ("nu_w", "nu_t")}
+            row |= {k: r[k] for k in ("gauge_factor", "max_strain")}
             row["source"] = r["source_value"]
             for model, e in r["models"].items():
                 row[f"{model} C error"] = e.get("capacitance_error_at_max")

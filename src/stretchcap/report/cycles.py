@@ -6,7 +6,7 @@ import json
 from collections.abc import Mapping
 from typing import Any
 
-from stretchcap.pipeline.table import number_text
+from stretchcap._output import number_text
 from stretchcap.report._html import _e, _table
 
 __all__ = ["cycles_section"]

@@ -18,8 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from stretchcap._output import safe_file_name
-from stretchcap.pipeline.table import fit_text, number_text
+from stretchcap._output import fit_text, number_text, safe_file_name
 from stretchcap.report._html import _e, _table
 from stretchcap.report._plot import _campaign, _png_bytes
 from stretchcap.report.cycles import cycles_section
