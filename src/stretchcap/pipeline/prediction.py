@@ -1,28 +1,26 @@
-"""A design's prediction against its measurement: ``results.json``'s and the report's part.
+"""A design's prediction against its measurement: ``results.json``'s part.
 
 A design made by ``stretchcap design`` carries its prediction into the manifest
 (:class:`stretchcap.io.manifest.Prediction`); :func:`prediction_check` compares it with what
-the design's samples measured (``results.json``: ``designs.NAME.prediction``) and
-:func:`prediction_section` shows it in ``report.html`` (predicted against measured C(ε)).
+the design's samples measured (``results.json``: ``designs.NAME.prediction``). The pipeline
+returns that data only; :func:`stretchcap.report.prediction.prediction_section` shows it in
+``report.html`` (predicted against measured C(ε)).
 """
 
 from __future__ import annotations
 
-import base64
 import warnings
-from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
-from stretchcap._output import number_text
 from stretchcap.pipeline.results import MEASURED_FIT, DesignSummary
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Prediction
 
-__all__ = ["prediction_check", "prediction_section"]
+__all__ = ["prediction_check"]
 
 
 def _measured_mean(capacitance: pd.DataFrame, strain: np.ndarray) -> np.ndarray:
@@ -110,68 +108,3 @@ def prediction_check(
             "measured_pf": (measured[keep] * 1e12).tolist(),
         },
     }
-
-
-def prediction_section(results: Mapping[str, Any]) -> str:
-    """The report's "Prediction against measurement" section: one per design with a prediction.
-
-    For every design whose ``results.json`` entry carries ``prediction`` (a design from
-    ``stretchcap design``, :func:`prediction_check`): a figure
-    of the predicted C(ε), the same shape with the measured C0, and the samples' mean
-    measured C(ε), and a table of C0, gauge factor and C at the largest strain, predicted
-    against measured. Empty text when no design has a prediction.
-    """
-    designs = {n: d["prediction"] for n, d in (results.get("designs") or {}).items()
-               if d.get("prediction")}  # fmt: skip
-    if not designs:
-        return ""  # and no matplotlib: a rerun that copies cached figures does without it
-    from matplotlib.figure import Figure
-
-    from stretchcap import report
-
-    parts = [
-        "<h2>Prediction against measurement</h2>",
-        "<p>Designs that carry a prediction (<code>stretchcap design</code>). The error at the "
-        "largest strain is the predicted C/C0 with the measured C0 against the samples' mean "
-        "measured C, as the demo checks the models; C0 compares the absolute values.</p>",
-    ]
-    rows = []
-    for name, p in designs.items():
-        curve = p.get("curve") or {}
-        fig = Figure(figsize=report._PANEL)
-        fig.set_layout_engine("constrained")
-        ax = fig.subplots()
-        x = report._pct(curve.get("strain", []))
-        ax.plot(x, curve.get("measured_pf", []), color="k", label="measured (mean of samples)")
-        ax.plot(x, curve.get("predicted_pf", []), "--", label="predicted")
-        ax.plot(x, curve.get("predicted_with_measured_c0_pf", []), ":",
-                label="predicted C/C0 × measured C0")  # fmt: skip
-        ax.set(
-            xlabel=report._STRAIN_LABEL,
-            ylabel=report._C_LABEL,
-            title=f"{name}: ratios {p.get('ratios')}",
-        )
-        ax.legend(fontsize=8)
-        data = base64.b64encode(report._png_bytes(fig)).decode("ascii")
-        caption = f"Predicted against measured C(ε) of design {name}."
-        parts.append(
-            f'<figure id="prediction-{report._e(name)}"><img src="data:image/png;base64,{data}" '
-            f'alt="{report._e(caption)}"><figcaption>{report._e(caption)}</figcaption></figure>'
-        )
-        rows.append(
-            [(report._e(name), False), (report._e(p.get("ratios", "—")), False),
-             (number_text(p.get("c0_pf"), "{:.2f}"), True),
-             (number_text(p.get("measured_c0_pf"), "{:.2f}"), True),
-             (report._percent(p.get("c0_error")), True),
-             (number_text(p.get("gauge_factor"), "{:.3f}"), True),
-             (number_text(p.get("measured_gauge_factor"), "{:.3f}"), True),
-             (report._strain_pct(p.get("strain")), True),
-             (number_text(p.get("c_at_max_pf"), "{:.2f}"), True),
-             (number_text(p.get("measured_c_at_max_pf"), "{:.2f}"), True),
-             (report._percent(p.get("error")), True)]
-        )  # fmt: skip
-    header = ["design", "ratios", "C0 predicted [pF]", "C0 measured [pF]", "C0 error",
-              "GF predicted", "GF measured", "largest strain", "C predicted [pF]",
-              "C measured [pF]", "error (measured C0)"]  # fmt: skip
-    parts.insert(2, report._table(header, rows))
-    return "\n".join(parts)

@@ -12,7 +12,9 @@ The package, one concern a module:
 - :mod:`~stretchcap.report.files`: the figure files (PNG at 200 dpi, SVG with text as text),
   drawn only when what they show changed;
 - :mod:`~stretchcap.report.page`: ``report.html``;
-- :mod:`~stretchcap.report.cycles`: the section on cyclic tests.
+- :mod:`~stretchcap.report.cycles`: the section on cyclic tests;
+- :mod:`~stretchcap.report.prediction`: the section on designs that carry a prediction
+  (predicted against measured C(ε)).
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -43,6 +45,7 @@ from stretchcap.report.files import (
     write_sample_figures,
 )
 from stretchcap.report.page import write_report
+from stretchcap.report.prediction import prediction_section
 from stretchcap.report.samples import (
     figure_frames,
     figure_rc,
@@ -64,6 +67,7 @@ __all__ = [
     "figure_rc",
     "figure_sample_nu",
     "figure_sync",
+    "prediction_section",
     "FIGURES",
     "CAPTIONS",
     "EMPIRICAL_MODELS",
@@ -79,8 +83,3 @@ __all__ = [
     "write_sample_figures",
     "STANDARD",
 ]
-
-# the helpers stretchcap.pipeline.prediction draws its section with, kept importable from here
-from stretchcap.report._html import _e, _table  # noqa: E402, F401
-from stretchcap.report._plot import _C_LABEL, _PANEL, _STRAIN_LABEL, _pct, _png_bytes  # noqa: E402, F401
-from stretchcap.report.page import _percent, _strain_pct  # noqa: E402, F401

@@ -1,4 +1,4 @@
-"""HTML helpers of the report page: escaped text and tables."""
+"""HTML helpers of the report page: escaped text, tables and the text of a fraction as %."""
 
 from __future__ import annotations
 
@@ -6,7 +6,9 @@ import html
 from collections.abc import Iterable
 from typing import Any
 
-__all__ = ["_e", "_table"]
+from stretchcap._output import number_text
+
+__all__ = ["_e", "_percent", "_strain_pct", "_table"]
 
 
 def _e(value: Any) -> str:
@@ -22,3 +24,11 @@ def _table(header: Iterable[str], rows: Iterable[Iterable[tuple[str, bool]]]) ->
         for r in rows
     )  # fmt: skip
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _percent(value: Any) -> str:
+    return number_text(None if value is None else 100.0 * float(value), "{:+.1f} %")
+
+
+def _strain_pct(value: Any) -> str:
+    return number_text(None if value is None else 100.0 * float(value), "{:.0f} %")

@@ -19,11 +19,12 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from stretchcap._output import fit_text, number_text, safe_file_name
-from stretchcap.report._html import _e, _table
+from stretchcap.report._html import _e, _percent, _strain_pct, _table
 from stretchcap.report._plot import _campaign, _png_bytes
 from stretchcap.report.cycles import cycles_section
 from stretchcap.report.figures import CAPTIONS, make_figures, sample_counts
 from stretchcap.report.marks import ratio_warnings
+from stretchcap.report.prediction import prediction_section
 from stretchcap.report.samples import flagged_frames
 
 if TYPE_CHECKING:
@@ -50,14 +51,6 @@ border-radius:.8em;padding:0 .5em;margin:.1em .2em;font-size:.8em;white-space:no
 section.sample{border-top:1px solid #ddd;margin-top:1.5em}
 section.sample figure{display:inline-block;vertical-align:top;max-width:48%;margin:.5em 1%}
 """
-
-
-def _percent(value: Any) -> str:
-    return number_text(None if value is None else 100.0 * float(value), "{:+.1f} %")
-
-
-def _strain_pct(value: Any) -> str:
-    return number_text(None if value is None else 100.0 * float(value), "{:.0f} %")
 
 
 def _badges(warnings: Iterable[str]) -> str:
@@ -273,8 +266,6 @@ def write_report(
     pathlib.Path
         The file written.
     """
-    from stretchcap.pipeline.prediction import prediction_section as _prediction_section
-
     if figures is None:
         figures = make_figures(results, poisson, poisson_mean, capacitance, models)
     campaign = _campaign(results)
@@ -302,7 +293,7 @@ def write_report(
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
         cycles_section(designs),
-        _prediction_section(results),
+        prediction_section(results),
         "<h2>Figures</h2>",
         *(_figure_html(name, fig, results) for name, fig in figures.items()),
         per_sample,
