@@ -18,7 +18,6 @@ from stretchcap.laminate import (
     free_edge_correction,
     gauge_factor_map,
     identify_electrode,
-    laminate_capacitance,
     solve,
     standard_stack,
 )
@@ -114,18 +113,6 @@ def test_strain_stiffening_electrode_makes_nu_w_rise():
     assert r.nu_w[1] > r.nu_w[0] + 0.02
 
 
-def test_laminate_capacitance_types():
-    st = standard_stack()
-    c0 = 50e-12
-    assert isinstance(laminate_capacitance(0.5, c0, st), float)
-    arr = laminate_capacitance(np.array([0.0, 0.5]), c0, st)
-    assert isinstance(arr, np.ndarray) and arr[0] == pytest.approx(c0)
-    s = pd.Series([0.0, 0.5], index=[3, 4])
-    out = laminate_capacitance(s, c0, st)
-    assert isinstance(out, pd.Series) and list(out.index) == [3, 4]
-    assert out.iloc[1] == pytest.approx(arr[1]) == pytest.approx(laminate_capacitance(0.5, c0, st))
-
-
 def test_identify_electrode_recovers_parameters():
     truth = standard_stack()
     eps = np.linspace(0.05, 1.5, 16)
@@ -213,16 +200,6 @@ def test_cli_laminate_bad_stack(tmp_path, capsys):
     assert main(["laminate", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("stretchcap: error:") and "'x'" in err
-
-
-def test_laminate_capacitance_is_the_one_capacitance_laminate():
-    # deprecated alias (kept for one release): the same numbers, bit for bit
-    from stretchcap import capacitance
-
-    st, e = standard_stack(), np.array([0.0, 0.3, 1.2])
-    np.testing.assert_array_equal(
-        laminate_capacitance(e, 50e-12, st), capacitance.laminate(e, 50e-12, st)
-    )
 
 
 # --------------------------------------------------------------------------------------------

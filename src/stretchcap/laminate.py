@@ -28,6 +28,10 @@ that fail. Results: the stack's width ratio :math:`\nu_w`, the dielectric's thic
 
 (parallel plate, Eq 1 of the paper, with the dielectric's own thickness stretch), and the
 axial force per unit reference width :math:`F/W_0 = \sum_i H_i P_{L,i}`.
+
+The capacitance itself, C [F] of a stack, is the capacitance model ``laminate``
+(:func:`stretchcap.capacitance.laminate`), which solves the stack here: the physics of
+capacitance imports this module, never the other way round.
 """
 
 from __future__ import annotations
@@ -43,7 +47,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.optimize import least_squares
 
-from stretchcap import capacitance as _capacitance
 from stretchcap import paper
 from stretchcap._arrays import like
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
@@ -64,7 +67,6 @@ __all__ = [
     "Stack",
     "LaminateResult",
     "solve",
-    "laminate_capacitance",
     "standard_stack",
     "IdentificationResult",
     "identify_electrode",
@@ -459,16 +461,6 @@ def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
         nominal_stress=force[:n] / stack.thickness,
         layer_names=tuple(layer.name for layer in stack.layers),
     )
-
-
-def laminate_capacitance(strain: Any, c0: float, stack: Stack) -> Any:
-    """Deprecated: moved to :func:`stretchcap.capacitance.laminate`; kept for one release.
-
-    C = C0 λ_L λ_w / λ_t,d (Eq :eq:`laminate-capacitance`) [F], of the type of ``strain``;
-    the one laminate capacitance is :func:`stretchcap.capacitance.laminate` (registered as
-    the model ``"laminate"``), which this calls.
-    """
-    return _capacitance.laminate(strain, c0, stack)
 
 
 # --------------------------------------------------------------------------------------------
