@@ -50,7 +50,6 @@ from stretchcap.capacitance.inverse import (
     invertible_range,
     strain_domain,
     strain_from_capacitance,
-    strains_of_parameter_sets,
 )
 from stretchcap.capacitance.models import (
     DEFAULT_INCOMPRESSIBLE_SUM,
@@ -71,7 +70,7 @@ from stretchcap.capacitance.registry import (
     ModelSpec,
     register_model,
 )
-from stretchcap.capacitance.sets import ParameterSets
+from stretchcap.capacitance.sets import ParameterSets, strains_of_parameter_sets
 
 __all__ = [
     "isotropic",

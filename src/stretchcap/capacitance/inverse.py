@@ -7,7 +7,7 @@ is exact to better than 1e-10 in strain.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -20,7 +20,6 @@ from stretchcap.errors import ModelDomainError, StretchcapError
 
 __all__ = [
     "strain_from_capacitance",
-    "strains_of_parameter_sets",
     "invertible_range",
     "strain_domain",
 ]
@@ -207,42 +206,6 @@ def _invert(lr: _LogRatio, y: np.ndarray, branch: _Branch) -> np.ndarray:
     return out.reshape(y.shape)
 
 
-def strains_of_parameter_sets(
-    capacitance: Any, model: str, parameter_sets: Sequence[Mapping[str, Any]]
-) -> np.ndarray:
-    """Strain read from ``capacitance`` by each of several parameter sets of one model.
-
-    Row k is ``strain_from_capacitance(capacitance, model, errors="nan", **parameter_sets[k])``
-    (to the inverse's own accuracy, 1e-10 in strain): the band of a calibrated model reads
-    each reading through its 200 bootstrap draws. A set whose inverse table is not cached
-    is not tabulated: its monotone branch is found on the table's grid, only as far out as
-    the readings need, and each reading is bracketed between two grid points and solved
-    there by Newton–bisection, which costs a few readings' worth of work instead of an
-    8193-point table per set. Sets of the effective exponent (C/C0 = (1+ε)^n(ε), n a
-    polynomial) are solved all together, with array operations over the sets.
-    :class:`~stretchcap.capacitance.ParameterSets` keeps the built sets for more
-    readings.
-
-    Parameters
-    ----------
-    capacitance : array_like
-        Capacitance [F].
-    model : str
-        A registered model name.
-    parameter_sets : sequence of dict
-        ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
-
-    Returns
-    -------
-    numpy.ndarray
-        Strain [-], shape ``(len(parameter_sets), *np.shape(capacitance))``; NaN where a
-        set's monotone branch does not reach the reading.
-    """
-    from stretchcap.capacitance.sets import ParameterSets
-
-    return ParameterSets(model, parameter_sets).strains(capacitance)
-
-
 def _strains_of_one(lr: _LogRatio, y: np.ndarray) -> np.ndarray:
     """Strain with ln(C/C0) = y on one set's branch: by its cached table where it has one,
     else on the table's grid as far out as ``y`` reaches (NaN outside, and for NaN)."""
@@ -255,12 +218,13 @@ def _strains_of_one(lr: _LogRatio, y: np.ndarray) -> np.ndarray:
 
 
 def _power_strains(lrs: Sequence[_LogRatio], coef: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """:func:`strains_of_parameter_sets` for sets of C/C0 = (1+ε)^n(ε), n a polynomial, all
-    at once (``coef``: the exponents' coefficients, one row per set; ``y``: ln(C/C0), one row
-    per set): each set's branch found on the table's grid, then, a block of readings at a
-    time (:data:`_CHUNK` values), each reading bracketed between two grid points of its
-    set's branch (a binary search of all rows together), a linear guess and one Newton step
-    for all; the few values whose step was large are finished one by one."""
+    """:func:`~stretchcap.capacitance.strains_of_parameter_sets` for sets of
+    C/C0 = (1+ε)^n(ε), n a polynomial, all at once (``coef``: the exponents' coefficients,
+    one row per set; ``y``: ln(C/C0), one row per set): each set's branch found on the
+    table's grid, then, a block of readings at a time (:data:`_CHUNK` values), each reading
+    bracketed between two grid points of its set's branch (a binary search of all rows
+    together), a linear guess and one Newton step for all; the few values whose step was
+    large are finished one by one."""
     grid = _grid(lrs[0].domain)
     x = np.log1p(grid)
     i0 = _TABLE_SIZE // 2

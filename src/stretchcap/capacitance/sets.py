@@ -6,7 +6,8 @@ the sets' coefficients as one matrix). It then predicts C(ε) and reads strain f
 capacitance for all its sets together: the band of a reading and its prediction interval
 cost a few array operations over the sets instead of one call of :func:`predict` or
 :func:`strain_from_capacitance` per draw (issue 13 item 3: ``stretchcap strain
---model-file`` reads through 200 draws as it starts).
+--model-file`` reads through 200 draws as it starts). :func:`strains_of_parameter_sets`
+builds the sets and reads through them in one call.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from stretchcap.capacitance._ratios import _Power
 from stretchcap.capacitance.registry import _build, _check_domain
 from stretchcap.errors import StretchcapError
 
-__all__ = ["ParameterSets"]
+__all__ = ["ParameterSets", "strains_of_parameter_sets"]
 
 
 class ParameterSets:
@@ -104,3 +105,36 @@ def _exponent_matrix(lrs: Sequence[Any]) -> np.ndarray | None:
     for i, p in enumerate(polys):
         coef[i, : len(p)] = p
     return coef
+
+
+def strains_of_parameter_sets(
+    capacitance: Any, model: str, parameter_sets: Sequence[Mapping[str, Any]]
+) -> np.ndarray:
+    """Strain read from ``capacitance`` by each of several parameter sets of one model.
+
+    Row k is ``strain_from_capacitance(capacitance, model, errors="nan", **parameter_sets[k])``
+    (to the inverse's own accuracy, 1e-10 in strain): the band of a calibrated model reads
+    each reading through its 200 bootstrap draws. A set whose inverse table is not cached
+    is not tabulated: its monotone branch is found on the table's grid, only as far out as
+    the readings need, and each reading is bracketed between two grid points and solved
+    there by Newton–bisection, which costs a few readings' worth of work instead of an
+    8193-point table per set. Sets of the effective exponent (C/C0 = (1+ε)^n(ε), n a
+    polynomial) are solved all together, with array operations over the sets.
+    :class:`ParameterSets` keeps the built sets for more readings.
+
+    Parameters
+    ----------
+    capacitance : array_like
+        Capacitance [F].
+    model : str
+        A registered model name.
+    parameter_sets : sequence of dict
+        ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
+
+    Returns
+    -------
+    numpy.ndarray
+        Strain [-], shape ``(len(parameter_sets), *np.shape(capacitance))``; NaN where a
+        set's monotone branch does not reach the reading.
+    """
+    return ParameterSets(model, parameter_sets).strains(capacitance)
