@@ -543,8 +543,8 @@ def test_stretchsense_branches_through_the_model_file(stretchsense_halves, tmp_p
     """Loading-only vs branch-aware reading through the model file (issue 14 item 3).
 
     Measured on T11–T20's unloading readings: the loading model 1.49 % RMS strain error,
-    the unloading model 1.26 %, as stretchcap.cycles measured (tests/test_cycles_reading.py);
-    the top-level curve over both branches 1.37 %. Streams in time order (IN 10→16 mm then
+    the unloading model 1.26 %, as calibrate_branches measured
+    (tests/test_calibration_branches.py); the top-level curve over both branches 1.37 %. Streams in time order (IN 10→16 mm then
     DE): loading only 1.34 %, --branch auto 1.22 %.
     """
     d, number, first, model = stretchsense_halves

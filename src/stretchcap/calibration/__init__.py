@@ -15,8 +15,10 @@ the prediction interval of one reading, and may carry one model per branch (load
 unloading) of a hysteretic sensor.
 
 The package: :mod:`~stretchcap.calibration.model` (the model, its readings, its file),
-:mod:`~stretchcap.calibration.fit` (:func:`calibrate`) and
-:mod:`~stretchcap.calibration.reading` (readings through a model file).
+:mod:`~stretchcap.calibration.fit` (:func:`calibrate`, and :func:`calibrate_branches`, one
+model per branch), :mod:`~stretchcap.calibration.branches` (:class:`BranchModels` and each
+reading's branch in a stream) and :mod:`~stretchcap.calibration.reading` (readings through
+a model file).
 
 The objects here are SI (F, m). The model file (schema version 2, ``docs/model-file.md``)
 is read and written by :mod:`stretchcap.io.model_file` as plain data, which
@@ -34,7 +36,8 @@ from typing import TYPE_CHECKING
 from stretchcap._lazy import attach
 
 if TYPE_CHECKING:
-    from stretchcap.calibration.fit import calibrate
+    from stretchcap.calibration.branches import BranchModels, stream_branches
+    from stretchcap.calibration.fit import calibrate, calibrate_branches
     from stretchcap.calibration.model import (
         BRANCHES,
         FLAG_DRIFT_EXTRAPOLATED,
@@ -60,10 +63,16 @@ __all__ = [
     "ReadingTable",
     "strain_from_model_file",
     "calibrate",
+    "calibrate_branches",
+    "BranchModels",
+    "stream_branches",
 ]
 
 _WHERE = {
     "calibrate": "stretchcap.calibration.fit",
+    "calibrate_branches": "stretchcap.calibration.fit",
+    "BranchModels": "stretchcap.calibration.branches",
+    "stream_branches": "stretchcap.calibration.branches",
     **dict.fromkeys(
         ["BRANCHES", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
          "NOTE_NO_SCATTER", "SCHEMA_VERSION", "CalibratedModel", "StrainReading"],
@@ -75,4 +84,4 @@ _WHERE = {
     "CalibrationData": "stretchcap.io.calibration_data",
     "read_calibration_data": "stretchcap.io.calibration_data",
 }  # fmt: skip
-__getattr__, __dir__ = attach(__name__, _WHERE, ("fit", "model", "reading"))
+__getattr__, __dir__ = attach(__name__, _WHERE, ("branches", "fit", "model", "reading"))

@@ -12,6 +12,7 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive
+from stretchcap.calibration.branches import BranchModels
 from stretchcap.calibration.model import CalibratedModel
 from stretchcap.errors import StretchcapError
 from stretchcap.io._common import check_name
@@ -151,11 +152,55 @@ def _with_branches(
     groups: Any,
     options: dict[str, Any],
 ) -> CalibratedModel:
-    """``model`` with one model per branch (:func:`stretchcap.cycles.calibrate_branches`)."""
-    from stretchcap.cycles import calibrate_branches
-
+    """``model`` with one model per branch (:func:`calibrate_branches`)."""
     both = calibrate_branches(eps, c, labels, groups=groups, design=model.design, **options)
     return model.with_branches(both.loading, both.unloading)
+
+
+def calibrate_branches(
+    strain: Any,
+    capacitance: Any,
+    direction: Any,
+    groups: Any = None,
+    design: str = "calibrated",
+    **kwargs: Any,
+) -> BranchModels:
+    """One :func:`calibrate` model per branch, as :class:`~stretchcap.calibration.BranchModels`.
+
+    It lives beside :func:`calibrate`, which calls it for a model's branches (and which it
+    calls for each branch).
+
+    Parameters
+    ----------
+    strain, capacitance : array_like
+        Readings [-], [F].
+    direction : array_like of str
+        ``"loading"`` or ``"unloading"`` per reading.
+    groups : array_like, optional
+        Trial labels (the bootstrap is over trials).
+    design : str
+        The models are named ``<design>-loading`` and ``<design>-unloading``.
+    **kwargs
+        Passed to :func:`calibrate` (``degree``, ``n_boot``, ...).
+    """
+    eps = as_float_array(strain, "strain").ravel()
+    c = as_float_array(capacitance, "capacitance").ravel()
+    d = np.asarray(direction).ravel()
+    g = None if groups is None else np.asarray(groups).ravel()
+    for name in BRANCHES:
+        if not np.any(d == name):
+            raise StretchcapError(f"no {name} readings to calibrate the {name} branch on")
+    models = {}
+    for name in BRANCHES:
+        keep = d == name
+        models[name] = calibrate(
+            eps[keep],
+            c[keep],
+            groups=None if g is None else g[keep],
+            design=f"{design}-{name}",
+            **kwargs,
+        )
+    return BranchModels(models["loading"], models["unloading"])
 
 
 def _directions(direction: Any, n: int) -> np.ndarray | None:

@@ -79,7 +79,7 @@ def strain_from_model_file(
     branch : {None, "loading", "unloading", "auto"}
         None: the file's top-level model; a branch's model (the file must carry branches);
         ``"auto"``: each reading's branch from the direction of change across the readings
-        in the order given (:func:`stretchcap.cycles.stream_branches`).
+        in the order given (:func:`stretchcap.calibration.stream_branches`).
     trial : float, optional
         The readings' trial on the calibration's count (1 … K, K + 1 the next one:
         :meth:`CalibratedModel.trial_drift`): read by the curve shifted by the drift to it,
@@ -112,7 +112,7 @@ def strain_from_model_file(
     if branch not in (None, "auto", *BRANCHES):
         raise StretchcapError(f"branch = {branch!r}: expected loading, unloading or auto")
     if branch == "auto":
-        from stretchcap.cycles import stream_branches
+        from stretchcap.calibration.branches import stream_branches
 
         model.for_branch("loading")  # refuses a file without branches
         labels = stream_branches(c)

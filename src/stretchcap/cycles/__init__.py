@@ -1,31 +1,26 @@
-"""Cyclic tests: cycles and branches, sensor metrics, strain read on both branches.
+"""Cyclic tests: cycles and branches, sensor metrics, the clock offset of a periodic test.
 
 - :mod:`~stretchcap.cycles.segment`: cycles and loading/unloading branches of a record;
 - :mod:`~stretchcap.cycles.metrics`: hysteresis, loop area, linearity, gauge factor per
   branch, repeatability, C0 drift, stabilisation and rate dependence;
-- :mod:`~stretchcap.cycles.reading`: a calibrated model per branch with a branch chooser,
-  and the clock offset of a periodic test anchored at the onset of motion;
+- :mod:`~stretchcap.cycles.onset`: the clock offset of a periodic test anchored at the
+  onset of motion;
 - :mod:`~stretchcap.cycles.files`: one file (capacitance–strain, StretchSense, Bluehill) to
   its cycle report.
 
-Definitions: ``docs/cycles.md``.
+Definitions: ``docs/cycles.md``. A calibrated model per branch, and the branch of each
+reading, are calibration's (:mod:`stretchcap.calibration.branches`): cycles imports nothing
+of it.
 """
 
 from __future__ import annotations
 
 from stretchcap.cycles.files import CycleFile, read_cycle_file
 from stretchcap.cycles.metrics import CycleMetrics, CycleReport, analyze_cycles, cycle_metrics
-from stretchcap.cycles.reading import (
-    BranchModels,
-    anchored_offset,
-    calibrate_branches,
-    motion_onset,
-    stream_branches,
-)
+from stretchcap.cycles.onset import anchored_offset, motion_onset
 from stretchcap.cycles.segment import Cycle, Segmentation, from_branches, noise_level, segment
 
 __all__ = [
-    "BranchModels",
     "Cycle",
     "CycleFile",
     "CycleMetrics",
@@ -33,12 +28,10 @@ __all__ = [
     "Segmentation",
     "analyze_cycles",
     "anchored_offset",
-    "calibrate_branches",
     "cycle_metrics",
     "from_branches",
     "motion_onset",
     "noise_level",
     "read_cycle_file",
     "segment",
-    "stream_branches",
 ]

@@ -1,4 +1,5 @@
-"""Strain read back on both branches (stretchcap.cycles.reading) on the real StretchSense trials.
+"""Strain read back on both branches (stretchcap.calibration.branches, calibrate_branches of
+stretchcap.calibration.fit) on the real StretchSense trials.
 
 Calibrate on trials T1–T10, check on T11–T20 (the issue's split). Measured here (report):
 loading-only calibration on the unloading readings: RMS 1.49 % strain (max 2.97 %); the
@@ -10,8 +11,7 @@ import numpy as np
 import pytest
 from tests._shared import shared_data
 
-from stretchcap.calibration import calibrate
-from stretchcap.cycles import calibrate_branches, stream_branches
+from stretchcap.calibration import calibrate, calibrate_branches, stream_branches
 from stretchcap.errors import StretchcapError
 
 
