@@ -18,6 +18,7 @@ from stretchcap.calibration import (
     FLAG_OUTSIDE,
     SCHEMA_VERSION,
     CalibratedModel,
+    branch_labels,
     calibrate,
     read_calibration_data,
     strain_from_model_file,
@@ -643,23 +644,36 @@ def test_calibrate_branches_and_directions():
         model.for_branch("sideways")
 
 
-def test_read_calibration_data_finds_the_branches(tmp_path):
-    """A direction column, or cycles segmented per trial in file order (stretchcap.cycles)."""
+def test_branch_labels_are_the_files_or_its_cycles(tmp_path):
+    """A direction column, or cycles segmented per trial in file order (stretchcap.cycles) by
+    branch_labels: the reader itself reads labels only."""
     eps = np.r_[np.linspace(0, 1, 11), np.linspace(1, 0, 11)[1:]]
     c = cap.predict(eps, "effective-exponent", c0=C0, exponent=N_TRUE) * 1e12
     rows = [f"T{t},{e:.4f},{v:.5f}" for t in (1, 2) for e, v in zip(eps, c, strict=True)]
     path = tmp_path / "cyc.csv"
     path.write_text("trial,strain,capacitance_pf\n" + "\n".join(rows) + "\n")
     d = read_calibration_data(path)
-    assert d.direction is not None
-    assert set(d.direction[eps.argmax() + 1 : eps.size]) == {"unloading"}
-    assert d.direction[1] == "loading"
+    assert d.direction is None  # no labels in the file
+    labels = branch_labels(d)
+    assert labels is not None
+    assert set(labels[eps.argmax() + 1 : eps.size]) == {"unloading"}
+    assert labels[1] == "loading"
+    # the same cycles given as lengths: segmented on the lengths, the same labels
+    lengths = tmp_path / "cyc-mm.csv"
+    lengths.write_text("trial,length_mm,capacitance_pf\n" + "\n".join(
+        f"T{t},{20 * (1 + e):.4f},{v:.5f}" for t in (1, 2) for e, v in zip(eps, c, strict=True)
+    ) + "\n")  # fmt: skip
+    by_length = read_calibration_data(lengths)
+    assert by_length.direction is None and by_length.length is not None
+    assert list(branch_labels(by_length)) == list(labels)
     ramp = tmp_path / "ramp.csv"
     ramp.write_text("strain,capacitance_pf\n0,50\n0.5,70\n1,90\n1.5,110\n")
     assert read_calibration_data(ramp).direction is None
+    assert branch_labels(read_calibration_data(ramp)) is None  # no complete cycle
     told = tmp_path / "told.csv"
     told.write_text("strain,capacitance_pf,direction\n0,50,loading\n1,90,unloading\n")
     assert list(read_calibration_data(told).direction) == ["loading", "unloading"]
+    assert list(branch_labels(read_calibration_data(told))) == ["loading", "unloading"]
     told.write_text("strain,capacitance_pf,direction\n0,50,up\n")
     with pytest.raises(InputFileError, match=r"told.csv, line 2: direction 'up'"):
         read_calibration_data(told)

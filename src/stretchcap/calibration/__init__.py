@@ -16,8 +16,8 @@ unloading) of a hysteretic sensor.
 
 The package: :mod:`~stretchcap.calibration.model` (the model, its readings, its file),
 :mod:`~stretchcap.calibration.fit` (:func:`calibrate`, and :func:`calibrate_branches`, one
-model per branch), :mod:`~stretchcap.calibration.branches` (:class:`BranchModels` and each
-reading's branch in a stream) and :mod:`~stretchcap.calibration.reading` (readings through
+model per branch), :mod:`~stretchcap.calibration.branches` (:class:`BranchModels`, and each
+reading's branch in a stream or a calibration file) and :mod:`~stretchcap.calibration.reading` (readings through
 a model file).
 
 The objects here are SI (F, m). The model file (schema version 2, ``docs/model-file.md``)
@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 from stretchcap._lazy import attach
 
 if TYPE_CHECKING:
-    from stretchcap.calibration.branches import BranchModels, stream_branches
+    from stretchcap.calibration.branches import BranchModels, branch_labels, stream_branches
     from stretchcap.calibration.fit import calibrate, calibrate_branches
     from stretchcap.calibration.model import (
         BRANCHES,
@@ -65,6 +65,7 @@ __all__ = [
     "calibrate",
     "calibrate_branches",
     "BranchModels",
+    "branch_labels",
     "stream_branches",
 ]
 
@@ -73,6 +74,7 @@ _WHERE = {
     "calibrate_branches": "stretchcap.calibration.fit",
     "BranchModels": "stretchcap.calibration.branches",
     "stream_branches": "stretchcap.calibration.branches",
+    "branch_labels": "stretchcap.calibration.branches",
     **dict.fromkeys(
         ["BRANCHES", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
          "NOTE_NO_SCATTER", "SCHEMA_VERSION", "CalibratedModel", "StrainReading"],

@@ -6,12 +6,14 @@ unloading, so one calibration (usually the loading branch) misreads the other br
 (:func:`~stretchcap.calibration.calibrate_branches` fits them, beside :func:`calibrate`
 whose branches it makes) and chooses the branch from the direction in which the capacitance
 changes in a stream (C rises with strain, so a rise is loading: :func:`stream_branches`).
+:func:`branch_labels` gives the branch of each reading of a calibration file: the file's
+labels, or the cycles :func:`stretchcap.cycles.segment` finds in it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,7 +22,10 @@ from stretchcap.calibration.model import CalibratedModel, StrainReading
 from stretchcap.errors import StretchcapError
 from stretchcap.io.model_file import BRANCHES
 
-__all__ = ["BranchModels", "stream_branches"]
+if TYPE_CHECKING:
+    from stretchcap.io.calibration_data import CalibrationData
+
+__all__ = ["BranchModels", "branch_labels", "stream_branches"]
 
 
 def stream_branches(capacitance: Any, deadband: float = 0.0) -> np.ndarray:
@@ -68,3 +73,43 @@ class BranchModels:
             self.unloading.exact_strain(c),
         )
         return eps, branch
+
+
+def branch_labels(data: CalibrationData) -> np.ndarray | None:
+    """The branch of each reading of a calibration file, for ``calibrate(direction=...)``.
+
+    The file's own labels when it has them (:attr:`CalibrationData.direction
+    <stretchcap.io.calibration_data.CalibrationData.direction>`: a ``direction`` column,
+    StretchSense's IN/DE); otherwise the readings are taken to be in time order and each
+    trial's record (the lengths when the file gave lengths, else the strain) is segmented
+    into cycles (:func:`stretchcap.cycles.segment`): ``"loading"``, ``"unloading"``, or
+    ``""`` for a reading of neither. None when the file has no labels and no trial holds
+    both a loading and an unloading branch.
+    """
+    if data.direction is not None:
+        return data.direction
+    return _segmented(data.strain if data.length is None else data.length, data.groups)
+
+
+def _segmented(record: np.ndarray, groups: np.ndarray | None) -> np.ndarray | None:
+    """Branch labels from segmenting each trial's strain (or length) record in file order;
+    None when no trial holds a complete cycle."""
+    import pandas as pd
+
+    from stretchcap.cycles.segment import segment  # SciPy: only for a file without labels
+
+    labels = np.full(record.size, "", dtype=object)
+    trials = np.zeros(record.size, int) if groups is None else pd.factorize(groups)[0]
+    for g in np.unique(trials):
+        rows = np.flatnonzero(trials == g)
+        if rows.size < 4 or not np.all(np.isfinite(record[rows])):
+            continue
+        try:
+            cycles = segment(record[rows]).cycles
+        except StretchcapError:  # a record the segmentation refuses: one branch only
+            continue
+        for cycle in cycles:
+            labels[rows[cycle.loading]] = "loading"
+            labels[rows[cycle.unloading]] = "unloading"
+    out = labels.astype(str)
+    return out if np.isin(BRANCHES, out).all() else None

@@ -72,7 +72,7 @@ def calibrate_cmd(
     """
     from pathlib import Path
 
-    from stretchcap.calibration import calibrate, read_calibration_data
+    from stretchcap.calibration import branch_labels, calibrate, read_calibration_data
 
     refuse_overwrite(out, force)
     readings = read_calibration_data(data, None if length0_mm is None else length0_mm * 1e-3)
@@ -88,7 +88,7 @@ def calibrate_cmd(
         geometry=None if readings.length0 is None else {"length": readings.length0},
         inputs=[data],
         command=command_line(),
-        direction=None if no_branches else readings.direction,
+        direction=None if no_branches else branch_labels(readings),
     )
     if out is not None:
         model.to_json(out)

@@ -4,6 +4,10 @@
 or ``capacitance_f``, optional ``trial``/``group``/``sample`` and ``direction`` columns) or a
 StretchSense bench table into :class:`CalibrationData`, which
 :func:`stretchcap.calibration.calibrate` turns into a calibrated model.
+
+A reader reads: the branch labels are the file's (a ``direction`` column, StretchSense's
+IN/DE) or none. Finding the branches of a file without labels is the cycles' segmentation,
+which the caller asks for (:func:`stretchcap.calibration.branch_labels`).
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stretchcap._arrays import check_positive
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError
 from stretchcap.io._common import numeric_column, read_csv_table, read_text
 from stretchcap.io.model_file import BRANCHES
 
@@ -26,9 +30,10 @@ class CalibrationData:
     """Readings of capacitance against strain read from a file (SI).
 
     ``groups`` labels each reading's trial (None when the file has none); ``length0`` is
-    the rest length [m] strain was computed from when the file gave lengths; ``direction``
-    the branch of each reading (``"loading"``, ``"unloading"``, ``""`` for neither), None
-    when the file holds one branch only.
+    the rest length [m] strain was computed from when the file gave lengths, and ``length``
+    those lengths [m] (None for strain data); ``direction`` the branch of each reading
+    (``"loading"``, ``"unloading"``, ``""`` for neither) as the file labels it, None when
+    the file has no labels (:func:`stretchcap.calibration.branch_labels` finds them then).
     """
 
     strain: np.ndarray
@@ -37,6 +42,7 @@ class CalibrationData:
     length0: float | None
     source: str
     direction: np.ndarray | None = None
+    length: np.ndarray | None = None
 
 
 _GROUP_COLUMNS = ("trial", "group", "sample")
@@ -51,9 +57,9 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
     length and capacitance per trial.
 
     The branches: a StretchSense table says them (IN, DE), a CSV in a column ``direction``
-    (``loading``/``unloading``); otherwise the readings are taken to be in time order and
-    each trial's strain record is segmented into cycles (:func:`stretchcap.cycles.segment`);
-    ``direction`` is None when no trial holds both a loading and an unloading branch.
+    (``loading``/``unloading``); otherwise ``direction`` is None (the reader segments no
+    cycles: :func:`stretchcap.calibration.branch_labels` does, on the readings in file
+    order).
 
     Parameters
     ----------
@@ -104,41 +110,13 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
             if length0 is not None:
                 raise InputFileError(path, "has strain: a rest length applies to length data only")
             eps = numeric_column(table, "strain", path)
-            if direction is None:
-                direction = _segmented_directions(eps, groups)
             return CalibrationData(eps, c, groups, None, str(path), direction)
         if "length_mm" not in names:
             raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
         lengths = numeric_column(table, "length_mm", path) * 1e-3
-        if direction is None:
-            direction = _segmented_directions(lengths, groups)
     if np.any(lengths <= 0):
         raise InputFileError(
             path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
         )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
-    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction)
-
-
-def _segmented_directions(record: np.ndarray, groups: np.ndarray | None) -> np.ndarray | None:
-    """Branch labels from segmenting each trial's strain (or length) record in file order;
-    None when no trial holds a complete cycle."""
-    import pandas as pd
-
-    from stretchcap.cycles import segment
-
-    labels = np.full(record.size, "", dtype=object)
-    trials = np.zeros(record.size, int) if groups is None else pd.factorize(groups)[0]
-    for g in np.unique(trials):
-        rows = np.flatnonzero(trials == g)
-        if rows.size < 4 or not np.all(np.isfinite(record[rows])):
-            continue
-        try:
-            cycles = segment(record[rows]).cycles
-        except StretchcapError:  # a record the segmentation refuses: one branch only
-            continue
-        for cycle in cycles:
-            labels[rows[cycle.loading]] = "loading"
-            labels[rows[cycle.unloading]] = "unloading"
-    out = labels.astype(str)
-    return out if np.isin(BRANCHES, out).all() else None
+    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
