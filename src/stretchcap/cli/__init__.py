@@ -16,6 +16,10 @@ The package is the only place that imports click and rich. Its modules:
 - ``acquire`` (``acquire``, ``live``), ``check``, ``cycles``, ``datasheet``, ``design`` and
   ``init``: one concern each.
 
+The command line starts in :func:`stretchcap.__main__.run` (``python -m stretchcap`` and
+the console script ``stretchcap``), which imports :func:`main` from here only once it has
+its Ctrl-C handling in place; this package imports nothing of it.
+
 A new command goes in the module of its concern (or a new one) and registers itself with
 ``@cli.command()``; its name and module go in
 :data:`stretchcap.cli._common.COMMAND_MODULES`, where the group finds the module to import
@@ -53,7 +57,6 @@ __all__ = [
     "all_commands",
     "cli",
     "emit",
-    "entry",
     "main",
     "model_from_options",
     "parse_coefficients",
@@ -110,11 +113,3 @@ def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
             continue
         seen.add(text)
         click.echo(f"stretchcap: note: {text}", err=True)
-
-
-def entry() -> None:  # pragma: no cover - exits
-    """The console script's run, :func:`stretchcap.__main__.run` (the command line on
-    ``sys.argv``, then exit with its code), under its old name."""
-    from stretchcap.__main__ import run
-
-    run()
