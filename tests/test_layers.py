@@ -12,25 +12,38 @@ Three layers, each importing only from the ones before it:
   shims ``analysis, simulate``, the entry point ``__main__``) may import anything.
 
 Only the ``cli`` package and ``__main__`` import ``stretchcap.cli``, click or rich. No two
-stretchcap modules import each other at module level, directly or around a circle
-(imports inside functions and under ``if TYPE_CHECKING:`` are not module-level).
+stretchcap modules import each other, directly or around a circle: an import inside a
+function counts (it is there for start-up time, never to hide a circle), and so does a
+name of a lazy table (``__getattr__, __dir__ = attach(__name__, where, submodules)`` of
+:mod:`stretchcap._lazy`: the package imports the module on first use of the name); only
+imports under ``if TYPE_CHECKING:`` do not (they never run).
 A package (``cli/``, ``capacitance/``) counts as the module of the same name; circles are
-looked for between those and, finer, between the files themselves.
+looked for between those and, finer, between the files themselves. The one circle known
+today (between the packages ``pipeline`` and ``report``) is listed by the imports that close
+it, with its reason, in ``KNOWN_CIRCLE_IMPORTS``, a list that only shrinks.
 
 Every ``import`` and ``from ... import`` is seen, at any depth, relative ones included.
-The checker is itself tested on small fake trees.
+A lazy table is read by evaluating the arguments of ``attach`` from the module's constant
+assignments (and the ones it imports by name); a table the checker cannot read fails the
+test, so that no lazy import goes unseen. Imports by a name computed at run time
+(``importlib.import_module(f"...{name}")``) are not seen. The checker is itself tested on
+small fake trees.
 """
 
 from __future__ import annotations
 
 import ast
+import inspect
 import os
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
+
 import stretchcap
+from stretchcap._lazy import attach
 
 SRC = Path(stretchcap.__file__).resolve().parent
 
@@ -47,6 +60,27 @@ ENTRY = {"cli", "__main__"}
 # here is no longer a violation, so the list only shrinks.
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {}
 
+# Known circles, by the imports (importer, what it imports) that close them, each with its
+# reason. The test fails on any other circle, when such an import is gone, and when one no
+# longer closes a circle, so the list only shrinks.
+_PIPELINE_COMPOSES_THE_REPORT = (
+    "pipeline composes the report: write_outputs draws the figures and writes report.html, "
+    "and a worker draws its sample's figures into the result it caches (both imported in the "
+    "function, for start-up time), while report reads pipeline's records and curve names "
+    "(pipeline.results, pipeline.figure_cache): pipeline <-> report between the packages, not "
+    "between their files. Until what writes a campaign's outputs composes the two from above "
+    "both (DESIGN.md: pipeline returns data only), these are the imports that close it."
+)
+KNOWN_CIRCLE_IMPORTS: dict[tuple[str, str], str] = {
+    ("stretchcap.pipeline.outputs", "stretchcap.report"): _PIPELINE_COMPOSES_THE_REPORT,
+    ("stretchcap.pipeline.sample", "stretchcap.report.samples"): _PIPELINE_COMPOSES_THE_REPORT,
+}
+
+
+# When an import runs: on import of the module, when a function runs, on first use of a
+# lazy table's name, or never (under ``if TYPE_CHECKING:``).
+MODULE, FUNCTION, LAZY, TYPING = "module", "function", "lazy", "typing"
+
 
 @dataclass(frozen=True)
 class Import:
@@ -55,10 +89,11 @@ class Import:
     source: str  # dotted name of the importing module (``stretchcap.cli.models``)
     target: str  # dotted name imported (``stretchcap.capacitance``, ``click``)
     line: int
-    module_level: bool  # executed on import (not in a function, not under TYPE_CHECKING)
+    when: str = MODULE  # MODULE, FUNCTION, LAZY or TYPING
 
     def describe(self) -> str:
-        return f"{self.source} (line {self.line}) imports {self.target}"
+        how = "" if self.when == MODULE else f" ({self.when})"
+        return f"{self.source} (line {self.line}) imports {self.target}{how}"
 
 
 def module_files(root: Path) -> dict[str, Path]:
@@ -78,43 +113,129 @@ def _is_type_checking(test: ast.expr) -> bool:
     )
 
 
-def _walk(node: ast.AST, module_level: bool = True):
-    """(import node, module_level) for every import below ``node``, at any depth."""
+def _walk(node: ast.AST, when: str = MODULE):
+    """(import node, when it runs) for every import below ``node``, at any depth."""
     for child in ast.iter_child_nodes(node):
         if isinstance(child, ast.Import | ast.ImportFrom):
-            yield child, module_level
+            yield child, when
         elif isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
-            yield from _walk(child, False)
+            yield from _walk(child, FUNCTION if when == MODULE else when)
         elif isinstance(child, ast.If) and _is_type_checking(child.test):
-            yield from _walk(ast.Module(body=child.body, type_ignores=[]), False)
-            yield from _walk(ast.Module(body=child.orelse, type_ignores=[]), module_level)
+            yield from _walk(ast.Module(body=child.body, type_ignores=[]), TYPING)
+            yield from _walk(ast.Module(body=child.orelse, type_ignores=[]), when)
         else:
-            yield from _walk(child, module_level)
+            yield from _walk(child, when)
+
+
+def _package(name: str, path: Path) -> str:
+    """The package a module's relative imports start from."""
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _stem(node: ast.ImportFrom, package: str) -> str:
+    """The dotted module of ``from ... import``, relative ones resolved."""
+    if not node.level:
+        return node.module or ""
+    parts = package.split(".")
+    base = ".".join(parts[: len(parts) - node.level + 1])
+    return f"{base}.{node.module}" if node.module else base
+
+
+# what a lazy table may be written with, besides literals and the names of such values
+_TABLE_BUILTINS = {"dict": dict, "list": list, "set": set, "sorted": sorted, "tuple": tuple}
+
+
+def _evaluate(expr: ast.expr, env: dict[str, object], path: Path) -> object:
+    return eval(compile(ast.Expression(expr), str(path), "eval"), env)
+
+
+def _constants(
+    name: str, modules: dict[str, Path], seen: frozenset[str] = frozenset()
+) -> dict[str, object]:
+    """The module-level names of module ``name`` whose values need only literals, the
+    builtins of ``_TABLE_BUILTINS`` and such names that it imports by name from the
+    package's modules (how a lazy table is written); every other assignment is left out."""
+    path, seen = modules[name], seen | {name}
+    env: dict[str, object] = {"__name__": name, "__builtins__": _TABLE_BUILTINS}
+    for node in ast.parse(path.read_text(encoding="utf-8"), filename=str(path)).body:
+        if isinstance(node, ast.ImportFrom) and _stem(node, _package(name, path)) in modules:
+            stem = _stem(node, _package(name, path))
+            there = {} if stem in seen else _constants(stem, modules, seen)
+            env |= {a.asname or a.name: there[a.name] for a in node.names if a.name in there}
+        elif isinstance(node, ast.Assign | ast.AnnAssign) and node.value is not None:
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if not all(isinstance(t, ast.Name) for t in targets):
+                continue
+            try:
+                value = _evaluate(node.value, env, path)
+            except Exception:  # needs more than constants: not part of a table
+                continue
+            env |= {t.id: value for t in targets if isinstance(t, ast.Name)}
+    return env
+
+
+def _attach_calls(tree: ast.Module, package: str, root: str) -> list[ast.Call]:
+    """The module-level calls of ``stretchcap._lazy.attach`` in a module (by the names its
+    imports give the function or its module)."""
+    lazy = f"{root}._lazy"
+    funcs, mods = set(), set()
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom):
+            stem = _stem(node, package)
+            funcs |= {a.asname or a.name for a in node.names if stem == lazy and a.name == "attach"}
+            mods |= {a.asname or a.name for a in node.names if f"{stem}.{a.name}" == lazy}
+    calls = []
+    for node in tree.body:
+        call = getattr(node, "value", None)
+        if not isinstance(call, ast.Call):
+            continue
+        f = call.func
+        if (isinstance(f, ast.Name) and f.id in funcs) or (
+            isinstance(f, ast.Attribute) and f.attr == "attach"
+            and isinstance(f.value, ast.Name) and f.value.id in mods
+        ):  # fmt: skip
+            calls.append(call)
+    return calls
+
+
+def _lazy_imports(name: str, tree: ast.Module, modules: dict[str, Path]) -> list[Import]:
+    """The modules named by the lazy tables (``attach(package, where, submodules)``) that
+    module ``name`` makes: each name's module, and each submodule."""
+    path, found = modules[name], []
+    for call in _attach_calls(tree, _package(name, path), name.split(".")[0]):
+        env = _constants(name, modules)
+        try:
+            args = [_evaluate(a, env, path) for a in call.args]
+            kwargs = {k.arg: _evaluate(k.value, env, path) for k in call.keywords if k.arg}
+            table = inspect.signature(attach).bind(*args, **kwargs)
+        except Exception as exc:  # a table must be seen: refuse one that cannot be read
+            raise AssertionError(f"{name} line {call.lineno}: cannot read its lazy table") from exc
+        table.apply_defaults()
+        package, where, subs = table.arguments.values()
+        targets = [*where.values(), *(f"{package}.{s}" for s in subs)]
+        found += [Import(name, t, call.lineno, LAZY) for t in dict.fromkeys(targets)]
+    return found
 
 
 def collect(root: Path) -> list[Import]:
-    """Every import in the package folder ``root`` (its name is the package's name)."""
+    """Every import in the package folder ``root`` (its name is the package's name), the
+    names of its lazy tables included."""
     modules = module_files(root)
     found = []
     for name, path in modules.items():
-        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        for node, module_level in _walk(tree):
+        for node, when in _walk(tree):
             if isinstance(node, ast.Import):
                 targets = [alias.name for alias in node.names]
             else:
-                if node.level:
-                    parts = package.split(".")
-                    base = ".".join(parts[: len(parts) - node.level + 1])
-                    stem = f"{base}.{node.module}" if node.module else base
-                else:
-                    stem = node.module or ""
+                stem = _stem(node, _package(name, path))
                 # ``from pkg import sub`` imports the submodule when there is one
                 targets = [
                     f"{stem}.{a.name}" if f"{stem}.{a.name}" in modules else stem
                     for a in node.names
                 ]
-            found += [Import(name, t, node.lineno, module_level) for t in dict.fromkeys(targets)]
+            found += [Import(name, t, node.lineno, when) for t in dict.fromkeys(targets)]
+        found += _lazy_imports(name, tree, modules)
     return found
 
 
@@ -147,13 +268,14 @@ def layer_violations(imports: list[Import], package: str = "stretchcap") -> list
 def cycles(
     imports: list[Import], package: str = "stretchcap", files: bool = False
 ) -> list[list[str]]:
-    """Circles of module-level imports between stretchcap modules (packages as their
-    module; between the files themselves with ``files=True``): one closed path per group
-    of modules that reach each other, the shortest through its first module."""
+    """Circles of imports that run (at module level, in a function or through a lazy table;
+    not under TYPE_CHECKING) between stretchcap modules (packages as their module; between
+    the files themselves with ``files=True``): one closed path per group of modules that
+    reach each other, the shortest through its first module."""
     key = (lambda n: n) if files else (lambda n: top(n, package))
     graph: dict[str, set[str]] = {}
     for imp in imports:
-        if imp.module_level and imp.target.split(".")[0] == package:
+        if imp.when != TYPING and imp.target.split(".")[0] == package:
             a, b = key(imp.source), key(imp.target)
             if a != b:
                 graph.setdefault(a, set()).add(b)
@@ -205,10 +327,21 @@ def test_physics_and_lab_import_no_higher_layer_and_only_cli_talks_to_the_termin
     assert not fixed, "no longer violations; remove from KNOWN_VIOLATIONS:\n" + "\n".join(fixed)
 
 
-def test_no_module_level_import_circles():
-    imports = collect(SRC)
-    found = cycles(imports) + cycles(imports, files=True)
+def _circles(imports: list[Import]) -> list[list[str]]:
+    return cycles(imports) + cycles(imports, files=True)
+
+
+def test_no_import_circles():
+    imports = [imp for imp in collect(SRC) if imp.when != TYPING]
+    rest = [imp for imp in imports if (imp.source, imp.target) not in KNOWN_CIRCLE_IMPORTS]
+    found = _circles(rest)
     assert not found, "import circles:\n" + "\n".join(" → ".join(c) for c in found)
+    seen = {(imp.source, imp.target) for imp in imports}
+    gone = [f"{k}: {why}" for k, why in KNOWN_CIRCLE_IMPORTS.items() if k not in seen]
+    assert not gone, "no longer imported; remove from KNOWN_CIRCLE_IMPORTS:\n" + "\n".join(gone)
+    opened = [f"{k}: {why}" for k, why in KNOWN_CIRCLE_IMPORTS.items()
+              if not _circles([*rest, Import(*k, line=0, when=FUNCTION)])]  # fmt: skip
+    assert not opened, "closes no circle; remove from KNOWN_CIRCLE_IMPORTS:\n" + "\n".join(opened)
 
 
 def test_every_module_belongs_to_a_layer():
@@ -287,11 +420,11 @@ def test_checker_sees_the_terminal_outside_cli(tmp_path):
     ]
 
 
-def test_checker_sees_module_level_circles_only(tmp_path):
+def test_checker_sees_module_level_circles(tmp_path):
     root = _tree(tmp_path, {
         "geometry.py": "from stretchcap import poisson\n",
         "poisson.py": "import stretchcap.geometry\n",
-        # in a function or under TYPE_CHECKING: not a circle at import time
+        # an import under TYPE_CHECKING never runs: no circle
         "stats.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from . import fem\n",
         "fem.py": "def f():\n    from stretchcap import stats\n",
         # inside a package: a circle between its files, not between modules
@@ -305,6 +438,81 @@ def test_checker_sees_module_level_circles_only(tmp_path):
         ["stretchcap.pipeline.campaign", "stretchcap.pipeline.outputs", "stretchcap.pipeline.campaign"],
     ]  # fmt: skip
     assert _violations(root) == []
+
+
+def test_checker_sees_a_circle_closed_by_an_import_in_a_function(tmp_path):
+    root = _tree(tmp_path, {
+        # closed inside a function, as a circle hidden from an import-time check is
+        "calibration/__init__.py": "", "calibration/fit.py": (
+            "def fit():\n    from stretchcap.cycles import branches\n"),
+        "cycles/__init__.py": "from .reading import branches\n",
+        "cycles/reading.py": "from stretchcap.calibration.fit import fit\n",
+        # in a method, and a TYPE_CHECKING block inside a function: the method's import runs,
+        # the other never does
+        "sync.py": "class Clock:\n    def f(self):\n        from stretchcap import measurement\n",
+        "measurement.py": "import stretchcap.sync\n",
+        "stats.py": "from stretchcap import fem\n",
+        "fem.py": (
+            "from typing import TYPE_CHECKING\n"
+            "def f():\n    if TYPE_CHECKING:\n        from stretchcap.stats import band\n"
+        ),
+    })  # fmt: skip
+    imports = collect(root)
+    when = {(i.source, i.target): i.when for i in imports}
+    assert when[("stretchcap.sync", "stretchcap.measurement")] == FUNCTION
+    assert when[("stretchcap.fem", "stretchcap.stats")] == TYPING
+    assert cycles(imports) == [
+        ["calibration", "cycles", "calibration"],
+        ["measurement", "sync", "measurement"],
+    ]
+    assert cycles(imports, files=True) == [
+        ["stretchcap.calibration.fit", "stretchcap.cycles", "stretchcap.cycles.reading",
+         "stretchcap.calibration.fit"],
+        ["stretchcap.measurement", "stretchcap.sync", "stretchcap.measurement"],
+    ]  # fmt: skip
+
+
+def test_checker_sees_a_circle_through_a_lazy_table(tmp_path):
+    root = _tree(tmp_path, {
+        "_lazy.py": "",
+        # a table of names → modules, written with a name imported from another module
+        "io/__init__.py": (
+            "from stretchcap._lazy import attach\nfrom stretchcap.io._names import READERS\n"
+            "_WHERE = {n: f'stretchcap.io.{m}' for m, names in READERS.items() for n in names}\n"
+            "__getattr__, __dir__ = attach(__name__, _WHERE)\n"
+        ),
+        "io/_names.py": "READERS = {'lcr': ['read_lcr']}\n",
+        "io/lcr.py": "from stretchcap.calibration import CalibratedModel\n",
+        # submodules by name, the function reached through its module
+        "calibration/__init__.py": (
+            "from stretchcap import _lazy\n"
+            "__getattr__, __dir__ = _lazy.attach(__name__, "
+            "dict.fromkeys(['read_data'], 'stretchcap.io.lcr'), submodules=('model',))\n"
+        ),
+        "calibration/model.py": "",
+    })  # fmt: skip
+    imports = collect(root)
+    lazy = sorted((i.source, i.target) for i in imports if i.when == LAZY)
+    assert lazy == [
+        ("stretchcap.calibration", "stretchcap.calibration.model"),
+        ("stretchcap.calibration", "stretchcap.io.lcr"),
+        ("stretchcap.io", "stretchcap.io.lcr"),
+    ]
+    assert cycles(imports) == [["calibration", "io", "calibration"]]
+    assert cycles(imports, files=True) == [
+        ["stretchcap.calibration", "stretchcap.io.lcr", "stretchcap.calibration"],
+    ]
+
+
+def test_checker_refuses_a_lazy_table_it_cannot_read(tmp_path):
+    root = _tree(tmp_path, {
+        "io/__init__.py": (
+            "import os\nfrom stretchcap._lazy import attach\n"
+            "__getattr__, __dir__ = attach(__name__, {'read_x': os.environ['READER']})\n"
+        ),
+    })  # fmt: skip
+    with pytest.raises(AssertionError, match="stretchcap.io line 3: cannot read its lazy table"):
+        collect(root)
 
 
 def test_checker_sees_a_module_without_a_layer(tmp_path):
