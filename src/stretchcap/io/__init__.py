@@ -5,6 +5,10 @@ columns are renamed to one glossary whose names carry the SI unit (``time_s``,
 ``extension_m``, ``load_n``, ``strain`` as a fraction, ``stress_pa``, ``capacitance_f``,
 ``dissipation``, ``resistance_ohm``, ...), values converted on the way in.
 Submodules are imported when a reader is first used.
+
+The formats come from one registry (:mod:`stretchcap.io.formats`): each reader registered with
+its kind (tensile log, LCR log, ...) and a sniff that recognises its files;
+:func:`read_tensile` and :func:`read_lcr` read a sample's files by format, recognised or named.
 """
 
 from __future__ import annotations
@@ -28,6 +32,15 @@ _READERS = {
     "model_file": ["read_model_file", "write_model_file"],
     "imada": ["read_imada", "parse_imada"],
     "tensile": ["read_fit_data", "bluehill_uniaxial"],
+    "formats": [
+        "FORMATS",
+        "FileFormat",
+        "register_format",
+        "recognise",
+        "read_lab_file",
+        "read_tensile",
+        "read_lcr",
+    ],
     "results_file": ["read_results"],
 }
 _WHERE = {name: f"stretchcap.io.{module}" for module, names in _READERS.items() for name in names}

@@ -150,16 +150,45 @@ def file_bytes(source: Source) -> Iterator[tuple[Buffer, str]]:
         mapped.close()
 
 
+SNIFF_BYTES = 65536
+"""Bytes of a file's head that :func:`detect_encoding` reads, and that a format's sniff is
+given (:func:`file_head` reads one more, so that a sniff can tell a cut head from a whole
+file and the encoding it detects is the one detected from the whole file)."""
+
+
+def file_head(path: str | os.PathLike) -> bytes:
+    """The first :data:`SNIFF_BYTES` + 1 bytes of a file (all of a shorter one): what the
+    sniffs of :mod:`stretchcap.io.formats` look at. An unreadable file raises
+    InputFileError, worded as the readers word it."""
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(SNIFF_BYTES + 1)
+    except OSError as exc:
+        raise InputFileError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
+
+
+def head_is_cut(head: bytes) -> bool:
+    """Whether a :func:`file_head` is only the start of its file (the file goes on)."""
+    return len(head) > SNIFF_BYTES
+
+
+def head_text(head: bytes) -> str:
+    """A :func:`file_head` as text for a sniff: decoded in the encoding a reader detects in
+    the whole file, undecodable bytes replaced (a sniff never raises)."""
+    return head.decode(detect_encoding(head), errors="replace")
+
+
 def detect_encoding(data: bytes) -> str:
     """Guess the text encoding of an instrument file.
 
     UTF-8 (with or without BOM) when it decodes; otherwise the first of GBK, cp1250 and
     latin-1 whose decoding of the non-ASCII bytes reads most like letters. GBK is only a
     candidate when every run of bytes >= 0x80 has even length, as double-byte text has.
+    Only the first :data:`SNIFF_BYTES` are looked at.
     """
     if data.startswith(b"\xef\xbb\xbf"):
         return "utf-8-sig"
-    head = data[:65536]
+    head = data[:SNIFF_BYTES]
     try:
         head.decode("utf-8")
         return "utf-8"

@@ -44,6 +44,7 @@ from stretchcap.io._common import (
     check_times,
     decode,
     detect_encoding,
+    head_is_cut,
     masked_report,
     numeric_body,
     read_bytes,
@@ -52,7 +53,7 @@ from stretchcap.io._common import (
     to_number,
 )
 
-__all__ = ["read_bluehill", "parse_bluehill", "GLOSSARY", "DEFAULT_UNITS"]
+__all__ = ["read_bluehill", "parse_bluehill", "sniff_bluehill", "GLOSSARY", "DEFAULT_UNITS"]
 
 GLOSSARY: dict[str, tuple[str, ...]] = {
     # strain and stress first: the Chinese "压缩应变 (位移)" names its displacement basis
@@ -200,6 +201,31 @@ def parse_bluehill(
         "duplicate_times": int(np.count_nonzero(np.diff(time) == 0)),
     }
     return df, metadata
+
+
+def sniff_bluehill(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` may be a Bluehill log: its first 300
+    lines (where :func:`parse_bluehill` looks for the header) name a time and an extension
+    column (a word of :data:`GLOSSARY` each, in the encoding detected) and hold no NUL byte.
+
+    False only for a file :func:`parse_bluehill` refuses when it detects the encoding itself:
+    the header it needs is a row of those lines whose cells hold those words. True where the
+    head ends before the 300th line and the words are not in it (the file may name them
+    further on).
+
+    Parameters
+    ----------
+    head : bytes
+        The file's first bytes (:func:`stretchcap.io.formats.file_head`).
+    """
+    lines = head.split(b"\n", _HEAD_LINES)
+    block = b"\n".join(lines[:_HEAD_LINES])
+    if b"\x00" in block:
+        return False  # decoded, the header search refuses a NUL as binary content
+    text = block.decode(detect_encoding(head), errors="replace").lower()
+    if all(any(w in text for w in GLOSSARY[c]) for c in ("time_s", "extension_m")):
+        return True
+    return len(lines) <= _HEAD_LINES and head_is_cut(head)
 
 
 def _mask_extension(df: pd.DataFrame) -> dict[str, int]:

@@ -43,11 +43,14 @@ import pandas as pd
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import (
+    UNITS,
     Buffer,
     Source,
     check_times,
     decode,
     file_bytes,
+    head_is_cut,
+    head_text,
     masked_report,
     numeric_body,
     quote,
@@ -66,7 +69,15 @@ from stretchcap.io.lcr_columns import (
 )
 from stretchcap.measurement import impossible_capacitance_steps
 
-__all__ = ["read_e4980", "parse_e4980", "read_stretchsense", "parse_stretchsense", "FUNCTIONS"]
+__all__ = [
+    "read_e4980",
+    "parse_e4980",
+    "sniff_e4980",
+    "read_stretchsense",
+    "parse_stretchsense",
+    "sniff_stretchsense",
+    "FUNCTIONS",
+]
 
 #: E4980A function → (glossary name of A, glossary name of B, circuit).
 FUNCTIONS: dict[str, tuple[str, str, str]] = {
@@ -171,6 +182,28 @@ def parse_e4980(
                 raise
         # a vertical tab, form feed or separator code in the rows: read as text, split as Python
         return _parse(data, name, function, encoding, fmt, interval_s, exact=True)
+
+
+def sniff_e4980(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` may be an LCR log :func:`parse_e4980`
+    reads: no NUL byte, and a digit in its first lines (a record, or a row of a table).
+
+    False only for a file :func:`parse_e4980` refuses when it detects the encoding and
+    infers the layout itself (no ``fmt``): it looks for a row of numbers in the first
+    :data:`~stretchcap.io.lcr_columns.HEAD_LINES` lines, and refuses a NUL anywhere. True
+    where the head ends before those lines do.
+
+    Parameters
+    ----------
+    head : bytes
+        The file's first bytes (:func:`stretchcap.io.formats.file_head`).
+    """
+    if b"\x00" in head:
+        return False
+    text = head_text(head)
+    if re.search(r"\d", text):  # str patterns: the Unicode digits float() reads too
+        return True
+    return head_is_cut(head) and len(text.splitlines()) <= HEAD_LINES
 
 
 def _parse(
@@ -659,6 +692,31 @@ def read_stretchsense(path: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
     return parse_stretchsense(path)
 
 
+_STRETCHSENSE_UNITS = ("length", "capacitance", "length", "capacitance")
+
+
+def sniff_stretchsense(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` may be a StretchSense table: a first
+    line of five fields whose second to fifth are a length, a capacitance, a length and a
+    capacitance unit (``test-IN-DE,mm,pf,mm,pf``).
+
+    False only for a file :func:`parse_stretchsense` refuses (it reads that header so).
+
+    Parameters
+    ----------
+    head : bytes
+        The file's first bytes (:func:`stretchcap.io.formats.file_head`).
+    """
+    lines = head_text(head).splitlines()
+    if len(lines) <= 1 and head_is_cut(head):
+        return True  # a first line longer than the head: undecided
+    header = [c.strip() for c in lines[0].split(",")] if lines else []
+    return len(header) == 5 and all(
+        unit.strip().strip("()[]").strip().lower() in UNITS[kind]
+        for kind, unit in zip(_STRETCHSENSE_UNITS, header[1:], strict=True)
+    )
+
+
 def parse_stretchsense(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Parse a StretchSense table from a path, open file or text. See :func:`read_stretchsense`."""
     data, name = read_bytes(source)
@@ -672,8 +730,7 @@ def parse_stretchsense(source: Source) -> tuple[pd.DataFrame, dict[str, Any]]:
             name, f"expected 5 columns (trial, mm, pf, mm, pf), found {len(header)}", 1
         )
     factors = [
-        si_factor(k, u, u, name, 1)
-        for k, u in zip(("length", "capacitance", "length", "capacitance"), header[1:], strict=True)
+        si_factor(k, u, u, name, 1) for k, u in zip(_STRETCHSENSE_UNITS, header[1:], strict=True)
     ]
     try:
         df = pd.read_csv(

@@ -26,7 +26,7 @@ from stretchcap.errors import InputFileError
 from stretchcap.io._common import numeric_column, read_csv_table
 from stretchcap.io.srmd import MPA, read_srmd
 
-__all__ = ["read_readings", "read_uniaxial"]
+__all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial"]
 
 
 def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarray]:
@@ -62,6 +62,14 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
     c = numeric_column(table, col, path) * factor
     time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
     return time_s, c
+
+
+def sniff_uniaxial(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` is a plain uniaxial CSV: its first line
+    names the columns ``strain`` and ``stress_mpa`` (any case, quotes and blanks ignored)."""
+    first = head.split(b"\n", 1)[0].strip().lower()
+    names = [c.strip(b' "') for c in first.split(b",")]
+    return b"strain" in names and b"stress_mpa" in names
 
 
 def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]]:

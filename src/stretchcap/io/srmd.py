@@ -25,7 +25,14 @@ import pandas as pd
 
 from stretchcap.errors import InputFileError
 
-__all__ = ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"]
+__all__ = [
+    "read_srmd",
+    "parse_srmd",
+    "sniff_srmd",
+    "read_treloar",
+    "parse_treloar",
+    "sniff_treloar",
+]
 
 MPA = 1e6
 
@@ -99,6 +106,12 @@ def parse_srmd(fileobj: IO[str] | IO[bytes], name: str = "<srmd>") -> tuple[pd.D
     return data, metadata
 
 
+def sniff_srmd(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` is an SRMD file: it starts with
+    ``PARAMETER`` (what :func:`stretchcap.io.read_uniaxial` has always told it by)."""
+    return head.startswith(b"PARAMETER")
+
+
 def read_srmd(path: str | PathLike) -> tuple[pd.DataFrame, dict]:
     """Read an SRMD tensile-test file; see :func:`parse_srmd` for the columns."""
     path = Path(path)
@@ -137,6 +150,12 @@ def parse_treloar(
         "n_points": data.groupby("mode", sort=False).size().to_dict(),
     }
     return data, metadata
+
+
+def sniff_treloar(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` is Treloar's table: its first line
+    starts with ``lambda_1`` and a TAB (any case, leading blanks ignored)."""
+    return head.split(b"\n", 1)[0].strip().lower().startswith(b"lambda_1\t")
 
 
 def read_treloar(path: str | PathLike) -> tuple[pd.DataFrame, dict]:

@@ -1,0 +1,246 @@
+"""The registry of lab-file formats (stretchcap.io.formats): one example file per format, the
+checks of a registration, and the dispatch by name, description and sniff.
+
+The examples are a simulated campaign's own files (the virtual lab writes a Bluehill log and
+an E4980A host log), a small CSV written here and the real files of ../shared/data (skipped
+where absent). Dispatch must give the very table the format's own reader gives.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from _shared import shared_data
+from _trust import make_small_campaign
+from stretchcap import io
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import SNIFF_BYTES
+from stretchcap.io.formats import (
+    FORMATS,
+    KINDS,
+    file_head,
+    read_lab_file,
+    read_lcr,
+    read_tensile,
+    recognise,
+    register_format,
+)
+from stretchcap.io.lcr_columns import LcrFormat
+from test_io_fuzz import mangled
+
+BLUEHILL = ["en-as627.csv", "en-pymechtest-no-ids-1.csv", "en-pymechtest-tens-no-yield-2.csv",
+            "en-pymechtest-tens-yield-1.csv", "en-pymechtest-tens-yield-3.csv",
+            "pl-rychlowski.csv", "zh-qiu-cyclic.csv"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return make_small_campaign(tmp_path_factory.mktemp("formats"))
+
+
+def _uniaxial_csv(tmp: Path) -> Path:
+    path = tmp / "uniaxial.csv"
+    path.write_text("strain,stress_mpa\n0,0\n0.1,0.05\n0.2,0.09\n", encoding="utf-8")
+    return path
+
+
+# one example file of each registered format: (campaign, tmp_path) -> path
+EXAMPLES: dict[str, Callable[[Path, Path], Path]] = {
+    "bluehill": lambda c, t: c / "standard-1" / "tensile.csv",
+    "e4980": lambda c, t: c / "standard-1" / "lcr.csv",
+    "stretchsense": lambda c, t: shared_data("stretchsense", "StretchTesting.csv"),
+    "treloar": lambda c, t: shared_data("treloar1944", "Treloar.txt"),
+    "srmd": lambda c, t: shared_data("srmd", "Dragon Skin 20.csv"),
+    "csv": lambda c, t: _uniaxial_csv(t),
+}
+
+
+def _read_quietly(read: Callable[[], tuple[pd.DataFrame, dict]]) -> tuple[pd.DataFrame, dict]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a reader's notes (assumed units) are not the point
+        return read()
+
+
+def test_every_registered_format_has_an_example_here():
+    assert set(EXAMPLES) == set(FORMATS), "add an example file of each new format to EXAMPLES"
+
+
+@pytest.mark.parametrize("name", list(FORMATS))
+def test_every_format_reads_an_example_of_its_own(name, campaign, tmp_path):
+    spec = FORMATS[name]
+    path = EXAMPLES[name](campaign, tmp_path)
+    assert spec.kind in KINDS and spec.description and spec.recognised
+    assert spec in recognise(path, spec.kind)  # its sniff recognises it
+    own, own_meta = _read_quietly(lambda: spec.reader(path))
+    assert len(own) > 0
+    for fmt in (None, name):  # recognised, and named
+        data, meta = _read_quietly(lambda fmt=fmt: read_lab_file(path, spec.kind, fmt))
+        assert meta["format"] == name
+        pd.testing.assert_frame_equal(data, own)  # the reader's own table, unchanged
+        assert {k: v for k, v in meta.items() if k != "format"} == own_meta
+
+
+@pytest.mark.parametrize("name", BLUEHILL)
+def test_every_real_bluehill_export_is_read_by_dispatch_as_read_bluehill_reads_it(name):
+    path = shared_data("bluehill", name)
+    own, own_meta = _read_quietly(lambda: io.read_bluehill(path))
+    data, meta = _read_quietly(lambda: read_tensile(path))
+    assert meta["format"] == "bluehill"
+    pd.testing.assert_frame_equal(data, own)
+    assert meta == {**own_meta, "format": "bluehill"}
+
+
+def test_a_manifest_description_is_read_by_the_format_that_takes_one(campaign, tmp_path):
+    """A [formats.NAME] table (an LcrFormat) goes to the reader that takes ``fmt=``, as
+    ``read_e4980(path, fmt=...)`` reads it; None-valued options are left out."""
+    log = tmp_path / "semicolons.csv"
+    table = pd.read_csv(campaign / "standard-1" / "lcr.csv", dtype=str)
+    rows = [";".join(v.replace(".", ",") for v in row)
+            for row in zip(table.time_s, table.cp_f, table.d, strict=True)]  # fmt: skip
+    log.write_text("t;Cap;Loss\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    fmt = LcrFormat("semi", delimiter=";", decimal=",", columns={"t": "time s", "Cap": "cp F",
+                                                                 "Loss": "d"})  # fmt: skip
+    data, meta = read_lcr(log, fmt, interval_s=None)
+    own, _ = io.read_e4980(log, fmt=fmt)
+    assert meta["format"] == "e4980"
+    pd.testing.assert_frame_equal(data, own)
+
+
+# ---------------------------------------------------------------------------------------------
+# a sniff refuses only what its reader refuses
+
+
+def _sniffed(name: str, blob: bytes) -> None:
+    """If ``name``'s parser reads ``blob``, the format's sniff recognises its head."""
+    parse = {"bluehill": io.parse_bluehill, "e4980": io.parse_e4980,
+             "stretchsense": io.parse_stretchsense}[name]  # fmt: skip
+    try:
+        _read_quietly(lambda: parse(blob))
+    except StretchcapError:
+        return
+    assert FORMATS[name].sniff(blob[: SNIFF_BYTES + 1]), blob[:200]
+
+
+@pytest.mark.parametrize("name", ["bluehill", "e4980", "stretchsense"])
+def test_a_sniff_recognises_every_mangled_example_its_reader_reads(name, campaign, tmp_path):
+    data = b"\n".join(EXAMPLES[name](campaign, tmp_path).read_bytes().split(b"\n")[:80])
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+              HealthCheck.function_scoped_fixture])  # fmt: skip
+    @given(mangled(data))
+    def run(blob: bytes) -> None:
+        _sniffed(name, blob)
+
+    run()
+
+
+def test_a_header_beyond_the_head_is_undecided_so_recognised(campaign):
+    """A Bluehill results block longer than the sniff's head: the header is past it, the
+    sniff cannot rule the file out and says True; the reader reads it."""
+    text = (campaign / "standard-1" / "tensile.csv").read_text(encoding="utf-8")
+    block = "".join(f"Note {i},{'x' * 300}\n" for i in range(250))
+    blob = (block + text).encode("utf-8")
+    assert len(blob.split(b"\n", 250)[0]) < SNIFF_BYTES < len(block)
+    _read_quietly(lambda: io.parse_bluehill(blob))  # reads
+    assert FORMATS["bluehill"].sniff(blob[: SNIFF_BYTES + 1])
+    assert not FORMATS["bluehill"].sniff(block.encode("utf-8")[:SNIFF_BYTES])  # all of a file
+
+
+# ---------------------------------------------------------------------------------------------
+# the checks of a registration
+
+
+def _sniff(head: bytes) -> bool:
+    return head.startswith(b"TOY")
+
+
+def _reader(path):
+    raise InputFileError(path, "never reads")
+
+
+def test_a_duplicate_name_is_refused():
+    before = dict(FORMATS)
+    with pytest.raises(StretchcapError, match="'bluehill' is already registered"):
+        register_format("bluehill", "tensile", _reader, _sniff, "again", recognised="TOY")
+    assert FORMATS == before
+
+
+def _raises(head: bytes) -> bool:
+    raise IndexError("no head")
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        ({"name": "Toy Log"}, "lower case"),
+        ({"name": ""}, "lower case"),
+        ({"kind": "frames"}, "invalid kind 'frames'; valid kinds: tensile, lcr"),
+        ({"reader": "read_toy"}, "reader = 'read_toy' is not callable"),
+        ({"sniff": None}, "sniff = None is not callable"),
+        ({"reader": lambda: None}, "reader takes no path"),
+        ({"sniff": _raises}, "sniff\\(b''\\) raised IndexError"),
+        ({"sniff": lambda head: head[:3]}, "sniff\\(b''\\) returned b'', not a bool"),
+        ({"description": " "}, "description must be a non-empty string"),
+        ({"recognised": ""}, "recognised must be a non-empty string"),
+    ],
+)
+def test_a_bad_entry_is_refused(changes, match):
+    entry = {"name": "toy-bad", "kind": "tensile", "reader": _reader, "sniff": _sniff,
+             "description": "a bad entry", "recognised": "starts with TOY", **changes}  # fmt: skip
+    before = dict(FORMATS)
+    with pytest.raises(StretchcapError, match=match):
+        register_format(**entry)
+    assert FORMATS == before
+
+
+# ---------------------------------------------------------------------------------------------
+# dispatch: names, options, files no format recognises
+
+
+def test_a_named_format_of_another_kind_or_unknown_is_refused(campaign):
+    path = campaign / "standard-1" / "tensile.csv"
+    with pytest.raises(StretchcapError, match="invalid tensile format selection 'e4980' "
+                       r"\('e4980' reads an LCR log\); valid names: bluehill"):  # fmt: skip
+        read_tensile(path, "e4980")
+    with pytest.raises(StretchcapError, match="invalid lcr format selection 'nope'"):
+        read_lcr(path, "nope")
+    with pytest.raises(StretchcapError, match="invalid kind selection 'frames'"):
+        read_lab_file(path, "frames")
+
+
+def test_an_option_the_reader_does_not_take_is_refused(campaign):
+    path = campaign / "standard-1" / "tensile.csv"
+    with pytest.raises(StretchcapError, match="'bluehill' takes no option interval_s "
+                       r"\(its options: units, encoding\)"):  # fmt: skip
+        read_tensile(path, interval_s=0.05)
+    data, _ = read_tensile(path, interval_s=None)  # None: not given
+    assert len(data) > 0
+
+
+@pytest.mark.parametrize(
+    "content",
+    [b"", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", b"just some notes\nwithout columns\n"],
+    ids=["empty", "binary", "notes"],
+)
+def test_a_file_no_format_recognises_gets_one_clear_error(tmp_path, content):
+    path = tmp_path / "mystery.dat"
+    path.write_bytes(content)
+    with pytest.raises(InputFileError) as caught:
+        read_tensile(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}: not a tensile log of a format stretchcap reads")
+    assert "no tensile format recognises it (tried bluehill: a time and an extension" in message
+    assert "\n" not in message
+
+
+def test_a_missing_file_is_named_as_the_readers_name_it(tmp_path):
+    with pytest.raises(InputFileError, match="nowhere.csv: cannot read"):
+        read_tensile(tmp_path / "nowhere.csv")
+    with pytest.raises(InputFileError, match="nowhere.csv: cannot read"):
+        file_head(tmp_path / "nowhere.csv")
