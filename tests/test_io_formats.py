@@ -1,5 +1,6 @@
 """The registry of lab-file formats (stretchcap.io.formats): one example file per format, the
-checks of a registration, and the dispatch by name, description and sniff.
+checks of a registration, the dispatch by name, description and sniff, and a toy format
+registered here and nowhere else that ``read_tensile``, ``check`` and ``init``'s scan use.
 
 The examples are a simulated campaign's own files (the virtual lab writes a Bluehill log and
 an E4980A host log), a small CSV written here and the real files of ../shared/data (skipped
@@ -8,8 +9,10 @@ where absent). Dispatch must give the very table the format's own reader gives.
 
 from __future__ import annotations
 
+import json
+import shutil
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pandas as pd
@@ -17,8 +20,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from _shared import shared_data
-from _trust import make_small_campaign
+from _trust import make_small_campaign, replace_in_manifest
 from stretchcap import io
+from stretchcap.cli import main
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import SNIFF_BYTES
 from stretchcap.io.formats import (
@@ -32,6 +36,8 @@ from stretchcap.io.formats import (
     register_format,
 )
 from stretchcap.io.lcr_columns import LcrFormat
+from stretchcap.io.scan import draft_manifest, scan_lab
+from stretchcap.pipeline.check import check_campaign
 from test_io_fuzz import mangled
 
 BLUEHILL = ["en-as627.csv", "en-pymechtest-no-ids-1.csv", "en-pymechtest-tens-no-yield-2.csv",
@@ -239,8 +245,112 @@ def test_a_file_no_format_recognises_gets_one_clear_error(tmp_path, content):
     assert "\n" not in message
 
 
+def test_the_cli_says_it_in_one_line(tmp_path, capsys):
+    path = tmp_path / "mystery.dat"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR")
+    assert main(["cycles", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"stretchcap: error: {path}: not a tensile log") and "\n" not in err
+    assert "tried bluehill" in err
+
+
 def test_a_missing_file_is_named_as_the_readers_name_it(tmp_path):
     with pytest.raises(InputFileError, match="nowhere.csv: cannot read"):
         read_tensile(tmp_path / "nowhere.csv")
     with pytest.raises(InputFileError, match="nowhere.csv: cannot read"):
         file_head(tmp_path / "nowhere.csv")
+
+
+# ---------------------------------------------------------------------------------------------
+# a toy format: one small reader and one registration, here; nothing else is edited
+
+TOY_FIRST_LINE = "TOY TENSILE"
+
+
+def read_toy(path: str | Path) -> tuple[pd.DataFrame, dict]:
+    """A toy tensile log: the line ``TOY TENSILE``, then rows ``time_s extension_m load_n``."""
+    lines = Path(path).read_text(encoding="ascii").splitlines()
+    if not lines or lines[0] != TOY_FIRST_LINE:
+        raise InputFileError(path, "not a toy tensile log", 1)
+    rows = [[float(v) for v in line.split()] for line in lines[1:] if line.strip()]
+    return pd.DataFrame(rows, columns=["time_s", "extension_m", "load_n"]), {"source": str(path)}
+
+
+def sniff_toy(head: bytes) -> bool:
+    return head.startswith(TOY_FIRST_LINE.encode() + b"\n")
+
+
+@pytest.fixture
+def toy() -> Iterator[None]:
+    register_format("toy", "tensile", read_toy, sniff_toy, "the tests' toy tensile log",
+                    recognised="a first line TOY TENSILE", label="a toy tensile log")  # fmt: skip
+    yield
+    FORMATS.pop("toy")
+
+
+def _to_toy(bluehill: Path, toy: Path) -> pd.DataFrame:
+    """The Bluehill log rewritten as a toy log, every number as it was read (repr)."""
+    data, _ = _read_quietly(lambda: io.read_bluehill(bluehill))
+    rows = zip(data.time_s, data.extension_m, data.load_n, strict=True)
+    toy.write_text("\n".join([TOY_FIRST_LINE, *(f"{t!r} {x!r} {f!r}" for t, x, f in rows)]) + "\n")
+    return data[["time_s", "extension_m", "load_n"]]
+
+
+@pytest.fixture
+def toy_campaign(campaign: Path, tmp_path: Path, toy: None) -> Path:
+    """The campaign with standard-1's tensile log a toy log (``tensile.toy``); no truth."""
+    root = tmp_path / "toy-lab"
+    shutil.copytree(campaign, root)
+    shutil.rmtree(root / "truth")
+    _to_toy(root / "standard-1" / "tensile.csv", root / "standard-1" / "tensile.toy")
+    (root / "standard-1" / "tensile.csv").unlink()
+    replace_in_manifest('tensile = "standard-1/tensile.csv"', 'tensile = "standard-1/tensile.toy"')(
+        root
+    )
+    return root
+
+
+def test_a_registered_toy_format_is_dispatched_to(toy, campaign, tmp_path):
+    path = tmp_path / "log.toy"
+    want = _to_toy(campaign / "standard-1" / "tensile.csv", path)
+    assert [f.name for f in recognise(path, "tensile")] == ["toy"]  # Bluehill's sniff says no
+    data, meta = read_tensile(path)
+    assert meta["format"] == "toy"
+    pd.testing.assert_frame_equal(data, want)
+    pd.testing.assert_frame_equal(read_tensile(path, "toy")[0], want)
+    (tmp_path / "empty.dat").write_text("")
+    with pytest.raises(InputFileError, match="tried bluehill: .*; toy: a first line TOY TENSILE"):
+        read_tensile(tmp_path / "empty.dat")
+
+
+def test_check_reads_a_toy_log_as_analyze_will(toy_campaign, campaign, capsys):
+    toy, bluehill = check_campaign(toy_campaign), check_campaign(campaign)
+    got, want = toy.samples["standard-1"], bluehill.samples["standard-1"]
+    assert got.files["tensile"]["format"] == "toy" and want.files["tensile"]["format"] == "bluehill"
+    assert got.excluded is None and got.suspect == want.suspect and got.notes == want.notes
+    for key in ("rows", "time_span_s"):
+        assert got.files["tensile"][key] == want.files["tensile"][key]
+    assert {**got.files["lcr"], "path": ""} == {**want.files["lcr"], "path": ""}
+    assert main(["check", str(toy_campaign), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["samples"]["standard-1"]["files"]["tensile"]["format"] == "toy"
+    assert main(["check", str(toy_campaign)]) == 0
+    assert "format 'toy'" in capsys.readouterr().out
+
+
+def test_inits_scan_recognises_a_toy_log(toy_campaign):
+    scan = scan_lab(toy_campaign)
+    found = {s.id: s for s in scan.samples}["standard-1"].files["tensile"]
+    assert found.kind == "tensile" and found.format == "toy"
+    assert found.path.name == "tensile.toy" and not scan.unrecognised
+    assert "tensile.toy" in draft_manifest(scan)
+    assert "# recognised as a toy tensile log" in draft_manifest(scan)
+
+
+def test_without_its_registration_the_toy_log_is_unrecognised(campaign, tmp_path):
+    path = tmp_path / "log.toy"
+    _to_toy(campaign / "standard-1" / "tensile.csv", path)
+    assert "toy" not in FORMATS
+    with pytest.raises(InputFileError, match="no tensile format recognises it"):
+        read_tensile(path)
+    assert scan_lab(tmp_path).unrecognised == [path]

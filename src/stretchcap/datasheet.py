@@ -57,11 +57,11 @@ class DesignSheet:
 
 def sample_cycles(sample: Any) -> SampleCycles:
     """The cycles of one manifest sample (:class:`stretchcap.io.manifest.Sample`)."""
-    from stretchcap.io import read_bluehill, read_e4980
+    from stretchcap.io import read_lcr, read_tensile
     from stretchcap.measurement import series_capacitance
 
-    tensile, _ = read_bluehill(sample.tensile)
-    lcr, _ = read_e4980(sample.lcr)
+    tensile, _ = read_tensile(sample.tensile)
+    lcr, _ = read_lcr(sample.lcr)
     c = lcr["capacitance_f"].to_numpy(float)
     if "dissipation" in lcr:
         c = np.asarray(series_capacitance(c, lcr["dissipation"].to_numpy(float)))

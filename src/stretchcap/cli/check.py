@@ -20,7 +20,9 @@ def _file_line(key: str, info: dict[str, Any]) -> str:
         return f"  frames: {info['files']} file(s), {listed} listed; headers: {sizes or 'none'}"
     span = info.get("time_span_s")
     how = ", ".join(
-        f"{k} {info[k]!r}" for k in ("layout", "function", "delimiter", "decimal") if k in info
+        f"{k} {info[k]!r}"
+        for k in ("format", "layout", "function", "delimiter", "decimal")
+        if k in info
     )
     units = info.get("units")
     return (

@@ -1,12 +1,17 @@
-"""One lab file to its cycles: a capacitance–strain CSV, a StretchSense table, a Bluehill log.
+"""One lab file to its cycles: a capacitance–strain CSV, a bench table, a tensile log.
 
 - CSV: columns ``strain`` (fraction) and ``capacitance_pf`` (or ``capacitance_f``), and
   optionally ``time_s``; segmented by :func:`~stretchcap.cycles.segment`.
-- StretchSense bench table (:func:`stretchcap.io.read_stretchsense`): already split into
-  branches, one trial a cycle; strain = L / L_min − 1 with L_min the file's shortest length.
-- Bluehill log (:func:`stretchcap.io.read_bluehill`): a mechanical test, the output is
-  ``stress_pa`` (else ``load_n``) against ``strain`` (else ``extension_m``); no
+- A bench table, a format of kind ``bench`` of :mod:`stretchcap.io.formats` (the StretchSense
+  table, :func:`stretchcap.io.read_stretchsense`): already split into branches, one trial a
+  cycle; strain = L / L_min − 1 with L_min the file's shortest length.
+- A tensile log (:func:`stretchcap.io.read_tensile`: a Bluehill log,
+  :func:`stretchcap.io.read_bluehill`, or any registered tensile format): a mechanical test,
+  the output is ``stress_pa`` (else ``load_n``) against ``strain`` (else ``extension_m``); no
   capacitance, so no gauge factor or C0.
+
+A bench table is told by its format's sniff; any other file is a CSV when it reads as one
+with those columns, else a tensile log.
 """
 
 from __future__ import annotations
@@ -31,9 +36,10 @@ class CycleFile:
     Attributes
     ----------
     layout : str
-        ``"readings"``, ``"stretchsense"`` or ``"bluehill"``.
+        ``"readings"``, or the name of the format that read the file (``"stretchsense"``,
+        ``"bluehill"``).
     strain : numpy.ndarray
-        [-] (or [m] for a Bluehill log without strain; see ``strain_unit``).
+        [-] (or [m] for a tensile log without strain; see ``strain_unit``).
     signal : numpy.ndarray
         Capacitance [F] or, for a mechanical test, stress [Pa] or load [N].
     capacitance : bool
@@ -67,21 +73,14 @@ class CycleFile:
         return rep
 
 
-def _is_stretchsense(path: str | os.PathLike) -> bool:
-    with open(path, "rb") as fh:
-        line = fh.readline().decode("utf-8-sig", errors="replace")
-    first = line.strip().lower().split(",")
-    return len(first) == 5 and [h.strip() for h in first[1:3]] == ["mm", "pf"]
+def _bench(path: str | os.PathLike) -> CycleFile:
+    from stretchcap.io.formats import read_lab_file
 
-
-def _stretchsense(path: str | os.PathLike) -> CycleFile:
-    from stretchcap.io import read_stretchsense
-
-    data, _ = read_stretchsense(path)
+    data, meta = read_lab_file(path, "bench")
     length = data["length_m"].to_numpy(float)
     cycles = from_branches(data["direction"].to_numpy(), data["trial"].to_numpy())
     return CycleFile(
-        "stretchsense",
+        meta["format"],
         length / length.min() - 1.0,
         data["capacitance_f"].to_numpy(float),
         True,
@@ -117,18 +116,19 @@ def _segmented(
     )
 
 
-def _bluehill(path: str | os.PathLike) -> CycleFile:
-    from stretchcap.io import read_bluehill
+def _tensile(path: str | os.PathLike) -> CycleFile:
+    from stretchcap.io.formats import FORMATS, read_tensile
 
-    data, _ = read_bluehill(path)
+    data, meta = read_tensile(path)
     x_name = "strain" if "strain" in data else "extension_m"
     y_name = "stress_pa" if "stress_pa" in data else "load_n"
     for name in (x_name, y_name):
         if name not in data:
-            raise InputFileError(path, f"a Bluehill log without {name}: nothing to cycle")
+            label = FORMATS[meta["format"]].label
+            raise InputFileError(path, f"{label} without {name}: nothing to cycle")
     time = data["time_s"].to_numpy(float) if "time_s" in data else None
     return _segmented(
-        "bluehill",
+        meta["format"],
         data[x_name].to_numpy(float),
         data[y_name].to_numpy(float),
         y_name,
@@ -148,15 +148,17 @@ def read_cycle_file(path: str | os.PathLike) -> CycleFile:
     StretchcapError
         Strain that turns back inside a branch.
     """
-    if _is_stretchsense(path):
-        return _stretchsense(path)
+    from stretchcap.io.formats import recognise
+
+    if recognise(path, "bench"):
+        return _bench(path)
     try:
         table = read_csv_table(path)
     except InputFileError:
-        return _bluehill(path)
+        return _tensile(path)
     names = list(table.columns)
     if "strain" not in names or not {"capacitance_pf", "capacitance_f"} & set(names):
-        return _bluehill(path)
+        return _tensile(path)
     strain = numeric_column(table, "strain", path)
     if "capacitance_pf" in names:
         c = numeric_column(table, "capacitance_pf", path) * 1e-12

@@ -1,10 +1,13 @@
 """A folder of lab files sorted into samples: what ``stretchcap init`` finds.
 
-Each file is recognised **by its content**: the first of the readers of :mod:`stretchcap.io`
-that reads it names its kind (:func:`classify`): a Bluehill tensile log
-(:func:`~stretchcap.io.read_bluehill`), an LCR log (:func:`~stretchcap.io.read_e4980`) or a
-frame-time file (:func:`~stretchcap.io.read_frame_times`); a folder holding frames
-(:func:`stretchcap.io.frames.scan_folder`) is a frames folder. Nothing else is parsed here.
+Each file is recognised **by its content** (:func:`classify`): the formats of the registry
+(:mod:`stretchcap.io.formats`) of the kinds a sample names, tensile logs first, then LCR logs
+(a Bluehill log, :func:`~stretchcap.io.read_bluehill`; an LCR log,
+:func:`~stretchcap.io.read_e4980`; and any format registered for those kinds), are tried in
+turn where their sniff recognises the file, and the first whose reader reads it names its kind
+and format; then a frame-time file (:func:`~stretchcap.io.read_frame_times`). A folder
+holding frames (:func:`stretchcap.io.frames.scan_folder`) is a frames folder. Nothing else is
+parsed here.
 
 Files are grouped into samples by name (:func:`scan_lab`): everything inside a sub-folder
 of the scanned folder belongs to the sample named after that sub-folder (a folder per
@@ -18,7 +21,7 @@ from __future__ import annotations
 import os
 import re
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -46,11 +49,14 @@ _SKIPPED = {"experiment.toml"}
 
 @dataclass(frozen=True)
 class LabFile:
-    """One recognised file or frames folder, with the metadata of the reader that read it."""
+    """One recognised file or frames folder, with the metadata of the reader that read it and
+    the name of its format (:data:`stretchcap.io.formats.FORMATS`; None for frames and frame
+    times, which are not in the registry)."""
 
     path: Path
     kind: FileKind
     metadata: dict[str, Any]
+    format: str | None = None
 
 
 @dataclass
@@ -76,14 +82,30 @@ class LabScan:
     unrecognised: list[Path]
 
 
-def _readers() -> list[tuple[FileKind, Callable[[Path], tuple[Any, dict[str, Any]]]]]:
-    from stretchcap import io
+_UNREADABLE = (StretchcapError, OSError, UnicodeError)
 
-    return [
-        ("tensile", io.read_bluehill),
-        ("lcr", io.read_e4980),
-        ("frame_times", io.read_frame_times),
-    ]
+
+def _registered(path: Path) -> LabFile | None:
+    """The first format of the registry's tensile and LCR kinds, in that order, whose sniff
+    recognises ``path`` and whose reader reads it; None when there is none."""
+    from stretchcap.io import formats
+
+    try:
+        head = formats.file_head(path)
+    except _UNREADABLE:
+        return None
+    for kind in (k for k in KINDS if k in formats.KINDS):  # tensile, then lcr; not frames
+        for fmt in formats.formats_of(kind):
+            if not fmt.sniff(head):
+                continue
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # a reader's notes matter once it is chosen
+                    _, metadata = fmt.read(path)
+            except _UNREADABLE:
+                continue
+            return LabFile(path, kind, metadata, fmt.name)
+    return None
 
 
 def classify(path: str | os.PathLike) -> LabFile | None:
@@ -92,15 +114,16 @@ def classify(path: str | os.PathLike) -> LabFile | None:
     Parameters
     ----------
     path : path-like
-        A file (tried with each reader in turn) or a folder (a frames folder when it holds
-        frames).
+        A file (tried with the registry's tensile and LCR formats that recognise it, then as
+        a frame-time file) or a folder (a frames folder when it holds frames).
 
     Returns
     -------
     LabFile or None
-        The kind and the reader's metadata (for a frames folder: ``n_frames``, ``first``).
+        The kind, the reader's metadata (for a frames folder: ``n_frames``, ``first``) and
+        the format.
     """
-    from stretchcap.io.frames import scan_folder
+    from stretchcap.io.frames import read_frame_times, scan_folder
 
     path = Path(path)
     if path.is_dir():
@@ -109,15 +132,16 @@ def classify(path: str | os.PathLike) -> LabFile | None:
         except StretchcapError:
             return None
         return LabFile(path, "frames", {"n_frames": len(frames), "first": frames[0].name})
-    for kind, reader in _readers():
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # a reader's notes matter once it is chosen
-                _, metadata = reader(path)
-        except (StretchcapError, OSError, UnicodeError):
-            continue
-        return LabFile(path, kind, metadata)
-    return None
+    found = _registered(path)
+    if found is not None:
+        return found
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            _, metadata = read_frame_times(path)
+    except _UNREADABLE:
+        return None
+    return LabFile(path, "frame_times", metadata)
 
 
 def _natural(text: str) -> list[Any]:
@@ -296,12 +320,18 @@ def _sample_fields(
     def rel(kind: str) -> str:
         return found.files[kind].path.relative_to(root).as_posix()
 
+    def recognised(kind: str) -> str:
+        from stretchcap.io.formats import FORMATS
+
+        fmt = found.files[kind].format
+        return f"recognised as {FORMATS[fmt].label if fmt in FORMATS else kind}"
+
     fields: dict[str, Any] = {
         "id": Entry(found.id, "from the file names"),
         "design": Entry(design[0], "by name" if design[1] else f"{TODO}: guessed"),
         "l0_mm": _l0_guess(found.files["tensile"], design_fields),
-        "tensile": Entry(rel("tensile"), "recognised as a Bluehill tensile log"),
-        "lcr": Entry(rel("lcr"), "recognised as an LCR log"),
+        "tensile": Entry(rel("tensile"), recognised("tensile")),
+        "lcr": Entry(rel("lcr"), recognised("lcr")),
     }
     if "frames" in found.files and "frame_times" in found.files:
         n = found.files["frames"].metadata["n_frames"]

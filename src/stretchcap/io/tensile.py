@@ -1,11 +1,13 @@
 """Test data for ``stretchcap fit-material``, by loading mode, from any file it reads.
 
-:func:`read_fit_data` detects the file: Treloar's three-mode table (``Treloar.txt``), an
-SRMD tensile file, a raw Bluehill log or the plain strain/stress CSV of
-:func:`~stretchcap.io.readings.read_uniaxial`. A Bluehill log gives load and extension:
-the nominal stress is the load over the specimen's cross-section and the strain the
-extension over the gauge length, both from the file's results block (``Area``, or
-``Width`` × ``Thickness``, or a ``Diameter``; ``Length`` or ``Gage Length``) or given.
+:func:`read_fit_data` recognises the file by the formats of :mod:`stretchcap.io.formats`:
+one of kind ``material`` (Treloar's three-mode table ``Treloar.txt``, an SRMD tensile file,
+the plain strain/stress CSV of :func:`~stretchcap.io.readings.read_uniaxial`), else a
+tensile log (:func:`~stretchcap.io.read_tensile`: a raw Bluehill log, or any registered
+tensile format). A tensile log gives load and extension: the nominal stress is the load over
+the specimen's cross-section and the strain the extension over the gauge length, both from
+the file's results block (Bluehill's ``Area``, or ``Width`` × ``Thickness``, or a
+``Diameter``; ``Length`` or ``Gage Length``) or given.
 """
 
 from __future__ import annotations
@@ -24,22 +26,6 @@ from stretchcap.io._common import si_factor
 __all__ = ["read_fit_data", "bluehill_uniaxial"]
 
 _GAUGE_KEYS = ("Gage Length", "Gauge Length", "Gage Length (Extensometer)", "Length")
-
-
-def _kind(path: str | os.PathLike) -> str:
-    """``treloar``, ``srmd``, ``csv`` or ``bluehill`` from the file's first line."""
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(4096)
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
-    first = head.split(b"\n", 1)[0].strip().lower()
-    if first.startswith(b"lambda_1\t"):
-        return "treloar"
-    if first.startswith(b"parameter"):
-        return "srmd"
-    names = [c.strip(b' "') for c in first.split(b",")]
-    return "csv" if b"strain" in names and b"stress_mpa" in names else "bluehill"
 
 
 def _result_length(meta: dict[str, Any], keys: Sequence[str], path: Any) -> float | None:
@@ -73,7 +59,9 @@ def bluehill_uniaxial(
     """Uniaxial strain and nominal stress from a raw Bluehill log's load and extension.
 
     The loading branch only: the points up to the peak load at which the extension exceeds
-    every earlier one (a fit needs a strictly increasing strain).
+    every earlier one (a fit needs a strictly increasing strain). The log is read by format
+    (:func:`~stretchcap.io.read_tensile`): a Bluehill log, or a log of another registered
+    tensile format (without Bluehill's results block: give the area and the gauge length).
 
     Parameters
     ----------
@@ -89,11 +77,12 @@ def bluehill_uniaxial(
         ``strain`` [-], ``stress_pa`` [Pa] (and ``file_stress_pa``, the file's own stress
         column where it has one, at the same points).
     metadata : dict
-        The Bluehill metadata plus ``area_m2``, ``gauge_length_m``, ``source``.
+        The reader's metadata plus ``area_m2``, ``gauge_length_m``, ``source`` (the name of
+        the format, ``bluehill``).
     """
-    from stretchcap.io.bluehill import read_bluehill
+    from stretchcap.io.formats import read_tensile
 
-    table, meta = read_bluehill(path)
+    table, meta = read_tensile(path)
     for what, value in (("--area-mm2", area_mm2), ("--gauge-length-mm", gauge_length_mm)):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise StretchcapError(f"{path}: {what} must be > 0 (got {value})")
@@ -113,7 +102,7 @@ def bluehill_uniaxial(
     data = pd.DataFrame({"strain": ext[keep] / gauge, "stress_pa": load[keep] / area})
     if "stress_pa" in table:
         data["file_stress_pa"] = table["stress_pa"].to_numpy()[keep]
-    return data, {**meta, "area_m2": area, "gauge_length_m": gauge, "source": "bluehill"}
+    return data, {**meta, "area_m2": area, "gauge_length_m": gauge, "source": meta["format"]}
 
 
 def read_fit_data(
@@ -123,7 +112,7 @@ def read_fit_data(
     area_mm2: float | None = None,
     gauge_length_mm: float | None = None,
 ) -> tuple[dict[str, tuple[np.ndarray, ...]], dict[str, Any]]:
-    """The data of each loading mode asked for, from Treloar, SRMD, Bluehill or CSV.
+    """The data of each loading mode asked for, from Treloar, SRMD, CSV or a tensile log.
 
     Parameters
     ----------
@@ -139,8 +128,10 @@ def read_fit_data(
         Mode → ``(stretch, stress_pa)`` or ``(stretch, stress_pa, lateral_strain)`` (a CSV
         with a lateral strain column), as :func:`stretchcap.materials.fit_modes` takes them.
     metadata : dict
-        ``source`` (``treloar``, ``srmd``, ``bluehill``, ``csv``) and the reader's metadata.
+        ``source`` (the name of the format: ``treloar``, ``srmd``, ``csv``, ``bluehill``, ...)
+        and the reader's metadata.
     """
+    from stretchcap.io.formats import read_lab_file, recognise
     from stretchcap.materials.loading import MODES
 
     bad = [m for m in modes if m not in MODES]
@@ -148,28 +139,23 @@ def read_fit_data(
         raise StretchcapError(
             f"invalid loading mode {(bad or [''])[0]!r}; valid: {', '.join(MODES)}"
         )
-    kind = _kind(path)
+    if recognise(path, "material"):
+        table, meta = read_lab_file(path, "material")
+        meta = {**meta, "source": meta["format"]}
+    else:  # load and extension, over the cross-section and the gauge length
+        table, meta = bluehill_uniaxial(path, area_mm2, gauge_length_mm)
     found: dict[str, tuple[np.ndarray, ...]] = {}
-    if kind == "treloar":
-        from stretchcap.io.srmd import read_treloar
-
-        table, meta = read_treloar(path)
-        meta = {**meta, "source": "treloar"}
+    if "mode" in table:  # several loading modes, by stretch (Treloar's table)
         for mode, part in table.groupby("mode", sort=False):
             found[str(mode)] = (part["stretch"].to_numpy(), part["stress_pa"].to_numpy())
     else:
-        if kind == "bluehill":
-            table, meta = bluehill_uniaxial(path, area_mm2, gauge_length_mm)
-        else:
-            from stretchcap.io.readings import read_uniaxial
-
-            table, meta = read_uniaxial(path)
         found["uniaxial"] = (1 + table["strain"].to_numpy(), table["stress_pa"].to_numpy())
         if "lateral_strain" in table:
             found["uniaxial"] += (table["lateral_strain"].to_numpy(),)
     missing = [m for m in modes if m not in found]
     if missing:
         raise InputFileError(
-            path, f"no {missing[0]} data in this {kind} file (it has: {', '.join(found)})"
+            path,
+            f"no {missing[0]} data in this {meta['source']} file (it has: {', '.join(found)})",
         )
     return {m: found[m] for m in modes}, meta

@@ -164,7 +164,7 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
             df, meta = reader(path)
     except (StretchcapError, OSError) as exc:
         return None, {"path": str(path), "error": str(exc)}
-    keys = ("layout", "function", "circuit", "time_origin", "delimiter", "decimal",
+    keys = ("format", "layout", "function", "circuit", "time_origin", "delimiter", "decimal",
             "header_line", "encoding", "units", "masked")  # fmt: skip
     info = {"path": str(path), **{k: meta[k] for k in keys if k in meta}}
     if isinstance(meta.get("columns"), dict):  # glossary name → the file's own
@@ -245,8 +245,8 @@ def _check_sample(
     sample: Sample, design: Design, settings: AnalysisSettings, raw: dict[str, Any], index: int
 ) -> SampleCheck:
     check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
-    tensile, check.files["tensile"] = _read(io.read_bluehill, sample.tensile)
-    _, check.files["lcr"] = _read(io.read_e4980, sample.lcr)
+    tensile, check.files["tensile"] = _read(io.read_tensile, sample.tensile)
+    _, check.files["lcr"] = _read(io.read_lcr, sample.lcr)
     result = process_sample(
         replace(sample, frames=None, frame_times=None), design, settings, figures=False
     )
