@@ -1,6 +1,6 @@
 """Sphinx configuration of the stretchcap documentation (``make docs`` → ``build/site``).
 
-Three things are made at build time, none of them committed:
+Four things are made at build time, none of them committed:
 
 - ``api/`` and ``commands/``: one page per module of :data:`API_MODULES` (autodoc) and one
   page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
@@ -8,7 +8,9 @@ Three things are made at build time, none of them committed:
 - the gallery's figures: ``stretchcap demo --out build/docs-demo`` is run once and reused
   while its ``results/figures/`` exists (delete the folder to redraw);
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
-  KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline.
+  KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline;
+- the table of lab-file formats in ``lab-files.md``: the registry's own
+  (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed.
 """
 
 from __future__ import annotations
@@ -93,7 +95,8 @@ API_MODULES = {
     "Lab files and frames": ["io", "measurement", "sync", "imaging", "calibration"],
     "Workflow": ["pipeline", "virtual_lab", "export", "report"],
 }
-IO_SUBMODULES = ["bluehill", "lcr", "frames", "manifest", "srmd", "imada", "readings", "model_file"]
+IO_SUBMODULES = ["formats", "bluehill", "lcr", "frames", "manifest", "srmd", "imada", "readings",
+                 "model_file"]  # fmt: skip
 
 
 def _write_if_changed(path: Path, text: str) -> None:
@@ -203,6 +206,21 @@ def _fill_gallery(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event s
 
 
 # ---------------------------------------------------------------------------------------------
+# lab-files: the formats of the registry, as the registry has them
+
+FORMATS_MARKER = "<!-- formats -->"
+
+
+def _fill_formats(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event signature)
+    if docname == "lab-files":
+        from stretchcap.io.formats import formats_table
+
+        if FORMATS_MARKER not in source[0]:
+            raise ConfigError(f"docs/lab-files.md lost its {FORMATS_MARKER} line")
+        source[0] = source[0].replace(FORMATS_MARKER, formats_table())
+
+
+# ---------------------------------------------------------------------------------------------
 # KaTeX from the npm registry: sphinxcontrib-katex ships KaTeX's JavaScript; its style sheet
 # and fonts come from the same KaTeX version, installed by `make docs`.
 
@@ -280,6 +298,7 @@ def setup(app) -> None:  # noqa: ANN001
     _demo_figures()
     app.config.html_static_path.append(str(_katex_static()))
     app.connect("source-read", _fill_gallery)
+    app.connect("source-read", _fill_formats)
     for handler in logging.getLogger("sphinx").handlers:
         if isinstance(handler, WarningStreamHandler):
             handler.filters.insert(0, _known)  # before the filter that counts warnings

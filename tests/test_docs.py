@@ -65,6 +65,11 @@ def test_site_builds_strict(tmp_path):
         assert (site / f"{page}.html").exists(), page
     for name in all_commands():
         assert (site / "commands" / f"{name}.html").exists(), name
+    from stretchcap.io.formats import FORMATS
+
+    lab_files = (site / "lab-files.html").read_text(encoding="utf-8")  # the registry's table
+    assert all(f'<span class="pre">{name}</span>' in lab_files for name in FORMATS)
+    assert "<!-- formats -->" not in lab_files
     gallery = (site / "gallery.html").read_text(encoding="utf-8")
     assert gallery.count('src="_images/figure_') == 8
     assert (site / "_static" / "katex.min.css").exists()

@@ -29,6 +29,7 @@ from stretchcap.io.formats import (
     FORMATS,
     KINDS,
     file_head,
+    formats_table,
     read_lab_file,
     read_lcr,
     read_tensile,
@@ -354,3 +355,28 @@ def test_without_its_registration_the_toy_log_is_unrecognised(campaign, tmp_path
     with pytest.raises(InputFileError, match="no tensile format recognises it"):
         read_tensile(path)
     assert scan_lab(tmp_path).unrecognised == [path]
+
+
+# ---------------------------------------------------------------------------------------------
+# the docs' table of formats is the registry's
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def test_the_docs_table_lists_every_registered_format(toy):
+    table = formats_table().splitlines()
+    assert table[0] == "| format | kind | reader | recognised by | reads |"
+    rows = table[2:]
+    assert len(rows) == len(FORMATS)
+    for row, spec in zip(rows, FORMATS.values(), strict=True):
+        cells = [c.strip() for c in row.strip("|").split(" | ")]
+        reader = f"{{func}}`{spec.reader.__module__}.{spec.reader.__qualname__}`"
+        assert cells == [f"`{spec.name}`", spec.kind, reader, spec.recognised, spec.description]
+    assert "`toy`" in table[-1]  # one registration, and the table has it
+
+
+def test_lab_files_page_shows_the_table_the_docs_build_fills_in():
+    page = (DOCS / "lab-files.md").read_text(encoding="utf-8")
+    conf = (DOCS / "conf.py").read_text(encoding="utf-8")
+    assert page.count("<!-- formats -->") == 1
+    assert 'FORMATS_MARKER = "<!-- formats -->"' in conf and "formats_table()" in conf

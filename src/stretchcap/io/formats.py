@@ -20,9 +20,9 @@ the end of this module) as for a user's. An entry names
 Adding a format is one reader module plus one :func:`register_format` call. The readers
 keep their own names (``read_bluehill``, ``read_e4980``, ...: documented API); the callers
 that read a sample's files, a cycle file or fit data go through :func:`read_tensile`,
-:func:`read_lcr` and :func:`read_lab_file` and name no reader. A format registered at run
-time is known to the process that registered it: ``analyze``'s worker processes start
-fresh, so register it in a module they import too.
+:func:`read_lcr` and :func:`read_lab_file` and name no reader. A registration holds in the
+process that made it: where samples are analysed in other processes (``analyze --workers``,
+``--scheduler``), make it at the import of a module those processes import too.
 """
 
 from __future__ import annotations
