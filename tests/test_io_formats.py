@@ -255,6 +255,45 @@ def test_the_cli_says_it_in_one_line(tmp_path, capsys):
     assert "tried bluehill" in err
 
 
+def _lenient(path):
+    warnings.warn("the lenient reader read it", UserWarning, stacklevel=2)
+    return pd.DataFrame({"time_s": [0.0], "extension_m": [0.0]}), {}
+
+
+def _refusing(path):
+    raise InputFileError(path, "never reads", 3)
+
+
+@pytest.fixture(params=["lenient", "refusing"])
+def second(request) -> Iterator[str]:
+    """A second tensile format whose sniff recognises every file: one that reads it (with a
+    warning), or one that never does."""
+    reader = {"lenient": _lenient, "refusing": _refusing}[request.param]
+    register_format(request.param, "tensile", reader, lambda head: True, "a test's format",
+                    recognised="anything")  # fmt: skip
+    yield request.param
+    FORMATS.pop(request.param)
+
+
+def test_the_formats_that_recognise_a_file_are_tried_in_turn(tmp_path, campaign, second):
+    bluehill = campaign / "standard-1" / "tensile.csv"
+    assert _read_quietly(lambda: read_tensile(bluehill))[1]["format"] == "bluehill"  # first
+    path = tmp_path / "back.csv"  # Bluehill's sniff takes it; its reader warns, then refuses
+    path.write_text("Time,Extension\n1,0\n0,0\n", encoding="utf-8")
+    with pytest.raises(StretchcapError, match="time"):
+        _read_quietly(lambda: io.read_bluehill(path))
+    if second == "refusing":
+        with pytest.raises(InputFileError, match=r"back.csv: no format that recognises it reads "
+                           r"it \(as bluehill: line \d+: .*; as refusing: line 3: never reads\)"):  # fmt: skip
+            _read_quietly(lambda: read_tensile(path))
+        return
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        data, meta = read_tensile(path)
+    assert meta["format"] == "lenient" and len(data) == 1
+    assert [str(w.message) for w in caught] == ["the lenient reader read it"]  # not Bluehill's
+
+
 def test_a_missing_file_is_named_as_the_readers_name_it(tmp_path):
     with pytest.raises(InputFileError, match="nowhere.csv: cannot read"):
         read_tensile(tmp_path / "nowhere.csv")
