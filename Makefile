@@ -48,6 +48,8 @@ test-lowest:
 	$(LOWEST)/bin/python -m pip install --quiet uv
 	rm -rf build/lib build/bdist.*  # setuptools would pack stale modules left there
 	$(LOWEST)/bin/python -m pip wheel --quiet --no-deps --wheel-dir $(LOWEST)/dist .
+	$(LOWEST)/bin/python -m zipfile -l $(LOWEST)/dist/stretchcap-*.whl | grep -q 'licenses/LICENSE ' \
+		|| { echo "make test-lowest: the wheel does not ship LICENSE" >&2; exit 1; }
 	$(UV) --resolution lowest-direct -r pyproject.toml --extra test --extra fem --extra dask
 	$(UV) --no-deps "$$(ls $(LOWEST)/dist/stretchcap-*.whl)"
 	$(LOWEST)/bin/python -m uv pip check --python $(LOWEST)/bin/python

@@ -98,4 +98,4 @@ def test_demo_numbers_match_the_golden_file(demo):
 def test_demo_refuses_an_existing_folder(demo, capsys):
     assert main(["demo", "--out", str(demo)]) == 2
     err = capsys.readouterr().err
-    assert "--force" in err
+    assert "stretchcap demo --force" in err and "--out DIR" in err  # how to rerun

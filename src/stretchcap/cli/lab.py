@@ -70,7 +70,10 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> int:
     check_workers(workers)
     root = Path(out or "stretchcap-demo")
     if root.exists() and not force:
-        raise StretchcapError(f"{root}: exists; use --force to replace it")
+        raise StretchcapError(
+            f"{root}: exists (an earlier demo): `stretchcap demo --force` replaces it, "
+            "`stretchcap demo --out DIR` writes a fresh one"
+        )
     t0 = time.perf_counter()
     campaign = root / "campaign"
     if campaign.exists():
