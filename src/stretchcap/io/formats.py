@@ -209,6 +209,31 @@ def register_format(
     ...     "our lab's toy tensile log", recognised="starts with TOY",
     ... )  # doctest: +SKIP
     """
+    where = _check_entry(name, kind, reader, sniff, description, recognised)
+    options = _options(where, reader)
+    spec = FileFormat(
+        name,
+        kind,
+        reader,
+        sniff,
+        description.strip(),
+        recognised.strip(),
+        label or f"{KINDS[kind]} ({name})",
+        options,
+    )
+    FORMATS[name] = spec
+    return spec
+
+
+def _check_entry(
+    name: str,
+    kind: str,
+    reader: Reader,
+    sniff: Callable[[bytes], bool],
+    description: str,
+    recognised: str,
+) -> str:
+    """The checks of :func:`register_format` but the reader's options; its name in errors."""
     where = f"register_format({name!r})"
     if not isinstance(name, str) or not _NAME.match(name):
         raise StretchcapError(
@@ -226,25 +251,13 @@ def register_format(
     for what, text in (("description", description), ("recognised", recognised)):
         if not isinstance(text, str) or not text.strip():
             raise StretchcapError(f"{where}: {what} must be a non-empty string")
-    options = _options(where, reader)
     try:
         empty = sniff(b"")
     except Exception as exc:  # any failure of a sniff is refused here, not met at a read
         raise StretchcapError(f"{where}: sniff(b'') raised {type(exc).__name__}: {exc}") from None
     if not isinstance(empty, bool):
         raise StretchcapError(f"{where}: sniff(b'') returned {empty!r}, not a bool")
-    spec = FileFormat(
-        name,
-        kind,
-        reader,
-        sniff,
-        description.strip(),
-        recognised.strip(),
-        label or f"{KINDS[kind]} ({name})",
-        options,
-    )
-    FORMATS[name] = spec
-    return spec
+    return where
 
 
 def _options(where: str, reader: Reader) -> tuple[str, ...] | None:
