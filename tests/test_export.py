@@ -104,20 +104,6 @@ def test_cli_export_formats(capsys, empirical_model, tmp_path):
     assert code == 2 and "bad.json" in err and "missing" in err
 
 
-def test_moved_names_still_importable_from_export():
-    """Deprecated re-exports, kept for one release (CHANGELOG)."""
-    from stretchcap import _hashing, _output, calibration, export
-    from stretchcap.io import readings
-
-    for name in ("SCHEMA_VERSION", "FLAG_OUTSIDE", "FLAG_OUT_OF_RANGE", "CalibratedModel",
-                 "StrainReading", "strain_from_model_file", "calibrate", "CalibrationData",
-                 "read_calibration_data"):  # fmt: skip
-        assert getattr(export, name) is getattr(calibration, name), name
-    assert export.read_readings is readings.read_readings
-    assert export.file_sha256 is _hashing.file_sha256
-    assert export.write_text_atomic is _output.write_text_atomic
-
-
 def test_header_says_which_branch(exponent_model):
     assert " * Branch: not recorded" in export_c_header(exponent_model)
     import dataclasses

@@ -1,7 +1,7 @@
 """Tests of stretchcap.imaging: sub-pixel width and thickness gauges.
 
 The frames are drawn by the small renderer below, written for these tests and independent of
-``stretchcap.simulate``: every boundary is a Gaussian-blurred step, evaluated exactly with erf
+``stretchcap.virtual_lab``: every boundary is a Gaussian-blurred step, evaluated exactly with erf
 at 4 × 4 points per pixel (the pixel's area integral), times an uneven illumination, plus
 Gaussian noise, quantised to 8 or 16 bit.
 """
@@ -309,17 +309,8 @@ def test_measure_frames_reports_progress(frame_dir):
 
     table = measure_frames([folder], "width", px_per_mm=10.0, workers=1, progress=progress)
     assert calls == [(i, 5) for i in range(6)] and len(table) == 5
-    with pytest.warns(DeprecationWarning, match="callback"):
+    with pytest.raises(StretchcapError, match="progress = True"):  # the old bool flag is gone
         measure_frames([folder / "f_0.png"], "width", px_per_mm=10.0, workers=1, progress=True)
-
-
-def test_moved_decoding_names_still_importable_from_imaging():
-    """Deprecated re-exports, kept for one release (CHANGELOG)."""
-    from stretchcap import imaging
-    from stretchcap.io import frames
-
-    for name in ("read_gray", "read_array", "frame_paths"):
-        assert getattr(imaging, name) is getattr(frames, name), name
 
 
 def test_cli_measure(frame_dir, tmp_path, capsys):
@@ -340,7 +331,7 @@ def test_cli_measure(frame_dir, tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
-    from stretchcap.simulate import simulate_campaign
+    from stretchcap.virtual_lab import simulate_campaign
 
     # the virtual lab: standard-1 is a width view (10 px/mm), standard-2 a thickness view
     return simulate_campaign(tmp_path_factory.mktemp("lab") / "c", ["standard"], 2, seed=1)

@@ -9,7 +9,7 @@ Three layers, each importing only from the ones before it:
 - lab (``io, measurement, sync, imaging, calibration, cycles, instruments``) imports no
   workflow module;
 - workflow (``pipeline, virtual_lab, export, report, cli, acquire, datasheet`` and the
-  shims ``analysis, simulate``, the entry point ``__main__``) may import anything.
+  entry point ``__main__``) may import anything.
 
 Only the ``cli`` package and ``__main__`` import ``stretchcap.cli``, click or rich. No two
 stretchcap modules import each other, directly or around a circle: an import inside a
@@ -52,7 +52,7 @@ PHYSICS = {"paper", "poisson", "geometry", "capacitance", "materials", "laminate
            "design"} | BASE  # fmt: skip
 LAB = {"io", "measurement", "sync", "imaging", "calibration", "cycles", "instruments"}
 WORKFLOW = {"pipeline", "virtual_lab", "export", "report", "cli", "acquire", "datasheet",
-            "analysis", "simulate", "__main__"}  # fmt: skip
+            "__main__"}  # fmt: skip
 UI = {"click", "rich"}  # only the entry point talks to the terminal
 ENTRY = {"cli", "__main__"}
 

@@ -1,6 +1,6 @@
 """stretchcap.pipeline.campaign: the analysis of small virtual campaigns end to end.
 
-The campaigns come from the virtual lab (stretchcap.simulate); expected numbers are its
+The campaigns come from the virtual lab (stretchcap.virtual_lab); expected numbers are its
 truth (the paper's trends) with the tolerances stated at each assertion.
 """
 
@@ -16,7 +16,7 @@ from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.results import DesignRole, SourceKind
 from stretchcap.poisson import PoissonCurve
-from stretchcap.simulate import simulate_campaign
+from stretchcap.virtual_lab import simulate_campaign
 
 
 @pytest.fixture(scope="module")

@@ -6,16 +6,13 @@ from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.runner import SampleProgress, progress_callback
 
 
-def test_progress_callback_forms(capsys):
-    assert progress_callback(None) is None and progress_callback(False) is None
-    events = []
+def test_progress_callback_forms():
+    assert progress_callback(None) is None
+    events: list[SampleProgress] = []
     assert progress_callback(events.append) == events.append
-    with pytest.warns(DeprecationWarning, match="progress=True"):
-        printer = progress_callback(True)
-    printer(SampleProgress(1, 2, "standard-1"))
-    assert capsys.readouterr().err == "analyzed standard-1\n"
-    with pytest.raises(StretchcapError, match="progress"):
-        progress_callback("yes")
+    for bad in ("yes", True, False):  # the old bool flag is gone: a callable or None
+        with pytest.raises(StretchcapError, match="progress = .*expected a callable"):
+            progress_callback(bad)
 
 
 @pytest.mark.slow

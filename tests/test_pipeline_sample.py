@@ -7,8 +7,7 @@ import pandas as pd
 import pytest
 
 from stretchcap import pipeline
-from stretchcap.simulate import simulate_campaign
-from stretchcap.virtual_lab import render
+from stretchcap.virtual_lab import render, simulate_campaign
 
 
 def _analyzed(root, noise, monkeypatch, out=None):

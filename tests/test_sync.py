@@ -205,7 +205,7 @@ def test_imada_frames_and_force_on_one_clock():
 
 @pytest.fixture(scope="module")
 def virtual_campaign(tmp_path_factory):
-    from stretchcap.simulate import simulate_campaign
+    from stretchcap.virtual_lab import simulate_campaign
 
     root = tmp_path_factory.mktemp("lab") / "lab"
     simulate_campaign(root, designs=["standard"], samples=4, seed=11)

@@ -1,5 +1,5 @@
 """Tests of a virtual campaign written end to end (:mod:`stretchcap.virtual_lab`: campaign,
-writers, render, truth), its deprecated path :mod:`stretchcap.simulate`, and
+writers, render, truth) and
 ``stretchcap simulate``."""
 
 from __future__ import annotations
@@ -327,12 +327,15 @@ def test_bad_truth_ratios(tmp_path: Path) -> None:
 
 
 def test_progress(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.warns(DeprecationWarning, match="progress=True"):  # the bool: one more release
-        simulate_campaign(tmp_path / "x", designs=["half-thickness"], samples=2, progress=True)
-    assert capsys.readouterr().err.splitlines() == [
-        "simulated half-thickness-1",
-        "simulated half-thickness-2",
+    events: list = []
+    simulate_campaign(tmp_path / "x", designs=["half-thickness"], samples=2, progress=events.append)
+    assert [(e.done, e.total, e.sample_id) for e in events] == [
+        (1, 2, "half-thickness-1"),
+        (2, 2, "half-thickness-2"),
     ]
+    assert capsys.readouterr().err == ""  # the library prints nothing itself
+    with pytest.raises(StretchcapError, match="progress = True"):  # the old bool flag is gone
+        simulate_campaign(tmp_path / "y", designs=["half-thickness"], samples=1, progress=True)
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -360,19 +363,12 @@ def test_progress_refuses_a_non_callable(tmp_path: Path) -> None:
     assert not (tmp_path / "x").exists()
 
 
-def test_old_path_re_exports_the_same_objects() -> None:
-    import stretchcap.simulate as old
-    import stretchcap.virtual_lab as new
-
-    assert old.__all__ and all(getattr(old, n) is getattr(new, n) for n in old.__all__)
-
-
 def test_no_command_line_library_imported() -> None:
     import subprocess
     import sys
 
     code = (
-        "import sys, stretchcap.virtual_lab, stretchcap.simulate; "
+        "import sys, stretchcap.virtual_lab; "
         "print(sorted(m for m in ('click', 'rich') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -107,31 +107,17 @@ def html_table(title: str, frame: Any, lines: Sequence[str] = ()) -> str:
     return head + body + frame.to_html(float_format=lambda v: f"{v:.6g}", escape=True)
 
 
-def progress_adapter(progress: Any, caller: str, event: str, verb: str) -> Any:
-    """The callback for ``caller(progress=...)`` of the library's long runs; a bool is the
-    old interface (deprecated, kept for one release): ``True`` prints ``<verb> <sample>`` on
-    stderr per event, ``False`` and ``None`` report nothing.
+def progress_adapter(progress: Any, event: str) -> Any:
+    """The callback of a long run's ``progress=...``: None (report nothing) or a callable
+    taking one ``event``.
 
     Raises
     ------
     StretchcapError
-        ``progress`` is neither a bool, None nor callable.
+        ``progress`` is neither None nor callable (a bool included: the old flag is gone).
     """
-    import sys
-    import warnings
-
     from stretchcap.errors import StretchcapError
 
-    if progress is None or progress is False:
-        return None
-    if progress is True:
-        warnings.warn(
-            f"{caller}(progress=True) is deprecated: pass a callable taking a {event}; "
-            "kept for one release",
-            DeprecationWarning,
-            stacklevel=4,
-        )
-        return lambda e: print(f"{verb} {e.sample_id}", file=sys.stderr, flush=True)
-    if callable(progress):
+    if progress is None or callable(progress):
         return progress
     raise StretchcapError(f"progress = {progress!r}: expected a callable taking a {event}, or None")

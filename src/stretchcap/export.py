@@ -8,13 +8,7 @@ doi:10.1137/0717021), found by binary search; :func:`export_csv` writes the same
 
 The calibrated model itself, its readings and :func:`~stretchcap.calibration.calibrate`
 live in :mod:`stretchcap.calibration`, the model file's schema in
-:mod:`stretchcap.io.model_file`. The names that moved are re-exported here
-(deprecated: moved to those modules; kept for one release): ``SCHEMA_VERSION``,
-``FLAG_OUTSIDE``, ``FLAG_OUT_OF_RANGE``, ``CalibratedModel``, ``StrainReading``,
-``strain_from_model_file``, ``calibrate``, ``CalibrationData``, ``read_calibration_data``
-(moved to :mod:`stretchcap.calibration`), ``read_readings`` (moved to
-:mod:`stretchcap.io.readings`), ``file_sha256`` (moved to :mod:`stretchcap._hashing`) and
-``write_text_atomic`` (moved to :mod:`stretchcap._output`).
+:mod:`stretchcap.io.model_file`.
 """
 
 from __future__ import annotations
@@ -27,21 +21,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stretchcap._hashing import file_sha256
 from stretchcap._output import write_text_atomic
 from stretchcap.calibration import (
-    FLAG_OUT_OF_RANGE,
-    FLAG_OUTSIDE,
-    SCHEMA_VERSION,
     CalibratedModel,
-    CalibrationData,
-    StrainReading,
-    calibrate,
-    read_calibration_data,
-    strain_from_model_file,
 )
 from stretchcap.errors import StretchcapError
-from stretchcap.io.readings import read_readings
 
 __all__ = [
     "LookupTable",
@@ -49,19 +33,6 @@ __all__ = [
     "c_identifier",
     "export_c_header",
     "export_csv",
-    # deprecated re-exports, kept for one release (see the module's docstring)
-    "SCHEMA_VERSION",
-    "FLAG_OUTSIDE",
-    "FLAG_OUT_OF_RANGE",
-    "CalibratedModel",
-    "StrainReading",
-    "file_sha256",
-    "strain_from_model_file",
-    "read_readings",
-    "calibrate",
-    "CalibrationData",
-    "read_calibration_data",
-    "write_text_atomic",
 ]
 
 

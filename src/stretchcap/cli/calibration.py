@@ -147,13 +147,14 @@ def export_cmd(
 ) -> None:
     """Write a model file as a C header (lookup table + routine), normalised JSON, or the table as CSV."""
     from stretchcap import export
+    from stretchcap.calibration import CalibratedModel
 
     refuse_overwrite(out, force)
     if fmt == "json" and points is not None:
         raise StretchcapError("--points applies to --format c or csv")
     if fmt != "c" and name is not None:
         raise StretchcapError("--name applies to --format c")
-    model = export.CalibratedModel.from_json(model_file).for_branch(branch)
+    model = CalibratedModel.from_json(model_file).for_branch(branch)
     if fmt == "c":
         text = export.export_c_header(model, n_points=points, name=name)
     elif fmt == "csv":

@@ -31,9 +31,8 @@ reports its progress through a callback.
 
 The package: :mod:`~stretchcap.imaging.gauge` (one frame: edges, width, thickness and their
 uncertainty), :mod:`~stretchcap.imaging.tracker` (the same material over frames) and
-:mod:`~stretchcap.imaging.sequence` (many frames, and the flags that need the sequence). ``read_gray``, ``read_array`` and ``frame_paths``
-are re-exported here (deprecated: moved to :mod:`stretchcap.io.frames`; kept for one
-release).
+:mod:`~stretchcap.imaging.sequence` (many frames, and the flags that need the sequence). Frames are read by
+:mod:`stretchcap.io.frames`.
 
 The names are imported when first used (:func:`__getattr__`), so that a gauging worker
 imports the gauge alone (no pandas).
@@ -57,7 +56,6 @@ if TYPE_CHECKING:
     )
     from stretchcap.imaging.sequence import ProgressCallback, measure_frames
     from stretchcap.imaging.tracker import ThicknessTracker
-    from stretchcap.io.frames import frame_paths, read_array, read_gray
 
 __all__ = [
     "FLAGS",
@@ -70,10 +68,6 @@ __all__ = [
     "measure_frames",
     "measure_thickness",
     "measure_width",
-    # deprecated: moved to stretchcap.io.frames; kept for one release
-    "frame_paths",
-    "read_array",
-    "read_gray",
 ]
 
 _WHERE = {
@@ -85,6 +79,5 @@ _WHERE = {
     "ProgressCallback": "stretchcap.imaging.sequence",
     "measure_frames": "stretchcap.imaging.sequence",
     "ThicknessTracker": "stretchcap.imaging.tracker",
-    **dict.fromkeys(["frame_paths", "read_array", "read_gray"], "stretchcap.io.frames"),
 }  # fmt: skip
 __getattr__, __dir__ = attach(__name__, _WHERE, ("gauge", "sequence", "tracker"))

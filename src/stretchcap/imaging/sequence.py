@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Executor, ThreadPoolExecutor
 from typing import TYPE_CHECKING
@@ -14,6 +13,7 @@ import numpy as np
 if TYPE_CHECKING:  # a gauging worker never imports pandas
     import pandas as pd
 
+from stretchcap._output import progress_adapter
 from stretchcap._processes import map_shared, start_workers, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.imaging.gauge import GaugeResult, _check_scale, _orient, measure_width
@@ -114,7 +114,7 @@ def measure_frames(
     roi_mm: float = 40.0,
     axis: str = "vertical",
     workers: int = 2,
-    progress: ProgressCallback | bool | None = None,
+    progress: ProgressCallback | None = None,
     stretches: Sequence[float] | None = None,
     roi_centre_mm: float = 0.0,
     pool: Executor | None = None,
@@ -142,8 +142,7 @@ def measure_frames(
         ``if __name__ == "__main__":``.
     progress : callable, optional
         ``progress(done, total)``, called with 0 before the first frame and after each
-        frame (the CLI draws its bar from it). A bool is accepted for one release: False is
-        no callback; True (deprecated: pass a callback) warns and draws nothing.
+        frame (the CLI draws its bar from it).
     stretches : sequence of float, optional
         Axial stretch λ of the sample at each frame (thickness tracking) [-].
     roi_centre_mm : float, default 0
@@ -215,15 +214,9 @@ def flag_smeared(rows: Sequence[GaugeRow]) -> list[GaugeRow]:
     return out
 
 
-def _callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
-    """The progress callback of :func:`measure_frames` (a bool: the old flag, deprecated)."""
-    if progress is True:
-        warnings.warn(
-            "measure_frames(progress=True) is deprecated: pass a callback progress(done, total)",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-    return None if isinstance(progress, bool) else progress
+def _callback(progress: ProgressCallback | None) -> ProgressCallback | None:
+    """The progress callback of :func:`measure_frames`: None or a callable."""
+    return progress_adapter(progress, "(done, total) pair")
 
 
 def _reporting(

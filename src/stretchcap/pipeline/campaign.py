@@ -342,7 +342,7 @@ def analyze(
     workers: int = 1,
     scheduler: str | Any = None,
     force: bool = False,
-    progress: ProgressCallback | bool | None = None,
+    progress: ProgressCallback | None = None,
     settings: AnalysisSettings | Mapping[str, Any] | None = None,
     strict: bool = False,
     allow_outside: bool = False,
@@ -368,8 +368,7 @@ def analyze(
         Replace an existing output folder.
     progress : callable, optional
         Called with a :class:`~stretchcap.pipeline.runner.SampleProgress` as each sample is
-        processed. A bool is deprecated (kept for one release): ``True`` prints
-        ``analyzed <sample>`` on stderr per sample.
+        processed.
     settings : AnalysisSettings or mapping, optional
         :meth:`AnalysisSettings.resolve`: a mapping (``{"fit_range": "auto"}``) on top of the
         manifest's ``[analysis]`` table on top of the defaults; an AnalysisSettings as it is.

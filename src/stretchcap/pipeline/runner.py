@@ -75,18 +75,15 @@ ProgressCallback = Callable[[SampleProgress], None]
 """A callable taking one :class:`SampleProgress`; its return value is ignored."""
 
 
-def progress_callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
-    """The callback for ``analyze(progress=...)``; a bool is the old interface.
-
-    ``True`` (deprecated, kept for one release) prints ``analyzed <sample>`` on stderr per
-    sample; ``False`` and ``None`` report nothing.
+def progress_callback(progress: ProgressCallback | None) -> ProgressCallback | None:
+    """The callback for ``analyze(progress=...)``: None or a callable.
 
     Raises
     ------
     StretchcapError
-        ``progress`` is neither a bool, None nor callable.
+        ``progress`` is neither None nor callable.
     """
-    return progress_adapter(progress, "analyze", "SampleProgress", "analyzed")
+    return progress_adapter(progress, "SampleProgress")
 
 
 # ---------------------------------------------------------------------------------------------

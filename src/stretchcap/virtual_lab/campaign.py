@@ -210,7 +210,7 @@ def simulate_campaign(
     seed: int = 0,
     frame_scale: float = 1.0,
     truth_ratios: RatioSource | None = None,
-    progress: ProgressCallback | bool | None = None,
+    progress: ProgressCallback | None = None,
     workers: int | None = None,
     profile: CyclicProfile | None = None,
     designs_from: str | os.PathLike | None = None,
@@ -237,9 +237,7 @@ def simulate_campaign(
         trends (:func:`paper_ratios`) for the designs not given.
     progress : callable, optional
         Called as ``progress(event)`` with a :class:`SimulationProgress` each time a sample
-        is written, in the order of the plan (designs as given, samples by number). A bool
-        is deprecated (kept for one release): ``True`` prints ``simulated <sample>`` on
-        stderr per sample, ``False`` reports nothing.
+        is written, in the order of the plan (designs as given, samples by number).
     workers : int, optional
         Processes writing samples in parallel; ``None`` for one per CPU. The output does
         not depend on it: every sample draws from its own seed.
@@ -432,10 +430,6 @@ def _run_all(
     return results
 
 
-def _progress_callback(progress: ProgressCallback | bool | None) -> ProgressCallback | None:
-    """The callback for ``simulate_campaign(progress=...)``; a bool is the old interface.
-
-    ``True`` (deprecated, kept for one release) prints ``simulated <sample>`` on stderr per
-    sample; ``False`` and ``None`` report nothing.
-    """
-    return progress_adapter(progress, "simulate_campaign", "SimulationProgress", "simulated")
+def _progress_callback(progress: ProgressCallback | None) -> ProgressCallback | None:
+    """The callback for ``simulate_campaign(progress=...)``: None or a callable."""
+    return progress_adapter(progress, "SimulationProgress")
