@@ -12,8 +12,12 @@ from numpy.testing import assert_allclose
 
 import stretchcap
 from stretchcap import capacitance as cap
+from stretchcap._output import JSON_DIGITS
 from stretchcap.cli import main, parse_grid
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
+
+# the JSON's written precision: floats rounded to JSON_DIGITS significant digits
+JSON_RTOL = 0.5 * 10.0 ** (1 - JSON_DIGITS)
 
 
 def run(capsys, *argv):
@@ -39,7 +43,7 @@ def test_predict_json_contract(capsys):
     expected = cap.predict(
         np.array(obj["strain"]), "empirical", c0=50e-12, nu_w=PAPER_NU_W, nu_t=PAPER_NU_T
     )
-    assert_allclose(obj["capacitance_pf"], expected * 1e12, rtol=1e-12)
+    assert_allclose(obj["capacitance_pf"], expected * 1e12, rtol=JSON_RTOL)
     assert obj["gauge_factor"][0] == pytest.approx(1.32)  # slope at 0: 1 - 0.30 + 0.62
 
 
@@ -61,7 +65,7 @@ def test_strain_inverts_predict(capsys):
     )  # fmt: skip
     assert code == 0
     obj = json.loads(out)
-    assert_allclose(obj["strain"], (np.array([60, 80, 120]) / 50) ** (1 / 1.3) - 1, rtol=1e-12)
+    assert_allclose(obj["strain"], (np.array([60, 80, 120]) / 50) ** (1 / 1.3) - 1, rtol=JSON_RTOL)
     assert obj["flags"] == ["", "", ""]
 
 
@@ -145,7 +149,7 @@ def test_every_registered_model_is_usable_from_the_cli(capsys):
     expected = cap.predict(
         np.array([0, 0.5, 1, 1.5]), "laminate", c0=50e-12, stack=Stack.from_toml(stack)
     )
-    assert_allclose(json.loads(out)["capacitance_pf"], expected * 1e12, rtol=1e-12)
+    assert_allclose(json.loads(out)["capacitance_pf"], expected * 1e12, rtol=JSON_RTOL)
     code, out, err = run(
         capsys, "strain", "--model", "effective-exponent", "--c0-pf", "50", "--exponent", "1.32,-0.1",
         "--capacitance-pf", "80", "--format", "json",

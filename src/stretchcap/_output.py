@@ -47,8 +47,20 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
+JSON_DIGITS = 12
+"""Significant digits of a float in the JSON we write (ours): past them a float's repr
+shows the arithmetic's noise (``0.050000000000000044``), not a measured digit; 12 keep
+every result far below its own uncertainty and read back as the same number."""
+
+
+def json_float(value: float) -> float:
+    """``value`` rounded to :data:`JSON_DIGITS` significant digits (its repr is then short)."""
+    return float(f"{value:.{JSON_DIGITS}g}")
+
+
 def jsonable(obj: Any) -> Any:
-    """Nested dicts, lists, arrays and NumPy scalars as plain JSON values; NaN/inf → None."""
+    """Nested dicts, lists, arrays and NumPy scalars as plain JSON values; NaN/inf → None;
+    floats rounded to :data:`JSON_DIGITS` significant digits (:func:`json_float`)."""
     if isinstance(obj, dict):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, np.ndarray):
@@ -57,8 +69,8 @@ def jsonable(obj: Any) -> Any:
         return [jsonable(v) for v in obj]
     if isinstance(obj, np.generic):
         obj = obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
+    if isinstance(obj, float):
+        return json_float(obj) if np.isfinite(obj) else None
     return obj
 
 
