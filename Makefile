@@ -60,7 +60,8 @@ test-lowest:
 	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -p no:xdist -m "serial and not slow"
 
 # The site (docs/conf.py) into build/site; KaTeX's style sheet and fonts from the npm registry,
-# the version sphinxcontrib-katex bundles; the gallery reuses one demo run in build/docs-demo.
+# the version sphinxcontrib-katex bundles; the gallery shows make demo's stretchcap-demo/ when the
+# same code made it, else one demo run into build/docs-demo, reused while the code is the same.
 docs: $(STAMP)
 	@command -v npm >/dev/null || { echo "make docs: npm is needed to fetch KaTeX (math); install Node.js" >&2; exit 1; }
 	test -f build/katex/node_modules/katex/package.json || npm install --prefix build/katex --no-save --no-audit --no-fund \

@@ -5,9 +5,10 @@ Four things are made at build time, none of them committed:
 - ``api/`` and ``commands/``: one page per module of :data:`API_MODULES` (autodoc) and one
   page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
   itself in git;
-- the gallery's figures: ``stretchcap demo --out build/docs-demo`` is run once and reused
-  while its ``results/figures/`` exists (delete the folder to redraw); the environment
-  variable ``STRETCHCAP_DOCS_DEMO`` names another demo folder to use instead;
+- the gallery's figures: those of ``make demo``'s ``stretchcap-demo/`` when the same code
+  made it (its ``code_sha256`` stamp), else of ``stretchcap demo --out build/docs-demo``,
+  run once and reused while the code is the same; the environment variable
+  ``STRETCHCAP_DOCS_DEMO`` names another demo folder to use instead;
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline;
 - the table of lab-file formats in ``lab-files.md``: the registry's own
@@ -165,23 +166,49 @@ def _command_pages() -> None:
 # ---------------------------------------------------------------------------------------------
 # gallery: the report's figures of one cached demo run
 
-# STRETCHCAP_DOCS_DEMO names a demo run made elsewhere (the test suite's one demo per session)
-DEMO = Path(os.environ.get("STRETCHCAP_DOCS_DEMO") or BUILD / "docs-demo")
-FIGURES = DEMO / "results" / "figures"
+CODE_STAMP = "code_sha256"  # written by `stretchcap demo` beside campaign/ and results/
 
 
-def _demo_figures() -> None:
-    if (FIGURES / "figure_3b.png").exists():
-        return
-    print(f"docs: running `stretchcap demo --out {DEMO}` once for the gallery", flush=True)
+def _made_by_this_code(folder: Path) -> bool:
+    from stretchcap._hashing import code_sha256
+
+    stamp = folder / CODE_STAMP
+    return (
+        stamp.is_file()
+        and stamp.read_text(encoding="utf-8").strip() == code_sha256()
+        and (folder / "results" / "figures" / "figure_3b.png").is_file()
+    )
+
+
+def _demo_folder() -> Path:
+    """The demo run the gallery shows: the folder ``STRETCHCAP_DOCS_DEMO`` names (the test
+    suite's one demo of the session); else ``make demo``'s ``stretchcap-demo/`` when this
+    code made it (its code fingerprint matches); else ``build/docs-demo``, run once here
+    and reused while the code is the same."""
+    given = os.environ.get("STRETCHCAP_DOCS_DEMO")
+    if given:
+        return Path(given)
+    for folder in (ROOT / "stretchcap-demo", BUILD / "docs-demo"):
+        if _made_by_this_code(folder):
+            return folder
+    demo = BUILD / "docs-demo"
+    print(f"docs: running `stretchcap demo --out {demo}` once for the gallery", flush=True)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), *sys.path[1:]]))
     run = subprocess.run(
-        [sys.executable, "-c", "from stretchcap.cli import cli; cli()", "demo", "--out",
-         str(DEMO), "--force"],
+        [sys.executable, "-m", "stretchcap", "demo", "--out", str(demo), "--force"],
         env=env, capture_output=True, text=True,
     )  # fmt: skip
     if run.returncode != 0:
         raise ConfigError(f"`stretchcap demo` failed for the gallery:\n{run.stderr}")
+    return demo
+
+
+DEMO = BUILD / "docs-demo"  # set by _demo_figures before the gallery is filled
+
+
+def _demo_figures() -> None:
+    global DEMO
+    DEMO = _demo_folder()
 
 
 def _gallery_page() -> str:
@@ -191,7 +218,7 @@ def _gallery_page() -> str:
     out = []
     for name in report.FIGURES:
         label = name.removeprefix("figure_")
-        rel = os.path.relpath(FIGURES / f"{name}.png", DOCS)
+        rel = os.path.relpath(DEMO / "results" / "figures" / f"{name}.png", DOCS)
         out.append(
             f"## Figure {label}\n\n```{{figure}} {rel}\n:alt: Figure {label}\n:width: 100%\n\n"
             f"{report.CAPTIONS[name]}\n```\n"

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from stretchcap._hashing import code_sha256
 from stretchcap.cli import main
 
 GOLDEN = Path(__file__).parent / "data" / "demo_golden.json"
@@ -46,6 +47,8 @@ def test_demo_writes_the_report_and_models(demo):
         assert d["gauge_factor"] > 1  # the paper: larger than 1 for all sensor variations
     for name in res["designs"]:
         assert (results / f"model-{name}.json").is_file()
+    # the code that made it, which the docs' gallery checks before it reuses the run
+    assert (demo / "code_sha256").read_text().strip() == code_sha256()
 
 
 def test_empirical_within_2_percent_of_truth_isotropic_off_by_more_than_10(demo_run):

@@ -64,6 +64,7 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> int:
 
     from rich.console import Console
 
+    from stretchcap._hashing import code_sha256
     from stretchcap.pipeline import truth_check
 
     console = Console()
@@ -94,6 +95,8 @@ def demo(out: str | None, seed: int, workers: int, force: bool) -> int:
         "against the virtual lab's true capacitance (truth/ is read only for this check)"
     )
     console.print(f"simulated in {t1 - t0:.1f} s, analyzed in {t2 - t1:.1f} s")
+    # which code made the run: the docs' gallery reuses it while that code is the same
+    write_text_atomic(root / "code_sha256", code_sha256() + "\n")
     echo_report(result.out)
     return exit_code(result, allow_partial=False)
 
