@@ -12,10 +12,12 @@ from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_srmd, read_treloar
 from stretchcap.materials import (
+    MATERIALS,
     MODELS,
     BlatzKo,
     CompressibleNeoHooke,
     Hyperfoam,
+    MaterialSpec,
     MooneyRivlin,
     NeoHooke,
     Ogden,
@@ -23,19 +25,47 @@ from stretchcap.materials import (
     check_stability,
     fit,
     material_from_dict,
+    register_material,
     secant_modulus,
     uniaxial,
 )
 
+# every registered model, built from its registration's example: a model added is tested
 EXAMPLES = [
-    NeoHooke(0.1e6),
-    MooneyRivlin(0.08e6, 0.02e6),
-    Yeoh(0.05e6, -1e3, 50.0),
-    Ogden([0.618e6, 0.00118e6, -0.00981e6], [1.3, 5.0, -2.0]),
-    CompressibleNeoHooke.from_poisson(0.1e6, 0.4),
-    Hyperfoam([0.2e6, 0.01e6], [2.0, 6.0], [0.25, 0.4]),
-    BlatzKo(0.1e6),
+    material_from_dict({"material": name, **spec.example}) for name, spec in MATERIALS.items()
 ]
+
+
+def test_the_examples_are_the_models_of_the_registry():
+    assert [type(m) for m in EXAMPLES] == [
+        NeoHooke, MooneyRivlin, Yeoh, Ogden, CompressibleNeoHooke, Hyperfoam, BlatzKo,
+    ]  # fmt: skip
+    ogden = EXAMPLES[3]
+    assert ogden.mu == pytest.approx((0.618e6, 0.00118e6, -0.00981e6))  # MPa in files, Pa here
+
+
+def test_a_material_is_one_registration_checked_on_its_example():
+    spec = MaterialSpec("toy-neo-hookean", NeoHooke, (MATERIALS["neo-hookean"].parameters),
+                        example={"mu_mpa": 0.2})  # fmt: skip
+    try:
+        register_material(spec)
+        toy = material_from_dict({"material": "toy-neo-hookean", "mu_mpa": 0.5})
+        assert isinstance(toy, NeoHooke) and toy.mu == pytest.approx(0.5e6)
+        with pytest.raises(StretchcapError, match="already registered"):
+            register_material(spec)
+    finally:
+        MATERIALS.pop("toy-neo-hookean", None)
+    bad = [
+        (MaterialSpec("no-example", NeoHooke, spec.parameters), "give an example"),
+        (MaterialSpec("bad-example", NeoHooke, spec.parameters, example={"mu_mpa": "x"}), ""),
+        (MaterialSpec("wrong-class", BlatzKo, spec.parameters, build=NeoHooke,
+                      example={"mu_mpa": 0.1}),
+         "built a NeoHooke"),
+    ]  # fmt: skip
+    for entry, message in bad:
+        with pytest.raises((StretchcapError, ValueError), match=message):
+            register_material(entry)
+        assert entry.name not in MATERIALS  # a refused entry leaves nothing registered
 
 
 @pytest.mark.parametrize("material", EXAMPLES, ids=lambda m: m.name)

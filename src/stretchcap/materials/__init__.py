@@ -74,6 +74,7 @@ from stretchcap.materials.registry import (
     Parameter,
     field_units,
     material_from_dict,
+    register_material,
 )
 
 __all__ = [
@@ -93,6 +94,7 @@ __all__ = [
     "MPA",
     "field_units",
     "material_from_dict",
+    "register_material",
     "UniaxialResponse",
     "uniaxial",
     "loading_mode",

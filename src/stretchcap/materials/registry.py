@@ -36,6 +36,7 @@ __all__ = [
     "Parameter",
     "MaterialSpec",
     "MATERIALS",
+    "register_material",
     "material_from_dict",
     "FitModel",
     "MODELS",
@@ -151,6 +152,10 @@ class MaterialSpec:
         (compressible neo-Hookean: ``mu_mpa, bulk_mpa`` instead of ``mu_mpa, poisson``).
     build : callable, optional
         ``build(**si_values)`` → material; ``cls`` when omitted.
+    example : mapping
+        File values of one valid material of this model (``{"mu_mpa": 0.1}``), which
+        :func:`register_material` builds and the tests take every model's checks on (the
+        energy's gradient, the uniaxial response): a model added is a model tested.
     """
 
     name: str
@@ -158,6 +163,7 @@ class MaterialSpec:
     parameters: tuple[Parameter, ...]
     alternative: tuple[Parameter, ...] = ()
     build: Callable[..., Material] | None = None
+    example: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     def parameter(self, name: str) -> Parameter | None:
         """The declaration of parameter ``name`` (either set), or None."""
@@ -183,25 +189,36 @@ def _compressible_neo_hooke(mu: float, poisson: float | None = None, bulk: float
     return CompressibleNeoHooke(mu, bulk)
 
 
-MATERIALS: dict[str, MaterialSpec] = {
-    spec.name: spec
-    for spec in (
-        MaterialSpec("neo-hookean", NeoHooke, (_MU,)),
-        MaterialSpec("mooney-rivlin", MooneyRivlin, (_C10, _C01)),
-        MaterialSpec("yeoh", Yeoh, (_YEOH_C10, _C20, _C30)),
-        MaterialSpec("ogden", Ogden, (_MU_TERMS, _ALPHA)),
-        MaterialSpec(
-            "compressible-neo-hookean",
-            CompressibleNeoHooke,
-            (_MU, _POISSON),
-            alternative=(_MU, _BULK),
-            build=_compressible_neo_hooke,
-        ),
-        MaterialSpec("hyperfoam", Hyperfoam, (_MU_FOAM, _ALPHA, _POISSON_TERMS)),
-        MaterialSpec("blatz-ko", BlatzKo, (_MU,)),
-    )
-}
-"""The strain-energy models by the name files give them (DESIGN.md's STACK.toml)."""
+MATERIALS: dict[str, MaterialSpec] = {}
+"""The strain-energy models by the name files give them (DESIGN.md's STACK.toml), in the
+order of registration (:func:`register_material`)."""
+
+
+def register_material(spec: MaterialSpec) -> MaterialSpec:
+    """Add a strain-energy model to :data:`MATERIALS`: its name not yet taken, and its
+    ``example`` a valid material of its class (built here, through
+    :func:`material_from_dict`, as a STACK.toml layer would be).
+
+    Raises
+    ------
+    StretchcapError
+        The name is taken, the example is missing, or it does not build a ``spec.cls``.
+    """
+    where = f"register_material({spec.name!r})"
+    if spec.name in MATERIALS:
+        raise StretchcapError(f"{where}: a material named {spec.name!r} is already registered")
+    if not spec.example:
+        raise StretchcapError(f"{where}: give an example (file values of one valid material)")
+    MATERIALS[spec.name] = spec
+    try:
+        built = material_from_dict({"material": spec.name, **spec.example}, where)
+        if not isinstance(built, spec.cls):
+            raise StretchcapError(f"{where}: its example built a {type(built).__name__}")
+    except BaseException:
+        del MATERIALS[spec.name]
+        raise
+    return spec
+
 
 _LAYER_KEYS = {"material", "name", "thickness_mm", "dielectric"}
 
@@ -241,6 +258,46 @@ def material_from_dict(spec: dict[str, Any], where: str = "material") -> Materia
         return material.make(**kwargs)
     except StretchcapError as exc:
         raise StretchcapError(f"{where}: {exc}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# the models files can name, each with an example that the tests check it on
+
+for _spec in (
+    MaterialSpec("neo-hookean", NeoHooke, (_MU,), example={"mu_mpa": 0.1}),
+    MaterialSpec(
+        "mooney-rivlin", MooneyRivlin, (_C10, _C01), example={"c10_mpa": 0.08, "c01_mpa": 0.02}
+    ),
+    MaterialSpec(
+        "yeoh",
+        Yeoh,
+        (_YEOH_C10, _C20, _C30),
+        example={"c10_mpa": 0.05, "c20_mpa": -1e-3, "c30_mpa": 5e-5},
+    ),
+    MaterialSpec(
+        "ogden",
+        Ogden,
+        (_MU_TERMS, _ALPHA),
+        example={"mu_mpa": [0.618, 0.00118, -0.00981], "alpha": [1.3, 5.0, -2.0]},
+    ),
+    MaterialSpec(
+        "compressible-neo-hookean",
+        CompressibleNeoHooke,
+        (_MU, _POISSON),
+        alternative=(_MU, _BULK),
+        build=_compressible_neo_hooke,
+        example={"mu_mpa": 0.1, "poisson": 0.4},
+    ),
+    MaterialSpec(
+        "hyperfoam",
+        Hyperfoam,
+        (_MU_FOAM, _ALPHA, _POISSON_TERMS),
+        example={"mu_mpa": [0.2, 0.01], "alpha": [2.0, 6.0], "poisson": [0.25, 0.4]},
+    ),
+    MaterialSpec("blatz-ko", BlatzKo, (_MU,), example={"mu_mpa": 0.1}),
+):
+    register_material(_spec)
+del _spec
 
 
 # ---------------------------------------------------------------------------------------------
