@@ -528,3 +528,30 @@ def test_png_at_200_dpi_and_svg_keeps_text_as_text(written):
     # the 6.4 × 4.6 in panel at 200 dpi (matplotlib before 3.11.1 truncates 4.6 × 200, which
     # is 919.99…, to 919 pixels)
     assert width == 1280 and height in (919, 920)
+
+
+def test_a_figure_is_one_registration(campaign, tmp_path):
+    """A figure registered (one call) is drawn, written, captioned and shown in the report
+    with no other edit; the registry refuses a taken or malformed name."""
+    from matplotlib.figure import Figure
+
+    def toy(results, poisson, poisson_mean, capacitance, models):
+        fig = Figure()
+        fig.add_subplot().plot([0, 1], [0, 1])
+        return fig
+
+    report.register_figure("figure_9z", toy, designs=None, shows_nu=False, caption="A toy.")
+    try:
+        assert report.CAPTIONS["figure_9z"] == "A toy." and report.FIGURES["figure_9z"] is toy
+        assert list(report.FIGURES)[-1] == "figure_9z"
+        paths = report.write_figures(tmp_path / "figures", *campaign)
+        assert paths["figure_9z"][0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        html = report.write_report(tmp_path / "report.html", campaign[0], figures=paths)
+        text = html.read_text(encoding="utf-8")
+        assert "A toy." in text and "figure_9z" in text
+        for name, message in (("figure_9z", "already registered"), ("fig_1", "figure_<label>")):
+            with pytest.raises(ValueError, match=message):
+                report.register_figure(name, toy, designs=None, shows_nu=False, caption="x")
+    finally:
+        report.REPORT_FIGURES.pop("figure_9z", None)
+    assert "figure_9z" not in report.FIGURES

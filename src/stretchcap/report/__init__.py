@@ -26,6 +26,8 @@ from stretchcap.report.cycles import cycles_section
 from stretchcap.report.figures import (
     CAPTIONS,
     FIGURES,
+    REPORT_FIGURES,
+    ReportFigure,
     figure_1c,
     figure_1d,
     figure_1e,
@@ -35,6 +37,7 @@ from stretchcap.report.figures import (
     figure_3a,
     figure_3b,
     make_figures,
+    register_figure,
     sample_counts,
 )
 from stretchcap.report.files import (
@@ -70,6 +73,9 @@ __all__ = [
     "prediction_section",
     "FIGURES",
     "CAPTIONS",
+    "REPORT_FIGURES",
+    "ReportFigure",
+    "register_figure",
     "EMPIRICAL_MODELS",
     "FIGURE_2A_MODELS",
     "PNG_DPI",

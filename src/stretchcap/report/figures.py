@@ -17,7 +17,8 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -65,7 +66,9 @@ __all__ = [
     "figure_3a",
     "figure_3b",
     "FIGURES",
-    "FIGURE_DESIGNS",
+    "ReportFigure",
+    "REPORT_FIGURES",
+    "register_figure",
     "CAPTIONS",
     "make_figures",
     "sample_counts",
@@ -426,37 +429,205 @@ def figure_3b(
 
 
 # ---------------------------------------------------------------------------------------------
-# all figures
+# all figures: one registry
 
-FIGURES: Mapping[str, Callable[..., Figure]] = {
-    "figure_1c": lambda r, p, pm, c, m: figure_1c(r, p, pm),
-    "figure_1d": lambda r, p, pm, c, m: figure_1d(r, p, pm),
-    "figure_1e": lambda r, p, pm, c, m: figure_1e(r, pm),
-    "figure_2a": lambda r, p, pm, c, m: figure_2a(r, c, m),
-    "figure_2b": lambda r, p, pm, c, m: figure_2b(r, c, m),
-    "figure_2cde": lambda r, p, pm, c, m: figure_2cde(r, c, m),
-    "figure_3a": lambda r, p, pm, c, m: figure_3a(r, c, m),
-    "figure_3b": lambda r, p, pm, c, m: figure_3b(r, c, m),
-}
-"""Figure name → drawing function of (results, poisson, poisson_mean, capacitance, models)."""
 
-FIGURE_DESIGNS: Mapping[str, tuple[tuple[str, ...] | None, bool]] = {
-    "figure_1c": ((STANDARD,), True),
-    "figure_1d": ((STANDARD,), True),
-    "figure_1e": (None, True),
-    "figure_2a": ((STANDARD,), False),
-    "figure_2b": ((STANDARD,), False),
-    "figure_2cde": (FIGURE_2CDE_DESIGNS, False),
-    "figure_3a": ((FIGURE_3A_DESIGN,), False),
-    "figure_3b": ((FIGURE_3B_DESIGN,), False),
-}
-"""Figure name → (the designs it shows, None for every measured one; whether it shows ν)."""
+@dataclass(frozen=True)
+class ReportFigure:
+    """One figure of the report, as registered (:func:`register_figure`).
+
+    Attributes
+    ----------
+    name : str
+        ``figure_<label>``: the file name in ``figures/`` and the report's anchor.
+    draw : callable
+        ``draw(results, poisson, poisson_mean, capacitance, models)`` → Figure.
+    designs : tuple of str or None
+        The designs it shows; None for every measured one.
+    shows_nu : bool
+        Whether it shows Poisson's ratios (its caption then counts the width and thickness
+        samples).
+    caption : str
+        Its caption, without the campaign (the report adds it).
+    """
+
+    name: str
+    draw: Callable[..., Figure]
+    designs: tuple[str, ...] | None
+    shows_nu: bool
+    caption: str
+
+
+REPORT_FIGURES: dict[str, ReportFigure] = {}
+"""The report's figures by name, in the order the report shows them."""
+
+
+def register_figure(
+    name: str,
+    draw: Callable[..., Figure],
+    *,
+    designs: tuple[str, ...] | None,
+    shows_nu: bool,
+    caption: str,
+) -> ReportFigure:
+    """Add a figure to the report: drawn by ``write_figures`` into ``figures/<name>.png``
+    (and ``.svg``), cached by its key, shown in ``report.html`` and the docs' gallery.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is taken or not ``figure_<label>``, ``draw`` is not callable, or the
+        caption is empty (a programming error: registrations run at import).
+    """
+    if not name.startswith("figure_") or not name[len("figure_") :].isalnum():
+        raise ValueError(f"register_figure: name {name!r} must be figure_<label>")
+    if name in REPORT_FIGURES:
+        raise ValueError(f"register_figure: {name!r} is already registered")
+    if not callable(draw):
+        raise ValueError(f"register_figure({name!r}): draw is not callable")
+    if not caption.strip():
+        raise ValueError(f"register_figure({name!r}): the caption is empty")
+    entry = ReportFigure(name, draw, designs, shows_nu, caption)
+    REPORT_FIGURES[name] = entry
+    return entry
+
+
+class _Field(Mapping[str, Any]):
+    """A read-only view of one field of every :data:`REPORT_FIGURES` entry, by name."""
+
+    def __init__(self, field: str) -> None:
+        self._field = field
+
+    def __getitem__(self, name: str) -> Any:
+        return getattr(REPORT_FIGURES[name], self._field)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(REPORT_FIGURES)
+
+    def __len__(self) -> int:
+        return len(REPORT_FIGURES)
+
+
+FIGURES: Mapping[str, Callable[..., Figure]] = _Field("draw")
+"""Figure name → drawing function of (results, poisson, poisson_mean, capacitance, models),
+read from :data:`REPORT_FIGURES`."""
+
+CAPTIONS: Mapping[str, str] = _Field("caption")
+"""Figure name → caption text (without the campaign, which the report adds), read from
+:data:`REPORT_FIGURES`."""
+
+
+register_figure(
+    "figure_1c",
+    lambda r, p, pm, c, m: figure_1c(r, p, pm),
+    designs=(STANDARD,),
+    shows_nu=True,
+    caption=(
+        "Poisson's ratio in width of the standard design's dielectric by the linear-elastic "
+        "(Cauchy, Eq 2) and the hyperelastic (Hencky, Eq 3) definition, mean ± one standard "
+        "deviation over the width samples (shaded), every frame as a dot. The paper's Figure "
+        "1c shows silicone alone; a campaign holds sensors, so the standard sensor is shown."
+    ),
+)
+
+register_figure(
+    "figure_1d",
+    lambda r, p, pm, c, m: figure_1d(r, p, pm),
+    designs=(STANDARD,),
+    shows_nu=True,
+    caption=(
+        "Hencky ν_w and ν_t of the standard design's dielectric as part of the sensor, mean ± "
+        "one standard deviation (shaded), frames as dots; the incompressibility ν = 0.5 is "
+        "the black dotted line. The paper also shows the layers tested alone, which a sensor "
+        "campaign does not hold."
+    ),
+)
+
+register_figure(
+    "figure_1e",
+    lambda r, p, pm, c, m: figure_1e(r, pm),
+    designs=None,
+    shows_nu=True,
+    caption=(
+        "Mean Hencky ν_w (circles) and ν_t (triangles) of every design measured, with the "
+        "analysis' linear fits (lines); standard deviations left out for clarity as in the "
+        "paper (see Figure 1d and the poisson table); ν = 0.5 dotted. A mean resting on fewer "
+        "than three samples is hollow; one more than 3 robust σ (1.4826 × MAD of the "
+        "residuals) from its design's fit is a red cross."
+    ),
+)
+
+register_figure(
+    "figure_2a",
+    lambda r, p, pm, c, m: figure_2a(r, c, m),
+    designs=(STANDARD,),
+    shows_nu=False,
+    caption=(
+        "Capacitance of the standard design: the samples (grey), the linear fit of the "
+        "measured capacitance to 100 % extrapolated to the largest strain (blue) with its 95 "
+        "% confidence band (light blue), and the models: isotropic (Eq 6), linear-elastic (Eq "
+        "4), hyperelastic with constant ν at 5 % and its incompressible form (Eq 5), and the "
+        "empirical model (Eq 5 with the fitted ν(ε)); model bands are bootstrap 95 % bands "
+        "where computed. Under it each model minus the measured fit relative to the fit [%], "
+        "with the fit's band and a ±3 % guide (grey)."
+    ),
+)
+
+register_figure(
+    "figure_2b",
+    lambda r, p, pm, c, m: figure_2b(r, c, m),
+    designs=(STANDARD,),
+    shows_nu=False,
+    caption=(
+        "The empirical models of the standard design: ν_w and ν_t both from their linear "
+        "fits, and ν_t = K − ν_w(ε) (near incompressibility), against the measured fit and "
+        "its 95 % band."
+    ),
+)
+
+register_figure(
+    "figure_2cde",
+    lambda r, p, pm, c, m: figure_2cde(r, c, m),
+    designs=FIGURE_2CDE_DESIGNS,
+    shows_nu=False,
+    caption=(
+        "The empirical models against the measured capacitance of the half-length (c), "
+        "half-width (d) and double-thickness (e) designs, each from its own fitted ν; "
+        "measured fit with its 95 % band."
+    ),
+)
+
+register_figure(
+    "figure_3a",
+    lambda r, p, pm, c, m: figure_3a(r, c, m),
+    designs=(FIGURE_3A_DESIGN,),
+    shows_nu=False,
+    caption=(
+        "Prediction without Poisson's ratio measurements for the quarter-length, half-width "
+        "design: from the standard design's ν, and with the transition-area correction "
+        "(transition strain 0.5 × gauge strain), against the measured fit and its 95 % band."
+    ),
+)
+
+register_figure(
+    "figure_3b",
+    lambda r, p, pm, c, m: figure_3b(r, c, m),
+    designs=(FIGURE_3B_DESIGN,),
+    shows_nu=False,
+    caption=(
+        "Prediction without Poisson's ratio measurements for the half-thickness design: from "
+        "the standard design's ν, and from ν extrapolated to its dielectric thickness (and "
+        "the laminate model where the campaign has it), against the measured fit and its 95 % "
+        "band."
+    ),
+)
 
 
 def sample_counts(name: str, results: Mapping[str, Any]) -> str:
     """The number of samples behind figure ``name``, for its caption: per design shown,
     ``n`` (and for the ν figures, the width and thickness samples)."""
-    shown, nu = FIGURE_DESIGNS.get(name, (None, False))
+    entry = REPORT_FIGURES.get(name)
+    shown, nu = (entry.designs, entry.shows_nu) if entry else (None, False)
     designs = results.get("designs") or {}
     names = [d for d in (shown or designs) if d in designs]
     if nu and shown is None:
@@ -472,43 +643,6 @@ def sample_counts(name: str, results: Mapping[str, Any]) -> str:
             text += f" ({', '.join(counts)})" if counts else ""
         parts.append(text)
     return "Samples: " + ("; ".join(parts) if parts else "none") + "."
-
-
-CAPTIONS: Mapping[str, str] = {
-    "figure_1c": "Poisson's ratio in width of the standard design's dielectric by the linear-"
-    "elastic (Cauchy, Eq 2) and the hyperelastic (Hencky, Eq 3) definition, mean ± one standard "
-    "deviation over the width samples (shaded), every frame as a dot. The paper's Figure 1c "
-    "shows silicone alone; a campaign holds sensors, so the standard sensor is shown.",
-    "figure_1d": "Hencky ν_w and ν_t of the standard design's dielectric as part of the sensor, "
-    "mean ± one standard deviation (shaded), frames as dots; the incompressibility ν = 0.5 is "
-    "the black dotted line. The paper also shows the layers tested alone, which a sensor "
-    "campaign does not hold.",
-    "figure_1e": "Mean Hencky ν_w (circles) and ν_t (triangles) of every design measured, with "
-    "the analysis' linear fits (lines); standard deviations left out for clarity as in the "
-    "paper (see Figure 1d and the poisson table); ν = 0.5 dotted. A mean resting on fewer "
-    "than three samples is hollow; one more than 3 robust σ (1.4826 × MAD of the residuals) "
-    "from its design's fit is a red cross.",
-    "figure_2a": "Capacitance of the standard design: the samples (grey), the linear fit of the "
-    "measured capacitance to 100 % extrapolated to the largest strain (blue) with its 95 % "
-    "confidence band (light blue), and the models: isotropic (Eq 6), linear-elastic (Eq 4), "
-    "hyperelastic with constant ν at 5 % and its incompressible form (Eq 5), and the empirical "
-    "model (Eq 5 with the fitted ν(ε)); model bands are bootstrap 95 % bands where computed. "
-    "Under it each model minus the measured fit relative to the fit [%], with the fit's band "
-    "and a ±3 % guide (grey).",
-    "figure_2b": "The empirical models of the standard design: ν_w and ν_t both from their "
-    "linear fits, and ν_t = K − ν_w(ε) (near incompressibility), against the measured fit and "
-    "its 95 % band.",
-    "figure_2cde": "The empirical models against the measured capacitance of the half-length "
-    "(c), half-width (d) and double-thickness (e) designs, each from its own fitted ν; measured "
-    "fit with its 95 % band.",
-    "figure_3a": "Prediction without Poisson's ratio measurements for the quarter-length, "
-    "half-width design: from the standard design's ν, and with the transition-area correction "
-    "(transition strain 0.5 × gauge strain), against the measured fit and its 95 % band.",
-    "figure_3b": "Prediction without Poisson's ratio measurements for the half-thickness design: "
-    "from the standard design's ν, and from ν extrapolated to its dielectric thickness (and "
-    "the laminate model where the campaign has it), against the measured fit and its 95 % band.",
-}
-"""Figure name → caption text (without the campaign, which the report adds)."""
 
 
 def make_figures(
