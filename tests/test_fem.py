@@ -1,4 +1,4 @@
-"""Finite-element validation of the laminate model (FElupe, the optional extra ``fem``)."""
+"""Section mechanics (stretchcap.fem.mechanics, FElupe, the optional extra ``fem``)."""
 
 from __future__ import annotations
 
@@ -6,13 +6,22 @@ import numpy as np
 import pytest
 
 from stretchcap.errors import StretchcapError
-from stretchcap.laminate import solve, standard_stack
-from stretchcap.materials import CompressibleNeoHooke
+from stretchcap.laminate import Layer, Stack, solve, standard_stack
+from stretchcap.materials import (
+    BlatzKo,
+    CompressibleNeoHooke,
+    Hyperfoam,
+    MooneyRivlin,
+    NeoHooke,
+    Ogden,
+    Yeoh,
+)
 
 pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
 
 from stretchcap.fem import (  # noqa: E402
     edge_layer_width,
+    felupe_material,
     fem_strip,
     free_edge_difference,
     richardson,
@@ -101,13 +110,89 @@ def test_edge_layer_width(long_strip):
     assert np.all((edge > 0.3e-3) & (edge < 2e-3))
 
 
-def test_fem_refuses_asymmetric_stack():
-    st = standard_stack()
-    st = st.with_layer_material(0, CompressibleNeoHooke.from_poisson(0.3e6, 0.25))
-    with pytest.raises(StretchcapError, match="symmetric"):
-        fem_strip(st, 100e-3, 10e-3, [0.5])
+def test_fem_refuses_bad_strain():
     with pytest.raises(StretchcapError, match="increase"):
         fem_strip(standard_stack(), None, 10e-3, [1.0, 0.5])
+
+
+def test_symmetric_half_model_is_the_whole_thickness():
+    # the eighth model mirrors a symmetric stack about the dielectric's mid-plane; the whole
+    # thickness must give the same state (a symmetric problem: equal to round-off, 1e-12)
+    st = standard_stack()
+    half = fem_strip(st, None, 10e-3, [1.5], **COARSE)
+    whole = fem_strip(st, None, 10e-3, [1.5], whole_thickness=True, **COARSE)
+    for key in ("nu_w", "nu_w_top", "nu_w_edge", "nu_t", "nu_t_face", "nu_t_centre"):
+        np.testing.assert_allclose(getattr(half, key), getattr(whole, key), atol=1e-12)
+    np.testing.assert_allclose(half.section.displacement, whole.section.displacement, atol=1e-15)
+    np.testing.assert_array_equal(half.section.z, whole.section.z)
+
+
+# Every material of the registry, with parameters of a soft rubber (μ0 ≈ 0.1–0.3 MPa)
+REGISTRY = [
+    CompressibleNeoHooke.from_poisson(0.3e6, 0.3),
+    Hyperfoam(0.3e6, 2.0, 0.25),
+    BlatzKo(0.3e6),
+    NeoHooke(0.1e6),
+    MooneyRivlin(0.04e6, 0.01e6),
+    Yeoh(0.05e6, 2e3, 1e2),
+    Ogden([0.1e6, 0.01e6], [1.5, -2.0]),
+]
+
+
+@pytest.mark.parametrize("material", REGISTRY, ids=lambda m: m.name)
+def test_felupe_material_is_ours(material):
+    """FElupe's counterpart has our stress (no solver: the two constitutive functions at one
+    triaxial stretch). Compressible: the nominal stresses; incompressible (FElupe's
+    isochoric energy): the pressure-free Cauchy differences σ_i − σ_3 at J = 1. Tolerance
+    1e-6 relative: round-off and tensortrax's eigenvalue perturbation (Ogden, ≈ 2e-8)."""
+    pytest.importorskip("tensortrax")
+    umat, bulk = felupe_material(material)
+    lam = np.array([1.3, 0.9, 0.8])
+    if material.incompressible:
+        lam = lam / np.prod(lam) ** (1 / 3)
+        assert bulk is not None
+    p_fe = np.diag(umat.gradient([np.diag(lam).reshape(3, 3, 1, 1), None])[0][:, :, 0, 0])
+    p_ours = material.gradient(*lam)
+    if material.incompressible:
+        p_fe, p_ours = lam * p_fe - (lam * p_fe)[2], lam * p_ours - (lam * p_ours)[2]
+        p_fe, p_ours = p_fe[:2], p_ours[:2]
+    np.testing.assert_allclose(p_fe, p_ours, rtol=1e-6)
+
+
+def test_every_registry_material_has_a_counterpart():
+    from stretchcap.materials import MATERIALS
+
+    assert {spec.cls for spec in MATERIALS.values()} == {type(m) for m in REGISTRY}
+
+
+def test_asymmetric_stack_of_other_materials():
+    """An asymmetric stack (an Ogden bottom electrode, a Yeoh top one twice as thick) runs in
+    the whole-thickness model; its section is whole and its mid-plane held."""
+    pytest.importorskip("tensortrax")
+    base = standard_stack()
+    st = Stack(
+        (
+            Layer("bottom", 0.2e-3, Ogden([0.3e6], [2.0])),
+            base.layers[1],
+            Layer("top", 0.4e-3, Yeoh(0.15e6, 1e3)),
+        )
+    )
+    r = fem_strip(st, None, 10e-3, [0.5], n_width=4, n_layer=2)
+    sec = r.section
+    assert sec.z[0] == pytest.approx(-0.5e-3) and sec.z[-1] == pytest.approx(0.7e-3)
+    assert sec.displacement.shape == (1, len(sec.y), len(sec.z), 2)
+    # incompressible layers on a ν ≈ 0.47 dielectric: the ratios lie between 0.4 and 0.55
+    assert 0.4 < r.nu_w[0] < 0.55 and 0.4 < r.nu_t[0] < 0.6
+    assert np.all(np.isfinite(sec.outline(0)))
+
+
+def test_width_average_matches_laminate_at_ten_percent():
+    """Issue item 5: the width-averaged ν_w of the standard stack at 10 % is within 0.02 of
+    the laminate's (its bonded-layer value, no free edge; the free edge moves the average
+    by ≈ 0.01, docs/mechanics.md)."""
+    r = fem_strip(standard_stack(), None, 10e-3, [0.1], **COARSE)
+    lam = solve(standard_stack(), r.local_strain)
+    assert abs(r.nu_w[0] - lam.nu_w[0]) < 0.02
 
 
 @pytest.mark.slow

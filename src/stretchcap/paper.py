@@ -477,3 +477,11 @@ READING_TABLE_POINTS = 4097
 """Capacitances over a model's calibrated range at which ``live``'s reading table holds the
 band and prediction interval (:class:`stretchcap.calibration.ReadingTable`; ours: linear
 interpolation between them stays within 1e-5 strain of the model's own bounds)."""
+
+# ---------------------------------------------------------------------------------------------
+# The solved sensor (stretchcap.fem, `stretchcap solve`; ours unless marked)
+
+FEM_BULK_RATIO = 5000.0
+"""Bulk over initial shear modulus of an incompressible material in FElupe's nearly
+incompressible three-field body (ours, kept from the first FElupe validation: κ/μ = 5000
+gives a small-strain ν = (3κ − 2μ)/(2(3κ + μ)) = 0.4999)."""

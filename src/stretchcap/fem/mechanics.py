@@ -1,12 +1,19 @@
-r"""Finite-element validation of the laminate model with FElupe (the optional extra ``fem``).
+r"""Section mechanics with FElupe: the strip of a layer stack stretched (extra ``fem``).
 
-:func:`fem_strip` models a strip of a thickness-symmetric stack in 3D: one eighth of it
-(symmetry planes x = 0 at mid-length, y = 0 at mid-width, z = 0 at the dielectric's
-mid-plane), trilinear hexahedra, the end x = L/2 held by a grip (axial displacement
+:func:`fem_strip` models a strip of a stack in 3D: one eighth of it for a stack symmetric
+about the dielectric's mid-plane (symmetry planes x = 0 at mid-length, y = 0 at mid-width,
+z = 0 at the dielectric's mid-plane), one quarter of it for any other stack (the whole
+thickness; u_z = 0 on the line y = 0, z = 0 holds it in place, and the section is free to
+curl), trilinear hexahedra, the end x = L/2 held by a grip (axial displacement
 prescribed, lateral displacements zero). With ``length=None`` the strip is infinitely long
 and only its mid-length cross-section is modelled: a slice one cell long in generalized
 plane strain (uniform axial stretch, cross-section free), the limit of a long strip far from
-its grips.
+its grips. FElupe 11.3 has no generalized-plane-strain field; the slice is that field
+(within 1.3e-4 of the 3-D strip at mid-length, tests/test_fem.py).
+
+The result holds the mid-length cross-section as it deformed (:class:`Section`: the
+reference node grid of the half width and the whole thickness, and the displacements of its
+nodes), which :mod:`stretchcap.fem.field` solves the electrostatics on.
 
 Mesh (graded, so that refining by 2 keeps the grading; :func:`_graded`):
 
@@ -21,11 +28,18 @@ Mesh (graded, so that refining by 2 keeps the grading; :func:`_graded`):
   (long, thin hexahedra) stiffen the end region and change the mid-length strain by ~1 %.
 
 The dielectric uses FElupe's three-field nearly-incompressible solid
-(``SolidBodyNearlyIncompressible``, which does not lock); electrodes are displacement-based.
-Materials map one to one: :class:`~stretchcap.materials.CompressibleNeoHooke` →
+(``SolidBodyNearlyIncompressible``, which does not lock), and so does every incompressible
+material; compressible electrodes are displacement-based. Every material of the registry
+maps one to one (:func:`felupe_material`; all but the neo-Hookean ones need the optional
+``tensortrax`` package): :class:`~stretchcap.materials.CompressibleNeoHooke` →
 ``felupe.NeoHooke(mu, bulk)``; :class:`~stretchcap.materials.Hyperfoam` → FElupe's
-``storakers`` (Eq :eq:`hyperfoam`, needs the optional ``tensortrax`` package);
-:class:`~stretchcap.materials.NeoHooke` → nearly incompressible with κ = 5000 μ.
+``storakers`` (Eq :eq:`hyperfoam`); :class:`~stretchcap.materials.BlatzKo` → ``blatz_ko``
+with FElupe's μ = μ/2 (FElupe writes ψ = μ (I2/I3 + 2√I3 − 5)); the incompressible
+:class:`~stretchcap.materials.NeoHooke`, :class:`~stretchcap.materials.MooneyRivlin`,
+:class:`~stretchcap.materials.Yeoh` and :class:`~stretchcap.materials.Ogden` → FElupe's
+isochoric ``neo_hooke``, ``mooney_rivlin``, ``yeoh`` and ``ogden`` (FElupe's Ogden
+μ_p = our μ_p α_p / 2, Eq :eq:`ogden`), nearly incompressible with κ = 5000 μ0
+(:data:`stretchcap.paper.FEM_BULK_RATIO`).
 
 Measured at mid-length (x = 0), from nodal displacements (exact integrals of the trilinear
 field), with the axial stretch λ_L there (:eq:`fem-local-stretch`):
@@ -46,11 +60,14 @@ where x_1 is the first node plane beyond mid-length and ⟨·⟩ the mean over i
 (u_x = 0 at x = 0 by symmetry);
 
 with H the half-stack thickness, H_d the dielectric's thickness and W the width (reference
-coordinates): the strip's width averaged through the thickness (the cross-section's area
-over its thickness), the top surface's width (what a top-view camera sees), the dielectric's
-thickness averaged over the width (what sets the capacitance) and at the free side face
-(the distance between the two interfaces there: what a side-view camera sees). The centre
-values use the cell at y = 0. FElupe is GPL-3.0 and is imported inside the functions.
+coordinates; for a stack that is not symmetric H is the whole stack and u_z(y, H_d/2) is
+half the change of the distance between the dielectric's two interfaces): the strip's width
+averaged through the thickness (the cross-section's area over its thickness), the top
+surface's width, the widest point of the deformed outline (the silhouette a top-view camera
+sees, ``nu_w_edge``), the dielectric's thickness averaged over the width (what sets the
+capacitance) and at the free side face (the distance between the two interfaces there: what
+a side-view camera sees). The centre values use the cell at y = 0. FElupe is GPL-3.0 and is
+imported inside the functions.
 """
 
 from __future__ import annotations
@@ -61,13 +78,26 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap.errors import ConvergenceError, StretchcapError
 from stretchcap.laminate import Stack
-from stretchcap.materials import CompressibleNeoHooke, Hyperfoam, Material, NeoHooke
+from stretchcap.materials import (
+    BlatzKo,
+    CompressibleNeoHooke,
+    Hyperfoam,
+    Material,
+    MooneyRivlin,
+    NeoHooke,
+    Ogden,
+    Yeoh,
+)
 
 __all__ = [
     "FemStripResult",
+    "Section",
     "fem_strip",
+    "reference_section",
+    "felupe_material",
     "free_edge_difference",
     "edge_layer_width",
     "richardson",
@@ -78,6 +108,64 @@ __all__ = [
 #: Mesh of :func:`free_edge_difference`: the finest mesh of the convergence study in
 #: docs/mechanics.md, within ≈ 1e-3 of the extrapolated free-edge differences.
 DEFAULT_MESH: dict[str, int] = {"n_width": 64, "n_layer": 16}
+
+
+@dataclass(frozen=True)
+class Section:
+    """The mid-length cross-section of a strip: a node grid and its displacements.
+
+    The grid covers the half width y ∈ [0, W/2] (the section is symmetric about y = 0) and
+    the whole thickness, z = 0 at the dielectric's mid-plane (for a symmetric stack the
+    half model is mirrored about it). Node (i, j) sits at (``y[i]``, ``z[j]``) in the
+    reference section and at that plus ``displacement[k, i, j]`` at ``strain[k]``.
+
+    Attributes
+    ----------
+    y : ndarray
+        Reference y of the grid lines, 0 to W/2 [m].
+    z : ndarray
+        Reference z of the grid lines, bottom to top of the stack [m].
+    bounds : ndarray
+        Reference z of the layers' faces, bottom to top (len(layers) + 1 values) [m].
+    dielectric_index : int
+        The dielectric's layer index (between ``bounds[d]`` and ``bounds[d + 1]``).
+    strain : ndarray
+        Applied strains [-].
+    local_strain : ndarray
+        Axial strain of the section [-].
+    displacement : ndarray
+        (u_y, u_z) of every node, shape (len(strain), len(y), len(z), 2) [m].
+    """
+
+    y: np.ndarray
+    z: np.ndarray
+    bounds: np.ndarray
+    dielectric_index: int
+    strain: np.ndarray
+    local_strain: np.ndarray
+    displacement: np.ndarray
+
+    @property
+    def width(self) -> float:
+        """Reference width W [m]."""
+        return 2.0 * float(self.y[-1])
+
+    def nodes(self, k: int | None = None) -> np.ndarray:
+        """Node positions, shape (len(y), len(z), 2): the reference ones for ``k=None``,
+        else the deformed ones at ``strain[k]`` [m]."""
+        ref = np.stack(np.meshgrid(self.y, self.z, indexing="ij"), axis=-1)
+        return ref if k is None else ref + self.displacement[k]
+
+    def outline(self, k: int | None = None) -> np.ndarray:
+        """The deformed outline of the whole section (both halves), a closed polygon of
+        shape (n, 2): the free face y = W/2 bottom to top, the top face, the mirrored
+        free face and the bottom face [m]."""
+        p = self.nodes(k)
+        right = p[-1, :, :]  # free face, bottom to top
+        top = p[::-1, -1, :]  # top face, free face to centre
+        half = np.concatenate([p[:, 0, :], right, top])  # bottom face, centre to free face
+        mirrored = half[::-1] * np.array([-1.0, 1.0])
+        return np.concatenate([half, mirrored])
 
 
 @dataclass(frozen=True)
@@ -109,6 +197,11 @@ class FemStripResult:
     nu_t_profile : ndarray
         Dielectric's ν_t(y), shape (len(strain), len(y)) [-].
     n_cells : int
+    nu_w_edge : ndarray
+        From the widest point of the deformed outline (the largest half-width over the
+        thickness: the silhouette of a top view) [-].
+    section : Section
+        The mid-length cross-section and its nodes' displacements.
     """
 
     strain: np.ndarray
@@ -122,33 +215,63 @@ class FemStripResult:
     y: np.ndarray
     nu_t_profile: np.ndarray
     n_cells: int
+    nu_w_edge: np.ndarray
+    section: Section
 
 
-def _umat(material: Material, fem: Any, dielectric: bool):
-    """FElupe material and the bulk modulus for the nearly-incompressible body (or None)."""
+def _tensortrax(material: Material) -> Any:
+    try:
+        import felupe.constitution.tensortrax as mat
+
+        return mat
+    except (ImportError, AttributeError):
+        raise StretchcapError(
+            f"fem_strip: a {material.name} layer needs FElupe's tensortrax backend "
+            "(pip install tensortrax)"
+        ) from None
+
+
+def felupe_material(material: Material, dielectric: bool = False) -> tuple[Any, float | None]:
+    """FElupe's counterpart of ``material`` and the bulk modulus of the nearly-incompressible
+    body it needs (None for a displacement-based body); see the module docstring.
+
+    Parameters
+    ----------
+    material : Material
+        Any material of :data:`stretchcap.materials.MATERIALS`.
+    dielectric : bool
+        True for the dielectric: a compressible neo-Hookean dielectric goes into the
+        three-field body too (nearly incompressible, ν ≈ 0.47: displacement-based
+        hexahedra would lock).
+    """
+    import felupe as fem
+
     if isinstance(material, CompressibleNeoHooke):
         if dielectric:
             return fem.NeoHooke(mu=material.mu), material.bulk
         return fem.NeoHooke(mu=material.mu, bulk=material.bulk), None
+    bulk = paper.FEM_BULK_RATIO * material.shear_modulus
     if isinstance(material, NeoHooke):
-        return fem.NeoHooke(mu=material.mu), 5000 * material.mu
+        return fem.NeoHooke(mu=material.mu), bulk
+    mat = _tensortrax(material)
+    models = mat.models.hyperelastic
     if isinstance(material, Hyperfoam):
-        try:
-            import felupe.constitution.tensortrax as mat
-
-            hyperelastic = mat.Hyperelastic
-        except (ImportError, AttributeError):
-            raise StretchcapError(
-                "fem_strip: a hyperfoam layer needs FElupe's tensortrax backend "
-                "(pip install tensortrax)"
-            ) from None
         beta = [nu / (1 - 2 * nu) for nu in material.poisson_p]
-        return hyperelastic(
-            mat.models.hyperelastic.storakers,
-            mu=list(material.mu),
-            alpha=list(material.alpha),
-            beta=beta,
-        ), None
+        umat = mat.Hyperelastic(
+            models.storakers, mu=list(material.mu), alpha=list(material.alpha), beta=beta
+        )
+        return umat, None
+    if isinstance(material, BlatzKo):
+        return mat.Hyperelastic(models.blatz_ko, mu=material.mu / 2), None
+    if isinstance(material, MooneyRivlin):
+        return mat.Hyperelastic(models.mooney_rivlin, C10=material.C10, C01=material.C01), bulk
+    if isinstance(material, Yeoh):
+        return mat.Hyperelastic(
+            models.yeoh, C10=material.C10, C20=material.C20, C30=material.C30
+        ), bulk
+    if isinstance(material, Ogden):
+        mu = [m * a / 2 for m, a in zip(material.mu, material.alpha, strict=True)]
+        return mat.Hyperelastic(models.ogden, mu=mu, alpha=list(material.alpha)), bulk
     raise StretchcapError(f"fem_strip: no FElupe counterpart for material {material.name!r}")
 
 
@@ -158,17 +281,33 @@ def _graded(length: float, n: int, ratio: float) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(sizes) / sizes.sum() * length])
 
 
+def _is_symmetric(stack: Stack) -> bool:
+    layers, d = stack.layers, stack.dielectric_index
+    return [(u.thickness, u.material) for u in layers[d + 1 :]] == [
+        (b.thickness, b.material) for b in reversed(layers[:d])
+    ]
+
+
 def _thickness_nodes(stack: Stack, n_layer: int, grading: float) -> tuple[np.ndarray, np.ndarray]:
-    """z nodes of the half stack (fine at each interface) and the layer bounds."""
+    """z nodes of the whole stack (fine at each dielectric interface; z = 0 at the
+    dielectric's mid-plane, a node) and the layers' faces, bottom to top."""
     d = stack.dielectric_index
-    upper = stack.layers[d + 1 :]
-    bounds = np.cumsum([0.0, stack.layers[d].thickness / 2] + [u.thickness for u in upper])
-    half_d = bounds[1] - _graded(bounds[1], n_layer, grading)[::-1]  # fine at the interface
-    parts = [half_d]
-    for k, (a, b) in enumerate(zip(bounds[1:-1], bounds[2:], strict=True)):
-        ratio = grading if k == len(upper) - 1 else 1.0  # the outer layer: fine inside only
-        parts.append(a + _graded(b - a, n_layer, ratio))
-    return np.unique(np.concatenate(parts)), bounds
+    th = [u.thickness for u in stack.layers]
+    bounds = np.cumsum([0.0, *th]) - (sum(th[:d]) + th[d] / 2)
+    last = len(th) - 1
+    parts = []
+    for i, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        if i == d:  # two halves, fine at the interfaces
+            parts += [a + _graded(-a, n_layer, grading), b - _graded(b, n_layer, grading)[::-1]]
+        elif i > d:  # above: the outer layer fine at its inner face only
+            parts.append(a + _graded(b - a, n_layer, grading if i == last else 1.0))
+        else:
+            parts.append(b - _graded(b - a, n_layer, grading if i == 0 else 1.0)[::-1])
+    z = np.concatenate(parts)
+    near = np.abs(z[:, None] - bounds[None, :]) < 1e-9 * (bounds[-1] - bounds[0])
+    z = np.where(near.any(axis=1), bounds[near.argmax(axis=1)], z)  # faces exactly on nodes
+    z = np.unique(np.round(z, 15))
+    return z, bounds
 
 
 def _solve_step(fem: Any, field: Any, items: list, bounds: dict, move: float, strain: float):
@@ -193,24 +332,18 @@ def _ratio(lam: Any, ll: Any) -> np.ndarray:
     return -np.log(np.asarray(lam)) / np.log(np.asarray(ll))
 
 
-def _check_symmetric(stack: Stack) -> None:
-    layers, d = stack.layers, stack.dielectric_index
-    if [(u.thickness, u.material) for u in layers[d + 1 :]] != [
-        (b.thickness, b.material) for b in reversed(layers[:d])
-    ]:
-        raise StretchcapError("fem_strip: the stack must be symmetric about the dielectric")
-
-
-def _bodies(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray) -> list:
-    """One FElupe solid per half-layer (dielectric first), on the shared mesh points."""
+def _bodies(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray, first: int) -> list:
+    """One FElupe solid per layer in the mesh (layers ``first``, ``first + 1``, …, between
+    the faces ``bounds_z``), on the shared mesh points."""
     d = stack.dielectric_index
     cz = mesh.points[mesh.cells].mean(axis=1)[:, 2]
-    layer_of_cell = np.searchsorted(bounds_z, cz) - 1  # 0 = dielectric half, 1.. upward
+    layer_of_cell = np.searchsorted(bounds_z, cz) - 1
     items = []
-    for k, layer in enumerate(stack.layers[d:]):
+    for k in range(len(bounds_z) - 1):
+        layer = stack.layers[first + k]
         sub = fem.Mesh(mesh.points, mesh.cells[layer_of_cell == k], mesh.cell_type)
         sub_field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(sub), dim=3)])
-        umat, bulk = _umat(layer.material, fem, dielectric=k == 0)
+        umat, bulk = felupe_material(layer.material, dielectric=first + k == d)
         if bulk is None:
             items.append(fem.SolidBody(umat, sub_field))
         else:
@@ -219,15 +352,24 @@ def _bodies(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray) -> list:
 
 
 def _strip_model(fem: Any, stack: Stack, mesh: Any, bounds_z: np.ndarray, gripped: bool):
-    """Field, solid bodies and boundaries of the eighth strip (grip held when ``gripped``)."""
+    """Field, solid bodies and boundaries of the strip (grip held when ``gripped``): the
+    eighth of a symmetric stack, else the quarter (whole thickness)."""
+    half = bounds_z[0] == 0.0
+    first = stack.dielectric_index if half else 0
     field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(mesh), dim=3)])
-    items = _bodies(fem, stack, mesh, bounds_z)
+    items = _bodies(fem, stack, mesh, bounds_z, first)
     f = field[0]
     end = mesh.points[:, 0].max()
+    pts = mesh.points
+    if half:
+        hold = fem.Boundary(f, fz=0.0, skip=(1, 1, 0))
+    else:  # u_z = 0 on the line y = 0, z = 0: no rigid motion, the section free to curl
+        line = (np.abs(pts[:, 1]) < 1e-12) & (np.abs(pts[:, 2]) < 1e-12)
+        hold = fem.Boundary(f, mask=line, skip=(1, 1, 0))
     bounds = {
         "sym-x": fem.Boundary(f, fx=0.0, skip=(0, 1, 1)),
         "sym-y": fem.Boundary(f, fy=0.0, skip=(1, 0, 1)),
-        "sym-z": fem.Boundary(f, fz=0.0, skip=(1, 1, 0)),
+        "hold-z": hold,
         "move": fem.Boundary(f, fx=end, skip=(0, 1, 1)),
     }
     if gripped:
@@ -247,14 +389,15 @@ def fem_strip(
     layer_grading: float = 3.0,
     length_grading: float = 4.0,
     max_step: float = 0.5,
+    whole_thickness: bool = False,
 ) -> FemStripResult:
     """Stretch a strip of ``stack`` in 3D with FElupe; ratios at mid-length.
 
     Parameters
     ----------
     stack : Stack
-        Must be symmetric about the dielectric's mid-plane (e.g. electrode, dielectric,
-        electrode with equal electrodes).
+        Any stack of the materials FElupe has (every one of the registry). A stack
+        symmetric about the dielectric's mid-plane is modelled as its upper half.
     length : float or None
         Grip-to-grip length L [m]; None for an infinitely long strip (the mid-length
         cross-section as a generalized-plane-strain slice, no grips).
@@ -266,13 +409,15 @@ def fem_strip(
     n_length, n_width : int
         Cells along the half length (ignored for ``length=None``) and the half width.
     n_layer : int
-        Cells through each half-dielectric and each electrode.
+        Cells through each half-dielectric and each other layer.
     width_grading, layer_grading, length_grading : float
         Size ratios of the largest to the smallest cell across the width (smallest at the
         free face), through each layer (smallest at the interfaces) and along the length
         (smallest at the grip) [-].
     max_step : float
         Largest strain increment of a load step [-].
+    whole_thickness : bool
+        Model the whole thickness even for a symmetric stack (a check of the symmetry).
 
     Returns
     -------
@@ -285,38 +430,61 @@ def fem_strip(
         raise StretchcapError(f"fem_strip: strain must increase and be > 0 (got {eps})")
     if length is not None and not length > 0 or not width > 0:
         raise StretchcapError(f"fem_strip: length and width must be > 0 (got {length}, {width})")
-    _check_symmetric(stack)
-    z, bounds_z = _thickness_nodes(stack, n_layer, layer_grading)
+    half = _is_symmetric(stack) and not whole_thickness
+    z_all, faces = _thickness_nodes(stack, n_layer, layer_grading)
+    d = stack.dielectric_index
+    z, bounds_z = (z_all[z_all >= 0], faces[d + 1 :]) if half else (z_all, faces)
+    if half:
+        bounds_z = np.concatenate([[0.0], bounds_z])
     y = width / 2 - _graded(width / 2, n_width, width_grading)[::-1]  # fine at the free face
     if length is None:
-        x = np.array([0.0, bounds_z[-1]])
+        x = np.array([0.0, max(faces[-1], -faces[0])])
     else:
         x = length / 2 - _graded(length / 2, n_length, length_grading)[::-1]  # fine at the grip
     mesh = fem.Grid(x, y, z)
     field, items, bounds = _strip_model(fem, stack, mesh, bounds_z, gripped=length is not None)
     end = x[-1]
     pts = mesh.points
-    face, face_z, top_corner, interface, interface_y, next_x, centre, centre_next = _probes(
-        pts, x, y, z, bounds_z
-    )
-    out: dict[str, list] = {k: [] for k in ("l", "w", "w_top", "w_c", "t")}
+    probe = _probes(pts, x, y, z, faces[d], faces[d + 1])
+    out: dict[str, list] = {k: [] for k in ("l", "w", "w_top", "w_edge", "w_c", "t", "u")}
     previous = 0.0
     for e in eps:
         for sub in np.linspace(previous, e, int(np.ceil((e - previous) / max_step)) + 1)[1:]:
             _solve_step(fem, field, items, bounds, sub * end, sub)
         previous = e
-        u = field[0].values
-        out["l"].append(1 + u[next_x, 0].mean() / x[1])
-        out["w"].append(
-            1 + np.trapezoid(u[face, 1][face_z], pts[face, 2][face_z]) / (z[-1] * y[-1])
-        )
-        out["w_top"].append(1 + u[top_corner, 1][0] / y[-1])
-        out["w_c"].append(1 + (u[centre_next, 1][0] - u[centre, 1][0]) / y[1])
-        out["t"].append(1 + u[interface, 2][interface_y] / bounds_z[1])
-    return _strip_result(eps, out, pts[interface, 1][interface_y], y[-1], int(mesh.ncells))
+        _read(field[0].values, pts, probe, x, y, z, faces[d + 1] - faces[d], half, out)
+    section_u = np.array(out.pop("u"))
+    if half:  # mirror about the dielectric's mid-plane: u_y even, u_z odd in z
+        below = section_u[:, :, :0:-1] * np.array([1.0, -1.0])
+        section_u = np.concatenate([below, section_u], axis=2)
+    z_section = np.concatenate([-z[:0:-1], z]) if half else z
+    return _strip_result(
+        eps, out, pts[probe["top"], 1][probe["top_y"]], y[-1], int(mesh.ncells), section_u,
+        Section(y, z_section, faces, d, eps, np.zeros(0), np.zeros(0)),
+    )  # fmt: skip
 
 
-def _probes(pts: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, bounds_z: np.ndarray):
+def reference_section(
+    stack: Stack,
+    width: float,
+    n_width: int = 16,
+    n_layer: int = 4,
+    width_grading: float = 20.0,
+    layer_grading: float = 3.0,
+) -> Section:
+    """The undeformed cross-section on the grid :func:`fem_strip` would use (no solve, no
+    FElupe): for the electrostatics at rest."""
+    if not width > 0:
+        raise StretchcapError(f"section: width must be > 0 (got {width})")
+    z, faces = _thickness_nodes(stack, n_layer, layer_grading)
+    y = width / 2 - _graded(width / 2, n_width, width_grading)[::-1]
+    none = np.zeros(0)
+    return Section(
+        y, z, faces, stack.dielectric_index, none, none, np.zeros((0, len(y), len(z), 2))
+    )
+
+
+def _probes(pts, x, y, z, z_bottom: float, z_top: float) -> dict[str, np.ndarray]:
     """Node masks (and orders) at mid-length where Eqs :eq:`fem-width`, :eq:`fem-thickness`
     and :eq:`fem-local-stretch` read the displacements."""
     tol = 1e-3 * min(np.diff(x).min(), np.diff(y).min(), np.diff(z).min())
@@ -326,21 +494,48 @@ def _probes(pts: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, bounds
 
     mid = at(0, 0.0)
     face = mid & at(1, y[-1])
-    interface = mid & at(2, bounds_z[1])
-    return (
-        face,
-        np.argsort(pts[face, 2]),
-        face & at(2, z[-1]),
-        interface,
-        np.argsort(pts[interface, 1]),
-        at(0, x[1]),
-        mid & at(1, 0.0) & at(2, 0.0),
-        mid & at(1, y[1]) & at(2, 0.0),
-    )
+    top = mid & at(2, z_top)
+    bottom = mid & at(2, z_bottom)
+    plane = np.flatnonzero(mid)
+    order = np.lexsort((pts[plane, 2], pts[plane, 1]))  # y major, z minor: the grid
+    return {
+        "face": face,
+        "face_z": np.argsort(pts[face, 2]),
+        "top_corner": face & at(2, z[-1]),
+        "top": top,
+        "top_y": np.argsort(pts[top, 1]),
+        "bottom": bottom,
+        "bottom_y": np.argsort(pts[bottom, 1]),
+        "next_x": at(0, x[1]),
+        "centre": mid & at(1, 0.0) & at(2, 0.0),
+        "centre_next": mid & at(1, y[1]) & at(2, 0.0),
+        "plane": plane[order],
+    }
+
+
+def _read(u, pts, p, x, y, z, h_d: float, half: bool, out: dict[str, list]) -> None:
+    """The stretches of Eqs :eq:`fem-width` to :eq:`fem-local-stretch` from one state."""
+    height = z[-1] - z[0]
+    out["l"].append(1 + u[p["next_x"], 0].mean() / x[1])
+    face_uy = u[p["face"], 1][p["face_z"]]
+    out["w"].append(1 + np.trapezoid(face_uy, pts[p["face"], 2][p["face_z"]]) / (height * y[-1]))
+    out["w_top"].append(1 + u[p["top_corner"], 1][0] / y[-1])
+    out["w_edge"].append(1 + face_uy.max() / y[-1])
+    out["w_c"].append(1 + (u[p["centre_next"], 1][0] - u[p["centre"], 1][0]) / y[1])
+    top = u[p["top"], 2][p["top_y"]]
+    bottom = -top if half else u[p["bottom"], 2][p["bottom_y"]]
+    out["t"].append(1 + (top - bottom) / h_d)
+    out["u"].append(u[p["plane"], 1:].reshape(len(y), len(z), 2))
 
 
 def _strip_result(
-    eps: np.ndarray, out: dict[str, list], y_nodes: np.ndarray, half_width: float, n_cells: int
+    eps: np.ndarray,
+    out: dict[str, list],
+    y_nodes: np.ndarray,
+    half_width: float,
+    n_cells: int,
+    section_u: np.ndarray,
+    section: Section,
 ) -> FemStripResult:
     """Hencky ratios from the stretches read at each strain."""
     ll = np.array(out["l"])
@@ -358,6 +553,16 @@ def _strip_result(
         y=y_nodes,
         nu_t_profile=profile,
         n_cells=n_cells,
+        nu_w_edge=_ratio(out["w_edge"], ll),
+        section=Section(
+            section.y,
+            section.z,
+            section.bounds,
+            section.dielectric_index,
+            eps,
+            ll - 1,
+            section_u,
+        ),  # fmt: skip
     )
 
 
