@@ -90,17 +90,45 @@ class Layer:
     material : Material
     dielectric : bool
         True for the layer whose thickness sets the capacitance.
+    sheet_resistance : float or None
+        Sheet resistance of an electrode at rest [Ω/□] (STACK.toml's
+        ``sheet_resistance_ohm_sq``); None: :data:`stretchcap.paper.ELECTRODE_SHEET_RESISTANCE`.
+    eps_r : float or None
+        Relative permittivity of an insulating layer [-]; None: the dielectric's default
+        :data:`stretchcap.paper.DIELECTRIC_EPS_R`.
+    tan_delta : float or None
+        Loss tangent of an insulating layer [-]; None:
+        :data:`stretchcap.paper.DIELECTRIC_TAN_DELTA`.
+
+    The electrical attributes are used by the solved sensor (:mod:`stretchcap.fem`) only;
+    the layers next to the dielectric are its electrodes.
     """
 
     name: str
     thickness: float
     material: Material
     dielectric: bool = False
+    sheet_resistance: float | None = None
+    eps_r: float | None = None
+    tan_delta: float | None = None
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.thickness) and self.thickness > 0):
             raise StretchcapError(
                 f"layer {self.name!r}: thickness must be > 0 (got {self.thickness * 1e3:g} mm)"
+            )
+        for key, value, low in (
+            ("sheet_resistance_ohm_sq", self.sheet_resistance, 0.0),
+            ("eps_r", self.eps_r, 1.0),
+            ("tan_delta", self.tan_delta, 0.0),
+        ):
+            if value is not None and not (np.isfinite(value) and value >= low):
+                raise StretchcapError(
+                    f"layer {self.name!r}: {key} must be >= {low:g} (got {value})"
+                )
+        if self.dielectric and self.sheet_resistance is not None:
+            raise StretchcapError(
+                f"layer {self.name!r}: the dielectric has no sheet_resistance_ohm_sq"
             )
 
 
@@ -151,7 +179,9 @@ class Stack:
         """Build from DESIGN.md's STACK.toml structure: ``{"layer": [{...}, ...]}``.
 
         Each layer: ``name``, ``thickness_mm``, ``material`` and its parameters in [MPa]
-        (see :func:`stretchcap.materials.material_from_dict`), ``dielectric = true`` on one.
+        (see :func:`stretchcap.materials.material_from_dict`), ``dielectric = true`` on one;
+        optionally ``sheet_resistance_ohm_sq`` (an electrode), ``eps_r`` and ``tan_delta``
+        (the dielectric or another insulating layer), see :class:`Layer`.
         """
         layers = spec.get("layer")
         if not isinstance(layers, list) or not layers:
@@ -169,8 +199,27 @@ class Stack:
                     f"{here}: thickness_mm {entry['thickness_mm']!r} is not a number"
                 ) from None
             material = material_from_dict(entry, where=here)
+            electrical = {}
+            for key, attr in (
+                ("sheet_resistance_ohm_sq", "sheet_resistance"),
+                ("eps_r", "eps_r"),
+                ("tan_delta", "tan_delta"),
+            ):
+                if key in entry:
+                    value = entry[key]
+                    if isinstance(value, bool) or not isinstance(value, int | float):
+                        raise StretchcapError(f"{here}: {key} {value!r} is not a number")
+                    electrical[attr] = float(value)
             try:
-                built.append(Layer(name, thickness, material, bool(entry.get("dielectric", False))))
+                built.append(
+                    Layer(
+                        name,
+                        thickness,
+                        material,
+                        bool(entry.get("dielectric", False)),
+                        **electrical,
+                    )  # fmt: skip
+                )
             except StretchcapError as exc:
                 raise StretchcapError(f"{where}: {exc}") from None
         try:

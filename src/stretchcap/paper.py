@@ -485,3 +485,44 @@ FEM_BULK_RATIO = 5000.0
 """Bulk over initial shear modulus of an incompressible material in FElupe's nearly
 incompressible three-field body (ours, kept from the first FElupe validation: κ/μ = 5000
 gives a small-strain ν = (3κ − 2μ)/(2(3κ + μ)) = 0.4999)."""
+
+ELECTRODE_SHEET_RESISTANCE = 110.0
+"""Sheet resistance of each electrode at rest [Ω/□] (ours, STACK.toml's
+``sheet_resistance_ohm_sq``): the lumped virtual lab's series path of 220 Ω/□ (its
+``ELECTRODE["sheet_resistance"]``, one resistor R_□ L/w for the current through both
+electrodes) split equally between the two, so that the RC line's total resistance at rest
+is the lumped lab's."""
+
+ELECTRODE_RESISTANCE_EXPONENT = 3.5
+"""Growth of the electrodes' resistance with strain, R(ε) = R(0) exp(a ε) for a segment at
+strain ε (ours: the lumped virtual lab's ``strain_exponent``, so that the RC line's
+resistance is the lumped lab's and the two labs differ by the line alone). The sheet
+resistance of the stretched electrode is R_□(ε) = R_□(0) exp(a ε) λ_w / (1 + ε)."""
+
+DIELECTRIC_TAN_DELTA = 0.002
+"""Loss tangent of the dielectric [-] (ours, STACK.toml's ``tan_delta``: the lumped virtual
+lab's value)."""
+
+DIELECTRIC_EPS_R = (
+    STANDARD_C0
+    * STANDARD_THICKNESS
+    / (8.8541878188e-12 * (STANDARD_LENGTH + 2 * TRANSITION_LENGTH) * STANDARD_WIDTH)
+)
+"""Relative permittivity of the dielectric [-] (ours, STACK.toml's ``eps_r``: the lumped
+virtual lab's, Eq 1 solved for C0 = 50 pF over the standard sensor's gauge and transitions,
+≈ 3.08; ε0 written out as in :data:`stretchcap.geometry.EPSILON_0`)."""
+
+FIELD_AIR_EXTENT = 6.0
+"""Air around the section in the electrostatic solve, beyond each face, in widths of the
+strip (ours: no flux through the outer box, so the truncation lowers C′; for the standard
+section, 32 × 8 cells and 48 in the air, the fringe factor rises by 8.5e-5 from 6 to 12
+widths and by 3.8e-5 more to 24: 6 widths are within ≈ 1.5e-4 of unbounded air)."""
+
+SOLVE_MESH: dict[str, int] = {"n_width": 16, "n_layer": 4, "n_air": 12}
+"""Finest of the three meshes `stretchcap solve` runs (each halves the cells of the one
+before: a Richardson estimate of every quantity's discretisation error) (ours: cells across
+the half width, through each half-dielectric and each other layer, and through the air on
+each side)."""
+
+SOLVE_MAX_STEP = 0.25
+"""Largest strain increment of the section's load steps in `stretchcap solve` (ours)."""

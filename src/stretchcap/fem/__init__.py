@@ -7,11 +7,20 @@ the functions) and stretchcap's physics only, never lab or workflow code.
   (:func:`fem_strip`: the mid-length cross-section as a one-cell generalized-plane-strain
   slice, or the 3-D strip between grips), its Hencky ratios averaged and at the free face,
   the deformed section (:class:`Section`), and the mesh studies (:func:`richardson`,
-  :func:`convergence_study`, :func:`free_edge_difference`).
+  :func:`convergence_study`, :func:`free_edge_difference`);
+- :mod:`~stretchcap.fem.field`: the electrostatics of the deformed section with the air
+  around it (scikit-fem): capacitance per unit length and the fringe factor;
+- :mod:`~stretchcap.fem.line`: the electrodes as a distributed RC line, the meter's Cp and D
+  from its input impedance;
+- :mod:`~stretchcap.fem.sensor`: one design solved over a strain grid (gauge, transitions and
+  tabs chained), with a Richardson estimate over three meshes, the library behind
+  ``stretchcap solve``.
 """
 
 from __future__ import annotations
 
+from stretchcap.fem.field import FieldGrid, field_grid, fringe_factor, section_capacitance
+from stretchcap.fem.line import Segment, cp_d, line_impedance, lumped_cs
 from stretchcap.fem.mechanics import (
     DEFAULT_MESH,
     FemStripResult,
@@ -24,6 +33,7 @@ from stretchcap.fem.mechanics import (
     reference_section,
     richardson,
 )
+from stretchcap.fem.sensor import ROW_KEYS, SensorSolution, electrical, solve_sensor
 
 __all__ = [
     "FemStripResult",
@@ -31,9 +41,21 @@ __all__ = [
     "fem_strip",
     "reference_section",
     "felupe_material",
+    "FieldGrid",
+    "field_grid",
+    "section_capacitance",
+    "fringe_factor",
     "free_edge_difference",
     "edge_layer_width",
     "richardson",
     "convergence_study",
     "DEFAULT_MESH",
+    "Segment",
+    "line_impedance",
+    "cp_d",
+    "lumped_cs",
+    "SensorSolution",
+    "solve_sensor",
+    "electrical",
+    "ROW_KEYS",
 ]

@@ -203,7 +203,16 @@ MATERIALS: dict[str, MaterialSpec] = {
 }
 """The strain-energy models by the name files give them (DESIGN.md's STACK.toml)."""
 
-_LAYER_KEYS = {"material", "name", "thickness_mm", "dielectric"}
+_LAYER_KEYS = {
+    "material",
+    "name",
+    "thickness_mm",
+    "dielectric",
+    # electrical keys of a layer, read by stretchcap.laminate.Stack (the solved sensor's)
+    "sheet_resistance_ohm_sq",
+    "eps_r",
+    "tan_delta",
+}
 
 
 def material_from_dict(spec: dict[str, Any], where: str = "material") -> Material:

@@ -1,0 +1,322 @@
+r"""One sensor design solved over a strain grid: the library behind ``stretchcap solve``.
+
+The sensor is a chain of sections along its length, each a long strip of the same stack
+and width (:func:`~stretchcap.fem.fem_strip` with ``length=None``: the slice) at its own
+axial strain:
+
+- the gauge, rest length L, at the gauge strain ε;
+- a transition at each end, rest length L_tr, at k ε (k = :data:`stretchcap.paper.TRANSITION_FACTOR`,
+  the paper's 0.5: the transitions' strain is prescribed, not solved);
+- a tab at each end, rest length L_tab, at rest (held in the grips).
+
+Each section's capacitance is its C′ (:func:`~stretchcap.fem.section_capacitance`, on the
+section deformed by FElupe) times its deformed length. The capacitance reported is the
+gauge's and the transitions' (the tabs are what the paper subtracts); the meter's Cp and D
+come from the RC line of the whole chain, tabs included, driven at one end
+(:mod:`stretchcap.fem.line`), with per unit deformed length
+
+.. math:: r(\varepsilon) = \frac{R_{\square,\mathrm{top}}(\varepsilon)
+   + R_{\square,\mathrm{bottom}}(\varepsilon)}{w\,\lambda_w(\varepsilon)},\qquad
+   R_\square(\varepsilon) = R_\square(0)\,e^{a\varepsilon}\,\frac{\lambda_w}{1 + \varepsilon}
+   :label: sensor-resistance
+
+(a = :data:`stretchcap.paper.ELECTRODE_RESISTANCE_EXPONENT`: a segment's resistance grows as
+the lumped virtual lab's, R(0) e^{aε}).
+
+Every solve runs three meshes, each with half the cells of the next in every direction
+(:data:`stretchcap.paper.SOLVE_MESH` the finest), and reports the finest mesh's values with
+Richardson's error estimate of each (:func:`~stretchcap.fem.richardson`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from stretchcap import paper
+from stretchcap.errors import StretchcapError
+from stretchcap.fem.field import field_grid, section_capacitance
+from stretchcap.fem.line import Segment, cp_d
+from stretchcap.fem.mechanics import fem_strip, reference_section, richardson
+from stretchcap.geometry import EPSILON_0
+from stretchcap.laminate import Stack
+
+__all__ = ["SensorSolution", "solve_sensor", "ROW_KEYS", "electrical"]
+
+ROW_KEYS = (
+    "strain",
+    "capacitance_pf",
+    "c_over_c0",
+    "fringe_factor",
+    "nu_w_mean",
+    "nu_t_mean",
+    "nu_w_edge",
+    "nu_t_edge",
+    "cp_pf",
+    "d",
+)
+"""The columns of ``stretchcap solve`` (DESIGN.md), in order."""
+
+_QUANTITIES = ("capacitance", "fringe_factor", "nu_w_mean", "nu_t_mean", "nu_w_edge",
+               "nu_t_edge", "cp", "d")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SensorSolution:
+    """A design solved over ``strain``: the finest mesh's values, arrays over ``strain``.
+
+    Attributes
+    ----------
+    strain : ndarray
+        Gauge strain [-].
+    capacitance : ndarray
+        Gauge plus transitions, without the tabs [F].
+    c_over_c0 : ndarray
+        ``capacitance`` over its value at rest [-].
+    fringe_factor : float
+        The gauge section's C′ at rest over ε0 εr w/t [-].
+    nu_w_mean, nu_t_mean : ndarray
+        Hencky ratios of the section averages (NaN at ε = 0, where they are 0/0) [-].
+    nu_w_edge : ndarray
+        From the widest point of the deformed outline [-].
+    nu_t_edge : ndarray
+        Dielectric's thickness at the free face [-].
+    cp, d : ndarray
+        The meter's Cp [F] and D [-] of the whole chain, tabs included.
+    error : dict
+        Richardson's error estimate of each quantity (same shapes).
+    meshes : tuple of dict
+        The three meshes, coarse to fine.
+    """
+
+    strain: np.ndarray
+    capacitance: np.ndarray
+    c_over_c0: np.ndarray
+    fringe_factor: float
+    nu_w_mean: np.ndarray
+    nu_t_mean: np.ndarray
+    nu_w_edge: np.ndarray
+    nu_t_edge: np.ndarray
+    cp: np.ndarray
+    d: np.ndarray
+    error: dict[str, Any] = field(default_factory=dict)
+    meshes: tuple[dict[str, int], ...] = ()
+
+    def rows(self) -> list[dict[str, float]]:
+        """One dict per strain in the field's units (:data:`ROW_KEYS`, then each
+        quantity's error estimate as ``<key>_err``)."""
+        cols: dict[str, Any] = {
+            "strain": self.strain,
+            "capacitance_pf": self.capacitance * 1e12,
+            "c_over_c0": self.c_over_c0,
+            "fringe_factor": np.full(self.strain.shape, self.fringe_factor),
+            "nu_w_mean": self.nu_w_mean,
+            "nu_t_mean": self.nu_t_mean,
+            "nu_w_edge": self.nu_w_edge,
+            "nu_t_edge": self.nu_t_edge,
+            "cp_pf": self.cp * 1e12,
+            "d": self.d,
+        }
+        scale = {"capacitance": 1e12, "cp": 1e12}
+        for q in _QUANTITIES:
+            key = {"capacitance": "capacitance_pf", "cp": "cp_pf"}.get(q, q)
+            cols[f"{key}_err"] = np.broadcast_to(
+                np.asarray(self.error[q]) * scale.get(q, 1.0), self.strain.shape
+            )
+        return [{k: float(v[i]) for k, v in cols.items()} for i in range(len(self.strain))]
+
+
+def electrical(stack: Stack, eps_r: float | None = None) -> dict[str, Any]:
+    """The stack's electrical properties, defaults from :mod:`stretchcap.paper`: ``eps_r``
+    per layer (the dielectric's overridden by ``eps_r``), the dielectric's ``tan_delta`` and
+    the two electrodes' ``sheet_resistance`` [Ω/□] (bottom, top)."""
+    d = stack.dielectric_index
+    if not 0 < d < len(stack.layers) - 1:
+        raise StretchcapError("solve: the dielectric needs an electrode layer on each side")
+    eps = [paper.DIELECTRIC_EPS_R if u.eps_r is None else u.eps_r for u in stack.layers]
+    if eps_r is not None:
+        if not eps_r >= 1:
+            raise StretchcapError(f"solve: eps_r must be >= 1 (got {eps_r})")
+        eps[d] = eps_r
+    diel = stack.layers[d]
+    sheets = tuple(
+        paper.ELECTRODE_SHEET_RESISTANCE if u.sheet_resistance is None else u.sheet_resistance
+        for u in (stack.layers[d - 1], stack.layers[d + 1])
+    )
+    return {
+        "eps_r": eps,
+        "tan_delta": paper.DIELECTRIC_TAN_DELTA if diel.tan_delta is None else diel.tan_delta,
+        "sheet_resistance": sheets,
+    }
+
+
+def _levels(mesh: Mapping[str, int], levels: int) -> tuple[dict[str, int], ...]:
+    out = []
+    for k in reversed(range(levels)):
+        m = {key: int(v) // 2**k for key, v in mesh.items()}
+        if min(m.values()) < 1:
+            raise StretchcapError(f"solve: mesh {dict(mesh)} is too coarse to halve {levels - 1}×")
+        out.append(m)
+    return tuple(out)
+
+
+def _one_mesh(
+    stack: Stack,
+    width: float,
+    length: float,
+    eps: np.ndarray,
+    transition_length: float,
+    tab_length: float,
+    k_tr: float,
+    frequency: float,
+    elec: dict[str, Any],
+    mesh: dict[str, int],
+    max_step: float,
+) -> dict[str, Any]:
+    """Every quantity of :class:`SensorSolution` on one mesh."""
+    wanted = np.concatenate([eps, k_tr * eps])
+    solved = np.unique(wanted[wanted > 0])
+    n_air = mesh["n_air"]
+    strip_mesh: dict[str, Any] = {k: v for k, v in mesh.items() if k != "n_air"}
+    r = (
+        fem_strip(stack, None, width, solved, max_step=max_step, **strip_mesh)
+        if solved.size
+        else None
+    )
+    ref = reference_section(stack, width, **strip_mesh)
+    grid = field_grid(ref, n_air)
+    c_rest = section_capacitance(ref, elec["eps_r"], None, grid=grid)
+    c_solved = (
+        [section_capacitance(r.section, elec["eps_r"], k, grid=grid) for k in range(solved.size)]
+        if r is not None
+        else []
+    )
+
+    def at(e: np.ndarray, values: Any, rest: float) -> np.ndarray:
+        table = dict(zip(solved.tolist(), values, strict=True))
+        return np.array([rest if x == 0 else table[float(x)] for x in e])
+
+    cg, ct = at(eps, c_solved, c_rest), at(k_tr * eps, c_solved, c_rest)
+    capacitance = cg * length * (1 + eps) + 2 * ct * transition_length * (1 + k_tr * eps)
+    nan = np.nan
+    ratios = {
+        name: at(eps, getattr(r, attr) if r is not None else [], nan)
+        for name, attr in (("nu_w_mean", "nu_w"), ("nu_t_mean", "nu_t"),
+                           ("nu_w_edge", "nu_w_edge"), ("nu_t_edge", "nu_t_face"))
+    }  # fmt: skip
+    d_index = stack.dielectric_index
+    t = stack.layers[d_index].thickness
+    fringe = c_rest / (EPSILON_0 * elec["eps_r"][d_index] * width / t)
+    sheets = sum(elec["sheet_resistance"])
+
+    def segment(rest_length: float, e: float, c: float) -> Segment:
+        r_per = sheets * np.exp(paper.ELECTRODE_RESISTANCE_EXPONENT * e) / (width * (1 + e))
+        return Segment(rest_length * (1 + e), c, r_per, elec["tan_delta"])
+
+    cp, dd = [], []
+    for e, c_g, c_t in zip(eps, cg, ct, strict=True):
+        pieces = [(tab_length, 0.0, c_rest), (transition_length, k_tr * e, c_t), (length, e, c_g)]
+        chain = [segment(*p) for p in pieces + pieces[-2::-1] if p[0] > 0]
+        p, q = cp_d(chain, frequency)
+        cp.append(p)
+        dd.append(q)
+    return {
+        "capacitance": capacitance,
+        "fringe_factor": fringe,
+        **ratios,
+        "cp": np.array(cp),
+        "d": np.array(dd),
+    }
+
+
+def solve_sensor(
+    stack: Stack,
+    width: float,
+    length: float,
+    strain: Any,
+    transition_length: float = paper.TRANSITION_LENGTH,
+    tab_length: float = paper.TAB_LENGTH,
+    frequency: float = paper.LCR_FREQUENCY,
+    eps_r: float | None = None,
+    transition_factor: float = paper.TRANSITION_FACTOR,
+    mesh: Mapping[str, int] | None = None,
+    levels: int = 3,
+    max_step: float = paper.SOLVE_MAX_STEP,
+) -> SensorSolution:
+    """Solve one design by finite elements over ``strain`` (see the module docstring).
+
+    Parameters
+    ----------
+    stack : Stack
+        The layer stack (the layers next to the dielectric are the electrodes).
+    width, length : float
+        Width and gauge length at rest [m].
+    strain : array_like
+        Gauge strains >= 0, increasing [-]; beyond 1.5 too.
+    transition_length, tab_length : float
+        Rest length of each transition and each tab [m] (0: none).
+    frequency : float
+        The meter's test frequency [Hz].
+    eps_r : float, optional
+        The dielectric's relative permittivity, over the stack's (or the default's).
+    transition_factor : float
+        The transitions' strain over the gauge's [-].
+    mesh : mapping, optional
+        The finest mesh: ``n_width``, ``n_layer``, ``n_air`` (default
+        :data:`stretchcap.paper.SOLVE_MESH`); each coarser one halves every count.
+    levels : int
+        Meshes run (3 for Richardson's estimate; 1: the finest alone, no error estimate).
+    max_step : float
+        Largest strain increment of a load step [-].
+
+    Returns
+    -------
+    SensorSolution
+    """
+    eps = np.asarray(strain, dtype=float).ravel()
+    if eps.size == 0 or not np.all(np.isfinite(eps)) or np.any(eps < 0):
+        raise StretchcapError(f"solve: strain must be finite and >= 0 (got {eps})")
+    if np.any(np.diff(eps) <= 0):
+        raise StretchcapError("solve: strain must increase")
+    for name, value in (("width", width), ("length", length), ("frequency", frequency)):
+        if not (np.isfinite(value) and value > 0):
+            raise StretchcapError(f"solve: {name} must be > 0 (got {value})")
+    if not (transition_length >= 0 and tab_length >= 0 and transition_length + length > 0):
+        raise StretchcapError("solve: transition and tab lengths must be >= 0")
+    if levels not in (1, 3):
+        raise StretchcapError(f"solve: levels must be 1 or 3 (got {levels})")
+    elec = electrical(stack, eps_r)
+    meshes = _levels(mesh or paper.SOLVE_MESH, levels)
+    runs = [
+        _one_mesh(stack, width, length, eps, transition_length, tab_length,
+                  transition_factor, frequency, elec, m, max_step)
+        for m in meshes
+    ]  # fmt: skip
+    fine = runs[-1]
+    if levels == 3:
+        error = {q: richardson(*(run[q] for run in runs))[1] for q in _QUANTITIES}
+    else:
+        error = {q: np.full_like(np.asarray(fine[q], dtype=float), np.nan) for q in _QUANTITIES}
+    c = fine["capacitance"]
+    c0 = runs[-1]["capacitance"][0] if eps[0] == 0 else None
+    if c0 is None:
+        rest = _one_mesh(stack, width, length, np.zeros(1), transition_length, tab_length,
+                         transition_factor, frequency, elec, meshes[-1], max_step)  # fmt: skip
+        c0 = rest["capacitance"][0]
+    return SensorSolution(
+        strain=eps,
+        capacitance=c,
+        c_over_c0=c / c0,
+        fringe_factor=float(fine["fringe_factor"]),
+        nu_w_mean=fine["nu_w_mean"],
+        nu_t_mean=fine["nu_t_mean"],
+        nu_w_edge=fine["nu_w_edge"],
+        nu_t_edge=fine["nu_t_edge"],
+        cp=fine["cp"],
+        d=fine["d"],
+        error=error,
+        meshes=meshes,
+    )

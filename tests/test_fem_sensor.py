@@ -1,0 +1,130 @@
+"""One design solved (stretchcap.fem.sensor) and the stack's electrical keys."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stretchcap import paper
+from stretchcap.errors import StretchcapError
+from stretchcap.geometry import EPSILON_0
+from stretchcap.laminate import Layer, Stack, standard_stack
+from stretchcap.materials import CompressibleNeoHooke
+
+pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
+pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
+
+from stretchcap.fem import ROW_KEYS, electrical, solve_sensor  # noqa: E402
+
+COARSE = {"n_width": 8, "n_layer": 2, "n_air": 6}
+
+
+def _with(stack: Stack, index: int, **keys) -> Stack:
+    layers = list(stack.layers)
+    u = layers[index]
+    layers[index] = Layer(u.name, u.thickness, u.material, u.dielectric, **keys)
+    return Stack(tuple(layers))
+
+
+def test_homogeneous_sensor_stretches_as_one_plus_strain():
+    """Issue item 5, through the whole solve: a homogeneous strip (ν = 0.3) without
+    transitions has C/C0 = 1 + ε (its section's C′ is scale-free) and ν_w = ν_t; FE within
+    0.5 % (the issue's tolerance)."""
+    m = CompressibleNeoHooke.from_poisson(0.1e6, 0.3)
+    st = Stack(tuple(Layer(u.name, u.thickness, m, u.dielectric) for u in standard_stack().layers))
+    eps = np.array([0.0, 0.75, 1.5])
+    s = solve_sensor(st, 10e-3, 100e-3, eps, transition_length=0, tab_length=0, mesh=COARSE,
+                     levels=1)  # fmt: skip
+    np.testing.assert_allclose(s.c_over_c0, 1 + eps, rtol=5e-3)
+    np.testing.assert_allclose(s.nu_w_mean[1:], s.nu_t_mean[1:], rtol=5e-3)
+
+
+def test_standard_sensor_rows():
+    eps = np.array([0.0, 0.5, 1.5])
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, eps)  # three meshes, the default finest
+    rows = s.rows()
+    assert [list(r)[: len(ROW_KEYS)] for r in rows] == [list(ROW_KEYS)] * 3
+    # at rest every section has the same C′: C0 = fringe × the parallel plate over the gauge
+    # and both transitions (an identity of the chain: 1e-12)
+    plate = EPSILON_0 * paper.DIELECTRIC_EPS_R * 10e-3 * (100e-3 + 2 * 5e-3) / 0.6e-3
+    assert s.capacitance[0] == pytest.approx(s.fringe_factor * plate, rel=1e-12)
+    assert s.c_over_c0[0] == 1.0 and np.all(np.diff(s.c_over_c0) > 0)
+    assert np.isnan(s.nu_w_mean[0]) and np.all(np.isfinite(s.nu_w_mean[1:]))
+    # the standard stack of `laminate`: ν_w falls (0.32 → 0.30, the issue's statement)
+    assert s.nu_w_mean[1] > s.nu_w_mean[2]
+    # tabs add capacitance; the resistance shows in D, which grows with strain
+    assert np.all(s.cp > s.capacitance * 0.99) and np.all(np.diff(s.d) > 0)
+    # a Richardson estimate for every quantity, finite where the quantity is
+    for q, err in s.error.items():
+        assert np.all(np.isfinite(err) | np.isnan(getattr(s, q, np.nan))), q
+
+
+def test_no_resistance_meter_sees_the_capacitance():
+    """Issue item 5 through the solve: R → 0 and tan δ = 0 give Cp = C, tabs included
+    (C of the chain, the sum of its sections at rest: 1e-12), and D = 0."""
+    st = _with(_with(standard_stack(), 0, sheet_resistance=0.0), 2, sheet_resistance=0.0)
+    st = _with(st, 1, tan_delta=0.0)
+    s = solve_sensor(st, 10e-3, 100e-3, [0.0], mesh=COARSE, levels=1)
+    tabs = s.capacitance[0] * 2 * paper.TAB_LENGTH / (100e-3 + 2 * paper.TRANSITION_LENGTH)
+    assert s.cp[0] == pytest.approx(s.capacitance[0] + tabs, rel=1e-12)
+    assert abs(s.d[0]) < 1e-12
+
+
+def test_electrical_defaults_and_keys():
+    e = electrical(standard_stack())
+    assert e["sheet_resistance"] == (paper.ELECTRODE_SHEET_RESISTANCE,) * 2
+    assert e["tan_delta"] == paper.DIELECTRIC_TAN_DELTA
+    assert e["eps_r"][1] == paper.DIELECTRIC_EPS_R
+    st = _with(_with(standard_stack(), 2, sheet_resistance=50.0), 1, eps_r=4.0, tan_delta=0.01)
+    e = electrical(st)
+    assert e["sheet_resistance"] == (paper.ELECTRODE_SHEET_RESISTANCE, 50.0)
+    assert e["eps_r"][1] == 4.0 and e["tan_delta"] == 0.01
+    assert electrical(st, eps_r=2.5)["eps_r"][1] == 2.5
+
+
+def test_default_eps_r_is_the_lumped_labs():
+    # paper.py's default is the lumped virtual lab's ε_r (virtual_lab.physics.campaign_eps_r:
+    # Eq 1 solved for C0 = 50 pF over the standard gauge and transitions), to round-off
+    from stretchcap.geometry import SensorGeometry
+
+    lumped = SensorGeometry.eps_r_for(
+        paper.STANDARD_C0,
+        paper.STANDARD_LENGTH + 2 * paper.TRANSITION_LENGTH,
+        paper.STANDARD_WIDTH,
+        paper.STANDARD_THICKNESS,
+    )
+    assert paper.DIELECTRIC_EPS_R == pytest.approx(lumped, rel=1e-12)
+
+
+def test_stack_toml_electrical_keys(tmp_path):
+    text = (
+        '[[layer]]\nname = "b"\nthickness_mm = 0.2\nmaterial = "neo-hookean"\nmu_mpa = 0.3\n'
+        "sheet_resistance_ohm_sq = 80\n"
+        '[[layer]]\nname = "d"\nthickness_mm = 0.6\nmaterial = "neo-hookean"\nmu_mpa = 0.07\n'
+        "dielectric = true\neps_r = 3.5\ntan_delta = 0.004\n"
+        '[[layer]]\nname = "t"\nthickness_mm = 0.2\nmaterial = "neo-hookean"\nmu_mpa = 0.3\n'
+    )
+    path = tmp_path / "STACK.toml"
+    path.write_text(text)
+    st = Stack.from_toml(path)
+    assert st.layers[0].sheet_resistance == 80.0 and st.layers[2].sheet_resistance is None
+    assert st.layers[1].eps_r == 3.5 and st.layers[1].tan_delta == 0.004
+    path.write_text(text.replace("sheet_resistance_ohm_sq = 80", 'sheet_resistance_ohm_sq = "x"'))
+    with pytest.raises(StretchcapError, match="not a number"):
+        Stack.from_toml(path)
+    path.write_text(text.replace("eps_r = 3.5", "eps_r = 0.5"))
+    with pytest.raises(StretchcapError, match="eps_r must be >= 1"):
+        Stack.from_toml(path)
+    path.write_text(text.replace("tan_delta = 0.004", "sheet_resistance_ohm_sq = 1"))
+    with pytest.raises(StretchcapError, match="dielectric has no sheet"):
+        Stack.from_toml(path)
+
+
+def test_solve_refuses_bad_input():
+    with pytest.raises(StretchcapError, match="increase"):
+        solve_sensor(standard_stack(), 10e-3, 100e-3, [0.5, 0.1], mesh=COARSE, levels=1)
+    with pytest.raises(StretchcapError, match="width"):
+        solve_sensor(standard_stack(), -1.0, 100e-3, [0.5], mesh=COARSE, levels=1)
+    with pytest.raises(StretchcapError, match="too coarse"):
+        solve_sensor(standard_stack(), 10e-3, 100e-3, [0.5], mesh={"n_width": 2, "n_layer": 1,
+                     "n_air": 2})  # fmt: skip
