@@ -13,6 +13,7 @@ The package is the only place that imports click and rich. Its modules:
 - ``lab``: ``measure``, ``simulate``, ``analyze`` and ``demo``;
 - ``calibration``: ``calibrate`` and ``export``;
 - ``materials``: ``fit-material`` and ``laminate``;
+- ``solve``: the sensor solved by finite elements (the extra ``fem``);
 - ``acquire`` (``acquire``, ``live``), ``check``, ``cycles``, ``datasheet``, ``design`` and
   ``init``: one concern each.
 

@@ -134,6 +134,7 @@ COMMAND_MODULES = {
     "laminate": "materials",
     "predict": "models",
     "strain": "models",
+    "solve": "solve",
 }
 """Each command's module in :mod:`stretchcap.cli` (``tests/test_cli.py`` checks that the
 modules register exactly these)."""
