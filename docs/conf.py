@@ -95,6 +95,7 @@ API_MODULES = {
     "Workflow": ["pipeline", "virtual_lab", "export", "report"],
 }
 IO_SUBMODULES = ["bluehill", "lcr", "frames", "manifest", "srmd", "imada", "readings", "model_file"]
+FEM_SUBMODULES = ["mechanics", "field", "line", "sensor"]  # each documented once, in its module
 
 
 def _write_if_changed(path: Path, text: str) -> None:
@@ -118,10 +119,11 @@ def _api_pages() -> None:
         toc.append("```\n")
         for m in modules:
             body = f"# `stretchcap.{m}`\n\n```{{eval-rst}}\n.. automodule:: stretchcap.{m}\n"
-            if m == "io":
+            subs = {"io": IO_SUBMODULES, "fem": FEM_SUBMODULES}.get(m)
+            if subs:
                 body += "   :no-members:\n"
-                for sub in IO_SUBMODULES:
-                    body += f"\n.. automodule:: stretchcap.io.{sub}\n"
+                for sub in subs:
+                    body += f"\n.. automodule:: stretchcap.{m}.{sub}\n"
             body += "```\n"
             _write_if_changed(folder / f"{m}.md", body)
     index = (
