@@ -431,16 +431,11 @@ def fem_strip(
     if length is not None and not length > 0 or not width > 0:
         raise StretchcapError(f"fem_strip: length and width must be > 0 (got {length}, {width})")
     half = _is_symmetric(stack) and not whole_thickness
-    z_all, faces = _thickness_nodes(stack, n_layer, layer_grading)
+    x, y, z, faces, bounds_z = _grid_lines(
+        stack, length, width, half, n_length, n_width, n_layer,
+        width_grading, layer_grading, length_grading,
+    )  # fmt: skip
     d = stack.dielectric_index
-    z, bounds_z = (z_all[z_all >= 0], faces[d + 1 :]) if half else (z_all, faces)
-    if half:
-        bounds_z = np.concatenate([[0.0], bounds_z])
-    y = width / 2 - _graded(width / 2, n_width, width_grading)[::-1]  # fine at the free face
-    if length is None:
-        x = np.array([0.0, max(faces[-1], -faces[0])])
-    else:
-        x = length / 2 - _graded(length / 2, n_length, length_grading)[::-1]  # fine at the grip
     mesh = fem.Grid(x, y, z)
     field, items, bounds = _strip_model(fem, stack, mesh, bounds_z, gripped=length is not None)
     end = x[-1]
@@ -462,6 +457,24 @@ def fem_strip(
         eps, out, pts[probe["top"], 1][probe["top_y"]], y[-1], int(mesh.ncells), section_u,
         Section(y, z_section, faces, d, eps, np.zeros(0), np.zeros(0)),
     )  # fmt: skip
+
+
+def _grid_lines(
+    stack: Stack, length, width, half: bool, n_length, n_width, n_layer,
+    width_grading, layer_grading, length_grading,
+):  # fmt: skip
+    """x, y, z node lines of the strip's mesh, the layers' faces and the faces in the mesh."""
+    z_all, faces = _thickness_nodes(stack, n_layer, layer_grading)
+    d = stack.dielectric_index
+    z, bounds_z = (z_all[z_all >= 0], faces[d + 1 :]) if half else (z_all, faces)
+    if half:
+        bounds_z = np.concatenate([[0.0], bounds_z])
+    y = width / 2 - _graded(width / 2, n_width, width_grading)[::-1]  # fine at the free face
+    if length is None:
+        x = np.array([0.0, max(faces[-1], -faces[0])])
+    else:
+        x = length / 2 - _graded(length / 2, n_length, length_grading)[::-1]  # fine at the grip
+    return x, y, z, faces, bounds_z
 
 
 def reference_section(

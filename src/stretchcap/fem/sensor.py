@@ -225,11 +225,29 @@ def _one_mesh(
         dd.append(q)
     return {
         "capacitance": capacitance,
+        "capacitance_at_rest": c_rest * (length + 2 * transition_length),
         "fringe_factor": fringe,
         **ratios,
         "cp": np.array(cp),
         "d": np.array(dd),
     }
+
+
+def _checked(strain, width, length, frequency, transition_length, tab_length, levels):
+    """The strain grid as an array, once every input is checked."""
+    eps = np.asarray(strain, dtype=float).ravel()
+    if eps.size == 0 or not np.all(np.isfinite(eps)) or np.any(eps < 0):
+        raise StretchcapError(f"solve: strain must be finite and >= 0 (got {eps})")
+    if np.any(np.diff(eps) <= 0):
+        raise StretchcapError("solve: strain must increase")
+    for name, value in (("width", width), ("length", length), ("frequency", frequency)):
+        if not (np.isfinite(value) and value > 0):
+            raise StretchcapError(f"solve: {name} must be > 0 (got {value})")
+    if not (transition_length >= 0 and tab_length >= 0):
+        raise StretchcapError("solve: transition and tab lengths must be >= 0")
+    if levels not in (1, 3):
+        raise StretchcapError(f"solve: levels must be 1 or 3 (got {levels})")
+    return eps
 
 
 def solve_sensor(
@@ -276,18 +294,7 @@ def solve_sensor(
     -------
     SensorSolution
     """
-    eps = np.asarray(strain, dtype=float).ravel()
-    if eps.size == 0 or not np.all(np.isfinite(eps)) or np.any(eps < 0):
-        raise StretchcapError(f"solve: strain must be finite and >= 0 (got {eps})")
-    if np.any(np.diff(eps) <= 0):
-        raise StretchcapError("solve: strain must increase")
-    for name, value in (("width", width), ("length", length), ("frequency", frequency)):
-        if not (np.isfinite(value) and value > 0):
-            raise StretchcapError(f"solve: {name} must be > 0 (got {value})")
-    if not (transition_length >= 0 and tab_length >= 0 and transition_length + length > 0):
-        raise StretchcapError("solve: transition and tab lengths must be >= 0")
-    if levels not in (1, 3):
-        raise StretchcapError(f"solve: levels must be 1 or 3 (got {levels})")
+    eps = _checked(strain, width, length, frequency, transition_length, tab_length, levels)
     elec = electrical(stack, eps_r)
     meshes = _levels(mesh or paper.SOLVE_MESH, levels)
     runs = [
@@ -301,11 +308,7 @@ def solve_sensor(
     else:
         error = {q: np.full_like(np.asarray(fine[q], dtype=float), np.nan) for q in _QUANTITIES}
     c = fine["capacitance"]
-    c0 = runs[-1]["capacitance"][0] if eps[0] == 0 else None
-    if c0 is None:
-        rest = _one_mesh(stack, width, length, np.zeros(1), transition_length, tab_length,
-                         transition_factor, frequency, elec, meshes[-1], max_step)  # fmt: skip
-        c0 = rest["capacitance"][0]
+    c0 = fine["capacitance_at_rest"]
     return SensorSolution(
         strain=eps,
         capacitance=c,
