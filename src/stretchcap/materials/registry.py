@@ -220,7 +220,16 @@ def register_material(spec: MaterialSpec) -> MaterialSpec:
     return spec
 
 
-_LAYER_KEYS = {"material", "name", "thickness_mm", "dielectric"}
+_LAYER_KEYS = {
+    "material",
+    "name",
+    "thickness_mm",
+    "dielectric",
+    # electrical keys of a layer, read by stretchcap.laminate.Stack (the solved sensor's)
+    "sheet_resistance_ohm_sq",
+    "eps_r",
+    "tan_delta",
+}
 
 
 def material_from_dict(spec: dict[str, Any], where: str = "material") -> Material:
