@@ -100,7 +100,7 @@ def palmer_fringe_factor(length: float, width: float, thickness: float) -> float
     thickness = check_positive(thickness, "thickness")
 
     def side(a: float) -> float:
-        return 1.0 + thickness / (np.pi * a) * (1.0 + np.log(2.0 * np.pi * a / thickness))
+        return float(1.0 + thickness / (np.pi * a) * (1.0 + np.log(2.0 * np.pi * a / thickness)))
 
     return float(side(length) * side(width))
 
@@ -193,7 +193,7 @@ class SensorGeometry:
     @property
     def c0(self) -> float:
         """Capacitance of the stretchable (active) area at rest, Eq 1 [F]."""
-        return parallel_plate(self.eps_r, self.stretchable_length, self.width, self.thickness)
+        return float(parallel_plate(self.eps_r, self.stretchable_length, self.width, self.thickness))
 
     @property
     def tab_capacitance(self) -> float:

@@ -80,7 +80,7 @@ class LinearFit:
     @property
     def standard_errors(self) -> np.ndarray:
         """Standard errors of the coefficients (square roots of Σ's diagonal)."""
-        return np.sqrt(np.diag(self.covariance))
+        return np.asarray(np.sqrt(np.diag(self.covariance)), dtype=float)
 
     @property
     def intercept(self) -> float:
@@ -97,7 +97,8 @@ class LinearFit:
 
     def predict(self, x: Numeric) -> Numeric:
         """Fitted value at ``x`` (scalar, ndarray or Series in, the same out)."""
-        return like(self._design(np.asarray(x, dtype=float)) @ self.coefficients, x)
+        fitted: Numeric = like(self._design(np.asarray(x, dtype=float)) @ self.coefficients, x)
+        return fitted
 
     def _half_width(self, x: Numeric, level: float, extra: float) -> np.ndarray:
         if not 0 < level < 1:
@@ -107,7 +108,7 @@ class LinearFit:
         from scipy.special import stdtrit  # the t quantile; scipy.stats is far heavier
 
         t = stdtrit(self.dof, 0.5 + level / 2)
-        return t * np.sqrt(var)
+        return np.asarray(t * np.sqrt(var), dtype=float)
 
     def confidence_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
         """Lower and upper bound of the mean response at ``x``, Eq (S1)."""
