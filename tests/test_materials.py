@@ -145,7 +145,7 @@ def test_fitted_three_term_ogden_reproduces_treloar():
         _median_relative_error(uniaxial(material, lam - 1).nominal_stress, stress)
     )
     assert set(result.stderr) == set(MODELS["ogden3"].names)
-    assert result.stable  # Drucker-stable to twice Treloar's largest stretch
+    assert result.stable  # Drucker-stable in every mode up to Treloar's largest stretch
 
 
 @pytest.mark.parametrize("name", ["Dragon Skin 10 MEDIUM.csv", "Ecoflex 00-30.csv"])
@@ -156,7 +156,8 @@ def test_fit_srmd_silicones_with_stability_verdict(name, model):
     # both models follow these pull-to-failure curves to within 10 % median (our check)
     assert result.median_relative_error < 0.10
     assert isinstance(result.stable, bool)
-    assert result.stability_checked_to == pytest.approx(2 * (1 + data["strain"].max()))
+    # stability is stated over the data's range (issue: fits that say where they hold)
+    assert result.stability_checked_to == pytest.approx(1 + data["strain"].max())
     stable, limit = check_stability(material, result.stability_checked_to)
     assert (stable, limit) == (result.stable, result.stability_limit)
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import warnings
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from _shared import shared_data
@@ -19,6 +21,7 @@ from stretchcap.materials import (
     fit,
     fit_modes,
     loading_mode,
+    stability_by_mode,
     uniaxial,
 )
 
@@ -40,18 +43,28 @@ def test_treloar_joint_ogden3_within_4_percent_in_every_mode():
     assert result.median_relative_error == result.median_relative_error_by_mode
     assert result.stable and result.flags == []
     assert set(result.stability_by_mode) == {*ALL_MODES, "uniaxial-compression"}
-    assert (result.stable, result.stability_limit) == check_stability(
-        material, result.stability_checked_to
-    )
+    # each mode is checked to its own data's largest stretch
+    assert result.stability_by_mode == stability_by_mode(material, result.stability_range)
+    assert result.stability_range["equibiaxial"] == pytest.approx(4.44)
+    assert check_stability(material, result.stability_checked_to)[0]  # stable to 7.61 too
 
 
 @pytest.mark.slow
 def test_uniaxial_fit_alone_does_not_predict_equibiaxial():
     # the issue's finding: a uniaxial-only Ogden-3 misses Treloar's equibiaxial curve by far
     data = _treloar()
-    material, result = fit_modes("ogden3", {"uniaxial": data["uniaxial"]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # ill-determined: asserted below
+        material, result = fit_modes("ogden3", {"uniaxial": data["uniaxial"]})
     assert isinstance(result.median_relative_error, float)
     assert list(result.median_relative_error_by_mode) == ["uniaxial"]
+    # ... and now says so: both other modes extrapolated, the parameters not identified
+    assert {"extrapolated:equibiaxial", "extrapolated:pure-shear", "ill-determined"} <= set(
+        result.flags
+    )
+    lam_eq, p_eq = data["equibiaxial"]
+    at_end = loading_mode(material, "equibiaxial", lam_eq[-1:])[1][0]
+    assert at_end / p_eq[-1] > 1e9  # the issue: 10^12 times too high at 4.44
     _, joint = fit_modes(
         "ogden3", {"uniaxial": data["uniaxial"], "equibiaxial": data["equibiaxial"]}
     )
@@ -168,3 +181,87 @@ def test_cli_bluehill_log_and_a_missing_mode(capsys):
     srmd = str(shared_data("srmd", "Ecoflex 00-30.csv"))
     assert main(["fit-material", srmd, "--model", "ogden3", "--modes", "uniaxial,pure-shear"]) == 2
     assert "no pure-shear data" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------------
+# fits that say where they hold (issue "honest uncertainty", item 4)
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _tensile():
+    data = pd.read_csv(EXAMPLES / "tensile.csv")
+    return data["strain"].to_numpy(), data["stress_mpa"].to_numpy() * 1e6
+
+
+def test_ogden3_on_the_example_is_ill_determined_and_suggests_ogden2():
+    # the issue: Ogden-3 on examples/tensile.csv reports success with α3 = −4.9 ± 58.9
+    eps, stress = _tensile()
+    with pytest.warns(UserWarning, match="ill-determined.*simpler 'ogden2'"):
+        _, result = fit("ogden3", eps, stress, starts=1)
+    ratio = {k: abs(result.stderr[k] / v) for k, v in result.parameters.items()}
+    assert max(ratio.values()) > 1  # the property the flag names
+    assert "ill-determined" in result.flags and result.simpler_model == "ogden2"
+    assert result.success  # the optimiser's verdict stays; the flag says the rest
+    # a well-determined fit of the same data carries no such flag
+    neo = fit("neo-hookean", eps, stress)[1]
+    assert "ill-determined" not in neo.flags and neo.simpler_model is None
+    assert abs(neo.stderr["mu"] / neo.parameters["mu"]) < 1
+
+
+def test_stability_is_stated_in_every_mode_over_the_data_range():
+    # Mooney-Rivlin fitted to Treloar's uniaxial curve alone: stable in uniaxial tension,
+    # unstable in equibiaxial tension inside the same range of principal stretch
+    lam, p = _treloar(["uniaxial"])["uniaxial"]
+    material, result = fit_modes("mooney-rivlin", {"uniaxial": (lam, p)})
+    top = float(lam.max())
+    assert result.stability_range == dict.fromkeys([*ALL_MODES, "uniaxial-compression"], top)
+    assert result.stability_by_mode["uniaxial"] == top
+    grid = np.linspace(1, top, 400)
+    eq = loading_mode(material, "equibiaxial", grid)[1]
+    assert np.any(np.diff(eq) <= 0)  # Drucker-unstable in equibiaxial within the range ...
+    assert result.stable is False  # ... so not "stable"
+    assert result.stability_by_mode["equibiaxial"] < top
+    # every mode not in the data is flagged, with the stress predicted at the range's end
+    assert {f"extrapolated:{m}" for m in ("equibiaxial", "pure-shear")} <= set(result.flags)
+    for mode, end in result.extrapolated.items():
+        assert end["stretch"] == top
+        assert end["nominal_stress"] == pytest.approx(
+            loading_mode(material, mode, [top])[1][0], rel=1e-9
+        )
+
+
+def test_joint_fit_states_each_mode_to_its_own_range_and_extrapolates_none():
+    data = _treloar()
+    _, joint = fit_modes("mooney-rivlin", data)
+    assert joint.extrapolated == {} and not any(f.startswith("extrapolated") for f in joint.flags)
+    for mode in ALL_MODES:
+        assert joint.stability_range[mode] == pytest.approx(float(data[mode][0].max()))
+    assert joint.stability_checked_to == pytest.approx(float(data["uniaxial"][0].max()))
+    # a stated range replaces the data's in every mode
+    _, wide = fit_modes("mooney-rivlin", data, stretch_range=9.0)
+    assert set(wide.stability_range.values()) == {9.0}
+    with pytest.raises(StretchcapError, match="stretch range must be a stretch"):
+        fit_modes("mooney-rivlin", data, stretch_range=1.0)
+
+
+def test_cli_fit_material_says_where_the_fit_holds(capsys):
+    path = str(EXAMPLES / "tensile.csv")
+    args = ["fit-material", path, "--model", "ogden3", "--starts", "1", "--format", "json"]
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["flags"][0] == "ill-determined" and out["simpler_model"] == "ogden2"
+    assert set(out["extrapolated"]) == {"equibiaxial", "pure-shear"}
+    assert all(set(v) == {"stretch", "nominal_stress_mpa"} for v in out["extrapolated"].values())
+    assert out["success"] is True
+    notes = [line for line in captured.err.splitlines() if line.startswith("stretchcap: note:")]
+    assert len(notes) == 2  # one line for one mode, one for the ill-determined fit
+    assert "only uniaxial data" in notes[0] and "try --model ogden2" in notes[1]
+    # two parameters on one mode: no warning of the one-mode kind
+    two = ["fit-material", path, "--model", "mooney-rivlin", "--format", "json"]
+    assert main(two) == 0
+    assert "only uniaxial data" not in capsys.readouterr().err
+    assert main([*args, "--stretch-range", "0.5"]) == 2
+    assert "stretchcap: error:" in capsys.readouterr().err

@@ -33,6 +33,13 @@ from stretchcap.errors import StretchcapError
     help="Least-squares starts (default 24 for models of more than two parameters, else 1).",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option(
+    "--stretch-range",
+    type=float,
+    default=None,
+    help="Largest stretch λ (> 1) over which stability is stated, in every mode (default: "
+    "each fitted mode's largest stretch, the largest of them for the other modes).",
+)
 @click.option("--area-mm2", type=float, default=None, help="Bluehill log: cross-section [mm²].")
 @click.option(
     "--gauge-length-mm", type=float, default=None, help="Bluehill log: gauge length [mm]."
@@ -44,6 +51,7 @@ def fit_material_cmd(
     modes: str,
     starts: int | None,
     seed: int,
+    stretch_range: float | None,
     area_mm2: float | None,
     gauge_length_mm: float | None,
     fmt: str,
@@ -52,20 +60,41 @@ def fit_material_cmd(
     CSV (strain, stress_mpa[, lateral_strain])."""
     import warnings
 
+    from stretchcap import paper
     from stretchcap.io import read_fit_data
-    from stretchcap.materials import field_units, fit_modes
+    from stretchcap.materials import MODELS, MODES, MPA, field_units, fit_modes
 
     wanted = [m.strip() for m in modes.split(",") if m.strip()]
     table, _ = read_fit_data(data, wanted, area_mm2=area_mm2, gauge_length_mm=gauge_length_mm)
     try:
         with warnings.catch_warnings():  # the flags say it, once, in the output
             warnings.simplefilter("ignore", UserWarning)
-            _, result = fit_modes(model, table, starts=starts, seed=seed)
+            _, result = fit_modes(
+                model, table, starts=starts, seed=seed, stretch_range=stretch_range
+            )
     except StretchcapError as exc:
         raise StretchcapError(f"{data}: {exc}") from None
+    n_par = len(MODELS[model].parameters)
+    if len(result.modes) == 1 and n_par > paper.FIT_ONE_MODE_MAX_PARAMETERS:
+        warnings.warn(
+            f"{model} has {n_par} parameters and only {result.modes[0]} data: the other "
+            "modes are extrapolated (see 'extrapolated'); fit more modes (--modes) or a "
+            "model of at most two parameters",
+            stacklevel=1,
+        )
+    if "ill-determined" in result.flags:
+        hint = f"; try --model {result.simpler_model}" if result.simpler_model else ""
+        warnings.warn(
+            f"{model} is ill-determined: a parameter's standard error exceeds its value{hint}",
+            stacklevel=1,
+        )
     obj = result.to_dict()
     obj["parameters"] = field_units(model, result.parameters)  # keys and units: the registry's
     obj["stderr"] = field_units(model, result.stderr)
+    obj["extrapolated"] = {
+        m: {"stretch": v["stretch"], "nominal_stress_mpa": v["nominal_stress"] / MPA}
+        for m, v in result.extrapolated.items()
+    }
     if fmt == "json":
         click.echo(json.dumps({k: jsonable(v) for k, v in obj.items()}))
         return
@@ -79,9 +108,15 @@ def fit_material_cmd(
         },
         fmt,
         {
-            "title": f"{model}: median relative error {errors}, "
-            f"stable {result.stable} in every mode (checked to stretch "
-            f"{result.stability_checked_to:.3g})"
+            "title": f"{model}: median relative error {errors}; stable {result.stable} in "
+            "uniaxial, equibiaxial and pure shear (checked to stretch "
+            + ", ".join(f"{m} {result.stability_range[m]:.3g}" for m in MODES)
+            + ")"
+            + "".join(
+                f"; {m} extrapolated: {v['nominal_stress_mpa']:.3g} MPa at stretch "
+                f"{v['stretch']:.3g}"
+                for m, v in obj["extrapolated"].items()
+            )
             + (f"; flags: {', '.join(result.flags)}" if result.flags else "")
         },
     )

@@ -23,8 +23,13 @@ __all__ = ["FitResult", "fit", "fit_modes", "FIT_FLAGS"]
 FIT_FLAGS = {
     "parameter-at-bound": "a fitted parameter ended on (or within 1e-6 of the range of) a bound",
     "not-converged": "the best least-squares run stopped without meeting its tolerances",
+    "ill-determined": "a parameter's standard error exceeds its value (|σ/θ| > 1), or the data "
+    "do not identify it (rank-deficient Jacobian): the simpler model of the family is suggested",
+    "extrapolated:<mode>": "the loading mode was not in the data: its stress and stability are "
+    "the model's prediction, up to the largest stretch fitted in any mode",
 }
-"""The flags a :class:`FitResult` may carry, with what each means."""
+"""The flags a :class:`FitResult` may carry, with what each means (``extrapolated:<mode>``
+once per mode that was not fitted: ``extrapolated:equibiaxial``)."""
 
 
 @dataclass(frozen=True)
@@ -49,13 +54,24 @@ class FitResult:
         RMS error of the lateral strain when lateral strains were fitted [-].
     stable : bool
         Drucker-stable in uniaxial, equibiaxial and pure-shear tension (and uniaxial
-        compression) up to ``stability_checked_to``.
+        compression, the counterpart of equibiaxial tension) over ``stability_range``: in
+        every mode, fitted or not.
     stability_limit : float
         Largest stretch up to which every checked mode is stable [-].
     stability_by_mode : dict
         Mode → the largest stretch up to which that mode is stable [-].
+    stability_range : dict
+        Mode → the stretch it was checked to [-]: a fitted mode to its data's largest
+        stretch, every other mode to the largest stretch fitted in any mode (the same
+        largest principal stretch); ``stretch_range`` for every mode when given.
     stability_checked_to : float
-        ``stability_factor`` × the largest fitted stretch [-].
+        The largest stretch of ``stability_range`` [-].
+    extrapolated : dict
+        Mode not in the data → ``{"stretch": λ, "nominal_stress": P [Pa]}``: the model's
+        prediction at the end of that mode's range (each also flagged
+        ``extrapolated:<mode>``).
+    simpler_model : str or None
+        The simpler model of the family, suggested when the fit is ``ill-determined``.
     n_points : int
     cost : float
         Half the sum of squared (weighted, relative) residuals of the best start.
@@ -64,8 +80,11 @@ class FitResult:
     seed : int
         Seed of the random starts.
     flags : list of str
-        Keys of :data:`FIT_FLAGS` that apply (``parameter-at-bound``, ``not-converged``).
+        Keys of :data:`FIT_FLAGS` that apply (``parameter-at-bound``, ``not-converged``,
+        ``ill-determined``, ``extrapolated:<mode>``).
     success : bool
+        The optimiser's verdict (and not ``not-converged``); an ill-determined or
+        extrapolated fit may succeed: read ``flags``.
     message : str
     """
 
@@ -80,7 +99,10 @@ class FitResult:
     stable: bool
     stability_limit: float
     stability_by_mode: dict[str, float]
+    stability_range: dict[str, float]
     stability_checked_to: float
+    extrapolated: dict[str, dict[str, float]]
+    simpler_model: str | None
     n_points: int
     cost: float
     starts: int
@@ -160,7 +182,7 @@ def fit(
     lateral_strain: Any = None,
     *,
     p0: Sequence[float] | None = None,
-    stability_factor: float = 2.0,
+    stretch_range: float | None = None,
     starts: int | None = None,
     seed: int = paper.SEED,
 ) -> tuple[Material, FitResult]:
@@ -182,8 +204,9 @@ def fit(
         Engineering lateral strain λ2 − 1 [-] at the same points.
     p0 : sequence of float, optional
         Initial parameters in the order of ``MODELS[model].names`` (the first start).
-    stability_factor : float
-        Drucker stability is checked up to this times the largest fitted stretch.
+    stretch_range : float, optional
+        The largest stretch λ over which stability is stated, in every mode; default the
+        data's largest stretch (see :func:`fit_modes`).
     starts : int, optional
         Least-squares starts; default :data:`~stretchcap.paper.FIT_STARTS` for models with
         more than two parameters, else 1.
@@ -198,9 +221,7 @@ def fit(
     """
     eps = _validate_series("strain", strain)
     data = {"uniaxial": (1 + eps, stress, lateral_strain)}
-    return fit_modes(
-        model, data, p0=p0, stability_factor=stability_factor, starts=starts, seed=seed
-    )
+    return fit_modes(model, data, p0=p0, stretch_range=stretch_range, starts=starts, seed=seed)
 
 
 def fit_modes(
@@ -209,7 +230,7 @@ def fit_modes(
     *,
     weights: Mapping[str, float] | None = None,
     p0: Sequence[float] | None = None,
-    stability_factor: float = 2.0,
+    stretch_range: float | None = None,
     starts: int | None = None,
     seed: int = paper.SEED,
 ) -> tuple[Material, FitResult]:
@@ -224,8 +245,16 @@ def fit_modes(
     than two parameters are started ``starts`` times (the guess, then random starts drawn
     with ``seed``: moduli within ±:data:`~stretchcap.paper.FIT_START_MODULUS` × the
     small-strain μ0, α within ±:data:`~stretchcap.paper.FIT_START_ALPHA`) and the lowest
-    cost wins. A parameter ending on a bound, or a best run that did not converge, is
-    flagged (:data:`FIT_FLAGS`) and warned about (``UserWarning``).
+    cost wins. A parameter ending on a bound, a best run that did not converge, or a
+    parameter whose standard error exceeds its value (``ill-determined``) is flagged
+    (:data:`FIT_FLAGS`) and warned about (``UserWarning``).
+
+    Where the fit holds: Drucker stability is checked in uniaxial, equibiaxial and pure
+    shear, each fitted mode to its data's largest stretch, every other mode to the largest
+    stretch fitted in any mode (or all to ``stretch_range``). A mode not in the data is
+    flagged ``extrapolated:<mode>`` with the model's stress at the end of its range: a fit
+    to one mode says little about the others (a uniaxial-only Ogden-3 of Treloar misses
+    his equibiaxial stress by orders of magnitude).
 
     Parameters
     ----------
@@ -237,7 +266,7 @@ def fit_modes(
         stress [Pa], lateral engineering strain [-] (uniaxial only; None for none).
     weights : mapping, optional
         Mode → weight (default 1 each).
-    p0, stability_factor, starts, seed
+    p0, stretch_range, starts, seed
         As in :func:`fit`.
 
     Returns
@@ -252,6 +281,7 @@ def fit_modes(
     n_starts = starts if starts is not None else (paper.FIT_STARTS if len(spec.names) > 2 else 1)
     if n_starts < 1:
         raise StretchcapError(f"starts must be >= 1 (got {n_starts})")
+    ranges = _stability_ranges(blocks, stretch_range)
     residuals = _residuals(spec, blocks)
     mu0 = _mu0(blocks)
     bounds = (spec.lower, spec.upper)
@@ -272,11 +302,67 @@ def fit_modes(
     best = min((solve(r.x, polish) for r in runs[:3]) if n_starts > 1 else runs[:1], key=_cost)
     if not np.isfinite(best.cost):
         raise ConvergenceError(f"{model}: no start ended inside the model's domain")
-    return _fit_result(model, spec, best, blocks, stability_factor, n_starts, seed)
+    return _fit_result(model, spec, best, blocks, ranges, n_starts, seed)
 
 
 def _cost(sol: Any) -> float:
     return float(sol.cost)
+
+
+def _stability_ranges(blocks: list[_Block], stretch_range: float | None) -> dict[str, float]:
+    """Mode → the stretch its stability is stated to: the fitted modes' largest stretches,
+    the largest of them for the other modes; ``stretch_range`` for all when given."""
+    if stretch_range is not None:
+        value = float(stretch_range)
+        if not (np.isfinite(value) and value > 1):
+            raise StretchcapError(f"stretch range must be a stretch λ > 1 (got {stretch_range})")
+        return dict.fromkeys(MODES, value)
+    fitted: dict[str, float] = {}
+    for b in blocks:
+        fitted[b.mode] = max(fitted.get(b.mode, 0.0), float(b.stretch.max()))
+    top = max(fitted.values())
+    return {m: fitted.get(m, top) for m in MODES}
+
+
+def _extrapolated(
+    material: Material, blocks: list[_Block], ranges: Mapping[str, float]
+) -> dict[str, dict[str, float]]:
+    """Every mode not in the data → its stretch range's end and the predicted stress there."""
+    fitted = {b.mode for b in blocks}
+    out: dict[str, dict[str, float]] = {}
+    for mode in MODES:
+        if mode in fitted:
+            continue
+        lam = ranges[mode]
+        try:
+            with np.errstate(all="ignore"):
+                stress = float(loading_mode(material, mode, np.array([lam]))[1][0])
+        except ConvergenceError:
+            stress = float("nan")
+        out[mode] = {"stretch": float(lam), "nominal_stress": stress}
+    return out
+
+
+def _ill_determined(
+    model: str, spec: FitModel, sol: Any, stderr: np.ndarray
+) -> tuple[list[str], str | None]:
+    """``ill-determined`` when a free parameter's |σ/θ| > 1 or the data do not identify it
+    (NaN standard error off the bounds); warned about once with the simpler model."""
+    free = sol.active_mask == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.abs(stderr) / np.abs(sol.x)
+    bad = free & ~(ratio <= paper.FIT_ILL_DETERMINED_RATIO)
+    if not np.any(bad):
+        return [], None
+    names = [n for n, b in zip(spec.names, bad, strict=True) if b]
+    simpler = spec.simpler
+    hint = f"; try the simpler {simpler!r}" if simpler else ""
+    warnings.warn(
+        f"fit: {model} is ill-determined: the standard error of {', '.join(names)} exceeds "
+        f"its value (or the data do not identify it){hint}",
+        stacklevel=4,
+    )
+    return ["ill-determined"], simpler
 
 
 def _blocks(
@@ -429,7 +515,7 @@ def _fit_result(
     spec: FitModel,
     sol: Any,
     blocks: list[_Block],
-    stability_factor: float,
+    ranges: dict[str, float],
     starts: int,
     seed: int,
 ) -> tuple[Material, FitResult]:
@@ -447,10 +533,14 @@ def _fit_result(
             lat_rms = float(np.sqrt(np.mean((x - 1 - b.lateral) ** 2)))
     dof = max(sol.fun.size - len(spec.names), 1)
     err = _standard_errors(sol.jac, 2 * sol.cost / dof, sol.active_mask)
-    check_to = stability_factor * max(float(b.stretch.max()) for b in blocks)
-    by_mode = stability_by_mode(material, check_to)
+    by_mode = stability_by_mode(material, ranges)
+    checked = {**ranges, "uniaxial-compression": ranges["equibiaxial"]}
+    stable = all(by_mode[m] >= checked[m] for m in by_mode)
     limit = min(by_mode.values())
     flags = _flags(spec, sol)
+    ill, simpler = _ill_determined(model, spec, sol, err)
+    extrapolated = _extrapolated(material, blocks, ranges)
+    flags += ill + [f"extrapolated:{m}" for m in extrapolated]
     result = FitResult(
         model=model,
         modes=[b.mode for b in blocks],
@@ -460,10 +550,13 @@ def _fit_result(
         median_relative_error_by_mode=errors,
         max_relative_error=float(np.max(np.concatenate(rel_all))),
         lateral_rms=lat_rms,
-        stable=bool(limit >= check_to),
+        stable=bool(stable),
         stability_limit=float(limit),
         stability_by_mode=by_mode,
-        stability_checked_to=check_to,
+        stability_range=checked,
+        stability_checked_to=max(ranges.values()),
+        extrapolated=extrapolated,
+        simpler_model=simpler,
         n_points=int(sum(b.stretch.size for b in blocks)),
         cost=float(sol.cost),
         starts=starts,

@@ -6,6 +6,7 @@ modulus the paper quotes and Drucker stability.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -168,28 +169,47 @@ def secant_modulus(material: Material, strain: float = 0.1) -> float:
     return float(uniaxial(material, strain).nominal_stress / strain)
 
 
-def stability_by_mode(material: Material, max_stretch: float, n: int = 200) -> dict[str, float]:
+def stability_by_mode(
+    material: Material, max_stretch: float | Mapping[str, float], n: int = 200
+) -> dict[str, float]:
     """Drucker stability per mode: the largest stretch up to which dP1/dλ > 0.
 
     Checked on a grid of ``n`` stretches from λ = 1 to ``max_stretch`` in uniaxial,
     equibiaxial and pure-shear tension, and in uniaxial compression to λ = 1/√max_stretch
     (the uniaxial counterpart of equibiaxial tension).
 
+    Parameters
+    ----------
+    material : Material
+    max_stretch : float or mapping
+        The largest stretch checked [-]: one for every mode, or mode (``uniaxial``,
+        ``equibiaxial``, ``pure-shear``) → its own; uniaxial compression follows the
+        equibiaxial one. A mode checked to λ <= 1 has no tension to check: it is stable.
+    n : int
+
     Returns
     -------
     dict
         ``uniaxial``, ``equibiaxial``, ``pure-shear``, ``uniaxial-compression`` → the
         largest stretch (compression: its equibiaxial-equivalent 1/λ²) up to which the mode
-        is stable [-]; ``max_stretch`` where it is stable throughout, 1 where it fails at once.
+        is stable [-]; the mode's ``max_stretch`` where it is stable throughout, 1 where it
+        fails at once.
     """
-    tension = np.linspace(1.0, max_stretch, n)
+    ranges = _ranges(max_stretch)
+    ranges["uniaxial-compression"] = ranges["equibiaxial"]
     out: dict[str, float] = {}
-    for key, mode, lam in [
-        ("uniaxial", "uniaxial", tension),
-        ("equibiaxial", "equibiaxial", tension),
-        ("pure-shear", "pure-shear", tension),
-        ("uniaxial-compression", "uniaxial", np.linspace(1.0, 1 / np.sqrt(max_stretch), n)),
+    for key, mode in [
+        ("uniaxial", "uniaxial"),
+        ("equibiaxial", "equibiaxial"),
+        ("pure-shear", "pure-shear"),
+        ("uniaxial-compression", "uniaxial"),
     ]:
+        top = ranges[key]
+        if not top > 1:
+            out[key] = float(top)
+            continue
+        end = 1 / np.sqrt(top) if key == "uniaxial-compression" else top
+        lam = np.linspace(1.0, end, n)
         try:
             _, p = loading_mode(material, mode, lam)
         except ConvergenceError:
@@ -198,8 +218,23 @@ def stability_by_mode(material: Material, max_stretch: float, n: int = 200) -> d
         dp = np.diff(p) / np.diff(lam)
         bad = np.flatnonzero(~(dp > 0))
         at = float(lam[bad[0]]) if bad.size else float(lam[-1])
-        out[key] = float(max_stretch) if not bad.size else (at if at >= 1 else 1 / at**2)
+        out[key] = float(top) if not bad.size else (at if at >= 1 else 1 / at**2)
     return out
+
+
+def _ranges(max_stretch: float | Mapping[str, float]) -> dict[str, float]:
+    """Mode → the largest stretch checked, from one number or a mapping of every mode."""
+    if isinstance(max_stretch, Mapping):
+        missing = set(MODES) - set(max_stretch)
+        if missing:
+            raise StretchcapError(f"stability range: no stretch for {sorted(missing)[0]!r}")
+        ranges = {m: float(max_stretch[m]) for m in MODES}
+    else:
+        ranges = dict.fromkeys(MODES, float(max_stretch))
+    for mode, value in ranges.items():
+        if not (np.isfinite(value) and value > 0):
+            raise StretchcapError(f"stability range of {mode}: stretch {value!r} is not > 0")
+    return ranges
 
 
 def check_stability(material: Material, max_stretch: float, n: int = 200) -> tuple[bool, float]:

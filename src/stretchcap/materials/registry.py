@@ -263,6 +263,9 @@ class FitModel:
         Initial parameter vector from an initial shear modulus [Pa].
     needs_lateral : bool
         Whether axial data alone cannot identify it (a Poisson's ratio).
+    simpler : str or None
+        The model of the same family with fewer parameters, suggested when a fit of this
+        one is ill-determined (``ogden3`` → ``ogden2``); None for the simplest.
     """
 
     material: str
@@ -270,6 +273,7 @@ class FitModel:
     build: Callable[[np.ndarray], Material]
     guess: Callable[[float], np.ndarray]
     needs_lateral: bool = False
+    simpler: str | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -299,15 +303,24 @@ def _ogden(n: int) -> FitModel:
     def guess(mu0: float) -> np.ndarray:
         return np.array([2 * mu0 / (n * a) for a in alphas] + list(alphas))
 
-    return _fitted("ogden", lambda x: Ogden(x[:n], x[n:]), guess, terms=n)
+    simpler = f"ogden{n - 1}" if n > 1 else "neo-hookean"  # Ogden α = 2 is neo-Hookean
+    return _fitted("ogden", lambda x: Ogden(x[:n], x[n:]), guess, terms=n, simpler=simpler)
 
 
 MODELS: dict[str, FitModel] = {
     "neo-hookean": _fitted("neo-hookean", lambda x: NeoHooke(x[0]), lambda m: np.array([m])),
     "mooney-rivlin": _fitted(
-        "mooney-rivlin", lambda x: MooneyRivlin(*x), lambda m: np.array([0.4 * m, 0.1 * m])
+        "mooney-rivlin",
+        lambda x: MooneyRivlin(*x),
+        lambda m: np.array([0.4 * m, 0.1 * m]),
+        simpler="neo-hookean",
     ),
-    "yeoh": _fitted("yeoh", lambda x: Yeoh(*x), lambda m: np.array([0.5 * m, 0.0, 0.0])),
+    "yeoh": _fitted(
+        "yeoh",
+        lambda x: Yeoh(*x),
+        lambda m: np.array([0.5 * m, 0.0, 0.0]),
+        simpler="neo-hookean",  # Yeoh with C20 = C30 = 0
+    ),
     **{f"ogden{n}": _ogden(n) for n in (1, 2, 3)},
     "compressible-neo-hookean": _fitted(
         "compressible-neo-hookean",
@@ -320,10 +333,12 @@ MODELS: dict[str, FitModel] = {
         lambda x: Hyperfoam(x[0], x[1], x[2]),
         lambda m: np.array([m, 2.0, 0.3]),
         needs_lateral=True,
+        simpler="compressible-neo-hookean",
     ),
     "blatz-ko": _fitted("blatz-ko", lambda x: BlatzKo(x[0]), lambda m: np.array([m])),
 }
-"""Fittable models: name → parameters (moduli [Pa]), builder, initial guess; bounds declared."""
+"""Fittable models: name → parameters (moduli [Pa]), builder, initial guess, the simpler model
+of the family; bounds declared."""
 
 
 def field_units(model: str, values: Mapping[str, float]) -> dict[str, float]:
