@@ -34,7 +34,10 @@ def test_cycles_json_on_stretchsense(capsys):
     assert len(obj["cycles"]) == 20 and KEYS <= set(obj["cycles"][0])
     assert_allclose(obj["cycles"][0]["c0_pf"], 220.7, atol=1e-9)  # T1's first IN reading
     assert obj["units"]["loop_area"] == "pF"
-    assert_allclose(obj["c0_drift_pf"]["total"], 0.9, atol=1e-9)  # SOURCE.md: 220.7 → 221.6
+    # SOURCE.md: 220.7 → 221.6 pF, but at 10.00 and 10.09 mm: at the rest length C0 falls
+    assert -0.9 < obj["c0_drift_pf"]["total"] < -0.6 and obj["c0_drift_pf"]["per_cycle"] < 0
+    assert set(obj["span_drift_pf"]) == {"total", "per_cycle"}
+    assert obj["span_drift_pf"]["per_cycle"] < 0
 
 
 def test_cycles_json_on_bluehill_has_null_capacitance_fields(capsys):

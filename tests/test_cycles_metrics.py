@@ -96,8 +96,12 @@ def test_stretchsense_metrics_match_the_reference_numbers():
     c0 = rep.statistics["c0"]["mean"]
     # SOURCE.md: OLS slope ≈ 18.12 pF/mm over all readings; GF = slope × L0 / C0, L0 = 10 mm
     assert_allclose(gf, 18.12e-12 * 10 / c0, rtol=0.02)
-    # SOURCE.md: C at ~10 mm, T1 220.7 pF, T20 221.6 pF
-    assert_allclose(rep.c0_drift["total"], 0.9e-12, atol=1e-15)
+    # SOURCE.md: C at ~10 mm, T1 220.7 pF, T20 221.6 pF, but T20's first reading is at
+    # 10.09 mm: referred to the rest length (10.00 mm) by the local slope, C0 falls
+    first = [np.min(f.strain[c.loading]) for c in f.cycles]
+    assert_allclose([m.rest_strain for m in rep.cycles], first)  # 10.00 … 10.15 mm
+    assert_allclose(rep.cycles[0].c0, 220.7e-12, atol=1e-18)  # T1 starts at 10.00 mm
+    assert -0.9e-12 < rep.c0_drift["total"] < -0.6e-12  # measured −0.77 pF (raw: +0.9)
     # SOURCE.md: the IN line ≈ 0.5 pF above the DE line (fitted lines); ours: the mean gap
     gap = np.mean([m.loop_area / np.ptp(m.strain_range) for m in rep.cycles])
     assert 0.2e-12 < gap < 0.8e-12
@@ -115,3 +119,55 @@ def test_bluehill_cyclic_compression_softens():
     assert_allclose(rep.cycles[-1].full_scale, 0.369e6, rtol=0.03)
     assert rep.settled_cycle is not None and rep.settled_cycle > 1
     assert rep.c0_drift is None and rep.cycles[0].gauge_factor_loading is None
+
+
+def _rest_jittered(rest_strain, offset, span, gf_strain=0.6, n=40):
+    """Cycles of a linear sensor C = offset + span ε / gf_strain from ε = rest_strain to
+    gf_strain and back, the rest readings at the cycle's first strain."""
+    xs, ys, cycles, start = [], [], [], 0
+    for k, (r, c, sp) in enumerate(zip(rest_strain, offset, span, strict=True)):
+        e = np.linspace(r, gf_strain, n)
+        y = c + sp * e / gf_strain
+        xs += [e[:1], e, e[::-1]]
+        ys += [y[:1], y, y[::-1]]
+        load = np.arange(start + 1, start + 1 + n)
+        cycles.append(Cycle(k, load, load + n, np.array([start])))
+        start += 1 + 2 * n
+    return np.concatenate(xs), np.concatenate(ys), cycles
+
+
+def test_c0_is_referred_to_the_rest_length_before_the_drift():
+    # no drift at all, but rest lengths that vary from cycle to cycle (0 … 1.5 % strain):
+    # the raw first reading would drift by +0.9 pF, the referred C0 does not move
+    rest = np.array([0.0, 0.01, 0.015, 0.005, 0.0, 0.012])
+    x, y, cycles = _rest_jittered(rest, [220e-12] * 6, [110e-12] * 6)
+    rep = analyze_cycles(x, y, cycles)
+    assert_allclose([m.c0 for m in rep.cycles], 220e-12, rtol=1e-12)
+    assert abs(rep.c0_drift["total"]) < 1e-20 and abs(rep.c0_drift["per_cycle"]) < 1e-20
+    assert_allclose([m.span for m in rep.cycles], 110e-12, rtol=1e-12)
+    assert abs(rep.span_drift["total"]) < 1e-20
+    # a known offset and span drift, with the same jitter: both recovered, with their signs
+    k = np.arange(6)
+    x, y, cycles = _rest_jittered(rest, 220e-12 - 0.05e-12 * k, 110e-12 - 0.3e-12 * k)
+    rep = analyze_cycles(x, y, cycles)
+    assert_allclose(rep.c0_drift["per_cycle"], -0.05e-12, rtol=1e-9)
+    assert_allclose(rep.c0_drift["total"], -0.25e-12, rtol=1e-9)
+    assert_allclose(rep.span_drift["per_cycle"], -0.3e-12, rtol=1e-9)
+    assert_allclose(rep.span_drift["total"], -1.5e-12, rtol=1e-9)
+    assert rep.span_strain == pytest.approx(0.6)
+
+
+def test_stretchsense_drifts_have_calibrates_sign():
+    # the issue: cycles said +0.9 pF while calibrate's drift over the same trials is negative
+    from stretchcap.calibration import calibrate, read_calibration_data
+
+    path = shared_data("stretchsense", "StretchTesting.csv")
+    rep = read_cycle_file(path).report()
+    d = read_calibration_data(path)
+    model = calibrate(d.strain, d.capacitance, groups=d.groups, seed=0, n_boot=0)
+    drift = model.trial_scatter["drift"]["per_trial"]  # of ln C, per trial
+    assert drift < 0
+    for what in (rep.c0_drift, rep.span_drift):
+        assert np.sign(what["total"]) == np.sign(what["per_cycle"]) == np.sign(drift)
+    # span drift: measured −0.26 pF per trial (the issue: −0.29), −4.9 pF over the 20
+    assert -0.35e-12 < rep.span_drift["per_cycle"] < -0.2e-12

@@ -39,7 +39,8 @@ def test_datasheet_from_experiment_then_results(cyclic_lab, tmp_path, capsys):
         "hysteresis [% FS]",
         "GF loading",
         "working range",
-        "C0 drift",
+        "C0 drift over the test (at rest length)",
+        "span drift per cycle",
         "Calibration: model",
     ):
         assert row in text

@@ -115,8 +115,20 @@ def _rows(results: dict[str, Any], samples: list[SampleCycles]) -> list[tuple[st
         ("GF unloading", _mean_std(stat("gauge_factor_unloading"))),
         ("C0 at the terminals [pF]", _mean_std(stat("c0"), 1e12, 4)),
         (
-            "C0 drift over the test [pF]",
+            "C0 drift over the test (at rest length) [pF]",
             _mean_std([(r.c0_drift or {}).get("total", np.nan) for r in reps], 1e12),
+        ),
+        (
+            "C0 drift per cycle [pF]",
+            _mean_std([(r.c0_drift or {}).get("per_cycle", np.nan) for r in reps], 1e12),
+        ),
+        (
+            "span drift over the test [pF]",
+            _mean_std([(r.span_drift or {}).get("total", np.nan) for r in reps], 1e12),
+        ),
+        (
+            "span drift per cycle [pF]",
+            _mean_std([(r.span_drift or {}).get("per_cycle", np.nan) for r in reps], 1e12),
         ),
         (
             "repeatability, loading [% FS]",

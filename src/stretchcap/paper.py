@@ -213,6 +213,14 @@ this (ours: one mode identifies about two; the other modes are then extrapolated
 # ---------------------------------------------------------------------------------------------
 # cyclic tests (stretchcap.cycles): our choices
 
+CYCLE_C0_SLOPE_SPAN = 1 / 3
+"""C0 is referred to the rest length by the local slope: the least-squares slope of the
+loading branch's readings in the lowest third of its strain range (ours)."""
+
+CYCLE_C0_SLOPE_POINTS = 3
+"""... and of at least this many of its lowest readings (ours: three, so that a bench table of
+four lengths per branch, StretchSense's 10/12/14/16 mm, still fits a line, not a chord)."""
+
 CYCLE_MIN_AMPLITUDE = 0.2
 """A reversal counts as a turning point when it exceeds this fraction of the record's range
 (ours: 20 %; smaller wiggles, a pre-load and noise are not cycles)."""

@@ -33,6 +33,8 @@ def cycles_object(cycle_file: Any, report: Any) -> dict[str, Any]:
             "gauge_factor_loading": m.gauge_factor_loading,
             "gauge_factor_unloading": m.gauge_factor_unloading,
             "c0_pf": _scaled(m.c0, 1e12),
+            "rest_strain": m.rest_strain,
+            "span_pf": _scaled(m.span, 1e12),
             "full_scale": m.full_scale * k,
             "rate_per_s": m.rate,
         }
@@ -43,7 +45,7 @@ def cycles_object(cycle_file: Any, report: Any) -> dict[str, Any]:
         f = 1e12 if name == "c0" else k * kx if name == "loop_area" else 1.0
         key = "c0_pf" if name == "c0" else name
         stats[key] = {"mean": s["mean"] * f, "std": _scaled(s["std"], f), "n": s["n"]}
-    drift = report.c0_drift
+    drift, span = report.c0_drift, report.span_drift
     return {
         "source": cycle_file.source,
         "layout": cycle_file.layout,
@@ -54,6 +56,8 @@ def cycles_object(cycle_file: Any, report: Any) -> dict[str, Any]:
         "statistics": stats,
         "repeatability_fs": report.repeatability_fs,
         "c0_drift_pf": None if drift is None else {key: v * 1e12 for key, v in drift.items()},
+        "span_drift_pf": None if span is None else {key: v * 1e12 for key, v in span.items()},
+        "span_strain": report.span_strain,
         "rates": report.rates,
         "notes": report.notes,
     }
@@ -63,7 +67,8 @@ def cycles_object(cycle_file: Any, report: Any) -> dict[str, Any]:
 @click.argument("file", metavar="FILE", type=click.Path(exists=True, dir_okay=False))
 @FORMAT
 def cycles_cmd(file: str, fmt: str) -> None:
-    """Cycle metrics of one file: hysteresis, loop area, linearity, GF per branch, C0.
+    """Cycle metrics of one file: hysteresis, loop area, linearity, GF per branch, C0
+    (referred to the rest length), and the drift of C0 and of the span.
 
     FILE: a CSV with strain (fraction), capacitance_pf and optionally time_s; a StretchSense
     bench table; or a Bluehill log (a mechanical test: stress against strain, no GF or C0).
@@ -79,6 +84,7 @@ def cycles_cmd(file: str, fmt: str) -> None:
             + (f" ({'; '.join(cycle_file.notes)})" if cycle_file.notes else "")
         )
     obj = cycles_object(cycle_file, cycle_file.report())
+    drift, span = obj["c0_drift_pf"], obj["span_drift_pf"]
     if fmt == "json":
         click.echo(json.dumps(jsonable(obj)))
         return
@@ -94,6 +100,13 @@ def cycles_cmd(file: str, fmt: str) -> None:
     columns = {n: [float("nan") if r[n] is None else r[n] for r in obj["cycles"]] for n in names}
     columns["index"] = [r["index"] for r in obj["cycles"]]
     title = f"{file}: {len(obj['cycles'])} cycles, loop area in {obj['units']['loop_area']}"
+    if drift is not None:
+        title += (
+            f"; C0 (at rest length) drift {drift['total']:+.3g} pF "
+            f"({drift['per_cycle']:+.3g} pF per cycle)"
+        )
+    if span is not None:
+        title += f"; span drift {span['total']:+.3g} pF ({span['per_cycle']:+.3g} pF per cycle)"
     emit(columns, fmt, {"title": title})
     for note in obj["notes"]:
         click.echo(f"note: {note}", err=True)

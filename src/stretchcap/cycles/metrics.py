@@ -11,17 +11,24 @@ the full scale FS = |ȳ(ε_max) − ȳ(ε_min)| (the output span):
 - linearity   L = max |ȳ − line| / FS, line the least-squares line of ȳ on ε (best fit)
   or the line through ȳ's end points (terminal based)                            (L1)
 - gauge factor per branch GF = (dC/dε)/C0, dC/dε the least-squares slope of the branch's
-  readings, C0 the mean of the readings at rest before the cycle                 (G1)
+  readings, C0 the output at rest before the cycle referred to the rest length (ε = 0):
+  C0 = C(ε_r) − s ε_r, with ε_r the strain of the readings at rest and s the local slope,
+  the least-squares slope of the lowest :data:`~stretchcap.paper.CYCLE_C0_SLOPE_SPAN` of the
+  loading branch's range (at least :data:`~stretchcap.paper.CYCLE_C0_SLOPE_POINTS`
+  readings)                                                                      (G1)
 
 Across cycles: repeatability (the largest spread of one branch between cycles at equal
-strain, / FS), the drift of C0, the cycle by which the metrics settle and, where the
-loading rates differ, the metrics per rate.
+strain, / FS), the drift of the offset C0 and of the span (the loading branch's output at
+the largest strain every cycle reaches, minus C0), the cycle by which the metrics settle
+and, where the loading rates differ, the metrics per rate. Referring C0 to the rest length
+first keeps a rest length that varies from cycle to cycle (a StretchSense bench's 10.00 to
+10.15 mm) out of the drift.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -49,13 +56,21 @@ class CycleMetrics:
     gauge_factor_loading, gauge_factor_unloading : float or None
         Eq (G1) [-]; None for a mechanical test.
     c0 : float or None
-        Output at rest before the cycle [F]; None for a mechanical test.
+        Output at rest before the cycle, referred to the rest length (ε = 0) by the local
+        slope [F]; None for a mechanical test.
     full_scale : float
         FS [unit of the output].
     strain_range : (float, float)
         The strain range both branches cover [-].
     rate : float or None
         Mean strain rate of the loading branch [1/s]; None without times.
+    rest_strain : float or None
+        Strain of the readings at rest that C0 was referred from [-]; None for a
+        mechanical test.
+    span : float or None
+        The loading branch's output at the largest strain every cycle of the record
+        reaches, minus ``c0`` [F] (set by :func:`analyze_cycles`); None for a mechanical
+        test or a cycle on its own.
     """
 
     index: int
@@ -69,6 +84,8 @@ class CycleMetrics:
     full_scale: float
     strain_range: tuple[float, float]
     rate: float | None = None
+    rest_strain: float | None = None
+    span: float | None = None
 
 
 @dataclass(frozen=True)
@@ -90,13 +107,19 @@ class CycleReport:
         ``loading``/``unloading`` → the largest spread between cycles at equal strain / FS
         over the settled cycles (None for fewer than 2).
     c0_drift : dict or None
-        ``total`` (last − first) [F], ``largest_step`` (largest |C0 change| between
-        consecutive cycles) [F], ``per_cycle`` (least-squares slope) [F]; None without C0.
+        The offset drift of C0 (each referred to the rest length): ``total`` (last − first)
+        [F], ``largest_step`` (largest |C0 change| between consecutive cycles) [F],
+        ``per_cycle`` (least-squares slope) [F]; None without C0.
     rates : list of dict
         One entry per distinct loading rate (when there are several): ``rate`` [1/s],
         ``n`` and the mean hysteresis and loading GF.
     notes : list of str
         Cycles left out and why.
+    span_drift : dict or None
+        The drift of the span (:attr:`CycleMetrics.span`): ``total`` (last − first) [F] and
+        ``per_cycle`` (least-squares slope) [F]; None without C0.
+    span_strain : float or None
+        The strain the spans are taken at: the largest every cycle's loading branch reaches.
     """
 
     cycles: list[CycleMetrics]
@@ -106,6 +129,8 @@ class CycleReport:
     c0_drift: dict[str, float] | None
     rates: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    span_drift: dict[str, float] | None = None
+    span_strain: float | None = None
 
 
 def branch_curve(x: np.ndarray, y: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -183,10 +208,11 @@ def cycle_metrics(
     if not fs > 0:
         raise StretchcapError(f"cycle {cycle.index}: the output does not change with strain")
     lin, lin_terminal = _linearity(grid, ybar, fs)
-    c0 = gf_l = gf_u = None
+    c0 = gf_l = gf_u = x_rest = None
     if capacitance:
         rest = cycle.rest if cycle.rest.size else cycle.loading[:1]
-        c0 = float(np.mean(y[rest]))
+        x_rest = float(np.mean(x[rest]))
+        c0 = float(np.mean(y[rest])) - _local_slope(x, y, cycle.loading) * x_rest
         gf_l, gf_u = (
             float(np.polyfit(x[idx], y[idx], 1)[0] / c0) for idx in (cycle.loading, cycle.unloading)
         )
@@ -206,7 +232,20 @@ def cycle_metrics(
         fs,
         (float(grid[0]), float(grid[-1])),
         rate,
+        x_rest,
     )
+
+
+def _local_slope(x: np.ndarray, y: np.ndarray, loading: np.ndarray) -> float:
+    """dy/dε at the start of the loading branch: the least-squares slope of its readings in
+    the lowest ``CYCLE_C0_SLOPE_SPAN`` of its strain range, at least ``CYCLE_C0_SLOPE_POINTS``
+    of them (the lowest by strain)."""
+    xl, yl = x[loading], y[loading]
+    order = np.argsort(xl, kind="stable")
+    xl, yl = xl[order], yl[order]
+    near = xl <= xl[0] + paper.CYCLE_C0_SLOPE_SPAN * (xl[-1] - xl[0])
+    n = max(int(near.sum()), min(paper.CYCLE_C0_SLOPE_POINTS, xl.size))
+    return float(np.polyfit(xl[:n], yl[:n], 1)[0])
 
 
 def _settled(metrics: Sequence[CycleMetrics]) -> int | None:
@@ -276,6 +315,31 @@ def _c0_drift(metrics: Sequence[CycleMetrics]) -> dict[str, float] | None:
     }
 
 
+def _spans(
+    x: np.ndarray, y: np.ndarray, cycles: Sequence[Cycle], metrics: list[CycleMetrics]
+) -> tuple[list[CycleMetrics], float | None]:
+    """Each cycle's span (loading output at the strain every cycle reaches, minus C0)."""
+    if metrics[0].c0 is None:
+        return metrics, None
+    top = min(float(x[c.loading].max()) for c in cycles)
+    out = []
+    for c, m in zip(cycles, metrics, strict=True):
+        grid = np.linspace(float(x[c.loading].min()), top, paper.CYCLE_GRID_POINTS)
+        upper = float(branch_curve(x[c.loading], y[c.loading], grid)[-1])
+        out.append(replace(m, span=upper - float(m.c0 or 0.0)))
+    return out, top
+
+
+def _span_drift(metrics: Sequence[CycleMetrics]) -> dict[str, float] | None:
+    if metrics[0].span is None or len(metrics) < 2:
+        return None
+    span = np.array([m.span for m in metrics], dtype=float)
+    return {
+        "total": float(span[-1] - span[0]),
+        "per_cycle": float(np.polyfit(np.arange(span.size), span, 1)[0]),
+    }
+
+
 def _rates(metrics: Sequence[CycleMetrics]) -> list[dict[str, Any]]:
     """Metrics per distinct loading rate (rates within CYCLE_RATE_STEP of each other pool)."""
     rated = sorted((m for m in metrics if m.rate is not None), key=lambda m: float(m.rate or 0))
@@ -340,6 +404,7 @@ def analyze_cycles(
         kept.append(c)
     if not metrics:
         raise StretchcapError("no cycle with computable metrics: " + "; ".join(notes))
+    metrics, span_strain = _spans(x, y, kept, metrics)
     settled = _settled(metrics)
     start = 0 if settled is None else settled
     return CycleReport(
@@ -350,4 +415,6 @@ def analyze_cycles(
         _c0_drift(metrics),
         _rates(metrics),
         notes,
+        _span_drift(metrics),
+        span_strain,
     )
