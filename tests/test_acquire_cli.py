@@ -151,3 +151,21 @@ def test_live_at_a_trial_reads_by_the_drift(tmp_path, capsys):
             assert abs(rec["strain"] - plain) > 1e-3  # the drift to trial 9 moves it
             if band == "--band":
                 assert rec["flags"].endswith("drift-extrapolated")
+
+
+def test_live_flags_a_band_from_one_sample_and_shows_none(tmp_path, capsys):
+    # issue "honest uncertainty", item 3: one sample per direction is never a 95 % band
+    import dataclasses
+
+    model = dataclasses.replace(
+        empirical(tmp_path), draws=None, band_flags=("band-from-one-sample",)
+    )
+    path = model.to_json(tmp_path / "model.json")
+    args = ["live", "--model-file", str(path), "--rig", "virtual", "--speed-up", "100",
+            "--count", "3", "--format", "json"]  # fmt: skip
+    assert main(args) == 0
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert len(lines) == 3
+    for rec in lines:
+        assert "band-from-one-sample" in rec["flags"].split(";")
+        assert rec["strain_lower"] is None and rec["strain_upper"] is None

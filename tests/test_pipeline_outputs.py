@@ -1,5 +1,6 @@
 """stretchcap.pipeline.outputs: the atomic folder writer and the files' units."""
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -78,3 +79,46 @@ def test_rerun_copies_cached_figures_without_matplotlib(
     assert json.loads(proc.stdout) == []
     after = files()
     assert after == before and "figures/.cache.json" in after
+
+
+def test_one_sample_per_direction_is_flagged_everywhere(small_analysis, tmp_path, capsys):
+    # issue "honest uncertainty", item 3: the small campaign has one width and one thickness
+    # sample; no surface may show its band as a 95 % band, and each says band-from-one-sample
+    from stretchcap.cli import main
+    from stretchcap.pipeline.results import band_flags
+
+    results = json.loads((small_analysis / "results.json").read_text())
+    design = results["designs"]["standard"]
+    assert band_flags(design) == ["band-from-one-sample"]
+    model = json.loads((small_analysis / "model-standard.json").read_text())
+    assert model["band_flags"] == ["band-from-one-sample"] and model["draws"] is None
+    path = str(small_analysis / "model-standard.json")
+    assert main(["strain", "--model-file", path, "--capacitance-pf", "60", "80", "--format",
+                 "json"]) == 0  # fmt: skip
+    out = json.loads(capsys.readouterr().out)
+    assert out["strain_lower"] == [None, None] and out["strain_upper"] == [None, None]
+    assert out["flags"] == ["band-from-one-sample"] * 2
+    assert main(["strain", "--model-file", path, "--capacitance-pf", "60"]) == 0
+    table = capsys.readouterr().out
+    assert "no 95 % band of the curve (band-from-one-sample)" in " ".join(table.split())
+    assert "band-from-one-sample" in (small_analysis / "report.html").read_text()
+
+
+def test_analyze_table_carries_the_one_sample_warning():
+    from rich.console import Console
+
+    from stretchcap.cli.lab import print_design_summary
+
+    class Result:  # the rows the analysis gives (CampaignResult.design_rows)
+        def design_rows(self):
+            yield {"design": "d", "n": 1, "n_manifest": 1, "nu_w": None, "nu_t": None,
+                   "source": "measured", "source_value": "measured", "gauge_factor": 1.3,
+                   "max_strain": 1.5, "models": {}, "flags": ["band-from-one-sample"],
+                   "warning": "fewer than 2 usable samples: no spread, no bootstrap band",
+                   "n_by_direction": {"nu_w": 1, "nu_t": 1}}  # fmt: skip
+
+    console = Console(record=True, width=200)
+    print_design_summary(Result(), console)
+    text = console.export_text()
+    assert "d: fewer than 2 usable samples" in text
+    assert "d: band-from-one-sample: ν_w and ν_t from 1 sample" in text

@@ -20,7 +20,7 @@ model per branch), :mod:`~stretchcap.calibration.branches` (:class:`BranchModels
 reading's branch in a stream or a calibration file) and :mod:`~stretchcap.calibration.reading` (readings through
 a model file).
 
-The objects here are SI (F, m). The model file (schema version 2, ``docs/model-file.md``)
+The objects here are SI (F, m). The model file (schema version 3, ``docs/model-file.md``)
 is read and written by :mod:`stretchcap.io.model_file` as plain data, which
 :meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
 (pF, mm).
@@ -40,6 +40,7 @@ if TYPE_CHECKING:
     from stretchcap.calibration.fit import calibrate, calibrate_branches
     from stretchcap.calibration.model import (
         BRANCHES,
+        FLAG_BAND_ONE_SAMPLE,
         FLAG_DRIFT_EXTRAPOLATED,
         FLAG_OUT_OF_RANGE,
         FLAG_OUTSIDE,
@@ -57,6 +58,7 @@ __all__ = [
     "NOTE_NO_SCATTER",
     "FLAG_OUTSIDE",
     "FLAG_OUT_OF_RANGE",
+    "FLAG_BAND_ONE_SAMPLE",
     "FLAG_DRIFT_EXTRAPOLATED",
     "CalibratedModel",
     "StrainReading",
@@ -76,7 +78,7 @@ _WHERE = {
     "stream_branches": "stretchcap.calibration.branches",
     "branch_labels": "stretchcap.calibration.branches",
     **dict.fromkeys(
-        ["BRANCHES", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
+        ["BRANCHES", "FLAG_BAND_ONE_SAMPLE", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
          "NOTE_NO_SCATTER", "SCHEMA_VERSION", "CalibratedModel", "StrainReading"],
         "stretchcap.calibration.model",
     ),

@@ -17,7 +17,7 @@ from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like, nan_percentiles
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
-from stretchcap.io.model_file import BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
+from stretchcap.io.model_file import BAND_FLAGS, BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
 
 if TYPE_CHECKING:
@@ -31,6 +31,11 @@ FLAG_OUTSIDE = "outside-calibrated-range"
 FLAG_OUT_OF_RANGE = "out-of-range"
 """Flag of a reading no strain of the model gives (its strain is NaN)."""
 
+FLAG_BAND_ONE_SAMPLE = "band-from-one-sample"
+"""Flag of every reading of a model whose band rests on one sample in a direction (ν_w or
+ν_t of one sample: that direction's scatter is not in the band; with both, there is no band
+and its bounds are NaN, never a 95 % band of zero width)."""
+
 FLAG_DRIFT_EXTRAPOLATED = "drift-extrapolated"
 """Flag of a reading whose trial lies beyond the calibration's trials 1 … K (its drift is
 extrapolated); joined to another flag by ``;``."""
@@ -39,6 +44,12 @@ NOTE_NO_SCATTER = (
     "the model carries no residual scatter (a version-1 file, or a model not fitted to "
     "readings): no prediction interval"
 )
+
+NOTE_BAND_ONE_SAMPLE = (
+    "band-from-one-sample: a direction's ratio (nu_w or nu_t) rests on one sample, so its "
+    "scatter is not in the band; where both do there is no band (strain_lower/upper null)"
+)
+"""The note of a model flagged :data:`FLAG_BAND_ONE_SAMPLE` (``strain``, ``live``)."""
 """Note of a reading whose model cannot give a prediction interval (its bounds are NaN)."""
 
 # ---------------------------------------------------------------------------------------------
@@ -71,7 +82,7 @@ class StrainReading:
 
 @dataclass(frozen=True)
 class CalibratedModel:
-    """A calibrated capacitance model of one sensor design (schema version 2).
+    """A calibrated capacitance model of one sensor design (schema version 3).
 
     Parameters
     ----------
@@ -109,6 +120,10 @@ class CalibratedModel:
     branches : dict, optional
         ``{"loading": CalibratedModel, "unloading": CalibratedModel}``, one model per
         branch of a hysteretic sensor (:meth:`for_branch`); None when not calibrated.
+    band_flags : tuple of str
+        What the band rests on (:data:`stretchcap.io.model_file.BAND_FLAGS`):
+        :data:`FLAG_BAND_ONE_SAMPLE` when a direction's ratio rests on one sample; every
+        reading carries these flags.
     trial_scatter : dict, optional
         The residuals' scatter within and between the calibration's trials (ln C [-],
         :func:`stretchcap.stats.group_scatter`): ``sigma_within``, ``sigma_between``,
@@ -131,6 +146,7 @@ class CalibratedModel:
     branch: str | None = None
     branches: Mapping[str, CalibratedModel] | None = None
     trial_scatter: Mapping[str, Any] | None = None
+    band_flags: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         from stretchcap.capacitance import MODELS
@@ -159,6 +175,12 @@ class CalibratedModel:
         if self.draws is not None:
             object.__setattr__(self, "draws", tuple(dict(d) for d in self.draws))
         object.__setattr__(self, "provenance", dict(self.provenance))
+        object.__setattr__(self, "band_flags", tuple(self.band_flags))
+        unknown = [f for f in self.band_flags if f not in BAND_FLAGS]
+        if unknown:
+            raise StretchcapError(
+                f"band_flags: {unknown[0]!r}: expected one of {', '.join(BAND_FLAGS)}"
+            )
         self._check_extensions()
         self.predict(np.array([lo, hi]))  # refuses parameters the model does not take
 
@@ -206,6 +228,7 @@ class CalibratedModel:
         residual_scatter: Mapping[str, Any] | None = None,
         branch: str | None = None,
         trial_scatter: Mapping[str, Any] | None = None,
+        band_flags: Sequence[str] = (),
     ) -> CalibratedModel:
         """A model from a fit, with its provenance filled in (input hashes, version, time).
 
@@ -235,6 +258,7 @@ class CalibratedModel:
             residual_scatter=residual_scatter,
             branch=branch,
             trial_scatter=trial_scatter,
+            band_flags=tuple(band_flags),
         )
 
     def with_branches(
@@ -312,7 +336,10 @@ class CalibratedModel:
         The confidence band holds the central ``level`` share of the strains the
         parameter draws read from the same capacitance: the bootstrap draws where the model
         has them, else draws of the curves' coefficients from their covariance (seeded, so
-        a reading is reproducible). A model without either gives a band of zero width.
+        a reading is reproducible). A model without either gives a band of zero width. A
+        model flagged :data:`FLAG_BAND_ONE_SAMPLE` without bootstrap draws (every direction
+        on one sample: nothing to resample) has no band: its bounds are NaN, never a band of
+        zero width that reads as certain, nor one of the frames' scatter alone.
         The prediction interval is that of :meth:`prediction_interval`. With ``trial`` (a
         number, or one per reading, on the calibration's count: :meth:`trial_drift`) the
         reading is first brought back by the drift to that trial, ``c e^{−δ}``, and flagged
@@ -324,7 +351,9 @@ class CalibratedModel:
         if trial is not None:
             c = raw * np.exp(-self.trial_drift(trial, np.shape(raw))[0])
         eps = self.exact_strain(c)
-        if self._band is not None:
+        if FLAG_BAND_ONE_SAMPLE in self.band_flags and not self.draws:
+            lower, upper = np.full(np.shape(eps), np.nan), np.full(np.shape(eps), np.nan)
+        elif self._band is not None:
             stack = self._band.strains(c)
             lower, upper = nan_percentiles(stack, [50 * (1 - level), 50 * (1 + level)])
         else:
@@ -342,8 +371,9 @@ class CalibratedModel:
 
     def flags(self, strain: Any, trial: Any = None) -> np.ndarray:
         """The flags of readings at ``strain`` [-] (NaN: none read) at ``trial``:
-        :data:`FLAG_OUT_OF_RANGE`, :data:`FLAG_OUTSIDE` the calibrated range, and
-        :data:`FLAG_DRIFT_EXTRAPOLATED` (joined by ``;``) beyond the calibration's trials."""
+        :data:`FLAG_OUT_OF_RANGE`, :data:`FLAG_OUTSIDE` the calibrated range,
+        :data:`FLAG_DRIFT_EXTRAPOLATED` beyond the calibration's trials and the model's
+        ``band_flags`` (:data:`FLAG_BAND_ONE_SAMPLE`), joined by ``;``."""
         eps = np.asarray(strain, dtype=float)
         lo, hi = self.strain_range
         flags = np.where(
@@ -354,6 +384,8 @@ class CalibratedModel:
             beyond = (n < 1) | (n > self._drift[1])
             tail = np.where(beyond, np.where(flags == "", "", ";") + FLAG_DRIFT_EXTRAPOLATED, "")
             flags = np.strings.add(flags, tail)
+        for flag in self.band_flags:
+            flags = np.strings.add(flags, np.where(flags == "", flag, ";" + flag))
         return flags
 
     def prediction_interval(
@@ -521,7 +553,7 @@ class CalibratedModel:
 
     # the file (its schema: stretchcap.io.model_file) --------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The model as the JSON object of schema version 2 (field units: pF, mm)."""
+        """The model as the JSON object of schema version 3 (field units: pF, mm)."""
         return schema.to_file_dict(self._record())
 
     def _record(self) -> dict[str, Any]:
@@ -539,6 +571,7 @@ class CalibratedModel:
             "residual_scatter": self.residual_scatter,
             "branch": self.branch,
             "trial_scatter": self.trial_scatter,
+            "band_flags": self.band_flags,
             "branches": None
             if self.branches is None
             else {k: m._record() for k, m in self.branches.items()},

@@ -11,7 +11,13 @@ from typing import Any
 import numpy as np
 
 from stretchcap import paper
-from stretchcap.calibration.model import NOTE_NO_SCATTER, CalibratedModel, StrainReading
+from stretchcap.calibration.model import (
+    FLAG_BAND_ONE_SAMPLE,
+    NOTE_BAND_ONE_SAMPLE,
+    NOTE_NO_SCATTER,
+    CalibratedModel,
+    StrainReading,
+)
 from stretchcap.errors import StretchcapError
 from stretchcap.io.model_file import BRANCHES
 
@@ -136,6 +142,14 @@ def _extra(
     notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
     drift = model.drift_note(trial)
     notes += [] if drift is None else [drift]
+    one_sample = FLAG_BAND_ONE_SAMPLE in model.band_flags
+    if one_sample:
+        notes.append(NOTE_BAND_ONE_SAMPLE)
+    band = (
+        "no 95 % band of the curve (band-from-one-sample)"
+        if one_sample
+        else "95 % band of the curve (strain_lower/upper)"
+    )
     return {
         "design": model.design,
         "model": model.model,
@@ -146,7 +160,7 @@ def _extra(
         "trial": trial,
         "notes": notes,
         "title": f"{model.design} ({model.model}); calibrated {100 * lo:.3g} to {100 * hi:.3g} % strain, "
-        "95 % band of the curve (strain_lower/upper) and prediction interval of one reading "
+        f"{band} and prediction interval of one reading "
         "(prediction_lower/upper)" + "".join(f"; {n}" for n in notes),
     }
 

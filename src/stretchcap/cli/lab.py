@@ -394,6 +394,16 @@ def print_design_summary(result: Any, console: Any = None) -> None:
         table.add_row(r["design"], r.get("n_text", str(r["n"])), r["nu_w"], r["nu_t"], r["source"],
                       f"{r['gauge_factor']:.3f}", f"{100 * r['max_strain']:.0f}")  # fmt: skip
     console.print(table)
+    for r in rows:  # what the report's badges say, here too
+        if r["warning"]:
+            console.print(f"{r['design']}: {r['warning']}", markup=False)
+        if "band-from-one-sample" in r["flags"]:
+            ones = [k.replace("nu_", "ν_") for k, n in r["n_by_direction"].items() if n == 1]
+            console.print(
+                f"{r['design']}: band-from-one-sample: {' and '.join(ones)} from 1 sample "
+                "(its scatter is in no band): no band here is a 95 % band",
+                markup=False,
+            )
     errs = Table("design", "model", "C error at max", "strain read at max",
                  title="Each model against the measured capacitance's fit")  # fmt: skip
     for r in rows:

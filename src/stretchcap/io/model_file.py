@@ -1,6 +1,6 @@
 """The model file's schema: a calibrated model as plain data ↔ its JSON file.
 
-A model file (``model-<design>.json``, schema version 2, ``docs/model-file.md``) speaks
+A model file (``model-<design>.json``, schema version 3, ``docs/model-file.md``) speaks
 the field's units (pF, mm); the record this module hands out and takes back is SI (F, m),
 plain data that :class:`stretchcap.calibration.CalibratedModel` turns into its object
 (this module does not import it: the object depends on the file format, not the other way).
@@ -19,8 +19,10 @@ the residuals' scatter within and between the calibration's trials, ``drift`` a 
 ``{"per_trial", "stderr", "p_value"}`` or None; or None; optional in version 2, written by
 stretchcap 0.1 after issue 12), ``branch`` (``"loading"``, ``"unloading"``, ``"both"`` or
 None: the readings the model was fitted to) and ``branches`` (``{"loading": record, "unloading": record}`` without
-``schema_version``, ``provenance`` and ``branches``; or None). A version-1 file reads with
-these None.
+``schema_version``, ``provenance`` and ``branches``; or None), and since version 3
+``band_flags`` (tuple of :data:`BAND_FLAGS` values: what the band rests on,
+``band-from-one-sample`` when a direction's ratio rests on one sample; empty). A version-1
+file reads with these None (``band_flags`` empty).
 
 :func:`to_file_dict` and :func:`from_file_dict` convert a record to and from the file's
 JSON object (units at the edge, the schema validated with the file and key named);
@@ -49,6 +51,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "SCHEMA_VERSION",
+    "BAND_FLAGS",
     "REQUIRED_KEYS",
     "key_error",
     "to_file_dict",
@@ -58,10 +61,15 @@ __all__ = [
     "trial_scatter_from_file",
 ]
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 """Version of the model-file schema this stretchcap writes; it reads 1 to this one
 (docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``, and later
-the optional ``trial_scatter`` (a file without it reads as before)."""
+the optional ``trial_scatter`` (a file without it reads as before); 3 the optional
+``band_flags``."""
+
+BAND_FLAGS = ("band-from-one-sample",)
+"""Values of ``band_flags``: ``band-from-one-sample``, a direction's ratio (ν_w or ν_t)
+rests on one sample, so its scatter is not in the band (no band at all when both do)."""
 
 REQUIRED_KEYS = ("schema_version", "design", "model", "c0_pf", "parameters", "valid_strain_range")
 """Keys every model file has."""
@@ -102,11 +110,12 @@ def key_error(source: str, key: str, why: str) -> InputFileError:
 
 
 def to_file_dict(record: Mapping[str, Any]) -> dict[str, Any]:
-    """The JSON object of schema version 2 (field units: pF, mm) of an SI record."""
+    """The JSON object of schema version 3 (field units: pF, mm) of an SI record."""
     branches = record.get("branches")
     return {
         "schema_version": record["schema_version"],
         **_core_to_file(record),
+        "band_flags": list(record.get("band_flags") or ()),
         "provenance": dict(record.get("provenance") or {}),
         "branches": None
         if branches is None
@@ -263,7 +272,20 @@ def from_file_dict(data: Any, source: str = "<model>") -> dict[str, Any]:
         **_core_from_file(data, bad, "model file"),
         "provenance": provenance,
         "branches": branches,
+        "band_flags": _band_flags_from_file(data.get("band_flags"), bad),
     }
+
+
+def _band_flags_from_file(value: Any, bad: Bad) -> tuple[str, ...]:
+    """``band_flags`` checked: a list of :data:`BAND_FLAGS` values (absent: none)."""
+    if value is None:
+        return ()
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise bad("band_flags", f"{value!r}: expected a list of strings")
+    unknown = [v for v in value if v not in BAND_FLAGS]
+    if unknown:
+        raise bad("band_flags", f"{unknown[0]!r}: expected one of {', '.join(BAND_FLAGS)}")
+    return tuple(value)
 
 
 def _prefixed(bad: Bad, prefix: str) -> Bad:

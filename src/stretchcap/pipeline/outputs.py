@@ -32,7 +32,7 @@ import pandas as pd
 from stretchcap._output import jsonable, safe_file_name
 from stretchcap._processes import signals_deferred
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult
+from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, band_flags
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:
@@ -212,6 +212,13 @@ def write_outputs(
     report.write_report(tmp / "report.html", result.results, *four, figure_paths, sample_paths)
 
 
+def _resampled(design: dict) -> bool:
+    """Whether a design's bootstrap resampled anything: a direction of two samples or more
+    (with one per direction every draw is the same sample again)."""
+    poisson = design.get("poisson") or {}
+    return max(int((poisson.get(k) or {}).get("n_samples") or 0) for k in ("nu_w", "nu_t")) >= 2
+
+
 def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> None:
     """``model-<design>.json``: each design's empirical model with its bootstrap draws."""
     from stretchcap.calibration import CalibratedModel
@@ -243,7 +250,8 @@ def _write_models(result: CampaignResult, campaign: Campaign, folder: Path) -> N
                 "transition_length": geo.transition_length,
                 "electrode_thickness": geo.electrode_thickness,
             },
-            draws=s.draws or None,
+            draws=(s.draws or None) if _resampled(s.results) else None,
             inputs=inputs,
+            band_flags=band_flags(s.results),
         )
         model.to_json(folder / f"model-{safe_file_name(name)}.json")

@@ -47,6 +47,7 @@ __all__ = [
     "SampleResult",
     "DesignSummary",
     "CampaignResult",
+    "band_flags",
 ]
 
 SCHEMA_VERSION = 3
@@ -464,6 +465,17 @@ class DesignSummary:
     role: DesignRole = DesignRole.MEASURED
 
 
+def band_flags(design: Mapping[str, Any]) -> list[str]:
+    """The flags of a design's bands from its ``results.json`` entry: ``band-from-one-sample``
+    (:data:`stretchcap.calibration.FLAG_BAND_ONE_SAMPLE`) when ν_w or ν_t rests on one
+    sample, so that its scatter is in no band (none is drawn when both do)."""
+    from stretchcap.calibration.model import FLAG_BAND_ONE_SAMPLE
+
+    poisson = design.get("poisson") or {}
+    counts = [(poisson.get(k) or {}).get("n_samples") for k in ("nu_w", "nu_t")]
+    return [FLAG_BAND_ONE_SAMPLE] if 1 in counts else []
+
+
 @dataclass
 class CampaignResult:
     """The analysis of a campaign.
@@ -525,6 +537,9 @@ class CampaignResult:
                 "gauge_factor": d["gauge_factor"],
                 "max_strain": d["max_strain"],
                 "models": d["models"],
+                "flags": band_flags(d),
+                "warning": d.get("warning"),
+                "n_by_direction": {k: (p.get(k) or {}).get("n_samples") for k in ("nu_w", "nu_t")},
             }
 
     def to_dataframe(self) -> pd.DataFrame:

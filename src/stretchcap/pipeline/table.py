@@ -26,7 +26,8 @@ def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
     of the ratios' source), ``source_value`` (its machine value, as in ``results.json``),
     ``gauge_factor`` [-], ``max_strain`` [-] and ``models`` (model → its two errors at the
     largest strain, fractions), ``n_manifest`` (samples the manifest names for the design)
-    and ``n_text`` (``n``, or ``"4 of 6"`` when samples were excluded).
+    ``n_text`` (``n``, or ``"4 of 6"`` when samples were excluded), ``flags`` (the band's:
+    ``band-from-one-sample``) and ``warning`` (the design's, or None).
     """
     for r in result.design_rows():
         n, n_manifest = r["n"], r["n_manifest"]
@@ -38,4 +39,7 @@ def iter_design_table(result: CampaignResult) -> Iterable[dict[str, Any]]:
             "nu_w": fit_text(r["nu_w"], with_stderr=False),
             "nu_t": fit_text(r["nu_t"], with_stderr=False),
             **{k: r[k] for k in ("source", "source_value", "gauge_factor", "max_strain", "models")},
+            "flags": r["flags"],
+            "warning": r["warning"],
+            "n_by_direction": r["n_by_direction"],
         }

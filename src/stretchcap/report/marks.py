@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
-from stretchcap.pipeline.results import MEASURED_FIT
+from stretchcap.pipeline.results import MEASURED_FIT, band_flags
 
 __all__ = ["point_marks", "ratio_warnings"]
 
@@ -71,6 +71,8 @@ def ratio_warnings(
             out.append(f"{symbol} rests on {n} sample{'s' if n != 1 else ''}")
     if design.get("warning") or not _has_band(name, models):
         out.append("no bootstrap band: too few samples to resample")
+    if band_flags(design):
+        out.append("band-from-one-sample: a ratio's scatter is in no band (not a 95 % band)")
     return out
 
 
