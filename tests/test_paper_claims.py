@@ -7,6 +7,8 @@ empirical model of those curves, as in the paper's Figure 2a.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,24 @@ def test_ledger_reference_curve_is_the_empirical_model_with_the_published_ratios
     lam = 1 + EPS
     expected = lam ** (1 - 0.39 + 0.56)
     assert _measured_c() / C0 == pytest.approx(expected, rel=1e-9)
+
+
+def test_ledger_numbers_of_the_incompressible_claim():
+    # docs/paper-claims.md: the −22.8 % is computed with ν_w(5 %) = 0.303 (not 0.306), and
+    # a 30 % underestimate would need ν_w = 0.253 (not 0.26)
+    from scipy.optimize import brentq
+
+    nu = _models()["hyperelastic-incompressible"]["nu_w"]
+    assert nu == pytest.approx(0.303, abs=5e-4)
+    assert _strain_read_by("hyperelastic-incompressible") / EPS - 1 == pytest.approx(
+        -0.228, abs=5e-4
+    )
+    c = _measured_c()
+
+    def err(nu_w):
+        read = strain_from_capacitance(c, "hyperelastic-incompressible", c0=C0, nu_w=nu_w)
+        return float(read) / EPS - 1 + 0.30
+
+    assert brentq(err, 0.1, 0.3) == pytest.approx(0.253, abs=5e-4)
+    text = (Path(__file__).resolve().parents[1] / "docs" / "paper-claims.md").read_text()
+    assert "ν_w = 0.303 at 5 %" in text and "ν_w ≈ 0.253 at 5 %" in text and "0.306" not in text
