@@ -202,8 +202,24 @@ FIT_START_MODULUS = 5.0
 FIT_AT_BOUND_RTOL = 1e-6
 """A fitted parameter within this fraction of its range from a bound is "at a bound" (ours)."""
 
+FIT_ILL_DETERMINED_RATIO = 1.0
+"""A fitted parameter whose standard error exceeds this times its magnitude (|σ/θ| > 1) makes
+the fit ``ill-determined`` (ours, the issue's threshold: the data do not fix even its sign)."""
+
+FIT_ONE_MODE_MAX_PARAMETERS = 2
+"""``fit-material`` warns when one loading mode is fitted by a model of more parameters than
+this (ours: one mode identifies about two; the other modes are then extrapolated)."""
+
 # ---------------------------------------------------------------------------------------------
 # cyclic tests (stretchcap.cycles): our choices
+
+CYCLE_C0_SLOPE_SPAN = 1 / 3
+"""C0 is referred to the rest length by the local slope: the least-squares slope of the
+loading branch's readings in the lowest third of its strain range (ours)."""
+
+CYCLE_C0_SLOPE_POINTS = 3
+"""... and of at least this many of its lowest readings (ours: three, so that a bench table of
+four lengths per branch, StretchSense's 10/12/14/16 mm, still fits a line, not a chord)."""
 
 CYCLE_MIN_AMPLITUDE = 0.2
 """A reversal counts as a turning point when it exceeds this fraction of the record's range
