@@ -193,7 +193,9 @@ class SensorGeometry:
     @property
     def c0(self) -> float:
         """Capacitance of the stretchable (active) area at rest, Eq 1 [F]."""
-        return float(parallel_plate(self.eps_r, self.stretchable_length, self.width, self.thickness))
+        return float(
+            parallel_plate(self.eps_r, self.stretchable_length, self.width, self.thickness)
+        )
 
     @property
     def tab_capacitance(self) -> float:
