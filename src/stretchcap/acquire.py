@@ -49,6 +49,7 @@ from stretchcap._output import write_text_atomic
 from stretchcap.calibration import FLAG_OUT_OF_RANGE
 from stretchcap.errors import StretchcapError
 from stretchcap.instruments.base import Camera, Clock, LCRMeter, TensileSignal
+from stretchcap.io._common import check_name
 from stretchcap.virtual_lab.physics import DESIGNS, campaign_eps_r
 from stretchcap.virtual_lab.rig import VirtualRig, sample_number
 from stretchcap.virtual_lab.writers import design_table, toml_document
@@ -461,6 +462,8 @@ def acquire(
         Bad settings, a failing device (named), a full disk (the file named); what was
         recorded is kept and the sample stays ``incomplete``.
     """
+    check_name(sample, "sample")  # a name becomes a folder and a manifest entry: refused
+    check_name(design, "design")  # before anything is created
     options = dict(lcr=lcr, camera=camera, tensile=tensile, rig=rig, speed_up=speed_up,
                    seed=seed, clock=clock, duration_s=duration_s, l0_mm=l0_mm,
                    px_per_mm=px_per_mm, frame_interval_s=frame_interval_s,
@@ -481,9 +484,11 @@ def _record(
     write_status: bool,
 ) -> AcquisitionResult:
     """Create the sample's files and manifest entry, run the capture loop, mark the status."""
-    root.mkdir(parents=True, exist_ok=True)
-    manifest = _Manifest(root, sample, design, write_status)
+    manifest = _Manifest(root, sample, design, write_status)  # refusals before any write
     folder = root / sample
+    if folder.exists() or folder.is_symlink():
+        raise StretchcapError(f"{folder}: exists; refusing to write a sample into it")
+    root.mkdir(parents=True, exist_ok=True)
     try:
         folder.mkdir()
     except FileExistsError:

@@ -75,6 +75,13 @@ def calibrate_cmd(
     from stretchcap.calibration import branch_labels, calibrate, read_calibration_data
 
     refuse_overwrite(out, force)
+    if design is None:  # DATA's file name becomes the design: the same name check, said so
+        from stretchcap.io._common import check_name
+
+        try:
+            design = check_name(Path(data).stem, "design")
+        except StretchcapError as exc:
+            raise StretchcapError(f"{exc} (from DATA's file name: give --design NAME)") from None
     readings = read_calibration_data(data, None if length0_mm is None else length0_mm * 1e-3)
     model = calibrate(
         readings.strain,
@@ -84,7 +91,7 @@ def calibrate_cmd(
         groups=readings.groups,
         n_boot=n_boot,
         seed=seed,
-        design=design or Path(data).stem,
+        design=design,
         geometry=None if readings.length0 is None else {"length": readings.length0},
         inputs=[data],
         command=command_line(),

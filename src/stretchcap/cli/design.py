@@ -132,29 +132,38 @@ def _design_block(
 
 
 def _write_out(out: str, name: str, cand: Any, source: Any, result: Any) -> Path:
-    """design.toml, design.json and (except from measured ratios) STACK.toml in ``out``."""
+    """design.toml, design.json and (except from measured ratios) STACK.toml in ``out``.
+
+    Every text is made (and checked) before the folder is created or a file written, so a
+    refused name or design leaves nothing behind."""
     from stretchcap._output import jsonable, write_text_atomic
     from stretchcap.design import MeasuredRatios
+    from stretchcap.io._common import check_name
     from stretchcap.laminate import Stack, standard_stack
 
+    check_name(name, "--name")
     folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    if folder.exists() and not folder.is_dir():
+        raise StretchcapError(f"--out {out}: exists and is not a folder")
     measured = isinstance(source, MeasuredRatios)
     ratios = "measured" if measured else "laminate" if isinstance(source, Stack) else "paper"
     reqs = result.requirements.to_dict()
+    texts: dict[str, str] = {}
     if not measured:  # measured ratios have no stack: the design they came from stands for it
         base = source if isinstance(source, Stack) else standard_stack()
         picked = _restack(base, cand.thickness, cand.electrode_thickness)
-        write_text_atomic(folder / "STACK.toml", _stack_toml(picked))
-    block = _design_block(name, cand, reqs, ratios, folder)
-    write_text_atomic(folder / "design.toml", block)
+        texts["STACK.toml"] = _stack_toml(picked)
+    texts["design.toml"] = _design_block(name, cand, reqs, ratios, folder)
     record = {"requirements": reqs, "design": name, **cand.to_dict()}
     record.update(ratios=ratios, source="stretchcap design", notes=list(result.notes))
     if ratios == "laminate":
         record["stack"] = "STACK.toml"
     if measured:
         record["ratios_design"] = source.design
-    write_text_atomic(folder / "design.json", json.dumps(jsonable(record), indent=1))
+    texts["design.json"] = json.dumps(jsonable(record), indent=1)
+    folder.mkdir(parents=True, exist_ok=True)
+    for file, text in texts.items():
+        write_text_atomic(folder / file, text)
     return folder / "design.toml"
 
 
@@ -325,6 +334,12 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
         eps_r=eps_r,
         fringe=not no_fringe,
     )
+    if into and not out:
+        raise StretchcapError("--into needs --out (the folder of design.toml and STACK.toml)")
+    if out:
+        from stretchcap.io._common import check_name
+
+        check_name(name, "--name")  # before the search: a refused name costs nothing
     if serve or snapshot:
         _page(req, serve, port, snapshot)
         return
@@ -350,8 +365,6 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
         "notes": list(result.notes),
     }
     _emit_candidates(shown, fmt, reqs, {**extra, "title": title})
-    if into and not out:
-        raise StretchcapError("--into needs --out (the folder of design.toml and STACK.toml)")
     if out:
         block = _write_out(out, name, cands[pick - 1], source, result)
         if into:

@@ -21,10 +21,12 @@ def _pairs(values: tuple[str, ...], option: str) -> list[tuple[str, str]]:
 
 
 def _designs(values: tuple[str, ...]) -> dict[str, Any] | None:
+    from stretchcap.io._common import check_name
     from stretchcap.io.scan import DesignSpec
 
     designs = {}
     for name, value in _pairs(values, "--design"):
+        check_name(name, "--design")
         try:
             numbers = [float(v) for v in value.split(",")]
         except ValueError:
@@ -61,6 +63,12 @@ def _views(values: tuple[str, ...]) -> dict[str, str]:
                 f"{name}={view}: expected width or thickness", param_hint="--view"
             )
     return views
+
+
+def ascii_path(path: Any, root: Any) -> str:
+    """A found path relative to the folder, on one line (control characters escaped)."""
+    text = path.relative_to(root).as_posix()
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
 
 
 @cli.command("init")
@@ -106,7 +114,9 @@ def init_cmd(
     text = draft_manifest(scan, spec, view_map, px_map)
     path = write_manifest(folder, text, force=force)
     for p in scan.unrecognised:
-        click.echo(f"unrecognised: {p.relative_to(scan.root).as_posix()}", err=True)
+        click.echo(f"unrecognised: {ascii_path(p, scan.root)}", err=True)
+    for p, why in scan.skipped:
+        click.echo(f"note: skipped {ascii_path(p, scan.root)}: {why}", err=True)
     for s in scan.samples:
         if not s.complete:
             click.echo(f"incomplete sample {s.id}: no tensile or no LCR log", err=True)

@@ -29,6 +29,7 @@ from typing import Any
 
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import StretchcapError
+from stretchcap.io._common import check_name
 from stretchcap.io.manifest import manifest_path
 
 __all__ = [
@@ -56,20 +57,30 @@ class Entry:
     commented: bool = False
 
 
+def _one_line(text: str) -> str:
+    """A comment's text on one line: a control character (a newline from a file name, say)
+    is written escaped, so a comment can never end early and add TOML of its own."""
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
+
+
+def _comment(tomlkit: Any, text: str) -> Any:
+    return tomlkit.comment(_one_line(text))
+
+
 def _table(fields: Mapping[str, Any], tomlkit: Any, intro: str = "") -> Any:
     table = tomlkit.table()
     if intro:
-        table.add(tomlkit.comment(intro))
+        table.add(_comment(tomlkit, intro))
     for key, raw in fields.items():
         entry = raw if isinstance(raw, Entry) else Entry(raw)
         if entry.value is None or entry.commented:
             shown = "?" if entry.value is None else tomlkit.item(entry.value).as_string()
             text = f"{key} = {shown}" + (f"  # {entry.comment}" if entry.comment else "")
-            table.add(tomlkit.comment(text))
+            table.add(_comment(tomlkit, text))
             continue
         item = tomlkit.item(entry.value)
         if entry.comment:
-            item.comment(entry.comment)
+            item.comment(_one_line(entry.comment))
         table.add(key, item)
     return table
 
@@ -114,10 +125,15 @@ def new_manifest(
     """
     from stretchcap.io.manifest import SCHEMA_VERSION
 
+    for key in designs:
+        check_name(key, "design")
+    for fields in samples:
+        raw = fields.get("id")
+        check_name(raw.value if isinstance(raw, Entry) else raw, "id")
     tomlkit = _tomlkit()
     doc = tomlkit.document()
     for line in header:
-        doc.add(tomlkit.comment(line))
+        doc.add(_comment(tomlkit, line))
     doc.add("schema_version", SCHEMA_VERSION)
     doc.add("name", name)
     if camera:
@@ -134,7 +150,7 @@ def new_manifest(
         array.append(_table(fields, tomlkit))
     doc.add("samples", array)
     for line in footer:
-        doc.add(tomlkit.comment(line))
+        doc.add(_comment(tomlkit, line))
     return tomlkit.dumps(doc)
 
 
@@ -200,6 +216,7 @@ def set_design(
     pathlib.Path
         The manifest's path.
     """
+    check_name(name, "design")  # before the manifest is read: nothing is touched
     path, doc, tomlkit = _edit(path)
     designs = doc.setdefault("designs", tomlkit.table(is_super_table=True))
     if name in designs:
@@ -231,6 +248,7 @@ def set_sample(path: str | os.PathLike, fields: Mapping[str, Any]) -> Path:
     sid = raw_id.value if isinstance(raw_id, Entry) else raw_id
     if not isinstance(sid, str):
         raise StretchcapError(f"set_sample: fields need an 'id' (got {sid!r})")
+    check_name(sid, "id")
     path, doc, tomlkit = _edit(path)
     if "samples" not in doc:
         doc.add("samples", tomlkit.aot())
@@ -279,10 +297,11 @@ def design_block(
     str
         The TOML text, checked as the manifest reader checks a design.
     """
+    check_name(name, "design")
     tomlkit = _tomlkit()
     doc = tomlkit.document()
     for line in header:
-        doc.add(tomlkit.comment(line))
+        doc.add(_comment(tomlkit, line))
     tables = tomlkit.table(is_super_table=True)
     tables.add(name, _table(fields, tomlkit))
     doc.add("designs", tables)

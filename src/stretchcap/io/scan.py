@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from stretchcap.errors import StretchcapError
+from stretchcap.io._common import check_name
 
 __all__ = [
     "KINDS",
@@ -80,6 +81,9 @@ class LabScan:
     root: Path
     samples: list[FoundSample]
     unrecognised: list[Path]
+    skipped: list[tuple[Path, str]] = field(default_factory=list)
+    """Paths left out, with the reason: not a regular file or folder (a FIFO, a device), or
+    a sample whose name is not a plain label (:func:`stretchcap.io._common.check_name`)."""
 
 
 _UNREADABLE = (StretchcapError, OSError, UnicodeError)
@@ -150,16 +154,30 @@ def _natural(text: str) -> list[Any]:
     return natural_key(text)
 
 
-def _walk(folder: Path, found: list[LabFile], unrecognised: list[Path]) -> None:
-    """Classify every entry below ``folder`` (hidden ones skipped); frames folders whole."""
+def _walk(
+    folder: Path, found: list[LabFile], unrecognised: list[Path], skipped: list[tuple[Path, str]]
+) -> None:
+    """Classify every entry below ``folder`` (hidden ones skipped); frames folders whole.
+    Anything but a regular file or a folder (a FIFO, a socket, a device: opening one could
+    block for ever) is skipped with a note, never opened (a link is judged by its target)."""
+    import stat
+
     for entry in sorted(folder.iterdir(), key=lambda p: _natural(p.name)):
         if entry.name.startswith(".") or entry.name in _SKIPPED:
+            continue
+        try:
+            mode = entry.stat().st_mode
+        except OSError as exc:
+            skipped.append((entry, f"cannot be read ({exc.strerror or exc})"))
+            continue
+        if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+            skipped.append((entry, "not a regular file or folder"))
             continue
         item = classify(entry)
         if item is not None:
             found.append(item)
         elif entry.is_dir():
-            _walk(entry, found, unrecognised)
+            _walk(entry, found, unrecognised, skipped)
         else:
             unrecognised.append(entry)
 
@@ -219,7 +237,8 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
         raise StretchcapError(f"{root}: not a folder")
     found: list[LabFile] = []
     unrecognised: list[Path] = []
-    _walk(root, found, unrecognised)
+    skipped: list[tuple[Path, str]] = []
+    _walk(root, found, unrecognised, skipped)
     loose = [f for f in found if f.path.parent == root]
     samples: dict[str, FoundSample] = {}
     for item in found:
@@ -230,8 +249,16 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
             sample.extra.append(item)
         else:
             sample.files[item.kind] = item
-    ordered = [samples[k] for k in sorted(samples, key=_natural)]
-    return LabScan(root, ordered, unrecognised)
+    ordered = []
+    for key in sorted(samples, key=_natural):
+        try:
+            check_name(key, "sample id")
+        except StretchcapError as exc:
+            for f in samples[key].files.values():
+                skipped.append((f.path, f"its sample's name is refused: {exc}"))
+            continue
+        ordered.append(samples[key])
+    return LabScan(root, ordered, unrecognised, skipped)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -461,4 +488,5 @@ def _footer(scan: LabScan) -> list[str]:
             for f in s.extra
         ]
     lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}" for p in scan.unrecognised]
+    lines += [f"skipped: {p.relative_to(scan.root).as_posix()}: {why}" for p, why in scan.skipped]
     return ([""] if lines else []) + lines
