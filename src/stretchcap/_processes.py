@@ -9,6 +9,11 @@
   time.
 - :func:`terminate` ends a pool's processes now (the work is done, an interrupt, a worker
   that died), leaving no orphan; :func:`worker_signals` is the workers' signal set-up.
+- :func:`process_pool` is the one way a pool is made (``start_workers``, ``analyze``'s
+  pool, ``simulate``'s): an explicit start method (Python 3.14 changes the default), and
+  in every worker :func:`worker_signals` and the parent watch of :func:`_end_with_parent`
+  (a thread on the parent's sentinel and, on Linux, the parent-death signal), so that no
+  worker outlives its parent however the parent ends (SIGKILL included).
 
 Light on purpose: the standard library only, so that a command can start its workers before
 it imports NumPy, OpenCV or SciPy itself.
@@ -18,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import signal
+import sys
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
@@ -26,7 +32,9 @@ from typing import Any, TypeVar
 from stretchcap.errors import StretchcapError
 
 __all__ = [
+    "FORK_OR_SPAWN",
     "map_shared",
+    "process_pool",
     "signals_deferred",
     "spawning",
     "start_workers",
@@ -67,10 +75,36 @@ def signals_deferred() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def _die_with_parent(parent_pid: int) -> None:
+    """On Linux: the kernel sends this process SIGKILL when its parent ends
+    (``prctl(PR_SET_PDEATHSIG)``, through ctypes); then, since the parent may have ended
+    before the call, a check that ``getppid()`` is still the parent, else exit now.
+
+    The signal fires when the parent's *thread* that forked this process ends: pools are
+    started from the thread that runs the command (the main thread), which lives as long as
+    the parent. Elsewhere (no prctl) nothing: the sentinel thread still watches."""
+    import os
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1
+        libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - no libc or no prctl in it
+        pass
+    if os.getppid() != parent_pid:  # the parent ended before the watch was in place
+        os._exit(1)
+
+
 def _end_with_parent() -> None:
     """End this worker when its parent ends, however it ended (killed with SIGKILL, say):
-    a thread waits on the parent's sentinel. Without it a spawned worker would wait for
-    work forever."""
+    the parent-death signal on Linux (:func:`_die_with_parent`) and, everywhere, a thread
+    that waits on the parent's sentinel. Without them a worker would wait for work forever
+    (and hold the dead command's stderr open)."""
     import multiprocessing
     import os
     import threading
@@ -79,6 +113,8 @@ def _end_with_parent() -> None:
     parent = multiprocessing.parent_process()
     if parent is None or parent.sentinel is None:
         return
+    if parent.pid is not None:
+        _die_with_parent(parent.pid)
     sentinel = parent.sentinel
 
     def watch() -> None:
@@ -99,6 +135,34 @@ def _prepare(initializer: str) -> None:
         loaded = importlib.import_module(module)
         if function:
             getattr(loaded, function)()
+
+
+FORK_OR_SPAWN = "fork" if sys.platform.startswith("linux") else "spawn"
+"""The start method of pools whose caller may be any script (``analyze``, ``simulate``):
+``fork`` on Linux (no re-import of the caller's main module, a start in milliseconds; the
+pool forks from the calling thread before its own threads start), ``spawn`` elsewhere (as
+macOS and Windows do by default). Named here, not left to Python's default, which is
+``forkserver`` on Linux from Python 3.14."""
+
+
+def process_pool(n: int, initializer: str = "", method: str = "spawn") -> Any:
+    """A ``ProcessPoolExecutor`` of ``n`` processes started with ``method``, whose workers
+    run :func:`_prepare` (their signals, the parent watch, then ``initializer``).
+
+    Every pool of stretchcap is made here. Start it from the thread that will outlive it
+    (the command's): on Linux the workers' parent-death signal fires when that thread ends.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if n < 1:
+        raise StretchcapError(f"process_pool: n = {n}: must be at least 1")
+    return ProcessPoolExecutor(
+        max_workers=n,
+        mp_context=multiprocessing.get_context(method),
+        initializer=_prepare,
+        initargs=(initializer,),
+    )
 
 
 def _ready() -> None:
@@ -140,17 +204,9 @@ def start_workers(n: int, initializer: str = "") -> Executor:
     script that starts workers must keep its own work under
     ``if __name__ == "__main__":``.
     """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     if n < 1:
         raise StretchcapError(f"start_workers: n = {n}: must be at least 1")
-    pool = ProcessPoolExecutor(
-        max_workers=n,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_prepare,
-        initargs=(initializer,),
-    )
+    pool = process_pool(n, initializer, "spawn")
     try:
         with spawning():
             for _ in range(n):  # a spawning pool starts one process per task it cannot place

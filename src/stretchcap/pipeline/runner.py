@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import progress_adapter
-from stretchcap._processes import signals_deferred, terminate, worker_signals
+from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -263,9 +263,7 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
     if workers <= 1:
         yield None
         return
-    from concurrent.futures import ProcessPoolExecutor
-
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_signals)
+    pool = process_pool(workers, method=FORK_OR_SPAWN)
     try:
         yield pool
     except BaseException:

@@ -14,7 +14,6 @@ import json
 import os
 import pickle
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ import numpy as np
 from stretchcap import paper
 from stretchcap._arrays import check_positive
 from stretchcap._output import progress_adapter
+from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.outputs import atomic_folder
 from stretchcap.virtual_lab.cyclic import (
@@ -425,10 +425,16 @@ def _run_all(
         for s in plan:
             collect(s, _run_sample(s, folder, profile))
         return results
-    with ProcessPoolExecutor(max_workers=min(n, len(plan))) as pool:
-        futures = [pool.submit(_run_sample, s, folder, profile) for s in plan]
+    pool = process_pool(min(n, len(plan)), method=FORK_OR_SPAWN)
+    try:  # the workers ignore SIGINT: on an interrupt they are terminated, not waited for
+        with signals_deferred():
+            futures = [pool.submit(_run_sample, s, folder, profile) for s in plan]
         for s, f in zip(plan, futures, strict=True):
             collect(s, f.result())
+    except BaseException:
+        terminate(pool)
+        raise
+    pool.shutdown()
     return results
 
 
