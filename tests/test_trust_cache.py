@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from stretchcap.pipeline import analyze
-from stretchcap.pipeline.cache import read_entry
+from stretchcap.pipeline.cache import read_entry, record_sha256
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "stretchcap"
 
@@ -50,6 +50,12 @@ def _object_npz() -> bytes:
     return buf.getvalue()
 
 
+def _signed(entry: Path, record: dict) -> None:
+    """Write a crafted record with its record_sha256 made again: the edit of someone who
+    knows the format (the checks beyond the record's own digest are what is tested)."""
+    entry.write_text(json.dumps({**record, "record_sha256": record_sha256(record)}))
+
+
 def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
     entry, data = cache / f"{key}.json", cache / f"{key}.npz"
     record = json.loads(entry.read_text())
@@ -58,11 +64,11 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
     elif how == "pickle-as-npz":
         data.write_bytes(_crafted_pickle(marker))
         record["npz_sha256"] = __import__("hashlib").sha256(data.read_bytes()).hexdigest()
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "object-array":
         data.write_bytes(_object_npz())
         record["npz_sha256"] = __import__("hashlib").sha256(data.read_bytes()).hexdigest()
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "hash-mismatch":
         data.write_bytes(data.read_bytes()[:-10] + b"0123456789")
     elif how == "truncated-json":
@@ -71,13 +77,13 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
         entry.write_text(json.dumps({"hello": "world"}))
     elif how == "other-version":
         record["stretchcap_version"] = "0.0.0"
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "other-record":
         record["record_version"] = 1
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "other-key":
         record["key"] = "0" * 64
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "binary":
         entry.write_bytes(b"\xff\xfe\x00garbage")
     elif how == "missing-npz":
@@ -87,7 +93,7 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
         png.write_bytes(png.read_bytes() + b"tampered")
     elif how == "figure-path":  # a figure name that would leave the cache folder
         record["figures"] = {"../../x": "0" * 64}
-        entry.write_text(json.dumps(record))
+        _signed(entry, record)
     elif how == "missing-figure":
         (cache / f"{key}.frames.png").unlink()
     elif how in ("figure-link", "figure-not-png", "figure-folder"):  # recorded SHA-256 matches
@@ -102,7 +108,7 @@ def _sabotage(cache: Path, key: str, how: str, marker: Path) -> None:
             if how == "figure-link":  # a valid PNG outside, its hash recorded: the link counts
                 png.symlink_to(target)
             record["figures"]["sync"] = hashlib.sha256(data).hexdigest()
-            entry.write_text(json.dumps(record))
+            _signed(entry, record)
     else:  # pragma: no cover
         raise AssertionError(how)
 

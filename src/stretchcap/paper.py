@@ -291,6 +291,13 @@ MAX_GRID_POINTS = 1_000_000
 MAX_BOOTSTRAP_DRAWS = 100_000
 """Most bootstrap resamples of an analysis."""
 
+MAX_CACHE_RECORD_BYTES = 1_000_000
+"""Largest cache record (``OUT/cache/<key>.json``) read: a larger one is recomputed."""
+
+MAX_CACHE_DATA_BYTES = 512_000_000
+"""Largest cache data file (``OUT/cache/<key>.npz``), and the most its arrays may hold
+uncompressed (the zip's declared sizes, checked before it is read)."""
+
 MAX_WORKERS_PER_CORE = 4
 """``--workers`` at most this many times the machine's cores."""
 

@@ -19,20 +19,37 @@ worker, into the run's staging folder, which becomes ``OUT/`` with the rest of t
 an entry reused from the earlier run is written there by the client from the bytes it
 checked (:func:`load_entry`, :func:`write_files`).
 
-Nothing here unpickles or evaluates anything: an entry is used only when its JSON parses,
-names the same key, stretchcap version and record layout, and the SHA-256 of its ``.npz``
-matches; otherwise the sample is recomputed with a note saying so
+Nothing here unpickles or evaluates anything: an entry is used only when
+
+- its files are regular files, opened with ``O_NOFOLLOW | O_NONBLOCK`` (a symbolic link, a
+  FIFO or a device in an entry's place is never followed, waited on or read) and no larger
+  than :data:`~stretchcap.paper.MAX_CACHE_RECORD_BYTES` (the JSON) and
+  :data:`~stretchcap.paper.MAX_CACHE_DATA_BYTES` (the ``.npz``, whose arrays' declared
+  sizes are checked against it too before it is read);
+- its JSON parses, carries ``record_sha256`` (the SHA-256 of its canonical bytes without
+  that key: :func:`record_sha256`), names the same key, stretchcap version and record
+  layout, and the SHA-256 of its ``.npz`` matches;
+- its scalars agree with the digested arrays they summarise: the largest strain is
+  recomputed from the capacitance table's strain, and each scalar (the offset, its
+  uncertainty, the fit range's onset) equals the copy stored in the ``.npz``;
+
+otherwise the sample is recomputed with a note saying so
 (``cache entry <key> unreadable: recomputed (<why>)``). A ``.pkl`` entry (the cache of
-earlier versions) is never read: its sample is recomputed with that note.
+earlier versions) is never read: its sample is recomputed with that note. The threat
+model is in ``docs/results.md``: the cache is no security boundary against someone who can
+write ``OUT/``, but no accident and no hand edit changes a result silently.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import io
 import json
 import os
+import stat
 import uuid
+import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -40,7 +57,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stretchcap import __version__
+from stretchcap import __version__, paper
 from stretchcap.pipeline.figure_cache import UntrustedFile, read_figure_file
 from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
 
@@ -49,14 +66,15 @@ __all__ = [
     "entry_files",
     "load_entry",
     "read_entry",
+    "record_sha256",
     "write_cache",
     "write_entry",
     "write_files",
 ]
 
-CACHE_FORMAT = "stretchcap-cache-2"
+CACHE_FORMAT = "stretchcap-cache-3"
 """The ``format`` field of every entry's JSON; an entry with another one is foreign (2: the
-per-sample figures beside it)."""
+per-sample figures beside it; 3: ``record_sha256`` and the scalars' copies in the ``.npz``)."""
 
 _TABLES = ("frames", "capacitance")
 _SCALARS = ("offset_s", "offset_std_s", "max_strain", "rc_onset_strain")
@@ -81,6 +99,8 @@ def _npz_bytes(result: SampleResult) -> tuple[bytes, dict[str, list[str] | None]
             if values.dtype.kind not in "biuf":
                 values = values.astype(str)  # fixed-width unicode: loadable without pickle
             arrays[f"{name}.{i}"] = values
+    for k in _SCALARS:  # the scalars' digested copies (cross-checked as the entry is read)
+        arrays[f"scalars.{k}"] = np.asarray(getattr(result, k), dtype=float)
     buf = io.BytesIO()
     np.savez(buf, **arrays)  # type: ignore[arg-type]
     return buf.getvalue(), columns
@@ -106,6 +126,70 @@ def _entry_record(result: SampleResult, key: str, npz: bytes, columns: dict[str,
     }
 
 
+def record_sha256(record: Mapping[str, Any]) -> str:
+    """The SHA-256 of a cache record's canonical bytes without its ``record_sha256`` key:
+    JSON with sorted keys, no spaces, ASCII only (a float is written as Python writes it,
+    which reads back as the same float, so a record read back hashes as it was written)."""
+    body = {k: v for k, v in record.items() if k != "record_sha256"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+                      allow_nan=True)  # fmt: skip
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def _read_capped(path: Path, limit: int) -> bytes:
+    """The bytes of an entry's file: a regular file (no symbolic link followed, no FIFO or
+    device waited on: ``O_NOFOLLOW | O_NONBLOCK``) of at most ``limit`` bytes."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EMLINK):  # O_NOFOLLOW met a link
+            raise _Unusable(f"{path.name} is a symbolic link") from None
+        raise _Unusable(f"{path.name}: {exc.strerror or exc}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise _Unusable(f"{path.name} is not a regular file")
+        if info.st_size > limit:
+            raise _Unusable(f"{path.name} has {info.st_size} bytes (limit {limit})")
+        with os.fdopen(os.dup(fd), "rb") as f:
+            data = f.read(limit + 1)
+    finally:
+        os.close(fd)
+    if len(data) > limit:  # it grew while read
+        raise _Unusable(f"{path.name} has more than {limit} bytes (limit {limit})")
+    return data
+
+
+def _check_zip_sizes(npz: bytes, limit: int) -> None:
+    """Refuse an ``.npz`` whose arrays declare more than ``limit`` bytes in all."""
+    try:
+        with zipfile.ZipFile(io.BytesIO(npz)) as z:
+            total = sum(i.file_size for i in z.infolist())
+    except (zipfile.BadZipFile, ValueError) as exc:
+        raise _Unusable(f"its data file is not an npz ({exc})") from None
+    if total > limit:
+        raise _Unusable(f"its data file declares {total} bytes uncompressed (limit {limit})")
+
+
+def _same(a: float, b: float) -> bool:
+    return (np.isnan(a) and np.isnan(b)) or a == b
+
+
+def _cross_check(result: SampleResult, copies: Mapping[str, float]) -> None:
+    """The record's scalars against the digested arrays: the largest strain recomputed
+    from the capacitance table, every scalar against its copy in the ``.npz``."""
+    for k in _SCALARS:
+        if k not in copies or not _same(getattr(result, k), copies[k]):
+            raise _Unusable(f"its {k} does not match its data file")
+    table = result.capacitance
+    if table is not None and "strain" in table and len(table):
+        strain = table["strain"].to_numpy(float)
+        largest = float(np.max(strain)) if np.isfinite(strain).any() else float("nan")
+        if not _same(result.max_strain, largest):
+            raise _Unusable("its max_strain is not the largest strain of its readings")
+
+
 def _finite_or_none(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
@@ -116,6 +200,7 @@ def entry_files(result: SampleResult, key: str) -> dict[str, bytes]:
     npz, columns = _npz_bytes(result)
     record = _entry_record(result, key, npz, columns)
     record["notes"] = [n for n in record["notes"] if not n.startswith("cache entry ")]
+    record["record_sha256"] = record_sha256(record)
     return _entry_layout(key, npz, result.figures, json.dumps(record, indent=1).encode("utf-8"))
 
 
@@ -166,27 +251,39 @@ def _check_record(record: Any, key: str) -> None:
         raise _Unusable(f"made by stretchcap {record.get('stretchcap_version')!r}")
 
 
-def _tables(npz: bytes, columns: Mapping[str, Any]) -> dict[str, pd.DataFrame | None]:
+def _tables(
+    npz: bytes, columns: Mapping[str, Any]
+) -> tuple[dict[str, pd.DataFrame | None], dict[str, float]]:
     out: dict[str, pd.DataFrame | None] = {}
     with np.load(io.BytesIO(npz), allow_pickle=False) as data:
+        copies = {
+            k: float(data[f"scalars.{k}"])
+            for k in _SCALARS
+            if f"scalars.{k}" in data and data[f"scalars.{k}"].shape == ()
+        }
         for name in _TABLES:
             names = columns.get(name)
             if names is None:
                 out[name] = None
                 continue
             out[name] = pd.DataFrame({str(c): data[f"{name}.{i}"] for i, c in enumerate(names)})
-    return out
+    return out, copies
 
 
 def _load(folder: Path, key: str) -> tuple[SampleResult, dict[str, bytes]]:
     """The entry's result and the bytes of its files, as read and checked."""
-    raw = (folder / f"{key}.json").read_bytes()
+    raw = _read_capped(folder / f"{key}.json", paper.MAX_CACHE_RECORD_BYTES)
     record = json.loads(raw.decode("utf-8"))
     _check_record(record, key)
-    npz = (folder / f"{key}.npz").read_bytes()
+    if not isinstance(record.get("record_sha256"), str):
+        raise _Unusable("no record_sha256")
+    if record_sha256(record) != record["record_sha256"]:
+        raise _Unusable("its record does not match its record_sha256 (edited?)")
+    npz = _read_capped(folder / f"{key}.npz", paper.MAX_CACHE_DATA_BYTES)
     if hashlib.sha256(npz).hexdigest() != record.get("npz_sha256"):
         raise _Unusable("its data file does not match its SHA-256")
-    tables = _tables(npz, record.get("columns") or {})
+    _check_zip_sizes(npz, paper.MAX_CACHE_DATA_BYTES)
+    tables, copies = _tables(npz, record.get("columns") or {})
     figures = {}
     for name, sha in (record.get("figures") or {}).items():
         if not str(name).isalnum():  # a name is a part of a file name, never a path
@@ -214,6 +311,7 @@ def _load(folder: Path, key: str) -> tuple[SampleResult, dict[str, bytes]]:
     for k in _SCALARS:
         v = scalars.get(k)
         setattr(result, k, float("nan") if v is None else float(v))
+    _cross_check(result, copies)
     return result, _entry_layout(key, npz, figures, raw)
 
 
