@@ -49,6 +49,7 @@ from scipy.optimize import least_squares
 
 from stretchcap import paper
 from stretchcap._arrays import like
+from stretchcap._files import open_regular
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
     MATERIALS,
@@ -183,9 +184,11 @@ class Stack:
         """Read a STACK.toml file (DESIGN.md)."""
         path = Path(path)
         try:
-            spec = tomllib.loads(path.read_bytes().decode("utf-8"))
+            with open_regular(path) as fh:  # a regular file, size-capped
+                raw = fh.read()
+            spec = tomllib.loads(raw.decode("utf-8"))
         except UnicodeDecodeError as exc:
-            line = path.read_bytes()[: exc.start].count(b"\n") + 1
+            line = raw[: exc.start].count(b"\n") + 1
             raise InputFileError(path, f"not UTF-8 text ({exc.reason})", line) from None
         except OSError as exc:
             raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None

@@ -291,6 +291,15 @@ MAX_GRID_POINTS = 1_000_000
 MAX_BOOTSTRAP_DRAWS = 100_000
 """Most bootstrap resamples of an analysis."""
 
+MAX_COLUMNS = 1000
+"""Most columns of a table a reader takes (LCR and tensile logs, readings, calibration,
+material and cycle data): a wider header is refused before the rows are parsed."""
+
+MAX_READ_BYTES = 512_000_000
+"""Largest lab file a reader reads (an LCR or tensile log, readings, a manifest, a model
+file): a larger one, and anything that is not a regular file (a FIFO, ``/dev/zero``), is
+refused before it is read."""
+
 MAX_CACHE_RECORD_BYTES = 1_000_000
 """Largest cache record (``OUT/cache/<key>.json``) read: a larger one is recomputed."""
 

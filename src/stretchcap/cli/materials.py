@@ -28,11 +28,12 @@ from stretchcap.errors import StretchcapError
 )
 @click.option(
     "--starts",
-    type=int,
+    type=click.IntRange(1, 1000),  # trust round two: bounded (1000 starts: minutes, not hours)
     default=None,
     help="Least-squares starts (default 24 for models of more than two parameters, else 1).",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
+              help="Seed of the random starts.")  # fmt: skip
 @click.option("--area-mm2", type=float, default=None, help="Bluehill log: cross-section [mm²].")
 @click.option(
     "--gauge-length-mm", type=float, default=None, help="Bluehill log: gauge length [mm]."

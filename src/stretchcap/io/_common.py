@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._text import quote, read_text  # noqa: F401 (the readers' helpers too)
+from stretchcap.io._text import open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
 Buffer = bytes | mmap.mmap  # a file's bytes, read or mapped (:func:`file_bytes`)
@@ -116,7 +116,7 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
         return str(source).encode("utf-8"), name
     if isinstance(source, str | os.PathLike):
         try:
-            with open(source, "rb") as fh:
+            with open_regular(source) as fh:  # a regular file, size-capped
                 return fh.read(), name
         except OSError as exc:
             raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
@@ -136,10 +136,10 @@ def file_bytes(source: Source) -> Iterator[tuple[Buffer, str]]:
     mapped = None
     if isinstance(source, str | os.PathLike) and not _looks_like_text(source):
         try:
-            with open(source, "rb") as fh:
+            with open_regular(source) as fh:
                 if os.fstat(fh.fileno()).st_size >= paper.READER_MAP_BYTES:
                     mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
-        except (OSError, ValueError):
+        except (OSError, ValueError, InputFileError):
             mapped = None  # read_bytes names what is wrong
     if mapped is None:
         yield read_bytes(source)
@@ -161,7 +161,7 @@ def file_head(path: str | os.PathLike) -> bytes:
     sniffs of :mod:`stretchcap.io.formats` look at. An unreadable file raises
     InputFileError, worded as the readers word it."""
     try:
-        with open(path, "rb") as fh:
+        with open_regular(path) as fh:
             return fh.read(SNIFF_BYTES + 1)
     except OSError as exc:
         raise InputFileError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
@@ -273,6 +273,7 @@ def numeric_body(
     """
     import pandas as pd
 
+    check_columns(len(names), name, first_line - 1 or None)
     source, truncated = drop_truncated_row(source, str(read_csv_kwargs.get("sep") or ","), start)
     df = None
     if path is not None and not truncated and not read_csv_kwargs.get("converters"):
@@ -454,6 +455,7 @@ def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
 
     text = read_text(path, "utf-8-sig")
     first = text.lstrip().split("\n", 1)[0]
+    check_columns(first.count(",") + 1, path, 1)  # before pandas parses a row
     headerless = bool(first) and all(_is_number(c) for c in first.split(","))
     try:
         table = pd.read_csv(
@@ -577,6 +579,13 @@ def masked_report(name: str, counts: Mapping[str, int]) -> tuple[dict[str, int],
 
 
 _NAME_PUNCTUATION = " ._-#+()"
+
+
+def check_columns(n: int, name: object, line: int | None = None) -> None:
+    """Refuse a table of more than :data:`stretchcap.paper.MAX_COLUMNS` columns (counted on
+    its header line, before any row is parsed)."""
+    if n > paper.MAX_COLUMNS:
+        raise InputFileError(name, f"{n} columns (limit {paper.MAX_COLUMNS})", line)
 
 
 def check_name(value: object, where: str) -> str:

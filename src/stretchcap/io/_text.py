@@ -9,18 +9,25 @@ from __future__ import annotations
 import os
 
 from stretchcap import paper
+from stretchcap._files import open_regular
 from stretchcap.errors import InputFileError
+
+__all__ = ["open_regular", "quote", "read_text"]
 
 
 def read_text(path: str | os.PathLike, encoding: str = "utf-8") -> str:
-    """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError."""
+    """A file's text; a missing, unreadable or non-UTF-8 file raises InputFileError, as
+    does one that is not a regular file or is larger than
+    :data:`stretchcap.paper.MAX_READ_BYTES` (:func:`open_regular`)."""
     try:
-        with open(path, encoding=encoding) as fh:
-            return fh.read()
-    except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
+        with open_regular(path) as fh:
+            data = fh.read()
     except OSError as exc:
         raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+    try:
+        return data.decode(encoding).replace("\r\n", "\n").replace("\r", "\n")
+    except UnicodeDecodeError as exc:
+        raise InputFileError(path, f"not UTF-8 text ({exc.reason})") from None
 
 
 def quote(text: object, limit: int = paper.MAX_QUOTE) -> str:

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import InputFileError
-from stretchcap.io._common import numeric_column, read_csv_table
+from stretchcap.io._common import numeric_column, open_regular, read_csv_table
 from stretchcap.io.srmd import MPA, read_srmd
 
 __all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial"]
@@ -87,7 +87,7 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
         ``source``: "srmd" or "csv" (plus the SRMD metadata).
     """
     try:
-        with open(path, "rb") as fh:
+        with open_regular(path) as fh:
             srmd = fh.read(9) == b"PARAMETER"
     except OSError as exc:
         raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import InputFileError
+from stretchcap.io._text import open_regular
 
 __all__ = [
     "read_srmd",
@@ -115,7 +116,7 @@ def sniff_srmd(head: bytes) -> bool:
 def read_srmd(path: str | PathLike) -> tuple[pd.DataFrame, dict]:
     """Read an SRMD tensile-test file; see :func:`parse_srmd` for the columns."""
     path = Path(path)
-    with open(path, "rb") as f:
+    with open_regular(path) as f:
         data, metadata = parse_srmd(f, name=str(path))
     metadata["path"] = str(path)
     return data, metadata
@@ -161,7 +162,7 @@ def sniff_treloar(head: bytes) -> bool:
 def read_treloar(path: str | PathLike) -> tuple[pd.DataFrame, dict]:
     """Read Treloar's (1944) table; see :func:`parse_treloar` for the columns."""
     path = Path(path)
-    with open(path, "rb") as f:
+    with open_regular(path) as f:
         data, metadata = parse_treloar(f, name=str(path))
     metadata["path"] = str(path)
     return data, metadata

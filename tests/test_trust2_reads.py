@@ -1,0 +1,109 @@
+"""Trust, round two, item 3: every read is bounded.
+
+A header over :data:`stretchcap.paper.MAX_COLUMNS` columns is refused before a row is
+parsed; a FIFO or ``/dev/zero`` given as a file is refused without being read (opened with
+``O_NONBLOCK``, regular files only); a file over :data:`stretchcap.paper.MAX_READ_BYTES` is
+refused before it is read; ``init`` skips a FIFO in the folder with a note;
+``fit-material --starts`` is bounded. Each command runs in a thread with a time limit, so
+that a regression fails the test instead of hanging the suite.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import threading
+import time
+
+import pytest
+
+from stretchcap import paper
+from stretchcap.cli import main
+
+
+def _run(args: list[str], timeout: float = 20.0) -> int:
+    box: list[int] = []
+    t = threading.Thread(target=lambda: box.append(main(args)), daemon=True)
+    t.start()
+    t.join(timeout)
+    assert box, f"{args[0]} did not return within {timeout} s"
+    return box[0]
+
+
+@pytest.fixture
+def wide(tmp_path):
+    path = tmp_path / "wide.csv"
+    n = 100_000
+    path.write_text(",".join(f"c{i}" for i in range(n)) + "\n" + ",".join("1" * n) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    "command",
+    [["calibrate"], ["fit-material", "--model", "neo-hookean"], ["cycles"]],
+)
+def test_a_header_of_100000_columns_is_refused_at_once(wide, capsys, command):
+    start = time.perf_counter()
+    assert _run([command[0], str(wide), *command[1:]]) == 2
+    assert time.perf_counter() - start < 5
+    err = capsys.readouterr().err
+    assert err.startswith("stretchcap: error: ") and "100000" in err and err.count("\n") == 1
+
+
+def test_the_column_limit_is_named(wide, capsys):
+    assert _run(["calibrate", str(wide)]) == 2
+    assert f"100000 columns (limit {paper.MAX_COLUMNS})" in capsys.readouterr().err
+
+
+COMMANDS = [["calibrate"], ["fit-material", "--model", "neo-hookean"], ["cycles"], ["laminate"],
+            ["check"]]  # fmt: skip
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs")
+@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero"])
+def test_a_fifo_or_a_device_is_refused_without_being_read(tmp_path, capsys, command, kind):
+    if kind == "fifo":
+        path = tmp_path / "data.csv"
+        os.mkfifo(path)
+    else:
+        if not os.path.exists("/dev/zero"):
+            pytest.skip("no /dev/zero")
+        path = "/dev/zero"
+    if command == ["check"]:  # a campaign folder whose manifest is a FIFO
+        if kind != "fifo":
+            pytest.skip("check takes a folder")
+        path.rename(tmp_path / "experiment.toml")
+        path = tmp_path
+    assert _run([command[0], str(path), *command[1:]]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stretchcap: error: ") and "not a regular file" in err, err
+
+
+def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "data.csv"
+    path.write_text("strain,capacitance_pf\n" + "0.1,50\n" * 100)
+    monkeypatch.setattr(paper, "MAX_READ_BYTES", 100)
+    assert _run(["calibrate", str(path)]) == 2
+    assert "(limit 100): too large to read" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs")
+def test_init_skips_a_fifo_with_a_note(tmp_path, capsys, small_campaign):
+    lab = tmp_path / "lab"
+    shutil.copytree(small_campaign, lab)
+    (lab / "experiment.toml").unlink()
+    shutil.rmtree(lab / "truth")
+    os.mkfifo(lab / "standard-1" / "pipe.csv")
+    assert _run(["init", str(lab)]) == 0
+    err = capsys.readouterr().err
+    assert "note: skipped standard-1/pipe.csv: not a regular file or folder" in err
+    assert "skipped: standard-1/pipe.csv" in (lab / "experiment.toml").read_text()
+
+
+@pytest.mark.parametrize("starts", ["0", "1001", "100000000"])
+def test_fit_material_starts_is_bounded(tmp_path, capsys, starts):
+    path = tmp_path / "data.csv"
+    path.write_text("strain,stress_mpa\n0.1,0.03\n0.5,0.12\n1.0,0.2\n")
+    assert _run(["fit-material", str(path), "--model", "neo-hookean", "--starts", starts]) == 2
+    assert "1<=x<=1000" in capsys.readouterr().err
