@@ -22,6 +22,7 @@ import pytest
 
 from conftest import copy_of
 from stretchcap import paper
+from stretchcap._output import json_float
 from stretchcap.pipeline import analyze
 from stretchcap.pipeline.cache import read_entry, record_sha256
 
@@ -67,8 +68,9 @@ def test_a_hand_edited_offset_and_strain_are_recomputed_with_a_note(
     assert any("record_sha256" in n and "recomputed" in n for n in notes), notes
     sample = next(s for s in again.samples if s.id == "standard-1")
     assert sample.offset_s != 77.0 and sample.max_strain != 77.0
+    # first is results.json, whose floats are written to 12 significant digits
     assert (
-        again.results["designs"]["standard"]["max_strain"]
+        json_float(again.results["designs"]["standard"]["max_strain"])
         == first["designs"]["standard"]["max_strain"]
     )
 
