@@ -246,16 +246,18 @@ class Stack:
 def standard_stack(
     dielectric_thickness: float = paper.STANDARD_THICKNESS,
     electrode_thickness: float = paper.ELECTRODE_THICKNESS,
+    electrode_alpha: float = 2.0,
 ) -> Stack:
     """The paper's standard sensor as a stack (DESIGN.md defaults).
 
-    Electrodes: EIG–silicone as a one-term hyperfoam (α = 2, ν = 0.25) with μ such that the
-    secant modulus over 10 % is 0.8 MPa; dielectric: compressible neo-Hookean with ν = 0.47
+    Electrodes: EIG–silicone as a one-term hyperfoam (α = ``electrode_alpha``, default 2;
+    ν = 0.25) with μ such that the secant modulus over 10 % is 0.8 MPa; dielectric: compressible neo-Hookean with ν = 0.47
     and a secant modulus of 0.2 MPa over 10 %. μ is found by solving for the secant modulus,
     not set by hand.
     """
     electrode = _material_for_secant(
-        lambda mu: Hyperfoam(mu, 2.0, paper.ELECTRODE_NU), paper.ELECTRODE_SECANT_MODULUS
+        lambda mu: Hyperfoam(mu, electrode_alpha, paper.ELECTRODE_NU),
+        paper.ELECTRODE_SECANT_MODULUS,
     )
     dielectric = _material_for_secant(
         lambda mu: CompressibleNeoHooke.from_poisson(mu, paper.SILICONE_NU),

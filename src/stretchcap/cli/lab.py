@@ -335,6 +335,30 @@ def _simulate(out: Any, **options: Any) -> Path:
     show_default=True,
     help="Hold at each turning point [s] (--profile cyclic).",
 )
+@click.option(
+    "--physics",
+    type=click.Choice(["lumped", "fe"]),
+    default="lumped",
+    show_default=True,
+    help="The fast lumped lab, or the physical lab: each design solved by finite elements "
+    "(extra fem), its solve in truth/physics.json.",
+)
+@click.option(
+    "--stack",
+    "fe_stack",
+    type=click.Choice(["paper-rise", "laminate-standard"]),
+    default="paper-rise",
+    show_default=True,
+    help="--physics fe: the stack (paper-rise: electrodes of α = 8, ν_w rises as the paper's; "
+    "laminate-standard: laminate's standard stack, ν_w falls).",
+)
+@click.option(
+    "--fe-cache",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="--physics fe: folder of the memoised solves [default: the user's cache folder, "
+    "$STRETCHCAP_CACHE_DIR/fe-lab or ~/.cache/stretchcap/fe-lab].",
+)
 @FORMAT
 def simulate_cmd(
     out: str,
@@ -347,12 +371,18 @@ def simulate_cmd(
     profile: str,
     n_cycles: int,
     dwell_s: float,
+    physics: str,
+    fe_stack: str,
+    fe_cache: str | None,
     fmt: str,
 ) -> None:
     """Write a virtual campaign to OUT: experiment.toml, lab files per sample, and truth/."""
     from stretchcap.virtual_lab import CyclicProfile
 
     check_workers(workers)
+    fe: dict[str, Any] = {"stack": fe_stack}
+    if fe_cache is not None:
+        fe["cache_dir"] = fe_cache
     path = _simulate(
         out,
         designs=designs or None,
@@ -362,6 +392,8 @@ def simulate_cmd(
         workers=workers,
         profile=None if profile == "single" else CyclicProfile(cycles=n_cycles, dwell_s=dwell_s),
         designs_from=designs_from,
+        physics=physics,
+        fe=fe if physics == "fe" else None,
     )
     truth = json.loads((path / "truth" / "campaign.json").read_text(encoding="utf-8"))
     rows = truth["samples"].values()

@@ -40,7 +40,7 @@ from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.fem.field import field_grid, section_capacitance
 from stretchcap.fem.line import Segment, cp_d
-from stretchcap.fem.mechanics import fem_strip, reference_section, richardson
+from stretchcap.fem.mechanics import Section, fem_strip, reference_section, richardson
 from stretchcap.geometry import EPSILON_0
 from stretchcap.laminate import Stack
 
@@ -90,6 +90,9 @@ class SensorSolution:
         Richardson's error estimate of each quantity (same shapes).
     meshes : tuple of dict
         The three meshes, coarse to fine.
+    section : Section or None
+        The finest mesh's deformed section at every strain it solved (the gauge's and the
+        transitions'; ``section.strain``); None when only ε = 0 was asked for.
     """
 
     strain: np.ndarray
@@ -104,6 +107,7 @@ class SensorSolution:
     d: np.ndarray
     error: dict[str, Any] = field(default_factory=dict)
     meshes: tuple[dict[str, int], ...] = ()
+    section: Section | None = field(default=None, repr=False)
 
     def rows(self) -> list[dict[str, float]]:
         """One dict per strain in the field's units (:data:`ROW_KEYS`, then each
@@ -230,6 +234,7 @@ def _one_mesh(
         **ratios,
         "cp": np.array(cp),
         "d": np.array(dd),
+        "section": r.section if r is not None else None,
     }
 
 
@@ -322,4 +327,5 @@ def solve_sensor(
         d=fine["d"],
         error=error,
         meshes=meshes,
+        section=fine["section"],
     )

@@ -15,7 +15,7 @@ import os
 import pickle
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -89,14 +89,23 @@ ProgressCallback = Callable[[SimulationProgress], None]
 
 
 def _run_sample(
-    sample: Sample, folder: Path, profile: CyclicProfile | None = None
+    sample: Sample, folder: Path, profile: CyclicProfile | None = None, fe: Any = None
 ) -> dict[str, Any]:
-    """Write one sample's lab files and truth; return its manifest entry and truth record."""
+    """Write one sample's lab files and truth; return its manifest entry and truth record.
+
+    ``fe``: the design's :class:`~.fe_lab.FeSolution` for the physical lab (single pull)."""
     rng = np.random.default_rng(sample.lab_seed)
     g = sample.geometry
     pull: Any
     state_of: Callable[..., dict[str, np.ndarray]]
-    if profile is None:
+    if fe is not None:  # the physical lab has no sample-to-sample scatter of ν
+        sample = replace(sample, nu_w_offset=0.0, nu_t_offset=0.0)
+        from stretchcap.virtual_lab.fe_lab import fe_state, fe_tensile_log
+
+        pull = Pull(g.stretchable_length, sample.speed)
+        state_of = lambda s, p, t: fe_state(s, fe, p, t)  # noqa: E731
+        log = fe_tensile_log(sample, fe, pull, rng)
+    elif profile is None:
         pull, state_of = Pull(g.stretchable_length, sample.speed), true_state
         log = tensile_log(sample, pull, rng)
     else:
@@ -107,7 +116,7 @@ def _run_sample(
 
     t_lcr = lcr_times(sample, pull, rng)
     lcr_state = state_of(sample, pull, tensile_time(sample, t_lcr))
-    lcr = lcr_log(sample, lcr_state, rng)
+    lcr = lcr_log(sample, lcr_state, rng) if fe is None else _fe_lcr(lcr_state, rng)
     write_csv(
         folder / sample.id / "lcr.csv",
         {"time_s": t_lcr, "cp_f": lcr["cp"], "d": lcr["d"]},
@@ -124,7 +133,8 @@ def _run_sample(
     if sample.view is not None:
         t_frames = frame_tensile_times(pull, rng)
         frame_state = state_of(sample, pull, t_frames)
-        names, imaged = write_frames(sample, folder / sample.id / "frames", frame_state, rng)
+        frames = write_frames if fe is None else _fe_frames
+        names, imaged = frames(sample, folder / sample.id / "frames", frame_state, rng)
         t_host = host_time(sample, t_frames)
         write_csv(
             folder / sample.id / "frame_times.csv",
@@ -140,9 +150,23 @@ def _run_sample(
         truth.insert(0, ("frame", names, t_host, frame_state, imaged))
     write_truth(folder / "truth" / f"{sample.id}.csv", truth)
     record = sample_record(sample, pull)
+    if fe is not None:  # the solved C0, not the parallel plate's
+        record["c0_pf"] = float(lcr_state["capacitance"][0]) * 1e12
     if profile is not None:
         record["cycles"] = true_cycle_metrics(sample, lcr_state)
     return {"entry": entry, "truth": record}
+
+
+def _fe_lcr(state: Any, rng: np.random.Generator) -> dict:
+    from stretchcap.virtual_lab.fe_lab import fe_lcr_log
+
+    return fe_lcr_log(state, rng)
+
+
+def _fe_frames(*args: Any) -> tuple[list[str], np.ndarray]:
+    from stretchcap.virtual_lab.fe_render import write_fe_frames
+
+    return write_fe_frames(*args)
 
 
 def _ratio_source(truth_ratios: RatioSource | None) -> Callable[[str], tuple[Ratio, Ratio]]:
@@ -214,6 +238,8 @@ def simulate_campaign(
     workers: int | None = None,
     profile: CyclicProfile | None = None,
     designs_from: str | os.PathLike | None = None,
+    physics: str = "lumped",
+    fe: Mapping[str, Any] | None = None,
 ) -> Path:
     """Simulate a test campaign and write it to the folder ``out``.
 
@@ -252,6 +278,9 @@ def simulate_campaign(
         :func:`manifest_designs` reads them; the campaign's manifest carries their
         predictions, and ``truth/campaign.json`` says, per design, where its true ratios came
         from (``designs.NAME.ratios``).
+    physics, fe : str, mapping
+        ``"lumped"`` (the fast lab, default) or ``"fe"``: the physical lab (:mod:`.fe_lab`;
+        ``fe``: ``stack``, ``cache_dir``, ``mesh``, ``levels``, ``grid``).
 
     Returns
     -------
@@ -264,22 +293,45 @@ def simulate_campaign(
         An unknown design, a bad sample count or scale, a ``progress`` that is not
         callable, or a non-empty ``out``.
     """
-    out = Path(out)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise StretchcapError(
-            f"{out}: exists and is not an empty folder; refusing to write into it"
-        )
+    out = _empty_folder(out)
     report = _progress_callback(progress)
     specs, origin = DESIGNS, dict.fromkeys(DESIGNS, _PAPER_RATIOS)
     if designs_from is not None:
         specs, ratios_of, origin = manifest_designs(designs_from)
         truth_ratios = _merged(truth_ratios, ratios_of)
+    solutions, truth_ratios, origin = _solved(physics, specs, designs, profile, workers, fe,
+                                              truth_ratios, origin)  # fmt: skip
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios, specs)
     with atomic_folder(out) as tmp:
-        (tmp / "truth").mkdir()
-        results = _run_all(plan, tmp, workers, report, profile)
-        _write_campaign_files(tmp, plan, results, seed, frame_scale, profile, designs_from, origin)
+        results = _run_all(plan, tmp, workers, report, profile, solutions)
+        _write_campaign_files(tmp, plan, results, seed, frame_scale, profile, designs_from, origin,
+                              solutions)  # fmt: skip
     return out
+
+
+def _empty_folder(out: str | os.PathLike) -> Path:
+    """``out`` as a path, refused when it exists and is not an empty folder."""
+    out = Path(out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise StretchcapError(
+            f"{out}: exists and is not an empty folder; refusing to write into it"
+        )
+    return out
+
+
+def _solved(physics: str, specs: Mapping[str, Design], designs: Any, profile: Any,
+            workers: int | None, fe: Mapping[str, Any] | None, ratios: Any,
+            origin: Any) -> tuple[dict, Any, Any]:  # fmt: skip
+    """The physical lab's solves, its true ratios and where they came from (the lumped
+    lab: no solves, ``ratios`` and ``origin`` as given)."""
+    if physics == "lumped":
+        return {}, ratios, origin
+    if physics != "fe":
+        raise StretchcapError(f"physics = {physics!r}: expected 'lumped' or 'fe'")
+    from stretchcap.virtual_lab.fe_lab import fe_ratios, solve_all
+
+    solutions = solve_all(specs, designs, profile, workers, fe or {})
+    return (solutions, *fe_ratios(solutions))
 
 
 def _write_campaign_files(
@@ -291,12 +343,27 @@ def _write_campaign_files(
     profile: CyclicProfile | None,
     designs_from: str | os.PathLike | None,
     origin: Mapping[str, str],
+    solutions: Mapping[str, Any] | None = None,
 ) -> None:
-    """``experiment.toml`` (with the predictions of ``designs_from``) and ``truth/campaign.json``."""
+    """``experiment.toml`` (with the predictions of ``designs_from``), ``truth/campaign.json``
+    and, for the physical lab, ``truth/physics.json``."""
+    note = None
+    if solutions:
+        from stretchcap.virtual_lab.fe_lab import FE_STACKS, physics_record
+
+        stack = next(iter(solutions.values())).stack
+        note = (stack, FE_STACKS[stack])
+        (tmp / "truth" / "physics.json").write_text(
+            json.dumps(physics_record(solutions), indent=1) + "\n", encoding="utf-8"
+        )
     (tmp / "experiment.toml").write_text(
-        manifest_text(plan, [r["entry"] for r in results], seed, frame_scale), encoding="utf-8"
+        manifest_text(plan, [r["entry"] for r in results], seed, frame_scale, note),
+        encoding="utf-8",
     )
     record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
+    if solutions:
+        record["physics"] = {"kind": "fe", "stack": stack, "stack_text": FE_STACKS[stack],
+                             "solves": {n: s.key for n, s in solutions.items()}}  # fmt: skip
     if designs_from is not None:
         _carry_predictions(tmp / "experiment.toml", designs_from, list(record["designs"]))
         for name, entry in record["designs"].items():
@@ -399,6 +466,7 @@ def _run_all(
     workers: int | None,
     report: ProgressCallback | None,
     profile: CyclicProfile | None = None,
+    solutions: Mapping[str, Any] | None = None,
 ) -> list[dict]:
     """Write every sample, in a process pool when more than one worker is asked for.
 
@@ -407,6 +475,7 @@ def _run_all(
     """
     if workers is not None and int(workers) < 1:
         raise StretchcapError(f"workers = {workers!r}: must be at least 1")
+    (folder / "truth").mkdir(exist_ok=True)
     n = (os.cpu_count() or 1) if workers is None else int(workers)
     try:
         pickle.dumps(plan)
@@ -419,12 +488,13 @@ def _run_all(
         if report is not None:
             report(SimulationProgress(len(results), len(plan), sample.id))
 
+    fe = solutions or {}
     if n == 1 or len(plan) == 1:
         for s in plan:
-            collect(s, _run_sample(s, folder, profile))
+            collect(s, _run_sample(s, folder, profile, fe.get(s.design)))
         return results
     with ProcessPoolExecutor(max_workers=min(n, len(plan))) as pool:
-        futures = [pool.submit(_run_sample, s, folder, profile) for s in plan]
+        futures = [pool.submit(_run_sample, s, folder, profile, fe.get(s.design)) for s in plan]
         for s, f in zip(plan, futures, strict=True):
             collect(s, f.result())
     return results

@@ -146,9 +146,15 @@ def design_table(design: Design, eps_r: float) -> dict[str, Any]:
 
 
 def manifest_text(
-    plan: Sequence[Sample], entries: Sequence[dict], seed: int, frame_scale: float
+    plan: Sequence[Sample],
+    entries: Sequence[dict],
+    seed: int,
+    frame_scale: float,
+    physics: tuple[str, str] | None = None,
 ) -> str:
-    """``experiment.toml`` of a campaign: camera, designs, and one ``[[samples]]`` per entry."""
+    """``experiment.toml`` of a campaign: camera, designs, and one ``[[samples]]`` per entry;
+    ``physics``, the FE lab's (stack name, in words), is named in the campaign's name and
+    described in a comment."""
     tables: list[tuple[str, Mapping[str, Any]]] = [
         ("[camera]", {"px_per_mm": VIEWS["width"]["px_per_mm"] * frame_scale})
     ]
@@ -157,5 +163,10 @@ def manifest_text(
         spec, eps_r = first.design_spec, first.geometry.eps_r
         tables.append((f"[designs.{name}]", design_table(spec, eps_r)))
     tables += [("[[samples]]", e) for e in entries]
-    header = {"schema_version": 1, "name": f"stretchcap virtual campaign (seed {seed})"}
-    return toml_document(tables, header)
+    if physics is None:
+        header = {"schema_version": 1, "name": f"stretchcap virtual campaign (seed {seed})"}
+        return toml_document(tables, header)
+    stack, text = physics
+    name = f"stretchcap physical-lab campaign (seed {seed}, physics fe, stack {stack})"
+    comment = f"# physics: fe (the solved sensor); stack {stack}: {text}\n"
+    return comment + toml_document(tables, {"schema_version": 1, "name": name})

@@ -1,0 +1,122 @@
+"""The physical lab (``simulate --physics fe``): a campaign read from the solved sensor."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from stretchcap.errors import StretchcapError
+
+pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
+pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
+
+from stretchcap.virtual_lab import DESIGNS, campaign_eps_r, simulate_campaign  # noqa: E402
+from stretchcap.virtual_lab.fe_lab import FE_STACKS, solve_design  # noqa: E402
+
+COARSE = {"n_width": 4, "n_layer": 2, "n_air": 4}
+GRID = [0.0, 0.4, 0.8, 1.2, 1.6]
+PHYSICS_KEYS = {"strain", "capacitance_f", "nu_w_mean", "nu_t_mean", "nu_w_edge", "nu_t_edge",
+                "cp_f", "d"}  # fmt: skip
+
+
+def _fe(tmp, **extra):
+    return {"mesh": COARSE, "levels": 1, "grid": GRID, "cache_dir": tmp / "cache", **extra}
+
+
+@pytest.fixture(scope="module")
+def fe_campaign(tmp_path_factory):
+    """One design, two samples (a width and a thickness view), the coarsest solve."""
+    tmp = tmp_path_factory.mktemp("fe-lab")
+    out = simulate_campaign(tmp / "c", designs=["standard"], samples=2, physics="fe",
+                            fe=_fe(tmp), workers=1)  # fmt: skip
+    return tmp, out
+
+
+def test_truth_physics_json_holds_the_solve(fe_campaign):
+    """DESIGN.md's truth/physics.json: every key, one list per design over its grid; the
+    manifest names the stack."""
+    tmp, out = fe_campaign
+    rec = json.loads((out / "truth" / "physics.json").read_text())
+    assert rec["schema_version"] == 1
+    d = rec["designs"]["standard"]
+    assert PHYSICS_KEYS <= set(d)
+    assert all(len(d[k]) == len(GRID) for k in PHYSICS_KEYS)
+    assert d["stack"] == "paper-rise"
+    assert "stack paper-rise" in (out / "experiment.toml").read_text()
+    camp = json.loads((out / "truth" / "campaign.json").read_text())
+    assert camp["physics"]["stack"] == "paper-rise"
+    # the FE lab has no sample-to-sample scatter of ν
+    assert {s["nu_w_offset"] for s in camp["samples"].values()} == {0.0}
+
+
+def test_meter_reads_the_solved_line_scaled_as_a_parallel_plate(fe_campaign):
+    """At rest, a sample's Cp is the solved line's Cp(0) times (w/w_n)(t_n/t)(L0/L0_n) within
+    the meter's noise; the truth's C0 is the solve's C(0) times the same factor."""
+    tmp, out = fe_campaign
+    d = json.loads((out / "truth" / "physics.json").read_text())["designs"]["standard"]
+    camp = json.loads((out / "truth" / "campaign.json").read_text())
+    nominal = DESIGNS["standard"].geometry(campaign_eps_r())
+    for sid, s in camp["samples"].items():
+        scale = (s["width_mm"] / (nominal.width * 1e3)) * (
+            nominal.thickness * 1e3 / s["thickness_mm"]
+        )
+        scale *= s["l0_mm"] / (nominal.stretchable_length * 1e3)
+        np.testing.assert_allclose(s["c0_pf"], d["capacitance_f"][0] * 1e12 * scale, rtol=1e-9)
+        lcr = pd.read_csv(out / sid / "lcr.csv")
+        rest = lcr["cp_f"].iloc[:20].mean()
+        np.testing.assert_allclose(rest, d["cp_f"][0] * scale, rtol=2e-3)
+
+
+def test_frames_image_the_free_edge(fe_campaign):
+    """The top view's width is the outline's widest point (the edge ratio), wider than the
+    section's mean width once stretched."""
+    tmp, out = fe_campaign
+    t = pd.read_csv(out / "truth" / "standard-1.csv")
+    frames = t[t["kind"] == "frame"]
+    late = frames["gauge_strain"] > 1.0
+    assert (frames.loc[late, "imaged_mm"] > frames.loc[late, "width_mm"]).all()
+
+
+def test_solve_is_memoised_as_plain_files(fe_campaign):
+    """One .npz (no pickle) and one .json per solve; a second campaign reuses it; a damaged
+    cache entry is solved again, not trusted."""
+    tmp, out = fe_campaign
+    cache = tmp / "cache"
+    npz = sorted(cache.glob("*.npz"))
+    assert len(npz) == 1 and len(list(cache.glob("*.json"))) == 1
+    with np.load(npz[0], allow_pickle=False) as z:
+        assert "capacitance" in z.files
+    design = DESIGNS["standard"]
+    again = solve_design(design, "paper-rise", campaign_eps_r(), cache, COARSE, 1, GRID)
+    assert npz[0].stem == again.key
+    npz[0].write_bytes(b"not an npz")
+    redone = solve_design(design, "paper-rise", campaign_eps_r(), cache, COARSE, 1, GRID)
+    np.testing.assert_allclose(redone.capacitance, again.capacitance)
+
+
+def test_both_stacks_and_their_trends(tmp_path):
+    """laminate's standard stack gives a falling ν_w, the α = 8 electrode a rising one
+    (docs/mechanics.md, "The solved sensor")."""
+    assert set(FE_STACKS) == {"paper-rise", "laminate-standard"}
+    eps_r = campaign_eps_r()
+    slopes = {}
+    for name in FE_STACKS:
+        s = solve_design(DESIGNS["standard"], name, eps_r, tmp_path, COARSE, 1, GRID)
+        slopes[name] = s.nu_w_mean[-1] - s.nu_w_mean[1]
+    assert slopes["paper-rise"] > 0 > slopes["laminate-standard"]
+
+
+def test_fe_refusals(tmp_path, capsys):
+    with pytest.raises(StretchcapError, match="physics"):
+        simulate_campaign(tmp_path / "a", designs=["standard"], physics="magic")
+    with pytest.raises(StretchcapError, match="unknown FE stack"):
+        simulate_campaign(tmp_path / "b", designs=["standard"], physics="fe",
+                          fe=_fe(tmp_path, stack="nope"))  # fmt: skip
+    from stretchcap.cli import main
+
+    code = main(["simulate", str(tmp_path / "c"), "--physics", "fe", "--profile", "cyclic",
+                 "--design", "standard"])  # fmt: skip
+    assert code == 2 and "single pull" in capsys.readouterr().err
