@@ -120,3 +120,46 @@ def test_fe_refusals(tmp_path, capsys):
     code = main(["simulate", str(tmp_path / "c"), "--physics", "fe", "--profile", "cyclic",
                  "--design", "standard"])  # fmt: skip
     assert code == 2 and "single pull" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def fe_analysis(fe_campaign):
+    from stretchcap.pipeline import analyze
+
+    tmp, out = fe_campaign
+    return analyze(out, workers=1)  # no output folder: the figures are not drawn
+
+
+def test_analyze_reports_each_model_against_the_solve(fe_campaign, fe_analysis):
+    """results.json (schema 4) → designs.standard.truth_error.MODEL, recomputed here from
+    physics.json and the model's own prediction; the report shows the table."""
+    from stretchcap.pipeline.design import predict_within_domain
+
+    tmp, out = fe_campaign
+    d = fe_analysis.results["designs"]["standard"]
+    assert fe_analysis.results["schema_version"] == 4
+    fe = json.loads((out / "truth" / "physics.json").read_text())["designs"]["standard"]
+    s = fe_analysis.summaries["standard"]
+    strain = np.array(fe["strain"]) * fe["nominal_per_gauge"]
+    fe_ratio = np.interp(s.max_strain, strain, fe["capacitance_f"]) / fe["capacitance_f"][0]
+    for model, params in s.model_params.items():
+        c = predict_within_domain(np.array([s.max_strain]), s.c0, params)[0]
+        np.testing.assert_allclose(d["truth_error"][model], c / s.c0 / fe_ratio - 1, rtol=1e-9)
+    # the empirical model, fed the edge ratios the camera measures, is within a few % of
+    # the solve; the isotropic one is not
+    assert abs(d["truth_error"]["empirical"]) < 0.05
+    assert abs(d["truth_error"]["isotropic"]) > 0.05
+    tp = d["truth_poisson"]
+    # what analyze recovers from the frames is the free edge, not the section mean
+    assert abs(tp["nu_w"]["measured"] - tp["nu_w"]["fe_edge"]) < 0.02
+    assert abs(tp["nu_t"]["measured"] - tp["nu_t"]["fe_edge"]) < 0.03
+    from stretchcap.report import write_report
+
+    html = write_report(tmp / "report.html", fe_analysis.results, figures={}).read_text()
+    assert "Against the solved sensor" in html and "FE free edge" in html
+
+
+def test_no_physics_truth_without_physics_json(tmp_path):
+    from stretchcap.pipeline.physics_truth import physics_truth
+
+    assert physics_truth(tmp_path, {"standard": object()}) == {}

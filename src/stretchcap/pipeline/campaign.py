@@ -30,6 +30,7 @@ from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
 from stretchcap.pipeline.outputs import atomic_folder, recover_leftovers, write_outputs
+from stretchcap.pipeline.physics_truth import physics_truth
 from stretchcap.pipeline.prediction import prediction_check
 from stretchcap.pipeline.results import (
     EMPIRICAL,
@@ -282,6 +283,8 @@ def _collect(
         "design_errors": design_errors,
         "input_hashes": hashes,
     }
+    for name, entry in physics_truth(campaign.root, summaries).items():  # FE lab only
+        summaries[name].results.update(entry)
     for name, summary in summaries.items():
         if name in campaign.predictions:
             rows = cap[cap["design"] == name]

@@ -49,8 +49,10 @@ __all__ = [
     "CampaignResult",
 ]
 
-SCHEMA_VERSION = 3
-"""Version of the ``results.json`` schema (``docs/results.md``). 3: a ``samples`` table
+SCHEMA_VERSION = 4
+"""Version of the ``results.json`` schema (``docs/results.md``). 4: optional
+``designs.NAME.truth_error``, ``truth_poisson``, ``truth_strain`` and ``truth_c_over_c0``
+for a campaign of the physical lab (``truth/physics.json``). 3: a ``samples`` table
 (every sample's ``notes``, ``suspect`` checks and ``excluded`` reason) and
 ``manifest_samples`` (samples per design in the manifest); ``excluded_samples`` is kept for
 one release. 2: ``poisson.source`` is a

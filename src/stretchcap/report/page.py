@@ -98,6 +98,34 @@ def _model_table(designs: Mapping[str, Mapping[str, Any]]) -> str:
     return _table(header, rows)
 
 
+def _physics_truth_section(designs: Mapping[str, Mapping[str, Any]]) -> str:
+    """The physical lab's truth (results schema 4): each model's C/C0 against the solved
+    sensor's, and the measured ν against the solve's section means and free edge; empty
+    for a campaign without ``truth/physics.json``."""
+    solved = {n: d for n, d in designs.items() if d.get("truth_error")}
+    if not solved:
+        return ""
+    rows = [
+        [(_e(name), False), (_e(model), False), (_percent(err), True)]
+        for name, d in solved.items()
+        for model, err in d["truth_error"].items()
+    ]  # fmt: skip
+    nu_rows = [
+        [(_e(name), False), (_e(k), False)]
+        + [(number_text(v.get(key), "{:.3f}"), True) for key in ("measured", "fe_mean", "fe_edge")]
+        for name, d in solved.items()
+        for k, v in (d.get("truth_poisson") or {}).items()
+    ]
+    return "\n".join([
+        "<h2>Against the solved sensor (physical lab)</h2>",
+        "<p>(C/C0) of each model at the largest strain over the finite-element solve's "
+        "(truth/physics.json), minus 1; then the Hencky ratios measured there beside the "
+        "solve's section means and free-edge values.</p>",
+        _table(["design", "model", "C/C0 error against the solve"], rows),
+        _table(["design", "ratio", "measured", "FE mean", "FE free edge"], nu_rows),
+    ])  # fmt: skip
+
+
 def _excluded_table(results: Mapping[str, Any]) -> str:
     """Samples left out (per design, then any others the results name) and designs left out."""
     designs = results.get("designs") or {}
@@ -292,6 +320,7 @@ def write_report(
         "<h2>Models at the largest strain</h2>",
         "<p>Relative errors against the measured capacitance's linear fit (−14 % = 14 % low).</p>",
         _model_table(designs),
+        _physics_truth_section(designs),
         cycles_section(designs),
         prediction_section(results),
         "<h2>Figures</h2>",

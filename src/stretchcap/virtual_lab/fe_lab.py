@@ -115,7 +115,8 @@ class FeSolution:
 
     ``nu_*`` are filled at ε = 0 with their value at the first solved strain; ``half_width``
     is the outline's widest point, ``outer`` the outline's thickness and ``face`` the
-    dielectric's at the free face; ``force_per_width`` the laminate's [N/m].
+    dielectric's at the free face; ``force_per_width`` the laminate's [N/m];
+    ``nominal_per_gauge`` the nominal strain x/L0 per gauge strain, (L_g + 2 k L_tr)/L0.
     """
 
     stack: str
@@ -135,6 +136,7 @@ class FeSolution:
     width: float
     thickness: float
     stretchable_length: float
+    nominal_per_gauge: float
     key: str
 
     def at(self, name: str, eps: Any) -> np.ndarray:
@@ -147,6 +149,9 @@ class FeSolution:
 
 _ARRAYS = ("strain", "capacitance", "cp", "d", "nu_w_mean", "nu_t_mean", "nu_w_edge",
            "nu_t_edge", "half_width", "outer", "face", "force_per_width")  # fmt: skip
+
+
+_SCALARS = ("fringe_factor", "width", "thickness", "stretchable_length", "nominal_per_gauge")
 
 
 def _key(stack: Stack, design: Design, eps_r: float, mesh: Mapping, levels: int, grid) -> str:
@@ -175,9 +180,7 @@ def _load(folder: Path, key: str, stack_name: str) -> FeSolution | None:
             arrays: dict[str, Any] = {k: np.asarray(z[k], dtype=float) for k in _ARRAYS}
         if meta.get("key") != key or len({a.shape for a in arrays.values()}) != 1:
             return None
-        scalars: dict[str, Any] = {
-            k: float(meta[k]) for k in ("fringe_factor", "width", "thickness", "stretchable_length")
-        }
+        scalars: dict[str, Any] = {k: float(meta[k]) for k in _SCALARS}
         return FeSolution(stack=stack_name, key=key, **arrays, **scalars)
     except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError):
         return None
@@ -189,8 +192,7 @@ def _store(folder: Path, sol: FeSolution) -> None:
     tmp = folder / f".{sol.key}.{os.getpid()}.npz"
     np.savez(tmp, **{k: getattr(sol, k) for k in _ARRAYS})
     os.replace(tmp, folder / f"{sol.key}.npz")
-    meta = {k: getattr(sol, k) for k in ("key", "stack", "fringe_factor", "width", "thickness",
-                                         "stretchable_length")}  # fmt: skip
+    meta = {k: getattr(sol, k) for k in ("key", "stack", *_SCALARS)}
     tmp_json = folder / f".{sol.key}.{os.getpid()}.json"
     tmp_json.write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
     os.replace(tmp_json, folder / f"{sol.key}.json")
@@ -275,6 +277,8 @@ def solve_design(
         force_per_width=np.asarray(laminate.solve(stack, grid).force_per_width, dtype=float),
         fringe_factor=s.fringe_factor, width=g.width, thickness=g.thickness,
         stretchable_length=g.stretchable_length, key=key,
+        nominal_per_gauge=(g.length + 2 * paper.TRANSITION_FACTOR * g.transition_length)
+        / g.stretchable_length,
     )  # fmt: skip
     _store(folder, sol)
     return sol
@@ -369,6 +373,7 @@ def physics_record(solutions: Mapping[str, FeSolution]) -> dict[str, Any]:
                                                      "nu_t_edge")},
             "cp_f": sol.cp.tolist(),
             "d": sol.d.tolist(),
+            "nominal_per_gauge": sol.nominal_per_gauge,
         }  # fmt: skip
     return {"schema_version": 1, "designs": designs}
 
