@@ -304,6 +304,10 @@ ended before the test did: the sample is suspect (ours)."""
 MAX_GRID_POINTS = 1_000_000
 """Most points of a strain grid (``--strain``, ``laminate --strain``, ``export --points``)."""
 
+MAX_RECALIBRATE_EVERY = 10_000
+"""Largest ``calibrate --recalibrate-every`` and ``--validate-trials`` [trials] (ours: a
+bound on the drift's mixture, far beyond any bench series)."""
+
 MAX_BOOTSTRAP_DRAWS = 100_000
 """Most bootstrap resamples of an analysis."""
 

@@ -45,6 +45,7 @@ def calibrate(
     inputs: Iterable[str | os.PathLike] = (),
     command: str | None = None,
     direction: Any = None,
+    recalibrate_every: int | None = None,
 ) -> CalibratedModel:
     r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
 
@@ -77,16 +78,15 @@ def calibrate(
         Bootstrap refits (0: none; the band then comes from the coefficients' covariance).
     seed : int, optional
         Seed of the bootstrap's ``np.random.default_rng``.
-    design, geometry, inputs, command
-        As for :meth:`CalibratedModel.from_fit`.
-    direction : array_like of str, optional
-        ``"loading"``, ``"unloading"`` or ``""`` per reading.
+    design, geometry, inputs, command, recalibrate_every
+        As for :meth:`CalibratedModel.from_fit` (the last: the declared recalibration
+        interval [trials]). ``direction``: ``"loading"``, ``"unloading"`` or ``""`` per reading.
 
     Returns
     -------
     CalibratedModel
-        Model ``effective-exponent``: ``exponent``, a PoissonCurve of n(ε) with its
-        covariance, and C0, valid over the data's strain range.
+        ``effective-exponent``: n(ε) (a PoissonCurve with covariance) and C0, valid over
+        the data's strain range.
     """
     check_name(design, "design")
     eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
@@ -106,11 +106,11 @@ def calibrate(
         inputs=inputs, command=command,
         residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
         branch=None if directions is None else _branch_of(directions),
-        trial_scatter=_trial_scatter(resid, labels),
+        trial_scatter=_trial_scatter(resid, labels), recalibrate_every=recalibrate_every,
     )  # fmt: skip
     if directions is None or model.branch != "both":
         return model
-    opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry}
+    opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry, "recalibrate_every": recalibrate_every}  # fmt: skip  # noqa: E501
     return _with_branches(model, eps, c, directions, groups, opts)
 
 

@@ -82,7 +82,7 @@ class StrainReading:
 
 @dataclass(frozen=True)
 class CalibratedModel:
-    """A calibrated capacitance model of one sensor design (schema version 3).
+    """A calibrated capacitance model of one sensor design (schema version 4).
 
     Parameters
     ----------
@@ -131,6 +131,11 @@ class CalibratedModel:
         "stderr", "p_value"}``: the trend of the trials' offsets, per trial in file order;
         None with fewer than 3 trials). With it, the prediction interval is that of a
         reading in a new trial; None: of the calibration's own trials (``residual_scatter``).
+    recalibrate_every : int, optional
+        The declared recalibration interval N [trials] (schema 4): a reading without its
+        trial number is one of trials K + 1 … K + N, and its prediction interval holds the
+        drift over them (:mod:`stretchcap.calibration.deployment`). None: not declared (the
+        interval is that of a trial like the calibration's).
     """
 
     design: str
@@ -147,6 +152,7 @@ class CalibratedModel:
     branches: Mapping[str, CalibratedModel] | None = None
     trial_scatter: Mapping[str, Any] | None = None
     band_flags: tuple[str, ...] = ()
+    recalibrate_every: int | None = None
 
     def __post_init__(self) -> None:
         from stretchcap.capacitance import MODELS
@@ -198,6 +204,13 @@ class CalibratedModel:
         if self.trial_scatter is not None:
             ts = {"space": schema.SCATTER_SPACE, **self.trial_scatter}
             object.__setattr__(self, "trial_scatter", schema.trial_scatter_from_file(ts))
+        every = self.recalibrate_every
+        if every is not None and (isinstance(every, bool) or int(every) != every or every < 1):
+            raise StretchcapError(
+                f"recalibrate_every = {every!r}: expected a whole number of trials >= 1 or None"
+            )
+        if every is not None:
+            object.__setattr__(self, "recalibrate_every", int(every))
         if self.branch is not None and self.branch not in BRANCH_VALUES:
             raise StretchcapError(
                 f"branch = {self.branch!r}: expected one of {', '.join(BRANCH_VALUES)} or None"
@@ -229,6 +242,7 @@ class CalibratedModel:
         branch: str | None = None,
         trial_scatter: Mapping[str, Any] | None = None,
         band_flags: Sequence[str] = (),
+        recalibrate_every: int | None = None,
     ) -> CalibratedModel:
         """A model from a fit, with its provenance filled in (input hashes, version, time).
 
@@ -259,6 +273,7 @@ class CalibratedModel:
             branch=branch,
             trial_scatter=trial_scatter,
             band_flags=tuple(band_flags),
+            recalibrate_every=recalibrate_every,
         )
 
     def with_branches(
@@ -404,6 +419,10 @@ class CalibratedModel:
         N. R. Draper and H. Smith, *Applied Regression Analysis*, 3rd ed., Wiley (1998),
         §3.1). NaN without a residual scatter, and where a bound leaves the model.
 
+        Without ``trial``, a model with a declared ``recalibrate_every`` N and trial scatter
+        reads c as one of trials K + 1 … K + N: the bounds hold the central ``level`` of the
+        mixture of those trials' drifts (:mod:`stretchcap.calibration.deployment`).
+
         With ``trial``, c is first brought back by the drift to that trial, c e^{−δ}, and
         σ² gains the drift's extrapolation variance v (:meth:`trial_drift`), with
         Satterthwaite's degrees of freedom (σ² + v)²/(σ⁴/ν + v²/(K − 2)).
@@ -424,6 +443,8 @@ class CalibratedModel:
             nan = np.full(np.shape(c), np.nan)
             return nan, nan.copy()
         sigma, dof = self.scatter_of_a_reading
+        if trial is None and self._deployed:
+            return self._deployed_interval(c, level, strain)
         var, nu = np.full(np.shape(c), sigma**2), np.asarray(dof)
         if trial is not None and self._drift is not None:
             shift, v = self.trial_drift(trial, np.shape(c))
@@ -439,6 +460,37 @@ class CalibratedModel:
         h = _t_quantile(nu, 0.5 * (1 + level)) * np.sqrt(var)
         a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
         b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
+        unread = np.isnan(eps)
+        return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
+
+    @property
+    def _deployed(self) -> bool:
+        return self.recalibrate_every is not None and self.trial_scatter is not None
+
+    def _deployed_interval(
+        self, c: np.ndarray, level: float, strain: Any
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The interval of a reading at an unknown trial K + 1 … K + N (:meth:`prediction_interval`)."""
+        from stretchcap.calibration import deployment
+
+        ts = self.trial_scatter
+        assert ts is not None and self.recalibrate_every is not None
+        means, v, tau0_sq = deployment.drift_components(ts, self.recalibrate_every)
+        eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
+        base = np.full(np.shape(c), ts["sigma_within"] ** 2 + tau0_sq)
+        if self._band is not None:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ln_c = np.log(self._band.predict(eps))
+            base = base + np.var(ln_c, axis=0, ddof=1)
+        var = np.ravel(base)[:, None] + v
+        scale = deployment.t_scale(
+            var, base, v, float(ts["dof"]), int(ts["trials"]), level, _t_quantile
+        )
+        shape = np.shape(c)
+        q_lo, q_hi = deployment.mixture_bounds(means, var, scale, level)
+        q_lo, q_hi = q_lo.reshape(shape), q_hi.reshape(shape)
+        a = _inverse(c * np.exp(-q_hi), self.model, self.c0, self.parameters)
+        b = _inverse(c * np.exp(-q_lo), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
         return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
 
@@ -553,7 +605,7 @@ class CalibratedModel:
 
     # the file (its schema: stretchcap.io.model_file) --------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The model as the JSON object of schema version 3 (field units: pF, mm)."""
+        """The model as the JSON object of schema version 4 (field units: pF, mm)."""
         return schema.to_file_dict(self._record())
 
     def _record(self) -> dict[str, Any]:
@@ -572,6 +624,7 @@ class CalibratedModel:
             "branch": self.branch,
             "trial_scatter": self.trial_scatter,
             "band_flags": self.band_flags,
+            "recalibrate_every": self.recalibrate_every,
             "branches": None
             if self.branches is None
             else {k: m._record() for k, m in self.branches.items()},

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import click
 
@@ -47,6 +48,22 @@ from stretchcap.errors import StretchcapError
     is_flag=True,
     help="One model only, even when DATA holds both the loading and the unloading branch.",
 )
+@click.option(
+    "--recalibrate-every",
+    type=click.IntRange(1, paper.MAX_RECALIBRATE_EVERY),
+    default=None,
+    help="Declared recalibration interval [trials]: a reading without its trial number "
+    "gets a prediction interval holding the drift over that many trials after the "
+    "calibration's [default: none declared].",
+)
+@click.option(
+    "--validate-trials",
+    type=click.IntRange(1, paper.MAX_RECALIBRATE_EVERY),
+    default=None,
+    help="Hold out DATA's last K trials, calibrate on the others and report the held-out "
+    "coverage of the 95 % prediction interval and the strain RMS, without and with a "
+    "trial number (the model written is still fitted to every trial).",
+)
 @click.option("--force", is_flag=True, help="Overwrite an existing --out.")
 @FORMAT
 def calibrate_cmd(
@@ -59,6 +76,8 @@ def calibrate_cmd(
     n_boot: int,
     seed: int,
     no_branches: bool,
+    recalibrate_every: int | None,
+    validate_trials: int | None,
     force: bool,
     fmt: str,
 ) -> None:
@@ -83,25 +102,30 @@ def calibrate_cmd(
         except StretchcapError as exc:
             raise StretchcapError(f"{exc} (from DATA's file name: give --design NAME)") from None
     readings = read_calibration_data(data, None if length0_mm is None else length0_mm * 1e-3)
+    options: dict[str, Any] = {
+        "degree": degree, "c0": None if c0_pf is None else c0_pf * 1e-12, "n_boot": n_boot,
+        "seed": seed, "design": design, "recalibrate_every": recalibrate_every,
+        "geometry": None if readings.length0 is None else {"length": readings.length0},
+    }  # fmt: skip
+    direction = None if no_branches else branch_labels(readings)
+    check = None
+    if validate_trials is not None:
+        check = _held_out_check(readings, direction, validate_trials, options)
     model = calibrate(
         readings.strain,
         readings.capacitance,
-        degree=degree,
-        c0=None if c0_pf is None else c0_pf * 1e-12,
         groups=readings.groups,
-        n_boot=n_boot,
-        seed=seed,
-        design=design,
-        geometry=None if readings.length0 is None else {"length": readings.length0},
         inputs=[data],
         command=command_line(),
-        direction=None if no_branches else branch_labels(readings),
+        direction=direction,
+        **options,
     )
     if out is not None:
         model.to_json(out)
     curve = model.parameters["exponent"]
     if fmt == "json":
-        click.echo(json.dumps({**model.to_dict(), "out": out}))
+        validation = None if check is None else check.as_dict()
+        click.echo(json.dumps({**model.to_dict(), "out": out, "validation": validation}))
         return
     lo, hi = model.strain_range
     emit(
@@ -117,7 +141,48 @@ def calibrate_cmd(
             + ("; with loading and unloading branches" if model.branches else "")
             + (f"; written to {out}" if out else "")
             + (f"; note: {note}" if (note := model.drift_note()) else "")
+            + ("" if check is None else "; " + _check_line(check))
         },
+    )
+
+
+def _held_out_check(readings: Any, direction: Any, k: int, options: dict[str, Any]) -> Any:
+    """The calibration on all but the last ``k`` trials, checked on those (--validate-trials)."""
+    import numpy as np
+
+    from stretchcap.calibration import calibrate
+    from stretchcap.calibration.deployment import check_held_out, split_trials
+
+    keep, cal, held = split_trials(readings.groups, k)
+    model = calibrate(
+        readings.strain[keep],
+        readings.capacitance[keep],
+        groups=np.asarray(readings.groups)[keep],
+        direction=None if direction is None else np.asarray(direction)[keep],
+        **options,
+    )
+    codes = {name: i + 1 for i, name in enumerate((*cal, *held))}
+    number = np.array([codes[str(g)] for g in np.asarray(readings.groups)[~keep]], float)
+    strain, c = readings.strain[~keep], readings.capacitance[~keep]
+    return check_held_out(model, strain, c, number, (cal, held))
+
+
+def _check_line(check: Any) -> str:
+    """The held-out check in words (the title of calibrate's table)."""
+    parts = []
+    for key, words in (("without_trial", "without a trial number"), ("with_trial", "with it")):
+        share, inside, n, lo, hi = check.coverage[key]
+        parts.append(
+            f"{words} {100 * share:.1f} % ({inside} of {n}; Clopper–Pearson 95 % "
+            f"{100 * lo:.1f}–{100 * hi:.1f} %), strain RMS {check.rms[key]:.3g}"
+        )
+    every = check.recalibrate_every
+    return (
+        f"held out {check.held_out_trials[0]}…{check.held_out_trials[-1]} "
+        f"({len(check.held_out_trials)} trials; calibrated on {len(check.calibration_trials)}, "
+        + ("no --recalibrate-every declared" if every is None else f"recalibrate every {every}")
+        + "): the 95 % prediction interval covers "
+        + "; ".join(parts)
     )
 
 

@@ -21,8 +21,10 @@ stretchcap 0.1 after issue 12), ``branch`` (``"loading"``, ``"unloading"``, ``"b
 None: the readings the model was fitted to) and ``branches`` (``{"loading": record, "unloading": record}`` without
 ``schema_version``, ``provenance`` and ``branches``; or None), and since version 3
 ``band_flags`` (tuple of :data:`BAND_FLAGS` values: what the band rests on,
-``band-from-one-sample`` when a direction's ratio rests on one sample; empty). A version-1
-file reads with these None (``band_flags`` empty).
+``band-from-one-sample`` when a direction's ratio rests on one sample; empty), and since
+version 4 ``recalibrate_every`` (the declared recalibration interval in trials, a whole
+number >= 1, or None; a model and each branch). A version-1 file reads with these None
+(``band_flags`` empty); a file before version 4 without ``recalibrate_every``.
 
 :func:`to_file_dict` and :func:`from_file_dict` convert a record to and from the file's
 JSON object (units at the edge, the schema validated with the file and key named);
@@ -61,11 +63,11 @@ __all__ = [
     "trial_scatter_from_file",
 ]
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version of the model-file schema this stretchcap writes; it reads 1 to this one
 (docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``, and later
 the optional ``trial_scatter`` (a file without it reads as before); 3 the optional
-``band_flags``."""
+``band_flags``; 4 the optional ``recalibrate_every`` (a model and each branch)."""
 
 BAND_FLAGS = ("band-from-one-sample",)
 """Values of ``band_flags``: ``band-from-one-sample``, a direction's ratio (ν_w or ν_t)
@@ -110,7 +112,7 @@ def key_error(source: str, key: str, why: str) -> InputFileError:
 
 
 def to_file_dict(record: Mapping[str, Any]) -> dict[str, Any]:
-    """The JSON object of schema version 3 (field units: pF, mm) of an SI record."""
+    """The JSON object of schema version 4 (field units: pF, mm) of an SI record."""
     branches = record.get("branches")
     return {
         "schema_version": record["schema_version"],
@@ -153,6 +155,7 @@ def _core_to_file(record: Mapping[str, Any]) -> dict[str, Any]:
         },
         "branch": record.get("branch"),
         "trial_scatter": _trial_scatter_to_file(record.get("trial_scatter")),
+        "recalibrate_every": record.get("recalibrate_every"),
     }
 
 
@@ -333,7 +336,17 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
         "residual_scatter": _scatter_from_file(data.get("residual_scatter"), bad),
         "branch": branch,
         "trial_scatter": trial_scatter_from_file(data.get("trial_scatter"), bad),
+        "recalibrate_every": _every_from_file(data.get("recalibrate_every"), bad),
     }
+
+
+def _every_from_file(value: Any, bad: Bad) -> int | None:
+    """``recalibrate_every`` checked: a whole number of trials >= 1, or absent/null."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise bad("recalibrate_every", f"{value!r}: expected a whole number of trials >= 1")
+    return value
 
 
 def _plain_error(key: str, why: str) -> StretchcapError:
