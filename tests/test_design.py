@@ -166,3 +166,36 @@ def test_tradeoff_figure_draws_one_line_per_electrode_thickness():
     fig = d.plot_tradeoff(req, laminate.standard_stack())
     assert len(fig.axes[0].lines) == 2
     plt.close(fig)
+
+
+def test_front_is_strict_on_equal_area_ties():
+    """The CLI's example (40–60 pF, 1.5 strain, 20–120 × 3–15 mm, three thicknesses): 82
+    candidates (84 before ties were equal: 2 were dominated by a candidate of the same area,
+    (L + 2 L_t) w, to float rounding, with more ΔC/ε). Brute force on the candidates: none
+    is dominated, exactly or with areas equal to 1e-9."""
+    req = d.Requirements(
+        c0_range=(40 * PF, 60 * PF), max_strain=1.5, length_range=(20 * MM, 120 * MM),
+        width_range=(3 * MM, 15 * MM), thicknesses=(0.36 * MM, 0.6 * MM, 1.1 * MM),
+    )  # fmt: skip
+    res = d.design(req)
+    obj = np.array([[c.active_area, -c.sensitivity, c.strain_error_linear] for c in res.candidates])
+    tied = obj.copy()
+    tied[:, 0] = np.round(obj[:, 0] / obj[:, 0].max(), 9)
+    for pts in (obj, tied):
+        for i, row in enumerate(pts):
+            others = np.delete(pts, i, axis=0)
+            assert not np.any(np.all(others <= row, axis=1) & np.any(others < row, axis=1)), i
+    assert len(res.candidates) == 82
+
+
+def test_pareto_mask_ties_and_flat_front_note():
+    a = 360e-6
+    pts = np.array([[a * (1 + 2e-16), -2.0, 1.0], [a, -1.0, 1.0], [a, -1.0, 1.0], [1e-3, -3, 0]])
+    assert d.pareto_mask(pts).tolist() == [True, False, False, True]
+    assert d.pareto_mask(pts, rtol=0).tolist() == [True, True, True, True]
+    dup = np.array([[1.0, 2.0], [1.0, 2.0]])
+    assert d.pareto_mask(dup).tolist() == [True, True]  # exact duplicates are kept
+    flat = np.array([[100.0, 2.0, 0.010], [100.5, 2.01, 0.0100]])
+    note = d.front_span_note(flat, ("area", "ΔC/ε", "error"))
+    assert note is not None and "less than 1 % in every objective" in note
+    assert d.front_span_note(np.array([[100.0, 2.0, 0.01], [102.0, 2.0, 0.01]]), "abc") is None

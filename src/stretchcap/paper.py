@@ -151,6 +151,15 @@ NONLINEARITY_MIN_POINTS = 5
 """Consecutive readings (by strain) beyond n σ that mark the onset of the nonlinearity, so
 that one noisy reading does not (ours: 5, as :func:`stretchcap.measurement.detect_sag`)."""
 
+PARETO_TIE_RTOL = 1e-9
+"""Objective values of the design search that agree to this share of the objective's
+largest magnitude count as equal in the Pareto front (ours: far above float rounding,
+1e-16, and far below the grid's steps, 1e-3 and more)."""
+
+PARETO_FLAT_SPAN = 0.01
+"""A Pareto front spanning less than this share of every objective is noted as one design
+in practice (ours: 1 %, below the model's own uncertainty)."""
+
 DRIFT_P_VALUE = 0.05
 """A calibration's trials drift when the slope of their offsets has a p-value below this
 (ours: the usual 5 % two-sided test); ``strain --model-file`` then notes it."""

@@ -89,6 +89,8 @@ __all__ = [
     "predict_candidate",
     "plot_tradeoff",
     "tradeoff",
+    "FLAT_FRONT",
+    "front_span_note",
     "pareto_mask",
 ]
 
@@ -536,20 +538,54 @@ def _describe(name: str, req: Requirements, tab: _Table, i: int) -> str:
     return f"linearity error {tab.linearity[i]:.4f} > {req.max_linearity_error:g}"
 
 
-def pareto_mask(objectives: np.ndarray, chunk: int = 2048) -> np.ndarray:
+def pareto_mask(
+    objectives: np.ndarray, chunk: int = 1024, rtol: float = paper.PARETO_TIE_RTOL
+) -> np.ndarray:
     """Non-dominated rows of ``objectives`` (n, k), every column minimised.
 
-    A row is dominated when another is no worse in every column and better in one; exact
-    duplicates are all kept.
+    A row is dominated when another is no worse in every column and better in one. Values
+    of a column that agree to ``rtol`` of the column's largest magnitude count as equal
+    (equal areas of different length and width differ by float rounding): a row is then
+    dominated by one no worse in every column so rounded and better in one, or, where the
+    rounded rows are equal, by one that dominates it exactly. That is a strict partial
+    order (no two rows dominate each other) and every exactly dominated row is dominated
+    in it, so the front is exactly non-dominated too; exact duplicates are all kept.
     """
     obj = np.asarray(objectives, dtype=float)
+    scale = np.max(np.abs(obj), axis=0, initial=0.0) if obj.size else np.ones(obj.shape[1:])
+    scale = np.where(scale > 0, scale, 1.0)
+    snap = np.round(obj / scale / rtol) if rtol > 0 else obj
     keep = np.ones(len(obj), dtype=bool)
     for start in range(0, len(obj), chunk):
-        block = obj[start : start + chunk]
-        le = np.all(obj[None, :, :] <= block[:, None, :], axis=2)
-        lt = np.any(obj[None, :, :] < block[:, None, :], axis=2)
-        keep[start : start + chunk] = ~np.any(le & lt, axis=1)
+        block, sblock = obj[start : start + chunk, None, :], snap[start : start + chunk, None, :]
+        le = np.all(snap[None] <= sblock, axis=2)
+        lt = np.any(snap[None] < sblock, axis=2)
+        tie = np.all(snap[None] == sblock, axis=2)
+        exact = np.all(obj[None] <= block, axis=2) & np.any(obj[None] < block, axis=2)
+        keep[start : start + chunk] = ~np.any((le & lt) | (tie & exact), axis=1)
     return keep
+
+
+FLAT_FRONT = "span less than"
+"""The words of :func:`front_span_note` that mark a flat front (the --serve page finds it)."""
+
+
+def front_span_note(objectives: np.ndarray, names: Sequence[str]) -> str | None:
+    """A note when the front spans less than :data:`paper.PARETO_FLAT_SPAN` of each
+    objective's magnitude (its candidates are then one design in practice); None else."""
+    obj = np.asarray(objectives, dtype=float)
+    if len(obj) < 2:
+        return None
+    mag = np.max(np.abs(obj), axis=0)
+    span = np.where(mag > 0, (obj.max(axis=0) - obj.min(axis=0)) / np.where(mag > 0, mag, 1), 0)
+    if np.any(span >= paper.PARETO_FLAT_SPAN):
+        return None
+    parts = ", ".join(f"{n} {100 * v:.2g} %" for n, v in zip(names, span, strict=True))
+    return (
+        f"the front's {len(obj)} candidates {FLAT_FRONT} "
+        f"{100 * paper.PARETO_FLAT_SPAN:g} % in every objective ({parts}): in practice "
+        "one design, pick by what the objectives leave out"
+    )
 
 
 def _candidate(req: Requirements, tab: _Table, strain: np.ndarray, i: int, why=()) -> Candidate:
@@ -700,12 +736,14 @@ def design(requirements: Requirements, ratios: RatioSource = None) -> DesignResu
     front = feasible[pareto_mask(obj)]
     front = front[np.lexsort((tab.linearity[front], -tab.sensitivity[front], area[front]))]
     cands = [_candidate(req, tab, strain, int(i)) for i in front]
+    names = ("active area", "ΔC/ε", "linear readout error")
+    flat = front_span_note(np.column_stack([area, tab.sensitivity, tab.linearity])[front], names)
     return DesignResult(
         requirements=req,
         candidates=tuple(_with_bands(req, ratios, c0_measured, cands)),
         n_geometries=int(total.size),
         n_feasible=int(feasible.size),
-        notes=notes,
+        notes=notes + ((flat,) if flat else ()),
     )
 
 

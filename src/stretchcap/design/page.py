@@ -162,13 +162,26 @@ def build_document(doc: Any, requirements: Requirements, live: bool = True) -> N
     if live:
         for s in sliders.values():
             s.on_change("value", update)
+    flat = _flat_front_note(req)
     doc.add_root(
         column(
             div,
+            *([Div(text=f"note: {flat}", name="front_note", width=900)] if flat else []),
             row(column(*sliders.values()), gridplot([figs[:2], figs[2:]], width=380, height=280)),
         )
     )
     doc.title = "stretchcap design"
+
+
+def _flat_front_note(req: Requirements) -> str | None:
+    """The design front's note that it spans less than 1 % in every objective, or None."""
+    from stretchcap.design import FLAT_FRONT, design
+
+    try:
+        notes = design(req).notes
+    except StretchcapError:
+        return None
+    return next((n for n in notes if FLAT_FRONT in n), None)
 
 
 def _figures(req: Requirements, source: Any) -> list[Any]:
