@@ -3,7 +3,7 @@
 Three layers, each importing only from the ones before it:
 
 - physics (``paper, poisson, geometry, capacitance, materials, laminate, fem, stats, design``
-  and the base ``errors, _arrays, _output, _hashing, _processes, _lazy``, the package's
+  and the base ``errors, _arrays, _output, _hashing, _processes, _lazy, _files``, the package's
   ``__init__``) imports
   no lab or workflow module;
 - lab (``io, measurement, sync, imaging, calibration, cycles, instruments``) imports no
@@ -47,7 +47,7 @@ from stretchcap._lazy import attach
 
 SRC = Path(stretchcap.__file__).resolve().parent
 
-BASE = {"stretchcap", "errors", "_arrays", "_output", "_hashing", "_processes", "_lazy"}
+BASE = {"stretchcap", "errors", "_arrays", "_output", "_hashing", "_processes", "_lazy", "_files"}
 PHYSICS = {"paper", "poisson", "geometry", "capacitance", "materials", "laminate", "fem", "stats",
            "design"} | BASE  # fmt: skip
 LAB = {"io", "measurement", "sync", "imaging", "calibration", "cycles", "instruments"}
