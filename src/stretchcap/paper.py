@@ -558,3 +558,20 @@ each side)."""
 
 SOLVE_MAX_STEP = 0.25
 """Largest strain increment of the section's load steps in `stretchcap solve` (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# The design page's server (`stretchcap design --serve`; ours)
+
+PAGE_MAX_SESSIONS = 12
+"""Most sessions the design page's server holds at once (ours: a page load opens one, a tab
+keeps it; a load beyond them is answered at once with 503 instead of queueing behind the
+documents being built, ≈ 0.4 s each)."""
+
+PAGE_UNUSED_SESSION_S = 10.0
+"""Seconds a session whose page never connected its websocket is kept (ours: a browser
+connects within a second or two; Bokeh's own default is 15 s)."""
+
+PAGE_HOSTS = ("127.0.0.1", "localhost")
+"""Host names the design page always answers (ours: it listens on 127.0.0.1 only; any other
+Host header, as a DNS-rebinding page sends, is refused with 403 unless ``--allow-host``
+names it)."""

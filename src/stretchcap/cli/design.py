@@ -227,8 +227,14 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
     emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None, _HEADERS)
 
 
-def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None:
+def _page(
+    req: Any, serve: bool, port: int | None, snapshot: str | None, hosts: tuple[str, ...]
+) -> None:
+    from stretchcap.cli._signals import Interrupted
     from stretchcap.design import page
+    from stretchcap.design.serving import check_host
+
+    hosts = tuple(check_host(h) for h in hosts)  # before the page is made: exit 2 at once
 
     if snapshot:
         page.snapshot(snapshot, req)
@@ -238,10 +244,9 @@ def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None
         def ready(server: Any) -> None:
             click.echo(f"serving http://127.0.0.1:{server.port}/ (Ctrl-C stops)", err=True)
 
-        try:
-            page.serve(req, port, ready)
-        except KeyboardInterrupt:
-            pass
+        stopped = page.serve(req, port, ready, allow_hosts=hosts)
+        if stopped is not None:
+            raise Interrupted(stopped)  # exit 130 or 143, as every command
 
 
 def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) -> tuple[Any, str]:
@@ -304,12 +309,21 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
 )
 @click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
 @click.option("--serve", is_flag=True, help="Serve the interactive page on 127.0.0.1.")
-@click.option("--port", type=int, help="Port for --serve (default: a free one).")
+@click.option(
+    "--port", type=click.IntRange(1, 65535), help="Port for --serve (default: a free one)."
+)
+@click.option(
+    "--allow-host",
+    "allow_hosts",
+    multiple=True,
+    metavar="H",
+    help="A Host name --serve also answers (repeatable; 127.0.0.1 and localhost always).",
+)
 @click.option("--snapshot", type=click.Path(dir_okay=False), help="Save the page as HTML.")
 @FORMAT
 def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
                eps_r, no_fringe, stack_file, ratios_file, ratios_design, pick, name, out, into,
-               limit, serve, port, snapshot, fmt) -> None:  # fmt: skip
+               limit, serve, port, allow_hosts, snapshot, fmt) -> None:  # fmt: skip
     """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
     from stretchcap.design import InfeasibleDesign, Requirements, design
 
@@ -341,7 +355,7 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
 
         check_name(name, "--name")  # before the search: a refused name costs nothing
     if serve or snapshot:
-        _page(req, serve, port, snapshot)
+        _page(req, serve, port, snapshot, allow_hosts)
         return
     reqs = {**req.to_dict(), "ratios": source_text}
     try:

@@ -14,7 +14,7 @@ Bokeh is an optional dependency (the ``design`` extra), imported inside the func
 from __future__ import annotations
 
 import socket
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
@@ -216,27 +216,24 @@ def free_port() -> int:
 
 
 def serve(
-    requirements: Requirements, port: int | None = None, ready: Callable[[Any], None] | None = None
-) -> None:
+    requirements: Requirements,
+    port: int | None = None,
+    ready: Callable[[Any], None] | None = None,
+    *,
+    allow_hosts: Iterable[str] = (),
+    **gate: Any,
+) -> int | None:
     """Serve the page on http://127.0.0.1:PORT/ until stopped (blocks).
 
     ``ready(server)`` is called once the server listens (the server's ``port`` and
-    ``io_loop``: stop it with ``server.io_loop.add_callback(server.io_loop.stop)``).
-    """
+    ``io_loop``: stop it with ``server.io_loop.add_callback(server.io_loop.stop)``). Only
+    127.0.0.1, localhost and ``allow_hosts`` are answered, at most
+    :data:`stretchcap.paper.PAGE_MAX_SESSIONS` sessions at once (``gate``: the keywords of
+    :func:`stretchcap.design.serving.serve_app`). Returns the signal that stopped it, if one
+    did (SIGINT or SIGTERM, in the main thread)."""
     _bokeh()
-    from bokeh.application import Application
-    from bokeh.application.handlers.function import FunctionHandler
-    from bokeh.server.server import Server
+    from stretchcap.design.serving import serve_app
 
-    port = free_port() if port is None else int(port)
-    app = Application(FunctionHandler(lambda doc: build_document(doc, requirements)))
-    server = Server(
-        {"/": app},
-        address="127.0.0.1",
-        port=port,
-        allow_websocket_origin=[f"127.0.0.1:{port}", f"localhost:{port}"],
+    return serve_app(
+        lambda doc: build_document(doc, requirements), port, ready, allow_hosts=allow_hosts, **gate
     )
-    server.start()
-    if ready is not None:
-        ready(server)
-    server.io_loop.start()
