@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -186,7 +187,7 @@ def test_model_help_lists_every_registered_model(capsys):
     assert main(["predict", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
     for name in MODELS:
-        assert name in text.replace("effective- exponent", "effective-exponent")
+        assert name in re.sub(r"(?<=\w)- (?=\w)", "-", text)  # a name wrapped at its hyphen
 
 
 def test_strain_branch_and_prediction_through_calibrate(capsys, tmp_path):

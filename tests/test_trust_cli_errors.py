@@ -135,7 +135,7 @@ EXPECTED = {
     "simulate --seed -5": "x>=0",
     "simulate --frame-scale 0": "0.05<=x<=4.0",
     "simulate --frame-scale 1000": "0.05<=x<=4.0",
-    "simulate --frame-scale nan": "frame_scale",
+    "simulate --frame-scale nan": "--frame-scale': nan is not a finite number",
     "simulate --workers huge": "--workers 100000",
     "analyze --workers huge": "--workers 100000",
     "analyze --workers 0": "--workers 0",

@@ -575,3 +575,29 @@ PAGE_HOSTS = ("127.0.0.1", "localhost")
 """Host names the design page always answers (ours: it listens on 127.0.0.1 only; any other
 Host header, as a DNS-rebinding page sends, is refused with 403 unless ``--allow-host``
 names it)."""
+
+# ---------------------------------------------------------------------------------------------
+# Ranges of the command-line options (trust round two, item 3; ours: far beyond any sensor,
+# bench or camera, yet finite, so that no option reaches an overflow or a hang)
+
+MAX_OPTION_LENGTH_MM = 1e4
+"""Largest length an option takes [mm] (10 m)."""
+
+MAX_OPTION_CAPACITANCE_PF = 1e9
+"""Largest capacitance an option takes [pF] (1 mF)."""
+
+MAX_OPTION_FREQUENCY_HZ = 1e8
+"""Largest test frequency an option takes [Hz] (an LCR meter's reaches a few MHz)."""
+
+MAX_OPTION_EPS_R = 1e4
+"""Largest relative permittivity an option takes [-] (ceramics reach 10⁴)."""
+
+MAX_PX_PER_MM = 1e5
+"""Largest camera scale [px/mm] (10 nm per pixel, a microscope's; `measure`, `acquire`, and
+the manifest's ``px_per_mm`` in `check`)."""
+
+MAX_SPEED_UP = 1000.0
+"""Fastest virtual clock of `acquire --speed-up` and `live --speed-up` (ours)."""
+
+MAX_OPTION_DURATION_S = 7 * 86400.0
+"""Longest duration an option takes [s] (a week)."""

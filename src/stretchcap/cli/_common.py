@@ -187,8 +187,57 @@ def check_workers(workers: int | None) -> None:
         )
 
 
+class _Workers(click.IntRange):
+    """``--workers``: 1 to :func:`max_workers`, refused with :func:`check_workers`' line."""
+
+    def __init__(self) -> None:
+        super().__init__(1, max_workers())
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        rv = click.INT.convert(value, param, ctx)
+        check_workers(rv)
+        return rv
+
+
+WORKERS = _Workers()
+"""The type of every ``--workers``."""
+
+
 SEED = click.IntRange(min=0)
 """The type of every ``--seed``: a non-negative integer."""
+
+
+class FiniteRange(click.FloatRange):
+    """A click FloatRange that also refuses NaN (which passes every comparison) and ±inf;
+    its bounds are shown in ``--help`` as any range's (trust round two, item 3)."""
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        rv = super().convert(value, param, ctx)
+        if isinstance(rv, float) and not np.isfinite(rv):
+            self.fail(f"{rv} is not a finite number", param, ctx)
+        return rv
+
+
+def positive(high: float) -> FiniteRange:
+    """A finite float in (0, high]."""
+    return FiniteRange(0.0, high, min_open=True)
+
+
+def within(low: float, high: float) -> FiniteRange:
+    """A finite float in [low, high]."""
+    return FiniteRange(low, high)
+
+
+LENGTH_MM = positive(paper.MAX_OPTION_LENGTH_MM)
+"""The type of a length option [mm] (a sample, a window, a scale's unit)."""
+CAPACITANCE_PF = positive(paper.MAX_OPTION_CAPACITANCE_PF)
+"""The type of a capacitance option [pF]."""
+FREQUENCY_HZ = positive(paper.MAX_OPTION_FREQUENCY_HZ)
+"""The type of a test frequency [Hz]."""
+EPS_R = within(1.0, paper.MAX_OPTION_EPS_R)
+"""The type of a relative permittivity [-]."""
+PX_PER_MM = positive(paper.MAX_PX_PER_MM)
+"""The type of a camera scale [px/mm]."""
 
 
 def pct_cell(v: Any) -> str:

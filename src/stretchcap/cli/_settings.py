@@ -14,7 +14,8 @@ from typing import Any
 
 import click
 
-from stretchcap.cli._common import SEED
+from stretchcap import paper
+from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, SEED, positive, within
 from stretchcap.errors import StretchcapError
 from stretchcap.io.analysis_table import ANALYSIS_KEYS, analysis_value, roi_centre
 
@@ -68,14 +69,14 @@ _OPTIONS = (
     ),
     click.option(
         "--nonlinearity-sigma",
-        type=float,
+        type=positive(1e3),
         default=None,
         metavar="N",
         help="n of --fit-range auto." + _default("nonlinearity_sigma"),
     ),
     click.option(
         "--constant-nu-strain",
-        type=float,
+        type=within(0.0, paper.MAX_PLAUSIBLE_STRAIN),
         default=None,
         metavar="STRAIN",
         help="Strain whose ν the constant-ν models take (0.05 = 5 %)."
@@ -83,20 +84,20 @@ _OPTIONS = (
     ),
     click.option(
         "--roi-mm",
-        type=float,
+        type=LENGTH_MM,
         default=None,
         help="Length of the width gauge's measuring window [mm]." + _default("width_roi_mm"),
     ),
     click.option(
         "--roi-centre-mm",
-        type=float,
+        type=within(-paper.MAX_OPTION_LENGTH_MM, paper.MAX_OPTION_LENGTH_MM),
         default=None,
         help="Its centre along the sample from the frame's centre [mm], + towards the "
         "frame's bottom." + _default("width_roi_centre_mm"),
     ),
     click.option(
         "--bootstrap",
-        type=int,
+        type=click.IntRange(0, paper.MAX_BOOTSTRAP_DRAWS),
         default=None,
         metavar="DRAWS",
         help="Bootstrap resamples of the 95 % bands." + _default("bootstrap"),
@@ -106,7 +107,7 @@ _OPTIONS = (
     ),
     click.option(
         "--lcr-frequency-hz",
-        type=float,
+        type=FREQUENCY_HZ,
         default=None,
         metavar="HZ",
         help="Excitation frequency of Cp-Rp logs [Hz]." + _default("lcr_frequency_hz"),

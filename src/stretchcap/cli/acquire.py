@@ -21,7 +21,7 @@ from typing import Any
 import click
 
 from stretchcap import paper
-from stretchcap.cli._common import cli
+from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, PX_PER_MM, SEED, cli, positive, within
 from stretchcap.errors import StretchcapError
 
 
@@ -97,19 +97,31 @@ def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
 @click.option("--view", type=click.Choice(["width", "thickness"]), help="What the camera images.")
 @click.option("--lcr", "resource", help="VISA resource of the E4980A/AL or 4284A.")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
-@click.option("--frequency-hz", type=float, default=paper.LCR_FREQUENCY, show_default=True)
+@click.option("--frequency-hz", type=FREQUENCY_HZ, default=paper.LCR_FREQUENCY, show_default=True)
 @click.option("--camera", "camera_spec", help="OpenCV camera: device index or path.")
 @click.option(
     "--tensile", "tensile_spec", help="serial:PORT[@BAUD] or daq:EXT,LOAD:MM_PER_V:N_PER_V."
 )
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig instead of devices.")
-@click.option("--speed-up", type=float, default=1.0, show_default=True, help="Virtual clock speed.")
-@click.option("--duration-s", type=float, help="Length of the acquisition [s].")
-@click.option("--l0-mm", type=float, help="L0 after precycling [mm].")
-@click.option("--px-per-mm", type=float, help="Camera scale [px/mm].")
-@click.option("--frame-every-pct", type=float, help="A frame every this much strain [%].")
-@click.option("--frame-interval-s", type=float, help="A frame every this long [s].")
-@click.option("--seed", type=int, default=0, show_default=True, help="The virtual rig's seed.")
+@click.option(
+    "--speed-up",
+    type=positive(paper.MAX_SPEED_UP),
+    default=1.0,
+    show_default=True,
+    help="Virtual clock speed.",
+)
+@click.option(
+    "--duration-s",
+    type=positive(paper.MAX_OPTION_DURATION_S),
+    help="Length of the acquisition [s].",
+)
+@click.option("--l0-mm", type=LENGTH_MM, help="L0 after precycling [mm].")
+@click.option("--px-per-mm", type=PX_PER_MM, help="Camera scale [px/mm].")
+@click.option(
+    "--frame-every-pct", type=positive(1000.0), help="A frame every this much strain [%]."
+)
+@click.option("--frame-interval-s", type=positive(3600.0), help="A frame every this long [s].")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="The virtual rig's seed.")
 def acquire_command(
     campaign: str, sample_id: str, design: str, view: str | None, resource: str | None,
     visa_backend: str, frequency_hz: float, camera_spec: str | None, tensile_spec: str | None,
@@ -173,16 +185,24 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 @click.option("--lcr", "resource", help="VISA resource of the meter.")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig's meter.")
-@click.option("--speed-up", type=float, default=1.0, show_default=True, help="Virtual clock speed.")
+@click.option(
+    "--speed-up",
+    type=positive(paper.MAX_SPEED_UP),
+    default=1.0,
+    show_default=True,
+    help="Virtual clock speed.",
+)
 @click.option("--udp", help="Also send each JSON line to localhost:PORT.")
 @click.option(
     "--format", "fmt", type=click.Choice(["csv", "json"]), default="csv", show_default=True
 )
-@click.option("--count", type=int, help="Stop after this many readings.")
-@click.option("--duration-s", type=float, help="Stop after this long [s].")
+@click.option("--count", type=click.IntRange(1, 10**9), help="Stop after this many readings.")
+@click.option(
+    "--duration-s", type=positive(paper.MAX_OPTION_DURATION_S), help="Stop after this long [s]."
+)
 @click.option("--band/--no-band", default=True, show_default=True,
               help="The 95 % confidence band (costly per reading).")  # fmt: skip
-@click.option("--trial", type=float, help="The readings' trial on the calibration's count "
+@click.option("--trial", type=within(0.0, 1e6), help="The readings' trial on the calibration's count "
               "(its trials 1..K, K+1 the next): strain at the trials' drift to it.")  # fmt: skip
 def live_command(
     model_file: str, resource: str | None, visa_backend: str, rig: str | None, speed_up: float,

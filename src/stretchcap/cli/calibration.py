@@ -8,7 +8,16 @@ import click
 
 from stretchcap import paper
 from stretchcap._output import write_text_atomic
-from stretchcap.cli._common import FORMAT, SEED, cli, command_line, emit, refuse_overwrite
+from stretchcap.cli._common import (
+    CAPACITANCE_PF,
+    FORMAT,
+    LENGTH_MM,
+    SEED,
+    cli,
+    command_line,
+    emit,
+    refuse_overwrite,
+)
 from stretchcap.errors import StretchcapError
 
 
@@ -18,17 +27,21 @@ from stretchcap.errors import StretchcapError
     "--out", type=click.Path(dir_okay=False), default=None, help="Model file to write (JSON)."
 )
 @click.option(
-    "--degree", type=int, default=1, show_default=True, help="Degree of the exponent n(ε)."
+    "--degree",
+    type=click.IntRange(0, 10),
+    default=1,
+    show_default=True,
+    help="Degree of the exponent n(ε).",
 )
 @click.option(
     "--length-mm",
     "length0_mm",
-    type=float,
+    type=LENGTH_MM,
     default=None,
     help="Rest length L0 [mm] for length data [default: the smallest length].",
 )
 @click.option(
-    "--c0-pf", type=float, default=None, help="Capacitance at rest [pF] [default: fitted]."
+    "--c0-pf", type=CAPACITANCE_PF, default=None, help="Capacitance at rest [pF] [default: fitted]."
 )
 @click.option("--design", default=None, help="Design name [default: DATA's file name].")
 @click.option(

@@ -8,7 +8,8 @@ from typing import Any
 
 import click
 
-from stretchcap.cli._common import FORMAT, cli, emit
+from stretchcap import paper
+from stretchcap.cli._common import EPS_R, FORMAT, cli, emit, positive, within
 from stretchcap.errors import StretchcapError
 
 MM, PF = 1e-3, 1e-12
@@ -271,7 +272,13 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
 
 @cli.command("design")
 @click.option("--c0-pf", "c0", help="Allowed C0 [pF], LOW:HIGH.")
-@click.option("--max-strain", type=float, default=1.5, show_default=True, help="Full scale [-].")
+@click.option(
+    "--max-strain",
+    type=positive(paper.MAX_PLAUSIBLE_STRAIN),
+    default=1.5,
+    show_default=True,
+    help="Full scale [-].",
+)
 @click.option("--length-mm", "length", default="20:120", show_default=True, help="LOW:HIGH.")
 @click.option("--width-mm", "width", default="3:15", show_default=True, help="LOW:HIGH.")
 @click.option(
@@ -286,10 +293,17 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     help=f"Electrode thicknesses [mm] (default {DEFAULT_ELECTRODE_MM}; with --ratios the "
     "measured design's).",
 )
-@click.option("--min-sensitivity-pf", "min_s", type=float, help="ΔC per unit strain [pF].")
-@click.option("--min-gauge-factor", "min_gf", type=float)
-@click.option("--max-linearity-error", "max_lin", type=float, help="Fraction of full scale.")
-@click.option("--eps-r", type=float, help="Default: the paper's standard sensor at 50 pF.")
+@click.option(
+    "--min-sensitivity-pf",
+    "min_s",
+    type=within(0.0, paper.MAX_OPTION_CAPACITANCE_PF),
+    help="ΔC per unit strain [pF].",
+)
+@click.option("--min-gauge-factor", "min_gf", type=within(0.0, 1e3))
+@click.option(
+    "--max-linearity-error", "max_lin", type=positive(10.0), help="Fraction of full scale."
+)
+@click.option("--eps-r", type=EPS_R, help="Default: the paper's standard sensor at 50 pF.")
 @click.option("--no-fringe", is_flag=True, help="Leave out Palmer's fringe factor.")
 @click.option("--stack", "stack_file", type=click.Path(dir_okay=False), help="STACK.toml.")
 @click.option(
@@ -299,7 +313,13 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     help="Measured ratios: an analysis' results.json (or its folder); bands from its draws.",
 )
 @click.option("--ratios-design", help="The design of --ratios (needed when it holds several).")
-@click.option("--pick", type=int, default=1, show_default=True, help="Candidate to write.")
+@click.option(
+    "--pick",
+    type=click.IntRange(1, 10**6),
+    default=1,
+    show_default=True,
+    help="Candidate to write.",
+)
 @click.option("--name", default="designed", show_default=True, help="Design name for --out.")
 @click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
 @click.option(
@@ -307,7 +327,13 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     type=click.Path(dir_okay=False, exists=True),
     help="Add the picked design (with its prediction) to this experiment.toml (needs --out).",
 )
-@click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
+@click.option(
+    "--limit",
+    type=click.IntRange(0, 10**6),
+    default=20,
+    show_default=True,
+    help="Rows shown (0: all).",
+)
 @click.option("--serve", is_flag=True, help="Serve the interactive page on 127.0.0.1.")
 @click.option(
     "--port", type=click.IntRange(1, 65535), help="Port for --serve (default: a free one)."

@@ -15,12 +15,16 @@ from stretchcap import paper
 from stretchcap._output import jsonable, write_text_atomic
 from stretchcap.cli._common import (
     FORMAT,
+    LENGTH_MM,
+    PX_PER_MM,
     SEED,
+    WORKERS,
     check_workers,
     cli,
     emit,
     pct_cell,
     progress_bar,
+    within,
 )
 from stretchcap.cli._settings import (
     gauge_window,
@@ -55,7 +59,11 @@ def echo_report(out: Path | None) -> None:
     "--seed", type=SEED, default=paper.SEED, show_default=True, help="Seed of the virtual campaign."
 )
 @click.option(
-    "--workers", type=int, default=2, show_default=True, help="Processes for the samples."
+    "--workers",
+    type=WORKERS,
+    default=2,
+    show_default=True,
+    help="Processes for the samples.",
 )
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
 def demo(out: str | None, seed: int, workers: int, force: bool) -> int:
@@ -167,7 +175,7 @@ def gauging_workers(n: int) -> Iterator[Executor | None]:
 @cli.command("measure")
 @click.argument("kind", type=click.Choice(["width", "thickness"]))
 @click.argument("frames", nargs=-1)
-@click.option("--px-per-mm", type=float, default=None, help="Camera scale [px/mm].")
+@click.option("--px-per-mm", type=PX_PER_MM, default=None, help="Camera scale [px/mm].")
 @click.option(
     "--experiment",
     type=click.Path(),
@@ -182,7 +190,7 @@ def gauging_workers(n: int) -> Iterator[Executor | None]:
 )
 @click.option(
     "--roi-mm",
-    type=float,
+    type=LENGTH_MM,
     default=None,
     help="Length of the measuring window along the sample [mm]; with --experiment, the "
     "manifest's width_roi_mm or thickness_roi_mm, as analyze takes them."
@@ -190,7 +198,7 @@ def gauging_workers(n: int) -> Iterator[Executor | None]:
 )
 @click.option(
     "--roi-centre-mm",
-    type=float,
+    type=within(-paper.MAX_OPTION_LENGTH_MM, paper.MAX_OPTION_LENGTH_MM),
     default=None,
     help="Its centre from the frame's centre [mm], + towards the frame's bottom (vertical "
     "axis) or right; width only (the manifest's width_roi_centre_mm)."
@@ -200,7 +208,13 @@ def gauging_workers(n: int) -> Iterator[Executor | None]:
     "--axis", type=click.Choice(["vertical", "horizontal"]), default="vertical", show_default=True
 )
 @click.option("--out", type=click.Path(dir_okay=False), default=None, help="CSV file (stdout).")
-@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
+@click.option(
+    "--workers",
+    type=WORKERS,
+    default=2,
+    show_default=True,
+    help="Worker processes.",
+)
 def measure_cmd(
     kind: str,
     frames: tuple[str, ...],
@@ -307,12 +321,17 @@ def _simulate(out: Any, **options: Any) -> Path:
 )
 @click.option(
     "--frame-scale",
-    type=click.FloatRange(*paper.FRAME_SCALE_RANGE),
+    type=within(*paper.FRAME_SCALE_RANGE),
     default=1.0,
     show_default=True,
     help="Scale of the frames' size and resolution.",
 )
-@click.option("--workers", type=int, default=None, help="Worker processes [default: one per CPU].")
+@click.option(
+    "--workers",
+    type=WORKERS,
+    default=None,
+    help="Worker processes [default: one per CPU].",
+)
 @click.option(
     "--profile",
     type=click.Choice(["single", "cyclic"]),
@@ -330,7 +349,7 @@ def _simulate(out: Any, **options: Any) -> Path:
 )
 @click.option(
     "--dwell-s",
-    type=click.FloatRange(0, 3600),
+    type=within(0.0, 3600.0),
     default=paper.CYCLIC_DWELL,
     show_default=True,
     help="Hold at each turning point [s] (--profile cyclic).",
@@ -461,7 +480,11 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     help="Output folder [EXPERIMENT/results].",
 )
 @click.option(
-    "--workers", type=int, default=1, show_default=True, help="Processes for the samples."
+    "--workers",
+    type=WORKERS,
+    default=1,
+    show_default=True,
+    help="Processes for the samples.",
 )
 @click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")

@@ -7,7 +7,7 @@ import json
 import click
 
 from stretchcap._output import jsonable
-from stretchcap.cli._common import FORMAT, cli, emit, parse_grid
+from stretchcap.cli._common import FORMAT, LENGTH_MM, FiniteRange, cli, emit, parse_grid, positive
 from stretchcap.errors import StretchcapError
 
 
@@ -36,14 +36,16 @@ from stretchcap.errors import StretchcapError
               help="Seed of the random starts.")  # fmt: skip
 @click.option(
     "--stretch-range",
-    type=float,
+    type=FiniteRange(1.0, 100.0, min_open=True),
     default=None,
     help="Largest stretch λ (> 1) over which stability is stated, in every mode (default: "
     "each fitted mode's largest stretch, the largest of them for the other modes).",
 )
-@click.option("--area-mm2", type=float, default=None, help="Bluehill log: cross-section [mm²].")
 @click.option(
-    "--gauge-length-mm", type=float, default=None, help="Bluehill log: gauge length [mm]."
+    "--area-mm2", type=positive(1e8), default=None, help="Bluehill log: cross-section [mm²]."
+)
+@click.option(
+    "--gauge-length-mm", type=LENGTH_MM, default=None, help="Bluehill log: gauge length [mm]."
 )
 @FORMAT
 def fit_material_cmd(

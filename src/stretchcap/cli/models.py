@@ -9,7 +9,18 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap.capacitance import MODELS
-from stretchcap.cli._common import FORMAT, cli, emit, parse_coefficients, parse_grid
+from stretchcap.cli._common import (
+    CAPACITANCE_PF,
+    EPS_R,
+    FORMAT,
+    LENGTH_MM,
+    cli,
+    emit,
+    parse_coefficients,
+    parse_grid,
+    positive,
+    within,
+)
 from stretchcap.errors import StretchcapError
 
 
@@ -23,11 +34,15 @@ def model_options(func: Any) -> Any:
             metavar="MODEL",
             help=f"Capacitance model: {', '.join(MODELS)}.",
         ),
-        click.option("--c0-pf", type=float, default=None, help="Capacitance at rest [pF]."),
-        click.option("--length-mm", type=float, default=None, help="Gauge length [mm]."),
-        click.option("--width-mm", type=float, default=None, help="Electrode width [mm]."),
-        click.option("--thickness-mm", type=float, default=None, help="Dielectric thickness [mm]."),
-        click.option("--eps-r", type=float, default=None, help="Relative permittivity [-]."),
+        click.option(
+            "--c0-pf", type=CAPACITANCE_PF, default=None, help="Capacitance at rest [pF]."
+        ),
+        click.option("--length-mm", type=LENGTH_MM, default=None, help="Gauge length [mm]."),
+        click.option("--width-mm", type=LENGTH_MM, default=None, help="Electrode width [mm]."),
+        click.option(
+            "--thickness-mm", type=LENGTH_MM, default=None, help="Dielectric thickness [mm]."
+        ),
+        click.option("--eps-r", type=EPS_R, default=None, help="Relative permittivity [-]."),
         click.option(
             "--fringe", is_flag=True, help="Palmer's fringe-field factor on C0 (an upper bound)."
         ),
@@ -41,16 +56,19 @@ def model_options(func: Any) -> Any:
         ),
         click.option(
             "--incompressible-sum",
-            type=float,
+            type=positive(2.0),
             default=None,
             help=f"K = ν_w + ν_t (default {paper.INCOMPRESSIBLE_SUM}).",
         ),
         click.option(
-            "--transition-mm", type=float, default=None, help="Transition length at each end [mm]."
+            "--transition-mm",
+            type=within(0.0, paper.MAX_OPTION_LENGTH_MM),
+            default=None,
+            help="Transition length at each end [mm].",
         ),
         click.option(
             "--transition-factor",
-            type=float,
+            type=within(0.0, 10.0),
             default=None,
             help=f"Transition strain / gauge strain ({paper.TRANSITION_FACTOR}).",
         ),
@@ -178,7 +196,7 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     "--capacitance-pf",
     "capacitance_pf",
     multiple=True,
-    type=float,
+    type=CAPACITANCE_PF,
     help="Reading(s) [pF]; more may follow.",
 )
 @click.option(
@@ -193,7 +211,7 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
 )
 @click.option(
     "--trial",
-    type=float,
+    type=within(0.0, 1e6),
     default=None,
     help="With --model-file: the readings' trial on the calibration's count (its trials "
     "1..K in file order, K+1 the next): the curve shifted by the trials' drift to it.",

@@ -8,7 +8,16 @@ import click
 
 from stretchcap import paper
 from stretchcap._output import jsonable
-from stretchcap.cli._common import FORMAT, cli, emit, parse_grid
+from stretchcap.cli._common import (
+    EPS_R,
+    FORMAT,
+    FREQUENCY_HZ,
+    LENGTH_MM,
+    cli,
+    emit,
+    parse_grid,
+    within,
+)
 from stretchcap.errors import StretchcapError
 
 MM = 1e-3
@@ -33,11 +42,11 @@ def _require_fem() -> None:
 
 @cli.command("solve")
 @click.argument("stack_file", metavar="STACK.toml", type=click.Path(exists=True, dir_okay=False))
-@click.option("--width-mm", type=float, required=True, help="Width of the sensor at rest [mm].")
-@click.option("--length-mm", type=float, required=True, help="Gauge length at rest [mm].")
+@click.option("--width-mm", type=LENGTH_MM, required=True, help="Width of the sensor at rest [mm].")
+@click.option("--length-mm", type=LENGTH_MM, required=True, help="Gauge length at rest [mm].")
 @click.option(
     "--transition-mm",
-    type=float,
+    type=within(0.0, paper.MAX_OPTION_LENGTH_MM),
     default=paper.TRANSITION_LENGTH / MM,
     show_default=True,
     help="Length of each transition between gauge and tab [mm] (ours; its strain is "
@@ -45,7 +54,7 @@ def _require_fem() -> None:
 )
 @click.option(
     "--eps-r",
-    type=float,
+    type=EPS_R,
     default=None,
     help="Relative permittivity of the dielectric (default: the stack's eps_r, else "
     f"{paper.DIELECTRIC_EPS_R:.4g}).",
@@ -58,7 +67,7 @@ def _require_fem() -> None:
 )
 @click.option(
     "--frequency-hz",
-    type=float,
+    type=FREQUENCY_HZ,
     default=paper.LCR_FREQUENCY,
     show_default=True,
     help="The meter's test frequency [Hz].",
