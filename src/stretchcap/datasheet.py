@@ -196,6 +196,32 @@ def design_sheets(results: dict[str, Any], campaign: Any | None) -> list[DesignS
     return sheets
 
 
+def read_results(path: Path) -> dict[str, Any]:
+    """``results.json`` as a mapping whose ``designs`` maps each name to a mapping, or an
+    InputFileError (exit 2) naming the file and what is wrong (trust round two, item 4)."""
+    from stretchcap._files import open_regular
+    from stretchcap.errors import InputFileError
+
+    try:
+        with open_regular(path) as fh:
+            results = json.loads(fh.read().decode("utf-8"))
+    except OSError as exc:
+        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:  # ValueError: JSON, digits
+        raise InputFileError(path, f"not valid JSON results: {exc}") from None
+    if not isinstance(results, dict):
+        raise InputFileError(path, f"a JSON {type(results).__name__}, not results (an object)")
+    designs = results.get("designs")
+    if not isinstance(designs, dict) or not designs:
+        raise InputFileError(path, f"'designs' is {designs!r:.40}: no design to write a sheet of")
+    for name, entry in designs.items():
+        if not isinstance(entry, dict):
+            raise InputFileError(path, f"designs.{name}: {entry!r:.40}, not an object")
+    if results.get("experiment") is not None and not isinstance(results["experiment"], str):
+        raise InputFileError(path, "'experiment': not a path (a string)")
+    return results
+
+
 def _locate(source: str | os.PathLike, out: Path, force: bool) -> tuple[dict[str, Any], Path, Any]:
     """(results, results folder, campaign or None) for an EXPERIMENT or a RESULTS source."""
     from stretchcap.io import read_manifest
@@ -203,7 +229,7 @@ def _locate(source: str | os.PathLike, out: Path, force: bool) -> tuple[dict[str
     src = Path(source)
     folder = src if src.is_dir() else src.parent
     if (folder / "results.json").exists() and (src.is_dir() or src.name == "results.json"):
-        results = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+        results = read_results(folder / "results.json")
         exp = results.get("experiment")
         campaign = None
         if exp and (Path(exp) / "experiment.toml").exists():
@@ -218,8 +244,7 @@ def _locate(source: str | os.PathLike, out: Path, force: bool) -> tuple[dict[str
 
     analysis = out / "analysis"
     analyze(toml, analysis, force=force)
-    results = json.loads((analysis / "results.json").read_text(encoding="utf-8"))
-    return results, analysis, read_manifest(toml)[0]
+    return read_results(analysis / "results.json"), analysis, read_manifest(toml)[0]
 
 
 def write_datasheets(

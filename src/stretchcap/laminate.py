@@ -243,6 +243,8 @@ class Stack:
             raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputFileError(path, f"not valid TOML: {exc}") from None
+        except (ValueError, RecursionError) as exc:  # an integer of > 4300 digits; deep nesting
+            raise InputFileError(path, f"not valid TOML: {exc}") from None
         return cls.from_dict(spec, where=str(path))
 
 

@@ -258,7 +258,20 @@ def material_from_dict(spec: dict[str, Any], where: str = "material") -> Materia
             if not p.required:
                 continue
             raise StretchcapError(f"{where}: material {kind!r} needs {p.key!r}")
-        value = np.asarray(spec[p.key], dtype=float)
+        raw = spec[p.key]
+        try:
+            if isinstance(raw, bool) or (
+                isinstance(raw, list) and any(isinstance(v, bool) for v in raw)
+            ):
+                raise TypeError("true/false is not a number")
+            value = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError, OverflowError):  # "x", true, a table, a ragged list
+            raise StretchcapError(
+                f"{where}: {p.key} = {spec[p.key]!r:.40}: expected a number (or a list of them)"
+            ) from None
+        if value.ndim > 1 or value.size == 0 or (value.ndim == 1 and not p.terms):
+            want = "a list of numbers, one per term" if p.terms else "one number"
+            raise StretchcapError(f"{where}: {p.key} = {spec[p.key]!r:.40}: expected {want}")
         if not np.all(np.isfinite(value)):
             raise StretchcapError(f"{where}: {p.key} = {spec[p.key]!r} is not finite")
         value = p.to_si(value)
