@@ -571,3 +571,46 @@ each side)."""
 
 SOLVE_MAX_STEP = 0.25
 """Largest strain increment of the section's load steps in `stretchcap solve` (ours)."""
+
+# ---------------------------------------------------------------------------------------------
+# The design page's server (`stretchcap design --serve`; ours)
+
+PAGE_MAX_SESSIONS = 12
+"""Most sessions the design page's server holds at once (ours: a page load opens one, a tab
+keeps it; a load beyond them is answered at once with 503 instead of queueing behind the
+documents being built, ≈ 0.4 s each)."""
+
+PAGE_UNUSED_SESSION_S = 10.0
+"""Seconds a session whose page never connected its websocket is kept (ours: a browser
+connects within a second or two; Bokeh's own default is 15 s)."""
+
+PAGE_HOSTS = ("127.0.0.1", "localhost")
+"""Host names the design page always answers (ours: it listens on 127.0.0.1 only; any other
+Host header, as a DNS-rebinding page sends, is refused with 403 unless ``--allow-host``
+names it)."""
+
+# ---------------------------------------------------------------------------------------------
+# Ranges of the command-line options (trust round two, item 3; ours: far beyond any sensor,
+# bench or camera, yet finite, so that no option reaches an overflow or a hang)
+
+MAX_OPTION_LENGTH_MM = 1e4
+"""Largest length an option takes [mm] (10 m)."""
+
+MAX_OPTION_CAPACITANCE_PF = 1e9
+"""Largest capacitance an option takes [pF] (1 mF)."""
+
+MAX_OPTION_FREQUENCY_HZ = 1e8
+"""Largest test frequency an option takes [Hz] (an LCR meter's reaches a few MHz)."""
+
+MAX_OPTION_EPS_R = 1e4
+"""Largest relative permittivity an option takes [-] (ceramics reach 10⁴)."""
+
+MAX_PX_PER_MM = 1e5
+"""Largest camera scale [px/mm] (10 nm per pixel, a microscope's; `measure`, `acquire`, and
+the manifest's ``px_per_mm`` in `check`)."""
+
+MAX_SPEED_UP = 1000.0
+"""Fastest virtual clock of `acquire --speed-up` and `live --speed-up` (ours)."""
+
+MAX_OPTION_DURATION_S = 7 * 86400.0
+"""Longest duration an option takes [s] (a week)."""

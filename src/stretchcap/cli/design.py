@@ -8,7 +8,8 @@ from typing import Any
 
 import click
 
-from stretchcap.cli._common import FORMAT, cli, emit
+from stretchcap import paper
+from stretchcap.cli._common import EPS_R, FORMAT, cli, emit, positive, within
 from stretchcap.errors import StretchcapError
 
 MM, PF = 1e-3, 1e-12
@@ -227,8 +228,14 @@ def _emit_candidates(cands: Any, fmt: str, reqs: dict[str, Any], extra: dict[str
     emit(columns, fmt, {"title": extra.get("title")} if fmt == "table" else None, _HEADERS)
 
 
-def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None:
+def _page(
+    req: Any, serve: bool, port: int | None, snapshot: str | None, hosts: tuple[str, ...]
+) -> None:
+    from stretchcap.cli._signals import Interrupted
     from stretchcap.design import page
+    from stretchcap.design.serving import check_host
+
+    hosts = tuple(check_host(h) for h in hosts)  # before the page is made: exit 2 at once
 
     if snapshot:
         page.snapshot(snapshot, req)
@@ -238,10 +245,9 @@ def _page(req: Any, serve: bool, port: int | None, snapshot: str | None) -> None
         def ready(server: Any) -> None:
             click.echo(f"serving http://127.0.0.1:{server.port}/ (Ctrl-C stops)", err=True)
 
-        try:
-            page.serve(req, port, ready)
-        except KeyboardInterrupt:
-            pass
+        stopped = page.serve(req, port, ready, allow_hosts=hosts)
+        if stopped is not None:
+            raise Interrupted(stopped)  # exit 130 or 143, as every command
 
 
 def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) -> tuple[Any, str]:
@@ -266,7 +272,13 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
 
 @cli.command("design")
 @click.option("--c0-pf", "c0", help="Allowed C0 [pF], LOW:HIGH.")
-@click.option("--max-strain", type=float, default=1.5, show_default=True, help="Full scale [-].")
+@click.option(
+    "--max-strain",
+    type=positive(paper.MAX_PLAUSIBLE_STRAIN),
+    default=1.5,
+    show_default=True,
+    help="Full scale [-].",
+)
 @click.option("--length-mm", "length", default="20:120", show_default=True, help="LOW:HIGH.")
 @click.option("--width-mm", "width", default="3:15", show_default=True, help="LOW:HIGH.")
 @click.option(
@@ -281,10 +293,17 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     help=f"Electrode thicknesses [mm] (default {DEFAULT_ELECTRODE_MM}; with --ratios the "
     "measured design's).",
 )
-@click.option("--min-sensitivity-pf", "min_s", type=float, help="ΔC per unit strain [pF].")
-@click.option("--min-gauge-factor", "min_gf", type=float)
-@click.option("--max-linearity-error", "max_lin", type=float, help="Fraction of full scale.")
-@click.option("--eps-r", type=float, help="Default: the paper's standard sensor at 50 pF.")
+@click.option(
+    "--min-sensitivity-pf",
+    "min_s",
+    type=within(0.0, paper.MAX_OPTION_CAPACITANCE_PF),
+    help="ΔC per unit strain [pF].",
+)
+@click.option("--min-gauge-factor", "min_gf", type=within(0.0, 1e3))
+@click.option(
+    "--max-linearity-error", "max_lin", type=positive(10.0), help="Fraction of full scale."
+)
+@click.option("--eps-r", type=EPS_R, help="Default: the paper's standard sensor at 50 pF.")
 @click.option("--no-fringe", is_flag=True, help="Leave out Palmer's fringe factor.")
 @click.option("--stack", "stack_file", type=click.Path(dir_okay=False), help="STACK.toml.")
 @click.option(
@@ -294,7 +313,13 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     help="Measured ratios: an analysis' results.json (or its folder); bands from its draws.",
 )
 @click.option("--ratios-design", help="The design of --ratios (needed when it holds several).")
-@click.option("--pick", type=int, default=1, show_default=True, help="Candidate to write.")
+@click.option(
+    "--pick",
+    type=click.IntRange(1, 10**6),
+    default=1,
+    show_default=True,
+    help="Candidate to write.",
+)
 @click.option("--name", default="designed", show_default=True, help="Design name for --out.")
 @click.option("--out", type=click.Path(file_okay=False), help="Write design.toml, STACK.toml.")
 @click.option(
@@ -302,14 +327,29 @@ def _ratio_source(stack_file: Any, ratios_file: Any, design: Any, page: bool) ->
     type=click.Path(dir_okay=False, exists=True),
     help="Add the picked design (with its prediction) to this experiment.toml (needs --out).",
 )
-@click.option("--limit", type=int, default=20, show_default=True, help="Rows shown (0: all).")
+@click.option(
+    "--limit",
+    type=click.IntRange(0, 10**6),
+    default=20,
+    show_default=True,
+    help="Rows shown (0: all).",
+)
 @click.option("--serve", is_flag=True, help="Serve the interactive page on 127.0.0.1.")
-@click.option("--port", type=int, help="Port for --serve (default: a free one).")
+@click.option(
+    "--port", type=click.IntRange(1, 65535), help="Port for --serve (default: a free one)."
+)
+@click.option(
+    "--allow-host",
+    "allow_hosts",
+    multiple=True,
+    metavar="H",
+    help="A Host name --serve also answers (repeatable; 127.0.0.1 and localhost always).",
+)
 @click.option("--snapshot", type=click.Path(dir_okay=False), help="Save the page as HTML.")
 @FORMAT
 def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_gf, max_lin,
                eps_r, no_fringe, stack_file, ratios_file, ratios_design, pick, name, out, into,
-               limit, serve, port, snapshot, fmt) -> None:  # fmt: skip
+               limit, serve, port, allow_hosts, snapshot, fmt) -> None:  # fmt: skip
     """Sensor dimensions from requirements: the Pareto front (area, ΔC per strain, linearity)."""
     from stretchcap.design import InfeasibleDesign, Requirements, design
 
@@ -341,7 +381,7 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
 
         check_name(name, "--name")  # before the search: a refused name costs nothing
     if serve or snapshot:
-        _page(req, serve, port, snapshot)
+        _page(req, serve, port, snapshot, allow_hosts)
         return
     reqs = {**req.to_dict(), "ratios": source_text}
     try:
