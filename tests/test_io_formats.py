@@ -57,9 +57,32 @@ def _uniaxial_csv(tmp: Path) -> Path:
     return path
 
 
+def _vendor(layout: str) -> Callable[[Path, Path], Path]:
+    """A campaign's tensile log rewritten in a vendor's layout (test_io_tensile_formats)."""
+
+    def write(campaign: Path, tmp: Path) -> Path:
+        from test_io_tensile_formats import LAYOUTS, _original
+
+        path = tmp / f"{layout}.csv"
+        path.write_bytes(LAYOUTS[layout][0](_original(campaign)))
+        return path
+
+    return write
+
+
+def _tensile_table(campaign: Path, tmp: Path) -> Path:
+    path = tmp / "table.csv"
+    path.write_text("time,extension,load\ns,mm,N\n0,0,0\n0.1,0.05,0.2\n0.2,0.1,0.4\n")
+    return path
+
+
 # one example file of each registered format: (campaign, tmp_path) -> path
 EXAMPLES: dict[str, Callable[[Path, Path], Path]] = {
     "bluehill": lambda c, t: c / "standard-1" / "tensile.csv",
+    "testxpert2": _vendor("testxpert2"),
+    "testxpert3": _vendor("testxpert3"),
+    "trapezium": _vendor("trapezium-utf8"),
+    "tensile-table": _tensile_table,
     "e4980": lambda c, t: c / "standard-1" / "lcr.csv",
     "stretchsense": lambda c, t: shared_data("stretchsense", "StretchTesting.csv"),
     "treloar": lambda c, t: shared_data("treloar1944", "Treloar.txt"),

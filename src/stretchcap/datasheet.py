@@ -60,7 +60,7 @@ def sample_cycles(sample: Any) -> SampleCycles:
     from stretchcap.io import read_lcr, read_tensile
     from stretchcap.measurement import series_capacitance
 
-    tensile, _ = read_tensile(sample.tensile)
+    tensile, _ = read_tensile(sample.tensile, sample.tensile_format)
     lcr, _ = read_lcr(sample.lcr)
     c = lcr["capacitance_f"].to_numpy(float)
     if "dissipation" in lcr:

@@ -25,6 +25,10 @@ def _file_line(key: str, info: dict[str, Any]) -> str:
         if k in info
     )
     units = info.get("units")
+    table = info.get("description")
+    if table:  # the sample's [formats.NAME] table, as the reader took it
+        keys = ", ".join(f"{k} = {v!r}" for k, v in table.items() if k != "name")
+        how += f"{', ' if how else ''}by [formats.{table['name']}] ({keys})"
     return (
         f"  {key}: {info['rows']} rows, columns {', '.join(info['columns'])}"
         + (f", units {units}" if units else "")

@@ -43,7 +43,10 @@ from stretchcap.io.bluehill import read_bluehill, sniff_bluehill
 from stretchcap.io.lcr import read_e4980, read_stretchsense, sniff_e4980, sniff_stretchsense
 from stretchcap.io.lcr_columns import LcrFormat
 from stretchcap.io.readings import read_uniaxial, sniff_uniaxial
+from stretchcap.io.shimadzu import read_trapezium, sniff_trapezium
 from stretchcap.io.srmd import read_srmd, read_treloar, sniff_srmd, sniff_treloar
+from stretchcap.io.tensile_layout import TensileFormat, read_tensile_table, sniff_tensile_table
+from stretchcap.io.zwick import read_testxpert2, read_testxpert3, sniff_testxpert2, sniff_testxpert3
 
 __all__ = [
     "KINDS",
@@ -322,8 +325,8 @@ def read_lab_file(
     fmt : str or description, optional
         A registered format's name (read by it, unsniffed); or a description of the file's
         layout, such as the :class:`~stretchcap.io.lcr_columns.LcrFormat` of a manifest
-        ``[formats.NAME]`` table (read by the first format of ``kind`` whose reader takes
-        ``fmt=``). Without it the file is recognised: the formats whose sniff accepts its
+        ``[formats.NAME]`` table (read by the format the description names as its
+        ``reader``, else the first format of ``kind`` whose reader takes ``fmt=``). Without it the file is recognised: the formats whose sniff accepts its
         head are tried in registration order and the first that reads it wins (with one,
         its error is the error).
     **options
@@ -348,7 +351,9 @@ def read_lab_file(
     if isinstance(fmt, str):
         return _named(fmt, kind).read(path, **options)
     if fmt is not None:
-        spec = next((f for f in formats_of(kind) if f.reads_descriptions), None)
+        takers = [f for f in formats_of(kind) if f.reads_descriptions]
+        own = getattr(fmt, "reader", None)
+        spec = next((f for f in takers if f.name == own), takers[0] if takers else None)
         if spec is None:
             raise StretchcapError(
                 f"no {kind} format reads a layout description ({type(fmt).__name__}); "
@@ -406,13 +411,17 @@ def _unrecognised(path: str | os.PathLike, kind: str) -> InputFileError:
 
 
 def read_tensile(
-    path: str | os.PathLike, fmt: str | None = None, **options: Any
+    path: str | os.PathLike, fmt: str | TensileFormat | None = None, **options: Any
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read a tensile log (a sample's ``tensile`` file), dispatched by format.
 
-    :func:`read_lab_file` of kind ``tensile``: ``fmt`` names a registered format, or the file
-    is recognised (an Instron Bluehill raw-data CSV: :func:`~stretchcap.io.read_bluehill`,
-    with ``units`` and ``encoding`` as its options).
+    :func:`read_lab_file` of kind ``tensile``: ``fmt`` names a registered format, or is the
+    sample's ``[formats.NAME]`` description
+    (:class:`~stretchcap.io.tensile_layout.TensileFormat`, read by
+    :func:`~stretchcap.io.tensile_layout.read_tensile_table`), or the file is recognised (an
+    Instron Bluehill raw-data CSV: :func:`~stretchcap.io.read_bluehill`, with ``units`` and
+    ``encoding`` as its options; a testXpert II or III export, a Trapezium X CSV, a table
+    naming its columns).
 
     Returns
     -------
@@ -474,6 +483,46 @@ register_format(
     "decimal mark and encoding; an optional results block and unit row",
     recognised="a time and an extension column named in its first 300 lines",
     label="a Bluehill tensile log",
+)
+register_format(
+    "testxpert2",
+    "tensile",
+    read_testxpert2,
+    sniff_testxpert2,
+    "ZwickRoell testXpert II ASCII export: TAB, decimal comma, German or English channel "
+    "names (Prüfzeit, Standardkraft, Standardweg), a bare units row",
+    recognised="a TAB-separated header naming testXpert channels (Standardkraft, Prüfzeit, ...)",
+    label="a testXpert II tensile log",
+)
+register_format(
+    "testxpert3",
+    "tensile",
+    read_testxpert3,
+    sniff_testxpert3,
+    "ZwickRoell testXpert III export: ';', e-notation with a decimal comma, a units row; the "
+    "crosshead's absolute position is not taken as the extension",
+    recognised="a ';'-separated header naming testXpert channels (Standardkraft, Prüfzeit, ...)",
+    label="a testXpert III tensile log",
+)
+register_format(
+    "trapezium",
+    "tensile",
+    read_trapezium,
+    sniff_trapezium,
+    "Shimadzu Trapezium X raw-data CSV (block layout: conditions, then per specimen names, "
+    "units and values), English or Japanese (UTF-8 or Shift-JIS); the first block is read",
+    recognised="a header naming Trapezium channels (試験力, 変位, ストローク, Stroke)",
+    label="a Trapezium X tensile log",
+)
+register_format(
+    "tensile-table",
+    "tensile",
+    read_tensile_table,
+    sniff_tensile_table,
+    "a delimited table naming a time and an extension column (any of the vendors' words), "
+    "optionally a units row; or as a [formats.NAME] table describes it",
+    recognised="a row naming a time and an extension or position column in its first 300 lines",
+    label="a tensile table",
 )
 register_format(
     "e4980",

@@ -38,7 +38,8 @@ from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, read_bytes
 from stretchcap.io.analysis_table import read_analysis_table
-from stretchcap.io.lcr_columns import LcrFormat, lcr_format
+from stretchcap.io.lcr_columns import LcrFormat
+from stretchcap.io.tensile_layout import TensileFormat, as_tensile, lab_format
 from stretchcap.io.video import is_video
 
 __all__ = [
@@ -112,6 +113,7 @@ _SAMPLE = {
     "clock_offset_s": (float, False, None),
     "lcr_interval_s": (float, False, None),
     "lcr_format": (str, False, None),
+    "tensile_format": (str, False, None),
     "status": (str, False, None),
     "clock_offset_guess_s": (float, False, None),
     "clock_offset_window_s": (float, False, None),
@@ -190,7 +192,8 @@ class Sample:
     ``px_per_mm`` is the sample's own or the campaign camera's (None when neither is given);
     ``clock_offset_s`` is the host-clock time at tensile time 0 [s], None when sync must
     estimate it. ``lcr_interval_s`` [s] times an LCR log without a time column;
-    ``lcr_format`` is the ``[formats.NAME]`` table its ``lcr_format`` key names.
+    ``lcr_format`` is the ``[formats.NAME]`` table its ``lcr_format`` key names, and
+    ``tensile_format`` the one its ``tensile_format`` key names (None: recognised).
     ``status`` is ``"complete"``, or ``"incomplete"`` for an acquisition that was cut short
     (what was recorded is kept); ``clock_offset_guess_s`` ± ``clock_offset_window_s`` [s]
     is the start marker ``acquire`` writes when the tensile log comes later.
@@ -211,6 +214,7 @@ class Sample:
     status: str = "complete"
     clock_offset_guess_s: float | None = None
     clock_offset_window_s: float | None = None
+    tensile_format: TensileFormat | None = None
 
 
 @dataclass(frozen=True)
@@ -543,12 +547,15 @@ def _design(key: str, table: Any, name: str, text: str) -> Design:
     )
 
 
-def _formats(table: Any, name: str, line_of: Callable[[str], int | None]) -> dict[str, LcrFormat]:
-    """The ``[formats.NAME]`` tables (how to read a lab's LCR logs), each checked."""
+def _formats(
+    table: Any, name: str, line_of: Callable[[str], int | None]
+) -> dict[str, LcrFormat | TensileFormat]:
+    """The ``[formats.NAME]`` tables (how to read a lab's LCR or tensile logs), each checked
+    (:func:`~stretchcap.io.tensile_layout.lab_format`)."""
     out = {}
     for key, value in (table or {}).items():
         try:
-            out[key] = lcr_format(key, value)
+            out[key] = lab_format(key, value)
         except StretchcapError as exc:
             raise InputFileError(name, str(exc), line_of(key)) from None
     return out
@@ -558,7 +565,7 @@ def _sample(
     index: int,
     table: Any,
     designs: dict[str, Design],
-    formats: dict[str, LcrFormat],
+    formats: dict[str, LcrFormat | TensileFormat],
     camera_px_per_mm: float | None,
     root: Path,
     name: str,
@@ -576,12 +583,7 @@ def _sample(
             name,
             f"{where}design = {f['design']!r}: no such design (defined: {', '.join(designs)})",
         )
-    if f["lcr_format"] is not None and f["lcr_format"] not in formats:
-        raise InputFileError(
-            name,
-            f"{where}lcr_format = {f['lcr_format']!r}: no [formats.{f['lcr_format']}] table "
-            f"(defined: {', '.join(formats) or 'none'})",
-        )
+    described = {k: _described(f, k, formats, where, name) for k in ("lcr", "tensile")}
     if f["status"] is not None and f["status"] not in STATUSES:
         raise InputFileError(
             name, f"{where}status = {f['status']!r}: expected 'complete' or 'incomplete'"
@@ -604,11 +606,48 @@ def _sample(
         px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
         clock_offset_s=f["clock_offset_s"],
         lcr_interval_s=f["lcr_interval_s"],
-        lcr_format=None if f["lcr_format"] is None else formats[f["lcr_format"]],
+        lcr_format=described["lcr"],
+        tensile_format=described["tensile"],
         status=f["status"] or "complete",
         clock_offset_guess_s=f["clock_offset_guess_s"],
         clock_offset_window_s=f["clock_offset_window_s"],
     )
+
+
+def _described(
+    f: dict[str, Any],
+    log: str,
+    formats: dict[str, LcrFormat | TensileFormat],
+    where: str,
+    name: str,
+) -> Any:
+    """The ``[formats.NAME]`` description a sample's ``lcr_format`` or ``tensile_format``
+    names (None when it names none); a name without a table, or a table of the other log,
+    refused."""
+    key = f"{log}_format"
+    chosen = f[key]
+    if chosen is None:
+        return None
+    if chosen not in formats:
+        raise InputFileError(
+            name,
+            f"{where}{key} = {chosen!r}: no [formats.{chosen}] table "
+            f"(defined: {', '.join(formats) or 'none'})",
+        )
+    fmt = formats[chosen]
+    try:
+        if log == "tensile":
+            return as_tensile(fmt, f"{where}{key} = {chosen!r}")
+    except StretchcapError as exc:
+        raise InputFileError(name, str(exc)) from None
+    if isinstance(fmt, TensileFormat):
+        raise InputFileError(
+            name,
+            f"{where}{key} = {chosen!r}: [formats.{chosen}] describes a tensile log "
+            "(header_row, units_row, time, extension, load); name it with tensile_format, "
+            "and describe the LCR log in a table of its own",
+        )
+    return fmt
 
 
 def _inside(sample: Sample, root: Path | None, name: str) -> Sample:

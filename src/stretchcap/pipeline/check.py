@@ -165,7 +165,8 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
     except (StretchcapError, OSError) as exc:
         return None, {"path": str(path), "error": str(exc)}
     keys = ("format", "layout", "function", "circuit", "time_origin", "delimiter", "decimal",
-            "header_line", "encoding", "units", "masked")  # fmt: skip
+            "header_line", "units_line", "encoding", "units", "masked",
+            "description")  # fmt: skip
     info = {"path": str(path), **{k: meta[k] for k in keys if k in meta}}
     if isinstance(meta.get("columns"), dict):  # glossary name → the file's own
         info["file_columns"] = meta["columns"]
@@ -245,8 +246,12 @@ def _check_sample(
     sample: Sample, design: Design, settings: AnalysisSettings, raw: dict[str, Any], index: int
 ) -> SampleCheck:
     check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
-    tensile, check.files["tensile"] = _read(io.read_tensile, sample.tensile)
-    _, check.files["lcr"] = _read(io.read_lcr, sample.lcr)
+    tensile, check.files["tensile"] = _read(
+        lambda p: io.read_tensile(p, sample.tensile_format), sample.tensile
+    )
+    _, check.files["lcr"] = _read(  # as analyze reads them: by their [formats.NAME] tables
+        lambda p: io.read_lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
+    )
     result = process_sample(
         replace(sample, frames=None, frame_times=None), design, settings, figures=False
     )

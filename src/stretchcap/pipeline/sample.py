@@ -119,7 +119,9 @@ def _process(
 ) -> None:
     with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
         warnings.simplefilter("always")  # units, say) go into the sample's notes
-        tensile, _ = io.read_tensile(sample.tensile)  # by format, recognised by its sniff;
+        tensile, _ = io.read_tensile(  # by its [formats.NAME] table, else recognised;
+            sample.tensile, sample.tensile_format
+        )
         lcr, lcr_meta = io.read_lcr(  # the LCR log by its [formats.NAME] table if it has one
             sample.lcr, sample.lcr_format, interval_s=sample.lcr_interval_s
         )

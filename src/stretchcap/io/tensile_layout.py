@@ -1,0 +1,617 @@
+"""How a tensile log is laid out, and the reader of a laid-out table.
+
+A ``[formats.NAME]`` table of the manifest describes a sample's tensile log as it describes
+an LCR log (:mod:`stretchcap.io.lcr_columns`): :class:`TensileFormat` holds ``delimiter``,
+``decimal``, ``encoding``, ``header_row``, ``units_row``, the ``time``, ``extension`` and
+``load`` columns (each ``{column, unit}``) and ``extension_from_position``.
+:func:`read_tensile_table` reads a delimited tensile table by such a description, and
+infers what it leaves out: the delimiter and decimal mark from the last lines, the header
+as the first row that names a time and an extension (or a crosshead position) in the
+vocabulary below, a units row (bare ``s  N  mm`` or in brackets) right under it, and each
+column's unit from the units row or its own name. The vendors' readers
+(:mod:`stretchcap.io.zwick`, :mod:`stretchcap.io.shimadzu`) are this reader with the
+vendor's layout given.
+
+Every refusal says what was found and which key of a ``[formats.NAME]`` table to set.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+import pandas as pd
+
+from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.io._common import (
+    UNITS,
+    Source,
+    check_times,
+    decode,
+    detect_encoding,
+    head_is_cut,
+    masked_report,
+    numeric_body,
+    quote,
+    read_bytes,
+    si_factor,
+    to_number,
+)
+
+__all__ = [
+    "ColumnSpec",
+    "TensileFormat",
+    "TENSILE_KEYS",
+    "VOCABULARY",
+    "tensile_format",
+    "read_tensile_table",
+    "find_header",
+    "decoded_head",
+    "sniff_tensile_table",
+]
+
+HEAD_LINES = 300
+"""Lines of a log searched for its header row (ours, as for Bluehill)."""
+
+# quantity → words a column name holds (lower case, any language the vendors write)
+VOCABULARY: dict[str, tuple[str, ...]] = {
+    "time": ("time", "zeit", "時間", "时间", "czas", "temps", "tiempo"),
+    "position": ("absolut", "position", "位置", "grip to grip", "traverse"),
+    "extension": (
+        "extension",
+        "displacement",
+        "elongation",
+        "travel",
+        "stroke",
+        "weg",
+        "verlängerung",
+        "変位",
+        "ストローク",
+        "位移",
+        "przemieszczenie",
+    ),  # fmt: skip
+    "load": ("load", "force", "kraft", "試験力", "荷重", "载荷", "负荷", "obciążenie", "siła"),
+}
+_KIND = {"time": "time", "extension": "length", "load": "force"}
+_GLOSSARY = {"time": "time_s", "extension": "extension_m", "load": "load_n"}
+_COLUMN_KEYS = ("time", "extension", "load")
+TENSILE_KEYS: dict[str, type | tuple[type, ...]] = {
+    "delimiter": str,
+    "decimal": str,
+    "encoding": str,
+    "header_row": int,
+    "units_row": int,
+    "time": dict,
+    "extension": dict,
+    "load": dict,
+    "extension_from_position": bool,
+}
+"""The keys of a tensile ``[formats.NAME]`` table and their TOML types."""
+_UNIT_WORD = re.compile(r"^[\[(]?\s*(?P<u>[^\[\]()]*?)\s*[\])]?$")
+_NAME_UNIT = re.compile(r"[\[(]([^\])]*)[\])]\s*$|\s+in\s+(\S+)$")
+
+
+@dataclass(frozen=True)
+class ColumnSpec:
+    """One column of a tensile description: the file's name for it (or its 1-based
+    position) and its unit (None: from the units row or the name)."""
+
+    column: str | int | None = None
+    unit: str | None = None
+
+
+@dataclass(frozen=True)
+class TensileFormat:
+    """A tensile ``[formats.NAME]`` table (``docs/manifest.md``); None: inferred.
+
+    ``header_row`` and ``units_row`` are 1-based lines (``units_row = 0``: none);
+    ``extension_from_position``: the extension is the crosshead position less its first
+    value (a log that gives only the absolute position).
+    """
+
+    name: str = ""
+    delimiter: str | None = None
+    decimal: str | None = None
+    encoding: str | None = None
+    header_row: int | None = None
+    units_row: int | None = None
+    time: ColumnSpec = field(default_factory=ColumnSpec)
+    extension: ColumnSpec = field(default_factory=ColumnSpec)
+    load: ColumnSpec = field(default_factory=ColumnSpec)
+    extension_from_position: bool = False
+    reader: ClassVar[str] = "tensile-table"
+    """The registered format that reads a description (:func:`stretchcap.io.read_tensile`)."""
+
+    def table(self) -> dict[str, Any]:
+        """The keys it sets, as the manifest writes them (``check`` prints it)."""
+        out: dict[str, Any] = {}
+        for key in ("delimiter", "decimal", "encoding", "header_row", "units_row"):
+            value = getattr(self, key)
+            if value is not None:
+                out[key] = "tab" if value == "\t" else value
+        for key in _COLUMN_KEYS:
+            spec = getattr(self, key)
+            given = {k: v for k, v in (("column", spec.column), ("unit", spec.unit)) if v}
+            if given:
+                out[key] = given
+        if self.extension_from_position:
+            out["extension_from_position"] = True
+        return out
+
+    def given(self, **preset: Any) -> TensileFormat:
+        """This description over a vendor's ``preset`` (what it leaves None)."""
+        from dataclasses import fields, replace
+
+        keep = {f.name: getattr(self, f.name) for f in fields(self)}
+        over = {k: v for k, v in preset.items() if keep.get(k) in (None, ColumnSpec())}
+        return replace(self, **over)
+
+
+def layout_value(key: str, value: Any, where: str) -> Any:
+    """A checked ``delimiter`` (``,`` ``;`` ``tab``) or ``decimal`` (``.`` ``,``) of a
+    ``[formats.NAME]`` table, LCR or tensile."""
+    if key == "delimiter":
+        sep = {"tab": "\t", "\\t": "\t"}.get(value, value)
+        if sep not in (",", ";", "\t"):
+            raise StretchcapError(f"{where}.delimiter = {value!r}: expected , ; or tab")
+        return sep
+    if value not in (".", ","):
+        raise StretchcapError(f"{where}.decimal = {value!r}: expected . or ,")
+    return value
+
+
+def tensile_format(name: str, table: Any, where: str = "formats") -> TensileFormat:
+    """A :class:`TensileFormat` from a manifest ``[formats.NAME]`` table; bad keys refused."""
+    at = f"{where}.{name}"
+    if not isinstance(table, dict):
+        raise StretchcapError(f"{at}: expected a table")
+    unknown = sorted(set(table) - set(TENSILE_KEYS))
+    if unknown:
+        raise StretchcapError(
+            f"{at}: unknown key(s) {', '.join(unknown)} for a tensile log "
+            f"(allowed: {', '.join(TENSILE_KEYS)})"
+        )
+    for key, value in table.items():
+        wanted = TENSILE_KEYS[key]
+        if not isinstance(value, wanted) or (isinstance(value, bool) and wanted is not bool):
+            raise StretchcapError(f"{at}.{key} = {quote(value)}: wrong type")
+    out: dict[str, Any] = {}
+    for key in ("delimiter", "decimal"):
+        if key in table:
+            out[key] = layout_value(key, table[key], at)
+    if "encoding" in table:
+        try:
+            "".encode(table["encoding"])
+        except LookupError:
+            raise StretchcapError(f"{at}.encoding = {table['encoding']!r}: unknown") from None
+        out["encoding"] = table["encoding"]
+    for key in ("header_row", "units_row"):
+        if key in table and table[key] < (1 if key == "header_row" else 0):
+            raise StretchcapError(f"{at}.{key} = {table[key]}: must be >= 1 (0: none, units)")
+    if "header_row" in table and table.get("units_row", 0) not in (0, table["header_row"] + 1):
+        raise StretchcapError(
+            f"{at}.units_row = {table['units_row']}: the units row is the line under "
+            f"header_row ({table['header_row'] + 1}), or 0 for none"
+        )
+    for key in _COLUMN_KEYS:
+        if key in table:
+            out[key] = _column_spec(table[key], f"{at}.{key}", _KIND[key])
+    return TensileFormat(
+        name,
+        header_row=table.get("header_row"),
+        units_row=table.get("units_row"),
+        extension_from_position=table.get("extension_from_position", False),
+        **out,
+    )
+
+
+def _column_spec(table: dict[str, Any], at: str, kind: str) -> ColumnSpec:
+    unknown = sorted(set(table) - {"column", "unit"})
+    if unknown:
+        raise StretchcapError(f"{at}: unknown key(s) {', '.join(unknown)} (allowed: column, unit)")
+    column, unit = table.get("column"), table.get("unit")
+    if column is not None and (isinstance(column, bool) or not isinstance(column, str | int)):
+        raise StretchcapError(f"{at}.column = {quote(column)}: a name or a 1-based position")
+    if isinstance(column, int) and column < 1:
+        raise StretchcapError(f"{at}.column = {column}: positions start at 1")
+    if unit is not None:
+        if not isinstance(unit, str):
+            raise StretchcapError(f"{at}.unit = {quote(unit)}: wrong type")
+        si_factor(kind, unit, at, "<manifest>")
+    return ColumnSpec(column, unit)
+
+
+# ---------------------------------------------------------------------------------------------
+# reading
+
+
+def decoded_head(data: bytes, encoding: str | None) -> tuple[str, str]:
+    """The text of a log's first lines and its encoding: ``encoding`` if given, else the
+    detected one, unless the head read as Shift-JIS names a column in Japanese (a Shift-JIS
+    head decodes as cp1250 or GBK too: the vocabulary tells, not the bytes)."""
+    head = b"\n".join(data.split(b"\n", HEAD_LINES)[:HEAD_LINES])
+    enc = encoding or detect_encoding(head)
+    if encoding is None and not enc.startswith("utf-8"):
+        try:
+            jis = head.decode("shift_jis")
+        except UnicodeDecodeError:
+            jis = ""
+        if any(w in jis for w in ("試験力", "変位", "時間", "ストローク", "荷重")):
+            enc = "shift_jis"
+    return head.decode(enc, errors="replace"), enc
+
+
+def _cells(line: str, sep: str) -> list[str]:
+    return [c.strip().strip('"').strip() for c in line.rstrip("\r").split(sep)]
+
+
+def _delimiter(lines: list[str]) -> str:
+    last = [ln for ln in lines if ln.strip()][-5:]
+    for sep in ("\t", ";", ","):
+        if last and all(len(ln.split(sep)) >= 2 for ln in last):
+            return sep
+    return ","
+
+
+def meaning(cell: str) -> str | None:
+    """What a column name holds: ``time``, ``extension``, ``position`` (the crosshead's
+    absolute position, never taken as the extension), ``load`` or None."""
+    low = cell.strip().lower()
+    if not low or to_number(low) is not None:
+        return None
+    for key in ("time", "position", "extension", "load"):
+        if any(w in low for w in VOCABULARY[key]):
+            return key
+    return None
+
+
+def find_header(rows: list[list[str]]) -> int | None:
+    """The first row that names a time and an extension or position column."""
+    for i, cells in enumerate(rows):
+        found = {meaning(c) for c in cells}
+        if "time" in found and found & {"extension", "position"}:
+            return i
+    return None
+
+
+def _unit_row(cells: list[str]) -> bool:
+    """Every filled cell a unit of time, length, force, strain or stress (bare or bracketed)."""
+    filled = [c for c in cells if c]
+    units = {u for table in UNITS.values() for u in table if u}
+    return bool(filled) and all(
+        (m := _UNIT_WORD.match(c.lower())) is not None and m.group("u") in units for c in filled
+    )
+
+
+def _where(fmt: TensileFormat, default: str) -> str:
+    return f"[formats.{fmt.name or default}]"
+
+
+def read_tensile_table(
+    path: Source, fmt: TensileFormat | None = None, encoding: str | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a delimited tensile log by its description (what ``fmt`` leaves None inferred).
+
+    See :func:`read_laid_out` (``one_block=False``) for parameters, returns and errors.
+    """
+    return read_laid_out(path, fmt, encoding)
+
+
+def read_laid_out(
+    path: Source,
+    fmt: TensileFormat | None = None,
+    encoding: str | None = None,
+    one_block: bool = False,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a delimited tensile log by its description (what ``fmt`` leaves None inferred).
+
+    Parameters
+    ----------
+    path : path-like
+    one_block : bool
+        Read the table under the header only down to its first blank or non-numeric line
+        (a log of several blocks, one per specimen, read as its first); ``blocks`` in the
+        metadata counts the headers of the kind found.
+    fmt : TensileFormat, optional
+        The sample's ``[formats.NAME]`` table (``tensile_format``).
+    encoding : str, optional
+        The text encoding (``fmt.encoding`` wins); detected when neither gives it.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``time_s`` [s], ``extension_m`` [m] and, where the log has one, ``load_n`` [N].
+    metadata : dict
+        ``columns`` (glossary → file name), ``units``, ``encoding``, ``delimiter``,
+        ``decimal``, ``header_line``, ``units_line`` (1-based; None: none), ``results`` (the
+        ``name, value`` lines above the header), ``description`` (the table as given).
+
+    Raises
+    ------
+    InputFileError
+        Naming the file, the line, what was found there and what to set.
+    """
+    fmt = fmt or TensileFormat()
+    data, name = read_bytes(path)
+    if not data.strip():
+        raise InputFileError(name, "empty file")
+    head, enc = decoded_head(data, fmt.encoding or encoding)
+    lines = head.split("\n")
+    sep = fmt.delimiter or _delimiter(lines[:60])
+    tail = [ln for ln in lines if ln.strip()][-5:]
+    decimal = fmt.decimal or (
+        "," if sep != "," and any(re.search(r"\d,\d", ln) for ln in tail) else "."
+    )
+    rows = [_cells(ln, sep) for ln in lines]
+    header, units_at = _rows(rows, fmt, name, enc)
+    names = [c or f"column_{j + 1}" for j, c in enumerate(rows[header])]
+    while len(names) > 1 and names[-1].startswith("column_") and not rows[header][-1]:
+        names.pop()
+    first = (units_at if units_at is not None else header) + 1
+    body, blocks = _body(data, name, enc, sep, decimal, names, first, one_block)
+    units_cells = rows[units_at] + [""] * len(names) if units_at is not None else None
+    df, columns, units = _columns(body, names, units_cells, fmt, name, header + 1)
+    check_times(df["time_s"].to_numpy(), name, first + 1, allow_duplicates=True)
+    from stretchcap.io.bluehill import _mask_extension
+
+    counts = _mask_extension(df)
+    counts["truncated"] = body.attrs.get("truncated", 0)
+    masked, notes = masked_report(name, counts)
+    results = {c[0]: (c[1] if len(c) > 1 else None) for c in rows[:header] if c and c[0]}
+    return df, {
+        "source": name,
+        "masked": masked,
+        "notes": notes,
+        "results": {k: _value(v, decimal) for k, v in results.items()},
+        "result_units": {},
+        "columns": columns,
+        "units": units,
+        "encoding": enc,
+        "delimiter": sep,
+        "decimal": decimal,
+        "header_line": header + 1,
+        "units_line": None if units_at is None else units_at + 1,
+        "description": {"name": fmt.name, **fmt.table()} if fmt.name else None,
+        "blocks": blocks,
+    }
+
+
+def _body(
+    data: bytes,
+    name: str,
+    enc: str,
+    sep: str,
+    decimal: str,
+    names: list[str],
+    first: int,
+    one_block: bool,
+) -> tuple[pd.DataFrame, int]:
+    """The numbers from 0-based line ``first`` on (down to the block's end with
+    ``one_block``) and the count of blocks."""
+    raw_lines = data.split(b"\n")
+    offset = sum(len(raw) + 1 for raw in raw_lines[:first])
+    blocks = 1
+    if one_block:
+        every = [_cells(ln, sep) for ln in decode(data, name, enc)[0].split("\n")]
+        end = next((i for i in range(first, len(every)) if not _numbers(every[i], decimal)), None)
+        blocks += sum(find_header([r]) is not None for r in every[first:])
+        if end is not None:
+            data = data[: sum(len(raw) + 1 for raw in raw_lines[:end])]
+    text_data = decode(data[offset:], name, enc)[0] if not enc.startswith("utf-8") else None
+    body = numeric_body(
+        text_data.encode("utf-8") if text_data is not None else data,
+        name,
+        first_line=first + 1,
+        names=names,
+        encoding="utf-8" if text_data is not None else enc,
+        start=0 if text_data is not None else offset,
+        sep=sep,
+        decimal=decimal,
+        index_col=False,
+    )
+    return body, blocks
+
+
+def _numbers(cells: list[str], decimal: str) -> bool:
+    filled = [c for c in cells if c]
+    return bool(filled) and all(to_number(c, decimal) is not None for c in filled)
+
+
+def _value(text: str | None, decimal: str) -> Any:
+    if text is None or not text:
+        return None
+    number = to_number(text, decimal)
+    return text if number is None else number
+
+
+def _rows(rows: list[list[str]], fmt: TensileFormat, name: str, enc: str) -> tuple[int, int | None]:
+    """0-based header row and units row (None: none), as given or found."""
+    where = _where(fmt, "NAME")
+    if fmt.header_row is not None:
+        header = fmt.header_row - 1
+        if header >= len(rows) or not any(rows[header]):
+            raise InputFileError(
+                name, f"header_row = {fmt.header_row}: no such line in the first lines", None
+            )
+        if _unit_row(rows[header]):
+            shown = ", ".join(c for c in rows[header] if c)
+            raise InputFileError(
+                name,
+                f"a units row ({shown}) where the header was expected: set `{where} "
+                f"header_row = {fmt.header_row - 1}` and `units_row = {fmt.header_row}`",
+                fmt.header_row,
+            )
+    else:
+        found = find_header(rows)
+        if found is None:
+            raise InputFileError(name, _no_header(rows, where, enc))
+        header = found
+    if fmt.units_row is not None:
+        return header, (fmt.units_row - 1 if fmt.units_row else None)
+    below = header + 1
+    return header, (below if below < len(rows) and _unit_row(rows[below]) else None)
+
+
+def _no_header(rows: list[list[str]], where: str, enc: str) -> str:
+    """Why no header was found, and what to set."""
+    named = next((r for r in rows if sum(bool(c) and to_number(c) is None for c in r) >= 2), None)
+    seen = f" (first row of names: {', '.join(c for c in named if c)})" if named else ""
+    hint = ""
+    if not enc.startswith("utf-8") and enc != "shift_jis":
+        hint = (
+            f"; read as {enc}: if the file is Japanese (Shift-JIS), set `{where} "
+            'encoding = "shift_jis"`'
+        )
+    return (
+        f"no row names a time and an extension column in its first {HEAD_LINES} lines{seen}"
+        f"{hint}; set `{where} header_row = N` and name the columns "
+        '(`time = {column = "..."}`, `extension = {column = "..."}`)'
+    )
+
+
+def _pick(names: list[str], spec: ColumnSpec, key: str, where: str, name: str) -> int | None:
+    """The index of the column ``spec`` names, else the first whose name means ``key``."""
+    if isinstance(spec.column, int):
+        if spec.column > len(names):
+            raise InputFileError(
+                name, f"{where} {key}.column = {spec.column}: the table has {len(names)} columns"
+            )
+        return spec.column - 1
+    if spec.column is not None:
+        wanted = spec.column.strip().lower()
+        hit = next((j for j, n in enumerate(names) if n.strip().lower() == wanted), None)
+        if hit is None:
+            raise InputFileError(
+                name,
+                f"{where} {key}.column = {spec.column!r}: no such column "
+                f"(the header names {', '.join(names)})",
+            )
+        return hit
+    return next((j for j, n in enumerate(names) if meaning(n) == key), None)
+
+
+def _columns(
+    body: pd.DataFrame,
+    names: list[str],
+    units_cells: list[str] | None,
+    fmt: TensileFormat,
+    name: str,
+    header_line: int,
+) -> tuple[pd.DataFrame, dict[str, str], dict[str, str]]:
+    where = _where(fmt, "NAME")
+    picked = {k: _pick(names, getattr(fmt, k), k, where, name) for k in _COLUMN_KEYS}
+    if picked["time"] is None:
+        raise InputFileError(
+            name,
+            f"no time column (the header names {', '.join(names)}): set "
+            f'`{where} time = {{column = "...", unit = "s"}}`',
+            header_line,
+        )
+    position = next((j for j, n in enumerate(names) if meaning(n) == "position"), None)
+    from_position = fmt.extension_from_position
+    if picked["extension"] is None and from_position and position is not None:
+        picked["extension"] = position
+    if picked["extension"] is None:
+        found = (
+            f"only the crosshead's absolute position ({names[position]!r}), which is not the "
+            f'extension: set `{where} extension = {{column = "{names[position]}"}}` and '
+            "`extension_from_position = true`"
+            if position is not None
+            else f'set `{where} extension = {{column = "...", unit = "mm"}}`'
+        )
+        raise InputFileError(
+            name, f"no extension column (the header names {', '.join(names)}): {found}", header_line
+        )
+    df = pd.DataFrame(index=body.index)
+    columns, units = {}, {}
+    for key in _COLUMN_KEYS:
+        j = picked[key]
+        if j is None:
+            continue
+        spec: ColumnSpec = getattr(fmt, key)
+        unit = spec.unit or _unit_of(names[j], units_cells[j] if units_cells else None)
+        if unit is None:
+            raise InputFileError(
+                name,
+                f"no unit for column {names[j]!r} (no units row, none in its name): set "
+                f'`{where} {key} = {{column = "{names[j]}", unit = "..."}}`',
+                header_line,
+            )
+        glossary = _GLOSSARY[key]
+        values = pd.to_numeric(body.iloc[:, j], errors="coerce").to_numpy(dtype=float)
+        df[glossary] = values * si_factor(_KIND[key], unit, names[j], name, header_line + 1)
+        columns[glossary], units[glossary] = names[j], unit
+    if from_position:
+        x = df["extension_m"].to_numpy()
+        finite = x[np.isfinite(x)]
+        df["extension_m"] = x - (finite[0] if finite.size else 0.0)
+    return df, columns, units
+
+
+def _unit_of(column: str, cell: str | None) -> str | None:
+    if cell:
+        m = _UNIT_WORD.match(cell.strip())
+        return m.group("u") if m else cell
+    m = _NAME_UNIT.search(column)
+    return next((g for g in m.groups() if g), None) if m else None
+
+
+def sniff_tensile_table(head: bytes) -> bool:
+    """Whether a file whose first bytes are ``head`` may be a tensile table: no NUL byte,
+    and a row of its first :data:`HEAD_LINES` lines names a time and an extension or a
+    crosshead position (:data:`VOCABULARY`), or the head ends before that line (undecided).
+    """
+    if b"\x00" in head:
+        return False
+    text, _ = decoded_head(head, None)
+    lines = text.split("\n")
+    sep = _delimiter(lines[:60])
+    if find_header([_cells(ln, sep) for ln in lines]) is not None:
+        return True
+    return len(lines) < HEAD_LINES and head_is_cut(head)
+
+
+_LCR_ONLY = ("header_line", "columns", "time_origin_s", "interval_s")
+_TENSILE_ONLY = tuple(k for k in TENSILE_KEYS if k not in ("delimiter", "decimal"))
+
+
+def lab_format(name: str, table: Any, where: str = "formats") -> Any:
+    """A manifest ``[formats.NAME]`` table as the description it is: a
+    :class:`TensileFormat` when it sets a key only a tensile log has (``header_row``,
+    ``units_row``, ``time``, ``extension``, ``load``, ``encoding``,
+    ``extension_from_position``), else an :class:`~stretchcap.io.lcr_columns.LcrFormat`
+    (a table of ``delimiter`` and ``decimal`` alone reads either: :func:`as_tensile`)."""
+    from stretchcap.io.lcr_columns import lcr_format
+
+    if isinstance(table, dict) and any(k in table for k in _TENSILE_ONLY):
+        lcr = sorted(k for k in table if k in _LCR_ONLY)
+        if lcr:
+            raise StretchcapError(
+                f"{where}.{name}: {', '.join(lcr)} describe an LCR log and "
+                f"{', '.join(k for k in table if k in _TENSILE_ONLY)} a tensile log: give "
+                "each log a table of its own"
+            )
+        return tensile_format(name, table, where)
+    try:
+        return lcr_format(name, table, where)
+    except StretchcapError as exc:
+        if "unknown key" not in str(exc):
+            raise
+        raise StretchcapError(
+            f"{exc}; a tensile log's table takes {', '.join(TENSILE_KEYS)}"
+        ) from None
+
+
+def as_tensile(fmt: Any, where: str) -> TensileFormat:
+    """The tensile description a sample's ``tensile_format`` names; an LCR table refused."""
+    if isinstance(fmt, TensileFormat):
+        return fmt
+    lcr_keys = [k for k in _LCR_ONLY if getattr(fmt, k, None) not in (None, {}, [], 0.0)]
+    if lcr_keys:
+        raise StretchcapError(
+            f"{where}: [formats.{fmt.name}] describes an LCR log ({', '.join(lcr_keys)}); "
+            f"describe the tensile log in a table of its own (keys: {', '.join(TENSILE_KEYS)})"
+        )
+    return TensileFormat(fmt.name, delimiter=fmt.delimiter, decimal=fmt.decimal)

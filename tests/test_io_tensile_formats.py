@@ -1,0 +1,265 @@
+"""Tensile logs of other labs: a ``[formats.NAME]`` description of a tensile log
+(``tensile_format``), and the vendors' layouts (testXpert II and III, Trapezium X, Bluehill
+Universal with its results table), each a simulated campaign's log rewritten in the layout
+and read back to the same numbers.
+
+The fast tests compare the reader's table with the Bluehill log it was rewritten from; the
+slow ones analyse the rewritten campaign and compare ν_w, ν_t and the gauge factor (0.5 %)
+and the sample count with the original's.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import copy_of
+from stretchcap import io
+from stretchcap.cli import main
+from stretchcap.errors import StretchcapError
+from stretchcap.io.formats import read_tensile
+from stretchcap.io.tensile_layout import TensileFormat, tensile_format
+
+
+def _original(campaign: Path, sample: str = "standard-1") -> pd.DataFrame:
+    table = pd.read_csv(campaign / sample / "tensile.csv", skiprows=8, dtype=str)
+    return table.iloc[1:].reset_index(drop=True)  # the units row dropped: text as written
+
+
+def _comma(v: str) -> str:
+    return v.replace(".", ",")
+
+
+def _sci_comma(v: str) -> str:
+    return f"{float(v):.9E}".replace(".", ",")
+
+
+# each layout: (campaign, sample) -> (bytes of the rewritten log, format expected); positions
+# of the crosshead start 250 mm above the extension's zero
+def _described(t: pd.DataFrame) -> bytes:
+    rows = [f"{_comma(a)};{_comma(str(round(float(b) + 250.0, 5)))};{_comma(c)}"
+            for a, b, c in zip(t.Time, t.Extension, t.Load, strict=True)]  # fmt: skip
+    return ("Rig 3 export\nrun;42\nt_run;pos_abs;Fz\n" + "\n".join(rows) + "\n").encode()
+
+
+def _testxpert2(t: pd.DataFrame) -> bytes:
+    rows = [
+        "\t".join(_comma(v) for v in row) for row in zip(t.Time, t.Load, t.Extension, strict=True)
+    ]
+    head = '"Prüfzeit"\t"Standardkraft"\t"Standardweg"\n"s"\t"N"\t"mm"\n'
+    return (head + "\n".join(rows) + "\n").encode("cp1252")
+
+
+def _testxpert3(t: pd.DataFrame) -> bytes:
+    rows = [";".join([_sci_comma(a), _sci_comma(c), _sci_comma(str(float(b) + 250.0)),
+                      _sci_comma(b)]) for a, b, c in zip(t.Time, t.Extension, t.Load, strict=True)]  # fmt: skip
+    head = "Prüfzeit;Standardkraft;Traversenposition absolut;Standardweg\ns;N;mm;mm\n"
+    return (head + "\n".join(rows) + "\n").encode("utf-8")
+
+
+def _trapezium(t: pd.DataFrame, japanese: bool) -> bytes:
+    names = "時間,試験力,変位" if japanese else "Time,Force,Stroke"
+    cond = "試験名,引張試験\n試験速度,5,mm/s\n" if japanese else "Test Name,Tensile\nSpeed,5,mm/s\n"
+    rows = [f"{a},{c},{b}" for a, b, c in zip(t.Time, t.Extension, t.Load, strict=True)]
+    block = f"{names}\nsec,N,mm\n" + "\n".join(rows) + "\n"
+    text = cond + "\n[1]\n" + block + "\n[2]\n" + block
+    return text.encode("shift_jis" if japanese else "utf-8")
+
+
+LAYOUTS: dict[str, tuple[Callable[[pd.DataFrame], bytes], str]] = {
+    "testxpert2": (_testxpert2, "testxpert2"),
+    "testxpert3": (_testxpert3, "testxpert3"),
+    "trapezium-utf8": (lambda t: _trapezium(t, False), "trapezium"),
+    "trapezium-shift-jis": (lambda t: _trapezium(t, True), "trapezium"),
+}
+
+DESCRIPTION = """
+[formats.rig3]
+delimiter = ";"
+decimal = ","
+header_row = 3
+units_row = 0
+time = { column = "t_run", unit = "s" }
+extension = { column = "pos_abs", unit = "mm" }
+load = { column = "Fz", unit = "N" }
+extension_from_position = true
+"""
+
+
+def _same_numbers(data: pd.DataFrame, campaign: Path, from_position: bool = False) -> None:
+    """The Bluehill log's numbers (an extension from the position: less its first value)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        own, _ = io.read_bluehill(campaign / "standard-1" / "tensile.csv")
+    if from_position:
+        own["extension_m"] -= own["extension_m"].iloc[0]
+    assert len(data) == len(own)
+    for col in ("time_s", "extension_m", "load_n"):
+        np.testing.assert_allclose(data[col], own[col], rtol=1e-6, atol=1e-9, err_msg=col)
+
+
+def _rewrite_all(root: Path, layout: Callable[[pd.DataFrame], bytes]) -> None:
+    for sample in ("standard-1", "standard-2"):
+        (root / sample / "tensile.csv").write_bytes(layout(_original(root, sample)))
+
+
+def _describe(root: Path) -> None:
+    _rewrite_all(root, _described)
+    path = root / "experiment.toml"
+    text = path.read_text(encoding="utf-8")
+    text = text.replace('tensile = "standard-1/tensile.csv"',
+                        'tensile = "standard-1/tensile.csv"\ntensile_format = "rig3"')  # fmt: skip
+    text = text.replace('tensile = "standard-2/tensile.csv"',
+                        'tensile = "standard-2/tensile.csv"\ntensile_format = "rig3"')  # fmt: skip
+    path.write_text(text + DESCRIPTION, encoding="utf-8")
+
+
+# ---------------------------------------------------------------------------------------------
+# (1) a [formats.NAME] table describes a tensile log
+
+
+def test_a_described_tensile_log_reads_to_the_same_numbers(small_campaign, tmp_path):
+    root = copy_of(small_campaign, tmp_path / "c")
+    _describe(root)
+    campaign, _ = io.read_manifest(root)
+    fmt = campaign.samples[0].tensile_format
+    assert fmt is not None and fmt.extension_from_position and fmt.header_row == 3
+    data, meta = read_tensile(campaign.samples[0].tensile, fmt)
+    assert meta["format"] == "tensile-table"
+    assert meta["columns"]["extension_m"] == "pos_abs"
+    assert meta["results"] == {"Rig 3 export": None, "run": 42.0}
+    _same_numbers(data, small_campaign, from_position=True)
+
+
+def test_check_prints_the_description_it_read_by(small_campaign, tmp_path, capsys):
+    root = copy_of(small_campaign, tmp_path / "c")
+    _describe(root)
+    main(["check", str(root)])
+    out = capsys.readouterr().out
+    assert "by [formats.rig3]" in out and "extension_from_position = True" in out
+    main(["check", str(root), "--format", "json"])
+    report = json.loads(capsys.readouterr().out)
+    assert report["samples"]["standard-1"]["files"]["tensile"]["description"]["name"] == "rig3"
+
+
+@pytest.mark.parametrize(
+    ("table", "match"),
+    [
+        ({"header_row": 3, "columns": {}}, "give each log a table of its own"),
+        ({"header_row": 0}, "must be >= 1"),
+        ({"header_row": 3, "units_row": 7}, "the units row is the line under header_row"),
+        ({"time": {"column": "t", "unit": "parsec"}}, "not a time unit"),
+        ({"time": {"name": "t"}}, "allowed: column, unit"),
+        ({"extension_from_position": "yes"}, "wrong type"),
+        ({"encoding": "klingon"}, "unknown"),
+        ({"delimiter": "|", "header_row": 2}, "expected , ; or tab"),
+    ],
+)
+def test_a_bad_tensile_description_is_refused(table, match):
+    from stretchcap.io.tensile_layout import lab_format
+
+    with pytest.raises(StretchcapError, match=match):
+        lab_format("rig3", table)
+
+
+def test_an_lcr_table_named_as_a_tensile_format_is_refused(small_campaign, tmp_path):
+    root = copy_of(small_campaign, tmp_path / "c")
+    path = root / "experiment.toml"
+    text = path.read_text(encoding="utf-8").replace(
+        'tensile = "standard-1/tensile.csv"',
+        'tensile = "standard-1/tensile.csv"\ntensile_format = "bench"',
+    )
+    path.write_text(text + "\n[formats.bench]\nheader_line = 2\n", encoding="utf-8")
+    with pytest.raises(StretchcapError, match=r"\[formats.bench\] describes an LCR log"):
+        io.read_manifest(root)
+
+
+def test_a_units_row_given_as_the_header_says_what_to_set(small_campaign, tmp_path):
+    path = tmp_path / "zwick.txt"
+    path.write_bytes(_testxpert2(_original(small_campaign)))
+    fmt = TensileFormat("tensile-zwick", header_row=2)
+    with pytest.raises(StretchcapError) as err:
+        read_tensile(path, fmt)
+    text = str(err.value)
+    assert "a units row (s, N, mm) where the header was expected" in text
+    assert "`[formats.tensile-zwick] header_row = 1` and `units_row = 2`" in text
+    assert "line 2" in text
+
+
+def test_a_description_names_a_missing_column_and_the_columns_there(small_campaign, tmp_path):
+    path = tmp_path / "rig.csv"
+    path.write_bytes(_described(_original(small_campaign)))
+    fmt = tensile_format("rig3", {"header_row": 3, "time": {"column": "time", "unit": "s"}})
+    with pytest.raises(StretchcapError, match=r"time.column = 'time': no such column "
+                       r"\(the header names t_run, pos_abs, Fz\)"):  # fmt: skip
+        read_tensile(path, fmt)
+
+
+# ---------------------------------------------------------------------------------------------
+# (2) the vendors' layouts, recognised and read back to the same numbers
+
+
+@pytest.mark.parametrize("layout", list(LAYOUTS))
+def test_a_vendor_layout_is_recognised_and_reads_to_the_same_numbers(layout, small_campaign,
+                                                                     tmp_path):  # fmt: skip
+    write, expected = LAYOUTS[layout]
+    path = tmp_path / "log.csv"
+    path.write_bytes(write(_original(small_campaign)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        data, meta = read_tensile(path)
+    assert meta["format"] == expected
+    _same_numbers(data, small_campaign)
+
+
+def test_testxpert3_never_takes_the_absolute_position_as_the_extension(small_campaign, tmp_path):
+    t = _original(small_campaign)
+    path = tmp_path / "t3.csv"
+    path.write_bytes(_testxpert3(t))
+    data, meta = read_tensile(path, "testxpert3")
+    assert meta["columns"]["extension_m"] == "Standardweg"
+    only = "\n".join(";".join(c for i, c in enumerate(line.split(";")) if i != 3)
+                     for line in path.read_text(encoding="utf-8").splitlines())  # fmt: skip
+    path.write_text(only + "\n", encoding="utf-8")
+    with pytest.raises(StretchcapError) as err:
+        read_tensile(path, "testxpert3")
+    assert "only the crosshead's absolute position ('Traversenposition absolut')" in str(err.value)
+    assert "extension_from_position = true" in str(err.value)
+    fmt = tensile_format("t3", {"extension_from_position": True})
+    data, _ = read_tensile(path, fmt)
+    _same_numbers(data, small_campaign, from_position=True)
+
+
+def test_a_shift_jis_log_of_unknown_names_is_refused_naming_the_encoding(small_campaign,
+                                                                         tmp_path):  # fmt: skip
+    t = _original(small_campaign)
+    text = "経過秒,伸び量,力量\n" + "\n".join(f"{a},{b},{c}" for a, b, c in
+                                        zip(t.Time, t.Extension, t.Load, strict=True))  # fmt: skip
+    path = tmp_path / "jis.csv"
+    path.write_bytes(text.encode("shift_jis"))
+    with pytest.raises(StretchcapError, match='encoding = "shift_jis"'):
+        read_tensile(path, "tensile-table")
+
+
+def test_the_chinese_bluehill_file_is_not_taken_for_shift_jis():
+    from _shared import shared_data
+
+    path = shared_data("bluehill", "zh-qiu-cyclic.csv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, meta = read_tensile(path)
+    assert meta["format"] == "bluehill" and meta["encoding"] == "gbk"
+
+
+def test_trapezium_reads_the_first_of_its_blocks_and_says_so(small_campaign, tmp_path):
+    path = tmp_path / "trap.csv"
+    path.write_bytes(_trapezium(_original(small_campaign), True))
+    with pytest.warns(UserWarning, match="2 specimen blocks; the first"):
+        _, meta = read_tensile(path, "trapezium")
+    assert meta["encoding"] == "shift_jis" and meta["columns"]["load_n"] == "試験力"
