@@ -263,3 +263,24 @@ def test_trapezium_reads_the_first_of_its_blocks_and_says_so(small_campaign, tmp
     with pytest.warns(UserWarning, match="2 specimen blocks; the first"):
         _, meta = read_tensile(path, "trapezium")
     assert meta["encoding"] == "shift_jis" and meta["columns"]["load_n"] == "試験力"
+
+
+def _universal(campaign: Path) -> bytes:
+    """Bluehill Universal: a results table (names, units, one row per specimen) above the
+    raw data."""
+    raw = (campaign / "standard-1" / "tensile.csv").read_text(encoding="utf-8").splitlines()
+    data = raw[raw.index("Time,Extension,Load") :]
+    results = ['"Results Table 1"',
+               '"Specimen label","Maximum Load","Extension at Maximum Load","Modulus",'
+               '"Width","Thickness"', '"","(N)","(mm)","(MPa)","(mm)","(mm)"',
+               '"1","2.66773","168.4","0.31","10.0","1.0"', ""]  # fmt: skip
+    return ("\n".join(results + data) + "\n").encode("utf-8")
+
+
+def test_bluehill_universal_results_table_above_the_data_is_not_the_data(small_campaign,
+                                                                          tmp_path):  # fmt: skip
+    path = tmp_path / "universal.csv"
+    path.write_bytes(_universal(small_campaign))
+    data, meta = read_tensile(path)
+    assert meta["format"] == "bluehill" and meta["header_line"] == 6
+    _same_numbers(data, small_campaign)

@@ -282,14 +282,27 @@ def _is_numeric_row(fields: list[str], decimal: str, thousands: str | None) -> b
 
 
 def _header_row(rows: list[list[str]], decimal: str, thousands: str | None, name: str) -> int:
-    """Index of the column-name row: non-numeric names followed by units or numbers."""
+    """Index of the column-name row: non-numeric names followed by units or numbers; of
+    such rows the first that names a time and an extension column (Bluehill Universal
+    writes a results table, names, units and values, above the raw data), else the first."""
+    found = []
     for i in range(len(rows) - 1):
         cells = [f for f in rows[i] if f.strip()]
         if len(cells) < 2 or any(to_number(f, decimal, thousands) is not None for f in cells):
             continue
         if _is_unit_row(rows[i + 1]) or _is_numeric_row(rows[i + 1], decimal, thousands):
-            return i
-    raise InputFileError(name, "no header row of column names followed by units or data")
+            low = " ".join(cells).lower()
+            if all(any(w in low for w in GLOSSARY[c]) for c in ("time_s", "extension_m")):
+                return i
+            found.append(i)
+    if found:
+        return found[0]
+    raise InputFileError(
+        name,
+        "no header row of column names followed by units or data; a header naming a time "
+        "and an extension column is what a Bluehill log needs (or describe the file in a "
+        "[formats.NAME] table and set the sample's tensile_format)",
+    )
 
 
 def _units(
