@@ -212,7 +212,7 @@ FIT_AT_BOUND_RTOL = 1e-6
 """A fitted parameter within this fraction of its range from a bound is "at a bound" (ours)."""
 
 FIT_ILL_DETERMINED_RATIO = 1.0
-"""A fitted parameter whose standard error exceeds this times its magnitude (|σ/θ| > 1) makes
+"""A fitted parameter whose standard error exceeds this times its magnitude (``|σ/θ| > 1``) makes
 the fit ``ill-determined`` (ours, the issue's threshold: the data do not fix even its sign)."""
 
 FIT_ONE_MODE_MAX_PARAMETERS = 2

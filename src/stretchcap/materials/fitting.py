@@ -346,7 +346,7 @@ def _extrapolated(
 def _ill_determined(
     model: str, spec: FitModel, sol: Any, stderr: np.ndarray
 ) -> tuple[list[str], str | None]:
-    """``ill-determined`` when a free parameter's |σ/θ| > 1 or the data do not identify it
+    """``ill-determined`` when a free parameter's ``|σ/θ| > 1`` or the data do not identify it
     (NaN standard error off the bounds); warned about once with the simpler model."""
     free = sol.active_mask == 0
     with np.errstate(divide="ignore", invalid="ignore"):
