@@ -849,7 +849,11 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     assert code == 2 and "--trial needs --model-file" in err
     code, _, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
                        "--trial", "nan")  # fmt: skip
-    assert code == 2 and err.startswith("stretchcap: error: trial = nan") and err.count("\n") == 1
+    assert (
+        code == 2
+        and err.startswith("stretchcap: error: Invalid value for '--trial': nan is not a finite")
+        and err.count("\n") == 1
+    )
 
 
 def test_strain_at_a_trial_starts_without_pandas_or_scipy(stretchsense_halves, tmp_path):

@@ -56,10 +56,14 @@ def test_options_over_manifest_over_defaults_into_results(lab, tmp_path, capsys)
 @pytest.mark.parametrize(
     ("option", "value", "message"),
     [
-        ("--bootstrap", "-1", "--bootstrap -1: must be between 0 and 100000"),
+        (
+            "--bootstrap",
+            "-1",
+            "Invalid value for '--bootstrap': -1 is not in the range 0<=x<=100000",
+        ),
         ("--fit-range", "1:0.5", "--fit-range 1:0.5: need 0 <= low < high"),
         ("--fit-range", "all", "--fit-range 'all': expected LO:HI (strain, e.g. 0:1) or auto"),
-        ("--roi-mm", "0", "--roi-mm 0.0: must be > 0"),
+        ("--roi-mm", "0", "Invalid value for '--roi-mm': 0.0 is not in the range 0.0<x<="),
         ("--cycle", "last", '--cycle last: expected "settled" or a cycle number'),
     ],
 )
@@ -168,9 +172,14 @@ def test_measure_thickness_takes_thickness_roi_mm(lab, tmp_path, capsys):
 @pytest.mark.parametrize(
     ("kind", "option", "value", "message"),
     [
-        ("width", "--roi-mm", "0", "--roi-mm 0.0: must be > 0"),
-        ("thickness", "--roi-mm", "-1", "--roi-mm -1.0: must be > 0"),
-        ("width", "--roi-centre-mm", "nan", "--roi-centre-mm nan: must be finite"),
+        ("width", "--roi-mm", "0", "Invalid value for '--roi-mm': 0.0 is not in the range 0.0<x<="),
+        ("thickness", "--roi-mm", "-1", "Invalid value for '--roi-mm': -1.0 is not in the range"),
+        (
+            "width",
+            "--roi-centre-mm",
+            "nan",
+            "Invalid value for '--roi-centre-mm': nan is not a finite",
+        ),
         ("thickness", "--roi-centre-mm", "1", "--roi-centre-mm 1.0: width only (the thickness"),
     ],
 )

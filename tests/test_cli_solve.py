@@ -62,9 +62,9 @@ def test_csv_has_the_columns(capsys):
 @pytest.mark.parametrize(
     "extra, words",
     [
-        (["--width-mm", "-1"], "width must be > 0"),
+        (["--width-mm", "-1"], "'--width-mm': -1.0 is not in the range"),
         (["--strain", "a:b"], "--strain"),
-        (["--frequency-hz", "0"], "frequency must be > 0"),
+        (["--frequency-hz", "0"], "'--frequency-hz': 0.0 is not in the range"),
     ],
 )
 def test_bad_input_is_one_line(capsys, extra, words):

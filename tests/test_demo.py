@@ -22,8 +22,9 @@ from stretchcap._hashing import code_sha256
 from stretchcap.cli import main
 
 GOLDEN = Path(__file__).parent / "data" / "demo_golden.json"
-# results.json writes every float in full; across machines BLAS and libm may differ in the
-# last digits, so the golden numbers are compared to 1e-7 relative (1e-12 absolute)
+# results.json writes floats to 12 significant digits; across machines and the declared
+# floors (make test-lowest) BLAS, libm and SciPy may differ in the last digits, so the golden
+# numbers are compared to 1e-7 relative (1e-12 absolute)
 REL, ABS = 1e-7, 1e-12
 
 

@@ -38,6 +38,7 @@ def wide(tmp_path):
     return path
 
 
+@pytest.mark.serial  # a time bound (unbounded before: over 120 s), so alone on the machine
 @pytest.mark.parametrize(
     "command",
     [["calibrate"], ["fit-material", "--model", "neo-hookean"], ["cycles"]],

@@ -91,7 +91,7 @@ def _model(**over):
     return {**base, **over}
 
 
-@pytest.mark.parametrize("version", [4, 99, "1", 1.5, None])
+@pytest.mark.parametrize("version", [5, 99, "1", 1.5, None])  # 4: the newest
 def test_model_file_unknown_version_refused(version):
     with pytest.raises(InputFileError, match="schema_version"):
         from_file_dict(_model(schema_version=version), "m.json")

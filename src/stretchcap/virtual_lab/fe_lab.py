@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from stretchcap import paper
+from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.laminate import Stack, standard_stack
 from stretchcap.virtual_lab.physics import (
@@ -408,7 +409,6 @@ def solve_all(
 ) -> dict[str, FeSolution]:
     """Solve every design of the campaign (one solve each, memoised), in a process pool
     when more than one worker is allowed; unknown names are left to the plan to refuse."""
-    from concurrent.futures import ProcessPoolExecutor
 
     from stretchcap.virtual_lab.physics import campaign_eps_r
 
@@ -438,6 +438,13 @@ def solve_all(
     n = (os.cpu_count() or 1) if workers is None else int(workers)
     if n <= 1 or len(args) <= 1:
         return {name: solve_design(*a, **kw) for name, a in zip(names, args, strict=True)}
-    with ProcessPoolExecutor(max_workers=min(n, len(args))) as pool:
-        futures = [pool.submit(solve_design, *a, **kw) for a in args]
-        return {name: f.result() for name, f in zip(names, futures, strict=True)}
+    pool = process_pool(min(n, len(args)), method=FORK_OR_SPAWN)
+    try:  # the workers ignore SIGINT: on an interrupt they are terminated, not waited for
+        with signals_deferred():
+            futures = [pool.submit(solve_design, *a, **kw) for a in args]
+        solved = {name: f.result() for name, f in zip(names, futures, strict=True)}
+    except BaseException:
+        terminate(pool)
+        raise
+    pool.shutdown()
+    return solved
