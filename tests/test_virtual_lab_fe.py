@@ -163,3 +163,22 @@ def test_no_physics_truth_without_physics_json(tmp_path):
     from stretchcap.pipeline.physics_truth import physics_truth
 
     assert physics_truth(tmp_path, {"standard": object()}) == {}
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [
+        ("[]", "no 'designs' object"),
+        ('{"designs": null}', "no 'designs' object"),
+        ('{"designs": {"standard": {"strain": [0, 1]}}}', "has no list 'capacitance_f'"),
+        ("{", "physics.json"),
+    ],
+)
+def test_a_bad_physics_truth_file_is_one_clear_error(tmp_path, text, why):
+    from stretchcap.errors import StretchcapError
+    from stretchcap.pipeline.physics_truth import physics_truth
+
+    (tmp_path / "truth").mkdir()
+    (tmp_path / "truth" / "physics.json").write_text(text, encoding="utf-8")
+    with pytest.raises(StretchcapError, match=why):
+        physics_truth(tmp_path, {"standard": object()})

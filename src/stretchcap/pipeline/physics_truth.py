@@ -16,12 +16,13 @@ design's ``nominal_per_gauge`` (:math:`(L_g + 2kL_{tr})/L_0`) that physics.json 
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from stretchcap.errors import InputFileError
 
 __all__ = ["PHYSICS_FILE", "physics_truth"]
 
@@ -56,7 +57,7 @@ def physics_truth(root: str | Path, designs: Mapping[str, Any]) -> dict[str, dic
     path = Path(root) / PHYSICS_FILE
     if not path.is_file():
         return {}
-    solved = json.loads(path.read_text(encoding="utf-8")).get("designs", {})
+    solved = _solved_designs(path)
     out: dict[str, dict[str, Any]] = {}
     for name, s in designs.items():
         fe = solved.get(name)
@@ -85,3 +86,24 @@ def physics_truth(root: str | Path, designs: Mapping[str, Any]) -> dict[str, dic
             "truth_poisson": poisson,
         }
     return out
+
+
+_ARRAYS = ("strain", "capacitance_f", "nu_w_mean", "nu_t_mean", "nu_w_edge", "nu_t_edge")
+
+
+def _solved_designs(path: Path) -> dict[str, Any]:
+    """``designs`` of a physics truth file, each holding its arrays (a regular file within
+    the size limits, read as JSON by :func:`stretchcap.io._json.load_json`)."""
+    from stretchcap.io._json import load_json
+
+    doc = load_json(path)
+    solved = doc.get("designs") if isinstance(doc, dict) else None
+    if not isinstance(solved, dict):
+        raise InputFileError(path, "no 'designs' object: not a physics truth file")
+    for name, fe in solved.items():
+        missing = [
+            k for k in _ARRAYS if not isinstance(fe, dict) or not isinstance(fe.get(k), list)
+        ]
+        if missing:
+            raise InputFileError(path, f"design {name!r} has no list {missing[0]!r}")
+    return solved
