@@ -63,7 +63,14 @@ def _tree(root: Path) -> dict[str, tuple[int, int]]:
     }
 
 
-@pytest.mark.parametrize("name", list(VARIANTS))
+# each case analyzes a campaign: a clean one, a missing and a truncated file, a note in the fast
+# suite; the other cases in make test-slow
+FAST = {"clean", "missing-file", "same-file-twice", "truncated-lcr"}
+
+
+@pytest.mark.parametrize(
+    "name", [n if n in FAST else pytest.param(n, marks=pytest.mark.slow) for n in VARIANTS]
+)
 def test_check_exits_2_exactly_when_analyze_does(campaign, tmp_path, capsys, name):
     root = variant(campaign, tmp_path / "c", VARIANTS[name])
     before = _tree(root)
@@ -82,7 +89,9 @@ FLAGS = [["--strict"], ["--allow-partial"], ["--strict", "--allow-partial"]]
 
 
 @pytest.mark.parametrize("flags", FLAGS, ids=" ".join)
-@pytest.mark.parametrize("name", ["same-file-twice", "tab-longer-than-gauge"])
+@pytest.mark.parametrize(
+    "name", [pytest.param("same-file-twice", marks=pytest.mark.slow), "tab-longer-than-gauge"]
+)
 def test_check_follows_analyze_flags(campaign, tmp_path, capsys, name, flags):
     """The exit-code matrix's flags (docs/exit-codes.md): a note (two samples naming one
     file) that --strict turns into exclusions, an exclusion that --allow-partial accepts."""

@@ -27,6 +27,8 @@ from stretchcap.virtual_lab import paper_ratios, simulate_campaign
 MM, PF = 1e-3, 1e-12
 AT_STANDARD = ["--length-mm", "100", "--width-mm", "10", "--format", "json"]
 
+pytestmark = pytest.mark.slow  # every test reads a 6-sample campaign analyzed here
+
 
 @pytest.fixture(scope="module")
 def analysed(tmp_path_factory):

@@ -85,6 +85,7 @@ CONVERGED = {
 }
 
 
+@pytest.mark.slow  # a convergence study: two solves on a refined mesh per width
 @pytest.mark.parametrize("width", [10e-3, 5e-3])
 def test_free_edge_difference_default_is_converged(width):
     diff = free_edge_difference(standard_stack(), None, width, [1.5])

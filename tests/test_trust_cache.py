@@ -144,6 +144,7 @@ def test_a_bad_cache_entry_is_never_run_and_is_recomputed_with_a_note(analyzed, 
             (cache / name).write_bytes(data)
 
 
+@pytest.mark.slow
 def test_recomputed_sample_has_the_note_and_the_same_numbers(analyzed, tmp_path):
     campaign, out, first = analyzed
     import shutil
