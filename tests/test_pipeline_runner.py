@@ -211,6 +211,7 @@ def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_
     assert two["input_hashes"] == dict(zip([s.id for s in campaign.samples], pooled, strict=True))
 
 
+@pytest.mark.slow  # three samples processed for real in a one-thread pool
 def test_the_largest_samples_start_first_and_results_keep_the_manifest_order(tmp_path):
     """Longest-processing-time-first: in a pool the samples are submitted by decreasing
     input bytes; the results come back in the order of the jobs."""
