@@ -256,11 +256,11 @@ def test_a_failed_run_on_dask_waits_for_its_running_samples_and_leaves_nothing(
     ended: list[float] = []
     lock = threading.Lock()
 
-    def flaky(sample, design, settings):  # the cluster's workers are threads here
+    def flaky(sample, design, settings, **options):  # the cluster's workers are threads here
         if sample.id.endswith("-1"):
             raise RuntimeError("a sample that crashed")
         time.sleep(1.0)
-        result = real(sample, design, settings)
+        result = real(sample, design, settings, **options)
         with lock:
             ended.append(time.monotonic())
         return result

@@ -37,7 +37,7 @@ _PENDING_S = 60.0  # an admitted page load that built nothing in this long no lo
 
 def check_host(text: str) -> str:
     """``text`` as a host name for the allow-list (lower case), or a StretchcapError."""
-    host = text.strip().lower()
+    host = text.lower()  # exactly a host name: a space is not stripped away
     if len(host) > 253 or not _HOST.fullmatch(host):
         raise StretchcapError(
             f"--allow-host {text!r}: not a host name (letters, digits, '-' and '.', no port)"
