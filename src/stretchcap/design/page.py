@@ -13,6 +13,7 @@ Bokeh is an optional dependency (the ``design`` extra), imported inside the func
 
 from __future__ import annotations
 
+import functools
 import socket
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -173,8 +174,11 @@ def build_document(doc: Any, requirements: Requirements, live: bool = True) -> N
     doc.title = "stretchcap design"
 
 
+@functools.cache
 def _flat_front_note(req: Requirements) -> str | None:
-    """The design front's note that it spans less than 1 % in every objective, or None."""
+    """The design front's note that it spans less than 1 % in every objective, or None;
+    one design search per requirements (:func:`serve` makes it before it listens, so no
+    page load waits for it and a Ctrl-C is not held up by it)."""
     from stretchcap.design import FLAT_FRONT, design
 
     try:
@@ -247,6 +251,7 @@ def serve(
     _bokeh()
     from stretchcap.design.serving import serve_app
 
+    _flat_front_note(requirements)  # the design search, before the first page load
     return serve_app(
         lambda doc: build_document(doc, requirements), port, ready, allow_hosts=allow_hosts, **gate
     )
