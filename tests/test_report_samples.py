@@ -5,6 +5,7 @@ drawn here, arrays whose plotted values are known exactly); the worker path, the
 the report's sections on a small virtual-lab campaign analysed here (2 samples).
 """
 
+import json
 import re
 import shutil
 from pathlib import Path
@@ -155,10 +156,14 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 @pytest.mark.serial  # the browser
 @pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
-def test_sample_sections_display_in_chromium(analysed):
-    """Issue 11 item 6: the per-sample sections display (headings, every image decoded)."""
+def test_sample_sections_display_in_chromium(small_analysis):
+    """Issue 11 item 6: the per-sample sections display (headings, every image decoded).
+    It reads the session's shared analysis (read-only), which the serial run's other
+    tests use too."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright")
-    _, out, result = analysed
+    out = small_analysis
+    ids = sorted(json.loads((out / "results.json").read_text(encoding="utf-8"))["samples"])
+    assert ids == ["standard-1", "standard-2"]
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(
             executable_path=CHROMIUM, args=["--headless", "--no-sandbox", "--disable-gpu"]
@@ -167,9 +172,9 @@ def test_sample_sections_display_in_chromium(analysed):
             page = browser.new_page()
             page.goto((out / "report.html").as_uri())
             page.wait_for_load_state("load")
-            for r in result.samples:
-                section = page.locator(f"section#sample-{r.id}")
-                assert section.locator("h3").inner_text() == f"Sample {r.id} (design standard)"
+            for sid in ids:
+                section = page.locator(f"section#sample-{sid}")
+                assert section.locator("h3").inner_text() == f"Sample {sid} (design standard)"
                 assert section.is_visible()
                 widths = section.locator("img").evaluate_all(
                     "imgs => imgs.map(i => i.complete ? i.naturalWidth : 0)"

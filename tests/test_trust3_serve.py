@@ -136,6 +136,7 @@ def server():
 
 
 @pytest.mark.serial
+@pytest.mark.slow  # 40 loads through the session cap and its expiry: make test-slow
 def test_forty_page_loads_are_all_answered_and_the_server_answers_after(server):
     port = server.port
     assert _get(port, "evil.example") == 403  # DNS rebinding: another name for 127.0.0.1
