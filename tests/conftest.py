@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import os
 import shutil
 from collections.abc import Callable
@@ -59,14 +60,15 @@ def build_once(
     """
     root = _shared_root(tmp_path_factory)
     target = root / name
-    done = root / f"{name}.done"
+    done = root / f"{name}.done"  # the tree's listing when it was built, as JSON
     with FileLock(str(root / f"{name}.lock")):
         if not done.exists():
             if target.exists():
                 shutil.rmtree(target)
             build(target)
-            done.touch()
-    before = _listing(target)
+            done.write_text(json.dumps(_listing(target)), encoding="utf-8")
+    # what the builder saw, so that an edit by another worker's test is caught here too
+    before = {k: tuple(v) for k, v in json.loads(done.read_text(encoding="utf-8")).items()}
 
     def unchanged() -> None:
         after = _listing(target)
