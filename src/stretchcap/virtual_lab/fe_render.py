@@ -18,9 +18,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from stretchcap.errors import StretchcapError
 from stretchcap.virtual_lab.physics import Sample
 from stretchcap.virtual_lab.render import camera
+from stretchcap.virtual_lab.writers import write_rendered
 
 __all__ = ["SUPERSAMPLE", "BLUR_PX", "NOISE", "FeRenderer", "write_fe_frames"]
 
@@ -90,15 +90,6 @@ def write_fe_frames(
     """Render and write an FE-lab sample's frames as ``frame_NNNN.png`` into the new
     ``folder``; return their names and what each images (the edge width, or the
     dielectric's thickness at the free face) [m]."""
-    folder.mkdir()
-    renderer = FeRenderer(sample, rng)
-    names, imaged = [], []
     key = "edge_width" if sample.view == "width" else "face_thickness"
-    for i in range(states["gauge_strain"].size):
-        state = {k: float(v[i]) for k, v in states.items()}
-        name = f"frame_{i:04d}.png"
-        if not cv2.imwrite(str(folder / name), renderer.render(state)):
-            raise StretchcapError(f"could not write frame {folder / name}")
-        names.append(name)
-        imaged.append(state[key])
-    return names, np.asarray(imaged)
+    render = FeRenderer(sample, rng).render
+    return write_rendered(folder, states, render, lambda state: state[key])

@@ -10,7 +10,7 @@ log and ``frame_times.csv`` (:func:`write_csv`), the frames as 8-bit PNGs
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -115,19 +115,30 @@ def write_frames(
         The frames' file names and what each images: the width, or the mean local
         dielectric thickness along the centre column [m].
     """
-    folder.mkdir()
     renderer = Renderer(sample, rng)
-    names, imaged = [], []
+    if sample.view == "thickness":
+        return write_rendered(folder, states, renderer.render, renderer.mean_thickness)
+    return write_rendered(folder, states, renderer.render, lambda state: state["width"])
+
+
+def write_rendered(
+    folder: Path,
+    states: Mapping[str, np.ndarray],
+    render: Callable[[dict[str, float]], np.ndarray],
+    imaged: Callable[[dict[str, float]], float],
+) -> tuple[list[str], np.ndarray]:
+    """Write ``render(state)`` of each frame's state as ``frame_NNNN.png`` into the new
+    ``folder``; return the names and ``imaged(state)`` of each (what the frame shows)."""
+    folder.mkdir()
+    names, shown = [], []
     for i in range(states["gauge_strain"].size):
         state = {k: float(v[i]) for k, v in states.items()}
         name = f"frame_{i:04d}.png"
-        if not cv2.imwrite(str(folder / name), renderer.render(state)):
+        if not cv2.imwrite(str(folder / name), render(state)):
             raise StretchcapError(f"could not write frame {folder / name}")
         names.append(name)
-        imaged.append(
-            renderer.mean_thickness(state) if sample.view == "thickness" else state["width"]
-        )
-    return names, np.asarray(imaged)
+        shown.append(imaged(state))
+    return names, np.asarray(shown)
 
 
 def design_table(design: Design, eps_r: float) -> dict[str, Any]:
