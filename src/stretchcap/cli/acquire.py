@@ -24,6 +24,14 @@ from stretchcap import paper
 from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, PX_PER_MM, SEED, cli, positive, within
 from stretchcap.errors import StretchcapError
 
+SPEED_UP = click.option(
+    "--speed-up",
+    type=positive(paper.MAX_SPEED_UP),
+    default=1.0,
+    show_default=True,
+    help="Virtual clock speed.",
+)  # the virtual rig's option of acquire and live
+
 
 def _meter(resource: str, backend: str, clock: Any, frequency: float) -> Any:
     from stretchcap.instruments.scpi import E4980A
@@ -103,13 +111,7 @@ def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
     "--tensile", "tensile_spec", help="serial:PORT[@BAUD] or daq:EXT,LOAD:MM_PER_V:N_PER_V."
 )
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig instead of devices.")
-@click.option(
-    "--speed-up",
-    type=positive(paper.MAX_SPEED_UP),
-    default=1.0,
-    show_default=True,
-    help="Virtual clock speed.",
-)
+@SPEED_UP
 @click.option(
     "--duration-s",
     type=positive(paper.MAX_OPTION_DURATION_S),
@@ -185,13 +187,7 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 @click.option("--lcr", "resource", help="VISA resource of the meter.")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig's meter.")
-@click.option(
-    "--speed-up",
-    type=positive(paper.MAX_SPEED_UP),
-    default=1.0,
-    show_default=True,
-    help="Virtual clock speed.",
-)
+@SPEED_UP
 @click.option("--udp", help="Also send each JSON line to localhost:PORT.")
 @click.option(
     "--format", "fmt", type=click.Choice(["csv", "json"]), default="csv", show_default=True
