@@ -135,7 +135,8 @@ def test_without_a_tensile_signal_the_start_marker_is_the_offset_prior(tmp_path)
     calls = iter(range(10**6))
     acquire(tmp_path, "standard-1", "standard", "width", lcr=rig.lcr, camera=rig.camera,
             clock=rig.clock, duration_s=5.0, l0_mm=rig.l0_mm, frame_interval_s=1.0,
-            start_marker=lambda: next(calls) == 10)  # fmt: skip
+            start_marker=lambda: next(calls) == 1)  # fmt: skip
+    # the marker on the second poll: a loaded machine polls few times in 5 virtual s
     entry = tomllib.loads((tmp_path / "experiment.toml").read_text())["samples"][0]
     assert 0 < entry["clock_offset_guess_s"] < 5.0 and entry["clock_offset_window_s"] > 0
     assert "clock_offset_s" not in entry
