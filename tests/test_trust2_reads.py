@@ -18,7 +18,9 @@ import time
 import pytest
 
 from stretchcap import paper
+from stretchcap._files import open_regular
 from stretchcap.cli import main
+from stretchcap.errors import InputFileError
 
 
 def _run(args: list[str], timeout: float = 20.0) -> int:
@@ -87,6 +89,28 @@ def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, capsy
     monkeypatch.setattr(paper, "MAX_READ_BYTES", 100)
     assert _run(["calibrate", str(path)]) == 2
     assert "(limit 100): too large to read" in capsys.readouterr().err
+
+
+def test_a_read_stops_at_the_limit_whatever_size_the_file_stated(tmp_path):
+    # the size is checked on open; a file that grows afterwards (or a /proc file, which
+    # states 0 bytes) is still read no further than limit + 1 bytes
+    path = tmp_path / "grows.csv"
+    path.write_bytes(b"x" * 100)
+    with open_regular(path, limit=100) as fh:
+        with path.open("ab") as more:
+            more.write(b"y" * 10_000)
+        with pytest.raises(InputFileError, match=r"more than 100 bytes \(limit 100\)"):
+            fh.read()
+        assert fh.tell() == 101
+    with open_regular(path, limit=20_000) as fh:
+        assert fh.read(5) == b"xxxxx" and len(fh.read()) == 10_095
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="no /proc")
+def test_a_proc_file_stating_zero_bytes_is_capped(capsys, monkeypatch):
+    monkeypatch.setattr(paper, "MAX_READ_BYTES", 50)
+    assert _run(["calibrate", "/proc/self/status"]) == 2
+    assert "more than 50 bytes (limit 50): too large to read" in capsys.readouterr().err
 
 
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs")

@@ -42,11 +42,33 @@ def test_plain_labels_pass(name):
 
 
 @pytest.mark.parametrize(
-    "name", ["a/b", "a\\b", "..", "x..y", " lead", "trail ", "", "tab\tx", "nl\nx", "a;b", 7]
+    "name",
+    [
+        "a/b",
+        "a\\b",
+        "..",
+        "x..y",
+        " lead",
+        "trail ",
+        "",
+        "tab\tx",
+        "nl\nx",
+        "a;b",
+        7,
+        ".",
+        ".hid",
+    ],  # fmt: skip
 )
 def test_bad_names_refused_naming_key(name):
     with pytest.raises(StretchcapError, match="design"):
         check_name(name, "design")
+
+
+@pytest.mark.parametrize("name", [".", ".x", ".git"])
+def test_a_name_starting_with_a_dot_is_refused_as_a_path(name):
+    # "." would be the campaign folder itself, ".x" a hidden folder
+    with pytest.raises(StretchcapError, match="leading '.' is not allowed"):
+        check_name(name, "id")
 
 
 def test_calibrate_checks_design_name():

@@ -7,9 +7,10 @@ files the same way.
 
 from __future__ import annotations
 
+import io
 import os
 import stat
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError
@@ -19,9 +20,16 @@ __all__ = ["open_regular"]
 
 def open_regular(path: str | os.PathLike, limit: int | None = None) -> BinaryIO:
     """``path`` opened for reading in binary, refused (InputFileError) unless it is a
-    regular file of at most ``limit`` bytes (:data:`stretchcap.paper.MAX_READ_BYTES`): a FIFO, a device (``/dev/zero``), a socket or a
-    folder is never read. Opened with ``O_NONBLOCK``, so that a FIFO cannot block the open
-    itself (the flag changes nothing for a regular file)."""
+    regular file of at most ``limit`` bytes (:data:`stretchcap.paper.MAX_READ_BYTES`): a
+    FIFO, a device (``/dev/zero``), a socket or a folder is never read. Opened with
+    ``O_NONBLOCK``, so that a FIFO cannot block the open itself (the flag changes nothing
+    for a regular file).
+
+    The size the file states is checked on open, and the reads are capped as well: the
+    file object reads at most ``limit`` + 1 bytes in all and refuses the file at the byte
+    past the limit, so a file that grows while it is read (or states a size of 0, as the
+    files of ``/proc`` do) is never read beyond it.
+    """
     limit = paper.MAX_READ_BYTES if limit is None else limit
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # OSError: the caller's
     try:
@@ -30,7 +38,48 @@ def open_regular(path: str | os.PathLike, limit: int | None = None) -> BinaryIO:
             raise InputFileError(path, "not a regular file (a FIFO, a device or a folder)")
         if info.st_size > limit:
             raise InputFileError(path, f"{info.st_size} bytes (limit {limit}): too large to read")
-        return os.fdopen(fd, "rb")
+        raw = _CappedFile(fd, path, limit)
     except BaseException:
         os.close(fd)
         raise
+    return io.BufferedReader(raw)
+
+
+class _CappedFile(io.FileIO):
+    """A file descriptor read through :class:`io.FileIO` that raises InputFileError once a
+    read reaches past ``limit`` bytes from the start (what :func:`open_regular` returns,
+    buffered)."""
+
+    def __init__(self, fd: int, path: str | os.PathLike, limit: int) -> None:
+        super().__init__(fd, "rb", closefd=True)
+        self._path = path
+        self._limit = limit
+
+    def _checked(self) -> None:
+        if self.tell() > self._limit:
+            raise InputFileError(
+                self._path,
+                f"more than {self._limit} bytes (limit {self._limit}): too large to read",
+            )
+
+    def readinto(self, buffer: Any) -> int | None:
+        room = self._limit + 1 - self.tell()
+        view = memoryview(buffer).cast("B")
+        n = super().readinto(view[: max(room, 0)]) if room < len(view) else super().readinto(view)
+        self._checked()
+        return n
+
+    def read(self, size: int | None = -1) -> bytes:
+        if size is None or size < 0:
+            return self.readall()
+        data = super().read(min(size, max(self._limit + 1 - self.tell(), 0)))
+        self._checked()
+        return data or b""
+
+    def readall(self) -> bytes:
+        chunks: list[bytes] = []
+        while True:
+            chunk = self.read(1 << 20)
+            if not chunk:
+                return b"".join(chunks)
+            chunks.append(chunk)

@@ -592,8 +592,9 @@ def check_name(value: object, where: str) -> str:
     """A design or sample name, refused unless it is a plain label.
 
     Allowed: letters (any script), digits, space and ``._-#+()``, as in ``13.01_seg9_#1``;
-    refused: anything else (path separators, control characters, quotes), ``..``, an empty
-    name and a leading or trailing space. ``where`` names the key in the message.
+    refused: anything else (path separators, control characters, quotes), ``..``, a name
+    that starts with ``.`` (``.`` itself, or a hidden file or folder once it is a path), an
+    empty name and a leading or trailing space. ``where`` names the key in the message.
     """
     if not isinstance(value, str) or not value:
         raise StretchcapError(f"{where} = {quote(value)}: a name must be a non-empty string")
@@ -603,6 +604,8 @@ def check_name(value: object, where: str) -> str:
         if bad is not None
         else "'..' is not allowed"
         if ".." in value
+        else "a leading '.' is not allowed (the name would be a hidden or relative path)"
+        if value.startswith(".")
         else "leading or trailing space"
         if value != value.strip()
         else None
