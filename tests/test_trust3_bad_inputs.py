@@ -53,6 +53,7 @@ def _one_clear_line(capsys, args):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("stretchcap: error: "), err
     assert "internal error" not in err
+    return err
 
 
 def _stack(tmp_path, capsys, value):
@@ -93,3 +94,109 @@ def test_a_stack_value_that_is_not_a_number_is_exit_2_many(tmp_path, capsys, val
 @given(text=BAD_RESULTS)
 def test_datasheet_of_what_is_not_results_is_exit_2_many(tmp_path, capsys, text):
     _results(tmp_path, capsys, text)
+
+
+# --- the model file: every value it is read with is checked (item 4: 5000 digits, a NaN
+# covariance; item 5: draws that do not match the model's parameters)
+
+
+def _model_text(edit) -> str:
+    """The calibrated test model's file (draws of its exponent curve and C0; a valid
+    covariance on the curve) as JSON text, ``edit(dict)`` applied; an edit may return text
+    for what JSON cannot hold as a Python value (an integer of thousands of digits)."""
+    from _calibrated import exponent
+
+    data = exponent().to_dict()
+    data["parameters"]["exponent"]["covariance"] = [[1e-4, 2e-5], [2e-5, 1e-4]]
+    out = edit(data)
+    return out if isinstance(out, str) else json.dumps(data)
+
+
+def _set(path, value):
+    def edit(data):
+        *keys, last = path
+        for k in keys:
+            data = data[k]
+        data[last] = value
+
+    return edit
+
+
+def _raw(key, digits):  # a JSON number of ``digits`` digits where ``key``'s value was
+    def edit(data):
+        data[key] = 12345
+        return json.dumps(data).replace(f'"{key}": 12345', f'"{key}": ' + "9" * digits, 1)
+
+    return edit
+
+
+COV = ("parameters", "exponent", "covariance")
+BAD_MODEL_EDITS = st.one_of(
+    st.sampled_from(
+        [
+            _raw("c0_pf", 5000),  # over the int-str limit: ValueError in json
+            _raw("c0_pf", 4000),  # under it: an int too large for a float
+            _raw("recalibrate_every", 4000),
+            _set(("recalibrate_every",), 0),
+            _set(COV, [[1e-4]]),  # one row for two coefficients
+            _set(COV, [[1e-4, 1.0], [0.0, 1e-4]]),  # not symmetric
+            _set(COV, [[1e-4, 0.0], [0.0, -1.0]]),  # not positive semi-definite
+            _set(COV, "x"),
+            _set(("draws", 3, "nu_w"), 0.3),  # a parameter the model does not have
+            _set(("draws", 0, "exponent"), [1.3]),  # one coefficient of two
+            _set(("draws", 0, "exponent"), 1.3),  # a number for a curve
+        ]
+    ),
+    st.builds(  # a covariance entry that is not finite (LinAlgError in the band's draws)
+        lambda i, v: _set((*COV, i // 2, i % 2), v),
+        st.integers(0, 3),
+        st.sampled_from([float("nan"), float("inf"), -float("inf")]),
+    ),
+)
+
+
+def _model(tmp_path, capsys, edit):
+    path = tmp_path / "model.json"
+    path.write_text(_model_text(edit), encoding="utf-8")
+    return _one_clear_line(capsys, ["strain", "--model-file", str(path), "--capacitance-pf", "55"])
+
+
+def test_the_test_model_with_its_covariance_reads(tmp_path, capsys):
+    path = tmp_path / "model.json"
+    path.write_text(_model_text(lambda data: None), encoding="utf-8")
+    assert main(["strain", "--model-file", str(path), "--capacitance-pf", "55"]) == 0, (
+        capsys.readouterr().err
+    )
+
+
+@FEW
+@given(edit=BAD_MODEL_EDITS)
+def test_a_model_file_value_that_cannot_be_used_is_exit_2(tmp_path, capsys, edit):
+    _model(tmp_path, capsys, edit)
+
+
+@pytest.mark.slow
+@MANY
+@given(edit=BAD_MODEL_EDITS)
+def test_a_model_file_value_that_cannot_be_used_is_exit_2_many(tmp_path, capsys, edit):
+    _model(tmp_path, capsys, edit)
+
+
+def test_a_nan_covariance_names_the_file_and_key(tmp_path, capsys):
+    err = _model(tmp_path, capsys, _set((*COV, 0, 0), float("nan")))
+    assert "model.json: key 'parameters.exponent.covariance'" in err, err
+
+
+def test_a_draw_of_an_unknown_parameter_names_it(tmp_path, capsys):
+    err = _model(tmp_path, capsys, _set(("draws", 3, "nu_w"), 0.3))
+    assert "key 'draws[3].nu_w': not a parameter of the model" in err
+
+
+def test_datasheet_refuses_a_broken_model_file_beside_the_results(tmp_path, capsys, small_analysis):
+    folder = tmp_path / "r"
+    folder.mkdir()
+    (folder / "results.json").write_bytes((small_analysis / "results.json").read_bytes())
+    (folder / "model-standard.json").write_text(
+        _model_text(_set((*COV, 0, 0), float("nan"))), encoding="utf-8"
+    )
+    _one_clear_line(capsys, ["datasheet", str(folder), "--out", str(tmp_path / "o")])

@@ -23,13 +23,15 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from stretchcap._output import write_bytes_atomic, write_text_atomic
 from stretchcap.cycles import CycleReport, analyze_cycles, anchored_offset, segment
 from stretchcap.errors import StretchcapError
+from stretchcap.io._json import load_json
+from stretchcap.io.model_file import from_file_dict
 
 __all__ = ["SampleCycles", "DesignSheet", "sample_cycles", "design_sheets", "write_datasheets"]
 
@@ -140,6 +142,14 @@ def _rows(results: dict[str, Any], samples: list[SampleCycles]) -> list[tuple[st
         ),
     ]
     return rows
+
+
+def _read_model(path: Path) -> dict[str, Any]:
+    """A ``model-<design>.json`` beside the results: read bounded (a regular file, size- and
+    depth-capped) and its schema checked, so a broken file is an InputFileError naming it."""
+    model = load_json(path)
+    from_file_dict(model, str(path))
+    return cast(dict[str, Any], model)
 
 
 def _calibration_text(model: dict[str, Any] | None) -> str:
@@ -269,7 +279,7 @@ def write_datasheets(
     written = []
     for sheet in design_sheets(results, campaign):
         model_path = folder / f"model-{sheet.design}.json"
-        model = json.loads(model_path.read_text(encoding="utf-8")) if model_path.exists() else None
+        model = _read_model(model_path) if model_path.exists() else None
         calibration = _calibration_text(model)
         fig = _figure(sheet, calibration)
         pdf, png = io.BytesIO(), io.BytesIO()

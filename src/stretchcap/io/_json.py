@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import re
+import sys
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,11 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
+    except ValueError:  # an integer past Python's int-str conversion limit
+        raise InputFileError(
+            path,
+            f"an integer of more than {sys.get_int_max_str_digits()} digits: not a file we wrote",
+        ) from None
     except RecursionError:  # pragma: no cover - the depth check comes first
         raise InputFileError(path, "nested too deep") from None
 

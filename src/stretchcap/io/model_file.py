@@ -46,6 +46,7 @@ from stretchcap import paper
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._json import check_schema_version, load_json
+from stretchcap.io._text import quote
 from stretchcap.poisson import PoissonCurve
 
 if TYPE_CHECKING:
@@ -319,6 +320,7 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
         if len(data["draws"]) > paper.MAX_MODEL_DRAWS:
             raise bad("draws", f"{len(data['draws'])} draws: at most {paper.MAX_MODEL_DRAWS}")
         draws = tuple(_draw_from_file(d, f"draws[{i}]", bad) for i, d in enumerate(data["draws"]))
+        _check_draws(draws, parameters, bad)
     branch = data.get("branch")
     if branch is not None and branch not in BRANCH_VALUES:
         raise bad("branch", f"{branch!r}: expected one of {', '.join(BRANCH_VALUES)} or null")
@@ -344,8 +346,11 @@ def _every_from_file(value: Any, bad: Bad) -> int | None:
     """``recalibrate_every`` checked: a whole number of trials >= 1, or absent/null."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise bad("recalibrate_every", f"{value!r}: expected a whole number of trials >= 1")
+    most = paper.MAX_RECALIBRATE_EVERY
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= most:
+        raise bad(
+            "recalibrate_every", f"{quote(value)}: expected a whole number of trials, 1 to {most}"
+        )
     return value
 
 
@@ -404,11 +409,54 @@ def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]
         name = k[:-3] if k.endswith("_mm") and k[:-3] in LENGTH_PARAMETERS else k
         where = f"parameters.{k}"
         if isinstance(v, dict):
+            _check_covariance(v, where, bad)
             parameters[name] = _wrap(partial(PoissonCurve.from_dict, v), where, bad)
         else:
             value = _number(v, where, bad)
             parameters[name] = value * _M_PER_MM if name != k else value
     return parameters
+
+
+def _check_covariance(curve: Mapping[str, Any], where: str, bad: Bad) -> None:
+    """A curve's ``covariance`` (null, or the coefficients' covariance), refused unless it is
+    a square matrix of finite numbers, one row per coefficient, symmetric and positive
+    semi-definite: the band's draws are made from it (a NaN in it fails in LAPACK)."""
+    cov, coefficients = curve.get("covariance"), curve.get("coefficients")
+    if cov is None or not isinstance(coefficients, list):
+        return  # nothing to draw from; PoissonCurve.from_dict checks the coefficients
+    k, key = len(coefficients), f"{where}.covariance"
+    rows = cov if isinstance(cov, list) and all(isinstance(r, list) for r in cov) else None
+    if rows is None or len(rows) != k or any(len(r) != k for r in rows):
+        raise bad(key, f"expected a {k} × {k} matrix (one row per coefficient)")
+    matrix = np.array([[_number(x, key, bad) for x in r] for r in rows], dtype=float)
+    scale = float(np.abs(matrix).max(initial=0.0))
+    tol = 1e-9 * scale
+    if not np.allclose(matrix, matrix.T, rtol=0.0, atol=tol):
+        raise bad(key, "not symmetric: not a covariance matrix")
+    if k and float(np.linalg.eigvalsh(matrix).min()) < -tol:
+        raise bad(key, "a negative eigenvalue: not a covariance matrix")
+
+
+def _check_draws(
+    draws: Sequence[Mapping[str, Any]], parameters: Mapping[str, Any], bad: Bad
+) -> None:
+    """Each draw varies parameters the model has, each in its shape: a curve's draw holds
+    as many coefficients as the curve, a number's draw is a number (``c0_pf`` too)."""
+    for i, draw in enumerate(draws):
+        for k, v in draw.items():
+            key = f"draws[{i}].{'c0_pf' if k == 'c0' else k}"
+            if k == "c0":
+                continue
+            if k not in parameters:
+                known = ", ".join(["c0_pf", *parameters])
+                raise bad(key, f"not a parameter of the model (it has {known})")
+            base = parameters[k]
+            want = len(base.coefficients) if isinstance(base, PoissonCurve) else None
+            got = len(v) if isinstance(v, tuple) else None
+            if got != want:
+                shape = "a number" if want is None else f"{want} coefficients"
+                found = "a number" if got is None else f"{got} coefficients"
+                raise bad(key, f"{found}, but the model's parameter is {shape}")
 
 
 def _geometry_from_file(section: Mapping[str, Any], bad: Bad) -> dict[str, float]:
@@ -431,9 +479,13 @@ def _section(value: Any, key: str, bad: Bad) -> dict[str, Any]:
 
 
 def _number(value: Any, key: str, bad: Bad) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise bad(key, f"{value!r} is not a finite number")
-    return float(value)
+    try:
+        number = float(value) if isinstance(value, int | float) else math.nan
+    except OverflowError:  # an integer of hundreds of digits
+        number = math.inf
+    if isinstance(value, bool) or not math.isfinite(number):
+        raise bad(key, f"{quote(value)} is not a finite number")
+    return number
 
 
 def _wrap(make: Callable[[], Any], key: str, bad: Bad) -> Any:
