@@ -200,3 +200,87 @@ def test_datasheet_refuses_a_broken_model_file_beside_the_results(tmp_path, caps
         _model_text(_set((*COV, 0, 0), float("nan"))), encoding="utf-8"
     )
     _one_clear_line(capsys, ["datasheet", str(folder), "--out", str(tmp_path / "o")])
+
+
+# --- the audit of ValueError (item 4): input checks raise StretchcapError; a plain
+# ValueError is left only where no user input reaches it, each named here with its reason
+INTERNAL_VALUE_ERRORS = {
+    # a figure registered by code (a developer's contract, at import time)
+    "report/figures.py": 4,
+    # RatioSource.complement: called by the pipeline with the literal "nu_w" / "nu_t"
+    "pipeline/results.py": 1,
+    # the [analysis] table's checkers: every one is caught at analysis_value and raised
+    # again as a StretchcapError naming the key and value
+    "io/analysis_table.py": 11,
+}
+
+
+def test_every_plain_value_error_in_the_source_is_an_internal_contract():
+    import re
+    from pathlib import Path
+
+    import stretchcap
+
+    src = Path(stretchcap.__file__).parent
+    found = {}
+    for path in sorted(src.rglob("*.py")):
+        n = len(re.findall(r"raise ValueError\(", path.read_text(encoding="utf-8")))
+        if n:
+            found[path.relative_to(src).as_posix()] = n
+    assert found == INTERNAL_VALUE_ERRORS
+
+
+# --- the manifest: a number it cannot use is refused by its reader, so `check` and
+# `analyze` refuse it alike, before any file is read (items 4 and 6)
+BAD_MANIFEST_VALUES = st.one_of(
+    st.tuples(
+        st.sampled_from(["l0_mm = 112.3", "px_per_mm = 30.0", "length_mm = 100.0"]),
+        st.sampled_from(["9" * 5000, "9" * 400, "inf", "nan", "1e308", "-1e308"]),
+    ),
+    st.tuples(st.just("[camera]\npx_per_mm = 5.0"), st.sampled_from(["1e308", "9" * 5000])),
+)
+
+
+def _manifest(tmp_path, capsys, small_campaign, key, value, command="check", field=None):
+    text = (small_campaign / "experiment.toml").read_text(encoding="utf-8")
+    assert key in text
+    field = field or key.rsplit("\n", 1)[-1].split(" = ")[0]
+    text = text.replace(key, key.rsplit(" = ", 1)[0] + " = " + value, 1)
+    folder = tmp_path / "m"
+    folder.mkdir(exist_ok=True)
+    (folder / "experiment.toml").write_text(text, encoding="utf-8")
+    err = _one_clear_line(capsys, [command, str(folder), "--out", str(tmp_path / "o")]
+                          if command == "analyze" else [command, str(folder)])  # fmt: skip
+    assert "experiment.toml" in err and (field in err or "digits" in err), err
+    assert not (tmp_path / "o").exists()
+
+
+@FEW
+@given(case=BAD_MANIFEST_VALUES)
+def test_a_manifest_number_that_cannot_be_used_is_exit_2(tmp_path, capsys, small_campaign, case):
+    _manifest(tmp_path, capsys, small_campaign, *case)
+
+
+@pytest.mark.slow
+@MANY
+@given(case=BAD_MANIFEST_VALUES)
+def test_a_manifest_number_that_cannot_be_used_is_exit_2_many(
+    tmp_path, capsys, small_campaign, case
+):
+    _manifest(tmp_path, capsys, small_campaign, *case)
+
+
+@pytest.mark.parametrize("command", ["check", "analyze"])
+def test_px_per_mm_1e308_is_refused_by_check_and_analyze_alike(
+    tmp_path, capsys, small_campaign, command
+):
+    _manifest(tmp_path, capsys, small_campaign, "px_per_mm = 30.0", "1e308", command)
+
+
+@pytest.mark.parametrize("command", ["check", "analyze"])
+def test_a_grid_step_of_1e_9_is_refused_by_check_and_analyze_alike(
+    tmp_path, capsys, small_campaign, command
+):
+    # analyze ran out of memory: the grid of the sample means would have 1.5e9 points
+    _manifest(tmp_path, capsys, small_campaign, "px_per_mm = 30.0",
+              "30.0\n\n[analysis]\ngrid_step = 1e-9", command, "grid_step")  # fmt: skip

@@ -53,3 +53,25 @@ def test_finite_ranges_refuse_what_is_not_a_finite_number(text):
         if isinstance(param.type, FiniteRange):
             with pytest.raises(click.BadParameter):
                 param.type.convert(text, param, None)
+
+
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["measure", "width", "f.png", "--px-per-mm", "1e308"], "--px-per-mm"),
+        (["acquire", "C", "--sample", "a", "--design", "d", "--speed-up", "0"], "--speed-up"),
+        (["acquire", "C", "--sample", "a", "--design", "d", "--frame-every-pct", "0"],
+         "--frame-every-pct"),
+        (["design", "--c0-pf", "40:60", "--max-strain", "1.5", "--eps-r", "nan"], "--eps-r"),
+        (["design", "--serve", "--port", "99999"], "--port"),
+    ],
+)  # fmt: skip
+def test_the_audits_option_values_are_refused_by_their_ranges(capsys, args, option):
+    # internal errors in the audit (trust round two, item 4); refused before anything runs
+    from stretchcap.cli import main
+
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert (
+        err.startswith(f"stretchcap: error: Invalid value for '{option}'") and err.count("\n") == 1
+    )

@@ -313,6 +313,11 @@ ended before the test did: the sample is suspect (ours)."""
 MAX_GRID_POINTS = 1_000_000
 """Most points of a strain grid (``--strain``, ``laminate --strain``, ``export --points``)."""
 
+MIN_GRID_STEP = MAX_PLAUSIBLE_STRAIN / MAX_GRID_POINTS
+"""Smallest ``grid_step`` of the ``[analysis]`` table [-] (1e-5): the sample means' grid up to
+the largest strain a sample may have then holds at most :data:`MAX_GRID_POINTS` points
+(``grid_step = 1e-9`` asked for 10⁹ and ran out of memory)."""
+
 MAX_RECALIBRATE_EVERY = 10_000
 """Largest ``calibrate --recalibrate-every`` and ``--validate-trials`` [trials] (ours: a
 bound on the drift's mixture, far beyond any bench series)."""
@@ -594,20 +599,22 @@ names it)."""
 # bench or camera, yet finite, so that no option reaches an overflow or a hang)
 
 MAX_OPTION_LENGTH_MM = 1e4
-"""Largest length an option takes [mm] (10 m)."""
+"""Largest length an option or a manifest's ``*_mm`` key takes [mm] (10 m)."""
 
 MAX_OPTION_CAPACITANCE_PF = 1e9
-"""Largest capacitance an option takes [pF] (1 mF)."""
+"""Largest capacitance an option or a manifest's ``c0_pf`` takes [pF] (1 mF)."""
 
 MAX_OPTION_FREQUENCY_HZ = 1e8
 """Largest test frequency an option takes [Hz] (an LCR meter's reaches a few MHz)."""
 
 MAX_OPTION_EPS_R = 1e4
-"""Largest relative permittivity an option takes [-] (ceramics reach 10⁴)."""
+"""Largest relative permittivity an option or a manifest's ``eps_r`` takes [-] (ceramics
+reach 10⁴)."""
 
 MAX_PX_PER_MM = 1e5
 """Largest camera scale [px/mm] (10 nm per pixel, a microscope's; `measure`, `acquire`, and
-the manifest's ``px_per_mm`` in `check`)."""
+the manifest's ``px_per_mm``, refused by the manifest's reader for `check` and `analyze`
+alike)."""
 
 MAX_SPEED_UP = 1000.0
 """Fastest virtual clock of `acquire --speed-up` and `live --speed-up` (ours)."""

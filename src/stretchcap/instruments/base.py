@@ -17,6 +17,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from stretchcap.errors import StretchcapError
+
 __all__ = [
     "Clock",
     "LCRReading",
@@ -44,8 +46,8 @@ class Clock:
     """
 
     def __init__(self, speed_up: float = 1.0) -> None:
-        if not speed_up > 0:
-            raise ValueError(f"speed_up = {speed_up!r}: must be > 0")
+        if not 0 < speed_up < float("inf"):  # a library caller's value: the CLI's has a range
+            raise StretchcapError(f"speed_up = {speed_up!r}: must be a finite number > 0")
         self.speed_up = float(speed_up)
         self._t0 = time.monotonic()
         self.wall_start = datetime.now(UTC)

@@ -104,9 +104,13 @@ ANALYSIS_KEYS: Mapping[str, Setting] = {
 def _number(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError("expected a number")
-    if not math.isfinite(float(value)):
+    try:
+        number = float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        number = math.inf
+    if not math.isfinite(number):
         raise ValueError("must be finite")
-    return float(value)
+    return number
 
 
 def _integer(value: Any) -> int:
@@ -172,7 +176,7 @@ _CHECKS: Mapping[str, Callable[[Any], Any]] = {
     "nonlinearity_sigma": _POSITIVE,
     "constant_nu_strain": _POSITIVE,
     "min_nu_strain": _at_least(0.0, strict=False),
-    "grid_step": _POSITIVE,
+    "grid_step": _at_least(paper.MIN_GRID_STEP, strict=False),
     "width_roi_mm": _POSITIVE,
     "width_roi_centre_mm": _number,
     "thickness_roi_mm": _POSITIVE,

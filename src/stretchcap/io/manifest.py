@@ -23,9 +23,10 @@ per-sample analysis (and its cache) does not depend on it.
 
 from __future__ import annotations
 
-import json
+import math
 import os
 import re
+import sys
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -36,7 +37,8 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import Source, check_name, decode, read_bytes
+from stretchcap.io._common import Source, check_name, decode, quote, read_bytes
+from stretchcap.io._json import load_json
 from stretchcap.io.analysis_table import read_analysis_table
 from stretchcap.io.lcr_columns import LcrFormat
 from stretchcap.io.tensile_layout import TensileFormat, as_tensile, lab_format
@@ -131,6 +133,16 @@ _POSITIVE = {
     "clock_offset_window_s",
     "c0_pf",
 }
+_LARGEST = {
+    **{k: paper.MAX_OPTION_LENGTH_MM for k in (*_DESIGN, *_SAMPLE) if k.endswith("_mm")},
+    **{k: paper.MAX_OPTION_DURATION_S for k in _SAMPLE if k.endswith("_s")},
+    "px_per_mm": paper.MAX_PX_PER_MM,
+    "eps_r": paper.MAX_OPTION_EPS_R,
+    "c0_pf": paper.MAX_OPTION_CAPACITANCE_PF,
+}
+"""Largest magnitude of a number key (the command-line options' bounds, ours in
+:mod:`stretchcap.paper`): a larger one is refused, as the option would be, by this reader,
+so ``check`` and ``analyze`` refuse it alike (``px_per_mm = 1e308`` crashed the gauge)."""
 VIEWS = ("width", "thickness")
 
 
@@ -303,11 +315,7 @@ def parse_manifest(
         else:
             root = Path.cwd()
     root = Path(root).resolve()
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"line (\d+)", str(exc))
-        raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
+    doc = _toml(text, name)
     top = _fields(doc, _TOP, "", name, _line_of(text))
     if top["schema_version"] != SCHEMA_VERSION:
         raise InputFileError(
@@ -355,6 +363,20 @@ def parse_manifest(
     return campaign, {"source": name, "schema_version": top["schema_version"]}
 
 
+def _toml(text: str, name: str) -> dict[str, Any]:
+    """The TOML document of a manifest, or the InputFileError naming the file (and the line
+    of a syntax error); an integer past Python's int-str conversion limit is one too."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"line (\d+)", str(exc))
+        raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
+    except ValueError:  # tomllib's int() of more digits than Python converts
+        raise InputFileError(
+            name, f"an integer of more than {sys.get_int_max_str_digits()} digits: not a value"
+        ) from None
+
+
 def _line_of(text: str, table: str | None = None) -> Callable[[str], int | None]:
     """A function giving the first line where ``key =`` appears (after the ``[table]``
     header when ``table`` is given), or None.
@@ -399,6 +421,10 @@ def _fields(
                 raise InputFileError(name, f"{where}{key} = {value!r}: must be > 0")
             if key in _NON_NEGATIVE and not value >= 0:
                 raise InputFileError(name, f"{where}{key} = {value!r}: must be >= 0")
+            if key in _LARGEST and abs(value) > _LARGEST[key]:
+                raise InputFileError(
+                    name, f"{where}{key} = {value!r}: at most {_LARGEST[key]:g} in magnitude"
+                )
         out[key] = value
     return out
 
@@ -411,7 +437,15 @@ def _typed(value: Any, kind: type, field: str, name: str) -> Any:
     )
     if not ok:
         raise InputFileError(name, f"{field} = {value!r}: expected {kind.__name__}")
-    return float(value) if kind is float else value
+    if kind is not float:
+        return value
+    try:
+        number = float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        number = math.inf
+    if not math.isfinite(number):
+        raise InputFileError(name, f"{field} = {quote(value)}: expected a finite number")
+    return number
 
 
 def _named(value: str, where: str, name: str, text: str) -> None:
@@ -451,11 +485,7 @@ def read_designs(
     path = manifest_path(path)
     data, name = read_bytes(path)
     text, _ = decode(data, name)
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"line (\d+)", str(exc))
-        raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
+    doc = _toml(text, name)
     if not isinstance(doc.get("designs"), dict) or not doc["designs"]:
         raise InputFileError(name, "designs: no design defined")
     return _designs(doc["designs"], path.parent.resolve(), name, text)
@@ -486,8 +516,8 @@ def _prediction(key: str, table: Mapping[str, Any], root: Path, name: str) -> Pr
     if file is not None:
         path = (root / file).resolve()
         try:
-            raw = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
+            raw = load_json(path)  # bounded: a regular file, size- and depth-capped
+        except InputFileError as exc:
             raise InputFileError(name, f"{where}prediction_file = {file!r}: {exc}") from None
         if not isinstance(raw, dict):
             raise InputFileError(name, f"{where}prediction_file = {file!r}: not a JSON object")
@@ -525,7 +555,10 @@ def _numbers(values: list, where: str, name: str) -> list[float]:
     """A list of plain numbers, or the error naming the field."""
     if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
         raise InputFileError(name, f"{where}: expected a list of numbers")
-    out = [float(v) for v in values]
+    try:
+        out = [float(v) for v in values]
+    except OverflowError:  # an integer of hundreds of digits
+        out = [math.inf]
     if not all(np.isfinite(out)):
         raise InputFileError(name, f"{where}: not finite")
     return out

@@ -29,8 +29,8 @@ from typing import Any
 
 from stretchcap._output import write_text_atomic
 from stretchcap.errors import StretchcapError
-from stretchcap.io._common import check_name
-from stretchcap.io.manifest import manifest_path
+from stretchcap.io._common import check_name, read_text
+from stretchcap.io.manifest import _toml, manifest_path
 
 __all__ = [
     "Entry",
@@ -194,12 +194,14 @@ def write_manifest(path: str | os.PathLike, text: str, force: bool = False) -> P
 def _edit(path: str | os.PathLike) -> tuple[Path, Any, Any]:
     path = manifest_path(path)
     tomlkit = _tomlkit()
+    text = read_text(path)  # bounded: a regular file, size-capped; InputFileError otherwise
     try:
-        doc = tomlkit.parse(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise StretchcapError(f"{path}: cannot read the manifest: {exc.strerror or exc}") from None
+        doc = tomlkit.parse(text)
     except tomlkit.exceptions.ParseError as exc:
         raise StretchcapError(f"{path}: TOML syntax: {exc}") from None
+    except ValueError:  # an integer of more digits than Python converts
+        _toml(text, str(path))  # names it as the reader does
+        raise
     return path, doc, tomlkit
 
 
@@ -265,11 +267,9 @@ def set_sample(path: str | os.PathLike, fields: Mapping[str, Any]) -> Path:
 
 def _checked_designs(text: str, root: Path, name: str) -> str:
     """``text`` when its designs pass the manifest reader's design checks, else the error."""
-    import tomllib
-
     from stretchcap.io.manifest import _designs
 
-    doc = tomllib.loads(text)
+    doc = _toml(text, name)
     _designs(doc.get("designs") or {}, root, name, text)
     return text
 
@@ -337,13 +337,10 @@ def add_designs(
     StretchcapError
         ``source`` cannot be read or has no such design, or the result is refused.
     """
-    import tomllib
-
     source = Path(source)
-    try:
-        designs = tomllib.loads(source.read_text(encoding="utf-8")).get("designs") or {}
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise StretchcapError(f"{source}: cannot read designs: {exc}") from None
+    designs = _toml(read_text(source), str(source)).get("designs") or {}
+    if not isinstance(designs, dict):
+        raise StretchcapError(f"{source}: designs = {designs!r}: expected a table of designs")
     chosen = list(designs) if names is None else list(names)
     missing = [n for n in chosen if n not in designs]
     if missing or not chosen:
