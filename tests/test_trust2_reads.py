@@ -132,3 +132,64 @@ def test_fit_material_starts_is_bounded(tmp_path, capsys, starts):
     path.write_text("strain,stress_mpa\n0.1,0.03\n0.5,0.12\n1.0,0.2\n")
     assert _run(["fit-material", str(path), "--model", "neo-hookean", "--starts", starts]) == 2
     assert "1<=x<=1000" in capsys.readouterr().err
+
+
+# --- strain --no-band: the band costs one inversion per draw and reading (300 000 readings
+# took minutes); without it any number is read, with it at most MAX_BAND_READINGS
+
+
+@pytest.fixture
+def model_and_readings(tmp_path):
+    from _calibrated import exponent
+
+    model = tmp_path / "model.json"
+    exponent().to_json(model)
+    readings = tmp_path / "readings.csv"
+    readings.write_text("capacitance_pf\n" + "".join(f"{c}\n" for c in (50.5, 55.0, 61.0, 70.0)))
+    return model, readings
+
+
+def _json(capsys, args):
+    import json
+
+    assert main(args) == 0, capsys.readouterr().err
+    return json.loads(capsys.readouterr().out)
+
+
+def test_no_band_reads_the_same_strain_and_interval_without_the_band(capsys, model_and_readings):
+    model, readings = model_and_readings
+    args = ["strain", "--model-file", str(model), str(readings), "--format", "json"]
+    full, bare = _json(capsys, args), _json(capsys, [*args, "--no-band"])
+    for key in ("capacitance_pf", "strain", "prediction_lower", "prediction_upper", "flags"):
+        assert bare[key] == full[key], key
+    assert "strain_lower" in full and "strain_lower" not in bare and "strain_upper" not in bare
+    assert any("--no-band" in n for n in bare["notes"])
+
+
+def test_the_band_is_refused_over_its_reading_limit_naming_no_band(
+    capsys, monkeypatch, model_and_readings
+):
+    model, readings = model_and_readings
+    monkeypatch.setattr(paper, "MAX_BAND_READINGS", 3)
+    assert _run(["strain", "--model-file", str(model), str(readings)]) == 2
+    err = capsys.readouterr().err
+    assert "4 readings" in err and "at most 3" in err and "--no-band" in err
+    assert _run(["strain", "--model-file", str(model), str(readings), "--no-band",
+                 "--format", "csv"]) == 0  # fmt: skip
+    assert len(capsys.readouterr().out.splitlines()) == 5
+
+
+def test_a_table_over_its_row_limit_is_refused_naming_csv_and_json(
+    capsys, monkeypatch, model_and_readings
+):
+    model, readings = model_and_readings
+    monkeypatch.setattr(paper, "MAX_TABLE_ROWS", 3)
+    assert _run(["strain", "--model-file", str(model), str(readings), "--no-band"]) == 2
+    err = capsys.readouterr().err
+    assert "4 rows: a table shows at most 3" in err and "--format csv" in err
+
+
+def test_no_band_needs_a_model_file(capsys):
+    assert _run(["strain", "--model", "isotropic", "--c0-pf", "50", "--capacitance-pf", "60",
+                 "--no-band"]) == 2  # fmt: skip
+    assert "--no-band needs --model-file" in capsys.readouterr().err

@@ -205,3 +205,18 @@ def test_without_an_output_folder_the_log_goes_to_the_user_cache(tmp_path, capsy
     err = capsys.readouterr().err
     log = Path(re.search(r"traceback in (.+)\)", err).group(1))
     assert log.is_relative_to(tmp_path / "cache") and "RuntimeError" in log.read_text()
+
+
+@pytest.mark.parametrize("coefficients", ["0.3,,0.1", "0.3,", ",0.3"])
+def test_an_empty_coefficient_is_refused_not_dropped(capsys, coefficients):
+    # trust round two, item 5: "0.3,,0.1" was read as 0.3 + 0.1 ε
+    code = main(["predict", "--model", "empirical", "--c0-pf", "50", "--nu-w", coefficients,
+                 "--nu-t", "0.6"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "is empty" in err and err.count("\n") == 1, err
+
+
+def test_a_negative_incompressible_sum_is_refused(capsys):
+    code = main(["predict", "--model", "empirical-incompressible", "--c0-pf", "50",
+                 "--nu-w", "0.3", "--incompressible-sum", "-1"])  # fmt: skip
+    assert code == 2 and "--incompressible-sum" in capsys.readouterr().err

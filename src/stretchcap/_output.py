@@ -63,6 +63,9 @@ def jsonable(obj: Any) -> Any:
     floats rounded to :data:`JSON_DIGITS` significant digits (:func:`json_float`)."""
     if isinstance(obj, dict):
         return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray) and obj.ndim == 1 and obj.dtype.kind == "f":
+        # a column of readings: one pass, no recursion per number
+        return [json_float(v) if math.isfinite(v) else None for v in obj.tolist()]
     if isinstance(obj, np.ndarray):
         obj = obj.tolist()
     if isinstance(obj, list | tuple):
@@ -70,7 +73,7 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, np.generic):
         obj = obj.item()
     if isinstance(obj, float):
-        return json_float(obj) if np.isfinite(obj) else None
+        return json_float(obj) if math.isfinite(obj) else None
     return obj
 
 

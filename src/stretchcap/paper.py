@@ -318,6 +318,16 @@ MIN_GRID_STEP = MAX_PLAUSIBLE_STRAIN / MAX_GRID_POINTS
 the largest strain a sample may have then holds at most :data:`MAX_GRID_POINTS` points
 (``grid_step = 1e-9`` asked for 10⁹ and ran out of memory)."""
 
+MAX_BAND_READINGS = 100_000
+"""Most readings ``strain --model-file`` computes the curve's confidence band for (ours: the
+band costs one inversion per draw and reading, ≈ 0.3 ms a reading with 200 draws on this
+project's machine, so 10⁵ readings take about half a minute; ``--no-band`` reads any number,
+300 000 in a few seconds)."""
+
+MAX_TABLE_ROWS = 1000
+"""Most rows a command prints as a table (``--format table``, the default; ours: the
+terminal table costs ≈ 3 ms a row, 30 000 rows took 86 s; CSV and JSON print any number)."""
+
 MAX_RECALIBRATE_EVERY = 10_000
 """Largest ``calibrate --recalibrate-every`` and ``--validate-trials`` [trials] (ours: a
 bound on the drift's mixture, far beyond any bench series)."""

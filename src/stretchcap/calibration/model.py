@@ -345,7 +345,9 @@ class CalibratedModel:
             c = c * np.exp(-self.trial_drift(trial, np.shape(c))[0])
         return _inverse(c, self.model, self.c0, self.parameters)
 
-    def strain(self, capacitance: Any, level: float = 0.95, *, trial: Any = None) -> StrainReading:
+    def strain(
+        self, capacitance: Any, level: float = 0.95, *, trial: Any = None, band: bool = True
+    ) -> StrainReading:
         """Strain read from ``capacitance`` [F], with its band and flags.
 
         The confidence band holds the central ``level`` share of the strains the
@@ -359,6 +361,8 @@ class CalibratedModel:
         number, or one per reading, on the calibration's count: :meth:`trial_drift`) the
         reading is first brought back by the drift to that trial, ``c e^{−δ}``, and flagged
         :data:`FLAG_DRIFT_EXTRAPOLATED` where the trial lies beyond the calibration's.
+        With ``band=False`` the band is not computed (its bounds are NaN): it costs one
+        inversion per draw and reading, the rest one per reading.
         """
         if not 0 < level < 1:
             raise StretchcapError(f"level = {level!r}: must be between 0 and 1")
@@ -366,7 +370,7 @@ class CalibratedModel:
         if trial is not None:
             c = raw * np.exp(-self.trial_drift(trial, np.shape(raw))[0])
         eps = self.exact_strain(c)
-        if FLAG_BAND_ONE_SAMPLE in self.band_flags and not self.draws:
+        if not band or (FLAG_BAND_ONE_SAMPLE in self.band_flags and not self.draws):
             lower, upper = np.full(np.shape(eps), np.nan), np.full(np.shape(eps), np.nan)
         elif self._band is not None:
             stack = self._band.strains(c)

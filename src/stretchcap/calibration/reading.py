@@ -70,6 +70,7 @@ def strain_from_model_file(
     values_pf: Sequence[float] = (),
     branch: str | None = None,
     trial: float | None = None,
+    band: bool = True,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Strain with its band, prediction interval and flags for readings through a model file.
 
@@ -90,6 +91,10 @@ def strain_from_model_file(
         The readings' trial on the calibration's count (1 … K, K + 1 the next one:
         :meth:`CalibratedModel.trial_drift`): read by the curve shifted by the drift to it,
         the drift's extrapolation variance in the prediction interval.
+    band : bool
+        Compute the curve's confidence band (one inversion per draw and reading). False:
+        no ``strain_lower``/``strain_upper`` columns, a note says so. With the band, at most
+        :data:`stretchcap.paper.MAX_BAND_READINGS` readings.
 
     Returns
     -------
@@ -115,6 +120,12 @@ def strain_from_model_file(
         if not values_pf:
             raise StretchcapError("strain_from_model_file: give readings_csv or values_pf")
         c = np.asarray(values_pf, float) * 1e-12
+    if band and c.size > paper.MAX_BAND_READINGS:
+        raise StretchcapError(
+            f"{c.size} readings: the confidence band is computed for at most "
+            f"{paper.MAX_BAND_READINGS} (one inversion per draw and reading); "
+            "pass --no-band (band=False) for strain and its prediction interval alone"
+        )
     if branch not in (None, "auto", *BRANCHES):
         raise StretchcapError(f"branch = {branch!r}: expected loading, unloading or auto")
     if branch == "auto":
@@ -124,18 +135,23 @@ def strain_from_model_file(
         labels = stream_branches(c)
     else:
         labels = np.full(np.shape(c), branch or "")
-    r = _read_by_branch(model, c, labels, trial)
-    columns.update(capacitance_pf=c * 1e12, strain=r.strain, strain_lower=r.lower)
-    columns.update(strain_upper=r.upper, prediction_lower=r.prediction_lower)
+    r = _read_by_branch(model, c, labels, trial, band)
+    columns.update(capacitance_pf=c * 1e12, strain=r.strain)
+    if band:
+        columns.update(strain_lower=r.lower, strain_upper=r.upper)
+    columns.update(prediction_lower=r.prediction_lower)
     columns.update(prediction_upper=r.prediction_upper)
     if branch is not None:
         columns["branch"] = labels
     columns["flags"] = r.flags
-    return columns, _extra(model, model_file, trial)
+    return columns, _extra(model, model_file, trial, band)
+
+
+NOTE_NO_BAND = "no confidence band computed (--no-band): strain_lower/upper left out"
 
 
 def _extra(
-    model: CalibratedModel, model_file: str | os.PathLike, trial: float | None
+    model: CalibratedModel, model_file: str | os.PathLike, trial: float | None, band: bool
 ) -> dict[str, Any]:
     """The ``extra`` of :func:`strain_from_model_file`: the model, its notes, a title."""
     lo, hi = model.strain_range
@@ -145,8 +161,12 @@ def _extra(
     one_sample = FLAG_BAND_ONE_SAMPLE in model.band_flags
     if one_sample:
         notes.append(NOTE_BAND_ONE_SAMPLE)
-    band = (
-        "no 95 % band of the curve (band-from-one-sample)"
+    if not band:
+        notes.append(NOTE_NO_BAND)
+    band_text = (
+        "no 95 % band of the curve (--no-band)"
+        if not band
+        else "no 95 % band of the curve (band-from-one-sample)"
         if one_sample
         else "95 % band of the curve (strain_lower/upper)"
     )
@@ -160,13 +180,17 @@ def _extra(
         "trial": trial,
         "notes": notes,
         "title": f"{model.design} ({model.model}); calibrated {100 * lo:.3g} to {100 * hi:.3g} % strain, "
-        f"{band} and prediction interval of one reading "
+        f"{band_text} and prediction interval of one reading "
         "(prediction_lower/upper)" + "".join(f"; {n}" for n in notes),
     }
 
 
 def _read_by_branch(
-    model: CalibratedModel, c: np.ndarray, labels: np.ndarray, trial: float | None = None
+    model: CalibratedModel,
+    c: np.ndarray,
+    labels: np.ndarray,
+    trial: float | None = None,
+    band: bool = True,
 ) -> StrainReading:
     """Each reading read by the model of its label (``""``: the model itself)."""
     keys = ("strain", "lower", "upper", "prediction_lower", "prediction_upper")
@@ -174,7 +198,7 @@ def _read_by_branch(
     flags = np.full(c.shape, "", dtype=object)
     for b in dict.fromkeys(labels.tolist()):  # np.unique of strings imports numpy.ma
         rows = labels == b
-        reading = model.for_branch(str(b) or None).strain(c[rows], trial=trial)
+        reading = model.for_branch(str(b) or None).strain(c[rows], trial=trial, band=band)
         for k in keys:
             out[k][rows] = getattr(reading, k)
         flags[rows] = reading.flags

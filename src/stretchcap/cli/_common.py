@@ -9,6 +9,8 @@ imported; the group imports a command's module when the command is asked for
 from __future__ import annotations
 
 import importlib
+import itertools
+import math
 import os
 import sys
 from collections.abc import Callable, Iterator
@@ -50,11 +52,20 @@ def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
 
 
 def parse_coefficients(text: str | None, name: str) -> list[float] | None:
-    """Parse ``A[,B,...]`` polynomial coefficients (constant first)."""
+    """Parse ``A[,B,...]`` polynomial coefficients (constant first); an empty one
+    (``0.3,,0.1``, a trailing comma) is refused, never dropped: dropping it would move every
+    later coefficient to a lower power."""
     if text is None:
         return None
+    parts = text.split(",")
+    empty = [i + 1 for i, p in enumerate(parts) if not p.strip()]
+    if empty and text.strip():
+        raise StretchcapError(
+            f"{name} {text!r}: coefficient {empty[0]} of {len(parts)} is empty "
+            "(comma-separated numbers, constant first)"
+        )
     try:
-        coefs = [float(p) for p in text.split(",") if p.strip() != ""]
+        coefs = [float(p) for p in parts if p.strip()]
     except ValueError:
         raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers") from None
     if not coefs or not all(np.isfinite(coefs)):
@@ -80,11 +91,17 @@ def emit(
         return
     names = list(columns)
     rows = zip(*(np.asarray(columns[n]).tolist() for n in names), strict=True)
-    if fmt == "csv":
+    if fmt == "csv":  # written in blocks of rows: one echo a row cost more than the reading
         click.echo(",".join(names))
-        for row in rows:
-            click.echo(",".join(_cell(v) for v in row))
+        while block := list(itertools.islice(rows, _CSV_BLOCK)):
+            click.echo("\n".join(",".join(map(_cell, row)) for row in block))
         return
+    n_rows = len(columns[names[0]]) if names else 0
+    if n_rows > paper.MAX_TABLE_ROWS:
+        raise StretchcapError(
+            f"{n_rows} rows: a table shows at most {paper.MAX_TABLE_ROWS} "
+            "(--format csv or --format json for more)"
+        )
     from rich.console import Console
     from rich.table import Table
 
@@ -101,9 +118,12 @@ def emit(
     console.print(table)
 
 
+_CSV_BLOCK = 10_000  # rows per write of a CSV
+
+
 def _cell(v: Any) -> str:
     if isinstance(v, float):
-        return "" if not np.isfinite(v) else f"{v:.6g}"
+        return f"{v:.6g}" if math.isfinite(v) else ""
     return str(v)
 
 

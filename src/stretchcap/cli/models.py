@@ -216,6 +216,14 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     help="With --model-file: the readings' trial on the calibration's count (its trials "
     "1..K in file order, K+1 the next): the curve shifted by the trials' drift to it.",
 )
+@click.option(
+    "--no-band",
+    "no_band",
+    is_flag=True,
+    help="With --model-file: leave out the curve's confidence band (strain_lower/upper), "
+    "which costs one inversion per draw and reading: any number of readings is read "
+    f"(with the band, at most {paper.MAX_BAND_READINGS}).",
+)
 @click.argument("rest", nargs=-1)
 @FORMAT
 def strain(
@@ -223,6 +231,7 @@ def strain(
     model_file: str | None,
     branch: str | None,
     trial: float | None,
+    no_band: bool,
     rest: tuple[str, ...],
     fmt: str,
     **o: Any,
@@ -251,12 +260,19 @@ def strain(
         from stretchcap.calibration import strain_from_model_file
 
         columns, extra = strain_from_model_file(
-            model_file, files[0] if files else None, values, branch=branch, trial=trial
+            model_file,
+            files[0] if files else None,
+            values,
+            branch=branch,
+            trial=trial,
+            band=not no_band,
         )
         emit(columns, fmt, extra)
         return
     if branch is not None:
         raise StretchcapError("--branch needs --model-file (a model file with branches)")
+    if no_band:
+        raise StretchcapError("--no-band needs --model-file (only a model file has a band)")
     if trial is not None:
         raise StretchcapError("--trial needs --model-file (a model calibrated on trials)")
     if files:
