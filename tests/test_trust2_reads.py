@@ -193,3 +193,33 @@ def test_no_band_needs_a_model_file(capsys):
     assert _run(["strain", "--model", "isotropic", "--c0-pf", "50", "--capacitance-pf", "60",
                  "--no-band"]) == 2  # fmt: skip
     assert "--no-band needs --model-file" in capsys.readouterr().err
+
+
+def test_check_reads_a_file_that_many_samples_name_once(tmp_path, monkeypatch, small_campaign):
+    # 1000 samples naming the same logs were read 2000 times each; now once per check
+    import stretchcap.io as sio
+    from stretchcap.pipeline.check import check_campaign
+
+    text = (small_campaign / "experiment.toml").read_text(encoding="utf-8")
+    head, first = text.split("[[samples]]")[:2]
+    for key in ("tensile", "lcr", "frames", "frame_times"):  # absolute paths: allow_outside
+        first = first.replace(f'{key} = "standard-1/', f'{key} = "{small_campaign}/standard-1/')
+    n = 8
+    body = "".join("[[samples]]" + first.replace('"standard-1"', f'"s{i}"', 1) for i in range(n))
+    (tmp_path / "experiment.toml").write_text(head + body, encoding="utf-8")
+    calls: dict[str, int] = {}
+    for name in ("read_tensile", "read_lcr", "read_frame_times"):
+        real = getattr(sio, name)
+
+        def counted(*args, _real=real, _name=name, **kw):
+            calls[_name] = calls.get(_name, 0) + 1
+            return _real(*args, **kw)
+
+        monkeypatch.setattr(sio, name, counted)
+    check = check_campaign(tmp_path, allow_outside=True)
+    assert calls == {"read_tensile": 1, "read_lcr": 1, "read_frame_times": 1}
+    assert len(check.samples) == n and check.exit_code() == 0
+    notes = [c.notes for c in check.samples.values()]
+    assert all("tensile.csv is also named by sample" in " ".join(x) for x in notes)
+    assert all(len(x) == len(notes[0]) for x in notes)
+    assert any("and 4 more" in note for note in notes[0])  # 7 others: 3 named, 4 counted

@@ -27,8 +27,9 @@ import numpy as np
 
 from stretchcap import io, sync
 from stretchcap.errors import StretchcapError
+from stretchcap.io._text import read_text
 from stretchcap.pipeline.results import AnalysisSettings
-from stretchcap.pipeline.sample import _check_frames_listed, _loading, process_sample
+from stretchcap.pipeline.sample import Readers, _check_frames_listed, _loading, process_sample
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -128,6 +129,9 @@ class CampaignCheck:
         }
 
 
+_NAMED_OTHERS = 3  # other samples a shared-file note names; the rest are counted
+
+
 def shared_files(campaign: Campaign) -> dict[str, list[str]]:
     """The campaign-level check: samples naming the same input file (a copy-paste slip).
 
@@ -145,9 +149,51 @@ def shared_files(campaign: Campaign) -> dict[str, list[str]]:
     notes: dict[str, list[str]] = {}
     for path, ids in users.items():
         for sid in ids if len(ids) > 1 else []:
-            others = ", ".join(i for i in ids if i != sid)
-            notes.setdefault(sid, []).append(f"{path.name} is also named by sample {others}")
+            others = [i for i in ids if i != sid]
+            named = ", ".join(others[:_NAMED_OTHERS])
+            if len(others) > _NAMED_OTHERS:  # a note per sample, not the whole list in each
+                named += f" and {len(others) - _NAMED_OTHERS} more"
+            notes.setdefault(sid, []).append(f"{path.name} is also named by sample {named}")
     return notes
+
+
+class _ReadOnce:
+    """The readers of one ``check``: each file read once whatever number of samples name it
+    (1000 samples naming one log read it 2000 times), keyed by the reader, the resolved
+    path and the options it is read with. A hit hands back a copy of the table and of the
+    metadata, issues the reader's warnings again (``process_sample`` puts them into the
+    sample's notes) and raises its error again."""
+
+    def __init__(self) -> None:
+        self._done: dict[tuple[str, str, str], tuple[Any, list[warnings.WarningMessage]]] = {}
+        self.reads = 0  # files actually read (for the test that counts them)
+
+    def __call__(self, kind: str, reader: Any, path: Any, *args: Any, **kw: Any) -> Any:
+        key = (kind, str(Path(path).resolve()), repr((args, sorted(kw.items()))))
+        if key not in self._done:
+            self.reads += 1
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    out: Any = reader(path, *args, **kw)
+                except (StretchcapError, OSError) as exc:
+                    out = exc
+            self._done[key] = (out, list(caught))
+        out, caught = self._done[key]
+        for w in caught:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        if isinstance(out, BaseException):
+            raise out
+        df, meta = out
+        return df.copy(), dict(meta)
+
+    def readers(self) -> Readers:
+        """These readers as :func:`process_sample` takes them."""
+        return Readers(
+            tensile=lambda p, *a, **k: self("tensile", io.read_tensile, p, *a, **k),
+            lcr=lambda p, *a, **k: self("lcr", io.read_lcr, p, *a, **k),
+            frame_times=lambda p, *a, **k: self("frame_times", io.read_frame_times, p, *a, **k),
+        )
 
 
 def _span(df: pd.DataFrame) -> list[float] | None:
@@ -196,12 +242,16 @@ def _headers(folder: Path, names: list[str]) -> dict[str, Any]:
 
 
 def _check_frames(
-    sample: Sample, tensile: pd.DataFrame | None, check: SampleCheck, result: Any
+    sample: Sample,
+    tensile: pd.DataFrame | None,
+    check: SampleCheck,
+    result: Any,
+    readers: Readers,
 ) -> None:
     """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
     the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
     assert sample.frames is not None and sample.frame_times is not None
-    ft, info = _read(io.read_frame_times, sample.frame_times)
+    ft, info = _read(readers.frame_times, sample.frame_times)
     folder = Path(sample.frames)
     images = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
     check.files["frames"] = {"path": str(folder), "files": len(images), "frame_times": info}
@@ -243,21 +293,30 @@ def _defaults(raw: dict[str, Any], sample: Sample, index: int) -> list[str]:
 
 
 def _check_sample(
-    sample: Sample, design: Design, settings: AnalysisSettings, raw: dict[str, Any], index: int
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    raw: dict[str, Any],
+    index: int,
+    readers: Readers,
 ) -> SampleCheck:
     check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
     tensile, check.files["tensile"] = _read(
-        lambda p: io.read_tensile(p, sample.tensile_format), sample.tensile
+        lambda p: readers.tensile(p, sample.tensile_format), sample.tensile
     )
     _, check.files["lcr"] = _read(  # as analyze reads them: by their [formats.NAME] tables
-        lambda p: io.read_lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
+        lambda p: readers.lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
     )
     result = process_sample(
-        replace(sample, frames=None, frame_times=None), design, settings, figures=False
+        replace(sample, frames=None, frame_times=None),
+        design,
+        settings,
+        figures=False,
+        readers=readers,
     )
     check.excluded = result.error
     if sample.frames is not None and design.measure_poisson:
-        _check_frames(sample, tensile, check, result)
+        _check_frames(sample, tensile, check, result, readers)
     elif sample.frames is not None:
         check.notes.append(f"design {design.name} has measure_poisson = false: frames not read")
     check.notes[:0] = result.notes
@@ -269,6 +328,7 @@ def check_campaign(
     experiment: str | os.PathLike,
     settings: AnalysisSettings | Mapping[str, Any] | None = None,
     allow_outside: bool = False,
+    read_once: _ReadOnce | None = None,
 ) -> CampaignCheck:
     """Check a campaign before ``analyze``: reads every file but decodes no frame, writes
     nothing.
@@ -282,6 +342,9 @@ def check_campaign(
         None takes the manifest's ``[analysis]`` table over the defaults).
     allow_outside : bool
         As for :func:`~stretchcap.pipeline.analyze`.
+    read_once : optional
+        The memo of the files read (a test passes one to count the reads); each file is
+        read once whatever number of samples name it.
 
     Returns
     -------
@@ -296,9 +359,10 @@ def check_campaign(
     """
     campaign, meta = io.read_manifest(experiment, allow_outside=allow_outside)
     settings = AnalysisSettings.resolve(campaign.analysis, settings)
-    raw = tomllib.loads(Path(meta["source"]).read_text(encoding="utf-8"))
+    raw = tomllib.loads(read_text(meta["source"]))  # read and checked by read_manifest
+    readers = (read_once or _ReadOnce()).readers()
     checks = {
-        s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i)
+        s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i, readers)
         for i, s in enumerate(campaign.samples)
     }
     for sid, notes in shared_files(campaign).items():

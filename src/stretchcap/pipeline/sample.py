@@ -30,7 +30,19 @@ if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
     from stretchcap.report.samples import SampleTrace
 
-__all__ = ["process_sample", "design_geometry"]
+__all__ = ["process_sample", "design_geometry", "Readers"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Readers:
+    """The readers a sample's files are read with (:func:`process_sample`): those of
+    :mod:`stretchcap.io` unless a caller passes its own, as ``check`` does to read a file
+    that many samples name once."""
+
+    tensile: Any = io.read_tensile
+    lcr: Any = io.read_lcr
+    frame_times: Any = io.read_frame_times
+
 
 _MIN_LOADING_READINGS = 10  # LCR readings while loading below which a sample is refused
 _MIN_REST_STRAIN_FRAMES = 0.01  # frames below max(rest strain, 1 %) give the reference size
@@ -62,7 +74,12 @@ def _loading(strain: np.ndarray) -> np.ndarray:
 
 
 def process_sample(
-    sample: Sample, design: Design, settings: AnalysisSettings, *, figures: bool = True
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    *,
+    figures: bool = True,
+    readers: Readers | None = None,
 ) -> SampleResult:
     """Analyze one sample; a bad sample comes back with ``error`` set, never raises.
 
@@ -76,6 +93,8 @@ def process_sample(
     figures : bool
         Draw the report's per-sample figures into ``result.figures`` (``check``, which makes
         no report, passes False).
+    readers : Readers, optional
+        What reads the files [default: :mod:`stretchcap.io`'s readers].
 
     Returns
     -------
@@ -91,7 +110,7 @@ def process_sample(
     try:
         _refuse_geometry(sample, design)
         _check_l0(sample, design, result)
-        _process(sample, design, settings, result, trace)
+        _process(sample, design, settings, result, trace, readers or Readers())
     except (StretchcapError, OSError) as exc:
         result.error = str(exc)
     if figures:
@@ -116,19 +135,20 @@ def _process(
     settings: AnalysisSettings,
     result: SampleResult,
     trace: SampleTrace,
+    readers: Readers,
 ) -> None:
     with warnings.catch_warnings(record=True) as caught:  # a reader's warnings (assumed
         warnings.simplefilter("always")  # units, say) go into the sample's notes
-        tensile, _ = io.read_tensile(  # by its [formats.NAME] table, else recognised;
+        tensile, _ = readers.tensile(  # by its [formats.NAME] table, else recognised;
             sample.tensile, sample.tensile_format
         )
-        lcr, lcr_meta = io.read_lcr(  # the LCR log by its [formats.NAME] table if it has one
+        lcr, lcr_meta = readers.lcr(  # the LCR log by its [formats.NAME] table if it has one
             sample.lcr, sample.lcr_format, interval_s=sample.lcr_interval_s
         )
     result.notes.extend(str(w.message) for w in caught)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
-        frame_times, _ = io.read_frame_times(sample.frame_times, frames=sample.frames)
+        frame_times, _ = readers.frame_times(sample.frame_times, frames=sample.frames)
         _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
         tensile,
