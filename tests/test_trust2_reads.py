@@ -18,7 +18,9 @@ import time
 import pytest
 
 from stretchcap import paper
+from stretchcap._files import open_regular
 from stretchcap.cli import main
+from stretchcap.errors import InputFileError
 
 
 def _run(args: list[str], timeout: float = 20.0) -> int:
@@ -89,6 +91,28 @@ def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, capsy
     assert "(limit 100): too large to read" in capsys.readouterr().err
 
 
+def test_a_read_stops_at_the_limit_whatever_size_the_file_stated(tmp_path):
+    # the size is checked on open; a file that grows afterwards (or a /proc file, which
+    # states 0 bytes) is still read no further than limit + 1 bytes
+    path = tmp_path / "grows.csv"
+    path.write_bytes(b"x" * 100)
+    with open_regular(path, limit=100) as fh:
+        with path.open("ab") as more:
+            more.write(b"y" * 10_000)
+        with pytest.raises(InputFileError, match=r"more than 100 bytes \(limit 100\)"):
+            fh.read()
+        assert fh.tell() == 101
+    with open_regular(path, limit=20_000) as fh:
+        assert fh.read(5) == b"xxxxx" and len(fh.read()) == 10_095
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="no /proc")
+def test_a_proc_file_stating_zero_bytes_is_capped(capsys, monkeypatch):
+    monkeypatch.setattr(paper, "MAX_READ_BYTES", 50)
+    assert _run(["calibrate", "/proc/self/status"]) == 2
+    assert "more than 50 bytes (limit 50): too large to read" in capsys.readouterr().err
+
+
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs")
 def test_init_skips_a_fifo_with_a_note(tmp_path, capsys, small_campaign):
     lab = tmp_path / "lab"
@@ -108,3 +132,94 @@ def test_fit_material_starts_is_bounded(tmp_path, capsys, starts):
     path.write_text("strain,stress_mpa\n0.1,0.03\n0.5,0.12\n1.0,0.2\n")
     assert _run(["fit-material", str(path), "--model", "neo-hookean", "--starts", starts]) == 2
     assert "1<=x<=1000" in capsys.readouterr().err
+
+
+# --- strain --no-band: the band costs one inversion per draw and reading (300 000 readings
+# took minutes); without it any number is read, with it at most MAX_BAND_READINGS
+
+
+@pytest.fixture
+def model_and_readings(tmp_path):
+    from _calibrated import exponent
+
+    model = tmp_path / "model.json"
+    exponent().to_json(model)
+    readings = tmp_path / "readings.csv"
+    readings.write_text("capacitance_pf\n" + "".join(f"{c}\n" for c in (50.5, 55.0, 61.0, 70.0)))
+    return model, readings
+
+
+def _json(capsys, args):
+    import json
+
+    assert main(args) == 0, capsys.readouterr().err
+    return json.loads(capsys.readouterr().out)
+
+
+def test_no_band_reads_the_same_strain_and_interval_without_the_band(capsys, model_and_readings):
+    model, readings = model_and_readings
+    args = ["strain", "--model-file", str(model), str(readings), "--format", "json"]
+    full, bare = _json(capsys, args), _json(capsys, [*args, "--no-band"])
+    for key in ("capacitance_pf", "strain", "prediction_lower", "prediction_upper", "flags"):
+        assert bare[key] == full[key], key
+    assert "strain_lower" in full and "strain_lower" not in bare and "strain_upper" not in bare
+    assert any("--no-band" in n for n in bare["notes"])
+
+
+def test_the_band_is_refused_over_its_reading_limit_naming_no_band(
+    capsys, monkeypatch, model_and_readings
+):
+    model, readings = model_and_readings
+    monkeypatch.setattr(paper, "MAX_BAND_READINGS", 3)
+    assert _run(["strain", "--model-file", str(model), str(readings)]) == 2
+    err = capsys.readouterr().err
+    assert "4 readings" in err and "at most 3" in err and "--no-band" in err
+    assert _run(["strain", "--model-file", str(model), str(readings), "--no-band",
+                 "--format", "csv"]) == 0  # fmt: skip
+    assert len(capsys.readouterr().out.splitlines()) == 5
+
+
+def test_a_table_over_its_row_limit_is_refused_naming_csv_and_json(
+    capsys, monkeypatch, model_and_readings
+):
+    model, readings = model_and_readings
+    monkeypatch.setattr(paper, "MAX_TABLE_ROWS", 3)
+    assert _run(["strain", "--model-file", str(model), str(readings), "--no-band"]) == 2
+    err = capsys.readouterr().err
+    assert "4 rows: a table shows at most 3" in err and "--format csv" in err
+
+
+def test_no_band_needs_a_model_file(capsys):
+    assert _run(["strain", "--model", "isotropic", "--c0-pf", "50", "--capacitance-pf", "60",
+                 "--no-band"]) == 2  # fmt: skip
+    assert "--no-band needs --model-file" in capsys.readouterr().err
+
+
+def test_check_reads_a_file_that_many_samples_name_once(tmp_path, monkeypatch, small_campaign):
+    # 1000 samples naming the same logs were read 2000 times each; now once per check
+    import stretchcap.io as sio
+    from stretchcap.pipeline.check import check_campaign
+
+    text = (small_campaign / "experiment.toml").read_text(encoding="utf-8")
+    head, first = text.split("[[samples]]")[:2]
+    for key in ("tensile", "lcr", "frames", "frame_times"):  # absolute paths: allow_outside
+        first = first.replace(f'{key} = "standard-1/', f'{key} = "{small_campaign}/standard-1/')
+    n = 8
+    body = "".join("[[samples]]" + first.replace('"standard-1"', f'"s{i}"', 1) for i in range(n))
+    (tmp_path / "experiment.toml").write_text(head + body, encoding="utf-8")
+    calls: dict[str, int] = {}
+    for name in ("read_tensile", "read_lcr", "read_frame_times"):
+        real = getattr(sio, name)
+
+        def counted(*args, _real=real, _name=name, **kw):
+            calls[_name] = calls.get(_name, 0) + 1
+            return _real(*args, **kw)
+
+        monkeypatch.setattr(sio, name, counted)
+    check = check_campaign(tmp_path, allow_outside=True)
+    assert calls == {"read_tensile": 1, "read_lcr": 1, "read_frame_times": 1}
+    assert len(check.samples) == n and check.exit_code() == 0
+    notes = [c.notes for c in check.samples.values()]
+    assert all("tensile.csv is also named by sample" in " ".join(x) for x in notes)
+    assert all(len(x) == len(notes[0]) for x in notes)
+    assert any("and 4 more" in note for note in notes[0])  # 7 others: 3 named, 4 counted
