@@ -162,8 +162,10 @@ def test_tradeoff_figure_draws_one_line_per_electrode_thickness():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from stretchcap.report.design_figure import plot_tradeoff
+
     req = d.Requirements(c0_range=(0, 1), electrode_thicknesses=(0.1 * MM, 0.2 * MM))
-    fig = d.plot_tradeoff(req, laminate.standard_stack())
+    fig = plot_tradeoff(d.tradeoff(req, laminate.standard_stack()), req.strain_for_sensitivity)
     assert len(fig.axes[0].lines) == 2
     plt.close(fig)
 

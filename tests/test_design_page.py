@@ -20,7 +20,7 @@ pytest.importorskip("bokeh", reason="the design page needs the design extra (Bok
 sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright (test extra)")
 
 from stretchcap.design import Requirements  # noqa: E402
-from stretchcap.design import page as design_page  # noqa: E402
+from stretchcap.report import design_page  # noqa: E402
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",

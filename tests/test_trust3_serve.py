@@ -21,8 +21,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stretchcap.design.serving import Gate, check_host
 from stretchcap.errors import StretchcapError
+from stretchcap.report.design_serving import Gate, check_host
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 LOADS = 40
@@ -111,7 +111,8 @@ bokeh = pytest.importorskip("bokeh", reason="the design page needs the design ex
 
 @pytest.fixture
 def server():
-    from stretchcap.design import Requirements, page
+    from stretchcap.design import Requirements
+    from stretchcap.report import design_page as page
 
     started, holder = threading.Event(), {}
 

@@ -232,8 +232,8 @@ def _page(
     req: Any, serve: bool, port: int | None, snapshot: str | None, hosts: tuple[str, ...]
 ) -> None:
     from stretchcap.cli._signals import Interrupted
-    from stretchcap.design import page
-    from stretchcap.design.serving import check_host
+    from stretchcap.report import design_page as page
+    from stretchcap.report.design_serving import check_host
 
     hosts = tuple(check_host(h) for h in hosts)  # before the page is made: exit 2 at once
 

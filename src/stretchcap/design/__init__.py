@@ -57,7 +57,8 @@ readout becomes more linear; thicker or stiffer electrodes do the opposite. A ra
 drifts with strain (the paper's :math:`\nu_w` 0.30 → 0.39) bends :math:`r` back and reduces
 the error. In-plane size changes only C0 (and, through the transition share of short
 sensors, slightly lowers GF): area buys C0 and with it ΔC per strain at a fixed GF.
-:func:`plot_tradeoff` draws GF against :math:`e_\mathrm{lin}` for every thickness pair.
+:func:`tradeoff` gives GF and :math:`e_\mathrm{lin}` for every thickness pair
+(:func:`stretchcap.report.plot_tradeoff` draws them).
 """
 
 from __future__ import annotations
@@ -87,7 +88,6 @@ __all__ = [
     "standard_eps_r",
     "stack_ratios",
     "predict_candidate",
-    "plot_tradeoff",
     "tradeoff",
     "FLAT_FRONT",
     "front_span_note",
@@ -793,29 +793,3 @@ def tradeoff(
             )
             out[(t, te)] = (c.gauge_factor, c.strain_error_linear)
     return out
-
-
-def plot_tradeoff(requirements: Requirements, ratios: RatioSource = None):
-    """Figure: gauge factor against the linear readout's strain error, per thickness pair.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    trade = tradeoff(requirements, ratios)
-    for te in requirements.electrode_thicknesses:
-        pts = sorted((t, v) for (t, e), v in trade.items() if e == te)
-        lin = [100 * v[1] for _, v in pts]
-        gf = [v[0] for _, v in pts]
-        ax.plot(lin, gf, "o-", label=f"electrodes {te * 1e3:g} mm")
-        for (t, _), x, y in zip(pts, lin, gf, strict=True):
-            ax.annotate(f"{t * 1e3:g}", (x, y), textcoords="offset points", xytext=(4, -9))
-    ax.legend(title="labels: dielectric [mm]", fontsize=8)
-    ax.set_xlabel("strain error of a linear readout [% of full scale]")
-    ax.set_ylabel(f"gauge factor at ε = {requirements.strain_for_sensitivity:g}")
-    ax.set_title("Sensitivity against linearity (laminate model)")
-    fig.tight_layout()
-    return fig

@@ -14,7 +14,11 @@ The package, one concern a module:
 - :mod:`~stretchcap.report.page`: ``report.html``;
 - :mod:`~stretchcap.report.cycles`: the section on cyclic tests;
 - :mod:`~stretchcap.report.prediction`: the section on designs that carry a prediction
-  (predicted against measured C(ε)).
+  (predicted against measured C(ε));
+- :mod:`~stretchcap.report.design_figure`: the design figure (:func:`plot_tradeoff`,
+  sensitivity against linearity); :mod:`~stretchcap.report.design_page` and
+  :mod:`~stretchcap.report.design_serving`: the interactive design page (Bokeh, the
+  ``design`` extra; imported by name, not here).
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -23,6 +27,7 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 from stretchcap.pipeline.results import STANDARD
 from stretchcap.report._plot import EMPIRICAL_MODELS, FIGURE_2A_MODELS, PNG_DPI
 from stretchcap.report.cycles import cycles_section
+from stretchcap.report.design_figure import plot_tradeoff
 from stretchcap.report.figures import (
     CAPTIONS,
     FIGURES,
@@ -70,6 +75,7 @@ __all__ = [
     "figure_rc",
     "figure_sample_nu",
     "figure_sync",
+    "plot_tradeoff",
     "prediction_section",
     "FIGURES",
     "CAPTIONS",

@@ -246,10 +246,10 @@ def serve(
     ``io_loop``: stop it with ``server.io_loop.add_callback(server.io_loop.stop)``). Only
     127.0.0.1, localhost and ``allow_hosts`` are answered, at most
     :data:`stretchcap.paper.PAGE_MAX_SESSIONS` sessions at once (``gate``: the keywords of
-    :func:`stretchcap.design.serving.serve_app`). Returns the signal that stopped it, if one
+    :func:`stretchcap.report.design_serving.serve_app`). Returns the signal that stopped it, if one
     did (SIGINT or SIGTERM, in the main thread)."""
     _bokeh()
-    from stretchcap.design.serving import serve_app
+    from stretchcap.report.design_serving import serve_app
 
     _flat_front_note(requirements)  # the design search, before the first page load
     return serve_app(
