@@ -45,7 +45,9 @@ def test_progress_reports_every_sample_through_the_callback(analyzed):
 
 
 def test_design_table_rows_are_plain_values(analyzed):
-    rows = {r["design"]: r for r in pipeline.iter_design_table(analyzed)}
+    from stretchcap.report.table import iter_design_table
+
+    rows = {r["design"]: r for r in iter_design_table(analyzed)}
     assert rows["half-thickness"]["source"] == "from standard"  # what the CLI prints
     assert rows["half-thickness"]["source_value"] == "from:standard"
     assert rows["standard"]["source"] == rows["standard"]["source_value"] == "measured"

@@ -441,7 +441,7 @@ def print_design_summary(result: Any, console: Any = None) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from stretchcap.pipeline import iter_design_table
+    from stretchcap.report.table import iter_design_table
 
     console = console or Console()
     rows = list(iter_design_table(result))

@@ -2,9 +2,9 @@
 
 ``sample`` (one sample's files to its result), ``design`` (a design's summary),
 ``campaign`` (the whole run: :func:`analyze`), ``runner`` (execution, cache, hashing),
-``outputs`` (the atomic folder writer, shared with the virtual lab, and the output folder),
-``results`` (the records and typed decisions every step and the report share) and
-``table`` (the per-design summary as plain rows).
+``outputs`` (the atomic folder writer, shared with the virtual lab, and the output folder)
+and ``results`` (the records and typed decisions every step and the report share). The
+pipeline returns data: its text tables are :mod:`stretchcap.report.table`'s.
 """
 
 from stretchcap.pipeline.campaign import analyze, truth_check
@@ -21,7 +21,6 @@ from stretchcap.pipeline.results import (
 )
 from stretchcap.pipeline.runner import SampleProgress
 from stretchcap.pipeline.sample import process_sample
-from stretchcap.pipeline.table import iter_design_table
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -35,7 +34,6 @@ __all__ = [
     "SampleResult",
     "SourceKind",
     "analyze",
-    "iter_design_table",
     "process_sample",
     "summarize_design",
     "truth_check",

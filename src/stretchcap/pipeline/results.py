@@ -522,7 +522,7 @@ class CampaignResult:
         ``results.json``, or None), ``source`` (display text of the ratios' source),
         ``source_value`` (its machine value, as in ``results.json``), ``gauge_factor`` [-],
         ``max_strain`` [-] and ``models`` (model → its two errors at the largest strain,
-        fractions). The text tables (:func:`stretchcap.pipeline.table.iter_design_table`)
+        fractions). The text tables (:func:`stretchcap.report.table.iter_design_table`)
         are made from these rows.
         """
         named = self.results.get("manifest_samples") or {}

@@ -18,7 +18,9 @@ The package, one concern a module:
 - :mod:`~stretchcap.report.design_figure`: the design figure (:func:`plot_tradeoff`,
   sensitivity against linearity); :mod:`~stretchcap.report.design_page` and
   :mod:`~stretchcap.report.design_serving`: the interactive design page (Bokeh, the
-  ``design`` extra; imported by name, not here).
+  ``design`` extra; imported by name, not here);
+- :mod:`~stretchcap.report.table`: the per-design summary as rows of text, as the command
+  line prints it (from the pipeline's rows of data, ``CampaignResult.design_rows``).
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -60,6 +62,7 @@ from stretchcap.report.samples import (
     figure_sample_nu,
     figure_sync,
 )
+from stretchcap.report.table import iter_design_table
 
 __all__ = [
     "cycles_section",
@@ -77,6 +80,7 @@ __all__ = [
     "figure_sync",
     "plot_tradeoff",
     "prediction_section",
+    "iter_design_table",
     "FIGURES",
     "CAPTIONS",
     "REPORT_FIGURES",
