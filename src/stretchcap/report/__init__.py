@@ -14,7 +14,13 @@ The package, one concern a module:
 - :mod:`~stretchcap.report.page`: ``report.html``;
 - :mod:`~stretchcap.report.cycles`: the section on cyclic tests;
 - :mod:`~stretchcap.report.prediction`: the section on designs that carry a prediction
-  (predicted against measured C(ε)).
+  (predicted against measured C(ε));
+- :mod:`~stretchcap.report.design_figure`: the design figure (:func:`plot_tradeoff`,
+  sensitivity against linearity); :mod:`~stretchcap.report.design_page` and
+  :mod:`~stretchcap.report.design_serving`: the interactive design page (Bokeh, the
+  ``design`` extra; imported by name, not here);
+- :mod:`~stretchcap.report.table`: the per-design summary as rows of text, as the command
+  line prints it (from the pipeline's rows of data, ``CampaignResult.design_rows``).
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -23,6 +29,7 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 from stretchcap.pipeline.results import STANDARD
 from stretchcap.report._plot import EMPIRICAL_MODELS, FIGURE_2A_MODELS, PNG_DPI
 from stretchcap.report.cycles import cycles_section
+from stretchcap.report.design_figure import plot_tradeoff
 from stretchcap.report.figures import (
     CAPTIONS,
     FIGURES,
@@ -55,6 +62,7 @@ from stretchcap.report.samples import (
     figure_sample_nu,
     figure_sync,
 )
+from stretchcap.report.table import iter_design_table
 
 __all__ = [
     "cycles_section",
@@ -70,7 +78,9 @@ __all__ = [
     "figure_rc",
     "figure_sample_nu",
     "figure_sync",
+    "plot_tradeoff",
     "prediction_section",
+    "iter_design_table",
     "FIGURES",
     "CAPTIONS",
     "REPORT_FIGURES",
