@@ -42,12 +42,16 @@ def test_json_is_a_list_of_rows(json_rows):
     for row in json_rows:
         assert list(row)[: len(KEYS)] == KEYS
         assert all(f"{k}_err" in row for k in ("capacitance_pf", "cp_pf", "d"))
+        assert all(f"{k}_order" in row for k in ("capacitance_pf", "nu_w_mean", "nu_t_edge"))
+        assert "fringe_factor_strained" in row
     rest, stretched = json_rows
     assert rest["strain"] == 0 and rest["c_over_c0"] == 1 and rest["nu_w_mean"] is None
     assert stretched["c_over_c0"] > 1.5 and 0.2 < stretched["nu_w_mean"] < 0.4
     # the paper's standard sensor: C0 ≈ 50 pF, a few per cent more with the fringe
     assert 50 < rest["capacitance_pf"] < 55 and 1 < rest["fringe_factor"] < 1.108
     assert stretched["cp_pf"] > stretched["capacitance_pf"]  # the tabs are in Cp
+    # the ratios' own estimate, from the mechanics alone: finite with its observed order
+    assert 0 < stretched["nu_w_mean_err"] < 0.01 and stretched["nu_w_mean_order"] > 0.5
 
 
 def test_csv_has_the_columns(capsys):

@@ -37,6 +37,9 @@ def test_homogeneous_sensor_stretches_as_one_plus_strain():
                      levels=1)  # fmt: skip
     np.testing.assert_allclose(s.c_over_c0, 1 + eps, rtol=5e-3)
     np.testing.assert_allclose(s.nu_w_mean[1:], s.nu_t_mean[1:], rtol=5e-3)
+    # width and thickness scale alike, so the fringe of the deformed section stays the one
+    # at rest (the issue's statement; same 0.5 %)
+    np.testing.assert_allclose(s.fringe_factor_strained, s.fringe_factor, rtol=5e-3)
 
 
 def test_standard_sensor_rows():
@@ -57,6 +60,17 @@ def test_standard_sensor_rows():
     # a Richardson estimate for every quantity, finite where the quantity is
     for q, err in s.error.items():
         assert np.all(np.isfinite(err) | np.isnan(getattr(s, q, np.nan))), q
+    # the ratios' own estimate comes from the mechanics on the medium, finest and twice the
+    # finest mesh (the coarsest, one cell per layer, is outside the asymptotic range:
+    # docs/physical-truth.md), with its observed order in every row
+    assert s.mechanics_meshes == ({"n_width": 8, "n_layer": 2}, {"n_width": 16, "n_layer": 4},
+                                  {"n_width": 32, "n_layer": 8})  # fmt: skip
+    for q in ("nu_w_mean", "nu_t_mean", "nu_w_edge", "nu_t_edge"):
+        assert np.all(np.isfinite(s.error[q][1:]) & (s.error[q][1:] > 0)), q
+        assert all(np.isfinite(r[f"{q}_order"]) for r in rows[1:]), q
+    # the free face's ν_t converges slowest (the interface corner is singular): its
+    # estimate is the largest of the ratios'
+    assert np.all(s.error["nu_t_edge"][1:] > s.error["nu_t_mean"][1:])
 
 
 def test_no_resistance_meter_sees_the_capacitance():
@@ -68,6 +82,27 @@ def test_no_resistance_meter_sees_the_capacitance():
     tabs = s.capacitance[0] * 2 * paper.TAB_LENGTH / (100e-3 + 2 * paper.TRANSITION_LENGTH)
     assert s.cp[0] == pytest.approx(s.capacitance[0] + tabs, rel=1e-12)
     assert abs(s.d[0]) < 1e-12
+
+
+def test_meter_driven_again_from_the_solved_line():
+    """SensorSolution.meter rebuilds the same line: the solve's own Cp and D with no
+    arguments (1e-12); ideal electrodes and no loss give the line's capacitance; more sheet
+    resistance or frequency raises D, and the lumped correction then falls short of C, as a
+    distributed line does (tests/test_fem_line.py for the uniform line's −D²/5)."""
+    from stretchcap.fem import lumped_cs
+
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, [0.0, 1.5], mesh=COARSE, levels=1)
+    cp, d = s.meter()
+    np.testing.assert_allclose(cp, s.cp, rtol=1e-12)
+    np.testing.assert_allclose(d, s.d, rtol=1e-12)
+    cp0, d0 = s.meter(sheet_resistance=0.0, tan_delta=0.0)
+    np.testing.assert_allclose(cp0, s.line_capacitance(), rtol=1e-12)
+    assert np.all(np.abs(d0) < 1e-12)
+    cp_hi, d_hi = s.meter(sheet_resistance=1100.0, tan_delta=0.0)
+    assert d_hi[1] > 5 * s.d[1] > 0
+    assert lumped_cs(cp_hi[1], d_hi[1]) < s.line_capacitance()[1]
+    _, d_f = s.meter(frequency=4000.0, tan_delta=0.0)
+    np.testing.assert_allclose(d_f, d_hi, rtol=1e-9)  # ωRC is what counts: 10 R = 10 f
 
 
 def test_electrical_defaults_and_keys():

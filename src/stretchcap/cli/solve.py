@@ -87,8 +87,10 @@ def solve_cmd(
 
     Section mechanics by FElupe, the electrostatics of the deformed section with the air
     around it by scikit-fem, and the electrodes as an RC line (tabs at one end). Each value
-    is the finest of three meshes; CSV and JSON add its Richardson error estimate as
-    <column>_err. Needs the extra stretchcap[fem].
+    is the finest of three meshes; CSV and JSON add fringe_factor_strained (the deformed
+    section's) and, per column, its Richardson error estimate as <column>_err and the
+    observed order as <column>_order (the ratios' from the section mechanics alone, on the
+    medium, finest and twice the finest mesh). Needs the extra stretchcap[fem].
     """
     from stretchcap.laminate import Stack
 
@@ -113,8 +115,10 @@ def solve_cmd(
     keys = list(rows[0]) if fmt == "csv" else list(ROW_KEYS)
     columns = {k: [r[k] for r in rows] for k in keys}
     err_c = max(r["capacitance_pf_err"] for r in rows)
+    err_nu = max((r["nu_t_edge_err"] for r in rows if r["strain"] > 0), default=float("nan"))
     title = (
         f"solve {stack_file}: {width_mm:g} × {length_mm:g} mm (Hencky ratios; capacitance "
-        f"without the tabs, Cp and D with them); mesh error ≤ {err_c:.2g} pF (Richardson)"
+        f"without the tabs, Cp and D with them); mesh error ≤ {err_c:.2g} pF, "
+        f"ν_t edge ≤ {err_nu:.2g} (Richardson)"
     )
     emit(columns, fmt, {"title": title} if fmt == "table" else None)

@@ -33,7 +33,7 @@ from stretchcap.fem.mechanics import (
     reference_section,
     richardson,
 )
-from stretchcap.fem.sensor import ROW_KEYS, SensorSolution, electrical, solve_sensor
+from stretchcap.fem.sensor import ROW_KEYS, Line, SensorSolution, electrical, solve_sensor
 
 __all__ = [
     "FemStripResult",
@@ -54,6 +54,7 @@ __all__ = [
     "line_impedance",
     "cp_d",
     "lumped_cs",
+    "Line",
     "SensorSolution",
     "solve_sensor",
     "electrical",

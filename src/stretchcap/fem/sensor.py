@@ -25,13 +25,30 @@ the lumped virtual lab's, R(0) e^{aε}).
 
 Every solve runs three meshes, each with half the cells of the next in every direction
 (:data:`stretchcap.paper.SOLVE_MESH` the finest), and reports the finest mesh's values with
-Richardson's error estimate of each (:func:`~stretchcap.fem.richardson`).
+Richardson's error estimate of each (:func:`~stretchcap.fem.richardson`) and its observed
+order. The coarsest of these has one cell per electrode and half-dielectric, outside the
+asymptotic range of the section mechanics (docs/physical-truth.md, "Mesh convergence"), so
+the Poisson's ratios get an estimate of their own: the mechanics alone is solved once more on
+a mesh twice the finest (cells across the width and through each layer), and the ratios'
+error is that of the finest mesh's value within the triple (medium, finest, twice the
+finest),
+
+.. math:: e_2 = 1.25\,|f_\infty - f_2|,\qquad f_\infty = f_3 + \frac{f_3 - f_2}{2^p - 1}
+   :label: sensor-mechanics-error
+
+(:func:`~stretchcap.fem.richardson` on that triple; where it does not converge monotonically,
+the larger of its two differences), reported with its observed order p.
+
+The fringe factor is also reported at strain, ``fringe_factor_strained``: the gauge's
+C′(ε) over the parallel plate of the deformed section,
+ε0 εr (w λ_w)/(t λ_t) with λ_w and λ_t the section means' stretches (those of
+``nu_w_mean`` and ``nu_t_mean``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -44,7 +61,7 @@ from stretchcap.fem.mechanics import Section, fem_strip, reference_section, rich
 from stretchcap.geometry import EPSILON_0
 from stretchcap.laminate import Stack
 
-__all__ = ["SensorSolution", "solve_sensor", "ROW_KEYS", "electrical"]
+__all__ = ["Line", "SensorSolution", "solve_sensor", "ROW_KEYS", "electrical"]
 
 ROW_KEYS = (
     "strain",
@@ -60,8 +77,65 @@ ROW_KEYS = (
 )
 """The columns of ``stretchcap solve`` (DESIGN.md), in order."""
 
-_QUANTITIES = ("capacitance", "fringe_factor", "nu_w_mean", "nu_t_mean", "nu_w_edge",
-               "nu_t_edge", "cp", "d")  # fmt: skip
+_QUANTITIES = ("capacitance", "fringe_factor", "fringe_factor_strained", "nu_w_mean",
+               "nu_t_mean", "nu_w_edge", "nu_t_edge", "cp", "d")  # fmt: skip
+_MECHANICS = ("nu_w_mean", "nu_t_mean", "nu_w_edge", "nu_t_edge")
+"""The quantities of the section mechanics alone (their error: Eq :eq:`sensor-mechanics-error`)."""
+_KEY = {"capacitance": "capacitance_pf", "cp": "cp_pf"}
+_SCALE = {"capacitance": 1e12, "cp": 1e12}
+
+
+@dataclass(frozen=True)
+class Line:
+    """What the meter's RC line is made of, kept so it can be driven again (:meth:`SensorSolution.meter`).
+
+    Attributes
+    ----------
+    width, length, transition_length, tab_length : float
+        Rest width, gauge length and each transition's and tab's length [m].
+    transition_factor : float
+        The transitions' strain over the gauge's [-].
+    frequency : float
+        The meter's test frequency of the solve [Hz].
+    sheet_resistance : tuple of float
+        Each electrode's sheet resistance at rest (bottom, top) [Ω/□].
+    tan_delta : float
+        The dielectric's loss tangent [-].
+    c_gauge, c_transition : ndarray
+        C′ of the gauge and of a transition at each gauge strain [F/m].
+    c_rest : float
+        C′ at rest (the tabs') [F/m].
+    """
+
+    width: float
+    length: float
+    transition_length: float
+    tab_length: float
+    transition_factor: float
+    frequency: float
+    sheet_resistance: tuple[float, ...]
+    tan_delta: float
+    c_gauge: np.ndarray
+    c_transition: np.ndarray
+    c_rest: float
+
+    def chain(self, eps: float, k: int, sheets: float | None = None) -> list[Segment]:
+        """The segments of the line at gauge strain ``eps`` (index ``k``), tab to tab, with
+        both electrodes' sheet resistance summed (``sheets`` [Ω/□], default the stack's),
+        Eq :eq:`sensor-resistance`."""
+        total = sum(self.sheet_resistance) if sheets is None else sheets
+        k_tr = self.transition_factor
+
+        def segment(rest_length: float, e: float, c: float) -> Segment:
+            r_per = total * np.exp(paper.ELECTRODE_RESISTANCE_EXPONENT * e) / (self.width * (1 + e))
+            return Segment(rest_length * (1 + e), c, r_per, self.tan_delta)
+
+        pieces = [
+            (self.tab_length, 0.0, self.c_rest),
+            (self.transition_length, k_tr * eps, float(self.c_transition[k])),
+            (self.length, eps, float(self.c_gauge[k])),
+        ]
+        return [segment(*p) for p in pieces + pieces[-2::-1] if p[0] > 0]
 
 
 @dataclass(frozen=True)
@@ -78,6 +152,9 @@ class SensorSolution:
         ``capacitance`` over its value at rest [-].
     fringe_factor : float
         The gauge section's C′ at rest over ε0 εr w/t [-].
+    fringe_factor_strained : ndarray
+        The gauge section's C′(ε) over the deformed section's parallel plate (module
+        docstring) [-]; ``fringe_factor`` at ε = 0.
     nu_w_mean, nu_t_mean : ndarray
         Hencky ratios of the section averages (NaN at ε = 0, where they are 0/0) [-].
     nu_w_edge : ndarray
@@ -87,12 +164,20 @@ class SensorSolution:
     cp, d : ndarray
         The meter's Cp [F] and D [-] of the whole chain, tabs included.
     error : dict
-        Richardson's error estimate of each quantity (same shapes).
+        Error estimate of each quantity (same shapes): Richardson's over the three meshes,
+        for the ratios the mechanics' own (Eq :eq:`sensor-mechanics-error`).
+    order : dict
+        The observed order of convergence behind each estimate (NaN where the values did
+        not converge monotonically with an order of at least 0.5).
     meshes : tuple of dict
         The three meshes, coarse to fine.
+    mechanics_meshes : tuple of dict
+        The section mechanics' three meshes behind the ratios' estimate, coarse to fine.
     section : Section or None
         The finest mesh's deformed section at every strain it solved (the gauge's and the
         transitions'; ``section.strain``); None when only ε = 0 was asked for.
+    line : Line or None
+        The finest mesh's RC line (:meth:`meter`).
     """
 
     strain: np.ndarray
@@ -105,13 +190,49 @@ class SensorSolution:
     nu_t_edge: np.ndarray
     cp: np.ndarray
     d: np.ndarray
+    fringe_factor_strained: np.ndarray = field(default_factory=lambda: np.zeros(0))
     error: dict[str, Any] = field(default_factory=dict)
+    order: dict[str, Any] = field(default_factory=dict)
     meshes: tuple[dict[str, int], ...] = ()
+    mechanics_meshes: tuple[dict[str, int], ...] = ()
     section: Section | None = field(default=None, repr=False)
+    line: Line | None = field(default=None, repr=False)
+
+    def meter(
+        self,
+        frequency: float | None = None,
+        sheet_resistance: float | None = None,
+        tan_delta: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The meter's Cp [F] and D [-] at every strain for another frequency [Hz], sheet
+        resistance of each electrode [Ω/□] or loss tangent [-] (default: the solve's), from
+        the solved C′ (no new solve)."""
+        line = self._line()
+        if tan_delta is not None:
+            line = replace(line, tan_delta=tan_delta)
+        f = line.frequency if frequency is None else frequency
+        sheets = None if sheet_resistance is None else 2 * sheet_resistance
+        out = [cp_d(line.chain(e, k, sheets), f) for k, e in enumerate(self.strain)]
+        return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+    def line_capacitance(self) -> np.ndarray:
+        """The line's own capacitance, tabs included, Σ C′ℓ over its segments [F]: what the
+        meter shows with ideal electrodes and a lossless dielectric."""
+        line = self._line()
+        return np.array(
+            [sum(s.capacitance_per_length * s.length for s in line.chain(e, k))
+             for k, e in enumerate(self.strain)]
+        )  # fmt: skip
+
+    def _line(self) -> Line:
+        if self.line is None:
+            raise StretchcapError("solve: this solution keeps no RC line")
+        return self.line
 
     def rows(self) -> list[dict[str, float]]:
-        """One dict per strain in the field's units (:data:`ROW_KEYS`, then each
-        quantity's error estimate as ``<key>_err``)."""
+        """One dict per strain in the field's units (:data:`ROW_KEYS`, then
+        ``fringe_factor_strained``, then each quantity's error estimate as ``<key>_err``
+        and its observed order as ``<key>_order``)."""
         cols: dict[str, Any] = {
             "strain": self.strain,
             "capacitance_pf": self.capacitance * 1e12,
@@ -123,13 +244,14 @@ class SensorSolution:
             "nu_t_edge": self.nu_t_edge,
             "cp_pf": self.cp * 1e12,
             "d": self.d,
+            "fringe_factor_strained": self.fringe_factor_strained,
         }
-        scale = {"capacitance": 1e12, "cp": 1e12}
-        for q in _QUANTITIES:
-            key = {"capacitance": "capacitance_pf", "cp": "cp_pf"}.get(q, q)
-            cols[f"{key}_err"] = np.broadcast_to(
-                np.asarray(self.error[q]) * scale.get(q, 1.0), self.strain.shape
-            )
+        for suffix, values, scaled in (("err", self.error, True), ("order", self.order, False)):
+            for q in _QUANTITIES:
+                factor = _SCALE.get(q, 1.0) if scaled else 1.0
+                cols[f"{_KEY.get(q, q)}_{suffix}"] = np.broadcast_to(
+                    np.asarray(values[q], dtype=float) * factor, self.strain.shape
+                )
         return [{k: float(v[i]) for k, v in cols.items()} for i in range(len(self.strain))]
 
 
@@ -165,6 +287,20 @@ def _levels(mesh: Mapping[str, int], levels: int) -> tuple[dict[str, int], ...]:
             raise StretchcapError(f"solve: mesh {dict(mesh)} is too coarse to halve {levels - 1}×")
         out.append(m)
     return tuple(out)
+
+
+_RATIOS = (("nu_w_mean", "nu_w"), ("nu_t_mean", "nu_t"), ("nu_w_edge", "nu_w_edge"),
+           ("nu_t_edge", "nu_t_face"))  # fmt: skip
+
+
+def _ratios(eps: np.ndarray, solved: np.ndarray, r: Any) -> dict[str, np.ndarray]:
+    """The Hencky ratios of :class:`SensorSolution` at ``eps`` from a strip solved at
+    ``solved`` (NaN at rest)."""
+    table = {float(x): k for k, x in enumerate(solved)}
+    return {
+        name: np.array([np.nan if x == 0 else getattr(r, attr)[table[float(x)]] for x in eps])
+        for name, attr in _RATIOS
+    }
 
 
 def _one_mesh(
@@ -205,37 +341,48 @@ def _one_mesh(
 
     cg, ct = at(eps, c_solved, c_rest), at(k_tr * eps, c_solved, c_rest)
     capacitance = cg * length * (1 + eps) + 2 * ct * transition_length * (1 + k_tr * eps)
-    nan = np.nan
-    ratios = {
-        name: at(eps, getattr(r, attr) if r is not None else [], nan)
-        for name, attr in (("nu_w_mean", "nu_w"), ("nu_t_mean", "nu_t"),
-                           ("nu_w_edge", "nu_w_edge"), ("nu_t_edge", "nu_t_face"))
-    }  # fmt: skip
+    ratios = _ratios(eps, solved, r)
     d_index = stack.dielectric_index
-    t = stack.layers[d_index].thickness
-    fringe = c_rest / (EPSILON_0 * elec["eps_r"][d_index] * width / t)
-    sheets = sum(elec["sheet_resistance"])
-
-    def segment(rest_length: float, e: float, c: float) -> Segment:
-        r_per = sheets * np.exp(paper.ELECTRODE_RESISTANCE_EXPONENT * e) / (width * (1 + e))
-        return Segment(rest_length * (1 + e), c, r_per, elec["tan_delta"])
-
-    cp, dd = [], []
-    for e, c_g, c_t in zip(eps, cg, ct, strict=True):
-        pieces = [(tab_length, 0.0, c_rest), (transition_length, k_tr * e, c_t), (length, e, c_g)]
-        chain = [segment(*p) for p in pieces + pieces[-2::-1] if p[0] > 0]
-        p, q = cp_d(chain, frequency)
-        cp.append(p)
-        dd.append(q)
+    plate = EPSILON_0 * elec["eps_r"][d_index] * width / stack.layers[d_index].thickness
+    log_l = np.log1p(eps)  # the slice's axial stretch is the applied one
+    nu_w, nu_t = (np.nan_to_num(ratios[q]) for q in ("nu_w_mean", "nu_t_mean"))
+    stretch = np.exp(-(nu_w - nu_t) * log_l)  # λ_w/λ_t of the section means
+    line = Line(width, length, transition_length, tab_length, k_tr, frequency,
+                tuple(elec["sheet_resistance"]), elec["tan_delta"], cg, ct, c_rest)  # fmt: skip
+    meter = [cp_d(line.chain(e, k), frequency) for k, e in enumerate(eps)]
     return {
         "capacitance": capacitance,
         "capacitance_at_rest": c_rest * (length + 2 * transition_length),
-        "fringe_factor": fringe,
+        "fringe_factor": c_rest / plate,
+        "fringe_factor_strained": cg / (plate * stretch),
         **ratios,
-        "cp": np.array(cp),
-        "d": np.array(dd),
+        "cp": np.array([m[0] for m in meter]),
+        "d": np.array([m[1] for m in meter]),
         "section": r.section if r is not None else None,
+        "line": line,
+        "mesh": mesh,
     }
+
+
+def _mechanics_error(
+    stack: Stack, width: float, eps: np.ndarray, runs: list[dict[str, Any]], max_step: float
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], tuple[dict[str, int], ...]]:
+    """The ratios' error, Eq :eq:`sensor-mechanics-error`, and observed order, from the
+    medium and finest meshes' ratios and one more mechanics solve on twice the finest."""
+    medium, fine = ({k: v for k, v in run["mesh"].items() if k != "n_air"} for run in runs[-2:])
+    double = {k: 2 * v for k, v in fine.items()}
+    solved = eps[eps > 0]
+    r = fem_strip(stack, None, width, solved, max_step=max_step, **double) if solved.size else None
+    nan = np.full(eps.shape, np.nan)
+    finer = _ratios(eps, solved, r) if r is not None else dict.fromkeys(_MECHANICS, nan)
+    error, order = {}, {}
+    for q in _MECHANICS:
+        f1, f2, f3 = runs[-2][q], runs[-1][q], finer[q]
+        ext, _, p = richardson(f1, f2, f3)
+        fallback = np.maximum(np.abs(f1 - f2), np.abs(f2 - f3))
+        error[q] = np.where(np.isfinite(p), 1.25 * np.abs(ext - f2), fallback)
+        order[q] = p
+    return error, order, (medium, fine, double)
 
 
 def _checked(strain, width, length, frequency, transition_length, tab_length, levels):
@@ -291,7 +438,9 @@ def solve_sensor(
         The finest mesh: ``n_width``, ``n_layer``, ``n_air`` (default
         :data:`stretchcap.paper.SOLVE_MESH`); each coarser one halves every count.
     levels : int
-        Meshes run (3 for Richardson's estimate; 1: the finest alone, no error estimate).
+        Meshes run (3 for Richardson's estimate, and the section mechanics once more on
+        twice the finest mesh for the ratios' own, Eq :eq:`sensor-mechanics-error`; 1: the
+        finest alone, no error estimate).
     max_step : float
         Largest strain increment of a load step [-].
 
@@ -308,10 +457,19 @@ def solve_sensor(
         for m in meshes
     ]  # fmt: skip
     fine = runs[-1]
+    mechanics_meshes: tuple[dict[str, int], ...] = ()
     if levels == 3:
-        error = {q: richardson(*(run[q] for run in runs))[1] for q in _QUANTITIES}
+        study = {q: richardson(*(run[q] for run in runs)) for q in _QUANTITIES}
+        error = {q: v[1] for q, v in study.items()}
+        order = {q: v[2] for q, v in study.items()}
+        mech_error, mech_order, mechanics_meshes = _mechanics_error(
+            stack, width, eps, runs, max_step
+        )
+        error.update(mech_error)
+        order.update(mech_order)
     else:
         error = {q: np.full_like(np.asarray(fine[q], dtype=float), np.nan) for q in _QUANTITIES}
+        order = dict(error)
     c = fine["capacitance"]
     c0 = fine["capacitance_at_rest"]
     return SensorSolution(
@@ -325,7 +483,11 @@ def solve_sensor(
         nu_t_edge=fine["nu_t_edge"],
         cp=fine["cp"],
         d=fine["d"],
+        fringe_factor_strained=fine["fringe_factor_strained"],
         error=error,
+        order=order,
         meshes=meshes,
+        mechanics_meshes=mechanics_meshes,
         section=fine["section"],
+        line=fine["line"],
     )
