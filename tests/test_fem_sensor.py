@@ -105,6 +105,29 @@ def test_meter_driven_again_from_the_solved_line():
     np.testing.assert_allclose(d_f, d_hi, rtol=1e-9)  # ωRC is what counts: 10 R = 10 f
 
 
+def test_rc_correction_range_of_validity_on_the_solved_line():
+    """docs/physical-truth.md and docs/paper-claims.md: on the standard sensor's line at 150 %
+    the lumped C_s = C_p (1 + D²) is within 1 % of the line's C wherever D ≤ 0.15, its
+    error ≈ 1.45 × −D²/5 while D is small (the tabs add C without loss), and near D ≈ 0.47
+    it fails by several per cent. A coarse mesh and laminate's standard stack: the ratio
+    depends on the chain's proportions, not on the C′ to 1 %."""
+    from stretchcap.fem import lumped_cs
+
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, [1.5], mesh=COARSE, levels=1)
+    true_c = s.line_capacitance()[0]
+    sweep = []
+    for r_sq in (55.0, 110.0, 220.0, 280.0, 330.0, 900.0):
+        cp, d = s.meter(sheet_resistance=r_sq, tan_delta=0.0)
+        sweep.append((float(d[0]), lumped_cs(cp[0], d[0]) / true_c - 1))
+    ds = [d for d, _ in sweep]
+    assert ds == sorted(ds) and ds[0] < 0.05 and 0.4 < ds[-1] < 0.55
+    for d, err in sweep:
+        if d <= 0.15:
+            assert -0.01 < err < 0, (d, err)
+            assert err / (-(d**2) / 5) == pytest.approx(1.46, abs=0.06), (d, err)
+    assert sweep[-1][1] < -0.05
+
+
 def test_electrical_defaults_and_keys():
     e = electrical(standard_stack())
     assert e["sheet_resistance"] == (paper.ELECTRODE_SHEET_RESISTANCE,) * 2

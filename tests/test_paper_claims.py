@@ -115,3 +115,40 @@ def test_ledger_numbers_of_the_incompressible_claim():
     assert brentq(err, 0.1, 0.3) == pytest.approx(0.253, abs=5e-4)
     text = (Path(__file__).resolve().parents[1] / "docs" / "paper-claims.md").read_text()
     assert "ν_w = 0.303 at 5 %" in text and "ν_w ≈ 0.253 at 5 %" in text and "0.306" not in text
+
+
+@pytest.mark.slow
+def test_ledger_solved_sensor_column():
+    """docs/paper-claims.md's "solved sensor" column, recomputed by the script that printed
+    it (docs/physical_truth_tables.py claims): the finite-element sensor at the default mesh.
+    The ledger rounds to 0.1 % (0.01 for the sums); the tolerances are that rounding."""
+    pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
+    pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "physical_truth_tables.py"
+    spec = importlib.util.spec_from_file_location("physical_truth_tables", path)
+    assert spec is not None and spec.loader is not None
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    v = tables.claims_on_the_solved_sensor()
+    edge, mean = v["edge"], v["mean"]
+    assert edge["c_over_c0_fe"] == pytest.approx(2.79, abs=0.005)
+    assert edge["isotropic_capacitance"] == pytest.approx(-0.105, abs=5e-4)
+    assert edge["isotropic_strain"] == pytest.approx(0.195, abs=5e-4)
+    assert edge["incompressible_strain"] == pytest.approx(-0.228, abs=5e-4)
+    assert mean["incompressible_strain"] == pytest.approx(-0.209, abs=5e-4)
+    assert edge["nu_w_at_5"] == pytest.approx(0.333, abs=5e-4)
+    assert mean["nu_w_at_5"] == pytest.approx(0.344, abs=5e-4)
+    assert edge["linear_elastic_capacitance"] == pytest.approx(7.30, abs=0.05)
+    assert mean["linear_elastic_capacitance"] == pytest.approx(2.33, abs=0.005)
+    assert edge["linear_elastic_30"] == pytest.approx(0.051, abs=5e-4)
+    assert edge["isotropic_30"] == pytest.approx(-0.054, abs=5e-4)
+    assert abs(edge["linear_elastic_30"]) < abs(edge["isotropic_30"])
+    assert [round(edge["sum_at_0"], 2), round(edge["sum_at_150"], 2)] == [0.96, 0.94]
+    assert [round(mean["sum_at_0"], 2), round(mean["sum_at_150"], 2)] == [0.92, 0.89]
+    assert edge["empirical_capacitance"] == pytest.approx(0.067, abs=5e-4)
+    assert mean["empirical_capacitance"] == pytest.approx(-0.004, abs=5e-4)
+    text = (Path(__file__).resolve().parents[1] / "docs" / "paper-claims.md").read_text()
+    for quoted in ("−10.5 %", "+19.5 %", "ν_w(5 %) = 0.333", "+6.7 %", "−0.4 %", "+5.1 % at 30 %"):
+        assert quoted in text, quoted
