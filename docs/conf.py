@@ -218,7 +218,7 @@ def _gallery_page() -> str:
 
     results = json.loads((DEMO / "results" / "results.json").read_text(encoding="utf-8"))
     out = []
-    for name in report.FIGURES:
+    for name in report.figures_for(results):
         label = name.removeprefix("figure_")
         rel = os.path.relpath(DEMO / "results" / "figures" / f"{name}.png", DOCS)
         out.append(

@@ -25,6 +25,9 @@ from stretchcap.errors import StretchcapError
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W, PoissonCurve
 
 CAMPAIGN = "virtual <lab> & co"  # markup in the name: the report must escape it
+# the figures every campaign's report shows (the physical lab's figure, shown only for a
+# campaign with truth/physics.json, is tested in tests/test_report_truth.py)
+SHOWN = [name for name, f in report.REPORT_FIGURES.items() if f.applies is None]
 MEASURED = ("standard", "half-length", "half-width", "double-thickness")
 PREDICTED = {
     "quarter-length-half-width": ("empirical (standard ν)", "empirical (transition-corrected)"),
@@ -158,7 +161,7 @@ def _line(ax, label):
 # --- every figure --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", list(report.FIGURES))
+@pytest.mark.parametrize("name", SHOWN)
 def test_figure_titles_say_which_paper_figure_and_campaign(figures, name):
     fig = figures[name]
     assert isinstance(fig, Figure)
@@ -301,7 +304,7 @@ def written(campaign, tmp_path_factory):
 
 def test_write_figures_writes_png_and_svg(written):
     paths, _ = written
-    assert set(paths) == set(report.FIGURES)
+    assert set(paths) == set(SHOWN)
     for png, svg in paths.values():
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert "<svg" in svg.read_text()[:2000]
@@ -310,7 +313,7 @@ def test_write_figures_writes_png_and_svg(written):
 def test_report_is_self_contained_and_escaped(written):
     _, path = written
     text = path.read_text(encoding="utf-8")
-    assert len(re.findall(r"<img ", text)) == len(report.FIGURES)
+    assert len(re.findall(r"<img ", text)) == len(SHOWN)
     sources = re.findall(r'(?:src|href)="([^"]*)"', text)
     assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
     assert "<link" not in text and "<script" not in text and "@import" not in text
@@ -344,7 +347,7 @@ def test_report_draws_figures_when_not_given(campaign, tmp_path):
     results = {"campaign": CAMPAIGN, "designs": {}, "settings": {}}
     path = report.write_report(tmp_path / "r.html", results, *campaign[1:])
     text = path.read_text(encoding="utf-8")
-    assert text.count("data:image/png;base64,") == len(report.FIGURES)
+    assert text.count("data:image/png;base64,") == len(SHOWN)
     assert "No sample was excluded." in text and "No settings recorded." in text
 
 
@@ -388,7 +391,7 @@ def test_report_figures_display_in_headless_chromium(written, tmp_path):
            f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000",
            "--dump-dom", page.as_uri()]  # fmt: skip
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True).stdout
-    n = len(report.FIGURES)
+    n = len(SHOWN)
     assert f'data-images="{n}:{n}"' in dom
 
 
@@ -483,7 +486,7 @@ def ln_points(line):
 def test_captions_carry_the_number_of_samples(written):
     text = written[1].read_text(encoding="utf-8")
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", text)
-    assert len(captions) == len(report.FIGURES)
+    assert len(captions) == len(SHOWN)
     assert all("Samples: " in c for c in captions)
     assert "from 0" not in text  # these fits do not say how many samples: not shown
     counts = report.sample_counts(

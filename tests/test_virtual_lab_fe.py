@@ -159,6 +159,38 @@ def test_analyze_reports_each_model_against_the_solve(fe_campaign, fe_analysis):
     assert "Against the solved sensor" in html and "FE free edge" in html
 
 
+def test_report_draws_the_truth_figure(fe_campaign, fe_analysis):
+    """The physical lab's figure applies to this campaign and draws, per design, the solve's
+    C/C0 (truth_curve, which ends at the analysis' largest strain with truth_c_over_c0)
+    against each model's, and ν measured against the solve's mean and edge; a lumped
+    campaign's report has none (tests/test_report_truth.py)."""
+    from stretchcap import report
+    from stretchcap.pipeline.outputs import file_tables
+
+    results = fe_analysis.results
+    d = results["designs"]["standard"]
+    curve = d["truth_curve"]
+    assert curve["strain"][-1] == pytest.approx(d["truth_strain"], rel=1e-12)
+    assert curve["c_over_c0"][-1] == pytest.approx(d["truth_c_over_c0"], rel=1e-12)
+    assert curve["nu_t_edge"][-1] == pytest.approx(d["truth_poisson"]["nu_t"]["fe_edge"])
+    assert "figure_truth" in report.figures_for(results)
+    t = file_tables(fe_analysis)
+    fig = report.FIGURES["figure_truth"](results, t["poisson"], t["poisson_mean"],
+                                         t["capacitance"], t["models"])  # fmt: skip
+    ax_c, ax_nu = fig.axes
+    lines = {line.get_label(): line for line in ax_c.get_lines()}
+    fe_line = lines.pop("solved sensor (FE)")
+    np.testing.assert_allclose(fe_line.get_ydata(), curve["c_over_c0"])
+    assert set(lines) == set(report.truth.TRUTH_MODELS) & set(d["truth_error"])
+    # each model's curve at ε_max over C0 is the ratio truth_error compares
+    for model, line in lines.items():
+        x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+        at_max = np.interp(100 * d["truth_strain"], x, y)
+        ratio = at_max / d["truth_c_over_c0"] - 1
+        assert ratio == pytest.approx(d["truth_error"][model], abs=5e-3), model
+    assert len(ax_nu.get_lines()) == 6
+
+
 def test_no_physics_truth_without_physics_json(tmp_path):
     from stretchcap.pipeline.physics_truth import physics_truth
 

@@ -9,7 +9,9 @@ strain ε_max (DESIGN.md):
     truth_error.MODEL = (C/C0)_model(ε_max) / (C/C0)_FE(ε_max) − 1
 
 (ratios, so the measured C0's error does not enter), and the measured Hencky ratios at
-ε_max beside the solve's section means and free-edge values (``truth_poisson``). The solve
+ε_max beside the solve's section means and free-edge values (``truth_poisson``); the
+solve's curves up to ε_max (``truth_curve``: nominal strain, C/C0 and the four ratios) are
+what the report's truth figure draws. The solve
 is over the gauge strain; the analysis' strain is the nominal x/L0, converted with the
 design's ``nominal_per_gauge`` (:math:`(L_g + 2kL_{tr})/L_0`) that physics.json records.
 """
@@ -84,7 +86,22 @@ def physics_truth(root: str | Path, designs: Mapping[str, Any]) -> dict[str, dic
             "truth_c_over_c0": fe_ratio,
             "truth_error": errors,
             "truth_poisson": poisson,
+            "truth_curve": _curve(strain, fe, eps),
         }
+    return out
+
+
+_CURVE = ("nu_w_mean", "nu_w_edge", "nu_t_mean", "nu_t_edge")
+
+
+def _curve(strain: np.ndarray, fe: Mapping[str, Any], eps: float) -> dict[str, list[float]]:
+    """The solve's C/C0 and ratios over the nominal ``strain`` up to ``eps`` (the solved
+    points below it, then ``eps`` itself, interpolated)."""
+    grid = np.append(strain[strain < eps], eps)
+    c = np.asarray(fe["capacitance_f"], dtype=float)
+    out = {"strain": grid.tolist(), "c_over_c0": (np.interp(grid, strain, c) / c[0]).tolist()}
+    for key in _CURVE:
+        out[key] = np.interp(grid, strain, np.asarray(fe[key], dtype=float)).tolist()
     return out
 
 

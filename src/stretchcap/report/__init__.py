@@ -14,7 +14,9 @@ The package, one concern a module:
 - :mod:`~stretchcap.report.page`: ``report.html``;
 - :mod:`~stretchcap.report.cycles`: the section on cyclic tests;
 - :mod:`~stretchcap.report.prediction`: the section on designs that carry a prediction
-  (predicted against measured C(ε)).
+  (predicted against measured C(ε));
+- :mod:`~stretchcap.report.truth`: the physical lab's figure (the models and ν against the
+  solved sensor), for campaigns that hold ``truth/physics.json``.
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -36,6 +38,7 @@ from stretchcap.report.figures import (
     figure_2cde,
     figure_3a,
     figure_3b,
+    figures_for,
     make_figures,
     register_figure,
     sample_counts,
@@ -55,6 +58,7 @@ from stretchcap.report.samples import (
     figure_sample_nu,
     figure_sync,
 )
+from stretchcap.report.truth import figure_truth  # registers the physical lab's figure
 
 __all__ = [
     "cycles_section",
@@ -76,6 +80,8 @@ __all__ = [
     "REPORT_FIGURES",
     "ReportFigure",
     "register_figure",
+    "figures_for",
+    "figure_truth",
     "EMPIRICAL_MODELS",
     "FIGURE_2A_MODELS",
     "PNG_DPI",

@@ -69,6 +69,7 @@ __all__ = [
     "ReportFigure",
     "REPORT_FIGURES",
     "register_figure",
+    "figures_for",
     "CAPTIONS",
     "make_figures",
     "sample_counts",
@@ -449,6 +450,11 @@ class ReportFigure:
         samples).
     caption : str
         Its caption, without the campaign (the report adds it).
+    recreates : bool
+        Whether it recreates a figure of the paper (its caption then says which).
+    applies : callable or None
+        ``applies(results)``: whether the campaign has what it shows (None: every campaign);
+        a figure that does not apply is neither drawn nor shown (:func:`figures_for`).
     """
 
     name: str
@@ -456,6 +462,8 @@ class ReportFigure:
     designs: tuple[str, ...] | None
     shows_nu: bool
     caption: str
+    recreates: bool = True
+    applies: Callable[[Mapping[str, Any]], bool] | None = None
 
 
 REPORT_FIGURES: dict[str, ReportFigure] = {}
@@ -469,6 +477,8 @@ def register_figure(
     designs: tuple[str, ...] | None,
     shows_nu: bool,
     caption: str,
+    recreates: bool = True,
+    applies: Callable[[Mapping[str, Any]], bool] | None = None,
 ) -> ReportFigure:
     """Add a figure to the report: drawn by ``write_figures`` into ``figures/<name>.png``
     (and ``.svg``), cached by its key, shown in ``report.html`` and the docs' gallery.
@@ -487,9 +497,16 @@ def register_figure(
         raise ValueError(f"register_figure({name!r}): draw is not callable")
     if not caption.strip():
         raise ValueError(f"register_figure({name!r}): the caption is empty")
-    entry = ReportFigure(name, draw, designs, shows_nu, caption)
+    entry = ReportFigure(name, draw, designs, shows_nu, caption, recreates, applies)
     REPORT_FIGURES[name] = entry
     return entry
+
+
+def figures_for(results: Mapping[str, Any]) -> tuple[str, ...]:
+    """The names of the figures that apply to a campaign's ``results``, in report order."""
+    return tuple(
+        name for name, f in REPORT_FIGURES.items() if f.applies is None or f.applies(results)
+    )
 
 
 class _Field(Mapping[str, Any]):
@@ -652,8 +669,9 @@ def make_figures(
     capacitance: pd.DataFrame | None = None,
     models: pd.DataFrame | None = None,
 ) -> dict[str, Figure]:
-    """Every figure of :data:`FIGURES`, drawn from the campaign's results and tables."""
+    """Every figure of :data:`FIGURES` that applies (:func:`figures_for`), drawn from the
+    campaign's results and tables."""
     return {
-        name: draw(results, poisson, poisson_mean, capacitance, models)
-        for name, draw in FIGURES.items()
+        name: FIGURES[name](results, poisson, poisson_mean, capacitance, models)
+        for name in figures_for(results)
     }

@@ -28,7 +28,7 @@ from stretchcap.pipeline.figure_cache import (
 )
 from stretchcap.pipeline.results import VIEW_DIRECTION
 from stretchcap.report._plot import PNG_DPI, _rows, png_bytes, save_svg
-from stretchcap.report.figures import FIGURES
+from stretchcap.report.figures import FIGURES, figures_for
 
 __all__ = [
     "SAMPLES_DIR",
@@ -115,9 +115,10 @@ def start_figures(
     cached = cached_figures(old)
     tables = (poisson, poisson_mean, capacitance, models)
     paths = {}
-    keys = figure_keys(FIGURES, PNG_DPI, results, *tables)
+    names = figures_for(results)
+    keys = figure_keys(names, PNG_DPI, results, *tables)
     pending: list[Future[None]] = []
-    for name in FIGURES:
+    for name in names:
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
         if _reused(old, cached.get(name), keys[name], (png, svg), notes):
@@ -127,7 +128,7 @@ def start_figures(
         else:
             with signals_deferred():  # the pool may fork its workers now
                 pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
-    entries = {n: (keys[n], paths[n]) for n in FIGURES}
+    entries = {n: (keys[n], paths[n]) for n in names}
     return Drawing(paths, pending, out / FIGURE_CACHE, entries)
 
 

@@ -22,7 +22,7 @@ from stretchcap._output import fit_text, number_text, safe_file_name
 from stretchcap.report._html import _e, _percent, _strain_pct, _table
 from stretchcap.report._plot import _campaign, _png_bytes
 from stretchcap.report.cycles import cycles_section
-from stretchcap.report.figures import CAPTIONS, make_figures, sample_counts
+from stretchcap.report.figures import CAPTIONS, REPORT_FIGURES, make_figures, sample_counts
 from stretchcap.report.marks import ratio_warnings
 from stretchcap.report.prediction import prediction_section
 from stretchcap.report.samples import flagged_frames
@@ -193,7 +193,11 @@ def _img(figure_id: str, figure: Any, caption: str) -> str:
 
 def _figure_html(name: str, figure: Any, results: Mapping[str, Any]) -> str:
     paper = name.removeprefix("figure_").replace("cde", "c–e")
-    caption = f"Recreates Figure {paper} of the paper for campaign {_campaign(results)}. "
+    entry = REPORT_FIGURES.get(name)
+    if entry is None or entry.recreates:
+        caption = f"Recreates Figure {paper} of the paper for campaign {_campaign(results)}. "
+    else:
+        caption = f"Campaign {_campaign(results)}. "
     caption += CAPTIONS.get(name, "") + " " + sample_counts(name, results)
     return _img(name, figure, caption)
 
