@@ -44,14 +44,15 @@ def _phases(
     """Wall seconds of each phase: lumped simulate and analyze, FE solve, write, analyze."""
     from stretchcap.virtual_lab.fe_lab import solve_all
 
-    kw = {"designs": designs, "samples": samples, "workers": WORKERS}
+    kw: dict[str, Any] = {"designs": designs, "samples": samples, "workers": WORKERS}
     lumped, t_lumped = _timed(lambda: simulate_campaign(root / "lumped", **kw))
     _, t_lumped_an = _timed(lambda: analyze(lumped, root / "lumped-out", workers=WORKERS))
     _, t_solve = _timed(lambda: solve_all(DESIGNS, designs, None, WORKERS, fe))
     campaign, t_write = _timed(
         lambda: simulate_campaign(root / "fe", physics="fe", fe=fe, **kw)  # the cache is warm
     )
-    _, t_fe_an = _timed(lambda: analyze(campaign, root / "fe-out", workers=WORKERS))
+    fe_result, t_fe_an = _timed(lambda: analyze(campaign, root / "fe-out", workers=WORKERS))
+    _print_truth(fe_result.results)
     return {
         "lumped simulate": t_lumped,
         "lumped analyze": t_lumped_an,
@@ -59,6 +60,30 @@ def _phases(
         "fe write": t_write,
         "fe analyze": t_fe_an,
     }
+
+
+def _print_truth(results: dict[str, Any]) -> None:
+    """What the FE campaign's analysis gives against its solve, per design (for
+    docs/physical-truth.md): the truth errors at ε_max and ν measured / FE mean / FE edge."""
+    print("   | design | ε_max | (C/C0)_FE | empirical | empirical-incompr. | isotropic | "
+          "ν_w meas./mean/edge | ν_t meas./mean/edge |")  # fmt: skip
+    for name, d in (results.get("designs") or {}).items():
+        err = d.get("truth_error")
+        if not err:
+            continue
+
+        def pct(model: str, err: dict[str, Any] = err) -> str:
+            v = err.get(model)
+            return "—" if v is None else f"{100 * v:+.1f} %"
+
+        def nu(direction: str, d: dict[str, Any] = d) -> str:
+            p = d["truth_poisson"][direction]
+            return "/".join("—" if p[k] is None else f"{p[k]:.3f}"
+                            for k in ("measured", "fe_mean", "fe_edge"))  # fmt: skip
+
+        print(f"   | {name} | {100 * d['truth_strain']:.0f} % | {d['truth_c_over_c0']:.3f} | "
+              f"{pct('empirical')} | {pct('empirical-incompressible')} | {pct('isotropic')} | "
+              f"{nu('nu_w')} | {nu('nu_t')} |")  # fmt: skip
 
 
 def _report(label: str, t: dict[str, float], goal: bool) -> None:
