@@ -37,6 +37,9 @@ def test_homogeneous_sensor_stretches_as_one_plus_strain():
                      levels=1)  # fmt: skip
     np.testing.assert_allclose(s.c_over_c0, 1 + eps, rtol=5e-3)
     np.testing.assert_allclose(s.nu_w_mean[1:], s.nu_t_mean[1:], rtol=5e-3)
+    # width and thickness scale alike, so the fringe of the deformed section stays the one
+    # at rest (the issue's statement; same 0.5 %)
+    np.testing.assert_allclose(s.fringe_factor_strained, s.fringe_factor, rtol=5e-3)
 
 
 def test_standard_sensor_rows():
@@ -57,6 +60,17 @@ def test_standard_sensor_rows():
     # a Richardson estimate for every quantity, finite where the quantity is
     for q, err in s.error.items():
         assert np.all(np.isfinite(err) | np.isnan(getattr(s, q, np.nan))), q
+    # the ratios' own estimate comes from the mechanics on the medium, finest and twice the
+    # finest mesh (the coarsest, one cell per layer, is outside the asymptotic range:
+    # docs/physical-truth.md), with its observed order in every row
+    assert s.mechanics_meshes == ({"n_width": 8, "n_layer": 2}, {"n_width": 16, "n_layer": 4},
+                                  {"n_width": 32, "n_layer": 8})  # fmt: skip
+    for q in ("nu_w_mean", "nu_t_mean", "nu_w_edge", "nu_t_edge"):
+        assert np.all(np.isfinite(s.error[q][1:]) & (s.error[q][1:] > 0)), q
+        assert all(np.isfinite(r[f"{q}_order"]) for r in rows[1:]), q
+    # the free face's ν_t converges slowest (the interface corner is singular): its
+    # estimate is the largest of the ratios'
+    assert np.all(s.error["nu_t_edge"][1:] > s.error["nu_t_mean"][1:])
 
 
 def test_no_resistance_meter_sees_the_capacitance():
@@ -68,6 +82,50 @@ def test_no_resistance_meter_sees_the_capacitance():
     tabs = s.capacitance[0] * 2 * paper.TAB_LENGTH / (100e-3 + 2 * paper.TRANSITION_LENGTH)
     assert s.cp[0] == pytest.approx(s.capacitance[0] + tabs, rel=1e-12)
     assert abs(s.d[0]) < 1e-12
+
+
+def test_meter_driven_again_from_the_solved_line():
+    """SensorSolution.meter rebuilds the same line: the solve's own Cp and D with no
+    arguments (1e-12); ideal electrodes and no loss give the line's capacitance; more sheet
+    resistance or frequency raises D, and the lumped correction then falls short of C, as a
+    distributed line does (tests/test_fem_line.py for the uniform line's −D²/5)."""
+    from stretchcap.fem import lumped_cs
+
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, [0.0, 1.5], mesh=COARSE, levels=1)
+    cp, d = s.meter()
+    np.testing.assert_allclose(cp, s.cp, rtol=1e-12)
+    np.testing.assert_allclose(d, s.d, rtol=1e-12)
+    cp0, d0 = s.meter(sheet_resistance=0.0, tan_delta=0.0)
+    np.testing.assert_allclose(cp0, s.line_capacitance(), rtol=1e-12)
+    assert np.all(np.abs(d0) < 1e-12)
+    cp_hi, d_hi = s.meter(sheet_resistance=1100.0, tan_delta=0.0)
+    assert d_hi[1] > 5 * s.d[1] > 0
+    assert lumped_cs(cp_hi[1], d_hi[1]) < s.line_capacitance()[1]
+    _, d_f = s.meter(frequency=4000.0, tan_delta=0.0)
+    np.testing.assert_allclose(d_f, d_hi, rtol=1e-9)  # ωRC is what counts: 10 R = 10 f
+
+
+def test_rc_correction_range_of_validity_on_the_solved_line():
+    """docs/physical-truth.md and docs/paper-claims.md: on the standard sensor's line at 150 %
+    the lumped C_s = C_p (1 + D²) is within 1 % of the line's C wherever D ≤ 0.15, its
+    error ≈ 1.45 × −D²/5 while D is small (the tabs add C without loss), and near D ≈ 0.47
+    it fails by several per cent. A coarse mesh and laminate's standard stack: the ratio
+    depends on the chain's proportions, not on the C′ to 1 %."""
+    from stretchcap.fem import lumped_cs
+
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, [1.5], mesh=COARSE, levels=1)
+    true_c = s.line_capacitance()[0]
+    sweep = []
+    for r_sq in (55.0, 110.0, 220.0, 280.0, 330.0, 900.0):
+        cp, d = s.meter(sheet_resistance=r_sq, tan_delta=0.0)
+        sweep.append((float(d[0]), lumped_cs(cp[0], d[0]) / true_c - 1))
+    ds = [d for d, _ in sweep]
+    assert ds == sorted(ds) and ds[0] < 0.05 and 0.4 < ds[-1] < 0.55
+    for d, err in sweep:
+        if d <= 0.15:
+            assert -0.01 < err < 0, (d, err)
+            assert err / (-(d**2) / 5) == pytest.approx(1.46, abs=0.06), (d, err)
+    assert sweep[-1][1] < -0.05
 
 
 def test_electrical_defaults_and_keys():

@@ -21,6 +21,8 @@ The package, one concern a module:
   ``design`` extra; imported by name, not here);
 - :mod:`~stretchcap.report.table`: the per-design summary as rows of text, as the command
   line prints it (from the pipeline's rows of data, ``CampaignResult.design_rows``).
+- :mod:`~stretchcap.report.truth`: the physical lab's figure (the models and ν against the
+  solved sensor), for campaigns that hold ``truth/physics.json``.
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -43,6 +45,7 @@ from stretchcap.report.figures import (
     figure_2cde,
     figure_3a,
     figure_3b,
+    figures_for,
     make_figures,
     register_figure,
     sample_counts,
@@ -63,6 +66,7 @@ from stretchcap.report.samples import (
     figure_sync,
 )
 from stretchcap.report.table import iter_design_table
+from stretchcap.report.truth import figure_truth  # registers the physical lab's figure
 
 __all__ = [
     "cycles_section",
@@ -86,6 +90,8 @@ __all__ = [
     "REPORT_FIGURES",
     "ReportFigure",
     "register_figure",
+    "figures_for",
+    "figure_truth",
     "EMPIRICAL_MODELS",
     "FIGURE_2A_MODELS",
     "PNG_DPI",
