@@ -48,7 +48,7 @@ def test_from_fit_fills_provenance(empirical_model, tmp_path):
     assert prov["inputs"] == [{"path": str(tmp_path / "campaign.csv"), "sha256": expected}]
     assert prov["stretchcap_version"] and prov["created"].endswith("+00:00")
     assert prov["command"] == "stretchcap analyze campaign"
-    assert empirical_model.schema_version == SCHEMA_VERSION == 4
+    assert empirical_model.schema_version == SCHEMA_VERSION == 5
 
 
 def test_constructor_refuses_parameters_the_model_lacks():

@@ -66,7 +66,8 @@ def test_to_json_replaces_existing(exponent_model, tmp_path):
 
 
 TRIALS = {"space": "ln_c", "sigma_within": 0.0024, "sigma_between": 0.0019, "dof": 35.7,
-          "trials": 10, "drift": {"per_trial": -5.3e-4, "stderr": 1.5e-4, "p_value": 0.0074}}  # fmt: skip
+          "trials": 10, "drift": {"per_trial": -5.3e-4, "stderr": 1.5e-4, "p_value": 0.0074},
+          "random_walk": None}  # fmt: skip
 
 
 def test_trial_scatter_round_trips_and_an_older_file_reads_without_it(exponent_model, tmp_path):
@@ -78,7 +79,7 @@ def test_trial_scatter_round_trips_and_an_older_file_reads_without_it(exponent_m
     scatter = {"sigma": 0.003, "dof": 77}
     model = dataclasses.replace(exponent_model, residual_scatter=scatter, trial_scatter=ts)
     obj = json.loads(model.to_json(tmp_path / "m.json").read_text())
-    assert obj["schema_version"] == 4 and obj["trial_scatter"] == TRIALS
+    assert obj["schema_version"] == 5 and obj["trial_scatter"] == TRIALS
     back = CalibratedModel.from_json(tmp_path / "m.json")
     assert back.trial_scatter == ts and back.scatter_of_a_reading[1] == pytest.approx(35.7)
     no_drift = dataclasses.replace(model, trial_scatter={**ts, "drift": None})
@@ -101,7 +102,7 @@ def test_trial_scatter_round_trips_and_an_older_file_reads_without_it(exponent_m
 @pytest.mark.parametrize(
     "change, key",
     [
-        ({"schema_version": 5}, "schema_version"),
+        ({"schema_version": 6}, "schema_version"),
         ({"c0_pf": -1}, "c0"),
         ({"c0_pf": "50"}, "c0_pf"),
         ({"model": "magic"}, "magic"),
@@ -168,7 +169,7 @@ def test_scatter_and_branches_round_trip(exponent_model, tmp_path):
     ).with_branches(*subs)
     back = CalibratedModel.from_json(model.to_json(tmp_path / "m.json"))
     obj = json.loads((tmp_path / "m.json").read_text())
-    assert obj["schema_version"] == 4 and obj["residual_scatter"]["space"] == "ln_c"
+    assert obj["schema_version"] == 5 and obj["residual_scatter"]["space"] == "ln_c"
     assert back.residual_scatter == {"sigma": 0.005, "dof": 40} and back.branch == "both"
     assert back.for_branch("unloading").c0 == pytest.approx(49e-12, rel=1e-15)
     assert back.for_branch("loading").branch == "loading"
@@ -207,7 +208,7 @@ def test_version_1_file_reads(exponent_model, tmp_path):
     for key in ("residual_scatter", "branch", "branches"):
         del obj[key]
     back = CalibratedModel.from_json(write_json(tmp_path, {**obj, "schema_version": 1}))
-    assert back.schema_version == 4 and back.residual_scatter is None and back.branches is None
+    assert back.schema_version == 5 and back.residual_scatter is None and back.branches is None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -232,7 +233,7 @@ def test_band_from_one_sample_is_flagged_and_never_a_band_of_zero_width(empirica
     assert hi.flags[0].endswith(";" + FLAG_BAND_ONE_SAMPLE)
     # the model file: written, read back; an older file (version 2) reads with no flag
     obj = json.loads(one.to_json(tmp_path / "m.json").read_text())
-    assert obj["schema_version"] == 4 and obj["band_flags"] == [FLAG_BAND_ONE_SAMPLE]
+    assert obj["schema_version"] == 5 and obj["band_flags"] == [FLAG_BAND_ONE_SAMPLE]
     back = CalibratedModel.from_json(tmp_path / "m.json")
     assert back.band_flags == (FLAG_BAND_ONE_SAMPLE,)
     del obj["band_flags"]

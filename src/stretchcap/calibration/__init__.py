@@ -20,7 +20,7 @@ model per branch), :mod:`~stretchcap.calibration.branches` (:class:`BranchModels
 reading's branch in a stream or a calibration file) and :mod:`~stretchcap.calibration.reading` (readings through
 a model file).
 
-The objects here are SI (F, m). The model file (schema version 3, ``docs/model-file.md``)
+The objects here are SI (F, m). The model file (schema version 5, ``docs/model-file.md``)
 is read and written by :mod:`stretchcap.io.model_file` as plain data, which
 :meth:`CalibratedModel.from_dict` turns into the object; the file speaks the field's units
 (pF, mm).

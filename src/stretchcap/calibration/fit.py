@@ -140,8 +140,15 @@ def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, An
     drift = None
     if np.isfinite(gs.drift):
         drift = {"per_trial": gs.drift, "stderr": gs.drift_stderr, "p_value": gs.drift_p}
+    walk = None
+    if gs.groups >= 4:
+        from stretchcap.calibration.deployment import estimate_walk
+
+        sizes = np.bincount(labels)
+        means = np.bincount(labels, weights=resid) / sizes
+        walk = estimate_walk(means, gs.within**2 * float(np.mean(1.0 / sizes)))
     return {"sigma_within": gs.within, "sigma_between": gs.between, "dof": gs.dof,
-            "trials": gs.groups, "drift": drift}  # fmt: skip
+            "trials": gs.groups, "drift": drift, "random_walk": walk}  # fmt: skip
 
 
 def _with_branches(

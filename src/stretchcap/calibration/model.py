@@ -82,7 +82,7 @@ class StrainReading:
 
 @dataclass(frozen=True)
 class CalibratedModel:
-    """A calibrated capacitance model of one sensor design (schema version 4).
+    """A calibrated capacitance model of one sensor design (schema version 5).
 
     Parameters
     ----------
@@ -129,7 +129,10 @@ class CalibratedModel:
         :func:`stretchcap.stats.group_scatter`): ``sigma_within``, ``sigma_between``,
         ``dof`` (of their sum of squares), ``trials`` and ``drift`` (``{"per_trial",
         "stderr", "p_value"}``: the trend of the trials' offsets, per trial in file order;
-        None with fewer than 3 trials). With it, the prediction interval is that of a
+        None with fewer than 3 trials) and ``random_walk`` (schema 5, ``{"increment_variance",
+        "mean_variance", "offset_variance"}``: the offsets' random-walk and white parts,
+        :mod:`stretchcap.calibration.deployment`; None with fewer than 4 trials, or from an
+        older file). With it, the prediction interval is that of a
         reading in a new trial; None: of the calibration's own trials (``residual_scatter``).
     recalibrate_every : int, optional
         The declared recalibration interval N [trials] (schema 4): a reading without its
@@ -424,8 +427,10 @@ class CalibratedModel:
         mixture of those trials' drifts (:mod:`stretchcap.calibration.deployment`).
 
         With ``trial``, c is first brought back by the drift to that trial, c e^{−δ}, and
-        σ² gains the drift's extrapolation variance v (:meth:`trial_drift`), with
-        Satterthwaite's degrees of freedom (σ² + v)²/(σ⁴/ν + v²/(K − 2)).
+        σ² is that reading's about its trial's level plus the trend's error there, σ₀² + v
+        (:meth:`trial_drift`; σ₀² = σ_w² + τ_u² with the offsets' random walk, Eq D1 of
+        :mod:`stretchcap.calibration.deployment`), with Satterthwaite's degrees of freedom
+        (σ₀² + v)²/(σ₀⁴/ν + v²/(K − 2)).
 
         Parameters
         ----------
@@ -447,10 +452,10 @@ class CalibratedModel:
             return self._deployed_interval(c, level, strain)
         var, nu = np.full(np.shape(c), sigma**2), np.asarray(dof)
         if trial is not None and self._drift is not None:
-            shift, v = self.trial_drift(trial, np.shape(c))
-            c, var = c * np.exp(-shift), var + v
+            shift, base, v, nu_v = self._drift_terms(trial, np.shape(c))
+            c, var = c * np.exp(-shift), base + v
             with np.errstate(invalid="ignore", divide="ignore"):  # 0/0 where σ = v = 0
-                ratio = var**2 / (sigma**4 / dof + v**2 / (self._drift[1] - 2))
+                ratio = var**2 / (base**2 / dof + v**2 / nu_v)
             nu = np.where(v > 0, ratio, dof)
         eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
         if self._band is not None:
@@ -475,17 +480,15 @@ class CalibratedModel:
 
         ts = self.trial_scatter
         assert ts is not None and self.recalibrate_every is not None
-        means, v, tau0_sq = deployment.drift_components(ts, self.recalibrate_every)
+        means, base_n, v, nu_v = deployment.drift_components(ts, self.recalibrate_every)
         eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
-        base = np.full(np.shape(c), ts["sigma_within"] ** 2 + tau0_sq)
+        base = np.full(np.shape(c), base_n[0])
         if self._band is not None:
             with np.errstate(invalid="ignore", divide="ignore"):
                 ln_c = np.log(self._band.predict(eps))
             base = base + np.var(ln_c, axis=0, ddof=1)
         var = np.ravel(base)[:, None] + v
-        scale = deployment.t_scale(
-            var, base, v, float(ts["dof"]), int(ts["trials"]), level, _t_quantile
-        )
+        scale = deployment.t_scale(var, base, v, float(ts["dof"]), nu_v, level, _t_quantile)
         shape = np.shape(c)
         q_lo, q_hi = deployment.mixture_bounds(means, var, scale, level)
         q_lo, q_hi = q_lo.reshape(shape), q_hi.reshape(shape)
@@ -494,28 +497,38 @@ class CalibratedModel:
         unread = np.isnan(eps)
         return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
 
+    def _drift_terms(self, trial: Any, shape: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+        """:func:`~stretchcap.calibration.deployment.drift_terms` of ``trial`` broadcast to
+        ``shape`` (each of the shape)."""
+        from stretchcap.calibration import deployment
+
+        n = _trials(trial, shape)
+        assert self.trial_scatter is not None
+        flat, inverse = np.unique(n, return_inverse=True)
+        terms = deployment.drift_terms(self.trial_scatter, flat)
+        return tuple(t[inverse].reshape(n.shape) for t in terms)
+
     def trial_drift(self, trial: Any, shape: tuple[int, ...] = ()) -> tuple[Any, Any]:
         r"""(δ, v): the shift of ln C and its variance [-] at trial ``trial``, by the drift.
 
         Trials count as the calibration's did: its K trials are 1 … K in the order their
         labels first appear in its data (:func:`calibrate`'s ``groups``; a branch's model:
         among the readings of that branch), so that K + 1 is the next trial. With the drift
-        b ± s_b per trial of ``trial_scatter`` (the least-squares slope of the trials'
-        mean offsets, K − 2 degrees of freedom), δ = b (N − N̄) and v = (N − N̄)² s_b² with
-        N̄ = (K + 1)/2, the calibration's mean trial: the trend's prediction at N and the
-        variance of its slope's part. Applied whether or not the drift is significant
-        (docs/model-file.md). Both 0 where the model has no drift (fewer than 3 trials,
-        or no ``trial_scatter``). ``trial`` may be an array, broadcast to ``shape``.
+        b per trial of ``trial_scatter`` (the least-squares slope of the trials' mean
+        offsets), δ = b (N − N̄) with N̄ = (K + 1)/2, the calibration's mean trial: the
+        trend's prediction at N. v is the variance of its error there, Eq D2 of
+        :mod:`stretchcap.calibration.deployment` (the slope's white part and the random walk
+        of the trials' offsets, growing with the trials since the calibration); a model
+        file before schema 5, without the walk: v = (N − N̄)² s_b². Applied whether or not
+        the drift is significant (docs/model-file.md). Both 0 where the model has no drift
+        (fewer than 3 trials, or no ``trial_scatter``). ``trial`` may be an array,
+        broadcast to ``shape``.
         """
-        n = as_float_array(trial, "trial")
-        if not np.all(np.isfinite(n)):
-            raise StretchcapError(f"trial = {trial!r}: expected a finite trial number")
-        n = np.broadcast_to(n, np.broadcast_shapes(np.shape(n), shape))
+        n = _trials(trial, shape)
         if self._drift is None:
             return np.zeros(n.shape), np.zeros(n.shape)
-        (slope, stderr), k = self._drift
-        offset = n - (k + 1) / 2
-        return slope * offset, (offset * stderr) ** 2
+        shift, _, v, _ = self._drift_terms(n, n.shape)
+        return shift, v
 
     @property
     def _drift(self) -> tuple[tuple[float, float], int] | None:
@@ -605,7 +618,7 @@ class CalibratedModel:
 
     # the file (its schema: stretchcap.io.model_file) --------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The model as the JSON object of schema version 4 (field units: pF, mm)."""
+        """The model as the JSON object of schema version 5 (field units: pF, mm)."""
         return schema.to_file_dict(self._record())
 
     def _record(self) -> dict[str, Any]:
@@ -660,6 +673,14 @@ class CalibratedModel:
     def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
         """Read a model file, validating its schema (docs/model-file.md)."""
         return cls.from_dict(schema.read_model_file(path), str(path))
+
+
+def _trials(trial: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``trial`` as floats broadcast to ``shape``, refused unless finite."""
+    n = as_float_array(trial, "trial")
+    if not np.all(np.isfinite(n)):
+        raise StretchcapError(f"trial = {trial!r}: expected a finite trial number")
+    return np.broadcast_to(n, np.broadcast_shapes(np.shape(n), shape))
 
 
 def _inverse(capacitance: Any, model: str, c0: float, params: Mapping[str, Any]) -> np.ndarray:

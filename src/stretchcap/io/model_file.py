@@ -1,6 +1,6 @@
 """The model file's schema: a calibrated model as plain data ↔ its JSON file.
 
-A model file (``model-<design>.json``, schema version 3, ``docs/model-file.md``) speaks
+A model file (``model-<design>.json``, schema version 5, ``docs/model-file.md``) speaks
 the field's units (pF, mm); the record this module hands out and takes back is SI (F, m),
 plain data that :class:`stretchcap.calibration.CalibratedModel` turns into its object
 (this module does not import it: the object depends on the file format, not the other way).
@@ -23,8 +23,12 @@ None: the readings the model was fitted to) and ``branches`` (``{"loading": reco
 ``band_flags`` (tuple of :data:`BAND_FLAGS` values: what the band rests on,
 ``band-from-one-sample`` when a direction's ratio rests on one sample; empty), and since
 version 4 ``recalibrate_every`` (the declared recalibration interval in trials, a whole
-number >= 1, or None; a model and each branch). A version-1 file reads with these None
-(``band_flags`` empty); a file before version 4 without ``recalibrate_every``.
+number >= 1, or None; a model and each branch), and since version 5 ``trial_scatter`` may
+hold ``random_walk`` (``{"increment_variance", "mean_variance", "offset_variance",
+"offsets"}`` [-]: the trial offsets' random walk and white parts and the trials' mean
+offsets, or None). A version-1 file reads with these
+None (``band_flags`` empty); a file before version 4 without ``recalibrate_every``, before
+5 without ``random_walk``.
 
 :func:`to_file_dict` and :func:`from_file_dict` convert a record to and from the file's
 JSON object (units at the edge, the schema validated with the file and key named);
@@ -63,11 +67,12 @@ __all__ = [
     "trial_scatter_from_file",
 ]
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 """Version of the model-file schema this stretchcap writes; it reads 1 to this one
 (docs/model-file.md). 2 added ``residual_scatter``, ``branch`` and ``branches``, and later
 the optional ``trial_scatter`` (a file without it reads as before); 3 the optional
-``band_flags``; 4 the optional ``recalibrate_every`` (a model and each branch)."""
+``band_flags``; 4 the optional ``recalibrate_every`` (a model and each branch); 5 the
+optional ``trial_scatter.random_walk``."""
 
 BAND_FLAGS = ("band-from-one-sample",)
 """Values of ``band_flags``: ``band-from-one-sample``, a direction's ratio (ν_w or ν_t)
@@ -91,6 +96,13 @@ SCATTER_SPACE = "ln_c"
 DRIFT_KEYS = ("per_trial", "stderr", "p_value")
 """Keys of ``trial_scatter.drift``: the slope of the trials' offsets in ln C per trial, its
 standard error and the p-value of no drift."""
+
+WALK_KEYS = ("increment_variance", "mean_variance", "offset_variance")
+"""Keys of ``trial_scatter.random_walk`` (schema 5) beside its ``offsets`` (the K trials'
+mean offsets of ln C about the curve [-]): the trial
+offsets' random-walk variance per trial q, the white variance of a trial's mean offset w
+and a trial's own white offset τ_u² [-] (ln C squared;
+:func:`stretchcap.calibration.deployment.estimate_walk`)."""
 
 LENGTH_PARAMETERS = ("length", "transition_length")  # model parameters in [m] (file: _mm)
 DIMENSIONLESS_GEOMETRY = ("eps_r",)  # every other geometry key is a length [m] (file: _mm)
@@ -162,12 +174,18 @@ def _core_to_file(record: Mapping[str, Any]) -> dict[str, Any]:
 def _trial_scatter_to_file(ts: Mapping[str, Any] | None) -> dict[str, Any] | None:
     if ts is None:
         return None
-    drift = ts["drift"]
+    drift, walk = ts["drift"], ts.get("random_walk")
     return {
         "space": SCATTER_SPACE,
         **{k: float(ts[k]) for k in ("sigma_within", "sigma_between", "dof")},
         "trials": int(ts["trials"]),
         "drift": None if drift is None else {k: float(drift[k]) for k in DRIFT_KEYS},
+        "random_walk": None
+        if walk is None
+        else {
+            **{k: float(walk[k]) for k in WALK_KEYS},
+            "offsets": [float(v) for v in walk["offsets"]],
+        },
     }
 
 
@@ -377,7 +395,29 @@ def trial_scatter_from_file(value: Any, bad: Bad = _plain_error) -> dict[str, An
         drift = _section(drift, "trial_scatter.drift", bad)
         _require(drift, DRIFT_KEYS, _prefixed(at, "drift."), "trial_scatter.drift")
         drift = {k: _number(drift[k], f"trial_scatter.drift.{k}", bad) for k in DRIFT_KEYS}
-    return {**out, "drift": drift}
+    walk = section.get("random_walk")
+    if walk is not None:
+        walk = _walk_from_file(walk, out["trials"], _prefixed(at, "random_walk."), bad)
+    return {**out, "drift": drift, "random_walk": walk}
+
+
+def _walk_from_file(value: Any, trials: int, at: Bad, bad: Bad) -> dict[str, Any]:
+    """``trial_scatter.random_walk`` checked: its variances, each >= 0, and one offset per
+    trial."""
+    section = _section(value, "trial_scatter.random_walk", bad)
+    _require(section, (*WALK_KEYS, "offsets"), at, "trial_scatter.random_walk")
+    out: dict[str, Any] = {}
+    for key in WALK_KEYS:
+        out[key] = _number(section[key], f"trial_scatter.random_walk.{key}", bad)
+        if out[key] < 0:
+            raise at(key, f"{section[key]!r}: must be >= 0")
+    offsets = section["offsets"]
+    if not isinstance(offsets, list) or len(offsets) != trials:
+        raise at("offsets", f"expected a list of {trials} numbers, one per trial")
+    out["offsets"] = [
+        _number(v, f"trial_scatter.random_walk.offsets[{i}]", bad) for i, v in enumerate(offsets)
+    ]
+    return out
 
 
 def _scatter_from_file(value: Any, bad: Bad) -> dict[str, Any] | None:
