@@ -325,3 +325,44 @@ def test_cli_fit_material_prints_registry_keys(tmp_path, capsys):
     assert out["parameters"]["c10_mpa"] + out["parameters"]["c01_mpa"] == pytest.approx(
         0.1, rel=1e-6
     )
+
+
+def _invariants(l1, l2, l3):
+    """(I1, I2) of the principal stretches, written out here (not the library's)."""
+    return l1**2 + l2**2 + l3**2, (l1 * l2) ** 2 + (l2 * l3) ** 2 + (l3 * l1) ** 2
+
+
+@pytest.mark.parametrize("lam", [1.05, 1.5, 2.0, 4.44])
+def test_equibiaxial_stretch_is_uniaxial_compression_lambda_to_minus_two(lam):
+    """Equibiaxial λ (λ, λ, λ⁻²) and uniaxial λ_c (λ_c, λ_c^−½, λ_c^−½) are one
+    deformation: the compression whose invariants equal the equibiaxial ones, found by a
+    root search on I1 alone, is λ⁻² (to 1e-12), and I2 agrees there too."""
+    from scipy.optimize import brentq
+
+    from stretchcap.materials.loading import (
+        compression_as_equibiaxial,
+        equibiaxial_as_compression,
+    )
+
+    i1, i2 = _invariants(lam, lam, lam**-2)
+    root = brentq(lambda m: _invariants(m, m**-0.5, m**-0.5)[0] - i1, 1e-3, 1 - 1e-12, xtol=1e-15)
+    assert equibiaxial_as_compression(lam) == pytest.approx(root, rel=1e-12)
+    assert _invariants(root, root**-0.5, root**-0.5)[1] == pytest.approx(i2, rel=1e-10)
+    assert compression_as_equibiaxial(equibiaxial_as_compression(lam)) == pytest.approx(lam)
+
+
+def test_stability_checks_uniaxial_compression_to_the_equibiaxial_counterpart(monkeypatch):
+    """stability_by_mode checks uniaxial compression from 1 down to λ⁻² of the equibiaxial
+    range (2 → 0.25), not λ^−½ (0.707)."""
+    from stretchcap.materials import loading
+
+    seen, real = [], loading.loading_mode
+
+    def spy(material, mode, lam):
+        seen.append((mode, float(np.min(lam)), float(np.max(lam))))
+        return real(material, mode, lam)
+
+    monkeypatch.setattr(loading, "loading_mode", spy)
+    limits = loading.stability_by_mode(NeoHooke(mu=0.3e6), 2.0, n=50)
+    assert ("uniaxial", 0.25, 1.0) in seen
+    assert limits["uniaxial-compression"] == 2.0  # neo-Hookean: stable throughout

@@ -21,6 +21,8 @@ MODES = ("uniaxial", "equibiaxial", "pure-shear")
 
 __all__ = [
     "MODES",
+    "equibiaxial_as_compression",
+    "compression_as_equibiaxial",
     "stability_by_mode",
     "loading_mode",
     "UniaxialResponse",
@@ -169,14 +171,34 @@ def secant_modulus(material: Material, strain: float = 0.1) -> float:
     return float(uniaxial(material, strain).nominal_stress / strain)
 
 
+def equibiaxial_as_compression(stretch: Any) -> Any:
+    r"""The uniaxial compression stretch λ_c [-] that is the same deformation as an
+    equibiaxial stretch λ [-] of an incompressible solid: λ_c = λ⁻².
+
+    Equibiaxial tension has the principal stretches (λ, λ, λ⁻²) (J = 1); uniaxial
+    compression λ_c has (λ_c, λ_c^(−1/2), λ_c^(−1/2)). They are one deformation, up to the
+    order of the axes, when λ_c = λ⁻², for then λ_c^(−1/2) = λ: its invariants
+    I₁ = 2λ² + λ⁻⁴ and I₂ = 2λ⁻² + λ⁴ are those of λ_c, I₁ = λ_c² + 2/λ_c and
+    I₂ = λ_c⁻² + 2λ_c (e.g. L. R. G. Treloar, *The Physics of Rubber Elasticity*, 3rd ed.,
+    Clarendon (1975), §10.4: equibiaxial extension is uniaxial compression). For a
+    compressible solid it is the range's counterpart, not an identity.
+    """
+    return np.asarray(stretch, float) ** -2.0 if np.ndim(stretch) else float(stretch) ** -2.0
+
+
+def compression_as_equibiaxial(stretch: Any) -> Any:
+    """Inverse of :func:`equibiaxial_as_compression`: λ = λ_c^(−1/2) [-]."""
+    return np.asarray(stretch, float) ** -0.5 if np.ndim(stretch) else float(stretch) ** -0.5
+
+
 def stability_by_mode(
     material: Material, max_stretch: float | Mapping[str, float], n: int = 200
 ) -> dict[str, float]:
     """Drucker stability per mode: the largest stretch up to which dP1/dλ > 0.
 
     Checked on a grid of ``n`` stretches from λ = 1 to ``max_stretch`` in uniaxial,
-    equibiaxial and pure-shear tension, and in uniaxial compression to λ = 1/√max_stretch
-    (the uniaxial counterpart of equibiaxial tension).
+    equibiaxial and pure-shear tension, and in uniaxial compression to λ_c = λ⁻², λ the
+    equibiaxial stretch checked (the same deformation: :func:`equibiaxial_as_compression`).
 
     Parameters
     ----------
@@ -191,7 +213,7 @@ def stability_by_mode(
     -------
     dict
         ``uniaxial``, ``equibiaxial``, ``pure-shear``, ``uniaxial-compression`` → the
-        largest stretch (compression: its equibiaxial-equivalent 1/λ²) up to which the mode
+        largest stretch (compression: its equibiaxial equivalent λ_c^(−1/2)) up to which the mode
         is stable [-]; the mode's ``max_stretch`` where it is stable throughout, 1 where it
         fails at once.
     """
@@ -208,7 +230,8 @@ def stability_by_mode(
         if not top > 1:
             out[key] = float(top)
             continue
-        end = 1 / np.sqrt(top) if key == "uniaxial-compression" else top
+        compression = key == "uniaxial-compression"
+        end = equibiaxial_as_compression(top) if compression else top
         lam = np.linspace(1.0, end, n)
         try:
             _, p = loading_mode(material, mode, lam)
@@ -218,7 +241,9 @@ def stability_by_mode(
         dp = np.diff(p) / np.diff(lam)
         bad = np.flatnonzero(~(dp > 0))
         at = float(lam[bad[0]]) if bad.size else float(lam[-1])
-        out[key] = float(top) if not bad.size else (at if at >= 1 else 1 / at**2)
+        out[key] = (
+            float(top) if not bad.size else (at if at >= 1 else compression_as_equibiaxial(at))
+        )
     return out
 
 
