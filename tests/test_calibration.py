@@ -23,6 +23,7 @@ from stretchcap.calibration import (
     read_calibration_data,
     strain_from_model_file,
 )
+from stretchcap.calibration.deployment import walk_forecast
 from stretchcap.errors import InputFileError, StretchcapError
 
 C0 = 50e-12
@@ -698,16 +699,15 @@ def test_t_quantile_matches_scipy():
 def test_stretchsense_drift_aware_prediction_interval(stretchsense_halves, record_property):
     """Each of T11–T20's 80 readings read at its own trial (T11 is trial 11 of T1–T10's count).
 
-    Calibrated on T1–T10 (both branches, one curve): the drift −0.053 % of C per trial
-    (± 0.015 %) extrapolated to each trial shifts the curve by −0.29 % (T11) to −0.77 %
-    (T20) in ln C and widens the interval by its extrapolation u = 0.08–0.22 %. Measured
-    (report): the 95 % prediction interval holds 88.75 % of the 80 readings (71; T11–T13,
-    T18 and T20 all 8, T16 4 of 8, T19 6 of 8), inside the issue's goal of 88–99 % by one
-    reading: with a binomial spread of 2.4 % (80 readings) the goal is met, not with room to
-    spare. Without the trial it holds 64 % (test_stretchsense_prediction_interval). The
-    calibration's own 80 readings at their own trials: 97.5 %. Each branch read by its own
-    model at its trial (their drifts −0.057 and −0.049 % per trial): loading 37 of 40
-    (92.5 %), unloading 33 of 40 (82.5 %).
+    Calibrated on T1–T10 (both branches, one curve): the trials' offsets forecast by their
+    line and random walk (stretchcap.calibration.deployment, Eq D1; the line −0.053 % of C
+    per trial ± 0.015 %) shift the curve by −0.20 % (T11), −0.44 % (T15) and −0.73 % (T20)
+    in ln C and widen the interval by the forecast's u = 0.14, 0.32 and 0.52 %. Measured
+    (report): the 95 % prediction interval holds 95.0 % of the 80 readings (76; every trial
+    8 of 8 but T15 7 and T16 5), the issue's goal ≥ 90 % (it was 71, 88.75 %, with the
+    straight line alone). Without the trial it holds 64 % (test_stretchsense_prediction_interval).
+    The calibration's own 80 readings at their own trials: 97.5 %. Each branch read by its
+    own model at its trial: loading 37 of 40 (92.5 %), unloading 39 of 40 (97.5 %).
     """
     d, number, first, model = stretchsense_halves
     test = ~first
@@ -727,18 +727,21 @@ def test_stretchsense_drift_aware_prediction_interval(stretchsense_halves, recor
             np.sum((r.prediction_lower <= d.strain[rows]) & (d.strain[rows] <= r.prediction_upper))
         )
     record_property("readings_of_40_inside_per_branch_model", branches)
-    assert branches == {"loading": 37, "unloading": 33}  # measured (docstring)
-    assert inside.sum() == 71  # measured: 88.75 %
-    assert 0.88 <= inside.mean() <= 0.99  # the issue's goal
+    assert branches == {"loading": 37, "unloading": 39}  # measured (docstring)
+    assert inside.sum() == 76  # measured: 95.0 %
+    assert inside.mean() >= 0.90  # the issue's goal
     assert 0.88 <= _inside(own, d.strain[first]) <= 0.99
     assert all(f.endswith("drift-extrapolated") for f in reading.flags)
     assert not any("drift" in f for f in own.flags)  # trials 1–10 are the calibration's
-    # the shift: the curve moved by drift × (N − 5.5) in ln C, N̄ = 5.5 the mean of 1 … 10
-    b = model.trial_scatter["drift"]["per_trial"]
+    # the shift: the curve moved by the forecast offset of the trial, from the trial means
+    walk = model.trial_scatter["random_walk"]
+    shift, _ = walk_forecast(
+        walk["offsets"], walk["mean_variance"], walk["increment_variance"], number[test]
+    )
     c = d.capacitance[test]
     assert_allclose(
         model.exact_strain(c, trial=number[test]),
-        model.exact_strain(c * np.exp(-b * (number[test] - 5.5))),
+        model.exact_strain(c * np.exp(-shift)),
         rtol=1e-12,
     )
 
@@ -759,12 +762,12 @@ def test_drift_aware_interval_covers_new_trials(drift, low, high):
     T1–T10, or none): 20 calibrations on trials 1–10 (8 readings each), each checked on 200
     readings of trials 11–20 read at their trial.
 
-    Measured: with the drift, 97.7 % (standard error of the mean of 20 coverages 0.4 %);
-    the interval without the trial 66 %. Above 95 % because τ, the spread of the
-    calibration trials' offsets, also holds the drift's own spread over them,
-    b² (K² − 1)/12, which the shift has already taken out: conservative, not short. Without
-    a drift, 93.8 % (± 1.1 %), the same as without the trial (94.1 %): the tolerance is 3
-    standard errors about 95 %.
+    Measured: with the drift, 97.4 % (standard error of the mean of 20 coverages 0.5 %);
+    the interval without the trial 66 %. Without a drift, 97.1 % against 93.6 % without the
+    trial: above 95 % because the model also carries a random walk of the trials' offsets
+    that 10 trials cannot rule out (its estimate, truncated at 0, is positive about half
+    the time; stretchcap.calibration.deployment), and the forecast's variance grows with
+    the trials since the calibration.
     """
     rng = np.random.default_rng(7)
     eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
@@ -780,14 +783,13 @@ def test_drift_aware_interval_covers_new_trials(drift, low, high):
     assert low <= np.mean(aware) <= high
     if drift:
         assert np.mean(plain) < 0.8
-    else:
-        assert abs(np.mean(aware) - np.mean(plain)) < 0.02
 
 
 def test_trial_without_drift_changes_only_the_trends_variance():
-    """A model whose drift is exactly 0 (± its standard error): the trial moves no strain;
-    the interval's half-width in ln C is Student's t (scipy) with Satterthwaite's degrees of
-    freedom times √(σ_w² + τ² + (N − N̄)² s_b² + s_c²), checked at one reading to 1e-9."""
+    """A model (as a file before schema 5 has it: no random walk) whose drift is exactly 0
+    (± its standard error): the trial moves no strain; the interval's half-width in ln C is
+    Student's t (scipy) with Satterthwaite's degrees of freedom times
+    √(σ_w² + τ² + (N − N̄)² s_b² + s_c²), checked at one reading to 1e-9."""
     import dataclasses
 
     import scipy.stats
@@ -797,7 +799,7 @@ def test_trial_without_drift_changes_only_the_trends_variance():
     model = calibrate(eps, _drifting_readings(rng, eps, trials, 0.0), groups=trials,
                       n_boot=50, seed=1)  # fmt: skip
     ts = dict(model.trial_scatter)
-    ts["drift"] = {**ts["drift"], "per_trial": 0.0}
+    ts["drift"], ts["random_walk"] = {**ts["drift"], "per_trial": 0.0}, None
     flat = dataclasses.replace(model, trial_scatter=ts)
     c = cap.predict(np.array([0.7]), "effective-exponent", c0=C0, exponent=N_TRUE)
     at = flat.strain(c, trial=30)
@@ -833,10 +835,10 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     obj = json.loads(out)
     want = model.strain(np.array([260e-12]), trial=15)
     assert obj["trial"] == 15 and obj["flags"] == ["drift-extrapolated"]
-    assert_allclose(obj["prediction_upper"], want.prediction_upper, rtol=1e-12)
-    assert_allclose(obj["strain"], want.strain, rtol=1e-12)
+    assert_allclose(obj["prediction_upper"], want.prediction_upper, rtol=1e-9)
+    assert_allclose(obj["strain"], want.strain, rtol=1e-9)  # the file's offsets: JSON floats
     assert obj["notes"][0].startswith(
-        "read at trial 15 of the calibration's 1 … 10: ln C shifted by -0.505 %"
+        "read at trial 15 of the calibration's 1 … 10: ln C shifted by -0.435 %"
     )
     old = exponent_model.to_json(tmp_path / "old.json")  # no trial_scatter
     cols, extra = strain_from_model_file(old, values_pf=(60.0, 80.0), trial=12)
