@@ -287,7 +287,7 @@ def test_measure_frames(frame_dir):
     one = measure_frames([folder], "width", px_per_mm=10.0, workers=1)
     two = measure_frames([folder], "width", px_per_mm=10.0, workers=2)
     assert list(one.columns) == ["frame", "width_mm", "width_std_mm", "rows_used", "flags",
-                                 "width_u_mm"]  # fmt: skip
+                                 "width_u_mm", "width_u_sys_mm"]  # fmt: skip
     assert list(one.frame) == ["f_0.png", "f_5.png", "f_10.png", "f_20.png", "f_30.tif"]
     np.testing.assert_allclose(one.width_mm[:3] * 10, widths, atol=0.15)  # issue 4 max error
     assert list(one["flags"]) == ["", "", "", "unreadable", "unreadable"]
@@ -319,7 +319,7 @@ def test_cli_measure(frame_dir, tmp_path, capsys):
     assert main(["measure", "width", str(folder / "f_0.png"), "--px-per-mm", "10",
                  "--out", str(out), "--workers", "1"]) == 0  # fmt: skip
     lines = out.read_text().splitlines()
-    assert lines[0] == "frame,width_mm,width_std_mm,rows_used,flags,width_u_mm"
+    assert lines[0] == "frame,width_mm,width_std_mm,rows_used,flags,width_u_mm,width_u_sys_mm"
     assert float(lines[1].split(",")[1]) == pytest.approx(widths[0] / 10, abs=0.015)
     assert main(["measure", "width", str(folder), "--px-per-mm", "10", "--workers", "1"]) == 0
     assert capsys.readouterr().out.count("\n") == 6

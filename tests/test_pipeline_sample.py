@@ -27,9 +27,15 @@ def quiet_and_noisy(tmp_path_factory):
     return quiet, noisy
 
 
+def _random_part(frames: pd.DataFrame) -> np.ndarray:
+    """u(ν)'s random part: the total less the systematic part, in quadrature."""
+    u, s = frames["nu_hencky_u"].to_numpy(float), frames["nu_hencky_u_sys"].to_numpy(float)
+    return np.sqrt(np.clip(u**2 - s**2, 0.0, None))
+
+
 def test_noisier_frames_give_a_larger_uncertainty_of_nu(quiet_and_noisy):
-    """Four times the pixel noise: the width frames' median u(ν_w) grows (measured 0.0054 →
-    0.0101), while ν itself stays where it was (the noise is not a bias)."""
+    """Four times the pixel noise: the width frames' median random u(ν_w) grows (measured
+    0.00075 → 0.0030), while ν itself stays where it was (the noise is not a bias)."""
     quiet, noisy = quiet_and_noisy
     u = {}
     for name, result in (("quiet", quiet), ("noisy", noisy)):
@@ -37,24 +43,45 @@ def test_noisier_frames_give_a_larger_uncertainty_of_nu(quiet_and_noisy):
         ok = np.isfinite(width["nu_hencky"])
         assert np.all(np.isfinite(width.loc[ok, "nu_hencky_u"]))
         assert np.all(width.loc[ok, "nu_hencky_u"] > 0)
+        assert np.all(width.loc[ok, "nu_hencky_u"] >= width.loc[ok, "nu_hencky_u_sys"])
         assert np.all(np.isnan(width.loc[~ok, "nu_hencky_u"]))  # no ν, no u(ν)
-        u[name] = float(np.median(width.loc[ok, "nu_hencky_u"]))
+        u[name] = float(np.median(_random_part(width[ok])))
         u[name + " nu"] = float(np.median(width.loc[ok, "nu_hencky"]))
     assert u["noisy"] > 1.5 * u["quiet"]
     assert u["noisy nu"] == pytest.approx(u["quiet nu"], abs=0.01)
 
 
+def test_width_u_of_nu_matches_the_error_against_truth(quiet_and_noisy):
+    """Issue 26 item 2 in ν: on the virtual lab's width frames the error of each frame's
+    Hencky ν_w against the truth's (its imaged width, ``truth/``) over u(ν_w) has an RMS of
+    0.5–2 (measured 0.77 with the systematic part, 1.25 with the random part alone; issue
+    12's u gave 0.09), at both noise levels."""
+    for result in quiet_and_noisy:
+        rows = result.poisson[(result.poisson["direction"] == "w")]
+        sample = str(rows["sample"].iloc[0])
+        truth = pd.read_csv(result.results["experiment"] + f"/truth/{sample}.csv")
+        x = rows.merge(truth[truth["kind"] == "frame"][["frame", "imaged_mm"]], on="frame")
+        ref = float(np.median(x.loc[np.abs(x["strain"]) < 0.01, "imaged_mm"]))
+        ok = np.isfinite(x["nu_hencky"])
+        true_nu = -np.log(x.loc[ok, "imaged_mm"] / ref) / np.log1p(x.loc[ok, "strain"])
+        z = (x.loc[ok, "nu_hencky"] - true_nu) / x.loc[ok, "nu_hencky_u"]
+        assert 0.5 <= float(np.sqrt(np.mean(z**2))) <= 2.0
+
+
 def test_the_uncertainty_reaches_the_output_files(quiet_and_noisy):
     quiet, _ = quiet_and_noisy
     poisson = pd.read_csv(quiet.out / "poisson.csv")
-    assert list(poisson.columns[-2:]) == ["nu_hencky_u", "nu_cauchy_u"]  # added at the end
+    added = ["nu_hencky_u", "nu_cauchy_u", "nu_hencky_u_sys", "nu_cauchy_u_sys"]
+    assert list(poisson.columns[-4:]) == added  # appended after the older columns
     mean = pd.read_csv(quiet.out / "poisson_mean.csv")
-    assert "gauge_u" in mean.columns
+    assert {"gauge_u", "gauge_u_sys"} <= set(mean.columns)
     banded = mean[(mean["direction"] == "w") & (mean["n"] == 1)]
     assert np.all(banded["gauge_u"] > 0)  # one sample: the mean's u is that sample's u
+    assert np.all(banded["gauge_u"] >= banded["gauge_u_sys"])
     res = json.loads((quiet.out / "results.json").read_text())
-    width = res["samples"]["standard-1"]["nu_hencky_u_median"]
-    assert width == pytest.approx(
-        np.nanmedian(quiet.poisson.loc[quiet.poisson["sample"] == "standard-1", "nu_hencky_u"])
-    )
-    assert res["designs"]["standard"]["poisson"]["nu_w"]["gauge_u_median"] > 0
+    one = quiet.poisson[quiet.poisson["sample"] == "standard-1"]
+    entry = res["samples"]["standard-1"]
+    assert entry["nu_hencky_u_median"] == pytest.approx(np.nanmedian(one["nu_hencky_u"]))
+    assert entry["nu_hencky_u_sys_median"] == pytest.approx(np.nanmedian(one["nu_hencky_u_sys"]))
+    nu_w = res["designs"]["standard"]["poisson"]["nu_w"]
+    assert nu_w["gauge_u_median"] >= nu_w["gauge_u_sys_median"] > 0

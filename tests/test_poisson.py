@@ -164,3 +164,20 @@ def test_ratio_uncertainty_matches_monte_carlo_and_finite_differences(definition
     )
     assert np.isnan(poisson.ratio_uncertainty(0.0, w0, 0.01, w0, u0, definition))
     assert isinstance(poisson.ratio_uncertainty(0.5, 9.0, 0.01, w0, u0, definition), float)
+
+
+def test_ratio_spread_is_half_the_range_of_nu_over_the_readings():
+    """Three readings of the lateral strain at ε = 0.5: Hencky ν = −ln(1 + e)/ln 1.5 of each,
+    half their range; a NaN reading is left out, and one reading gives no range."""
+    from stretchcap.poisson import ratio_spread
+
+    readings = np.array([[-0.10, -0.12, -0.11], [-0.05, np.nan, -0.04], [-0.2, np.nan, np.nan]])
+    got = ratio_spread([0.5, 0.5, 0.5], readings, "hencky")
+    nu = -np.log1p(readings[:2]) / np.log(1.5)
+    expected = [0.5 * np.ptp(nu[0]), 0.5 * abs(nu[1, 0] - nu[1, 2])]
+    np.testing.assert_allclose(got[:2], expected, rtol=1e-12)
+    assert np.isnan(got[2])
+    cauchy_got = ratio_spread([0.5], [[-0.10, -0.12]], "cauchy")
+    np.testing.assert_allclose(cauchy_got, [0.5 * 0.02 / 0.5], rtol=1e-12)
+    with pytest.raises(StretchcapError, match="definition"):
+        ratio_spread([0.5], [[-0.1, -0.2]], "green")

@@ -82,6 +82,18 @@ def test_sample_nu_figure_leaves_flagged_frames_out_and_shows_the_mean():
     by_label = {ln.get_label(): ln for ln in ax.get_lines()}
     assert_allclose(by_label["s-1, per frame"].get_ydata(), [0.3, 0.31])
     assert "design mean (n = 4)" in by_label
+    assert not ax.containers  # no u(ν) in the table: no bars
+
+
+def test_sample_nu_figure_draws_the_gauges_uncertainty():
+    frames = pd.DataFrame({"strain": [0.05, 0.1], "nu_hencky": [0.3, 0.31],
+                           "nu_hencky_u": [0.02, 0.01], "flags": ["", ""]})  # fmt: skip
+    fig = Figure()
+    ax = fig.add_subplot()
+    rs.figure_sample_nu(frames, None, "w", "s-1", ax=ax)
+    (bars,) = ax.containers
+    segments = bars.lines[2][0].get_segments()
+    assert_allclose([seg[:, 1] for seg in segments], [[0.28, 0.32], [0.30, 0.32]])
 
 
 def test_an_empty_trace_draws_nothing():

@@ -415,10 +415,16 @@ GAUGE_SMEAR_MIN_FRAMES = 5
 # ---------------------------------------------------------------------------------------------
 # gauge speed (ours)
 
-GAUGE_ERF_ROWS = 64
-"""Rows on which the gauge fits the blurred-step model (Eq. 1 of ``imaging``) when that fit
-only serves the frame's uncertainty (ours: 64 evenly spaced rows; the medians of blur,
-residual and the estimator difference it feeds are stable well below that)."""
+GAUGE_EDGE_LEVELS = (0.3, 0.4, 0.5, 0.6, 0.7)
+"""Levels of an edge's step, from the background (0) to the strip (1), at which the gauge
+also measures a frame for its systematic uncertainty: half the range of the values
+(``imaging.gauge.systematic_u``; ours: 30–70 %, the span over which the Imada frames' width
+change moves by ±1 point, docs/imaging.md)."""
+
+GAUGE_SYS_FRAMES = 5
+"""Frames of a sample and view on which the edge levels are measured (ours: at most 5, spread
+over the sequence, first and last included; the other frames' spread is interpolated between
+them, so the systematic part costs at most 5 × a tenth of a frame's gauge per sequence)."""
 
 # ---------------------------------------------------------------------------------------------
 

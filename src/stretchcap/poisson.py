@@ -42,6 +42,7 @@ __all__ = [
     "hencky",
     "lateral_strain",
     "lateral_stretch",
+    "ratio_spread",
     "ratio_uncertainty",
     "ratio_series",
     "PoissonCurve",
@@ -136,6 +137,44 @@ def ratio_uncertainty(
         else:
             u = np.hypot(uw, w * u0 / w0) / (w0 * np.abs(ea))
     return like(np.where(ea != 0, u, np.nan), axial_strain)
+
+
+def ratio_spread(
+    axial_strain: Any, lateral_strains: Any, definition: Definition = "hencky"
+) -> np.ndarray:
+    r"""Half the range of ν over alternative readings of each lateral strain.
+
+    A systematic uncertainty of ν: where the lateral strain w/w₀ − 1 of one state has
+    several readings of equal standing (the gauge's edge placed at several levels of its
+    step, each applied to the dimension and its reference alike), ν is computed by Eq 3 or
+    Eq 2 from each, and half the range of those values is returned:
+
+    .. math:: u_\mathrm{sys}(\nu) = \tfrac12 \left(\max_j \nu(\varepsilon, e_j)
+          - \min_j \nu(\varepsilon, e_j)\right)
+
+    Parameters
+    ----------
+    axial_strain : array_like, shape (n,)
+        Engineering strain of each state [-]; zero gives NaN.
+    lateral_strains : array_like, shape (n, m)
+        The ``m`` readings of each state's lateral strain [-] (NaN readings are ignored).
+    definition : {"hencky", "cauchy"}
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Half range of ν [-]; NaN where fewer than two readings are finite.
+    """
+    _check_definition(definition)
+    ea = np.asarray(check_strain(axial_strain, "axial_strain"), dtype=float).reshape(-1, 1)
+    el = as_float_array(lateral_strains, "lateral_strains").reshape(ea.shape[0], -1)
+    read = np.isfinite(el)
+    ratio = hencky if definition == "hencky" else cauchy
+    nu = np.asarray(ratio(np.broadcast_to(ea, el.shape), np.where(read, el, 0.0)), dtype=float)
+    finite = read & np.isfinite(nu)
+    lo = np.where(finite, nu, np.inf).min(axis=1)
+    hi = np.where(finite, nu, -np.inf).max(axis=1)
+    return np.where(finite.sum(axis=1) >= 2, 0.5 * (hi - lo), np.nan)
 
 
 def lateral_strain(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:

@@ -51,10 +51,18 @@ if TYPE_CHECKING:
         GaugeResult,
         edge_centroid,
         edge_erf,
+        level_readings,
         measure_thickness,
         measure_width,
+        systematic_u,
     )
-    from stretchcap.imaging.sequence import ProgressCallback, measure_frames
+    from stretchcap.imaging.sequence import (
+        GaugedFrames,
+        ProgressCallback,
+        gauge_frames,
+        level_frames,
+        measure_frames,
+    )
     from stretchcap.imaging.tracker import ThicknessTracker
 
 __all__ = [
@@ -65,19 +73,26 @@ __all__ = [
     "ProgressCallback",
     "edge_centroid",
     "edge_erf",
+    "level_readings",
+    "GaugedFrames",
+    "gauge_frames",
+    "level_frames",
     "measure_frames",
     "measure_thickness",
     "measure_width",
+    "systematic_u",
 ]
 
 _WHERE = {
     **dict.fromkeys(
         ["FLAGS", "INFORMATIONAL_FLAGS", "GaugeResult", "edge_centroid", "edge_erf",
-         "measure_thickness", "measure_width"],
+         "level_readings", "measure_thickness", "measure_width", "systematic_u"],
         "stretchcap.imaging.gauge",
     ),
-    "ProgressCallback": "stretchcap.imaging.sequence",
-    "measure_frames": "stretchcap.imaging.sequence",
+    **dict.fromkeys(
+        ["GaugedFrames", "ProgressCallback", "gauge_frames", "level_frames", "measure_frames"],
+        "stretchcap.imaging.sequence",
+    ),
     "ThicknessTracker": "stretchcap.imaging.tracker",
 }  # fmt: skip
 __getattr__, __dir__ = attach(__name__, _WHERE, ("gauge", "sequence", "tracker"))

@@ -5,14 +5,13 @@ Equations (1)–(3) and the method are in :mod:`stretchcap.imaging` and ``docs/i
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
 from scipy.special import erf
 
-from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.io.frames import read_array
 
@@ -24,6 +23,8 @@ __all__ = [
     "edge_erf",
     "measure_thickness",
     "measure_width",
+    "level_readings",
+    "systematic_u",
 ]
 
 #: Every flag a result may carry, and what it means.
@@ -84,14 +85,21 @@ class GaugeResult:
     region_px : tuple of float
         (start, stop) of the region along the length [px].
     u_mm : float
-        Standard uncertainty of ``value_mm`` [mm]: the row scatter's standard error (with
-        the rows' correlation along the length) and the RMS difference to the gauge's other
-        edge estimators (centroid, erf fit, half-level crossing), in quadrature (Eq. 4).
+        Standard uncertainty of ``value_mm`` from its random part [mm]: the row widths'
+        standard error with their correlation along the length, Eq. (4). The estimator's
+        systematic part is :attr:`level_values_mm`'s spread.
     blur_px : float
-        Edge sharpness: the larger of the two edges' median fitted blur σ of Eq. (1) [px].
+        Edge sharpness: the larger of the two edges' median blur σ [px], from the fit of
+        Eq. (1) (``method="erf"``) or from the second moment of the gradient the centroid
+        weighs, Eq. (5) (``method="centroid"``).
     misfit : float
         Profile residual: the larger of the two edges' median RMS residual of the fit of
-        Eq. (1), relative to the fitted step [-].
+        Eq. (1), relative to the fitted step [-]; NaN unless ``method="erf"``.
+    level_values_mm : tuple of float
+        The value with each edge placed at a level of the step between background and strip
+        instead (``edge_levels`` of :func:`measure_width`; 0.5 is the half-level crossing)
+        [mm]; empty when not asked. The gauge's systematic uncertainty comes from them
+        (:func:`systematic_u`).
     """
 
     value_mm: float
@@ -108,6 +116,7 @@ class GaugeResult:
     u_mm: float = float("nan")
     blur_px: float = float("nan")
     misfit: float = float("nan")
+    level_values_mm: tuple[float, ...] = ()
 
 
 def _failed(flags: Iterable[str], region: tuple[float, float] = (np.nan, np.nan)) -> GaugeResult:
@@ -181,7 +190,7 @@ def edge_erf(
     step : ndarray, shape (n,)
         Fitted step height ``b`` (signed) [intensity].
     """
-    p, _, _ = _erf_fit(profiles, sign, iterations)
+    p, _ = _erf_fit(profiles, sign, iterations)
     k = profiles.shape[1]
     ok = (p[:, 2] > 0) & (p[:, 2] < k - 1)
     return np.where(ok, p[:, 2], np.nan), p[:, 3], p[:, 1]
@@ -189,11 +198,11 @@ def edge_erf(
 
 def _erf_fit(
     profiles: np.ndarray, sign: np.ndarray | float, iterations: int = 8
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Newton fit of Eq. (1) to every row.
 
-    Returns the parameters (n, 5) ``a, b, x0, σ, c``, the RMS residual of each row
-    [intensity] and the standard error of each row's ``x0`` from its residuals [px].
+    Returns the parameters (n, 5) ``a, b, x0, σ, c`` and the RMS residual of each row
+    [intensity].
     """
     n, k = profiles.shape
     x = np.arange(k, dtype=float)
@@ -214,14 +223,8 @@ def _erf_fit(
         p = p + np.nan_to_num(dp)
         p[:, 2] = p[:, 2].clip(-1.0, k)
         p[:, 3] = np.abs(p[:, 3]).clip(0.2, k)
-    model, jac = _erf_model(p, x)
-    rms = np.sqrt(np.mean((y - model) ** 2, axis=1))
-    jtj = np.einsum("nki,nkj->nij", jac, jac) + 1e-9 * np.eye(5)
-    try:
-        var_x0 = np.linalg.inv(jtj)[:, 2, 2]
-    except np.linalg.LinAlgError:
-        var_x0 = np.full(n, np.nan)
-    return p, rms, np.sqrt(np.abs(var_x0) * rms**2 * k / max(k - 5, 1))
+    model, _ = _erf_model(p, x)
+    return p, np.sqrt(np.mean((y - model) ** 2, axis=1))
 
 
 def _erf_model(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -244,10 +247,7 @@ def _erf_model(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return model, jac
 
 
-_EDGE_METHODS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
-    "centroid": edge_centroid,
-    "erf": lambda prof, s: edge_erf(prof, s)[0],
-}
+_METHODS = ("centroid", "erf")
 
 
 def _windows(block: np.ndarray, centres: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray]:
@@ -321,18 +321,19 @@ def _band_edges(
     return np.interp(np.arange(n), centres, pos)
 
 
-def _half_levels(
+def _step_levels(
     profile: np.ndarray, left: int, right: int, sign: float, gap: int, reach: int
-) -> tuple[float, float]:
-    """Half-maximum levels of the two edges in the mean profile: halfway between the strip's
-    median level and the background's extreme (darkest for a light strip, ``sign`` +1)
-    within ``reach`` px outside each edge (the adjacent background: an electrode in a side
-    view, not the light beyond it)."""
+) -> tuple[float, float, float]:
+    """The strip's level and the two edges' background levels in the mean profile: the
+    strip's median level, and the background's extreme (darkest for a light strip, ``sign``
+    +1) within ``reach`` px outside each edge (the adjacent background: an electrode in a
+    side view, not the light beyond it). An edge's level ``q`` of the step is
+    ``background + q (strip − background)``; ``q`` = 0.5 is its half-maximum level."""
     inner = profile[left + gap : right - gap + 1] if right - left > 2 * gap else profile[left:right]
     strip = float(np.median(inner)) if inner.size else 0.5 * (profile[left] + profile[right])
     outer = [profile[max(left - reach, 0) : left + 1], profile[right : right + reach + 1]]
-    lo, hi = (0.5 * (strip + sign * float(np.min(sign * o))) for o in outer)
-    return lo, hi
+    lo, hi = (sign * float(np.min(sign * o)) for o in outer)
+    return strip, lo, hi
 
 
 def _step_height(profile: np.ndarray, left: int, right: int, gap: int) -> float:
@@ -355,7 +356,7 @@ def _step_height(profile: np.ndarray, left: int, right: int, gap: int) -> float:
 
 def _noise(block: np.ndarray) -> float:
     """Pixel noise [intensity] from differences between rows along the length (robust)."""
-    d = np.diff(block, axis=0)
+    d = np.diff(block[:: max(block.shape[0] // 64, 1)], axis=0)
     if d.size == 0:
         return 0.0
     return float(_MAD * np.median(np.abs(d - np.median(d))) / np.sqrt(2.0))
@@ -395,6 +396,7 @@ def measure_width(
     roi_centre_px: float | None = None,
     method: str = "centroid",
     search: tuple[float, float] | None = None,
+    edge_levels: Sequence[float] = (),
 ) -> GaugeResult:
     """Width of a strip perpendicular to its axis, averaged over a centred region of length.
 
@@ -421,6 +423,11 @@ def measure_width(
     search : (float, float), optional
         Range of positions across the strip [px] to search for its edges; default the whole
         frame.
+    edge_levels : sequence of float, optional
+        Levels of the step between background and strip, as fractions (0.3 = 30 % of the way
+        from the background), at which the width is measured too, on the same rows
+        (:attr:`GaugeResult.level_values_mm`; :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`
+        for the systematic uncertainty). Each level costs about a tenth of the frame.
 
     Returns
     -------
@@ -430,8 +437,11 @@ def measure_width(
     _check_scale(px_per_mm, roi_mm)
     if polarity not in _POLARITIES:
         raise StretchcapError(f"polarity {polarity!r}: expected one of {', '.join(_POLARITIES)}")
-    if method not in _EDGE_METHODS:
+    if method not in _METHODS:
         raise StretchcapError(f"invalid method selection {method!r}: use erf or centroid")
+    levels = tuple(float(q) for q in edge_levels)
+    if not all(0.0 < q < 1.0 for q in levels):
+        raise StretchcapError(f"edge_levels {levels!r}: each must lie between 0 and 1")
     if image is None:
         return _failed(["unreadable"])
     image = read_array(image)
@@ -454,7 +464,7 @@ def measure_width(
     if hi - lo <= 0.02 * full:
         return _failed(flags + ["blank"], (start, stop))
     block = raw.astype(np.float32)
-    result = _measure_block(block, polarity, max_tilt_deg, method, full, flags)
+    result = _measure_block(block, polarity, max_tilt_deg, method, full, flags, levels)
     return _rescale(result, px_per_mm, (start, stop), offset)
 
 
@@ -465,8 +475,10 @@ def _measure_block(
     method: str,
     full: float,
     flags: list[str],
+    edge_levels: tuple[float, ...] = (),
 ) -> GaugeResult:
-    """Edges, tilt and width on the ROI (rows along the length), in px."""
+    """Edges, tilt and width on the ROI (rows along the length), and the width at each of
+    ``edge_levels``, in px."""
     n, m = block.shape
     profile = block.mean(axis=0, dtype=np.float64)
     left, right, pol, score = _strip_pair(profile, polarity)
@@ -479,95 +491,161 @@ def _measure_block(
     contrast = _step_height(profile, left, right, gap)
     reach = int(np.ceil(0.5 * n * np.tan(np.radians(max(max_tilt_deg, 2.0) * 1.5)))) + 2 * gap
     outside_cols = np.r_[0 : max(left - reach, 0), min(right + reach, m) : m]
-    noise = _noise(block[::4][:, outside_cols] if outside_cols.size >= 8 else block[::4])
+    noise = _noise(block[:, outside_cols[::4]] if outside_cols.size >= 32 else block)
     sign = 1.0 if pol == "light" else -1.0
-    half = _half_levels(profile, left, right, sign, gap, reach)
-    coarse = np.column_stack(
-        [
-            _band_edges(block, left, sign, 1, half[0], reach),
-            _band_edges(block, right, sign, -1, half[1], reach),
-        ]
-    )
+    strip, *backgrounds = _step_levels(profile, left, right, sign, gap, reach)
+
+    def edges_at(q: float) -> np.ndarray:  # the two edges' crossings of level q, every row
+        return np.column_stack(
+            [
+                _band_edges(block, c, sign, side, b + q * (strip - b), reach)
+                for c, side, b in ((left, 1, backgrounds[0]), (right, -1, backgrounds[1]))
+            ]
+        )
+
+    coarse = edges_at(0.5)
     if coarse.min() < gap or coarse.max() > m - 1 - gap:
         return _failed(flags + ["touches-border"])
-    estimates, fit = _edge_estimates(block, coarse, sign, all_rows=method == "erf")
+    edges, blur, misfit = _edges(block, coarse, sign, method)
     if contrast < max(10.0 * noise, 0.05 * full):
         flags.append("low-contrast")
-    result = _combine(estimates[method], max_tilt_deg, flags, pol, contrast)
-    u = _uncertainty(result, estimates, method, fit[2])
-    return replace(result, u_mm=u, blur_px=fit[0], misfit=fit[1])
+    result = _combine(edges, max_tilt_deg, flags, pol, contrast)
+    levels = _level_values(result, [edges_at(q) for q in edge_levels])
+    return replace(
+        result, u_mm=_uncertainty(result), blur_px=blur, misfit=misfit, level_values_mm=levels
+    )
 
 
-def _edge_estimates(
-    block: np.ndarray, coarse: np.ndarray, sign: float, all_rows: bool = True
-) -> tuple[dict[str, np.ndarray], tuple[float, float, float]]:
-    """Both edges on every row by each estimator the gauge offers, and the fits' quality.
+def _edges(
+    block: np.ndarray, coarse: np.ndarray, sign: float, method: str
+) -> tuple[np.ndarray, float, float]:
+    """Both edges on every row by ``method`` (``centroid``, Eq. 3; ``erf``, Eq. 1) [px], the
+    larger of the two edges' median blur σ [px] and, for ``erf``, the larger of their median
+    RMS residuals over the step [-] (NaN for the centroid).
 
-    Returns the (n, 2) edges [px] by ``centroid`` (Eq. 3), ``erf`` (Eq. 1) and ``half-level``
-    (the silhouette's half-level crossing of :func:`_band_edges`), and of the fits of Eq. (1):
-    the larger of the two edges' median blur σ [px], the larger of their median RMS residual
-    over the step [-], and the two edges' median standard errors of ``x0`` from the
-    residuals, in quadrature [px]. Unless ``all_rows`` (the erf fit is the gauge's own
-    estimator), Eq. (1) is fitted on :data:`~stretchcap.paper.GAUGE_ERF_ROWS` evenly spaced
-    rows only: it then serves the uncertainty, whose medians need no more, and costs a
-    fraction of a fit on every row. The other rows' ``erf`` edges are NaN.
+    The centroid's blur is the second moment of the weights it averages, Eq. (5):
+
+    .. math:: \\sigma^2 = \\frac{\\sum_i g_i (x_i - x_0)^2}{\\sum_i g_i} - \\frac{5}{12}
+              \\qquad (5)
+
+    (a blurred step integrated over whole pixels and differenced over two has the blur's
+    variance plus those of a 1 px box, 1/12, and of the ±½ px difference, 1/4; the baseline
+    and the window's ends make it a lower bound for blur beyond ``WINDOW_PX / 3``).
     """
     n = block.shape[0]
-    rows = np.arange(n)
-    if not all_rows and n > paper.GAUGE_ERF_ROWS:
-        rows = np.unique(np.linspace(0, n - 1, paper.GAUGE_ERF_ROWS).round().astype(int))
-    erf_edges = np.full((n, 2), np.nan)
-    estimates = {"centroid": np.empty((n, 2)), "erf": erf_edges, "half-level": coarse}
-    blur, misfit, se = [], [], []
+    edges = np.empty((n, 2))
+    blur, misfit = [], []
     for k, s in enumerate((sign, -sign)):
         windows, first = _windows(block, coarse[:, k], WINDOW_PX)
         signs = np.full(n, s)
-        estimates["centroid"][:, k] = first + edge_centroid(windows, signs)
-        p, rms, se_x0 = _erf_fit(windows[rows], signs[rows])
-        inside = (p[:, 2] > 0) & (p[:, 2] < windows.shape[1] - 1) & (p[:, 3] <= _MAX_BLUR_PX)
-        erf_edges[rows, k] = first[rows] + np.where(inside, p[:, 2], np.nan)
-        if inside.any():
-            blur.append(float(np.median(p[inside, 3])))
-            misfit.append(float(np.median(rms[inside] / np.abs(p[inside, 1]).clip(1e-9))))
-            se.append(float(np.nanmedian(se_x0[inside])))
-    if len(blur) < 2:
-        return estimates, (float("nan"), float("nan"), float("nan"))
-    return estimates, (max(blur), max(misfit), float(np.hypot(se[0], se[1])))
+        if method == "erf":
+            p, rms = _erf_fit(windows, signs)
+            inside = (p[:, 2] > 0) & (p[:, 2] < windows.shape[1] - 1) & (p[:, 3] <= _MAX_BLUR_PX)
+            edges[:, k] = first + np.where(inside, p[:, 2], np.nan)
+            if inside.any():
+                blur.append(float(np.median(p[inside, 3])))
+                misfit.append(float(np.median(rms[inside] / np.abs(p[inside, 1]).clip(1e-9))))
+            continue
+        x0, var = _centroid_moments(windows, signs)
+        edges[:, k] = first + x0
+        if np.isfinite(var).any():
+            blur.append(float(np.sqrt(max(np.nanmedian(var) - 5.0 / 12.0, 0.0))))
+    worst = max(blur) if len(blur) == 2 else float("nan")
+    return edges, worst, max(misfit) if len(misfit) == 2 else float("nan")
 
 
-def _uncertainty(
-    result: GaugeResult, estimates: dict[str, np.ndarray], method: str, u_fit: float
-) -> float:
-    """Standard uncertainty of the mean width [px], Eq. (4).
+def _centroid_moments(profiles: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`edge_centroid`'s position and the variance of its weights about it [px²]."""
+    x0 = edge_centroid(profiles, sign)
+    s = sign.reshape(-1, 1)
+    g = s * (profiles[:, 2:] - profiles[:, :-2]) * 0.5
+    w = np.clip(g - np.maximum(g[:, :1], g[:, -1:]).clip(min=0.0), 0.0, None)
+    x = np.arange(1, profiles.shape[1] - 1, dtype=float)
+    total = w.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        var = (w * (x - x0[:, None]) ** 2).sum(axis=1) / total
+    return x0, np.where(total > 0, var, np.nan)
 
-    .. math:: u^2 = \\frac{s^2}{n_\\mathrm{eff}} + u_\\mathrm{fit}^2
-              + \\frac{1}{M}\\sum_{j=1}^{M} (\\bar w_j - \\bar w)^2, \\qquad
-              n_\\mathrm{eff} = n\\,\\frac{1 - \\rho}{1 + \\rho} \\qquad (4)
 
-    with :math:`s` the row widths' standard deviation over the :math:`n` rows used,
-    :math:`\\rho \\in [0, 0.95]` their lag-1 correlation along the length (edges wander
-    over many rows, so neighbouring rows are not independent), :math:`u_\\mathrm{fit}` the
-    edges' standard errors of position from the residuals of Eq. (1) (a profile that is not a
-    blurred step, such as a bevel, leaves the same residual on every row, so this part does
-    not shrink with the number of rows), and :math:`\\bar w_j` the mean width on the same
-    rows by each of the :math:`M` other edge estimators.
+def _uncertainty(result: GaugeResult) -> float:
+    """Standard uncertainty of the mean width from its random part [px], Eq. (4).
+
+    .. math:: u^2 = \\frac{\\sigma_r^2}{n_\\mathrm{eff}}, \\qquad
+              \\sigma_r^2 = \\frac{\\operatorname{var}(\\Delta w)}{2 (1 - \\rho)},
+              \\qquad n_\\mathrm{eff} = n\\,\\frac{1 - \\rho}{1 + \\rho},
+              \\qquad \\rho = 1 + 2\\,r_1(\\Delta w) \\qquad (4)
+
+    from the row-to-row differences :math:`\\Delta w` of the :math:`n` rows' tilt-corrected
+    widths: their variance and lag-1 correlation :math:`r_1` give the rows' own scatter
+    :math:`\\sigma_r` and its lag-1 correlation along the length :math:`\\rho \\in [0,
+    0.95]` (AR(1) rows: differences of independent rows correlate by −½, and a blur or a
+    filter along the length that makes neighbouring rows share noise raises that). What
+    changes slowly along the length — the specimen's own taper or waviness, which a frame's
+    mean over its region holds as it is — cancels in the differences and is not an error of
+    that mean; what the estimator does the same on every row (where on a bevel it puts the
+    edge) does not shrink with the rows and is not in ``u`` either: it is the spread over
+    edge levels (:func:`systematic_u`).
     """
     good = np.isfinite(result.centre_px)
     if good.sum() < 3:
         return float("nan")
+    e = result.edges_px[good]
+    w = (e[:, 1] - e[:, 0]) * np.cos(np.radians(result.tilt_deg))
+    d = np.diff(w)
+    d = d - d.mean()
+    var = float(np.dot(d, d)) / d.size
+    corr = float(np.dot(d[1:], d[:-1])) / max(var * d.size, 1e-30)
+    rho = float(np.clip(1.0 + 2.0 * corr, 0.0, 0.95))
+    return float(np.sqrt(var * (1.0 + rho) / (2.0 * (1.0 - rho) ** 2 * w.size)))
+
+
+def _level_values(result: GaugeResult, level_edges: list[np.ndarray]) -> tuple[float, ...]:
+    """The mean tilt-corrected width [px] over the result's rows with the edges of each of
+    ``level_edges`` (n, 2) instead (NaN where the result has no rows)."""
+    good = np.isfinite(result.centre_px)
+    if not good.any():
+        return tuple(float("nan") for _ in level_edges)
     cos = np.cos(np.radians(result.tilt_deg))
-    widths = {k: (e[good, 1] - e[good, 0]) * cos for k, e in estimates.items()}
-    w = widths[method]
-    d = w - w.mean()
-    rho = float(np.clip(np.dot(d[1:], d[:-1]) / max(np.dot(d, d), 1e-30), 0.0, 0.95))
-    u_rows2 = result.std_mm**2 * (1.0 + rho) / ((1.0 - rho) * w.size)
-    others = [
-        float(np.mean(v[np.isfinite(v)])) - w.mean()
-        for k, v in widths.items()
-        if k != method and np.isfinite(v).any()
-    ]
-    u_method2 = float(np.mean(np.square(others))) if others else 0.0
-    return float(np.sqrt(u_rows2 + np.nan_to_num(u_fit) ** 2 + u_method2))
+    return tuple(float(np.mean(e[good, 1] - e[good, 0]) * cos) for e in level_edges)
+
+
+def level_readings(level_values: Sequence[float], levels: Sequence[float]) -> np.ndarray:
+    """The readings of a value that the edge levels give: for each level ``q`` < 0.5 whose
+    partner ``1 − q`` was measured too, the mean of the two values, and the value at 0.5.
+
+    A symmetric edge profile — a sharp edge behind any symmetric blur — puts the crossings
+    of ``q`` and ``1 − q`` at equal distances either side of its 50 % point, so every reading
+    is the same; where the profile is not symmetric (a bevel, a rim, a shadow on one side)
+    they differ by where the edge is taken to be. The blur's own spread of the levels is no
+    error of the 50 % point, and so is not counted.
+
+    Parameters
+    ----------
+    level_values : sequence of float
+        The value at each of ``levels`` (:attr:`GaugeResult.level_values_mm`).
+    levels : sequence of float
+        The levels, as fractions of the step (:data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`).
+    """
+    by_level = dict(zip((round(float(q), 6) for q in levels), level_values, strict=True))
+    out = [0.5 * (by_level[q] + by_level[round(1.0 - q, 6)])
+           for q in sorted(by_level) if q < 0.5 and round(1.0 - q, 6) in by_level]  # fmt: skip
+    if 0.5 in by_level:
+        out.append(by_level[0.5])
+    return np.asarray(out, dtype=float)
+
+
+def systematic_u(value: float, level_values: Sequence[float], levels: Sequence[float]) -> float:
+    """The gauge's systematic standard uncertainty: half the range of a value and of its
+    :func:`level_readings` (the same unit); NaN for fewer than two finite readings.
+
+    Half the range, not divided by √3 as JCGM 100:2008 §4.3.7 would for bounds: the levels
+    (:data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`) span where an edge plausibly is, they do
+    not bound it (ours). The gauge's own value is one of the readings, so a value whose
+    estimator sits elsewhere on the edge than every level (the centroid on a bevel whose
+    shape changes) is covered too."""
+    v = np.r_[float(value), level_readings(level_values, levels)]
+    v = v[np.isfinite(v)]
+    return float(0.5 * (v.max() - v.min())) if v.size >= 2 else float("nan")
 
 
 def _combine(
@@ -651,6 +729,7 @@ def _rescale(
         result.u_mm / px_per_mm,
         result.blur_px,
         result.misfit,
+        tuple(v / px_per_mm for v in result.level_values_mm),
     )
 
 
@@ -662,6 +741,7 @@ def measure_thickness(
     region: tuple[float, float] | None = None,
     search: tuple[float, float] | None = None,
     method: str = "centroid",
+    edge_levels: Sequence[float] = (),
 ) -> GaugeResult:
     """Thickness of the light dielectric between two dark electrodes in a side view.
 
@@ -685,6 +765,8 @@ def measure_thickness(
         Range across the sample [px] in which to look for the dielectric.
     method : {"centroid", "erf"}
         Sub-pixel edge estimator.
+    edge_levels : sequence of float, optional
+        As for :func:`measure_width`.
 
     Returns
     -------
@@ -706,4 +788,5 @@ def measure_thickness(
         roi_centre_px=centre,
         method=method,
         search=search,
+        edge_levels=edge_levels,
     )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Executor, ThreadPoolExecutor
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import cv2
 import numpy as np
@@ -13,15 +13,31 @@ import numpy as np
 if TYPE_CHECKING:  # a gauging worker never imports pandas
     import pandas as pd
 
+from stretchcap import paper
 from stretchcap._output import progress_adapter
 from stretchcap._processes import map_shared, start_workers, terminate
 from stretchcap.errors import StretchcapError
-from stretchcap.imaging.gauge import GaugeResult, _check_scale, _orient, measure_width
+from stretchcap.imaging.gauge import (
+    GaugeResult,
+    _check_scale,
+    _orient,
+    level_readings,
+    measure_width,
+)
 from stretchcap.imaging.tracker import ThicknessTracker
 from stretchcap.io.analysis_table import roi_centre
 from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
 
-__all__ = ["ProgressCallback", "flag_smeared", "measure_frames", "width_in_window"]
+__all__ = [
+    "GaugedFrames",
+    "ProgressCallback",
+    "flag_smeared",
+    "gauge_frames",
+    "level_frames",
+    "measure_frames",
+    "systematic_column",
+    "width_in_window",
+]
 
 ProgressCallback = Callable[[int, int], None]
 """``progress(done, total)``: frames gauged so far and in all."""
@@ -36,6 +52,7 @@ def width_in_window(
     roi_mm: float,
     axis: str = "vertical",
     centre_mm: float = 0.0,
+    edge_levels: Sequence[float] = (),
 ) -> GaugeResult:
     """:func:`measure_width` with its window ``centre_mm`` [mm] from the frame's centre along
     the length (+ towards the bottom or right), as :func:`measure_frames` gauges a frame."""
@@ -43,12 +60,20 @@ def width_in_window(
     if centre_mm and image is not None:
         length = image.shape[0 if axis == "vertical" else 1]
         centre = 0.5 * (length - 1) + centre_mm * px_per_mm
-    return measure_width(image, px_per_mm, roi_mm=roi_mm, axis=axis, roi_centre_px=centre)
+    return measure_width(
+        image, px_per_mm, roi_mm=roi_mm, axis=axis, roi_centre_px=centre, edge_levels=edge_levels
+    )
 
 
-def _width_task(args: tuple[str, float, float, str, float]) -> GaugeRow:
-    path, px_per_mm, roi_mm, axis, centre_mm = args
-    return gauge_row(path, width_in_window(read_gray(path), px_per_mm, roi_mm, axis, centre_mm))
+Levels = tuple[float, ...]
+"""A frame's values at :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS` [mm]; empty if not asked."""
+
+
+def _width_task(args: tuple[str, float, float, str, float, bool]) -> tuple[GaugeRow, Levels]:
+    path, px_per_mm, roi_mm, axis, centre_mm, levels = args
+    asked = paper.GAUGE_EDGE_LEVELS if levels else ()
+    result = width_in_window(read_gray(path), px_per_mm, roi_mm, axis, centre_mm, asked)
+    return gauge_row(path, result), result.level_values_mm
 
 
 def _worker_init() -> None:
@@ -69,10 +94,12 @@ def _width_rows(
     workers: int,
     centre_mm: float,
     pool: Executor | None,
-) -> Iterator[GaugeRow]:
-    """Each frame's row in order: here, or here and in ``workers`` - 1 other processes (the
-    ``pool`` given, else started now and ended with the last frame)."""
-    tasks = [(p, px_per_mm, roi_mm, axis, centre_mm) for p in paths]
+    at_levels: frozenset[int] = frozenset(),
+) -> Iterator[tuple[GaugeRow, Levels]]:
+    """Each frame's row (and its values at the edge levels, for the frames ``at_levels``) in
+    order: here, or here and in ``workers`` - 1 other processes (the ``pool`` given, else
+    started now and ended with the last frame)."""
+    tasks = [(p, px_per_mm, roi_mm, axis, centre_mm, i in at_levels) for i, p in enumerate(paths)]
     if workers == 1 or len(tasks) < 2:
         yield from map(_width_task, tasks)
         return
@@ -93,7 +120,8 @@ def _thickness_rows(
     axis: str,
     workers: int,
     stretches: Sequence[float] | None,
-) -> Iterator[GaugeRow]:
+    at_levels: frozenset[int] = frozenset(),
+) -> Iterator[tuple[GaugeRow, Levels]]:
     """Decode ahead in threads (at most 2 × workers frames in memory), track in order."""
     tracker = ThicknessTracker(px_per_mm, roi_mm, axis)
     depth = 2 * workers
@@ -104,7 +132,9 @@ def _thickness_rows(
             if i + depth < len(paths):
                 pending[i + depth] = pool.submit(read_gray, paths[i + depth])
             stretch = None if stretches is None else float(stretches[i])
-            yield gauge_row(path, tracker.update(image, stretch))
+            asked = paper.GAUGE_EDGE_LEVELS if i in at_levels else ()
+            result = tracker.update(image, stretch, asked)
+            yield gauge_row(path, result), result.level_values_mm
 
 
 def measure_frames(
@@ -119,7 +149,8 @@ def measure_frames(
     roi_centre_mm: float = 0.0,
     pool: Executor | None = None,
 ) -> pd.DataFrame:
-    """Gauge a series of frames, streaming them (memory does not grow with their number).
+    """Gauge a series of frames, streaming them (memory does not grow with their number):
+    the table of :func:`gauge_frames`, its edge levels at the default frames.
 
     Parameters
     ----------
@@ -160,16 +191,63 @@ def measure_frames(
     Returns
     -------
     DataFrame
-        Columns ``frame, width_mm, width_std_mm, rows_used, flags, width_u_mm`` (thickness:
-        ``thickness_mm, thickness_std_mm, …, thickness_u_mm``); ``frame`` is the file name,
-        ``flags`` joined by ";" and empty when the frame is fine (:func:`flag_smeared` adds
-        "edge-smeared" from the whole sequence), ``*_u_mm`` the value's standard uncertainty
-        (:attr:`~stretchcap.imaging.GaugeResult.u_mm`).
+        Columns ``frame, width_mm, width_std_mm, rows_used, flags, width_u_mm,
+        width_u_sys_mm`` (thickness: ``thickness_mm, thickness_std_mm, …, thickness_u_mm,
+        thickness_u_sys_mm``); ``frame`` is the file name, ``flags`` joined by ";" and empty
+        when the frame is fine (:func:`flag_smeared` adds "edge-smeared" from the whole
+        sequence), ``*_u_mm`` the random part of the value's standard uncertainty
+        (:attr:`~stretchcap.imaging.GaugeResult.u_mm`), ``*_u_sys_mm`` its systematic part
+        (:func:`systematic_column`).
 
     Raises
     ------
     StretchcapError
         For a missing file, an option out of range or a stretch list of the wrong length.
+    """
+    return gauge_frames(
+        paths, kind, px_per_mm, roi_mm, axis, workers, progress, stretches, roi_centre_mm, pool
+    ).table
+
+
+class GaugedFrames(NamedTuple):
+    """What :func:`gauge_frames` returns."""
+
+    table: pd.DataFrame
+    """The table of :func:`measure_frames`."""
+    levels: dict[int, Levels]
+    """Frame index → its values at :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS` [mm], for
+    the frames measured at the levels."""
+
+
+def level_frames(n: int, count: int = paper.GAUGE_SYS_FRAMES) -> list[int]:
+    """The indices of at most ``count`` of ``n`` frames, evenly spread, first and last
+    included: where :func:`gauge_frames` measures the edge levels by default."""
+    return sorted({int(i) for i in np.linspace(0, n - 1, min(count, n)).round()}) if n else []
+
+
+def gauge_frames(
+    paths: Iterable[str | os.PathLike],
+    kind: str = "width",
+    px_per_mm: float = 1.0,
+    roi_mm: float = 40.0,
+    axis: str = "vertical",
+    workers: int = 2,
+    progress: ProgressCallback | None = None,
+    stretches: Sequence[float] | None = None,
+    roi_centre_mm: float = 0.0,
+    pool: Executor | None = None,
+    at_levels: Sequence[int] | None = None,
+) -> GaugedFrames:
+    """:func:`measure_frames`, and each of the frames ``at_levels`` (indices into the frames;
+    default :func:`level_frames`, at most :data:`~stretchcap.paper.GAUGE_SYS_FRAMES`) also
+    measured with its edges at each of :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`, in the
+    same pass (no frame is read twice). The parameters are those of :func:`measure_frames`.
+
+    Raises
+    ------
+    StretchcapError
+        As :func:`measure_frames`; for more than ``GAUGE_SYS_FRAMES`` or out-of-range
+        ``at_levels``.
     """
     if kind not in ("width", "thickness"):
         raise StretchcapError(f"kind {kind!r}: expected width or thickness")
@@ -181,11 +259,48 @@ def measure_frames(
     files = [str(p) for p in frame_paths(paths)]
     if stretches is not None and len(stretches) != len(files):
         raise StretchcapError(f"stretches: {len(stretches)} values for {len(files)} frames")
+    chosen = level_frames(len(files)) if at_levels is None else sorted({int(i) for i in at_levels})
+    if len(chosen) > paper.GAUGE_SYS_FRAMES or any(not 0 <= i < len(files) for i in chosen):
+        raise StretchcapError(
+            f"at_levels {chosen!r}: at most {paper.GAUGE_SYS_FRAMES} indices of the "
+            f"{len(files)} frames"
+        )
+    at = frozenset(chosen)
     if kind == "width":
-        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers, roi_centre_mm, pool)
+        rows = _width_rows(files, px_per_mm, roi_mm, axis, workers, roi_centre_mm, pool, at)
     else:
-        rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches)
-    return gauge_table(kind, flag_smeared(list(_reporting(rows, len(files), _callback(progress)))))
+        rows = _thickness_rows(files, px_per_mm, roi_mm, axis, workers, stretches, at)
+    done = list(_reporting(rows, len(files), _callback(progress)))
+    table_rows = flag_smeared([row for row, _ in done])
+    levels = {i: done[i][1] for i in chosen if done[i][1]}
+    values = np.array([row[1] for row in table_rows], dtype=float)
+    return GaugedFrames(gauge_table(kind, table_rows, systematic_column(values, levels)), levels)
+
+
+def systematic_column(values: np.ndarray, levels: dict[int, Levels]) -> np.ndarray:
+    """Each frame's systematic standard uncertainty [mm]: :func:`~.gauge.systematic_u` of its
+    value and of its :func:`~.gauge.level_readings`, the readings' ratios to the value
+    interpolated (linearly over the frame index, held beyond the ends) between the frames
+    measured at the levels (``levels``: index → values at
+    :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS` [mm]). NaN where no frame was measured at
+    the levels or the value is NaN."""
+    n = values.size
+    known = sorted(i for i, v in levels.items() if np.isfinite(values[i]) and len(v))
+    if not known:
+        return np.full(n, np.nan)
+    ratios = np.array(
+        [level_readings(levels[i], paper.GAUGE_EDGE_LEVELS) / values[i] for i in known]
+    )
+    at = np.arange(n)
+    ok = np.isfinite(ratios)
+    cols = [np.interp(at, np.array(known)[ok[:, j]], ratios[ok[:, j], j])
+            for j in range(ratios.shape[1]) if ok[:, j].any()]  # fmt: skip
+    out = np.full(n, np.nan)
+    if cols:
+        spread = np.column_stack([np.ones(n), *cols]) * values[:, None]
+        finite = np.isfinite(values)
+        out[finite] = 0.5 * (spread[finite].max(axis=1) - spread[finite].min(axis=1))
+    return out
 
 
 def flag_smeared(rows: Sequence[GaugeRow]) -> list[GaugeRow]:
@@ -220,8 +335,8 @@ def _callback(progress: ProgressCallback | None) -> ProgressCallback | None:
 
 
 def _reporting(
-    rows: Iterator[GaugeRow], total: int, progress: ProgressCallback | None
-) -> Iterator[GaugeRow]:
+    rows: Iterator[tuple[GaugeRow, Levels]], total: int, progress: ProgressCallback | None
+) -> Iterator[tuple[GaugeRow, Levels]]:
     """The rows, calling ``progress(done, total)`` before the first and after each."""
     if progress is None:
         yield from rows

@@ -80,7 +80,12 @@ class ThicknessTracker:
         self._chain = float("nan")  # thickness of the first material, chained [mm]
         self._shift = 0.0  # how far the material moved along the length last time [px]
 
-    def update(self, image: np.ndarray | None, axial_stretch: float | None = None) -> GaugeResult:
+    def update(
+        self,
+        image: np.ndarray | None,
+        axial_stretch: float | None = None,
+        edge_levels: Sequence[float] = (),
+    ) -> GaugeResult:
         """Measure the next frame.
 
         Parameters
@@ -90,19 +95,27 @@ class ThicknessTracker:
         axial_stretch : float, optional
             Axial stretch λ = 1 + ε of the sample at this frame, relative to any fixed
             reference (only ratios between frames are used) [-].
+        edge_levels : sequence of float, optional
+            Levels at which the tracked material is measured too
+            (:attr:`~.gauge.GaugeResult.level_values_mm`, scaled as the value is).
 
         Returns
         -------
         GaugeResult
             Chained thickness [mm] of the first frame's material; ``region_px`` is where the
-            tracked patch is in this frame.
+            tracked patch is in this frame. Its ``u_mm`` is the tracked measurement's
+            random part scaled to the chain (the same relative uncertainty): each link
+            ``tracked_k / anchor_(k-1)`` measures the same material in two frames, whose edge
+            texture moves with it, so the links' errors largely cancel along the chain; on
+            the virtual lab's thickness frames this u gives RMS(error / u) = 1.02 of ν_t,
+            one accumulated over the links 0.43 (``docs/imaging.md``).
         """
         gray = None if image is None else read_array(image)
         if gray is None:
             return _failed(["unreadable"], self.region or (np.nan, np.nan))
         frame = _orient(gray, self.axis)
         if self._patch is None:
-            anchor = self._anchor(gray, frame, axial_stretch)
+            anchor = self._anchor(gray, frame, axial_stretch, edge_levels)
             if np.isfinite(anchor.value_mm):
                 self._chain = anchor.value_mm
             return anchor
@@ -113,7 +126,9 @@ class ThicknessTracker:
         lo, hi = max(start, 0.0), min(stop, float(frame.shape[0]))
         if hi - lo < 0.3 * (stop - start):
             return _failed(["track-lost"], (start, stop))
-        tracked = measure_thickness(gray, self.px_per_mm, self.roi_mm, self.axis, region=(lo, hi))
+        tracked = measure_thickness(
+            gray, self.px_per_mm, self.roi_mm, self.axis, region=(lo, hi), edge_levels=edge_levels
+        )
         if not np.isfinite(tracked.value_mm) or set(tracked.flags) - INFORMATIONAL_FLAGS:
             return tracked if tracked.flags else _failed(["track-lost"], (start, stop))
         change = tracked.value_mm / self._anchor_mm
@@ -123,19 +138,30 @@ class ThicknessTracker:
         if not np.isfinite(anchor.value_mm):
             return anchor
         self._chain *= change
+        scale = self._chain / tracked.value_mm
         return replace(
             tracked,
             value_mm=self._chain,
-            std_mm=tracked.std_mm * self._chain / tracked.value_mm,
-            u_mm=tracked.u_mm * self._chain / tracked.value_mm,
+            std_mm=tracked.std_mm * scale,
+            u_mm=tracked.u_mm * scale,
+            level_values_mm=tuple(v * scale for v in tracked.level_values_mm),
         )
 
     def _anchor(
-        self, gray: np.ndarray, frame: np.ndarray, axial_stretch: float | None
+        self,
+        gray: np.ndarray,
+        frame: np.ndarray,
+        axial_stretch: float | None,
+        edge_levels: Sequence[float] = (),
     ) -> GaugeResult:
         """Measure the anchor region of this frame and keep its patch for the next one."""
         result = measure_thickness(
-            gray, self.px_per_mm, self.roi_mm, self.axis, region=self._anchor_region(frame)
+            gray,
+            self.px_per_mm,
+            self.roi_mm,
+            self.axis,
+            region=self._anchor_region(frame),
+            edge_levels=edge_levels,
         )
         if not np.isfinite(result.value_mm):
             return result

@@ -270,13 +270,20 @@ def gauge_row(path: str | os.PathLike, result: _Gauged) -> GaugeRow:
     )
 
 
-def gauge_table(kind: str, rows: Iterable[GaugeRow]) -> pd.DataFrame:
+def gauge_table(
+    kind: str, rows: Iterable[GaugeRow], u_sys: Sequence[float] | np.ndarray | None = None
+) -> pd.DataFrame:
     """Rows of :func:`gauge_row` as the table
-    ``frame, KIND_mm, KIND_std_mm, rows_used, flags, KIND_u_mm``."""
+    ``frame, KIND_mm, KIND_std_mm, rows_used, flags, KIND_u_mm`` (the random part of the
+    value's standard uncertainty), and with ``u_sys`` (one per row [mm]) ``KIND_u_sys_mm``,
+    its systematic part."""
     import pandas as pd
 
     columns = ["frame", f"{kind}_mm", f"{kind}_std_mm", "rows_used", "flags", f"{kind}_u_mm"]
-    return pd.DataFrame(list(rows), columns=columns)
+    table = pd.DataFrame(list(rows), columns=columns)
+    if u_sys is not None:
+        table[f"{kind}_u_sys_mm"] = np.asarray(u_sys, dtype=float)
+    return table
 
 
 class FrameSequence(Sequence[Frame]):

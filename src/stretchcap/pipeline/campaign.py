@@ -58,7 +58,8 @@ __all__ = ["analyze", "truth_check"]
 
 _MIN_STACK_POINTS = 3  # mean ν_w points below which no layer stack is identified
 _POISSON_COLUMNS = ["design", "sample", "direction", "frame", "strain", "nu_hencky",
-                    "nu_cauchy", "dimension_m", "flags", "nu_hencky_u", "nu_cauchy_u"]  # fmt: skip
+                    "nu_cauchy", "dimension_m", "flags", "nu_hencky_u", "nu_cauchy_u",
+                    "nu_hencky_u_sys", "nu_cauchy_u_sys"]  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -213,8 +214,9 @@ def samples_table(
     """``results.json``'s ``samples``: every sample of the manifest with its notes, the
     plausibility checks it failed and why it was excluded (None when it was not); with the
     automatic fit range, its ``rc_onset_strain`` (None: never left n σ); for a sample with
-    frames the median gauge uncertainty of its per-frame Hencky ν (``nu_hencky_u_median``;
-    None where no frame has one)."""
+    frames the median gauge uncertainty of its per-frame Hencky ν (``nu_hencky_u_median``,
+    random and systematic parts in quadrature) and of its systematic part alone
+    (``nu_hencky_u_sys_median``; None where no frame has one)."""
     by_id = {r.id: r for r in samples}
     table: dict[str, dict[str, Any]] = {}
     for s in campaign.samples:
@@ -228,9 +230,10 @@ def samples_table(
         if auto_fit_range:
             onset = r.rc_onset_strain
             entry["rc_onset_strain"] = float(onset) if np.isfinite(onset) else None
-        if r.frames is not None and "nu_hencky_u" in r.frames:
-            u = r.frames["nu_hencky_u"].to_numpy(float)
-            entry["nu_hencky_u_median"] = float(np.nanmedian(u)) if np.isfinite(u).any() else None
+        for key in ("nu_hencky_u", "nu_hencky_u_sys"):
+            if r.frames is not None and key in r.frames:
+                u = r.frames[key].to_numpy(float)
+                entry[f"{key}_median"] = float(np.nanmedian(u)) if np.isfinite(u).any() else None
         table[s.id] = entry
     return table
 

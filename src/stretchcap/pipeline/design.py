@@ -229,6 +229,7 @@ def _ratio_fits(
                 "cauchy": c.to_dict(),
                 "at_constant_strain": float(h(settings.constant_nu_strain)),
                 "gauge_u_median": _median_gauge_u(results, view, h),
+                "gauge_u_sys_median": _median_gauge_u(results, view, h, systematic=True),
                 "n_samples": sum(1 for r in results if r.view == view and r.frames is not None),
             }
     return poisson, fits
@@ -236,29 +237,44 @@ def _ratio_fits(
 
 def _gauge_u(
     results: Sequence[SampleResult], view: str, column: str, grid: np.ndarray
-) -> np.ndarray:
-    """The gauge's standard uncertainty of the samples' mean ν at each ``grid`` strain:
-    √(Σ u_i²)/n = √(mean u²/n), each sample's per-frame u(ν) (``column`` + ``_u``) taken
-    at the strain (as :func:`average_samples` takes ν), the samples' gauge errors
-    independent. NaN where no sample has it."""
-    series = [
-        (r.frames["strain"].to_numpy(float), r.frames[f"{column}_u"].to_numpy(float) ** 2)
-        for r in results
-        if r.view == view and r.frames is not None and f"{column}_u" in r.frames
-    ]
-    if not series:
-        return np.full(np.shape(grid), np.nan)
-    mean_u2 = average_samples(series, grid)
+) -> tuple[np.ndarray, np.ndarray]:
+    """The gauge's standard uncertainty of the samples' mean ν at each ``grid`` strain, and
+    its systematic part. Each sample's per-frame u(ν) (``column`` + ``_u``) is taken at the
+    strain (as :func:`average_samples` takes ν) and split into its systematic part
+    (``column`` + ``_u_sys``) and the random rest; the random parts are independent between
+    samples, √(Σ u_r,i²)/n, the systematic parts are not (the same optics and edge profile
+    in every sample of a design: their mean is not reduced by n), and the two add in
+    quadrature. NaN where no sample has it."""
+    series_r, series_s = [], []
+    for r in results:
+        if r.view != view or r.frames is None or f"{column}_u" not in r.frames:
+            continue
+        strain = r.frames["strain"].to_numpy(float)
+        u = r.frames[f"{column}_u"].to_numpy(float)
+        sys_col = f"{column}_u_sys"
+        s = r.frames[sys_col].to_numpy(float) if sys_col in r.frames else np.zeros_like(u)
+        s = np.where(np.isfinite(u), np.nan_to_num(s), np.nan)
+        series_r.append((strain, np.clip(u**2 - s**2, 0.0, None)))
+        series_s.append((strain, s))
+    if not series_r:
+        nan = np.full(np.shape(grid), np.nan)
+        return nan, nan
+    mean_r2 = average_samples(series_r, grid)
+    mean_s = average_samples(series_s, grid)["mean"].to_numpy(float)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.sqrt(mean_u2["mean"].to_numpy(float) / mean_u2["n"].to_numpy(float))
+        random = np.sqrt(mean_r2["mean"].to_numpy(float) / mean_r2["n"].to_numpy(float))
+    return np.hypot(random, mean_s), mean_s
 
 
-def _median_gauge_u(results: Sequence[SampleResult], view: str, fit: PoissonCurve) -> float | None:
-    """The median of :func:`_gauge_u` (Hencky) at
+def _median_gauge_u(
+    results: Sequence[SampleResult], view: str, fit: PoissonCurve, systematic: bool = False
+) -> float | None:
+    """The median of :func:`_gauge_u` (Hencky; its systematic part with ``systematic``) at
     :data:`~stretchcap.paper.GAUGE_U_SUMMARY_POINTS` strains over the fit's strain range: the
     gauge's share of the uncertainty of the design's mean ν (None: no gauge u)."""
     lo, hi = fit.strain_range or (np.nan, np.nan)
-    u = _gauge_u(results, view, "nu_hencky", np.linspace(lo, hi, paper.GAUGE_U_SUMMARY_POINTS))
+    grid = np.linspace(lo, hi, paper.GAUGE_U_SUMMARY_POINTS)
+    u = _gauge_u(results, view, "nu_hencky", grid)[1 if systematic else 0]
     return float(np.nanmedian(u)) if np.isfinite(u).any() else None
 
 
@@ -274,12 +290,13 @@ def _mean_table(design: str, results: Sequence[SampleResult], grid: np.ndarray) 
             if not series:
                 continue
             df = average_samples(series, grid)
-            df["gauge_u"] = _gauge_u(results, view, column, grid)
+            df["gauge_u"], df["gauge_u_sys"] = _gauge_u(results, view, column, grid)
             df.insert(0, "definition", definition)
             df.insert(0, "direction", d)
             df.insert(0, "design", design)
             rows.append(df)
-    cols = ["design", "direction", "definition", "strain", "mean", "std", "n", "gauge_u"]
+    cols = ["design", "direction", "definition", "strain", "mean", "std", "n", "gauge_u",
+            "gauge_u_sys"]  # fmt: skip
     return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=cols)
 
 

@@ -50,8 +50,10 @@ __all__ = [
     "band_flags",
 ]
 
-SCHEMA_VERSION = 4
-"""Version of the ``results.json`` schema (``docs/results.md``). 4: optional
+SCHEMA_VERSION = 5
+"""Version of the ``results.json`` schema (``docs/results.md``). 5: the gauge's u(ν) holds
+its systematic part (the spread over edge levels) with the random one, and gives it alone in
+``poisson.nu_w|nu_t.gauge_u_sys_median`` and ``samples.ID.nu_hencky_u_sys_median``. 4: optional
 ``designs.NAME.truth_error``, ``truth_poisson``, ``truth_strain`` and ``truth_c_over_c0``
 for a campaign of the physical lab (``truth/physics.json``). 3: a ``samples`` table
 (every sample's ``notes``, ``suspect`` checks and ``excluded`` reason) and
@@ -352,8 +354,10 @@ class SampleResult:
     frames : pandas.DataFrame or None
         One row per frame while loading: ``frame``, ``strain`` [-], ``dimension_m`` (the
         gauged width or thickness [m]), ``nu_hencky``, ``nu_cauchy`` [-] (NaN where the
-        frame gives none), ``flags``, and ``nu_hencky_u``, ``nu_cauchy_u`` [-] (the gauge's
-        standard uncertainty of that ν).
+        frame gives none), ``flags``, ``nu_hencky_u``, ``nu_cauchy_u`` [-] (the gauge's
+        standard uncertainty of that ν: its random and systematic parts in quadrature) and
+        ``nu_hencky_u_sys``, ``nu_cauchy_u_sys`` [-] (the systematic part alone: the spread
+        over edge levels).
     capacitance : pandas.DataFrame or None
         One row per LCR reading while loading: ``time_s`` [s], ``strain`` [-], ``c_raw_f``
         (Cp as logged [F]) and ``c_active_f`` (series-RC and tab corrected [F]).
@@ -489,7 +493,7 @@ class CampaignResult:
     poisson : pandas.DataFrame
         Every usable frame: ``design``, ``sample``, ``direction``, ``frame``, ``strain``,
         ``nu_hencky``, ``nu_cauchy``, ``dimension_m`` [m], ``flags``, ``nu_hencky_u``,
-        ``nu_cauchy_u``.
+        ``nu_cauchy_u``, ``nu_hencky_u_sys``, ``nu_cauchy_u_sys``.
     poisson_mean : pandas.DataFrame
         The designs' mean ν tables (:attr:`DesignSummary.poisson_mean`).
     capacitance : pandas.DataFrame

@@ -24,7 +24,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
-from stretchcap.poisson import cauchy, hencky, ratio_uncertainty
+from stretchcap.poisson import cauchy, hencky, ratio_spread, ratio_uncertainty
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
@@ -392,13 +392,15 @@ def _gauge(
     frames: pd.DataFrame,
     strain: np.ndarray,
     settings: AnalysisSettings,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The gauged width or thickness of every frame [mm, as the gauge gives it], its standard
-    uncertainty [mm] and its flags."""
+    at_levels: list[int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[int, tuple[float, ...]]]:
+    """The gauged width or thickness of every frame [mm, as the gauge gives it], the random
+    part of its standard uncertainty [mm], its flags, and the values at the edge levels of
+    the frames ``at_levels`` [mm]."""
     assert sample.frames is not None and sample.view is not None  # the manifest ensures both
     paths = [Path(sample.frames) / str(name) for name in frames["frame"]]
     roi = _roi_mm(sample, settings)
-    gauged = imaging.measure_frames(
+    gauged, levels = imaging.gauge_frames(
         paths,
         kind=sample.view,
         px_per_mm=px_per_mm,
@@ -406,11 +408,25 @@ def _gauge(
         workers=1,
         stretches=(1.0 + strain).tolist() if sample.view == "thickness" else None,
         roi_centre_mm=settings.width_roi_centre_mm if sample.view == "width" else 0.0,
+        at_levels=at_levels,
     )
     value = gauged[f"{sample.view}_mm"].to_numpy(float)
     u = gauged[f"{sample.view}_u_mm"].to_numpy(float)
     flags = gauged["flags"].fillna("").astype(str).to_numpy()
-    return value, u, flags
+    return value, u, flags, levels
+
+
+def _level_frames(strain: np.ndarray, settings: AnalysisSettings) -> list[int]:
+    """The frames measured at the edge levels (at most :data:`~stretchcap.paper.GAUGE_SYS_FRAMES`):
+    the first at rest (the reference's) and the others spread over the frames that give ν,
+    the last of them included (the largest strain of a pull)."""
+    rest = np.flatnonzero(np.abs(strain) < max(settings.rest_strain, _MIN_REST_STRAIN_FRAMES))
+    loaded = np.flatnonzero(strain >= settings.min_nu_strain)
+    chosen = [int(rest[0])] if rest.size else []
+    if loaded.size:
+        spread = imaging.level_frames(loaded.size, paper.GAUGE_SYS_FRAMES - len(chosen))
+        chosen += [int(loaded[i]) for i in spread]
+    return sorted(set(chosen))
 
 
 def _frame_mask(
@@ -455,7 +471,9 @@ def _frame_ratios(
         trace.view, trace.px_per_mm = sample.view, sample.px_per_mm
         trace.roi_mm = _roi_mm(sample, settings)
         trace.roi_centre_mm = settings.width_roi_centre_mm if sample.view == "width" else 0.0
-    value, u, flags = _gauge(sample, sample.px_per_mm, frames, strain, settings)
+    value, u, flags, levels = _gauge(
+        sample, sample.px_per_mm, frames, strain, settings, _level_frames(strain, settings)
+    )
     serious = np.array(
         [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
     )
@@ -478,6 +496,7 @@ def _frame_ratios(
     nu_h[usable] = hencky(strain[usable], lateral[usable])
     nu_c[usable] = cauchy(strain[usable], lateral[usable])
     u_h, u_c = _ratio_uncertainties(strain, value, u, ref, at_rest, usable)
+    sys_h, sys_c = _ratio_systematics(strain, value, ref, levels, at_rest, usable)
     return pd.DataFrame(
         {
             "frame": frames["frame"].astype(str).to_numpy(),
@@ -485,9 +504,11 @@ def _frame_ratios(
             "dimension_m": value * 1e-3,
             "nu_hencky": nu_h,
             "nu_cauchy": nu_c,
-            "nu_hencky_u": u_h,
-            "nu_cauchy_u": u_c,
+            "nu_hencky_u": np.hypot(u_h, np.nan_to_num(sys_h)),
+            "nu_cauchy_u": np.hypot(u_c, np.nan_to_num(sys_c)),
             "flags": flags,
+            "nu_hencky_u_sys": sys_h,
+            "nu_cauchy_u_sys": sys_c,
         }
     )
 
@@ -514,3 +535,44 @@ def _ratio_uncertainties(
         )
         out.append(nu_u)
     return out[0], out[1]
+
+
+def _ratio_systematics(
+    strain: np.ndarray,
+    value: np.ndarray,
+    ref: float,
+    levels: dict[int, tuple[float, ...]],
+    at_rest: np.ndarray,
+    usable: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The systematic part of u(ν) (Hencky, Cauchy) of each usable frame: half the range of
+    ν over the gauge's own reading and the readings its edge levels give
+    (:func:`stretchcap.imaging.level_readings` of :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`),
+    each applied to the frame and to the reference alike
+    (:func:`stretchcap.poisson.ratio_spread`). A reading's shift of the lateral Hencky
+    strain, ``ln(w_L/w) − ln(w₀_L/w₀)``, is measured on the frames
+    ``levels`` (the rest frame among them the reference's) and interpolated linearly over
+    strain between them (zero at zero strain); NaN where no rest frame and no loaded frame
+    were measured at the levels, and on frames that give no ν."""
+    sys_h, sys_c = np.full(strain.shape, np.nan), np.full(strain.shape, np.nan)
+    ratios = {
+        i: np.log(imaging.level_readings(v, paper.GAUGE_EDGE_LEVELS) / value[i])
+        for i, v in levels.items()
+        if np.isfinite(value[i]) and value[i] > 0
+    }
+    rest = [r for i, r in ratios.items() if at_rest[i]]
+    loaded = sorted((float(strain[i]), r) for i, r in ratios.items() if usable[i])
+    if not rest or not loaded or not usable.any():
+        return sys_h, sys_c
+    base = np.nanmedian(np.array(rest), axis=0)
+    at = np.array([0.0] + [e for e, _ in loaded])
+    shifts = np.array([np.zeros_like(base)] + [r - base for _, r in loaded])
+    cols = [np.interp(strain[usable], at[ok], shifts[ok, j])
+            for j in range(shifts.shape[1]) if (ok := np.isfinite(shifts[:, j])).sum() >= 2]  # fmt: skip
+    if not cols:
+        return sys_h, sys_c
+    own = np.log(value[usable] / ref)
+    readings = np.expm1(np.column_stack([own, *(own + c for c in cols)]))
+    sys_h[usable] = ratio_spread(strain[usable], readings, "hencky")
+    sys_c[usable] = ratio_spread(strain[usable], readings, "cauchy")
+    return sys_h, sys_c

@@ -206,8 +206,9 @@ _SAMPLE_CAPTIONS = {
     "the gauge detected (red) and its measuring window (yellow dashed).",
     "rc": "Size of the series-RC correction of sample {s} (n = 1) against strain: "
     "C_s/C_p − 1 (zero where the log has no D or Rp, or the correction is off).",
-    "nu": "Sample {s}'s own Hencky ratio per frame (points, flagged frames left out) against "
-    "its design's mean ± one standard deviation over n samples (n in the legend).",
+    "nu": "Sample {s}'s own Hencky ratio per frame (points, flagged frames left out; bars: "
+    "± the gauge's standard uncertainty u(ν), its random and systematic parts in quadrature) "
+    "against its design's mean ± one standard deviation over n samples (n in the legend).",
 }
 
 

@@ -170,13 +170,15 @@ def figure_sample_nu(
     sample: str = "",
     ax: Axes | None = None,
 ) -> Figure:
-    """The sample's Hencky ν per frame (points; flagged frames left out) against its design's
-    mean ± one standard deviation (line and band) over ``n`` samples.
+    """The sample's Hencky ν per frame (points; flagged frames left out; bars ± the gauge's
+    u(ν) where the table has it) against its design's mean ± one standard deviation (line
+    and band) over ``n`` samples.
 
     Parameters
     ----------
     frames : pandas.DataFrame
-        The sample's rows of the poisson table (``strain``, ``nu_hencky``, ``flags``).
+        The sample's rows of the poisson table (``strain``, ``nu_hencky``, ``flags``, and
+        optionally ``nu_hencky_u``: random and systematic parts in quadrature).
     mean : pandas.DataFrame or None
         The design's rows of the mean ν table of this direction and definition "hencky".
     direction : {"w", "t"}
@@ -195,6 +197,9 @@ def figure_sample_nu(
         ok = frames[frames["flags"].fillna("").astype(str).str.strip() == ""]
     ax.plot(_pct(ok["strain"]), ok["nu_hencky"], linestyle="none", marker="o", markersize=3,
             color="tab:blue", label=f"{sample or 'this sample'}, per frame")  # fmt: skip
+    if "nu_hencky_u" in ok:  # the gauge's u(ν): random and systematic parts in quadrature
+        ax.errorbar(_pct(ok["strain"]), ok["nu_hencky"], pd.to_numeric(ok["nu_hencky_u"]),
+                    fmt="none", ecolor="tab:blue", elinewidth=0.8, label="± u(ν), gauge")  # fmt: skip
     ax.set_xlabel(_STRAIN_LABEL)
     ax.set_ylabel(f"Hencky {_NU.get(direction, 'ν')} [-]")
     ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10)
