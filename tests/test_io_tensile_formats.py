@@ -284,3 +284,45 @@ def test_bluehill_universal_results_table_above_the_data_is_not_the_data(small_c
     data, meta = read_tensile(path)
     assert meta["format"] == "bluehill" and meta["header_line"] == 6
     _same_numbers(data, small_campaign)
+
+
+def _testxpert3_position_only(t: pd.DataFrame, units: str = "(s);(N);(mm)") -> bytes:
+    """testXpert III with bracketed units and only the crosshead's absolute position (250 mm
+    above the extension's zero): the file Bluehill's glossary once read as extension."""
+    rows = [";".join([_sci_comma(a), _sci_comma(c), _sci_comma(str(float(b) + 250.0))])
+            for a, b, c in zip(t.Time, t.Extension, t.Load, strict=True)]  # fmt: skip
+    head = f"Prüfzeit;Standardkraft;Traversenposition absolut\n{units}\n"
+    return (head + "\n".join(rows) + "\n").encode("utf-8")
+
+
+@pytest.mark.parametrize("units", ["(s);(N);(mm)", "[s];[N];[mm]"])
+def test_an_absolute_position_is_never_the_extension_in_any_reader(units, small_campaign,
+                                                                    tmp_path):  # fmt: skip
+    path = tmp_path / "t3.csv"
+    path.write_bytes(_testxpert3_position_only(_original(small_campaign), units))
+    with pytest.raises(StretchcapError) as err:  # no longer recognised as Bluehill
+        read_tensile(path)
+    text = str(err.value)
+    assert "as testxpert3:" in text and "bluehill" not in text
+    assert "only the crosshead's absolute position ('Traversenposition absolut')" in text
+    assert "extension_from_position = true" in text
+    with pytest.raises(StretchcapError, match="testXpert channels"):
+        io.read_bluehill(path)  # Bluehill's reader leaves a testXpert header to its format
+    data, meta = read_tensile(path, tensile_format("t3", {"extension_from_position": True}))
+    assert meta["columns"]["extension_m"] == "Traversenposition absolut"
+    _same_numbers(data, small_campaign, from_position=True)
+
+
+def test_bluehill_reads_a_position_column_as_the_position_not_the_extension(tmp_path):
+    path = tmp_path / "bh.csv"
+    path.write_text("Time,Position,Load\n(s),(mm),(N)\n0,250,0\n0.1,250.5,0.2\n0.2,251,0.4\n")
+    with pytest.raises(StretchcapError) as err:
+        io.read_bluehill(path)
+    assert "only the crosshead's absolute position ('Position')" in str(err.value)
+    assert "tensile_format = NAME" in str(err.value)
+    path.write_text(
+        "Time,Position,Extension,Load\n(s),(mm),(mm),(N)\n0,250,0,0\n0.1,250.5,0.5,0.2\n"
+    )
+    data, meta = io.read_bluehill(path)
+    assert meta["columns"]["extension_m"] == "Extension"
+    np.testing.assert_allclose(data["position_m"], [0.25, 0.2505])

@@ -6,18 +6,13 @@ and the data. Delimiter ``,`` or ``;``, decimal point or comma, quoted or bare n
 thousands separators, and the encodings utf-8, utf-8-sig, cp1250, latin-1 and GBK are
 detected.
 
-Columns are renamed to the glossary, whose names carry the SI unit the values are given in:
-
-========================  ====================================================  ==========
-glossary                  file names (any of these words, any case)             unit
-========================  ====================================================  ==========
-``time_s``                Time, Czas, Godzina, 时间, Zeit                         s
-``extension_m``           Extension, Displacement, Przemieszczenie, 位移, Weg     m
-``load_n``                Load, Force, Obciążenie, Siła, 载荷, Kraft              N
-``strain``                Strain, Odkształcenie, 应变, Dehnung                    fraction
-``stress_pa``             Stress, Naprężenie, 应力, Spannung                      Pa
-``cycle``                 Cycle, Cykl, 循环                                       count
-========================  ====================================================  ==========
+Columns are renamed to the glossary, whose names carry the SI unit the values are given in,
+by the one vocabulary of tensile logs that every tensile reader shares
+(:mod:`stretchcap.io.tensile_vocabulary`: ``time_s``, ``extension_m``, ``load_n``,
+``strain``, ``stress_pa``, ``cycle`` and ``position_m``). The crosshead's absolute position
+(``Position``, ``Traversenposition absolut``) is ``position_m``, never the extension: a log
+whose only length column is the position is refused with the ``[formats.NAME]`` keys that
+read it (``extension_from_position = true``).
 
 Units come from the unit row, else from the column name (``Extension (mm)``, ``Load [kN]``,
 ``Time [ms]``), else from ``units=``, else Bluehill's defaults. A strain in % becomes a
@@ -28,7 +23,6 @@ kept as written (a compression test's "compressive strain" stays positive in com
 
 from __future__ import annotations
 
-import csv
 import re
 import warnings
 from collections.abc import Mapping
@@ -48,38 +42,31 @@ from stretchcap.io._common import (
     masked_report,
     numeric_body,
     read_bytes,
-    rename_map,
     si_factor,
     to_number,
+)
+from stretchcap.io.tensile_vocabulary import (
+    HEAD_LINES,
+    KIND,
+    VENDOR_MARKS,
+    VOCABULARY,
+    cells,
+    column_map,
+    decimal_mark,
+    delimiter,
+    is_units_row,
+    meaning,
+    position_only,
+    unit_in_name,
+    unit_of_cell,
+    vendor_of,
 )
 
 __all__ = ["read_bluehill", "parse_bluehill", "sniff_bluehill", "GLOSSARY", "DEFAULT_UNITS"]
 
-GLOSSARY: dict[str, tuple[str, ...]] = {
-    # strain and stress first: the Chinese "压缩应变 (位移)" names its displacement basis
-    "strain": ("strain", "odkształcenie", "应变", "dehnung"),
-    "stress_pa": ("stress", "naprężenie", "应力", "spannung"),
-    "time_s": ("time", "czas", "godzina", "时间", "zeit"),
-    "extension_m": (
-        "extension",
-        "displacement",
-        "przemieszczenie",
-        "wydłużenie",
-        "位移",
-        "weg",
-        "position",
-    ),
-    "load_n": ("load", "force", "obciążenie", "siła", "载荷", "负荷", "kraft"),
-    "cycle": ("cycle", "cykl", "循环"),
-}
-KIND = {
-    "time_s": "time",
-    "extension_m": "length",
-    "load_n": "force",
-    "strain": "strain",
-    "stress_pa": "stress",
-    "cycle": "count",
-}
+GLOSSARY = VOCABULARY
+"""Glossary name → the words of a column name holding it: the one vocabulary of tensile logs
+(:data:`stretchcap.io.tensile_vocabulary.VOCABULARY`), shared with every tensile reader."""
 #: Units assumed where a file has no unit row and the caller gives none (Bluehill's defaults).
 DEFAULT_UNITS = {
     "time_s": "s",
@@ -88,9 +75,9 @@ DEFAULT_UNITS = {
     "strain": "%",
     "stress_pa": "MPa",
     "cycle": "",
+    "position_m": "mm",
 }
-_HEAD_LINES = 300
-_UNIT_CELL = re.compile(r"^\s*\(.*\)\s*$")
+_HEAD_LINES = HEAD_LINES
 
 
 def read_bluehill(
@@ -142,15 +129,23 @@ def parse_bluehill(
     raw_lines = data.split(b"\n", _HEAD_LINES)[:_HEAD_LINES]
     head, _ = decode(b"\n".join(raw_lines), name, enc)
     lines = head.split("\n")
-    sep = _delimiter(lines[:60])
-    rows = [_fields(line, sep) for line in lines]
-    decimal = "," if sep != "," and re.search(r"(^|[;\t\"])-?\d+,\d+", head, re.M) else "."
+    sep = delimiter(lines[:60])
+    rows = [cells(line, sep) for line in lines]
+    decimal = decimal_mark(lines, sep)
     thousands = _thousands(head, decimal)
     header = _header_row(rows, decimal, thousands, name)
     names = [c.strip() or f"column_{j + 1}" for j, c in enumerate(rows[header])]
+    vendor = vendor_of(names)
+    if vendor is not None:
+        raise InputFileError(
+            name,
+            f"the header names {vendor} channels ({', '.join(c for c in names if c)}): not a "
+            f"Bluehill log; read it with the {VENDOR_MARKS[vendor][0]} format",
+            header + 1,
+        )
     while names and names[-1].startswith("column_") and not rows[header][-1].strip():
         names.pop()
-    has_units = header + 1 < len(rows) and _is_unit_row(rows[header + 1])
+    has_units = header + 1 < len(rows) and is_units_row(rows[header + 1], bare=False)
     first = header + (2 if has_units else 1)
     offset = sum(len(raw) + 1 for raw in raw_lines[:first])
     df = numeric_body(
@@ -165,10 +160,10 @@ def parse_bluehill(
         quotechar='"',
         index_col=False,
     )
-    mapping = rename_map(names, GLOSSARY)
+    mapping = column_map(names)
     df = df.rename(columns=mapping)
     file_units = (
-        [c.strip().strip("()") for c in rows[header + 1]] + [""] * len(names) if has_units else None
+        [unit_of_cell(c) for c in rows[header + 1]] + [""] * len(names) if has_units else None
     )
     written = _units(names, mapping, file_units, units, name, header + 2)
     for col, unit in written.items():
@@ -176,9 +171,14 @@ def parse_bluehill(
             df[col] = df[col] * si_factor(KIND[col], unit, col, name, header + 2)
     for needed in ("time_s", "extension_m"):
         if needed not in df:
-            raise InputFileError(
-                name, f"no {needed.split('_')[0]} column (columns: {', '.join(names)})", header + 1
-            )
+            found = f"columns: {', '.join(names)}"
+            if needed == "extension_m" and "position_m" in df:
+                where = "[formats.NAME]"
+                found += (
+                    f"; {position_only(_file_name(mapping, 'position_m'), where)}, and name "
+                    "the table with the sample's `tensile_format = NAME`"
+                )
+            raise InputFileError(name, f"no {needed.split('_')[0]} column ({found})", header + 1)
     time = df["time_s"].to_numpy()
     check_times(time, name, first + 1, allow_duplicates=True)
     counts = _mask_extension(df)
@@ -228,6 +228,11 @@ def sniff_bluehill(head: bytes) -> bool:
     return len(lines) <= _HEAD_LINES and head_is_cut(head)
 
 
+def _file_name(mapping: dict[str, str], glossary: str) -> str:
+    """The file's name of the column that became ``glossary``."""
+    return next(k for k, v in mapping.items() if v == glossary)
+
+
 def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
     """Mask (NaN) extension samples outside any test's range (absolute value above
     :data:`stretchcap.paper.MAX_EXTENSION`) or whose jump the crosshead could not make
@@ -247,33 +252,10 @@ def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
     }
 
 
-def _delimiter(lines: list[str]) -> str:
-    """TAB or ``;`` where each of the last lines read has one outside quotes (a ``,`` there
-    is a decimal comma), else the delimiter that occurs most often outside quotes."""
-    bare = re.sub(r'"[^"\n]*"', "", "\n".join(lines))
-    last = [ln for ln in bare.split("\n") if ln.strip()][-5:]
-    for sep in ("\t", ";"):
-        if last and all(sep in ln for ln in last):
-            return sep
-    return max((";", ",", "\t"), key=bare.count)
-
-
-def _fields(line: str, sep: str) -> list[str]:
-    try:
-        return next(csv.reader([line.rstrip("\r")], delimiter=sep), [])
-    except csv.Error:  # a stray carriage return or NUL inside the line
-        return line.rstrip("\r").split(sep)
-
-
 def _thousands(head: str, decimal: str) -> str | None:
     if decimal == ".":
         return ","
     return "." if re.search(r"\d\.\d{3},\d", head) else None
-
-
-def _is_unit_row(fields: list[str]) -> bool:
-    cells = [f for f in fields if f.strip()]
-    return bool(cells) and all(_UNIT_CELL.match(f) for f in cells)
 
 
 def _is_numeric_row(fields: list[str], decimal: str, thousands: str | None) -> bool:
@@ -287,12 +269,13 @@ def _header_row(rows: list[list[str]], decimal: str, thousands: str | None, name
     writes a results table, names, units and values, above the raw data), else the first."""
     found = []
     for i in range(len(rows) - 1):
-        cells = [f for f in rows[i] if f.strip()]
-        if len(cells) < 2 or any(to_number(f, decimal, thousands) is not None for f in cells):
+        filled = [f for f in rows[i] if f.strip()]
+        if len(filled) < 2 or any(to_number(f, decimal, thousands) is not None for f in filled):
             continue
-        if _is_unit_row(rows[i + 1]) or _is_numeric_row(rows[i + 1], decimal, thousands):
-            low = " ".join(cells).lower()
-            if all(any(w in low for w in GLOSSARY[c]) for c in ("time_s", "extension_m")):
+        if is_units_row(rows[i + 1], bare=False) or _is_numeric_row(
+            rows[i + 1], decimal, thousands
+        ):
+            if {"time_s", "extension_m"} <= {meaning(f) for f in filled}:
                 return i
             found.append(i)
     if found:
@@ -329,7 +312,7 @@ def _units(
                     f"{target}: the unit row says {unit!r}, units= says {option!r}",
                     unit_line,
                 )
-        elif (stated := _header_unit(col)) is not None:
+        elif (stated := unit_in_name(col)) is not None:
             unit = stated
         elif option is not None:
             unit = option
@@ -345,15 +328,6 @@ def _units(
             stacklevel=3,
         )
     return out
-
-
-_HEADER_UNIT = re.compile(r"[\[(]([^\])]*)[\])]\s*$")
-
-
-def _header_unit(column: str) -> str | None:
-    """The unit a column name states (``Extension (mm)``, ``Load [kN]``), else None."""
-    m = _HEADER_UNIT.search(column)
-    return m.group(1).strip() if m else None
 
 
 def _results(

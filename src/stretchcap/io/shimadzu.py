@@ -18,18 +18,12 @@ from typing import Any
 import pandas as pd
 
 from stretchcap.io._common import Source
-from stretchcap.io.tensile_layout import (
-    TensileFormat,
-    _cells,
-    _delimiter,
-    decoded_head,
-    find_header,
-    read_laid_out,
-)
+from stretchcap.io.tensile_layout import TensileFormat, find_header, read_laid_out
+from stretchcap.io.tensile_vocabulary import VENDOR_MARKS, cells, decoded_head, delimiter
 
 __all__ = ["read_trapezium", "sniff_trapezium"]
 
-TRAPEZIUM_WORDS = ("試験力", "ストローク", "変位", "stroke")
+TRAPEZIUM_WORDS = VENDOR_MARKS["Trapezium"][1]
 """Channel names of Trapezium's exports (one of them, with a header found, tells it)."""
 
 
@@ -69,6 +63,7 @@ def sniff_trapezium(head: bytes) -> bool:
         return False
     text, _ = decoded_head(head, None)
     lines = text.split("\n")
-    rows = [_cells(ln, _delimiter(lines[:60])) for ln in lines]
+    sep = delimiter(lines[:60])
+    rows = [cells(ln, sep) for ln in lines]
     at = find_header(rows)
     return at is not None and any(w in " ".join(rows[at]).lower() for w in TRAPEZIUM_WORDS)

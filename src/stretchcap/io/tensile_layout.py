@@ -6,8 +6,9 @@ an LCR log (:mod:`stretchcap.io.lcr_columns`): :class:`TensileFormat` holds ``de
 ``load`` columns (each ``{column, unit}``) and ``extension_from_position``.
 :func:`read_tensile_table` reads a delimited tensile table by such a description, and
 infers what it leaves out: the delimiter and decimal mark from the last lines, the header
-as the first row that names a time and an extension (or a crosshead position) in the
-vocabulary below, a units row (bare ``s  N  mm`` or in brackets) right under it, and each
+as the first row that names a time and an extension (or a crosshead position) in the one
+vocabulary of tensile logs (:mod:`stretchcap.io.tensile_vocabulary`, which the Bluehill
+reader shares), a units row (bare ``s  N  mm`` or in brackets) right under it, and each
 column's unit from the units row or its own name. The vendors' readers
 (:mod:`stretchcap.io.zwick`, :mod:`stretchcap.io.shimadzu`) are this reader with the
 vendor's layout given.
@@ -17,7 +18,6 @@ Every refusal says what was found and which key of a ``[formats.NAME]`` table to
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -26,11 +26,9 @@ import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import (
-    UNITS,
     Source,
     check_times,
     decode,
-    detect_encoding,
     head_is_cut,
     masked_report,
     numeric_body,
@@ -38,6 +36,19 @@ from stretchcap.io._common import (
     read_bytes,
     si_factor,
     to_number,
+)
+from stretchcap.io.tensile_vocabulary import (
+    HEAD_LINES,
+    VOCABULARY,
+    cells,
+    decimal_mark,
+    decoded_head,
+    delimiter,
+    is_units_row,
+    meaning,
+    position_only,
+    unit_in_name,
+    unit_of_cell,
 )
 
 __all__ = [
@@ -52,28 +63,6 @@ __all__ = [
     "sniff_tensile_table",
 ]
 
-HEAD_LINES = 300
-"""Lines of a log searched for its header row (ours, as for Bluehill)."""
-
-# quantity → words a column name holds (lower case, any language the vendors write)
-VOCABULARY: dict[str, tuple[str, ...]] = {
-    "time": ("time", "zeit", "時間", "时间", "czas", "temps", "tiempo"),
-    "position": ("absolut", "position", "位置", "grip to grip", "traverse"),
-    "extension": (
-        "extension",
-        "displacement",
-        "elongation",
-        "travel",
-        "stroke",
-        "weg",
-        "verlängerung",
-        "変位",
-        "ストローク",
-        "位移",
-        "przemieszczenie",
-    ),  # fmt: skip
-    "load": ("load", "force", "kraft", "試験力", "荷重", "载荷", "负荷", "obciążenie", "siła"),
-}
 _KIND = {"time": "time", "extension": "length", "load": "force"}
 _GLOSSARY = {"time": "time_s", "extension": "extension_m", "load": "load_n"}
 _COLUMN_KEYS = ("time", "extension", "load")
@@ -89,8 +78,6 @@ TENSILE_KEYS: dict[str, type | tuple[type, ...]] = {
     "extension_from_position": bool,
 }
 """The keys of a tensile ``[formats.NAME]`` table and their TOML types."""
-_UNIT_WORD = re.compile(r"^[\[(]?\s*(?P<u>[^\[\]()]*?)\s*[\])]?$")
-_NAME_UNIT = re.compile(r"[\[(]([^\])]*)[\])]\s*$|\s+in\s+(\S+)$")
 
 
 @dataclass(frozen=True)
@@ -227,62 +214,14 @@ def _column_spec(table: dict[str, Any], at: str, kind: str) -> ColumnSpec:
 # reading
 
 
-def decoded_head(data: bytes, encoding: str | None) -> tuple[str, str]:
-    """The text of a log's first lines and its encoding: ``encoding`` if given, else the
-    detected one, unless the head read as Shift-JIS names a column in Japanese (a Shift-JIS
-    head decodes as cp1250 or GBK too: the vocabulary tells, not the bytes)."""
-    head = b"\n".join(data.split(b"\n", HEAD_LINES)[:HEAD_LINES])
-    enc = encoding or detect_encoding(head)
-    if encoding is None and not enc.startswith("utf-8"):
-        try:
-            jis = head.decode("shift_jis")
-        except UnicodeDecodeError:
-            jis = ""
-        if any(w in jis for w in ("試験力", "変位", "時間", "ストローク", "荷重")):
-            enc = "shift_jis"
-    return head.decode(enc, errors="replace"), enc
-
-
-def _cells(line: str, sep: str) -> list[str]:
-    return [c.strip().strip('"').strip() for c in line.rstrip("\r").split(sep)]
-
-
-def _delimiter(lines: list[str]) -> str:
-    last = [ln for ln in lines if ln.strip()][-5:]
-    for sep in ("\t", ";", ","):
-        if last and all(len(ln.split(sep)) >= 2 for ln in last):
-            return sep
-    return ","
-
-
-def meaning(cell: str) -> str | None:
-    """What a column name holds: ``time``, ``extension``, ``position`` (the crosshead's
-    absolute position, never taken as the extension), ``load`` or None."""
-    low = cell.strip().lower()
-    if not low or to_number(low) is not None:
-        return None
-    for key in ("time", "position", "extension", "load"):
-        if any(w in low for w in VOCABULARY[key]):
-            return key
-    return None
-
-
 def find_header(rows: list[list[str]]) -> int | None:
-    """The first row that names a time and an extension or position column."""
-    for i, cells in enumerate(rows):
-        found = {meaning(c) for c in cells}
-        if "time" in found and found & {"extension", "position"}:
+    """The first row that names a time and an extension or position column
+    (:func:`~stretchcap.io.tensile_vocabulary.meaning`)."""
+    for i, row in enumerate(rows):
+        found = {meaning(c) for c in row}
+        if "time_s" in found and found & {"extension_m", "position_m"}:
             return i
     return None
-
-
-def _unit_row(cells: list[str]) -> bool:
-    """Every filled cell a unit of time, length, force, strain or stress (bare or bracketed)."""
-    filled = [c for c in cells if c]
-    units = {u for table in UNITS.values() for u in table if u}
-    return bool(filled) and all(
-        (m := _UNIT_WORD.match(c.lower())) is not None and m.group("u") in units for c in filled
-    )
 
 
 def _where(fmt: TensileFormat, default: str) -> str:
@@ -339,12 +278,9 @@ def read_laid_out(
         raise InputFileError(name, "empty file")
     head, enc = decoded_head(data, fmt.encoding or encoding)
     lines = head.split("\n")
-    sep = fmt.delimiter or _delimiter(lines[:60])
-    tail = [ln for ln in lines if ln.strip()][-5:]
-    decimal = fmt.decimal or (
-        "," if sep != "," and any(re.search(r"\d,\d", ln) for ln in tail) else "."
-    )
-    rows = [_cells(ln, sep) for ln in lines]
+    sep = fmt.delimiter or delimiter(lines[:60])
+    decimal = fmt.decimal or decimal_mark(lines, sep)
+    rows = [cells(ln, sep) for ln in lines]
     header, units_at = _rows(rows, fmt, name, enc)
     names = [c or f"column_{j + 1}" for j, c in enumerate(rows[header])]
     while len(names) > 1 and names[-1].startswith("column_") and not rows[header][-1]:
@@ -394,7 +330,7 @@ def _body(
     offset = sum(len(raw) + 1 for raw in raw_lines[:first])
     blocks = 1
     if one_block:
-        every = [_cells(ln, sep) for ln in decode(data, name, enc)[0].split("\n")]
+        every = [cells(ln, sep) for ln in decode(data, name, enc)[0].split("\n")]
         end = next((i for i in range(first, len(every)) if not _numbers(every[i], decimal)), None)
         blocks += sum(find_header([r]) is not None for r in every[first:])
         if end is not None:
@@ -435,7 +371,7 @@ def _rows(rows: list[list[str]], fmt: TensileFormat, name: str, enc: str) -> tup
             raise InputFileError(
                 name, f"header_row = {fmt.header_row}: no such line in the first lines", None
             )
-        if _unit_row(rows[header]):
+        if is_units_row(rows[header]):
             shown = ", ".join(c for c in rows[header] if c)
             raise InputFileError(
                 name,
@@ -451,7 +387,7 @@ def _rows(rows: list[list[str]], fmt: TensileFormat, name: str, enc: str) -> tup
     if fmt.units_row is not None:
         return header, (fmt.units_row - 1 if fmt.units_row else None)
     below = header + 1
-    return header, (below if below < len(rows) and _unit_row(rows[below]) else None)
+    return header, (below if below < len(rows) and is_units_row(rows[below]) else None)
 
 
 def _no_header(rows: list[list[str]], where: str, enc: str) -> str:
@@ -489,7 +425,7 @@ def _pick(names: list[str], spec: ColumnSpec, key: str, where: str, name: str) -
                 f"(the header names {', '.join(names)})",
             )
         return hit
-    return next((j for j, n in enumerate(names) if meaning(n) == key), None)
+    return next((j for j, n in enumerate(names) if meaning(n) == _GLOSSARY[key]), None)
 
 
 def _columns(
@@ -509,15 +445,13 @@ def _columns(
             f'`{where} time = {{column = "...", unit = "s"}}`',
             header_line,
         )
-    position = next((j for j, n in enumerate(names) if meaning(n) == "position"), None)
+    position = next((j for j, n in enumerate(names) if meaning(n) == "position_m"), None)
     from_position = fmt.extension_from_position
     if picked["extension"] is None and from_position and position is not None:
         picked["extension"] = position
     if picked["extension"] is None:
         found = (
-            f"only the crosshead's absolute position ({names[position]!r}), which is not the "
-            f'extension: set `{where} extension = {{column = "{names[position]}"}}` and '
-            "`extension_from_position = true`"
+            position_only(names[position], where)
             if position is not None
             else f'set `{where} extension = {{column = "...", unit = "mm"}}`'
         )
@@ -551,11 +485,7 @@ def _columns(
 
 
 def _unit_of(column: str, cell: str | None) -> str | None:
-    if cell:
-        m = _UNIT_WORD.match(cell.strip())
-        return m.group("u") if m else cell
-    m = _NAME_UNIT.search(column)
-    return next((g for g in m.groups() if g), None) if m else None
+    return unit_of_cell(cell) if cell else unit_in_name(column)
 
 
 def sniff_tensile_table(head: bytes) -> bool:
@@ -567,8 +497,8 @@ def sniff_tensile_table(head: bytes) -> bool:
         return False
     text, _ = decoded_head(head, None)
     lines = text.split("\n")
-    sep = _delimiter(lines[:60])
-    if find_header([_cells(ln, sep) for ln in lines]) is not None:
+    sep = delimiter(lines[:60])
+    if find_header([cells(ln, sep) for ln in lines]) is not None:
         return True
     return len(lines) < HEAD_LINES and head_is_cut(head)
 

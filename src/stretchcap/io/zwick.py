@@ -19,19 +19,15 @@ from typing import Any
 import pandas as pd
 
 from stretchcap.io._common import Source
-from stretchcap.io.tensile_layout import (
-    TensileFormat,
-    _cells,
-    decoded_head,
-    find_header,
-    read_laid_out,
-)
+from stretchcap.io.tensile_layout import TensileFormat, find_header, read_laid_out
+from stretchcap.io.tensile_vocabulary import VENDOR_MARKS, cells, decoded_head
 
 __all__ = ["read_testxpert2", "read_testxpert3", "sniff_testxpert2", "sniff_testxpert3"]
 
-ZWICK_WORDS = ("prüfzeit", "standardkraft", "standardweg", "traversenposition", "test time",
-               "standard force", "standard travel", "grip to grip")  # fmt: skip
-"""Channel names only testXpert writes (any one, with a header found, tells its export)."""
+ZWICK_WORDS = (*VENDOR_MARKS["testXpert"][1], "test time")
+"""Channel names testXpert writes (any one, with a header found, tells its export): its
+marks in the one vocabulary (:data:`~stretchcap.io.tensile_vocabulary.VENDOR_MARKS`) and
+``test time``."""
 
 
 def read_testxpert2(
@@ -68,7 +64,7 @@ def _sniff(head: bytes, sep: str) -> bool:
     if b"\x00" in head:
         return False
     text, _ = decoded_head(head, None)
-    rows = [_cells(ln, sep) for ln in text.split("\n")]
+    rows = [cells(ln, sep) for ln in text.split("\n")]
     at = find_header(rows)
     return at is not None and any(w in " ".join(rows[at]).lower() for w in ZWICK_WORDS)
 
