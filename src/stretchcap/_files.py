@@ -14,7 +14,12 @@ from typing import BinaryIO
 from stretchcap import paper
 from stretchcap.errors import InputFileError
 
-__all__ = ["open_regular"]
+__all__ = ["MAX_UNZIPPED_BYTES", "open_regular"]
+
+MAX_UNZIPPED_BYTES = paper.MAX_READ_BYTES
+"""The most a zip container a reader opens (an ``.xlsx`` workbook) may declare uncompressed,
+summed over its members (``zipfile.ZipInfo.file_size``) and checked before anything is
+inflated: the size of the largest lab file read (:data:`stretchcap.paper.MAX_READ_BYTES`)."""
 
 
 def open_regular(path: str | os.PathLike, limit: int | None = None) -> BinaryIO:

@@ -107,21 +107,30 @@ def _looks_like_text(source: Any) -> bool:
 def read_bytes(source: Source) -> tuple[bytes, str]:
     """The raw bytes of a path, an open file, or a text/bytes literal, and a name for messages.
 
-    A ``str`` holding a line break is taken as the file's text; other strings are paths.
+    A ``str`` holding a line break is taken as the file's text; other strings are paths. An
+    Excel workbook (``.xlsx``) comes back as the TAB-separated text of its first sheet
+    (:mod:`stretchcap.io.spreadsheet`), so every reader parses a sheet as a text table.
     """
     name = name_of(source)
     if isinstance(source, bytes):
-        return source, name
+        return _as_text(source, name), name
     if _looks_like_text(source):
         return str(source).encode("utf-8"), name
     if isinstance(source, str | os.PathLike):
         try:
             with open_regular(source) as fh:  # a regular file, size-capped
-                return fh.read(), name
+                return _as_text(fh.read(), name), name
         except OSError as exc:
             raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
     data = source.read()
-    return (data.encode("utf-8") if isinstance(data, str) else bytes(data)), name
+    return (data.encode("utf-8") if isinstance(data, str) else _as_text(bytes(data), name)), name
+
+
+def _as_text(data: bytes, name: str) -> bytes:
+    """``data``, or the first sheet's text where it is an Excel workbook."""
+    from stretchcap.io.spreadsheet import is_workbook, workbook_text
+
+    return workbook_text(data, name) if is_workbook(data) else data
 
 
 @contextmanager
@@ -141,6 +150,9 @@ def file_bytes(source: Source) -> Iterator[tuple[Buffer, str]]:
                     mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
         except (OSError, ValueError, InputFileError):
             mapped = None  # read_bytes names what is wrong
+        if mapped is not None and mapped[:4] == b"PK\x03\x04":  # a workbook: its text
+            mapped.close()
+            mapped = None
     if mapped is None:
         yield read_bytes(source)
         return
@@ -157,12 +169,16 @@ file and the encoding it detects is the one detected from the whole file)."""
 
 
 def file_head(path: str | os.PathLike) -> bytes:
-    """The first :data:`SNIFF_BYTES` + 1 bytes of a file (all of a shorter one): what the
-    sniffs of :mod:`stretchcap.io.formats` look at. An unreadable file raises
-    InputFileError, worded as the readers word it."""
+    """The first :data:`SNIFF_BYTES` + 1 bytes of a file (all of a shorter one; of an Excel
+    workbook, of its first sheet's text, :func:`read_bytes`): what the sniffs of
+    :mod:`stretchcap.io.formats` look at. An unreadable file raises InputFileError, worded
+    as the readers word it."""
     try:
         with open_regular(path) as fh:
-            return fh.read(SNIFF_BYTES + 1)
+            head = fh.read(SNIFF_BYTES + 1)
+            if head.startswith(b"PK\x03\x04"):  # a workbook: the head of its sheet's text
+                return read_bytes(path)[0][: SNIFF_BYTES + 1]
+            return head
     except OSError as exc:
         raise InputFileError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
 

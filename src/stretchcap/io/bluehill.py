@@ -35,6 +35,7 @@ from stretchcap import paper
 from stretchcap.errors import InputFileError
 from stretchcap.io._common import (
     Source,
+    check_columns,
     check_times,
     decode,
     detect_encoding,
@@ -275,6 +276,7 @@ def _header_row(rows: list[list[str]], decimal: str, thousands: str | None, name
         if is_units_row(rows[i + 1], bare=False) or _is_numeric_row(
             rows[i + 1], decimal, thousands
         ):
+            check_columns(len(rows[i]), name, i + 1)  # a header too wide is refused unread
             if {"time_s", "extension_m"} <= {meaning(f) for f in filled}:
                 return i
             found.append(i)

@@ -112,6 +112,7 @@ VENDOR_MARKS: dict[str, tuple[str, tuple[str, ...]]] = {
 exports, the words). A header holding one is that vendor's (the Bluehill reader leaves such
 a log to the vendor's format)."""
 
+_WORDS = {g: re.compile("|".join(map(re.escape, w))) for g, w in VOCABULARY.items()}
 _BRACKETED = re.compile(r"^\s*[\[(](?P<u>[^\[\]()]*)[\])]\s*$")
 _NAME_UNIT = re.compile(r"[\[(]([^\])]*)[\])]\s*$|\s+in\s+(\S+)$")
 _DECIMAL_COMMA = re.compile(r"^[+-]?\d+,\d+([eE][+-]?\d+)?$")
@@ -124,7 +125,7 @@ def meaning(cell: str) -> str | None:
     low = cell.strip().lower()
     if not low or to_number(low) is not None:
         return None
-    return next((g for g, words in VOCABULARY.items() if any(w in low for w in words)), None)
+    return next((g for g, words in _WORDS.items() if words.search(low)), None)
 
 
 def column_map(names: list[str]) -> dict[str, str]:
