@@ -130,7 +130,7 @@ def _empty(folder: Path) -> Path:
         ("frame,time_s\na.png,2\nb.png,1\n", "time goes back", 3),
         ("frame,time_s\na.png,1\na.png,2\n", "listed twice", 3),
         ("frame,time_s\na.png,x\n", "a name and a number", 2),
-        ("name,t\na.png,1\n", "expected a header frame,time_s", 1),
+        ("picture,when\na.png,1\n", "expected a header frame,time_s", 1),
         ("1\t20230210-133605.792\t-9.886074E-2\n2\t20230210-133605.890\tbad\n", "elapsed", 2),
         ("1\t20231310-133605.792\t0.1\n", "bad time stamp", 1),
     ],

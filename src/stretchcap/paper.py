@@ -386,6 +386,15 @@ MAX_IMAGE_PIXELS = 100_000_000
 """Largest image a frame may be [pixels] (ours: 100 MP; the header is read before the
 decoder sees the file)."""
 
+MAX_STACK_PAGES = 100_000
+"""Most pages a multi-page TIFF stack of frames may have (ours: a frame every 0.01 s for a
+quarter of an hour; each page is also held to :data:`MAX_IMAGE_PIXELS`)."""
+
+FRAME_TIME_PATTERN = r"(?P<t>\d+(\.\d+)?)s"
+"""How a frame's time [s] is read from its file name when a sample has frames and no
+frame-time file (ours): the last match in the name's stem, group ``t`` (``frame_12.5s.png``
+→ 12.5 s)."""
+
 MAX_MODEL_DRAWS = 10_000
 """Largest number of bootstrap draws a model file may carry (ours)."""
 

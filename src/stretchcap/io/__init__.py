@@ -25,6 +25,8 @@ _READERS = {
         "read_image",
         "read_gray",
         "frame_paths",
+        "frame_table",
+        "frame_times_from_names",
     ],
     "manifest": ["read_manifest", "parse_manifest"],
     "srmd": ["read_srmd", "parse_srmd", "read_treloar", "parse_treloar"],

@@ -48,6 +48,8 @@ __all__ = [
     "Frame",
     "FrameSequence",
     "frame_paths",
+    "frame_table",
+    "frame_times_from_names",
     "gauge_row",
     "gauge_table",
     "natural_key",
@@ -449,14 +451,121 @@ def read_frame_times(
         a frame listed twice: the file, the line and the cause.
     """
     df, meta = parse_frame_times(path)
-    if frames is not None and meta["layout"] == "labview":
-        names = [p.name for p in scan_folder(frames)]
-        known = df["frame"].between(1, len(names))
+    if frames is None:
+        return df, meta
+    names = [p.name for p in scan_folder(frames)]
+    listed = df["frame"].astype(str)
+    numbered = meta["layout"] == "labview" or (
+        listed.str.fullmatch(r"\d+").all() and not set(listed) & set(names)
+    )
+    if numbered:  # frame k: the k-th frame in natural order (f1.png ... f10.png, Cam_00012)
+        number = listed.astype(int)
+        known = number.between(1, len(names))
         meta["unmatched"] = int((~known).sum())
-        df = df[known].reset_index(drop=True)
-        df["frame"] = [names[k - 1] for k in df["frame"]]
+        df = df[known.to_numpy()].reset_index(drop=True)
+        df["frame"] = [names[k - 1] for k in number[known]]
         meta["n_frames"] = len(df)
+        meta["numbered"] = True
     return df, meta
+
+
+def frame_table(
+    frames: str | os.PathLike,
+    frame_times: Source | None = None,
+    pattern: str | None = None,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Which file is each frame of a sample, and its time: the one resolution that
+    ``analyze`` and ``check`` share.
+
+    Parameters
+    ----------
+    frames : path-like
+        The frames: a folder, a video or a multi-page TIFF stack (:mod:`stretchcap.io.video`).
+    frame_times : path-like, optional
+        The frame-time file (:func:`read_frame_times`, given ``frames``: a frame given by
+        number is the frame of that rank in natural order). Without it the times are read
+        from the file names (:func:`frame_times_from_names`).
+    pattern : str, optional
+        With no frame-time file, the regular expression whose group ``t`` is the time [s]
+        in a file name (default :data:`stretchcap.paper.FRAME_TIME_PATTERN`).
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``frame`` (the frame's name in ``frames``: ``frames / name`` is what
+        :func:`read_image` decodes), ``time_s``.
+    metadata : dict
+        The frame-time reader's, or ``layout = "names"`` and ``pattern``.
+    """
+    if frame_times is not None:
+        return read_frame_times(frame_times, frames=frames)
+    return frame_times_from_names(frames, pattern)
+
+
+def frame_times_from_names(
+    frames: str | os.PathLike | Sequence[str | os.PathLike], pattern: str | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    r"""Frame times [s] read from the frames' file names (``frame_0003_12.5s.png`` → 12.5).
+
+    Parameters
+    ----------
+    frames : path-like or sequence of path-like
+        A frames folder (its frames in natural order) or the frame files.
+    pattern : str, optional
+        A regular expression with a group named ``t``: the time in seconds, searched in
+        each name's stem, the last match taken. Default
+        :data:`stretchcap.paper.FRAME_TIME_PATTERN`, ``(?P<t>\d+(\.\d+)?)s``.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        ``frame`` (file name), ``time_s``.
+    metadata : dict
+        ``source``, ``layout`` (``"names"``), ``pattern``, ``n_frames``.
+
+    Raises
+    ------
+    StretchcapError
+        A pattern that is not a regular expression with a group ``t``.
+    InputFileError
+        A name the pattern does not match (the first named), times that go back or repeat.
+    """
+    import pandas as pd
+
+    from stretchcap import paper
+
+    pattern = paper.FRAME_TIME_PATTERN if pattern is None else pattern
+    try:
+        regex = re.compile(pattern)
+    except re.error as exc:
+        raise StretchcapError(
+            f"frame_time_pattern {quote(pattern)}: not a regular expression ({exc})"
+        ) from None
+    if "t" not in regex.groupindex:
+        raise StretchcapError(
+            f"frame_time_pattern {quote(pattern)}: needs a group named t, the time in seconds "
+            "(as in (?P<t>\\d+(\\.\\d+)?)s)"
+        )
+    if isinstance(frames, str | os.PathLike):
+        paths, source = scan_folder(frames), str(frames)
+    else:
+        paths = [Path(p) for p in frames]
+        source = str(paths[0].parent) if paths else "<frames>"
+    times = []
+    for p in paths:
+        found = [m for m in regex.finditer(p.stem) if m.group("t") is not None]
+        value = _float(found[-1].group("t")) if found else None
+        if value is None:
+            raise InputFileError(
+                source,
+                f"frame {p.name!r}: no time in its name by the pattern {quote(pattern)} "
+                "(give the frames a frame-time file, or set frame_time_pattern)",
+            )
+        times.append(value)
+    check_times(np.asarray(times, dtype=float), source, 0, rows=list(range(1, len(times) + 1)))
+    data = pd.DataFrame({"frame": [p.name for p in paths], "time_s": times})
+    meta = {"source": source, "layout": "names", "pattern": pattern, "n_frames": len(data)}
+    return data, meta
 
 
 def _plain_file_name(frame: str) -> bool:
@@ -519,24 +628,39 @@ def _labview(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
     return pd.DataFrame({"frame": frames, "time_s": times, "timestamp": timestamp})
 
 
+_FRAME_NAMES = ("frame", "file", "filename", "file_name", "image", "name", "frame_file")
+_TIME_NAMES = {"time_s": 1.0, "t": 1.0, "time": 1.0, "t_s": 1.0, "seconds": 1.0,
+               "time [s]": 1.0, "time (s)": 1.0, "elapsed_s": 1.0, "time_ms": 1e-3,
+               "t_ms": 1e-3, "time [ms]": 1e-3, "time (ms)": 1e-3}  # fmt: skip
+"""The header variants of a frame-time CSV: the frame's column, and the time's with its
+factor to seconds."""
+
+
 def _csv_times(numbered: list[tuple[int, str]], name: str) -> pd.DataFrame:
     import pandas as pd
 
-    header = [c.strip().lower() for c in numbered[0][1].split(",")]
-    if header[:2] != ["frame", "time_s"]:
+    first = numbered[0][1]
+    sep = next((c for c in (",", ";", "\t") if c in first), ",")
+    header = [c.strip().strip('"').strip().lower() for c in first.split(sep)]
+    if len(header) < 2 or header[0] not in _FRAME_NAMES or header[1] not in _TIME_NAMES:
         raise InputFileError(
             name,
-            f"expected a header frame,time_s (or a LabVIEW TAB file), got {header}",
+            f"expected a header frame,time_s (or a LabVIEW TAB file), got {header}: the "
+            f"frame's column may be named {', '.join(_FRAME_NAMES)} and the time's "
+            f"{', '.join(_TIME_NAMES)}",
             numbered[0][0],
         )
+    factor = _TIME_NAMES[header[1]]
     frames, times = [], []
     for lineno, line in numbered[1:]:
-        cells = line.split(",")
+        cells = [c.strip().strip('"') for c in line.split(sep)]
         t = _float(cells[1]) if len(cells) >= 2 else None
         if t is None or not cells[0].strip():
-            raise InputFileError(name, "expected frame,time_s (a name and a number)", lineno)
+            raise InputFileError(
+                name, f"expected {header[0]}{sep}{header[1]} (a name and a number)", lineno
+            )
         frames.append(cells[0].strip())
-        times.append(t)
+        times.append(t * factor)
     if not frames:
         raise InputFileError(name, "no frame times", numbered[0][0])
     return pd.DataFrame({"frame": frames, "time_s": times})

@@ -1,31 +1,135 @@
-"""Video files as frame sequences, decoded through OpenCV (``cv2.VideoCapture``).
+"""Files that hold many frames: videos (decoded through OpenCV, ``cv2.VideoCapture``) and
+multi-page TIFF stacks (decoded through Pillow, one frame per page).
 
-A video's frame ``k`` (1-based, the numbering of a frame-time file) is addressed as the
-path ``VIDEO/k`` (``run.avi/12``): :func:`stretchcap.io.frames.read_image` decodes such a
-path, so the gauges read a video's frames as they read a folder's files. Times come from
-the container (frame index over its frame rate) or from a frame-time file. Lossy codecs
-(MJPEG, H.264) are judged like JPEG frames.
+Frame ``k`` of such a file (1-based, the numbering of a frame-time file) is addressed as the
+path ``FILE/k`` (``run.avi/12``, ``stack.tif/12``): :func:`stretchcap.io.frames.read_image`
+decodes such a path, so the gauges read a video's or a stack's frames as they read a
+folder's files. A video's times come from the container (frame index over its frame rate)
+or from a frame-time file; a stack's from a frame-time file. Lossy codecs (MJPEG, H.264) are
+judged like JPEG frames. A stack is bounded: at most :data:`stretchcap.paper.MAX_STACK_PAGES`
+pages, each at most :data:`stretchcap.paper.MAX_IMAGE_PIXELS` (read from the page's header
+before it is decoded). A TIFF of one page is an image, not a stack.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 
 from stretchcap.errors import InputFileError
 
-__all__ = ["VIDEO_SUFFIXES", "is_video", "video_frame", "video_info", "video_member"]
+__all__ = [
+    "STACK_SUFFIXES",
+    "VIDEO_SUFFIXES",
+    "is_stack",
+    "is_video",
+    "video_frame",
+    "video_info",
+    "video_member",
+]
 
 VIDEO_SUFFIXES = (".avi", ".mp4")
+STACK_SUFFIXES = (".tif", ".tiff")
 
 
 def is_video(path: str | os.PathLike) -> bool:
-    """Whether ``path`` is a video file (by suffix; it must exist)."""
+    """Whether ``path`` is a file of many frames: a video (by suffix) or a multi-page TIFF
+    stack (:func:`is_stack`); it must exist."""
     p = Path(path)
-    return p.suffix.lower() in VIDEO_SUFFIXES and p.is_file()
+    return (p.suffix.lower() in VIDEO_SUFFIXES and p.is_file()) or is_stack(p)
+
+
+def is_stack(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a TIFF file of more than one page (only its headers are read)."""
+    p = Path(path)
+    if p.suffix.lower() not in STACK_SUFFIXES or not p.is_file():
+        return False
+    try:
+        return _page_count(p) > 1  # a stack over the page limit is one, refused when read
+    except InputFileError:
+        return False
+
+
+def _open_stack(path: Path, headers_only: bool = False) -> Any:
+    """The TIFF file opened by Pillow (headers read; ``headers_only``: no pixel bound, for
+    counting pages; each page's size is checked before it is decoded)."""
+    import warnings
+
+    from PIL import Image, UnidentifiedImageError
+
+    from stretchcap import paper
+
+    Image.MAX_IMAGE_PIXELS = None if headers_only else paper.MAX_IMAGE_PIXELS
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            return Image.open(path)
+    except Image.DecompressionBombError:
+        raise InputFileError(
+            path, f"a TIFF page larger than {paper.MAX_IMAGE_PIXELS / 1e6:g} MP: not decoded"
+        ) from None
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        raise InputFileError(path, f"not a readable TIFF stack: {exc}") from None
+
+
+def _page_count(path: Path) -> int:
+    from PIL import Image
+
+    from stretchcap import paper
+
+    try:
+        with _open_stack(path, headers_only=True) as im:
+            return int(getattr(im, "n_frames", 1))
+    except (OSError, ValueError, SyntaxError) as exc:
+        raise InputFileError(path, f"not a readable TIFF stack: {exc}") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = paper.MAX_IMAGE_PIXELS
+
+
+def _stack_pages(path: Path) -> int:
+    """The page count of a TIFF file, refused beyond :data:`stretchcap.paper.MAX_STACK_PAGES`."""
+    from stretchcap import paper
+
+    n = _page_count(path)
+    if n > paper.MAX_STACK_PAGES:
+        raise InputFileError(
+            path, f"a TIFF stack of {n} pages (limit {paper.MAX_STACK_PAGES}): not read"
+        )
+    return n
+
+
+def _stack_page(path: Path, k: int) -> np.ndarray:
+    """Page ``k`` (1-based) of a TIFF stack, gray (palette and colour pages converted)."""
+    from PIL import Image
+
+    from stretchcap import paper
+
+    n = _stack_pages(path)
+    if k < 1 or k > n:
+        raise InputFileError(path, f"no page {k} in the TIFF stack ({n} pages)")
+    with _open_stack(path) as im:
+        try:
+            im.seek(k - 1)
+            w, h = im.size
+            if w * h > paper.MAX_IMAGE_PIXELS:
+                raise InputFileError(
+                    path,
+                    f"page {k}: {w} × {h} pixels, more than "
+                    f"{paper.MAX_IMAGE_PIXELS / 1e6:g} MP: not decoded",
+                )
+            if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
+                return np.asarray(im.convert("L"))
+            return np.asarray(im)
+        except (OSError, ValueError, SyntaxError, EOFError) as exc:
+            raise InputFileError(path, f"page {k} cannot be decoded: {exc}") from None
+        except Image.DecompressionBombError:
+            raise InputFileError(
+                path, f"page {k}: more than {paper.MAX_IMAGE_PIXELS / 1e6:g} MP: not decoded"
+            ) from None
 
 
 def video_member(path: str | os.PathLike) -> tuple[Path, int] | None:
@@ -44,7 +148,10 @@ def _open(path: Path) -> cv2.VideoCapture:
 
 
 def video_info(path: str | os.PathLike) -> tuple[int, float]:
-    """The frame count and frame rate [1/s] the container states (NaN rate when none)."""
+    """The frame count and frame rate [1/s] the container states (NaN rate when none; a
+    TIFF stack: its pages, and no rate)."""
+    if is_stack(path):
+        return _stack_pages(Path(path)), float("nan")
     cap = _open(Path(path))
     try:
         count = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
@@ -57,7 +164,10 @@ def video_info(path: str | os.PathLike) -> tuple[int, float]:
 
 
 def video_frame(path: str | os.PathLike, k: int) -> np.ndarray:
-    """Frame ``k`` (1-based) of a video, as OpenCV decodes it (BGR or gray)."""
+    """Frame ``k`` (1-based) of a video, as OpenCV decodes it (BGR or gray); page ``k`` of
+    a TIFF stack."""
+    if is_stack(path):
+        return _stack_page(Path(path), k)
     cap = _open(Path(path))
     try:
         if k < 1 or k > int(cap.get(cv2.CAP_PROP_FRAME_COUNT)):

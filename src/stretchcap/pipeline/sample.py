@@ -128,7 +128,7 @@ def _process(
     result.notes.extend(str(w.message) for w in caught)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
-        frame_times, _ = io.read_frame_times(sample.frame_times, frames=sample.frames)
+        frame_times, _ = io.frame_table(sample.frames, sample.frame_times)  # as check does
         _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
         tensile,
