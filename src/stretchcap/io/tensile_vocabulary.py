@@ -6,17 +6,13 @@ tells what a column holds, where the header and the units row are, and which del
 decimal mark a log uses with the functions here, so that a word means the same in every
 reader:
 
-================  ==============================================================  ==========
-glossary          a column name holding any of these words (any case)             unit
-================  ==============================================================  ==========
-``strain``        strain, odkształcenie, 应变, dehnung                              fraction
-``stress_pa``     stress, naprężenie, 应力, spannung                                Pa
-``time_s``        time, zeit, czas, godzina, 时间, 時間, temps, tiempo                s
-``position_m``    absolut, position, 位置, grip to grip, traverse                   m
-``extension_m``   extension, displacement, elongation, travel, stroke, weg, ...     m
-``load_n``        load, force, kraft, obciążenie, siła, 载荷, 负荷, 荷重, 試験力         N
-``cycle``         cycle, cykl, 循环                                                 count
-================  ==============================================================  ==========
+- ``strain`` [fraction]: strain, odkształcenie, 应变, dehnung;
+- ``stress_pa`` [Pa]: stress, naprężenie, 应力, spannung;
+- ``time_s`` [s]: time, zeit, czas, godzina, 时间, 時間, temps, tiempo;
+- ``position_m`` [m]: absolut, position, 位置, grip to grip, traverse;
+- ``extension_m`` [m]: extension, displacement, elongation, travel, stroke, weg, ...;
+- ``load_n`` [N]: load, force, kraft, obciążenie, siła, 载荷, 负荷, 荷重, 試験力;
+- ``cycle`` [count]: cycle, cykl, 循环.
 
 The first entry whose word a name holds wins (strain and stress first: the Chinese
 ``压缩应变 (位移)`` names its displacement basis). ``position_m`` is the crosshead's
