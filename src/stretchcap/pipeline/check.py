@@ -251,7 +251,8 @@ def _check_frames(
     """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
     the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
     assert sample.frames is not None and sample.frame_times is not None
-    ft, info = _read(readers.frame_times, sample.frame_times)
+    frames = sample.frames  # a frame given by number is the frame of that rank, as in analyze
+    ft, info = _read(lambda p: readers.frame_times(p, frames=frames), sample.frame_times)
     folder = Path(sample.frames)
     images = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
     check.files["frames"] = {"path": str(folder), "files": len(images), "frame_times": info}
