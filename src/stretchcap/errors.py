@@ -12,6 +12,7 @@ __all__ = [
     "InputFileError",
     "ModelDomainError",
     "ConvergenceError",
+    "ClusterError",
 ]
 
 
@@ -46,3 +47,9 @@ class ModelDomainError(StretchcapError):
 
 class ConvergenceError(StretchcapError):
     """A numerical solve that did not converge; the message says where."""
+
+
+class ClusterError(StretchcapError):
+    """A Dask cluster a run cannot use: no scheduler at the address, no worker, a worker
+    running other stretchcap code, or no worker that can reach the campaign and the
+    output (:mod:`stretchcap.pipeline.cluster`)."""

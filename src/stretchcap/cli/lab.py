@@ -519,6 +519,13 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     help="Processes for the samples.",
 )
 @click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
+@click.option(
+    "--wait-workers",
+    type=click.FloatRange(min=0),
+    default=0.0,
+    metavar="S",
+    help="With --scheduler: seconds to wait for a first worker [0].",
+)
 @click.option("--force", is_flag=True, help="Replace an existing output folder.")
 @click.option(
     "--strict", is_flag=True, help="Exclude every sample that fails a plausibility check."
@@ -540,6 +547,7 @@ def analyze(
     out: str | None,
     workers: int,
     scheduler: str | None,
+    wait_workers: float,
     force: bool,
     strict: bool,
     allow_partial: bool,
@@ -565,6 +573,7 @@ def analyze(
         out_dir,
         workers=workers,
         scheduler=scheduler,
+        wait_workers=wait_workers,
         force=force,
         strict=strict,
         allow_outside=allow_outside,

@@ -28,6 +28,7 @@ from stretchcap import __version__, laminate
 from stretchcap.errors import StretchcapError
 from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
+from stretchcap.pipeline.cluster import ClusterChecks
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
 from stretchcap.pipeline.outputs import atomic_folder, recover_leftovers, write_outputs
 from stretchcap.pipeline.physics_truth import physics_truth
@@ -349,6 +350,7 @@ def analyze(
     settings: AnalysisSettings | Mapping[str, Any] | None = None,
     strict: bool = False,
     allow_outside: bool = False,
+    wait_workers: float = 0.0,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its results there.
 
@@ -367,6 +369,10 @@ def analyze(
         Address of a Dask distributed scheduler (or a connected client) to run the samples
         on instead, and with them the designs' summaries and the figures; its workers
         write into the output folder, so they share its file system with this process.
+        Before any sample runs the cluster is checked (:mod:`~stretchcap.pipeline.cluster`):
+        a Dask scheduler at the address, a worker, the same stretchcap code on every worker,
+        each worker reading one campaign file and writing into the output (a worker that
+        cannot is left out, with a note in ``results["run_notes"]``).
     force : bool
         Replace an existing output folder.
     progress : callable, optional
@@ -381,6 +387,8 @@ def analyze(
         suspect.
     allow_outside : bool
         Accept manifest paths that resolve outside the campaign folder (refused by default).
+    wait_workers : float
+        With ``scheduler``: seconds to wait for a first worker when it has none [s].
 
     Returns
     -------
@@ -394,6 +402,8 @@ def analyze(
     StretchcapError
         ``workers`` below 1, a manifest that cannot be read, an output folder that exists
         without ``force``, or nothing usable left (every sample or every design failed).
+    ClusterError
+        A cluster that cannot run the samples (:func:`~stretchcap.pipeline.cluster.preflight`).
     """
     report = progress_callback(progress)
     out_path = None if out is None else Path(out)
@@ -406,13 +416,15 @@ def analyze(
     # becomes out only once everything is written (and is removed if the run fails)
     with (
         _staging(out_path, force) as (tmp, stage),
-        run_executor(workers, scheduler) as (pool, client),  # samples, then figures
+        run_executor(  # samples, then figures; a cluster checked first
+            workers, scheduler, ClusterChecks(_one_input(campaign), stage, wait_workers)
+        ) as (pool, client),
     ):
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, workers, client, report, pool, stage
         )
         result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
-        result.results["run_notes"] = run_notes
+        result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
             write_outputs(result, tmp, out_path.resolve(), campaign, force, pool)
     result.out = None if out_path is None else out_path.resolve()
@@ -430,6 +442,11 @@ def _refuse_bad_calls(workers: int, settings: Any, out: Path | None, force: bool
     if out is not None and out.exists() and not force:
         raise StretchcapError(f"{out}: exists; pass force=True (--force) to replace it")
     return notes
+
+
+def _one_input(campaign: Campaign) -> Path | None:
+    """The file each cluster worker reads in pre-flight: the first sample's tensile log."""
+    return Path(campaign.samples[0].tensile) if campaign.samples else None
 
 
 @contextmanager

@@ -27,6 +27,7 @@ from stretchcap._output import progress_adapter
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
+from stretchcap.pipeline.cluster import ClusterChecks, cluster_client
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
@@ -48,8 +49,6 @@ __all__ = [
     "worker_pool",
     "write_cache",
 ]
-
-_CONNECT_TIMEOUT = "10s"  # how long to wait for a Dask scheduler
 
 
 @dataclass(frozen=True)
@@ -134,23 +133,11 @@ def sample_files(sample: Sample) -> list[Path]:
 
 
 @contextmanager
-def _dask_client(scheduler: str | Any) -> Iterator[Any]:
+def _dask_client(scheduler: str | Any, checks: ClusterChecks | None = None) -> Iterator[Any]:
     """A ``distributed.Client`` of the scheduler at ``scheduler`` for the block (a client
-    already connected is used as it is, and left open)."""
-    if not isinstance(scheduler, str):
-        yield scheduler
-        return
-    try:
-        from distributed import Client
-    except ImportError:
-        raise StretchcapError(
-            "scheduler: needs the dask extra: pip install 'stretchcap[dask]'"
-        ) from None
-    try:
-        client = Client(scheduler, timeout=_CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address
-        raise StretchcapError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
-    with client:
+    already connected is used as it is, and left open), after the cluster's pre-flight
+    (:func:`stretchcap.pipeline.cluster.cluster_client`)."""
+    with cluster_client(scheduler, checks) as client:
         yield client
 
 
@@ -271,20 +258,21 @@ def worker_pool(workers: int) -> Iterator[Executor | None]:
 
 @contextmanager
 def run_executor(
-    workers: int, scheduler: str | Any = None
+    workers: int, scheduler: str | Any = None, checks: ClusterChecks | None = None
 ) -> Iterator[tuple[Executor | None, Any]]:
     """The run's executor for everything but the samples (the designs' summaries, the
     figures) and, with a ``scheduler``, its connected Dask client (else None).
 
     Without a scheduler: :func:`worker_pool` (None for 1 worker). With one: the client's
     ``concurrent.futures`` executor (``Client.get_executor``), so that the summaries and
-    figures run on the cluster's workers, as the samples do.
+    figures run on the cluster's workers, as the samples do; the cluster is checked first
+    (``checks``: :func:`stretchcap.pipeline.cluster.preflight`).
     """
     if scheduler is None:
         with worker_pool(workers) as pool:
             yield pool, None
         return
-    with _dask_client(scheduler) as client:
+    with _dask_client(scheduler, checks) as client:
         executor = client.get_executor(pure=False)
         try:
             yield executor, client

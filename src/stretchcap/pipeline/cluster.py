@@ -1,0 +1,374 @@
+"""The Dask cluster a run goes to: connected with bounded waits, and checked before any
+sample runs (pre-flight).
+
+:func:`cluster_client` connects to a scheduler's address (or takes a connected
+``distributed.Client``) and checks, in this order, each with its own bound:
+
+1. the address answers as a Dask scheduler: a plain TCP connection must receive Dask's
+   handshake within :data:`PROBE_TIMEOUT` before ``distributed`` reads from it (another
+   service on the port, a dashboard's HTTP server say, would otherwise be read as a frame
+   of 3.5e18 bytes, or waited on for ever);
+2. it has at least one worker, waiting at most ``wait_workers`` seconds for the first;
+3. every worker runs this process's stretchcap code: the same
+   :func:`~stretchcap._hashing.code_sha256` (SHA-256 of the installed
+   ``stretchcap/**/*.py``), computed on the worker (``Client.run``), whatever its version
+   string says;
+4. every worker can read the campaign and write the output, tried on one file each.
+
+A worker whose code differs, or no worker passing, is a :class:`~stretchcap.errors.ClusterError`
+(one line naming the worker and what it lacks). A worker that fails file access is left
+out, with a note: the run's tasks are restricted to the workers that passed
+(``workers=[...]``, ``allow_other_workers=False``) by :class:`CheckedClient`.
+
+``distributed`` (the ``dask`` extra) is imported where it is used.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import struct
+import time
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from stretchcap._hashing import code_sha256
+from stretchcap.errors import ClusterError, StretchcapError
+
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "PROBE_TIMEOUT",
+    "WORKER_TIMEOUT",
+    "CheckedClient",
+    "ClusterChecks",
+    "cluster_client",
+    "connect",
+    "preflight",
+    "probe_scheduler",
+    "worker_access",
+]
+
+PROBE_TIMEOUT = 5.0
+"""Seconds for the scheduler's Dask handshake on a plain TCP connection [s]."""
+
+CONNECT_TIMEOUT = 10.0
+"""Seconds for ``distributed.Client`` to connect to the scheduler [s]."""
+
+WORKER_TIMEOUT = 10.0
+"""Seconds for each check run on the workers (fingerprint, file access) [s]."""
+
+_MAX_HANDSHAKE = 1 << 16  # bytes: a Dask handshake is a small msgpack mapping
+_HANDSHAKE_KEY = b"pickle-protocol"  # a key of every Dask comm handshake
+
+
+@dataclass(frozen=True)
+class ClusterChecks:
+    """What the pre-flight tries on each worker.
+
+    Parameters
+    ----------
+    read : path, optional
+        One input file of the campaign, read (one byte) by each worker.
+    write : path, optional
+        A folder of the output (the run's staging folder), in which each worker creates and
+        removes a file of its own.
+    wait_workers : float
+        Seconds to wait for a first worker when the scheduler has none [s].
+    """
+
+    read: Path | None = None
+    write: Path | None = None
+    wait_workers: float = 0.0
+
+
+class CheckedClient:
+    """A connected ``distributed.Client`` after pre-flight: its tasks (``submit``, ``map``,
+    ``get_executor``) go only to the workers that passed when some were left out; every
+    other attribute is the client's.
+
+    Parameters
+    ----------
+    client : distributed.Client
+    workers : list of str
+        The addresses of the workers that passed.
+    notes : list of str
+        One note per worker left out, naming it and what it lacks.
+    restrict : bool
+        Restrict the tasks to ``workers`` (when some were left out; otherwise a worker that
+        joins later may take tasks too).
+    """
+
+    def __init__(self, client: Any, workers: list[str], notes: list[str], restrict: bool) -> None:
+        self.client = client
+        self.workers = list(workers)
+        self.notes = list(notes)
+        self.restrict = restrict
+
+    def _where(self, kwargs: dict[str, Any]) -> dict[str, Any]:
+        if self.restrict and kwargs.get("workers") is None:
+            kwargs = {**kwargs, "workers": list(self.workers), "allow_other_workers": False}
+        return kwargs
+
+    def submit(self, func: Any, *args: Any, **kwargs: Any) -> Any:
+        """``Client.submit`` on the workers that passed."""
+        return self.client.submit(func, *args, **self._where(kwargs))
+
+    def map(self, func: Any, *iterables: Any, **kwargs: Any) -> Any:
+        """``Client.map`` on the workers that passed."""
+        return self.client.map(func, *iterables, **self._where(kwargs))
+
+    def get_executor(self, **kwargs: Any) -> Any:
+        """``Client.get_executor`` whose tasks go to the workers that passed."""
+        return self.client.get_executor(**self._where(kwargs))
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.client, name)
+
+
+@contextmanager
+def cluster_client(scheduler: Any, checks: ClusterChecks | None = None) -> Iterator[Any]:
+    """A :class:`CheckedClient` of ``scheduler`` for the block, after :func:`preflight`.
+
+    ``scheduler`` is an address (connected here by :func:`connect`, and closed at the end),
+    a connected ``distributed.Client`` (checked, and left open) or a :class:`CheckedClient`
+    (used as it is).
+
+    Raises
+    ------
+    ClusterError
+        The scheduler or its workers cannot run the samples (:func:`preflight`).
+    """
+    if isinstance(scheduler, CheckedClient):
+        yield scheduler
+        return
+    checks = checks or ClusterChecks()
+    if not isinstance(scheduler, str):
+        yield preflight(scheduler, checks)
+        return
+    client = connect(scheduler)
+    with client:
+        yield preflight(client, checks)
+
+
+def _distributed() -> Any:
+    try:
+        import distributed
+    except ImportError:
+        raise StretchcapError(
+            "scheduler: needs the dask extra: pip install 'stretchcap[dask]'"
+        ) from None
+    return distributed
+
+
+def connect(address: str) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``address``, or a clear error, within
+    :data:`PROBE_TIMEOUT` + :data:`CONNECT_TIMEOUT` seconds.
+
+    Raises
+    ------
+    ClusterError
+        Nothing listens at ``address``, something that is not a Dask scheduler does
+        (:func:`probe_scheduler`), or the connection does not complete in time.
+    """
+    distributed = _distributed()
+    probe_scheduler(address)
+    try:
+        return distributed.Client(address, timeout=f"{CONNECT_TIMEOUT}s")
+    except (OSError, TimeoutError, ValueError) as exc:  # ValueError: a malformed address
+        raise ClusterError(f"scheduler {address!r}: cannot connect ({exc})") from None
+
+
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """Refuse an address that does not answer as a Dask scheduler, within ``timeout`` [s]
+    (default :data:`PROBE_TIMEOUT`).
+
+    A Dask server writes its handshake first, the moment a connection is accepted: an
+    8-byte length, then a small msgpack mapping. Anything else, silence included, is
+    refused before ``distributed`` reads from the port. Addresses of other protocols than
+    ``tcp://`` (``tls://``, ``ucx://``) are left to ``distributed``.
+
+    Raises
+    ------
+    ClusterError
+        A malformed address, a refused connection, or a reply that is not Dask's.
+    """
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    where = f"scheduler {address!r}"
+    timeout = PROBE_TIMEOUT if timeout is None else timeout
+    try:
+        scheme, loc = parse_address(address)
+        if scheme != "tcp":
+            return
+        host, port = parse_host_port(loc)
+    except ValueError as exc:
+        raise ClusterError(f"{where}: cannot connect ({exc})") from None
+    deadline = time.monotonic() + timeout
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout) as sock:
+            head = _receive(sock, 8, deadline)
+            if len(head) < 8:
+                raise ClusterError(
+                    f"{where}: does not answer as a Dask scheduler "
+                    + (
+                        f"(no handshake within {timeout:g} s: another service on the port, "
+                        "such as the dashboard's web server?)"
+                        if not head
+                        else f"(it sent {head!r} and closed the connection)"
+                    )
+                )
+            (size,) = struct.unpack("<Q", head)
+            body = _receive(sock, size, deadline) if size <= _MAX_HANDSHAKE else b""
+    except OSError as exc:
+        raise ClusterError(f"{where}: cannot connect ({exc.strerror or exc})") from None
+    if _HANDSHAKE_KEY not in body:
+        raise ClusterError(
+            f"{where}: does not answer as a Dask scheduler (its first bytes {head!r} are "
+            "no Dask handshake: another service on the port?)"
+        )
+
+
+def _receive(sock: socket.socket, n: int, deadline: float) -> bytes:
+    """Up to ``n`` bytes from ``sock`` before ``deadline`` (fewer when it closes or the
+    time is up)."""
+    data = b""
+    while len(data) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
+        sock.settimeout(left)
+        try:
+            block = sock.recv(n - len(data))
+        except TimeoutError:
+            break
+        if not block:
+            break
+        data += block
+    return data
+
+
+def preflight(client: Any, checks: ClusterChecks | None = None) -> CheckedClient:
+    """Check a connected cluster before any sample runs (the module's steps 2–4).
+
+    Parameters
+    ----------
+    client : distributed.Client
+    checks : ClusterChecks, optional
+        The files to try and how long to wait for a first worker.
+
+    Returns
+    -------
+    CheckedClient
+        ``client``, its tasks restricted to the workers that passed when any was left out.
+
+    Raises
+    ------
+    ClusterError
+        No worker (after ``wait_workers``), a worker running other stretchcap code, or no
+        worker that passes the file checks.
+    """
+    checks = checks or ClusterChecks()
+    if not checks.wait_workers >= 0:
+        raise StretchcapError(f"wait_workers = {checks.wait_workers}: must be at least 0")
+    where = f"scheduler {_address(client)}"
+    workers = _workers(client, checks.wait_workers, where)
+    mine = code_sha256()
+    found = _on_workers(client, workers, code_sha256)
+    for addr in workers:
+        theirs = found.get(addr)
+        if isinstance(theirs, BaseException):
+            raise ClusterError(
+                f"worker {addr}: cannot run stretchcap ({type(theirs).__name__}: {theirs}); "
+                "install this stretchcap on every worker"
+            )
+        if theirs != mine:
+            raise ClusterError(
+                f"worker {addr}: runs other stretchcap code (code fingerprint "
+                f"{str(theirs)[:12]}…, this process {mine[:12]}…): install the same "
+                "stretchcap on every worker"
+            )
+    lacks: dict[str, str] = {}
+    if checks.read is not None or checks.write is not None:
+        read = None if checks.read is None else str(checks.read)
+        write = None if checks.write is None else str(checks.write)
+        for addr, got in _on_workers(client, workers, worker_access, read, write).items():
+            if isinstance(got, BaseException):
+                lacks[addr] = f"did not answer the file checks ({type(got).__name__}: {got})"
+            elif got:
+                lacks[addr] = got
+    passed = [a for a in workers if a not in lacks]
+    if not passed:
+        told = "; ".join(f"worker {a}: {lacks[a]}" for a in workers)
+        raise ClusterError(f"{where}: no worker can run the samples: {told}")
+    notes = [f"worker {a} left out of the run: {lacks[a]}" for a in workers if a in lacks]
+    return CheckedClient(client, passed, notes, restrict=bool(lacks))
+
+
+def _address(client: Any) -> str:
+    try:
+        return str(client.scheduler.address)
+    except AttributeError:
+        return "?"
+
+
+def _workers(client: Any, wait: float, where: str) -> list[str]:
+    """The scheduler's workers' addresses, waiting up to ``wait`` seconds for a first."""
+    workers = sorted(client.scheduler_info(n_workers=-1)["workers"])
+    if not workers and wait > 0:
+        try:
+            client.wait_for_workers(1, timeout=wait)
+        except TimeoutError:
+            pass
+        workers = sorted(client.scheduler_info(n_workers=-1)["workers"])
+    if not workers:
+        raise ClusterError(
+            f"{where}: has no workers (waited {wait:g} s; --wait-workers S waits longer)"
+        )
+    return workers
+
+
+def _on_workers(client: Any, workers: list[str], func: Any, *args: Any) -> dict[str, Any]:
+    """``func(*args)`` on each of ``workers`` outside the task graph (``Client.run``), at
+    most :data:`WORKER_TIMEOUT` seconds: address → its value, or the exception it raised
+    (a worker that did not answer in time: a TimeoutError)."""
+    try:  # Client.run itself, with a bound: its keyword arguments all go to ``func``
+        got = client.sync(
+            client._run,
+            func,
+            *args,
+            workers=workers,
+            on_error="return",
+            callback_timeout=WORKER_TIMEOUT,
+        )
+    except TimeoutError:
+        return {a: TimeoutError(f"no answer within {WORKER_TIMEOUT:g} s") for a in workers}
+    return {a: got.get(a, TimeoutError("no answer")) for a in workers}
+
+
+def worker_access(read: str | None, write: str | None) -> str:
+    """What this process (a worker) lacks to run a sample: "" when it can read one byte of
+    the file ``read`` and create, write and remove a file of its own in the folder
+    ``write``; otherwise what failed, with the path and the reason."""
+    lacks = []
+    if read is not None:
+        try:
+            with open(read, "rb") as fh:
+                fh.read(1)
+        except OSError as exc:
+            lacks.append(f"cannot read the campaign ({read}: {exc.strerror or exc})")
+    if write is not None:
+        probe = Path(write) / f".preflight-{os.getpid()}-{uuid.uuid4().hex}"
+        try:
+            fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            try:
+                os.write(fd, b"stretchcap pre-flight\n")
+            finally:
+                os.close(fd)
+            os.unlink(probe)
+        except OSError as exc:
+            lacks.append(f"cannot write the output ({write}: {exc.strerror or exc})")
+    return "; ".join(lacks)
