@@ -32,10 +32,10 @@ START = 60.0  # seconds for a process of the cluster to start (a loaded machine)
 
 # A worker that cannot see the campaign: its open() refuses every path under a folder.
 DENY = """\
-import builtins, io, os
+import _io, builtins, io, os
 
 _DENIED = os.environ["STRETCHCAP_TEST_DENY"]
-_open = builtins.open
+_open = _io.open  # the original, however often this preload is run
 
 
 def _refusing(file, *args, **kwargs):
@@ -56,6 +56,7 @@ class Cluster:
     def __init__(self, root: Path) -> None:
         self.root = root
         self.procs: list[subprocess.Popen] = []
+        self.names: dict[int, str] = {}  # PID → name (and log)
         self.address = ""
 
     def _env(self, pythonpath: Path = SRC, **extra: str) -> dict[str, str]:
@@ -75,6 +76,7 @@ class Cluster:
         )
         log.close()
         self.procs.append(proc)
+        self.names[proc.pid] = name
         return proc
 
     def start_scheduler(self) -> str:
@@ -114,6 +116,8 @@ class Cluster:
         """Wait (bounded) until exactly the workers ``names`` are connected."""
         deadline = time.monotonic() + START
         while time.monotonic() < deadline:
+            if ended := [self.names[p.pid] for p in self.procs if p.poll() is not None]:
+                raise AssertionError(f"{ended} ended: {self.log(ended[0])}")
             known = self.workers()
             if set(known) == names:
                 return known
@@ -256,6 +260,25 @@ def test_worker_access_names_what_it_lacks(tmp_path):
     )
 
 
+def test_a_cache_key_hashed_elsewhere_holds_the_clients_code_fingerprint(small_campaign):
+    """Item 6: the key hashed on a worker (``code=`` the client's fingerprint) is the key
+    hashed here; a worker whose code differs refuses instead of keying by its own code."""
+    from stretchcap._hashing import code_sha256
+    from stretchcap.errors import ClusterError
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import hash_inputs, hashed_inputs
+
+    campaign, _ = read_manifest(small_campaign)
+    sample = campaign.samples[0]
+    design, settings = campaign.designs[sample.design], AnalysisSettings()
+    key, size = hashed_inputs(sample, design, settings, code=code_sha256())
+    assert key == hash_inputs(sample, design, settings) and size > 0
+    with pytest.raises(ClusterError, match=r"^process \d+: runs other stretchcap code \(code "
+                       rf"fingerprint {code_sha256()[:12]}…, the client's 0123456789ab…\)"):  # fmt: skip
+        hashed_inputs(sample, design, settings, code="0123456789abcdef")
+
+
 @pytest.mark.serial  # starts a scheduler process
 def test_a_scheduler_without_workers_is_one_line_after_the_wait(
     scheduler_only, small_campaign, tmp_path, capsys
@@ -381,3 +404,20 @@ def test_no_worker_that_can_read_the_campaign_is_one_line_naming_each(two_worker
     for address in sorted(two_workers.workers().values()):
         assert f"worker {address}: cannot read the campaign ({missing}: No such file" in message
     assert "\n" not in message and not list(tmp_path.glob(".preflight-*"))
+
+
+@pytest.mark.slow
+def test_a_worker_hashing_for_a_client_of_other_code_names_itself(two_workers, small_campaign):
+    """A worker that joined after the pre-flight is checked by its first hashing task."""
+    from stretchcap.errors import ClusterError
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import hashed_inputs
+
+    campaign, _ = read_manifest(small_campaign)
+    sample = campaign.samples[0]
+    args = (sample, campaign.designs[sample.design], AnalysisSettings())
+    with distributed.Client(two_workers.address, timeout="20s") as client:
+        future = client.submit(hashed_inputs, *args, code="0123456789abcdef", pure=False)
+        with pytest.raises(ClusterError, match=r"^worker tcp://127\.0\.0\.1:\d+: runs other"):
+            future.result(timeout=60)

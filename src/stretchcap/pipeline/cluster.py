@@ -45,6 +45,7 @@ __all__ = [
     "WORKER_TIMEOUT",
     "CheckedClient",
     "ClusterChecks",
+    "check_code",
     "cluster_client",
     "connect",
     "preflight",
@@ -347,6 +348,33 @@ def _on_workers(client: Any, workers: list[str], func: Any, *args: Any) -> dict[
     except TimeoutError:
         return {a: TimeoutError(f"no answer within {WORKER_TIMEOUT:g} s") for a in workers}
     return {a: got.get(a, TimeoutError("no answer")) for a in workers}
+
+
+def check_code(expected: str) -> None:
+    """Refuse to go on in a process (a worker) whose stretchcap code is not ``expected``
+    (the client's :func:`~stretchcap._hashing.code_sha256`): a worker that joined after
+    the pre-flight is checked by the first task it runs.
+
+    Raises
+    ------
+    ClusterError
+        This process runs other stretchcap code; the message names the worker.
+    """
+    mine = code_sha256()
+    if mine != expected:
+        raise ClusterError(
+            f"{_this_worker()}: runs other stretchcap code (code fingerprint {mine[:12]}…, "
+            f"the client's {expected[:12]}…): install the same stretchcap on every worker"
+        )
+
+
+def _this_worker() -> str:
+    try:
+        from distributed import get_worker
+
+        return f"worker {get_worker().address}"
+    except (ImportError, ValueError):  # ValueError: not in a Dask worker
+        return f"process {os.getpid()}"
 
 
 def worker_access(read: str | None, write: str | None) -> str:

@@ -27,7 +27,7 @@ from stretchcap._output import progress_adapter
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
-from stretchcap.pipeline.cluster import ClusterChecks, cluster_client
+from stretchcap.pipeline.cluster import ClusterChecks, check_code, cluster_client
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
@@ -199,8 +199,15 @@ def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
         pass
 
 
-def hashed_inputs(sample: Sample, design: Design, settings: AnalysisSettings) -> tuple[str, int]:
-    """:func:`hash_inputs` and the bytes of the sample's input files (its cost's measure)."""
+def hashed_inputs(
+    sample: Sample, design: Design, settings: AnalysisSettings, code: str | None = None
+) -> tuple[str, int]:
+    """:func:`hash_inputs` and the bytes of the sample's input files (its cost's measure).
+    With ``code`` (the client's :func:`~stretchcap._hashing.code_sha256`), a worker running
+    other code refuses (:func:`~stretchcap.pipeline.cluster.check_code`): every key holds
+    the client's code fingerprint, whichever worker hashed it."""
+    if code is not None:
+        check_code(code)
     files = sample_files(sample)  # a frames folder listed once
     return _hash(sample, design, settings, files), sum(p.stat().st_size for p in files)
 
@@ -218,7 +225,7 @@ def _hash_all(
     samples, designs = (list(x) for x in zip(*pairs, strict=True))
     every = [settings] * len(pairs)
     if client is not None:
-        futures = client.map(hashed_inputs, samples, designs, every, pure=False)
+        futures = client.map(hashed_inputs, samples, designs, every, code=code_sha256(), pure=False)
         return list(client.gather(futures))
     if pool is not None and len(pairs) > 1:
         return list(pool.map(hashed_inputs, samples, designs, every))
