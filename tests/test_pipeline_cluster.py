@@ -421,3 +421,91 @@ def test_a_worker_hashing_for_a_client_of_other_code_names_itself(two_workers, s
         future = client.submit(hashed_inputs, *args, code="0123456789abcdef", pure=False)
         with pytest.raises(ClusterError, match=r"^worker tcp://127\.0\.0\.1:\d+: runs other"):
             future.result(timeout=60)
+
+
+# ---------------------------------------------------------------------------------------------
+# fault isolation (item 2)
+
+
+_ATTEMPTS: dict[int, list[str]] = {}  # task → the workers that ran it (threads of one process)
+_LOCK = threading.Lock()
+
+
+def _read_second_time(i: int, folder: str) -> int:
+    """A read that fails on the first worker to try it (task 3: on every worker)."""
+    worker = distributed.get_worker().address
+    with _LOCK:
+        _ATTEMPTS.setdefault(i, []).append(worker)
+        first = len(_ATTEMPTS[i]) == 1
+    if first or i == 3:
+        raise PermissionError(13, "Permission denied", os.path.join(folder, f"{i}.csv"))
+    return 10 * i
+
+
+def test_a_read_that_fails_on_one_worker_is_tried_on_the_other(tmp_path):
+    """Each task's first attempt fails to read (on whichever worker took it): it is
+    resubmitted to the other worker only; a task that fails on both is reported with both
+    workers named; the client holds no future at the end."""
+    import gc
+
+    from stretchcap.pipeline.cluster import ReadFailure, run_isolated
+
+    attempts = _ATTEMPTS
+    attempts.clear()
+    done: dict[int, int] = {}
+    failed: dict[int, list[ReadFailure]] = {}
+    with (
+        distributed.LocalCluster(
+            n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        run_isolated(client, _read_second_time, [(i, str(tmp_path)) for i in range(4)],
+                     done.__setitem__, failed.__setitem__)  # fmt: skip
+        gc.collect()
+        assert not client.futures  # every future released once its result was stored
+        workers = sorted(client.scheduler_info()["workers"])
+    assert done == {0: 0, 1: 10, 2: 20}
+    for i in range(3):
+        assert len(attempts[i]) == 2 and attempts[i][0] != attempts[i][1]
+    assert sorted(attempts[3]) == workers  # tried on each worker once, then given up
+    assert [f.worker for f in failed[3]] == [f"worker {w}" for w in attempts[3]]
+    assert {f.reason for f in failed[3]} == {f"{tmp_path / '3.csv'}: Permission denied"}
+
+
+@pytest.mark.slow
+def test_a_sample_no_worker_can_read_is_excluded_naming_them_and_never_cached(
+    small_campaign, tmp_path, capsys
+):
+    """Both workers pass the pre-flight but cannot read the second sample's tensile log:
+    that sample is excluded (exit 2) with each worker and the path named, the run goes on,
+    and no cache entry holds the exclusion: the next run with the file readable analyses
+    it."""
+    from stretchcap.io import read_manifest
+
+    campaign, _ = read_manifest(small_campaign)
+    unreadable = str(Path(campaign.samples[1].tensile).resolve())
+    cluster = Cluster(tmp_path / "cluster")
+    cluster.root.mkdir()
+    out = tmp_path / "r"
+    try:
+        cluster.start_scheduler()
+        cluster.start_worker("a", deny=unreadable)
+        cluster.start_worker("b", deny=unreadable)
+        workers = cluster.wait_for({"a", "b"})
+        code, err = _analyze(capsys, str(small_campaign), "--out", str(out), "--scheduler",
+                             cluster.address, "--format", "json")  # fmt: skip
+    finally:
+        cluster.stop_all()
+    assert code == 2 and "Traceback" not in err
+    sid = campaign.samples[1].id
+    reason = json.loads((out / "results.json").read_text())["samples"][sid]["excluded"]
+    assert reason.startswith("not read: worker ")
+    for address in workers.values():
+        assert f"worker {address}: {unreadable}: cannot read" in reason
+    entries = {p.name for p in (out / "cache").iterdir()}
+    code, err = _analyze(capsys, str(small_campaign), "--out", str(out), "--force")
+    assert code == 0, err
+    results = json.loads((out / "results.json").read_text())
+    assert results["samples"][sid]["excluded"] is None
+    assert {p.name for p in (out / "cache").iterdir()} > entries  # only now cached

@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = [
     "StretchcapError",
     "InputFileError",
+    "InputReadError",
     "ModelDomainError",
     "ConvergenceError",
     "ClusterError",
@@ -39,6 +40,12 @@ class InputFileError(StretchcapError):
         self.reason = message
         where = f"{self.path}, line {line}" if line is not None else self.path
         super().__init__(f"{where}: {message}")
+
+
+class InputReadError(InputFileError):
+    """An input file that could not be read at all (missing, no permission, an I/O error):
+    a fault of the file system where it was read, not of the data, and possibly passing;
+    a cluster tries the sample on another worker, and never caches it as excluded."""
 
 
 class ModelDomainError(StretchcapError):

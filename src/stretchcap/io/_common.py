@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
     import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._text import open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
@@ -119,7 +119,7 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
             with open_regular(source) as fh:  # a regular file, size-capped
                 return fh.read(), name
         except OSError as exc:
-            raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
+            raise InputReadError(name, f"cannot read: {exc.strerror or exc}") from None
     data = source.read()
     return (data.encode("utf-8") if isinstance(data, str) else bytes(data)), name
 
@@ -164,7 +164,7 @@ def file_head(path: str | os.PathLike) -> bytes:
         with open_regular(path) as fh:
             return fh.read(SNIFF_BYTES + 1)
     except OSError as exc:
-        raise InputFileError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
+        raise InputReadError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
 
 
 def head_is_cut(head: bytes) -> bool:

@@ -10,7 +10,7 @@ import os
 
 from stretchcap import paper
 from stretchcap._files import open_regular
-from stretchcap.errors import InputFileError
+from stretchcap.errors import InputFileError, InputReadError
 
 __all__ = ["open_regular", "quote", "read_text"]
 
@@ -23,7 +23,7 @@ def read_text(path: str | os.PathLike, encoding: str = "utf-8") -> str:
         with open_regular(path) as fh:
             data = fh.read()
     except OSError as exc:
-        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+        raise InputReadError(path, f"cannot read it: {exc.strerror or exc}") from None
     try:
         return data.decode(encoding).replace("\r\n", "\n").replace("\r", "\n")
     except UnicodeDecodeError as exc:

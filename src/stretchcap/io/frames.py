@@ -39,7 +39,7 @@ import numpy as np
 if TYPE_CHECKING:  # pandas is imported where it is used: a gauging worker never needs it
     import pandas as pd
 
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
 from stretchcap.io.video import is_video, video_frame, video_info, video_member
 
@@ -107,7 +107,7 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
     try:
         buffer = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:
-        raise InputFileError(path, f"cannot read frame: {exc.strerror or exc}") from None
+        raise InputReadError(path, f"cannot read frame: {exc.strerror or exc}") from None
     _check_pixels(path, buffer)
     image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:

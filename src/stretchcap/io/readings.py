@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stretchcap.errors import InputFileError
+from stretchcap.errors import InputFileError, InputReadError
 from stretchcap.io._common import numeric_column, open_regular, read_csv_table
 from stretchcap.io.srmd import MPA, read_srmd
 
@@ -90,7 +90,7 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
         with open_regular(path) as fh:
             srmd = fh.read(9) == b"PARAMETER"
     except OSError as exc:
-        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+        raise InputReadError(path, f"cannot read it: {exc.strerror or exc}") from None
     if srmd:
         data, meta = read_srmd(Path(path))
         return data[["strain", "stress_pa"]].copy(), {**meta, "source": "srmd"}

@@ -20,6 +20,14 @@ A worker whose code differs, or no worker passing, is a :class:`~stretchcap.erro
 out, with a note: the run's tasks are restricted to the workers that passed
 (``workers=[...]``, ``allow_other_workers=False``) by :class:`CheckedClient`.
 
+During the run, :func:`run_isolated` keeps one unhealthy node from excluding a sample or
+aborting the run: a task whose file cannot be read on a worker (:func:`on_worker` returns
+a :class:`ReadFailure` naming the worker and the path) is resubmitted to the workers it
+has not failed on (``workers=[...]``, ``allow_other_workers=False``: Dask's own
+``retries`` may rerun it on the same worker); only when every worker failed is the sample
+excluded (:func:`unread_sample`), and such an exclusion is never cached. Each future is
+released as soon as its result is stored.
+
 ``distributed`` (the ``dask`` extra) is imported where it is used.
 """
 
@@ -30,14 +38,18 @@ import socket
 import struct
 import time
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from stretchcap._hashing import code_sha256
-from stretchcap.errors import ClusterError, StretchcapError
+from stretchcap.errors import ClusterError, InputReadError, StretchcapError
+from stretchcap.pipeline.results import SampleResult
+
+if TYPE_CHECKING:
+    from stretchcap.io.manifest import Sample
 
 __all__ = [
     "CONNECT_TIMEOUT",
@@ -45,7 +57,12 @@ __all__ = [
     "WORKER_TIMEOUT",
     "CheckedClient",
     "ClusterChecks",
+    "ReadFailure",
     "check_code",
+    "on_worker",
+    "read_failure_reason",
+    "run_isolated",
+    "unread_sample",
     "cluster_client",
     "connect",
     "preflight",
@@ -400,3 +417,114 @@ def worker_access(read: str | None, write: str | None) -> str:
         except OSError as exc:
             lacks.append(f"cannot write the output ({write}: {exc.strerror or exc})")
     return "; ".join(lacks)
+
+
+# ---------------------------------------------------------------------------------------------
+# fault isolation during the run
+
+
+@dataclass(frozen=True)
+class ReadFailure:
+    """A task that could not read its sample's files on one worker.
+
+    Parameters
+    ----------
+    worker : str
+        The worker (``worker tcp://…``; ``process PID`` outside a cluster).
+    reason : str
+        The path and why it could not be read (:func:`read_failure_reason`).
+    """
+
+    worker: str
+    reason: str
+
+
+def read_failure_reason(exc: BaseException) -> str:
+    """The path and the reason of a failed read: an
+    :class:`~stretchcap.errors.InputReadError`'s message, or ``PATH: strerror`` of an
+    ``OSError``."""
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    return str(exc)
+
+
+def on_worker(func: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """``func(*args, **kwargs)`` on a worker; a file it cannot read
+    (:class:`~stretchcap.errors.InputReadError`, ``OSError``) comes back as a
+    :class:`ReadFailure` naming this worker, so that the client can try another."""
+    try:
+        return func(*args, **kwargs)
+    except (InputReadError, OSError) as exc:
+        return ReadFailure(_this_worker(), read_failure_reason(exc))
+
+
+def unread_sample(sample: Sample, failures: Sequence[ReadFailure]) -> SampleResult:
+    """The sample excluded because no worker could read it, each worker and path named
+    (never cached: the next run tries it again)."""
+    tried = "; ".join(f"{f.worker}: {f.reason}" for f in failures)
+    return SampleResult(sample.id, sample.design, sample.view, error=f"not read: {tried}")
+
+
+def run_isolated(
+    client: Any,
+    func: Callable[..., Any],
+    tasks: Sequence[tuple[Any, ...]],
+    done: Callable[[int, Any], None],
+    failed: Callable[[int, list[ReadFailure]], None],
+    order: Iterable[int] | None = None,
+    stop: Callable[[Any, list[Any]], None] | None = None,
+    **kwargs: Any,
+) -> None:
+    """Each ``func(*tasks[i], **kwargs)`` as one task on the cluster, in ``order``.
+
+    ``done(i, value)`` is called with each result as it completes, after which its future
+    is released (the client holds no finished result). A task that returns a
+    :class:`ReadFailure` (:func:`on_worker`) is resubmitted to the workers it has not yet
+    failed on; when none is left, ``failed(i, failures)``. Any other exception ends the
+    loop: ``stop(client, outstanding futures)`` is called, and the exception raised.
+    """
+    from distributed import as_completed
+
+    failures: dict[int, list[ReadFailure]] = {}
+    index: dict[Any, int] = {}
+    outstanding: dict[Any, Any] = {}
+
+    def submit(i: int, workers: list[str] | None = None) -> Any:
+        where = {} if workers is None else {"workers": workers, "allow_other_workers": False}
+        name = getattr(func, "__name__", "task")
+        future = client.submit(on_worker, func, *tasks[i], key=f"{name}-{uuid.uuid4().hex}",
+                               pure=False, **where, **kwargs)  # fmt: skip
+        index[future.key] = i
+        outstanding[future.key] = future
+        return future
+
+    pending = as_completed([submit(i) for i in (range(len(tasks)) if order is None else order)])
+    try:
+        for future in pending:
+            i = index.pop(future.key)
+            value = future.result()
+            del outstanding[future.key]
+            future.release()
+            if not isinstance(value, ReadFailure):
+                done(i, value)
+                continue
+            failures.setdefault(i, []).append(value)
+            tried = {f.worker for f in failures[i]}
+            others = [w for w in _candidates(client) if f"worker {w}" not in tried]
+            if others:
+                pending.add(submit(i, others))
+            else:
+                failed(i, failures.pop(i))
+    except BaseException:
+        if stop is not None:
+            stop(client, list(outstanding.values()))
+        raise
+
+
+def _candidates(client: Any) -> list[str]:
+    """The workers a task may be resubmitted to: those the scheduler knows now (and, after
+    a pre-flight that left some out, only those that passed)."""
+    known = sorted(client.scheduler_info(n_workers=-1)["workers"])
+    if getattr(client, "restrict", False):
+        return [w for w in known if w in client.workers]
+    return known

@@ -25,9 +25,16 @@ from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import progress_adapter
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import InputReadError, StretchcapError
 from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
-from stretchcap.pipeline.cluster import ClusterChecks, check_code, cluster_client
+from stretchcap.pipeline.cluster import (
+    ClusterChecks,
+    ReadFailure,
+    check_code,
+    cluster_client,
+    run_isolated,
+    unread_sample,
+)
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
@@ -142,7 +149,12 @@ def _dask_client(scheduler: str | Any, checks: ClusterChecks | None = None) -> I
 
 
 def process_and_store(
-    sample: Sample, design: Design, settings: AnalysisSettings, key: str, stage: Path | None
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    key: str,
+    stage: Path | None,
+    read_errors: str = "exclude",
 ) -> SampleResult:
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
     (the run's staging cache folder) here, where the sample ran (without ``stage``, or once
@@ -150,8 +162,20 @@ def process_and_store(
 
     Without ``stage`` the run writes no output (an analysis in memory), so the report's
     per-sample figures, which only the output folder and the cache hold, are not drawn:
-    a third of a small sample's time, and the numbers are the same."""
-    result = process_sample(sample, design, settings, figures=stage is not None)
+    a third of a small sample's time, and the numbers are the same.
+
+    A file that cannot be read (the file system's fault, perhaps passing) is never cached:
+    the sample comes back excluded, or with ``read_errors="raise"`` (on a cluster, which
+    tries another worker: :func:`~stretchcap.pipeline.cluster.run_isolated`) the error is
+    raised."""
+    try:
+        result = process_sample(
+            sample, design, settings, figures=stage is not None, read_errors="raise"
+        )
+    except (InputReadError, OSError) as exc:
+        if read_errors == "raise":
+            raise
+        return SampleResult(sample.id, sample.design, sample.view, error=str(exc))
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         write_entry(stage, key, result)
     return result
@@ -173,16 +197,13 @@ def _on_dask(
         with _dask_client(scheduler) as client:
             _on_dask(args, client, done, order)
         return
-    from distributed import as_completed
 
-    futures = [scheduler.submit(process_and_store, *args[i], pure=False) for i in order]
-    index = {f.key: i for i, f in zip(order, futures, strict=True)}
-    try:
-        for fut in as_completed(futures):
-            done(index[fut.key], fut.result())
-    except BaseException:  # the samples not started are cancelled, the running waited for
-        _stop_on_cluster(scheduler, futures)
-        raise
+    def failed(i: int, failures: list[ReadFailure]) -> None:
+        done(i, unread_sample(args[i][0], failures))
+
+    # a read that fails on a worker is tried on the others before the sample is excluded
+    run_isolated(scheduler, process_and_store, args, done, failed, order,
+                 stop=_stop_on_cluster, read_errors="raise")  # fmt: skip
 
 
 def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
@@ -224,9 +245,12 @@ def _hash_all(
         return []
     samples, designs = (list(x) for x in zip(*pairs, strict=True))
     every = [settings] * len(pairs)
-    if client is not None:
-        futures = client.map(hashed_inputs, samples, designs, every, code=code_sha256(), pure=False)
-        return list(client.gather(futures))
+    if client is not None:  # a sample no worker can read: excluded (unread_sample)
+        got: list[Any] = [None] * len(pairs)
+        run_isolated(client, hashed_inputs, list(zip(samples, designs, every, strict=True)),
+                     got.__setitem__, lambda i, f: got.__setitem__(i, unread_sample(samples[i], f)),
+                     code=code_sha256())  # fmt: skip
+        return got
     if pool is not None and len(pairs) > 1:
         return list(pool.map(hashed_inputs, samples, designs, every))
     return [hashed_inputs(*a) for a in zip(samples, designs, every, strict=True)]
@@ -403,7 +427,11 @@ def _process_campaign(
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
     hashed = _hash_all(pairs, settings, client, pool if workers > 1 else None)
     jobs, job_keys, job_sizes, hashes, cached, cache_notes = [], [], [], {}, {}, {}
-    for (s, design), (key, size) in zip(pairs, hashed, strict=True):
+    for (s, design), got in zip(pairs, hashed, strict=True):
+        if isinstance(got, SampleResult):  # read by no worker: excluded, never cached
+            cached[s.id] = got
+            continue
+        key, size = got
         hashes[s.id] = key
         hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
         if hit is not None:

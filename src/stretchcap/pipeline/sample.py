@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import InputReadError, StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -62,9 +62,15 @@ def _loading(strain: np.ndarray) -> np.ndarray:
 
 
 def process_sample(
-    sample: Sample, design: Design, settings: AnalysisSettings, *, figures: bool = True
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    *,
+    figures: bool = True,
+    read_errors: str = "exclude",
 ) -> SampleResult:
-    """Analyze one sample; a bad sample comes back with ``error`` set, never raises.
+    """Analyze one sample; a bad sample comes back with ``error`` set, never raises (but
+    for a file that cannot be read, with ``read_errors="raise"``).
 
     Parameters
     ----------
@@ -76,6 +82,10 @@ def process_sample(
     figures : bool
         Draw the report's per-sample figures into ``result.figures`` (``check``, which makes
         no report, passes False).
+    read_errors : {"exclude", "raise"}
+        A file that cannot be read at all (:class:`~stretchcap.errors.InputReadError`, an
+        ``OSError``): the sample comes back excluded, or the error is raised (for the
+        runner, which tries the sample elsewhere and never caches it).
 
     Returns
     -------
@@ -92,7 +102,11 @@ def process_sample(
         _refuse_geometry(sample, design)
         _check_l0(sample, design, result)
         _process(sample, design, settings, result, trace)
-    except (StretchcapError, OSError) as exc:
+    except (InputReadError, OSError) as exc:
+        if read_errors == "raise":
+            raise
+        result.error = str(exc)
+    except StretchcapError as exc:
         result.error = str(exc)
     if figures:
         _draw_figures(result, trace)
