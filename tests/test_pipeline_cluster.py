@@ -502,7 +502,8 @@ def test_a_sample_no_worker_can_read_is_excluded_naming_them_and_never_cached(
     reason = json.loads((out / "results.json").read_text())["samples"][sid]["excluded"]
     assert reason.startswith("not read: worker ")
     for address in workers.values():
-        assert f"worker {address}: {unreadable}: cannot read" in reason
+        assert f"worker {address}: {unreadable}: " in reason
+    assert reason.count("Permission denied") == 2
     entries = {p.name for p in (out / "cache").iterdir()}
     code, err = _analyze(capsys, str(small_campaign), "--out", str(out), "--force")
     assert code == 0, err
