@@ -10,8 +10,10 @@ from __future__ import annotations
 __all__ = [
     "StretchcapError",
     "InputFileError",
+    "InputReadError",
     "ModelDomainError",
     "ConvergenceError",
+    "ClusterError",
 ]
 
 
@@ -40,9 +42,21 @@ class InputFileError(StretchcapError):
         super().__init__(f"{where}: {message}")
 
 
+class InputReadError(InputFileError):
+    """An input file that could not be read at all (missing, no permission, an I/O error):
+    a fault of the file system where it was read, not of the data, and possibly passing;
+    a cluster tries the sample on another worker, and never caches it as excluded."""
+
+
 class ModelDomainError(StretchcapError):
     """A value outside the domain where a model is defined (a strain past a pole, say)."""
 
 
 class ConvergenceError(StretchcapError):
     """A numerical solve that did not converge; the message says where."""
+
+
+class ClusterError(StretchcapError):
+    """A Dask cluster a run cannot use: no scheduler at the address, no worker, a worker
+    running other stretchcap code, or no worker that can reach the campaign and the
+    output (:mod:`stretchcap.pipeline.cluster`)."""

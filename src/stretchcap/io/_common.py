@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
     import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._text import open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
@@ -121,7 +121,7 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
             with open_regular(source) as fh:  # a regular file, size-capped
                 return _as_text(fh.read(), name), name
         except OSError as exc:
-            raise InputFileError(name, f"cannot read: {exc.strerror or exc}") from None
+            raise InputReadError(name, f"cannot read: {exc.strerror or exc}") from None
     data = source.read()
     return (data.encode("utf-8") if isinstance(data, str) else _as_text(bytes(data), name)), name
 
@@ -180,7 +180,7 @@ def file_head(path: str | os.PathLike) -> bytes:
                 return read_bytes(path)[0][: SNIFF_BYTES + 1]
             return head
     except OSError as exc:
-        raise InputFileError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
+        raise InputReadError(name_of(path), f"cannot read: {exc.strerror or exc}") from None
 
 
 def head_is_cut(head: bytes) -> bool:

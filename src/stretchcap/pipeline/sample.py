@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import InputReadError, StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
@@ -80,8 +80,10 @@ def process_sample(
     *,
     figures: bool = True,
     readers: Readers | None = None,
+    read_errors: str = "exclude",
 ) -> SampleResult:
-    """Analyze one sample; a bad sample comes back with ``error`` set, never raises.
+    """Analyze one sample; a bad sample comes back with ``error`` set, never raises (but
+    for a file that cannot be read, with ``read_errors="raise"``).
 
     Parameters
     ----------
@@ -95,6 +97,10 @@ def process_sample(
         no report, passes False).
     readers : Readers, optional
         What reads the files [default: :mod:`stretchcap.io`'s readers].
+    read_errors : {"exclude", "raise"}
+        A file that cannot be read at all (:class:`~stretchcap.errors.InputReadError`, an
+        ``OSError``): the sample comes back excluded, or the error is raised (for the
+        runner, which tries the sample elsewhere and never caches it).
 
     Returns
     -------
@@ -111,7 +117,11 @@ def process_sample(
         _refuse_geometry(sample, design)
         _check_l0(sample, design, result)
         _process(sample, design, settings, result, trace, readers or Readers())
-    except (StretchcapError, OSError) as exc:
+    except (InputReadError, OSError) as exc:
+        if read_errors == "raise":
+            raise
+        result.error = str(exc)
+    except StretchcapError as exc:
         result.error = str(exc)
     if figures:
         _draw_figures(result, trace)
