@@ -8,7 +8,7 @@ function in :class:`_Function` when it brings no log ratio of its own.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from typing import Any
 
 import numpy as np
@@ -23,7 +23,7 @@ class _LogRatio:
 
     domain: tuple[float, float] = (-1.0, np.inf)
 
-    def key(self) -> tuple | None:
+    def key(self) -> tuple[Hashable, ...] | None:
         """A hashable identity of the function (None: not cacheable)."""
         return None
 
@@ -48,7 +48,7 @@ class _Power(_LogRatio):
     def __init__(self, exponent: tuple[float, ...] | Callable[[np.ndarray], np.ndarray]) -> None:
         self.exponent = exponent
 
-    def key(self) -> tuple | None:
+    def key(self) -> tuple[Hashable, ...] | None:
         return None if callable(self.exponent) else ("power", self.exponent)
 
     def _n(self, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -71,7 +71,8 @@ class _Power(_LogRatio):
         return n, dn
 
     def g(self, eps: np.ndarray) -> np.ndarray:
-        return self._n(eps)[0] * np.log1p(eps)
+        out: np.ndarray = self._n(eps)[0] * np.log1p(eps)
+        return out
 
     def dg(self, eps: np.ndarray) -> np.ndarray:
         return self.g_dg(eps)[1]
@@ -101,23 +102,28 @@ class _LinearElastic(_LogRatio):
                 lo = max(lo, 1.0 / c)
         self.domain = (lo, hi)
 
-    def key(self) -> tuple | None:
+    def key(self) -> tuple[Hashable, ...] | None:
         return ("linear-elastic", self.a, self.b)
 
     def g(self, eps: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.log1p(eps) + np.log1p(-self.a * eps) - np.log1p(-self.b * eps)
+            out: np.ndarray = np.log1p(eps) + np.log1p(-self.a * eps) - np.log1p(-self.b * eps)
+            return out
 
     def dg(self, eps: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
-            return 1.0 / (1.0 + eps) - self.a / (1.0 - self.a * eps) + self.b / (1.0 - self.b * eps)
+            out: np.ndarray = (
+                1.0 / (1.0 + eps) - self.a / (1.0 - self.a * eps) + self.b / (1.0 - self.b * eps)
+            )
+            return out
 
     def closed_inverse(self, y: np.ndarray, lo: float, hi: float) -> np.ndarray | None:
         # r (1 − b ε) = (1 + ε)(1 − a ε)  ⇔  a ε² − (1 − a + r b) ε + (r − 1) = 0
         r = np.exp(y)
         A, B, C = self.a, -(1.0 - self.a + r * self.b), r - 1.0
         if A == 0.0:
-            return -C / B
+            linear: np.ndarray = -C / B
+            return linear
         disc = np.sqrt(np.maximum(B * B - 4.0 * A * C, 0.0))
         q = -0.5 * (B + np.copysign(disc, B))  # the stable form of the two roots
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -141,7 +147,7 @@ class _Segments(_LogRatio):
         lo, hi = inner.domain
         self.domain = (max(-1.0, lo / self.scale), hi / self.scale)
 
-    def key(self) -> tuple | None:
+    def key(self) -> tuple[Hashable, ...] | None:
         inner = self.inner.key()
         return None if inner is None else ("segments", inner, self.share, self.factor)
 
@@ -153,13 +159,15 @@ class _Segments(_LogRatio):
 
     def g(self, eps: np.ndarray) -> np.ndarray:
         _, _, a, b = self._parts(eps)
-        return np.log(a + b)
+        out: np.ndarray = np.log(a + b)
+        return out
 
     def dg(self, eps: np.ndarray) -> np.ndarray:
         eg, et, a, b = self._parts(eps)
         da = a * self.inner.dg(eg) * self.scale
         db = b * self.inner.dg(et) * self.scale * self.factor
-        return (da + db) / (a + b)
+        out: np.ndarray = (da + db) / (a + b)
+        return out
 
 
 class _Laminate(_LogRatio):
@@ -179,7 +187,7 @@ class _Laminate(_LogRatio):
             raise StretchcapError(f"stack = {stack!r}: expected a stretchcap.laminate.Stack")
         self.stack = stack
 
-    def key(self) -> tuple | None:
+    def key(self) -> tuple[Hashable, ...] | None:
         try:
             return ("laminate", hash(self.stack), self.stack)
         except TypeError:
@@ -196,7 +204,8 @@ class _Laminate(_LogRatio):
 
     def dg(self, eps: np.ndarray) -> np.ndarray:
         h = 1e-6
-        return (self.g(eps + h) - self.g(eps - h)) / (2 * h)
+        out: np.ndarray = (self.g(eps + h) - self.g(eps - h)) / (2 * h)
+        return out
 
 
 class _Function(_LogRatio):
@@ -211,11 +220,13 @@ class _Function(_LogRatio):
 
     def g(self, eps: np.ndarray) -> np.ndarray:
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.log(np.asarray(self.function(eps, 1.0, **self.params), float))
+            out: np.ndarray = np.log(np.asarray(self.function(eps, 1.0, **self.params), float))
+            return out
 
     def dg(self, eps: np.ndarray) -> np.ndarray:
         h = 1e-6
-        return (self.g(eps + h) - self.g(eps - h)) / (2 * h)
+        out: np.ndarray = (self.g(eps + h) - self.g(eps - h)) / (2 * h)
+        return out
 
 
 # ---------------------------------------------------------------------------------------------

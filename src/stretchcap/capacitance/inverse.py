@@ -7,7 +7,7 @@ is exact to better than 1e-10 in strain.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -46,7 +46,7 @@ class _Branch:
         return float(self.eps[0]), float(self.eps[-1])
 
 
-_BRANCHES: dict[tuple, _Branch] = {}
+_BRANCHES: dict[tuple[Hashable, ...], _Branch] = {}
 _BRANCH_CACHE_SIZE = 64
 
 
@@ -75,7 +75,8 @@ def _grid(domain: tuple[float, float]) -> np.ndarray:
     x = np.concatenate(
         [np.linspace(x_lo, 0.0, half, endpoint=False), np.linspace(0.0, x_hi, half + 1)]
     )
-    return np.expm1(x)
+    out: np.ndarray = np.expm1(x)
+    return out
 
 
 def _monotone_grid(
@@ -143,7 +144,7 @@ def _bracketed(
         with np.errstate(divide="ignore", invalid="ignore"):
             step = eps - (g - y) / dg
         inside = (step > lo) & (step < hi)
-        new = np.where(inside, step, 0.5 * (lo + hi))
+        new: np.ndarray = np.where(inside, step, 0.5 * (lo + hi))
         if np.all(np.abs(new - eps) <= 1e-15 * np.maximum(1.0, np.abs(eps))):
             return new
         eps = new
@@ -259,7 +260,8 @@ def _power_block(
     rows = np.arange(len(lrs))[:, None]
 
     def g_at(j: np.ndarray) -> np.ndarray:  # g of set i at grid point j[i, r]
-        return _power_g(coef, grid[j], x[j], rows)
+        out: np.ndarray = _power_g(coef, grid[j], x[j], rows)
+        return out
 
     with np.errstate(all="ignore"):
         inside = (y >= g_at(first[:, None])) & (y <= g_at(last[:, None]))

@@ -72,7 +72,8 @@ class ParameterSets:
             else:
                 g = np.stack([np.asarray(lr.g(flat[0]), float) for lr in self._lrs])
         shape = (len(self), *eps.shape)
-        return (self.c0[:, None] * np.exp(g)).reshape(shape)
+        out: np.ndarray = (self.c0[:, None] * np.exp(g)).reshape(shape)
+        return out
 
     def strains(self, capacitance: Any) -> np.ndarray:
         """Strain [-] read from ``capacitance`` [F] by every set: shape
