@@ -295,6 +295,7 @@ def test_validate_trials_cli(capsys):
     code, out, _ = run(capsys, *argv)
     text = " ".join(out.split())
     assert code == 0 and "held out T11…T20" in text
+    assert "without a trial number holds the drift over the 10 trials" in text  # the note
     lo, hi = cov["without_trial"]["ci95"]
     assert f"Clopper–Pearson 95 % {100 * lo:.1f}–{100 * hi:.1f} %" in text
     code, _, err = run(capsys, "calibrate", data, "--validate-trials", 18)

@@ -567,12 +567,18 @@ class CalibratedModel:
             )
         if ts is None or drift is None or not drift["p_value"] < paper.DRIFT_P_VALUE:
             return None
+        every = self.recalibrate_every
+        holds = (
+            "holds for trials like the calibration's, not for a sensor that keeps drifting "
+            "(recalibrate it, and declare how often: --recalibrate-every)"
+            if every is None
+            else f"without a trial number holds the drift over the {every} trials after the "
+            f"calibration (recalibrated every {every})"
+        )
         return (
             f"the calibration trials drift: ln C moves {100 * drift['per_trial']:+.3g} % per "
             f"trial (± {100 * drift['stderr']:.2g} %, p = {drift['p_value']:.2g}, over "
-            f"{ts['trials']} trials in file order); the prediction interval "
-            "holds for trials like the calibration's, not for a sensor that keeps drifting "
-            "(recalibrate it)"
+            f"{ts['trials']} trials in file order); the prediction interval {holds}"
         )
 
     @cached_property
