@@ -21,7 +21,7 @@ from stretchcap.io import parse_bluehill, parse_e4980, read_manifest, read_model
 from stretchcap.io._common import drop_truncated_row, quote
 from stretchcap.io._json import _json_depth
 from stretchcap.io.frames import parse_frame_times, read_gray, read_image
-from stretchcap.io.model_file import from_file_dict
+from stretchcap.io.model_file import SCHEMA_VERSION, from_file_dict
 from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION
 from stretchcap.laminate import Stack
 from stretchcap.pipeline import SCHEMA_VERSION as PIPELINE_SCHEMA_VERSION
@@ -91,7 +91,7 @@ def _model(**over):
     return {**base, **over}
 
 
-@pytest.mark.parametrize("version", [5, 99, "1", 1.5, None])  # 4: the newest
+@pytest.mark.parametrize("version", [SCHEMA_VERSION + 1, 99, "1", 1.5, None])  # beyond the newest
 def test_model_file_unknown_version_refused(version):
     with pytest.raises(InputFileError, match="schema_version"):
         from_file_dict(_model(schema_version=version), "m.json")
