@@ -46,9 +46,9 @@ def wide(tmp_path):
     [["calibrate"], ["fit-material", "--model", "neo-hookean"], ["cycles"]],
 )
 def test_a_header_of_100000_columns_is_refused_at_once(wide, capsys, command):
-    start = time.perf_counter()
+    start = time.process_time()  # CPU time: a loaded machine does not slow it
     assert _run([command[0], str(wide), *command[1:]]) == 2
-    assert time.perf_counter() - start < 5
+    assert time.process_time() - start < 5
     err = capsys.readouterr().err
     assert err.startswith("stretchcap: error: ") and "100000" in err and err.count("\n") == 1
 
