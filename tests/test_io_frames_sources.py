@@ -62,6 +62,15 @@ def test_a_campaign_naming_a_tiff_stack_finds_it(small_campaign, tmp_path):
     assert campaign.samples[0].frames.name == "frames.tif"
 
 
+def test_init_scan_takes_a_tiff_stack_for_frames(small_campaign, tmp_path):
+    from stretchcap.io.scan import classify
+
+    pngs, _ = _frames(small_campaign)
+    found = classify(write_stack(pngs, tmp_path / "s1_frames.tif"))
+    assert found is not None and found.kind == "frames"
+    assert found.metadata == {"n_frames": len(pngs), "first": "1"}
+
+
 def test_a_tiff_stack_is_bounded(small_campaign, tmp_path, monkeypatch):
     pngs, _ = _frames(small_campaign)
     stack = write_stack(pngs[:3], tmp_path / "s.tif")

@@ -6,7 +6,8 @@ Each file is recognised **by its content** (:func:`classify`): the formats of th
 :func:`~stretchcap.io.read_e4980`; and any format registered for those kinds), are tried in
 turn where their sniff recognises the file, and the first whose reader reads it names its kind
 and format; then a frame-time file (:func:`~stretchcap.io.read_frame_times`). A folder
-holding frames (:func:`stretchcap.io.frames.scan_folder`) is a frames folder. Nothing else is
+holding frames (:func:`stretchcap.io.frames.scan_folder`), a video and a multi-page TIFF
+stack (:mod:`stretchcap.io.video`) are frames. Nothing else is
 parsed here.
 
 Files are grouped into samples by name (:func:`scan_lab`): everything inside a sub-folder
@@ -118,8 +119,9 @@ def classify(path: str | os.PathLike) -> LabFile | None:
     Parameters
     ----------
     path : path-like
-        A file (tried with the registry's tensile and LCR formats that recognise it, then as
-        a frame-time file) or a folder (a frames folder when it holds frames).
+        A file (a video or a multi-page TIFF stack is frames; others are tried with the
+        registry's tensile and LCR formats that recognise them, then as a frame-time file)
+        or a folder (a frames folder when it holds frames).
 
     Returns
     -------
@@ -128,9 +130,10 @@ def classify(path: str | os.PathLike) -> LabFile | None:
         the format.
     """
     from stretchcap.io.frames import read_frame_times, scan_folder
+    from stretchcap.io.video import is_video
 
     path = Path(path)
-    if path.is_dir():
+    if path.is_dir() or is_video(path):  # a folder of frames, a video or a TIFF stack
         try:
             frames = scan_folder(path)
         except StretchcapError:
@@ -367,7 +370,8 @@ def _sample_fields(
             if view is not None
             else Entry("width", f"{TODO}: 'width' or 'thickness', what the camera saw")
         )
-        fields["frames"] = Entry(rel("frames"), f"a folder of {n} frames")
+        holder = "a folder" if found.files["frames"].path.is_dir() else "a file"
+        fields["frames"] = Entry(rel("frames"), f"{holder} of {n} frames")
         fields["frame_times"] = Entry(rel("frame_times"), "recognised as a frame-time file")
         fields["px_per_mm"] = (
             Entry(px_per_mm, "as given")
