@@ -15,11 +15,12 @@ The zip's members may declare at most :data:`stretchcap._files.MAX_UNZIPPED_BYTE
 
 from __future__ import annotations
 
+import hashlib
 import io
 import math
 import zipfile
 from datetime import date, datetime, time
-from typing import Any
+from typing import Any, cast
 
 from stretchcap import _files
 from stretchcap.errors import InputFileError
@@ -69,6 +70,19 @@ def workbook_text(data: bytes, name: str) -> bytes:
         raise InputFileError(
             name, f"an .xlsx workbook: reading it needs the xlsx extra ({EXTRA_HINT})"
         ) from None
+    key = hashlib.sha256(data).digest()
+    if _LAST and _LAST[0] == key:  # a file is sniffed, then read: converted once
+        return cast(bytes, _LAST[1])
+    text = _sheet_text(data, name)
+    _LAST[:] = [key, text]
+    return text
+
+
+_LAST: list[Any] = []
+"""The last workbook converted: its digest and its text."""
+
+
+def _sheet_text(data: bytes, name: str) -> bytes:
     import pandas as pd
 
     try:
@@ -89,7 +103,11 @@ def workbook_text(data: bytes, name: str) -> bytes:
 def _cell(value: Any) -> str:
     """A cell as text: empty for none, numbers exactly (``repr``), dates in ISO form, text on
     one line without TABs."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+    if type(value) is float:  # the common case first: a log is numbers
+        return "" if math.isnan(value) else repr(value)
+    if type(value) is int:
+        return str(value)
+    if value is None:
         return ""
     if isinstance(value, bool):
         return str(value).upper()
