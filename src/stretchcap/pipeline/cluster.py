@@ -68,6 +68,7 @@ __all__ = [
     "preflight",
     "probe_scheduler",
     "worker_access",
+    "worker_report",
 ]
 
 PROBE_TIMEOUT = 5.0
@@ -76,8 +77,8 @@ PROBE_TIMEOUT = 5.0
 CONNECT_TIMEOUT = 10.0
 """Seconds for ``distributed.Client`` to connect to the scheduler [s]."""
 
-WORKER_TIMEOUT = 10.0
-"""Seconds for each check run on the workers (fingerprint, file access) [s]."""
+WORKER_TIMEOUT = 15.0
+"""Seconds for the checks run on the workers (fingerprint and file access, one call) [s]."""
 
 _MAX_HANDSHAKE = 1 << 16  # bytes: a Dask handshake is a small msgpack mapping
 _HANDSHAKE_KEY = b"pickle-protocol"  # a key of every Dask comm handshake
@@ -295,29 +296,27 @@ def preflight(client: Any, checks: ClusterChecks | None = None) -> CheckedClient
     where = f"scheduler {_address(client)}"
     workers = _workers(client, checks.wait_workers, where)
     mine = code_sha256()
-    found = _on_workers(client, workers, code_sha256)
-    for addr in workers:
-        theirs = found.get(addr)
-        if isinstance(theirs, BaseException):
+    read = None if checks.read is None else str(checks.read)
+    write = None if checks.write is None else str(checks.write)
+    lacks: dict[str, str] = {}
+    for addr, got in _on_workers(client, workers, worker_report, read, write).items():
+        if isinstance(got, TimeoutError):  # an unhealthy worker, not other code
+            lacks[addr] = f"did not answer the pre-flight ({got})"
+            continue
+        if isinstance(got, BaseException):
             raise ClusterError(
-                f"worker {addr}: cannot run stretchcap ({type(theirs).__name__}: {theirs}); "
+                f"worker {addr}: cannot run stretchcap ({type(got).__name__}: {got}); "
                 "install this stretchcap on every worker"
             )
+        theirs, lack = got
         if theirs != mine:
             raise ClusterError(
                 f"worker {addr}: runs other stretchcap code (code fingerprint "
-                f"{str(theirs)[:12]}…, this process {mine[:12]}…): install the same "
+                f"{theirs[:12]}…, this process {mine[:12]}…): install the same "
                 "stretchcap on every worker"
             )
-    lacks: dict[str, str] = {}
-    if checks.read is not None or checks.write is not None:
-        read = None if checks.read is None else str(checks.read)
-        write = None if checks.write is None else str(checks.write)
-        for addr, got in _on_workers(client, workers, worker_access, read, write).items():
-            if isinstance(got, BaseException):
-                lacks[addr] = f"did not answer the file checks ({type(got).__name__}: {got})"
-            elif got:
-                lacks[addr] = got
+        if lack:
+            lacks[addr] = lack
     passed = [a for a in workers if a not in lacks]
     if not passed:
         told = "; ".join(f"worker {a}: {lacks[a]}" for a in workers)
@@ -392,6 +391,12 @@ def _this_worker() -> str:
         return f"worker {get_worker().address}"
     except (ImportError, ValueError):  # ValueError: not in a Dask worker
         return f"process {os.getpid()}"
+
+
+def worker_report(read: str | None, write: str | None) -> tuple[str, str]:
+    """What the pre-flight asks each worker: its :func:`~stretchcap._hashing.code_sha256`
+    and what it lacks (:func:`worker_access`)."""
+    return code_sha256(), worker_access(read, write)
 
 
 def worker_access(read: str | None, write: str | None) -> str:
