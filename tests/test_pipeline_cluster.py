@@ -500,7 +500,7 @@ def test_a_sample_no_worker_can_read_is_excluded_naming_them_and_never_cached(
     assert code == 2 and "Traceback" not in err
     sid = campaign.samples[1].id
     reason = json.loads((out / "results.json").read_text())["samples"][sid]["excluded"]
-    assert reason.startswith("not read: worker ")
+    assert reason.startswith("files out of reach on every worker: worker ")
     for address in workers.values():
         assert f"worker {address}: {unreadable}: " in reason
     assert reason.count("Permission denied") == 2
@@ -510,3 +510,35 @@ def test_a_sample_no_worker_can_read_is_excluded_naming_them_and_never_cached(
     results = json.loads((out / "results.json").read_text())
     assert results["samples"][sid]["excluded"] is None
     assert {p.name for p in (out / "cache").iterdir()} > entries  # only now cached
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_run_changes_nothing_in_the_result(tmp_path):
+    """One of two workers is killed (SIGKILL) as the first sample is stored: the other
+    finishes the run, and the result is the one-process result, cache entries included."""
+    from stretchcap.pipeline import analyze
+    from stretchcap.virtual_lab import simulate_campaign
+
+    lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=4,
+                            frame_scale=0.3, seed=1, workers=1)  # fmt: skip
+    analyze(lab, tmp_path / "local", workers=1)
+    cluster = Cluster(tmp_path / "cluster")
+    cluster.root.mkdir()
+    try:
+        cluster.start_scheduler()
+        cluster.start_worker("a")
+        victim = cluster.start_worker("b")
+        cluster.wait_for({"a", "b"})
+
+        def kill_on_first(event) -> None:
+            if event.done == 1:
+                victim.kill()  # by its PID, no clean-up on its side
+
+        analyze(lab, tmp_path / "dask", scheduler=cluster.address, progress=kill_on_first)
+        assert victim.poll() is not None
+    finally:
+        cluster.stop_all()
+    local, dask = (json.loads((tmp_path / d / "results.json").read_text())
+                   for d in ("local", "dask"))  # fmt: skip
+    assert dask == local
+    assert _cache_files(tmp_path / "dask") == _cache_files(tmp_path / "local")

@@ -454,8 +454,8 @@ def read_failure_reason(exc: BaseException) -> str:
 
 
 def on_worker(func: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
-    """``func(*args, **kwargs)`` on a worker; a file it cannot read
-    (:class:`~stretchcap.errors.InputReadError`, ``OSError``) comes back as a
+    """``func(*args, **kwargs)`` on a worker; a file it cannot read, or write
+    (:class:`~stretchcap.errors.InputReadError`, ``OSError``), comes back as a
     :class:`ReadFailure` naming this worker, so that the client can try another."""
     try:
         return func(*args, **kwargs)
@@ -464,10 +464,12 @@ def on_worker(func: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
 
 
 def unread_sample(sample: Sample, failures: Sequence[ReadFailure]) -> SampleResult:
-    """The sample excluded because no worker could read it, each worker and path named
-    (never cached: the next run tries it again)."""
+    """The sample excluded because no worker could reach its files, each worker and path
+    named (never cached: the next run tries it again)."""
     tried = "; ".join(f"{f.worker}: {f.reason}" for f in failures)
-    return SampleResult(sample.id, sample.design, sample.view, error=f"not read: {tried}")
+    return SampleResult(
+        sample.id, sample.design, sample.view, error=f"files out of reach on every worker: {tried}"
+    )
 
 
 def run_isolated(
