@@ -280,3 +280,30 @@ def test_a_failed_run_on_dask_waits_for_its_running_samples_and_leaves_nothing(
     assert ended and all(t <= failed for t in ended)  # the running samples were waited for
     assert not out.exists()
     assert not list(tmp_path.glob(".out.*"))
+
+
+def test_a_file_that_cannot_be_read_is_excluded_but_never_cached(small_campaign, tmp_path):
+    """Issue 27 item 2: a read that fails (the file system's fault, perhaps passing) gives
+    an excluded sample and no cache entry; a file that is read but is no tensile log is
+    excluded and cached, as before."""
+    import dataclasses
+
+    from stretchcap.io import read_manifest
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import process_and_store
+
+    campaign, _ = read_manifest(small_campaign)
+    sample = campaign.samples[0]
+    design, settings = campaign.designs[sample.design], AnalysisSettings()
+    stage = tmp_path / "stage"
+    stage.mkdir()
+    gone = dataclasses.replace(sample, tensile=tmp_path / "unmounted" / "tensile.csv")
+    result = process_and_store(gone, design, settings, "k1", stage)
+    assert result.error is not None and "cannot read" in result.error
+    assert list(stage.iterdir()) == []
+    garbage = tmp_path / "tensile.csv"
+    garbage.write_bytes(b"\x00\x01 not a tensile log")
+    bad = dataclasses.replace(sample, tensile=garbage)
+    result = process_and_store(bad, design, settings, "k2", stage)
+    assert result.error is not None
+    assert {p.name for p in stage.iterdir()} >= {"k2.json"}
