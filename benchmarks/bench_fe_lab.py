@@ -10,7 +10,11 @@ frames, tensile logs) and ``analyze``. The lumped lab's simulate + analyze at th
 is the baseline.
 
 Goal (issue 23): the demo's size with ``--physics fe`` on 2 cores in ≤ 10 min, simulate and
-analyze together (recorded as that wall time over 600 s, goal ≤ 1).
+analyze together (recorded as that wall time over 600 s, goal ≤ 1). The CPU time of every
+phase (this process and its reaped workers) is printed and recorded beside the wall time:
+on a machine shared with other work the wall time stretches and the CPU time does not, and
+the CPU time over the 2 cores bounds the wall time on an idle machine from below (recorded
+against the goal too).
 
 ``quick()``: one design, 2 samples, the coarsest mesh and one level on a 5-point grid (the
 test suite's FE campaign): the same phases in seconds, no goal.
@@ -19,6 +23,7 @@ test suite's FE campaign): the same phases in seconds, no goal.
 from __future__ import annotations
 
 import os
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -32,10 +37,24 @@ WORKERS = 2
 GOAL_S = 600.0  # issue 23: ≤ 10 min for simulate + analyze on 2 cores
 
 
-def _timed(fn: Any) -> tuple[Any, float]:
-    t = time.perf_counter()
+CPU: dict[str, float] = {}  # phase → CPU seconds of this process and its reaped workers
+
+
+def _cpu() -> float:
+    """CPU time [s] (user + system) of this process and of its reaped children."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _timed(fn: Any, phase: str) -> tuple[Any, float]:
+    """``fn()`` and its wall time [s]; its CPU time into :data:`CPU` (a figure that does
+    not depend on what else the machine runs: the pools' workers are reaped by then)."""
+    c, t = _cpu(), time.perf_counter()
     out = fn()
-    return out, time.perf_counter() - t
+    wall = time.perf_counter() - t
+    CPU[phase] = _cpu() - c
+    return out, wall
 
 
 def _phases(
@@ -45,13 +64,17 @@ def _phases(
     from stretchcap.virtual_lab.fe_lab import solve_all
 
     kw: dict[str, Any] = {"designs": designs, "samples": samples, "workers": WORKERS}
-    lumped, t_lumped = _timed(lambda: simulate_campaign(root / "lumped", **kw))
-    _, t_lumped_an = _timed(lambda: analyze(lumped, root / "lumped-out", workers=WORKERS))
-    _, t_solve = _timed(lambda: solve_all(DESIGNS, designs, None, WORKERS, fe))
-    campaign, t_write = _timed(
-        lambda: simulate_campaign(root / "fe", physics="fe", fe=fe, **kw)  # the cache is warm
+    lumped, t_lumped = _timed(lambda: simulate_campaign(root / "lumped", **kw), "lumped simulate")
+    _, t_lumped_an = _timed(
+        lambda: analyze(lumped, root / "lumped-out", workers=WORKERS), "lumped analyze"
     )
-    fe_result, t_fe_an = _timed(lambda: analyze(campaign, root / "fe-out", workers=WORKERS))
+    _, t_solve = _timed(lambda: solve_all(DESIGNS, designs, None, WORKERS, fe), "fe solve")
+    campaign, t_write = _timed(  # the cache is warm: writing only
+        lambda: simulate_campaign(root / "fe", physics="fe", fe=fe, **kw), "fe write"
+    )
+    fe_result, t_fe_an = _timed(
+        lambda: analyze(campaign, root / "fe-out", workers=WORKERS), "fe analyze"
+    )
     _print_truth(fe_result.results)
     return {
         "lumped simulate": t_lumped,
@@ -89,17 +112,26 @@ def _print_truth(results: dict[str, Any]) -> None:
 def _report(label: str, t: dict[str, float], goal: bool) -> None:
     fe_total = t["fe solve"] + t["fe write"] + t["fe analyze"]
     lumped_total = t["lumped simulate"] + t["lumped analyze"]
-    print(f"   {WORKERS} workers, {os.cpu_count()} CPUs (wall times)")
+    print(f"   {WORKERS} workers, {os.cpu_count()} CPUs; wall and CPU time (this process and its "
+          "workers: a machine shared with others stretches the wall time, not the CPU time)")  # fmt: skip
     for name, seconds in t.items():
-        print(f"   {name:16} {seconds:7.1f} s")
-    print(f"   FE lab total     {fe_total:7.1f} s   lumped lab total {lumped_total:7.1f} s")
+        print(f"   {name:16} {seconds:7.1f} s wall  {CPU[name]:7.1f} s CPU")
+    fe_cpu = sum(CPU[p] for p in ("fe solve", "fe write", "fe analyze"))
+    print(f"   FE lab total     {fe_total:7.1f} s wall  {fe_cpu:7.1f} s CPU "
+          f"(≥ {fe_cpu / WORKERS:.0f} s on {WORKERS} idle cores);"
+          f" lumped lab total {lumped_total:7.1f} s wall")  # fmt: skip
     record(f"fe lab {label}: simulate+analyze FE / lumped", fe_total / lumped_total)
     simulate_fe = t["fe solve"] + t["fe write"]
     record(f"fe lab {label}: simulate FE / lumped", simulate_fe / t["lumped simulate"])
     for phase in ("fe solve", "fe write", "fe analyze"):
         record(f"fe lab {label}: {phase.removeprefix('fe ')} / FE total", t[phase] / fe_total)
+    lumped_cpu = CPU["lumped simulate"] + CPU["lumped analyze"]
+    record(f"fe lab {label}: FE / lumped, CPU time", fe_cpu / lumped_cpu)
     if goal:
-        record(f"fe lab {label}: FE simulate+analyze / 10 min", fe_total / GOAL_S, 1.0)
+        record(f"fe lab {label}: FE simulate+analyze wall / 10 min", fe_total / GOAL_S, 1.0)
+        record(
+            f"fe lab {label}: FE CPU / (10 min x {WORKERS} cores)", fe_cpu / (GOAL_S * WORKERS), 1.0
+        )
 
 
 def quick() -> None:
