@@ -44,7 +44,9 @@ def test_homogeneous_sensor_stretches_as_one_plus_strain():
 
 def test_standard_sensor_rows():
     eps = np.array([0.0, 0.5, 1.5])
-    s = solve_sensor(standard_stack(), 10e-3, 100e-3, eps)  # three meshes, the default finest
+    # three meshes, the default finest; load steps of up to 0.5 (fem_strip's default) to
+    # keep the fast suite fast
+    s = solve_sensor(standard_stack(), 10e-3, 100e-3, eps, max_step=0.5)
     rows = s.rows()
     assert [list(r)[: len(ROW_KEYS)] for r in rows] == [list(ROW_KEYS)] * 3
     # at rest every section has the same C′: C0 = fringe × the parallel plate over the gauge
