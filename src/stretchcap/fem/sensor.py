@@ -87,7 +87,7 @@ _SCALE = {"capacitance": 1e12, "cp": 1e12}
 
 @dataclass(frozen=True)
 class Line:
-    """What the meter's RC line is made of, kept so it can be driven again (:meth:`SensorSolution.meter`).
+    """What the meter's RC line is made of, kept to drive it again (:meth:`SensorSolution.meter`).
 
     Attributes
     ----------
