@@ -214,7 +214,7 @@ def _png_header(width: int, height: int) -> bytes:
     )
 
 
-@pytest.mark.parametrize("size", [(30_000, 30_000), (10_001, 10_000), (200_000, 600)])
+@pytest.mark.parametrize("size", [(30_000, 30_000), (16_001, 16_000), (200_000, 1_300)])  # > 256 MP
 def test_decompression_bomb_never_decoded(tmp_path, size):
     path = tmp_path / "bomb.png"
     path.write_bytes(_png_header(*size))

@@ -397,9 +397,11 @@ SYNC_OUTLIER_FLOOR = 1e-3
 """... and further than this fraction of the signal's range (ours: smaller deviations do
 not move the offset by a millisecond)."""
 
-MAX_IMAGE_PIXELS = 100_000_000
-"""Largest image a frame may be [pixels] (ours: 100 MP; the header is read before the
-decoder sees the file)."""
+MAX_IMAGE_PIXELS = 256_000_000
+"""Largest image a frame may be [pixels] (ours: 256 MP, a 16-bit frame of
+:data:`MAX_READ_BYTES`; a camera of the bench gives 5–50 MP). The header is read before any
+decoder sees the file: ``check`` and ``analyze`` refuse a sample whose frame-time file lists
+a larger one (a decompression bomb), naming the file and this limit."""
 
 MAX_MODEL_DRAWS = 10_000
 """Largest number of bootstrap draws a model file may carry (ours)."""

@@ -28,6 +28,7 @@ import numpy as np
 from stretchcap import io, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
+from stretchcap.io.image_size import declared_size
 from stretchcap.pipeline.results import AnalysisSettings
 from stretchcap.pipeline.sample import Readers, _check_frames_listed, _loading, process_sample
 
@@ -221,22 +222,19 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
 
 
 def _headers(folder: Path, names: list[str]) -> dict[str, Any]:
-    """Sizes and modes of the listed frames from their headers (Pillow reads only the
-    header on open; nothing is decoded)."""
-    from PIL import Image, UnidentifiedImageError
-
+    """Sizes of the listed frames from their headers (Pillow reads only the header on open;
+    nothing is decoded; an image over the pixel limit was refused before)."""
     sizes: dict[str, int] = {}
     unreadable = []
     for name in names:
         path = folder / name
         if not path.is_file():
             continue
-        try:
-            with Image.open(path) as im:
-                key = f"{im.size[0]}x{im.size[1]} {im.mode}"
-        except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+        size = declared_size(path)
+        if size is None:
             unreadable.append(name)
             continue
+        key = f"{size[0]}x{size[1]}"
         sizes[key] = sizes.get(key, 0) + 1
     return {"sizes": sizes, "unreadable_headers": unreadable}
 
@@ -258,7 +256,11 @@ def _check_frames(
     if ft is None:
         check.excluded = check.excluded or info["error"]
         return
-    _check_frames_listed(sample, ft, result)  # the pipeline's own check, notes into result
+    try:  # the pipeline's own check, notes into result; an image over the pixel limit
+        _check_frames_listed(sample, ft, result)  # refuses the sample, as in analyze
+    except StretchcapError as exc:
+        check.excluded = check.excluded or str(exc)
+        return
     check.files["frames"].update(_headers(folder, [str(f) for f in ft["frame"]]))
     if sample.px_per_mm is None:
         check.excluded = check.excluded or f"sample {sample.id}: no px_per_mm (sample or [camera])"

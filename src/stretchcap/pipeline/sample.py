@@ -22,6 +22,7 @@ import pandas as pd
 from stretchcap import imaging, io, measurement, paper, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import SensorGeometry
+from stretchcap.io.image_size import refuse_oversized
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.poisson import cauchy, hencky, ratio_uncertainty
@@ -360,7 +361,9 @@ def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
 
 
 def _check_frames_listed(sample: Sample, frame_times: pd.DataFrame, result: SampleResult) -> None:
-    """Frames in the folder that the frame-time file does not list, and the reverse."""
+    """Frames in the folder that the frame-time file does not list, and the reverse; a
+    listed frame whose header declares more than :data:`stretchcap.paper.MAX_IMAGE_PIXELS`
+    refuses the sample (InputFileError naming it: ``check`` refuses it alike)."""
     assert sample.frames is not None
     folder = Path(sample.frames)
     if not folder.is_dir():
@@ -380,6 +383,8 @@ def _check_frames_listed(sample: Sample, frame_times: pd.DataFrame, result: Samp
             f"{len(missing)} frame(s) of the frame-time file absent from the frames folder "
             f"(first: {missing[0]})",
         )
+    for name in sorted(listed & images):
+        refuse_oversized(folder / name)
 
 
 def _series_capacitance(

@@ -1,0 +1,142 @@
+"""The corpus of campaigns that ``check`` and ``analyze`` must judge alike (trust round two,
+item 6), as a registry of builders.
+
+Each :class:`Case` edits a private copy of the shared ``small_campaign`` (the standard
+design; samples ``standard-1``, a width view, and ``standard-2``, a thickness view) into
+one campaign of the corpus. ``tests/test_trust4_check_analyze.py`` runs both commands over
+every case and requires the same verdict for each sample. A new family (the other labs'
+formats, say) registers its cases here with :func:`case`; it is then checked for free::
+
+    @case("zwick export in place of the tensile log")
+    def _zwick(root: Path) -> None:
+        ...
+
+``fast`` cases run in the fast suite: keep them to the ones refused while the manifest is
+read (no sample is analysed), the rest are ``slow`` (``analyze`` costs seconds a case).
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Case:
+    """One campaign of the corpus: ``build(root)`` edits the copy at ``root`` in place."""
+
+    name: str
+    build: Callable[[Path], None]
+    fast: bool = False
+    shared_analysis: bool = False  # unedited: the session's analysis of it is analyze's
+
+
+CORPUS: list[Case] = []
+"""Every case, in the order registered (the test's parametrisation)."""
+
+
+def case(
+    name: str, fast: bool = False, shared_analysis: bool = False
+) -> Callable[[Callable[[Path], None]], Callable]:
+    """Register ``build`` as the case ``name`` (unique)."""
+
+    def register(build: Callable[[Path], None]) -> Callable[[Path], None]:
+        assert all(c.name != name for c in CORPUS), f"case {name!r} registered twice"
+        CORPUS.append(Case(name, build, fast, shared_analysis))
+        return build
+
+    return register
+
+
+def edit_manifest(root: Path, old: str, new: str) -> None:
+    """``old`` → ``new`` once in ``root/experiment.toml`` (``old`` must be there)."""
+    path = root / "experiment.toml"
+    text = path.read_text(encoding="utf-8")
+    assert old in text, old
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+
+
+def png_header(width: int, height: int) -> bytes:
+    """A PNG whose IHDR declares ``width`` × ``height`` 8-bit gray pixels with one tiny IDAT:
+    a decompression bomb's header, a few bytes on disk."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = struct.pack(">I", zlib.crc32(kind + data))
+        return struct.pack(">I", len(data)) + kind + data + crc
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", ihdr)
+        + chunk(b"IDAT", zlib.compress(b"\0" * 64))
+        + chunk(b"IEND", b"")
+    )
+
+
+# --- refused while the manifest is read: fast -----------------------------------------------
+
+
+@case("the campaign as simulated", fast=True, shared_analysis=True)
+def _as_is(root: Path) -> None:
+    """Nothing changed: both commands accept both samples."""
+
+
+@case("px_per_mm = 1e308 (analyze crashed, check passed)", fast=True)
+def _huge_scale(root: Path) -> None:
+    edit_manifest(root, "px_per_mm = 30.0", "px_per_mm = 1e308")
+
+
+@case("grid_step = 1e-9 (analyze ran out of memory)", fast=True)
+def _tiny_grid_step(root: Path) -> None:
+    path = root / "experiment.toml"
+    path.write_text(path.read_text(encoding="utf-8") + "\n[analysis]\ngrid_step = 1e-9\n")
+
+
+@case("an l0_mm of 5000 digits", fast=True)
+def _long_integer(root: Path) -> None:
+    edit_manifest(root, "l0_mm = 112.3", "l0_mm = " + "9" * 5000)
+
+
+@case("an LCR log named that is not there", fast=True)
+def _missing_log(root: Path) -> None:
+    (root / "standard-2" / "lcr.csv").unlink()
+
+
+# --- refused or accepted per sample: analyze runs (slow) ------------------------------------
+
+
+@case("a frame whose header declares 400 MP (a decompression bomb)")
+def _bomb(root: Path) -> None:
+    (root / "standard-1" / "frames" / "frame_0005.png").write_bytes(png_header(20_000, 20_000))
+
+
+@case("a listed frame missing from the folder")
+def _missing_frame(root: Path) -> None:
+    (root / "standard-2" / "frames" / "frame_0003.png").unlink()
+
+
+@case("L0 in metres (0.1123 for 112.3 mm)")
+def _l0_in_metres(root: Path) -> None:
+    edit_manifest(root, "l0_mm = 112.3", "l0_mm = 0.1123")
+
+
+@case("a tab longer than the gauge")
+def _long_tab(root: Path) -> None:
+    edit_manifest(root, "tab_length_mm = 15.0", "tab_length_mm = 150.0")
+
+
+@case("an LCR log cut to its first 5 readings")
+def _short_log(root: Path) -> None:
+    path = root / "standard-1" / "lcr.csv"
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:6]))
+
+
+@case("a tensile log whose numbers are text")
+def _text_in_tensile(root: Path) -> None:
+    path = root / "standard-2" / "tensile.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    lines[-3] = "x,y,z\n"
+    path.write_text("".join(lines))
