@@ -195,10 +195,15 @@ class Stack:
                 raise StretchcapError(f"{here}: needs thickness_mm")
             try:
                 thickness = float(entry["thickness_mm"]) * MM
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise StretchcapError(
                     f"{here}: thickness_mm {entry['thickness_mm']!r} is not a number"
                 ) from None
+            if not thickness <= paper.MAX_OPTION_LENGTH_MM * MM:  # 1e300 mm: garbage, not a film
+                raise StretchcapError(
+                    f"{here}: thickness_mm {entry['thickness_mm']!r}: at most "
+                    f"{paper.MAX_OPTION_LENGTH_MM:g} mm"
+                )
             material = material_from_dict(entry, where=here)
             electrical = {}
             for key, attr in (

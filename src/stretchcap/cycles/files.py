@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap.cycles.metrics import CycleReport, analyze_cycles
 from stretchcap.cycles.segment import Cycle, from_branches, segment
 from stretchcap.errors import InputFileError
@@ -165,4 +166,25 @@ def read_cycle_file(path: str | os.PathLike) -> CycleFile:
     else:
         c = numeric_column(table, "capacitance_f", path)
     time = numeric_column(table, "time_s", path) if "time_s" in names else None
+    _check_readings(strain, c, path, table.attrs["first_data_line"])
     return _segmented("readings", strain, c, "capacitance_f", time, path)
+
+
+def _check_readings(strain: np.ndarray, c: np.ndarray, path: object, first_line: int) -> None:
+    """Refuse a capacitance that is not > 0 and a strain over
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a strain in percent), naming the line:
+    either would be cycled into numbers that mean nothing."""
+    bad = np.flatnonzero(~(c > 0))
+    if bad.size:
+        raise InputFileError(
+            path, f"capacitance {c[bad[0]] * 1e12:g} pF: must be > 0", int(first_line + bad[0])
+        )
+    over = np.flatnonzero(np.abs(strain) > paper.MAX_PLAUSIBLE_STRAIN)
+    if over.size:
+        raise InputFileError(
+            path,
+            f"strain {strain[over[0]]:g}: more than {paper.MAX_PLAUSIBLE_STRAIN:g} "
+            f"({100 * paper.MAX_PLAUSIBLE_STRAIN:g} %); the strain column is a fraction "
+            "(1.5 = 150 %), not percent",
+            int(first_line + over[0]),
+        )

@@ -93,6 +93,7 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
         raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
     if srmd:
         data, meta = read_srmd(Path(path))
+        _check_stress_sign(data, path)
         return data[["strain", "stress_pa"]].copy(), {**meta, "source": "srmd"}
     table = read_csv_table(path)
     wanted = ["strain", "stress_mpa"] + (["lateral_strain"] if "lateral_strain" in table else [])
@@ -105,4 +106,19 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
     data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * MPA})
     if "lateral_strain" in out:
         data["lateral_strain"] = out["lateral_strain"]
+    _check_stress_sign(data, path)
     return data, {"source": "csv"}
+
+
+def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
+    """Refuse a test whose every nominal stress has the sign opposite to its strain (all
+    negative in tension): no material gives it, so a fit to it means nothing (the sign
+    convention of the file, or the wrong column)."""
+    strain, stress = data["strain"].to_numpy(float), data["stress_pa"].to_numpy(float)
+    loaded = np.isfinite(strain) & np.isfinite(stress) & (strain != 0) & (stress != 0)
+    if loaded.any() and np.all(np.sign(stress[loaded]) != np.sign(strain[loaded])):
+        raise InputFileError(
+            path,
+            "every stress has the sign opposite to its strain (negative in tension): "
+            "stress_mpa is nominal stress, positive in tension",
+        )

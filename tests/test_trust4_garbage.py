@@ -1,0 +1,65 @@
+"""Garbage is refused or noted, never used (trust round two, item 5): each case ran with
+exit 0 and no note before; now it is one clear error line (exit 2) naming what is wrong, or
+a note that says it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stretchcap.cli import main
+
+
+def _refused(capsys, args, *words):
+    code = main([str(a) for a in args])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("stretchcap: error: "), err
+    assert all(w in err for w in words), err
+
+
+def _cycles_csv(path, strain_factor=1.0, c_sign=1.0):
+    t = np.arange(0, 30, 0.1)
+    strain = 0.5 * (1 - np.cos(2 * np.pi * t / 10))
+    c = c_sign * 50 * (1 + 1.3 * strain)
+    rows = "".join(f"{a:.2f},{strain_factor * b:.5f},{d:.5f}\n" for a, b, d in zip(t, strain, c))
+    path.write_text("time_s,strain,capacitance_pf\n" + rows)
+    return path
+
+
+def test_cycles_reads_the_plain_file(tmp_path, capsys):
+    assert main(["cycles", str(_cycles_csv(tmp_path / "c.csv")), "--format", "json"]) == 0
+
+
+def test_cycles_with_the_strain_in_percent_is_refused(tmp_path, capsys):
+    path = _cycles_csv(tmp_path / "c.csv", strain_factor=100.0)
+    _refused(capsys, ["cycles", path], "c.csv, line", "not percent")
+
+
+def test_cycles_with_a_negative_capacitance_is_refused(tmp_path, capsys):
+    path = _cycles_csv(tmp_path / "c.csv", c_sign=-1.0)
+    _refused(capsys, ["cycles", path], "c.csv, line 2", "capacitance -50 pF: must be > 0")
+
+
+def test_a_fit_to_stress_of_the_wrong_sign_is_refused(tmp_path, capsys):
+    path = tmp_path / "m.csv"
+    strain = np.linspace(0.05, 1.0, 12)
+    path.write_text("strain,stress_mpa\n" + "".join(f"{e},{-0.1 * e}\n" for e in strain))
+    _refused(capsys, ["fit-material", path, "--model", "neo-hookean"], "sign opposite")
+
+
+def test_a_layer_of_1e300_mm_is_refused(tmp_path, capsys):
+    path = tmp_path / "STACK.toml"
+    path.write_text('[[layer]]\nname = "d"\nthickness_mm = 1e300\nmaterial = "neo-hookean"\n'
+                    "mu_mpa = 0.0667\ndielectric = true\n")  # fmt: skip
+    _refused(capsys, ["laminate", path], "thickness_mm", "at most 10000 mm")
+
+
+@pytest.mark.parametrize("strain_factor", [1.0, -1.0])
+def test_compression_data_is_not_refused_for_its_sign(tmp_path, capsys, strain_factor):
+    # the same sign of stress and strain, in tension or compression, is a test
+    path = tmp_path / "m.csv"
+    strain = np.sort(strain_factor * np.linspace(0.05, 0.3, 12))
+    path.write_text("strain,stress_mpa\n" + "".join(f"{e},{0.1 * e}\n" for e in strain))
+    assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
