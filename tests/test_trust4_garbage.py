@@ -23,7 +23,9 @@ def _cycles_csv(path, strain_factor=1.0, c_sign=1.0):
     t = np.arange(0, 30, 0.1)
     strain = 0.5 * (1 - np.cos(2 * np.pi * t / 10))
     c = c_sign * 50 * (1 + 1.3 * strain)
-    rows = "".join(f"{a:.2f},{strain_factor * b:.5f},{d:.5f}\n" for a, b, d in zip(t, strain, c))
+    rows = "".join(
+        f"{a:.2f},{strain_factor * b:.5f},{d:.5f}\n" for a, b, d in zip(t, strain, c, strict=True)
+    )
     path.write_text("time_s,strain,capacitance_pf\n" + rows)
     return path
 
