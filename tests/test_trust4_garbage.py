@@ -65,3 +65,16 @@ def test_compression_data_is_not_refused_for_its_sign(tmp_path, capsys, strain_f
     strain = np.sort(strain_factor * np.linspace(0.05, 0.3, 12))
     path.write_text("strain,stress_mpa\n" + "".join(f"{e},{0.1 * e}\n" for e in strain))
     assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
+
+
+def test_acquire_says_when_analyze_would_exclude_what_it_recorded(tmp_path, capsys):
+    # --speed-up 200 records 4 readings: "complete", and analyze refused the sample
+    out = tmp_path / "lab"
+    args = ["acquire", str(out), "--sample", "s1", "--design", "standard", "--rig", "virtual",
+            "--speed-up", "200"]  # fmt: skip
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    assert "s1: complete" in err
+    assert "note: s1: recorded to the end, but analyze would exclude it: " in err
+    assert "fewer than 10 LCR readings while loading" in err and "--speed-up" in err
+    assert main(["check", str(out)]) == 2  # check (and analyze) agree

@@ -164,6 +164,19 @@ def acquire_command(
     )
     if result.status != "complete":
         raise click.exceptions.Exit(1)
+    from stretchcap.pipeline.check import check_sample
+
+    try:  # what analyze will make of the recording
+        excluded = check_sample(result.campaign, result.sample_id).excluded
+    except StretchcapError as exc:  # a campaign analyze refuses (no tensile signal, say)
+        excluded = str(exc)
+    if excluded:
+        hint = " (a smaller --speed-up records more)" if rig == "virtual" else ""
+        click.echo(
+            f"note: {result.sample_id}: recorded to the end, but analyze would exclude it: "
+            f"{excluded}{hint}",
+            err=True,
+        )
 
 
 def _udp(target: str | None) -> Callable[[bytes], None]:

@@ -37,7 +37,14 @@ if TYPE_CHECKING:
 
     from stretchcap.io.manifest import Campaign, Design, Sample
 
-__all__ = ["ANALYZE_ONLY", "CampaignCheck", "SampleCheck", "check_campaign", "shared_files"]
+__all__ = [
+    "ANALYZE_ONLY",
+    "CampaignCheck",
+    "SampleCheck",
+    "check_campaign",
+    "check_sample",
+    "shared_files",
+]
 
 #: The checks only ``analyze`` can make: they need the frames decoded and gauged.
 ANALYZE_ONLY = (
@@ -379,3 +386,24 @@ def check_campaign(
     if checks and all(c.excluded for c in checks.values()):
         out.problems.append(f"no usable sample in {campaign.root}")
     return out
+
+
+def check_sample(experiment: str | os.PathLike, sample_id: str) -> SampleCheck:
+    """The pre-flight of one sample of a campaign (as :func:`check_campaign` checks it,
+    without the campaign-level checks): what ``acquire`` asks of the sample it has just
+    recorded, so that a recording ``analyze`` would exclude (too few readings at a high
+    ``--speed-up``) is said at once.
+
+    Raises
+    ------
+    StretchcapError
+        A manifest that cannot be read, or no sample ``sample_id`` in it.
+    """
+    campaign, meta = io.read_manifest(experiment)
+    settings = AnalysisSettings.resolve(campaign.analysis, None)
+    raw = tomllib.loads(read_text(meta["source"]))
+    for i, s in enumerate(campaign.samples):
+        if s.id == sample_id:
+            design = campaign.designs[s.design]
+            return _check_sample(s, design, settings, raw, i, _ReadOnce().readers())
+    raise StretchcapError(f"{meta['source']}: no sample {sample_id!r}")
