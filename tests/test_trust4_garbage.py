@@ -78,3 +78,18 @@ def test_acquire_says_when_analyze_would_exclude_what_it_recorded(tmp_path, caps
     assert "note: s1: recorded to the end, but analyze would exclude it: " in err
     assert "fewer than 10 LCR readings while loading" in err and "--speed-up" in err
     assert main(["check", str(out)]) == 2  # check (and analyze) agree
+
+
+def test_a_tensile_log_cut_while_the_extension_rises_is_noted(tmp_path, small_campaign):
+    # before: analysed over the partial test with no note (its rows are whole lines, so
+    # not even the "last row cut short" note)
+    from conftest import copy_of
+    from stretchcap.pipeline.check import check_sample
+
+    root = copy_of(small_campaign, tmp_path / "c")
+    path = root / "standard-1" / "tensile.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(lines[: int(0.6 * len(lines))]))
+    cut, whole = check_sample(root, "standard-1"), check_sample(root, "standard-2")
+    assert any("the test was cut short" in n for n in cut.suspect), cut.suspect
+    assert not any("cut short" in n for n in whole.notes + whole.suspect)

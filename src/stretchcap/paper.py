@@ -302,6 +302,15 @@ MAX_PLAUSIBLE_STRAIN = 10.0
 """A largest strain above this (1000 %) is refused: extension over L0 cannot be that large for
 these sensors, so L0 or the extension is in the wrong unit (ours)."""
 
+CUT_SHORT_TAIL_ROWS = 5
+"""Last rows of a tensile log whose extension steps tell a test cut short (ours)."""
+
+CUT_SHORT_RATE_FRACTION = 0.5
+"""A tensile log is cut short (a note) when its largest extension is in its last
+:data:`CUT_SHORT_TAIL_ROWS` rows and their median step is above this share of the loading's
+median step (ours: the extension still rises at the loading rate; a hold at the peak steps by
+noise about 0, an unloading ends below its peak)."""
+
 LOG_END_FRACTION = 0.95
 """An LCR log whose largest strain is below this share of the tensile test's largest strain
 ended before the test did: the sample is suspect (ours)."""

@@ -339,12 +339,33 @@ def _check_log_end(sample: Sample, extension: np.ndarray, result: SampleResult) 
             f"over L0 {sample.l0 * 1e3:.4g} mm is a strain of {test_max:.3g} (above "
             f"{paper.MAX_PLAUSIBLE_STRAIN:g}): L0 or the extension is in the wrong unit"
         )
+    if _cut_short(finite):
+        _suspect(
+            result,
+            f"the tensile log ends while the extension still rises ({100 * test_max:.0f} % "
+            "strain at its last row): the test was cut short, analysed over the part recorded",
+        )
     if np.isfinite(result.max_strain) and result.max_strain < paper.LOG_END_FRACTION * test_max:
         _suspect(
             result,
             f"the LCR log ends at {100 * result.max_strain:.0f} % strain, before the test's "
             f"largest strain {100 * test_max:.0f} %",
         )
+
+
+def _cut_short(extension: np.ndarray) -> bool:
+    """Whether a tensile log ends while its extension still rises at the loading rate: its
+    largest value in the last :data:`~stretchcap.paper.CUT_SHORT_TAIL_ROWS` rows and their
+    median step above :data:`~stretchcap.paper.CUT_SHORT_RATE_FRACTION` of the loading's."""
+    tail = paper.CUT_SHORT_TAIL_ROWS
+    if extension.size < 4 * tail or int(np.argmax(extension)) < extension.size - tail:
+        return False
+    step = np.diff(extension)
+    loading = step[step > 0]
+    return bool(
+        loading.size
+        and np.median(step[-tail:]) > paper.CUT_SHORT_RATE_FRACTION * np.median(loading)
+    )
 
 
 def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
