@@ -93,3 +93,37 @@ def test_a_tensile_log_cut_while_the_extension_rises_is_noted(tmp_path, small_ca
     cut, whole = check_sample(root, "standard-1"), check_sample(root, "standard-2")
     assert any("the test was cut short" in n for n in cut.suspect), cut.suspect
     assert not any("cut short" in n for n in whole.notes + whole.suspect)
+
+
+@pytest.mark.parametrize("verbose", [False, True])
+def test_library_noise_is_never_a_note_and_shown_under_verbose(capsys, monkeypatch, verbose):
+    # a NumPy RuntimeWarning inside a command: not "stretchcap: note: invalid value ..."
+    import warnings
+
+    from stretchcap import capacitance
+
+    real = capacitance.strain_from_capacitance
+
+    def noisy(*args, **kwargs):
+        np.log(np.array([-1.0]))  # RuntimeWarning: invalid value encountered in log
+        warnings.warn("a note of ours", UserWarning, stacklevel=1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(capacitance, "strain_from_capacitance", noisy)
+    args = ["strain", "--model", "isotropic", "--c0-pf", "50", "--capacitance-pf", "60"]
+    assert main(["--verbose", *args] if verbose else args) == 0
+    err = capsys.readouterr().err
+    assert "stretchcap: note: a note of ours" in err
+    assert "note: invalid value" not in err
+    assert ("python warning: RuntimeWarning: invalid value encountered in log" in err) is verbose
+
+
+def test_a_cut_png_is_unreadable_without_a_libpng_line(tmp_path, capfd, small_campaign):
+    # libpng printed "libpng error: ..." on stderr, between our own lines
+    whole = (small_campaign / "standard-1" / "frames" / "frame_0001.png").read_bytes()
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(whole[: len(whole) * 3 // 4])
+    code = main(["measure", "width", str(cut), "--px-per-mm", "5"])
+    out, err = capfd.readouterr()
+    assert code == 0 and "unreadable" in out
+    assert "libpng" not in err, err

@@ -38,6 +38,7 @@ import click
 from stretchcap._lazy import attach
 from stretchcap.cli._common import (
     COMMAND_MODULES,
+    VERBOSE,
     all_commands,
     cli,
     emit,
@@ -80,6 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return its exit code (``docs/exit-codes.md``): 0 success,
     2 bad input or an excluded sample, 1 an internal error, 130/143 interrupted."""
     args = list(sys.argv[1:] if argv is None else argv)
+    VERBOSE["on"] = False
     try:
         with interruptible(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")  # library warnings become notes, one line each
@@ -106,11 +108,20 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
     """The library's warnings of a command that succeeded, as ``stretchcap: note: …`` lines
-    on stderr (each once; deprecations of our own API are for developers and not shown)."""
+    on stderr, each once. Our notes are UserWarnings; any other category (NumPy's
+    RuntimeWarning, a deprecation) is the noise of a library underneath, never shown as a
+    note: with ``--verbose`` it is printed as what it is, ``python warning: CATEGORY: …
+    (FILE:LINE)``, else not at all."""
     seen: set[str] = set()
     for w in caught:
         text = " ".join(str(w.message).split())
-        if issubclass(w.category, DeprecationWarning) or text in seen:
+        ours = issubclass(w.category, UserWarning)
+        line = (
+            f"stretchcap: note: {text}"
+            if ours
+            else f"python warning: {w.category.__name__}: {text} ({w.filename}:{w.lineno})"
+        )
+        if line in seen or not (ours or VERBOSE["on"]):
             continue
-        seen.add(text)
-        click.echo(f"stretchcap: note: {text}", err=True)
+        seen.add(line)
+        click.echo(line, err=True)

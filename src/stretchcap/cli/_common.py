@@ -186,8 +186,25 @@ def all_commands() -> dict[str, click.Command]:
     return {name: command for name, command in found.items() if command is not None}
 
 
+VERBOSE = {"on": False}
+"""Whether this run was given ``--verbose`` (set by the group's option, reset by ``main``)."""
+
+
+def _verbose(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    VERBOSE["on"] = bool(value)
+
+
 @click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="stretchcap", prog_name="stretchcap")
+@click.option(
+    "--verbose",
+    is_flag=True,
+    expose_value=False,
+    is_eager=True,
+    callback=_verbose,
+    help="Also print the warnings of the libraries underneath (NumPy's RuntimeWarnings, "
+    "say) on stderr, as 'python warning: …'; they are never notes of ours.",
+)
 def cli() -> None:
     """stretchcap: Poisson's ratios and capacitance models of stretchable capacitive sensors."""
 

@@ -109,13 +109,20 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
     except OSError as exc:
         raise InputFileError(path, f"cannot read frame: {exc.strerror or exc}") from None
     _check_pixels(path, buffer)
-    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
+    # a PNG without its IEND chunk is cut short: libpng would print "libpng error: ..." on
+    # stderr, between our notes; Pillow names it instead (trust round two, item 5)
+    cut_png = bytes(buffer[:8]) == _PNG_SIGNATURE and bytes(buffer[-8:]) != _PNG_END
+    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size and not cut_png else None
     if image is None:
         image = _read_pillow(path)
     gray = read_array(image)
     if gray is None:
         raise InputFileError(path, f"not a readable image: shape {image.shape}, {image.dtype}")
     return gray
+
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_PNG_END = b"IEND\xaeB`\x82"  # the IEND chunk's type and CRC: a PNG's last 8 bytes
 
 
 def read_gray(path: str | os.PathLike) -> np.ndarray | None:

@@ -146,7 +146,11 @@ def _process(
         lcr, lcr_meta = readers.lcr(  # the LCR log by its [formats.NAME] table if it has one
             sample.lcr, sample.lcr_format, interval_s=sample.lcr_interval_s
         )
-    result.notes.extend(str(w.message) for w in caught)
+    for w in caught:  # a reader's own warnings are notes; a library's (NumPy's
+        if issubclass(w.category, UserWarning):  # RuntimeWarning) go on as what they are
+            result.notes.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
         frame_times, _ = readers.frame_times(sample.frame_times, frames=sample.frames)
