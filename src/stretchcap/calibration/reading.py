@@ -137,10 +137,8 @@ def strain_from_model_file(
         labels = np.full(np.shape(c), branch or "")
     r = _read_by_branch(model, c, labels, trial, band)
     columns.update(capacitance_pf=c * 1e12, strain=r.strain)
-    if band:
-        columns.update(strain_lower=r.lower, strain_upper=r.upper)
-    columns.update(prediction_lower=r.prediction_lower)
-    columns.update(prediction_upper=r.prediction_upper)
+    columns.update({"strain_lower": r.lower, "strain_upper": r.upper} if band else {})
+    columns.update(prediction_lower=r.prediction_lower, prediction_upper=r.prediction_upper)
     if branch is not None:
         columns["branch"] = labels
     columns["flags"] = r.flags
