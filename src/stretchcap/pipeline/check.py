@@ -28,6 +28,7 @@ import numpy as np
 from stretchcap import io, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
+from stretchcap.io.image_size import declared_size
 from stretchcap.pipeline.results import AnalysisSettings
 from stretchcap.pipeline.sample import Readers, _check_frames_listed, _loading, process_sample
 
@@ -36,7 +37,14 @@ if TYPE_CHECKING:
 
     from stretchcap.io.manifest import Campaign, Design, Sample
 
-__all__ = ["ANALYZE_ONLY", "CampaignCheck", "SampleCheck", "check_campaign", "shared_files"]
+__all__ = [
+    "ANALYZE_ONLY",
+    "CampaignCheck",
+    "SampleCheck",
+    "check_campaign",
+    "check_sample",
+    "shared_files",
+]
 
 #: The checks only ``analyze`` can make: they need the frames decoded and gauged.
 ANALYZE_ONLY = (
@@ -221,22 +229,19 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
 
 
 def _headers(folder: Path, names: list[str]) -> dict[str, Any]:
-    """Sizes and modes of the listed frames from their headers (Pillow reads only the
-    header on open; nothing is decoded)."""
-    from PIL import Image, UnidentifiedImageError
-
+    """Sizes of the listed frames from their headers (Pillow reads only the header on open;
+    nothing is decoded; an image over the pixel limit was refused before)."""
     sizes: dict[str, int] = {}
     unreadable = []
     for name in names:
         path = folder / name
         if not path.is_file():
             continue
-        try:
-            with Image.open(path) as im:
-                key = f"{im.size[0]}x{im.size[1]} {im.mode}"
-        except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+        size = declared_size(path)
+        if size is None:
             unreadable.append(name)
             continue
+        key = f"{size[0]}x{size[1]}"
         sizes[key] = sizes.get(key, 0) + 1
     return {"sizes": sizes, "unreadable_headers": unreadable}
 
@@ -259,7 +264,11 @@ def _check_frames(
     if ft is None:
         check.excluded = check.excluded or info["error"]
         return
-    _check_frames_listed(sample, ft, result)  # the pipeline's own check, notes into result
+    try:  # the pipeline's own check, notes into result; an image over the pixel limit
+        _check_frames_listed(sample, ft, result)  # refuses the sample, as in analyze
+    except StretchcapError as exc:
+        check.excluded = check.excluded or str(exc)
+        return
     check.files["frames"].update(_headers(folder, [str(f) for f in ft["frame"]]))
     if sample.px_per_mm is None:
         check.excluded = check.excluded or f"sample {sample.id}: no px_per_mm (sample or [camera])"
@@ -378,3 +387,24 @@ def check_campaign(
     if checks and all(c.excluded for c in checks.values()):
         out.problems.append(f"no usable sample in {campaign.root}")
     return out
+
+
+def check_sample(experiment: str | os.PathLike, sample_id: str) -> SampleCheck:
+    """The pre-flight of one sample of a campaign (as :func:`check_campaign` checks it,
+    without the campaign-level checks): what ``acquire`` asks of the sample it has just
+    recorded, so that a recording ``analyze`` would exclude (too few readings at a high
+    ``--speed-up``) is said at once.
+
+    Raises
+    ------
+    StretchcapError
+        A manifest that cannot be read, or no sample ``sample_id`` in it.
+    """
+    campaign, meta = io.read_manifest(experiment)
+    settings = AnalysisSettings.resolve(campaign.analysis, None)
+    raw = tomllib.loads(read_text(meta["source"]))
+    for i, s in enumerate(campaign.samples):
+        if s.id == sample_id:
+            design = campaign.designs[s.design]
+            return _check_sample(s, design, settings, raw, i, _ReadOnce().readers())
+    raise StretchcapError(f"{meta['source']}: no sample {sample_id!r}")

@@ -22,6 +22,7 @@ import pandas as pd
 from stretchcap import imaging, io, measurement, paper, sync
 from stretchcap.errors import InputReadError, StretchcapError
 from stretchcap.geometry import SensorGeometry
+from stretchcap.io.image_size import refuse_oversized
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
 from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.poisson import cauchy, hencky, ratio_spread, ratio_uncertainty
@@ -155,7 +156,11 @@ def _process(
         lcr, lcr_meta = readers.lcr(  # the LCR log by its [formats.NAME] table if it has one
             sample.lcr, sample.lcr_format, interval_s=sample.lcr_interval_s
         )
-    result.notes.extend(str(w.message) for w in caught)
+    for w in caught:  # a reader's own warnings are notes; a library's (NumPy's
+        if issubclass(w.category, UserWarning):  # RuntimeWarning) go on as what they are
+            result.notes.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     frame_times = None
     if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
         frame_times, _ = readers.frame_times(sample.frame_times, frames=sample.frames)
@@ -348,12 +353,33 @@ def _check_log_end(sample: Sample, extension: np.ndarray, result: SampleResult) 
             f"over L0 {sample.l0 * 1e3:.4g} mm is a strain of {test_max:.3g} (above "
             f"{paper.MAX_PLAUSIBLE_STRAIN:g}): L0 or the extension is in the wrong unit"
         )
+    if _cut_short(finite):
+        _suspect(
+            result,
+            f"the tensile log ends while the extension still rises ({100 * test_max:.0f} % "
+            "strain at its last row): the test was cut short, analysed over the part recorded",
+        )
     if np.isfinite(result.max_strain) and result.max_strain < paper.LOG_END_FRACTION * test_max:
         _suspect(
             result,
             f"the LCR log ends at {100 * result.max_strain:.0f} % strain, before the test's "
             f"largest strain {100 * test_max:.0f} %",
         )
+
+
+def _cut_short(extension: np.ndarray) -> bool:
+    """Whether a tensile log ends while its extension still rises at the loading rate: its
+    largest value in the last :data:`~stretchcap.paper.CUT_SHORT_TAIL_ROWS` rows and their
+    median step above :data:`~stretchcap.paper.CUT_SHORT_RATE_FRACTION` of the loading's."""
+    tail = paper.CUT_SHORT_TAIL_ROWS
+    if extension.size < 4 * tail or int(np.argmax(extension)) < extension.size - tail:
+        return False
+    step = np.diff(extension)
+    loading = step[step > 0]
+    return bool(
+        loading.size
+        and np.median(step[-tail:]) > paper.CUT_SHORT_RATE_FRACTION * np.median(loading)
+    )
 
 
 def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
@@ -370,7 +396,9 @@ def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
 
 
 def _check_frames_listed(sample: Sample, frame_times: pd.DataFrame, result: SampleResult) -> None:
-    """Frames in the folder that the frame-time file does not list, and the reverse."""
+    """Frames in the folder that the frame-time file does not list, and the reverse; a
+    listed frame whose header declares more than :data:`stretchcap.paper.MAX_IMAGE_PIXELS`
+    refuses the sample (InputFileError naming it: ``check`` refuses it alike)."""
     assert sample.frames is not None
     folder = Path(sample.frames)
     if not folder.is_dir():
@@ -390,6 +418,8 @@ def _check_frames_listed(sample: Sample, frame_times: pd.DataFrame, result: Samp
             f"{len(missing)} frame(s) of the frame-time file absent from the frames folder "
             f"(first: {missing[0]})",
         )
+    for name in sorted(listed & images):
+        refuse_oversized(folder / name)
 
 
 def _series_capacitance(
