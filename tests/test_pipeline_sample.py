@@ -51,21 +51,23 @@ def test_noisier_frames_give_a_larger_uncertainty_of_nu(quiet_and_noisy):
     assert u["noisy nu"] == pytest.approx(u["quiet nu"], abs=0.01)
 
 
-def test_width_u_of_nu_matches_the_error_against_truth(quiet_and_noisy):
-    """Issue 26 item 2 in ν: on the virtual lab's width frames the error of each frame's
-    Hencky ν_w against the truth's (its imaged width, ``truth/``) over u(ν_w) has an RMS of
-    0.5–2 (measured 0.77 with the systematic part, 1.25 with the random part alone; issue
-    12's u gave 0.09), at both noise levels."""
+def test_u_of_nu_matches_the_error_against_truth(quiet_and_noisy):
+    """Issue 26 item 2 in ν: on the virtual lab's frames the error of each frame's Hencky ν
+    against the truth's (its imaged width or dielectric thickness, ``truth/``) over u(ν) has
+    an RMS of 0.5–2, at both noise levels (measured at the lab's noise: ν_w 0.77, 1.25 with
+    the random part alone, issue 12's u gave 0.09; ν_t 1.02, with an error mostly a bias of
+    +0.04 that u does not model)."""
     for result in quiet_and_noisy:
-        rows = result.poisson[(result.poisson["direction"] == "w")]
-        sample = str(rows["sample"].iloc[0])
-        truth = pd.read_csv(result.results["experiment"] + f"/truth/{sample}.csv")
-        x = rows.merge(truth[truth["kind"] == "frame"][["frame", "imaged_mm"]], on="frame")
-        ref = float(np.median(x.loc[np.abs(x["strain"]) < 0.01, "imaged_mm"]))
-        ok = np.isfinite(x["nu_hencky"])
-        true_nu = -np.log(x.loc[ok, "imaged_mm"] / ref) / np.log1p(x.loc[ok, "strain"])
-        z = (x.loc[ok, "nu_hencky"] - true_nu) / x.loc[ok, "nu_hencky_u"]
-        assert 0.5 <= float(np.sqrt(np.mean(z**2))) <= 2.0
+        for direction in ("w", "t"):
+            rows = result.poisson[(result.poisson["direction"] == direction)]
+            sample = str(rows["sample"].iloc[0])
+            truth = pd.read_csv(result.results["experiment"] + f"/truth/{sample}.csv")
+            x = rows.merge(truth[truth["kind"] == "frame"][["frame", "imaged_mm"]], on="frame")
+            ref = float(np.median(x.loc[np.abs(x["strain"]) < 0.01, "imaged_mm"]))
+            ok = np.isfinite(x["nu_hencky"])
+            true_nu = -np.log(x.loc[ok, "imaged_mm"] / ref) / np.log1p(x.loc[ok, "strain"])
+            z = (x.loc[ok, "nu_hencky"] - true_nu) / x.loc[ok, "nu_hencky_u"]
+            assert 0.5 <= float(np.sqrt(np.mean(z**2))) <= 2.0, (direction, sample)
 
 
 def test_the_uncertainty_reaches_the_output_files(quiet_and_noisy):
