@@ -87,7 +87,7 @@ class GaugeResult:
     u_mm : float
         Standard uncertainty of ``value_mm`` from its random part [mm]: the row widths'
         standard error with their correlation along the length, Eq. (4). The estimator's
-        systematic part is :attr:`level_values_mm`'s spread.
+        systematic part comes from :attr:`level_values_mm` (:func:`systematic_u`).
     blur_px : float
         Edge sharpness: the larger of the two edges' median blur σ [px], from the fit of
         Eq. (1) (``method="erf"``) or from the second moment of the gradient the centroid
@@ -154,14 +154,20 @@ def edge_centroid(profiles: np.ndarray, sign: np.ndarray | float) -> np.ndarray:
     ndarray, shape (n,)
         Edge position [px] relative to the window's first pixel; NaN where no gradient.
     """
-    s = np.asarray(sign, dtype=float).reshape(-1, 1)
-    g = s * (profiles[:, 2:] - profiles[:, :-2]) * 0.5
-    base = np.maximum(g[:, :1], g[:, -1:]).clip(min=0.0)
-    w = np.clip(g - base, 0.0, None)
-    x = np.arange(1, profiles.shape[1] - 1, dtype=float)
+    w, x = _centroid_weights(profiles, sign)
     total = w.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, (w * x).sum(axis=1) / total, np.nan)
+
+
+def _centroid_weights(
+    profiles: np.ndarray, sign: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The weights ``g_i`` of Eq. (3) on each row, and their positions ``x_i`` [px]."""
+    s = np.asarray(sign, dtype=float).reshape(-1, 1)
+    g = s * (profiles[:, 2:] - profiles[:, :-2]) * 0.5
+    base = np.maximum(g[:, :1], g[:, -1:]).clip(min=0.0)
+    return np.clip(g - base, 0.0, None), np.arange(1, profiles.shape[1] - 1, dtype=float)
 
 
 def edge_erf(
@@ -557,10 +563,7 @@ def _edges(
 def _centroid_moments(profiles: np.ndarray, sign: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`edge_centroid`'s position and the variance of its weights about it [px²]."""
     x0 = edge_centroid(profiles, sign)
-    s = sign.reshape(-1, 1)
-    g = s * (profiles[:, 2:] - profiles[:, :-2]) * 0.5
-    w = np.clip(g - np.maximum(g[:, :1], g[:, -1:]).clip(min=0.0), 0.0, None)
-    x = np.arange(1, profiles.shape[1] - 1, dtype=float)
+    w, x = _centroid_weights(profiles, sign)
     total = w.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         var = (w * (x - x0[:, None]) ** 2).sum(axis=1) / total
