@@ -10,7 +10,10 @@ for 100 8-bit PNG and 100 16-bit TIFF frames; then the command with 1 and 2 work
 1000 PNG frames, and once more with 2 workers for the peak resident memory (psutil samples
 of the sum over the command's process and all its workers: a run of its own, as the
 sampling takes CPU time from the timed command).
-Goals (issue 4): command ≤ 1.5 × the decode time, peak memory ≤ 300 MB. Issue 13 item 5:
+Goals (issue 4): command ≤ 1.5 × the decode time, peak memory ≤ 300 MB. Issue 27 item 8:
+the gauge's uncertainty no longer costs more than the gauge, the command with 1 worker ≤ 1.3 ×
+decoding, by CPU time (user + system of the process, :func:`cpu`: on a loaded machine wall time
+moves with the load, CPU time much less), best of ``CPU_REPEATS`` runs of each. Issue 13 item 5:
 the command with 2 workers ≥ 1.8 × as fast as with 1 over the 1000 frames, and gauging one
 frame (:func:`stretchcap.imaging.measure_width`, uncertainty included, in this process)
 ≤ 1.25 × decoding it (``cv2.imread``), best of ``REPEATS`` each, timed in turn.
@@ -44,6 +47,7 @@ SHAPE = (2048, 2448)  # rows × columns: the paper's camera
 PX_PER_MM = 12.0
 DISTINCT = 4
 REPEATS = 7
+CPU_REPEATS = 3
 
 DECODE = """
 import sys, cv2
@@ -115,6 +119,32 @@ def run(code: str, *args: str, env: dict[str, str], memory: bool = False) -> tup
     return run_process([sys.executable, "-c", code, *args], env=env, memory=memory)
 
 
+def cpu(code: str, *args: str, env: dict[str, str]) -> float:
+    """CPU time [s] (user + system) of a fresh interpreter running ``code`` in ``env``, its
+    own and its children's (the workers of ``--workers 2``, which end before it)."""
+    import resource
+    import subprocess
+
+    def used() -> float:
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    before = used()
+    subprocess.run([sys.executable, "-c", code, *args], env=env, check=True,
+                   stdout=subprocess.DEVNULL)  # fmt: skip
+    return used() - before
+
+
+def cpu_ratio(measure: str, path: str, csv: str, env: dict[str, str]) -> tuple[float, float]:
+    """Best CPU time of the command with 1 worker and of decoding alone over the frames of
+    ``path``, each of ``CPU_REPEATS`` runs in turn [s]."""
+    best = {"decode": np.inf, "measure": np.inf}
+    for _ in range(CPU_REPEATS):
+        best["decode"] = min(best["decode"], cpu(DECODE, path, env=env))
+        best["measure"] = min(best["measure"], cpu(measure, path, "1", csv, env=env))
+    return best["measure"], best["decode"]
+
+
 def main(argv: list[str] | None = None) -> None:
     args = argv or []  # run.py calls main() with none
     n = int(args[0]) if args else 100
@@ -140,6 +170,12 @@ def main(argv: list[str] | None = None) -> None:
                     f" = {wall / decode:.2f} × decode (goal ≤ 1.5)"
                 )
                 record(f"imaging: measure {label} w={workers} / decode", wall / decode, 1.5)
+            busy, idle = cpu_ratio(measure, path, csv, env)
+            print(
+                f"    measure width, workers=1, CPU time: {busy:.2f} s against {idle:.2f} s "
+                f"decoding = {busy / idle:.2f} × (goal ≤ 1.3)"
+            )
+            record(f"imaging: measure {label} w=1 CPU / decode CPU", busy / idle, 1.3)
             once, _ = run(measure, first, "1", csv, env=env)
             speedup = walls["1"] / walls["2"]
             bound = walls["1"] / (once + (walls["1"] - once) / 2)
