@@ -19,6 +19,7 @@ from stretchcap.cli._common import (
     PX_PER_MM,
     SEED,
     WORKERS,
+    FiniteRange,
     check_workers,
     cli,
     emit,
@@ -521,7 +522,7 @@ def exit_code(result: Any, allow_partial: bool) -> int:
 @click.option("--scheduler", default=None, help="Dask scheduler address (extra stretchcap[dask]).")
 @click.option(
     "--wait-workers",
-    type=click.FloatRange(min=0),
+    type=FiniteRange(0.0, 3600.0),
     default=0.0,
     metavar="S",
     help="With --scheduler: seconds to wait for a first worker [0].",

@@ -402,6 +402,24 @@ def _checked(strain, width, length, frequency, transition_length, tab_length, le
     return eps
 
 
+def _estimates(
+    stack: Stack, width: float, eps: np.ndarray, runs: list[Any], max_step: float, levels: int
+) -> tuple[dict[str, Any], dict[str, Any], tuple[dict[str, int], ...]]:
+    """Each quantity's error estimate and observed order (Richardson over the three meshes,
+    the ratios' from the mechanics alone), and the mechanics' meshes; NaN with one mesh."""
+    if levels != 3:
+        fine = runs[-1]
+        error = {q: np.full_like(np.asarray(fine[q], dtype=float), np.nan) for q in _QUANTITIES}
+        return error, dict(error), ()
+    study = {q: richardson(*(run[q] for run in runs)) for q in _QUANTITIES}
+    error = {q: v[1] for q, v in study.items()}
+    order = {q: v[2] for q, v in study.items()}
+    mech_error, mech_order, mechanics_meshes = _mechanics_error(stack, width, eps, runs, max_step)
+    error.update(mech_error)
+    order.update(mech_order)
+    return error, order, mechanics_meshes
+
+
 def solve_sensor(
     stack: Stack,
     width: float,
@@ -457,19 +475,7 @@ def solve_sensor(
         for m in meshes
     ]  # fmt: skip
     fine = runs[-1]
-    mechanics_meshes: tuple[dict[str, int], ...] = ()
-    if levels == 3:
-        study = {q: richardson(*(run[q] for run in runs)) for q in _QUANTITIES}
-        error = {q: v[1] for q, v in study.items()}
-        order = {q: v[2] for q, v in study.items()}
-        mech_error, mech_order, mechanics_meshes = _mechanics_error(
-            stack, width, eps, runs, max_step
-        )
-        error.update(mech_error)
-        order.update(mech_order)
-    else:
-        error = {q: np.full_like(np.asarray(fine[q], dtype=float), np.nan) for q in _QUANTITIES}
-        order = dict(error)
+    error, order, mechanics_meshes = _estimates(stack, width, eps, runs, max_step, levels)
     c = fine["capacitance"]
     c0 = fine["capacitance_at_rest"]
     return SensorSolution(

@@ -170,16 +170,7 @@ def parse_bluehill(
     for col, unit in written.items():
         if col in KIND:
             df[col] = df[col] * si_factor(KIND[col], unit, col, name, header + 2)
-    for needed in ("time_s", "extension_m"):
-        if needed not in df:
-            found = f"columns: {', '.join(names)}"
-            if needed == "extension_m" and "position_m" in df:
-                where = "[formats.NAME]"
-                found += (
-                    f"; {position_only(_file_name(mapping, 'position_m'), where)}, and name "
-                    "the table with the sample's `tensile_format = NAME`"
-                )
-            raise InputFileError(name, f"no {needed.split('_')[0]} column ({found})", header + 1)
+    _require_time_and_extension(df, names, mapping, name, header + 1)
     time = df["time_s"].to_numpy()
     check_times(time, name, first + 1, allow_duplicates=True)
     counts = _mask_extension(df)
@@ -202,6 +193,23 @@ def parse_bluehill(
         "duplicate_times": int(np.count_nonzero(np.diff(time) == 0)),
     }
     return df, metadata
+
+
+def _require_time_and_extension(
+    df: pd.DataFrame, names: list[str], mapping: dict[str, str], name: str, line: int
+) -> None:
+    """Refuse a log without a time or an extension column, naming what it holds (and, for
+    a crosshead position alone, the description that would read it)."""
+    for needed in ("time_s", "extension_m"):
+        if needed not in df:
+            found = f"columns: {', '.join(names)}"
+            if needed == "extension_m" and "position_m" in df:
+                where = "[formats.NAME]"
+                found += (
+                    f"; {position_only(_file_name(mapping, 'position_m'), where)}, and name "
+                    "the table with the sample's `tensile_format = NAME`"
+                )
+            raise InputFileError(name, f"no {needed.split('_')[0]} column ({found})", line)
 
 
 def sniff_bluehill(head: bytes) -> bool:

@@ -17,7 +17,7 @@ import os
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -408,29 +408,51 @@ def analyze(
     ClusterError
         A cluster that cannot run the samples (:func:`~stretchcap.pipeline.cluster.preflight`).
     """
-    report = progress_callback(progress)
     out_path = None if out is None else Path(out)
     run_notes = _refuse_bad_calls(workers, settings, out_path, force)
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
-    settings = AnalysisSettings.resolve(campaign.analysis, settings)
+    resolved = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
+    run = _Run(workers, scheduler, force, strict, wait_workers, progress_callback(progress))
+    result = _analyze_staged(campaign, resolved, out_path, run, run_notes)
+    result.out = None if out_path is None else out_path.resolve()
+    return result
+
+
+@dataclass(frozen=True)
+class _Run:
+    """How :func:`analyze` runs: the executor's options, the output's and the callback."""
+
+    workers: int
+    scheduler: Any
+    force: bool
+    strict: bool
+    wait_workers: float
+    report: Any
+
+
+def _analyze_staged(
+    campaign: Any, settings: AnalysisSettings, out_path: Path | None, run: _Run, run_notes: list
+) -> CampaignResult:
+    """The campaign processed, and written into ``out_path`` through its staging folder."""
     cache_dir = None if out_path is None else out_path / "cache"
     # the staging folder first: the workers write each sample's cache entry there; it
     # becomes out only once everything is written (and is removed if the run fails)
     with (
-        _staging(out_path, force) as (tmp, stage),
+        _staging(out_path, run.force) as (tmp, stage),
         run_executor(  # samples, then figures; a cluster checked first
-            workers, scheduler, ClusterChecks(_one_input(campaign), stage, wait_workers)
+            run.workers,
+            run.scheduler,
+            ClusterChecks(_one_input(campaign), stage, run.wait_workers),
         ) as (pool, client),
     ):
         computed, hashes = process_campaign(
-            campaign, settings, cache_dir, workers, client, report, pool, stage
+            campaign, settings, cache_dir, run.workers, client, run.report, pool, stage
         )
-        result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
+        result = _campaign_result(campaign, settings, computed, hashes, run.strict, pool)
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
-            write_outputs(result, tmp, out_path.resolve(), campaign, force, pool)
-    result.out = None if out_path is None else out_path.resolve()
+            write_outputs(result, tmp, out_path.resolve(), campaign, run.force, pool)
     return result
 
 
