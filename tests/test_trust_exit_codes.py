@@ -15,6 +15,7 @@ import pytest
 from _trust import replace_in_manifest, variant
 from stretchcap.cli import main
 from stretchcap.cli.lab import exit_code
+from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION
 from stretchcap.pipeline import analyze
 
 
@@ -82,7 +83,7 @@ def test_cli_excluded_exits_2_lists_reasons_first_and_still_writes_results(
     assert err[0].startswith("excluded standard-2: sample standard-2: refused")
     assert err[-1].startswith("stretchcap: error: 1 sample(s) excluded (standard-2")
     doc = json.loads((out / "results.json").read_text())
-    assert doc["schema_version"] == 4
+    assert doc["schema_version"] == RESULTS_SCHEMA_VERSION
     assert doc["samples"]["standard-2"]["excluded"].startswith("sample standard-2: refused")
     html = (out / "report.html").read_text()
     assert html.index("Excluded samples") < html.index("Summary per design")

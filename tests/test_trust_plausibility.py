@@ -89,8 +89,9 @@ def test_the_clean_campaign_has_no_note(campaign):
     result = analyze(campaign)
     for sid, entry in result.results["samples"].items():
         u = entry.pop("nu_hencky_u_median")  # the gauge's u of its ν (issue 12 item 3)
+        u_sys = entry.pop("nu_hencky_u_sys_median")  # its systematic part (issue 26 item 2)
         assert entry == {"design": "standard", "notes": [], "suspect": [], "excluded": None}, sid
-        assert 0 < u < 0.1, sid
+        assert 0 < u < 0.1 and 0 <= u_sys <= u, sid
     assert result.results["manifest_samples"] == {"standard": 2}
 
 

@@ -13,6 +13,7 @@ from stretchcap.errors import StretchcapError
 pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
 pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
 
+from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION
 from stretchcap.virtual_lab import DESIGNS, campaign_eps_r, simulate_campaign  # noqa: E402
 from stretchcap.virtual_lab.fe_lab import FE_STACKS, solve_design  # noqa: E402
 
@@ -137,7 +138,7 @@ def test_analyze_reports_each_model_against_the_solve(fe_campaign, fe_analysis):
 
     tmp, out = fe_campaign
     d = fe_analysis.results["designs"]["standard"]
-    assert fe_analysis.results["schema_version"] == 4
+    assert fe_analysis.results["schema_version"] == RESULTS_SCHEMA_VERSION
     fe = json.loads((out / "truth" / "physics.json").read_text())["designs"]["standard"]
     s = fe_analysis.summaries["standard"]
     strain = np.array(fe["strain"]) * fe["nominal_per_gauge"]
