@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from _harness import record
-from stretchcap.pipeline import analyze
+from stretchcap.report import analyze
 from stretchcap.virtual_lab import simulate_campaign
 
 PAIRS = 3

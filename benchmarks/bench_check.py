@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 
 from _timing import best_of
-from stretchcap.pipeline import analyze
 from stretchcap.pipeline.check import check_campaign
+from stretchcap.report import analyze
 from stretchcap.virtual_lab import simulate_campaign
 
 TARGET = 0.2  # issue 11: check at most 0.2 × the time of analyze

@@ -96,7 +96,7 @@ def sha256_rate() -> float:
 
 def _pool_run(lab: Path, out: Path) -> tuple[float, float, float]:
     """Wall, client CPU and workers' CPU [s] of ``analyze --workers 2``."""
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
 
     c0 = _cpu()
     t = time.perf_counter()
@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> None:
         distributed = optional("distributed", "scale: Dask LocalCluster")
         if distributed is None:
             return
-        from stretchcap.pipeline import analyze
+        from stretchcap.report import analyze
 
         with (
             distributed.LocalCluster(

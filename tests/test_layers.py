@@ -18,9 +18,9 @@ name of a lazy table (``__getattr__, __dir__ = attach(__name__, where, submodule
 :mod:`stretchcap._lazy`: the package imports the module on first use of the name); only
 imports under ``if TYPE_CHECKING:`` do not (they never run).
 A package (``cli/``, ``capacitance/``) counts as the module of the same name; circles are
-looked for between those and, finer, between the files themselves. The one circle known
-today (between the packages ``pipeline`` and ``report``) is listed by the imports that close
-it, with its reason, in ``KNOWN_CIRCLE_IMPORTS``, a list that only shrinks.
+looked for between those and, finer, between the files themselves. None is known today
+(``KNOWN_CIRCLE_IMPORTS``, a list that only shrinks, is empty): the pipeline takes the
+report's figure writer from its caller instead of importing it.
 
 Every ``import`` and ``from ... import`` is seen, at any depth, relative ones included.
 A lazy table is read by evaluating the arguments of ``attach`` from the module's constant
@@ -61,20 +61,9 @@ ENTRY = {"cli", "__main__"}
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {}
 
 # Known circles, by the imports (importer, what it imports) that close them, each with its
-# reason. The test fails on any other circle, when such an import is gone, and when one no
-# longer closes a circle, so the list only shrinks.
-_PIPELINE_COMPOSES_THE_REPORT = (
-    "pipeline composes the report: write_outputs draws the figures and writes report.html, "
-    "and a worker draws its sample's figures into the result it caches (both imported in the "
-    "function, for start-up time), while report reads pipeline's records and curve names "
-    "(pipeline.results, pipeline.figure_cache): pipeline <-> report between the packages, not "
-    "between their files. Until what writes a campaign's outputs composes the two from above "
-    "both (DESIGN.md: pipeline returns data only), these are the imports that close it."
-)
-KNOWN_CIRCLE_IMPORTS: dict[tuple[str, str], str] = {
-    ("stretchcap.pipeline.outputs", "stretchcap.report"): _PIPELINE_COMPOSES_THE_REPORT,
-    ("stretchcap.pipeline.sample", "stretchcap.report.samples"): _PIPELINE_COMPOSES_THE_REPORT,
-}
+# reason (none today). The test fails on any other circle, when such an import is gone, and
+# when one no longer closes a circle, so the list only shrinks.
+KNOWN_CIRCLE_IMPORTS: dict[tuple[str, str], str] = {}
 
 
 # When an import runs: on import of the module, when a function runs, on first use of a

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from stretchcap import pipeline
+from stretchcap import pipeline, report
 from stretchcap.cli import main
 from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.results import DesignRole, SourceKind
@@ -34,7 +34,7 @@ PROGRESS = []  # the events the analyzed fixture's run reported
 @pytest.fixture(scope="module")
 def analyzed(campaign, tmp_path_factory):
     out = tmp_path_factory.mktemp("out") / "results"
-    return pipeline.analyze(campaign, out, workers=2, progress=PROGRESS.append)
+    return report.analyze(campaign, out, workers=2, progress=PROGRESS.append)
 
 
 def test_progress_reports_every_sample_through_the_callback(analyzed):
@@ -136,9 +136,9 @@ def test_tidy_tables(analyzed):
 
 def test_existing_output_needs_force_and_cache_is_reused(analyzed, campaign):
     with pytest.raises(StretchcapError, match="--force"):
-        pipeline.analyze(campaign, analyzed.out)
+        report.analyze(campaign, analyzed.out)
     before = {p.name for p in (analyzed.out / "cache").iterdir()}
-    again = pipeline.analyze(campaign, analyzed.out, force=True)
+    again = report.analyze(campaign, analyzed.out, force=True)
     assert {p.name for p in (again.out / "cache").iterdir()} == before
     same = [
         json.dumps(r.results["designs"]["standard"]["models"], sort_keys=True)
@@ -219,10 +219,10 @@ def test_cache_key_follows_the_design(campaign, tmp_path):
     lab = tmp_path / "lab"
     shutil.copytree(campaign, lab)
     out = tmp_path / "out"
-    first = pipeline.analyze(lab, out)
+    first = report.analyze(lab, out)
     toml = lab / "experiment.toml"
     toml.write_text(toml.read_text().replace("tab_length_mm = 15.0", "tab_length_mm = 30.0"))
-    again = pipeline.analyze(lab, out, force=True)
+    again = report.analyze(lab, out, force=True)
     fresh = pipeline.analyze(lab)
     c0 = [r.results["designs"]["standard"]["c0_pf"] for r in (first, again, fresh)]
     assert c0[1] == pytest.approx(c0[2], rel=1e-12) and c0[1] < c0[0]

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline import analyze
 from stretchcap.pipeline.results import AnalysisSettings
+from stretchcap.report import analyze
 from stretchcap.virtual_lab import CyclicProfile, simulate_campaign
 
 

@@ -68,7 +68,7 @@ def test_rerun_copies_cached_figures_without_matplotlib(
     before = files()
     assert any(name.startswith("figures/samples/") for name in before)
     code = (
-        "import sys, json\nfrom stretchcap.pipeline import analyze\n"
+        "import sys, json\nfrom stretchcap.report import analyze\n"
         f"analyze({str(lab)!r}, {str(out)!r}, force=True)\n"
         "print(json.dumps([m for m in ('matplotlib', 'scipy.stats') if m in sys.modules]))"
     )

@@ -25,7 +25,7 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
 
     import pandas as pd
 
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.5)
@@ -65,8 +65,9 @@ def test_cache_entries_are_written_by_the_workers_that_ran_the_samples(tmp_path,
     entries and writes the checked bytes into the new output folder."""
     import os
 
-    from stretchcap.pipeline import analyze, runner
+    from stretchcap.pipeline import runner
     from stretchcap.pipeline.cache import write_entry
+    from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.3)
@@ -191,8 +192,9 @@ def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_
     import json
 
     from stretchcap.io import read_manifest
-    from stretchcap.pipeline import AnalysisSettings, analyze
+    from stretchcap.pipeline import AnalysisSettings
     from stretchcap.pipeline.runner import _hash_all, hash_inputs, sample_files, worker_pool
+    from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(
@@ -248,7 +250,8 @@ def test_a_failed_run_on_dask_waits_for_its_running_samples_and_leaves_nothing(
     import threading
     import time
 
-    from stretchcap.pipeline import analyze, runner
+    from stretchcap.pipeline import runner
+    from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=4, frame_scale=0.3)

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 from numpy.testing import assert_allclose
 
 from stretchcap import imaging
+from stretchcap.pipeline.results import SampleTrace
 from stretchcap.report import samples as rs
 
 PX_PER_MM = 10.0
@@ -97,7 +98,7 @@ def test_sample_nu_figure_draws_the_gauges_uncertainty():
 
 
 def test_an_empty_trace_draws_nothing():
-    assert rs.draw_sample_figures(rs.SampleTrace(), "s") == {}
+    assert rs.draw_sample_figures(SampleTrace(), "s") == {}
 
 
 def test_flagged_frames_spell_out_the_gauges_flags():
@@ -115,7 +116,7 @@ def test_flagged_frames_spell_out_the_gauges_flags():
 
 @pytest.fixture(scope="module")
 def analysed(tmp_path_factory, small_campaign):
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
 
     out = tmp_path_factory.mktemp("samples") / "out"
     return small_campaign, out, analyze(small_campaign, out)  # its tests rerun into out
@@ -134,7 +135,7 @@ def test_worker_figures_are_cached_and_copied_into_the_output(analysed):
 
 
 def test_cached_rerun_does_not_draw_the_sample_figures(analysed, monkeypatch):
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
 
     lab, out, _ = analysed
     before = {p.name: p.read_bytes() for p in (out / "figures" / "samples").iterdir()}

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stretchcap.pipeline import analyze
 from stretchcap.pipeline.cache import read_entry, record_sha256
+from stretchcap.report import analyze
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "stretchcap"
 

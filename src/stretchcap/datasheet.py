@@ -1,7 +1,7 @@
 """A one-page sensor datasheet per design: metrics, C–ε loops, gauge factor, range, calibration.
 
 :func:`write_datasheets` takes a campaign (``experiment.toml`` or its folder; it runs
-:func:`stretchcap.pipeline.analyze` first) or an analysis' results (``results.json`` or its
+:func:`stretchcap.report.analyze` first) or an analysis' results (``results.json`` or its
 folder; the campaign it names is read for the cycles), and writes ``datasheet-<design>.html``
 and ``datasheet-<design>.pdf`` (Matplotlib's PDF backend) per design.
 
@@ -250,7 +250,7 @@ def _locate(source: str | os.PathLike, out: Path, force: bool) -> tuple[dict[str
         raise StretchcapError(
             f"{source}: neither a campaign (experiment.toml) nor results (results.json)"
         )
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
 
     analysis = out / "analysis"
     analyze(toml, analysis, force=force)

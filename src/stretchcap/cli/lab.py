@@ -274,7 +274,7 @@ def measure_cmd(
 
 def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
     """The pipeline with a progress bar fed by its per-sample events."""
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze
 
     with progress_bar("analyzing") as update:
         return analyze(

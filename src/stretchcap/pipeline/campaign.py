@@ -30,7 +30,12 @@ from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.cluster import ClusterChecks
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
-from stretchcap.pipeline.outputs import atomic_folder, recover_leftovers, write_outputs
+from stretchcap.pipeline.outputs import (
+    FigureWriter,
+    atomic_folder,
+    recover_leftovers,
+    write_outputs,
+)
 from stretchcap.pipeline.physics_truth import physics_truth
 from stretchcap.pipeline.prediction import prediction_check
 from stretchcap.pipeline.results import (
@@ -354,8 +359,9 @@ def analyze(
     strict: bool = False,
     allow_outside: bool = False,
     wait_workers: float = 0.0,
+    figures: FigureWriter | None = None,
 ) -> CampaignResult:
-    """Analyze a campaign and, with ``out``, write its results there.
+    """Analyze a campaign and, with ``out``, write its data there (figures: see ``figures``).
 
     Parameters
     ----------
@@ -379,19 +385,20 @@ def analyze(
     force : bool
         Replace an existing output folder.
     progress : callable, optional
-        Called with a :class:`~stretchcap.pipeline.runner.SampleProgress` as each sample is
-        processed.
+        Called with a :class:`~stretchcap.pipeline.runner.SampleProgress` per sample done.
     settings : AnalysisSettings or mapping, optional
         :meth:`AnalysisSettings.resolve`: a mapping (``{"fit_range": "auto"}``) on top of the
         manifest's ``[analysis]`` table on top of the defaults; an AnalysisSettings as it is.
     strict : bool
-        Exclude every sample that failed a plausibility check (its ``suspect`` notes), as
-        ``--strict`` does; without it such a sample is used and its notes say why it is
-        suspect.
+        Exclude every sample that failed a plausibility check (``--strict``); without it
+        such a sample is used, its ``suspect`` notes saying why.
     allow_outside : bool
         Accept manifest paths that resolve outside the campaign folder (refused by default).
     wait_workers : float
         With ``scheduler``: seconds to wait for a first worker when it has none [s].
+    figures : FigureWriter, optional
+        Draws the figures and ``report.html`` into ``out`` (the report's, which
+        :func:`stretchcap.report.analyze` passes); without it none is drawn.
 
     Returns
     -------
@@ -413,7 +420,9 @@ def analyze(
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     resolved = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
-    run = _Run(workers, scheduler, force, strict, wait_workers, progress_callback(progress))
+    run = _Run(
+        workers, scheduler, force, strict, wait_workers, progress_callback(progress), figures
+    )
     result = _analyze_staged(campaign, resolved, out_path, run, run_notes)
     result.out = None if out_path is None else out_path.resolve()
     return result
@@ -421,7 +430,8 @@ def analyze(
 
 @dataclass(frozen=True)
 class _Run:
-    """How :func:`analyze` runs: the executor's options, the output's and the callback."""
+    """How :func:`analyze` runs: the executor's options, the output's, the callback and the
+    figure writer."""
 
     workers: int
     scheduler: Any
@@ -429,6 +439,7 @@ class _Run:
     strict: bool
     wait_workers: float
     report: Any
+    figures: FigureWriter | None = None
 
 
 def _analyze_staged(
@@ -436,8 +447,7 @@ def _analyze_staged(
 ) -> CampaignResult:
     """The campaign processed, and written into ``out_path`` through its staging folder."""
     cache_dir = None if out_path is None else out_path / "cache"
-    # the staging folder first: the workers write each sample's cache entry there; it
-    # becomes out only once everything is written (and is removed if the run fails)
+    # the staging folder first (the workers write the cache there): out once all is written
     with (
         _staging(out_path, run.force) as (tmp, stage),
         run_executor(  # samples, then figures; a cluster checked first
@@ -446,13 +456,14 @@ def _analyze_staged(
             ClusterChecks(_one_input(campaign), stage, run.wait_workers),
         ) as (pool, client),
     ):
+        draw = None if run.figures is None else run.figures.draw_sample
         computed, hashes = process_campaign(
-            campaign, settings, cache_dir, run.workers, client, run.report, pool, stage
+            campaign, settings, cache_dir, run.workers, client, run.report, pool, stage, draw
         )
         result = _campaign_result(campaign, settings, computed, hashes, run.strict, pool)
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
-            write_outputs(result, tmp, out_path.resolve(), campaign, run.force, pool)
+            write_outputs(result, tmp, out_path.resolve(), campaign, run.force, pool, run.figures)
     return result
 
 

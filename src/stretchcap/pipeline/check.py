@@ -321,7 +321,6 @@ def _check_sample(
         replace(sample, frames=None, frame_times=None),
         design,
         settings,
-        figures=False,
         readers=readers,
     )
     check.excluded = result.error

@@ -6,12 +6,13 @@ everything is written; an existing folder is replaced only when asked, and stays
 until its replacement is complete.
 
 :func:`write_outputs` writes an analysis into the staging folder of its output folder:
-``results.json``, the tidy CSVs, one calibrated model per design, the figures (the
-per-sample ones in ``figures/samples/``) and ``report.html`` (:mod:`stretchcap.report`);
-the per-sample cache is already there, written by the workers
-(:func:`stretchcap.pipeline.runner.process_and_store`). The pipeline's
-records are SI; the files keep the field's units (pF, mm)
-in their column names, converted here (:func:`file_tables`).
+``results.json``, the tidy CSVs and one calibrated model per design; the per-sample cache
+is already there, written by the workers (:func:`stretchcap.pipeline.runner.process_and_store`).
+The figures and ``report.html`` are the caller's: a :class:`FigureWriter` passed in
+(:class:`stretchcap.report.writer.ReportWriter`, which :func:`stretchcap.report.analyze`
+passes) draws them into the same folder, so the pipeline imports no presentation. The
+pipeline's records are SI; the files keep the field's units (pF, mm) in their column names,
+converted here (:func:`file_tables`).
 """
 
 from __future__ import annotations
@@ -21,24 +22,31 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import pandas as pd
 
 from stretchcap._output import jsonable, safe_file_name
 from stretchcap._processes import signals_deferred
 from stretchcap.errors import StretchcapError
-from stretchcap.pipeline.results import EMPIRICAL, STANDARD_NU, CampaignResult, band_flags
+from stretchcap.pipeline.results import (
+    EMPIRICAL,
+    STANDARD_NU,
+    CampaignResult,
+    SampleTrace,
+    band_flags,
+)
 from stretchcap.pipeline.sample import design_geometry
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign
 
 __all__ = [
+    "FigureWriter",
     "atomic_folder",
     "recover_leftovers",
     "file_tables",
@@ -175,6 +183,33 @@ def file_tables(result: CampaignResult) -> dict[str, pd.DataFrame]:
     }
 
 
+class FigureWriter(Protocol):
+    """What draws an analysis' figures and writes its report into its output folder, passed
+    to :func:`stretchcap.pipeline.analyze` by the caller (the report's
+    :class:`~stretchcap.report.writer.ReportWriter`): the pipeline calls it and never
+    imports it."""
+
+    def draw_sample(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
+        """A sample's figures from its trace, name → PNG bytes, drawn in the sample's worker
+        and cached with its result (:data:`~stretchcap.pipeline.results.SampleFigures`; the
+        writer travels to the worker, so it pickles)."""
+        ...
+
+    def start(
+        self,
+        result: CampaignResult,
+        tables: Mapping[str, pd.DataFrame],
+        folder: Path,
+        earlier: Path | None,
+        pool: Executor | None,
+    ) -> Callable[[], None]:
+        """Submit the figures of ``result`` (the files' ``tables``, :func:`file_tables`) to
+        be drawn into ``folder``, the staging folder, reusing those of ``earlier`` (the
+        output folder replaced, or None) that are unchanged; returns what waits for them and
+        writes the report, after which the run's notes in ``result.results`` are final."""
+        ...
+
+
 def write_outputs(
     result: CampaignResult,
     tmp: Path,
@@ -182,34 +217,23 @@ def write_outputs(
     campaign: Campaign,
     force: bool,
     pool: Executor | None = None,
+    figures: FigureWriter | None = None,
 ) -> None:
     """Write everything of the analysis but its cache into ``tmp``, the staging folder of
-    ``out`` (:func:`atomic_folder`): figures of ``out``'s earlier run (``force``) are
-    reused where what they show is unchanged."""
-    from stretchcap import report  # matplotlib only for figures drawn (not cached)
-
+    ``out`` (:func:`atomic_folder`): ``results.json``, the tables and the models, and with
+    ``figures`` the figures and report it draws (those of ``out``'s earlier run, with
+    ``force``, reused where what they show is unchanged)."""
     t = file_tables(result)
-    four = (t["poisson"], t["poisson_mean"], t["capacitance"], t["models"])
-    old = out / "figures"  # a link there is not followed: no cached figures then
-    previous = old if force and old.is_dir() and not old.is_symlink() else None
-    notes: list[str] = []  # earlier figure files refused (drawn again)
     # every figure submitted first: the tables and models are written while they are drawn
-    figures = report.start_figures(
-        tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
+    finish = (
+        None if figures is None else figures.start(result, t, tmp, out if force else None, pool)
     )
-    samples = report.start_sample_figures(
-        tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],
-        t["poisson_mean"], previous=previous and previous / report.SAMPLES_DIR, pool=pool,
-        notes=notes,
-    )  # fmt: skip
     for name, table in t.items():
         table.to_csv(tmp / f"{name}.csv", index=False)
     _write_models(result, campaign, tmp)
-    figure_paths, sample_paths = figures.done(), samples.done()
-    if notes:  # after the figures' keys, which hash the results
-        result.results.setdefault("run_notes", []).extend(notes)
+    if finish is not None:
+        finish()  # the figures drawn, the report written, the run's notes final
     (tmp / "results.json").write_text(json.dumps(jsonable(result.results), indent=2))
-    report.write_report(tmp / "report.html", result.results, *four, figure_paths, sample_paths)
 
 
 def _resampled(design: dict) -> bool:

@@ -13,7 +13,7 @@ a design's ratios come from (:class:`RatioSource`), what part a design plays
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from enum import StrEnum
 from functools import cached_property
@@ -44,6 +44,8 @@ __all__ = [
     "THICKNESS_EXTRAPOLATED",
     "LAMINATE",
     "AnalysisSettings",
+    "SampleTrace",
+    "SampleFigures",
     "SampleResult",
     "DesignSummary",
     "CampaignResult",
@@ -339,6 +341,55 @@ class AnalysisSettings:
 
 # ---------------------------------------------------------------------------------------------
 # records
+
+
+@dataclass
+class SampleTrace:
+    """What a sample's per-sample figures need from its analysis (SI; filled as it goes).
+
+    Data only: the pipeline fills it while it analyses the sample, and the figure hook that
+    the caller passes (:class:`stretchcap.pipeline.outputs.FigureWriter`, the report's
+    :func:`stretchcap.report.samples.draw_sample_figures`) draws from it in the worker.
+
+    Attributes
+    ----------
+    tensile_time_s, extension_m : ndarray or None
+        The tensile record [s], [m].
+    lcr_time_s, capacitance_f : ndarray or None
+        The LCR readings on the tensile clock [s] and Cp as logged [F].
+    offset_s, offset_std_s : float
+        The clock offset and its uncertainty [s].
+    rc_strain, cs_over_cp : ndarray or None
+        Strain [-] and C_s/C_p [-] of the loading readings.
+    frames : list of (path, strain)
+        The loading frames in order, with their strain [-].
+    view : str or None
+    px_per_mm, roi_mm : float
+        The gauge's scale [px/mm] and measuring window [mm].
+    roi_centre_mm : float
+        The width window's centre from the frame's centre [mm] (``width_roi_centre_mm``).
+    """
+
+    tensile_time_s: np.ndarray | None = None
+    extension_m: np.ndarray | None = None
+    lcr_time_s: np.ndarray | None = None
+    capacitance_f: np.ndarray | None = None
+    offset_s: float = float("nan")
+    offset_std_s: float = float("nan")
+    rc_strain: np.ndarray | None = None
+    cs_over_cp: np.ndarray | None = None
+    frames: list[tuple[Path, float]] = field(default_factory=list)
+    view: str | None = None
+    px_per_mm: float = float("nan")
+    roi_mm: float = float("nan")
+    roi_centre_mm: float = 0.0
+
+
+SampleFigures = Callable[[SampleTrace, str], dict[str, bytes]]
+"""What draws a sample's figures in its worker: ``draw(trace, sample_id)`` → name → PNG bytes
+(:func:`stretchcap.report.samples.draw_sample_figures`); it raises StretchcapError, OSError or
+ValueError for a figure it cannot draw. It travels to the worker, so it must pickle (a
+module-level function or a method of a module-level class)."""
 
 
 @dataclass

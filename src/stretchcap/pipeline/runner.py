@@ -35,7 +35,7 @@ from stretchcap.pipeline.cluster import (
     run_isolated,
     unread_sample,
 )
-from stretchcap.pipeline.results import AnalysisSettings, SampleResult
+from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
 if TYPE_CHECKING:
@@ -154,15 +154,17 @@ def process_and_store(
     settings: AnalysisSettings,
     key: str,
     stage: Path | None,
+    draw: SampleFigures | None = None,
     read_errors: str = "exclude",
 ) -> SampleResult:
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
     (the run's staging cache folder) here, where the sample ran (without ``stage``, or once
     it is gone, nothing is written).
 
-    Without ``stage`` the run writes no output (an analysis in memory), so the report's
-    per-sample figures, which only the output folder and the cache hold, are not drawn:
-    a third of a small sample's time, and the numbers are the same.
+    ``draw`` (the caller's, e.g. the report's per-sample figures) draws the sample's figures
+    here too, into the result and its entry. Without ``stage`` the run writes no output (an
+    analysis in memory), so they are not drawn: a third of a small sample's time, and the
+    numbers are the same.
 
     A file that cannot be read (the file system's fault, perhaps passing) is never cached:
     the sample comes back excluded, or with ``read_errors="raise"`` (on a cluster, which
@@ -170,7 +172,7 @@ def process_and_store(
     raised."""
     try:
         result = process_sample(
-            sample, design, settings, figures=stage is not None, read_errors="raise"
+            sample, design, settings, draw=draw if stage is not None else None, read_errors="raise"
         )
     except (InputReadError, OSError) as exc:
         if read_errors == "raise":
@@ -181,7 +183,7 @@ def process_and_store(
     return result
 
 
-_Task = tuple["Sample", "Design", AnalysisSettings, str, "Path | None"]
+_Task = tuple["Sample", "Design", AnalysisSettings, str, "Path | None", "SampleFigures | None"]
 """The arguments of :func:`process_and_store`."""
 
 
@@ -322,6 +324,7 @@ def run_samples(
     keys: list[str] | None = None,
     stage: Path | None = None,
     sizes: list[int] | None = None,
+    draw: SampleFigures | None = None,
 ) -> list[SampleResult]:
     """Process ``jobs`` (sample, design) and return their results in the order given.
 
@@ -347,11 +350,16 @@ def run_samples(
         Each job's input bytes (:func:`hashed_inputs`): in a pool or on a cluster the
         largest are started first, so that no long sample is left to run alone at the end
         (longest-processing-time-first order).
+    draw : callable, optional
+        Draws each sample's figures where it runs, with ``stage``
+        (:data:`~stretchcap.pipeline.results.SampleFigures`; :func:`process_and_store`).
     """
     if stage is not None and (keys is None or len(keys) != len(jobs)):
         raise StretchcapError("run_samples: stage needs one key a job")
     names = keys if keys is not None else [""] * len(jobs)
-    args: list[_Task] = [(s, d, settings, k, stage) for (s, d), k in zip(jobs, names, strict=True)]
+    args: list[_Task] = [
+        (s, d, settings, k, stage, draw) for (s, d), k in zip(jobs, names, strict=True)
+    ]
     results: list[SampleResult | None] = [None] * len(args)
     count = 0
 
@@ -388,6 +396,7 @@ def process_campaign(
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
     stage: Path | None = None,
+    draw: SampleFigures | None = None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
 
@@ -397,6 +406,9 @@ def process_campaign(
     cache, which becomes ``OUT/cache``), every sample's entry is written there: by the worker
     that processed it, or here from the checked bytes of the entry it was taken from.
     ``scheduler`` is a Dask scheduler's address or a connected ``distributed.Client``.
+    ``draw`` draws each processed sample's figures where it runs (:func:`process_and_store`);
+    with it, a cached sample of no error that holds no figures (written by a run without
+    them) is processed again, so that its figures are drawn.
 
     Returns
     -------
@@ -408,9 +420,11 @@ def process_campaign(
     if scheduler is not None:
         with _dask_client(scheduler) as client:
             return _process_campaign(
-                campaign, settings, cache_dir, workers, client, progress, None, stage
+                campaign, settings, cache_dir, workers, client, progress, None, stage, draw
             )
-    return _process_campaign(campaign, settings, cache_dir, workers, None, progress, pool, stage)
+    return _process_campaign(
+        campaign, settings, cache_dir, workers, None, progress, pool, stage, draw
+    )
 
 
 def _process_campaign(
@@ -422,6 +436,7 @@ def _process_campaign(
     progress: ProgressCallback | None,
     pool: Executor | None,
     stage: Path | None,
+    draw: SampleFigures | None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """:func:`process_campaign` on a connected Dask ``client``, a ``pool`` or here."""
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
@@ -434,6 +449,8 @@ def _process_campaign(
         key, size = got
         hashes[s.id] = key
         hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
+        if hit is not None and draw is not None and not hit[0].figures and hit[0].error is None:
+            hit = None  # cached without its figures: drawn now
         if hit is not None:
             cached[s.id] = hit[0]
             if stage is not None:
@@ -444,7 +461,9 @@ def _process_campaign(
             job_sizes.append(size)
             if note is not None:
                 cache_notes[s.id] = note
-    fresh = run_samples(jobs, settings, workers, client, progress, pool, job_keys, stage, job_sizes)
+    fresh = run_samples(
+        jobs, settings, workers, client, progress, pool, job_keys, stage, job_sizes, draw
+    )
     for r in fresh:
         if r.id in cache_notes:
             r.notes.append(cache_notes[r.id])

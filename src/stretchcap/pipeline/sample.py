@@ -24,12 +24,11 @@ from stretchcap.errors import InputReadError, StretchcapError
 from stretchcap.geometry import SensorGeometry
 from stretchcap.io.image_size import refuse_oversized
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
-from stretchcap.pipeline.results import AnalysisSettings, SampleResult
+from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult, SampleTrace
 from stretchcap.poisson import cauchy, hencky, ratio_spread, ratio_uncertainty
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
-    from stretchcap.report.samples import SampleTrace
 
 __all__ = ["process_sample", "design_geometry", "Readers"]
 
@@ -79,7 +78,7 @@ def process_sample(
     design: Design,
     settings: AnalysisSettings,
     *,
-    figures: bool = True,
+    draw: SampleFigures | None = None,
     readers: Readers | None = None,
     read_errors: str = "exclude",
 ) -> SampleResult:
@@ -93,9 +92,11 @@ def process_sample(
     design : stretchcap.io.manifest.Design
         Its design (geometry for the tab subtraction).
     settings : AnalysisSettings
-    figures : bool
-        Draw the report's per-sample figures into ``result.figures`` (``check``, which makes
-        no report, passes False).
+    draw : callable, optional
+        Draws the sample's figures from its trace into ``result.figures``
+        (:data:`~stretchcap.pipeline.results.SampleFigures`: the report's
+        :func:`~stretchcap.report.samples.draw_sample_figures`, passed in by the caller);
+        None (``check``, an analysis without a report) draws nothing.
     readers : Readers, optional
         What reads the files [default: :mod:`stretchcap.io`'s readers].
     read_errors : {"exclude", "raise"}
@@ -108,8 +109,6 @@ def process_sample(
     SampleResult
         SI records; ``error`` says why the sample is left out, if it is.
     """
-    from stretchcap.report.samples import SampleTrace
-
     result = SampleResult(sample.id, sample.design, sample.view)
     trace = SampleTrace()
     if sample.status == "incomplete":  # an acquisition cut short: what was recorded is used
@@ -124,18 +123,16 @@ def process_sample(
         result.error = str(exc)
     except StretchcapError as exc:
         result.error = str(exc)
-    if figures:
-        _draw_figures(result, trace)
+    if draw is not None:
+        _draw_figures(result, trace, draw)
     return result
 
 
-def _draw_figures(result: SampleResult, trace: SampleTrace) -> None:
-    """The report's per-sample figures, drawn here in the worker and cached with the result
-    (:mod:`stretchcap.report.samples`); a figure that cannot be drawn becomes a note."""
-    from stretchcap.report.samples import draw_sample_figures
-
+def _draw_figures(result: SampleResult, trace: SampleTrace, draw: SampleFigures) -> None:
+    """The sample's figures, drawn here in the worker by ``draw`` and cached with the result;
+    a figure that cannot be drawn becomes a note."""
     try:
-        result.figures = draw_sample_figures(trace, result.id)
+        result.figures = draw(trace, result.id)
     except (StretchcapError, OSError, ValueError) as exc:
         result.notes.append(f"the report's per-sample figures were not drawn ({exc})")
 

@@ -20,9 +20,11 @@ The package, one concern a module:
   :mod:`~stretchcap.report.design_serving`: the interactive design page (Bokeh, the
   ``design`` extra; imported by name, not here);
 - :mod:`~stretchcap.report.table`: the per-design summary as rows of text, as the command
-  line prints it (from the pipeline's rows of data, ``CampaignResult.design_rows``).
+  line prints it (from the pipeline's rows of data, ``CampaignResult.design_rows``);
 - :mod:`~stretchcap.report.truth`: the physical lab's figure (the models and ν against the
-  solved sensor), for campaigns that hold ``truth/physics.json``.
+  solved sensor), for campaigns that hold ``truth/physics.json``;
+- :mod:`~stretchcap.report.writer`: the report as the pipeline's figure writer
+  (:class:`ReportWriter`) and :func:`analyze`, the pipeline's analysis with its report.
 
 Reference: Rijkers et al., "Nonlinear Poisson's ratio for modeling hyperelastic capacitive
 sensors" (the paper in ``shared/paper``), Figures 1-3.
@@ -67,8 +69,11 @@ from stretchcap.report.samples import (
 )
 from stretchcap.report.table import iter_design_table
 from stretchcap.report.truth import figure_truth  # registers the physical lab's figure
+from stretchcap.report.writer import ReportWriter, analyze
 
 __all__ = [
+    "analyze",
+    "ReportWriter",
     "cycles_section",
     "figure_1c",
     "figure_1d",

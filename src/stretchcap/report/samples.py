@@ -12,20 +12,21 @@ and returns that figure, so that a user can restyle them:
 - :func:`figure_sample_nu`: the sample's own Hencky ν against its design's mean ± std.
 
 The first three need the sample's raw records and frames, so they are drawn in the worker
-that analyses the sample (:func:`draw_sample_figures`) and cached with it as PNG bytes; the
+that analyses the sample (:func:`draw_sample_figures`, from the pipeline's
+:class:`~stretchcap.pipeline.results.SampleTrace`) and cached with it as PNG bytes; the
 last needs the design's mean and is drawn with the report. matplotlib is imported inside.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
+from stretchcap.pipeline.results import SampleTrace
 from stretchcap.report._plot import _NU, _STRAIN_LABEL, _pct, _rows, png_bytes
 
 if TYPE_CHECKING:
@@ -35,7 +36,6 @@ if TYPE_CHECKING:
     from stretchcap.imaging import GaugeResult
 
 __all__ = [
-    "SampleTrace",
     "WORKER_FIGURES",
     "draw_sample_figures",
     "figure_frames",
@@ -220,44 +220,6 @@ def sample_nu_figure(
 
 # ---------------------------------------------------------------------------------------------
 # drawn in the worker
-
-
-@dataclass
-class SampleTrace:
-    """What a sample's worker figures need from its analysis (SI; filled as it goes).
-
-    Attributes
-    ----------
-    tensile_time_s, extension_m : ndarray or None
-        The tensile record [s], [m].
-    lcr_time_s, capacitance_f : ndarray or None
-        The LCR readings on the tensile clock [s] and Cp as logged [F].
-    offset_s, offset_std_s : float
-        The clock offset and its uncertainty [s].
-    rc_strain, cs_over_cp : ndarray or None
-        Strain [-] and C_s/C_p [-] of the loading readings.
-    frames : list of (path, strain)
-        The loading frames in order, with their strain [-].
-    view : str or None
-    px_per_mm, roi_mm : float
-        The gauge's scale [px/mm] and measuring window [mm].
-    roi_centre_mm : float
-        The width window's centre from the frame's centre [mm] (``width_roi_centre_mm``).
-    """
-
-    tensile_time_s: np.ndarray | None = None
-    extension_m: np.ndarray | None = None
-    lcr_time_s: np.ndarray | None = None
-    capacitance_f: np.ndarray | None = None
-    offset_s: float = float("nan")
-    offset_std_s: float = float("nan")
-    rc_strain: np.ndarray | None = None
-    cs_over_cp: np.ndarray | None = None
-    frames: list[tuple[Path, float]] = field(default_factory=list)
-    view: str | None = None
-    px_per_mm: float = float("nan")
-    roi_mm: float = float("nan")
-    roi_centre_mm: float = 0.0
 
 
 def _three(frames: Sequence[Any]) -> list[Any]:
