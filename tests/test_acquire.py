@@ -182,3 +182,36 @@ def test_the_start_marker_bounds_the_clock_sync(tmp_path):
     wrong = dataclasses.replace(marked, clock_offset_guess_s=true_offset + 2.0)
     missed = pipeline.process_sample(wrong, design, AnalysisSettings())
     assert missed.error is not None and "clock_offset_window_s" in missed.error
+
+
+def test_live_readings_are_si_and_the_lines_of_stretchcap_live_are_in_pf(tmp_path):
+    """SI inside: a live reading carries the meter's Cp in F; the line ``stretchcap live``
+    writes (LiveLine, the contract's ``capacitance_pf``) is the same reading in pF, its other
+    fields unchanged and in the same order. A reading the meter flagged has no capacitance."""
+    from dataclasses import astuple, fields
+
+    from _calibrated import empirical
+    from stretchcap.acquire import LiveLine, LiveReading, live, live_lines
+
+    model = empirical(tmp_path)
+    rig = VirtualRig("standard", 1, speed_up=100)
+    readings = list(live(model, rig.lcr, rig.clock, count=3, band=False))
+    # the standard sensor's Cp is tens of pF: a value in F, not in pF
+    assert all(1e-11 < r.capacitance_f < 1e-9 for r in readings)
+    names = [f.name for f in fields(LiveReading)]
+    assert [f.name for f in fields(LiveLine)] == [
+        "capacitance_pf" if n == "capacitance_f" else n for n in names
+    ]
+    for r in readings:
+        line = LiveLine.of(r)
+        assert line.capacitance_pf == pytest.approx(r.capacitance_f * 1e12, rel=1e-15)
+        rest = [v for n, v in zip(names, astuple(r), strict=True) if n != "capacitance_f"]
+        assert [
+            v for n, v in zip(names, astuple(line), strict=True) if n != "capacitance_f"
+        ] == rest
+    flagged = LiveReading(0.0, None, None, None, None, None, None, "meter:overload", 1e-4)
+    assert LiveLine.of(flagged).capacitance_pf is None
+    again = VirtualRig("standard", 1, speed_up=100)
+    lines = list(live_lines(model, again.lcr, again.clock, count=2, band=False))
+    assert len(lines) == 2 and all(isinstance(x, LiveLine) for x in lines)
+    assert all(10 < x.capacitance_pf < 1000 for x in lines)

@@ -84,7 +84,7 @@ def test_prediction_matches_the_measurement_within_the_demos_2_percent(loop):
     # the measurement is the virtual lab's truth: the samples' mean at the largest strain
     result = pipeline.analyze(loop["sim"])
     check = pipeline.truth_check(result, loop["sim"], "designed")
-    assert p["measured_c_at_max_pf"] == pytest.approx(check["true_capacitance_pf"], rel=0.01)
+    assert p["measured_c_at_max_pf"] == pytest.approx(check["true_capacitance_f"] * 1e12, rel=0.01)
     html = (loop["out"] / "report.html").read_text()
     assert "Prediction against measurement" in html and 'id="prediction-designed"' in html
 

@@ -60,6 +60,8 @@ __all__ = [
     "AcquisitionEvent",
     "AcquisitionResult",
     "LiveReading",
+    "LiveLine",
+    "live_lines",
     "EventCallback",
     "LCR_COLUMNS",
 ]
@@ -539,7 +541,8 @@ def _run(
 
 @dataclass(frozen=True)
 class LiveReading:
-    """One live strain reading (:func:`live`).
+    """One live strain reading (:func:`live`), in SI: ``capacitance_f`` [F] (None for a
+    reading the meter flagged), strain as a fraction.
 
     ``strain_lower``/``strain_upper`` are the model's confidence band
     (:meth:`~stretchcap.calibration.CalibratedModel.strain`); ``prediction_lower`` and
@@ -548,6 +551,25 @@ class LiveReading:
     from the reading's arrival to this record; ``trial`` the trial it was read at (None: no
     drift applied).
     """
+
+    time_s: float
+    capacitance_f: float | None
+    strain: float | None
+    strain_lower: float | None
+    strain_upper: float | None
+    prediction_lower: float | None
+    prediction_upper: float | None
+    flags: str
+    latency_s: float
+    trial: float | None = None
+
+
+@dataclass(frozen=True)
+class LiveLine:
+    """One line of ``stretchcap live`` (a CSV row, a JSON object, a UDP datagram): a
+    :class:`LiveReading` with its capacitance in the field's unit, ``capacitance_pf`` [pF],
+    the key that ``docs/acquisition.md`` and the controllers reading the lines rely on; the
+    other fields as the reading has them, in the same order."""
 
     time_s: float
     capacitance_pf: float | None
@@ -559,6 +581,13 @@ class LiveReading:
     flags: str
     latency_s: float
     trial: float | None = None
+
+    @classmethod
+    def of(cls, r: LiveReading) -> LiveLine:
+        """The line of reading ``r`` (its capacitance converted F → pF)."""
+        c = None if r.capacitance_f is None else r.capacitance_f * 1e12
+        return cls(r.time_s, c, r.strain, r.strain_lower, r.strain_upper, r.prediction_lower,
+                   r.prediction_upper, r.flags, r.latency_s, r.trial)  # fmt: skip
 
 
 def live(
@@ -608,8 +637,18 @@ def live(
         else:
             eps, lower, upper = _num(model.exact_strain(r.a, trial=trial)), None, None
             flags = "" if eps is not None else FLAG_OUT_OF_RANGE
-        yield LiveReading(r.time_s, r.a * 1e12, eps, lower, upper, p_lower, p_upper, flags,
+        yield LiveReading(r.time_s, r.a, eps, lower, upper, p_lower, p_upper, flags,
                           time.perf_counter() - arrived, trial)  # fmt: skip
+
+
+def live_lines(
+    model: Any, lcr: LCRMeter, clock: Clock, duration_s: float | None = None,
+    count: int | None = None, band: bool = True, trial: float | None = None,
+) -> Iterator[LiveLine]:  # fmt: skip
+    """:func:`live`'s readings as the lines ``stretchcap live`` writes (:class:`LiveLine`,
+    capacitance in pF); the same arguments."""
+    for r in live(model, lcr, clock, duration_s, count, band, trial):
+        yield LiveLine.of(r)
 
 
 def _num(v: Any) -> float | None:

@@ -227,7 +227,7 @@ def live_command(
     """
     from dataclasses import asdict
 
-    from stretchcap.acquire import live
+    from stretchcap.acquire import live_lines as live  # the lines: capacitance in pF
     from stretchcap.calibration import CalibratedModel
     from stretchcap.instruments import Clock
 
@@ -266,6 +266,6 @@ def _designs() -> tuple[str, ...]:
 def _live_fields() -> tuple[str, ...]:
     from dataclasses import fields
 
-    from stretchcap.acquire import LiveReading
+    from stretchcap.acquire import LiveLine as LiveReading  # the line's fields, pF
 
     return tuple(f.name for f in fields(LiveReading))

@@ -514,7 +514,7 @@ def truth_check(
     Returns
     -------
     dict
-        ``strain`` [-], ``true_capacitance_pf`` [pF], and the relative errors
+        ``strain`` [-], ``true_capacitance_f`` [F], and the relative errors
         ``empirical_error``, ``isotropic_error`` [-].
     """
     s = result.summaries[design]
@@ -532,7 +532,7 @@ def truth_check(
     iso = float(predict_within_domain(at, s.c0, s.model_params[ISOTROPIC])[0])
     return {
         "strain": strain,
-        "true_capacitance_pf": truth * 1e12,
+        "true_capacitance_f": truth,
         "empirical_error": emp / truth - 1.0,
         "isotropic_error": iso / truth - 1.0,
     }
