@@ -166,7 +166,8 @@ def test_figure_titles_say_which_paper_figure_and_campaign(figures, name):
     fig = figures[name]
     assert isinstance(fig, Figure)
     paper = name.removeprefix("figure_").replace("cde", "c–e")
-    assert fig.get_suptitle() == f"Recreates Figure {paper} of the paper for campaign {CAMPAIGN}"
+    title = " ".join(fig.get_suptitle().split())  # a long title is broken into lines
+    assert title == f"Recreates Figure {paper} of the paper for campaign {CAMPAIGN}"
     for ax in fig.axes:
         assert ax.get_lines(), f"{name}: an empty panel"
         shared = ax.get_shared_x_axes().get_siblings(ax)  # 2a: the residual panel's label
@@ -558,3 +559,88 @@ def test_a_figure_is_one_registration(campaign, tmp_path):
     finally:
         report.REPORT_FIGURES.pop("figure_9z", None)
     assert "figure_9z" not in report.FIGURES
+
+
+# --- titles: inside the figure, or none (for a paper) -------------------------------------
+
+LONG_NAME = "stretchcap virtual campaign (seed 0) of the lab's second bench, the spring series"
+
+
+def _titles(fig):
+    """The figure's suptitle and axes titles that are drawn (non-empty)."""
+    texts = [fig._suptitle] if fig.get_suptitle() else []
+    return texts + [ax.title for ax in fig.axes if ax.get_title()]
+
+
+@pytest.mark.parametrize("name", SHOWN)
+def test_titles_lie_inside_the_figure(campaign, name):
+    """Every title's rendered bounding box inside the figure's, with a campaign name long
+    enough that one line would run past both edges (it did before titles were wrapped)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    results, *tables = campaign
+    fig = report.FIGURES[name]({**results, "campaign": LONG_NAME}, *tables)
+    FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = _titles(fig)
+    assert texts and fig.get_suptitle().count("\n") >= (0 if name == "figure_2cde" else 1)
+    for text in texts:
+        box = text.get_window_extent(renderer)
+        assert fig.bbox.x0 <= box.x0 < box.x1 <= fig.bbox.x1, (text.get_text(), box, fig.bbox)
+        assert fig.bbox.y0 <= box.y0 < box.y1 <= fig.bbox.y1, (text.get_text(), box, fig.bbox)
+
+
+def test_a_title_is_wrapped_in_balanced_lines():
+    from stretchcap.report._plot import fit_title
+
+    short = "Recreates Figure 1c of the paper for campaign A"
+    assert fit_title(short, 6.4, 11) == short
+    lines = fit_title(f"Recreates Figure 1c of the paper for campaign {LONG_NAME}", 6.4, 11)
+    assert len(lines.split("\n")) == 2
+    lengths = [len(line) for line in lines.split("\n")]
+    assert max(lengths) < 1.5 * min(lengths)  # no word left alone on the last line
+
+
+def test_no_titles_draws_figures_without_any(campaign, tmp_path, written):
+    """``titles=False`` (``analyze --no-titles``): no suptitle and no axes title in any
+    figure nor in its SVG's text; the report's caption still says what the title did."""
+    for name, fig in report.make_figures(*campaign, titles=False).items():
+        assert fig.get_suptitle() == "", name
+        assert all(ax.get_title(loc=loc) == "" for ax in fig.axes for loc in
+                   ("left", "center", "right")), name  # fmt: skip
+    paths = report.write_figures(tmp_path / "figures", *campaign, titles=False)
+    titled, _ = written
+    for name, (png, svg) in paths.items():
+        assert "Recreates Figure" not in svg.read_text(encoding="utf-8"), name
+        assert png.read_bytes() != titled[name][0].read_bytes(), name
+    html = report.write_report(tmp_path / "report.html", campaign[0], figures=paths)
+    assert "<figcaption>Recreates Figure 2a of the paper for campaign" in html.read_text(
+        encoding="utf-8"
+    )
+
+
+def test_no_titles_is_part_of_the_figures_cache_key(campaign):
+    from stretchcap.pipeline.figure_cache import figure_keys
+
+    results, *tables = campaign
+    titled = figure_keys(SHOWN, 200, results, *tables)
+    untitled = figure_keys(SHOWN, 200, results, *tables, titles=False)
+    assert all(titled[n] != untitled[n] for n in SHOWN)
+    assert figure_keys(SHOWN, 200, results, *tables, titles=True) == titled
+
+
+def test_analyze_no_titles_writes_untitled_figures(small_campaign, small_analysis, tmp_path):
+    """``analyze --no-titles`` reaches the figure files: a rerun over the shared analysis
+    (its samples from the cache) redraws every figure without titles, since the option is
+    part of each figure's cache key."""
+    from conftest import copy_of
+    from stretchcap.cli import main
+
+    out = copy_of(small_analysis, tmp_path / "out")
+    code = main(["analyze", str(small_campaign), "--out", str(out), "--force", "--no-titles"])
+    assert code == 0
+    svgs = sorted((out / "figures").glob("figure_*.svg"))
+    assert svgs and all("Recreates Figure" not in p.read_text(encoding="utf-8") for p in svgs)
+    titled = (small_analysis / "figures" / svgs[0].name).read_text(encoding="utf-8")
+    assert "Recreates Figure" in titled

@@ -540,6 +540,11 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     is_flag=True,
     help="Accept manifest paths that lead outside the campaign folder.",
 )
+@click.option(
+    "--no-titles",
+    is_flag=True,
+    help="Draw the report's figures without titles (for a paper; the captions say it).",
+)
 @settings_options
 @FORMAT
 def analyze(
@@ -552,6 +557,7 @@ def analyze(
     strict: bool,
     allow_partial: bool,
     allow_outside: bool,
+    no_titles: bool,
     fmt: str,
     **settings: Any,
 ) -> int:
@@ -578,6 +584,7 @@ def analyze(
         strict=strict,
         allow_outside=allow_outside,
         settings=overrides,
+        titles=not no_titles,
     )
     print_samples(result)
     if fmt == "json":

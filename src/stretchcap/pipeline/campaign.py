@@ -354,6 +354,7 @@ def analyze(
     strict: bool = False,
     allow_outside: bool = False,
     wait_workers: float = 0.0,
+    titles: bool = True,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its results there.
 
@@ -392,6 +393,9 @@ def analyze(
         Accept manifest paths that resolve outside the campaign folder (refused by default).
     wait_workers : float
         With ``scheduler``: seconds to wait for a first worker when it has none [s].
+    titles : bool
+        Draw the report figures' titles; False (``--no-titles``) for figures going into a
+        paper: ``report.html``'s captions still say what each figure shows.
 
     Returns
     -------
@@ -429,7 +433,7 @@ def analyze(
         result = _campaign_result(campaign, settings, computed, hashes, strict, pool)
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
-            write_outputs(result, tmp, out_path.resolve(), campaign, force, pool)
+            write_outputs(result, tmp, out_path.resolve(), campaign, force, pool, titles)
     result.out = None if out_path is None else out_path.resolve()
     return result
 

@@ -79,6 +79,7 @@ def cycle_record(
         "statistics": report.statistics,
         "repeatability_fs": report.repeatability_fs,
         "c0_drift": report.c0_drift,
+        "span_drift": report.span_drift,
         "rates": report.rates,
         "notes": report.notes,
     }
@@ -165,9 +166,9 @@ def _sample_entry(rec: dict[str, Any]) -> dict[str, Any]:
     }
     for name, factor, key in METRICS:
         entry[key] = [None if m[name] is None else m[name] * factor for m in rec["per_cycle"]]
-    entry["c0_drift_pf"] = (
-        None if rec["c0_drift"] is None else {k: v * 1e12 for k, v in rec["c0_drift"].items()}
-    )
+    for key in ("c0_drift", "span_drift"):  # a record cached before span_drift lacks it
+        drift = rec.get(key)
+        entry[f"{key}_pf"] = None if drift is None else {k: v * 1e12 for k, v in drift.items()}
     entry["repeatability_fs"] = rec["repeatability_fs"]
     entry["notes"] = list(rec["notes"])
     return entry
@@ -177,8 +178,9 @@ def design_cycles(results: list[SampleResult], settings: AnalysisSettings) -> di
     """A design's ``"cycles"`` entry of ``results.json``, or None when no sample is cyclic.
 
     Per metric the mean ± sample standard deviation across the cyclic samples of each
-    sample's mean over its settled cycles (field units: pF, fractions); ``c0_drift_pf`` the
-    spread of the samples' total drift, ``settled_by`` of their settling cycles.
+    sample's mean over its settled cycles (field units: pF, fractions); ``c0_drift_pf`` and
+    ``span_drift_pf`` the spread of the samples' total offset and span drifts,
+    ``settled_by`` of their settling cycles.
     """
     recs = [(r.id, r.cycles) for r in results if r.cycles is not None]
     if not recs:
@@ -187,9 +189,9 @@ def design_cycles(results: list[SampleResult], settings: AnalysisSettings) -> di
     for name, factor, key in METRICS:
         means = [rec["statistics"].get(name, {}).get("mean") for _, rec in recs]
         metrics[key] = _spread([np.nan if m is None else m * factor for m in means])
-    metrics["c0_drift_pf"] = _spread(
-        [np.nan if rec["c0_drift"] is None else rec["c0_drift"]["total"] * 1e12 for _, rec in recs]
-    )
+    for key in ("c0_drift", "span_drift"):
+        totals = [(rec.get(key) or {}).get("total", np.nan) * 1e12 for _, rec in recs]
+        metrics[f"{key}_pf"] = _spread(totals)
     metrics["settled_by"] = _spread(
         [np.nan if rec["settled_cycle"] is None else rec["settled_cycle"] for _, rec in recs]
     )

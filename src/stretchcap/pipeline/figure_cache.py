@@ -66,11 +66,18 @@ class UntrustedFile(ValueError):
 
 
 def figure_keys(
-    names: Iterable[str], png_dpi: int, results: Mapping[str, Any], *tables: pd.DataFrame | None
+    names: Iterable[str],
+    png_dpi: int,
+    results: Mapping[str, Any],
+    *tables: pd.DataFrame | None,
+    titles: bool = True,
 ) -> dict[str, str]:
     """SHA-256 per figure name of what the figures are drawn from: the results, the tidy
-    tables (values, columns and index), the stretchcap version and the PNG resolution."""
+    tables (values, columns and index), the stretchcap version, the PNG resolution and
+    whether the titles are drawn."""
     h = hashlib.sha256(f"{__version__}\0{code_sha256()}\0{png_dpi}\0".encode())
+    if not titles:
+        h.update(b"no-titles\0")
     h.update(json.dumps(jsonable(results), sort_keys=True, default=str).encode())
     for table in tables:
         if table is None:

@@ -182,10 +182,12 @@ def write_outputs(
     campaign: Campaign,
     force: bool,
     pool: Executor | None = None,
+    titles: bool = True,
 ) -> None:
     """Write everything of the analysis but its cache into ``tmp``, the staging folder of
     ``out`` (:func:`atomic_folder`): figures of ``out``'s earlier run (``force``) are
-    reused where what they show is unchanged."""
+    reused where what they show is unchanged; the report's figures without their titles
+    unless ``titles``."""
     from stretchcap import report  # matplotlib only for figures drawn (not cached)
 
     t = file_tables(result)
@@ -195,7 +197,13 @@ def write_outputs(
     notes: list[str] = []  # earlier figure files refused (drawn again)
     # every figure submitted first: the tables and models are written while they are drawn
     figures = report.start_figures(
-        tmp / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
+        tmp / "figures",
+        result.results,
+        *four,
+        previous=previous,
+        pool=pool,
+        notes=notes,
+        titles=titles,
     )
     samples = report.start_sample_figures(
         tmp / "figures" / report.SAMPLES_DIR, result.samples, t["poisson"],

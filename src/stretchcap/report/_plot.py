@@ -57,6 +57,8 @@ _COLORS = {
 _MEASURED_COLOR = "tab:blue"
 _BAND_ALPHA = 0.2
 _PANEL = (6.4, 4.6)  # inches of a one-panel figure
+_SUPTITLE_SIZE = 11  # [pt]
+_TITLE_WIDTH = 0.94  # the share of the figure's width a title line may take (a margin each side)
 
 _NU = {"w": r"$\nu_\mathrm{w}$", "t": r"$\nu_\mathrm{t}$"}
 _STRAIN_LABEL = r"strain $\varepsilon_\mathrm{L}$ [%]"
@@ -81,14 +83,67 @@ def _new_figure(
     height = _PANEL[1] * (1.35 if residual else 1)
     fig = Figure(figsize=(_PANEL[0] * (0.75 if ncols > 1 else 1) * ncols, height))
     fig.set_layout_engine("constrained")
-    fig.suptitle(
-        f"Recreates Figure {paper_figure} of the paper for campaign {_campaign(results)}",
-        fontsize=11,
-    )
+    title = f"Recreates Figure {paper_figure} of the paper for campaign {_campaign(results)}"
+    fig.suptitle(fit_title(title, fig.get_figwidth(), _SUPTITLE_SIZE), fontsize=_SUPTITLE_SIZE)
     if residual:
         fig.subplots(2, ncols, squeeze=False, sharex="col", height_ratios=[3, 1])
     else:
         fig.subplots(1, ncols, squeeze=False)
+    return fig
+
+
+def fit_title(text: str, width_in: float, fontsize: float) -> str:
+    """``text`` broken into lines at spaces so that each line, set at ``fontsize`` [pt],
+    takes at most :data:`_TITLE_WIDTH` of a figure ``width_in`` wide [in] (a word longer
+    than that stays whole on its own line), the lines about equally long: a centred title
+    then lies inside the figure."""
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.font_manager import FontProperties
+
+    renderer, font = RendererAgg(1, 1, 72), FontProperties(size=fontsize)  # 72 dpi: in pt
+
+    def measure(line: str) -> float:
+        return float(renderer.get_text_width_height_descent(line, font, ismath=False)[0])
+
+    # each word measured once, a line as its words and spaces (the text engine's widths)
+    words = text.split()
+    width = {w: measure(w) for w in words}
+    space = measure("a a") - 2 * measure("a")
+
+    def wrap(limit: float) -> list[list[str]]:
+        lines: list[list[str]] = []
+        used = 0.0
+        for word in words:
+            if lines and used + space + width[word] <= limit:
+                lines[-1].append(word)
+                used += space + width[word]
+            else:
+                lines.append([word])
+                used = width[word]
+        return lines
+
+    def widest(lines: list[list[str]]) -> float:
+        return max(sum(width[w] for w in line) + space * (len(line) - 1) for line in lines)
+
+    lines = wrap(_TITLE_WIDTH * width_in * 72.0)  # [pt]
+    if len(lines) > 1:  # balanced: the narrowest limit that needs no more lines
+        low, high = widest(lines) / 2, widest(lines)
+        while high - low > 0.5 * fontsize:
+            mid = (low + high) / 2
+            low, high = (mid, high) if len(wrap(mid)) > len(lines) else (low, mid)
+        lines = wrap(high)
+    return "\n".join(" ".join(line) for line in lines)
+
+
+def drop_titles(fig: Figure) -> Figure:
+    """``fig`` without its suptitle and its axes' titles (for a paper, where the caption
+    says it): the texts emptied and left out of the layout; the figure returned."""
+    if fig.get_suptitle():
+        fig.suptitle("").set_in_layout(False)
+    for ax in fig.axes:
+        for loc in ("left", "center", "right"):
+            if ax.get_title(loc=loc):
+                ax.set_title("", loc=loc)
     return fig
 
 

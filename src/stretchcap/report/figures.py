@@ -49,6 +49,7 @@ from stretchcap.report._plot import (
     _rows,
     _say_missing,
     _target,
+    drop_titles,
 )
 from stretchcap.report.marks import point_marks
 
@@ -668,10 +669,12 @@ def make_figures(
     poisson_mean: pd.DataFrame | None = None,
     capacitance: pd.DataFrame | None = None,
     models: pd.DataFrame | None = None,
+    titles: bool = True,
 ) -> dict[str, Figure]:
     """Every figure of :data:`FIGURES` that applies (:func:`figures_for`), drawn from the
-    campaign's results and tables."""
-    return {
+    campaign's results and tables (without their titles unless ``titles``)."""
+    figures = {
         name: FIGURES[name](results, poisson, poisson_mean, capacitance, models)
         for name in figures_for(results)
     }
+    return figures if titles else {name: drop_titles(f) for name, f in figures.items()}

@@ -27,7 +27,7 @@ from stretchcap.pipeline.figure_cache import (
     reuse_figure,
 )
 from stretchcap.pipeline.results import VIEW_DIRECTION
-from stretchcap.report._plot import PNG_DPI, _rows, png_bytes, save_svg
+from stretchcap.report._plot import PNG_DPI, _rows, drop_titles, png_bytes, save_svg
 from stretchcap.report.figures import FIGURES, figures_for
 
 __all__ = [
@@ -66,10 +66,13 @@ def _draw_to_files(
     tables: tuple[pd.DataFrame | None, ...],
     png: Path,
     svg: Path,
+    titles: bool = True,
 ) -> None:
-    """Draw figure ``name`` and write its PNG (200 dpi) and SVG (text as text; in a worker,
-    or here)."""
+    """Draw figure ``name`` (without its titles unless ``titles``) and write its PNG
+    (200 dpi) and SVG (text as text; in a worker, or here)."""
     fig = FIGURES[name](results, *tables)
+    if not titles:
+        drop_titles(fig)
     png.write_bytes(png_bytes(fig))
     save_svg(fig, svg)
 
@@ -84,6 +87,7 @@ def start_figures(
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
+    titles: bool = True,
 ) -> Drawing[dict[str, tuple[Path, Path]]]:
     """Write every figure as ``<name>.png`` (200 dpi) and ``<name>.svg`` into ``figures_dir``:
     drawn here, or submitted to ``pool`` and done when :meth:`Drawing.done` returns.
@@ -103,6 +107,9 @@ def start_figures(
         Worker processes to draw the figures in, in parallel (the analysis's pool).
     notes : list, optional
         Gets a note per figure whose earlier files were refused (and drawn again).
+    titles : bool
+        Draw the figures' titles (suptitle and panel titles); without them (``analyze
+        --no-titles``, for a paper) the report's caption says what the title would.
 
     Returns
     -------
@@ -116,18 +123,19 @@ def start_figures(
     tables = (poisson, poisson_mean, capacitance, models)
     paths = {}
     names = figures_for(results)
-    keys = figure_keys(names, PNG_DPI, results, *tables)
+    keys = figure_keys(names, PNG_DPI, results, *tables, titles=titles)
     pending: list[Future[None]] = []
     for name in names:
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
         if _reused(old, cached.get(name), keys[name], (png, svg), notes):
             continue
+        args = (name, results, tables, png, svg, titles)
         if pool is None:
-            _draw_to_files(name, results, tables, png, svg)
+            _draw_to_files(*args)
         else:
             with signals_deferred():  # the pool may fork its workers now
-                pending.append(pool.submit(_draw_to_files, name, results, tables, png, svg))
+                pending.append(pool.submit(_draw_to_files, *args))
     entries = {n: (keys[n], paths[n]) for n in names}
     return Drawing(paths, pending, out / FIGURE_CACHE, entries)
 
@@ -233,11 +241,21 @@ def write_figures(
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
+    titles: bool = True,
 ) -> dict[str, tuple[Path, Path]]:
     """:func:`start_figures` (the same parameters), waited for: every figure is written when
     it returns. Figure name → (PNG path, SVG path)."""
     return start_figures(
-        figures_dir, results, poisson, poisson_mean, capacitance, models, previous, pool, notes
+        figures_dir,
+        results,
+        poisson,
+        poisson_mean,
+        capacitance,
+        models,
+        previous,
+        pool,
+        notes,
+        titles,
     ).done()
 
 
