@@ -47,21 +47,42 @@ def test_cycle_metrics_recover_the_truth(campaign, truth, tmp_path):
         assert np.max(np.abs(np.subtract(entry["hysteresis_fs"], true["hysteresis_fs"]))) < 0.005
         # issue 14: drift within 0.1 pF (measured 0.008–0.015 pF off; true 0.6–0.7 pF)
         assert abs(entry["c0_drift_pf"]["total"] - true["c0_drift_pf"]["total"]) < 0.1
+        _check_drifts(entry, true, next(s for s in result.samples if s.id == sid).cycles)
     metrics = cycles["metrics"]
     true_h = [np.mean(truth["samples"][s]["cycles"]["hysteresis_fs"]) for s in cycles["samples"]]
     assert metrics["hysteresis_fs"]["n"] == 2 and metrics["hysteresis_fs"]["std"] is not None
     # the design mean is of each sample's mean over its settled cycles; the true hysteresis
     # changes by ≈ 0.13 % FS between cycles, within the tolerance either way
     assert abs(metrics["hysteresis_fs"]["mean"] - np.mean(true_h)) < 0.005
-    assert abs(metrics["c0_drift_pf"]["mean"] - np.mean(
-        [truth["samples"][s]["cycles"]["c0_drift_pf"]["total"] for s in cycles["samples"]]
-    )) < 0.1  # fmt: skip
+    for key in ("c0_drift_pf", "span_drift_pf"):
+        assert abs(metrics[key]["mean"] - np.mean(
+            [truth["samples"][s]["cycles"][key]["total"] for s in cycles["samples"]]
+        )) < 0.1, key  # fmt: skip
     html = (tmp_path / "out" / "report.html").read_text()
     assert "Cyclic tests: design standard" in html
     for sample in result.samples:
         assert sample.ok, sample.error
         # the anchored offset, not cross-correlation's ≈ 130 ms error (docs/cycles.md)
         assert abs(sample.offset_s - truth["samples"][sample.id]["clock_offset_s"]) < 0.02
+
+
+def _check_drifts(entry, true, record):
+    """Issue 26 item 5: results.json's span drift beside the offset drift, both "later minus
+    earlier": ``total`` the last cycle's value minus the first's, ``per_cycle`` the slope of
+    a straight line over the cycles [pF]; their signs those of the noiseless truth's."""
+    c0 = np.asarray(entry["c0_pf"], float)
+    span = np.array([m["span"] for m in record["per_cycle"]], float) * 1e12
+    for key, values in (("c0_drift_pf", c0), ("span_drift_pf", span)):
+        drift = entry[key]
+        assert set(drift) >= {"total", "per_cycle"}, key
+        assert drift["total"] == pytest.approx(values[-1] - values[0], rel=1e-9), key
+        slope = np.polyfit(np.arange(values.size), values, 1)[0]
+        assert drift["per_cycle"] == pytest.approx(slope, rel=1e-9), key
+        assert np.sign(drift["total"]) == np.sign(true[key]["total"]) != 0, (key, drift, true)
+    # the span drift within 0.2 pF of the truth's (measured 0.014 and 0.157 pF off, seed 3;
+    # true −0.60 and −0.71 pF, against C0 drifts of +0.60 and +0.71 pF): the span is read at
+    # the top of each noisy loading branch, so it is looser than C0's 0.1 pF
+    assert abs(entry["span_drift_pf"]["total"] - true["span_drift_pf"]["total"]) < 0.2
 
 
 def test_fits_use_only_the_chosen_cycles_loading_branch(campaign):

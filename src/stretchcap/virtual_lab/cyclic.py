@@ -236,7 +236,8 @@ def cyclic_tensile_log(
 
 
 def true_cycle_metrics(sample: Sample, state: dict[str, np.ndarray]) -> dict[str, Any]:
-    """True per-cycle hysteresis and C0 and the C0 drift, from the noiseless series C [field units].
+    """True per-cycle hysteresis and C0 and the C0 and span drifts, from the noiseless series C
+    [field units].
 
     ``state`` is the true state at the LCR times; the series capacitance is the active one
     plus the tabs, against the nominal strain, through :mod:`stretchcap.cycles`.
@@ -253,4 +254,5 @@ def true_cycle_metrics(sample: Sample, state: dict[str, np.ndarray]) -> dict[str
         "gauge_factor_loading": [m.gauge_factor_loading for m in report.cycles],
         "c0_pf": [float(m.c0 or 0.0) * 1e12 for m in report.cycles],
         "c0_drift_pf": {k: v * 1e12 for k, v in drift.items()},
+        "span_drift_pf": {k: v * 1e12 for k, v in (report.span_drift or {}).items()},
     }
