@@ -66,6 +66,7 @@ docs: $(STAMP)
 	@command -v npm >/dev/null || { echo "make docs: npm is needed to fetch KaTeX (math); install Node.js" >&2; exit 1; }
 	test -f build/katex/node_modules/katex/package.json || npm install --prefix build/katex --no-save --no-audit --no-fund \
 		katex@$$($(BIN)/python -c "import sphinxcontrib.katex as k; print(k.katex_version)")
+	$(BIN)/python docs/notebook_outputs.py  # the notebooks' outputs for the site, when stale
 	$(BIN)/sphinx-build -E -W --keep-going -q -b html -d build/docs-doctrees docs build/site
 
 bench: $(STAMP)  # every benchmark to the end, one table of ratios; exit 1 if one failed

@@ -1,6 +1,6 @@
 """Sphinx configuration of the stretchcap documentation (``make docs`` → ``build/site``).
 
-Four things are made at build time, none of them committed:
+Five things are made at build time, none of them committed:
 
 - ``api/`` and ``commands/``: one page per module of :data:`API_MODULES` (autodoc) and one
   page per command of the ``stretchcap.cli.cli`` group (sphinx-click); each folder ignores
@@ -12,12 +12,18 @@ Four things are made at build time, none of them committed:
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline;
 - the table of lab-file formats in ``lab-files.md``: the registry's own
-  (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed.
+  (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed;
+- ``notebooks/``: the notebooks of ``examples/``, rendered by myst-nb with the outputs stored
+  by ``docs/notebook_outputs.py`` (``make docs`` and ``tests/test_notebooks.py`` write them)
+  while those are of this code and notebook, else without outputs; the build executes
+  nothing (``nb_execution_mode = "off"``): the lab-files notebook simulates and analyses a
+  campaign of its own, about a minute, which would be a second demo run per build.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import json
 import logging
 import os
@@ -47,13 +53,14 @@ release = version = stretchcap.__version__
 copyright = "stretchcap authors"
 
 extensions = [
-    "myst_parser",
+    "myst_nb",  # MyST Markdown pages (myst-parser) and the notebooks
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
     "sphinxcontrib.katex",
     "sphinx_click",
 ]
-source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+source_suffix = {".md": "myst-nb", ".rst": "restructuredtext", ".ipynb": "myst-nb"}
+nb_execution_mode = "off"  # the outputs stored by docs/notebook_outputs.py (above)
 exclude_patterns = ["_build"]
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
@@ -252,6 +259,27 @@ def _fill_formats(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event s
 
 
 # ---------------------------------------------------------------------------------------------
+# notebooks: examples/*.ipynb with their stored outputs (docs/notebook_outputs.py)
+
+_spec = importlib.util.spec_from_file_location("notebook_outputs", DOCS / "notebook_outputs.py")
+notebook_outputs = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(notebook_outputs)
+
+
+def _notebook_pages() -> None:
+    folder = _generated_folder("notebooks")
+    for path in notebook_outputs.notebooks():
+        executed = notebook_outputs.stored(path)
+        if executed is None:
+            print(
+                f"docs: examples/{path.name} rendered without outputs (none stored for this "
+                "code): `python docs/notebook_outputs.py` executes it, as `make docs` does",
+                flush=True,
+            )
+        _write_if_changed(folder / path.name, (executed or path).read_text(encoding="utf-8"))
+
+
+# ---------------------------------------------------------------------------------------------
 # KaTeX from the npm registry: sphinxcontrib-katex ships KaTeX's JavaScript; its style sheet
 # and fonts come from the same KaTeX version, installed by `make docs`.
 
@@ -326,6 +354,7 @@ katex_options = "{throwOnError: true}"
 def setup(app) -> None:  # noqa: ANN001
     _api_pages()
     _command_pages()
+    _notebook_pages()
     _demo_figures()
     app.config.html_static_path.append(str(_katex_static()))
     app.connect("source-read", _fill_gallery)

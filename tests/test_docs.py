@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -24,7 +25,7 @@ pytest.importorskip("sphinx", reason="the docs need the docs extra: pip install 
 katex_ext = pytest.importorskip(
     "sphinxcontrib.katex", reason="the docs need the docs extra: pip install -e '.[docs]'"
 )
-for _module in ("myst_parser", "furo", "sphinx_click"):
+for _module in ("myst_parser", "myst_nb", "furo", "sphinx_click"):
     pytest.importorskip(_module, reason="the docs need the docs extra: pip install -e '.[docs]'")
 
 
@@ -44,10 +45,24 @@ def _katex() -> None:
         pytest.skip(f"npm could not fetch KaTeX from the registry ({type(exc).__name__})")
 
 
+def _notebook_outputs():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "notebook_outputs", ROOT / "docs" / "notebook_outputs.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 @pytest.mark.slow
 def test_site_builds_strict(tmp_path, demo_run):
     _katex()
     site = tmp_path / "site"
+    # the notebooks' stored outputs (tests/test_notebooks.py, make docs) that are current
+    outputs = _notebook_outputs()
+    current = [p.stem for p in outputs.notebooks() if outputs.stored(p) is not None]
     env = dict(
         os.environ,
         PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "src"), os.environ.get("PYTHONPATH")])),
@@ -80,6 +95,13 @@ def test_site_builds_strict(tmp_path, demo_run):
     assert "cdn.jsdelivr" not in index and "https://" not in index.split("<body")[0]
     paper = (site / "api" / "paper.html").read_text(encoding="utf-8")
     assert "INCOMPRESSIBLE_SUM" in paper and "NU_W_POINTS" in paper
+    # the notebooks rendered (myst-nb), with their figures where outputs are stored
+    for path in outputs.notebooks():
+        page = (site / "notebooks" / f"{path.stem}.html").read_text(encoding="utf-8")
+        title = json.loads(path.read_text(encoding="utf-8"))["cells"][0]["source"][0]
+        assert f"<h1>{title.removeprefix('# ').strip()}" in page, path.stem
+        if path.stem in current:
+            assert re.search(r'<img [^>]*src="\.\./_images/', page), path.stem
     assert "figure_3b" in gallery and json.loads(
         (demo_run / "run" / "results" / "results.json").read_text()
     )
