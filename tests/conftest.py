@@ -110,7 +110,7 @@ def small_campaign(request, tmp_path_factory) -> Path:
 def small_analysis(request, tmp_path_factory, small_campaign) -> Path:
     """``analyze`` of :func:`small_campaign` into a folder of its own, figures and report
     included (read-only; its ``out`` is the returned folder)."""
-    from stretchcap.pipeline import analyze
+    from stretchcap.report import analyze  # the figures and report.html too
 
     return build_once(
         request, tmp_path_factory, "small-analysis", lambda t: analyze(small_campaign, t)

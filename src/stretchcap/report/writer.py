@@ -32,8 +32,12 @@ __all__ = ["ReportWriter", "analyze"]
 @dataclass(frozen=True)
 class ReportWriter:
     """The report's figures and ``report.html``, drawn into an analysis' output folder
-    (:class:`stretchcap.pipeline.outputs.FigureWriter`). It holds nothing, so it pickles to
+    (:class:`stretchcap.pipeline.outputs.FigureWriter`); the report's figures without their
+    titles unless ``titles`` (``analyze --no-titles``, for a paper: ``report.html``'s
+    captions still say what each figure shows). It holds only that flag, so it pickles to
     any worker."""
+
+    titles: bool = True
 
     def draw_sample(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
         """The per-sample figures drawn in the worker (:data:`samples.WORKER_FIGURES`)."""
@@ -56,7 +60,13 @@ class ReportWriter:
         previous = old if old is not None and old.is_dir() and not old.is_symlink() else None
         notes: list[str] = []  # earlier figure files refused (drawn again)
         figures = start_figures(
-            folder / "figures", result.results, *four, previous=previous, pool=pool, notes=notes
+            folder / "figures",
+            result.results,
+            *four,
+            previous=previous,
+            pool=pool,
+            notes=notes,
+            titles=self.titles,
         )
         per_sample = start_sample_figures(
             folder / "figures" / SAMPLES_DIR, result.samples, four[0], four[1],
@@ -73,7 +83,11 @@ class ReportWriter:
 
 
 def analyze(
-    experiment: str | os.PathLike, out: str | os.PathLike | None = None, **options: Any
+    experiment: str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    *,
+    titles: bool = True,
+    **options: Any,
 ) -> CampaignResult:
     """:func:`stretchcap.pipeline.analyze` with the report: with ``out``, the figures
     (``figures/``, the per-sample ones in ``figures/samples/``) and ``report.html`` are
@@ -83,6 +97,8 @@ def analyze(
     ----------
     experiment, out
         As :func:`stretchcap.pipeline.analyze` takes them.
+    titles : bool
+        Draw the report figures' titles (:class:`ReportWriter`).
     **options
         The other keywords of :func:`stretchcap.pipeline.analyze` (``workers``,
         ``scheduler``, ``force``, ``progress``, ``settings``, ``strict``,
@@ -93,4 +109,4 @@ def analyze(
     CampaignResult
         The same numbers as without the report.
     """
-    return analyze_data(experiment, out, figures=ReportWriter(), **options)
+    return analyze_data(experiment, out, figures=ReportWriter(titles), **options)
