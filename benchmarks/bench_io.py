@@ -84,14 +84,22 @@ def write_e4980(path: Path, rows: int) -> None:
     )
 
 
+CPU: dict[str, float] = {}
+"""The best CPU times [s] of the last :func:`paired` call (``baseline``, ``ours``), printed
+beside the wall times: on a loaded machine the steadier figure."""
+
+
 def paired(baseline: Callable[[], object], ours: Callable[[], object]) -> tuple[float, float]:
-    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times."""
-    best = [np.inf, np.inf]
+    """Best wall times [s] of ``baseline`` and ``ours``, timed in turn ``REPEATS`` times
+    (their best CPU times into :data:`CPU`)."""
+    best, cpu = [np.inf, np.inf], [np.inf, np.inf]
     for _ in range(REPEATS):
         for k, func in enumerate((baseline, ours)):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             func()
             best[k] = min(best[k], time.perf_counter() - t)
+            cpu[k] = min(cpu[k], time.process_time() - c)
+    CPU.update(baseline=cpu[0], ours=cpu[1])
     return best[0], best[1]
 
 
@@ -134,7 +142,8 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
             print(
                 f"bench_io ({label} numbers): read_bluehill {ours * 1e3:.0f} ms vs "
                 f"pandas.read_csv {base * 1e3:.0f} ms for {ROWS} rows: ratio {ratio:.2f} "
-                f"(goal <= {GOAL})"
+                f"(goal <= {GOAL}); CPU {CPU['ours'] * 1e3:.0f} ms vs {CPU['baseline'] * 1e3:.0f}"
+                f" ms: {CPU['ours'] / CPU['baseline']:.2f}"
             )
             figures[f"ratio_{label}"] = ratio
     return figures

@@ -173,3 +173,23 @@ def test_no_warning_with_unit_row():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         parse_bluehill(SMALL)
+
+
+@pytest.mark.parametrize("rows", [40, 40_000])  # as text; a file of over 1 MiB, mapped
+def test_quoted_numbers_with_thousands_separators(tmp_path, rows):
+    """Quoted cells holding thousands separators (``"1,234.5"``) read as numbers, whether or
+    not the reader's first parse (without the mark) sees them; a bad cell is still named."""
+    head = 'Sample ID,"x"\r\n\r\nTime,Extension,Load\r\n(s),(mm),(N)\r\n'
+    body = "".join(f'"{i * 0.01:.2f}","{i * 0.05:,.3f}","{i * 2.5:,.1f}"\r\n' for i in range(rows))
+    path = tmp_path / "Specimen_RawData_1.csv"
+    path.write_text(head + body, newline="")
+    assert (path.stat().st_size > 1 << 20) == (rows > 1000)
+    df, md = read_bluehill(path)
+    assert md["thousands"] == "," and len(df) == rows
+    i = np.arange(rows)
+    assert_allclose(df["extension_m"], i * 0.05e-3, rtol=1e-12)
+    assert_allclose(df["load_n"], i * 2.5, rtol=1e-12)  # 1,000.0 N and more: the mark read
+    path.write_text(head + body.replace('"1.000"', '"1.0x0"', 1), newline="")
+    with pytest.raises(InputFileError, match="'1.0x0' is not a number") as exc:
+        read_bluehill(path)
+    assert exc.value.line == 5 + 20

@@ -19,6 +19,9 @@ Units come from the unit row, else from the column name (``Extension (mm)``, ``L
 fraction. A second column with the same meaning gets ``_2``; columns
 that match no entry keep their (lower-cased) name and their values unconverted. Signs are
 kept as written (a compression test's "compressive strain" stays positive in compression).
+
+A log of :data:`stretchcap.paper.READER_MAP_BYTES` or more is mapped read-only and its rows
+parsed in place (``docs/performance.md``, Readers).
 """
 
 from __future__ import annotations
@@ -34,15 +37,17 @@ import pandas as pd
 from stretchcap import paper
 from stretchcap.errors import InputFileError
 from stretchcap.io._common import (
+    SNIFF_BYTES,
+    Buffer,
     Source,
     check_columns,
     check_times,
     decode,
     detect_encoding,
+    file_bytes,
     head_is_cut,
     masked_report,
     numeric_body,
-    read_bytes,
     si_factor,
     to_number,
 )
@@ -123,44 +128,33 @@ def parse_bluehill(
 
     See :func:`read_bluehill` for parameters and returns.
     """
-    data, name = read_bytes(source)
-    if not data.strip():
-        raise InputFileError(name, "empty file")
-    enc = encoding or detect_encoding(data)
-    raw_lines = data.split(b"\n", _HEAD_LINES)[:_HEAD_LINES]
-    head, _ = decode(b"\n".join(raw_lines), name, enc)
-    lines = head.split("\n")
-    sep = delimiter(lines[:60])
-    rows = [cells(line, sep) for line in lines]
-    decimal = decimal_mark(lines, sep)
-    thousands = _thousands(head, decimal)
-    header = _header_row(rows, decimal, thousands, name)
-    names = [c.strip() or f"column_{j + 1}" for j, c in enumerate(rows[header])]
-    vendor = vendor_of(names)
-    if vendor is not None:
-        raise InputFileError(
-            name,
-            f"the header names {vendor} channels ({', '.join(c for c in names if c)}): not a "
-            f"Bluehill log; read it with the {VENDOR_MARKS[vendor][0]} format",
-            header + 1,
-        )
-    while names and names[-1].startswith("column_") and not rows[header][-1].strip():
-        names.pop()
-    has_units = header + 1 < len(rows) and is_units_row(rows[header + 1], bare=False)
-    first = header + (2 if has_units else 1)
-    offset = sum(len(raw) + 1 for raw in raw_lines[:first])
-    df = numeric_body(
-        data[offset:],
-        name,
-        first_line=first + 1,
-        names=names,
-        encoding=enc,
-        sep=sep,
-        decimal=decimal,
-        thousands=thousands,
-        quotechar='"',
-        index_col=False,
-    )
+    with file_bytes(source) as (data, name):  # a long log is mapped, not read
+        if _BLANK.fullmatch(data):
+            raise InputFileError(name, "empty file")
+        enc = encoding or detect_encoding(data[: SNIFF_BYTES + 1])
+        raw_lines = _head_lines(data)
+        head, _ = decode(b"\n".join(raw_lines), name, enc)
+        lines = head.split("\n")
+        sep = delimiter(lines[:60])
+        rows = [cells(line, sep) for line in lines]
+        decimal = decimal_mark(lines, sep)
+        thousands = _thousands(head, decimal)
+        header = _header_row(rows, decimal, thousands, name)
+        names = [c.strip() or f"column_{j + 1}" for j, c in enumerate(rows[header])]
+        vendor = vendor_of(names)
+        if vendor is not None:
+            raise InputFileError(
+                name,
+                f"the header names {vendor} channels ({', '.join(c for c in names if c)}): "
+                f"not a Bluehill log; read it with the {VENDOR_MARKS[vendor][0]} format",
+                header + 1,
+            )
+        while names and names[-1].startswith("column_") and not rows[header][-1].strip():
+            names.pop()
+        has_units = header + 1 < len(rows) and is_units_row(rows[header + 1], bare=False)
+        first = header + (2 if has_units else 1)
+        df = _body(data, name, first, sum(len(raw) + 1 for raw in raw_lines[:first]), names,
+                   enc, sep, decimal, thousands)  # fmt: skip
     mapping = column_map(names)
     df = df.rename(columns=mapping)
     file_units = (
@@ -169,7 +163,9 @@ def parse_bluehill(
     written = _units(names, mapping, file_units, units, name, header + 2)
     for col, unit in written.items():
         if col in KIND:
-            df[col] = df[col] * si_factor(KIND[col], unit, col, name, header + 2)
+            factor = si_factor(KIND[col], unit, col, name, header + 2)
+            if factor != 1.0 or df[col].dtype.kind != "f":  # × 1.0 of floats: the same values
+                df[col] = df[col] * factor
     for needed in ("time_s", "extension_m"):
         if needed not in df:
             found = f"columns: {', '.join(names)}"
@@ -229,6 +225,41 @@ def sniff_bluehill(head: bytes) -> bool:
     return len(lines) <= _HEAD_LINES and head_is_cut(head)
 
 
+_BLANK = re.compile(rb"\s*")  # what bytes.strip() removes
+
+
+def _head_lines(data: Buffer) -> list[bytes]:
+    """The first :data:`HEAD_LINES` lines of ``data`` (split at ``\\n``), found without
+    copying the rest of a long (or mapped) file."""
+    end = -1
+    for _ in range(_HEAD_LINES):
+        end = data.find(b"\n", end + 1)
+        if end < 0:
+            return bytes(data[:]).split(b"\n")
+    return bytes(data[:end]).split(b"\n")
+
+
+def _body(
+    data: Buffer, name: str, first: int, start: int, names: list[str], encoding: str,
+    sep: str, decimal: str, thousands: str | None,
+) -> pd.DataFrame:  # fmt: skip
+    """The rows from line ``first`` + 1 on (byte ``start``): :func:`numeric_body`.
+
+    With a thousands mark, the rows are parsed without it first (pandas' parser takes about
+    a tenth longer with one), and again with it only when that fails: a cell holding the
+    mark is never a number to the parser without it, so the table is the same either way.
+    """
+    kwargs: dict[str, Any] = {"first_line": first + 1, "names": names, "encoding": encoding,
+                              "start": start, "sep": sep, "decimal": decimal,
+                              "quotechar": '"', "index_col": False}  # fmt: skip
+    if thousands is not None:
+        try:
+            return numeric_body(data, name, **kwargs)
+        except InputFileError:
+            pass  # a cell with the mark (or a bad one, which the parse below names)
+    return numeric_body(data, name, thousands=thousands, **kwargs)
+
+
 def _file_name(mapping: dict[str, str], glossary: str) -> str:
     """The file's name of the column that became ``glossary``."""
     return next(k for k, v in mapping.items() if v == glossary)
@@ -240,12 +271,15 @@ def _mask_extension(df: pd.DataFrame) -> dict[str, int]:
     (:func:`stretchcap.measurement.impossible_extension_steps`); their counts."""
     from stretchcap.measurement import impossible_extension_steps
 
-    x = df["extension_m"].to_numpy(dtype=float)
+    column = df["extension_m"]
+    x = column.to_numpy(dtype=float)
     missing = np.isnan(x)
-    outside = np.isfinite(x) & (np.abs(x) > paper.MAX_EXTENSION) | np.isinf(x)
-    x = np.where(outside, np.nan, x)
-    spike = impossible_extension_steps(x, df["time_s"].to_numpy(dtype=float))
-    df["extension_m"] = np.where(spike, np.nan, x)
+    outside = np.abs(x) > paper.MAX_EXTENSION  # an infinity too, never a NaN
+    spike = impossible_extension_steps(
+        np.where(outside, np.nan, x) if outside.any() else x, df["time_s"].to_numpy(dtype=float)
+    )
+    if outside.any() or spike.any() or column.dtype.kind != "f":
+        df["extension_m"] = np.where(outside | spike, np.nan, x)
     return {
         "impossible": int(outside.sum()),
         "spike": int(spike.sum()),
