@@ -150,17 +150,57 @@ def test_cached_rerun_does_not_draw_the_sample_figures(analysed, monkeypatch):
     assert after == before
 
 
-def test_report_has_a_section_per_sample(analysed):
+def test_each_sample_has_a_page_of_its_own(analysed):
+    """Issue 27 item 8: each sample's checks are a page of their own, ``samples/<ID>.html``,
+    whose figures are the PNG files of ``figures/samples/`` linked, not copied in."""
     _, out, result = analysed
-    text = (out / "report.html").read_text(encoding="utf-8")
     for r in result.samples:
+        text = (out / "samples" / f"{r.id}.html").read_text(encoding="utf-8")
         section = re.search(rf'<section class="sample" id="sample-{r.id}">(.*?)</section>', text)
         assert section, r.id
         body = section.group(1)
         assert f"<h3>Sample {r.id} (design standard)</h3>" in body
         assert f"clock offset of the LCR log: {r.offset_s:.3f} ± {r.offset_std_s:.3f} s" in body
-        assert body.count("data:image/png;base64,") == len(rs.WORKER_FIGURES) + 1  # + nu
+        sources = re.findall(r'<img src="([^"]+)"', body)
+        names = [*rs.WORKER_FIGURES, "nu"]
+        assert sorted(sources) == sorted(f"../figures/samples/{r.id}-{n}.png" for n in names)
+        assert all((out / "samples" / s).resolve().is_file() for s in sources)
+        assert "data:image" not in text
         assert "n = 1" in body
+        assert '<a href="../report.html#samples">' in text
+
+
+def test_report_links_every_sample_page_and_holds_no_sample_image(analysed):
+    """report.html: an index row per sample linking its page, and no per-sample figure
+    (its images are the paper's figures only)."""
+    _, out, result = analysed
+    text = (out / "report.html").read_text(encoding="utf-8")
+    index = text[text.index('<h2 id="samples">') :]
+    for r in result.samples:
+        assert f'<a href="samples/{r.id}.html">{r.id}</a>' in index
+        assert f"sample-{r.id}" not in text and f"{r.id}-sync" not in text
+    assert '<section class="sample"' not in text
+    figures = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    shown = re.findall(r'<figure id="([^"]+)"><img src="data:image/png;base64,', text)
+    assert len(re.findall(r"<img ", text)) == len(shown) > 0
+    assert all(name.startswith("figure_") for name in shown), shown
+    assert set(figures["samples"]) == {r.id for r in result.samples}
+
+
+def test_sample_pages_of_ids_that_share_a_file_name(tmp_path):
+    """Two ids that give the same file name get pages of their own; ids are escaped."""
+    from stretchcap.report.page import write_report
+
+    results = {"samples": {"a b": {"design": "d"}, "a_b": {"design": "d"},
+                           "<x>": {"design": "d", "excluded": "no <data>"}}}  # fmt: skip
+    report = write_report(tmp_path / "report.html", results, figures={})
+    pages = sorted(p.name for p in (tmp_path / "samples").iterdir())
+    assert pages == ["_x_.html", "a_b.html", "a_b~2.html"]
+    text = report.read_text(encoding="utf-8")
+    assert '<a href="samples/a_b~2.html">a_b</a>' in text and "&lt;x&gt;" in text
+    assert "<x>" not in text and "no <data>" not in text
+    page = (tmp_path / "samples" / "_x_.html").read_text(encoding="utf-8")
+    assert "Sample &lt;x&gt;" in page and "no &lt;data&gt;" in page and "<x>" not in page
 
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
@@ -169,7 +209,8 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 @pytest.mark.serial  # the browser
 @pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
 def test_sample_sections_display_in_chromium(small_analysis):
-    """Issue 11 item 6: the per-sample sections display (headings, every image decoded).
+    """Issue 11 item 6: the per-sample pages display, each opened from the report's link
+    (headings, every image decoded).
     It reads the session's shared analysis (read-only), which the serial run's other
     tests use too."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright")
@@ -184,14 +225,22 @@ def test_sample_sections_display_in_chromium(small_analysis):
             page = browser.new_page()
             page.goto((out / "report.html").as_uri())
             page.wait_for_load_state("load")
+            assert page.locator("h2#samples").inner_text() == "Per-sample checks"
             for sid in ids:
+                page.goto((out / "report.html").as_uri())
+                page.wait_for_load_state("load")
+                page.locator(f'a[href="samples/{sid}.html"]').click()  # the index's link
+                page.wait_for_load_state("load")
                 section = page.locator(f"section#sample-{sid}")
                 assert section.locator("h3").inner_text() == f"Sample {sid} (design standard)"
                 assert section.is_visible()
+                section.locator("img").last.scroll_into_view_if_needed()  # loaded lazily
+                page.wait_for_function(
+                    "() => [...document.images].every(i => i.complete && i.naturalWidth > 0)"
+                )
                 widths = section.locator("img").evaluate_all(
                     "imgs => imgs.map(i => i.complete ? i.naturalWidth : 0)"
                 )
                 assert len(widths) == 4 and all(w > 0 for w in widths)
-            assert page.locator("h2#samples").inner_text() == "Per-sample checks"
         finally:
             browser.close()

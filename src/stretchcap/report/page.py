@@ -1,20 +1,25 @@
-"""The report page: one self-contained HTML file (:func:`write_report`).
+"""The report page (:func:`write_report`): ``report.html`` and one page per sample.
 
-The figures are embedded as base64 PNG, with inline CSS and no external resources: the
-per-design summary (with a warning badge where a ratio rests on fewer than three samples or
-a bootstrap was impossible), the models at the largest strain, the excluded samples, the
-paper's figures (each caption with its number of samples), one section per sample (its
-clock sync, frames with the gauge's edges, RC correction, ν against the design mean,
-flagged frames and notes) and the analysis settings.
+``report.html`` embeds its figures as base64 PNG, with inline CSS and no external resources:
+the per-design summary (with a warning badge where a ratio rests on fewer than three samples
+or a bootstrap was impossible), the models at the largest strain, the excluded samples, the
+paper's figures (each caption with its number of samples), an index of the samples linking
+each one's page, and the analysis settings. Its size grows with the designs, not the
+samples (a row of the index per sample). Each sample's checks (its clock sync, frames with
+the gauge's edges, RC correction, ν against the design mean, flagged frames and notes) are
+a page of their own, ``samples/<ID>.html`` beside the report (:func:`write_sample_pages`),
+which links the figures' PNG files: opened, and its images loaded, on demand.
 """
 
 from __future__ import annotations
 
 import base64
 import json
+import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+from urllib.parse import quote
 
 import pandas as pd
 
@@ -30,7 +35,13 @@ from stretchcap.report.samples import flagged_frames
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["samples_section", "write_report"]
+__all__ = [
+    "SAMPLE_PAGES",
+    "sample_section",
+    "samples_section",
+    "write_report",
+    "write_sample_pages",
+]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -232,38 +243,138 @@ def _flagged_table(poisson: pd.DataFrame | None, sample: str) -> str:
     return "<h4>Flagged frames (left out of ν)</h4>" + _table(["frame", "strain", "why"], rows)
 
 
+SAMPLE_PAGES = "samples"
+"""The per-sample pages' folder beside ``report.html``: ``<ID>.html`` (:func:`write_sample_pages`)."""
+
+
+def _page_stems(ids: Iterable[str]) -> dict[str, str]:
+    """Sample id → its page's file stem: :func:`safe_file_name`, made unique (``~2``, …)
+    where two ids give the same name."""
+    stems: dict[str, str] = {}
+    taken: set[str] = set()
+    for sid in ids:
+        stem, k = safe_file_name(sid), 1
+        while stem.lower() in taken:  # a case-insensitive file system too
+            k += 1
+            stem = f"{safe_file_name(sid)}~{k}"
+        taken.add(stem.lower())
+        stems[sid] = stem
+    return stems
+
+
+def _href(target: Path, page_dir: Path) -> str:
+    """``target`` as a link from a page in ``page_dir``: relative, percent-encoded, escaped."""
+    return _e(quote(Path(os.path.relpath(target, page_dir)).as_posix()))
+
+
+def _sample_img(figure_id: str, figure: Any, caption: str, page_dir: Path) -> str:
+    """A sample's figure: its PNG file linked (loaded when the page is opened), a Figure
+    embedded."""
+    if hasattr(figure, "savefig"):
+        return _img(figure_id, figure, caption)
+    png = Path(figure[0] if isinstance(figure, tuple) else figure)
+    return (
+        f'<figure id="{_e(figure_id)}"><img src="{_href(png, page_dir)}" loading="lazy" '
+        f'alt="{_e(caption)}"><figcaption>{_e(caption)}</figcaption></figure>'
+    )
+
+
+def sample_section(
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None,
+    sid: str,
+    figures: Mapping[str, Any],
+    page_dir: Path,
+) -> str:
+    """One sample's section: its clock offset, why it was excluded, its notes, its figures
+    (:data:`_SAMPLE_CAPTIONS`) and its flagged frames."""
+    entry = (results.get("samples") or {}).get(sid) or {}
+    design = str(entry.get("design", "—"))
+    anchor = "sample-" + safe_file_name(sid)
+    parts = [
+        f'<section class="sample" id="{_e(anchor)}">',
+        f"<h3>Sample {_e(sid)} (design {_e(design)})</h3>",
+        f"<p>{_e(_offset_text(results, design, sid))}</p>",
+    ]
+    if entry.get("excluded"):
+        parts.append(_badges(["excluded"]) + f" {_e(entry['excluded'])}")
+    notes = entry.get("notes") or []
+    if notes:
+        parts.append("<ul>" + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul>")
+    for name, fig in figures.items():
+        caption = _SAMPLE_CAPTIONS.get(name, "{s}").format(s=sid)
+        parts.append(_sample_img(f"{anchor}-{name}", fig, caption, page_dir))
+    parts += [_flagged_table(poisson, sid), "</section>"]
+    return "".join(parts)
+
+
+def write_sample_pages(
+    folder: str | Path,
+    results: Mapping[str, Any],
+    poisson: pd.DataFrame | None = None,
+    sample_figures: Mapping[str, Mapping[str, Figure | Path | str]] | None = None,
+) -> dict[str, Path]:
+    """One page per sample of ``results["samples"]``, ``folder/<ID>.html``: its
+    :func:`sample_section`, the figures' PNG files linked (a Figure is embedded). A page
+    does not grow with the campaign, and ``report.html`` links each one.
+
+    Returns
+    -------
+    dict
+        Sample id → the page written.
+    """
+    out = Path(folder)
+    samples = results.get("samples") or {}
+    if not samples:
+        return {}
+    out.mkdir(parents=True, exist_ok=True)
+    campaign = _campaign(results)
+    pages = {}
+    for sid, stem in _page_stems(str(s) for s in samples).items():
+        body = sample_section(results, poisson, sid, (sample_figures or {}).get(sid) or {}, out)
+        page = out / f"{stem}.html"
+        page.write_text(
+            "<!DOCTYPE html>\n"
+            '<html lang="en"><head><meta charset="utf-8">'
+            f"<title>stretchcap: sample {_e(sid)} of {_e(campaign)}</title>"
+            f"<style>{_CSS}</style></head><body>"
+            f'<p class="meta"><a href="../report.html#samples">report of campaign '
+            f"{_e(campaign)}</a></p>{body}</body></html>",
+            encoding="utf-8",
+        )
+        pages[sid] = page
+    return pages
+
+
 def samples_section(
     results: Mapping[str, Any],
     poisson: pd.DataFrame | None,
-    figures: Mapping[str, Mapping[str, Any]],
+    pages: Mapping[str, Path],
+    report_dir: Path,
 ) -> str:
-    """One section per sample of ``results["samples"]``: its clock offset, why it was
-    excluded, its notes, its figures (:data:`_SAMPLE_CAPTIONS`) and its flagged frames."""
+    """The report's index of the per-sample pages: one row per sample of
+    ``results["samples"]`` (design, excluded or not, notes and flagged frames counted) with
+    the link to its page; no figure."""
     samples = results.get("samples") or {}
     if not samples:
         return ""
-    parts = [
-        '<h2 id="samples">Per-sample checks</h2>',
-        "<p>One section per sample, to audit each step.</p>",
-    ]
+    rows = []
     for sid, entry in samples.items():
-        design = str(entry.get("design", "—"))
-        anchor = "sample-" + safe_file_name(str(sid))
-        parts += [
-            f'<section class="sample" id="{_e(anchor)}">',
-            f"<h3>Sample {_e(sid)} (design {_e(design)})</h3>",
-            f"<p>{_e(_offset_text(results, design, str(sid)))}</p>",
-        ]
-        if entry.get("excluded"):
-            parts.append(_badges(["excluded"]) + f" {_e(entry['excluded'])}")
-        notes = entry.get("notes") or []
-        if notes:
-            parts.append("<ul>" + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul>")
-        for name, fig in (figures.get(str(sid)) or {}).items():
-            caption = _SAMPLE_CAPTIONS.get(name, "{s}").format(s=sid)
-            parts.append(_img(f"{anchor}-{name}", fig, caption))
-        parts += [_flagged_table(poisson, str(sid)), "</section>"]
-    return "".join(parts)
+        sid = str(sid)
+        link = (
+            f'<a href="{_href(pages[sid], report_dir)}">{_e(sid)}</a>' if sid in pages else _e(sid)
+        )
+        status = _badges(["excluded"]) if entry.get("excluded") else "included"
+        rows.append([(link, False), (_e(entry.get("design", "—")), False), (status, False),
+                     (str(len(entry.get("notes") or [])), True),
+                     (str(len(flagged_frames(poisson, sid))), True)])  # fmt: skip
+    return "".join([
+        '<h2 id="samples">Per-sample checks</h2>',
+        "<p>One page per sample, to audit each step: its clock sync, frames with the "
+        "gauge's edges, RC correction, ν against its design and flagged frames (opened "
+        "from the link).</p>",
+        _table(["sample", "design", "status", "notes", "flagged frames"], rows),
+    ])  # fmt: skip
 
 
 def write_report(
@@ -276,7 +387,8 @@ def write_report(
     figures: Mapping[str, Figure | Path | str | tuple[Any, ...]] | None = None,
     sample_figures: Mapping[str, Mapping[str, Figure | Path | str]] | None = None,
 ) -> Path:
-    """Write ``report.html``: one self-contained file with figures, tables and settings.
+    """Write ``report.html`` (figures, tables, settings and the index of the samples) and
+    each sample's page, ``samples/<ID>.html`` beside it (:func:`write_sample_pages`).
 
     Parameters
     ----------
@@ -291,8 +403,8 @@ def write_report(
         drawn from the tables when omitted.
     sample_figures : mapping, optional
         Sample id → figure name (``sync``, ``frames``, ``rc``, ``nu``) → Figure or PNG path,
-        as :func:`write_sample_figures` returns; each sample's section shows those it has
-        (its tables are there without them).
+        as :func:`write_sample_figures` returns; each sample's page shows those it has (its
+        tables are there without them), a PNG path linked, a Figure embedded.
 
     Returns
     -------
@@ -303,7 +415,9 @@ def write_report(
         figures = make_figures(results, poisson, poisson_mean, capacitance, models)
     campaign = _campaign(results)
     designs = results.get("designs") or {}
-    per_sample = samples_section(results, poisson, sample_figures or {})
+    out = Path(path)
+    pages = write_sample_pages(out.parent / SAMPLE_PAGES, results, poisson, sample_figures)
+    per_sample = samples_section(results, poisson, pages, out.parent)
     meta = (
         f"stretchcap {_e(results.get('stretchcap_version', '?'))} · results schema "
         f"{_e(results.get('schema_version', '?'))} · strain errors are of the strain a "
@@ -335,7 +449,6 @@ def write_report(
         _settings_table(results.get("settings")),
         "</body></html>",
     ]
-    out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(parts), encoding="utf-8")
     return out
