@@ -41,10 +41,14 @@ def _timed(campaign: Path, out: Path) -> float:
     return time.perf_counter() - t
 
 
-def _sizes(out: Path) -> tuple[int, int, int]:
-    """``report.html``'s bytes, the sample pages' count and their largest size [bytes]."""
+def _sizes(out: Path) -> tuple[int, int, int, int]:
+    """``report.html``'s bytes, its index of the samples' [bytes], the sample pages' count
+    and their largest size [bytes]."""
     pages = [p.stat().st_size for p in (out / "samples").glob("*.html")]
-    return (out / "report.html").stat().st_size, len(pages), max(pages, default=0)
+    text = (out / "report.html").read_bytes()
+    start = text.find(b'<h2 id="samples">')
+    index = 0 if start < 0 else text.find(b"<h2>Settings used", start) - start
+    return len(text), index, len(pages), max(pages, default=0)
 
 
 def report_growth(root: Path, per_design: int, frame_scale: float = 1.0,
@@ -59,11 +63,11 @@ def report_growth(root: Path, per_design: int, frame_scale: float = 1.0,
         analyze(lab1, first, workers=2)
     lab2 = simulate_campaign(root / "size-2", designs=DESIGNS, samples=n2, frame_scale=frame_scale)
     analyze(lab2, root / "size-2-out", workers=2)
-    (s1, p1, m1), (s2, p2, m2) = _sizes(first), _sizes(root / "size-2-out")
+    (s1, i1, p1, m1), (s2, i2, p2, m2) = _sizes(first), _sizes(root / "size-2-out")
     k1, k2 = len(DESIGNS) * n1, len(DESIGNS) * n2
-    print(f"   report.html: {s1 / 1e6:.3f} MB at {k1} samples, {s2 / 1e6:.3f} MB at {k2} "
-          f"({(s2 - s1) / (k2 - k1):.0f} bytes per added sample); {p1} and {p2} sample pages, "
-          f"the largest {max(m1, m2) / 1e3:.1f} kB")  # fmt: skip
+    print(f"   report.html: {s1 / 1e6:.3f} MB at {k1} samples, {s2 / 1e6:.3f} MB at {k2}; its "
+          f"samples' part {i1 / k1:.0f} and {i2 / k2:.0f} bytes a sample; {p1} and {p2} "
+          f"sample pages, the largest {max(m1, m2) / 1e3:.1f} kB")  # fmt: skip
     return record(f"report: report.html size at {k2} / at {k1} samples", s2 / s1, SIZE_GOAL)
 
 
