@@ -11,9 +11,10 @@ is the model, extrapolated, not a measurement):
   figures), so the serial fraction and the per-sample worker cost;
 - hashing alone (:func:`~stretchcap.pipeline.runner.hash_inputs` of every sample here) and
   SHA-256's throughput on one buffer;
-- the bytes an analysis reads per byte of its inputs (``rchar`` of ``/proc/self/io`` over
-  an analysis in this process, ``--workers 1``, of one sample per design, its imports paid
-  by a first run): today about 2, each frame read once to hash it and once to gauge it;
+- how many times an analysis reads each frame, ``R`` (the opens of the frame files, counted
+  by an audit hook over an analysis in this process, ``--workers 1``, of one sample per
+  design, its imports paid by a first run): today about 2, each frame read once to hash it
+  and once to gauge it (and 3 of a sample's frames again for its figure);
 - one camera-size frame (2448 × 2048, 8-bit PNG) and one of the campaign's small frames:
   decoded (``cv2.imread``) and gauged (:func:`stretchcap.imaging.measure_width`), and its
   bytes;
@@ -114,28 +115,39 @@ def sha256_rate() -> float:
     return len(data) / _best(lambda: hashlib.sha256(data).digest())
 
 
-def _rchar() -> int:
-    """Bytes this process has read through system calls so far (``/proc/self/io``)."""
-    with open("/proc/self/io", encoding="ascii") as fh:
-        return next(int(line.split()[1]) for line in fh if line.startswith("rchar:"))
+_OPENED: list[str] | None = None  # the paths opened while a count runs (audit hook)
+
+
+def _count_open(event: str, args: tuple) -> None:  # type: ignore[type-arg]
+    if event == "open" and _OPENED is not None and isinstance(args[0], str | Path):
+        _OPENED.append(str(args[0]))
 
 
 def read_amplification(root: Path) -> float:
-    """Bytes read by an analysis in this process (``--workers 1``) of one sample per design,
-    over the bytes of their input files (a first run pays the imports)."""
+    """How many times an analysis in this process (``--workers 1``) of one sample per design
+    opens each frame file (hashing, gauging, the per-sample figure), over every frame; a
+    first run pays the imports. Counted by an audit hook (``open``: Python's and NumPy's
+    reads of a file alike); each open of a frame reads it whole."""
+    global _OPENED
     from stretchcap.io import read_manifest
     from stretchcap.pipeline import analyze
     from stretchcap.pipeline.runner import sample_files
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(root / "reads", designs=DESIGNS, samples=1, frame_scale=FRAME_SCALE)
-    analyze(lab, root / "reads-warm", workers=1)
-    before = _rchar()
-    analyze(lab, root / "reads-out", workers=1)  # a new folder: no cache
-    read = _rchar() - before
     campaign, _ = read_manifest(lab)
-    inputs = sum(f.stat().st_size for s in campaign.samples for f in sample_files(s))
-    return read / inputs
+    frames = {
+        str(f) for s in campaign.samples for f in sample_files(s) if f.suffix.lower() == ".png"
+    }
+    analyze(lab, root / "reads-warm", workers=1)
+    sys.addaudithook(_count_open)  # stays installed, idle once _OPENED is None
+    _OPENED = []
+    try:
+        analyze(lab, root / "reads-out", workers=1)  # a new folder: no cache
+        opened = sum(1 for path in _OPENED if path in frames)
+    finally:
+        _OPENED = None
+    return opened / len(frames)
 
 
 def task_overhead(client: object) -> float:
@@ -243,7 +255,7 @@ def run(
         f"   hashing every input here {hash_cpu:.2f} s ({hashed / hash_cpu / 1e6:.0f} MB/s "
         f"with file reads; SHA-256 alone {rate / 1e6:.0f} MB/s); one frame decoded and "
         f"gauged: campaign's {small * 1e3:.1f} ms, camera-size {camera * 1e3:.0f} ms "
-        f"({camera_bytes / 1e6:.1f} MB PNG); bytes read per input byte "
+        f"({camera_bytes / 1e6:.1f} MB PNG); reads of each frame "
         + (f"{reads:.2f} (measured)" if cluster else f"{reads:g} (taken, not measured)")
     )
     record(f"scale: {n} samples, serial fraction of the pool of 2 (CPU)", serial)
