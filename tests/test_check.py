@@ -171,3 +171,24 @@ def test_an_existing_results_folder_is_a_problem_as_for_analyze(campaign, tmp_pa
     assert "results" in capsys.readouterr().err
     assert main(["analyze", str(root)]) == 2
     capsys.readouterr()
+
+
+def test_frames_timed_by_their_names_are_listed_as_analyze_reads_them(campaign, tmp_path,
+                                                                     capsys):  # fmt: skip
+    """Issue 25: frames named ``f_15.677s.png`` and no frame-time file; a name without a time
+    excludes its sample, naming the frame and the key to set (analyze alike: the corpus)."""
+    from test_io_lab_variants import VARIANTS as LAB
+
+    root = variant(campaign, tmp_path / "c", LAB["frames-times-in-names"])
+    assert main(["check", str(root), "--format", "json"]) == 0
+    frames = json.loads(capsys.readouterr().out)["samples"]["standard-1"]["files"]["frames"]
+    n = len(list((root / "standard-1" / "frames").iterdir()))
+    assert frames["frame_times"]["layout"] == "names" and frames["frame_times"]["rows"] == n
+    assert frames["frame_times"]["path"] == str((root / "standard-1" / "frames").resolve())
+    (root / "standard-1" / "frames" / "f_15.677s.png").rename(
+        root / "standard-1" / "frames" / "first.png"
+    )
+    assert main(["check", str(root)]) == 2
+    out = capsys.readouterr().out
+    assert "standard-1 (standard): EXCLUDED: " in out and "'first.png'" in out
+    assert "frame_time_pattern" in out and "standard-2 (standard): ok" in out

@@ -5,7 +5,8 @@ layout or container — the tensile log as testXpert II / III, Trapezium X (UTF-
 Shift-JIS), a described ``tensile-table``, Bluehill Universal with its results table, a
 testXpert III log of the absolute position only (described with
 ``extension_from_position``), either log as ``.xlsx``, the frames as a TIFF stack or
-numbered ``f1.png`` … with a LabVIEW time file — and analyses it. It reads *by the rule of
+numbered ``f1.png`` … with a LabVIEW time file, frames with their times in their names and
+no time file — and analyses it. It reads *by the rule of
 the clean run* when the design's ν_w and ν_t (the Hencky fits at 0 and at the largest
 strain, and at the constant-ν strain) and its gauge factor are within 0.5 % of
 :func:`small_analysis`'s and the sample count is the same, none excluded.
@@ -113,6 +114,24 @@ def _unpadded_labview(root: Path) -> None:
         _manifest(root, f'"{sample}/frame_times.csv"', f'"{sample}/frame_times.txt"')
 
 
+def _times_in_names(name: str = "f_{t}s.png", pattern: str | None = None) -> Callable[[Path], None]:
+    """Each frame renamed with its time (``f_15.677s.png``), the frame-time file deleted;
+    ``pattern`` (a ``[camera]`` frame_time_pattern) reads names of another form."""
+
+    def edit(root: Path) -> None:
+        for sample in SAMPLES:
+            times = pd.read_csv(root / sample / "frame_times.csv")
+            folder = root / sample / "frames"
+            for k, (frame, t) in enumerate(zip(times["frame"], times["time_s"], strict=True)):
+                (folder / frame).rename(folder / name.format(k=k, t=repr(float(t))))
+            (root / sample / "frame_times.csv").unlink()
+            _manifest(root, f'frame_times = "{sample}/frame_times.csv"\n', "")
+        if pattern is not None:
+            _manifest(root, "[camera]\n", f"[camera]\nframe_time_pattern = {pattern!r}\n")
+
+    return edit
+
+
 VARIANTS: dict[str, Callable[[Path], None]] = {
     **{f"tensile-{name}": _tensile_layout(name) for name in LAYOUTS},
     "tensile-table-described": _describe,
@@ -122,6 +141,8 @@ VARIANTS: dict[str, Callable[[Path], None]] = {
     "lcr-xlsx": _xlsx("lcr"),
     "frames-tiff-stack": _tiff_stack,
     "frames-unpadded-labview": _unpadded_labview,
+    "frames-times-in-names": _times_in_names(),
+    "frames-times-in-names-by-a-pattern": _times_in_names("cam{k}_t={t}.png", r"t=(?P<t>[\d.]+)$"),
 }
 
 

@@ -130,7 +130,7 @@ def test_every_missing_file_named_at_once(tmp_path):
         ('lcr = "standard-2/lcr.csv"\n', "", r"missing field\(s\) samples\[1\]\.lcr"),
         ("schema_version = 1", "schema_version = 2", "schema_version 2 not supported"),
         ('id = "standard-2"', 'id = "standard-1"', r"duplicate id\(s\) standard-1"),
-        ('frames = "standard-1/frames"\n', "", "frames and frame_times go together"),
+        ('frames = "standard-1/frames"\n', "", r"samples\[0\]\.frame_times: given without frames"),
         ("measure_poisson = true", "measure_poisson = 1", r"measure_poisson = 1: expected bool"),
     ],
 )
@@ -243,3 +243,50 @@ def test_analysis_key_line_is_found_in_its_table(tmp_path):
     with pytest.raises(InputFileError, match="analysis.seed = -1") as exc:
         read_manifest(_campaign(tmp_path, text.replace("clock_offset_s = 12.5", "seed = 1")))
     assert exc.value.line == len(text.splitlines())
+
+
+# --- frame times from the frames' names (issue 25, item 2) ----------------------------------
+
+NO_TIME_FILE = MANIFEST.replace('frame_times = "standard-1/frame_times.csv"\n', "")
+
+
+def test_frames_without_a_time_file_take_the_default_pattern_or_the_cameras(tmp_path):
+    campaign, _ = read_manifest(_campaign(tmp_path, NO_TIME_FILE))
+    first = campaign.samples[0]
+    assert first.frames is not None and first.frame_times is None
+    assert first.frame_time_pattern is None  # the default, paper.FRAME_TIME_PATTERN
+    text = NO_TIME_FILE.replace("[camera]\n", '[camera]\nframe_time_pattern = "t(?P<t>\\\\d+)"\n')
+    campaign, _ = read_manifest(_campaign(tmp_path, text))
+    assert campaign.samples[0].frame_time_pattern == r"t(?P<t>\d+)"  # inherited, as px_per_mm
+    own = text.replace("clock_offset_s = 12.5", "clock_offset_s = 12.5\nframe_time_pattern = 'x'")
+    with pytest.raises(
+        InputFileError, match=r"samples\[0\]\.frame_time_pattern = 'x': needs"
+    ) as exc:
+        read_manifest(_campaign(tmp_path, own))
+    assert exc.value.line == own.splitlines().index("frame_time_pattern = 'x'") + 1
+    own = own.replace("frame_time_pattern = 'x'", "frame_time_pattern = '(?P<t>\\d+)ms'")
+    assert read_manifest(_campaign(tmp_path, own))[0].samples[0].frame_time_pattern == (
+        r"(?P<t>\d+)ms"  # the sample's own wins over [camera]'s
+    )
+
+
+@pytest.mark.parametrize(
+    ("pattern", "where", "why"),
+    [
+        ("(?P<t>[0-9", "camera.frame_time_pattern", "not a regular expression"),
+        ("(?P<time>\\\\d+)s", "camera.frame_time_pattern", "needs a group named t"),
+    ],
+)
+def test_a_bad_frame_time_pattern_names_the_key_its_line_and_what_to_set(tmp_path, pattern,
+                                                                         where, why):  # fmt: skip
+    text = NO_TIME_FILE.replace("[camera]\n", f'[camera]\nframe_time_pattern = "{pattern}"\n')
+    with pytest.raises(InputFileError, match=where) as exc:
+        read_manifest(_campaign(tmp_path, text))
+    assert why in str(exc.value) and "(?P<t>" in str(exc.value)  # the form to set
+    assert exc.value.line == 5
+
+
+def test_a_camera_table_may_hold_only_the_pattern(tmp_path):
+    text = NO_TIME_FILE.replace("px_per_mm = 12.0\n", 'frame_time_pattern = "(?P<t>\\\\d+)s"\n', 1)
+    campaign, _ = read_manifest(_campaign(tmp_path, text))
+    assert campaign.camera_px_per_mm is None and campaign.samples[0].px_per_mm == 11.5

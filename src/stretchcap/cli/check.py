@@ -15,9 +15,13 @@ def _file_line(key: str, info: dict[str, Any]) -> str:
         return f"  {key}: cannot be read: {info['error']}"
     if key == "frames":
         times = info["frame_times"]
-        listed = times.get("rows", "?") if "error" not in times else "unreadable frame times"
+        listed = (
+            f"{times.get('rows', '?')} listed" if "error" not in times else "unreadable frame times"
+        )
+        if times.get("layout") == "names":
+            listed += f", timed by their names ({times.get('pattern')})"
         sizes = ", ".join(f"{n} × {k}" for k, n in (info.get("sizes") or {}).items())
-        return f"  frames: {info['files']} file(s), {listed} listed; headers: {sizes or 'none'}"
+        return f"  frames: {info['files']} file(s), {listed}; headers: {sizes or 'none'}"
     span = info.get("time_span_s")
     how = ", ".join(
         f"{k} {info[k]!r}"

@@ -41,7 +41,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: a gauging worker never
 
 from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
-from stretchcap.io.video import is_video, video_frame, video_info, video_member
+from stretchcap.io.video import is_stack, is_video, video_frame, video_info, video_member
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -498,7 +498,8 @@ def frame_table(
     frame_times : path-like, optional
         The frame-time file (:func:`read_frame_times`, given ``frames``: a frame given by
         number is the frame of that rank in natural order). Without it the times are read
-        from the file names (:func:`frame_times_from_names`).
+        from the file names (:func:`frame_times_from_names`), a video's from its container
+        (frame index over frame rate).
     pattern : str, optional
         With no frame-time file, the regular expression whose group ``t`` is the time [s]
         in a file name (default :data:`stretchcap.paper.FRAME_TIME_PATTERN`).
@@ -513,6 +514,9 @@ def frame_table(
     """
     if frame_times is not None:
         return read_frame_times(frame_times, frames=frames)
+    if is_video(frames) and not is_stack(frames):  # the container's times, as read_frames
+        table = read_frames(frames).table()
+        return table, {"source": str(frames), "layout": "container", "n_frames": len(table)}
     return frame_times_from_names(frames, pattern)
 
 

@@ -4,7 +4,7 @@ Loaded with :mod:`tomllib` into typed dataclasses, lengths converted from mm to 
 paths resolved against the folder that holds the manifest. Validation refuses, each by
 name: unknown keys, missing fields, wrong types, non-positive lengths, a ``view`` other than
 ``width``/``thickness``, a sample naming a design that does not exist, duplicate sample ids,
-frames without frame times, and every file a sample names that is not there (all of them
+a ``frame_time_pattern`` that is not a regular expression with a group ``t``, and every file a sample names that is not there (all of them
 in one error).
 
 Defaults (ours, as in DESIGN.md, where a design leaves them out): ``electrode_thickness_mm``
@@ -70,7 +70,7 @@ _TOP = {
     "formats": (dict, False, None),
     "analysis": (dict, False, None),
 }
-_CAMERA = {"px_per_mm": (float, True, None)}
+_CAMERA = {"px_per_mm": (float, False, None), "frame_time_pattern": (str, False, None)}
 
 
 def _MM(metres: float) -> float:  # noqa: N802 - a unit, as in the keys' "_mm"
@@ -111,6 +111,7 @@ _SAMPLE = {
     "lcr": (str, True, None),
     "frames": (str, False, None),
     "frame_times": (str, False, None),
+    "frame_time_pattern": (str, False, None),
     "px_per_mm": (float, False, None),
     "clock_offset_s": (float, False, None),
     "lcr_interval_s": (float, False, None),
@@ -209,6 +210,9 @@ class Sample:
     ``status`` is ``"complete"``, or ``"incomplete"`` for an acquisition that was cut short
     (what was recorded is kept); ``clock_offset_guess_s`` ± ``clock_offset_window_s`` [s]
     is the start marker ``acquire`` writes when the tensile log comes later.
+    ``frame_time_pattern`` (the sample's own or ``[camera]``'s) reads frame times from the
+    frames' names when there is no ``frame_times`` file (None: the default,
+    :data:`stretchcap.paper.FRAME_TIME_PATTERN`).
     """
 
     id: str
@@ -227,6 +231,7 @@ class Sample:
     clock_offset_guess_s: float | None = None
     clock_offset_window_s: float | None = None
     tensile_format: TensileFormat | None = None
+    frame_time_pattern: str | None = None
 
 
 @dataclass(frozen=True)
@@ -324,8 +329,10 @@ def parse_manifest(
     camera = (
         _fields(top["camera"], _CAMERA, "camera.", name, _line_of(text))
         if top["camera"] is not None
-        else {"px_per_mm": None}
+        else dict.fromkeys(_CAMERA)
     )
+    if camera["frame_time_pattern"] is not None:
+        _pattern(camera["frame_time_pattern"], "camera.frame_time_pattern", name, text)
     designs, predictions = _designs(top["designs"], root, name, text)
     formats = _formats(top["formats"], name, _line_of(text))
     analysis = (
@@ -337,7 +344,7 @@ def parse_manifest(
         raise InputFileError(name, "designs: no design defined")
     samples = [
         _inside(
-            _sample(i, value, designs, formats, camera["px_per_mm"], root, name, text),
+            _sample(i, value, designs, formats, camera, root, name, text),
             None if allow_outside else root,
             name,
         )
@@ -599,7 +606,7 @@ def _sample(
     table: Any,
     designs: dict[str, Design],
     formats: dict[str, LcrFormat | TensileFormat],
-    camera_px_per_mm: float | None,
+    camera: dict[str, Any],
     root: Path,
     name: str,
     text: str,
@@ -621,8 +628,12 @@ def _sample(
         raise InputFileError(
             name, f"{where}status = {f['status']!r}: expected 'complete' or 'incomplete'"
         )
-    if (f["frames"] is None) != (f["frame_times"] is None):
-        raise InputFileError(name, f"{where[:-1]} ({f['id']}): frames and frame_times go together")
+    if f["frame_times"] is not None and f["frames"] is None:
+        raise InputFileError(
+            name, f"{where}frame_times: given without frames (set {where}frames, the folder)"
+        )
+    if f["frame_time_pattern"] is not None:
+        _pattern(f["frame_time_pattern"], f"{where}frame_time_pattern", name, text)
 
     def resolve(key: str) -> Path | None:
         return None if f[key] is None else (root / f[key]).resolve()
@@ -636,7 +647,7 @@ def _sample(
         lcr=(root / f["lcr"]).resolve(),
         frames=resolve("frames"),
         frame_times=resolve("frame_times"),
-        px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera_px_per_mm,
+        px_per_mm=f["px_per_mm"] if f["px_per_mm"] is not None else camera["px_per_mm"],
         clock_offset_s=f["clock_offset_s"],
         lcr_interval_s=f["lcr_interval_s"],
         lcr_format=described["lcr"],
@@ -644,6 +655,33 @@ def _sample(
         status=f["status"] or "complete",
         clock_offset_guess_s=f["clock_offset_guess_s"],
         clock_offset_window_s=f["clock_offset_window_s"],
+        frame_time_pattern=f["frame_time_pattern"] or camera["frame_time_pattern"],
+    )
+
+
+def _pattern(pattern: str, where: str, name: str, text: str) -> None:
+    """Refuse a ``frame_time_pattern`` that is not a regular expression with a group ``t``
+    (the time in seconds), naming the key and its line."""
+    try:
+        regex = re.compile(pattern)
+    except re.error as exc:
+        problem = f"not a regular expression ({exc})"
+    else:
+        if "t" in regex.groupindex:
+            return
+        problem = "needs a group named t, the time in seconds"
+    m = re.match(r"samples\[(\d+)\]", where)  # the key's line in its own table
+    header = re.compile(r"^\s*\[\[\s*samples\s*\]\]" if m else r"^\s*\[\s*camera\s*\]")
+    lines = text.splitlines()
+    starts = [i for i, ln in enumerate(lines) if header.match(ln)]
+    start = starts[int(m.group(1))] if m and int(m.group(1)) < len(starts) else 0
+    key = re.compile(r"^\s*frame_time_pattern\s*=")
+    line = next((i + 1 for i in range(start, len(lines)) if key.match(lines[i])), None)
+    raise InputFileError(
+        name,
+        f"{where} = {quote(pattern)}: {problem}; set it as in '{paper.FRAME_TIME_PATTERN}' "
+        "(a frame named f_12.5s.png is at 12.5 s)",
+        line,
     )
 
 

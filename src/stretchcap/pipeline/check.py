@@ -200,7 +200,7 @@ class _ReadOnce:
         return Readers(
             tensile=lambda p, *a, **k: self("tensile", io.read_tensile, p, *a, **k),
             lcr=lambda p, *a, **k: self("lcr", io.read_lcr, p, *a, **k),
-            frame_times=lambda p, *a, **k: self("frame_times", io.read_frame_times, p, *a, **k),
+            frame_table=lambda p, *a, **k: self("frame_table", io.frame_table, p, *a, **k),
         )
 
 
@@ -220,7 +220,7 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
         return None, {"path": str(path), "error": str(exc)}
     keys = ("format", "layout", "function", "circuit", "time_origin", "delimiter", "decimal",
             "header_line", "units_line", "encoding", "units", "masked",
-            "description")  # fmt: skip
+            "description", "pattern")  # fmt: skip
     info = {"path": str(path), **{k: meta[k] for k in keys if k in meta}}
     if isinstance(meta.get("columns"), dict):  # glossary name → the file's own
         info["file_columns"] = meta["columns"]
@@ -255,9 +255,11 @@ def _check_frames(
 ) -> None:
     """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
     the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
-    assert sample.frames is not None and sample.frame_times is not None
-    frames = sample.frames  # a frame given by number is the frame of that rank, as in analyze
-    ft, info = _read(lambda p: readers.frame_times(p, frames=frames), sample.frame_times)
+    assert sample.frames is not None
+    times = sample.frame_times  # a frame given by number is the frame of that rank, and
+    pattern = sample.frame_time_pattern  # without a file its time is in its name, as in analyze
+    ft, info = _read(lambda p: readers.frame_table(p, times, pattern=pattern), sample.frames)
+    info["path"] = str(times if times is not None else sample.frames)
     folder = Path(sample.frames)
     images = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
     check.files["frames"] = {"path": str(folder), "files": len(images), "frame_times": info}

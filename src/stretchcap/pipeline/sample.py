@@ -42,7 +42,7 @@ class Readers:
 
     tensile: Any = io.read_tensile
     lcr: Any = io.read_lcr
-    frame_times: Any = io.read_frame_times
+    frame_table: Any = io.frame_table
 
 
 _MIN_LOADING_READINGS = 10  # LCR readings while loading below which a sample is refused
@@ -162,8 +162,10 @@ def _process(
         else:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     frame_times = None
-    if sample.frames is not None and sample.frame_times is not None and design.measure_poisson:
-        frame_times, _ = readers.frame_times(sample.frame_times, frames=sample.frames)
+    if sample.frames is not None and design.measure_poisson:  # times from a file or the names
+        frame_times, _ = readers.frame_table(
+            sample.frames, sample.frame_times, pattern=sample.frame_time_pattern
+        )
         _check_frames_listed(sample, frame_times, result)
     synced = sync.align(
         tensile,
