@@ -11,6 +11,10 @@ formats, say) registers its cases here with :func:`case`; it is then checked for
     def _zwick(root: Path) -> None:
         ...
 
+The other labs' formats (issue 25, item 4) are registered at the end: every variant of
+``tests/test_io_lab_variants.py`` (its builders, imported), and a few that both commands
+must refuse alike.
+
 ``fast`` cases run in the fast suite: keep them to the ones refused while the manifest is
 read (no sample is analysed), the rest are ``slow`` (``analyze`` costs seconds a case).
 """
@@ -22,6 +26,10 @@ import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+
+from test_io_lab_variants import SAMPLES as LAB_SAMPLES
+from test_io_lab_variants import VARIANTS as LAB_VARIANTS
+from test_io_tensile_formats import _original, _testxpert3_position_only
 
 
 @dataclass(frozen=True)
@@ -140,3 +148,30 @@ def _text_in_tensile(root: Path) -> None:
     lines = path.read_text().splitlines(keepends=True)
     lines[-3] = "x,y,z\n"
     path.write_text("".join(lines))
+
+
+# --- the other labs' formats (issue 25, item 4) ---------------------------------------------
+
+for _name, _build in LAB_VARIANTS.items():  # each reads: both commands accept both samples
+    case(f"lab format: {_name}")(_build)
+
+
+@case("a frame_time_pattern without a group t (the manifest refused)", fast=True)
+def _pattern_without_t(root: Path) -> None:
+    LAB_VARIANTS["frames-times-in-names"](root)
+    edit_manifest(root, "[camera]\n", "[camera]\nframe_time_pattern = '(?P<time>\\d+)s'\n")
+
+
+@case("testXpert III of the absolute position only, not described (refused)", fast=True)
+def _position_undescribed(root: Path) -> None:
+    for sample in LAB_SAMPLES:
+        path = root / sample / "tensile.csv"
+        path.write_bytes(_testxpert3_position_only(_original(root, sample)))
+
+
+@case("frames timed by their names, one name without a time")
+def _a_name_without_time(root: Path) -> None:
+    LAB_VARIANTS["frames-times-in-names"](root)
+    frames = root / "standard-2" / "frames"
+    first = sorted(frames.iterdir())[0]
+    first.rename(frames / "rest.png")

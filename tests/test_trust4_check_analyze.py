@@ -49,9 +49,12 @@ def _analyze(root: Path, out: Path, capsys) -> Verdict:
     assert code == 2 and last.startswith("stretchcap: error: "), err
     if "no usable sample in" not in last:  # nothing written, no sample named: the manifest
         return code, "refused"
-    # every sample excluded: one line, "no usable sample in ROOT: ID: reason; ID: reason"
+    # every sample excluded: one line, "no usable sample in ROOT: ID: reason; ID: reason",
+    # cut short when the reasons are long (a tensile file's refusal names every format tried)
     ids = [s.id for s in read_manifest(root, allow_outside=True)[0].samples]
-    return code, sorted(i for i in ids if f"{i}: sample {i}: " in last)
+    named = sorted(i for i in ids if f"{i}: sample {i}: " in last or f"{root}: {i}: " in last)
+    assert named, last
+    return code, sorted(ids)
 
 
 def _shared(small_analysis: Path) -> Verdict:
