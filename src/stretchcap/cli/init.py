@@ -100,8 +100,9 @@ def init_cmd(
 ) -> None:
     """Write FOLDER/experiment.toml from the lab files found in FOLDER.
 
-    Tensile logs, LCR logs, frame folders and frame-time files are told by their content and
-    grouped into samples by name (a folder per sample, or a shared name prefix). Every
+    Tensile logs, LCR logs, frames (folders, videos, TIFF stacks) and frame-time files are
+    told by their content and grouped into samples by name (a folder per sample, a folder per
+    instrument with files named by sample, or a shared name prefix). Every
     default is written out; each guess and placeholder is marked 'TODO confirm'. Files no
     reader recognises are listed in the manifest and on stderr. An existing manifest is
     replaced only with --force.
@@ -118,7 +119,16 @@ def init_cmd(
     for p, why in scan.skipped:
         click.echo(f"note: skipped {ascii_path(p, scan.root)}: {why}", err=True)
     for s in scan.samples:
-        if not s.complete:
-            click.echo(f"incomplete sample {s.id}: no tensile or no LCR log", err=True)
+        if not s.complete:  # named with every file it has: frames are never left unsaid
+            missing = " and no ".join(k for k in ("tensile", "lcr") if k not in s.files)
+            have = ", ".join(f"{k} {ascii_path(f.path, scan.root)}" for k, f in s.files.items())
+            click.echo(
+                f"incomplete sample {s.id} (no {missing} log), not written: {have}", err=True
+            )
+        for f in s.extra:
+            click.echo(
+                f"note: also found for {s.id}, not used: {ascii_path(f.path, scan.root)} ({f.kind})",
+                err=True,
+            )
     todo = text.count("TODO confirm")
     click.echo(f"{path} ({todo} value(s) marked TODO confirm)")

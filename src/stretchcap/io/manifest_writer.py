@@ -99,6 +99,7 @@ def new_manifest(
     header: Sequence[str] = (),
     footer: Sequence[str] = (),
     analysis: Mapping[str, Any] | None = None,
+    formats: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> str:
     """The text of a new manifest (schema of ``docs/manifest.md``).
 
@@ -117,6 +118,8 @@ def new_manifest(
     analysis : mapping, optional
         The ``[analysis]`` table (:mod:`stretchcap.io.analysis_table`), values bare or
         :class:`Entry` (``commented=True`` shows a default without setting it).
+    formats : mapping, optional
+        ``[formats.NAME]`` tables (how a lab's logs are read), NAME → its keys.
 
     Returns
     -------
@@ -149,6 +152,11 @@ def new_manifest(
     for fields in samples:
         array.append(_table(fields, tomlkit))
     doc.add("samples", array)
+    if formats:
+        tables = tomlkit.table(is_super_table=True)
+        for key, fields in formats.items():
+            tables.add(key, _table(fields, tomlkit))
+        doc.add("formats", tables)
     for line in footer:
         doc.add(_comment(tomlkit, line))
     return tomlkit.dumps(doc)

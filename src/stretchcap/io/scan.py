@@ -10,11 +10,20 @@ holding frames (:func:`stretchcap.io.frames.scan_folder`), a video and a multi-p
 stack (:mod:`stretchcap.io.video`) are frames. Nothing else is
 parsed here.
 
-Files are grouped into samples by name (:func:`scan_lab`): everything inside a sub-folder
-of the scanned folder belongs to the sample named after that sub-folder (a folder per
-sample); files directly in the scanned folder are grouped by the longest name prefix (cut
-at ``_``, ``-``, ``.`` or a space) they share with a file of another kind
-(``s1_tensile.csv``, ``s1_lcr.csv`` → sample ``s1``).
+Files are grouped into samples by name (:func:`scan_lab`), in any of three layouts:
+
+- a folder per sample: everything inside a sub-folder of the scanned folder belongs to the
+  sample named after that sub-folder;
+- a folder per instrument (``instron/``, ``lcr/``, ``camera/``, … :data:`INSTRUMENT_FOLDERS`,
+  or any sub-folder whose files are all of one kind): its files are named by sample and
+  grouped as loose files are;
+- loose files, directly in the scanned folder: grouped by the longest name prefix (cut at
+  ``_``, ``-``, ``.`` or a space) they share with a file of another kind (``s1_tensile.csv``,
+  ``s1_lcr.csv``, ``s1_frames/`` → sample ``s1``).
+
+The draft manifest (:func:`draft_manifest`) reads L0 from the tensile log's metadata in any
+unit it finds (mm, cm, m, in) and writes a ``[formats.NAME]`` table for a tester it
+recognised other than Bluehill (the columns and layout it read the log by).
 """
 
 from __future__ import annotations
@@ -46,6 +55,12 @@ __all__ = [
 KINDS = ("tensile", "lcr", "frames", "frame_times")
 FileKind = str  # one of KINDS
 _SEPARATORS = re.compile(r"[_\-. ]+")
+#: Sub-folder names (case ignored) that hold one instrument's files, named by sample.
+INSTRUMENT_FOLDERS = frozenset(
+    {"instron", "bluehill", "zwick", "zwickroell", "testxpert", "shimadzu", "trapezium", "mts",
+     "tensile", "tester", "load", "lcr", "e4980", "e4980a", "keysight", "hioki", "capacitance",
+     "camera", "cam", "frames", "images", "video", "videos", "photos"}
+)  # fmt: skip
 _SKIPPED = {"experiment.toml"}
 
 
@@ -199,11 +214,25 @@ def _prefix(name: str, n_tokens: int) -> str:
     return name
 
 
+#: Words that name a file's kind at the end of its name (``s1_tensile.csv``, ``s1_frames``).
+KIND_WORDS = frozenset(
+    {"tensile", "instron", "bluehill", "load", "lcr", "capacitance", "cap", "frames", "frame",
+     "times", "time", "images", "video", "camera", "cam", "log", "data", "raw", "stack"}
+)  # fmt: skip
+
+
 def _loose_key(item: LabFile, loose: list[LabFile]) -> str:
-    """The sample of a file in the scanned folder itself: the longest name prefix it shares
-    with a file of another kind (its whole stem when it shares none)."""
+    """The sample of a file grouped by name (in the scanned folder itself or an instrument
+    folder): its name less the words that name its kind at the end (:data:`KIND_WORDS`),
+    when there are such words; else the longest name prefix it shares with a file of
+    another kind (its whole stem when it shares none)."""
     stem = item.path.stem if item.path.is_file() else item.path.name
     mine = _tokens(stem)
+    kept = len(mine)
+    while kept > 1 and mine[kept - 1].lower() in KIND_WORDS:
+        kept -= 1
+    if kept < len(mine):
+        return _prefix(stem, kept)
     best = 0
     for other in loose:
         if other.kind == item.kind:
@@ -214,6 +243,36 @@ def _loose_key(item: LabFile, loose: list[LabFile]) -> str:
             n += 1
         best = max(best, n)
     return _prefix(stem, best) if best else stem
+
+
+def _instrument_folders(root: Path, found: list[LabFile]) -> set[str]:
+    """The sub-folders of ``root`` that hold one instrument's files: named as one
+    (:data:`INSTRUMENT_FOLDERS`), or holding at least two items, all of one kind, none of
+    them deeper than the folder itself (frames folders apart)."""
+    kinds: dict[str, set[str]] = {}
+    counts: dict[str, int] = {}
+    deep: set[str] = set()
+    for item in found:
+        rel = item.path.relative_to(root)
+        if len(rel.parts) < 2:
+            continue
+        top = rel.parts[0]
+        kinds.setdefault(top, set()).add(item.kind)
+        counts[top] = counts.get(top, 0) + 1
+        if len(rel.parts) > 2:
+            deep.add(top)
+    return {
+        top
+        for top in kinds
+        if top.lower() in INSTRUMENT_FOLDERS
+        or (len(kinds[top]) == 1 and counts[top] > 1 and top not in deep)
+    }
+
+
+def _loose(item: LabFile, root: Path, by_instrument: set[str]) -> bool:
+    """Whether ``item`` is grouped by its name: in ``root`` itself or an instrument folder."""
+    parts = item.path.relative_to(root).parts
+    return len(parts) == 1 or parts[0] in by_instrument
 
 
 def scan_lab(folder: str | os.PathLike) -> LabScan:
@@ -242,11 +301,12 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
     unrecognised: list[Path] = []
     skipped: list[tuple[Path, str]] = []
     _walk(root, found, unrecognised, skipped)
-    loose = [f for f in found if f.path.parent == root]
+    by_instrument = _instrument_folders(root, found)
+    loose = [f for f in found if _loose(f, root, by_instrument)]
     samples: dict[str, FoundSample] = {}
     for item in found:
         rel = item.path.relative_to(root)
-        key = _loose_key(item, loose) if len(rel.parts) == 1 else rel.parts[0]
+        key = _loose_key(item, loose) if item in loose else rel.parts[0]
         sample = samples.setdefault(key, FoundSample(key))
         if item.kind in sample.files:
             sample.extra.append(item)
@@ -323,18 +383,80 @@ def _design_fields(spec: DesignSpec | None) -> dict[str, Any]:
     return fields
 
 
+#: A length's unit → mm (the units a tensile log's metadata gives a specimen's length in).
+LENGTH_UNITS_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "inch": 25.4, "inches": 25.4,
+                   "µm": 1e-3, "um": 1e-3, '"': 25.4}  # fmt: skip
+#: Metadata names of a specimen's (gauge) length, lower case, as the testers write them.
+LENGTH_KEYS = ("length", "gauge length", "specimen length", "initial length", "l0",
+               "grip separation", "messlänge", "anfangsmesslänge", "länge", "einspannlänge",
+               "標点間距離", "つかみ具間距離", "試験片長さ")  # fmt: skip
+_NUMBER_UNIT = re.compile(r"^\s*([0-9]+(?:[.,][0-9]+)?)\s*(\S+)?\s*$")
+
+
+def log_length_mm(metadata: Mapping[str, Any]) -> tuple[float, str] | None:
+    """A specimen length in a tensile log's metadata, converted to [mm], with the name and
+    unit it was given under (``"Length 11.23 cm"``); None when there is none in a known
+    unit (:data:`LENGTH_UNITS_MM`). The unit comes from the log's units of its results, a
+    unit in the name (``Length (in)``, ``Länge [cm]``) or one after the number (``"4.4 in"``).
+    """
+    results = metadata.get("results") or {}
+    units = metadata.get("result_units") or {}
+    for key, value in results.items():
+        m = re.match(r"^\s*(.*?)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*:?\s*$", str(key))
+        if m is None or m.group(1).lower() not in LENGTH_KEYS:
+            continue
+        unit = units.get(key) or m.group(2)
+        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
+        if isinstance(value, str) and (n := _NUMBER_UNIT.match(value)):
+            number, unit = float(n.group(1).replace(",", ".")), n.group(2) or unit
+        factor = LENGTH_UNITS_MM.get(str(unit).strip().lower()) if unit else None
+        if number is not None and factor is not None and number > 0:
+            return float(number) * factor, f"{key} {value:g} {unit}" if not isinstance(
+                value, str) else f"{key} {value}"  # fmt: skip
+    return None
+
+
 def _l0_guess(tensile: LabFile, design: dict[str, Any]) -> Any:
-    """L0 [mm]: the Bluehill log's ``Length`` in mm when it has one (a guess), else the
-    design's stretchable length (gauge and both transitions, a placeholder)."""
+    """L0 [mm]: the tensile log's specimen length in any unit it gives (a guess,
+    :func:`log_length_mm`), else the design's stretchable length (gauge and both
+    transitions, a placeholder)."""
     from stretchcap.io.manifest_writer import TODO, Entry
 
-    results = tensile.metadata.get("results") or {}
-    units = tensile.metadata.get("result_units") or {}
-    length = results.get("Length")
-    if isinstance(length, float) and units.get("Length") == "mm" and length > 0:
-        return Entry(length, f"{TODO}: the tensile log's Length; L0 after precycling [mm]")
+    found = log_length_mm(tensile.metadata)
+    if found is not None:
+        value, given = found
+        return Entry(
+            round(value, 6), f"{TODO}: the tensile log's {given}; L0 after precycling [mm]"
+        )
     gauge = design["length_mm"].value + 2 * design["transition_length_mm"].value
     return Entry(gauge, f"{TODO}: placeholder, the design's stretchable length [mm]")
+
+
+def tensile_description(tensile: LabFile) -> dict[str, Any] | None:
+    """The ``[formats.NAME]`` table of a tensile log recognised as another tester's than
+    Bluehill (testXpert, Trapezium, …): the layout and the columns its reader took, so the
+    manifest says how the log is read; None for a Bluehill log or an unknown format."""
+    meta = tensile.metadata
+    if tensile.format in (None, "bluehill") or "columns" not in meta:
+        return None
+    table: dict[str, Any] = {}
+    if meta.get("delimiter"):
+        table["delimiter"] = "tab" if meta["delimiter"] == "\t" else meta["delimiter"]
+    for key in ("decimal", "encoding"):
+        if meta.get(key):
+            table[key] = meta[key]
+    if meta.get("header_line"):
+        table["header_row"] = meta["header_line"]
+        table["units_row"] = meta.get("units_line") or 0
+    units = meta.get("units") or {}
+    for key, glossary in (("time", "time_s"), ("extension", "extension_m"), ("load", "load_n")):
+        column = meta["columns"].get(glossary)
+        if column is not None:
+            table[key] = {
+                "column": column,
+                **({"unit": units[glossary]} if units.get(glossary) else {}),
+            }
+    return table
 
 
 def _sample_fields(
@@ -363,16 +485,25 @@ def _sample_fields(
         "tensile": Entry(rel("tensile"), recognised("tensile")),
         "lcr": Entry(rel("lcr"), recognised("lcr")),
     }
-    if "frames" in found.files and "frame_times" in found.files:
-        n = found.files["frames"].metadata["n_frames"]
+    if tensile_description(found.files["tensile"]) is not None:
+        fmt = found.files["tensile"].format
+        fields["tensile_format"] = Entry(fmt, f"the [formats.{fmt}] table below: how it was read")
+    frames = "frames" in found.files
+    if frames or view is not None:
         fields["view"] = (
             Entry(view, "as given")
             if view is not None
             else Entry("width", f"{TODO}: 'width' or 'thickness', what the camera saw")
         )
+    if frames:
+        n = found.files["frames"].metadata["n_frames"]
         holder = "a folder" if found.files["frames"].path.is_dir() else "a file"
         fields["frames"] = Entry(rel("frames"), f"{holder} of {n} frames")
-        fields["frame_times"] = Entry(rel("frame_times"), "recognised as a frame-time file")
+        if "frame_times" in found.files:
+            fields["frame_times"] = Entry(rel("frame_times"), "recognised as a frame-time file")
+        else:
+            fields["frame_times"] = Entry(None, _times_from_names(found.files["frames"]))
+    if frames or px_per_mm is not None:
         fields["px_per_mm"] = (
             Entry(px_per_mm, "as given")
             if px_per_mm is not None
@@ -380,6 +511,21 @@ def _sample_fields(
         )
     fields["clock_offset_s"] = Entry(None, "optional: estimated by cross-correlation when absent")
     return fields
+
+
+def _times_from_names(frames: LabFile) -> str:
+    """The comment of an absent ``frame_times``: the frames' times from their names (the
+    default pattern matches them), a video's from its container, or what to set."""
+    from stretchcap.io.frames import frame_table
+    from stretchcap.io.manifest_writer import TODO
+
+    try:
+        _, meta = frame_table(frames.path)
+    except _UNREADABLE as exc:
+        return f"{TODO}: no frame-time file found, and {exc}"
+    if meta.get("layout") == "container":
+        return "none found: the video's own times (frame index over frame rate)"
+    return f"none found: the times in the frames' names, by {meta['pattern']}"
 
 
 def _design_of(sample_id: str, designs: Sequence[str]) -> tuple[str, bool]:
@@ -432,8 +578,7 @@ def draft_manifest(
             )
     if not complete:
         raise StretchcapError(
-            f"{scan.root}: no sample with both a tensile log and an LCR log found"
-            + (f" ({len(scan.unrecognised)} unrecognised file(s))" if scan.unrecognised else "")
+            f"{scan.root}: no sample with both a tensile log and an LCR log found" + _unplaced(scan)
         )
     specs: dict[str, DesignSpec | None] = dict(designs) if designs else {"standard": None}
     design_fields = {name: _design_fields(spec) for name, spec in specs.items()}
@@ -452,6 +597,11 @@ def draft_manifest(
                 px_per_mm.get(s.id),
             )
         )
+    formats = {
+        str(s.files["tensile"].format): table
+        for s in complete
+        if (table := tensile_description(s.files["tensile"])) is not None
+    }
     header = [
         f"experiment.toml written by `stretchcap init` from the files in {scan.root.name}/.",
         f"Values marked '{TODO}' are guesses or placeholders: check each one.",
@@ -464,7 +614,27 @@ def draft_manifest(
         header=header,
         footer=_footer(scan),
         analysis=default_analysis(),
+        formats=formats,
     )
+
+
+def _unplaced(scan: LabScan, most: int = 10) -> str:
+    """What was found but placed in no complete sample, named (the first ``most`` of each)."""
+
+    def named(paths: list[Path]) -> str:
+        shown = ", ".join(p.relative_to(scan.root).as_posix() for p in paths[:most])
+        return shown + (f" and {len(paths) - most} more" if len(paths) > most else "")
+
+    parts = []
+    for s in scan.samples:
+        kinds = ", ".join(f"{k} {f.path.relative_to(scan.root).as_posix()}"
+                          for k, f in s.files.items())  # fmt: skip
+        parts.append(f"sample {s.id} has {kinds}")
+    if scan.unrecognised:
+        parts.append(f"{len(scan.unrecognised)} unrecognised file(s): {named(scan.unrecognised)}")
+    if scan.skipped:
+        parts.append(f"skipped: {named([p for p, _ in scan.skipped])}")
+    return f" ({'; '.join(parts)})" if parts else ""
 
 
 def default_analysis() -> dict[str, Any]:

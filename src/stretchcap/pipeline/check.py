@@ -30,7 +30,13 @@ from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
 from stretchcap.io.image_size import declared_size
 from stretchcap.pipeline.results import AnalysisSettings
-from stretchcap.pipeline.sample import Readers, _check_frames_listed, _loading, process_sample
+from stretchcap.pipeline.sample import (
+    Readers,
+    _check_frames_listed,
+    _loading,
+    no_frames_note,
+    process_sample,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -319,13 +325,14 @@ def _check_sample(
     _, check.files["lcr"] = _read(  # as analyze reads them: by their [formats.NAME] tables
         lambda p: readers.lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
     )
-    result = process_sample(
+    result = process_sample(  # the frames set aside: checked below, none decoded
         replace(sample, frames=None, frame_times=None),
-        design,
+        replace(design, measure_poisson=False),
         settings,
         figures=False,
         readers=readers,
     )
+    no_frames_note(sample, design, result)  # of the sample as analyze sees it
     check.excluded = result.error
     if sample.frames is not None and design.measure_poisson:
         _check_frames(sample, tensile, check, result, readers)

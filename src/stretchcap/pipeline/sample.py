@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
     from stretchcap.report.samples import SampleTrace
 
-__all__ = ["process_sample", "design_geometry", "Readers"]
+__all__ = ["process_sample", "design_geometry", "no_frames_note", "Readers"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,6 +162,7 @@ def _process(
         else:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     frame_times = None
+    no_frames_note(sample, design, result)
     if sample.frames is not None and design.measure_poisson:  # times from a file or the names
         frame_times, _ = readers.frame_table(
             sample.frames, sample.frame_times, pattern=sample.frame_time_pattern
@@ -186,6 +187,18 @@ def _process(
     _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result, windows, trace)
+
+
+def no_frames_note(sample: Sample, design: Design, result: SampleResult) -> None:
+    """A failed plausibility check: a sample of a design that measures its Poisson's ratios
+    (``measure_poisson = true``) without frames gives it no ratios (``check`` asks it of the
+    sample before its frames are set aside)."""
+    if sample.frames is None and design.measure_poisson:
+        _suspect(
+            result,
+            f"sample {sample.id} has no frames, but its design {design.name} measures "
+            "Poisson's ratios: set the sample's frames (and view), or measure_poisson = false",
+        )
 
 
 def _marker_offset(
