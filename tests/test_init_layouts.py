@@ -205,3 +205,19 @@ def test_frames_of_a_sample_without_logs_are_named_not_dropped(small_campaign, t
     assert "frames standard-2_frames" in err
     text = (flat / "experiment.toml").read_text(encoding="utf-8")
     assert "# incomplete sample standard-2 (no tensile and no lcr log): standard-2_frames" in text
+
+
+def test_a_layout_a_plain_table_cannot_say_is_left_to_its_reader(small_campaign, tmp_path,
+                                                                capsys):  # fmt: skip
+    """Trapezium's specimen blocks: a [formats.NAME] table would read on into the second
+    block, so init writes none and the recognised reader reads the log (check: ok)."""
+    lab = tmp_path / "lab"
+    shutil.copytree(small_campaign, lab, ignore=shutil.ignore_patterns("truth", "*.toml"))
+    write = LAYOUTS["trapezium-shift-jis"][0]
+    for sid in SAMPLES:
+        (lab / sid / "tensile.csv").write_bytes(write(_original(small_campaign, sid)))
+    doc, _ = _init(lab, capsys, *OPTIONS)
+    assert "formats" not in doc and all("tensile_format" not in s for s in doc["samples"])
+    code, report = _check(lab, capsys)
+    assert code == 0 and not report["excluded"], report["excluded"]
+    assert report["samples"]["standard-1"]["files"]["tensile"]["format"] == "trapezium"

@@ -407,12 +407,13 @@ def log_length_mm(metadata: Mapping[str, Any]) -> tuple[float, str] | None:
             continue
         unit = units.get(key) or m.group(2)
         number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
-        if isinstance(value, str) and (n := _NUMBER_UNIT.match(value)):
+        n = _NUMBER_UNIT.match(value) if isinstance(value, str) else None
+        if n is not None:
             number, unit = float(n.group(1).replace(",", ".")), n.group(2) or unit
         factor = LENGTH_UNITS_MM.get(str(unit).strip().lower()) if unit else None
-        if number is not None and factor is not None and number > 0:
-            return float(number) * factor, f"{key} {value:g} {unit}" if not isinstance(
-                value, str) else f"{key} {value}"  # fmt: skip
+        if number is not None and factor is not None and 0 < number < float("inf"):
+            shown = value if isinstance(value, str) and n else f"{value:g} {unit}"
+            return float(number) * factor, f"{key} {shown}"
     return None
 
 
@@ -456,7 +457,33 @@ def tensile_description(tensile: LabFile) -> dict[str, Any] | None:
                 "column": column,
                 **({"unit": units[glossary]} if units.get(glossary) else {}),
             }
-    return table
+    return table if _reads_alike(tensile, table) else None
+
+
+def _reads_alike(tensile: LabFile, table: dict[str, Any]) -> bool:
+    """Whether ``table``, as a ``[formats.NAME]`` description, reads the log to the numbers
+    its recognised reader read (a layout the plain table cannot say, as Trapezium's
+    specimen blocks, is left to that reader)."""
+    import numpy as np
+
+    from stretchcap.io import formats
+    from stretchcap.io.formats import read_tensile
+    from stretchcap.io.tensile_layout import tensile_format
+
+    assert tensile.format is not None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            want, _ = formats.FORMATS[tensile.format].read(tensile.path)
+            got, _ = read_tensile(tensile.path, tensile_format(tensile.format, table))
+    except _UNREADABLE:
+        return False
+    columns = ["time_s", "extension_m", "load_n"]
+    return (
+        got.shape == want.shape
+        and set(columns) <= set(got.columns)
+        and bool(np.allclose(got[columns], want[columns], rtol=0, atol=0, equal_nan=True))
+    )
 
 
 def _sample_fields(
@@ -466,6 +493,7 @@ def _sample_fields(
     design_fields: dict[str, Any],
     view: str | None,
     px_per_mm: float | None,
+    tensile_format: str | None = None,
 ) -> dict[str, Any]:
     from stretchcap.io.manifest_writer import TODO, Entry
 
@@ -485,9 +513,10 @@ def _sample_fields(
         "tensile": Entry(rel("tensile"), recognised("tensile")),
         "lcr": Entry(rel("lcr"), recognised("lcr")),
     }
-    if tensile_description(found.files["tensile"]) is not None:
-        fmt = found.files["tensile"].format
-        fields["tensile_format"] = Entry(fmt, f"the [formats.{fmt}] table below: how it was read")
+    if tensile_format is not None:
+        fields["tensile_format"] = Entry(
+            tensile_format, f"the [formats.{tensile_format}] table below: how it was read"
+        )
     frames = "frames" in found.files
     if frames or view is not None:
         fields["view"] = (
@@ -582,6 +611,7 @@ def draft_manifest(
         )
     specs: dict[str, DesignSpec | None] = dict(designs) if designs else {"standard": None}
     design_fields = {name: _design_fields(spec) for name, spec in specs.items()}
+    formats, named = _descriptions(complete)
     samples = []
     for s in complete:
         design = _design_of(s.id, list(specs))
@@ -595,13 +625,9 @@ def draft_manifest(
                 design_fields[design[0]],
                 views.get(s.id),
                 px_per_mm.get(s.id),
+                named.get(s.id),
             )
         )
-    formats = {
-        str(s.files["tensile"].format): table
-        for s in complete
-        if (table := tensile_description(s.files["tensile"])) is not None
-    }
     header = [
         f"experiment.toml written by `stretchcap init` from the files in {scan.root.name}/.",
         f"Values marked '{TODO}' are guesses or placeholders: check each one.",
@@ -616,6 +642,27 @@ def draft_manifest(
         analysis=default_analysis(),
         formats=formats,
     )
+
+
+def _descriptions(complete: list[FoundSample]) -> tuple[dict[str, Any], dict[str, str]]:
+    """The ``[formats.NAME]`` tables of the samples' tensile logs (:func:`tensile_description`),
+    one per distinct layout, named after the format (``testxpert2``, ``testxpert2-2``, …),
+    and the name each sample's log is read by."""
+    tables: dict[str, Any] = {}
+    named: dict[str, str] = {}
+    for s in complete:
+        table = tensile_description(s.files["tensile"])
+        if table is None:
+            continue
+        base = str(s.files["tensile"].format)
+        same = [k for k, v in tables.items() if v == table and k.startswith(base)]
+        name = same[0] if same else base
+        k = 2
+        while name in tables and tables[name] != table:
+            name, k = f"{base}-{k}", k + 1
+        tables[name] = table
+        named[s.id] = name
+    return tables, named
 
 
 def _unplaced(scan: LabScan, most: int = 10) -> str:
