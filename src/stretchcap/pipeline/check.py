@@ -30,7 +30,13 @@ from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
 from stretchcap.io.image_size import declared_size
 from stretchcap.pipeline.results import AnalysisSettings
-from stretchcap.pipeline.sample import Readers, _check_frames_listed, _loading, process_sample
+from stretchcap.pipeline.sample import (
+    Readers,
+    _check_frames_listed,
+    _loading,
+    no_frames_note,
+    process_sample,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -200,7 +206,7 @@ class _ReadOnce:
         return Readers(
             tensile=lambda p, *a, **k: self("tensile", io.read_tensile, p, *a, **k),
             lcr=lambda p, *a, **k: self("lcr", io.read_lcr, p, *a, **k),
-            frame_times=lambda p, *a, **k: self("frame_times", io.read_frame_times, p, *a, **k),
+            frame_table=lambda p, *a, **k: self("frame_table", io.frame_table, p, *a, **k),
         )
 
 
@@ -220,7 +226,7 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
         return None, {"path": str(path), "error": str(exc)}
     keys = ("format", "layout", "function", "circuit", "time_origin", "delimiter", "decimal",
             "header_line", "units_line", "encoding", "units", "masked",
-            "description")  # fmt: skip
+            "description", "pattern")  # fmt: skip
     info = {"path": str(path), **{k: meta[k] for k in keys if k in meta}}
     if isinstance(meta.get("columns"), dict):  # glossary name → the file's own
         info["file_columns"] = meta["columns"]
@@ -255,9 +261,11 @@ def _check_frames(
 ) -> None:
     """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
     the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
-    assert sample.frames is not None and sample.frame_times is not None
-    frames = sample.frames  # a frame given by number is the frame of that rank, as in analyze
-    ft, info = _read(lambda p: readers.frame_times(p, frames=frames), sample.frame_times)
+    assert sample.frames is not None
+    times = sample.frame_times  # a frame given by number is the frame of that rank, and
+    pattern = sample.frame_time_pattern  # without a file its time is in its name, as in analyze
+    ft, info = _read(lambda p: readers.frame_table(p, times, pattern=pattern), sample.frames)
+    info["path"] = str(times if times is not None else sample.frames)
     folder = Path(sample.frames)
     images = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
     check.files["frames"] = {"path": str(folder), "files": len(images), "frame_times": info}
@@ -317,12 +325,13 @@ def _check_sample(
     _, check.files["lcr"] = _read(  # as analyze reads them: by their [formats.NAME] tables
         lambda p: readers.lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
     )
-    result = process_sample(
+    result = process_sample(  # the frames set aside: checked below, none decoded
         replace(sample, frames=None, frame_times=None),
-        design,
+        replace(design, measure_poisson=False),
         settings,
         readers=readers,
     )
+    no_frames_note(sample, design, result)  # of the sample as analyze sees it
     check.excluded = result.error
     if sample.frames is not None and design.measure_poisson:
         _check_frames(sample, tensile, check, result, readers)
