@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from _harness import optional, record
-from stretchcap.pipeline import analyze
+from stretchcap.report import analyze  # as `stretchcap analyze` runs: figures and report too
 from stretchcap.virtual_lab import DESIGNS, simulate_campaign
 
 WORKERS = 2

@@ -130,8 +130,8 @@ def read_amplification(root: Path) -> float:
     reads of a file alike); each open of a frame reads it whole."""
     global _OPENED
     from stretchcap.io import read_manifest
-    from stretchcap.report import analyze
     from stretchcap.pipeline.runner import sample_files
+    from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(root / "reads", designs=DESIGNS, samples=1, frame_scale=FRAME_SCALE)
