@@ -116,7 +116,8 @@ def _unpadded_labview(root: Path) -> None:
 
 def _times_in_names(name: str = "f_{t}s.png", pattern: str | None = None) -> Callable[[Path], None]:
     """Each frame renamed with its time (``f_15.677s.png``), the frame-time file deleted;
-    ``pattern`` (a ``[camera]`` frame_time_pattern) reads names of another form."""
+    ``pattern`` (a ``[camera]`` frame_time_pattern, a TOML literal string) reads names of
+    another form."""
 
     def edit(root: Path) -> None:
         for sample in SAMPLES:
@@ -127,7 +128,7 @@ def _times_in_names(name: str = "f_{t}s.png", pattern: str | None = None) -> Cal
             (root / sample / "frame_times.csv").unlink()
             _manifest(root, f'frame_times = "{sample}/frame_times.csv"\n', "")
         if pattern is not None:
-            _manifest(root, "[camera]\n", f"[camera]\nframe_time_pattern = {pattern!r}\n")
+            _manifest(root, "[camera]\n", f"[camera]\nframe_time_pattern = '{pattern}'\n")
 
     return edit
 
