@@ -208,7 +208,7 @@ def test_check_reads_a_file_that_many_samples_name_once(tmp_path, monkeypatch, s
     body = "".join("[[samples]]" + first.replace('"standard-1"', f'"s{i}"', 1) for i in range(n))
     (tmp_path / "experiment.toml").write_text(head + body, encoding="utf-8")
     calls: dict[str, int] = {}
-    for name in ("read_tensile", "read_lcr", "read_frame_times"):
+    for name in ("read_tensile", "read_lcr", "frame_table"):
         real = getattr(sio, name)
 
         def counted(*args, _real=real, _name=name, **kw):
@@ -217,7 +217,7 @@ def test_check_reads_a_file_that_many_samples_name_once(tmp_path, monkeypatch, s
 
         monkeypatch.setattr(sio, name, counted)
     check = check_campaign(tmp_path, allow_outside=True)
-    assert calls == {"read_tensile": 1, "read_lcr": 1, "read_frame_times": 1}
+    assert calls == {"read_tensile": 1, "read_lcr": 1, "frame_table": 1}
     assert len(check.samples) == n and check.exit_code() == 0
     notes = [c.notes for c in check.samples.values()]
     assert all("tensile.csv is also named by sample" in " ".join(x) for x in notes)

@@ -180,9 +180,9 @@ def _boom(*args, **kwargs):
 
 
 def test_an_unexpected_exception_is_one_line_with_a_log(tmp_path, capsys, monkeypatch):
-    import stretchcap.pipeline
+    import stretchcap.report
 
-    monkeypatch.setattr(stretchcap.pipeline, "analyze", _boom)
+    monkeypatch.setattr(stretchcap.report, "analyze", _boom)  # what the command calls
     out = tmp_path / "out"
     out.mkdir()
     assert main(["analyze", str(tmp_path), "--out", str(out)]) == 1
