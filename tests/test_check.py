@@ -65,7 +65,10 @@ def _tree(root: Path) -> dict[str, tuple[int, int]]:
 
 # each case analyzes a campaign: a clean one, a missing and a truncated file, a note in the fast
 # suite; the other cases in make test-slow
-FAST = {"clean", "missing-file", "same-file-twice", "truncated-lcr"}
+FAST = {
+    "missing-file",
+    "truncated-lcr",
+}  # the clean case is also the corpus harness's (tests/_check_corpus.py)
 
 
 @pytest.mark.parametrize(

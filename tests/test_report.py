@@ -534,7 +534,7 @@ def test_png_at_200_dpi_and_svg_keeps_text_as_text(written):
     assert width == 1280 and height in (919, 920)
 
 
-def test_a_figure_is_one_registration(campaign, tmp_path):
+def test_a_figure_is_one_registration(campaign, written, tmp_path):
     """A figure registered (one call) is drawn, written, captioned and shown in the report
     with no other edit; the registry refuses a taken or malformed name."""
     from matplotlib.figure import Figure
@@ -548,7 +548,8 @@ def test_a_figure_is_one_registration(campaign, tmp_path):
     try:
         assert report.CAPTIONS["figure_9z"] == "A toy." and report.FIGURES["figure_9z"] is toy
         assert list(report.FIGURES)[-1] == "figure_9z"
-        paths = report.write_figures(tmp_path / "figures", *campaign)
+        earlier = next(iter(written[0].values()))[0].parent  # the others copied, not drawn
+        paths = report.write_figures(tmp_path / "figures", *campaign, previous=earlier)
         assert paths["figure_9z"][0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         html = report.write_report(tmp_path / "report.html", campaign[0], figures=paths)
         text = html.read_text(encoding="utf-8")
@@ -572,7 +573,9 @@ def _titles(fig):
     return texts + [ax.title for ax in fig.axes if ax.get_title()]
 
 
-@pytest.mark.parametrize("name", SHOWN)
+@pytest.mark.parametrize(
+    "name", [SHOWN[0], *(pytest.param(n, marks=pytest.mark.slow) for n in SHOWN[1:])]
+)  # one figure in the fast suite, every one in the slow
 def test_titles_lie_inside_the_figure(campaign, name):
     """Every title's rendered bounding box inside the figure's, with a campaign name long
     enough that one line would run past both edges (it did before titles were wrapped)."""
@@ -602,6 +605,7 @@ def test_a_title_is_wrapped_in_balanced_lines():
     assert max(lengths) < 1.5 * min(lengths)  # no word left alone on the last line
 
 
+@pytest.mark.slow  # every figure drawn twice; the fast suite has the command's own test below
 def test_no_titles_draws_figures_without_any(campaign, tmp_path, written):
     """``titles=False`` (``analyze --no-titles``): no suptitle and no axes title in any
     figure nor in its SVG's text; the report's caption still says what the title did."""
