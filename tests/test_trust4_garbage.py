@@ -68,10 +68,12 @@ def test_compression_data_is_not_refused_for_its_sign(tmp_path, capsys, strain_f
 
 
 def test_acquire_says_when_analyze_would_exclude_what_it_recorded(tmp_path, capsys):
-    # --speed-up 200 records 4 readings: "complete", and analyze refused the sample
+    # --speed-up 200 recorded 4 readings: "complete", and analyze refused the sample. How
+    # many a speed-up lets through depends on the machine, so the test records too little
+    # by a short acquisition instead (0.3 virtual s: about a dozen readings at any load)
     out = tmp_path / "lab"
     args = ["acquire", str(out), "--sample", "s1", "--design", "standard", "--rig", "virtual",
-            "--speed-up", "200"]  # fmt: skip
+            "--duration-s", "0.3"]  # fmt: skip
     assert main(args) == 0
     err = capsys.readouterr().err
     assert "s1: complete" in err
