@@ -178,8 +178,15 @@ def test_fitted_three_term_ogden_reproduces_treloar():
     assert result.stable  # Drucker-stable in every mode up to Treloar's largest stretch
 
 
-@pytest.mark.parametrize("name", ["Dragon Skin 10 MEDIUM.csv", "Ecoflex 00-30.csv"])
-@pytest.mark.parametrize("model", ["yeoh", "ogden2"])
+@pytest.mark.parametrize(
+    ("model", "name"),
+    [
+        ("yeoh", "Dragon Skin 10 MEDIUM.csv"),
+        ("yeoh", "Ecoflex 00-30.csv"),
+        pytest.param("ogden2", "Dragon Skin 10 MEDIUM.csv", marks=pytest.mark.slow),  # ~15 s
+        ("ogden2", "Ecoflex 00-30.csv"),
+    ],
+)
 def test_fit_srmd_silicones_with_stability_verdict(name, model):
     data, _ = read_srmd(shared_data("srmd", name))
     material, result = fit(model, data["strain"], data["stress_pa"])

@@ -634,6 +634,7 @@ def test_no_titles_is_part_of_the_figures_cache_key(campaign):
     assert figure_keys(SHOWN, 200, results, *tables, titles=True) == titled
 
 
+@pytest.mark.slow  # an analysis of its own; the cache-key test above stays fast
 def test_analyze_no_titles_writes_untitled_figures(small_campaign, small_analysis, tmp_path):
     """``analyze --no-titles`` reaches the figure files: a rerun over the shared analysis
     (its samples from the cache) redraws every figure without titles, since the option is
