@@ -245,3 +245,20 @@ def test_sample_sections_display_in_chromium(small_analysis):
                 assert len(widths) == 4 and all(w > 0 for w in widths)
         finally:
             browser.close()
+
+
+def test_sample_figures_of_ids_that_share_a_file_name(tmp_path):
+    """Ids that give one file name get figure files of their own, named as their pages."""
+    from types import SimpleNamespace
+
+    from stretchcap.report.files import start_sample_figures
+
+    samples = [SimpleNamespace(id=sid, design="d", view=None, figures={"sync": sid.encode()})
+               for sid in ("a_b", "a b")]  # fmt: skip
+    paths = start_sample_figures(tmp_path, samples).done()
+    assert paths["a b"]["sync"].name == "a_b-sync.png"  # the pages' order: sorted ids
+    assert paths["a_b"]["sync"].name == "a_b~2-sync.png"
+    assert {sid: p["sync"].read_bytes() for sid, p in paths.items()} == {
+        "a b": b"a b",
+        "a_b": b"a_b",
+    }

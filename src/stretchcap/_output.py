@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -108,6 +108,22 @@ def safe_file_name(name: str, max_length: int = 100) -> str:
 
     out = re.sub(r"[^A-Za-z0-9._\-#+()]", "_", name)[:max_length].lstrip(".")
     return out or "_"
+
+
+def safe_file_names(ids: Iterable[str]) -> dict[str, str]:
+    """Id → its file stem: :func:`safe_file_name`, made unique (``~2``, …) where two ids give
+    the same name (case-insensitively, for such file systems). The ids are taken in sorted
+    order, so every caller (a sample's page, its figures) gets the same stem for an id."""
+    stems: dict[str, str] = {}
+    taken: set[str] = set()
+    for sid in sorted(set(ids)):
+        stem, k = safe_file_name(sid), 1
+        while stem.lower() in taken:
+            k += 1
+            stem = f"{safe_file_name(sid)}~{k}"
+        taken.add(stem.lower())
+        stems[sid] = stem
+    return stems
 
 
 def html_table(title: str, frame: Any, lines: Sequence[str] = ()) -> str:

@@ -17,7 +17,7 @@ from typing import Any, Generic, TypeVar
 
 import pandas as pd
 
-from stretchcap._output import safe_file_name
+from stretchcap._output import safe_file_names
 from stretchcap._processes import signals_deferred
 from stretchcap.pipeline.figure_cache import (
     FIGURE_CACHE,
@@ -206,8 +206,9 @@ def start_sample_figures(
     cached, keys = cached_figures(old), {}
     paths: dict[str, dict[str, Path]] = {}
     pending: list[Future[None]] = []
+    stems = safe_file_names(s.id for s in samples)  # as the samples' pages are named
     for s in samples:
-        stem = safe_file_name(s.id)
+        stem = stems[s.id]
         paths[s.id] = {}
         for name, png in s.figures.items():
             paths[s.id][name] = out / f"{stem}-{name}.png"

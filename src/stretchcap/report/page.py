@@ -23,7 +23,7 @@ from urllib.parse import quote
 
 import pandas as pd
 
-from stretchcap._output import fit_text, number_text, safe_file_name
+from stretchcap._output import fit_text, number_text, safe_file_name, safe_file_names
 from stretchcap.report._html import _e, _percent, _strain_pct, _table
 from stretchcap.report._plot import _campaign, _png_bytes
 from stretchcap.report.cycles import cycles_section
@@ -247,21 +247,6 @@ SAMPLE_PAGES = "samples"
 """The per-sample pages' folder beside ``report.html``: ``<ID>.html`` (:func:`write_sample_pages`)."""
 
 
-def _page_stems(ids: Iterable[str]) -> dict[str, str]:
-    """Sample id → its page's file stem: :func:`safe_file_name`, made unique (``~2``, …)
-    where two ids give the same name."""
-    stems: dict[str, str] = {}
-    taken: set[str] = set()
-    for sid in ids:
-        stem, k = safe_file_name(sid), 1
-        while stem.lower() in taken:  # a case-insensitive file system too
-            k += 1
-            stem = f"{safe_file_name(sid)}~{k}"
-        taken.add(stem.lower())
-        stems[sid] = stem
-    return stems
-
-
 def _href(target: Path, page_dir: Path) -> str:
     """``target`` as a link from a page in ``page_dir``: relative, percent-encoded, escaped."""
     return _e(quote(Path(os.path.relpath(target, page_dir)).as_posix()))
@@ -330,7 +315,7 @@ def write_sample_pages(
     out.mkdir(parents=True, exist_ok=True)
     campaign = _campaign(results)
     pages = {}
-    for sid, stem in _page_stems(str(s) for s in samples).items():
+    for sid, stem in safe_file_names(str(s) for s in samples).items():
         body = sample_section(results, poisson, sid, (sample_figures or {}).get(sid) or {}, out)
         page = out / f"{stem}.html"
         page.write_text(
