@@ -13,6 +13,7 @@ before it is decoded). A TIFF of one page is an image, not a stack.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -54,16 +55,18 @@ def is_stack(path: str | os.PathLike) -> bool:
         return False
 
 
-def _open_stack(path: Path, headers_only: bool = False) -> Any:
-    """The TIFF file opened by Pillow (headers read; ``headers_only``: no pixel bound, for
-    counting pages; each page's size is checked before it is decoded)."""
+def _open_stack(path: Path) -> Any:
+    """The TIFF file opened by Pillow (headers read; each page's size is checked before it
+    is decoded)."""
     import warnings
 
     from PIL import Image, UnidentifiedImageError
 
     from stretchcap import paper
 
-    Image.MAX_IMAGE_PIXELS = None if headers_only else paper.MAX_IMAGE_PIXELS
+    # Pillow's bomb check at our limit, never switched off (another thread may decode a
+    # frame meanwhile): a first page over twice the limit is refused even when counting
+    Image.MAX_IMAGE_PIXELS = paper.MAX_IMAGE_PIXELS
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
@@ -77,17 +80,21 @@ def _open_stack(path: Path, headers_only: bool = False) -> Any:
 
 
 def _page_count(path: Path) -> int:
-    from PIL import Image
+    """The pages of a TIFF file, counted once per file version (its size and modification
+    time): every page read asks, and counting walks every page's header."""
+    st = path.stat()
+    return _page_count_of(str(path), st.st_size, st.st_mtime_ns)
 
-    from stretchcap import paper
 
+@functools.lru_cache(maxsize=256)
+def _page_count_of(path: str, size: int, mtime_ns: int) -> int:
     try:
-        with _open_stack(path, headers_only=True) as im:
+        with _open_stack(Path(path)) as im:
             return int(getattr(im, "n_frames", 1))
+    except InputFileError:
+        raise
     except (OSError, ValueError, SyntaxError) as exc:
         raise InputFileError(path, f"not a readable TIFF stack: {exc}") from None
-    finally:
-        Image.MAX_IMAGE_PIXELS = paper.MAX_IMAGE_PIXELS
 
 
 def _stack_pages(path: Path) -> int:
@@ -124,6 +131,8 @@ def _stack_page(path: Path, k: int) -> np.ndarray:
             if im.mode in ("P", "PA", "RGB", "RGBA", "LA", "1", "CMYK"):
                 return np.asarray(im.convert("L"))
             return np.asarray(im)
+        except InputFileError:
+            raise  # ours, already naming the page
         except (OSError, ValueError, SyntaxError, EOFError) as exc:
             raise InputFileError(path, f"page {k} cannot be decoded: {exc}") from None
         except Image.DecompressionBombError:
