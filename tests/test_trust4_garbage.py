@@ -132,3 +132,22 @@ def test_a_cut_png_is_unreadable_without_a_libpng_line(tmp_path, capfd, small_ca
     out, err = capfd.readouterr()
     assert code == 0 and "unreadable" in out
     assert "libpng" not in err, err
+
+
+@pytest.mark.parametrize(
+    "name", ["en-as627.csv", "en-pymechtest-tens-yield-1.csv", "pl-rychlowski.csv"]
+)
+def test_a_real_test_that_ends_past_its_peak_load_is_not_called_cut_short(name):
+    # the review: a test run past its peak load (necking, breaking) ends while the crosshead
+    # still moves; the note is for a log stopped while the load still rises
+    from _shared import shared_data
+    from stretchcap.io import read_tensile
+    from stretchcap.pipeline.sample import _cut_short, _load_peaked
+
+    df, _ = read_tensile(shared_data("bluehill", name))
+    extension = df["extension_m"].to_numpy(float)
+    load = df["load_n"].to_numpy(float)
+    assert _load_peaked(load)
+    assert not (_cut_short(extension[np.isfinite(extension)]) and not _load_peaked(load))
+    rising = np.linspace(0.0, 1.0, 50)  # an elastomer stopped while stretching
+    assert _cut_short(rising) and not _load_peaked(2.0 * rising)

@@ -181,7 +181,8 @@ def _process(
     trace.capacitance_f = synced.lcr["capacitance_f"].to_numpy(float)
     trace.offset_s, trace.offset_std_s = synced.offset_s, synced.offset_std_s
     windows = _corrected_capacitance(sample, design, synced.lcr, lcr_meta, settings, result, trace)
-    _check_log_end(sample, tensile["extension_m"].to_numpy(float), result)
+    load = tensile["load_n"].to_numpy(float) if "load_n" in tensile else None
+    _check_log_end(sample, tensile["extension_m"].to_numpy(float), result, load)
     if frame_times is not None and synced.frames is not None:
         result.frames = _frame_ratios(sample, synced.frames, settings, result, windows, trace)
 
@@ -353,8 +354,11 @@ def _check_c0(sample: Sample, measured: float, predicted: float, result: SampleR
         )
 
 
-def _check_log_end(sample: Sample, extension: np.ndarray, result: SampleResult) -> None:
-    """L0 against the extension at the largest strain; an LCR log that ends before the test."""
+def _check_log_end(
+    sample: Sample, extension: np.ndarray, result: SampleResult, load: np.ndarray | None = None
+) -> None:
+    """L0 against the extension at the largest strain; a tensile log cut short (not one
+    whose ``load`` peaked before its end); an LCR log that ends before the test."""
     finite = extension[np.isfinite(extension)]
     if finite.size == 0:
         return
@@ -365,7 +369,7 @@ def _check_log_end(sample: Sample, extension: np.ndarray, result: SampleResult) 
             f"over L0 {sample.l0 * 1e3:.4g} mm is a strain of {test_max:.3g} (above "
             f"{paper.MAX_PLAUSIBLE_STRAIN:g}): L0 or the extension is in the wrong unit"
         )
-    if _cut_short(finite):
+    if _cut_short(finite) and not _load_peaked(load):
         _suspect(
             result,
             f"the tensile log ends while the extension still rises ({100 * test_max:.0f} % "
@@ -392,6 +396,16 @@ def _cut_short(extension: np.ndarray) -> bool:
         loading.size
         and np.median(step[-tail:]) > paper.CUT_SHORT_RATE_FRACTION * np.median(loading)
     )
+
+
+def _load_peaked(load: np.ndarray | None) -> bool:
+    """Whether a tensile log's load reached its largest value before its last
+    :data:`~stretchcap.paper.CUT_SHORT_TAIL_ROWS` rows: the test ended by the material (past
+    its peak load, necking or breaking while the crosshead still moves), not cut short."""
+    if load is None:
+        return False
+    finite = load[np.isfinite(load)]
+    return bool(finite.size) and int(np.argmax(finite)) < finite.size - paper.CUT_SHORT_TAIL_ROWS
 
 
 def _check_l0(sample: Sample, design: Design, result: SampleResult) -> None:
