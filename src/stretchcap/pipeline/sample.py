@@ -504,11 +504,12 @@ def _gauge(
 
 def _level_frames(strain: np.ndarray, settings: AnalysisSettings) -> list[int]:
     """The frames measured at the edge levels (at most :data:`~stretchcap.paper.GAUGE_SYS_FRAMES`):
-    the first at rest (the reference's) and the others spread over the frames that give ν,
-    the last of them included (the largest strain of a pull)."""
+    the first and last at rest (the reference's: two, so that one flagged frame does not
+    leave the systematic part unmeasured) and the others spread over the frames that give
+    ν, the last of them included (the largest strain of a pull)."""
     rest = np.flatnonzero(np.abs(strain) < max(settings.rest_strain, _MIN_REST_STRAIN_FRAMES))
     loaded = np.flatnonzero(strain >= settings.min_nu_strain)
-    chosen = [int(rest[0])] if rest.size else []
+    chosen = sorted({int(rest[0]), int(rest[-1])}) if rest.size else []
     if loaded.size:
         spread = imaging.level_frames(loaded.size, paper.GAUGE_SYS_FRAMES - len(chosen))
         chosen += [int(loaded[i]) for i in spread]
