@@ -105,13 +105,17 @@ def test_library_noise_is_never_a_note_and_shown_under_verbose(capsys, monkeypat
     # a NumPy RuntimeWarning inside a command: not "stretchcap: note: invalid value ..."
     import warnings
 
+    from scipy.optimize import OptimizeWarning
+
     from stretchcap import capacitance
+    from stretchcap.errors import StretchcapWarning
 
     real = capacitance.strain_from_capacitance
 
     def noisy(*args, **kwargs):
         np.log(np.array([-1.0]))  # RuntimeWarning: invalid value encountered in log
-        warnings.warn("a note of ours", UserWarning, stacklevel=1)
+        warnings.warn("a note of ours", StretchcapWarning, stacklevel=1)
+        warnings.warn("SciPy's own", OptimizeWarning, stacklevel=1)  # a UserWarning too
         return real(*args, **kwargs)
 
     monkeypatch.setattr(capacitance, "strain_from_capacitance", noisy)
@@ -119,7 +123,8 @@ def test_library_noise_is_never_a_note_and_shown_under_verbose(capsys, monkeypat
     assert main(["--verbose", *args] if verbose else args) == 0
     err = capsys.readouterr().err
     assert "stretchcap: note: a note of ours" in err
-    assert "note: invalid value" not in err
+    assert "note: invalid value" not in err and "note: SciPy's own" not in err
+    assert ("python warning: OptimizeWarning: SciPy's own" in err) is verbose
     assert ("python warning: RuntimeWarning: invalid value encountered in log" in err) is verbose
 
 

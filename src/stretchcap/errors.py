@@ -14,6 +14,7 @@ __all__ = [
     "ModelDomainError",
     "ConvergenceError",
     "ClusterError",
+    "StretchcapWarning",
 ]
 
 
@@ -60,3 +61,9 @@ class ClusterError(StretchcapError):
     """A Dask cluster a run cannot use: no scheduler at the address, no worker, a worker
     running other stretchcap code, or no worker that can reach the campaign and the
     output (:mod:`stretchcap.pipeline.cluster`)."""
+
+
+class StretchcapWarning(UserWarning):
+    """A note of ours (a reader's, a fit's): shown as ``stretchcap: note: …`` and kept in a
+    sample's notes. Every other warning, a library's own (SciPy's OptimizeWarning, which is a
+    UserWarning too, NumPy's RuntimeWarning), is never shown as a note."""

@@ -47,6 +47,7 @@ from stretchcap.cli._common import (
 )
 from stretchcap.cli._failure import internal_error_line, is_user_error, user_error_line
 from stretchcap.cli._signals import Interrupted, interruptible
+from stretchcap.errors import StretchcapWarning
 
 __getattr__, __dir__ = attach(
     __name__,
@@ -108,14 +109,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _echo_notes(caught: Sequence[warnings.WarningMessage]) -> None:
     """The library's warnings of a command that succeeded, as ``stretchcap: note: …`` lines
-    on stderr, each once. Our notes are UserWarnings; any other category (NumPy's
+    on stderr, each once. Our notes are StretchcapWarnings; any other category (NumPy's
     RuntimeWarning, a deprecation) is the noise of a library underneath, never shown as a
     note: with ``--verbose`` it is printed as what it is, ``python warning: CATEGORY: …
     (FILE:LINE)``, else not at all."""
     seen: set[str] = set()
     for w in caught:
         text = " ".join(str(w.message).split())
-        ours = issubclass(w.category, UserWarning)
+        ours = issubclass(w.category, StretchcapWarning)
         line = (
             f"stretchcap: note: {text}"
             if ours

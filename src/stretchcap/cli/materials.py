@@ -8,7 +8,7 @@ import click
 
 from stretchcap._output import jsonable
 from stretchcap.cli._common import FORMAT, LENGTH_MM, FiniteRange, cli, emit, parse_grid, positive
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import StretchcapError, StretchcapWarning
 
 
 @cli.command("fit-material")
@@ -71,7 +71,7 @@ def fit_material_cmd(
     table, _ = read_fit_data(data, wanted, area_mm2=area_mm2, gauge_length_mm=gauge_length_mm)
     try:
         with warnings.catch_warnings():  # the flags say it, once, in the output
-            warnings.simplefilter("ignore", UserWarning)
+            warnings.simplefilter("ignore", StretchcapWarning)
             _, result = fit_modes(
                 model, table, starts=starts, seed=seed, stretch_range=stretch_range
             )
@@ -83,12 +83,14 @@ def fit_material_cmd(
             f"{model} has {n_par} parameters and only {result.modes[0]} data: the other "
             "modes are extrapolated (see 'extrapolated'); fit more modes (--modes) or a "
             "model of at most two parameters",
+            category=StretchcapWarning,
             stacklevel=1,
         )
     if "ill-determined" in result.flags:
         hint = f"; try --model {result.simpler_model}" if result.simpler_model else ""
         warnings.warn(
             f"{model} is ill-determined: a parameter's standard error exceeds its value{hint}",
+            category=StretchcapWarning,
             stacklevel=1,
         )
     obj = result.to_dict()

@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
     import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError, InputReadError, StretchcapError
+from stretchcap.errors import InputFileError, InputReadError, StretchcapError, StretchcapWarning
 from stretchcap.io._text import open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
@@ -590,7 +590,7 @@ def masked_report(name: str, counts: Mapping[str, int]) -> tuple[dict[str, int],
         if n
     ]
     for note in notes:
-        warnings.warn(note, UserWarning, stacklevel=3)
+        warnings.warn(note, StretchcapWarning, stacklevel=3)
     return masked, notes
 
 

@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError
+from stretchcap.errors import InputFileError, StretchcapWarning
 from stretchcap.io._common import (
     SNIFF_BYTES,
     Buffer,
@@ -369,6 +369,7 @@ def _units(
         warnings.warn(
             f"{name}: no unit row and no units= given; assuming Bluehill defaults "
             + ", ".join(assumed),
+            category=StretchcapWarning,
             stacklevel=3,
         )
     return out

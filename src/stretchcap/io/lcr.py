@@ -41,7 +41,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError, StretchcapError, StretchcapWarning
 from stretchcap.io._common import (
     UNITS,
     Buffer,
@@ -606,7 +606,7 @@ def _capacitance_unit(values: np.ndarray, column: str, name: str) -> tuple[float
     warnings.warn(
         f"{name}: capacitance column {column!r} has no unit; read as {unit} from its "
         f"magnitude (median {median:.4g})",
-        UserWarning,
+        StretchcapWarning,
         stacklevel=4,
     )
     return factor, unit

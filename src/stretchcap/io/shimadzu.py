@@ -17,6 +17,7 @@ from typing import Any
 
 import pandas as pd
 
+from stretchcap.errors import StretchcapWarning
 from stretchcap.io._common import Source
 from stretchcap.io.tensile_layout import TensileFormat, find_header, read_laid_out
 from stretchcap.io.tensile_vocabulary import VENDOR_MARKS, cells, decoded_head, delimiter
@@ -53,7 +54,7 @@ def read_trapezium(
             f"{meta['header_line']}) read: export one specimen per file to read another"
         )
         meta["notes"].append(note)
-        warnings.warn(note, UserWarning, stacklevel=2)
+        warnings.warn(note, StretchcapWarning, stacklevel=2)
     return data, meta
 
 

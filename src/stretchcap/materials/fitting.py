@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from stretchcap import paper
-from stretchcap.errors import ConvergenceError, StretchcapError
+from stretchcap.errors import ConvergenceError, StretchcapError, StretchcapWarning
 from stretchcap.materials.loading import MODES, loading_mode, stability_by_mode
 from stretchcap.materials.models import Material
 from stretchcap.materials.registry import MODELS, FitModel
@@ -360,6 +360,7 @@ def _ill_determined(
     warnings.warn(
         f"fit: {model} is ill-determined: the standard error of {', '.join(names)} exceeds "
         f"its value (or the data do not identify it){hint}",
+        category=StretchcapWarning,
         stacklevel=4,
     )
     return ["ill-determined"], simpler
@@ -503,10 +504,16 @@ def _flags(spec: FitModel, sol: Any) -> list[str]:
     if np.any(at):
         names = [n for n, a in zip(spec.names, at, strict=True) if a]
         flags.append("parameter-at-bound")
-        warnings.warn(f"fit: parameter(s) {', '.join(names)} ended on a bound", stacklevel=4)
+        warnings.warn(
+            f"fit: parameter(s) {', '.join(names)} ended on a bound",
+            category=StretchcapWarning,
+            stacklevel=4,
+        )
     if sol.status <= 0:
         flags.append("not-converged")
-        warnings.warn(f"fit did not converge: {sol.message}", stacklevel=4)
+        warnings.warn(
+            f"fit did not converge: {sol.message}", category=StretchcapWarning, stacklevel=4
+        )
     return flags
 
 

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import imaging, io, measurement, paper, sync
-from stretchcap.errors import InputReadError, StretchcapError
+from stretchcap.errors import InputReadError, StretchcapError, StretchcapWarning
 from stretchcap.geometry import SensorGeometry
 from stretchcap.io.image_size import refuse_oversized
 from stretchcap.pipeline.cycles import choose_cycle, cycle_record, cyclic_cycles, frame_window
@@ -154,7 +154,7 @@ def _process(
             sample.lcr, sample.lcr_format, interval_s=sample.lcr_interval_s
         )
     for w in caught:  # a reader's own warnings are notes; a library's (NumPy's
-        if issubclass(w.category, UserWarning):  # RuntimeWarning) go on as what they are
+        if issubclass(w.category, StretchcapWarning):  # RuntimeWarning) go on as they are
             result.notes.append(str(w.message))
         else:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
