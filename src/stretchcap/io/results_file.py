@@ -19,7 +19,7 @@ from stretchcap.io._json import check_schema_version, load_json
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "read_results", "read_measured_ratios"]
 
-RESULTS_SCHEMA_VERSION = 5
+RESULTS_SCHEMA_VERSION = 6
 """Newest ``results.json`` schema this stretchcap reads (every older one is read too)."""
 
 

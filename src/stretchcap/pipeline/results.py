@@ -52,8 +52,10 @@ __all__ = [
     "band_flags",
 ]
 
-SCHEMA_VERSION = 5
-"""Version of the ``results.json`` schema (``docs/results.md``). 5: the gauge's u(ν) holds
+SCHEMA_VERSION = 6
+"""Version of the ``results.json`` schema (``docs/results.md``). 6: optional
+``designs.NAME.truth_curve`` (the physical lab's C/C0 curves) and the cycle records'
+``span_drift_pf``, which DESIGN.md's rule (new keys raise the version) asks for. 5: the gauge's u(ν) holds
 its systematic part (the spread over edge levels) with the random one, and gives it alone in
 ``poisson.nu_w|nu_t.gauge_u_sys_median`` and ``samples.ID.nu_hencky_u_sys_median``. 4: optional
 ``designs.NAME.truth_error``, ``truth_poisson``, ``truth_strain`` and ``truth_c_over_c0``
