@@ -50,7 +50,8 @@ if TYPE_CHECKING:
         StrainReading,
     )
     from stretchcap.calibration.reading import ReadingTable, strain_from_model_file
-    from stretchcap.io.calibration_data import CalibrationData, read_calibration_data  # noqa: F401
+    from stretchcap.io.calibration_data import CalibrationData as CalibrationData
+    from stretchcap.io.calibration_data import read_calibration_data as read_calibration_data
 
 __all__ = [
     "SCHEMA_VERSION",

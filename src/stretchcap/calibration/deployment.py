@@ -211,7 +211,8 @@ def _normal_cdf(x: np.ndarray) -> np.ndarray:
         0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))
     )
     erf = 1.0 - poly * np.exp(-z * z)
-    return 0.5 * (1.0 + np.sign(x) * erf)
+    out: np.ndarray = 0.5 * (1.0 + np.sign(x) * erf)
+    return out
 
 
 def mixture_bounds(
@@ -256,7 +257,8 @@ def t_scale(
     with np.errstate(invalid="ignore", divide="ignore"):
         nu = var**2 / (b**2 / dof + v**2 / nu_v)
     nu = np.where(np.isfinite(nu) & (nu > 0), nu, dof)
-    return np.asarray(t_quantile(nu, p), float) / NormalDist().inv_cdf(p)
+    out: np.ndarray = np.asarray(t_quantile(nu, p), float) / NormalDist().inv_cdf(p)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------

@@ -29,7 +29,8 @@ def _exponent_design(strain: np.ndarray, degree: int, fit_c0: bool) -> np.ndarra
 
 def _least_squares(X: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Least-squares coefficients of X b = y (y may hold one column per right-hand side)."""
-    return np.linalg.lstsq(X, y, rcond=None)[0]
+    out: np.ndarray = np.linalg.lstsq(X, y, rcond=None)[0]
+    return out
 
 
 def calibrate(
@@ -42,7 +43,7 @@ def calibrate(
     seed: int | None = paper.SEED,
     design: str = "calibrated",
     geometry: Mapping[str, float] | None = None,
-    inputs: Iterable[str | os.PathLike] = (),
+    inputs: Iterable[str | os.PathLike[str]] = (),
     command: str | None = None,
     direction: Any = None,
     recalibrate_every: int | None = None,

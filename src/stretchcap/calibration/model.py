@@ -17,7 +17,9 @@ from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive, like, nan_percentiles
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io import model_file as schema
-from stretchcap.io.model_file import BAND_FLAGS, BRANCH_VALUES, BRANCHES, SCHEMA_VERSION
+from stretchcap.io.model_file import BAND_FLAGS, BRANCH_VALUES
+from stretchcap.io.model_file import BRANCHES as BRANCHES  # the package's, re-exported
+from stretchcap.io.model_file import SCHEMA_VERSION as SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
 
 if TYPE_CHECKING:
@@ -239,7 +241,7 @@ class CalibratedModel:
         strain_range: tuple[float, float],
         geometry: Mapping[str, float] | None = None,
         draws: Sequence[Mapping[str, Any]] | None = None,
-        inputs: Iterable[str | os.PathLike] = (),
+        inputs: Iterable[str | os.PathLike[str]] = (),
         command: str | None = None,
         residual_scatter: Mapping[str, Any] | None = None,
         branch: str | None = None,
@@ -653,7 +655,7 @@ class CalibratedModel:
             else {k: m._record() for k, m in self.branches.items()},
         }
 
-    def to_json(self, path: str | os.PathLike) -> Path:
+    def to_json(self, path: str | os.PathLike[str]) -> Path:
         """Write the model to ``path`` atomically (a temporary file, then a rename)."""
         return schema.write_model_file(path, self.to_dict())
 
@@ -680,7 +682,7 @@ class CalibratedModel:
             raise schema.key_error(source, key, str(exc)) from None
 
     @classmethod
-    def from_json(cls, path: str | os.PathLike) -> CalibratedModel:
+    def from_json(cls, path: str | os.PathLike[str]) -> CalibratedModel:
         """Read a model file, validating its schema (docs/model-file.md)."""
         return cls.from_dict(schema.read_model_file(path), str(path))
 

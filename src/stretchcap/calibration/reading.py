@@ -65,8 +65,8 @@ class ReadingTable:
 
 
 def strain_from_model_file(
-    model_file: str | os.PathLike,
-    readings_csv: str | os.PathLike | None = None,
+    model_file: str | os.PathLike[str],
+    readings_csv: str | os.PathLike[str] | None = None,
     values_pf: Sequence[float] = (),
     branch: str | None = None,
     trial: float | None = None,
@@ -149,7 +149,7 @@ NOTE_NO_BAND = "no confidence band computed (--no-band): strain_lower/upper left
 
 
 def _extra(
-    model: CalibratedModel, model_file: str | os.PathLike, trial: float | None, band: bool
+    model: CalibratedModel, model_file: str | os.PathLike[str], trial: float | None, band: bool
 ) -> dict[str, Any]:
     """The ``extra`` of :func:`strain_from_model_file`: the model, its notes, a title."""
     lo, hi = model.strain_range
