@@ -542,3 +542,12 @@ def test_a_worker_killed_mid_run_changes_nothing_in_the_result(tmp_path):
                    for d in ("local", "dask"))  # fmt: skip
     assert dask == local
     assert _cache_files(tmp_path / "dask") == _cache_files(tmp_path / "local")
+
+
+def test_wait_workers_without_a_scheduler_is_refused(tmp_path, capsys):
+    # it was ignored silently: the wait is a cluster's
+    from stretchcap.cli import main
+
+    assert main(["analyze", str(tmp_path), "--wait-workers", "5"]) == 2
+    err = capsys.readouterr().err
+    assert err == "stretchcap: error: --wait-workers 5: needs --scheduler ADDRESS\n"

@@ -572,6 +572,8 @@ def analyze(
     --strict excludes the samples that fail a plausibility check.
     """
     check_workers(workers)
+    if wait_workers and scheduler is None:  # the wait is a cluster's: say so, don't ignore it
+        raise StretchcapError(f"--wait-workers {wait_workers:g}: needs --scheduler ADDRESS")
     overrides = settings_overrides(settings)
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
