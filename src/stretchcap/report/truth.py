@@ -118,7 +118,7 @@ register_figure(
     "figure_truth",
     lambda r, p, pm, c, m: figure_truth(r, m),
     designs=None,
-    shows_nu=False,
+    shows_nu=True,  # the measured ν beside the solve's: the caption counts the samples
     recreates=False,
     applies=has_truth,
     caption=(
