@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import json
 import os
-import struct
 import warnings
-import zlib
 
 import numpy as np
 import pytest
@@ -197,21 +195,7 @@ def test_manifest_sample_id_checked(campaign, tmp_path, value):
 # --- item 6: reader-side limits -------------------------------------------------------------
 
 
-def _png_header(width: int, height: int) -> bytes:
-    """A PNG whose IHDR declares width × height (8-bit gray) with one tiny IDAT: a bomb."""
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return (
-            struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-        )
-
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    return (
-        b"\x89PNG\r\n\x1a\n"
-        + chunk(b"IHDR", ihdr)
-        + chunk(b"IDAT", zlib.compress(b"\0" * 64))
-        + chunk(b"IEND", b"")
-    )
+from _check_corpus import png_header as _png_header  # noqa: E402  (the bomb's header, one home)
 
 
 @pytest.mark.parametrize("size", [(30_000, 30_000), (16_001, 16_000), (200_000, 1_300)])  # > 256 MP
