@@ -25,14 +25,18 @@ lint: $(STAMP)
 # tests marked slow the same way; CI runs both, then the fast suite on the floors.
 PYTEST := $(BIN)/python -m pytest -q
 XDIST := -n auto --dist loadfile
+# Both runs share one folder of built campaigns (STRETCHCAP_TEST_SHARED, tests/conftest.py),
+# removed at the end whatever the outcome.
+SHARED_TESTS = d=$$(mktemp -d) && export STRETCHCAP_TEST_SHARED=$$d \
+	&& trap 'rm -rf "$$d"' EXIT
 test: lint
 	$(BIN)/mypy
-	$(PYTEST) $(XDIST) -m "not slow and not serial"
-	$(PYTEST) -p no:xdist -m "serial and not slow"
+	$(SHARED_TESTS) && $(PYTEST) $(XDIST) -m "not slow and not serial" \
+		&& $(PYTEST) -p no:xdist -m "serial and not slow"
 
 test-slow: $(STAMP)
-	$(PYTEST) $(XDIST) -m "slow and not serial"
-	$(PYTEST) -p no:xdist -m "slow and serial"
+	$(SHARED_TESTS) && $(PYTEST) $(XDIST) -m "slow and not serial" \
+		&& $(PYTEST) -p no:xdist -m "slow and serial"
 
 # The declared floors: every requirement of pyproject.toml (the package's and its test, fem
 # and dask extras') at the lowest version it allows (uv's lowest-direct resolution; what they
@@ -56,8 +60,9 @@ test-lowest:
 	$(LOWEST)/bin/python -m uv pip list --python $(LOWEST)/bin/python \
 		| grep -iE '^(numpy|scipy|pandas|matplotlib|click|rich|opencv-python-headless|pillow|tomlkit|dask|felupe) '
 	cd $(LOWEST) && bin/stretchcap --version && bin/python -m stretchcap --help >/dev/null
-	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore $(XDIST) -m "not slow and not serial"
-	$(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -p no:xdist -m "serial and not slow"
+	$(SHARED_TESTS) \
+		&& $(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore $(XDIST) -m "not slow and not serial" \
+		&& $(LOWEST)/bin/python -m pytest -q -p no:cacheprovider -W ignore -p no:xdist -m "serial and not slow"
 
 # The site (docs/conf.py) into build/site; KaTeX's style sheet and fonts from the npm registry,
 # the version sphinxcontrib-katex bundles; the gallery shows make demo's stretchcap-demo/ when the

@@ -39,10 +39,16 @@ def _listing(root: Path) -> dict[str, tuple[int, int]]:
 
 
 def _shared_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    base = tmp_path_factory.getbasetemp()
-    if os.environ.get("PYTEST_XDIST_WORKER"):
-        base = base.parent  # the session's folder, common to every worker
-    root = base / "shared"
+    """Where the shared trees live: ``$STRETCHCAP_TEST_SHARED`` when set (``make test`` sets
+    it for its two pytest runs, the parallel and the serial one, so the second reuses what
+    the first built), else the session's common temporary folder."""
+    if given := os.environ.get("STRETCHCAP_TEST_SHARED"):
+        root = Path(given)
+    else:
+        base = tmp_path_factory.getbasetemp()
+        if os.environ.get("PYTEST_XDIST_WORKER"):
+            base = base.parent  # the session's folder, common to every worker
+        root = base / "shared"
     root.mkdir(exist_ok=True)
     return root
 

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import io
 import tokenize
 from pathlib import Path
@@ -66,6 +67,7 @@ def function_lengths(source: str) -> dict[str, int]:
     return lengths
 
 
+@functools.cache  # both limit tests read the same tree: parse it once
 def offenders(root: Path) -> tuple[dict[str, int], dict[str, int]]:
     """(modules over the code limit, functions over the length limit) with their sizes."""
     modules, functions = {}, {}
