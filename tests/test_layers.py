@@ -67,8 +67,11 @@ KNOWN_CIRCLE_IMPORTS: dict[tuple[str, str], str] = {}
 
 
 # When an import runs: on import of the module, when a function runs, on first use of a
-# lazy table's name, or never (under ``if TYPE_CHECKING:``).
-MODULE, FUNCTION, LAZY, TYPING = "module", "function", "lazy", "typing"
+# lazy table's name, or never (under ``if TYPE_CHECKING:``). The package root's lazy table is
+# its public facade (``stretchcap.analyze``, …): it runs only when a user touches the name,
+# since no module of the package reaches a name through the root (checked below), so it
+# counts for neither the layers nor the circles.
+MODULE, FUNCTION, LAZY, TYPING, FACADE = "module", "function", "lazy", "typing", "facade"
 
 
 @dataclass(frozen=True)
@@ -202,7 +205,8 @@ def _lazy_imports(name: str, tree: ast.Module, modules: dict[str, Path]) -> list
         table.apply_defaults()
         package, where, subs = table.arguments.values()
         targets = [*where.values(), *(f"{package}.{s}" for s in subs)]
-        found += [Import(name, t, call.lineno, LAZY) for t in dict.fromkeys(targets)]
+        when = FACADE if "." not in name else LAZY  # the package root's table: its facade
+        found += [Import(name, t, call.lineno, when) for t in dict.fromkeys(targets)]
     return found
 
 
@@ -241,6 +245,8 @@ def layer_violations(imports: list[Import], package: str = "stretchcap") -> list
     """The imports that break rules (a) to (c) of the module docstring."""
     bad = []
     for imp in imports:
+        if imp.when == FACADE:
+            continue
         src, dst = top(imp.source, package), top(imp.target, package)
         own = imp.target.split(".")[0] == package
         if dst == src and own:
@@ -264,7 +270,7 @@ def cycles(
     key = (lambda n: n) if files else (lambda n: top(n, package))
     graph: dict[str, set[str]] = {}
     for imp in imports:
-        if imp.when != TYPING and imp.target.split(".")[0] == package:
+        if imp.when not in (TYPING, FACADE) and imp.target.split(".")[0] == package:
             a, b = key(imp.source), key(imp.target)
             if a != b:
                 graph.setdefault(a, set()).add(b)
@@ -331,6 +337,76 @@ def test_no_import_circles():
     opened = [f"{k}: {why}" for k, why in KNOWN_CIRCLE_IMPORTS.items()
               if not _circles([*rest, Import(*k, line=0, when=FUNCTION)])]  # fmt: skip
     assert not opened, "closes no circle; remove from KNOWN_CIRCLE_IMPORTS:\n" + "\n".join(opened)
+
+
+def facade_uses(root: Path) -> list[str]:
+    """Where a module of the package reaches a name of the root's facade through the root
+    (``from stretchcap import analyze``, ``stretchcap.analyze``) instead of from its home."""
+    package, names, found = root.name, _facade_names(root), []
+    for name, path in module_files(root).items():
+        if name == package:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and _stem(node, _package(name, path)) == package:
+                found += [f"{name} line {node.lineno}: {a.name}" for a in node.names
+                          if a.name in names]  # fmt: skip
+            elif (isinstance(node, ast.Attribute) and node.attr in names
+                  and isinstance(node.value, ast.Name) and node.value.id == package):  # fmt: skip
+                found.append(f"{name} line {node.lineno}: {package}.{node.attr}")
+    return found
+
+
+def _facade_names(root: Path) -> set[str]:
+    """The names (not the subpackages) of the root's lazy table."""
+    path = root / "__init__.py"
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    env = _constants(root.name, module_files(root))
+    names: set[str] = set()
+    for call in _attach_calls(tree, root.name, root.name):
+        bound = inspect.signature(attach).bind(*[_evaluate(a, env, path) for a in call.args])
+        names |= set(bound.arguments.get("where", {}))
+    return names
+
+
+def test_the_library_reaches_no_name_through_the_facade():
+    assert _facade_names(SRC), "the package root has no facade"
+    found = facade_uses(SRC)
+    assert not found, "import these from their own module:\n" + "\n".join(found)
+
+
+def test_the_facade_gives_the_entry_points_lazily():
+    code = (
+        "import sys, stretchcap; heavy = 'stretchcap.report' in sys.modules; "
+        "print(heavy, sorted(set(stretchcap.__all__) - set(dir(stretchcap))), "
+        "stretchcap.predict.__module__, stretchcap.analyze.__module__)"
+    )
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(SRC.parent), os.environ.get("PYTHONPATH", "")]),
+    }
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         timeout=120, check=True)  # fmt: skip
+    heavy, missing, predict, analyze = run.stdout.split()
+    assert (heavy, missing) == ("False", "[]"), run.stdout  # nothing loaded before use
+    assert predict.startswith("stretchcap.capacitance") and analyze.startswith("stretchcap.report")
+
+
+def test_checker_sees_a_facade_use(tmp_path):
+    root = _tree(tmp_path, {
+        "__init__.py": (
+            "from stretchcap._lazy import attach\n"
+            "_facade, __dir__ = attach(__name__, {'analyze': 'stretchcap.report'})\n"
+        ),
+        "_lazy.py": "", "report.py": "from stretchcap import errors\n", "errors.py": "",
+        "pipeline.py": "import stretchcap\nfrom stretchcap import analyze\nx = stretchcap.analyze\n",
+    })  # fmt: skip
+    assert facade_uses(root) == ["stretchcap.pipeline line 2: analyze",
+                                 "stretchcap.pipeline line 3: stretchcap.analyze"]  # fmt: skip
+    imports = collect(root)
+    assert [
+        i.when for i in imports if i.source == "stretchcap" and i.target.endswith("report")
+    ] == [FACADE]
+    assert not layer_violations(imports) and not cycles(imports)
 
 
 def test_every_module_belongs_to_a_layer():
