@@ -181,25 +181,45 @@ def laminate(strain: Any, c0: float, stack: Any) -> Any:
 # the built-in models' parameter tables, registered through the public function
 
 _NU_W = ModelParameter(
-    "nu_w", "-", "constant Poisson's ratio in width (the paper: its value at 5 % strain)"
+    "nu_w",
+    "-",
+    "constant Poisson's ratio in width (the paper: its value at 5 % strain)",
+    symbol="ν_w",
 )
 _NU_T = ModelParameter(
-    "nu_t", "-", "constant Poisson's ratio in thickness (the paper: its value at 5 % strain)"
+    "nu_t",
+    "-",
+    "constant Poisson's ratio in thickness (the paper: its value at 5 % strain)",
+    symbol="ν_t",
 )
 _NU_W_CURVE = ModelParameter(
-    "nu_w", "-", "Hencky Poisson's ratio in width as a function of strain", kind="curve"
+    "nu_w",
+    "-",
+    "Hencky Poisson's ratio in width as a function of strain",
+    kind="curve",
+    symbol="ν_w",
 )
 _NU_T_CURVE = ModelParameter(
-    "nu_t", "-", "Hencky Poisson's ratio in thickness as a function of strain", kind="curve"
+    "nu_t",
+    "-",
+    "Hencky Poisson's ratio in thickness as a function of strain",
+    kind="curve",
+    symbol="ν_t",
 )
 _K = ModelParameter(
     "incompressible_sum",
     "-",
     "K = ν_w + ν_t of the dielectric (the paper: 0.94; 1 is incompressible)",
     default=DEFAULT_INCOMPRESSIBLE_SUM,
+    symbol="K",
+    bounds=(0.0, 2.0),  # the range the command line took before it read the table
 )
 _EXPONENT = ModelParameter(
-    "exponent", "-", "effective exponent n(ε) = 1 − ν_w(ε) + ν_t(ε)", kind="curve"
+    "exponent",
+    "-",
+    "effective exponent n(ε) = 1 − ν_w(ε) + ν_t(ε)",
+    kind="curve",
+    symbol="n(ε)",
 )
 _STACK = ModelParameter(
     "stack", "-", "the bonded layer stack, bottom to top, one layer the dielectric", kind="stack"

@@ -66,6 +66,12 @@ class ModelParameter:
         How it is given: one number; a function of strain (a
         :class:`~stretchcap.poisson.PoissonCurve`, polynomial coefficients constant first,
         a number or a callable); a :class:`stretchcap.laminate.Stack`.
+    symbol : str
+        The quantity's symbol in listings and ``--help`` (``"ν_w"``); ``""``: its name.
+    bounds : (float, float), optional
+        For a constant: the range of meaningful values, ``low < value <= high``, which the
+        command line's option refuses to leave; None: any finite number. The model's
+        function keeps its own checks.
     """
 
     name: str
@@ -73,6 +79,8 @@ class ModelParameter:
     description: str
     default: Any = REQUIRED
     kind: Literal["constant", "curve", "stack"] = "constant"
+    symbol: str = ""
+    bounds: tuple[float, float] | None = None
 
     @property
     def required(self) -> bool:

@@ -1,81 +1,214 @@
-"""``predict`` and ``strain``: the capacitance models forward and inverted (DESIGN.md)."""
+"""``predict`` and ``strain``: the capacitance models forward and inverted (DESIGN.md).
+
+The model options are made from the capacitance registry (:data:`stretchcap.capacitance.
+MODELS`): ``--model`` lists the registered models, and each parameter name of their tables
+is one option (``nu_w`` → ``--nu-w``), given as its rows' kind says (coefficients, a
+``STACK.toml``, a number within the row's ``bounds``) with help from the rows' symbol and
+description. A model registered before the command runs needs no edit here.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import click
 import numpy as np
 
 from stretchcap import paper
-from stretchcap.capacitance import MODELS
+from stretchcap.capacitance import MODELS, ModelParameter
 from stretchcap.cli._common import (
     CAPACITANCE_PF,
     EPS_R,
     FORMAT,
     LENGTH_MM,
+    FiniteRange,
     cli,
     emit,
     parse_coefficients,
     parse_grid,
-    positive,
     within,
 )
 from stretchcap.errors import StretchcapError
 
+KIND_ORDER = ("curve", "stack", "constant")
+"""How a parameter is given on the command line, in the order of the options: coefficients
+``A[,B,..]``, a ``STACK.toml``, one number."""
 
-def model_options(func: Any) -> Any:
-    """The model options shared by ``predict`` and ``strain`` (DESIGN.md)."""
-    opts = [
-        click.option(
-            "--model",
-            "model",
+
+@dataclass(frozen=True)
+class ParameterOption:
+    """The command-line option of one model-parameter name, made from the registry's rows.
+
+    Attributes
+    ----------
+    name : str
+        The parameter's keyword (``"nu_w"``); the option is ``--nu-w``.
+    rows : tuple of (str, ModelParameter)
+        Each registered model that takes the parameter, with its table row.
+    """
+
+    name: str
+    rows: tuple[tuple[str, ModelParameter], ...]
+
+    @property
+    def flag(self) -> str:
+        """The option's flag: the name with hyphens (``--nu-w``)."""
+        return "--" + self.name.replace("_", "-")
+
+    @property
+    def kind(self) -> str:
+        """How the option is given: a curve when any model takes the parameter as one (a
+        constant model reads one coefficient), else a stack, else a number."""
+        kinds = {row.kind for _, row in self.rows}
+        return next(k for k in KIND_ORDER if k in kinds)
+
+    @property
+    def models(self) -> tuple[str, ...]:
+        """The models that take the parameter, in registration order."""
+        return tuple(model for model, _ in self.rows)
+
+    def help(self) -> str:
+        """The option's help: what it takes, the models, and the row's description when
+        every model describes the parameter alike."""
+        first = self.rows[0][1]
+        symbol = first.symbol or self.name
+        if self.kind == "curve":
+            lead = f"{symbol} coefficients A[,B,..] (constant first)"
+        elif self.kind == "stack":
+            lead = "STACK.toml"
+        else:
+            default = first.default
+            shown = f"{default:g}" if isinstance(default, float) else repr(default)
+            lead = symbol if first.required else f"{symbol} (default {shown})"
+        text = f"{lead} ({', '.join(self.models)})"
+        descriptions = {row.description for _, row in self.rows}
+        if len(descriptions) == 1:
+            text += f": {descriptions.pop()}"
+        return text + "."
+
+    def click_option(self) -> click.Option:
+        """The click option (``default=None``: a parameter left out is the model's default)."""
+        kind: Any = None  # text: coefficients
+        if self.kind == "stack":
+            kind = click.Path(dir_okay=False)
+        elif self.kind == "constant":
+            bounds = next((row.bounds for _, row in self.rows if row.bounds is not None), None)
+            kind = FiniteRange() if bounds is None else FiniteRange(*bounds, min_open=True)
+        return click.Option([self.flag, self.name], type=kind, default=None, help=self.help())
+
+    def value(self, given: Any) -> Any:
+        """The parameter's value for the model from what the option was given."""
+        if self.kind == "stack":
+            from stretchcap.laminate import Stack
+
+            return Stack.from_toml(given)
+        if self.kind == "constant":
+            return given
+        return parse_coefficients(given, self.flag)
+
+
+def parameter_options() -> tuple[ParameterOption, ...]:
+    """One option per parameter name of the registered models (:data:`MODELS`): curves
+    first, then stacks, then numbers, each in the order the registry first names them."""
+    rows: dict[str, list[tuple[str, ModelParameter]]] = {}
+    for spec in MODELS.values():
+        for row in spec.parameters:
+            rows.setdefault(row.name, []).append((spec.name, row))
+    options = [ParameterOption(name, tuple(r)) for name, r in rows.items()]
+    return tuple(sorted(options, key=lambda opt: KIND_ORDER.index(opt.kind)))
+
+
+def _geometry_options() -> tuple[list[click.Option], list[click.Option]]:
+    """The options every model takes: the model and C0 or the geometry (before the
+    parameters), the transition correction (after them)."""
+    before = [
+        click.Option(
+            ["--model", "model"],
             default=None,
             metavar="MODEL",
             help=f"Capacitance model: {', '.join(MODELS)}.",
         ),
-        click.option(
-            "--c0-pf", type=CAPACITANCE_PF, default=None, help="Capacitance at rest [pF]."
+        click.Option(
+            ["--c0-pf"], type=CAPACITANCE_PF, default=None, help="Capacitance at rest [pF]."
         ),
-        click.option("--length-mm", type=LENGTH_MM, default=None, help="Gauge length [mm]."),
-        click.option("--width-mm", type=LENGTH_MM, default=None, help="Electrode width [mm]."),
-        click.option(
-            "--thickness-mm", type=LENGTH_MM, default=None, help="Dielectric thickness [mm]."
+        click.Option(["--length-mm"], type=LENGTH_MM, default=None, help="Gauge length [mm]."),
+        click.Option(["--width-mm"], type=LENGTH_MM, default=None, help="Electrode width [mm]."),
+        click.Option(
+            ["--thickness-mm"], type=LENGTH_MM, default=None, help="Dielectric thickness [mm]."
         ),
-        click.option("--eps-r", type=EPS_R, default=None, help="Relative permittivity [-]."),
-        click.option(
-            "--fringe", is_flag=True, help="Palmer's fringe-field factor on C0 (an upper bound)."
+        click.Option(["--eps-r"], type=EPS_R, default=None, help="Relative permittivity [-]."),
+        click.Option(
+            ["--fringe"],
+            is_flag=True,
+            help="Palmer's fringe-field factor on C0 (an upper bound).",
         ),
-        click.option("--nu-w", default=None, help="ν_w coefficients A[,B,..] (constant first)."),
-        click.option("--nu-t", default=None, help="ν_t coefficients A[,B,..] (constant first)."),
-        click.option(
-            "--exponent", default=None, help="n(ε) coefficients A[,B,..] (effective-exponent)."
-        ),
-        click.option(
-            "--stack", default=None, type=click.Path(dir_okay=False), help="STACK.toml (laminate)."
-        ),
-        click.option(
-            "--incompressible-sum",
-            type=positive(2.0),
-            default=None,
-            help=f"K = ν_w + ν_t (default {paper.INCOMPRESSIBLE_SUM}).",
-        ),
-        click.option(
-            "--transition-mm",
+    ]
+    after = [
+        click.Option(
+            ["--transition-mm"],
             type=within(0.0, paper.MAX_OPTION_LENGTH_MM),
             default=None,
             help="Transition length at each end [mm].",
         ),
-        click.option(
-            "--transition-factor",
+        click.Option(
+            ["--transition-factor"],
             type=within(0.0, 10.0),
             default=None,
             help=f"Transition strain / gauge strain ({paper.TRANSITION_FACTOR}).",
         ),
     ]
-    for opt in reversed(opts):
-        func = opt(func)
-    return func
+    return before, after
+
+
+_MADE: list[Any] = [(), []]  # the registry's specs the options were made from, the options
+
+
+def model_parameters() -> list[click.Parameter]:
+    """The model options shared by ``predict`` and ``strain`` (DESIGN.md), made from the
+    registry as it stands: ``--model``, C0 or the geometry, one option per parameter
+    (:func:`parameter_options`), the transition correction. Made again only when a model
+    was registered (or removed) since."""
+    specs = tuple(MODELS.values())
+    made, params = _MADE
+    if len(made) != len(specs) or any(a is not b for a, b in zip(made, specs, strict=True)):
+        before, after = _geometry_options()
+        params = [*before, *(opt.click_option() for opt in parameter_options()), *after]
+        _MADE[:] = [specs, params]
+    return list(params)
+
+
+class ModelCommand(click.Command):
+    """A command whose first options are the models' (:func:`model_parameters`): a model
+    registered before the command runs (or shows its help) brings its options with it."""
+
+    _bare = False  # while True, params are the command's own (click's help option)
+
+    @property
+    def params(self) -> list[click.Parameter]:
+        if self._bare:  # click appends its help option to this list, then pops it
+            return self._own
+        shared = model_parameters()
+        taken = {name for p in self._own for name in (p.name, *p.opts)}
+        for p in shared:
+            clash = taken.intersection({p.name, *p.opts})
+            if clash:
+                raise StretchcapError(
+                    f"a model parameter's option {p.opts[0]} clashes with {self.name}'s own "
+                    f"{sorted(clash)[0]}: register the parameter under another name"
+                )
+        return [*shared, *self._own]
+
+    @params.setter
+    def params(self, value: list[click.Parameter]) -> None:
+        self._own = list(value)
+
+    def get_help_option(self, ctx: click.Context) -> click.Option | None:
+        self._bare = True
+        try:
+            return super().get_help_option(ctx)
+        finally:
+            self._bare = False
 
 
 def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
@@ -117,32 +250,18 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
         raise StretchcapError(
             "give --c0-pf, or all of --length-mm --width-mm --thickness-mm --eps-r"
         )
-    names = {
-        "nu_w": "--nu-w",
-        "nu_t": "--nu-t",
-        "incompressible_sum": "--incompressible-sum",
-        "exponent": "--exponent",
-        "stack": "--stack",
-    }
     # the model's parameters, and which of them it needs, from its parameter table
     table = {p.name: p for p in MODELS[model].parameters}
     params: dict[str, Any] = {}
-    for key, flag in names.items():
-        value = o[key]
+    for opt in parameter_options():
+        value = o.get(opt.name)
         if value is None:
-            if key in table and table[key].required:
-                raise StretchcapError(f"model {model!r} needs {flag}")
+            if opt.name in table and table[opt.name].required:
+                raise StretchcapError(f"model {model!r} needs {opt.flag}")
             continue
-        if key not in table:
-            raise StretchcapError(f"{flag} is not a parameter of model {model!r}")
-        if key == "stack":
-            from stretchcap.laminate import Stack
-
-            params[key] = Stack.from_toml(value)
-        elif key == "incompressible_sum":
-            params[key] = value
-        else:
-            params[key] = parse_coefficients(value, flag)
+        if opt.name not in table:
+            raise StretchcapError(f"{opt.flag} is not a parameter of model {model!r}")
+        params[opt.name] = opt.value(value)
     if o["transition_mm"] is not None:
         if o["length_mm"] is None:
             raise StretchcapError("--transition-mm needs --length-mm (the gauge length)")
@@ -155,15 +274,7 @@ def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     return model, c0, params
 
 
-_MODEL_OPTION_KEYS = (
-    "model", "c0_pf", "length_mm", "width_mm", "thickness_mm", "eps_r", "fringe",
-    "nu_w", "nu_t", "exponent", "stack", "incompressible_sum", "transition_mm",
-    "transition_factor",
-)  # fmt: skip
-
-
-@cli.command()
-@model_options
+@cli.command(cls=ModelCommand)
 @click.option(
     "--strain",
     "strain_grid",
@@ -190,8 +301,7 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     )
 
 
-@cli.command()
-@model_options
+@cli.command(cls=ModelCommand)
 @click.option(
     "--capacitance-pf",
     "capacitance_pf",
@@ -255,7 +365,7 @@ def strain(
             raise StretchcapError("give readings either as values or as one READINGS.csv, not both")
         if not files and not values:
             raise StretchcapError("give readings: READINGS.csv or --capacitance-pf V [V ...]")
-        if any(o[k] not in (None, False) for k in _MODEL_OPTION_KEYS):
+        if any(o.get(p.name) not in (None, False) for p in model_parameters()):
             raise StretchcapError("--model-file carries the model: drop the model options")
         from stretchcap.calibration import strain_from_model_file
 
