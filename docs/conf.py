@@ -12,7 +12,9 @@ Five things are made at build time, none of them committed:
 - KaTeX: its style sheet and fonts come from the npm registry (``make docs`` installs the
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline;
 - the table of lab-file formats in ``lab-files.md``: the registry's own
-  (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed;
+  (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed; the
+  table of instrument drivers in ``acquisition.md`` likewise
+  (:func:`stretchcap.instruments.registry.drivers_table`);
 - ``notebooks/``: the notebooks of ``examples/``, rendered by myst-nb with the outputs stored
   by ``docs/notebook_outputs.py`` (``make docs`` and ``tests/test_notebooks.py`` write them)
   while those are of this code and notebook, else without outputs; the build executes
@@ -259,6 +261,21 @@ def _fill_formats(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event s
 
 
 # ---------------------------------------------------------------------------------------------
+# acquisition: the instrument drivers of the registry, as the registry has them
+
+INSTRUMENTS_MARKER = "<!-- instruments -->"
+
+
+def _fill_instruments(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event signature)
+    if docname == "acquisition":
+        from stretchcap.instruments.registry import drivers_table
+
+        if INSTRUMENTS_MARKER not in source[0]:
+            raise ConfigError(f"docs/acquisition.md lost its {INSTRUMENTS_MARKER} line")
+        source[0] = source[0].replace(INSTRUMENTS_MARKER, drivers_table())
+
+
+# ---------------------------------------------------------------------------------------------
 # notebooks: examples/*.ipynb with their stored outputs (docs/notebook_outputs.py)
 
 _spec = importlib.util.spec_from_file_location("notebook_outputs", DOCS / "notebook_outputs.py")
@@ -359,6 +376,7 @@ def setup(app) -> None:  # noqa: ANN001
     app.config.html_static_path.append(str(_katex_static()))
     app.connect("source-read", _fill_gallery)
     app.connect("source-read", _fill_formats)
+    app.connect("source-read", _fill_instruments)
     for handler in logging.getLogger("sphinx").handlers:
         if isinstance(handler, WarningStreamHandler):
             handler.filters.insert(0, _known)  # before the filter that counts warnings

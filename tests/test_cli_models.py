@@ -31,8 +31,12 @@ def test_the_options_follow_the_registry_in_kind_order():
     assert kinds == sorted(kinds, key=("curve", "stack", "constant").index)
     # the command line of DESIGN.md, in the order --help has always shown
     assert [opt.flag for opt in OPTIONS.values()] == [
-        "--nu-w", "--nu-t", "--exponent", "--stack", "--incompressible-sum",
-    ]  # fmt: skip
+        "--nu-w",
+        "--nu-t",
+        "--exponent",
+        "--stack",
+        "--incompressible-sum",
+    ]
 
 
 @pytest.mark.parametrize("name", list(OPTIONS))

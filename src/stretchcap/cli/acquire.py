@@ -1,8 +1,10 @@
 """``stretchcap acquire`` and ``stretchcap live``: run a test from stretchcap, read strain live.
 
-``acquire`` builds the instruments from the options (``--lcr`` a VISA resource, ``--camera``
-an OpenCV device index or path, ``--tensile serial:PORT`` or
-``daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V``, or ``--rig virtual``), calls
+``acquire`` opens the instruments its options name through the driver registry
+(:mod:`stretchcap.instruments.registry`: ``--lcr`` a VISA resource, ``--camera`` an OpenCV
+device index or path, ``--tensile serial:PORT`` or ``daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V``,
+any ``DRIVER:SPEC`` of a registered driver; their ``--help`` lists the registry's drivers),
+or takes the virtual rig (``--rig virtual``), calls
 :func:`stretchcap.acquire.acquire` and shows its events as a live Rich view on stderr
 (readings, flagged, frames, dropped, strain). ``live`` prints one CSV row or JSON line per
 reading and can send each JSON line as a UDP datagram to a host:port on this machine.
@@ -23,6 +25,7 @@ import click
 from stretchcap import paper
 from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, PX_PER_MM, SEED, cli, positive, within
 from stretchcap.errors import StretchcapError
+from stretchcap.instruments.registry import OpenOptions, open_instrument, usage
 
 SPEED_UP = click.option(
     "--speed-up",
@@ -33,35 +36,27 @@ SPEED_UP = click.option(
 )  # the virtual rig's option of acquire and live
 
 
-def _meter(resource: str, backend: str, clock: Any, frequency: float) -> Any:
-    from stretchcap.instruments.scpi import E4980A
+class DriverOption(click.Option):
+    """An instrument option (``--lcr``, ``--camera``, ``--tensile``) whose help lists the
+    drivers of its kind as the registry has them when the help is shown
+    (:func:`stretchcap.instruments.registry.usage`), after an optional ``lead``."""
 
-    meter = E4980A(resource, clock, backend=backend)
-    meter.identify()
-    meter.configure(frequency=frequency)
-    return meter
+    def __init__(self, *args: Any, kind: str, lead: str = "", **kwargs: Any) -> None:
+        self.kind, self.lead = kind, lead
+        super().__init__(*args, **kwargs)
+
+    @property
+    def help(self) -> str:
+        return self.lead + usage(self.kind)
+
+    @help.setter
+    def help(self, value: str | None) -> None:  # made from the registry, never set
+        pass
 
 
-def _tensile(spec: str, clock: Any) -> Any:
-    """``serial:PORT[@BAUD]`` or ``daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V``."""
-    kind, _, rest = spec.partition(":")
-    if kind == "serial" and rest:
-        from stretchcap.instruments.serial_gauge import SerialGauge
-
-        port, _, baud = rest.partition("@")
-        return SerialGauge.open(port, clock, int(baud or 19200))
-    if kind == "daq":
-        from stretchcap.instruments.daq import DAQTensile
-
-        try:
-            channels, mm_v, n_v = rest.split(":")
-            ext, load = channels.split(",")
-            return DAQTensile.nidaqmx((ext, load), clock, float(mm_v), float(n_v))
-        except ValueError:
-            pass
-    raise StretchcapError(
-        f"--tensile {spec!r}: expected serial:PORT[@BAUD] or daq:AI_EXT,AI_LOAD:MM_PER_V:N_PER_V"
-    )
+def _open(kind: str, spec: str, options: OpenOptions, option: str) -> Any:
+    """The instrument ``spec`` names, opened by its registered driver."""
+    return open_instrument(kind, spec, options, label=option)
 
 
 @contextmanager
@@ -103,13 +98,11 @@ def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
 @click.option("--sample", "sample_id", required=True, help="The new sample's id.")
 @click.option("--design", required=True, help="Design name (the manifest's or a virtual-lab one).")
 @click.option("--view", type=click.Choice(["width", "thickness"]), help="What the camera images.")
-@click.option("--lcr", "resource", help="VISA resource of the E4980A/AL or 4284A.")
+@click.option("--lcr", "resource", cls=DriverOption, kind="lcr")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
 @click.option("--frequency-hz", type=FREQUENCY_HZ, default=paper.LCR_FREQUENCY, show_default=True)
-@click.option("--camera", "camera_spec", help="OpenCV camera: device index or path.")
-@click.option(
-    "--tensile", "tensile_spec", help="serial:PORT[@BAUD] or daq:EXT,LOAD:MM_PER_V:N_PER_V."
-)
+@click.option("--camera", "camera_spec", cls=DriverOption, kind="camera")
+@click.option("--tensile", "tensile_spec", cls=DriverOption, kind="tensile")
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig instead of devices.")
 @SPEED_UP
 @click.option(
@@ -140,14 +133,12 @@ def acquire_command(
     if rig is None:
         if resource is None:
             raise StretchcapError("give --lcr RESOURCE or --rig virtual")
-        kwargs["lcr"] = _meter(resource, visa_backend, clock, frequency_hz)
+        options = OpenOptions(clock, visa_backend, frequency_hz)
+        kwargs["lcr"] = _open("lcr", resource, options, "--lcr")
         if camera_spec is not None:
-            from stretchcap.instruments.camera import OpenCVCamera
-
-            spec: int | str = int(camera_spec) if camera_spec.isdigit() else camera_spec
-            kwargs["camera"] = OpenCVCamera(spec, clock)
+            kwargs["camera"] = _open("camera", camera_spec, options, "--camera")
         if tensile_spec is not None:
-            kwargs["tensile"] = _tensile(tensile_spec, clock)
+            kwargs["tensile"] = _open("tensile", tensile_spec, options, "--tensile")
         kwargs["clock"] = clock
     step = None if frame_every_pct is None else frame_every_pct / 100.0
     with _live_view(sample_id) as update:
@@ -197,7 +188,7 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 
 @cli.command("live")
 @click.option("--model-file", required=True, type=click.Path(dir_okay=False), help="Model file.")
-@click.option("--lcr", "resource", help="VISA resource of the meter.")
+@click.option("--lcr", "resource", cls=DriverOption, kind="lcr", lead="The meter: ")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig's meter.")
 @SPEED_UP
@@ -241,7 +232,7 @@ def live_command(
         meter, clock = bench.lcr, bench.clock
     elif resource is not None:
         clock = Clock()
-        meter = _meter(resource, visa_backend, clock, paper.LCR_FREQUENCY)
+        meter = _open("lcr", resource, OpenOptions(clock, visa_backend), "--lcr")
     else:
         raise StretchcapError("give --lcr RESOURCE or --rig virtual")
     names = list(_live_fields())
