@@ -13,8 +13,9 @@ Five things are made at build time, none of them committed:
   KaTeX that sphinxcontrib-katex bundles into ``build/katex``), so math renders offline;
 - the table of lab-file formats in ``lab-files.md``: the registry's own
   (:func:`stretchcap.io.formats.formats_table`), so a registered format is listed; the
-  table of instrument drivers in ``acquisition.md`` likewise
-  (:func:`stretchcap.instruments.registry.drivers_table`);
+  table of instrument drivers in ``acquisition.md`` and of the models' parameters in
+  ``models.md`` likewise (:func:`stretchcap.instruments.registry.drivers_table`,
+  :func:`stretchcap.capacitance.registry.parameters_table`);
 - ``notebooks/``: the notebooks of ``examples/``, rendered by myst-nb with the outputs stored
   by ``docs/notebook_outputs.py`` (``make docs`` and ``tests/test_notebooks.py`` write them)
   while those are of this code and notebook, else without outputs; the build executes
@@ -263,16 +264,26 @@ def _fill_formats(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event s
 # ---------------------------------------------------------------------------------------------
 # acquisition: the instrument drivers of the registry, as the registry has them
 
+# models: the capacitance models' parameter tables, likewise
+
 INSTRUMENTS_MARKER = "<!-- instruments -->"
+PARAMETERS_MARKER = "<!-- model parameters -->"
 
 
-def _fill_instruments(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event signature)
+def _fill_registry_tables(app, docname, source) -> None:  # noqa: ANN001 (Sphinx event signature)
     if docname == "acquisition":
         from stretchcap.instruments.registry import drivers_table
 
-        if INSTRUMENTS_MARKER not in source[0]:
-            raise ConfigError(f"docs/acquisition.md lost its {INSTRUMENTS_MARKER} line")
-        source[0] = source[0].replace(INSTRUMENTS_MARKER, drivers_table())
+        marker, table = INSTRUMENTS_MARKER, drivers_table()
+    elif docname == "models":
+        from stretchcap.capacitance.registry import parameters_table
+
+        marker, table = PARAMETERS_MARKER, parameters_table()
+    else:
+        return
+    if marker not in source[0]:
+        raise ConfigError(f"docs/{docname}.md lost its {marker} line")
+    source[0] = source[0].replace(marker, table)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -376,7 +387,7 @@ def setup(app) -> None:  # noqa: ANN001
     app.config.html_static_path.append(str(_katex_static()))
     app.connect("source-read", _fill_gallery)
     app.connect("source-read", _fill_formats)
-    app.connect("source-read", _fill_instruments)
+    app.connect("source-read", _fill_registry_tables)
     for handler in logging.getLogger("sphinx").handlers:
         if isinstance(handler, WarningStreamHandler):
             handler.filters.insert(0, _known)  # before the filter that counts warnings

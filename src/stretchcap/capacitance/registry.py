@@ -27,6 +27,7 @@ __all__ = [
     "ModelSpec",
     "MODELS",
     "register_model",
+    "parameters_table",
     "DEFAULT_TRANSITION_FACTOR",
 ]
 
@@ -208,6 +209,28 @@ def register_model(
     spec = ModelSpec(name, function, table, equation, log_ratio)
     MODELS[name] = spec
     return spec
+
+
+def parameters_table(models: dict[str, ModelSpec] | None = None) -> str:
+    """The registered models' parameter tables as one Markdown table (MyST): model, source,
+    then one row per parameter (symbol, name, kind, unit, default, range, description).
+    ``docs/models.md`` shows it (``docs/conf.py`` fills it in at build time)."""
+    rows = [
+        "| model | source | parameter | kind | unit | default | range | description |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for spec in (MODELS if models is None else models).values():
+        for i, p in enumerate(spec.parameters or (None,)):
+            head = (f"`{spec.name}`", spec.equation) if i == 0 else ("", "")
+            if p is None:
+                rows.append(f"| {head[0]} | {head[1]} | — |  |  |  |  | C0 only |")
+                continue
+            name = f"{p.symbol} (`{p.name}`)" if p.symbol else f"`{p.name}`"
+            default = "required" if p.required else f"`{p.default!r}`"
+            bounds = "" if p.bounds is None else f"({p.bounds[0]:g}, {p.bounds[1]:g}]"
+            cells = (*head, name, p.kind, p.unit, default, bounds, p.description)
+            rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(rows) + "\n"
 
 
 def _check_table(model: str, table: tuple[ModelParameter, ...]) -> None:
