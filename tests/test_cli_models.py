@@ -166,12 +166,19 @@ def test_a_removed_model_takes_its_options_away(capsys, toy):
         cap.MODELS["test-cli-toy"] = toy
 
 
-def test_a_parameter_that_takes_a_commands_own_option_is_refused(capsys):
-    row = cap.ModelParameter("trial", "-", "clashes with strain --trial", bounds=(0.0, 1.0))
-    cap.register_model("test-cli-clash", lambda strain, c0, trial: c0 * (1 + strain), [row])
+@pytest.mark.parametrize(
+    ("name", "command", "message"),
+    [
+        ("trial", "strain", "--trial clashes with strain's own"),
+        ("fringe", "predict", "--fringe clashes with the model options"),
+    ],
+)
+def test_a_parameter_that_takes_an_options_name_is_refused(capsys, name, command, message):
+    row = cap.ModelParameter(name, "-", "takes a name already taken", bounds=(0.0, 1.0))
+    cap.register_model("test-cli-clash", lambda strain, c0, **p: c0 * (1 + strain), [row])
     try:
-        assert main(["strain", "--help"]) == 2
+        assert main([command, "--help"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("stretchcap: error: ") and "--trial clashes with strain's" in err
+        assert err.startswith("stretchcap: error: ") and message in err
     finally:
         cap.MODELS.pop("test-cli-clash")

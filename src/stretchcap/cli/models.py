@@ -1,8 +1,8 @@
 """``predict`` and ``strain``: the capacitance models forward and inverted (DESIGN.md).
 
-The model options are made from the capacitance registry (:data:`stretchcap.capacitance.
-MODELS`): ``--model`` lists the registered models, and each parameter name of their tables
-is one option (``nu_w`` → ``--nu-w``), given as its rows' kind says (coefficients, a
+The model options are made from the capacitance registry
+(:data:`stretchcap.capacitance.MODELS`): ``--model`` lists the registered models, and each
+parameter name of their tables is one option (``nu_w`` → ``--nu-w``), given as its rows' kind says (coefficients, a
 ``STACK.toml``, a number within the row's ``bounds``) with help from the rows' symbol and
 description. A model registered before the command runs needs no edit here.
 """
@@ -173,9 +173,23 @@ def model_parameters() -> list[click.Parameter]:
     made, params = _MADE
     if len(made) != len(specs) or any(a is not b for a, b in zip(made, specs, strict=True)):
         before, after = _geometry_options()
-        params = [*before, *(opt.click_option() for opt in parameter_options()), *after]
+        shared = [opt.click_option() for opt in parameter_options()]
+        _refuse_clashes(shared, [*before, *after], "the model options")
+        params = [*before, *shared, *after]
         _MADE[:] = [specs, params]
     return list(params)
+
+
+def _refuse_clashes(params: list[click.Parameter], others: list[Any], whose: str) -> None:
+    """Refuse a model parameter whose option takes the name of one of ``others``."""
+    taken = {name for p in others for name in (p.name, *p.opts)}
+    for p in params:
+        clash = taken.intersection({p.name, *p.opts})
+        if clash:
+            raise StretchcapError(
+                f"a model parameter's option {p.opts[0]} clashes with {whose} "
+                f"{sorted(clash)[0]}: register the parameter under another name"
+            )
 
 
 class ModelCommand(click.Command):
@@ -189,14 +203,7 @@ class ModelCommand(click.Command):
         if self._bare:  # click appends its help option to this list, then pops it
             return self._own
         shared = model_parameters()
-        taken = {name for p in self._own for name in (p.name, *p.opts)}
-        for p in shared:
-            clash = taken.intersection({p.name, *p.opts})
-            if clash:
-                raise StretchcapError(
-                    f"a model parameter's option {p.opts[0]} clashes with {self.name}'s own "
-                    f"{sorted(clash)[0]}: register the parameter under another name"
-                )
+        _refuse_clashes(shared, self._own, f"{self.name}'s own")
         return [*shared, *self._own]
 
     @params.setter
