@@ -9,6 +9,7 @@ description. A model registered before the command runs needs no edit here.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -180,7 +181,7 @@ def model_parameters() -> list[click.Parameter]:
     return list(params)
 
 
-def _refuse_clashes(params: list[click.Parameter], others: list[Any], whose: str) -> None:
+def _refuse_clashes(params: Sequence[click.Parameter], others: Sequence[Any], whose: str) -> None:
     """Refuse a model parameter whose option takes the name of one of ``others``."""
     taken = {name for p in others for name in (p.name, *p.opts)}
     for p in params:
