@@ -30,6 +30,7 @@ from stretchcap.instruments.base import Camera, Clock, LCRMeter, TensileSignal
 __all__ = [
     "KINDS",
     "OpenOptions",
+    "SpecError",
     "DriverSpec",
     "DRIVERS",
     "register_driver",
@@ -41,6 +42,11 @@ __all__ = [
 
 #: The kinds of instrument an acquisition reads, and the interface each one implements.
 KINDS: dict[str, type] = {"lcr": LCRMeter, "camera": Camera, "tensile": TensileSignal}
+
+
+class SpecError(StretchcapError):
+    """Raised by a driver's ``open`` for a spec it cannot read (as a ``ValueError`` of
+    ``float()`` is): :func:`open_instrument` answers with the specs the kind takes."""
 
 
 @dataclass(frozen=True)
@@ -75,8 +81,8 @@ class DriverSpec:
     open : callable
         ``open(rest, options)`` → the opened instrument, from the spec after ``NAME:``
         (the whole spec for the default driver) and :class:`OpenOptions`; raises
-        ``ValueError`` for a spec it cannot read, ``StretchcapError`` for a device that
-        does not answer.
+        :class:`SpecError` (or a ``ValueError``) for a spec it cannot read,
+        ``StretchcapError`` for a device that does not answer.
     syntax : str
         What follows ``NAME:`` (``"PORT[@BAUD]"``).
     summary : str
@@ -251,6 +257,8 @@ def open_instrument(kind: str, spec: str, options: OpenOptions, label: str | Non
         raise StretchcapError(f"{where} {spec!r}: expected {expected}")
     try:
         instrument = found.open(rest, options)
+    except SpecError:
+        raise StretchcapError(f"{where} {spec!r}: expected {expected}") from None
     except (StretchcapError, ImportError) as exc:  # the device's own line, or a module missing
         module = found.missing() or (exc.name if isinstance(exc, ImportError) else None)
         if module is None:
@@ -295,7 +303,7 @@ def _open_e4980a(resource: str, options: OpenOptions) -> Any:
     from stretchcap.instruments.scpi import E4980A
 
     if not resource:
-        raise ValueError(resource)
+        raise SpecError(resource)
     meter = E4980A(resource, options.clock, backend=options.visa_backend)
     meter.identify()
     meter.configure(frequency=options.frequency_hz)
@@ -306,7 +314,7 @@ def _open_opencv(spec: str, options: OpenOptions) -> Any:
     from stretchcap.instruments.camera import OpenCVCamera
 
     if not spec:
-        raise ValueError(spec)
+        raise SpecError(spec)
     return OpenCVCamera(int(spec) if spec.isdigit() else spec, options.clock)
 
 
@@ -315,7 +323,7 @@ def _open_genicam(spec: str, options: OpenOptions) -> Any:  # pragma: no cover -
 
     cti, _, index = spec.partition("@")
     if not cti:
-        raise ValueError(spec)
+        raise SpecError(spec)
     return HarvestersCamera(cti, options.clock, int(index or 0))
 
 
@@ -324,7 +332,7 @@ def _open_serial(spec: str, options: OpenOptions) -> Any:
 
     port, _, baud = spec.partition("@")
     if not port:
-        raise ValueError(spec)
+        raise SpecError(spec)
     return SerialGauge.open(port, options.clock, int(baud or 19200))
 
 
