@@ -54,11 +54,6 @@ class DriverOption(click.Option):
         pass
 
 
-def _open(kind: str, spec: str, options: OpenOptions, option: str) -> Any:
-    """The instrument ``spec`` names, opened by its registered driver."""
-    return open_instrument(kind, spec, options, label=option)
-
-
 @contextmanager
 def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
     """A Rich live table on stderr fed by acquisition events (only on a terminal)."""
@@ -134,11 +129,11 @@ def acquire_command(
         if resource is None:
             raise StretchcapError("give --lcr RESOURCE or --rig virtual")
         options = OpenOptions(clock, visa_backend, frequency_hz)
-        kwargs["lcr"] = _open("lcr", resource, options, "--lcr")
+        kwargs["lcr"] = open_instrument("lcr", resource, options, "--lcr")
         if camera_spec is not None:
-            kwargs["camera"] = _open("camera", camera_spec, options, "--camera")
+            kwargs["camera"] = open_instrument("camera", camera_spec, options, "--camera")
         if tensile_spec is not None:
-            kwargs["tensile"] = _open("tensile", tensile_spec, options, "--tensile")
+            kwargs["tensile"] = open_instrument("tensile", tensile_spec, options, "--tensile")
         kwargs["clock"] = clock
     step = None if frame_every_pct is None else frame_every_pct / 100.0
     with _live_view(sample_id) as update:
@@ -232,7 +227,7 @@ def live_command(
         meter, clock = bench.lcr, bench.clock
     elif resource is not None:
         clock = Clock()
-        meter = _open("lcr", resource, OpenOptions(clock, visa_backend), "--lcr")
+        meter = open_instrument("lcr", resource, OpenOptions(clock, visa_backend), "--lcr")
     else:
         raise StretchcapError("give --lcr RESOURCE or --rig virtual")
     names = list(_live_fields())
