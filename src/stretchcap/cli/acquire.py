@@ -39,15 +39,15 @@ SPEED_UP = click.option(
 class DriverOption(click.Option):
     """An instrument option (``--lcr``, ``--camera``, ``--tensile``) whose help lists the
     drivers of its kind as the registry has them when the help is shown
-    (:func:`stretchcap.instruments.registry.usage`), after an optional ``lead``."""
+    (:func:`stretchcap.instruments.registry.usage`), then an optional ``tail``."""
 
-    def __init__(self, *args: Any, kind: str, lead: str = "", **kwargs: Any) -> None:
-        self.kind, self.lead = kind, lead
+    def __init__(self, *args: Any, kind: str, tail: str = "", **kwargs: Any) -> None:
+        self.kind, self.tail = kind, tail
         super().__init__(*args, **kwargs)
 
     @property
     def help(self) -> str:
-        return self.lead + usage(self.kind)
+        return usage(self.kind) + self.tail
 
     @help.setter
     def help(self, value: str | None) -> None:  # made from the registry, never set
@@ -183,7 +183,7 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
 
 @cli.command("live")
 @click.option("--model-file", required=True, type=click.Path(dir_okay=False), help="Model file.")
-@click.option("--lcr", "resource", cls=DriverOption, kind="lcr", lead="The meter: ")
+@click.option("--lcr", "resource", cls=DriverOption, kind="lcr", tail=" The meter to read.")
 @click.option("--visa-backend", default="", help="PyVISA backend ('@py', 'defs.yaml@sim').")
 @click.option("--rig", type=click.Choice(["virtual"]), help="The virtual rig's meter.")
 @SPEED_UP

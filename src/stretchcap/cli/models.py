@@ -79,13 +79,18 @@ class ParameterOption:
         elif self.kind == "stack":
             lead = "STACK.toml"
         else:
-            default = first.default
-            shown = f"{default:g}" if isinstance(default, float) else repr(default)
-            lead = symbol if first.required else f"{symbol} (default {shown})"
+            lead = symbol
         text = f"{lead} ({', '.join(self.models)})"
         descriptions = {row.description for _, row in self.rows}
         if len(descriptions) == 1:
             text += f": {descriptions.pop()}"
+        if self.kind == "constant" and not first.required:
+            default = first.default
+            text += (
+                f" (default {default:g})"
+                if isinstance(default, float)
+                else f" (default {default!r})"
+            )
         return text + "."
 
     def click_option(self) -> click.Option:
