@@ -241,6 +241,8 @@ def open_instrument(kind: str, spec: str, options: OpenOptions, label: str | Non
         modules are missing (naming what to install), a device that does not open, or an
         opened object without the kind's interface (:data:`KINDS`).
     """
+    if kind not in KINDS:
+        raise StretchcapError(f"open_instrument: kind {kind!r}; valid: {', '.join(KINDS)}")
     name, sep, rest = spec.partition(":")
     found = DRIVERS.get(name.lower()) if sep else None
     where = label or kind
