@@ -10,6 +10,7 @@ import re
 import tomllib
 from pathlib import Path
 
+import click
 import pytest
 
 from stretchcap.cli import main
@@ -185,7 +186,19 @@ def test_an_opened_object_without_the_kinds_interface_is_refused(ramp):
 # one registration: the toy driver is in acquire's --help and records end to end
 
 
+def _completions(kind: str, incomplete: str) -> list[str]:
+    option = next(p for p in all_commands()["acquire"].params if p.opts == [OPTION[kind]])
+    ctx = click.Context(all_commands()["acquire"])
+    return [item.value for item in option.type.shell_complete(ctx, option, incomplete)]
+
+
+def test_a_shell_completes_the_drivers_of_the_options_kind():
+    assert _completions("tensile", "") == ["serial:", "daq:"]
+    assert _completions("camera", "gen") == ["genicam:"] and _completions("lcr", "x") == []
+
+
 def test_a_registered_driver_is_listed_and_records_end_to_end(tmp_path, capsys, ramp):
+    assert _completions("tensile", "r") == ["ramp:"]
     assert main(["acquire", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
     assert "or ramp:RATE_MM_S: a toy ramp of the extension." in text

@@ -25,7 +25,7 @@ import click
 from stretchcap import paper
 from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, PX_PER_MM, SEED, cli, positive, within
 from stretchcap.errors import StretchcapError
-from stretchcap.instruments.registry import OpenOptions, open_instrument, usage
+from stretchcap.instruments.registry import OpenOptions, drivers, open_instrument, usage
 
 SPEED_UP = click.option(
     "--speed-up",
@@ -36,13 +36,31 @@ SPEED_UP = click.option(
 )  # the virtual rig's option of acquire and live
 
 
+class DriverSpecType(click.ParamType):
+    """A spec of one kind of instrument: text, completed in a shell with the ``NAME:`` of
+    each registered driver of the kind."""
+
+    name = "text"
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+
+    def shell_complete(self, ctx: click.Context, param: click.Parameter, incomplete: str) -> Any:
+        from click.shell_completion import CompletionItem
+
+        prefixes = ((f"{d.name}:", d.summary) for d in drivers(self.kind))
+        return [CompletionItem(p, help=h) for p, h in prefixes if p.startswith(incomplete)]
+
+
 class DriverOption(click.Option):
     """An instrument option (``--lcr``, ``--camera``, ``--tensile``) whose help lists the
     drivers of its kind as the registry has them when the help is shown
-    (:func:`stretchcap.instruments.registry.usage`), then an optional ``tail``."""
+    (:func:`stretchcap.instruments.registry.usage`), then an optional ``tail``; a shell
+    completes its drivers' names (:class:`DriverSpecType`)."""
 
     def __init__(self, *args: Any, kind: str, tail: str = "", **kwargs: Any) -> None:
         self.kind, self.tail = kind, tail
+        kwargs["type"] = DriverSpecType(kind)
         super().__init__(*args, **kwargs)
 
     @property
