@@ -12,9 +12,12 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def _umask() -> int:
@@ -24,7 +27,7 @@ def _umask() -> int:
     return mask
 
 
-def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
+def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename:
     the file is either its old self or complete, never half-written."""
     import tempfile  # here: the light commands that never write do not pay for it
@@ -42,7 +45,7 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
         raise
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
     """Write ``text`` (UTF-8, ``\\n`` line ends) to ``path`` atomically (:func:`write_bytes_atomic`)."""
     write_bytes_atomic(path, text.encode("utf-8"))
 
@@ -126,7 +129,7 @@ def safe_file_names(ids: Iterable[str]) -> dict[str, str]:
     return stems
 
 
-def html_table(title: str, frame: Any, lines: Sequence[str] = ()) -> str:
+def html_table(title: str, frame: pd.DataFrame, lines: Sequence[str] = ()) -> str:
     """A notebook's view of a result: an escaped title, a few lines, the table as HTML.
 
     ``frame`` is a :class:`pandas.DataFrame`; every string is escaped (names are data).

@@ -575,11 +575,12 @@ def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Mat
     params = {k: (list(v) if isinstance(v, tuple) else v) for k, v in material.parameters.items()}
     for name, value in zip(names, x, strict=True):
         base, _, idx = name.partition("[")
-        if isinstance(params[base], list):
+        current = params[base]
+        if isinstance(current, list):
             if idx:
-                params[base][int(idx.rstrip("]"))] = float(value)
+                current[int(idx.rstrip("]"))] = float(value)
             else:
-                params[base] = [float(value)] * len(params[base])
+                params[base] = [float(value)] * len(current)
         else:
             params[base] = float(value)
     return type(material)(**params)

@@ -7,16 +7,20 @@ import dataclasses
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
 from stretchcap import paper
 from stretchcap.errors import ConvergenceError, StretchcapError, StretchcapWarning
 from stretchcap.materials.loading import MODES, loading_mode, stability_by_mode
-from stretchcap.materials.models import Material
-from stretchcap.materials.registry import MODELS, FitModel
+from stretchcap.materials.models import FloatArray, Material
+from stretchcap.materials.registry import MODELS, FitModel, Parameter
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["FitResult", "fit", "fit_modes", "FIT_FLAGS"]
 
@@ -30,6 +34,21 @@ FIT_FLAGS = {
 }
 """The flags a :class:`FitResult` may carry, with what each means (``extrapolated:<mode>``
 once per mode that was not fitted: ``extrapolated:equibiaxial``)."""
+
+
+class _Solution(Protocol):
+    """The parts of :func:`scipy.optimize.least_squares`'s result read here (scipy ships no
+    types): the parameters, half the sum of squared residuals, the residuals, the Jacobian,
+    the bound each parameter ended on (−1, 0 or 1) and the optimiser's verdict."""
+
+    x: FloatArray
+    cost: float
+    fun: FloatArray
+    jac: FloatArray
+    active_mask: NDArray[np.int_]
+    status: int
+    message: str
+    success: bool
 
 
 @dataclass(frozen=True)
@@ -114,7 +133,7 @@ class FitResult:
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
-    def to_dataframe(self) -> Any:
+    def to_dataframe(self) -> pd.DataFrame:
         """The fitted parameters as a :class:`pandas.DataFrame`: ``value`` and ``stderr``
         in SI (moduli [Pa]), one row per parameter."""
         import pandas as pd
@@ -145,13 +164,14 @@ class _Block:
     """One loading mode's data: stretch λ, nominal stress P [Pa], lateral strain, weight."""
 
     mode: str
-    stretch: np.ndarray
-    stress: np.ndarray
-    lateral: np.ndarray | None
+    stretch: FloatArray
+    stress: FloatArray
+    lateral: FloatArray | None
     weight: float
 
 
-def _validate_series(name: str, values: Any, n: int | None = None) -> np.ndarray:
+def _validate_series(name: str, values: ArrayLike | None, n: int | None = None) -> FloatArray:
+    """A column as a flat float array: ``n`` values when given, all finite (None is refused)."""
     arr = np.asarray(values, dtype=float).ravel()
     if n is not None and arr.size != n:
         raise StretchcapError(f"column {name!r}: {arr.size} values, expected {n}")
@@ -161,7 +181,7 @@ def _validate_series(name: str, values: Any, n: int | None = None) -> np.ndarray
     return arr
 
 
-def _standard_errors(jac: np.ndarray, s2: float, active: np.ndarray) -> np.ndarray:
+def _standard_errors(jac: FloatArray, s2: float, active: NDArray[np.int_]) -> FloatArray:
     """Standard errors s √diag((JᵀJ)⁻¹); NaN for parameters at a bound and for all of
     them where JᵀJ is rank deficient (a parameter the data do not identify), instead of
     the tiny numbers a pseudo-inverse would give there."""
@@ -177,9 +197,9 @@ def _standard_errors(jac: np.ndarray, s2: float, active: np.ndarray) -> np.ndarr
 
 def fit(
     model: str,
-    strain: Any,
-    stress: Any,
-    lateral_strain: Any = None,
+    strain: ArrayLike,
+    stress: ArrayLike,
+    lateral_strain: ArrayLike | None = None,
     *,
     p0: Sequence[float] | None = None,
     stretch_range: float | None = None,
@@ -226,7 +246,7 @@ def fit(
 
 def fit_modes(
     model: str,
-    data: Mapping[str, Sequence[Any]],
+    data: Mapping[str, Sequence[ArrayLike | None]],
     *,
     weights: Mapping[str, float] | None = None,
     p0: Sequence[float] | None = None,
@@ -286,9 +306,9 @@ def fit_modes(
     mu0 = _mu0(blocks)
     bounds = (spec.lower, spec.upper)
 
-    def solve(x0: np.ndarray, max_nfev: int | None) -> Any:
+    def solve(x0: FloatArray, max_nfev: int | None) -> _Solution:
         sx = np.where(np.abs(x0) > 0, np.abs(x0), 1.0)
-        sol = least_squares(residuals, x0, bounds=bounds, x_scale=sx, max_nfev=max_nfev)
+        sol: _Solution = least_squares(residuals, x0, bounds=bounds, x_scale=sx, max_nfev=max_nfev)
         try:
             spec.build(sol.x)
         except StretchcapError:  # it left the model's domain: never the answer
@@ -305,7 +325,7 @@ def fit_modes(
     return _fit_result(model, spec, best, blocks, ranges, n_starts, seed)
 
 
-def _cost(sol: Any) -> float:
+def _cost(sol: _Solution) -> float:
     return float(sol.cost)
 
 
@@ -344,7 +364,7 @@ def _extrapolated(
 
 
 def _ill_determined(
-    model: str, spec: FitModel, sol: Any, stderr: np.ndarray
+    model: str, spec: FitModel, sol: _Solution, stderr: FloatArray
 ) -> tuple[list[str], str | None]:
     """``ill-determined`` when a free parameter's ``|σ/θ| > 1`` or the data do not identify it
     (NaN standard error off the bounds); warned about once with the simpler model."""
@@ -367,7 +387,10 @@ def _ill_determined(
 
 
 def _blocks(
-    model: str, spec: FitModel, data: Mapping[str, Sequence[Any]], weights: Mapping[str, float]
+    model: str,
+    spec: FitModel,
+    data: Mapping[str, Sequence[ArrayLike | None]],
+    weights: Mapping[str, float],
 ) -> list[_Block]:
     """The validated blocks of :func:`fit_modes`, refused with the mode and column."""
     if not data:
@@ -395,7 +418,9 @@ def _blocks(
     return blocks
 
 
-def _block(model: str, spec: FitModel, mode: str, values: Sequence[Any], weight: float) -> _Block:
+def _block(
+    model: str, spec: FitModel, mode: str, values: Sequence[ArrayLike | None], weight: float
+) -> _Block:
     """One mode's validated data."""
     if len(values) not in (2, 3):
         raise StretchcapError(f"{mode}: give (stretch, stress) or (stretch, stress, lateral)")
@@ -435,7 +460,7 @@ def _mu0(blocks: list[_Block]) -> float:
 
 def _starts(
     spec: FitModel, mu0: float, p0: Sequence[float] | None, n: int, seed: int
-) -> list[np.ndarray]:
+) -> list[FloatArray]:
     """The first start (``p0`` or the guess) and ``n − 1`` random valid ones, clipped to bounds."""
     lower, upper = np.array(spec.lower), np.array(spec.upper)
     first = np.asarray(p0, dtype=float) if p0 is not None else spec.guess(mu0)
@@ -454,7 +479,7 @@ def _starts(
     return out
 
 
-def _draw(rng: np.random.Generator, parameter: Any, mu0: float) -> float:
+def _draw(rng: np.random.Generator, parameter: Parameter, mu0: float) -> float:
     """One random start value of a declared parameter."""
     lo, hi = parameter.bounds
     if parameter.unit == "Pa":
@@ -466,23 +491,25 @@ def _draw(rng: np.random.Generator, parameter: Any, mu0: float) -> float:
     return float(rng.uniform(max(lo, -0.5), min(hi, 0.45)))  # a Poisson's ratio
 
 
-def _block_residual(mat: Material, b: _Block) -> np.ndarray:
+def _block_residual(mat: Material, b: _Block) -> FloatArray:
     """Weighted relative stress residuals of one block, then its lateral strains."""
     x, stress = loading_mode(mat, b.mode, b.stretch)
     scale = float(np.max(np.abs(b.stress)))
     share = np.sqrt(b.weight / b.stretch.size)
-    r = (stress - b.stress) / (np.abs(b.stress) + paper.FIT_STRESS_FLOOR * scale) * share
+    r: FloatArray = (
+        (stress - b.stress) / (np.abs(b.stress) + paper.FIT_STRESS_FLOOR * scale) * share
+    )
     if b.lateral is not None:
         lat_scale = max(float(np.max(np.abs(b.lateral))), 1e-3)
         r = np.concatenate([r, (x - 1 - b.lateral) / lat_scale * share])
     return r
 
 
-def _residuals(spec: FitModel, blocks: list[_Block]) -> Callable[[np.ndarray], np.ndarray]:
+def _residuals(spec: FitModel, blocks: list[_Block]) -> Callable[[FloatArray], FloatArray]:
     """Residuals of every block, stacked; a large constant where the model is undefined."""
     size = sum(b.stretch.size * (1 if b.lateral is None else 2) for b in blocks)
 
-    def residuals(x):
+    def residuals(x: FloatArray) -> FloatArray:
         try:
             mat = spec.build(x)
             with np.errstate(all="ignore"):
@@ -494,7 +521,7 @@ def _residuals(spec: FitModel, blocks: list[_Block]) -> Callable[[np.ndarray], n
     return residuals
 
 
-def _flags(spec: FitModel, sol: Any) -> list[str]:
+def _flags(spec: FitModel, sol: _Solution) -> list[str]:
     """The :data:`FIT_FLAGS` of a least-squares solution, each warned about."""
     flags = []
     lower, upper = np.array(spec.lower), np.array(spec.upper)
@@ -520,7 +547,7 @@ def _flags(spec: FitModel, sol: Any) -> list[str]:
 def _fit_result(
     model: str,
     spec: FitModel,
-    sol: Any,
+    sol: _Solution,
     blocks: list[_Block],
     ranges: dict[str, float],
     starts: int,

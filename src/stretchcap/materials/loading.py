@@ -8,13 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from stretchcap.errors import ConvergenceError, StretchcapError
-from stretchcap.materials.models import Material
+from stretchcap.materials.models import FloatArray, Material
 
 MODES = ("uniaxial", "equibiaxial", "pure-shear")
 """The homogeneous loading modes with a free third direction."""
@@ -32,7 +33,9 @@ __all__ = [
 ]
 
 
-def _mode_stretches(mode: str, lam: np.ndarray, x: np.ndarray):
+def _mode_stretches(
+    mode: str, lam: FloatArray, x: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     if mode == "uniaxial":
         return lam, x, x
     if mode == "equibiaxial":
@@ -47,14 +50,14 @@ def _mode_stretches(mode: str, lam: np.ndarray, x: np.ndarray):
 _INCOMPRESSIBLE_FREE = {"uniaxial": -0.5, "equibiaxial": -2.0, "pure-shear": -1.0}
 
 
-def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
+def _free_stretch(material: Material, mode: str, lam: FloatArray) -> FloatArray:
     """Stretch of the free direction (σ3 = 0) in a loading mode, vectorised [-]."""
     if material.incompressible:
         return lam ** _INCOMPRESSIBLE_FREE[mode]
     nu = material.poisson
     guess = {"uniaxial": nu, "equibiaxial": 2 * nu / (1 - nu), "pure-shear": nu / (1 - nu)}
 
-    def residual(y):
+    def residual(y: FloatArray) -> FloatArray:
         return _residual_at(material, mode, lam, y)
 
     y = -guess[mode] * np.log(lam)
@@ -70,7 +73,7 @@ def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
     for i in np.flatnonzero(bad):  # robust fallback: bracketed root per point
         li = lam.flat[i]
 
-        def g(yy, li=li):
+        def g(yy: float, li: float = li) -> float:
             return float(_residual_at(material, mode, li, yy))
 
         try:
@@ -83,16 +86,18 @@ def _free_stretch(material: Material, mode: str, lam: np.ndarray) -> np.ndarray:
 
 
 def _residual_at(
-    material: Material, mode: str, lam: float | np.ndarray, y: float | np.ndarray
-) -> float:
+    material: Material, mode: str, lam: float | FloatArray, y: float | FloatArray
+) -> FloatArray:
     """Normalised free-direction stress ∂W/∂λ3 / μ0 at stretch ``lam`` and ln λ3 = ``y``."""
-    lam = np.asarray(lam, dtype=float)
-    return material.gradient(*_mode_stretches(mode, lam, np.exp(np.asarray(y))))[2] / (
-        material.shear_modulus
-    )
+    stretch = np.asarray(lam, dtype=np.float64)
+    g = material.gradient(*_mode_stretches(mode, stretch, np.exp(np.asarray(y, dtype=np.float64))))
+    free: FloatArray = g[2]
+    return free / material.shear_modulus
 
 
-def loading_mode(material: Material, mode: str, stretch: Any) -> tuple[np.ndarray, np.ndarray]:
+def loading_mode(
+    material: Material, mode: str, stretch: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
     """Free stretch and nominal stress P1 (Eq :eq:`nominal-free`) in a homogeneous mode.
 
     Parameters
@@ -114,7 +119,8 @@ def loading_mode(material: Material, mode: str, stretch: Any) -> tuple[np.ndarra
     x = _free_stretch(material, mode, lam)
     l1, l2, l3 = _mode_stretches(mode, lam, x)
     g = material.gradient(l1, l2, l3)
-    return x, g[0] - l3 / l1 * g[2]
+    p1: FloatArray = g[0] - l3 / l1 * g[2]
+    return x, p1
 
 
 @dataclass(frozen=True)
@@ -131,19 +137,19 @@ class UniaxialResponse:
         P = F/A0 and σ = F/A [Pa].
     """
 
-    strain: np.ndarray
-    stretch: np.ndarray
-    lateral_stretch: np.ndarray
-    nominal_stress: np.ndarray
-    true_stress: np.ndarray
+    strain: FloatArray
+    stretch: FloatArray
+    lateral_stretch: FloatArray
+    nominal_stress: FloatArray
+    true_stress: FloatArray
 
     @property
-    def lateral_strain(self) -> np.ndarray:
+    def lateral_strain(self) -> FloatArray:
         """Engineering lateral strain λ2 − 1 [-]."""
         return self.lateral_stretch - 1
 
 
-def uniaxial(material: Material, strain: Any) -> UniaxialResponse:
+def uniaxial(material: Material, strain: ArrayLike) -> UniaxialResponse:
     """Uniaxial tension (or compression) with free lateral faces.
 
     Parameters
@@ -171,7 +177,11 @@ def secant_modulus(material: Material, strain: float = 0.1) -> float:
     return float(uniaxial(material, strain).nominal_stress / strain)
 
 
-def equibiaxial_as_compression(stretch: Any) -> Any:
+@overload
+def equibiaxial_as_compression(stretch: float) -> float: ...
+@overload
+def equibiaxial_as_compression(stretch: ArrayLike) -> float | FloatArray: ...
+def equibiaxial_as_compression(stretch: ArrayLike) -> float | FloatArray:
     r"""The uniaxial compression stretch λ_c [-] that is the same deformation as an
     equibiaxial stretch λ [-] of an incompressible solid: λ_c = λ⁻².
 
@@ -183,12 +193,26 @@ def equibiaxial_as_compression(stretch: Any) -> Any:
     Clarendon (1975), §10.4: equibiaxial extension is uniaxial compression). For a
     compressible solid it is the range's counterpart, not an identity.
     """
-    return np.asarray(stretch, float) ** -2.0 if np.ndim(stretch) else float(stretch) ** -2.0
+    value = np.asarray(stretch, dtype=np.float64)
+    if np.ndim(stretch):
+        out: FloatArray = value**-2.0
+        return out
+    scalar: float = float(value) ** -2.0
+    return scalar
 
 
-def compression_as_equibiaxial(stretch: Any) -> Any:
+@overload
+def compression_as_equibiaxial(stretch: float) -> float: ...
+@overload
+def compression_as_equibiaxial(stretch: ArrayLike) -> float | FloatArray: ...
+def compression_as_equibiaxial(stretch: ArrayLike) -> float | FloatArray:
     """Inverse of :func:`equibiaxial_as_compression`: λ = λ_c^(−1/2) [-]."""
-    return np.asarray(stretch, float) ** -0.5 if np.ndim(stretch) else float(stretch) ** -0.5
+    value = np.asarray(stretch, dtype=np.float64)
+    if np.ndim(stretch):
+        out: FloatArray = value**-0.5
+        return out
+    scalar: float = float(value) ** -0.5
+    return scalar
 
 
 def stability_by_mode(

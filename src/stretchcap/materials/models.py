@@ -6,10 +6,12 @@ See :mod:`stretchcap.materials` for the conventions (Eqs :eq:`cauchy`, :eq:`nomi
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from stretchcap.errors import StretchcapError
 
@@ -25,8 +27,33 @@ __all__ = [
 ]
 
 
-def _tuple(x: Any) -> tuple[float, ...]:
+FloatArray = NDArray[np.float64]
+"""A float array: stretches, energies [J/m³] and stresses [Pa]."""
+
+
+def _tuple(x: ArrayLike) -> tuple[float, ...]:
     return tuple(float(v) for v in np.atleast_1d(x))
+
+
+def _floats(
+    l1: ArrayLike, l2: ArrayLike, l3: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The three principal stretches as float arrays (not broadcast)."""
+    return (
+        np.asarray(l1, dtype=np.float64),
+        np.asarray(l2, dtype=np.float64),
+        np.asarray(l3, dtype=np.float64),
+    )
+
+
+def _stacked(l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+    """The three principal stretches broadcast and stacked, shape ``(3, ...)``, float."""
+    return np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
+
+
+def _total(terms: Iterable[FloatArray]) -> FloatArray:
+    """The sum of a model's terms (as the built-in ``sum``, typed)."""
+    return sum(terms, start=np.zeros((), dtype=np.float64))
 
 
 @dataclass(frozen=True)
@@ -36,10 +63,16 @@ class Material:
     incompressible: ClassVar[bool] = False
     name: ClassVar[str] = ""
 
-    def energy(self, l1: Any, l2: Any, l3: Any) -> np.ndarray:  # pragma: no cover - abstract
+    def energy(
+        self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike
+    ) -> FloatArray:  # pragma: no cover - abstract
+        """Strain energy density W(λ1, λ2, λ3) [J/m³ = Pa]."""
         raise NotImplementedError
 
-    def gradient(self, l1: Any, l2: Any, l3: Any) -> np.ndarray:  # pragma: no cover - abstract
+    def gradient(
+        self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike
+    ) -> FloatArray:  # pragma: no cover - abstract
+        """∂W/∂λi, shape ``(3, ...)`` [Pa]."""
         raise NotImplementedError
 
     @property
@@ -53,16 +86,16 @@ class Material:
         return 0.5
 
     @property
-    def parameters(self) -> dict[str, Any]:
+    def parameters(self) -> dict[str, float | tuple[float, ...]]:
         """The model's parameters as a dict (moduli in [Pa])."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
-    def _validate(self, checks: dict[str, tuple[Any, bool]]) -> None:
+    def _validate(self, checks: dict[str, tuple[object, bool]]) -> None:
         for what, (value, ok) in checks.items():
             if not ok:
                 raise StretchcapError(f"{self.name}: {what} (got {value})")
 
-    def cauchy(self, l1: Any, l2: Any, l3: Any) -> np.ndarray:
+    def cauchy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
         """Principal Cauchy stresses of a compressible model, Eq :eq:`cauchy` [Pa].
 
         For an incompressible model the pressure is undetermined: this returns the
@@ -70,14 +103,16 @@ class Material:
         """
         l1, l2, l3 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (l1, l2, l3)))
         g = self.gradient(l1, l2, l3)
-        lam = np.stack([l1, l2, l3])
+        lam: FloatArray = np.stack([l1, l2, l3])
         return lam * g if self.incompressible else lam * g / (l1 * l2 * l3)
 
 
-def _invariant_gradient(w1: Any, w2: Any, l1: Any, l2: Any, l3: Any) -> np.ndarray:
+def _invariant_gradient(
+    w1: float | FloatArray, w2: float, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike
+) -> FloatArray:
     """∂W/∂λi from ∂W/∂I1 = w1 and ∂W/∂I2 = w2 (I2 = Σ λj²λk²)."""
-    lam = np.stack(np.broadcast_arrays(l1, l2, l3))
-    i1 = np.sum(lam**2, axis=0)
+    lam: FloatArray = np.stack(np.broadcast_arrays(l1, l2, l3))
+    i1: FloatArray = np.sum(lam**2, axis=0)
     return 2 * lam * (w1 + w2 * (i1 - lam**2))
 
 
@@ -98,11 +133,13 @@ class NeoHooke(Material):
     def __post_init__(self) -> None:
         self._validate({"shear modulus mu must be > 0": (self.mu, self.mu > 0)})
 
-    def energy(self, l1, l2, l3):
-        return 0.5 * self.mu * (np.square(l1) + np.square(l2) + np.square(l3) - 3)
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
+        i1: FloatArray = np.square(l1) + np.square(l2) + np.square(l3)
+        return 0.5 * self.mu * (i1 - 3)
 
-    def gradient(self, l1, l2, l3):
-        return self.mu * np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        return self.mu * _stacked(l1, l2, l3)
 
     @property
     def shear_modulus(self) -> float:
@@ -130,13 +167,13 @@ class MooneyRivlin(Material):
         mu = 2 * (self.C10 + self.C01)
         self._validate({"shear modulus 2(C10 + C01) must be > 0": (mu, mu > 0)})
 
-    def energy(self, l1, l2, l3):
-        lam2 = np.stack(np.broadcast_arrays(l1, l2, l3)) ** 2
-        i1 = lam2.sum(axis=0)
-        i2 = lam2[0] * lam2[1] + lam2[1] * lam2[2] + lam2[2] * lam2[0]
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        lam2 = _stacked(l1, l2, l3) ** 2
+        i1: FloatArray = lam2.sum(axis=0)
+        i2: FloatArray = lam2[0] * lam2[1] + lam2[1] * lam2[2] + lam2[2] * lam2[0]
         return self.C10 * (i1 - 3) + self.C01 * (i2 - 3)
 
-    def gradient(self, l1, l2, l3):
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
         return _invariant_gradient(self.C10, self.C01, l1, l2, l3)
 
     @property
@@ -165,14 +202,17 @@ class Yeoh(Material):
     def __post_init__(self) -> None:
         self._validate({"C10 must be > 0": (self.C10, self.C10 > 0)})
 
-    def _i1m3(self, l1, l2, l3):
-        return np.square(l1) + np.square(l2) + np.square(l3) - 3
+    def _i1m3(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
+        i1: FloatArray = np.square(l1) + np.square(l2) + np.square(l3)
+        return i1 - 3
 
-    def energy(self, l1, l2, l3):
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
         x = self._i1m3(l1, l2, l3)
         return self.C10 * x + self.C20 * x**2 + self.C30 * x**3
 
-    def gradient(self, l1, l2, l3):
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
         x = self._i1m3(l1, l2, l3)
         return _invariant_gradient(self.C10 + 2 * self.C20 * x + 3 * self.C30 * x**2, 0, l1, l2, l3)
 
@@ -223,15 +263,16 @@ class Ogden(Material):
             }
         )
 
-    def energy(self, l1, l2, l3):
-        return sum(
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
+        return _total(
             m / a * (np.power(l1, a) + np.power(l2, a) + np.power(l3, a) - 3)
             for m, a in zip(self.mu, self.alpha, strict=True)
         )
 
-    def gradient(self, l1, l2, l3):
-        lam = np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
-        return sum(m * lam ** (a - 1) for m, a in zip(self.mu, self.alpha, strict=True))
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        lam = _stacked(l1, l2, l3)
+        return _total(m * lam ** (a - 1) for m, a in zip(self.mu, self.alpha, strict=True))
 
     @property
     def shear_modulus(self) -> float:
@@ -242,7 +283,7 @@ def _poisson_from_moduli(bulk: float, mu: float) -> float:
     return (3 * bulk - 2 * mu) / (2 * (3 * bulk + mu))
 
 
-def _check_poisson(material: Material, nu: Any) -> None:
+def _check_poisson(material: Material, nu: ArrayLike) -> None:
     nu = np.atleast_1d(nu)
     material._validate(
         {
@@ -294,15 +335,16 @@ class CompressibleNeoHooke(Material):
             )
         return cls(mu, 2 * mu * (1 + poisson) / (3 * (1 - 2 * poisson)))
 
-    def energy(self, l1, l2, l3):
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
         j = l1 * l2 * l3
-        i1 = np.square(l1) + np.square(l2) + np.square(l3)
+        i1: FloatArray = np.square(l1) + np.square(l2) + np.square(l3)
         return 0.5 * self.mu * (j ** (-2 / 3) * i1 - 3) + 0.5 * self.bulk * (j - 1) ** 2
 
-    def gradient(self, l1, l2, l3):
-        lam = np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
-        j = np.prod(lam, axis=0)
-        i1 = np.sum(lam**2, axis=0)
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        lam = _stacked(l1, l2, l3)
+        j: FloatArray = np.prod(lam, axis=0)
+        i1: FloatArray = np.sum(lam**2, axis=0)
         return self.mu * j ** (-2 / 3) * (lam - i1 / (3 * lam)) + self.bulk * (j - 1) * j / lam
 
     @property
@@ -344,7 +386,7 @@ class Hyperfoam(Material):
     poisson_p: tuple[float, ...] = field(default=(0.0,))
     name: ClassVar[str] = "hyperfoam"
 
-    def __init__(self, mu: Any, alpha: Any, poisson: Any = 0.0) -> None:
+    def __init__(self, mu: ArrayLike, alpha: ArrayLike, poisson: ArrayLike = 0.0) -> None:
         mu, alpha, nu = _tuple(mu), _tuple(alpha), _tuple(poisson)
         if len(nu) == 1:
             nu = nu * len(mu)
@@ -364,26 +406,29 @@ class Hyperfoam(Material):
         _check_poisson(self, nu)
 
     @property
-    def parameters(self) -> dict[str, Any]:
+    def parameters(self) -> dict[str, float | tuple[float, ...]]:
         return {"mu": self.mu, "alpha": self.alpha, "poisson": self.poisson_p}
 
-    def _terms(self):
+    def _terms(self) -> Iterator[tuple[float, float, float]]:
         for m, a, nu in zip(self.mu, self.alpha, self.poisson_p, strict=True):
             yield m, a, nu / (1 - 2 * nu)
 
-    def energy(self, l1, l2, l3):
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
         j = l1 * l2 * l3
-        return sum(
+        return _total(
             2 * m / a**2 * (l1**a + l2**a + l3**a - 3 + (j ** (-a * b) - 1) / b)
             if b != 0
             else 2 * m / a**2 * (l1**a + l2**a + l3**a - 3 - a * np.log(j))
             for m, a, b in self._terms()
         )
 
-    def gradient(self, l1, l2, l3):
-        lam = np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
-        j = np.prod(lam, axis=0)
-        return sum(2 * m / a * (lam ** (a - 1) - j ** (-a * b) / lam) for m, a, b in self._terms())
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        lam = _stacked(l1, l2, l3)
+        j: FloatArray = np.prod(lam, axis=0)
+        return _total(
+            2 * m / a * (lam ** (a - 1) - j ** (-a * b) / lam) for m, a, b in self._terms()
+        )
 
     @property
     def shear_modulus(self) -> float:
@@ -414,12 +459,14 @@ class BlatzKo(Material):
     def __post_init__(self) -> None:
         self._validate({"shear modulus mu must be > 0": (self.mu, self.mu > 0)})
 
-    def energy(self, l1, l2, l3):
+    def energy(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        l1, l2, l3 = _floats(l1, l2, l3)
         return 0.5 * self.mu * (l1**-2.0 + l2**-2.0 + l3**-2.0 + 2 * l1 * l2 * l3 - 5)
 
-    def gradient(self, l1, l2, l3):
-        lam = np.stack(np.broadcast_arrays(l1, l2, l3)).astype(float)
-        return self.mu * (np.prod(lam, axis=0) / lam - lam**-3.0)
+    def gradient(self, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike) -> FloatArray:
+        lam = _stacked(l1, l2, l3)
+        j: FloatArray = np.prod(lam, axis=0)
+        return self.mu * (j / lam - lam**-3.0)
 
     @property
     def shear_modulus(self) -> float:

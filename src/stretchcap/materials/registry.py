@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.materials.models import (
     BlatzKo,
     CompressibleNeoHooke,
+    FloatArray,
     Hyperfoam,
     Material,
     MooneyRivlin,
@@ -47,6 +48,8 @@ MPA = 1e6
 """Pascals in a megapascal: files and the CLI give moduli in [MPa]."""
 
 _INF = np.inf
+
+_Value = TypeVar("_Value", float, FloatArray)
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ class Parameter:
         """Unit in files and on the command line (``"MPa"`` for moduli)."""
         return "MPa" if self.unit == "Pa" else self.unit
 
-    def to_si(self, value: Any) -> Any:
+    def to_si(self, value: _Value) -> _Value:
         """A value in the file unit → SI."""
         return value * MPA if self.unit == "Pa" else value
 
@@ -163,25 +166,27 @@ class MaterialSpec:
     parameters: tuple[Parameter, ...]
     alternative: tuple[Parameter, ...] = ()
     build: Callable[..., Material] | None = None
-    example: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    example: Mapping[str, float | list[float]] = dataclasses.field(default_factory=dict)
 
     def parameter(self, name: str) -> Parameter | None:
         """The declaration of parameter ``name`` (either set), or None."""
         return next((p for p in self.parameters + self.alternative if p.name == name), None)
 
-    def parameters_for(self, keys: Mapping[str, Any]) -> tuple[Parameter, ...]:
+    def parameters_for(self, keys: Mapping[str, object]) -> tuple[Parameter, ...]:
         """The parameter set that the file keys ``keys`` give."""
         own = {p.key for p in self.parameters}
         if any(p.key in keys and p.key not in own for p in self.alternative):
             return self.alternative
         return self.parameters
 
-    def make(self, **values: Any) -> Material:
+    def make(self, **values: float | tuple[float, ...]) -> Material:
         """The material from SI parameter values."""
         return (self.build or self.cls)(**values)
 
 
-def _compressible_neo_hooke(mu: float, poisson: float | None = None, bulk: float | None = None):
+def _compressible_neo_hooke(
+    mu: float, poisson: float | None = None, bulk: float | None = None
+) -> CompressibleNeoHooke:
     if poisson is not None:
         return CompressibleNeoHooke.from_poisson(mu, poisson)
     if bulk is None:
@@ -349,8 +354,8 @@ class FitModel:
 
     material: str
     parameters: tuple[Parameter, ...]
-    build: Callable[[np.ndarray], Material]
-    guess: Callable[[float], np.ndarray]
+    build: Callable[[FloatArray], Material]
+    guess: Callable[[float], FloatArray]
     needs_lateral: bool = False
     simpler: str | None = None
 
@@ -368,22 +373,36 @@ class FitModel:
         return tuple(p.bounds[1] for p in self.parameters)
 
 
-def _fitted(material: str, *args: Any, terms: int | None = None, **kwargs: Any) -> FitModel:
+def _fitted(
+    material: str,
+    build: Callable[[FloatArray], Material],
+    guess: Callable[[float], FloatArray],
+    *,
+    terms: int | None = None,
+    needs_lateral: bool = False,
+    simpler: str | None = None,
+) -> FitModel:
     """A :class:`FitModel` of ``material``: its declared parameters, or ``terms`` of each."""
     declared = MATERIALS[material].parameters
     if terms is not None:
         declared = tuple(p.term(i + 1) for p in declared for i in range(terms))
-    return FitModel(material, declared, *args, **kwargs)
+    return FitModel(material, declared, build, guess, needs_lateral, simpler)
 
 
 def _ogden(n: int) -> FitModel:
     alphas = {1: (2.0,), 2: (2.0, -2.0), 3: (1.5, 5.0, -2.0)}[n]
 
-    def guess(mu0: float) -> np.ndarray:
+    def guess(mu0: float) -> FloatArray:
         return np.array([2 * mu0 / (n * a) for a in alphas] + list(alphas))
 
     simpler = f"ogden{n - 1}" if n > 1 else "neo-hookean"  # Ogden α = 2 is neo-Hookean
-    return _fitted("ogden", lambda x: Ogden(x[:n], x[n:]), guess, terms=n, simpler=simpler)
+    return _fitted(
+        "ogden",
+        lambda x: Ogden(tuple(map(float, x[:n])), tuple(map(float, x[n:]))),
+        guess,
+        terms=n,
+        simpler=simpler,
+    )
 
 
 MODELS: dict[str, FitModel] = {
