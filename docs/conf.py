@@ -27,6 +27,7 @@ import importlib.util
 import json
 import logging
 import os
+import pkgutil
 import shutil
 import subprocess
 import sys
@@ -80,6 +81,12 @@ autodoc_default_options = {"members": True, "show-inheritance": True}
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_preserve_defaults = True
+# array types by their names, not their expansions (``ArrayLike`` is a union of eight types,
+# ``NDArray[np.float64]`` an ``ndarray[tuple[Any, ...], dtype[float64]]``)
+autodoc_type_aliases = {
+    "ArrayLike": "numpy.typing.ArrayLike",
+    "FloatArray": "stretchcap.materials.models.FloatArray",
+}
 
 # Modules on the light commands' path import pathlib only for type checking (it costs their
 # start-up); autodoc evaluates their annotations, so it is given the name here.
@@ -104,9 +111,17 @@ API_MODULES = {
     "Lab files and frames": ["io", "measurement", "sync", "imaging", "calibration"],
     "Workflow": ["pipeline", "virtual_lab", "export", "report"],
 }
-IO_SUBMODULES = ["formats", "bluehill", "lcr", "frames", "manifest", "srmd", "imada", "readings",
-                 "model_file"]  # fmt: skip
-FEM_SUBMODULES = ["mechanics", "field", "line", "sensor"]  # each documented once, in its module
+
+
+def _submodules(package: str) -> list[str]:
+    """The public modules of a package (no leading underscore), sorted: every one has its
+    section on the package's page, so a module added is a module documented."""
+    found = pkgutil.iter_modules(importlib.import_module(f"stretchcap.{package}").__path__)
+    return sorted(m.name for m in found if not m.name.startswith("_"))
+
+
+# the packages whose page documents each submodule once, in its own section
+SUBMODULE_PAGES = ("io", "fem")
 
 
 def _write_if_changed(path: Path, text: str) -> None:
@@ -130,10 +145,9 @@ def _api_pages() -> None:
         toc.append("```\n")
         for m in modules:
             body = f"# `stretchcap.{m}`\n\n```{{eval-rst}}\n.. automodule:: stretchcap.{m}\n"
-            subs = {"io": IO_SUBMODULES, "fem": FEM_SUBMODULES}.get(m)
-            if subs:
+            if m in SUBMODULE_PAGES:
                 body += "   :no-members:\n"
-                for sub in subs:
+                for sub in _submodules(m):
                     body += f"\n.. automodule:: stretchcap.{m}.{sub}\n"
             body += "```\n"
             _write_if_changed(folder / f"{m}.md", body)

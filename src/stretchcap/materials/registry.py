@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, overload
 
 import numpy as np
 
@@ -48,8 +48,6 @@ MPA = 1e6
 """Pascals in a megapascal: files and the CLI give moduli in [MPa]."""
 
 _INF = np.inf
-
-_Value = TypeVar("_Value", float, FloatArray)
 
 
 @dataclass(frozen=True)
@@ -91,7 +89,11 @@ class Parameter:
         """Unit in files and on the command line (``"MPa"`` for moduli)."""
         return "MPa" if self.unit == "Pa" else self.unit
 
-    def to_si(self, value: _Value) -> _Value:
+    @overload
+    def to_si(self, value: float) -> float: ...
+    @overload
+    def to_si(self, value: FloatArray) -> FloatArray: ...
+    def to_si(self, value: float | FloatArray) -> float | FloatArray:
         """A value in the file unit → SI."""
         return value * MPA if self.unit == "Pa" else value
 
