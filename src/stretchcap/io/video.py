@@ -33,7 +33,14 @@ __all__ = [
     "video_member",
 ]
 
-VIDEO_SUFFIXES = (".avi", ".mp4")
+# FFmpeg, underneath OpenCV, prints its own lines on stderr for a damaged or fake container
+# ("EBML header parsing failed", "Truncating packet"), between our notes: quiet (AV_LOG_QUIET)
+# unless the user set a level. Read once, when the first capture starts the back end.
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+VIDEO_SUFFIXES = (".avi", ".mp4", ".mov", ".mkv")
+"""The containers taken for videos (any case of the suffix): AVI, MP4, QuickTime and
+Matroska, each decoded by OpenCV's FFmpeg back end."""
 STACK_SUFFIXES = (".tif", ".tiff")
 
 
@@ -150,7 +157,18 @@ def video_member(path: str | os.PathLike) -> tuple[Path, int] | None:
 
 
 def _open(path: Path) -> cv2.VideoCapture:
-    cap = cv2.VideoCapture(str(path))
+    """The video opened by FFmpeg alone where OpenCV has it (OpenCV's own AVI parser, tried
+    after it, prints "Unexpected element" lines on stderr for a damaged file), OpenCV's log
+    held at errors meanwhile (a file FFmpeg cannot open is a warning of OpenCV's, on stderr):
+    a video that cannot be opened is our one error line."""
+    logging = cv2.utils.logging
+    api = cv2.CAP_FFMPEG if cv2.videoio_registry.hasBackend(cv2.CAP_FFMPEG) else cv2.CAP_ANY
+    level = logging.getLogLevel()
+    logging.setLogLevel(min(level, logging.LOG_LEVEL_ERROR))
+    try:
+        cap = cv2.VideoCapture(str(path), api)
+    finally:
+        logging.setLogLevel(level)
     if not cap.isOpened():
         raise InputFileError(path, "not a video OpenCV can decode")
     return cap
