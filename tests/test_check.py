@@ -130,6 +130,8 @@ def test_the_json_report_describes_how_each_file_is_read(campaign, capsys):
     n = len(list((campaign / "standard-1" / "frames").iterdir()))
     assert frames["files"] == frames["frame_times"]["rows"] == n
     assert sum(frames["sizes"].values()) == n and frames["unreadable_headers"] == []
+    h, w = io.read_image(next((campaign / "standard-1" / "frames").iterdir())).shape
+    assert frames["sizes"] == {f"{w}x{h} 8-bit grey": n}  # the mode, as the header says
     assert any("clock_offset_s" in d for d in s["defaults"])
     assert s["excluded"] is None and s["notes"] == []
 

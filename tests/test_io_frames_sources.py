@@ -141,3 +141,43 @@ def test_unpadded_frame_numbers_resolve_to_the_files_in_natural_order(
     assert list(table["frame"]) == [f"f{k}.png" for k in range(1, len(pngs) + 1)]
     assert io.frame_paths([folder / f for f in table["frame"]])  # what check opens: all there
     np.testing.assert_array_equal(read_image(folder / table["frame"].iloc[9]), read_image(pngs[9]))
+
+
+_N = 12
+_NAMINGS = {  # name of frame k (1-based), and the number its line in the time file has
+    "unpadded": ([f"f{k}.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "padded": ([f"Cam_{k:05d}.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "a number and a time": (
+        [f"img_{k:04d}_t{2.5 * k}s.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "two numbers": ([f"s3_frame_{k}.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "counted from 0": ([f"frame_{k - 1:04d}.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "no numbers": ([f"shot_{chr(96 + k)}.png" for k in range(1, _N + 1)], range(1, _N + 1)),
+    "a frame deleted": (  # Cam_00005.png gone: the others keep their own lines
+        [f"Cam_{k:05d}.png" for k in range(1, _N + 1) if k != 5],
+        [k for k in range(1, _N + 1) if k != 5]),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("layout", ["labview", "csv-numbers"])
+@pytest.mark.parametrize("naming", list(_NAMINGS))
+def test_a_frame_given_by_number_is_the_same_file_on_both_paths(naming, layout, tmp_path):
+    # read_frames(folder, table) matched the last number in a name, frame_table the rank in
+    # natural order: one rule now (frame_numbers), and both paths give each file its line
+    names, lines = _NAMINGS[naming]
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for name in names:
+        (folder / name).write_bytes(b"")  # never decoded: the names are what is matched
+    times = {k: 0.5 * k + 0.01 * k**2 for k in range(1, _N + 3)}  # 2 lines past the last
+    path = tmp_path / "times.txt"
+    if layout == "labview":
+        path.write_text("".join(f"{k}\t20260302-101500.000\t{t!r}\n" for k, t in times.items()))
+    else:
+        path.write_text("frame,time_s\n" + "".join(f"{k},{t!r}\n" for k, t in times.items()))
+    want = {name: times[k] for name, k in zip(names, lines, strict=True)}
+    resolved, meta = frame_table(folder, path)  # check's and analyze's path
+    assert meta["numbered"] and meta["unmatched"] == len(times) - len(names)
+    assert dict(zip(resolved["frame"], resolved["time_s"], strict=True)) == want
+    table, _ = io.read_frame_times(path)  # the library's path, a table of numbers
+    lazy = read_frames(folder, table)
+    assert dict(zip(lazy.names, lazy.times_s, strict=True)) == want

@@ -17,12 +17,18 @@ Frame-time layouts (detected):
 ``labview``
     A TAB-separated file without header, ``number<TAB>YYYYMMDD-HHMMSS.mmm<TAB>elapsed``, as
     the LabVIEW capture of the Imada set writes it (``_image_times.txt``): ``frame`` is the
-    1-based frame number, matched to the last number in each file name (``Cam_00012.png``
-    ↔ 12); ``time_s`` is the elapsed column; ``timestamp`` the wall clock (no time zone).
-    The file may list more times than there are frames. Given the frames (a folder or a
-    video), frame number ``k`` becomes the name of the k-th file in natural order (or the
-    video's frame ``k``), and times beyond the last frame are left out
+    1-based frame number; ``time_s`` is the elapsed column; ``timestamp`` the wall clock
+    (no time zone). The file may list more times than there are frames. Given the frames
+    (a folder or a video), frame number ``k`` becomes the name of the file numbered ``k``
+    (:func:`frame_numbers`, the one rule), and times that number no frame are left out
     (``metadata["unmatched"]``).
+
+A frame given by number (the LabVIEW file's, or a CSV's whole numbers) is the file whose
+name carries that number, by :func:`frame_numbers` alone: the last whole number of the
+name outside a time in it (``Cam_00012.png`` → 12, ``f7.png`` → 7, ``img_0001_t12.5s.png``
+→ 1, a video's or a stack's frame ``FILE/k`` → ``k``; names counted from 0 are counted from
+1 when the file's numbers have no 0); where the names do not each carry a number of their
+own, the k-th file in natural order.
 """
 
 from __future__ import annotations
@@ -47,6 +53,7 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "Frame",
     "FrameSequence",
+    "frame_numbers",
     "frame_paths",
     "frame_table",
     "frame_times_from_names",
@@ -363,7 +370,8 @@ def read_frames(
     times : DataFrame, path-like or sequence of float, optional
         Frame times [s]: a table with ``frame`` and ``time_s`` (as :func:`read_frame_times`
         returns; frame names match file names with or without suffix, frame numbers match
-        the last number in the file name), a frame-time file, or one time per frame.
+        the number each file name carries, :func:`frame_numbers`), a frame-time file, or
+        one time per frame.
 
     Returns
     -------
@@ -403,16 +411,15 @@ def read_frames(
 
 
 def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
-    import pandas as pd
-
     if not {"frame", "time_s"} <= set(times.columns):
         raise StretchcapError(f"times: need columns frame and time_s, got {list(times.columns)}")
-    by_number = pd.api.types.is_integer_dtype(times["frame"])
+    by_number = _given_by_number(times["frame"], [p.name for p in paths])
     keys: list[Any]  # frame numbers, or file names and stems
     lookup: dict[Any, float]
     if by_number:
-        keys = [_last_number(p) for p in paths]
-        lookup = dict(zip(times["frame"].astype(int), times["time_s"], strict=True))
+        numbers = times["frame"].astype(str).astype(int)
+        keys = frame_numbers([p.name for p in paths], numbers)
+        lookup = dict(zip(numbers, times["time_s"], strict=True))
     else:
         keys = [p.name for p in paths]
         lookup = {}
@@ -431,9 +438,53 @@ def _match_times(paths: list[Path], times: pd.DataFrame) -> FrameSequence:
     return FrameSequence(paths, np.array([lookup[k] for k in keys], dtype=float), unmatched)
 
 
-def _last_number(path: Path) -> int | None:
-    numbers = re.findall(r"\d+", path.stem)
-    return int(numbers[-1]) if numbers else None
+def _given_by_number(listed: pd.Series, names: Sequence[str]) -> bool:
+    """Whether a frame-time table gives its frames by number (:func:`frame_numbers`): whole
+    numbers (the LabVIEW file's, or a CSV's) that name no file of the frames."""
+    import pandas as pd
+
+    if pd.api.types.is_integer_dtype(listed):
+        return True
+    text = listed.astype(str)
+    return bool(text.str.fullmatch(r"\d+").all()) and not set(text) & set(names)
+
+
+def frame_numbers(names: Sequence[str], listed: Iterable[int] = ()) -> list[int]:
+    """The number of each frame, as a frame-time file numbers frames: the one rule for a
+    frame given by number (:func:`read_frames` with a table of numbers, and
+    :func:`frame_table` through :func:`read_frame_times`).
+
+    A frame's number is the one its file name carries: the last whole number of the name's
+    stem outside a time in it (a match of :data:`stretchcap.paper.FRAME_TIME_PATTERN`):
+    ``Cam_00012.png`` → 12, ``f7.png`` → 7 (no zero padding needed), ``img_0001_t12.5s.png``
+    → 1, ``s3_frame_12.png`` → 12, a video's or a stack's frame ``FILE/k`` (name ``k``) →
+    ``k``. The number, not the rank, ties a file to its line: a frame deleted from the
+    folder leaves the others on their own times. Names counted from 0 (``frame_0000.png``,
+    a loop counter) are counted from 1 when the time file's numbers (``listed``) have no 0,
+    as a frame-time file counts (1 = the first frame). Where the names do not each carry a
+    number of their own (one without, two alike), the numbers are the ranks instead,
+    1-based, in the order given (a folder's: natural order).
+
+    Parameters
+    ----------
+    names : sequence of str
+        The frames' file names, in order.
+    listed : iterable of int, optional
+        The frame numbers of the frame-time file.
+    """
+    from stretchcap import paper
+
+    time_in_name = re.compile(paper.FRAME_TIME_PATTERN)
+    carried: list[int] = []
+    for name in names:
+        numbers = re.findall(r"\d+", time_in_name.sub(" ", Path(name).stem))
+        if not numbers:
+            return list(range(1, len(names) + 1))
+        carried.append(int(numbers[-1]))
+    if len(set(carried)) < len(carried):
+        return list(range(1, len(names) + 1))
+    from_zero = bool(carried) and min(carried) == 0 and 0 not in {int(k) for k in listed}
+    return [k + 1 for k in carried] if from_zero else carried
 
 
 def read_frame_times(
@@ -469,15 +520,15 @@ def read_frame_times(
         return df, meta
     names = [p.name for p in scan_folder(frames)]
     listed = df["frame"].astype(str)
-    numbered = meta["layout"] == "labview" or (
-        listed.str.fullmatch(r"\d+").all() and not set(listed) & set(names)
-    )
-    if numbered:  # frame k: the k-th frame in natural order (f1.png ... f10.png, Cam_00012)
+    if _given_by_number(
+        df["frame"], names
+    ):  # frame k: the file numbered k (frame_numbers: Cam_00012.png, f7.png)
         number = listed.astype(int)
-        known = number.between(1, len(names))
+        named = dict(zip(frame_numbers(names, number), names, strict=True))
+        known = number.isin(list(named))
         meta["unmatched"] = int((~known).sum())
         df = df[known.to_numpy()].reset_index(drop=True)
-        df["frame"] = [names[k - 1] for k in number[known]]
+        df["frame"] = [named[k] for k in number[known]]
         meta["n_frames"] = len(df)
         meta["numbered"] = True
     return df, meta
@@ -497,7 +548,8 @@ def frame_table(
         The frames: a folder, a video or a multi-page TIFF stack (:mod:`stretchcap.io.video`).
     frame_times : path-like, optional
         The frame-time file (:func:`read_frame_times`, given ``frames``: a frame given by
-        number is the frame of that rank in natural order). Without it the times are read
+        number is the file that carries that number, :func:`frame_numbers`). Without it
+        the times are read
         from the file names (:func:`frame_times_from_names`), a video's from its container
         (frame index over frame rate).
     pattern : str, optional

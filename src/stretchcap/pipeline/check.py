@@ -28,7 +28,7 @@ import numpy as np
 from stretchcap import io, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
-from stretchcap.io.image_size import declared_size
+from stretchcap.io.image_size import declared_header
 from stretchcap.pipeline.results import AnalysisSettings
 from stretchcap.pipeline.sample import (
     Readers,
@@ -235,19 +235,20 @@ def _read(reader: Any, path: Path) -> tuple[Any, dict[str, Any]]:
 
 
 def _headers(folder: Path, names: list[str]) -> dict[str, Any]:
-    """Sizes of the listed frames from their headers (Pillow reads only the header on open;
-    nothing is decoded; an image over the pixel limit was refused before)."""
+    """Sizes and pixel modes of the listed frames from their headers, counted by
+    ``WxH MODE`` (``600x280 8-bit grey``; Pillow reads only the header on open; nothing is
+    decoded; an image over the pixel limit was refused before)."""
     sizes: dict[str, int] = {}
     unreadable = []
     for name in names:
         path = folder / name
         if not path.is_file():
             continue
-        size = declared_size(path)
-        if size is None:
+        header = declared_header(path)
+        if header is None:
             unreadable.append(name)
             continue
-        key = f"{size[0]}x{size[1]}"
+        key = f"{header[0]}x{header[1]} {header[2]}"
         sizes[key] = sizes.get(key, 0) + 1
     return {"sizes": sizes, "unreadable_headers": unreadable}
 
@@ -262,7 +263,7 @@ def _check_frames(
     """The frames of a sample that ``analyze`` gauges: listed, header-checked and placed on
     the tensile clock; an exclusion where ``analyze`` would refuse the sample."""
     assert sample.frames is not None
-    times = sample.frame_times  # a frame given by number is the frame of that rank, and
+    times = sample.frame_times  # a frame given by number is the file carrying it, and
     pattern = sample.frame_time_pattern  # without a file its time is in its name, as in analyze
     ft, info = _read(lambda p: readers.frame_table(p, times, pattern=pattern), sample.frames)
     info["path"] = str(times if times is not None else sample.frames)
