@@ -10,6 +10,7 @@ where absent). Dispatch must give the very table the format's own reader gives.
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import warnings
 from collections.abc import Callable, Iterator
@@ -306,9 +307,18 @@ def test_the_formats_that_recognise_a_file_are_tried_in_turn(tmp_path, campaign,
     with pytest.raises(StretchcapError, match="time"):
         _read_quietly(lambda: io.read_bluehill(path))
     if second == "refusing":
-        with pytest.raises(InputFileError, match=r"back.csv: no format that recognises it reads "
-                           r"it \(as bluehill: line \d+: .*; as refusing: line 3: never reads\)"):  # fmt: skip
+        with pytest.raises(InputFileError) as err:
             _read_quietly(lambda: read_tensile(path))
+        assert re.fullmatch(r".*back.csv, line 3: a Bluehill tensile log, not read: time_s: time "
+                            r"goes back \(1 then 0\) \(refused as tensile-table, refusing too: "
+                            r"--verbose says why\)", str(err.value))  # fmt: skip
+        notes = err.value.__notes__
+        assert [n.split(":")[0] for n in notes] == [
+            "as bluehill",
+            "as tensile-table",
+            "as refusing",
+        ]
+        assert notes[2] == "as refusing: line 3: never reads"
         return
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -22,7 +22,7 @@ import pytest
 from conftest import copy_of
 from stretchcap import io
 from stretchcap.cli import main
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io.formats import read_tensile
 from stretchcap.io.tensile_layout import TensileFormat, tensile_format
 
@@ -303,7 +303,7 @@ def test_an_absolute_position_is_never_the_extension_in_any_reader(units, small_
     with pytest.raises(StretchcapError) as err:  # no longer recognised as Bluehill
         read_tensile(path)
     text = str(err.value)
-    assert "as testxpert3:" in text and "bluehill" not in text
+    assert "a testXpert III tensile log, not read:" in text and "bluehill" not in text
     assert "only the crosshead's absolute position ('Traversenposition absolut')" in text
     assert "extension_from_position = true" in text
     with pytest.raises(StretchcapError, match="testXpert channels"):
@@ -313,13 +313,41 @@ def test_an_absolute_position_is_never_the_extension_in_any_reader(units, small_
     _same_numbers(data, small_campaign, from_position=True)
 
 
+def test_an_undescribed_position_only_log_is_refused_in_one_line(small_campaign, tmp_path,
+                                                                 capsys):  # fmt: skip
+    # the refusal named every format tried, each with the same long reason, and was cut at
+    # the CLI's 300 characters: one line now, each format's reason under --verbose
+    path = tmp_path / "t3.csv"
+    path.write_bytes(_testxpert3_position_only(_original(small_campaign)))
+    with pytest.raises(InputFileError) as err:
+        read_tensile(path)
+    assert str(err.value) == (
+        f"{path}, line 1: a testXpert III tensile log, not read: only the crosshead's absolute "
+        "position ('Traversenposition absolut'), no extension: set `[formats.NAME] "
+        'extension_from_position = true` and the sample\'s `tensile_format = "NAME"`'
+    )
+    assert [n.split(":")[0] for n in err.value.__notes__] == ["as testxpert3", "as tensile-table"]
+    args = ["fit-material", str(path), "--model", "neo-hookean"]
+    assert main(args) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == [f"stretchcap: error: {err.value}"]  # whole: under the CLI's 300 characters
+    assert main(["--verbose", *args]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == f"stretchcap: error: {err.value}"
+    assert lines[1:] == [f"stretchcap: detail: {n}" for n in err.value.__notes__]
+    described = tensile_format("t3", {})  # a sample's own table, without the key
+    with pytest.raises(InputFileError, match=r"set `\[formats.t3\] extension_from_position = "
+                       r"true`$"):  # fmt: skip
+        read_tensile(path, described)
+
+
 def test_bluehill_reads_a_position_column_as_the_position_not_the_extension(tmp_path):
     path = tmp_path / "bh.csv"
     path.write_text("Time,Position,Load\n(s),(mm),(N)\n0,250,0\n0.1,250.5,0.2\n0.2,251,0.4\n")
     with pytest.raises(StretchcapError) as err:
         io.read_bluehill(path)
     assert "only the crosshead's absolute position ('Position')" in str(err.value)
-    assert "tensile_format = NAME" in str(err.value)
+    assert 'tensile_format = "NAME"' in str(err.value)
     path.write_text(
         "Time,Position,Extension,Load\n(s),(mm),(mm),(N)\n0,250,0,0\n0.1,250.5,0.5,0.2\n"
     )

@@ -100,6 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         if is_user_error(exc):
             click.echo(user_error_line(exc), err=True)
+            for note in getattr(exc, "__notes__", ()) if VERBOSE["on"] else ():
+                click.echo(f"stretchcap: detail: {' '.join(str(note).split())}", err=True)
             return 2
         # a bug: one line, the traceback in a log file
         click.echo(internal_error_line(exc, _out_option(args)), err=True)

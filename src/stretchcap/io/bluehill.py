@@ -200,11 +200,7 @@ def _require_time_and_extension(
         if needed not in df:
             found = f"columns: {', '.join(names)}"
             if needed == "extension_m" and "position_m" in df:
-                where = "[formats.NAME]"
-                found += (
-                    f"; {position_only(_file_name(mapping, 'position_m'), where)}, and name "
-                    "the table with the sample's `tensile_format = NAME`"
-                )
+                found += f"; {position_only(_file_name(mapping, 'position_m'))}"
             raise InputFileError(name, f"no {needed.split('_')[0]} column ({found})", line)
 
 

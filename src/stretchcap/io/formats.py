@@ -377,8 +377,23 @@ def read_lab_file(
         for w in caught:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         return out
-    reasons = "; ".join(f"as {spec.name}: {_reason(exc)}" for spec, exc in failed)
-    raise InputFileError(path, f"no format that recognises it reads it ({reasons})")
+    raise _refused(path, failed)
+
+
+def _refused(path: str | os.PathLike, failed: list[tuple[FileFormat, Exception]]) -> InputFileError:
+    """One line for a file that every format recognising it refuses: what the first (the
+    most particular, in registration order) recognised it as and why it refused, with what
+    to set, and the formats that refused it for another reason; each format's reason is an
+    exception note (``stretchcap --verbose`` prints them)."""
+    spec, first = failed[0]
+    reason = first.reason if isinstance(first, InputFileError) else str(first)
+    line = first.line if isinstance(first, InputFileError) else None
+    others = ", ".join(s.name for s, exc in failed[1:] if _reason(exc) != _reason(first))
+    tail = f" (refused as {others} too: --verbose says why)" if others else ""
+    err = InputFileError(path, f"{spec.label}, not read: {reason}{tail}", line)
+    for s, exc in failed:
+        err.add_note(f"as {s.name}: {_reason(exc)}")
+    return err
 
 
 def _reason(exc: Exception) -> str:

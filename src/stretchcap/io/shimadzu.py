@@ -47,7 +47,9 @@ def read_trapezium(
         As :func:`~stretchcap.io.tensile_layout.read_tensile_table`; ``blocks`` the number
         of specimen blocks in the file (a note when more than one).
     """
-    data, meta = read_laid_out(path, fmt or TensileFormat("trapezium"), encoding, one_block=True)
+    data, meta = read_laid_out(
+        path, fmt or TensileFormat("trapezium", preset=True), encoding, one_block=True
+    )
     if meta["blocks"] > 1:
         note = (
             f"{meta['source']}: {meta['blocks']} specimen blocks; the first (header line "

@@ -108,6 +108,8 @@ class TensileFormat:
     extension: ColumnSpec = field(default_factory=ColumnSpec)
     load: ColumnSpec = field(default_factory=ColumnSpec)
     extension_from_position: bool = False
+    preset: bool = field(default=False, compare=False)
+    """A vendor reader's own layout (``testxpert3``), not a sample's ``[formats.NAME]``."""
     reader: ClassVar[str] = "tensile-table"
     """The registered format that reads a description (:func:`stretchcap.io.read_tensile`)."""
 
@@ -449,14 +451,15 @@ def _columns(
     from_position = fmt.extension_from_position
     if picked["extension"] is None and from_position and position is not None:
         picked["extension"] = position
+    if picked["extension"] is None and position is not None:
+        table = None if fmt.preset else fmt.name  # the sample's own table, where it has one
+        raise InputFileError(name, position_only(names[position], table), header_line)
     if picked["extension"] is None:
-        found = (
-            position_only(names[position], where)
-            if position is not None
-            else f'set `{where} extension = {{column = "...", unit = "mm"}}`'
-        )
         raise InputFileError(
-            name, f"no extension column (the header names {', '.join(names)}): {found}", header_line
+            name,
+            f"no extension column (the header names {', '.join(names)}): set "
+            f'`{where} extension = {{column = "...", unit = "mm"}}`',
+            header_line,
         )
     df = pd.DataFrame(index=body.index)
     columns, units = {}, {}

@@ -209,12 +209,15 @@ def vendor_of(row: list[str]) -> str | None:
     return next((v for v, (_, words) in VENDOR_MARKS.items() if any(w in low for w in words)), None)
 
 
-def position_only(column: str, where: str) -> str:
+def position_only(column: str, table: str | None = None) -> str:
     """What a refusal says of a log whose only length column is the crosshead's absolute
-    position ``column``, with the ``[formats.NAME]`` keys that read it (``where``: how the
-    table is named, ``[formats.NAME]``)."""
+    position ``column``: the description that reads it, in the sample's own
+    ``[formats.NAME]`` table where it has one (``table``, its name), else a new one and the
+    sample's ``tensile_format`` that names it."""
+    found = f"only the crosshead's absolute position ({column!r}), no extension"
+    if table:
+        return f"{found}: set `[formats.{table}] extension_from_position = true`"
     return (
-        f"only the crosshead's absolute position ({column!r}), which is not the extension: "
-        f'set `{where} extension = {{column = "{column}"}}` and '
-        "`extension_from_position = true`"
+        f"{found}: set `[formats.NAME] extension_from_position = true` and the sample's "
+        '`tensile_format = "NAME"`'
     )

@@ -48,7 +48,9 @@ def read_testxpert2(
     data, metadata
         As :func:`~stretchcap.io.tensile_layout.read_tensile_table`.
     """
-    return read_laid_out(path, (fmt or TensileFormat("testxpert2")).given(delimiter="\t"), encoding)
+    return read_laid_out(
+        path, (fmt or TensileFormat("testxpert2", preset=True)).given(delimiter="\t"), encoding
+    )
 
 
 def read_testxpert3(
@@ -57,7 +59,9 @@ def read_testxpert3(
     """Read a testXpert III export (``;``, e-notation with a decimal comma, a units row);
     the crosshead's absolute position is never the extension unless ``fmt`` says
     ``extension_from_position = true``. See :func:`read_testxpert2`."""
-    return read_laid_out(path, (fmt or TensileFormat("testxpert3")).given(delimiter=";"), encoding)
+    return read_laid_out(
+        path, (fmt or TensileFormat("testxpert3", preset=True)).given(delimiter=";"), encoding
+    )
 
 
 def _sniff(head: bytes, sep: str) -> bool:
