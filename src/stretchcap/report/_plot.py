@@ -7,6 +7,7 @@ come from the cache never imports it (issue 13).
 from __future__ import annotations
 
 import io
+import threading
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -30,6 +31,9 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 PNG_DPI = paper.REPORT_PNG_DPI  # every PNG of the report and figures/ [dpi]
+QC_DPI = 100  # the per-sample QC figures [dpi]: 560 px wide, as a sample's page shows them
+QC_LABEL = "stretchcap-qc"  # the label of a per-sample QC figure (:func:`qc_figure`)
+QC_TICKS = 4  # at most this many intervals between a QC axis' ticks (each tick costs text)
 INCOMPRESSIBLE_NU = 0.5  # ν = 0.5, the incompressibility line of Figures 1d and 1e
 
 FIGURE_2A_MODELS = (
@@ -224,11 +228,57 @@ def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
         return None
 
 
-def png_bytes(fig: Figure, fast: bool = False) -> bytes:
-    """``fig`` as PNG at :data:`PNG_DPI`; ``fast``: zlib level 1 instead of 6 (the per-sample
-    figures, drawn for every sample: a third less time for a slightly larger file)."""
+def qc_figure(size: tuple[float, float]) -> Figure:
+    """A per-sample QC figure, ``size`` inches at :data:`QC_DPI`, labelled :data:`QC_LABEL`
+    so that :func:`png_bytes` writes it cheaply: it is drawn for every sample (issue 27
+    item 8: a sample's page shows it about 560 px wide, which 200 dpi drew four times
+    over)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=size, dpi=QC_DPI, label=QC_LABEL)
+
+
+def light_axes(ax: Axes) -> None:
+    """Few ticks on ``ax`` (:data:`QC_TICKS`): a QC figure's ticks take most of its time."""
+    ax.locator_params(nbins=QC_TICKS)
+
+
+_QC_CANVASES = threading.local()  # per thread: pixel size → the Agg canvas reused (png_bytes)
+
+
+def _qc_canvas(fig: Figure) -> Any:
+    """An Agg canvas for QC figure ``fig``, reused by every QC figure of its pixel size in
+    this thread: its renderer, and the renderer's cache of parsed mathtext labels, are then
+    made once per worker instead of once per figure (the parse took a third of the time)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvases = getattr(_QC_CANVASES, "by_size", None)
+    if canvases is None:
+        canvases = _QC_CANVASES.by_size = {}
+    size = (*np.round(fig.get_size_inches() * fig.dpi).astype(int).tolist(), fig.dpi)
+    canvas = canvases.get(size)
+    if canvas is None:
+        canvas = canvases[size] = FigureCanvasAgg(fig)
+    else:  # the figure drawn on it is this one now; the renderer is cleared at each draw
+        canvas.figure = fig
+        fig.set_canvas(canvas)
+    return canvas
+
+
+def png_bytes(fig: Figure) -> bytes:
+    """``fig`` as PNG: at :data:`PNG_DPI` (zlib level 6), or a QC figure (:func:`qc_figure`)
+    at its :data:`QC_DPI` drawn on a reused Agg canvas (:func:`_qc_canvas`) and written as
+    RGB at zlib level 1 (a larger file for a third of the encoding time)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=PNG_DPI, pil_kwargs={"compress_level": 1} if fast else None)
+    if fig.get_label() != QC_LABEL:
+        fig.savefig(buf, format="png", dpi=PNG_DPI)
+        return buf.getvalue()
+    from PIL import Image
+
+    canvas = _qc_canvas(fig)
+    canvas.draw()
+    rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])
+    Image.fromarray(rgb).save(buf, format="png", compress_level=1)
     return buf.getvalue()
 
 

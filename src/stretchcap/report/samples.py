@@ -27,7 +27,15 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.pipeline.results import SampleTrace
-from stretchcap.report._plot import _NU, _STRAIN_LABEL, _pct, _rows, png_bytes
+from stretchcap.report._plot import (
+    _NU,
+    _STRAIN_LABEL,
+    _pct,
+    _rows,
+    light_axes,
+    png_bytes,
+    qc_figure,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -48,19 +56,21 @@ WORKER_FIGURES = ("sync", "frames", "rc")
 """The per-sample figures drawn in the worker, in the order of the report's section."""
 
 _C_COLOR, _X_COLOR = "tab:blue", "tab:gray"
-_SMALL = (5.6, 3.2)  # inches of a per-sample panel: 1120 × 640 px at 200 dpi
+_SMALL = (5.6, 3.2)  # inches of a per-sample panel: 560 × 320 px at QC_DPI
+_FRAME_PANEL = (2.4, 3.6)  # inches of one frame's panel
 
 
 def _figure(ax: Axes | None, size: tuple[float, float] = _SMALL) -> tuple[Figure, Axes]:
-    """The caller's axes and their figure, or a new small figure with a fixed layout (a
-    constrained layout would take as long as the drawing, for every sample)."""
+    """The caller's axes and their figure, or a new QC figure (:func:`qc_figure`) with a
+    fixed layout (a constrained layout would take as long as the drawing, for every
+    sample) and few ticks (:func:`light_axes`)."""
     if ax is not None:
         return ax.get_figure(root=True), ax  # type: ignore[return-value]
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size)
+    fig = qc_figure(size)
     fig.subplots_adjust(left=0.13, right=0.87, bottom=0.16, top=0.9)
-    return fig, fig.add_subplot()
+    ax = fig.add_subplot()
+    light_axes(ax)
+    return fig, ax
 
 
 def figure_sync(
@@ -88,19 +98,21 @@ def figure_sync(
     ax : matplotlib.axes.Axes, optional
         Draw here (the capacitance gets a twin axis); its figure is returned.
     """
+    own = ax is None
     fig, ax = _figure(ax)
     ax.plot(tensile_time_s, 1e3 * np.asarray(extension_m, float), color=_X_COLOR,
             label="extension (tensile log)")  # fmt: skip
     ax.set_xlabel("time on the tensile clock [s]")
-    ax.set_ylabel("extension [mm]", color=_X_COLOR)
+    ax.set_ylabel("extension [mm], tensile log", color=_X_COLOR)
     right = ax.twinx()
+    if own:
+        light_axes(right)
     right.plot(lcr_time_s, 1e12 * np.asarray(capacitance_f, float), color=_C_COLOR,
                linewidth=1, label="capacitance (LCR log, shifted)")  # fmt: skip
-    right.set_ylabel("capacitance Cp [pF]", color=_C_COLOR)
+    right.set_ylabel("Cp [pF], LCR log shifted", color=_C_COLOR)  # the axes' colours: no legend
     ax.set_title(f"clock sync{' of ' + sample if sample else ''}: LCR offset "
-                 f"{offset_s:.3f} ± {offset_std_s:.3f} s", fontsize=10)  # fmt: skip
+                 f"{offset_s:.3f} ± {offset_std_s:.3f} s", fontsize=10, y=1.0)  # fmt: skip
     ax.grid(alpha=0.3)
-    fig.legend(loc="lower right", fontsize=7)
     return fig
 
 
@@ -125,13 +137,11 @@ def figure_frames(
         Draw into this figure (one subplot per frame is added); returned.
     """
     if fig is None:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(2.4 * max(len(images), 1), 3.6))
+        fig = qc_figure((_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]))
         fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.88, wspace=0.04)
     axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # a fixed layout: faster
     for ax, image, gauge, label in zip(axes, images, gauges, labels, strict=False):
-        ax.imshow(image, cmap="gray", interpolation="nearest", aspect="auto")
+        _show_frame(ax, image)
         rows, edges = np.asarray(gauge.rows_px, float), np.asarray(gauge.edges_px, float)
         if rows.size and edges.size:
             for side in range(edges.shape[1]):
@@ -150,6 +160,27 @@ def figure_frames(
     return fig
 
 
+def _show_frame(ax: Axes, image: np.ndarray) -> None:
+    """Gray ``image`` on ``ax`` in its own pixel coordinates, its range stretched to black
+    and white, reduced first by block means to about the panel's size in pixels and given
+    as 8-bit RGB (a camera frame is several times larger: resampling and colour-mapping it
+    at draw time took most of the figure's time)."""
+    h, w = image.shape[:2]
+    ky = max(1, int(h // max(ax.bbox.height, 1.0)))
+    kx = max(1, int(w // max(ax.bbox.width, 1.0)))
+    rows, cols = h // ky * ky, w // kx * kx
+    shown = image[:rows, :cols].astype(float)
+    if ky > 1 or kx > 1:
+        shown = shown.reshape(rows // ky, ky, cols // kx, kx).mean(axis=(1, 3))
+    lo, hi = (float(np.nanmin(shown)), float(np.nanmax(shown))) if shown.size else (0.0, 1.0)
+    gray = np.nan_to_num((shown - lo) * (255.0 / (hi - lo)) if hi > lo else shown * 0.0)
+    rgb = np.repeat(np.clip(gray, 0, 255).astype(np.uint8)[:, :, None], 3, axis=2)
+    ax.imshow(rgb, interpolation="nearest", aspect="auto",
+              extent=(-0.5, cols - 0.5, rows - 0.5, -0.5))  # fmt: skip
+    ax.set_xlim(-0.5, w - 0.5)
+    ax.set_ylim(h - 0.5, -0.5)
+
+
 def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = None) -> Figure:
     """The series-RC correction's size against strain: C_s/C_p − 1 [%] (0 where no D or Rp
     was logged or the correction is off)."""
@@ -158,7 +189,7 @@ def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = 
     ax.plot(_pct(strain), 100.0 * (ratio - 1.0), color="tab:purple", linewidth=1)
     ax.set_xlabel(_STRAIN_LABEL)
     ax.set_ylabel(r"$C_s/C_p - 1$ [%]")
-    ax.set_title(f"series-RC correction{' of ' + sample if sample else ''}", fontsize=10)
+    ax.set_title(f"series-RC correction{' of ' + sample if sample else ''}", fontsize=10, y=1.0)
     ax.grid(alpha=0.3)
     return fig
 
@@ -202,7 +233,8 @@ def figure_sample_nu(
                     fmt="none", ecolor="tab:blue", elinewidth=0.8, label="± u(ν), gauge")  # fmt: skip
     ax.set_xlabel(_STRAIN_LABEL)
     ax.set_ylabel(f"Hencky {_NU.get(direction, 'ν')} [-]")
-    ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10)
+    ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10,
+                 y=1.0)  # fmt: skip
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return fig
@@ -257,12 +289,11 @@ def draw_sample_figures(trace: SampleTrace, sample: str) -> dict[str, bytes]:
     if trace.tensile_time_s is not None and trace.lcr_time_s is not None:
         out["sync"] = png_bytes(figure_sync(trace.tensile_time_s, trace.extension_m,
                                             trace.lcr_time_s, trace.capacitance_f,
-                                            trace.offset_s, trace.offset_std_s, sample),
-                               fast=True)  # fmt: skip
+                                            trace.offset_s, trace.offset_std_s, sample))  # fmt: skip
     if trace.frames and trace.view is not None:
-        out["frames"] = png_bytes(_frames_figure(trace), fast=True)
+        out["frames"] = png_bytes(_frames_figure(trace))
     if trace.rc_strain is not None and trace.cs_over_cp is not None:
-        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample), fast=True)
+        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample))
     return out
 
 
