@@ -5,6 +5,7 @@ drawn here, arrays whose plotted values are known exactly); the worker path, the
 the report's sections on a small virtual-lab campaign analysed here (2 samples).
 """
 
+import io
 import json
 import re
 import shutil
@@ -95,6 +96,52 @@ def test_sample_nu_figure_draws_the_gauges_uncertainty():
     (bars,) = ax.containers
     segments = bars.lines[2][0].get_segments()
     assert_allclose([seg[:, 1] for seg in segments], [[0.28, 0.32], [0.30, 0.32]])
+
+
+def _trace(scale: float, frames: list) -> SampleTrace:
+    """A trace whose plotted values scale with ``scale`` (two samples differ in every range)."""
+    t = np.linspace(0, 30 * scale, 400)
+    strain = np.linspace(0, 1.5 * scale, 60)
+    return SampleTrace(tensile_time_s=t, extension_m=1e-3 * scale * t, lcr_time_s=t[::2],
+                       capacitance_f=50e-12 * (1 + 0.1 * scale * t[::2]), offset_s=scale,
+                       offset_std_s=0.01 * scale, rc_strain=strain,
+                       cs_over_cp=1 + 0.02 * scale * strain, frames=frames, view="width",
+                       px_per_mm=PX_PER_MM, roi_mm=40.0)  # fmt: skip
+
+
+def test_reused_figures_show_only_their_own_sample(tmp_path):
+    """Issue 27 item 8: the worker draws each kind of QC figure on one reused figure; a
+    sample's PNG is byte for byte what a new figure gives, whatever was drawn before it."""
+    from PIL import Image
+
+    from stretchcap.report import _plot
+
+    frames = []
+    for i, width in enumerate((100, 60, 140)):  # frames of different sizes and strips
+        path = tmp_path / f"f{i}.png"
+        Image.fromarray(_strip(width, (500 + 50 * i, 300))).save(path)
+        frames.append((path, 0.5 * i))
+    first, second = _trace(1.0, frames[::-1]), _trace(2.5, frames)  # one slot each kind
+    _plot._QC_AXES.slots = {}  # this thread's reused figures made anew
+    alone = rs.draw_sample_figures(second, "b")
+    rs.draw_sample_figures(first, "a")
+    after = rs.draw_sample_figures(second, "b")
+    assert set(alone) == set(rs.WORKER_FIGURES)
+    assert after == alone
+    new = _plot.png_bytes(rs.figure_rc(second.rc_strain, second.cs_over_cp, "b"))
+    assert new == after["rc"]  # the reused figure draws as a new one
+    poisson = pd.DataFrame({"sample": ["a"] * 3 + ["b"] * 3, "design": ["d"] * 6,
+                            "strain": [0.1, 0.2, 0.3] * 2, "flags": [""] * 6,
+                            "nu_hencky": [0.30, 0.31, 0.32, 0.40, 0.42, 0.44],
+                            "nu_hencky_u": [0.01] * 6})  # fmt: skip
+    mean = pd.DataFrame({"design": ["d"] * 3, "direction": ["w"] * 3,
+                         "definition": ["hencky"] * 3, "strain": [0.1, 0.2, 0.3],
+                         "mean": [0.35, 0.36, 0.38], "std": [0.05] * 3, "n": [2] * 3})  # fmt: skip
+    nu_b = _plot.png_bytes(rs.sample_nu_figure("b", "w", poisson, mean))
+    rs.sample_nu_figure("a", "w", poisson, mean)
+    assert _plot.png_bytes(rs.sample_nu_figure("b", "w", poisson, mean)) == nu_b
+    with Image.open(io.BytesIO(alone["sync"])) as image:  # a QC thumbnail, 100 dpi
+        assert image.size == (560, 320) and image.mode == "RGB"
 
 
 def test_an_empty_trace_draws_nothing():

@@ -243,6 +243,66 @@ def light_axes(ax: Axes) -> None:
     ax.locator_params(nbins=QC_TICKS)
 
 
+_QC_AXES = threading.local()  # per thread: (kind, panels) → the axes of a QC figure reused
+
+
+def qc_axes(
+    kind: str, size: tuple[float, float], margins: Mapping[str, float], panels: int = 1,
+    ticks: bool = True,
+) -> list[Axes]:  # fmt: skip
+    """The ``panels`` axes of this thread's QC figure ``kind`` (:func:`qc_figure` of ``size``
+    inches, ``margins`` for ``subplots_adjust``; with ``ticks`` few of them,
+    :func:`light_axes`), made once and reused by every sample drawn in this thread, each
+    time emptied of what the last one drew (:func:`clear_drawn`).
+
+    A new figure with its axes and their ticks took about half of a QC figure's time; what
+    a sample's figure shows does not depend on the samples drawn before it (the tests draw
+    one after another and compare with a new figure). The figure is valid until the next
+    call for the same kind in this thread: encode it first (:func:`png_bytes`).
+    """
+    slots = getattr(_QC_AXES, "slots", None)
+    if slots is None:
+        slots = _QC_AXES.slots = {}
+    axes: list[Axes] | None = slots.get((kind, panels))
+    if axes is None:
+        fig = qc_figure(size)
+        fig.subplots_adjust(**margins)
+        axes = slots[(kind, panels)] = list(fig.subplots(1, panels, squeeze=False)[0])
+        for ax in axes:
+            if ticks:
+                light_axes(ax)
+    else:
+        used = axes[0].get_figure(root=True)
+        assert used is not None
+        for image in list(used.images):  # a frame placed as pixels (figimage)
+            image.remove()
+        for ax in used.axes:  # a twin too
+            clear_drawn(ax)
+    return axes
+
+
+def clear_drawn(ax: Axes) -> None:
+    """``ax`` emptied of what was drawn on it (lines, collections, images, patches, texts,
+    containers, its legend, titles and axis labels, their colours) and scaling to its next
+    data again, its ticks and their settings kept (what :meth:`Axes.cla` would make anew)."""
+    from matplotlib import rcParams
+
+    for group in (ax.lines, ax.collections, ax.images, ax.patches, ax.texts, ax.artists):
+        for artist in list(group):
+            artist.remove()
+    ax.containers.clear()
+    if (legend := ax.get_legend()) is not None:
+        legend.remove()
+    for loc in ("left", "center", "right"):
+        ax.set_title("", loc=loc)
+    for label in (ax.xaxis.label, ax.yaxis.label):
+        label.set_text("")
+        label.set_color(rcParams["axes.labelcolor"])
+    ax.set_prop_cycle(None)
+    ax.relim()
+    ax.autoscale()
+
+
 _QC_CANVASES = threading.local()  # per thread: pixel size → the Agg canvas reused (png_bytes)
 
 

@@ -30,10 +30,12 @@ from stretchcap.pipeline.results import SampleTrace
 from stretchcap.report._plot import (
     _NU,
     _STRAIN_LABEL,
+    QC_LABEL,
     _pct,
     _rows,
     light_axes,
     png_bytes,
+    qc_axes,
     qc_figure,
 )
 
@@ -60,6 +62,10 @@ _SMALL = (5.6, 3.2)  # inches of a per-sample panel: 560 × 320 px at QC_DPI
 _FRAME_PANEL = (2.4, 3.6)  # inches of one frame's panel
 
 
+_MARGINS = {"left": 0.13, "right": 0.87, "bottom": 0.16, "top": 0.9}  # a fixed layout
+_FRAME_MARGINS = {"left": 0.01, "right": 0.99, "bottom": 0.01, "top": 0.88, "wspace": 0.04}
+
+
 def _figure(ax: Axes | None, size: tuple[float, float] = _SMALL) -> tuple[Figure, Axes]:
     """The caller's axes and their figure, or a new QC figure (:func:`qc_figure`) with a
     fixed layout (a constrained layout would take as long as the drawing, for every
@@ -67,10 +73,24 @@ def _figure(ax: Axes | None, size: tuple[float, float] = _SMALL) -> tuple[Figure
     if ax is not None:
         return ax.get_figure(root=True), ax  # type: ignore[return-value]
     fig = qc_figure(size)
-    fig.subplots_adjust(left=0.13, right=0.87, bottom=0.16, top=0.9)
+    fig.subplots_adjust(**_MARGINS)
     ax = fig.add_subplot()
     light_axes(ax)
     return fig, ax
+
+
+def _twin(ax: Axes) -> Axes:
+    """A twin of ``ax`` with its own y axis on the right: the one made for it before when
+    ``ax`` is a reused QC figure's (:func:`~stretchcap.report._plot.qc_axes`), else new."""
+    fig = ax.get_figure(root=True)
+    if fig is not None and fig.get_label() == QC_LABEL:
+        for other in fig.axes:
+            if other is not ax and other.get_shared_x_axes().joined(ax, other):
+                return other
+    right = ax.twinx()
+    if fig is not None and fig.get_label() == QC_LABEL:
+        light_axes(right)
+    return right
 
 
 def figure_sync(
@@ -98,15 +118,12 @@ def figure_sync(
     ax : matplotlib.axes.Axes, optional
         Draw here (the capacitance gets a twin axis); its figure is returned.
     """
-    own = ax is None
     fig, ax = _figure(ax)
     ax.plot(tensile_time_s, 1e3 * np.asarray(extension_m, float), color=_X_COLOR,
             label="extension (tensile log)")  # fmt: skip
     ax.set_xlabel("time on the tensile clock [s]")
     ax.set_ylabel("extension [mm], tensile log", color=_X_COLOR)
-    right = ax.twinx()
-    if own:
-        light_axes(right)
+    right = _twin(ax)
     right.plot(lcr_time_s, 1e12 * np.asarray(capacitance_f, float), color=_C_COLOR,
                linewidth=1, label="capacitance (LCR log, shifted)")  # fmt: skip
     right.set_ylabel("Cp [pF], LCR log shifted", color=_C_COLOR)  # the axes' colours: no legend
@@ -121,6 +138,7 @@ def figure_frames(
     gauges: Sequence[GaugeResult],
     labels: Sequence[str],
     fig: Figure | None = None,
+    axes: Sequence[Axes] | None = None,
 ) -> Figure:
     """Frames with the gauge's detected edges (red, every measured row) and its measuring
     window (the region along the length, dashed yellow), one panel per frame.
@@ -135,11 +153,17 @@ def figure_frames(
         Each panel's title (frame, strain, value).
     fig : matplotlib.figure.Figure, optional
         Draw into this figure (one subplot per frame is added); returned.
+    axes : sequence of Axes, optional
+        Draw on these, one per frame (``fig`` is then theirs).
     """
-    if fig is None:
-        fig = qc_figure((_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]))
-        fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.88, wspace=0.04)
-    axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # a fixed layout: faster
+    if axes is not None:
+        fig = axes[0].get_figure(root=True)
+    else:
+        if fig is None:
+            fig = qc_figure((_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]))
+            fig.subplots_adjust(**_FRAME_MARGINS)
+        axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # fixed layout: faster
+    assert fig is not None
     for ax, image, gauge, label in zip(axes, images, gauges, labels, strict=False):
         _show_frame(ax, image)
         rows, edges = np.asarray(gauge.rows_px, float), np.asarray(gauge.edges_px, float)
@@ -162,23 +186,36 @@ def figure_frames(
 
 def _show_frame(ax: Axes, image: np.ndarray) -> None:
     """Gray ``image`` on ``ax`` in its own pixel coordinates, its range stretched to black
-    and white, reduced first by block means to about the panel's size in pixels and given
-    as 8-bit RGB (a camera frame is several times larger: resampling and colour-mapping it
-    at draw time took most of the figure's time)."""
+    and white, sampled once onto the panel's pixels (block means where the frame is larger).
+
+    On a QC figure (:func:`~stretchcap.report._plot.qc_figure`: a fixed layout, the panel's
+    pixels known now) it is placed as those pixels (``figimage``) behind the axes, so that
+    drawing neither resamples nor colour-maps it (which took most of the figure's time);
+    elsewhere it is an ``imshow`` of the same pixels."""
     h, w = image.shape[:2]
-    ky = max(1, int(h // max(ax.bbox.height, 1.0)))
-    kx = max(1, int(w // max(ax.bbox.width, 1.0)))
-    rows, cols = h // ky * ky, w // kx * kx
-    shown = image[:rows, :cols].astype(float)
+    box = ax.bbox
+    height, width = max(round(box.height), 1), max(round(box.width), 1)
+    ky, kx = max(1, h // height), max(1, w // width)
+    small = image[: h // ky * ky, : w // kx * kx].astype(float)
     if ky > 1 or kx > 1:
-        shown = shown.reshape(rows // ky, ky, cols // kx, kx).mean(axis=(1, 3))
-    lo, hi = (float(np.nanmin(shown)), float(np.nanmax(shown))) if shown.size else (0.0, 1.0)
-    gray = np.nan_to_num((shown - lo) * (255.0 / (hi - lo)) if hi > lo else shown * 0.0)
-    rgb = np.repeat(np.clip(gray, 0, 255).astype(np.uint8)[:, :, None], 3, axis=2)
-    ax.imshow(rgb, interpolation="nearest", aspect="auto",
-              extent=(-0.5, cols - 0.5, rows - 0.5, -0.5))  # fmt: skip
+        small = small.reshape(h // ky, ky, w // kx, kx).mean(axis=(1, 3))
+    # each panel pixel takes the block under its centre, in the frame's own pixels
+    ri = np.minimum(((np.arange(height) + 0.5) * h / height) // ky, small.shape[0] - 1)
+    ci = np.minimum(((np.arange(width) + 0.5) * w / width) // kx, small.shape[1] - 1)
+    panel = small[np.ix_(ri.astype(int), ci.astype(int))]
+    lo, hi = (float(np.nanmin(panel)), float(np.nanmax(panel))) if panel.size else (0.0, 1.0)
+    gray = np.nan_to_num((panel - lo) * (255.0 / (hi - lo)) if hi > lo else panel * 0.0)
+    rgba = np.full((height, width, 4), 255, np.uint8)
+    rgba[..., :3] = np.clip(gray, 0, 255).astype(np.uint8)[:, :, None]
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)
+    fig = ax.get_figure(root=True)
+    if fig is not None and fig.get_label() == QC_LABEL:
+        ax.patch.set_visible(False)  # the frame lies behind the axes
+        fig.figimage(rgba, xo=round(box.x0), yo=round(box.y0), origin="upper", zorder=-1)
+    else:
+        ax.imshow(rgba, interpolation="nearest", aspect="auto",
+                  extent=(-0.5, w - 0.5, h - 0.5, -0.5))  # fmt: skip
 
 
 def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = None) -> Figure:
@@ -243,11 +280,19 @@ def figure_sample_nu(
 def sample_nu_figure(
     sample: str, direction: str, poisson: pd.DataFrame | None, mean: pd.DataFrame | None
 ) -> Figure:
-    """:func:`figure_sample_nu` of ``sample`` from the campaign's poisson and mean tables."""
+    """:func:`figure_sample_nu` of ``sample`` from the campaign's poisson and mean tables,
+    drawn on this thread's reused QC figure: valid until the next one is drawn (the report
+    writes its PNG at once)."""
     rows = _rows(poisson, sample=sample)
     design = str(rows["design"].iloc[0]) if not rows.empty else ""
     m = _rows(mean, design=design, direction=direction, definition="hencky")
-    return figure_sample_nu(rows, m, direction, sample)
+    return figure_sample_nu(rows, m, direction, sample, ax=_reused("nu"))
+
+
+def _reused(kind: str) -> Axes:
+    """This thread's reused axes of a one-panel QC figure ``kind``
+    (:func:`~stretchcap.report._plot.qc_axes`)."""
+    return qc_axes(kind, _SMALL, _MARGINS)[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -280,20 +325,25 @@ def _frames_figure(trace: SampleTrace) -> Figure:
         images.append(image)
         gauges.append(gauge)
         labels.append(f"{Path(path).name}, {100 * strain:.0f} %: {gauge.value_mm:.3f} mm")
-    return figure_frames(images, gauges, labels)
+    axes = qc_axes("frames", (_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]),
+                   _FRAME_MARGINS, panels=max(len(images), 1), ticks=False)  # fmt: skip
+    return figure_frames(images, gauges, labels, axes=axes)
 
 
 def draw_sample_figures(trace: SampleTrace, sample: str) -> dict[str, bytes]:
-    """The worker figures (:data:`WORKER_FIGURES`) the trace has data for, as PNG bytes."""
+    """The worker figures (:data:`WORKER_FIGURES`) the trace has data for, as PNG bytes,
+    each drawn on this thread's reused QC figure of its kind."""
     out: dict[str, bytes] = {}
     if trace.tensile_time_s is not None and trace.lcr_time_s is not None:
         out["sync"] = png_bytes(figure_sync(trace.tensile_time_s, trace.extension_m,
                                             trace.lcr_time_s, trace.capacitance_f,
-                                            trace.offset_s, trace.offset_std_s, sample))  # fmt: skip
+                                            trace.offset_s, trace.offset_std_s, sample,
+                                            ax=_reused("sync")))  # fmt: skip
     if trace.frames and trace.view is not None:
         out["frames"] = png_bytes(_frames_figure(trace))
     if trace.rc_strain is not None and trace.cs_over_cp is not None:
-        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample))
+        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample,
+                                        ax=_reused("rc")))  # fmt: skip
     return out
 
 
