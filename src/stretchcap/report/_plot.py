@@ -7,6 +7,7 @@ come from the cache never imports it (issue 13).
 from __future__ import annotations
 
 import io
+import threading
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -30,6 +31,9 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 PNG_DPI = paper.REPORT_PNG_DPI  # every PNG of the report and figures/ [dpi]
+QC_DPI = 100  # the per-sample QC figures [dpi]: 560 px wide, as a sample's page shows them
+QC_LABEL = "stretchcap-qc"  # the label of a per-sample QC figure (:func:`qc_figure`)
+QC_TICKS = 4  # at most this many intervals between a QC axis' ticks (each tick costs text)
 INCOMPRESSIBLE_NU = 0.5  # ν = 0.5, the incompressibility line of Figures 1d and 1e
 
 FIGURE_2A_MODELS = (
@@ -224,11 +228,117 @@ def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
         return None
 
 
-def png_bytes(fig: Figure, fast: bool = False) -> bytes:
-    """``fig`` as PNG at :data:`PNG_DPI`; ``fast``: zlib level 1 instead of 6 (the per-sample
-    figures, drawn for every sample: a third less time for a slightly larger file)."""
+def qc_figure(size: tuple[float, float]) -> Figure:
+    """A per-sample QC figure, ``size`` inches at :data:`QC_DPI`, labelled :data:`QC_LABEL`
+    so that :func:`png_bytes` writes it cheaply: it is drawn for every sample (issue 27
+    item 8: a sample's page shows it about 560 px wide, which 200 dpi drew four times
+    over)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=size, dpi=QC_DPI, label=QC_LABEL)
+
+
+def light_axes(ax: Axes) -> None:
+    """Few ticks on ``ax`` (:data:`QC_TICKS`): a QC figure's ticks take most of its time."""
+    ax.locator_params(nbins=QC_TICKS)
+
+
+_QC_AXES = threading.local()  # per thread: (kind, panels) → the axes of a QC figure reused
+
+
+def qc_axes(
+    kind: str, size: tuple[float, float], margins: Mapping[str, float], panels: int = 1,
+    ticks: bool = True,
+) -> list[Axes]:  # fmt: skip
+    """The ``panels`` axes of this thread's QC figure ``kind`` (:func:`qc_figure` of ``size``
+    inches, ``margins`` for ``subplots_adjust``; with ``ticks`` few of them,
+    :func:`light_axes`), made once and reused by every sample drawn in this thread, each
+    time emptied of what the last one drew (:func:`clear_drawn`).
+
+    A new figure with its axes and their ticks took about half of a QC figure's time; what
+    a sample's figure shows does not depend on the samples drawn before it (the tests draw
+    one after another and compare with a new figure). The figure is valid until the next
+    call for the same kind in this thread: encode it first (:func:`png_bytes`).
+    """
+    slots = getattr(_QC_AXES, "slots", None)
+    if slots is None:
+        slots = _QC_AXES.slots = {}
+    axes: list[Axes] | None = slots.get((kind, panels))
+    if axes is None:
+        fig = qc_figure(size)
+        fig.subplots_adjust(**margins)
+        axes = slots[(kind, panels)] = list(fig.subplots(1, panels, squeeze=False)[0])
+        for ax in axes:
+            if ticks:
+                light_axes(ax)
+    else:
+        used = axes[0].get_figure(root=True)
+        assert used is not None
+        for image in list(used.images):  # a frame placed as pixels (figimage)
+            image.remove()
+        for ax in used.axes:  # a twin too
+            clear_drawn(ax)
+    return axes
+
+
+def clear_drawn(ax: Axes) -> None:
+    """``ax`` emptied of what was drawn on it (lines, collections, images, patches, texts,
+    containers, its legend, titles and axis labels, their colours) and scaling to its next
+    data again, its ticks and their settings kept (what :meth:`Axes.cla` would make anew)."""
+    from matplotlib import rcParams
+
+    for group in (ax.lines, ax.collections, ax.images, ax.patches, ax.texts, ax.artists):
+        for artist in list(group):
+            artist.remove()
+    ax.containers.clear()
+    if (legend := ax.get_legend()) is not None:
+        legend.remove()
+    for loc in ("left", "center", "right"):
+        ax.set_title("", loc=loc)
+    for label in (ax.xaxis.label, ax.yaxis.label):
+        label.set_text("")
+        label.set_color(rcParams["axes.labelcolor"])
+    ax.set_prop_cycle(None)
+    ax.relim()
+    ax.autoscale()
+
+
+_QC_CANVASES = threading.local()  # per thread: pixel size → the Agg canvas reused (png_bytes)
+
+
+def _qc_canvas(fig: Figure) -> Any:
+    """An Agg canvas for QC figure ``fig``, reused by every QC figure of its pixel size in
+    this thread: its renderer, and the renderer's cache of parsed mathtext labels, are then
+    made once per worker instead of once per figure (the parse took a third of the time)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvases = getattr(_QC_CANVASES, "by_size", None)
+    if canvases is None:
+        canvases = _QC_CANVASES.by_size = {}
+    size = (*np.round(fig.get_size_inches() * fig.dpi).astype(int).tolist(), fig.dpi)
+    canvas = canvases.get(size)
+    if canvas is None:
+        canvas = canvases[size] = FigureCanvasAgg(fig)
+    else:  # the figure drawn on it is this one now; the renderer is cleared at each draw
+        canvas.figure = fig
+        fig.set_canvas(canvas)
+    return canvas
+
+
+def png_bytes(fig: Figure) -> bytes:
+    """``fig`` as PNG: at :data:`PNG_DPI` (zlib level 6), or a QC figure (:func:`qc_figure`)
+    at its :data:`QC_DPI` drawn on a reused Agg canvas (:func:`_qc_canvas`) and written as
+    RGB at zlib level 1 (a larger file for a third of the encoding time)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=PNG_DPI, pil_kwargs={"compress_level": 1} if fast else None)
+    if fig.get_label() != QC_LABEL:
+        fig.savefig(buf, format="png", dpi=PNG_DPI)
+        return buf.getvalue()
+    from PIL import Image
+
+    canvas = _qc_canvas(fig)
+    canvas.draw()
+    rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])
+    Image.fromarray(rgb).save(buf, format="png", compress_level=1)
     return buf.getvalue()
 
 

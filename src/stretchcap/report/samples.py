@@ -27,7 +27,17 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.pipeline.results import SampleTrace
-from stretchcap.report._plot import _NU, _STRAIN_LABEL, _pct, _rows, png_bytes
+from stretchcap.report._plot import (
+    _NU,
+    _STRAIN_LABEL,
+    QC_LABEL,
+    _pct,
+    _rows,
+    light_axes,
+    png_bytes,
+    qc_axes,
+    qc_figure,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -48,19 +58,39 @@ WORKER_FIGURES = ("sync", "frames", "rc")
 """The per-sample figures drawn in the worker, in the order of the report's section."""
 
 _C_COLOR, _X_COLOR = "tab:blue", "tab:gray"
-_SMALL = (5.6, 3.2)  # inches of a per-sample panel: 1120 × 640 px at 200 dpi
+_SMALL = (5.6, 3.2)  # inches of a per-sample panel: 560 × 320 px at QC_DPI
+_FRAME_PANEL = (2.4, 3.6)  # inches of one frame's panel
+
+
+_MARGINS = {"left": 0.13, "right": 0.87, "bottom": 0.16, "top": 0.9}  # a fixed layout
+_FRAME_MARGINS = {"left": 0.01, "right": 0.99, "bottom": 0.01, "top": 0.88, "wspace": 0.04}
 
 
 def _figure(ax: Axes | None, size: tuple[float, float] = _SMALL) -> tuple[Figure, Axes]:
-    """The caller's axes and their figure, or a new small figure with a fixed layout (a
-    constrained layout would take as long as the drawing, for every sample)."""
+    """The caller's axes and their figure, or a new QC figure (:func:`qc_figure`) with a
+    fixed layout (a constrained layout would take as long as the drawing, for every
+    sample) and few ticks (:func:`light_axes`)."""
     if ax is not None:
         return ax.get_figure(root=True), ax  # type: ignore[return-value]
-    from matplotlib.figure import Figure
+    fig = qc_figure(size)
+    fig.subplots_adjust(**_MARGINS)
+    ax = fig.add_subplot()
+    light_axes(ax)
+    return fig, ax
 
-    fig = Figure(figsize=size)
-    fig.subplots_adjust(left=0.13, right=0.87, bottom=0.16, top=0.9)
-    return fig, fig.add_subplot()
+
+def _twin(ax: Axes) -> Axes:
+    """A twin of ``ax`` with its own y axis on the right: the one made for it before when
+    ``ax`` is a reused QC figure's (:func:`~stretchcap.report._plot.qc_axes`), else new."""
+    fig = ax.get_figure(root=True)
+    if fig is not None and fig.get_label() == QC_LABEL:
+        for other in fig.axes:
+            if other is not ax and other.get_shared_x_axes().joined(ax, other):
+                return other
+    right = ax.twinx()
+    if fig is not None and fig.get_label() == QC_LABEL:
+        light_axes(right)
+    return right
 
 
 def figure_sync(
@@ -92,15 +122,14 @@ def figure_sync(
     ax.plot(tensile_time_s, 1e3 * np.asarray(extension_m, float), color=_X_COLOR,
             label="extension (tensile log)")  # fmt: skip
     ax.set_xlabel("time on the tensile clock [s]")
-    ax.set_ylabel("extension [mm]", color=_X_COLOR)
-    right = ax.twinx()
+    ax.set_ylabel("extension [mm], tensile log", color=_X_COLOR)
+    right = _twin(ax)
     right.plot(lcr_time_s, 1e12 * np.asarray(capacitance_f, float), color=_C_COLOR,
                linewidth=1, label="capacitance (LCR log, shifted)")  # fmt: skip
-    right.set_ylabel("capacitance Cp [pF]", color=_C_COLOR)
+    right.set_ylabel("Cp [pF], LCR log shifted", color=_C_COLOR)  # the axes' colours: no legend
     ax.set_title(f"clock sync{' of ' + sample if sample else ''}: LCR offset "
-                 f"{offset_s:.3f} ± {offset_std_s:.3f} s", fontsize=10)  # fmt: skip
+                 f"{offset_s:.3f} ± {offset_std_s:.3f} s", fontsize=10, y=1.0)  # fmt: skip
     ax.grid(alpha=0.3)
-    fig.legend(loc="lower right", fontsize=7)
     return fig
 
 
@@ -109,6 +138,7 @@ def figure_frames(
     gauges: Sequence[GaugeResult],
     labels: Sequence[str],
     fig: Figure | None = None,
+    axes: Sequence[Axes] | None = None,
 ) -> Figure:
     """Frames with the gauge's detected edges (red, every measured row) and its measuring
     window (the region along the length, dashed yellow), one panel per frame.
@@ -123,15 +153,19 @@ def figure_frames(
         Each panel's title (frame, strain, value).
     fig : matplotlib.figure.Figure, optional
         Draw into this figure (one subplot per frame is added); returned.
+    axes : sequence of Axes, optional
+        Draw on these, one per frame (``fig`` is then theirs).
     """
-    if fig is None:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(2.4 * max(len(images), 1), 3.6))
-        fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.88, wspace=0.04)
-    axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # a fixed layout: faster
+    if axes is not None:
+        fig = axes[0].get_figure(root=True)
+    else:
+        if fig is None:
+            fig = qc_figure((_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]))
+            fig.subplots_adjust(**_FRAME_MARGINS)
+        axes = fig.subplots(1, max(len(images), 1), squeeze=False)[0]  # fixed layout: faster
+    assert fig is not None
     for ax, image, gauge, label in zip(axes, images, gauges, labels, strict=False):
-        ax.imshow(image, cmap="gray", interpolation="nearest", aspect="auto")
+        _show_frame(ax, image)
         rows, edges = np.asarray(gauge.rows_px, float), np.asarray(gauge.edges_px, float)
         if rows.size and edges.size:
             for side in range(edges.shape[1]):
@@ -150,6 +184,40 @@ def figure_frames(
     return fig
 
 
+def _show_frame(ax: Axes, image: np.ndarray) -> None:
+    """Gray ``image`` on ``ax`` in its own pixel coordinates, its range stretched to black
+    and white, sampled once onto the panel's pixels (block means where the frame is larger).
+
+    On a QC figure (:func:`~stretchcap.report._plot.qc_figure`: a fixed layout, the panel's
+    pixels known now) it is placed as those pixels (``figimage``) behind the axes, so that
+    drawing neither resamples nor colour-maps it (which took most of the figure's time);
+    elsewhere it is an ``imshow`` of the same pixels."""
+    h, w = image.shape[:2]
+    box = ax.bbox
+    height, width = max(round(box.height), 1), max(round(box.width), 1)
+    ky, kx = max(1, h // height), max(1, w // width)
+    small = image[: h // ky * ky, : w // kx * kx].astype(float)
+    if ky > 1 or kx > 1:
+        small = small.reshape(h // ky, ky, w // kx, kx).mean(axis=(1, 3))
+    # each panel pixel takes the block under its centre, in the frame's own pixels
+    ri = np.minimum(((np.arange(height) + 0.5) * h / height) // ky, small.shape[0] - 1)
+    ci = np.minimum(((np.arange(width) + 0.5) * w / width) // kx, small.shape[1] - 1)
+    panel = small[np.ix_(ri.astype(int), ci.astype(int))]
+    lo, hi = (float(np.nanmin(panel)), float(np.nanmax(panel))) if panel.size else (0.0, 1.0)
+    gray = np.nan_to_num((panel - lo) * (255.0 / (hi - lo)) if hi > lo else panel * 0.0)
+    rgba = np.full((height, width, 4), 255, np.uint8)
+    rgba[..., :3] = np.clip(gray, 0, 255).astype(np.uint8)[:, :, None]
+    ax.set_xlim(-0.5, w - 0.5)
+    ax.set_ylim(h - 0.5, -0.5)
+    fig = ax.get_figure(root=True)
+    if fig is not None and fig.get_label() == QC_LABEL:
+        ax.patch.set_visible(False)  # the frame lies behind the axes
+        fig.figimage(rgba, xo=round(box.x0), yo=round(box.y0), origin="upper", zorder=-1)
+    else:
+        ax.imshow(rgba, interpolation="nearest", aspect="auto",
+                  extent=(-0.5, w - 0.5, h - 0.5, -0.5))  # fmt: skip
+
+
 def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = None) -> Figure:
     """The series-RC correction's size against strain: C_s/C_p − 1 [%] (0 where no D or Rp
     was logged or the correction is off)."""
@@ -158,7 +226,7 @@ def figure_rc(strain: Any, cs_over_cp: Any, sample: str = "", ax: Axes | None = 
     ax.plot(_pct(strain), 100.0 * (ratio - 1.0), color="tab:purple", linewidth=1)
     ax.set_xlabel(_STRAIN_LABEL)
     ax.set_ylabel(r"$C_s/C_p - 1$ [%]")
-    ax.set_title(f"series-RC correction{' of ' + sample if sample else ''}", fontsize=10)
+    ax.set_title(f"series-RC correction{' of ' + sample if sample else ''}", fontsize=10, y=1.0)
     ax.grid(alpha=0.3)
     return fig
 
@@ -202,7 +270,8 @@ def figure_sample_nu(
                     fmt="none", ecolor="tab:blue", elinewidth=0.8, label="± u(ν), gauge")  # fmt: skip
     ax.set_xlabel(_STRAIN_LABEL)
     ax.set_ylabel(f"Hencky {_NU.get(direction, 'ν')} [-]")
-    ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10)
+    ax.set_title(f"{sample}: Hencky {_NU.get(direction, 'ν')} against its design", fontsize=10,
+                 y=1.0)  # fmt: skip
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return fig
@@ -211,11 +280,19 @@ def figure_sample_nu(
 def sample_nu_figure(
     sample: str, direction: str, poisson: pd.DataFrame | None, mean: pd.DataFrame | None
 ) -> Figure:
-    """:func:`figure_sample_nu` of ``sample`` from the campaign's poisson and mean tables."""
+    """:func:`figure_sample_nu` of ``sample`` from the campaign's poisson and mean tables,
+    drawn on this thread's reused QC figure: valid until the next one is drawn (the report
+    writes its PNG at once)."""
     rows = _rows(poisson, sample=sample)
     design = str(rows["design"].iloc[0]) if not rows.empty else ""
     m = _rows(mean, design=design, direction=direction, definition="hencky")
-    return figure_sample_nu(rows, m, direction, sample)
+    return figure_sample_nu(rows, m, direction, sample, ax=_reused("nu"))
+
+
+def _reused(kind: str) -> Axes:
+    """This thread's reused axes of a one-panel QC figure ``kind``
+    (:func:`~stretchcap.report._plot.qc_axes`)."""
+    return qc_axes(kind, _SMALL, _MARGINS)[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -248,21 +325,25 @@ def _frames_figure(trace: SampleTrace) -> Figure:
         images.append(image)
         gauges.append(gauge)
         labels.append(f"{Path(path).name}, {100 * strain:.0f} %: {gauge.value_mm:.3f} mm")
-    return figure_frames(images, gauges, labels)
+    axes = qc_axes("frames", (_FRAME_PANEL[0] * max(len(images), 1), _FRAME_PANEL[1]),
+                   _FRAME_MARGINS, panels=max(len(images), 1), ticks=False)  # fmt: skip
+    return figure_frames(images, gauges, labels, axes=axes)
 
 
 def draw_sample_figures(trace: SampleTrace, sample: str) -> dict[str, bytes]:
-    """The worker figures (:data:`WORKER_FIGURES`) the trace has data for, as PNG bytes."""
+    """The worker figures (:data:`WORKER_FIGURES`) the trace has data for, as PNG bytes,
+    each drawn on this thread's reused QC figure of its kind."""
     out: dict[str, bytes] = {}
     if trace.tensile_time_s is not None and trace.lcr_time_s is not None:
         out["sync"] = png_bytes(figure_sync(trace.tensile_time_s, trace.extension_m,
                                             trace.lcr_time_s, trace.capacitance_f,
-                                            trace.offset_s, trace.offset_std_s, sample),
-                               fast=True)  # fmt: skip
+                                            trace.offset_s, trace.offset_std_s, sample,
+                                            ax=_reused("sync")))  # fmt: skip
     if trace.frames and trace.view is not None:
-        out["frames"] = png_bytes(_frames_figure(trace), fast=True)
+        out["frames"] = png_bytes(_frames_figure(trace))
     if trace.rc_strain is not None and trace.cs_over_cp is not None:
-        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample), fast=True)
+        out["rc"] = png_bytes(figure_rc(trace.rc_strain, trace.cs_over_cp, sample,
+                                        ax=_reused("rc")))  # fmt: skip
     return out
 
 
