@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -285,6 +286,24 @@ def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
         )
 
 
+def _free_edge_stacks(values: tuple[str, ...]) -> dict[str, str] | None:
+    """``--free-edge-correction`` values as design name (``"*"``: every design) → STACK.toml;
+    ``NAME=FILE`` where the text before the first ``=`` is no path."""
+    from stretchcap.pipeline.free_edge import ALL_DESIGNS
+
+    out: dict[str, str] = {}
+    for value in values:
+        name, sep, path = value.partition("=")
+        if not sep or "/" in name or os.sep in name:
+            name, path = ALL_DESIGNS, value
+        if not name or not path:
+            raise StretchcapError(f"--free-edge-correction {value!r}: expected [DESIGN=]STACK.toml")
+        if name in out:
+            raise StretchcapError(f"--free-edge-correction: {name!r} given twice")
+        out[name] = path
+    return out or None
+
+
 def _simulate(out: Any, **options: Any) -> Path:
     """The virtual lab with a progress bar fed by its per-sample events."""
     from stretchcap.virtual_lab import simulate_campaign
@@ -546,6 +565,15 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     is_flag=True,
     help="Draw the report's figures without titles (for a paper; the captions say it).",
 )
+@click.option(
+    "--free-edge-correction",
+    "free_edge",
+    multiple=True,
+    metavar="[DESIGN=]STACK.toml",
+    help="Correct the side views' nu_t for the free edge, solving each design's section of "
+    "this layer stack by finite elements (extra fem; docs/physical-truth.md). DESIGN= for "
+    "one design (repeatable); without it, every design.",
+)
 @settings_options
 @FORMAT
 def analyze(
@@ -559,6 +587,7 @@ def analyze(
     allow_partial: bool,
     allow_outside: bool,
     no_titles: bool,
+    free_edge: tuple[str, ...],
     fmt: str,
     **settings: Any,
 ) -> int:
@@ -588,6 +617,7 @@ def analyze(
         allow_outside=allow_outside,
         settings=overrides,
         titles=not no_titles,
+        free_edge=_free_edge_stacks(free_edge),
     )
     print_samples(result)
     if fmt == "json":

@@ -7,7 +7,10 @@ the functions) and stretchcap's physics only, never lab or workflow code.
   (:func:`fem_strip`: the mid-length cross-section as a one-cell generalized-plane-strain
   slice, or the 3-D strip between grips), its Hencky ratios averaged and at the free face,
   the deformed section (:class:`Section`), and the mesh studies (:func:`richardson`,
-  :func:`convergence_study`, :func:`free_edge_difference`);
+  :func:`convergence_study`);
+- :mod:`~stretchcap.fem.free_edge`: the side camera's free-face ν_t against the section's
+  mean (:func:`free_edge_nu_t`, :class:`FreeEdgeCorrection`, :func:`free_edge_difference`),
+  the correction ``analyze --free-edge-correction`` applies;
 - :mod:`~stretchcap.fem.field`: the electrostatics of the deformed section with the air
   around it (scikit-fem): capacitance per unit length and the fringe factor;
 - :mod:`~stretchcap.fem.line`: the electrodes as a distributed RC line, the meter's Cp and D
@@ -20,6 +23,12 @@ the functions) and stretchcap's physics only, never lab or workflow code.
 from __future__ import annotations
 
 from stretchcap.fem.field import FieldGrid, field_grid, fringe_factor, section_capacitance
+from stretchcap.fem.free_edge import (
+    FREE_EDGE_MESH,
+    FreeEdgeCorrection,
+    free_edge_difference,
+    free_edge_nu_t,
+)
 from stretchcap.fem.line import Segment, cp_d, line_impedance, lumped_cs
 from stretchcap.fem.mechanics import (
     DEFAULT_MESH,
@@ -29,7 +38,6 @@ from stretchcap.fem.mechanics import (
     edge_layer_width,
     felupe_material,
     fem_strip,
-    free_edge_difference,
     reference_section,
     richardson,
 )
@@ -46,6 +54,9 @@ __all__ = [
     "section_capacitance",
     "fringe_factor",
     "free_edge_difference",
+    "free_edge_nu_t",
+    "FreeEdgeCorrection",
+    "FREE_EDGE_MESH",
     "edge_layer_width",
     "richardson",
     "convergence_study",

@@ -98,14 +98,13 @@ __all__ = [
     "fem_strip",
     "reference_section",
     "felupe_material",
-    "free_edge_difference",
     "edge_layer_width",
     "richardson",
     "convergence_study",
     "DEFAULT_MESH",
 ]
 
-#: Mesh of :func:`free_edge_difference`: the finest mesh of the convergence study in
+#: Mesh of :func:`~stretchcap.fem.free_edge.free_edge_difference`: the finest mesh of the convergence study in
 #: docs/mechanics.md, within ≈ 1e-3 of the extrapolated free-edge differences.
 DEFAULT_MESH: dict[str, int] = {"n_width": 64, "n_layer": 16}
 
@@ -599,32 +598,6 @@ def edge_layer_width(result: FemStripResult, fraction: float = 0.1) -> np.ndarra
         a, b = dk[inner - 1], dk[inner]
         out[k] = np.interp(lim, [a, b], [dist[inner - 1], dist[inner]])
     return out
-
-
-def free_edge_difference(
-    stack: Stack, length: float | None, width: float, strain: Any, **mesh: Any
-) -> dict[str, np.ndarray]:
-    """Width-averaged minus free-face ratios of a strip, the correction to side-view data.
-
-    Parameters
-    ----------
-    stack, length, width, strain
-        As :func:`fem_strip`. ``length=None`` (a long strip's mid-length cross-section, the
-        slice; right for L/w >= 10) takes ≈ 2 s per strain step; a finite length runs the 3D
-        strip with ``n_length`` = 24 times as many cells.
-    **mesh
-        Mesh keywords of :func:`fem_strip`; default :data:`DEFAULT_MESH`, converged to
-        ≈ 1e-3 (docs/mechanics.md).
-
-    Returns
-    -------
-    dict
-        ``nu_t`` = ν_t(width average) − ν_t(side face) and ``nu_w`` = ν_w(through-thickness
-        average) − ν_w(top surface) [-], over ``strain``; add to a measured ratio with
-        :func:`stretchcap.laminate.free_edge_correction`.
-    """
-    r = fem_strip(stack, length, width, strain, **{**DEFAULT_MESH, **mesh})
-    return {"strain": r.strain, "nu_t": r.nu_t - r.nu_t_face, "nu_w": r.nu_w - r.nu_w_top}
 
 
 def richardson(

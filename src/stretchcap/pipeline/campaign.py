@@ -30,6 +30,7 @@ from stretchcap.io import read_manifest
 from stretchcap.pipeline.check import shared_files
 from stretchcap.pipeline.cluster import ClusterChecks
 from stretchcap.pipeline.design import Reference, predict_within_domain, summarize_design
+from stretchcap.pipeline.free_edge import FreeEdgePlan, apply_free_edge, free_edge_plan
 from stretchcap.pipeline.outputs import (
     FigureWriter,
     atomic_folder,
@@ -318,17 +319,23 @@ def _campaign_result(
     hashes: dict[str, str],
     strict: bool,
     pool: Executor | None = None,
+    free_edge: FreeEdgePlan | None = None,
 ) -> CampaignResult:
-    """The campaign's checks, the design summaries (in ``pool`` where given) and the
-    collected result."""
+    """The campaign's checks, the free-edge correction where asked for, the design
+    summaries (in ``pool`` where given) and the collected result."""
     samples = _campaign_checks(campaign, computed, strict)
+    samples, free_edge_applied = apply_free_edge(free_edge, campaign, samples, settings)
     if not any(r.ok for r in samples):
         reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
         raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
     summaries, design_errors = _summarize(campaign, samples, settings, pool)
     if not summaries:
         raise StretchcapError(f"no design could be analyzed: {design_errors}")
-    return _collect(campaign, settings, samples, summaries, design_errors, hashes)
+    result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
+    for name, entry in free_edge_applied.items():
+        if name in summaries:
+            summaries[name].results["free_edge_correction"] = entry
+    return result
 
 
 def _refuse_out_over_inputs(out: Path | None, campaign: Campaign) -> None:
@@ -360,6 +367,7 @@ def analyze(
     allow_outside: bool = False,
     wait_workers: float = 0.0,
     figures: FigureWriter | None = None,
+    free_edge: Mapping[str, str | os.PathLike | Any] | None = None,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its data there (figures: see ``figures``).
 
@@ -399,6 +407,11 @@ def analyze(
     figures : FigureWriter, optional
         Draws the figures and ``report.html`` into ``out`` (the report's, which
         :func:`stretchcap.report.analyze` passes); without it none is drawn.
+    free_edge : mapping, optional
+        The free-edge correction of the side views' ν_t (:mod:`~stretchcap.pipeline.
+        free_edge`): design name, or ``"*"`` for every design, → its STACK.toml (or a
+        :class:`~stretchcap.laminate.Stack`); ``results.json`` records what was applied
+        (``designs.NAME.free_edge_correction``). Needs the ``fem`` extra.
 
     Returns
     -------
@@ -421,8 +434,9 @@ def analyze(
     resolved = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
     run = _Run(
-        workers, scheduler, force, strict, wait_workers, progress_callback(progress), figures
-    )
+        workers, scheduler, force, strict, wait_workers, progress_callback(progress), figures,
+        free_edge_plan(campaign, free_edge),
+    )  # fmt: skip
     result = _analyze_staged(campaign, resolved, out_path, run, run_notes)
     result.out = None if out_path is None else out_path.resolve()
     return result
@@ -440,6 +454,7 @@ class _Run:
     wait_workers: float
     report: Any
     figures: FigureWriter | None = None
+    free_edge: FreeEdgePlan | None = None
 
 
 def _analyze_staged(
@@ -460,7 +475,9 @@ def _analyze_staged(
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, run.workers, client, run.report, pool, stage, draw
         )
-        result = _campaign_result(campaign, settings, computed, hashes, run.strict, pool)
+        result = _campaign_result(
+            campaign, settings, computed, hashes, run.strict, pool, run.free_edge
+        )
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
             write_outputs(result, tmp, out_path.resolve(), campaign, run.force, pool, run.figures)

@@ -1,0 +1,147 @@
+"""The opt-in free-edge correction of side-view ν_t (stretchcap.pipeline.free_edge) and
+``analyze --free-edge-correction``."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from stretchcap.cli import main
+from stretchcap.errors import StretchcapError
+from stretchcap.io import read_manifest
+from stretchcap.laminate import Stack
+from stretchcap.pipeline import AnalysisSettings
+from stretchcap.pipeline.free_edge import (
+    ALL_DESIGNS,
+    FreeEdgePlan,
+    apply_free_edge,
+    free_edge_plan,
+    gauge_per_nominal,
+)
+from stretchcap.pipeline.results import SampleResult
+
+STACK = Path(__file__).resolve().parents[1] / "examples" / "stack-standard.toml"
+COARSE = {"n_width": 8, "n_layer": 4}
+
+
+@pytest.fixture(scope="module")
+def campaign(small_campaign):
+    return read_manifest(small_campaign)[0]
+
+
+def _two_designs(campaign):
+    """The campaign with a second design ("other") holding a side-view sample too."""
+    side = next(s for s in campaign.samples if s.view == "thickness")
+    other = dataclasses.replace(campaign.designs["standard"], name="other")
+    return dataclasses.replace(
+        campaign,
+        designs={**campaign.designs, "other": other},
+        samples=[*campaign.samples, dataclasses.replace(side, id="other-1", design="other")],
+    )
+
+
+def test_plan_takes_each_design_its_stack_at_its_thickness(campaign):
+    assert free_edge_plan(campaign, None) is None
+    plan = free_edge_plan(campaign, {ALL_DESIGNS: STACK})
+    assert plan is not None and set(plan.stacks) == {"standard"}
+    design = campaign.designs["standard"]
+    assert plan.stacks["standard"].dielectric.thickness == design.thickness
+    assert plan.sources["standard"] == str(STACK)
+    # a design's own entry wins over the one for all
+    own = Stack.from_toml(STACK).with_dielectric_thickness(1e-3)
+    assert free_edge_plan(campaign, {ALL_DESIGNS: STACK, "standard": own}).stacks[
+        "standard"
+    ].dielectric.thickness == pytest.approx(design.thickness)
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ({"nosuch": STACK}, "no design 'nosuch' in the manifest"),
+        ({"standard": STACK}, "design 'other' measures nu_t but has no stack"),
+        ({ALL_DESIGNS: STACK.parent / "missing.toml"}, "missing.toml"),
+    ],
+)
+def test_plan_refuses_what_it_cannot_correct(campaign, spec, message):
+    with pytest.raises(StretchcapError, match=message):
+        free_edge_plan(_two_designs(campaign), spec)
+
+
+def test_plan_refuses_without_the_fem_extra(campaign, monkeypatch):
+    monkeypatch.setitem(sys.modules, "felupe", None)  # import felupe raises ImportError
+    with pytest.raises(StretchcapError, match=r"needs the fem extra .*stretchcap\[fem\]"):
+        free_edge_plan(campaign, {ALL_DESIGNS: STACK})
+
+
+def _frames(strain, nu):
+    lateral = np.expm1(-nu * np.log1p(strain))
+    return pd.DataFrame({"strain": strain, "nu_hencky": nu, "nu_cauchy": -lateral / strain})
+
+
+def test_apply_corrects_copies_of_the_side_views_only(campaign):
+    """The side view's ν_t moves by the Δν_t the record lists, its Cauchy ν_t follows the
+    corrected thickness, the top view and the originals are left as they were."""
+    strain = np.array([0.2, 0.3, 0.4, 0.5])
+    side = SampleResult("s-1", "standard", "thickness", frames=_frames(strain, 0.6 - 0.03 * strain))
+    top = SampleResult("s-2", "standard", "width", frames=_frames(strain, 0.3 + 0.06 * strain))
+    stack = Stack.from_toml(STACK).with_dielectric_thickness(campaign.designs["standard"].thickness)
+    plan = FreeEdgePlan({"standard": stack}, {"standard": "stack.toml"}, COARSE)
+    out, applied = apply_free_edge(plan, campaign, [side, top], AnalysisSettings())
+    rec = applied["standard"]
+    assert rec["applied"] and rec["stack"] == "stack.toml" and rec["max_nominal_strain"] == 0.5
+    g = gauge_per_nominal(campaign.designs["standard"], AnalysisSettings().transition_factor)
+    assert rec["gauge_per_nominal"] == pytest.approx(g) and g > 1
+    assert rec["solve"]["strain"][-1] >= g * 0.5  # the solve covers the gauge's strain
+    new = out[0].frames
+    shift = new["nu_hencky"].to_numpy() - side.frames["nu_hencky"].to_numpy()
+    assert shift[3] == pytest.approx(rec["delta_nu_t_at"]["0.5"], rel=1e-12)
+    assert list(rec["delta_nu_t_at"]) == ["0.5"]  # the listed strains within the range
+    assert np.all(shift < 0)  # the face over-reads ν_t
+    lam = (1 + strain) ** -new["nu_hencky"].to_numpy()
+    np.testing.assert_allclose(new["nu_cauchy"], (1 - lam) / strain, rtol=1e-12)
+    assert out[1] is top and out[0] is not side
+    np.testing.assert_array_equal(side.frames["nu_hencky"], 0.6 - 0.03 * strain)
+    np.testing.assert_allclose(out[0].arrays["nu_hencky"][1], new["nu_hencky"])
+
+
+def test_apply_without_a_plan_changes_nothing(campaign):
+    r = SampleResult("s-1", "standard", "thickness", frames=_frames(np.array([0.5]), 0.6))
+    out, applied = apply_free_edge(None, campaign, [r], AnalysisSettings())
+    assert out == [r] and applied == {}
+
+
+def test_analyze_refuses_an_unknown_design_before_writing(small_campaign, tmp_path, capsys):
+    out = tmp_path / "o"
+    argv = ["analyze", str(small_campaign), "--out", str(out),
+            "--free-edge-correction", f"nosuch={STACK}"]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [err[0]] and err[0].startswith("stretchcap: error: --free-edge-correction")
+    assert "nosuch" in err[0] and not out.exists()
+
+
+@pytest.mark.slow
+def test_analyze_applies_and_records_the_correction(small_campaign, tmp_path, capsys):
+    """End to end with the default meshes: results.json records the correction and the
+    design's ν_t fit lies below the uncorrected one by about Δν_t."""
+    plain, corrected = tmp_path / "plain", tmp_path / "corrected"
+    assert main(["analyze", str(small_campaign), "--out", str(plain)]) == 0
+    argv = ["analyze", str(small_campaign), "--out", str(corrected),
+            "--free-edge-correction", str(STACK)]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    a, b = (json.loads((p / "results.json").read_text())["designs"]["standard"]
+            for p in (plain, corrected))  # fmt: skip
+    assert "free_edge_correction" not in a
+    rec = b["free_edge_correction"]
+    assert rec["applied"] and rec["max_mesh_error"] < 0.02
+    assert len(rec["solve"]["meshes"]) == 3
+    nu_a = np.polynomial.polynomial.polyval(1.0, a["poisson"]["nu_t"]["hencky"]["coefficients"])
+    nu_b = np.polynomial.polynomial.polyval(1.0, b["poisson"]["nu_t"]["hencky"]["coefficients"])
+    assert nu_b - nu_a == pytest.approx(rec["delta_nu_t_at"]["1"], abs=0.005)
+    assert b["poisson"]["nu_w"] == a["poisson"]["nu_w"]
