@@ -267,16 +267,16 @@ def test_a_cache_key_hashed_elsewhere_holds_the_clients_code_fingerprint(small_c
     from stretchcap.errors import ClusterError
     from stretchcap.io import read_manifest
     from stretchcap.pipeline import AnalysisSettings
-    from stretchcap.pipeline.runner import hash_inputs, hashed_inputs
+    from stretchcap.pipeline.runner import hash_inputs, run_sample
 
     campaign, _ = read_manifest(small_campaign)
     sample = campaign.samples[0]
     design, settings = campaign.designs[sample.design], AnalysisSettings()
-    key, size = hashed_inputs(sample, design, settings, code=code_sha256())
-    assert key == hash_inputs(sample, design, settings) and size > 0
     with pytest.raises(ClusterError, match=r"^process \d+: runs other stretchcap code \(code "
                        rf"fingerprint {code_sha256()[:12]}…, the client's 0123456789ab…\)"):  # fmt: skip
-        hashed_inputs(sample, design, settings, code="0123456789abcdef")
+        run_sample(sample, design, settings, code="0123456789abcdef")
+    outcome = run_sample(sample, design, settings, code=code_sha256())
+    assert outcome.key == hash_inputs(sample, design, settings) and outcome.result.ok
 
 
 @pytest.mark.serial  # starts a scheduler process
@@ -408,17 +408,17 @@ def test_no_worker_that_can_read_the_campaign_is_one_line_naming_each(two_worker
 
 @pytest.mark.slow
 def test_a_worker_hashing_for_a_client_of_other_code_names_itself(two_workers, small_campaign):
-    """A worker that joined after the pre-flight is checked by its first hashing task."""
+    """A worker that joined after the pre-flight is checked by its first sample's task."""
     from stretchcap.errors import ClusterError
     from stretchcap.io import read_manifest
     from stretchcap.pipeline import AnalysisSettings
-    from stretchcap.pipeline.runner import hashed_inputs
+    from stretchcap.pipeline.runner import run_sample
 
     campaign, _ = read_manifest(small_campaign)
     sample = campaign.samples[0]
     args = (sample, campaign.designs[sample.design], AnalysisSettings())
     with distributed.Client(two_workers.address, timeout="20s") as client:
-        future = client.submit(hashed_inputs, *args, code="0123456789abcdef", pure=False)
+        future = client.submit(run_sample, *args, code="0123456789abcdef", pure=False)
         with pytest.raises(ClusterError, match=r"^worker tcp://127\.0\.0\.1:\d+: runs other"):
             future.result(timeout=60)
 

@@ -19,7 +19,8 @@ def test_progress_callback_forms():
 def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
     """Issue 13 item 7: a distributed.LocalCluster of 2 worker processes (1 thread each)
     analyzes a campaign to the same results.json, tables and cache entries as the local
-    run, with the hashing, the samples and the figures on the cluster's workers."""
+    run, with each sample's task (hashing and processing) and the figures on the cluster's
+    workers, and no separate hashing task (issue 27 item 3)."""
     distributed = pytest.importorskip("distributed")
     import json
 
@@ -39,8 +40,10 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
     ):
         analyze(lab, tmp_path / "dask", scheduler=client)
     ran = {str(task["key"]).split("-")[0] for task in stream.data}
-    # hashing, the samples (each writing its cache entry) and the figures ran on the cluster
-    assert {"hashed_inputs", "process_and_store", "_draw_to_files", "_draw_sample_nu"} <= ran
+    # the samples (each hashed, processed and its cache entry written by one task) and the
+    # figures ran on the cluster
+    assert {"run_sample", "_draw_to_files", "_draw_sample_nu"} <= ran
+    assert "hashed_inputs" not in ran
     local, dask = (
         json.loads((tmp_path / d / "results.json").read_text()) for d in ("local", "dask")
     )
@@ -96,12 +99,55 @@ def test_cache_entries_are_written_by_the_workers_that_ran_the_samples(tmp_path,
     assert _cache_files(tmp_path / "out") == before  # the checked bytes, carried over
 
 
-def test_run_samples_needs_a_key_for_each_job_it_stores(tmp_path):
-    from stretchcap.pipeline import AnalysisSettings
-    from stretchcap.pipeline.runner import run_samples
+def test_each_file_is_hashed_once_by_the_worker_that_processes_its_sample(
+    small_campaign, tmp_path, monkeypatch
+):
+    """Issue 27 item 3: one task a sample hashes its files and processes it, in the same
+    worker (the pool's forks); the client hashes no file, and no file is hashed twice. A
+    rerun's tasks take every sample from the cache, hashing each file once again."""
+    import os
 
-    with pytest.raises(StretchcapError, match="one key a job"):
-        run_samples([], AnalysisSettings(), keys=None, stage=tmp_path)
+    from stretchcap.pipeline import analyze, runner
+    from stretchcap.pipeline.cache import write_entry
+
+    log = tmp_path / "log"
+    real_sha, client = runner.file_sha256, os.getpid()
+
+    def hashing(path):  # the pool's workers are forks: they run this too
+        with open(log, "a") as f:
+            f.write(f"hash {os.getpid()} {path}\n")
+        return real_sha(path)
+
+    def writing(folder, key, result):
+        with open(log, "a") as f:
+            f.write(f"entry {os.getpid()} {result.id}\n")
+        write_entry(folder, key, result)
+
+    monkeypatch.setattr(runner, "file_sha256", hashing)
+    monkeypatch.setattr(runner, "write_entry", writing)
+    first = analyze(small_campaign, tmp_path / "out", workers=2)
+    rows = [line.split(" ", 2) for line in log.read_text().splitlines()]
+    hashed = [(int(pid), path) for what, pid, path in rows if what == "hash"]
+    entries = {sid: int(pid) for what, pid, sid in rows if what == "entry"}
+    assert client not in {pid for pid, _ in hashed} | set(entries.values())
+    paths = [path for _, path in hashed]
+    assert len(paths) == len(set(paths))  # every file hashed once
+    for s in first.samples:  # each sample's files hashed where its entry was written
+        mine = {pid for pid, path in hashed if path in {str(f) for f in runner.sample_files(
+            next(x for x in _samples(small_campaign) if x.id == s.id))}}  # fmt: skip
+        assert mine == {entries[s.id]}
+    log.unlink()
+    again = analyze(small_campaign, tmp_path / "out", workers=2, force=True)
+    rows = [line.split(" ", 2) for line in log.read_text().splitlines()]
+    assert sorted(p for what, _, p in rows if what == "hash") == sorted(paths)
+    assert not [r for r in rows if r[0] == "entry"]  # nothing processed again
+    assert again.results["input_hashes"] == first.results["input_hashes"]
+
+
+def _samples(campaign_folder):
+    from stretchcap.io import read_manifest
+
+    return read_manifest(campaign_folder)[0].samples
 
 
 def test_cache_key_follows_the_reading_format_and_interval(tmp_path):
@@ -187,13 +233,20 @@ def test_a_malformed_scheduler_address_is_one_clear_line(tmp_path, capsys):
 def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_result(
     tmp_path,
 ):
-    """Issue 13 item 1: hashing in the workers (each reading its sample's files) and the
-    measured designs summarized side by side in the pool change nothing in the result."""
+    """Issue 13 item 1: hashing in the workers (each reading its sample's files, in the
+    sample's own task) and the measured designs summarized side by side in the pool change
+    nothing in the result; the sizes that order the samples are the files' bytes."""
     import json
 
     from stretchcap.io import read_manifest
     from stretchcap.pipeline import AnalysisSettings
-    from stretchcap.pipeline.runner import _hash_all, hash_inputs, sample_files, worker_pool
+    from stretchcap.pipeline.runner import (
+        hash_inputs,
+        input_bytes,
+        run_samples,
+        sample_files,
+        worker_pool,
+    )
     from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
@@ -204,9 +257,10 @@ def test_inputs_hashed_in_the_pool_and_designs_summarized_there_give_the_serial_
     pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
     settings = AnalysisSettings()
     with worker_pool(2) as pool:
-        pooled, sizes = zip(*_hash_all(pairs, settings, pool=pool), strict=True)
-    assert list(pooled) == [hash_inputs(s, d, settings) for s, d in pairs]
-    assert list(sizes) == [sum(f.stat().st_size for f in sample_files(s)) for s, _ in pairs]
+        pooled = [o.key for o in run_samples(pairs, settings, pool=pool)]
+    assert pooled == [hash_inputs(s, d, settings) for s, d in pairs]
+    sizes = [input_bytes(s) for s, _ in pairs]
+    assert sizes == [sum(f.stat().st_size for f in sample_files(s)) for s, _ in pairs]
     one = analyze(lab, tmp_path / "one", workers=1).results
     two = analyze(lab, tmp_path / "two", workers=2).results
     assert json.dumps(two, sort_keys=True) == json.dumps(one, sort_keys=True)
@@ -236,7 +290,7 @@ def test_the_largest_samples_start_first_and_results_keep_the_manifest_order(tmp
     with Recording(1) as pool:
         out = runner.run_samples(jobs, AnalysisSettings(), pool=pool, sizes=[5, 30, 10])
     assert submitted == [jobs[1][0].id, jobs[2][0].id, jobs[0][0].id]
-    assert [r.id for r in out] == [s.id for s, _ in jobs]
+    assert [o.result.id for o in out] == [s.id for s, _ in jobs]
 
 
 @pytest.mark.slow

@@ -58,11 +58,17 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import __version__, paper
-from stretchcap.pipeline.figure_cache import UntrustedFile, read_figure_file
+from stretchcap.pipeline.figure_cache import (
+    FigureFiles,
+    UntrustedFile,
+    figure_digests,
+    read_figure_file,
+)
 from stretchcap.pipeline.results import RECORD_VERSION, SampleResult
 
 __all__ = [
     "CACHE_FORMAT",
+    "entry_figures",
     "entry_files",
     "load_entry",
     "read_entry",
@@ -122,7 +128,8 @@ def _entry_record(result: SampleResult, key: str, npz: bytes, columns: dict[str,
         "error": result.error,
         "cycles": result.cycles,
         "columns": columns,
-        "figures": {n: hashlib.sha256(png).hexdigest() for n, png in result.figures.items()},
+        "figures": figure_digests(result.figures),
+        "drawn": bool(result.drawn),
     }
 
 
@@ -212,6 +219,14 @@ def _entry_layout(
     files.update({f"{key}.{name}.png": png for name, png in figures.items()})
     files[f"{key}.json"] = record
     return files
+
+
+def entry_figures(folder: Path, key: str, result: SampleResult) -> FigureFiles:
+    """``result``'s figures as the files of its entry ``key`` in ``folder`` (written there:
+    :func:`write_entry`, :func:`write_files`): their paths and SHA-256, read on access."""
+    return FigureFiles(
+        {n: (folder / f"{key}.{n}.png", sha) for n, sha in figure_digests(result.figures).items()}
+    )
 
 
 def write_files(folder: Path, files: Mapping[str, bytes]) -> None:
@@ -307,6 +322,7 @@ def _load(folder: Path, key: str) -> tuple[SampleResult, dict[str, bytes]]:
         cycles=record.get("cycles"),
         error=None if record.get("error") is None else str(record["error"]),
         figures=figures,
+        drawn=record.get("drawn") is True,
     )
     for k in _SCALARS:
         v = scalars.get(k)

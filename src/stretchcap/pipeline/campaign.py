@@ -52,6 +52,7 @@ from stretchcap.pipeline.results import (
 )
 from stretchcap.pipeline.runner import (
     ProgressCallback,
+    moved_figures,
     process_campaign,
     progress_callback,
     run_executor,
@@ -147,7 +148,8 @@ def _summarize(
 ) -> tuple[dict[str, DesignSummary], dict[str, str]]:
     """Every design's summary (measured designs first), and why a design has none.
 
-    With a ``pool`` the measured designs are summarized in it side by side (each one's
+    With a ``pool`` (a process pool's or a Dask cluster's workers) every design is
+    summarized there, its bootstrap with it, the measured designs side by side (each one's
     bootstrap is seeded by the settings, so the result does not depend on where it ran),
     then the prediction-only ones, which need the reference made from the measured ones.
     """
@@ -169,7 +171,7 @@ def _summarize(
     for names, referenced in ((measured, False), (predicted, True)):
         reference = _reference(campaign, summaries) if referenced and names else None
         args = [(n, campaign.designs[n], *jobs[n], settings, reference) for n in names]
-        if pool is not None and len(args) > 1:
+        if pool is not None and args:  # every design group, one design too, on the workers
             done = list(pool.map(_summary_or_error, *zip(*args, strict=True)))
         else:
             done = [_summary_or_error(*a) for a in args]
@@ -464,6 +466,8 @@ def _analyze_staged(
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:
             write_outputs(result, tmp, out_path.resolve(), campaign, run.force, pool, run.figures)
+    if out_path is not None and stage is not None:  # the staging folder is OUT now
+        moved_figures(result.samples, stage, out_path.resolve() / "cache")
     return result
 
 

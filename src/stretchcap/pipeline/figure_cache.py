@@ -20,7 +20,7 @@ import json
 import os
 import re
 import stat
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +33,11 @@ from stretchcap._output import jsonable
 __all__ = [
     "FIGURE_CACHE",
     "FIGURE_CACHE_FORMAT",
+    "FigureFiles",
     "PNG_SIGNATURE",
     "cached_figures",
     "cache_record",
+    "figure_digests",
     "figure_keys",
     "read_figure_file",
     "reuse_figure",
@@ -124,6 +126,51 @@ def read_figure_file(path: Path, sha256: Any, size: Any = None) -> bytes:
     if path.suffix == ".svg" and (_SVG_START.match(data) is None or b"<script" in data.lower()):
         raise UntrustedFile(f"{path.name} is not a plain SVG document")
     return data
+
+
+class FigureFiles(Mapping[str, bytes]):
+    """A sample's per-sample figures as the files its worker wrote (``SampleResult.figures``
+    on its way back from a worker): figure name → PNG bytes, read from the file on access
+    and checked against its SHA-256 (:func:`read_figure_file`), so that only the paths and
+    digests travel through a pool or a Dask scheduler, never the bytes.
+
+    Parameters
+    ----------
+    files : mapping
+        Figure name → (path, SHA-256 of its bytes).
+    """
+
+    def __init__(self, files: Mapping[str, tuple[str | os.PathLike[str], str]]) -> None:
+        self.files = {str(n): (str(p), str(sha)) for n, (p, sha) in files.items()}
+
+    def __getitem__(self, name: str) -> bytes:
+        path, sha = self.files[name]
+        return read_figure_file(Path(path), sha)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.files)
+
+    def __len__(self) -> int:
+        return len(self.files)
+
+    def __repr__(self) -> str:
+        return f"FigureFiles({sorted(self.files)})"
+
+    def moved(self, old: Path, new: Path) -> None:
+        """The files moved from the folder ``old`` to ``new`` (the staging folder's cache
+        become the output's): the paths under ``old`` now point under ``new``."""
+        for name, (path, sha) in list(self.files.items()):
+            p = Path(path)
+            if p.is_relative_to(old):
+                self.files[name] = (str(new / p.relative_to(old)), sha)
+
+
+def figure_digests(figures: Mapping[str, bytes]) -> dict[str, str]:
+    """Figure name → SHA-256 of its bytes (those of :class:`FigureFiles` as recorded, not
+    read again)."""
+    if isinstance(figures, FigureFiles):
+        return {n: sha for n, (_, sha) in figures.files.items()}
+    return {n: hashlib.sha256(png).hexdigest() for n, png in figures.items()}
 
 
 def _is_real_folder(folder: Path) -> bool:

@@ -433,9 +433,16 @@ class SampleResult:
         cycle_record`, with ``fit_cycle`` and ``frames_cycle``); None for a single pull.
     error : str or None
         Why the sample is left out; None when it is usable.
-    figures : dict
+    figures : mapping
         The report's per-sample figures drawn in the worker, name → PNG bytes
-        (:mod:`stretchcap.report.samples`; cached beside the record).
+        (:mod:`stretchcap.report.samples`; cached beside the record). A result that comes
+        back from its worker holds them as the files the worker wrote
+        (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`: read on access).
+    drawn : bool
+        The figures were drawn, or could not be drawn from these inputs (a note says why):
+        a cache entry so marked is served as it is. False: not asked for, or a file the
+        drawing read could not be read (the file system's fault, perhaps passing), so that
+        the next run draws them again.
     record_version : int
         :data:`RECORD_VERSION` of the code that made it (the cache checks it).
     """
@@ -453,7 +460,8 @@ class SampleResult:
     suspect: list[str] = field(default_factory=list)
     cycles: dict[str, Any] | None = None
     error: str | None = None
-    figures: dict[str, bytes] = field(default_factory=dict, repr=False)
+    figures: Mapping[str, bytes] = field(default_factory=dict, repr=False)
+    drawn: bool = False
     record_version: int = RECORD_VERSION
 
     @property

@@ -1,20 +1,28 @@
 """Running the samples: in this process, a process pool or on a Dask cluster; the cache.
 
-Each sample's result depends on the stretchcap version, the settings, its manifest entry,
-its design and the bytes of its input files; :func:`hash_inputs` hashes all of them
+Each sample's result depends on the stretchcap code, the settings, its manifest entry, its
+design and the bytes of its input files; :func:`hash_inputs` hashes all of them
 (:func:`stretchcap._hashing.file_sha256` for the files) into the key of the sample's entry
 ``cache/<key>.json`` + ``.npz`` in the output folder (:mod:`.cache`: plain data, checked
-before use), so a re-run recomputes only what changed. A sample's entry is written by the
-process that computed it (:func:`process_and_store`), into the run's staging folder.
-Progress reaches the caller through a callback (:class:`SampleProgress`); the runner draws
-nothing itself.
+before use), so a re-run recomputes only what changed.
+
+One task a sample (:func:`run_sample`), where the sample runs (this process, a pool's or a
+Dask cluster's worker): it hashes the sample's files, looks its key up in the earlier
+run's cache and, on a miss, processes the sample right away
+(:func:`process_and_store`), so that a frame is read from the campaign's file system once
+(the processing reads it again from the worker's page cache, seconds later, not from the
+file system behind it); the client reads no input file. The task writes the sample's entry
+and figures into the run's staging folder and returns its key and result, whose figures are
+the paths and digests of those files (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`),
+never their bytes. Progress reaches the caller through a callback (:class:`SampleProgress`);
+the runner draws nothing itself.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -25,8 +33,14 @@ from stretchcap import __version__
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import progress_adapter
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
-from stretchcap.errors import InputReadError, StretchcapError
-from stretchcap.pipeline.cache import load_entry, write_cache, write_entry, write_files
+from stretchcap.errors import InputReadError
+from stretchcap.pipeline.cache import (
+    entry_figures,
+    load_entry,
+    write_cache,
+    write_entry,
+    write_files,
+)
 from stretchcap.pipeline.cluster import (
     ClusterChecks,
     ReadFailure,
@@ -35,6 +49,7 @@ from stretchcap.pipeline.cluster import (
     run_isolated,
     unread_sample,
 )
+from stretchcap.pipeline.figure_cache import FigureFiles
 from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult
 from stretchcap.pipeline.sample import process_sample
 
@@ -42,10 +57,12 @@ if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign, Design, Sample
 
 __all__ = [
+    "SampleOutcome",
     "SampleProgress",
     "ProgressCallback",
     "hash_inputs",
-    "hashed_inputs",
+    "moved_figures",
+    "run_sample",
     "sample_files",
     "progress_callback",
     "run_executor",
@@ -67,7 +84,8 @@ class SampleProgress:
     done : int
         Samples processed so far in this run, this one included (1 … ``total``).
     total : int
-        Samples this run processes (those not taken from the cache).
+        Samples this run goes through, those its task takes from the cache included
+        (whether a sample is cached is found where it runs, by its task).
     sample_id : str
         The sample just processed.
     """
@@ -159,7 +177,8 @@ def process_and_store(
 ) -> SampleResult:
     """:func:`process_sample`, its result written as the cache entry ``key`` into ``stage``
     (the run's staging cache folder) here, where the sample ran (without ``stage``, or once
-    it is gone, nothing is written).
+    it is gone, nothing is written); the result's figures are then the entry's files
+    (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`), not their bytes.
 
     ``draw`` (the caller's, e.g. the report's per-sample figures) draws the sample's figures
     here too, into the result and its entry. Without ``stage`` the run writes no output (an
@@ -180,32 +199,117 @@ def process_and_store(
         return SampleResult(sample.id, sample.design, sample.view, error=str(exc))
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         write_entry(stage, key, result)
+        if result.figures:
+            result.figures = entry_figures(stage, key, result)
     return result
 
 
-_Task = tuple["Sample", "Design", AnalysisSettings, str, "Path | None", "SampleFigures | None"]
-"""The arguments of :func:`process_and_store`."""
+@dataclass(frozen=True)
+class SampleOutcome:
+    """What a sample's task (:func:`run_sample`) gives back.
+
+    Parameters
+    ----------
+    key : str or None
+        The sample's :func:`hash_inputs` key; None where its files could not be read.
+    result : SampleResult
+        Its result; its figures (if any) are the files its entry holds in the staging
+        folder (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`).
+    cached : bool
+        The result was taken from the earlier run's cache entry, not computed.
+    """
+
+    key: str | None
+    result: SampleResult
+    cached: bool = False
+
+
+def run_sample(
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    cache_dir: Path | None = None,
+    stage: Path | None = None,
+    draw: SampleFigures | None = None,
+    read_errors: str = "exclude",
+    code: str | None = None,
+) -> SampleOutcome:
+    """One sample's task, where it runs: its inputs hashed (:func:`hash_inputs`), the key
+    looked up in ``cache_dir`` (the earlier run's ``OUT/cache``; :func:`~.cache.load_entry`
+    checks the entry) and, on a miss, the sample processed at once
+    (:func:`process_and_store`), so that its files are read from the file system once.
+
+    A cache hit's files (checked) are written into ``stage``; with ``draw``, an entry of no
+    error whose figures were never drawn (:attr:`SampleResult.drawn`: written by a run
+    without them, or their files unreadable then) is processed again, so that they are.
+    An entry that cannot be used gives its note to the recomputed sample.
+
+    With ``code`` (the client's :func:`~stretchcap._hashing.code_sha256`), a worker running
+    other code refuses (:func:`~stretchcap.pipeline.cluster.check_code`): every key holds
+    the client's code fingerprint, whichever worker hashed it. A file that cannot be read
+    while hashing is treated as one that cannot be read while processing
+    (``read_errors``, :func:`process_and_store`): never cached.
+    """
+    if code is not None:
+        check_code(code)
+    try:
+        key = _hash(sample, design, settings, sample_files(sample))
+    except OSError as exc:
+        error = InputReadError(
+            exc.filename or sample.tensile, f"cannot read it: {exc.strerror or exc}"
+        )
+        if read_errors == "raise":
+            raise error from None
+        return SampleOutcome(
+            None, SampleResult(sample.id, sample.design, sample.view, error=str(error))
+        )
+    hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
+    if hit is not None and (draw is None or hit[0].drawn or hit[0].error is not None):
+        result, files = hit
+        if stage is not None and stage.is_dir():
+            write_files(stage, files)
+            result.figures = entry_figures(stage, key, result) if result.figures else {}
+        return SampleOutcome(key, result, cached=True)
+    result = process_and_store(sample, design, settings, key, stage, draw, read_errors)
+    if note is not None:
+        result.notes.append(note)
+    return SampleOutcome(key, result)
+
+
+def moved_figures(results: Iterable[SampleResult], old: Path, new: Path) -> None:
+    """The results' figure files moved from the folder ``old`` to ``new`` (the staging
+    folder's cache become ``OUT/cache``): their :class:`FigureFiles` point there now."""
+    for r in results:
+        if isinstance(r.figures, FigureFiles):
+            r.figures.moved(old, new)
+
+
+_Task = tuple[
+    "Sample", "Design", AnalysisSettings, "Path | None", "Path | None", "SampleFigures | None"
+]
+"""The arguments of :func:`run_sample` (sample, design, settings, cache folder, stage, draw)."""
 
 
 def _on_dask(
     args: list[_Task],
     scheduler: str | Any,
-    done: Callable[[int, SampleResult], None],
+    done: Callable[[int, SampleOutcome], None],
     order: list[int],
 ) -> None:
     """Each sample on the cluster (``scheduler``: an address or a connected client). Only
-    the sample's manifest entry travels: the worker reads its files itself."""
+    the sample's manifest entry travels: the worker reads its files itself, and sends back
+    its key, result and the paths of the files it wrote."""
     if isinstance(scheduler, str):
         with _dask_client(scheduler) as client:
             _on_dask(args, client, done, order)
         return
 
     def failed(i: int, failures: list[ReadFailure]) -> None:
-        done(i, unread_sample(args[i][0], failures))
+        done(i, SampleOutcome(None, unread_sample(args[i][0], failures)))
 
     # a read that fails on a worker is tried on the others before the sample is excluded
-    run_isolated(scheduler, process_and_store, args, done, failed, order,
-                 stop=_stop_on_cluster, read_errors="raise")  # fmt: skip
+    run_isolated(scheduler, run_sample, args, done, failed, order, stop=_stop_on_cluster,
+                 read_errors="raise", code=code_sha256())  # fmt: skip
 
 
 def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
@@ -222,54 +326,19 @@ def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
         pass
 
 
-def hashed_inputs(
-    sample: Sample, design: Design, settings: AnalysisSettings, code: str | None = None
-) -> tuple[str, int]:
-    """:func:`hash_inputs` and the bytes of the sample's input files (its cost's measure).
-    With ``code`` (the client's :func:`~stretchcap._hashing.code_sha256`), a worker running
-    other code refuses (:func:`~stretchcap.pipeline.cluster.check_code`): every key holds
-    the client's code fingerprint, whichever worker hashed it."""
-    if code is not None:
-        check_code(code)
-    files = sample_files(sample)  # a frames folder listed once
-    return _hash(sample, design, settings, files), sum(p.stat().st_size for p in files)
-
-
-def _hash_all(
-    pairs: list[tuple[Sample, Design]],
-    settings: AnalysisSettings,
-    client: Any = None,
-    pool: Executor | None = None,
-) -> list[tuple[str, int]]:
-    """:func:`hashed_inputs` of each (sample, design), where the samples run: on the Dask
-    ``client``'s workers, in the ``pool``, or here. Each reads the files its sample names."""
-    if not pairs:
-        return []
-    samples, designs = (list(x) for x in zip(*pairs, strict=True))
-    every = [settings] * len(pairs)
-    if client is not None:  # a sample no worker can read: excluded (unread_sample)
-        got: list[Any] = [None] * len(pairs)
-        run_isolated(client, hashed_inputs, list(zip(samples, designs, every, strict=True)),
-                     got.__setitem__, lambda i, f: got.__setitem__(i, unread_sample(samples[i], f)),
-                     code=code_sha256())  # fmt: skip
-        return got
-    if pool is not None and len(pairs) > 1:
-        return list(pool.map(hashed_inputs, samples, designs, every))
-    return [hashed_inputs(*a) for a in zip(samples, designs, every, strict=True)]
-
-
 def _in_pool(
     args: list[_Task],
     pool: Executor,
-    done: Callable[[int, SampleResult], None],
+    done: Callable[[int, SampleOutcome], None],
     order: list[int],
 ) -> None:
     from concurrent.futures import as_completed
 
     with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
-        futs = {pool.submit(process_and_store, *args[i]): i for i in order}
+        futs = {pool.submit(run_sample, *args[i]): i for i in order}
     for fut in as_completed(futs):
         done(futs[fut], fut.result())
+        del futs[fut]  # the pool's future released once its result is stored
 
 
 @contextmanager
@@ -314,6 +383,18 @@ def run_executor(
             raise
 
 
+def input_bytes(sample: Sample) -> int:
+    """The bytes of a sample's input files, from the file system's metadata (``stat``: no
+    file is read), the measure of its cost that orders the samples."""
+    total = 0
+    for path in sample_files(sample):
+        try:
+            total += path.stat().st_size
+        except OSError:  # its task finds out why, where it runs
+            pass
+    return total
+
+
 def run_samples(
     jobs: list[tuple[Sample, Design]],
     settings: AnalysisSettings,
@@ -321,12 +402,13 @@ def run_samples(
     scheduler: str | Any = None,
     progress: ProgressCallback | None = None,
     pool: Executor | None = None,
-    keys: list[str] | None = None,
+    cache_dir: Path | None = None,
     stage: Path | None = None,
     sizes: list[int] | None = None,
     draw: SampleFigures | None = None,
-) -> list[SampleResult]:
-    """Process ``jobs`` (sample, design) and return their results in the order given.
+) -> list[SampleOutcome]:
+    """Run each job's (sample, design) task (:func:`run_sample`) and return its outcome, in
+    the order given.
 
     Parameters
     ----------
@@ -341,34 +423,29 @@ def run_samples(
         Called with a :class:`SampleProgress` as each sample is done (in completion order).
     pool : Executor, optional
         The run's :func:`worker_pool`; without one, ``workers`` > 1 makes a pool for the call.
-    keys : list of str, optional
-        Each job's :func:`hash_inputs` key, with ``stage``.
+    cache_dir : path, optional
+        The earlier run's cache folder, looked up by each task.
     stage : path, optional
         An existing folder (the run's staging cache folder) into which each sample's cache
         entry is written where it ran (:func:`process_and_store`).
     sizes : list of int, optional
-        Each job's input bytes (:func:`hashed_inputs`): in a pool or on a cluster the
-        largest are started first, so that no long sample is left to run alone at the end
+        Each job's input bytes (:func:`input_bytes`): in a pool or on a cluster the largest
+        are started first, so that no long sample is left to run alone at the end
         (longest-processing-time-first order).
     draw : callable, optional
         Draws each sample's figures where it runs, with ``stage``
         (:data:`~stretchcap.pipeline.results.SampleFigures`; :func:`process_and_store`).
     """
-    if stage is not None and (keys is None or len(keys) != len(jobs)):
-        raise StretchcapError("run_samples: stage needs one key a job")
-    names = keys if keys is not None else [""] * len(jobs)
-    args: list[_Task] = [
-        (s, d, settings, k, stage, draw) for (s, d), k in zip(jobs, names, strict=True)
-    ]
-    results: list[SampleResult | None] = [None] * len(args)
+    args: list[_Task] = [(s, d, settings, cache_dir, stage, draw) for s, d in jobs]
+    outcomes: list[SampleOutcome | None] = [None] * len(args)
     count = 0
 
-    def done(i: int, result: SampleResult) -> None:
+    def done(i: int, outcome: SampleOutcome) -> None:
         nonlocal count
-        results[i] = result
+        outcomes[i] = outcome
         count += 1
         if progress is not None:
-            progress(SampleProgress(count, len(args), result.id))
+            progress(SampleProgress(count, len(args), outcome.result.id))
 
     order = list(range(len(args)))
     if sizes is not None:
@@ -383,8 +460,8 @@ def run_samples(
             _in_pool(args, own, done, order)
     else:
         for i, a in enumerate(args):
-            done(i, process_and_store(*a))
-    return [r for r in results if r is not None]
+            done(i, run_sample(*a))
+    return [o for o in outcomes if o is not None]
 
 
 def process_campaign(
@@ -400,22 +477,23 @@ def process_campaign(
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """Every sample of a campaign, from ``cache_dir`` where its inputs are unchanged.
 
-    The inputs are hashed where the samples run (the pool's or the cluster's workers, each
-    reading the files its sample names); the cache is looked up here, and only the samples
-    not found in it are processed. With ``stage`` (an existing folder: the run's staging
-    cache, which becomes ``OUT/cache``), every sample's entry is written there: by the worker
-    that processed it, or here from the checked bytes of the entry it was taken from.
-    ``scheduler`` is a Dask scheduler's address or a connected ``distributed.Client``.
-    ``draw`` draws each processed sample's figures where it runs (:func:`process_and_store`);
-    with it, a cached sample of no error that holds no figures (written by a run without
-    them) is processed again, so that its figures are drawn.
+    One task a sample (:func:`run_sample`), where the samples run (this process, the
+    pool's or the cluster's workers): it hashes the sample's files, looks the key up in
+    ``cache_dir`` and processes the sample only when its entry is not found there. With
+    ``stage`` (an existing folder: the run's staging cache, which becomes ``OUT/cache``),
+    every sample's entry is written there by its task. ``scheduler`` is a Dask scheduler's
+    address or a connected ``distributed.Client``. ``draw`` draws each processed sample's
+    figures where it runs (:func:`process_and_store`). Here, in the client, only the
+    samples' input sizes are taken from the file system's metadata, to start the largest
+    first (with more than one worker).
 
     Returns
     -------
     samples : list of SampleResult
         In the manifest's order.
     hashes : dict
-        Sample id → its :func:`hash_inputs` key.
+        Sample id → its :func:`hash_inputs` key (none for a sample whose files could not be
+        read).
     """
     if scheduler is not None:
         with _dask_client(scheduler) as client:
@@ -439,33 +517,11 @@ def _process_campaign(
     draw: SampleFigures | None,
 ) -> tuple[list[SampleResult], dict[str, str]]:
     """:func:`process_campaign` on a connected Dask ``client``, a ``pool`` or here."""
-    pairs = [(s, campaign.designs[s.design]) for s in campaign.samples]
-    hashed = _hash_all(pairs, settings, client, pool if workers > 1 else None)
-    jobs, job_keys, job_sizes, hashes, cached, cache_notes = [], [], [], {}, {}, {}
-    for (s, design), got in zip(pairs, hashed, strict=True):
-        if isinstance(got, SampleResult):  # read by no worker: excluded, never cached
-            cached[s.id] = got
-            continue
-        key, size = got
-        hashes[s.id] = key
-        hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
-        if hit is not None and draw is not None and not hit[0].figures and hit[0].error is None:
-            hit = None  # cached without its figures: drawn now
-        if hit is not None:
-            cached[s.id] = hit[0]
-            if stage is not None:
-                write_files(stage, hit[1])
-        else:
-            jobs.append((s, design))
-            job_keys.append(key)
-            job_sizes.append(size)
-            if note is not None:
-                cache_notes[s.id] = note
-    fresh = run_samples(
-        jobs, settings, workers, client, progress, pool, job_keys, stage, job_sizes, draw
+    jobs = [(s, campaign.designs[s.design]) for s in campaign.samples]
+    parallel = client is not None or (workers > 1 and len(jobs) > 1)
+    sizes = [input_bytes(s) for s, _ in jobs] if parallel else None
+    outcomes = run_samples(
+        jobs, settings, workers, client, progress, pool, cache_dir, stage, sizes, draw
     )
-    for r in fresh:
-        if r.id in cache_notes:
-            r.notes.append(cache_notes[r.id])
-    by_id = {**cached, **{r.id: r for r in fresh}}
-    return [by_id[s.id] for s in campaign.samples], hashes
+    hashes = {o.result.id: o.key for o in outcomes if o.key is not None}
+    return [o.result for o in outcomes], hashes

@@ -130,10 +130,17 @@ def process_sample(
 
 def _draw_figures(result: SampleResult, trace: SampleTrace, draw: SampleFigures) -> None:
     """The sample's figures, drawn here in the worker by ``draw`` and cached with the result;
-    a figure that cannot be drawn becomes a note."""
+    a figure that cannot be drawn becomes a note. One that cannot be drawn from these inputs
+    (StretchcapError, ValueError) is not tried again while they are unchanged
+    (``result.drawn``); one whose files could not be read (OSError: perhaps passing) is
+    tried again by the next run."""
     try:
         result.figures = draw(trace, result.id)
-    except (StretchcapError, OSError, ValueError) as exc:
+        result.drawn = True
+    except (StretchcapError, ValueError) as exc:
+        result.notes.append(f"the report's per-sample figures were not drawn ({exc})")
+        result.drawn = True
+    except OSError as exc:
         result.notes.append(f"the report's per-sample figures were not drawn ({exc})")
 
 
