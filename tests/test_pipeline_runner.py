@@ -364,3 +364,43 @@ def test_a_file_that_cannot_be_read_is_excluded_but_never_cached(small_campaign,
     result = process_and_store(bad, design, settings, "k2", stage)
     assert result.error is not None
     assert {p.name for p in stage.iterdir()} >= {"k2.json"}
+
+
+def _undrawable(trace, sample):
+    raise ValueError("no axes for these readings")  # as a figure that cannot be drawn
+
+
+def _unreadable(trace, sample):
+    raise FileNotFoundError(2, "No such file or directory", "frame_0001.png")  # passing?
+
+
+def test_figures_that_cannot_be_drawn_are_not_redrawn_on_every_run(small_campaign, tmp_path):
+    """Review: an entry whose figures could not be drawn from its inputs is served by the
+    next run with its note (it was processed again on every run); one whose drawing could
+    not read a file (perhaps passing) is processed again, so that its figures are drawn."""
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import run_sample
+
+    sample = _samples(small_campaign)[0]
+    design = read_design(small_campaign, sample)
+    settings = AnalysisSettings()
+    stages = [tmp_path / str(i) for i in range(3)]
+    for stage in stages:
+        stage.mkdir()
+    first = run_sample(sample, design, settings, None, stages[0], _undrawable)
+    assert not first.cached and first.result.drawn and not first.result.figures
+    note = "the report's per-sample figures were not drawn (no axes for these readings)"
+    assert note in first.result.notes
+    again = run_sample(sample, design, settings, stages[0], stages[1], _undrawable)
+    assert again.cached and again.key == first.key and again.result.notes == first.result.notes
+    assert {p.name for p in stages[1].iterdir()} == {p.name for p in stages[0].iterdir()}
+    passing = run_sample(sample, design, settings, None, stages[2], _unreadable)
+    assert not passing.result.drawn and not passing.result.figures
+    retried = run_sample(sample, design, settings, stages[2], stages[2], _undrawable)
+    assert not retried.cached and retried.result.drawn
+
+
+def read_design(campaign_folder, sample):
+    from stretchcap.io import read_manifest
+
+    return read_manifest(campaign_folder)[0].designs[sample.design]
