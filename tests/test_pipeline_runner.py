@@ -69,7 +69,7 @@ def test_cache_entries_are_written_by_the_workers_that_ran_the_samples(tmp_path,
     import os
 
     from stretchcap.pipeline import runner
-    from stretchcap.pipeline.cache import write_entry
+    from stretchcap.pipeline.cache import store_entry
     from stretchcap.report import analyze
     from stretchcap.virtual_lab import simulate_campaign
 
@@ -81,9 +81,9 @@ def test_cache_entries_are_written_by_the_workers_that_ran_the_samples(tmp_path,
     def recording(folder, key, result):  # the pool's workers are forks: they run this too
         assert folder.name == "cache" and folder.parent.name.startswith(".out.")
         (writers / key).write_text(str(os.getpid()))
-        write_entry(folder, key, result)
+        return store_entry(folder, key, result)
 
-    monkeypatch.setattr(runner, "write_entry", recording)
+    monkeypatch.setattr(runner, "store_entry", recording)
     first = analyze(lab, tmp_path / "out", workers=2)
     keys = first.results["input_hashes"]
     pids = {k: int((writers / k).read_text()) for k in keys.values()}
@@ -108,7 +108,7 @@ def test_each_file_is_hashed_once_by_the_worker_that_processes_its_sample(
     import os
 
     from stretchcap.pipeline import analyze, runner
-    from stretchcap.pipeline.cache import write_entry
+    from stretchcap.pipeline.cache import store_entry
 
     log = tmp_path / "log"
     real_sha, client = runner.file_sha256, os.getpid()
@@ -121,10 +121,10 @@ def test_each_file_is_hashed_once_by_the_worker_that_processes_its_sample(
     def writing(folder, key, result):
         with open(log, "a") as f:
             f.write(f"entry {os.getpid()} {result.id}\n")
-        write_entry(folder, key, result)
+        return store_entry(folder, key, result)
 
     monkeypatch.setattr(runner, "file_sha256", hashing)
-    monkeypatch.setattr(runner, "write_entry", writing)
+    monkeypatch.setattr(runner, "store_entry", writing)
     first = analyze(small_campaign, tmp_path / "out", workers=2)
     rows = [line.split(" ", 2) for line in log.read_text().splitlines()]
     hashed = [(int(pid), path) for what, pid, path in rows if what == "hash"]

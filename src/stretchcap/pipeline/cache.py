@@ -51,6 +51,7 @@ import stat
 import uuid
 import zipfile
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import __version__, paper
+from stretchcap.errors import StretchcapError
 from stretchcap.pipeline.figure_cache import (
     FigureFiles,
     UntrustedFile,
@@ -72,7 +74,10 @@ __all__ = [
     "entry_files",
     "load_entry",
     "read_entry",
+    "StoredTables",
+    "read_tables",
     "record_sha256",
+    "store_entry",
     "write_cache",
     "write_entry",
     "write_files",
@@ -211,6 +216,69 @@ def entry_files(result: SampleResult, key: str) -> dict[str, bytes]:
     return _entry_layout(key, npz, result.figures, json.dumps(record, indent=1).encode("utf-8"))
 
 
+@dataclass(frozen=True)
+class StoredTables:
+    """Where a result's tables are once its entry is written: the entry's ``.npz``, by its
+    key and SHA-256, and the tables' columns (what a worker sends back instead of the
+    tables; :func:`read_tables` reads them where they are needed).
+
+    Parameters
+    ----------
+    key : str
+    npz_sha256 : str
+    columns : dict
+        Table name (``frames``, ``capacitance``) → its column names, or None (no table).
+    """
+
+    key: str
+    npz_sha256: str
+    columns: dict[str, list[str] | None]
+
+    @classmethod
+    def of(cls, key: str, files: Mapping[str, bytes], result: SampleResult) -> StoredTables:
+        """The tables of ``result`` as its entry's ``files`` (:func:`entry_files`) hold them."""
+        columns = {}
+        for name in _TABLES:
+            table = getattr(result, name)
+            columns[name] = None if table is None else [str(c) for c in table.columns]
+        return cls(key, hashlib.sha256(files[f"{key}.npz"]).hexdigest(), columns)
+
+
+def store_entry(folder: Path, key: str, result: SampleResult) -> StoredTables:
+    """Write ``result`` as the entry ``key`` in the existing ``folder`` (:func:`write_entry`)
+    and say where its tables are."""
+    files = entry_files(result, key)
+    write_files(folder, files)
+    return StoredTables.of(key, files, result)
+
+
+def read_tables(
+    folder: Path, stored: StoredTables
+) -> tuple[pd.DataFrame | None, pd.DataFrame | None]:
+    """The ``frames`` and ``capacitance`` tables of the entry ``stored`` in ``folder``, read
+    (a regular file, no link followed, within the size limits) and checked against its
+    SHA-256.
+
+    Raises
+    ------
+    StretchcapError
+        The file is not there, or not the one written: the process that wrote it does not
+        share this folder's file system.
+    """
+    try:
+        npz = _read_capped(folder / f"{stored.key}.npz", paper.MAX_CACHE_DATA_BYTES)
+        if hashlib.sha256(npz).hexdigest() != stored.npz_sha256:
+            raise _Unusable("it does not match the SHA-256 its worker sent")
+        _check_zip_sizes(npz, paper.MAX_CACHE_DATA_BYTES)
+    except _Unusable as exc:
+        raise StretchcapError(
+            f"{folder / stored.key}.npz, written by a worker, cannot be used here ({exc}): "
+            "the workers must write into this process's output folder (a shared file system)"
+        ) from None
+    tables, _ = _tables(npz, stored.columns)
+    return tables["frames"], tables["capacitance"]
+
+
 def _entry_layout(
     key: str, npz: bytes, figures: Mapping[str, bytes], record: bytes
 ) -> dict[str, bytes]:
@@ -244,7 +312,7 @@ def write_files(folder: Path, files: Mapping[str, bytes]) -> None:
 def write_entry(folder: Path, key: str, result: SampleResult) -> None:
     """Write ``result`` as the entry ``key`` in the existing ``folder`` (where the sample
     ran: a pool's or a Dask cluster's worker writes into the run's staging folder)."""
-    write_files(folder, entry_files(result, key))
+    store_entry(folder, key, result)
 
 
 def write_cache(folder: Path, hashes: Mapping[str, str], by_id: Mapping[str, SampleResult]) -> None:

@@ -20,6 +20,7 @@ the runner draws nothing itself.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Callable, Iterable, Iterator
@@ -35,10 +36,12 @@ from stretchcap._output import progress_adapter
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import InputReadError
 from stretchcap.pipeline.cache import (
+    StoredTables,
     entry_figures,
     load_entry,
+    read_tables,
+    store_entry,
     write_cache,
-    write_entry,
     write_files,
 )
 from stretchcap.pipeline.cluster import (
@@ -189,6 +192,19 @@ def process_and_store(
     the sample comes back excluded, or with ``read_errors="raise"`` (on a cluster, which
     tries another worker: :func:`~stretchcap.pipeline.cluster.run_isolated`) the error is
     raised."""
+    return _process_and_store(sample, design, settings, key, stage, draw, read_errors)[0]
+
+
+def _process_and_store(
+    sample: Sample,
+    design: Design,
+    settings: AnalysisSettings,
+    key: str,
+    stage: Path | None,
+    draw: SampleFigures | None,
+    read_errors: str,
+) -> tuple[SampleResult, StoredTables | None]:
+    """:func:`process_and_store` and where it stored the result's tables (None: nowhere)."""
     try:
         result = process_sample(
             sample, design, settings, draw=draw if stage is not None else None, read_errors="raise"
@@ -196,12 +212,13 @@ def process_and_store(
     except (InputReadError, OSError) as exc:
         if read_errors == "raise":
             raise
-        return SampleResult(sample.id, sample.design, sample.view, error=str(exc))
+        return SampleResult(sample.id, sample.design, sample.view, error=str(exc)), None
+    stored = None
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
-        write_entry(stage, key, result)
+        stored = store_entry(stage, key, result)
         if result.figures:
             result.figures = entry_figures(stage, key, result)
-    return result
+    return result, stored
 
 
 @dataclass(frozen=True)
@@ -217,11 +234,23 @@ class SampleOutcome:
         folder (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`).
     cached : bool
         The result was taken from the earlier run's cache entry, not computed.
+    tables : StoredTables, optional
+        Where the result's tables are (its entry in the staging folder) when they were left
+        there, not sent back (the result's ``frames`` and ``capacitance`` are then None
+        until :func:`~stretchcap.pipeline.cache.read_tables` reads them).
     """
 
     key: str | None
     result: SampleResult
     cached: bool = False
+    tables: StoredTables | None = None
+
+    def whole(self, stage: Path | None) -> SampleResult:
+        """The result with its tables, read from their entry in ``stage`` if they were left
+        there (:func:`~stretchcap.pipeline.cache.read_tables`)."""
+        if self.tables is not None and stage is not None:
+            self.result.frames, self.result.capacitance = read_tables(stage, self.tables)
+        return self.result
 
 
 def run_sample(
@@ -233,6 +262,7 @@ def run_sample(
     draw: SampleFigures | None = None,
     read_errors: str = "exclude",
     code: str | None = None,
+    send_tables: bool = True,
 ) -> SampleOutcome:
     """One sample's task, where it runs: its inputs hashed (:func:`hash_inputs`), the key
     looked up in ``cache_dir`` (the earlier run's ``OUT/cache``; :func:`~.cache.load_entry`
@@ -249,6 +279,10 @@ def run_sample(
     the client's code fingerprint, whichever worker hashed it. A file that cannot be read
     while hashing is treated as one that cannot be read while processing
     (``read_errors``, :func:`process_and_store`): never cached.
+
+    Without ``send_tables`` (a task that runs in another process) a result whose entry is
+    in ``stage`` comes back without its tables, and the outcome says where they are
+    (:attr:`SampleOutcome.tables`): the bytes stay where they were written.
     """
     if code is not None:
         check_code(code)
@@ -266,14 +300,25 @@ def run_sample(
     hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
     if hit is not None and (draw is None or hit[0].drawn or hit[0].error is not None):
         result, files = hit
+        stored = None
         if stage is not None and stage.is_dir():
             write_files(stage, files)
             result.figures = entry_figures(stage, key, result) if result.figures else {}
-        return SampleOutcome(key, result, cached=True)
-    result = process_and_store(sample, design, settings, key, stage, draw, read_errors)
+            stored = StoredTables.of(key, files, result)
+        return _outcome(key, result, True, stored, send_tables)
+    result, stored = _process_and_store(sample, design, settings, key, stage, draw, read_errors)
     if note is not None:
         result.notes.append(note)
-    return SampleOutcome(key, result)
+    return _outcome(key, result, False, stored, send_tables)
+
+
+def _outcome(
+    key: str, result: SampleResult, cached: bool, stored: StoredTables | None, send: bool
+) -> SampleOutcome:
+    if send or stored is None:
+        return SampleOutcome(key, result, cached)
+    light = dataclasses.replace(result, frames=None, capacitance=None)
+    return SampleOutcome(key, light, cached, stored)
 
 
 def moved_figures(results: Iterable[SampleResult], old: Path, new: Path) -> None:
@@ -309,7 +354,7 @@ def _on_dask(
 
     # a read that fails on a worker is tried on the others before the sample is excluded
     run_isolated(scheduler, run_sample, args, done, failed, order, stop=_stop_on_cluster,
-                 read_errors="raise", code=code_sha256())  # fmt: skip
+                 read_errors="raise", code=code_sha256(), send_tables=False)  # fmt: skip
 
 
 def _stop_on_cluster(client: Any, futures: list[Any]) -> None:
@@ -335,7 +380,7 @@ def _in_pool(
     from concurrent.futures import as_completed
 
     with signals_deferred():  # a signal during a fork would be lost in its at-fork hooks
-        futs = {pool.submit(run_sample, *args[i]): i for i in order}
+        futs = {pool.submit(run_sample, *args[i], send_tables=False): i for i in order}
     for fut in as_completed(futs):
         done(futs[fut], fut.result())
         del futs[fut]  # the pool's future released once its result is stored
@@ -524,4 +569,4 @@ def _process_campaign(
         jobs, settings, workers, client, progress, pool, cache_dir, stage, sizes, draw
     )
     hashes = {o.result.id: o.key for o in outcomes if o.key is not None}
-    return [o.result for o in outcomes], hashes
+    return [o.whole(stage) for o in outcomes], hashes

@@ -1,0 +1,131 @@
+"""What the client of a run receives and what it still does itself (issue 27 items 4, 5).
+
+Measured in one run, on this machine:
+
+- **bytes to the client** of ``analyze --scheduler`` on a Dask ``LocalCluster`` of 2 worker
+  processes (a virtual campaign of ``SAMPLES`` samples, 4 designs, with the report), from
+  Dask's own transfer log: each worker's ``transfer_outgoing_log`` records, per transfer
+  of results out of the worker (to the client, directly or relayed by the scheduler), the
+  bytes it wrote on the wire (``compressed``). The results now carry their per-sample
+  figures as the paths and SHA-256 of the files the worker wrote, not their bytes; the
+  baseline of the same run is what they carried before: the same bytes plus the PNG
+  bytes of every per-sample figure the workers wrote (``OUT/cache/*.png``), and the goal
+  is a ratio ≤ 0.10;
+- **the client's serial part** of ``analyze --workers 2`` (the local pool) on the same
+  campaign: the client's CPU time (``RUSAGE_SELF``) against the workers'
+  (``RUSAGE_CHILDREN``), and the client's CPU time split by what it runs (a
+  ``cProfile`` of the client, timed by CPU time, so the waits for the workers count
+  nothing): reading the manifest and the input sizes, collecting the tables, the CSV
+  files and the models, the report page, the rest. ``docs/performance.md`` names them.
+
+No quick part: it needs the ``dask`` extra and a campaign of its own.
+
+Run: ``python benchmarks/bench_client.py [SAMPLES]`` (default 16).
+"""
+
+from __future__ import annotations
+
+import cProfile
+import pstats
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from _harness import optional, record
+
+SAMPLES = 16
+DESIGNS = ["standard", "half-length", "half-width", "double-thickness"]
+FRAME_SCALE = 0.25
+
+# what the client runs, by the functions whose cumulative CPU time is the part's
+PARTS = {
+    "manifest and input sizes": ("read_manifest", "input_bytes"),
+    "campaign checks and tables": ("_campaign_checks", "_collect"),
+    "CSV tables and models": ("to_csv", "_write_models"),
+    "report page": ("write_report",),
+}
+
+
+def _wire_bytes(dask_worker: object) -> int:
+    """Bytes this worker wrote sending results out (its own transfer log)."""
+    log = dask_worker.transfer_outgoing_log  # type: ignore[attr-defined]
+    return int(sum(entry["compressed"] for entry in log))
+
+
+def bytes_to_client(lab: Path, out: Path) -> tuple[int, int]:
+    """Bytes the workers sent out during ``analyze --scheduler`` and the PNG bytes of the
+    per-sample figures they wrote."""
+    import distributed
+
+    from stretchcap.report import analyze
+
+    with (
+        distributed.LocalCluster(
+            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+        ) as local,
+        distributed.Client(local) as client,
+    ):
+        before = sum(client.run(_wire_bytes).values())
+        analyze(lab, out, scheduler=client)
+        sent = sum(client.run(_wire_bytes).values()) - before
+    pngs = sum(p.stat().st_size for p in (out / "cache").glob("*.png"))
+    return sent, pngs
+
+
+def _cpu() -> tuple[float, float]:
+    me, kids = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return me.ru_utime + me.ru_stime, kids.ru_utime + kids.ru_stime
+
+
+def client_parts(lab: Path, out: Path) -> tuple[float, float, float, dict[str, float]]:
+    """Wall [s], the client's and the workers' CPU [s] of ``analyze --workers 2``, and the
+    client's CPU [s] by part (:data:`PARTS`)."""
+    from stretchcap.report import analyze
+
+    profile = cProfile.Profile(time.process_time)
+    c0, t = _cpu(), time.perf_counter()
+    profile.enable()
+    analyze(lab, out, workers=2)
+    profile.disable()
+    wall = time.perf_counter() - t
+    client, workers = (b - a for a, b in zip(c0, _cpu(), strict=True))
+    stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
+    parts = {}
+    for part, names in PARTS.items():
+        parts[part] = sum(v[3] for (_, _, name), v in stats.items() if name in names)
+    return wall, client, workers, parts
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = sys.argv[1:] if argv is None else argv
+    n = int(args[0]) if args and args[0].isdigit() else SAMPLES
+    from stretchcap.virtual_lab import simulate_campaign
+
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        lab = simulate_campaign(root / "lab", designs=DESIGNS, samples=max(1, n // 4),
+                                frame_scale=FRAME_SCALE, seed=3)  # fmt: skip
+        samples = 4 * max(1, n // 4)
+        wall, client, workers, parts = client_parts(lab, root / "pool")
+        split = "; ".join(f"{k} {v:.2f} s ({v / client:.0%})" for k, v in parts.items())
+        rest = client - sum(parts.values())
+        print(f"   {samples} samples, pool of 2: {wall:.1f} s; client CPU {client:.2f} s, "
+              f"workers' {workers:.1f} s: serial share {client / (client + workers):.3f}; "
+              f"the client's CPU: {split}; the rest {rest:.2f} s "
+              f"({rest / client:.0%}: imports, scheduling, waiting loops)")  # fmt: skip
+        record(f"client: {samples} samples, client CPU / all CPU (pool of 2)",
+               client / (client + workers))  # fmt: skip
+        if optional("distributed", "client: bytes to the client on a LocalCluster") is None:
+            return
+        sent, pngs = bytes_to_client(lab, root / "dask")
+        print(f"   LocalCluster of 2: {sent / 1e6:.2f} MB from the workers to the client; "
+              f"the per-sample PNGs they wrote (which the results carried before) "
+              f"{pngs / 1e6:.2f} MB: before {(sent + pngs) / 1e6:.2f} MB")  # fmt: skip
+        record(f"client: {samples} samples, bytes to the client / before (LocalCluster(2))",
+               sent / (sent + pngs), 0.10)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
