@@ -7,10 +7,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d, median_filter
-from scipy.special import erf
+from numpy.lib.stride_tricks import sliding_window_view
 
 from stretchcap.errors import StretchcapError
 from stretchcap.io.frames import read_array
@@ -235,6 +235,8 @@ def _erf_fit(
 
 def _erf_model(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (1) on ``x`` for every row's parameters ``p`` (n, 5), and its Jacobian (n, k, 5)."""
+    from scipy.special import erf  # here: the default gauge (the centroid) needs no SciPy
+
     xc = 0.5 * (x.size - 1)
     u = (x - p[:, 2:3]) / p[:, 3:4]
     phi = np.exp(-0.5 * u * u) / np.sqrt(2.0 * np.pi)
@@ -271,7 +273,7 @@ def _windows(block: np.ndarray, centres: np.ndarray, half: int) -> tuple[np.ndar
 def _strip_pair(profile: np.ndarray, polarity: str) -> tuple[int, int, str, float]:
     """Coarse edges of the strip in a smoothed profile: the pair of opposite gradients whose
     weaker one is strongest. Returns (left, right, polarity, score)."""
-    g = np.gradient(gaussian_filter1d(profile, 2.0))
+    g = np.gradient(_smooth(profile, 2.0))
     best = (0, 0, "", -np.inf)
     for name, s in (("light", 1.0), ("dark", -1.0)):
         if polarity not in ("auto", name) or g.size < 3:
@@ -286,28 +288,64 @@ def _strip_pair(profile: np.ndarray, polarity: str) -> tuple[int, int, str, floa
     return best
 
 
-def _band_edges(
-    block: np.ndarray, coarse: float, sign: float, side: int, level: float, reach: int
-) -> np.ndarray:
+def _smooth(values: np.ndarray, sigma: float) -> np.ndarray:
+    """A Gaussian blur of σ = ``sigma`` px along the last axis, the ends mirrored: the numbers
+    of :func:`scipy.ndimage.gaussian_filter1d` (``mode="reflect"``, truncated at 4 σ), to the
+    bit (the same weights, summed in the same order, in float64, returned in the input's
+    dtype), without importing SciPy's ndimage (a quarter of a second per process)."""
+    r = int(4.0 * float(sigma) + 0.5)
+    x = np.arange(-r, r + 1)
+    w = np.exp(-0.5 / (sigma * sigma) * x**2)
+    w = w / w.sum()
+    n = values.shape[-1]
+    padded = np.pad(values.astype(float), [(0, 0)] * (values.ndim - 1) + [(r, r)], "symmetric")
+    out = padded[..., r : r + n] * w[r]
+    for k in range(r, 0, -1):
+        out += (padded[..., r - k : r - k + n] + padded[..., r + k : r + k + n]) * w[r - k]
+    return out.astype(values.dtype, copy=False)
+
+
+class _Bands(NamedTuple):
+    """One edge's smoothed bands of rows (:func:`_edge_bands`), searched for each level."""
+
+    smooth: np.ndarray  # (bands, columns): the profiles, in search order
+    strongest: np.ndarray  # (bands,): the strongest gradient's position in search order
+    first: int  # column of the bands' first column, in search order's reverse for side −1
+    side: int
+    rows: int  # image rows per band
+    n: int  # rows of the block
+
+
+def _edge_bands(block: np.ndarray, coarse: float, sign: float, side: int, reach: int) -> _Bands:
+    """The bands of rows that :func:`_band_edges` searches for one edge: ``_BAND_ROWS`` rows
+    averaged, smoothed σ = 1 px across, within ``reach`` px of ``coarse`` (the columns
+    there only: the rest of the frame is never averaged), in search order."""
+    n, m = block.shape
+    nb = max(n // _BAND_ROWS, 1)
+    rows = n // nb
+    lo, hi = max(int(coarse) - reach, 1), min(int(coarse) + reach + 1, m - 1)
+    cut = block[: nb * rows, lo - 1 : hi + 1]
+    bands = cut.reshape(nb, rows, cut.shape[1]).mean(axis=1)
+    smooth = _smooth(bands, 1.0)[:, ::side]
+    strongest = np.argmax(sign * np.gradient(smooth, axis=1), axis=1).astype(float)
+    return _Bands(smooth, strongest, lo - 1, side, rows, n)
+
+
+def _band_edges(bands: _Bands, sign: float, level: float) -> np.ndarray:
     """Per-row coarse edge: the strip's outermost crossing of ``level`` in bands of rows.
 
-    Each band (``_BAND_ROWS`` rows averaged, smoothed σ = 1 px across) is searched within
-    ``reach`` px of ``coarse``, walking from the background side (``side`` +1: the left
-    edge, towards larger columns; −1: the right edge), for the first pixel where the profile
-    crosses ``level`` into the strip (``sign`` +1: a light strip) and stays inside for
-    ``_PERSIST_PX`` px; linear interpolation gives the crossing. The strongest gradient in
-    the band is the fallback where no crossing is found. Band positions are median-filtered
-    across 5 bands and interpolated to rows.
+    Each band (:func:`_edge_bands`: ``_BAND_ROWS`` rows averaged, smoothed σ = 1 px across,
+    within ``reach`` px of the coarse edge) is searched, walking from the background side
+    (``side`` +1: the left edge, towards larger columns; −1: the right edge), for the first
+    pixel where the profile crosses ``level`` into the strip (``sign`` +1: a light strip) and
+    stays inside for ``_PERSIST_PX`` px; linear interpolation gives the crossing. The
+    strongest gradient in the band is the fallback where no crossing is found. Band
+    positions are median-filtered across 5 bands and interpolated to rows.
 
     The silhouette's edge, not the strongest gradient: a bevel or a ridge inside the strip
     (a bright rim, a shadow line) can have a steeper gradient than the strip's own edge.
     """
-    n, m = block.shape
-    nb = max(n // _BAND_ROWS, 1)
-    rows = n // nb
-    bands = block[: nb * rows].reshape(nb, rows, m).mean(axis=1)
-    lo, hi = max(int(coarse) - reach, 1), min(int(coarse) + reach + 1, m - 1)
-    smooth = gaussian_filter1d(bands[:, lo - 1 : hi + 1], 1.0, axis=1)[:, ::side]
+    smooth = bands.smooth
     inside = sign * (smooth - level) > 0
     entered = ~inside[:, :-_PERSIST_PX]
     for k in range(1, _PERSIST_PX + 1):
@@ -317,14 +355,14 @@ def _band_edges(
     a, b = np.take_along_axis(smooth, np.c_[i, i + 1], axis=1).T
     with np.errstate(invalid="ignore", divide="ignore"):
         cross = i + np.clip((level - a) / (b - a), 0.0, 1.0)
-    grad = sign * np.gradient(smooth, axis=1)
-    cross = np.where(found, cross, np.argmax(grad, axis=1).astype(float))
+    cross = np.where(found, cross, bands.strongest)
     span = smooth.shape[1] - 1
-    pos = lo - 1 + (cross if side > 0 else span - cross)
+    pos = bands.first + (cross if bands.side > 0 else span - cross)
+    nb = smooth.shape[0]
     if nb >= 5:
         pos = _running_median(pos, 5)
-    centres = (np.arange(nb) + 0.5) * rows - 0.5
-    return np.interp(np.arange(n), centres, pos)
+    centres = (np.arange(nb) + 0.5) * bands.rows - 0.5
+    return np.interp(np.arange(bands.n), centres, pos)
 
 
 def _step_levels(
@@ -360,9 +398,11 @@ def _step_height(profile: np.ndarray, left: int, right: int, gap: int) -> float:
     return float(min(steps)) if steps else 0.0
 
 
-def _noise(block: np.ndarray) -> float:
-    """Pixel noise [intensity] from differences between rows along the length (robust)."""
-    d = np.diff(block[:: max(block.shape[0] // 64, 1)], axis=0)
+def _noise(block: np.ndarray, cols: np.ndarray | None = None) -> float:
+    """Pixel noise [intensity] from differences between rows along the length (robust), on
+    the columns ``cols`` (all by default; only the rows used are gathered)."""
+    rows = block[:: max(block.shape[0] // 64, 1)]
+    d = np.diff(rows if cols is None else rows[:, cols], axis=0)
     if d.size == 0:
         return 0.0
     return float(_MAD * np.median(np.abs(d - np.median(d))) / np.sqrt(2.0))
@@ -490,22 +530,24 @@ def _measure_block(
     left, right, pol, score = _strip_pair(profile, polarity)
     g_noise = float(_MAD * np.median(np.abs(np.diff(profile))) + 1e-12)
     if not score > max(6.0 * g_noise, 1e-3 * full):
-        strongest = float(np.abs(np.gradient(gaussian_filter1d(profile, 2.0))).max())
+        strongest = float(np.abs(np.gradient(_smooth(profile, 2.0))).max())
         single = strongest > max(6.0 * g_noise, 1e-2 * full)
         return _failed(flags + ["touches-border" if single else "no-strip"])
     gap = WINDOW_PX + 1
     contrast = _step_height(profile, left, right, gap)
     reach = int(np.ceil(0.5 * n * np.tan(np.radians(max(max_tilt_deg, 2.0) * 1.5)))) + 2 * gap
     outside_cols = np.r_[0 : max(left - reach, 0), min(right + reach, m) : m]
-    noise = _noise(block[:, outside_cols[::4]] if outside_cols.size >= 32 else block)
+    noise = _noise(block, outside_cols[::4] if outside_cols.size >= 32 else None)
     sign = 1.0 if pol == "light" else -1.0
     strip, *backgrounds = _step_levels(profile, left, right, sign, gap, reach)
+
+    bands = [_edge_bands(block, c, sign, side, reach) for c, side in ((left, 1), (right, -1))]
 
     def edges_at(q: float) -> np.ndarray:  # the two edges' crossings of level q, every row
         return np.column_stack(
             [
-                _band_edges(block, c, sign, side, b + q * (strip - b), reach)
-                for c, side, b in ((left, 1, backgrounds[0]), (right, -1, backgrounds[1]))
+                _band_edges(e, sign, b + q * (strip - b))
+                for e, b in zip(bands, backgrounds, strict=True)
             ]
         )
 
@@ -693,10 +735,14 @@ def _combine(
 
 def _running_median(values: np.ndarray, size: int) -> np.ndarray:
     """The median of each value's ``size`` neighbours (fewer when the series is shorter), the
-    series extended with its end values: :func:`scipy.ndimage.median_filter`. Its 1-D path
-    read uninitialized memory in SciPy 1.15.0 and 1.15.1 (scipy/scipy#22333, fixed in 1.15.2):
-    wrong values that changed from run to run, hence the floor in ``pyproject.toml``."""
-    return median_filter(values, size=min(size, values.size), mode="nearest")
+    series extended with its end values: the numbers of :func:`scipy.ndimage.median_filter`
+    (``mode="nearest"``; for an even size the upper of the two middle values, and the window
+    one further behind than ahead), exactly (a median is one of the values), without
+    importing SciPy's ndimage."""
+    size = min(size, values.size)
+    half = size // 2
+    padded = np.pad(values, (half, size - 1 - half), mode="edge")
+    return np.partition(sliding_window_view(padded, size), half, axis=1)[:, half]
 
 
 def _near_trend(values: np.ndarray, good: np.ndarray, size: int = 61) -> np.ndarray:
