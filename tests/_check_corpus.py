@@ -84,6 +84,64 @@ def png_header(width: int, height: int) -> bytes:
     )
 
 
+def png_chunks(data: bytes) -> list[tuple[bytes, bytes]]:
+    """The chunks of a sound PNG file, ``(type, data)`` each, in order."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    out, pos = [], 8
+    while pos < len(data):
+        (length,) = struct.unpack_from(">I", data, pos)
+        out.append((data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]))
+        pos += 12 + length
+    return out
+
+
+def png_of(chunks: list[tuple[bytes, bytes]]) -> bytes:
+    """A PNG file of these chunks, each with its CRC computed."""
+    body = b"".join(
+        struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+        for kind, data in chunks
+    )
+    return b"\x89PNG\r\n\x1a\n" + body
+
+
+def damaged_pngs(sound: bytes) -> dict[str, bytes]:
+    """The damage kinds of a PNG file, each made from the ``sound`` one: what libpng under
+    OpenCV printed a ``libpng error`` line on stderr for."""
+    chunks = png_chunks(sound)
+    idat = next(data for kind, data in chunks if kind == b"IDAT")
+    start = sound.index(b"IDAT") + 4  # the first IDAT chunk's data, then its CRC
+    flipped = bytearray(sound)
+    flipped[start + 10] ^= 0xFF  # a bit flip in the image data: its CRC no longer holds
+    ihdr = bytearray(chunks[0][1])
+    ihdr[8] = 3  # bit depth 3: no such PNG (its CRC computed over it)
+    return {
+        "a bad CRC in the image data": bytes(flipped),
+        "a bad header (bit depth 3)": png_of([(b"IHDR", bytes(ihdr)), *chunks[1:]]),
+        "a bad header CRC": sound[:29] + bytes([sound[29] ^ 0xFF]) + sound[30:],
+        "a truncated IDAT (the file cut inside it)": sound[: start + len(idat) // 2],
+        "a truncated IDAT, the rest of the file after it": (  # half its data gone
+            sound[: start + len(idat) // 2] + sound[start + len(idat) :]
+        ),
+        "no IEND (cut short)": sound[: len(sound) - 12],
+        "no IDAT": png_of([chunks[0], (b"IEND", b"")]),
+        "too little image data for its size": png_header(4000, 4000),
+    }
+
+
+DAMAGED_FRAMES = {  # standard-1's frames damaged by damage_frames: the kind of each
+    "frame_0010.png": "a bad CRC in the image data",
+    "frame_0011.png": "no IEND (cut short)",
+    "frame_0012.png": "a bad header (bit depth 3)",
+}
+
+
+def damage_frames(root: Path) -> None:
+    """:data:`DAMAGED_FRAMES` made in the campaign at ``root``, each from the sound frame."""
+    for name, kind in DAMAGED_FRAMES.items():
+        path = root / "standard-1" / "frames" / name
+        path.write_bytes(damaged_pngs(path.read_bytes())[kind])
+
+
 # --- refused while the manifest is read: fast -----------------------------------------------
 
 
@@ -119,6 +177,11 @@ def _missing_log(root: Path) -> None:
 @case("a frame whose header declares 400 MP (a decompression bomb)")
 def _bomb(root: Path) -> None:
     (root / "standard-1" / "frames" / "frame_0005.png").write_bytes(png_header(20_000, 20_000))
+
+
+@case("three frames damaged (a bad CRC, no IEND, a bad header): flagged, the sample kept")
+def _damaged_frames(root: Path) -> None:
+    damage_frames(root)
 
 
 @case("a listed frame missing from the folder")

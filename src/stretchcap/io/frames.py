@@ -47,6 +47,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: a gauging worker never
 
 from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
+from stretchcap.io.png_chunks import png_damage, png_pixels
 from stretchcap.io.video import is_stack, is_video, video_frame, video_info, video_member
 
 __all__ = [
@@ -118,20 +119,20 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
     except OSError as exc:
         raise InputReadError(path, f"cannot read frame: {exc.strerror or exc}") from None
     _check_pixels(path, buffer)
-    # a PNG without its IEND chunk is cut short: libpng would print "libpng error: ..." on
-    # stderr, between our notes; Pillow names it instead (trust round two, item 5)
-    cut_png = bytes(buffer[:8]) == _PNG_SIGNATURE and bytes(buffer[-8:]) != _PNG_END
-    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size and not cut_png else None
+    # a damaged PNG (cut short, a bad CRC, a bad header): libpng would print "libpng error:
+    # ..." on stderr, between our notes; named here instead, never decoded; a sound one is
+    # decoded from its pixel chunks only (libpng warns about an odd colour profile, say)
+    damage = png_damage(buffer)
+    if damage is not None:
+        raise InputFileError(path, f"not a readable image: a damaged PNG, {damage}")
+    buffer = png_pixels(buffer)
+    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:
         image = _read_pillow(path)
     gray = read_array(image)
     if gray is None:
         raise InputFileError(path, f"not a readable image: shape {image.shape}, {image.dtype}")
     return gray
-
-
-_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-_PNG_END = b"IEND\xaeB`\x82"  # the IEND chunk's type and CRC: a PNG's last 8 bytes
 
 
 def read_gray(path: str | os.PathLike) -> np.ndarray | None:
