@@ -280,3 +280,56 @@ def test_the_measure_command_starts_gauging_workers_as_measure_frames_does(tmp_p
     assert used  # and measure_frames gauged frames in them
     assert main([*args, "--workers", "1", "--out", str(tmp_path / "one.csv")]) == 0
     assert out.read_text() == (tmp_path / "one.csv").read_text()
+
+
+def _warns(x: int) -> int:
+    """NumPy's RuntimeWarning and a note of ours, twice each (each printed once)."""
+    import warnings
+
+    import numpy as np
+
+    from stretchcap.errors import StretchcapWarning
+
+    for _ in range(2):
+        np.log(np.array([-1.0]))  # invalid value encountered in log
+        warnings.warn("a note of ours, from a worker", StretchcapWarning, stacklevel=1)
+    return x
+
+
+_METHODS = ["fork", pytest.param("spawn", marks=pytest.mark.slow)]  # spawn: a fresh interpreter
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork")
+@pytest.mark.parametrize("method", _METHODS)
+@pytest.mark.parametrize("verbose", [False, True], ids=["quiet", "verbose"])
+def test_a_worker_prints_warnings_as_the_command_line_does(method, verbose, monkeypatch, capfd):
+    """Trust round two, item 5: a library's RuntimeWarning in a worker is never a note of
+    ours; with --verbose it is printed as what it is, once; our notes as notes, once."""
+    import stretchcap._processes as processes
+
+    monkeypatch.setitem(processes.VERBOSE, "on", verbose)
+    pool = processes.process_pool(1, method=method)
+    try:
+        assert pool.submit(_warns, 3).result(timeout=120) == 3
+    finally:
+        terminate(pool)
+    lines = capfd.readouterr().err.splitlines()
+    assert lines.count("stretchcap: note: a note of ours, from a worker") == 1, lines
+    assert not any("note: invalid value" in line for line in lines), lines
+    library = [line for line in lines if line.startswith("python warning: RuntimeWarning: ")]
+    assert len(library) == verbose, lines
+    assert all("invalid value encountered in log" in line for line in library)
+    assert not any(line.startswith(("Traceback", "  ")) for line in lines), lines  # no two-line
+
+
+def test_verbose_is_the_flag_the_pools_pass_on(tmp_path):
+    """--verbose sets the flag a pool hands its workers, and main resets it for the next."""
+    import stretchcap._processes as processes
+    from stretchcap.cli import main
+
+    args = ["check", str(tmp_path / "no-campaign")]  # refused at once: the flag is set first
+    try:
+        assert main(["--verbose", *args]) == 2 and processes.VERBOSE["on"]
+        assert main(args) == 2 and not processes.VERBOSE["on"]
+    finally:
+        processes.VERBOSE["on"] = False

@@ -13,7 +13,8 @@
   pool, ``simulate``'s): an explicit start method (Python 3.14 changes the default), and
   in every worker :func:`worker_signals` and the parent watch of :func:`_end_with_parent`
   (a thread on the parent's sentinel and, on Linux, the parent-death signal), so that no
-  worker outlives its parent however the parent ends (SIGKILL included).
+  worker outlives its parent however the parent ends (SIGKILL included); and its warnings
+  printed as the command line prints the main process's (:func:`_route_warnings`).
 
 Light on purpose: the standard library only, so that a command can start its workers before
 it imports NumPy, OpenCV or SciPy itself.
@@ -33,6 +34,7 @@ from stretchcap.errors import StretchcapError
 
 __all__ = [
     "FORK_OR_SPAWN",
+    "VERBOSE",
     "map_shared",
     "process_pool",
     "signals_deferred",
@@ -124,12 +126,50 @@ def _end_with_parent() -> None:
     threading.Thread(target=watch, name="stretchcap-parent-watch", daemon=True).start()
 
 
-def _prepare(initializer: str) -> None:
-    """A started worker's set-up: :func:`worker_signals`, a watch on its parent, then
+VERBOSE = {"on": False}
+"""Whether this run was given ``--verbose`` (the command line's flag, kept here so that a
+pool passes it on to its workers): the warnings of the libraries underneath are printed,
+by the main process and by every worker. A pool's workers keep the value it had when the
+pool was made."""
+
+
+def _route_warnings(library_shown: bool) -> None:
+    """In a worker: a warning printed as the command line prints it in the main process
+    (``stretchcap.cli.main``), each text once a worker: a note of ours (a
+    StretchcapWarning) as ``stretchcap: note: …``, a library's (NumPy's RuntimeWarning)
+    only with ``library_shown``, as ``python warning: CATEGORY: … (FILE:LINE)``; never in
+    Python's own two-line format. Every warning reaches the hook, as in the main process
+    (a forked worker's filters are its parent's; a spawned one's Python's defaults, which
+    hide a deprecation); the filters a worker's code sets within its own blocks hold."""
+    import warnings
+
+    from stretchcap.errors import StretchcapWarning
+
+    seen: set[str] = set()
+
+    def show(message: Any, category: type[Warning], filename: str, lineno: int,
+             file: Any = None, line: str | None = None) -> None:  # fmt: skip
+        text = " ".join(str(message).split())
+        ours = issubclass(category, StretchcapWarning)
+        out = (f"stretchcap: note: {text}" if ours
+               else f"python warning: {category.__name__}: {text} ({filename}:{lineno})")  # fmt: skip
+        if out in seen or not (ours or library_shown):
+            return
+        seen.add(out)
+        print(out, file=sys.stderr, flush=True)
+
+    warnings.simplefilter("always")
+    warnings.showwarning = show
+
+
+def _prepare(initializer: str, library_warnings: bool = False) -> None:
+    """A started worker's set-up: :func:`worker_signals`, a watch on its parent, warnings
+    routed as the main process routes them (:func:`_route_warnings`), then
     ``module:function`` (imported here, in the worker, never in the parent) called, or a
     module only imported."""
     worker_signals()
     _end_with_parent()
+    _route_warnings(library_warnings)
     module, _, function = initializer.partition(":")
     if module:
         loaded = importlib.import_module(module)
@@ -161,7 +201,7 @@ def process_pool(n: int, initializer: str = "", method: str = "spawn") -> Any:
         max_workers=n,
         mp_context=multiprocessing.get_context(method),
         initializer=_prepare,
-        initargs=(initializer,),
+        initargs=(initializer, VERBOSE["on"]),
     )
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from stretchcap import paper
 from stretchcap._output import jsonable
+from stretchcap._processes import VERBOSE  # --verbose's flag: the workers print as this process
 from stretchcap.errors import StretchcapError
 
 
@@ -186,11 +187,9 @@ def all_commands() -> dict[str, click.Command]:
     return {name: command for name, command in found.items() if command is not None}
 
 
-VERBOSE = {"on": False}
-"""Whether this run was given ``--verbose`` (set by the group's option, reset by ``main``)."""
-
-
 def _verbose(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    """``--verbose`` into :data:`stretchcap._processes.VERBOSE` (``main`` resets it): this
+    process and the workers of a pool made meanwhile print the libraries' warnings."""
     VERBOSE["on"] = bool(value)
 
 
