@@ -71,6 +71,15 @@ def _vendor(layout: str) -> Callable[[Path, Path], Path]:
     return write
 
 
+def _mts(campaign: Path, tmp: Path) -> Path:
+    from test_io_mts import mts_crosshead
+    from test_io_tensile_formats import _original
+
+    path = tmp / "DAQ - (Timed).txt"
+    path.write_bytes(mts_crosshead(_original(campaign)))
+    return path
+
+
 def _tensile_table(campaign: Path, tmp: Path) -> Path:
     path = tmp / "table.csv"
     path.write_text("time,extension,load\ns,mm,N\n0,0,0\n0.1,0.05,0.2\n0.2,0.1,0.4\n")
@@ -83,6 +92,7 @@ EXAMPLES: dict[str, Callable[[Path, Path], Path]] = {
     "testxpert2": _vendor("testxpert2"),
     "testxpert3": _vendor("testxpert3"),
     "trapezium": _vendor("trapezium-utf8"),
+    "mts": _mts,
     "tensile-table": _tensile_table,
     "e4980": lambda c, t: c / "standard-1" / "lcr.csv",
     "stretchsense": lambda c, t: shared_data("stretchsense", "StretchTesting.csv"),

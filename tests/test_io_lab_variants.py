@@ -2,9 +2,9 @@
 
 Every variant rewrites the files of :func:`small_campaign` (a copy) into another vendor's
 layout or container — the tensile log as testXpert II / III, Trapezium X (UTF-8 and
-Shift-JIS), a described ``tensile-table``, Bluehill Universal with its results table, a
-testXpert III log of the absolute position only (described with
-``extension_from_position``), either log as ``.xlsx``, the frames as a TIFF stack or
+Shift-JIS), MTS TestSuite (both channel layouts), a described ``tensile-table``, Bluehill
+Universal with its results table, a testXpert III log of the absolute position only
+(described with ``extension_from_position``), either log as ``.xlsx``, the frames as a TIFF stack or
 numbered ``f1.png`` … with a LabVIEW time file, frames with their times in their names and
 no time file — and analyses it. It reads *by the rule of
 the clean run* when the design's ν_w and ν_t (the Hencky fits at 0 and at the largest
@@ -24,6 +24,8 @@ import pytest
 from conftest import copy_of
 from stretchcap.pipeline import analyze
 from test_io_frames_sources import write_stack
+from test_io_mts import LAYOUTS as MTS_LAYOUTS
+from test_io_mts import rewrite as mts_rewrite
 from test_io_spreadsheet import csv_as_sheet
 from test_io_tensile_formats import (
     LAYOUTS,
@@ -135,6 +137,7 @@ def _times_in_names(name: str = "f_{t}s.png", pattern: str | None = None) -> Cal
 
 VARIANTS: dict[str, Callable[[Path], None]] = {
     **{f"tensile-{name}": _tensile_layout(name) for name in LAYOUTS},
+    **{f"tensile-mts-testsuite-{name}": mts_rewrite(name) for name in MTS_LAYOUTS},
     "tensile-table-described": _describe,
     "bluehill-universal-results-table": _universal,
     "testxpert3-position-only-described": _position_only,

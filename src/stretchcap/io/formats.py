@@ -42,6 +42,7 @@ from stretchcap.io._common import file_head
 from stretchcap.io.bluehill import read_bluehill, sniff_bluehill
 from stretchcap.io.lcr import read_e4980, read_stretchsense, sniff_e4980, sniff_stretchsense
 from stretchcap.io.lcr_columns import LcrFormat
+from stretchcap.io.mts import read_mts, sniff_mts
 from stretchcap.io.readings import read_uniaxial, sniff_uniaxial
 from stretchcap.io.shimadzu import read_trapezium, sniff_trapezium
 from stretchcap.io.srmd import read_srmd, read_treloar, sniff_srmd, sniff_treloar
@@ -528,6 +529,17 @@ register_format(
     "units and values), English or Japanese (UTF-8 or Shift-JIS); the first block is read",
     recognised="a header naming Trapezium channels (試験力, 変位, ストローク, Stroke)",
     label="a Trapezium X tensile log",
+)
+register_format(
+    "mts",
+    "tensile",
+    read_mts,
+    sniff_mts,
+    "MTS TestSuite timed-data export: 'Key: value' lines, TAB-separated channel names "
+    "(Crosshead, Load, Time; Ch 1 Displacement, Ch 1 Force, Running Time), a bare units row; "
+    "the extension counted from the first reading",
+    recognised="a TAB-separated row of channel names, one a time, under a 'Test Run:' line",
+    label="an MTS TestSuite tensile log",
 )
 register_format(
     "tensile-table",

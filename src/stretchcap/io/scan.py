@@ -457,6 +457,8 @@ def tensile_description(tensile: LabFile) -> dict[str, Any] | None:
                 "column": column,
                 **({"unit": units[glossary]} if units.get(glossary) else {}),
             }
+    if (meta.get("description") or {}).get("extension_from_position"):  # MTS: from its first
+        table["extension_from_position"] = True  # reading, as the recognised reader reads it
     return table if _reads_alike(tensile, table) else None
 
 
