@@ -282,18 +282,20 @@ def test_the_measure_command_starts_gauging_workers_as_measure_frames_does(tmp_p
     assert out.read_text() == (tmp_path / "one.csv").read_text()
 
 
-def _warns(x: int) -> int:
-    """NumPy's RuntimeWarning and a note of ours, twice each (each printed once)."""
+def _warns(x: int) -> tuple[int, bool]:
+    """NumPy's RuntimeWarning and a note of ours, twice each (each printed once); and the
+    worker's --verbose flag."""
     import warnings
 
     import numpy as np
 
+    from stretchcap._processes import VERBOSE
     from stretchcap.errors import StretchcapWarning
 
     for _ in range(2):
         np.log(np.array([-1.0]))  # invalid value encountered in log
         warnings.warn("a note of ours, from a worker", StretchcapWarning, stacklevel=1)
-    return x
+    return x, VERBOSE["on"]
 
 
 _METHODS = ["fork", pytest.param("spawn", marks=pytest.mark.slow)]  # spawn: a fresh interpreter
@@ -310,7 +312,7 @@ def test_a_worker_prints_warnings_as_the_command_line_does(method, verbose, monk
     monkeypatch.setitem(processes.VERBOSE, "on", verbose)
     pool = processes.process_pool(1, method=method)
     try:
-        assert pool.submit(_warns, 3).result(timeout=120) == 3
+        assert pool.submit(_warns, 3).result(timeout=120) == (3, verbose)  # its flag, too
     finally:
         terminate(pool)
     lines = capfd.readouterr().err.splitlines()

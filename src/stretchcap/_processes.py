@@ -163,12 +163,14 @@ def _route_warnings(library_shown: bool) -> None:
 
 
 def _prepare(initializer: str, library_warnings: bool = False) -> None:
-    """A started worker's set-up: :func:`worker_signals`, a watch on its parent, warnings
-    routed as the main process routes them (:func:`_route_warnings`), then
+    """A started worker's set-up: :func:`worker_signals`, a watch on its parent, the
+    parent's :data:`VERBOSE` and its warnings routed as the main process routes them
+    (:func:`_route_warnings`), then
     ``module:function`` (imported here, in the worker, never in the parent) called, or a
     module only imported."""
     worker_signals()
     _end_with_parent()
+    VERBOSE["on"] = library_warnings  # a spawned worker's modules start afresh
     _route_warnings(library_warnings)
     module, _, function = initializer.partition(":")
     if module:
