@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import inspect
 import json
 import logging
 import os
@@ -139,9 +140,30 @@ def _generated_folder(name: str) -> Path:
     return folder
 
 
+def _facade_page() -> str:
+    """The page of ``import stretchcap``: the package's docstring and a table of its entry
+    points, each linked to where it is documented (its defining module's page), from the
+    facade's own table (``stretchcap._ENTRY_POINTS``), so an entry point added is listed."""
+    import stretchcap
+
+    rows = []
+    for name, module in stretchcap._ENTRY_POINTS.items():
+        obj = getattr(importlib.import_module(module), name)
+        summary = (inspect.getdoc(obj) or "").split("\n\n")[0].replace("\n", " ")
+        role = "class" if inspect.isclass(obj) else "func"
+        home = obj.__module__ if module.removeprefix("stretchcap.") in SUBMODULE_PAGES else module
+        link = f"{{py:{role}}}`stretchcap.{name} <{home}.{name}>`"
+        rows.append(f"| {link} | `{module}` | {summary.replace('|', '∣')} |\n")
+    return (
+        "# `stretchcap`\n\n```{eval-rst}\n.. automodule:: stretchcap\n   :no-members:\n```\n\n"
+        "| entry point | defined in | what it does |\n|---|---|---|\n" + "".join(rows)
+    )
+
+
 def _api_pages() -> None:
     folder = _generated_folder("api")
-    toc = []
+    _write_if_changed(folder / "stretchcap.md", _facade_page())
+    toc = ["\n```{toctree}\n:caption: The package\n:maxdepth: 1\n\nstretchcap\n```\n"]
     for group, modules in API_MODULES.items():
         toc.append(f"\n```{{toctree}}\n:caption: {group}\n:maxdepth: 1\n\n")
         toc.extend(f"{m}\n" for m in modules)

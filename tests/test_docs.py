@@ -93,6 +93,13 @@ def test_site_builds_strict(tmp_path, demo_run):
     assert (site / "_static" / "fonts" / "KaTeX_Main-Regular.woff2").exists()
     index = (site / "index.html").read_text(encoding="utf-8")
     assert "cdn.jsdelivr" not in index and "https://" not in index.split("<body")[0]
+    # the facade's page: every entry point of `import stretchcap`, linked to its home page
+    import stretchcap
+
+    facade = (site / "api" / "stretchcap.html").read_text(encoding="utf-8")
+    for name, module in stretchcap._ENTRY_POINTS.items():
+        assert f"stretchcap.{name}</span>" in facade, name
+        assert re.search(rf'href="[^"]*#{re.escape(module)}[.\w]*\.{name}"', facade), name
     paper = (site / "api" / "paper.html").read_text(encoding="utf-8")
     assert "INCOMPRESSIBLE_SUM" in paper and "NU_W_POINTS" in paper
     # the notebooks rendered (myst-nb), with their figures where outputs are stored

@@ -313,11 +313,15 @@ def test_an_absolute_position_is_never_the_extension_in_any_reader(units, small_
     _same_numbers(data, small_campaign, from_position=True)
 
 
-def test_an_undescribed_position_only_log_is_refused_in_one_line(small_campaign, tmp_path,
-                                                                 capsys):  # fmt: skip
+def test_an_undescribed_position_only_log_is_refused_in_one_line(
+    small_campaign, tmp_path, capsys, monkeypatch
+):
     # the refusal named every format tried, each with the same long reason, and was cut at
-    # the CLI's 300 characters: one line now, each format's reason under --verbose
-    path = tmp_path / "t3.csv"
+    # the CLI's 300 characters: one line now, each format's reason under --verbose. The
+    # file is named relative to its folder, so the line's length does not depend on where
+    # pytest puts tmp_path (under xdist the path is longer)
+    monkeypatch.chdir(tmp_path)
+    path = Path("t3.csv")
     path.write_bytes(_testxpert3_position_only(_original(small_campaign)))
     with pytest.raises(InputFileError) as err:
         read_tensile(path)

@@ -385,13 +385,10 @@ def analyze(
     workers : int
         Processes for the samples (1: in this process).
     scheduler : str or distributed.Client, optional
-        Address of a Dask distributed scheduler (or a connected client) to run the samples
-        on instead, and with them the designs' summaries and the figures; its workers
-        write into the output folder, so they share its file system with this process.
-        Before any sample runs the cluster is checked (:mod:`~stretchcap.pipeline.cluster`):
-        a Dask scheduler at the address, a worker, the same stretchcap code on every worker,
-        each worker reading one campaign file and writing into the output (a worker that
-        cannot is left out, with a note in ``results["run_notes"]``).
+        A Dask scheduler's address (or a connected client) to run the samples, the designs'
+        summaries and the figures on; its workers write into the output folder. The cluster
+        is checked first (:func:`~stretchcap.pipeline.cluster.preflight`; a worker that
+        fails it is left out, with a note in ``results["run_notes"]``).
     force : bool
         Replace an existing output folder.
     progress : callable, optional
@@ -407,13 +404,11 @@ def analyze(
     wait_workers : float
         With ``scheduler``: seconds to wait for a first worker when it has none [s].
     figures : FigureWriter, optional
-        Draws the figures and ``report.html`` into ``out`` (the report's, which
-        :func:`stretchcap.report.analyze` passes); without it none is drawn.
+        Draws the figures and ``report.html`` into ``out`` (:func:`stretchcap.report.analyze`
+        passes the report's); without it none is drawn.
     free_edge : mapping, optional
-        The free-edge correction of the side views' ν_t (:mod:`~stretchcap.pipeline.
-        free_edge`): design name, or ``"*"`` for every design, → its STACK.toml (or a
-        :class:`~stretchcap.laminate.Stack`); ``results.json`` records what was applied
-        (``designs.NAME.free_edge_correction``). Needs the ``fem`` extra.
+        Design name (``"*"``: every design) → its STACK.toml or Stack: the side views' ν_t
+        corrected for the free edge (:mod:`~stretchcap.pipeline.free_edge`, ``fem`` extra).
 
     Returns
     -------
@@ -435,10 +430,9 @@ def analyze(
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     resolved = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
-    run = _Run(
-        workers, scheduler, force, strict, wait_workers, progress_callback(progress), figures,
-        free_edge_plan(campaign, free_edge),
-    )  # fmt: skip
+    edge = free_edge_plan(campaign, free_edge)
+    call = progress_callback(progress)
+    run = _Run(workers, scheduler, force, strict, wait_workers, call, figures, edge)
     result = _analyze_staged(campaign, resolved, out_path, run, run_notes)
     result.out = None if out_path is None else out_path.resolve()
     return result
