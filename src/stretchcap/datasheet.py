@@ -106,7 +106,7 @@ def _rows(results: dict[str, Any], samples: list[SampleCycles]) -> list[tuple[st
         return rows + [("cycle metrics", "none: no sample has a complete load–unload cycle")]
 
     def stat(name: str) -> list[float]:
-        return [r.statistics.get(name, {}).get("mean", float("nan")) for r in reps]
+        return [r.statistics[name]["mean"] if name in r.statistics else float("nan") for r in reps]
 
     rows += [
         ("hysteresis [% FS]", _mean_std(stat("hysteresis_fs"), 100)),

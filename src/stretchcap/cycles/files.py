@@ -74,7 +74,7 @@ class CycleFile:
         return rep
 
 
-def _bench(path: str | os.PathLike) -> CycleFile:
+def _bench(path: str | os.PathLike[str]) -> CycleFile:
     from stretchcap.io.formats import read_lab_file
 
     data, meta = read_lab_file(path, "bench")
@@ -99,7 +99,7 @@ def _segmented(
     signal: np.ndarray,
     name: str,
     time: np.ndarray | None,
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     strain_unit: str = "-",
 ) -> CycleFile:
     seg = segment(strain)
@@ -117,7 +117,7 @@ def _segmented(
     )
 
 
-def _tensile(path: str | os.PathLike) -> CycleFile:
+def _tensile(path: str | os.PathLike[str]) -> CycleFile:
     from stretchcap.io.formats import FORMATS, read_tensile
 
     data, meta = read_tensile(path)
@@ -139,7 +139,7 @@ def _tensile(path: str | os.PathLike) -> CycleFile:
     )
 
 
-def read_cycle_file(path: str | os.PathLike) -> CycleFile:
+def read_cycle_file(path: str | os.PathLike[str]) -> CycleFile:
     """Read one file's record and segment it into cycles (see the module notes).
 
     Raises

@@ -29,17 +29,26 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 import scipy.stats
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array
 from stretchcap.cycles.segment import Cycle
 from stretchcap.errors import StretchcapError
 
-__all__ = ["CycleMetrics", "CycleReport", "cycle_metrics", "analyze_cycles", "branch_curve"]
+__all__ = [
+    "CycleMetrics",
+    "CycleReport",
+    "MetricStatistics",
+    "RateGroup",
+    "cycle_metrics",
+    "analyze_cycles",
+    "branch_curve",
+]
 
 
 @dataclass(frozen=True)
@@ -88,6 +97,25 @@ class CycleMetrics:
     span: float | None = None
 
 
+class MetricStatistics(TypedDict):
+    """One metric over the cycles (:attr:`CycleReport.statistics`): its mean, the sample
+    standard deviation across cycles (None for one cycle) and the number of cycles."""
+
+    mean: float
+    std: float | None
+    n: int
+
+
+class RateGroup(TypedDict):
+    """The cycles of one loading rate (:attr:`CycleReport.rates`): the mean rate [1/s], the
+    number of cycles, the mean hysteresis / FS [-] and loading gauge factor (None without C0)."""
+
+    rate: float
+    n: int
+    hysteresis_fs: float
+    gauge_factor_loading: float | None
+
+
 @dataclass(frozen=True)
 class CycleReport:
     """Per-cycle metrics and the metrics across cycles.
@@ -124,10 +152,10 @@ class CycleReport:
 
     cycles: list[CycleMetrics]
     settled_cycle: int | None
-    statistics: dict[str, dict[str, Any]]
+    statistics: dict[str, MetricStatistics]
     repeatability_fs: dict[str, float | None]
     c0_drift: dict[str, float] | None
-    rates: list[dict[str, Any]] = field(default_factory=list)
+    rates: list[RateGroup] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     span_drift: dict[str, float] | None = None
     span_strain: float | None = None
@@ -141,7 +169,8 @@ def branch_curve(x: np.ndarray, y: np.ndarray, grid: np.ndarray) -> np.ndarray:
         keep = np.isfinite(cx)
         x, y = cx[keep], cy[keep]
     order = np.argsort(x, kind="stable")
-    return np.interp(grid, x[order], y[order])
+    out: np.ndarray = np.interp(grid, x[order], y[order])
+    return out
 
 
 def _branches(
@@ -172,12 +201,12 @@ def _linearity(grid: np.ndarray, ybar: np.ndarray, fs: float) -> tuple[float, fl
 
 
 def cycle_metrics(
-    strain: Any,
-    signal: Any,
+    strain: ArrayLike,
+    signal: ArrayLike,
     cycle: Cycle,
     *,
     capacitance: bool = True,
-    time: Any = None,
+    time: ArrayLike | None = None,
 ) -> CycleMetrics:
     """The metrics of one cycle, Eqs (H1), (H2), (L1), (G1).
 
@@ -263,7 +292,7 @@ def _settled(metrics: Sequence[CycleMetrics]) -> int | None:
     return 0 if not bad.size else int(bad[-1] + 1) if bad[-1] + 1 < len(metrics) else None
 
 
-def _statistics(metrics: Sequence[CycleMetrics]) -> dict[str, dict[str, Any]]:
+def _statistics(metrics: Sequence[CycleMetrics]) -> dict[str, MetricStatistics]:
     names = (
         "hysteresis_fs",
         "loop_area",
@@ -273,7 +302,7 @@ def _statistics(metrics: Sequence[CycleMetrics]) -> dict[str, dict[str, Any]]:
         "gauge_factor_unloading",
         "c0",
     )
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, MetricStatistics] = {}
     for name in names:
         v = np.array([getattr(m, name) for m in metrics], dtype=float)
         if np.isnan(v).all():
@@ -340,7 +369,7 @@ def _span_drift(metrics: Sequence[CycleMetrics]) -> dict[str, float] | None:
     }
 
 
-def _rates(metrics: Sequence[CycleMetrics]) -> list[dict[str, Any]]:
+def _rates(metrics: Sequence[CycleMetrics]) -> list[RateGroup]:
     """Metrics per distinct loading rate (rates within CYCLE_RATE_STEP of each other pool)."""
     rated = sorted((m for m in metrics if m.rate is not None), key=lambda m: float(m.rate or 0))
     groups: list[list[CycleMetrics]] = []
@@ -369,12 +398,12 @@ def _rates(metrics: Sequence[CycleMetrics]) -> list[dict[str, Any]]:
 
 
 def analyze_cycles(
-    strain: Any,
-    signal: Any,
+    strain: ArrayLike,
+    signal: ArrayLike,
     cycles: Sequence[Cycle],
     *,
     capacitance: bool = True,
-    time: Any = None,
+    time: ArrayLike | None = None,
 ) -> CycleReport:
     """Metrics of every cycle and across cycles (see :class:`CycleReport`).
 

@@ -7,10 +7,9 @@ first dwell (or pre-load), the onset of motion, seen on both clocks.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import scipy.optimize
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array
@@ -22,7 +21,7 @@ __all__ = ["motion_onset", "anchored_offset"]
 
 
 def _hinge(t: np.ndarray, a: float, b: float, c: float, t0: float) -> np.ndarray:
-    u = np.maximum(0.0, t - t0)
+    u: np.ndarray = np.maximum(0.0, t - t0)
     return a + u * (b + c * u)
 
 
@@ -32,7 +31,7 @@ def _hinge_design(t: np.ndarray, t0: float) -> np.ndarray:
 
 
 def motion_onset(
-    time: Any, signal: Any, window: float = paper.CYCLE_ONSET_WINDOW
+    time: ArrayLike, signal: ArrayLike, window: float = paper.CYCLE_ONSET_WINDOW
 ) -> tuple[float, float]:
     """Time [s] the record leaves its first dwell, and its standard error [s].
 
@@ -63,7 +62,7 @@ def motion_onset(
 
 
 def anchored_offset(
-    tensile_time: Any, strain: Any, host_time: Any, capacitance: Any
+    tensile_time: ArrayLike, strain: ArrayLike, host_time: ArrayLike, capacitance: ArrayLike
 ) -> OffsetEstimate:
     """Clock offset τ [s] (host time at tensile time 0) from the onset of motion on each clock.
 
