@@ -148,8 +148,12 @@ def test_band_is_the_percentiles_of_the_draws(exponent_model):
     to rounding; NaN draws (a reading outside a draw's branch) are left out as numpy does."""
     from stretchcap._arrays import nan_percentiles
 
-    c = cap.predict(np.array([0.0, 0.3, 1.0, 1.5]), exponent_model.model, c0=exponent_model.c0,
-                    **exponent_model.parameters)  # fmt: skip
+    c = cap.predict(
+        np.array([0.0, 0.3, 1.0, 1.5]),
+        exponent_model.model,
+        c0=exponent_model.c0,
+        **exponent_model.parameters,
+    )
     sets = [{"c0": c0, **p} for c0, p in exponent_model._band_parameters]
     stack = cap.strains_of_parameter_sets(c, exponent_model.model, sets)
     reading = exponent_model.strain(c)
@@ -213,9 +217,14 @@ def test_strain_from_model_file_headerless_and_values(exponent_model, model_file
     readings.write_text("50\n75\n")
     columns, _ = strain_from_model_file(model_file, readings)
     assert list(columns) == [
-        "capacitance_pf", "strain", "strain_lower", "strain_upper",
-        "prediction_lower", "prediction_upper", "flags",
-    ]  # fmt: skip
+        "capacitance_pf",
+        "strain",
+        "strain_lower",
+        "strain_upper",
+        "prediction_lower",
+        "prediction_upper",
+        "flags",
+    ]
     assert_allclose(columns["capacitance_pf"], [50, 75])
     columns2, _ = strain_from_model_file(model_file, values_pf=(50.0, 75.0))
     assert_allclose(columns2["strain"], columns["strain"])
@@ -376,8 +385,13 @@ def test_read_bad_csv(tmp_path, text, match):
 def test_cli_calibrate(capsys, tmp_path):
     eps, c, groups = synthetic(noise=0.002)
     data = tmp_path / "sensor.csv"
-    data.write_text("trial,strain,capacitance_pf\n" + "".join(
-        f"{g},{float(e)!r},{float(v) * 1e12!r}\n" for g, e, v in zip(groups, eps, c, strict=True)))  # fmt: skip
+    data.write_text(
+        "trial,strain,capacitance_pf\n"
+        + "".join(
+            f"{g},{float(e)!r},{float(v) * 1e12!r}\n"
+            for g, e, v in zip(groups, eps, c, strict=True)
+        )
+    )
     out = tmp_path / "model.json"
     code, stdout, err = run(
         capsys, "calibrate", data, "--out", out, "--bootstrap", "30", "--format", "json"
@@ -451,9 +465,12 @@ def stretchsense_halves():
     number = np.array([int(t[1:]) for t in d.groups])
     first = number <= 10
     model = calibrate(
-        d.strain[first], d.capacitance[first], groups=d.groups[first], seed=0,
+        d.strain[first],
+        d.capacitance[first],
+        groups=d.groups[first],
+        seed=0,
         direction=d.direction[first],
-    )  # fmt: skip
+    )
     return d, number, first, model
 
 
@@ -603,9 +620,10 @@ def test_prediction_interval_covers_new_readings():
     assert 0.93 <= _inside(model.strain(c), new) <= 0.97
     one = model.strain(c[:1])
     e_hat = float(one.strain[0])
-    ln_draws = [np.log(m) for m in (
-        cap.predict(e_hat, model.model, c0=c0, **p) for c0, p in model._band_parameters
-    )]  # fmt: skip
+    ln_draws = [
+        np.log(m)
+        for m in (cap.predict(e_hat, model.model, c0=c0, **p) for c0, p in model._band_parameters)
+    ]
     h = scipy.stats.t.ppf(0.975, model.residual_scatter["dof"]) * np.sqrt(
         model.residual_scatter["sigma"] ** 2 + np.var(ln_draws, ddof=1)
     )
@@ -661,9 +679,13 @@ def test_branch_labels_are_the_files_or_its_cycles(tmp_path):
     assert labels[1] == "loading"
     # the same cycles given as lengths: segmented on the lengths, the same labels
     lengths = tmp_path / "cyc-mm.csv"
-    lengths.write_text("trial,length_mm,capacitance_pf\n" + "\n".join(
-        f"T{t},{20 * (1 + e):.4f},{v:.5f}" for t in (1, 2) for e, v in zip(eps, c, strict=True)
-    ) + "\n")  # fmt: skip
+    lengths.write_text(
+        "trial,length_mm,capacitance_pf\n"
+        + "\n".join(
+            f"T{t},{20 * (1 + e):.4f},{v:.5f}" for t in (1, 2) for e, v in zip(eps, c, strict=True)
+        )
+        + "\n"
+    )
     by_length = read_calibration_data(lengths)
     assert by_length.direction is None and by_length.length is not None
     assert list(branch_labels(by_length)) == list(labels)
@@ -773,8 +795,9 @@ def test_drift_aware_interval_covers_new_trials(drift, low, high):
     eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
     aware, plain = [], []
     for _ in range(20):
-        model = calibrate(eps, _drifting_readings(rng, eps, trials, drift), groups=trials,
-                          n_boot=50, seed=1)  # fmt: skip
+        model = calibrate(
+            eps, _drifting_readings(rng, eps, trials, drift), groups=trials, n_boot=50, seed=1
+        )
         new_trials = np.repeat(np.arange(11, 21), 20)
         new = rng.uniform(0.05, 1.45, new_trials.size)
         c = _drifting_readings(rng, new, new_trials, drift)
@@ -796,8 +819,9 @@ def test_trial_without_drift_changes_only_the_trends_variance():
 
     rng = np.random.default_rng(8)
     eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
-    model = calibrate(eps, _drifting_readings(rng, eps, trials, 0.0), groups=trials,
-                      n_boot=50, seed=1)  # fmt: skip
+    model = calibrate(
+        eps, _drifting_readings(rng, eps, trials, 0.0), groups=trials, n_boot=50, seed=1
+    )
     ts = dict(model.trial_scatter)
     ts["drift"], ts["random_walk"] = {**ts["drift"], "per_trial": 0.0}, None
     flat = dataclasses.replace(model, trial_scatter=ts)
@@ -809,8 +833,10 @@ def test_trial_without_drift_changes_only_the_trends_variance():
     s2 = ts["sigma_within"] ** 2 + ts["sigma_between"] ** 2
     v = ((30 - 5.5) * ts["drift"]["stderr"]) ** 2
     dof = (s2 + v) ** 2 / (s2**2 / ts["dof"] + v**2 / 8)
-    ln_draws = [np.log(cap.predict(float(at.strain[0]), flat.model, c0=c0, **p))
-                for c0, p in flat._band_parameters]  # fmt: skip
+    ln_draws = [
+        np.log(cap.predict(float(at.strain[0]), flat.model, c0=c0, **p))
+        for c0, p in flat._band_parameters
+    ]
     h = scipy.stats.t.ppf(0.975, dof) * np.sqrt(s2 + v + np.var(ln_draws, ddof=1))
     assert float(at.prediction_upper[0]) == pytest.approx(
         float(flat.exact_strain(c * np.exp(h))[0]), abs=1e-9
@@ -829,8 +855,8 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     reads as without the trial, with a note; --trial without a model file or not finite: exit 2."""
     d, number, first, model = stretchsense_halves
     path = model.to_json(tmp_path / "m.json")
-    code, out, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
-                         "--trial", 15, "--format", "json")  # fmt: skip
+    reading = ("strain", "--model-file", path, "--capacitance-pf", 260)
+    code, out, err = run(capsys, *reading, "--trial", 15, "--format", "json")
     assert code == 0, err
     obj = json.loads(out)
     want = model.strain(np.array([260e-12]), trial=15)
@@ -846,11 +872,10 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     for key in ("strain", "prediction_lower", "prediction_upper", "flags"):
         np.testing.assert_array_equal(cols[key], base[key])
     assert extra["trial"] == 12 and "carries no drift" in extra["notes"][-1]
-    code, _, err = run(capsys, "strain", "--model", "isotropic", "--c0-pf", 50,
-                       "--capacitance-pf", 60, "--trial", 3)  # fmt: skip
+    isotropic = ("strain", "--model", "isotropic", "--c0-pf", 50, "--capacitance-pf", 60)
+    code, _, err = run(capsys, *isotropic, "--trial", 3)
     assert code == 2 and "--trial needs --model-file" in err
-    code, _, err = run(capsys, "strain", "--model-file", path, "--capacitance-pf", 260,
-                       "--trial", "nan")  # fmt: skip
+    code, _, err = run(capsys, *reading, "--trial", "nan")
     assert (
         code == 2
         and err.startswith("stretchcap: error: Invalid value for '--trial': nan is not a finite")
@@ -876,8 +901,9 @@ def test_strain_at_a_trial_starts_without_pandas_or_scipy(stretchsense_halves, t
     src = os.path.dirname(os.path.dirname(stretchcap.__file__))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
     argv = ["strain", "--model-file", str(path), "--capacitance-pf", "260", "--trial", "20"]
-    out = subprocess.run([sys.executable, "-c", code, *argv], env=env, capture_output=True,
-                         text=True, check=True).stdout  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", code, *argv], env=env, capture_output=True, text=True, check=True
+    ).stdout
     assert out.split() == ["0", "[]"]
 
 
@@ -910,8 +936,11 @@ def test_a_blank_trial_label_is_refused_naming_the_line(tmp_path, capsys):
     """A trial cell left blank: the file and line named (was: a group_scatter error that
     named neither), exit 2; in Python, a missing label is refused too."""
     path = tmp_path / "r.csv"
-    path.write_text("strain,capacitance_pf,trial\n0,50,T1\n0.1,55,T1\n0.2,60,\n"
-                    "0,50,T2\n0.1,55.1,T2\n0.2,60.2,T2\n", encoding="utf-8")  # fmt: skip
+    path.write_text(
+        "strain,capacitance_pf,trial\n0,50,T1\n0.1,55,T1\n0.2,60,\n"
+        "0,50,T2\n0.1,55.1,T2\n0.2,60.2,T2\n",
+        encoding="utf-8",
+    )
     code, _, err = run(capsys, "calibrate", path, "--out", tmp_path / "m.json")
     assert code == 2 and "r.csv, line 4: trial is blank" in err
     assert not (tmp_path / "m.json").exists()

@@ -24,8 +24,11 @@ CASES = {name: {"c0": C0, **params} for name, params in PAPER.items()}
 CASES["effective-exponent"] = {"c0": C0, "exponent": [1.32, -0.1]}  # = the paper's ratios
 CASES["laminate"] = {"c0": C0, "stack": standard_stack()}
 CASES["empirical+transition"] = {
-    "c0": C0, **PAPER["empirical"], "length": 0.025, "transition_length": 0.005,
-}  # fmt: skip
+    "c0": C0,
+    **PAPER["empirical"],
+    "length": 0.025,
+    "transition_length": 0.005,
+}
 
 
 def _model(case):

@@ -20,10 +20,12 @@ def _draws(degree: int, count: int, spread: float, seed: int) -> list[dict]:
     rng = np.random.default_rng(seed)
     centre = np.array([1.3, -0.1, 0.02, -0.003])[: degree + 1]
     return [
-        {"c0": C0 * (1 + rng.normal(0, spread)),
-         "exponent": tuple(centre + rng.normal(0, spread, centre.size) * np.abs(centre))}
+        {
+            "c0": C0 * (1 + rng.normal(0, spread)),
+            "exponent": tuple(centre + rng.normal(0, spread, centre.size) * np.abs(centre)),
+        }
         for _ in range(count)
-    ]  # fmt: skip
+    ]
 
 
 def _one_by_one(c: np.ndarray, model: str, sets: list[dict]) -> np.ndarray:
@@ -44,8 +46,7 @@ def test_strains_of_exponent_draws_match_one_inverse_each(degree, seed, monkeypa
     for c in (everywhere, near_rest):
         together = ParameterSets("effective-exponent", sets).strains(c)
         assert together.shape == (200, c.size)
-        assert_allclose(together, _one_by_one(c, "effective-exponent", sets),
-                        rtol=1e-9, atol=1e-12)  # fmt: skip
+        assert_allclose(together, _one_by_one(c, "effective-exponent", sets), rtol=1e-9, atol=1e-12)
     assert np.isnan(together[:, 1]).sum() == 0  # C = C0: every draw reads a strain
 
 
@@ -74,7 +75,7 @@ def test_sets_of_other_models_are_read_one_by_one():
         (
             "empirical",
             [{"c0": C0, "nu_w": (0.3, 0.06), "nu_t": (0.62 + 0.01 * k, -0.04)} for k in range(4)],
-        ),  # fmt: skip
+        ),
         (
             "linear-elastic",
             [{"c0": C0 * (1 + 0.01 * k), "nu_w": 0.3, "nu_t": 0.6} for k in range(3)],
@@ -114,8 +115,11 @@ def test_sets_are_checked_when_built():
 def test_strains_of_parameter_sets_is_parameter_sets():
     sets = _draws(1, 20, 0.05, 5)
     c = C0 * np.array([1.1, 1.9])
-    assert_allclose(cap.strains_of_parameter_sets(c, "effective-exponent", sets),
-                    ParameterSets("effective-exponent", sets).strains(c), rtol=0)  # fmt: skip
+    assert_allclose(
+        cap.strains_of_parameter_sets(c, "effective-exponent", sets),
+        ParameterSets("effective-exponent", sets).strains(c),
+        rtol=0,
+    )
 
 
 def test_sets_of_different_degrees_are_read_together(monkeypatch):
@@ -152,5 +156,6 @@ def test_many_readings_are_read_in_blocks_of_bounded_memory():
     tracemalloc.stop()
     assert peak < 3 * together.nbytes  # the result, ln(C/C0) of the same size, and blocks
     few = np.r_[0, 4321, 7999]
-    assert_allclose(together[:, few], _one_by_one(c[few], "effective-exponent", sets),
-                    rtol=1e-9, atol=1e-12)  # fmt: skip
+    assert_allclose(
+        together[:, few], _one_by_one(c[few], "effective-exponent", sets), rtol=1e-9, atol=1e-12
+    )

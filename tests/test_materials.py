@@ -38,15 +38,22 @@ EXAMPLES = [
 
 def test_the_examples_are_the_models_of_the_registry():
     assert [type(m) for m in EXAMPLES] == [
-        NeoHooke, MooneyRivlin, Yeoh, Ogden, CompressibleNeoHooke, Hyperfoam, BlatzKo,
-    ]  # fmt: skip
+        NeoHooke,
+        MooneyRivlin,
+        Yeoh,
+        Ogden,
+        CompressibleNeoHooke,
+        Hyperfoam,
+        BlatzKo,
+    ]
     ogden = EXAMPLES[3]
     assert ogden.mu == pytest.approx((0.618e6, 0.00118e6, -0.00981e6))  # MPa in files, Pa here
 
 
 def test_a_material_is_one_registration_checked_on_its_example():
-    spec = MaterialSpec("toy-neo-hookean", NeoHooke, (MATERIALS["neo-hookean"].parameters),
-                        example={"mu_mpa": 0.2})  # fmt: skip
+    spec = MaterialSpec(
+        "toy-neo-hookean", NeoHooke, (MATERIALS["neo-hookean"].parameters), example={"mu_mpa": 0.2}
+    )
     try:
         register_material(spec)
         toy = material_from_dict({"material": "toy-neo-hookean", "mu_mpa": 0.5})
@@ -58,10 +65,13 @@ def test_a_material_is_one_registration_checked_on_its_example():
     bad = [
         (MaterialSpec("no-example", NeoHooke, spec.parameters), "give an example"),
         (MaterialSpec("bad-example", NeoHooke, spec.parameters, example={"mu_mpa": "x"}), ""),
-        (MaterialSpec("wrong-class", BlatzKo, spec.parameters, build=NeoHooke,
-                      example={"mu_mpa": 0.1}),
-         "built a NeoHooke"),
-    ]  # fmt: skip
+        (
+            MaterialSpec(
+                "wrong-class", BlatzKo, spec.parameters, build=NeoHooke, example={"mu_mpa": 0.1}
+            ),
+            "built a NeoHooke",
+        ),
+    ]
     for entry, message in bad:
         with pytest.raises((StretchcapError, ValueError), match=message):
             register_material(entry)

@@ -224,7 +224,7 @@ class Stack:
                         material,
                         bool(entry.get("dielectric", False)),
                         **electrical,
-                    )  # fmt: skip
+                    )
                 )
             except StretchcapError as exc:
                 raise StretchcapError(f"{where}: {exc}") from None

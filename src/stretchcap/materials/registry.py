@@ -115,20 +115,34 @@ _MODULUS_RANGE = (1e3, 1e9)  # identify_electrode: a shear modulus of 1 kPa to 1
 
 _MU = Parameter("mu", "mu_mpa", "Pa", "shear modulus μ", (0.0, _INF), _MODULUS_RANGE)
 _MU_TERMS = Parameter(
-    "mu", "mu_mpa", "Pa", "μ_p of each term (may be negative)", (-_INF, _INF), _MODULUS_RANGE,
+    "mu",
+    "mu_mpa",
+    "Pa",
+    "μ_p of each term (may be negative)",
+    (-_INF, _INF),
+    _MODULUS_RANGE,
     terms=True,
-)  # fmt: skip
+)
 _MU_FOAM = Parameter(
     "mu", "mu_mpa", "Pa", "μ_p of each term", (0.0, _INF), _MODULUS_RANGE, terms=True
 )
 _ALPHA = Parameter(
-    "alpha", "alpha", "-", "exponent α_p of each term, non-zero", (-30.0, 30.0), (-20.0, 20.0),
+    "alpha",
+    "alpha",
+    "-",
+    "exponent α_p of each term, non-zero",
+    (-30.0, 30.0),
+    (-20.0, 20.0),
     terms=True,
-)  # fmt: skip
+)
 _POISSON = Parameter(
-    "poisson", "poisson", "-", "small-strain Poisson's ratio ν, −1 < ν < 0.5",
-    (-0.99, 0.4999), (-0.9, 0.499),
-)  # fmt: skip
+    "poisson",
+    "poisson",
+    "-",
+    "small-strain Poisson's ratio ν, −1 < ν < 0.5",
+    (-0.99, 0.4999),
+    (-0.9, 0.499),
+)
 _POISSON_TERMS = dataclasses.replace(
     _POISSON, description="ν_p, one per term or one for all, −1 < ν < 0.5", terms=True
 )

@@ -299,13 +299,15 @@ def simulate_campaign(
     if designs_from is not None:
         specs, ratios_of, origin = manifest_designs(designs_from)
         truth_ratios = _merged(truth_ratios, ratios_of)
-    solutions, truth_ratios, origin = _solved(physics, specs, designs, profile, workers, fe,
-                                              truth_ratios, origin)  # fmt: skip
+    solutions, truth_ratios, origin = _solved(
+        physics, specs, designs, profile, workers, fe, truth_ratios, origin
+    )
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios, specs)
     with atomic_folder(out) as tmp:
         results = _run_all(plan, tmp, workers, report, profile, solutions)
-        _write_campaign_files(tmp, plan, results, seed, frame_scale, profile, designs_from, origin,
-                              solutions)  # fmt: skip
+        _write_campaign_files(
+            tmp, plan, results, seed, frame_scale, profile, designs_from, origin, solutions
+        )
     return out
 
 
@@ -319,9 +321,16 @@ def _empty_folder(out: str | os.PathLike) -> Path:
     return out
 
 
-def _solved(physics: str, specs: Mapping[str, Design], designs: Any, profile: Any,
-            workers: int | None, fe: Mapping[str, Any] | None, ratios: Any,
-            origin: Any) -> tuple[dict, Any, Any]:  # fmt: skip
+def _solved(
+    physics: str,
+    specs: Mapping[str, Design],
+    designs: Any,
+    profile: Any,
+    workers: int | None,
+    fe: Mapping[str, Any] | None,
+    ratios: Any,
+    origin: Any,
+) -> tuple[dict, Any, Any]:
     """The physical lab's solves, its true ratios and where they came from (the lumped
     lab: no solves, ``ratios`` and ``origin`` as given)."""
     if physics == "lumped":
@@ -362,8 +371,12 @@ def _write_campaign_files(
     )
     record = campaign_record(plan, [r["truth"] for r in results], seed, frame_scale)
     if solutions:
-        record["physics"] = {"kind": "fe", "stack": stack, "stack_text": FE_STACKS[stack],
-                             "solves": {n: s.key for n, s in solutions.items()}}  # fmt: skip
+        record["physics"] = {
+            "kind": "fe",
+            "stack": stack,
+            "stack_text": FE_STACKS[stack],
+            "solves": {n: s.key for n, s in solutions.items()},
+        }
     if designs_from is not None:
         _carry_predictions(tmp / "experiment.toml", designs_from, list(record["designs"]))
         for name, entry in record["designs"].items():

@@ -82,9 +82,15 @@ class VirtualRig:
         if view is None and d.measure_poisson:
             view = "width" if number % 2 else "thickness"
         self.sample = draw_sample(
-            d, number, view, paper_ratios(design), campaign_eps_r(), seed,
-            list(DESIGNS).index(design), frame_scale,
-        )  # fmt: skip
+            d,
+            number,
+            view,
+            paper_ratios(design),
+            campaign_eps_r(),
+            seed,
+            list(DESIGNS).index(design),
+            frame_scale,
+        )
         g = self.sample.geometry
         self.pull = Pull(g.stretchable_length, self.sample.speed)
         self.clock = Clock(speed_up)
