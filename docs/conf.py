@@ -85,7 +85,8 @@ autodoc_preserve_defaults = True
 # ``NDArray[np.float64]`` an ``ndarray[tuple[Any, ...], dtype[float64]]``)
 autodoc_type_aliases = {
     "ArrayLike": "numpy.typing.ArrayLike",
-    "FloatArray": "stretchcap.materials.models.FloatArray",
+    "FloatArray": "stretchcap._arrays.FloatArray",
+    "Numeric": "stretchcap._arrays.Numeric",
 }
 
 # Modules on the light commands' path import pathlib only for type checking (it costs their

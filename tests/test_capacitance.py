@@ -131,6 +131,19 @@ def test_transition_area_conserves_extension_and_reduces_to_model():
     assert_allclose(k_case, by_hand, rtol=1e-13)
 
 
+@pytest.mark.parametrize(
+    "extra, name",
+    [
+        ({"transition_length": "5 mm"}, "transition_length"),
+        ({"transition_factor": [0.5]}, "transition_factor"),
+    ],
+)
+def test_a_transition_keyword_that_is_not_a_number_is_refused_by_name(extra, name):
+    params = {"length": 0.025, "transition_length": 0.005, **extra}
+    with pytest.raises(StretchcapError, match=f"{name} = .* is not a number"):
+        cap.predict(0.5, "isotropic", c0=C0, **params)
+
+
 # --- properties over every registered model ---------------------------------------------------
 
 strains = st.floats(min_value=-0.5, max_value=1.55, allow_nan=False)

@@ -7,14 +7,35 @@ result back into the input's kind.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    SupportsFloat,
+    SupportsIndex,
+    TypeAlias,
+    TypeGuard,
+    Union,
+    overload,
+)
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from stretchcap.errors import StretchcapError
 
+if TYPE_CHECKING:
+    import pandas as pd
 
-def as_float_array(value: Any, name: str) -> np.ndarray:
+FloatArray: TypeAlias = NDArray[np.float64]
+"""A float64 array, what the numerical functions compute in and return."""
+
+# pandas named as a string: the modules that return this kind do not import pandas
+Numeric: TypeAlias = Union[float, FloatArray, "pd.Series[float]"]
+"""What a function that keeps its input's kind returns (:func:`like`): a float for a
+scalar, an array of the input's shape, or a Series on the input's index."""
+
+
+def as_float_array(value: object, name: str) -> FloatArray:
     """Return ``value`` as a float ndarray, refusing what cannot be one, with its name."""
     try:
         arr = np.asarray(value, dtype=float)
@@ -31,7 +52,7 @@ def check_finite(arr: np.ndarray, name: str, allow_nan: bool = False) -> None:
         raise StretchcapError(f"{name}[{idx}] = {float(arr.ravel()[idx])!r} is not a finite number")
 
 
-def check_strain(value: Any, name: str = "strain", allow_nan: bool = False) -> np.ndarray:
+def check_strain(value: object, name: str = "strain", allow_nan: bool = False) -> FloatArray:
     """Engineering strain as an array: finite (or NaN, with ``allow_nan``: a reading no
     model read) and greater than -1 (a positive length)."""
     arr = as_float_array(value, name)
@@ -45,18 +66,31 @@ def check_strain(value: Any, name: str = "strain", allow_nan: bool = False) -> n
     return arr
 
 
-def check_positive(value: Any, name: str) -> float:
+def as_float(value: object, name: str) -> float:
+    """``float(value)``, refusing what is not a number with its name."""
+    if isinstance(value, str | bytes | SupportsFloat | SupportsIndex):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            pass
+    raise StretchcapError(f"{name} = {value!r} is not a number")
+
+
+def check_positive(value: object, name: str) -> float:
     """A positive, finite scalar parameter."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise StretchcapError(f"{name} = {value!r} is not a number") from None
+    v = as_float(value, name)
     if not np.isfinite(v) or v <= 0:
         raise StretchcapError(f"{name} = {value!r} must be a positive finite number")
     return v
 
 
-def like(result: Any, template: Any) -> Any:
+@overload
+def like(result: ArrayLike, template: float) -> float: ...
+@overload
+def like(result: ArrayLike, template: pd.Series[Any]) -> pd.Series[float]: ...
+@overload
+def like(result: ArrayLike, template: ArrayLike) -> Numeric: ...
+def like(result: ArrayLike, template: ArrayLike) -> Numeric:
     """Return ``result`` in the kind of ``template``: float, ndarray (its shape) or Series."""
     values = np.asarray(result, dtype=float)
     if _is_series(template):
@@ -70,12 +104,12 @@ def like(result: Any, template: Any) -> Any:
     return values
 
 
-def _is_series(obj: Any) -> bool:
+def _is_series(obj: object) -> TypeGuard[pd.Series[Any]]:
     mod = type(obj).__module__
     return mod.startswith("pandas") and type(obj).__name__ == "Series"
 
 
-def nan_percentiles(values: np.ndarray, q: Any) -> np.ndarray:
+def nan_percentiles(values: ArrayLike, q: ArrayLike) -> FloatArray:
     """``np.nanpercentile(values, q, axis=0)`` (its default ``linear`` method), without the
     import of ``numpy.ma`` that numpy's quantiles make on their first call (10–25 ms of the
     start of ``stretchcap strain --model-file``, issue 13 item 3).

@@ -13,12 +13,13 @@ the gauge, electrodes 0.2 mm thick.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
-from stretchcap._arrays import as_float_array, check_positive, like
+from stretchcap._arrays import Numeric, as_float_array, check_positive, like
 from stretchcap.errors import StretchcapError
 
 __all__ = [
@@ -36,7 +37,15 @@ EPSILON_0: float = 8.8541878188e-12
 last digit (tested); written out so that importing the geometry does not load SciPy."""
 
 
-def parallel_plate(eps_r: Any, length: Any, width: Any, thickness: Any) -> Any:
+@overload
+def parallel_plate(eps_r: float, length: float, width: float, thickness: float) -> float: ...
+@overload
+def parallel_plate(
+    eps_r: ArrayLike, length: ArrayLike, width: ArrayLike, thickness: ArrayLike
+) -> Numeric: ...
+def parallel_plate(
+    eps_r: ArrayLike, length: ArrayLike, width: ArrayLike, thickness: ArrayLike
+) -> Numeric:
     r"""Ideal parallel-plate capacitance, Eq 1 of the paper.
 
     .. math:: C = \epsilon_0 \epsilon_r \frac{L w}{t}   \qquad (1)
@@ -224,8 +233,8 @@ def tab_fraction(tab_area: float, active_area: float) -> float:
 
 
 def subtract_tab_capacitance(
-    c_total: Any, tab_area: float, active_area: float, c_total_at_rest: float | None = None
-) -> Any:
+    c_total: ArrayLike, tab_area: float, active_area: float, c_total_at_rest: float | None = None
+) -> Numeric:
     """Capacitance of the stretchable area: the measured total minus the stationary tabs.
 
     The paper (Experimental Section) subtracts the tabs' capacitance, found from the measured

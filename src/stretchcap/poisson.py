@@ -24,14 +24,15 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, SupportsFloat, TypedDict, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
-from stretchcap._arrays import as_float_array, check_strain, like
+from stretchcap._arrays import FloatArray, Numeric, as_float_array, check_strain, like
 from stretchcap.errors import StretchcapError
 
 if TYPE_CHECKING:  # pandas is imported where a DataFrame is built: importing ν stays light
@@ -46,6 +47,8 @@ __all__ = [
     "ratio_uncertainty",
     "ratio_series",
     "PoissonCurve",
+    "PoissonCurveDict",
+    "NuLike",
     "as_curve",
     "average_samples",
     "rule_of_mixtures",
@@ -62,7 +65,7 @@ def _check_definition(definition: str) -> None:
         raise StretchcapError(f"definition = {definition!r}: expected one of {_DEFINITIONS}")
 
 
-def cauchy(axial_strain: Any, lateral_strain: Any) -> Any:
+def cauchy(axial_strain: ArrayLike, lateral_strain: ArrayLike) -> Numeric:
     """Linear-elastic Poisson's ratio, Eq 2: ν = −ε_lateral / ε_axial.
 
     Parameters
@@ -77,7 +80,7 @@ def cauchy(axial_strain: Any, lateral_strain: Any) -> Any:
     return like(nu, axial_strain)
 
 
-def hencky(axial_strain: Any, lateral_strain: Any) -> Any:
+def hencky(axial_strain: ArrayLike, lateral_strain: ArrayLike) -> Numeric:
     """Hyperelastic (Hencky) Poisson's ratio, Eq 3: ν = −ln(1+ε_lateral) / ln(1+ε_axial).
 
     Parameters
@@ -94,13 +97,13 @@ def hencky(axial_strain: Any, lateral_strain: Any) -> Any:
 
 
 def ratio_uncertainty(
-    axial_strain: Any,
-    dimension: Any,
-    u_dimension: Any,
+    axial_strain: ArrayLike,
+    dimension: ArrayLike,
+    u_dimension: ArrayLike,
     reference: float,
     u_reference: float,
     definition: Definition = "hencky",
-) -> Any:
+) -> Numeric:
     r"""Standard uncertainty of ν from those of the gauged dimension and its reference.
 
     First-order propagation (GUM, JCGM 100:2008 §5.1) through Eq 3 or Eq 2 of the lateral
@@ -140,7 +143,7 @@ def ratio_uncertainty(
 
 
 def ratio_spread(
-    axial_strain: Any, lateral_strains: Any, definition: Definition = "hencky"
+    axial_strain: ArrayLike, lateral_strains: ArrayLike, definition: Definition = "hencky"
 ) -> np.ndarray:
     r"""Half the range of ν over alternative readings of each lateral strain.
 
@@ -177,7 +180,9 @@ def ratio_spread(
     return np.where(finite.sum(axis=1) >= 2, 0.5 * (hi - lo), np.nan)
 
 
-def lateral_strain(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:
+def lateral_strain(
+    nu: ArrayLike, axial_strain: ArrayLike, definition: Definition = "hencky"
+) -> Numeric:
     """Lateral strain from a Poisson's ratio and the axial strain (Eq 2 or 3 inverted).
 
     Hencky: ε_lat = (1 + ε)^(−ν) − 1; Cauchy: ε_lat = −ν ε.
@@ -212,19 +217,21 @@ def lateral_strain(nu: Any, axial_strain: Any, definition: Definition = "hencky"
     return like(el, axial_strain)
 
 
-def lateral_stretch(nu: Any, axial_strain: Any, definition: Definition = "hencky") -> Any:
+def lateral_stretch(
+    nu: ArrayLike, axial_strain: ArrayLike, definition: Definition = "hencky"
+) -> Numeric:
     """Lateral stretch λ = 1 + ε_lat from ν and the axial strain (see :func:`lateral_strain`)."""
     el = lateral_strain(nu, axial_strain, definition)
     return like(1.0 + np.asarray(el), axial_strain)
 
 
 def ratio_series(
-    length: Any,
-    lateral: Any,
+    length: ArrayLike,
+    lateral: ArrayLike,
     definition: Definition = "hencky",
     length0: float | None = None,
     lateral0: float | None = None,
-) -> Any:
+) -> Numeric:
     """Poisson's ratio series from measured dimension series.
 
     Parameters
@@ -259,6 +266,18 @@ def ratio_series(
     ea, el = L / L0 - 1.0, W / W0 - 1.0
     nu = hencky(ea, el) if definition == "hencky" else cauchy(ea, el)
     return like(nu, length)
+
+
+class PoissonCurveDict(TypedDict):
+    """A :class:`PoissonCurve` as JSON (:meth:`PoissonCurve.to_dict`): its fields, tuples
+    and arrays as lists."""
+
+    coefficients: list[float]
+    stderr: list[float] | None
+    covariance: list[list[float]] | None
+    definition: Definition
+    strain_range: list[float] | None
+    n: int
 
 
 @dataclass(frozen=True)
@@ -318,10 +337,10 @@ class PoissonCurve:
     @classmethod
     def fit(
         cls,
-        strain: Any,
-        nu: Any,
+        strain: ArrayLike,
+        nu: ArrayLike,
         degree: int = 1,
-        weights: Any = None,
+        weights: ArrayLike | None = None,
         definition: Definition = "hencky",
     ) -> PoissonCurve:
         """Least-squares polynomial fit of measured (strain, ν) samples.
@@ -368,12 +387,16 @@ class PoissonCurve:
             return None
         return tuple(float(s) for s in np.sqrt(np.diag(self.covariance)))
 
-    def __call__(self, strain: Any) -> Any:
+    @overload
+    def __call__(self, strain: float) -> float: ...
+    @overload
+    def __call__(self, strain: ArrayLike) -> Numeric: ...
+    def __call__(self, strain: ArrayLike) -> Numeric:
         """ν at engineering strain ``strain`` [-]."""
         e = as_float_array(strain, "strain")
         return like(np.polynomial.polynomial.polyval(e, self.coefficients), strain)
 
-    def derivative(self, strain: Any) -> Any:
+    def derivative(self, strain: ArrayLike) -> Numeric:
         """dν/dε at ``strain``."""
         e = as_float_array(strain, "strain")
         d = (
@@ -383,7 +406,7 @@ class PoissonCurve:
         )
         return like(np.polynomial.polynomial.polyval(e, d), strain)
 
-    def standard_error(self, strain: Any) -> Any:
+    def standard_error(self, strain: ArrayLike) -> Numeric:
         """Standard error of the fitted mean ν at ``strain`` (0 for a curve given by hand)."""
         e = as_float_array(strain, "strain")
         if self.covariance is None:
@@ -410,7 +433,7 @@ class PoissonCurve:
             tuple(coefficients), definition=self.definition, strain_range=self.strain_range
         )
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> PoissonCurveDict:
         """JSON-ready description."""
         return {
             "coefficients": list(self.coefficients),
@@ -422,8 +445,8 @@ class PoissonCurve:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> PoissonCurve:
-        """Inverse of :meth:`to_dict`."""
+    def from_dict(cls, data: Mapping[str, Any]) -> PoissonCurve:
+        """Inverse of :meth:`to_dict` (``data`` as read from JSON: each field checked)."""
         try:
             cov = data.get("covariance")
             rng = data.get("strain_range")
@@ -438,15 +461,17 @@ class PoissonCurve:
             raise StretchcapError(f"not a Poisson curve: {data!r} ({exc})") from None
 
 
-NuLike = PoissonCurve | float | Sequence[float] | Callable[[Any], Any]
+NuLike = PoissonCurve | float | Sequence[float] | Callable[[FloatArray], ArrayLike]
+"""A Poisson's ratio as the models take it: a curve, a number, polynomial coefficients
+(constant first) or a function ν(ε) of an array of strains."""
 
 
-def _floats(values: Any) -> tuple[float, ...]:
+def _floats(values: Iterable[SupportsFloat | str]) -> tuple[float, ...]:
     """A sequence of numbers as a tuple of floats."""
     return tuple(float(c) for c in values)
 
 
-def as_curve(nu: NuLike, name: str = "nu") -> PoissonCurve | Callable[[Any], Any]:
+def as_curve(nu: NuLike, name: str = "nu") -> PoissonCurve | Callable[[FloatArray], ArrayLike]:
     """Accept a PoissonCurve, a number, polynomial coefficients or a callable ν(ε)."""
     if isinstance(nu, PoissonCurve) or callable(nu):
         return nu
@@ -464,7 +489,9 @@ def as_curve(nu: NuLike, name: str = "nu") -> PoissonCurve | Callable[[Any], Any
     return PoissonCurve(coefs)
 
 
-def average_samples(samples: Sequence[tuple[Any, Any]], grid: Any) -> pd.DataFrame:
+def average_samples(
+    samples: Sequence[tuple[ArrayLike, ArrayLike]], grid: ArrayLike
+) -> pd.DataFrame:
     """Average n samples' ν(ε) on a common strain grid.
 
     Each sample's (strain, ν) series is interpolated linearly onto ``grid`` (no

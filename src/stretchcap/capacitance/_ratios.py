@@ -8,12 +8,13 @@ function in :class:`_Function` when it brings no log ratio of its own.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable
-from typing import Any
+from collections.abc import Callable, Hashable, Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import StretchcapError
 from stretchcap.poisson import NuLike, PoissonCurve, as_curve
 
@@ -45,7 +46,7 @@ class _LogRatio:
 class _Power(_LogRatio):
     """C/C0 = (1+ε)^n(ε) with n a polynomial in ε (coefficients constant first) or a callable."""
 
-    def __init__(self, exponent: tuple[float, ...] | Callable[[np.ndarray], np.ndarray]) -> None:
+    def __init__(self, exponent: tuple[float, ...] | Callable[[FloatArray], ArrayLike]) -> None:
         self.exponent = exponent
 
     def key(self) -> tuple[Hashable, ...] | None:
@@ -180,7 +181,7 @@ class _Laminate(_LogRatio):
 
     domain = (-0.5, 4.0)
 
-    def __init__(self, stack: Any) -> None:
+    def __init__(self, stack: object) -> None:
         from stretchcap.laminate import Stack
 
         if not isinstance(stack, Stack):
@@ -215,7 +216,7 @@ class _Function(_LogRatio):
     steers the inversion's Newton step. Not cached (the parameters may be unhashable).
     """
 
-    def __init__(self, function: Callable[..., Any], params: dict[str, Any]) -> None:
+    def __init__(self, function: Callable[..., ArrayLike], params: Mapping[str, object]) -> None:
         self.function, self.params = function, params
 
     def g(self, eps: np.ndarray) -> np.ndarray:

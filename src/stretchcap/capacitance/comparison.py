@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -24,14 +24,15 @@ def paper_model_set(
     nu_t: NuLike,
     incompressible_sum: float = DEFAULT_INCOMPRESSIBLE_SUM,
     at: float = CONSTANT_NU_STRAIN,
-) -> dict[str, dict[str, Any]]:
+) -> dict[str, dict[str, object]]:
     """The paper's Figure 2a/2b model set, as model name → parameters (without ``c0``).
 
     The constant-ν models take the ratios at ``at`` (the paper: 5 % strain), the empirical
     ones the whole curves; ``empirical-incompressible`` uses ν_t = K − ν_w(ε).
     """
     w, t = as_curve(nu_w, "nu_w"), as_curve(nu_t, "nu_t")
-    w5, t5 = float(np.asarray(w(at))), float(np.asarray(t(at)))
+    at_strain = np.array(at, dtype=float)  # a curve is called with an array of strains
+    w5, t5 = float(np.asarray(w(at_strain))), float(np.asarray(t(at_strain)))
     return {
         "isotropic": {},
         "linear-elastic": {"nu_w": w5, "nu_t": t5},
@@ -43,7 +44,7 @@ def paper_model_set(
 
 
 def model_errors(
-    strain: float, capacitance: float, c0: float, models: dict[str, dict[str, Any]]
+    strain: float, capacitance: float, c0: float, models: Mapping[str, Mapping[str, object]]
 ) -> dict[str, dict[str, float]]:
     """Each model's error at one strain against a reference (measured) capacitance.
 

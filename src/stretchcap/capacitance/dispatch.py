@@ -3,26 +3,29 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TypeVar, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from stretchcap._arrays import as_float_array, check_positive, check_strain, like
+from stretchcap._arrays import Numeric, as_float_array, check_positive, check_strain, like
 from stretchcap.capacitance.registry import DEFAULT_TRANSITION_FACTOR, _build, _evaluate
 from stretchcap.errors import StretchcapError
 
 __all__ = ["transition_area", "predict", "local_gauge_factor", "gauge_factor"]
 
+_Out = TypeVar("_Out")
+
 
 def transition_area(
-    strain: Any,
+    strain: ArrayLike,
     c0: float,
     length: float,
     transition_length: float,
     model: str = "empirical",
     transition_factor: float = DEFAULT_TRANSITION_FACTOR,
-    **params: Any,
-) -> Any:
+    **params: object,
+) -> Numeric:
     """A model with the transition-area correction of the paper (Figure 3a).
 
     The stretchable length is the gauge length L plus a transition of length L_t at each end.
@@ -63,7 +66,15 @@ def transition_area(
     return _evaluate(lr, strain, c0, model + " (transition-corrected)")
 
 
-def predict(strain: Any, model: str | Callable[..., Any] = "empirical", **params: Any) -> Any:
+@overload
+def predict(strain: float, model: str = "empirical", **params: object) -> float: ...
+@overload
+def predict(strain: ArrayLike, model: str = "empirical", **params: object) -> Numeric: ...
+@overload
+def predict(strain: ArrayLike, model: Callable[..., _Out], **params: object) -> _Out: ...
+def predict(
+    strain: ArrayLike, model: str | Callable[..., _Out] = "empirical", **params: object
+) -> Numeric | _Out:
     """Capacitance at ``strain`` by the model named ``model`` (or a callable).
 
     Parameters
@@ -92,7 +103,7 @@ def predict(strain: Any, model: str | Callable[..., Any] = "empirical", **params
     return _evaluate(_build(model, params), strain, c0, model)
 
 
-def local_gauge_factor(strain: Any, model: str = "empirical", **params: Any) -> Any:
+def local_gauge_factor(strain: ArrayLike, model: str = "empirical", **params: object) -> Numeric:
     """Local slope d(C/C0)/dε of a model at ``strain`` [-] (the sensitivity there)."""
     params = dict(params)
     params.pop("c0", None)  # the slope of C/C0 does not depend on C0
@@ -102,7 +113,7 @@ def local_gauge_factor(strain: Any, model: str = "empirical", **params: Any) -> 
     return like(np.exp(g) * dg, strain)
 
 
-def gauge_factor(strain: Any, capacitance: Any, c0: float) -> Any:
+def gauge_factor(strain: ArrayLike, capacitance: ArrayLike, c0: float) -> Numeric:
     """Gauge factor (ΔC/C0)/ε of measured or predicted capacitance.
 
     At ε = 0 the ratio is 0/0; NaN is returned there (use :func:`local_gauge_factor`).

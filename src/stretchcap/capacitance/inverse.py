@@ -9,11 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from stretchcap._arrays import as_float_array, check_finite, check_positive, like
+from stretchcap._arrays import Numeric, as_float_array, check_finite, check_positive, like
 from stretchcap.capacitance._ratios import _LogRatio
 from stretchcap.capacitance.registry import _build
 from stretchcap.errors import ModelDomainError, StretchcapError
@@ -275,8 +276,9 @@ def _power_block(
         out = np.clip(out, e0, e1)
         slow = np.argwhere(np.abs(step) > 2e-6)
     for i, r in slow:
-        out[i, r] = _bracketed(lrs[i], y[i, r : r + 1], e0[i, r : r + 1], e1[i, r : r + 1],
-                               out[i, r : r + 1])[0]  # fmt: skip
+        out[i, r] = _bracketed(
+            lrs[i], y[i, r : r + 1], e0[i, r : r + 1], e1[i, r : r + 1], out[i, r : r + 1]
+        )[0]
     return out
 
 
@@ -299,13 +301,30 @@ def _rows_search(
         hi = np.where(wide & ~below, mid, hi)
 
 
+@overload
 def _power_g(
     coef: np.ndarray,
     eps: np.ndarray,
     log1p_eps: np.ndarray,
-    rows: Any = slice(None),
+    rows: slice | np.ndarray = ...,
+    derivative: Literal[False] = ...,
+) -> np.ndarray: ...
+@overload
+def _power_g(
+    coef: np.ndarray,
+    eps: np.ndarray,
+    log1p_eps: np.ndarray,
+    rows: slice | np.ndarray = ...,
+    *,
+    derivative: Literal[True],
+) -> tuple[np.ndarray, np.ndarray]: ...
+def _power_g(
+    coef: np.ndarray,
+    eps: np.ndarray,
+    log1p_eps: np.ndarray,
+    rows: slice | np.ndarray = slice(None),
     derivative: bool = False,
-) -> Any:
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """g = n(ε) ln(1+ε) with n(ε) = Σ coef[i, k] ε^k (Horner) for the sets ``rows``: at
     the points ``eps`` (one row for all those sets, or one row per set: ``rows`` a column
     of set indices), ``log1p_eps`` their ln(1+ε); with ``derivative``, (g, dg/dε)."""
@@ -313,13 +332,13 @@ def _power_g(
     if c.ndim == 2:
         c = c[:, None, :]  # set i's coefficient k: c[i, :, k], against a row of points
     n = c[..., -1] * np.ones_like(eps)
-    dn: Any = np.zeros_like(n) if derivative else None
+    dn = np.zeros_like(n) if derivative else None
     for k in range(coef.shape[1] - 2, -1, -1):
-        if derivative:  # Horner for n and dn/dε together
+        if dn is not None:  # Horner for n and dn/dε together
             dn = dn * eps + n
         n = n * eps + c[..., k]
     g = n * log1p_eps
-    return (g, dn * log1p_eps + n / (1.0 + eps)) if derivative else g
+    return g if dn is None else (g, dn * log1p_eps + n / (1.0 + eps))
 
 
 _WALK_BLOCK = 64  # grid points per step of the walk: a block of all sets stays in cache
@@ -368,14 +387,14 @@ def _solve_on_grid(lr: _LogRatio, y: np.ndarray, eps: np.ndarray, g: np.ndarray)
     return root.reshape(y.shape)
 
 
-def strain_domain(model: str = "empirical", **params: Any) -> tuple[float, float]:
+def strain_domain(model: str = "empirical", **params: object) -> tuple[float, float]:
     """Open interval of strain where a model is defined (Eq 4: below its pole), cheaply."""
     params = dict(params)
     params.pop("c0", None)
     return _build(model, params).domain
 
 
-def invertible_range(model: str = "empirical", **params: Any) -> dict[str, float]:
+def invertible_range(model: str = "empirical", **params: object) -> dict[str, float]:
     """Range of C/C0 (and strain) over which a model can be inverted: its monotone branch
     through ε = 0, within the strains −90 % … 900 % and the model's own domain."""
     params = dict(params)
@@ -389,12 +408,26 @@ def invertible_range(model: str = "empirical", **params: Any) -> dict[str, float
     }
 
 
+@overload
 def strain_from_capacitance(
-    capacitance: Any,
+    capacitance: float,
     model: str = "empirical",
     errors: Literal["raise", "nan"] = "raise",
-    **params: Any,
-) -> Any:
+    **params: object,
+) -> float: ...
+@overload
+def strain_from_capacitance(
+    capacitance: ArrayLike,
+    model: str = "empirical",
+    errors: Literal["raise", "nan"] = "raise",
+    **params: object,
+) -> Numeric: ...
+def strain_from_capacitance(
+    capacitance: ArrayLike,
+    model: str = "empirical",
+    errors: Literal["raise", "nan"] = "raise",
+    **params: object,
+) -> Numeric:
     """Strain that gives ``capacitance`` under a model: the inverse of :func:`predict`.
 
     Vectorised: a monotone table of ln(C/C0) over the model's branch through ε = 0 gives a

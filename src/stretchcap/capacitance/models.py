@@ -6,9 +6,12 @@ One public, pure function per model, each registered with its parameter table th
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
+from stretchcap._arrays import Numeric
 from stretchcap.capacitance._ratios import (
     _Laminate,
     _lr_empirical,
@@ -21,6 +24,9 @@ from stretchcap.capacitance._ratios import (
 )
 from stretchcap.capacitance.registry import ModelParameter, _evaluate, register_model
 from stretchcap.poisson import NuLike
+
+if TYPE_CHECKING:
+    from stretchcap.laminate import Stack
 
 __all__ = [
     "isotropic",
@@ -38,7 +44,7 @@ DEFAULT_INCOMPRESSIBLE_SUM = paper.INCOMPRESSIBLE_SUM
 """ν_w + ν_t of the paper's sensor dielectric ("ν_w + ν_t ≈ 0.94")."""
 
 
-def isotropic(strain: Any, c0: float) -> Any:
+def isotropic(strain: ArrayLike, c0: float) -> Numeric:
     """Isotropic incompressible sensor, Eq 6: C = C0 (1 + ε).
 
     Parameters
@@ -56,7 +62,7 @@ def isotropic(strain: Any, c0: float) -> Any:
     return _evaluate(_lr_isotropic(), strain, c0, "isotropic")
 
 
-def linear_elastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
+def linear_elastic(strain: ArrayLike, c0: float, nu_w: float, nu_t: float) -> Numeric:
     """Linear-elastic model, Eq 4: C = C0 (1 + ε)(1 − ν_w ε)/(1 − ν_t ε).
 
     Parameters
@@ -72,7 +78,7 @@ def linear_elastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
     return _evaluate(_lr_linear(nu_w, nu_t), strain, c0, "linear-elastic")
 
 
-def hyperelastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
+def hyperelastic(strain: ArrayLike, c0: float, nu_w: float, nu_t: float) -> Numeric:
     """Hyperelastic model with constant ratios, Eq 5 (general form): C = C0 (1+ε)^(1−ν_w+ν_t).
 
     Parameters
@@ -87,7 +93,7 @@ def hyperelastic(strain: Any, c0: float, nu_w: float, nu_t: float) -> Any:
     return _evaluate(_lr_hyper(nu_w, nu_t), strain, c0, "hyperelastic")
 
 
-def hyperelastic_incompressible(strain: Any, c0: float, nu_w: float) -> Any:
+def hyperelastic_incompressible(strain: ArrayLike, c0: float, nu_w: float) -> Numeric:
     """Hyperelastic incompressible model, Eq 5 right side: C = C0 (1+ε)^(2(1−ν_w)).
 
     Incompressibility with Hencky ratios means ν_w + ν_t = 1.
@@ -104,7 +110,7 @@ def hyperelastic_incompressible(strain: Any, c0: float, nu_w: float) -> Any:
     return _evaluate(_lr_hyper_inc(nu_w), strain, c0, "hyperelastic-incompressible")
 
 
-def empirical(strain: Any, c0: float, nu_w: NuLike, nu_t: NuLike) -> Any:
+def empirical(strain: ArrayLike, c0: float, nu_w: NuLike, nu_t: NuLike) -> Numeric:
     """The paper's empirical model: Eq 5 with strain-dependent ratios, C = C0 (1+ε)^(1−ν_w(ε)+ν_t(ε)).
 
     Parameters
@@ -121,8 +127,11 @@ def empirical(strain: Any, c0: float, nu_w: NuLike, nu_t: NuLike) -> Any:
 
 
 def empirical_incompressible(
-    strain: Any, c0: float, nu_w: NuLike, incompressible_sum: float = DEFAULT_INCOMPRESSIBLE_SUM
-) -> Any:
+    strain: ArrayLike,
+    c0: float,
+    nu_w: NuLike,
+    incompressible_sum: float = DEFAULT_INCOMPRESSIBLE_SUM,
+) -> Numeric:
     """Empirical model with a nearly incompressible dielectric: ν_t(ε) = K − ν_w(ε) in Eq 5.
 
     Parameters
@@ -140,7 +149,7 @@ def empirical_incompressible(
     return _evaluate(lr, strain, c0, "empirical-incompressible")
 
 
-def effective_exponent(strain: Any, c0: float, exponent: NuLike) -> Any:
+def effective_exponent(strain: ArrayLike, c0: float, exponent: NuLike) -> Numeric:
     """Eq 5 written with its effective exponent: C = C0 (1+ε)^n(ε), n(ε) = 1 − ν_w(ε) + ν_t(ε).
 
     For a sensor characterised by capacitance alone (``stretchcap calibrate``): the data
@@ -158,7 +167,7 @@ def effective_exponent(strain: Any, c0: float, exponent: NuLike) -> Any:
     return _evaluate(_lr_exponent(exponent), strain, c0, "effective-exponent")
 
 
-def laminate(strain: Any, c0: float, stack: Any) -> Any:
+def laminate(strain: ArrayLike, c0: float, stack: Stack) -> Numeric:
     """A sensor modelled as a bonded layer stack: C = C0 λ_L λ_w / λ_t (dielectric).
 
     The stack's width stretch and the dielectric's thickness stretch come from the layers'

@@ -10,14 +10,15 @@ and the docs read the table.
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Final, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
-from stretchcap._arrays import check_positive, check_strain, like
+from stretchcap._arrays import Numeric, as_float, check_positive, check_strain, like
 from stretchcap.capacitance._ratios import _Function, _LogRatio, _Segments
 from stretchcap.errors import ModelDomainError, StretchcapError
 
@@ -44,7 +45,7 @@ class _Required:
         return "REQUIRED"
 
 
-REQUIRED: Any = _Required()
+REQUIRED: Final = _Required()
 """The default of a :class:`ModelParameter` the model cannot do without."""
 
 
@@ -71,7 +72,7 @@ class ModelParameter:
     name: str
     unit: str
     description: str
-    default: Any = REQUIRED
+    default: object = REQUIRED
     kind: Literal["constant", "curve", "stack"] = "constant"
 
     @property
@@ -99,7 +100,7 @@ class ModelSpec:
     """
 
     name: str
-    function: Callable[..., Any]
+    function: Callable[..., ArrayLike]
     parameters: tuple[ModelParameter, ...]
     equation: str
     log_ratio: Callable[..., _LogRatio]
@@ -126,11 +127,11 @@ MODELS: dict[str, ModelSpec] = {}
 
 def register_model(
     name: str,
-    function: Callable[..., Any],
+    function: Callable[..., ArrayLike],
     parameters: Sequence[ModelParameter] = (),
     *,
     equation: str = "",
-    log_ratio: Callable[..., Any] | None = None,
+    log_ratio: Callable[..., _LogRatio] | None = None,
 ) -> ModelSpec:
     """Register a capacitance model with its parameter table.
 
@@ -192,7 +193,7 @@ def register_model(
     _check_signature(name, "function", function, table, skip=2)
     if log_ratio is None:
 
-        def log_ratio(**params: Any) -> _LogRatio:
+        def log_ratio(**params: object) -> _LogRatio:
             return _Function(function, params)
 
     else:
@@ -218,7 +219,7 @@ def _check_table(model: str, table: tuple[ModelParameter, ...]) -> None:
             raise StretchcapError(f"register_model({model!r}): parameter {p.name!r} twice")
 
 
-def _same(a: Any, b: Any) -> bool:
+def _same(a: object, b: object) -> bool:
     try:
         return a is b or bool(a == b)
     except (TypeError, ValueError):  # an array default
@@ -226,7 +227,7 @@ def _same(a: Any, b: Any) -> bool:
 
 
 def _check_signature(
-    model: str, what: str, func: Callable[..., Any], table: tuple[ModelParameter, ...], skip: int
+    model: str, what: str, func: Callable[..., object], table: tuple[ModelParameter, ...], skip: int
 ) -> None:
     """Refuse a table that does not match ``func``'s keywords after the first ``skip``."""
     try:
@@ -244,7 +245,7 @@ def _check_signature(
     ):
         return
 
-    def show(d: dict[str, Any]) -> str:
+    def show(d: dict[str, object]) -> str:
         return ", ".join(k if v is inspect.Parameter.empty else f"{k}={v!r}" for k, v in d.items())
 
     after = " after strain, c0" if skip else ""
@@ -262,7 +263,7 @@ def _spec(model: str) -> ModelSpec:
     return MODELS[model]
 
 
-def _build(model: str, params: dict[str, Any]) -> _LogRatio:
+def _build(model: str, params: Mapping[str, object]) -> _LogRatio:
     """The log ratio of a registered model, wrapped in the transition correction when asked.
 
     The keywords are checked against the model's parameter table first.
@@ -285,16 +286,18 @@ def _build(model: str, params: dict[str, Any]) -> _LogRatio:
     if "length" not in transition or "transition_length" not in transition:
         raise StretchcapError("the transition correction needs both length and transition_length")
     length = check_positive(transition["length"], "length")
-    lt = float(transition["transition_length"])
+    lt = as_float(transition["transition_length"], "transition_length")
     if not np.isfinite(lt) or lt < 0:
         raise StretchcapError(f"transition_length = {lt!r} must be non-negative")
-    k = float(transition.get("transition_factor", DEFAULT_TRANSITION_FACTOR))
+    k = as_float(
+        transition.get("transition_factor", DEFAULT_TRANSITION_FACTOR), "transition_factor"
+    )
     if not (np.isfinite(k) and 0 < k <= 1):
         raise StretchcapError(f"transition_factor = {k!r} must be in (0, 1]")
     return _Segments(inner, length / (length + 2.0 * lt), k)
 
 
-def _evaluate(log_ratio: _LogRatio, strain: Any, c0: float, model: str) -> Any:
+def _evaluate(log_ratio: _LogRatio, strain: ArrayLike, c0: object, model: str) -> Numeric:
     c0 = check_positive(c0, "c0")
     eps = check_strain(strain)
     _check_domain(log_ratio, eps, model)

@@ -13,13 +13,13 @@ builds the sets and reads through them in one call.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap._arrays import as_float_array, check_positive, check_strain
 from stretchcap.capacitance import inverse
-from stretchcap.capacitance._ratios import _Power
+from stretchcap.capacitance._ratios import _LogRatio, _Power
 from stretchcap.capacitance.registry import _build, _check_domain
 from stretchcap.errors import StretchcapError
 
@@ -37,7 +37,7 @@ class ParameterSets:
         ``c0`` [F] and the model's parameters, as for :func:`predict`, one dict per set.
     """
 
-    def __init__(self, model: str, parameter_sets: Sequence[Mapping[str, Any]]) -> None:
+    def __init__(self, model: str, parameter_sets: Sequence[Mapping[str, object]]) -> None:
         c0, lrs = [], []
         for i, params in enumerate(parameter_sets):
             params = dict(params)
@@ -53,7 +53,7 @@ class ParameterSets:
     def __len__(self) -> int:
         return len(self._lrs)
 
-    def predict(self, strain: Any) -> np.ndarray:
+    def predict(self, strain: ArrayLike) -> np.ndarray:
         """Capacitance [F] at ``strain`` [-] by every set: shape ``(len(self), *shape)``.
 
         Row k is ``predict(strain, model, **parameter_sets[k])`` (to rounding); a NaN strain
@@ -75,7 +75,7 @@ class ParameterSets:
         out: np.ndarray = (self.c0[:, None] * np.exp(g)).reshape(shape)
         return out
 
-    def strains(self, capacitance: Any) -> np.ndarray:
+    def strains(self, capacitance: ArrayLike) -> np.ndarray:
         """Strain [-] read from ``capacitance`` [F] by every set: shape
         ``(len(self), *shape)``; see :func:`~stretchcap.capacitance.strains_of_parameter_sets`."""
         c = as_float_array(capacitance, "capacitance")
@@ -92,7 +92,7 @@ class ParameterSets:
         return out.reshape(len(self), *c.shape)
 
 
-def _exponent_matrix(lrs: Sequence[Any]) -> np.ndarray | None:
+def _exponent_matrix(lrs: Sequence[_LogRatio]) -> np.ndarray | None:
     """The exponents' polynomial coefficients of sets of C/C0 = (1+ε)^n(ε), one row per set
     (constant first, padded with zeros); None when a set is another kind of model."""
     polys = []
@@ -109,7 +109,7 @@ def _exponent_matrix(lrs: Sequence[Any]) -> np.ndarray | None:
 
 
 def strains_of_parameter_sets(
-    capacitance: Any, model: str, parameter_sets: Sequence[Mapping[str, Any]]
+    capacitance: ArrayLike, model: str, parameter_sets: Sequence[Mapping[str, object]]
 ) -> np.ndarray:
     """Strain read from ``capacitance`` by each of several parameter sets of one model.
 

@@ -179,7 +179,7 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
     model, c0, params = model_from_options(o)
     strain = parse_grid(strain_grid)
     c = capacitance.predict(strain, model, c0=c0, **params)
-    gf = capacitance.gauge_factor(strain, c, c0)
+    gf = np.asarray(capacitance.gauge_factor(strain, c, c0))  # an array, as strain is
     at_zero = strain == 0
     if np.any(at_zero):  # the limit of (ΔC/C0)/ε at ε = 0 is the local slope
         gf[at_zero] = capacitance.local_gauge_factor(strain[at_zero], model, c0=c0, **params)

@@ -263,12 +263,13 @@ def active_capacitance(
     eg = np.asarray(gauge_strain, dtype=float)
 
     def plate(length: float, strain: np.ndarray) -> np.ndarray:
-        return parallel_plate(
+        c = parallel_plate(
             geometry.eps_r,
             length * (1.0 + strain),
             geometry.width * lateral_stretch(nu_w(strain), strain),
             geometry.thickness * lateral_stretch(nu_t(strain), strain),
         )
+        return np.asarray(c)
 
     return plate(geometry.length, eg) + 2.0 * plate(geometry.transition_length, k * eg)
 
