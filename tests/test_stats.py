@@ -179,9 +179,14 @@ def test_group_scatter_drift_is_linregress_of_the_means():
 
 @pytest.mark.parametrize(
     "values, groups",
-    [([1.0, 2.0, 3.0], [0, 0, 0]), ([1.0, 2.0], [0, 1]), ([1.0, 2.0, 3.0], [0, 2, 2]),
-     ([1.0, 2.0], [0.0, 1.0]), ([1.0, 2.0, 3.0], [0, 1])],
-)  # fmt: skip
+    [
+        ([1.0, 2.0, 3.0], [0, 0, 0]),
+        ([1.0, 2.0], [0, 1]),
+        ([1.0, 2.0, 3.0], [0, 2, 2]),
+        ([1.0, 2.0], [0.0, 1.0]),
+        ([1.0, 2.0, 3.0], [0, 1]),
+    ],
+)
 def test_group_scatter_refuses(values, groups):
     with pytest.raises(StretchcapError, match="group_scatter"):
         group_scatter(values, groups)

@@ -28,10 +28,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from stretchcap import paper
-from stretchcap._arrays import like
+from stretchcap._arrays import Numeric, like
 from stretchcap.errors import StretchcapError
 from stretchcap.geometry import subtract_tab_capacitance
-from stretchcap.stats import LinearFit, Numeric, fit_polynomial
+from stretchcap.stats import LinearFit, fit_polynomial
 
 __all__ = [
     "subtract_tabs",

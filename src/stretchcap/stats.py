@@ -21,17 +21,13 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal, TypeAlias, TypeVar, overload
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike
 
-from stretchcap._arrays import like
+from stretchcap._arrays import Numeric, like
 from stretchcap.errors import StretchcapError
-
-#: A scalar, ndarray or Series; functions return the type they are given.
-Numeric = float | np.ndarray | pd.Series
 
 __all__ = [
     "LinearFit",
@@ -95,12 +91,12 @@ class LinearFit:
     def _design(self, x: np.ndarray) -> np.ndarray:
         return np.vander(np.ravel(x), self.degree + 1, increasing=True)
 
-    def predict(self, x: Numeric) -> Numeric:
+    def predict(self, x: ArrayLike) -> Numeric:
         """Fitted value at ``x`` (scalar, ndarray or Series in, the same out)."""
         fitted: Numeric = like(self._design(np.asarray(x, dtype=float)) @ self.coefficients, x)
         return fitted
 
-    def _half_width(self, x: Numeric, level: float, extra: float) -> np.ndarray:
+    def _half_width(self, x: ArrayLike, level: float, extra: float) -> np.ndarray:
         if not 0 < level < 1:
             raise StretchcapError(f"level {level!r}: must be between 0 and 1")
         v = self._design(np.asarray(x, dtype=float))
@@ -110,15 +106,15 @@ class LinearFit:
         t = stdtrit(self.dof, 0.5 + level / 2)
         return np.asarray(t * np.sqrt(var), dtype=float)
 
-    def confidence_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
+    def confidence_band(self, x: ArrayLike, level: float = 0.95) -> tuple[Numeric, Numeric]:
         """Lower and upper bound of the mean response at ``x``, Eq (S1)."""
         return self._band(x, level, 0.0)
 
-    def prediction_band(self, x: Numeric, level: float = 0.95) -> tuple[Numeric, Numeric]:
+    def prediction_band(self, x: ArrayLike, level: float = 0.95) -> tuple[Numeric, Numeric]:
         """Lower and upper bound for one new observation at ``x``, Eq (S2)."""
         return self._band(x, level, self.residual_variance)
 
-    def _band(self, x: Numeric, level: float, extra: float) -> tuple[Numeric, Numeric]:
+    def _band(self, x: ArrayLike, level: float, extra: float) -> tuple[Numeric, Numeric]:
         y = np.asarray(self.predict(np.asarray(x, dtype=float)), dtype=float).ravel()
         h = self._half_width(x, level, extra)
         return like(y - h, x), like(y + h, x)
@@ -266,9 +262,47 @@ class BootstrapResult:
     distribution: np.ndarray
 
 
+_Unit = TypeVar("_Unit")
+_Statistic: TypeAlias = float | np.ndarray | None
+"""What a bootstrap's statistic gives for one resample (None: drop it, "sequential" only)."""
+
+
+@overload
 def bootstrap(
-    samples: ArrayLike | Sequence[Any],
-    statistic: Callable[[Any], float | np.ndarray | None],
+    samples: ArrayLike,
+    statistic: Callable[[np.ndarray], _Statistic],
+    n_resamples: int = ...,
+    rng: np.random.Generator | int | None = ...,
+    level: float = ...,
+    *,
+    method: Literal["scipy"] = ...,
+    estimate: ArrayLike | None = ...,
+) -> BootstrapResult: ...
+@overload
+def bootstrap(
+    samples: np.ndarray,
+    statistic: Callable[[np.ndarray], _Statistic],
+    n_resamples: int = ...,
+    rng: np.random.Generator | int | None = ...,
+    level: float = ...,
+    *,
+    method: Literal["sequential"],
+    estimate: ArrayLike | None = ...,
+) -> BootstrapResult: ...
+@overload
+def bootstrap(
+    samples: Sequence[_Unit],
+    statistic: Callable[[list[_Unit]], _Statistic],
+    n_resamples: int = ...,
+    rng: np.random.Generator | int | None = ...,
+    level: float = ...,
+    *,
+    method: Literal["sequential"],
+    estimate: ArrayLike | None = ...,
+) -> BootstrapResult: ...
+def bootstrap(
+    samples: ArrayLike | Sequence[object],
+    statistic: Callable[..., _Statistic],
     n_resamples: int = 9999,
     rng: np.random.Generator | int | None = None,
     level: float = 0.95,
@@ -364,8 +398,8 @@ def percentile_band(
 
 
 def _sequential_bootstrap(
-    samples: ArrayLike | Sequence[Any],
-    statistic: Callable[[Any], float | np.ndarray | None],
+    samples: ArrayLike | Sequence[object],
+    statistic: Callable[..., _Statistic],
     n_resamples: int,
     rng: np.random.Generator | int | None,
     level: float,
@@ -382,7 +416,7 @@ def _sequential_bootstrap(
     for _ in range(int(n_resamples)):
         index = gen.integers(0, n, n)
         if isinstance(samples, np.ndarray):
-            pick: Any = samples[index]
+            pick: np.ndarray | list[object] = samples[index]
         else:
             pick = [samples[i] for i in index]  # type: ignore[index]
         value = statistic(pick)
