@@ -79,8 +79,17 @@ _WHERE = {
     "stream_branches": "stretchcap.calibration.branches",
     "branch_labels": "stretchcap.calibration.branches",
     **dict.fromkeys(
-        ["BRANCHES", "FLAG_BAND_ONE_SAMPLE", "FLAG_DRIFT_EXTRAPOLATED", "FLAG_OUT_OF_RANGE", "FLAG_OUTSIDE",
-         "NOTE_NO_SCATTER", "SCHEMA_VERSION", "CalibratedModel", "StrainReading"],
+        [
+            "BRANCHES",
+            "FLAG_BAND_ONE_SAMPLE",
+            "FLAG_DRIFT_EXTRAPOLATED",
+            "FLAG_OUT_OF_RANGE",
+            "FLAG_OUTSIDE",
+            "NOTE_NO_SCATTER",
+            "SCHEMA_VERSION",
+            "CalibratedModel",
+            "StrainReading",
+        ],
         "stretchcap.calibration.model",
     ),
     "ReadingTable": "stretchcap.calibration.reading",
@@ -88,5 +97,5 @@ _WHERE = {
     # for the callers of calibrate (their home is stretchcap.io.calibration_data)
     "CalibrationData": "stretchcap.io.calibration_data",
     "read_calibration_data": "stretchcap.io.calibration_data",
-}  # fmt: skip
+}
 __getattr__, __dir__ = attach(__name__, _WHERE, ("branches", "fit", "model", "reading"))

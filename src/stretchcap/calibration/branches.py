@@ -13,9 +13,10 @@ labels, or the cycles :func:`stretchcap.cycles.segment` finds in it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap._arrays import as_float_array
 from stretchcap.calibration.model import CalibratedModel, StrainReading
@@ -28,7 +29,7 @@ if TYPE_CHECKING:
 __all__ = ["BranchModels", "branch_labels", "stream_branches"]
 
 
-def stream_branches(capacitance: Any, deadband: float = 0.0) -> np.ndarray:
+def stream_branches(capacitance: ArrayLike, deadband: float = 0.0) -> np.ndarray:
     """The branch of each reading of a stream, from the direction of change of C.
 
     A reading more than ``deadband`` [F] above the last turning level is loading, more than
@@ -55,14 +56,16 @@ class BranchModels:
     loading: CalibratedModel
     unloading: CalibratedModel
 
-    def strain(self, capacitance: Any, branch: str = "loading") -> StrainReading:
+    def strain(self, capacitance: ArrayLike, branch: str = "loading") -> StrainReading:
         """Strain [-] read from ``capacitance`` [F] by one branch's model, with its band."""
         if branch not in BRANCHES:
             raise StretchcapError(f"branch = {branch!r}: expected 'loading' or 'unloading'")
         model: CalibratedModel = getattr(self, branch)
         return model.strain(capacitance)
 
-    def read_stream(self, capacitance: Any, deadband: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def read_stream(
+        self, capacitance: ArrayLike, deadband: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(strain [-], branch) of each reading of a stream in time order (branch chosen by
         :func:`stream_branches`)."""
         c = as_float_array(capacitance, "capacitance").ravel()

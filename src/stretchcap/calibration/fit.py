@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import TypedDict, Unpack
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from stretchcap import paper
 from stretchcap._arrays import as_float_array, check_positive
@@ -18,6 +19,19 @@ from stretchcap.errors import StretchcapError
 from stretchcap.io._common import check_name
 from stretchcap.io.model_file import BRANCHES
 from stretchcap.poisson import PoissonCurve
+
+
+class CalibrateOptions(TypedDict, total=False):
+    """The options of :func:`calibrate` that :func:`calibrate_branches` passes on."""
+
+    degree: int
+    c0: float | None
+    n_boot: int
+    seed: int | None
+    geometry: Mapping[str, float] | None
+    inputs: Iterable[str | os.PathLike[str]]
+    command: str | None
+    recalibrate_every: int | None
 
 
 def _exponent_design(strain: np.ndarray, degree: int, fit_c0: bool) -> np.ndarray:
@@ -34,18 +48,18 @@ def _least_squares(X: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def calibrate(
-    strain: Any,
-    capacitance: Any,
+    strain: ArrayLike,
+    capacitance: ArrayLike,
     degree: int = 1,
     c0: float | None = None,
-    groups: Any = None,
+    groups: ArrayLike | None = None,
     n_boot: int = paper.BOOTSTRAP_DRAWS,
     seed: int | None = paper.SEED,
     design: str = "calibrated",
     geometry: Mapping[str, float] | None = None,
     inputs: Iterable[str | os.PathLike[str]] = (),
     command: str | None = None,
-    direction: Any = None,
+    direction: ArrayLike | None = None,
     recalibrate_every: int | None = None,
 ) -> CalibratedModel:
     r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
@@ -102,20 +116,34 @@ def calibrate(
     ]
     dof, directions = eps.size - X.shape[1], _directions(direction, eps.size)
     model = CalibratedModel.from_fit(
-        design, "effective-exponent", c0_fit, {"exponent": exponent},
-        (float(eps.min()), float(eps.max())), geometry=geometry, draws=draws or None,
-        inputs=inputs, command=command,
+        design,
+        "effective-exponent",
+        c0_fit,
+        {"exponent": exponent},
+        (float(eps.min()), float(eps.max())),
+        geometry=geometry,
+        draws=draws or None,
+        inputs=inputs,
+        command=command,
         residual_scatter={"sigma": float(np.sqrt(resid @ resid / dof)), "dof": dof},
         branch=None if directions is None else _branch_of(directions),
-        trial_scatter=_trial_scatter(resid, labels), recalibrate_every=recalibrate_every,
-    )  # fmt: skip
+        trial_scatter=_trial_scatter(resid, labels),
+        recalibrate_every=recalibrate_every,
+    )
     if directions is None or model.branch != "both":
         return model
-    opts = {"degree": degree, "c0": c0, "n_boot": n_boot, "seed": seed, "geometry": geometry, "recalibrate_every": recalibrate_every}  # fmt: skip  # noqa: E501
+    opts: CalibrateOptions = {
+        "degree": degree,
+        "c0": c0,
+        "n_boot": n_boot,
+        "seed": seed,
+        "geometry": geometry,
+        "recalibrate_every": recalibrate_every,
+    }
     return _with_branches(model, eps, c, directions, groups, opts)
 
 
-def _group_codes(groups: Any, n: int) -> np.ndarray | None:
+def _group_codes(groups: ArrayLike | None, n: int) -> np.ndarray | None:
     """Each reading's group as 0 … G − 1 in the order the groups first appear (None: none)."""
     if groups is None:
         return None
@@ -130,7 +158,7 @@ def _group_codes(groups: Any, n: int) -> np.ndarray | None:
     return codes
 
 
-def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, Any] | None:
+def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, object] | None:
     """The model's ``trial_scatter`` from the fit's residuals (None: fewer than 2 groups,
     or no group with two readings)."""
     if labels is None or labels.max() < 1 or labels.max() + 1 >= resid.size:
@@ -148,8 +176,14 @@ def _trial_scatter(resid: np.ndarray, labels: np.ndarray | None) -> dict[str, An
         sizes = np.bincount(labels)
         means = np.bincount(labels, weights=resid) / sizes
         walk = estimate_walk(means, gs.within**2 * float(np.mean(1.0 / sizes)))
-    return {"sigma_within": gs.within, "sigma_between": gs.between, "dof": gs.dof,
-            "trials": gs.groups, "drift": drift, "random_walk": walk}  # fmt: skip
+    return {
+        "sigma_within": gs.within,
+        "sigma_between": gs.between,
+        "dof": gs.dof,
+        "trials": gs.groups,
+        "drift": drift,
+        "random_walk": walk,
+    }
 
 
 def _with_branches(
@@ -157,8 +191,8 @@ def _with_branches(
     eps: np.ndarray,
     c: np.ndarray,
     labels: np.ndarray,
-    groups: Any,
-    options: dict[str, Any],
+    groups: ArrayLike | None,
+    options: CalibrateOptions,
 ) -> CalibratedModel:
     """``model`` with one model per branch (:func:`calibrate_branches`)."""
     both = calibrate_branches(eps, c, labels, groups=groups, design=model.design, **options)
@@ -166,12 +200,12 @@ def _with_branches(
 
 
 def calibrate_branches(
-    strain: Any,
-    capacitance: Any,
-    direction: Any,
-    groups: Any = None,
+    strain: ArrayLike,
+    capacitance: ArrayLike,
+    direction: ArrayLike,
+    groups: ArrayLike | None = None,
     design: str = "calibrated",
-    **kwargs: Any,
+    **kwargs: Unpack[CalibrateOptions],
 ) -> BranchModels:
     """One :func:`calibrate` model per branch, as :class:`~stretchcap.calibration.BranchModels`.
 
@@ -211,7 +245,7 @@ def calibrate_branches(
     return BranchModels(models["loading"], models["unloading"])
 
 
-def _directions(direction: Any, n: int) -> np.ndarray | None:
+def _directions(direction: ArrayLike | None, n: int) -> np.ndarray | None:
     """The branch labels of :func:`calibrate`, checked (None: none)."""
     if direction is None:
         return None
@@ -269,7 +303,7 @@ def _fit_exponent(
 
 
 def _checked_readings(
-    strain: Any, capacitance: Any, degree: int, n_boot: int
+    strain: ArrayLike, capacitance: ArrayLike, degree: int, n_boot: int
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """(strain, capacitance, degree) of :func:`calibrate`, refused where out of range."""
     eps = as_float_array(strain, "strain").ravel()

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
@@ -49,8 +48,8 @@ class ReadingTable:
         if np.all(np.isfinite(c)) and np.all(np.diff(c) > 0):
             r = model.strain(c, trial=trial)
             self._c = c
-            self._bounds = [np.asarray(v, dtype=float) for v in (
-                r.lower, r.upper, r.prediction_lower, r.prediction_upper)]  # fmt: skip
+            bounds = (r.lower, r.upper, r.prediction_lower, r.prediction_upper)
+            self._bounds = [np.asarray(v, dtype=float) for v in bounds]
 
     def read(self, capacitance: float) -> StrainReading:
         """The reading [F] as :meth:`CalibratedModel.strain` gives it (scalars)."""
@@ -71,7 +70,7 @@ def strain_from_model_file(
     branch: str | None = None,
     trial: float | None = None,
     band: bool = True,
-) -> tuple[dict[str, Any], dict[str, Any]]:
+) -> tuple[dict[str, np.ndarray], dict[str, object]]:
     """Strain with its band, prediction interval and flags for readings through a model file.
 
     Parameters
@@ -109,7 +108,7 @@ def strain_from_model_file(
         from the file's top-level model), ``title``.
     """
     model = CalibratedModel.from_json(model_file)
-    columns: dict[str, Any] = {}
+    columns: dict[str, np.ndarray] = {}
     if readings_csv is not None:
         from stretchcap.io.readings import read_readings  # pandas: only for a CSV
 
@@ -150,7 +149,7 @@ NOTE_NO_BAND = "no confidence band computed (--no-band): strain_lower/upper left
 
 def _extra(
     model: CalibratedModel, model_file: str | os.PathLike[str], trial: float | None, band: bool
-) -> dict[str, Any]:
+) -> dict[str, object]:
     """The ``extra`` of :func:`strain_from_model_file`: the model, its notes, a title."""
     lo, hi = model.strain_range
     notes = [] if model.residual_scatter is not None else [NOTE_NO_SCATTER]
