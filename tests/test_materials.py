@@ -155,6 +155,8 @@ def test_material_from_dict_field_units():
         material_from_dict({"material": "compressible-neo-hookean", "mu_mpa": 0.1, "poisson": 0.5})
     with pytest.raises(StretchcapError, match="invalid material"):
         material_from_dict({"material": "rubber"})
+    with pytest.raises(StretchcapError, match="invalid material"):  # a TOML list, not a name
+        material_from_dict({"material": ["neo-hookean"]})
 
 
 def _treloar_uniaxial():

@@ -7,16 +7,17 @@ import dataclasses
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
 from stretchcap import paper
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import ConvergenceError, StretchcapError, StretchcapWarning
 from stretchcap.materials.loading import MODES, loading_mode, stability_by_mode
-from stretchcap.materials.models import FloatArray, Material
+from stretchcap.materials.models import Material
 from stretchcap.materials.registry import MODELS, FitModel, Parameter
 
 if TYPE_CHECKING:
@@ -130,7 +131,7 @@ class FitResult:
     success: bool
     message: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return dataclasses.asdict(self)
 
     def to_dataframe(self) -> pd.DataFrame:

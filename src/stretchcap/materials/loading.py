@@ -14,8 +14,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import ConvergenceError, StretchcapError
-from stretchcap.materials.models import FloatArray, Material
+from stretchcap.materials.models import Material
 
 MODES = ("uniaxial", "equibiaxial", "pure-shear")
 """The homogeneous loading modes with a free third direction."""

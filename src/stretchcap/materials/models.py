@@ -11,8 +11,9 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import StretchcapError
 
 __all__ = [
@@ -25,10 +26,6 @@ __all__ = [
     "Hyperfoam",
     "BlatzKo",
 ]
-
-
-FloatArray = NDArray[np.float64]
-"""A float array: stretches, energies [J/m³] and stresses [Pa]."""
 
 
 def _tuple(x: ArrayLike) -> tuple[float, ...]:

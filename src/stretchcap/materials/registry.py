@@ -15,15 +15,15 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, overload
+from typing import overload
 
 import numpy as np
 
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import StretchcapError
 from stretchcap.materials.models import (
     BlatzKo,
     CompressibleNeoHooke,
-    FloatArray,
     Hyperfoam,
     Material,
     MooneyRivlin,
@@ -253,7 +253,7 @@ _LAYER_KEYS = {
 }
 
 
-def material_from_dict(spec: dict[str, Any], where: str = "material") -> Material:
+def material_from_dict(spec: Mapping[str, object], where: str = "material") -> Material:
     """Build a material from field units: ``{"material": "hyperfoam", "mu_mpa": 0.32, ...}``.
 
     Keys per material (moduli in [MPa]), as declared in :data:`MATERIALS`: ``neo-hookean``
@@ -264,7 +264,7 @@ def material_from_dict(spec: dict[str, Any], where: str = "material") -> Materia
     ``dielectric`` are refused.
     """
     kind = spec.get("material")
-    if kind not in MATERIALS:
+    if not isinstance(kind, str) or kind not in MATERIALS:
         raise StretchcapError(
             f"{where}: invalid material {kind!r}; valid: {', '.join(sorted(MATERIALS))}"
         )
