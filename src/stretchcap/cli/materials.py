@@ -93,23 +93,24 @@ def fit_material_cmd(
             category=StretchcapWarning,
             stacklevel=1,
         )
-    obj = result.to_dict()
-    obj["parameters"] = field_units(model, result.parameters)  # keys and units: the registry's
-    obj["stderr"] = field_units(model, result.stderr)
-    obj["extrapolated"] = {
+    parameters = field_units(model, result.parameters)  # keys and units: the registry's
+    stderr = field_units(model, result.stderr)
+    extrapolated = {
         m: {"stretch": v["stretch"], "nominal_stress_mpa": v["nominal_stress"] / MPA}
         for m, v in result.extrapolated.items()
     }
+    obj = result.to_dict()
+    obj.update(parameters=parameters, stderr=stderr, extrapolated=extrapolated)
     if fmt == "json":
         click.echo(json.dumps({k: jsonable(v) for k, v in obj.items()}))
         return
-    names = list(obj["parameters"])
+    names = list(parameters)
     errors = ", ".join(f"{m} {e:.3g}" for m, e in result.median_relative_error_by_mode.items())
     emit(
         {
             "parameter": names,
-            "value": [obj["parameters"][n] for n in names],
-            "stderr": [obj["stderr"][n] for n in names],
+            "value": [parameters[n] for n in names],
+            "stderr": [stderr[n] for n in names],
         },
         fmt,
         {
@@ -120,7 +121,7 @@ def fit_material_cmd(
             + "".join(
                 f"; {m} extrapolated: {v['nominal_stress_mpa']:.3g} MPa at stretch "
                 f"{v['stretch']:.3g}"
-                for m, v in obj["extrapolated"].items()
+                for m, v in extrapolated.items()
             )
             + (f"; flags: {', '.join(result.flags)}" if result.flags else "")
         },
