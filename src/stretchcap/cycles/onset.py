@@ -21,8 +21,9 @@ __all__ = ["motion_onset", "anchored_offset"]
 
 
 def _hinge(t: np.ndarray, a: float, b: float, c: float, t0: float) -> np.ndarray:
-    u: np.ndarray = np.maximum(0.0, t - t0)
-    return a + u * (b + c * u)
+    u = np.maximum(0.0, t - t0)
+    out: np.ndarray = a + u * (b + c * u)
+    return out
 
 
 def _hinge_design(t: np.ndarray, t0: float) -> np.ndarray:
