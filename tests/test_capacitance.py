@@ -24,8 +24,11 @@ CASES = {name: {"c0": C0, **params} for name, params in PAPER.items()}
 CASES["effective-exponent"] = {"c0": C0, "exponent": [1.32, -0.1]}  # = the paper's ratios
 CASES["laminate"] = {"c0": C0, "stack": standard_stack()}
 CASES["empirical+transition"] = {
-    "c0": C0, **PAPER["empirical"], "length": 0.025, "transition_length": 0.005,
-}  # fmt: skip
+    "c0": C0,
+    **PAPER["empirical"],
+    "length": 0.025,
+    "transition_length": 0.005,
+}
 
 
 def _model(case):
@@ -126,6 +129,19 @@ def test_transition_area_conserves_extension_and_reduces_to_model():
     eg = 1.5 * 35 / 30
     by_hand = (25 * (1 + eg) ** 1.3 + 10 * (1 + 0.5 * eg) ** 1.3) / 35
     assert_allclose(k_case, by_hand, rtol=1e-13)
+
+
+@pytest.mark.parametrize(
+    "extra, name",
+    [
+        ({"transition_length": "5 mm"}, "transition_length"),
+        ({"transition_factor": [0.5]}, "transition_factor"),
+    ],
+)
+def test_a_transition_keyword_that_is_not_a_number_is_refused_by_name(extra, name):
+    params = {"length": 0.025, "transition_length": 0.005, **extra}
+    with pytest.raises(StretchcapError, match=f"{name} = .* is not a number"):
+        cap.predict(0.5, "isotropic", c0=C0, **params)
 
 
 # --- properties over every registered model ---------------------------------------------------

@@ -15,15 +15,15 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, overload
+from typing import overload
 
 import numpy as np
 
+from stretchcap._arrays import FloatArray
 from stretchcap.errors import StretchcapError
 from stretchcap.materials.models import (
     BlatzKo,
     CompressibleNeoHooke,
-    FloatArray,
     Hyperfoam,
     Material,
     MooneyRivlin,
@@ -115,20 +115,34 @@ _MODULUS_RANGE = (1e3, 1e9)  # identify_electrode: a shear modulus of 1 kPa to 1
 
 _MU = Parameter("mu", "mu_mpa", "Pa", "shear modulus μ", (0.0, _INF), _MODULUS_RANGE)
 _MU_TERMS = Parameter(
-    "mu", "mu_mpa", "Pa", "μ_p of each term (may be negative)", (-_INF, _INF), _MODULUS_RANGE,
+    "mu",
+    "mu_mpa",
+    "Pa",
+    "μ_p of each term (may be negative)",
+    (-_INF, _INF),
+    _MODULUS_RANGE,
     terms=True,
-)  # fmt: skip
+)
 _MU_FOAM = Parameter(
     "mu", "mu_mpa", "Pa", "μ_p of each term", (0.0, _INF), _MODULUS_RANGE, terms=True
 )
 _ALPHA = Parameter(
-    "alpha", "alpha", "-", "exponent α_p of each term, non-zero", (-30.0, 30.0), (-20.0, 20.0),
+    "alpha",
+    "alpha",
+    "-",
+    "exponent α_p of each term, non-zero",
+    (-30.0, 30.0),
+    (-20.0, 20.0),
     terms=True,
-)  # fmt: skip
+)
 _POISSON = Parameter(
-    "poisson", "poisson", "-", "small-strain Poisson's ratio ν, −1 < ν < 0.5",
-    (-0.99, 0.4999), (-0.9, 0.499),
-)  # fmt: skip
+    "poisson",
+    "poisson",
+    "-",
+    "small-strain Poisson's ratio ν, −1 < ν < 0.5",
+    (-0.99, 0.4999),
+    (-0.9, 0.499),
+)
 _POISSON_TERMS = dataclasses.replace(
     _POISSON, description="ν_p, one per term or one for all, −1 < ν < 0.5", terms=True
 )
@@ -239,7 +253,7 @@ _LAYER_KEYS = {
 }
 
 
-def material_from_dict(spec: dict[str, Any], where: str = "material") -> Material:
+def material_from_dict(spec: Mapping[str, object], where: str = "material") -> Material:
     """Build a material from field units: ``{"material": "hyperfoam", "mu_mpa": 0.32, ...}``.
 
     Keys per material (moduli in [MPa]), as declared in :data:`MATERIALS`: ``neo-hookean``
@@ -250,7 +264,7 @@ def material_from_dict(spec: dict[str, Any], where: str = "material") -> Materia
     ``dielectric`` are refused.
     """
     kind = spec.get("material")
-    if kind not in MATERIALS:
+    if not isinstance(kind, str) or kind not in MATERIALS:
         raise StretchcapError(
             f"{where}: invalid material {kind!r}; valid: {', '.join(sorted(MATERIALS))}"
         )
