@@ -11,10 +11,14 @@ is the model, extrapolated, not a measurement):
   figures), so the serial fraction and the per-sample worker cost;
 - hashing alone (:func:`~stretchcap.pipeline.runner.hash_inputs` of every sample here) and
   SHA-256's throughput on one buffer;
-- how many times an analysis reads each frame, ``R`` (the opens of the frame files, counted
+- how many times an analysis opens each frame, ``R`` (the opens of the frame files, counted
   by an audit hook over an analysis in this process, ``--workers 1``, of one sample per
-  design, its imports paid by a first run): today about 2, each frame read once to hash it
-  and once to gauge it (and 3 of a sample's frames again for its figure);
+  design, its imports paid by a first run): about 2, each frame read once to hash it and
+  once to gauge it (and 3 of a sample's frames again for its figure). Since issue 27
+  item 3 all of a sample's opens are made by its one task, seconds apart, so the file
+  system serves each frame once (``FS_READS``) and the worker's page cache the rest: the
+  model takes that (an assumption: the node's free memory holds one sample's frames,
+  about 345 MB at camera size; not measured on a shared file system here);
 - one camera-size frame (2448 × 2048, 8-bit PNG) and one of the campaign's small frames:
   decoded (``cv2.imread``) and gauged (:func:`stretchcap.imaging.measure_width`), and its
   bytes;
@@ -25,14 +29,14 @@ is the model, extrapolated, not a measurement):
 The model (printed with its terms): a sample costs the workers ``w = a + F (g + h)``, its
 fixed part ``a`` (the per-sample worker CPU less its frames) plus ``F`` frames × (decode and
 gauge ``g`` + hash ``h``); the frames come over a shared file system of ``SHARED_FS``
-bytes/s (10 GbE, our assumption), ``R`` reads of ``B`` bytes each; the client's part ``C``
+bytes/s (10 GbE, our assumption), ``R_fs`` reads of ``B`` bytes each; the client's part ``C``
 grows with the samples (taken proportional: an upper bound, some of it is fixed) and the
 scheduler handles ``TASKS_PER_SAMPLE`` tasks a sample at ``τ`` each, one after another.
 On N workers, for n samples::
 
-    T(N) ≈ C + n k τ + max(n w / N, n F B R / SHARED_FS)
+    T(N) ≈ C + n k τ + max(n w / N, n F B R_fs / SHARED_FS)
 
-The file system is what breaks first from ``N* = w SHARED_FS / (F B R)`` workers on.
+The file system is what breaks first from ``N* = w SHARED_FS / (F B R_fs)`` workers on.
 
 ``quick()`` (``run.py --quick``, CI): the same on 2 samples of one design, small frames, no
 cluster and ``R`` taken as 2, so its figures are the model's plumbing, not a calibration
@@ -65,8 +69,9 @@ TARGET_SAMPLES, TARGET_FRAMES = 1000, 150
 CLUSTER = (2, 8, 32, 128)
 SHARED_FS = 10e9 / 8  # a shared file system behind 10 GbE [bytes/s] (ours)
 TASKS = 500  # empty tasks timed through the scheduler
-TASKS_PER_SAMPLE = 2  # its hashing and its analysis (the design and figure tasks are few)
-READS_TODAY = 2.0  # each frame read to hash it, then to gauge it (the quick mode's value)
+TASKS_PER_SAMPLE = 1  # one task hashes and analyses it (the design and figure tasks are few)
+READS_TODAY = 2.0  # each frame opened to hash it, then to gauge it (the quick mode's value)
+FS_READS = 1.0  # of those, read from the shared file system: the first (module docstring)
 
 
 def quick() -> None:
@@ -190,18 +195,18 @@ def _hashing(lab: Path) -> tuple[float, int, int]:
 
 
 def projection(n: int, frames: int, client: float, workers: float, small: float,
-               camera: float, camera_bytes: int, rate: float, reads: float,
+               camera: float, camera_bytes: int, rate: float,
                tau: float) -> dict[str, float]:  # fmt: skip
     """The cost model's terms and T(N) [s] for the target campaign (module docstring)."""
     a = max(workers / n - frames / n * small, 0.0)  # a sample less its frames [s]
     g, h = camera, camera_bytes / rate
     c = client / n * TARGET_SAMPLES
     w = a + TARGET_FRAMES * (g + h)
-    io = TARGET_SAMPLES * TARGET_FRAMES * camera_bytes * reads / SHARED_FS
+    io = TARGET_SAMPLES * TARGET_FRAMES * camera_bytes * FS_READS / SHARED_FS
     sched = TARGET_SAMPLES * TASKS_PER_SAMPLE * tau
     terms = {"a": a, "g": g, "h": h, "C": c, "w": w, "io": io, "sched": sched,
-             "bytes": TARGET_SAMPLES * TARGET_FRAMES * camera_bytes * reads,
-             "N*": w * SHARED_FS / (TARGET_FRAMES * camera_bytes * reads)}  # fmt: skip
+             "bytes": TARGET_SAMPLES * TARGET_FRAMES * camera_bytes * FS_READS,
+             "N*": w * SHARED_FS / (TARGET_FRAMES * camera_bytes * FS_READS)}  # fmt: skip
     for k in CLUSTER:
         terms[f"compute({k})"] = TARGET_SAMPLES * w / k
         terms[f"T({k})"] = c + sched + max(terms[f"compute({k})"], io)
@@ -211,9 +216,10 @@ def projection(n: int, frames: int, client: float, workers: float, small: float,
 def _print_model(t: dict[str, float], reads: float, tau: float, measured_tau: bool) -> None:
     print(
         "   model for 1000 samples × 150 camera-size frames: T(N) ≈ C + n k τ + "
-        "max(n w / N, n F B R / W) with n = 1000, F = 150, "
+        "max(n w / N, n F B R_fs / W) with n = 1000, F = 150, "
         f"w = a + F (g + h) = {t['w']:.2f} s (a = {t['a']:.3f} s, g = {t['g'] * 1e3:.0f} ms, "
-        f"h = {t['h'] * 1e3:.1f} ms), R = {reads:.2f} reads a frame, W = 10 GbE: "
+        f"h = {t['h'] * 1e3:.1f} ms), R = {reads:.2f} opens a frame, R_fs = {FS_READS:g} "
+        "from the file system (one task a sample: the rest from the page cache), W = 10 GbE: "
         f"{t['bytes'] / 1e9:.0f} GB read, {t['io'] / 60:.1f} min of file-system time; "
         f"C = {t['C']:.0f} s (client, ∝ n); k τ = {TASKS_PER_SAMPLE} × {tau * 1e3:.2f} ms "
         f"({'measured' if measured_tau else 'Dask documentation, not measured here'}): "
@@ -282,7 +288,7 @@ def run(
         print(f"   LocalCluster of 2 {dask:.1f} s against the pool's {wall:.1f} s; "
               f"{tau * 1e3:.2f} ms a task through its scheduler")  # fmt: skip
         record(f"scale: {n} samples, LocalCluster(2) / pool(2)", dask / wall, 1.2)
-    t = projection(n, frames, client, workers, small, camera, camera_bytes, rate, reads, tau)
+    t = projection(n, frames, client, workers, small, camera, camera_bytes, rate, tau)
     _print_model(t, reads, tau, measured_tau)
     record(f"scale: model from {n} samples, file-system time / compute at N = 32",
            t["io"] / t["compute(32)"])  # fmt: skip
