@@ -20,14 +20,18 @@ Measured in one run, on this machine:
 
 No quick part: it needs the ``dask`` extra and a campaign of its own.
 
-Run: ``python benchmarks/bench_client.py [SAMPLES]`` (default 16).
+Run: ``python benchmarks/bench_client.py [SAMPLES] [--before SRC]`` (default 16 samples).
 """
 
 from __future__ import annotations
 
 import cProfile
+import importlib
+import json
+import os
 import pstats
 import resource
+import subprocess
 import sys
 import tempfile
 import time
@@ -48,12 +52,6 @@ PARTS = {
 }
 
 
-def _wire_bytes(dask_worker: object) -> int:
-    """Bytes this worker wrote sending results out (its own transfer log)."""
-    log = dask_worker.transfer_outgoing_log  # type: ignore[attr-defined]
-    return int(sum(entry["compressed"] for entry in log))
-
-
 def bytes_to_client(lab: Path, out: Path) -> tuple[int, int]:
     """Bytes the workers sent out during ``analyze --scheduler`` and the PNG bytes of the
     per-sample figures they wrote."""
@@ -67,11 +65,37 @@ def bytes_to_client(lab: Path, out: Path) -> tuple[int, int]:
         ) as local,
         distributed.Client(local) as client,
     ):
-        before = sum(client.run(_wire_bytes).values())
+        # the bytes each worker wrote sending results out (its own transfer log); a lambda,
+        # so that it travels by value (run.py imports this script as a module, which the
+        # workers could not import)
+        def wire() -> int:
+            return sum(
+                client.run(
+                    lambda dask_worker: int(
+                        sum(e["compressed"] for e in dask_worker.transfer_outgoing_log)
+                    )
+                ).values()
+            )
+
+        # a cluster's workers run for many jobs: stretchcap imported once (as bench_scale;
+        # on a loaded machine the import alone can outlast the pre-flight's answer time)
+        client.run(importlib.import_module, "stretchcap.report.files")
+        before = wire()
         analyze(lab, out, scheduler=client)
-        sent = sum(client.run(_wire_bytes).values()) - before
+        sent = wire() - before
     pngs = sum(p.stat().st_size for p in (out / "cache").glob("*.png"))
     return sent, pngs
+
+
+def bytes_before(src: Path, lab: Path, out: Path) -> int:
+    """:func:`bytes_to_client`'s bytes sent for the analysis of ``lab`` by the code in
+    ``src`` (a child process, ``PYTHONPATH=src``: the old path, measured)."""
+    env = {**os.environ, "PYTHONPATH": os.fspath(src.resolve())}
+    done = subprocess.run(
+        [sys.executable, __file__, "--bytes-only", os.fspath(lab), os.fspath(out)],
+        env=env, check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    return int(json.loads(done.stdout.strip().splitlines()[-1])["sent"])
 
 
 def _cpu() -> tuple[float, float]:
@@ -100,7 +124,12 @@ def client_parts(lab: Path, out: Path) -> tuple[float, float, float, dict[str, f
 
 def main(argv: list[str] | None = None) -> None:
     args = sys.argv[1:] if argv is None else argv
+    if args[:1] == ["--bytes-only"]:  # the child of bytes_before, under the old code
+        sent, pngs = bytes_to_client(Path(args[1]), Path(args[2]))
+        print(json.dumps({"sent": sent, "pngs": pngs}))
+        return
     n = int(args[0]) if args and args[0].isdigit() else SAMPLES
+    before = Path(args[args.index("--before") + 1]) if "--before" in args else None
     from stretchcap.virtual_lab import simulate_campaign
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -120,11 +149,17 @@ def main(argv: list[str] | None = None) -> None:
         if optional("distributed", "client: bytes to the client on a LocalCluster") is None:
             return
         sent, pngs = bytes_to_client(lab, root / "dask")
-        print(f"   LocalCluster of 2: {sent / 1e6:.2f} MB from the workers to the client; "
+        print(f"   LocalCluster of 2: {sent / 1e6:.3f} MB from the workers to the client; "
               f"the per-sample PNGs they wrote (which the results carried before) "
-              f"{pngs / 1e6:.2f} MB: before {(sent + pngs) / 1e6:.2f} MB")  # fmt: skip
-        record(f"client: {samples} samples, bytes to the client / before (LocalCluster(2))",
-               sent / (sent + pngs), 0.10)  # fmt: skip
+              f"{pngs / 1e6:.2f} MB: before at least {(sent + pngs) / 1e6:.2f} MB")  # fmt: skip
+        if before is None:
+            record(f"client: {samples} samples, bytes to the client / before's lower bound",
+                   sent / (sent + pngs), 0.10)  # fmt: skip
+            return
+        old = bytes_before(before, lab, root / "before")
+        print(f"   the old code ({before}): {old / 1e6:.3f} MB from the workers to the client")
+        record(f"client: {samples} samples, bytes to the client / the old code's",
+               sent / old, 0.10)  # fmt: skip
 
 
 if __name__ == "__main__":
