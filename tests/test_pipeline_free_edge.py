@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -116,14 +117,51 @@ def test_apply_without_a_plan_changes_nothing(campaign):
     assert out == [r] and applied == {}
 
 
-def test_analyze_refuses_an_unknown_design_before_writing(small_campaign, tmp_path, capsys):
+def _bad_stacks(tmp_path: Path) -> dict[str, Path]:
+    """STACK.toml files that cannot be used: not TOML, and TOML with a bad layer."""
+    not_toml = tmp_path / "not-toml.toml"
+    not_toml.write_text('[[layer]]\nname = "dielectric"\nthickness_mm = = 0.6\n', encoding="utf-8")
+    bad_layer = tmp_path / "bad-layer.toml"
+    bad_layer.write_text(
+        STACK.read_text(encoding="utf-8").replace("thickness_mm = 0.6", "thickness_mm = -0.6"),
+        encoding="utf-8",
+    )
+    return {"not-toml": not_toml, "bad-layer": bad_layer}
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("nosuch={stack}", r"--free-edge-correction: no design 'nosuch' in the manifest"),
+        ("{missing}", r"missing\.toml: cannot read it"),
+        ("standard={missing}", r"missing\.toml: cannot read it"),
+        ("{not-toml}", r"not-toml\.toml: not valid TOML: .*line 3"),
+        ("{bad-layer}", r"bad-layer\.toml: .*thickness"),
+        ("=stack.toml", r"--free-edge-correction '=stack\.toml': expected \[DESIGN=\]STACK\.toml"),
+        ("standard=", r"expected \[DESIGN=\]STACK\.toml"),
+    ],
+)
+def test_analyze_refuses_a_bad_stack_before_writing(small_campaign, tmp_path, capsys, value,
+                                                    message):  # fmt: skip
+    """Every bad --free-edge-correction value is one line, ``stretchcap: error:`` naming
+    the option or the file (and the line where known), exit 2, nothing written."""
+    files = {"stack": STACK, "missing": tmp_path / "missing.toml", **_bad_stacks(tmp_path)}
     out = tmp_path / "o"
     argv = ["analyze", str(small_campaign), "--out", str(out),
-            "--free-edge-correction", f"nosuch={STACK}"]  # fmt: skip
+            "--free-edge-correction", value.format_map(files)]  # fmt: skip
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [err[0]] and err[0].startswith("stretchcap: error: --free-edge-correction")
-    assert "nosuch" in err[0] and not out.exists()
+    assert len(err) == 1 and err[0].startswith("stretchcap: error: "), err
+    assert re.search(message, err[0]), err[0]
+    assert "Traceback" not in err[0] and not out.exists()
+
+
+def test_analyze_refuses_a_design_given_twice(small_campaign, tmp_path, capsys):
+    argv = ["analyze", str(small_campaign), "--out", str(tmp_path / "o"),
+            "--free-edge-correction", f"standard={STACK}",
+            "--free-edge-correction", f"standard={STACK}"]  # fmt: skip
+    assert main(argv) == 2
+    assert "'standard' given twice" in capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -145,3 +183,64 @@ def test_analyze_applies_and_records_the_correction(small_campaign, tmp_path, ca
     nu_b = np.polynomial.polynomial.polyval(1.0, b["poisson"]["nu_t"]["hencky"]["coefficients"])
     assert nu_b - nu_a == pytest.approx(rec["delta_nu_t_at"]["1"], abs=0.005)
     assert b["poisson"]["nu_w"] == a["poisson"]["nu_w"]
+
+
+def test_plan_reads_every_stack_given(campaign, tmp_path):
+    """A stack named for a design that needs none (no side view) is still read: a missing
+    or broken file is refused, not ignored."""
+    top = next(s for s in campaign.samples if s.view == "width")
+    other = dataclasses.replace(campaign.designs["standard"], name="other")
+    c = dataclasses.replace(
+        campaign,
+        designs={**campaign.designs, "other": other},
+        samples=[*campaign.samples, dataclasses.replace(top, id="other-1", design="other")],
+    )
+    plan = free_edge_plan(c, {ALL_DESIGNS: STACK, "other": STACK})
+    assert plan is not None and set(plan.stacks) == {"standard"}
+    with pytest.raises(StretchcapError, match=r"missing\.toml: cannot read it"):
+        free_edge_plan(c, {ALL_DESIGNS: STACK, "other": tmp_path / "missing.toml"})
+
+
+@pytest.mark.slow
+def test_correction_brings_the_fe_labs_nu_t_to_its_mean(tmp_path, monkeypatch):
+    """On a small FE campaign (one design, a top and a side view, the lab's section on
+    8 × 4 cells) corrected on the lab's own mesh: the side view's ν_t, which reads the free
+    face, is brought to the section's mean within the correction's stated (Richardson)
+    error, and the empirical model's C(ε_max) moves towards the solve's. ≈ 11 s of CPU.
+
+    The measured ratio is taken against the nominal strain, the solve's against the gauge
+    strain ε_g = g ε_n, so the solve's are compared scaled by s = ln(1 + ε_g)/ln(1 + ε_n)
+    (Eq free-edge-corrected); what remains after the correction is the camera's own error,
+    the uncorrected measurement against the free face."""
+    pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
+    pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
+    import stretchcap.fem.free_edge as fem_free_edge
+    from stretchcap.pipeline import analyze
+    from stretchcap.virtual_lab import DESIGNS, simulate_campaign
+    from stretchcap.virtual_lab.fe_lab import design_stack, stack_toml
+
+    lab = {"n_width": 8, "n_layer": 4}
+    fe = {"mesh": {**lab, "n_air": 4}, "levels": 1, "grid": [0.0, 0.4, 0.8, 1.2, 1.6],
+          "cache_dir": tmp_path / "cache", "stack": "paper-rise"}  # fmt: skip
+    root = simulate_campaign(tmp_path / "c", designs=["standard"], samples=2, physics="fe",
+                             fe=fe, workers=1)  # fmt: skip
+    stack = tmp_path / "paper-rise.toml"
+    stack.write_text(stack_toml(design_stack("paper-rise", DESIGNS["standard"])), encoding="utf-8")
+    plain = analyze(root, workers=1).results["designs"]["standard"]
+    monkeypatch.setattr(fem_free_edge, "FREE_EDGE_MESH", lab)  # the lab's mesh, finest
+    corrected = analyze(root, workers=1, free_edge={ALL_DESIGNS: stack}).results["designs"][
+        "standard"
+    ]
+    rec = corrected["free_edge_correction"]
+    assert rec["applied"] and rec["solve"]["meshes"][-1] == lab
+    eps = corrected["truth_strain"]
+    eps_g = rec["gauge_per_nominal"] * eps
+    s = np.log1p(eps_g) / np.log1p(eps)
+    error = float(np.interp(eps_g, rec["solve"]["strain"], rec["solve"]["error"]))
+    p, c = plain["truth_poisson"]["nu_t"], corrected["truth_poisson"]["nu_t"]
+    mean, face = s * c["fe_mean"], s * c["fe_edge"]
+    camera = p["measured"] - face  # the camera's own error, left by the correction
+    assert abs(p["measured"] - mean) > abs(camera) + error  # uncorrected: the free face
+    assert abs(c["measured"] - mean - camera) <= error  # corrected: the mean
+    assert abs(corrected["truth_error"]["empirical"]) < abs(plain["truth_error"]["empirical"])
+    assert corrected["poisson"]["nu_w"] == plain["poisson"]["nu_w"]

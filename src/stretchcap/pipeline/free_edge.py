@@ -77,33 +77,38 @@ def free_edge_plan(
     Raises
     ------
     StretchcapError
-        The ``fem`` extra missing, a design name the manifest does not have, a design with
-        side-view samples and no stack, or a STACK.toml that cannot be read.
+        A design name the manifest does not have, a STACK.toml that cannot be read (every
+        one given is read), a design with side-view samples and no stack, or, with a
+        correction to make, the ``fem`` extra missing.
     """
     if not spec:
         return None
-    _fem_available()
     unknown = sorted(set(spec) - set(campaign.designs) - {ALL_DESIGNS})
     if unknown:
         raise StretchcapError(
             f"--free-edge-correction: no design {unknown[0]!r} in the manifest "
             f"(designs: {', '.join(campaign.designs)})"
         )
+    # every file given is read, also one for a design that needs none: a bad file is refused
+    read = {key: given if isinstance(given, Stack) else Stack.from_toml(given)
+            for key, given in spec.items()}  # fmt: skip
     stacks: dict[str, Stack] = {}
     sources: dict[str, str] = {}
     for name, design in campaign.designs.items():
         side = any(s.view == "thickness" for s in campaign.samples_of(name))
         if not (design.measure_poisson and side):
             continue
-        given = spec.get(name, spec.get(ALL_DESIGNS))
-        if given is None:
+        key = name if name in spec else ALL_DESIGNS
+        if key not in spec:
             raise StretchcapError(
                 f"--free-edge-correction: design {name!r} measures nu_t but has no stack "
                 f"(give {name}=STACK.toml, or STACK.toml for every design)"
             )
-        stack = given if isinstance(given, Stack) else Stack.from_toml(given)
-        stacks[name] = stack.with_dielectric_thickness(design.thickness)
+        given = spec[key]
+        stacks[name] = read[key].with_dielectric_thickness(design.thickness)
         sources[name] = "(a Stack)" if isinstance(given, Stack) else str(Path(given))
+    if stacks:
+        _fem_available()  # after the input's own checks: those need no extra
     return FreeEdgePlan(stacks, sources)
 
 
