@@ -12,9 +12,15 @@ is the baseline.
 Goal (issue 23): the demo's size with ``--physics fe`` on 2 cores in ≤ 10 min, simulate and
 analyze together (recorded as that wall time over 600 s, goal ≤ 1). The CPU time of every
 phase (this process and its reaped workers) is printed and recorded beside the wall time:
-on a machine shared with other work the wall time stretches and the CPU time does not, and
-the CPU time over the 2 cores bounds the wall time on an idle machine from below (recorded
-against the goal too).
+on a machine shared with other work the wall time stretches and the CPU time much less (it
+grows too on an oversubscribed machine: cache and memory contention), and the CPU time over
+the 2 cores bounds the wall time on an idle machine from below (recorded against the goal
+too).
+
+The FE campaign is analysed a second time with ``free_edge`` (``analyze
+--free-edge-correction``, the lab's own stack as a STACK.toml): the truth table then shows the
+empirical model's C(ε_max) error with and without the correction (issue 23, goal ≤ 2 %), and
+the corrected analysis's time against the plain one's.
 
 ``quick()``: one design, 2 samples, the coarsest mesh and one level on a 5-point grid (the
 test suite's FE campaign): the same phases in seconds, no goal.
@@ -30,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from _harness import optional, record
+from stretchcap.pipeline.free_edge import ALL_DESIGNS
 from stretchcap.report import analyze  # as `stretchcap analyze` runs: figures and report too
 from stretchcap.virtual_lab import DESIGNS, simulate_campaign
 
@@ -75,21 +82,40 @@ def _phases(
     fe_result, t_fe_an = _timed(
         lambda: analyze(campaign, root / "fe-out", workers=WORKERS), "fe analyze"
     )
-    _print_truth(fe_result.results)
+    stack = {ALL_DESIGNS: _stack_file(root, fe)}
+    corrected, t_corr = _timed(
+        lambda: analyze(campaign, root / "fe-corr", workers=WORKERS, free_edge=stack),
+        "fe analyze, corrected",
+    )
+    _print_truth(fe_result.results, corrected.results)
     return {
         "lumped simulate": t_lumped,
         "lumped analyze": t_lumped_an,
         "fe solve": t_solve,
         "fe write": t_write,
         "fe analyze": t_fe_an,
+        "fe analyze, corrected": t_corr,
     }
 
 
-def _print_truth(results: dict[str, Any]) -> None:
+def _stack_file(root: Path, fe: dict[str, Any]) -> Path:
+    """The FE lab's stack (the standard design's layers) as a STACK.toml in ``root``."""
+    from stretchcap.virtual_lab.fe_lab import FE_DEFAULT_STACK, design_stack, stack_toml
+
+    name = fe.get("stack") or FE_DEFAULT_STACK
+    path = root / f"{name}.toml"
+    path.write_text(stack_toml(design_stack(name, DESIGNS["standard"]), name), encoding="utf-8")
+    return path
+
+
+def _print_truth(results: dict[str, Any], corrected: dict[str, Any]) -> None:
     """What the FE campaign's analysis gives against its solve, per design (for
-    docs/physical-truth.md): the truth errors at ε_max and ν measured / FE mean / FE edge."""
+    docs/physical-truth.md): the truth errors at ε_max, ν measured / FE mean / FE edge, and
+    with the free-edge correction the empirical model's error, the corrected ν_t and the
+    largest mesh error of the Δν_t applied."""
     print("   | design | ε_max | (C/C0)_FE | empirical | empirical-incompr. | isotropic | "
-          "ν_w meas./mean/edge | ν_t meas./mean/edge |")  # fmt: skip
+          "ν_w meas./mean/edge | ν_t meas./mean/edge | empirical, free-edge corrected | "
+          "ν_t corrected | Δν_t mesh error |")  # fmt: skip
     for name, d in (results.get("designs") or {}).items():
         err = d.get("truth_error")
         if not err:
@@ -104,20 +130,27 @@ def _print_truth(results: dict[str, Any]) -> None:
             return "/".join("—" if p[k] is None else f"{p[k]:.3f}"
                             for k in ("measured", "fe_mean", "fe_edge"))  # fmt: skip
 
+        c = corrected["designs"][name]
+        c_err = c["truth_error"].get("empirical")
+        c_nu = c["truth_poisson"]["nu_t"]["measured"]
+        mesh = (c.get("free_edge_correction") or {}).get("max_mesh_error")
         print(f"   | {name} | {100 * d['truth_strain']:.0f} % | {d['truth_c_over_c0']:.3f} | "
               f"{pct('empirical')} | {pct('empirical-incompressible')} | {pct('isotropic')} | "
-              f"{nu('nu_w')} | {nu('nu_t')} |")  # fmt: skip
+              f"{nu('nu_w')} | {nu('nu_t')} | "
+              f"{'—' if c_err is None else f'{100 * c_err:+.1f} %'} | "
+              f"{'—' if c_nu is None else f'{c_nu:.3f}'} | "
+              f"{'—' if mesh is None else f'{mesh:.4f}'} |")  # fmt: skip
 
 
 def _report(label: str, t: dict[str, float], goal: bool) -> None:
     fe_total = t["fe solve"] + t["fe write"] + t["fe analyze"]
     lumped_total = t["lumped simulate"] + t["lumped analyze"]
     print(f"   {WORKERS} workers, {os.cpu_count()} CPUs; wall and CPU time (this process and its "
-          "workers: a machine shared with others stretches the wall time, not the CPU time)")  # fmt: skip
+          "workers: a machine shared with others stretches the wall time, the CPU time less)")  # fmt: skip
     for name, seconds in t.items():
-        print(f"   {name:16} {seconds:7.1f} s wall  {CPU[name]:7.1f} s CPU")
+        print(f"   {name:21} {seconds:7.1f} s wall  {CPU[name]:7.1f} s CPU")
     fe_cpu = sum(CPU[p] for p in ("fe solve", "fe write", "fe analyze"))
-    print(f"   FE lab total     {fe_total:7.1f} s wall  {fe_cpu:7.1f} s CPU "
+    print(f"   {'FE lab total':21} {fe_total:7.1f} s wall  {fe_cpu:7.1f} s CPU "
           f"(≥ {fe_cpu / WORKERS:.0f} s on {WORKERS} idle cores);"
           f" lumped lab total {lumped_total:7.1f} s wall")  # fmt: skip
     record(f"fe lab {label}: simulate+analyze FE / lumped", fe_total / lumped_total)
@@ -125,6 +158,8 @@ def _report(label: str, t: dict[str, float], goal: bool) -> None:
     record(f"fe lab {label}: simulate FE / lumped", simulate_fe / t["lumped simulate"])
     for phase in ("fe solve", "fe write", "fe analyze"):
         record(f"fe lab {label}: {phase.removeprefix('fe ')} / FE total", t[phase] / fe_total)
+    record(f"fe lab {label}: analyze free-edge corrected / plain, CPU time",
+           CPU["fe analyze, corrected"] / CPU["fe analyze"])  # fmt: skip
     lumped_cpu = CPU["lumped simulate"] + CPU["lumped analyze"]
     record(f"fe lab {label}: FE / lumped, CPU time", fe_cpu / lumped_cpu)
     if goal:

@@ -1,10 +1,10 @@
 """The tables of docs/physical-truth.md, regenerated from the solved sensor.
 
-Run: ``python docs/physical_truth_tables.py [convergence] [rc] [fringe] [edge] [claims]`` (every
-table when none is named; the extra ``fem`` is needed). Each prints a Markdown table; the
-solves use :data:`stretchcap.paper.SOLVE_MESH` (three meshes, Richardson's estimate) unless
-the table says otherwise. On a 2-core machine: convergence ≈ 40 s, rc ≈ 15 s, fringe
-≈ 40 s, edge ≈ 30 s, claims ≈ 30 s.
+Run: ``python docs/physical_truth_tables.py [convergence] [rc] [fringe] [edge] [claims]
+[free-edge]`` (every table when none is named; the extra ``fem`` is needed). Each prints a
+Markdown table; the solves use :data:`stretchcap.paper.SOLVE_MESH` (three meshes,
+Richardson's estimate) unless the table says otherwise. On a 2-core machine: convergence
+≈ 40 s, rc ≈ 15 s, fringe ≈ 40 s, edge ≈ 30 s, claims ≈ 30 s; free-edge ≈ 75 s of CPU.
 """
 
 from __future__ import annotations
@@ -185,7 +185,30 @@ def claims() -> None:
         print(f"| {key} | {values['edge'][key]:+.4f} | {values['mean'][key]:+.4f} |")
 
 
-TABLES = {"convergence": convergence, "rc": rc, "fringe": fringe, "edge": edge, "claims": claims}
+def free_edge() -> None:
+    """The correction of ``analyze --free-edge-correction`` (:func:`stretchcap.fem.
+    free_edge_nu_t`, default meshes) per design section; beside it the same solve with the
+    FE lab's mechanics mesh (16 × 4) as finest, whose free face the lab's side frames draw,
+    and for the standard section a triple one level finer (16 × 4 … 64 × 16)."""
+    from stretchcap.fem import free_edge_nu_t
+
+    eps = [0.5, 1.0, 1.5]
+    print("| design | w × t [mm] | finest mesh | " + " | ".join(f"Δν_t({e:g})" for e in eps)
+          + " | extrapolated Δν_t(1.5) | observed p (1.5) |")  # fmt: skip
+    print("|---" * (len(eps) + 5) + "|")
+    meshes = [(32, 8), (16, 4)]
+    for name in ("standard", "half-width", "double-thickness", "half-thickness"):
+        st, g = _design(name)
+        for w, n in meshes + ([(64, 16)] if name == "standard" else []):
+            c = free_edge_nu_t(st, g.width, 1.5, mesh={"n_width": w, "n_layer": n})
+            k = [int(np.flatnonzero(np.isclose(c.strain, e))[0]) for e in eps]
+            cells = " | ".join(f"{c.difference[j]:+.4f} ± {c.error[j]:.4f}" for j in k)
+            print(f"| {name} | {g.width * 1e3:g} × {g.thickness * 1e3:g} | {w}×{n} | {cells} | "
+                  f"{c.extrapolated[k[-1]]:+.4f} | {c.order[k[-1]]:.2f} |")  # fmt: skip
+
+
+TABLES = {"convergence": convergence, "rc": rc, "fringe": fringe, "edge": edge, "claims": claims,
+          "free-edge": free_edge}  # fmt: skip
 
 if __name__ == "__main__":
     for name in sys.argv[1:] or list(TABLES):
