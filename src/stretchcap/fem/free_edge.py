@@ -57,7 +57,7 @@ FREE_EDGE_MESH: Mapping[str, int] = {"n_width": 32, "n_layer": 8}
 """The finest of :func:`free_edge_nu_t`'s three meshes (ours): the others halve it twice.
 On the standard section the three give Δν_t(150 %) = −0.065 ± 0.007, 0.005 from the value
 extrapolated from them (−0.070; docs/physical-truth.md, "The free-edge correction in
-analyze"), for ≈ 7–8 s of CPU up to 150–175 %."""
+analyze"), for ≈ 5–8 s of CPU up to 150–175 % (a quiet to a loaded machine)."""
 
 FREE_EDGE_STEP = 0.25
 """Strain between the solved points of :func:`free_edge_nu_t` (ours); 0.1 is solved too."""
