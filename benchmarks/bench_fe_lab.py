@@ -100,11 +100,11 @@ def _phases(
 
 def _stack_file(root: Path, fe: dict[str, Any]) -> Path:
     """The FE lab's stack (the standard design's layers) as a STACK.toml in ``root``."""
-    from stretchcap.virtual_lab.fe_lab import FE_DEFAULT_STACK, design_stack, stack_toml
+    from stretchcap.virtual_lab.fe_lab import FE_DEFAULT_STACK, design_stack
 
     name = fe.get("stack") or FE_DEFAULT_STACK
     path = root / f"{name}.toml"
-    path.write_text(stack_toml(design_stack(name, DESIGNS["standard"]), name), encoding="utf-8")
+    path.write_text(design_stack(name, DESIGNS["standard"]).to_toml(name), encoding="utf-8")
     return path
 
 

@@ -285,3 +285,25 @@ def test_identify_refuses_bad_input():
         identify_electrode([0.1, 0.5, 1], [0.3] * 3, st, dielectric_params=("alpha",))
     with pytest.raises(StretchcapError, match="starts must be >= 1"):
         identify_electrode([0.1, 0.5, 1], [0.3] * 3, st, starts=0)
+
+
+def test_to_toml_is_the_inverse_of_from_dict():
+    # the one STACK.toml writer (design's output, the FE lab's stacks for the free-edge
+    # correction): read back, every layer, material parameter and electrical value is equal
+    import dataclasses
+    import tomllib
+
+    standard = standard_stack()
+    layers = list(standard.layers)
+    layers[0] = dataclasses.replace(layers[0], sheet_resistance=250.0)
+    layers[standard.dielectric_index] = dataclasses.replace(
+        standard.dielectric, eps_r=3.1, tan_delta=0.02
+    )
+    foam = Hyperfoam((0.05e6, 0.01e6), (2.0, -1.5), (0.3, 0.25))
+    dielectric = Layer("d", 5e-4, CompressibleNeoHooke(0.1e6, 2e6), dielectric=True)
+    stacks = [standard, Stack(tuple(layers)), Stack((Layer("e", 1e-4, foam), dielectric))]
+    for stack in stacks:
+        text = stack.to_toml("a comment\nof two lines")
+        assert text.startswith("# a comment\n# of two lines\n\n[[layer]]\n")
+        back = Stack.from_dict(tomllib.loads(text))
+        assert back == stack

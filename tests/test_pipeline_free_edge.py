@@ -217,7 +217,7 @@ def test_correction_brings_the_fe_labs_nu_t_to_its_mean(tmp_path, monkeypatch):
     import stretchcap.fem.free_edge as fem_free_edge
     from stretchcap.pipeline import analyze
     from stretchcap.virtual_lab import DESIGNS, simulate_campaign
-    from stretchcap.virtual_lab.fe_lab import design_stack, stack_toml
+    from stretchcap.virtual_lab.fe_lab import design_stack
 
     lab = {"n_width": 8, "n_layer": 4}
     fe = {"mesh": {**lab, "n_air": 4}, "levels": 1, "grid": [0.0, 0.4, 0.8, 1.2, 1.6],
@@ -225,7 +225,7 @@ def test_correction_brings_the_fe_labs_nu_t_to_its_mean(tmp_path, monkeypatch):
     root = simulate_campaign(tmp_path / "c", designs=["standard"], samples=2, physics="fe",
                              fe=fe, workers=1)  # fmt: skip
     stack = tmp_path / "paper-rise.toml"
-    stack.write_text(stack_toml(design_stack("paper-rise", DESIGNS["standard"])), encoding="utf-8")
+    stack.write_text(design_stack("paper-rise", DESIGNS["standard"]).to_toml(), encoding="utf-8")
     plain = analyze(root, workers=1).results["designs"]["standard"]
     monkeypatch.setattr(fem_free_edge, "FREE_EDGE_MESH", lab)  # the lab's mesh, finest
     corrected = analyze(root, workers=1, free_edge={ALL_DESIGNS: stack}).results["designs"][

@@ -37,6 +37,7 @@ capacitance imports this module, never the other way round.
 from __future__ import annotations
 
 import dataclasses
+import json
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -232,6 +233,42 @@ class Stack:
             return cls(tuple(built))
         except StretchcapError as exc:
             raise StretchcapError(f"{where}: {exc}") from None
+
+    def to_toml(self, comment: str = "") -> str:
+        """The STACK.toml text of this stack, the inverse of :meth:`from_dict`: each layer's
+        material parameters under the keys and in the units of the materials registry, the
+        electrical attributes that are set; ``comment`` heads it (one ``#`` line each)."""
+        from stretchcap.materials import MATERIALS
+
+        lines = [f"# {line}" for line in comment.splitlines()]
+        for layer in self.layers:
+            material = layer.material
+            spec = MATERIALS[material.name]
+            lines += [*([""] if lines else []), "[[layer]]", f"name = {json.dumps(layer.name)}"]
+            lines.append(f"thickness_mm = {layer.thickness / MM!r}")
+            lines.append(f"material = {json.dumps(material.name)}")
+            for key, value in material.parameters.items():
+                declared = spec.parameter(key)
+                if declared is None:
+                    raise StretchcapError(
+                        f"layer {layer.name!r}: parameter {key!r} has no file key"
+                    )
+                if isinstance(value, tuple):
+                    converted = [declared.to_file(v) for v in value]
+                    text = repr(converted[0]) if len(converted) == 1 else repr(converted)
+                else:
+                    text = repr(declared.to_file(value))
+                lines.append(f"{declared.key} = {text}")
+            for key, electrical in (
+                ("sheet_resistance_ohm_sq", layer.sheet_resistance),
+                ("eps_r", layer.eps_r),
+                ("tan_delta", layer.tan_delta),
+            ):
+                if electrical is not None:
+                    lines.append(f"{key} = {electrical!r}")
+            if layer.dielectric:
+                lines.append("dielectric = true")
+        return "\n".join(lines) + "\n"
 
     @classmethod
     def from_toml(cls, path: str | PathLike) -> Stack:

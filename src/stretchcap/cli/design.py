@@ -63,32 +63,6 @@ def _list(text: str, name: str) -> tuple[float, ...]:
     return values
 
 
-def _stack_toml(stack: Any) -> str:
-    """STACK.toml text (DESIGN.md) of ``stack``: keys and units from the materials registry."""
-    from stretchcap.materials import MATERIALS
-
-    lines = []
-    for layer in stack.layers:
-        spec = MATERIALS[layer.material.name]
-        lines += ["[[layer]]", f"name = {json.dumps(layer.name)}"]
-        lines.append(f"thickness_mm = {layer.thickness / MM!r}")
-        lines.append(f"material = {json.dumps(layer.material.name)}")
-        for key, value in layer.material.parameters.items():
-            declared = spec.parameter(key)
-            if declared is None:
-                raise StretchcapError(f"layer {layer.name!r}: parameter {key!r} has no file key")
-            if isinstance(value, tuple):
-                converted = [declared.to_file(v) for v in value]
-                text = repr(converted[0]) if len(converted) == 1 else repr(converted)
-            else:
-                text = repr(declared.to_file(value))
-            lines.append(f"{declared.key} = {text}")
-        if layer.dielectric:
-            lines.append("dielectric = true")
-        lines.append("")
-    return "\n".join(lines)
-
-
 def _prediction(cand: Any, requirements: dict[str, Any], ratios: str) -> dict[str, Any]:
     """The candidate's prediction as the manifest's ``prediction`` table (field units);
     ``ratios`` is ``laminate``, ``measured`` or ``paper``."""
@@ -153,7 +127,7 @@ def _write_out(out: str, name: str, cand: Any, source: Any, result: Any) -> Path
     if not measured:  # measured ratios have no stack: the design they came from stands for it
         base = source if isinstance(source, Stack) else standard_stack()
         picked = _restack(base, cand.thickness, cand.electrode_thickness)
-        texts["STACK.toml"] = _stack_toml(picked)
+        texts["STACK.toml"] = picked.to_toml()
     texts["design.toml"] = _design_block(name, cand, reqs, ratios, folder)
     record = {"requirements": reqs, "design": name, **cand.to_dict()}
     record.update(ratios=ratios, source="stretchcap design", notes=list(result.notes))

@@ -45,7 +45,6 @@ from stretchcap import paper
 from stretchcap._processes import FORK_OR_SPAWN, process_pool, signals_deferred, terminate
 from stretchcap.errors import StretchcapError
 from stretchcap.laminate import Stack, standard_stack
-from stretchcap.materials import CompressibleNeoHooke, Hyperfoam
 from stretchcap.virtual_lab.physics import (
     ELECTRODE,
     SENSOR_SECANT_MODULUS,
@@ -63,7 +62,6 @@ __all__ = [
     "FeSolution",
     "default_cache_dir",
     "design_stack",
-    "stack_toml",
     "solve_design",
     "fe_state",
     "fe_tensile_log",
@@ -100,28 +98,6 @@ def design_stack(name: str, design: Design) -> Stack:
     )
     alpha = 8.0 if name == "paper-rise" else 2.0
     return standard_stack(design.thickness, electrode, electrode_alpha=alpha)
-
-
-def stack_toml(stack: Stack, comment: str = "") -> str:
-    """A STACK.toml of an FE-lab stack (hyperfoam and compressible neo-Hookean layers, moduli
-    as exact decimals), for ``analyze --free-edge-correction`` on an FE campaign; ``comment``
-    heads it (one ``#`` line each)."""
-    lines = [f"# {line}" for line in comment.splitlines()]
-    for layer in stack.layers:
-        m = layer.material
-        lines += ["", "[[layer]]", f"name = {json.dumps(layer.name)}",
-                  f"thickness_mm = {layer.thickness * 1e3!r}"]  # fmt: skip
-        if isinstance(m, Hyperfoam):
-            lines += ['material = "hyperfoam"', f"mu_mpa = {[v / 1e6 for v in m.mu]!r}",
-                      f"alpha = {list(m.alpha)!r}", f"poisson = {list(m.poisson_p)!r}"]  # fmt: skip
-        elif isinstance(m, CompressibleNeoHooke):
-            lines += ['material = "compressible-neo-hookean"', f"mu_mpa = {m.mu / 1e6!r}",
-                      f"bulk_mpa = {m.bulk / 1e6!r}"]  # fmt: skip
-        else:
-            raise StretchcapError(f"stack_toml: no STACK.toml form for {m.name!r} here")
-        if layer.dielectric:
-            lines.append("dielectric = true")
-    return "\n".join(lines) + "\n"
 
 
 def default_cache_dir() -> Path:
