@@ -248,3 +248,17 @@ def test_cp_rp_logs_are_rc_corrected_like_cp_d(campaign, tmp_path):
     assert res["capacitance_fit"]["at_max_pf"] == pytest.approx(
         ref["capacitance_fit"]["at_max_pf"], rel=1e-3
     )
+
+
+def test_no_design_analyzed_names_each_design_in_a_sentence(small_campaign, monkeypatch):
+    # the audit's `no design could be analyzed: {'half-thickness': "design ..."}`: a dict's
+    # repr; now each design's reason, named once
+    from stretchcap.pipeline import campaign
+
+    def refuse(name, *args):
+        return None, "no measured ratios"
+
+    monkeypatch.setattr(campaign, "_summary_or_error", refuse)
+    with pytest.raises(StretchcapError) as err:
+        pipeline.analyze(small_campaign)
+    assert str(err.value) == "no design could be analyzed: design 'standard': no measured ratios"

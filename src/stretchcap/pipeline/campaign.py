@@ -332,7 +332,12 @@ def _campaign_result(
         raise StretchcapError(f"no usable sample in {campaign.root}: {reasons}")
     summaries, design_errors = _summarize(campaign, samples, settings, pool)
     if not summaries:
-        raise StretchcapError(f"no design could be analyzed: {design_errors}")
+        named = (
+            v if v.startswith(f"design {k!r}") else f"design {k!r}: {v}"
+            for k, v in design_errors.items()
+        )
+        reasons = "; ".join(named)
+        raise StretchcapError(f"no design could be analyzed: {reasons}")
     result = _collect(campaign, settings, samples, summaries, design_errors, hashes)
     for name, entry in free_edge_applied.items():
         if name in summaries:
