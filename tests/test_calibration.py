@@ -701,13 +701,15 @@ def test_stretchsense_drift_aware_prediction_interval(stretchsense_halves, recor
 
     Calibrated on T1–T10 (both branches, one curve): the trials' offsets forecast by their
     line and random walk (stretchcap.calibration.deployment, Eq D1; the line −0.053 % of C
-    per trial ± 0.015 %) shift the curve by −0.20 % (T11), −0.44 % (T15) and −0.73 % (T20)
-    in ln C and widen the interval by the forecast's u = 0.14, 0.32 and 0.52 %. Measured
-    (report): the 95 % prediction interval holds 95.0 % of the 80 readings (76; every trial
-    8 of 8 but T15 7 and T16 5), the issue's goal ≥ 90 % (it was 71, 88.75 %, with the
-    straight line alone). Without the trial it holds 64 % (test_stretchsense_prediction_interval).
-    The calibration's own 80 readings at their own trials: 97.5 %. Each branch read by its
-    own model at its trial: loading 37 of 40 (92.5 %), unloading 39 of 40 (97.5 %).
+    per trial ± 0.015 %) shift the curve by −0.19 % (T11), −0.43 % (T15) and −0.73 % (T20)
+    in ln C and widen the interval by the forecast's u = 0.15, 0.36 and 0.59 %. Measured
+    (report): the 95 % prediction interval, at the probabilities the parametric bootstrap
+    calibrates, holds 98.75 % of the 80 readings (79; every trial 8 of 8 but T16 7), the
+    issue's goal ≥ 90 % (it was 76 with Satterthwaite's t and the walk's moments, 71,
+    88.75 %, with the straight line alone). Without the trial it holds 64 %
+    (test_stretchsense_prediction_interval). The calibration's own 80 readings at their
+    own trials: 97.5 %. Each branch read by its own model at its trial: loading 40 of 40,
+    unloading 40 of 40.
     """
     d, number, first, model = stretchsense_halves
     test = ~first
@@ -727,8 +729,8 @@ def test_stretchsense_drift_aware_prediction_interval(stretchsense_halves, recor
             np.sum((r.prediction_lower <= d.strain[rows]) & (d.strain[rows] <= r.prediction_upper))
         )
     record_property("readings_of_40_inside_per_branch_model", branches)
-    assert branches == {"loading": 37, "unloading": 39}  # measured (docstring)
-    assert inside.sum() == 76  # measured: 95.0 %
+    assert branches == {"loading": 40, "unloading": 40}  # measured (docstring)
+    assert inside.sum() == 79  # measured: 98.75 %
     assert inside.mean() >= 0.90  # the issue's goal
     assert 0.88 <= _inside(own, d.strain[first]) <= 0.99
     assert all(f.endswith("drift-extrapolated") for f in reading.flags)
@@ -762,12 +764,12 @@ def test_drift_aware_interval_covers_new_trials(drift, low, high):
     T1–T10, or none): 20 calibrations on trials 1–10 (8 readings each), each checked on 200
     readings of trials 11–20 read at their trial.
 
-    Measured: with the drift, 97.4 % (standard error of the mean of 20 coverages 0.5 %);
-    the interval without the trial 66 %. Without a drift, 97.1 % against 93.6 % without the
-    trial: above 95 % because the model also carries a random walk of the trials' offsets
-    that 10 trials cannot rule out (its estimate, truncated at 0, is positive about half
-    the time; stretchcap.calibration.deployment), and the forecast's variance grows with
-    the trials since the calibration.
+    Measured: with the drift, 97.1 % (standard error of the mean of 20 coverages 0.6 %);
+    the interval without the trial 66 %. Without a drift, 97.0 % against 93.6 % without the
+    trial: above 95 % as in the Monte-Carlo gate of tests/test_deployment.py (96.4–96.6 %
+    on 200 deployments), the model also carrying a random walk of the trials' offsets that
+    10 trials cannot rule out (REML's estimate is positive in about 45 % of them), whose
+    variance grows with the trials since the calibration.
     """
     rng = np.random.default_rng(7)
     eps, trials = np.tile(np.linspace(0, 1.5, 8), 10), np.repeat(np.arange(1, 11), 8)
@@ -838,7 +840,7 @@ def test_cli_strain_at_a_trial(capsys, stretchsense_halves, exponent_model, tmp_
     assert_allclose(obj["prediction_upper"], want.prediction_upper, rtol=1e-9)
     assert_allclose(obj["strain"], want.strain, rtol=1e-9)  # the file's offsets: JSON floats
     assert obj["notes"][0].startswith(
-        "read at trial 15 of the calibration's 1 … 10: ln C shifted by -0.435 %"
+        "read at trial 15 of the calibration's 1 … 10: ln C shifted by -0.432 %"
     )
     old = exponent_model.to_json(tmp_path / "old.json")  # no trial_scatter
     cols, extra = strain_from_model_file(old, values_pf=(60.0, 80.0), trial=12)

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+from statistics import NormalDist
 
 import numpy as np
 import pytest
@@ -13,7 +14,9 @@ from _calibrated import run
 from _shared import shared_data
 from stretchcap.calibration import CalibratedModel, calibrate
 from stretchcap.calibration.deployment import (
-    _forms,
+    WALK_RATIOS,
+    _walk_cov,
+    calibrated_levels,
     clopper_pearson,
     drift_terms,
     estimate_walk,
@@ -30,12 +33,13 @@ def _deployments(n, seed, drift=-5e-4, tau0=1.5e-3, sigma_w=2.5e-3, every=10, wa
     on trials 1–10 (8 readings a trial), then read on trials 11 … 10 + ``every`` without
     and with the trial number; ln C shifts by ``drift`` per trial plus a trial offset
     N(0, tau0²) plus a random walk of steps N(0, walk²) per trial (Eq D1 of
-    stretchcap.calibration.deployment), and scatters by sigma_w within a trial."""
+    stretchcap.calibration.deployment), and scatters by sigma_w within a trial. Also
+    (share of deployments whose REML walk is 0, their mean coverage without the trial)."""
     rng = np.random.default_rng(seed)
     trials = 10 + every
     eps, trial = np.tile(EPS, trials), np.repeat(np.arange(1, trials + 1), EPS.size)
     cal = trial <= 10
-    without, with_trial = [], []
+    without, with_trial, white = [], [], []
     for _ in range(n):
         level = rng.normal(0, tau0, trials)
         if walk:  # drawn only for a walk: the other cases keep their draws
@@ -45,38 +49,33 @@ def _deployments(n, seed, drift=-5e-4, tau0=1.5e-3, sigma_w=2.5e-3, every=10, wa
         model = calibrate(
             eps[cal], c[cal], groups=trial[cal], n_boot=0, seed=0, recalibrate_every=every
         )
+        white.append(model.trial_scatter["random_walk"]["increment_variance"] == 0)
         for out, t in ((without, None), (with_trial, trial[~cal])):
             r = model.strain(c[~cal], trial=t)
             out.append(
                 np.mean((r.prediction_lower <= eps[~cal]) & (eps[~cal] <= r.prediction_upper))
             )
-    return float(np.mean(without)), float(np.mean(with_trial))
+    looks_white = np.array(white)
+    seen_white = (float(np.mean(looks_white)), float(np.mean(np.array(without)[looks_white])))
+    return float(np.mean(without)), float(np.mean(with_trial)), seen_white
 
 
 def test_deployed_interval_small_monte_carlo():
-    """40 deployments × 10 trials (320 readings a case would be too few alone; 3200 here):
-    the interval without a trial number holds 92–98 % (the gate's 93–97 % is the slow
-    test's, on 200 deployments). Measured 96.5 % (seed 3; 96.8 % with the trial number)."""
-    without, _ = _deployments(40, seed=3)
+    """20 deployments × 10 trials (1600 readings; the gate's 93–97 % is the slow test's,
+    on 200 deployments): the interval without a trial number holds 92–98 %, with it
+    ≥ 90 %. Measured (seed 3): 96.4 / 96.2 %."""
+    without, with_trial, _ = _deployments(20, seed=3)
     assert 0.92 <= without <= 0.98
+    assert with_trial >= 0.90
 
 
-def _over(measured):
+def _under(without, with_trial):
     return pytest.mark.xfail(
         strict=True,
-        reason=f"measured {measured} on 200 deployments (seed 11): over the gate's 97 %. "
-        "Inherent to carrying a random walk that 10 trials cannot rule out: where there is "
-        "none, its moment estimate is 0 about half the time and positive otherwise (a "
-        "variance estimate truncated at 0 is biased up), and the interval widens with it",
-    )
-
-
-def _under(measured):
-    return pytest.mark.xfail(
-        strict=True,
-        reason=f"measured {measured} on 200 deployments (seed 11): under the gate's 93 %. "
-        "10 trials estimate a strong walk's variance poorly (from 8 contrasts, 0 in about a "
-        "quarter of the deployments), and the plug-in interval is then too narrow",
+        reason=f"measured {without} / {with_trial} % without / with the trial number on 200 "
+        "deployments (seed 11): under the gate's 93 % (and 90 %). A strong walk whose 10 "
+        "trials look white (REML's q̂ = 0 in 38–45 % of them) gets the interval of white "
+        "offsets, calibrated where there is no walk, and covers 78–85 % of its readings",
     )
 
 
@@ -84,15 +83,15 @@ def _under(measured):
 @pytest.mark.parametrize(
     "case",
     [
-        pytest.param({}, marks=_over("97.5 %")),
-        pytest.param({"drift": -1.5e-3}, marks=_over("97.6 %")),
-        pytest.param({"drift": 0.0}, marks=_over("97.4 %")),
+        {},
+        {"drift": -1.5e-3},
+        {"drift": 0.0},
         {"tau0": 0.0},
         {"every": 5},
         {"walk": 5e-4},
         {"walk": 1e-3},
-        pytest.param({"walk": 1e-3, "tau0": 0.0}, marks=_under("91.5 %")),
-        pytest.param({"walk": 2e-3}, marks=_under("90.8 %")),
+        pytest.param({"walk": 1e-3, "tau0": 0.0}, marks=_under(91.4, 89.9)),
+        pytest.param({"walk": 2e-3}, marks=_under(90.3, 88.7)),
     ],
     ids=[
         "drift-0.05%",
@@ -106,17 +105,83 @@ def _under(measured):
         "walk-0.2%",
     ],
 )
-def test_deployed_interval_monte_carlo_gate(case):
+def test_deployed_interval_monte_carlo_gate(case, record_property):
     """The gate: 200 simulated deployments × 10 trials (5 for every-5) with known drift,
     trial offsets, random walk (Eq D1) and scatter; the 95 % interval without a trial
     number covers 93–97 % of their readings, with it ≥ 90 %. Measured (seed 11), without /
-    with the trial number: 97.5 / 97.2 %, 97.6 / 98.2 %, 97.4 / 97.0 %, 96.1 / 96.1 %,
-    96.7 / 96.5 %, 96.2 / 95.5 %, 94.9 / 93.2 %, 91.5 / 89.5 %, 90.8 / 89.0 % in the order
-    of the ids. The straight-line model without the walk (a model file before schema 5)
-    gives 96.2 % and 96.7 % in the first two."""
-    without, with_trial = _deployments(200, seed=11, **case)
+    with the trial number, in the order of the ids: 96.6 / 96.6 %, 96.7 / 97.4 %,
+    96.5 / 96.4 %, 95.0 / 95.1 %, 96.4 / 96.5 %, 95.4 / 94.9 %, 93.7 / 92.2 %,
+    91.4 / 89.9 % and 90.3 / 88.7 %. The walk's moments with Satterthwaite's t (before
+    REML and the bootstrap's calibration) gave 97.5, 97.6 and 97.4 % in the first and third
+    (over), 91.5 and 90.8 % in the last two."""
+    without, with_trial, (white, white_without) = _deployments(200, seed=11, **case)
+    record_property("coverage_without_with_trial", (without, with_trial))
+    record_property("share_walk_0_and_its_coverage_without_trial", (white, white_without))
     assert 0.93 <= without <= 0.97
     assert with_trial >= 0.90
+
+
+def _offsets_alone(n, seed, w_white=1.5e-3**2, q=0.0, sigma_w=2.5e-3, per_trial=8, every=10):
+    """Coverage of the 95 % interval of the trial offsets alone (no curve): ``n`` series of
+    10 trial means under Eq D1 (white trial offsets of variance ``w_white``, a walk of
+    step variance ``q``, ``per_trial`` readings a trial scattering by ``sigma_w``), each
+    estimated (:func:`estimate_walk`), forecast and read at trials 11 … 10 + ``every``,
+    without (the mixture at calibrated_levels' probabilities) and with the trial number.
+    The curve's band holds w/K in a model; here it is added back."""
+    rng = np.random.default_rng(seed)
+    k, trials = 10, np.arange(11, 11 + every, dtype=float)
+    floor = sigma_w**2 / per_trial
+    without, with_trial = [], []
+    for _ in range(n):
+        level = rng.normal(0, w_white**0.5, k + every) + np.cumsum(rng.normal(0, q**0.5, k + every))
+        y = level[:, None] + rng.normal(0, sigma_w, (k + every, per_trial))
+        walk = estimate_walk(y[:k].mean(axis=1), floor)
+        ts = {"trials": k, "sigma_within": sigma_w, "random_walk": walk,
+              "drift": {"per_trial": 0.0, "stderr": 0.0, "p_value": 1.0}}  # fmt: skip
+        shift, base, v, _ = drift_terms(ts, trials)
+        var = base + v + walk["mean_variance"] / k
+        new = y[k:]  # (every, per_trial)
+        tails = calibrated_levels(ts, trials, 0.95, pooled=True)
+        lo, hi = mixture_bounds(shift, var[None, :], 1.0, 0.95, tails)
+        without.append(np.mean((lo <= new) & (new <= hi)))
+        z = np.array([[NormalDist().inv_cdf(p) for p in row] for row in
+                      calibrated_levels(ts, trials, 0.95, pooled=False)])  # fmt: skip
+        sd = np.sqrt(var)[:, None]
+        inside = (shift[:, None] + z[:, :1] * sd <= new) & (new <= shift[:, None] + z[:, 1:] * sd)
+        with_trial.append(np.mean(inside))
+    return float(np.mean(without)), float(np.mean(with_trial))
+
+
+@pytest.mark.slow
+def test_deployed_interval_offsets_alone():
+    """The offsets alone, without a curve (deployment's own part, 200 series of 10
+    trials, white trial offsets 0.15 %, scatter 0.25 % in 8 readings a trial, no walk):
+    the calibrated interval covers 93–97 % of trials 11–20's readings without and with
+    the trial number. Measured (seed 7): 95.7 / 95.4 %."""
+    without, with_trial = _offsets_alone(200, seed=7)
+    assert 0.93 <= without <= 0.97
+    assert 0.93 <= with_trial <= 0.97
+
+
+def test_calibrated_levels_are_fixed_cached_and_widen_the_plug_in():
+    """The bootstrap's probabilities are the same on every call (fixed seed, also after
+    the cache is emptied), one pair pooled and one per trial, and lie outside the
+    plug-in's 2.5 / 97.5 % where (w, q) are estimated from 10 trials of a walk."""
+    from stretchcap.calibration.deployment import _levels
+
+    rng = np.random.default_rng(8)
+    walk = estimate_walk(np.cumsum(rng.normal(0, 1e-3, 10)) + rng.normal(0, 5e-4, 10), 2e-7)
+    assert walk["increment_variance"] > 0
+    ts = {"random_walk": walk, "sigma_within": 1.3e-3}
+    trials = np.arange(11, 21, dtype=float)
+    pooled = calibrated_levels(ts, trials, 0.95, pooled=True)
+    each = calibrated_levels(ts, trials, 0.95, pooled=False)
+    assert pooled.shape == (2,) and each.shape == (10, 2)
+    _levels.cache_clear()
+    assert np.array_equal(calibrated_levels(ts, trials, 0.95, pooled=True), pooled)
+    assert np.array_equal(calibrated_levels(ts, trials, 0.95, pooled=False), each)
+    assert pooled[0] < 0.025 and pooled[1] > 0.975
+    assert np.all(each[:, 0] < 0.025) and np.all(each[:, 1] > 0.975)
 
 
 def test_mixture_bounds_of_one_normal_and_of_two():
@@ -134,19 +199,43 @@ def test_clopper_pearson_agrees_with_scipy_binomtest():
         assert clopper_pearson(k, n) == pytest.approx((ci.low, ci.high), rel=1e-9, abs=1e-12)
 
 
-def test_walk_moments_are_the_quadratic_forms_expectations():
-    """E[Q1], E[Q2] of K = 10 trial means with a line, white noise w and a walk q, by
-    Monte Carlo (40 000 series), against A (w, q) of the estimator: within 2 %."""
-    rng = np.random.default_rng(5)
-    k, w, q = 10, 2e-6, 1e-6
-    x = 0.3 - 1e-3 * np.arange(k) + rng.normal(0, w**0.5, (40_000, k))
-    x += np.cumsum(rng.normal(0, q**0.5, (40_000, k)), axis=1)
-    p1, p2, a, _ = _forms(k)
-    q1, q2 = np.einsum("si,ij,sj->s", x, p1, x), np.einsum("si,ij,sj->s", x, p2, x)
-    assert [q1.mean(), q2.mean()] == pytest.approx(a @ [w, q], rel=0.02)
-    est = estimate_walk(x[0], 0.5e-6)
-    assert set(est) == {"increment_variance", "mean_variance", "offset_variance", "offsets"}
-    assert est["mean_variance"] >= 0.5e-6 and est["increment_variance"] >= 0
+def _restricted_loglik(x, w, lam):
+    """The restricted log-likelihood of K trial means ``x`` under Eq D1 at (w, q = λ w),
+    one per (w, λ) pair of the arrays, by its textbook form (Patterson and Thompson):
+    −½ [log|Σ| + log|XᵀΣ⁻¹X| + xᵀPx], P = Σ⁻¹ − Σ⁻¹X(XᵀΣ⁻¹X)⁻¹XᵀΣ⁻¹, with determinants
+    rather than the estimator's diagonalising contrasts; and xᵀPx/(K − 2) at w = 1, the
+    profiled ŵ."""
+    k = x.size
+    j = np.arange(1, k + 1.0)
+    design = np.column_stack([np.ones(k), j])
+    sigma = w[:, None, None] * (np.eye(k) + lam[:, None, None] * _walk_cov(j, j))
+    si = np.linalg.inv(sigma)
+    gram = design.T @ si @ design
+    p = si - si @ design @ np.linalg.inv(gram) @ design.T @ si
+    quad = np.einsum("i,gij,j->g", x, p, x)
+    ll = -0.5 * (np.linalg.slogdet(sigma)[1] + np.linalg.slogdet(gram)[1] + quad)
+    return ll, quad * w / (k - 2)
+
+
+def test_walk_estimate_is_the_restricted_likelihoods_maximum():
+    """estimate_walk's (w, q) against the restricted likelihood's maximum found by brute
+    force on the same λ grid (w profiled on its own: (K − 2) ŵ = xᵀP(λ)x at w = 1, held at
+    the floor): the same maximum for white, walking and floored series."""
+    rng = np.random.default_rng(4)
+    k, floor = 10, 0.4e-6
+    j = np.arange(1, k + 1.0)
+    ones = np.ones(WALK_RATIOS.size)
+    for q in (0.0, 1e-6, 4e-6):
+        for _ in range(3):
+            x = 1e-3 - 2e-4 * j + rng.normal(0, 1e-3, k) + np.cumsum(rng.normal(0, q**0.5, k))
+            est = estimate_walk(x, floor)
+            w = np.maximum(_restricted_loglik(x, ones, WALK_RATIOS)[1], floor)
+            best = int(np.argmax(_restricted_loglik(x, w, WALK_RATIOS)[0]))
+            assert est["mean_variance"] == pytest.approx(w[best], rel=1e-9)
+            assert est["increment_variance"] == pytest.approx(WALK_RATIOS[best] * w[best], rel=1e-9)
+            assert est["offset_variance"] == pytest.approx(w[best] - floor, rel=1e-9, abs=1e-20)
+    with pytest.raises(StretchcapError, match="4 or more"):
+        estimate_walk([0.0, 1.0, 2.0], floor)
 
 
 def test_walk_forecast_error_variance_by_simulation():
@@ -236,18 +325,13 @@ def test_recalibrate_every_in_the_model_file(tmp_path):
             CalibratedModel.from_dict({**obj, "recalibrate_every": bad})
 
 
-def test_stretchsense_deployed_interval(record_property):
-    """Calibrated on T1–T10 with --recalibrate-every 10, read on T11–T20 (80 readings).
-    Without a trial number 79 of 80 (98.75 %, Clopper–Pearson 93.2–99.97 %) lie inside the
-    95 % interval, from 69 (86.25 %) with the straight-line drift and 51 (63.75 %) without a
-    declared interval: the goal's 90 % is met, its 98 % ceiling missed by one reading. With
-    the trial number 76 of 80 (95.0 %, 87.7–98.6 %; the goal ≥ 90 %). The walk estimated
-    from T1–T10 (its increment 0.11 % per trial) rests on T1's high offset (+0.49 %): without
-    T1 the von Neumann ratio of T2–T10 is 2.0, that of white offsets."""
-    d_path = shared_data("stretchsense", "StretchTesting.csv")
+@pytest.fixture(scope="module")
+def stretchsense_deployed():
+    """StretchSense calibrated on T1–T10 with --recalibrate-every 10, and the inside /
+    outside of T11–T20's 80 readings in its 95 % interval without and with their trial."""
     from stretchcap.calibration import read_calibration_data
 
-    d = read_calibration_data(d_path)
+    d = read_calibration_data(shared_data("stretchsense", "StretchTesting.csv"))
     number = np.array([int(t[1:]) for t in d.groups])
     first = number <= 10
     model = calibrate(
@@ -255,14 +339,42 @@ def test_stretchsense_deployed_interval(record_property):
         direction=d.direction[first], recalibrate_every=10,
     )  # fmt: skip
     t = ~first
-    shares = {}
+    inside = {}
     for key, trial in (("without_trial", None), ("with_trial", number[t].astype(float))):
         r = model.strain(d.capacitance[t], trial=trial)
-        inside = (r.prediction_lower <= d.strain[t]) & (d.strain[t] <= r.prediction_upper)
-        shares[key] = float(np.mean(inside))
-        record_property(f"T11_T20_inside_95_{key}_every_10", shares[key])
-    assert shares["without_trial"] >= 0.90  # the goal's floor; measured 79/80 (docstring)
-    assert shares["with_trial"] >= 0.90  # measured 76/80
+        inside[key] = (r.prediction_lower <= d.strain[t]) & (d.strain[t] <= r.prediction_upper)
+    return model, inside
+
+
+def test_stretchsense_deployed_interval(stretchsense_deployed, record_property):
+    """Calibrated on T1–T10 with --recalibrate-every 10, read on T11–T20 (80 readings).
+    Without a trial number 79 of 80 (98.75 %, Clopper–Pearson 93.2–99.97 %) lie inside the
+    95 % interval (T16 7 of 8), from 69 (86.25 %) with the straight-line drift and 51
+    (63.75 %) without a declared interval: the goal's 90 % floor is met, its 98 % ceiling
+    missed by one reading (the xfail below). With the trial number 79 of 80 too (the goal
+    ≥ 90 %). The walk estimated from T1–T10 by REML (its step 0.12 % per trial, the white
+    part at its floor: no trial offsets of their own) rests on T1's high offset (+0.49 %):
+    without T1 the von Neumann ratio of T2–T10 is 2.0, that of white offsets."""
+    model, inside = stretchsense_deployed
+    walk = model.trial_scatter["random_walk"]
+    assert walk["increment_variance"] ** 0.5 == pytest.approx(1.2e-3, rel=0.05)
+    for key, hit in inside.items():
+        k, n = int(hit.sum()), hit.size
+        record_property(f"T11_T20_inside_95_{key}_every_10", f"{k}/{n}")
+        record_property(f"T11_T20_clopper_pearson_{key}", clopper_pearson(k, n))
+        assert k / n >= 0.90  # the goal's floor (and ≥ 90 % with the trial number)
+        lo, hi = clopper_pearson(k, n)
+        assert lo <= 0.95 <= hi  # 80 correlated readings cannot tell it from 95 %
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured 79 of 80 (98.75 %, Clopper–Pearson 93.2–99.97 %) without a trial "
+    "number: over the goal's 98 % ceiling by one reading",
+)
+def test_stretchsense_deployed_interval_ceiling(stretchsense_deployed):
+    """The goal's ceiling: at most 98 % of T11–T20 inside without a trial number."""
+    assert np.mean(stretchsense_deployed[1]["without_trial"]) <= 0.98
 
 
 def test_validate_trials_cli(capsys):

@@ -15,15 +15,17 @@ readings' mean scatter make the white part, of variance w = τ_u² + σ_w² mean
 q = 0 is the straight line with white trial offsets; w = its floor σ_w² mean(1/n_j), a pure
 walk.
 
-**Estimating (w, q)** from the calibration's trials only (:func:`estimate_walk`): the
-residual mean square of the x_j about their least-squares line, Q₁, and the mean square of
-their successive differences about its mean, Q₂ (their ratio is von Neumann's: 2 for white
-offsets, small for a walk; J. von Neumann, Ann. Math. Stat. 12, 367 (1941),
-doi:10.1214/aoms/1177731677), are both free of the line; equating them to their
-expectations, linear in (w, q), gives the estimates (the ANOVA way of variance components:
-S. R. Searle, G. Casella and C. E. McCulloch, *Variance Components*, Wiley (1992), ch. 5,
-doi:10.1002/9780470316856). A negative q is set to 0 (w = Q₁); a w below its floor is held
-there (q from Q₂).
+**Estimating (w, q)** from the calibration's trials only (:func:`estimate_walk`): by
+restricted maximum likelihood (REML: the likelihood of the K − 2 contrasts of the trial
+means free of the line, H. D. Patterson and R. Thompson, Biometrika 58, 545 (1971),
+doi:10.1093/biomet/58.3.545). Orthonormal contrasts T that diagonalise the walk's
+covariance, TᵀCT = diag μ_i, make the contrasts z = Tᵀx independent, z_i ~ N(0, w (1 +
+λ μ_i)) with λ = q/w; w is profiled out (ŵ(λ) = mean z_i²/(1 + λ μ_i), held at its floor)
+and λ maximised over a grid (:data:`WALK_RATIOS`). REML replaced the moments (residual
+mean square and mean square successive difference equated to their expectations) that
+schema 5 first wrote: at q = 0 both give q̂ = 0 in about 60 % of 10-trial series, but
+the moments' q̂ is 0 in about a quarter of strong walks too and REML's only where the walk
+looks white (Monte Carlo, tests/test_deployment.py).
 
 **A reading at trial n.** The trial's offset is forecast by the best linear unbiased
 predictor under Eq D1 (:func:`walk_forecast`: generalised least squares for the line,
@@ -41,21 +43,43 @@ N(δ_n, σ_w² + τ_u² + V_n + s_c²(ε)) (s_c² the curve's own variance).
 
 **Without a trial number**, a sensor recalibrated every N trials is read at one of the
 trials K + 1 … K + N: ln c − ln C(ε) is the equal mixture over those n of these normals, and
-the prediction interval holds its central ``level`` quantiles (:func:`mixture_bounds`).
-The t-distribution of the estimated variances is carried by scaling each normal's standard
-deviation by t_ν(p)/z(p), p = (1 + level)/2, ν Satterthwaite's degrees of freedom of that
-trial's variance: the within-and-between scatter's ν and K − 2 for V_n (the K − 2
-contrasts of the trial means free of the line that both Q₁ and Q₂ are made of; the
-separate estimates of w and q have fewer, but their sum is what the interval needs).
+the prediction interval holds its quantiles (:func:`mixture_bounds`) at probabilities
+calibrated by the parametric bootstrap (:func:`calibrated_levels`).
 
-**With a trial number** the reading is that one normal at its n, with the same ν.
+**With a trial number** the reading is that one normal at its n, at its own calibrated
+probabilities.
 
-**What 10 trials can carry** (the Monte-Carlo gate, tests/test_deployment.py): a walk they
-cannot rule out is carried; where there is none its estimate is 0 about half the time and
-positive otherwise (a variance estimate truncated at 0 is biased up), so the interval
-over-covers a straight-line drift (about 97.5 % for 95 %); a strong walk's variance is
-estimated from 8 contrasts and the plug-in interval under-covers it (about 91 %).
-Nothing is tuned to either: both are stated where they are measured.
+**Calibrated probabilities** (R. Beran, J. Am. Stat. Assoc. 85, 715 (1990),
+doi:10.1080/01621459.1990.10474932, "Calibrating prediction regions"; prepivoting,
+Biometrika 74, 457 (1987), doi:10.1093/biomet/74.3.457): the plug-in distribution above
+ignores that (w, q) are estimated from K − 2 contrasts. :data:`BOOTSTRAP_SERIES` series of
+K trial means are drawn from the fitted Eq D1 (its line 0: the forecast is equivariant
+under a line), each refitted by REML and forecast; readings at the forecast trials are
+drawn from their distribution given the series under the fitted (w, q) (simple kriging of
+the walk, plus σ_w² + τ_u²), and each reading's value of its series' plug-in distribution
+function (its probability integral transform) is recorded. Their (1 ∓ level)/2 quantiles
+are the probabilities at which the real plug-in distribution's quantiles give the
+interval: where the plug-in covers less than ``level`` in the fitted model they lie
+further out, where it covers more, further in. σ_w² is taken as known (its N − K degrees
+of freedom are many times the trials' K − 2); the curve's band is added to the real
+interval, not drawn. The seed is fixed: a model reads the same bounds every time.
+
+**What 10 trials can carry** (the Monte-Carlo gate, tests/test_deployment.py: 200
+simulated deployments calibrated on 10 trials of 8 readings, white trial offsets of
+0.15 %, scatter 0.25 % within a trial; coverage of the 95 % interval without / with the
+trial number): a straight drift without a walk 96.5–96.6 / 96.4–96.6 %, with no trial
+offsets 95.0 / 95.1 %, recalibrated every 5 trials 96.4 / 96.5 %, walks of 0.05 and
+0.1 % per trial 95.4 / 94.9 % and 93.7 / 92.2 %: inside the gate's 93–97 % (≥ 90 % with
+the number). The moments with Satterthwaite's t gave 97.4–97.6 % without a walk. The
+calibration holds the coverage at ``level`` in the fitted model, not in every model 10
+trials cannot tell apart from it: a strong walk whose 10 trials look white (REML's
+q̂ = 0, 38 % of them at a step of 0.2 % per trial) gets the interval of white offsets,
+calibrated where there is no walk, and covers 78 % of its readings; the walk of 0.2 %
+per trial gives 90.3 / 88.7 % and that of 0.1 % without trial offsets 91.4 / 89.9 %, under
+the gate (the moments gave 90.8 and 91.5 %). The goal is not met there. Widening the
+intervals of the series with q̂ = 0 enough to lift them to 93 % would over-cover the
+series without a walk, which give q̂ = 0 more often (55 %); nothing is tuned to either
+side.
 
 A model file before schema 5 has no ``random_walk``: its offsets are white about the line,
 V_n = (n − N̄)² s_b² and the white part τ₀² = τ² − (b̂² − s_b²) K (K + 1)/12, the ANOVA's
@@ -67,7 +91,9 @@ trials are neither, hence this model-based route.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from statistics import NormalDist
 from typing import TYPE_CHECKING, Any
 
@@ -84,20 +110,6 @@ def _walk_cov(s: np.ndarray, t: np.ndarray) -> np.ndarray:
     trial before the first walks back from it); s, t trial numbers, real."""
     ds, dt = np.asarray(s, float)[:, None] - 1.0, np.asarray(t, float)[None, :] - 1.0
     return np.where(ds * dt > 0, np.minimum(np.abs(ds), np.abs(dt)), 0.0)
-
-
-def _forms(k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(P₁, P₂, A, C) of K = ``k`` trial means (module docstring): the quadratic forms of the
-    residual mean square about the trend and of the successive differences' mean square
-    about their mean, A their expectations' coefficients of (w, q), C the walk's covariance."""
-    j = np.arange(1, k + 1, dtype=float)
-    x = np.column_stack([np.ones(k), j])
-    p1 = (np.eye(k) - x @ np.linalg.pinv(x)) / (k - 2)
-    d = np.diff(np.eye(k), axis=0)
-    p2 = d.T @ (np.eye(k - 1) - 1.0 / (k - 1)) @ d / (k - 2)
-    c = _walk_cov(j, j)
-    a = np.array([[np.trace(p1), np.trace(p1 @ c)], [np.trace(p2), np.trace(p2 @ c)]])
-    return p1, p2, a, c
 
 
 def estimate_walk(means: Any, floor: float) -> dict[str, Any]:
@@ -121,19 +133,51 @@ def estimate_walk(means: Any, floor: float) -> dict[str, Any]:
     x = np.asarray(means, float).ravel()
     if x.size < 4:
         raise StretchcapError(f"estimate_walk: needs 4 or more trial means (got {x.size})")
-    p1, p2, a, _ = _forms(x.size)
-    q1, q2 = float(x @ p1 @ x), float(x @ p2 @ x)
-    w, q = np.linalg.solve(a, [q1, q2])
-    if q < 0:
-        w, q = q1 / a[0, 0], 0.0
-    if w < floor:
-        w, q = floor, max(0.0, (q2 - a[1, 0] * floor) / a[1, 1])
+    w, q = _estimate_batch(x[None, :], np.array([float(floor)]))
     return {
-        "increment_variance": float(q),
-        "mean_variance": float(w),
-        "offset_variance": float(w - floor),
+        "increment_variance": float(q[0]),
+        "mean_variance": float(w[0]),
+        "offset_variance": float(w[0] - floor),
         "offsets": [float(v) for v in x],
     }
+
+
+WALK_RATIOS = np.concatenate([[0.0], np.logspace(-4, 4, 321)])
+"""The grid of λ = q/w over which :func:`estimate_walk` maximises the restricted
+likelihood (steps of 6 % in λ)."""
+
+
+@lru_cache(maxsize=32)
+def _contrasts(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(T, μ) of K = ``k`` trial means: T (K, K − 2) the orthonormal contrasts free of a line
+    that diagonalise the walk's covariance C (TᵀT = I, TᵀX = 0, TᵀCT = diag μ)."""
+    j = np.arange(1, k + 1, dtype=float)
+    x = np.column_stack([np.ones(k), j])
+    u, _, _ = np.linalg.svd(x, full_matrices=True)
+    null = u[:, 2:]
+    mu, v = np.linalg.eigh(null.T @ _walk_cov(j, j) @ null)
+    return null @ v, mu
+
+
+def _estimate_batch(x: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(w, q) of each row of ``x`` (K trial means) by restricted maximum likelihood,
+    ``floor`` one per row (module docstring)."""
+    w_hat, best = _reml(x, floor)
+    return w_hat, WALK_RATIOS[best] * w_hat
+
+
+def _reml(x: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ŵ, the index in :data:`WALK_RATIOS` of λ̂ = q̂/ŵ) of each row of ``x``."""
+    t, mu = _contrasts(x.shape[1])
+    z2 = (x @ t) ** 2  # (rows, K − 2)
+    m = mu.size
+    d = 1.0 + WALK_RATIOS[:, None] * mu[None, :]  # (grid, K − 2)
+    s = z2 @ (1.0 / d).T / m  # (rows, grid): w profiled out
+    w = np.maximum(s, np.asarray(floor, float)[:, None])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loglik = -0.5 * (m * np.log(w) + np.log(d).sum(axis=1) + m * s / w)
+    best = np.argmax(np.where(np.isfinite(loglik), loglik, -np.inf), axis=1)
+    return w[np.arange(x.shape[0]), best], best
 
 
 def walk_forecast(offsets: Any, w: float, q: float, trial: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -150,22 +194,32 @@ def walk_forecast(offsets: Any, w: float, q: float, trial: Any) -> tuple[np.ndar
     """
     x = np.asarray(offsets, float).ravel()
     n = np.asarray(trial, float).ravel()
-    k = x.size
+    weights, var = _forecast_weights(x.size, np.array([w]), np.array([q]), n)
+    return x @ weights[0], np.maximum(var[0] - w / x.size, 0.0)
+
+
+def _forecast_weights(
+    k: int, w: np.ndarray, q: np.ndarray, n: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(weights (s, K, m), full error variance (s, m)) of :func:`walk_forecast` from K =
+    ``k`` trial means for each of the s pairs (``w``, ``q``), at the trials ``n``: the
+    forecast at n is weightsᵀ x, linear in the means x."""
     j = np.arange(1, k + 1, dtype=float)
     design = np.column_stack([np.ones(k), j])
-    sigma_inv = np.linalg.pinv(w * np.eye(k) + q * _walk_cov(j, j))
-    gram_inv = np.linalg.pinv(design.T @ sigma_inv @ design)
-    beta = gram_inv @ design.T @ sigma_inv @ x
-    c_n = q * _walk_cov(j, n)  # (K, m)
+    sigma_inv = np.linalg.pinv(w[:, None, None] * np.eye(k) + q[:, None, None] * _walk_cov(j, j))
+    sx = sigma_inv @ design  # (s, K, 2)
+    gram_inv = np.linalg.pinv(design.T @ sx)  # (s, 2, 2)
+    c_n = q[:, None, None] * _walk_cov(j, n)  # (s, K, m)
     z_n = np.vstack([np.ones_like(n), n])  # (2, m)
-    shift = z_n.T @ beta + c_n.T @ (sigma_inv @ (x - design @ beta))
-    h_n = z_n - design.T @ sigma_inv @ c_n
+    h_n = z_n - np.einsum("sia,sim->sam", sx, c_n)  # (s, 2, m)
+    # δ = z_nᵀβ̂ + c_nᵀΣ⁻¹(x − Xβ̂), β̂ = (XᵀΣ⁻¹X)⁻¹XᵀΣ⁻¹x: weights Σ⁻¹c_n + Σ⁻¹X G⁻¹ h_n
+    weights = sigma_inv @ c_n + np.einsum("sia,sab,sbm->sim", sx, gram_inv, h_n)
     var = (
-        q * np.abs(n - 1)
-        - np.einsum("im,ij,jm->m", c_n, sigma_inv, c_n)
-        + np.einsum("im,ij,jm->m", h_n, gram_inv, h_n)
+        q[:, None] * np.abs(n - 1)
+        - np.einsum("sim,sij,sjm->sm", c_n, sigma_inv, c_n)
+        + np.einsum("sam,sab,sbm->sm", h_n, gram_inv, h_n)
     )
-    return shift, np.maximum(var - w / k, 0.0)
+    return weights, var
 
 
 def drift_terms(ts: Any, trial: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -216,10 +270,11 @@ def _normal_cdf(x: np.ndarray) -> np.ndarray:
 
 
 def mixture_bounds(
-    means: np.ndarray, var: np.ndarray, scale: Any, level: float
+    means: np.ndarray, var: np.ndarray, scale: Any, level: float, tails: Any = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Central ``level`` quantiles of the equal mixture of N(means[j], scale² var[..., j])
-    (``scale`` a number or one per reading and component).
+    (``scale`` a number or one per reading and component); with ``tails`` (lower, upper),
+    its quantiles at those probabilities instead (:func:`calibrated_levels`).
 
     ``var`` has the components last (one row per reading); bisection, 60 steps on each
     bound (to 1e-15 of the bracket's width).
@@ -227,7 +282,7 @@ def mixture_bounds(
     sd = scale * np.sqrt(np.maximum(var, 0.0))
     width = 12 * sd.max(axis=-1) + 1e-300
     out = []
-    for target in (0.5 * (1 - level), 0.5 * (1 + level)):
+    for target in (0.5 * (1 - level), 0.5 * (1 + level)) if tails is None else tails:
         lo = means.min() - width
         hi = means.max() + width
         for _ in range(60):
@@ -259,6 +314,80 @@ def t_scale(
     nu = np.where(np.isfinite(nu) & (nu > 0), nu, dof)
     out: np.ndarray = np.asarray(t_quantile(nu, p), float) / NormalDist().inv_cdf(p)
     return out
+
+
+BOOTSTRAP_SERIES = 1000
+"""Series of K trial means the parametric bootstrap draws from the fitted Eq D1
+(:func:`calibrated_levels`)."""
+
+BOOTSTRAP_READINGS = 4
+"""Readings it draws at each forecast trial of each series."""
+
+BOOTSTRAP_SEED = 26
+"""Its seed: the same model gives the same interval every time it is read."""
+
+
+def calibrated_levels(ts: Mapping[str, Any], trial: Any, level: float, pooled: bool) -> np.ndarray:
+    r"""The probabilities (lower, upper) at which the plug-in predictive distribution's
+    quantiles cover ``level`` of a reading at ``trial`` (module docstring: Beran's
+    calibration of a prediction region by the parametric bootstrap).
+
+    ``pooled``: the reading is at one of the trials ``trial``, equally likely (the mixture,
+    without a trial number); one pair, shape (2,). Else one pair per trial, shape (m, 2).
+    Cached on the model's numbers: a model reads the same bounds every time.
+    """
+    walk = ts["random_walk"]
+    n = tuple(float(v) for v in np.ravel(trial))
+    key = (
+        tuple(walk["offsets"]), walk["mean_variance"], walk["increment_variance"],
+        walk["offset_variance"], float(ts["sigma_within"]),
+    )  # fmt: skip
+    return _levels(key, n, float(level), bool(pooled)).copy()
+
+
+@lru_cache(maxsize=16)
+def _grid_forecast(k: int, n_trials: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(weights (G, K, m), error variance per unit w (G, m)) of :func:`walk_forecast` from K
+    = ``k`` trial means at the trials ``n_trials``, for each λ = q/w of
+    :data:`WALK_RATIOS` (G of them): the forecast depends on (w, q) through λ only, and
+    its error variance is w times a function of λ."""
+    n = np.asarray(n_trials, float)
+    return _forecast_weights(k, np.ones(WALK_RATIOS.size), WALK_RATIOS, n)
+
+
+@lru_cache(maxsize=64)
+def _levels(
+    key: tuple[Any, ...], n_trials: tuple[float, ...], level: float, pooled: bool
+) -> np.ndarray:
+    """:func:`calibrated_levels` of the model's numbers ``key``."""
+    offsets, w, q, tau_sq, sigma_w = key
+    k, n = len(offsets), np.asarray(n_trials, float)
+    floor, s2 = w - tau_sq, sigma_w**2
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    b = BOOTSTRAP_SERIES
+    steps = rng.standard_normal((b, k - 1)) * np.sqrt(q)
+    walk = np.concatenate([np.zeros((b, 1)), np.cumsum(steps, axis=1)], axis=1)
+    x = walk + rng.standard_normal((b, k)) * np.sqrt(w)
+    w_b, best = _reml(x, np.full(b, floor))
+    weights, unit_pev = _grid_forecast(k, n_trials)
+    shift = np.einsum("sk,skm->sm", x, weights[best])  # the forecast is linear in x
+    sd = np.sqrt((s2 + w_b - floor)[:, None] + w_b[:, None] * unit_pev[best])
+    # the true offset at n given the series (its line known, 0): simple kriging
+    j = np.arange(1, k + 1, dtype=float)
+    sigma_inv = np.linalg.pinv(w * np.eye(k) + q * _walk_cov(j, j))
+    c_n = q * _walk_cov(j, n)
+    mean = x @ sigma_inv @ c_n  # (b, m)
+    spread = q * np.abs(n - 1) - np.einsum("im,ij,jm->m", c_n, sigma_inv, c_n)
+    spread = np.sqrt(np.maximum(spread, 0.0) + s2 + tau_sq)
+    y = mean[..., None] + spread[:, None] * rng.standard_normal((b, n.size, BOOTSTRAP_READINGS))
+    tails = [0.5 * (1 - level), 0.5 * (1 + level)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if pooled:
+            z = (y[..., None] - shift[:, None, None, :]) / sd[:, None, None, :]
+            pit = np.mean(_normal_cdf(z), axis=-1)
+            return np.quantile(pit, tails)
+        pit = _normal_cdf((y - shift[..., None]) / sd[..., None])
+    return np.quantile(pit.transpose(1, 0, 2).reshape(n.size, -1), tails, axis=1).T
 
 
 # ---------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from statistics import NormalDist
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -429,13 +430,17 @@ class CalibratedModel:
         §3.1). NaN without a residual scatter, and where a bound leaves the model.
 
         Without ``trial``, a model with a declared ``recalibrate_every`` N and trial scatter
-        reads c as one of trials K + 1 … K + N: the bounds hold the central ``level`` of the
-        mixture of those trials' drifts (:mod:`stretchcap.calibration.deployment`).
+        reads c as one of trials K + 1 … K + N: the bounds are the mixture of those trials'
+        drifts at the probabilities that the parametric bootstrap calibrates to cover
+        ``level`` (:mod:`stretchcap.calibration.deployment`); a file before schema 5 (no
+        random walk): its central ``level``, each trial's normal widened by its t quantile.
 
         With ``trial``, c is first brought back by the drift to that trial, c e^{−δ}, and
         σ² is that reading's about its trial's level plus the trend's error there, σ₀² + v
         (:meth:`trial_drift`; σ₀² = σ_w² + τ_u² with the offsets' random walk, Eq D1 of
-        :mod:`stretchcap.calibration.deployment`), with Satterthwaite's degrees of freedom
+        :mod:`stretchcap.calibration.deployment`), and the bounds are that normal's
+        quantiles at the bootstrap's calibrated probabilities for the trial; a file before
+        schema 5: Student's t with Satterthwaite's degrees of freedom
         (σ₀² + v)²/(σ₀⁴/ν + v²/(K − 2)).
 
         Parameters
@@ -457,20 +462,26 @@ class CalibratedModel:
         if trial is None and self._deployed:
             return self._deployed_interval(c, level, strain)
         var, nu = np.full(np.shape(c), sigma**2), np.asarray(dof)
+        z_lo = z_hi = None
         if trial is not None and self._drift is not None:
             shift, base, v, nu_v = self._drift_terms(trial, np.shape(c))
             c, var = c * np.exp(-shift), base + v
             with np.errstate(invalid="ignore", divide="ignore"):  # 0/0 where σ = v = 0
                 ratio = var**2 / (base**2 / dof + v**2 / nu_v)
             nu = np.where(v > 0, ratio, dof)
+            z_lo, z_hi = self._trial_quantiles(trial, np.shape(c), level)
         eps = self.exact_strain(c) if strain is None else np.asarray(strain, float)
         if self._band is not None:
             with np.errstate(invalid="ignore", divide="ignore"):
                 ln_c = np.log(self._band.predict(eps))  # NaN where no strain was read
             var = var + np.var(ln_c, axis=0, ddof=1)
-        h = _t_quantile(nu, 0.5 * (1 + level)) * np.sqrt(var)
-        a = _inverse(c * np.exp(-h), self.model, self.c0, self.parameters)
-        b = _inverse(c * np.exp(h), self.model, self.c0, self.parameters)
+        if z_lo is None or z_hi is None:
+            h = _t_quantile(nu, 0.5 * (1 + level)) * np.sqrt(var)
+            z_lo, z_hi = -h, h
+        else:
+            z_lo, z_hi = z_lo * np.sqrt(var), z_hi * np.sqrt(var)
+        a = _inverse(c * np.exp(-z_hi), self.model, self.c0, self.parameters)
+        b = _inverse(c * np.exp(-z_lo), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
         return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
 
@@ -494,14 +505,39 @@ class CalibratedModel:
                 ln_c = np.log(self._band.predict(eps))
             base = base + np.var(ln_c, axis=0, ddof=1)
         var = np.ravel(base)[:, None] + v
-        scale = deployment.t_scale(var, base, v, float(ts["dof"]), nu_v, level, _t_quantile)
         shape = np.shape(c)
-        q_lo, q_hi = deployment.mixture_bounds(means, var, scale, level)
+        if ts.get("random_walk") is None:  # a file before schema 5: Satterthwaite's t
+            scale = deployment.t_scale(var, base, v, float(ts["dof"]), nu_v, level, _t_quantile)
+            q_lo, q_hi = deployment.mixture_bounds(means, var, scale, level)
+        else:  # the plug-in mixture at the bootstrap's calibrated probabilities
+            k = int(ts["trials"])
+            trials = np.arange(k + 1, k + self.recalibrate_every + 1, dtype=float)
+            tails = deployment.calibrated_levels(ts, trials, level, pooled=True)
+            q_lo, q_hi = deployment.mixture_bounds(means, var, 1.0, level, tails)
         q_lo, q_hi = q_lo.reshape(shape), q_hi.reshape(shape)
         a = _inverse(c * np.exp(-q_hi), self.model, self.c0, self.parameters)
         b = _inverse(c * np.exp(-q_lo), self.model, self.c0, self.parameters)
         unread = np.isnan(eps)
         return np.where(unread, np.nan, np.fmin(a, b)), np.where(unread, np.nan, np.fmax(a, b))
+
+    def _trial_quantiles(
+        self, trial: Any, shape: tuple[int, ...], level: float
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """(lower, upper) standard normal quantiles of a reading's interval at ``trial``
+        (broadcast to ``shape``): at the bootstrap's calibrated probabilities
+        (:func:`~stretchcap.calibration.deployment.calibrated_levels`); None without the
+        offsets' random walk (a file before schema 5: Satterthwaite's t)."""
+        from stretchcap.calibration import deployment
+
+        ts = self.trial_scatter
+        if ts is None or ts.get("random_walk") is None:
+            return None, None
+        n = _trials(trial, shape)
+        flat, inverse = np.unique(n, return_inverse=True)
+        tails = deployment.calibrated_levels(ts, flat, level, pooled=False)
+        inv = NormalDist().inv_cdf
+        z = np.array([[inv(min(max(p, 1e-15), 1 - 1e-15)) for p in row] for row in tails])
+        return z[inverse, 0].reshape(n.shape), z[inverse, 1].reshape(n.shape)
 
     def _drift_terms(self, trial: Any, shape: tuple[int, ...]) -> tuple[np.ndarray, ...]:
         """:func:`~stretchcap.calibration.deployment.drift_terms` of ``trial`` broadcast to
