@@ -184,6 +184,49 @@ def test_calibrated_levels_are_fixed_cached_and_widen_the_plug_in():
     assert np.all(each[:, 0] < 0.025) and np.all(each[:, 1] > 0.975)
 
 
+def test_model_reads_its_bounds_at_the_calibrated_probabilities():
+    """CalibratedModel's bounds are the strains read from c shifted by the calibrated
+    quantiles: with trial N, δ_N + Φ⁻¹(p) √(σ_w² + τ_u² + V_N + s_c²) at the probabilities
+    of calibrated_levels for N (s_c² the curve band's variance of ln C at the strain read);
+    without, the mixture of trials 11–15 (recalibrate_every 5) at its pooled
+    probabilities. To 1e-9."""
+
+    def band_var(strain):
+        return np.var(np.log(model._band.predict(strain)), axis=0, ddof=1)
+
+    rng = np.random.default_rng(12)
+    trial = np.repeat(np.arange(1, 11), EPS.size)
+    eps = np.tile(EPS, 10)
+    walk = np.repeat(np.cumsum(rng.normal(0, 1e-3, 10)), EPS.size)
+    c = 100e-12 * (1 + eps) ** 0.9 * np.exp(walk + rng.normal(0, 2.5e-3, eps.size))
+    model = calibrate(eps, c, groups=trial, n_boot=0, seed=0, recalibrate_every=5)
+    ts = model.trial_scatter
+    assert ts["random_walk"]["increment_variance"] > 0
+    reading = np.array([112e-12])
+    shift, base, v, _ = drift_terms(ts, np.array([13.0]))
+    z = [NormalDist().inv_cdf(p) for p in calibrated_levels(ts, [13.0], 0.95, pooled=False)[0]]
+    sd = np.sqrt(base + v + band_var(model.exact_strain(reading * np.exp(-shift))))
+    r = model.strain(reading, trial=13.0)
+    assert r.prediction_lower == pytest.approx(
+        model.exact_strain(reading * np.exp(-shift - z[1] * sd)), rel=1e-9
+    )
+    assert r.prediction_upper == pytest.approx(
+        model.exact_strain(reading * np.exp(-shift - z[0] * sd)), rel=1e-9
+    )
+    trials = np.arange(11, 16, dtype=float)
+    shift, base, v, _ = drift_terms(ts, trials)
+    tails = calibrated_levels(ts, trials, 0.95, pooled=True)
+    var = (base + v)[None, :] + band_var(model.exact_strain(reading))[:, None]
+    q_lo, q_hi = mixture_bounds(shift, var, 1.0, 0.95, tails)
+    r = model.strain(reading)
+    assert r.prediction_lower == pytest.approx(
+        model.exact_strain(reading * np.exp(-q_hi)), rel=1e-9
+    )
+    assert r.prediction_upper == pytest.approx(
+        model.exact_strain(reading * np.exp(-q_lo)), rel=1e-9
+    )
+
+
 def test_mixture_bounds_of_one_normal_and_of_two():
     lo, hi = mixture_bounds(np.array([0.0]), np.array([[1.0], [4.0]]), 1.0, 0.95)
     assert lo == pytest.approx([-1.959964, -3.919928], abs=1e-5)  # A&S 7.1.26
