@@ -107,10 +107,11 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
             raise InputFileError(path, "not a readable video frame")
         return frame
     try:
-        buffer = np.fromfile(path, dtype=np.uint8)
+        data = path.read_bytes()  # bytes: Pillow's header check reads them without a copy
     except OSError as exc:
         raise InputReadError(path, f"cannot read frame: {exc.strerror or exc}") from None
-    _check_pixels(path, buffer)
+    buffer = np.frombuffer(data, dtype=np.uint8)
+    _check_pixels(path, data)
     # a PNG without its IEND chunk is cut short: libpng would print "libpng error: ..." on
     # stderr, between our notes; Pillow names it instead (trust round two, item 5)
     cut_png = bytes(buffer[:8]) == _PNG_SIGNATURE and bytes(buffer[-8:]) != _PNG_END
@@ -154,7 +155,7 @@ def read_array(image: np.ndarray) -> np.ndarray | None:
     return image
 
 
-def _check_pixels(path: Path, buffer: np.ndarray) -> None:
+def _check_pixels(path: Path, buffer: bytes) -> None:
     """Refuse an image whose header declares more than MAX_IMAGE_PIXELS (a decompression
     bomb) before any decoder runs; a file Pillow cannot identify is left to the decoders."""
     import io as _io
@@ -168,7 +169,7 @@ def _check_pixels(path: Path, buffer: np.ndarray) -> None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            with Image.open(_io.BytesIO(buffer.tobytes())) as im:
+            with Image.open(_io.BytesIO(buffer)) as im:
                 size = im.size
     except Image.DecompressionBombError:
         raise InputFileError(
