@@ -105,3 +105,66 @@ def test_the_uncertainty_reaches_the_output_files(quiet_and_noisy):
     assert entry["nu_hencky_u_sys_median"] == pytest.approx(np.nanmedian(one["nu_hencky_u_sys"]))
     nu_w = res["designs"]["standard"]["poisson"]["nu_w"]
     assert nu_w["gauge_u_median"] >= nu_w["gauge_u_sys_median"] > 0
+
+
+@pytest.mark.parametrize("sample_id", ["standard-1", "standard-2"])  # width, thickness
+def test_measure_and_analyze_share_the_gauge(quiet_and_noisy, sample_id):
+    """Issue 26 item 2: ``measure``'s gauge (:func:`stretchcap.imaging.gauge_frames`, on the
+    frames, scale, window and edge-level frames that ``analyze`` used) gives ``analyze``'s
+    dimension of every frame to the bit; both systematic parts are taken from the same
+    readings (:func:`stretchcap.imaging.systematic_readings`): ``*_u_sys_mm`` half their
+    range, u_sys(ν) half the range of the ν they give against their own rest medians; and
+    on the frames measured at the levels those readings are the frame's value and its
+    :func:`~stretchcap.imaging.level_readings`, measured here on the frame alone (width)."""
+    from stretchcap import imaging, io, paper
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.sample import _MIN_REST_STRAIN_FRAMES, _level_frames
+
+    root = quiet_and_noisy[0].results["experiment"]
+    campaign, _ = io.read_manifest(root)
+    sample = next(s for s in campaign.samples if s.id == sample_id)
+    settings = AnalysisSettings()
+    traces = []
+    r = pipeline.process_sample(sample, campaign.designs[sample.design], settings,
+                                draw=lambda trace, _: traces.append(trace) or {})  # fmt: skip
+    (trace,) = traces
+    assert r.error is None and r.frames is not None
+    paths = [p for p, _ in trace.frames]
+    strain = np.array([e for _, e in trace.frames])
+    chosen = _level_frames(strain, settings)
+    assert 3 <= len(chosen) <= paper.GAUGE_SYS_FRAMES
+    gauged = imaging.gauge_frames(paths, kind=trace.view, px_per_mm=trace.px_per_mm,
+                                  roi_mm=trace.roi_mm, workers=1,
+                                  stretches=(1.0 + strain).tolist()
+                                  if trace.view == "thickness" else None,
+                                  roi_centre_mm=trace.roi_centre_mm, at_levels=chosen)  # fmt: skip
+    value = gauged.table[f"{trace.view}_mm"].to_numpy(float)
+    np.testing.assert_array_equal(value * 1e-3, r.frames["dimension_m"].to_numpy(float))
+    nu = r.frames["nu_hencky"].to_numpy(float)
+    usable = np.isfinite(nu)
+    ok = np.array([not imaging.serious(f) for f in r.frames["flags"].astype(str)])
+    at_rest = ok & np.isfinite(value) & (np.abs(strain) < max(settings.rest_strain,
+                                                              _MIN_REST_STRAIN_FRAMES))  # fmt: skip
+    readings = imaging.systematic_readings(value, gauged.levels)
+    assert readings.shape[1] >= 3  # the value and at least two readings of the levels
+    u_sys = gauged.table[f"{trace.view}_u_sys_mm"].to_numpy(float)
+    np.testing.assert_allclose(u_sys, 0.5 * np.ptp(readings, axis=1), rtol=1e-12)
+    lateral = readings[usable] / np.median(readings[at_rest], axis=0)
+    spread = -np.log(lateral) / np.log1p(strain[usable])[:, None]
+    np.testing.assert_allclose(r.frames["nu_hencky_u_sys"].to_numpy(float)[usable],
+                               0.5 * np.ptp(spread, axis=1), rtol=1e-9, atol=1e-15)  # fmt: skip
+    total = r.frames["nu_hencky_u"].to_numpy(float)[usable]
+    assert np.all(total >= r.frames["nu_hencky_u_sys"].to_numpy(float)[usable])
+    if trace.view == "width":
+        from stretchcap.imaging.sequence import width_in_window
+        from stretchcap.io.frames import read_gray
+
+        for i in chosen:
+            alone = width_in_window(read_gray(paths[i]), trace.px_per_mm, trace.roi_mm,
+                                    centre_mm=trace.roi_centre_mm,
+                                    edge_levels=paper.GAUGE_EDGE_LEVELS)  # fmt: skip
+            own = np.r_[
+                alone.value_mm,
+                imaging.level_readings(alone.level_values_mm, paper.GAUGE_EDGE_LEVELS),
+            ]
+            np.testing.assert_allclose(readings[i], own, rtol=1e-12)

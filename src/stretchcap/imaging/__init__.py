@@ -54,6 +54,7 @@ if TYPE_CHECKING:
         level_readings,
         measure_thickness,
         measure_width,
+        serious,
         systematic_u,
     )
     from stretchcap.imaging.sequence import (
@@ -62,6 +63,7 @@ if TYPE_CHECKING:
         gauge_frames,
         level_frames,
         measure_frames,
+        systematic_readings,
     )
     from stretchcap.imaging.tracker import ThicknessTracker
 
@@ -80,17 +82,20 @@ __all__ = [
     "measure_frames",
     "measure_thickness",
     "measure_width",
+    "serious",
+    "systematic_readings",
     "systematic_u",
 ]
 
 _WHERE = {
     **dict.fromkeys(
         ["FLAGS", "INFORMATIONAL_FLAGS", "GaugeResult", "edge_centroid", "edge_erf",
-         "level_readings", "measure_thickness", "measure_width", "systematic_u"],
+         "level_readings", "measure_thickness", "measure_width", "serious", "systematic_u"],
         "stretchcap.imaging.gauge",
     ),
     **dict.fromkeys(
-        ["GaugedFrames", "ProgressCallback", "gauge_frames", "level_frames", "measure_frames"],
+        ["GaugedFrames", "ProgressCallback", "gauge_frames", "level_frames", "measure_frames",
+         "systematic_readings"],
         "stretchcap.imaging.sequence",
     ),
     "ThicknessTracker": "stretchcap.imaging.tracker",

@@ -24,6 +24,7 @@ __all__ = [
     "measure_thickness",
     "measure_width",
     "level_readings",
+    "serious",
     "systematic_u",
 ]
 
@@ -45,6 +46,13 @@ FLAGS = {
 
 INFORMATIONAL_FLAGS = frozenset({"outliers-rejected"})
 """Flags that report what the gauge did but leave the value usable."""
+
+
+def serious(flags: str) -> bool:
+    """Whether a frame's flags (joined by ";", as in the gauge's table) leave its value
+    unusable: any flag but the :data:`INFORMATIONAL_FLAGS`."""
+    return bool(set(filter(None, flags.split(";"))) - INFORMATIONAL_FLAGS)
+
 
 _AXES = ("vertical", "horizontal")
 _POLARITIES = ("auto", "dark", "light")

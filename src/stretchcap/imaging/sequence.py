@@ -23,6 +23,7 @@ from stretchcap.imaging.gauge import (
     _orient,
     level_readings,
     measure_width,
+    serious,
 )
 from stretchcap.imaging.tracker import ThicknessTracker
 from stretchcap.io.analysis_table import roi_centre
@@ -36,6 +37,7 @@ __all__ = [
     "level_frames",
     "measure_frames",
     "systematic_column",
+    "systematic_readings",
     "width_in_window",
 ]
 
@@ -274,33 +276,52 @@ def gauge_frames(
     table_rows = flag_smeared([row for row, _ in done])
     levels = {i: done[i][1] for i in chosen if done[i][1]}
     values = np.array([row[1] for row in table_rows], dtype=float)
-    return GaugedFrames(gauge_table(kind, table_rows, systematic_column(values, levels)), levels)
+    knots = {i: v for i, v in levels.items() if not serious(table_rows[i][4])}  # as analyze
+    return GaugedFrames(gauge_table(kind, table_rows, systematic_column(values, knots)), levels)
+
+
+def systematic_readings(values: np.ndarray, levels: dict[int, Levels]) -> np.ndarray:
+    """Each frame's value and the readings its edge levels give [mm]: the one definition of
+    the gauge's systematic part, which ``measure``'s ``*_u_sys_mm`` (:func:`systematic_column`)
+    and ``analyze``'s u_sys(ν) (:mod:`stretchcap.pipeline.sample`) both take.
+
+    On the frames measured at the levels (``levels``: index → values at
+    :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS` [mm]) the readings are those values'
+    :func:`~.gauge.level_readings`; on every frame, each reading's ratio to the value is
+    interpolated linearly over the value itself between those frames (held beyond the
+    ends). The value, not the frame index or the strain: what moves the readings apart is
+    the edge's shape, which changes with the deformation that the value follows, on a pull
+    and on every cycle of a cyclic test alike, and ``measure`` knows no strain.
+
+    Returns
+    -------
+    ndarray, shape (n, 1 + r)
+        Column 0 the value, then the ``r`` readings; NaN where the value is NaN, and only
+        column 0 where no frame was measured at the levels.
+    """
+    values = np.asarray(values, dtype=float)
+    known = sorted((values[i], i) for i, v in levels.items()
+                   if len(v) and np.isfinite(values[i]) and values[i] > 0)  # fmt: skip
+    if not known:
+        return values[:, None].copy()
+    at = np.array([v for v, _ in known])
+    ratios = np.array([level_readings(levels[i], paper.GAUGE_EDGE_LEVELS) / v for v, i in known])
+    ok = np.isfinite(ratios)
+    cols = [np.interp(values, at[ok[:, j]], ratios[ok[:, j], j])
+            for j in range(ratios.shape[1]) if ok[:, j].any()]  # fmt: skip
+    return np.column_stack([values, *(c * values for c in cols)])
 
 
 def systematic_column(values: np.ndarray, levels: dict[int, Levels]) -> np.ndarray:
-    """Each frame's systematic standard uncertainty [mm]: :func:`~.gauge.systematic_u` of its
-    value and of its :func:`~.gauge.level_readings`, the readings' ratios to the value
-    interpolated (linearly over the frame index, held beyond the ends) between the frames
-    measured at the levels (``levels``: index → values at
-    :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS` [mm]). NaN where no frame was measured at
-    the levels or the value is NaN."""
-    n = values.size
-    known = sorted(i for i, v in levels.items() if np.isfinite(values[i]) and len(v))
-    if not known:
-        return np.full(n, np.nan)
-    ratios = np.array(
-        [level_readings(levels[i], paper.GAUGE_EDGE_LEVELS) / values[i] for i in known]
-    )
-    at = np.arange(n)
-    ok = np.isfinite(ratios)
-    cols = [np.interp(at, np.array(known)[ok[:, j]], ratios[ok[:, j], j])
-            for j in range(ratios.shape[1]) if ok[:, j].any()]  # fmt: skip
-    out = np.full(n, np.nan)
-    if cols:
-        spread = np.column_stack([np.ones(n), *cols]) * values[:, None]
-        finite = np.isfinite(values)
-        out[finite] = 0.5 * (spread[finite].max(axis=1) - spread[finite].min(axis=1))
-    return out
+    """Each frame's systematic standard uncertainty [mm]: half the range of its
+    :func:`systematic_readings` (as :func:`~.gauge.systematic_u` of the frame's value and
+    its :func:`~.gauge.level_readings`, on the frames measured at the levels). NaN where no
+    frame was measured at the levels or the value is NaN."""
+    readings = systematic_readings(values, levels)
+    if readings.shape[1] < 2:
+        return np.full(readings.shape[0], np.nan)
+    with np.errstate(invalid="ignore"):
+        return 0.5 * (readings.max(axis=1) - readings.min(axis=1))
 
 
 def flag_smeared(rows: Sequence[GaugeRow]) -> list[GaugeRow]:

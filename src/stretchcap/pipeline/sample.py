@@ -561,9 +561,7 @@ def _frame_ratios(
     value, u, flags, levels = _gauge(
         sample, sample.px_per_mm, frames, strain, settings, _level_frames(strain, settings)
     )
-    serious = np.array(
-        [bool(set(filter(None, f.split(";"))) - imaging.INFORMATIONAL_FLAGS) for f in flags]
-    )
+    serious = np.array([imaging.serious(f) for f in flags], dtype=bool)
     good = ~serious & np.isfinite(value) & np.isfinite(strain)
     if not good.any():
         raise StretchcapError(
@@ -583,7 +581,7 @@ def _frame_ratios(
     nu_h[usable] = hencky(strain[usable], lateral[usable])
     nu_c[usable] = cauchy(strain[usable], lateral[usable])
     u_h, u_c = _ratio_uncertainties(strain, value, u, ref, at_rest, usable)
-    sys_h, sys_c = _ratio_systematics(strain, value, ref, levels, at_rest, usable)
+    sys_h, sys_c = _ratio_systematics(strain, value, levels, at_rest, usable)
     return pd.DataFrame(
         {
             "frame": frames["frame"].astype(str).to_numpy(),
@@ -627,39 +625,25 @@ def _ratio_uncertainties(
 def _ratio_systematics(
     strain: np.ndarray,
     value: np.ndarray,
-    ref: float,
     levels: dict[int, tuple[float, ...]],
     at_rest: np.ndarray,
     usable: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The systematic part of u(ν) (Hencky, Cauchy) of each usable frame: half the range of
-    ν over the gauge's own reading and the readings its edge levels give
-    (:func:`stretchcap.imaging.level_readings` of :data:`~stretchcap.paper.GAUGE_EDGE_LEVELS`),
-    each applied to the frame and to the reference alike
-    (:func:`stretchcap.poisson.ratio_spread`). A reading's shift of the lateral Hencky
-    strain, ``ln(w_L/w) − ln(w₀_L/w₀)``, is measured on the frames
-    ``levels`` (the rest frame among them the reference's) and interpolated linearly over
-    strain between them (zero at zero strain); NaN where no rest frame and no loaded frame
-    were measured at the levels, and on frames that give no ν."""
+    ν over the gauge's own reading and the readings its edge levels give, each applied to
+    the frame and to the reference alike (:func:`stretchcap.poisson.ratio_spread`). The
+    readings are ``measure``'s (:func:`stretchcap.imaging.systematic_readings`, from the
+    frames ``levels`` at rest or giving ν); each reading's reference is the median of its
+    readings at rest, as the value's is. NaN where no rest frame and no loaded frame were
+    measured at the levels, and on frames that give no ν."""
     sys_h, sys_c = np.full(strain.shape, np.nan), np.full(strain.shape, np.nan)
-    ratios = {
-        i: np.log(imaging.level_readings(v, paper.GAUGE_EDGE_LEVELS) / value[i])
-        for i, v in levels.items()
-        if np.isfinite(value[i]) and value[i] > 0
-    }
-    rest = [r for i, r in ratios.items() if at_rest[i]]
-    loaded = sorted((float(strain[i]), r) for i, r in ratios.items() if usable[i])
-    if not rest or not loaded or not usable.any():
+    knots = {i: v for i, v in levels.items() if at_rest[i] or usable[i]}
+    if not any(at_rest[i] for i in knots) or not any(usable[i] for i in knots):
         return sys_h, sys_c
-    base = np.nanmedian(np.array(rest), axis=0)
-    at = np.array([0.0] + [e for e, _ in loaded])
-    shifts = np.array([np.zeros_like(base)] + [r - base for _, r in loaded])
-    cols = [np.interp(strain[usable], at[ok], shifts[ok, j])
-            for j in range(shifts.shape[1]) if (ok := np.isfinite(shifts[:, j])).sum() >= 2]  # fmt: skip
-    if not cols:
+    readings = imaging.systematic_readings(value, knots)
+    if readings.shape[1] < 2:
         return sys_h, sys_c
-    own = np.log(value[usable] / ref)
-    readings = np.expm1(np.column_stack([own, *(own + c for c in cols)]))
-    sys_h[usable] = ratio_spread(strain[usable], readings, "hencky")
-    sys_c[usable] = ratio_spread(strain[usable], readings, "cauchy")
+    lateral = readings[usable] / np.median(readings[at_rest], axis=0) - 1.0
+    sys_h[usable] = ratio_spread(strain[usable], lateral, "hencky")
+    sys_c[usable] = ratio_spread(strain[usable], lateral, "cauchy")
     return sys_h, sys_c
