@@ -241,6 +241,14 @@ def test_flags():
     assert measure_width(None, 10.0).flags == ("unreadable",)
     assert measure_width(np.full((500, 240), 128, np.uint8), 10.0).flags == ("blank",)
     assert "saturated" in measure_width(np.full((500, 240), 255, np.uint8), 10.0).flags
+    half = np.full((500, 240), 65535, np.uint16)
+    half[:, :110] = 1000  # 54 % of the region at the top of the scale, a dark strip beside
+    assert "saturated" in measure_width(half, 10.0).flags
+    half[:, :130] = 1000  # 46 %: not saturated
+    assert "saturated" not in measure_width(half, 10.0).flags
+    bright = np.full((500, 240), 0.5, np.float32)
+    bright[:, 100:] = 2.0  # a float frame: its top of the scale is its maximum
+    assert "saturated" in measure_width(bright, 10.0).flags
     noise = np.random.default_rng(0).normal(128, 3, (500, 240)).clip(0, 255).astype(np.uint8)
     assert measure_width(noise, 10.0).flags == ("no-strip",)
     leaving = strip(width=200, centre=200, **{k: v for k, v in base.items() if k != "width"})

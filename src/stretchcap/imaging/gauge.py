@@ -512,7 +512,8 @@ def measure_width(
         return _failed(flags + ["no-strip"], (start, stop))
     raw = frame[start:stop]
     full = _full_scale(raw)
-    if np.count_nonzero(raw == full) > 0.5 * raw.size:
+    at_top = raw.dtype.kind == "f" or raw.max() == full  # the maximum first: a tenth the cost
+    if at_top and np.count_nonzero(raw == full) > 0.5 * raw.size:
         flags.append("saturated")
     lo, hi = np.percentile(raw[::4, ::4], [0.1, 99.9])
     if hi - lo <= 0.02 * full:
