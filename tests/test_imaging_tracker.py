@@ -48,8 +48,8 @@ def test_tracker_follows_the_material_through_the_view(fix):
     tracker = ThicknessTracker(px_per_mm=10.0, roi_mm=12.0)
     values = [tracker.update(im, lam).value_mm for im, lam in zip(_side_views(fix), STRETCHES,
                                                                    strict=True)]  # fmt: skip
-    lam = np.array(STRETCHES)
-    nu = -np.log(np.array(values) / values[0]) / np.log(lam)
+    lam = np.array(STRETCHES[1:])  # against the first frame
+    nu = -np.log(np.array(values[1:]) / values[0]) / np.log(lam)
     assert np.all(np.abs(nu[lam >= 1.1] - NU_T) <= 0.01), nu
 
 

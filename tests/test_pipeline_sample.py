@@ -113,9 +113,11 @@ def test_measure_and_analyze_share_the_gauge(quiet_and_noisy, sample_id):
     frames, scale, window and edge-level frames that ``analyze`` used) gives ``analyze``'s
     dimension of every frame to the bit; both systematic parts are taken from the same
     readings (:func:`stretchcap.imaging.systematic_readings`): ``*_u_sys_mm`` half their
-    range, u_sys(ν) half the range of the ν they give against their own rest medians; and
-    on the frames measured at the levels those readings are the frame's value and its
-    :func:`~stretchcap.imaging.level_readings`, measured here on the frame alone (width)."""
+    range, u_sys(ν) half the range of the ν they give against their own rest medians; u(ν)
+    (``poisson.csv``'s ``nu_hencky_u``) is the random part from ``*_u_mm`` and u_sys(ν) in
+    quadrature; and on the frames measured at the levels those readings are the frame's
+    value and its :func:`~stretchcap.imaging.level_readings`, measured here on the frame
+    alone (width)."""
     from stretchcap import imaging, io, paper
     from stretchcap.pipeline import AnalysisSettings
     from stretchcap.pipeline.sample import _MIN_REST_STRAIN_FRAMES, _level_frames
@@ -153,8 +155,14 @@ def test_measure_and_analyze_share_the_gauge(quiet_and_noisy, sample_id):
     spread = -np.log(lateral) / np.log1p(strain[usable])[:, None]
     np.testing.assert_allclose(r.frames["nu_hencky_u_sys"].to_numpy(float)[usable],
                                0.5 * np.ptp(spread, axis=1), rtol=1e-9, atol=1e-15)  # fmt: skip
-    total = r.frames["nu_hencky_u"].to_numpy(float)[usable]
-    assert np.all(total >= r.frames["nu_hencky_u_sys"].to_numpy(float)[usable])
+    # u(ν) is the random part (GUM first order, from measure's *_u_mm: the frame's and the
+    # rest median's, √(π/2) × rms u / √m) and the systematic part in quadrature
+    u = gauged.table[f"{trace.view}_u_mm"].to_numpy(float)
+    ref = np.median(value[at_rest])
+    u_ref = np.sqrt(np.pi / 2 * np.mean(u[at_rest] ** 2) / at_rest.sum())
+    random = np.hypot(u[usable] / value[usable], u_ref / ref) / np.log1p(strain[usable])
+    np.testing.assert_allclose(r.frames["nu_hencky_u"].to_numpy(float)[usable],
+                               np.hypot(random, 0.5 * np.ptp(spread, axis=1)), rtol=1e-9)  # fmt: skip
     if trace.view == "width":
         from stretchcap.imaging.sequence import width_in_window
         from stretchcap.io.frames import read_gray
