@@ -27,7 +27,8 @@ Every process runs with its bytecode cached, as an installed package starts
 write it): where the environment forbids bytecode, each start would compile stretchcap's
 modules again and the figures would count the compiler.
 
-Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_LONG]``.
+Run: ``.venv/bin/python benchmarks/bench_imaging.py [N_FRAMES] [N_LONG]`` (``N_LONG`` 0 leaves
+the long series and its memory out).
 """
 
 from __future__ import annotations
@@ -187,6 +188,8 @@ def main(argv: list[str] | None = None) -> None:
             ratio = gauge_vs_decode(str(next(iter(sorted(Path(path).iterdir())))))
             print(f"    gauging one frame: {ratio:.2f} × decoding it (goal ≤ 1.25)")
             record(f"imaging: gauge {label} frame / decode", ratio, 1.25)
+        if n_long < 2:  # ``N_LONG`` 0: the long series left out (a quick run)
+            return
         many = str(folder(root, "many", ".png", 8, n_long))
         one, _ = run(measure, many, "1", csv, env=env)
         two, _ = run(measure, many, "2", csv, env=env)
