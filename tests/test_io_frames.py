@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import os
 import tracemalloc
 from pathlib import Path
 
@@ -92,6 +93,7 @@ def test_memory_does_not_grow_with_frames(tmp_path):
     for i in range(40):
         cv2.imwrite(str(tmp_path / f"f{i:03d}.png"), img)
     frames = read_frames(tmp_path)
+    assert frames[0].image.shape == (200, 250)  # the decoders' lazy imports, not traced
     tracemalloc.start()
     for frame in frames:
         assert frame.image.shape == (200, 250)
@@ -196,3 +198,15 @@ def test_gauge_table():
         "thickness_u_mm",  # appended: the columns before it keep their places (DESIGN.md)
     ]
     assert table.iloc[0].tolist() == ["f_1.png", 1.5, 0.01, 40, "blank;saturated", 0.002]
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs")
+def test_a_fifo_or_a_device_as_a_frame_is_refused_without_being_read(tmp_path):
+    # the audit: `measure width fifo.png` blocked for ever opening the FIFO
+    fifo = tmp_path / "f_0001.png"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero")):
+        if not path.exists():
+            continue
+        with pytest.raises(InputFileError, match="not a regular file"):
+            read_image(path)

@@ -82,9 +82,14 @@ class _CappedFile(io.FileIO):
         return data or b""
 
     def readall(self) -> bytes:
+        # the size the file states in one read (no block larger than the file is allocated:
+        # a frame of 50 kB costs 50 kB), then in blocks of 64 kB while it still gives bytes
+        # (a file that grows, or states a size of 0 as /proc's do), up to the limit
+        step = max(os.fstat(self.fileno()).st_size - self.tell() + 1, 1)
         chunks: list[bytes] = []
         while True:
-            chunk = self.read(1 << 20)
+            chunk = self.read(step)
             if not chunk:
                 return b"".join(chunks)
             chunks.append(chunk)
+            step = 1 << 16

@@ -24,6 +24,7 @@ __all__ = [
     "measure_thickness",
     "measure_width",
     "level_readings",
+    "serious",
     "systematic_u",
 ]
 
@@ -45,6 +46,13 @@ FLAGS = {
 
 INFORMATIONAL_FLAGS = frozenset({"outliers-rejected"})
 """Flags that report what the gauge did but leave the value usable."""
+
+
+def serious(flags: str) -> bool:
+    """Whether a frame's flags (joined by ";", as in the gauge's table) leave its value
+    unusable: any flag but the :data:`INFORMATIONAL_FLAGS`."""
+    return bool(set(filter(None, flags.split(";"))) - INFORMATIONAL_FLAGS)
+
 
 _AXES = ("vertical", "horizontal")
 _POLARITIES = ("auto", "dark", "light")
@@ -504,7 +512,8 @@ def measure_width(
         return _failed(flags + ["no-strip"], (start, stop))
     raw = frame[start:stop]
     full = _full_scale(raw)
-    if np.count_nonzero(raw == full) > 0.5 * raw.size:
+    at_top = raw.dtype.kind == "f" or raw.max() == full  # the maximum first: a tenth the cost
+    if at_top and np.count_nonzero(raw == full) > 0.5 * raw.size:
         flags.append("saturated")
     lo, hi = np.percentile(raw[::4, ::4], [0.1, 99.9])
     if hi - lo <= 0.02 * full:

@@ -45,6 +45,7 @@ import numpy as np
 if TYPE_CHECKING:  # pandas is imported where it is used: a gauging worker never needs it
     import pandas as pd
 
+from stretchcap._files import open_regular
 from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
 from stretchcap.io.png_chunks import png_damage, png_pixels
@@ -115,17 +116,18 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
             raise InputFileError(path, "not a readable video frame")
         return frame
     try:
-        buffer = np.fromfile(path, dtype=np.uint8)
+        with open_regular(path) as fh:  # a regular file, size-capped: a FIFO never blocks
+            data = fh.read()  # bytes: Pillow's header check reads them without a copy
     except OSError as exc:
         raise InputReadError(path, f"cannot read frame: {exc.strerror or exc}") from None
-    _check_pixels(path, buffer)
+    _check_pixels(path, data)
     # a damaged PNG (cut short, a bad CRC, a bad header): libpng would print "libpng error:
     # ..." on stderr, between our notes; named here instead, never decoded; a sound one is
     # decoded from its pixel chunks only (libpng warns about an odd colour profile, say)
-    damage = png_damage(buffer)
+    damage = png_damage(data)
     if damage is not None:
         raise InputFileError(path, f"not a readable image: a damaged PNG, {damage}")
-    buffer = png_pixels(buffer)
+    buffer = png_pixels(np.frombuffer(data, dtype=np.uint8))
     image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:
         image = _read_pillow(path)
@@ -162,7 +164,7 @@ def read_array(image: np.ndarray) -> np.ndarray | None:
     return image
 
 
-def _check_pixels(path: Path, buffer: np.ndarray) -> None:
+def _check_pixels(path: Path, buffer: bytes) -> None:
     """Refuse an image whose header declares more than MAX_IMAGE_PIXELS (a decompression
     bomb) before any decoder runs; a file Pillow cannot identify is left to the decoders."""
     import io as _io
@@ -176,7 +178,7 @@ def _check_pixels(path: Path, buffer: np.ndarray) -> None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            with Image.open(_io.BytesIO(buffer.tobytes())) as im:
+            with Image.open(_io.BytesIO(buffer)) as im:
                 size = im.size
     except Image.DecompressionBombError:
         raise InputFileError(
