@@ -242,3 +242,74 @@ def test_band_from_one_sample_is_flagged_and_never_a_band_of_zero_width(empirica
     obj["band_flags"] = ["band-from-no-sample"]
     with pytest.raises(InputFileError, match="band_flags"):
         CalibratedModel.from_json(write_json(tmp_path, obj))
+
+
+# --- trust round two (issue 24): a model file's values held to what a calibration can be ---
+
+
+def _strain_cli(capsys, path):
+    """``strain --model-file path --capacitance-pf 60``: (exit code, stderr)."""
+    from stretchcap.cli import main
+
+    code = main(["strain", "--model-file", str(path), "--capacitance-pf", "60"])
+    return code, capsys.readouterr().err
+
+
+def _with_nu_w(model, tmp_path, **fields):
+    obj = model.to_dict()
+    obj["parameters"]["nu_w"] = {**obj["parameters"]["nu_w"], **fields}
+    return write_json(tmp_path, obj)
+
+
+@pytest.mark.parametrize(
+    "fields, key, words",
+    [
+        ({"coefficients": ["0.3", "x"]}, "parameters.nu_w.coefficients[0]", "'0.3' is not a"),
+        ({"coefficients": [0.1] * 5000}, "parameters.nu_w.coefficients", "5000 coefficients"),
+        ({"coefficients": []}, "parameters.nu_w.coefficients", "0 coefficients"),
+        ({"definition": "foo"}, "parameters.nu_w.definition", "'foo': expected hencky or cauchy"),
+        ({"n": -1}, "parameters.nu_w.n", "-1: expected a whole number >= 0"),
+        ({"n": 2.5}, "parameters.nu_w.n", "2.5: expected a whole number"),
+        ({"strain_range": [0, "x"]}, "parameters.nu_w.strain_range[1]", "'x' is not a"),
+        ({"coefficients": [1e308, 0.06]}, "parameters.nu_w", "ν_w = 1e+308 at strain = 0"),
+        ({"coefficients": [-50.0], "covariance": None}, "parameters.nu_w", "-10 <= ν_w <= 10"),
+    ],
+)
+def test_a_bad_curve_is_refused_naming_its_field(
+    capsys, empirical_model, tmp_path, fields, key, words
+):
+    code, err = _strain_cli(capsys, _with_nu_w(empirical_model, tmp_path, **fields))
+    assert code == 2 and err.count("\n") == 1, err
+    assert err.startswith(f"stretchcap: error: {tmp_path / 'bad.json'}: key '{key}': "), err
+    assert words in err and "{" not in err  # the field named, no dict dumped
+
+
+def test_an_unusual_ratio_is_noted_naming_the_key(capsys, empirical_model, tmp_path):
+    code, err = _strain_cli(
+        capsys, _with_nu_w(empirical_model, tmp_path, coefficients=[-5.0], covariance=None)
+    )
+    assert code == 0, err
+    assert "stretchcap: note: " in err and "key 'parameters.nu_w': ν_w = -5 at strain = 0" in err
+
+
+@pytest.mark.parametrize(
+    "change, key, words",
+    [
+        ({"c0_pf": -50}, "c0_pf", "-50 pF: the capacitance at rest must be > 0"),
+        ({"c0_pf": 5e-11}, "c0_pf", "5e-11 pF: below 0.001 pF"),
+        ({"valid_strain_range": {"min": 0, "max": 1e308}}, "valid_strain_range.max", "1e+308"),
+        ({"valid_strain_range": {"min": -5, "max": 1}}, "valid_strain_range.min", "-5: a strain"),
+    ],
+)
+def test_implausible_values_are_refused_as_written(
+    capsys, empirical_model, tmp_path, change, key, words
+):
+    code, err = _strain_cli(capsys, write_json(tmp_path, {**empirical_model.to_dict(), **change}))
+    assert code == 2 and err.count("\n") == 1, err
+    assert f"bad.json: key '{key}': {words}" in err
+
+
+def test_a_key_given_twice_is_refused(capsys, empirical_model, tmp_path):
+    text = json.dumps(empirical_model.to_dict()).replace('"c0_pf": ', '"c0_pf": 1e9, "c0_pf": ', 1)
+    code, err = _strain_cli(capsys, write_json(tmp_path, text))
+    assert code == 2 and "bad.json: key 'c0_pf' appears twice in one object" in err, err

@@ -657,3 +657,31 @@ MAX_SPEED_UP = 1000.0
 
 MAX_OPTION_DURATION_S = 7 * 86400.0
 """Longest duration an option takes [s] (a week)."""
+
+# ---------------------------------------------------------------------------------------------
+# plausibility of a model's values and of calibration data (trust round two, issue 24; ours)
+
+MAX_PLAUSIBLE_RATIO = 1.0
+"""Largest |ν| a Poisson's ratio in width or thickness (``--nu-w``, ``--nu-t``, a model
+file's ``nu_w``/``nu_t``) has without a note [-] (ours: an isotropic solid has
+−1 < ν ≤ 0.5; the paper's dielectric ν_w ≈ 0.31, ν_t ≈ 0.63 with ν_w + ν_t ≈ 0.94; beyond 1
+the ratio is an auxetic or structured material's, or a curve extrapolated past its data)."""
+
+MAX_POSSIBLE_RATIO = 10.0
+"""Largest |ν| of a Poisson's ratio that is refused beyond [-] (ours: at ν = 10 a width or
+thickness shrinks 2¹⁰-fold when the length doubles; a larger value is a typing or unit error,
+and 1e308 gives C = 0 at every strain)."""
+
+MAX_CURVE_COEFFICIENTS = 11
+"""Most polynomial coefficients of a ν(ε) or n(ε) curve (degree 10, ``calibrate --degree``'s
+highest; ours): 5000 coefficients are no measured curve."""
+
+MIN_PLAUSIBLE_CAPACITANCE_PF = 1e-3
+"""Smallest capacitance a ``capacitance_pf`` column (calibration data, readings) or a model's
+``c0_pf`` holds [pF] (1 fF; ours: a stretchable sensor has pF to nF, an LCR meter's
+resolution is far below a femtofarad): below it the values are farads in a pF column."""
+
+PERCENT_STRAIN_HINT = 2.0
+"""A calibration whose largest strain exceeds this (200 %) but not
+:data:`MAX_PLAUSIBLE_STRAIN` gets a note that its strain column may be in percent (ours:
+the paper's sensors reach 150 %; strain is a fraction)."""

@@ -556,3 +556,35 @@ PAPER_NU_W = PoissonCurve.through(*paper.NU_W_POINTS)
 
 PAPER_NU_T = PoissonCurve.through(*paper.NU_T_POINTS)
 """Hencky ν_t of the standard sensor's dielectric reported by the paper: 0.62 → 0.56, linear."""
+
+
+def ratio_problem(nu: NuLike, strain: Any, symbol: str) -> tuple[bool, str] | None:
+    """A Poisson's ratio ν(ε) at ``strain`` checked against the plausible range (ours):
+    None when every |ν| <= :data:`stretchcap.paper.MAX_PLAUSIBLE_RATIO`; else
+    ``(refused, why)``, ``refused`` when a value is beyond
+    :data:`stretchcap.paper.MAX_POSSIBLE_RATIO` (or not finite), ``why`` naming the farthest
+    value and its strain as ``symbol`` (``"ν_w"``). Callers say whose ratio it is."""
+    eps = np.atleast_1d(np.asarray(strain, dtype=float)).ravel()
+    eps = eps[np.isfinite(eps)]
+    if not eps.size:
+        return None
+    curve = as_curve(nu, symbol)
+    with np.errstate(all="ignore"):
+        values = np.atleast_1d(np.asarray(curve(eps), dtype=float)).ravel()
+    size = np.where(np.isfinite(values), np.abs(values), np.inf)
+    i = int(np.argmax(size))
+    if size[i] <= paper.MAX_PLAUSIBLE_RATIO:
+        return None
+    value, at = float(values[i]), float(eps[i])
+    most = paper.MAX_POSSIBLE_RATIO
+    if size[i] > most:
+        return True, (
+            f"{symbol} = {value:.6g} at strain = {at:.6g} is outside the range of a "
+            f"Poisson's ratio: {-most:g} <= {symbol} <= {most:g} (ours: beyond it a width or "
+            "thickness would shrink or swell more than 2^10-fold when the length doubles)"
+        )
+    return False, (
+        f"{symbol} = {value:.3g} at strain = {at:.3g}: |{symbol}| > "
+        f"{paper.MAX_PLAUSIBLE_RATIO:g} is unusual (an isotropic solid has -1 < ν <= 0.5, "
+        "the paper's dielectric ν_w ≈ 0.31, ν_t ≈ 0.63)"
+    )

@@ -21,7 +21,8 @@ from stretchcap.io._text import quote, read_text
 
 def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) -> Any:
     """The JSON value of a UTF-8 file; a nesting deeper than ``max_depth`` is refused
-    (found by a scan that does not recurse) before the parser sees it."""
+    (found by a scan that does not recurse) before the parser sees it, and so is an object
+    that holds a key twice (which of the two would count is the parser's choice)."""
     import json
 
     text = read_text(path, "utf-8")
@@ -31,7 +32,11 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
             path, f"nested {depth} deep (at most {max_depth}): not a file we wrote"
         )
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except _DuplicateKey as exc:
+        raise InputFileError(
+            path, f"key {quote(exc.key)} appears twice in one object: not a file we wrote"
+        ) from None
     except json.JSONDecodeError as exc:
         raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
     except ValueError:  # an integer past Python's int-str conversion limit
@@ -41,6 +46,24 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         ) from None
     except RecursionError:  # pragma: no cover - the depth check comes first
         raise InputFileError(path, "nested too deep") from None
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """The object of ``pairs``; a key given twice raises :class:`_DuplicateKey`."""
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKey(key)
+            seen.add(key)
+    return out
 
 
 _JSON_STRING = re.compile(r'"(?:[^"\\]|\\.)*"?', re.DOTALL)

@@ -326,8 +326,10 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
         _require(data, BRANCH_REQUIRED_KEYS, bad, "a branch")
     rng = data["valid_strain_range"]
     if not isinstance(rng, dict) or not {"min", "max"} <= set(rng):
-        raise bad("valid_strain_range", f"{rng!r}: expected {{'min': ..., 'max': ...}}")
+        raise bad("valid_strain_range", 'expected an object {"min": ..., "max": ...}')
+    strain_range = _strain_range_from_file(rng, bad)
     parameters = _parameters_from_file(_section(data["parameters"], "parameters", bad), bad)
+    _check_ratios(parameters, strain_range, bad)
     geometry = None
     if data.get("geometry") is not None:
         geometry = _geometry_from_file(_section(data["geometry"], "geometry", bad), bad)
@@ -345,12 +347,9 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
     return {
         "design": data["design"],
         "model": data["model"],
-        "c0": _number(data["c0_pf"], "c0_pf", bad) * _F_PER_PF,
+        "c0": _c0_from_file(data["c0_pf"], bad) * _F_PER_PF,
         "parameters": parameters,
-        "strain_range": (
-            _number(rng["min"], "valid_strain_range.min", bad),
-            _number(rng["max"], "valid_strain_range.max", bad),
-        ),
+        "strain_range": strain_range,
         "geometry": geometry,
         "draws": draws,
         "residual_scatter": _scatter_from_file(data.get("residual_scatter"), bad),
@@ -358,6 +357,70 @@ def _core_from_file(data: Mapping[str, Any], bad: Bad, what: str) -> dict[str, A
         "trial_scatter": trial_scatter_from_file(data.get("trial_scatter"), bad),
         "recalibrate_every": _every_from_file(data.get("recalibrate_every"), bad),
     }
+
+
+def _c0_from_file(value: Any, bad: Bad) -> float:
+    """``c0_pf`` checked [pF]: a finite number from
+    :data:`stretchcap.paper.MIN_PLAUSIBLE_CAPACITANCE_PF` on (below: farads in a pF key)."""
+    c0 = _number(value, "c0_pf", bad)
+    if c0 <= 0:
+        raise bad("c0_pf", f"{c0:g} pF: the capacitance at rest must be > 0")
+    if c0 < paper.MIN_PLAUSIBLE_CAPACITANCE_PF:
+        raise bad(
+            "c0_pf",
+            f"{c0:g} pF: below {paper.MIN_PLAUSIBLE_CAPACITANCE_PF:g} pF, no sensor's "
+            "capacitance (farads written in a pF key?)",
+        )
+    return c0
+
+
+def _strain_range_from_file(rng: Mapping[str, Any], bad: Bad) -> tuple[float, float]:
+    """``valid_strain_range`` checked: -1 < min <= max <=
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a calibration valid beyond it would flag
+    no reading out of range)."""
+    lo = _number(rng["min"], "valid_strain_range.min", bad)
+    hi = _number(rng["max"], "valid_strain_range.max", bad)
+    most = paper.MAX_PLAUSIBLE_STRAIN
+    if lo <= -1:
+        raise bad("valid_strain_range.min", f"{lo:g}: a strain must be > -1")
+    if hi > most:
+        raise bad(
+            "valid_strain_range.max",
+            f"{hi:g}: beyond {most:g} ({100 * most:g} % strain), the most a calibration of "
+            "these sensors is plausibly valid to (strain is a fraction)",
+        )
+    if lo > hi:
+        raise bad("valid_strain_range", f"min {lo:g} is above max {hi:g}")
+    return lo, hi
+
+
+RATIO_PARAMETERS = {"nu_w": "ν_w", "nu_t": "ν_t"}
+"""Parameters that are Poisson's ratios (their symbols): checked for plausibility."""
+
+
+def _check_ratios(
+    parameters: Mapping[str, Any], strain_range: tuple[float, float], bad: Bad
+) -> None:
+    """Refuse a Poisson's ratio far outside the plausible range over the valid strain range,
+    and note one beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_RATIO`
+    (:func:`stretchcap.poisson.ratio_problem`)."""
+    import warnings
+
+    from stretchcap.errors import StretchcapWarning
+    from stretchcap.poisson import ratio_problem
+
+    strain = np.linspace(strain_range[0], strain_range[1], 101)
+    for name, symbol in RATIO_PARAMETERS.items():
+        if name not in parameters:
+            continue
+        problem = ratio_problem(parameters[name], strain, symbol)
+        if problem is None:
+            continue
+        refused, why = problem
+        error = bad(f"parameters.{name}", why)
+        if refused:
+            raise error
+        warnings.warn(str(error), StretchcapWarning, stacklevel=2)
 
 
 def _every_from_file(value: Any, bad: Bad) -> int | None:
@@ -449,12 +512,52 @@ def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]
         name = k[:-3] if k.endswith("_mm") and k[:-3] in LENGTH_PARAMETERS else k
         where = f"parameters.{k}"
         if isinstance(v, dict):
+            _check_curve(v, where, bad)
             _check_covariance(v, where, bad)
             parameters[name] = _wrap(partial(PoissonCurve.from_dict, v), where, bad)
         else:
             value = _number(v, where, bad)
             parameters[name] = value * _M_PER_MM if name != k else value
     return parameters
+
+
+def _check_curve(curve: Mapping[str, Any], where: str, bad: Bad) -> None:
+    """A curve's fields checked, each named: ``coefficients`` a list of 1 to
+    :data:`stretchcap.paper.MAX_CURVE_COEFFICIENTS` finite numbers (not text), ``definition``
+    hencky or cauchy, ``strain_range`` null or two numbers, ``n`` a whole number >= 0."""
+    coefficients = curve.get("coefficients")
+    most = paper.MAX_CURVE_COEFFICIENTS
+    if "coefficients" not in curve:
+        raise bad(f"{where}.coefficients", "missing (a curve's coefficients, constant first)")
+    if not isinstance(coefficients, list) or not 1 <= len(coefficients) <= most:
+        found = (
+            f"{len(coefficients)} coefficients"
+            if isinstance(coefficients, list)
+            else _shown(coefficients)
+        )
+        raise bad(f"{where}.coefficients", f"{found}: expected a list of 1 to {most} numbers")
+    for i, c in enumerate(coefficients):
+        _number(c, f"{where}.coefficients[{i}]", bad)
+    definition = curve.get("definition", "hencky")
+    if definition not in ("hencky", "cauchy"):
+        raise bad(f"{where}.definition", f"{quote(definition)}: expected hencky or cauchy")
+    rng = curve.get("strain_range")
+    if rng is not None:
+        if not isinstance(rng, list) or len(rng) != 2:
+            raise bad(f"{where}.strain_range", "expected null or a list of two numbers")
+        for i, x in enumerate(rng):
+            _number(x, f"{where}.strain_range[{i}]", bad)
+    n = curve.get("n", 0)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        raise bad(f"{where}.n", f"{_shown(n)}: expected a whole number >= 0 (the fit's points)")
+
+
+def _shown(value: Any) -> str:
+    """A JSON value for a message: a number as written, anything else quoted."""
+    if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)):
+        text = repr(value)
+        return text if len(text) <= 30 else f"an integer of {len(text)} digits"
+    return quote(value)
 
 
 def _check_covariance(curve: Mapping[str, Any], where: str, bad: Bad) -> None:
