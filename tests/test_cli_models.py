@@ -182,3 +182,58 @@ def test_a_parameter_that_takes_an_options_name_is_refused(capsys, name, command
         assert err.startswith("stretchcap: error: ") and message in err
     finally:
         cap.MODELS.pop("test-cli-clash")
+
+
+# --- trust round two (issue 24): a ratio no material has is refused, an unusual one noted ---
+
+
+def _predict(capsys, *words, grid="0:1.5:0.5"):
+    code = main(["predict", "--c0-pf", "50", *words, "--strain", grid, "--format", "csv"])
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "words, message",
+    [
+        (
+            ["--model", "empirical", "--nu-w", "1e308", "--nu-t", "0.3"],
+            "--nu-w: ν_w = 1e+308 at strain = 0 is outside the range of a Poisson's ratio: "
+            "-10 <= ν_w <= 10",
+        ),
+        (
+            ["--model", "hyperelastic", "--nu-w", "0.3", "--nu-t", "1e308"],
+            "--nu-t: ν_t = 1e+308 at strain = 0 is outside the range",
+        ),
+        (
+            ["--model", "empirical", "--nu-w", "0.3,1e6", "--nu-t", "0.3"],
+            "--nu-w: ν_w = 1.5e+06 at strain = 1.5 is outside the range",
+        ),
+        (
+            ["--model", "empirical", "--nu-w", ",".join(["0.1"] * 5000), "--nu-t", "0.3"],
+            "--nu-w: 5000 coefficients, at most 11",
+        ),
+        (
+            ["--model", "hyperelastic", "--nu-w", "1_0", "--nu-t", "0.3"],
+            "--nu-w '1_0': '_' is not part of a number",
+        ),
+    ],
+)
+def test_predict_refuses_an_impossible_ratio(capsys, words, message):
+    code, err = _predict(capsys, *words)
+    assert code == 2 and err.startswith(f"stretchcap: error: {message}"), err
+    assert err.count("\n") == 1
+
+
+def test_predict_notes_an_unusual_ratio_and_keeps_a_plausible_one_quiet(capsys):
+    code, err = _predict(capsys, "--model", "hyperelastic", "--nu-w", "-5", "--nu-t", "0.3")
+    assert code == 0 and "stretchcap: note: --nu-w: ν_w = -5 at strain = 0: |ν_w| > 1" in err
+    code, err = _predict(
+        capsys, "--model", "empirical", "--nu-w", "0.3,0.06", "--nu-t", "0.63,-0.06"
+    )
+    assert code == 0 and err == ""
+
+
+def test_strain_refuses_an_underscore_reading_as_a_number(capsys):
+    argv = ["strain", "--model", "isotropic", "--c0-pf", "50", "1_0"]
+    assert main(argv) == 2
+    assert "'1_0' is not a capacitance in pF" in capsys.readouterr().err

@@ -111,7 +111,19 @@ class ParameterOption:
             return Stack.from_toml(given)
         if self.kind == "constant":
             return given
-        return parse_coefficients(given, self.flag)
+        if "_" in given:  # float() reads '1_0' as 10: a Python literal, not a typed number
+            raise StretchcapError(
+                f"{self.flag} {given!r}: '_' is not part of a number "
+                "(comma-separated numbers, constant first)"
+            )
+        coefficients = parse_coefficients(given, self.flag)
+        most = paper.MAX_CURVE_COEFFICIENTS
+        if coefficients is not None and len(coefficients) > most:
+            raise StretchcapError(
+                f"{self.flag}: {len(coefficients)} coefficients, at most {most} "
+                f"(a polynomial of degree {most - 1})"
+            )
+        return coefficients
 
 
 def parameter_options() -> tuple[ParameterOption, ...]:
@@ -224,6 +236,33 @@ class ModelCommand(click.Command):
             self._bare = False
 
 
+RATIO_OPTIONS = {"nu_w": "ν_w", "nu_t": "ν_t"}
+"""The model parameters that are Poisson's ratios (their symbols), checked for plausibility
+at the strains a command evaluates them (:func:`check_ratios`)."""
+
+
+def check_ratios(params: dict[str, Any], strain: Any) -> None:
+    """Refuse a ``--nu-w``/``--nu-t`` that gives a Poisson's ratio beyond
+    :data:`stretchcap.paper.MAX_POSSIBLE_RATIO` at ``strain`` and note one beyond
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_RATIO` (:func:`stretchcap.poisson.ratio_problem`)."""
+    import warnings
+
+    from stretchcap.errors import StretchcapWarning
+    from stretchcap.poisson import ratio_problem
+
+    for name, symbol in RATIO_OPTIONS.items():
+        if name not in params:
+            continue
+        problem = ratio_problem(params[name], strain, symbol)
+        if problem is None:
+            continue
+        refused, why = problem
+        flag = "--" + name.replace("_", "-")
+        if refused:
+            raise StretchcapError(f"{flag}: {why}")
+        warnings.warn(f"{flag}: {why}", StretchcapWarning, stacklevel=2)
+
+
 def model_from_options(o: dict[str, Any]) -> tuple[str, float, dict[str, Any]]:
     """(model name, C0 [F], model parameters in SI) from the shared model options."""
     model = o["model"]
@@ -302,6 +341,7 @@ def predict(strain_grid: str, fmt: str, **o: Any) -> None:
 
     model, c0, params = model_from_options(o)
     strain = parse_grid(strain_grid)
+    check_ratios(params, strain)
     c = capacitance.predict(strain, model, c0=c0, **params)
     gf = capacitance.gauge_factor(strain, c, c0)
     at_zero = strain == 0
@@ -370,6 +410,8 @@ def strain(
     values, files = list(capacitance_pf), []
     for item in rest:
         try:
+            if "_" in item:  # float() reads '1_0' as 10: a Python literal, not a reading
+                raise ValueError(item)
             values.append(float(item))
         except ValueError:
             files.append(item)
@@ -409,6 +451,7 @@ def strain(
     model, c0, params = model_from_options(o)
     c = np.array(values) * 1e-12
     eps = capacitance.strain_from_capacitance(c, model, errors="nan", c0=c0, **params)
+    check_ratios(params, np.append(eps, 0.0))  # at rest too, when no reading inverts
     flags = np.where(np.isnan(eps), "out-of-range", "")
     emit(
         {"capacitance_pf": c * 1e12, "strain": eps, "flags": flags},
