@@ -9,6 +9,7 @@ as the report and the command line do.
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
@@ -27,22 +28,64 @@ def _umask() -> int:
     return mask
 
 
+class OutputWriteError(OSError):
+    """A file that could not be written: an ``OSError`` (its ``errno`` kept) whose message
+    names the file as the user gave it and why, never a temporary file's name."""
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
+def _missing_folder(folder: str) -> str | None:
+    """The first folder on the way to ``folder`` (as written) that does not exist, or None."""
+    parts = folder.split(os.sep)
+    for i in range(1, len(parts) + 1):
+        head = os.sep.join(parts[:i])
+        if head and not os.path.isdir(head):
+            return head
+    return None
+
+
 def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename:
-    the file is either its old self or complete, never half-written."""
+    the file is either its old self or complete, never half-written.
+
+    Raises
+    ------
+    OutputWriteError
+        The folder does not exist (naming the first missing one), or the file cannot be
+        written (the system's reason); nothing is left behind.
+    """
     import tempfile  # here: the light commands that never write do not pay for it
 
     folder, name = os.path.split(os.fspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}-", suffix=".tmp", dir=folder or ".")
+    if folder and not os.path.isdir(folder):
+        missing = _missing_folder(folder) or folder
+        raise OutputWriteError(
+            errno.ENOENT, f"cannot write {os.fspath(path)}: folder {missing} does not exist"
+        )
+    # the folder as the system resolves it ('a/link/..' is not 'a'): the temporary file and
+    # the rename then stay in the one folder
+    where = os.path.realpath(folder or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}-", suffix=".tmp", dir=where)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a plain file follows the umask
-        os.replace(tmp, path)
-    except BaseException:
+        os.replace(tmp, os.path.join(where, name))
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _write_error(path, exc) from None
         raise
+
+
+def _write_error(path: str | os.PathLike[str], exc: OSError) -> OutputWriteError:
+    return OutputWriteError(exc.errno, f"cannot write {os.fspath(path)}: {exc.strerror or exc}")
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
