@@ -77,3 +77,58 @@ def test_read_uniaxial_srmd():
     full, _ = read_srmd(path)
     assert meta["source"] == "srmd" and list(data.columns) == ["strain", "stress_pa"]
     assert data.equals(full[["strain", "stress_pa"]])
+
+
+# --- trust round two (issue 24): a readings file is never read as something else ---
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (  # a decimal comma under one column name: two fields, never the pandas index
+            "capacitance_pf\n55,5\n60,1\n",
+            r"r.csv, line 2: 2 fields, the header has 1: '55,5' \(a decimal comma\?",
+        ),
+        (
+            "time_s,capacitance_pf\n0,50,5\n1,55,5\n",
+            r"r.csv, line 2: 3 fields, the header has 2: '0,50,5'$",
+        ),
+        (  # a single column of an unknown name is not taken as pF
+            "cp_f\n5.5e-11\n6e-11\n",
+            r"r.csv, line 1: column 'cp_f' is not a capacitance column: name it one of "
+            r"capacitance_pf, capacitance_f, capacitance, reading",
+        ),
+        ("time_s,foo\n0,50\n", r"r.csv, line 1: column 'foo' is not a capacitance column"),
+        (  # farads in a pF column
+            "capacitance_pf\n5.5e-11\n6e-11\n",
+            r"r.csv, line 2: column 'capacitance_pf' holds 5.5e-11 pF: every reading is below "
+            r"0.001 pF.*capacitance_f",
+        ),
+    ],
+)
+def test_read_readings_refuses_a_misread(tmp_path, text, match):
+    path = tmp_path / "r.csv"
+    path.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        read_readings(path)
+
+
+@pytest.mark.parametrize(
+    "name", ["reading", "Capacitance", "c_pf", "CP_PF", "readings", "Capacitance_pF"]
+)
+def test_read_readings_takes_the_known_pf_names(tmp_path, name):
+    path = tmp_path / "r.csv"
+    path.write_text(f"time_s,{name}\n0,50\n1,0\n")  # a zero reading is kept (flagged later)
+    assert_allclose(read_readings(path)[1], [50e-12, 0.0])
+
+
+def test_strain_refuses_a_decimal_comma_with_exit_2(capsys, tmp_path):
+    from _calibrated import empirical
+    from stretchcap.cli import main
+
+    model = empirical(tmp_path).to_json(tmp_path / "m.json")
+    path = tmp_path / "r.csv"
+    path.write_text("capacitance_pf\n55,5\n60,1\n")
+    assert main(["strain", "--model-file", str(model), str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"stretchcap: error: {path}, line 2: 2 fields") and err.count("\n") == 1

@@ -1,8 +1,8 @@
 """Readers of small numeric CSVs: capacitance readings and uniaxial tests.
 
 * :func:`read_readings` reads READINGS.csv for ``stretchcap strain --model-file``: a column
-  ``capacitance_pf`` (or ``capacitance_f``, or its only numeric column, in pF), optionally
-  ``time_s``.
+  ``capacitance_pf`` (or ``capacitance_f``, or its only column named as
+  :data:`PF_COLUMN_NAMES` says, in pF), optionally ``time_s``.
 * :func:`read_uniaxial` reads uniaxial test data for ``stretchcap fit-material``: a CSV with
   ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and optionally
   ``lateral_strain``, or an SRMD tensile file (:func:`stretchcap.io.read_srmd`).
@@ -22,11 +22,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stretchcap import paper
 from stretchcap.errors import InputFileError, InputReadError
 from stretchcap.io._common import numeric_column, open_regular, read_csv_table
+from stretchcap.io._text import quote, read_text
 from stretchcap.io.srmd import MPA, read_srmd
 
-__all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial"]
+__all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial", "PF_COLUMN_NAMES"]
 
 
 def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarray]:
@@ -36,8 +38,9 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
     ----------
     path : path
         A CSV with a column ``capacitance_pf`` [pF] or ``capacitance_f`` [F], or a single
-        column besides ``time_s`` (taken as pF; a headerless column of numbers too), and
-        optionally ``time_s`` [s].
+        column besides ``time_s`` named one of :data:`PF_COLUMN_NAMES` (pF; a headerless
+        column of numbers too), and optionally ``time_s`` [s]. A row with more fields than
+        the header (a decimal comma) and a pF column of farads are refused.
 
     Returns
     -------
@@ -47,6 +50,7 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
         Capacitance of each reading [F].
     """
     table = read_csv_table(path)
+    check_row_widths(table, path)
     names = list(table.columns)
     if "capacitance_pf" in names:
         col, factor = "capacitance_pf", 1e-12
@@ -54,14 +58,68 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
         col, factor = "capacitance_f", 1.0
     else:
         others = [n for n in names if n != "time_s"]
+        expected = ", ".join(dict.fromkeys(("capacitance_pf", "capacitance_f", *PF_COLUMN_NAMES)))
         if len(others) != 1:
             raise InputFileError(
                 path, f"needs a column capacitance_pf or capacitance_f (has {names})", line=1
             )
         col, factor = others[0], 1e-12
-    c = numeric_column(table, col, path) * factor
+        if table.attrs["first_data_line"] != 1 and col.lower() not in PF_COLUMN_NAMES:
+            raise InputFileError(
+                path,
+                f"column {quote(col)} is not a capacitance column: name it one of "
+                f"{expected} (pF, or farads for capacitance_f)",
+                line=1,
+            )
+    c = numeric_column(table, col, path)
+    if factor != 1.0:
+        check_pf_column(c, col, path, table.attrs["first_data_line"])
     time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
-    return time_s, c
+    return time_s, c * factor
+
+
+PF_COLUMN_NAMES = ("capacitance_pf", "capacitance", "reading", "readings", "c_pf", "cp_pf")
+"""Names (any case) a readings file's one column besides ``time_s`` may have, read as pF
+besides ``capacitance_pf`` (a headerless column is pF too); any other name is refused, so
+that ``cp_f`` (farads) or an unrelated column is never read as pF."""
+
+
+def check_row_widths(table: pd.DataFrame, path: str | os.PathLike) -> None:
+    """Refuse a table whose rows have more fields than its header (``55,5`` under one column
+    name: a decimal comma), which the CSV parser would silently read with its first field
+    as the row's label, naming the first such line."""
+    import pandas as pd
+
+    if isinstance(table.index, pd.RangeIndex):
+        return
+    lines = read_text(path, "utf-8-sig").splitlines()
+    width = len(table.columns)
+    first = table.attrs.get("first_data_line", 2)
+    for number, line in enumerate(lines[first - 1 :], start=first):
+        fields = line.count(",") + 1
+        if line.strip() and fields > width:
+            hint = " (a decimal comma? write 55.5, not 55,5)" if width == 1 else ""
+            raise InputFileError(
+                path, f"{fields} fields, the header has {width}: {quote(line)}{hint}", line=number
+            )
+    raise InputFileError(path, f"rows with more fields than the header's {width}")
+
+
+def check_pf_column(values: np.ndarray, col: str, path: str | os.PathLike, first: int) -> None:
+    """Refuse a column of pF whose non-zero readings are all below
+    :data:`stretchcap.paper.MIN_PLAUSIBLE_CAPACITANCE_PF` in size (farads written in a pF
+    column), naming the first line."""
+    least = paper.MIN_PLAUSIBLE_CAPACITANCE_PF
+    size = np.abs(values)
+    read = np.isfinite(size) & (size > 0)  # a zero is a reading of its own (flagged later)
+    if read.any() and np.all(size[read] < least):
+        i = int(np.flatnonzero(read)[0])
+        raise InputFileError(
+            path,
+            f"column {quote(col)} holds {float(values[i]):g} pF: every reading is below "
+            f"{least:g} pF, no sensor's capacitance (farads? name the column capacitance_f)",
+            line=i + first,
+        )
 
 
 def sniff_uniaxial(head: bytes) -> bool:
