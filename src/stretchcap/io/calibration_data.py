@@ -13,14 +13,19 @@ which the caller asks for (:func:`stretchcap.calibration.branch_labels`).
 from __future__ import annotations
 
 import os
+import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap._arrays import check_positive
-from stretchcap.errors import InputFileError
+from stretchcap.errors import InputFileError, StretchcapWarning
 from stretchcap.io._common import numeric_column, read_csv_table, read_text
+from stretchcap.io._text import quote
 from stretchcap.io.model_file import BRANCHES
+from stretchcap.io.readings import check_pf_column, check_row_widths
 
 __all__ = ["CalibrationData", "read_calibration_data"]
 
@@ -78,13 +83,24 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         direction: np.ndarray | None = data["direction"].to_numpy(str)
     else:
         table = read_csv_table(path)
+        check_row_widths(table, path)
         names = list(table.columns)
+        first_line = table.attrs["first_data_line"]
         if "capacitance_pf" in names:
-            c = numeric_column(table, "capacitance_pf", path) * 1e-12
+            c_col, unit = "capacitance_pf", "pF"
         elif "capacitance_f" in names:
-            c = numeric_column(table, "capacitance_f", path)
+            c_col, unit = "capacitance_f", "F"
         else:
             raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
+        c = numeric_column(table, c_col, path)
+        x_col = "strain" if "strain" in names else "length_mm"
+        if x_col not in names:
+            raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
+        x = numeric_column(table, x_col, path)
+        keep = _unmasked(path, first_line, (c, c_col))
+        if unit == "pF":
+            check_pf_column(c[keep], c_col, path, first_line)
+        _check_positive(path, first_line, c, c_col, unit, keep)
         group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
         groups = None if group_col is None else table[group_col].str.strip().to_numpy()
         if groups is not None:
@@ -93,8 +109,10 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
                 raise InputFileError(
                     path,
                     f"{group_col} is blank: every reading needs its trial",
-                    line=int(blank[0]) + 2,
+                    line=int(blank[0]) + first_line,
                 )
+            if group_col == "trial":
+                groups = _trial_labels(path, first_line, groups)
         direction = None
         if "direction" in names:
             direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
@@ -104,19 +122,142 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
                 raise InputFileError(
                     path,
                     f"direction {str(direction[i])!r}: expected loading or unloading",
-                    line=i + 2,
+                    line=i + first_line,
                 )
-        if "strain" in names:
+        if not keep.all():
+            x, c = x[keep], c[keep]
+            groups = None if groups is None else groups[keep]
+            direction = None if direction is None else direction[keep]
+        lines = np.flatnonzero(keep) + first_line
+        c = c * (1e-12 if unit == "pF" else 1.0)
+        if x_col == "strain":
             if length0 is not None:
                 raise InputFileError(path, "has strain: a rest length applies to length data only")
-            eps = numeric_column(table, "strain", path)
-            return CalibrationData(eps, c, groups, None, str(path), direction)
-        if "length_mm" not in names:
-            raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
-        lengths = numeric_column(table, "length_mm", path) * 1e-3
+            _check_strain(path, x, lines, "strain")
+            return CalibrationData(x, c, groups, None, str(path), direction)
+        if np.any(x <= 0):
+            i = int(np.flatnonzero(x <= 0)[0])
+            raise InputFileError(path, f"length_mm {x[i]:g} mm: must be > 0", line=int(lines[i]))
+        lengths = x * 1e-3
+        l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
+        _check_strain(path, lengths / l0 - 1.0, lines, "length_mm (as strain L/L0 − 1)")
+        return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
     if np.any(lengths <= 0):
         raise InputFileError(
             path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
         )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
     return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
+
+
+_OVERFLOW = 9.9e37 * 0.999
+"""An LCR meter's overflow reading 9.9E37 (:data:`stretchcap.io.lcr.OVERFLOW`), with the
+margin the LCR reader gives it."""
+
+
+def _unmasked(path: str | os.PathLike, first: int, *columns: tuple[np.ndarray, str]) -> np.ndarray:
+    """Which readings to keep: a row holding the meter's overflow 9.9E37 is left out with a
+    note naming its lines (as the LCR reader masks it)."""
+    over = np.zeros(len(columns[0][0]), dtype=bool)
+    for values, _ in columns:
+        over |= np.abs(values) >= _OVERFLOW
+    if over.any():
+        rows = np.flatnonzero(over) + first
+        shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
+        warnings.warn(
+            f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+    return ~over
+
+
+def _check_positive(
+    path: str | os.PathLike, first: int, c: np.ndarray, col: str, unit: str, keep: np.ndarray
+) -> None:
+    """Refuse a capacitance that is not > 0, naming its line and the value as written."""
+    bad = keep & ~(c > 0)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputFileError(
+            path, f"{col} {c[i]:g} {unit}: a capacitance must be > 0", line=i + first
+        )
+
+
+def _check_strain(path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str) -> None:
+    """Refuse a strain of -1 or less, or beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN`
+    (percent written as a fraction), naming its line; note a largest strain above
+    :data:`stretchcap.paper.PERCENT_STRAIN_HINT` (percent?)."""
+    if not strain.size:
+        return
+    most = paper.MAX_PLAUSIBLE_STRAIN
+    low = np.flatnonzero(strain <= -1)
+    if low.size:
+        i = int(low[0])
+        raise InputFileError(
+            path, f"{col} {strain[i]:g}: a strain must be > -1 (a fraction)", line=int(lines[i])
+        )
+    high = np.flatnonzero(strain > most)
+    if high.size:
+        i = int(high[0])
+        raise InputFileError(
+            path,
+            f"{col} {strain[i]:g}: beyond {most:g} ({100 * most:g} %), more than these sensors "
+            "stretch (strain is a fraction: 1.5 is 150 %; percent?)",
+            line=int(lines[i]),
+        )
+    top = float(strain.max())
+    if top > paper.PERCENT_STRAIN_HINT:
+        warnings.warn(
+            f"{path}: the largest {col} is {top:g} ({100 * top:g} %): strain is a fraction "
+            "(1.5 is 150 %); is the column in percent?",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+
+
+_TRIAL = re.compile(r"\+?0*(\d{1,9})(\.0*)?")
+"""A trial number as a file writes it: a whole number of at most 9 digits (``3``, ``3.0``)."""
+
+_NUMBERISH = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+"""A cell that reads as a number."""
+
+MAX_TRIAL_LABEL = 64
+"""Longest trial label (characters) of a ``trial`` column that labels its trials by name."""
+
+
+def _trial_labels(path: str | os.PathLike, first: int, labels: np.ndarray) -> np.ndarray:
+    """The ``trial`` column's labels checked: names (``A``, ``T1``) of at most
+    :data:`MAX_TRIAL_LABEL` characters, or, when any label is a number, all of them whole
+    numbers of at most 9 digits (``3.0`` read as ``3``; ``2.5`` or ``x`` among numbers is
+    refused, naming its line and the value as written). One trial only is noted: the
+    bootstrap then has no trials to resample."""
+    text = [str(label) for label in labels]
+    numbered = any(_NUMBERISH.fullmatch(t) for t in text)
+    out = np.empty(len(text), dtype=object)
+    for i, label in enumerate(text):
+        match = _TRIAL.fullmatch(label) if numbered else None
+        if numbered and match is None:
+            raise InputFileError(
+                path,
+                f"trial {quote(label, 40)}: expected a whole number of at most 9 digits, as "
+                "the column's other trials (or name every trial: A, B, …)",
+                line=i + first,
+            )
+        if not numbered and len(label) > MAX_TRIAL_LABEL:
+            raise InputFileError(
+                path,
+                f"trial {quote(label, 40)}: a label of {len(label)} characters "
+                f"(at most {MAX_TRIAL_LABEL})",
+                line=i + first,
+            )
+        out[i] = match.group(1) if match is not None else label
+    distinct = set(out)
+    if len(distinct) == 1:
+        warnings.warn(
+            f"{path}: the trial column holds one trial ({quote(out[0], 40)}): no scatter "
+            "between trials, and the bootstrap resamples residuals, not trials",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+    return out
