@@ -23,7 +23,8 @@ STRAIN = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
     [
         (  # percent beyond the plausible strain
             _rows([0.0, 50.0, 100.0, 150.0]),
-            r"bad.csv, line 3: strain 50: beyond 10 \(1000 %\).*percent\?",
+            r"bad.csv, line 3: strain 50: more than 10 \(1000 %\); the strain column is a "
+            r"fraction \(1.5 = 150 %\), not percent$",
         ),
         (
             "strain,capacitance_pf\n0,50\n0.5,75\n-1,40\n",
@@ -34,6 +35,10 @@ STRAIN = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
             r"bad.csv, line 2: capacitance_pf -50 pF: a capacitance must be > 0$",
         ),
         ("strain,capacitance_f\n0,5e-11\n0.5,0\n", r"line 3: capacitance_f 0 F: a capacitance"),
+        (
+            "strain,capacitance_pf\n0,50\n0.5,1e300\n",
+            r"line 3: capacitance_pf 1e\+300 pF: more than 1e\+09 pF",
+        ),
         (  # farads in the pF column
             "strain,capacitance_pf\n0,5e-11\n0.5,7.5e-11\n",
             r"bad.csv, line 2: column 'capacitance_pf' holds 5e-11 pF: every reading is below",
@@ -51,7 +56,7 @@ STRAIN = [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
         ("length_mm,capacitance_pf\n10,50\n0,60\n", r"bad.csv, line 3: length_mm 0 mm: must be"),
         (  # lengths in metres with an L0 in mm: strains of thousands
             "length_mm,capacitance_pf\n0.1,50\n150,60\n",
-            r"line 3: length_mm \(as strain L/L0 − 1\) 1499: beyond 10",
+            r"line 3: length_mm \(as strain L/L0 − 1\) 1499: more than 10 .*another unit\?$",
         ),
     ],
 )
@@ -68,7 +73,7 @@ def test_calibrate_refuses_percent_with_exit_2(capsys, tmp_path):
     path.write_text(_rows([100 * e for e in STRAIN]))
     code, _, err = run(capsys, "calibrate", path, "--bootstrap", "0")
     assert code == 2 and err.count("\n") == 1, err
-    assert err.startswith(f"stretchcap: error: {path}, line 3: strain 25: beyond 10")
+    assert err.startswith(f"stretchcap: error: {path}, line 3: strain 25: more than 10")
 
 
 def test_a_strain_that_may_be_percent_is_noted(tmp_path):

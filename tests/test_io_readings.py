@@ -132,3 +132,48 @@ def test_strain_refuses_a_decimal_comma_with_exit_2(capsys, tmp_path):
     assert main(["strain", "--model-file", str(model), str(path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"stretchcap: error: {path}, line 2: 2 fields") and err.count("\n") == 1
+
+
+_NEO = "".join(f"{e!r},{0.5 * ((1 + e) - (1 + e) ** -2):.6f}\n" for e in (0.0, 0.5, 1.0, 1.5, 2.0))
+"""A neo-Hookean test (μ = 0.5 MPa / 3), strain as a fraction, stress in MPa."""
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (  # strain in percent
+            "strain,stress_mpa\n0,0\n50,0.2\n150,0.4\n",
+            r"u.csv, line 3: strain 50: more than 10 \(1000 %\); the strain column is a "
+            r"fraction \(1.5 = 150 %\), not percent$",
+        ),
+        (
+            "strain,stress_mpa\n0,0\n-1.5,0.2\n",
+            r"u.csv, line 3: strain -1.5: a strain must be > -1",
+        ),
+        (  # stress in Pa, and a stress of 1e298
+            "strain,stress_mpa\n0,0\n0.5,250000\n",
+            r"u.csv, line 3: stress_mpa 250000 MPa: more than 1000 MPa.*in Pa or kPa\?\)$",
+        ),
+        ("strain,stress_mpa\n0,0\n0.5,9.7e298\n", r"line 3: stress_mpa 9.7e\+298 MPa: more than"),
+    ],
+)
+def test_read_uniaxial_refuses_implausible_values_naming_the_line(tmp_path, text, match):
+    path = tmp_path / "u.csv"
+    path.write_text(text)
+    with pytest.raises(InputFileError, match=match):
+        read_uniaxial(path)
+
+
+def test_read_uniaxial_leaves_out_an_overflow_row_with_a_note(tmp_path):
+    from stretchcap.errors import StretchcapWarning
+
+    path = tmp_path / "u.csv"
+    lines = _NEO.splitlines()
+    lines[2] = "1.0,9.9E37"  # file line 4
+    path.write_text("strain,stress_mpa\n" + "\n".join(lines) + "\n")
+    with pytest.warns(
+        StretchcapWarning, match=r"u.csv: 1 overflow \(9.9E37\) reading\(s\) left out \(line 4\)"
+    ):
+        data, _ = read_uniaxial(path)
+    assert_allclose(data["strain"], [0.0, 0.5, 1.5, 2.0])
+    assert np.isfinite(data["stress_pa"]).all()

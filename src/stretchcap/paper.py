@@ -685,3 +685,8 @@ PERCENT_STRAIN_HINT = 2.0
 """A calibration whose largest strain exceeds this (200 %) but not
 :data:`MAX_PLAUSIBLE_STRAIN` gets a note that its strain column may be in percent (ours:
 the paper's sensors reach 150 %; strain is a fraction)."""
+
+MAX_PLAUSIBLE_STRESS_MPA = 1000.0
+"""Largest nominal stress a uniaxial test (``fit-material``'s ``stress_mpa``) may hold [MPa]
+(ours: 1 GPa; an elastomer reaches tens of MPa before it breaks, so a larger value is a
+column in Pa or kPa)."""

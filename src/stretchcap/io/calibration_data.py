@@ -25,7 +25,13 @@ from stretchcap.errors import InputFileError, StretchcapWarning
 from stretchcap.io._common import numeric_column, read_csv_table, read_text
 from stretchcap.io._text import quote
 from stretchcap.io.model_file import BRANCHES
-from stretchcap.io.readings import check_pf_column, check_row_widths
+from stretchcap.io.readings import (
+    NOT_PERCENT,
+    check_pf_column,
+    check_row_widths,
+    check_strain_column,
+    overflow_rows,
+)
 
 __all__ = ["CalibrationData", "read_calibration_data"]
 
@@ -97,7 +103,7 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         if x_col not in names:
             raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
         x = numeric_column(table, x_col, path)
-        keep = _unmasked(path, first_line, (c, c_col))
+        keep = ~overflow_rows(path, first_line, c)
         if unit == "pF":
             check_pf_column(c[keep], c_col, path, first_line)
         _check_positive(path, first_line, c, c_col, unit, keep)
@@ -133,14 +139,17 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         if x_col == "strain":
             if length0 is not None:
                 raise InputFileError(path, "has strain: a rest length applies to length data only")
-            _check_strain(path, x, lines, "strain")
+            _check_strain(path, x, lines, "strain", NOT_PERCENT)
             return CalibrationData(x, c, groups, None, str(path), direction)
         if np.any(x <= 0):
             i = int(np.flatnonzero(x <= 0)[0])
             raise InputFileError(path, f"length_mm {x[i]:g} mm: must be > 0", line=int(lines[i]))
         lengths = x * 1e-3
         l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
-        _check_strain(path, lengths / l0 - 1.0, lines, "length_mm (as strain L/L0 − 1)")
+        _check_strain(
+            path, lengths / l0 - 1.0, lines, "length_mm (as strain L/L0 − 1)",
+            "the lengths or L0 in another unit?",
+        )  # fmt: skip
         return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
     if np.any(lengths <= 0):
         raise InputFileError(
@@ -150,67 +159,41 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
     return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
 
 
-_OVERFLOW = 9.9e37 * 0.999
-"""An LCR meter's overflow reading 9.9E37 (:data:`stretchcap.io.lcr.OVERFLOW`), with the
-margin the LCR reader gives it."""
-
-
-def _unmasked(path: str | os.PathLike, first: int, *columns: tuple[np.ndarray, str]) -> np.ndarray:
-    """Which readings to keep: a row holding the meter's overflow 9.9E37 is left out with a
-    note naming its lines (as the LCR reader masks it)."""
-    over = np.zeros(len(columns[0][0]), dtype=bool)
-    for values, _ in columns:
-        over |= np.abs(values) >= _OVERFLOW
-    if over.any():
-        rows = np.flatnonzero(over) + first
-        shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
-        warnings.warn(
-            f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
-            StretchcapWarning,
-            stacklevel=3,
-        )
-    return ~over
-
-
 def _check_positive(
     path: str | os.PathLike, first: int, c: np.ndarray, col: str, unit: str, keep: np.ndarray
 ) -> None:
-    """Refuse a capacitance that is not > 0, naming its line and the value as written."""
+    """Refuse a capacitance that is not > 0, or above
+    :data:`stretchcap.paper.MAX_OPTION_CAPACITANCE_PF` (1 mF), naming its line and the value
+    as written."""
     bad = keep & ~(c > 0)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise InputFileError(
             path, f"{col} {c[i]:g} {unit}: a capacitance must be > 0", line=i + first
         )
+    most = paper.MAX_OPTION_CAPACITANCE_PF * (1.0 if unit == "pF" else 1e-12)
+    high = keep & (c > most)
+    if high.any():
+        i = int(np.flatnonzero(high)[0])
+        raise InputFileError(
+            path, f"{col} {c[i]:g} {unit}: more than {most:g} {unit} (1 mF)", line=i + first
+        )
 
 
-def _check_strain(path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str) -> None:
+def _check_strain(
+    path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str, hint: str
+) -> None:
     """Refuse a strain of -1 or less, or beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN`
-    (percent written as a fraction), naming its line; note a largest strain above
+    (:func:`~stretchcap.io.readings.check_strain_column`); note a largest strain above
     :data:`stretchcap.paper.PERCENT_STRAIN_HINT` (percent?)."""
     if not strain.size:
         return
-    most = paper.MAX_PLAUSIBLE_STRAIN
-    low = np.flatnonzero(strain <= -1)
-    if low.size:
-        i = int(low[0])
-        raise InputFileError(
-            path, f"{col} {strain[i]:g}: a strain must be > -1 (a fraction)", line=int(lines[i])
-        )
-    high = np.flatnonzero(strain > most)
-    if high.size:
-        i = int(high[0])
-        raise InputFileError(
-            path,
-            f"{col} {strain[i]:g}: beyond {most:g} ({100 * most:g} %), more than these sensors "
-            "stretch (strain is a fraction: 1.5 is 150 %; percent?)",
-            line=int(lines[i]),
-        )
+    check_strain_column(path, strain, lines, col, hint)
     top = float(strain.max())
     if top > paper.PERCENT_STRAIN_HINT:
         warnings.warn(
             f"{path}: the largest {col} is {top:g} ({100 * top:g} %): strain is a fraction "
-            "(1.5 is 150 %); is the column in percent?",
+            "(1.5 = 150 %); is the column in percent?",
             StretchcapWarning,
             stacklevel=3,
         )

@@ -16,6 +16,7 @@ leave in SI (F, Pa).
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import paper
-from stretchcap.errors import InputFileError, InputReadError
+from stretchcap.errors import InputFileError, InputReadError, StretchcapWarning
 from stretchcap.io._common import numeric_column, open_regular, read_csv_table
 from stretchcap.io._text import quote, read_text
 from stretchcap.io.srmd import MPA, read_srmd
@@ -134,8 +135,11 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
     """Uniaxial test data for ``stretchcap fit-material``: an SRMD file or a plain CSV.
 
     The CSV has columns ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and
-    optionally ``lateral_strain``; blank cells are read as NaN. An SRMD tensile file is
-    detected by its first line.
+    optionally ``lateral_strain``; blank cells are read as NaN; a row holding an
+    instrument's overflow 9.9E37 is left out (with a note naming its line). A strain of -1 or less or
+    beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (percent), and a stress beyond
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` (Pa), are refused naming the line. An
+    SRMD tensile file is detected by its first line.
 
     Returns
     -------
@@ -161,11 +165,33 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
                 path, f"needs a column {col!r} (has {list(table.columns)})", line=1
             )
     out = {col: numeric_column(table, col, path, blank_is_nan=True) for col in wanted}
+    first = table.attrs["first_data_line"]
+    keep = ~overflow_rows(path, first, *out.values())
+    lines = np.flatnonzero(keep) + first
+    if not keep.all():
+        out = {col: v[keep] for col, v in out.items()}
+    check_strain_column(path, out["strain"], lines, "strain", NOT_PERCENT)
+    _check_stress_size(path, out["stress_mpa"], lines)
     data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * MPA})
     if "lateral_strain" in out:
         data["lateral_strain"] = out["lateral_strain"]
     _check_stress_sign(data, path)
     return data, {"source": "csv"}
+
+
+def _check_stress_size(path: str | os.PathLike, stress_mpa: np.ndarray, lines: np.ndarray) -> None:
+    """Refuse a stress beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` in size (a
+    column in Pa or kPa), naming its line."""
+    most = paper.MAX_PLAUSIBLE_STRESS_MPA
+    high = np.flatnonzero(np.abs(stress_mpa) > most)
+    if high.size:
+        i = int(high[0])
+        raise InputFileError(
+            path,
+            f"stress_mpa {stress_mpa[i]:g} MPa: more than {most:g} MPa, beyond any stretchable "
+            "material (the column in Pa or kPa?)",
+            line=int(lines[i]),
+        )
 
 
 def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
@@ -179,4 +205,51 @@ def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
             path,
             "every stress has the sign opposite to its strain (negative in tension): "
             "stress_mpa is nominal stress, positive in tension",
+        )
+
+
+OVERFLOW = 9.9e37
+"""An instrument's overflow reading 9.9E37 (:data:`stretchcap.io.lcr.OVERFLOW`): a value
+within 0.1 % of it in size is the code, not a measurement (a larger value is refused by the
+plausibility checks)."""
+
+NOT_PERCENT = "the strain column is a fraction (1.5 = 150 %), not percent"
+
+
+def overflow_rows(path: str | os.PathLike, first: int, *columns: np.ndarray) -> np.ndarray:
+    """Which rows hold an instrument's overflow 9.9E37 in any of ``columns``: they are left
+    out, with a note naming their lines (as the LCR reader masks them)."""
+    over = np.zeros(len(columns[0]), dtype=bool)
+    for values in columns:
+        over |= np.abs(np.abs(values) - OVERFLOW) <= 1e-3 * OVERFLOW  # NaN (blank): no
+    if over.any():
+        rows = np.flatnonzero(over) + first
+        shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
+        warnings.warn(
+            f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+    return over
+
+
+def check_strain_column(
+    path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str, hint: str
+) -> None:
+    """Refuse a strain of -1 or less, or beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN`
+    (``hint`` says the likely cause), naming its line (``lines``: each value's file line)."""
+    most = paper.MAX_PLAUSIBLE_STRAIN
+    low = np.flatnonzero(strain <= -1)
+    if low.size:
+        i = int(low[0])
+        raise InputFileError(
+            path, f"{col} {strain[i]:g}: a strain must be > -1 (a fraction)", line=int(lines[i])
+        )
+    high = np.flatnonzero(strain > most)
+    if high.size:
+        i = int(high[0])
+        raise InputFileError(
+            path,
+            f"{col} {strain[i]:g}: more than {most:g} ({100 * most:g} %); {hint}",
+            line=int(lines[i]),
         )
