@@ -169,3 +169,15 @@ def test_live_flags_a_band_from_one_sample_and_shows_none(tmp_path, capsys):
     for rec in lines:
         assert "band-from-one-sample" in rec["flags"].split(";")
         assert rec["strain_lower"] is None and rec["strain_upper"] is None
+
+
+@pytest.mark.parametrize(
+    "port, words",
+    [("99999", "port 99999: expected 1 to 65535"), ("0", "port 0: expected 1 to 65535"),
+     ("9" * 5000, "port of 5000 digits: expected 1 to 65535")],
+)  # fmt: skip
+def test_live_refuses_a_udp_port_out_of_range(tmp_path, capsys, port, words):
+    model = empirical(tmp_path).to_json(tmp_path / "model.json")
+    code = main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "1",
+                 "--speed-up", "1000", "--udp", f"localhost:{port}"])  # fmt: skip
+    assert code == 2 and capsys.readouterr().err == f"stretchcap: error: --udp: {words}\n"

@@ -188,8 +188,11 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
     if target is None:
         return lambda data: None
     host, _, port = target.rpartition(":")
-    if host not in ("localhost", "127.0.0.1", "::1") or not port.isdigit():
+    if host not in ("localhost", "127.0.0.1", "::1") or not port.isascii() or not port.isdigit():
         raise StretchcapError(f"--udp {target!r}: expected localhost:PORT (this machine only)")
+    if len(port) > 5 or not 1 <= int(port) <= 65535:  # a 5000-digit port never reaches int()
+        shown = port if len(port) <= 10 else f"of {len(port)} digits"
+        raise StretchcapError(f"--udp: port {shown}: expected 1 to 65535")
     sock = socket.socket(socket.AF_INET6 if host == "::1" else socket.AF_INET, socket.SOCK_DGRAM)
     address = (host, int(port))
 
