@@ -409,12 +409,14 @@ def strain(
 
     values, files = list(capacitance_pf), []
     for item in rest:
-        try:
-            if "_" in item:  # float() reads '1_0' as 10: a Python literal, not a reading
-                raise ValueError(item)
-            values.append(float(item))
+        try:  # float() reads '1_0' as 10: a Python literal, not a reading
+            value = None if "_" in item else float(item)
         except ValueError:
+            value = None
+        if value is None:
             files.append(item)
+        else:
+            values.append(value)
     if model_file is not None:
         if len(files) > 1 or (files and values):
             raise StretchcapError("give readings either as values or as one READINGS.csv, not both")
