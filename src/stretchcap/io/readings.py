@@ -1,8 +1,8 @@
 """Readers of small numeric CSVs: capacitance readings and uniaxial tests.
 
 * :func:`read_readings` reads READINGS.csv for ``stretchcap strain --model-file``: a column
-  ``capacitance_pf`` (or ``capacitance_f``, or its only numeric column, in pF), optionally
-  ``time_s``.
+  ``capacitance_pf`` (or ``capacitance_f``, or its only column named as
+  :data:`PF_COLUMN_NAMES` says, in pF), optionally ``time_s``.
 * :func:`read_uniaxial` reads uniaxial test data for ``stretchcap fit-material``: a CSV with
   ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and optionally
   ``lateral_strain``, or an SRMD tensile file (:func:`stretchcap.io.read_srmd`).
@@ -16,17 +16,20 @@ leave in SI (F, Pa).
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from stretchcap.errors import InputFileError, InputReadError
+from stretchcap import paper
+from stretchcap.errors import InputFileError, InputReadError, StretchcapWarning
 from stretchcap.io._common import numeric_column, open_regular, read_csv_table
+from stretchcap.io._text import quote, read_text
 from stretchcap.io.srmd import MPA, read_srmd
 
-__all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial"]
+__all__ = ["read_readings", "read_uniaxial", "sniff_uniaxial", "PF_COLUMN_NAMES"]
 
 
 def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarray]:
@@ -36,8 +39,9 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
     ----------
     path : path
         A CSV with a column ``capacitance_pf`` [pF] or ``capacitance_f`` [F], or a single
-        column besides ``time_s`` (taken as pF; a headerless column of numbers too), and
-        optionally ``time_s`` [s].
+        column besides ``time_s`` named one of :data:`PF_COLUMN_NAMES` (pF; a headerless
+        column of numbers too), and optionally ``time_s`` [s]. A row with more fields than
+        the header (a decimal comma) and a pF column of farads are refused.
 
     Returns
     -------
@@ -47,6 +51,7 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
         Capacitance of each reading [F].
     """
     table = read_csv_table(path)
+    check_row_widths(table, path)
     names = list(table.columns)
     if "capacitance_pf" in names:
         col, factor = "capacitance_pf", 1e-12
@@ -54,14 +59,68 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
         col, factor = "capacitance_f", 1.0
     else:
         others = [n for n in names if n != "time_s"]
+        expected = ", ".join(dict.fromkeys(("capacitance_pf", "capacitance_f", *PF_COLUMN_NAMES)))
         if len(others) != 1:
             raise InputFileError(
                 path, f"needs a column capacitance_pf or capacitance_f (has {names})", line=1
             )
         col, factor = others[0], 1e-12
-    c = numeric_column(table, col, path) * factor
+        if table.attrs["first_data_line"] != 1 and col.lower() not in PF_COLUMN_NAMES:
+            raise InputFileError(
+                path,
+                f"column {quote(col)} is not a capacitance column: name it one of "
+                f"{expected} (pF, or farads for capacitance_f)",
+                line=1,
+            )
+    c = numeric_column(table, col, path)
+    if factor != 1.0:
+        check_pf_column(c, col, path, table.attrs["first_data_line"])
     time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
-    return time_s, c
+    return time_s, c * factor
+
+
+PF_COLUMN_NAMES = ("capacitance_pf", "capacitance", "reading", "readings", "c_pf", "cp_pf")
+"""Names (any case) a readings file's one column besides ``time_s`` may have, read as pF
+besides ``capacitance_pf`` (a headerless column is pF too); any other name is refused, so
+that ``cp_f`` (farads) or an unrelated column is never read as pF."""
+
+
+def check_row_widths(table: pd.DataFrame, path: str | os.PathLike) -> None:
+    """Refuse a table whose rows have more fields than its header (``55,5`` under one column
+    name: a decimal comma), which the CSV parser would silently read with its first field
+    as the row's label, naming the first such line."""
+    import pandas as pd
+
+    if isinstance(table.index, pd.RangeIndex):
+        return
+    lines = read_text(path, "utf-8-sig").splitlines()
+    width = len(table.columns)
+    first = table.attrs.get("first_data_line", 2)
+    for number, line in enumerate(lines[first - 1 :], start=first):
+        fields = line.count(",") + 1
+        if line.strip() and fields > width:
+            hint = " (a decimal comma? write 55.5, not 55,5)" if width == 1 else ""
+            raise InputFileError(
+                path, f"{fields} fields, the header has {width}: {quote(line)}{hint}", line=number
+            )
+    raise InputFileError(path, f"rows with more fields than the header's {width}")
+
+
+def check_pf_column(values: np.ndarray, col: str, path: str | os.PathLike, first: int) -> None:
+    """Refuse a column of pF whose non-zero readings are all below
+    :data:`stretchcap.paper.MIN_PLAUSIBLE_CAPACITANCE_PF` in size (farads written in a pF
+    column), naming the first line."""
+    least = paper.MIN_PLAUSIBLE_CAPACITANCE_PF
+    size = np.abs(values)
+    read = np.isfinite(size) & (size > 0)  # a zero is a reading of its own (flagged later)
+    if read.any() and np.all(size[read] < least):
+        i = int(np.flatnonzero(read)[0])
+        raise InputFileError(
+            path,
+            f"column {quote(col)} holds {float(values[i]):g} pF: every reading is below "
+            f"{least:g} pF, no sensor's capacitance (farads? name the column capacitance_f)",
+            line=i + first,
+        )
 
 
 def sniff_uniaxial(head: bytes) -> bool:
@@ -76,8 +135,11 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
     """Uniaxial test data for ``stretchcap fit-material``: an SRMD file or a plain CSV.
 
     The CSV has columns ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and
-    optionally ``lateral_strain``; blank cells are read as NaN. An SRMD tensile file is
-    detected by its first line.
+    optionally ``lateral_strain``; blank cells are read as NaN; a row holding an
+    instrument's overflow 9.9E37 is left out (with a note naming its line). A strain of -1 or less or
+    beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (percent), and a stress beyond
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` (Pa), are refused naming the line. An
+    SRMD tensile file is detected by its first line.
 
     Returns
     -------
@@ -103,11 +165,33 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
                 path, f"needs a column {col!r} (has {list(table.columns)})", line=1
             )
     out = {col: numeric_column(table, col, path, blank_is_nan=True) for col in wanted}
+    first = table.attrs["first_data_line"]
+    keep = ~overflow_rows(path, first, *out.values())
+    lines = np.flatnonzero(keep) + first
+    if not keep.all():
+        out = {col: v[keep] for col, v in out.items()}
+    check_strain_column(path, out["strain"], lines, "strain", NOT_PERCENT)
+    _check_stress_size(path, out["stress_mpa"], lines)
     data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * MPA})
     if "lateral_strain" in out:
         data["lateral_strain"] = out["lateral_strain"]
     _check_stress_sign(data, path)
     return data, {"source": "csv"}
+
+
+def _check_stress_size(path: str | os.PathLike, stress_mpa: np.ndarray, lines: np.ndarray) -> None:
+    """Refuse a stress beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` in size (a
+    column in Pa or kPa), naming its line."""
+    most = paper.MAX_PLAUSIBLE_STRESS_MPA
+    high = np.flatnonzero(np.abs(stress_mpa) > most)
+    if high.size:
+        i = int(high[0])
+        raise InputFileError(
+            path,
+            f"stress_mpa {stress_mpa[i]:g} MPa: more than {most:g} MPa, beyond any stretchable "
+            "material (the column in Pa or kPa?)",
+            line=int(lines[i]),
+        )
 
 
 def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
@@ -121,4 +205,51 @@ def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
             path,
             "every stress has the sign opposite to its strain (negative in tension): "
             "stress_mpa is nominal stress, positive in tension",
+        )
+
+
+OVERFLOW = 9.9e37
+"""An instrument's overflow reading 9.9E37 (:data:`stretchcap.io.lcr.OVERFLOW`): a value
+within 0.1 % of it in size is the code, not a measurement (a larger value is refused by the
+plausibility checks)."""
+
+NOT_PERCENT = "the strain column is a fraction (1.5 = 150 %), not percent"
+
+
+def overflow_rows(path: str | os.PathLike, first: int, *columns: np.ndarray) -> np.ndarray:
+    """Which rows hold an instrument's overflow 9.9E37 in any of ``columns``: they are left
+    out, with a note naming their lines (as the LCR reader masks them)."""
+    over = np.zeros(len(columns[0]), dtype=bool)
+    for values in columns:
+        over |= np.abs(np.abs(values) - OVERFLOW) <= 1e-3 * OVERFLOW  # NaN (blank): no
+    if over.any():
+        rows = np.flatnonzero(over) + first
+        shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
+        warnings.warn(
+            f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+    return over
+
+
+def check_strain_column(
+    path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str, hint: str
+) -> None:
+    """Refuse a strain of -1 or less, or beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN`
+    (``hint`` says the likely cause), naming its line (``lines``: each value's file line)."""
+    most = paper.MAX_PLAUSIBLE_STRAIN
+    low = np.flatnonzero(strain <= -1)
+    if low.size:
+        i = int(low[0])
+        raise InputFileError(
+            path, f"{col} {strain[i]:g}: a strain must be > -1 (a fraction)", line=int(lines[i])
+        )
+    high = np.flatnonzero(strain > most)
+    if high.size:
+        i = int(high[0])
+        raise InputFileError(
+            path,
+            f"{col} {strain[i]:g}: more than {most:g} ({100 * most:g} %); {hint}",
+            line=int(lines[i]),
         )
