@@ -237,3 +237,17 @@ def test_strain_refuses_an_underscore_reading_as_a_number(capsys):
     argv = ["strain", "--model", "isotropic", "--c0-pf", "50", "1_0"]
     assert main(argv) == 2
     assert "'1_0' is not a capacitance in pF" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["predict", "--model", "isotropic", "--c0-pf", "1_0", "--strain", "0.5"],
+        ["predict", "--model", "isotropic", "--c0-pf", "50", "--strain", "0:1_0:0.5"],
+    ],
+)
+def test_an_underscore_number_is_refused_by_every_number_option(args, capsys):
+    # float() reads '1_0' as 10 (a Python literal): the shared option types and grid refuse it
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stretchcap: error:") and err.count("\n") == 1 and "1_0" in err

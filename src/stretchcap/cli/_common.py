@@ -26,11 +26,19 @@ from stretchcap._processes import VERBOSE  # --verbose's flag: the workers print
 from stretchcap.errors import StretchcapError
 
 
+def typed_number(text: str) -> float:
+    """A number as a user types it: :func:`float`, but a Python literal's ``_`` separator
+    (``1_0``, which float() reads as 10) is refused as not a number (ValueError)."""
+    if "_" in text:
+        raise ValueError(f"{text!r}: '_' is not part of a number")
+    return float(text)
+
+
 def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     """Parse ``START:STOP:STEP`` (STOP included) into an array; a single number is one point."""
     parts = text.split(":")
     try:
-        values = [float(p) for p in parts]
+        values = [typed_number(p) for p in parts]
     except ValueError:
         raise StretchcapError(f"{name} {text!r}: expected START:STOP:STEP of numbers") from None
     if len(values) == 1:
@@ -66,8 +74,13 @@ def parse_coefficients(text: str | None, name: str) -> list[float] | None:
             "(comma-separated numbers, constant first)"
         )
     try:
-        coefs = [float(p) for p in parts if p.strip()]
+        coefs = [typed_number(p) for p in parts if p.strip()]
     except ValueError:
+        if "_" in text:
+            raise StretchcapError(
+                f"{name} {text!r}: '_' is not part of a number "
+                "(comma-separated numbers, constant first)"
+            ) from None
         raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers") from None
     if not coefs or not all(np.isfinite(coefs)):
         raise StretchcapError(f"{name} {text!r}: expected finite comma-separated numbers")
@@ -248,6 +261,8 @@ class FiniteRange(click.FloatRange):
     its bounds are shown in ``--help`` as any range's (trust round two, item 3)."""
 
     def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        if isinstance(value, str) and "_" in value:  # float() reads '1_0' as 10
+            self.fail(f"{value!r}: '_' is not part of a number", param, ctx)
         rv = super().convert(value, param, ctx)
         if isinstance(rv, float) and not np.isfinite(rv):
             self.fail(f"{rv} is not a finite number", param, ctx)

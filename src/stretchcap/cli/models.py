@@ -111,11 +111,6 @@ class ParameterOption:
             return Stack.from_toml(given)
         if self.kind == "constant":
             return given
-        if "_" in given:  # float() reads '1_0' as 10: a Python literal, not a typed number
-            raise StretchcapError(
-                f"{self.flag} {given!r}: '_' is not part of a number "
-                "(comma-separated numbers, constant first)"
-            )
         coefficients = parse_coefficients(given, self.flag)
         most = paper.MAX_CURVE_COEFFICIENTS
         if coefficients is not None and len(coefficients) > most:
