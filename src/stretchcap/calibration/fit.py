@@ -64,35 +64,27 @@ def calibrate(
 ) -> CalibratedModel:
     r"""Fit the effective exponent of Eq 5 to capacitance against strain → a calibrated model.
 
-    Least squares on Eq 5', ln C = ln C0 + n(ε) ln(1+ε) with n(ε) = Σ_k a_k ε^k, which is
-    linear in (ln C0, a_0 … a_d); with ``c0`` given, on ln(C/C0) = n(ε) ln(1+ε). The
-    residual is in ln C, i.e. relative. The band of a reading comes from ``n_boot``
-    bootstrap refits: over the groups (trials, samples) when ``groups`` has two or more,
-    else over the residuals. The model's ``residual_scatter`` is the residuals' standard
-    deviation σ = √(Σr²/(n − p)) with n − p degrees of freedom (p coefficients); on the
-    StretchSense log it is the same at every strain (0.0028–0.0036 at each set length).
-    With 2+ ``groups`` it also carries ``trial_scatter`` (:func:`stretchcap.stats.group_scatter`),
-    behind the prediction interval of a reading in a new trial, and the trials' drift.
-
-    With ``direction`` holding both branches the model is fitted to all readings
-    (``branch="both"``) and carries one model per branch (the same options).
+    Least squares on Eq 5', ln C = ln C0 + n(ε) ln(1+ε), n(ε) = Σ_k a_k ε^k, linear in
+    (ln C0, a_0 … a_d) (with ``c0`` given, on ln(C/C0)): a relative residual. A reading's
+    band comes from ``n_boot`` bootstrap refits, over the groups (trials, samples) when
+    there are two or more, else over the residuals. ``residual_scatter`` is σ = √(Σr²/(n −
+    p)); with 2+ ``groups`` the model carries ``trial_scatter``
+    (:func:`stretchcap.stats.group_scatter`: a new trial's interval, the trials' drift).
+    With ``direction`` holding both branches, ``branch="both"`` and one model per branch.
 
     Parameters
     ----------
-    strain : array_like
-        Engineering strain of each reading [-].
-    capacitance : array_like
-        Capacitance of each reading [F].
+    strain, capacitance : array_like
+        Each reading's engineering strain [-] and capacitance [F].
     degree : int
         Degree d of the polynomial n(ε) (0: a constant exponent, the hyperelastic model).
     c0 : float, optional
         Capacitance at rest [F]; fitted when omitted.
     groups : array_like, optional
         A label per reading (trial, sample) for the bootstrap over groups.
-    n_boot : int
-        Bootstrap refits (0: none; the band then comes from the coefficients' covariance).
-    seed : int, optional
-        Seed of the bootstrap's ``np.random.default_rng``.
+    n_boot, seed : int
+        Bootstrap refits (0: none; the band is the coefficients' covariance's) and the seed
+        of their ``np.random.default_rng``.
     design, geometry, inputs, command, recalibrate_every
         As for :meth:`CalibratedModel.from_fit` (the last: the declared recalibration
         interval [trials]). ``direction``: ``"loading"``, ``"unloading"`` or ``""`` per reading.
@@ -100,8 +92,8 @@ def calibrate(
     Returns
     -------
     CalibratedModel
-        ``effective-exponent``: n(ε) (a PoissonCurve with covariance) and C0, valid over
-        the data's strain range.
+        ``effective-exponent``: n(ε), a PoissonCurve with covariance, and C0, valid over the
+        data's strain range.
     """
     check_name(design, "design")
     eps, c, degree = _checked_readings(strain, capacitance, degree, n_boot)
@@ -110,10 +102,7 @@ def calibrate(
     X, coef, resid, exponent = _fit_exponent(eps, y, degree, fit_c0)
     k, c0_fit = int(fit_c0), float(np.exp(coef[0])) if c0 is None else float(c0)
     boot = _bootstrap(X, y, coef, resid, labels, n_boot, np.random.default_rng(seed))
-    draws = [
-        {"exponent": tuple(float(v) for v in b[k:]), **({"c0": float(np.exp(b[0]))} if k else {})}
-        for b in boot
-    ]
+    draws = [_draw(b, k) for b in boot]
     dof, directions = eps.size - X.shape[1], _directions(direction, eps.size)
     model = CalibratedModel.from_fit(
         design,
@@ -132,15 +121,15 @@ def calibrate(
     )
     if directions is None or model.branch != "both":
         return model
-    opts: CalibrateOptions = {
-        "degree": degree,
-        "c0": c0,
-        "n_boot": n_boot,
-        "seed": seed,
-        "geometry": geometry,
-        "recalibrate_every": recalibrate_every,
-    }
+    opts = CalibrateOptions(degree=degree, c0=c0, n_boot=n_boot, seed=seed, geometry=geometry)
+    opts["recalibrate_every"] = recalibrate_every
     return _with_branches(model, eps, c, directions, groups, opts)
+
+
+def _draw(coefficients: np.ndarray, k: int) -> dict[str, float | tuple[float, ...]]:
+    """A bootstrap refit's coefficients (ln C0 first when ``k`` = 1) as a model file's draw."""
+    exponent = tuple(float(v) for v in coefficients[k:])
+    return {"exponent": exponent, **({"c0": float(np.exp(coefficients[0]))} if k else {})}
 
 
 def _group_codes(groups: ArrayLike | None, n: int) -> np.ndarray | None:

@@ -440,6 +440,21 @@ def _check_scale(px_per_mm: float, roi_mm: float) -> None:
 # the gauges
 
 
+def _checked_options(
+    px_per_mm: float, roi_mm: float, polarity: str, method: str, edge_levels: Sequence[float]
+) -> tuple[float, ...]:
+    """:func:`measure_width`'s options checked (StretchcapError); the edge levels as floats."""
+    _check_scale(px_per_mm, roi_mm)
+    if polarity not in _POLARITIES:
+        raise StretchcapError(f"polarity {polarity!r}: expected one of {', '.join(_POLARITIES)}")
+    if method not in _METHODS:
+        raise StretchcapError(f"invalid method selection {method!r}: use erf or centroid")
+    levels = tuple(float(q) for q in edge_levels)
+    if not all(0.0 < q < 1.0 for q in levels):
+        raise StretchcapError(f"edge_levels {levels!r}: each must lie between 0 and 1")
+    return levels
+
+
 def measure_width(
     image: np.ndarray | None,
     px_per_mm: float,
@@ -488,14 +503,7 @@ def measure_width(
     GaugeResult
         Width [mm] and its row statistics; flags instead of exceptions.
     """
-    _check_scale(px_per_mm, roi_mm)
-    if polarity not in _POLARITIES:
-        raise StretchcapError(f"polarity {polarity!r}: expected one of {', '.join(_POLARITIES)}")
-    if method not in _METHODS:
-        raise StretchcapError(f"invalid method selection {method!r}: use erf or centroid")
-    levels = tuple(float(q) for q in edge_levels)
-    if not all(0.0 < q < 1.0 for q in levels):
-        raise StretchcapError(f"edge_levels {levels!r}: each must lie between 0 and 1")
+    levels = _checked_options(px_per_mm, roi_mm, polarity, method, edge_levels)
     if image is None:
         return _failed(["unreadable"])
     image = read_array(image)

@@ -16,8 +16,12 @@ import os
 import re
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 from stretchcap import paper
 from stretchcap._arrays import check_positive
@@ -88,75 +92,99 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         groups: np.ndarray | None = data["trial"].to_numpy()
         direction: np.ndarray | None = data["direction"].to_numpy(str)
     else:
-        table = read_csv_table(path)
-        check_row_widths(table, path)
-        names = list(table.columns)
-        first_line = table.attrs["first_data_line"]
-        if "capacitance_pf" in names:
-            c_col, unit = "capacitance_pf", "pF"
-        elif "capacitance_f" in names:
-            c_col, unit = "capacitance_f", "F"
-        else:
-            raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
-        c = numeric_column(table, c_col, path)
-        x_col = "strain" if "strain" in names else "length_mm"
-        if x_col not in names:
-            raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
-        x = numeric_column(table, x_col, path)
-        keep = ~overflow_rows(path, first_line, c)
-        if unit == "pF":
-            check_pf_column(c[keep], c_col, path, first_line)
-        _check_positive(path, first_line, c, c_col, unit, keep)
-        group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
-        groups = None if group_col is None else table[group_col].str.strip().to_numpy()
-        if groups is not None:
-            blank = np.flatnonzero(table[group_col].isna().to_numpy() | (groups == ""))
-            if blank.size:
-                raise InputFileError(
-                    path,
-                    f"{group_col} is blank: every reading needs its trial",
-                    line=int(blank[0]) + first_line,
-                )
-            if group_col == "trial":
-                groups = _trial_labels(path, first_line, groups)
-        direction = None
-        if "direction" in names:
-            direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
-            odd = ~np.isin(direction, (*BRANCHES, ""))
-            if odd.any():
-                i = int(np.flatnonzero(odd)[0])
-                raise InputFileError(
-                    path,
-                    f"direction {str(direction[i])!r}: expected loading or unloading",
-                    line=i + first_line,
-                )
-        if not keep.all():
-            x, c = x[keep], c[keep]
-            groups = None if groups is None else groups[keep]
-            direction = None if direction is None else direction[keep]
-        lines = np.flatnonzero(keep) + first_line
-        c = c * (1e-12 if unit == "pF" else 1.0)
-        if x_col == "strain":
-            if length0 is not None:
-                raise InputFileError(path, "has strain: a rest length applies to length data only")
-            _check_strain(path, x, lines, "strain", NOT_PERCENT)
-            return CalibrationData(x, c, groups, None, str(path), direction)
-        if np.any(x <= 0):
-            i = int(np.flatnonzero(x <= 0)[0])
-            raise InputFileError(path, f"length_mm {x[i]:g} mm: must be > 0", line=int(lines[i]))
-        lengths = x * 1e-3
-        l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
-        _check_strain(
-            path, lengths / l0 - 1.0, lines, "length_mm (as strain L/L0 − 1)",
-            "the lengths or L0 in another unit?",
-        )  # fmt: skip
-        return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
+        return _read_csv(path, length0)
     if np.any(lengths <= 0):
         raise InputFileError(
             path, f"length {float(lengths[lengths <= 0][0]) * 1e3!r} mm: must be > 0"
         )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
     return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
+
+
+def _read_csv(path: str | os.PathLike, length0: float | None) -> CalibrationData:
+    """:func:`read_calibration_data` of a CSV (its docstring)."""
+    table = read_csv_table(path)
+    check_row_widths(table, path)
+    names = list(table.columns)
+    first_line = table.attrs["first_data_line"]
+    if "capacitance_pf" in names:
+        c_col, unit = "capacitance_pf", "pF"
+    elif "capacitance_f" in names:
+        c_col, unit = "capacitance_f", "F"
+    else:
+        raise InputFileError(path, f"needs a column capacitance_pf (has {names})", line=1)
+    c = numeric_column(table, c_col, path)
+    x_col = "strain" if "strain" in names else "length_mm"
+    if x_col not in names:
+        raise InputFileError(path, f"needs a column strain or length_mm (has {names})", line=1)
+    x = numeric_column(table, x_col, path)
+    keep = ~overflow_rows(path, first_line, c)
+    if unit == "pF":
+        check_pf_column(c[keep], c_col, path, first_line)
+    _check_positive(path, first_line, c, c_col, unit, keep)
+    groups = _trial_column(table, path, first_line)
+    direction = _direction_column(table, path, first_line)
+    if not keep.all():
+        x, c = x[keep], c[keep]
+        groups = None if groups is None else groups[keep]
+        direction = None if direction is None else direction[keep]
+    lines = np.flatnonzero(keep) + first_line
+    c = c * (1e-12 if unit == "pF" else 1.0)
+    if x_col == "strain":
+        if length0 is not None:
+            raise InputFileError(path, "has strain: a rest length applies to length data only")
+        _check_strain(path, x, lines, "strain", NOT_PERCENT)
+        return CalibrationData(x, c, groups, None, str(path), direction)
+    if np.any(x <= 0):
+        i = int(np.flatnonzero(x <= 0)[0])
+        raise InputFileError(path, f"length_mm {x[i]:g} mm: must be > 0", line=int(lines[i]))
+    lengths = x * 1e-3
+    l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
+    _check_strain(
+        path, lengths / l0 - 1.0, lines, "length_mm (as strain L/L0 − 1)",
+        "the lengths or L0 in another unit?",
+    )  # fmt: skip
+    return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
+
+
+def _trial_column(
+    table: pd.DataFrame, path: str | os.PathLike, first_line: int
+) -> np.ndarray | None:
+    """The trial labels of the column ``trial`` (or ``group``, ``sample``), None without one;
+    a blank label is refused with its line, a numbered trial checked."""
+    names = list(table.columns)
+    group_col = next((g for g in _GROUP_COLUMNS if g in names), None)
+    groups = None if group_col is None else table[group_col].str.strip().to_numpy()
+    if groups is not None:
+        blank = np.flatnonzero(table[group_col].isna().to_numpy() | (groups == ""))
+        if blank.size:
+            raise InputFileError(
+                path,
+                f"{group_col} is blank: every reading needs its trial",
+                line=int(blank[0]) + first_line,
+            )
+        if group_col == "trial":
+            groups = _trial_labels(path, first_line, groups)
+    return groups
+
+
+def _direction_column(
+    table: pd.DataFrame, path: str | os.PathLike, first_line: int
+) -> np.ndarray | None:
+    """The column ``direction`` (loading, unloading or blank), None without one."""
+    names = list(table.columns)
+    direction = None
+    if "direction" in names:
+        direction = table["direction"].str.strip().str.lower().fillna("").to_numpy(str)
+        odd = ~np.isin(direction, (*BRANCHES, ""))
+        if odd.any():
+            i = int(np.flatnonzero(odd)[0])
+            raise InputFileError(
+                path,
+                f"direction {str(direction[i])!r}: expected loading or unloading",
+                line=i + first_line,
+            )
+    return direction
 
 
 def _check_positive(

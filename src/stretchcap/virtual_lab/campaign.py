@@ -268,16 +268,12 @@ def simulate_campaign(
         Processes writing samples in parallel; ``None`` for one per CPU. The output does
         not depend on it: every sample draws from its own seed.
     profile : CyclicProfile, optional
-        Opt-in cyclic test (:mod:`stretchcap.virtual_lab.cyclic`): cycles at one or more
-        speeds with dwells, a viscoelastic lateral contraction and first-cycle damage; each
-        sample's truth gains ``cycles`` (the true per-cycle hysteresis, C0 and C0 drift) and
-        ``truth/campaign.json`` the profile. Omitted: the single pull, byte for byte as before.
+        Opt-in cyclic test (:mod:`stretchcap.virtual_lab.cyclic`; each sample's truth gains
+        ``cycles``, ``truth/campaign.json`` the profile); omitted: the single pull.
     designs_from : path-like, optional
-        An ``experiment.toml`` (samples not needed) whose ``[designs.NAME]`` tables give
-        the designs instead of :data:`DESIGNS` (``designs`` then names them), as
-        :func:`manifest_designs` reads them; the campaign's manifest carries their
-        predictions, and ``truth/campaign.json`` says, per design, where its true ratios came
-        from (``designs.NAME.ratios``).
+        An ``experiment.toml`` whose ``[designs.NAME]`` tables (:func:`manifest_designs`)
+        replace :data:`DESIGNS`, their predictions carried into the manifest;
+        ``truth/campaign.json`` says where each design's true ratios came from.
     physics, fe : str, mapping
         ``"lumped"`` (the fast lab, default) or ``"fe"``: the physical lab (:mod:`.fe_lab`;
         ``fe``: ``stack``, ``cache_dir``, ``mesh``, ``levels``, ``grid``).
