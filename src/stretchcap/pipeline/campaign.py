@@ -33,6 +33,7 @@ from stretchcap.pipeline.design import Reference, predict_within_domain, summari
 from stretchcap.pipeline.free_edge import FreeEdgePlan, apply_free_edge, free_edge_plan
 from stretchcap.pipeline.outputs import (
     FigureWriter,
+    SampleDrawing,
     atomic_folder,
     recover_leftovers,
     write_outputs,
@@ -405,7 +406,8 @@ def analyze(
         With ``scheduler``: seconds to wait for a first worker when it has none [s].
     figures : FigureWriter, optional
         Draws the figures and ``report.html`` into ``out`` (:func:`stretchcap.report.analyze`
-        passes the report's); without it none is drawn.
+        passes the report's; the per-sample figures of the samples it asks for,
+        :meth:`FigureWriter.wants_sample`); without it none is drawn.
     free_edge : mapping, optional
         Design name (``"*"``: every design) → its STACK.toml or Stack: the side views' ν_t
         corrected for the free edge (:mod:`~stretchcap.pipeline.free_edge`, ``fem`` extra).
@@ -467,7 +469,7 @@ def _analyze_staged(
             ClusterChecks(_one_input(campaign), stage, run.wait_workers),
         ) as (pool, client),
     ):
-        draw = None if run.figures is None else run.figures.draw_sample
+        draw = None if run.figures is None else SampleDrawing(run.figures)
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, run.workers, client, run.report, pool, stage, draw
         )

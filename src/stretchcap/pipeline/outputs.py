@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Executor
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
@@ -37,6 +38,7 @@ from stretchcap.pipeline.results import (
     EMPIRICAL,
     STANDARD_NU,
     CampaignResult,
+    SampleResult,
     SampleTrace,
     band_flags,
 )
@@ -47,6 +49,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FigureWriter",
+    "SampleDrawing",
     "atomic_folder",
     "recover_leftovers",
     "file_tables",
@@ -195,6 +198,12 @@ class FigureWriter(Protocol):
         writer travels to the worker, so it pickles)."""
         ...
 
+    def wants_sample(self, result: SampleResult) -> bool:
+        """Whether :meth:`draw_sample` is called for this sample, asked in its worker once
+        its result is known (the report's ``--sample-figures``: every sample, none, or those
+        :attr:`~stretchcap.pipeline.results.SampleResult.flagged`)."""
+        ...
+
     def start(
         self,
         result: CampaignResult,
@@ -208,6 +217,24 @@ class FigureWriter(Protocol):
         output folder replaced, or None) that are unchanged; returns what waits for them and
         writes the report, after which the run's notes in ``result.results`` are final."""
         ...
+
+
+@dataclass(frozen=True)
+class SampleDrawing:
+    """A figure writer's per-sample figures as the samples' workers draw them (the runner's
+    ``draw``): called as :meth:`FigureWriter.draw_sample`, for the samples its
+    :meth:`wants` asks for (a writer without ``wants_sample`` asks for every one). It holds
+    only the writer, so it pickles to any worker."""
+
+    writer: FigureWriter
+
+    def __call__(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
+        return self.writer.draw_sample(trace, sample)
+
+    def wants(self, result: SampleResult) -> bool:
+        """Whether the writer asks for ``result``'s figures."""
+        wants = getattr(self.writer, "wants_sample", None)
+        return True if wants is None else bool(wants(result))
 
 
 def write_outputs(

@@ -443,6 +443,11 @@ class SampleResult:
         a cache entry so marked is served as it is. False: not asked for, or a file the
         drawing read could not be read (the file system's fault, perhaps passing), so that
         the next run draws them again.
+    figures_skipped : bool
+        The figure writer did not ask for this sample's figures (the report's
+        ``--sample-figures``: a sample with no flag, :attr:`flagged`, under ``flagged``, or
+        every sample under ``none``), so none were drawn. Decided in the sample's worker for
+        each run, not cached: a later run that asks for them draws them.
     record_version : int
         :data:`RECORD_VERSION` of the code that made it (the cache checks it).
     """
@@ -462,12 +467,22 @@ class SampleResult:
     error: str | None = None
     figures: Mapping[str, bytes] = field(default_factory=dict, repr=False)
     drawn: bool = False
+    figures_skipped: bool = False
     record_version: int = RECORD_VERSION
 
     @property
     def ok(self) -> bool:
         """The sample is usable (no ``error``)."""
         return self.error is None
+
+    @property
+    def flagged(self) -> bool:
+        """Its analysis raised something a reviewer checks: the sample is excluded
+        (``error``), failed a plausibility check (``suspect``) or has a note (frames the
+        gauge flagged and left out, an assumed unit, a log without D or Rp, an acquisition
+        cut short, ...). The report draws the per-sample figures of these samples by
+        default (``analyze --sample-figures flagged``)."""
+        return self.error is not None or bool(self.suspect) or bool(self.notes)
 
     @cached_property
     def arrays(self) -> dict[str, np.ndarray]:

@@ -53,8 +53,8 @@ from stretchcap.pipeline.cluster import (
     unread_sample,
 )
 from stretchcap.pipeline.figure_cache import FigureFiles
-from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult
-from stretchcap.pipeline.sample import process_sample
+from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult, SampleTrace
+from stretchcap.pipeline.sample import _draw_figures, process_sample
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign, Design, Sample
@@ -184,7 +184,9 @@ def process_and_store(
     (:class:`~stretchcap.pipeline.figure_cache.FigureFiles`), not their bytes.
 
     ``draw`` (the caller's, e.g. the report's per-sample figures) draws the sample's figures
-    here too, into the result and its entry. Without ``stage`` the run writes no output (an
+    here too, into the result and its entry, once the result is known, for the samples it
+    asks for (:func:`wants_figures`: the report's ``--sample-figures``; the others come back
+    with :attr:`SampleResult.figures_skipped`). Without ``stage`` the run writes no output (an
     analysis in memory), so they are not drawn: a third of a small sample's time, and the
     numbers are the same.
 
@@ -205,14 +207,22 @@ def _process_and_store(
     read_errors: str,
 ) -> tuple[SampleResult, StoredTables | None]:
     """:func:`process_and_store` and where it stored the result's tables (None: nowhere)."""
+    traces: list[SampleTrace] = []  # the sample's trace, kept until its result is known
     try:
         result = process_sample(
-            sample, design, settings, draw=draw if stage is not None else None, read_errors="raise"
-        )
+            sample, design, settings, draw=None if draw is None or stage is None else
+            _Kept(traces), read_errors="raise",
+        )  # fmt: skip
     except (InputReadError, OSError) as exc:
         if read_errors == "raise":
             raise
         return SampleResult(sample.id, sample.design, sample.view, error=str(exc)), None
+    if draw is not None and traces:  # the writer asks for them (its flags known now) or not
+        result.figures, result.drawn = {}, False
+        if wants_figures(draw, result):
+            _draw_figures(result, traces[0], draw)
+        else:
+            result.figures_skipped = True
     stored = None
     if stage is not None and stage.is_dir():  # gone: the run failed or was interrupted
         stored = store_entry(stage, key, result)
@@ -271,8 +281,9 @@ def run_sample(
 
     A cache hit's files (checked) are written into ``stage``; with ``draw``, an entry of no
     error whose figures were never drawn (:attr:`SampleResult.drawn`: written by a run
-    without them, or their files unreadable then) is processed again, so that they are.
-    An entry that cannot be used gives its note to the recomputed sample.
+    without them or by one that did not ask for them, or their files unreadable then) is
+    processed again, so that they are, when ``draw`` asks for them
+    (:func:`wants_figures`); else it is served as it is. An entry that cannot be used gives its note to the recomputed sample.
 
     With ``code`` (the client's :func:`~stretchcap._hashing.code_sha256`), a worker running
     other code refuses (:func:`~stretchcap.pipeline.cluster.check_code`): every key holds
@@ -298,8 +309,14 @@ def run_sample(
             None, SampleResult(sample.id, sample.design, sample.view, error=str(error))
         )
     hit, note = (None, None) if cache_dir is None else load_entry(cache_dir, key)
-    if hit is not None and (draw is None or hit[0].drawn or hit[0].error is not None):
+    if hit is not None and (
+        draw is None or hit[0].drawn or hit[0].error is not None or not wants_figures(draw, hit[0])
+    ):
         result, files = hit
+        result.figures_skipped = (
+            draw is not None and stage is not None and not result.drawn
+            and not wants_figures(draw, result)
+        )  # fmt: skip
         stored = None
         if stage is not None and stage.is_dir():
             write_files(stage, files)
@@ -310,6 +327,26 @@ def run_sample(
     if note is not None:
         result.notes.append(note)
     return _outcome(key, result, False, stored, send_tables)
+
+
+class _Kept:
+    """A sample's "draw" that keeps its trace and draws nothing, so that whether its figures
+    are drawn is decided once its result (its notes, suspects, error) is known."""
+
+    def __init__(self, traces: list[SampleTrace]) -> None:
+        self.traces = traces
+
+    def __call__(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
+        self.traces.append(trace)
+        return {}
+
+
+def wants_figures(draw: SampleFigures, result: SampleResult) -> bool:
+    """Whether ``draw`` asks for ``result``'s figures: its ``wants(result)`` where it has one
+    (:class:`~stretchcap.pipeline.outputs.SampleDrawing`: the report's ``--sample-figures``),
+    else always."""
+    wants = getattr(draw, "wants", None)
+    return True if wants is None else bool(wants(result))
 
 
 def _outcome(
