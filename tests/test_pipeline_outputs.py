@@ -58,6 +58,8 @@ def test_rerun_copies_cached_figures_without_matplotlib(
     import subprocess
     import sys
 
+    from stretchcap.report import analyze
+
     lab = small_campaign
     out = copy_of(small_analysis, tmp_path / "out")
 
@@ -65,11 +67,15 @@ def test_rerun_copies_cached_figures_without_matplotlib(
         return {str(p.relative_to(out)): p.read_bytes()
                 for p in (out / "figures").rglob("*") if p.is_file()}  # fmt: skip
 
+    # the shared analysis drew the flagged samples' figures (none of its two): every one now
+    assert not any(name.endswith(".png") for name in files() if "/samples/" in name)
+    analyze(lab, out, force=True, sample_figures="all")
     before = files()
-    assert any(name.startswith("figures/samples/") for name in before)
+    pngs = [n for n in before if n.startswith("figures/samples/") and n.endswith(".png")]
+    assert len(pngs) == 8  # sync, frames, rc and nu of each sample
     code = (
         "import sys, json\nfrom stretchcap.report import analyze\n"
-        f"analyze({str(lab)!r}, {str(out)!r}, force=True)\n"
+        f"analyze({str(lab)!r}, {str(out)!r}, force=True, sample_figures='all')\n"
         "print(json.dumps([m for m in ('matplotlib', 'scipy.stats') if m in sys.modules]))"
     )
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}

@@ -30,7 +30,7 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
     from stretchcap.virtual_lab import simulate_campaign
 
     lab = simulate_campaign(tmp_path / "lab", designs=["standard"], samples=3, frame_scale=0.5)
-    analyze(lab, tmp_path / "local", workers=1)
+    analyze(lab, tmp_path / "local", workers=1, sample_figures="all")  # every figure drawn
     with (
         distributed.LocalCluster(
             n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
@@ -38,7 +38,7 @@ def test_dask_local_cluster_of_two_processes_gives_the_local_result(tmp_path):
         distributed.Client(cluster) as client,
         distributed.get_task_stream(client) as stream,
     ):
-        analyze(lab, tmp_path / "dask", scheduler=client)
+        analyze(lab, tmp_path / "dask", scheduler=client, sample_figures="all")
     ran = {str(task["key"]).split("-")[0] for task in stream.data}
     # the samples (each hashed, processed and its cache entry written by one task) and the
     # figures ran on the cluster
@@ -404,3 +404,69 @@ def read_design(campaign_folder, sample):
     from stretchcap.io import read_manifest
 
     return read_manifest(campaign_folder)[0].designs[sample.design]
+
+
+# --- which samples' figures are drawn (issue 27 item 8: ``--sample-figures``) -------------
+
+
+def _cheap_writer(which):
+    """The report's writer with its policy ``which`` and a drawing of a few bytes (what is
+    tested is which samples are drawn, not matplotlib)."""
+    from stretchcap.pipeline.figure_cache import PNG_SIGNATURE
+    from stretchcap.pipeline.outputs import SampleDrawing
+    from stretchcap.report.writer import ReportWriter
+
+    class Cheap(ReportWriter):
+        def draw_sample(self, trace, sample):
+            return {"sync": PNG_SIGNATURE + sample.encode()}
+
+    return SampleDrawing(Cheap(sample_figures=which))
+
+
+def test_flagged_draws_a_flagged_samples_figures_in_its_worker_and_not_a_clean_ones(
+    small_campaign, tmp_path
+):
+    """The default (``flagged``) draws the figures of a sample whose analysis noted
+    something (here an acquisition cut short), decided where the sample ran, and none for
+    a clean one, which says so (``figures_skipped``) and whose entry holds no figure."""
+    import dataclasses
+
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import run_sample
+
+    clean = _samples(small_campaign)[0]
+    cut = dataclasses.replace(clean, status="incomplete")  # a note: flagged
+    design, settings = read_design(small_campaign, clean), AnalysisSettings()
+    stage = tmp_path / "stage"
+    stage.mkdir()
+    draw = _cheap_writer("flagged")
+    plain = run_sample(clean, design, settings, None, stage, draw).result
+    assert not plain.flagged and plain.figures_skipped and not plain.drawn
+    assert dict(plain.figures) == {} and not list(stage.glob("*.png"))
+    noted = run_sample(cut, design, settings, None, stage, draw).result
+    assert noted.flagged and "acquisition incomplete" in noted.notes[0]
+    assert noted.drawn and not noted.figures_skipped and set(noted.figures) == {"sync"}
+    assert [p.name.split(".")[1] for p in stage.glob("*.png")] == ["sync"]
+
+
+def test_all_after_flagged_draws_what_the_cached_run_left_out(small_campaign, tmp_path):
+    """A cached run of ``flagged`` is served as it is to ``flagged`` (no figure), and to
+    ``all`` the clean sample is processed again and drawn: no stale "no figures"; ``none``
+    serves the entry of ``all`` as it is (its figures were drawn already)."""
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline.runner import run_sample
+
+    sample = _samples(small_campaign)[0]
+    design, settings = read_design(small_campaign, sample), AnalysisSettings()
+    stages = [tmp_path / str(i) for i in range(4)]
+    for stage in stages:
+        stage.mkdir()
+    first = run_sample(sample, design, settings, None, stages[0], _cheap_writer("flagged"))
+    again = run_sample(sample, design, settings, stages[0], stages[1], _cheap_writer("flagged"))
+    assert again.cached and again.result.figures_skipped and not again.result.figures
+    every = run_sample(sample, design, settings, stages[1], stages[2], _cheap_writer("all"))
+    assert not every.cached and every.key == first.key
+    assert every.result.drawn and not every.result.figures_skipped
+    assert set(every.result.figures) == {"sync"} and every.result.figures["sync"].endswith(b"1")
+    none = run_sample(sample, design, settings, stages[2], stages[3], _cheap_writer("none"))
+    assert none.cached and not none.result.figures_skipped and set(none.result.figures) == {"sync"}

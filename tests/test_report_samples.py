@@ -166,7 +166,8 @@ def analysed(tmp_path_factory, small_campaign):
     from stretchcap.report import analyze
 
     out = tmp_path_factory.mktemp("samples") / "out"
-    return small_campaign, out, analyze(small_campaign, out)  # its tests rerun into out
+    # every sample's figures, which these tests check (the default draws flagged samples')
+    return small_campaign, out, analyze(small_campaign, out, sample_figures="all")
 
 
 def test_worker_figures_are_cached_and_copied_into_the_output(analysed):
@@ -192,7 +193,7 @@ def test_cached_rerun_does_not_draw_the_sample_figures(analysed, monkeypatch):
 
     monkeypatch.setattr(rs, "draw_sample_figures", refuse)
     monkeypatch.setattr(rs, "figure_sample_nu", refuse)  # unchanged: copied, not drawn
-    again = analyze(lab, out, force=True)
+    again = analyze(lab, out, force=True, sample_figures="all")
     assert all(r.figures for r in again.samples)
     after = {p.name: p.read_bytes() for p in (out / "figures" / "samples").iterdir()}
     assert after == before
@@ -256,13 +257,12 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 @pytest.mark.serial  # the browser
 @pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
-def test_sample_sections_display_in_chromium(small_analysis):
+def test_sample_sections_display_in_chromium(analysed):
     """Issue 11 item 6: the per-sample pages display, each opened from the report's link
-    (headings, every image decoded).
-    It reads the session's shared analysis (read-only), which the serial run's other
-    tests use too."""
+    (headings, every image decoded). It reads this module's analysis, which draws every
+    sample's figures (the session's shared one draws the flagged samples' only)."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright")
-    out = small_analysis
+    _, out, _ = analysed
     ids = sorted(json.loads((out / "results.json").read_text(encoding="utf-8"))["samples"])
     assert ids == ["standard-1", "standard-2"]
     with sync_api.sync_playwright() as pw:
@@ -309,3 +309,56 @@ def test_sample_figures_of_ids_that_share_a_file_name(tmp_path):
         "a b": b"a b",
         "a_b": b"a_b",
     }
+
+
+# --- which samples get figures (issue 27 item 8: ``analyze --sample-figures``) ------------
+
+
+def test_the_writer_asks_for_the_figures_of_flagged_samples_by_default():
+    from stretchcap.errors import StretchcapError
+    from stretchcap.pipeline.results import SampleResult
+    from stretchcap.report.writer import SAMPLE_FIGURES, ReportWriter
+
+    clean = SampleResult("a", "d", "width")
+    flagged = [SampleResult("b", "d", "width", notes=["2 of 31 frames flagged and left out"]),
+               SampleResult("c", "d", "width", suspect=["C0 far"], notes=["C0 far"]),
+               SampleResult("e", "d", None, error="the gauge found no width")]  # fmt: skip
+    assert ReportWriter().sample_figures == SAMPLE_FIGURES[0] == "flagged"
+    assert not ReportWriter().wants_sample(clean)
+    assert all(r.flagged and ReportWriter().wants_sample(r) for r in flagged)
+    assert all(ReportWriter(sample_figures="all").wants_sample(r) for r in [clean, *flagged])
+    assert not any(ReportWriter(sample_figures="none").wants_sample(r) for r in flagged)
+    with pytest.raises(StretchcapError, match="sample_figures = 'some': must be one of"):
+        ReportWriter(sample_figures="some")
+
+
+def test_a_sample_without_figures_says_why_and_links_no_image(tmp_path):
+    """Its page says its figures were not drawn and how to draw them, with no image (no
+    broken link); a sample skipped gets no ``nu`` figure either."""
+    from types import SimpleNamespace
+
+    from stretchcap.report.files import start_sample_figures
+    from stretchcap.report.page import write_report
+
+    poisson = pd.DataFrame({"sample": ["a"], "design": ["d"], "frame": ["f1"],
+                            "strain": [0.1], "nu_hencky": [0.4], "flags": [""]})  # fmt: skip
+    skipped = SimpleNamespace(id="a", design="d", view="width", figures={}, figures_skipped=True)
+    paths = start_sample_figures(tmp_path / "figures", [skipped], poisson).done()
+    assert paths == {"a": {}} and not list((tmp_path / "figures").glob("*.png"))
+    results = {"samples": {"a": {"design": "d"}}}
+    why = {"a": "no flag; `--sample-figures all` draws them"}
+    write_report(tmp_path / "report.html", results, poisson, figures={}, sample_figures=paths,
+                 not_drawn=why)  # fmt: skip
+    page = (tmp_path / "samples" / "a.html").read_text(encoding="utf-8")
+    assert "figures not drawn (no flag; `--sample-figures all` draws them)" in page
+    assert "<img" not in page
+
+
+def test_a_bad_sample_figures_value_exits_2(small_campaign, tmp_path, capsys):
+    from stretchcap.cli import main
+
+    code = main(["analyze", str(small_campaign), "--out", str(tmp_path / "out"),
+                 "--sample-figures", "some"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "--sample-figures" in err and "'some' is not one of" in err
+    assert not (tmp_path / "out").exists()

@@ -29,7 +29,9 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "stretchcap"
 @pytest.fixture(scope="module")
 def analyzed(tmp_path_factory, small_campaign):
     root = tmp_path_factory.mktemp("cache")
-    result = analyze(small_campaign, root / "out")  # this module's own: its tests edit cache/
+    # this module's own (its tests edit cache/), with every sample's figures (the default
+    # draws the flagged samples' only), whose files the figure cache's tests tamper with
+    result = analyze(small_campaign, root / "out", sample_figures="all")
     return small_campaign, root / "out", result
 
 

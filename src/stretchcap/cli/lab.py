@@ -566,6 +566,17 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     help="Draw the report's figures without titles (for a paper; the captions say it).",
 )
 @click.option(
+    "--sample-figures",
+    "sample_figures",
+    type=click.Choice(["flagged", "all", "none"]),
+    default="flagged",
+    show_default=True,
+    help="Whose per-sample QC figures (clock sync, frames, RC, nu) to draw: the flagged "
+    "samples' (excluded, a failed plausibility check or a note of the analysis), every "
+    "sample's, or none; a sample page without them says so. A rerun with --force draws "
+    "those missing from the earlier run when asked for.",
+)
+@click.option(
     "--free-edge-correction",
     "free_edge",
     multiple=True,
@@ -587,6 +598,7 @@ def analyze(
     allow_partial: bool,
     allow_outside: bool,
     no_titles: bool,
+    sample_figures: str,
     free_edge: tuple[str, ...],
     fmt: str,
     **settings: Any,
@@ -617,6 +629,7 @@ def analyze(
         allow_outside=allow_outside,
         settings=overrides,
         titles=not no_titles,
+        sample_figures=sample_figures,
         free_edge=_free_edge_stacks(free_edge),
     )
     print_samples(result)

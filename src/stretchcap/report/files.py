@@ -180,7 +180,8 @@ def start_sample_figures(
     the sample) are written as they are; ``nu`` (the sample's ν against its design's mean,
     which needs every sample) is drawn here, or taken from ``previous`` when its key (the
     sample's and the design's rows) is unchanged and its file checks, as
-    :func:`write_figures` does.
+    :func:`write_figures` does; not for a sample whose figures the writer did not ask for
+    (``SampleResult.figures_skipped``: ``analyze --sample-figures``).
 
     Parameters
     ----------
@@ -214,8 +215,8 @@ def start_sample_figures(
             paths[s.id][name] = out / f"{stem}-{name}.png"
             paths[s.id][name].write_bytes(png)
         rows = _rows(poisson, sample=s.id)
-        if rows.empty or s.view not in VIEW_DIRECTION:
-            continue
+        if getattr(s, "figures_skipped", False) or rows.empty or s.view not in VIEW_DIRECTION:
+            continue  # not asked for (``--sample-figures``), or nothing to show
         direction = VIEW_DIRECTION[s.view]
         mean = _rows(poisson_mean, design=s.design, direction=direction, definition="hencky")
         png = paths[s.id]["nu"] = out / f"{stem}-nu.png"

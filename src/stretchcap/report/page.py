@@ -270,9 +270,11 @@ def sample_section(
     sid: str,
     figures: Mapping[str, Any],
     page_dir: Path,
+    not_drawn: str | None = None,
 ) -> str:
     """One sample's section: its clock offset, why it was excluded, its notes, its figures
-    (:data:`_SAMPLE_CAPTIONS`) and its flagged frames."""
+    (:data:`_SAMPLE_CAPTIONS`) or, with ``not_drawn``, why they were not drawn, and its
+    flagged frames."""
     entry = (results.get("samples") or {}).get(sid) or {}
     design = str(entry.get("design", "—"))
     anchor = "sample-" + safe_file_name(sid)
@@ -289,6 +291,9 @@ def sample_section(
     for name, fig in figures.items():
         caption = _SAMPLE_CAPTIONS.get(name, "{s}").format(s=sid)
         parts.append(_sample_img(f"{anchor}-{name}", fig, caption, page_dir))
+    if not_drawn is not None and not figures:
+        why = f" ({not_drawn})" if not_drawn else ""
+        parts.append(f'<p class="not-drawn">figures not drawn{_e(why)}</p>')
     parts += [_flagged_table(poisson, sid), "</section>"]
     return "".join(parts)
 
@@ -298,9 +303,11 @@ def write_sample_pages(
     results: Mapping[str, Any],
     poisson: pd.DataFrame | None = None,
     sample_figures: Mapping[str, Mapping[str, Figure | Path | str]] | None = None,
+    not_drawn: Mapping[str, str] | None = None,
 ) -> dict[str, Path]:
     """One page per sample of ``results["samples"]``, ``folder/<ID>.html``: its
-    :func:`sample_section`, the figures' PNG files linked (a Figure is embedded). A page
+    :func:`sample_section`, the figures' PNG files linked (a Figure is embedded), or for a
+    sample of ``not_drawn`` (sample id → why) a line saying why they were not drawn. A page
     does not grow with the campaign, and ``report.html`` links each one.
 
     Returns
@@ -316,7 +323,8 @@ def write_sample_pages(
     campaign = _campaign(results)
     pages = {}
     for sid, stem in safe_file_names(str(s) for s in samples).items():
-        body = sample_section(results, poisson, sid, (sample_figures or {}).get(sid) or {}, out)
+        figures = (sample_figures or {}).get(sid) or {}
+        body = sample_section(results, poisson, sid, figures, out, (not_drawn or {}).get(sid))
         page = out / f"{stem}.html"
         page.write_text(
             "<!DOCTYPE html>\n"
@@ -371,6 +379,8 @@ def write_report(
     models: pd.DataFrame | None = None,
     figures: Mapping[str, Figure | Path | str | tuple[Any, ...]] | None = None,
     sample_figures: Mapping[str, Mapping[str, Figure | Path | str]] | None = None,
+    *,
+    not_drawn: Mapping[str, str] | None = None,
 ) -> Path:
     """Write ``report.html`` (figures, tables, settings and the index of the samples) and
     each sample's page, ``samples/<ID>.html`` beside it (:func:`write_sample_pages`).
@@ -390,6 +400,9 @@ def write_report(
         Sample id → figure name (``sync``, ``frames``, ``rc``, ``nu``) → Figure or PNG path,
         as :func:`write_sample_figures` returns; each sample's page shows those it has (its
         tables are there without them), a PNG path linked, a Figure embedded.
+    not_drawn : mapping, optional
+        Sample id → why its per-sample figures were not drawn (``analyze --sample-figures``);
+        its page says so in their place.
 
     Returns
     -------
@@ -401,7 +414,9 @@ def write_report(
     campaign = _campaign(results)
     designs = results.get("designs") or {}
     out = Path(path)
-    pages = write_sample_pages(out.parent / SAMPLE_PAGES, results, poisson, sample_figures)
+    pages = write_sample_pages(
+        out.parent / SAMPLE_PAGES, results, poisson, sample_figures, not_drawn
+    )
     per_sample = samples_section(results, poisson, pages, out.parent)
     meta = (
         f"stretchcap {_e(results.get('stretchcap_version', '?'))} · results schema "

@@ -20,13 +20,26 @@ from typing import Any
 
 import pandas as pd
 
+from stretchcap.errors import StretchcapError
 from stretchcap.pipeline import analyze as analyze_data
-from stretchcap.pipeline.results import CampaignResult, SampleTrace
+from stretchcap.pipeline.results import CampaignResult, SampleResult, SampleTrace
 from stretchcap.report import samples
 from stretchcap.report.files import SAMPLES_DIR, start_figures, start_sample_figures
 from stretchcap.report.page import write_report
 
-__all__ = ["ReportWriter", "analyze"]
+__all__ = ["SAMPLE_FIGURES", "ReportWriter", "analyze"]
+
+SAMPLE_FIGURES = ("flagged", "all", "none")
+"""Which samples get their per-sample figures (``analyze --sample-figures``; the first is
+the default): those with a flag (:attr:`~stretchcap.pipeline.results.SampleResult.flagged`:
+excluded, a failed plausibility check or a note), every sample, or none. The figures exist
+so that a reviewer can audit a sample, and a reviewer opens the flagged ones first; drawn
+for every sample they were 0.29 of a fresh analysis' CPU (``docs/performance.md``)."""
+
+_NOT_DRAWN = {
+    "flagged": "no flag; `--sample-figures all` draws them",
+    "none": "`--sample-figures none`; `--sample-figures all` draws them",
+}
 
 
 @dataclass(frozen=True)
@@ -34,10 +47,26 @@ class ReportWriter:
     """The report's figures and ``report.html``, drawn into an analysis' output folder
     (:class:`stretchcap.pipeline.outputs.FigureWriter`); the report's figures without their
     titles unless ``titles`` (``analyze --no-titles``, for a paper: ``report.html``'s
-    captions still say what each figure shows). It holds only that flag, so it pickles to
-    any worker."""
+    captions still say what each figure shows); the per-sample figures of the samples
+    ``sample_figures`` names (:data:`SAMPLE_FIGURES`). It holds only these two options, so
+    it pickles to any worker."""
 
     titles: bool = True
+    sample_figures: str = "flagged"
+
+    def __post_init__(self) -> None:
+        if self.sample_figures not in SAMPLE_FIGURES:
+            raise StretchcapError(
+                f"sample_figures = {self.sample_figures!r}: must be one of "
+                + ", ".join(SAMPLE_FIGURES)
+            )
+
+    def wants_sample(self, result: SampleResult) -> bool:
+        """Whether ``result``'s per-sample figures are drawn (in its worker, once its result
+        is known): every sample's with ``all``, none with ``none``, else a flagged one's."""
+        if self.sample_figures == "flagged":
+            return result.flagged
+        return self.sample_figures == "all"
 
     def draw_sample(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
         """The per-sample figures drawn in the worker (:data:`samples.WORKER_FIGURES`)."""
@@ -77,7 +106,10 @@ class ReportWriter:
             figure_paths, sample_paths = figures.done(), per_sample.done()
             if notes:  # after the figures' keys, which hash the results
                 result.results.setdefault("run_notes", []).extend(notes)
-            write_report(folder / "report.html", result.results, *four, figure_paths, sample_paths)
+            why = _NOT_DRAWN.get(self.sample_figures, "")
+            not_drawn = {s.id: why for s in result.samples if s.figures_skipped}
+            write_report(folder / "report.html", result.results, *four, figure_paths,
+                         sample_paths, not_drawn=not_drawn)  # fmt: skip
 
         return finish
 
@@ -87,6 +119,7 @@ def analyze(
     out: str | os.PathLike | None = None,
     *,
     titles: bool = True,
+    sample_figures: str = "flagged",
     **options: Any,
 ) -> CampaignResult:
     """:func:`stretchcap.pipeline.analyze` with the report: with ``out``, the figures
@@ -99,6 +132,11 @@ def analyze(
         As :func:`stretchcap.pipeline.analyze` takes them.
     titles : bool
         Draw the report figures' titles (:class:`ReportWriter`).
+    sample_figures : {"flagged", "all", "none"}
+        Whose per-sample figures are drawn (:data:`SAMPLE_FIGURES`): the flagged samples'
+        (excluded, a failed plausibility check or a note), every sample's, or none; the
+        page of a sample without them says so. A cached run's missing figures are drawn
+        when a later run asks for them.
     **options
         The other keywords of :func:`stretchcap.pipeline.analyze` (``workers``,
         ``scheduler``, ``force``, ``progress``, ``settings``, ``strict``,
@@ -109,4 +147,5 @@ def analyze(
     CampaignResult
         The same numbers as without the report.
     """
-    return analyze_data(experiment, out, figures=ReportWriter(titles), **options)
+    writer = ReportWriter(titles, sample_figures)
+    return analyze_data(experiment, out, figures=writer, **options)
