@@ -283,7 +283,8 @@ def run_sample(
     error whose figures were never drawn (:attr:`SampleResult.drawn`: written by a run
     without them or by one that did not ask for them, or their files unreadable then) is
     processed again, so that they are, when ``draw`` asks for them
-    (:func:`wants_figures`); else it is served as it is. An entry that cannot be used gives its note to the recomputed sample.
+    (:func:`wants_figures`); else it is served as it is. An entry that cannot be used gives
+    its note to the recomputed sample.
 
     With ``code`` (the client's :func:`~stretchcap._hashing.code_sha256`), a worker running
     other code refuses (:func:`~stretchcap.pipeline.cluster.check_code`): every key holds
