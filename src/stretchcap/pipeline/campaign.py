@@ -410,9 +410,8 @@ def analyze(
     wait_workers : float
         With ``scheduler``: seconds to wait for a first worker when it has none [s].
     figures : FigureWriter, optional
-        Draws the figures and ``report.html`` into ``out`` (:func:`stretchcap.report.analyze`
-        passes the report's; the per-sample figures of the samples it asks for,
-        :meth:`FigureWriter.wants_sample`); without it none is drawn.
+        Draws the figures (a sample's if :meth:`~FigureWriter.wants_sample`) and
+        ``report.html`` into ``out``; :func:`stretchcap.report.analyze` passes the report's.
     free_edge : mapping, optional
         Design name (``"*"``: every design) → its STACK.toml or Stack: the side views' ν_t
         corrected for the free edge (:mod:`~stretchcap.pipeline.free_edge`, ``fem`` extra).

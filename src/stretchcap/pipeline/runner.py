@@ -54,7 +54,7 @@ from stretchcap.pipeline.cluster import (
 )
 from stretchcap.pipeline.figure_cache import FigureFiles
 from stretchcap.pipeline.results import AnalysisSettings, SampleFigures, SampleResult, SampleTrace
-from stretchcap.pipeline.sample import _draw_figures, process_sample
+from stretchcap.pipeline.sample import draw_figures, process_sample
 
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Campaign, Design, Sample
@@ -220,7 +220,7 @@ def _process_and_store(
     if draw is not None and traces:  # the writer asks for them (its flags known now) or not
         result.figures, result.drawn = {}, False
         if wants_figures(draw, result):
-            _draw_figures(result, traces[0], draw)
+            draw_figures(result, traces[0], draw)
         else:
             result.figures_skipped = True
     stored = None

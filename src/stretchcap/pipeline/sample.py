@@ -30,7 +30,7 @@ from stretchcap.poisson import cauchy, hencky, ratio_spread, ratio_uncertainty
 if TYPE_CHECKING:
     from stretchcap.io.manifest import Design, Sample
 
-__all__ = ["process_sample", "design_geometry", "no_frames_note", "Readers"]
+__all__ = ["process_sample", "draw_figures", "design_geometry", "no_frames_note", "Readers"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,11 +124,11 @@ def process_sample(
     except StretchcapError as exc:
         result.error = str(exc)
     if draw is not None:
-        _draw_figures(result, trace, draw)
+        draw_figures(result, trace, draw)
     return result
 
 
-def _draw_figures(result: SampleResult, trace: SampleTrace, draw: SampleFigures) -> None:
+def draw_figures(result: SampleResult, trace: SampleTrace, draw: SampleFigures) -> None:
     """The sample's figures, drawn here in the worker by ``draw`` and cached with the result;
     a figure that cannot be drawn becomes a note. One that cannot be drawn from these inputs
     (StretchcapError, ValueError) is not tried again while they are unchanged

@@ -396,13 +396,10 @@ def write_report(
     figures : mapping, optional
         Figure name → Figure, PNG path, or (PNG, SVG) paths as :func:`write_figures` returns;
         drawn from the tables when omitted.
-    sample_figures : mapping, optional
-        Sample id → figure name (``sync``, ``frames``, ``rc``, ``nu``) → Figure or PNG path,
-        as :func:`write_sample_figures` returns; each sample's page shows those it has (its
-        tables are there without them), a PNG path linked, a Figure embedded.
-    not_drawn : mapping, optional
-        Sample id → why its per-sample figures were not drawn (``analyze --sample-figures``);
-        its page says so in their place.
+    sample_figures, not_drawn : mapping, optional
+        Sample id → figure name (``sync``, ``frames``, ``rc``, ``nu``) → Figure or PNG path
+        (:func:`write_sample_figures`), shown on the sample's page (a path linked, a Figure
+        embedded); sample id → why its figures were not drawn (``--sample-figures``).
 
     Returns
     -------
