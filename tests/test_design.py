@@ -156,6 +156,37 @@ def test_cli_bad_range_is_one_line(capsys):
     assert "--c0-pf '60:40'" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--length-mm", "1e300:1e301"], ["--length-mm 1e300:1e301", "(0, 10000] mm"]),
+        (["--width-mm", "0:5"], ["--width-mm 0:5", "(0, 10000] mm"]),
+        (["--c0-pf", "40:1e308"], ["--c0-pf 40:1e308", "[0, 1e+09] pF"]),
+        (["--thickness-mm", "0.5,,1"], ["--thickness-mm 0.5,,1", "entry 2 of 3 is empty"]),
+        (["--thickness-mm", "-1"], ["entry 1 -1 mm", "(0, 10000] mm"]),
+        (["--electrode-thickness-mm", "nan"], ["--electrode-thickness-mm nan", "entry 1 nan"]),
+        (
+            ["--length-mm", "1:10000", "--width-mm", "0.001:10000"],
+            ["length 1:10000 mm, width 0.001:10000 mm", "geometries (limit 100000)"],
+        ),
+    ],
+)
+def test_cli_ranges_and_lists_are_bounded_in_the_units_written(capsys, args, words):
+    """Trust round two: every range in (0, its option limit], no empty list entry dropped, no
+    grid beyond MAX_DESIGN_GEOMETRIES searched (a hang), values shown as written (mm, pF)."""
+    base = ["design", "--c0-pf", "40:60"]
+    assert main([*base, *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("stretchcap: error: ")
+    assert all(w in err[0] for w in words), err[0]
+    assert "0.001," not in err[0] and "(-" not in err[0]  # no tuples of metres
+
+
+def test_requirements_thickness_refusal_is_in_mm():
+    with pytest.raises(d.StretchcapError, match=r"got -1 mm"):
+        d.Requirements((40e-12, 60e-12), thicknesses=(-1e-3,))
+
+
 def test_tradeoff_figure_draws_one_line_per_electrode_thickness():
     import matplotlib
 

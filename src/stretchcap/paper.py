@@ -173,6 +173,12 @@ DESIGN_LENGTH_STEP = 1e-3
 DESIGN_WIDTH_STEP = 0.25e-3
 """Step of the width grid the design search walks [m] (ours: 0.25 mm)."""
 
+MAX_DESIGN_GEOMETRIES = 100_000
+"""Most geometries (lengths × widths × thicknesses × electrode thicknesses on the grids above)
+one design search walks (ours: the default ranges give about 15 000, searched in about 3 s of
+CPU; 100 000 take about 25 s; ranges up to :data:`MAX_OPTION_LENGTH_MM` on both axes asked
+for 10⁹ and hung)."""
+
 DESIGN_STRAIN_POINTS = 31
 """Strain points from 0 to the working strain at which a candidate's C(ε) is predicted and
 its linearity judged (ours: 31, every 5 % up to 150 %)."""

@@ -40,27 +40,46 @@ _HEADERS = {  # the table's labels, short enough for 80 columns (CSV and JSON ke
 }
 
 
-def _range(text: str, name: str, scale: float) -> tuple[float, float]:
+def _range(text: str, name: str, scale: float, high: float, unit: str) -> tuple[float, float]:
+    """``LOW:HIGH`` (or one number) in the option's unit, each in (0, ``high``], scaled to SI;
+    a refusal shows the value as the user wrote it."""
     parts = text.split(":")
     try:
-        values = [float(p) * scale for p in parts]
+        values = [float(p) for p in parts]
     except ValueError:
         raise StretchcapError(f"{name} {text!r}: expected LOW:HIGH (or one number)") from None
     if len(values) == 1:
         values = values * 2
     if len(values) != 2 or not values[0] <= values[1]:
         raise StretchcapError(f"{name} {text!r}: expected LOW:HIGH with LOW <= HIGH")
-    return values[0], values[1]
+    low = 0.0 if unit == "pF" else None  # C0 may start at 0; a length may not
+    if not all((v >= 0 if low is not None else v > 0) and v <= high for v in values):
+        bounds = f"[0, {high:g}]" if low is not None else f"(0, {high:g}]"
+        raise StretchcapError(f"{name} {text}: expected values in {bounds} {unit}")
+    return values[0] * scale, values[1] * scale
 
 
 def _list(text: str, name: str) -> tuple[float, ...]:
-    try:
-        values = tuple(float(p) * MM for p in text.split(",") if p.strip())
-    except ValueError:
-        raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers [mm]") from None
-    if not values:
-        raise StretchcapError(f"{name} {text!r}: no value given")
-    return values
+    """Comma-separated thicknesses [mm], each in (0, MAX_OPTION_LENGTH_MM]; an empty entry
+    (``0.5,,1``) is refused, not dropped."""
+    parts = text.split(",")
+    values = []
+    for i, part in enumerate(parts, 1):
+        if not part.strip():
+            raise StretchcapError(f"{name} {text}: entry {i} of {len(parts)} is empty")
+        try:
+            value = float(part)
+        except ValueError:
+            raise StretchcapError(
+                f"{name} {text}: entry {i} {part.strip()!r} is not a number [mm]"
+            ) from None
+        if not 0 < value <= paper.MAX_OPTION_LENGTH_MM:
+            raise StretchcapError(
+                f"{name} {text}: entry {i} {part.strip()} mm: expected a value in "
+                f"(0, {paper.MAX_OPTION_LENGTH_MM:g}] mm"
+            )
+        values.append(value * MM)
+    return tuple(values)
 
 
 def _prediction(cand: Any, requirements: dict[str, Any], ratios: str) -> dict[str, Any]:
@@ -336,10 +355,10 @@ def design_cmd(c0, max_strain, length, width, thickness, electrode, min_s, min_g
         thickness = thickness or f"{source.thickness / MM:g}"
         electrode = electrode or f"{source.electrode_thickness / MM:g}"
     req = Requirements(
-        c0_range=_range(c0, "--c0-pf", PF),
+        c0_range=_range(c0, "--c0-pf", PF, paper.MAX_OPTION_CAPACITANCE_PF, "pF"),
         max_strain=max_strain,
-        length_range=_range(length, "--length-mm", MM),
-        width_range=_range(width, "--width-mm", MM),
+        length_range=_range(length, "--length-mm", MM, paper.MAX_OPTION_LENGTH_MM, "mm"),
+        width_range=_range(width, "--width-mm", MM, paper.MAX_OPTION_LENGTH_MM, "mm"),
         thicknesses=_list(thickness or DEFAULT_THICKNESS_MM, "--thickness-mm"),
         electrode_thicknesses=_list(electrode or DEFAULT_ELECTRODE_MM, "--electrode-thickness-mm"),
         min_sensitivity=None if min_s is None else min_s * PF,

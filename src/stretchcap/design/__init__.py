@@ -121,6 +121,14 @@ def standard_eps_r(fringe: bool = True) -> float:
     return paper.STANDARD_C0 * t / (EPSILON_0 * length * w * factor)
 
 
+def _grid_size(bounds: tuple[float, float], step: float) -> float:
+    """About how many points :func:`_grid` gives (inf when the bounds are not finite); the
+    bounds' own checks come with the grid."""
+    lo, hi = (float(v) for v in bounds)
+    span = (hi - lo) / step if np.isfinite(lo) and np.isfinite(hi) else np.inf
+    return max(span, 0.0) + 2
+
+
 def _grid(bounds: tuple[float, float], step: float, name: str) -> np.ndarray:
     lo, hi = (float(v) for v in bounds)
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo <= hi):
@@ -194,8 +202,23 @@ class Requirements:
         for name in ("thicknesses", "electrode_thicknesses"):
             values = tuple(float(v) for v in getattr(self, name))
             if not values or not all(np.isfinite(v) and v > 0 for v in values):
-                raise StretchcapError(f"{name}: need positive values in mm (got {values})")
+                shown = ", ".join(f"{v * 1e3:g}" for v in values) or "none"
+                raise StretchcapError(f"{name}: need positive values in mm (got {shown} mm)")
             object.__setattr__(self, name, values)
+        n = (
+            _grid_size(self.length_range, self.length_step)
+            * _grid_size(self.width_range, self.width_step)
+            * len(self.thicknesses)
+            * len(self.electrode_thicknesses)
+        )
+        if n > paper.MAX_DESIGN_GEOMETRIES:
+            (l_lo, l_hi), (w_lo, w_hi) = self.length_range, self.width_range
+            raise StretchcapError(
+                f"length {l_lo * 1e3:g}:{l_hi * 1e3:g} mm, width {w_lo * 1e3:g}:{w_hi * 1e3:g} mm, "
+                f"{len(self.thicknesses)} thickness(es) and {len(self.electrode_thicknesses)} "
+                f"electrode thickness(es): {n:.3g} geometries (limit "
+                f"{paper.MAX_DESIGN_GEOMETRIES}); narrow the ranges"
+            )
         s = self.strain_for_sensitivity
         if not 0 < s <= self.max_strain:
             raise StretchcapError(f"sensitivity strain {s!r} must be in (0, max strain]")
