@@ -153,6 +153,14 @@ def test_bad_settings_are_refused_before_anything_is_written(tmp_path):
     assert not (tmp_path / "c").exists()
 
 
+def test_a_scale_the_manifest_would_refuse_is_refused_before_anything_is_written(tmp_path):
+    """Trust round two: px_per_mm 1e-300 was written as 0.0, which the manifest reader then
+    refused for the whole campaign; the entry is checked by that reader first."""
+    with pytest.raises(StretchcapError, match="px_per_mm"):
+        acquire(tmp_path / "c", "s-1", "standard", rig="virtual", px_per_mm=1e-300)
+    assert not (tmp_path / "c").exists()
+
+
 def test_the_start_marker_bounds_the_clock_sync(tmp_path):
     """A sample with acquire's start marker (clock_offset_guess_s ± window) and no offset:
     the pipeline's coarse search starts inside the window and finds the true offset."""

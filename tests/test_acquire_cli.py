@@ -94,6 +94,38 @@ def test_live_csv_and_bad_udp_target(tmp_path, capsys):
     assert code == 2 and "localhost:PORT" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("port", ["99999", "0", "9" * 5000])
+def test_live_udp_port_out_of_range_names_the_option(tmp_path, capsys, port):
+    model = empirical(tmp_path).to_json(tmp_path / "model.json")
+    code = main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "1",
+                 "--udp", f"localhost:{port}"])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("stretchcap: error: --udp localhost:")
+    assert "the port must be 1 to 65535" in err[0] and len(err[0]) < 200
+
+
+@pytest.mark.parametrize("option", ["--px-per-mm", "--l0-mm"])
+def test_acquire_refuses_a_vanishing_scale_and_keeps_the_campaign(tmp_path, capsys, option):
+    out = tmp_path / "lab"
+    base = ["acquire", str(out), "--design", "standard", "--rig", "virtual", "--speed-up",
+            "1000", "--duration-s", "1"]  # fmt: skip
+    assert main([*base, "--sample", "s1"]) == 0
+    before = (out / "experiment.toml").read_text()
+    capsys.readouterr()
+    assert main([*base, "--sample", "s2", option, "1e-300"]) == 2
+    assert option in capsys.readouterr().err
+    assert (out / "experiment.toml").read_text() == before and not (out / "s2").exists()
+
+
+def test_acquire_refuses_a_name_over_the_stated_length(tmp_path, capsys):
+    args = ["acquire", str(tmp_path / "lab"), "--sample", "a" * 300, "--design", "standard",
+            "--rig", "virtual", "--speed-up", "1000", "--duration-s", "1"]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "300 characters (at most 100)" in err and "Errno" not in err
+    assert not (tmp_path / "lab").exists()
+
+
 def test_live_reports_the_prediction_interval_of_a_calibrated_model(tmp_path, capsys):
     """A model calibrated from readings carries their scatter: each live line has a 95 %
     prediction interval around its strain, wider than the curve's confidence band."""

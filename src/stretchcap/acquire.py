@@ -301,6 +301,14 @@ class _Manifest:
         self.write_status = write_status
         self.doc["samples"].append({})
 
+    def check(self, entry: dict[str, Any]) -> None:
+        """Refuse (before anything is written) an entry the manifest reader would refuse:
+        the campaign's earlier samples stay readable."""
+        from stretchcap.io.manifest import parse_manifest
+
+        doc = {**self.doc, "samples": [*self.doc["samples"][:-1], entry]}
+        parse_manifest(_manifest_text(doc), self.path.parent, check_files=False)
+
     def write(self, entry: dict[str, Any], status: str) -> None:
         if self.write_status:
             entry = {**entry, "status": status}
@@ -490,13 +498,14 @@ def _record(
     folder = root / sample
     if folder.exists() or folder.is_symlink():
         raise StretchcapError(f"{folder}: exists; refusing to write a sample into it")
+    marker = None if plan.tensile is not None or start_marker is not None else 0.0
+    entry = _entry(sample, design, plan, marker)
+    manifest.check(entry)  # a manifest stretchcap would refuse is never written
     root.mkdir(parents=True, exist_ok=True)
     try:
         folder.mkdir()
     except FileExistsError:
         raise StretchcapError(f"{folder}: exists; refusing to write a sample into it") from None
-    marker = None if plan.tensile is not None or start_marker is not None else 0.0
-    entry = _entry(sample, design, plan, marker)
     manifest.write(entry, "incomplete")
     recorder = _Recorder(folder, plan, writer)
     status = "incomplete"

@@ -658,6 +658,15 @@ MAX_PX_PER_MM = 1e5
 the manifest's ``px_per_mm``, refused by the manifest's reader for `check` and `analyze`
 alike)."""
 
+MIN_ACQUIRE_SCALE = 1e-3
+"""Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds
+values to 10 decimals, so this keeps 7 significant digits (1e-300 was written as 0.0, which
+the manifest's reader then refused for the whole campaign)."""
+
+MAX_NAME_LENGTH = 100
+"""Longest design or sample name (ours: a name becomes a folder and file names beside it; 300
+characters failed with the OS's 'File name too long')."""
+
 MAX_SPEED_UP = 1000.0
 """Fastest virtual clock of `acquire --speed-up` and `live --speed-up` (ours)."""
 

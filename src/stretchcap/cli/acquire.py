@@ -23,7 +23,7 @@ from typing import Any
 import click
 
 from stretchcap import paper
-from stretchcap.cli._common import FREQUENCY_HZ, LENGTH_MM, PX_PER_MM, SEED, cli, positive, within
+from stretchcap.cli._common import FREQUENCY_HZ, SEED, cli, positive, within
 from stretchcap.errors import StretchcapError
 from stretchcap.instruments.registry import OpenOptions, drivers, open_instrument, usage
 
@@ -123,8 +123,16 @@ def _live_view(sample: str) -> Iterator[Callable[[Any], None]]:
     type=positive(paper.MAX_OPTION_DURATION_S),
     help="Length of the acquisition [s].",
 )
-@click.option("--l0-mm", type=LENGTH_MM, help="L0 after precycling [mm].")
-@click.option("--px-per-mm", type=PX_PER_MM, help="Camera scale [px/mm].")
+@click.option(
+    "--l0-mm",
+    type=within(paper.MIN_ACQUIRE_SCALE, paper.MAX_OPTION_LENGTH_MM),
+    help="L0 after precycling [mm].",
+)
+@click.option(
+    "--px-per-mm",
+    type=within(paper.MIN_ACQUIRE_SCALE, paper.MAX_PX_PER_MM),
+    help="Camera scale [px/mm].",
+)
 @click.option(
     "--frame-every-pct", type=positive(1000.0), help="A frame every this much strain [%]."
 )
@@ -190,6 +198,9 @@ def _udp(target: str | None) -> Callable[[bytes], None]:
     host, _, port = target.rpartition(":")
     if host not in ("localhost", "127.0.0.1", "::1") or not port.isdigit():
         raise StretchcapError(f"--udp {target!r}: expected localhost:PORT (this machine only)")
+    if len(port) > 5 or not 1 <= int(port) <= 65535:
+        shown = port if len(port) <= 12 else f"{port[:6]}… ({len(port)} digits)"
+        raise StretchcapError(f"--udp {host}:{shown}: the port must be 1 to 65535")
     sock = socket.socket(socket.AF_INET6 if host == "::1" else socket.AF_INET, socket.SOCK_DGRAM)
     address = (host, int(port))
 

@@ -614,6 +614,10 @@ def check_name(value: object, where: str) -> str:
     """
     if not isinstance(value, str) or not value:
         raise StretchcapError(f"{where} = {quote(value)}: a name must be a non-empty string")
+    if len(value) > paper.MAX_NAME_LENGTH:
+        raise StretchcapError(
+            f"{where} = {quote(value)}: {len(value)} characters (at most {paper.MAX_NAME_LENGTH})"
+        )
     bad = next((ch for ch in value if not (ch.isalnum() or ch in _NAME_PUNCTUATION)), None)
     why = (
         f"character {bad!r} is not allowed (letters, digits, space and {_NAME_PUNCTUATION.strip()})"
