@@ -170,6 +170,9 @@ def test_loose_files_group_by_shared_prefix(campaign, tmp_path):
         ["--design", "standard=1,2"],
         ["--view", "nobody=width"],
         ["--px-per-mm", "standard-1=-3"],
+        ["--px-per-mm", "standard-1=1e308"],
+        ["--design", "x=100,10,0.6,1e308"],
+        ["--design", "x=1e308,10,0.6"],
     ],
 )
 def test_bad_options_are_one_line_errors(campaign, tmp_path, capsys, args):
@@ -177,6 +180,8 @@ def test_bad_options_are_one_line_errors(campaign, tmp_path, capsys, args):
     assert main(["init", str(bare), *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("stretchcap: error:"), err
+    assert args[0] in err[0] and args[1].split("=")[0] in err[0], err  # the option, the name
+    assert "<text>" not in err[0] and "samples[" not in err[0]
     assert not (bare / "experiment.toml").exists()
 
 

@@ -6,6 +6,7 @@ from typing import Any
 
 import click
 
+from stretchcap import paper
 from stretchcap.cli._common import cli
 
 
@@ -35,6 +36,13 @@ def _designs(values: tuple[str, ...]) -> dict[str, Any] | None:
             raise click.BadParameter(
                 f"{name}={value}: expected L,W,T[,EPS_R] (mm, all > 0)", param_hint="--design"
             )
+        highs = (paper.MAX_OPTION_LENGTH_MM,) * 3 + (paper.MAX_OPTION_EPS_R,)
+        for what, n, high in zip(("L", "W", "T", "EPS_R"), numbers, highs, strict=False):
+            if not n <= high:  # NaN and inf too
+                unit = "" if what == "EPS_R" else " mm"
+                raise click.BadParameter(
+                    f"{name}={value}: {what} at most {high:g}{unit}", param_hint="--design"
+                )
         designs[name] = DesignSpec(*numbers)
     return designs or None
 
@@ -49,6 +57,10 @@ def _px(values: tuple[str, ...]) -> dict[str, float]:
         if not out[name] > 0:
             raise click.BadParameter(
                 f"{name}={value}: expected a number > 0", param_hint="--px-per-mm"
+            )
+        if not out[name] <= paper.MAX_PX_PER_MM:  # NaN and inf too
+            raise click.BadParameter(
+                f"{name}={value}: at most {paper.MAX_PX_PER_MM:g}", param_hint="--px-per-mm"
             )
     return out
 
