@@ -246,3 +246,13 @@ def test_mapped_log_not_ascii_and_empty(tmp_path, monkeypatch):
     path.write_bytes(b" \n\n ")
     with pytest.raises(InputFileError, match="empty file"):
         read_e4980(path)
+
+
+def test_a_header_over_the_column_limit_is_refused_by_its_count(tmp_path):
+    """docs/exit-codes.md: '… N columns (limit 1000)', not a line listing ~1000 names."""
+    names = ["time_s", "cp_f", "d"] + [f"x{i}" for i in range(paper.MAX_COLUMNS - 2)]
+    path = tmp_path / "wide.csv"
+    path.write_text(",".join(names) + "\n" + ",".join(["0"] * len(names)) + "\n")
+    with pytest.raises(InputFileError, match=r"line 1: 1001 columns \(limit 1000\)") as exc:
+        read_e4980(path)
+    assert "x500" not in str(exc.value)

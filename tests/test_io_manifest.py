@@ -153,6 +153,28 @@ def test_toml_syntax_error_has_line(tmp_path):
     assert exc.value.line == 2
 
 
+@pytest.mark.parametrize(("key", "line"), [("l0_mm = 111.0", 33), ("schema_version = 1", 1)])
+def test_an_integer_of_5000_digits_names_its_key_and_line(tmp_path, key, line):
+    name = key.split(" =")[0]
+    text = MANIFEST.replace(key, f"{name} = {'9' * 5000}", 1)
+    with pytest.raises(InputFileError, match=f"{name} = an integer of more than") as exc:
+        read_manifest(_campaign(tmp_path, text))
+    assert exc.value.line == line and "sys.set_int_max_str_digits" not in str(exc.value)
+
+
+def test_a_fifo_as_a_sample_file_is_not_a_regular_file_not_missing(tmp_path):
+    import os
+
+    path = _campaign(tmp_path)
+    lcr = tmp_path / "standard-2" / "lcr.csv"
+    lcr.unlink()
+    os.mkfifo(lcr)
+    with pytest.raises(InputFileError, match=r"standard-2\.lcr: standard-2/lcr\.csv is not a "
+                       r"regular file \(a FIFO\)") as exc:  # fmt: skip
+        read_manifest(path)
+    assert "missing" not in str(exc.value)
+
+
 def test_missing_manifest(tmp_path):
     with pytest.raises(InputFileError, match="experiment.toml: cannot read"):
         read_manifest(tmp_path)

@@ -46,6 +46,7 @@ from stretchcap.io._common import (
     UNITS,
     Buffer,
     Source,
+    check_columns,
     check_times,
     decode,
     file_bytes,
@@ -221,6 +222,7 @@ def _parse(
     header_line = fmt.header_line if fmt and fmt.header_line else 0
     text, lines, starts = _head(data, name, encoding, max(HEAD_LINES, header_line) + 2, exact)
     layout = infer_layout(lines, fmt, name)
+    check_columns(len(layout.names), name, (layout.header or 0) + 1)  # before any is read
     interval = interval_s or (fmt.interval_s if fmt else None) or _file_interval(lines, layout)
     origin = fmt.time_origin_s if fmt else 0.0
     named = bool(fmt and isinstance(fmt.columns, list))

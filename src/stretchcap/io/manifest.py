@@ -379,9 +379,25 @@ def _toml(text: str, name: str) -> dict[str, Any]:
         m = re.search(r"line (\d+)", str(exc))
         raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
     except ValueError:  # tomllib's int() of more digits than Python converts
+        line, key = _long_number(text)
+        where = f"{key} = " if key else ""
         raise InputFileError(
-            name, f"an integer of more than {sys.get_int_max_str_digits()} digits: not a value"
+            name,
+            f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
+            line,
         ) from None
+
+
+def _long_number(text: str) -> tuple[int | None, str | None]:
+    """The line and key of the first run of more digits than Python converts (the value
+    tomllib refused), or (None, None)."""
+    limit = sys.get_int_max_str_digits()
+    found = re.search(rf"\d{{{limit + 1},}}", text) if limit else None
+    if found is None:
+        return None, None
+    start = text.rfind("\n", 0, found.start()) + 1
+    key = re.match(r"\s*([A-Za-z0-9_.\"' -]+?)\s*=", text[start : found.start()])
+    return text.count("\n", 0, found.start()) + 1, key.group(1).strip() if key else None
 
 
 def _line_of(text: str, table: str | None = None) -> Callable[[str], int | None]:
@@ -745,10 +761,33 @@ def _check_files(samples: list[Sample], root: Path, name: str) -> None:
             if path is None:
                 continue
             exists = (path.is_dir() or is_video(path)) if key == "frames" else path.is_file()
+            kind = _special_kind(path)
+            if kind is not None and not (key == "frames" and path.is_dir()):
+                raise InputFileError(
+                    name, f"{s.id}.{key}: {_relative(path, root)} is not a regular file ({kind})"
+                )
             if not exists:
                 missing.append(f"{s.id}.{key}: {_relative(path, root)}")
     if missing:
         raise InputFileError(name, f"{len(missing)} missing file(s): " + "; ".join(missing))
+
+
+def _special_kind(path: Path) -> str | None:
+    """What ``path`` is when it is there but neither a regular file nor a folder (a FIFO, a
+    device, a socket), else None."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a socket" if stat.S_ISSOCK(mode) else "not a file"
 
 
 def _relative(path: Path, root: Path) -> str:
