@@ -307,3 +307,33 @@ def test_to_toml_is_the_inverse_of_from_dict():
         assert text.startswith("# a comment\n# of two lines\n\n[[layer]]\n")
         back = Stack.from_dict(tomllib.loads(text))
         assert back == stack
+
+
+_ONE_LAYER = """\
+[[layer]]
+name = "dielectric"
+thickness_mm = 0.6
+material = "compressible-neo-hookean"
+mu_mpa = {mu}
+bulk_mpa = {bulk}
+dielectric = true
+"""
+
+
+@pytest.mark.parametrize(
+    ("mu", "bulk", "words"),
+    [
+        ("9" * 5000, "10.0", ["line 5: mu_mpa = an integer of more than", "digits"]),
+        ("0.07", "1e308", ["bulk_mpa = 1e+308: expected at most 1e+06 MPa"]),
+        ("-1e7", "10.0", ["mu_mpa = -10000000.0: expected at most 1e+06 MPa"]),
+    ],
+)
+def test_stack_file_values_beyond_reason_name_the_key(tmp_path, capsys, mu, bulk, words):
+    """Trust round two: no Python advice ('sys.set_int_max_str_digits'), no 'did not
+    converge at strain 0' for a modulus of 1e308 MPa."""
+    path = tmp_path / "STACK.toml"
+    path.write_text(_ONE_LAYER.format(mu=mu, bulk=bulk))
+    assert main(["laminate", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"stretchcap: error: {path}"), err
+    assert all(w in err[0] for w in words) and "sys." not in err[0], err[0]

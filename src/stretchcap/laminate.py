@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import sys
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -285,8 +286,18 @@ class Stack:
             raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputFileError(path, f"not valid TOML: {exc}") from None
-        except (ValueError, RecursionError) as exc:  # an integer of > 4300 digits; deep nesting
-            raise InputFileError(path, f"not valid TOML: {exc}") from None
+        except RecursionError:  # deep nesting
+            raise InputFileError(path, "not valid TOML: nested too deep") from None
+        except ValueError:  # an integer of more digits than Python converts
+            from stretchcap.io.manifest import long_number_at
+
+            line, key = long_number_at(raw.decode("utf-8"))
+            where = f"{key} = " if key else ""
+            raise InputFileError(
+                path,
+                f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
+                line,
+            ) from None
         return cls.from_dict(spec, where=str(path))
 
 

@@ -658,6 +658,11 @@ MAX_PX_PER_MM = 1e5
 the manifest's ``px_per_mm``, refused by the manifest's reader for `check` and `analyze`
 alike)."""
 
+MAX_FILE_MODULUS_MPA = 1e6
+"""Largest modulus (``mu_mpa``, ``bulk_mpa``, ``c10_mpa``, …) a STACK.toml or material
+file takes, in magnitude [MPa] (ours: 1 TPa, beyond any solid's; the laminate solve still
+converges there, while ``bulk_mpa = 1e308`` failed as 'did not converge at strain 0')."""
+
 MIN_ACQUIRE_SCALE = 1e-3
 """Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds
 values to 10 decimals, so this keeps 7 significant digits (1e-300 was written as 0.0, which

@@ -379,7 +379,7 @@ def _toml(text: str, name: str) -> dict[str, Any]:
         m = re.search(r"line (\d+)", str(exc))
         raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
     except ValueError:  # tomllib's int() of more digits than Python converts
-        line, key = _long_number(text)
+        line, key = long_number_at(text)
         where = f"{key} = " if key else ""
         raise InputFileError(
             name,
@@ -388,7 +388,7 @@ def _toml(text: str, name: str) -> dict[str, Any]:
         ) from None
 
 
-def _long_number(text: str) -> tuple[int | None, str | None]:
+def long_number_at(text: str) -> tuple[int | None, str | None]:
     """The line and key of the first run of more digits than Python converts (the value
     tomllib refused), or (None, None)."""
     limit = sys.get_int_max_str_digits()

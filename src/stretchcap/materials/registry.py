@@ -19,6 +19,7 @@ from typing import overload
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap._arrays import FloatArray
 from stretchcap.errors import StretchcapError
 from stretchcap.materials.models import (
@@ -295,6 +296,11 @@ def material_from_dict(spec: Mapping[str, object], where: str = "material") -> M
             raise StretchcapError(f"{where}: {p.key} = {spec[p.key]!r:.40}: expected {want}")
         if not np.all(np.isfinite(value)):
             raise StretchcapError(f"{where}: {p.key} = {spec[p.key]!r} is not finite")
+        if p.unit == "Pa" and np.any(np.abs(value) > paper.MAX_FILE_MODULUS_MPA):
+            raise StretchcapError(
+                f"{where}: {p.key} = {spec[p.key]!r:.40}: expected at most "
+                f"{paper.MAX_FILE_MODULUS_MPA:g} MPa in magnitude (beyond any solid's)"
+            )
         value = p.to_si(value)
         kwargs[p.name] = value.item() if value.ndim == 0 else tuple(value.tolist())
     try:
