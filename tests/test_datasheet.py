@@ -79,3 +79,37 @@ def test_single_pull_campaign_gets_a_datasheet(tmp_path):
     paths = write_datasheets(lab, tmp_path / "sheet")
     assert sorted(p.suffix for p in paths) == [".html", ".pdf"]
     assert all(p.stat().st_size > 0 for p in paths)
+
+
+def _results(tmp_path, text: str):
+    folder = tmp_path / "res"
+    folder.mkdir()
+    (folder / "results.json").write_text(text)
+    return folder / "results.json"
+
+
+_RESULTS = {
+    "schema_version": 6,
+    "designs": {"standard": {"c0_pf": 50.0, "gauge_factor": 0.9, "max_strain": 1.5}},
+}
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        (json.dumps(_RESULTS).replace("50.0", "1e308"), ["designs.standard.c0_pf = 1e+308"]),
+        (json.dumps(_RESULTS).replace("1.5", "NaN"), ["designs.standard.max_strain = nan"]),
+        ('{"schema_version": ' + "9" * 5000 + "}", ["more than 4300 digits: not a file"]),
+        ("[" * 100_000, ["nested 100000 deep (at most 64)"]),
+    ],
+)
+def test_results_beyond_reason_are_refused_naming_the_key(tmp_path, capsys, text, words):
+    """Trust round two: 1e308 or NaN everywhere made a datasheet stating C0 = 1e308 pF; 5000
+    digits or deep nesting gave Python's words; the bounded reader of model files now."""
+    path = _results(tmp_path, text)
+    assert main(["datasheet", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"stretchcap: error: {path}"), err
+    assert all(w in err[0] for w in words), err[0]
+    assert "sys.set_int" not in err[0] and "recursion" not in err[0]
+    assert not (tmp_path / "out").exists()

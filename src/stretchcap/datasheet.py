@@ -19,7 +19,6 @@ from __future__ import annotations
 import base64
 import html
 import io
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -208,17 +207,14 @@ def design_sheets(results: dict[str, Any], campaign: Any | None) -> list[DesignS
 
 def read_results(path: Path) -> dict[str, Any]:
     """``results.json`` as a mapping whose ``designs`` maps each name to a mapping, or an
-    InputFileError (exit 2) naming the file and what is wrong (trust round two, item 4)."""
-    from stretchcap._files import open_regular
-    from stretchcap.errors import InputFileError
+    InputFileError (exit 2) naming the file and what is wrong (trust round two, item 4).
 
-    try:
-        with open_regular(path) as fh:
-            results = json.loads(fh.read().decode("utf-8"))
-    except OSError as exc:
-        raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, ValueError, RecursionError) as exc:  # ValueError: JSON, digits
-        raise InputFileError(path, f"not valid JSON results: {exc}") from None
+    Read by the bounded reader of our JSON files (size, nesting, digits); its numbers checked
+    by :func:`stretchcap.io.results_file.check_values`."""
+    from stretchcap.errors import InputFileError
+    from stretchcap.io.results_file import check_values
+
+    results = load_json(path)
     if not isinstance(results, dict):
         raise InputFileError(path, f"a JSON {type(results).__name__}, not results (an object)")
     designs = results.get("designs")
@@ -229,6 +225,7 @@ def read_results(path: Path) -> dict[str, Any]:
             raise InputFileError(path, f"designs.{name}: {entry!r:.40}, not an object")
     if results.get("experiment") is not None and not isinstance(results["experiment"], str):
         raise InputFileError(path, "'experiment': not a path (a string)")
+    check_values(results, path)
     return results
 
 

@@ -663,6 +663,12 @@ MAX_FILE_MODULUS_MPA = 1e6
 file takes, in magnitude [MPa] (ours: 1 TPa, beyond any solid's; the laminate solve still
 converges there, while ``bulk_mpa = 1e308`` failed as 'did not converge at strain 0')."""
 
+MAX_RESULTS_VALUE = 1e15
+"""Largest magnitude of a number (a float; counts and seeds are integers) in a
+``results.json`` that `datasheet` and the other readers of results take (ours: nothing
+analyze writes comes near it, in pF, strain, seconds or Hz; a file with every value 1e308
+made a datasheet stating C0 = 1e308 pF)."""
+
 MIN_ACQUIRE_SCALE = 1e-3
 """Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds
 values to 10 decimals, so this keeps 7 significant digits (1e-300 was written as 0.0, which

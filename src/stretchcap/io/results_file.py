@@ -9,6 +9,7 @@ design's measured ratios from it, with the geometry and bootstrap draws of the
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ from stretchcap import paper
 from stretchcap.errors import InputFileError
 from stretchcap.io._json import check_schema_version, load_json
 
-__all__ = ["RESULTS_SCHEMA_VERSION", "read_results", "read_measured_ratios"]
+__all__ = ["RESULTS_SCHEMA_VERSION", "check_values", "read_results", "read_measured_ratios"]
 
 RESULTS_SCHEMA_VERSION = 6
 """Newest ``results.json`` schema this stretchcap reads (every older one is read too)."""
@@ -50,7 +51,30 @@ def read_results(path: str | os.PathLike, max_version: int = RESULTS_SCHEMA_VERS
     if "schema_version" not in data:
         raise InputFileError(path, "no schema_version: not a stretchcap results.json")
     check_schema_version(data["schema_version"], max_version, path, "results.json")
+    check_values(data, path)
     return data
+
+
+def check_values(data: Any, path: object) -> None:
+    """Refuse, naming its key, the first float of ``data`` that is not finite (stretchcap
+    writes ``null`` for those) or beyond :data:`stretchcap.paper.MAX_RESULTS_VALUE` in
+    magnitude; the nesting is walked without recursion."""
+    stack: list[tuple[str, Any]] = [("", data)]
+    while stack:
+        where, item = stack.pop()
+        if isinstance(item, dict):
+            stack.extend(
+                (f"{where}.{k}" if where else str(k), v) for k, v in reversed(item.items())
+            )
+        elif isinstance(item, list):
+            stack.extend((f"{where}[{i}]", v) for i, v in reversed(list(enumerate(item))))
+        elif isinstance(item, float) and not abs(item) <= paper.MAX_RESULTS_VALUE:
+            why = (
+                f"beyond {paper.MAX_RESULTS_VALUE:g} in magnitude"
+                if math.isfinite(item)
+                else "not a finite number"
+            )
+            raise InputFileError(path, f"{where} = {item!r}: {why}; not a results.json we wrote")
 
 
 def _pick_design(designs: dict[str, Any], design: str | None, path: Path) -> str:
