@@ -272,6 +272,45 @@ def test_cli_fit_material_srmd_and_errors(tmp_path, capsys):
     assert "strain" in capsys.readouterr().err
 
 
+def _fit_csv(tmp_path, strain_scale=1.0, stress_scale=1.0, overflow_row=None):
+    eps = np.linspace(0, 1.0, 21)
+    stress = uniaxial(NeoHooke(0.1e6), eps).nominal_stress / 1e6 * stress_scale
+    cells = [f"{e * strain_scale:.17g},{s:.17g}" for e, s in zip(eps, stress, strict=True)]
+    if overflow_row is not None:
+        cells[overflow_row - 1] = f"{eps[overflow_row - 1]:.17g},9.9E37"
+    path = tmp_path / "data.csv"
+    path.write_text("strain,stress_mpa\n" + "\n".join(cells) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"strain_scale": 100.0}, ["strain up to 100: percent?", "at most 30"]),
+        ({"stress_scale": 1e300}, ["MPa: beyond 1e+09 MPa", "another unit?"]),
+    ],
+)
+def test_cli_fit_material_refuses_data_in_the_wrong_unit(tmp_path, capsys, kwargs, words):
+    """Trust round two: strain in percent fitted mu 0.0084 MPa; stress x 1e300 was an
+    internal error (a singular matrix)."""
+    path = _fit_csv(tmp_path, **kwargs)
+    assert main(["fit-material", str(path), "--model", "neo-hookean"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"stretchcap: error: {path}"), err
+    assert all(w in err[0] for w in words), err[0]
+
+
+def test_cli_fit_material_notes_an_overflow_and_a_stress_in_pa(tmp_path, capsys):
+    path = _fit_csv(tmp_path, overflow_row=6)
+    assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
+    captured = capsys.readouterr()
+    assert "1 overflow (9.9E37) value(s) left out: data row(s) 6" in captured.err
+    assert json.loads(captured.out)["parameters"]["mu_mpa"] == pytest.approx(0.1, rel=1e-6)
+    path = _fit_csv(tmp_path, stress_scale=1e6)  # Pa in the stress_mpa column
+    assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
+    assert "implausible for an elastomer" in capsys.readouterr().err
+
+
 # --- the one registry: parameters with name, file key, unit and bounds --------------------------
 
 

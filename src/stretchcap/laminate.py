@@ -276,14 +276,15 @@ class Stack:
         """Read a STACK.toml file (DESIGN.md)."""
         path = Path(path)
         try:
-            with open_regular(path) as fh:  # a regular file, size-capped
+            with open_regular(path) as fh:  # a regular file, size-capped (else InputFileError)
                 raw = fh.read()
+        except OSError as exc:
+            raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+        try:
             spec = tomllib.loads(raw.decode("utf-8"))
         except UnicodeDecodeError as exc:
             line = raw[: exc.start].count(b"\n") + 1
             raise InputFileError(path, f"not UTF-8 text ({exc.reason})", line) from None
-        except OSError as exc:
-            raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputFileError(path, f"not valid TOML: {exc}") from None
         except RecursionError:  # deep nesting

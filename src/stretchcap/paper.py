@@ -669,6 +669,20 @@ MAX_RESULTS_VALUE = 1e15
 analyze writes comes near it, in pF, strain, seconds or Hz; a file with every value 1e308
 made a datasheet stating C0 = 1e308 pF)."""
 
+MAX_FIT_MATERIAL_STRAIN = 30.0
+"""A `fit-material` strain above this (3000 %) is refused as a strain in percent (ours: above
+the sensors' :data:`MAX_PLAUSIBLE_STRAIN`, as a material test may pull a soft silicone to
+break: the SRMD Ecoflex 00-30 set reaches a strain of 16)."""
+
+ELASTOMER_MAX_STRESS_MPA = 100.0
+"""A `fit-material` stress above this [MPa] is noted as implausible for an elastomer (ours:
+silicones break at a few MPa, the toughest rubbers near 50; a stress column in Pa read as
+MPa reaches 10⁶)."""
+
+MAX_FIT_STRESS_MPA = 1e9
+"""A `fit-material` stress above this [MPa] is refused (ours: beyond any material's; 1e300
+made the fit's matrix singular, an internal error)."""
+
 MIN_ACQUIRE_SCALE = 1e-3
 """Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds
 values to 10 decimals, so this keeps 7 significant digits (1e-300 was written as 0.0, which

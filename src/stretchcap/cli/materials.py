@@ -63,6 +63,8 @@ def fit_material_cmd(
     CSV (strain, stress_mpa[, lateral_strain])."""
     import warnings
 
+    import numpy as np
+
     from stretchcap import paper
     from stretchcap.io import read_fit_data
     from stretchcap.materials import MODELS, MODES, MPA, field_units, fit_modes
@@ -77,6 +79,10 @@ def fit_material_cmd(
             )
     except StretchcapError as exc:
         raise StretchcapError(f"{data}: {exc}") from None
+    except np.linalg.LinAlgError:  # a data set no start of the model can be fitted to
+        raise StretchcapError(
+            f"{data}: the {model} fit is singular (the data do not determine its parameters)"
+        ) from None
     n_par = len(MODELS[model].parameters)
     if len(result.modes) == 1 and n_par > paper.FIT_ONE_MODE_MAX_PARAMETERS:
         warnings.warn(

@@ -158,4 +158,60 @@ def read_fit_data(
             path,
             f"no {missing[0]} data in this {meta['source']} file (it has: {', '.join(found)})",
         )
-    return {m: found[m] for m in modes}, meta
+    return {m: _checked_fit_data(path, m, found[m]) for m in modes}, meta
+
+
+def _checked_fit_data(
+    path: str | os.PathLike, mode: str, data: tuple[np.ndarray, ...]
+) -> tuple[np.ndarray, ...]:
+    """One mode's data, the meter's overflow 9.9E37 left out with a note naming the data
+    rows; a strain beyond :data:`stretchcap.paper.MAX_FIT_MATERIAL_STRAIN` (percent?) and a
+    stress beyond :data:`stretchcap.paper.MAX_FIT_STRESS_MPA` refused; a stress beyond
+    :data:`stretchcap.paper.ELASTOMER_MAX_STRESS_MPA` noted (Pa instead of MPa?)."""
+    import warnings
+
+    from stretchcap import paper
+    from stretchcap.errors import StretchcapWarning
+    from stretchcap.io.lcr import OVERFLOW
+
+    arrays = tuple(np.asarray(a, dtype=float) for a in data)
+    stretch, stress = arrays[0], arrays[1]
+
+    def overflow(values: np.ndarray, units: tuple[float, ...]) -> np.ndarray:
+        """The meter's 9.9E37 as written, in any of the file's ``units`` (Pa, kPa, MPa)."""
+        return np.any([np.isclose(np.abs(values), OVERFLOW * u, rtol=1e-3) for u in units], 0)
+
+    over = overflow(stretch - 1, (1.0,)) | overflow(stress, (1.0, 1e3, 1e6))
+    if over.any():
+        rows = np.flatnonzero(over) + 1
+        shown = ", ".join(str(r) for r in rows[:10]) + (" …" if len(rows) > 10 else "")
+        warnings.warn(
+            f"{path}: {mode}: {len(rows)} overflow (9.9E37) value(s) left out: data row(s) {shown}",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+        arrays = tuple(a[~over] for a in arrays)
+        stretch, stress = arrays[0], arrays[1]
+    finite = np.isfinite(stretch)
+    strain = float(np.max(np.abs(stretch[finite] - 1), initial=0.0))
+    if strain > paper.MAX_FIT_MATERIAL_STRAIN:
+        raise InputFileError(
+            path,
+            f"{mode}: strain up to {strain:.4g}: percent? (a fraction is expected, at most "
+            f"{paper.MAX_FIT_MATERIAL_STRAIN:g})",
+        )
+    peak = float(np.max(np.abs(stress[np.isfinite(stress)]), initial=0.0)) / 1e6
+    if peak > paper.MAX_FIT_STRESS_MPA:
+        raise InputFileError(
+            path,
+            f"{mode}: stress up to {peak:.4g} MPa: beyond {paper.MAX_FIT_STRESS_MPA:g} MPa, "
+            "not a material's (stress in Pa or another unit?)",
+        )
+    if peak > paper.ELASTOMER_MAX_STRESS_MPA:
+        warnings.warn(
+            f"{path}: {mode}: stress up to {peak:.4g} MPa, implausible for an elastomer "
+            f"(above {paper.ELASTOMER_MAX_STRESS_MPA:g} MPa): stress in Pa instead of MPa?",
+            StretchcapWarning,
+            stacklevel=3,
+        )
+    return arrays
