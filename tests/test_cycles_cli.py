@@ -61,6 +61,23 @@ def test_cycles_table_from_csv(capsys, tmp_path):
     assert code == 0 and "2 cycles" in out
 
 
+def test_an_overflow_reading_is_left_out_with_a_note_naming_its_line(capsys, tmp_path):
+    """Trust round two: one 9.9E37 (the LCR meter's overflow) made cycle 0's hysteresis
+    3.1e36 FS; it is masked as the LCR reader masks it."""
+    e = np.r_[np.zeros(5), np.linspace(0, 1, 40), np.linspace(1, 0, 40), np.zeros(5)]
+    e = np.r_[e, e]
+    cells = [f"{a},{50 * (1 + a)}" for a in e]
+    cells[20] = f"{e[20]},9.9E37"  # line 22: the header is line 1
+    path = tmp_path / "loop.csv"
+    path.write_text("strain,capacitance_pf\n" + "\n".join(cells) + "\n")
+    code, out, _ = run(capsys, "cycles", str(path), "--format", "json")
+    assert code == 0
+    obj = json.loads(out)
+    assert any("1 overflow (9.9E37) reading(s) left out: line(s) 22" in n for n in obj["notes"])
+    cycles = obj["cycles"]
+    assert all(abs(c["hysteresis_fs"]) < 0.05 for c in cycles), cycles
+
+
 def test_no_cycle_is_exit_2(capsys, tmp_path):
     path = tmp_path / "pull.csv"
     path.write_text("strain,capacitance_pf\n" + "".join(f"{e},{50 + e}\n" for e in range(10)))

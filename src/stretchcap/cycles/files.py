@@ -160,24 +160,51 @@ def read_cycle_file(path: str | os.PathLike[str]) -> CycleFile:
     names = list(table.columns)
     if "strain" not in names or not {"capacitance_pf", "capacitance_f"} & set(names):
         return _tensile(path)
+    from stretchcap.io.lcr import OVERFLOW
+
     strain = numeric_column(table, "strain", path)
-    if "capacitance_pf" in names:
-        c = numeric_column(table, "capacitance_pf", path) * 1e-12
-    else:
-        c = numeric_column(table, "capacitance_f", path)
+    column = "capacitance_pf" if "capacitance_pf" in names else "capacitance_f"
+    raw = numeric_column(table, column, path)
     time = numeric_column(table, "time_s", path) if "time_s" in names else None
-    _check_readings(strain, c, path, table.attrs["first_data_line"])
-    return _segmented("readings", strain, c, "capacitance_f", time, path)
+    first_line = int(table.attrs["first_data_line"])
+    over = np.abs(raw) >= OVERFLOW * 0.999  # the meter's overflow, as the LCR reader masks it
+    notes = []
+    if over.any():
+        lines = first_line + np.flatnonzero(over)
+        shown = ", ".join(str(n) for n in lines[:10]) + (" …" if lines.size > 10 else "")
+        notes.append(f"{path}: {lines.size} overflow (9.9E37) reading(s) left out: line(s) {shown}")
+        keep = ~over
+        lines_kept = first_line + np.flatnonzero(keep)
+        strain, raw = strain[keep], raw[keep]
+        time = None if time is None else time[keep]
+    else:
+        lines_kept = None
+    c = raw * 1e-12 if column == "capacitance_pf" else raw
+    _check_readings(strain, c, path, first_line, lines_kept)
+    out = _segmented("readings", strain, c, "capacitance_f", time, path)
+    out.notes[:0] = notes
+    return out
 
 
-def _check_readings(strain: np.ndarray, c: np.ndarray, path: object, first_line: int) -> None:
+def _check_readings(
+    strain: np.ndarray,
+    c: np.ndarray,
+    path: object,
+    first_line: int,
+    lines: np.ndarray | None = None,
+) -> None:
     """Refuse a capacitance that is not > 0 and a strain over
-    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a strain in percent), naming the line:
-    either would be cycled into numbers that mean nothing."""
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a strain in percent), naming the line
+    (``lines``: each reading's, where some were left out): either would be cycled into
+    numbers that mean nothing."""
+
+    def line(i: int) -> int:
+        return int(first_line + i if lines is None else lines[i])
+
     bad = np.flatnonzero(~(c > 0))
     if bad.size:
         raise InputFileError(
-            path, f"capacitance {c[bad[0]] * 1e12:g} pF: must be > 0", int(first_line + bad[0])
+            path, f"capacitance {c[bad[0]] * 1e12:g} pF: must be > 0", line(bad[0])
         )
     over = np.flatnonzero(np.abs(strain) > paper.MAX_PLAUSIBLE_STRAIN)
     if over.size:
@@ -186,5 +213,5 @@ def _check_readings(strain: np.ndarray, c: np.ndarray, path: object, first_line:
             f"strain {strain[over[0]]:g}: more than {paper.MAX_PLAUSIBLE_STRAIN:g} "
             f"({100 * paper.MAX_PLAUSIBLE_STRAIN:g} %); the strain column is a fraction "
             "(1.5 = 150 %), not percent",
-            int(first_line + over[0]),
+            line(over[0]),
         )
