@@ -62,6 +62,11 @@ def test_options_over_manifest_over_defaults_into_results(lab, tmp_path, capsys)
             "Invalid value for '--bootstrap': -1 is not in the range 0<=x<=100000",
         ),
         ("--fit-range", "1:0.5", "--fit-range 1:0.5: need 0 <= low < high"),
+        (
+            "--fit-range",
+            "0:1e308",
+            "--fit-range 0:1e308: high 1e+308 is beyond the largest plausible strain 10",
+        ),
         ("--fit-range", "all", "--fit-range 'all': expected LO:HI (strain, e.g. 0:1) or auto"),
         ("--roi-mm", "0", "Invalid value for '--roi-mm': 0.0 is not in the range 0.0<x<="),
         ("--cycle", "last", '--cycle last: expected "settled" or a cycle number'),

@@ -137,6 +137,11 @@ def _fit_range(value: Any) -> tuple[float, float] | str:
     lo, hi = (_number(v) for v in value)
     if not 0 <= lo < hi:
         raise ValueError("need 0 <= low < high (strain as a fraction: 1.0 = 100 %)")
+    if hi > paper.MAX_PLAUSIBLE_STRAIN:
+        raise ValueError(
+            f"high {hi:g} is beyond the largest plausible strain {paper.MAX_PLAUSIBLE_STRAIN:g} "
+            "(a fraction: 1.0 = 100 %; percent?)"
+        )
     return (lo, hi)
 
 
