@@ -292,12 +292,12 @@ class Stack:
         except ValueError:  # an integer of more digits than Python converts
             from stretchcap.io.manifest import long_number_at
 
-            line, key = long_number_at(raw.decode("utf-8"))
+            at, key = long_number_at(raw.decode("utf-8"))
             where = f"{key} = " if key else ""
             raise InputFileError(
                 path,
                 f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
-                line,
+                at,
             ) from None
         return cls.from_dict(spec, where=str(path))
 
