@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import stat
+import sys
 from typing import Any, BinaryIO
 
 from stretchcap import paper
@@ -88,3 +90,15 @@ class _CappedFile(io.FileIO):
             if not chunk:
                 return b"".join(chunks)
             chunks.append(chunk)
+
+
+def long_number_at(text: str) -> tuple[int | None, str | None]:
+    """The line and key of the first run of more digits than Python converts (the value
+    tomllib refused), or (None, None)."""
+    limit = sys.get_int_max_str_digits()
+    found = re.search(rf"\d{{{limit + 1},}}", text) if limit else None
+    if found is None:
+        return None, None
+    start = text.rfind("\n", 0, found.start()) + 1
+    key = re.match(r"\s*([A-Za-z0-9_.\"' -]+?)\s*=", text[start : found.start()])
+    return text.count("\n", 0, found.start()) + 1, key.group(1).strip() if key else None

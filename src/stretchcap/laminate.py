@@ -51,7 +51,7 @@ from scipy.optimize import least_squares
 
 from stretchcap import paper
 from stretchcap._arrays import like
-from stretchcap._files import open_regular
+from stretchcap._files import long_number_at, open_regular
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
     MATERIALS,
@@ -290,8 +290,6 @@ class Stack:
         except RecursionError:  # deep nesting
             raise InputFileError(path, "not valid TOML: nested too deep") from None
         except ValueError:  # an integer of more digits than Python converts
-            from stretchcap.io.manifest import long_number_at
-
             at, key = long_number_at(raw.decode("utf-8"))
             where = f"{key} = " if key else ""
             raise InputFileError(

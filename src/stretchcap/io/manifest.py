@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from stretchcap import paper
+from stretchcap._files import long_number_at
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, quote, read_bytes
 from stretchcap.io._json import load_json
@@ -386,18 +387,6 @@ def _toml(text: str, name: str) -> dict[str, Any]:
             f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
             line,
         ) from None
-
-
-def long_number_at(text: str) -> tuple[int | None, str | None]:
-    """The line and key of the first run of more digits than Python converts (the value
-    tomllib refused), or (None, None)."""
-    limit = sys.get_int_max_str_digits()
-    found = re.search(rf"\d{{{limit + 1},}}", text) if limit else None
-    if found is None:
-        return None, None
-    start = text.rfind("\n", 0, found.start()) + 1
-    key = re.match(r"\s*([A-Za-z0-9_.\"' -]+?)\s*=", text[start : found.start()])
-    return text.count("\n", 0, found.start()) + 1, key.group(1).strip() if key else None
 
 
 def _line_of(text: str, table: str | None = None) -> Callable[[str], int | None]:
