@@ -307,7 +307,7 @@ class _Manifest:
         from stretchcap.io.manifest import parse_manifest
 
         doc = {**self.doc, "samples": [*self.doc["samples"][:-1], entry]}
-        parse_manifest(_manifest_text(doc), self.path.parent, check_files=False)
+        parse_manifest(_manifest_text(doc), self.path.parent, check_files=False, allow_outside=True)
 
     def write(self, entry: dict[str, Any], status: str) -> None:
         if self.write_status:
