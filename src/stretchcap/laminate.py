@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import sys
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,7 +51,7 @@ from scipy.optimize import least_squares
 
 from stretchcap import paper
 from stretchcap._arrays import like
-from stretchcap._files import open_regular
+from stretchcap._files import long_number_at, open_regular
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
     MATERIALS,
@@ -275,18 +276,27 @@ class Stack:
         """Read a STACK.toml file (DESIGN.md)."""
         path = Path(path)
         try:
-            with open_regular(path) as fh:  # a regular file, size-capped
+            with open_regular(path) as fh:  # a regular file, size-capped (else InputFileError)
                 raw = fh.read()
+        except OSError as exc:
+            raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
+        try:
             spec = tomllib.loads(raw.decode("utf-8"))
         except UnicodeDecodeError as exc:
             line = raw[: exc.start].count(b"\n") + 1
             raise InputFileError(path, f"not UTF-8 text ({exc.reason})", line) from None
-        except OSError as exc:
-            raise InputFileError(path, f"cannot read it: {exc.strerror or exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputFileError(path, f"not valid TOML: {exc}") from None
-        except (ValueError, RecursionError) as exc:  # an integer of > 4300 digits; deep nesting
-            raise InputFileError(path, f"not valid TOML: {exc}") from None
+        except RecursionError:  # deep nesting
+            raise InputFileError(path, "not valid TOML: nested too deep") from None
+        except ValueError:  # an integer of more digits than Python converts
+            at, key = long_number_at(raw.decode("utf-8"))
+            where = f"{key} = " if key else ""
+            raise InputFileError(
+                path,
+                f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
+                at,
+            ) from None
         return cls.from_dict(spec, where=str(path))
 
 

@@ -173,6 +173,12 @@ DESIGN_LENGTH_STEP = 1e-3
 DESIGN_WIDTH_STEP = 0.25e-3
 """Step of the width grid the design search walks [m] (ours: 0.25 mm)."""
 
+MAX_DESIGN_GEOMETRIES = 100_000
+"""Most geometries (lengths × widths × thicknesses × electrode thicknesses on the grids above)
+one design search walks (ours: the default ranges give about 15 000, searched in about 3 s of
+CPU; 100 000 take about 25 s; ranges up to :data:`MAX_OPTION_LENGTH_MM` on both axes asked
+for 10⁹ and hung)."""
+
 DESIGN_STRAIN_POINTS = 31
 """Strain points from 0 to the working strain at which a candidate's C(ε) is predicted and
 its linearity judged (ours: 31, every 5 % up to 150 %)."""
@@ -652,6 +658,40 @@ MAX_PX_PER_MM = 1e5
 the manifest's ``px_per_mm``, refused by the manifest's reader for `check` and `analyze`
 alike)."""
 
+MAX_FILE_MODULUS_MPA = 1e6
+"""Largest modulus (``mu_mpa``, ``bulk_mpa``, ``c10_mpa``, …) a STACK.toml or material
+file takes, in magnitude [MPa] (ours: 1 TPa, beyond any solid's; the laminate solve still
+converges there, while ``bulk_mpa = 1e308`` failed as 'did not converge at strain 0')."""
+
+MAX_RESULTS_VALUE = 1e15
+"""Largest magnitude of a number (a float; counts and seeds are integers) in a
+``results.json`` that `datasheet` and the other readers of results take (ours: nothing
+analyze writes comes near it, in pF, strain, seconds or Hz; a file with every value 1e308
+made a datasheet stating C0 = 1e308 pF)."""
+
+MAX_FIT_MATERIAL_STRAIN = 30.0
+"""A `fit-material` strain above this (3000 %) is refused as a strain in percent (ours: above
+the sensors' :data:`MAX_PLAUSIBLE_STRAIN`, as a material test may pull a soft silicone to
+break: the SRMD Ecoflex 00-30 set reaches a strain of 16)."""
+
+ELASTOMER_MAX_STRESS_MPA = 100.0
+"""A `fit-material` stress above this [MPa] is noted as implausible for an elastomer (ours:
+silicones break at a few MPa, the toughest rubbers near 50; a stress column in Pa read as
+MPa reaches 10⁶)."""
+
+MAX_FIT_STRESS_MPA = 1e9
+"""A `fit-material` stress above this [MPa] is refused (ours: beyond any material's; 1e300
+made the fit's matrix singular, an internal error)."""
+
+MIN_ACQUIRE_SCALE = 1e-3
+"""Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds
+values to 10 decimals, so this keeps 7 significant digits (1e-300 was written as 0.0, which
+the manifest's reader then refused for the whole campaign)."""
+
+MAX_NAME_LENGTH = 100
+"""Longest design or sample name (ours: a name becomes a folder and file names beside it; 300
+characters failed with the OS's 'File name too long')."""
+
 MAX_SPEED_UP = 1000.0
 """Fastest virtual clock of `acquire --speed-up` and `live --speed-up` (ours)."""
 
@@ -662,15 +702,16 @@ MAX_OPTION_DURATION_S = 7 * 86400.0
 # plausibility of a model's values and of calibration data (trust round two, issue 24; ours)
 
 MAX_PLAUSIBLE_RATIO = 1.0
-"""Largest |ν| a Poisson's ratio in width or thickness (``--nu-w``, ``--nu-t``, a model
-file's ``nu_w``/``nu_t``) has without a note [-] (ours: an isotropic solid has
-−1 < ν ≤ 0.5; the paper's dielectric ν_w ≈ 0.31, ν_t ≈ 0.63 with ν_w + ν_t ≈ 0.94; beyond 1
-the ratio is an auxetic or structured material's, or a curve extrapolated past its data)."""
+"""Largest magnitude ``|ν|`` a Poisson's ratio in width or thickness (``--nu-w``,
+``--nu-t``, a model file's ``nu_w``/``nu_t``) has without a note [-] (ours: an isotropic
+solid has −1 < ν ≤ 0.5; the paper's dielectric ν_w ≈ 0.31, ν_t ≈ 0.63 with ν_w + ν_t ≈
+0.94; beyond 1 the ratio is an auxetic or structured material's, or a curve extrapolated
+past its data)."""
 
 MAX_POSSIBLE_RATIO = 10.0
-"""Largest |ν| of a Poisson's ratio that is refused beyond [-] (ours: at ν = 10 a width or
-thickness shrinks 2¹⁰-fold when the length doubles; a larger value is a typing or unit error,
-and 1e308 gives C = 0 at every strain)."""
+"""Largest magnitude ``|ν|`` of a Poisson's ratio, refused beyond [-] (ours: at ν = 10 a
+width or thickness shrinks 2¹⁰-fold when the length doubles; a larger value is a typing or
+unit error, and 1e308 gives C = 0 at every strain)."""
 
 MAX_CURVE_COEFFICIENTS = 11
 """Most polynomial coefficients of a ν(ε) or n(ε) curve (degree 10, ``calibrate --degree``'s

@@ -587,7 +587,7 @@ PAPER_NU_T = PoissonCurve.through(*paper.NU_T_POINTS)
 
 def ratio_problem(nu: NuLike, strain: Any, symbol: str) -> tuple[bool, str] | None:
     """A Poisson's ratio ν(ε) at ``strain`` checked against the plausible range (ours):
-    None when every |ν| <= :data:`stretchcap.paper.MAX_PLAUSIBLE_RATIO`; else
+    None when every ``|ν|`` ≤ :data:`stretchcap.paper.MAX_PLAUSIBLE_RATIO`; else
     ``(refused, why)``, ``refused`` when a value is beyond
     :data:`stretchcap.paper.MAX_POSSIBLE_RATIO` (or not finite), ``why`` naming the farthest
     value and its strain as ``symbol`` (``"ν_w"``). Callers say whose ratio it is."""

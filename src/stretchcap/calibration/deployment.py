@@ -258,7 +258,7 @@ def drift_components(ts: Any, every: int) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 def _normal_cdf(x: np.ndarray) -> np.ndarray:
-    """Φ(x) by Abramowitz & Stegun 7.1.26 (|error| < 7.5e-8), vectorised, no SciPy."""
+    """Φ(x) by Abramowitz & Stegun 7.1.26 (``|error|`` < 7.5e-8), vectorised, no SciPy."""
     z = np.abs(x) / np.sqrt(2.0)
     t = 1.0 / (1.0 + 0.3275911 * z)
     poly = t * (

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from stretchcap import paper
+from stretchcap._files import long_number_at
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import Source, check_name, decode, quote, read_bytes
 from stretchcap.io._json import load_json
@@ -379,8 +380,12 @@ def _toml(text: str, name: str) -> dict[str, Any]:
         m = re.search(r"line (\d+)", str(exc))
         raise InputFileError(name, f"TOML syntax: {exc}", int(m.group(1)) if m else None) from None
     except ValueError:  # tomllib's int() of more digits than Python converts
+        line, key = long_number_at(text)
+        where = f"{key} = " if key else ""
         raise InputFileError(
-            name, f"an integer of more than {sys.get_int_max_str_digits()} digits: not a value"
+            name,
+            f"{where}an integer of more than {sys.get_int_max_str_digits()} digits: not a value",
+            line,
         ) from None
 
 
@@ -745,10 +750,33 @@ def _check_files(samples: list[Sample], root: Path, name: str) -> None:
             if path is None:
                 continue
             exists = (path.is_dir() or is_video(path)) if key == "frames" else path.is_file()
+            kind = _special_kind(path)
+            if kind is not None and not (key == "frames" and path.is_dir()):
+                raise InputFileError(
+                    name, f"{s.id}.{key}: {_relative(path, root)} is not a regular file ({kind})"
+                )
             if not exists:
                 missing.append(f"{s.id}.{key}: {_relative(path, root)}")
     if missing:
         raise InputFileError(name, f"{len(missing)} missing file(s): " + "; ".join(missing))
+
+
+def _special_kind(path: Path) -> str | None:
+    """What ``path`` is when it is there but neither a regular file nor a folder (a FIFO, a
+    device, a socket), else None."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a socket" if stat.S_ISSOCK(mode) else "not a file"
 
 
 def _relative(path: Path, root: Path) -> str:
