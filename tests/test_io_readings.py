@@ -143,7 +143,7 @@ _NEO = "".join(f"{e!r},{0.5 * ((1 + e) - (1 + e) ** -2):.6f}\n" for e in (0.0, 0
     [
         (  # strain in percent
             "strain,stress_mpa\n0,0\n50,0.2\n150,0.4\n",
-            r"u.csv, line 3: strain 50: more than 10 \(1000 %\); the strain column is a "
+            r"u.csv, line 3: strain 50: more than 30 \(3000 %\); the strain column is a "
             r"fraction \(1.5 = 150 %\), not percent$",
         ),
         (

@@ -286,8 +286,9 @@ def _fit_csv(tmp_path, strain_scale=1.0, stress_scale=1.0, overflow_row=None):
 @pytest.mark.parametrize(
     ("kwargs", "words"),
     [
-        ({"strain_scale": 100.0}, ["strain up to 100: percent?", "at most 30"]),
-        ({"stress_scale": 1e300}, ["MPa: beyond 1e+09 MPa", "another unit?"]),
+        ({"strain_scale": 100.0}, ["more than 30 (3000 %)", "not percent"]),
+        ({"stress_scale": 1e300}, ["MPa: more than 1000 MPa", "in Pa or kPa?"]),
+        ({"stress_scale": 1e6}, ["MPa: more than 1000 MPa", "in Pa or kPa?"]),  # Pa
     ],
 )
 def test_cli_fit_material_refuses_data_in_the_wrong_unit(tmp_path, capsys, kwargs, words):
@@ -300,13 +301,13 @@ def test_cli_fit_material_refuses_data_in_the_wrong_unit(tmp_path, capsys, kwarg
     assert all(w in err[0] for w in words), err[0]
 
 
-def test_cli_fit_material_notes_an_overflow_and_a_stress_in_pa(tmp_path, capsys):
+def test_cli_fit_material_notes_an_overflow_and_a_stress_in_kpa(tmp_path, capsys):
     path = _fit_csv(tmp_path, overflow_row=6)
     assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
     captured = capsys.readouterr()
-    assert "1 overflow (9.9E37) value(s) left out: data row(s) 6" in captured.err
+    assert "1 overflow (9.9E37) reading(s) left out (line 7)" in captured.err
     assert json.loads(captured.out)["parameters"]["mu_mpa"] == pytest.approx(0.1, rel=1e-6)
-    path = _fit_csv(tmp_path, stress_scale=1e6)  # Pa in the stress_mpa column
+    path = _fit_csv(tmp_path, stress_scale=1e3)  # kPa in the stress_mpa column: 175 MPa
     assert main(["fit-material", str(path), "--model", "neo-hookean", "--format", "json"]) == 0
     assert "implausible for an elastomer" in capsys.readouterr().err
 

@@ -211,7 +211,7 @@ INTERNAL_VALUE_ERRORS = {
     "pipeline/results.py": 1,
     # the [analysis] table's checkers: every one is caught at analysis_value and raised
     # again as a StretchcapError naming the key and value
-    "io/analysis_table.py": 11,
+    "io/analysis_table.py": 12,
 }
 
 

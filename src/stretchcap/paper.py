@@ -679,9 +679,6 @@ ELASTOMER_MAX_STRESS_MPA = 100.0
 silicones break at a few MPa, the toughest rubbers near 50; a stress column in Pa read as
 MPa reaches 10⁶)."""
 
-MAX_FIT_STRESS_MPA = 1e9
-"""A `fit-material` stress above this [MPa] is refused (ours: beyond any material's; 1e300
-made the fit's matrix singular, an internal error)."""
 
 MIN_ACQUIRE_SCALE = 1e-3
 """Smallest ``acquire --l0-mm`` [mm] and ``--px-per-mm`` [px/mm] (ours): the manifest holds

@@ -26,19 +26,18 @@ from stretchcap._processes import VERBOSE  # --verbose's flag: the workers print
 from stretchcap.errors import StretchcapError
 
 
-def typed_number(text: str) -> float:
-    """A number as a user types it: :func:`float`, but a Python literal's ``_`` separator
-    (``1_0``, which float() reads as 10) is refused as not a number (ValueError)."""
+def _refuse_underscore(text: str, name: str, form: str) -> None:
+    """Refuse ``1_0``, a Python literal float() reads as 10, not a number a user types."""
     if "_" in text:
-        raise ValueError(f"{text!r}: '_' is not part of a number")
-    return float(text)
+        raise StretchcapError(f"{name} {text!r}: '_' is not part of a number ({form})")
 
 
 def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     """Parse ``START:STOP:STEP`` (STOP included) into an array; a single number is one point."""
+    _refuse_underscore(text, name, "START:STOP:STEP of numbers")
     parts = text.split(":")
     try:
-        values = [typed_number(p) for p in parts]
+        values = [float(p) for p in parts]
     except ValueError:
         raise StretchcapError(f"{name} {text!r}: expected START:STOP:STEP of numbers") from None
     if len(values) == 1:
@@ -73,14 +72,10 @@ def parse_coefficients(text: str | None, name: str) -> list[float] | None:
             f"{name} {text!r}: coefficient {empty[0]} of {len(parts)} is empty "
             "(comma-separated numbers, constant first)"
         )
+    _refuse_underscore(text, name, "comma-separated numbers, constant first")
     try:
-        coefs = [typed_number(p) for p in parts if p.strip()]
+        coefs = [float(p) for p in parts if p.strip()]
     except ValueError:
-        if "_" in text:
-            raise StretchcapError(
-                f"{name} {text!r}: '_' is not part of a number "
-                "(comma-separated numbers, constant first)"
-            ) from None
         raise StretchcapError(f"{name} {text!r}: expected comma-separated numbers") from None
     if not coefs or not all(np.isfinite(coefs)):
         raise StretchcapError(f"{name} {text!r}: expected finite comma-separated numbers")

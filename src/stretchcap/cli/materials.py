@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import click
 
@@ -65,9 +66,8 @@ def fit_material_cmd(
 
     import numpy as np
 
-    from stretchcap import paper
     from stretchcap.io import read_fit_data
-    from stretchcap.materials import MODELS, MODES, MPA, field_units, fit_modes
+    from stretchcap.materials import MODES, MPA, field_units, fit_modes
 
     wanted = [m.strip() for m in modes.split(",") if m.strip()]
     table, _ = read_fit_data(data, wanted, area_mm2=area_mm2, gauge_length_mm=gauge_length_mm)
@@ -83,22 +83,7 @@ def fit_material_cmd(
         raise StretchcapError(
             f"{data}: the {model} fit is singular (the data do not determine its parameters)"
         ) from None
-    n_par = len(MODELS[model].parameters)
-    if len(result.modes) == 1 and n_par > paper.FIT_ONE_MODE_MAX_PARAMETERS:
-        warnings.warn(
-            f"{model} has {n_par} parameters and only {result.modes[0]} data: the other "
-            "modes are extrapolated (see 'extrapolated'); fit more modes (--modes) or a "
-            "model of at most two parameters",
-            category=StretchcapWarning,
-            stacklevel=1,
-        )
-    if "ill-determined" in result.flags:
-        hint = f"; try --model {result.simpler_model}" if result.simpler_model else ""
-        warnings.warn(
-            f"{model} is ill-determined: a parameter's standard error exceeds its value{hint}",
-            category=StretchcapWarning,
-            stacklevel=1,
-        )
+    _fit_notes(model, result)
     parameters = field_units(model, result.parameters)  # keys and units: the registry's
     stderr = field_units(model, result.stderr)
     extrapolated = {
@@ -132,6 +117,32 @@ def fit_material_cmd(
             + (f"; flags: {', '.join(result.flags)}" if result.flags else "")
         },
     )
+
+
+def _fit_notes(model: str, result: Any) -> None:
+    """fit-material's notes on a fit: one mode for a model of many parameters, and a fit
+    whose parameters the data do not determine (``ill-determined``)."""
+    import warnings
+
+    from stretchcap import paper
+    from stretchcap.materials import MODELS
+
+    n_par = len(MODELS[model].parameters)
+    if len(result.modes) == 1 and n_par > paper.FIT_ONE_MODE_MAX_PARAMETERS:
+        warnings.warn(
+            f"{model} has {n_par} parameters and only {result.modes[0]} data: the other "
+            "modes are extrapolated (see 'extrapolated'); fit more modes (--modes) or a "
+            "model of at most two parameters",
+            category=StretchcapWarning,
+            stacklevel=1,
+        )
+    if "ill-determined" in result.flags:
+        hint = f"; try --model {result.simpler_model}" if result.simpler_model else ""
+        warnings.warn(
+            f"{model} is ill-determined: a parameter's standard error exceeds its value{hint}",
+            category=StretchcapWarning,
+            stacklevel=1,
+        )
 
 
 @cli.command("laminate")

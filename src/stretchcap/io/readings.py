@@ -136,8 +136,8 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
 
     The CSV has columns ``strain`` (engineering, fraction), ``stress_mpa`` (nominal) and
     optionally ``lateral_strain``; blank cells are read as NaN; a row holding an
-    instrument's overflow 9.9E37 is left out (with a note naming its line). A strain of -1 or less or
-    beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (percent), and a stress beyond
+    instrument's overflow 9.9E37 is left out (with a note naming its line). A strain of -1
+    or less or beyond :data:`stretchcap.paper.MAX_FIT_MATERIAL_STRAIN` (percent), a stress beyond
     :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` (Pa), are refused naming the line. An
     SRMD tensile file is detected by its first line.
 
@@ -170,7 +170,9 @@ def read_uniaxial(path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, Any]
     lines = np.flatnonzero(keep) + first
     if not keep.all():
         out = {col: v[keep] for col, v in out.items()}
-    check_strain_column(path, out["strain"], lines, "strain", NOT_PERCENT)
+    check_strain_column(
+        path, out["strain"], lines, "strain", NOT_PERCENT, paper.MAX_FIT_MATERIAL_STRAIN
+    )
     _check_stress_size(path, out["stress_mpa"], lines)
     data = pd.DataFrame({"strain": out["strain"], "stress_pa": out["stress_mpa"] * MPA})
     if "lateral_strain" in out:
@@ -234,11 +236,16 @@ def overflow_rows(path: str | os.PathLike, first: int, *columns: np.ndarray) -> 
 
 
 def check_strain_column(
-    path: str | os.PathLike, strain: np.ndarray, lines: np.ndarray, col: str, hint: str
+    path: str | os.PathLike,
+    strain: np.ndarray,
+    lines: np.ndarray,
+    col: str,
+    hint: str,
+    most: float = paper.MAX_PLAUSIBLE_STRAIN,
 ) -> None:
-    """Refuse a strain of -1 or less, or beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN`
-    (``hint`` says the likely cause), naming its line (``lines``: each value's file line)."""
-    most = paper.MAX_PLAUSIBLE_STRAIN
+    """Refuse a strain of -1 or less, or beyond ``most`` (a sensor's
+    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` unless given; ``hint`` says the likely
+    cause), naming its line (``lines``: each value's file line)."""
     low = np.flatnonzero(strain <= -1)
     if low.size:
         i = int(low[0])

@@ -166,7 +166,7 @@ def _checked_fit_data(
 ) -> tuple[np.ndarray, ...]:
     """One mode's data, the meter's overflow 9.9E37 left out with a note naming the data
     rows; a strain beyond :data:`stretchcap.paper.MAX_FIT_MATERIAL_STRAIN` (percent?) and a
-    stress beyond :data:`stretchcap.paper.MAX_FIT_STRESS_MPA` refused; a stress beyond
+    stress beyond :data:`stretchcap.paper.MAX_PLAUSIBLE_STRESS_MPA` refused; a stress beyond
     :data:`stretchcap.paper.ELASTOMER_MAX_STRESS_MPA` noted (Pa instead of MPa?)."""
     import warnings
 
@@ -201,10 +201,10 @@ def _checked_fit_data(
             f"{paper.MAX_FIT_MATERIAL_STRAIN:g})",
         )
     peak = float(np.max(np.abs(stress[np.isfinite(stress)]), initial=0.0)) / 1e6
-    if peak > paper.MAX_FIT_STRESS_MPA:
+    if peak > paper.MAX_PLAUSIBLE_STRESS_MPA:
         raise InputFileError(
             path,
-            f"{mode}: stress up to {peak:.4g} MPa: beyond {paper.MAX_FIT_STRESS_MPA:g} MPa, "
+            f"{mode}: stress up to {peak:.4g} MPa: beyond {paper.MAX_PLAUSIBLE_STRESS_MPA:g} MPa, "
             "not a material's (stress in Pa or another unit?)",
         )
     if peak > paper.ELASTOMER_MAX_STRESS_MPA:
