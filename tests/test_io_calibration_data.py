@@ -104,3 +104,22 @@ def test_trial_labels_and_numbers(tmp_path):
     path.write_text("trial,strain,capacitance_pf\nx,0,50\nx,0.5,75\n")
     with pytest.warns(StretchcapWarning, match=r"the trial column holds one trial \('x'\)"):
         read_calibration_data(path)
+
+
+def test_a_stretchsense_table_is_checked_as_a_csv_is(tmp_path):
+    # the review: the IN/DE table skipped the CSV's checks (an overflow read as 9.9e25 F
+    # without a note, a negative reading reported as a NumPy repr without its line)
+    from _shared import shared_data
+
+    lines = shared_data("stretchsense", "StretchTesting.csv").read_text().splitlines()
+    cells = lines[3].split(",")  # file line 4: T1, 14 mm
+    over, negative = tmp_path / "over.csv", tmp_path / "negative.csv"
+    over.write_text("\n".join([*lines[:3], ",".join([*cells[:4], "9.9E37"]), *lines[4:]]) + "\n")
+    note = r"over.csv: 1 overflow \(9.9E37\) reading\(s\) left out \(line 4\)"
+    with pytest.warns(StretchcapWarning, match=note):
+        data = read_calibration_data(over)
+    assert data.strain.size == 2 * (len(lines) - 1) - 1
+    bad = ",".join([cells[0], cells[1], "-298.1", *cells[3:]])
+    negative.write_text("\n".join([*lines[:3], bad, *lines[4:]]) + "\n")
+    with pytest.raises(InputFileError, match=r"negative.csv, line 4: capacitance -298.1 pF: must"):
+        read_calibration_data(negative)

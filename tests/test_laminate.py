@@ -302,6 +302,8 @@ def test_to_toml_is_the_inverse_of_from_dict():
     foam = Hyperfoam((0.05e6, 0.01e6), (2.0, -1.5), (0.3, 0.25))
     dielectric = Layer("d", 5e-4, CompressibleNeoHooke(0.1e6, 2e6), dielectric=True)
     stacks = [standard, Stack(tuple(layers)), Stack((Layer("e", 1e-4, foam), dielectric))]
+    # NumPy scalars write as numbers, not as np.float64(...), which TOML cannot read
+    stacks.append(standard_stack(dielectric_thickness=np.float64(5e-4)))
     for stack in stacks:
         text = stack.to_toml("a comment\nof two lines")
         assert text.startswith("# a comment\n# of two lines\n\n[[layer]]\n")

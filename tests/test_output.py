@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -60,14 +61,12 @@ def test_a_write_that_fails_names_the_file_not_the_temporary_one(tmp_path):
     assert ".tmp" not in str(info.value) and [p.name for p in tmp_path.iterdir()] == ["d"]
 
 
-def test_calibrate_names_a_missing_output_folder(capsys, tmp_path):
+def test_calibrate_names_a_missing_output_folder(capsys, tmp_path, monkeypatch):
     from stretchcap.cli import main
 
-    data = tmp_path / "ok.csv"
-    data.write_text("strain,capacitance_pf\n0,50\n0.5,75\n1,100\n1.5,125\n")
-    out = tmp_path / "sub" / "m.json"
-    assert main(["calibrate", str(data), "--bootstrap", "0", "--out", str(out)]) == 2
+    monkeypatch.chdir(tmp_path)  # relative paths: the line's length is not tmp_path's
+    Path("ok.csv").write_text("strain,capacitance_pf\n0,50\n0.5,75\n1,100\n1.5,125\n")
+    out = Path("sub") / "m.json"
+    assert main(["calibrate", "ok.csv", "--bootstrap", "0", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert (
-        err == f"stretchcap: error: cannot write {out}: folder {tmp_path / 'sub'} does not exist\n"
-    )
+    assert err == f"stretchcap: error: cannot write {out}: folder sub does not exist\n"

@@ -246,7 +246,7 @@ class Stack:
             material = layer.material
             spec = MATERIALS[material.name]
             lines += [*([""] if lines else []), "[[layer]]", f"name = {json.dumps(layer.name)}"]
-            lines.append(f"thickness_mm = {layer.thickness / MM!r}")
+            lines.append(f"thickness_mm = {float(layer.thickness / MM)!r}")
             lines.append(f"material = {json.dumps(material.name)}")
             for key, value in material.parameters.items():
                 declared = spec.parameter(key)
@@ -255,10 +255,10 @@ class Stack:
                         f"layer {layer.name!r}: parameter {key!r} has no file key"
                     )
                 if isinstance(value, tuple):
-                    converted = [declared.to_file(v) for v in value]
+                    converted = [float(declared.to_file(v)) for v in value]
                     text = repr(converted[0]) if len(converted) == 1 else repr(converted)
                 else:
-                    text = repr(declared.to_file(value))
+                    text = repr(float(declared.to_file(value)))
                 lines.append(f"{declared.key} = {text}")
             for key, electrical in (
                 ("sheet_resistance_ohm_sq", layer.sheet_resistance),
@@ -266,7 +266,7 @@ class Stack:
                 ("tan_delta", layer.tan_delta),
             ):
                 if electrical is not None:
-                    lines.append(f"{key} = {electrical!r}")
+                    lines.append(f"{key} = {float(electrical)!r}")
             if layer.dielectric:
                 lines.append("dielectric = true")
         return "\n".join(lines) + "\n"

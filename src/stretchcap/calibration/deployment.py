@@ -23,7 +23,7 @@ covariance, TᵀCT = diag μ_i, make the contrasts z = Tᵀx independent, z_i ~ 
 λ μ_i)) with λ = q/w; w is profiled out (ŵ(λ) = mean z_i²/(1 + λ μ_i), held at its floor)
 and λ maximised over a grid (:data:`WALK_RATIOS`). REML replaced the moments (residual
 mean square and mean square successive difference equated to their expectations) that
-schema 5 first wrote: at q = 0 both give q̂ = 0 in about 60 % of 10-trial series, but
+schema 5 first wrote: at q = 0 both give q̂ = 0 in 55–60 % of 10-trial series, but
 the moments' q̂ is 0 in about a quarter of strong walks too and REML's only where the walk
 looks white (Monte Carlo, tests/test_deployment.py).
 
@@ -67,7 +67,8 @@ interval, not drawn. The seed is fixed: a model reads the same bounds every time
 **What 10 trials can carry** (the Monte-Carlo gate, tests/test_deployment.py: 200
 simulated deployments calibrated on 10 trials of 8 readings, white trial offsets of
 0.15 %, scatter 0.25 % within a trial; coverage of the 95 % interval without / with the
-trial number): a straight drift without a walk 96.5–96.6 / 96.4–96.6 %, with no trial
+trial number): a straight drift without a walk (−0.05, −0.15 and 0 % per trial) 96.5–96.7 /
+96.4–97.4 %, with no trial
 offsets 95.0 / 95.1 %, recalibrated every 5 trials 96.4 / 96.5 %, walks of 0.05 and
 0.1 % per trial 95.4 / 94.9 % and 93.7 / 92.2 %: inside the gate's 93–97 % (≥ 90 % with
 the number). The moments with Satterthwaite's t gave 97.4–97.6 % without a walk. The
@@ -382,10 +383,14 @@ def _levels(
     y = mean[..., None] + spread[:, None] * rng.standard_normal((b, n.size, BOOTSTRAP_READINGS))
     tails = [0.5 * (1 - level), 0.5 * (1 + level)]
     with np.errstate(invalid="ignore", divide="ignore"):
-        if pooled:
-            z = (y[..., None] - shift[:, None, None, :]) / sd[:, None, None, :]
-            pit = np.mean(_normal_cdf(z), axis=-1)
-            return np.quantile(pit, tails)
+        if pooled:  # in blocks of series: (series, m, readings, m) grows as m²
+            step = max(1, int(4e6 // (n.size * n.size * y.shape[2])))
+            blocks = []
+            for i in range(0, b, step):
+                part = slice(i, i + step)
+                z = (y[part, :, :, None] - shift[part, None, None, :]) / sd[part, None, None, :]
+                blocks.append(np.mean(_normal_cdf(z), axis=-1))
+            return np.quantile(np.concatenate(blocks), tails)
         pit = _normal_cdf((y - shift[..., None]) / sd[..., None])
     return np.quantile(pit.transpose(1, 0, 2).reshape(n.size, -1), tails, axis=1).T
 

@@ -85,12 +85,7 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
     """
     first = read_text(path, "utf-8-sig").split("\n", 1)[0].strip().lower().split(",")
     if len(first) == 5 and [h.strip() for h in first[1:3]] == ["mm", "pf"]:
-        from stretchcap.io import read_stretchsense
-
-        data, _ = read_stretchsense(path)
-        lengths, c = data["length_m"].to_numpy(float), data["capacitance_f"].to_numpy(float)
-        groups: np.ndarray | None = data["trial"].to_numpy()
-        direction: np.ndarray | None = data["direction"].to_numpy(str)
+        lengths, c, groups, direction = _read_stretchsense(path)
     else:
         return _read_csv(path, length0)
     if np.any(lengths <= 0):
@@ -99,6 +94,28 @@ def read_calibration_data(path: str | os.PathLike, length0: float | None = None)
         )
     l0 = float(lengths.min()) if length0 is None else check_positive(length0, "length0")
     return CalibrationData(lengths / l0 - 1.0, c, groups, l0, str(path), direction, lengths)
+
+
+def _read_stretchsense(path: str | os.PathLike) -> tuple[np.ndarray, ...]:
+    """(lengths [m], capacitance [F], trials, directions) of a StretchSense table, checked
+    as a CSV's readings are: the meter's overflow left out with a note, a capacitance that
+    is not > 0 or above 1 mF refused, each naming its file line."""
+    from stretchcap.io import read_stretchsense
+
+    data, _ = read_stretchsense(path)
+    # its rows: every file line's loading pass (line 2 on), then its unloading pass
+    lines = np.tile(np.arange(len(data) // 2) + 2, 2)
+    c_pf = data["capacitance_f"].to_numpy(float) / 1e-12
+    keep = ~overflow_rows(path, 0, c_pf, lines=lines)
+    bad = np.flatnonzero(keep & ~((c_pf > 0) & (c_pf <= paper.MAX_OPTION_CAPACITANCE_PF)))
+    if bad.size:
+        i = int(bad[0])
+        raise InputFileError(
+            path, f"capacitance {c_pf[i]:g} pF: must be > 0 and at most 1 mF", line=int(lines[i])
+        )
+    lengths, trials = data["length_m"].to_numpy(float), data["trial"].to_numpy()
+    columns = (lengths, c_pf * 1e-12, trials, data["direction"].to_numpy(str))
+    return tuple(v[keep] for v in columns)
 
 
 def _read_csv(path: str | os.PathLike, length0: float | None) -> CalibrationData:

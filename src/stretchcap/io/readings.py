@@ -218,14 +218,17 @@ plausibility checks)."""
 NOT_PERCENT = "the strain column is a fraction (1.5 = 150 %), not percent"
 
 
-def overflow_rows(path: str | os.PathLike, first: int, *columns: np.ndarray) -> np.ndarray:
+def overflow_rows(
+    path: str | os.PathLike, first: int, *columns: np.ndarray, lines: np.ndarray | None = None
+) -> np.ndarray:
     """Which rows hold an instrument's overflow 9.9E37 in any of ``columns``: they are left
-    out, with a note naming their lines (as the LCR reader masks them)."""
+    out, with a note naming their lines (as the LCR reader masks them): row i's line is
+    ``first + i``, or ``lines[i]`` where given."""
     over = np.zeros(len(columns[0]), dtype=bool)
     for values in columns:
         over |= np.abs(np.abs(values) - OVERFLOW) <= 1e-3 * OVERFLOW  # NaN (blank): no
     if over.any():
-        rows = np.flatnonzero(over) + first
+        rows = np.flatnonzero(over) + first if lines is None else np.asarray(lines)[over]
         shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
         warnings.warn(
             f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
