@@ -161,7 +161,8 @@ def test_a_removed_model_takes_its_options_away(capsys, toy):
     try:
         assert all(p.name != "n" for p in all_commands()["predict"].params)
         assert main(["predict", "--model", "isotropic", "--c0-pf", "50", "--n", "1"]) == 2
-        assert "No such option '--n'" in capsys.readouterr().err
+        err = capsys.readouterr().err  # click's wording varies: "No such option: --n" (8.1)
+        assert "No such option" in err and "--n" in err
     finally:
         cap.MODELS["test-cli-toy"] = toy
 

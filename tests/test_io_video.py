@@ -81,6 +81,9 @@ def test_a_file_named_mkv_that_is_no_video_is_refused_by_name(tmp_path):
         video_info(fake)
 
 
+@pytest.mark.skipif(
+    not hasattr(cv2.utils, "logging"), reason="this OpenCV build has no log control"
+)
 def test_fake_videos_leave_no_ffmpeg_or_opencv_line_on_stderr(tmp_path):
     # FFmpeg printed "EBML header parsing failed", OpenCV's AVI parser "Unexpected element"
     import subprocess

@@ -52,7 +52,7 @@ def _mode(im: object) -> str:
     tile = getattr(im, "tile", None) or []
     args = tile[0][3] if tile and len(tile[0]) > 3 else None
     raw = args if isinstance(args, str) else (args[0] if isinstance(args, tuple) and args else "")
-    if mode.startswith("I;16") or (mode == "L" and ";16" in str(raw)):
+    if mode.startswith("I;16") or (mode in ("L", "I") and ";16" in str(raw)):
         return "16-bit grey"
     if mode in ("RGB", "RGBA") and ";16" in str(raw):
         return f"16-bit {mode}"

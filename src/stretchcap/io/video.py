@@ -161,14 +161,17 @@ def _open(path: Path) -> cv2.VideoCapture:
     after it, prints "Unexpected element" lines on stderr for a damaged file), OpenCV's log
     held at errors meanwhile (a file FFmpeg cannot open is a warning of OpenCV's, on stderr):
     a video that cannot be opened is our one error line."""
-    logging = cv2.utils.logging
+    logging = getattr(cv2.utils, "logging", None)  # not in every OpenCV build (4.10's wheel)
     api = cv2.CAP_FFMPEG if cv2.videoio_registry.hasBackend(cv2.CAP_FFMPEG) else cv2.CAP_ANY
-    level = logging.getLogLevel()
-    logging.setLogLevel(min(level, logging.LOG_LEVEL_ERROR))
+    level = None
+    if logging is not None:
+        level = logging.getLogLevel()
+        logging.setLogLevel(min(level, logging.LOG_LEVEL_ERROR))
     try:
         cap = cv2.VideoCapture(str(path), api)
     finally:
-        logging.setLogLevel(level)
+        if logging is not None:
+            logging.setLogLevel(level)
     if not cap.isOpened():
         raise InputFileError(path, "not a video OpenCV can decode")
     return cap
