@@ -121,5 +121,8 @@ def test_a_stretchsense_table_is_checked_as_a_csv_is(tmp_path):
     assert data.strain.size == 2 * (len(lines) - 1) - 1
     bad = ",".join([cells[0], cells[1], "-298.1", *cells[3:]])
     negative.write_text("\n".join([*lines[:3], bad, *lines[4:]]) + "\n")
-    with pytest.raises(InputFileError, match=r"negative.csv, line 4: capacitance -298.1 pF: must"):
+    with pytest.raises(
+        InputFileError,
+        match=r"negative.csv, line 4: capacitance -298.1 pF: a capacitance must be > 0",
+    ):
         read_calibration_data(negative)

@@ -107,12 +107,7 @@ def _read_stretchsense(path: str | os.PathLike) -> tuple[np.ndarray, ...]:
     lines = np.tile(np.arange(len(data) // 2) + 2, 2)
     c_pf = data["capacitance_f"].to_numpy(float) / 1e-12
     keep = ~overflow_rows(path, 0, c_pf, lines=lines)
-    bad = np.flatnonzero(keep & ~((c_pf > 0) & (c_pf <= paper.MAX_OPTION_CAPACITANCE_PF)))
-    if bad.size:
-        i = int(bad[0])
-        raise InputFileError(
-            path, f"capacitance {c_pf[i]:g} pF: must be > 0 and at most 1 mF", line=int(lines[i])
-        )
+    _check_positive(path, lines, c_pf, "capacitance", "pF", keep)
     lengths, trials = data["length_m"].to_numpy(float), data["trial"].to_numpy()
     columns = (lengths, c_pf * 1e-12, trials, data["direction"].to_numpy(str))
     return tuple(v[keep] for v in columns)
@@ -138,7 +133,7 @@ def _read_csv(path: str | os.PathLike, length0: float | None) -> CalibrationData
     keep = ~overflow_rows(path, first_line, c)
     if unit == "pF":
         check_pf_column(c[keep], c_col, path, first_line)
-    _check_positive(path, first_line, c, c_col, unit, keep)
+    _check_positive(path, np.arange(c.size) + first_line, c, c_col, unit, keep)
     groups = _trial_column(table, path, first_line)
     direction = _direction_column(table, path, first_line)
     if not keep.all():
@@ -205,23 +200,28 @@ def _direction_column(
 
 
 def _check_positive(
-    path: str | os.PathLike, first: int, c: np.ndarray, col: str, unit: str, keep: np.ndarray
+    path: str | os.PathLike,
+    lines: np.ndarray,
+    c: np.ndarray,
+    col: str,
+    unit: str,
+    keep: np.ndarray,
 ) -> None:
     """Refuse a capacitance that is not > 0, or above
-    :data:`stretchcap.paper.MAX_OPTION_CAPACITANCE_PF` (1 mF), naming its line and the value
-    as written."""
+    :data:`stretchcap.paper.MAX_OPTION_CAPACITANCE_PF` (1 mF), naming its line (``lines``:
+    each value's file line) and the value as written."""
     bad = keep & ~(c > 0)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise InputFileError(
-            path, f"{col} {c[i]:g} {unit}: a capacitance must be > 0", line=i + first
+            path, f"{col} {c[i]:g} {unit}: a capacitance must be > 0", line=int(lines[i])
         )
     most = paper.MAX_OPTION_CAPACITANCE_PF * (1.0 if unit == "pF" else 1e-12)
     high = keep & (c > most)
     if high.any():
         i = int(np.flatnonzero(high)[0])
         raise InputFileError(
-            path, f"{col} {c[i]:g} {unit}: more than {most:g} {unit} (1 mF)", line=i + first
+            path, f"{col} {c[i]:g} {unit}: more than {most:g} {unit} (1 mF)", line=int(lines[i])
         )
 
 
