@@ -39,6 +39,7 @@ def _env(extra_path: Path | None = None) -> dict[str, str]:
     return env
 
 
+@pytest.mark.slow  # two quick benchmarks run for real (about 13 s)
 def test_quick_benchmarks_skip_missing_extras_with_reason(tmp_path: Path) -> None:
     (tmp_path / "sitecustomize.py").write_text(BLOCK, encoding="utf-8")
     proc = subprocess.run(

@@ -197,11 +197,37 @@ def test_nothing_usable_is_exit_2(campaign, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_cli_analyze_and_summary(campaign, tmp_path, capsys):
-    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--format", "json"])
+def test_cli_analyze_and_summary(campaign, analyzed, tmp_path, capsys):
+    """`analyze --no-figures` writes the numbers of the run with figures (the module's),
+    without figures/ or report.html, and says where the results are."""
+    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--format", "json",
+                 "--no-figures"])  # fmt: skip
     out = capsys.readouterr().out
     assert code == 0
-    assert json.loads(out)["designs"]["standard"]["n_samples"] == 2
+    written = json.loads(out)
+    assert written["designs"]["standard"]["n_samples"] == 2
+    with_figures = json.loads((analyzed.out / "results.json").read_text(encoding="utf-8"))
+    assert written["designs"] == with_figures["designs"]
+    assert not (tmp_path / "r" / "figures").exists()
+    assert not (tmp_path / "r" / "report.html").exists()
+    assert {p.name for p in (tmp_path / "r").glob("*.csv")} == {p.name for p in
+            analyzed.out.glob("*.csv")}  # fmt: skip
+    assert main(["analyze", str(campaign), "--out", str(tmp_path / "t"), "--no-figures"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        f"results: {tmp_path / 't' / 'results.json'} (--no-figures: no figures or report)"
+    )
+
+
+@pytest.mark.parametrize("option", [["--no-titles"], ["--sample-figures", "all"]])
+def test_no_figures_refuses_the_drawing_options(campaign, tmp_path, capsys, option):
+    assert main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--no-figures",
+                 *option]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"stretchcap: error: --no-figures: draws no figures, so {' '.join(option)} has no effect\n"
+    )
+    assert not (tmp_path / "r").exists()
 
 
 def test_dask_local_cluster(campaign, tmp_path):

@@ -382,7 +382,6 @@ window.addEventListener("load", () => {
 </script></body>"""
 
 
-@pytest.mark.serial  # the browser
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium is not installed")
 def test_report_figures_display_in_headless_chromium(written, tmp_path):
     page = tmp_path / "check.html"  # the report plus a script that counts decoded images

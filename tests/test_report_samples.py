@@ -255,7 +255,6 @@ def test_sample_pages_of_ids_that_share_a_file_name(tmp_path):
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 
-@pytest.mark.serial  # the browser
 @pytest.mark.skipif(not Path(CHROMIUM).exists(), reason="no Chromium at /usr/bin/chromium")
 def test_sample_sections_display_in_chromium(analysed):
     """Issue 11 item 6: the per-sample pages display, each opened from the report's link

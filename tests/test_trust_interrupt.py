@@ -84,9 +84,10 @@ MOMENTS = {
     [
         ("early", signal.SIGTERM),
         ("workers-running", signal.SIGINT),
-        ("workers-running", signal.SIGTERM),
-        ("entries-written", signal.SIGTERM),
-        ("writing", signal.SIGINT),
+        # the later moments each wait for a run to get far (6-12 s): make test-slow
+        pytest.param("workers-running", signal.SIGTERM, marks=pytest.mark.slow),
+        pytest.param("entries-written", signal.SIGTERM, marks=pytest.mark.slow),
+        pytest.param("writing", signal.SIGINT, marks=pytest.mark.slow),
     ],  # fmt: skip
 )
 def test_a_killed_run_leaves_the_previous_results_and_no_process(done, moment, signum):

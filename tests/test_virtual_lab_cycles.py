@@ -63,3 +63,18 @@ def test_profile_refuses_bad_values():
         CyclicProfile(dwell_s=-1.0)
     with pytest.raises(StretchcapError, match="speed_factors"):
         CyclicProfile(speed_factors=())
+
+
+def test_the_lag_is_lsims_first_order_hold():
+    """The two-tap recursion of ``_lagged`` against scipy's own ``lsim`` (the independent
+    integrator it replaces) on a uniform grid: equal to rounding."""
+    import scipy.signal
+
+    from stretchcap.virtual_lab.cyclic import CyclicProfile, _lagged
+
+    profile = CyclicProfile(cycles=1)
+    t = np.arange(0.0, 40.0, 5e-3)
+    h = -0.4 * np.log1p(np.interp(t, [0, 10, 12, 25, 40], [0, 1.5, 1.5, 0, 0]))
+    _, q, _ = scipy.signal.lsim(([1.0], [profile.tau_s, 1.0]), h, t)
+    want = (1 - profile.delayed_share) * h + profile.delayed_share * q
+    np.testing.assert_allclose(_lagged(t, h, profile), want, rtol=0, atol=1e-12)

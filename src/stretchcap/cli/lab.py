@@ -43,11 +43,15 @@ if TYPE_CHECKING:  # concurrent.futures (and logging) off every command's start
 # demo
 
 
-def echo_report(out: Path | None) -> None:
-    """The last line of ``analyze`` and ``demo``: where the report is."""
+def echo_report(out: Path | None, *, report: bool = True) -> None:
+    """The last line of ``analyze`` and ``demo``: where the report is (without one, where the
+    results are)."""
     if out is None:  # analyze() always writes its folder: a result without one is a bug
         raise StretchcapError("the analysis returned no output folder")
-    click.echo(f"report: {out / 'report.html'}")
+    if report:
+        click.echo(f"report: {out / 'report.html'}")
+    else:
+        click.echo(f"results: {out / 'results.json'} (--no-figures: no figures or report)")
 
 
 @cli.command()
@@ -273,9 +277,14 @@ def measure_cmd(
 # simulate (virtual lab)
 
 
-def _analyze(experiment: Any, out: Path, **options: Any) -> Any:
-    """The pipeline with a progress bar fed by its per-sample events."""
-    from stretchcap.report import analyze
+def _analyze(experiment: Any, out: Path, *, figures: bool = True, **options: Any) -> Any:
+    """The pipeline with a progress bar fed by its per-sample events: with the report's
+    figures and page (:func:`stretchcap.report.analyze`), or without (``figures=False``:
+    :func:`stretchcap.pipeline.analyze`, its numbers the same)."""
+    if figures:
+        from stretchcap.report import analyze
+    else:
+        from stretchcap.pipeline import analyze
 
     with progress_bar("analyzing") as update:
         return analyze(
@@ -577,6 +586,12 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     "those missing from the earlier run when asked for.",
 )
 @click.option(
+    "--no-figures",
+    is_flag=True,
+    help="Write the numbers only: results.json, the tables and the models, without figures/ "
+    "and report.html (a scripted run; most of a small campaign's time is its figures).",
+)
+@click.option(
     "--free-edge-correction",
     "free_edge",
     multiple=True,
@@ -599,6 +614,7 @@ def analyze(
     allow_outside: bool,
     no_titles: bool,
     sample_figures: str,
+    no_figures: bool,
     free_edge: tuple[str, ...],
     fmt: str,
     **settings: Any,
@@ -615,6 +631,7 @@ def analyze(
     check_workers(workers)
     if wait_workers and scheduler is None:  # the wait is a cluster's: say so, don't ignore it
         raise StretchcapError(f"--wait-workers {wait_workers:g}: needs --scheduler ADDRESS")
+    drawing = _figure_options(no_figures, no_titles, sample_figures)
     overrides = settings_overrides(settings)
     root = Path(experiment)
     out_dir = Path(out) if out else (root if root.is_dir() else root.parent) / "results"
@@ -628,14 +645,25 @@ def analyze(
         strict=strict,
         allow_outside=allow_outside,
         settings=overrides,
-        titles=not no_titles,
-        sample_figures=sample_figures,
         free_edge=_free_edge_stacks(free_edge),
+        **drawing,
     )
     print_samples(result)
     if fmt == "json":
         click.echo(json.dumps(jsonable({**result.results, "out": str(result.out)})))
     else:
         print_design_summary(result)
-        echo_report(result.out)
+        echo_report(result.out, report=not no_figures)
     return exit_code(result, allow_partial)
+
+
+def _figure_options(no_figures: bool, no_titles: bool, sample_figures: str) -> dict[str, Any]:
+    """``_analyze``'s drawing options; ``--no-figures`` refuses the options that choose how
+    figures are drawn, when given."""
+    if not no_figures:
+        return {"titles": not no_titles, "sample_figures": sample_figures}
+    source = click.get_current_context().get_parameter_source("sample_figures")
+    if no_titles or source is not click.core.ParameterSource.DEFAULT:
+        given = "--no-titles" if no_titles else f"--sample-figures {sample_figures}"
+        raise StretchcapError(f"--no-figures: draws no figures, so {given} has no effect")
+    return {"figures": False}

@@ -5,9 +5,9 @@ comes from what lags behind it (ours, parameters in ``truth/campaign.json``):
 
 - **viscoelastic lateral contraction**: each lateral Hencky strain h = ln λ relaxes toward its
   equilibrium h_eq = −ν(ε) ln(1 + ε) (Eq 3) through a standard linear solid,
-  h = (1 − β) h_eq + β q with τ dq/dt = h_eq − q (:func:`scipy.signal.lsim`), for the gauge
-  and the transitions, width and thickness alike (β :data:`~stretchcap.paper.CYCLIC_DELAYED_SHARE`,
-  τ :data:`~stretchcap.paper.CYCLIC_TAU`);
+  h = (1 − β) h_eq + β q with τ dq/dt = h_eq − q (integrated exactly, as
+  :func:`scipy.signal.lsim` would), for the gauge and the transitions, width and thickness
+  alike (β :data:`~stretchcap.paper.CYCLIC_DELAYED_SHARE`, τ :data:`~stretchcap.paper.CYCLIC_TAU`);
 - **Mullins-type damage** of the first cycle: with m(t) the largest gauge strain so far over
   the profile's largest, the shear modulus is μ (1 − d_μ m) and the electrodes' sheet
   resistance R□ (1 + d_R m) (:data:`~stretchcap.paper.MULLINS_MODULUS`,
@@ -149,9 +149,17 @@ class CyclicPull:
 
 
 def _lagged(t: np.ndarray, h_eq: np.ndarray, profile: CyclicProfile) -> np.ndarray:
-    """h = (1 − β) h_eq + β q, τ dq/dt = h_eq − q, q(0) = h_eq(0) = 0."""
-    system = ([1.0], [profile.tau_s, 1.0])
-    _, q, _ = scipy.signal.lsim(system, h_eq, t)
+    """h = (1 − β) h_eq + β q, τ dq/dt = h_eq − q, q(0) = h_eq(0) = 0.
+
+    On the uniform grid ``t`` with h_eq linear between its points (the first-order hold of
+    ``scipy.signal.lsim``), the lag's exact step is a two-tap recursion, run by
+    ``scipy.signal.lfilter``: q[k+1] = a q[k] + b₁ h[k+1] + b₀ h[k], a = exp(−Δt/τ),
+    b₁ = 1 − (τ/Δt)(1 − a), b₀ = 1 − a − b₁ (lsim steps in Python, 40× slower here).
+    """
+    dt = float(t[1] - t[0])
+    a = float(np.exp(-dt / profile.tau_s))
+    b1 = 1.0 - profile.tau_s / dt * -np.expm1(-dt / profile.tau_s)
+    q = scipy.signal.lfilter([b1, 1.0 - a - b1], [1.0, -a], h_eq)
     return (1.0 - profile.delayed_share) * h_eq + profile.delayed_share * q
 
 
