@@ -80,7 +80,7 @@ def test_check_exits_2_exactly_when_analyze_does(campaign, tmp_path, capsys, nam
     code = main(["check", str(root)])
     assert _tree(root) == before  # check writes nothing
     check_err = capsys.readouterr().err
-    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out")])
+    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out"), "--no-figures"])
     analyze_err = capsys.readouterr().err
     assert code == analyzed == EXPECTED[name], (check_err, analyze_err)
     for line in analyze_err.splitlines():  # the samples analyze excludes, check names too
@@ -101,7 +101,7 @@ def test_check_follows_analyze_flags(campaign, tmp_path, capsys, name, flags):
     root = variant(campaign, tmp_path / "c", VARIANTS[name])
     code = main(["check", str(root), *flags, "--format", "json"])
     report = json.loads(capsys.readouterr().out)
-    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out"), *flags])
+    analyzed = main(["analyze", str(root), "--out", str(tmp_path / "out"), "--no-figures", *flags])
     analyze_err = capsys.readouterr().err
     assert code == analyzed == report["exit_code"], analyze_err
     assert report["would_fail"] == (code == 2)

@@ -38,7 +38,8 @@ def test_options_over_manifest_over_defaults_into_results(lab, tmp_path, capsys)
     out = tmp_path / "out"
     argv = ["analyze", str(campaign), "--out", str(out), "--bootstrap", "10",
             "--fit-range", "0:0.8", "--roi-mm", "30", "--roi-centre-mm", "2", "--seed", "3",
-            "--lcr-frequency-hz", "1000", "--nonlinearity-sigma", "4", "--cycle", "0"]  # fmt: skip
+            "--lcr-frequency-hz", "1000", "--nonlinearity-sigma", "4", "--cycle", "0",
+            "--no-figures"]  # fmt: skip
     assert main(argv) == 0, capsys.readouterr().err
     settings = _results(out)["settings"]
     assert settings["bootstrap"] == 10  # the command line over the manifest's 20

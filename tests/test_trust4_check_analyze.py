@@ -36,7 +36,7 @@ def _check(root: Path, capsys) -> Verdict:
 
 
 def _analyze(root: Path, out: Path, capsys) -> Verdict:
-    code = main(["analyze", str(root), "--out", str(out)])
+    code = main(["analyze", str(root), "--out", str(out), "--no-figures"])
     err = capsys.readouterr().err
     assert "internal error" not in err, err
     excluded = sorted(re.findall(r"^excluded (\S+): ", err, flags=re.M))

@@ -93,7 +93,8 @@ def test_cli_excluded_exits_2_lists_reasons_first_and_still_writes_results(
 
 def test_cli_allow_partial_exits_0_with_excluded_listed_first(campaigns, tmp_path, capsys):
     out = tmp_path / "out"
-    code = main(["analyze", str(campaigns["excluded"]), "--out", str(out), "--allow-partial"])
+    argv = ["analyze", str(campaigns["excluded"]), "--out", str(out), "--allow-partial"]
+    code = main([*argv, "--no-figures"])
     captured = capsys.readouterr()
     assert code == 0
     assert captured.err.splitlines()[0].startswith("excluded standard-2:")
@@ -102,7 +103,7 @@ def test_cli_allow_partial_exits_0_with_excluded_listed_first(campaigns, tmp_pat
 
 def test_cli_note_is_shown_and_exits_0(campaigns, tmp_path, capsys):
     code = main(["analyze", str(campaigns["note"]), "--out", str(tmp_path / "o"), "--format",
-                 "json"])  # fmt: skip
+                 "json", "--no-figures"])  # fmt: skip
     captured = capsys.readouterr()
     assert code == 0
     assert "suspect standard-1: 1 frame(s) absent from the frame-time file" in captured.err

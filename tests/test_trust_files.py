@@ -266,7 +266,9 @@ def test_analyze_refuses_a_manifest_path_outside_unless_allowed(tmp_path):
     manifest.write_text(text.replace(rel, f"../elsewhere/{first.name}"), encoding="utf-8")
     assert main(["analyze", str(campaign), "--out", str(tmp_path / "r")]) == 2
     assert not (tmp_path / "r").exists()
-    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--allow-outside"])
+    code = main(
+        ["analyze", str(campaign), "--out", str(tmp_path / "r"), "--allow-outside", "--no-figures"]
+    )
     assert code == 0
 
 
