@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # pandas is imported where it is used: the model file's path 
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, InputReadError, StretchcapError, StretchcapWarning
-from stretchcap.io._text import open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
+from stretchcap.io._text import UTF16_BOMS, open_regular, quote, read_text  # noqa: F401 (the readers' helpers too)
 
 Source = str | bytes | os.PathLike | IO[str] | IO[bytes]
 Buffer = bytes | mmap.mmap  # a file's bytes, read or mapped (:func:`file_bytes`)
@@ -127,10 +127,15 @@ def read_bytes(source: Source) -> tuple[bytes, str]:
 
 
 def _as_text(data: bytes, name: str) -> bytes:
-    """``data``, or the first sheet's text where it is an Excel workbook."""
+    """``data``, or the first sheet's text where it is an Excel workbook, or as UTF-8 where
+    it is UTF-16 text with its byte-order mark (:func:`~stretchcap.io._text.utf16_as_utf8`)."""
+    from stretchcap.io._text import utf16_as_utf8
     from stretchcap.io.spreadsheet import is_workbook, workbook_text
 
-    return workbook_text(data, name) if is_workbook(data) else data
+    if is_workbook(data):
+        return workbook_text(data, name)
+    utf8 = utf16_as_utf8(data, name)
+    return data if utf8 is None else utf8
 
 
 @contextmanager
@@ -150,7 +155,7 @@ def file_bytes(source: Source) -> Iterator[tuple[Buffer, str]]:
                     mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
         except (OSError, ValueError, InputFileError):
             mapped = None  # read_bytes names what is wrong
-        if mapped is not None and mapped[:4] == b"PK\x03\x04":  # a workbook: its text
+        if mapped is not None and (mapped[:4] == b"PK\x03\x04" or mapped[:2] in UTF16_BOMS):
             mapped.close()
             mapped = None
     if mapped is None:
@@ -176,7 +181,7 @@ def file_head(path: str | os.PathLike) -> bytes:
     try:
         with open_regular(path) as fh:
             head = fh.read(SNIFF_BYTES + 1)
-            if head.startswith(b"PK\x03\x04"):  # a workbook: the head of its sheet's text
+            if head.startswith((b"PK\x03\x04", *UTF16_BOMS)):  # a workbook, UTF-16: as text
                 return read_bytes(path)[0][: SNIFF_BYTES + 1]
             return head
     except OSError as exc:

@@ -416,13 +416,24 @@ def _named(name: str, kind: str) -> FileFormat:
     return FORMATS[name]
 
 
+_DESCRIBE = {
+    "tensile": 'describe it in a `[formats.NAME]` table (`header_row`, `time`, `extension` '
+    'and `load` = {column = "...", unit = "..."}) and set the sample\'s '
+    '`tensile_format = "NAME"`',
+    "lcr": 'describe it in a `[formats.NAME]` table (`header_line`, `columns`) and set the '
+    'sample\'s `lcr_format = "NAME"`',
+}
+"""What a refusal of an unrecognised sample's file tells the user to set."""
+
+
 def _unrecognised(path: str | os.PathLike, kind: str) -> InputFileError:
     tried = "; ".join(f"{f.name}: {f.recognised}" for f in formats_of(kind))
+    what = _DESCRIBE.get(kind, "give its format by name")
     return InputFileError(
         path,
-        f"not {KINDS[kind]} of a format stretchcap reads: no {kind} format recognises it "
-        f"(tried {tried or 'none: none is registered'}); give its format by name, or register "
-        "a reader for it (stretchcap.io.formats.register_format)",
+        f"not {KINDS[kind]} of a format stretchcap reads: {what}, or register a reader for it "
+        f"(stretchcap.io.formats.register_format); no {kind} format recognises it (tried "
+        f"{tried or 'none: none is registered'})",
     )
 
 

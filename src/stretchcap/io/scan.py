@@ -38,6 +38,7 @@ from typing import Any
 
 from stretchcap.errors import StretchcapError
 from stretchcap.io._common import check_name
+from stretchcap.io.tensile_vocabulary import LENGTH_KEYS, LENGTH_UNITS_MM, log_length_mm  # noqa: F401 (init's L0)
 
 __all__ = [
     "KINDS",
@@ -381,40 +382,6 @@ def _design_fields(spec: DesignSpec | None) -> dict[str, Any]:
         if not required:
             fields[key] = Entry(default, "default (ours; docs/manifest.md)")
     return fields
-
-
-#: A length's unit → mm (the units a tensile log's metadata gives a specimen's length in).
-LENGTH_UNITS_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "inch": 25.4, "inches": 25.4,
-                   "µm": 1e-3, "um": 1e-3, '"': 25.4}  # fmt: skip
-#: Metadata names of a specimen's (gauge) length, lower case, as the testers write them.
-LENGTH_KEYS = ("length", "gauge length", "specimen length", "initial length", "l0",
-               "grip separation", "messlänge", "anfangsmesslänge", "länge", "einspannlänge",
-               "標点間距離", "つかみ具間距離", "試験片長さ")  # fmt: skip
-_NUMBER_UNIT = re.compile(r"^\s*([0-9]+(?:[.,][0-9]+)?)\s*(\S+)?\s*$")
-
-
-def log_length_mm(metadata: Mapping[str, Any]) -> tuple[float, str] | None:
-    """A specimen length in a tensile log's metadata, converted to [mm], with the name and
-    unit it was given under (``"Length 11.23 cm"``); None when there is none in a known
-    unit (:data:`LENGTH_UNITS_MM`). The unit comes from the log's units of its results, a
-    unit in the name (``Length (in)``, ``Länge [cm]``) or one after the number (``"4.4 in"``).
-    """
-    results = metadata.get("results") or {}
-    units = metadata.get("result_units") or {}
-    for key, value in results.items():
-        m = re.match(r"^\s*(.*?)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*:?\s*$", str(key))
-        if m is None or m.group(1).lower() not in LENGTH_KEYS:
-            continue
-        unit = units.get(key) or m.group(2)
-        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
-        n = _NUMBER_UNIT.match(value) if isinstance(value, str) else None
-        if n is not None:
-            number, unit = float(n.group(1).replace(",", ".")), n.group(2) or unit
-        factor = LENGTH_UNITS_MM.get(str(unit).strip().lower()) if unit else None
-        if number is not None and factor is not None and 0 < number < float("inf"):
-            shown = value if isinstance(value, str) and n else f"{value:g} {unit}"
-            return float(number) * factor, f"{key} {shown}"
-    return None
 
 
 def _l0_guess(tensile: LabFile, design: dict[str, Any]) -> Any:

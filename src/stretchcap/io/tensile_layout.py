@@ -47,6 +47,9 @@ from stretchcap.io.tensile_vocabulary import (
     is_units_row,
     meaning,
     position_only,
+    CLOCK,
+    clock_seconds,
+    log_length_mm,
     unit_in_name,
     unit_of_cell,
 )
@@ -76,6 +79,7 @@ TENSILE_KEYS: dict[str, type | tuple[type, ...]] = {
     "extension": dict,
     "load": dict,
     "extension_from_position": bool,
+    "gauge_length_mm": (int, float),
 }
 """The keys of a tensile ``[formats.NAME]`` table and their TOML types."""
 
@@ -108,6 +112,9 @@ class TensileFormat:
     extension: ColumnSpec = field(default_factory=ColumnSpec)
     load: ColumnSpec = field(default_factory=ColumnSpec)
     extension_from_position: bool = False
+    gauge_length_mm: float | None = None
+    """The length a strain column is referred to (the extension is the strain times it),
+    where the log's header does not give it."""
     preset: bool = field(default=False, compare=False)
     """A vendor reader's own layout (``testxpert3``), not a sample's ``[formats.NAME]``."""
     reader: ClassVar[str] = "tensile-table"
@@ -127,6 +134,8 @@ class TensileFormat:
                 out[key] = given
         if self.extension_from_position:
             out["extension_from_position"] = True
+        if self.gauge_length_mm is not None:
+            out["gauge_length_mm"] = self.gauge_length_mm
         return out
 
     def given(self, **preset: Any) -> TensileFormat:
@@ -187,6 +196,11 @@ def tensile_format(name: str, table: Any, where: str = "formats") -> TensileForm
     for key in _COLUMN_KEYS:
         if key in table:
             out[key] = _column_spec(table[key], f"{at}.{key}", _KIND[key])
+    if "gauge_length_mm" in table:
+        length = float(table["gauge_length_mm"])
+        if not 0 < length < float("inf"):
+            raise StretchcapError(f"{at}.gauge_length_mm = {table['gauge_length_mm']}: must be > 0")
+        out["gauge_length_mm"] = length
     return TensileFormat(
         name,
         header_row=table.get("header_row"),
@@ -217,11 +231,11 @@ def _column_spec(table: dict[str, Any], at: str, kind: str) -> ColumnSpec:
 
 
 def find_header(rows: list[list[str]]) -> int | None:
-    """The first row that names a time and an extension or position column
+    """The first row that names a time and an extension, a position or a strain column
     (:func:`~stretchcap.io.tensile_vocabulary.meaning`)."""
     for i, row in enumerate(rows):
         found = {meaning(c) for c in row}
-        if "time_s" in found and found & {"extension_m", "position_m"}:
+        if "time_s" in found and found & {"extension_m", "position_m", "strain"}:
             return i
     return None
 
@@ -288,22 +302,28 @@ def read_laid_out(
     while len(names) > 1 and names[-1].startswith("column_") and not rows[header][-1]:
         names.pop()
     first = (units_at if units_at is not None else header) + 1
-    body, blocks = _body(data, name, enc, sep, decimal, names, first, one_block)
+    clocks = _clock_columns(rows, first, names)
+    body, blocks = _body(data, name, enc, sep, decimal, names, first, one_block, clocks)
     units_cells = rows[units_at] + [""] * len(names) if units_at is not None else None
-    df, columns, units = _columns(body, names, units_cells, fmt, name, header + 1)
+    results = {c[0]: _value(c[1] if len(c) > 1 else None, decimal) for c in rows[:header]
+               if c and c[0]}  # fmt: skip
+    result_units = {c[0]: c[2] for c in rows[:header] if len(c) > 2 and c[0] and c[2]}
+    gauge = fmt.gauge_length_mm, log_length_mm({"results": results, "result_units": result_units})
+    df, columns, units = _columns(body, names, units_cells, fmt, name, header + 1, gauge)
     check_times(df["time_s"].to_numpy(), name, first + 1, allow_duplicates=True)
     from stretchcap.io.bluehill import _mask_extension
 
     counts = _mask_extension(df)
     counts["truncated"] = body.attrs.get("truncated", 0)
     masked, notes = masked_report(name, counts)
-    results = {c[0]: (c[1] if len(c) > 1 else None) for c in rows[:header] if c and c[0]}
+    if body.attrs.get("summary"):
+        notes.append(f"{name}: {body.attrs['summary']}")
     return df, {
         "source": name,
         "masked": masked,
         "notes": notes,
-        "results": {k: _value(v, decimal) for k, v in results.items()},
-        "result_units": {},
+        "results": results,
+        "result_units": result_units,
         "columns": columns,
         "units": units,
         "encoding": enc,
@@ -325,12 +345,18 @@ def _body(
     names: list[str],
     first: int,
     one_block: bool,
+    clocks: list[str] | None = None,
 ) -> tuple[pd.DataFrame, int]:
     """The numbers from 0-based line ``first`` on (down to the block's end with
-    ``one_block``) and the count of blocks."""
+    ``one_block``; without, down to a block of summary lines that ends the file:
+    :func:`_summary_start`) and the count of blocks; ``clocks``: the columns of times of
+    day, kept as text."""
     raw_lines = data.split(b"\n")
     offset = sum(len(raw) + 1 for raw in raw_lines[:first])
     blocks = 1
+    summary = None if one_block else _summary_start(raw_lines, first, name, enc, sep, decimal)
+    if summary is not None:
+        data = b"\n".join(raw_lines[:summary]) + b"\n"
     if one_block:
         every = [cells(ln, sep) for ln in decode(data, name, enc)[0].split("\n")]
         end = next((i for i in range(first, len(every)) if not _numbers(every[i], decimal)), None)
@@ -348,13 +374,53 @@ def _body(
         sep=sep,
         decimal=decimal,
         index_col=False,
+        converters={c: str for c in clocks} if clocks else None,
     )
+    body.attrs["clocks"] = tuple(clocks or ())
+    if summary is not None:
+        body.attrs["summary"] = (
+            f"{len([r for r in raw_lines[summary:] if r.strip()])} summary line(s) after the "
+            f"data (from line {summary + 1}) left out"
+        )
     return body, blocks
+
+
+def _summary_start(
+    raw_lines: list[bytes], first: int, name: str, enc: str, sep: str, decimal: str
+) -> int | None:
+    """The 0-based line where a block of summary lines (results written after the data:
+    ``Max Load (lbf),0.61``) starts, or None: the lines after the last row of numbers, when
+    none of them is one and a blank line or a row of names sets them apart. A cell that is
+    not a number inside the data is not cut here: the rows of numbers below it keep it in,
+    and the parser names it."""
+    tail = [i for i in range(len(raw_lines) - 1, first - 1, -1) if raw_lines[i].strip()]
+    if not tail:
+        return None
+    for count, i in enumerate(tail):
+        text = decode(raw_lines[i], name, enc)[0]
+        if _numbers(cells(text, sep), decimal):
+            if count == 0:
+                return None
+            return i + 1
+        if count >= _SUMMARY_LINES:
+            return None
+    return None
+
+
+_SUMMARY_LINES = 50
+"""The most summary lines after a log's data that are left out (ours)."""
+
+
+def _clock_columns(rows: list[list[str]], first: int, names: list[str]) -> list[str]:
+    """The columns whose first value is a time of day (:data:`CLOCK`), by name."""
+    row = next((r for r in rows[first:] if any(r)), [])
+    return [n for n, c in zip(names, row, strict=False) if CLOCK.match(c)]
 
 
 def _numbers(cells: list[str], decimal: str) -> bool:
     filled = [c for c in cells if c]
-    return bool(filled) and all(to_number(c, decimal) is not None for c in filled)
+    return bool(filled) and all(to_number(c, decimal) is not None or CLOCK.match(c)
+                                for c in filled)  # fmt: skip
 
 
 def _value(text: str | None, decimal: str) -> Any:
@@ -437,7 +503,10 @@ def _columns(
     fmt: TensileFormat,
     name: str,
     header_line: int,
+    gauge: tuple[float | None, tuple[float, str] | None] = (None, None),
 ) -> tuple[pd.DataFrame, dict[str, str], dict[str, str]]:
+    """The glossary columns in SI; ``gauge``: the description's gauge length [mm] and the
+    header's (length, as shown), for a log whose length column is a strain."""
     where = _where(fmt, "NAME")
     picked = {k: _pick(names, getattr(fmt, k), k, where, name) for k in _COLUMN_KEYS}
     if picked["time"] is None:
@@ -454,13 +523,9 @@ def _columns(
     if picked["extension"] is None and position is not None:
         table = None if fmt.preset else fmt.name  # the sample's own table, where it has one
         raise InputFileError(name, position_only(names[position], table), header_line)
+    strain = None
     if picked["extension"] is None:
-        raise InputFileError(
-            name,
-            f"no extension column (the header names {', '.join(names)}): set "
-            f'`{where} extension = {{column = "...", unit = "mm"}}`',
-            header_line,
-        )
+        strain = _strain_column(names, fmt, gauge, name, header_line)
     df = pd.DataFrame(index=body.index)
     columns, units = {}, {}
     for key in _COLUMN_KEYS:
@@ -469,6 +534,10 @@ def _columns(
             continue
         spec: ColumnSpec = getattr(fmt, key)
         unit = spec.unit or _unit_of(names[j], units_cells[j] if units_cells else None)
+        if key == "time" and names[j] in body.attrs.get("clocks", ()):
+            df[_GLOSSARY[key]] = clock_seconds(body.iloc[:, j])
+            columns[_GLOSSARY[key]], units[_GLOSSARY[key]] = names[j], "hh:mm:ss"
+            continue
         if unit is None:
             raise InputFileError(
                 name,
@@ -480,11 +549,65 @@ def _columns(
         values = pd.to_numeric(body.iloc[:, j], errors="coerce").to_numpy(dtype=float)
         df[glossary] = values * si_factor(_KIND[key], unit, names[j], name, header_line + 1)
         columns[glossary], units[glossary] = names[j], unit
+    if strain is not None:
+        _extension_from_strain(df, body, strain, names, units_cells, name, header_line)
+        columns["extension_m"], units["extension_m"] = names[strain[0]], f"× {strain[2]}"
     if from_position:
         x = df["extension_m"].to_numpy()
         finite = x[np.isfinite(x)]
         df["extension_m"] = x - (finite[0] if finite.size else 0.0)
     return df, columns, units
+
+
+def _strain_column(
+    names: list[str],
+    fmt: TensileFormat,
+    gauge: tuple[float | None, tuple[float, str] | None],
+    name: str,
+    header_line: int,
+) -> tuple[int, float, str]:
+    """A log without an extension column: its strain column, the gauge length [mm] it is
+    referred to and how that was found; refused, saying what to set, where there is no
+    strain column or no gauge length."""
+    where = _where(fmt, "NAME")
+    j = next((j for j, n in enumerate(names) if meaning(n) == "strain"), None)
+    if j is None:
+        raise InputFileError(
+            name,
+            f"no extension column (the header names {', '.join(names)}): set "
+            f'`{where} extension = {{column = "...", unit = "mm"}}`',
+            header_line,
+        )
+    given, found = gauge
+    if given is not None:
+        return j, given, f"gauge_length_mm = {given:g}"
+    if found is not None:
+        return j, found[0], found[1]
+    raise InputFileError(
+        name,
+        f"no extension column, only a strain ({names[j]!r}) and no gauge length in the lines "
+        f"above the header: set `{where} gauge_length_mm = L` (the length the strain is "
+        "referred to) and the sample's `tensile_format`",
+        header_line,
+    )
+
+
+def _extension_from_strain(
+    df: pd.DataFrame,
+    body: pd.DataFrame,
+    strain: tuple[int, float, str],
+    names: list[str],
+    units_cells: list[str] | None,
+    name: str,
+    header_line: int,
+) -> None:
+    """``extension_m`` of the strain column (its unit from the units row or its name, else
+    a fraction) times the gauge length."""
+    j, length_mm, _ = strain
+    unit = _unit_of(names[j], units_cells[j] if units_cells else None) or ""
+    factor = si_factor("strain", unit, names[j], name, header_line + 1)
+    values = pd.to_numeric(body.iloc[:, j], errors="coerce").to_numpy(dtype=float)
+    df["extension_m"] = values * factor * length_mm * 1e-3
 
 
 def _unit_of(column: str, cell: str | None) -> str | None:

@@ -26,6 +26,11 @@ from __future__ import annotations
 
 import csv
 import re
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
 
 from stretchcap.io._common import UNITS, detect_encoding, rename_map, to_number
 
@@ -46,6 +51,11 @@ __all__ = [
     "unit_in_name",
     "unit_of_cell",
     "vendor_of",
+    "LENGTH_KEYS",
+    "LENGTH_UNITS_MM",
+    "log_length_mm",
+    "CLOCK",
+    "clock_seconds",
 ]
 
 HEAD_LINES = 300
@@ -221,3 +231,58 @@ def position_only(column: str, table: str | None = None) -> str:
         f"{found}: set `[formats.NAME] extension_from_position = true` and the sample's "
         '`tensile_format = "NAME"`'
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# a specimen's length in a log's header, and clock times
+
+
+#: A length's unit → mm (the units a tensile log's metadata gives a specimen's length in).
+LENGTH_UNITS_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "inch": 25.4, "inches": 25.4,
+                   "µm": 1e-3, "um": 1e-3, '"': 25.4}  # fmt: skip
+#: Metadata names of a specimen's (gauge) length, lower case, as the testers write them.
+LENGTH_KEYS = ("length", "gauge length", "specimen length", "initial length", "l0",
+               "gage length", "grip separation", "messlänge", "anfangsmesslänge",
+               "anfangsmesslänge l0", "länge", "einspannlänge",
+               "標点間距離", "つかみ具間距離", "試験片長さ")  # fmt: skip
+_NUMBER_UNIT = re.compile(r"^\s*([0-9]+(?:[.,][0-9]+)?)\s*(\S+)?\s*$")
+
+
+def log_length_mm(metadata: Mapping[str, Any]) -> tuple[float, str] | None:
+    """A specimen length in a tensile log's metadata, converted to [mm], with the name and
+    unit it was given under (``"Length 11.23 cm"``); None when there is none in a known
+    unit (:data:`LENGTH_UNITS_MM`). The unit comes from the log's units of its results, a
+    unit in the name (``Length (in)``, ``Länge [cm]``) or one after the number (``"4.4 in"``).
+    """
+    results = metadata.get("results") or {}
+    units = metadata.get("result_units") or {}
+    for key, value in results.items():
+        m = re.match(r"^\s*(.*?)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*:?\s*$", str(key))
+        if m is None or m.group(1).lower() not in LENGTH_KEYS:
+            continue
+        unit = units.get(key) or m.group(2)
+        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
+        n = _NUMBER_UNIT.match(value) if isinstance(value, str) else None
+        if n is not None:
+            number, unit = float(n.group(1).replace(",", ".")), n.group(2) or unit
+        factor = LENGTH_UNITS_MM.get(str(unit).strip().lower()) if unit else None
+        if number is not None and factor is not None and 0 < number < float("inf"):
+            shown = value if isinstance(value, str) and n else f"{value:g} {unit}"
+            return float(number) * factor, f"{key} {shown}"
+    return None
+
+
+CLOCK = re.compile(r"^\s*\d{1,2}:\d{2}:\d{2}(\.\d+)?\s*$")
+"""A time of day, ``hh:mm:ss`` or ``hh:mm:ss.sss`` (Mark-10 MESURgauge's time column)."""
+
+
+def clock_seconds(values: pd.Series) -> np.ndarray:
+    """Times of day (:data:`CLOCK`) as seconds from the first one, a day added where the
+    clock passes midnight; a cell that is not a time of day is NaN."""
+    text = values.astype(str).str.strip()
+    seconds = pd.to_timedelta(text.where(text.str.match(CLOCK.pattern)), errors="coerce")
+    s = seconds.dt.total_seconds().to_numpy(dtype=float)
+    back = np.r_[False, np.diff(s) < -43200.0]  # the clock wrapped at midnight
+    s = s + 86400.0 * np.cumsum(back)
+    finite = s[np.isfinite(s)]
+    return s - (finite[0] if finite.size else 0.0)
