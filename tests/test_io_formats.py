@@ -276,7 +276,9 @@ def test_a_file_no_format_recognises_gets_one_clear_error(tmp_path, content):
         read_tensile(path)
     message = str(caught.value)
     assert message.startswith(f"{path}: not a tensile log of a format stretchcap reads")
-    assert "no tensile format recognises it (tried bluehill: a time and an extension" in message
+    assert "no tensile format recognises it: tried bluehill: a time and an extension" in message
+    # what to set comes first: the CLI's line is cut at 300 characters
+    assert message.index("set the sample's `tensile_format") < message.index("tried bluehill")
     assert "\n" not in message
 
 

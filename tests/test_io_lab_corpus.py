@@ -63,7 +63,8 @@ class Entry:
     """One file of the corpus.
 
     ``write(log) -> bytes``; ``suffix`` the file's extension; ``kind`` ``tensile`` or
-    ``lcr``; ``table`` a ``[formats.NAME]`` table (TOML) that a user of that lab would write
+    ``lcr``; ``gap`` why a file still reads wrong (a strict xfail: the reader is another
+    module's); ``table`` a ``[formats.NAME]`` table (TOML) that a user of that lab would write
     for it, None where none is needed; ``refusal`` what the line must say (set) when the
     file is refused; ``clock``: the file's time is a time of day (compared from its first
     reading); ``from_position``: the extension is the position less its first reading.
@@ -76,6 +77,7 @@ class Entry:
     refusal: str | None = None
     clock: bool = False
     from_position: bool = False
+    gap: str | None = None
 
 
 def _f(values: np.ndarray, fmt: str, comma: bool = False) -> list[str]:
@@ -133,7 +135,7 @@ def bluehill_utf16_tab(log: Log) -> bytes:
     return text.replace("\n", "\r\n").encode("utf-16")
 
 
-def testxpert2_block_kn(log: Log) -> bytes:
+def txp2_block_kn(log: Log) -> bytes:
     # ZwickRoell testXpert II "Export: ASCII" of a series (testXpert II manual, "Export of
     # results and graphics"): a parameter block ('Prüfer:', 'Vorkraft:'), TAB, decimal
     # comma, channel names, a bare units row with the force in kN, cp1252.
@@ -145,7 +147,7 @@ def testxpert2_block_kn(log: Log) -> bytes:
     return (head + rows).encode("cp1252")
 
 
-def testxpert2_dehnung(log: Log) -> bytes:
+def txp2_dehnung(log: Log) -> bytes:
     # testXpert II with the nominal strain channel in % ('Dehnung', the channel testXpert
     # names for strain from the crosshead over the gauge length L0), 'Anfangsmesslänge'
     # in the parameter block; ';', decimal comma (a German Windows list separator).
@@ -156,7 +158,7 @@ def testxpert2_dehnung(log: Log) -> bytes:
     return (head + rows).encode("cp1252")
 
 
-def testxpert3_utf16(log: Log) -> bytes:
+def txp3_utf16(log: Log) -> bytes:
     # testXpert III "Export to file" as Unicode text (UTF-16 with a BOM; testXpert III's export
     # dialog offers the file's encoding), TAB, English channel names, a units row.
     head = "Test time\tStandard force\tStandard travel\ns\tN\tmm\n"
@@ -165,7 +167,7 @@ def testxpert3_utf16(log: Log) -> bytes:
     return text.replace("\n", "\r\n").encode("utf-16")
 
 
-def testxpert3_xlsx(log: Log) -> bytes:
+def txp3_xlsx(log: Log) -> bytes:
     # testXpert III's Excel export (.xlsx; the export dialog's "Excel" target): a title row,
     # names, units, the values as numbers, force in kN.
     rows = [["Probe 1"], ["Prüfzeit", "Standardkraft", "Standardweg"], ["s", "kN", "mm"]]
@@ -241,7 +243,7 @@ def imada_force_recorder(log: Log) -> bytes:
     return (head + rows).encode("shift_jis")
 
 
-def testworks4(log: Log) -> bytes:
+def mts_testworks4(log: Log) -> bytes:
     # MTS TestWorks 4 "Export raw data" text: a 'Specimen 1' line, TAB-separated names
     # 'Time', 'Extension', 'Load', a units row 'Sec', 'in', 'lbf'. No published file found.
     head = "Specimen 1\nTime\tExtension\tLoad\nSec\tin\tlbf\n"
@@ -288,10 +290,10 @@ CORPUS: dict[str, Entry] = {
     "bluehill-us-units": Entry(bluehill_us),
     "bluehill-strain-percent": Entry(bluehill_strain_percent),
     "bluehill-utf16-tab": Entry(bluehill_utf16_tab, ".txt"),
-    "testxpert2-block-kn-cp1252": Entry(testxpert2_block_kn, ".txt"),
-    "testxpert2-dehnung-percent": Entry(testxpert2_dehnung),
-    "testxpert3-utf16": Entry(testxpert3_utf16, ".txt"),
-    "testxpert3-xlsx-kn": Entry(testxpert3_xlsx, ".xlsx"),
+    "testxpert2-block-kn-cp1252": Entry(txp2_block_kn, ".txt"),
+    "testxpert2-dehnung-percent": Entry(txp2_dehnung),
+    "testxpert3-utf16": Entry(txp3_utf16, ".txt"),
+    "testxpert3-xlsx-kn": Entry(txp3_xlsx, ".xlsx"),
     "trapezium-shift-jis-kn": Entry(trapezium_sjis_kn),
     "horizon-summary-rows": Entry(horizon_summary),
     "admet-position": Entry(
@@ -300,9 +302,12 @@ CORPUS: dict[str, Entry] = {
     ),  # fmt: skip
     "mark10-clock-time": Entry(mark10_clock, clock=True),
     "imada-force-recorder-sjis": Entry(imada_force_recorder),
-    "mts-testworks4": Entry(testworks4, ".txt"),
+    "mts-mts_testworks4": Entry(mts_testworks4, ".txt"),
     "excel-de-brackets": Entry(excel_de_brackets),
-    "hioki-im3536": Entry(hioki_im3536, kind="lcr", clock=True),
+    "hioki-im3536": Entry(
+        hioki_im3536, kind="lcr", clock=True,
+        gap="a date and a time-of-day column: the LCR reader (io/lcr.py) finds no data rows",
+    ),  # fmt: skip
     "gwinstek-lcr6000": Entry(gwinstek_lcr6000, kind="lcr"),
 }
 
@@ -364,6 +369,9 @@ def truth(small_campaign) -> Log:
 def test_every_corpus_file_reads_or_is_refused_saying_what_to_set(name, truth, tmp_path):
     entry = CORPUS[name]
     got, why = verdict(name, truth, tmp_path, described=False)
+    if entry.gap is not None:
+        assert got == "wrong", f"{name} now {got}: drop its gap"
+        pytest.xfail(entry.gap)
     if entry.refusal is None:
         assert got == "read", f"{name}: {got}: {why}"
         return

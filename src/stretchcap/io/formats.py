@@ -417,13 +417,12 @@ def _named(name: str, kind: str) -> FileFormat:
 
 
 _DESCRIBE = {
-    "tensile": 'describe it in a `[formats.NAME]` table (`header_row`, `time`, `extension` '
-    'and `load` = {column = "...", unit = "..."}) and set the sample\'s '
+    "tensile": 'describe it in a `[formats.NAME]` table and set the sample\'s '
     '`tensile_format = "NAME"`',
-    "lcr": 'describe it in a `[formats.NAME]` table (`header_line`, `columns`) and set the '
-    'sample\'s `lcr_format = "NAME"`',
+    "lcr": 'describe it in a `[formats.NAME]` table and set the sample\'s `lcr_format = "NAME"`',
 }
-"""What a refusal of an unrecognised sample's file tells the user to set."""
+"""What a refusal of an unrecognised sample's file tells the user to set (the table's keys
+are in ``docs/manifest.md``)."""
 
 
 def _unrecognised(path: str | os.PathLike, kind: str) -> InputFileError:
@@ -431,9 +430,9 @@ def _unrecognised(path: str | os.PathLike, kind: str) -> InputFileError:
     what = _DESCRIBE.get(kind, "give its format by name")
     return InputFileError(
         path,
-        f"not {KINDS[kind]} of a format stretchcap reads: {what}, or register a reader for it "
-        f"(stretchcap.io.formats.register_format); no {kind} format recognises it (tried "
-        f"{tried or 'none: none is registered'})",
+        f"not {KINDS[kind]} of a format stretchcap reads: {what} (no {kind} format recognises "
+        f"it: tried {tried or 'none: none is registered'}), or register a reader for it "
+        "(stretchcap.io.formats.register_format)",
     )
 
 
