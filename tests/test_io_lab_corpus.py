@@ -388,3 +388,51 @@ def test_the_corpus_is_independent_and_large_enough():
     for name, entry in CORPUS.items():
         source = inspect.getsource(entry.write)
         assert "# " in source.split("\n", 2)[1], f"{name}: no source named"
+
+
+# ---------------------------------------------------------------------------------------------
+# check and analyze of campaigns whose samples' logs are corpus files (slow)
+
+
+def _use(root: Path, name: str) -> None:
+    """Each sample's log of the entry's kind replaced by the corpus file; its table (if any)
+    added to the manifest and named by the samples."""
+    entry = CORPUS[name]
+    log_name = "lcr" if entry.kind == "lcr" else "tensile"
+    for sample in SAMPLES:
+        new = f"{sample}/{log_name}{entry.suffix}"
+        (root / new).write_bytes(entry.write(_log(root, sample)))
+        if entry.suffix != ".csv":
+            (root / sample / f"{log_name}.csv").unlink()
+        line = f'{log_name} = "{new}"'
+        if entry.table:
+            line += f'\n{log_name}_format = "corpus"'
+        _manifest(root, f'{log_name} = "{sample}/{log_name}.csv"', line)
+    if entry.table:
+        with (root / "experiment.toml").open("a", encoding="utf-8") as fh:
+            fh.write(f"\n[formats.corpus]\n{entry.table}\n")
+
+
+READS = [n for n, e in CORPUS.items() if e.gap is None]
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::UserWarning")
+@pytest.mark.parametrize("name", READS)
+def test_check_and_analyze_read_a_campaign_of_corpus_files(name, small_campaign, small_analysis,
+                                                           tmp_path, capsys):  # fmt: skip
+    from stretchcap.cli import main
+    from stretchcap.pipeline import analyze
+
+    root = copy_of(small_campaign, tmp_path / "c")
+    _use(root, name)
+    assert main(["check", str(root), "--format", "json"]) == 0, capsys.readouterr().err
+    report = json.loads(capsys.readouterr().out)
+    assert sorted(report["samples"]) == list(SAMPLES)
+    clean = json.loads((small_analysis / "results.json").read_text(encoding="utf-8"))
+    got = analyze(root).results
+    assert not got["excluded_samples"], got["excluded_samples"]
+    assert got["designs"]["standard"]["n_samples"] == len(SAMPLES)
+    a, b = _published(got), _published(clean)
+    off = {k: a[k] / b[k] - 1 for k in b if abs(a[k] / b[k] - 1) > RULE}
+    assert not off, f"{name}: outside 0.5 % of the clean run: {off}"
