@@ -436,3 +436,58 @@ def test_check_and_analyze_read_a_campaign_of_corpus_files(name, small_campaign,
     a, b = _published(got), _published(clean)
     off = {k: a[k] / b[k] - 1 for k in b if abs(a[k] / b[k] - 1) > RULE}
     assert not off, f"{name}: outside 0.5 % of the clean run: {off}"
+
+
+# ---------------------------------------------------------------------------------------------
+# init on the corpus as labs lay it out (slow: every file is read)
+
+
+def _lay_out(lab: Path, campaign: Path, by_instrument: bool) -> None:
+    """Sample ``sNN`` per corpus entry: the entry's file and the campaign's other log, in a
+    folder per instrument (named after the entry's maker) or flat with name prefixes; and a
+    note that is no lab file."""
+    log = _log(campaign, "standard-1")
+    for k, (name, entry) in enumerate(CORPUS.items(), 1):
+        sid, kind = f"s{k:02d}", entry.kind
+        other = "lcr" if kind == "tensile" else "tensile"
+        maker = name.split("-")[0].replace("excel", "tester")
+        mine = lab / (maker if kind == "tensile" else "lcr") if by_instrument else lab
+        theirs = lab / ("lcr" if kind == "tensile" else "instron") if by_instrument else lab
+        for folder in (mine, theirs):
+            folder.mkdir(parents=True, exist_ok=True)
+        stem = "" if by_instrument else f"_{kind}"
+        (mine / f"{sid}{stem}{entry.suffix}").write_bytes(entry.write(log))
+        (theirs / f"{sid}{'' if by_instrument else '_' + other}.csv").write_bytes(
+            (campaign / "standard-1" / f"{other}.csv").read_bytes()
+        )
+    (lab / "readme.txt").write_text("bench 3\n", encoding="utf-8")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("by_instrument", [True, False], ids=["by-instrument", "flat"])
+def test_init_names_every_corpus_file_it_cannot_place(by_instrument, small_campaign, tmp_path,
+                                                      capsys):  # fmt: skip
+    import tomllib
+
+    from stretchcap.cli import main
+
+    lab = tmp_path / "lab"
+    _lay_out(lab, small_campaign, by_instrument)
+    assert main(["init", str(lab)]) == 0
+    err = capsys.readouterr().err
+    doc = tomllib.loads((lab / "experiment.toml").read_text(encoding="utf-8"))
+    placed = {s["id"] for s in doc["samples"]}
+    files = [p for p in lab.rglob("*") if p.is_file() and p.name != "experiment.toml"]
+    written = {p.relative_to(lab).as_posix() for p in files
+               if any(p.relative_to(lab).as_posix() in (s.get("tensile"), s.get("lcr"))
+                      for s in doc["samples"])}  # fmt: skip
+    for p in files:
+        rel = p.relative_to(lab).as_posix()
+        assert rel in written or rel in err, f"{rel}: neither placed nor named"
+    # each file a reader refuses is named with the refusal, which says what to set
+    admet = next(n for n in err.splitlines() if "s10" in n and n.startswith("unrecognised"))
+    assert "extension_from_position = true" in admet
+    assert "unrecognised: readme.txt" in err
+    reads = {f"s{k:02d}" for k, n in enumerate(CORPUS, 1) if CORPUS[n].refusal is None
+             and CORPUS[n].gap is None}  # fmt: skip
+    assert reads <= placed, sorted(reads - placed)

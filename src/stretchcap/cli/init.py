@@ -127,7 +127,8 @@ def init_cmd(
     text = draft_manifest(scan, spec, view_map, px_map)
     path = write_manifest(folder, text, force=force)
     for p in scan.unrecognised:
-        click.echo(f"unrecognised: {ascii_path(p, scan.root)}", err=True)
+        why = scan.reasons.get(p)
+        click.echo(f"unrecognised: {ascii_path(p, scan.root)}{f': {why}' if why else ''}", err=True)
     for p, why in scan.skipped:
         click.echo(f"note: skipped {ascii_path(p, scan.root)}: {why}", err=True)
     for s in scan.samples:

@@ -49,6 +49,7 @@ __all__ = [
     "LabScan",
     "classify",
     "draft_manifest",
+    "refusal",
     "scan_lab",
 ]
 
@@ -60,7 +61,9 @@ _SEPARATORS = re.compile(r"[_\-. ]+")
 INSTRUMENT_FOLDERS = frozenset(
     {"instron", "bluehill", "zwick", "zwickroell", "testxpert", "shimadzu", "trapezium", "mts",
      "tensile", "tester", "load", "lcr", "e4980", "e4980a", "keysight", "hioki", "capacitance",
-     "camera", "cam", "frames", "images", "video", "videos", "photos"}
+     "camera", "cam", "frames", "images", "video", "videos", "photos", "horizon", "tinius",
+     "tiniusolsen", "admet", "mtest", "mtestquattro", "mark10", "mesur", "imada", "testworks",
+     "gwinstek", "keithley", "lcr6000", "im3536"}
 )  # fmt: skip
 _SKIPPED = {"experiment.toml"}
 
@@ -101,6 +104,8 @@ class LabScan:
     skipped: list[tuple[Path, str]] = field(default_factory=list)
     """Paths left out, with the reason: not a regular file or folder (a FIFO, a device), or
     a sample whose name is not a plain label (:func:`stretchcap.io._common.check_name`)."""
+    reasons: dict[Path, str] = field(default_factory=dict)
+    """Why an unrecognised file that a format recognises was not read (:func:`refusal`)."""
 
 
 _UNREADABLE = (StretchcapError, OSError, UnicodeError)
@@ -126,6 +131,27 @@ def _registered(path: Path) -> LabFile | None:
             except _UNREADABLE:
                 continue
             return LabFile(path, kind, metadata, fmt.name)
+    return None
+
+
+def refusal(path: str | os.PathLike) -> str | None:
+    """Why a file that :func:`classify` does not take is not read, where a tensile or LCR
+    format recognises it (its reader's refusal, which says what to set); None where no
+    format recognises it."""
+    from stretchcap.errors import InputFileError
+    from stretchcap.io import formats
+
+    for kind in ("tensile", "lcr"):
+        try:
+            if not formats.recognise(path, kind):
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                formats.read_lab_file(path, kind)
+        except InputFileError as exc:
+            return exc.reason if exc.line is None else f"line {exc.line}: {exc.reason}"
+        except _UNREADABLE as exc:
+            return str(exc)
     return None
 
 
@@ -322,7 +348,8 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
                 skipped.append((f.path, f"its sample's name is refused: {exc}"))
             continue
         ordered.append(samples[key])
-    return LabScan(root, ordered, unrecognised, skipped)
+    reasons = {p: why for p in unrecognised if p.is_file() and (why := refusal(p))}
+    return LabScan(root, ordered, unrecognised, skipped, reasons)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -653,6 +680,12 @@ def _unplaced(scan: LabScan, most: int = 10) -> str:
     return f" ({'; '.join(parts)})" if parts else ""
 
 
+def _why(scan: LabScan, path: Path) -> str:
+    """`` (why it was not read)`` for an unrecognised file a format recognises, else ``""``."""
+    why = scan.reasons.get(path)
+    return f" ({why})" if why else ""
+
+
 def default_analysis() -> dict[str, Any]:
     """The ``[analysis]`` table ``init`` writes: every key commented out with its default,
     unit and meaning (uncomment one to set it; ``analyze``'s options override it)."""
@@ -677,6 +710,7 @@ def _footer(scan: LabScan) -> list[str]:
             f"({f.kind})"
             for f in s.extra
         ]
-    lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}" for p in scan.unrecognised]
+    lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}{_why(scan, p)}"
+              for p in scan.unrecognised]  # fmt: skip
     lines += [f"skipped: {p.relative_to(scan.root).as_posix()}: {why}" for p, why in scan.skipped]
     return ([""] if lines else []) + lines
