@@ -119,8 +119,10 @@ def bluehill_strain_percent(log: Log) -> bytes:
     # whose raw-data export lists 'Time', 'Tensile strain (Strain 1)', 'Load'; the pymechtest
     # exports in shared/data/bluehill hold such a strain column, in (%)), and its 'Length'
     # in the results block.
-    head = (f'Specimen number (included),1\nLength,"{log.l0_mm:.5f}",mm\n\n'
-            "Time,Tensile strain (Strain 1),Load\n(s),(%),(N)\n")
+    head = (
+        f'Specimen number (included),1\nLength,"{log.l0_mm:.5f}",mm\n\n'
+        "Time,Tensile strain (Strain 1),Load\n(s),(%),(N)\n"
+    )
     return (head + _rows(",", _f(log.time_s, ".5f"), _f(100 * log.extension_mm / log.l0_mm,
                                                         ".6f"), _f(log.load_n, ".5f"))).encode()  # fmt: skip
 
@@ -151,8 +153,9 @@ def txp2_dehnung(log: Log) -> bytes:
     # testXpert II with the nominal strain channel in % ('Dehnung', the channel testXpert
     # names for strain from the crosshead over the gauge length L0), 'Anfangsmesslänge'
     # in the parameter block; ';', decimal comma (a German Windows list separator).
-    head = (f"Anfangsmesslänge L0;{log.l0_mm:.2f};mm\n\nPrüfzeit;Standardkraft;Dehnung\n"
-            "s;N;%\n").replace(".", ",")
+    head = (
+        f"Anfangsmesslänge L0;{log.l0_mm:.2f};mm\n\nPrüfzeit;Standardkraft;Dehnung\ns;N;%\n"
+    ).replace(".", ",")
     rows = _rows(";", _f(log.time_s, ".4f", True), _f(log.load_n, ".6f", True),
                  _f(100 * log.extension_mm / log.l0_mm, ".6f", True))  # fmt: skip
     return (head + rows).encode("cp1252")
@@ -297,7 +300,9 @@ CORPUS: dict[str, Entry] = {
     "trapezium-shift-jis-kn": Entry(trapezium_sjis_kn),
     "horizon-summary-rows": Entry(horizon_summary),
     "admet-position": Entry(
-        admet_position, refusal="extension_from_position = true", from_position=True,
+        admet_position,
+        refusal="extension_from_position = true",
+        from_position=True,
         table="extension_from_position = true",
     ),  # fmt: skip
     "mark10-clock-time": Entry(mark10_clock, clock=True),
@@ -305,7 +310,9 @@ CORPUS: dict[str, Entry] = {
     "mts-mts_testworks4": Entry(mts_testworks4, ".txt"),
     "excel-de-brackets": Entry(excel_de_brackets),
     "hioki-im3536": Entry(
-        hioki_im3536, kind="lcr", clock=True,
+        hioki_im3536,
+        kind="lcr",
+        clock=True,
         gap="a date and a time-of-day column: the LCR reader (io/lcr.py) finds no data rows",
     ),  # fmt: skip
     "gwinstek-lcr6000": Entry(gwinstek_lcr6000, kind="lcr"),

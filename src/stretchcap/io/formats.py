@@ -417,7 +417,7 @@ def _named(name: str, kind: str) -> FileFormat:
 
 
 _DESCRIBE = {
-    "tensile": 'describe it in a `[formats.NAME]` table and set the sample\'s '
+    "tensile": "describe it in a `[formats.NAME]` table and set the sample's "
     '`tensile_format = "NAME"`',
     "lcr": 'describe it in a `[formats.NAME]` table and set the sample\'s `lcr_format = "NAME"`',
 }

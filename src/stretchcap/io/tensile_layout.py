@@ -38,18 +38,18 @@ from stretchcap.io._common import (
     to_number,
 )
 from stretchcap.io.tensile_vocabulary import (
+    CLOCK,
     HEAD_LINES,
     VOCABULARY,
     cells,
+    clock_seconds,
     decimal_mark,
     decoded_head,
     delimiter,
     is_units_row,
+    log_length_mm,
     meaning,
     position_only,
-    CLOCK,
-    clock_seconds,
-    log_length_mm,
     unit_in_name,
     unit_of_cell,
 )
