@@ -38,6 +38,7 @@ from typing import Any
 
 from stretchcap.errors import StretchcapError
 from stretchcap.io._common import check_name
+from stretchcap.io.tensile_vocabulary import LENGTH_KEYS, LENGTH_UNITS_MM, log_length_mm  # noqa: F401 (init's L0)
 
 __all__ = [
     "KINDS",
@@ -48,6 +49,7 @@ __all__ = [
     "LabScan",
     "classify",
     "draft_manifest",
+    "refusal",
     "scan_lab",
 ]
 
@@ -59,7 +61,9 @@ _SEPARATORS = re.compile(r"[_\-. ]+")
 INSTRUMENT_FOLDERS = frozenset(
     {"instron", "bluehill", "zwick", "zwickroell", "testxpert", "shimadzu", "trapezium", "mts",
      "tensile", "tester", "load", "lcr", "e4980", "e4980a", "keysight", "hioki", "capacitance",
-     "camera", "cam", "frames", "images", "video", "videos", "photos"}
+     "camera", "cam", "frames", "images", "video", "videos", "photos", "horizon", "tinius",
+     "tiniusolsen", "admet", "mtest", "mtestquattro", "mark10", "mesur", "imada", "testworks",
+     "gwinstek", "keithley", "lcr6000", "im3536"}
 )  # fmt: skip
 _SKIPPED = {"experiment.toml"}
 
@@ -100,6 +104,8 @@ class LabScan:
     skipped: list[tuple[Path, str]] = field(default_factory=list)
     """Paths left out, with the reason: not a regular file or folder (a FIFO, a device), or
     a sample whose name is not a plain label (:func:`stretchcap.io._common.check_name`)."""
+    reasons: dict[Path, str] = field(default_factory=dict)
+    """Why an unrecognised file that a format recognises was not read (:func:`refusal`)."""
 
 
 _UNREADABLE = (StretchcapError, OSError, UnicodeError)
@@ -125,6 +131,27 @@ def _registered(path: Path) -> LabFile | None:
             except _UNREADABLE:
                 continue
             return LabFile(path, kind, metadata, fmt.name)
+    return None
+
+
+def refusal(path: str | os.PathLike) -> str | None:
+    """Why a file that :func:`classify` does not take is not read, where a tensile or LCR
+    format recognises it (its reader's refusal, which says what to set); None where no
+    format recognises it."""
+    from stretchcap.errors import InputFileError
+    from stretchcap.io import formats
+
+    for kind in ("tensile", "lcr"):
+        try:
+            if not formats.recognise(path, kind):
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                formats.read_lab_file(path, kind)
+        except InputFileError as exc:
+            return exc.reason if exc.line is None else f"line {exc.line}: {exc.reason}"
+        except _UNREADABLE as exc:
+            return str(exc)
     return None
 
 
@@ -321,7 +348,8 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
                 skipped.append((f.path, f"its sample's name is refused: {exc}"))
             continue
         ordered.append(samples[key])
-    return LabScan(root, ordered, unrecognised, skipped)
+    reasons = {p: why for p in unrecognised if p.is_file() and (why := refusal(p))}
+    return LabScan(root, ordered, unrecognised, skipped, reasons)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -381,40 +409,6 @@ def _design_fields(spec: DesignSpec | None) -> dict[str, Any]:
         if not required:
             fields[key] = Entry(default, "default (ours; docs/manifest.md)")
     return fields
-
-
-#: A length's unit → mm (the units a tensile log's metadata gives a specimen's length in).
-LENGTH_UNITS_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "inch": 25.4, "inches": 25.4,
-                   "µm": 1e-3, "um": 1e-3, '"': 25.4}  # fmt: skip
-#: Metadata names of a specimen's (gauge) length, lower case, as the testers write them.
-LENGTH_KEYS = ("length", "gauge length", "specimen length", "initial length", "l0",
-               "grip separation", "messlänge", "anfangsmesslänge", "länge", "einspannlänge",
-               "標点間距離", "つかみ具間距離", "試験片長さ")  # fmt: skip
-_NUMBER_UNIT = re.compile(r"^\s*([0-9]+(?:[.,][0-9]+)?)\s*(\S+)?\s*$")
-
-
-def log_length_mm(metadata: Mapping[str, Any]) -> tuple[float, str] | None:
-    """A specimen length in a tensile log's metadata, converted to [mm], with the name and
-    unit it was given under (``"Length 11.23 cm"``); None when there is none in a known
-    unit (:data:`LENGTH_UNITS_MM`). The unit comes from the log's units of its results, a
-    unit in the name (``Length (in)``, ``Länge [cm]``) or one after the number (``"4.4 in"``).
-    """
-    results = metadata.get("results") or {}
-    units = metadata.get("result_units") or {}
-    for key, value in results.items():
-        m = re.match(r"^\s*(.*?)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*:?\s*$", str(key))
-        if m is None or m.group(1).lower() not in LENGTH_KEYS:
-            continue
-        unit = units.get(key) or m.group(2)
-        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
-        n = _NUMBER_UNIT.match(value) if isinstance(value, str) else None
-        if n is not None:
-            number, unit = float(n.group(1).replace(",", ".")), n.group(2) or unit
-        factor = LENGTH_UNITS_MM.get(str(unit).strip().lower()) if unit else None
-        if number is not None and factor is not None and 0 < number < float("inf"):
-            shown = value if isinstance(value, str) and n else f"{value:g} {unit}"
-            return float(number) * factor, f"{key} {shown}"
-    return None
 
 
 def _l0_guess(tensile: LabFile, design: dict[str, Any]) -> Any:
@@ -686,6 +680,12 @@ def _unplaced(scan: LabScan, most: int = 10) -> str:
     return f" ({'; '.join(parts)})" if parts else ""
 
 
+def _why(scan: LabScan, path: Path) -> str:
+    """`` (why it was not read)`` for an unrecognised file a format recognises, else ``""``."""
+    why = scan.reasons.get(path)
+    return f" ({why})" if why else ""
+
+
 def default_analysis() -> dict[str, Any]:
     """The ``[analysis]`` table ``init`` writes: every key commented out with its default,
     unit and meaning (uncomment one to set it; ``analyze``'s options override it)."""
@@ -710,6 +710,7 @@ def _footer(scan: LabScan) -> list[str]:
             f"({f.kind})"
             for f in s.extra
         ]
-    lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}" for p in scan.unrecognised]
+    lines += [f"unrecognised: {p.relative_to(scan.root).as_posix()}{_why(scan, p)}"
+              for p in scan.unrecognised]  # fmt: skip
     lines += [f"skipped: {p.relative_to(scan.root).as_posix()}: {why}" for p, why in scan.skipped]
     return ([""] if lines else []) + lines
