@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -281,11 +281,10 @@ def _analyze(experiment: Any, out: Path, *, figures: bool = True, **options: Any
     """The pipeline with a progress bar fed by its per-sample events: with the report's
     figures and page (:func:`stretchcap.report.analyze`), or without (``figures=False``:
     :func:`stretchcap.pipeline.analyze`, its numbers the same)."""
-    if figures:
-        from stretchcap.report import analyze
-    else:
-        from stretchcap.pipeline import analyze
+    from stretchcap.pipeline import analyze as numbers_only
+    from stretchcap.report import analyze as with_report
 
+    analyze: Callable[..., Any] = with_report if figures else numbers_only
     with progress_bar("analyzing") as update:
         return analyze(
             experiment,
