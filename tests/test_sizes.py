@@ -60,7 +60,7 @@ def function_lengths(source: str) -> dict[str, int]:
                 if not isinstance(child, ast.ClassDef):
                     lengths[name] = child.end_lineno - child.lineno + 1
                 visit(child, name + ".")
-            else:
+            elif not isinstance(child, ast.expr):  # no def inside an expression: not walked
                 visit(child, prefix)
 
     visit(ast.parse(source), "")
@@ -73,7 +73,8 @@ def offenders(root: Path) -> tuple[dict[str, int], dict[str, int]]:
     modules, functions = {}, {}
     for name, path in module_files(root).items():
         source = path.read_text(encoding="utf-8")
-        if (n := lines_of_code(source)) > MAX_MODULE_LOC:
+        # lines of code never outnumber lines: only a longer file needs them counted
+        if source.count("\n") >= MAX_MODULE_LOC and (n := lines_of_code(source)) > MAX_MODULE_LOC:
             modules[name] = n
         for func, n in function_lengths(source).items():
             if n > MAX_FUNCTION_LINES:
