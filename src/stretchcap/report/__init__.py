@@ -2,6 +2,8 @@
 
 The package, one concern a module:
 
+- :mod:`~stretchcap.report.data`: what the figures draw, typed (:class:`FigureData`, from
+  the analysis' result or an output folder), and the part of it each figure's task gets;
 - :mod:`~stretchcap.report.figures`: the paper's figures (``figure_1c`` … ``figure_3b``),
   each taking ``ax=`` and returning its :class:`matplotlib.figure.Figure`; Figure 2a with a
   residual panel; captions that carry the number of samples;
@@ -33,6 +35,7 @@ sensors" (the paper in ``shared/paper``), Figures 1-3.
 from stretchcap.pipeline.results import STANDARD
 from stretchcap.report._plot import EMPIRICAL_MODELS, FIGURE_2A_MODELS, PNG_DPI
 from stretchcap.report.cycles import cycles_section
+from stretchcap.report.data import DesignData, FigureData
 from stretchcap.report.design_figure import plot_tradeoff
 from stretchcap.report.figures import (
     CAPTIONS,
@@ -74,6 +77,8 @@ from stretchcap.report.writer import ReportWriter, analyze
 __all__ = [
     "analyze",
     "ReportWriter",
+    "DesignData",
+    "FigureData",
     "cycles_section",
     "figure_1c",
     "figure_1d",

@@ -77,9 +77,7 @@ def _campaign(results: Mapping[str, Any]) -> str:
     return str(results.get("campaign") or "(unnamed)")
 
 
-def _new_figure(
-    paper_figure: str, results: Mapping[str, Any], ncols: int = 1, residual: bool = False
-) -> Figure:
+def _new_figure(paper_figure: str, campaign: str, ncols: int = 1, residual: bool = False) -> Figure:
     """A figure titled after the paper's figure, ``ncols`` panels (and, with ``residual``, a
     residual panel under each, a third of its height, sharing its strain axis)."""
     from matplotlib.figure import Figure
@@ -87,7 +85,7 @@ def _new_figure(
     height = _PANEL[1] * (1.35 if residual else 1)
     fig = Figure(figsize=(_PANEL[0] * (0.75 if ncols > 1 else 1) * ncols, height))
     fig.set_layout_engine("constrained")
-    title = f"Recreates Figure {paper_figure} of the paper for campaign {_campaign(results)}"
+    title = f"Recreates Figure {paper_figure} of the paper for campaign {campaign}"
     fig.suptitle(fit_title(title, fig.get_figwidth(), _SUPTITLE_SIZE), fontsize=_SUPTITLE_SIZE)
     if residual:
         fig.subplots(2, ncols, squeeze=False, sharex="col", height_ratios=[3, 1])
@@ -154,7 +152,7 @@ def drop_titles(fig: Figure) -> Figure:
 def _target(
     ax: Axes | Iterable[Axes] | None,
     paper_figure: str,
-    results: Mapping[str, Any],
+    campaign: str,
     ncols: int = 1,
     residual: bool = False,
 ) -> tuple[Figure, list[Axes]]:
@@ -165,7 +163,7 @@ def _target(
 
         axes: list[Axes] = [ax] if isinstance(ax, Axes) else list(ax)
         return axes[0].get_figure(root=True), axes  # type: ignore[return-value]
-    fig = _new_figure(paper_figure, results, ncols, residual)
+    fig = _new_figure(paper_figure, campaign, ncols, residual)
     return fig, list(fig.axes)
 
 
@@ -208,24 +206,6 @@ def _band(ax: Axes, x: Any, lower: Any, upper: Any, color: str, label: str | Non
 def _incompressibility_line(ax: Axes) -> None:
     ax.axhline(INCOMPRESSIBLE_NU, color="black", linestyle=":", linewidth=1.2,
                label=r"incompressible, $\nu$ = 0.5")  # fmt: skip
-
-
-def _design(results: Mapping[str, Any], design: str) -> Mapping[str, Any] | None:
-    return (results.get("designs") or {}).get(design)
-
-
-def _fit_curve(results: Mapping[str, Any], design: str, direction: str) -> Any:
-    """The design's linear Hencky fit of ν_<direction> as a PoissonCurve, or None."""
-    from stretchcap.poisson import PoissonCurve
-
-    info = _design(results, design) or {}
-    fit = ((info.get("poisson") or {}).get(f"nu_{direction}") or {}).get("hencky")
-    if not fit or not fit.get("coefficients"):
-        return None
-    try:
-        return PoissonCurve.from_dict(fit)
-    except StretchcapError:
-        return None
 
 
 def qc_figure(size: tuple[float, float]) -> Figure:

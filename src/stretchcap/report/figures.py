@@ -1,8 +1,9 @@
 """The paper's Figures 1c-3b drawn for a campaign (:mod:`stretchcap.report`).
 
-Each ``figure_*`` function draws one of the paper's figures from the analysis outputs of a
-campaign (``results.json`` as a dict and the tidy tables ``poisson.csv``, the mean ν table,
-``capacitance.csv`` and ``models.csv`` as DataFrames, see ``docs/report.md``) and returns a
+Each ``figure_*`` function draws one of the paper's figures from the analysis of a campaign,
+typed (:class:`~stretchcap.report.data.FigureData`: from the analysis' result, or read from
+its output folder; its tidy tables ``poisson.csv``, the mean ν table, ``capacitance.csv``
+and ``models.csv`` as DataFrames, see ``docs/report.md``) and returns a
 :class:`matplotlib.figure.Figure` built without pyplot, so no global state is touched; given
 ``ax=`` it draws on the caller's axes and returns their figure, so that a user can restyle
 or combine the figures. Titles say which paper figure is recreated and for which campaign.
@@ -42,7 +43,6 @@ from stretchcap.report._plot import (
     EMPIRICAL_MODELS,
     FIGURE_2A_MODELS,
     _band,
-    _fit_curve,
     _incompressibility_line,
     _note_missing,
     _pct,
@@ -51,6 +51,7 @@ from stretchcap.report._plot import (
     _target,
     drop_titles,
 )
+from stretchcap.report.data import TABLES, FigureData
 from stretchcap.report.marks import point_marks
 
 if TYPE_CHECKING:
@@ -147,13 +148,7 @@ def _marked_points(ax: Axes, m: pd.DataFrame, marker: str, color: str, label: st
                 label=f"{label}: > {_SIGMA:g} robust σ from its fit")  # fmt: skip
 
 
-def figure_1c(
-    results: Mapping[str, Any],
-    poisson: pd.DataFrame | None,
-    poisson_mean: pd.DataFrame | None,
-    design: str = STANDARD,
-    ax: Axes | None = None,
-) -> Figure:
+def figure_1c(data: FigureData, design: str = STANDARD, ax: Axes | None = None) -> Figure:
     """Figure 1c: the linear-elastic (Cauchy, Eq 2) and hyperelastic (Hencky, Eq 3) ν_w.
 
     The paper shows silicone alone; here the campaign's ``design`` (the standard sensor's
@@ -161,12 +156,12 @@ def figure_1c(
     Drawn on ``ax`` when given (its figure is returned); means of fewer than three samples
     are hollow markers.
     """
-    fig, (ax,) = _target(ax, "1c", results)
+    fig, (ax,) = _target(ax, "1c", data.campaign)
     drawn = False
     for definition, color, name in (("cauchy", "tab:orange", "Cauchy (Eq 2)"),
                                     ("hencky", "tab:blue", "Hencky (Eq 3)")):  # fmt: skip
-        _frames(ax, poisson, design, "w", f"nu_{definition}", color)
-        drawn |= _mean_curve(ax, poisson_mean, design, "w", definition, color,
+        _frames(ax, data.poisson, design, "w", f"nu_{definition}", color)
+        drawn |= _mean_curve(ax, data.poisson_mean, design, "w", definition, color,
                              f"{name}, mean ± std")  # fmt: skip
     if not drawn:
         _say_missing(ax, f"width samples of design {design!r}")
@@ -177,24 +172,18 @@ def figure_1c(
     return fig
 
 
-def figure_1d(
-    results: Mapping[str, Any],
-    poisson: pd.DataFrame | None,
-    poisson_mean: pd.DataFrame | None,
-    design: str = STANDARD,
-    ax: Axes | None = None,
-) -> Figure:
+def figure_1d(data: FigureData, design: str = STANDARD, ax: Axes | None = None) -> Figure:
     """Figure 1d: Hencky ν_w and ν_t of the standard design's dielectric, mean ± std.
 
     The paper's panel also shows the layers tested alone (EIG-silicone, silicone); a
     campaign holds sensors only. The incompressibility line ν = 0.5 is dotted. Drawn on
     ``ax`` when given (its figure is returned).
     """
-    fig, (ax,) = _target(ax, "1d", results)
+    fig, (ax,) = _target(ax, "1d", data.campaign)
     drawn = False
     for direction, color in (("w", "tab:blue"), ("t", "tab:red")):
-        _frames(ax, poisson, design, direction, "nu_hencky", color)
-        drawn |= _mean_curve(ax, poisson_mean, design, direction, "hencky", color,
+        _frames(ax, data.poisson, design, direction, "nu_hencky", color)
+        drawn |= _mean_curve(ax, data.poisson_mean, design, direction, "hencky", color,
                              f"{_NU[direction]}, mean ± std")  # fmt: skip
     if not drawn:
         _say_missing(ax, f"Poisson's ratios of design {design!r}")
@@ -206,27 +195,24 @@ def figure_1d(
     return fig
 
 
-def _measured_designs(results: Mapping[str, Any], poisson_mean: pd.DataFrame | None) -> list[str]:
-    """Designs with mean ν rows, the standard design first, then in results' order."""
-    have = set() if poisson_mean is None or poisson_mean.empty else set(poisson_mean["design"])
-    order = [STANDARD, *(d for d in (results.get("designs") or {}) if d != STANDARD)]
+def _measured_designs(data: FigureData) -> list[str]:
+    """Designs with mean ν rows, the standard design first, then in the analysis' order."""
+    mean = data.poisson_mean
+    have = set() if mean is None or mean.empty else set(mean["design"])
+    order = [STANDARD, *(d for d in data.designs if d != STANDARD)]
     return [d for d in order if d in have] + sorted(have - set(order))
 
 
-def figure_1e(
-    results: Mapping[str, Any],
-    poisson_mean: pd.DataFrame | None,
-    ax: Axes | None = None,
-) -> Figure:
+def figure_1e(data: FigureData, ax: Axes | None = None) -> Figure:
     """Figure 1e: every measured design's mean Hencky ν_w and ν_t with its linear fit.
 
     Means are markers (std left out for clarity, as in the paper); the linear fits are the
-    analysis' fits in ``results``; ν = 0.5 dotted. A mean of fewer than three samples is a
+    analysis' fits (:attr:`DesignData.nu_fits <stretchcap.report.data.DesignData.nu_fits>`); ν = 0.5 dotted. A mean of fewer than three samples is a
     hollow marker, one more than 3 robust σ from its design's fit a red cross
     (:func:`~stretchcap.report.marks.point_marks`). Drawn on ``ax`` when given.
     """
-    fig, (ax,) = _target(ax, "1e", results)
-    designs = _measured_designs(results, poisson_mean)
+    fig, (ax,) = _target(ax, "1e", data.campaign)
+    designs = _measured_designs(data)
     if not designs:
         _say_missing(ax, "Poisson's ratio measurements")
         return fig
@@ -234,10 +220,11 @@ def figure_1e(
     for i, design in enumerate(designs):
         color = colors[i % len(colors)]
         for direction, marker in (("w", "o"), ("t", "^")):
-            m = _rows(poisson_mean, design=design, direction=direction, definition="hencky")
+            m = _rows(data.poisson_mean, design=design, direction=direction, definition="hencky")
             if m.empty:
                 continue
-            curve = _fit_curve(results, design, direction)
+            shown = data.designs.get(design)
+            curve = None if shown is None else shown.nu_fits.get(direction)
             _marked_points(ax, point_marks(m, curve), marker, color,
                            f"{design} {_NU[direction]}")  # fmt: skip
             if curve is not None:
@@ -342,22 +329,20 @@ def _residual_panel(
 
 def _capacitance_figure(
     paper_figure: str,
-    results: Mapping[str, Any],
+    data: FigureData,
     panels: Iterable[tuple[str, Iterable[str]]],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
     ax: Axes | Iterable[Axes] | None = None,
     residual: bool = False,
 ) -> Figure:
     """One capacitance panel per (design, curves); with ``residual`` a residual panel under
     each (when ``ax`` is given: the panels first, then as many residual axes, if any)."""
     panels = list(panels)
-    fig, axes = _target(ax, paper_figure, results, ncols=len(panels), residual=residual)
+    fig, axes = _target(ax, paper_figure, data.campaign, ncols=len(panels), residual=residual)
     main, below = axes[: len(panels)], axes[len(panels) :]
     for a, (design, curves) in zip(main, panels, strict=True):
-        _capacitance_panel(a, design, curves, capacitance, models)
+        _capacitance_panel(a, design, curves, data.capacitance, data.models)
     for a, (design, curves) in zip(below, panels, strict=False):
-        _residual_panel(a, design, curves, models)
+        _residual_panel(a, design, curves, data.models)
         main[0].set_xlabel("")
     if len(panels) > 1:  # panel letters as the paper's: 2c, 2d, 2e
         for a, letter in zip(main, "cdefgh", strict=False):
@@ -366,9 +351,7 @@ def _capacitance_figure(
 
 
 def figure_2a(
-    results: Mapping[str, Any],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
+    data: FigureData,
     design: str = STANDARD,
     ax: Axes | Iterable[Axes] | None = None,
 ) -> Figure:
@@ -376,58 +359,46 @@ def figure_2a(
     empirical, with a residual panel under it (each model minus the fit, in %).
 
     ``ax``: one Axes (the capacitance panel alone) or two (capacitance, residuals)."""
-    return _capacitance_figure("2a", results, [(design, FIGURE_2A_MODELS)], capacitance,
-                               models, ax, residual=True)  # fmt: skip
+    return _capacitance_figure("2a", data, [(design, FIGURE_2A_MODELS)], ax, residual=True)
 
 
 def figure_2b(
-    results: Mapping[str, Any],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
+    data: FigureData,
     design: str = STANDARD,
     ax: Axes | None = None,
 ) -> Figure:
     """Figure 2b: the empirical models (measured ν_t, or ν_t = K − ν_w) against the fit."""
-    return _capacitance_figure("2b", results, [(design, EMPIRICAL_MODELS)], capacitance,
-                               models, ax)  # fmt: skip
+    return _capacitance_figure("2b", data, [(design, EMPIRICAL_MODELS)], ax)
 
 
 def figure_2cde(
-    results: Mapping[str, Any],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
+    data: FigureData,
     designs: tuple[str, str, str] = FIGURE_2CDE_DESIGNS,
     ax: Iterable[Axes] | None = None,
 ) -> Figure:
     """Figures 2c-e: the empirical models for the half-length, half-width, double-thickness
     (``ax``: three Axes)."""
-    return _capacitance_figure(
-        "2c–e", results, [(d, EMPIRICAL_MODELS) for d in designs], capacitance, models, ax
-    )
+    return _capacitance_figure("2c–e", data, [(d, EMPIRICAL_MODELS) for d in designs], ax)
 
 
 def figure_3a(
-    results: Mapping[str, Any],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
+    data: FigureData,
     design: str = FIGURE_3A_DESIGN,
     ax: Axes | None = None,
 ) -> Figure:
     """Figure 3a: a prediction from the standard ν, without and with the transition correction."""
     curves = (STANDARD_NU, TRANSITION_CORRECTED)
-    return _capacitance_figure("3a", results, [(design, curves)], capacitance, models, ax)
+    return _capacitance_figure("3a", data, [(design, curves)], ax)
 
 
 def figure_3b(
-    results: Mapping[str, Any],
-    capacitance: pd.DataFrame | None,
-    models: pd.DataFrame | None,
+    data: FigureData,
     design: str = FIGURE_3B_DESIGN,
     ax: Axes | None = None,
 ) -> Figure:
     """Figure 3b: a prediction from the standard ν and from ν extrapolated to the thickness."""
     curves = (STANDARD_NU, THICKNESS_EXTRAPOLATED, LAMINATE)
-    return _capacitance_figure("3b", results, [(design, curves)], capacitance, models, ax)
+    return _capacitance_figure("3b", data, [(design, curves)], ax)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -443,9 +414,13 @@ class ReportFigure:
     name : str
         ``figure_<label>``: the file name in ``figures/`` and the report's anchor.
     draw : callable
-        ``draw(results, poisson, poisson_mean, capacitance, models)`` → Figure.
+        ``draw(data)`` → Figure, ``data`` a :class:`~stretchcap.report.data.FigureData`.
     designs : tuple of str or None
         The designs it shows; None for every measured one.
+    tables : tuple of str
+        The tables it reads (of :data:`~stretchcap.report.data.TABLES`): with
+        :attr:`designs`, what its task is sent (:meth:`FigureData.subset
+        <stretchcap.report.data.FigureData.subset>`) and its cache key hashes.
     shows_nu : bool
         Whether it shows Poisson's ratios (its caption then counts the width and thickness
         samples).
@@ -454,17 +429,22 @@ class ReportFigure:
     recreates : bool
         Whether it recreates a figure of the paper (its caption then says which).
     applies : callable or None
-        ``applies(results)``: whether the campaign has what it shows (None: every campaign);
+        ``applies(data)``: whether the campaign has what it shows (None: every campaign);
         a figure that does not apply is neither drawn nor shown (:func:`figures_for`).
     """
 
     name: str
-    draw: Callable[..., Figure]
+    draw: Callable[[FigureData], Figure]
     designs: tuple[str, ...] | None
     shows_nu: bool
     caption: str
     recreates: bool = True
-    applies: Callable[[Mapping[str, Any]], bool] | None = None
+    applies: Callable[[FigureData], bool] | None = None
+    tables: tuple[str, ...] = TABLES
+
+    def inputs(self, data: FigureData) -> FigureData:
+        """What it draws of ``data``: its designs' rows of its tables."""
+        return data.subset(self.designs, self.tables)
 
 
 REPORT_FIGURES: dict[str, ReportFigure] = {}
@@ -479,7 +459,8 @@ def register_figure(
     shows_nu: bool,
     caption: str,
     recreates: bool = True,
-    applies: Callable[[Mapping[str, Any]], bool] | None = None,
+    applies: Callable[[FigureData], bool] | None = None,
+    tables: tuple[str, ...] = TABLES,
 ) -> ReportFigure:
     """Add a figure to the report: drawn by ``write_figures`` into ``figures/<name>.png``
     (and ``.svg``), cached by its key, shown in ``report.html`` and the docs' gallery.
@@ -487,8 +468,10 @@ def register_figure(
     Raises
     ------
     ValueError
-        ``name`` is taken or not ``figure_<label>``, ``draw`` is not callable, or the
-        caption is empty (a programming error: registrations run at import).
+        ``name`` is taken or not ``figure_<label>``, ``draw`` is not callable, the caption
+        is empty, or ``tables`` names a table not in
+        :data:`~stretchcap.report.data.TABLES` (a programming error: registrations run at
+        import).
     """
     if not name.startswith("figure_") or not name[len("figure_") :].isalnum():
         raise ValueError(f"register_figure: name {name!r} must be figure_<label>")
@@ -498,16 +481,17 @@ def register_figure(
         raise ValueError(f"register_figure({name!r}): draw is not callable")
     if not caption.strip():
         raise ValueError(f"register_figure({name!r}): the caption is empty")
-    entry = ReportFigure(name, draw, designs, shows_nu, caption, recreates, applies)
+    if unknown := sorted(set(tables) - set(TABLES)):
+        raise ValueError(f"register_figure({name!r}): no table {unknown}; tables are {TABLES}")
+    entry = ReportFigure(name, draw, designs, shows_nu, caption, recreates, applies,
+                         tuple(tables))  # fmt: skip
     REPORT_FIGURES[name] = entry
     return entry
 
 
-def figures_for(results: Mapping[str, Any]) -> tuple[str, ...]:
-    """The names of the figures that apply to a campaign's ``results``, in report order."""
-    return tuple(
-        name for name, f in REPORT_FIGURES.items() if f.applies is None or f.applies(results)
-    )
+def figures_for(data: FigureData) -> tuple[str, ...]:
+    """The names of the figures that apply to a campaign's ``data``, in report order."""
+    return tuple(name for name, f in REPORT_FIGURES.items() if f.applies is None or f.applies(data))
 
 
 class _Field(Mapping[str, Any]):
@@ -527,8 +511,7 @@ class _Field(Mapping[str, Any]):
 
 
 FIGURES: Mapping[str, Callable[..., Figure]] = _Field("draw")
-"""Figure name → drawing function of (results, poisson, poisson_mean, capacitance, models),
-read from :data:`REPORT_FIGURES`."""
+"""Figure name → drawing function of a :class:`~stretchcap.report.data.FigureData`, read from :data:`REPORT_FIGURES`."""
 
 CAPTIONS: Mapping[str, str] = _Field("caption")
 """Figure name → caption text (without the campaign, which the report adds), read from
@@ -537,7 +520,8 @@ CAPTIONS: Mapping[str, str] = _Field("caption")
 
 register_figure(
     "figure_1c",
-    lambda r, p, pm, c, m: figure_1c(r, p, pm),
+    figure_1c,
+    tables=("poisson", "poisson_mean"),
     designs=(STANDARD,),
     shows_nu=True,
     caption=(
@@ -550,7 +534,8 @@ register_figure(
 
 register_figure(
     "figure_1d",
-    lambda r, p, pm, c, m: figure_1d(r, p, pm),
+    figure_1d,
+    tables=("poisson", "poisson_mean"),
     designs=(STANDARD,),
     shows_nu=True,
     caption=(
@@ -563,7 +548,8 @@ register_figure(
 
 register_figure(
     "figure_1e",
-    lambda r, p, pm, c, m: figure_1e(r, pm),
+    figure_1e,
+    tables=("poisson_mean",),
     designs=None,
     shows_nu=True,
     caption=(
@@ -577,7 +563,8 @@ register_figure(
 
 register_figure(
     "figure_2a",
-    lambda r, p, pm, c, m: figure_2a(r, c, m),
+    figure_2a,
+    tables=("capacitance", "models"),
     designs=(STANDARD,),
     shows_nu=False,
     caption=(
@@ -593,7 +580,8 @@ register_figure(
 
 register_figure(
     "figure_2b",
-    lambda r, p, pm, c, m: figure_2b(r, c, m),
+    figure_2b,
+    tables=("capacitance", "models"),
     designs=(STANDARD,),
     shows_nu=False,
     caption=(
@@ -605,7 +593,8 @@ register_figure(
 
 register_figure(
     "figure_2cde",
-    lambda r, p, pm, c, m: figure_2cde(r, c, m),
+    figure_2cde,
+    tables=("capacitance", "models"),
     designs=FIGURE_2CDE_DESIGNS,
     shows_nu=False,
     caption=(
@@ -617,7 +606,8 @@ register_figure(
 
 register_figure(
     "figure_3a",
-    lambda r, p, pm, c, m: figure_3a(r, c, m),
+    figure_3a,
+    tables=("capacitance", "models"),
     designs=(FIGURE_3A_DESIGN,),
     shows_nu=False,
     caption=(
@@ -629,7 +619,8 @@ register_figure(
 
 register_figure(
     "figure_3b",
-    lambda r, p, pm, c, m: figure_3b(r, c, m),
+    figure_3b,
+    tables=("capacitance", "models"),
     designs=(FIGURE_3B_DESIGN,),
     shows_nu=False,
     caption=(
@@ -641,40 +632,35 @@ register_figure(
 )
 
 
-def sample_counts(name: str, results: Mapping[str, Any]) -> str:
+def sample_counts(name: str, data: FigureData) -> str:
     """The number of samples behind figure ``name``, for its caption: per design shown,
     ``n`` (and for the ν figures, the width and thickness samples)."""
     entry = REPORT_FIGURES.get(name)
     shown, nu = (entry.designs, entry.shows_nu) if entry else (None, False)
-    designs = results.get("designs") or {}
+    designs = data.designs
     names = [d for d in (shown or designs) if d in designs]
     if nu and shown is None:
-        names = [d for d in names if designs[d].get("measure_poisson", True)]
+        names = [d for d in names if designs[d].measure_poisson]
     parts = []
     for d in names:
-        text = f"{d}: n = {designs[d].get('n_samples', '?')}"
+        n = designs[d].n_samples
+        text = f"{d}: n = {'?' if n is None else n}"
         if nu:
-            p = designs[d].get("poisson") or {}
-            counts = [f"{symbol} from {(p.get(key) or {})['n_samples']}"
-                      for key, symbol in (("nu_w", "ν_w"), ("nu_t", "ν_t"))
-                      if "n_samples" in (p.get(key) or {})]  # fmt: skip
+            got = designs[d].nu_samples
+            counts = [f"{symbol} from {got[key]}"
+                      for key, symbol in (("w", "ν_w"), ("t", "ν_t")) if key in got]  # fmt: skip
             text += f" ({', '.join(counts)})" if counts else ""
         parts.append(text)
     return "Samples: " + ("; ".join(parts) if parts else "none") + "."
 
 
-def make_figures(
-    results: Mapping[str, Any],
-    poisson: pd.DataFrame | None = None,
-    poisson_mean: pd.DataFrame | None = None,
-    capacitance: pd.DataFrame | None = None,
-    models: pd.DataFrame | None = None,
-    titles: bool = True,
-) -> dict[str, Figure]:
+def make_figures(data: FigureData, titles: bool = True) -> dict[str, Figure]:
     """Every figure of :data:`FIGURES` that applies (:func:`figures_for`), drawn from the
-    campaign's results and tables (without their titles unless ``titles``)."""
+    campaign's ``data`` (without their titles unless ``titles``): each from what its task
+    would be sent (:meth:`ReportFigure.inputs`), as :func:`~stretchcap.report.files.write_figures`
+    draws it."""
     figures = {
-        name: FIGURES[name](results, poisson, poisson_mean, capacitance, models)
-        for name in figures_for(results)
+        name: REPORT_FIGURES[name].draw(REPORT_FIGURES[name].inputs(data))
+        for name in figures_for(data)
     }
     return figures if titles else {name: drop_titles(f) for name, f in figures.items()}

@@ -4,7 +4,9 @@
 as text), taking a figure from the earlier run's folder when its key (what it shows) is the
 same and its files are the ones that run wrote (:func:`~stretchcap.pipeline.figure_cache.reuse_figure`:
 regular files, not links, with the recorded SHA-256), so that an unchanged rerun never
-imports matplotlib (issue 13).
+imports matplotlib (issue 13). Each figure is drawn from what it shows alone
+(:meth:`~stretchcap.report.figures.ReportFigure.inputs`: its designs' rows of the tables it
+reads), which is what a pool's or a cluster's task is sent and what its key hashes.
 """
 
 from __future__ import annotations
@@ -14,8 +16,6 @@ from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
-
-import pandas as pd
 
 from stretchcap._output import safe_file_names
 from stretchcap._processes import signals_deferred
@@ -28,7 +28,8 @@ from stretchcap.pipeline.figure_cache import (
 )
 from stretchcap.pipeline.results import VIEW_DIRECTION
 from stretchcap.report._plot import PNG_DPI, _rows, drop_titles, png_bytes, save_svg
-from stretchcap.report.figures import FIGURES, figures_for
+from stretchcap.report.data import FigureData
+from stretchcap.report.figures import REPORT_FIGURES, figures_for
 
 __all__ = [
     "SAMPLES_DIR",
@@ -60,17 +61,11 @@ class Drawing(Generic[P]):
         return self.paths
 
 
-def _draw_to_files(
-    name: str,
-    results: Mapping[str, Any],
-    tables: tuple[pd.DataFrame | None, ...],
-    png: Path,
-    svg: Path,
-    titles: bool = True,
-) -> None:
-    """Draw figure ``name`` (without its titles unless ``titles``) and write its PNG
-    (200 dpi) and SVG (text as text; in a worker, or here)."""
-    fig = FIGURES[name](results, *tables)
+def _draw_to_files(name: str, data: FigureData, png: Path, svg: Path, titles: bool = True) -> None:
+    """Draw figure ``name`` from ``data`` (what it shows: :meth:`ReportFigure.inputs`;
+    without its titles unless ``titles``) and write its PNG (200 dpi) and SVG (text as
+    text; in a worker, or here)."""
+    fig = REPORT_FIGURES[name].draw(data)
     if not titles:
         drop_titles(fig)
     png.write_bytes(png_bytes(fig))
@@ -79,11 +74,7 @@ def _draw_to_files(
 
 def start_figures(
     figures_dir: str | Path,
-    results: Mapping[str, Any],
-    poisson: pd.DataFrame | None = None,
-    poisson_mean: pd.DataFrame | None = None,
-    capacitance: pd.DataFrame | None = None,
-    models: pd.DataFrame | None = None,
+    data: FigureData,
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
@@ -95,11 +86,12 @@ def start_figures(
     Parameters
     ----------
     figures_dir : path
-    results, poisson, poisson_mean, capacitance, models
-        What the figures show (:func:`make_figures`).
+    data : FigureData
+        What the figures show (:func:`make_figures`); each figure is sent, and its key
+        hashes, only its part (:meth:`~stretchcap.report.figures.ReportFigure.inputs`).
     previous : path, optional
         The figures folder of an earlier run: a figure whose key
-        (:func:`~stretchcap.pipeline.figure_cache.figure_keys`) matches its
+        (:func:`~stretchcap.pipeline.figure_cache.figure_keys` of its part) matches its
         ``.cache.json`` entry, and whose files check against the SHA-256 recorded there, is
         taken from there instead of drawn (matplotlib is then not imported at all).
         ``figures_dir/.cache.json`` records the keys and files' SHA-256 of this run.
@@ -120,17 +112,17 @@ def start_figures(
     out.mkdir(parents=True, exist_ok=True)
     old = None if previous is None else Path(previous)
     cached = cached_figures(old)
-    tables = (poisson, poisson_mean, capacitance, models)
-    paths = {}
-    names = figures_for(results)
-    keys = figure_keys(names, PNG_DPI, results, *tables, titles=titles)
+    paths, keys = {}, {}
+    names = figures_for(data)
     pending: list[Future[None]] = []
     for name in names:
+        shown = REPORT_FIGURES[name].inputs(data)
+        keys[name] = figure_keys([name], PNG_DPI, shown.key(), *shown.tables(), titles=titles)[name]
         png, svg = out / f"{name}.png", out / f"{name}.svg"
         paths[name] = (png, svg)
         if _reused(old, cached.get(name), keys[name], (png, svg), notes):
             continue
-        args = (name, results, tables, png, svg, titles)
+        args = (name, shown, png, svg, titles)
         if pool is None:
             _draw_to_files(*args)
         else:
@@ -155,10 +147,7 @@ SAMPLES_DIR = "samples"
 """The per-sample figures' folder inside ``figures/``: ``<ID>-<name>.png``."""
 
 
-def _draw_sample_nu(
-    sample: str, direction: str, poisson: pd.DataFrame | None, mean: pd.DataFrame | None,
-    png: Path,
-) -> None:  # fmt: skip
+def _draw_sample_nu(sample: str, direction: str, poisson: Any, mean: Any, png: Path) -> None:
     from stretchcap.report.samples import sample_nu_figure
 
     png.write_bytes(png_bytes(sample_nu_figure(sample, direction, poisson, mean)))
@@ -167,8 +156,7 @@ def _draw_sample_nu(
 def start_sample_figures(
     folder: str | Path,
     samples: Sequence[Any],
-    poisson: pd.DataFrame | None = None,
-    poisson_mean: pd.DataFrame | None = None,
+    data: FigureData,
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
@@ -187,8 +175,9 @@ def start_sample_figures(
     ----------
     folder : path
     samples : sequence of SampleResult
-    poisson, poisson_mean : pandas.DataFrame, optional
-        The campaign's tables (file units) for the ``nu`` figures.
+    data : FigureData
+        The campaign's (its ``poisson`` and ``poisson_mean`` tables, file units, for the
+        ``nu`` figures; a task is sent the sample's and its design's rows).
     previous : path, optional
         The samples folder of an earlier run.
     pool : Executor, optional
@@ -214,11 +203,12 @@ def start_sample_figures(
         for name, png in s.figures.items():
             paths[s.id][name] = out / f"{stem}-{name}.png"
             paths[s.id][name].write_bytes(png)
-        rows = _rows(poisson, sample=s.id)
+        rows = _rows(data.poisson, sample=s.id)
         if getattr(s, "figures_skipped", False) or rows.empty or s.view not in VIEW_DIRECTION:
             continue  # not asked for (``--sample-figures``), or nothing to show
         direction = VIEW_DIRECTION[s.view]
-        mean = _rows(poisson_mean, design=s.design, direction=direction, definition="hencky")
+        mean = _rows(data.poisson_mean, design=s.design, direction=direction,
+                     definition="hencky")  # fmt: skip
         png = paths[s.id]["nu"] = out / f"{stem}-nu.png"
         keys[png.name] = figure_keys([png.name], PNG_DPI, {"sample": s.id}, rows, mean)[png.name]
         if _reused(old, cached.get(png.name), keys[png.name], [png], notes):
@@ -235,11 +225,7 @@ def start_sample_figures(
 
 def write_figures(
     figures_dir: str | Path,
-    results: Mapping[str, Any],
-    poisson: pd.DataFrame | None = None,
-    poisson_mean: pd.DataFrame | None = None,
-    capacitance: pd.DataFrame | None = None,
-    models: pd.DataFrame | None = None,
+    data: FigureData,
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
@@ -247,31 +233,17 @@ def write_figures(
 ) -> dict[str, tuple[Path, Path]]:
     """:func:`start_figures` (the same parameters), waited for: every figure is written when
     it returns. Figure name → (PNG path, SVG path)."""
-    return start_figures(
-        figures_dir,
-        results,
-        poisson,
-        poisson_mean,
-        capacitance,
-        models,
-        previous,
-        pool,
-        notes,
-        titles,
-    ).done()
+    return start_figures(figures_dir, data, previous, pool, notes, titles).done()
 
 
 def write_sample_figures(
     folder: str | Path,
     samples: Sequence[Any],
-    poisson: pd.DataFrame | None = None,
-    poisson_mean: pd.DataFrame | None = None,
+    data: FigureData,
     previous: str | Path | None = None,
     pool: Executor | None = None,
     notes: list[str] | None = None,
 ) -> dict[str, dict[str, Path]]:
     """:func:`start_sample_figures` (the same parameters), waited for: every figure is
     written when it returns. Sample id → figure name → PNG path."""
-    return start_sample_figures(
-        folder, samples, poisson, poisson_mean, previous, pool, notes
-    ).done()
+    return start_sample_figures(folder, samples, data, previous, pool, notes).done()

@@ -27,6 +27,7 @@ from stretchcap._output import fit_text, number_text, safe_file_name, safe_file_
 from stretchcap.report._html import _e, _percent, _strain_pct, _table
 from stretchcap.report._plot import _campaign, _png_bytes
 from stretchcap.report.cycles import cycles_section
+from stretchcap.report.data import FigureData
 from stretchcap.report.figures import CAPTIONS, REPORT_FIGURES, make_figures, sample_counts
 from stretchcap.report.marks import ratio_warnings
 from stretchcap.report.prediction import prediction_section
@@ -202,14 +203,14 @@ def _img(figure_id: str, figure: Any, caption: str) -> str:
     )
 
 
-def _figure_html(name: str, figure: Any, results: Mapping[str, Any]) -> str:
+def _figure_html(name: str, figure: Any, data: FigureData) -> str:
     paper = name.removeprefix("figure_").replace("cde", "c–e")
     entry = REPORT_FIGURES.get(name)
     if entry is None or entry.recreates:
-        caption = f"Recreates Figure {paper} of the paper for campaign {_campaign(results)}. "
+        caption = f"Recreates Figure {paper} of the paper for campaign {data.campaign}. "
     else:
-        caption = f"Campaign {_campaign(results)}. "
-    caption += CAPTIONS.get(name, "") + " " + sample_counts(name, results)
+        caption = f"Campaign {data.campaign}. "
+    caption += CAPTIONS.get(name, "") + " " + sample_counts(name, data)
     return _img(name, figure, caption)
 
 
@@ -381,6 +382,7 @@ def write_report(
     sample_figures: Mapping[str, Mapping[str, Figure | Path | str]] | None = None,
     *,
     not_drawn: Mapping[str, str] | None = None,
+    data: FigureData | None = None,
 ) -> Path:
     """Write ``report.html`` (figures, tables, settings and the index of the samples) and
     each sample's page, ``samples/<ID>.html`` beside it (:func:`write_sample_pages`).
@@ -400,14 +402,19 @@ def write_report(
         Sample id → figure name (``sync``, ``frames``, ``rc``, ``nu``) → Figure or PNG path
         (:func:`write_sample_figures`), shown on the sample's page (a path linked, a Figure
         embedded); sample id → why its figures were not drawn (``--sample-figures``).
+    data : FigureData, optional
+        What the figures show, typed (their captions count its samples); made from
+        ``results`` and the tables when omitted (:meth:`FigureData.from_files`).
 
     Returns
     -------
     pathlib.Path
         The file written.
     """
+    if data is None:
+        data = FigureData.from_files(results, poisson, poisson_mean, capacitance, models)
     if figures is None:
-        figures = make_figures(results, poisson, poisson_mean, capacitance, models)
+        figures = make_figures(data)
     campaign = _campaign(results)
     designs = results.get("designs") or {}
     out = Path(path)
@@ -440,7 +447,7 @@ def write_report(
         cycles_section(designs),
         prediction_section(results),
         "<h2>Figures</h2>",
-        *(_figure_html(name, fig, results) for name, fig in figures.items()),
+        *(_figure_html(name, fig, data) for name, fig in figures.items()),
         per_sample,
         "<h2>Settings used</h2>",
         _settings_table(results.get("settings")),

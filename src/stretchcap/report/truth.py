@@ -16,7 +16,6 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from stretchcap.report._plot import (
     _COLORS,
@@ -25,10 +24,10 @@ from stretchcap.report._plot import (
     _STRAIN_LABEL,
     EMPIRICAL_MODELS,
     FIGURE_2A_MODELS,
-    _campaign,
     _pct,
     _rows,
 )
+from stretchcap.report.data import DesignData, FigureData
 from stretchcap.report.figures import register_figure
 
 if TYPE_CHECKING:
@@ -40,43 +39,40 @@ TRUTH_MODELS = (*FIGURE_2A_MODELS, *EMPIRICAL_MODELS[1:])
 """The models drawn against the solve: Figure 2a's and the incompressible empirical one."""
 
 
-def _solved(results: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
-    designs = results.get("designs") or {}
-    return {n: d for n, d in designs.items() if isinstance(d.get("truth_curve"), Mapping)}
+def _solved(data: FigureData) -> dict[str, tuple[DesignData, Mapping[str, Any]]]:
+    return {n: (d, d.truth_curve) for n, d in data.designs.items() if d.truth_curve is not None}
 
 
-def has_truth(results: Mapping[str, Any]) -> bool:
-    """Whether any design of ``results`` carries the solved sensor's curves."""
-    return bool(_solved(results))
+def has_truth(data: FigureData) -> bool:
+    """Whether any design of ``data`` carries the solved sensor's curves."""
+    return bool(_solved(data))
 
 
-def _measured_nu(design: Mapping[str, Any], direction: str, strain: np.ndarray) -> np.ndarray:
-    fit = ((design.get("poisson") or {}).get(direction) or {}).get("hencky") or {}
-    coefficients = fit.get("coefficients")
-    if not coefficients:
+def _measured_nu(design: DesignData, direction: str, strain: np.ndarray) -> np.ndarray:
+    fit = design.nu_fits.get(direction)
+    if fit is None:
         return np.full(strain.shape, np.nan)
-    return np.polynomial.polynomial.polyval(strain, coefficients)
+    return np.polynomial.polynomial.polyval(strain, fit.coefficients)
 
 
-def figure_truth(results: Mapping[str, Any], models: pd.DataFrame | None) -> Figure:
+def figure_truth(data: FigureData) -> Figure:
     """Per design with a solve: C/C0 of each model and of the solve (left), ν measured
     against the solve's mean and free edge (right)."""
     from matplotlib.figure import Figure
 
-    solved = _solved(results)
+    solved, models = _solved(data), data.models
     fig = Figure(figsize=(_PANEL[0] * 1.5, _PANEL[1] * max(len(solved), 1) * 0.8))
     fig.set_layout_engine("constrained")
     fig.suptitle(
-        f"The models against the solved sensor (physical lab)\ncampaign {_campaign(results)}",
+        f"The models against the solved sensor (physical lab)\ncampaign {data.campaign}",
         fontsize=11,
     )
     axes = fig.subplots(max(len(solved), 1), 2, squeeze=False)
-    for (name, d), (ax_c, ax_nu) in zip(solved.items(), axes, strict=False):
-        curve = d["truth_curve"]
+    for (name, (d, curve)), (ax_c, ax_nu) in zip(solved.items(), axes, strict=False):
         strain = np.asarray(curve["strain"], dtype=float)
         ax_c.plot(_pct(strain), curve["c_over_c0"], color="black", linewidth=2,
                   label="solved sensor (FE)")  # fmt: skip
-        c0 = d.get("c0_pf")
+        c0 = d.c0_pf
         for model in TRUTH_MODELS:
             rows = _rows(models, design=name, curve=model)
             if rows.empty or not c0:
@@ -94,7 +90,7 @@ def figure_truth(results: Mapping[str, Any], models: pd.DataFrame | None) -> Fig
         stretched = strain > 0  # the ratios are 0/0 at rest
         for direction, color in (("nu_w", "tab:blue"), ("nu_t", "tab:red")):
             label = _NU[direction[-1]]
-            ax_nu.plot(_pct(strain), _measured_nu(d, direction, strain), color=color,
+            ax_nu.plot(_pct(strain), _measured_nu(d, direction[-1], strain), color=color,
                        linewidth=2, label=f"{label} measured (fit)")  # fmt: skip
             for kind, style, text in (("mean", "--", "section mean"), ("edge", ":", "free edge")):
                 values = np.asarray(curve[f"{direction}_{kind}"], dtype=float)
@@ -116,7 +112,8 @@ def figure_truth(results: Mapping[str, Any], models: pd.DataFrame | None) -> Fig
 
 register_figure(
     "figure_truth",
-    lambda r, p, pm, c, m: figure_truth(r, m),
+    figure_truth,
+    tables=("models",),
     designs=None,
     shows_nu=True,  # the measured ν beside the solve's: the caption counts the samples
     recreates=False,

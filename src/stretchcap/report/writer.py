@@ -24,6 +24,7 @@ from stretchcap.errors import StretchcapError
 from stretchcap.pipeline import analyze as analyze_data
 from stretchcap.pipeline.results import CampaignResult, SampleResult, SampleTrace
 from stretchcap.report import samples
+from stretchcap.report.data import FigureData
 from stretchcap.report.files import SAMPLES_DIR, start_figures, start_sample_figures
 from stretchcap.report.page import write_report
 
@@ -84,21 +85,20 @@ class ReportWriter:
         figures copied, not drawn; a link there is not followed); the returned call waits
         for them, adds the notes of refused earlier files to the run's notes and writes
         ``folder/report.html``."""
-        four = (tables["poisson"], tables["poisson_mean"], tables["capacitance"], tables["models"])
+        data = FigureData.from_result(result, tables)
         old = None if earlier is None else earlier / "figures"
         previous = old if old is not None and old.is_dir() and not old.is_symlink() else None
         notes: list[str] = []  # earlier figure files refused (drawn again)
         figures = start_figures(
             folder / "figures",
-            result.results,
-            *four,
+            data,
             previous=previous,
             pool=pool,
             notes=notes,
             titles=self.titles,
         )
         per_sample = start_sample_figures(
-            folder / "figures" / SAMPLES_DIR, result.samples, four[0], four[1],
+            folder / "figures" / SAMPLES_DIR, result.samples, data,
             previous=previous and previous / SAMPLES_DIR, pool=pool, notes=notes,
         )  # fmt: skip
 
@@ -108,8 +108,8 @@ class ReportWriter:
                 result.results.setdefault("run_notes", []).extend(notes)
             why = _NOT_DRAWN.get(self.sample_figures, "")
             not_drawn = {s.id: why for s in result.samples if s.figures_skipped}
-            write_report(folder / "report.html", result.results, *four, figure_paths,
-                         sample_paths, not_drawn=not_drawn)  # fmt: skip
+            write_report(folder / "report.html", result.results, *data.tables(), figure_paths,
+                         sample_paths, not_drawn=not_drawn, data=data)  # fmt: skip
 
         return finish
 
