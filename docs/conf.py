@@ -265,7 +265,7 @@ def _gallery_page() -> str:
 
     results = json.loads((DEMO / "results" / "results.json").read_text(encoding="utf-8"))
     out = []
-    for name in report.figures_for(results):
+    for name in report.figures_for(report.FigureData.from_files(results)):
         label = name.removeprefix("figure_")
         rel = os.path.relpath(DEMO / "results" / "figures" / f"{name}.png", DOCS)
         out.append(

@@ -141,8 +141,13 @@ def campaign():
 
 
 @pytest.fixture(scope="module")
-def figures(campaign):
-    return report.make_figures(*campaign)
+def data(campaign):
+    return report.FigureData.from_files(*campaign)
+
+
+@pytest.fixture(scope="module")
+def figures(data):
+    return report.make_figures(data)
 
 
 def _texts(fig):
@@ -184,7 +189,8 @@ def test_figure_titles_say_which_paper_figure_and_campaign(figures, name):
 @pytest.mark.parametrize("empty", [None, "empty"])
 def test_figures_of_an_empty_campaign_say_so(name, empty):
     table = None if empty is None else pd.DataFrame()
-    fig = report.FIGURES[name]({"designs": {}}, table, table, table, table)
+    fig = report.FIGURES[name](report.FigureData(poisson=table, poisson_mean=table,
+                                                 capacitance=table, models=table))  # fmt: skip
     assert fig.get_suptitle().endswith("campaign (unnamed)")
     assert all(any("not in this campaign" in t.get_text() for t in ax.texts) for ax in fig.axes)
 
@@ -287,7 +293,7 @@ def test_missing_curve_is_noted(figures):
 def test_missing_design_leaves_its_panel_saying_so(campaign):
     results, *tables = campaign
     tables = [t[t.design != "half-width"] for t in tables]
-    fig = report.figure_2cde(results, tables[2], tables[3])
+    fig = report.figure_2cde(report.FigureData.from_files(results, *tables))
     assert [bool(ax.texts) for ax in fig.axes] == [False, True, False]
     assert "design 'half-width'\nnot in this campaign" in _texts(fig)
 
@@ -296,9 +302,9 @@ def test_missing_design_leaves_its_panel_saying_so(campaign):
 
 
 @pytest.fixture(scope="module")
-def written(campaign, tmp_path_factory):
+def written(campaign, data, tmp_path_factory):
     out = tmp_path_factory.mktemp("out")
-    paths = report.write_figures(out / "figures", *campaign)
+    paths = report.write_figures(out / "figures", data)
     html = report.write_report(out / "report.html", campaign[0], figures=paths)
     return paths, html
 
@@ -422,20 +428,20 @@ def _user_axes(n):
 @pytest.mark.parametrize(
     ("draw", "n_axes"),
     [
-        (lambda r, p, pm, c, m, ax: report.figure_1c(r, p, pm, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_1d(r, p, pm, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_1e(r, pm, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_2a(r, c, m, ax=ax), 2),
-        (lambda r, p, pm, c, m, ax: report.figure_2a(r, c, m, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_2b(r, c, m, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_2cde(r, c, m, ax=ax), 3),
-        (lambda r, p, pm, c, m, ax: report.figure_3a(r, c, m, ax=ax[0]), 1),
-        (lambda r, p, pm, c, m, ax: report.figure_3b(r, c, m, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_1c(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_1d(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_1e(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_2a(d, ax=ax), 2),
+        (lambda d, ax: report.figure_2a(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_2b(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_2cde(d, ax=ax), 3),
+        (lambda d, ax: report.figure_3a(d, ax=ax[0]), 1),
+        (lambda d, ax: report.figure_3b(d, ax=ax[0]), 1),
     ],
 )
-def test_figures_draw_on_the_callers_axes_and_return_its_figure(campaign, draw, n_axes):
+def test_figures_draw_on_the_callers_axes_and_return_its_figure(data, draw, n_axes):
     fig, axes = _user_axes(n_axes)
-    assert draw(*campaign, axes) is fig
+    assert draw(data, axes) is fig
     assert len(fig.axes) == n_axes and all(ax.get_lines() for ax in fig.axes)
     assert fig.get_suptitle() == ""  # the user's figure keeps its own title
 
@@ -471,7 +477,7 @@ def test_a_mean_from_two_samples_far_from_the_fit_is_marked():
     assert marks["few"].tolist() == [True] + [False] * (strain.size - 1)
     assert marks["far"].tolist() == [True] + [False] * (strain.size - 1)
     results = {"designs": {"standard": {"poisson": {"nu_t": {"hencky": PAPER_NU_T.to_dict()}}}}}
-    ax = report.figure_1e(results, table).axes[0]
+    ax = report.figure_1e(report.FigureData.from_files(results, poisson_mean=table)).axes[0]
     crosses = [ln for ln in ax.get_lines() if ln.get_marker() == "x"]
     assert len(crosses) == 1 and ln_points(crosses[0]) == [(5.0, 0.82)]
     (hollow,) = [ln for ln in ax.get_lines() if ln.get_markerfacecolor() == "white"]
@@ -490,11 +496,10 @@ def test_captions_carry_the_number_of_samples(written):
     assert len(captions) == len(SHOWN)
     assert all("Samples: " in c for c in captions)
     assert "from 0" not in text  # these fits do not say how many samples: not shown
-    counts = report.sample_counts(
-        "figure_1d",
+    counts = report.sample_counts("figure_1d", report.FigureData.from_files(
         {"designs": {"standard": {"n_samples": 5, "poisson": {"nu_w": {"n_samples": 3},
                                                                "nu_t": {"n_samples": 2}}}}},
-    )  # fmt: skip
+    ))  # fmt: skip
     assert counts == "Samples: standard: n = 5 (ν_w from 3, ν_t from 2)."
     assert "Samples: standard: n = 6." in text  # Figure 2a
     assert "Samples: half-length: n = 6; half-width: n = 6; double-thickness: n = 6." in text
@@ -534,12 +539,12 @@ def test_png_at_200_dpi_and_svg_keeps_text_as_text(written):
     assert width == 1280 and height in (919, 920)
 
 
-def test_a_figure_is_one_registration(campaign, written, tmp_path):
+def test_a_figure_is_one_registration(campaign, data, written, tmp_path):
     """A figure registered (one call) is drawn, written, captioned and shown in the report
     with no other edit; the registry refuses a taken or malformed name."""
     from matplotlib.figure import Figure
 
-    def toy(results, poisson, poisson_mean, capacitance, models):
+    def toy(data):
         fig = Figure()
         fig.add_subplot().plot([0, 1], [0, 1])
         return fig
@@ -549,7 +554,7 @@ def test_a_figure_is_one_registration(campaign, written, tmp_path):
         assert report.CAPTIONS["figure_9z"] == "A toy." and report.FIGURES["figure_9z"] is toy
         assert list(report.FIGURES)[-1] == "figure_9z"
         earlier = next(iter(written[0].values()))[0].parent  # the others copied, not drawn
-        paths = report.write_figures(tmp_path / "figures", *campaign, previous=earlier)
+        paths = report.write_figures(tmp_path / "figures", data, previous=earlier)
         assert paths["figure_9z"][0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         html = report.write_report(tmp_path / "report.html", campaign[0], figures=paths)
         text = html.read_text(encoding="utf-8")
@@ -557,6 +562,9 @@ def test_a_figure_is_one_registration(campaign, written, tmp_path):
         for name, message in (("figure_9z", "already registered"), ("fig_1", "figure_<label>")):
             with pytest.raises(ValueError, match=message):
                 report.register_figure(name, toy, designs=None, shows_nu=False, caption="x")
+        with pytest.raises(ValueError, match=r"no table \['frames'\]"):
+            report.register_figure("figure_9y", toy, designs=None, shows_nu=False, caption="x",
+                                   tables=("frames",))  # fmt: skip
     finally:
         report.REPORT_FIGURES.pop("figure_9z", None)
     assert "figure_9z" not in report.FIGURES
@@ -582,7 +590,8 @@ def test_titles_lie_inside_the_figure(campaign, name):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     results, *tables = campaign
-    fig = report.FIGURES[name]({**results, "campaign": LONG_NAME}, *tables)
+    fig = report.FIGURES[name](report.FigureData.from_files({**results, "campaign": LONG_NAME},
+                                                            *tables))  # fmt: skip
     FigureCanvasAgg(fig)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
@@ -606,14 +615,14 @@ def test_a_title_is_wrapped_in_balanced_lines():
 
 
 @pytest.mark.slow  # every figure drawn twice; the fast suite has the command's own test below
-def test_no_titles_draws_figures_without_any(campaign, tmp_path, written):
+def test_no_titles_draws_figures_without_any(campaign, data, tmp_path, written):
     """``titles=False`` (``analyze --no-titles``): no suptitle and no axes title in any
     figure nor in its SVG's text; the report's caption still says what the title did."""
-    for name, fig in report.make_figures(*campaign, titles=False).items():
+    for name, fig in report.make_figures(data, titles=False).items():
         assert fig.get_suptitle() == "", name
         assert all(ax.get_title(loc=loc) == "" for ax in fig.axes for loc in
                    ("left", "center", "right")), name  # fmt: skip
-    paths = report.write_figures(tmp_path / "figures", *campaign, titles=False)
+    paths = report.write_figures(tmp_path / "figures", data, titles=False)
     titled, _ = written
     for name, (png, svg) in paths.items():
         assert "Recreates Figure" not in svg.read_text(encoding="utf-8"), name

@@ -20,6 +20,7 @@ from numpy.testing import assert_allclose
 from stretchcap import imaging
 from stretchcap.pipeline.results import SampleTrace
 from stretchcap.report import samples as rs
+from stretchcap.report.data import FigureData
 
 PX_PER_MM = 10.0
 
@@ -302,7 +303,7 @@ def test_sample_figures_of_ids_that_share_a_file_name(tmp_path):
 
     samples = [SimpleNamespace(id=sid, design="d", view=None, figures={"sync": sid.encode()})
                for sid in ("a_b", "a b")]  # fmt: skip
-    paths = start_sample_figures(tmp_path, samples).done()
+    paths = start_sample_figures(tmp_path, samples, FigureData()).done()
     assert paths["a b"]["sync"].name == "a_b-sync.png"  # the pages' order: sorted ids
     assert paths["a_b"]["sync"].name == "a_b~2-sync.png"
     assert {sid: p["sync"].read_bytes() for sid, p in paths.items()} == {
@@ -343,7 +344,7 @@ def test_a_sample_without_figures_says_why_and_links_no_image(tmp_path):
     poisson = pd.DataFrame({"sample": ["a"], "design": ["d"], "frame": ["f1"],
                             "strain": [0.1], "nu_hencky": [0.4], "flags": [""]})  # fmt: skip
     skipped = SimpleNamespace(id="a", design="d", view="width", figures={}, figures_skipped=True)
-    paths = start_sample_figures(tmp_path / "figures", [skipped], poisson).done()
+    paths = start_sample_figures(tmp_path / "figures", [skipped], FigureData(poisson)).done()
     assert paths == {"a": {}} and not list((tmp_path / "figures").glob("*.png"))
     results = {"samples": {"a": {"design": "d"}}}
     why = {"a": "no flag; `--sample-figures all` draws them"}

@@ -166,7 +166,6 @@ def test_report_draws_the_truth_figure(fe_campaign, fe_analysis):
     against each model's, and ν measured against the solve's mean and edge; a lumped
     campaign's report has none (tests/test_report_truth.py)."""
     from stretchcap import report
-    from stretchcap.pipeline.outputs import file_tables
 
     results = fe_analysis.results
     d = results["designs"]["standard"]
@@ -174,10 +173,9 @@ def test_report_draws_the_truth_figure(fe_campaign, fe_analysis):
     assert curve["strain"][-1] == pytest.approx(d["truth_strain"], rel=1e-12)
     assert curve["c_over_c0"][-1] == pytest.approx(d["truth_c_over_c0"], rel=1e-12)
     assert curve["nu_t_edge"][-1] == pytest.approx(d["truth_poisson"]["nu_t"]["fe_edge"])
-    assert "figure_truth" in report.figures_for(results)
-    t = file_tables(fe_analysis)
-    fig = report.FIGURES["figure_truth"](results, t["poisson"], t["poisson_mean"],
-                                         t["capacitance"], t["models"])  # fmt: skip
+    data = report.FigureData.from_result(fe_analysis)
+    assert "figure_truth" in report.figures_for(data)
+    fig = report.FIGURES["figure_truth"](report.REPORT_FIGURES["figure_truth"].inputs(data))
     ax_c, ax_nu = fig.axes
     lines = {line.get_label(): line for line in ax_c.get_lines()}
     fe_line = lines.pop("solved sensor (FE)")
