@@ -658,3 +658,33 @@ def test_analyze_no_titles_writes_untitled_figures(small_campaign, small_analysi
     assert svgs and all("Recreates Figure" not in p.read_text(encoding="utf-8") for p in svgs)
     titled = (small_analysis / "figures" / svgs[0].name).read_text(encoding="utf-8")
     assert "Recreates Figure" in titled
+
+
+def _drawn(fig):
+    """What a figure drew: each axes' lines (label, x, y), filled bands' paths and texts."""
+    out = []
+    for ax in fig.axes:
+        out.append([(ln.get_label(), np.asarray(ln.get_xdata(), float).tolist(),
+                    np.asarray(ln.get_ydata(), float).tolist())
+                    for ln in ax.get_lines()])  # fmt: skip
+        out.append([[p.vertices.tolist() for p in c.get_paths()] for c in ax.collections])
+        out.append([t.get_text() for t in ax.texts] + [ax.get_title(), fig.get_suptitle()])
+    return out
+
+
+@pytest.mark.parametrize(
+    "name", [SHOWN[0], *(pytest.param(n, marks=pytest.mark.slow) for n in SHOWN[1:])]
+)  # one figure in the fast suite, every one in the slow
+def test_a_figure_drawn_from_its_part_is_the_figure_of_the_whole(data, figures, name):
+    """What a figure's task is sent (its designs' rows of its tables) draws the same lines,
+    bands and texts as the campaign's whole data (issue 27 item 4: no figure changed)."""
+    part = report.REPORT_FIGURES[name].inputs(data)
+    assert _drawn(figures[name]) == _drawn(report.FIGURES[name](data))
+    entry = report.REPORT_FIGURES[name]
+    for table in ("poisson", "poisson_mean", "capacitance", "models"):
+        sent = getattr(part, table)
+        assert (sent is None) == (table not in entry.tables), table
+        if sent is not None and entry.designs is not None:
+            assert set(sent["design"]) <= set(entry.designs) and len(sent) < len(
+                getattr(data, table)
+            )
