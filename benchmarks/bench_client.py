@@ -11,6 +11,12 @@ Measured in one run, on this machine:
   baseline of the same run is what they carried before: the same bytes plus the PNG
   bytes of every per-sample figure the workers wrote (``OUT/cache/*.png``), and the goal
   is a ratio ≤ 0.10;
+- **bytes to the workers** of the same run, from Dask's own byte counters of its batched
+  streams (``BatchedSend.byte_count``): the client's to the scheduler (the task graph: the
+  samples', summaries' and figures' tasks with their arguments) and the scheduler's to
+  each worker (every task it hands out, with its arguments). With ``--before SRC`` the
+  same run under the old code gives the ratio: the paper's figure tasks are now sent each
+  figure's designs' rows of the tables it reads, not the full tables;
 - **the client's serial part** of ``analyze --workers 2`` (the local pool) on the same
   campaign: the client's CPU time (``RUSAGE_SELF``) against the workers'
   (``RUSAGE_CHILDREN``), and the client's CPU time split by what it runs (a
@@ -52,9 +58,10 @@ PARTS = {
 }
 
 
-def bytes_to_client(lab: Path, out: Path) -> tuple[int, int]:
-    """Bytes the workers sent out during ``analyze --scheduler`` and the PNG bytes of the
-    per-sample figures they wrote."""
+def bytes_to_client(lab: Path, out: Path) -> tuple[int, int, int, int]:
+    """Bytes the workers sent out during ``analyze --scheduler``, the PNG bytes of the
+    per-sample figures they wrote, and the bytes sent the other way: the client's to the
+    scheduler and the scheduler's to the workers."""
     import distributed
 
     from stretchcap.report import analyze
@@ -79,23 +86,34 @@ def bytes_to_client(lab: Path, out: Path) -> tuple[int, int]:
 
         # a cluster's workers run for many jobs: stretchcap imported once (as bench_scale;
         # on a loaded machine the import alone can outlast the pre-flight's answer time)
+        def outgoing() -> tuple[int, int]:  # Dask's batched streams count what they write
+            to_workers = client.run_on_scheduler(
+                lambda dask_scheduler: int(
+                    sum(b.byte_count for b in dask_scheduler.stream_comms.values())
+                )
+            )
+            return int(client.scheduler_comm.byte_count), int(to_workers)
+
         client.run(importlib.import_module, "stretchcap.report.files")
-        before = wire()
+        before, (up0, down0) = wire(), outgoing()
         analyze(lab, out, scheduler=client)
         sent = wire() - before
+        up, down = outgoing()
     pngs = sum(p.stat().st_size for p in (out / "cache").glob("*.png"))
-    return sent, pngs
+    return sent, pngs, up - up0, down - down0
 
 
-def bytes_before(src: Path, lab: Path, out: Path) -> int:
-    """:func:`bytes_to_client`'s bytes sent for the analysis of ``lab`` by the code in
-    ``src`` (a child process, ``PYTHONPATH=src``: the old path, measured)."""
+def bytes_before(src: Path, lab: Path, out: Path) -> dict[str, int]:
+    """:func:`bytes_to_client`'s bytes for the analysis of ``lab`` by the code in ``src``
+    (a child process, ``PYTHONPATH=src``: the old path, measured): ``sent`` (to the
+    client), ``up`` (client to scheduler), ``down`` (scheduler to workers)."""
     env = {**os.environ, "PYTHONPATH": os.fspath(src.resolve())}
     done = subprocess.run(
         [sys.executable, __file__, "--bytes-only", os.fspath(lab), os.fspath(out)],
         env=env, check=True, capture_output=True, text=True,
     )  # fmt: skip
-    return int(json.loads(done.stdout.strip().splitlines()[-1])["sent"])
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    return {k: int(got[k]) for k in ("sent", "up", "down")}
 
 
 def _cpu() -> tuple[float, float]:
@@ -125,8 +143,8 @@ def client_parts(lab: Path, out: Path) -> tuple[float, float, float, dict[str, f
 def main(argv: list[str] | None = None) -> None:
     args = sys.argv[1:] if argv is None else argv
     if args[:1] == ["--bytes-only"]:  # the child of bytes_before, under the old code
-        sent, pngs = bytes_to_client(Path(args[1]), Path(args[2]))
-        print(json.dumps({"sent": sent, "pngs": pngs}))
+        sent, pngs, up, down = bytes_to_client(Path(args[1]), Path(args[2]))
+        print(json.dumps({"sent": sent, "pngs": pngs, "up": up, "down": down}))
         return
     n = int(args[0]) if args and args[0].isdigit() else SAMPLES
     before = Path(args[args.index("--before") + 1]) if "--before" in args else None
@@ -148,7 +166,9 @@ def main(argv: list[str] | None = None) -> None:
                client / (client + workers))  # fmt: skip
         if optional("distributed", "client: bytes to the client on a LocalCluster") is None:
             return
-        sent, pngs = bytes_to_client(lab, root / "dask")
+        sent, pngs, up, down = bytes_to_client(lab, root / "dask")
+        print(f"   LocalCluster of 2: {up / 1e6:.3f} MB from the client to the scheduler, "
+              f"{down / 1e6:.3f} MB from the scheduler to the workers")  # fmt: skip
         print(f"   LocalCluster of 2: {sent / 1e6:.3f} MB from the workers to the client; "
               f"the per-sample PNGs they wrote (which the results carried before) "
               f"{pngs / 1e6:.2f} MB: before at least {(sent + pngs) / 1e6:.2f} MB")  # fmt: skip
@@ -157,9 +177,14 @@ def main(argv: list[str] | None = None) -> None:
                    sent / (sent + pngs), 0.10)  # fmt: skip
             return
         old = bytes_before(before, lab, root / "before")
-        print(f"   the old code ({before}): {old / 1e6:.3f} MB from the workers to the client")
+        print(f"   the old code ({before}): {old['sent'] / 1e6:.3f} MB from the workers to "
+              f"the client, {old['up'] / 1e6:.3f} MB client to scheduler, "
+              f"{old['down'] / 1e6:.3f} MB scheduler to workers")  # fmt: skip
         record(f"client: {samples} samples, bytes to the client / the old code's",
-               sent / old, 0.10)  # fmt: skip
+               sent / old["sent"], 0.10)  # fmt: skip
+        for what, new in (("client to scheduler", up), ("scheduler to workers", down)):
+            key = "up" if what.startswith("client") else "down"
+            record(f"client: {samples} samples, bytes {what} / the old code's", new / old[key])
 
 
 if __name__ == "__main__":

@@ -262,3 +262,28 @@ def test_no_design_analyzed_names_each_design_in_a_sentence(small_campaign, monk
     with pytest.raises(StretchcapError) as err:
         pipeline.analyze(small_campaign)
     assert str(err.value) == "no design could be analyzed: design 'standard': no measured ratios"
+
+
+@pytest.mark.slow  # a campaign analyzed; the fast suite has SampleDrawing's own test
+def test_samples_sharing_a_file_get_their_figures_under_flagged(small_campaign, tmp_path):
+    """Two samples naming one file (a note the campaign adds after they ran) have their
+    per-sample figures drawn under the default ``--sample-figures flagged``, in their
+    workers, as a sample its own analysis flagged (issue 27)."""
+    from _trust import replace_in_manifest, variant
+    from stretchcap.pipeline.figure_cache import PNG_SIGNATURE
+    from stretchcap.report.writer import ReportWriter
+
+    class Cheap(ReportWriter):  # which samples are drawn is tested, not matplotlib
+        def draw_sample(self, trace, sample):
+            return {"sync": PNG_SIGNATURE + sample.encode()}
+
+        def start(self, result, tables, folder, earlier, pool):
+            return lambda: None
+
+    dup = replace_in_manifest('tensile = "standard-2/', 'tensile = "standard-1/')
+    root = variant(small_campaign, tmp_path / "dup", dup)
+    got = pipeline.analyze(root, tmp_path / "out", figures=Cheap())
+    for s in got.samples:
+        assert any("also named by" in n for n in s.notes) and s.ok, s.id
+        assert s.drawn and not s.figures_skipped and set(s.figures) == {"sync"}, s.id
+    assert len(list((tmp_path / "out" / "cache").glob("*.sync.png"))) == 2

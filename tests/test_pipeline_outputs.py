@@ -128,3 +128,20 @@ def test_analyze_table_carries_the_one_sample_warning():
     text = console.export_text()
     assert "d: fewer than 2 usable samples" in text
     assert "d: band-from-one-sample: ν_w and ν_t from 1 sample" in text
+
+
+def test_the_campaigns_notes_make_a_clean_sample_flagged_for_its_figures():
+    """A sample the campaign flags once every sample has run (two samples naming one file;
+    ``--strict`` then excludes for it) is asked for under ``flagged`` as the report will
+    show it, with those notes; ``none`` still draws none, and the result is not changed."""
+    from stretchcap.pipeline.outputs import SampleDrawing
+    from stretchcap.pipeline.results import SampleResult
+    from stretchcap.report.writer import ReportWriter
+
+    clean = SampleResult("a", "d", "width")
+    shared = {"a": ["tensile.csv is also named by sample b"]}
+    assert not SampleDrawing(ReportWriter()).wants(clean)
+    assert SampleDrawing(ReportWriter(), shared).wants(clean)
+    assert not SampleDrawing(ReportWriter(), {"b": shared["a"]}).wants(clean)  # another's
+    assert not SampleDrawing(ReportWriter(sample_figures="none"), shared).wants(clean)
+    assert clean.notes == [] and clean.suspect == [] and not clean.flagged

@@ -201,15 +201,19 @@ def _summary_or_error(
 
 
 def _campaign_checks(
-    campaign: Campaign, samples: Sequence[SampleResult], strict: bool
+    campaign: Campaign,
+    samples: Sequence[SampleResult],
+    strict: bool,
+    shared: Mapping[str, list[str]] | None = None,
 ) -> list[SampleResult]:
     """Copies of the samples with the campaign's own checks applied: two samples naming the
-    same input file (a note on both, a copy-paste slip) and, with ``strict``, a sample with
-    a failed plausibility check excluded for it. The originals, which the cache stores,
-    are left as they are: these depend on the other samples and on the flags."""
+    same input file (a note on both, a copy-paste slip; ``shared``, the run's
+    :func:`shared_files` when it has them already) and, with ``strict``, a sample with a
+    failed plausibility check excluded for it. The originals, which the cache stores, are
+    left as they are: these depend on the other samples and on the flags."""
     out = [replace(r, notes=list(r.notes), suspect=list(r.suspect)) for r in samples]
     by_id = {r.id: r for r in out}
-    for sid, notes in shared_files(campaign).items():
+    for sid, notes in (shared_files(campaign) if shared is None else shared).items():
         by_id[sid].notes.extend(notes)
         by_id[sid].suspect.extend(notes)
     for r in out if strict else []:
@@ -323,10 +327,12 @@ def _campaign_result(
     strict: bool,
     pool: Executor | None = None,
     free_edge: FreeEdgePlan | None = None,
+    shared: Mapping[str, list[str]] | None = None,
 ) -> CampaignResult:
-    """The campaign's checks, the free-edge correction where asked for, the design
-    summaries (in ``pool`` where given) and the collected result."""
-    samples = _campaign_checks(campaign, computed, strict)
+    """The campaign's checks (``shared``: :func:`_campaign_checks`), the free-edge
+    correction where asked for, the design summaries (in ``pool`` where given) and the
+    collected result."""
+    samples = _campaign_checks(campaign, computed, strict, shared)
     samples, free_edge_applied = apply_free_edge(free_edge, campaign, samples, settings)
     if not any(r.ok for r in samples):
         reasons = "; ".join(f"{r.id}: {r.error}" for r in samples)
@@ -473,12 +479,13 @@ def _analyze_staged(
             ClusterChecks(_one_input(campaign), stage, run.wait_workers),
         ) as (pool, client),
     ):
-        draw = None if run.figures is None else SampleDrawing(run.figures)
+        shared = shared_files(campaign)  # flags known before any sample runs
+        draw = None if run.figures is None else SampleDrawing(run.figures, shared)
         computed, hashes = process_campaign(
             campaign, settings, cache_dir, run.workers, client, run.report, pool, stage, draw
         )
         result = _campaign_result(
-            campaign, settings, computed, hashes, run.strict, pool, run.free_edge
+            campaign, settings, computed, hashes, run.strict, pool, run.free_edge, shared
         )
         result.results["run_notes"] = run_notes + list(getattr(client, "notes", []))
         if out_path is not None and tmp is not None:

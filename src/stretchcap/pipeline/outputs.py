@@ -22,10 +22,10 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
@@ -224,17 +224,31 @@ class SampleDrawing:
     """A figure writer's per-sample figures as the samples' workers draw them (the runner's
     ``draw``): called as :meth:`FigureWriter.draw_sample`, for the samples its
     :meth:`wants` asks for (a writer without ``wants_sample`` asks for every one). It holds
-    only the writer, so it pickles to any worker."""
+    only the writer and ``campaign_notes``, so it pickles to any worker.
+
+    ``campaign_notes`` (sample id → notes) are the flags the campaign adds to a sample once
+    every sample has run, known from the manifest before any runs (two samples naming one
+    file: :func:`~stretchcap.pipeline.check.shared_files`, a failed plausibility check that
+    ``--strict`` then excludes for): the writer is asked with them added, so that a sample
+    they flag has its figures drawn as one its own analysis flagged."""
 
     writer: FigureWriter
+    campaign_notes: Mapping[str, Sequence[str]] = field(default_factory=dict)
 
     def __call__(self, trace: SampleTrace, sample: str) -> dict[str, bytes]:
         return self.writer.draw_sample(trace, sample)
 
     def wants(self, result: SampleResult) -> bool:
-        """Whether the writer asks for ``result``'s figures."""
+        """Whether the writer asks for ``result``'s figures (the campaign's notes on it
+        added: as the report will show the sample)."""
         wants = getattr(self.writer, "wants_sample", None)
-        return True if wants is None else bool(wants(result))
+        if wants is None:
+            return True
+        added = list(self.campaign_notes.get(result.id, ()))
+        if added:
+            result = replace(result, notes=[*result.notes, *added],
+                             suspect=[*result.suspect, *added])  # fmt: skip
+        return bool(wants(result))
 
 
 def write_outputs(
