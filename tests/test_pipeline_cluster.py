@@ -551,3 +551,50 @@ def test_wait_workers_without_a_scheduler_is_refused(tmp_path, capsys):
     assert main(["analyze", str(tmp_path), "--wait-workers", "5"]) == 2
     err = capsys.readouterr().err
     assert err == "stretchcap: error: --wait-workers 5: needs --scheduler ADDRESS\n"
+
+
+def test_the_preflights_answer_time_grows_with_the_workers_and_the_wait():
+    """A fixed 15 s once ran out under load while workers were still importing stretchcap:
+    the answer time is the paper module's floor, or ``--wait-workers`` where longer, plus a
+    share per worker."""
+    from stretchcap import paper
+    from stretchcap.pipeline.cluster import answer_time
+
+    floor, each = paper.PREFLIGHT_ANSWER_S, paper.PREFLIGHT_ANSWER_PER_WORKER_S
+    assert answer_time(1) == floor + each
+    assert answer_time(128) == floor + 128 * each > answer_time(2)
+    assert answer_time(2, wait_workers=120.0) == 120.0 + 2 * each
+    assert answer_time(2, wait_workers=1.0) == answer_time(2)
+
+
+def test_workers_that_do_not_answer_in_time_are_named_with_what_was_waited_for():
+    """No answer to the pre-flight within its time: one line naming each worker, what it was
+    asked and how long it was waited for (a fake client whose call times out)."""
+    from stretchcap import paper
+    from stretchcap.errors import ClusterError
+    from stretchcap.pipeline.cluster import preflight
+
+    asked = {}
+
+    class Silent:
+        scheduler = type("S", (), {"address": "tcp://127.0.0.1:1"})()
+
+        def scheduler_info(self, n_workers=-1):
+            return {"workers": {"tcp://127.0.0.1:2": {}, "tcp://127.0.0.1:3": {}}}
+
+        def _run(self, *args, **kwargs):
+            pass
+
+        def sync(self, func, *args, callback_timeout=None, **kwargs):
+            asked["timeout"] = callback_timeout
+            raise TimeoutError
+
+    with pytest.raises(ClusterError) as err:
+        preflight(Silent())
+    waited = paper.PREFLIGHT_ANSWER_S + 2 * paper.PREFLIGHT_ANSWER_PER_WORKER_S
+    assert asked["timeout"] == waited
+    message = str(err.value)
+    assert "\n" not in message and message.count(f"no answer within {waited:g} s") == 2
+    assert "worker tcp://127.0.0.1:2" in message and "worker tcp://127.0.0.1:3" in message
+    assert "fingerprint of its stretchcap code and the file checks" in message
+    assert "--wait-workers" in message

@@ -728,3 +728,16 @@ MAX_PLAUSIBLE_STRESS_MPA = 1000.0
 """Largest nominal stress a uniaxial test (``fit-material``'s ``stress_mpa``) may hold [MPa]
 (ours: 1 GPa; an elastomer reaches tens of MPa before it breaks, so a larger value is a
 column in Pa or kPa)."""
+
+PREFLIGHT_ANSWER_S = 15.0
+"""Least time a cluster's workers get to answer the pre-flight (their stretchcap code's
+fingerprint and the file checks, one call on every worker at once) [s] (ours: a worker that
+has stretchcap imported answers in well under a second; one importing it for the first
+time, from a shared file system on a loaded node, took up to about 15 s). The pre-flight
+waits at least as long as ``--wait-workers`` (a worker that has just joined is still
+importing), plus :data:`PREFLIGHT_ANSWER_PER_WORKER_S` per worker."""
+
+PREFLIGHT_ANSWER_PER_WORKER_S = 0.5
+"""The pre-flight's answer time added per worker [s] (ours: the workers import stretchcap
+from one shared file system at once, and the scheduler gathers their answers one by one;
+128 workers then get 79 s)."""

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from stretchcap import paper
 from stretchcap._hashing import code_sha256
 from stretchcap.errors import ClusterError, InputReadError, StretchcapError
 from stretchcap.pipeline.results import SampleResult
@@ -54,7 +55,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CONNECT_TIMEOUT",
     "PROBE_TIMEOUT",
-    "WORKER_TIMEOUT",
+    "answer_time",
     "CheckedClient",
     "ClusterChecks",
     "ReadFailure",
@@ -77,8 +78,16 @@ PROBE_TIMEOUT = 5.0
 CONNECT_TIMEOUT = 10.0
 """Seconds for ``distributed.Client`` to connect to the scheduler [s]."""
 
-WORKER_TIMEOUT = 15.0
-"""Seconds for the checks run on the workers (fingerprint and file access, one call) [s]."""
+
+def answer_time(workers: int, wait_workers: float = 0.0) -> float:
+    """Seconds the workers get to answer the pre-flight's checks (fingerprint and file
+    access, one call on all of them) [s]: :data:`~stretchcap.paper.PREFLIGHT_ANSWER_S`, or
+    ``wait_workers`` where longer (a worker that has just joined is still importing), plus
+    :data:`~stretchcap.paper.PREFLIGHT_ANSWER_PER_WORKER_S` per worker (ours; a fixed 15 s
+    once ran out under load while the workers were still importing stretchcap)."""
+    base = max(paper.PREFLIGHT_ANSWER_S, wait_workers)
+    return base + paper.PREFLIGHT_ANSWER_PER_WORKER_S * workers
+
 
 _MAX_HANDSHAKE = 1 << 16  # bytes: a Dask handshake is a small msgpack mapping
 _HANDSHAKE_KEY = b"pickle-protocol"  # a key of every Dask comm handshake
@@ -299,7 +308,8 @@ def preflight(client: Any, checks: ClusterChecks | None = None) -> CheckedClient
     read = None if checks.read is None else str(checks.read)
     write = None if checks.write is None else str(checks.write)
     lacks: dict[str, str] = {}
-    for addr, got in _on_workers(client, workers, worker_report, read, write).items():
+    timeout = answer_time(len(workers), checks.wait_workers)
+    for addr, got in _on_workers(client, workers, timeout, worker_report, read, write).items():
         if isinstance(got, TimeoutError):  # an unhealthy worker, not other code
             lacks[addr] = f"did not answer the pre-flight ({got})"
             continue
@@ -348,10 +358,13 @@ def _workers(client: Any, wait: float, where: str) -> list[str]:
     return workers
 
 
-def _on_workers(client: Any, workers: list[str], func: Any, *args: Any) -> dict[str, Any]:
+def _on_workers(
+    client: Any, workers: list[str], timeout: float, func: Any, *args: Any
+) -> dict[str, Any]:
     """``func(*args)`` on each of ``workers`` outside the task graph (``Client.run``), at
-    most :data:`WORKER_TIMEOUT` seconds: address → its value, or the exception it raised
-    (a worker that did not answer in time: a TimeoutError)."""
+    most ``timeout`` seconds (:func:`answer_time`): address → its value, or the exception it
+    raised (a worker that did not answer in time: a TimeoutError saying what it was asked
+    and how long it was waited for)."""
     try:  # Client.run itself, with a bound: its keyword arguments all go to ``func``
         got = client.sync(
             client._run,
@@ -359,10 +372,15 @@ def _on_workers(client: Any, workers: list[str], func: Any, *args: Any) -> dict[
             *args,
             workers=workers,
             on_error="return",
-            callback_timeout=WORKER_TIMEOUT,
+            callback_timeout=timeout,
         )
     except TimeoutError:
-        return {a: TimeoutError(f"no answer within {WORKER_TIMEOUT:g} s") for a in workers}
+        late = TimeoutError(
+            f"no answer within {timeout:g} s to the fingerprint of its stretchcap code and "
+            f"the file checks ({len(workers)} workers asked at once; a worker still importing "
+            "stretchcap? --wait-workers S waits at least S)"
+        )
+        return dict.fromkeys(workers, late)
     return {a: got.get(a, TimeoutError("no answer")) for a in workers}
 
 
