@@ -385,7 +385,8 @@ def write_report(
     data: FigureData | None = None,
 ) -> Path:
     """Write ``report.html`` (figures, tables, settings and the index of the samples) and
-    each sample's page, ``samples/<ID>.html`` beside it (:func:`write_sample_pages`).
+    each sample's page, ``samples/<ID>.html`` beside it (:func:`write_sample_pages`); the
+    path of ``report.html`` returned.
 
     Parameters
     ----------
@@ -394,7 +395,7 @@ def write_report(
     results : dict
         The campaign's results (the ``results.json`` schema).
     poisson, poisson_mean, capacitance, models : pandas.DataFrame, optional
-        The tidy tables; used to draw the figures when ``figures`` is not given.
+        The tidy tables; the figures drawn from them when ``figures`` is not given.
     figures : mapping, optional
         Figure name → Figure, PNG path, or (PNG, SVG) paths as :func:`write_figures` returns;
         drawn from the tables when omitted.
@@ -403,13 +404,7 @@ def write_report(
         (:func:`write_sample_figures`), shown on the sample's page (a path linked, a Figure
         embedded); sample id → why its figures were not drawn (``--sample-figures``).
     data : FigureData, optional
-        What the figures show, typed (their captions count its samples); made from
-        ``results`` and the tables when omitted (:meth:`FigureData.from_files`).
-
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+        What the figures show (captions count its samples); else from the tables.
     """
     if data is None:
         data = FigureData.from_files(results, poisson, poisson_mean, capacitance, models)
@@ -418,9 +413,8 @@ def write_report(
     campaign = _campaign(results)
     designs = results.get("designs") or {}
     out = Path(path)
-    pages = write_sample_pages(
-        out.parent / SAMPLE_PAGES, results, poisson, sample_figures, not_drawn
-    )
+    pages = write_sample_pages(out.parent / SAMPLE_PAGES, results, poisson, sample_figures,
+                               not_drawn)  # fmt: skip
     per_sample = samples_section(results, poisson, pages, out.parent)
     meta = (
         f"stretchcap {_e(results.get('stretchcap_version', '?'))} · results schema "
