@@ -205,8 +205,9 @@ def test_datasheet_refuses_a_broken_model_file_beside_the_results(tmp_path, caps
 # --- the audit of ValueError (item 4): input checks raise StretchcapError; a plain
 # ValueError is left only where no user input reaches it, each named here with its reason
 INTERNAL_VALUE_ERRORS = {
-    # a figure registered by code (a developer's contract, at import time)
-    "report/figures.py": 4,
+    # a figure registered by code (a developer's contract, at import time; the fifth: a
+    # registration naming a table the figures' data does not have)
+    "report/figures.py": 5,
     # RatioSource.complement: called by the pipeline with the literal "nu_w" / "nu_t"
     "pipeline/results.py": 1,
     # the [analysis] table's checkers: every one is caught at analysis_value and raised

@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -35,6 +35,7 @@ TABLES = ("poisson", "poisson_mean", "capacitance", "models")
 """The tidy tables a figure may read (file units), the order the files are named in."""
 
 _DIRECTIONS = ("w", "t")
+Table = pd.DataFrame | None
 
 
 def _fit(entry: Mapping[str, Any], direction: str) -> PoissonCurve | None:
@@ -184,13 +185,13 @@ class FigureData:
                 cut[name] = table[table["design"].isin(keep).to_numpy()]
         shown = self.designs if keep is None else {n: d for n, d in self.designs.items()
                                                    if n in keep}  # fmt: skip
-        return replace(self, designs=shown, **cut)
+        return FigureData(self.campaign, shown, *(cut[t] for t in TABLES))
 
     def key(self) -> dict[str, Any]:
         """The campaign and its designs as plain values (a figure's cache key, with its
         tables)."""
         return {"campaign": self.campaign, "designs": [d.key() for d in self.designs.values()]}
 
-    def tables(self) -> tuple[pd.DataFrame | None, ...]:
+    def tables(self) -> tuple[Table, Table, Table, Table]:
         """The four tables, in :data:`TABLES`' order."""
-        return tuple(getattr(self, t) for t in TABLES)
+        return self.poisson, self.poisson_mean, self.capacitance, self.models

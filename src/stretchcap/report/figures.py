@@ -224,7 +224,7 @@ def figure_1e(data: FigureData, ax: Axes | None = None) -> Figure:
             if m.empty:
                 continue
             shown = data.designs.get(design)
-            curve = None if shown is None else shown.nu_fits.get(direction)
+            curve: Any = None if shown is None else shown.nu_fits.get(direction)
             _marked_points(ax, point_marks(m, curve), marker, color,
                            f"{design} {_NU[direction]}")  # fmt: skip
             if curve is not None:
