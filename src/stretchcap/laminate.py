@@ -40,17 +40,18 @@ import dataclasses
 import json
 import sys
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
 from stretchcap import paper
-from stretchcap._arrays import like
+from stretchcap._arrays import FloatArray, Numeric, like
 from stretchcap._files import long_number_at, open_regular
 from stretchcap.errors import ConvergenceError, InputFileError, StretchcapError
 from stretchcap.materials import (
@@ -64,6 +65,7 @@ from stretchcap.materials import (
 
 if TYPE_CHECKING:
     import pandas as pd
+    from matplotlib.figure import Figure
 
 __all__ = [
     "Layer",
@@ -272,7 +274,7 @@ class Stack:
         return "\n".join(lines) + "\n"
 
     @classmethod
-    def from_toml(cls, path: str | PathLike) -> Stack:
+    def from_toml(cls, path: str | PathLike[str]) -> Stack:
         """Read a STACK.toml file (DESIGN.md)."""
         path = Path(path)
         try:
@@ -329,11 +331,13 @@ def standard_stack(
     )
 
 
-def _material_for_secant(build, target: float, strain: float = 0.1) -> Material:
+def _material_for_secant(
+    build: Callable[[float], Material], target: float, strain: float = 0.1
+) -> Material:
     """The material ``build(mu)`` whose secant modulus over ``strain`` is ``target`` [Pa]."""
     from scipy.optimize import brentq
 
-    mu = brentq(lambda m: secant_modulus(build(m), strain) - target, target / 20, target)
+    mu = float(brentq(lambda m: secant_modulus(build(m), strain) - target, target / 20, target))
     return build(mu)
 
 
@@ -367,16 +371,16 @@ class LaminateResult:
     layer_names : tuple of str
     """
 
-    strain: np.ndarray
-    stretch_width: np.ndarray
-    stretch_thickness: np.ndarray
-    nu_w: np.ndarray
-    nu_t: np.ndarray
-    nu_w_cauchy: np.ndarray
-    nu_t_cauchy: np.ndarray
-    capacitance_ratio: np.ndarray
-    force_per_width: np.ndarray
-    nominal_stress: np.ndarray
+    strain: FloatArray
+    stretch_width: FloatArray
+    stretch_thickness: FloatArray
+    nu_w: FloatArray
+    nu_t: FloatArray
+    nu_w_cauchy: FloatArray
+    nu_t_cauchy: FloatArray
+    capacitance_ratio: FloatArray
+    force_per_width: FloatArray
+    nominal_stress: FloatArray
     layer_names: tuple[str, ...]
 
     def to_frame(self) -> pd.DataFrame:
@@ -396,16 +400,17 @@ class LaminateResult:
 _H = 1e-6  # relative step of the finite-difference second derivatives
 
 
-def _reduced_width_gradient(mat: Material, ll, lw, lt=None):
-    """∂Ŵ/∂λ_w at the given λ_t (compressible) or λ_t = 1/(λ_L λ_w) (incompressible)."""
-    if mat.incompressible:
-        lt = 1 / (ll * lw)
-        g = mat.gradient(ll, lw, lt)
-        return g[1] - lt / lw * g[2]
-    return mat.gradient(ll, lw, lt)[1]
+def _reduced_width_gradient(mat: Material, ll: FloatArray, lw: FloatArray) -> FloatArray:
+    """∂Ŵ/∂λ_w of an incompressible material, at λ_t = 1/(λ_L λ_w)."""
+    lt = 1 / (ll * lw)
+    g = mat.gradient(ll, lw, lt)
+    grad: FloatArray = g[1] - lt / lw * g[2]  # numpy leaves g[1] untyped
+    return grad
 
 
-def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: float = 1e-12):
+def _newton(
+    stack: Stack, ll: FloatArray, lw: FloatArray, lt: FloatArray, tol: float = 1e-12
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Vectorised Newton on Eq :eq:`stack-equilibrium`; returns λ_w, λ_t, converged mask."""
     layers = stack.layers
     h_ref = np.array([layer.thickness for layer in layers])[:, None] / stack.thickness
@@ -417,7 +422,7 @@ def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: f
         k_ww = np.zeros_like(ll)
         schur_r = np.zeros_like(ll)
         schur_k = np.zeros_like(ll)
-        cols: list[tuple[Any, Any, Any] | None] = []
+        cols: list[tuple[FloatArray, FloatArray, FloatArray] | None] = []
         for i, layer in enumerate(layers):
             m, hi = layer.material, h_ref[i]
             dw = _H * lw
@@ -449,7 +454,7 @@ def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: f
             cols.append((g[2], k23, k33))
         d_w = -(g_w - schur_r) / (k_ww - schur_k)
         steps = [np.abs(d_w / lw)]
-        d_t: list[Any] = []
+        d_t: list[FloatArray | None] = []
         for i, c in enumerate(cols):
             if c is None:
                 d_t.append(None)
@@ -473,7 +478,7 @@ def _newton(stack: Stack, ll: np.ndarray, lw: np.ndarray, lt: np.ndarray, tol: f
     return lw, lt, ok
 
 
-def _initial_guess(stack: Stack, ll: np.ndarray):
+def _initial_guess(stack: Stack, ll: FloatArray) -> tuple[FloatArray, FloatArray]:
     """λ_w and λ_t from small-strain ν: λ^(−ν̄) with a stiffness-weighted ν̄ for the width."""
     weights = np.array([layer.thickness * layer.material.shear_modulus for layer in stack.layers])
     nus = np.array([layer.material.poisson for layer in stack.layers])
@@ -484,7 +489,14 @@ def _initial_guess(stack: Stack, ll: np.ndarray):
     return lw, lt
 
 
-def _continue(stack: Stack, ll_from, lw, lt, ll_to, substeps: int = 8):
+def _continue(
+    stack: Stack,
+    ll_from: float,
+    lw: FloatArray,
+    lt: FloatArray,
+    ll_to: float,
+    substeps: int = 8,
+) -> tuple[FloatArray, FloatArray] | None:
     """Walk from a converged point to ``ll_to`` in substeps (scalar continuation)."""
     for s in np.linspace(ll_from, ll_to, substeps + 1)[1:]:
         lw_n, lt_n, ok = _newton(stack, np.array([s]), lw, lt)
@@ -494,7 +506,7 @@ def _continue(stack: Stack, ll_from, lw, lt, ll_to, substeps: int = 8):
     return lw, lt
 
 
-def solve(stack: Stack, strain: Any) -> LaminateResult:
+def solve(stack: Stack, strain: ArrayLike) -> LaminateResult:
     """Solve the stack under uniaxial stretch with free faces at each strain.
 
     Parameters
@@ -536,7 +548,7 @@ def solve(stack: Stack, strain: Any) -> LaminateResult:
     return _result(stack, ll, lw, lt)
 
 
-def _ratios(lam, ll, tiny_index):
+def _ratios(lam: FloatArray, ll: FloatArray, tiny_index: int) -> tuple[FloatArray, FloatArray]:
     with np.errstate(divide="ignore", invalid="ignore"):
         hencky = -np.log(lam) / np.log(ll)
         cauchy = -(lam - 1) / (ll - 1)
@@ -546,7 +558,7 @@ def _ratios(lam, ll, tiny_index):
     return hencky[:tiny_index], cauchy[:tiny_index]
 
 
-def _result(stack: Stack, ll, lw, lt) -> LaminateResult:
+def _result(stack: Stack, ll: FloatArray, lw: FloatArray, lt: FloatArray) -> LaminateResult:
     d = stack.dielectric_index
     last = ll.size - 1
     nu_w, nu_w_c = _ratios(lw, ll, last)
@@ -594,7 +606,7 @@ class IdentificationResult:
         Starting points tried (the first is the stack's own parameters).
     """
 
-    parameters: dict[str, Any]
+    parameters: dict[str, float]
     stderr: dict[str, float]
     rms_error: float
     success: bool
@@ -603,7 +615,7 @@ class IdentificationResult:
     starts: int = 1
 
 
-def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[FloatArray, FloatArray]:
     """Lower and upper bounds of parameters ``names`` (``mu[1]``: its term), as declared in
     :data:`stretchcap.materials.MATERIALS` (``identify_bounds``); unbounded where none is."""
     spec = MATERIALS.get(material.name)
@@ -615,7 +627,7 @@ def _identify_bounds(material: Material, names: Sequence[str]) -> tuple[np.ndarr
     return np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds])
 
 
-def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Material:
+def _with_params(material: Material, names: Sequence[str], x: FloatArray) -> Material:
     """``material`` with parameters ``names`` set to ``x``; a name ``mu[1]`` sets one term."""
     if not names:
         return material
@@ -633,7 +645,7 @@ def _with_params(material: Material, names: Sequence[str], x: np.ndarray) -> Mat
     return type(material)(**params)
 
 
-def _start_values(material: Material, names: Sequence[str], what: str) -> np.ndarray:
+def _start_values(material: Material, names: Sequence[str], what: str) -> FloatArray:
     """The current values of parameters ``names`` of ``material``; unknown names refused."""
     known = material.parameters
     for name in names:
@@ -651,7 +663,9 @@ def _start_values(material: Material, names: Sequence[str], what: str) -> np.nda
     )
 
 
-def _measured(strain: Any, nu_w: Any, nu_t: Any, n_params: int):
+def _measured(
+    strain: ArrayLike, nu_w: ArrayLike, nu_t: ArrayLike | None, n_params: int
+) -> tuple[FloatArray, list[FloatArray]]:
     """The measured curves as arrays, their sizes checked (ν_t None: not fitted)."""
     eps = np.asarray(strain, dtype=float).ravel()
     curves = [np.asarray(nu_w, dtype=float).ravel()]
@@ -667,7 +681,9 @@ def _measured(strain: Any, nu_w: Any, nu_t: Any, n_params: int):
     return eps, curves
 
 
-def _starting_points(x0, lower, upper, starts: int, seed: int) -> list[np.ndarray]:
+def _starting_points(
+    x0: FloatArray, lower: FloatArray, upper: FloatArray, starts: int, seed: int
+) -> list[FloatArray]:
     """``x0`` and ``starts − 1`` random points: moduli (> 0 lower bound) log-uniform within
     :data:`~stretchcap.paper.IDENTIFY_START_DECADES` of ``x0``, the others uniform within the
     bounds clipped to ± :data:`~stretchcap.paper.IDENTIFY_START_SPAN`."""
@@ -686,7 +702,12 @@ def _starting_points(x0, lower, upper, starts: int, seed: int) -> list[np.ndarra
     return points
 
 
-def _parameter_space(material, params, dielectric, dielectric_params):
+def _parameter_space(
+    material: Material,
+    params: Sequence[str],
+    dielectric: Material,
+    dielectric_params: Sequence[str],
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Start values and bounds of the electrode's ``params`` then the dielectric's."""
     x0 = np.concatenate(
         [
@@ -699,25 +720,43 @@ def _parameter_space(material, params, dielectric, dielectric_params):
     return x0, np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
 
 
-def _best_fit(residuals, points, lower, upper):
-    """The ``least_squares`` solution of lowest cost over the starting ``points``."""
-    best = None
-    for x_start in points:
-        trial = least_squares(
+class _LeastSquaresSolution(Protocol):
+    """The parts of :func:`scipy.optimize.least_squares`'s result read here (scipy ships no
+    types): the parameters, half the sum of squared residuals, the residuals, the Jacobian
+    and the optimiser's verdict."""
+
+    x: FloatArray
+    cost: float
+    fun: FloatArray
+    jac: FloatArray
+    success: bool
+
+
+def _best_fit(
+    residuals: Callable[[FloatArray], FloatArray],
+    points: Sequence[FloatArray],
+    lower: FloatArray,
+    upper: FloatArray,
+) -> _LeastSquaresSolution:
+    """The ``least_squares`` solution of lowest cost over the starting ``points`` (the first
+    of them on a tie)."""
+
+    def fit(x_start: FloatArray) -> _LeastSquaresSolution:
+        trial: _LeastSquaresSolution = least_squares(
             residuals, x_start, bounds=(lower, upper), x_scale=np.abs(x_start) + 1e-3
         )
-        if best is None or trial.cost < best.cost:
-            best = trial
-    return best
+        return trial
+
+    return min(map(fit, points), key=lambda trial: trial.cost)
 
 
 def identify_electrode(
-    strain: Any,
-    nu_w_measured: Any,
+    strain: ArrayLike,
+    nu_w_measured: ArrayLike,
     stack: Stack,
     params: Sequence[str] = ("mu", "poisson"),
     *,
-    nu_t_measured: Any = None,
+    nu_t_measured: ArrayLike | None = None,
     dielectric_params: Sequence[str] = (),
     starts: int = 1,
     seed: int = 0,
@@ -770,14 +809,14 @@ def identify_electrode(
     n_e = len(params)
     x0, lower, upper = _parameter_space(material, params, diel, dielectric_params)
 
-    def build(x):
+    def build(x: FloatArray) -> Stack:
         mat = _with_params(material, params, x[:n_e])
         out = stack.with_layer_material(d, _with_params(diel, dielectric_params, x[n_e:]))
         for i in electrodes:
             out = out.with_layer_material(i, mat)
         return out
 
-    def residuals(x):
+    def residuals(x: FloatArray) -> FloatArray:
         try:
             r = solve(build(x), eps)
         except StretchcapError:
@@ -788,7 +827,9 @@ def identify_electrode(
     return build(sol.x), _identification(sol, names, eps.size, len(curves), starts)
 
 
-def _identification(sol, names, n_points: int, n_curves: int, starts: int):
+def _identification(
+    sol: _LeastSquaresSolution, names: Sequence[str], n_points: int, n_curves: int, starts: int
+) -> IdentificationResult:
     """The :class:`IdentificationResult` of a ``least_squares`` solution."""
     dof = max(n_points * n_curves - len(names), 1)
     # in coordinates scaled by |x|: moduli [Pa] and ratios differ by 1e6 and an unscaled pinv
@@ -813,13 +854,13 @@ def _identification(sol, names, n_points: int, n_curves: int, starts: int):
 
 
 def gauge_factor_map(
-    electrode_nu: Any,
-    stiffness_ratio: Any,
-    thickness_ratio: Any,
+    electrode_nu: ArrayLike,
+    stiffness_ratio: ArrayLike,
+    thickness_ratio: ArrayLike,
     strain: float = 1.0,
     dielectric: Material | None = None,
     alpha: float = 2.0,
-) -> np.ndarray:
+) -> FloatArray:
     """Gauge factor (ΔC/C0)/ε of a symmetric three-layer sensor over its design space.
 
     Electrodes: one-term hyperfoam (Eq :eq:`hyperfoam` of :mod:`stretchcap.materials`) with
@@ -866,10 +907,10 @@ def gauge_factor_map(
 
 def plot_gauge_factor_map(
     electrode_nu: Sequence[float] = (0.0, 0.25, 0.4),
-    stiffness_ratio: Any = None,
-    thickness_ratio: Any = None,
+    stiffness_ratio: ArrayLike | None = None,
+    thickness_ratio: ArrayLike | None = None,
     strain: float = 1.0,
-):
+) -> Figure:
     """Figure: gauge factor over stiffness and thickness ratio, one panel per electrode ν.
 
     The contour GF = 1 marks the limit of an isotropic incompressible sensor. Our figure, not
@@ -899,7 +940,7 @@ def plot_gauge_factor_map(
     return fig
 
 
-def free_edge_correction(measured: Any, correction: Any) -> Any:
+def free_edge_correction(measured: ArrayLike, correction: ArrayLike) -> Numeric:
     """Effective (width-averaged) ratio from one measured at the free side face.
 
     Parameters
