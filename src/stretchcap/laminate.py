@@ -221,15 +221,8 @@ class Stack:
                         raise StretchcapError(f"{here}: {key} {value!r} is not a number")
                     electrical[attr] = float(value)
             try:
-                built.append(
-                    Layer(
-                        name,
-                        thickness,
-                        material,
-                        bool(entry.get("dielectric", False)),
-                        **electrical,
-                    )
-                )
+                dielectric = bool(entry.get("dielectric", False))
+                built.append(Layer(name, thickness, material, dielectric, **electrical))
             except StretchcapError as exc:
                 raise StretchcapError(f"{where}: {exc}") from None
         try:
@@ -241,8 +234,6 @@ class Stack:
         """The STACK.toml text of this stack, the inverse of :meth:`from_dict`: each layer's
         material parameters under the keys and in the units of the materials registry, the
         electrical attributes that are set; ``comment`` heads it (one ``#`` line each)."""
-        from stretchcap.materials import MATERIALS
-
         lines = [f"# {line}" for line in comment.splitlines()]
         for layer in self.layers:
             material = layer.material
@@ -322,11 +313,17 @@ def standard_stack(
         lambda mu: CompressibleNeoHooke.from_poisson(mu, paper.SILICONE_NU),
         paper.SILICONE_SECANT_MODULUS,
     )
+    return _three_layer(electrode, electrode_thickness, dielectric, dielectric_thickness)
+
+
+def _three_layer(electrode: Material, h_e: float, dielectric: Material, h_d: float) -> Stack:
+    """The symmetric sensor: the ``dielectric`` (``h_d`` [m]) between two ``electrode``
+    layers of ``h_e`` [m] each."""
     return Stack(
         (
-            Layer("bottom electrode", electrode_thickness, electrode),
-            Layer("dielectric", dielectric_thickness, dielectric, dielectric=True),
-            Layer("top electrode", electrode_thickness, electrode),
+            Layer("bottom electrode", h_e, electrode),
+            Layer("dielectric", h_d, dielectric, dielectric=True),
+            Layer("top electrode", h_e, electrode),
         )
     )
 
@@ -490,12 +487,7 @@ def _initial_guess(stack: Stack, ll: FloatArray) -> tuple[FloatArray, FloatArray
 
 
 def _continue(
-    stack: Stack,
-    ll_from: float,
-    lw: FloatArray,
-    lt: FloatArray,
-    ll_to: float,
-    substeps: int = 8,
+    stack: Stack, ll_from: float, lw: FloatArray, lt: FloatArray, ll_to: float, substeps: int = 8
 ) -> tuple[FloatArray, FloatArray] | None:
     """Walk from a converged point to ``ll_to`` in substeps (scalar continuation)."""
     for s in np.linspace(ll_from, ll_to, substeps + 1)[1:]:
@@ -709,15 +701,11 @@ def _parameter_space(
     dielectric_params: Sequence[str],
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Start values and bounds of the electrode's ``params`` then the dielectric's."""
-    x0 = np.concatenate(
-        [
-            _start_values(material, params, "electrode"),
-            _start_values(dielectric, dielectric_params, "dielectric"),
-        ]
-    )
+    x0_e = _start_values(material, params, "electrode")
+    x0_d = _start_values(dielectric, dielectric_params, "dielectric")
     lo_e, hi_e = _identify_bounds(material, params)
     lo_d, hi_d = _identify_bounds(dielectric, dielectric_params)
-    return x0, np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
+    return np.concatenate([x0_e, x0_d]), np.concatenate([lo_e, lo_d]), np.concatenate([hi_e, hi_d])
 
 
 class _LeastSquaresSolution(Protocol):
@@ -741,13 +729,10 @@ def _best_fit(
     """The ``least_squares`` solution of lowest cost over the starting ``points`` (the first
     of them on a tie)."""
 
-    def fit(x_start: FloatArray) -> _LeastSquaresSolution:
-        trial: _LeastSquaresSolution = least_squares(
-            residuals, x_start, bounds=(lower, upper), x_scale=np.abs(x_start) + 1e-3
-        )
-        return trial
-
-    return min(map(fit, points), key=lambda trial: trial.cost)
+    fits: list[_LeastSquaresSolution] = [
+        least_squares(residuals, x, bounds=(lower, upper), x_scale=np.abs(x) + 1e-3) for x in points
+    ]
+    return min(fits, key=lambda fit: fit.cost)
 
 
 def identify_electrode(
@@ -894,13 +879,7 @@ def gauge_factor_map(
     h_d = base.dielectric.thickness
     for idx in np.ndindex(nu.shape):
         electrode = Hyperfoam(ks[idx] * dielectric.shear_modulus, alpha, nu[idx])
-        stack = Stack(
-            (
-                Layer("bottom electrode", float(ts[idx] * h_d), electrode),
-                Layer("dielectric", h_d, dielectric, dielectric=True),
-                Layer("top electrode", float(ts[idx] * h_d), electrode),
-            )
-        )
+        stack = _three_layer(electrode, float(ts[idx] * h_d), dielectric, h_d)
         out[idx] = (solve(stack, [strain]).capacitance_ratio[0] - 1) / strain
     return out
 
