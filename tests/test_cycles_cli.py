@@ -73,7 +73,7 @@ def test_an_overflow_reading_is_left_out_with_a_note_naming_its_line(capsys, tmp
     code, out, _ = run(capsys, "cycles", str(path), "--format", "json")
     assert code == 0
     obj = json.loads(out)
-    assert any("1 overflow (9.9E37) reading(s) left out: line(s) 22" in n for n in obj["notes"])
+    assert any("1 overflow (9.9E37) reading(s) left out (line 22)" in n for n in obj["notes"])
     cycles = obj["cycles"]
     assert all(abs(c["hysteresis_fs"]) < 0.05 for c in cycles), cycles
 

@@ -142,6 +142,32 @@ def test_cli_json_front_and_written_design(tmp_path, capsys):
     assert laminate.solve(stack, [1.5]).nu_w == pytest.approx(ref.nu_w, abs=1e-9)
 
 
+def test_cli_stack_keeps_its_electrical_values_when_restacked(tmp_path, capsys):
+    """Issue 24: ``design --stack`` writes the candidate's thicknesses into STACK.toml and
+    keeps each layer's material and electrical values (they were dropped)."""
+    from pathlib import Path
+
+    example = (Path(__file__).parents[1] / "examples" / "stack-standard.toml").read_text()
+    lines = example.replace('name = "bottom electrode"',
+                            'name = "bottom electrode"\nsheet_resistance_ohm_sq = 250.0')
+    lines = lines.replace("dielectric = true", "dielectric = true\neps_r = 2.9\ntan_delta = 0.01")
+    given = tmp_path / "stack.toml"
+    given.write_text(lines)  # fmt: skip
+    out = tmp_path / "out"
+    assert main(["design", "--c0-pf", "20:60", "--length-mm", "60:120", "--width-mm", "5:10",
+                 "--thickness-mm", "1.1", "--electrode-thickness-mm", "0.3", "--stack", str(given),
+                 "--limit", "1", "--format", "json", "--out", str(out)]) == 0  # fmt: skip
+    capsys.readouterr()
+    before, after = laminate.Stack.from_toml(given), laminate.Stack.from_toml(out / "STACK.toml")
+    assert [la.thickness for la in after.layers] == pytest.approx([0.3 * MM, 1.1 * MM, 0.3 * MM])
+    for a, b in zip(before.layers, after.layers, strict=True):
+        assert (b.name, b.material, b.dielectric) == (a.name, a.material, a.dielectric)
+        assert (b.sheet_resistance, b.eps_r, b.tan_delta) == (a.sheet_resistance, a.eps_r,
+                                                               a.tan_delta)  # fmt: skip
+    assert after.layers[0].sheet_resistance == 250.0 and after.dielectric.eps_r == 2.9
+    assert after.dielectric.tan_delta == 0.01 and after.layers[2].sheet_resistance is None
+
+
 def test_cli_infeasible_exits_2_with_the_reason(capsys):
     assert main(["design", "--c0-pf", "400:600", "--format", "json"]) == 2
     captured = capsys.readouterr()

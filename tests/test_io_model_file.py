@@ -272,7 +272,13 @@ def _with_nu_w(model, tmp_path, **fields):
         ({"n": 2.5}, "parameters.nu_w.n", "2.5: expected a whole number"),
         ({"strain_range": [0, "x"]}, "parameters.nu_w.strain_range[1]", "'x' is not a"),
         ({"coefficients": [1e308, 0.06]}, "parameters.nu_w", "ν_w = 1e+308 at strain = 0"),
-        ({"coefficients": [-50.0], "covariance": None}, "parameters.nu_w", "-10 <= ν_w <= 10"),
+        ({"coefficients": [-50.0], "covariance": None, "stderr": None}, "parameters.nu_w",
+         "-10 <= ν_w <= 10"),
+        ({"strain_range": [1.5, 0]}, "parameters.nu_w.strain_range", "min 1.5 is above max 0"),
+        ({"stderr": ["0.01", 0.006]}, "parameters.nu_w.stderr[0]", "'0.01' is not a finite"),
+        ({"stderr": "0.01"}, "parameters.nu_w.stderr", "'0.01': expected null or a list of 2"),
+        ({"stderr": [0.01]}, "parameters.nu_w.stderr", "1 numbers: expected null or a list"),
+        ({"stderr": [0.01, -0.006]}, "parameters.nu_w.stderr[1]", "-0.006: a standard error"),
     ],
 )
 def test_a_bad_curve_is_refused_naming_its_field(
@@ -286,7 +292,7 @@ def test_a_bad_curve_is_refused_naming_its_field(
 
 def test_an_unusual_ratio_is_noted_naming_the_key(capsys, empirical_model, tmp_path):
     code, err = _strain_cli(
-        capsys, _with_nu_w(empirical_model, tmp_path, coefficients=[-5.0], covariance=None)
+        capsys, _with_nu_w(empirical_model, tmp_path, coefficients=[-5.0], covariance=None, stderr=None)
     )
     assert code == 0, err
     assert "stretchcap: note: " in err and "key 'parameters.nu_w': ν_w = -5 at strain = 0" in err
@@ -313,3 +319,35 @@ def test_a_key_given_twice_is_refused(capsys, empirical_model, tmp_path):
     text = json.dumps(empirical_model.to_dict()).replace('"c0_pf": ', '"c0_pf": 1e9, "c0_pf": ', 1)
     code, err = _strain_cli(capsys, write_json(tmp_path, text))
     assert code == 2 and "bad.json: key 'c0_pf' appears twice in one object" in err, err
+
+
+WALK = {"increment_variance": 1e-6, "mean_variance": 2e-6, "offset_variance": 1.5e-6,
+        "offsets": [1e-3, -1e-3, 0.0, 2e-3, -2e-3]}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "walk, words",
+    [
+        ({"offset_variance": 2.5e-6}, "2.5e-06 is above mean_variance 2e-06"),
+        ({"mean_variance": "2e-6"}, None),
+    ],
+)
+def test_a_trial_walk_that_contradicts_itself_is_refused(
+    capsys, empirical_model, tmp_path, walk, words
+):
+    """τ_u² = w less the readings' own part (>= 0), so τ_u² > w is a negative white part;
+    a variance written as text is no number. The walk as calibrate writes it reads."""
+    import dataclasses
+
+    ts = {k: v for k, v in TRIALS.items() if k != "space"}
+    good = dataclasses.replace(
+        empirical_model, trial_scatter={**ts, "trials": 5, "random_walk": WALK}
+    )
+    obj = good.to_dict()
+    assert _strain_cli(capsys, write_json(tmp_path, obj))[0] == 0
+    obj["trial_scatter"]["random_walk"].update(walk)
+    code, err = _strain_cli(capsys, write_json(tmp_path, obj))
+    key = f"trial_scatter.random_walk.{next(iter(walk))}"
+    assert code == 2 and err.count("\n") == 1, err
+    assert err.startswith(f"stretchcap: error: {tmp_path / 'bad.json'}: key '{key}': "), err
+    assert (words or "'2e-6' is not a finite number") in err

@@ -472,6 +472,12 @@ them, so the systematic part costs at most 5 × a tenth of a frame's gauge per s
 # ---------------------------------------------------------------------------------------------
 # Real labs' LCR logs (issue 11, readers)
 
+OVERFLOW_RTOL = 1e-3
+"""A value within this fraction below the instruments' overflow code 9.9E37 in size, or
+any larger value, is the code and no measurement (:func:`stretchcap.io._common.is_overflow`;
+ours: covers SCPI's ±9.9E37 infinities and its 9.91E37 not-a-number, and a code written to
+fewer digits; no quantity stretchcap reads comes near it, in any unit)."""
+
 LCR_UNITLESS_FARAD_BELOW = 1e-6
 """A capacitance column without a unit whose median magnitude is below this is read in F
 (ours: a 1 µF strain sensor does not exist; the paper's sensors are about 5e-11 F)."""

@@ -162,16 +162,15 @@ def _write_out(out: str, name: str, cand: Any, source: Any, result: Any) -> Path
 
 
 def _restack(stack: Any, thickness: float, electrode: float) -> Any:
-    from stretchcap.laminate import Layer, Stack
+    """``stack`` with the candidate's dielectric and electrode thicknesses [m]; every other
+    field of each layer (material, sheet resistance, ε_r, tan δ) kept as given."""
+    import dataclasses
+
+    from stretchcap.laminate import Stack
 
     return Stack(
         tuple(
-            Layer(
-                layer.name,
-                thickness if layer.dielectric else electrode,
-                layer.material,
-                layer.dielectric,
-            )  # fmt: skip
+            dataclasses.replace(layer, thickness=thickness if layer.dielectric else electrode)
             for layer in stack.layers
         )
     )

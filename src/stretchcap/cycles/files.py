@@ -25,7 +25,7 @@ from stretchcap import paper
 from stretchcap.cycles.metrics import CycleReport, analyze_cycles
 from stretchcap.cycles.segment import Cycle, from_branches, segment
 from stretchcap.errors import InputFileError
-from stretchcap.io._common import numeric_column, read_csv_table
+from stretchcap.io._common import is_overflow, numeric_column, overflow_note, read_csv_table
 
 __all__ = ["CycleFile", "read_cycle_file"]
 
@@ -160,19 +160,15 @@ def read_cycle_file(path: str | os.PathLike[str]) -> CycleFile:
     names = list(table.columns)
     if "strain" not in names or not {"capacitance_pf", "capacitance_f"} & set(names):
         return _tensile(path)
-    from stretchcap.io.lcr import OVERFLOW
-
     strain = numeric_column(table, "strain", path)
     column = "capacitance_pf" if "capacitance_pf" in names else "capacitance_f"
     raw = numeric_column(table, column, path)
     time = numeric_column(table, "time_s", path) if "time_s" in names else None
     first_line = int(table.attrs["first_data_line"])
-    over = np.abs(raw) >= OVERFLOW * 0.999  # the meter's overflow, as the LCR reader masks it
+    over = is_overflow(raw)  # the meter's overflow, as every reader leaves it out
     notes = []
     if over.any():
-        lines = first_line + np.flatnonzero(over)
-        shown = ", ".join(str(n) for n in lines[:10]) + (" …" if lines.size > 10 else "")
-        notes.append(f"{path}: {lines.size} overflow (9.9E37) reading(s) left out: line(s) {shown}")
+        notes.append(overflow_note(path, first_line + np.flatnonzero(over)))
         keep = ~over
         lines_kept = first_line + np.flatnonzero(keep)
         strain, raw = strain[keep], raw[keep]
@@ -193,19 +189,21 @@ def _check_readings(
     first_line: int,
     lines: np.ndarray | None = None,
 ) -> None:
-    """Refuse a capacitance that is not > 0 and a strain over
-    :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a strain in percent), naming the line
-    (``lines``: each reading's, where some were left out): either would be cycled into
-    numbers that mean nothing."""
+    """Refuse a capacitance that is not > 0 or above
+    :data:`stretchcap.paper.MAX_OPTION_CAPACITANCE_PF` (1 mF: garbage beyond the overflow
+    code, 1e38), and a strain over :data:`stretchcap.paper.MAX_PLAUSIBLE_STRAIN` (a strain in
+    percent), naming the line (``lines``: each reading's, where some were left out): any
+    would be cycled into numbers that mean nothing."""
 
     def line(i: int) -> int:
         return int(first_line + i if lines is None else lines[i])
 
-    bad = np.flatnonzero(~(c > 0))
+    most = paper.MAX_OPTION_CAPACITANCE_PF
+    bad = np.flatnonzero(~(c > 0) | (c * 1e12 > most))
     if bad.size:
-        raise InputFileError(
-            path, f"capacitance {c[bad[0]] * 1e12:g} pF: must be > 0", line(bad[0])
-        )
+        i = int(bad[0])
+        why = "must be > 0" if not c[i] > 0 else f"more than {most:g} pF (1 mF)"
+        raise InputFileError(path, f"capacitance {c[i] * 1e12:g} pF: {why}", line(i))
     over = np.flatnonzero(np.abs(strain) > paper.MAX_PLAUSIBLE_STRAIN)
     if over.size:
         raise InputFileError(

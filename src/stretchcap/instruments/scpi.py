@@ -28,7 +28,8 @@ from typing import Any
 
 from stretchcap.errors import StretchcapError
 from stretchcap.instruments.base import Clock, LCRReading
-from stretchcap.io.lcr import FUNCTIONS, OVERFLOW, STATUS_FLAGS
+from stretchcap.io._common import is_overflow
+from stretchcap.io.lcr import FUNCTIONS, STATUS_FLAGS
 
 __all__ = ["E4980A", "parse_result", "MODELS", "INTEGRATION"]
 
@@ -67,7 +68,7 @@ def parse_result(text: str, time_s: float, source: str = "meter") -> LCRReading:
     nan = float("nan")
     if status != 0:
         return LCRReading(time_s, nan, nan, status, STATUS_FLAGS[status])
-    if abs(a) >= OVERFLOW or abs(b) >= OVERFLOW:
+    if is_overflow([a, b]).any():
         return LCRReading(time_s, nan, nan, status, "overflow")
     return LCRReading(time_s, a, b, status, "")
 

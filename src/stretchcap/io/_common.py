@@ -560,6 +560,37 @@ def drop_truncated_row(source: Buffer, sep: str = ",", start: int = 0) -> tuple[
     return source, 0
 
 
+OVERFLOW = 9.9e37
+"""The instruments' overflow code (SCPI's +∞; −9.9E37 is −∞ and 9.91E37 not-a-number): an
+LCR meter, a DAQ or a tensile tester writes it where a reading is out of range."""
+
+OVERFLOW_LIMIT = OVERFLOW * (1 - paper.OVERFLOW_RTOL)
+"""The least size of the overflow code (:func:`is_overflow`); a value this large that is
+not the code is no measurement either, and each reader refuses or masks it as such."""
+
+OVERFLOW_TOP = 9.91e37 * (1 + paper.OVERFLOW_RTOL)
+"""The largest size of the overflow code: SCPI's not-a-number 9.91E37 (:func:`is_overflow`)."""
+
+
+def is_overflow(values: Any, scales: Iterable[float] = (1.0,)) -> np.ndarray:
+    """Which of ``values`` are an instrument's overflow code: from :data:`OVERFLOW_LIMIT` to
+    :data:`OVERFLOW_TOP` in size, as written, or times one of ``scales`` (values already in
+    SI from a file in kPa or MPa: ``scales=(1, 1e3, 1e6)``). The one rule of every reader
+    and driver; NaN is not the code, and neither is a larger value (1e38: garbage)."""
+    size = np.abs(np.asarray(values, dtype=float))
+    out = np.zeros(size.shape, dtype=bool)
+    for scale in scales:
+        out |= (size >= OVERFLOW_LIMIT * scale) & (size <= OVERFLOW_TOP * scale)
+    return out
+
+
+def overflow_note(path: object, lines: Any) -> str:
+    """The note of readings left out as the overflow code, naming the file's ``lines``."""
+    rows = np.asarray(lines)
+    shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
+    return f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})"
+
+
 MASK_KINDS = ("overflow", "status", "impossible", "spike", "missing", "truncated")
 """What a reader counts in ``metadata["masked"]``: the meter's overflow 9.9E37, a non-zero
 STATUS, a physically impossible value, a change the test could not cause, a missing value,

@@ -43,6 +43,7 @@ import pandas as pd
 from stretchcap import paper
 from stretchcap.errors import InputFileError, StretchcapError, StretchcapWarning
 from stretchcap.io._common import (
+    OVERFLOW_LIMIT,
     UNITS,
     Buffer,
     Source,
@@ -52,6 +53,7 @@ from stretchcap.io._common import (
     file_bytes,
     head_is_cut,
     head_text,
+    is_overflow,
     masked_report,
     numeric_body,
     quote,
@@ -90,7 +92,6 @@ FUNCTIONS: dict[str, tuple[str, str, str]] = {
     "CSQ": ("capacitance_f", "quality", "series"),
     "CSRS": ("capacitance_f", "resistance_ohm", "series"),
 }
-OVERFLOW = 9.9e37
 STATUS_FLAGS = {
     -1: "no-data",
     1: "bridge-unbalanced",
@@ -392,8 +393,9 @@ def _apply_flags(
 ) -> tuple[pd.DataFrame, dict[str, int]]:
     """Mask (NaN) readings that cannot be right; ``flag`` says why (``""`` when valid).
 
-    In order: a non-zero STATUS, the overflow 9.9E37 in any value, a capacitance that is not
-    > 0, and (with times) a capacitance change no test could cause
+    In order: a non-zero STATUS, the overflow 9.9E37 in any value
+    (:func:`~stretchcap.io._common.is_overflow`), a capacitance that is not > 0 or a value
+    beyond the code in size (impossible), and (with times) a capacitance change no test could cause
     (:func:`stretchcap.measurement.impossible_capacitance_steps` at
     :data:`stretchcap.paper.READER_MAX_STRAIN_RATE`). A value already NaN counts as missing.
     Returns the data and the count of each.
@@ -406,17 +408,18 @@ def _apply_flags(
     cap = df["capacitance_f"].to_numpy(dtype=float)
     # the common log, where nothing is wrong, in reductions: a NaN makes min and max NaN and
     # fails every comparison, as an overflow fails the bounds and C <= 0 the minimum
-    limit = OVERFLOW * 0.999
+    limit = OVERFLOW_LIMIT  # is_overflow's rule as a reduction
     if not n or (cap.min() > 0 and all(v.max() < limit and v.min() > -limit for v in arrays)):
         none = np.zeros(n, dtype=bool)
         missing, over, impossible = none, none, none
     else:
-        nan, huge = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        nan, code, huge = (np.zeros(n, dtype=bool) for _ in range(3))
         for v in arrays:  # column by column, in place: no table-wide copies
             nan |= np.isnan(v)
+            code |= is_overflow(v)
             huge |= (v >= limit) | (v <= -limit)  # no abs() copy
-        missing, over = ~bad_status & nan, ~bad_status & huge
-        impossible = ~bad_status & ~over & (cap <= 0)
+        missing, over = ~bad_status & nan, ~bad_status & code
+        impossible = ~bad_status & ~over & ((cap <= 0) | huge)  # beyond the code: garbage
     bad = bad_status | over | impossible
     spike = np.zeros(n, dtype=bool)
     if time is not None:
@@ -580,9 +583,12 @@ def _table(
 
 
 def _to_si(values: pd.Series, factor: float) -> np.ndarray:
-    """A column's values times its factor to SI (no copy for a factor of 1)."""
+    """A column's values times its factor to SI (no copy for a factor of 1); the overflow
+    code stays the code (9.9E37 pF is no 9.9E25 F reading: :func:`_apply_flags` masks it)."""
     a = values.to_numpy(float)
-    return a if factor == 1.0 else a * factor
+    if factor == 1.0:
+        return a
+    return np.where(is_overflow(a), a, a * factor)
 
 
 def _numeric_cell(line: str, layout: Layout, j: int) -> bool:

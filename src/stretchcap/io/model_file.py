@@ -479,6 +479,13 @@ def _walk_from_file(value: Any, trials: int, at: Bad, bad: Bad) -> dict[str, Any
         out[key] = _number(section[key], f"trial_scatter.random_walk.{key}", bad)
         if out[key] < 0:
             raise at(key, f"{section[key]!r}: must be >= 0")
+    if out["offset_variance"] > out["mean_variance"]:  # τ_u² = w − (the readings' part >= 0)
+        raise at(
+            "offset_variance",
+            f"{out['offset_variance']!r} is above mean_variance {out['mean_variance']!r}: "
+            "a trial's own white offset is part of its mean's white variance (a negative "
+            "readings' part)",
+        )
     offsets = section["offsets"]
     if not isinstance(offsets, list) or len(offsets) != trials:
         raise at("offsets", f"expected a list of {trials} numbers, one per trial")
@@ -514,6 +521,7 @@ def _parameters_from_file(params: Mapping[str, Any], bad: Bad) -> dict[str, Any]
         if isinstance(v, dict):
             _check_curve(v, where, bad)
             _check_covariance(v, where, bad)
+            _check_stderr(v, where, bad)
             parameters[name] = _wrap(partial(PoissonCurve.from_dict, v), where, bad)
         else:
             value = _number(v, where, bad)
@@ -541,15 +549,36 @@ def _check_curve(curve: Mapping[str, Any], where: str, bad: Bad) -> None:
     definition = curve.get("definition", "hencky")
     if definition not in ("hencky", "cauchy"):
         raise bad(f"{where}.definition", f"{quote(definition)}: expected hencky or cauchy")
-    rng = curve.get("strain_range")
-    if rng is not None:
-        if not isinstance(rng, list) or len(rng) != 2:
-            raise bad(f"{where}.strain_range", "expected null or a list of two numbers")
-        for i, x in enumerate(rng):
-            _number(x, f"{where}.strain_range[{i}]", bad)
+    _check_curve_range(curve.get("strain_range"), f"{where}.strain_range", bad)
     n = curve.get("n", 0)
     if isinstance(n, bool) or not isinstance(n, int) or n < 0:
         raise bad(f"{where}.n", f"{_shown(n)}: expected a whole number >= 0 (the fit's points)")
+
+
+def _check_curve_range(rng: Any, key: str, bad: Bad) -> None:
+    """A curve's ``strain_range`` checked: null, or two finite numbers, min <= max."""
+    if rng is None:
+        return
+    if not isinstance(rng, list) or len(rng) != 2:
+        raise bad(key, "expected null or a list of two numbers")
+    lo, hi = (_number(x, f"{key}[{i}]", bad) for i, x in enumerate(rng))
+    if lo > hi:
+        raise bad(key, f"min {lo:g} is above max {hi:g}")
+
+
+def _check_stderr(curve: Mapping[str, Any], where: str, bad: Bad) -> None:
+    """A curve's ``stderr`` checked: null, or one finite number >= 0 per coefficient (the
+    √diag of its covariance, informative: the band is drawn from the covariance)."""
+    stderr, key = curve.get("stderr"), f"{where}.stderr"
+    if stderr is None:
+        return
+    k = len(curve["coefficients"])
+    if not isinstance(stderr, list) or len(stderr) != k:
+        found = f"{len(stderr)} numbers" if isinstance(stderr, list) else _shown(stderr)
+        raise bad(key, f"{found}: expected null or a list of {k} numbers, one per coefficient")
+    for i, x in enumerate(stderr):
+        if _number(x, f"{key}[{i}]", bad) < 0:
+            raise bad(f"{key}[{i}]", f"{_shown(x)}: a standard error must be >= 0")
 
 
 def _shown(value: Any) -> str:

@@ -25,7 +25,13 @@ import pandas as pd
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError, InputReadError, StretchcapWarning
-from stretchcap.io._common import numeric_column, open_regular, read_csv_table
+from stretchcap.io._common import (
+    is_overflow,
+    numeric_column,
+    open_regular,
+    overflow_note,
+    read_csv_table,
+)
 from stretchcap.io._text import quote, read_text
 from stretchcap.io.srmd import MPA, read_srmd
 
@@ -41,7 +47,8 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
         A CSV with a column ``capacitance_pf`` [pF] or ``capacitance_f`` [F], or a single
         column besides ``time_s`` named one of :data:`PF_COLUMN_NAMES` (pF; a headerless
         column of numbers too), and optionally ``time_s`` [s]. A row with more fields than
-        the header (a decimal comma) and a pF column of farads are refused.
+        the header (a decimal comma) and a pF column of farads are refused; a reading of
+        the meter's overflow 9.9E37 is left out, with a note naming its line.
 
     Returns
     -------
@@ -72,10 +79,14 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
                 f"{expected} (pF, or farads for capacitance_f)",
                 line=1,
             )
+    first = table.attrs["first_data_line"]
     c = numeric_column(table, col, path)
-    if factor != 1.0:
-        check_pf_column(c, col, path, table.attrs["first_data_line"])
     time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
+    keep = ~overflow_rows(path, first, c, *(() if time_s is None else (time_s,)))
+    if factor != 1.0:
+        check_pf_column(np.where(keep, c, np.nan), col, path, first)
+    if not keep.all():
+        c, time_s = c[keep], None if time_s is None else time_s[keep]
     return time_s, c * factor
 
 
@@ -210,31 +221,22 @@ def _check_stress_sign(data: pd.DataFrame, path: str | os.PathLike) -> None:
         )
 
 
-OVERFLOW = 9.9e37
-"""An instrument's overflow reading 9.9E37 (:data:`stretchcap.io.lcr.OVERFLOW`): a value
-within 0.1 % of it in size is the code, not a measurement (a larger value is refused by the
-plausibility checks)."""
-
 NOT_PERCENT = "the strain column is a fraction (1.5 = 150 %), not percent"
 
 
 def overflow_rows(
     path: str | os.PathLike, first: int, *columns: np.ndarray, lines: np.ndarray | None = None
 ) -> np.ndarray:
-    """Which rows hold an instrument's overflow 9.9E37 in any of ``columns``: they are left
-    out, with a note naming their lines (as the LCR reader masks them): row i's line is
-    ``first + i``, or ``lines[i]`` where given."""
+    """Which rows hold an instrument's overflow 9.9E37 in any of ``columns``
+    (:func:`~stretchcap.io._common.is_overflow`): they are left out, with a note naming
+    their lines (as the LCR reader masks them): row i's line is ``first + i``, or
+    ``lines[i]`` where given."""
     over = np.zeros(len(columns[0]), dtype=bool)
     for values in columns:
-        over |= np.abs(np.abs(values) - OVERFLOW) <= 1e-3 * OVERFLOW  # NaN (blank): no
+        over |= is_overflow(values)  # NaN (blank): no
     if over.any():
         rows = np.flatnonzero(over) + first if lines is None else np.asarray(lines)[over]
-        shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
-        warnings.warn(
-            f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})",
-            StretchcapWarning,
-            stacklevel=3,
-        )
+        warnings.warn(overflow_note(path, rows), StretchcapWarning, stacklevel=3)
     return over
 
 

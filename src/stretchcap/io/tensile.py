@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import si_factor
+from stretchcap.io._common import is_overflow, si_factor
 
 __all__ = ["read_fit_data", "bluehill_uniaxial"]
 
@@ -172,16 +172,11 @@ def _checked_fit_data(
 
     from stretchcap import paper
     from stretchcap.errors import StretchcapWarning
-    from stretchcap.io.lcr import OVERFLOW
 
     arrays = tuple(np.asarray(a, dtype=float) for a in data)
     stretch, stress = arrays[0], arrays[1]
-
-    def overflow(values: np.ndarray, units: tuple[float, ...]) -> np.ndarray:
-        """The meter's 9.9E37 as written, in any of the file's ``units`` (Pa, kPa, MPa)."""
-        return np.any([np.isclose(np.abs(values), OVERFLOW * u, rtol=1e-3) for u in units], 0)
-
-    over = overflow(stretch - 1, (1.0,)) | overflow(stress, (1.0, 1e3, 1e6))
+    # the meter's 9.9E37 as written, or in SI from a file in kPa or MPa (scaled up)
+    over = is_overflow(stretch - 1) | is_overflow(stress, (1.0, 1e3, 1e6))
     if over.any():
         rows = np.flatnonzero(over) + 1
         shown = ", ".join(str(r) for r in rows[:10]) + (" …" if len(rows) > 10 else "")
