@@ -177,3 +177,31 @@ def test_read_uniaxial_leaves_out_an_overflow_row_with_a_note(tmp_path):
         data, _ = read_uniaxial(path)
     assert_allclose(data["strain"], [0.0, 0.5, 1.5, 2.0])
     assert np.isfinite(data["stress_pa"]).all()
+
+
+def test_read_readings_leaves_out_the_overflow_with_a_note_naming_its_line(tmp_path):
+    """Issue 24: a 9.9E37 reading was only flagged out of range; now it is left out as the
+    other readers leave it, its time with it, and the note names its file line."""
+    from stretchcap.errors import StretchcapWarning
+
+    path = tmp_path / "r.csv"
+    path.write_text("time_s,capacitance_pf\n0,50\n0.5,9.9E37\n1.0,-9.9E37\n1.5,75\n")
+    with pytest.warns(
+        StretchcapWarning, match=r"r.csv: 2 overflow \(9.9E37\) reading\(s\) left out \(line 3, 4\)$"
+    ):
+        t, c = read_readings(path)
+    assert_allclose(t, [0.0, 1.5]) and assert_allclose(c, [50e-12, 75e-12], rtol=1e-15)
+
+
+def test_strain_notes_the_overflow_reading_and_reads_the_others(tmp_path, capsys):
+    from _calibrated import empirical, run
+
+    model = empirical(tmp_path).to_json(tmp_path / "m.json")
+    readings = tmp_path / "r.csv"
+    readings.write_text("capacitance_pf\n60\n9.9E37\n70\n")
+    code, out, err = run(capsys, "strain", "--model-file", model, readings, "--format", "csv")
+    assert code == 0, err
+    assert f"stretchcap: note: {readings}: 1 overflow (9.9E37) reading(s) left out (line 3)" in err
+    rows = out.strip().splitlines()
+    assert len(rows) == 3 and "out-of-range" not in out  # header + the two readings
+    assert rows[1].startswith("60") and rows[2].startswith("70")

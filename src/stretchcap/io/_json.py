@@ -10,11 +10,14 @@ from __future__ import annotations
 import os
 import re
 import sys
+from functools import partial
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
 from stretchcap import paper
+from stretchcap._files import long_number_at
 from stretchcap.errors import InputFileError
 from stretchcap.io._text import quote, read_text
 
@@ -22,7 +25,8 @@ from stretchcap.io._text import quote, read_text
 def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) -> Any:
     """The JSON value of a UTF-8 file; a nesting deeper than ``max_depth`` is refused
     (found by a scan that does not recurse) before the parser sees it, and so is an object
-    that holds a key twice (which of the two would count is the parser's choice)."""
+    that holds a key twice (which of the two would count is the parser's choice) and an
+    integer of more digits than Python converts (naming its key and line)."""
     import json
 
     text = read_text(path, "utf-8")
@@ -31,21 +35,61 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         raise InputFileError(
             path, f"nested {depth} deep (at most {max_depth}): not a file we wrote"
         )
+    long: list[_LongInteger] = []
     try:
-        return json.loads(text, object_pairs_hook=_unique_keys)
+        value = json.loads(
+            text, object_pairs_hook=_unique_keys, parse_int=partial(_integer, found=long)
+        )
     except _DuplicateKey as exc:
         raise InputFileError(
             path, f"key {quote(exc.key)} appears twice in one object: not a file we wrote"
         ) from None
     except json.JSONDecodeError as exc:
         raise InputFileError(path, f"not JSON: {exc.msg}", line=exc.lineno) from None
-    except ValueError:  # an integer past Python's int-str conversion limit
-        raise InputFileError(
-            path,
-            f"an integer of more than {sys.get_int_max_str_digits()} digits: not a file we wrote",
-        ) from None
     except RecursionError:  # pragma: no cover - the depth check comes first
         raise InputFileError(path, "nested too deep") from None
+    if long:  # named as the manifest's reader names it: its key, its line
+        key = next(where for where, item in json_leaves(value) if item is long[0])
+        raise InputFileError(
+            path,
+            (f"{key} = " if key else "")
+            + f"an integer of {long[0].digits} digits (more than "
+            f"{sys.get_int_max_str_digits()}): not a file we wrote",
+            line=long_number_at(text)[0],
+        )
+    return value
+
+
+class _LongInteger:
+    """An integer past Python's int-str conversion limit, read in place of its value."""
+
+    def __init__(self, digits: int) -> None:
+        self.digits = digits
+
+
+def _integer(text: str, found: list[_LongInteger]) -> int | _LongInteger:
+    """The JSON integer ``text``, or a :class:`_LongInteger` (appended to ``found``) for one
+    of more digits than Python converts, so that its key can be named."""
+    try:
+        return int(text)
+    except ValueError:
+        found.append(_LongInteger(len(text.lstrip("-"))))
+        return found[-1]
+
+
+def json_leaves(value: Any) -> Iterator[tuple[str, Any]]:
+    """(key path, value) of each value of ``value`` that is not an object or a list, in the
+    file's order, the path as the schemas' messages name keys (``a.b[2].c``; "" at the top);
+    walked without recursion."""
+    todo: list[tuple[str, Any]] = [("", value)]
+    while todo:
+        where, node = todo.pop()
+        if isinstance(node, dict):
+            todo.extend((f"{where}.{k}" if where else str(k), v) for k, v in reversed(node.items()))
+        elif isinstance(node, list):
+            todo.extend((f"{where}[{i}]", v) for i, v in reversed(list(enumerate(node))))
+        else:
+            yield where, node
 
 
 class _DuplicateKey(Exception):

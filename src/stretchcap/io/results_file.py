@@ -16,7 +16,7 @@ from typing import Any
 
 from stretchcap import paper
 from stretchcap.errors import InputFileError
-from stretchcap.io._json import check_schema_version, load_json
+from stretchcap.io._json import check_schema_version, json_leaves, load_json
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "check_values", "read_results", "read_measured_ratios"]
 
@@ -59,16 +59,8 @@ def check_values(data: Any, path: object) -> None:
     """Refuse, naming its key, the first float of ``data`` that is not finite (stretchcap
     writes ``null`` for those) or beyond :data:`stretchcap.paper.MAX_RESULTS_VALUE` in
     magnitude; the nesting is walked without recursion."""
-    stack: list[tuple[str, Any]] = [("", data)]
-    while stack:
-        where, item = stack.pop()
-        if isinstance(item, dict):
-            stack.extend(
-                (f"{where}.{k}" if where else str(k), v) for k, v in reversed(item.items())
-            )
-        elif isinstance(item, list):
-            stack.extend((f"{where}[{i}]", v) for i, v in reversed(list(enumerate(item))))
-        elif isinstance(item, float) and not abs(item) <= paper.MAX_RESULTS_VALUE:
+    for where, item in json_leaves(data):
+        if isinstance(item, float) and not abs(item) <= paper.MAX_RESULTS_VALUE:
             why = (
                 f"beyond {paper.MAX_RESULTS_VALUE:g} in magnitude"
                 if math.isfinite(item)
