@@ -13,6 +13,7 @@ import hashlib
 import io
 import json
 import os
+import stat
 import struct
 import threading
 from pathlib import Path
@@ -103,7 +104,8 @@ def _patched_zip_size(npz: bytes, size: int) -> bytes:
 
 
 @pytest.mark.parametrize("how", ["fifo-npz", "fifo-json", "zero-link-npz", "zero-link-json",
-                                 "big-json", "zip-bomb", "folder-npz"])  # fmt: skip
+                                 "big-json", "zip-bomb", "folder-npz", "device-npz",
+                                 "device-json"])  # fmt: skip
 def test_a_file_that_is_not_a_bounded_regular_file_is_refused_at_once(small_analysis, first,
                                                                       tmp_path, how):  # fmt: skip
     cache = copy_of(small_analysis / "cache", tmp_path / "cache")
@@ -116,6 +118,12 @@ def test_a_file_that_is_not_a_bounded_regular_file_is_refused_at_once(small_anal
     elif how.startswith("zero-link"):
         target.unlink()
         target.symlink_to("/dev/zero")
+    elif how.startswith("device"):  # /dev/zero's own node in the entry's place (root only)
+        target.unlink()
+        try:
+            os.mknod(target, stat.S_IFCHR | 0o600, os.makedev(1, 5))
+        except PermissionError:
+            pytest.skip("making a device node needs root")
     elif how == "folder-npz":
         target.unlink()
         target.mkdir()
@@ -131,7 +139,8 @@ def test_a_file_that_is_not_a_bounded_regular_file_is_refused_at_once(small_anal
     hit, note = _read_soon(cache, key)
     assert hit is None and note is not None and "recomputed" in note, note
     expected = {"fifo": "not a regular file", "zero": "symbolic link", "big": "limit",
-                "zip": "uncompressed", "folder": "not a regular file"}[how.split("-")[0]]  # fmt: skip
+                "zip": "uncompressed", "folder": "not a regular file",
+                "device": "not a regular file"}[how.split("-")[0]]  # fmt: skip
     assert expected in note, note
 
 

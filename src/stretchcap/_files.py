@@ -7,6 +7,7 @@ files the same way.
 
 from __future__ import annotations
 
+import errno
 import io
 import os
 import re
@@ -25,12 +26,15 @@ summed over its members (``zipfile.ZipInfo.file_size``) and checked before anyth
 inflated: the size of the largest lab file read (:data:`stretchcap.paper.MAX_READ_BYTES`)."""
 
 
-def open_regular(path: str | os.PathLike, limit: int | None = None) -> BinaryIO:
+def open_regular(
+    path: str | os.PathLike, limit: int | None = None, *, follow_links: bool = True
+) -> BinaryIO:
     """``path`` opened for reading in binary, refused (InputFileError) unless it is a
     regular file of at most ``limit`` bytes (:data:`stretchcap.paper.MAX_READ_BYTES`): a
     FIFO, a device (``/dev/zero``), a socket or a folder is never read. Opened with
     ``O_NONBLOCK``, so that a FIFO cannot block the open itself (the flag changes nothing
-    for a regular file).
+    for a regular file); with ``follow_links=False`` also ``O_NOFOLLOW``, and a symbolic
+    link is refused (what the output folder's own cache reads).
 
     The size the file states is checked on open, and the reads are capped as well: the
     file object reads at most ``limit`` + 1 bytes in all and refuses the file at the byte
@@ -38,7 +42,13 @@ def open_regular(path: str | os.PathLike, limit: int | None = None) -> BinaryIO:
     files of ``/proc`` do) is never read beyond it.
     """
     limit = paper.MAX_READ_BYTES if limit is None else limit
-    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # OSError: the caller's
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags | (0 if follow_links else getattr(os, "O_NOFOLLOW", 0)))
+    except OSError as exc:  # the caller's, but for a link not followed
+        if not follow_links and exc.errno in (errno.ELOOP, errno.EMLINK):
+            raise InputFileError(path, "a symbolic link (not followed)") from None
+        raise
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):

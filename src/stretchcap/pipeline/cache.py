@@ -42,12 +42,10 @@ write ``OUT/``, but no accident and no hand edit changes a result silently.
 
 from __future__ import annotations
 
-import errno
 import hashlib
 import io
 import json
 import os
-import stat
 import uuid
 import zipfile
 from collections.abc import Mapping
@@ -59,7 +57,8 @@ import numpy as np
 import pandas as pd
 
 from stretchcap import __version__, paper
-from stretchcap.errors import StretchcapError
+from stretchcap._files import open_regular
+from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.pipeline.figure_cache import (
     FigureFiles,
     UntrustedFile,
@@ -150,27 +149,15 @@ def record_sha256(record: Mapping[str, Any]) -> str:
 
 def _read_capped(path: Path, limit: int) -> bytes:
     """The bytes of an entry's file: a regular file (no symbolic link followed, no FIFO or
-    device waited on: ``O_NOFOLLOW | O_NONBLOCK``) of at most ``limit`` bytes."""
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    device waited on or read) of at most ``limit`` bytes, read through the readers' one
+    :func:`~stretchcap._files.open_regular`."""
     try:
-        fd = os.open(path, flags)
+        with open_regular(path, limit, follow_links=False) as f:
+            return f.read()
+    except InputFileError as exc:
+        raise _Unusable(f"{path.name}: {exc.reason}") from None
     except OSError as exc:
-        if exc.errno in (errno.ELOOP, errno.EMLINK):  # O_NOFOLLOW met a link
-            raise _Unusable(f"{path.name} is a symbolic link") from None
         raise _Unusable(f"{path.name}: {exc.strerror or exc}") from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise _Unusable(f"{path.name} is not a regular file")
-        if info.st_size > limit:
-            raise _Unusable(f"{path.name} has {info.st_size} bytes (limit {limit})")
-        with os.fdopen(os.dup(fd), "rb") as f:
-            data = f.read(limit + 1)
-    finally:
-        os.close(fd)
-    if len(data) > limit:  # it grew while read
-        raise _Unusable(f"{path.name} has more than {limit} bytes (limit {limit})")
-    return data
 
 
 def _check_zip_sizes(npz: bytes, limit: int) -> None:
