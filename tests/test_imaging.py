@@ -485,3 +485,45 @@ def test_the_running_median_agrees_with_numpy_on_every_length():
             np.testing.assert_array_equal(
                 _running_median(values, size), expected, f"n={n}, size={size}"
             )
+
+
+def _damaged_frames(folder: Path) -> Path:
+    """A JPEG, a TIFF and a BMP each cut in half (what libjpeg, libtiff and OpenCV print
+    their own lines for), and a file of text named .png."""
+    image = (np.random.default_rng(0).random((200, 300)) * 255).astype(np.uint8)
+    folder.mkdir()
+    for i, suffix in enumerate((".jpg", ".tif", ".bmp")):
+        data = cv2.imencode(suffix, image)[1].tobytes()
+        (folder / f"f_{i}{suffix}").write_bytes(data[: len(data) // 2])
+    (folder / "f_3.png").write_text("not an image")
+    return folder
+
+
+@pytest.mark.parametrize("kind", ["width", "thickness"])
+def test_measure_of_only_unreadable_frames_is_exit_2_naming_the_folder_and_the_cause(
+    kind, tmp_path, capfd
+):
+    """Issue 24: it exited 0 with a table of unreadable rows and no word, and OpenCV's
+    libtiff lines reached stderr; now one line of ours: the folder, the first frame's cause."""
+    folder = _damaged_frames(tmp_path / "frames")
+    out = tmp_path / "w.csv"
+    args = ["measure", kind, str(folder), "--px-per-mm", "10", "--roi-mm", "4", "--workers", "1"]
+    assert main([*args, "--out", str(out)]) == 2
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1, err  # ours only: no [ERROR] of OpenCV's, no TIFF_Error
+    assert err.startswith(f"stretchcap: error: {folder}: none of its 4 frame(s) could be read")
+    assert "(the first, f_0.jpg: not a readable image" in err and not out.exists()
+
+
+def test_measure_with_one_readable_frame_flags_the_others_in_silence(tmp_path, capfd):
+    folder = _damaged_frames(tmp_path / "frames")
+    image = np.full((80, 120), 200, np.uint8)
+    image[:, 40:80] = 40
+    cv2.imwrite(str(folder / "f_4.png"), image)
+    out = tmp_path / "w.csv"
+    args = ["measure", "width", str(folder), "--px-per-mm", "10", "--roi-mm", "4"]
+    assert main([*args, "--workers", "1", "--out", str(out)]) == 0
+    rows = out.read_text().splitlines()[1:]
+    flagged = [r.split(",")[0] for r in rows if "unreadable" in r]
+    assert flagged == ["f_0.jpg", "f_1.tif", "f_2.bmp", "f_3.png"]
+    assert capfd.readouterr().err == ""

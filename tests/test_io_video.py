@@ -102,3 +102,33 @@ def test_fake_videos_leave_no_ffmpeg_or_opencv_line_on_stderr(tmp_path):
                          timeout=120)  # fmt: skip
     assert run.returncode == 0 and run.stderr == "", run.stderr
     assert run.stdout.strip() == str([None] * len(fakes))
+
+
+@pytest.mark.skipif(
+    not hasattr(cv2.utils, "logging"), reason="this OpenCV build has no log control"
+)
+def test_quiet_opencv_silences_while_any_thread_is_inside_and_restores_after_the_last():
+    """The frame reader's decoders and the video's open share it; overlapping threads must
+    neither leave OpenCV silent for good nor speak while one of them still decodes."""
+    import threading
+
+    from stretchcap.io.video import quiet_opencv
+
+    log = cv2.utils.logging
+    before = log.getLogLevel()
+    inside, leave = threading.Event(), threading.Event()
+
+    def hold():
+        with quiet_opencv():
+            inside.set()
+            leave.wait(10)
+
+    other = threading.Thread(target=hold)
+    other.start()
+    assert inside.wait(10)
+    with quiet_opencv():
+        assert log.getLogLevel() == log.LOG_LEVEL_SILENT
+    assert log.getLogLevel() == log.LOG_LEVEL_SILENT  # the other thread is still inside
+    leave.set()
+    other.join(10)
+    assert log.getLogLevel() == before

@@ -262,6 +262,9 @@ def measure_cmd(
                 progress=lambda done, total: update(done, total),
                 pool=pool,
             )
+        from stretchcap.imaging.sequence import check_readable
+
+        check_readable(table, frames)  # every frame unreadable: exit 2, nothing written
     text = table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     if out is None:
         click.echo(text, nl=False)

@@ -16,7 +16,7 @@ if TYPE_CHECKING:  # a gauging worker never imports pandas
 from stretchcap import paper
 from stretchcap._output import progress_adapter
 from stretchcap._processes import map_shared, start_workers, terminate
-from stretchcap.errors import StretchcapError
+from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.imaging.gauge import (
     GaugeResult,
     _check_scale,
@@ -27,11 +27,19 @@ from stretchcap.imaging.gauge import (
 )
 from stretchcap.imaging.tracker import ThicknessTracker
 from stretchcap.io.analysis_table import roi_centre
-from stretchcap.io.frames import GaugeRow, frame_paths, gauge_row, gauge_table, read_gray
+from stretchcap.io.frames import (
+    GaugeRow,
+    frame_paths,
+    gauge_row,
+    gauge_table,
+    read_gray,
+    read_image,
+)
 
 __all__ = [
     "GaugedFrames",
     "ProgressCallback",
+    "check_readable",
     "flag_smeared",
     "gauge_frames",
     "level_frames",
@@ -209,6 +217,30 @@ def measure_frames(
     return gauge_frames(
         paths, kind, px_per_mm, roi_mm, axis, workers, progress, stretches, roi_centre_mm, pool
     ).table
+
+
+def check_readable(
+    table: pd.DataFrame, items: Sequence[str | os.PathLike], source: object = None
+) -> None:
+    """Refuse a series none of whose frames could be read (each flagged ``unreadable`` in
+    ``table``, :func:`measure_frames`'): an InputFileError naming ``source`` (default: the
+    one folder or frame in ``items``, else the first frame) and why the first frame could
+    not be read (that frame read again, alone). A series with one readable frame passes:
+    its other frames are flagged, row by row."""
+    flags = table["flags"] if "flags" in table else ()
+    if not len(flags) or not all("unreadable" in str(f).split(";") for f in flags):
+        return
+    first = frame_paths(items)[0]
+    try:
+        read_image(first)
+        cause = "not decoded"  # pragma: no cover - it failed a moment ago
+    except InputFileError as exc:
+        cause = exc.reason
+    if source is None:
+        source = items[0] if len(items) == 1 else first
+    raise InputFileError(
+        source, f"none of its {len(flags)} frame(s) could be read (the first, {first.name}: {cause})"
+    )
 
 
 class GaugedFrames(NamedTuple):

@@ -49,7 +49,14 @@ from stretchcap._files import open_regular
 from stretchcap.errors import InputFileError, InputReadError, StretchcapError
 from stretchcap.io._common import Source, check_times, decode, quote, read_bytes
 from stretchcap.io.png_chunks import png_damage, png_pixels
-from stretchcap.io.video import is_stack, is_video, video_frame, video_info, video_member
+from stretchcap.io.video import (
+    is_stack,
+    is_video,
+    quiet_opencv,
+    video_frame,
+    video_info,
+    video_member,
+)
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -128,7 +135,8 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
     if damage is not None:
         raise InputFileError(path, f"not a readable image: a damaged PNG, {damage}")
     buffer = png_pixels(np.frombuffer(data, dtype=np.uint8))
-    image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
+    with quiet_opencv():  # a damaged TIFF, JPEG or BMP: our one line, not libtiff's
+        image = cv2.imdecode(buffer, cv2.IMREAD_UNCHANGED) if buffer.size else None
     if image is None:
         image = _read_pillow(path)
     gray = read_array(image)

@@ -13,8 +13,11 @@ before it is decoded). A TIFF of one page is an image, not a stack.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -156,22 +159,43 @@ def video_member(path: str | os.PathLike) -> tuple[Path, int] | None:
     return None
 
 
+_QUIET = threading.Lock()
+_quiet_users = [0, 0]  # [callers inside quiet_opencv, the level to restore after the last]
+
+
+@contextlib.contextmanager
+def quiet_opencv() -> Iterator[None]:
+    """OpenCV's own log silenced meanwhile (a damaged TIFF, JPEG or BMP, or a file FFmpeg
+    cannot open, is an ``[ERROR]`` or ``[WARN]`` line of OpenCV's on stderr, between our
+    notes): the caller says what went wrong in our one line. Threads may overlap: the
+    first in sets the level, the last out restores it. Without ``cv2.utils.logging`` (not
+    in every OpenCV build: 4.10's wheel) nothing is changed."""
+    logging = getattr(cv2.utils, "logging", None)
+    if logging is None:
+        yield
+        return
+    with _QUIET:
+        if _quiet_users[0] == 0:
+            _quiet_users[1] = logging.getLogLevel()
+            logging.setLogLevel(logging.LOG_LEVEL_SILENT)
+        _quiet_users[0] += 1
+    try:
+        yield
+    finally:
+        with _QUIET:
+            _quiet_users[0] -= 1
+            if _quiet_users[0] == 0:
+                logging.setLogLevel(_quiet_users[1])
+
+
 def _open(path: Path) -> cv2.VideoCapture:
     """The video opened by FFmpeg alone where OpenCV has it (OpenCV's own AVI parser, tried
     after it, prints "Unexpected element" lines on stderr for a damaged file), OpenCV's log
-    held at errors meanwhile (a file FFmpeg cannot open is a warning of OpenCV's, on stderr):
-    a video that cannot be opened is our one error line."""
-    logging = getattr(cv2.utils, "logging", None)  # not in every OpenCV build (4.10's wheel)
+    silenced meanwhile (:func:`quiet_opencv`): a video that cannot be opened is our one
+    error line."""
     api = cv2.CAP_FFMPEG if cv2.videoio_registry.hasBackend(cv2.CAP_FFMPEG) else cv2.CAP_ANY
-    level = None
-    if logging is not None:
-        level = logging.getLogLevel()
-        logging.setLogLevel(min(level, logging.LOG_LEVEL_ERROR))
-    try:
+    with quiet_opencv():
         cap = cv2.VideoCapture(str(path), api)
-    finally:
-        if logging is not None:
-            logging.setLogLevel(level)
     if not cap.isOpened():
         raise InputFileError(path, "not a video OpenCV can decode")
     return cap
