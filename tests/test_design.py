@@ -148,8 +148,9 @@ def test_cli_stack_keeps_its_electrical_values_when_restacked(tmp_path, capsys):
     from pathlib import Path
 
     example = (Path(__file__).parents[1] / "examples" / "stack-standard.toml").read_text()
-    lines = example.replace('name = "bottom electrode"',
-                            'name = "bottom electrode"\nsheet_resistance_ohm_sq = 250.0')
+    lines = example.replace(
+        'name = "bottom electrode"', 'name = "bottom electrode"\nsheet_resistance_ohm_sq = 250.0'
+    )
     lines = lines.replace("dielectric = true", "dielectric = true\neps_r = 2.9\ntan_delta = 0.01")
     given = tmp_path / "stack.toml"
     given.write_text(lines)  # fmt: skip

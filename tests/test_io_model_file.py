@@ -272,8 +272,11 @@ def _with_nu_w(model, tmp_path, **fields):
         ({"n": 2.5}, "parameters.nu_w.n", "2.5: expected a whole number"),
         ({"strain_range": [0, "x"]}, "parameters.nu_w.strain_range[1]", "'x' is not a"),
         ({"coefficients": [1e308, 0.06]}, "parameters.nu_w", "ν_w = 1e+308 at strain = 0"),
-        ({"coefficients": [-50.0], "covariance": None, "stderr": None}, "parameters.nu_w",
-         "-10 <= ν_w <= 10"),
+        (
+            {"coefficients": [-50.0], "covariance": None, "stderr": None},
+            "parameters.nu_w",
+            "-10 <= ν_w <= 10",
+        ),
         ({"strain_range": [1.5, 0]}, "parameters.nu_w.strain_range", "min 1.5 is above max 0"),
         ({"stderr": ["0.01", 0.006]}, "parameters.nu_w.stderr[0]", "'0.01' is not a finite"),
         ({"stderr": "0.01"}, "parameters.nu_w.stderr", "'0.01': expected null or a list of 2"),
@@ -292,7 +295,8 @@ def test_a_bad_curve_is_refused_naming_its_field(
 
 def test_an_unusual_ratio_is_noted_naming_the_key(capsys, empirical_model, tmp_path):
     code, err = _strain_cli(
-        capsys, _with_nu_w(empirical_model, tmp_path, coefficients=[-5.0], covariance=None, stderr=None)
+        capsys,
+        _with_nu_w(empirical_model, tmp_path, coefficients=[-5.0], covariance=None, stderr=None),
     )
     assert code == 0, err
     assert "stretchcap: note: " in err and "key 'parameters.nu_w': ν_w = -5 at strain = 0" in err

@@ -187,7 +187,8 @@ def test_read_readings_leaves_out_the_overflow_with_a_note_naming_its_line(tmp_p
     path = tmp_path / "r.csv"
     path.write_text("time_s,capacitance_pf\n0,50\n0.5,9.9E37\n1.0,-9.9E37\n1.5,75\n")
     with pytest.warns(
-        StretchcapWarning, match=r"r.csv: 2 overflow \(9.9E37\) reading\(s\) left out \(line 3, 4\)$"
+        StretchcapWarning,
+        match=r"r.csv: 2 overflow \(9.9E37\) reading\(s\) left out \(line 3, 4\)$",
     ):
         t, c = read_readings(path)
     assert_allclose(t, [0.0, 1.5]) and assert_allclose(c, [50e-12, 75e-12], rtol=1e-15)

@@ -239,7 +239,8 @@ def check_readable(
     if source is None:
         source = items[0] if len(items) == 1 else first
     raise InputFileError(
-        source, f"none of its {len(flags)} frame(s) could be read (the first, {first.name}: {cause})"
+        source,
+        f"none of its {len(flags)} frame(s) could be read (the first, {first.name}: {cause})",
     )
 
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import os
 import re
 import sys
-from functools import partial
 from collections.abc import Iterator
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -52,8 +52,7 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         key = next(where for where, item in json_leaves(value) if item is long[0])
         raise InputFileError(
             path,
-            (f"{key} = " if key else "")
-            + f"an integer of {long[0].digits} digits (more than "
+            (f"{key} = " if key else "") + f"an integer of {long[0].digits} digits (more than "
             f"{sys.get_int_max_str_digits()}): not a file we wrote",
             line=long_number_at(text)[0],
         )

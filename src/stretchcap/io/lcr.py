@@ -413,12 +413,12 @@ def _apply_flags(
         none = np.zeros(n, dtype=bool)
         missing, over, impossible = none, none, none
     else:
-        nan, code, huge = (np.zeros(n, dtype=bool) for _ in range(3))
+        nan, coded, huge = (np.zeros(n, dtype=bool) for _ in range(3))
         for v in arrays:  # column by column, in place: no table-wide copies
             nan |= np.isnan(v)
-            code |= is_overflow(v)
+            coded |= is_overflow(v)
             huge |= (v >= limit) | (v <= -limit)  # no abs() copy
-        missing, over = ~bad_status & nan, ~bad_status & code
+        missing, over = ~bad_status & nan, ~bad_status & coded
         impossible = ~bad_status & ~over & ((cap <= 0) | huge)  # beyond the code: garbage
     bad = bad_status | over | impossible
     spike = np.zeros(n, dtype=bool)
