@@ -134,8 +134,10 @@ def test_a_cut_png_is_unreadable_without_a_libpng_line(tmp_path, capfd, small_ca
     cut.write_bytes(whole[: len(whole) * 3 // 4])
     code = main(["measure", "width", str(cut), "--px-per-mm", "5"])
     out, err = capfd.readouterr()
-    assert code == 0 and "unreadable" in out
-    assert "libpng" not in err, err
+    # its only frame unreadable: exit 2, our one line naming it and why (issue 24, item 6)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert f"stretchcap: error: {cut}: none of its 1 frame(s) could be read" in err
+    assert "a damaged PNG" in err and "libpng" not in err, err
 
 
 @pytest.mark.parametrize(
