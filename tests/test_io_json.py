@@ -33,7 +33,7 @@ def test_a_long_integer_is_refused_naming_its_key_and_line(tmp_path, text, key, 
         load_json(path)
     limit = sys.get_int_max_str_digits()
     where = "" if key is None else f"{key} = "
-    expected = f"an integer of 5000 digits (more than {limit}): not a file we wrote"
+    expected = f"an integer of more than {limit} digits: not a file we wrote"
     assert str(info.value) == f"{path}, line {line}: {where}{expected}"
 
 

@@ -52,8 +52,8 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
         key = next(where for where, item in json_leaves(value) if item is long[0])
         raise InputFileError(
             path,
-            (f"{key} = " if key else "") + f"an integer of {long[0].digits} digits (more than "
-            f"{sys.get_int_max_str_digits()}): not a file we wrote",
+            (f"{key} = " if key else "") + f"an integer of more than "
+            f"{sys.get_int_max_str_digits()} digits: not a file we wrote",
             line=long_number_at(text)[0],
         )
     return value
@@ -62,9 +62,6 @@ def load_json(path: str | os.PathLike, max_depth: int = paper.MAX_JSON_DEPTH) ->
 class _LongInteger:
     """An integer past Python's int-str conversion limit, read in place of its value."""
 
-    def __init__(self, digits: int) -> None:
-        self.digits = digits
-
 
 def _integer(text: str, found: list[_LongInteger]) -> int | _LongInteger:
     """The JSON integer ``text``, or a :class:`_LongInteger` (appended to ``found``) for one
@@ -72,7 +69,7 @@ def _integer(text: str, found: list[_LongInteger]) -> int | _LongInteger:
     try:
         return int(text)
     except ValueError:
-        found.append(_LongInteger(len(text.lstrip("-"))))
+        found.append(_LongInteger())
         return found[-1]
 
 
