@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.laminate import Layer, Stack, standard_stack
 from stretchcap.materials import CompressibleNeoHooke
@@ -12,7 +13,7 @@ from stretchcap.materials import CompressibleNeoHooke
 pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
 
 from stretchcap.fem import FreeEdgeCorrection, free_edge_nu_t  # noqa: E402
-from stretchcap.fem.free_edge import free_edge_grid  # noqa: E402
+from stretchcap.fem.free_edge import free_edge_grid, free_edge_meshes  # noqa: E402
 
 COARSE = {"n_width": 8, "n_layer": 4}  # meshes 2×1, 4×2, 8×4
 WIDTH = 10e-3
@@ -82,5 +83,33 @@ def test_standard_section_face_over_reads_nu_t():
 
 
 def test_too_coarse_mesh_is_refused():
-    with pytest.raises(StretchcapError, match="too coarse"):
+    with pytest.raises(StretchcapError, match=r"free edge: mesh: n_width = 2 must be a multiple"):
         free_edge_nu_t(standard_stack(), WIDTH, 0.5, mesh={"n_width": 2, "n_layer": 2})
+
+
+def test_meshes_halve_the_finest_twice():
+    assert free_edge_meshes(None) == ({"n_width": 8, "n_layer": 2}, {"n_width": 16, "n_layer": 4},
+                                      {"n_width": 32, "n_layer": 8})  # fmt: skip
+    assert free_edge_meshes({"n_width": 12, "n_layer": 4})[0] == {"n_width": 3, "n_layer": 1}
+    top = paper.FREE_EDGE_MAX_MESH
+    assert free_edge_meshes(top)[-1] == top
+
+
+@pytest.mark.parametrize(
+    ("mesh", "why"),
+    [
+        ({"n_width": 30, "n_layer": 8}, r"n_width = 30 must be a multiple of 4 from 4 to 128"),
+        ({"n_width": 32, "n_layer": 6}, r"n_layer = 6 must be a multiple of 4"),
+        ({"n_width": 0, "n_layer": 8}, r"n_width = 0 must"),
+        ({"n_width": -8, "n_layer": 8}, r"n_width = -8 must"),
+        ({"n_width": 132, "n_layer": 8}, r"n_width = 132 must .* to 128"),
+        ({"n_width": 32, "n_layer": 36}, r"n_layer = 36 must .* to 32"),
+        ({"n_width": 32.0, "n_layer": 8}, r"n_width = 32\.0 must"),
+        ({"n_width": True, "n_layer": 8}, r"n_width = True must"),
+        ({"n_width": 32}, r"needs n_width and n_layer only \(got \['n_width'\]\)"),
+        ({"n_width": 32, "n_layer": 8, "n_air": 4}, r"needs n_width and n_layer only"),
+    ],
+)
+def test_a_mesh_that_cannot_be_halved_twice_is_refused_naming_it(mesh, why):
+    with pytest.raises(StretchcapError, match=r"^--free-edge-mesh X: " + why):
+        free_edge_meshes(mesh, "--free-edge-mesh X")

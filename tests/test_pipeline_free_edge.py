@@ -96,6 +96,10 @@ def test_apply_corrects_copies_of_the_side_views_only(campaign):
     out, applied = apply_free_edge(plan, campaign, [side, top], AnalysisSettings())
     rec = applied["standard"]
     assert rec["applied"] and rec["stack"] == "stack.toml" and rec["max_nominal_strain"] == 0.5
+    # the mesh given is the finest solved, recorded beside what was applied
+    assert rec["mesh"] == COARSE and rec["mesh_default"] is False
+    assert rec["solve"]["meshes"] == [{"n_width": 2, "n_layer": 1}, {"n_width": 4, "n_layer": 2},
+                                      COARSE]  # fmt: skip
     g = gauge_per_nominal(campaign.designs["standard"], AnalysisSettings().transition_factor)
     assert rec["gauge_per_nominal"] == pytest.approx(g) and g > 1
     assert rec["solve"]["strain"][-1] >= g * 0.5  # the solve covers the gauge's strain
@@ -109,6 +113,73 @@ def test_apply_corrects_copies_of_the_side_views_only(campaign):
     assert out[1] is top and out[0] is not side
     np.testing.assert_array_equal(side.frames["nu_hencky"], 0.6 - 0.03 * strain)
     np.testing.assert_allclose(out[0].arrays["nu_hencky"][1], new["nu_hencky"])
+
+
+def test_plan_takes_the_mesh_given_or_the_default(campaign):
+    assert free_edge_plan(campaign, {ALL_DESIGNS: STACK}).mesh is None  # FREE_EDGE_MESH
+    given = {"n_width": 16, "n_layer": 4}
+    assert free_edge_plan(campaign, {ALL_DESIGNS: STACK}, given).mesh == given
+    with pytest.raises(StretchcapError, match=r"^--free-edge-mesh 16,4: needs --free-edge-corr"):
+        free_edge_plan(campaign, None, given)
+    with pytest.raises(StretchcapError, match=r"^--free-edge-mesh 16,6: n_layer = 6 must be"):
+        free_edge_plan(campaign, {ALL_DESIGNS: STACK}, {"n_width": 16, "n_layer": 6})
+
+
+def test_analyze_hands_the_mesh_to_the_plan(small_campaign, tmp_path, monkeypatch):
+    """``--free-edge-mesh 16,4`` reaches the plan as the finest mesh, with the stacks; no
+    option, no mesh (the plan's default)."""
+    import stretchcap.pipeline.campaign as pipeline_campaign
+
+    seen = []
+
+    def plan(campaign, spec, mesh=None):
+        seen.append((spec, mesh))
+        raise StretchcapError("stop here")
+
+    monkeypatch.setattr(pipeline_campaign, "free_edge_plan", plan)
+    base = ["analyze", str(small_campaign), "--out", str(tmp_path / "o"),
+            "--free-edge-correction", str(STACK)]  # fmt: skip
+    assert main([*base, "--free-edge-mesh", "16,4"]) == 2
+    assert main(base) == 2
+    assert seen == [({ALL_DESIGNS: str(STACK)}, {"n_width": 16, "n_layer": 4}),
+                    ({ALL_DESIGNS: str(STACK)}, None)]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("30,8", r"--free-edge-mesh 30,8: n_width = 30 must be a multiple of 4 from 4 to 128"),
+        ("32,2", r"--free-edge-mesh 32,2: n_layer = 2 must be a multiple of 4 from 4 to 32"),
+        ("256,8", r"--free-edge-mesh 256,8: n_width = 256 must .* to 128 "),
+        ("0,8", r"--free-edge-mesh 0,8: n_width = 0 must"),
+        ("32", r"--free-edge-mesh '32': expected NW,NL \(two whole numbers"),
+        ("32,8,4", r"--free-edge-mesh '32,8,4': expected NW,NL"),
+        ("-8,8", r"--free-edge-mesh '-8,8': expected NW,NL"),
+        ("32.0,8", r"--free-edge-mesh '32\.0,8': expected NW,NL"),
+        ("9" * 5000 + ",8", r"--free-edge-mesh '9{39}…': expected NW,NL"),
+        ("fine", r"--free-edge-mesh 'fine': expected NW,NL"),
+    ],
+)
+def test_analyze_refuses_a_bad_mesh_before_writing(small_campaign, tmp_path, capsys, value,
+                                                   message):  # fmt: skip
+    """A bad --free-edge-mesh is one line naming the option, its value and the cause, exit 2,
+    nothing written."""
+    out = tmp_path / "o"
+    argv = ["analyze", str(small_campaign), "--out", str(out),
+            "--free-edge-correction", str(STACK), "--free-edge-mesh", value]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("stretchcap: error: "), err
+    assert re.search(message, err[0]), err[0]
+    assert not out.exists()
+
+
+def test_analyze_refuses_a_mesh_without_the_correction(small_campaign, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["analyze", str(small_campaign), "--out", str(out), "--free-edge-mesh", "16,4"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["stretchcap: error: --free-edge-mesh 16,4: needs --free-edge-correction"]
+    assert not out.exists()
 
 
 def test_apply_without_a_plan_changes_nothing(campaign):
@@ -178,6 +249,7 @@ def test_analyze_applies_and_records_the_correction(small_campaign, tmp_path, ca
     assert "free_edge_correction" not in a
     rec = b["free_edge_correction"]
     assert rec["applied"] and rec["max_mesh_error"] < 0.02
+    assert rec["mesh"] == {"n_width": 32, "n_layer": 8} and rec["mesh_default"] is True
     assert len(rec["solve"]["meshes"]) == 3
     nu_a = np.polynomial.polynomial.polyval(1.0, a["poisson"]["nu_t"]["hencky"]["coefficients"])
     nu_b = np.polynomial.polynomial.polyval(1.0, b["poisson"]["nu_t"]["hencky"]["coefficients"])

@@ -619,6 +619,12 @@ each side)."""
 SOLVE_MAX_STEP = 0.25
 """Largest strain increment of the section's load steps in `stretchcap solve` (ours)."""
 
+FREE_EDGE_MAX_MESH: dict[str, int] = {"n_width": 128, "n_layer": 32}
+"""Finest mesh `analyze --free-edge-mesh` accepts for the free-edge correction (ours: 16×
+the cells of its default 32 × 8, :data:`stretchcap.fem.FREE_EDGE_MESH`, and twice the
+finest of the convergence study in docs/physical-truth.md: a larger count is taken for a
+typing error, not a request)."""
+
 # ---------------------------------------------------------------------------------------------
 # The design page's server (`stretchcap design --serve`; ours)
 

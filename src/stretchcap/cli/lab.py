@@ -304,6 +304,20 @@ def _free_edge_stacks(values: tuple[str, ...]) -> dict[str, str] | None:
     return out or None
 
 
+def _free_edge_mesh(value: str | None) -> dict[str, int] | None:
+    """``--free-edge-mesh NW,NL`` as the finest mesh (the pipeline checks its counts)."""
+    if value is None:
+        return None
+    parts = [p.strip() for p in value.split(",")]
+    if len(parts) != 2 or not all(p.isascii() and p.isdigit() and len(p) <= 9 for p in parts):
+        shown = value if len(value) <= 40 else value[:39] + "…"  # the cause stays in view
+        raise StretchcapError(
+            f"--free-edge-mesh {shown!r}: expected NW,NL (two whole numbers: cells across "
+            "the half width and through each layer)"
+        )
+    return {"n_width": int(parts[0]), "n_layer": int(parts[1])}
+
+
 def _simulate(out: Any, **options: Any) -> Path:
     """The virtual lab with a progress bar fed by its per-sample events."""
     from stretchcap.virtual_lab import simulate_campaign
@@ -585,6 +599,15 @@ def exit_code(result: Any, allow_partial: bool) -> int:
     "this layer stack by finite elements (extra fem; docs/physical-truth.md). DESIGN= for "
     "one design (repeatable); without it, every design.",
 )
+@click.option(
+    "--free-edge-mesh",
+    "free_edge_mesh",
+    default=None,
+    metavar="NW,NL",
+    help="The finest of the free-edge correction's three meshes: cells across the half width "
+    "and through each layer, multiples of 4 (the others halve it twice) [the correction's "
+    "own, stretchcap.fem.FREE_EDGE_MESH].",
+)
 @settings_options
 @FORMAT
 def analyze(
@@ -600,6 +623,7 @@ def analyze(
     no_titles: bool,
     sample_figures: str,
     free_edge: tuple[str, ...],
+    free_edge_mesh: str | None,
     fmt: str,
     **settings: Any,
 ) -> int:
@@ -631,6 +655,7 @@ def analyze(
         titles=not no_titles,
         sample_figures=sample_figures,
         free_edge=_free_edge_stacks(free_edge),
+        free_edge_mesh=_free_edge_mesh(free_edge_mesh),
     )
     print_samples(result)
     if fmt == "json":

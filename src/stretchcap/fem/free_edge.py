@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from stretchcap import paper
 from stretchcap.errors import StretchcapError
 from stretchcap.fem.mechanics import DEFAULT_MESH, fem_strip, richardson
 from stretchcap.laminate import Stack
@@ -49,12 +50,14 @@ __all__ = [
     "FREE_EDGE_STEP",
     "FreeEdgeCorrection",
     "free_edge_grid",
+    "free_edge_meshes",
     "free_edge_nu_t",
     "free_edge_difference",
 ]
 
 FREE_EDGE_MESH: Mapping[str, int] = {"n_width": 32, "n_layer": 8}
-"""The finest of :func:`free_edge_nu_t`'s three meshes (ours): the others halve it twice.
+"""The finest of :func:`free_edge_nu_t`'s three meshes (ours; ``analyze --free-edge-mesh``
+gives another): the others halve it twice.
 On the standard section the three give Δν_t(150 %) = −0.065 ± 0.007, 0.005 from the value
 extrapolated from them (−0.070; docs/physical-truth.md, "The free-edge correction in
 analyze"), for ≈ 5–8 s of CPU up to 150–175 % (a quiet to a loaded machine)."""
@@ -157,6 +160,39 @@ def free_edge_grid(max_strain: float, step: float = FREE_EDGE_STEP) -> np.ndarra
     return np.unique(np.concatenate([[0.1], grid]))
 
 
+def free_edge_meshes(
+    mesh: Mapping[str, Any] | None, label: str = "free edge: mesh"
+) -> tuple[dict[str, int], ...]:
+    """The three meshes of :func:`free_edge_nu_t`, coarse to fine, from the finest.
+
+    Parameters
+    ----------
+    mesh : mapping, optional
+        The finest mesh, ``n_width`` and ``n_layer`` (None: :data:`FREE_EDGE_MESH`): whole
+        numbers, multiples of 4 (halved twice exactly, the ratio 2 Richardson's estimate
+        takes) and at most :data:`stretchcap.paper.FREE_EDGE_MAX_MESH`.
+    label : str
+        What an error message names first (``--free-edge-mesh 30,8`` on the command line).
+
+    Raises
+    ------
+    StretchcapError
+        A mesh that is not such, its cause named after ``label``.
+    """
+    fine = dict(FREE_EDGE_MESH if mesh is None else mesh)
+    if set(fine) != {"n_width", "n_layer"}:
+        raise StretchcapError(f"{label}: needs n_width and n_layer only (got {sorted(fine)})")
+    for key, value in fine.items():
+        top = paper.FREE_EDGE_MAX_MESH[key]
+        whole = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+        if not whole or not 4 <= value <= top or value % 4:
+            raise StretchcapError(
+                f"{label}: {key} = {value!r} must be a multiple of 4 from 4 to {top} "
+                "(the three meshes halve it twice)"
+            )
+    return tuple({k: int(v) // 2**j for k, v in fine.items()} for j in (2, 1, 0))
+
+
 def free_edge_nu_t(
     stack: Stack,
     width: float,
@@ -177,7 +213,7 @@ def free_edge_nu_t(
         The largest section strain needed [-] (the grid's last point is at or above it).
     mesh : mapping, optional
         The finest mesh, ``n_width`` and ``n_layer`` (default :data:`FREE_EDGE_MESH`); the
-        other two halve it once and twice.
+        other two halve it once and twice (:func:`free_edge_meshes`, which checks it).
     step : float
         Strain between solved points [-].
 
@@ -185,12 +221,7 @@ def free_edge_nu_t(
     -------
     FreeEdgeCorrection
     """
-    fine = dict(mesh or FREE_EDGE_MESH)
-    if set(fine) != {"n_width", "n_layer"}:
-        raise StretchcapError(f"free edge: mesh needs n_width and n_layer only (got {fine})")
-    meshes = tuple({k: int(v) // 2**j for k, v in fine.items()} for j in (2, 1, 0))
-    if any(v < 1 for m in meshes for v in m.values()):
-        raise StretchcapError(f"free edge: mesh {fine} is too coarse to halve twice")
+    meshes = free_edge_meshes(mesh, "free edge: mesh")
     grid = free_edge_grid(max_strain, step)
     runs = [
         fem_strip(stack, None, width, grid, n_width=m["n_width"], n_layer=m["n_layer"])

@@ -376,6 +376,7 @@ def analyze(
     wait_workers: float = 0.0,
     figures: FigureWriter | None = None,
     free_edge: Mapping[str, str | os.PathLike | Any] | None = None,
+    free_edge_mesh: Mapping[str, int] | None = None,
 ) -> CampaignResult:
     """Analyze a campaign and, with ``out``, write its data there (figures: see ``figures``).
 
@@ -412,9 +413,9 @@ def analyze(
     figures : FigureWriter, optional
         Draws the figures (a sample's if :meth:`~FigureWriter.wants_sample`) and
         ``report.html`` into ``out``; :func:`stretchcap.report.analyze` passes the report's.
-    free_edge : mapping, optional
-        Design name (``"*"``: every design) → its STACK.toml or Stack: the side views' ν_t
-        corrected for the free edge (:mod:`~stretchcap.pipeline.free_edge`, ``fem`` extra).
+    free_edge, free_edge_mesh : mapping, optional
+        Design (``"*"``: all) → STACK.toml or Stack, and the finest mesh (``--free-edge-mesh``):
+        the side views' ν_t corrected for the free edge (:mod:`~stretchcap.pipeline.free_edge`).
 
     Returns
     -------
@@ -436,9 +437,8 @@ def analyze(
     campaign, _ = read_manifest(experiment, allow_outside=allow_outside)
     resolved = AnalysisSettings.resolve(campaign.analysis, settings)
     _refuse_out_over_inputs(out_path, campaign)
-    edge = free_edge_plan(campaign, free_edge)
-    call = progress_callback(progress)
-    run = _Run(workers, scheduler, force, strict, wait_workers, call, figures, edge)
+    run = _Run(workers, scheduler, force, strict, wait_workers, progress_callback(progress),
+               figures, free_edge_plan(campaign, free_edge, free_edge_mesh))  # fmt: skip
     result = _analyze_staged(campaign, resolved, out_path, run, run_notes)
     result.out = None if out_path is None else out_path.resolve()
     return result

@@ -4,7 +4,8 @@ A side camera sees the dielectric's thickness at the free face, whose Hencky ν_
 the width average that sets the capacitance (docs/physical-truth.md, "Free-edge against
 mean ν"). Given a design's layer stack (a STACK.toml: layers and materials), the section of
 the design's width and dielectric thickness is solved by finite elements over the measured
-strain range (:func:`stretchcap.fem.free_edge_nu_t`, three meshes) and its
+strain range (:func:`stretchcap.fem.free_edge_nu_t`, three meshes, the finest
+:data:`stretchcap.fem.FREE_EDGE_MESH` unless ``--free-edge-mesh`` gives another) and its
 Δν_t = ν_t,mean − ν_t,face is added to every side-view frame's ν_t (Hencky; the Cauchy ν_t
 follows from the corrected thickness) before the design's ratio fit, Eq
 :eq:`free-edge-corrected` with the design's gauge strain per nominal strain.
@@ -62,7 +63,9 @@ def _fem_available() -> None:
 
 
 def free_edge_plan(
-    campaign: Campaign, spec: Mapping[str, str | os.PathLike | Stack] | None
+    campaign: Campaign,
+    spec: Mapping[str, str | os.PathLike | Stack] | None,
+    mesh: Mapping[str, int] | None = None,
 ) -> FreeEdgePlan | None:
     """The checked request, or None when none was made.
 
@@ -73,14 +76,27 @@ def free_edge_plan(
     spec : mapping, optional
         Design name (or :data:`ALL_DESIGNS`) → its STACK.toml (or a :class:`Stack`); a
         design's own entry wins over the one for all.
+    mesh : mapping, optional
+        The finest mesh of the solves, ``n_width`` and ``n_layer`` (``--free-edge-mesh``;
+        None: :data:`stretchcap.fem.FREE_EDGE_MESH`), checked by
+        :func:`stretchcap.fem.free_edge.free_edge_meshes`.
 
     Raises
     ------
     StretchcapError
-        A design name the manifest does not have, a STACK.toml that cannot be read (every
-        one given is read), a design with side-view samples and no stack, or, with a
-        correction to make, the ``fem`` extra missing.
+        A mesh without a correction or one that cannot be halved twice, a design name the
+        manifest does not have, a STACK.toml that cannot be read (every one given is read),
+        a design with side-view samples and no stack, or, with a correction to make, the
+        ``fem`` extra missing.
     """
+    if mesh is not None:
+        from stretchcap.fem.free_edge import free_edge_meshes
+
+        given = ",".join(str(mesh.get(k)) for k in ("n_width", "n_layer"))
+        if not spec:
+            raise StretchcapError(f"--free-edge-mesh {given}: needs --free-edge-correction")
+        free_edge_meshes(mesh, f"--free-edge-mesh {given}")
+        mesh = dict(mesh)
     if not spec:
         return None
     unknown = sorted(set(spec) - set(campaign.designs) - {ALL_DESIGNS})
@@ -109,7 +125,7 @@ def free_edge_plan(
         sources[name] = "(a Stack)" if isinstance(given, Stack) else str(Path(given))
     if stacks:
         _fem_available()  # after the input's own checks: those need no extra
-    return FreeEdgePlan(stacks, sources)
+    return FreeEdgePlan(stacks, sources, mesh)
 
 
 def gauge_per_nominal(design: Design, transition_factor: float) -> float:
@@ -134,12 +150,16 @@ def _corrected_frames(r: SampleResult, correction: Any, g: float) -> SampleResul
     return replace(r, frames=frames, notes=list(r.notes), suspect=list(r.suspect))
 
 
-def _record(correction: Any, source: str, stack: Stack, g: float, top: float) -> dict[str, Any]:
+def _record(
+    correction: Any, plan: FreeEdgePlan, name: str, stack: Stack, g: float, top: float
+) -> dict[str, Any]:
     """``designs.NAME.free_edge_correction`` of results.json (fractions, mm)."""
     at = {f"{e:g}": float(correction.corrected(0.0, e, g)) for e in _REPORT_STRAINS if e <= top}
     return {
         "applied": True,
-        "stack": source,
+        "stack": plan.sources[name],
+        "mesh": dict(correction.meshes[-1]),
+        "mesh_default": plan.mesh is None,
         "width_mm": correction.width * 1e3,
         "dielectric_thickness_mm": stack.dielectric.thickness * 1e3,
         "gauge_per_nominal": g,
@@ -157,7 +177,9 @@ def apply_free_edge(
     settings: AnalysisSettings,
 ) -> tuple[list[SampleResult], dict[str, dict[str, Any]]]:
     """The samples with every planned design's side-view ν_t corrected, and per design what
-    was applied (``delta_nu_t_at``: the Δν_t added at a few nominal strains; ``solve``: the
+    was applied (``mesh``: the finest of the solves' three, ``mesh_default`` whether it is
+    :data:`stretchcap.fem.FREE_EDGE_MESH`; ``delta_nu_t_at``: the Δν_t added at a few
+    nominal strains; ``solve``: the
     section's Δν_t over its strains with Richardson's ``error``, ``extrapolated`` and the
     meshes; :class:`stretchcap.fem.FreeEdgeCorrection`). One solve per distinct (stack,
     width, strain range), in this process."""
@@ -188,5 +210,5 @@ def apply_free_edge(
         correction = solved[key]
         for k in picked:
             out[k] = _corrected_frames(out[k], correction, g)
-        applied[name] = _record(correction, plan.sources[name], stack, g, top)
+        applied[name] = _record(correction, plan, name, stack, g, top)
     return out, applied
