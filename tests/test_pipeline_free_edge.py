@@ -176,7 +176,8 @@ def test_analyze_refuses_a_bad_mesh_before_writing(small_campaign, tmp_path, cap
 
 def test_analyze_refuses_a_mesh_without_the_correction(small_campaign, tmp_path, capsys):
     out = tmp_path / "o"
-    assert main(["analyze", str(small_campaign), "--out", str(out), "--free-edge-mesh", "16,4"]) == 2
+    argv = ["analyze", str(small_campaign), "--out", str(out), "--free-edge-mesh", "16,4"]
+    assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["stretchcap: error: --free-edge-mesh 16,4: needs --free-edge-correction"]
     assert not out.exists()
