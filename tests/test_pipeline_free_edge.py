@@ -281,10 +281,11 @@ def test_correction_brings_the_fe_labs_nu_t_to_its_mean(tmp_path, monkeypatch):
     face, is brought to the section's mean within the correction's stated (Richardson)
     error, and the empirical model's C(ε_max) moves towards the solve's. ≈ 11 s of CPU.
 
-    The measured ratio is taken against the nominal strain, the solve's against the gauge
-    strain ε_g = g ε_n, so the solve's are compared scaled by s = ln(1 + ε_g)/ln(1 + ε_n)
-    (Eq free-edge-corrected); what remains after the correction is the camera's own error,
-    the uncorrected measurement against the free face."""
+    truth_poisson gives the solve's ratios against the nominal strain, as the measured ones
+    are taken (like with like); the correction adds Δν_t(ε_g) s, s = ln(1 + ε_g)/ln(1 + ε_n)
+    (Eq free-edge-corrected), so its stated error there is s times the solve's. What remains
+    after the correction is the camera's own error, the uncorrected measurement against the
+    free face."""
     pytest.importorskip("felupe", reason="felupe (extra stretchcap[fem]) not installed")
     pytest.importorskip("skfem", reason="scikit-fem (extra stretchcap[fem]) not installed")
     import stretchcap.fem.free_edge as fem_free_edge
@@ -309,9 +310,10 @@ def test_correction_brings_the_fe_labs_nu_t_to_its_mean(tmp_path, monkeypatch):
     eps = corrected["truth_strain"]
     eps_g = rec["gauge_per_nominal"] * eps
     s = np.log1p(eps_g) / np.log1p(eps)
-    error = float(np.interp(eps_g, rec["solve"]["strain"], rec["solve"]["error"]))
+    error = s * float(np.interp(eps_g, rec["solve"]["strain"], rec["solve"]["error"]))
     p, c = plain["truth_poisson"]["nu_t"], corrected["truth_poisson"]["nu_t"]
-    mean, face = s * c["fe_mean"], s * c["fe_edge"]
+    mean, face = c["fe_mean"], c["fe_edge"]
+    assert (mean, face) == (p["fe_mean"], p["fe_edge"])  # the truth is not corrected
     camera = p["measured"] - face  # the camera's own error, left by the correction
     assert abs(p["measured"] - mean) > abs(camera) + error  # uncorrected: the free face
     assert abs(c["measured"] - mean - camera) <= error  # corrected: the mean

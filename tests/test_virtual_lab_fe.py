@@ -151,6 +151,16 @@ def test_analyze_reports_each_model_against_the_solve(fe_campaign, fe_analysis):
     assert abs(d["truth_error"]["empirical"]) < 0.05
     assert abs(d["truth_error"]["isotropic"]) > 0.05
     tp = d["truth_poisson"]
+    # like with like: the solve's ratios are the same stretches' against the nominal strain,
+    # ν(ε_g) ln(1 + ε_g)/ln(1 + ε_n), as the measured ones are taken
+    eps_n = s.max_strain
+    eps_g = eps_n / fe["nominal_per_gauge"]
+    scale = np.log1p(eps_g) / np.log1p(eps_n)
+    assert 1.01 < scale < 1.04  # the gauge strains more than nominal: ≈ 3 % at 150 %
+    for direction in ("nu_w", "nu_t"):
+        for kind, key in (("mean", "fe_mean"), ("edge", "fe_edge")):
+            solved = np.interp(eps_g, fe["strain"], fe[f"{direction}_{kind}"])
+            assert tp[direction][key] == pytest.approx(scale * solved, rel=1e-12)
     # what analyze recovers from the frames is the free edge, not the section mean
     assert abs(tp["nu_w"]["measured"] - tp["nu_w"]["fe_edge"]) < 0.02
     assert abs(tp["nu_t"]["measured"] - tp["nu_t"]["fe_edge"]) < 0.03
@@ -198,12 +208,21 @@ def test_no_physics_truth_without_physics_json(tmp_path):
     assert physics_truth(tmp_path, {"standard": object()}) == {}
 
 
+def _physics_text(per_gauge: object) -> str:
+    """A physics.json of one design whose lists are all there, with ``nominal_per_gauge``."""
+    lists = ", ".join(f'"{k}": [0.0, 1.0]' for k in sorted(PHYSICS_KEYS))
+    return f'{{"designs": {{"standard": {{{lists}, "nominal_per_gauge": {per_gauge}}}}}}}'
+
+
 @pytest.mark.parametrize(
     ("text", "why"),
     [
         ("[]", "no 'designs' object"),
         ('{"designs": null}', "no 'designs' object"),
         ('{"designs": {"standard": {"strain": [0, 1]}}}', "has no list 'capacitance_f'"),
+        (_physics_text(0.0), r"design 'standard': nominal_per_gauge 0\.0 is not a number > 0"),
+        (_physics_text('"1"'), r"nominal_per_gauge '1' is not a number > 0"),
+        (_physics_text("true"), r"nominal_per_gauge True is not a number > 0"),
         ("{", "physics.json"),
     ],
 )

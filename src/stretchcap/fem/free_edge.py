@@ -49,6 +49,7 @@ __all__ = [
     "FREE_EDGE_MESH",
     "FREE_EDGE_STEP",
     "FreeEdgeCorrection",
+    "against_nominal",
     "free_edge_grid",
     "free_edge_meshes",
     "free_edge_nu_t",
@@ -122,13 +123,9 @@ class FreeEdgeCorrection:
         gauge_per_nominal : float
             The section's strain per nominal strain, g [-].
         """
-        if not (np.isfinite(gauge_per_nominal) and gauge_per_nominal > 0):
-            raise StretchcapError(f"gauge_per_nominal must be > 0 (got {gauge_per_nominal})")
         eps = np.asarray(strain, dtype=float)
-        gauge = gauge_per_nominal * eps
-        with np.errstate(divide="ignore", invalid="ignore"):
-            scale = np.where(eps > 0, np.log1p(gauge) / np.log1p(eps), gauge_per_nominal)
-        return np.asarray(nu_t, dtype=float) + self(gauge) * scale
+        scale = against_nominal(eps, gauge_per_nominal)
+        return np.asarray(nu_t, dtype=float) + self(gauge_per_nominal * eps) * scale
 
     def to_dict(self) -> dict[str, Any]:
         """Plain lists and numbers (JSON), SI."""
@@ -148,6 +145,25 @@ class FreeEdgeCorrection:
         out["width_m"] = self.width
         out["meshes"] = [dict(m) for m in self.meshes]
         return out
+
+
+def against_nominal(strain: Any, gauge_per_nominal: float) -> np.ndarray:
+    r"""ln(1 + g ε_n)/ln(1 + ε_n): a Hencky ratio of the gauge strain g ε_n times this is the
+    same stretch's ratio of the nominal strain ε_n, −ln λ/ln(1 + ε_n) [-].
+
+    Parameters
+    ----------
+    strain : array_like
+        The nominal strain ε_n >= 0 (at 0 the limit, g) [-].
+    gauge_per_nominal : float
+        The gauge's strain per nominal strain, g > 0 [-].
+    """
+    g = gauge_per_nominal
+    if not (np.isfinite(g) and g > 0):
+        raise StretchcapError(f"gauge_per_nominal must be > 0 (got {g})")
+    eps = np.asarray(strain, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(eps > 0, np.log1p(g * eps) / np.log1p(eps), g)
 
 
 def free_edge_grid(max_strain: float, step: float = FREE_EDGE_STEP) -> np.ndarray:
