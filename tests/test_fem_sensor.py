@@ -188,3 +188,35 @@ def test_solve_refuses_bad_input():
     with pytest.raises(StretchcapError, match="too coarse"):
         solve_sensor(standard_stack(), 10e-3, 100e-3, [0.5], mesh={"n_width": 2, "n_layer": 1,
                      "n_air": 2})  # fmt: skip
+
+
+def test_designs_of_one_section_share_its_solves(monkeypatch):
+    """Two designs of one stack and width, differing in length only: the second solve in
+    the same process reuses the section's mechanics and field (fem_strip runs once per
+    mesh), and gives what a solve of its own gives, to the last bit."""
+    import stretchcap.fem.sensor as sensor
+
+    calls = []
+    real = sensor.fem_strip
+
+    def counted(*args, **kwargs):
+        calls.append(kwargs.get("n_width"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sensor, "fem_strip", counted)
+    monkeypatch.setattr(sensor, "_MEMO", {"section": None})
+    st, eps = standard_stack(), np.array([0.0, 0.5])
+    mesh = {"n_width": 4, "n_layer": 2, "n_air": 4}
+    first = solve_sensor(st, 10e-3, 100e-3, eps, mesh=mesh, levels=1)
+    second = solve_sensor(st, 10e-3, 50e-3, eps, mesh=mesh, levels=1)
+    assert calls == [4]  # the second design found the section solved
+    sensor._MEMO.clear()
+    sensor._MEMO["section"] = None
+    alone = solve_sensor(st, 10e-3, 50e-3, eps, mesh=mesh, levels=1)
+    assert calls == [4, 4]
+    for q in ("capacitance", "cp", "d", "nu_w_mean", "nu_t_edge"):
+        np.testing.assert_array_equal(getattr(second, q), getattr(alone, q))
+    assert second.capacitance[1] < first.capacitance[1]  # the shorter gauge: its own length
+    # another width is another section: solved again, the last one's solves dropped
+    solve_sensor(st, 5e-3, 50e-3, eps, mesh=mesh, levels=1)
+    assert calls == [4, 4, 4] and sensor._MEMO["section"][1] == 5e-3

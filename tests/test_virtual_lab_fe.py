@@ -234,3 +234,20 @@ def test_a_bad_physics_truth_file_is_one_clear_error(tmp_path, text, why):
     (tmp_path / "truth" / "physics.json").write_text(text, encoding="utf-8")
     with pytest.raises(StretchcapError, match=why):
         physics_truth(tmp_path, {"standard": object()})
+
+
+def test_designs_of_one_section_are_solved_by_one_process():
+    """The demo's six designs have four sections: half-length is the standard section
+    (a shorter gauge), quarter-length-half-width the half-width one; each group goes to one
+    worker, which solves its section once (tests/test_fem_sensor.py)."""
+    from stretchcap.virtual_lab.fe_lab import _same_sections
+
+    names = list(DESIGNS)
+    eps = campaign_eps_r()
+    groups = _same_sections("paper-rise", [(DESIGNS[n], "paper-rise", eps) for n in names])
+    assert [[names[k] for k in g] for g in groups] == [
+        ["standard", "half-length"], ["half-width", "quarter-length-half-width"],
+        ["double-thickness"], ["half-thickness"],
+    ]  # fmt: skip
+    with pytest.raises(StretchcapError, match="unknown FE stack 'nosuch'"):
+        _same_sections("nosuch", [(DESIGNS["standard"], "nosuch", eps)])

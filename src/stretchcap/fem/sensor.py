@@ -319,21 +319,7 @@ def _one_mesh(
     """Every quantity of :class:`SensorSolution` on one mesh."""
     wanted = np.concatenate([eps, k_tr * eps])
     solved = np.unique(wanted[wanted > 0])
-    n_air = mesh["n_air"]
-    strip_mesh: dict[str, Any] = {k: v for k, v in mesh.items() if k != "n_air"}
-    r = (
-        fem_strip(stack, None, width, solved, max_step=max_step, **strip_mesh)
-        if solved.size
-        else None
-    )
-    ref = reference_section(stack, width, **strip_mesh)
-    grid = field_grid(ref, n_air)
-    c_rest = section_capacitance(ref, elec["eps_r"], None, grid=grid)
-    c_solved = (
-        [section_capacitance(r.section, elec["eps_r"], k, grid=grid) for k in range(solved.size)]
-        if r is not None
-        else []
-    )
+    r, c_rest, c_solved = _section_field(stack, width, solved, mesh, elec["eps_r"], max_step)
 
     def at(e: np.ndarray, values: Any, rest: float) -> np.ndarray:
         table = dict(zip(solved.tolist(), values, strict=True))
@@ -364,6 +350,58 @@ def _one_mesh(
     }
 
 
+_MEMO: dict[Any, Any] = {"section": None}
+"""The section last solved in this process (its stack and width): each solve of it, by mesh,
+strains and the rest of what it depends on. A design's chain solves one section; two
+designs of one stack and width (differing in their lengths only) solve the same section
+over the same strains, so the second reuses the first's (the FE lab groups them)."""
+
+
+def _memoised(stack: Stack, width: float, key: tuple, compute: Any) -> Any:
+    """``compute()``, or its earlier value for ``key`` of the same section (stack, width);
+    a new section drops the last one's."""
+    section = (repr(stack), float(width))
+    if _MEMO["section"] != section:
+        _MEMO.clear()
+        _MEMO["section"] = section
+    if key not in _MEMO:
+        _MEMO[key] = compute()
+    return _MEMO[key]
+
+
+def _strip(stack: Stack, width: float, solved: np.ndarray, max_step: float, **mesh: int) -> Any:
+    """The slice of ``stack`` solved at the strains ``solved`` (None for none), memoised."""
+    if not solved.size:
+        return None
+    key = ("strip", tuple(solved.tolist()), tuple(sorted(mesh.items())), float(max_step))
+    return _memoised(stack, width, key, lambda: fem_strip(
+        stack, None, width, solved, max_step=max_step, **mesh))  # fmt: skip
+
+
+def _section_field(
+    stack: Stack, width: float, solved: np.ndarray, mesh: Mapping[str, int], eps_r: Any,
+    max_step: float,
+) -> tuple[Any, float, list[float]]:  # fmt: skip
+    """The slice solved at ``solved`` on ``mesh`` (:func:`_strip`), and C′ of the section at
+    rest and at each of those strains (memoised alike)."""
+    strip_mesh: dict[str, Any] = {k: v for k, v in mesh.items() if k != "n_air"}
+    r = _strip(stack, width, solved, max_step, **strip_mesh)
+
+    def field() -> tuple[float, list[float]]:
+        ref = reference_section(stack, width, **strip_mesh)
+        grid = field_grid(ref, mesh["n_air"])
+        rest = section_capacitance(ref, eps_r, None, grid=grid)
+        if r is None:
+            return rest, []
+        return rest, [section_capacitance(r.section, eps_r, k, grid=grid)
+                      for k in range(solved.size)]  # fmt: skip
+
+    key = ("field", tuple(solved.tolist()), tuple(sorted(mesh.items())), float(max_step),
+           tuple(float(e) for e in eps_r))  # fmt: skip
+    c_rest, c_solved = _memoised(stack, width, key, field)
+    return r, c_rest, c_solved
+
+
 def _mechanics_error(
     stack: Stack, width: float, eps: np.ndarray, runs: list[dict[str, Any]], max_step: float
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], tuple[dict[str, int], ...]]:
@@ -372,7 +410,7 @@ def _mechanics_error(
     medium, fine = ({k: v for k, v in run["mesh"].items() if k != "n_air"} for run in runs[-2:])
     double = {k: 2 * v for k, v in fine.items()}
     solved = eps[eps > 0]
-    r = fem_strip(stack, None, width, solved, max_step=max_step, **double) if solved.size else None
+    r = _strip(stack, width, solved, max_step, **double)
     nan = np.full(eps.shape, np.nan)
     finer = _ratios(eps, solved, r) if r is not None else dict.fromkeys(_MECHANICS, nan)
     error, order = {}, {}

@@ -408,7 +408,9 @@ def solve_all(
     options: Mapping[str, Any],
 ) -> dict[str, FeSolution]:
     """Solve every design of the campaign (one solve each, memoised), in a process pool
-    when more than one worker is allowed; unknown names are left to the plan to refuse."""
+    when more than one worker is allowed, the designs of one section in one process, which
+    solves the section once (:func:`_same_sections`); unknown names are left to the plan
+    to refuse."""
 
     from stretchcap.virtual_lab.physics import campaign_eps_r
 
@@ -433,18 +435,35 @@ def solve_all(
         (specs[n], str(stack), eps if specs[n].eps_r is None else float(specs[n].eps_r or eps))
         for n in names
     ]
-    for d, _, _ in args:
-        design_stack(stack, d)  # refuse an unknown stack before any solve
+    groups = _same_sections(stack, args)  # refuses an unknown stack before any solve
     n = (os.cpu_count() or 1) if workers is None else int(workers)
-    if n <= 1 or len(args) <= 1:
-        return {name: solve_design(*a, **kw) for name, a in zip(names, args, strict=True)}
-    pool = process_pool(min(n, len(args)), method=FORK_OR_SPAWN)
+    if n <= 1 or len(groups) <= 1:  # a section's designs in turn, as a worker takes them
+        done = {k: solve_design(*args[k], **kw) for g in groups for k in g}
+        return {name: done[k] for k, name in enumerate(names)}
+    pool = process_pool(min(n, len(groups)), method=FORK_OR_SPAWN)
     try:  # the workers ignore SIGINT: on an interrupt they are terminated, not waited for
         with signals_deferred():
-            futures = [pool.submit(solve_design, *a, **kw) for a in args]
-        solved = {name: f.result() for name, f in zip(names, futures, strict=True)}
+            futures = [pool.submit(_solve_group, [args[k] for k in g], kw) for g in groups]
+        done = {k: sol for g, f in zip(groups, futures, strict=True)
+                for k, sol in zip(g, f.result(), strict=True)}  # fmt: skip
     except BaseException:
         terminate(pool)
         raise
     pool.shutdown()
-    return solved
+    return {name: done[k] for k, name in enumerate(names)}
+
+
+def _same_sections(stack: str, args: list[tuple[Design, str, float]]) -> list[list[int]]:
+    """The designs' indices grouped by section (stack, width, ε_r), in their order: a
+    group's designs differ in their lengths only, and one process solving them in turn
+    solves their section once (:func:`stretchcap.fem.solve_sensor` memoises it)."""
+    groups: dict[tuple[str, float, float], list[int]] = {}
+    for k, (d, _, eps_r) in enumerate(args):
+        key = (repr(design_stack(stack, d)), float(d.geometry(eps_r).width), eps_r)
+        groups.setdefault(key, []).append(k)
+    return list(groups.values())
+
+
+def _solve_group(args: list[tuple[Design, str, float]], kw: Mapping[str, Any]) -> list:
+    """:func:`solve_design` of each design of one section, in turn (a pool's task)."""
+    return [solve_design(*a, **kw) for a in args]
