@@ -126,7 +126,8 @@ register_figure(
         "finite-element solve (truth/physics.json), C/C0 of every model (dashed) against the "
         "solved sensor's (black) up to the design's largest strain, and the Hencky ν_w and ν_t "
         "measured from the frames (the analysis' linear fits, solid) against the solve's "
-        "section means (dashed) and free-edge values (dotted): the cameras see the free edge, "
+        "section means (dashed) and free-edge values (dotted), all of the same stretches "
+        "against the nominal strain: the cameras see the free edge, "
         "the capacitance follows the section mean (docs/physical-truth.md)."
     ),
 )
