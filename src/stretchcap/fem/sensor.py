@@ -369,7 +369,7 @@ def _memoised(stack: Stack, width: float, key: tuple, compute: Any) -> Any:
     return _MEMO[key]
 
 
-def _strip(stack: Stack, width: float, solved: np.ndarray, max_step: float, **mesh: int) -> Any:
+def _strip(stack: Stack, width: float, solved: np.ndarray, max_step: float, **mesh: Any) -> Any:
     """The slice of ``stack`` solved at the strains ``solved`` (None for none), memoised."""
     if not solved.size:
         return None

@@ -92,10 +92,10 @@ def free_edge_plan(
     if mesh is not None:
         from stretchcap.fem.free_edge import free_edge_meshes
 
-        given = ",".join(str(mesh.get(k)) for k in ("n_width", "n_layer"))
+        label = "--free-edge-mesh " + ",".join(str(mesh.get(k)) for k in ("n_width", "n_layer"))
         if not spec:
-            raise StretchcapError(f"--free-edge-mesh {given}: needs --free-edge-correction")
-        free_edge_meshes(mesh, f"--free-edge-mesh {given}")
+            raise StretchcapError(f"{label}: needs --free-edge-correction")
+        free_edge_meshes(mesh, label)
         mesh = dict(mesh)
     if not spec:
         return None
