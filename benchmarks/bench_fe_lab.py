@@ -5,7 +5,7 @@ The demo's campaign: the six designs of :data:`stretchcap.virtual_lab.DESIGNS`, 
 6 samples each (4 for the two prediction-only designs), 32 samples, on 2 workers. The FE
 lab's time is taken apart: the solves (:func:`stretchcap.virtual_lab.fe_lab.solve_all`, one
 per design at :data:`stretchcap.paper.SOLVE_MESH`, three meshes and the mechanics' own
-fourth, into an empty cache), the writing of the campaign from the cached solves (LCR logs,
+fourth, into an empty cache; each section once: the six designs have four), the writing of the campaign from the cached solves (LCR logs,
 frames, tensile logs) and ``analyze``. The lumped lab's simulate + analyze at the same size
 is the baseline.
 
