@@ -197,11 +197,37 @@ def test_nothing_usable_is_exit_2(campaign, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_cli_analyze_and_summary(campaign, tmp_path, capsys):
-    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--format", "json"])
+def test_cli_analyze_and_summary(campaign, analyzed, tmp_path, capsys):
+    """`analyze --no-figures` writes the numbers of the run with figures (the module's),
+    without figures/ or report.html, and says where the results are."""
+    code = main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--format", "json",
+                 "--no-figures"])  # fmt: skip
     out = capsys.readouterr().out
     assert code == 0
-    assert json.loads(out)["designs"]["standard"]["n_samples"] == 2
+    written = json.loads(out)
+    assert written["designs"]["standard"]["n_samples"] == 2
+    with_figures = json.loads((analyzed.out / "results.json").read_text(encoding="utf-8"))
+    assert written["designs"] == with_figures["designs"]
+    assert not (tmp_path / "r" / "figures").exists()
+    assert not (tmp_path / "r" / "report.html").exists()
+    assert {p.name for p in (tmp_path / "r").glob("*.csv")} == {p.name for p in
+            analyzed.out.glob("*.csv")}  # fmt: skip
+    assert main(["analyze", str(campaign), "--out", str(tmp_path / "t"), "--no-figures"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        f"results: {tmp_path / 't' / 'results.json'} (--no-figures: no figures or report)"
+    )
+
+
+@pytest.mark.parametrize("option", [["--no-titles"], ["--sample-figures", "all"]])
+def test_no_figures_refuses_the_drawing_options(campaign, tmp_path, capsys, option):
+    assert main(["analyze", str(campaign), "--out", str(tmp_path / "r"), "--no-figures",
+                 *option]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"stretchcap: error: --no-figures: draws no figures, so {' '.join(option)} has no effect\n"
+    )
+    assert not (tmp_path / "r").exists()
 
 
 def test_dask_local_cluster(campaign, tmp_path):
@@ -262,3 +288,28 @@ def test_no_design_analyzed_names_each_design_in_a_sentence(small_campaign, monk
     with pytest.raises(StretchcapError) as err:
         pipeline.analyze(small_campaign)
     assert str(err.value) == "no design could be analyzed: design 'standard': no measured ratios"
+
+
+@pytest.mark.slow  # a campaign analyzed; the fast suite has SampleDrawing's own test
+def test_samples_sharing_a_file_get_their_figures_under_flagged(small_campaign, tmp_path):
+    """Two samples naming one file (a note the campaign adds after they ran) have their
+    per-sample figures drawn under the default ``--sample-figures flagged``, in their
+    workers, as a sample its own analysis flagged (issue 27)."""
+    from _trust import replace_in_manifest, variant
+    from stretchcap.pipeline.figure_cache import PNG_SIGNATURE
+    from stretchcap.report.writer import ReportWriter
+
+    class Cheap(ReportWriter):  # which samples are drawn is tested, not matplotlib
+        def draw_sample(self, trace, sample):
+            return {"sync": PNG_SIGNATURE + sample.encode()}
+
+        def start(self, result, tables, folder, earlier, pool):
+            return lambda: None
+
+    dup = replace_in_manifest('tensile = "standard-2/', 'tensile = "standard-1/')
+    root = variant(small_campaign, tmp_path / "dup", dup)
+    got = pipeline.analyze(root, tmp_path / "out", figures=Cheap())
+    for s in got.samples:
+        assert any("also named by" in n for n in s.notes) and s.ok, s.id
+        assert s.drawn and not s.figures_skipped and set(s.figures) == {"sync"}, s.id
+    assert len(list((tmp_path / "out" / "cache").glob("*.sync.png"))) == 2
