@@ -67,7 +67,9 @@ class Entry:
     module's); ``table`` a ``[formats.NAME]`` table (TOML) that a user of that lab would write
     for it, None where none is needed; ``refusal`` what the line must say (set) when the
     file is refused; ``clock``: the file's time is a time of day (compared from its first
-    reading); ``from_position``: the extension is the position less its first reading.
+    reading); ``from_position``: the extension is the position less its first reading;
+    ``campaign_gap`` why a campaign whose samples use the file is not analysed as the clean
+    one yet (a strict xfail of the slow test).
     """
 
     write: Callable[[Log], bytes]
@@ -78,6 +80,7 @@ class Entry:
     clock: bool = False
     from_position: bool = False
     gap: str | None = None
+    campaign_gap: str | None = None
 
 
 def _f(values: np.ndarray, fmt: str, comma: bool = False) -> list[str]:
@@ -313,7 +316,8 @@ CORPUS: dict[str, Entry] = {
         hioki_im3536,
         kind="lcr",
         clock=True,
-        gap="a date and a time-of-day column: the LCR reader (io/lcr.py) finds no data rows",
+        campaign_gap="the meter's times of day count from its first reading, the frame times "
+        "from the host's clock start: no manifest key gives a sample's LCR host time",
     ),  # fmt: skip
     "gwinstek-lcr6000": Entry(gwinstek_lcr6000, kind="lcr"),
 }
@@ -420,7 +424,12 @@ def _use(root: Path, name: str) -> None:
             fh.write(f"\n[formats.corpus]\n{entry.table}\n")
 
 
-READS = [n for n, e in CORPUS.items() if e.gap is None]
+READS = [
+    pytest.param(n, marks=pytest.mark.xfail(raises=StretchcapError, strict=True,
+                                            reason=e.campaign_gap))
+    if e.campaign_gap else n
+    for n, e in CORPUS.items() if e.gap is None
+]  # fmt: skip
 
 
 @pytest.mark.slow

@@ -122,6 +122,11 @@ def test_host_csv_iso_timestamps_and_picofarads():
         ("+5.0E-11,+1.0E-03\n", "without STATUS", 1),
         ("+5.0E-11,+1.0E-03,+7\n", "unknown STATUS 7", 1),
         ("timestamp,cp_f,d\nyesterday,1e-11,0.1\n", "not ISO 8601", 2),
+        (
+            "Date,Time,Cp,D\n" + "x,10:15:00,1e-11,0.1\n" * 3 + "x,soon,1e-11,0.1\n",
+            "'soon' is not a time of",
+            5,
+        ),
     ],
 )
 def test_bad_e4980(text, match, line):

@@ -14,7 +14,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from _shared import shared_data
-from stretchcap.errors import InputFileError, StretchcapError
+from stretchcap.errors import InputFileError, StretchcapError, StretchcapWarning
 from stretchcap.io.frames import read_frame_times, scan_folder
 from stretchcap.io.lcr import parse_e4980
 from stretchcap.io.lcr_columns import column_of, lcr_format
@@ -111,6 +111,18 @@ def test_wall_clock_timestamps_become_posix_seconds():
     ]
     df, _ = parse_e4980(_log(rows, "Time\tCp\tD"))
     assert_allclose(np.diff(df["time_s"]), 0.1, atol=1e-6)  # POSIX s: float64 ~2e-7 s
+
+
+def test_a_time_of_day_beside_a_date_is_seconds_from_the_first_reading_past_midnight():
+    # HIOKI IM3536's USB log: Date, Time (of day), Cp[F], D; the clock passes midnight
+    clock = ["23:59:58.500", "23:59:59.500", "00:00:00.500", "00:00:01.500"]
+    days = ["2026/03/02"] * 2 + ["2026/03/03"] * 2
+    rows = [f"{day},{t},{c!r},{d!r}" for day, t, c, d in zip(days, clock, CP, D, strict=False)]
+    with pytest.warns(StretchcapWarning, match=r"times of day \(from 23:59:58.500\).*frame"):
+        df, md = parse_e4980("Date,Time,Cp[F],D\n" + "\n".join(rows) + "\n")
+    assert md["time_origin"] == "time of day" and md["columns"]["Time"] == "time_s"
+    assert_allclose(df["time_s"], [0.0, 1.0, 2.0, 3.0])
+    assert_allclose(df["capacitance_f"], CP[:4])
 
 
 def test_usb_records_timed_from_an_interval():

@@ -16,7 +16,9 @@ E4980A layouts (detected from the first line):
 ``host-csv``
     A CSV with a header written by a script that polls the meter, e.g. the virtual lab's
     ``time_s,cp_f,d``: a time column (``time_s`` in seconds, or ISO 8601 time stamps under
-    ``time``/``timestamp``, turned into POSIX seconds) and value columns whose names give
+    ``time``/``timestamp``, turned into POSIX seconds, or a time of day ``hh:mm:ss[.sss]``
+    such as HIOKI IM3536's ``Time`` beside its ``Date``, turned into seconds from the first
+    reading, a day added where the clock passes midnight) and value columns whose names give
     the function (``cp_f``/``cs_f`` with ``d``, ``rp_ohm``, ``rs_ohm``, ``q``, ``g_s``;
     ``_pf`` and ``_nf`` suffixes are converted). An optional ``status`` column is honoured.
 
@@ -70,6 +72,7 @@ from stretchcap.io.lcr_columns import (
     infer_layout,
     parse_spec,
 )
+from stretchcap.io.tensile_vocabulary import CLOCK, clock_seconds
 from stretchcap.measurement import impossible_capacitance_steps
 
 __all__ = [
@@ -152,10 +155,10 @@ def read_e4980(
     metadata : dict
         ``layout`` (``"records"`` or ``"host-csv"``), ``function``, ``circuit``,
         ``n_flagged``, ``time_origin`` (``"host clock"``, ``"posix"`` for wall-clock stamps,
-        ``"interval"`` for times from the sample interval, or None when the file has no
-        times), ``delimiter``, ``decimal``, ``header_line`` (1-based, None without names),
-        ``columns`` (file name → glossary name), ``units`` (glossary → unit, as written or
-        inferred), ``notes``.
+        ``"time of day"`` for times of day (from the first reading), ``"interval"`` for
+        times from the sample interval, or None when the file has no times), ``delimiter``,
+        ``decimal``, ``header_line`` (1-based, None without names), ``columns`` (file name →
+        glossary name), ``units`` (glossary → unit, as written or inferred), ``notes``.
 
     Raises
     ------
@@ -520,10 +523,10 @@ def _table(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     first = layout.first_data
     keys = [f"c{j}" for j in range(len(columns))]
-    times = [k for k, c in zip(keys, columns, strict=True) if c.meaning in ("time", "timestamp")]
+    time_key, kind = _time_column(lines[first], layout, keys, columns)
     source, start = body.source()
-    clock = bool(times) and not _numeric_cell(lines[first], layout, keys.index(times[0]))
-    used = [k for k, c in zip(keys, columns, strict=True) if c.meaning != "ignore"]
+    used = [k for k, c in zip(keys, columns, strict=True) if c.meaning != "ignore"
+            and (c.meaning not in ("time", "timestamp") or k == time_key)]  # fmt: skip
     df = numeric_body(
         source,
         name,
@@ -535,21 +538,17 @@ def _table(
         sep=layout.delimiter,
         decimal=layout.decimal,
         index_col=False,
-        converters={times[0]: str} if clock else None,
+        converters={time_key: str} if time_key is not None and kind != "seconds" else None,
         usecols=used if len(used) < len(keys) else None,  # usecols costs ≈ 1/3 of a parse
     )
     units: dict[str, str] = {}
     mapping: dict[str, str] = {}
     time_origin: str | None
-    if times:
-        col = columns[keys.index(times[0])]
-        time = (
-            _clock_seconds(df[times[0]], name, first + 1)
-            if clock
-            else _to_si(df[times[0]], col.factor)
-        )
-        time_origin = "posix" if clock else "host clock"
-        mapping[col.name], units["time_s"] = "time_s", col.unit or ("clock" if clock else "s")
+    if time_key is not None:
+        col = columns[keys.index(time_key)]
+        time, time_origin = _times(df[time_key], col, kind, name, first + 1)
+        mapping[col.name] = "time_s"
+        units["time_s"] = col.unit or ("s" if kind == "seconds" else "clock")
     elif interval is not None:
         time, time_origin = origin + interval * np.arange(len(df)), "interval"
     else:
@@ -591,9 +590,51 @@ def _to_si(values: pd.Series, factor: float) -> np.ndarray:
     return np.where(is_overflow(a), a, a * factor)
 
 
-def _numeric_cell(line: str, layout: Layout, j: int) -> bool:
-    cells = line.split(layout.delimiter)
-    return j < len(cells) and to_number(cells[j], layout.decimal) is not None
+def _time_column(
+    line: str, layout: Layout, keys: list[str], columns: list[Column]
+) -> tuple[str | None, str]:
+    """The key of the column the times are read from, and how its first cell (on ``line``)
+    reads: ``"day"`` a time of day (:data:`CLOCK`, HIOKI's ``Time`` beside its ``Date``: it
+    is read before any date or stamp column), else the first time column's, ``"seconds"``
+    (a number) or ``"stamp"`` (a wall-clock stamp); (None, "") without a time column."""
+    cells = [c.strip().strip('"') for c in line.split(layout.delimiter)]
+    times = [j for j, c in enumerate(columns) if c.meaning in ("time", "timestamp")]
+    day = [j for j in times if j < len(cells) and CLOCK.match(cells[j])]
+    if day:
+        return keys[day[0]], "day"
+    if not times:
+        return None, ""
+    j = times[0]
+    number = j < len(cells) and to_number(cells[j], layout.decimal) is not None
+    return keys[j], "seconds" if number else "stamp"
+
+
+def _times(
+    values: pd.Series, column: Column, kind: str, name: str, first_line: int
+) -> tuple[np.ndarray, str]:
+    """The times [s] of a time column read as :func:`_time_column` says, and their origin:
+    ``"time of day"`` (seconds from the first reading, a day added where the clock passes
+    midnight: :func:`~stretchcap.io.tensile_vocabulary.clock_seconds`), ``"posix"`` or
+    ``"host clock"``."""
+    if kind == "seconds":
+        return _to_si(values, column.factor), "host clock"
+    if kind == "stamp":
+        return _stamp_seconds(values, name, first_line), "posix"
+    time = clock_seconds(values)
+    bad = np.flatnonzero(~np.isfinite(time))
+    if bad.size:
+        raise InputFileError(
+            name,
+            f"{column.name} {quote(values.iloc[bad[0]])} is not a time of day (hh:mm:ss)",
+            first_line + int(bad[0]),
+        )
+    warnings.warn(
+        f"{name}: {column.name} holds times of day (from {str(values.iloc[0]).strip()}), read "
+        "as seconds from the first reading: the frame times must count from that reading too",
+        StretchcapWarning,
+        stacklevel=5,
+    )
+    return time, "time of day"
 
 
 def _capacitance_unit(values: np.ndarray, column: str, name: str) -> tuple[float, str]:
@@ -620,7 +661,7 @@ def _capacitance_unit(values: np.ndarray, column: str, name: str) -> tuple[float
     return factor, unit
 
 
-def _clock_seconds(col: pd.Series, name: str, first_line: int) -> np.ndarray:
+def _stamp_seconds(col: pd.Series, name: str, first_line: int) -> np.ndarray:
     """Wall-clock stamps (ISO 8601, or LabVIEW ``YYYYMMDD-HHMMSS.mmm``) as POSIX seconds."""
     text = col.str.strip().str.strip('"')
     stamps = pd.to_datetime(text, errors="coerce", format="ISO8601")

@@ -18,6 +18,7 @@ from typing import Any
 
 from stretchcap.errors import InputFileError, StretchcapError
 from stretchcap.io._common import UNITS, quote, to_number
+from stretchcap.io.tensile_vocabulary import CLOCK
 
 __all__ = ["Column", "LcrFormat", "Layout", "column_of", "infer_layout", "lcr_format"]
 
@@ -215,9 +216,10 @@ def _numeric(cells: list[str], decimal: str) -> bool:
 
 
 def _data_line(cells: list[str], decimal: str) -> bool:
-    """A data row: numbers, with at most one text cell (a time stamp)."""
+    """A data row: numbers and times of day (:data:`CLOCK`), with at most one other text
+    cell (a time stamp, or the date beside a time of day)."""
     filled = [c for c in cells if c]
-    numbers = sum(to_number(c, decimal) is not None for c in filled)
+    numbers = sum(to_number(c, decimal) is not None or bool(CLOCK.match(c)) for c in filled)
     return numbers >= 1 and numbers >= len(filled) - 1
 
 
