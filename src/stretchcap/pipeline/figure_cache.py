@@ -14,7 +14,6 @@ of earlier versions (no hashes) counts as no cache.
 
 from __future__ import annotations
 
-import errno
 import hashlib
 import json
 import os
@@ -27,8 +26,10 @@ from typing import Any
 import pandas as pd
 
 from stretchcap import __version__
+from stretchcap._files import open_regular
 from stretchcap._hashing import code_sha256, file_sha256
 from stretchcap._output import jsonable
+from stretchcap.errors import InputFileError
 
 __all__ = [
     "FIGURE_CACHE",
@@ -59,8 +60,10 @@ _SVG_START = re.compile(  # an XML declaration, comments and a doctype, then the
     rb"\A(?:\xef\xbb\xbf)?\s*(?:<\?xml[^>]*\?>\s*)?(?:<!--.*?-->\s*|<!DOCTYPE[^>]*>\s*)*<svg[\s>]",
     re.S,
 )
-_NO_FOLLOW = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
-"""Open flags: never through a symbolic link, never waiting on a FIFO put in a file's place."""
+_WHY = {"a symbolic link (not followed)": "a symbolic link",
+        "not a regular file (a FIFO, a device or a folder)": "not a regular file"}  # fmt: skip
+"""What :func:`read_figure_file` says of the refusals of
+:func:`~stretchcap._files.open_regular` (its words before that helper opened the file)."""
 
 
 class UntrustedFile(ValueError):
@@ -99,26 +102,19 @@ def read_figure_file(path: Path, sha256: Any, size: Any = None) -> bytes:
     OSError
         The file is missing or unreadable.
     UntrustedFile
-        A symbolic link (opened with ``O_NOFOLLOW``), not a regular file, another size or
+        A symbolic link (not followed: :func:`~stretchcap._files.open_regular`), not a
+        regular file, larger than :data:`stretchcap.paper.MAX_READ_BYTES`, another size or
         SHA-256 than recorded, or, by its suffix, not the start of a PNG
         (:data:`PNG_SIGNATURE`) or an SVG document, or an SVG with a script.
     """
     try:
-        fd = os.open(path, _NO_FOLLOW)
-    except OSError as exc:
-        if exc.errno in (errno.ELOOP, errno.EMLINK):  # O_NOFOLLOW met a link
-            raise UntrustedFile(f"{path.name} is a symbolic link") from None
-        raise
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise UntrustedFile(f"{path.name} is not a regular file")
-        if size is not None and info.st_size != size:
-            raise UntrustedFile(f"{path.name} has {info.st_size} bytes, not {size}")
-        with os.fdopen(os.dup(fd), "rb") as f:
+        with open_regular(path, follow_links=False) as f:
+            stated = os.fstat(f.fileno()).st_size
+            if size is not None and stated != size:
+                raise UntrustedFile(f"{path.name} has {stated} bytes, not {size}")
             data = f.read()
-    finally:
-        os.close(fd)
+    except InputFileError as exc:  # a link, not a regular file, larger than any lab file
+        raise UntrustedFile(f"{path.name} is {_WHY.get(exc.reason, exc.reason)}") from None
     if not isinstance(sha256, str) or hashlib.sha256(data).hexdigest() != sha256:
         raise UntrustedFile(f"{path.name} does not match its SHA-256")
     if path.suffix == ".png" and not data.startswith(PNG_SIGNATURE):
@@ -186,12 +182,9 @@ def cached_figures(folder: Path | None) -> dict[str, dict[str, Any]]:
     if folder is None or not _is_real_folder(folder):
         return {}
     try:
-        fd = os.open(folder / FIGURE_CACHE, _NO_FOLLOW)
-        with os.fdopen(fd, "rb") as f:
-            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
-                return {}
+        with open_regular(folder / FIGURE_CACHE, follow_links=False) as f:
             record = json.loads(f.read().decode("utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError):  # ValueError: open_regular refused it (a link...) or no JSON
         return {}
     if not isinstance(record, dict) or record.get("format") != FIGURE_CACHE_FORMAT:
         return {}
