@@ -12,8 +12,10 @@ formats, say) registers its cases here with :func:`case`; it is then checked for
         ...
 
 The other labs' formats (issue 25, item 4) are registered at the end: every variant of
-``tests/test_io_lab_variants.py`` (its builders, imported), and a few that both commands
-must refuse alike.
+``tests/test_io_lab_variants.py`` (its builders, imported), every file of the other labs'
+corpus of ``tests/test_io_lab_corpus.py`` that reads (each sample's log replaced by it, its
+``[formats.NAME]`` table named where it has one), and a few that both commands must refuse
+alike.
 
 ``fast`` cases run in the fast suite: keep them to the ones refused while the manifest is
 read (no sample is analysed), the rest are ``slow`` (``analyze`` costs seconds a case).
@@ -25,8 +27,11 @@ import struct
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
+from test_io_lab_corpus import CORPUS as LAB_FILES
+from test_io_lab_corpus import _use as use_lab_file
 from test_io_lab_variants import SAMPLES as LAB_SAMPLES
 from test_io_lab_variants import VARIANTS as LAB_VARIANTS
 from test_io_tensile_formats import _original, _testxpert3_position_only
@@ -40,6 +45,7 @@ class Case:
     build: Callable[[Path], None]
     fast: bool = False
     shared_analysis: bool = False  # unedited: the session's analysis of it is analyze's
+    gap: str | None = None  # why the commands still disagree (a strict xfail)
 
 
 CORPUS: list[Case] = []
@@ -47,13 +53,14 @@ CORPUS: list[Case] = []
 
 
 def case(
-    name: str, fast: bool = False, shared_analysis: bool = False
+    name: str, fast: bool = False, shared_analysis: bool = False, gap: str | None = None
 ) -> Callable[[Callable[[Path], None]], Callable]:
-    """Register ``build`` as the case ``name`` (unique)."""
+    """Register ``build`` as the case ``name`` (unique); ``gap``: why check and analyze
+    still judge it apart (the test then fails until they agree)."""
 
     def register(build: Callable[[Path], None]) -> Callable[[Path], None]:
         assert all(c.name != name for c in CORPUS), f"case {name!r} registered twice"
-        CORPUS.append(Case(name, build, fast, shared_analysis))
+        CORPUS.append(Case(name, build, fast, shared_analysis, gap))
         return build
 
     return register
@@ -217,6 +224,10 @@ def _text_in_tensile(root: Path) -> None:
 
 for _name, _build in LAB_VARIANTS.items():  # each reads: both commands accept both samples
     case(f"lab format: {_name}")(_build)
+
+for _name, _entry in LAB_FILES.items():  # the samples' logs replaced by the lab's file
+    if _entry.gap is None:
+        case(f"lab file: {_name}", gap=_entry.campaign_gap)(partial(use_lab_file, name=_name))
 
 
 @case("a frame_time_pattern without a group t (the manifest refused)", fast=True)

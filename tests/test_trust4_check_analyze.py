@@ -89,8 +89,16 @@ def test_check_and_analyze_agree(case, tmp_path, capsys, small_campaign, request
     _same(case, tmp_path, capsys, small_campaign, request)
 
 
+def _param(case: Case):
+    """A case, a strict xfail where it names why the commands still disagree."""
+    if case.gap is None:
+        return pytest.param(case, id=case.name)
+    xfail = pytest.mark.xfail(raises=AssertionError, strict=True, reason=case.gap)
+    return pytest.param(case, id=case.name, marks=xfail)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case", SLOW, ids=[c.name for c in SLOW])
+@pytest.mark.parametrize("case", [_param(c) for c in SLOW])
 def test_check_and_analyze_agree_where_analyze_runs(
     case, tmp_path, capsys, small_campaign, request
 ):
