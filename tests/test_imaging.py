@@ -485,3 +485,22 @@ def test_the_running_median_agrees_with_numpy_on_every_length():
             np.testing.assert_array_equal(
                 _running_median(values, size), expected, f"n={n}, size={size}"
             )
+
+
+@pytest.mark.parametrize(("light", "seed"), [(0.1, 0), (0.15, 2), (0.2, 2)])
+def test_thickness_reads_the_same_where_the_light_beyond_the_electrode_passes_half(light, seed):
+    """A side view of uniform thickness (the second renderer, tests/_polygon_frames.py: a
+    dielectric 30 px thick between electrodes 12 px thick, on grey 120), lit 1 ± ``light``
+    so that the grey beyond an electrode passes the step's half level (125) in part of the
+    frame, as on the FE lab's frames: every region along the length reads the thickness
+    within 0.1 px, unflagged (measured: within 0.024 px; the coarse search that started
+    from the region's side of the electrode took its outer edge for the dielectric's on some
+    rows of these frames: 0.64, 1.16, 1.51 px off)."""
+    import _polygon_frames
+
+    rng = np.random.default_rng(seed)
+    image = _polygon_frames.frame(rng, [(27.0, 40.0), (15.0, 210.0)], 120.0, (480, 200),
+                                  100.0, 0.01, 1.0, 2.5, light=light, vignette=0.3)  # fmt: skip
+    for r0 in range(0, 361, 20):
+        m = measure_thickness(image, 10.0, region=(r0, r0 + 120))
+        assert m.flags == () and abs(m.value_mm * 10.0 - 30.0) < 0.1, (r0, m.value_mm, m.flags)

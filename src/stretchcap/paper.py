@@ -454,6 +454,15 @@ GAUGE_SMEAR_MIN_FRAMES = 5
 """Measured frames a sequence needs before a frame is judged against its median (ours)."""
 
 # ---------------------------------------------------------------------------------------------
+# thickness tracker (issue 26, ours)
+
+TRACKER_TEXTURE_SIGMA_PX = 4.0
+"""σ [px] of the local mean along the length that the thickness tracker removes from a frame
+before matching (ours: above a speckle's grain of a few pixels, below the light's and the
+thickness's slow variation; ``imaging.tracker._texture_only``)."""
+
+
+# ---------------------------------------------------------------------------------------------
 # gauge speed (ours)
 
 GAUGE_EDGE_LEVELS = (0.3, 0.4, 0.5, 0.6, 0.7)

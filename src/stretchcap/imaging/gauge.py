@@ -358,6 +358,7 @@ def _band_edges(bands: _Bands, sign: float, level: float) -> np.ndarray:
     entered = ~inside[:, :-_PERSIST_PX]
     for k in range(1, _PERSIST_PX + 1):
         entered &= inside[:, k : inside.shape[1] - _PERSIST_PX + k]
+    entered &= np.arange(entered.shape[1]) >= _adjacent_background(bands, sign)[:, None]
     found = entered.any(axis=1)
     i = np.argmax(entered, axis=1)  # the last pixel outside, in the searched order
     a, b = np.take_along_axis(smooth, np.c_[i, i + 1], axis=1).T
@@ -371,6 +372,19 @@ def _band_edges(bands: _Bands, sign: float, level: float) -> np.ndarray:
         pos = _running_median(pos, 5)
     centres = (np.arange(nb) + 0.5) * bands.rows - 0.5
     return np.interp(np.arange(bands.n), centres, pos)
+
+
+def _adjacent_background(bands: _Bands, sign: float) -> np.ndarray:
+    """Per band, the column (in search order) of the background's extreme before the
+    strongest gradient: the darkest pixel outside a light strip (``sign`` +1), the lightest
+    outside a dark one. A crossing is searched from there on, so that the background beyond
+    it does not count: in a side view the light beyond an electrode can reach the half level
+    of the step where the light is uneven (the FE lab's grey 120 against a half level of 125,
+    lit by up to ±8 %: the electrode's outer edge was taken for the dielectric's on some
+    rows, and a thickness read up to 8 % off in parts of a frame of uniform thickness)."""
+    cols = np.arange(bands.smooth.shape[1])
+    ahead = cols[None, :] > bands.strongest[:, None]
+    return np.argmin(np.where(ahead, np.inf, sign * bands.smooth), axis=1)
 
 
 def _step_levels(

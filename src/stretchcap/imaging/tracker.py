@@ -8,6 +8,7 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
+from stretchcap import paper
 from stretchcap.imaging.gauge import (
     INFORMATIONAL_FLAGS,
     WINDOW_PX,
@@ -43,7 +44,9 @@ class ThicknessTracker:
     A frame whose patch is not found, or whose measurement fails, is flagged and skipped; the
     next frame is tracked from the last good anchor. Without a stretch the ratio between
     frames is searched over ``scales``. The sample needs some texture or thickness variation
-    along its length.
+    along its length; where it has none (the FE lab's side views) the match is noise and
+    lands anywhere, which costs only the light's bias between two places on each link (ν_t
+    0.558 on the FE lab's thickness sample, 0.555 with a match that stayed with the light).
 
     Parameters
     ----------
@@ -106,9 +109,12 @@ class ThicknessTracker:
             tracked patch is in this frame. Its ``u_mm`` is the tracked measurement's
             random part scaled to the chain (the same relative uncertainty): each link
             ``tracked_k / anchor_(k-1)`` measures the same material in two frames, whose edge
-            texture moves with it, so the links' errors largely cancel along the chain; on
-            the virtual lab's thickness frames this u gives RMS(error / u) = 1.02 of ν_t,
-            one accumulated over the links 0.43 (``docs/imaging.md``).
+            texture moves with it, so the links' errors largely cancel along the chain. On
+            the virtual lab's thickness frames (``tests/test_pipeline_sample.py``), against
+            the tracked material's own thickness, it gives RMS(error / u) of ν_t = 1.06 at
+            four times the lab's pixel noise but 0.45 at the lab's own: there the rows'
+            widths vary smoothly (the material's waves), their differences correlate, and
+            ρ of :func:`~.gauge._uncertainty` is clipped at 0.95 (u too wide).
         """
         gray = None if image is None else read_array(image)
         if gray is None:
@@ -172,7 +178,8 @@ class ThicknessTracker:
         self._cols = (max(int(centre - half), 0), min(int(centre + half) + 1, frame.shape[1]))
         r0, r1 = (int(round(v)) for v in self.region)
         if self._cols[1] > self._cols[0] and r1 - r0 > 8:
-            self._patch = frame[max(r0, 0) : r1, self._cols[0] : self._cols[1]].astype(np.float32)
+            columns = frame[:, self._cols[0] : self._cols[1]].astype(np.float32)
+            self._patch = _texture_only(columns)[max(r0, 0) : r1]
         self._stretch = None if axial_stretch is None else float(axial_stretch)
         return result
 
@@ -202,7 +209,7 @@ class ThicknessTracker:
             if h < 8 or h > band.shape[0] or patch.shape[1] > band.shape[1]:
                 continue
             templ = cv2.resize(patch, (patch.shape[1], h), interpolation=cv2.INTER_LINEAR)
-            score = cv2.matchTemplate(band, _texture_only(templ), cv2.TM_CCOEFF_NORMED)
+            score = cv2.matchTemplate(band, templ, cv2.TM_CCOEFF_NORMED)
             line = score[:, score.max(axis=0).argmax()]
             y = int(line.argmax())
             if line[y] > best[0]:
@@ -214,14 +221,23 @@ class ThicknessTracker:
 
 
 def _texture_only(image: np.ndarray) -> np.ndarray:
-    """The image less its mean along the length (per column).
+    """The image less its local mean along the length: per column, a Gaussian of σ =
+    ``paper.TRACKER_TEXTURE_SIGMA_PX`` along the length (``cv2.GaussianBlur``, the ends
+    mirrored).
 
     A side view is nearly the same on every row (two parallel edges); what tells one piece
-    of material from another is its texture and its small thickness variation. Matching
-    what is left after removing the column means keeps the edges from dominating the
-    correlation, which would otherwise be almost flat along the length.
+    of material from another is its texture and its small thickness variation. Removing the
+    local mean keeps the edges, the light (uneven, darker in the corners, and staying where
+    it is while the material moves) and the slow thickness variation out of the match. The
+    anchor's patch is cut from its frame filtered whole, as the frame it is searched in is,
+    so that both have the same mean removed. With the column means of the whole frame
+    removed from the frame and those of the patch's own rows from the patch (the tracker
+    before issue 26), the two differed by the local light and thickness, and on the virtual
+    lab a patch that moved 170 px matched the light at its old place instead (four links
+    2.7 mm of material off, ν_t −0.038 on the whole pull).
     """
-    return image - image.mean(axis=0, keepdims=True)
+    sigma = paper.TRACKER_TEXTURE_SIGMA_PX
+    return image - cv2.GaussianBlur(image, (1, 0), sigmaX=0.0, sigmaY=sigma)
 
 
 def _parabolic_peak(values: np.ndarray, i: int) -> float:
