@@ -162,3 +162,31 @@ def test_auto_fit_range_is_the_whole_range_without_electrode_resistance(tmp_path
     assert fit["fit_range_found"] == [0.0, max(r.max_strain for r in result.samples)]
     # every reading from 0 strain up (a few at rest read slightly below 0)
     assert fit["n_points"] == sum(int((r.capacitance["strain"] >= 0).sum()) for r in result.samples)
+
+
+def test_a_sample_without_a_systematic_part_leaves_it_to_the_others():
+    """The design's gauge u of its mean ν: a sample whose u_sys(ν) is unknown (NaN, with its
+    note) gives its random part (u alone) and no systematic part, which the samples that have
+    one give (not 0 averaged in); where no sample has one, u is the random part alone and its
+    systematic part NaN."""
+    import pandas as pd
+
+    from stretchcap.pipeline.design import _gauge_u
+    from stretchcap.pipeline.results import SampleResult
+
+    strain = np.linspace(0.05, 1.0, 20)
+
+    def result(sid, u, s):
+        frames = pd.DataFrame({"strain": strain, "nu_hencky_u": np.full(20, u),
+                               "nu_hencky_u_sys": np.full(20, s)})  # fmt: skip
+        return SampleResult(sid, "d", "width", frames=frames)
+
+    grid = np.array([0.2, 0.5])
+    u, s = _gauge_u([result("a", 0.02, 0.01), result("b", 0.03, np.nan)], "width", "nu_hencky",
+                    grid)  # fmt: skip
+    np.testing.assert_allclose(s, 0.01)
+    random = np.sqrt((0.02**2 - 0.01**2 + 0.03**2) / 2 / 2)
+    np.testing.assert_allclose(u, np.hypot(random, 0.01))
+    u, s = _gauge_u([result("b", 0.03, np.nan)], "width", "nu_hencky", grid)
+    assert np.all(np.isnan(s))
+    np.testing.assert_allclose(u, 0.03)

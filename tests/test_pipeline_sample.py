@@ -176,3 +176,64 @@ def test_measure_and_analyze_share_the_gauge(quiet_and_noisy, sample_id):
                 imaging.level_readings(alone.level_values_mm, paper.GAUGE_EDGE_LEVELS),
             ]
             np.testing.assert_allclose(readings[i], own, rtol=1e-12)
+
+
+def _synthetic_ratios(monkeypatch, level_flags: str):
+    """:func:`~stretchcap.pipeline.sample._frame_ratios` of a width sample of 21 frames (3 at
+    rest, then to 100 %, ν 0.4 exactly, u 0.01 mm), the gauge replaced by these numbers: its
+    frames measured at the edge levels flagged ``level_flags``, their 30 and 40 % levels
+    2 and 1 % × the strain wider than the 50 % one."""
+    from pathlib import Path
+
+    from stretchcap.io.manifest import Sample
+    from stretchcap.pipeline import AnalysisSettings
+    from stretchcap.pipeline import sample as module
+    from stretchcap.pipeline.results import SampleResult
+
+    strain = np.r_[0.0, 0.0, 0.0, np.linspace(0.05, 1.0, 18)]
+    value = 10.0 * (1.0 + strain) ** -0.4
+    u = np.full(strain.size, 0.01)
+
+    def gauge(sample, px_per_mm, frames, strain_, settings, at_levels):
+        flags = np.array([level_flags if i in at_levels else "" for i in range(strain.size)])
+        levels = {i: tuple(value[i] * (1.0 + d * strain[i]) for d in (0.02, 0.01, 0, 0, 0))
+                  for i in at_levels}  # fmt: skip
+        return value, u, flags, levels
+
+    monkeypatch.setattr(module, "_gauge", gauge)
+    sample = Sample("w1", "d", "width", 0.1, Path("t.csv"), Path("l.csv"), Path("frames"),
+                    None, 10.0, 0.0)  # fmt: skip
+    frames = pd.DataFrame({"frame": [f"f{i}.png" for i in range(strain.size)], "strain": strain})
+    result = SampleResult("w1", "d", "width")
+    table = module._frame_ratios(sample, frames, AnalysisSettings(), result)
+    return table, result
+
+
+def test_an_unknown_systematic_part_is_said_not_counted_as_zero(monkeypatch):
+    """Issue 26 item 2's leftover: when every frame measured at the edge levels is flagged,
+    u_sys(ν) is unknown (NaN); the sample gets a note saying so and what u(ν) is then (the
+    random part alone); with the level frames usable it has a systematic part and no note."""
+    flagged, result = _synthetic_ratios(monkeypatch, "no-strip")
+    loaded = np.isfinite(flagged["nu_hencky"])
+    assert loaded.sum() > 10
+    assert np.all(np.isnan(flagged.loc[loaded, "nu_hencky_u_sys"]))
+    (note,) = [n for n in result.notes if "systematic part" in n]
+    assert note == (
+        f"the gauge's systematic part is unknown on {int(loaded.sum())} of "
+        f"{int(loaded.sum())} frames giving ν (all 5 frames measured at the edge levels were "
+        "flagged): their u(ν) is the random part alone, nu_hencky_u_sys NaN"
+    )
+    fine, result = _synthetic_ratios(monkeypatch, "")
+    assert not [n for n in result.notes if "systematic part" in n]
+    ok = np.isfinite(fine["nu_hencky"])
+    assert np.all(fine.loc[ok, "nu_hencky_u_sys"] > 0)
+    # u(ν) is the random part alone there: the reference the one rest frame left (the two
+    # measured at the levels are flagged), u(w₀) = √(π/2) u
+    from stretchcap.poisson import ratio_uncertainty
+
+    x = flagged[loaded]
+    w = x["dimension_m"].to_numpy(float) * 1e3
+    ref = float(flagged["dimension_m"].iloc[1]) * 1e3
+    random = ratio_uncertainty(x["strain"].to_numpy(float), w, np.full(w.size, 0.01), ref,
+                               float(np.sqrt(np.pi / 2) * 0.01), "hencky")  # fmt: skip
+    np.testing.assert_allclose(x["nu_hencky_u"].to_numpy(float), random, rtol=1e-12)

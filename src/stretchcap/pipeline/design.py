@@ -244,7 +244,10 @@ def _gauge_u(
     (``column`` + ``_u_sys``) and the random rest; the random parts are independent between
     samples, √(Σ u_r,i²)/n, the systematic parts are not (the same optics and edge profile
     in every sample of a design: their mean is not reduced by n), and the two add in
-    quadrature. NaN where no sample has it."""
+    quadrature. A sample whose systematic part is unknown (NaN: its frames measured at the
+    edge levels all flagged; its u(ν) is the random part alone, and its note says so) gives
+    its random part and leaves the systematic part to the samples that have one (where none
+    has, the random part alone, and the systematic part NaN). NaN where no sample has u."""
     series_r, series_s = [], []
     for r in results:
         if r.view != view or r.frames is None or f"{column}_u" not in r.frames:
@@ -253,8 +256,8 @@ def _gauge_u(
         u = r.frames[f"{column}_u"].to_numpy(float)
         sys_col = f"{column}_u_sys"
         s = r.frames[sys_col].to_numpy(float) if sys_col in r.frames else np.zeros_like(u)
-        s = np.where(np.isfinite(u), np.nan_to_num(s), np.nan)
-        series_r.append((strain, np.clip(u**2 - s**2, 0.0, None)))
+        s = np.where(np.isfinite(u), s, np.nan)  # NaN where unknown (the sample's note)
+        series_r.append((strain, np.clip(u**2 - np.nan_to_num(s) ** 2, 0.0, None)))
         series_s.append((strain, s))
     if not series_r:
         nan = np.full(np.shape(grid), np.nan)
@@ -263,7 +266,7 @@ def _gauge_u(
     mean_s = average_samples(series_s, grid)["mean"].to_numpy(float)
     with np.errstate(invalid="ignore", divide="ignore"):
         random = np.sqrt(mean_r2["mean"].to_numpy(float) / mean_r2["n"].to_numpy(float))
-    return np.hypot(random, mean_s), mean_s
+    return np.hypot(random, np.nan_to_num(mean_s)), mean_s
 
 
 def _median_gauge_u(

@@ -589,6 +589,8 @@ def _frame_ratios(
     nu_c[usable] = cauchy(strain[usable], lateral[usable])
     u_h, u_c = _ratio_uncertainties(strain, value, u, ref, at_rest, usable)
     sys_h, sys_c = _ratio_systematics(strain, value, levels, at_rest, usable)
+    if note := _unknown_systematic_note(sys_h, usable, levels, good):
+        result.notes.append(note)
     return pd.DataFrame(
         {
             "frame": frames["frame"].astype(str).to_numpy(),
@@ -596,12 +598,35 @@ def _frame_ratios(
             "dimension_m": value * 1e-3,
             "nu_hencky": nu_h,
             "nu_cauchy": nu_c,
+            # an unknown systematic part (NaN, with the note above): the random part alone
             "nu_hencky_u": np.hypot(u_h, np.nan_to_num(sys_h)),
             "nu_cauchy_u": np.hypot(u_c, np.nan_to_num(sys_c)),
             "flags": flags,
             "nu_hencky_u_sys": sys_h,
             "nu_cauchy_u_sys": sys_c,
         }
+    )
+
+
+def _unknown_systematic_note(
+    sys_h: np.ndarray, usable: np.ndarray, levels: dict[int, tuple[float, ...]], good: np.ndarray
+) -> str | None:
+    """The note for frames that give ν but whose u_sys(ν) is unknown (NaN: no usable frame
+    at rest and none loaded measured at the edge levels), whose u(ν) is then the random part
+    alone; None when every such frame has it."""
+    unknown = int((usable & ~np.isfinite(sys_h)).sum())
+    if not unknown:
+        return None
+    measured = sorted(levels)
+    flagged = sum(not good[i] for i in measured)
+    why = (
+        f"all {flagged} frames measured at the edge levels were flagged"
+        if measured and flagged == len(measured)
+        else "no usable frame at rest and none giving ν were measured at the edge levels"
+    )
+    return (
+        f"the gauge's systematic part is unknown on {unknown} of {int(usable.sum())} frames "
+        f"giving ν ({why}): their u(ν) is the random part alone, nu_hencky_u_sys NaN"
     )
 
 
