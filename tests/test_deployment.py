@@ -455,3 +455,49 @@ def test_validate_trials_cli(capsys):
     assert f"Clopper–Pearson 95 % {100 * lo:.1f}–{100 * hi:.1f} %" in text
     code, _, err = run(capsys, "calibrate", data, "--validate-trials", 18)
     assert code != 0 and "hold out 1 … 17" in err
+
+
+@pytest.mark.parametrize("every", [1, 20])  # 50 and 200: benchmarks/bench_deployment.py
+def test_the_pooled_levels_are_those_taken_reading_by_reading(every):
+    """The pooled probabilities (near-linear in ``--recalibrate-every``: the readings bounded
+    between those taken, benchmarks/bench_deployment.py) are, to the bit, those of every
+    reading's value of its series' mixture taken one by one (N² in N), on a walk's model
+    and on one without a walk."""
+    from stretchcap.calibration import deployment
+
+    rng = np.random.default_rng(8)
+    means = np.cumsum(rng.normal(0, 1e-3, 10)) + rng.normal(0, 5e-4, 10)
+    for walk in (estimate_walk(means, 2e-7), estimate_walk(rng.normal(0, 5e-4, 10), 2e-7)):
+        ts = {"random_walk": walk, "sigma_within": 1.3e-3}
+        trials = np.arange(11, 11 + every, dtype=float)
+        deployment._levels.cache_clear()
+        ours = calibrated_levels(ts, trials, 0.95, pooled=True)
+        deployment._levels.cache_clear()
+        fast = deployment._pooled_quantiles
+        deployment._pooled_quantiles = deployment._pooled_quantiles_direct
+        try:
+            direct = calibrated_levels(ts, trials, 0.95, pooled=True)
+        finally:
+            deployment._pooled_quantiles = fast
+            deployment._levels.cache_clear()
+        assert np.array_equal(ours, direct), (every, ours, direct)
+
+
+def test_pooled_quantiles_to_the_bit_on_ties_narrow_and_wide_mixtures():
+    """The bounding search on readings drawn to be hard for it: many equal readings, one
+    component far narrower than the rest, levels near 0 and 1; a value that is not finite
+    takes the direct way (NaN as np.quantile gives it)."""
+    from stretchcap.calibration.deployment import _pooled_quantiles, _pooled_quantiles_direct
+
+    rng = np.random.default_rng(3)
+    b, m = 60, 25
+    shift = rng.normal(0, 1, (b, m))
+    sd = np.exp(rng.normal(0, 1, (b, m)))
+    sd[:, 0] = 1e-6
+    y = rng.normal(0, 2, (b, 4 * m))
+    y[:, ::3] = np.round(y[:, ::3], 1)  # ties
+    for tails in ([0.025, 0.975], [1e-4, 1 - 1e-4], [0.0, 1.0], [0.5, 0.5]):
+        assert np.array_equal(_pooled_quantiles(y, shift, sd, tails),
+                              _pooled_quantiles_direct(y, shift, sd, tails)), tails  # fmt: skip
+    sd[5, 3] = np.nan
+    assert np.all(np.isnan(_pooled_quantiles(y, shift, sd, [0.025, 0.975])))

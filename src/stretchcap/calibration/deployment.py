@@ -382,17 +382,119 @@ def _levels(
     spread = np.sqrt(np.maximum(spread, 0.0) + s2 + tau_sq)
     y = mean[..., None] + spread[:, None] * rng.standard_normal((b, n.size, BOOTSTRAP_READINGS))
     tails = [0.5 * (1 - level), 0.5 * (1 + level)]
+    if pooled:
+        return _pooled_quantiles(y.reshape(b, -1), shift, sd, tails)
     with np.errstate(invalid="ignore", divide="ignore"):
-        if pooled:  # in blocks of series: (series, m, readings, m) grows as m²
-            step = max(1, int(4e6 // (n.size * n.size * y.shape[2])))
-            blocks = []
-            for i in range(0, b, step):
-                part = slice(i, i + step)
-                z = (y[part, :, :, None] - shift[part, None, None, :]) / sd[part, None, None, :]
-                blocks.append(np.mean(_normal_cdf(z), axis=-1))
-            return np.quantile(np.concatenate(blocks), tails)
         pit = _normal_cdf((y - shift[..., None]) / sd[..., None])
     return np.quantile(pit.transpose(1, 0, 2).reshape(n.size, -1), tails, axis=1).T
+
+
+def _mixture_pit(y: np.ndarray, shift: np.ndarray, sd: np.ndarray) -> np.ndarray:
+    """Each reading's value of its series' plug-in mixture distribution function:
+    y (…, r) against the components shift, sd (…, m) of the same series, in float64 the
+    same numbers wherever it is taken (the mean over the components last)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        z = (y[..., None] - shift[..., None, :]) / sd[..., None, :]
+        return np.mean(_normal_cdf(z), axis=-1)
+
+
+def _pooled_quantiles_direct(
+    y: np.ndarray, shift: np.ndarray, sd: np.ndarray, tails: list[float]
+) -> np.ndarray:
+    """The ``tails`` quantiles of every reading's :func:`_mixture_pit` (y: series × readings),
+    each taken: time and memory as readings × components, m² in the m trials (the reference
+    of :func:`_pooled_quantiles`, and its way where a number is not finite)."""
+    step = max(1, int(4e6 // (y.shape[1] * shift.shape[1])))  # blocks of series
+    blocks = [_mixture_pit(y[i : i + step], shift[i : i + step], sd[i : i + step])
+              for i in range(0, y.shape[0], step)]  # fmt: skip
+    return np.quantile(np.concatenate(blocks), tails)
+
+
+_PIT_SLACK = 2e-7
+"""How far the computed mixture distribution function may fall as its argument grows: twice
+the error bound of :func:`_normal_cdf` (7.5e-8), around the true one, which does not."""
+
+_ANCHORS = 8
+"""Readings of a series' range still in question taken at each refinement."""
+
+
+def _pooled_quantiles(
+    y: np.ndarray, shift: np.ndarray, sd: np.ndarray, tails: list[float]
+) -> np.ndarray:
+    """:func:`_pooled_quantiles_direct`, to the bit, in time near-linear in the m trials.
+
+    A quantile of the pooled values needs only the two order statistics it interpolates
+    between. Each series' readings sorted, its distribution function orders their values
+    (to within ``_PIT_SLACK``), so the values taken at some readings bound all the others
+    between them. The readings whose bounds leave them in question for either quantile's
+    ranks are narrowed by taking ``_ANCHORS`` of them evenly over each series' range in
+    question, until few are left, which are taken; the quantiles are then those of the
+    values taken, the readings known to lie below put at −1 and those above at 2: the same
+    two order statistics, interpolated by the same ``np.quantile``.
+    """
+    if not (np.isfinite(y).all() and np.isfinite(shift).all() and np.isfinite(sd).all()):
+        return _pooled_quantiles_direct(y, shift, sd, tails)
+    b, r = y.shape
+    ys = np.sort(y, axis=1)
+    value = np.full(ys.shape, np.nan)
+    size = b * r
+    ranks = [(int(np.floor(p * (size - 1))), min(int(np.floor(p * (size - 1))) + 1, size - 1))
+             for p in tails]  # fmt: skip
+    rows = np.arange(b)[:, None]
+    cols = np.linspace(0, r - 1, min(_ANCHORS, r)).round().astype(int)[None, :]
+    value[rows, cols] = _mixture_pit(ys[rows, cols], shift, sd)
+    while True:
+        below, above, todo = _in_question(value, ranks)
+        either = todo.any(axis=0)
+        if not either.any():
+            break
+        if either.sum() <= _ANCHORS * either.any(axis=1).sum():
+            s, i = np.nonzero(either)
+            value[s, i] = _mixture_pit(ys[s, i][:, None], shift[s], sd[s])[:, 0]
+            continue
+        for part in todo:  # each quantile's readings in question: one range per series
+            _refine(value, ys, shift, sd, part)
+    out = [np.quantile(np.where(lo, -1.0, np.where(hi, 2.0, value)).ravel(), p)
+           for p, lo, hi in zip(tails, below, above, strict=True)]  # fmt: skip
+    return np.array(out)
+
+
+def _in_question(
+    value: np.ndarray, ranks: list[tuple[int, int]]
+) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """For each quantile's ranks (k, k + 1): the readings known to lie below the k-th order
+    statistic and above the (k + 1)-th, and (stacked, one layer per quantile) those not yet
+    taken that may be either, from the values taken so far (NaN elsewhere)."""
+    taken = np.isfinite(value)
+    low = np.maximum.accumulate(np.where(taken, value, -np.inf), axis=1) - _PIT_SLACK
+    high = np.minimum.accumulate(np.where(taken, value, np.inf)[:, ::-1], axis=1)[:, ::-1]
+    high = high + _PIT_SLACK
+    low, high = np.where(taken, value, low), np.where(taken, value, high)
+    below, above, todo = [], [], []
+    for k0, k1 in ranks:
+        least = np.partition(low.ravel(), k0)[k0]  # the k-th order statistic is above it
+        most = np.partition(high.ravel(), k1)[k1]  # the (k + 1)-th below it
+        below.append(high < least)
+        above.append(low > most)
+        todo.append(~below[-1] & ~above[-1] & ~taken)
+    return below, above, np.stack(todo)
+
+
+def _refine(
+    value: np.ndarray, ys: np.ndarray, shift: np.ndarray, sd: np.ndarray, todo: np.ndarray
+) -> None:
+    """Take ``_ANCHORS`` readings evenly from the first to the last in question (``todo``) of
+    each series that has any."""
+    series = np.flatnonzero(todo.any(axis=1))
+    if not series.size:
+        return
+    part = todo[series]
+    first = np.argmax(part, axis=1)
+    last = part.shape[1] - 1 - np.argmax(part[:, ::-1], axis=1)
+    frac = np.linspace(0.0, 1.0, _ANCHORS)
+    cols = (first[:, None] + frac[None, :] * (last - first)[:, None]).round().astype(int)
+    rows = series[:, None]
+    value[rows, cols] = _mixture_pit(ys[rows, cols], shift[series], sd[series])
 
 
 # ---------------------------------------------------------------------------------------------
