@@ -85,7 +85,9 @@ def test_u_of_nu_matches_the_error_against_truth(quiet_and_noisy, noise, directi
     ok = np.isfinite(x["nu_hencky"])
     true_nu = -np.log(x.loc[ok, column] / ref) / np.log1p(x.loc[ok, "strain"])
     z = (x.loc[ok, "nu_hencky"] - true_nu) / x.loc[ok, "nu_hencky_u"]
-    assert 0.5 <= float(np.sqrt(np.mean(z**2))) <= 2.0, (direction, sample)
+    rms = float(np.sqrt(np.mean(z**2)))
+    print(f"RMS(error / u) of ν_{direction}, noise × {4 if noise else 1}: {rms:.2f}")  # -s
+    assert 0.5 <= rms <= 2.0, (direction, sample, rms)
 
 
 def test_the_uncertainty_reaches_the_output_files(quiet_and_noisy):
