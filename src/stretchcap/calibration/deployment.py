@@ -395,7 +395,8 @@ def _mixture_pit(y: np.ndarray, shift: np.ndarray, sd: np.ndarray) -> np.ndarray
     same numbers wherever it is taken (the mean over the components last)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         z = (y[..., None] - shift[..., None, :]) / sd[..., None, :]
-        return np.mean(_normal_cdf(z), axis=-1)
+        out: np.ndarray = np.mean(_normal_cdf(z), axis=-1)
+    return out
 
 
 def _pooled_quantiles_direct(
@@ -445,10 +446,10 @@ def _pooled_quantiles(
     value[rows, cols] = _mixture_pit(ys[rows, cols], shift, sd)
     while True:
         below, above, todo = _in_question(value, ranks)
-        either = todo.any(axis=0)
+        either: np.ndarray = np.any(todo, axis=0)
         if not either.any():
             break
-        if either.sum() <= _ANCHORS * either.any(axis=1).sum():
+        if either.sum() <= _ANCHORS * np.any(either, axis=1).sum():
             s, i = np.nonzero(either)
             value[s, i] = _mixture_pit(ys[s, i][:, None], shift[s], sd[s])[:, 0]
             continue
