@@ -7,6 +7,8 @@ import json
 import pandas as pd
 import pytest
 
+from stretchcap.errors import StretchcapError
+from stretchcap.io.results_file import RESULTS_SCHEMA_VERSION
 from stretchcap.poisson import PoissonCurve
 from stretchcap.report.data import TABLES, DesignData, FigureData
 
@@ -50,7 +52,8 @@ def test_a_subset_holds_only_its_designs_rows_of_its_tables():
 
 
 def test_read_takes_an_output_folder(tmp_path):
-    (tmp_path / "results.json").write_text(json.dumps(RESULTS), encoding="utf-8")
+    written = {"schema_version": RESULTS_SCHEMA_VERSION, **RESULTS}  # as analyze writes it
+    (tmp_path / "results.json").write_text(json.dumps(written), encoding="utf-8")
     _table(mean=[1, 2, 3, 4]).to_csv(tmp_path / "poisson_mean.csv", index=False)
     data = FigureData.read(tmp_path)
     assert data.campaign == "c" and list(data.designs) == ["a", "b"]
@@ -60,5 +63,13 @@ def test_read_takes_an_output_folder(tmp_path):
 
 
 def test_read_of_a_folder_without_results_fails_naming_it(tmp_path):
-    with pytest.raises(OSError, match="results.json"):
+    with pytest.raises(StretchcapError, match=r"results\.json: cannot read it"):
+        FigureData.read(tmp_path)
+
+
+def test_read_checks_the_results_file(tmp_path):
+    """The results file is read with its checks (read_results): one without a schema version
+    is not taken for ours."""
+    (tmp_path / "results.json").write_text(json.dumps(RESULTS), encoding="utf-8")
+    with pytest.raises(StretchcapError, match="no schema_version"):
         FigureData.read(tmp_path)

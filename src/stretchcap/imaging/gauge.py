@@ -343,8 +343,9 @@ def _band_edges(bands: _Bands, sign: float, level: float) -> np.ndarray:
     """Per-row coarse edge: the strip's outermost crossing of ``level`` in bands of rows.
 
     Each band (:func:`_edge_bands`: ``_BAND_ROWS`` rows averaged, smoothed σ = 1 px across,
-    within ``reach`` px of the coarse edge) is searched, walking from the background side
-    (``side`` +1: the left edge, towards larger columns; −1: the right edge), for the first
+    within ``reach`` px of the coarse edge) is searched, walking from the background's
+    extreme before the band's strongest gradient (:func:`_adjacent_background`; ``side`` +1:
+    the left edge, towards larger columns; −1: the right edge), for the first
     pixel where the profile crosses ``level`` into the strip (``sign`` +1: a light strip) and
     stays inside for ``_PERSIST_PX`` px; linear interpolation gives the crossing. The
     strongest gradient in the band is the fallback where no crossing is found. Band

@@ -227,10 +227,10 @@ class SampleDrawing:
     only the writer and ``campaign_notes``, so it pickles to any worker.
 
     ``campaign_notes`` (sample id → notes) are the flags the campaign adds to a sample once
-    every sample has run, known from the manifest before any runs (two samples naming one
-    file: :func:`~stretchcap.pipeline.check.shared_files`, a failed plausibility check that
-    ``--strict`` then excludes for): the writer is asked with them added, so that a sample
-    they flag has its figures drawn as one its own analysis flagged."""
+    every sample has run, known from the manifest before any runs: today two samples naming
+    one file (:func:`~stretchcap.pipeline.check.shared_files`). The writer is asked with them
+    added, so that a sample they flag has its figures drawn as one its own analysis flagged
+    (``--strict`` excludes only samples whose checks already flag them)."""
 
     writer: FigureWriter
     campaign_notes: Mapping[str, Sequence[str]] = field(default_factory=dict)

@@ -13,7 +13,6 @@ and the tables it reads, not the campaign's full tables (issue 27 item 4).
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from stretchcap.errors import StretchcapError
+from stretchcap.io.results_file import read_results
 from stretchcap.pipeline.outputs import file_tables
 
 if TYPE_CHECKING:
@@ -161,10 +161,11 @@ class FigureData:
 
     @classmethod
     def read(cls, folder: str | os.PathLike) -> FigureData:
-        """From an output folder of ``stretchcap analyze`` (``results.json`` and the CSVs;
-        a missing CSV is None)."""
+        """From an output folder of ``stretchcap analyze`` (``results.json``, read with its
+        checks by :func:`~stretchcap.io.results_file.read_results`, and the CSVs; a missing
+        CSV is None)."""
         root = Path(folder)
-        results = json.loads((root / "results.json").read_text(encoding="utf-8"))
+        results = read_results(root / "results.json")
         tables = {t: pd.read_csv(root / f"{t}.csv") if (root / f"{t}.csv").is_file() else None
                   for t in TABLES}  # fmt: skip
         return cls.from_files(results, **tables)
