@@ -358,3 +358,22 @@ def test_bluehill_reads_a_position_column_as_the_position_not_the_extension(tmp_
     data, meta = io.read_bluehill(path)
     assert meta["columns"]["extension_m"] == "Extension"
     np.testing.assert_allclose(data["position_m"], [0.25, 0.2505])
+
+
+@pytest.mark.parametrize(
+    ("tail", "summary"),
+    [("\nMax Load;0.61\n", 1), ("Results;Peak\nMax Load;0.61\n", 2), ("3.0;15.0;0.3x\n", None),
+     ("Max Load;0.61\n", None)],
+)  # fmt: skip
+def test_summary_lines_are_cut_only_when_set_apart_from_the_data(tail, summary, tmp_path):
+    path = tmp_path / "log.csv"
+    rows = "".join(f"{i}.0;{5 * i}.0;0.{i}\n" for i in range(3))
+    path.write_text("Time (s);Extension (mm);Load (N)\n" + rows + tail)
+    if summary is None:  # a bad last data row is refused by its line
+        with pytest.raises(InputFileError, match=r"line 5: .* is not a number"):
+            read_tensile(path)
+        return
+    data, meta = read_tensile(path)
+    assert len(data) == 3
+    assert meta["notes"] == [f"{path}: {summary} summary line(s) after the data (from line 5) "
+                             "left out"]  # fmt: skip

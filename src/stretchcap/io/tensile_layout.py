@@ -399,12 +399,19 @@ def _summary_start(
     for count, i in enumerate(tail):
         text = decode(raw_lines[i], name, enc)[0]
         if _numbers(cells(text, sep), decimal):
-            if count == 0:
+            if count == 0 or not _sets_apart(raw_lines[i + 1], name, enc, sep, decimal):
                 return None
             return i + 1
         if count >= _SUMMARY_LINES:
             return None
     return None
+
+
+def _sets_apart(raw: bytes, name: str, enc: str, sep: str, decimal: str) -> bool:
+    """Whether the line after the data sets a block of summary lines apart from it: a
+    blank line or a row of names (no cell a number)."""
+    found = [c for c in cells(decode(raw, name, enc)[0], sep) if c]
+    return all(to_number(c, decimal) is None and not CLOCK.match(c) for c in found)
 
 
 _SUMMARY_LINES = 50
