@@ -125,6 +125,21 @@ def test_a_time_of_day_beside_a_date_is_seconds_from_the_first_reading_past_midn
     assert_allclose(df["capacitance_f"], CP[:4])
 
 
+def test_a_numeric_seconds_column_wins_over_a_time_of_day():
+    clock = ["23:59:58.500", "23:59:59.500", "00:00:00.500", "00:00:01.500"]
+    rows = [f"{10.5 + i},{t},{c!r},{d!r}" for i, (t, c, d) in enumerate(zip(clock, CP, D,
+                                                                           strict=True))]  # fmt: skip
+    df, md = parse_e4980("time_s,clock,cp_f,d\n" + "\n".join(rows) + "\n")
+    assert md["time_origin"] == "host clock" and md["columns"]["time_s"] == "time_s"
+    assert_allclose(df["time_s"], [10.5, 11.5, 12.5, 13.5])
+    # the time of day still wins over a date column, whichever comes first
+    rows = [f"{t},2026/03/02,{c!r},{d!r}" for t, c, d in zip(clock, CP, D, strict=True)]
+    with pytest.warns(StretchcapWarning, match=r"times of day"):
+        df, md = parse_e4980("Time,Date,Cp[F],D\n" + "\n".join(rows) + "\n")
+    assert md["time_origin"] == "time of day"
+    assert_allclose(df["time_s"], [0.0, 1.0, 2.0, 3.0])
+
+
 def test_usb_records_timed_from_an_interval():
     records = "".join(f"{c!r},{d!r},0\n" for c, d in zip(CP, D, strict=True))
     df, md = parse_e4980(records, interval_s=0.05)

@@ -594,19 +594,23 @@ def _time_column(
     line: str, layout: Layout, keys: list[str], columns: list[Column]
 ) -> tuple[str | None, str]:
     """The key of the column the times are read from, and how its first cell (on ``line``)
-    reads: ``"day"`` a time of day (:data:`CLOCK`, HIOKI's ``Time`` beside its ``Date``: it
-    is read before any date or stamp column), else the first time column's, ``"seconds"``
-    (a number) or ``"stamp"`` (a wall-clock stamp); (None, "") without a time column."""
+    reads: ``"seconds"`` the first time column that holds a number (``time_s``: the host's
+    clock), else ``"day"`` a time of day (:data:`CLOCK`, HIOKI's ``Time`` beside its
+    ``Date``: it is read before any date or stamp column), else the first time column's
+    ``"stamp"`` (a wall-clock stamp); (None, "") without a time column."""
     cells = [c.strip().strip('"') for c in line.split(layout.delimiter)]
     times = [j for j, c in enumerate(columns) if c.meaning in ("time", "timestamp")]
-    day = [j for j in times if j < len(cells) and CLOCK.match(cells[j])]
-    if day:
-        return keys[day[0]], "day"
-    if not times:
-        return None, ""
-    j = times[0]
-    number = j < len(cells) and to_number(cells[j], layout.decimal) is not None
-    return keys[j], "seconds" if number else "stamp"
+    first = {"seconds": None, "day": None}
+    for j in reversed(times):
+        cell = cells[j] if j < len(cells) else ""
+        if to_number(cell, layout.decimal) is not None:
+            first["seconds"] = j
+        elif CLOCK.match(cell):
+            first["day"] = j
+    for kind, j in first.items():
+        if j is not None:
+            return keys[j], kind
+    return (keys[times[0]], "stamp") if times else (None, "")
 
 
 def _times(
