@@ -81,3 +81,11 @@ def test_bad_configuration_and_garbled_answers():
         parse_result("ERROR", 0.0, "LCR meter X")
     with pytest.raises(StretchcapError, match="unknown STATUS 7"):
         parse_result("+1,+2,+7", 0.0)
+
+
+def test_a_value_beyond_the_overflow_code_is_flagged_impossible():
+    for answer, flag in (("1e38,0.01,+0", "impossible"), ("5e-11,-2e38,+0", "impossible"),
+                         ("9.9E37,0.01,+0", "overflow"), ("5e-11,0.01,+0", "")):  # fmt: skip
+        reading = parse_result(answer, 1.0)
+        assert reading.flag == flag, answer
+        assert math.isnan(reading.a) == bool(flag) and math.isnan(reading.b) == bool(flag)

@@ -482,10 +482,12 @@ them, so the systematic part costs at most 5 × a tenth of a frame's gauge per s
 # Real labs' LCR logs (issue 11, readers)
 
 OVERFLOW_RTOL = 1e-3
-"""A value within this fraction below the instruments' overflow code 9.9E37 in size, or
-any larger value, is the code and no measurement (:func:`stretchcap.io._common.is_overflow`;
-ours: covers SCPI's ±9.9E37 infinities and its 9.91E37 not-a-number, and a code written to
-fewer digits; no quantity stretchcap reads comes near it, in any unit)."""
+"""A value within this fraction below the instruments' overflow code 9.9E37 in size, up to
+this fraction above SCPI's 9.91E37 not-a-number, is the code and no measurement
+(:func:`stretchcap.io._common.is_overflow`; a larger value is no code but garbage, refused or
+masked as impossible: :data:`stretchcap.io._common.OVERFLOW_TOP`; ours: covers SCPI's
+±9.9E37 infinities and its 9.91E37 not-a-number, and a code written to fewer digits; no
+quantity stretchcap reads comes near it, in any unit)."""
 
 LCR_UNITLESS_FARAD_BELOW = 1e-6
 """A capacitance column without a unit whose median magnitude is below this is read in F

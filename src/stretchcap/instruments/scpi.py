@@ -28,7 +28,7 @@ from typing import Any
 
 from stretchcap.errors import StretchcapError
 from stretchcap.instruments.base import Clock, LCRReading
-from stretchcap.io._common import is_overflow
+from stretchcap.io._common import OVERFLOW_TOP, is_overflow
 from stretchcap.io.lcr import FUNCTIONS, STATUS_FLAGS
 
 __all__ = ["E4980A", "parse_result", "MODELS", "INTEGRATION"]
@@ -70,6 +70,8 @@ def parse_result(text: str, time_s: float, source: str = "meter") -> LCRReading:
         return LCRReading(time_s, nan, nan, status, STATUS_FLAGS[status])
     if is_overflow([a, b]).any():
         return LCRReading(time_s, nan, nan, status, "overflow")
+    if abs(a) > OVERFLOW_TOP or abs(b) > OVERFLOW_TOP:  # beyond the code: garbage
+        return LCRReading(time_s, nan, nan, status, "impossible")
     return LCRReading(time_s, a, b, status, "")
 
 

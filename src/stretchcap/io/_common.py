@@ -571,7 +571,9 @@ LCR meter, a DAQ or a tensile tester writes it where a reading is out of range."
 
 OVERFLOW_LIMIT = OVERFLOW * (1 - paper.OVERFLOW_RTOL)
 """The least size of the overflow code (:func:`is_overflow`); a value this large that is
-not the code is no measurement either, and each reader refuses or masks it as such."""
+not the code (beyond :data:`OVERFLOW_TOP`) is no measurement either: the readings and
+uniaxial readers, the cycle and tensile readers refuse it naming its line or file, the LCR
+reader masks it and the SCPI driver flags it as impossible."""
 
 OVERFLOW_TOP = 9.91e37 * (1 + paper.OVERFLOW_RTOL)
 """The largest size of the overflow code: SCPI's not-a-number 9.91E37 (:func:`is_overflow`)."""
