@@ -191,7 +191,8 @@ def test_read_readings_leaves_out_the_overflow_with_a_note_naming_its_line(tmp_p
         match=r"r.csv: 2 overflow \(9.9E37\) reading\(s\) left out \(line 3, 4\)$",
     ):
         t, c = read_readings(path)
-    assert_allclose(t, [0.0, 1.5]) and assert_allclose(c, [50e-12, 75e-12], rtol=1e-15)
+    assert_allclose(t, [0.0, 1.5])
+    assert_allclose(c, [50e-12, 75e-12], rtol=1e-15)
 
 
 def test_strain_notes_the_overflow_reading_and_reads_the_others(tmp_path, capsys):
@@ -206,3 +207,24 @@ def test_strain_notes_the_overflow_reading_and_reads_the_others(tmp_path, capsys
     rows = out.strip().splitlines()
     assert len(rows) == 3 and "out-of-range" not in out  # header + the two readings
     assert rows[1].startswith("60") and rows[2].startswith("70")
+
+
+def test_strain_refuses_a_file_where_every_reading_is_the_overflow_code(tmp_path, capsys):
+    from _calibrated import empirical, run
+
+    model = empirical(tmp_path).to_json(tmp_path / "m.json")
+    readings = tmp_path / "all.csv"
+    readings.write_text("capacitance_pf\n9.9E37\n-9.9E37\n")
+    code, out, err = run(capsys, "strain", "--model-file", model, readings, "--format", "csv")
+    assert code == 2 and out == ""
+    assert f"stretchcap: error: {readings}: every reading is the overflow code 9.9E37" in err
+
+
+def test_read_readings_refuses_a_value_beyond_the_overflow_code_by_its_line(tmp_path):
+    path = tmp_path / "r.csv"
+    path.write_text("time_s,capacitance_pf\n0,50\n0.5,1e38\n1.0,75\n")
+    with pytest.raises(InputFileError, match=r"r.csv, line 3: capacitance_pf 1e\+38: beyond"):
+        read_readings(path)
+    path.write_text("time_s,capacitance_pf\n0,50\n-1e38,60\n")
+    with pytest.raises(InputFileError, match=r"line 3: time_s -1e\+38: beyond"):
+        read_readings(path)

@@ -26,6 +26,7 @@ import pandas as pd
 from stretchcap import paper
 from stretchcap.errors import InputFileError, InputReadError, StretchcapWarning
 from stretchcap.io._common import (
+    OVERFLOW_TOP,
     is_overflow,
     numeric_column,
     open_regular,
@@ -83,11 +84,30 @@ def read_readings(path: str | os.PathLike) -> tuple[np.ndarray | None, np.ndarra
     c = numeric_column(table, col, path)
     time_s = numeric_column(table, "time_s", path) if "time_s" in names else None
     keep = ~overflow_rows(path, first, c, *(() if time_s is None else (time_s,)))
+    _refuse_beyond_code(path, first, {col: c, "time_s": time_s})
+    if keep.size and not keep.any():
+        raise InputFileError(path, f"every reading is the overflow code 9.9E37 ({keep.size} rows)")
     if factor != 1.0:
         check_pf_column(np.where(keep, c, np.nan), col, path, first)
     if not keep.all():
         c, time_s = c[keep], None if time_s is None else time_s[keep]
     return time_s, c * factor
+
+
+def _refuse_beyond_code(
+    path: str | os.PathLike, first: int, columns: dict[str, np.ndarray | None]
+) -> None:
+    """Refuse a value larger in size than the instruments' codes (:data:`OVERFLOW_TOP`:
+    no reading and no code, as the LCR reader masks it), naming its line."""
+    for name, values in columns.items():
+        beyond = np.array([]) if values is None else np.flatnonzero(np.abs(values) > OVERFLOW_TOP)
+        if beyond.size:
+            i = int(beyond[0])
+            raise InputFileError(
+                path,
+                f"{name} {float(values[i]):g}: beyond the instruments' 9.9E37 code, no reading",
+                line=i + first,
+            )
 
 
 PF_COLUMN_NAMES = ("capacitance_pf", "capacitance", "reading", "readings", "c_pf", "cp_pf")
