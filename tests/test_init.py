@@ -201,3 +201,24 @@ def test_the_writer_updates_in_place_keeping_comments(campaign, tmp_path, capsys
     with pytest.raises(ValueError, match="view"):  # a value the reader refuses is not written
         set_sample(bare, {"id": "standard-1", "view": "side"})
     assert "l0_mm = 112.0" in (bare / "experiment.toml").read_text(encoding="utf-8")
+
+
+def test_scan_reads_a_refused_file_once_and_keeps_its_reader_s_refusal(tmp_path, monkeypatch):
+    from stretchcap.io import formats
+    from stretchcap.io.scan import refusal
+
+    lab = tmp_path / "lab"
+    lab.mkdir()
+    bad = lab / "s1_tensile.csv"
+    rows = "".join(f"{i}.0;{5 * i}.0;0.{i}\n" for i in range(3))
+    bad.write_text("Time (s);Extension (mm);Load (N)\n" + rows + "3.0;15.0;0.3x\n")
+    opened: list[Path] = []
+    head = formats.file_head
+    monkeypatch.setattr(formats, "file_head", lambda p: opened.append(Path(p)) or head(p))
+    found = scan_lab(lab)
+    assert found.unrecognised == [bad] and opened.count(bad) == 1
+    assert found.reasons[bad].startswith("line 5: ")
+    assert "'0.3x' is not a number" in found.reasons[bad]
+    assert refusal(bad) == found.reasons[bad]
+    (lab / "notes.csv").write_text("nothing,here\n")
+    assert refusal(lab / "notes.csv") is None and lab / "notes.csv" not in scan_lab(lab).reasons

@@ -111,16 +111,21 @@ class LabScan:
 _UNREADABLE = (StretchcapError, OSError, UnicodeError)
 
 
-def _registered(path: Path) -> LabFile | None:
+def _registered(path: Path, refused: dict[Path, str] | None = None) -> LabFile | None:
     """The first format of the registry's tensile and LCR kinds, in that order, whose sniff
-    recognises ``path`` and whose reader reads it; None when there is none."""
+    recognises ``path`` and whose reader reads it; None when there is none, and then, where
+    a format recognised it, the first kind's refusal in ``refused[path]`` (its one reader's
+    error, or the formats' joint one: :func:`stretchcap.io.formats.read_lab_file`'s)."""
     from stretchcap.io import formats
 
     try:
         head = formats.file_head(path)
-    except _UNREADABLE:
+    except _UNREADABLE as exc:
+        _keep(refused, path, exc)
         return None
+    first: list[tuple[Any, Exception]] = []
     for kind in (k for k in KINDS if k in formats.KINDS):  # tensile, then lcr; not frames
+        failed: list[tuple[Any, Exception]] = []
         for fmt in formats.formats_of(kind):
             if not fmt.sniff(head):
                 continue
@@ -128,34 +133,39 @@ def _registered(path: Path) -> LabFile | None:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # a reader's notes matter once it is chosen
                     _, metadata = fmt.read(path)
-            except _UNREADABLE:
+            except _UNREADABLE as exc:
+                failed.append((fmt, exc))
                 continue
             return LabFile(path, kind, metadata, fmt.name)
+        first = first or failed
+    if first:
+        _keep(refused, path, first[0][1] if len(first) == 1 else formats._refused(path, first))
     return None
+
+
+def _keep(refused: dict[Path, str] | None, path: Path, exc: Exception) -> None:
+    """Keep in ``refused`` why ``path`` was not read: the reason (with its line) of an
+    :class:`~stretchcap.errors.InputFileError`, else the error's text."""
+    from stretchcap.errors import InputFileError
+
+    if refused is None:
+        return
+    if isinstance(exc, InputFileError):
+        refused[path] = exc.reason if exc.line is None else f"line {exc.line}: {exc.reason}"
+    else:
+        refused[path] = str(exc)
 
 
 def refusal(path: str | os.PathLike) -> str | None:
     """Why a file that :func:`classify` does not take is not read, where a tensile or LCR
     format recognises it (its reader's refusal, which says what to set); None where no
-    format recognises it."""
-    from stretchcap.errors import InputFileError
-    from stretchcap.io import formats
-
-    for kind in ("tensile", "lcr"):
-        try:
-            if not formats.recognise(path, kind):
-                continue
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                formats.read_lab_file(path, kind)
-        except InputFileError as exc:
-            return exc.reason if exc.line is None else f"line {exc.line}: {exc.reason}"
-        except _UNREADABLE as exc:
-            return str(exc)
-    return None
+    format recognises it (or one reads it)."""
+    refused: dict[Path, str] = {}
+    _registered(Path(path), refused)
+    return refused.get(Path(path))
 
 
-def classify(path: str | os.PathLike) -> LabFile | None:
+def classify(path: str | os.PathLike, refused: dict[Path, str] | None = None) -> LabFile | None:
     """The kind of one file or folder, told by reading it; None when no reader takes it.
 
     Parameters
@@ -164,6 +174,9 @@ def classify(path: str | os.PathLike) -> LabFile | None:
         A file (a video or a multi-page TIFF stack is frames; others are tried with the
         registry's tensile and LCR formats that recognise them, then as a frame-time file)
         or a folder (a frames folder when it holds frames).
+    refused : dict, optional
+        Where a tensile or LCR format recognises a file it cannot read, why
+        (:func:`refusal`), by path.
 
     Returns
     -------
@@ -181,7 +194,7 @@ def classify(path: str | os.PathLike) -> LabFile | None:
         except StretchcapError:
             return None
         return LabFile(path, "frames", {"n_frames": len(frames), "first": frames[0].name})
-    found = _registered(path)
+    found = _registered(path, refused)
     if found is not None:
         return found
     try:
@@ -200,7 +213,11 @@ def _natural(text: str) -> list[Any]:
 
 
 def _walk(
-    folder: Path, found: list[LabFile], unrecognised: list[Path], skipped: list[tuple[Path, str]]
+    folder: Path,
+    found: list[LabFile],
+    unrecognised: list[Path],
+    skipped: list[tuple[Path, str]],
+    refused: dict[Path, str],
 ) -> None:
     """Classify every entry below ``folder`` (hidden ones skipped); frames folders whole.
     Anything but a regular file or a folder (a FIFO, a socket, a device: opening one could
@@ -218,11 +235,11 @@ def _walk(
         if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
             skipped.append((entry, "not a regular file or folder"))
             continue
-        item = classify(entry)
+        item = classify(entry, refused)
         if item is not None:
             found.append(item)
         elif entry.is_dir():
-            _walk(entry, found, unrecognised, skipped)
+            _walk(entry, found, unrecognised, skipped, refused)
         else:
             unrecognised.append(entry)
 
@@ -327,7 +344,8 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
     found: list[LabFile] = []
     unrecognised: list[Path] = []
     skipped: list[tuple[Path, str]] = []
-    _walk(root, found, unrecognised, skipped)
+    refused: dict[Path, str] = {}  # why a recognised file was not read: one read per file
+    _walk(root, found, unrecognised, skipped, refused)
     by_instrument = _instrument_folders(root, found)
     loose = [f for f in found if _loose(f, root, by_instrument)]
     samples: dict[str, FoundSample] = {}
@@ -348,7 +366,7 @@ def scan_lab(folder: str | os.PathLike) -> LabScan:
                 skipped.append((f.path, f"its sample's name is refused: {exc}"))
             continue
         ordered.append(samples[key])
-    reasons = {p: why for p in unrecognised if p.is_file() and (why := refusal(p))}
+    reasons = {p: refused[p] for p in unrecognised if p.is_file() and p in refused}
     return LabScan(root, ordered, unrecognised, skipped, reasons)
 
 
