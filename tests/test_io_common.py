@@ -121,3 +121,18 @@ def test_every_reader_agrees_on_the_overflow_edges(tmp_path, value):
     one (refused, masked or flagged as any implausible value)."""
     verdicts = {name: bool(reader(tmp_path, value)) for name, reader in READERS.items()}
     assert verdicts == dict.fromkeys(READERS, EDGES[value]), verdicts
+
+
+def test_a_tensile_file_s_overflow_note_is_the_shared_one_naming_data_rows():
+    from stretchcap.errors import StretchcapWarning
+    from stretchcap.io.tensile import _checked_fit_data
+
+    stretch = np.linspace(1.0, 1.5, 12)
+    stress = np.linspace(0.0, 3e5, 12)
+    stress[2:9] = 9.9e37
+    with pytest.warns(StretchcapWarning) as caught:
+        kept = _checked_fit_data("t.csv", "uniaxial", (stretch, stress))
+    assert [str(w.message) for w in caught] == [
+        "t.csv: uniaxial: 7 overflow (9.9E37) value(s) left out (data row 3, 4, 5, 6, 7, …)"
+    ]
+    assert len(kept[0]) == 5

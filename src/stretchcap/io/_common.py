@@ -591,11 +591,12 @@ def is_overflow(values: Any, scales: Iterable[float] = (1.0,)) -> np.ndarray:
     return out
 
 
-def overflow_note(path: object, lines: Any) -> str:
-    """The note of readings left out as the overflow code, naming the file's ``lines``."""
+def overflow_note(path: object, lines: Any, what: str = "reading(s)", where: str = "line") -> str:
+    """The note of ``what`` left out as the overflow code, naming the file's ``lines`` (five
+    at most; ``where``: what they count, ``"data row"`` for a table's rows)."""
     rows = np.asarray(lines)
     shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
-    return f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})"
+    return f"{path}: {rows.size} overflow (9.9E37) {what} left out ({where} {shown})"
 
 
 MASK_KINDS = ("overflow", "status", "impossible", "spike", "missing", "truncated")

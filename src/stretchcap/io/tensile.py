@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from stretchcap.errors import InputFileError, StretchcapError
-from stretchcap.io._common import is_overflow, si_factor
+from stretchcap.io._common import is_overflow, overflow_note, si_factor
 
 __all__ = ["read_fit_data", "bluehill_uniaxial"]
 
@@ -179,12 +179,8 @@ def _checked_fit_data(
     over = is_overflow(stretch - 1) | is_overflow(stress, (1.0, 1e3, 1e6))
     if over.any():
         rows = np.flatnonzero(over) + 1
-        shown = ", ".join(str(r) for r in rows[:10]) + (" …" if len(rows) > 10 else "")
-        warnings.warn(
-            f"{path}: {mode}: {len(rows)} overflow (9.9E37) value(s) left out: data row(s) {shown}",
-            StretchcapWarning,
-            stacklevel=3,
-        )
+        note = overflow_note(f"{path}: {mode}", rows, "value(s)", "data row")
+        warnings.warn(note, StretchcapWarning, stacklevel=3)
         arrays = tuple(a[~over] for a in arrays)
         stretch, stress = arrays[0], arrays[1]
     finite = np.isfinite(stretch)
