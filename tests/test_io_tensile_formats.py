@@ -377,3 +377,21 @@ def test_summary_lines_are_cut_only_when_set_apart_from_the_data(tail, summary, 
     assert len(data) == 3
     assert meta["notes"] == [f"{path}: {summary} summary line(s) after the data (from line 5) "
                              "left out"]  # fmt: skip
+
+
+def test_the_scan_and_the_lcr_columns_import_without_pandas():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, stretchcap.io.scan, stretchcap.io.lcr_columns; print('pandas' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_clock_seconds_counts_from_the_first_time_of_day_past_midnight():
+    from stretchcap.io.tensile_vocabulary import clock_seconds
+
+    times = pd.Series(["23:59:59.5", "00:00:00.5", "x"])
+    assert np.allclose(clock_seconds(times), [0.0, 1.0, np.nan], equal_nan=True)

@@ -27,12 +27,13 @@ from __future__ import annotations
 import csv
 import re
 from collections.abc import Mapping
-from typing import Any
-
-import numpy as np
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from stretchcap.io._common import UNITS, detect_encoding, rename_map, to_number
+
+if TYPE_CHECKING:  # pandas is imported where a clock column is read, not with the module
+    import numpy as np
+    import pandas as pd
 
 __all__ = [
     "HEAD_LINES",
@@ -279,6 +280,9 @@ CLOCK = re.compile(r"^\s*\d{1,2}:\d{2}:\d{2}(\.\d+)?\s*$")
 def clock_seconds(values: pd.Series) -> np.ndarray:
     """Times of day (:data:`CLOCK`) as seconds from the first one, a day added where the
     clock passes midnight; a cell that is not a time of day is NaN."""
+    import numpy as np
+    import pandas as pd
+
     text = values.astype(str).str.strip()
     seconds = pd.to_timedelta(text.where(text.str.match(CLOCK.pattern)), errors="coerce")
     s = seconds.dt.total_seconds().to_numpy(dtype=float)
