@@ -600,16 +600,16 @@ def _time_column(
     ``"stamp"`` (a wall-clock stamp); (None, "") without a time column."""
     cells = [c.strip().strip('"') for c in line.split(layout.delimiter)]
     times = [j for j, c in enumerate(columns) if c.meaning in ("time", "timestamp")]
-    first = {"seconds": None, "day": None}
+    first: dict[str, int | None] = {"seconds": None, "day": None}
     for j in reversed(times):
         cell = cells[j] if j < len(cells) else ""
         if to_number(cell, layout.decimal) is not None:
             first["seconds"] = j
         elif CLOCK.match(cell):
             first["day"] = j
-    for kind, j in first.items():
-        if j is not None:
-            return keys[j], kind
+    for kind, at in first.items():
+        if at is not None:
+            return keys[at], kind
     return (keys[times[0]], "stamp") if times else (None, "")
 
 

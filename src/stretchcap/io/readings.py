@@ -100,7 +100,9 @@ def _refuse_beyond_code(
     """Refuse a value larger in size than the instruments' codes (:data:`OVERFLOW_TOP`:
     no reading and no code, as the LCR reader masks it), naming its line."""
     for name, values in columns.items():
-        beyond = np.array([]) if values is None else np.flatnonzero(np.abs(values) > OVERFLOW_TOP)
+        if values is None:
+            continue
+        beyond = np.flatnonzero(np.abs(values) > OVERFLOW_TOP)
         if beyond.size:
             i = int(beyond[0])
             raise InputFileError(
