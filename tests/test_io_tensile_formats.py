@@ -358,3 +358,40 @@ def test_bluehill_reads_a_position_column_as_the_position_not_the_extension(tmp_
     data, meta = io.read_bluehill(path)
     assert meta["columns"]["extension_m"] == "Extension"
     np.testing.assert_allclose(data["position_m"], [0.25, 0.2505])
+
+
+@pytest.mark.parametrize(
+    ("tail", "summary"),
+    [("\nMax Load;0.61\n", 1), ("Results;Peak\nMax Load;0.61\n", 2), ("3.0;15.0;0.3x\n", None),
+     ("Max Load;0.61\n", None)],
+)  # fmt: skip
+def test_summary_lines_are_cut_only_when_set_apart_from_the_data(tail, summary, tmp_path):
+    path = tmp_path / "log.csv"
+    rows = "".join(f"{i}.0;{5 * i}.0;0.{i}\n" for i in range(3))
+    path.write_text("Time (s);Extension (mm);Load (N)\n" + rows + tail)
+    if summary is None:  # a bad last data row is refused by its line
+        with pytest.raises(InputFileError, match=r"line 5: .* is not a number"):
+            read_tensile(path)
+        return
+    data, meta = read_tensile(path)
+    assert len(data) == 3
+    assert meta["notes"] == [f"{path}: {summary} summary line(s) after the data (from line 5) "
+                             "left out"]  # fmt: skip
+
+
+def test_the_scan_and_the_lcr_columns_import_without_pandas():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, stretchcap.io.scan, stretchcap.io.lcr_columns; print('pandas' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_clock_seconds_counts_from_the_first_time_of_day_past_midnight():
+    from stretchcap.io.tensile_vocabulary import clock_seconds
+
+    times = pd.Series(["23:59:59.5", "00:00:00.5", "x"])
+    assert np.allclose(clock_seconds(times), [0.0, 1.0, np.nan], equal_nan=True)

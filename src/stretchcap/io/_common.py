@@ -571,7 +571,9 @@ LCR meter, a DAQ or a tensile tester writes it where a reading is out of range."
 
 OVERFLOW_LIMIT = OVERFLOW * (1 - paper.OVERFLOW_RTOL)
 """The least size of the overflow code (:func:`is_overflow`); a value this large that is
-not the code is no measurement either, and each reader refuses or masks it as such."""
+not the code (beyond :data:`OVERFLOW_TOP`) is no measurement either: the readings and
+uniaxial readers, the cycle and tensile readers refuse it naming its line or file, the LCR
+reader masks it and the SCPI driver flags it as impossible."""
 
 OVERFLOW_TOP = 9.91e37 * (1 + paper.OVERFLOW_RTOL)
 """The largest size of the overflow code: SCPI's not-a-number 9.91E37 (:func:`is_overflow`)."""
@@ -589,11 +591,12 @@ def is_overflow(values: Any, scales: Iterable[float] = (1.0,)) -> np.ndarray:
     return out
 
 
-def overflow_note(path: object, lines: Any) -> str:
-    """The note of readings left out as the overflow code, naming the file's ``lines``."""
+def overflow_note(path: object, lines: Any, what: str = "reading(s)", where: str = "line") -> str:
+    """The note of ``what`` left out as the overflow code, naming the file's ``lines`` (five
+    at most; ``where``: what they count, ``"data row"`` for a table's rows)."""
     rows = np.asarray(lines)
     shown = ", ".join(str(int(r)) for r in rows[:5]) + (", …" if rows.size > 5 else "")
-    return f"{path}: {rows.size} overflow (9.9E37) reading(s) left out (line {shown})"
+    return f"{path}: {rows.size} overflow (9.9E37) {what} left out ({where} {shown})"
 
 
 MASK_KINDS = ("overflow", "status", "impossible", "spike", "missing", "truncated")
