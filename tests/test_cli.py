@@ -15,6 +15,7 @@ import stretchcap
 from stretchcap import capacitance as cap
 from stretchcap._output import JSON_DIGITS
 from stretchcap.cli import main, parse_grid
+from stretchcap.errors import StretchcapError
 from stretchcap.poisson import PAPER_NU_T, PAPER_NU_W
 
 # the JSON's written precision: floats rounded to JSON_DIGITS significant digits
@@ -302,3 +303,9 @@ def test_tables_print_cells_and_titles_as_they_are(capsys):
     emit({"design": names, "c0_pf": [1.0, 2.0, 3.0, 4.0]}, "table", {"title": "of [/] :x:"})
     out = capsys.readouterr().out
     assert all(name in out for name in names) and "of [/] :x:" in out
+
+
+def test_grid_too_large_counts_its_points_exactly():
+    """The count is the grid's own, not rounded to the limit it passes (1,000,001 points)."""
+    with pytest.raises(StretchcapError, match=r"1,000,001 points; at most 1,000,000"):
+        parse_grid("0:1:1e-6")

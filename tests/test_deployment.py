@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import re
 from statistics import NormalDist
 
 import numpy as np
@@ -501,3 +502,20 @@ def test_pooled_quantiles_to_the_bit_on_ties_narrow_and_wide_mixtures():
                               _pooled_quantiles_direct(y, shift, sd, tails)), tails  # fmt: skip
     sd[5, 3] = np.nan
     assert np.all(np.isnan(_pooled_quantiles(y, shift, sd, [0.025, 0.975])))
+
+
+@pytest.mark.parametrize(("trials", "k", "message"), [
+    (3, 1, "--validate-trials 1: DATA has 3 trial(s); holding one out needs 4"),
+    (5, 3, "--validate-trials 3: DATA has 5 trials; hold out 1 … 2"),
+])  # fmt: skip
+def test_split_trials_says_how_many_can_be_held_out(trials, k, message):
+    """Too few trials to hold any out is said as such, not as a range "1 … 0"."""
+    from stretchcap.calibration.deployment import split_trials
+    from stretchcap.errors import StretchcapError
+
+    groups = np.repeat([f"T{i}" for i in range(trials)], 4)
+    with pytest.raises(StretchcapError, match=re.escape(message)):
+        split_trials(groups, k)
+    keep, calibrated, held = split_trials(np.repeat([f"T{i}" for i in range(6)], 4), 2)
+    assert calibrated == ("T0", "T1", "T2", "T3") and held == ("T4", "T5")
+    assert keep.sum() == 16

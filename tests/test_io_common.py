@@ -136,3 +136,14 @@ def test_a_tensile_file_s_overflow_note_is_the_shared_one_naming_data_rows():
         "t.csv: uniaxial: 7 overflow (9.9E37) value(s) left out (data row 3, 4, 5, 6, 7, …)"
     ]
     assert len(kept[0]) == 5
+
+
+def test_a_nan_cell_is_not_called_empty(tmp_path):
+    """pandas reads a cell that says nan as missing: the refusal names both readings."""
+    from stretchcap.io._common import numeric_column, read_csv_table
+
+    path = tmp_path / "r.csv"
+    path.write_text("strain,capacitance_pf\n0.1,50\n0.2,nan\n", encoding="utf-8")
+    with pytest.raises(StretchcapError, match=r"line 3: column 'capacitance_pf': an empty or"
+                       r" 'nan' cell is not a finite number"):  # fmt: skip
+        numeric_column(read_csv_table(path), "capacitance_pf", path)

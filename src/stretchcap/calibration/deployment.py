@@ -576,6 +576,11 @@ def split_trials(groups: Any, k: int) -> tuple[np.ndarray, tuple[str, ...], tupl
     g = np.asarray(groups).ravel()
     codes, labels = pd.factorize(g)
     total = len(labels)
+    if total < 4:
+        raise StretchcapError(
+            f"--validate-trials {k}: DATA has {total} trial(s); holding one out needs 4 "
+            "(the calibration needs 3 trials for its drift)"
+        )
     if not 1 <= k <= total - 3:
         raise StretchcapError(
             f"--validate-trials {k}: DATA has {total} trials; hold out 1 … {total - 3} "

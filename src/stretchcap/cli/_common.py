@@ -32,6 +32,11 @@ def _refuse_underscore(text: str, name: str, form: str) -> None:
         raise StretchcapError(f"{name} {text!r}: '_' is not part of a number ({form})")
 
 
+def _count(n: float) -> str:
+    """A number of points as a user counts them: 1,000,001, not 1e+06 (rounded to the limit)."""
+    return f"{int(n):,d}" if n < 1e15 else f"{n:.3g}"
+
+
 def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     """Parse ``START:STOP:STEP`` (STOP included) into an array; a single number is one point."""
     _refuse_underscore(text, name, "START:STOP:STEP of numbers")
@@ -50,7 +55,8 @@ def parse_grid(text: str, name: str = "--strain") -> np.ndarray:
     count = (stop - start) / step + 1
     if not count <= paper.MAX_GRID_POINTS:
         raise StretchcapError(
-            f"{name} {text!r}: {count:.3g} points; at most {paper.MAX_GRID_POINTS:g} (a larger STEP)"
+            f"{name} {text!r}: {_count(count)} points; at most {paper.MAX_GRID_POINTS:,d} "
+            "(a larger STEP)"
         )
     n = int(np.floor((stop - start) / step + 1e-9)) + 1
     grid = np.round(start + step * np.arange(n), 12)  # 0.1 * 3 is 0.3, not 0.30000000000000004

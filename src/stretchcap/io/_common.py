@@ -510,7 +510,9 @@ def numeric_column(
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         cell = raw.iloc[i]
-        what = "an empty cell" if pd.isna(cell) or not cell.strip() else quote(cell.strip())
+        # pandas reads a cell that says nan (or NA, N/A) as missing, as it does a blank one
+        missing = pd.isna(cell) or not cell.strip()
+        what = "an empty or 'nan' cell" if missing else quote(cell.strip())
         raise InputFileError(
             path,
             f"column {col!r}: {what} is not a finite number",
