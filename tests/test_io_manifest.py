@@ -312,3 +312,19 @@ def test_a_camera_table_may_hold_only_the_pattern(tmp_path):
     text = NO_TIME_FILE.replace("px_per_mm = 12.0\n", 'frame_time_pattern = "(?P<t>\\\\d+)s"\n', 1)
     campaign, _ = read_manifest(_campaign(tmp_path, text))
     assert campaign.camera_px_per_mm is None and campaign.samples[0].px_per_mm == 11.5
+
+
+def test_a_prediction_file_outside_the_campaign_is_refused_unless_allowed(tmp_path):
+    # the containment rule of the sample paths: '../../etc/passwd' is never opened
+    outside = tmp_path / "elsewhere.json"
+    outside.write_text("[]")
+    root = tmp_path / "campaign"
+    root.mkdir()
+    text = MANIFEST.replace(
+        "measure_poisson = true", 'measure_poisson = true\nprediction_file = "../elsewhere.json"'
+    )
+    with pytest.raises(InputFileError, match=r"designs\.standard\.prediction_file: .* outside"):
+        parse_manifest(text, root=root, check_files=False)
+    # allowed, it is read (and here refused for what it holds, not where it is)
+    with pytest.raises(InputFileError, match="not a JSON object"):
+        parse_manifest(text, root=root, check_files=False, allow_outside=True)

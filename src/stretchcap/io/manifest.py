@@ -334,7 +334,9 @@ def parse_manifest(
     )
     if camera["frame_time_pattern"] is not None:
         _pattern(camera["frame_time_pattern"], "camera.frame_time_pattern", name, text)
-    designs, predictions = _designs(top["designs"], root, name, text)
+    designs, predictions = _designs(
+        top["designs"], root, name, text, None if allow_outside else root
+    )
     formats = _formats(top["formats"], name, _line_of(text))
     analysis = (
         {}
@@ -470,7 +472,7 @@ def _named(value: str, where: str, name: str, text: str) -> None:
 
 
 def read_designs(
-    path: str | os.PathLike,
+    path: str | os.PathLike, allow_outside: bool = False
 ) -> tuple[dict[str, Design], dict[str, Prediction]]:
     """The designs of a manifest and their predictions, with or without samples.
 
@@ -481,6 +483,8 @@ def read_designs(
     ----------
     path : path-like
         ``experiment.toml`` or the folder that holds it.
+    allow_outside : bool, default False
+        Accept a ``prediction_file`` that resolves outside the manifest's folder.
 
     Returns
     -------
@@ -500,23 +504,27 @@ def read_designs(
     doc = _toml(text, name)
     if not isinstance(doc.get("designs"), dict) or not doc["designs"]:
         raise InputFileError(name, "designs: no design defined")
-    return _designs(doc["designs"], path.parent.resolve(), name, text)
+    root = path.parent.resolve()
+    return _designs(doc["designs"], root, name, text, None if allow_outside else root)
 
 
 def _designs(
-    tables: Mapping[str, Any], root: Path, name: str, text: str
+    tables: Mapping[str, Any], root: Path, name: str, text: str, inside: Path | None = None
 ) -> tuple[dict[str, Design], dict[str, Prediction]]:
-    """Every ``[designs.NAME]`` table checked, and the predictions some of them carry."""
+    """Every ``[designs.NAME]`` table checked, and the predictions some of them carry (a
+    ``prediction_file`` outside ``inside`` refused; any with ``inside`` None)."""
     designs, predictions = {}, {}
     for key, value in tables.items():
         designs[key] = _design(key, value, name, text)
-        prediction = _prediction(key, value, root, name)
+        prediction = _prediction(key, value, root, name, inside)
         if prediction is not None:
             predictions[key] = prediction
     return designs, predictions
 
 
-def _prediction(key: str, table: Mapping[str, Any], root: Path, name: str) -> Prediction | None:
+def _prediction(
+    key: str, table: Mapping[str, Any], root: Path, name: str, inside: Path | None = None
+) -> Prediction | None:
     """A design's ``prediction`` table or ``prediction_file`` (design.json), checked."""
     where = f"designs.{key}."
     inline, file = table.get("prediction"), table.get("prediction_file")
@@ -527,6 +535,7 @@ def _prediction(key: str, table: Mapping[str, Any], root: Path, name: str) -> Pr
     source = None
     if file is not None:
         path = (root / file).resolve()
+        _contained(path, inside, f"{where}prediction_file", name)
         try:
             raw = load_json(path)  # bounded: a regular file, size- and depth-capped
         except InputFileError as exc:
@@ -732,14 +741,19 @@ def _inside(sample: Sample, root: Path | None, name: str) -> Sample:
     if root is None:
         return sample
     for key in ("tensile", "lcr", "frames", "frame_times"):
-        path = getattr(sample, key)
-        if path is not None and not path.is_relative_to(root):
-            raise InputFileError(
-                name,
-                f"{sample.id}.{key}: {path} is outside the campaign folder {root} (a '..', an "
-                "absolute path or a symlink leading out; allow it with allow_outside=True)",
-            )
+        _contained(getattr(sample, key), root, f"{sample.id}.{key}", name)
     return sample
+
+
+def _contained(path: Path | None, root: Path | None, field: str, name: str) -> None:
+    """Refuse ``path`` (resolved) when it lies outside ``root``, naming ``field``; any path
+    with ``root`` None."""
+    if root is not None and path is not None and not path.is_relative_to(root):
+        raise InputFileError(
+            name,
+            f"{field}: {path} is outside the campaign folder {root} (a '..', an "
+            "absolute path or a symlink leading out; allow it with allow_outside=True)",
+        )
 
 
 def _check_files(samples: list[Sample], root: Path, name: str) -> None:
