@@ -140,12 +140,19 @@ def test_uniaxial_preserves_shape():
         lambda: CompressibleNeoHooke.from_poisson(1e5, 0.5),
         lambda: Hyperfoam(1e5, 2.0, 0.55),
         lambda: Ogden([1e5], [0.0]),
+        lambda: Ogden([1e5, 2e5], [2.0]),  # refused, not a numpy shape error
         lambda: Yeoh(0.0),
     ],
 )
 def test_bad_parameters_raise(make):
     with pytest.raises(StretchcapError):
         make()
+
+
+def test_term_lists_of_different_lengths_name_the_layer_and_both_keys():
+    spec = {"material": "ogden", "mu_mpa": [0.1, 0.2], "alpha": [2.0]}
+    with pytest.raises(StretchcapError, match=r"layer 'skin'.*mu_mpa \(2 terms\) and alpha"):
+        material_from_dict(spec, where="S.toml: layer 'skin'")
 
 
 def test_material_from_dict_field_units():

@@ -253,6 +253,10 @@ class Ogden(Material):
                     len(self.mu) == len(self.alpha) and len(self.mu) > 0,
                 ),
                 "alpha must be non-zero": (self.alpha, all(a != 0 for a in self.alpha)),
+            }
+        )
+        self._validate(  # after the term counts: the modulus needs them equal
+            {
                 "shear modulus ½ Σ mu_p alpha_p must be > 0": (
                     self.shear_modulus,
                     self.shear_modulus > 0,
