@@ -183,6 +183,12 @@ def test_bad_stack_names_layer(change, message):
         Stack.from_dict(spec)
 
 
+def test_unknown_top_level_key_refused_as_a_layers_is():
+    layer = {"name": "d", "thickness_mm": 0.6, "material": "neo-hookean", "mu_mpa": 0.07}
+    with pytest.raises(StretchcapError, match=r"S.toml: unknown top-level keys \['eps_r'\]"):
+        Stack.from_dict({"eps_r": -3, "layer": [{**layer, "dielectric": True}]}, "S.toml")
+
+
 def test_cli_laminate_json(capsys):
     assert main(["laminate", str(EXAMPLE), "--format", "json"]) == 0
     out = json.loads(capsys.readouterr().out)

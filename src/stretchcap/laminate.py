@@ -188,6 +188,8 @@ class Stack:
         optionally ``sheet_resistance_ohm_sq`` (an electrode), ``eps_r`` and ``tan_delta``
         (the dielectric or another insulating layer), see :class:`Layer`.
         """
+        if unknown := sorted(set(spec) - {"layer"}):  # refused as a layer's unknown keys are
+            raise StretchcapError(f"{where}: unknown top-level keys {unknown}: only [[layer]]")
         layers = spec.get("layer")
         if not isinstance(layers, list) or not layers:
             raise StretchcapError(f"{where}: no [[layer]] tables")
