@@ -78,3 +78,21 @@ def test_the_lag_is_lsims_first_order_hold():
     _, q, _ = scipy.signal.lsim(([1.0], [profile.tau_s, 1.0]), h, t)
     want = (1 - profile.delayed_share) * h + profile.delayed_share * q
     np.testing.assert_allclose(_lagged(t, h, profile), want, rtol=0, atol=1e-12)
+
+
+def test_a_record_longer_than_the_limit_is_refused_before_anything_is_written(tmp_path):
+    from stretchcap.virtual_lab.cyclic import CyclicPull
+
+    ok = CyclicPull(0.11, 0.005, CyclicProfile(cycles=3, dwell_s=2.0, speed_factors=(1.0, 2.0)))
+    assert ok.duration == pytest.approx(323.0)  # the knots' duration, what the check adds up
+    with pytest.raises(
+        StretchcapError, match=r"cycles = 1000 and dwell_s = 3600 s.* h; at most 4 h"
+    ):
+        simulate_campaign(
+            tmp_path / "D",
+            designs=["standard"],
+            samples=1,
+            frame_scale=0.05,
+            profile=CyclicProfile(cycles=1000, dwell_s=3600.0),
+        )
+    assert not (tmp_path / "D").exists()

@@ -276,6 +276,11 @@ CYCLIC_CYCLES = 5
 CYCLIC_DWELL = 2.0
 """Hold at each turning point of the cyclic profile [s] (ours)."""
 
+MAX_CYCLIC_RECORD_S = 4 * 3600.0
+"""Longest record a cyclic profile may program (holds, ramps and dwells) [s] (ours: 4 h,
+hours of bench cycling; the lag is integrated on a 5 ms grid, about 3 M points for 4 h, so
+``--cycles 1000 --dwell-s 3600``, 1000 h, is refused before anything is written)."""
+
 CYCLIC_TAU = 5.0
 """Time constant of the standard linear solid through which the lateral Hencky strains relax
 toward −ν(ε) ln(1 + ε) [s] (ours; silicone elastomers relax over seconds)."""

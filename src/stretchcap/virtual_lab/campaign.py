@@ -299,6 +299,9 @@ def simulate_campaign(
         physics, specs, designs, profile, workers, fe, truth_ratios, origin
     )
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios, specs)
+    if profile is not None:  # a record too long refused before anything is written
+        for sample in plan:
+            CyclicPull(sample.geometry.stretchable_length, sample.speed, profile)
     with atomic_folder(out) as tmp:
         results = _run_all(plan, tmp, workers, report, profile, solutions)
         _write_campaign_files(

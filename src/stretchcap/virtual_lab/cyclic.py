@@ -114,6 +114,18 @@ class CyclicPull:
     design_speed: float
     profile: CyclicProfile
 
+    def __post_init__(self) -> None:
+        p, limit = self.profile, paper.MAX_CYCLIC_RECORD_S
+        ramps = sum(2 * MAX_STRAIN * self.l0 / (self.design_speed * f) for f in p.speed_factors)
+        turns = 2 * int(p.cycles) * len(p.speed_factors)
+        duration = 2 * HOLD + int(p.cycles) * ramps + (turns - 1) * p.dwell_s  # as knots', fast
+        if not duration <= limit:
+            raise StretchcapError(
+                f"cycles = {p.cycles} and dwell_s = {p.dwell_s:g} s (--cycles, --dwell-s): a "
+                f"record of {duration / 3600:.4g} h; at most {limit / 3600:g} h (our limit, "
+                "paper.MAX_CYCLIC_RECORD_S)"
+            )
+
     @property
     def speed(self) -> float:
         """Crosshead speed of the first ramp [m/s]."""
