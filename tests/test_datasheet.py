@@ -101,6 +101,8 @@ _RESULTS = {
         (json.dumps(_RESULTS).replace("1.5", "NaN"), ["designs.standard.max_strain = nan"]),
         ('{"schema_version": ' + "9" * 5000 + "}", ["more than 4300 digits: not a file"]),
         ("[" * 100_000, ["nested 100000 deep (at most 64)"]),
+        (json.dumps({**_RESULTS, "schema_version": 999}), ["schema_version", "999"]),
+        (json.dumps({"designs": _RESULTS["designs"]}), ["no schema_version"]),
     ],
 )
 def test_results_beyond_reason_are_refused_naming_the_key(tmp_path, capsys, text, words):

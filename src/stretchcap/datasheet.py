@@ -209,14 +209,12 @@ def read_results(path: Path) -> dict[str, Any]:
     """``results.json`` as a mapping whose ``designs`` maps each name to a mapping, or an
     InputFileError (exit 2) naming the file and what is wrong (trust round two, item 4).
 
-    Read by the bounded reader of our JSON files (size, nesting, digits); its numbers checked
-    by :func:`stretchcap.io.results_file.check_values`."""
+    Read by :func:`stretchcap.io.results_file.read_results` (the bounded JSON reader; an
+    object with a known ``schema_version``, its numbers checked), then its designs checked."""
     from stretchcap.errors import InputFileError
-    from stretchcap.io.results_file import check_values
+    from stretchcap.io.results_file import read_results as read_results_file
 
-    results = load_json(path)
-    if not isinstance(results, dict):
-        raise InputFileError(path, f"a JSON {type(results).__name__}, not results (an object)")
+    results = read_results_file(path)
     designs = results.get("designs")
     if not isinstance(designs, dict) or not designs:
         raise InputFileError(path, f"'designs' is {designs!r:.40}: no design to write a sheet of")
@@ -225,7 +223,6 @@ def read_results(path: Path) -> dict[str, Any]:
             raise InputFileError(path, f"designs.{name}: {entry!r:.40}, not an object")
     if results.get("experiment") is not None and not isinstance(results["experiment"], str):
         raise InputFileError(path, "'experiment': not a path (a string)")
-    check_values(results, path)
     return results
 
 
