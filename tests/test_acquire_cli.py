@@ -203,3 +203,17 @@ def test_live_refuses_a_udp_port_out_of_range(tmp_path, capsys, port, words):
     code = main(["live", "--model-file", str(model), "--rig", "virtual", "--count", "1",
                  "--speed-up", "1000", "--udp", f"localhost:{port}"])  # fmt: skip
     assert code == 2 and capsys.readouterr().err == f"stretchcap: error: --udp: {words}\n"
+
+
+@pytest.mark.parametrize("command", ["acquire", "live"])
+def test_a_meter_and_the_virtual_rig_both_are_refused(tmp_path, capsys, command):
+    lead = ["live", "--model-file", str(tmp_path / "m.json")] if command == "live" else [
+        "acquire", str(tmp_path / "C"), "--sample", "s-1", "--design", "standard"]  # fmt: skip
+    if command == "live":
+        (tmp_path / "m.json").write_text("{}")
+    args = [*lead, "--rig", "virtual", "--lcr", "TCPIP::1.2.3.4::INSTR", "--count", "3"]
+    code = main(args if command == "live" else args[:-2])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("stretchcap: error:") and "give one of --lcr, --rig" in err[0], err
+    assert not (tmp_path / "C").exists()

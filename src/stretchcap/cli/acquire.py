@@ -151,6 +151,7 @@ def acquire_command(
 
     clock = Clock()
     kwargs: dict[str, Any] = {}
+    _not_both(resource, rig)
     if rig is None:
         if resource is None:
             raise StretchcapError("give --lcr RESOURCE or --rig virtual")
@@ -246,6 +247,7 @@ def live_command(
     from stretchcap.calibration import CalibratedModel
     from stretchcap.instruments import Clock
 
+    _not_both(resource, rig)  # before the model file is read
     model = CalibratedModel.from_json(model_file)
     send = _udp(udp)
     if rig is not None:
@@ -270,6 +272,12 @@ def live_command(
             click.echo(line)
         else:
             click.echo(",".join("" if record[n] is None else str(record[n]) for n in names))
+
+
+def _not_both(resource: str | None, rig: str | None) -> None:
+    """Refuse a meter and the virtual rig both: one of them would be silently ignored."""
+    if resource is not None and rig is not None:
+        raise StretchcapError(f"--lcr {resource!r} and --rig {rig}: give one of --lcr, --rig")
 
 
 def _designs() -> tuple[str, ...]:
