@@ -34,7 +34,7 @@ def test_read_readings(tmp_path, text, time_s, capacitance):
     [
         ("capacitance_pf\n50\nabc\n", r"r.csv, line 3: column 'capacitance_pf': 'abc'"),
         ("capacitance_pf\n50\ninf\n", r"r.csv, line 3: .*'inf' is not a finite number"),
-        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty cell"),
+        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty or 'nan' cell"),
         ("time_s,a,b\n0,50,1\n", r"r.csv, line 1: needs a column capacitance_pf"),
         ("capacitance_pf\n", r"r.csv, line 2: no data rows"),
         ("", r"r.csv: not a CSV table"),

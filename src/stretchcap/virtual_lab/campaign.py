@@ -227,6 +227,15 @@ def _check_pair(pair: Any, design: str) -> tuple[Ratio, Ratio]:
     return tuple(pair)
 
 
+def _check_records(plan: list[Sample], profile: CyclicProfile | None) -> None:
+    """A cyclic record longer than :data:`~stretchcap.paper.MAX_CYCLIC_RECORD_S` refused for
+    any sample of the plan, before anything is written (:class:`CyclicPull` checks it)."""
+    if profile is None:
+        return
+    for sample in plan:
+        CyclicPull(sample.geometry.stretchable_length, sample.speed, profile)
+
+
 def simulate_campaign(
     out: str | os.PathLike,
     designs: Sequence[str] | None = None,
@@ -286,8 +295,8 @@ def simulate_campaign(
     Raises
     ------
     StretchcapError
-        An unknown design, a bad sample count or scale, a ``progress`` that is not
-        callable, or a non-empty ``out``.
+        An unknown design, a bad sample count or scale, a cyclic record too long, a
+        ``progress`` that is not callable, or a non-empty ``out``.
     """
     out = _empty_folder(out)
     report = _progress_callback(progress)
@@ -299,9 +308,7 @@ def simulate_campaign(
         physics, specs, designs, profile, workers, fe, truth_ratios, origin
     )
     plan = _plan(designs, samples, seed, frame_scale, truth_ratios, specs)
-    if profile is not None:  # a record too long refused before anything is written
-        for sample in plan:
-            CyclicPull(sample.geometry.stretchable_length, sample.speed, profile)
+    _check_records(plan, profile)
     with atomic_folder(out) as tmp:
         results = _run_all(plan, tmp, workers, report, profile, solutions)
         _write_campaign_files(
