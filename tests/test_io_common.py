@@ -1,5 +1,6 @@
 """The readers' shared helpers (io/_common): the one overflow rule every reader applies."""
 
+import re
 import warnings
 
 import numpy as np
@@ -147,3 +148,33 @@ def test_a_nan_cell_is_not_called_empty(tmp_path):
     with pytest.raises(StretchcapError, match=r"line 3: column 'capacitance_pf': an empty or"
                        r" 'nan' cell is not a finite number"):  # fmt: skip
         numeric_column(read_csv_table(path), "capacitance_pf", path)
+
+
+@pytest.mark.parametrize(
+    ("header", "said"),
+    [
+        ("capacitance_pf,capacitance_pf", "'capacitance_pf' appears twice (columns 1 and 2)"),
+        ("capacitance_pf,capacitance_f", "'capacitance_pf' and 'capacitance_f' give the same"),
+        ("strain,strain,capacitance_pf", "'strain' appears twice (columns 1 and 2)"),
+        ("strain,length_mm,capacitance_pf", "'strain' and 'length_mm' give the same"),
+        ("time_s,strain, strain,capacitance_pf", "'strain' appears twice (columns 2 and 3)"),
+        ("strain,stress_mpa,stress_mpa", "'stress_mpa' appears twice (columns 2 and 3)"),
+    ],
+)
+def test_every_small_csv_reader_refuses_a_repeated_or_doubled_column(tmp_path, header, said):
+    from stretchcap.cycles.files import read_cycle_file
+    from stretchcap.errors import InputFileError
+    from stretchcap.io._common import read_csv_table
+    from stretchcap.io.calibration_data import read_calibration_data
+    from stretchcap.io.readings import read_readings, read_uniaxial
+
+    path = tmp_path / "t.csv"
+    width = header.count(",") + 1
+    path.write_text(header + "\n" + "\n".join(",".join([f"{i}e-1"] * width) for i in range(4)))
+    for read in (read_csv_table, read_readings, read_calibration_data, read_uniaxial):
+        with pytest.raises(InputFileError, match=re.escape(said)) as caught:
+            read(path)
+        assert caught.value.line == 1
+    if "strain" in header:  # not taken for a tensile log and refused as one
+        with pytest.raises(InputFileError, match=re.escape(said)):
+            read_cycle_file(path)

@@ -25,7 +25,13 @@ from stretchcap import paper
 from stretchcap.cycles.metrics import CycleReport, analyze_cycles
 from stretchcap.cycles.segment import Cycle, from_branches, segment
 from stretchcap.errors import InputFileError
-from stretchcap.io._common import is_overflow, numeric_column, overflow_note, read_csv_table
+from stretchcap.io._common import (
+    HeaderError,
+    is_overflow,
+    numeric_column,
+    overflow_note,
+    read_csv_table,
+)
 
 __all__ = ["CycleFile", "read_cycle_file"]
 
@@ -155,6 +161,8 @@ def read_cycle_file(path: str | os.PathLike[str]) -> CycleFile:
         return _bench(path)
     try:
         table = read_csv_table(path)
+    except HeaderError:
+        raise
     except InputFileError:
         return _tensile(path)
     names = list(table.columns)

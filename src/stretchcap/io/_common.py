@@ -478,6 +478,8 @@ def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
     first = text.lstrip().split("\n", 1)[0]
     check_columns(first.count(",") + 1, path, 1)  # before pandas parses a row
     headerless = bool(first) and all(_is_number(c) for c in first.split(","))
+    if not headerless:
+        check_header(first, path)
     try:
         table = pd.read_csv(
             io.StringIO(text), header=None if headerless else 0, dtype=str, skip_blank_lines=True
@@ -491,6 +493,45 @@ def read_csv_table(path: str | os.PathLike) -> pd.DataFrame:
     table.columns = [str(c).strip() for c in table.columns]
     table.attrs["first_data_line"] = 1 if headerless else 2
     return table
+
+
+SAME_QUANTITY = (("capacitance_pf", "capacitance_f"), ("strain", "length_mm"))
+"""Columns of a small CSV that give one quantity (a capacitance in two units; a strain and
+the length it is computed from): a table with two of one group is refused, as a reader
+would silently read one and ignore the other."""
+
+
+class HeaderError(InputFileError):
+    """A header of :func:`read_csv_table` that names a column twice, or one quantity in
+    two columns (:func:`check_header`)."""
+
+
+def check_header(header: str, path: object) -> None:
+    """Refuse a header line that repeats a column name (pandas would rename the second
+    ``name.1``) or that has two columns of one quantity (:data:`SAME_QUANTITY`), naming
+    both columns and their places."""
+    import csv
+
+    names = [c.strip() for c in next(csv.reader([header.rstrip("\r")]), [])]
+    seen: dict[str, int] = {}
+    for col, name in enumerate(names, start=1):
+        if name and name in seen:
+            raise HeaderError(
+                path,
+                f"column {quote(name)} appears twice (columns {seen[name]} and {col}): "
+                "which one is meant? keep one",
+                line=1,
+            )
+        seen.setdefault(name, col)
+    for group in SAME_QUANTITY:
+        both = [n for n in group if n in seen]
+        if len(both) > 1:
+            raise HeaderError(
+                path,
+                f"columns {quote(both[0])} and {quote(both[1])} give the same quantity "
+                f"(columns {seen[both[0]]} and {seen[both[1]]}): keep one",
+                line=1,
+            )
 
 
 def numeric_column(
