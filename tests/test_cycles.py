@@ -118,3 +118,38 @@ def test_offset_anchored_by_first_dwell_on_identical_cycles():
     est = anchored_offset(t, eps + rng.normal(0, 1e-4, eps.size), t_host, c)
     assert abs(est.offset_s - tau) < 0.010  # the requirement: within 10 ms
     assert est.offset_std_s < 0.010 and est.method == "onset"
+
+
+@pytest.mark.parametrize(
+    ("rows", "said", "line"),
+    [
+        (  # farads in a pF column, as strain and calibrate refuse it
+            "strain,capacitance_pf\n0,5e-11\n0.1,5.5e-11\n0,5e-11\n",
+            "holds 5e-11 pF: every reading is below 0.001 pF",
+            2,
+        ),
+        (
+            "time_s,strain,capacitance_pf\n0,0,50\n1,0.1,55\n0.5,0,50\n3,0.1,55\n",
+            "time_s: time goes back (1 then 0.5)",
+            4,
+        ),
+        (  # the overflow row left out: the line is still the file's
+            "time_s,strain,capacitance_pf\n0,0,50\n1,0.1,9.9e37\n2,0,50\n2,0.1,55\n",
+            "time_s: time repeats (2 then 2)",
+            5,
+        ),
+    ],
+)
+def test_read_cycle_file_refuses_farads_in_pf_and_a_time_that_does_not_increase(
+    tmp_path, rows, said, line
+):
+    import re
+
+    from stretchcap.cycles.files import read_cycle_file
+    from stretchcap.errors import InputFileError
+
+    path = tmp_path / "c.csv"
+    path.write_text(rows)
+    with pytest.raises(InputFileError, match=re.escape(said)) as caught:
+        read_cycle_file(path)
+    assert caught.value.line == line

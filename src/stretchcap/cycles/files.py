@@ -27,11 +27,13 @@ from stretchcap.cycles.segment import Cycle, from_branches, segment
 from stretchcap.errors import InputFileError
 from stretchcap.io._common import (
     HeaderError,
+    check_times,
     is_overflow,
     numeric_column,
     overflow_note,
     read_csv_table,
 )
+from stretchcap.io.readings import check_pf_column
 
 __all__ = ["CycleFile", "read_cycle_file"]
 
@@ -174,6 +176,10 @@ def read_cycle_file(path: str | os.PathLike[str]) -> CycleFile:
     time = numeric_column(table, "time_s", path) if "time_s" in names else None
     first_line = int(table.attrs["first_data_line"])
     over = is_overflow(raw)  # the meter's overflow, as every reader leaves it out
+    if column == "capacitance_pf":  # farads in a pF column: refused as strain, calibrate do
+        check_pf_column(np.where(over, np.nan, raw), column, path, first_line)
+    if time is not None:  # a time that does not increase, as every reader refuses it
+        check_times(time[~over], str(path), first_line, rows=np.flatnonzero(~over))
     notes = []
     if over.any():
         notes.append(overflow_note(path, first_line + np.flatnonzero(over)))
