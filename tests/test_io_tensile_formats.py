@@ -395,3 +395,30 @@ def test_clock_seconds_counts_from_the_first_time_of_day_past_midnight():
 
     times = pd.Series(["23:59:59.5", "00:00:00.5", "x"])
     assert np.allclose(clock_seconds(times), [0.0, 1.0, np.nan], equal_nan=True)
+
+
+def test_fit_data_refuses_a_section_or_gauge_length_for_a_file_with_stress(tmp_path):
+    from stretchcap.errors import StretchcapError
+    from stretchcap.io import read_fit_data
+
+    path = tmp_path / "u.csv"
+    path.write_text("strain,stress_mpa\n0,0\n0.5,0.1\n1,0.2\n")
+    for option in ({"area_mm2": 5.0}, {"gauge_length_mm": 20.0}):
+        with pytest.raises(StretchcapError, match="applies to a force column only"):
+            read_fit_data(path, **option)
+
+
+def test_fit_data_notes_a_strain_beyond_an_elastomer_s_as_maybe_percent(tmp_path):
+    import warnings
+
+    from stretchcap import paper
+    from stretchcap.io import read_fit_data
+
+    path = tmp_path / "u.csv"
+    path.write_text("strain,stress_mpa\n0,0\n5,0.1\n25,0.4\n")
+    with pytest.warns(UserWarning, match=r"strain up to 25 \(2500 %\).*in percent\?"):
+        read_fit_data(path)
+    path.write_text(f"strain,stress_mpa\n0,0\n{paper.ELASTOMER_NOTE_STRAIN:g},0.4\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        read_fit_data(path)  # at the limit: no note

@@ -142,6 +142,16 @@ def read_fit_data(
     if recognise(path, "material"):
         table, meta = read_lab_file(path, "material")
         meta = {**meta, "source": meta["format"]}
+        given = [
+            o
+            for o, v in (("--area-mm2", area_mm2), ("--gauge-length-mm", gauge_length_mm))
+            if v is not None
+        ]
+        if given:  # it has stress and strain already: nothing to divide a force by
+            raise StretchcapError(
+                f"{path}: {given[0]} applies to a force column only (a tensile log); "
+                f"this {meta['source']} file has strain and stress"
+            )
     else:  # load and extension, over the cross-section and the gauge length
         table, meta = bluehill_uniaxial(path, area_mm2, gauge_length_mm)
     found: dict[str, tuple[np.ndarray, ...]] = {}
@@ -190,6 +200,14 @@ def _checked_fit_data(
             path,
             f"{mode}: strain up to {strain:.4g}: percent? (a fraction is expected, at most "
             f"{paper.MAX_FIT_MATERIAL_STRAIN:g})",
+        )
+    if strain > paper.ELASTOMER_NOTE_STRAIN:
+        warnings.warn(
+            f"{path}: {mode}: strain up to {strain:.4g} ({100 * strain:.4g} %), more than an "
+            f"elastomer stretches (above {paper.ELASTOMER_NOTE_STRAIN:g}): is the strain in "
+            "percent? (a fraction is expected: 1.5 = 150 %)",
+            StretchcapWarning,
+            stacklevel=3,
         )
     peak = float(np.max(np.abs(stress[np.isfinite(stress)]), initial=0.0)) / 1e6
     if peak > paper.MAX_PLAUSIBLE_STRESS_MPA:
