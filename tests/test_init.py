@@ -222,3 +222,19 @@ def test_scan_reads_a_refused_file_once_and_keeps_its_reader_s_refusal(tmp_path,
     assert refusal(bad) == found.reasons[bad]
     (lab / "notes.csv").write_text("nothing,here\n")
     assert refusal(lab / "notes.csv") is None and lab / "notes.csv" not in scan_lab(lab).reasons
+
+
+def test_scan_skips_a_symlinked_folder_once_and_never_follows_it(tmp_path):
+    root = tmp_path / "lab"
+    (root / "standard-1").mkdir(parents=True)
+    (root / "standard-1" / "notes.txt").write_text("no data\n")
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    (outside / "other.txt").write_text("no data\n")
+    (root / "standard-1" / "up").symlink_to("../")  # a loop
+    (root / "out").symlink_to(outside)  # a folder outside the lab
+    scan = scan_lab(root)
+    links = sorted(p.relative_to(root).as_posix() for p, why in scan.skipped if "symbolic" in why)
+    assert links == ["out", "standard-1/up"]
+    seen = [p.relative_to(root).as_posix() for p in scan.unrecognised]
+    assert seen == ["standard-1/notes.txt"]

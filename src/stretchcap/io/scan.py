@@ -221,7 +221,9 @@ def _walk(
 ) -> None:
     """Classify every entry below ``folder`` (hidden ones skipped); frames folders whole.
     Anything but a regular file or a folder (a FIFO, a socket, a device: opening one could
-    block for ever) is skipped with a note, never opened (a link is judged by its target)."""
+    block for ever) is skipped with a note, never opened (a link to a file is judged by its
+    target); a link to a folder is skipped with a note, not followed (it may loop back, or
+    lead outside the folder scanned)."""
     import stat
 
     for entry in sorted(folder.iterdir(), key=lambda p: _natural(p.name)):
@@ -234,6 +236,9 @@ def _walk(
             continue
         if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
             skipped.append((entry, "not a regular file or folder"))
+            continue
+        if stat.S_ISDIR(mode) and entry.is_symlink():  # a loop, or a folder outside
+            skipped.append((entry, "a symbolic link"))
             continue
         item = classify(entry, refused)
         if item is not None:
