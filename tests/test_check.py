@@ -197,3 +197,29 @@ def test_frames_timed_by_their_names_are_listed_as_analyze_reads_them(campaign, 
     out = capsys.readouterr().out
     assert "standard-1 (standard): EXCLUDED: " in out and "'first.png'" in out
     assert "frame_time_pattern" in out and "standard-2 (standard): ok" in out
+
+
+def test_check_reads_each_file_once_and_analyses_look_alike_samples_once(campaign, tmp_path):
+    import shutil
+
+    from stretchcap.pipeline.check import _ReadOnce
+
+    root = tmp_path / "many"
+    (root / "standard-1").mkdir(parents=True)
+    for name in ("tensile.csv", "lcr.csv"):
+        shutil.copy(campaign / "standard-1" / name, root / "standard-1" / name)
+    head = (campaign / "experiment.toml").read_text(encoding="utf-8").split("[[samples]]")[0]
+    samples = "".join(
+        f'[[samples]]\nid = "x{i}"\ndesign = "standard"\nl0_mm = 112.3\n'
+        'tensile = "standard-1/tensile.csv"\nlcr = "standard-1/lcr.csv"\n\n'
+        for i in range(60)
+    )
+    (root / "experiment.toml").write_text(head + samples, encoding="utf-8")
+    memo = _ReadOnce()
+    out = check_campaign(root, read_once=memo)
+    assert memo.reads == 2 and memo.analyses == 1  # one tensile log, one LCR log
+    assert list(out.samples) == [f"x{i}" for i in range(60)]
+    x7 = out.samples["x7"]
+    assert any(n.startswith("sample x7 has no frames") for n in x7.notes)
+    assert not any("\x00" in n or "x0 " in n for n in x7.notes + x7.suspect)
+    assert out.samples["x0"].notes != x7.notes  # each under its own id

@@ -29,7 +29,7 @@ from stretchcap import io, sync
 from stretchcap.errors import StretchcapError
 from stretchcap.io._text import read_text
 from stretchcap.io.image_size import declared_header
-from stretchcap.pipeline.results import AnalysisSettings
+from stretchcap.pipeline.results import AnalysisSettings, SampleResult
 from stretchcap.pipeline.sample import (
     Readers,
     _check_frames_listed,
@@ -171,6 +171,22 @@ def shared_files(campaign: Campaign) -> dict[str, list[str]]:
     return notes
 
 
+_ID = "\x00sample id\x00"
+"""The id a sample shared by its look-alikes is analysed under (:meth:`_ReadOnce.analysis`),
+then replaced by each one's own: no id or path holds it."""
+
+
+def _file_key(path: Any) -> str:
+    """A file as the memo of ``check`` knows it: its resolved path and its stat (size,
+    modification time, inode), so that a file changed between two reads is read again."""
+    resolved = Path(path).resolve()
+    try:
+        st = resolved.stat()
+    except OSError:
+        return f"{resolved}|-"
+    return f"{resolved}|{st.st_size}|{st.st_mtime_ns}|{st.st_ino}"
+
+
 class _ReadOnce:
     """The readers of one ``check``: each file read once whatever number of samples name it
     (1000 samples naming one log read it 2000 times), keyed by the reader, the resolved
@@ -179,11 +195,13 @@ class _ReadOnce:
     sample's notes) and raises its error again."""
 
     def __init__(self) -> None:
-        self._done: dict[tuple[str, str, str], tuple[Any, list[warnings.WarningMessage]]] = {}
+        self._done: dict[tuple[str, ...], tuple[Any, list[warnings.WarningMessage]]] = {}
+        self._analysed: dict[tuple[str, ...], SampleResult] = {}
         self.reads = 0  # files actually read (for the test that counts them)
+        self.analyses = 0  # samples actually analysed (the same, for the analyses)
 
     def __call__(self, kind: str, reader: Any, path: Any, *args: Any, **kw: Any) -> Any:
-        key = (kind, str(Path(path).resolve()), repr((args, sorted(kw.items()))))
+        key = (kind, _file_key(path), repr((args, sorted(kw.items()))))
         if key not in self._done:
             self.reads += 1
             with warnings.catch_warnings(record=True) as caught:
@@ -200,6 +218,32 @@ class _ReadOnce:
             raise out
         df, meta = out
         return df.copy(), dict(meta)
+
+    def analysis(self, sample: Sample, design: Design, settings: AnalysisSettings) -> SampleResult:
+        """:func:`process_sample` of a sample, its frames set aside (checked apart, none
+        decoded), analysed once for all the samples that differ from it by their id alone
+        (1000 samples naming one pair of logs: one analysis, not 1000), keyed by its fields,
+        its design, the settings and its files' resolved paths and stats. Each sample gets
+        a copy of the result under its own id."""
+        import copy
+
+        files = (sample.tensile, sample.lcr)
+        key: tuple[str, ...] = (repr(replace(sample, id="")), repr(design), repr(settings))
+        key += tuple(_file_key(p) for p in files if p is not None)
+        if key not in self._analysed:
+            self.analyses += 1
+            self._analysed[key] = process_sample(
+                replace(sample, id=_ID, frames=None, frame_times=None),
+                replace(design, measure_poisson=False),
+                settings,
+                readers=self.readers(),
+            )
+        result = copy.deepcopy(self._analysed[key])
+        result.id = sample.id
+        result.notes = [n.replace(_ID, sample.id) for n in result.notes]
+        result.suspect = [n.replace(_ID, sample.id) for n in result.suspect]
+        result.error = None if result.error is None else result.error.replace(_ID, sample.id)
+        return result
 
     def readers(self) -> Readers:
         """These readers as :func:`process_sample` takes them."""
@@ -317,8 +361,9 @@ def _check_sample(
     settings: AnalysisSettings,
     raw: dict[str, Any],
     index: int,
-    readers: Readers,
+    read_once: _ReadOnce,
 ) -> SampleCheck:
+    readers = read_once.readers()
     check = SampleCheck(sample.id, sample.design, defaults=_defaults(raw, sample, index))
     tensile, check.files["tensile"] = _read(
         lambda p: readers.tensile(p, sample.tensile_format), sample.tensile
@@ -326,12 +371,7 @@ def _check_sample(
     _, check.files["lcr"] = _read(  # as analyze reads them: by their [formats.NAME] tables
         lambda p: readers.lcr(p, sample.lcr_format, interval_s=sample.lcr_interval_s), sample.lcr
     )
-    result = process_sample(  # the frames set aside: checked below, none decoded
-        replace(sample, frames=None, frame_times=None),
-        replace(design, measure_poisson=False),
-        settings,
-        readers=readers,
-    )
+    result = read_once.analysis(sample, design, settings)  # the frames: checked below
     no_frames_note(sample, design, result)  # of the sample as analyze sees it
     check.excluded = result.error
     if sample.frames is not None and design.measure_poisson:
@@ -379,9 +419,9 @@ def check_campaign(
     campaign, meta = io.read_manifest(experiment, allow_outside=allow_outside)
     settings = AnalysisSettings.resolve(campaign.analysis, settings)
     raw = tomllib.loads(read_text(meta["source"]))  # read and checked by read_manifest
-    readers = (read_once or _ReadOnce()).readers()
+    memo = read_once or _ReadOnce()
     checks = {
-        s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i, readers)
+        s.id: _check_sample(s, campaign.designs[s.design], settings, raw, i, memo)
         for i, s in enumerate(campaign.samples)
     }
     for sid, notes in shared_files(campaign).items():
@@ -415,5 +455,5 @@ def check_sample(experiment: str | os.PathLike, sample_id: str) -> SampleCheck:
     for i, s in enumerate(campaign.samples):
         if s.id == sample_id:
             design = campaign.designs[s.design]
-            return _check_sample(s, design, settings, raw, i, _ReadOnce().readers())
+            return _check_sample(s, design, settings, raw, i, _ReadOnce())
     raise StretchcapError(f"{meta['source']}: no sample {sample_id!r}")
