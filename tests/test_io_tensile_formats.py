@@ -418,7 +418,8 @@ def test_fit_data_notes_a_strain_beyond_an_elastomer_s_as_maybe_percent(tmp_path
     path.write_text("strain,stress_mpa\n0,0\n5,0.1\n25,0.4\n")
     with pytest.warns(UserWarning, match=r"strain up to 25 \(2500 %\).*in percent\?"):
         read_fit_data(path)
-    path.write_text(f"strain,stress_mpa\n0,0\n{paper.ELASTOMER_NOTE_STRAIN:g},0.4\n")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        read_fit_data(path)  # at the limit: no note
+    for top in (16, paper.ELASTOMER_NOTE_STRAIN):  # the SRMD Ecoflex 00-30's 16, the limit
+        path.write_text(f"strain,stress_mpa\n0,0\n{top:g},0.4\n")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            read_fit_data(path)  # no note

@@ -702,11 +702,11 @@ MAX_FIT_MATERIAL_STRAIN = 30.0
 the sensors' :data:`MAX_PLAUSIBLE_STRAIN`, as a material test may pull a soft silicone to
 break: the SRMD Ecoflex 00-30 set reaches a strain of 16)."""
 
-ELASTOMER_NOTE_STRAIN = 10.0
-"""A `fit-material` strain above this (1000 %) is noted as maybe written in percent (ours:
-silicones and rubbers of stretchable sensors break below about 1000 %; a percent column of
-0.5 to 25 would be fitted as up to 2500 % strain; below the refusal at
-:data:`MAX_FIT_MATERIAL_STRAIN`, as a soft silicone pulled to break may reach it)."""
+ELASTOMER_NOTE_STRAIN = 20.0
+"""A `fit-material` strain above this (2000 %) is noted as maybe written in percent (ours:
+above the largest real data set we hold, the SRMD Ecoflex 00-30 pulled to a strain of 16,
+so that no real set gets the note; a percent column of 0.5 to 25 would be fitted as up to
+2500 % strain; below the refusal at :data:`MAX_FIT_MATERIAL_STRAIN`)."""
 
 ELASTOMER_MAX_STRESS_MPA = 100.0
 """A `fit-material` stress above this [MPa] is noted as implausible for an elastomer (ours:
