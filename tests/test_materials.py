@@ -151,7 +151,9 @@ def test_bad_parameters_raise(make):
 
 def test_term_lists_of_different_lengths_name_the_layer_and_both_keys():
     spec = {"material": "ogden", "mu_mpa": [0.1, 0.2], "alpha": [2.0]}
-    with pytest.raises(StretchcapError, match=r"layer 'skin'.*mu_mpa \(2 terms\) and alpha"):
+    with pytest.raises(
+        StretchcapError, match=r"layer .skin.*mu_mpa \(2 terms\) and alpha \(1 term\):"
+    ):
         material_from_dict(spec, where="S.toml: layer 'skin'")
 
 

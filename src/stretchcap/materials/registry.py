@@ -305,10 +305,8 @@ def material_from_dict(spec: Mapping[str, object], where: str = "material") -> M
         kwargs[p.name] = value.item() if value.ndim == 0 else tuple(value.tolist())
     terms = {p.key: np.size(kwargs[p.name]) for p in parameters if p.terms and p.name in kwargs}
     if len(set(terms.values())) > 1:  # checked before the model multiplies them
-        raise StretchcapError(
-            f"{where}: {' and '.join(f'{k} ({n} terms)' for k, n in terms.items())}: "
-            "need the same number of terms"
-        )
+        counts = [f"{k} ({n} term{'s' * (n != 1)})" for k, n in terms.items()]
+        raise StretchcapError(f"{where}: {' and '.join(counts)}: need the same number of terms")
     try:
         return material.make(**kwargs)
     except StretchcapError as exc:
