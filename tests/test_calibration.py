@@ -234,7 +234,7 @@ def test_strain_from_model_file_headerless_and_values(exponent_model, model_file
     "text, match",
     [
         ("capacitance_pf\n50\nabc\n", r"r.csv, line 3: column 'capacitance_pf': 'abc'"),
-        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty cell"),
+        ("time_s,capacitance_pf\n0,50\n1,\n", r"r.csv, line 3: .*empty or 'nan' cell"),
         ("time_s,a,b\n0,50,1\n", r"r.csv, line 1: needs a column capacitance_pf"),
         ("capacitance_pf\n", r"r.csv, line 2: no data rows"),
         ("", r"r.csv: not a CSV table"),

@@ -158,6 +158,7 @@ def test_measure_gauges_the_width_window_analyze_gauged(lab, tmp_path, capsys):
     )
 
 
+@pytest.mark.slow  # measure over a campaign's side views (about 9 s)
 def test_measure_thickness_takes_thickness_roi_mm(lab, tmp_path, capsys):
     """A thickness sample gauges ``thickness_roi_mm`` (default 2 mm, not the width's 40),
     the manifest's or the command line's; the width's centre does not apply to it."""

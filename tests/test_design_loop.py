@@ -46,6 +46,7 @@ def loop(tmp_path_factory):
     return {"root": root, "base": base, "D": d_out, "sim": sim, "out": out}
 
 
+@pytest.mark.slow  # the design → simulate → analyze loop by the CLI (about 10 s)
 def test_the_design_lands_in_the_experiment_with_its_prediction(loop):
     picked = json.loads((loop["D"] / "design.json").read_text())
     designs, predictions = read_designs(loop["base"])
@@ -59,6 +60,7 @@ def test_the_design_lands_in_the_experiment_with_its_prediction(loop):
     assert [s.id for s in campaign.samples] == ["standard-1"]
 
 
+@pytest.mark.slow  # the design → simulate → analyze loop by the CLI (about 10 s)
 def test_simulate_from_uses_the_designs_dimensions_and_says_which_ratios(loop):
     truth = json.loads((loop["sim"] / "truth" / "campaign.json").read_text())
     picked = json.loads((loop["D"] / "design.json").read_text())
@@ -72,6 +74,7 @@ def test_simulate_from_uses_the_designs_dimensions_and_says_which_ratios(loop):
     assert set(campaign.predictions) == {"designed"}
 
 
+@pytest.mark.slow  # the design → simulate → analyze loop by the CLI (about 10 s)
 def test_prediction_matches_the_measurement_within_the_demos_2_percent(loop):
     res = json.loads((loop["out"] / "results.json").read_text())
     p = res["designs"]["designed"]["prediction"]

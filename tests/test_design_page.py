@@ -66,6 +66,7 @@ def _c_at_max(text):
     return float(re.search(r"<b>([0-9.]+)</b>", text).group(1))
 
 
+@pytest.mark.slow  # a Bokeh server and a browser session (about 20 s)
 def test_moving_the_length_slider_shows_the_models_capacitance(server):
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)

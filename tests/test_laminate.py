@@ -237,6 +237,7 @@ def test_incompressible_dielectric_forces_nu_t_one_minus_nu_w():
     np.testing.assert_allclose(r.nu_t, 1 - r.nu_w, atol=1e-12)
 
 
+@pytest.mark.slow  # the electrode identified from the paper's data (about 10 s)
 def test_identified_stack_reproduces_paper_trend(paper_identified):
     fitted, result = paper_identified
     r = solve(fitted, [0.0, 1.5])
@@ -257,6 +258,7 @@ def test_identified_stack_reproduces_paper_trend(paper_identified):
     assert secant_modulus(fitted.dielectric.material) == pytest.approx(0.2e6, rel=0.02)
 
 
+@pytest.mark.slow  # the electrode identified from the paper's data (about 10 s)
 def test_double_thickness_prediction_matches_paper_statement(paper_identified):
     fitted, _ = paper_identified
     eps = [0.5, 1.0, 1.5]

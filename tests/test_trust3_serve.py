@@ -152,6 +152,7 @@ def test_forty_page_loads_are_all_answered_and_the_server_answers_after(server):
 
 
 @pytest.mark.serial
+@pytest.mark.slow  # a Bokeh server started and loaded (about 18 s)
 def test_ctrl_c_stops_a_busy_server_within_2_s():
     env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "stretchcap", "design", "--serve"],

@@ -290,6 +290,7 @@ def test_a_tampered_figure_file_is_drawn_again_and_never_reaches_the_report(
     assert third.results["run_notes"] == [] and (copy / target).read_bytes() == data
 
 
+@pytest.mark.slow  # a whole re-analysis with figures (6-7 s)
 def test_a_figure_cache_without_hashes_counts_as_no_cache(analyzed, tmp_path):
     """The ``.cache.json`` of the previous version (name → key, no SHA-256): nothing of the
     earlier folder is reused, and that is no error and no note."""
@@ -312,6 +313,7 @@ def test_a_figure_cache_without_hashes_counts_as_no_cache(analyzed, tmp_path):
     assert set(record["figures"]["figure_1e"]["files"]) == {"figure_1e.png", "figure_1e.svg"}
 
 
+@pytest.mark.slow  # a whole re-analysis with figures (6-7 s)
 def test_a_linked_figures_folder_is_not_followed(analyzed, tmp_path):
     """``figures/`` itself a link to a folder elsewhere (with a forged, matching cache): no
     figure is taken from there."""

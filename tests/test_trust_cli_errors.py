@@ -121,11 +121,11 @@ def _cases(d: Path) -> dict[str, list[str]]:
 CASE_NAMES = list(_cases(Path("/x")))
 
 EXPECTED = {
-    "predict --strain 1e9 points": "at most 1e+06",
-    "predict --strain tiny step": "at most 1e+06",
+    "predict --strain 1e9 points": "at most 1,000,000",
+    "predict --strain tiny step": "at most 1,000,000",
     "predict --strain nan": "STEP > 0",
     "predict --strain inf": "STEP > 0",
-    "laminate --strain 1e9 points": "at most 1e+06",
+    "laminate --strain 1e9 points": "at most 1,000,000",
     "export --points 2e6": "x<=1000000",
     "export --points huge": "x<=1000000",
     "calibrate --bootstrap 1e6": "0<=x<=100000",
@@ -170,7 +170,7 @@ def test_every_bad_input_is_one_clear_line(files, capsys, case):
 
 def test_limits_name_the_limit(files, capsys):
     main(["predict", "--model", "isotropic", "--c0-pf", "50", "--strain", "0:1e9:1"])
-    assert "at most 1e+06" in capsys.readouterr().err
+    assert "at most 1,000,000" in capsys.readouterr().err
     main(["analyze", str(files), "--workers", HUGE_WORKERS])
     assert re.search(r"must be between 1 and \d+ \(4 × \d+ cores\)", capsys.readouterr().err)
 
